@@ -1,0 +1,527 @@
+"""Motor, gearhead, actuator and body-size catalogues as frozen tables of numpy arrays.
+
+Every catalogue is a frozen dataclass whose fields are equal-length, read-only numpy arrays, one
+per CSV column; the field's metadata says its unit and how it is checked. Catalogues shipped with
+the package live in ``drive/data`` (built by ``python -m quadbound.drive.build_catalogue`` from
+``../shared/data``; see ``drive/data/PROVENANCE.md``). A user's catalogue with the same columns is
+read with :func:`load_motors`, :func:`load_gearheads`, ... A bad file raises
+:class:`CatalogueError` naming the line and column of every problem; nothing is half-loaded.
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import io
+import json
+import math
+from dataclasses import dataclass, fields
+from functools import cache
+from pathlib import Path
+from typing import ClassVar, Self
+
+import numpy as np
+import xarray as xr
+
+from quadbound.errors import ParameterError
+
+from ._columns import IGNORED_COLUMNS, IGNORED_PREFIX, ColumnSpec, col, match_column, spec_of
+
+DATA_DIR = Path(__file__).with_name("data")
+MAX_PROBLEMS = 50
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One defect of a catalogue file; ``line`` is the file's line number (header = 1)."""
+
+    line: int | None
+    column: str | None
+    message: str
+
+    def __str__(self) -> str:
+        where = []
+        if self.line is not None:
+            where.append(f"line {self.line}")
+        if self.column is not None:
+            where.append(f"column {self.column!r}")
+        return f"{', '.join(where)}: {self.message}" if where else self.message
+
+
+class CatalogueError(ParameterError):
+    """A catalogue file was refused; ``problems`` lists every defect found (line and column)."""
+
+    def __init__(self, path: str | Path, problems: list[Problem]):
+        self.path = str(path)
+        self.problems = list(problems)
+        more = len(self.problems) - 1
+        tail = f" (and {more} more problem{'s' * (more > 1)})" if more > 0 else ""
+        super().__init__(f"{self.path}: {self.problems[0]}{tail}")
+
+
+class _Catalogue:
+    """Shared behaviour of the catalogue dataclasses (all fields are columns)."""
+
+    kind: ClassVar[str] = "catalogue"
+    key: ClassVar[str] = "id"
+
+    def __post_init__(self) -> None:
+        n = None
+        for f in fields(self):
+            a = np.asarray(getattr(self, f.name))
+            spec = self.column_spec(f.name)
+            a = a.astype(str) if spec.kind == "str" else a.astype(float)
+            if spec.kind == "int":
+                a = a.astype(np.int64)
+            if a.ndim != 1:
+                raise ParameterError(f"{self.kind} column {f.name!r} must be one-dimensional")
+            if n is not None and len(a) != n:
+                raise ParameterError(
+                    f"{self.kind} column {f.name!r} has {len(a)} rows, expected {n}"
+                )
+            n = len(a)
+            a = a.copy()
+            a.setflags(write=False)
+            object.__setattr__(self, f.name, a)
+
+    # ---- schema -------------------------------------------------------------------------------
+    @classmethod
+    def column_specs(cls) -> list[ColumnSpec]:
+        return [spec_of(f.name, f.metadata["column"]) for f in fields(cls)]
+
+    @classmethod
+    def column_spec(cls, name: str) -> ColumnSpec:
+        for f in fields(cls):
+            if f.name == name:
+                return spec_of(f.name, f.metadata["column"])
+        raise KeyError(name)
+
+    @classmethod
+    def _derive(cls, cols: dict[str, np.ndarray], lines: list[int], problems: list[Problem]):
+        """Fill derived columns in place (overridden by catalogues that have any)."""
+
+    # ---- access -------------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(getattr(self, self.key))
+
+    def index(self, ids) -> np.ndarray:
+        """Row indices of the given IDs (a str or a sequence of str); unknown IDs are refused."""
+        keys = getattr(self, self.key)
+        lookup = {k: i for i, k in enumerate(keys)}
+        wanted = [ids] if isinstance(ids, str) else list(ids)
+        out = []
+        for w in wanted:
+            if w not in lookup:
+                close = difflib.get_close_matches(str(w), list(lookup), n=3)
+                hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+                raise ParameterError(f"{self.kind} id {w!r} is not in the catalogue{hint}")
+            out.append(lookup[w])
+        return np.asarray(out, dtype=np.int64)
+
+    def take(self, index) -> Self:
+        """A new catalogue of the rows ``index`` (integer indices or a boolean mask)."""
+        idx = np.asarray(index)
+        return type(self)(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
+
+    def where(self, **equal) -> Self:
+        """Rows whose text columns equal the given values (case-insensitive), e.g.
+        ``motors.where(manufacturer="maxon")``; a tuple value means any of them."""
+        mask = np.ones(len(self), dtype=bool)
+        for name, value in equal.items():
+            values = (value,) if isinstance(value, str) else tuple(value)
+            column = np.char.lower(getattr(self, name).astype(str))
+            mask &= np.isin(column, [v.lower() for v in values])
+        return self.take(mask)
+
+    def row(self, i: int) -> dict:
+        """One row as a plain dict of Python scalars."""
+        return {f.name: getattr(self, f.name)[i].item() for f in fields(self)}
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def to_xarray(self) -> xr.Dataset:
+        """Dataset with dimension ``row`` (coordinate = the ID); units in each variable's attrs."""
+        data = {}
+        for s in self.column_specs():
+            if s.name == self.key:
+                continue
+            attrs = {"units": s.unit or "1", "description": s.doc}
+            data[s.name] = ("row", getattr(self, s.name), attrs)
+        return xr.Dataset(data, coords={"row": getattr(self, self.key)}, attrs={"kind": self.kind})
+
+    # ---- files --------------------------------------------------------------------------------
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the catalogue in its canonical form (readable back with ``from_csv``)."""
+        path = Path(path)
+        specs = self.column_specs()
+        with path.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow([s.name for s in specs])
+            for i in range(len(self)):
+                w.writerow([_format_cell(getattr(self, s.name)[i], s) for s in specs])
+        return path
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> Self:
+        """Read and check a catalogue file; raise :class:`CatalogueError` listing its problems."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8-sig")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CatalogueError(path, [Problem(None, None, f"cannot read the file: {exc}")]) from None
+        return cls._from_text(text, path)
+
+    @classmethod
+    def _from_text(cls, text: str, path: str | Path) -> Self:
+        specs = cls.column_specs()
+        problems: list[Problem] = []
+        reader = csv.reader(io.StringIO(text))
+        header = next(reader, None)
+        if not header or not any(h.strip() for h in header):
+            raise CatalogueError(path, [Problem(1, None, "the file has no header row")])
+        mapping: dict[int, tuple[ColumnSpec, float]] = {}
+        seen: dict[str, str] = {}
+        for k, raw in enumerate(header):
+            h = raw.strip()
+            if h in IGNORED_COLUMNS or h.startswith(IGNORED_PREFIX):
+                continue
+            spec, factor, error = match_column(h, specs)
+            if spec is None:
+                if not error:
+                    close = difflib.get_close_matches(h, [s.name for s in specs], n=1)
+                    hint = f" (did you mean {close[0]!r}?)" if close else ""
+                    error = f"unknown column {h!r}{hint}"
+                problems.append(Problem(1, h, error))
+            elif spec.name in seen:
+                problems.append(Problem(1, h, f"duplicates column {seen[spec.name]!r}"))
+            else:
+                seen[spec.name] = h
+                mapping[k] = (spec, factor)
+        for s in specs:
+            if s.required and s.name not in seen:
+                problems.append(Problem(1, s.name, "required column is missing"))
+        if problems:
+            raise CatalogueError(path, problems)
+
+        cells: dict[str, list] = {s.name: [] for s in specs}
+        lines: list[int] = []
+        for row in reader:
+            line = reader.line_num
+            if not any(c.strip() for c in row):
+                continue
+            if len(row) != len(header):
+                problems.append(
+                    Problem(line, None, f"has {len(row)} cells, the header has {len(header)}")
+                )
+                continue
+            lines.append(line)
+            for k, (spec, factor) in mapping.items():
+                value, error = _parse_cell(row[k].strip(), spec, factor)
+                if error:
+                    problems.append(Problem(line, seen[spec.name], error))
+                cells[spec.name].append(value)
+            if len(problems) >= MAX_PROBLEMS:
+                break
+        if not lines and not problems:
+            problems.append(Problem(None, None, "the file has no data rows"))
+        if problems:
+            raise CatalogueError(path, problems)
+
+        n = len(lines)
+        cols: dict[str, np.ndarray] = {}
+        for s in specs:
+            if s.name in seen:
+                cols[s.name] = np.asarray(cells[s.name], dtype=object)
+            else:
+                cols[s.name] = np.full(n, "" if s.kind == "str" else math.nan, dtype=object)
+        keys = cols[cls.key]
+        first: dict[str, int] = {}
+        for line, k in zip(lines, keys, strict=True):
+            if k in first:
+                problems.append(Problem(line, cls.key, f"{k!r} repeats line {first[k]}"))
+            first.setdefault(k, line)
+        cls._derive(cols, lines, problems)
+        if problems:
+            raise CatalogueError(path, problems)
+        try:
+            return cls(**cols)
+        except (TypeError, ValueError) as exc:  # pragma: no cover - checked above
+            raise CatalogueError(path, [Problem(None, None, str(exc))]) from None
+
+
+def _parse_cell(text: str, spec: ColumnSpec, factor: float):
+    """Return (value, error message) for one cell."""
+    if spec.kind == "str":
+        if not text and not spec.nullable:
+            return "", "empty cell (a value is required)"
+        if text and spec.choices and text not in spec.choices:
+            return text, f"{text!r} is not one of {', '.join(spec.choices)}"
+        return text, ""
+    if not text:
+        return math.nan, "" if spec.nullable else "empty cell (a value is required)"
+    try:
+        x = float(text)
+    except ValueError:
+        return math.nan, f"{text!r} is not a number"
+    if not math.isfinite(x):
+        return math.nan, f"{text!r} is not a finite number"
+    x *= factor
+    if spec.kind == "int" and (x != round(x) or x < 1):
+        return math.nan, f"{text!r} must be a whole number >= 1"
+    if spec.check == "positive" and not x > 0:
+        return x, f"{text!r} must be > 0"
+    if spec.check == "nonneg" and x < 0:
+        return x, f"{text!r} is negative (must be >= 0)"
+    if spec.check == "fraction" and not 0 < x <= 1:
+        return x, f"{text!r} must lie in (0, 1] after conversion to a fraction"
+    return x, ""
+
+
+def _format_cell(value, spec: ColumnSpec) -> str:
+    if spec.kind == "str":
+        return str(value)
+    if spec.kind == "int":
+        return str(int(value))
+    return "" if not math.isfinite(value) else repr(float(value))
+
+
+# ------------------------------------------------------------------------------------------------
+# the catalogues
+# ------------------------------------------------------------------------------------------------
+_SIZE_SOURCES = ("volume", "mass_density", "given")
+
+
+@dataclass(frozen=True, eq=False)
+class MotorCatalogue(_Catalogue):
+    """Electric motors. ``size_m`` is the characteristic length s_m (Table 2): the cube root of the
+    volume pi r^2 l where the length is known (``size_source = "volume"``), else
+    cbrt(mass / rho_m) with the equivalent density ``size_density_kg_m3`` (``"mass_density"``)."""
+
+    kind: ClassVar[str] = "motor"
+
+    id: np.ndarray = col("unique motor identifier (part number)", kind="str")
+    manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
+    series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
+    mass_kg: np.ndarray = col("motor mass m_m", unit="kg", check="positive")
+    diameter_m: np.ndarray = col(
+        "outer diameter", unit="m", required=False, nullable=True, check="positive"
+    )
+    length_m: np.ndarray = col(
+        "body length (without shaft)", unit="m", required=False, nullable=True, check="positive"
+    )
+    size_m: np.ndarray = col(
+        "characteristic length s_m", unit="m", required=False, nullable=True, check="positive"
+    )
+    size_source: np.ndarray = col(
+        "how s_m was obtained", kind="str", required=False, nullable=True, choices=_SIZE_SOURCES
+    )
+    size_density_kg_m3: np.ndarray = col(
+        "equivalent density used for s_m when size_source = mass_density",
+        unit="kg_m3",
+        required=False,
+        nullable=True,
+        check="positive",
+    )
+    no_load_speed_rad_s: np.ndarray = col("no-load speed omega_o", unit="rad_s", check="positive")
+    stall_torque_Nm: np.ndarray = col("stall torque tau_stall", unit="Nm", check="positive")
+    max_cont_torque_Nm: np.ndarray = col(
+        "max continuous torque tau_max", unit="Nm", required=False, nullable=True, check="positive"
+    )
+    max_speed_rad_s: np.ndarray = col(
+        "max permissible speed", unit="rad_s", required=False, nullable=True, check="positive"
+    )
+    nominal_voltage_V: np.ndarray = col(
+        "nominal voltage", unit="V", required=False, nullable=True, check="positive"
+    )
+    torque_constant_Nm_per_A: np.ndarray = col(
+        "torque constant", unit="Nm_per_A", required=False, nullable=True, check="positive"
+    )
+    terminal_resistance_ohm: np.ndarray = col(
+        "terminal resistance", unit="ohm", required=False, nullable=True, check="positive"
+    )
+    source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+
+    @classmethod
+    def _derive(cls, cols, lines, problems):
+        density = motor_density_used()
+        for i, line in enumerate(lines):
+            size, how, rho = cols["size_m"][i], cols["size_source"][i], cols["size_density_kg_m3"][i]
+            d, length, m = cols["diameter_m"][i], cols["length_m"][i], cols["mass_kg"][i]
+            volume_known = math.isfinite(d) and math.isfinite(length)
+            if math.isfinite(size):
+                if not how:
+                    cols["size_source"][i] = "given"
+                elif how == "volume" and not volume_known:
+                    problems.append(
+                        Problem(line, "size_source", "'volume' needs diameter_m and length_m")
+                    )
+                elif how == "mass_density" and not math.isfinite(rho):
+                    problems.append(
+                        Problem(line, "size_density_kg_m3", "needed when size_source is mass_density")
+                    )
+            elif volume_known:
+                cols["size_m"][i] = float(np.cbrt(math.pi * (d / 2) ** 2 * length))
+                cols["size_source"][i] = "volume"
+            else:
+                rho = rho if math.isfinite(rho) else density
+                cols["size_m"][i] = float(np.cbrt(m / rho))
+                cols["size_source"][i] = "mass_density"
+                cols["size_density_kg_m3"][i] = rho
+
+
+@dataclass(frozen=True, eq=False)
+class GearheadCatalogue(_Catalogue):
+    """Gearheads; speeds and torques are the catalogue's continuous ratings, efficiency a fraction.
+    ``size_m`` is the cube root of the gearhead volume pi r^2 L1."""
+
+    kind: ClassVar[str] = "gearhead"
+
+    id: np.ndarray = col("unique gearhead identifier (part number)", kind="str")
+    manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
+    series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
+    gear_type: np.ndarray = col("GP/GPX planetary, GS spur, KD ...", kind="str", required=False,
+                                nullable=True)  # fmt: skip
+    version: np.ndarray = col("product version", kind="str", required=False, nullable=True)
+    diameter_m: np.ndarray = col("outer diameter", unit="m", check="positive")
+    length_m: np.ndarray = col("length L1", unit="m", check="positive")
+    size_m: np.ndarray = col(
+        "characteristic length cbrt(pi r^2 L1)", unit="m", required=False, nullable=True,
+        check="positive",
+    )  # fmt: skip
+    mass_kg: np.ndarray = col("gearhead mass m_g", unit="kg", check="positive")
+    reduction: np.ndarray = col("absolute reduction ratio g_p", check="positive")
+    reduction_nominal: np.ndarray = col(
+        "nominal reduction ratio", required=False, nullable=True, check="positive"
+    )
+    stages: np.ndarray = col("number of stages N", kind="int", check="positive")
+    efficiency: np.ndarray = col("max efficiency n_g (fraction)", check="fraction")
+    max_cont_torque_Nm: np.ndarray = col(
+        "max continuous output torque", unit="Nm", check="positive"
+    )
+    max_int_torque_Nm: np.ndarray = col(
+        "max intermittent output torque", unit="Nm", required=False, nullable=True,
+        check="positive",
+    )  # fmt: skip
+    max_input_speed_rad_s: np.ndarray = col(
+        "max continuous input speed", unit="rad_s", check="positive"
+    )
+    max_int_input_speed_rad_s: np.ndarray = col(
+        "max intermittent input speed", unit="rad_s", required=False, nullable=True,
+        check="positive",
+    )  # fmt: skip
+    source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+
+    @classmethod
+    def _derive(cls, cols, lines, problems):
+        for i in range(len(lines)):
+            if not math.isfinite(cols["size_m"][i]):
+                d, length = cols["diameter_m"][i], cols["length_m"][i]
+                cols["size_m"][i] = float(np.cbrt(math.pi * (d / 2) ** 2 * length))
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorCatalogue(_Catalogue):
+    """Integrated quadruped actuators (motor + gear); sparse, for reference. ``output_*`` values are
+    at the joint, ``motor_*`` values at the motor side, as the sources state."""
+
+    kind: ClassVar[str] = "actuator"
+
+    id: np.ndarray = col("actuator name", kind="str")
+    manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
+    mass_kg: np.ndarray = col("mass", unit="kg", required=False, nullable=True, check="positive")
+    diameter_m: np.ndarray = col(
+        "outer diameter", unit="m", required=False, nullable=True, check="positive"
+    )
+    length_m: np.ndarray = col("length", unit="m", required=False, nullable=True, check="positive")
+    reduction: np.ndarray = col("gear ratio", required=False, nullable=True, check="positive")
+    output_peak_torque_Nm: np.ndarray = col(
+        "peak joint torque", unit="Nm", required=False, nullable=True, check="positive"
+    )
+    output_cont_torque_Nm: np.ndarray = col(
+        "continuous joint torque", unit="Nm", required=False, nullable=True, check="positive"
+    )
+    output_max_speed_rad_s: np.ndarray = col(
+        "max joint speed", unit="rad_s", required=False, nullable=True, check="positive"
+    )
+    motor_peak_torque_Nm: np.ndarray = col(
+        "peak motor-side torque", unit="Nm", required=False, nullable=True, check="positive"
+    )
+    motor_no_load_speed_rad_s: np.ndarray = col(
+        "motor-side no-load speed", unit="rad_s", required=False, nullable=True, check="positive"
+    )
+    torque_constant_Nm_per_A: np.ndarray = col(
+        "torque constant (motor side)", unit="Nm_per_A", required=False, nullable=True,
+        check="positive",
+    )  # fmt: skip
+    terminal_resistance_ohm: np.ndarray = col(
+        "winding resistance", unit="ohm", required=False, nullable=True, check="positive"
+    )
+    nominal_voltage_V: np.ndarray = col(
+        "supply voltage", unit="V", required=False, nullable=True, check="positive"
+    )
+    confidence: np.ndarray = col("confidence of the source", kind="str", required=False,
+                                 nullable=True)  # fmt: skip
+    source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+
+
+@dataclass(frozen=True, eq=False)
+class BodyCatalogue(_Catalogue):
+    """Body mass and leg length of animals and legged robots (Fig. 13)."""
+
+    kind: ClassVar[str] = "body"
+
+    id: np.ndarray = col("animal or robot", kind="str")
+    group: np.ndarray = col("animal | robot", kind="str", choices=("animal", "robot"))
+    mass_kg: np.ndarray = col("body mass", unit="kg", check="positive")
+    leg_length_m: np.ndarray = col("leg length l0", unit="m", check="positive")
+    leg_length_definition: np.ndarray = col("what the leg length is", kind="str", required=False,
+                                            nullable=True)  # fmt: skip
+    confidence: np.ndarray = col("confidence of the source", kind="str", required=False,
+                                 nullable=True)  # fmt: skip
+    source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+
+
+# ------------------------------------------------------------------------------------------------
+# loaders
+# ------------------------------------------------------------------------------------------------
+@cache
+def _build_info() -> dict:
+    path = DATA_DIR / "build_info.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def motor_density_used() -> float:
+    """Equivalent density (kg/m^3) used to size motors whose length is unknown: the log-space fit
+    of m / s_m^3 over the shipped motors of known volume (see PROVENANCE.md); the paper's 5282 if
+    the catalogue has not been built."""
+    return float(_build_info().get("motor_density_kg_m3", 5282.0))
+
+
+def load_motors(path: str | Path | None = None) -> MotorCatalogue:
+    """The shipped motor catalogue, or a user's file with the same columns."""
+    return _shipped(MotorCatalogue, "motors.csv") if path is None else MotorCatalogue.from_csv(path)
+
+
+def load_gearheads(path: str | Path | None = None) -> GearheadCatalogue:
+    """The shipped gearhead catalogue, or a user's file with the same columns."""
+    if path is None:
+        return _shipped(GearheadCatalogue, "gearheads.csv")
+    return GearheadCatalogue.from_csv(path)
+
+
+def load_actuators(path: str | Path | None = None) -> ActuatorCatalogue:
+    """The shipped quadruped-actuator catalogue, or a user's file with the same columns."""
+    if path is None:
+        return _shipped(ActuatorCatalogue, "actuators.csv")
+    return ActuatorCatalogue.from_csv(path)
+
+
+def load_bodies(path: str | Path | None = None) -> BodyCatalogue:
+    """The shipped animal and robot body sizes (Fig. 13), or a user's file."""
+    return _shipped(BodyCatalogue, "bodies.csv") if path is None else BodyCatalogue.from_csv(path)
+
+
+@cache
+def _shipped(cls, name: str):
+    return cls.from_csv(DATA_DIR / name)

@@ -1,0 +1,552 @@
+"""Compiled hybrid simulation of strides: analytic flight, DOP853 stance, events located exactly.
+
+One stride runs from a flight apex through one stance of each leg to the next apex (NOTES.md).
+Flight is ballistic, so its events are roots of closed-form functions, found by conservative
+stepping that cannot skip a first crossing. Stances are integrated by the explicit 8(5,3)
+Runge-Kutta pair of Dormand and Prince (DOP853) with step control; an event is detected on an
+accepted step by a sign change and located on the step's 7th-order dense output.
+
+Everything here is numba-compiled; Python wrappers live in ``stride.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from ..model.dynamics import (
+    LG,
+    N_FULL,
+    P_P,
+    TH,
+    THD,
+    XD,
+    YD,
+    X,
+    Y,
+    hip_height,
+    leg_terms,
+    side,
+    stance_rhs,
+)
+
+# DOP853 tableau (Hairer, Norsett & Wanner), from scipy's copy of it
+_A = np.ascontiguousarray(_dop.A)
+_B = np.ascontiguousarray(_dop.B)
+_C = np.ascontiguousarray(_dop.C)
+_E3 = np.ascontiguousarray(_dop.E3)
+_E5 = np.ascontiguousarray(_dop.E5)
+_D = np.ascontiguousarray(_dop.D)
+N_STAGES = 12
+SAFETY, MIN_FACTOR, MAX_FACTOR, ERROR_EXPONENT = 0.9, 0.2, 10.0, -1.0 / 8.0
+
+# --- statuses (messages in status.py) ------------------------------------------------------------
+OK = 0
+INVALID_INPUT = 1
+BAD_ANGLE = 2
+APEX_BELOW_TOUCHDOWN = 3
+HIP_GROUND = 4
+LEG_COLLAPSED = 5
+TOUCHDOWN_EXTENDING = 6
+NO_APEX = 7
+TOO_MANY_PHASES = 8
+TIMEOUT = 9
+STEP_TOO_SMALL = 10
+RECORD_FULL = 11
+
+# --- phases: bit 0 back leg on the ground, bit 1 front leg ----------------------------------------
+FLIGHT, BACK_STANCE, FRONT_STANCE, DOUBLE_STANCE = 0, 1, 2, 3
+PENDING, IN_STANCE, DONE = 0, 1, 2  # leg progress through the stride
+
+MAX_PHASES = 8
+PHASE_TIME_LIMIT = 50.0
+MAX_STEPS = 20000
+SIMULTANEOUS = 1e-12  # events closer in time than this fire together
+COLLAPSED_LENGTH = 1e-3
+ROOT_ITERATIONS = 60
+
+# --- per-stride results in ``info`` --------------------------------------------------------------
+I_TIME = 0  # stride time
+I_DIST = 1  # distance travelled
+I_TD = 2  # touchdown time of leg i at I_TD + i
+I_LO = 4  # liftoff time
+I_GLO = 6  # absolute leg angle at liftoff
+I_TOE = 8  # toe position
+I_STEPS = 10  # accepted integration steps
+N_INFO = 11
+
+# --- event kinds in stance (all are "falling" crossings of their event function) --------------
+EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
+
+
+@njit(cache=True, inline="always")
+def _hip_rate(s, p, i):
+    return s[YD] + side(i) * p * math.cos(s[TH]) * s[THD]
+
+
+@njit(cache=True)
+def _first_root(y, yd, th, thd, sp, c, t_limit):
+    """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
+
+    Steps are conservative: with |h''| <= M = 1 + |sp| thd^2 the function cannot reach zero
+    before the root of its quadratic lower bound, so no crossing is skipped; near a simple root
+    the steps converge quadratically. A final Newton step polishes the root.
+    """
+    m = 1.0 + abs(sp) * thd * thd
+    t = 0.0
+    h = y + sp * math.sin(th) - c
+    for _ in range(400):
+        if h <= 1e-13:
+            break
+        hd = yd - t + sp * thd * math.cos(th + thd * t)
+        t += 2.0 * h / (math.sqrt(hd * hd + 2.0 * m * h) - hd)
+        if t > t_limit:
+            return math.inf
+        h = y + yd * t - 0.5 * t * t + sp * math.sin(th + thd * t) - c
+    else:
+        return math.inf
+    hd = yd - t + sp * thd * math.cos(th + thd * t)
+    if hd < 0.0:
+        t -= h / hd
+    return t
+
+
+@njit(cache=True, inline="always")
+def _flight_state(s, t, out):
+    out[X] = s[X] + s[XD] * t
+    out[Y] = s[Y] + s[YD] * t - 0.5 * t * t
+    out[TH] = s[TH] + s[THD] * t
+    out[XD] = s[XD]
+    out[YD] = s[YD] - t
+    out[THD] = s[THD]
+
+
+@njit(cache=True)
+def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
+    k = rec_n[0]
+    if k >= rec_t.shape[0]:
+        return False
+    rec_t[k] = t
+    for i in range(rec_s.shape[1]):
+        rec_s[k, i] = s[i]
+    rec_phase[k] = phase
+    rec_n[0] = k + 1
+    return True
+
+
+@njit(cache=True)
+def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
+    """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
+    p = par[P_P]
+    rec_t, rec_s, rec_phase, rec_n = rec
+    all_done = legs[0] == DONE and legs[1] == DONE
+    if all_done:
+        if s[YD] <= 0.0:
+            return NO_APEX, 0.0, 0, False
+        t_limit = s[YD]
+    else:
+        t_limit = PHASE_TIME_LIMIT
+    t_leg = np.empty(2)
+    t_td = math.inf
+    t_ground = math.inf
+    for i in range(2):
+        c = math.cos(gtd[i]) if legs[i] == PENDING else 0.0
+        t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit)
+        if legs[i] == PENDING:
+            t_td = min(t_td, t_leg[i])
+        else:
+            t_ground = min(t_ground, t_leg[i])
+    t_event = min(t_td, t_ground)
+    is_apex = False
+    status = OK
+    mask = 0
+    if t_ground <= t_event and not math.isinf(t_ground):
+        status = HIP_GROUND
+    elif math.isinf(t_event):
+        if all_done:
+            t_event = t_limit
+            is_apex = True
+        else:
+            status = TIMEOUT
+            t_event = PHASE_TIME_LIMIT
+    else:
+        for i in range(2):
+            if legs[i] == PENDING and t_leg[i] <= t_event + SIMULTANEOUS:
+                mask |= 1 << i
+    if dt_rec > 0.0:
+        k = math.floor(t0 / dt_rec) + 1
+        while k * dt_rec - t0 < t_event:
+            _flight_state(s, k * dt_rec - t0, tmp)
+            for q in range(6, n):
+                tmp[q] = s[q]
+            if not _record(k * dt_rec, tmp, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+                return RECORD_FULL, 0.0, 0, False
+            k += 1
+    _flight_state(s, t_event, tmp)
+    for q in range(6):
+        s[q] = tmp[q]
+    if is_apex:
+        s[YD] = 0.0
+    return status, t_event, mask, is_apex
+
+
+@njit(cache=True)
+def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp):
+    """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12]."""
+    for i in range(n):
+        K[0, i] = f[i]
+    for st in range(1, N_STAGES):
+        for i in range(n):
+            acc = 0.0
+            for q in range(st):
+                acc += _A[st, q] * K[q, i]
+            ytmp[i] = s[i] + h * acc
+        stance_rhs(ytmp, K[st], n, par, contact, toe)
+    for i in range(n):
+        acc = 0.0
+        for q in range(N_STAGES):
+            acc += _B[q] * K[q, i]
+        ynew[i] = s[i] + h * acc
+    stance_rhs(ynew, K[N_STAGES], n, par, contact, toe)
+
+
+@njit(cache=True)
+def _error_norm(s, ynew, h, n, K, rtol, atol):
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + rtol * max(abs(s[i]), abs(ynew[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for q in range(N_STAGES + 1):
+            a5 += _E5[q] * K[q, i]
+            a3 += _E3[q] * K[q, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@njit(cache=True)
+def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp):
+    """Coefficients F of the 7th-order continuous extension of the last step."""
+    for st in range(N_STAGES + 1, 16):
+        for i in range(n):
+            acc = 0.0
+            for q in range(st):
+                acc += _A[st, q] * K[q, i]
+            ytmp[i] = s[i] + h * acc
+        stance_rhs(ytmp, K[st], n, par, contact, toe)
+    for i in range(n):
+        dy = ynew[i] - s[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+        for r in range(4):
+            acc = 0.0
+            for q in range(16):
+                acc += _D[r, q] * K[q, i]
+            F[3 + r, i] = h * acc
+
+
+@njit(cache=True)
+def _interpolate(s, F, x, n, out):
+    for i in range(n):
+        acc = 0.0
+        for r in range(6, -1, -1):
+            acc += F[r, i]
+            acc *= x if (6 - r) % 2 == 0 else 1.0 - x
+        out[i] = s[i] + acc
+
+
+@njit(cache=True)
+def _event_value(kind, i, s, par, gtd, toe):
+    p = par[P_P]
+    if kind == EV_TOUCHDOWN:
+        return hip_height(s, p, i) - math.cos(gtd[i])
+    if kind == EV_HIP_GROUND:
+        return hip_height(s, p, i)
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
+    if kind == EV_LIFTOFF:
+        return force  # unloaded: in the passive model exactly l = 1
+    return l - COLLAPSED_LENGTH
+
+
+@njit(cache=True)
+def _locate(kind, i, g0, g1, s, F, n, par, gtd, toe, ytmp):
+    """Root in (0, 1] of an event function on the dense output (Illinois regula falsi)."""
+    xa, xb, ga, gb = 0.0, 1.0, g0, g1
+    side_kept = 0
+    for _ in range(ROOT_ITERATIONS):
+        x = (xa * gb - xb * ga) / (gb - ga)
+        _interpolate(s, F, x, n, ytmp)
+        g = _event_value(kind, i, ytmp, par, gtd, toe)
+        if g > 0.0:
+            xa, ga = x, g
+            if side_kept == 1:
+                gb *= 0.5
+            side_kept = 1
+        else:
+            xb, gb = x, g
+            if side_kept == -1:
+                ga *= 0.5
+            side_kept = -1
+        if xb - xa < 1e-15 or g == 0.0:
+            break
+    return xb
+
+
+@njit(cache=True)
+def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+    """Integrate a stance phase to its first event.
+
+    Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
+    the event kinds that fired (k = 4 * leg + kind).
+    """
+    rec_t, rec_s, rec_phase, rec_n = rec
+    K = work[0:16]
+    F = work[16:23]
+    ynew = work[23]
+    ytmp = work[24]
+    f = work[25]
+    g_old = work[26]
+    g_new = work[27]
+    phase = contact[0] + 2 * contact[1]
+    stance_rhs(s, f, n, par, contact, toe)
+    for k in range(8):
+        ev[k] = 0
+        g_old[k] = _event_candidate(k, s, par, gtd, legs, toe)
+    t = 0.0
+    steps = 0
+    rejected = False
+    while True:
+        if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
+            return TIMEOUT, t, h, steps
+        _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp)
+        err = _error_norm(s, ynew, h, n, K, rtol, atol)
+        if err >= 1.0:
+            h *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
+            rejected = True
+            if h < 1e-14:
+                return STEP_TOO_SMALL, t, h, steps
+            continue
+        steps += 1
+        crossed = False
+        for k in range(8):
+            g_new[k] = _event_candidate(k, ynew, par, gtd, legs, toe)
+            if g_old[k] > 0.0 and g_new[k] <= 0.0:
+                crossed = True
+        x_end = 1.0
+        if crossed or dt_rec > 0.0:
+            _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp)
+        if crossed:
+            for k in range(8):
+                if g_old[k] > 0.0 and g_new[k] <= 0.0:
+                    x = _locate(k % 4, k // 4, g_old[k], g_new[k], s, F, n, par, gtd, toe, ytmp)
+                    g_new[k] = x  # reuse as the located root
+                else:
+                    g_new[k] = 2.0
+            x_end = 2.0
+            for k in range(8):
+                x_end = min(x_end, g_new[k])
+            for k in range(8):
+                if g_new[k] <= x_end + SIMULTANEOUS / h:
+                    ev[k] = 1
+        if dt_rec > 0.0:
+            q = math.floor((t0 + t) / dt_rec) + 1
+            while q * dt_rec - t0 < t + x_end * h:
+                _interpolate(s, F, (q * dt_rec - t0 - t) / h, n, ytmp)
+                if not _record(q * dt_rec, ytmp, phase, rec_t, rec_s, rec_phase, rec_n):
+                    return RECORD_FULL, t, h, steps
+                q += 1
+        if crossed:
+            _interpolate(s, F, x_end, n, ytmp)
+            for i in range(n):
+                s[i] = ytmp[i]
+            return OK, t + x_end * h, h, steps
+        t += h
+        for i in range(n):
+            s[i] = ynew[i]
+            f[i] = K[N_STAGES, i]
+        for k in range(8):
+            g_old[k] = g_new[k]
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        h *= factor
+        rejected = False
+
+
+@njit(cache=True)
+def _event_candidate(k, s, par, gtd, legs, toe):
+    """Value of candidate event k (leg k // 4, kind k % 4), or 1 when it does not apply."""
+    i, kind = k // 4, k % 4
+    if kind == EV_TOUCHDOWN:
+        return _event_value(kind, i, s, par, gtd, toe) if legs[i] == PENDING else 1.0
+    if kind == EV_HIP_GROUND:
+        return _event_value(kind, i, s, par, gtd, toe)
+    return _event_value(kind, i, s, par, gtd, toe) if legs[i] == IN_STANCE else 1.0
+
+
+@njit(cache=True)
+def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
+    """Place the toe of leg i; fail if the leg would be extending (it could bear no load)."""
+    p = par[P_P]
+    toe[i] = s[X] + side(i) * p * math.cos(s[TH]) + math.sin(gtd[i])
+    legs[i] = IN_STANCE
+    contact[i] = True
+    s[LG + i] = 0.0
+    info[I_TD + i] = t
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    ldot = leg_terms(s, par, i, toe[i], c, sn)[3]
+    return ldot < 0.0
+
+
+@njit(cache=True)
+def _lift_off(s, par, i, legs, contact, toe, t, info):
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    dx, dy, _, _, _, _ = leg_terms(s, par, i, toe[i], c, sn)
+    legs[i] = DONE
+    contact[i] = False
+    info[I_LO + i] = t
+    info[I_GLO + i] = math.atan2(-dx, dy)
+
+
+@njit(cache=True)
+def check_apex(s, par, gtd):
+    """Status of an apex state as the start of a stride."""
+    for q in range(6):
+        if not math.isfinite(s[q]):
+            return INVALID_INPUT
+    for i in range(2):
+        if not math.isfinite(gtd[i]):
+            return INVALID_INPUT
+        if abs(gtd[i]) >= 0.5 * math.pi:
+            return BAD_ANGLE
+        if hip_height(s, par[P_P], i) <= math.cos(gtd[i]):
+            return APEX_BELOW_TOUCHDOWN
+    return OK
+
+
+@njit(cache=True)
+def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phases):
+    """Advance s (apex state, n entries) by one stride in place.
+
+    Returns (status, number of phases, last step size). ``info`` receives the stride time,
+    distance and event data (layout I_*); ``phases`` the phase sequence. With dt_rec > 0 the
+    trajectory is sampled every dt_rec into ``rec`` = (times, states, phases, count).
+    """
+    for q in range(N_INFO):
+        info[q] = math.nan
+    info[I_STEPS] = 0.0
+    nph = 0
+    status = check_apex(s, par, gtd)
+    if status != OK:
+        return status, nph, h
+    legs = np.zeros(2, np.int64)
+    contact = np.zeros(2, np.bool_)
+    toe = np.zeros(2)
+    ev = np.zeros(8, np.int64)
+    x_start = s[X]
+    t = 0.0
+    phases[0] = FLIGHT
+    nph = 1
+    rec_t, rec_s, rec_phase, rec_n = rec
+    if dt_rec > 0.0 and not _record(t0, s, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+        return RECORD_FULL, nph, h
+    while True:
+        if not (contact[0] or contact[1]):
+            status, dt, mask, is_apex = _flight(
+                s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24]
+            )
+            t += dt
+            if status != OK:
+                return status, nph, h
+            if is_apex:
+                info[I_TIME] = t
+                info[I_DIST] = s[X] - x_start
+                for i in range(2):
+                    info[I_TOE + i] = toe[i]
+                if dt_rec > 0.0 and not _record(t0 + t, s, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+                    return RECORD_FULL, nph, h
+                return OK, nph, h
+            for i in range(2):
+                if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
+                    return TOUCHDOWN_EXTENDING, nph, h
+        else:
+            status, dt, h, steps = _stance(
+                s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0 + t, dt_rec, rec, work, ev
+            )
+            t += dt
+            info[I_STEPS] += steps
+            if status != OK:
+                return status, nph, h
+            for i in range(2):
+                if ev[4 * i + EV_HIP_GROUND]:
+                    return HIP_GROUND, nph, h
+                if ev[4 * i + EV_COLLAPSE]:
+                    return LEG_COLLAPSED, nph, h
+            for i in range(2):
+                if ev[4 * i + EV_LIFTOFF]:
+                    _lift_off(s, par, i, legs, contact, toe, t, info)
+            for i in range(2):
+                if ev[4 * i + EV_TOUCHDOWN] and not _touch_down(
+                    s, par, gtd, i, legs, contact, toe, t, info
+                ):
+                    return TOUCHDOWN_EXTENDING, nph, h
+        if nph >= MAX_PHASES:
+            return TOO_MANY_PHASES, nph, h
+        phases[nph] = contact[0] + 2 * contact[1]
+        nph += 1
+
+
+@njit(cache=True)
+def initial_step(par):
+    """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
+    return 0.05 / math.sqrt(par[0])
+
+
+@njit(cache=True)
+def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph):
+    """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride."""
+    m = apex.shape[0]
+    work = np.empty((28, N_FULL))
+    s = np.zeros(N_FULL)
+    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    for e in range(m):
+        s[:] = 0.0
+        s[Y], s[TH], s[XD], s[THD] = apex[e, 0], apex[e, 1], apex[e, 2], apex[e, 3]
+        pe = par[e]
+        h0 = initial_step(pe)
+        st, k, _ = run_stride(s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, out_info[e], phases[e])
+        status[e] = st
+        nph[e] = k
+        out_apex[e, 0], out_apex[e, 1], out_apex[e, 2], out_apex[e, 3] = s[Y], s[TH], s[XD], s[THD]
+        for q in range(n - 6):
+            out_extra[e, q] = s[6 + q]
+
+
+@njit(cache=True)
+def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
+    """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
+
+    Returns (status, strides completed); per-stride results in rows of info, phases, nph.
+    """
+    work = np.empty((28, N_FULL))
+    s = np.zeros(N_FULL)
+    s[Y], s[TH], s[XD], s[THD] = apex[0], apex[1], apex[2], apex[3]
+    t0 = 0.0
+    for q in range(strides):
+        st, k, _ = run_stride(
+            s, 6, par, gtd, rtol, atol, initial_step(par), t0, dt_rec, rec, work, info[q], phases[q]
+        )
+        nph[q] = k
+        if st != OK:
+            return st, q
+        t0 += info[q, I_TIME]
+    return OK, strides

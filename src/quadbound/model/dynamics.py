@@ -1,0 +1,162 @@
+"""Equations of motion of the bounding template, dimensionless (paper eqs. 19-30, NOTES.md).
+
+Lengths are in leg rest lengths l0, time in sqrt(l0/g), forces in m g, torques in m g l0.
+The state vector has a fixed layout (indices below). The first six entries are the rigid body;
+the rest are extra states integrated alongside a stance when losses are wanted: the series
+ground deflection of each leg and the running loss integrals. They never feed back on the body.
+
+Model parameters are packed in one float array ``par`` (layout ``P_*``) so that compiled code
+can take them in one argument. With every actuation and loss term zero the model is the passive,
+conservative template of section 5; the full actuated, dissipative double-stance equations
+(19)-(24) are kept in the same code, with the hip-torque couple sign corrected (NOTES item 5).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# --- state layout -----------------------------------------------------------------------------
+X, Y, TH, XD, YD, THD = 0, 1, 2, 3, 4, 5
+N_BODY = 6
+LG = 6  # ground deflection of leg i at LG + i (b_g lg' + r_g lg = F, lg = 0 at touchdown)
+VISC = 8  # integral of ldot^2 (viscous leg-friction loss = b* times this)
+PATH = 10  # integral of |ldot| (Coulomb loss = f_c* times this)
+GROUND = 12  # integral of F lg' (ground loss)
+HIPWORK = 14  # integral of tau_i phidot_i (work of hip torque i)
+N_FULL = 16
+
+# --- parameter layout -------------------------------------------------------------------------
+P_R, P_P, P_J = 0, 1, 2  # relative stiffness (virtual leg), half hip separation, inertia
+P_B, P_FC = 3, 4  # leg viscous and Coulomb friction b*, f_c*
+P_TAU = 5  # hip torques tau*_b, tau*_f at P_TAU + i (torque of the body on leg i, + ccw)
+P_FAX = 7  # axial leg actuator forces f*_b, f*_f at P_FAX + i
+P_RG, P_TAUG = 9, 10  # ground relative stiffness r_g and time constant tau_g* (b_g = tau_g r_g)
+N_PAR = 11
+
+BACK, FRONT = 0, 1
+
+
+def pack_parameters(
+    r: float,
+    p: float,
+    j: float,
+    *,
+    leg_damping: float = 0.0,
+    coulomb: float = 0.0,
+    hip_torque: tuple[float, float] = (0.0, 0.0),
+    axial_force: tuple[float, float] = (0.0, 0.0),
+    ground_stiffness: float = math.inf,
+    ground_time_constant: float = 0.0,
+) -> np.ndarray:
+    """The ``par`` array of the compiled model (inputs assumed validated by the caller)."""
+    par = np.zeros(N_PAR)
+    par[P_R], par[P_P], par[P_J] = r, p, j
+    par[P_B], par[P_FC] = leg_damping, coulomb
+    par[P_TAU : P_TAU + 2] = hip_torque
+    par[P_FAX : P_FAX + 2] = axial_force
+    par[P_RG], par[P_TAUG] = ground_stiffness, ground_time_constant
+    return par
+
+
+@njit(cache=True, inline="always")
+def side(i):
+    """Hip offset sign s_i: back -1, front +1."""
+    return -1.0 if i == 0 else 1.0
+
+
+@njit(cache=True, inline="always")
+def hip_height(s, p, i):
+    return s[Y] + side(i) * p * math.sin(s[TH])
+
+
+@njit(cache=True, inline="always")
+def leg_terms(s, par, i, toe, c, sn):
+    """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
+
+    ``c, sn`` are cos and sin of the pitch angle; F = r (1 - l) + f_i - (f_c sign(ldot) + b ldot).
+    """
+    sp = side(i) * par[P_P]
+    dx = s[X] + sp * c - toe
+    dy = s[Y] + sp * sn
+    vx = s[XD] - sp * sn * s[THD]
+    vy = s[YD] + sp * c * s[THD]
+    l = math.sqrt(dx * dx + dy * dy)
+    ldot = (dx * vx + dy * vy) / l
+    friction = par[P_B] * ldot
+    if par[P_FC] != 0.0 and ldot != 0.0:
+        friction += math.copysign(par[P_FC], ldot)
+    force = par[P_R] * (1.0 - l) + par[P_FAX + i] - friction
+    # gamma = atan2(-dx, dy), so gammadot = (dx vy - dy vx) / l^2; hip angle phi = gamma - theta
+    phidot = (dx * vy - dy * vx) / (l * l) - s[THD]
+    return dx, dy, l, ldot, force, phidot
+
+
+@njit(cache=True)
+def stance_rhs(s, ds, n, par, contact, toe):
+    """Time derivative ds of state s (first n entries) with legs ``contact[i]`` on the ground.
+
+    Double stance with all terms is eqs. (19)-(21); single stance drops the other leg; flight
+    (no contact) is ballistic. Extra states (n > 6) carry the ground deflection and the loss
+    integrals of each stance leg.
+    """
+    p, j = par[P_P], par[P_J]
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    ax = 0.0
+    ay = -1.0
+    moment = 0.0
+    for i in range(2):
+        if n > N_BODY:
+            ds[LG + i] = 0.0
+            ds[VISC + i] = 0.0
+            ds[PATH + i] = 0.0
+            ds[GROUND + i] = 0.0
+            ds[HIPWORK + i] = 0.0
+        if not contact[i]:
+            continue
+        sp = side(i) * p
+        dx, dy, l, ldot, force, phidot = leg_terms(s, par, i, toe[i], c, sn)
+        tau = par[P_TAU + i]
+        # axial force along the unit vector (dx, dy)/l; the hip torque tau acting on the leg
+        # is balanced at the toe by -(tau/l)(cos gamma, sin gamma) = -(tau/l^2)(dy, -dx)
+        fx = (force * dx - tau * dy / l) / l
+        fy = (force * dy + tau * dx / l) / l
+        ax += fx
+        ay += fy
+        # moment about the COM: hip arm sp (cos th, sin th) x (fx, fy), minus the torque reaction
+        moment += sp * (c * fy - sn * fx) - tau
+        if n > N_BODY:
+            rg, taug = par[P_RG], par[P_TAUG]
+            lg = s[LG + i]
+            if math.isinf(rg):
+                lgdot = 0.0  # rigid ground
+            elif taug == 0.0:
+                lgdot = 0.0  # pure spring ground: deflection follows the force, stores and returns
+            else:
+                lgdot = (force - rg * lg) / (taug * rg)
+            ds[LG + i] = lgdot
+            ds[VISC + i] = ldot * ldot
+            ds[PATH + i] = abs(ldot)
+            ds[GROUND + i] = force * lgdot
+            ds[HIPWORK + i] = tau * phidot
+    ds[X] = s[XD]
+    ds[Y] = s[YD]
+    ds[TH] = s[THD]
+    ds[XD] = ax
+    ds[YD] = ay
+    ds[THD] = moment / (j * p * p)
+
+
+@njit(cache=True)
+def energy(s, par, contact, toe):
+    """Mechanical energy (kinetic + potential + leg springs) of the template, in m g l0."""
+    p, j, r = par[P_P], par[P_J], par[P_R]
+    e = 0.5 * (s[XD] ** 2 + s[YD] ** 2) + 0.5 * j * p * p * s[THD] ** 2 + s[Y]
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    for i in range(2):
+        if contact[i]:
+            l = leg_terms(s, par, i, toe[i], c, sn)[2]
+            e += 0.5 * r * (1.0 - l) ** 2
+    return e
