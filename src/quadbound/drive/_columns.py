@@ -109,8 +109,12 @@ def match_column(header: str, specs: list[ColumnSpec]) -> tuple[ColumnSpec | Non
             if unit in s.units():
                 return s, UNITS[unit][1], ""
             shown = ", ".join(repr(u) if u else "(none)" for u in s.units())
-            return None, math.nan, (
-                f"unknown unit {unit or '(none)'!r} in column {header!r} "
-                f"(quantity {s.base!r} accepts units {shown})"
+            return (
+                None,
+                math.nan,
+                (
+                    f"unknown unit {unit or '(none)'!r} in column {header!r} "
+                    f"(quantity {s.base!r} accepts units {shown})"
+                ),
             )
     return None, math.nan, ""

@@ -169,7 +169,8 @@ class _Catalogue:
         try:
             text = path.read_text(encoding="utf-8-sig")
         except (OSError, UnicodeDecodeError) as exc:
-            raise CatalogueError(path, [Problem(None, None, f"cannot read the file: {exc}")]) from None
+            problem = Problem(None, None, f"cannot read the file: {exc}")
+            raise CatalogueError(path, [problem]) from None
         return cls._from_text(text, path)
 
     @classmethod
@@ -283,7 +284,7 @@ def _format_cell(value, spec: ColumnSpec) -> str:
         return str(value)
     if spec.kind == "int":
         return str(int(value))
-    return "" if not math.isfinite(value) else repr(float(value))
+    return "" if not math.isfinite(value) else format(float(value), ".15g")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -346,7 +347,8 @@ class MotorCatalogue(_Catalogue):
     def _derive(cls, cols, lines, problems):
         density = motor_density_used()
         for i, line in enumerate(lines):
-            size, how, rho = cols["size_m"][i], cols["size_source"][i], cols["size_density_kg_m3"][i]
+            size, how = cols["size_m"][i], cols["size_source"][i]
+            rho = cols["size_density_kg_m3"][i]
             d, length, m = cols["diameter_m"][i], cols["length_m"][i], cols["mass_kg"][i]
             volume_known = math.isfinite(d) and math.isfinite(length)
             if math.isfinite(size):
@@ -358,7 +360,7 @@ class MotorCatalogue(_Catalogue):
                     )
                 elif how == "mass_density" and not math.isfinite(rho):
                     problems.append(
-                        Problem(line, "size_density_kg_m3", "needed when size_source is mass_density")
+                        Problem(line, "size_density_kg_m3", "needed with size_source mass_density")
                     )
             elif volume_known:
                 cols["size_m"][i] = float(np.cbrt(math.pi * (d / 2) ** 2 * length))
