@@ -1,1 +1,26 @@
-"""quadbound."""
+"""quadbound: design of electrically driven bounding quadrupeds by parametric analysis.
+
+The pipeline: model (the dimensionless template), gait (stride map, passive periodic gaits),
+energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design, report.
+"""
+
+from importlib.metadata import version as _version
+
+from .errors import ParameterError, ParameterRangeWarning
+from .gait import StrideResult, StrideStatus, Trajectory, simulate, stride_map
+from .model import Robot, Shape
+
+__version__ = _version("quadbound")
+
+__all__ = [
+    "ParameterError",
+    "ParameterRangeWarning",
+    "Robot",
+    "Shape",
+    "StrideResult",
+    "StrideStatus",
+    "Trajectory",
+    "__version__",
+    "simulate",
+    "stride_map",
+]

@@ -18,10 +18,12 @@ import math
 from dataclasses import dataclass, fields
 from functools import cache
 from pathlib import Path
-from typing import ClassVar, Self
+from typing import TYPE_CHECKING, ClassVar, Self
 
 import numpy as np
-import xarray as xr
+
+if TYPE_CHECKING:
+    import xarray
 
 from quadbound.errors import ParameterError
 
@@ -140,8 +142,10 @@ class _Catalogue:
     def to_dict(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
-    def to_xarray(self) -> xr.Dataset:
+    def to_xarray(self) -> xarray.Dataset:
         """Dataset with dimension ``row`` (coordinate = the ID); units in each variable's attrs."""
+        import xarray as xr
+
         data = {}
         for s in self.column_specs():
             if s.name == self.key:

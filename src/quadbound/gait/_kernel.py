@@ -19,6 +19,7 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..model.dynamics import (
     LG,
+    N_BODY,
     N_FULL,
     P_P,
     TH,
@@ -28,7 +29,9 @@ from ..model.dynamics import (
     X,
     Y,
     hip_height,
+    is_passive,
     leg_terms,
+    passive_rhs,
     side,
     stance_rhs,
 )
@@ -82,12 +85,12 @@ N_INFO = 11
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _hip_rate(s, p, i):
     return s[YD] + side(i) * p * math.cos(s[TH]) * s[THD]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _first_root(y, yd, th, thd, sp, c, t_limit):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
 
@@ -114,7 +117,7 @@ def _first_root(y, yd, th, thd, sp, c, t_limit):
     return t
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _flight_state(s, t, out):
     out[X] = s[X] + s[XD] * t
     out[Y] = s[Y] + s[YD] * t - 0.5 * t * t
@@ -124,7 +127,7 @@ def _flight_state(s, t, out):
     out[THD] = s[THD]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k >= rec_t.shape[0]:
@@ -137,7 +140,7 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
     """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
     p = par[P_P]
@@ -193,37 +196,58 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
     return status, t_event, mask, is_apex
 
 
-@njit(cache=True)
-def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp):
+@njit(cache=True, error_model="numpy", inline="always")
+def _rhs(s, out, row, n, par, contact, toe, passive):
+    """Derivative of state s into out[row] (rows of 2-d buffers avoid creating array views)."""
+    if passive:
+        passive_rhs(s, out, row, par, contact, toe)
+    else:
+        stance_rhs(s, out, row, n, par, contact, toe)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _stage_state(s, h, n, K, st, out):
+    """out = s + h sum_q A[st, q] K[q] (inner loop over the state: independent, vectorisable)."""
+    for i in range(n):
+        out[i] = s[i]
+    for q in range(st):
+        a = _A[st, q]
+        if a != 0.0:
+            ha = h * a
+            for i in range(n):
+                out[i] += ha * K[q, i]
+
+
+@njit(cache=True, error_model="numpy")
+def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp):
     """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12]."""
     for i in range(n):
-        K[0, i] = f[i]
+        K[0, i] = f[0, i]
     for st in range(1, N_STAGES):
-        for i in range(n):
-            acc = 0.0
-            for q in range(st):
-                acc += _A[st, q] * K[q, i]
-            ytmp[i] = s[i] + h * acc
-        stance_rhs(ytmp, K[st], n, par, contact, toe)
+        _stage_state(s, h, n, K, st, ytmp)
+        _rhs(ytmp, K, st, n, par, contact, toe, passive)
     for i in range(n):
-        acc = 0.0
-        for q in range(N_STAGES):
-            acc += _B[q] * K[q, i]
-        ynew[i] = s[i] + h * acc
-    stance_rhs(ynew, K[N_STAGES], n, par, contact, toe)
+        ynew[i] = s[i]
+    for q in range(N_STAGES):
+        b = _B[q]
+        if b != 0.0:
+            hb = h * b
+            for i in range(n):
+                ynew[i] += hb * K[q, i]
+    _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _error_norm(s, ynew, h, n, K, rtol, atol):
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
-        sc = atol + rtol * max(abs(s[i]), abs(ynew[i]))
         a5 = 0.0
         a3 = 0.0
         for q in range(N_STAGES + 1):
             a5 += _E5[q] * K[q, i]
             a3 += _E3[q] * K[q, i]
+        sc = atol + rtol * max(abs(s[i]), abs(ynew[i]))
         e5 += (a5 / sc) ** 2
         e3 += (a3 / sc) ** 2
     if e5 == 0.0 and e3 == 0.0:
@@ -231,29 +255,29 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True)
-def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp):
+@njit(cache=True, error_model="numpy")
+def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp):
     """Coefficients F of the 7th-order continuous extension of the last step."""
     for st in range(N_STAGES + 1, 16):
-        for i in range(n):
-            acc = 0.0
-            for q in range(st):
-                acc += _A[st, q] * K[q, i]
-            ytmp[i] = s[i] + h * acc
-        stance_rhs(ytmp, K[st], n, par, contact, toe)
+        _stage_state(s, h, n, K, st, ytmp)
+        _rhs(ytmp, K, st, n, par, contact, toe, passive)
     for i in range(n):
         dy = ynew[i] - s[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
         F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
         for r in range(4):
-            acc = 0.0
-            for q in range(16):
-                acc += _D[r, q] * K[q, i]
-            F[3 + r, i] = h * acc
+            F[3 + r, i] = 0.0
+    for r in range(4):
+        for q in range(16):
+            d = _D[r, q]
+            if d != 0.0:
+                hd = h * d
+                for i in range(n):
+                    F[3 + r, i] += hd * K[q, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interpolate(s, F, x, n, out):
     for i in range(n):
         acc = 0.0
@@ -263,7 +287,7 @@ def _interpolate(s, F, x, n, out):
         out[i] = s[i] + acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _event_value(kind, i, s, par, gtd, toe):
     p = par[P_P]
     if kind == EV_TOUCHDOWN:
@@ -277,7 +301,7 @@ def _event_value(kind, i, s, par, gtd, toe):
     return l - COLLAPSED_LENGTH
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _locate(kind, i, g0, g1, s, F, n, par, gtd, toe, ytmp):
     """Root in (0, 1] of an event function on the dense output (Illinois regula falsi)."""
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
@@ -301,7 +325,7 @@ def _locate(kind, i, g0, g1, s, F, n, par, gtd, toe, ytmp):
     return xb
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """Integrate a stance phase to its first event.
 
@@ -313,21 +337,22 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     F = work[16:23]
     ynew = work[23]
     ytmp = work[24]
-    f = work[25]
+    f = work[25:26]
     g_old = work[26]
     g_new = work[27]
     phase = contact[0] + 2 * contact[1]
-    stance_rhs(s, f, n, par, contact, toe)
+    passive = n == N_BODY and is_passive(par)
+    _rhs(s, f, 0, n, par, contact, toe, passive)
     for k in range(8):
         ev[k] = 0
-        g_old[k] = _event_candidate(k, s, par, gtd, legs, toe)
+    _event_candidates(s, par, gtd, legs, toe, g_old)
     t = 0.0
     steps = 0
     rejected = False
     while True:
         if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
             return TIMEOUT, t, h, steps
-        _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp)
+        _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp)
         err = _error_norm(s, ynew, h, n, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
@@ -337,13 +362,13 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
             continue
         steps += 1
         crossed = False
+        _event_candidates(ynew, par, gtd, legs, toe, g_new)
         for k in range(8):
-            g_new[k] = _event_candidate(k, ynew, par, gtd, legs, toe)
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec > 0.0:
-            _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp)
+            _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp)
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
@@ -372,7 +397,7 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         t += h
         for i in range(n):
             s[i] = ynew[i]
-            f[i] = K[N_STAGES, i]
+            f[0, i] = K[N_STAGES, i]
         for k in range(8):
             g_old[k] = g_new[k]
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
@@ -382,18 +407,25 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         rejected = False
 
 
-@njit(cache=True)
-def _event_candidate(k, s, par, gtd, legs, toe):
-    """Value of candidate event k (leg k // 4, kind k % 4), or 1 when it does not apply."""
-    i, kind = k // 4, k % 4
-    if kind == EV_TOUCHDOWN:
-        return _event_value(kind, i, s, par, gtd, toe) if legs[i] == PENDING else 1.0
-    if kind == EV_HIP_GROUND:
-        return _event_value(kind, i, s, par, gtd, toe)
-    return _event_value(kind, i, s, par, gtd, toe) if legs[i] == IN_STANCE else 1.0
+@njit(cache=True, error_model="numpy", inline="always")
+def _event_candidates(s, par, gtd, legs, toe, g):
+    """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply."""
+    p = par[P_P]
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    for i in range(2):
+        hip = s[Y] + side(i) * p * sn
+        g[4 * i + EV_HIP_GROUND] = hip
+        g[4 * i + EV_TOUCHDOWN] = hip - math.cos(gtd[i]) if legs[i] == PENDING else 1.0
+        if legs[i] == IN_STANCE:
+            _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
+            g[4 * i + EV_LIFTOFF] = force
+            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
+        else:
+            g[4 * i + EV_LIFTOFF] = 1.0
+            g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     """Place the toe of leg i; fail if the leg would be extending (it could bear no load)."""
     p = par[P_P]
@@ -402,12 +434,13 @@ def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     contact[i] = True
     s[LG + i] = 0.0
     info[I_TD + i] = t
+    info[I_TOE + i] = toe[i]
     c, sn = math.cos(s[TH]), math.sin(s[TH])
     ldot = leg_terms(s, par, i, toe[i], c, sn)[3]
     return ldot < 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lift_off(s, par, i, legs, contact, toe, t, info):
     c, sn = math.cos(s[TH]), math.sin(s[TH])
     dx, dy, _, _, _, _ = leg_terms(s, par, i, toe[i], c, sn)
@@ -417,7 +450,7 @@ def _lift_off(s, par, i, legs, contact, toe, t, info):
     info[I_GLO + i] = math.atan2(-dx, dy)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def check_apex(s, par, gtd):
     """Status of an apex state as the start of a stride."""
     for q in range(6):
@@ -433,7 +466,7 @@ def check_apex(s, par, gtd):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phases):
     """Advance s (apex state, n entries) by one stride in place.
 
@@ -470,8 +503,6 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
             if is_apex:
                 info[I_TIME] = t
                 info[I_DIST] = s[X] - x_start
-                for i in range(2):
-                    info[I_TOE + i] = toe[i]
                 if dt_rec > 0.0 and not _record(t0 + t, s, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
                     return RECORD_FULL, nph, h
                 return OK, nph, h
@@ -505,13 +536,13 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
         nph += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def initial_step(par):
     """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
     return 0.05 / math.sqrt(par[0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph):
     """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride."""
     m = apex.shape[0]
@@ -531,7 +562,7 @@ def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, s
             out_extra[e, q] = s[6 + q]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
     """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
 

@@ -61,18 +61,18 @@ def pack_parameters(
     return par
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def side(i):
     """Hip offset sign s_i: back -1, front +1."""
     return -1.0 if i == 0 else 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def hip_height(s, p, i):
     return s[Y] + side(i) * p * math.sin(s[TH])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def leg_terms(s, par, i, toe, c, sn):
     """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
 
@@ -94,9 +94,51 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True)
-def stance_rhs(s, ds, n, par, contact, toe):
-    """Time derivative ds of state s (first n entries) with legs ``contact[i]`` on the ground.
+@njit(cache=True, error_model="numpy", inline="always")
+def passive_rhs(s, out, row, par, contact, toe):
+    """Body-only derivative of the passive, conservative template (eqs. 25-27): the fast path."""
+    p = par[P_P]
+    r = par[P_R]
+    c, sn = math.cos(s[TH]), math.sin(s[TH])
+    ax = 0.0
+    ay = -1.0
+    moment = 0.0
+    for i in range(2):
+        if contact[i]:
+            sp = side(i) * p
+            dx = s[X] + sp * c - toe[i]
+            dy = s[Y] + sp * sn
+            l = math.sqrt(dx * dx + dy * dy)
+            f_over_l = r * (1.0 - l) / l
+            fx = f_over_l * dx
+            fy = f_over_l * dy
+            ax += fx
+            ay += fy
+            moment += sp * (c * fy - sn * fx)
+    out[row, X] = s[XD]
+    out[row, Y] = s[YD]
+    out[row, TH] = s[THD]
+    out[row, XD] = ax
+    out[row, YD] = ay
+    out[row, THD] = moment / (par[P_J] * p * p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def is_passive(par):
+    """True when no actuation or leg friction acts: the passive fast path applies."""
+    return (
+        par[P_B] == 0.0
+        and par[P_FC] == 0.0
+        and par[P_TAU] == 0.0
+        and par[P_TAU + 1] == 0.0
+        and par[P_FAX] == 0.0
+        and par[P_FAX + 1] == 0.0
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def stance_rhs(s, out, row, n, par, contact, toe):
+    """Time derivative out[row] of state s (first n entries) with legs ``contact[i]`` on the ground.
 
     Double stance with all terms is eqs. (19)-(21); single stance drops the other leg; flight
     (no contact) is ballistic. Extra states (n > 6) carry the ground deflection and the loss
@@ -109,11 +151,11 @@ def stance_rhs(s, ds, n, par, contact, toe):
     moment = 0.0
     for i in range(2):
         if n > N_BODY:
-            ds[LG + i] = 0.0
-            ds[VISC + i] = 0.0
-            ds[PATH + i] = 0.0
-            ds[GROUND + i] = 0.0
-            ds[HIPWORK + i] = 0.0
+            out[row, LG + i] = 0.0
+            out[row, VISC + i] = 0.0
+            out[row, PATH + i] = 0.0
+            out[row, GROUND + i] = 0.0
+            out[row, HIPWORK + i] = 0.0
         if not contact[i]:
             continue
         sp = side(i) * p
@@ -136,20 +178,20 @@ def stance_rhs(s, ds, n, par, contact, toe):
                 lgdot = 0.0  # pure spring ground: deflection follows the force, stores and returns
             else:
                 lgdot = (force - rg * lg) / (taug * rg)
-            ds[LG + i] = lgdot
-            ds[VISC + i] = ldot * ldot
-            ds[PATH + i] = abs(ldot)
-            ds[GROUND + i] = force * lgdot
-            ds[HIPWORK + i] = tau * phidot
-    ds[X] = s[XD]
-    ds[Y] = s[YD]
-    ds[TH] = s[THD]
-    ds[XD] = ax
-    ds[YD] = ay
-    ds[THD] = moment / (j * p * p)
+            out[row, LG + i] = lgdot
+            out[row, VISC + i] = ldot * ldot
+            out[row, PATH + i] = abs(ldot)
+            out[row, GROUND + i] = force * lgdot
+            out[row, HIPWORK + i] = tau * phidot
+    out[row, X] = s[XD]
+    out[row, Y] = s[YD]
+    out[row, TH] = s[THD]
+    out[row, XD] = ax
+    out[row, YD] = ay
+    out[row, THD] = moment / (j * p * p)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energy(s, par, contact, toe):
     """Mechanical energy (kinetic + potential + leg springs) of the template, in m g l0."""
     p, j, r = par[P_P], par[P_J], par[P_R]

@@ -1,0 +1,288 @@
+"""Figures 10, 11, 13, 14, 15, 16 and the motor-load plot (Fig. 12 style).
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
+state, Agg-safe); save it with ``fig.savefig(path)``. Catalogue arguments default to the shipped
+data, fit reports to :func:`quadbound.drive.scaling.shipped_fit_report`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.colors import LogNorm, Normalize
+from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+from .catalogue import BodyCatalogue, GearheadCatalogue, MotorCatalogue, load_bodies
+from .catalogue import load_gearheads, load_motors
+from .factors import ScalingFactors, get_factors
+from .motor_load import MotorLoad
+from .pairs import DrivePairs, combine
+from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, shipped_fit_report
+from .sizing import size, size_pairs
+
+G = 9.81
+COLORS = {"maxon": "tab:blue", "faulhaber": "tab:orange", "tmotor": "tab:gray"}
+
+
+def _plain_log(axis) -> None:
+    """Log axis with 1-2-5 ticks labelled as plain numbers (10, 20, 50 rather than 2x10^1)."""
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
+def _report(report: FitReport | None) -> FitReport:
+    return shipped_fit_report() if report is None else report
+
+
+def _fit_label(fit, unit: str = "") -> str:
+    return f"refit C = {fit.factor:.4g}{unit} (R²log {fit.r2_log:.2f}, ×/÷{fit.scatter:.2f})"
+
+
+def fig10_stall_torque(
+    motors: MotorCatalogue | None = None, report: FitReport | None = None
+) -> Figure:
+    """Motor size m_m g s_m vs stall torque: data by manufacturer, refit and paper's law."""
+    motors = load_motors() if motors is None else motors
+    fit = _report(report)["tau_stall"]
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    x = motors.mass_kg * G * motors.size_m
+    for maker in np.unique(motors.manufacturer):
+        sel = motors.manufacturer == maker
+        fitted = maker in fit.data
+        ax.scatter(x[sel], motors.stall_torque_Nm[sel], s=10, alpha=0.6,
+                   marker="o" if fitted else "x", color=COLORS.get(maker, "k"),
+                   label=f"{maker} ({sel.sum()}){'' if fitted else ', not fitted'}")  # fmt: skip
+    xs = np.geomspace(x.min(), x.max(), 50)
+    ax.plot(xs, fit.factor * xs, "k-", lw=2, label=_fit_label(fit))
+    ax.plot(xs, fit.paper * xs, "r--", lw=2, label=f"paper C = {fit.paper:g}")
+    ax.set(xscale="log", yscale="log", xlabel="motor size $m_m g s_m$ (N m)",
+           ylabel=r"stall torque $\tau_{stall}$ (N m)",
+           title=r"Fig. 10: $\tau_{stall} = C\, m_m g s_m$")  # fmt: skip
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def fig11_gearhead_speed(
+    gearheads: GearheadCatalogue | None = None, report: FitReport | None = None
+) -> Figure:
+    """Gearhead size cbrt(pi r^2 L1) vs max continuous input speed, refit and paper's law."""
+    gearheads = load_gearheads() if gearheads is None else gearheads
+    gearheads = gearheads.where(gear_type=PLANETARY)
+    fit = _report(report)["omega_g"]
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    s = gearheads.size_m
+    for kind, color in (("GP", "tab:blue"), ("GPX", "tab:green")):
+        sel = gearheads.gear_type == kind
+        ax.scatter(s[sel] * 1e3, gearheads.max_input_speed_rad_s[sel], s=12, alpha=0.3,
+                   color=color, label=f"maxon {kind} ({sel.sum()})")  # fmt: skip
+    xs = np.geomspace(s.min(), s.max(), 50)
+    ax.plot(xs * 1e3, fit.factor * np.sqrt(G / xs), "k-", lw=2, label=_fit_label(fit))
+    ax.plot(xs * 1e3, fit.paper * np.sqrt(G / xs), "r--", lw=2, label=f"paper C = {fit.paper:g}")
+    ax.set(xscale="log", yscale="log", xlabel="gearhead size $s = (\\pi r^2 L_1)^{1/3}$ (mm)",
+           ylabel=r"max continuous input speed $\omega_g$ (rad/s)",
+           title=r"Fig. 11: $\omega_g = C \sqrt{g/s}$")  # fmt: skip
+    _plain_log(ax.xaxis)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def fig13_body_density(
+    bodies: BodyCatalogue | None = None, report: FitReport | None = None
+) -> Figure:
+    """Leg length vs body mass of animals and robots with m = rho l0^3 lines."""
+    bodies = load_bodies() if bodies is None else bodies
+    report = _report(report)
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    # label offsets by mass rank (points, alignment), chosen so the shipped labels do not overlap
+    offsets = dict(
+        robot=[(-6, -4, "right"), (-6, 8, "right"), (6, -11, "left"), (6, -4, "left"),
+               (-6, 4, "right"), (6, -11, "left")],
+        animal=[(6, -3, "left"), (6, -8, "left"), (-6, 6, "right"), (6, -9, "left"),
+                (6, -8, "left"), (-6, 5, "right")],
+    )  # fmt: skip
+    for group, marker, color in (("animal", "o", "tab:brown"), ("robot", "s", "tab:blue")):
+        sel = np.flatnonzero(bodies.group == group)
+        ax.scatter(bodies.mass_kg[sel], bodies.leg_length_m[sel], marker=marker, color=color,
+                   s=36, label=f"{group}s ({len(sel)})", zorder=3)  # fmt: skip
+        for rank, i in enumerate(sel[np.argsort(bodies.mass_kg[sel])]):
+            dx, dy, ha = offsets[group][rank % len(offsets[group])]
+            ax.annotate(bodies.id[i], (bodies.mass_kg[i], bodies.leg_length_m[i]), xytext=(dx, dy),
+                        textcoords="offset points", fontsize=7, color=color, ha=ha)  # fmt: skip
+    ms = np.geomspace(bodies.mass_kg.min() / 2, bodies.mass_kg.max() * 2, 50)
+    styles = {"rho_all": ("-", "k", "all"), "rho_animals": ("-.", "tab:brown", "animals"),
+              "rho_robots": (":", "tab:blue", "robots")}  # fmt: skip
+    for name, (style, color, label) in styles.items():
+        if name in report.names:
+            fit = report[name]
+            ax.plot(ms, np.cbrt(ms / fit.factor), ls=style, color=color, lw=1.5,
+                    label=f"fit {label}: ρ = {fit.factor:.0f} kg/m³ (n {fit.n}, ×/÷{fit.scatter:.2f})")  # fmt: skip
+    ax.plot(ms, np.cbrt(ms / PAPER_BODY_DENSITY), "r--", lw=2,
+            label=f"paper: ρ = {PAPER_BODY_DENSITY} kg/m³")  # fmt: skip
+    ax.set(xscale="log", yscale="log", xlabel="body mass m (kg)", ylabel="leg length $l_0$ (m)",
+           title=r"Fig. 13: $m = \rho\, l_0^3$")  # fmt: skip
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    return fig
+
+
+def fig14_gear_mass(pairs: DrivePairs | None = None, report: FitReport | None = None) -> Figure:
+    """Unit mass increase m_g / m_m vs reduction over compatible pairs, eq. (54)."""
+    pairs = combine() if pairs is None else pairs
+    report = _report(report)
+    ref, exp = report["gear_mass_ref"], report["gear_mass_exp"]
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    ax.scatter(pairs.reduction, pairs.unit_mass_increase, s=3, alpha=0.05, color="tab:blue",
+               rasterized=True, label=f"compatible maxon pairs ({len(pairs)})")  # fmt: skip
+    # median per stage count, to show the trend under the cloud
+    for n in np.unique(pairs.stages):
+        sel = pairs.stages == n
+        ax.plot(np.median(pairs.reduction[sel]), np.median(pairs.unit_mass_increase[sel]), "o",
+                color="navy", ms=7, mec="w", label="median per stage count" if n == 1 else None)  # fmt: skip
+    gs = np.geomspace(pairs.reduction.min(), pairs.reduction.max(), 100)
+    ax.plot(gs, (gs / ref.factor) ** exp.factor, "k-", lw=2,
+            label=f"refit $(g_p/{ref.factor:.4g})^{{{exp.factor:.3f}}}$ (R²log {exp.r2_log:.2f})")  # fmt: skip
+    ax.plot(gs, (gs / ref.paper) ** exp.paper, "r--", lw=2, label="paper $(g_p/124.6)^{1/5}$")
+    ax.set(xscale="log", yscale="log", xlabel="reduction ratio $g_p$",
+           ylabel="unit mass increase $m_g / m_m$",
+           title="Fig. 14: gearhead mass relative to motor mass, eq. (54)")  # fmt: skip
+    ax.grid(True, which="both", alpha=0.3)
+    legend = ax.legend(fontsize=8, loc="upper left")
+    legend.legend_handles[0].set_alpha(1.0)
+    return fig
+
+
+def _design_map(
+    quantity: str,
+    hip_torque: float,
+    hip_speed: float,
+    *,
+    target_mass: float,
+    factors: ScalingFactors | str,
+    rho: float,
+    pairs: DrivePairs | None,
+    limits: str,
+    size_range: tuple[float, float] | None,
+    reduction_range: tuple[float, float] | None,
+    n: int,
+) -> Figure:
+    f = get_factors(factors)
+    pairs = combine() if pairs is None else pairs
+    if size_range is None:
+        size_range = (pairs.motor_size_m.min() / 1.2, pairs.motor_size_m.max() * 1.2)
+    if reduction_range is None:
+        reduction_range = (1.0, pairs.reduction.max() * 1.2)
+    s = np.geomspace(*size_range, n)
+    gp = np.geomspace(*reduction_range, n)
+    S, GP = np.meshgrid(s, gp)
+    # r, p, j do not enter M or m_p; any valid values will do
+    common = dict(hip_torque=hip_torque, hip_speed=hip_speed, r=20.0, p=0.75, j=1.0, rho=rho)
+    cont = size(target_mass, f.rho_m * S**3, S, GP, factors=f, **common)
+    disc = size_pairs(pairs, target_mass, factors=f, limits=limits, **common)
+    if quantity == "mass_ratio":
+        zc, zd, label = cont.mass_ratio, disc.mass_ratio, "max mass ratio M"
+        good_c, good_d = zc > 0, zd > 0
+        norm = LogNorm(vmin=max(np.nanmin(zc), 1.0), vmax=np.nanmax(zc))
+    else:
+        # above the target mass only where the speed limit made the robot heavier (eq. 49)
+        zc, zd, label = cont.payload, disc.payload, "max payload $m_p$ (kg)"
+        good_c, good_d = zc >= 0, zd >= 0
+        norm = Normalize(vmin=0.0, vmax=target_mass)
+    bad_c = (cont.payload < 0) & np.isfinite(zc)
+    fig = Figure(figsize=(11, 4.6), layout="constrained")
+    left, right = fig.subplots(1, 2, sharex=True, sharey=True)
+    mesh = left.pcolormesh(S * 1e3, GP, np.where(good_c & ~bad_c, zc, np.nan), norm=norm,
+                           cmap="viridis", shading="auto")  # fmt: skip
+    left.contourf(S * 1e3, GP, bad_c.astype(float), levels=[0.5, 1.5], colors="none",
+                  hatches=["///"])  # fmt: skip
+    for flag, color, text in ((cont.speed_limited, "orange", "gearhead speed"),
+                              (cont.thermal_limited, "r", "thermal")):  # fmt: skip
+        if flag.any() and not flag.all():
+            left.contour(S * 1e3, GP, flag.astype(float), levels=[0.5], colors=color,
+                         linewidths=1.5)  # fmt: skip
+            left.plot([], [], color=color, label=f"{text} limit boundary")
+    left.plot([], [], " ", label="hatched: payload < 0")
+    left.set_title(f"continuous: $m_m = \\rho_m s_m^3$, {f.name} factors")
+    ok = good_d & (disc.payload >= 0)
+    right.scatter(pairs.motor_size_m[~ok] * 1e3, pairs.reduction[~ok], s=8, marker="x",
+                  color="0.6", label=f"payload < 0 ({(~ok).sum()})")  # fmt: skip
+    right.scatter(pairs.motor_size_m[ok] * 1e3, pairs.reduction[ok], c=zd[ok], norm=norm,
+                  cmap="viridis", s=14, edgecolors="k", linewidths=0.2,
+                  label=f"feasible pairs ({ok.sum()})")  # fmt: skip
+    right.set_title(f"catalogue pairs ({len(pairs)}), limits from {limits}")
+    for ax in (left, right):
+        ax.set(xscale="log", yscale="log", xlabel="motor size $s_m$ (mm)",
+               xlim=np.array(size_range) * 1e3, ylim=reduction_range)  # fmt: skip
+        _plain_log(ax.xaxis)
+        ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    left.set_ylabel("reduction $g_p$")
+    extend = "max" if quantity == "payload" else "neither"
+    fig.colorbar(mesh, ax=[left, right], label=label, extend=extend)
+    fig.suptitle(f"m = {target_mass:g} kg, τ* = {hip_torque:g}, ω* = {hip_speed:g}, "
+                 f"ρ = {rho:g} kg/m³")  # fmt: skip
+    return fig
+
+
+def fig15_mass_ratio(hip_torque: float, hip_speed: float, **kwargs) -> Figure:
+    """Fig. 15: max mass ratio over motor size x reduction (continuous map and catalogue pairs).
+
+    Keywords: ``target_mass`` (10 kg), ``factors`` ("paper"), ``rho`` (224.2), ``pairs``
+    (compatible shipped pairs), ``limits`` ("factors" | "catalogue"), ``size_range`` (m) and
+    ``reduction_range`` (default: the pairs' span), ``n`` (grid points per axis). The payload
+    colour scale stops at the target mass: larger payloads occur only where the gearhead speed
+    limit lengthened the legs and eq. (49) made the robot heavier than the target."""
+    return _design_map("mass_ratio", hip_torque, hip_speed, **_map_defaults(kwargs))
+
+
+def fig16_payload(hip_torque: float, hip_speed: float, **kwargs) -> Figure:
+    """Fig. 16: payload over motor size x reduction (continuous map and catalogue pairs);
+    keywords as :func:`fig15_mass_ratio`."""
+    return _design_map("payload", hip_torque, hip_speed, **_map_defaults(kwargs))
+
+
+def _map_defaults(kwargs: dict) -> dict:
+    d = dict(target_mass=10.0, factors="paper", rho=PAPER_BODY_DENSITY, pairs=None,
+             limits="factors", size_range=None, reduction_range=None, n=200)  # fmt: skip
+    unknown = set(kwargs) - set(d)
+    if unknown:
+        raise TypeError(f"unknown keyword(s) {', '.join(sorted(unknown))}; allowed: {', '.join(d)}")
+    d.update(kwargs)
+    return d
+
+
+def plot_motor_load(points, froude=None, *, title: str | None = None) -> Figure:
+    """Dimensionless load points under the universal motor line speed + torque = 1 (Fig. 12).
+
+    ``points``: a :class:`MotorLoad`, a pair ``(speed_terms, torque_terms)`` or an (n, 2) array of
+    (speed term, torque term); ``froude`` colours the points (colorbar)."""
+    if isinstance(points, MotorLoad):
+        speed, torque = np.ravel(points.speed_term), np.ravel(points.torque_term)
+    else:
+        arr = np.asarray(points, dtype=float)
+        if arr.ndim == 2 and arr.shape[1] == 2 and arr.shape[0] != 2:
+            arr = arr.T
+        speed, torque = np.ravel(arr[0]), np.ravel(arr[1])
+    fig = Figure(figsize=(5.6, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    top = max(1.1, float(np.nanmax(np.r_[speed, torque], initial=0)) * 1.1)
+    ax.fill_between([0, 1], [1, 0], color="tab:green", alpha=0.08, label="feasible")
+    ax.plot([0, 1], [1, 0], "k-", lw=2, label="universal motor curve: speed + torque = 1")
+    if froude is None:
+        ax.scatter(torque, speed, s=30, color="tab:blue", edgecolors="k", zorder=3)
+    else:
+        sc = ax.scatter(torque, speed, c=np.ravel(froude), cmap="plasma", s=30, edgecolors="k",
+                        zorder=3)  # fmt: skip
+        fig.colorbar(sc, ax=ax, label="Froude number Fr")
+    ax.set(xlim=(0, top), ylim=(0, top), aspect="equal",
+           xlabel=r"torque term $M L \tau^* / (i_g n_g \tau^*_{stall})$",
+           ylabel=r"speed term $i_g \omega^* / (\omega^*_o \sqrt{L})$",
+           title=title or "Universal motor-load curve, eq. (46)")  # fmt: skip
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    return fig
