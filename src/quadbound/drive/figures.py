@@ -12,8 +12,14 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-from .catalogue import BodyCatalogue, GearheadCatalogue, MotorCatalogue, load_bodies
-from .catalogue import load_gearheads, load_motors
+from .catalogue import (
+    BodyCatalogue,
+    GearheadCatalogue,
+    MotorCatalogue,
+    load_bodies,
+    load_gearheads,
+    load_motors,
+)
 from .factors import ScalingFactors, get_factors
 from .motor_load import MotorLoad
 from .pairs import DrivePairs, combine
@@ -120,8 +126,8 @@ def fig13_body_density(
     for name, (style, color, label) in styles.items():
         if name in report.names:
             fit = report[name]
-            ax.plot(ms, np.cbrt(ms / fit.factor), ls=style, color=color, lw=1.5,
-                    label=f"fit {label}: ρ = {fit.factor:.0f} kg/m³ (n {fit.n}, ×/÷{fit.scatter:.2f})")  # fmt: skip
+            text = f"fit {label}: ρ = {fit.factor:.0f} kg/m³ (n {fit.n}, ×/÷{fit.scatter:.2f})"
+            ax.plot(ms, np.cbrt(ms / fit.factor), ls=style, color=color, lw=1.5, label=text)
     ax.plot(ms, np.cbrt(ms / PAPER_BODY_DENSITY), "r--", lw=2,
             label=f"paper: ρ = {PAPER_BODY_DENSITY} kg/m³")  # fmt: skip
     ax.set(xscale="log", yscale="log", xlabel="body mass m (kg)", ylabel="leg length $l_0$ (m)",
@@ -143,11 +149,12 @@ def fig14_gear_mass(pairs: DrivePairs | None = None, report: FitReport | None = 
     # median per stage count, to show the trend under the cloud
     for n in np.unique(pairs.stages):
         sel = pairs.stages == n
+        label = "median per stage count" if n == pairs.stages.min() else None
         ax.plot(np.median(pairs.reduction[sel]), np.median(pairs.unit_mass_increase[sel]), "o",
-                color="navy", ms=7, mec="w", label="median per stage count" if n == 1 else None)  # fmt: skip
+                color="navy", ms=7, mec="w", label=label)  # fmt: skip
     gs = np.geomspace(pairs.reduction.min(), pairs.reduction.max(), 100)
-    ax.plot(gs, (gs / ref.factor) ** exp.factor, "k-", lw=2,
-            label=f"refit $(g_p/{ref.factor:.4g})^{{{exp.factor:.3f}}}$ (R²log {exp.r2_log:.2f})")  # fmt: skip
+    text = f"refit $(g_p/{ref.factor:.4g})^{{{exp.factor:.3f}}}$ (R²log {exp.r2_log:.2f})"
+    ax.plot(gs, (gs / ref.factor) ** exp.factor, "k-", lw=2, label=text)
     ax.plot(gs, (gs / ref.paper) ** exp.paper, "r--", lw=2, label="paper $(g_p/124.6)^{1/5}$")
     ax.set(xscale="log", yscale="log", xlabel="reduction ratio $g_p$",
            ylabel="unit mass increase $m_g / m_m$",

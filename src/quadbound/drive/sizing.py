@@ -309,6 +309,8 @@ def size_drive(
                         p=p, j=j, factors=factors, limits=limits, rho=rho, g=g)  # fmt: skip
     if scalar and result.shape == (1,):
         values = {fl.name: getattr(result, fl.name) for fl in fields(result)}
-        values = {k: (np.asarray(v[0]) if isinstance(v, np.ndarray) else v) for k, v in values.items()}
+        values = {
+            k: (np.asarray(v[0]) if isinstance(v, np.ndarray) else v) for k, v in values.items()
+        }
         return Sizing(**values)
     return result

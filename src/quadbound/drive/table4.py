@@ -77,8 +77,8 @@ class Table4Check:
     def to_xarray(self) -> xarray.Dataset:
         import xarray as xr
 
-        cols = {k: ("entry", [getattr(e, k) for e in self.entries])
-                for k in ("symbol", "unit", "printed", "computed", "consistent", "reason")}  # fmt: skip
+        keys = ("symbol", "unit", "printed", "computed", "consistent", "reason")
+        cols = {k: ("entry", [getattr(e, k) for e in self.entries]) for k in keys}
         return xr.Dataset(cols, coords={"entry": [e.parameter for e in self.entries]},
                           attrs={"binding_limit": self.binding_limit})  # fmt: skip
 

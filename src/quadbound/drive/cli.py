@@ -1,0 +1,260 @@
+"""``quadbound drives ...``: list the catalogues, fit the scaling laws, draw the drive figures.
+
+Thin: parse, call the library, print. Bad input gives a one-line ``error: ...`` on stderr and
+exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from quadbound.errors import ParameterError
+
+from .catalogue import load_actuators, load_bodies, load_gearheads, load_motors
+
+app = typer.Typer(
+    help="Electric drives: motor and gearhead catalogues, scaling-law fits, drive figures.",
+    no_args_is_help=True,
+    add_completion=False,
+)
+console = Console()
+KINDS = ("motors", "gearheads", "actuators", "bodies")
+MotorsOption = Annotated[Path | None, typer.Option("--motors", help="your motor catalogue (CSV)")]
+GearheadsOption = Annotated[
+    Path | None, typer.Option("--gearheads", help="your gearhead catalogue (CSV)")
+]
+
+
+def _friendly(func):
+    """Turn expected errors into a one-line message and exit code 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except (ParameterError, OSError) as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(2) from None
+
+    return wrapper
+
+
+def _catalogues(motors: Path | None, gearheads: Path | None) -> dict:
+    return dict(motors=load_motors(motors), gearheads=load_gearheads(gearheads),
+                actuators=load_actuators(), bodies=load_bodies())  # fmt: skip
+
+
+def _range(values: np.ndarray, scale: float = 1.0, fmt: str = ".3g") -> str:
+    v = values[np.isfinite(values)] * scale
+    return "-" if v.size == 0 else f"{v.min():{fmt}} - {v.max():{fmt}}"
+
+
+def _summary(cats: dict, kinds) -> Table:
+    table = Table(title="drive catalogues (quadbound/drive/data, see PROVENANCE.md)")
+    for c in ("catalogue", "manufacturer", "rows", "series", "mass (g)", "size s_m (mm)"):
+        table.add_column(c, justify="right" if c in ("rows", "series") else "left")
+    for kind in kinds:
+        cat = cats[kind]
+        groups = cat.manufacturer if hasattr(cat, "manufacturer") else cat.group
+        for name in np.unique(groups):
+            sub = cat.take(groups == name)
+            series = len(np.unique(sub.series)) if hasattr(sub, "series") else len(sub)
+            size = _range(sub.size_m, 1e3) if hasattr(sub, "size_m") else "-"
+            table.add_row(kind, name or "?", str(len(sub)), str(series),
+                          _range(sub.mass_kg, 1e3), size)  # fmt: skip
+    return table
+
+
+def _series_table(kind: str, cat) -> Table:
+    table = Table(title=f"{kind}: per series")
+    for c in ("manufacturer", "series", "rows", "mass (g)", "size s_m (mm)"):
+        table.add_column(c)
+    keys = sorted(set(zip(cat.manufacturer, cat.series, strict=True)))
+    for maker, series in keys:
+        sub = cat.take((cat.manufacturer == maker) & (cat.series == series))
+        table.add_row(maker, series, str(len(sub)), _range(sub.mass_kg, 1e3),
+                      _range(sub.size_m, 1e3))  # fmt: skip
+    return table
+
+
+MOTOR_COLUMNS = (("id", "id", 1, "s"), ("series", "series", 1, "s"), ("mass_kg", "mass g", 1e3,
+                 ".4g"), ("size_m", "s_m mm", 1e3, ".4g"), ("size_source", "s_m from", 1, "s"),
+                 ("stall_torque_Nm", "stall mNm", 1e3, ".4g"),
+                 ("max_cont_torque_Nm", "cont mNm", 1e3, ".4g"),
+                 ("no_load_speed_rad_s", "no-load rpm", 30 / np.pi, ".5g"))  # fmt: skip
+GEAR_COLUMNS = (("id", "id", 1, "s"), ("series", "series", 1, "s"), ("version", "version", 1,
+                "s"), ("reduction", "ratio", 1, ".4g"), ("stages", "N", 1, "d"),
+                ("efficiency", "eff %", 100, ".3g"), ("mass_kg", "mass g", 1e3, ".4g"),
+                ("max_cont_torque_Nm", "cont Nm", 1, ".3g"),
+                ("max_input_speed_rad_s", "max in rpm", 30 / np.pi, ".5g"))  # fmt: skip
+
+
+def _rows_table(title: str, cat, columns, limit: int) -> Table:
+    table = Table(
+        title=f"{title} ({len(cat)} rows{', first ' + str(limit) if len(cat) > limit else ''})"
+    )
+    for _, head, _, _ in columns:
+        table.add_column(head)
+    for i in range(min(len(cat), limit)):
+        cells = []
+        for name, _, scale, fmt in columns:
+            v = getattr(cat, name)[i]
+            if fmt == "s":
+                cells.append(str(v))
+            elif fmt == "d":
+                cells.append(str(int(v)))
+            else:
+                cells.append("-" if not np.isfinite(v) else format(v * scale, fmt))
+        table.add_row(*cells)
+    return table
+
+
+def _match(cat, text: str) -> np.ndarray:
+    t = text.lower()
+    mask = np.zeros(len(cat), dtype=bool)
+    for name in ("manufacturer", "series", "gear_type", "id"):
+        if hasattr(cat, name):
+            col = np.char.lower(getattr(cat, name).astype(str))
+            mask |= (col == t) | np.char.startswith(col, t)
+    return mask
+
+
+@app.command("list")
+@_friendly
+def list_(
+    family: Annotated[
+        str | None,
+        typer.Option(
+            "--family",
+            "-f",
+            help="a catalogue (motors, gearheads, actuators, bodies) or a manufacturer, series or "
+            "gear type prefix: maxon, faulhaber, tmotor, 'EC-max 30', GPX, 'GP 32'",
+        ),
+    ] = None,
+    motors: MotorsOption = None,
+    gearheads: GearheadsOption = None,
+    limit: Annotated[int, typer.Option("--limit", min=1, help="rows to show")] = 40,
+) -> None:
+    """Show what the catalogues hold (summary, per series, or matching rows)."""  # fmt: skip
+    cats = _catalogues(motors, gearheads)
+    if family is None:
+        console.print(_summary(cats, KINDS))
+        return
+    if family.lower() in KINDS:
+        kind = family.lower()
+        if kind in ("motors", "gearheads"):
+            console.print(_series_table(kind, cats[kind]))
+        else:
+            console.print(_summary(cats, [kind]))
+        return
+    shown = 0
+    for kind, columns in (("motors", MOTOR_COLUMNS), ("gearheads", GEAR_COLUMNS)):
+        sub = cats[kind].take(_match(cats[kind], family))
+        if len(sub):
+            console.print(_rows_table(f"{kind} matching {family!r}", sub, columns, limit))
+            shown += 1
+    if not shown:
+        makers = sorted(set(cats["motors"].manufacturer) | set(cats["gearheads"].manufacturer))
+        raise ParameterError(
+            f"--family {family!r} matches no catalogue, manufacturer, series or gear type "
+            f"(catalogues: {', '.join(KINDS)}; manufacturers: {', '.join(makers)})"
+        )
+
+
+def _out_dir(out: Path) -> Path:
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+@app.command("fit")
+@_friendly
+def fit(
+    out: Annotated[
+        Path | None, typer.Option("--out", help="draw Figs. 10, 11, 13, 14 here")
+    ] = None,
+    motors: MotorsOption = None,
+    gearheads: GearheadsOption = None,
+) -> None:
+    """Fit the scaling laws (log-space least squares) and print them beside the paper's."""
+    from .scaling import fit_report, shipped_fit_report
+
+    if motors is None and gearheads is None:
+        report = shipped_fit_report()
+    else:
+        report = fit_report(load_motors(motors) if motors else None, load_gearheads(gearheads))
+    table = Table(title="scaling factors: refit vs paper (Table 3, eq. 54, Fig. 13)")
+    for c in ("factor", "law", "refit", "95% CI", "paper", "refit/paper", "R² log", "n",
+              "scatter ×/÷"):  # fmt: skip
+        table.add_column(c, justify="left" if c in ("factor", "law") else "right")
+    for f in report.fits:
+        table.add_row(f.name, f.law, f"{f.factor:.4g}", f"{f.ci95_low:.4g} - {f.ci95_high:.4g}",
+                      f"{f.paper:.4g}", f"{f.ratio_to_paper:.3g}", f"{f.r2_log:.3f}", str(f.n),
+                      f"{f.scatter:.3g}")  # fmt: skip
+    console.print(table)
+    if out is not None:
+        from . import figures
+
+        out = _out_dir(out)
+        drawn = dict(
+            fig10_stall_torque=figures.fig10_stall_torque(
+                load_motors(motors) if motors else None, report),
+            fig11_gearhead_speed=figures.fig11_gearhead_speed(
+                load_gearheads(gearheads) if gearheads else None, report),
+            fig13_body_density=figures.fig13_body_density(None, report),
+            fig14_gear_mass=figures.fig14_gear_mass(None, report),
+        )  # fmt: skip
+        for name, fig in drawn.items():
+            fig.savefig(out / f"{name}.png", dpi=120)
+            console.print(f"wrote {out / (name + '.png')}")
+
+
+@app.command("maps")
+@_friendly
+def maps(
+    hip_torque: Annotated[float, typer.Option("--hip-torque", help="tau* per physical hip")],
+    hip_speed: Annotated[float, typer.Option("--hip-speed", help="omega* per physical hip")],
+    out: Annotated[Path, typer.Option("--out", help="folder for fig15/fig16 PNGs")],
+    target_mass: Annotated[float, typer.Option(help="robot mass m (kg)")] = 10.0,
+    factors: Annotated[str, typer.Option(help="paper | refit")] = "paper",
+    limits: Annotated[str, typer.Option(help="factors | catalogue (pairs)")] = "factors",
+    rho: Annotated[float, typer.Option(help="robot equivalent density (kg/m^3)")] = 224.2,
+) -> None:
+    """Draw Figs. 15 and 16 (max mass ratio, payload) for a hip demand."""
+    from quadbound.errors import check_positive
+
+    from . import figures
+
+    check_positive("--hip-torque", hip_torque, allow_zero=True)
+    check_positive("--hip-speed", hip_speed, allow_zero=True)
+    check_positive("--target-mass", target_mass)
+    out = _out_dir(out)
+    kw = dict(target_mass=target_mass, factors=factors, limits=limits, rho=rho)
+    for name, func in (("fig15_mass_ratio", figures.fig15_mass_ratio),
+                       ("fig16_payload", figures.fig16_payload)):  # fmt: skip
+        func(hip_torque, hip_speed, **kw).savefig(out / f"{name}.png", dpi=120)
+        console.print(f"wrote {out / (name + '.png')}")
+
+
+@app.command("check-table4")
+@_friendly
+def check_table4_cmd() -> None:
+    """Re-derive the paper's Table 4 and flag the inconsistent entries (NOTES item 9)."""
+    from .table4 import check_table4
+
+    check = check_table4()
+    table = Table(title=f"Table 4 check (limits binding: {check.binding_limit})")
+    for c in ("entry", "printed", "computed", "verdict", "reason"):
+        table.add_column(c)
+    for e in check.entries:
+        verdict = "[green]consistent[/]" if e.consistent else "[red]inconsistent[/]"
+        table.add_row(e.parameter, f"{e.printed:.4g}", f"{e.computed:.4g}", verdict, e.reason)
+    console.print(table)
