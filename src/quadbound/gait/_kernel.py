@@ -346,6 +346,9 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     for k in range(8):
         ev[k] = 0
     _event_candidates(s, par, gtd, legs, toe, g_old)
+    # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
+    # loaded, or a short compression could hide inside the step; shrink it until it does
+    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
     t = 0.0
     steps = 0
     rejected = False
@@ -360,9 +363,18 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
             if h < 1e-14:
                 return STEP_TOO_SMALL, t, h, steps
             continue
+        _event_candidates(ynew, par, gtd, legs, toe, g_new)
+        if fresh:
+            if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
+                g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
+            ):
+                h *= 0.25
+                if h < 1e-12:
+                    return TOUCHDOWN_EXTENDING, t, h, steps
+                continue
+            fresh = False
         steps += 1
         crossed = False
-        _event_candidates(ynew, par, gtd, legs, toe, g_new)
         for k in range(8):
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
@@ -494,9 +506,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
         return RECORD_FULL, nph, h
     while True:
         if not (contact[0] or contact[1]):
-            status, dt, mask, is_apex = _flight(
-                s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24]
-            )
+            status, dt, mask, is_apex = _flight(s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24])
             t += dt
             if status != OK:
                 return status, nph, h
@@ -554,7 +564,9 @@ def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, s
         s[Y], s[TH], s[XD], s[THD] = apex[e, 0], apex[e, 1], apex[e, 2], apex[e, 3]
         pe = par[e]
         h0 = initial_step(pe)
-        st, k, _ = run_stride(s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, out_info[e], phases[e])
+        st, k, _ = run_stride(
+            s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, out_info[e], phases[e]
+        )
         status[e] = st
         nph[e] = k
         out_apex[e, 0], out_apex[e, 1], out_apex[e, 2], out_apex[e, 3] = s[Y], s[TH], s[XD], s[THD]

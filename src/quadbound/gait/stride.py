@@ -16,9 +16,10 @@ from ..model.params import Shape
 from . import _kernel as k
 from .status import PHASE_NAMES, StrideStatus, phase_string
 
-# Default integration tolerances: the map then agrees with a tight (1e-11) reference to ~1e-9.
-RTOL = 1e-10
-ATOL = 1e-10
+# Default integration tolerances: the map then agrees with a tight (1e-11) scipy reference to
+# about 2e-9 over the paper's ranges (tests/gait/test_stride.py); 1e-10 still gives < 1e-8.
+RTOL = 3e-11
+ATOL = 3e-11
 
 APEX_NAMES = ("y", "theta", "xdot", "thetadot")
 
@@ -130,8 +131,11 @@ def stride_map(
     if not isinstance(shape, Shape):
         raise ParameterError(f"shape = {shape!r} is invalid: it must be a quadbound.Shape")
     _check_tolerance(rtol, atol)
-    arrays = np.broadcast_arrays(*(np.asarray(a, float) for a in (y, theta, xdot, thetadot)),
-                                 np.asarray(gamma_back, float), np.asarray(gamma_front, float))
+    arrays = np.broadcast_arrays(
+        *(np.asarray(a, float) for a in (y, theta, xdot, thetadot)),
+        np.asarray(gamma_back, float),
+        np.asarray(gamma_front, float),
+    )
     out_shape = arrays[0].shape
     flat = [a.reshape(-1) for a in arrays]
     apex = np.stack(flat[:4], axis=1)
@@ -142,7 +146,10 @@ def stride_map(
     def legwise(i):
         return info[:, i : i + 2].reshape(*out_shape, 2)
 
-    names = np.array([phase_string(p, n) if s == k.OK else "" for p, n, s in zip(phases, nph, status)], dtype=object)
+    names = np.array(
+        [phase_string(p, n) if s == k.OK else "" for p, n, s in zip(phases, nph, status)],
+        dtype=object,
+    )
     return StrideResult(
         *(out[:, q].reshape(out_shape) for q in range(4)),
         stride_time=info[:, k.I_TIME].reshape(out_shape),
@@ -243,12 +250,18 @@ def simulate(
     gtd = np.array([gamma_back, gamma_front], float)
     capacity = int(strides * 20.0 / dt) + 16
     while True:
-        rec = (np.empty(capacity), np.empty((capacity, dyn.N_FULL)), np.empty(capacity, np.int8),
-               np.zeros(1, np.int64))
+        rec = (
+            np.empty(capacity),
+            np.empty((capacity, dyn.N_FULL)),
+            np.empty(capacity, np.int8),
+            np.zeros(1, np.int64),
+        )
         info = np.full((strides, k.N_INFO), np.nan)
         phases = np.zeros((strides, k.MAX_PHASES), np.int8)
         nph = np.zeros(strides, np.int64)
-        status, done = k.simulate_strides(par, apex, gtd, strides, rtol, atol, dt, rec, info, phases, nph)
+        status, done = k.simulate_strides(
+            par, apex, gtd, strides, rtol, atol, dt, rec, info, phases, nph
+        )
         if status != k.RECORD_FULL:
             break
         capacity *= 4
@@ -308,5 +321,7 @@ def _legs(state, phase, toe, shape, gtd):
 def _energy(state, length, phase, shape):
     stance = np.stack([(phase >> i) & 1 == 1 for i in range(2)], axis=1)
     spring = np.where(stance, 0.5 * shape.r * (1.0 - length) ** 2, 0.0).sum(axis=1)
-    kinetic = 0.5 * (state[:, 3] ** 2 + state[:, 4] ** 2) + 0.5 * shape.j * shape.p**2 * state[:, 5] ** 2
+    kinetic = (
+        0.5 * (state[:, 3] ** 2 + state[:, 4] ** 2) + 0.5 * shape.j * shape.p**2 * state[:, 5] ** 2
+    )
     return kinetic + state[:, 1] + spring
