@@ -16,7 +16,10 @@ N_REFERENCE = 360
 def _batch(inputs, **kw):
     """Run the compiled map on a dict of per-element inputs (shapes may differ per element)."""
     par = np.stack(
-        [dyn.pack_parameters(r, p, j) for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"])]
+        [
+            dyn.pack_parameters(r, p, j)
+            for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
+        ]
     )
     apex = np.stack([inputs[k] for k in ("y", "theta", "xdot", "thetadot")], axis=1)
     gtd = np.stack([inputs["gamma_back"], inputs["gamma_front"]], axis=1)

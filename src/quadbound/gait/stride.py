@@ -147,7 +147,10 @@ def stride_map(
         return info[:, i : i + 2].reshape(*out_shape, 2)
 
     names = np.array(
-        [phase_string(p, n) if s == k.OK else "" for p, n, s in zip(phases, nph, status)],
+        [
+            phase_string(p, n) if s == k.OK else ""
+            for p, n, s in zip(phases, nph, status, strict=True)
+        ],
         dtype=object,
     )
     return StrideResult(
