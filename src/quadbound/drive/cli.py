@@ -24,7 +24,13 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
 )
-console = Console()
+
+
+def console() -> Console:
+    """A console made per call, so that the terminal width (COLUMNS) is read when printing."""
+    return Console()
+
+
 KINDS = ("motors", "gearheads", "actuators", "bodies")
 MotorsOption = Annotated[Path | None, typer.Option("--motors", help="your motor catalogue (CSV)")]
 GearheadsOption = Annotated[
@@ -145,20 +151,20 @@ def list_(
     """Show what the catalogues hold (summary, per series, or matching rows)."""  # fmt: skip
     cats = _catalogues(motors, gearheads)
     if family is None:
-        console.print(_summary(cats, KINDS))
+        console().print(_summary(cats, KINDS))
         return
     if family.lower() in KINDS:
         kind = family.lower()
         if kind in ("motors", "gearheads"):
-            console.print(_series_table(kind, cats[kind]))
+            console().print(_series_table(kind, cats[kind]))
         else:
-            console.print(_summary(cats, [kind]))
+            console().print(_summary(cats, [kind]))
         return
     shown = 0
     for kind, columns in (("motors", MOTOR_COLUMNS), ("gearheads", GEAR_COLUMNS)):
         sub = cats[kind].take(_match(cats[kind], family))
         if len(sub):
-            console.print(_rows_table(f"{kind} matching {family!r}", sub, columns, limit))
+            console().print(_rows_table(f"{kind} matching {family!r}", sub, columns, limit))
             shown += 1
     if not shown:
         makers = sorted(set(cats["motors"].manufacturer) | set(cats["gearheads"].manufacturer))
@@ -187,6 +193,7 @@ def fit(
     """Fit the scaling laws (log-space least squares) and print them beside the paper's."""
     from .scaling import fit_report, shipped_fit_report
 
+    out = None if out is None else _out_dir(out)  # refuse a bad --out before any work
     if motors is None and gearheads is None:
         report = shipped_fit_report()
     else:
@@ -199,11 +206,10 @@ def fit(
         table.add_row(f.name, f.law, f"{f.factor:.4g}", f"{f.ci95_low:.4g} - {f.ci95_high:.4g}",
                       f"{f.paper:.4g}", f"{f.ratio_to_paper:.3g}", f"{f.r2_log:.3f}", str(f.n),
                       f"{f.scatter:.3g}")  # fmt: skip
-    console.print(table)
+    console().print(table)
     if out is not None:
         from . import figures
 
-        out = _out_dir(out)
         drawn = dict(
             fig10_stall_torque=figures.fig10_stall_torque(
                 load_motors(motors) if motors else None, report),
@@ -214,7 +220,7 @@ def fit(
         )  # fmt: skip
         for name, fig in drawn.items():
             fig.savefig(out / f"{name}.png", dpi=120)
-            console.print(f"wrote {out / (name + '.png')}")
+            console().print(f"wrote {out / (name + '.png')}")
 
 
 @app.command("maps")
@@ -241,7 +247,7 @@ def maps(
     for name, func in (("fig15_mass_ratio", figures.fig15_mass_ratio),
                        ("fig16_payload", figures.fig16_payload)):  # fmt: skip
         func(hip_torque, hip_speed, **kw).savefig(out / f"{name}.png", dpi=120)
-        console.print(f"wrote {out / (name + '.png')}")
+        console().print(f"wrote {out / (name + '.png')}")
 
 
 @app.command("check-table4")
@@ -257,4 +263,4 @@ def check_table4_cmd() -> None:
     for e in check.entries:
         verdict = "[green]consistent[/]" if e.consistent else "[red]inconsistent[/]"
         table.add_row(e.parameter, f"{e.printed:.4g}", f"{e.computed:.4g}", verdict, e.reason)
-    console.print(table)
+    console().print(table)

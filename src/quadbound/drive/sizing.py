@@ -64,7 +64,7 @@ def _array(name: str, value, *, allow_zero: bool = False, fraction: bool = False
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
         where = f" (at index {idx if len(idx) > 1 else idx[0]})" if x.ndim else ""
-        raise ParameterError(f"{name} = {x[idx]!r}{where} is invalid: it must be {allowed}")
+        raise ParameterError(f"{name} = {x[idx].item()!r}{where} is invalid: it must be {allowed}")
     return x
 
 
