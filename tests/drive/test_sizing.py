@@ -239,3 +239,17 @@ def test_motor_load_broadcasts_and_reports_infeasible():
     assert load.value.shape == (2,)
     assert load.feasible.tolist() == [True, False]
     assert set(load.to_dict()) == {"speed_term", "torque_term", "value", "feasible"}
+
+
+def test_result_is_frozen_and_does_not_alias_inputs():
+    s = np.array([0.02, 0.03])
+    res = size(10.0, 5282 * s**3, s, 43.0, **SHAPE, **SMALL)
+    s[:] = 1.0
+    assert res.motor_size.tolist() == [0.02, 0.03]
+    with pytest.raises(ValueError):
+        res.payload[0] = 0.0
+    with pytest.raises(AttributeError):
+        res.payload = res.payload
+    ds = res.to_xarray()
+    assert ds["limit_code"].attrs["flag_meanings"].split() == list(LIMITS)
+    assert ds["target_mass"].shape == (2,)

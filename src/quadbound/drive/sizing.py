@@ -52,7 +52,7 @@ LIMITS = ("none", "gearhead_speed", "thermal", "gearhead_speed+thermal", "payloa
 def _array(name: str, value, *, allow_zero: bool = False, fraction: bool = False) -> np.ndarray:
     """``value`` as a float array, refusing non-finite / non-positive entries by name and index."""
     try:
-        x = np.asarray(value, dtype=float)
+        x = np.array(value, dtype=float)  # a copy: results never alias the caller's arrays
     except (TypeError, ValueError):
         raise ParameterError(f"{name} = {value!r} is not a number (or array of numbers)") from None
     if fraction:
@@ -109,20 +109,24 @@ class Sizing:
     # status
     speed_limited: np.ndarray
     thermal_limited: np.ndarray
-    binding_limit: np.ndarray
+    limit_code: np.ndarray  # int8 index into LIMITS
     factors: str
 
     def __post_init__(self):
+        # arrays are the results' own (or read-only broadcast views of copied inputs): freeze them
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, np.ndarray):
-                v = v.copy()
+            if isinstance(v, np.ndarray) and v.flags.writeable:
                 v.setflags(write=False)
-                object.__setattr__(self, f.name, v)
 
     @property
     def shape(self) -> tuple[int, ...]:
         return self.mass_ratio.shape
+
+    @property
+    def binding_limit(self) -> np.ndarray:
+        """Which limit binds, as strings from :data:`LIMITS` (see the module docstring)."""
+        return np.asarray(LIMITS)[self.limit_code]
 
     @property
     def motor_load(self) -> np.ndarray:
@@ -142,8 +146,8 @@ class Sizing:
         """All fields plus ``motor_load``, ``payload_ratio`` and ``feasible``; 0-d arrays become
         Python scalars."""
         d = {f.name: getattr(self, f.name) for f in fields(self)}
-        d.update(motor_load=self.motor_load, payload_ratio=self.payload_ratio,
-                 feasible=self.feasible)  # fmt: skip
+        d.update(binding_limit=self.binding_limit, motor_load=self.motor_load,
+                 payload_ratio=self.payload_ratio, feasible=self.feasible)  # fmt: skip
         return {k: _scalar(v) for k, v in d.items()}
 
     def to_xarray(self, dims: tuple[str, ...] | None = None) -> xarray.Dataset:
@@ -159,10 +163,13 @@ class Sizing:
                      virtual_leg_stiffness="N/m", body_length="m", inertia="kg m^2")  # fmt: skip
         data = {}
         for k, v in self.to_dict().items():
-            if k == "factors":
+            if k in ("factors", "binding_limit"):
                 continue
-            data[k] = (dims, np.broadcast_to(v, self.shape), {"units": units.get(k, "1")})
-        return xr.Dataset(data, attrs={"factors": self.factors, "limits": ", ".join(LIMITS)})
+            attrs = {"units": units.get(k, "1")}
+            if k == "limit_code":  # CF-style flags instead of a large string array
+                attrs.update(flag_values=list(range(len(LIMITS))), flag_meanings=" ".join(LIMITS))
+            data[k] = (dims, np.broadcast_to(v, self.shape), attrs)
+        return xr.Dataset(data, attrs={"factors": self.factors})
 
 
 def size(
@@ -232,19 +239,19 @@ def size(
     robot_mass = mass * m_m
     l0 = length * s_m
     load = motor_load(tau, omega, length, mass, i_g, n_g, f)
-    limit = np.where(
-        speed_limited,
-        np.where(thermal_limited, "gearhead_speed+thermal", "gearhead_speed"),
-        np.where(thermal_limited, "thermal", "none"),
-    )
-    limit = np.where(payload < 0, "payload_negative", limit).astype("<U22")
-    arrays = np.broadcast_arrays(
+    # LIMITS order: none, gearhead_speed, thermal, gearhead_speed+thermal, payload_negative
+    code = speed_limited.astype(np.int8) + 2 * thermal_limited.astype(np.int8)
+    code = np.where(payload < 0, np.int8(4), code).astype(np.int8)
+    k_leg = r_ * robot_mass * g / (2 * l0)
+    arrays = (
         m, m_m, s_m, i_g, n_g, tau, omega, mass_target, length_density, length_min, mass_density,
-        mass_max, length, mass, unit_gear, robot_mass, payload, l0,
-        r_ * robot_mass * g / (2 * l0), r_ * robot_mass * g / l0, 2 * p_ * l0,
-        j_ * robot_mass * (p_ * l0) ** 2, load.speed_term, load.torque_term, speed_limited,
-        thermal_limited, limit,
+        mass_max, length, mass, unit_gear, robot_mass, payload, l0, k_leg, 2 * k_leg,
+        2 * p_ * l0, j_ * robot_mass * (p_ * l0) ** 2, load.speed_term, load.torque_term,
+        speed_limited, thermal_limited, code,
     )  # fmt: skip
+    shape = np.broadcast_shapes(*(np.shape(a) for a in arrays))
+    # same-shape results are kept as they are; smaller ones become read-only broadcast views
+    arrays = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
     names = [fl.name for fl in fields(Sizing) if fl.name != "factors"]
     return Sizing(**dict(zip(names, arrays, strict=True)), factors=f.name)
 
