@@ -346,6 +346,29 @@ in kg, lengths in m, speeds in rad/s (rpm x pi/30), torques in N m, efficiency a
 """
 
 
+def _columns_doc() -> str:
+    """The column reference for users writing their own catalogue files."""
+    parts = [
+        "\n## Columns (for your own catalogue files)\n",
+        "A file must have the required columns; optional ones may be absent or empty. A",
+        "column may use another unit of the same quantity (mass_g, diameter_mm,",
+        "no_load_speed_rpm, stall_torque_mNm, efficiency_pct, ...); it is converted on import.",
+        "Unknown columns, unknown units, non-numeric, non-finite or negative values, empty",
+        "required cells and repeated ids are refused with their line and column; `notes`,",
+        "`comment`, `title` and `x_*` columns are ignored. Where `size_m` is empty it is",
+        "computed from the volume (diameter and length) or, for motors, from the mass and",
+        "`size_density_kg_m3` (default: the density above).",
+    ]
+    cats = (("motors", MotorCatalogue), ("gearheads", GearheadCatalogue),
+            ("actuators", ActuatorCatalogue), ("bodies", BodyCatalogue))  # fmt: skip
+    for name, cls in cats:
+        parts.append(f"\n### {name}.csv\n")
+        for spec in cls.column_specs():
+            need = "required" if spec.required else "optional"
+            parts.append(f"- `{spec.name}` ({need}): {spec.doc}")
+    return "\n".join(parts) + "\n"
+
+
 def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
     raw, out = Path(raw), Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -359,7 +382,7 @@ def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
                           bodies=bodies).items():  # fmt: skip
         cat.to_csv(out / f"{name}.csv")
     (out / "build_info.json").write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
-    (out / "PROVENANCE.md").write_text(_provenance(info, n))
+    (out / "PROVENANCE.md").write_text(_provenance(info, n) + _columns_doc())
     return dict(info, **n)
 
 
