@@ -262,3 +262,17 @@ def test_gear_mass_fit_on_pairs():
     # the fitted law passes through the cloud: median residual in log space near 0
     resid = np.log(pairs.unit_mass_increase) - exp.factor * np.log(pairs.reduction / ref.factor)
     assert abs(np.median(resid)) < 0.1
+
+
+def test_report_over_user_files_without_vendor_columns(tmp_path):
+    """A user's motor file with no manufacturer column has no maxon gearhead pairs: the gear
+    mass law is then not fitted and the paper's law is kept."""
+    rng = np.random.default_rng(7)
+    motors = synthetic_motors(rng, n=50)
+    path = motors.to_csv(tmp_path / "m.csv")
+    text = path.read_text().replace("synthetic", "")
+    path.write_text(text)
+    report = fit_report(load_motors(path))
+    assert "gear_mass_ref" not in report.names
+    f = report.factors()
+    assert f.gear_mass_ref == PAPER_FACTORS.gear_mass_ref and f.tau_stall != PAPER_FACTORS.tau_stall

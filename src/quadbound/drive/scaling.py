@@ -201,7 +201,8 @@ class FitReport:
         return tuple(f.name for f in self.fits)
 
     def factors(self, name: str = "refit") -> ScalingFactors:
-        v = {f.name: f.factor for f in self.fits}
+        """The fitted factors as a set; a law that could not be fitted keeps the paper's value."""
+        v = PAPER_FACTORS.to_dict() | {f.name: f.factor for f in self.fits}
         return ScalingFactors(
             name=name,
             omega_o=v["omega_o"],
@@ -240,8 +241,10 @@ def fit_report(
 
     ``motors`` defaults to the shipped catalogue restricted to ``SHIPPED_FIT_MANUFACTURERS``;
     a given catalogue is used whole unless ``manufacturers`` is given. Gearhead laws use the
-    ``gear_types`` rows (planetary by default); the gear-mass law the compatible pairs
-    (:func:`quadbound.drive.pairs.combine`) unless ``pairs`` is given.
+    ``gear_types`` rows (planetary by default; all rows if the file has no gear types); the
+    gear-mass law the compatible pairs (:func:`quadbound.drive.pairs.combine`) unless ``pairs``
+    is given, and is left out (the paper's law kept in :meth:`FitReport.factors`) if there are
+    fewer than 3 pairs.
     """
     if motors is None:
         motors = load_motors()
@@ -251,7 +254,7 @@ def fit_report(
     all_motors = motors
     if manufacturers:
         motors = motors.where(manufacturer=manufacturers)
-    if gear_types:
+    if gear_types and any(gearheads.gear_type):  # a file without gear types is used whole
         gearheads = gearheads.where(gear_type=gear_types)
     if len(motors) == 0 or len(gearheads) == 0:
         raise ParameterError(
@@ -259,7 +262,8 @@ def fit_report(
             f"{len(gearheads)} gearheads (types {gear_types}) selected"
         )
     if pairs is None:
-        pairs = combine(all_motors, gearheads, gear_types=gear_types or ())
+        types = gear_types if gear_types and any(gearheads.gear_type) else ()
+        pairs = combine(all_motors, gearheads, gear_types=types)
     fits = [
         fit_no_load_speed(motors),
         fit_stall_torque(motors),
@@ -268,8 +272,9 @@ def fit_report(
         fit_gearhead_speed(gearheads),
         fit_reduction_stages(gearheads),
         fit_efficiency_stages(gearheads),
-        *fit_gear_mass(pairs),
     ]
+    if len(pairs) >= 3:  # no compatible pairs (e.g. other vendors): the paper's law is kept
+        fits += fit_gear_mass(pairs)
     groups = sorted(set(bodies.group))
     fits += [fit_body_density(bodies, g) for g in groups]
     if len(groups) > 1:
