@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from ..numerics import FAST as _FAST
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..model.dynamics import (
@@ -22,6 +24,7 @@ from ..model.dynamics import (
     N_BODY,
     N_FULL,
     P_P,
+    P_R,
     TH,
     THD,
     XD,
@@ -70,6 +73,7 @@ MAX_STEPS = 20000
 SIMULTANEOUS = 1e-12  # events closer in time than this fire together
 COLLAPSED_LENGTH = 1e-3
 ROOT_ITERATIONS = 60
+N_WORK = 30  # rows of the float work array: stages, dense output, buffers, events, legs
 
 # --- per-stride results in ``info`` --------------------------------------------------------------
 I_TIME = 0  # stride time
@@ -85,12 +89,12 @@ N_INFO = 11
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _hip_rate(s, p, i):
     return s[YD] + side(i) * p * math.cos(s[TH]) * s[THD]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _first_root(y, yd, th, thd, sp, c, t_limit):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
 
@@ -117,7 +121,7 @@ def _first_root(y, yd, th, thd, sp, c, t_limit):
     return t
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _flight_state(s, t, out):
     out[X] = s[X] + s[XD] * t
     out[Y] = s[Y] + s[YD] * t - 0.5 * t * t
@@ -127,7 +131,7 @@ def _flight_state(s, t, out):
     out[THD] = s[THD]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k >= rec_t.shape[0]:
@@ -140,8 +144,8 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     return True
 
 
-@njit(cache=True, error_model="numpy")
-def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
     """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
     p = par[P_P]
     rec_t, rec_s, rec_phase, rec_n = rec
@@ -152,7 +156,6 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
         t_limit = s[YD]
     else:
         t_limit = PHASE_TIME_LIMIT
-    t_leg = np.empty(2)
     t_td = math.inf
     t_ground = math.inf
     for i in range(2):
@@ -196,16 +199,44 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp):
     return status, t_event, mask, is_apex
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _rhs(s, out, row, n, par, contact, toe, passive):
-    """Derivative of state s into out[row] (rows of 2-d buffers avoid creating array views)."""
+# Taylor coefficients of sin and cos (|d| <= 0.25: truncation below 1e-17)
+_S3, _S5, _S7, _S9, _S11 = (
+    (-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 6)
+)
+_C2, _C4, _C6, _C8, _C10, _C12 = ((-1.0) ** k / math.factorial(2 * k) for k in range(1, 7))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _trig(c0, s0, th0, th):
+    """cos and sin of th from those of a nearby th0: a short series of the difference, rotated.
+
+    Within a step the stage pitch angles differ little from the step's start, so this replaces
+    two library calls per right-hand side by a few multiplications (error ~1e-17).
+    """
+    d = th - th0
+    if abs(d) > 0.25:
+        return math.cos(th), math.sin(th)
+    d2 = d * d
+    sd = d * (1.0 + d2 * (_S3 + d2 * (_S5 + d2 * (_S7 + d2 * (_S9 + d2 * _S11)))))
+    cd = 1.0 + d2 * (_C2 + d2 * (_C4 + d2 * (_C6 + d2 * (_C8 + d2 * (_C10 + d2 * _C12)))))
+    return c0 * cd - s0 * sd, s0 * cd + c0 * sd
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _rhs(s, out, row, n, par, contact, toe, passive, c0, s0, th0):
+    """Derivative of state s into out[row] (rows of 2-d buffers avoid creating array views).
+
+    Returns cos and sin of the pitch angle of s (from those of th0 nearby).
+    """
+    c, sn = _trig(c0, s0, th0, s[TH])
     if passive:
-        passive_rhs(s, out, row, par, contact, toe)
+        passive_rhs(s, out, row, par, contact, toe, c, sn)
     else:
         stance_rhs(s, out, row, n, par, contact, toe)
+    return c, sn
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stage_state(s, h, n, K, st, out):
     """out = s + h sum_q A[st, q] K[q] (inner loop over the state: independent, vectorisable)."""
     for i in range(n):
@@ -218,14 +249,18 @@ def _stage_state(s, h, n, K, st, out):
                 out[i] += ha * K[q, i]
 
 
-@njit(cache=True, error_model="numpy")
-def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp):
-    """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12]."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
+    """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12].
+
+    c0, s0 are cos and sin of the pitch at the step's start; returns those of ynew.
+    """
+    th0 = s[TH]
     for i in range(n):
         K[0, i] = f[0, i]
     for st in range(1, N_STAGES):
         _stage_state(s, h, n, K, st, ytmp)
-        _rhs(ytmp, K, st, n, par, contact, toe, passive)
+        _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, th0)
     for i in range(n):
         ynew[i] = s[i]
     for q in range(N_STAGES):
@@ -234,10 +269,10 @@ def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp):
             hb = h * b
             for i in range(n):
                 ynew[i] += hb * K[q, i]
-    _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive)
+    return _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive, c0, s0, th0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _error_norm(s, ynew, h, n, K, rtol, atol):
     e5 = 0.0
     e3 = 0.0
@@ -255,12 +290,12 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True, error_model="numpy")
-def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp):
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0):
     """Coefficients F of the 7th-order continuous extension of the last step."""
     for st in range(N_STAGES + 1, 16):
         _stage_state(s, h, n, K, st, ytmp)
-        _rhs(ytmp, K, st, n, par, contact, toe, passive)
+        _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, s[TH])
     for i in range(n):
         dy = ynew[i] - s[i]
         F[0, i] = dy
@@ -277,7 +312,7 @@ def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp):
                     F[3 + r, i] += hd * K[q, i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _interpolate(s, F, x, n, out):
     for i in range(n):
         acc = 0.0
@@ -287,29 +322,51 @@ def _interpolate(s, F, x, n, out):
         out[i] = s[i] + acc
 
 
-@njit(cache=True, error_model="numpy")
-def _event_value(kind, i, s, par, gtd, toe):
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _event_values(s, par, ctd, legs, toe, g, c, sn, passive):
+    """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply.
+
+    All are falling crossings: touchdown (hip height down to cos(gamma_td)), hip at the ground,
+    liftoff (axial force down to zero: l = 1 in the passive model), leg collapsed to zero.
+    ``c, sn`` are cos and sin of the pitch angle of s.
+    """
     p = par[P_P]
-    if kind == EV_TOUCHDOWN:
-        return hip_height(s, p, i) - math.cos(gtd[i])
-    if kind == EV_HIP_GROUND:
-        return hip_height(s, p, i)
-    c, sn = math.cos(s[TH]), math.sin(s[TH])
-    _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
-    if kind == EV_LIFTOFF:
-        return force  # unloaded: in the passive model exactly l = 1
-    return l - COLLAPSED_LENGTH
+    for i in range(2):
+        hip = s[Y] + side(i) * p * sn
+        g[4 * i + EV_HIP_GROUND] = hip
+        g[4 * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
+        if legs[i] == IN_STANCE:
+            if passive:
+                dx = s[X] + side(i) * p * c - toe[i]
+                l = math.sqrt(dx * dx + hip * hip)
+                force = par[P_R] * (1.0 - l)
+            else:
+                _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
+            g[4 * i + EV_LIFTOFF] = force
+            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
+        else:
+            g[4 * i + EV_LIFTOFF] = 1.0
+            g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True, error_model="numpy")
-def _locate(kind, i, g0, g1, s, F, n, par, gtd, toe, ytmp):
-    """Root in (0, 1] of an event function on the dense output (Illinois regula falsi)."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
+    """Root in (0, 1] of event k on the dense output of the step (Illinois regula falsi).
+
+    The passive model's events depend on positions only, so only those are interpolated.
+    """
+    m = 3 if passive else n
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
     side_kept = 0
+    x_last = -1.0
     for _ in range(ROOT_ITERATIONS):
         x = (xa * gb - xb * ga) / (gb - ga)
-        _interpolate(s, F, x, n, ytmp)
-        g = _event_value(kind, i, ytmp, par, gtd, toe)
+        if abs(x - x_last) <= 1e-15:
+            break  # converged to rounding: the event time is known to ~1e-15 of a step
+        x_last = x
+        _interpolate(s, F, x, m, ytmp)
+        _event_values(ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH]), passive)
+        g = gtmp[k]
         if g > 0.0:
             xa, ga = x, g
             if side_kept == 1:
@@ -320,13 +377,13 @@ def _locate(kind, i, g0, g1, s, F, n, par, gtd, toe, ytmp):
             if side_kept == -1:
                 ga *= 0.5
             side_kept = -1
-        if xb - xa < 1e-15 or g == 0.0:
+        if g == 0.0:
             break
     return xb
 
 
-@njit(cache=True, error_model="numpy")
-def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """Integrate a stance phase to its first event.
 
     Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
@@ -340,12 +397,14 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     f = work[25:26]
     g_old = work[26]
     g_new = work[27]
+    gtmp = work[28]
     phase = contact[0] + 2 * contact[1]
     passive = n == N_BODY and is_passive(par)
-    _rhs(s, f, 0, n, par, contact, toe, passive)
+    c0, s0 = math.cos(s[TH]), math.sin(s[TH])
+    _rhs(s, f, 0, n, par, contact, toe, passive, c0, s0, s[TH])
     for k in range(8):
         ev[k] = 0
-    _event_candidates(s, par, gtd, legs, toe, g_old)
+    _event_values(s, par, ctd, legs, toe, g_old, c0, s0, passive)
     # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
     # loaded, or a short compression could hide inside the step; shrink it until it does
     fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
@@ -355,7 +414,7 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     while True:
         if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
             return TIMEOUT, t, h, steps
-        _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp)
+        c1, s1 = _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0)
         err = _error_norm(s, ynew, h, n, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
@@ -363,7 +422,7 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
             if h < 1e-14:
                 return STEP_TOO_SMALL, t, h, steps
             continue
-        _event_candidates(ynew, par, gtd, legs, toe, g_new)
+        _event_values(ynew, par, ctd, legs, toe, g_new, c1, s1, passive)
         if fresh:
             if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
                 g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
@@ -380,11 +439,11 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec > 0.0:
-            _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp)
+            _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0)
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
-                    x = _locate(k % 4, k // 4, g_old[k], g_new[k], s, F, n, par, gtd, toe, ytmp)
+                    x = _locate(k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
@@ -412,6 +471,7 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
             f[0, i] = K[N_STAGES, i]
         for k in range(8):
             g_old[k] = g_new[k]
+        c0, s0 = c1, s1
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
         if rejected:
             factor = min(1.0, factor)
@@ -419,25 +479,7 @@ def _stance(s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         rejected = False
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _event_candidates(s, par, gtd, legs, toe, g):
-    """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply."""
-    p = par[P_P]
-    c, sn = math.cos(s[TH]), math.sin(s[TH])
-    for i in range(2):
-        hip = s[Y] + side(i) * p * sn
-        g[4 * i + EV_HIP_GROUND] = hip
-        g[4 * i + EV_TOUCHDOWN] = hip - math.cos(gtd[i]) if legs[i] == PENDING else 1.0
-        if legs[i] == IN_STANCE:
-            _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
-            g[4 * i + EV_LIFTOFF] = force
-            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
-        else:
-            g[4 * i + EV_LIFTOFF] = 1.0
-            g[4 * i + EV_COLLAPSE] = 1.0
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     """Place the toe of leg i; fail if the leg would be extending (it could bear no load)."""
     p = par[P_P]
@@ -452,7 +494,7 @@ def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     return ldot < 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _lift_off(s, par, i, legs, contact, toe, t, info):
     c, sn = math.cos(s[TH]), math.sin(s[TH])
     dx, dy, _, _, _, _ = leg_terms(s, par, i, toe[i], c, sn)
@@ -462,7 +504,7 @@ def _lift_off(s, par, i, legs, contact, toe, t, info):
     info[I_GLO + i] = math.atan2(-dx, dy)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def check_apex(s, par, gtd):
     """Status of an apex state as the start of a stride."""
     for q in range(6):
@@ -478,8 +520,8 @@ def check_apex(s, par, gtd):
     return OK
 
 
-@njit(cache=True, error_model="numpy")
-def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phases):
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """Advance s (apex state, n entries) by one stride in place.
 
     Returns (status, number of phases, last step size). ``info`` receives the stride time,
@@ -493,10 +535,16 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
     status = check_apex(s, par, gtd)
     if status != OK:
         return status, nph, h
-    legs = np.zeros(2, np.int64)
-    contact = np.zeros(2, np.bool_)
-    toe = np.zeros(2)
-    ev = np.zeros(8, np.int64)
+    legs = iwork[0:2]
+    contact = iwork[2:4]
+    ev = iwork[4:12]
+    toe = work[29, 0:2]
+    ctd = work[29, 2:4]
+    for i in range(2):
+        legs[i] = PENDING
+        contact[i] = 0
+        toe[i] = 0.0
+        ctd[i] = math.cos(gtd[i])
     x_start = s[X]
     t = 0.0
     phases[0] = FLIGHT
@@ -506,7 +554,9 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
         return RECORD_FULL, nph, h
     while True:
         if not (contact[0] or contact[1]):
-            status, dt, mask, is_apex = _flight(s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24])
+            status, dt, mask, is_apex = _flight(
+                s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+            )
             t += dt
             if status != OK:
                 return status, nph, h
@@ -521,7 +571,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
                     return TOUCHDOWN_EXTENDING, nph, h
         else:
             status, dt, h, steps = _stance(
-                s, n, par, gtd, legs, contact, toe, h, rtol, atol, t0 + t, dt_rec, rec, work, ev
+                s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0 + t, dt_rec, rec, work, ev
             )
             t += dt
             info[I_STEPS] += steps
@@ -546,17 +596,18 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, info, phase
         nph += 1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def initial_step(par):
     """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
     return 0.05 / math.sqrt(par[0])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph):
     """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride."""
     m = apex.shape[0]
-    work = np.empty((28, N_FULL))
+    work = np.empty((N_WORK, N_FULL))
+    iwork = np.zeros(12, np.int64)
     s = np.zeros(N_FULL)
     rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
     for e in range(m):
@@ -565,7 +616,7 @@ def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, s
         pe = par[e]
         h0 = initial_step(pe)
         st, k, _ = run_stride(
-            s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, out_info[e], phases[e]
+            s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, iwork, out_info[e], phases[e]
         )
         status[e] = st
         nph[e] = k
@@ -574,19 +625,21 @@ def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, s
             out_extra[e, q] = s[6 + q]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
     """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
 
     Returns (status, strides completed); per-stride results in rows of info, phases, nph.
     """
-    work = np.empty((28, N_FULL))
+    work = np.empty((N_WORK, N_FULL))
+    iwork = np.zeros(12, np.int64)
     s = np.zeros(N_FULL)
     s[Y], s[TH], s[XD], s[THD] = apex[0], apex[1], apex[2], apex[3]
     t0 = 0.0
     for q in range(strides):
         st, k, _ = run_stride(
-            s, 6, par, gtd, rtol, atol, initial_step(par), t0, dt_rec, rec, work, info[q], phases[q]
+            s, 6, par, gtd, rtol, atol, initial_step(par), t0, dt_rec, rec, work, iwork, info[q],
+            phases[q],
         )
         nph[q] = k
         if st != OK:

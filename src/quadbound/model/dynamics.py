@@ -18,6 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..numerics import FAST as _FAST
+
 # --- state layout -----------------------------------------------------------------------------
 X, Y, TH, XD, YD, THD = 0, 1, 2, 3, 4, 5
 N_BODY = 6
@@ -61,18 +63,18 @@ def pack_parameters(
     return par
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def side(i):
     """Hip offset sign s_i: back -1, front +1."""
     return -1.0 if i == 0 else 1.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def hip_height(s, p, i):
     return s[Y] + side(i) * p * math.sin(s[TH])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def leg_terms(s, par, i, toe, c, sn):
     """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
 
@@ -94,12 +96,14 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def passive_rhs(s, out, row, par, contact, toe):
-    """Body-only derivative of the passive, conservative template (eqs. 25-27): the fast path."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def passive_rhs(s, out, row, par, contact, toe, c, sn):
+    """Body-only derivative of the passive, conservative template (eqs. 25-27): the fast path.
+
+    ``c, sn`` are cos and sin of the pitch angle s[TH], supplied by the caller.
+    """
     p = par[P_P]
     r = par[P_R]
-    c, sn = math.cos(s[TH]), math.sin(s[TH])
     ax = 0.0
     ay = -1.0
     moment = 0.0
@@ -123,7 +127,7 @@ def passive_rhs(s, out, row, par, contact, toe):
     out[row, THD] = moment / (par[P_J] * p * p)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def is_passive(par):
     """True when no actuation or leg friction acts: the passive fast path applies."""
     return (
@@ -136,7 +140,7 @@ def is_passive(par):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def stance_rhs(s, out, row, n, par, contact, toe):
     """Time derivative out[row] of state s (first n entries) with legs ``contact[i]`` on the ground.
 
@@ -191,7 +195,7 @@ def stance_rhs(s, out, row, n, par, contact, toe):
     out[row, THD] = moment / (j * p * p)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def energy(s, par, contact, toe):
     """Mechanical energy (kinetic + potential + leg springs) of the template, in m g l0."""
     p, j, r = par[P_P], par[P_J], par[P_R]
