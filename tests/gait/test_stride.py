@@ -107,8 +107,10 @@ def test_tolerance_convergence():
     tols = np.logspace(-5, -10, 11)
     errors = []
     for tol in tols:
-        out, info = _batch(inputs, rtol=tol, atol=tol)[:2]
-        errors.append(np.median(np.abs(np.c_[out, info[:, 0]][ok] - reference).max(axis=1)))
+        out, info, _, status = _batch(inputs, rtol=tol, atol=tol)[:4]
+        both = status[ok] == 0  # a loose tolerance may fail a stride that is close to failing
+        diff = np.abs(np.c_[out, info[:, 0]][ok] - reference)[both]
+        errors.append(np.median(diff.max(axis=1)))
     slope = np.polyfit(np.log(tols), np.log(errors), 1)[0]
     assert 2 ** (7 / 8) * 0.95 <= 2**slope <= 2.0 * 1.05, (slope, errors)
 
