@@ -1,0 +1,29 @@
+# Everyday commands. `make run` and `make test` set everything up first, so a fresh machine
+# with only Python, pip and make needs nothing else.
+.PHONY: setup run test lint bench
+
+# `pip install --user uv` puts uv in ~/.local/bin, which is often not on PATH
+export PATH := $(HOME)/.local/bin:$(PATH)
+
+setup:
+	@command -v uv >/dev/null 2>&1 || { \
+		echo "uv is not on PATH: installing it with pip"; \
+		python3 -m pip install --user uv \
+		|| pip install uv \
+		|| python3 -m pip install --user --break-system-packages uv; \
+	}
+	@command -v uv >/dev/null 2>&1 || { echo "uv was installed but is not on PATH"; exit 1; }
+	uv sync
+
+run: setup
+	uv run quadbound simulate --plot out/stride.png --animate out/stride.gif
+
+test: setup
+	uv run pytest
+
+lint:
+	uv run ruff check src tests benchmarks
+	uv run ruff format --check src tests benchmarks
+
+bench:
+	uv run python benchmarks/bench_stride_map.py

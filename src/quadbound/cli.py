@@ -1,0 +1,458 @@
+"""The ``quadbound`` command line: simulate strides of the template, draw and animate them.
+
+Thin: parse the options, call the library, print. Exit codes: 0 when the strides completed, 1
+when a stride failed (the status message is printed), 2 for bad input (one ``error: ...`` line
+on stderr, never a traceback).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from typer.core import TyperGroup
+
+import quadbound
+from quadbound.errors import ParameterError, check_finite, check_interval, check_positive
+from quadbound.gait import StrideStatus
+from quadbound.model import Robot, Shape, units
+
+# the default robot and apex state: a pronk close to its fixed point (it repeats for ~5 strides)
+DEFAULTS = {
+    "r": 20.0,
+    "p": 0.6,
+    "j": 1.0,
+    "apex_height": 1.2,
+    "froude": 1.5,
+    "pitch_rate": 0.0,
+    "gamma_deg": 19.0,
+}
+SI_ROBOT = ("mass", "inertia", "leg_stiffness", "half_hip_separation", "leg_length")
+SI_STATE = ("apex_height_m", "speed", "pitch_rate_si")
+DIMENSIONLESS = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+class _OneLineErrors(TyperGroup):
+    """Usage errors (unknown option, a value that is not a number, ...) as one line, exit 2."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except typer.TyperException as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":  # the help has been printed
+                sys.exit(exc.exit_code)
+            ctx = getattr(exc, "ctx", None)
+            hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+            typer.echo(f"error: {exc.format_message()}{hint}", err=True)
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            typer.echo("Aborted!", err=True)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+app = typer.Typer(
+    name="quadbound",
+    cls=_OneLineErrors,
+    help="Design electrically driven bounding quadrupeds from a planar template model.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool):
+    if value:
+        typer.echo(f"quadbound {quadbound.__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="show the version"),
+    ] = False,
+):
+    """Design electrically driven bounding quadrupeds from a planar template model."""
+
+
+def _mount_drives() -> None:
+    """Add ``quadbound drives ...`` when the drive stage ships its command line."""
+    try:
+        from quadbound.drive.cli import app as drive_app
+    except ModuleNotFoundError as exc:
+        if exc.name in ("quadbound.drive", "quadbound.drive.cli"):
+            return
+        raise
+    app.add_typer(drive_app, name="drives")
+
+
+_mount_drives()
+
+DIM = "Robot, dimensionless"
+SI = "Robot, SI (any of these switches to SI)"
+STATE = "Apex state and touchdown angles"
+RUN = "Run and output"
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _resolve(given: dict, radians: bool):
+    """(shape, robot or None, dimensionless apex, touchdown angles) from the parsed options."""
+    si_given = [n for n in (*SI_ROBOT, "gravity", *SI_STATE) if given[n] is not None]
+    dim_given = [n for n in DIMENSIONLESS if given[n] is not None]
+    if si_given and dim_given:
+        raise ParameterError(
+            f"{', '.join(map(_flag, dim_given))} cannot be mixed with the SI options "
+            f"{', '.join(map(_flag, si_given))}: give the robot either in dimensionless form "
+            "(--r --p --j --apex-height --froude --pitch-rate) or in SI"
+        )
+    to_rad = (lambda a: a) if radians else math.radians
+    limit = math.pi / 2 if radians else 90.0
+    theta = 0.0 if given["theta"] is None else to_rad(check_finite("--theta", given["theta"]))
+    gammas = tuple(
+        math.radians(DEFAULTS["gamma_deg"])
+        if given[n] is None
+        else to_rad(check_interval(_flag(n), given[n], -limit, limit))
+        for n in ("gamma_back", "gamma_front")
+    )
+    if si_given:
+        missing = [_flag(n) for n in SI_ROBOT if given[n] is None]
+        if missing:
+            raise ParameterError(
+                f"an SI robot needs {', '.join(map(_flag, SI_ROBOT))} (--gravity is optional); "
+                f"missing: {', '.join(missing)}"
+            )
+        robot = Robot(
+            **{n: given[n] for n in SI_ROBOT},
+            gravity=given["gravity"] if given["gravity"] is not None else 9.81,
+        )
+        shape = robot.shape
+        apex_si = units.ApexStateSI(
+            height=check_positive(
+                "--apex-height-m",
+                given["apex_height_m"]
+                if given["apex_height_m"] is not None
+                else units.length_to_si(robot, DEFAULTS["apex_height"]),
+            ),
+            pitch=theta,
+            speed=check_finite(
+                "--speed",
+                given["speed"]
+                if given["speed"] is not None
+                else units.froude_to_speed(robot, DEFAULTS["froude"]),
+            ),
+            pitch_rate=0.0
+            if given["pitch_rate_si"] is None
+            else to_rad(check_finite("--pitch-rate-si", given["pitch_rate_si"])),
+        )
+        apex = units.apex_to_dimensionless(robot, apex_si)
+    else:
+        robot = None
+        shape = Shape(*(DEFAULTS[n] if given[n] is None else given[n] for n in ("r", "p", "j")))
+        apex = units.ApexState(
+            y=check_positive("--apex-height", _default(given, "apex_height")),
+            theta=theta,
+            xdot=check_finite("--froude", _default(given, "froude")),
+            thetadot=check_finite("--pitch-rate", _default(given, "pitch_rate")),
+        )
+    return shape, robot, apex, gammas
+
+
+def _default(given: dict, name: str) -> float:
+    return DEFAULTS[name] if given[name] is None else given[name]
+
+
+def _check_outputs(plot: Path | None, animate: Path | None) -> None:
+    if plot is not None and plot.suffix.lower() not in PLOT_SUFFIXES:
+        raise ParameterError(
+            f"--plot = '{plot}' is invalid: it must end with {', '.join(PLOT_SUFFIXES)}"
+        )
+    if animate is not None and animate.suffix.lower() != ".gif":
+        raise ParameterError(f"--animate = '{animate}' is invalid: it must end with .gif")
+
+
+def _fmt(value, digits: int = 4) -> str:
+    if value is None:
+        return "-"
+    return f"{0.0 if abs(value) < 1e-9 else value:.{digits}g}"
+
+
+def _print_summary(console: Console, summary: dict, robot: Robot | None) -> None:
+    shape = summary["shape"]
+    gb, gf = (math.degrees(summary["gamma_touchdown"][leg]) for leg in ("back", "front"))
+    console.print(
+        f"shape: r = {shape['r']:.4g}, p = {shape['p']:.4g}, j = {shape['j']:.4g}; "
+        f"touchdown angles: back {gb:.2f} deg, front {gf:.2f} deg"
+    )
+    if robot is not None:
+        console.print(
+            f"robot: m = {robot.mass:g} kg, J = {robot.inertia:g} kg m^2, k = "
+            f"{robot.leg_stiffness:g} N/m per leg, d = {robot.half_hip_separation:g} m, "
+            f"l0 = {robot.leg_length:g} m, g = {robot.gravity:g} m/s^2"
+        )
+    start = summary["start"]
+    if start is not None and robot is not None:
+        si_start = summary["si"]["start"]
+        console.print(
+            f"start apex: height = {si_start['height_m']:.4g} m ({start['y']:.4g} l0), "
+            f"pitch = {math.degrees(start['theta']):.3g} deg, speed = "
+            f"{si_start['speed_m_s']:.4g} m/s (Fr {start['xdot']:.4g}), pitch rate = "
+            f"{math.degrees(si_start['pitch_rate_rad_s']):.4g} deg/s"
+        )
+    elif start is not None:
+        console.print(
+            f"start apex: y = {start['y']:.4g} l0, pitch = {math.degrees(start['theta']):.3g} deg, "
+            f"Fr = {start['xdot']:.4g}, pitch rate = {start['thetadot']:.4g}"
+        )
+    si = summary.get("si")
+    source = si if si else summary
+    apex = source["apex"]
+    if si:
+        apex_heads = ("height (m)", "pitch (deg)", "speed (m/s)", "pitch rate (deg/s)")
+        apex_cols = (
+            apex["height_m"],
+            apex["pitch_rad"],
+            apex["speed_m_s"],
+            apex["pitch_rate_rad_s"],
+        )
+        degrees = (False, True, False, True)
+        timing = (
+            si["stride_time_s"],
+            si["distance_m"],
+            si["touchdown_time_s"],
+            si["liftoff_time_s"],
+        )
+        time_unit, length_unit = " (s)", " (m)"
+    else:
+        apex_heads = ("y", "pitch (deg)", "Fr", "pitch rate")
+        apex_cols = (apex["y"], apex["theta"], apex["xdot"], apex["thetadot"])
+        degrees = (False, True, False, False)
+        timing = (
+            summary["stride_time"],
+            summary["distance"],
+            summary["touchdown_time"],
+            summary["liftoff_time"],
+        )
+        time_unit, length_unit = "", ""
+    n = len(summary["phases"])
+    if n:
+        table = Table(title="apex at the end of each stride" + ("" if si else " (dimensionless)"))
+        for head in ("stride", "phases", *apex_heads):
+            table.add_column(head, justify="left" if head == "phases" else "right")
+        for i in range(n):
+            values = (
+                math.degrees(c[i]) if deg else c[i]
+                for c, deg in zip(apex_cols, degrees, strict=True)
+            )
+            table.add_row(str(i + 1), summary["phases"][i], *map(_fmt, values))
+        console.print(table)
+        stride_time, distance, td, lo = timing
+        table = Table(title="timing, from the apex that starts each stride")
+        for head in ("stride", "duration", "distance", "touchdown", "", "liftoff", ""):
+            table.add_column(head, justify="right")
+        table.add_row(
+            "",
+            time_unit,
+            length_unit,
+            "back" + time_unit,
+            "front",
+            "back" + time_unit,
+            "front",
+            style="dim",
+        )
+        for i in range(n):
+            table.add_row(
+                str(i + 1),
+                *map(_fmt, (stride_time[i], distance[i], td["back"][i], td["front"][i])),
+                *map(_fmt, (lo["back"][i], lo["front"][i])),
+            )
+        console.print(table)
+    colour = "green" if summary["status"] == StrideStatus.OK.label else "red"
+    console.print(f"status: [{colour}]{summary['status']}[/]: {summary['message']}")
+
+
+@app.command()
+def simulate(
+    r: Annotated[
+        float | None,
+        typer.Option(
+            "--r", help=f"relative leg stiffness (default {DEFAULTS['r']:g})", rich_help_panel=DIM
+        ),
+    ] = None,
+    p: Annotated[
+        float | None,
+        typer.Option(
+            "--p",
+            help=f"half hip separation / leg length (default {DEFAULTS['p']:g})",
+            rich_help_panel=DIM,
+        ),
+    ] = None,
+    j: Annotated[
+        float | None,
+        typer.Option(
+            "--j", help=f"pitch inertia / (m d^2) (default {DEFAULTS['j']:g})", rich_help_panel=DIM
+        ),
+    ] = None,
+    apex_height: Annotated[
+        float | None,
+        typer.Option(
+            help=f"apex COM height / l0 (default {DEFAULTS['apex_height']:g})", rich_help_panel=DIM
+        ),
+    ] = None,
+    froude: Annotated[
+        float | None,
+        typer.Option(
+            help=f"apex speed, Froude number v / sqrt(g l0) (default {DEFAULTS['froude']:g})",
+            rich_help_panel=DIM,
+        ),
+    ] = None,
+    pitch_rate: Annotated[
+        float | None,
+        typer.Option(help="apex pitch rate, rad per sqrt(l0/g) (default 0)", rich_help_panel=DIM),
+    ] = None,
+    mass: Annotated[float | None, typer.Option(help="body mass, kg", rich_help_panel=SI)] = None,
+    inertia: Annotated[
+        float | None, typer.Option(help="pitch inertia J, kg m^2", rich_help_panel=SI)
+    ] = None,
+    leg_stiffness: Annotated[
+        float | None, typer.Option(help="stiffness of ONE physical leg, N/m", rich_help_panel=SI)
+    ] = None,
+    half_hip_separation: Annotated[
+        float | None, typer.Option(help="hip to COM distance d, m", rich_help_panel=SI)
+    ] = None,
+    leg_length: Annotated[
+        float | None, typer.Option(help="leg rest length l0, m", rich_help_panel=SI)
+    ] = None,
+    gravity: Annotated[
+        float | None, typer.Option(help="gravity, m/s^2 (default 9.81)", rich_help_panel=SI)
+    ] = None,
+    apex_height_m: Annotated[
+        float | None, typer.Option(help="apex COM height, m (default 1.2 l0)", rich_help_panel=SI)
+    ] = None,
+    speed: Annotated[
+        float | None,
+        typer.Option(help="apex forward speed, m/s (default Froude 1.5)", rich_help_panel=SI),
+    ] = None,
+    pitch_rate_si: Annotated[
+        float | None,
+        typer.Option(
+            help="apex pitch rate, deg/s (rad/s with --radians) (default 0)", rich_help_panel=SI
+        ),
+    ] = None,
+    theta: Annotated[
+        float | None,
+        typer.Option(
+            help="apex pitch angle, nose up > 0, deg (rad with --radians) (default 0)",
+            rich_help_panel=STATE,
+        ),
+    ] = None,
+    gamma_back: Annotated[
+        float | None,
+        typer.Option(
+            help="back leg touchdown angle from the vertical, toe ahead > 0, deg (rad with "
+            f"--radians) (default {DEFAULTS['gamma_deg']:g} deg)",
+            rich_help_panel=STATE,
+        ),
+    ] = None,
+    gamma_front: Annotated[
+        float | None,
+        typer.Option(
+            help=f"front leg touchdown angle (default {DEFAULTS['gamma_deg']:g} deg)",
+            rich_help_panel=STATE,
+        ),
+    ] = None,
+    radians: Annotated[
+        bool,
+        typer.Option(
+            "--radians",
+            help="read --theta, --gamma-* and --pitch-rate-si in radians",
+            rich_help_panel=STATE,
+        ),
+    ] = False,
+    strides: Annotated[int, typer.Option(help="number of strides", rich_help_panel=RUN)] = 1,
+    dt: Annotated[
+        float, typer.Option(help="sampling step, in sqrt(l0/g)", rich_help_panel=RUN)
+    ] = 0.005,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="print the results as JSON", rich_help_panel=RUN)
+    ] = False,
+    plot: Annotated[
+        Path | None,
+        typer.Option(
+            help="draw the time histories to FILE (.png, .pdf, .svg)", rich_help_panel=RUN
+        ),
+    ] = None,
+    animate: Annotated[
+        Path | None, typer.Option(help="animate the run into FILE.gif", rich_help_panel=RUN)
+    ] = None,
+):
+    """Simulate strides of the passive template from an apex state at fixed touchdown angles.
+
+    Give the robot in dimensionless form (--r --p --j with --apex-height --froude --pitch-rate;
+    the default is a pronk) or in SI (--mass --inertia --leg-stiffness --half-hip-separation
+    --leg-length with --apex-height-m --speed --pitch-rate-si). Exit code 0 when every stride
+    completed, 1 when one failed, 2 for bad input.
+    """
+    given = dict(locals())
+    console = Console()
+    try:
+        _check_outputs(plot, animate)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", quadbound.ParameterRangeWarning)
+            shape, robot, apex, gammas = _resolve(given, radians)
+        for warning in caught:
+            typer.echo(f"warning: {warning.message}", err=True)
+        traj = quadbound.simulate(shape, *apex, *gammas, strides=strides, dt=dt)
+    except (ParameterError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+
+    from quadbound.report import trajectory_summary
+
+    summary = trajectory_summary(traj, robot)
+    summary["strides_requested"] = strides
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+    else:
+        _print_summary(console, summary, robot)
+    _draw(traj, robot, plot, animate, quiet=as_json)
+    if traj.status != StrideStatus.OK:
+        typer.echo(f"stride {traj.strides + 1} failed: {traj.status.message}", err=True)
+        raise typer.Exit(1)
+
+
+def _draw(traj, robot, plot: Path | None, animate: Path | None, *, quiet: bool) -> None:
+    if plot is None and animate is None:
+        return
+    if len(traj.time) < 2:
+        typer.echo("note: nothing was simulated, so nothing is drawn", err=True)
+        return
+    from quadbound.report import animate_trajectory, plot_trajectory
+
+    try:
+        if plot is not None:
+            plot.parent.mkdir(parents=True, exist_ok=True)
+            plot_trajectory(traj, robot).savefig(plot, dpi=120)
+            if not quiet:
+                typer.echo(f"wrote {plot}")
+        if animate is not None:
+            animate_trajectory(traj, animate, robot)
+            if not quiet:
+                typer.echo(f"wrote {animate}")
+    except OSError as exc:
+        typer.echo(f"error: cannot write the picture: {exc}", err=True)
+        raise typer.Exit(2) from None
