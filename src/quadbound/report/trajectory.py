@@ -258,8 +258,8 @@ def animate_trajectory(
     )
     time_unit = "s" if u.si else ""
     rate = ""
-    if not np.isclose(playback, 1.0, rtol=0.02):
-        rate = f"  ({playback:.2g}x real time)" if u.si else f"  ({playback:.2g} units per s)"
+    if not np.isclose(playback, 1.0, rtol=0.1):
+        rate = f"  ({playback:.2g}x real time)" if u.si else f"  ({playback:.2g} time units per s)"
     fig.suptitle(_describe(traj, wrap=True), fontsize="x-small")
 
     def draw(frame: int):
