@@ -15,8 +15,6 @@ import math
 
 import numpy as np
 from numba import njit
-
-from ..numerics import FAST as _FAST
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..model.dynamics import (
@@ -38,6 +36,7 @@ from ..model.dynamics import (
     side,
     stance_rhs,
 )
+from ..numerics import FAST as _FAST
 
 # DOP853 tableau (Hairer, Norsett & Wanner), from scipy's copy of it
 _A = np.ascontiguousarray(_dop.A)
@@ -47,7 +46,7 @@ _E3 = np.ascontiguousarray(_dop.E3)
 _E5 = np.ascontiguousarray(_dop.E5)
 _D = np.ascontiguousarray(_dop.D)
 N_STAGES = 12
-SAFETY, MIN_FACTOR, MAX_FACTOR, ERROR_EXPONENT = 0.9, 0.2, 10.0, -1.0 / 8.0
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 # --- statuses (messages in status.py) ------------------------------------------------------------
 OK = 0
@@ -200,9 +199,7 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
 
 
 # Taylor coefficients of sin and cos (|d| <= 0.25: truncation below 1e-17)
-_S3, _S5, _S7, _S9, _S11 = (
-    (-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 6)
-)
+_S3, _S5, _S7, _S9, _S11 = ((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 6))
 _C2, _C4, _C6, _C8, _C10, _C12 = ((-1.0) ** k / math.factorial(2 * k) for k in range(1, 7))
 
 
@@ -270,6 +267,12 @@ def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
             for i in range(n):
                 ynew[i] += hb * K[q, i]
     return _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive, c0, s0, th0)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _inverse_eighth_root(x):
+    """x^(-1/8), the step-size exponent of an order-7 error estimate, without pow."""
+    return 1.0 / math.sqrt(math.sqrt(math.sqrt(x)))
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -365,7 +368,9 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
             break  # converged to rounding: the event time is known to ~1e-15 of a step
         x_last = x
         _interpolate(s, F, x, m, ytmp)
-        _event_values(ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH]), passive)
+        _event_values(
+            ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH]), passive
+        )
         g = gtmp[k]
         if g > 0.0:
             xa, ga = x, g
@@ -387,8 +392,22 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     """Integrate a stance phase to its first event.
 
     Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
-    the event kinds that fired (k = 4 * leg + kind).
+    the event kinds that fired (k = 4 * leg + kind). The passive model takes a specialised copy
+    of the loop: with ``passive`` a compile-time constant its branches fold away.
     """
+    if n == N_BODY and is_passive(par):
+        return _stance_loop(
+            s, N_BODY, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, True
+        )
+    return _stance_loop(
+        s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, False
+    )
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _stance_loop(
+    s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, passive
+):
     rec_t, rec_s, rec_phase, rec_n = rec
     K = work[0:16]
     F = work[16:23]
@@ -399,7 +418,6 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     g_new = work[27]
     gtmp = work[28]
     phase = contact[0] + 2 * contact[1]
-    passive = n == N_BODY and is_passive(par)
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
     _rhs(s, f, 0, n, par, contact, toe, passive, c0, s0, s[TH])
     for k in range(8):
@@ -417,7 +435,7 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         c1, s1 = _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0)
         err = _error_norm(s, ynew, h, n, K, rtol, atol)
         if err >= 1.0:
-            h *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
+            h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
             rejected = True
             if h < 1e-14:
                 return STEP_TOO_SMALL, t, h, steps
@@ -443,7 +461,9 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
-                    x = _locate(k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive)
+                    x = _locate(
+                        k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive
+                    )
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
@@ -472,7 +492,7 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
         for k in range(8):
             g_old[k] = g_new[k]
         c0, s0 = c1, s1
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
         if rejected:
             factor = min(1.0, factor)
         h *= factor
@@ -638,7 +658,19 @@ def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, pha
     t0 = 0.0
     for q in range(strides):
         st, k, _ = run_stride(
-            s, 6, par, gtd, rtol, atol, initial_step(par), t0, dt_rec, rec, work, iwork, info[q],
+            s,
+            6,
+            par,
+            gtd,
+            rtol,
+            atol,
+            initial_step(par),
+            t0,
+            dt_rec,
+            rec,
+            work,
+            iwork,
+            info[q],
             phases[q],
         )
         nph[q] = k
