@@ -325,7 +325,7 @@ def _interpolate(s, F, x, n, out):
         out[i] = s[i] + acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _event_values(s, par, ctd, legs, toe, g, c, sn, passive):
     """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply.
 
@@ -404,7 +404,7 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _stance_loop(
     s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, passive
 ):

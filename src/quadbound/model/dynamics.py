@@ -74,7 +74,7 @@ def hip_height(s, p, i):
     return s[Y] + side(i) * p * math.sin(s[TH])
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def leg_terms(s, par, i, toe, c, sn):
     """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
 
@@ -140,7 +140,7 @@ def is_passive(par):
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def stance_rhs(s, out, row, n, par, contact, toe):
     """Time derivative out[row] of state s (first n entries) with legs ``contact[i]`` on the ground.
 
