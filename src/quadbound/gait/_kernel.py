@@ -37,6 +37,8 @@ from ..model.dynamics import (
     stance_rhs,
 )
 from ..numerics import FAST as _FAST
+from ._dop853_passive import passive_step
+from ._trig import trig as _trig
 
 # DOP853 tableau (Hairer, Norsett & Wanner), from scipy's copy of it
 _A = np.ascontiguousarray(_dop.A)
@@ -196,27 +198,6 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
     if is_apex:
         s[YD] = 0.0
     return status, t_event, mask, is_apex
-
-
-# Taylor coefficients of sin and cos (|d| <= 0.25: truncation below 1e-17)
-_S3, _S5, _S7, _S9, _S11 = ((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 6))
-_C2, _C4, _C6, _C8, _C10, _C12 = ((-1.0) ** k / math.factorial(2 * k) for k in range(1, 7))
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _trig(c0, s0, th0, th):
-    """cos and sin of th from those of a nearby th0: a short series of the difference, rotated.
-
-    Within a step the stage pitch angles differ little from the step's start, so this replaces
-    two library calls per right-hand side by a few multiplications (error ~1e-17).
-    """
-    d = th - th0
-    if abs(d) > 0.25:
-        return math.cos(th), math.sin(th)
-    d2 = d * d
-    sd = d * (1.0 + d2 * (_S3 + d2 * (_S5 + d2 * (_S7 + d2 * (_S9 + d2 * _S11)))))
-    cd = 1.0 + d2 * (_C2 + d2 * (_C4 + d2 * (_C6 + d2 * (_C8 + d2 * (_C10 + d2 * _C12)))))
-    return c0 * cd - s0 * sd, s0 * cd + c0 * sd
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -432,8 +413,13 @@ def _stance_loop(
     while True:
         if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
             return TIMEOUT, t, h, steps
-        c1, s1 = _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0)
-        err = _error_norm(s, ynew, h, n, K, rtol, atol)
+        if passive:
+            err, c1, s1 = passive_step(
+                s, f, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, ynew, rtol, atol
+            )
+        else:
+            c1, s1 = _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0)
+            err = _error_norm(s, ynew, h, n, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
             rejected = True

@@ -97,10 +97,10 @@ def leg_terms(s, par, i, toe, c, sn):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def passive_rhs(s, out, row, par, contact, toe, c, sn):
-    """Body-only derivative of the passive, conservative template (eqs. 25-27): the fast path.
+def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
+    """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
-    ``c, sn`` are cos and sin of the pitch angle s[TH], supplied by the caller.
+    ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
     """
     p = par[P_P]
     r = par[P_R]
@@ -108,10 +108,10 @@ def passive_rhs(s, out, row, par, contact, toe, c, sn):
     ay = -1.0
     moment = 0.0
     for i in range(2):
-        if contact[i]:
+        if cb if i == 0 else cf:
             sp = side(i) * p
-            dx = s[X] + sp * c - toe[i]
-            dy = s[Y] + sp * sn
+            dx = x + sp * c - (toe_b if i == 0 else toe_f)
+            dy = y + sp * sn
             l = math.sqrt(dx * dx + dy * dy)
             f_over_l = r * (1.0 - l) / l
             fx = f_over_l * dx
@@ -119,12 +119,19 @@ def passive_rhs(s, out, row, par, contact, toe, c, sn):
             ax += fx
             ay += fy
             moment += sp * (c * fy - sn * fx)
+    return ax, ay, moment / (par[P_J] * p * p)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def passive_rhs(s, out, row, par, contact, toe, c, sn):
+    """Body-only derivative of the passive template into out[row] (``c, sn`` of s[TH])."""
+    ax, ay, ath = passive_accel(s[X], s[Y], c, sn, par, contact[0], contact[1], toe[0], toe[1])
     out[row, X] = s[XD]
     out[row, Y] = s[YD]
     out[row, TH] = s[THD]
     out[row, XD] = ax
     out[row, YD] = ay
-    out[row, THD] = moment / (par[P_J] * p * p)
+    out[row, THD] = ath
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
