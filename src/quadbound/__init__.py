@@ -7,12 +7,25 @@ energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design,
 from importlib.metadata import version as _version
 
 from .errors import ParameterError, ParameterRangeWarning
-from .gait import StrideResult, StrideStatus, Trajectory, simulate, stride_map
+from .gait import (
+    FixedPoint,
+    GaitFamily,
+    StrideResult,
+    StrideStatus,
+    Trajectory,
+    continue_gait,
+    find_gait,
+    find_gaits,
+    simulate,
+    stride_map,
+)
 from .model import Robot, Shape
 
 __version__ = _version("quadbound")
 
 __all__ = [
+    "FixedPoint",
+    "GaitFamily",
     "ParameterError",
     "ParameterRangeWarning",
     "Robot",
@@ -21,6 +34,9 @@ __all__ = [
     "StrideStatus",
     "Trajectory",
     "__version__",
+    "continue_gait",
+    "find_gait",
+    "find_gaits",
     "simulate",
     "stride_map",
 ]

@@ -1,0 +1,652 @@
+"""Passive periodic gaits: fixed points of the apex return map, their stability and families.
+
+For a shape (r, p, j) and gait targets (apex height y*, Froude number Fr, apex pitch rate
+thetadot*), the unknowns are the apex pitch theta* and the two touchdown angles (NOTES.md). The
+apex map F(y, theta, xdot, thetadot) has four components but only three independent equations:
+the passive stride conserves the energy E = xdot^2/2 + j p^2 thetadot^2/2 + y, which is linear
+in y at an apex, so once theta, xdot and thetadot return, y returns too. Newton-Raphson solves
+the three (theta, xdot, thetadot) equations; the y residual is checked afterwards.
+
+Jacobians are forward differences of the compiled batch map (all perturbed strides in one call):
+the step FD_STEP = 1e-7 balances truncation (~1e-7 relative) against the map's integration
+noise (~1e-11 / 1e-7), which keeps Newton's convergence quadratic down to ~1e-11. Stability uses
+central differences (STABILITY_STEP = 1e-5: truncation ~1e-10, noise ~1e-6).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError, check_finite, check_positive
+from ..model import dynamics as dyn
+from ..model.params import Shape
+from . import _kernel as k
+from .status import StrideStatus, phase_string
+from .stride import ATOL, RTOL, map_apex
+
+FD_STEP = 1e-7
+STABILITY_STEP = 1e-5
+TOLERANCE = 1e-10  # on the max-norm of the three residuals
+MAX_ITERATIONS = 30
+PRONK_SCAN = 48  # touchdown angles scanned for the pronk's one-dimensional start
+CONTINUATION_STEPS = 8  # pitch-rate steps from the pronk when a direct start fails
+
+GAIT_TYPES = {
+    "pronk": "pronk (both leg pairs together)",
+    "bound_double_stance": "bound with a double stance",
+    "bound_back_first": "bound with two flight phases, back leg first",
+    "bound_front_first": "bound with two flight phases, front leg first",
+}
+
+
+class GaitStatus:
+    OK = "ok"
+    NO_GAIT = "no gait"
+    NOT_CONVERGED = "not converged"
+
+
+@dataclass(frozen=True)
+class GaitTargets:
+    """Apex height y* (in l0), Froude number Fr (forward speed at apex) and apex pitch rate."""
+
+    apex_height: float
+    froude: float
+    pitch_rate: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "apex_height", check_positive("apex_height", self.apex_height))
+        object.__setattr__(self, "froude", check_finite("froude", self.froude))
+        object.__setattr__(self, "pitch_rate", check_finite("pitch_rate", self.pitch_rate))
+
+
+@dataclass(frozen=True)
+class FixedPoint:
+    """A passive periodic gait (or the reason none was found).
+
+    Angles in rad; times in sqrt(l0/g). ``apex`` is (y, theta, xdot, thetadot) at the section;
+    ``stance_time`` per leg (back, front); ``liftoff_angle`` the absolute leg angles at liftoff.
+    ``eigenvalues`` of the 4x4 apex-map Jacobian at fixed touchdown angles, with the energy
+    eigenvalue (= 1) at index ``energy_index``; ``stable`` judges the other three.
+    """
+
+    shape: Shape
+    targets: GaitTargets
+    status: str
+    message: str
+    theta_apex: float = math.nan
+    gamma_back: float = math.nan
+    gamma_front: float = math.nan
+    stride_time: float = math.nan
+    distance: float = math.nan
+    stance_time: tuple[float, float] = (math.nan, math.nan)
+    touchdown_time: tuple[float, float] = (math.nan, math.nan)
+    liftoff_angle: tuple[float, float] = (math.nan, math.nan)
+    phases: str = ""
+    gait: str = ""
+    residual: float = math.nan
+    y_residual: float = math.nan
+    iterations: int = 0
+    residual_history: tuple[float, ...] = ()
+    eigenvalues: tuple[complex, ...] = ()
+    energy_index: int = -1
+    stable: bool = False
+    crossed: bool = False
+    extra: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == GaitStatus.OK
+
+    @property
+    def unknowns(self) -> np.ndarray:
+        return np.array([self.theta_apex, self.gamma_back, self.gamma_front])
+
+    @property
+    def apex(self) -> np.ndarray:
+        t = self.targets
+        return np.array([t.apex_height, self.theta_apex, t.froude, t.pitch_rate])
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest eigenvalue magnitude other than the energy eigenvalue."""
+        others = [abs(v) for i, v in enumerate(self.eigenvalues) if i != self.energy_index]
+        return max(others) if others else math.nan
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d.pop("extra")
+        d["shape"] = self.shape.to_dict()
+        d["targets"] = asdict(self.targets)
+        d["eigenvalues"] = [[v.real, v.imag] for v in self.eigenvalues]
+        d["ok"] = self.ok
+        return d
+
+    def to_xarray(self):
+        import xarray as xr
+
+        legs = ["back", "front"]
+        data = {
+            name: getattr(self, name)
+            for name in ("theta_apex", "gamma_back", "gamma_front", "stride_time", "residual")
+        }
+        ds = xr.Dataset(
+            {
+                **{n: ((), v) for n, v in data.items()},
+                "stance_time": (("leg",), list(self.stance_time)),
+                "liftoff_angle": (("leg",), list(self.liftoff_angle)),
+                "eigenvalue_real": (("mode",), [v.real for v in self.eigenvalues]),
+                "eigenvalue_imag": (("mode",), [v.imag for v in self.eigenvalues]),
+            },
+            coords={"leg": legs, "mode": list(range(len(self.eigenvalues)))},
+            attrs={
+                **self.shape.to_dict(),
+                **asdict(self.targets),
+                "status": self.status,
+                "message": self.message,
+                "phases": self.phases,
+                "gait": self.gait,
+                "stable": int(self.stable),
+            },
+        )
+        return ds
+
+
+# --- evaluation of the apex map at many unknowns in one compiled call ---------------------------
+
+
+def _strides(par, targets: GaitTargets, unknowns: np.ndarray):
+    """Map apex states built from rows of unknowns (theta, gamma_b, gamma_f)."""
+    u = np.atleast_2d(unknowns)
+    m = len(u)
+    apex = np.empty((m, 4))
+    apex[:, 0] = targets.apex_height
+    apex[:, 1] = u[:, 0]
+    apex[:, 2] = targets.froude
+    apex[:, 3] = targets.pitch_rate
+    rows = np.broadcast_to(par, (m, dyn.N_PAR))
+    return map_apex(rows, apex, u[:, 1:3], rtol=RTOL, atol=ATOL)
+
+
+def _residuals(targets, unknowns, out_apex):
+    """(theta, xdot, thetadot) residuals of each row; NaN where the stride failed."""
+    r = np.empty((len(out_apex), 3))
+    r[:, 0] = out_apex[:, 1] - np.atleast_2d(unknowns)[:, 0]
+    r[:, 1] = out_apex[:, 2] - targets.froude
+    r[:, 2] = out_apex[:, 3] - targets.pitch_rate
+    return r
+
+
+def _residual_and_jacobian(par, targets, u):
+    trial = np.vstack([u, u + FD_STEP * np.eye(3)])
+    out, _, _, status, _, _ = _strides(par, targets, trial)
+    res = _residuals(targets, trial, out)
+    if status[0] != k.OK:
+        return None, None, int(status[0])
+    jac = (res[1:] - res[0]).T / FD_STEP
+    return res[0], jac, k.OK
+
+
+def newton(par, targets, u0, *, tol=TOLERANCE, max_iterations=MAX_ITERATIONS):
+    """Damped Newton-Raphson on the three apex equations from u0 = (theta, gamma_b, gamma_f).
+
+    Returns (u, converged, residual history, reason). Backtracking halves the step until the
+    residual norm decreases (or the trial stride completes at all).
+    """
+    u = np.asarray(u0, float).copy()
+    res, jac, st = _residual_and_jacobian(par, targets, u)
+    if res is None:
+        return u, False, [], f"the start fails: {StrideStatus(st).message}"
+    history = [float(np.max(np.abs(res)))]
+    for _ in range(max_iterations):
+        if history[-1] <= tol:
+            return u, True, history, ""
+        try:
+            step = np.linalg.solve(jac, -res)
+        except np.linalg.LinAlgError:
+            return u, False, history, "singular Jacobian (a fold of the gait family?)"
+        if not np.all(np.isfinite(step)):
+            return u, False, history, "singular Jacobian (a fold of the gait family?)"
+        alpha = 1.0
+        accepted = False
+        for _ in range(12):
+            trial = u + alpha * step
+            trial[1:] = np.clip(trial[1:], -1.5, 1.5)
+            r_new, j_new, st = _residual_and_jacobian(par, targets, trial)
+            if r_new is not None and np.max(np.abs(r_new)) < (1 - 1e-4 * alpha) * history[-1]:
+                u, res, jac = trial, r_new, j_new
+                history.append(float(np.max(np.abs(res))))
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            return u, False, history, "the line search found no decrease of the residual"
+    converged = history[-1] <= tol
+    return u, converged, history, "" if converged else "too many iterations"
+
+
+# --- starts -----------------------------------------------------------------------------------
+
+
+def pronk_angle(par, targets: GaitTargets) -> float | None:
+    """Touchdown angle of the pronk fixed point at (y*, Fr): a one-dimensional root.
+
+    With theta = thetadot = 0 and equal angles the pronk is a spring-mass hop; its next apex
+    speed falls through Fr as the touchdown angle grows. The angles are scanned in one batch
+    and the first sign change from small angles (the pronk-connected root) is refined.
+    """
+    y = targets.apex_height
+    if y <= 1e-12:
+        return None
+    angles = np.linspace(0.0, 1.45, PRONK_SCAN)
+    angles = angles[np.cos(angles) < y]  # the apex must be above the touchdown height
+    if not len(angles):
+        return None
+    pronk = GaitTargets(y, targets.froude, 0.0)
+    u = np.column_stack([np.zeros_like(angles), angles, angles])
+    out, _, _, status, _, _ = _strides(par, pronk, u)
+    f = np.where(status == k.OK, out[:, 2] - targets.froude, np.nan)
+    for a in range(len(f) - 1):
+        if f[a] > 0 and f[a + 1] <= 0:
+            return _refine_pronk(par, pronk, angles[a], angles[a + 1], f[a], f[a + 1])
+    return None
+
+
+def _refine_pronk(par, targets, a, b, fa, fb):
+    """Bracketed secant (Illinois) on the pronk's speed residual."""
+
+    def f(g):
+        out, _, _, status, _, _ = _strides(par, targets, np.array([0.0, g, g]))
+        return out[0, 2] - targets.froude if status[0] == k.OK else math.nan
+
+    side = 0
+    x = b
+    for _ in range(60):
+        x = (a * fb - b * fa) / (fb - fa)
+        fx = f(x)
+        if not math.isfinite(fx):
+            x = 0.5 * (a + b)
+            fx = f(x)
+            if not math.isfinite(fx):
+                return None
+        if fx > 0:
+            a, fa = x, fx
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            b, fb = x, fx
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        if abs(fx) < 1e-13 or b - a < 1e-14:
+            break
+    return x
+
+
+def _start_from_pronk(par, targets, tol):
+    """Newton from the pronk's angles; continue in pitch rate from 0 when a direct start fails."""
+    g = pronk_angle(par, targets)
+    if g is None:
+        return None, "no pronk at this apex height and speed to start from"
+    u0 = np.array([0.0, g, g])
+    direct = newton(par, targets, u0, tol=tol)
+    if direct[1] or targets.pitch_rate == 0.0:
+        return direct, ""
+    pronk = GaitTargets(targets.apex_height, targets.froude, 0.0)
+    path = _continuation(
+        lambda w: (par, GaitTargets(targets.apex_height, targets.froude, w)),
+        np.linspace(0.0, targets.pitch_rate, CONTINUATION_STEPS + 1),
+        newton(par, pronk, u0, tol=tol)[0],
+        tol,
+    )
+    if path.reason:
+        reason = f"continuation in pitch rate from the pronk stopped at {path.reached:.4g}: "
+        return (path.u, False, path.history, reason + path.reason), ""
+    return (path.u, True, path.history, ""), ""
+
+
+@dataclass
+class _Path:
+    values: np.ndarray
+    reached: float
+    u: np.ndarray
+    history: list
+    reason: str
+    solutions: list  # (value, u) of every converged point
+
+
+def _continuation(problem, values, u_start, tol, *, max_halvings=6):
+    """Natural-parameter continuation of u through ``values`` with a secant predictor.
+
+    ``problem(value) -> (par, targets)``. Steps that fail are halved up to ``max_halvings``
+    times; the path stops there, with the reason (loss of convergence or a fold: the residual
+    Jacobian's determinant changing sign along the path).
+    """
+    solutions = [(float(values[0]), np.asarray(u_start, float))]
+    history: list = []
+    det_last = None
+    for target in values[1:]:
+        lam, u = solutions[-1]
+        step = target - lam
+        if step == 0.0:
+            continue
+        halvings = 0
+        while True:
+            trial_value = lam + step
+            if len(solutions) > 1:
+                (l0, u0), (l1, u1) = solutions[-2], solutions[-1]
+                guess = u1 + (u1 - u0) * (trial_value - l1) / (l1 - l0)
+            else:
+                guess = u
+            par, targets = problem(trial_value)
+            u_new, ok, history, reason = newton(par, targets, guess, tol=tol)
+            if ok:
+                _, jac, _ = _residual_and_jacobian(par, targets, u_new)
+                det = float(np.linalg.det(jac)) if jac is not None else math.nan
+                if det_last is not None and det * det_last < 0:
+                    return _Path(
+                        values, lam, u, history, "a fold: the family turns back", solutions
+                    )
+                det_last = det
+                solutions.append((float(trial_value), u_new))
+                lam, u = solutions[-1]
+                if abs(trial_value - target) <= 1e-12 * max(1.0, abs(target)):
+                    break
+                step = target - lam
+                continue
+            halvings += 1
+            if halvings > max_halvings:
+                why = reason or "no convergence"
+                return _Path(values, lam, u, history, f"loss of convergence ({why})", solutions)
+            step *= 0.5
+    lam, u = solutions[-1]
+    return _Path(values, lam, u, history, "", solutions)
+
+
+# --- public API ---------------------------------------------------------------------------------
+
+
+def _check_shape(shape):
+    if not isinstance(shape, Shape):
+        raise ParameterError(f"shape = {shape!r} is invalid: it must be a quadbound.Shape")
+
+
+def _check_guess(guess):
+    g = np.asarray(guess, float)
+    if g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise ParameterError(
+            f"guess = {guess!r} is invalid: it must be 3 finite numbers (theta_apex, gamma_back,"
+            " gamma_front) in rad"
+        )
+    return g
+
+
+def find_gait(
+    shape: Shape,
+    apex_height: float,
+    froude: float,
+    pitch_rate: float = 0.0,
+    *,
+    guess=None,
+    tol: float = TOLERANCE,
+    stability: bool = True,
+) -> FixedPoint:
+    """The passive periodic gait of ``shape`` with the given apex targets.
+
+    Without a guess the solver starts from the pronk (a one-dimensional solve for the touchdown
+    angle) and, if that fails, continues in pitch rate from zero. ``guess`` = (theta_apex,
+    gamma_back, gamma_front) in rad starts Newton there instead. The result carries a status:
+    "ok", "no gait" (with the reason), or "not converged".
+    """
+    _check_shape(shape)
+    targets = GaitTargets(apex_height, froude, pitch_rate)
+    check_positive("tol", tol)
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    if guess is not None:
+        u0 = _check_guess(guess)
+        solved = newton(par, targets, u0, tol=tol)
+    else:
+        solved, why = _start_from_pronk(par, targets, tol)
+        if solved is None:
+            return FixedPoint(shape, targets, GaitStatus.NO_GAIT, why)
+    return _finish(par, shape, targets, solved, stability)
+
+
+def _finish(par, shape, targets, solved, stability) -> FixedPoint:
+    u, converged, history, reason = solved
+    if not converged:
+        status = GaitStatus.NOT_CONVERGED if history else GaitStatus.NO_GAIT
+        return FixedPoint(
+            shape,
+            targets,
+            status,
+            reason,
+            theta_apex=float(u[0]),
+            gamma_back=float(u[1]),
+            gamma_front=float(u[2]),
+            residual=history[-1] if history else math.nan,
+            iterations=max(len(history) - 1, 0),
+            residual_history=tuple(history),
+        )
+    out, info, _, status, phases, nph = _strides(par, targets, u)
+    phase = phase_string(phases[0], nph[0])
+    td = info[0, k.I_TD : k.I_TD + 2]
+    lo = info[0, k.I_LO : k.I_LO + 2]
+    eig, energy_index, stable = stability_of(par, targets, u) if stability else ((), -1, False)
+    return FixedPoint(
+        shape,
+        targets,
+        GaitStatus.OK,
+        "converged",
+        theta_apex=float(u[0]),
+        gamma_back=float(u[1]),
+        gamma_front=float(u[2]),
+        stride_time=float(info[0, k.I_TIME]),
+        distance=float(info[0, k.I_DIST]),
+        stance_time=(float(lo[0] - td[0]), float(lo[1] - td[1])),
+        touchdown_time=(float(td[0]), float(td[1])),
+        liftoff_angle=tuple(float(v) for v in info[0, k.I_GLO : k.I_GLO + 2]),
+        phases=phase,
+        gait=classify(phase),
+        residual=history[-1],
+        y_residual=float(out[0, 0] - targets.apex_height),
+        iterations=len(history) - 1,
+        residual_history=tuple(history),
+        eigenvalues=tuple(complex(v) for v in eig),
+        energy_index=energy_index,
+        stable=stable,
+        crossed=bool(u[1] < 0 or u[2] < 0),
+    )
+
+
+def classify(phases: str) -> str:
+    """Gait type from the phase sequence of a stride."""
+    if phases == "fl-bf-fl":
+        return "pronk"
+    if "bf" in phases:
+        return "bound_double_stance"
+    if phases.startswith("fl-b-"):
+        return "bound_back_first"
+    if phases.startswith("fl-f-"):
+        return "bound_front_first"
+    return ""
+
+
+def apex_jacobian(par, apex, gtd, step=STABILITY_STEP):
+    """4x4 Jacobian of the apex map (y, theta, xdot, thetadot) at fixed touchdown angles."""
+    trial = np.vstack([apex + step * np.eye(4), apex - step * np.eye(4)])
+    rows = np.broadcast_to(par, (8, dyn.N_PAR))
+    out, _, _, status, _, _ = map_apex(
+        rows, trial, np.broadcast_to(gtd, (8, 2)), rtol=RTOL, atol=ATOL
+    )
+    if np.any(status != k.OK):
+        return None
+    return (out[:4] - out[4:]).T / (2 * step)
+
+
+def stability_of(par, targets, u):
+    """Eigenvalues of the apex-map Jacobian, the energy eigenvalue's index and stability.
+
+    Energy conservation makes grad E = (1, 0, xdot, j p^2 thetadot) a left eigenvector with
+    eigenvalue 1; that mode is identified by its left eigenvector and set aside. The gait is
+    stable when the other three eigenvalues lie inside the unit circle.
+    """
+    apex = np.array([targets.apex_height, u[0], targets.froude, targets.pitch_rate])
+    jac = apex_jacobian(par, apex, u[1:])
+    if jac is None:
+        return (), -1, False
+    values, left = np.linalg.eig(jac.T)  # left eigenvectors of jac
+    j, p = par[dyn.P_J], par[dyn.P_P]
+    grad = np.array([1.0, 0.0, targets.froude, j * p * p * targets.pitch_rate])
+    grad /= np.linalg.norm(grad)
+    align = [abs(np.vdot(left[:, i] / np.linalg.norm(left[:, i]), grad)) for i in range(4)]
+    energy = int(np.argmax(align))
+    others = [abs(values[i]) for i in range(4) if i != energy]
+    return values, energy, bool(max(others) < 1.0 - 1e-6)
+
+
+# --- several solutions and families -------------------------------------------------------------
+
+SHAPE_PARAMETERS = ("r", "p", "j")
+TARGET_PARAMETERS = ("apex_height", "froude", "pitch_rate")
+
+
+def find_gaits(
+    shape: Shape,
+    apex_height: float,
+    froude: float,
+    pitch_rate: float = 0.0,
+    *,
+    starts: int = 24,
+    seed: int = 0,
+    tol: float = TOLERANCE,
+) -> list[FixedPoint]:
+    """All distinct passive gaits found from many starts, pronk-connected one first.
+
+    Starts: the pronk-connected solution, then Newton from random (theta, gamma_b, gamma_f)
+    around the pronk's angles with either leg possibly crossed (toe behind its hip). Solutions
+    are identified modulo 2 pi copies of the angles; a gait and its relabelled mirror image are
+    both kept (they are distinct motions of the same robot).
+    """
+    _check_shape(shape)
+    targets = GaitTargets(apex_height, froude, pitch_rate)
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    found: list[FixedPoint] = []
+    first = find_gait(shape, apex_height, froude, pitch_rate, tol=tol)
+    if first.ok:
+        found.append(first)
+    g = pronk_angle(par, targets) or 0.3
+    rng = np.random.default_rng(seed)
+    structured = [(0.0, g, -g), (0.0, -g, g), (0.1, g, g), (-0.1, g, g), (0.0, 1.5 * g, 0.5 * g)]
+    for q in range(len(structured) + starts):
+        if q < len(structured):
+            u0 = np.array(structured[q])
+        else:
+            signs = rng.choice([-1.0, 1.0], size=2, p=[0.3, 0.7])
+            u0 = np.array([rng.normal(0.0, 0.15), *(signs * g * rng.uniform(0.6, 1.5, size=2))])
+        solved = newton(par, targets, u0, tol=tol)
+        if solved[1] and not any(_same(solved[0], f.unknowns) for f in found):
+            found.append(_finish(par, shape, targets, solved, True))
+    # the mirror image of an asymmetric gait is a gait too
+    for fp in list(found):
+        image = mirror(fp)
+        if not any(_same(image, f.unknowns) for f in found):
+            solved = newton(par, targets, image, tol=tol)
+            if solved[1]:
+                found.append(_finish(par, shape, targets, solved, True))
+    return found
+
+
+def _same(u, v, tol=1e-6):
+    d = (np.asarray(u) - np.asarray(v) + math.pi) % (2 * math.pi) - math.pi
+    return bool(np.max(np.abs(d)) < tol)
+
+
+def mirror(fp: FixedPoint) -> np.ndarray:
+    """Unknowns of the mirror image of a gait: x and time reversed, front and back relabelled.
+
+    Reversing time and reflecting x maps the robot onto itself with the legs swapped: the apex
+    pitch changes sign and each leg lands at minus the other leg's liftoff angle.
+    """
+    return np.array([-fp.theta_apex, -fp.liftoff_angle[1], -fp.liftoff_angle[0]])
+
+
+@dataclass(frozen=True)
+class GaitFamily:
+    """A gait family followed in one parameter: the values reached and the solution at each."""
+
+    parameter: str
+    values: np.ndarray
+    unknowns: np.ndarray
+    stride_time: np.ndarray
+    phases: tuple[str, ...]
+    end: str
+    end_value: float
+
+    def to_xarray(self):
+        import xarray as xr
+
+        return xr.Dataset(
+            {
+                "theta_apex": (self.parameter, self.unknowns[:, 0]),
+                "gamma_back": (self.parameter, self.unknowns[:, 1]),
+                "gamma_front": (self.parameter, self.unknowns[:, 2]),
+                "stride_time": (self.parameter, self.stride_time),
+                "phases": (self.parameter, list(self.phases)),
+            },
+            coords={self.parameter: self.values},
+            attrs={"end": self.end, "end_value": self.end_value},
+        )
+
+
+def continue_gait(start: FixedPoint, parameter: str, values) -> GaitFamily:
+    """Follow the family of ``start`` through ``values`` of one target or shape parameter.
+
+    Natural-parameter continuation with a secant predictor and step halving. The family ends at
+    a fold (the residual Jacobian turns singular and changes sign), a loss of convergence, or a
+    gait change (another phase sequence); ``end`` says which, ``end_value`` where.
+    """
+    if not start.ok:
+        raise ParameterError(f"start = {start.status!r} is invalid: it must be a converged gait")
+    names = SHAPE_PARAMETERS + TARGET_PARAMETERS
+    if parameter not in names:
+        raise ParameterError(f"parameter = {parameter!r} is invalid: it must be one of {names}")
+    values = np.asarray(values, float)
+    if values.ndim != 1 or len(values) < 2 or not np.all(np.isfinite(values)):
+        raise ParameterError("values are invalid: they must be at least 2 finite numbers")
+    base = {**start.shape.to_dict(), **asdict(start.targets)}
+
+    def problem(v):
+        q = {**base, parameter: v}
+        shape = Shape(r=q["r"], p=q["p"], j=q["j"])
+        par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+        return par, GaitTargets(q["apex_height"], q["froude"], q["pitch_rate"])
+
+    grid = np.concatenate([[base[parameter]], values])
+    path = _continuation(problem, grid, start.unknowns, TOLERANCE)
+    end, end_value = path.reason or "the last value was reached", path.reached
+    reached, unknowns, phases, times = [], [], [], []
+    for value, u in path.solutions:
+        par, targets = problem(value)
+        _, info, _, _, ph, nph = _strides(par, targets, u)
+        phase = phase_string(ph[0], nph[0])
+        if phase != start.phases:
+            end, end_value = f"gait change: {start.phases} -> {phase}", value
+            break
+        if np.any(np.abs(values - value) <= 1e-12 * max(1.0, abs(value))):  # not a sub-step
+            reached.append(value)
+            unknowns.append(u)
+            phases.append(phase)
+            times.append(info[0, k.I_TIME])
+    return GaitFamily(
+        parameter=parameter,
+        values=np.array(reached),
+        unknowns=np.array(unknowns).reshape(-1, 3),
+        stride_time=np.array(times),
+        phases=tuple(phases),
+        end=end,
+        end_value=float(end_value),
+    )
