@@ -22,6 +22,7 @@ from typer.core import TyperGroup
 import quadbound
 from quadbound.errors import ParameterError, check_finite, check_interval, check_positive
 from quadbound.gait import StrideStatus
+from quadbound.gait.fixedpoint import GAIT_TYPES
 from quadbound.model import Robot, Shape, units
 
 # the default robot and apex state: a pronk close to its fixed point (it repeats for ~5 strides)
@@ -285,74 +286,108 @@ def _print_summary(console: Console, summary: dict, robot: Robot | None) -> None
     console.print(f"status: [{colour}]{summary['status']}[/]: {summary['message']}")
 
 
+# --- options shared by the commands that take a robot and an apex state -------------------------
+ROpt = Annotated[
+    float | None,
+    typer.Option(
+        "--r", help=f"relative leg stiffness (default {DEFAULTS['r']:g})", rich_help_panel=DIM
+    ),
+]
+POpt = Annotated[
+    float | None,
+    typer.Option(
+        "--p",
+        help=f"half hip separation / leg length (default {DEFAULTS['p']:g})",
+        rich_help_panel=DIM,
+    ),
+]
+JOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--j", help=f"pitch inertia / (m d^2) (default {DEFAULTS['j']:g})", rich_help_panel=DIM
+    ),
+]
+ApexHeightOpt = Annotated[
+    float | None,
+    typer.Option(
+        help=f"apex COM height / l0 (default {DEFAULTS['apex_height']:g})", rich_help_panel=DIM
+    ),
+]
+FroudeOpt = Annotated[
+    float | None,
+    typer.Option(
+        help=f"apex speed, Froude number v / sqrt(g l0) (default {DEFAULTS['froude']:g})",
+        rich_help_panel=DIM,
+    ),
+]
+PitchRateOpt = Annotated[
+    float | None,
+    typer.Option(help="apex pitch rate, rad per sqrt(l0/g) (default 0)", rich_help_panel=DIM),
+]
+MassOpt = Annotated[float | None, typer.Option(help="body mass, kg", rich_help_panel=SI)]
+InertiaOpt = Annotated[
+    float | None, typer.Option(help="pitch inertia J, kg m^2", rich_help_panel=SI)
+]
+LegStiffnessOpt = Annotated[
+    float | None, typer.Option(help="stiffness of ONE physical leg, N/m", rich_help_panel=SI)
+]
+HalfHipOpt = Annotated[
+    float | None, typer.Option(help="hip to COM distance d, m", rich_help_panel=SI)
+]
+LegLengthOpt = Annotated[
+    float | None, typer.Option(help="leg rest length l0, m", rich_help_panel=SI)
+]
+GravityOpt = Annotated[
+    float | None, typer.Option(help="gravity, m/s^2 (default 9.81)", rich_help_panel=SI)
+]
+ApexHeightMOpt = Annotated[
+    float | None, typer.Option(help="apex COM height, m (default 1.2 l0)", rich_help_panel=SI)
+]
+SpeedOpt = Annotated[
+    float | None,
+    typer.Option(help="apex forward speed, m/s (default Froude 1.5)", rich_help_panel=SI),
+]
+PitchRateSIOpt = Annotated[
+    float | None,
+    typer.Option(
+        help="apex pitch rate, deg/s (rad/s with --radians) (default 0)", rich_help_panel=SI
+    ),
+]
+RadiansOpt = Annotated[
+    bool,
+    typer.Option(
+        "--radians", help="read angles and --pitch-rate-si in radians", rich_help_panel=STATE
+    ),
+]
+JsonOpt = Annotated[
+    bool, typer.Option("--json", help="print the results as JSON", rich_help_panel=RUN)
+]
+PlotOpt = Annotated[
+    Path | None,
+    typer.Option(help="draw the time histories to FILE (.png, .pdf, .svg)", rich_help_panel=RUN),
+]
+AnimateOpt = Annotated[
+    Path | None, typer.Option(help="animate the run into FILE.gif", rich_help_panel=RUN)
+]
+
+
 @app.command()
 def simulate(
-    r: Annotated[
-        float | None,
-        typer.Option(
-            "--r", help=f"relative leg stiffness (default {DEFAULTS['r']:g})", rich_help_panel=DIM
-        ),
-    ] = None,
-    p: Annotated[
-        float | None,
-        typer.Option(
-            "--p",
-            help=f"half hip separation / leg length (default {DEFAULTS['p']:g})",
-            rich_help_panel=DIM,
-        ),
-    ] = None,
-    j: Annotated[
-        float | None,
-        typer.Option(
-            "--j", help=f"pitch inertia / (m d^2) (default {DEFAULTS['j']:g})", rich_help_panel=DIM
-        ),
-    ] = None,
-    apex_height: Annotated[
-        float | None,
-        typer.Option(
-            help=f"apex COM height / l0 (default {DEFAULTS['apex_height']:g})", rich_help_panel=DIM
-        ),
-    ] = None,
-    froude: Annotated[
-        float | None,
-        typer.Option(
-            help=f"apex speed, Froude number v / sqrt(g l0) (default {DEFAULTS['froude']:g})",
-            rich_help_panel=DIM,
-        ),
-    ] = None,
-    pitch_rate: Annotated[
-        float | None,
-        typer.Option(help="apex pitch rate, rad per sqrt(l0/g) (default 0)", rich_help_panel=DIM),
-    ] = None,
-    mass: Annotated[float | None, typer.Option(help="body mass, kg", rich_help_panel=SI)] = None,
-    inertia: Annotated[
-        float | None, typer.Option(help="pitch inertia J, kg m^2", rich_help_panel=SI)
-    ] = None,
-    leg_stiffness: Annotated[
-        float | None, typer.Option(help="stiffness of ONE physical leg, N/m", rich_help_panel=SI)
-    ] = None,
-    half_hip_separation: Annotated[
-        float | None, typer.Option(help="hip to COM distance d, m", rich_help_panel=SI)
-    ] = None,
-    leg_length: Annotated[
-        float | None, typer.Option(help="leg rest length l0, m", rich_help_panel=SI)
-    ] = None,
-    gravity: Annotated[
-        float | None, typer.Option(help="gravity, m/s^2 (default 9.81)", rich_help_panel=SI)
-    ] = None,
-    apex_height_m: Annotated[
-        float | None, typer.Option(help="apex COM height, m (default 1.2 l0)", rich_help_panel=SI)
-    ] = None,
-    speed: Annotated[
-        float | None,
-        typer.Option(help="apex forward speed, m/s (default Froude 1.5)", rich_help_panel=SI),
-    ] = None,
-    pitch_rate_si: Annotated[
-        float | None,
-        typer.Option(
-            help="apex pitch rate, deg/s (rad/s with --radians) (default 0)", rich_help_panel=SI
-        ),
-    ] = None,
+    r: ROpt = None,
+    p: POpt = None,
+    j: JOpt = None,
+    apex_height: ApexHeightOpt = None,
+    froude: FroudeOpt = None,
+    pitch_rate: PitchRateOpt = None,
+    mass: MassOpt = None,
+    inertia: InertiaOpt = None,
+    leg_stiffness: LegStiffnessOpt = None,
+    half_hip_separation: HalfHipOpt = None,
+    leg_length: LegLengthOpt = None,
+    gravity: GravityOpt = None,
+    apex_height_m: ApexHeightMOpt = None,
+    speed: SpeedOpt = None,
+    pitch_rate_si: PitchRateSIOpt = None,
     theta: Annotated[
         float | None,
         typer.Option(
@@ -375,30 +410,14 @@ def simulate(
             rich_help_panel=STATE,
         ),
     ] = None,
-    radians: Annotated[
-        bool,
-        typer.Option(
-            "--radians",
-            help="read --theta, --gamma-* and --pitch-rate-si in radians",
-            rich_help_panel=STATE,
-        ),
-    ] = False,
+    radians: RadiansOpt = False,
     strides: Annotated[int, typer.Option(help="number of strides", rich_help_panel=RUN)] = 1,
     dt: Annotated[
         float, typer.Option(help="sampling step, in sqrt(l0/g)", rich_help_panel=RUN)
     ] = 0.005,
-    as_json: Annotated[
-        bool, typer.Option("--json", help="print the results as JSON", rich_help_panel=RUN)
-    ] = False,
-    plot: Annotated[
-        Path | None,
-        typer.Option(
-            help="draw the time histories to FILE (.png, .pdf, .svg)", rich_help_panel=RUN
-        ),
-    ] = None,
-    animate: Annotated[
-        Path | None, typer.Option(help="animate the run into FILE.gif", rich_help_panel=RUN)
-    ] = None,
+    as_json: JsonOpt = False,
+    plot: PlotOpt = None,
+    animate: AnimateOpt = None,
 ):
     """Simulate strides of the passive template from an apex state at fixed touchdown angles.
 
@@ -456,3 +475,137 @@ def _draw(traj, robot, plot: Path | None, animate: Path | None, *, quiet: bool) 
     except OSError as exc:
         typer.echo(f"error: cannot write the picture: {exc}", err=True)
         raise typer.Exit(2) from None
+
+
+def _gait_record(fp, robot: Robot | None) -> dict:
+    """The JSON form of a gait (keys of the issue; SI equivalents when a robot is given)."""
+    record = {
+        "status": fp.status,
+        "message": fp.message,
+        "theta_apex": fp.theta_apex,
+        "gamma_back": fp.gamma_back,
+        "gamma_front": fp.gamma_front,
+        "stride_time": fp.stride_time,
+        "stance_time": {"back": fp.stance_time[0], "front": fp.stance_time[1]},
+        "liftoff_angle": {"back": fp.liftoff_angle[0], "front": fp.liftoff_angle[1]},
+        "phases": fp.phases,
+        "gait": fp.gait,
+        "crossed": fp.crossed,
+        "eigenvalues": [[v.real, v.imag] for v in fp.eigenvalues],
+        "spectral_radius": fp.spectral_radius if fp.eigenvalues else None,
+        "stable": fp.stable,
+        "residual": fp.residual,
+        "y_residual": fp.y_residual,
+        "iterations": fp.iterations,
+    }
+    if robot is not None and fp.ok:
+        record["si"] = {
+            "stride_time_s": units.time_to_si(robot, fp.stride_time),
+            "stance_time_s": [units.time_to_si(robot, t) for t in fp.stance_time],
+            "speed_m_s": units.froude_to_speed(robot, fp.targets.froude),
+            "stride_length_m": units.length_to_si(robot, fp.distance),
+        }
+    return {
+        k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in record.items()
+    }
+
+
+def _print_gait(console: Console, fp, robot: Robot | None, index: int | None = None) -> None:
+    title = "passive periodic gait" + (f" {index}" if index is not None else "")
+    table = Table(title=title, show_header=False)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("", justify="left")
+    table.add_row(
+        "gait", GAIT_TYPES.get(fp.gait, fp.gait) + (" (crossed leg)" if fp.crossed else ""), ""
+    )
+    table.add_row("phases", fp.phases, "")
+    for name, value in (
+        ("apex pitch", fp.theta_apex),
+        ("touchdown angle, back", fp.gamma_back),
+        ("touchdown angle, front", fp.gamma_front),
+        ("liftoff angle, back", fp.liftoff_angle[0]),
+        ("liftoff angle, front", fp.liftoff_angle[1]),
+    ):
+        table.add_row(name, f"{math.degrees(value):.4f} deg", f"{value:.6f} rad")
+    si = robot is not None
+    for name, value in (
+        ("stride time", fp.stride_time),
+        ("stance time, back", fp.stance_time[0]),
+        ("stance time, front", fp.stance_time[1]),
+    ):
+        extra = f"{units.time_to_si(robot, value):.4g} s" if si else ""
+        table.add_row(name, f"{value:.5g} sqrt(l0/g)", extra)
+    eig = ", ".join(f"{abs(v):.4g}" for i, v in enumerate(fp.eigenvalues) if i != fp.energy_index)
+    table.add_row(
+        "|eigenvalues| (energy mode = 1 set aside)", eig, "stable" if fp.stable else "unstable"
+    )
+    table.add_row("residual", f"{fp.residual:.2e}", f"{fp.iterations} Newton iterations")
+    console.print(table)
+
+
+@app.command()
+def gait(
+    r: ROpt = None,
+    p: POpt = None,
+    j: JOpt = None,
+    apex_height: ApexHeightOpt = None,
+    froude: FroudeOpt = None,
+    pitch_rate: PitchRateOpt = None,
+    mass: MassOpt = None,
+    inertia: InertiaOpt = None,
+    leg_stiffness: LegStiffnessOpt = None,
+    half_hip_separation: HalfHipOpt = None,
+    leg_length: LegLengthOpt = None,
+    gravity: GravityOpt = None,
+    apex_height_m: ApexHeightMOpt = None,
+    speed: SpeedOpt = None,
+    pitch_rate_si: PitchRateSIOpt = None,
+    radians: RadiansOpt = False,
+    all_solutions: Annotated[
+        bool, typer.Option("--all", help="search many starts for every gait", rich_help_panel=RUN)
+    ] = False,
+    as_json: JsonOpt = False,
+    plot: PlotOpt = None,
+    animate: AnimateOpt = None,
+):
+    """Find the passive periodic gait for apex targets: touchdown angles, apex pitch, stability.
+
+    Give the robot in dimensionless form (--r --p --j, targets --apex-height --froude
+    --pitch-rate) or in SI (--mass --inertia --leg-stiffness --half-hip-separation --leg-length,
+    targets --apex-height-m --speed --pitch-rate-si). Exit code 0 when a gait was found, 1 when
+    none exists or the solver failed (the reason is printed), 2 for bad input.
+    """
+    given = {**locals(), "theta": None, "gamma_back": None, "gamma_front": None}
+    console = Console()
+    try:
+        _check_outputs(plot, animate)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", quadbound.ParameterRangeWarning)
+            shape, robot, apex, _ = _resolve(given, radians)
+        for warning in caught:
+            typer.echo(f"warning: {warning.message}", err=True)
+        targets = (apex.y, apex.xdot, apex.thetadot)
+        gaits = (
+            quadbound.find_gaits(shape, *targets)
+            if all_solutions
+            else [quadbound.find_gait(shape, *targets)]
+        )
+    except (ParameterError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+    found = [g for g in gaits if g.ok]
+    if as_json:
+        records = [_gait_record(g, robot) for g in gaits]
+        typer.echo(json.dumps(records if all_solutions else records[0], indent=2))
+    else:
+        for i, g in enumerate(found):
+            _print_gait(console, g, robot, i + 1 if all_solutions else None)
+    if not found:
+        why = gaits[0].message if gaits else "no start converged"
+        typer.echo(f"no gait found ({gaits[0].status if gaits else 'no gait'}): {why}", err=True)
+        raise typer.Exit(1)
+    best = found[0]
+    if plot is not None or animate is not None:
+        traj = quadbound.simulate(shape, *best.apex, best.gamma_back, best.gamma_front, strides=3)
+        _draw(traj, robot, plot, animate, quiet=as_json)

@@ -43,9 +43,9 @@ def check_interval(name: str, value, low: float, high: float, *, closed: bool = 
     x = _as_float(name, value)
     inside = (low <= x <= high) if closed else (low < x < high)
     if not (math.isfinite(x) and inside):
-        brackets = "[]" if closed else "()"
+        left, right = "[]" if closed else "()"
         raise ParameterError(
-            f"{name} = {value!r} is invalid: it must lie in {brackets[0]}{low:g}, {high:g}{brackets[1]}"
+            f"{name} = {value!r} is invalid: it must lie in {left}{low:g}, {high:g}{right}"
         )
     return x
 
@@ -54,7 +54,8 @@ def warn_outside(name: str, value: float, low: float, high: float, what: str) ->
     """Warn when a valid value lies outside the range studied by ``what``."""
     if not (low <= value <= high):
         warnings.warn(
-            f"{name} = {value:g} lies outside {what} ({low:g} to {high:g}); results are extrapolated",
+            f"{name} = {value:g} lies outside {what} ({low:g} to {high:g}); "
+            "results are extrapolated",
             ParameterRangeWarning,
             stacklevel=3,
         )
