@@ -31,7 +31,7 @@ FD_STEP = 1e-7
 STABILITY_STEP = 1e-5
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
-PRONK_SCAN = 48  # touchdown angles scanned for the pronk's one-dimensional start
+PRONK_SCAN = 16  # touchdown angles scanned for the pronk's one-dimensional start
 CONTINUATION_STEPS = 8  # pitch-rate steps from the pronk when a direct start fails
 
 GAIT_TYPES = {
