@@ -1,0 +1,39 @@
+"""Parametric studies: sweeps of a point evaluator over parameter grids, stored and plotted.
+
+``sweep`` evaluates a grid serially, on local worker processes or on a Dask cluster, streaming
+the results into a resumable Zarr store; ``plot_study`` and ``optima`` draw and read the
+paper's heatmaps (section 7); ``FIGURES`` holds the definitions of its figures 3 to 9.
+"""
+
+from ._engine import SweepOutcome, SweepStats, run, sweep
+from ._store import open_sweep
+from .evaluate import (
+    DEFAULT_EVALUATOR,
+    TOY_EVALUATOR,
+    ChunkEvaluator,
+    gait_evaluate_chunk,
+    toy_evaluate_chunk,
+)
+from .grid import Grid, make_grid, parse_grid, parse_values, snake_order
+from .parameters import DEFAULTS, OUTPUTS, PARAMETERS
+
+__all__ = [
+    "DEFAULTS",
+    "DEFAULT_EVALUATOR",
+    "OUTPUTS",
+    "PARAMETERS",
+    "TOY_EVALUATOR",
+    "ChunkEvaluator",
+    "Grid",
+    "SweepOutcome",
+    "SweepStats",
+    "gait_evaluate_chunk",
+    "make_grid",
+    "open_sweep",
+    "parse_grid",
+    "parse_values",
+    "run",
+    "snake_order",
+    "sweep",
+    "toy_evaluate_chunk",
+]

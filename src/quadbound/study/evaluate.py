@@ -1,0 +1,261 @@
+"""Point evaluators: what a sweep computes at each grid point, behind one contract.
+
+The contract (:class:`ChunkEvaluator`)::
+
+    evaluate_chunk(points: dict[str, np.ndarray], fixed: dict[str, float],
+                   order: np.ndarray) -> dict[str, np.ndarray]
+
+- ``points`` maps each varied parameter name to a 1-d float array of length n: the chunk's
+  points, a rectangular block of neighbouring grid points flattened in C order.
+- ``fixed`` holds every other parameter of ``quadbound.study.parameters.PARAMETERS`` (defaults
+  filled in), as floats.
+- ``order`` is a permutation of ``range(n)`` (int64): a path through the chunk on which
+  consecutive points are grid neighbours (a boustrophedon). Evaluate along it, continuing from
+  the previous point's solution, and start afresh at the chunk's first point: chunks are
+  independent, so the result does not depend on how they are scheduled.
+- Return one 1-d float array of length n per output (indexed like ``points``, not like
+  ``order``), NaN where the evaluation failed, plus ``"status"``: an integer array, 0 where the
+  point is ok and a positive failure code elsewhere (-1 is reserved for "not computed").
+
+The outputs are those of ``quadbound.study.parameters.OUTPUTS``, unless the evaluator carries an
+``outputs`` attribute (a tuple of names). Two more optional attributes: ``status_meanings``
+(code -> message, written to the status attrs) and ``preflight()``, called once before a sweep
+starts, which raises when the evaluator cannot run (so that nothing is started in vain).
+
+An evaluator is a module-level function, given as an object or as an import path
+``"package.module:function"``; ``functools.partial`` of one (keyword arguments only) is accepted,
+and its keywords become part of the evaluator's name (and so of a store's identity).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import time
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import ParameterError
+from .parameters import OUTPUTS
+
+DEFAULT_EVALUATOR = "quadbound.study.evaluate:gait_evaluate_chunk"
+TOY_EVALUATOR = "quadbound.study.evaluate:toy_evaluate_chunk"
+
+
+@runtime_checkable
+class ChunkEvaluator(Protocol):
+    """See the module docstring for the full contract."""
+
+    def __call__(
+        self, points: dict[str, np.ndarray], fixed: dict[str, float], order: np.ndarray
+    ) -> dict[str, np.ndarray]: ...
+
+
+# --- the real evaluator: a passive periodic gait by Newton, and its energetics -----------------
+
+
+def _gait_preflight() -> None:
+    import quadbound
+
+    if not hasattr(quadbound, "find_gait"):
+        raise NotImplementedError(
+            "the gait evaluator needs quadbound.find_gait (passive periodic gaits by Newton), "
+            "which does not exist yet; until it lands, run sweeps with "
+            f"evaluator='{TOY_EVALUATOR}' (an analytic stand-in, not physics)"
+        )
+    raise NotImplementedError(
+        "the gait evaluator is not plugged in yet: quadbound.find_gait exists, but the adapter "
+        "that follows `order` with it and adds the energetics (losses, costs, hip demand) is "
+        "still to be written in quadbound/study/evaluate.py:gait_evaluate_chunk; until then, "
+        f"run sweeps with evaluator='{TOY_EVALUATOR}' (an analytic stand-in, not physics)"
+    )
+
+
+def gait_evaluate_chunk(points, fixed, order):
+    """The real evaluator (the default): not available yet, it raises NotImplementedError.
+
+    It never falls back to anything: a sweep with it refuses to start until it is implemented.
+    """
+    _gait_preflight()
+
+
+gait_evaluate_chunk.preflight = _gait_preflight
+
+
+# --- an analytic stand-in -------------------------------------------------------------------------
+
+TOY_STATUS_NO_GAIT = 3
+TOY_STATUS_MEANINGS = {TOY_STATUS_NO_GAIT: "toy: no gait (pitch rate too large for r and j)"}
+
+
+def toy_evaluate_chunk(points, fixed, order, *, sleep: float = 0.0):
+    """A cheap, deterministic analytic stand-in for the gait evaluator (NOT physics).
+
+    Same contract and outputs as the real one. Its shapes are chosen to look like the paper's
+    (mechanical cost falling and ground cost rising with r, so that an optimal r exists and
+    moves up with b* and r_g; a cost minimum at pitch rate 0 and at a moderate Froude number);
+    points with |pitch_rate| > 1.5 sqrt(j) (r/20)^(1/4) fail with status 3. Each point is a
+    function of its own parameters only, so any chunking gives the same values.
+
+    It checks the engine's side of the contract: ``order`` must be a permutation along which
+    consecutive points differ in at most one parameter. ``sleep`` (s) is spent per point,
+    walking along ``order``, to make sweeps slow enough to kill in tests.
+    """
+    names = list(points)
+    n = len(next(iter(points.values())))
+    order = np.asarray(order)
+    if sorted(order.tolist()) != list(range(n)):
+        raise ValueError("toy_evaluate_chunk: order is not a permutation of the chunk's points")
+    if n > 1:
+        stacked = np.stack([np.asarray(points[k])[order] for k in names])
+        changed = (np.diff(stacked, axis=1) != 0).sum(axis=0)
+        if (changed > 1).any():
+            raise ValueError("toy_evaluate_chunk: consecutive points in order are not neighbours")
+    if sleep > 0:
+        for _ in order:
+            time.sleep(sleep)
+    v = {k: np.broadcast_to(np.asarray(fixed[k], float), (n,)) for k in fixed}
+    v.update({k: np.asarray(points[k], float) for k in names})
+    r, p, j, y = v["r"], v["p"], v["j"], v["apex_height"]
+    fr, w, b = v["froude"], v["pitch_rate"], v["leg_damping"]
+    fc, rg, tau = v["coulomb"], v["ground_stiffness"], v["ground_time_constant"]
+
+    w2 = w * w
+    gamma0 = np.arcsin(np.clip(0.35 * np.sqrt(20.0 / r) * (fr / 1.5) ** 0.3, -0.95, 0.95))
+    gamma_back = gamma0 + 0.06 * w / np.sqrt(j)
+    gamma_front = gamma0 - 0.06 * w / np.sqrt(j)
+    theta_apex = 0.015 * w * p
+    flight = 2.0 * np.sqrt(2.0 * np.maximum(y - np.cos(gamma0), 1e-3))
+    stance = np.pi / np.sqrt(r) * (1.0 + 0.05 * w2)
+    stride_time = flight + stance
+    speed = (0.5 + 0.3 * fr * fr) / fr
+    mech_cost = (b * 1.7 + 1.0 * fc) * (20.0 / r) * (1.0 + 0.6 * w2 / j) * speed * (0.7 + p) ** 2
+    ground_cost = (
+        1.6 * (r / rg) * (1.0 + 10.0 * tau) * (1.0 - 0.15 * w2 / (1.0 + w2)) * speed / (0.4 + p)
+    )
+    cost = mech_cost + ground_cost
+    per_cost = stride_time * fr / (2.0 * p)  # E* = e* T* Fr / (2p)
+    mech_loss = mech_cost * per_cost
+    ground_loss = ground_cost * per_cost
+    total = mech_loss + ground_loss
+    out = {
+        "gamma_back": gamma_back,
+        "gamma_front": gamma_front,
+        "theta_apex": theta_apex,
+        "stride_time": stride_time,
+        "mechanical_loss": mech_loss,
+        "ground_loss": ground_loss,
+        "total_loss": total,
+        "mechanical_cost": mech_cost,
+        "ground_cost": ground_cost,
+        "cost_of_locomotion": cost,
+        "specific_resistance": total / (fr * stride_time),
+        "hip_torque": total / (4.0 * gamma0) * (1.0 + 0.2 * np.abs(w)),
+        "hip_speed_max": 2.0 * gamma0 / stance * (1.0 + 0.3 * np.abs(w)),
+        "stable": (np.abs(w) < 1.0).astype(float),
+    }
+    ok = np.abs(w) <= 1.5 * np.sqrt(j) * (r / 20.0) ** 0.25
+    status = np.where(ok, 0, TOY_STATUS_NO_GAIT).astype(np.int32)
+    out = {k: np.where(ok, np.asarray(a, float), np.nan) for k, a in out.items()}
+    out["status"] = status
+    return out
+
+
+toy_evaluate_chunk.status_meanings = TOY_STATUS_MEANINGS
+
+
+# --- resolving an evaluator -----------------------------------------------------------------------
+
+
+def resolve_evaluator(evaluator) -> tuple[object, str]:
+    """(callable, name) of an evaluator given as ``"module:function"``, a module-level function
+    or a ``functools.partial`` of one with keyword arguments. Bad ones raise ParameterError."""
+    if isinstance(evaluator, str):
+        return _import(evaluator), evaluator
+    if isinstance(evaluator, functools.partial):
+        if evaluator.args:
+            raise ParameterError(
+                "evaluator: a functools.partial may bind keyword arguments only, "
+                f"got positional {evaluator.args!r}"
+            )
+        _, base = resolve_evaluator(evaluator.func)
+        kw = ", ".join(f"{k}={v!r}" for k, v in sorted(evaluator.keywords.items()))
+        return evaluator, f"{base}({kw})"
+    if not callable(evaluator):
+        raise ParameterError(
+            f"evaluator = {evaluator!r} is invalid: give 'module:function' or a function"
+        )
+    module = getattr(evaluator, "__module__", None)
+    qualname = getattr(evaluator, "__qualname__", None)
+    if not module or not qualname or "<" in qualname:
+        raise ParameterError(
+            f"evaluator = {evaluator!r} is invalid: it must be a module-level function "
+            "(worker processes import it by name)"
+        )
+    name = f"{module}:{qualname}"
+    try:
+        found = _import(name)
+    except ParameterError:
+        found = None
+    if found is not evaluator:
+        raise ParameterError(
+            f"evaluator = {evaluator!r} is invalid: {name} does not import back to it; "
+            "give a module-level function"
+        )
+    return evaluator, name
+
+
+@functools.lru_cache(maxsize=32)
+def _import(path: str):
+    module_name, sep, attr = path.partition(":")
+    if not sep or not module_name or not attr:
+        raise ParameterError(
+            f"evaluator = '{path}' is invalid: write it as 'package.module:function'"
+        )
+    try:
+        obj = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ParameterError(f"evaluator '{path}': cannot import {module_name}: {exc}") from None
+    for part in attr.split("."):
+        try:
+            obj = getattr(obj, part)
+        except AttributeError:
+            raise ParameterError(
+                f"evaluator '{path}': {module_name} has no attribute '{attr}'"
+            ) from None
+    if not callable(obj):
+        raise ParameterError(f"evaluator '{path}' is not callable")
+    return obj
+
+
+def evaluator_attribute(evaluator, name: str, default=None):
+    """An optional attribute of an evaluator (looked up through functools.partial)."""
+    while isinstance(evaluator, functools.partial):
+        if hasattr(evaluator, name):
+            break
+        evaluator = evaluator.func
+    return getattr(evaluator, name, default)
+
+
+def output_names(evaluator) -> tuple[str, ...]:
+    names = evaluator_attribute(evaluator, "outputs")
+    if names is None:
+        return tuple(OUTPUTS)
+    names = tuple(str(n) for n in names)
+    if "status" in names or len(set(names)) != len(names) or not names:
+        raise ParameterError(
+            f"evaluator outputs {names!r} are invalid: distinct names, without 'status'"
+        )
+    return names
+
+
+def evaluate_points(evaluator, points: dict, fixed: dict) -> dict[str, np.ndarray]:
+    """Call ``evaluator`` on arbitrary points, each as its own one-point chunk (for checks)."""
+    fn, _ = resolve_evaluator(evaluator)
+    n = len(next(iter(points.values())))
+    rows = []
+    for i in range(n):
+        one = {k: np.asarray(v, float)[i : i + 1] for k, v in points.items()}
+        rows.append(fn(one, dict(fixed), np.zeros(1, dtype=np.int64)))
+    return {k: np.concatenate([np.asarray(r[k]) for r in rows]) for k in rows[0]}
