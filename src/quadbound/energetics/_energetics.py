@@ -1,0 +1,349 @@
+"""Energy lost per stride by a passive gait, its cost of locomotion and the hip demand.
+
+The paper's premise (sections 6 and 9): a robot whose actuators only replace the energy lost
+runs very close to its passive gait, so the losses can be evaluated along the passive orbit.
+
+Losses along the stride (dimensionless, in m g l0), per leg i over its stance:
+- viscous leg friction  E_v,i = b* int ldot_i^2 dt
+- Coulomb leg friction  E_c,i = f_c* int |ldot_i| dt (= 2 f_c* (1 - l_min) for one compression
+  and extension; the paper's eq. (35) writes f_c* T_s, an impulse: kept as a labelled comparison,
+  NOTES item 3)
+- ground               E_g,i = int F_i lg_i' dt, with b_g lg' + r_g lg = F, lg = 0 at touchdown
+  (eqs. 36-38, NOTES item 4). This is the work the toe does on the ground: the damper's
+  dissipation plus the spring energy left in the ground at liftoff, which the robot never gets
+  back. The deflection is not fed back on the body (the paper's approximation).
+All integrals run alongside the stance in ONE stride of the compiled kernel, with the ground
+packed into the parameters and the leg friction left out: the extra states do not feed back,
+so that stride is the passive one (``apex_mismatch`` reports the check) and the friction
+losses are b* and f_c* times the integrals.
+
+The ground equation is stiff for small tau_g: the explicit integrator needs about
+0.5 T_s / tau_g steps per stance. Below ``GROUND_ASYMPTOTIC_BELOW`` the ground loss is taken
+from its expansion for tau_g << T_s instead (derived with u = F / r_g = r (1 - l) / r_g, exact
+to O(tau_g^3), boundary layer at touchdown included):
+    E_g,i = (tau_g r^2 / r_g) [int ldot_i^2 dt - (tau_g / 2)(ldot_i(td)^2 + ldot_i(lo)^2)]
+i.e. the ground damper moving at lg' = -(r / r_g) ldot, less the end corrections.
+
+Cost of locomotion, eq. (40): e* = (E* / T*)(2p / Fr), the mean power over the speed in body
+lengths (NOTES item 6). Specific resistance: E / (m g distance) = E* / distance*.
+
+Hip demand (section 9). A constant torque tau on a virtual leg during its stance does the work
+tau (phi_lo - phi_td), phi = gamma - theta the hip angle: the power is tau phidot (the torque of
+the body on the leg times the leg's rate relative to the body), and its integral over a stance
+is exact for any phi(t). With one torque magnitude for both leg pairs, signed so that each does
+positive work (tau_i = sign(dphi_i) tau), E* = tau sum_i |dphi_i|, so
+    tau = E* / (|dphi_b| + |dphi_f|),   per physical hip tau / 2.
+Hip speed: in stance |phidot| from the sampled passive stride (exact states, see _kinematics);
+in swing the hip must bring the leg back through -dphi_i (the orbit is periodic) in the swing
+time T - T_s,i (times ``swing_fraction``): a constant speed |dphi| / T_sw, or a minimum-jerk
+profile (zero speed and acceleration at both ends) with peak speed 15/8 |dphi| / T_sw.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError, check_interval
+from ..gait import _kernel as k
+from ..gait.fixedpoint import FixedPoint
+from ..gait.stride import ATOL, RTOL, map_apex
+from ..model import dynamics as dyn
+from ..model.params import Robot, Shape
+from ._kinematics import hip_kinematics
+from ._losses import Losses, check_losses
+
+GROUND_ASYMPTOTIC_BELOW = 1e-3  # tau_g* below which "auto" uses the expansion
+GROUND_METHODS = ("auto", "integrate", "asymptotic")
+SWING_PROFILES = {"constant": 1.0, "minimum_jerk": 15.0 / 8.0}  # peak / mean speed
+SHAPE_MATCH = 1e-9  # relative tolerance when a robot is checked against a gait's shape
+
+
+def _check_fixed_point(fp) -> FixedPoint:
+    if not isinstance(fp, FixedPoint):
+        raise ParameterError(f"fixed_point = {fp!r} is invalid: it must be a quadbound.FixedPoint")
+    if not fp.ok:
+        raise ParameterError(
+            f"fixed_point is invalid: it must be a converged gait (status {fp.status!r}: "
+            f"{fp.message})"
+        )
+    return fp
+
+
+def _check_choice(name, value, choices):
+    if value not in choices:
+        raise ParameterError(f"{name} = {value!r} is invalid: it must be one of {tuple(choices)}")
+    return value
+
+
+def check_robot(robot, shape) -> Robot:
+    """The robot, checked to have ``shape`` (its dimensionless groups)."""
+    if not isinstance(robot, Robot):
+        raise ParameterError(f"robot = {robot!r} is invalid: it must be a quadbound.Robot")
+    other = robot.shape
+    for name in ("r", "p", "j"):
+        a, b = getattr(other, name), getattr(shape, name)
+        if abs(a - b) > SHAPE_MATCH * abs(b):
+            raise ParameterError(
+                f"robot is invalid: its {name} = {a:.10g} differs from the gait's {name} = {b:.10g}"
+            )
+    return robot
+
+
+def ground_method(losses: Losses, method: str) -> str:
+    """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method``."""
+    _check_choice("ground", method, GROUND_METHODS)
+    if losses.lossless_ground:
+        return "none"
+    if method == "integrate":
+        return "integrated"
+    if method == "asymptotic":
+        return "asymptotic"
+    return "asymptotic" if losses.ground_time_constant < GROUND_ASYMPTOTIC_BELOW else "integrated"
+
+
+def ground_parameters(losses: Losses, method: str) -> dict:
+    """pack_parameters keywords of the ground for a loss stride with ground method ``method``."""
+    if method == "integrated":
+        return {
+            "ground_stiffness": losses.ground_stiffness,
+            "ground_time_constant": losses.ground_time_constant,
+        }
+    return {}
+
+
+def asymptotic_ground_loss(losses: Losses, r: float, visc, ldot_td, ldot_lo) -> np.ndarray:
+    """Ground loss per leg for tau_g << T_s from int ldot^2 and ldot at touchdown / liftoff."""
+    tg, rg = losses.ground_time_constant, losses.ground_stiffness
+    visc, ldot_td, ldot_lo = (np.asarray(a, float) for a in (visc, ldot_td, ldot_lo))
+    return tg * r * r / rg * (visc - 0.5 * tg * (ldot_td**2 + ldot_lo**2))
+
+
+@dataclass(frozen=True)
+class Energetics:
+    """Energy lost per stride along a passive gait, its cost and the hip demand (dimensionless).
+
+    Energies in m g l0, times in sqrt(l0/g), torques in m g l0, speeds in rad per sqrt(l0/g).
+    Per-leg tuples are (back, front) virtual legs. See the module docstring for the formulas.
+
+    mechanical_loss: leg friction, viscous + Coulomb (f_c* int |ldot|); ground_loss: series
+    ground; total_loss = both (electrical losses belong to the motor study). cost_of_locomotion:
+    eq. (40), e* = (E*/T*)(2p/Fr); specific_resistance: E/(m g distance), the usual one.
+    coulomb_loss_eq35: the paper's literal f_c* T_s (sum of the stance times), an impulse, for
+    comparison only. hip_torque: constant torque per PHYSICAL hip that injects total_loss
+    (virtual_hip_torque is the leg pair's, twice it); hip_torque_sign: the sign applied to each
+    leg pair (+1: counter-clockwise on the leg); hip_rotation: phi_lo - phi_td per leg;
+    hip_speed_max: the largest |phidot| over stance and swing. apex_mismatch: largest
+    difference between the loss stride's next apex and the gait's apex (the extra states do not
+    feed back: it is integration noise, ~1e-11).
+    """
+
+    shape: Shape
+    losses: Losses
+    swing: str
+    swing_fraction: float
+    ground_method: str
+    froude: float
+    half_hip_separation: float
+    stride_time: float
+    distance: float
+    stance_time: tuple[float, float]
+    swing_time: tuple[float, float]
+    viscous_integral: tuple[float, float]
+    path_integral: tuple[float, float]
+    viscous_loss_leg: tuple[float, float]
+    coulomb_loss_leg: tuple[float, float]
+    mechanical_loss_leg: tuple[float, float]
+    ground_loss_leg: tuple[float, float]
+    mechanical_loss: float
+    ground_loss: float
+    total_loss: float
+    mean_power: float
+    cost_of_locomotion: float
+    specific_resistance: float
+    coulomb_loss_eq35: float
+    hip_rotation: tuple[float, float]
+    hip_torque_sign: tuple[float, float]
+    virtual_hip_torque: float
+    hip_torque: float
+    hip_speed_stance: tuple[float, float]
+    hip_speed_swing: tuple[float, float]
+    hip_speed_max: float
+    min_leg_length: tuple[float, float]
+    apex_mismatch: float
+    steps: int = field(default=0, repr=False)
+
+    @property
+    def mechanical_loss_eq35(self) -> float:
+        """The paper's literal eq. (35): f_c* T_s + b* sum int ldot^2 (comparison only)."""
+        return self.coulomb_loss_eq35 + sum(self.viscous_loss_leg)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["losses"] = self.losses.to_dict()
+        d["shape"] = self.shape.to_dict()
+        d["mechanical_loss_eq35"] = self.mechanical_loss_eq35
+        return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
+
+    def to_si(self, robot: Robot) -> dict:
+        """SI values for ``robot``, which must have the gait's shape: energies in J, power in W,
+        torques in N m (hip_torque_n_m per physical hip), speeds in rad/s."""
+        check_robot(robot, self.shape)
+        e, ts = robot.energy_scale, robot.time_scale
+        return {
+            "mechanical_loss_j": self.mechanical_loss * e,
+            "ground_loss_j": self.ground_loss * e,
+            "total_loss_j": self.total_loss * e,
+            "mean_power_w": self.mean_power * e / ts,
+            "stride_time_s": self.stride_time * ts,
+            "distance_m": self.distance * robot.leg_length,
+            "hip_torque_n_m": self.hip_torque * e,
+            "virtual_hip_torque_n_m": self.virtual_hip_torque * e,
+            "hip_speed_max_rad_s": self.hip_speed_max / ts,
+            "hip_speed_stance_rad_s": [w / ts for w in self.hip_speed_stance],
+            "hip_speed_swing_rad_s": [w / ts for w in self.hip_speed_swing],
+            "cost_of_locomotion": self.cost_of_locomotion,
+            "specific_resistance": self.specific_resistance,
+        }
+
+    def to_xarray(self):
+        import xarray as xr
+
+        per_leg = {
+            name: (("leg",), list(v))
+            for name, v in self.to_dict().items()
+            if isinstance(v, list) and len(v) == 2
+        }
+        scalars = {
+            name: ((), v)
+            for name, v in self.to_dict().items()
+            if isinstance(v, (float, int)) and not isinstance(v, bool)
+        }
+        return xr.Dataset(
+            {**per_leg, **scalars},
+            coords={"leg": ["back", "front"]},
+            attrs={
+                **self.shape.to_dict(),
+                **{f"losses_{k_}": v for k_, v in self.losses.to_dict().items()},
+                "swing": self.swing,
+                "ground_method": self.ground_method,
+                "units": "dimensionless: energies / (m g l0), time / sqrt(l0/g), torques / "
+                "(m g l0), hip speeds in rad / sqrt(l0/g)",
+            },
+        )
+
+
+def _legs(a) -> tuple[float, float]:
+    return (float(a[0]), float(a[1]))
+
+
+def energetics(
+    fixed_point: FixedPoint,
+    losses: Losses | None = None,
+    *,
+    swing: str = "minimum_jerk",
+    swing_fraction: float = 1.0,
+    ground: str = "auto",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+) -> Energetics:
+    """Losses, cost of locomotion and hip demand of a passive gait with the given ``losses``.
+
+    One stride of the kernel integrates the loss integrals alongside the stance, one sampled
+    stride gives the hip kinematics. ``swing``: "minimum_jerk" (default) or "constant" hip speed
+    profile of the swing back to the touchdown angle, over ``swing_fraction`` (0, 1] of the time
+    each leg is off the ground. ``ground``: "auto" (integrate unless tau_g* <
+    GROUND_ASYMPTOTIC_BELOW), "integrate" or "asymptotic".
+    """
+    fp = _check_fixed_point(fixed_point)
+    losses = check_losses(losses)
+    _check_choice("swing", swing, SWING_PROFILES)
+    swing_fraction = check_interval("swing_fraction", swing_fraction, 0.0, 1.0, closed=True)
+    if swing_fraction == 0.0:
+        raise ParameterError("swing_fraction = 0.0 is invalid: it must lie in (0, 1]")
+    method = ground_method(losses, ground)
+    shape = fp.shape
+    apex = fp.apex
+    gtd = np.array([fp.gamma_back, fp.gamma_front])
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j, **ground_parameters(losses, method))
+    n = dyn.GROUND + 2 if method == "integrated" else dyn.PATH + 2
+    out, info, extra, status, _, _ = map_apex(
+        par[None], apex[None], gtd[None], n_states=n, rtol=rtol, atol=atol
+    )
+    if status[0] != k.OK:
+        from ..gait.status import StrideStatus
+
+        raise RuntimeError(
+            f"the loss stride failed: {StrideStatus(int(status[0])).message} (ground "
+            f"{method}; a very small ground_time_constant makes it stiff: try ground='asymptotic')"
+        )
+    x = extra[0]
+    visc = x[dyn.VISC - 6 : dyn.VISC - 4]
+    path = x[dyn.PATH - 6 : dyn.PATH - 4]
+    passive = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    kin = hip_kinematics(passive, apex, gtd, fp.stride_time, rtol=rtol, atol=atol)
+    if kin["status"] != k.OK:
+        raise RuntimeError("the sampled passive stride failed")
+    if method == "integrated":
+        ground_leg = x[dyn.GROUND - 6 : dyn.GROUND - 4]
+    elif method == "asymptotic":
+        ground_leg = asymptotic_ground_loss(
+            losses, shape.r, visc, kin["ldot_touchdown"], kin["ldot_liftoff"]
+        )
+    else:
+        ground_leg = np.zeros(2)
+    viscous = losses.leg_damping * visc
+    coulomb = losses.coulomb * path
+    mech_leg = viscous + coulomb
+    mechanical = float(mech_leg.sum())
+    ground_loss = float(np.sum(ground_leg))
+    total = mechanical + ground_loss
+    T = float(info[0, k.I_TIME])
+    distance = float(info[0, k.I_DIST])
+    stance = info[0, k.I_LO : k.I_LO + 2] - info[0, k.I_TD : k.I_TD + 2]
+    power = total / T
+    dphi = kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]
+    sign = np.sign(dphi)
+    rotation = float(np.sum(np.abs(dphi)))
+    tau = total / rotation if rotation > 0 else math.nan
+    swing_time = swing_fraction * (T - stance)
+    w_swing = SWING_PROFILES[swing] * np.abs(dphi) / swing_time
+    w_stance = kin["hip_speed_stance"]
+    return Energetics(
+        shape=shape,
+        losses=losses,
+        swing=swing,
+        swing_fraction=swing_fraction,
+        ground_method=method,
+        froude=fp.targets.froude,
+        half_hip_separation=shape.p,
+        stride_time=T,
+        distance=distance,
+        stance_time=_legs(stance),
+        swing_time=_legs(swing_time),
+        viscous_integral=_legs(visc),
+        path_integral=_legs(path),
+        viscous_loss_leg=_legs(viscous),
+        coulomb_loss_leg=_legs(coulomb),
+        mechanical_loss_leg=_legs(mech_leg),
+        ground_loss_leg=_legs(ground_leg),
+        mechanical_loss=mechanical,
+        ground_loss=ground_loss,
+        total_loss=total,
+        mean_power=power,
+        cost_of_locomotion=power * 2.0 * shape.p / fp.targets.froude,
+        specific_resistance=total / distance,
+        coulomb_loss_eq35=losses.coulomb * float(np.sum(stance)),
+        hip_rotation=_legs(dphi),
+        hip_torque_sign=_legs(sign),
+        virtual_hip_torque=tau,
+        hip_torque=0.5 * tau,
+        hip_speed_stance=_legs(w_stance),
+        hip_speed_swing=_legs(w_swing),
+        hip_speed_max=float(max(np.max(w_stance), np.max(w_swing))),
+        min_leg_length=_legs(kin["min_leg_length"]),
+        apex_mismatch=float(np.max(np.abs(out[0] - apex))),
+        steps=int(info[0, k.I_STEPS]),
+    )
