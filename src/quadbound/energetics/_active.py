@@ -251,7 +251,8 @@ def active_gait(
         )
     tau = float(u[3])
     method = ground_method(losses, ground)
-    par = _pack(shape, losses, sign, tau, **ground_parameters(losses, method))
+    ground_kw, ground_factor = ground_parameters(losses, method, shape.r, min(fp.stance_time))
+    par = _pack(shape, losses, sign, tau, **ground_kw)
     apex = np.array([targets.apex_height, u[0], targets.froude, targets.pitch_rate])
     gtd = u[1:3].copy()
     out, info, extra, status, phases, nph = map_apex(
@@ -269,7 +270,7 @@ def active_gait(
     mechanical = float(np.sum(viscous + coulomb + liftoff))
     d_energy = _energy(out[0], shape) - _energy(apex, shape)
     if method == "integrated":
-        ground_loss = float(np.sum(x[dyn.GROUND - 6 : dyn.GROUND - 4]))
+        ground_loss = ground_factor * float(np.sum(x[dyn.GROUND - 6 : dyn.GROUND - 4]))
     elif method == "asymptotic":
         ground_loss = float(
             np.sum(

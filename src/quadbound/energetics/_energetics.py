@@ -55,7 +55,7 @@ from ..model.params import Robot, Shape
 from ._kinematics import hip_kinematics
 from ._losses import Losses, check_losses
 
-GROUND_ASYMPTOTIC_BELOW = 1e-3  # tau_g* below which "auto" uses the expansion
+GROUND_ASYMPTOTIC_BELOW = 3e-4  # tau_g* below which "auto" uses the expansion (error ~4e-6)
 GROUND_METHODS = ("auto", "integrate", "asymptotic")
 SWING_PROFILES = {"constant": 1.0, "minimum_jerk": 15.0 / 8.0}  # peak / mean speed
 SHAPE_MATCH = 1e-9  # relative tolerance when a robot is checked against a gait's shape
@@ -104,14 +104,20 @@ def ground_method(losses: Losses, method: str) -> str:
     return "asymptotic" if losses.ground_time_constant < GROUND_ASYMPTOTIC_BELOW else "integrated"
 
 
-def ground_parameters(losses: Losses, method: str) -> dict:
-    """pack_parameters keywords of the ground for a loss stride with ground method ``method``."""
-    if method == "integrated":
-        return {
-            "ground_stiffness": losses.ground_stiffness,
-            "ground_time_constant": losses.ground_time_constant,
-        }
-    return {}
+def ground_parameters(losses: Losses, method: str, r: float, stance_time: float):
+    """(pack_parameters keywords, factor) of the ground for a loss stride with ``method``.
+
+    The ground ODE is linear and F does not depend on it, so lg = g / r_g with tau_g g' + g = F:
+    the loss scales exactly as 1 / r_g at fixed tau_g. The stride integrates it with the stiffness
+    r_ref = r / max(1, tau_g / T_s), which keeps the deflection state of order (1 - l) whatever
+    r_g is (the integrator's absolute tolerance would otherwise swamp a tiny lg on a stiff
+    ground), and the loss is the integral times factor = r_ref / r_g.
+    """
+    if method != "integrated":
+        return {}, 0.0
+    tg = losses.ground_time_constant
+    r_ref = r / max(1.0, tg / stance_time)
+    return {"ground_stiffness": r_ref, "ground_time_constant": tg}, r_ref / losses.ground_stiffness
 
 
 def asymptotic_ground_loss(losses: Losses, r: float, visc, ldot_td, ldot_lo) -> np.ndarray:
@@ -267,7 +273,8 @@ def energetics(
     shape = fp.shape
     apex = fp.apex
     gtd = np.array([fp.gamma_back, fp.gamma_front])
-    par = dyn.pack_parameters(shape.r, shape.p, shape.j, **ground_parameters(losses, method))
+    ground_kw, ground_factor = ground_parameters(losses, method, shape.r, min(fp.stance_time))
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j, **ground_kw)
     n = dyn.GROUND + 2 if method == "integrated" else dyn.PATH + 2
     out, info, extra, status, _, _ = map_apex(
         par[None], apex[None], gtd[None], n_states=n, rtol=rtol, atol=atol
@@ -287,7 +294,7 @@ def energetics(
     if kin["status"] != k.OK:
         raise RuntimeError("the sampled passive stride failed")
     if method == "integrated":
-        ground_leg = x[dyn.GROUND - 6 : dyn.GROUND - 4]
+        ground_leg = ground_factor * x[dyn.GROUND - 6 : dyn.GROUND - 4]
     elif method == "asymptotic":
         ground_leg = asymptotic_ground_loss(
             losses, shape.r, visc, kin["ldot_touchdown"], kin["ldot_liftoff"]

@@ -84,23 +84,23 @@ def _vertex(fm, f0, fp):
 
 
 @njit(cache=True, error_model="numpy")
-def _phidot_after(rec_s, kk, dt, par, contact, toes, i):
-    """phidot of leg i at dt after sample kk (dt >= 0; no event in between)."""
+def _value_after(rec_s, kk, dt, par, contact, toes, i, which):
+    """_leg(...)[which] of leg i at dt after sample kk (dt >= 0; no event in between)."""
     s = rec_s[kk, :6].copy()
     _rk4(s, dt, par, contact, toes)
-    return _leg(s, par[dyn.P_P], i, toes[i])[3]
+    return _leg(s, par[dyn.P_P], i, toes[i])[which]
 
 
 @njit(cache=True, error_model="numpy")
-def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0):
-    """Peak phidot of leg i near sample kk: parabola vertex on the samples, then again on three
-    exact states REFINE sample steps apart around it."""
+def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
+    """Extreme of _leg(...)[which] (3: phidot, 0: l) of leg i near sample kk: parabola vertex on
+    the samples, then again on three exact states REFINE sample steps apart around it."""
     contact = np.zeros(2, np.int64)
     contact[0] = phase & 1
     contact[1] = (phase >> 1) & 1
     p = par[dyn.P_P]
-    fm = _leg(rec_s[kk - 1], p, i, toes[i])[3]
-    fp = _leg(rec_s[kk + 1], p, i, toes[i])[3]
+    fm = _leg(rec_s[kk - 1], p, i, toes[i])[which]
+    fp = _leg(rec_s[kk + 1], p, i, toes[i])[which]
     dt = rec_t[kk + 1] - rec_t[kk]
     den = fp - 2.0 * f0 + fm
     if den == 0.0:
@@ -111,9 +111,9 @@ def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0):
     base = kk if x - REFINE >= 0.0 else kk - 1
     t_mid = (kk - base + x) * dt  # from sample ``base``
     h = REFINE * dt
-    gm = _phidot_after(rec_s, base, t_mid - h, par, contact, toes, i)
-    g0 = _phidot_after(rec_s, base, t_mid, par, contact, toes, i)
-    gp = _phidot_after(rec_s, base, t_mid + h, par, contact, toes, i)
+    gm = _value_after(rec_s, base, t_mid - h, par, contact, toes, i, which)
+    g0 = _value_after(rec_s, base, t_mid, par, contact, toes, i, which)
+    gp = _value_after(rec_s, base, t_mid + h, par, contact, toes, i, which)
     return _vertex(gm, g0, gp)
 
 
@@ -169,16 +169,14 @@ def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_stat
                 and (rec_phase[best_k - 1] >> i) & 1
                 and (rec_phase[best_k + 1] >> i) & 1
             ):
-                peak = _refine_peak(rec_t, rec_s, rec_phase[best_k], best_k, par, toes, i, peak)
+                peak = _refine_peak(rec_t, rec_s, rec_phase[best_k], best_k, par, toes, i, peak, 3)
                 best = abs(peak)
             if (
                 0 < lmin_k < count - 1
                 and (rec_phase[lmin_k - 1] >> i) & 1
                 and (rec_phase[lmin_k + 1] >> i) & 1
             ):
-                lm = _leg(rec_s[lmin_k - 1], p, i, toes[i])[0]
-                lp = _leg(rec_s[lmin_k + 1], p, i, toes[i])[0]
-                lmin = _vertex(lm, lmin, lp)
+                lmin = _refine_peak(rec_t, rec_s, rec_phase[lmin_k], lmin_k, par, toes, i, lmin, 0)
         for e in (TD + i, LO + i):
             phid = _leg(ev_state[e], p, i, toes[i])[3]
             if abs(phid) > best:
