@@ -41,6 +41,7 @@ from .parameters import PARAMETERS, STATUS_ATTRS
 
 TASK_RETRIES = 2
 RESUBMISSIONS = 3
+CONNECT_TIMEOUT = "10s"
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -393,7 +394,7 @@ def _connect(scheduler):
         return scheduler, []
     if isinstance(scheduler, str):
         try:
-            client = Client(scheduler, timeout="10s", set_as_default=False)
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError) as exc:
             raise ParameterError(
                 f"cannot connect to the Dask scheduler at {scheduler}: {exc}"
@@ -416,7 +417,7 @@ def _local_cluster(n_workers: int):
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address="127.0.0.1:0",  # the scheduler's HTTP server (health, metrics)
         worker_dashboard_address=None,
         silence_logs=logging.ERROR,
         env=dict(WORKER_ENV),

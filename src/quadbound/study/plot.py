@@ -83,6 +83,8 @@ def _check_dims(ds, x, y):
     for name in (x, y):
         if name is not None and name not in dims:
             raise ParameterError(f"'{name}' is not a dimension of the dataset ({', '.join(dims)})")
+    if x is not None and x == y:
+        raise ParameterError(f"x and y must differ (both are '{x}')")
     if x is None:
         rest = [d for d in dims if d != y]
         x = rest[-1] if rest else None
@@ -95,8 +97,6 @@ def _check_dims(ds, x, y):
             f"the dataset has more dimensions than x and y: select {', '.join(extra)} first "
             f"(e.g. ds.sel({extra[0]}=...))"
         )
-    if x == y:
-        raise ParameterError(f"x and y must differ (both are '{x}')")
     return x, y
 
 
