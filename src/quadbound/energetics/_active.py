@@ -57,6 +57,10 @@ from ._losses import Losses, check_losses
 FD_STEP = 1e-7
 TOLERANCE = 1e-9  # the non-passive stride's noise floor is ~1e-10 (Coulomb switch)
 MAX_ITERATIONS = 30
+# The loss and work integrals of the converged orbit are integrated at this tolerance: at the
+# kernel's default (3e-11) the extra states of the non-passive stride were measured off by up to
+# 3e-7 relative (front-leg hip work of the active pronk, fl-b-bf-b-fl), at 1e-12 by < 1e-10.
+INTEGRALS_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -255,8 +259,9 @@ def active_gait(
     par = _pack(shape, losses, sign, tau, **ground_kw)
     apex = np.array([targets.apex_height, u[0], targets.froude, targets.pitch_rate])
     gtd = u[1:3].copy()
+    tight = {"rtol": min(rtol, INTEGRALS_TOL), "atol": min(atol, INTEGRALS_TOL)}
     out, info, extra, status, phases, nph = map_apex(
-        par[None], apex[None], gtd[None], n_states=dyn.N_FULL, rtol=rtol, atol=atol
+        par[None], apex[None], gtd[None], n_states=dyn.N_FULL, **tight
     )
     x = extra[0]
     visc = x[dyn.VISC - 6 : dyn.VISC - 4]
