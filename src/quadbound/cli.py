@@ -370,6 +370,36 @@ AnimateOpt = Annotated[
     Path | None, typer.Option(help="animate the run into FILE.gif", rich_help_panel=RUN)
 ]
 
+LOSSES = "Losses (gait: energetics of the gait, dimensionless)"
+LegDampingOpt = Annotated[
+    float | None, typer.Option(help="viscous leg friction b* (default 0)", rich_help_panel=LOSSES)
+]
+CoulombOpt = Annotated[
+    float | None, typer.Option(help="Coulomb leg friction f_c* (default 0)", rich_help_panel=LOSSES)
+]
+GroundStiffnessOpt = Annotated[
+    float | None,
+    typer.Option(help="ground relative stiffness r_g (default inf: rigid)", rich_help_panel=LOSSES),
+]
+GroundTimeConstantOpt = Annotated[
+    float | None,
+    typer.Option(
+        help="ground time constant tau_g* = b_g*/r_g (default 0: a spring)", rich_help_panel=LOSSES
+    ),
+]
+SwingOpt = Annotated[
+    str,
+    typer.Option(help="hip swing profile: minimum_jerk or constant", rich_help_panel=LOSSES),
+]
+ActiveOpt = Annotated[
+    bool,
+    typer.Option(
+        "--active",
+        help="also solve the active gait (friction, constant hip torques) and compare",
+        rich_help_panel=LOSSES,
+    ),
+]
+
 
 @app.command()
 def simulate(
@@ -544,6 +574,102 @@ def _print_gait(console: Console, fp, robot: Robot | None, index: int | None = N
     console.print(table)
 
 
+ENERGETICS_KEYS = (
+    "mechanical_loss",
+    "ground_loss",
+    "total_loss",
+    "cost_of_locomotion",
+    "specific_resistance",
+    "hip_torque",
+    "hip_speed_max",
+)
+ACTIVE_KEYS = (
+    "status",
+    "message",
+    "phases",
+    "theta_apex",
+    "gamma_back",
+    "gamma_front",
+    "stride_time",
+    "hip_torque",
+    "hip_torque_estimate",
+    "torque_error",
+    "hip_work",
+    "mechanical_loss",
+    "energy_residual",
+    "ground_loss",
+    "hip_torque_with_ground",
+    "d_theta_apex",
+    "d_gamma_back",
+    "d_gamma_front",
+    "d_stride_time",
+    "orbit_distance",
+)
+
+
+def _finite(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _losses_record(e, a, robot: Robot | None) -> dict:
+    """The JSON keys of the gait's energetics (and active gait); SI values with a robot."""
+    record = {key: _finite(getattr(e, key)) for key in ENERGETICS_KEYS}
+    record["losses"] = {k: _finite(v) for k, v in e.losses.to_dict().items()}
+    record["energetics"] = {k: _finite(v) for k, v in e.to_dict().items()}
+    if robot is not None:
+        record["energetics_si"] = e.to_si(robot)
+    if a is not None:
+        active = a.to_dict()
+        record["active"] = {key: _finite(active[key]) for key in ACTIVE_KEYS}
+    return record
+
+
+def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
+    si = e.to_si(robot) if robot is not None else None
+    table = Table(title=f"energetics (swing: {e.swing}, ground: {e.ground_method})")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("", justify="left")
+    rows = (
+        ("mechanical loss (leg friction)", e.mechanical_loss, "m g l0", "mechanical_loss_j", "J"),
+        ("ground loss", e.ground_loss, "m g l0", "ground_loss_j", "J"),
+        ("total loss per stride", e.total_loss, "m g l0", "total_loss_j", "J"),
+        ("cost of locomotion e*, eq. (40)", e.cost_of_locomotion, "", None, ""),
+        ("specific resistance E/(m g x)", e.specific_resistance, "", None, ""),
+        ("hip torque per physical hip", e.hip_torque, "m g l0", "hip_torque_n_m", "N m"),
+        ("max hip speed", e.hip_speed_max, "rad/sqrt(l0/g)", "hip_speed_max_rad_s", "rad/s"),
+    )
+    for name, value, unit, si_key, si_unit in rows:
+        extra = f"{si[si_key]:.4g} {si_unit}" if si and si_key else ""
+        table.add_row(name, f"{_fmt(value)} {unit}".strip(), extra)
+    console.print(table)
+    if a is None:
+        return
+    table = Table(title="active gait (friction and constant hip torques fed back)")
+    table.add_column("quantity")
+    table.add_column("active", justify="right")
+    table.add_column("minus passive", justify="right")
+    table.add_row("status", a.status, a.message if not a.ok else "")
+    if a.ok:
+        table.add_row("phases", a.phases, "")
+        for name, value, delta in (
+            ("apex pitch (deg)", a.theta_apex, a.d_theta_apex),
+            ("touchdown angle, back (deg)", a.gamma_back, a.d_gamma_back),
+            ("touchdown angle, front (deg)", a.gamma_front, a.d_gamma_front),
+        ):
+            table.add_row(name, f"{math.degrees(value):.4f}", f"{math.degrees(delta):.3g}")
+        table.add_row("stride time", _fmt(a.stride_time), f"{a.d_stride_time:.3g}")
+        table.add_row(
+            "hip torque per hip (m g l0)",
+            _fmt(a.hip_torque),
+            f"estimate {_fmt(a.hip_torque_estimate)}",
+        )
+        table.add_row(
+            "hip work - friction losses", f"{a.energy_residual:.2e}", f"of {_fmt(a.hip_work)}"
+        )
+    console.print(table)
+
+
 @app.command()
 def gait(
     r: ROpt = None,
@@ -568,15 +694,23 @@ def gait(
     as_json: JsonOpt = False,
     plot: PlotOpt = None,
     animate: AnimateOpt = None,
+    leg_damping: LegDampingOpt = None,
+    coulomb: CoulombOpt = None,
+    ground_stiffness: GroundStiffnessOpt = None,
+    ground_time_constant: GroundTimeConstantOpt = None,
+    swing: SwingOpt = "minimum_jerk",
+    active: ActiveOpt = False,
 ):
     """Find the passive periodic gait for apex targets: touchdown angles, apex pitch, stability.
 
     Give the robot in dimensionless form (--r --p --j, targets --apex-height --froude
     --pitch-rate) or in SI (--mass --inertia --leg-stiffness --half-hip-separation --leg-length,
     targets --apex-height-m --speed --pitch-rate-si). Exit code 0 when a gait was found, 1 when
-    none exists or the solver failed (the reason is printed), 2 for bad input.
+    none exists or the solver failed (the reason is printed), 2 for bad input. Any loss option
+    (or --active) adds the losses per stride, cost of locomotion and hip demand of each gait.
     """
     given = {**locals(), "theta": None, "gamma_back": None, "gamma_front": None}
+    loss_options = (leg_damping, coulomb, ground_stiffness, ground_time_constant)
     console = Console()
     try:
         _check_outputs(plot, animate)
@@ -585,6 +719,20 @@ def gait(
             shape, robot, apex, _ = _resolve(given, radians)
         for warning in caught:
             typer.echo(f"warning: {warning.message}", err=True)
+        losses = None
+        if active or any(v is not None for v in loss_options):
+            from quadbound.energetics import SWING_PROFILES, Losses
+
+            if swing not in SWING_PROFILES:
+                raise ParameterError(
+                    f"--swing = {swing!r} is invalid: it must be one of {tuple(SWING_PROFILES)}"
+                )
+            losses = Losses(
+                leg_damping=leg_damping or 0.0,
+                coulomb=coulomb or 0.0,
+                ground_stiffness=math.inf if ground_stiffness is None else ground_stiffness,
+                ground_time_constant=ground_time_constant or 0.0,
+            )
         targets = (apex.y, apex.xdot, apex.thetadot)
         gaits = (
             quadbound.find_gaits(shape, *targets)
@@ -595,12 +743,28 @@ def gait(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
     found = [g for g in gaits if g.ok]
+    extras = {}
+    if losses is not None:
+        from quadbound.energetics import active_gait, energetics
+
+        try:
+            for g in found:
+                e = energetics(g, losses, swing=swing)
+                extras[id(g)] = (e, active_gait(g, losses) if active else None)
+        except RuntimeError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            raise typer.Exit(1) from None
     if as_json:
         records = [_gait_record(g, robot) for g in gaits]
+        for g, record in zip(gaits, records, strict=True):
+            if id(g) in extras:
+                record.update(_losses_record(*extras[id(g)], robot))
         typer.echo(json.dumps(records if all_solutions else records[0], indent=2))
     else:
         for i, g in enumerate(found):
             _print_gait(console, g, robot, i + 1 if all_solutions else None)
+            if id(g) in extras:
+                _print_losses(console, *extras[id(g)], robot)
     if not found:
         why = gaits[0].message if gaits else "no start converged"
         typer.echo(f"no gait found ({gaits[0].status if gaits else 'no gait'}): {why}", err=True)

@@ -82,9 +82,14 @@ def check_robot(robot, shape) -> Robot:
     """The robot, checked to have ``shape`` (its dimensionless groups)."""
     if not isinstance(robot, Robot):
         raise ParameterError(f"robot = {robot!r} is invalid: it must be a quadbound.Robot")
-    other = robot.shape
-    for name in ("r", "p", "j"):
-        a, b = getattr(other, name), getattr(shape, name)
+    m, g, l0, d = robot.mass, robot.gravity, robot.leg_length, robot.half_hip_separation
+    groups = {  # as Robot.shape, without its range warnings
+        "r": 2.0 * robot.leg_stiffness * l0 / (m * g),
+        "p": d / l0,
+        "j": robot.inertia / (m * d * d),
+    }
+    for name, a in groups.items():
+        b = getattr(shape, name)
         if abs(a - b) > SHAPE_MATCH * abs(b):
             raise ParameterError(
                 f"robot is invalid: its {name} = {a:.10g} differs from the gait's {name} = {b:.10g}"
@@ -242,7 +247,7 @@ class Energetics:
 
 
 def _legs(a) -> tuple[float, float]:
-    return (float(a[0]), float(a[1]))
+    return (float(a[0]), float(a[1])) if len(a) == 2 else tuple(a)
 
 
 def energetics(
@@ -286,7 +291,7 @@ def energetics(
             f"the loss stride failed: {StrideStatus(int(status[0])).message} (ground "
             f"{method}; a very small ground_time_constant makes it stiff: try ground='asymptotic')"
         )
-    x = extra[0]
+    x = extra[0].tolist()
     visc = x[dyn.VISC - 6 : dyn.VISC - 4]
     path = x[dyn.PATH - 6 : dyn.PATH - 4]
     passive = dyn.pack_parameters(shape.r, shape.p, shape.j)
@@ -294,30 +299,31 @@ def energetics(
     if kin["status"] != k.OK:
         raise RuntimeError("the sampled passive stride failed")
     if method == "integrated":
-        ground_leg = ground_factor * x[dyn.GROUND - 6 : dyn.GROUND - 4]
+        ground_leg = [ground_factor * v for v in x[dyn.GROUND - 6 : dyn.GROUND - 4]]
     elif method == "asymptotic":
         ground_leg = asymptotic_ground_loss(
             losses, shape.r, visc, kin["ldot_touchdown"], kin["ldot_liftoff"]
-        )
+        ).tolist()
     else:
-        ground_leg = np.zeros(2)
-    viscous = losses.leg_damping * visc
-    coulomb = losses.coulomb * path
-    mech_leg = viscous + coulomb
-    mechanical = float(mech_leg.sum())
-    ground_loss = float(np.sum(ground_leg))
+        ground_leg = [0.0, 0.0]
+    b, fc = losses.leg_damping, losses.coulomb
+    viscous = [b * v for v in visc]
+    coulomb = [fc * v for v in path]
+    mech_leg = [viscous[i] + coulomb[i] for i in range(2)]
+    mechanical = mech_leg[0] + mech_leg[1]
+    ground_loss = ground_leg[0] + ground_leg[1]
     total = mechanical + ground_loss
-    T = float(info[0, k.I_TIME])
-    distance = float(info[0, k.I_DIST])
-    stance = info[0, k.I_LO : k.I_LO + 2] - info[0, k.I_TD : k.I_TD + 2]
+    row = info[0].tolist()
+    T, distance = row[k.I_TIME], row[k.I_DIST]
+    stance = [row[k.I_LO + i] - row[k.I_TD + i] for i in range(2)]
     power = total / T
-    dphi = kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]
-    sign = np.sign(dphi)
-    rotation = float(np.sum(np.abs(dphi)))
+    dphi = (kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]).tolist()
+    sign = [math.copysign(1.0, v) if v != 0.0 else 0.0 for v in dphi]
+    rotation = abs(dphi[0]) + abs(dphi[1])
     tau = total / rotation if rotation > 0 else math.nan
-    swing_time = swing_fraction * (T - stance)
-    w_swing = SWING_PROFILES[swing] * np.abs(dphi) / swing_time
-    w_stance = kin["hip_speed_stance"]
+    swing_time = [swing_fraction * (T - stance[i]) for i in range(2)]
+    w_swing = [SWING_PROFILES[swing] * abs(dphi[i]) / swing_time[i] for i in range(2)]
+    w_stance = kin["hip_speed_stance"].tolist()
     return Energetics(
         shape=shape,
         losses=losses,
@@ -342,14 +348,14 @@ def energetics(
         mean_power=power,
         cost_of_locomotion=power * 2.0 * shape.p / fp.targets.froude,
         specific_resistance=total / distance,
-        coulomb_loss_eq35=losses.coulomb * float(np.sum(stance)),
+        coulomb_loss_eq35=fc * (stance[0] + stance[1]),
         hip_rotation=_legs(dphi),
         hip_torque_sign=_legs(sign),
         virtual_hip_torque=tau,
         hip_torque=0.5 * tau,
         hip_speed_stance=_legs(w_stance),
         hip_speed_swing=_legs(w_swing),
-        hip_speed_max=float(max(np.max(w_stance), np.max(w_swing))),
+        hip_speed_max=max(*w_stance, *w_swing),
         min_leg_length=_legs(kin["min_leg_length"]),
         apex_mismatch=float(np.max(np.abs(out[0] - apex))),
         steps=int(info[0, k.I_STEPS]),

@@ -6,7 +6,7 @@ The stride is sampled once by the compiled kernel (states from its 7th-order den
 a short classical Runge-Kutta integration (step <= RK_STEP) of the body equations (the full
 model, ``stance_rhs``) from the last
 sample (or the previous event) before it, with the contact set of that interval: over at most
-one sample interval, the error is ~ RK_STEP^4 * dt * |d^5 s / dt^5| ~ 1e-13 for the paper's
+one sample interval, the error is ~ RK_STEP^4 * dt * |d^5 s / dt^5| ~ 1e-12 for the paper's
 stiffnesses. Flight is ballistic and RK4 integrates it exactly.
 
 The largest |phidot| in a stance is the largest of the sampled values and the event values;
@@ -25,7 +25,7 @@ from numba import njit
 from ..gait import _kernel as k
 from ..model import dynamics as dyn
 
-RK_STEP = 2.5e-4
+RK_STEP = 5e-4
 SAMPLE_DT = 0.005
 REFINE = 0.05  # spacing of the second parabola, in sample steps
 
@@ -84,14 +84,6 @@ def _vertex(fm, f0, fp):
 
 
 @njit(cache=True, error_model="numpy")
-def _value_after(rec_s, kk, dt, par, contact, toes, i, which):
-    """_leg(...)[which] of leg i at dt after sample kk (dt >= 0; no event in between)."""
-    s = rec_s[kk, :6].copy()
-    _rk4(s, dt, par, contact, toes)
-    return _leg(s, par[dyn.P_P], i, toes[i])[which]
-
-
-@njit(cache=True, error_model="numpy")
 def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
     """Extreme of _leg(...)[which] (3: phidot, 0: l) of leg i near sample kk: parabola vertex on
     the samples, then again on three exact states REFINE sample steps apart around it."""
@@ -111,9 +103,14 @@ def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
     base = kk if x - REFINE >= 0.0 else kk - 1
     t_mid = (kk - base + x) * dt  # from sample ``base``
     h = REFINE * dt
-    gm = _value_after(rec_s, base, t_mid - h, par, contact, toes, i, which)
-    g0 = _value_after(rec_s, base, t_mid, par, contact, toes, i, which)
-    gp = _value_after(rec_s, base, t_mid + h, par, contact, toes, i, which)
+    # chained: base sample -> t_mid - h -> t_mid -> t_mid + h
+    st = rec_s[base, :6].copy()
+    _rk4(st, t_mid - h, par, contact, toes)
+    gm = _leg(st, p, i, toes[i])[which]
+    _rk4(st, h, par, contact, toes)
+    g0 = _leg(st, p, i, toes[i])[which]
+    _rk4(st, h, par, contact, toes)
+    gp = _leg(st, p, i, toes[i])[which]
     return _vertex(gm, g0, gp)
 
 

@@ -1,0 +1,88 @@
+"""Benchmark: cost of ``energetics`` for one fixed point against plain stride maps, same run.
+
+Target (issue 4): energetics for a fixed point costs no more than about two stride maps. The
+reference is one plain passive stride map through the raw batch entry point (``map_apex`` on
+one row, no extra states) and the public ``stride_map``; energetics does one stride with the
+loss integrals (12-14 states, the general integrator) and one sampled passive stride for the
+hip kinematics. Timings interleave the candidates (best of several rounds) so that a busy
+machine slows them alike. Also prints the active-gait solve time and the cost of the ground
+integration against tau_g. Run: uv run python benchmarks/bench_energetics.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import quadbound as qb
+from quadbound.energetics import Losses, active_gait, energetics
+from quadbound.gait.stride import map_apex
+from quadbound.model import dynamics as dyn
+
+SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
+ROUNDS, CALLS = 7, 200
+
+
+def best_time(functions: dict, rounds=ROUNDS, calls=CALLS) -> dict:
+    best = dict.fromkeys(functions, np.inf)
+    for f in functions.values():
+        f()  # compile / load
+    for _ in range(rounds):
+        for name, f in functions.items():
+            t = time.perf_counter()
+            for _ in range(calls):
+                f()
+            best[name] = min(best[name], (time.perf_counter() - t) / calls)
+    return best
+
+
+def main():
+    for pitch_rate in (0.0, 1.0):
+        fp = qb.find_gait(SHAPE, 1.2, 1.5, pitch_rate, stability=False)
+        par = dyn.pack_parameters(SHAPE.r, SHAPE.p, SHAPE.j)[None]
+        apex, gtd = fp.apex[None], np.array([[fp.gamma_back, fp.gamma_front]])
+        friction = Losses(leg_damping=0.01, coulomb=0.005)
+        ground = Losses(0.01, 0.005, ground_stiffness=50.0, ground_time_constant=0.02)
+        times = best_time(
+            {
+                "map_apex (plain stride)": lambda: map_apex(par, apex, gtd),  # noqa: B023
+                "stride_map (public)": lambda: qb.stride_map(SHAPE, *fp.apex, *gtd[0]),  # noqa: B023
+                "energetics, rigid ground": lambda: energetics(fp, friction),  # noqa: B023
+                "energetics, ground tau_g 0.02": lambda: energetics(fp, ground),  # noqa: B023
+            }
+        )
+        plain = times["map_apex (plain stride)"]
+        print(f"\n{fp.gait} ({fp.phases}), r = 20, p = 0.6, j = 1, y = 1.2, Fr = 1.5")
+        for name, t in times.items():
+            print(f"  {name:32s} {t * 1e6:9.1f} us   {t / plain:5.2f} plain stride maps")
+        t = time.perf_counter()
+        a = active_gait(fp, ground)
+        print(
+            f"  active gait: {time.perf_counter() - t:.3f} s, {a.iterations} Newton iterations, "
+            f"status {a.status}"
+        )
+    fp = qb.find_gait(SHAPE, 1.2, 1.5, 0.0, stability=False)
+    print("\nground integration cost (pronk): tau_g*, steps per stride, time / plain stride map")
+    par = dyn.pack_parameters(SHAPE.r, SHAPE.p, SHAPE.j)[None]
+    apex, gtd = fp.apex[None], np.array([[fp.gamma_back, fp.gamma_front]])
+    for tg in (0.1, 0.01, 1e-3, 3e-4, 1e-4):
+        losses = Losses(ground_stiffness=50.0, ground_time_constant=tg)
+        times = best_time(
+            {
+                "plain": lambda: map_apex(par, apex, gtd),
+                "integrate": lambda: energetics(fp, losses, ground="integrate"),  # noqa: B023
+                "asymptotic": lambda: energetics(fp, losses, ground="asymptotic"),  # noqa: B023
+            },
+            rounds=3,
+            calls=20,
+        )
+        steps = energetics(fp, losses, ground="integrate").steps
+        print(
+            f"  {tg:8.0e} {steps:6d} steps   integrate {times['integrate'] / times['plain']:6.1f}"
+            f"   asymptotic {times['asymptotic'] / times['plain']:5.1f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
