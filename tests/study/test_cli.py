@@ -147,3 +147,30 @@ def test_store_of_another_sweep_and_default_evaluator(tmp_path):
     res = invoke("sweep", "--vary", "r=10:30:5", "--out", tmp_path / "t.zarr")
     assert res.exit_code == 1 and res.output.startswith("error: the gait evaluator")
     assert len(res.output.strip().splitlines()) == 1
+
+
+def test_plot_a_slice_of_a_three_dimensional_store(tmp_path):
+    out = tmp_path / "three.zarr"
+    res = invoke(
+        "sweep",
+        "--vary",
+        "j=0.8,1.2",
+        "--vary",
+        "r=10:30:4",
+        "--vary",
+        "pitch_rate=-1:1:3",
+        "--out",
+        out,
+        "--workers",
+        1,
+        "--evaluator",
+        TOY_EVALUATOR,
+    )
+    assert res.exit_code == 0, res.output
+    res = invoke("plot", out)
+    assert res.exit_code == 2 and "select j first" in res.output
+    res = invoke("plot", out, "--sel", "j=1.2", "--var", "stable", "--no-stars")
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "three.png").exists()
+    res = invoke("plot", out, "--sel", "froude=1")
+    assert res.exit_code == 2 and "not a dimension" in res.output

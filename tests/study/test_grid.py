@@ -145,7 +145,7 @@ def test_chunk_shape_rule():
     # small grids: one chunk (never below MIN_CHUNK_POINTS)
     assert choose_chunk_shape((10, 10), 8) == (10, 10)
     # large grids: at most MAX_CHUNK_POINTS, more than half of it
-    c = choose_chunk_shape((100, 100), 2)
+    c = choose_chunk_shape((300, 300), 2)
     assert MAX_CHUNK_POINTS / 2 < math.prod(c) <= MAX_CHUNK_POINTS
     # many workers on a mid-size grid: CHUNKS_PER_WORKER per worker, bounded below
     c = choose_chunk_shape((100, 100), 64)

@@ -83,11 +83,13 @@ class SweepOutcome:
 
 
 def _evaluate_task(evaluator, points, fixed, order, outputs):
-    """Run on a worker: call the evaluator on one chunk and check what it returns."""
+    """Run on a worker: call the evaluator on one chunk and check what it returns.
+
+    Returns (results, seconds spent in the evaluator, the worker's quadbound version)."""
     t0 = time.perf_counter()
     result = evaluator(points, fixed, order)
     elapsed = time.perf_counter() - t0
-    return _checked(result, outputs, len(order)), elapsed
+    return _checked(result, outputs, len(order)), elapsed, quadbound.__version__
 
 
 def _checked(result, outputs, n) -> dict:
@@ -185,6 +187,8 @@ def run(
         stats.chunks_total = int(sink.done.size)
         done_points = g.size - sum(c.size for c in todo)
 
+        if stats.backend == "local" and len(todo) == 1:  # a cluster would only cost time
+            stats.backend, stats.workers = "serial", 1
         with _progress(progress, g.size, done_points, store) as bar:
             if not todo:
                 pass
@@ -235,7 +239,9 @@ def sweep(
     store: a Zarr store path (``*.zarr``). Results are written as chunks finish; running the same
         call again computes only what is missing. A store of another sweep is refused.
     scheduler: a Dask scheduler address ``"tcp://host:port"``, a ``distributed.Client`` or a
-        cluster object. Not together with ``workers``.
+        cluster object. Not together with ``workers``. Its workers need the same quadbound
+        version (checked) and should run one thread each with ``NUMBA_NUM_THREADS=1``
+        (``dask worker --nthreads 1``); the store is written by this process only.
     workers: number of local worker processes (default: all cores); 1 runs in this process.
     chunk_size: points per chunk (int) or the chunk extent per dimension (sequence); default:
         chosen from the grid size and the number of workers (adopted from the store on resume).
@@ -320,7 +326,7 @@ def _record(sink, chunk, result, elapsed, stats, bar):
 def _run_serial(fn, g, fixed_all, outputs, todo, sink, stats, bar):
     t_start = time.perf_counter()
     for chunk in todo:
-        result, elapsed = _evaluate_task(fn, *_task_args(g, chunk, fixed_all), outputs)
+        result, elapsed, _ = _evaluate_task(fn, *_task_args(g, chunk, fixed_all), outputs)
         _record(sink, chunk, result, elapsed, stats, bar)
     stats.wall = time.perf_counter() - t_start
 
@@ -348,13 +354,15 @@ def _run_distributed(client, fn, g, fixed_all, outputs, todo, sink, stats, bar):
     owner: dict[str, int] = {}
     t_start = time.perf_counter()
     futures = [submit(i, c) for i, c in enumerate(todo)]
-    pending = as_completed(futures, loop=client.loop, with_results=False)
-    for fut in pending:
-        i = owner[fut.key]
+    # results are gathered in the background as tasks finish, not one round trip each here
+    pending = as_completed(futures, loop=client.loop, with_results=True, raise_errors=False)
+    for fut, payload in pending:
+        i = owner.pop(fut.key)
         chunk = todo[i]
-        try:
-            result, elapsed = fut.result()
-        except Exception as exc:
+        state = fut.status
+        fut.release()
+        if state != "finished":
+            exc = payload[1] if isinstance(payload, tuple) and len(payload) == 3 else payload
             if _worker_lost(exc) and attempts[i] <= RESUBMISSIONS:
                 stats.resubmitted += 1
                 pending.add(submit(i, chunk))
@@ -362,9 +370,13 @@ def _run_distributed(client, fn, g, fixed_all, outputs, todo, sink, stats, bar):
             raise RuntimeError(
                 f"chunk {chunk.index} (points {_chunk_text(g, chunk)}) failed: "
                 f"{type(exc).__name__}: {exc}"
-            ) from exc
-        finally:
-            fut.release()
+            ) from (exc if isinstance(exc, BaseException) else None)
+        result, elapsed, version = payload
+        if version != quadbound.__version__:
+            raise RuntimeError(
+                f"a Dask worker runs quadbound {version}, this process {quadbound.__version__}: "
+                "results would mix versions; install the same version on every worker"
+            )
         _record(sink, chunk, result, elapsed, stats, bar)
     stats.wall = time.perf_counter() - t_start
 

@@ -201,13 +201,16 @@ def plot_command(
         list[str] | None,
         typer.Option("--sel", help="pick one value of a further dimension, NAME=VALUE"),
     ] = None,
+    stars: Annotated[
+        bool, typer.Option("--stars/--no-stars", help="mark the minima (row and global)")
+    ] = True,
 ):
     """Draw a sweep's heatmaps (one panel per variable) into DIR/STORE-NAME.png."""
     from ._store import open_sweep
     from .plot import plot_study
 
     ds = _select(open_sweep(store), sel or [])
-    fig = plot_study(ds, tuple(var) if var else COST_VARIABLES, x=x, y=y)
+    fig = plot_study(ds, tuple(var) if var else COST_VARIABLES, x=x, y=y, stars=stars)
     folder = out if out is not None else store.parent
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{store.stem}.png"

@@ -21,12 +21,15 @@ from .parameters import DEFAULTS, PARAMETERS, check_fixed, check_name
 MAX_POINTS = 10_000_000
 
 # Chunk size rule (see choose_chunk_shape): aim at CHUNKS_PER_WORKER chunks per worker for load
-# balance, but never fewer than MIN_CHUNK_POINTS points (the engine costs ~5-20 ms per chunk,
-# benchmarks/bench_sweep.py; a Newton gait point costs >= ~1 ms, so 400 points keep it < 5 %)
-# and never more than MAX_CHUNK_POINTS (what a kill can lose, and the progress granularity).
+# balance, within [MIN_CHUNK_POINTS, MAX_CHUNK_POINTS] points (a chunk ends up with more than half
+# the target). The engine costs ~15-25 ms of worker time per chunk (benchmarks/bench_sweep.py:
+# Dask round trip ~10 ms, Zarr write of 15 variables ~17-20 ms, overlapped with the workers'
+# compute); a warm-started gait point costs ~1-2 ms (find_gait ~0.8 ms, plus its energetics),
+# so chunks of >= 500 points keep the overhead under ~4 %. MAX_CHUNK_POINTS bounds what a kill
+# can lose and sets the progress granularity.
 CHUNKS_PER_WORKER = 4
-MIN_CHUNK_POINTS = 400
-MAX_CHUNK_POINTS = 2048
+MIN_CHUNK_POINTS = 1000
+MAX_CHUNK_POINTS = 4096
 
 
 def parse_values(name: str, spec: str) -> np.ndarray:

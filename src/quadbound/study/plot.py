@@ -9,7 +9,6 @@ given in the title.
 from __future__ import annotations
 
 import math
-import textwrap
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,8 +153,8 @@ def _var_title(var: str) -> str:
     return o.long_name if o else var
 
 
-def fixed_text(ds, exclude=()) -> str:
-    """'p = 0.6, j = 1, ...' from the dataset's attrs (the non-participating parameters)."""
+def fixed_items(ds, exclude=()) -> list[str]:
+    """['$p$ = 0.6', ...] from the dataset's attrs (the non-participating parameters)."""
     names = ds.attrs.get("fixed_parameters")
     if names is None:
         names = [n for n in PARAMETERS if n in ds.attrs]
@@ -165,14 +164,16 @@ def fixed_text(ds, exclude=()) -> str:
             continue
         sym = PARAMETERS[n].symbol if n in PARAMETERS else n
         parts.append(f"{sym} = {float(ds.attrs[n]):.4g}")
-    return ", ".join(parts)
+    return parts
 
 
-def _title(ds, head: str | None, exclude=()) -> str:
-    fixed = fixed_text(ds, exclude)
+def _title(ds, head: str | None, exclude=(), per_line: int = 8) -> str:
+    items = fixed_items(ds, exclude)
     lines = [head] if head else []
-    if fixed:
-        lines += textwrap.wrap(fixed, 110)
+    if items:
+        n_lines = math.ceil(len(items) / per_line)
+        size = math.ceil(len(items) / n_lines)
+        lines += [", ".join(items[i : i + size]) for i in range(0, len(items), size)]
     evaluator = ds.attrs.get("evaluator")
     if evaluator and "toy" in evaluator:
         lines.append("(toy evaluator: an analytic stand-in, not the gait model)")
@@ -187,14 +188,15 @@ def plot_study(
     *,
     title: str | None = None,
     cmap: str = "viridis",
+    stars: bool = True,
 ):
     """A figure with one heatmap per variable (default: mechanical, ground and overall cost of
     locomotion side by side), as in the paper's figures 3 to 9.
 
     x is the horizontal variable (default: the last dimension), y the vertical one (default: the
     first). Filled white stars: the minimum over x for each y; hollow black star: the global
-    minimum; failed or missing points are hatched grey. Fixed parameters go in the title. A
-    one-dimensional sweep gives line plots with the minimum marked.
+    minimum (``stars=False`` leaves them out); failed or missing points are hatched grey. Fixed
+    parameters go in the title. A one-dimensional sweep gives line plots with the minimum marked.
     """
     import matplotlib
 
@@ -226,7 +228,7 @@ def plot_study(
             for xf in xv[~np.isfinite(data)]:
                 ax.axvspan(*_edges(xv)[[np.searchsorted(xv, xf), np.searchsorted(xv, xf) + 1]],
                            facecolor="0.85", hatch="///", edgecolor="0.6", lw=0)  # fmt: skip
-            if np.isfinite(opt.global_value):
+            if stars and np.isfinite(opt.global_value):
                 ax.plot([opt.global_x], [opt.global_value], marker="*", ms=15, mfc="none",
                         mec="black", mew=1.4, ls="none")  # fmt: skip
             ax.set_xlabel(_label(x))
@@ -251,13 +253,15 @@ def plot_study(
             )  # fmt: skip
         )
         mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(data), cmap=cmap, zorder=1)
-        cb = fig.colorbar(mesh, ax=ax, shrink=0.9)
-        units = OUTPUTS[var].units if var in OUTPUTS else ""
-        cb.set_label(units if units not in ("", "1") else "")
+        if not failed.all():  # (no colour scale when nothing succeeded)
+            cb = fig.colorbar(mesh, ax=ax, shrink=0.9)
+            units = OUTPUTS[var].units if var in OUTPUTS else ""
+            cb.set_label(units if units not in ("", "1") else "")
         ok = np.isfinite(opt.x_opt)
-        ax.plot(opt.x_opt[ok], opt.y_values[ok], ls="none", marker="*", ms=9, mfc="white",
-                mec="black", mew=0.5, zorder=3, clip_on=False)  # fmt: skip
-        if np.isfinite(opt.global_value):
+        if stars and ok.any():  # (an empty unclipped line would upset the layout)
+            ax.plot(opt.x_opt[ok], opt.y_values[ok], ls="none", marker="*", ms=9, mfc="white",
+                    mec="black", mew=0.5, zorder=3, clip_on=False)  # fmt: skip
+        if stars and np.isfinite(opt.global_value):
             ax.plot([opt.global_x], [opt.global_y], ls="none", marker="*", ms=17, mfc="none",
                     mec="black", mew=1.5, zorder=4, clip_on=False)  # fmt: skip
         ax.set_xlim(xe[0], xe[-1])
@@ -273,12 +277,15 @@ def plot_study(
     ]  # fmt: skip
     if y is None:
         handles = handles[1:]
+    if not stars or all(np.isnan(opt.global_value) for _, opt in results):
+        handles = []
     if any_failed:
         handles.append(
             Patch(facecolor="0.85", hatch="///", edgecolor="0.6", label="no gait / not computed")
         )
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=9,
-               frameon=False)  # fmt: skip
+    if handles:
+        fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=9,
+                   frameon=False)  # fmt: skip
     fig.suptitle(_title(ds, title), fontsize=10)
     return fig
 
