@@ -310,3 +310,14 @@ def test_local_worker_processes_equal_serial(tmp_path, toy):
     assert local.stats.backend == "local" and local.stats.workers == 2
     serial_named = serial.assign_attrs(evaluator=local.dataset.attrs["evaluator"])
     assert_same(local.dataset, serial_named)
+
+
+def test_store_works_where_an_event_loop_runs(tmp_path, toy, grid2):
+    """As in a Jupyter notebook: sweep() called while an asyncio loop runs in the thread."""
+    import asyncio
+
+    async def main():
+        return sweep(grid2, evaluator=toy, store=tmp_path / "a.zarr", workers=1, progress=False)
+
+    ds = asyncio.run(main())
+    assert (ds["status"] != -1).all()

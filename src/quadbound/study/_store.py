@@ -16,7 +16,6 @@ store is simply created again); a run whose identity differs is refused, naming 
 
 from __future__ import annotations
 
-import asyncio
 import json
 import shutil
 from pathlib import Path
@@ -137,7 +136,6 @@ class ZarrSink:
     """Results streamed into a Zarr store, one region per chunk, the done flag last."""
 
     def __init__(self, path, ident: dict, grid: Grid, attrs: dict, status_meta: dict):
-        import zarr
 
         self.path = Path(path)
         self.grid = grid
@@ -156,44 +154,20 @@ class ZarrSink:
                 )
         self._group = group
         self.done = np.asarray(group[DONE][...], dtype=bool)
-        self._async = None
-        self._loop = None
-        self._zarr = zarr
-
-    def _arrays(self):
-        """Async handles of the arrays, so that one chunk's regions are written concurrently."""
-        if self._async is None:
-            import zarr.api.asynchronous as za
-
-            self._loop = asyncio.new_event_loop()
-
-            async def _open():
-                g = await za.open_group(self.path, mode="r+")
-                names = (*self.outputs, "status", DONE)
-                return {n: await g.getitem(n) for n in names}
-
-            self._async = self._loop.run_until_complete(_open())
-        return self._async
+        self._arrays = {n: group[n] for n in (*self.outputs, "status", DONE)}
 
     def write(self, chunk, results: dict) -> None:
-        arrays = self._arrays()
-
-        async def _write():
-            await asyncio.gather(
-                *(arrays[n].setitem(chunk.slices, results[n]) for n in (*self.outputs, "status"))
-            )
-            # only now is the chunk complete: set its flag
-            flag = tuple(slice(i, i + 1) for i in chunk.index)
-            await arrays[DONE].setitem(flag, np.ones((1,) * len(chunk.index), dtype=np.uint8))
-
-        self._loop.run_until_complete(_write())
+        # plain synchronous writes: they also work where an event loop already runs (Jupyter);
+        # writing the 15 regions concurrently would save only ~25 %
+        for n in (*self.outputs, "status"):
+            self._arrays[n][chunk.slices] = results[n]
+        # only now is the chunk complete: set its flag
+        flag = tuple(slice(i, i + 1) for i in chunk.index)
+        self._arrays[DONE][flag] = np.ones((1,) * len(chunk.index), dtype=np.uint8)
         self.done[chunk.index] = True
 
     def close(self) -> None:
-        if self._loop is not None:
-            self._loop.close()
-            self._loop = None
-            self._async = None
+        self._arrays = {}
 
 
 def _open_existing(path: Path):
