@@ -218,6 +218,16 @@ def float_status(points, fixed, order):
     return out
 
 
+def negative_status(points, fixed, order):
+    out = toy_evaluate_chunk(points, fixed, order)
+    out["status"][:] = -1
+    return out
+
+
+def extra_output(points, fixed, order):
+    return {**toy_evaluate_chunk(points, fixed, order), "bonus": np.zeros(len(order))}
+
+
 def few_outputs(points, fixed, order):
     out = toy_evaluate_chunk(points, fixed, order)
     return {"cost_of_locomotion": out["cost_of_locomotion"], "status": out["status"]}
@@ -232,6 +242,8 @@ few_outputs.outputs = ("cost_of_locomotion",)
         ("missing_output", "missing \\['hip_torque'\\]"),
         ("wrong_length", "shape"),
         ("float_status", "status must be integers"),
+        ("negative_status", "status must be >= 0"),
+        ("extra_output", "unexpected \\['bonus'\\]"),
     ],
 )
 def test_evaluator_contract_is_checked(name, message, grid2):
@@ -257,7 +269,7 @@ def test_workers_and_scheduler_are_checked(toy, grid2, monkeypatch):
 
 def test_progress_bar_runs(toy, grid2, capsys):
     ds = sweep(grid2, evaluator=toy, workers=1, progress=True, chunk_size=10)
-    assert "points" in capsys.readouterr().out
+    assert "points" in capsys.readouterr().err  # on stderr, so that stdout stays clean
     assert ds.sizes == {"r": 9, "pitch_rate": 7}
 
 

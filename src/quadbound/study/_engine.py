@@ -97,20 +97,11 @@ def _checked(result, outputs, n) -> dict:
         raise TypeError(f"the evaluator returned {type(result).__name__}, not a dict of arrays")
     missing = [k for k in (*outputs, "status") if k not in result]
     extra = [k for k in result if k not in outputs and k != "status"]
-    if missing or extra:
-        raise ValueError(
-            "the evaluator's outputs do not match: "
-            + "; ".join(
-                s
-                for s in (
-                    f"missing {missing}" if missing else "",
-                    f"unexpected {extra} (declare them in its `outputs` attribute)"
-                    if extra
-                    else "",
-                )
-                if s
-            )
-        )
+    problems = [f"missing {missing}"] if missing else []
+    if extra:
+        problems.append(f"unexpected {extra} (declare them in its `outputs` attribute)")
+    if problems:
+        raise ValueError(f"the evaluator's outputs do not match: {'; '.join(problems)}")
     out = {}
     for k in (*outputs, "status"):
         a = np.asarray(result[k])
@@ -119,6 +110,8 @@ def _checked(result, outputs, n) -> dict:
         if k == "status":
             if not np.issubdtype(a.dtype, np.integer):
                 raise TypeError(f"the evaluator's status must be integers, got {a.dtype}")
+            if (a < 0).any():
+                raise ValueError("the evaluator's status must be >= 0 (-1 means not computed)")
             out[k] = a.astype(np.int32)
         else:
             out[k] = a.astype(np.float64)
@@ -454,6 +447,7 @@ class _NoBar:
 
 class _RichBar:
     def __init__(self, total: int, done: int, label: str):
+        from rich.console import Console
         from rich.progress import (
             BarColumn,
             MofNCompleteColumn,
@@ -471,8 +465,10 @@ class _RichBar:
             TextColumn("points"),
             TextColumn("[red]{task.fields[failed]} failed"),
             TimeElapsedColumn(),
-            TextColumn("left"),
+            TextColumn("elapsed,"),
             TimeRemainingColumn(),
+            TextColumn("left"),
+            console=Console(stderr=True),
             transient=False,
         )
         self._task = self._progress.add_task(label, total=total, completed=done, failed=0)
@@ -494,7 +490,7 @@ def _progress(progress, total: int, done: int, store):
     if progress is None:
         from rich.console import Console
 
-        progress = Console().is_terminal
+        progress = Console(stderr=True).is_terminal
     if not progress:
         return _NoBar()
     label = f"sweep -> {store.name}" if store is not None else "sweep"
