@@ -24,15 +24,14 @@ from ..errors import ParameterError, check_finite, check_positive
 from ..model import dynamics as dyn
 from ..model.params import Shape
 from . import _kernel as k
-from .status import StrideStatus, phase_string
+from . import _solver
+from .status import phase_string
 from .stride import ATOL, RTOL, map_apex
 
-FD_STEP = 1e-7
+FD_STEP = _solver.FD_STEP
 STABILITY_STEP = 1e-5
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
-PRONK_SCAN = 16  # touchdown angles scanned for the pronk's one-dimensional start
-CONTINUATION_STEPS = 8  # pitch-rate steps from the pronk when a direct start fails
 
 GAIT_TYPES = {
     "pronk": "pronk (both leg pairs together)",
@@ -180,51 +179,39 @@ def _residuals(targets, unknowns, out_apex):
 
 
 def _residual_and_jacobian(par, targets, u):
-    trial = np.vstack([u, u + FD_STEP * np.eye(3)])
-    out, _, _, status, _, _ = _strides(par, targets, trial)
-    res = _residuals(targets, trial, out)
-    if status[0] != k.OK:
-        return None, None, int(status[0])
-    jac = (res[1:] - res[0]).T / FD_STEP
-    return res[0], jac, k.OK
+    """Residuals and Jacobian at u (compiled), or (None, None) where the stride fails."""
+    r, jac = np.empty(3), np.empty((3, 3))
+    ok = _solver.residual_jacobian(np.asarray(par, float), _target_array(targets), u, r, jac)
+    return (r, jac) if ok else (None, None)
+
+
+OUTCOMES = {
+    _solver.CONVERGED: "",
+    _solver.NO_PRONK: "no pronk at this apex height and speed to start from",
+    _solver.START_FAILS: "the stride from the start fails",
+    _solver.SINGULAR: "singular Jacobian (a fold of the gait family?)",
+    _solver.NO_DECREASE: "the line search found no decrease of the residual",
+    _solver.TOO_MANY: "too many iterations",
+    _solver.CONTINUATION_STOPPED: "continuation in pitch rate from the pronk stopped",
+}
+
+
+def _target_array(targets: GaitTargets) -> np.ndarray:
+    return np.array([targets.apex_height, targets.froude, targets.pitch_rate])
 
 
 def newton(par, targets, u0, *, tol=TOLERANCE, max_iterations=MAX_ITERATIONS):
     """Damped Newton-Raphson on the three apex equations from u0 = (theta, gamma_b, gamma_f).
 
-    Returns (u, converged, residual history, reason). Backtracking halves the step until the
-    residual norm decreases (or the trial stride completes at all).
+    Compiled (``_solver.newton``). Returns (u, converged, residual history, reason).
     """
-    u = np.asarray(u0, float).copy()
-    res, jac, st = _residual_and_jacobian(par, targets, u)
-    if res is None:
-        return u, False, [], f"the start fails: {StrideStatus(st).message}"
-    history = [float(np.max(np.abs(res)))]
-    for _ in range(max_iterations):
-        if history[-1] <= tol:
-            return u, True, history, ""
-        try:
-            step = np.linalg.solve(jac, -res)
-        except np.linalg.LinAlgError:
-            return u, False, history, "singular Jacobian (a fold of the gait family?)"
-        if not np.all(np.isfinite(step)):
-            return u, False, history, "singular Jacobian (a fold of the gait family?)"
-        alpha = 1.0
-        accepted = False
-        for _ in range(12):
-            trial = u + alpha * step
-            trial[1:] = np.clip(trial[1:], -1.5, 1.5)
-            r_new, j_new, st = _residual_and_jacobian(par, targets, trial)
-            if r_new is not None and np.max(np.abs(r_new)) < (1 - 1e-4 * alpha) * history[-1]:
-                u, res, jac = trial, r_new, j_new
-                history.append(float(np.max(np.abs(res))))
-                accepted = True
-                break
-            alpha *= 0.5
-        if not accepted:
-            return u, False, history, "the line search found no decrease of the residual"
-    converged = history[-1] <= tol
-    return u, converged, history, "" if converged else "too many iterations"
+    u = np.array(u0, float)
+    history = np.full(max_iterations + 1, np.nan)
+    outcome, its, _ = _solver.solve_one(
+        np.asarray(par, float), _target_array(targets), u, True, tol, max_iterations, u, history
+    )
+    hist = [float(h) for h in history[: its + 1] if np.isfinite(h)]
+    return u, outcome == _solver.CONVERGED, hist, OUTCOMES[outcome]
 
 
 # --- starts -----------------------------------------------------------------------------------
@@ -234,78 +221,13 @@ def pronk_angle(par, targets: GaitTargets) -> float | None:
     """Touchdown angle of the pronk fixed point at (y*, Fr): a one-dimensional root.
 
     With theta = thetadot = 0 and equal angles the pronk is a spring-mass hop; its next apex
-    speed falls through Fr as the touchdown angle grows. The angles are scanned in one batch
-    and the first sign change from small angles (the pronk-connected root) is refined.
+    speed falls through Fr as the touchdown angle grows. Angles are scanned from small ones and
+    the first sign change (the pronk-connected root) is refined by bracketed secant.
     """
-    y = targets.apex_height
-    if y <= 1e-12:
-        return None
-    angles = np.linspace(0.0, 1.45, PRONK_SCAN)
-    angles = angles[np.cos(angles) < y]  # the apex must be above the touchdown height
-    if not len(angles):
-        return None
-    pronk = GaitTargets(y, targets.froude, 0.0)
-    u = np.column_stack([np.zeros_like(angles), angles, angles])
-    out, _, _, status, _, _ = _strides(par, pronk, u)
-    f = np.where(status == k.OK, out[:, 2] - targets.froude, np.nan)
-    for a in range(len(f) - 1):
-        if f[a] > 0 and f[a + 1] <= 0:
-            return _refine_pronk(par, pronk, angles[a], angles[a + 1], f[a], f[a + 1])
-    return None
-
-
-def _refine_pronk(par, targets, a, b, fa, fb):
-    """Bracketed secant (Illinois) on the pronk's speed residual."""
-
-    def f(g):
-        out, _, _, status, _, _ = _strides(par, targets, np.array([0.0, g, g]))
-        return out[0, 2] - targets.froude if status[0] == k.OK else math.nan
-
-    side = 0
-    x = b
-    for _ in range(60):
-        x = (a * fb - b * fa) / (fb - fa)
-        fx = f(x)
-        if not math.isfinite(fx):
-            x = 0.5 * (a + b)
-            fx = f(x)
-            if not math.isfinite(fx):
-                return None
-        if fx > 0:
-            a, fa = x, fx
-            if side == 1:
-                fb *= 0.5
-            side = 1
-        else:
-            b, fb = x, fx
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        if abs(fx) < 1e-13 or b - a < 1e-14:
-            break
-    return x
-
-
-def _start_from_pronk(par, targets, tol):
-    """Newton from the pronk's angles; continue in pitch rate from 0 when a direct start fails."""
-    g = pronk_angle(par, targets)
-    if g is None:
-        return None, "no pronk at this apex height and speed to start from"
-    u0 = np.array([0.0, g, g])
-    direct = newton(par, targets, u0, tol=tol)
-    if direct[1] or targets.pitch_rate == 0.0:
-        return direct, ""
-    pronk = GaitTargets(targets.apex_height, targets.froude, 0.0)
-    path = _continuation(
-        lambda w: (par, GaitTargets(targets.apex_height, targets.froude, w)),
-        np.linspace(0.0, targets.pitch_rate, CONTINUATION_STEPS + 1),
-        newton(par, pronk, u0, tol=tol)[0],
-        tol,
+    g = _solver.pronk_angle(
+        np.asarray(par, float), targets.apex_height, targets.froude, _solver._workspace()
     )
-    if path.reason:
-        reason = f"continuation in pitch rate from the pronk stopped at {path.reached:.4g}: "
-        return (path.u, False, path.history, reason + path.reason), ""
-    return (path.u, True, path.history, ""), ""
+    return float(g) if np.isfinite(g) else None
 
 
 @dataclass
@@ -344,7 +266,7 @@ def _continuation(problem, values, u_start, tol, *, max_halvings=6):
             par, targets = problem(trial_value)
             u_new, ok, history, reason = newton(par, targets, guess, tol=tol)
             if ok:
-                _, jac, _ = _residual_and_jacobian(par, targets, u_new)
+                _, jac = _residual_and_jacobian(par, targets, u_new)
                 det = float(np.linalg.det(jac)) if jac is not None else math.nan
                 if det_last is not None and det * det_last < 0:
                     return _Path(
@@ -405,14 +327,18 @@ def find_gait(
     targets = GaitTargets(apex_height, froude, pitch_rate)
     check_positive("tol", tol)
     par = dyn.pack_parameters(shape.r, shape.p, shape.j)
-    if guess is not None:
-        u0 = _check_guess(guess)
-        solved = newton(par, targets, u0, tol=tol)
-    else:
-        solved, why = _start_from_pronk(par, targets, tol)
-        if solved is None:
-            return FixedPoint(shape, targets, GaitStatus.NO_GAIT, why)
-    return _finish(par, shape, targets, solved, stability)
+    u = _check_guess(guess) if guess is not None else np.zeros(3)
+    history = np.full(MAX_ITERATIONS + 1, np.nan)
+    outcome, its, reached = _solver.solve_one(
+        par, _target_array(targets), u.copy(), guess is not None, tol, MAX_ITERATIONS, u, history
+    )
+    if outcome == _solver.NO_PRONK:
+        return FixedPoint(shape, targets, GaitStatus.NO_GAIT, OUTCOMES[outcome])
+    reason = OUTCOMES[outcome]
+    if outcome == _solver.CONTINUATION_STOPPED:
+        reason += f" at {reached:.4g}"
+    hist = [float(h) for h in history[: its + 1] if np.isfinite(h)]
+    return _finish(par, shape, targets, (u, outcome == _solver.CONVERGED, hist, reason), stability)
 
 
 def _finish(par, shape, targets, solved, stability) -> FixedPoint:

@@ -1,0 +1,276 @@
+"""Compiled Newton-Raphson for passive gaits: one call solves one target or a whole path.
+
+The same method as ``fixedpoint.py`` describes (three apex equations in theta, gamma_b,
+gamma_f; forward-difference Jacobian from the stride map; backtracking line search; a pronk
+start refined by bracketed secant; continuation in pitch rate from the pronk), written against
+the stride kernel so that no Python runs between strides. ``solve_path`` solves a sequence of
+targets, each from the previous solution, falling back to a cold start where that fails: the
+continuation a sweep uses inside each chunk.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..model.dynamics import N_BODY, N_FULL, TH, THD, XD, Y
+from ..numerics import FAST as _FAST
+from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_stride
+
+# solver outcomes (messages in fixedpoint.py)
+CONVERGED = 0
+NO_PRONK = 1
+START_FAILS = 2
+SINGULAR = 3
+NO_DECREASE = 4
+TOO_MANY = 5
+CONTINUATION_STOPPED = 6
+
+FD_STEP = 1e-7
+PRONK_SCAN = 16
+PITCH_STEPS = 8
+MAX_HALVINGS = 12
+ANGLE_LIMIT = 1.5
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _workspace():
+    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    return (
+        np.zeros(N_FULL),
+        np.empty((N_WORK, N_FULL)),
+        np.zeros(12, np.int64),
+        np.empty(N_INFO),
+        np.zeros(MAX_PHASES, np.int8),
+        rec,
+    )
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _residual(par, targets, u, ws, out):
+    """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
+    s, work, iwork, info, phases, rec = ws
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    gtd = u[1:3]
+    st, _, _ = run_stride(
+        s,
+        N_BODY,
+        par,
+        gtd,
+        3e-11,
+        3e-11,
+        initial_step(par),
+        0.0,
+        0.0,
+        rec,
+        work,
+        iwork,
+        info,
+        phases,
+    )
+    out[0] = s[TH] - u[0]
+    out[1] = s[XD] - targets[1]
+    out[2] = s[THD] - targets[2]
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _max_abs(r):
+    return max(abs(r[0]), abs(r[1]), abs(r[2]))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _jacobian(par, targets, u, r0, ws, jac):
+    trial = np.empty(3)
+    r = np.empty(3)
+    for q in range(3):
+        trial[:] = u
+        trial[q] += FD_STEP
+        if _residual(par, targets, trial, ws, r) != OK:
+            return False
+        for i in range(3):
+            jac[i, q] = (r[i] - r0[i]) / FD_STEP
+    return True
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def newton(par, targets, u, tol, max_iterations, history, ws):
+    """Damped Newton from u (updated in place). Returns (outcome, iterations)."""
+    r = np.empty(3)
+    r_new = np.empty(3)
+    jac = np.empty((3, 3))
+    trial = np.empty(3)
+    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
+        return START_FAILS, 0
+    history[0] = _max_abs(r)
+    for it in range(max_iterations):
+        if history[it] <= tol:
+            return CONVERGED, it
+        if abs(np.linalg.det(jac)) < 1e-300:
+            return SINGULAR, it
+        step = np.linalg.solve(jac, -r)
+        if not np.all(np.isfinite(step)):
+            return SINGULAR, it
+        alpha = 1.0
+        accepted = False
+        for _ in range(MAX_HALVINGS):
+            for q in range(3):
+                trial[q] = u[q] + alpha * step[q]
+            for q in range(1, 3):
+                trial[q] = min(ANGLE_LIMIT, max(-ANGLE_LIMIT, trial[q]))
+            if _residual(par, targets, trial, ws, r_new) == OK:
+                e = _max_abs(r_new)
+                if e < (1.0 - 1e-4 * alpha) * history[it] and (
+                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
+                ):
+                    u[:] = trial
+                    r[:] = r_new
+                    history[it + 1] = e
+                    accepted = True
+                    break
+            alpha *= 0.5
+        if not accepted:
+            return NO_DECREASE, it
+    return (CONVERGED if history[max_iterations] <= tol else TOO_MANY), max_iterations
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def pronk_angle(par, apex_height, froude, ws):
+    """Touchdown angle of the pronk at (y*, Fr), or NaN: scan, then bracketed secant."""
+    targets = np.array([apex_height, froude, 0.0])
+    u = np.zeros(3)
+    r = np.empty(3)
+    a = b = fa = fb = math.nan
+    found = False
+    for q in range(PRONK_SCAN):
+        g = 1.45 * q / (PRONK_SCAN - 1)
+        if math.cos(g) >= apex_height:
+            continue
+        u[1] = u[2] = g
+        f = r[1] if _residual(par, targets, u, ws, r) == OK else math.nan
+        if fa > 0.0 and f <= 0.0:
+            b, fb = g, f
+            found = True
+            break
+        a, fa = g, f
+    if not found:
+        return math.nan
+    side = 0
+    x = b
+    for _ in range(80):
+        x = (a * fb - b * fa) / (fb - fa)
+        u[1] = u[2] = x
+        if _residual(par, targets, u, ws, r) != OK:
+            x = 0.5 * (a + b)
+            u[1] = u[2] = x
+            if _residual(par, targets, u, ws, r) != OK:
+                return math.nan
+        f = r[1]
+        if f > 0.0:
+            a, fa = x, f
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            b, fb = x, f
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        if abs(f) < 1e-13 or b - a < 1e-14:
+            break
+    return x
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def cold_start(par, targets, u, tol, max_iterations, history, ws):
+    """Solve from no guess: the pronk, then continuation in pitch rate if a direct start fails.
+
+    Returns (outcome, iterations, pitch rate reached).
+    """
+    g = pronk_angle(par, targets[0], targets[1], ws)
+    if not math.isfinite(g):
+        return NO_PRONK, 0, 0.0
+    u[0], u[1], u[2] = 0.0, g, g
+    outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
+    if outcome == CONVERGED or targets[2] == 0.0:
+        return outcome, its, targets[2] if outcome == CONVERGED else 0.0
+    # continuation in pitch rate from the pronk, with a secant predictor and step halving
+    u[0], u[1], u[2] = 0.0, g, g
+    prev = u.copy()
+    w_prev, w = 0.0, 0.0
+    step = targets[2] / PITCH_STEPS
+    trial_targets = targets.copy()
+    guess = np.empty(3)
+    min_step = abs(step) / 64.0  # near a fold the family is not followed further
+    for _ in range(4 * PITCH_STEPS + 16):
+        if abs(w - targets[2]) <= 1e-12 * max(1.0, abs(targets[2])):
+            return CONVERGED, its, w
+        w_next = w + step
+        if (step > 0 and w_next > targets[2]) or (step < 0 and w_next < targets[2]):
+            w_next = targets[2]
+        trial_targets[2] = w_next
+        for q in range(3):
+            slope = (u[q] - prev[q]) / (w - w_prev) if w != w_prev else 0.0
+            guess[q] = u[q] + slope * (w_next - w)
+        outcome, its = newton(par, trial_targets, guess, tol, max_iterations, history, ws)
+        if outcome == CONVERGED:
+            prev[:] = u
+            w_prev = w
+            u[:] = guess
+            w = w_next
+        else:
+            step *= 0.5
+            if abs(step) < min_step:
+                return CONTINUATION_STOPPED, its, w
+    return CONTINUATION_STOPPED, its, w
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
+    """One target: from the guess, else a cold start. Returns (outcome, iterations, reached)."""
+    ws = _workspace()
+    if has_guess:
+        u[:] = guess
+        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
+        return outcome, its, targets[2]
+    return cold_start(par, targets, u, tol, max_iterations, history, ws)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
+    """Targets (rows) in order, each from the previous solution, with a cold start fallback.
+
+    ``par`` rows are the packed parameters per point. The previous point's solution seeds the
+    next; where that fails (or at the start, or after a failure) the cold start is used, so the
+    path follows one gait family, the pronk-connected one, wherever it can.
+    """
+    ws = _workspace()
+    history = np.empty(max_iterations + 1)
+    u = np.empty(3)
+    have_previous = False
+    for e in range(targets.shape[0]):
+        done = False
+        if have_previous:
+            u[:] = u_out[e - 1]
+            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+            done = oc == CONVERGED
+        if not done:
+            oc, its, _ = cold_start(par[e], targets[e], u, tol, max_iterations, history, ws)
+        outcome[e] = oc
+        iterations[e] = its
+        if oc == CONVERGED:
+            u_out[e] = u
+            have_previous = True
+        else:
+            u_out[e] = math.nan
+            have_previous = False
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def residual_jacobian(par, targets, u, r, jac):
+    """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
+    ws = _workspace()
+    return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
