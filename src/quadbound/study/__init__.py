@@ -14,24 +14,34 @@ from .evaluate import (
     gait_evaluate_chunk,
     toy_evaluate_chunk,
 )
+from .figures import FIGURES, StudyFigure, figure
 from .grid import Grid, make_grid, parse_grid, parse_values, snake_order
 from .parameters import DEFAULTS, OUTPUTS, PARAMETERS
+from .plot import COST_VARIABLES, Optima, optima, plot_locus, plot_study
 
 __all__ = [
+    "COST_VARIABLES",
     "DEFAULTS",
     "DEFAULT_EVALUATOR",
+    "FIGURES",
     "OUTPUTS",
     "PARAMETERS",
     "TOY_EVALUATOR",
     "ChunkEvaluator",
     "Grid",
+    "Optima",
+    "StudyFigure",
     "SweepOutcome",
     "SweepStats",
+    "figure",
     "gait_evaluate_chunk",
     "make_grid",
     "open_sweep",
+    "optima",
     "parse_grid",
     "parse_values",
+    "plot_locus",
+    "plot_study",
     "run",
     "snake_order",
     "sweep",
