@@ -16,7 +16,8 @@ setup:
 	uv sync
 
 run: setup
-	uv run quadbound simulate --plot out/stride.png --animate out/stride.gif
+	uv run quadbound gait --pitch-rate 1.0 --leg-damping 0.1 --ground-stiffness 100 \
+		--ground-time-constant 0.01 --plot out/gait.png --animate out/gait.gif
 
 test: setup
 	uv run pytest
@@ -27,3 +28,5 @@ lint:
 
 bench:
 	uv run python benchmarks/bench_stride_map.py
+	uv run python benchmarks/bench_find_gait.py
+	uv run python benchmarks/bench_energetics.py

@@ -6,6 +6,7 @@ energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design,
 
 from importlib.metadata import version as _version
 
+from .energetics import ActiveGait, Energetics, Losses, active_gait, energetics
 from .errors import ParameterError, ParameterRangeWarning
 from .gait import (
     FixedPoint,
@@ -24,8 +25,11 @@ from .model import Robot, Shape
 __version__ = _version("quadbound")
 
 __all__ = [
+    "ActiveGait",
+    "Energetics",
     "FixedPoint",
     "GaitFamily",
+    "Losses",
     "ParameterError",
     "ParameterRangeWarning",
     "Robot",
@@ -34,7 +38,9 @@ __all__ = [
     "StrideStatus",
     "Trajectory",
     "__version__",
+    "active_gait",
     "continue_gait",
+    "energetics",
     "find_gait",
     "find_gaits",
     "simulate",
