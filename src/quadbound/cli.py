@@ -101,6 +101,18 @@ def _mount_drives() -> None:
 
 _mount_drives()
 
+
+def _mount_study() -> None:
+    """Add ``quadbound sweep``, ``quadbound plot`` and ``quadbound study fig3 ... fig9``."""
+    from quadbound.study.cli import plot_command, study_app, sweep_command
+
+    app.command("sweep")(sweep_command)
+    app.command("plot")(plot_command)
+    app.add_typer(study_app, name="study")
+
+
+_mount_study()
+
 DIM = "Robot, dimensionless"
 SI = "Robot, SI (any of these switches to SI)"
 STATE = "Apex state and touchdown angles"

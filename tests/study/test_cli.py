@@ -144,9 +144,11 @@ def test_store_of_another_sweep_and_default_evaluator(tmp_path):
     assert invoke(*base, "--evaluator", TOY_EVALUATOR).exit_code == 0
     res = invoke(*base, "--set", "p=0.7", "--evaluator", TOY_EVALUATOR)
     assert res.exit_code == 2 and "the fixed parameter p differs" in res.output
-    res = invoke("sweep", "--vary", "r=10:30:5", "--out", tmp_path / "t.zarr")
-    assert res.exit_code == 1 and res.output.startswith("error: the gait evaluator")
-    assert len(res.output.strip().splitlines()) == 1
+    res = invoke("sweep", "--vary", "r=15:25:3", "--out", tmp_path / "t.zarr", "--workers", 1)
+    assert res.exit_code == 0, res.output
+    ds = open_sweep(tmp_path / "t.zarr")
+    assert ds.attrs["evaluator"] == "quadbound.study.evaluate:gait_evaluate_chunk"
+    assert (ds["status"].values == 0).all()
 
 
 def test_plot_a_slice_of_a_three_dimensional_store(tmp_path):

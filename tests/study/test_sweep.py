@@ -175,12 +175,12 @@ def test_store_identity_is_recorded(tmp_path, toy, grid2):
     assert ident["grid"]["pitch_rate"] == np.linspace(-2, 2, 7).tolist()  # exact
 
 
-def test_default_evaluator_refuses_to_start(tmp_path, grid2):
+def test_default_evaluator_is_the_gait_evaluator(tmp_path):
     store = tmp_path / "a.zarr"
-    with pytest.raises(NotImplementedError, match="toy_evaluate_chunk"):
-        sweep(grid2, store=store, workers=1, progress=False)
-    assert not store.exists()
+    ds = sweep({"r": "15:25:3"}, store=store, workers=1, progress=False)
     assert DEFAULT_EVALUATOR == "quadbound.study.evaluate:gait_evaluate_chunk"
+    assert ds.attrs["evaluator"] == DEFAULT_EVALUATOR and (ds["status"].values == 0).all()
+    assert store.exists()
 
 
 def test_evaluator_resolution():

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+import math
 import time
 from typing import Protocol, runtime_checkable
 
@@ -55,32 +56,134 @@ class ChunkEvaluator(Protocol):
 # --- the real evaluator: a passive periodic gait by Newton, and its energetics -----------------
 
 
-def _gait_preflight() -> None:
-    import quadbound
+GAIT_STATUS_ENERGETICS = 7
+GAIT_STATUS_STRIDE = 8
+_ENERGETICS_OUTPUTS = (
+    "mechanical_loss",
+    "ground_loss",
+    "total_loss",
+    "mechanical_cost",
+    "ground_cost",
+    "cost_of_locomotion",
+    "specific_resistance",
+    "hip_torque",
+    "hip_speed_max",
+)
 
-    if not hasattr(quadbound, "find_gait"):
-        raise NotImplementedError(
-            "the gait evaluator needs quadbound.find_gait (passive periodic gaits by Newton), "
-            "which does not exist yet; until it lands, run sweeps with "
-            f"evaluator='{TOY_EVALUATOR}' (an analytic stand-in, not physics)"
-        )
-    raise NotImplementedError(
-        "the gait evaluator is not plugged in yet: quadbound.find_gait exists, but the adapter "
-        "that follows `order` with it and adds the energetics (losses, costs, hip demand) is "
-        "still to be written in quadbound/study/evaluate.py:gait_evaluate_chunk; until then, "
-        f"run sweeps with evaluator='{TOY_EVALUATOR}' (an analytic stand-in, not physics)"
-    )
+
+# The solver's outcome codes (quadbound.gait._solver, messages as in fixedpoint.OUTCOMES), kept
+# literal here so that importing the study does not import the compiled solver (a test checks).
+GAIT_STATUS_MEANINGS = {
+    1: "no gait: no pronk at this apex height and speed to start from",
+    2: "no gait: the stride from the start fails",
+    3: "no gait: singular Jacobian (a fold of the gait family?)",
+    4: "no gait: the line search found no decrease of the residual",
+    5: "no gait: too many iterations",
+    6: "no gait: continuation in pitch rate from the pronk stopped",
+    GAIT_STATUS_ENERGETICS: "gait found, but its energetics failed (the loss stride or the "
+    "sampled stride): gait outputs kept, loss, cost and hip outputs NaN",
+    GAIT_STATUS_STRIDE: "the solver converged but the stride at its solution failed",
+}
+
+
+def _gait_preflight() -> None:
+    """Import (and so load or compile) the solver and the energetics before a sweep starts."""
+    from ..energetics import energetics  # noqa: F401
+    from ..gait import _solver  # noqa: F401
 
 
 def gait_evaluate_chunk(points, fixed, order):
-    """The real evaluator (the default): not available yet, it raises NotImplementedError.
+    """The real evaluator (the default): passive periodic gaits by Newton, and their energetics.
 
-    It never falls back to anything: a sweep with it refuses to start until it is implemented.
+    All the chunk's gaits are solved in ONE compiled ``_solver.solve_path`` call along
+    ``order``: each point starts Newton from the previous point's solution (continuation from
+    its grid neighbour); where that fails, at the chunk's first point and after any failure, it
+    falls back on the cold start of ``quadbound.find_gait`` (the pronk, then continuation in
+    pitch rate from 0). So the sweep follows the pronk-connected gait family: the continuation
+    only seeds Newton, and the cold start is that family by construction. (Near a fold the
+    neighbour's seed could, in principle, land on another branch; the cold start cannot.)
+
+    For each converged point the FixedPoint is rebuilt from the solved unknowns (one stride
+    plus the stability Jacobian, exactly as ``find_gait`` does: ``fixedpoint._finish``) and
+    ``quadbound.energetics`` (defaults: minimum-jerk swing, ground "auto") gives the losses.
+    Status: 0 ok; the solver's outcome codes 1-6 where no gait was found (all outputs NaN);
+    7 where the energetics failed (gait outputs kept, the others NaN); 8 where the stride at
+    the solution failed.
     """
-    _gait_preflight()
+    import warnings
+
+    from ..energetics import Losses, energetics
+    from ..errors import ParameterRangeWarning
+    from ..gait import _solver
+    from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, GaitTargets, _finish
+    from ..model import dynamics as dyn
+    from ..model.params import Shape
+
+    order = np.asarray(order, dtype=np.int64)
+    n = len(order)
+    v = {k: np.full(n, float(fixed[k])) for k in fixed}
+    v.update({k: np.asarray(points[k], float) for k in points})
+    names = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
+    r, p, j, y, fr, w = (v[k][order] for k in names)
+    par = np.empty((n, dyn.N_PAR))
+    for e in range(n):
+        par[e] = dyn.pack_parameters(r[e], p[e], j[e])
+    targets = np.ascontiguousarray(np.stack([y, fr, w], axis=1))
+    u_out = np.empty((n, 3))
+    outcome = np.empty(n, dtype=np.int64)
+    iterations = np.empty(n, dtype=np.int64)
+    _solver.solve_path(par, targets, TOLERANCE, MAX_ITERATIONS, u_out, outcome, iterations)
+
+    out = {name: np.full(n, np.nan) for name in OUTPUTS}
+    status = np.zeros(n, dtype=np.int32)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterRangeWarning)
+        for e, i in enumerate(order):
+            if outcome[e] != _solver.CONVERGED:
+                status[i] = int(outcome[e])
+                continue
+            shape = Shape(r[e], p[e], j[e])
+            gait_targets = GaitTargets(y[e], fr[e], w[e])
+            history = [math.nan] * (int(iterations[e]) + 1)
+            try:
+                fp = _finish(par[e], shape, gait_targets, (u_out[e], True, history, ""), True)
+            except (RuntimeError, ValueError, IndexError):
+                fp = None
+            if fp is None or not math.isfinite(fp.stride_time):
+                status[i] = GAIT_STATUS_STRIDE
+                continue
+            out["gamma_back"][i] = fp.gamma_back
+            out["gamma_front"][i] = fp.gamma_front
+            out["theta_apex"][i] = fp.theta_apex
+            out["stride_time"][i] = fp.stride_time
+            out["stable"][i] = float(fp.stable)
+            losses = Losses(
+                leg_damping=v["leg_damping"][i],
+                coulomb=v["coulomb"][i],
+                ground_stiffness=v["ground_stiffness"][i],
+                ground_time_constant=v["ground_time_constant"][i],
+            )
+            try:
+                en = energetics(fp, losses)
+            except (RuntimeError, ValueError):
+                status[i] = GAIT_STATUS_ENERGETICS
+                continue
+            scale = 2.0 * p[e] / (en.stride_time * fr[e])  # e* = (E*/T*)(2p/Fr), eq. (40)
+            out["mechanical_loss"][i] = en.mechanical_loss
+            out["ground_loss"][i] = en.ground_loss
+            out["total_loss"][i] = en.total_loss
+            out["mechanical_cost"][i] = en.mechanical_loss * scale
+            out["ground_cost"][i] = en.ground_loss * scale
+            out["cost_of_locomotion"][i] = en.cost_of_locomotion
+            out["specific_resistance"][i] = en.specific_resistance
+            out["hip_torque"][i] = en.hip_torque
+            out["hip_speed_max"][i] = en.hip_speed_max
+    out["status"] = status
+    return out
 
 
 gait_evaluate_chunk.preflight = _gait_preflight
+gait_evaluate_chunk.status_meanings = GAIT_STATUS_MEANINGS
 
 
 # --- an analytic stand-in -------------------------------------------------------------------------

@@ -1,0 +1,92 @@
+"""The gait evaluator (the default): sweep values equal single find_gait + energetics calls."""
+
+import math
+
+import numpy as np
+import pytest
+
+import quadbound
+from quadbound.gait import _solver
+from quadbound.gait.fixedpoint import OUTCOMES
+from quadbound.study import DEFAULT_EVALUATOR, DEFAULTS, OUTPUTS, sweep
+from quadbound.study.evaluate import (
+    GAIT_STATUS_MEANINGS,
+    evaluate_points,
+    evaluator_attribute,
+    gait_evaluate_chunk,
+)
+
+ANGLES = ("gamma_back", "gamma_front", "theta_apex", "stride_time")
+LOSSES = tuple(name for name in OUTPUTS if name not in ANGLES and name != "stable")
+
+
+def _reference(r, pitch_rate, d=DEFAULTS):
+    shape = quadbound.Shape(r, d["p"], d["j"])
+    fp = quadbound.find_gait(shape, d["apex_height"], d["froude"], pitch_rate)
+    losses = quadbound.Losses(
+        leg_damping=d["leg_damping"],
+        coulomb=d["coulomb"],
+        ground_stiffness=d["ground_stiffness"],
+        ground_time_constant=d["ground_time_constant"],
+    )
+    return fp, quadbound.energetics(fp, losses)
+
+
+@pytest.fixture(scope="module")
+def swept():
+    return sweep(
+        {"r": "15:25:3", "pitch_rate": "-0.5:0.5:3"},
+        evaluator=DEFAULT_EVALUATOR,
+        workers=1,
+        progress=False,
+    )
+
+
+def test_sweep_matches_find_gait_and_energetics(swept):
+    assert (swept["status"].values == 0).all()
+    for r, w in ((15.0, -0.5), (20.0, 0.0), (20.0, 0.5), (25.0, 0.0), (25.0, -0.5)):
+        fp, en = _reference(r, w)
+        assert fp.ok
+        point = swept.sel(r=r, pitch_rate=w)
+        for name in ANGLES:
+            assert float(point[name]) == pytest.approx(getattr(fp, name), abs=1e-10), name
+        # the losses come from the same energetics at unknowns equal to ~1e-11: its own
+        # integration of the loss stride is smooth in them, so relative 1e-8 is ample
+        scale = 2.0 * fp.shape.p / (en.stride_time * fp.targets.froude)
+        expected = {
+            **{name: getattr(en, name) for name in LOSSES if hasattr(en, name)},
+            "mechanical_cost": en.mechanical_loss * scale,
+            "ground_cost": en.ground_loss * scale,
+        }
+        assert set(expected) == set(LOSSES)
+        for name, value in expected.items():
+            assert float(point[name]) == pytest.approx(value, rel=1e-8), name
+        assert float(point["stable"]) == float(fp.stable)
+        total = float(point["mechanical_cost"] + point["ground_cost"])
+        assert total == pytest.approx(float(point["cost_of_locomotion"]), rel=1e-12)
+
+
+def test_failure_is_nan_with_a_status():
+    fixed = {k: v for k, v in DEFAULTS.items() if k != "apex_height"}
+    res = evaluate_points(DEFAULT_EVALUATOR, {"apex_height": np.array([0.5, 1.2])}, fixed)
+    assert res["status"][0] == _solver.NO_PRONK and res["status"][1] == 0
+    for name in OUTPUTS:
+        assert math.isnan(res[name][0]) and math.isfinite(res[name][1]), name
+
+
+def test_chunk_follows_order_and_indexes_like_points():
+    fixed = {k: v for k, v in DEFAULTS.items() if k not in ("r", "pitch_rate")}
+    points = {"r": np.array([15.0, 15.0, 20.0, 20.0]), "pitch_rate": np.array([0, 0.5, 0.5, 0])}
+    forward = gait_evaluate_chunk(points, fixed, np.array([0, 1, 2, 3]))
+    backward = gait_evaluate_chunk(points, fixed, np.array([3, 2, 1, 0]))
+    for name in ANGLES:
+        np.testing.assert_allclose(forward[name], backward[name], rtol=0, atol=1e-10)
+
+
+def test_status_meanings_match_the_solver():
+    meanings = evaluator_attribute(gait_evaluate_chunk, "status_meanings")
+    assert meanings is GAIT_STATUS_MEANINGS
+    for code, message in OUTCOMES.items():
+        if code != _solver.CONVERGED:
+            assert meanings[code] == f"no gait: {message}"
+    assert 0 not in meanings and all(code > 0 for code in meanings)
