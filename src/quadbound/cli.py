@@ -785,3 +785,143 @@ def gait(
     if plot is not None or animate is not None:
         traj = quadbound.simulate(shape, *best.apex, best.gamma_back, best.gamma_front, strides=3)
         _draw(traj, robot, plot, animate, quiet=as_json)
+
+
+SIZE = "Drive and target"
+SIZE_ROWS = (
+    ("mass_ratio", "mass ratio M = m / m_m", ""),
+    ("length_ratio", "length ratio L = l0 / s_m", ""),
+    ("leg_length", "leg rest length l0", "m"),
+    ("leg_stiffness", "leg stiffness k, per physical leg", "N/m"),
+    ("body_length", "body length, hip to hip (2 p l0)", "m"),
+    ("inertia", "pitch inertia J = j m (p l0)^2", "kg m^2"),
+    ("robot_mass", "robot mass", "kg"),
+    ("payload", "payload m_p, eq. (55)", "kg"),
+    ("hip_torque", "hip torque demand, per hip", "m g l0"),
+    ("hip_speed", "hip speed demand", "rad/sqrt(l0/g)"),
+    ("binding_limit", "binding limit", ""),
+)
+
+
+def _scalar_value(v):
+    v = v.item() if hasattr(v, "item") else v
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+@app.command()
+def size(
+    mass: Annotated[float, typer.Option(help="target robot mass, kg", rich_help_panel=SIZE)] = 10.0,
+    motor_mass: Annotated[
+        float | None, typer.Option(help="motor mass m_m, kg", rich_help_panel=SIZE)
+    ] = None,
+    motor_size: Annotated[
+        float | None,
+        typer.Option(help="motor characteristic length s_m, m", rich_help_panel=SIZE),
+    ] = None,
+    reduction: Annotated[
+        float | None, typer.Option(help="gearhead reduction g_p", rich_help_panel=SIZE)
+    ] = None,
+    motor: Annotated[
+        str | None, typer.Option(help="catalogue motor ID (with --gearhead)", rich_help_panel=SIZE)
+    ] = None,
+    gearhead: Annotated[
+        str | None, typer.Option(help="catalogue gearhead ID", rich_help_panel=SIZE)
+    ] = None,
+    factors: Annotated[
+        str, typer.Option(help="scaling factors: paper (Table 3) or refit", rich_help_panel=SIZE)
+    ] = "paper",
+    r: Annotated[
+        float, typer.Option("--r", help="relative leg stiffness", rich_help_panel=DIM)
+    ] = 25.0,
+    p: Annotated[
+        float, typer.Option("--p", help="half hip separation / l0", rich_help_panel=DIM)
+    ] = 0.7431,
+    j: Annotated[
+        float, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=DIM)
+    ] = 1.0,
+    apex_height: Annotated[float, typer.Option(help="apex height / l0", rich_help_panel=DIM)] = 1.2,
+    froude: Annotated[float, typer.Option(help="Froude number at apex", rich_help_panel=DIM)] = 1.5,
+    pitch_rate: Annotated[float, typer.Option(help="apex pitch rate", rich_help_panel=DIM)] = 0.0,
+    leg_damping: Annotated[
+        float, typer.Option(help="viscous leg friction b*", rich_help_panel=LOSSES)
+    ] = 0.1,
+    coulomb: Annotated[
+        float, typer.Option(help="Coulomb leg friction f_c*", rich_help_panel=LOSSES)
+    ] = 0.0,
+    ground_stiffness: Annotated[
+        float, typer.Option(help="ground relative stiffness r_g", rich_help_panel=LOSSES)
+    ] = 100.0,
+    ground_time_constant: Annotated[
+        float, typer.Option(help="ground time constant tau_g*", rich_help_panel=LOSSES)
+    ] = 0.01,
+    as_json: JsonOpt = False,
+):
+    """Size a robot for a target mass and one motor/gearhead (paper eqs. 48-55).
+
+    The gait's hip demand (constant hip torque and peak hip speed, from the passive gait and its
+    losses) sets the drive's load; the sizing gives the mass and length ratios, the robot (l0,
+    per-leg k, hip-to-hip body length, J), the payload and which limit binds. Give the drive as
+    --motor-mass --motor-size --reduction, or as --motor ID --gearhead ID from the catalogue.
+    """
+    from quadbound import drive
+    from quadbound.energetics import Losses
+
+    try:
+        by_id = motor is not None or gearhead is not None
+        by_value = [
+            n
+            for n, v in (
+                ("--motor-mass", motor_mass),
+                ("--motor-size", motor_size),
+                ("--reduction", reduction),
+            )
+            if v is not None
+        ]
+        if by_id and by_value:
+            raise ParameterError(f"--motor/--gearhead cannot be mixed with {', '.join(by_value)}")
+        if by_id and (motor is None or gearhead is None):
+            raise ParameterError("a catalogue drive needs both --motor and --gearhead")
+        if not by_id and len(by_value) < 3:
+            motor_mass, motor_size, reduction = (
+                0.190 if motor_mass is None else motor_mass,
+                0.03408 if motor_size is None else motor_size,
+                43.0 if reduction is None else reduction,
+            )  # the paper's drive, Table 4 (motor mass per NOTES.md item 9)
+        shape = Shape(r=r, p=p, j=j)
+        losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+        fp = quadbound.find_gait(shape, apex_height, froude, pitch_rate)
+        if not fp.ok:
+            typer.echo(f"no gait found ({fp.status}): {fp.message}", err=True)
+            raise typer.Exit(1)
+        demand = quadbound.energetics(fp, losses)
+        common = dict(
+            hip_torque=demand.hip_torque,
+            hip_speed=demand.hip_speed_max,
+            r=r,
+            p=p,
+            j=j,
+            factors=factors,
+        )
+        if by_id:
+            sizing = drive.size_drive(mass, motor, gearhead, **common)
+        else:
+            sizing = drive.size(mass, motor_mass, motor_size, reduction, **common)
+    except (ParameterError, ValueError, KeyError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+    record = {k: _scalar_value(v) for k, v in sizing.to_dict().items()}
+    record.update(gait=fp.gait, phases=fp.phases, cost_of_locomotion=demand.cost_of_locomotion)
+    if as_json:
+        typer.echo(json.dumps(record, indent=2, default=str))
+    else:
+        table = Table(title=f"robot sized for {mass:g} kg ({factors} factors)", show_header=False)
+        table.add_column("quantity")
+        table.add_column("value", justify="right")
+        table.add_column("unit")
+        for key, label, unit in SIZE_ROWS:
+            value = record.get(key)
+            table.add_row(label, _fmt(value) if isinstance(value, float) else str(value), unit)
+        Console().print(table)
+    if not record.get("feasible", True):
+        typer.echo(f"no feasible design: the {record.get('binding_limit')} limit fails", err=True)
+        raise typer.Exit(1)
