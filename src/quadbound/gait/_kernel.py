@@ -90,11 +90,6 @@ N_INFO = 11
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _hip_rate(s, p, i):
-    return s[YD] + side(i) * p * math.cos(s[TH]) * s[THD]
-
-
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _first_root(y, yd, th, thd, sp, c, t_limit):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
