@@ -1,0 +1,626 @@
+"""The design search of section 10: shapes x catalogue drives -> the optimal robot.
+
+1. **Shapes.** The passive gait and its energetics at every point of the shape grid (r, p and
+   optionally j or a gait target such as the Froude number), by the study's sweep
+   (:func:`quadbound.study.run`): the cost of locomotion e* and the hip demand (tau*, omega*).
+2. **Drives.** Every compatible catalogue motor/gearhead pair (:func:`quadbound.drive.combine`)
+   sized for the target mass at every shape (eqs. 48-55, :func:`quadbound.drive.size_pairs`).
+   Pairs whose sizing inputs are identical (same motor mass and size, reduction and stages under
+   the paper's factors) give identical robots: each such class is sized once and represented by
+   its lightest catalogue pair; counts always refer to all pairs.
+3. **Feasibility**, per (shape, pair), first failing reason: no gait at the shape; negative
+   payload (the four drives outweigh the robot); over the target mass (the gearhead speed limit
+   (51) forces a leg length whose density-law mass exceeds the target; the paper keeps the mass
+   ratio at or below eq. (48)); motor overload (eq. 46 >= 1).
+4. **Index.** P.I. of eq. (56) over the feasible evaluations. The cost depends on the shape only,
+   so at each shape the pair with the largest payload has the shape's largest index: the map of
+   Fig. 17 is that per-shape maximum, and the optimum is its maximum.
+5. **Beyond the weighted sum.** The Pareto front of payload against cost (and speed in m/s when
+   the Froude number is varied), over each shape's best pair; the optimum's sensitivity to the
+   weights (w_e from 0 to 1 at the same total) and to the body density rho.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..drive import (
+    PAPER_BODY_DENSITY,
+    DrivePairs,
+    GearheadCatalogue,
+    MotorCatalogue,
+    combine,
+    get_factors,
+    load_gearheads,
+    load_motors,
+    size_pairs,
+)
+from ..energetics import Losses, energetics
+from ..errors import ParameterError, ParameterRangeWarning, check_positive
+from ..gait import GaitTargets, find_gait
+from ..model import Shape
+from .index import check_weights, pareto_mask, performance_index
+from .sheet import DesignSheet, build_sheet
+
+G = 9.81
+DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.25, 1.0, 16)}
+DEFAULT_GAIT = GaitTargets(apex_height=1.2, froude=1.5, pitch_rate=1.0)
+DEFAULT_LOSSES = Losses(
+    leg_damping=0.1, coulomb=0.0, ground_stiffness=100.0, ground_time_constant=0.01
+)
+DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
+WEIGHT_STEPS = 11
+SHAPE_NAMES = ("r", "p", "j")
+GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
+
+FEASIBLE, NO_GAIT, PAYLOAD_NEGATIVE, OVER_MASS, OVERLOAD = range(5)
+REASONS = {
+    FEASIBLE: "feasible",
+    NO_GAIT: "no passive gait at this shape and gait target",
+    PAYLOAD_NEGATIVE: "negative payload: the four drives outweigh the robot the limits allow",
+    OVER_MASS: "over the target mass: the gearhead speed limit (eq. 51) needs legs so long that "
+    "the density law makes the robot heavier than the target",
+    OVERLOAD: "motor overload: the load point lies above the universal motor line (eq. 46)",
+}
+_CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
+
+
+@dataclass(frozen=True)
+class DesignInputs:
+    target_mass: float
+    gait: GaitTargets
+    losses: Losses
+    weights: tuple[float, float]
+    grid: dict[str, tuple[float, ...]]
+    j: float
+    factors: str
+    limits: str
+    rho: float
+    g: float
+    catalogue: str
+    pairs: int
+
+    def to_dict(self) -> dict:
+        return {
+            "target_mass": self.target_mass,
+            "apex_height": self.gait.apex_height,
+            "froude": self.gait.froude,
+            "pitch_rate": self.gait.pitch_rate,
+            "leg_damping": self.losses.leg_damping,
+            "coulomb": self.losses.coulomb,
+            "ground_stiffness": self.losses.ground_stiffness,
+            "ground_time_constant": self.losses.ground_time_constant,
+            "w_e": self.weights[0],
+            "w_p": self.weights[1],
+            "grid": {k: list(v) for k, v in self.grid.items()},
+            "j": self.j,
+            "factors": self.factors,
+            "limits": self.limits,
+            "rho": self.rho,
+            "gravity": self.g,
+            "catalogue": self.catalogue,
+            "pairs": self.pairs,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Design:
+    """Result of :func:`design`.
+
+    ``shapes``: Dataset over the grid (the sweep's gait and energetics outputs, plus per shape:
+    ``payload`` of its best pair (kg), ``drive`` (that pair's index into ``pairs``),
+    ``feasible_pairs``, ``performance_index``, the best pair's ``leg_length``, ``robot_mass``,
+    ``speed`` and ``binding``); ``optimum``: the sheet of the best (shape, pair); ``infeasible``:
+    evaluations per failing reason (all shape x pair evaluations); ``pareto``: the front;
+    ``weight_sensitivity`` / ``density_sensitivity``: the optimum as the weights / rho change.
+    """
+
+    inputs: DesignInputs
+    shapes: xr.Dataset
+    pairs: DrivePairs
+    optimum: DesignSheet
+    optimum_index: dict[str, int]
+    counts: dict[str, int]
+    pareto: xr.Dataset
+    weight_sensitivity: xr.Dataset
+    density_sensitivity: xr.Dataset
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def infeasible(self) -> dict[str, int]:
+        return {k: v for k, v in self.counts.items() if k != REASONS[FEASIBLE]}
+
+    def to_xarray(self) -> xr.Dataset:
+        ds = self.shapes.copy()
+        ds.attrs.update({f"design_{k}": _attr(v) for k, v in self.inputs.to_dict().items()})
+        return ds
+
+    def to_dict(self) -> dict:
+        """design.json: the optimum's sheet (SI) with the inputs and the summaries."""
+        sheet = self.optimum.to_dict()
+        return {
+            **sheet,
+            "inputs": self.inputs.to_dict(),
+            "evaluations": int(sum(self.counts.values())),
+            "feasible_evaluations": int(self.counts[REASONS[FEASIBLE]]),
+            "infeasible": self.infeasible,
+            "optimum_index": self.optimum_index,
+            "pareto": _records(self.pareto),
+            "weight_sensitivity": _records(self.weight_sensitivity),
+            "density_sensitivity": _records(self.density_sensitivity),
+        }
+
+
+def _attr(v):
+    return str(v) if isinstance(v, dict) else v
+
+
+def _records(ds: xr.Dataset) -> list[dict]:
+    dim = next(iter(ds.dims))
+    cols = {k: ds[k].values.tolist() for k in ds.variables}
+    return [{k: cols[k][i] for k in cols} for i in range(ds.sizes[dim])]
+
+
+def _catalogue(catalogue) -> tuple[DrivePairs, str]:
+    """Compatible pairs from ``catalogue``: None (shipped), DrivePairs, (motors, gearheads), or a
+    path: a CSV of motors or of gearheads (the other shipped) or a folder with motors.csv and/or
+    gearheads.csv."""
+    if catalogue is None:
+        return combine(), "shipped catalogue"
+    if isinstance(catalogue, DrivePairs):
+        return catalogue, "given pairs"
+    if isinstance(catalogue, tuple) and len(catalogue) == 2:
+        return combine(*catalogue), "given motors and gearheads"
+    path = Path(catalogue)
+    motors, gearheads = None, None
+    if path.is_dir():
+        if (path / "motors.csv").exists():
+            motors = MotorCatalogue.from_csv(path / "motors.csv")
+        if (path / "gearheads.csv").exists():
+            gearheads = GearheadCatalogue.from_csv(path / "gearheads.csv")
+        if motors is None and gearheads is None:
+            raise ParameterError(
+                f"catalogue = {str(path)!r}: the folder has no motors.csv or gearheads.csv"
+            )
+    elif path.is_file():
+        header = path.read_text(encoding="utf-8-sig").split("\n", 1)[0]
+        if "reduction" in header.split(","):
+            gearheads = GearheadCatalogue.from_csv(path)
+        else:
+            motors = MotorCatalogue.from_csv(path)
+    else:
+        raise ParameterError(f"catalogue = {str(path)!r} is neither a file nor a folder")
+    pairs = combine(motors or load_motors(), gearheads or load_gearheads())
+    return pairs, str(path)
+
+
+def _drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Representatives (the lightest pair of each class of identical sizing inputs), the class of
+    every pair and the class sizes."""
+    cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages]
+    if limits == "catalogue":
+        cols += [
+            pairs.efficiency,
+            pairs.gearhead_mass_kg,
+            pairs.no_load_speed_rad_s,
+            pairs.max_input_speed_rad_s,
+            pairs.stall_torque_Nm,
+            pairs.max_cont_torque_Nm,
+        ]
+    keys = np.nan_to_num(np.stack(cols, axis=1), nan=-1.0)
+    _, cls, sizes = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    cls = cls.reshape(-1)
+    order = np.lexsort((pairs.drive_mass_kg, cls))  # by class, lightest first
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = cls[order][1:] != cls[order][:-1]
+    return order[first], cls, sizes
+
+
+@dataclass(frozen=True)
+class _Drives:
+    """Per shape: best class, its payload, its sizing of interest, feasible pair count; and the
+    evaluation counts per reason."""
+
+    best: np.ndarray
+    payload: np.ndarray
+    leg_length: np.ndarray
+    robot_mass: np.ndarray
+    binding: np.ndarray
+    feasible_pairs: np.ndarray
+    counts: np.ndarray
+
+
+def _evaluate_drives(demand, reps: DrivePairs, sizes, target, factors, limits, rho, g):
+    """Size every representative drive at every solved shape, in chunks."""
+    tau, omega, r, p, j, solved = demand
+    n, u = len(tau), len(reps)
+    out = _Drives(
+        best=np.full(n, -1),
+        payload=np.full(n, np.nan),
+        leg_length=np.full(n, np.nan),
+        robot_mass=np.full(n, np.nan),
+        binding=np.full(n, "", dtype=object),
+        feasible_pairs=np.zeros(n, dtype=np.int64),
+        counts=np.zeros(len(REASONS), np.int64),
+    )
+    out.counts[NO_GAIT] = int((~solved).sum()) * int(sizes.sum())
+    rows = np.flatnonzero(solved)
+    step = max(1, _CHUNK // max(u, 1))
+    for start in range(0, len(rows), step):
+        i = rows[start : start + step]
+        col = (slice(None), None)
+        s = size_pairs(
+            reps,
+            target,
+            hip_torque=tau[i][col],
+            hip_speed=omega[i][col],
+            r=r[i][col],
+            p=p[i][col],
+            j=j[i][col],
+            factors=factors,
+            limits=limits,
+            rho=rho,
+            g=g,
+        )
+        reason = np.full(s.shape, FEASIBLE, dtype=np.int8)
+        reason[s.motor_load >= 1] = OVERLOAD
+        reason[s.robot_mass > target * (1 + 1e-9)] = OVER_MASS
+        reason[s.payload < 0] = PAYLOAD_NEGATIVE
+        out.counts[:] += np.bincount(
+            reason.ravel(), weights=np.broadcast_to(sizes, s.shape).ravel(), minlength=len(REASONS)
+        ).astype(np.int64)
+        ok = reason == FEASIBLE
+        payload = np.where(ok, s.payload, -np.inf)
+        best = np.argmax(payload, axis=1)
+        has = ok.any(axis=1)
+        k = np.arange(len(i))
+        out.best[i] = np.where(has, best, -1)
+        out.payload[i] = np.where(has, payload[k, best], np.nan)
+        out.leg_length[i] = np.where(has, s.leg_length[k, best], np.nan)
+        out.robot_mass[i] = np.where(has, s.robot_mass[k, best], np.nan)
+        out.binding[i] = np.where(has, s.binding_limit[k, best], "")
+        out.feasible_pairs[i] = (ok * sizes).sum(axis=1)
+    return out
+
+
+def _optimum(pi: np.ndarray) -> int | None:
+    return None if not np.isfinite(pi).any() else int(np.nanargmax(pi))
+
+
+def design(
+    target_mass: float = 10.0,
+    *,
+    gait: GaitTargets | Mapping | None = None,
+    losses: Losses | None = None,
+    catalogue=None,
+    weights=(0.5, 0.5),
+    grid: Mapping | None = None,
+    j: float = 1.0,
+    factors: str = "paper",
+    limits: str = "factors",
+    rho: float = PAPER_BODY_DENSITY,
+    g: float = G,
+    densities=None,
+    workers: int | None = 1,
+    store=None,
+    progress=None,
+) -> Design:
+    """The optimal robot of ``target_mass`` (kg) over a shape grid and a drive catalogue.
+
+    ``gait``: apex targets (GaitTargets or a mapping with apex_height, froude, pitch_rate;
+    default 1.2, 1.5, 1.0); ``losses``: default b* 0.1, r_g 100, tau_g* 0.01; ``catalogue``: see
+    :func:`_catalogue` (default: the shipped maxon motors and gearheads, compatible pairs);
+    ``weights`` (w_e, w_p) of eq. (56); ``grid``: values of r, p (and j, apex_height, froude or
+    pitch_rate when varied), default r 10-30 (21), p 0.25-1.0 (16); ``j`` when not varied;
+    ``factors`` "paper" (Table 3) or "refit"; ``limits`` "factors" or "catalogue" (see
+    :func:`quadbound.drive.size_pairs`); ``rho`` the body density (kg/m^3); ``densities`` the
+    rho values of the sensitivity study (default rho x 0.5, 0.75, 1, 1.5, 2); ``workers``,
+    ``store`` and ``progress`` as for :func:`quadbound.study.sweep`.
+
+    Raises ParameterError on bad input and when no evaluation is feasible (naming the reasons).
+    """
+    import time
+
+    from ..study import run
+
+    timings = {}
+    t0 = time.perf_counter()
+    target = check_positive("target_mass", target_mass)
+    weights = check_weights(weights)
+    targets = _gait_targets(gait)
+    losses = DEFAULT_LOSSES if losses is None else losses
+    if not isinstance(losses, Losses):
+        raise ParameterError(f"losses = {losses!r} is invalid: it must be a quadbound.Losses")
+    f = get_factors(factors)
+    if limits not in ("factors", "catalogue"):
+        raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
+    rho = check_positive("rho", rho)
+    g = check_positive("g", g)
+    densities = tuple(rho * x for x in DENSITY_FACTORS) if densities is None else densities
+    densities = tuple(check_positive("densities", d) for d in np.atleast_1d(densities))
+    grid = dict(DEFAULT_GRID if grid is None else grid)
+    unknown = set(grid) - set(SHAPE_NAMES) - set(GAIT_NAMES)
+    if unknown:
+        raise ParameterError(
+            f"grid parameter {sorted(unknown)[0]!r} is unknown: a design grid "
+            f"varies {', '.join(SHAPE_NAMES + GAIT_NAMES)}"
+        )
+    pairs, source = _catalogue(catalogue)
+    if len(pairs) == 0:
+        raise ParameterError(f"the catalogue ({source}) has no compatible motor/gearhead pair")
+
+    fixed = {
+        "j": check_positive("j", j),
+        "apex_height": targets.apex_height,
+        "froude": targets.froude,
+        "pitch_rate": targets.pitch_rate,
+        "leg_damping": losses.leg_damping,
+        "coulomb": losses.coulomb,
+        "ground_stiffness": losses.ground_stiffness,
+        "ground_time_constant": losses.ground_time_constant,
+    }
+    for name in grid:
+        fixed.pop(name, None)
+    sweep = run(grid, fixed, workers=workers, store=store, progress=progress)
+    ds = sweep.dataset
+    timings["gaits"] = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    reps_idx, _, sizes = _drive_classes(pairs, limits)
+    reps = pairs.take(reps_idx)
+    flat = _flat_inputs(ds, fixed)
+    demand = _demand(ds, flat)
+    drives = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g)
+    counts = {REASONS[k]: int(drives.counts[k]) for k in REASONS}
+    cost = ds.cost_of_locomotion.values.reshape(-1)
+    pi = performance_index(
+        np.where(np.isfinite(drives.payload), cost, np.nan), drives.payload, weights
+    )
+    best = _optimum(pi)
+    if best is None:
+        raise ParameterError(_no_design_message(target, counts))
+    speed = flat["froude"] * np.sqrt(g * drives.leg_length)
+    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx)
+    timings["drives"] = time.perf_counter() - t1
+
+    t2 = time.perf_counter()
+    inputs = DesignInputs(
+        target_mass=target,
+        gait=targets,
+        losses=losses,
+        weights=weights,
+        grid={k: tuple(float(x) for x in ds[k].values) for k in grid},
+        j=fixed.get("j", math.nan),
+        factors=f.name,
+        limits=limits,
+        rho=rho,
+        g=g,
+        catalogue=source,
+        pairs=len(pairs),
+    )
+    sheet = _sheet(
+        flat,
+        best,
+        reps,
+        int(drives.best[best]),
+        ds,
+        losses,
+        target,
+        f,
+        limits,
+        rho,
+        g,
+        float(pi[best]),
+    )
+    index = dict(
+        zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
+    )
+    index["pair"] = int(reps_idx[drives.best[best]])
+    pareto = _pareto(shapes, "froude" in grid)
+    w_sens = _weight_sensitivity(cost, drives.payload, weights, flat, reps, drives.best)
+    d_sens = _density_sensitivity(
+        demand, cost, reps, sizes, target, f, limits, densities, g, weights, flat
+    )
+    timings["optimum"] = time.perf_counter() - t2
+    timings["total"] = time.perf_counter() - t0
+    return Design(inputs, shapes, pairs, sheet, index, counts, pareto, w_sens, d_sens, timings)
+
+
+def _gait_targets(gait) -> GaitTargets:
+    if gait is None:
+        return DEFAULT_GAIT
+    if isinstance(gait, GaitTargets):
+        return gait
+    if isinstance(gait, Mapping):
+        extra = set(gait) - set(GAIT_NAMES)
+        if extra:
+            raise ParameterError(
+                f"gait key {sorted(extra)[0]!r} is unknown: it must be one of "
+                f"{', '.join(GAIT_NAMES)}"
+            )
+        d = DEFAULT_GAIT
+        return GaitTargets(
+            gait.get("apex_height", d.apex_height),
+            gait.get("froude", d.froude),
+            gait.get("pitch_rate", d.pitch_rate),
+        )
+    raise ParameterError(f"gait = {gait!r} is invalid: it must be a GaitTargets or a mapping")
+
+
+def _flat_inputs(ds: xr.Dataset, fixed: dict) -> dict[str, np.ndarray]:
+    """Every shape and gait parameter at every grid point, flattened in C order."""
+    shape = ds.status.shape
+    out = {}
+    for name in SHAPE_NAMES + GAIT_NAMES:
+        if name in ds.dims:
+            grid_values = ds[name].broadcast_like(ds.status).transpose(*ds.status.dims)
+            out[name] = grid_values.values.reshape(-1)
+        else:
+            out[name] = np.full(int(np.prod(shape)), float(fixed[name]))
+    return out
+
+
+def _demand(ds: xr.Dataset, flat: dict):
+    tau = ds.hip_torque.values.reshape(-1)
+    omega = ds.hip_speed_max.values.reshape(-1)
+    solved = (ds.status.values.reshape(-1) == 0) & np.isfinite(tau) & np.isfinite(omega)
+    solved &= np.isfinite(ds.cost_of_locomotion.values.reshape(-1))
+    tau, omega = np.where(solved, tau, 0.0), np.where(solved, omega, 0.0)
+    return tau, omega, flat["r"], flat["p"], flat["j"], solved
+
+
+def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
+    dims, shape = ds.status.dims, ds.status.shape
+    pair = np.where(drives.best >= 0, reps_idx[np.maximum(drives.best, 0)], -1)
+    new = {
+        "payload": (drives.payload, "kg", "payload of the shape's best drive, eq. (55)"),
+        "drive": (pair, "1", "index of the shape's best drive into Design.pairs (-1: none)"),
+        "feasible_pairs": (drives.feasible_pairs, "1", "catalogue pairs feasible at the shape"),
+        "performance_index": (pi, "1", "eq. (56) with the shape's best drive (maximised)"),
+        "leg_length": (drives.leg_length, "m", "l0 = L s_m with the best drive"),
+        "robot_mass": (drives.robot_mass, "kg", "M m_m with the best drive"),
+        "speed": (speed, "m/s", "Fr sqrt(g l0) with the best drive"),
+        "binding": (drives.binding.astype(str), "", "binding sizing limit of the best drive"),
+    }
+    out = ds.copy()
+    for name, (values, units, description) in new.items():
+        out[name] = (
+            dims,
+            np.asarray(values).reshape(shape),
+            {"units": units, "description": description},
+        )
+    return out
+
+
+def _sheet(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi) -> DesignSheet:
+    """The optimum's gait (Newton from the sweep's solution), energetics, sizing and sheet."""
+    shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
+    targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
+    guess = tuple(
+        float(ds[k].values.reshape(-1)[best]) for k in ("theta_apex", "gamma_back", "gamma_front")
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterRangeWarning)
+        fp = find_gait(shape, targets.apex_height, targets.froude, targets.pitch_rate, guess=guess)
+        if not fp.ok:
+            raise RuntimeError(f"the optimum's gait did not re-converge: {fp.message}")
+        en = energetics(fp, losses)
+        one = reps.take([rep])
+        s = size_pairs(
+            one,
+            target,
+            hip_torque=en.hip_torque,
+            hip_speed=en.hip_speed_max,
+            r=shape.r,
+            p=shape.p,
+            j=shape.j,
+            factors=f,
+            limits=limits,
+            rho=rho,
+            g=g,
+        )
+    used = one.own_factors(f, g=g) if limits == "catalogue" else f
+    names = (one.motor_id[0], one.motor_series[0], one.gearhead_id[0], one.gearhead_series[0])
+    return build_sheet(fp, en, s, used, drive_names=names, g=g, performance_index=pi)
+
+
+def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:
+    payload = shapes.payload.values.reshape(-1)
+    cost = shapes.cost_of_locomotion.values.reshape(-1)
+    speed = shapes.speed.values.reshape(-1)
+    columns = [payload, -cost] + ([speed] if with_speed else [])
+    on = np.flatnonzero(pareto_mask(np.stack(columns, axis=1)))
+    on = on[np.argsort(cost[on])]
+    dims = shapes.status.dims
+    data = {
+        "payload": payload[on],
+        "cost_of_locomotion": cost[on],
+        "speed": speed[on],
+        "performance_index": shapes.performance_index.values.reshape(-1)[on],
+        "drive": shapes.drive.values.reshape(-1)[on],
+    }
+    for d, idx in zip(dims, np.unravel_index(on, shapes.status.shape), strict=True):
+        data[d] = shapes[d].values[idx]
+    return xr.Dataset(
+        {k: ("front", v) for k, v in data.items()},
+        attrs={
+            "objectives": "payload max, cost_of_locomotion min"
+            + (", speed max" if with_speed else "")
+        },
+    )
+
+
+def _weight_sensitivity(cost, payload, weights, flat, reps, best) -> xr.Dataset:
+    total = sum(weights)
+    w_e = np.linspace(0.0, total, WEIGHT_STEPS)
+    rows = []
+    for we in w_e:
+        pi = performance_index(
+            np.where(np.isfinite(payload), cost, np.nan), payload, (we, total - we)
+        )
+        k = _optimum(pi)
+        rows.append(_row(k, pi, cost, payload, flat, reps, best))
+    return _sensitivity_dataset("w_e", w_e, rows)
+
+
+def _density_sensitivity(
+    demand, cost, reps, sizes, target, f, limits, densities, g, weights, flat
+) -> xr.Dataset:
+    rows = []
+    for rho in densities:
+        d = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g)
+        pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)
+        k = _optimum(pi)
+        row = _row(k, pi, cost, d.payload, flat, reps, d.best)
+        row["leg_length"] = math.nan if k is None else float(d.leg_length[k])
+        rows.append(row)
+    return _sensitivity_dataset("rho", np.asarray(densities), rows)
+
+
+def _row(k, pi, cost, payload, flat, reps, best) -> dict:
+    if k is None:
+        return {
+            "r": math.nan,
+            "p": math.nan,
+            "j": math.nan,
+            "froude": math.nan,
+            "payload": math.nan,
+            "cost_of_locomotion": math.nan,
+            "performance_index": math.nan,
+            "motor": "",
+            "reduction": math.nan,
+        }
+    b = int(best[k])
+    return {
+        "r": float(flat["r"][k]),
+        "p": float(flat["p"][k]),
+        "j": float(flat["j"][k]),
+        "froude": float(flat["froude"][k]),
+        "payload": float(payload[k]),
+        "cost_of_locomotion": float(cost[k]),
+        "performance_index": float(pi[k]),
+        "motor": str(reps.motor_id[b]),
+        "reduction": float(reps.reduction[b]),
+    }
+
+
+def _sensitivity_dataset(dim: str, values, rows: list[dict]) -> xr.Dataset:
+    keys = rows[0].keys()
+    return xr.Dataset(
+        {k: (dim, np.asarray([r[k] for r in rows])) for k in keys},
+        coords={dim: np.asarray(values, float)},
+    )
+
+
+def _no_design_message(target: float, counts: dict[str, int]) -> str:
+    total = sum(counts.values())
+    worst = sorted(((v, k) for k, v in counts.items() if v), reverse=True)
+    why = "; ".join(f"{k}: {v} of {total}" for v, k in worst)
+    return f"no feasible design for target_mass = {target:g} kg: {why}"

@@ -1,0 +1,261 @@
+"""The design sheet: one robot, its drive, gait, losses and hip demand, in SI (Table 4's form).
+
+Built from the pipeline's own results for one shape and one drive: the passive gait
+(:class:`~quadbound.FixedPoint`), its energetics, and the sizing of eqs. (48)-(55). Every entry
+follows from those by the relations of the model, so the sheet is consistent by construction:
+
+* ``leg_length`` l0 = L s_m, ``robot_mass`` m = M m_m;
+* ``leg_stiffness`` k = r m g / (2 l0) per physical leg (the virtual leg is 2k);
+* ``half_hip_separation`` d = p l0, ``body_length`` = 2 d (hip to hip);
+* ``inertia`` J = j m d^2 (eq. 14; NOTES item 9: Table 4's "2.917 kg m^2" is m (2 d)^2);
+* ``payload`` m_p = m - 4 (m_m + m_g), eq. (53), with m_g from eq. (54) or the catalogue;
+* gait times scale with sqrt(l0 / g), speeds with sqrt(g l0), energies with m g l0, hip torques
+  with m g l0 and hip speeds with sqrt(g / l0).
+
+Hip demand against the drive, per physical hip at the gearhead output: the torque m g l0 tau*
+against the continuous rating tau_max* m_m g s_m i_g n_g (ratio M L tau* / (i_g n_g tau_max*),
+eq. 52), the peak speed omega* sqrt(g / l0) against omega_g* sqrt(g / s_m) / i_g (ratio
+sqrt(L_min / L), eq. 51), and the motor load of eq. (46) (< 1 under the motor's line).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..drive.factors import ScalingFactors
+from ..drive.sizing import Sizing
+from ..energetics import Energetics
+from ..gait import FixedPoint
+
+
+@dataclass(frozen=True)
+class DesignSheet:
+    """One designed robot in SI units (angles in degrees); see the module docstring."""
+
+    # drive
+    motor: str
+    motor_series: str
+    gearhead: str
+    gearhead_series: str
+    motor_mass: float  # kg
+    motor_size: float  # m, s_m
+    reduction: float
+    efficiency: float
+    # shape
+    r: float
+    p: float
+    j: float
+    # ratios and limits
+    mass_ratio: float
+    length_ratio: float
+    length_ratio_min: float
+    mass_ratio_max: float
+    binding_limit: str
+    # robot
+    target_mass: float  # kg
+    robot_mass: float  # kg
+    payload: float  # kg
+    drive_mass: float  # kg, the four motors with their gearheads
+    leg_length: float  # m
+    leg_stiffness: float  # N/m per physical leg
+    half_hip_separation: float  # m, d
+    body_length: float  # m, hip to hip
+    inertia: float  # kg m^2, J = j m d^2
+    gravity: float  # m/s^2
+    # gait
+    gait: str
+    phases: str
+    stable: bool
+    apex_height: float  # m
+    froude: float
+    speed: float  # m/s
+    pitch_rate: float  # rad/s
+    gamma_back: float  # deg
+    gamma_front: float  # deg
+    stride_time: float  # s
+    stride_length: float  # m
+    # losses
+    mechanical_loss: float  # J per stride
+    ground_loss: float  # J per stride
+    total_loss: float  # J per stride
+    mean_power: float  # W, losses over the stride time
+    cost_of_locomotion: float  # e*, eq. (40)
+    specific_resistance: float  # E / (m g distance)
+    # hip demand against the drive, per physical hip at the gearhead output
+    hip_torque: float  # N m
+    hip_torque_limit: float  # N m, continuous (thermal)
+    hip_speed: float  # rad/s, peak
+    hip_speed_limit: float  # rad/s, gearhead max input speed / reduction
+    motor_load: float  # eq. (46), < 1 feasible
+    performance_index: float = math.nan
+
+    @property
+    def torque_use(self) -> float:
+        return self.hip_torque / self.hip_torque_limit
+
+    @property
+    def speed_use(self) -> float:
+        return self.hip_speed / self.hip_speed_limit
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d.update(torque_use=self.torque_use, speed_use=self.speed_use)
+        return d
+
+    def rows(self) -> list[tuple[str, str, str, str]]:
+        """(parameter, symbol, value, unit) in the order of Table 4, then the rest."""
+        f = _fmt
+        return [
+            ("Motor", "", f"{self.motor} ({self.motor_series})", ""),
+            ("Gearhead", "", f"{self.gearhead} ({self.gearhead_series})", ""),
+            ("Motor mass", "m_m", f(self.motor_mass), "kg"),
+            ("Motor characteristic length", "s_m", f(self.motor_size * 1e3), "mm"),
+            ("Reduction rate", "g_p", f(self.reduction), "-"),
+            ("Gearhead efficiency", "n_g", f(self.efficiency), "-"),
+            ("Robot mass", "m", f(self.robot_mass), "kg"),
+            ("Maximum payload", "m_p", f(self.payload), "kg"),
+            ("Leg relative stiffness", "r", f(self.r), "-"),
+            ("Dimensionless hip separation", "p", f(self.p), "-"),
+            ("Dimensionless pitch inertia", "j", f(self.j), "-"),
+            ("Leg rest length", "l_0", f(self.leg_length * 1e3), "mm"),
+            ("Leg spring stiffness (one leg)", "k", f(self.leg_stiffness), "N/m"),
+            ("Body length (hip to hip)", "2d", f(self.body_length * 1e3), "mm"),
+            ("Body pitch inertia", "J", f(self.inertia), "kg m^2"),
+            ("Mass ratio", "M", f(self.mass_ratio), "-"),
+            ("Length ratio", "L", f(self.length_ratio), "-"),
+            ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),
+            ("Binding limit", "", self.binding_limit, ""),
+            ("Gait", "", f"{self.gait} {self.phases}{' stable' if self.stable else ''}", ""),
+            ("Speed", "v", f(self.speed), "m/s"),
+            (
+                "Touchdown angles back / front",
+                "gamma",
+                f"{f(self.gamma_back)} / {f(self.gamma_front)}",
+                "deg",
+            ),
+            ("Stride time", "T", f(self.stride_time), "s"),
+            ("Losses per stride", "E", f(self.total_loss), "J"),
+            ("Cost of locomotion", "e*", f(self.cost_of_locomotion), "-"),
+            (
+                "Hip torque / continuous limit",
+                "tau",
+                f"{f(self.hip_torque)} / {f(self.hip_torque_limit)}",
+                "N m",
+            ),
+            (
+                "Hip speed / gearhead limit",
+                "omega",
+                f"{f(self.hip_speed)} / {f(self.hip_speed_limit)}",
+                "rad/s",
+            ),
+            ("Motor load, eq. (46)", "", f(self.motor_load), "-"),
+            ("Performance index, eq. (56)", "P.I.", f(self.performance_index), "-"),
+        ]
+
+
+def _fmt(x: float) -> str:
+    return "nan" if not math.isfinite(x) else f"{x:.4g}"
+
+
+def _item(a) -> float:
+    return float(np.asarray(a).reshape(-1)[0])
+
+
+def build_sheet(
+    fixed_point: FixedPoint,
+    energetics: Energetics,
+    sizing: Sizing,
+    factors: ScalingFactors,
+    *,
+    drive_names: tuple[str, str, str, str] = ("custom", "", "custom", ""),
+    g: float = 9.81,
+    performance_index: float = math.nan,
+) -> DesignSheet:
+    """The sheet of one sized robot (``sizing`` of a single drive, any 0-d or 1-element shape).
+
+    ``factors`` are those the sizing used (a per-pair set holds 1-element arrays);
+    ``drive_names`` = (motor id, motor series, gearhead id, gearhead series)."""
+    s = {
+        k: _item(getattr(sizing, k))
+        for k in (
+            "target_mass",
+            "motor_mass",
+            "motor_size",
+            "reduction",
+            "efficiency",
+            "hip_torque",
+            "hip_speed",
+            "mass_ratio",
+            "length_ratio",
+            "length_ratio_min",
+            "mass_ratio_max",
+            "robot_mass",
+            "payload",
+            "leg_length",
+            "leg_stiffness",
+            "body_length",
+            "inertia",
+        )
+    }
+    shape = fixed_point.shape
+    m, l0 = s["robot_mass"], s["leg_length"]
+    time_scale, speed_scale = math.sqrt(l0 / g), math.sqrt(g * l0)
+    energy_scale = m * g * l0
+    i_g, n_g = s["reduction"], s["efficiency"]
+    tau_max, omega_g = _item(factors.tau_max), _item(factors.omega_g)
+    targets = fixed_point.targets
+    motor, motor_series, gearhead, gearhead_series = drive_names
+    return DesignSheet(
+        motor=str(motor),
+        motor_series=str(motor_series),
+        gearhead=str(gearhead),
+        gearhead_series=str(gearhead_series),
+        motor_mass=s["motor_mass"],
+        motor_size=s["motor_size"],
+        reduction=i_g,
+        efficiency=n_g,
+        r=shape.r,
+        p=shape.p,
+        j=shape.j,
+        mass_ratio=s["mass_ratio"],
+        length_ratio=s["length_ratio"],
+        length_ratio_min=s["length_ratio_min"],
+        mass_ratio_max=s["mass_ratio_max"],
+        binding_limit=str(np.asarray(sizing.binding_limit).reshape(-1)[0]),
+        target_mass=s["target_mass"],
+        robot_mass=m,
+        payload=s["payload"],
+        drive_mass=m - s["payload"],
+        leg_length=l0,
+        leg_stiffness=s["leg_stiffness"],
+        half_hip_separation=shape.p * l0,
+        body_length=s["body_length"],
+        inertia=s["inertia"],
+        gravity=g,
+        gait=fixed_point.gait,
+        phases=fixed_point.phases,
+        stable=bool(fixed_point.stable),
+        apex_height=targets.apex_height * l0,
+        froude=targets.froude,
+        speed=targets.froude * speed_scale,
+        pitch_rate=targets.pitch_rate / time_scale,
+        gamma_back=math.degrees(fixed_point.gamma_back),
+        gamma_front=math.degrees(fixed_point.gamma_front),
+        stride_time=fixed_point.stride_time * time_scale,
+        stride_length=fixed_point.distance * l0,
+        mechanical_loss=energetics.mechanical_loss * energy_scale,
+        ground_loss=energetics.ground_loss * energy_scale,
+        total_loss=energetics.total_loss * energy_scale,
+        mean_power=energetics.total_loss * energy_scale / (fixed_point.stride_time * time_scale),
+        cost_of_locomotion=energetics.cost_of_locomotion,
+        specific_resistance=energetics.specific_resistance,
+        hip_torque=s["hip_torque"] * energy_scale,
+        hip_torque_limit=tau_max * s["motor_mass"] * g * s["motor_size"] * i_g * n_g,
+        hip_speed=s["hip_speed"] / time_scale,
+        hip_speed_limit=omega_g * math.sqrt(g / s["motor_size"]) / i_g,
+        motor_load=_item(sizing.motor_load),
+        performance_index=float(performance_index),
+    )
