@@ -113,6 +113,16 @@ def _mount_study() -> None:
 
 _mount_study()
 
+
+def _mount_design() -> None:
+    """Add ``quadbound design``, the main job."""
+    from quadbound.design.cli import design_command
+
+    app.command("design")(design_command)
+
+
+_mount_design()
+
 DIM = "Robot, dimensionless"
 SI = "Robot, SI (any of these switches to SI)"
 STATE = "Apex state and touchdown angles"

@@ -2,7 +2,7 @@
 optimal robot for a target mass (Table 4), with its trade-offs and sensitivities."""
 
 from .index import pareto_mask, performance_index
-from .search import REASONS, Design, DesignInputs, design
+from .search import REASONS, Design, DesignInputs, design, design_sheet
 from .sheet import DesignSheet, build_sheet
 
 __all__ = [
@@ -12,6 +12,7 @@ __all__ = [
     "DesignSheet",
     "build_sheet",
     "design",
+    "design_sheet",
     "pareto_mask",
     "performance_index",
 ]

@@ -40,6 +40,7 @@ from ..drive import (
     get_factors,
     load_gearheads,
     load_motors,
+    size,
     size_pairs,
 )
 from ..energetics import Losses, energetics
@@ -500,35 +501,79 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
 
 
 def _sheet(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi) -> DesignSheet:
-    """The optimum's gait (Newton from the sweep's solution), energetics, sizing and sheet."""
+    """The optimum's sheet, Newton started from the sweep's solution at that shape."""
     shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
     targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
     guess = tuple(
         float(ds[k].values.reshape(-1)[best]) for k in ("theta_apex", "gamma_back", "gamma_front")
     )
+    return design_sheet(
+        shape,
+        targets,
+        losses,
+        target,
+        reps.take([rep]),
+        factors=f,
+        limits=limits,
+        rho=rho,
+        g=g,
+        guess=guess,
+        performance_index=pi,
+    )
+
+
+def design_sheet(
+    shape: Shape,
+    gait: GaitTargets,
+    losses: Losses,
+    target_mass: float,
+    drive,
+    *,
+    factors="paper",
+    limits: str = "factors",
+    rho: float = PAPER_BODY_DENSITY,
+    g: float = G,
+    guess=None,
+    performance_index: float = math.nan,
+) -> DesignSheet:
+    """The sheet of one shape and one drive: the passive gait, its energetics, the sizing.
+
+    ``drive``: a one-pair :class:`~quadbound.drive.DrivePairs` (catalogue IDs in the sheet) or
+    ``(motor_mass kg, motor_size m, reduction)`` for a drive off the scaling laws ("custom", its
+    stage count the fewest reaching the reduction)."""
+    f = get_factors(factors)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
-        fp = find_gait(shape, targets.apex_height, targets.froude, targets.pitch_rate, guess=guess)
+        fp = find_gait(shape, gait.apex_height, gait.froude, gait.pitch_rate, guess=guess)
         if not fp.ok:
-            raise RuntimeError(f"the optimum's gait did not re-converge: {fp.message}")
+            raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
-        one = reps.take([rep])
-        s = size_pairs(
-            one,
-            target,
-            hip_torque=en.hip_torque,
-            hip_speed=en.hip_speed_max,
-            r=shape.r,
-            p=shape.p,
-            j=shape.j,
-            factors=f,
-            limits=limits,
-            rho=rho,
-            g=g,
+    common = dict(
+        hip_torque=en.hip_torque,
+        hip_speed=en.hip_speed_max,
+        r=shape.r,
+        p=shape.p,
+        j=shape.j,
+        factors=f,
+        rho=rho,
+        g=g,
+    )
+    if isinstance(drive, DrivePairs):
+        if len(drive) != 1:
+            raise ParameterError(f"drive has {len(drive)} pairs: a sheet is for one drive")
+        s = size_pairs(drive, target_mass, limits=limits, **common)
+        used = drive.own_factors(f, g=g) if limits == "catalogue" else f
+        names = (
+            drive.motor_id[0],
+            drive.motor_series[0],
+            drive.gearhead_id[0],
+            drive.gearhead_series[0],
         )
-    used = one.own_factors(f, g=g) if limits == "catalogue" else f
-    names = (one.motor_id[0], one.motor_series[0], one.gearhead_id[0], one.gearhead_series[0])
-    return build_sheet(fp, en, s, used, drive_names=names, g=g, performance_index=pi)
+    else:
+        motor_mass, motor_size, reduction = drive
+        s = size(target_mass, motor_mass, motor_size, reduction, **common)
+        used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
+    return build_sheet(fp, en, s, used, drive_names=names, g=g, performance_index=performance_index)
 
 
 def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:

@@ -1,0 +1,199 @@
+"""``quadbound design``: the optimal robot for a target mass, its design sheet and report."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ..study.cli import ProgressOption, _console, _friendly
+from ..study.grid import parse_values
+
+TARGET = "Target and drives"
+SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
+GAIT = "Gait targets (dimensionless)"
+LOSSES = "Losses (dimensionless)"
+INDEX = "Performance index, eq. (56)"
+OUT = "Output"
+
+
+def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], dict]:
+    """Varied values (more than one) into the grid, single values into the fixed targets."""
+    grid, single = {}, {}
+    for name, spec in (("r", r), ("p", p), ("j", j), ("froude", froude)):
+        values = parse_values(name, spec)
+        if len(values) > 1:
+            grid[name] = values
+        else:
+            single[name] = float(values[0])
+    for name in ("r", "p"):
+        if name in single:
+            grid[name] = np.array([single.pop(name)])
+    return grid, single
+
+
+def _sheet_table(sheet) -> Table:
+    table = Table(title="Design sheet (Table 4 form)", title_justify="left")
+    for col in ("Parameter", "Symbol", "Value", "Units"):
+        table.add_column(col, justify="right" if col == "Value" else "left")
+    for row in sheet.rows():
+        table.add_row(*row)
+    return table
+
+
+def _json_text(data: dict) -> str:
+    """JSON with NaN and infinity as null (strict JSON for any reader)."""
+
+    def clean(v):
+        if isinstance(v, float) and not np.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        if isinstance(v, np.generic):
+            return clean(v.item())
+        return v
+
+    return json.dumps(clean(data), indent=2, allow_nan=False)
+
+
+@_friendly
+def design_command(
+    mass: Annotated[
+        float, typer.Option(help="target robot mass, kg", rich_help_panel=TARGET)
+    ] = 10.0,
+    catalogue: Annotated[
+        Path | None,
+        typer.Option(
+            help="a motors or gearheads CSV (the other shipped), or a folder with motors.csv "
+            "and/or gearheads.csv (default: the shipped catalogue)",
+            rich_help_panel=TARGET,
+        ),
+    ] = None,
+    factors: Annotated[
+        str, typer.Option(help="scaling factors: paper (Table 3) or refit", rich_help_panel=TARGET)
+    ] = "paper",
+    limits: Annotated[
+        str,
+        typer.Option(
+            help="drive limits from the scaling factors (the paper's method) or from each "
+            "pair's catalogue ratings: factors | catalogue",
+            rich_help_panel=TARGET,
+        ),
+    ] = "factors",
+    rho: Annotated[
+        float, typer.Option(help="body density, kg/m^3 (Fig. 13)", rich_help_panel=TARGET)
+    ] = 224.2,
+    r: Annotated[str, typer.Option("--r", help="relative leg stiffness", rich_help_panel=SHAPE)] = (
+        "10:30:21"
+    ),
+    p: Annotated[
+        str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=SHAPE)
+    ] = ("0.25:1:16"),
+    j: Annotated[
+        str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=SHAPE)
+    ] = ("1"),
+    apex_height: Annotated[
+        float, typer.Option(help="apex height / l0", rich_help_panel=GAIT)
+    ] = 1.2,
+    froude: Annotated[
+        str, typer.Option(help="Froude number at apex (one value or a range)", rich_help_panel=GAIT)
+    ] = "1.5",
+    pitch_rate: Annotated[
+        float, typer.Option(help="apex pitch rate (0: pronk)", rich_help_panel=GAIT)
+    ] = 1.0,
+    leg_damping: Annotated[
+        float, typer.Option(help="viscous leg friction b*", rich_help_panel=LOSSES)
+    ] = 0.1,
+    coulomb: Annotated[
+        float, typer.Option(help="Coulomb leg friction f_c*", rich_help_panel=LOSSES)
+    ] = 0.0,
+    ground_stiffness: Annotated[
+        float, typer.Option(help="ground relative stiffness r_g", rich_help_panel=LOSSES)
+    ] = 100.0,
+    ground_time_constant: Annotated[
+        float, typer.Option(help="ground time constant tau_g*", rich_help_panel=LOSSES)
+    ] = 0.01,
+    w_e: Annotated[
+        float, typer.Option(help="weight of the cost term", rich_help_panel=INDEX)
+    ] = 0.5,
+    w_p: Annotated[
+        float, typer.Option(help="weight of the payload term", rich_help_panel=INDEX)
+    ] = 0.5,
+    out: Annotated[
+        Path,
+        typer.Option(help="report folder (index.html, design.json, figures)", rich_help_panel=OUT),
+    ] = Path("out/design"),
+    report: Annotated[
+        bool,
+        typer.Option("--report/--no-report", help="write the report folder", rich_help_panel=OUT),
+    ] = True,
+    animate: Annotated[
+        bool,
+        typer.Option(
+            "--animate/--no-animate", help="the gait's GIF in the report", rich_help_panel=OUT
+        ),
+    ] = True,
+    workers: Annotated[
+        int, typer.Option(help="local worker processes for the gait sweep", rich_help_panel=OUT)
+    ] = 1,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="print design.json to stdout", rich_help_panel=OUT)
+    ] = False,
+    progress: ProgressOption = None,
+):
+    """Design the robot for a target mass: the best shape, the motor and gearhead to buy.
+
+    Over a grid of shapes (r, p; j and the Froude number may be varied too) and every compatible
+    catalogue motor/gearhead pair: the passive gait and its cost of locomotion, the sizing and
+    payload (eqs. 48-55), the performance index of eq. (56) and its optimum, the Pareto front of
+    payload against cost, and the optimum's sensitivity to the weights and the body density.
+    Writes a report folder (index.html, design.json, PNG and GIF files).
+    """
+    from quadbound.energetics import Losses
+    from quadbound.gait import GaitTargets
+
+    from .search import design
+
+    t0 = time.perf_counter()
+    console = _console()
+    err = Console(stderr=True, soft_wrap=True)
+    grid, single = _grid(r, p, j, froude)
+    gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
+    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    dims = " x ".join(f"{k} {len(v)}" for k, v in grid.items())
+    err.print(f"designing a {mass:g} kg robot: gaits over {dims}, then the drives")
+    result = design(
+        mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p), grid=grid,
+        j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho, workers=workers,
+        progress=progress,
+    )  # fmt: skip
+    err.print(f"design found in {result.timings['total']:.1f} s; "
+              f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
+              "evaluations feasible")  # fmt: skip
+    folder = None
+    if report:
+        from quadbound.report.design_report import write_report
+
+        err.print(f"writing the report to {out}/ ...")
+        folder = write_report(result, out, animate=animate, progress=progress)
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "design.json").write_text(_json_text(result.to_dict()) + "\n")
+        folder = out
+    if as_json:
+        typer.echo(_json_text(result.to_dict()))
+        return
+    console.print(_sheet_table(result.optimum))
+    for reason, count in result.infeasible.items():
+        if count:
+            console.print(f"  infeasible: {count} evaluations: {reason}")
+    where = folder / "index.html" if report else folder / "design.json"
+    console.print(f"report: {where}  ({time.perf_counter() - t0:.1f} s)")

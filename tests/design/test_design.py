@@ -1,0 +1,204 @@
+"""The design search: the optimum is the maximum of eq. (56) over what was evaluated, the sheet
+is consistent, Table 4 is reproduced, infeasible targets fail clearly."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import quadbound as qb
+from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
+from quadbound.design.cli import _json_text
+from quadbound.drive import TABLE4_PRINTED, check_table4, combine, get_factors, size_pairs
+from quadbound.errors import ParameterError
+from quadbound.gait import GaitTargets
+
+GRID = {"r": np.array([15.0, 20.0, 25.0, 30.0]), "p": np.array([0.4, 0.6, 0.8])}
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def result():
+    return design(10.0, grid=GRID)
+
+
+def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result):
+    ds = result.shapes
+    cost, payload = ds.cost_of_locomotion.values, ds.payload.values
+    ok = np.isfinite(cost) & np.isfinite(payload)
+    # eq. (56) written out again: w_e min(e*)/e* + w_p m_p/max(m_p) over the feasible shapes
+    pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
+    np.testing.assert_allclose(ds.performance_index.values, pi, rtol=1e-14, equal_nan=True)
+    i, k = np.unravel_index(np.nanargmax(pi), pi.shape)
+    assert (result.optimum_index["r"], result.optimum_index["p"]) == (i, k)
+    o = result.optimum
+    assert (o.r, o.p) == (ds.r.values[i], ds.p.values[k])
+    assert o.performance_index == pytest.approx(np.nanmax(pi), rel=1e-14)
+    assert o.payload == pytest.approx(payload[i, k], rel=1e-12)
+    assert o.cost_of_locomotion == pytest.approx(cost[i, k], rel=1e-9)
+
+
+def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
+    """The drive classes give the same best payload as sizing every one of the pairs."""
+    pairs, ds = combine(), result.shapes
+    for i, k in ((0, 0), (2, 1), (3, 2)):
+        pt = ds.isel(r=i, p=k)
+        s = size_pairs(
+            pairs,
+            10.0,
+            hip_torque=float(pt.hip_torque),
+            r=float(pt.r),
+            hip_speed=float(pt.hip_speed_max),
+            p=float(pt.p),
+            j=1.0,
+        )
+        ok = (s.payload >= 0) & (s.motor_load < 1) & (s.robot_mass <= 10.0 * (1 + 1e-9))
+        assert int(ok.sum()) == int(pt.feasible_pairs)
+        best = np.max(np.where(ok, s.payload, -np.inf))
+        assert float(pt.payload) == pytest.approx(best, rel=1e-14)
+        assert s.payload[int(pt.drive)] == pytest.approx(best, rel=1e-14)
+
+
+def test_evaluations_are_all_counted(result):
+    assert sum(result.counts.values()) == len(result.pairs) * result.shapes.status.size
+    assert set(result.counts) == set(REASONS.values())
+    assert result.counts["feasible"] == int(result.shapes.feasible_pairs.sum())
+
+
+def test_sheet_entries_are_consistent(result):
+    o = result.optimum
+    m, l0 = o.robot_mass, o.leg_length
+    assert o.leg_stiffness == pytest.approx(o.r * m * G / (2 * l0), rel=1e-12)
+    assert o.half_hip_separation == pytest.approx(o.p * l0, rel=1e-12)
+    assert o.body_length == pytest.approx(2 * o.p * l0, rel=1e-12)
+    assert o.inertia == pytest.approx(o.j * m * (o.p * l0) ** 2, rel=1e-12)
+    assert l0 == pytest.approx(o.length_ratio * o.motor_size, rel=1e-12)
+    assert m == pytest.approx(o.mass_ratio * o.motor_mass, rel=1e-12)
+    gear = (o.reduction / 124.6) ** 0.2  # eq. (54), paper factors
+    assert o.payload == pytest.approx(o.motor_mass * (o.mass_ratio - 4 * (1 + gear)), rel=1e-12)
+    assert o.drive_mass + o.payload == pytest.approx(m, rel=1e-12)
+    assert o.speed == pytest.approx(o.froude * math.sqrt(G * l0), rel=1e-12)
+    gait = qb.find_gait(qb.Shape(o.r, o.p, o.j), 1.2, o.froude, 1.0)
+    assert o.stride_time == pytest.approx(gait.stride_time * math.sqrt(l0 / G), rel=1e-8)
+    e = qb.energetics(gait, qb.Losses(0.1, 0.0, 100.0, 0.01))
+    assert o.hip_torque == pytest.approx(e.hip_torque * m * G * l0, rel=1e-8)
+    assert o.hip_speed == pytest.approx(e.hip_speed_max * math.sqrt(G / l0), rel=1e-8)
+    assert o.torque_use <= 1 + 1e-12 and o.speed_use <= 1 + 1e-12
+    # the motor's continuous torque through the gearhead: tau_max* m_m g s_m i_g n_g (Table 3)
+    f = get_factors("paper")
+    limit = f.tau_max * o.motor_mass * G * o.motor_size * o.reduction * o.efficiency
+    assert o.hip_torque_limit == pytest.approx(limit, rel=1e-12)
+
+
+def test_table4_from_the_papers_drive_and_shape():
+    """The paper's motor (0.190 kg, 34.08 mm, 43:1), shape and Table 3 factors: every entry
+    the table check calls consistent is reproduced to its printed digits."""
+    sheet = design_sheet(
+        qb.Shape(25.0, 0.7431, 1.0),
+        GaitTargets(1.2, 1.5, 0.0),
+        qb.Losses(0.1, 0.0, 100.0, 0.01),
+        10.0,
+        (0.190, 0.03408, 43.0),
+    )
+    assert sheet.binding_limit == "none"
+    check = check_table4()
+    names = {
+        "payload": "payload",
+        "leg_length": "leg_length",
+        "leg_stiffness": "leg_stiffness",
+        "robot_mass": "robot_mass",
+        "body_length": "body_length",
+    }
+    compared = 0
+    for entry in check.entries:
+        if entry.parameter in names and entry.consistent:
+            value = getattr(sheet, names[entry.parameter])
+            assert value == pytest.approx(TABLE4_PRINTED[entry.parameter], rel=1e-3)
+            compared += 1
+    assert compared >= 3  # payload, leg length, stiffness (and the robot mass)
+    assert sheet.payload == pytest.approx(8.625, abs=1.5e-3)
+    assert sheet.leg_length == pytest.approx(0.3661, abs=1e-4)
+    assert sheet.leg_stiffness == pytest.approx(3349, rel=1e-3)
+    # NOTES item 9: Table 4's "body length 540 mm" is 2 p l0 = 544 mm, its "j" is m (2 p l0)^2
+    assert sheet.body_length == pytest.approx(0.544, abs=1e-3)
+    assert sheet.inertia == pytest.approx(10.0 * (0.7431 * 0.36613) ** 2, rel=1e-4)  # J = j m d^2
+
+
+def test_weights_at_the_ends_pick_the_cheapest_and_the_heaviest_payload(result):
+    ds, w = result.shapes, result.weight_sensitivity
+    cost = np.where(np.isfinite(ds.payload), ds.cost_of_locomotion, np.nan)
+    assert w.cost_of_locomotion.values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
+    assert w.payload.values[0] == pytest.approx(np.nanmax(ds.payload), rel=1e-14)  # w_e 0
+
+
+def test_the_optimum_is_on_the_pareto_front(result):
+    front = result.pareto
+    assert len(front.front) >= 1
+    o = result.optimum
+    on = (front.r.values == o.r) & (front.p.values == o.p)
+    assert on.sum() == 1
+    # no front point dominates another
+    x = np.stack([front.payload.values, -front.cost_of_locomotion.values], axis=1)
+    assert pareto_mask(x).all()
+
+
+def test_pareto_mask_and_index_on_known_points():
+    pts = np.array([[1.0, 1.0], [2.0, 0.5], [0.5, 2.0], [0.9, 0.9], [np.nan, 5.0], [2.0, 0.5]])
+    np.testing.assert_array_equal(pareto_mask(pts), [True, True, True, False, False, True])
+    pi = performance_index([1.0, 2.0, np.nan], [5.0, 10.0, 1.0], (0.5, 0.5))
+    np.testing.assert_allclose(pi, [0.5 + 0.25, 0.25 + 0.5, np.nan])
+
+
+def test_density_sensitivity_moves_the_leg_length_as_the_density_law_says(result):
+    d = result.density_sensitivity
+    assert d.rho.values[2] == pytest.approx(224.2)
+    # same drive class: l0 ~ rho^(-1/3) where the density law sets l0 (no speed limit)
+    l0 = d.leg_length.values
+    assert np.all(np.diff(l0) < 0)
+
+
+def test_design_json_is_strict_json(result):
+    text = _json_text(result.to_dict())
+    data = json.loads(text)
+    for key in (
+        "target_mass",
+        "r",
+        "p",
+        "j",
+        "leg_length",
+        "leg_stiffness",
+        "body_length",
+        "inertia",
+        "payload",
+        "motor",
+        "gearhead",
+        "reduction",
+        "cost_of_locomotion",
+        "performance_index",
+    ):
+        assert key in data
+    assert "NaN" not in text and "Infinity" not in text
+
+
+def test_no_feasible_drive_names_the_limits():
+    with pytest.raises(ParameterError, match="no feasible design for target_mass = 0.002 kg"):
+        design(0.002, grid={"r": [20.0, 25.0], "p": [0.5, 0.6]})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"target_mass": -1.0}, "target_mass = -1.0"),
+        ({"target_mass": math.nan}, "target_mass = nan"),
+        ({"weights": (-0.5, 0.5)}, "weight w_e = -0.5"),
+        ({"weights": (0.0, 0.0)}, "at least one must be > 0"),
+        ({"grid": {"q": [1.0, 2.0]}}, "grid parameter 'q' is unknown"),
+        ({"limits": "nope"}, "limits = 'nope'"),
+        ({"gait": {"speed": 2.0}}, "gait key 'speed' is unknown"),
+        ({"rho": 0.0}, "rho = 0.0"),
+    ],
+)
+def test_bad_input_is_refused_with_the_parameter_named(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        design(**{"target_mass": 10.0, "grid": GRID, **kwargs})
