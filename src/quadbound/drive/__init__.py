@@ -1,6 +1,7 @@
 """Electric drives: catalogues, scaling-law fits, the motor-load curve and robot sizing.
 
-Sections 8-10 of Chatzakos & Papadopoulos (Tables 2-4, eqs. 41-56, Figs. 10-16). The public
+Sections 8-10 of Chatzakos & Papadopoulos (Tables 2-4, eqs. 41-56, Figs. 10-16); the bridge from
+the gait is :func:`gait_demand`, the hip demand over a Froude range. The public
 API is what this module re-exports. The figure functions (``fig10_stall_torque`` ...,
 ``plot_motor_load``) are re-exported lazily, so that importing the package does not import
 matplotlib; the command line is :mod:`quadbound.drive.cli`.
@@ -19,6 +20,7 @@ from .catalogue import (
     load_motors,
     motor_density_used,
 )
+from .demand import GaitDemand, gait_demand
 from .factors import FACTOR_SETS, PAPER_FACTORS, ScalingFactors, get_factors
 from .fitting import FitResult, fit_factor, fit_power_law, fit_rate
 from .motor_load import MotorLoad, motor_load
@@ -39,12 +41,13 @@ from .scaling import (
     refit_factors,
     shipped_fit_report,
 )
-from .sizing import LIMITS, Sizing, size, size_drive, size_pairs
+from .sizing import LIMITS, Sizing, gearhead_efficiency, size, size_drive, size_pairs
 from .table4 import TABLE4_PRINTED, Table4Check, Table4Entry, check_table4
 
 _FIGURES = (
     "fig10_stall_torque",
     "fig11_gearhead_speed",
+    "fig12_motor_load",
     "fig13_body_density",
     "fig14_gear_mass",
     "fig15_mass_ratio",
@@ -74,6 +77,7 @@ __all__ = [
     "DrivePairs",
     "FitReport",
     "FitResult",
+    "GaitDemand",
     "GearheadCatalogue",
     "MotorCatalogue",
     "MotorLoad",
@@ -97,6 +101,8 @@ __all__ = [
     "fit_reduction_stages",
     "fit_report",
     "fit_stall_torque",
+    "gait_demand",
+    "gearhead_efficiency",
     "get_factors",
     "load_actuators",
     "load_bodies",

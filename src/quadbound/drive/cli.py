@@ -264,3 +264,108 @@ def check_table4_cmd() -> None:
         verdict = "[green]consistent[/]" if e.consistent else "[red]inconsistent[/]"
         table.add_row(e.parameter, f"{e.printed:.4g}", f"{e.computed:.4g}", verdict, e.reason)
     console().print(table)
+
+
+def _numbers(option: str, text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(
+            f"{option} {text!r} is invalid: give numbers separated by commas"
+        ) from None
+    if not values or not all(np.isfinite(v) and v > 0 for v in values):
+        raise ParameterError(f"{option} {text!r} is invalid: give numbers > 0, e.g. 5,10,20")
+    return values
+
+
+def _out_file(out: Path) -> Path:
+    if out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} is a directory: give a file name (.png)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+GAIT = "gait (dimensionless)"
+LOSS = "losses (dimensionless)"
+DRIVE = "drive (eq. 46)"
+
+
+def _opt(text: str, panel: str, *names: str):
+    return typer.Option(*names, help=text, rich_help_panel=panel)
+
+
+@app.command("fig12")
+@_friendly
+def fig12(
+    out: Annotated[Path, typer.Option("--out", help="PNG file to write")] = Path(
+        "fig12_motor_load.png"
+    ),
+    r: Annotated[float, _opt("relative leg stiffness", GAIT, "--r")] = 25.0,
+    p: Annotated[float, _opt("half hip separation / l0", GAIT, "--p")] = 0.7431,
+    j: Annotated[float, _opt("pitch inertia / (m d^2)", GAIT, "--j")] = 1.0,
+    apex_height: Annotated[float, _opt("apex height / l0", GAIT)] = 1.2,
+    pitch_rate: Annotated[float, _opt("apex pitch rate (0: pronk)", GAIT)] = 0.0,
+    froude_min: Annotated[float, _opt("lowest Froude number", GAIT)] = 0.6,
+    froude_max: Annotated[float, _opt("highest Froude number", GAIT)] = 2.4,
+    points: Annotated[int, _opt("Froude numbers, evenly spaced", GAIT)] = 10,
+    leg_damping: Annotated[float, _opt("viscous leg friction b*", LOSS)] = 0.1,
+    coulomb: Annotated[float, _opt("Coulomb leg friction f_c*", LOSS)] = 0.0,
+    ground_stiffness: Annotated[float, _opt("ground relative stiffness r_g", LOSS)] = 100.0,
+    ground_time_constant: Annotated[float, _opt("ground time constant tau_g*", LOSS)] = 0.01,
+    lengths: Annotated[str, _opt("length ratios L, upper panel", DRIVE)] = "5,10,20,40",
+    masses: Annotated[str, _opt("mass ratios M, lower panel", DRIVE)] = "25,50,100,200",
+    mass_ratio: Annotated[float, _opt("M fixed in the upper panel", DRIVE)] = 50.0,
+    length_ratio: Annotated[float, _opt("L fixed in the lower panel", DRIVE)] = 10.0,
+    reduction: Annotated[float, _opt("gearhead reduction i_g", DRIVE)] = 43.0,
+    efficiency: Annotated[float | None, _opt("gearhead efficiency n_g [exp(-C2 N)]", DRIVE)] = None,
+    factors: Annotated[str, _opt("scaling factors: paper | refit", DRIVE)] = "paper",
+) -> None:
+    """Draw Fig. 12: the universal motor curve and the load curves of a gait over Fr.
+
+    The passive gait (a pronk at pitch rate 0) and its energetics give the hip demand at each
+    Froude number; eq. (46) maps it to motor coordinates for each length ratio (upper panel) and
+    mass ratio (lower panel). Exit 1 when no Froude number has a gait."""
+    from quadbound.energetics import Losses
+    from quadbound.errors import check_positive
+    from quadbound.model import Shape
+
+    from . import figures
+    from .demand import gait_demand
+    from .factors import get_factors
+    from .sizing import gearhead_efficiency
+
+    check_positive("--froude-min", froude_min)
+    check_positive("--froude-max", froude_max)
+    if froude_max < froude_min:
+        raise ParameterError(f"--froude-max {froude_max:g} is below --froude-min {froude_min:g}")
+    if points < 1:
+        raise ParameterError(f"--points {points} is invalid: it must be >= 1")
+    length_list, mass_list = _numbers("--lengths", lengths), _numbers("--masses", masses)
+    check_positive("--mass-ratio", mass_ratio)
+    check_positive("--length-ratio", length_ratio)
+    get_factors(factors)  # refuse bad drive options before the gait work
+    gearhead_efficiency(reduction, efficiency=efficiency, factors=factors)
+    out = _out_file(out)
+    shape = Shape(r=r, p=p, j=j)
+    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    froude = np.linspace(froude_min, froude_max, points)
+    demand = gait_demand(shape, froude, apex_height, pitch_rate, losses)
+    table = Table(title=f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
+                        f"{apex_height:g}, pitch rate {pitch_rate:g})")  # fmt: skip
+    for c in ("Fr", "gait", "tau*", "omega*", "status"):
+        table.add_column(c, justify="left" if c in ("gait", "status") else "right")
+    for i, fr in enumerate(demand.froude):
+        ok = demand.ok[i]
+        table.add_row(f"{fr:.4g}", demand.gait[i] or "-",
+                      f"{demand.hip_torque[i]:.4g}" if ok else "-",
+                      f"{demand.hip_speed[i]:.4g}" if ok else "-",
+                      "ok" if ok else f"{demand.status[i]}: {demand.message[i]}")  # fmt: skip
+    console().print(table)
+    if not demand.ok.any():
+        typer.echo("no gait at any Froude number: nothing to draw", err=True)
+        raise typer.Exit(1)
+    fig = figures.fig12_motor_load(demand, length_list, mass_list, mass_ratio=mass_ratio,
+                                   length_ratio=length_ratio, reduction=reduction,
+                                   efficiency=efficiency, factors=factors)  # fmt: skip
+    fig.savefig(out, dpi=120)
+    console().print(f"wrote {out}")

@@ -1,4 +1,5 @@
-"""Figures 10, 11, 13, 14, 15, 16 and the motor-load plot (Fig. 12 style).
+"""Figures 10-16: the scaling laws, the universal motor-load curve with a gait's load curves (12)
+and the design maps; ``plot_motor_load`` draws any load points under the universal curve.
 
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
 state, Agg-safe); save it with ``fig.savefig(path)``. Catalogue arguments default to the shipped
@@ -12,6 +13,8 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
+from quadbound.errors import ParameterError, check_positive
+
 from .catalogue import (
     BodyCatalogue,
     GearheadCatalogue,
@@ -20,11 +23,12 @@ from .catalogue import (
     load_gearheads,
     load_motors,
 )
+from .demand import GaitDemand
 from .factors import ScalingFactors, get_factors
 from .motor_load import MotorLoad
 from .pairs import DrivePairs, combine
 from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, shipped_fit_report
-from .sizing import size, size_pairs
+from .sizing import gearhead_efficiency, size, size_pairs
 
 G = 9.81
 COLORS = {"maxon": "tab:blue", "faulhaber": "tab:orange", "tmotor": "tab:gray"}
@@ -263,6 +267,16 @@ def _map_defaults(kwargs: dict) -> dict:
     return d
 
 
+def _universal_curve(ax, top: float) -> None:
+    """The feasible triangle under the universal motor line speed + torque = 1, eq. (46)."""
+    ax.fill_between([0, 1], [1, 0], color="tab:green", alpha=0.08, label="feasible")
+    ax.plot([0, 1], [1, 0], "k-", lw=2, label="universal motor curve: speed + torque = 1")
+    ax.set(xlim=(0, top), ylim=(0, top), aspect="equal",
+           xlabel=r"torque term $M L \tau^* / (i_g n_g \tau^*_{stall})$",
+           ylabel=r"speed term $i_g \omega^* / (\omega^*_o \sqrt{L})$")  # fmt: skip
+    ax.grid(True, alpha=0.3)
+
+
 def plot_motor_load(points, froude=None, *, title: str | None = None) -> Figure:
     """Dimensionless load points under the universal motor line speed + torque = 1 (Fig. 12).
 
@@ -278,18 +292,123 @@ def plot_motor_load(points, froude=None, *, title: str | None = None) -> Figure:
     fig = Figure(figsize=(5.6, 4.8), layout="constrained")
     ax = fig.add_subplot()
     top = max(1.1, float(np.nanmax(np.r_[speed, torque], initial=0)) * 1.1)
-    ax.fill_between([0, 1], [1, 0], color="tab:green", alpha=0.08, label="feasible")
-    ax.plot([0, 1], [1, 0], "k-", lw=2, label="universal motor curve: speed + torque = 1")
+    _universal_curve(ax, top)
     if froude is None:
         ax.scatter(torque, speed, s=30, color="tab:blue", edgecolors="k", zorder=3)
     else:
         sc = ax.scatter(torque, speed, c=np.ravel(froude), cmap="plasma", s=30, edgecolors="k",
                         zorder=3)  # fmt: skip
         fig.colorbar(sc, ax=ax, label="Froude number Fr")
-    ax.set(xlim=(0, top), ylim=(0, top), aspect="equal",
-           xlabel=r"torque term $M L \tau^* / (i_g n_g \tau^*_{stall})$",
-           ylabel=r"speed term $i_g \omega^* / (\omega^*_o \sqrt{L})$",
-           title=title or "Universal motor-load curve, eq. (46)")  # fmt: skip
-    ax.grid(True, alpha=0.3)
+    ax.set_title(title or "Universal motor-load curve, eq. (46)")
     ax.legend(fontsize=8, loc="upper right")
+    return fig
+
+
+FIG12_LENGTHS = (5.0, 10.0, 20.0, 40.0)
+FIG12_MASSES = (25.0, 50.0, 100.0, 200.0)
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "h", "<", ">")
+
+
+def _ratios(name: str, values) -> np.ndarray:
+    try:
+        x = np.array(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {values!r} is not a number (or list of numbers)") from None
+    if x.size == 0 or x.size > len(_MARKERS):
+        raise ParameterError(f"{name} = {values!r} is invalid: give 1 to {len(_MARKERS)} values")
+    bad = ~(np.isfinite(x) & (x > 0))
+    if bad.any():
+        raise ParameterError(f"{name} = {float(x[bad][0])!r} is invalid: it must be finite and > 0")
+    return x
+
+
+def _gait_title(demand: GaitDemand, factors: ScalingFactors) -> str:
+    sh, lo = demand.shape, demand.losses
+    gait = "pronk" if demand.pitch_rate == 0 else "bound"
+    return (f"r = {sh.r:g}, p = {sh.p:g}, j = {sh.j:g}, y* = {demand.apex_height:g}, "
+            rf"$\dot\theta^*$ = {demand.pitch_rate:g} ({gait})" "\n"
+            f"losses b* = {lo.leg_damping:g}, f_c* = {lo.coulomb:g}, r_g = {lo.ground_stiffness:g},"
+            f" τ_g* = {lo.ground_time_constant:g}; {factors.name} factors "
+            f"ω_o* = {np.ravel(factors.omega_o)[0]:.4g}, "
+            f"τ_stall* = {np.ravel(factors.tau_stall)[0]:.4g}")  # fmt: skip
+
+
+def fig12_motor_load(
+    demand: GaitDemand,
+    lengths=FIG12_LENGTHS,
+    masses=FIG12_MASSES,
+    *,
+    mass_ratio: float = 50.0,
+    length_ratio: float = 10.0,
+    reduction: float = 43.0,
+    efficiency: float | None = None,
+    factors: ScalingFactors | str = "paper",
+    zoom: bool = True,
+) -> Figure:
+    """Fig. 12: the universal motor curve and the load curves of a gait over the Froude number.
+
+    ``demand``: a :class:`quadbound.drive.GaitDemand` (:func:`quadbound.drive.gait_demand`). Upper
+    panel: one load curve per length ratio L in ``lengths`` at the fixed ``mass_ratio`` M; lower
+    panel: one per mass ratio in ``masses`` at the fixed ``length_ratio``. The points are
+    :meth:`GaitDemand.load` (eq. 46 as :func:`motor_load` computes it) for the gearhead
+    ``reduction`` i_g and ``efficiency`` n_g (default exp(-C2 N) as in :func:`size`); markers are
+    coloured by the Froude number. ``zoom``: an inset magnifies the load points when they all lie
+    in a small corner of the feasible triangle. Froude numbers without a gait are left out and
+    counted in the title."""
+    if not isinstance(demand, GaitDemand):
+        raise ParameterError(
+            f"demand = {type(demand).__name__} is invalid: it must be a GaitDemand "
+            "(quadbound.drive.gait_demand)"
+        )
+    if not demand.ok.any():
+        raise ParameterError(
+            "the demand has no Froude number with a gait: " + "; ".join(demand.failures())
+        )
+    L = _ratios("lengths", lengths)
+    M = _ratios("masses", masses)
+    m_fixed = float(_ratios("mass_ratio", mass_ratio)[0])
+    l_fixed = float(_ratios("length_ratio", length_ratio)[0])
+    f = get_factors(factors)
+    i_g = check_positive("reduction", reduction)
+    n_g = float(gearhead_efficiency(i_g, efficiency=efficiency, factors=f))
+    ok = demand.ok
+    fr = demand.froude[ok]
+    norm = Normalize(vmin=fr.min(), vmax=fr.max() if fr.max() > fr.min() else fr.min() + 1.0)
+    panels = (
+        ("L", L, demand.load(L[:, None], m_fixed, i_g, efficiency=n_g, factors=f),
+         f"increasing length ratio L, M = {m_fixed:g}"),
+        ("M", M, demand.load(l_fixed, M[:, None], i_g, efficiency=n_g, factors=f),
+         f"increasing mass ratio M, L = {l_fixed:g}"),
+    )  # fmt: skip
+    fig = Figure(figsize=(7.6, 11.0), layout="constrained")
+    axes = fig.subplots(2, 1)
+    for ax, (symbol, values, load, text) in zip(axes, panels, strict=True):
+        speed, torque = load.speed_term[:, ok], load.torque_term[:, ok]
+        _universal_curve(ax, 1.05)
+        targets = [ax]
+        span = float(max(speed.max(), torque.max()))
+        if zoom and span < 0.45:
+            inset = ax.inset_axes([0.42, 0.42, 0.56, 0.56])
+            top = span * 1.08
+            inset.plot([0, 1], [1, 0], "k-", lw=2)
+            inset.set(xlim=(0, top), ylim=(0, top), aspect="equal")
+            inset.grid(True, alpha=0.3)
+            inset.tick_params(labelsize=7)
+            ax.indicate_inset_zoom(inset, edgecolor="0.4")
+            targets.append(inset)
+        for k, v in enumerate(values):
+            for t in targets:
+                t.plot(torque[k], speed[k], "-", color="0.55", lw=0.8, zorder=2)
+                sc = t.scatter(torque[k], speed[k], c=fr, cmap="plasma", norm=norm, s=34,
+                               marker=_MARKERS[k], edgecolors="k", linewidths=0.6,
+                               zorder=3)  # fmt: skip
+            ax.scatter([], [], marker=_MARKERS[k], facecolors="w", edgecolors="k",
+                       label=f"{symbol} = {v:g}")  # fmt: skip
+        ax.legend(fontsize=8, loc="lower right", framealpha=0.95)
+        ax.set_title(f"{text}, $i_g$ = {i_g:g}, $n_g$ = {n_g:.3g}", fontsize=10)
+        fig.colorbar(sc, ax=ax, label="Froude number Fr", shrink=0.85)
+    missing = (~ok).sum()
+    note = f"; {missing} of {len(ok)} Froude numbers without a gait" if missing else ""
+    fig.suptitle(f"Fig. 12: universal motor curve and load curves, Fr = {fr.min():g} to "
+                 f"{fr.max():g}{note}\n{_gait_title(demand, f)}", fontsize=9)  # fmt: skip
     return fig

@@ -72,6 +72,20 @@ def _scalar(x):
     return x.item() if isinstance(x, np.ndarray | np.generic) and np.ndim(x) == 0 else x
 
 
+def gearhead_efficiency(
+    reduction, *, efficiency=None, stages=None, factors: ScalingFactors | str = "paper"
+) -> np.ndarray:
+    """Gearhead efficiency n_g as :func:`size` takes it: ``efficiency`` (fraction) as given, else
+    exp(-C2 N) for ``stages`` N, else for the fewest stages reaching ``reduction`` by exp(C1 N)."""
+    f = get_factors(factors)
+    if efficiency is not None and stages is not None:
+        raise ParameterError("give efficiency or stages, not both")
+    if efficiency is not None:
+        return _array("efficiency", efficiency, fraction=True)
+    i_g = _array("reduction", reduction)
+    return f.efficiency(f.stages_for(i_g) if stages is None else _array("stages", stages))
+
+
 @dataclass(frozen=True, eq=False)
 class Sizing:
     """Result of :func:`size`; every field is an array of the broadcast shape (0-d for scalars).
@@ -210,13 +224,7 @@ def size(
     r_, p_, j_ = _array("r", r), _array("p", p), _array("j", j)
     rho_ = _array("rho", rho)
     g = float(_array("g", g))
-    if efficiency is not None and stages is not None:
-        raise ParameterError("give efficiency or stages, not both")
-    if efficiency is not None:
-        n_g = _array("efficiency", efficiency, fraction=True)
-    else:
-        n_stage = f.stages_for(i_g) if stages is None else _array("stages", stages)
-        n_g = f.efficiency(n_stage)
+    n_g = gearhead_efficiency(i_g, efficiency=efficiency, stages=stages, factors=f)
     if gearhead_mass is None:
         unit_gear = f.gear_mass_increase(i_g)
     else:
