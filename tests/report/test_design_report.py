@@ -1,0 +1,178 @@
+"""The design report: files, design.json, and the page as headless Chromium renders it."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadbound.design import design
+from quadbound.report import write_report
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+PNGS = {
+    "pi_map.png",
+    "energetics.png",
+    "motor_load.png",
+    "fig15_mass_ratio.png",
+    "fig16_payload.png",
+    "pareto.png",
+    "sensitivity.png",
+    "trajectory.png",
+}
+REQUIRED = (
+    "target_mass", "r", "p", "j", "leg_length", "leg_stiffness", "body_length", "inertia",
+    "payload", "motor", "gearhead", "reduction", "cost_of_locomotion", "performance_index",
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def small_design():
+    return design(grid={"r": np.linspace(15, 30, 4), "p": np.linspace(0.4, 0.9, 3)})
+
+
+@pytest.fixture(scope="module")
+def report(small_design, tmp_path_factory):
+    out = tmp_path_factory.mktemp("design_report")
+    lines = []
+    index = write_report(small_design, out, progress=lines.append)
+    return small_design, out, index, lines
+
+
+def _browser_or_skip():
+    """Chromium through playwright; a missing piece fails under CI=true, else skips."""
+    strict = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+    problem = None
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        problem = "playwright is not installed (uv sync --group dev)"
+        sync_playwright = None
+    if problem is None and not (CHROMIUM.exists() or shutil.which("chromium")):
+        problem = f"{CHROMIUM} is missing (apt-get install chromium chromium-driver)"
+    if problem:
+        if strict:
+            pytest.fail(f"CI=true: {problem}")
+        pytest.skip(problem)
+    return sync_playwright
+
+
+def test_files_and_timings(report):
+    d, out, index, lines = report
+    assert index == out / "index.html"
+    names = {p.name for p in out.iterdir()}
+    assert PNGS | {"gait.gif", "index.html", "design.json"} <= names
+    for name in PNGS:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "gait.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    assert lines and lines[-1].startswith("report: total")
+
+
+def test_design_json(report):
+    d, out, _, _ = report
+    text = (out / "design.json").read_text()
+    assert not re.search(r"\bNaN\b|\bInfinity\b", text)
+    data = json.loads(text)
+    for key in REQUIRED:
+        assert data[key] is not None, key
+    s = d.optimum
+    assert data["r"] == s.r and data["p"] == s.p and data["payload"] == s.payload
+    assert data["motor"] == s.motor and data["gearhead"] == s.gearhead
+    assert data["target_mass"] == d.inputs.target_mass
+    assert data["inputs"]["grid"]["r"] == list(d.inputs.grid["r"])
+    assert data["timings"]["report"]["total"] > 0
+
+
+def test_html_is_self_contained(report):
+    _, out, index, _ = report
+    page = index.read_text(encoding="utf-8")
+    srcs = re.findall(r"<img[^>]*\bsrc='([^']*)'", page)
+    assert len(srcs) == len(PNGS) + 1
+    assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
+    assert not re.search(r"(?:src|href)=['\"]?(?:https?:)?//", page)
+    assert "<link" not in page and "<script" not in page
+    assert "%REPORT_TOTAL%" not in page
+
+
+def test_no_animation(small_design, tmp_path):
+    index = write_report(small_design, tmp_path, animate=False)
+    assert not (tmp_path / "gait.gif").exists()
+    assert len(re.findall(r"<img ", index.read_text())) == len(PNGS)
+
+
+def test_page_in_chromium(report, tmp_path):
+    sync_playwright = _browser_or_skip()
+    d, out, index, _ = report
+    data = json.loads((out / "design.json").read_text())
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            requests = []
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(index.as_uri(), wait_until="load")
+            page.wait_for_function(
+                "Array.from(document.images).every(i => i.complete)", timeout=20_000
+            )
+            images = page.eval_on_selector_all(
+                "img", "els => els.map(e => [e.getAttribute('data-file'), e.naturalWidth])"
+            )
+            rows = page.eval_on_selector_all(
+                "#design-sheet tbody tr",
+                "trs => trs.map(tr => Array.from(tr.cells).map(c => c.innerText.trim()))",
+            )
+            title = page.inner_text("h1")
+            headline = page.inner_text("#headline")
+            sections = page.eval_on_selector_all("h2", "hs => hs.map(h => h.innerText)")
+            page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
+            if os.environ.get("QUADBOUND_SCREENSHOT"):
+                target = Path(os.environ["QUADBOUND_SCREENSHOT"])
+                target.parent.mkdir(parents=True, exist_ok=True)
+                page.screenshot(path=str(target), full_page=True)
+        finally:
+            browser.close()
+    assert [u for u in requests if not u.startswith(("file:", "data:"))] == []
+    assert len(images) == len(PNGS) + 1
+    assert {name for name, _ in images} == PNGS | {"gait.gif"}
+    assert all(width > 0 for _, width in images), images
+    assert f"{d.inputs.target_mass:g} kg" in title
+    assert f"{data['payload']:.4g} kg" in headline
+    table = {r[0]: r for r in rows}
+    assert len(rows) == len(d.optimum.rows())
+    assert [r[0] for r in rows] == [r[0] for r in d.optimum.rows()]
+    expect = {
+        "Motor mass": f"{data['motor_mass']:.4g}",
+        "Motor characteristic length": f"{data['motor_size'] * 1e3:.4g}",
+        "Reduction rate": f"{data['reduction']:.4g}",
+        "Maximum payload": f"{data['payload']:.4g}",
+        "Leg relative stiffness": f"{data['r']:.4g}",
+        "Dimensionless hip separation": f"{data['p']:.4g}",
+        "Leg rest length": f"{data['leg_length'] * 1e3:.4g}",
+        "Leg spring stiffness (one leg)": f"{data['leg_stiffness']:.4g}",
+        "Body pitch inertia": f"{data['inertia']:.4g}",
+        "Cost of locomotion": f"{data['cost_of_locomotion']:.4g}",
+        "Performance index, eq. (56)": f"{data['performance_index']:.4g}",
+    }
+    for name, value in expect.items():
+        assert table[name][2] == value, (name, table[name], value)
+    assert table["Motor"][2].startswith(data["motor"])
+    assert sections[:3] == [
+        "Design sheet (Table 4)",
+        "How this compares with the paper's Table 4",
+        "Performance index map (Fig. 17)",
+    ]
