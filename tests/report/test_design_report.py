@@ -50,8 +50,8 @@ def small_design():
 def report(small_design, tmp_path_factory):
     out = tmp_path_factory.mktemp("design_report")
     lines = []
-    index = write_report(small_design, out, progress=lines.append)
-    return small_design, out, index, lines
+    folder = write_report(small_design, out, progress=lines.append)
+    return small_design, folder, folder / "index.html", lines
 
 
 def _browser_or_skip():
@@ -74,7 +74,7 @@ def _browser_or_skip():
 
 def test_files_and_timings(report):
     d, out, index, lines = report
-    assert index == out / "index.html"
+    assert index.is_file()
     names = {p.name for p in out.iterdir()}
     assert PNGS | {"gait.gif", "index.html", "design.json"} <= names
     for name in PNGS:
@@ -110,9 +110,10 @@ def test_html_is_self_contained(report):
 
 
 def test_no_animation(small_design, tmp_path):
-    index = write_report(small_design, tmp_path, animate=False)
+    folder = write_report(small_design, tmp_path, animate=False, progress=False)
+    assert folder == tmp_path
     assert not (tmp_path / "gait.gif").exists()
-    assert len(re.findall(r"<img ", index.read_text())) == len(PNGS)
+    assert len(re.findall(r"<img ", (folder / "index.html").read_text())) == len(PNGS)
 
 
 def test_page_in_chromium(report, tmp_path):

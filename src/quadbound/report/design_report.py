@@ -5,7 +5,7 @@ timings; beside it design.json (``Design.to_dict()``, NaN as null) and every ima
 
     from quadbound.design import design
     from quadbound.report import write_report
-    write_report(design(), "out/design")          # -> out/design/index.html
+    write_report(design(), "out/design")          # writes out/design/index.html, ...
 """
 
 from __future__ import annotations
@@ -50,9 +50,9 @@ class Image:
 
 
 class _Clock:
-    def __init__(self, progress: Callable[[str], None] | None):
+    def __init__(self, progress):
         self.timings: dict[str, float] = {}
-        self.progress = progress
+        self.progress = _progress(progress)
         self.t0 = time.perf_counter()
 
     def step(self, name: str, fn, *args, **kwargs):
@@ -67,11 +67,24 @@ class _Clock:
         return time.perf_counter() - self.t0
 
 
+def _progress(progress) -> Callable[[str], None] | None:
+    """One line per step: a callable receives it; True prints to stderr, None does so only on
+    a terminal (as the sweep's progress bar), False is silent."""
+    import sys
+
+    if callable(progress):
+        return progress
+    if progress is None:
+        progress = sys.stderr.isatty()
+    return (lambda line: print(line, file=sys.stderr, flush=True)) if progress else None
+
+
 def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Path:
     """Write the report of ``design`` (a :class:`quadbound.design.Design`) into ``out_dir``:
     index.html, design.json and the PNG (and, with ``animate``, GIF) files. ``progress``: a
-    callable receiving one line per step with its time (``print`` will do), or None.
-    Returns the path of index.html; the step timings are in the page and in design.json."""
+    callable receiving one line per step with its time, True (stderr), False, or None (stderr
+    when it is a terminal). Returns the folder; the step timings are in the page and in
+    design.json."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clock = _Clock(progress)
@@ -90,9 +103,9 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
                      encoding="utf-8")  # fmt: skip
     data = {**design.to_dict(), "timings": timings}
     (out / "design.json").write_text(json.dumps(_json_safe(data), indent=1, allow_nan=False))
-    if progress is not None:
-        progress(f"report: total {timings['report']['total']:.2f} s -> {index}")
-    return index
+    if clock.progress is not None:
+        clock.progress(f"report: total {timings['report']['total']:.2f} s -> {index}")
+    return out
 
 
 # --- the chosen robot ---------------------------------------------------------------------------
