@@ -1,4 +1,5 @@
-"""Command line of the parametric studies: ``sweep``, ``plot`` and ``study fig3 ... fig9``.
+"""Command line of the parametric studies: ``sweep``, ``plot``, ``study fig3 ... fig9`` and
+``study findings`` (the paper's findings and guidelines checked against the maps).
 
 To be mounted by the main ``quadbound`` command::
 
@@ -123,8 +124,7 @@ def _run(grid, fixed, out: Path, evaluator, workers, scheduler, chunk_size, prog
 
     if out.suffix != ".zarr":
         raise ParameterError(f"--out = '{out}' is invalid: the store's name must end with .zarr")
-    if workers is not None and scheduler is not None:
-        raise ParameterError("give either --workers or --scheduler, not both")
+    _check_execution(workers, scheduler)
     t0 = time.perf_counter()
     outcome = run(
         grid,
@@ -136,6 +136,17 @@ def _run(grid, fixed, out: Path, evaluator, workers, scheduler, chunk_size, prog
         chunk_size=chunk_size,
         progress=progress,
     )
+    _print_outcome(outcome, out, time.perf_counter() - t0)
+    return outcome.dataset
+
+
+def _check_execution(workers, scheduler):
+    if workers is not None and scheduler is not None:
+        raise ParameterError("give either --workers or --scheduler, not both")
+
+
+def _print_outcome(outcome, out, seconds: float, prefix: str = "", console=None) -> None:
+    """One line: the points, those without a gait, what was computed, where it is stored."""
     st, ds = outcome.stats, outcome.dataset
     failed = int((ds["status"] != 0).sum())
     dims = " x ".join(f"{n} {len(ds[n])}" for n in ds["status"].dims)
@@ -147,11 +158,11 @@ def _run(grid, fixed, out: Path, evaluator, workers, scheduler, chunk_size, prog
             f" ({stored} were in the store)" if stored else ""
         )
         work += f" on {st.workers} worker{'s' if st.workers != 1 else ''} ({st.backend})"
-    _console().print(
-        f"{st.points_total} points ({dims}), {failed} without a gait; {work}; "
-        f"{time.perf_counter() - t0:.1f} s; store: {out}"
+    where = f"; store: {out}" if out is not None else ""
+    (console or _console()).print(
+        f"{prefix}{st.points_total} points ({dims}), {failed} without a gait; {work}; "
+        f"{seconds:.1f} s{where}"
     )
-    return ds
 
 
 @_friendly
@@ -254,11 +265,15 @@ def _figure_command(fig: StudyFigure):
         chunk_size: ChunkOption = None,
         progress: ProgressOption = None,
     ):
-        grid = fig.grid(count)
+        from .findings import figure_store, run_figure
+
+        _check_execution(workers, scheduler)
         suffix = "" if count is None else f"-{count}"
-        store = out / f"{fig.name}{suffix}.zarr"
-        out.mkdir(parents=True, exist_ok=True)
-        ds = _run(grid, fig.fixed, store, evaluator, workers, scheduler, chunk_size, progress)
+        t0 = time.perf_counter()
+        options = dict(workers=workers, scheduler=scheduler, chunk_size=chunk_size)
+        outcome = run_figure(fig, count, out, evaluator=evaluator, progress=progress, **options)
+        _print_outcome(outcome, figure_store(fig, count, out), time.perf_counter() - t0)
+        ds = outcome.dataset
         path = out / f"{fig.name}{suffix}.png"
         fig.plot(ds).savefig(path, dpi=110)
         _console().print(f"wrote {path}")
@@ -272,6 +287,88 @@ def _figure_command(fig: StudyFigure):
 
 for _fig in FIGURES.values():
     study_app.command(_fig.name)(_figure_command(_fig))
+
+
+VERDICT_STYLES = {"agree": "green", "partly": "yellow", "disagree": "bold red",
+                  "inconclusive": "dim"}  # fmt: skip
+
+
+@study_app.command("findings")
+@_friendly
+def findings_command(
+    count: Annotated[
+        int, typer.Option(help="points along each axis of every figure (41: about 5 minutes)")
+    ] = 21,
+    workers: WorkersOption = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="folder for the sweeps' stores (shared with figN)")
+    ] = Path("out/study"),
+    json_: Annotated[
+        bool, typer.Option("--json", help="print the results as JSON (nothing else on stdout)")
+    ] = False,
+    plots: Annotated[
+        bool, typer.Option("--plots/--no-plots", help="also draw the figures' PNGs in --out")
+    ] = False,
+    evaluator: EvaluatorOption = DEFAULT_EVALUATOR,
+    progress: ProgressOption = None,
+):
+    """Check the paper's Findings 1-6 and Guidelines 1-3 (section 7) against the model's maps.
+
+    Sweeps Figs. 3-9 at --count points per axis (resumable stores in --out, the same as
+    'quadbound study figN --count N'), then prints, for each claim, what the maps show and the
+    verdict: agree, partly, disagree or inconclusive. The model is the judge, not the text.
+    """
+    import json
+
+    from .findings import check_findings
+
+    if isinstance(count, int) and count < 3:
+        raise ParameterError(f"--count = {count} is invalid: it must be >= 3")
+    # with --json stdout carries the JSON only: the sweeps' lines go to stderr
+    console = Console(stderr=True, soft_wrap=True) if json_ else _console()
+
+    def on_sweep(fig, store, outcome, seconds):
+        if plots:
+            fig.plot(outcome.dataset).savefig(store.with_suffix(".png"), dpi=110)
+        _print_outcome(outcome, store, seconds, prefix=f"{fig.name}: ", console=console)
+
+    results = check_findings(count, workers, out, evaluator=evaluator, progress=progress,
+                             on_sweep=on_sweep)  # fmt: skip
+    if json_:
+        typer.echo(json.dumps([r.to_dict() for r in results], indent=1))
+        return
+    _print_findings(results, count)
+
+
+def _print_findings(results, count) -> None:
+    from rich import box
+    from rich.table import Table
+
+    console = _console()
+    if not console.is_terminal:
+        console = Console(soft_wrap=False, width=200)
+    table = Table(title=f"the paper's findings against the model's maps ({count} x {count})",
+                  box=box.SIMPLE_HEAD, show_lines=True, expand=False)  # fmt: skip
+    table.add_column("finding", no_wrap=True)
+    table.add_column("the paper claims", ratio=2)
+    table.add_column("the model shows", ratio=4)
+    table.add_column("verdict", no_wrap=True)
+    table.add_column("the text's reasons, checked", ratio=3)
+    for r in results:
+        figs = ", ".join(str(n) for n in r.figures)
+        table.add_row(
+            f"{r.key}\n(Fig. {figs})",
+            r.claim,
+            r.model_shows,
+            f"[{VERDICT_STYLES[r.verdict]}]{r.verdict}[/]",
+            r.supporting or "-",
+        )
+    console.print(table)
+    tally = ", ".join(
+        f"{sum(r.verdict == v for r in results)} {v}" for v in VERDICT_STYLES
+        if any(r.verdict == v for r in results)
+    )  # fmt: skip
+    console.print(f"{len(results)} claims: {tally}")
 
 
 app = typer.Typer(
