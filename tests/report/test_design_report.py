@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,7 @@ import pytest
 from quadbound.design import design
 from quadbound.report import write_report
 
-CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM = Path(os.environ.get("QUADBOUND_CHROMIUM", "/usr/bin/chromium"))  # Debian package
 CHROMIUM_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -63,7 +62,7 @@ def _browser_or_skip():
     except ImportError:
         problem = "playwright is not installed (uv sync --group dev)"
         sync_playwright = None
-    if problem is None and not (CHROMIUM.exists() or shutil.which("chromium")):
+    if problem is None and not CHROMIUM.is_file():
         problem = f"{CHROMIUM} is missing (apt-get install chromium chromium-driver)"
     if problem:
         if strict:

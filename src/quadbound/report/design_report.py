@@ -24,7 +24,7 @@ import numpy as np
 
 from . import design_figures as figs
 
-GIF_FRAMES = 72  # at most, for the animation (size and write time)
+GIF_FRAMES = 60  # at most, for the animation (size and write time)
 GIF_DPI = 72
 STRIDES = 3
 
@@ -210,7 +210,7 @@ def _figures(design, chosen: Chosen, out: Path) -> list[Image]:
 def _animation(chosen: Chosen, path: Path) -> None:
     from .trajectory import animate_trajectory
 
-    animate_trajectory(chosen.trajectory, path, chosen.robot, fps=24, min_frames=40,
+    animate_trajectory(chosen.trajectory, path, chosen.robot, fps=20, min_frames=30,
                        max_frames=GIF_FRAMES, dpi=GIF_DPI)  # fmt: skip
 
 
@@ -300,13 +300,15 @@ def _along_p(design, cost) -> dict:
         return {}
     rising = np.diff(cost.transpose(..., "p").values, axis=-1)
     ok = np.isfinite(rising)
-    row = cost.sel(r=design.optimum.r) if "r" in sh.status.dims else cost
+    at_r = {"r": design.optimum.r} if "r" in sh.status.dims else {}
+    row = cost.sel(at_r, method="nearest") if at_r else cost
     row = row.squeeze()
     good = np.isfinite(row.values)
     if good.sum() < 2:
         return {}
     pv, ev = row.p.values[good], row.values[good]
-    rate = (sh.total_loss / sh.stride_time).sel(r=design.optimum.r).squeeze().values[good]
+    rate = sh.total_loss / sh.stride_time
+    rate = (rate.sel(at_r, method="nearest") if at_r else rate).squeeze().values[good]
     return dict(
         p_steps=int(ok.sum()),
         p_steps_rising=int((rising[ok] > 0).sum()),
@@ -427,8 +429,12 @@ def _why(design, comparison) -> str:
         f"{f['cost_min']:.4g} to {f['cost_max']:.4g} (a factor {1 + f['cost_spread']:.3g}).",
         f"So in the P.I. of eq. (56) the cost term w_e min(e*)/e* spans "
         f"{f['cost_term_span']:.3g} across shapes and the payload term w_p m_p/max(m_p) only "
-        f"{f['payload_term_span']:.3g} (w_e = {f['w_e']:g}, w_p = {f['w_p']:g}): the index is "
-        "decided by the cost, i.e. it picks the shape of least e*.",
+        f"{f['payload_term_span']:.3g} (w_e = {f['w_e']:g}, w_p = {f['w_p']:g}): "
+        + (
+            "the index is decided by the cost, i.e. it picks the shape of least e*."
+            if f["cost_term_span"] > f["payload_term_span"]
+            else "the payload term varies more, so the index follows the payload."
+        ),
     ]
     if "p_steps" in f:
         items.append(
@@ -436,7 +442,8 @@ def _why(design, comparison) -> str:
             f"{f['p_steps_rising']} of {f['p_steps']} steps along p of the grid. At the "
             f"optimum's r, going from p = {f['p_low']:.4g} to {f['p_high']:.4g} (x"
             f"{f['p_ratio']:.3g}) multiplies e* by {f['cost_ratio_p']:.3g}, of which the loss "
-            f"rate E*/T* contributes only x{f['power_ratio_p']:.3g}. Hence the smallest p wins."
+            f"rate E*/T* contributes x{f['power_ratio_p']:.3g}."
+            + (" Hence the smallest p wins." if f["p_steps_rising"] == f["p_steps"] else "")
         )
         if f["optimum_at_p_edge"]:
             items.append(
