@@ -17,6 +17,8 @@ from quadbound.study.findings import (
     REL_TOL,
     Check,
     FindingResult,
+    branch_jumps,
+    branch_note,
     check_findings,
     combine,
     curvature,
@@ -116,6 +118,18 @@ def test_gait_jump_tells_a_new_branch_from_a_smooth_family():
     jump, typical = gait_jump(x, jumped, 0)
     assert jump > 10 * typical
     assert all(math.isnan(v) for v in gait_jump(x, np.full(11, np.nan), 0))
+
+
+def test_branch_jumps_on_a_map():
+    ds = make_map(9, lambda j, w: 1 + w**2)
+    t = 2 + 0.1 * ds["pitch_rate"] ** 2 + 0 * ds["j"]
+    ds["stride_time"] = t.transpose("j", "pitch_rate")
+    assert branch_note(FIGURES[9], ds) is None
+    ds["stride_time"][4, 6:] = 5.0  # one row on another branch from pitch rate 1 on
+    b = branch_jumps(ds, "pitch_rate", "j")
+    assert b["along_x"] == 1 and b["along_y"] == 2 * 3
+    assert b["pitch_rate"] == [0.5, 2.0]
+    assert "another gait family" in branch_note(FIGURES[9], ds)
 
 
 def test_verdict_rules():

@@ -320,8 +320,9 @@ def findings_command(
     """
     import json
 
-    from .findings import check_findings
+    from .findings import branch_note, check_findings
 
+    notes = []
     if isinstance(count, int) and count < 3:
         raise ParameterError(f"--count = {count} is invalid: it must be >= 3")
     # with --json stdout carries the JSON only: the sweeps' lines go to stderr
@@ -331,9 +332,14 @@ def findings_command(
         if plots:
             fig.plot(outcome.dataset).savefig(store.with_suffix(".png"), dpi=110)
         _print_outcome(outcome, store, seconds, prefix=f"{fig.name}: ", console=console)
+        note = branch_note(fig, outcome.dataset)
+        if note:
+            notes.append(note)
 
     results = check_findings(count, workers, out, evaluator=evaluator, progress=progress,
                              on_sweep=on_sweep)  # fmt: skip
+    for note in notes:
+        console.print(f"note: {note}")
     if json_:
         typer.echo(json.dumps([r.to_dict() for r in results], indent=1))
         return

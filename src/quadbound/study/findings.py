@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -469,6 +470,57 @@ def gait_jump(xv, stride_time, index: int) -> tuple[float, float]:
         if 0 <= k < len(t) and math.isfinite(t[k])
     ]
     return (max(own) if own else math.nan), float(np.median(steps))
+
+
+def branch_jumps(ds, x: str, y: str, *, extra=None) -> dict:
+    """Steps between grid neighbours where the stride time jumps (by more than JUMP_FACTOR
+    times the median step along that row or column, and by more than 5 %): the sweep's
+    continuation went over to another gait family there. ``extra`` selects further dimensions.
+    Returns the number of such steps along x and along y and the span of the points involved."""
+    if "stride_time" not in ds:
+        return {"along_x": 0, "along_y": 0, x: [], y: []}
+    if extra:
+        ds = ds.sel(extra)
+    yv, xv, t = matrix(ds, "stride_time", y, x)
+    found = {"along_x": 0, "along_y": 0}
+    xs, ys = [], []
+    for axis, key in ((1, "along_x"), (0, "along_y")):
+        a = t if axis == 1 else t.T
+        step = np.abs(np.diff(a, axis=1)) / np.abs(a[:, :-1])
+        with warnings.catch_warnings(), np.errstate(invalid="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # (rows without a gait: all NaN)
+            median = np.nanmedian(step, axis=1, keepdims=True)
+            jump = np.isfinite(step) & (step > JUMP_FACTOR * median) & (step > 0.05)
+        found[key] = int(jump.sum())
+        for i, k in zip(*np.nonzero(jump), strict=True):
+            if axis == 1:
+                ys += [yv[i]] * 2
+                xs += [xv[k], xv[k + 1]]
+            else:
+                xs += [xv[i]] * 2
+                ys += [yv[k], yv[k + 1]]
+    return {**found, x: [min(xs), max(xs)] if xs else [], y: [min(ys), max(ys)] if ys else []}
+
+
+def branch_note(fig: StudyFigure, ds) -> str | None:
+    """One line on the gait-branch jumps of a figure's map (None when there are none)."""
+    extras = [{}] if fig.lines is None else [{fig.lines.name: v} for v in fig.lines.values]
+    notes = []
+    for extra in extras:
+        b = branch_jumps(ds, fig.x.name, fig.y.name, extra=extra)
+        if b["along_x"] or b["along_y"]:
+            where = ", ".join(f"{_sym(n)} {_span(b[n])}" for n in (fig.y.name, fig.x.name))
+            label = "".join(f"{_sym(k)} = {_g(v)}: " for k, v in extra.items())
+            notes.append(
+                f"{label}{b['along_x']} step(s) along {_sym(fig.x.name)} and {b['along_y']} "
+                f"along {_sym(fig.y.name)} ({where})"
+            )
+    if not notes:
+        return None
+    return (
+        f"{fig.name}: the stride time jumps between grid neighbours (the sweep went over to "
+        f"another gait family): " + "; ".join(notes)
+    )
 
 
 def _zero_pitch_check(n, maps, y) -> Check:
