@@ -935,3 +935,7 @@ def size(
     if not record.get("feasible", True):
         typer.echo(f"no feasible design: the {record.get('binding_limit')} limit fails", err=True)
         raise typer.Exit(1)
+
+
+if __name__ == "__main__":
+    app()

@@ -18,9 +18,9 @@ GRID = {"r": np.array([15.0, 20.0, 25.0, 30.0]), "p": np.array([0.4, 0.6, 0.8])}
 G = 9.81
 
 
-@pytest.fixture(scope="module")
-def result():
-    return design(10.0, grid=GRID)
+@pytest.fixture(scope="module", params=["catalogue", "factors"])
+def result(request):
+    return design(10.0, grid=GRID, limits=request.param)
 
 
 def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result):
@@ -47,6 +47,7 @@ def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
         s = size_pairs(
             pairs,
             10.0,
+            limits=result.inputs.limits,
             hip_torque=float(pt.hip_torque),
             r=float(pt.r),
             hip_speed=float(pt.hip_speed_max),
@@ -75,7 +76,13 @@ def test_sheet_entries_are_consistent(result):
     assert o.inertia == pytest.approx(o.j * m * (o.p * l0) ** 2, rel=1e-12)
     assert l0 == pytest.approx(o.length_ratio * o.motor_size, rel=1e-12)
     assert m == pytest.approx(o.mass_ratio * o.motor_mass, rel=1e-12)
-    gear = (o.reduction / 124.6) ** 0.2  # eq. (54), paper factors
+    pair = result.pairs.take([result.optimum_index["pair"]])
+    assert (o.motor, o.gearhead) == (pair.motor_id[0], pair.gearhead_id[0])
+    if result.inputs.limits == "factors":  # eq. (54)-(55) with the paper's gear mass law
+        gear = (o.reduction / 124.6) ** 0.2
+    else:  # eq. (53) with the catalogue's gearhead mass
+        gear = pair.gearhead_mass_kg[0] / pair.motor_mass_kg[0]
+        assert o.efficiency == pair.efficiency[0]
     assert o.payload == pytest.approx(o.motor_mass * (o.mass_ratio - 4 * (1 + gear)), rel=1e-12)
     assert o.drive_mass + o.payload == pytest.approx(m, rel=1e-12)
     assert o.speed == pytest.approx(o.froude * math.sqrt(G * l0), rel=1e-12)
@@ -85,9 +92,13 @@ def test_sheet_entries_are_consistent(result):
     assert o.hip_torque == pytest.approx(e.hip_torque * m * G * l0, rel=1e-8)
     assert o.hip_speed == pytest.approx(e.hip_speed_max * math.sqrt(G / l0), rel=1e-8)
     assert o.torque_use <= 1 + 1e-12 and o.speed_use <= 1 + 1e-12
-    # the motor's continuous torque through the gearhead: tau_max* m_m g s_m i_g n_g (Table 3)
-    f = get_factors("paper")
-    limit = f.tau_max * o.motor_mass * G * o.motor_size * o.reduction * o.efficiency
+    # the motor's continuous torque through the gearhead: tau_max* m_m g s_m i_g n_g (Table 3),
+    # or the pair's rating: min(motor, gearhead / (i_g n_g)) at the motor, times i_g n_g
+    if result.inputs.limits == "factors":
+        f = get_factors("paper")
+        limit = f.tau_max * o.motor_mass * G * o.motor_size * o.reduction * o.efficiency
+    else:
+        limit = pair.output_cont_torque_Nm[0]
     assert o.hip_torque_limit == pytest.approx(limit, rel=1e-12)
 
 

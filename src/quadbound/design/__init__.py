@@ -2,7 +2,15 @@
 optimal robot for a target mass (Table 4), with its trade-offs and sensitivities."""
 
 from .index import pareto_mask, performance_index
-from .search import REASONS, Design, DesignInputs, design, design_sheet
+from .search import (
+    REASONS,
+    Design,
+    DesignInputs,
+    design,
+    design_point,
+    design_sheet,
+    drive_classes,
+)
 from .sheet import DesignSheet, build_sheet
 
 __all__ = [
@@ -12,7 +20,9 @@ __all__ = [
     "DesignSheet",
     "build_sheet",
     "design",
+    "design_point",
     "design_sheet",
+    "drive_classes",
     "pareto_mask",
     "performance_index",
 ]

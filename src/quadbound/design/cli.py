@@ -83,11 +83,12 @@ def design_command(
     limits: Annotated[
         str,
         typer.Option(
-            help="drive limits from the scaling factors (the paper's method) or from each "
-            "pair's catalogue ratings: factors | catalogue",
+            help="drive limits from each pair's catalogue ratings (efficiency, gearhead mass, "
+            "speed and torque ratings) or from the scaling factors (the paper's method): "
+            "catalogue | factors",
             rich_help_panel=TARGET,
         ),
-    ] = "factors",
+    ] = "catalogue",
     rho: Annotated[
         float, typer.Option(help="body density, kg/m^3 (Fig. 13)", rich_help_panel=TARGET)
     ] = 224.2,

@@ -5,9 +5,11 @@
    (:func:`quadbound.study.run`): the cost of locomotion e* and the hip demand (tau*, omega*).
 2. **Drives.** Every compatible catalogue motor/gearhead pair (:func:`quadbound.drive.combine`)
    sized for the target mass at every shape (eqs. 48-55, :func:`quadbound.drive.size_pairs`).
-   Pairs whose sizing inputs are identical (same motor mass and size, reduction and stages under
-   the paper's factors) give identical robots: each such class is sized once and represented by
-   its lightest catalogue pair; counts always refer to all pairs.
+   By default each pair's own catalogue ratings set its limits (efficiency, gearhead mass, speed
+   and continuous torque: the drive one buys must carry the demand by its data sheet); the
+   paper's method, limits from the scaling factors of Table 3, is ``limits="factors"``. Pairs
+   whose sizing inputs are identical give identical robots: each such class is sized once and
+   represented by its lightest catalogue pair; counts always refer to all pairs.
 3. **Feasibility**, per (shape, pair), first failing reason: no gait at the shape; negative
    payload (the four drives outweigh the robot); over the target mass (the gearhead speed limit
    (51) forces a leg length whose density-law mass exceeds the target; the paper keeps the mass
@@ -43,9 +45,9 @@ from ..drive import (
     size,
     size_pairs,
 )
-from ..energetics import Losses, energetics
+from ..energetics import Energetics, Losses, energetics
 from ..errors import ParameterError, ParameterRangeWarning, check_positive
-from ..gait import GaitTargets, find_gait
+from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from .index import check_weights, pareto_mask, performance_index
 from .sheet import DesignSheet, build_sheet
@@ -133,6 +135,8 @@ class Design:
     weight_sensitivity: xr.Dataset
     density_sensitivity: xr.Dataset
     timings: dict[str, float] = field(default_factory=dict)
+    fixed_point: FixedPoint | None = None  # the optimum's passive gait
+    energetics: Energetics | None = None  # and its energetics
 
     @property
     def infeasible(self) -> dict[str, int]:
@@ -202,7 +206,7 @@ def _catalogue(catalogue) -> tuple[DrivePairs, str]:
     return pairs, str(path)
 
 
-def _drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representatives (the lightest pair of each class of identical sizing inputs), the class of
     every pair and the class sizes."""
     cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages]
@@ -305,7 +309,7 @@ def design(
     grid: Mapping | None = None,
     j: float = 1.0,
     factors: str = "paper",
-    limits: str = "factors",
+    limits: str = "catalogue",
     rho: float = PAPER_BODY_DENSITY,
     g: float = G,
     densities=None,
@@ -320,10 +324,11 @@ def design(
     :func:`_catalogue` (default: the shipped maxon motors and gearheads, compatible pairs);
     ``weights`` (w_e, w_p) of eq. (56); ``grid``: values of r, p (and j, apex_height, froude or
     pitch_rate when varied), default r 10-30 (21), p 0.25-1.0 (16); ``j`` when not varied;
-    ``factors`` "paper" (Table 3) or "refit"; ``limits`` "factors" or "catalogue" (see
-    :func:`quadbound.drive.size_pairs`); ``rho`` the body density (kg/m^3); ``densities`` the
-    rho values of the sensitivity study (default rho x 0.5, 0.75, 1, 1.5, 2); ``workers``,
-    ``store`` and ``progress`` as for :func:`quadbound.study.sweep`.
+    ``factors`` "paper" (Table 3) or "refit"; ``limits`` "catalogue" (each pair's ratings,
+    default) or "factors" (the paper's method; see :func:`quadbound.drive.size_pairs`); ``rho``
+    the body density (kg/m^3); ``densities`` the rho values of the sensitivity study (default
+    rho x 0.5, 0.75, 1, 1.5, 2); ``workers``, ``store`` and ``progress`` as for
+    :func:`quadbound.study.sweep`.
 
     Raises ParameterError on bad input and when no evaluation is feasible (naming the reasons).
     """
@@ -374,7 +379,7 @@ def design(
     timings["gaits"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
-    reps_idx, _, sizes = _drive_classes(pairs, limits)
+    reps_idx, _, sizes = drive_classes(pairs, limits)
     reps = pairs.take(reps_idx)
     flat = _flat_inputs(ds, fixed)
     demand = _demand(ds, flat)
@@ -406,7 +411,7 @@ def design(
         catalogue=source,
         pairs=len(pairs),
     )
-    sheet = _sheet(
+    fixed_point, gait_energetics, sheet = _optimum_point(
         flat,
         best,
         reps,
@@ -431,7 +436,20 @@ def design(
     )
     timings["optimum"] = time.perf_counter() - t2
     timings["total"] = time.perf_counter() - t0
-    return Design(inputs, shapes, pairs, sheet, index, counts, pareto, w_sens, d_sens, timings)
+    return Design(
+        inputs,
+        shapes,
+        pairs,
+        sheet,
+        index,
+        counts,
+        pareto,
+        w_sens,
+        d_sens,
+        timings,
+        fixed_point,
+        gait_energetics,
+    )
 
 
 def _gait_targets(gait) -> GaitTargets:
@@ -500,14 +518,14 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
     return out
 
 
-def _sheet(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi) -> DesignSheet:
-    """The optimum's sheet, Newton started from the sweep's solution at that shape."""
+def _optimum_point(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi):
+    """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
     shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
     targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
     guess = tuple(
         float(ds[k].values.reshape(-1)[best]) for k in ("theta_apex", "gamma_back", "gamma_front")
     )
-    return design_sheet(
+    return design_point(
         shape,
         targets,
         losses,
@@ -522,7 +540,7 @@ def _sheet(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi) -> 
     )
 
 
-def design_sheet(
+def design_point(
     shape: Shape,
     gait: GaitTargets,
     losses: Losses,
@@ -535,8 +553,8 @@ def design_sheet(
     g: float = G,
     guess=None,
     performance_index: float = math.nan,
-) -> DesignSheet:
-    """The sheet of one shape and one drive: the passive gait, its energetics, the sizing.
+) -> tuple[FixedPoint, Energetics, DesignSheet]:
+    """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 
     ``drive``: a one-pair :class:`~quadbound.drive.DrivePairs` (catalogue IDs in the sheet) or
     ``(motor_mass kg, motor_size m, reduction)`` for a drive off the scaling laws ("custom", its
@@ -573,7 +591,15 @@ def design_sheet(
         motor_mass, motor_size, reduction = drive
         s = size(target_mass, motor_mass, motor_size, reduction, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
-    return build_sheet(fp, en, s, used, drive_names=names, g=g, performance_index=performance_index)
+    sheet = build_sheet(
+        fp, en, s, used, drive_names=names, g=g, performance_index=performance_index
+    )
+    return fp, en, sheet
+
+
+def design_sheet(*args, **kwargs) -> DesignSheet:
+    """The sheet of :func:`design_point` (same arguments)."""
+    return design_point(*args, **kwargs)[2]
 
 
 def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:

@@ -141,12 +141,12 @@ def motor_load_figure(design, point: LoadPoint, demand=None) -> Figure:
 
 def drive_maps(design, point: LoadPoint) -> tuple[Figure, Figure]:
     """Figs. 15 and 16 at the optimum's hip demand over the design's pairs, its drive starred."""
-    from ..design.search import _drive_classes
+    from ..design import drive_classes
     from ..drive import fig15_mass_ratio, fig16_payload
 
     s, inputs = design.optimum, design.inputs
     # one pair per class of identical sizing inputs: the same points, ~30x fewer to draw
-    reps = design.pairs.take(_drive_classes(design.pairs, inputs.limits)[0])
+    reps = design.pairs.take(drive_classes(design.pairs, inputs.limits)[0])
     kw = dict(target_mass=inputs.target_mass, factors=inputs.factors, rho=inputs.rho,
               pairs=reps, limits=inputs.limits, n=120)  # fmt: skip
     out = []

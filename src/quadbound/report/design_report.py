@@ -144,12 +144,12 @@ def chosen_robot(design) -> Chosen:
     losses = design.inputs.losses
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
-        fp = qb.find_gait(*args, guess=(v["theta_apex"], v["gamma_back"], v["gamma_front"]))
-        if not fp.ok:
-            fp = qb.find_gait(*args)
-        if not fp.ok:
-            raise RuntimeError(f"the optimum's gait did not re-converge: {fp.message}")
-        en = qb.energetics(fp, losses)
+        fp, en = design.fixed_point, design.energetics
+        if fp is None or en is None:  # a Design built by hand: solve the optimum's gait again
+            fp = qb.find_gait(*args, guess=(v["theta_apex"], v["gamma_back"], v["gamma_front"]))
+            if not fp.ok:
+                raise RuntimeError(f"the optimum's gait did not re-converge: {fp.message}")
+            en = qb.energetics(fp, losses)
         traj = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=STRIDES)
         demand = None
         gait_demand = getattr(drive, "gait_demand", None)
