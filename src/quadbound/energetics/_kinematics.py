@@ -45,17 +45,19 @@ def _rk4(s, duration, par, contact, toes):
     h = duration / n
     kk = np.empty((4, dyn.N_BODY))
     tmp = np.empty(dyn.N_BODY)
+    # non-literal rows and size: one compiled stance_rhs (the kernel's) serves all four calls
+    nb = np.int64(dyn.N_BODY)
     for _ in range(n):
-        dyn.stance_rhs(s, kk, 0, dyn.N_BODY, par, contact, toes)
+        dyn.stance_rhs(s, kk, np.int64(0), nb, par, contact, toes)
         for q in range(6):
             tmp[q] = s[q] + 0.5 * h * kk[0, q]
-        dyn.stance_rhs(tmp, kk, 1, dyn.N_BODY, par, contact, toes)
+        dyn.stance_rhs(tmp, kk, np.int64(1), nb, par, contact, toes)
         for q in range(6):
             tmp[q] = s[q] + 0.5 * h * kk[1, q]
-        dyn.stance_rhs(tmp, kk, 2, dyn.N_BODY, par, contact, toes)
+        dyn.stance_rhs(tmp, kk, np.int64(2), nb, par, contact, toes)
         for q in range(6):
             tmp[q] = s[q] + h * kk[2, q]
-        dyn.stance_rhs(tmp, kk, 3, dyn.N_BODY, par, contact, toes)
+        dyn.stance_rhs(tmp, kk, np.int64(3), nb, par, contact, toes)
         for q in range(6):
             s[q] += h * (kk[0, q] + 2.0 * kk[1, q] + 2.0 * kk[2, q] + kk[3, q]) / 6.0
 
@@ -115,6 +117,20 @@ def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
 
 
 @njit(cache=True, error_model="numpy")
+def _stable_order(v):
+    """np.argsort(v, kind="mergesort") of a short array, by insertion (much faster to compile)."""
+    order = np.arange(v.shape[0])
+    for a in range(1, v.shape[0]):
+        e = order[a]
+        b = a
+        while b > 0 and v[order[b - 1]] > v[e]:
+            order[b] = order[b - 1]
+            b -= 1
+        order[b] = e
+    return order
+
+
+@njit(cache=True, error_model="numpy")
 def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_state, leg_out):
     """Event states and stance extremes of one sampled passive stride.
 
@@ -123,7 +139,7 @@ def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_stat
     leg (columns OUT_*).
     """
     p = par[dyn.P_P]
-    order = np.argsort(events, kind="mergesort")
+    order = _stable_order(events)
     contact = np.zeros(2, np.int64)
     prev_t = -1.0
     prev = np.empty(6)
@@ -148,9 +164,9 @@ def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_stat
         contact[leg] = 1 if e < LO else 0
     for i in range(2):
         best = -1.0
-        best_k = -1
+        best_k = np.int64(-1)  # not a literal: calls below are typed once, for int64
         lmin = math.inf
-        lmin_k = -1
+        lmin_k = np.int64(-1)
         for kk in range(count):
             if (rec_phase[kk] >> i) & 1:
                 l, _, _, phid = _leg(rec_s[kk], p, i, toes[i])
@@ -166,14 +182,18 @@ def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_stat
                 and (rec_phase[best_k - 1] >> i) & 1
                 and (rec_phase[best_k + 1] >> i) & 1
             ):
-                peak = _refine_peak(rec_t, rec_s, rec_phase[best_k], best_k, par, toes, i, peak, 3)
+                peak = _refine_peak(
+                    rec_t, rec_s, rec_phase[best_k], best_k, par, toes, i, peak, np.int64(3)
+                )
                 best = abs(peak)
             if (
                 0 < lmin_k < count - 1
                 and (rec_phase[lmin_k - 1] >> i) & 1
                 and (rec_phase[lmin_k + 1] >> i) & 1
             ):
-                lmin = _refine_peak(rec_t, rec_s, rec_phase[lmin_k], lmin_k, par, toes, i, lmin, 0)
+                lmin = _refine_peak(
+                    rec_t, rec_s, rec_phase[lmin_k], lmin_k, par, toes, i, lmin, np.int64(0)
+                )
         for e in (TD + i, LO + i):
             phid = _leg(ev_state[e], p, i, toes[i])[3]
             if abs(phid) > best:

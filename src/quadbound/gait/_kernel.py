@@ -184,7 +184,7 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
             _flight_state(s, k * dt_rec - t0, tmp)
             for q in range(6, n):
                 tmp[q] = s[q]
-            if not _record(k * dt_rec, tmp, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+            if not _record(k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
                 return RECORD_FULL, 0.0, 0, False
             k += 1
     _flight_state(s, t_event, tmp)
@@ -205,21 +205,26 @@ def _rhs(s, out, row, n, par, contact, toe, passive, c0, s0, th0):
     if passive:
         passive_rhs(s, out, row, par, contact, toe, c, sn)
     else:
-        stance_rhs(s, out, row, n, par, contact, toe)
+        # np.int64(): non-literal row and size, so that one compiled stance_rhs serves all calls
+        stance_rhs(s, out, np.int64(row), np.int64(n), par, contact, toe)
     return c, sn
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stage_state(s, h, n, K, st, out):
-    """out = s + h sum_q A[st, q] K[q] (inner loop over the state: independent, vectorisable)."""
+    """out = s + h sum_q A[st, q] K[q].
+
+    Outer loop over the state, inner over the stages: with few stages a short constant inner
+    loop, compact code when n is not known at compile time (the other order unrolls the stages
+    around vectorised state loops and compiles slowly).
+    """
     for i in range(n):
-        out[i] = s[i]
-    for q in range(st):
-        a = _A[st, q]
-        if a != 0.0:
-            ha = h * a
-            for i in range(n):
-                out[i] += ha * K[q, i]
+        acc = s[i]
+        for q in range(st):
+            a = _A[st, q]
+            if a != 0.0:
+                acc += h * a * K[q, i]
+        out[i] = acc
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -235,13 +240,12 @@ def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
         _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, th0)
     for i in range(n):
-        ynew[i] = s[i]
-    for q in range(N_STAGES):
-        b = _B[q]
-        if b != 0.0:
-            hb = h * b
-            for i in range(n):
-                ynew[i] += hb * K[q, i]
+        acc = s[i]
+        for q in range(N_STAGES):
+            b = _B[q]
+            if b != 0.0:
+                acc += h * b * K[q, i]
+        ynew[i] = acc
     return _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive, c0, s0, th0)
 
 
@@ -275,20 +279,18 @@ def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0):
     for st in range(N_STAGES + 1, 16):
         _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, s[TH])
-    for i in range(n):
+    for i in range(n):  # state outermost: compact code for a run-time n (see _stage_state)
         dy = ynew[i] - s[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
         F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
         for r in range(4):
-            F[3 + r, i] = 0.0
-    for r in range(4):
-        for q in range(16):
-            d = _D[r, q]
-            if d != 0.0:
-                hd = h * d
-                for i in range(n):
-                    F[3 + r, i] += hd * K[q, i]
+            acc = 0.0
+            for q in range(16):
+                d = _D[r, q]
+                if d != 0.0:
+                    acc += h * d * K[q, i]
+            F[3 + r, i] = acc
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -363,7 +365,7 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
     return xb
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """Integrate a stance phase to its first event.
 
@@ -413,8 +415,12 @@ def _stance_loop(
                 s, f, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, ynew, rtol, atol
             )
         else:
-            c1, s1 = _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0)
-            err = _error_norm(s, ynew, h, n, K, rtol, atol)
+            # only reached with passive False; the passive copy of the loop types this dead
+            # branch too, so pass the types of the general copy (non-literal n, False) to share
+            # its compiled _rk_step and _error_norm
+            m = np.int64(n)
+            c1, s1 = _rk_step(s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0)
+            err = _error_norm(s, ynew, h, m, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
             rejected = True
@@ -551,7 +557,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
     phases[0] = FLIGHT
     nph = 1
     rec_t, rec_s, rec_phase, rec_n = rec
-    if dt_rec > 0.0 and not _record(t0, s, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+    if dt_rec > 0.0 and not _record(t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
         return RECORD_FULL, nph, h
     while True:
         if not (contact[0] or contact[1]):
@@ -564,7 +570,9 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
             if is_apex:
                 info[I_TIME] = t
                 info[I_DIST] = s[X] - x_start
-                if dt_rec > 0.0 and not _record(t0 + t, s, FLIGHT, rec_t, rec_s, rec_phase, rec_n):
+                if dt_rec > 0.0 and not _record(
+                    t0 + t, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
+                ):
                     return RECORD_FULL, nph, h
                 return OK, nph, h
             for i in range(2):
@@ -640,7 +648,7 @@ def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, pha
     for q in range(strides):
         st, k, _ = run_stride(
             s,
-            6,
+            np.int64(N_BODY),  # non-literal: the same compiled run_stride as stride_batch's
             par,
             gtd,
             rtol,

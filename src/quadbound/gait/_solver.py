@@ -36,6 +36,51 @@ ANGLE_LIMIT = 1.5
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _copy3(dst, src):
+    """dst[:3] = src[:3] (an explicit loop compiles much faster than array slice assignment)."""
+    dst[0], dst[1], dst[2] = src[0], src[1], src[2]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _solve3(a, b, lu, x):
+    """x = a^-1 b for a 3x3 system by Gaussian elimination with partial pivoting; det(a).
+
+    The arithmetic of LAPACK's getrf/getrs, without np.linalg.solve and det, whose compiled
+    implementations cost several seconds of compile time.
+    """
+    for i in range(3):
+        for q in range(3):
+            lu[i, q] = a[i, q]
+        x[i] = b[i]
+    det = 1.0
+    for c in range(3):
+        p = c
+        for i in range(c + 1, 3):
+            if abs(lu[i, c]) > abs(lu[p, c]):
+                p = i
+        if p != c:
+            det = -det
+            for q in range(3):
+                lu[c, q], lu[p, q] = lu[p, q], lu[c, q]
+            x[c], x[p] = x[p], x[c]
+        pivot = lu[c, c]
+        det *= pivot
+        if pivot == 0.0:
+            return 0.0
+        for i in range(c + 1, 3):
+            f = lu[i, c] / pivot
+            for q in range(c + 1, 3):
+                lu[i, q] -= f * lu[c, q]
+            x[i] -= f * x[c]
+    for c in range(2, -1, -1):
+        acc = x[c]
+        for q in range(c + 1, 3):
+            acc -= lu[c, q] * x[q]
+        x[c] = acc / lu[c, c]
+    return det
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _workspace():
     rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
     return (
@@ -48,7 +93,7 @@ def _workspace():
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _residual(par, targets, u, ws, out):
     """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
     s, work, iwork, info, phases, rec = ws
@@ -57,7 +102,7 @@ def _residual(par, targets, u, ws, out):
     gtd = u[1:3]
     st, _, _ = run_stride(
         s,
-        N_BODY,
+        np.int64(N_BODY),  # non-literal: the same compiled run_stride as stride_batch's
         par,
         gtd,
         3e-11,
@@ -82,12 +127,12 @@ def _max_abs(r):
     return max(abs(r[0]), abs(r[1]), abs(r[2]))
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _jacobian(par, targets, u, r0, ws, jac):
     trial = np.empty(3)
     r = np.empty(3)
     for q in range(3):
-        trial[:] = u
+        _copy3(trial, u)
         trial[q] += FD_STEP
         if _residual(par, targets, trial, ws, r) != OK:
             return False
@@ -103,16 +148,20 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     r_new = np.empty(3)
     jac = np.empty((3, 3))
     trial = np.empty(3)
+    step = np.empty(3)
+    lu = np.empty((3, 3))
+    minus_r = np.empty(3)
     if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
         return START_FAILS, 0
     history[0] = _max_abs(r)
     for it in range(max_iterations):
         if history[it] <= tol:
             return CONVERGED, it
-        if abs(np.linalg.det(jac)) < 1e-300:
+        for q in range(3):
+            minus_r[q] = -r[q]
+        if abs(_solve3(jac, minus_r, lu, step)) < 1e-300:
             return SINGULAR, it
-        step = np.linalg.solve(jac, -r)
-        if not np.all(np.isfinite(step)):
+        if not (math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])):
             return SINGULAR, it
         alpha = 1.0
         accepted = False
@@ -126,8 +175,8 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
                 if e < (1.0 - 1e-4 * alpha) * history[it] and (
                     e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
                 ):
-                    u[:] = trial
-                    r[:] = r_new
+                    _copy3(u, trial)
+                    _copy3(r, r_new)
                     history[it + 1] = e
                     accepted = True
                     break
@@ -137,7 +186,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     return (CONVERGED if history[max_iterations] <= tol else TOO_MANY), max_iterations
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def pronk_angle(par, apex_height, froude, ws):
     """Touchdown angle of the pronk at (y*, Fr), or NaN: scan, then bracketed secant."""
     targets = np.array([apex_height, froude, 0.0])
@@ -184,7 +233,7 @@ def pronk_angle(par, apex_height, froude, ws):
     return x
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def cold_start(par, targets, u, tol, max_iterations, history, ws):
     """Solve from no guess: the pronk, then continuation in pitch rate if a direct start fails.
 
@@ -217,9 +266,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws):
             guess[q] = u[q] + slope * (w_next - w)
         outcome, its = newton(par, trial_targets, guess, tol, max_iterations, history, ws)
         if outcome == CONVERGED:
-            prev[:] = u
+            _copy3(prev, u)
             w_prev = w
-            u[:] = guess
+            _copy3(u, guess)
             w = w_next
         else:
             step *= 0.5
@@ -233,7 +282,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
     """One target: from the guess, else a cold start. Returns (outcome, iterations, reached)."""
     ws = _workspace()
     if has_guess:
-        u[:] = guess
+        _copy3(u, guess)
         outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
         return outcome, its, targets[2]
     return cold_start(par, targets, u, tol, max_iterations, history, ws)
@@ -254,7 +303,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
     for e in range(targets.shape[0]):
         done = False
         if have_previous:
-            u[:] = u_out[e - 1]
+            _copy3(u, u_out[e - 1])
             oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
             done = oc == CONVERGED
         if not done:
@@ -262,7 +311,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
         outcome[e] = oc
         iterations[e] = its
         if oc == CONVERGED:
-            u_out[e] = u
+            _copy3(u_out[e], u)
             have_previous = True
         else:
             u_out[e] = math.nan

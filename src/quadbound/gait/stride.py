@@ -42,10 +42,12 @@ def map_apex(par, apex, gtd, *, n_states=dyn.N_BODY, rtol=RTOL, atol=ATOL):
     status = np.zeros(m, np.int64)
     phases = np.zeros((m, k.MAX_PHASES), np.int8)
     nph = np.zeros(m, np.int64)
+    # contiguous and writable copies where needed (a broadcast view is read-only): one set of
+    # argument types, so that the kernel is compiled once
     k.stride_batch(
-        np.ascontiguousarray(par, dtype=float),
-        np.ascontiguousarray(apex, dtype=float),
-        np.ascontiguousarray(gtd, dtype=float),
+        np.require(par, float, "CW"),
+        np.require(apex, float, "CW"),
+        np.require(gtd, float, "CW"),
         n_states,
         rtol,
         atol,

@@ -96,29 +96,36 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _spring(dx, dy, r):
+    """Force (fx, fy) of a leg spring with toe-to-hip vector (dx, dy), rest length 1."""
+    l = math.sqrt(dx * dx + dy * dy)
+    f_over_l = r * (1.0 - l) / l
+    return f_over_l * dx, f_over_l * dy
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
 def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
     ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
+    Written without a loop over the legs, so that LLVM inlines it into the unrolled step.
     """
     p = par[P_P]
     r = par[P_R]
     ax = 0.0
     ay = -1.0
     moment = 0.0
-    for i in range(2):
-        if cb if i == 0 else cf:
-            sp = side(i) * p
-            dx = x + sp * c - (toe_b if i == 0 else toe_f)
-            dy = y + sp * sn
-            l = math.sqrt(dx * dx + dy * dy)
-            f_over_l = r * (1.0 - l) / l
-            fx = f_over_l * dx
-            fy = f_over_l * dy
-            ax += fx
-            ay += fy
-            moment += sp * (c * fy - sn * fx)
+    if cb:  # back hip at -p along the body
+        fx, fy = _spring(x - p * c - toe_b, y - p * sn, r)
+        ax += fx
+        ay += fy
+        moment -= p * (c * fy - sn * fx)
+    if cf:  # front hip at +p
+        fx, fy = _spring(x + p * c - toe_f, y + p * sn, r)
+        ax += fx
+        ay += fy
+        moment += p * (c * fy - sn * fx)
     return ax, ay, moment / (par[P_J] * p * p)
 
 
