@@ -16,8 +16,7 @@ setup:
 	uv sync
 
 run: setup
-	uv run quadbound gait --pitch-rate 1.0 --leg-damping 0.1 --ground-stiffness 100 \
-		--ground-time-constant 0.01 --plot out/gait.png --animate out/gait.gif
+	uv run quadbound design
 
 test: setup
 	uv run pytest

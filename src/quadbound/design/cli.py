@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Annotated
@@ -12,7 +13,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ..study.cli import ProgressOption, _console, _friendly
+from ..study.cli import ProgressOption, _friendly
 from ..study.grid import parse_values
 
 TARGET = "Target and drives"
@@ -164,7 +165,7 @@ def design_command(
     from .search import design
 
     t0 = time.perf_counter()
-    console = _console()
+    console = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 120)
     err = Console(stderr=True, soft_wrap=True)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
