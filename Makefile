@@ -29,3 +29,4 @@ bench:
 	uv run python benchmarks/bench_stride_map.py
 	uv run python benchmarks/bench_find_gait.py
 	uv run python benchmarks/bench_energetics.py
+	uv run python benchmarks/bench_design.py

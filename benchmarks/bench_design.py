@@ -1,0 +1,78 @@
+"""Benchmark: `quadbound design` with defaults from a fresh clone, the JIT compile included.
+
+Clones the repository's HEAD into a temporary folder (so numba's cache, kept in __pycache__
+beside the sources, starts empty), runs `uv sync --frozen` there (a warm uv package cache makes
+this a link step) and then `uv run quadbound design --out DIR`, timing each step. The design's
+own stage timings (gaits, drives, optimum, report) come from its design.json; the difference
+to the wall time is Python start-up, imports and the numba compile. A second run in the same
+clone (warm numba cache) is the reference: the ratio cold / warm is the compile's share.
+
+Target (issue 6): the cold `quadbound design` under 60 s wall on the 2-core machine.
+
+Run: uv run python benchmarks/bench_design.py [--keep]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _timed(cmd: list[str], cwd: Path, env: dict) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=cwd, env=env, check=True, capture_output=True, text=True)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--keep", action="store_true", help="keep the clone (its path is printed)")
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="quadbound-bench-design-"))
+    clone = tmp / "quadbound"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "NUMBA_"))}
+    env["UV_PROJECT_ENVIRONMENT"] = str(clone / ".venv")
+    try:
+        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        sync = _timed(["uv", "sync", "--frozen", "-q"], clone, env)
+        runs = []
+        for label in ("cold", "warm"):
+            out = tmp / f"design-{label}"
+            cmd = ["uv", "run", "--frozen", "quadbound", "design", "--out", str(out)]
+            wall = _timed(cmd, clone, env)
+            stages = json.loads((out / "design.json").read_text()).get("timings", {})
+            runs.append((label, wall, stages))
+        print(f"uv sync (warm package cache): {sync:.1f} s")
+        for label, wall, stages in runs:
+            parts = ", ".join(f"{k} {v:.1f} s" for k, v in _flat(stages).items())
+            print(f"quadbound design, {label} numba cache: {wall:.1f} s wall ({parts})")
+        cold, warm = runs[0][1], runs[1][1]
+        print(f"cold / warm: {cold / warm:.2f}; fresh clone total (sync + cold): "
+              f"{sync + cold:.1f} s against the 60 s target")  # fmt: skip
+    finally:
+        if args.keep:
+            print(f"clone kept in {clone}")
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _flat(d: dict, prefix: str = "") -> dict[str, float]:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        elif isinstance(v, int | float):
+            out[f"{prefix}{k}"] = float(v)
+    return out
+
+
+if __name__ == "__main__":
+    main()
