@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import warnings
 from pathlib import Path
 from typing import Annotated
@@ -17,9 +16,9 @@ from typing import Annotated
 import typer
 from rich.console import Console
 from rich.table import Table
-from typer.core import TyperGroup
 
 import quadbound
+from quadbound._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, OneLineErrors
 from quadbound.errors import ParameterError, check_finite, check_interval, check_positive
 from quadbound.gait import StrideStatus
 from quadbound.gait.fixedpoint import GAIT_TYPES
@@ -41,30 +40,9 @@ DIMENSIONLESS = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
 
-class _OneLineErrors(TyperGroup):
-    """Usage errors (unknown option, a value that is not a number, ...) as one line, exit 2."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        if not standalone_mode:
-            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
-        try:
-            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        except typer.TyperException as exc:
-            if type(exc).__name__ == "NoArgsIsHelpError":  # the help has been printed
-                sys.exit(exc.exit_code)
-            ctx = getattr(exc, "ctx", None)
-            hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
-            typer.echo(f"error: {exc.format_message()}{hint}", err=True)
-            sys.exit(exc.exit_code)
-        except typer.Abort:
-            typer.echo("Aborted!", err=True)
-            sys.exit(1)
-        sys.exit(code if isinstance(code, int) else 0)
-
-
 app = typer.Typer(
     name="quadbound",
-    cls=_OneLineErrors,
+    cls=OneLineErrors,
     help="Design electrically driven bounding quadrupeds from a planar template model.",
     no_args_is_help=True,
     add_completion=False,
@@ -852,18 +830,10 @@ def size(
     apex_height: Annotated[float, typer.Option(help="apex height / l0", rich_help_panel=DIM)] = 1.2,
     froude: Annotated[float, typer.Option(help="Froude number at apex", rich_help_panel=DIM)] = 1.5,
     pitch_rate: Annotated[float, typer.Option(help="apex pitch rate", rich_help_panel=DIM)] = 0.0,
-    leg_damping: Annotated[
-        float, typer.Option(help="viscous leg friction b*", rich_help_panel=LOSSES)
-    ] = 0.1,
-    coulomb: Annotated[
-        float, typer.Option(help="Coulomb leg friction f_c*", rich_help_panel=LOSSES)
-    ] = 0.0,
-    ground_stiffness: Annotated[
-        float, typer.Option(help="ground relative stiffness r_g", rich_help_panel=LOSSES)
-    ] = 100.0,
-    ground_time_constant: Annotated[
-        float, typer.Option(help="ground time constant tau_g*", rich_help_panel=LOSSES)
-    ] = 0.01,
+    leg_damping: LegDamping = 0.1,
+    coulomb: Coulomb = 0.0,
+    ground_stiffness: GroundStiffness = 100.0,
+    ground_time_constant: GroundTimeConstant = 0.01,
     as_json: JsonOpt = False,
 ):
     """Size a robot for a target mass and one motor/gearhead (paper eqs. 48-55).

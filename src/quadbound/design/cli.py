@@ -13,13 +13,13 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from ..study.cli import ProgressOption, _friendly
+from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
+from ..study.cli import ProgressOption
 from ..study.grid import parse_values
 
 TARGET = "Target and drives"
 SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 GAIT = "Gait targets (dimensionless)"
-LOSSES = "Losses (dimensionless)"
 INDEX = "Performance index, eq. (56)"
 OUT = "Output"
 
@@ -65,7 +65,7 @@ def _json_text(data: dict) -> str:
     return json.dumps(clean(data), indent=2, allow_nan=False)
 
 
-@_friendly
+@friendly
 def design_command(
     mass: Annotated[
         float, typer.Option(help="target robot mass, kg", rich_help_panel=TARGET)
@@ -111,18 +111,10 @@ def design_command(
     pitch_rate: Annotated[
         float, typer.Option(help="apex pitch rate (0: pronk)", rich_help_panel=GAIT)
     ] = 1.0,
-    leg_damping: Annotated[
-        float, typer.Option(help="viscous leg friction b*", rich_help_panel=LOSSES)
-    ] = 0.1,
-    coulomb: Annotated[
-        float, typer.Option(help="Coulomb leg friction f_c*", rich_help_panel=LOSSES)
-    ] = 0.0,
-    ground_stiffness: Annotated[
-        float, typer.Option(help="ground relative stiffness r_g", rich_help_panel=LOSSES)
-    ] = 100.0,
-    ground_time_constant: Annotated[
-        float, typer.Option(help="ground time constant tau_g*", rich_help_panel=LOSSES)
-    ] = 0.01,
+    leg_damping: LegDamping = 0.1,
+    coulomb: Coulomb = 0.0,
+    ground_stiffness: GroundStiffness = 100.0,
+    ground_time_constant: GroundTimeConstant = 0.01,
     w_e: Annotated[
         float, typer.Option(help="weight of the cost term", rich_help_panel=INDEX)
     ] = 0.5,

@@ -6,7 +6,6 @@ exit code 2, never a traceback.
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 from typing import Annotated
 
@@ -15,6 +14,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from quadbound._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping
+from quadbound._cli import friendly as _friendly
 from quadbound.errors import ParameterError
 
 from .catalogue import load_actuators, load_bodies, load_gearheads, load_motors
@@ -36,20 +37,6 @@ MotorsOption = Annotated[Path | None, typer.Option("--motors", help="your motor 
 GearheadsOption = Annotated[
     Path | None, typer.Option("--gearheads", help="your gearhead catalogue (CSV)")
 ]
-
-
-def _friendly(func):
-    """Turn expected errors into a one-line message and exit code 2."""
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        try:
-            return func(*args, **kwargs)
-        except (ParameterError, OSError) as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from None
-
-    return wrapper
 
 
 def _catalogues(motors: Path | None, gearheads: Path | None) -> dict:
@@ -286,7 +273,6 @@ def _out_file(out: Path) -> Path:
 
 
 GAIT = "gait (dimensionless)"
-LOSS = "losses (dimensionless)"
 DRIVE = "drive (eq. 46)"
 
 
@@ -308,10 +294,10 @@ def fig12(
     froude_min: Annotated[float, _opt("lowest Froude number", GAIT)] = 0.6,
     froude_max: Annotated[float, _opt("highest Froude number", GAIT)] = 2.4,
     points: Annotated[int, _opt("Froude numbers, evenly spaced", GAIT)] = 10,
-    leg_damping: Annotated[float, _opt("viscous leg friction b*", LOSS)] = 0.1,
-    coulomb: Annotated[float, _opt("Coulomb leg friction f_c*", LOSS)] = 0.0,
-    ground_stiffness: Annotated[float, _opt("ground relative stiffness r_g", LOSS)] = 100.0,
-    ground_time_constant: Annotated[float, _opt("ground time constant tau_g*", LOSS)] = 0.01,
+    leg_damping: LegDamping = 0.1,
+    coulomb: Coulomb = 0.0,
+    ground_stiffness: GroundStiffness = 100.0,
+    ground_time_constant: GroundTimeConstant = 0.01,
     lengths: Annotated[str, _opt("length ratios L, upper panel", DRIVE)] = "5,10,20,40",
     masses: Annotated[str, _opt("mass ratios M, lower panel", DRIVE)] = "25,50,100,200",
     mass_ratio: Annotated[float, _opt("M fixed in the upper panel", DRIVE)] = 50.0,

@@ -14,16 +14,15 @@ traceback), 130 interrupted (the store keeps what was finished: run again to res
 
 from __future__ import annotations
 
-import functools
-import sys
 import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.console import Console
-from typer.core import TyperGroup
 
+from quadbound._cli import OneLineErrors
+from quadbound._cli import friendly as _friendly
 from quadbound.errors import ParameterError
 
 from .evaluate import DEFAULT_EVALUATOR
@@ -33,47 +32,6 @@ from .parameters import PARAMETERS
 from .plot import COST_VARIABLES
 
 RUN = "Execution"
-
-
-class _OneLineErrors(TyperGroup):
-    """Usage errors (unknown option, missing value, ...) as one line on stderr, exit 2."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        if not standalone_mode:
-            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
-        try:
-            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        except typer.TyperException as exc:
-            if type(exc).__name__ == "NoArgsIsHelpError":
-                sys.exit(exc.exit_code)
-            ctx = getattr(exc, "ctx", None)
-            hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
-            typer.echo(f"error: {exc.format_message()}{hint}", err=True)
-            sys.exit(exc.exit_code)
-        except typer.Abort:
-            typer.echo("Aborted!", err=True)
-            sys.exit(1)
-        sys.exit(code if isinstance(code, int) else 0)
-
-
-def _friendly(func):
-    """Expected failures as one line: bad input exit 2, a failed run exit 1, Ctrl-C 130."""
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        try:
-            return func(*args, **kwargs)
-        except ParameterError as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from None
-        except (NotImplementedError, RuntimeError, OSError) as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(1) from None
-        except KeyboardInterrupt:
-            typer.echo("interrupted: finished chunks are stored; run again to resume", err=True)
-            raise typer.Exit(130) from None
-
-    return wrapper
 
 
 def _console() -> Console:
@@ -378,7 +336,7 @@ def _print_findings(results, count) -> None:
 
 
 app = typer.Typer(
-    cls=_OneLineErrors,
+    cls=OneLineErrors,
     help="Parametric studies: sweeps, their heatmaps, the paper's figures 3 to 9.",
     no_args_is_help=True,
     add_completion=False,
