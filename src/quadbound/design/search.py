@@ -73,6 +73,7 @@ REASONS = {
     OVERLOAD: "motor overload: the load point lies above the universal motor line (eq. 46)",
 }
 _CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
+_BLOCK = 1024  # drive classes per block when only the best drive is wanted
 
 
 @dataclass(frozen=True)
@@ -242,8 +243,15 @@ class _Drives:
     counts: np.ndarray
 
 
-def _evaluate_drives(demand, reps: DrivePairs, sizes, target, factors, limits, rho, g):
-    """Size every representative drive at every solved shape, in chunks."""
+def _evaluate_drives(
+    demand, reps: DrivePairs, sizes, target, factors, limits, rho, g, *, exhaustive: bool = True
+):
+    """Size the representative drives at every solved shape; the best one per shape.
+
+    Exhaustive: every class at every shape (the counts per reason are complete). Otherwise the
+    classes go in blocks by their payload bound (the payload at the target mass with no hip
+    demand, which no limit can raise) and a shape stops once its best beats every bound left:
+    the same optimum for a fraction of the work (the counts are then partial)."""
     tau, omega, r, p, j, solved = demand
     n, u = len(tau), len(reps)
     out = _Drives(
@@ -256,42 +264,57 @@ def _evaluate_drives(demand, reps: DrivePairs, sizes, target, factors, limits, r
         counts=np.zeros(len(REASONS), np.int64),
     )
     out.counts[NO_GAIT] = int((~solved).sum()) * int(sizes.sum())
-    rows = np.flatnonzero(solved)
-    step = max(1, _CHUNK // max(u, 1))
-    for start in range(0, len(rows), step):
-        i = rows[start : start + step]
-        col = (slice(None), None)
-        s = size_pairs(
-            reps,
-            target,
-            hip_torque=tau[i][col],
-            hip_speed=omega[i][col],
-            r=r[i][col],
-            p=p[i][col],
-            j=j[i][col],
-            factors=factors,
-            limits=limits,
-            rho=rho,
-            g=g,
-        )
-        reason = np.full(s.shape, FEASIBLE, dtype=np.int8)
-        reason[s.motor_load >= 1] = OVERLOAD
-        reason[s.robot_mass > target * (1 + 1e-9)] = OVER_MASS
-        reason[s.payload < 0] = PAYLOAD_NEGATIVE
-        out.counts[:] += np.bincount(
-            reason.ravel(), weights=np.broadcast_to(sizes, s.shape).ravel(), minlength=len(REASONS)
-        ).astype(np.int64)
-        ok = reason == FEASIBLE
-        payload = np.where(ok, s.payload, -np.inf)
-        best = np.argmax(payload, axis=1)
-        has = ok.any(axis=1)
-        k = np.arange(len(i))
-        out.best[i] = np.where(has, best, -1)
-        out.payload[i] = np.where(has, payload[k, best], np.nan)
-        out.leg_length[i] = np.where(has, s.leg_length[k, best], np.nan)
-        out.robot_mass[i] = np.where(has, s.robot_mass[k, best], np.nan)
-        out.binding[i] = np.where(has, s.binding_limit[k, best], "")
-        out.feasible_pairs[i] = (ok * sizes).sum(axis=1)
+    sizing = dict(factors=factors, limits=limits, rho=rho, g=g)
+    if exhaustive:
+        blocks, bound = [np.arange(u)], np.full(u, np.inf)
+    else:
+        bound = size_pairs(
+            reps, target, hip_torque=0.0, hip_speed=0.0, r=1.0, p=1.0, j=1.0, **sizing
+        ).payload
+        order = np.argsort(-bound, kind="stable")
+        blocks = np.array_split(order, max(1, u // _BLOCK))
+    running = np.full(n, -np.inf)
+    for cls in blocks:
+        rows = np.flatnonzero(solved & (running < bound[cls].max()))
+        if rows.size == 0:
+            break
+        drives, weights = reps.take(cls), sizes[cls]
+        step = max(1, _CHUNK // len(cls))
+        for start in range(0, len(rows), step):
+            i = rows[start : start + step]
+            col = (slice(None), None)
+            s = size_pairs(
+                drives,
+                target,
+                hip_torque=tau[i][col],
+                hip_speed=omega[i][col],
+                r=r[i][col],
+                p=p[i][col],
+                j=j[i][col],
+                **sizing,
+            )
+            reason = np.full(s.shape, FEASIBLE, dtype=np.int8)
+            reason[s.motor_load >= 1] = OVERLOAD
+            reason[s.robot_mass > target * (1 + 1e-9)] = OVER_MASS
+            reason[s.payload < 0] = PAYLOAD_NEGATIVE
+            out.counts[:] += np.bincount(
+                reason.ravel(),
+                minlength=len(REASONS),
+                weights=np.broadcast_to(weights, s.shape).ravel(),
+            ).astype(np.int64)
+            ok = reason == FEASIBLE
+            payload = np.where(ok, s.payload, -np.inf)
+            b = np.argmax(payload, axis=1)
+            k = np.arange(len(i))
+            better = payload[k, b] > running[i]
+            w, kb = i[better], (k[better], b[better])
+            running[w] = payload[kb]
+            out.best[w] = cls[b[better]]
+            out.payload[w] = payload[kb]
+            out.leg_length[w] = s.leg_length[kb]
+            out.robot_mass[w] = s.robot_mass[kb]
+            out.binding[w] = s.binding_limit[kb]
+            out.feasible_pairs[i] += (ok * weights).sum(axis=1)
     return out
 
 
@@ -646,7 +669,7 @@ def _density_sensitivity(
 ) -> xr.Dataset:
     rows = []
     for rho in densities:
-        d = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g)
+        d = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g, exhaustive=False)
         pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)
         k = _optimum(pi)
         row = _row(k, pi, cost, d.payload, flat, reps, d.best)
