@@ -213,3 +213,19 @@ def test_no_feasible_drive_names_the_limits():
 def test_bad_input_is_refused_with_the_parameter_named(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         design(**{"target_mass": 10.0, "grid": GRID, **kwargs})
+
+
+@pytest.mark.parametrize("rho", [112.1, 448.4])
+def test_pruned_drive_search_finds_the_exhaustive_optimum(result, rho):
+    from quadbound.design import search
+
+    inputs = result.inputs
+    fixed = {"j": inputs.j, "apex_height": 1.2, "froude": 1.5, "pitch_rate": 1.0}
+    flat = search._flat_inputs(result.shapes, fixed)
+    demand = search._demand(result.shapes, flat)
+    idx, _, sizes = search.drive_classes(result.pairs, inputs.limits)
+    args = (demand, result.pairs.take(idx), sizes, 10.0, get_factors("paper"), inputs.limits)
+    full = search._evaluate_drives(*args, rho, G)
+    pruned = search._evaluate_drives(*args, rho, G, exhaustive=False)
+    np.testing.assert_array_equal(pruned.payload, full.payload)
+    np.testing.assert_array_equal(pruned.leg_length, full.leg_length)
