@@ -117,6 +117,19 @@ def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
 
 
 @njit(cache=True, error_model="numpy")
+def _last_at_or_before(t, count, te):
+    """np.searchsorted(t[:count], te, side="right") - 1 for sorted t: bisection (compiles faster)."""
+    lo, hi = 0, count
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if t[mid] <= te:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo - 1
+
+
+@njit(cache=True, error_model="numpy")
 def _stable_order(v):
     """np.argsort(v, kind="mergesort") of a short array, by insertion (much faster to compile)."""
     order = np.arange(v.shape[0])
@@ -146,7 +159,7 @@ def stride_kinematics(rec_t, rec_s, rec_phase, count, par, events, toes, ev_stat
     s = np.empty(6)
     for e in order:
         te = events[e]
-        kk = np.searchsorted(rec_t[:count], te, side="right") - 1
+        kk = _last_at_or_before(rec_t, count, te)
         if kk < 0 or prev_t >= rec_t[kk]:
             t0 = prev_t
             for q in range(6):

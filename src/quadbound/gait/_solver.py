@@ -82,7 +82,12 @@ def _solve3(a, b, lu, x):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _workspace():
-    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    rec = (
+        np.empty(0),
+        np.empty((0, N_FULL)),
+        np.empty(0, np.int8),
+        np.zeros(1, np.int64),
+    )
     return (
         np.zeros(N_FULL),
         np.empty((N_WORK, N_FULL)),
@@ -151,7 +156,9 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
+    if _residual(par, targets, u, ws, r) != OK or not _jacobian(
+        par, targets, u, r, ws, jac
+    ):
         return START_FAILS, 0
     history[0] = _max_abs(r)
     for it in range(max_iterations):
@@ -161,7 +168,9 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
             minus_r[q] = -r[q]
         if abs(_solve3(jac, minus_r, lu, step)) < 1e-300:
             return SINGULAR, it
-        if not (math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])):
+        if not (
+            math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])
+        ):
             return SINGULAR, it
         alpha = 1.0
         accepted = False
@@ -264,7 +273,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws):
         for q in range(3):
             slope = (u[q] - prev[q]) / (w - w_prev) if w != w_prev else 0.0
             guess[q] = u[q] + slope * (w_next - w)
-        outcome, its = newton(par, trial_targets, guess, tol, max_iterations, history, ws)
+        outcome, its = newton(
+            par, trial_targets, guess, tol, max_iterations, history, ws
+        )
         if outcome == CONVERGED:
             _copy3(prev, u)
             w_prev = w
@@ -278,48 +289,102 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
-    """One target: from the guess, else a cold start. Returns (outcome, iterations, reached)."""
+def solve_rows(
+    par, targets, guess, from_guess, tol, max_iterations, u_out, out, history
+):
+    """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
+
+    ``from_guess``: each row by Newton from its row of ``guess`` alone. Otherwise in order, each
+    from the previous solution, with the cold start where that fails (or at the start, or after
+    a failure), so that the path follows one gait family, the pronk-connected one, wherever it
+    can. ``u_out`` receives the last iterate of every row (failed rows too); ``out`` rows
+    (outcome, iterations, pitch rate reached); ``history`` the residuals of the last Newton run.
+    The one compiled entry of the solver: each separately compiled caller of the stride kernel
+    costs seconds of compile time.
+    """
     ws = _workspace()
-    if has_guess:
-        _copy3(u, guess)
-        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
-        return outcome, its, targets[2]
-    return cold_start(par, targets, u, tol, max_iterations, history, ws)
+    u = np.empty(3)
+    have_previous = False
+    for e in range(targets.shape[0]):
+        reached = targets[e, 2]
+        if from_guess:
+            _copy3(u, guess[e])
+            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+        else:
+            done = False
+            if have_previous:
+                _copy3(u, u_out[e - 1])
+                oc, its = newton(
+                    par[e], targets[e], u, tol, max_iterations, history, ws
+                )
+                done = oc == CONVERGED
+            if not done:
+                oc, its, reached = cold_start(
+                    par[e], targets[e], u, tol, max_iterations, history, ws
+                )
+        out[e, 0] = oc
+        out[e, 1] = its
+        out[e, 2] = reached
+        _copy3(u_out[e], u)
+        have_previous = oc == CONVERGED
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
+    """One target: from the guess, else a cold start. Returns (outcome, iterations, reached).
+
+    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals.
+    """
+    u_out = np.empty((1, 3))
+    out = np.empty((1, 3))
+    solve_rows(
+        np.require(par, float, "CW")[None],
+        np.require(targets, float, "CW")[None],
+        np.require(guess, float, "CW")[None],
+        bool(has_guess),
+        float(tol),
+        int(max_iterations),
+        u_out,
+        out,
+        history,
+    )
+    u[:] = u_out[0]
+    return int(out[0, 0]), int(out[0, 1]), float(out[0, 2])
+
+
 def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
     """Targets (rows) in order, each from the previous solution, with a cold start fallback.
 
     ``par`` rows are the packed parameters per point. The previous point's solution seeds the
     next; where that fails (or at the start, or after a failure) the cold start is used, so the
-    path follows one gait family, the pronk-connected one, wherever it can.
+    path follows one gait family, the pronk-connected one, wherever it can. Fills ``u_out``
+    (NaN rows where no gait was found), ``outcome`` and ``iterations``.
     """
-    ws = _workspace()
-    history = np.empty(max_iterations + 1)
-    u = np.empty(3)
-    have_previous = False
-    for e in range(targets.shape[0]):
-        done = False
-        if have_previous:
-            _copy3(u, u_out[e - 1])
-            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
-            done = oc == CONVERGED
-        if not done:
-            oc, its, _ = cold_start(par[e], targets[e], u, tol, max_iterations, history, ws)
-        outcome[e] = oc
-        iterations[e] = its
-        if oc == CONVERGED:
-            _copy3(u_out[e], u)
-            have_previous = True
-        else:
-            u_out[e] = math.nan
-            have_previous = False
+    targets = np.require(targets, float, "CW")
+    m = targets.shape[0]
+    u = np.empty((m, 3))
+    out = np.empty((m, 3))
+    solve_rows(
+        np.require(par, float, "CW"),
+        targets,
+        u,
+        False,
+        float(tol),
+        int(max_iterations),
+        u,
+        out,
+        np.empty(int(max_iterations) + 1),
+    )
+    ok = out[:, 0] == CONVERGED
+    u[~ok] = math.nan
+    u_out[...] = u
+    outcome[...] = out[:, 0]
+    iterations[...] = out[:, 1]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def residual_jacobian(par, targets, u, r, jac):
     """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
     ws = _workspace()
-    return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
+    return _residual(par, targets, u, ws, r) == OK and _jacobian(
+        par, targets, u, r, ws, jac
+    )
