@@ -184,7 +184,9 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
             _flight_state(s, k * dt_rec - t0, tmp)
             for q in range(6, n):
                 tmp[q] = s[q]
-            if not _record(k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
+            if not _record(
+                k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
+            ):
                 return RECORD_FULL, 0.0, 0, False
             k += 1
     _flight_state(s, t_event, tmp)
@@ -279,7 +281,9 @@ def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0):
     for st in range(N_STAGES + 1, 16):
         _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, s[TH])
-    for i in range(n):  # state outermost: compact code for a run-time n (see _stage_state)
+    for i in range(
+        n
+    ):  # state outermost: compact code for a run-time n (see _stage_state)
         dy = ynew[i] - s[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
@@ -347,7 +351,15 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
         x_last = x
         _interpolate(s, F, x, m, ytmp)
         _event_values(
-            ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH]), passive
+            ytmp,
+            par,
+            ctd,
+            legs,
+            toe,
+            gtmp,
+            math.cos(ytmp[TH]),
+            math.sin(ytmp[TH]),
+            passive,
         )
         g = gtmp[k]
         if g > 0.0:
@@ -366,7 +378,9 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+def _stance(
+    s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
+):
     """Integrate a stance phase to its first event.
 
     Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
@@ -375,16 +389,61 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     """
     if n == N_BODY and is_passive(par):
         return _stance_loop(
-            s, N_BODY, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, True
+            s,
+            N_BODY,
+            par,
+            ctd,
+            legs,
+            contact,
+            toe,
+            h,
+            rtol,
+            atol,
+            t0,
+            dt_rec,
+            rec,
+            work,
+            ev,
+            True,
         )
     return _stance_loop(
-        s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, False
+        s,
+        n,
+        par,
+        ctd,
+        legs,
+        contact,
+        toe,
+        h,
+        rtol,
+        atol,
+        t0,
+        dt_rec,
+        rec,
+        work,
+        ev,
+        False,
     )
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _stance_loop(
-    s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, passive
+    s,
+    n,
+    par,
+    ctd,
+    legs,
+    contact,
+    toe,
+    h,
+    rtol,
+    atol,
+    t0,
+    dt_rec,
+    rec,
+    work,
+    ev,
+    passive,
 ):
     rec_t, rec_s, rec_phase, rec_n = rec
     K = work[0:16]
@@ -412,14 +471,29 @@ def _stance_loop(
             return TIMEOUT, t, h, steps
         if passive:
             err, c1, s1 = passive_step(
-                s, f, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, ynew, rtol, atol
+                s,
+                f,
+                h,
+                par,
+                contact[0],
+                contact[1],
+                toe[0],
+                toe[1],
+                c0,
+                s0,
+                K,
+                ynew,
+                rtol,
+                atol,
             )
         else:
             # only reached with passive False; the passive copy of the loop types this dead
             # branch too, so pass the types of the general copy (non-literal n, False) to share
             # its compiled _rk_step and _error_norm
             m = np.int64(n)
-            c1, s1 = _rk_step(s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0)
+            c1, s1 = _rk_step(
+                s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0
+            )
             err = _error_norm(s, ynew, h, m, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
@@ -449,7 +523,19 @@ def _stance_loop(
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
                     x = _locate(
-                        k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive
+                        k,
+                        g_old[k],
+                        g_new[k],
+                        s,
+                        F,
+                        n,
+                        par,
+                        ctd,
+                        legs,
+                        toe,
+                        ytmp,
+                        gtmp,
+                        passive,
                     )
                     g_new[k] = x  # reuse as the located root
                 else:
@@ -479,7 +565,11 @@ def _stance_loop(
         for k in range(8):
             g_old[k] = g_new[k]
         c0, s0 = c1, s1
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
+        factor = (
+            MAX_FACTOR
+            if err == 0.0
+            else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
+        )
         if rejected:
             factor = min(1.0, factor)
         h *= factor
@@ -528,7 +618,9 @@ def check_apex(s, par, gtd):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
+def run_stride(
+    s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases
+):
     """Advance s (apex state, n entries) by one stride in place.
 
     Returns (status, number of phases, last step size). ``info`` receives the stride time,
@@ -557,7 +649,9 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
     phases[0] = FLIGHT
     nph = 1
     rec_t, rec_s, rec_phase, rec_n = rec
-    if dt_rec > 0.0 and not _record(t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
+    if dt_rec > 0.0 and not _record(
+        t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
+    ):
         return RECORD_FULL, nph, h
     while True:
         if not (contact[0] or contact[1]):
@@ -576,11 +670,27 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
                     return RECORD_FULL, nph, h
                 return OK, nph, h
             for i in range(2):
-                if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
+                if mask & (1 << i) and not _touch_down(
+                    s, par, gtd, i, legs, contact, toe, t, info
+                ):
                     return TOUCHDOWN_EXTENDING, nph, h
         else:
             status, dt, h, steps = _stance(
-                s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0 + t, dt_rec, rec, work, ev
+                s,
+                n,
+                par,
+                ctd,
+                legs,
+                contact,
+                toe,
+                h,
+                rtol,
+                atol,
+                t0 + t,
+                dt_rec,
+                rec,
+                work,
+                ev,
             )
             t += dt
             info[I_STEPS] += steps
@@ -612,58 +722,139 @@ def initial_step(par):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph):
-    """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride."""
+def run_strides(
+    par,
+    apex,
+    gtd,
+    n,
+    strides,
+    rtol,
+    atol,
+    dt_rec,
+    rec,
+    out_apex,
+    info,
+    extra,
+    status,
+    done,
+    phases,
+    nph,
+):
+    """Run ``strides`` consecutive strides from each apex state (rows of ``apex``: y, theta,
+    xdot, thetadot), sampling every dt_rec > 0 into ``rec``: the one compiled entry of the kernel.
+
+    Per start e: the final apex in out_apex[e], extra states in extra[e], the status and the
+    number of strides completed in status[e], done[e]; per stride q the rows e * strides + q of
+    info, phases, nph. A failed stride ends its start's run.
+    """
     m = apex.shape[0]
     work = np.empty((N_WORK, N_FULL))
     iwork = np.zeros(12, np.int64)
     s = np.zeros(N_FULL)
-    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
     for e in range(m):
         s[:] = 0.0
         s[Y], s[TH], s[XD], s[THD] = apex[e, 0], apex[e, 1], apex[e, 2], apex[e, 3]
         pe = par[e]
-        h0 = initial_step(pe)
-        st, k, _ = run_stride(
-            s, n, pe, gtd[e], rtol, atol, h0, 0.0, 0.0, rec, work, iwork, out_info[e], phases[e]
-        )
+        t0 = 0.0
+        st = OK
+        q = 0
+        while q < strides:
+            row = e * strides + q
+            st, k, _ = run_stride(
+                s,
+                n,
+                pe,
+                gtd[e],
+                rtol,
+                atol,
+                initial_step(pe),
+                t0,
+                dt_rec,
+                rec,
+                work,
+                iwork,
+                info[row],
+                phases[row],
+            )
+            nph[row] = k
+            if st != OK:
+                break
+            t0 += info[row, I_TIME]
+            q += 1
         status[e] = st
-        nph[e] = k
-        out_apex[e, 0], out_apex[e, 1], out_apex[e, 2], out_apex[e, 3] = s[Y], s[TH], s[XD], s[THD]
-        for q in range(n - 6):
-            out_extra[e, q] = s[6 + q]
+        done[e] = q
+        out_apex[e, 0], out_apex[e, 1], out_apex[e, 2], out_apex[e, 3] = (
+            s[Y],
+            s[TH],
+            s[XD],
+            s[THD],
+        )
+        for i in range(n - 6):
+            extra[e, i] = s[6 + i]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
-def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
+def _no_record():
+    return (
+        np.empty(0),
+        np.empty((0, N_FULL)),
+        np.empty(0, np.int8),
+        np.zeros(1, np.int64),
+    )
+
+
+def stride_batch(
+    par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph
+):
+    """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride.
+
+    C-contiguous float64 / int64 / int8 arrays as map_apex makes them; results in place.
+    """
+    done = np.empty(len(apex), np.int64)
+    run_strides(
+        par,
+        apex,
+        gtd,
+        int(n),
+        1,
+        float(rtol),
+        float(atol),
+        0.0,
+        _no_record(),
+        out_apex,
+        out_info,
+        out_extra,
+        status,
+        done,
+        phases,
+        nph,
+    )
+
+
+def simulate_strides(
+    par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph
+):
     """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
 
     Returns (status, strides completed); per-stride results in rows of info, phases, nph.
     """
-    work = np.empty((N_WORK, N_FULL))
-    iwork = np.zeros(12, np.int64)
-    s = np.zeros(N_FULL)
-    s[Y], s[TH], s[XD], s[THD] = apex[0], apex[1], apex[2], apex[3]
-    t0 = 0.0
-    for q in range(strides):
-        st, k, _ = run_stride(
-            s,
-            np.int64(N_BODY),  # non-literal: the same compiled run_stride as stride_batch's
-            par,
-            gtd,
-            rtol,
-            atol,
-            initial_step(par),
-            t0,
-            dt_rec,
-            rec,
-            work,
-            iwork,
-            info[q],
-            phases[q],
-        )
-        nph[q] = k
-        if st != OK:
-            return st, q
-        t0 += info[q, I_TIME]
-    return OK, strides
+    status = np.empty(1, np.int64)
+    done = np.empty(1, np.int64)
+    run_strides(
+        np.require(par, float, "CW")[None],
+        np.require(apex, float, "CW")[None],
+        np.require(gtd, float, "CW")[None],
+        N_BODY,
+        int(strides),
+        float(rtol),
+        float(atol),
+        float(dt_rec),
+        rec,
+        np.empty((1, 4)),
+        info,
+        np.empty((1, 0)),
+        status,
+        done,
+        phases,
+        nph,
+    )
+    return int(status[0]), int(done[0])
