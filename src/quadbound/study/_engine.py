@@ -2,8 +2,12 @@
 
 Execution backends:
 - serial (``workers=1``): chunks run one after another in this process;
-- local processes (``workers`` > 1, default: all cores): a ``dask.distributed.LocalCluster``
-  of worker processes with one thread each and ``NUMBA_NUM_THREADS=1``, on 127.0.0.1;
+- local processes (``workers`` > 1, default: all cores): where the platform forks (Linux), a
+  pool of processes forked from this one after the evaluator's preflight, so that they start
+  with its compiled kernels loaded (no start-up import or JIT); a pool that loses a process is
+  made anew and the unfinished chunks are submitted again. Elsewhere a
+  ``dask.distributed.LocalCluster`` of worker processes with one thread each and
+  ``NUMBA_NUM_THREADS=1``, on 127.0.0.1;
 - a Dask cluster (``scheduler="tcp://host:port"``, a ``Client`` or a cluster object).
 
 Every chunk is a task; this process writes each result as it arrives (workers need no access
@@ -187,6 +191,8 @@ def run(
                 pass
             elif stats.backend == "serial":
                 _run_serial(fn, g, fixed_all, outputs, todo, sink, stats, bar)
+            elif client is None and _can_fork():
+                _run_forked(n_workers, fn, g, fixed_all, outputs, todo, sink, stats, bar)
             else:
                 if client is None:
                     t0 = time.perf_counter()
@@ -371,6 +377,61 @@ def _run_distributed(client, fn, g, fixed_all, outputs, todo, sink, stats, bar):
                 "results would mix versions; install the same version on every worker"
             )
         _record(sink, chunk, result, elapsed, stats, bar)
+    stats.wall = time.perf_counter() - t_start
+
+
+def _can_fork() -> bool:
+    import multiprocessing as mp
+    import sys
+
+    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
+
+
+def _run_forked(n_workers, fn, g, fixed_all, outputs, todo, sink, stats, bar):
+    """Chunks on a pool of forked processes; a pool broken by a lost process is replaced and
+    what had not finished is submitted again (up to RESUBMISSIONS times)."""
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    t_start = time.perf_counter()
+    left = dict(enumerate(todo))
+    for attempt in range(RESUBMISSIONS + 1):
+        t0 = time.perf_counter()
+        pool = ProcessPoolExecutor(
+            n_workers,
+            mp_context=mp.get_context("fork"),
+            initializer=os.environ.update,
+            initargs=(WORKER_ENV,),
+        )
+        stats.startup += time.perf_counter() - t0
+        try:
+            futures = {
+                pool.submit(_evaluate_task, fn, *_task_args(g, c, fixed_all), outputs): i
+                for i, c in left.items()
+            }
+            while futures:
+                done, _ = wait(futures, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    i = futures.pop(fut)
+                    exc = fut.exception()
+                    if exc is not None and not isinstance(exc, BrokenProcessPool):
+                        raise RuntimeError(
+                            f"chunk {left[i].index} (points {_chunk_text(g, left[i])}) failed: "
+                            f"{type(exc).__name__}: {exc}"
+                        ) from exc
+                    result, elapsed, _ = fut.result()
+                    _record(sink, left.pop(i), result, elapsed, stats, bar)
+            break
+        except BrokenProcessPool:
+            if attempt == RESUBMISSIONS:
+                raise RuntimeError(
+                    f"the local worker processes died {attempt + 1} times; {len(left)} chunks "
+                    "were not computed (run again to resume from the store)"
+                ) from None
+            stats.resubmitted += len(left)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     stats.wall = time.perf_counter() - t_start
 
 

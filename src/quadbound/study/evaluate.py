@@ -87,9 +87,13 @@ GAIT_STATUS_MEANINGS = {
 
 
 def _gait_preflight() -> None:
-    """Import (and so load or compile) the solver and the energetics before a sweep starts."""
-    from ..energetics import energetics  # noqa: F401
-    from ..gait import _solver  # noqa: F401
+    """Load (or compile) the solver and the energetics before a sweep starts, by evaluating
+    the default point: local worker processes forked after this start with them loaded."""
+    from .parameters import DEFAULTS
+
+    points = {"r": np.array([DEFAULTS["r"]])}
+    fixed = {k: v for k, v in DEFAULTS.items() if k != "r"}
+    gait_evaluate_chunk(points, fixed, np.zeros(1, dtype=np.int64))
 
 
 def gait_evaluate_chunk(points, fixed, order):
