@@ -118,7 +118,8 @@ def _refine_peak(rec_t, rec_s, phase, kk, par, toes, i, f0, which):
 
 @njit(cache=True, error_model="numpy")
 def _last_at_or_before(t, count, te):
-    """np.searchsorted(t[:count], te, side="right") - 1 for sorted t: bisection (compiles faster)."""
+    """np.searchsorted(t[:count], te, side="right") - 1 for sorted t, by bisection (faster to
+    compile)."""
     lo, hi = 0, count
     while lo < hi:
         mid = (lo + hi) // 2

@@ -184,9 +184,7 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
             _flight_state(s, k * dt_rec - t0, tmp)
             for q in range(6, n):
                 tmp[q] = s[q]
-            if not _record(
-                k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
-            ):
+            if not _record(k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
                 return RECORD_FULL, 0.0, 0, False
             k += 1
     _flight_state(s, t_event, tmp)
@@ -214,11 +212,10 @@ def _rhs(s, out, row, n, par, contact, toe, passive, c0, s0, th0):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stage_state(s, h, n, K, st, out):
-    """out = s + h sum_q A[st, q] K[q].
+    """out = s + h sum_q A[st, q] K[q], with the state loop outermost.
 
-    Outer loop over the state, inner over the stages: with few stages a short constant inner
-    loop, compact code when n is not known at compile time (the other order unrolls the stages
-    around vectorised state loops and compiles slowly).
+    For a run-time n: a short constant inner loop over the stages, compact code (the other order
+    unrolls the stages around vectorised state loops and compiles slowly).
     """
     for i in range(n):
         acc = s[i]
@@ -227,6 +224,20 @@ def _stage_state(s, h, n, K, st, out):
             if a != 0.0:
                 acc += h * a * K[q, i]
         out[i] = acc
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _stage_state_by_stage(s, h, n, K, st, out):
+    """_stage_state with the stage loop outermost: faster when n is a compile-time constant
+    (LLVM unrolls it and vectorises across the state)."""
+    for i in range(n):
+        out[i] = s[i]
+    for q in range(st):
+        a = _A[st, q]
+        if a != 0.0:
+            ha = h * a
+            for i in range(n):
+                out[i] += ha * K[q, i]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -277,24 +288,41 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0):
-    """Coefficients F of the 7th-order continuous extension of the last step."""
+    """Coefficients F of the 7th-order continuous extension of the last step.
+
+    The passive copy (n = 6 known at compile time) loops over the stages outermost, which LLVM
+    unrolls and vectorises across the state; the general one over the state (see _stage_state).
+    """
     for st in range(N_STAGES + 1, 16):
-        _stage_state(s, h, n, K, st, ytmp)
+        if passive:
+            _stage_state_by_stage(s, h, n, K, st, ytmp)
+        else:
+            _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, s[TH])
-    for i in range(
-        n
-    ):  # state outermost: compact code for a run-time n (see _stage_state)
+    for i in range(n):
         dy = ynew[i] - s[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
         F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+        if passive:
+            for r in range(4):
+                F[3 + r, i] = 0.0
+        else:
+            for r in range(4):
+                acc = 0.0
+                for q in range(16):
+                    d = _D[r, q]
+                    if d != 0.0:
+                        acc += h * d * K[q, i]
+                F[3 + r, i] = acc
+    if passive:
         for r in range(4):
-            acc = 0.0
             for q in range(16):
                 d = _D[r, q]
                 if d != 0.0:
-                    acc += h * d * K[q, i]
-            F[3 + r, i] = acc
+                    hd = h * d
+                    for i in range(n):
+                        F[3 + r, i] += hd * K[q, i]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -378,9 +406,7 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _stance(
-    s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
-):
+def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """Integrate a stance phase to its first event.
 
     Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
@@ -491,9 +517,7 @@ def _stance_loop(
             # branch too, so pass the types of the general copy (non-literal n, False) to share
             # its compiled _rk_step and _error_norm
             m = np.int64(n)
-            c1, s1 = _rk_step(
-                s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0
-            )
+            c1, s1 = _rk_step(s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0)
             err = _error_norm(s, ynew, h, m, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
@@ -565,11 +589,7 @@ def _stance_loop(
         for k in range(8):
             g_old[k] = g_new[k]
         c0, s0 = c1, s1
-        factor = (
-            MAX_FACTOR
-            if err == 0.0
-            else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
-        )
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
         if rejected:
             factor = min(1.0, factor)
         h *= factor
@@ -618,9 +638,7 @@ def check_apex(s, par, gtd):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def run_stride(
-    s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases
-):
+def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """Advance s (apex state, n entries) by one stride in place.
 
     Returns (status, number of phases, last step size). ``info`` receives the stride time,
@@ -649,9 +667,7 @@ def run_stride(
     phases[0] = FLIGHT
     nph = 1
     rec_t, rec_s, rec_phase, rec_n = rec
-    if dt_rec > 0.0 and not _record(
-        t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
-    ):
+    if dt_rec > 0.0 and not _record(t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
         return RECORD_FULL, nph, h
     while True:
         if not (contact[0] or contact[1]):
@@ -670,9 +686,7 @@ def run_stride(
                     return RECORD_FULL, nph, h
                 return OK, nph, h
             for i in range(2):
-                if mask & (1 << i) and not _touch_down(
-                    s, par, gtd, i, legs, contact, toe, t, info
-                ):
+                if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
                     return TOUCHDOWN_EXTENDING, nph, h
         else:
             status, dt, h, steps = _stance(
@@ -802,9 +816,7 @@ def _no_record():
     )
 
 
-def stride_batch(
-    par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph
-):
+def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, status, phases, nph):
     """Map each apex state (rows of ``apex``: y, theta, xdot, thetadot) through one stride.
 
     C-contiguous float64 / int64 / int8 arrays as map_apex makes them; results in place.
@@ -830,9 +842,7 @@ def stride_batch(
     )
 
 
-def simulate_strides(
-    par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph
-):
+def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
     """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
 
     Returns (status, strides completed); per-stride results in rows of info, phases, nph.

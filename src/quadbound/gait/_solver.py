@@ -156,9 +156,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if _residual(par, targets, u, ws, r) != OK or not _jacobian(
-        par, targets, u, r, ws, jac
-    ):
+    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
         return START_FAILS, 0
     history[0] = _max_abs(r)
     for it in range(max_iterations):
@@ -168,9 +166,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
             minus_r[q] = -r[q]
         if abs(_solve3(jac, minus_r, lu, step)) < 1e-300:
             return SINGULAR, it
-        if not (
-            math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])
-        ):
+        if not (math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])):
             return SINGULAR, it
         alpha = 1.0
         accepted = False
@@ -273,9 +269,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws):
         for q in range(3):
             slope = (u[q] - prev[q]) / (w - w_prev) if w != w_prev else 0.0
             guess[q] = u[q] + slope * (w_next - w)
-        outcome, its = newton(
-            par, trial_targets, guess, tol, max_iterations, history, ws
-        )
+        outcome, its = newton(par, trial_targets, guess, tol, max_iterations, history, ws)
         if outcome == CONVERGED:
             _copy3(prev, u)
             w_prev = w
@@ -289,9 +283,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(
-    par, targets, guess, from_guess, tol, max_iterations, u_out, out, history
-):
+def solve_rows(par, targets, guess, from_guess, tol, max_iterations, u_out, out, history):
     """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
 
     ``from_guess``: each row by Newton from its row of ``guess`` alone. Otherwise in order, each
@@ -314,9 +306,7 @@ def solve_rows(
             done = False
             if have_previous:
                 _copy3(u, u_out[e - 1])
-                oc, its = newton(
-                    par[e], targets[e], u, tol, max_iterations, history, ws
-                )
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
@@ -385,6 +375,4 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
 def residual_jacobian(par, targets, u, r, jac):
     """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
     ws = _workspace()
-    return _residual(par, targets, u, ws, r) == OK and _jacobian(
-        par, targets, u, r, ws, jac
-    )
+    return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
