@@ -89,11 +89,7 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     out.mkdir(parents=True, exist_ok=True)
     clock = _Clock(progress)
     chosen = clock.step("gait", chosen_robot, design)
-    images = clock.step("figures", _figures, design, chosen, out)
-    if animate:
-        clock.step("animation", _animation, chosen, out / "gait.gif")
-        images.insert(-1, Image("gait.gif", "Animation of the chosen robot's gait",
-                                f"{STRIDES} strides of the passive gait in SI units."))  # fmt: skip
+    images = clock.step("figures", _figures, design, chosen, out, animate)
     comparison = clock.step("comparison", compare_with_table4, design, chosen)
     timings = {"design": dict(design.timings), "report": clock.timings}
     page = clock.step("html", _html, design, chosen, images, comparison, timings, out)
@@ -164,47 +160,99 @@ def chosen_robot(design) -> Chosen:
 # --- figures --------------------------------------------------------------------------------------
 
 
-def _figures(design, chosen: Chosen, out: Path) -> list[Image]:
+def _fig12_caption(design, chosen: Chosen) -> str:
+    s = design.optimum
+    if figs.has_fig12(chosen.demand):
+        return (
+            "Fig. 12: the optimum gait's load curves over the Froude number (upper: varying L at "
+            f"the optimum's M = {s.mass_ratio:.4g}; lower: varying M at its L = "
+            f"{s.length_ratio:.4g}), the optimum's load point starred."
+        )
+    return "The optimum's load point under the universal motor line, eq. (46)."
+
+
+def _drive_maps(design, chosen: Chosen):
+    return list(figs.drive_maps(design, chosen.load))
+
+
+def _trajectory(design, chosen: Chosen):
     from .trajectory import plot_trajectory
 
-    s = design.optimum
-    fig15, fig16 = figs.drive_maps(design, chosen.load)
-    fig12_kind = (
-        "Fig. 12: the optimum gait's load curves over the Froude number (upper: varying L at "
-        f"the optimum's M = {s.mass_ratio:.4g}; lower: varying M at its L = "
-        f"{s.length_ratio:.4g}), the optimum's load point starred."
-        if figs.has_fig12(chosen.demand)
-        else "The optimum's load point under the universal motor line, eq. (46)."
-    )
-    items = [
-        ("pi_map.png", figs.index_map(design), "Performance index map (Fig. 17)",
-         "Cost of locomotion, the best drive's payload and the P.I. of eq. (56) over the shape "
-         "grid; the red star is the optimum. Hatched: no feasible design."),
-        ("energetics.png", figs.energetics_maps(design), "Energetics over the shape grid",
-         "Mechanical (leg friction), ground and overall cost of locomotion; white stars: the "
-         "minimum over p for each r, hollow star: the global minimum, red star: the design's "
-         "optimum."),
-        ("motor_load.png", figs.motor_load_figure(design, chosen.load, chosen.demand),
-         "Motor load (Fig. 12)", fig12_kind),
-        ("fig15_mass_ratio.png", fig15, "Mass ratio over motor size and reduction (Fig. 15)",
-         "At the optimum shape's hip demand; the star is the chosen drive."),
-        ("fig16_payload.png", fig16, "Payload over motor size and reduction (Fig. 16)",
-         "At the optimum shape's hip demand; the star is the chosen drive."),
-        ("pareto.png", figs.pareto_figure(design), "Pareto front: payload against cost",
-         "Every feasible shape with its best drive (grey); the non-dominated front (blue); "
-         "the optimum (red star)."),
-        ("sensitivity.png", figs.sensitivity_figure(design), "Sensitivity to weights and density",
-         "Left: the optimum's r and p as the cost weight w_e varies at the same total weight "
-         "(dotted: the design's w_e). Right: the optimum's payload and leg length as the body "
-         "density rho varies (dotted: the design's rho)."),
-        ("trajectory.png", plot_trajectory(chosen.trajectory, chosen.robot),
-         "Trajectory of the chosen robot", f"{STRIDES} strides of its passive gait, SI units."),
-    ]  # fmt: skip
-    images = []
-    for name, fig, title, caption in items:
-        figs.save(fig, out / name, dpi=100)
-        images.append(Image(name, title, caption))
-    return images
+    return plot_trajectory(chosen.trajectory, chosen.robot)
+
+
+# (files, figure builder, title, caption): each builder returns one figure per file; the
+# caption is a string or a function of (design, chosen)
+FIGURES = (
+    (("pi_map.png",), lambda d, c: figs.index_map(d), "Performance index map (Fig. 17)",
+     "Cost of locomotion, the best drive's payload and the P.I. of eq. (56) over the shape "
+     "grid; the red star is the optimum. Hatched: no feasible design."),
+    (("energetics.png",), lambda d, c: figs.energetics_maps(d), "Energetics over the shape grid",
+     "Mechanical (leg friction), ground and overall cost of locomotion; white stars: the "
+     "minimum over p for each r, hollow star: the global minimum, red star: the design's "
+     "optimum."),
+    (("motor_load.png",), lambda d, c: figs.motor_load_figure(d, c.load, c.demand),
+     "Motor load (Fig. 12)", _fig12_caption),
+    (("fig15_mass_ratio.png", "fig16_payload.png"), _drive_maps,
+     ("Mass ratio over motor size and reduction (Fig. 15)",
+      "Payload over motor size and reduction (Fig. 16)"),
+     "At the optimum shape's hip demand; the star is the chosen drive."),
+    (("pareto.png",), lambda d, c: figs.pareto_figure(d), "Pareto front: payload against cost",
+     "Every feasible shape with its best drive (grey); the non-dominated front (blue); "
+     "the optimum (red star)."),
+    (("sensitivity.png",), lambda d, c: figs.sensitivity_figure(d),
+     "Sensitivity to weights and density",
+     "Left: the optimum's r and p as the cost weight w_e varies at the same total weight "
+     "(dotted: the design's w_e). Right: the optimum's payload and leg length as the body "
+     "density rho varies (dotted: the design's rho)."),
+    (("gait.gif",), None, "Animation of the chosen robot's gait",
+     f"{STRIDES} strides of the passive gait in SI units."),
+    (("trajectory.png",), _trajectory, "Trajectory of the chosen robot",
+     f"{STRIDES} strides of its passive gait, SI units."),
+)  # fmt: skip
+_JOB: tuple = ()  # (design, chosen, out) for the forked figure processes
+
+
+def _draw(k: int) -> list[Image]:
+    """Draw and save the figures of FIGURES[k] (or the animation); their Image entries."""
+    design, chosen, out = _JOB
+    names, build, title, caption = FIGURES[k]
+    if build is None:
+        _animation(chosen, out / names[0])
+        fig_list = [None]
+    else:
+        fig_list = build(design, chosen)
+        for name, fig in zip(names, fig_list if isinstance(fig_list, list) else [fig_list],
+                             strict=True):  # fmt: skip
+            figs.save(fig, out / name, dpi=100)
+    titles = title if isinstance(title, tuple) else (title,) * len(names)
+    text = caption(design, chosen) if callable(caption) else caption
+    return [Image(n, t, text) for n, t in zip(names, titles, strict=True)]
+
+
+def _figures(design, chosen: Chosen, out: Path, animate: bool) -> list[Image]:
+    """Every figure of the report, drawn on two forked processes where the platform forks
+    (they are independent; matplotlib's rendering dominates the report's time)."""
+    global _JOB
+    tasks = [k for k, f in enumerate(FIGURES) if animate or f[1] is not None]
+    _JOB = (design, chosen, out)
+    try:
+        if _can_fork():
+            import multiprocessing as mp
+
+            with mp.get_context("fork").Pool(2) as pool:
+                drawn = pool.map(_draw, tasks, chunksize=1)
+        else:
+            drawn = [_draw(k) for k in tasks]
+    finally:
+        _JOB = ()
+    return [image for images in drawn for image in images]
+
+
+def _can_fork() -> bool:
+    from ..study._engine import _can_fork as can_fork
+
+    return can_fork()
 
 
 def _animation(chosen: Chosen, path: Path) -> None:
