@@ -90,3 +90,40 @@ def test_status_meanings_match_the_solver():
         if code != _solver.CONVERGED:
             assert meanings[code] == f"no gait: {message}"
     assert 0 not in meanings and all(code > 0 for code in meanings)
+
+
+def test_off_family_flags_jumps_and_crossed_legs():
+    from quadbound.study.evaluate import FAMILY_JUMP, _off_family
+
+    ok = _solver.CONVERGED
+    u = np.array(
+        [
+            [0, 0.30, 0.32],
+            [0, 0.31, 0.33],
+            [0, 0.31 + 2 * FAMILY_JUMP, 0.33],
+            [0, 0.9, 0.3],
+            [0, -0.8, 1.0],
+        ]
+    )
+    outcome = np.full(5, ok)
+    assert _off_family(u, outcome, 0, ok) == 2  # the jump
+    assert _off_family(u, outcome, 2, ok) == 4  # crossed (no jump from 2 to 3)
+    outcome[2] = ok + 1  # a failed point is never compared
+    assert _off_family(u[:4], outcome[:4], 0, ok) is None
+
+
+def test_the_sweep_keeps_off_crossed_leg_solutions():
+    """Fig. 9's stripe: at j = 1.24375 the cold start reaches only a crossed-leg solution
+    (back toe behind the hip) for pitch rate 2. Alone, the point is reported as another family
+    (status 9); in a sweep, continuation from its neighbours finds the family's own solution
+    there, and no solved point has a crossed leg."""
+    j, w = 1.24375, 2.0
+    fp = quadbound.find_gait(quadbound.Shape(20.0, 0.6, j), 1.2, 1.5, w)
+    assert fp.ok and fp.crossed
+    fixed = {"r": 20.0, "p": 0.6}
+    alone = sweep({"j": [j], "pitch_rate": [w]}, fixed, workers=1, progress=False)
+    assert int(alone.status.squeeze()) == 9 and np.isnan(alone.gamma_back.squeeze())
+    ds = sweep({"j": [1.225, j, 1.2625], "pitch_rate": "1.6:2:5"}, fixed, workers=1, progress=False)
+    solved = ds.status.values == 0
+    assert solved.all()
+    assert (ds.gamma_back.values > 0).all() and (ds.gamma_front.values > 0).all()

@@ -58,6 +58,7 @@ class ChunkEvaluator(Protocol):
 
 GAIT_STATUS_ENERGETICS = 7
 GAIT_STATUS_STRIDE = 8
+GAIT_STATUS_CROSSED = 9
 _ENERGETICS_OUTPUTS = (
     "mechanical_loss",
     "ground_loss",
@@ -83,6 +84,8 @@ GAIT_STATUS_MEANINGS = {
     GAIT_STATUS_ENERGETICS: "gait found, but its energetics failed (the loss stride or the "
     "sampled stride): gait outputs kept, loss, cost and hip outputs NaN",
     GAIT_STATUS_STRIDE: "the solver converged but the stride at its solution failed",
+    GAIT_STATUS_CROSSED: "no gait on the pronk-connected family: the cold start converged to a "
+    "crossed-leg solution (a toe behind its hip at touchdown), another family",
 }
 
 
@@ -94,6 +97,42 @@ def _gait_preflight() -> None:
     points = {"r": np.array([DEFAULTS["r"]])}
     fixed = {k: v for k, v in DEFAULTS.items() if k != "r"}
     gait_evaluate_chunk(points, fixed, np.zeros(1, dtype=np.int64))
+
+
+FAMILY_JUMP = 0.3  # rad: a larger change of (theta, gamma_b, gamma_f) between neighbours
+
+
+def _off_family(u: np.ndarray, outcome: np.ndarray, start: int, converged: int) -> int | None:
+    """The first path index after ``start`` whose solution jumped from its predecessor's or has
+    a crossed leg (a touchdown angle < 0: a toe behind its hip)."""
+    ok = outcome[start:] == converged
+    crossed = ok & ((u[start:, 1] < 0) | (u[start:, 2] < 0))
+    step = np.max(np.abs(np.diff(u[start:], axis=0)), axis=1)
+    jumped = ok[1:] & ok[:-1] & (step > FAMILY_JUMP)
+    flagged = np.flatnonzero(jumped | crossed[1:])
+    return None if flagged.size == 0 else start + 1 + int(flagged[0])
+
+
+def _solve_one_family(solver, par, targets, tol, max_iterations, u_out, outcome, iterations):
+    """``solve_path`` along the chunk, kept on the pronk-connected, uncrossed family.
+
+    Continuation seeds Newton with the neighbour's solution; near another family's basin
+    Newton can converge there (Fig. 9 had a stripe of crossed-leg solutions, back touchdown
+    angle ~ -1 rad). Grid neighbours on one family differ by far less than FAMILY_JUMP, so a
+    larger jump, or a crossed leg, restarts the path at that point from the cold start (the
+    pronk, then continuation in pitch rate) and continues from there; each restart is further
+    along, so this ends. A cold start that still ends crossed is not this family: status
+    GAIT_STATUS_CROSSED."""
+    solver.solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations)
+    start = 0
+    while (e := _off_family(u_out, outcome, start, solver.CONVERGED)) is not None:
+        solver.solve_path(
+            par[e:], targets[e:], tol, max_iterations, u_out[e:], outcome[e:], iterations[e:]
+        )
+        start = e
+    crossed = (outcome == solver.CONVERGED) & ((u_out[:, 1] < 0) | (u_out[:, 2] < 0))
+    outcome[crossed] = GAIT_STATUS_CROSSED
+    u_out[crossed] = math.nan
 
 
 def gait_evaluate_chunk(points, fixed, order):
@@ -112,7 +151,8 @@ def gait_evaluate_chunk(points, fixed, order):
     ``quadbound.energetics`` (defaults: minimum-jerk swing, ground "auto") gives the losses.
     Status: 0 ok; the solver's outcome codes 1-6 where no gait was found (all outputs NaN);
     7 where the energetics failed (gait outputs kept, the others NaN); 8 where the stride at
-    the solution failed.
+    the solution failed; 9 where only a crossed-leg solution was found (see
+    :func:`_solve_one_family`: the sweep keeps to the pronk-connected, uncrossed family).
     """
     import warnings
 
@@ -136,7 +176,7 @@ def gait_evaluate_chunk(points, fixed, order):
     u_out = np.empty((n, 3))
     outcome = np.empty(n, dtype=np.int64)
     iterations = np.empty(n, dtype=np.int64)
-    _solver.solve_path(par, targets, TOLERANCE, MAX_ITERATIONS, u_out, outcome, iterations)
+    _solve_one_family(_solver, par, targets, TOLERANCE, MAX_ITERATIONS, u_out, outcome, iterations)
 
     out = {name: np.full(n, np.nan) for name in OUTPUTS}
     status = np.zeros(n, dtype=np.int32)
