@@ -196,17 +196,22 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _rhs(s, out, row, n, par, contact, toe, passive, c0, s0, th0):
+def _rhs(s, out, row, n, par, contact, toe, c0, s0, th0):
     """Derivative of state s into out[row] (rows of 2-d buffers avoid creating array views).
 
     Returns cos and sin of the pitch angle of s (from those of th0 nearby).
     """
     c, sn = _trig(c0, s0, th0, s[TH])
-    if passive:
-        passive_rhs(s, out, row, par, contact, toe, c, sn)
-    else:
-        # np.int64(): non-literal row and size, so that one compiled stance_rhs serves all calls
-        stance_rhs(s, out, np.int64(row), np.int64(n), par, contact, toe)
+    # np.int64(): non-literal row and size, so that one compiled stance_rhs serves all calls
+    stance_rhs(s, out, np.int64(row), np.int64(n), par, contact, toe)
+    return c, sn
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _passive_rhs(s, out, row, par, contact, toe, c0, s0, th0):
+    """_rhs of the passive model (body state only)."""
+    c, sn = _trig(c0, s0, th0, s[TH])
+    passive_rhs(s, out, row, par, contact, toe, c, sn)
     return c, sn
 
 
@@ -241,7 +246,7 @@ def _stage_state_by_stage(s, h, n, K, st, out):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
+def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0):
     """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12].
 
     c0, s0 are cos and sin of the pitch at the step's start; returns those of ynew.
@@ -251,7 +256,7 @@ def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
         K[0, i] = f[0, i]
     for st in range(1, N_STAGES):
         _stage_state(s, h, n, K, st, ytmp)
-        _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, th0)
+        _rhs(ytmp, K, st, n, par, contact, toe, c0, s0, th0)
     for i in range(n):
         acc = s[i]
         for q in range(N_STAGES):
@@ -259,7 +264,7 @@ def _rk_step(s, f, h, n, par, contact, toe, passive, K, ynew, ytmp, c0, s0):
             if b != 0.0:
                 acc += h * b * K[q, i]
         ynew[i] = acc
-    return _rhs(ynew, K, N_STAGES, n, par, contact, toe, passive, c0, s0, th0)
+    return _rhs(ynew, K, N_STAGES, n, par, contact, toe, c0, s0, th0)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -287,42 +292,50 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0):
+def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
     """Coefficients F of the 7th-order continuous extension of the last step.
 
-    The passive copy (n = 6 known at compile time) loops over the stages outermost, which LLVM
-    unrolls and vectorises across the state; the general one over the state (see _stage_state).
+    Loops over the state outermost (compact code for a run-time n, see _stage_state).
     """
     for st in range(N_STAGES + 1, 16):
-        if passive:
-            _stage_state_by_stage(s, h, n, K, st, ytmp)
-        else:
-            _stage_state(s, h, n, K, st, ytmp)
-        _rhs(ytmp, K, st, n, par, contact, toe, passive, c0, s0, s[TH])
+        _stage_state(s, h, n, K, st, ytmp)
+        _rhs(ytmp, K, st, n, par, contact, toe, c0, s0, s[TH])
     for i in range(n):
         dy = ynew[i] - s[i]
         F[0, i] = dy
         F[1, i] = h * K[0, i] - dy
         F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
-        if passive:
-            for r in range(4):
-                F[3 + r, i] = 0.0
-        else:
-            for r in range(4):
-                acc = 0.0
-                for q in range(16):
-                    d = _D[r, q]
-                    if d != 0.0:
-                        acc += h * d * K[q, i]
-                F[3 + r, i] = acc
-    if passive:
         for r in range(4):
+            acc = 0.0
             for q in range(16):
                 d = _D[r, q]
                 if d != 0.0:
-                    hd = h * d
-                    for i in range(n):
-                        F[3 + r, i] += hd * K[q, i]
+                    acc += h * d * K[q, i]
+            F[3 + r, i] = acc
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0):
+    """_dense of the passive model: n = 6 is known at compile time, so the stages are looped
+    over outermost, which LLVM unrolls and vectorises across the state."""
+    n = N_BODY
+    for st in range(N_STAGES + 1, 16):
+        _stage_state_by_stage(s, h, n, K, st, ytmp)
+        _passive_rhs(ytmp, K, st, par, contact, toe, c0, s0, s[TH])
+    for i in range(n):
+        dy = ynew[i] - s[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+        for r in range(4):
+            F[3 + r, i] = 0.0
+    for r in range(4):
+        for q in range(16):
+            d = _D[r, q]
+            if d != 0.0:
+                hd = h * d
+                for i in range(n):
+                    F[3 + r, i] += hd * K[q, i]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -336,11 +349,11 @@ def _interpolate(s, F, x, n, out):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _event_values(s, par, ctd, legs, toe, g, c, sn, passive):
+def _event_values(s, par, ctd, legs, toe, g, c, sn):
     """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply.
 
     All are falling crossings: touchdown (hip height down to cos(gamma_td)), hip at the ground,
-    liftoff (axial force down to zero: l = 1 in the passive model), leg collapsed to zero.
+    liftoff (axial force down to zero), leg collapsed to zero.
     ``c, sn`` are cos and sin of the pitch angle of s.
     """
     p = par[P_P]
@@ -349,12 +362,7 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn, passive):
         g[4 * i + EV_HIP_GROUND] = hip
         g[4 * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
         if legs[i] == IN_STANCE:
-            if passive:
-                dx = s[X] + side(i) * p * c - toe[i]
-                l = math.sqrt(dx * dx + hip * hip)
-                force = par[P_R] * (1.0 - l)
-            else:
-                _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
+            _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
             g[4 * i + EV_LIFTOFF] = force
             g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
         else:
@@ -363,12 +371,26 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn, passive):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
-    """Root in (0, 1] of event k on the dense output of the step (Illinois regula falsi).
+def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
+    """_event_values of the passive model (liftoff where the leg is back at l = 1)."""
+    p = par[P_P]
+    for i in range(2):
+        hip = s[Y] + side(i) * p * sn
+        g[4 * i + EV_HIP_GROUND] = hip
+        g[4 * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
+        if legs[i] == IN_STANCE:
+            dx = s[X] + side(i) * p * c - toe[i]
+            l = math.sqrt(dx * dx + hip * hip)
+            g[4 * i + EV_LIFTOFF] = par[P_R] * (1.0 - l)
+            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
+        else:
+            g[4 * i + EV_LIFTOFF] = 1.0
+            g[4 * i + EV_COLLAPSE] = 1.0
 
-    The passive model's events depend on positions only, so only those are interpolated.
-    """
-    m = 3 if passive else n
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
+    """Root in (0, 1] of event k on the dense output of the step (Illinois regula falsi)."""
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
     side_kept = 0
     x_last = -1.0
@@ -377,17 +399,41 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp, passive):
         if abs(x - x_last) <= 1e-15:
             break  # converged to rounding: the event time is known to ~1e-15 of a step
         x_last = x
-        _interpolate(s, F, x, m, ytmp)
-        _event_values(
-            ytmp,
-            par,
-            ctd,
-            legs,
-            toe,
-            gtmp,
-            math.cos(ytmp[TH]),
-            math.sin(ytmp[TH]),
-            passive,
+        _interpolate(s, F, x, n, ytmp)
+        _event_values(ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH]))
+        g = gtmp[k]
+        if g > 0.0:
+            xa, ga = x, g
+            if side_kept == 1:
+                gb *= 0.5
+            side_kept = 1
+        else:
+            xb, gb = x, g
+            if side_kept == -1:
+                ga *= 0.5
+            side_kept = -1
+        if g == 0.0:
+            break
+    return xb
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
+    """_locate of the passive model (the same iteration: a separate copy, so that the passive
+    stride compiles none of the general code). Its events depend on positions only, so only
+    those are interpolated.
+    """
+    xa, xb, ga, gb = 0.0, 1.0, g0, g1
+    side_kept = 0
+    x_last = -1.0
+    for _ in range(ROOT_ITERATIONS):
+        x = (xa * gb - xb * ga) / (gb - ga)
+        if abs(x - x_last) <= 1e-15:
+            break  # converged to rounding: the event time is known to ~1e-15 of a step
+        x_last = x
+        _interpolate(s, F, x, 3, ytmp)
+        _passive_event_values(
+            ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH])
         )
         g = gtmp[k]
         if g > 0.0:
@@ -410,67 +456,21 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     """Integrate a stance phase to its first event.
 
     Returns (status, elapsed time, next step size, accepted steps); ``ev[k]`` is set to 1 for
-    the event kinds that fired (k = 4 * leg + kind). The passive model takes a specialised copy
-    of the loop: with ``passive`` a compile-time constant its branches fold away.
+    the event kinds that fired (k = 4 * leg + kind). The passive model (body state only, no
+    losses or actuation) takes its own specialised loop.
     """
     if n == N_BODY and is_passive(par):
-        return _stance_loop(
-            s,
-            N_BODY,
-            par,
-            ctd,
-            legs,
-            contact,
-            toe,
-            h,
-            rtol,
-            atol,
-            t0,
-            dt_rec,
-            rec,
-            work,
-            ev,
-            True,
+        return _passive_stance(
+            s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
         )
     return _stance_loop(
-        s,
-        n,
-        par,
-        ctd,
-        legs,
-        contact,
-        toe,
-        h,
-        rtol,
-        atol,
-        t0,
-        dt_rec,
-        rec,
-        work,
-        ev,
-        False,
+        s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
     )
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _stance_loop(
-    s,
-    n,
-    par,
-    ctd,
-    legs,
-    contact,
-    toe,
-    h,
-    rtol,
-    atol,
-    t0,
-    dt_rec,
-    rec,
-    work,
-    ev,
-    passive,
-):
+def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+    """The stance integration of the general model (any n, losses, actuation)."""
     rec_t, rec_s, rec_phase, rec_n = rec
     K = work[0:16]
     F = work[16:23]
@@ -482,10 +482,10 @@ def _stance_loop(
     gtmp = work[28]
     phase = contact[0] + 2 * contact[1]
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
-    _rhs(s, f, 0, n, par, contact, toe, passive, c0, s0, s[TH])
+    _rhs(s, f, 0, n, par, contact, toe, c0, s0, s[TH])
     for k in range(8):
         ev[k] = 0
-    _event_values(s, par, ctd, legs, toe, g_old, c0, s0, passive)
+    _event_values(s, par, ctd, legs, toe, g_old, c0, s0)
     # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
     # loaded, or a short compression could hide inside the step; shrink it until it does
     fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
@@ -495,37 +495,15 @@ def _stance_loop(
     while True:
         if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
             return TIMEOUT, t, h, steps
-        if passive:
-            err, c1, s1 = passive_step(
-                s,
-                f,
-                h,
-                par,
-                contact[0],
-                contact[1],
-                toe[0],
-                toe[1],
-                c0,
-                s0,
-                K,
-                ynew,
-                rtol,
-                atol,
-            )
-        else:
-            # only reached with passive False; the passive copy of the loop types this dead
-            # branch too, so pass the types of the general copy (non-literal n, False) to share
-            # its compiled _rk_step and _error_norm
-            m = np.int64(n)
-            c1, s1 = _rk_step(s, f, h, m, par, contact, toe, False, K, ynew, ytmp, c0, s0)
-            err = _error_norm(s, ynew, h, m, K, rtol, atol)
+        c1, s1 = _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0)
+        err = _error_norm(s, ynew, h, n, K, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
             rejected = True
             if h < 1e-14:
                 return STEP_TOO_SMALL, t, h, steps
             continue
-        _event_values(ynew, par, ctd, legs, toe, g_new, c1, s1, passive)
+        _event_values(ynew, par, ctd, legs, toe, g_new, c1, s1)
         if fresh:
             if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
                 g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
@@ -542,25 +520,11 @@ def _stance_loop(
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec > 0.0:
-            _dense(s, ynew, h, n, par, contact, toe, passive, K, F, ytmp, c0, s0)
+            _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0)
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
-                    x = _locate(
-                        k,
-                        g_old[k],
-                        g_new[k],
-                        s,
-                        F,
-                        n,
-                        par,
-                        ctd,
-                        legs,
-                        toe,
-                        ytmp,
-                        gtmp,
-                        passive,
-                    )
+                    x = _locate(k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
@@ -584,6 +548,118 @@ def _stance_loop(
             return OK, t + x_end * h, h, steps
         t += h
         for i in range(n):
+            s[i] = ynew[i]
+            f[0, i] = K[N_STAGES, i]
+        for k in range(8):
+            g_old[k] = g_new[k]
+        c0, s0 = c1, s1
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
+        if rejected:
+            factor = min(1.0, factor)
+        h *= factor
+        rejected = False
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+    """The stance integration of the passive model: the same loop as _stance_loop with the
+    unrolled passive step (n = 6). A separate function, not a literal-flag copy of one: numba
+    types both branches of a constant flag, so the passive stride would compile the general
+    step too.
+    """
+    rec_t, rec_s, rec_phase, rec_n = rec
+    K = work[0:16]
+    F = work[16:23]
+    ynew = work[23]
+    ytmp = work[24]
+    f = work[25:26]
+    g_old = work[26]
+    g_new = work[27]
+    gtmp = work[28]
+    phase = contact[0] + 2 * contact[1]
+    c0, s0 = math.cos(s[TH]), math.sin(s[TH])
+    _passive_rhs(s, f, 0, par, contact, toe, c0, s0, s[TH])
+    for k in range(8):
+        ev[k] = 0
+    _passive_event_values(s, par, ctd, legs, toe, g_old, c0, s0)
+    # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
+    # loaded, or a short compression could hide inside the step; shrink it until it does
+    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
+    t = 0.0
+    steps = 0
+    rejected = False
+    while True:
+        if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
+            return TIMEOUT, t, h, steps
+        err, c1, s1 = passive_step(
+            s,
+            f,
+            h,
+            par,
+            contact[0],
+            contact[1],
+            toe[0],
+            toe[1],
+            c0,
+            s0,
+            K,
+            ynew,
+            rtol,
+            atol,
+        )
+        if err >= 1.0:
+            h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
+            rejected = True
+            if h < 1e-14:
+                return STEP_TOO_SMALL, t, h, steps
+            continue
+        _passive_event_values(ynew, par, ctd, legs, toe, g_new, c1, s1)
+        if fresh:
+            if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
+                g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
+            ):
+                h *= 0.25
+                if h < 1e-12:
+                    return TOUCHDOWN_EXTENDING, t, h, steps
+                continue
+            fresh = False
+        steps += 1
+        crossed = False
+        for k in range(8):
+            if g_old[k] > 0.0 and g_new[k] <= 0.0:
+                crossed = True
+        x_end = 1.0
+        if crossed or dt_rec > 0.0:
+            _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0)
+        if crossed:
+            for k in range(8):
+                if g_old[k] > 0.0 and g_new[k] <= 0.0:
+                    x = _passive_locate(
+                        k, g_old[k], g_new[k], s, F, par, ctd, legs, toe, ytmp, gtmp
+                    )
+                    g_new[k] = x  # reuse as the located root
+                else:
+                    g_new[k] = 2.0
+            x_end = 2.0
+            for k in range(8):
+                x_end = min(x_end, g_new[k])
+            for k in range(8):
+                if g_new[k] <= x_end + SIMULTANEOUS / h:
+                    ev[k] = 1
+        if dt_rec > 0.0:
+            q = math.floor((t0 + t) / dt_rec) + 1
+            while q * dt_rec - t0 < t + x_end * h:
+                _interpolate(s, F, (q * dt_rec - t0 - t) / h, N_BODY, ytmp)
+                if not _record(q * dt_rec, ytmp, phase, rec_t, rec_s, rec_phase, rec_n):
+                    return RECORD_FULL, t, h, steps
+                q += 1
+        if crossed:
+            _interpolate(s, F, x_end, N_BODY, ytmp)
+            for i in range(N_BODY):
+                s[i] = ytmp[i]
+            return OK, t + x_end * h, h, steps
+        t += h
+        for i in range(N_BODY):
             s[i] = ynew[i]
             f[0, i] = K[N_STAGES, i]
         for k in range(8):
@@ -638,23 +714,16 @@ def check_apex(s, par, gtd):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
-    """Advance s (apex state, n entries) by one stride in place.
-
-    Returns (status, number of phases, last step size). ``info`` receives the stride time,
-    distance and event data (layout I_*); ``phases`` the phase sequence. With dt_rec > 0 the
-    trajectory is sampled every dt_rec into ``rec`` = (times, states, phases, count).
-    """
+def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
+    """Start a stride at apex s: reset the legs and results; (status, number of phases)."""
     for q in range(N_INFO):
         info[q] = math.nan
     info[I_STEPS] = 0.0
-    nph = 0
     status = check_apex(s, par, gtd)
     if status != OK:
-        return status, nph, h
+        return status, 0
     legs = iwork[0:2]
     contact = iwork[2:4]
-    ev = iwork[4:12]
     toe = work[29, 0:2]
     ctd = work[29, 2:4]
     for i in range(2):
@@ -662,41 +731,93 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
         contact[i] = 0
         toe[i] = 0.0
         ctd[i] = math.cos(gtd[i])
-    x_start = s[X]
-    t = 0.0
     phases[0] = FLIGHT
-    nph = 1
     rec_t, rec_s, rec_phase, rec_n = rec
     if dt_rec > 0.0 and not _record(t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
-        return RECORD_FULL, nph, h
+        return RECORD_FULL, 1
+    return OK, 1
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
+    """A flight phase from time t of the stride: (status, time after it, apex reached)."""
+    legs = iwork[0:2]
+    contact = iwork[2:4]
+    toe = work[29, 0:2]
+    status, dt, mask, is_apex = _flight(
+        s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+    )
+    t += dt
+    if status != OK:
+        return status, t, False
+    if is_apex:
+        info[I_TIME] = t
+        info[I_DIST] = s[X] - x_start
+        rec_t, rec_s, rec_phase, rec_n = rec
+        if dt_rec > 0.0 and not _record(
+            t0 + t, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
+        ):
+            return RECORD_FULL, t, False
+        return OK, t, True
+    for i in range(2):
+        if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
+            return TOUCHDOWN_EXTENDING, t, False
+    return OK, t, False
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _end_stance(s, par, gtd, t, work, iwork, info):
+    """Apply the events that ended a stance phase at time t (``ev`` in iwork); status."""
+    legs = iwork[0:2]
+    contact = iwork[2:4]
+    ev = iwork[4:12]
+    toe = work[29, 0:2]
+    for i in range(2):
+        if ev[4 * i + EV_HIP_GROUND]:
+            return HIP_GROUND
+        if ev[4 * i + EV_COLLAPSE]:
+            return LEG_COLLAPSED
+    for i in range(2):
+        if ev[4 * i + EV_LIFTOFF]:
+            _lift_off(s, par, i, legs, contact, toe, t, info)
+    for i in range(2):
+        if ev[4 * i + EV_TOUCHDOWN] and not _touch_down(
+            s, par, gtd, i, legs, contact, toe, t, info
+        ):
+            return TOUCHDOWN_EXTENDING
+    return OK
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
+    """Advance s (apex state, n entries) by one stride in place.
+
+    Returns (status, number of phases, last step size). ``info`` receives the stride time,
+    distance and event data (layout I_*); ``phases`` the phase sequence. With dt_rec > 0 the
+    trajectory is sampled every dt_rec into ``rec`` = (times, states, phases, count).
+    """
+    status, nph = _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases)
+    if status != OK:
+        return status, nph, h
+    contact = iwork[2:4]
+    x_start = s[X]
+    t = 0.0
     while True:
         if not (contact[0] or contact[1]):
-            status, dt, mask, is_apex = _flight(
-                s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+            status, t, is_apex = _fly(
+                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info
             )
-            t += dt
-            if status != OK:
+            if status != OK or is_apex:
                 return status, nph, h
-            if is_apex:
-                info[I_TIME] = t
-                info[I_DIST] = s[X] - x_start
-                if dt_rec > 0.0 and not _record(
-                    t0 + t, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n
-                ):
-                    return RECORD_FULL, nph, h
-                return OK, nph, h
-            for i in range(2):
-                if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
-                    return TOUCHDOWN_EXTENDING, nph, h
         else:
             status, dt, h, steps = _stance(
                 s,
                 n,
                 par,
-                ctd,
-                legs,
+                work[29, 2:4],
+                iwork[0:2],
                 contact,
-                toe,
+                work[29, 0:2],
                 h,
                 rtol,
                 atol,
@@ -704,25 +825,63 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
                 dt_rec,
                 rec,
                 work,
-                ev,
+                iwork[4:12],
             )
             t += dt
             info[I_STEPS] += steps
+            if status == OK:
+                status = _end_stance(s, par, gtd, t, work, iwork, info)
             if status != OK:
                 return status, nph, h
-            for i in range(2):
-                if ev[4 * i + EV_HIP_GROUND]:
-                    return HIP_GROUND, nph, h
-                if ev[4 * i + EV_COLLAPSE]:
-                    return LEG_COLLAPSED, nph, h
-            for i in range(2):
-                if ev[4 * i + EV_LIFTOFF]:
-                    _lift_off(s, par, i, legs, contact, toe, t, info)
-            for i in range(2):
-                if ev[4 * i + EV_TOUCHDOWN] and not _touch_down(
-                    s, par, gtd, i, legs, contact, toe, t, info
-                ):
-                    return TOUCHDOWN_EXTENDING, nph, h
+        if nph >= MAX_PHASES:
+            return TOO_MANY_PHASES, nph, h
+        phases[nph] = contact[0] + 2 * contact[1]
+        nph += 1
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
+    """run_stride for the passive model (body state only, ``par`` without losses or actuation):
+    the same stride, with none of the general model's stance code in its compiled call tree
+    (the solver's stride; each compiled caller of the kernel compiles all of its callees).
+    """
+    status, nph = _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases)
+    if status != OK:
+        return status, nph, h
+    contact = iwork[2:4]
+    x_start = s[X]
+    t = 0.0
+    n = np.int64(N_BODY)  # non-literal: the same compiled _fly as run_stride's
+    while True:
+        if not (contact[0] or contact[1]):
+            status, t, is_apex = _fly(
+                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info
+            )
+            if status != OK or is_apex:
+                return status, nph, h
+        else:
+            status, dt, h, steps = _passive_stance(
+                s,
+                par,
+                work[29, 2:4],
+                iwork[0:2],
+                contact,
+                work[29, 0:2],
+                h,
+                rtol,
+                atol,
+                t0 + t,
+                dt_rec,
+                rec,
+                work,
+                iwork[4:12],
+            )
+            t += dt
+            info[I_STEPS] += steps
+            if status == OK:
+                status = _end_stance(s, par, gtd, t, work, iwork, info)
+            if status != OK:
+                return status, nph, h
         if nph >= MAX_PHASES:
             return TOO_MANY_PHASES, nph, h
         phases[nph] = contact[0] + 2 * contact[1]

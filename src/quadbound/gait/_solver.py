@@ -15,9 +15,9 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.dynamics import N_BODY, N_FULL, TH, THD, XD, Y
+from ..model.dynamics import N_FULL, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
-from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_stride
+from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
 
 # solver outcomes (messages in fixedpoint.py)
 CONVERGED = 0
@@ -105,9 +105,9 @@ def _residual(par, targets, u, ws, out):
     s[:] = 0.0
     s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
     gtd = u[1:3]
-    st, _, _ = run_stride(
+    # the passive stride: the general model's stance code is never compiled into the solver
+    st, _, _ = run_passive_stride(
         s,
-        np.int64(N_BODY),  # non-literal: the same compiled run_stride as stride_batch's
         par,
         gtd,
         3e-11,
