@@ -3,3 +3,7 @@
 # LLVM fast-math flags that keep IEEE NaN and infinity semantics (no "nnan"/"ninf"), so that the
 # kernels' finiteness checks stay meaningful: contraction to FMA, reassociation, reciprocals.
 FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
+
+# Options of compiled helpers that only compiled code calls: no CPython or C-function wrapper is
+# generated for them (each costs compile time, once per helper and specialisation).
+INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}

@@ -17,6 +17,7 @@ from numba import njit
 
 from ..model.dynamics import N_FULL, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
+from ..numerics import INNER as _INNER
 from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
 
 # solver outcomes (messages in fixedpoint.py)
@@ -35,13 +36,13 @@ MAX_HALVINGS = 12
 ANGLE_LIMIT = 1.5
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _copy3(dst, src):
     """dst[:3] = src[:3] (an explicit loop compiles much faster than array slice assignment)."""
     dst[0], dst[1], dst[2] = src[0], src[1], src[2]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _solve3(a, b, lu, x):
     """x = a^-1 b for a 3x3 system by Gaussian elimination with partial pivoting; det(a).
 
@@ -98,7 +99,7 @@ def _workspace():
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _residual(par, targets, u, ws, out):
     """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
     s, work, iwork, info, phases, rec = ws
@@ -127,7 +128,7 @@ def _residual(par, targets, u, ws, out):
     return st
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _max_abs(r):
     return max(abs(r[0]), abs(r[1]), abs(r[2]))
 
@@ -146,7 +147,7 @@ def _jacobian(par, targets, u, r0, ws, jac):
     return True
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def newton(par, targets, u, tol, max_iterations, history, ws):
     """Damped Newton from u (updated in place). Returns (outcome, iterations)."""
     r = np.empty(3)
