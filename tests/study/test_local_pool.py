@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from quadbound.jit import can_fork
 from quadbound.study import run, sweep, toy_evaluate_chunk
-from quadbound.study._engine import _can_fork
 
-pytestmark = pytest.mark.skipif(not _can_fork(), reason="the forked pool needs Linux")
+pytestmark = pytest.mark.skipif(not can_fork(), reason="the forked pool needs Linux")
 GRID = {"r": "10:30:12", "pitch_rate": "-2:2:10"}
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..jit import can_fork
 from . import design_figures as figs
 
 GIF_FRAMES = 60  # at most, for the animation (size and write time)
@@ -237,7 +238,7 @@ def _figures(design, chosen: Chosen, out: Path, animate: bool) -> list[Image]:
     tasks = [k for k, f in enumerate(FIGURES) if animate or f[1] is not None]
     _JOB = (design, chosen, out)
     try:
-        if _can_fork():
+        if can_fork():
             import multiprocessing as mp
 
             with mp.get_context("fork").Pool(2) as pool:
@@ -247,12 +248,6 @@ def _figures(design, chosen: Chosen, out: Path, animate: bool) -> list[Image]:
     finally:
         _JOB = ()
     return [image for images in drawn for image in images]
-
-
-def _can_fork() -> bool:
-    from ..study._engine import _can_fork as can_fork
-
-    return can_fork()
 
 
 def _animation(chosen: Chosen, path: Path) -> None:

@@ -32,6 +32,7 @@ import numpy as np
 import quadbound
 
 from ..errors import ParameterError
+from ..jit import can_fork
 from . import _store
 from .evaluate import (
     DEFAULT_EVALUATOR,
@@ -191,7 +192,7 @@ def run(
                 pass
             elif stats.backend == "serial":
                 _run_serial(fn, g, fixed_all, outputs, todo, sink, stats, bar)
-            elif client is None and _can_fork():
+            elif client is None and can_fork():
                 _run_forked(n_workers, fn, g, fixed_all, outputs, todo, sink, stats, bar)
             else:
                 if client is None:
@@ -378,13 +379,6 @@ def _run_distributed(client, fn, g, fixed_all, outputs, todo, sink, stats, bar):
             )
         _record(sink, chunk, result, elapsed, stats, bar)
     stats.wall = time.perf_counter() - t_start
-
-
-def _can_fork() -> bool:
-    import multiprocessing as mp
-    import sys
-
-    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
 
 
 def _run_forked(n_workers, fn, g, fixed_all, outputs, todo, sink, stats, bar):

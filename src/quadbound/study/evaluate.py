@@ -91,11 +91,23 @@ GAIT_STATUS_MEANINGS = {
 
 def _gait_preflight() -> None:
     """Load (or compile) the solver and the energetics before a sweep starts, by evaluating
-    the default point: local worker processes forked after this start with them loaded."""
+    the default point: local worker processes forked after this start with them loaded. On a
+    cold cache the energetics' kernels compile in a forked process meanwhile (quadbound.jit)."""
+    from ..gait import _solver
+    from ..jit import warm_lossy_kernels
+    from ..model import dynamics as dyn
     from .parameters import DEFAULTS
 
-    points = {"r": np.array([DEFAULTS["r"]])}
-    fixed = {k: v for k, v in DEFAULTS.items() if k != "r"}
+    join = warm_lossy_kernels()
+    d = DEFAULTS
+    par = dyn.pack_parameters(d["r"], d["p"], d["j"])[None]
+    targets = np.array([[d["apex_height"], d["froude"], d["pitch_rate"]]])
+    _solver.solve_path(
+        par, targets, 1e-10, 50, np.empty((1, 3)), np.empty(1, np.int64), np.empty(1, np.int64)
+    )
+    join()
+    points = {"r": np.array([d["r"]])}
+    fixed = {k: v for k, v in d.items() if k != "r"}
     gait_evaluate_chunk(points, fixed, np.zeros(1, dtype=np.int64))
 
 
