@@ -50,11 +50,17 @@ def _compile_lossy() -> None:
         qb.simulate(shape, 1.2, 0.0, 1.5, 0.0, 0.33, 0.33)
 
 
-def warm_lossy_kernels() -> Callable[[], None]:
+def warm_lossy_kernels() -> Callable[[], int | None]:
     """Start compiling the lossy-stride kernels in a forked process; returns ``join()``, to be
-    called before this process first needs them."""
+    called before this process first needs them, which gives the child's exit code (None
+    where nothing was started or it is still running after JOIN_TIMEOUT)."""
     if not can_fork():
         return lambda: None
     child = mp.get_context("fork").Process(target=_compile_lossy, daemon=True)
     child.start()
-    return lambda: child.join(JOIN_TIMEOUT)
+
+    def join() -> int | None:
+        child.join(JOIN_TIMEOUT)
+        return child.exitcode
+
+    return join
