@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..model.dynamics import (
     LG,
@@ -38,16 +37,17 @@ from ..model.dynamics import (
 )
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
+from . import _dop853_tableau as _dop
 from ._dop853_passive import passive_step
 from ._trig import trig as _trig
 
-# DOP853 tableau (Hairer, Norsett & Wanner), from scipy's copy of it
-_A = np.ascontiguousarray(_dop.A)
-_B = np.ascontiguousarray(_dop.B)
-_C = np.ascontiguousarray(_dop.C)
-_E3 = np.ascontiguousarray(_dop.E3)
-_E5 = np.ascontiguousarray(_dop.E5)
-_D = np.ascontiguousarray(_dop.D)
+# DOP853 tableau (Hairer, Norsett & Wanner), scipy's copy written out by _generate_dop853.py
+_A = np.array(_dop.A)
+_B = np.array(_dop.B)
+_C = np.array(_dop.C)
+_E3 = np.array(_dop.E3)
+_E5 = np.array(_dop.E5)
+_D = np.array(_dop.D)
 N_STAGES = 12
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
