@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from quadbound.jit import can_fork
-from quadbound.study import run, sweep, toy_evaluate_chunk
+from quadbound.study import run, toy_evaluate_chunk
 
 pytestmark = pytest.mark.skipif(not can_fork(), reason="the forked pool needs Linux")
 GRID = {"r": "10:30:12", "pitch_rate": "-2:2:10"}
+TOY = "quadbound.study.evaluate:toy_evaluate_chunk"
 
 
 def dying_toy(points, fixed, order, *, marker: str, times: int = 1):
@@ -35,46 +36,33 @@ def _same(a, b):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
+def _run(evaluator=TOY, workers=2, **kwargs):
+    return run(
+        GRID, evaluator=evaluator, workers=workers, chunk_size=(3, 5), progress=False, **kwargs
+    )
+
+
 def test_forked_pool_equals_serial():
-    serial = sweep(
-        GRID,
-        evaluator="quadbound.study.evaluate:toy_evaluate_chunk",
-        workers=1,
-        chunk_size=(3, 5),
-        progress=False,
-    )
-    out = run(
-        GRID,
-        evaluator="quadbound.study.evaluate:toy_evaluate_chunk",
-        workers=2,
-        chunk_size=(3, 5),
-        progress=False,
-    )
+    out = _run()
     assert out.stats.backend == "local" and out.stats.workers == 2
-    _same(out.dataset, serial)
+    _same(out.dataset, _run(workers=1).dataset)
 
 
 def test_a_lost_process_loses_nothing(tmp_path):
     evaluator = functools.partial(dying_toy, marker=str(tmp_path / "deaths"))
     store = tmp_path / "s.zarr"
-    out = run(GRID, evaluator=evaluator, workers=2, chunk_size=(3, 5), store=store, progress=False)
+    out = _run(evaluator, store=store)
     assert _deaths(tmp_path / "deaths") == 1
     assert out.stats.resubmitted > 0
     assert int((out.dataset.status == -1).sum()) == 0
-    serial = sweep(
-        GRID,
-        evaluator="quadbound.study.evaluate:toy_evaluate_chunk",
-        workers=1,
-        chunk_size=(3, 5),
-        progress=False,
-    )
+    serial = _run(workers=1).dataset
     _same(out.dataset[list(serial.data_vars)], serial)
 
 
 def test_processes_dying_every_time_give_a_clear_error(tmp_path):
     evaluator = functools.partial(dying_toy, marker=str(tmp_path / "deaths"), times=100)
     with pytest.raises(RuntimeError, match="local worker processes died"):
-        run(GRID, evaluator=evaluator, workers=2, chunk_size=(3, 5), progress=False)
+        _run(evaluator)
 
 
 def failing_toy(points, fixed, order):
@@ -83,4 +71,4 @@ def failing_toy(points, fixed, order):
 
 def test_an_evaluator_error_names_the_chunk():
     with pytest.raises(RuntimeError, match=r"chunk \(.*\) \(points r .*\) failed: ValueError"):
-        run(GRID, evaluator=failing_toy, workers=2, chunk_size=(3, 5), progress=False)
+        _run(failing_toy)
