@@ -22,8 +22,14 @@ N = 1000
 def main():
     rng = np.random.default_rng(42)
     targets = [
-        (rng.uniform(10, 30), rng.uniform(0.25, 1.0), rng.uniform(0.7, 1.45),
-         rng.uniform(1.05, 1.3), rng.uniform(0.6, 2.4), rng.uniform(-2.0, 2.0))
+        (
+            rng.uniform(10, 30),
+            rng.uniform(0.25, 1.0),
+            rng.uniform(0.7, 1.45),
+            rng.uniform(1.05, 1.3),
+            rng.uniform(0.6, 2.4),
+            rng.uniform(-2.0, 2.0),
+        )
         for _ in range(N)
     ]
     qb.find_gait(qb.Shape(r=20, p=0.6, j=1.0), 1.2, 1.5, 0.5)  # load the compiled code
@@ -39,8 +45,10 @@ def main():
             gaits[fp.gait or "-"] += 1
     ms = np.array(times) * 1e3
     q = np.quantile(ms, [0.1, 0.5, 0.9, 0.99])
-    print(f"find_gait over {N} targets: median {q[1]:.2f} ms "
-          f"(10% {q[0]:.2f}, 90% {q[2]:.2f}, 99% {q[3]:.2f}, max {ms.max():.1f} ms)")
+    print(
+        f"find_gait over {N} targets: median {q[1]:.2f} ms "
+        f"(10% {q[0]:.2f}, 90% {q[2]:.2f}, 99% {q[3]:.2f}, max {ms.max():.1f} ms)"
+    )
     print(f"solved {statuses['ok'] / N:.1%}; statuses {dict(statuses)}; gaits {dict(gaits)}")
 
 
