@@ -112,6 +112,9 @@ def _gait_preflight() -> None:
 
 
 FAMILY_JUMP = 0.3  # rad: a larger change of (theta, gamma_b, gamma_f) between neighbours
+MAX_RESTARTS = 32  # per chunk
+RESTART_WINDOW = 64  # points re-solved at a time after a restart
+REJOIN_TOLERANCE = 1e-8  # rad: two paths agree (Newton converges to 1e-10)
 
 
 def _off_family(u: np.ndarray, outcome: np.ndarray, start: int, converged: int) -> int | None:
@@ -133,14 +136,35 @@ def _solve_one_family(solver, par, targets, tol, max_iterations, u_out, outcome,
     angle ~ -1 rad). Grid neighbours on one family differ by far less than FAMILY_JUMP, so a
     larger jump, or a crossed leg, restarts the path at that point from the cold start (the
     pronk, then continuation in pitch rate) and continues from there; each restart is further
-    along, so this ends. A cold start that still ends crossed is not this family: status
-    GAIT_STATUS_CROSSED."""
+    along, so this ends (after MAX_RESTARTS at most); a restart re-solves the path only until
+    it meets the old solutions again. A solution that still has a crossed leg
+    is not this family: status GAIT_STATUS_CROSSED."""
     solver.solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations)
-    start = 0
-    while (e := _off_family(u_out, outcome, start, solver.CONVERGED)) is not None:
-        solver.solve_path(
-            par[e:], targets[e:], tol, max_iterations, u_out[e:], outcome[e:], iterations[e:]
-        )
+    n, start = len(par), 0
+    for _ in range(MAX_RESTARTS):
+        e = _off_family(u_out, outcome, start, solver.CONVERGED)
+        if e is None:
+            break
+        # re-solve window by window until the new path meets the old one again: from there on
+        # the old solutions were continued from the same point
+        end = e
+        while end < n:
+            stop = min(n, end + RESTART_WINDOW)
+            old_u, old_outcome = u_out[stop - 1].copy(), outcome[stop - 1]
+            solver.solve_path(
+                par[end:stop],
+                targets[end:stop],
+                tol,
+                max_iterations,
+                u_out[end:stop],
+                outcome[end:stop],
+                iterations[end:stop],
+            )
+            if outcome[stop - 1] == old_outcome and np.allclose(
+                u_out[stop - 1], old_u, rtol=0.0, atol=REJOIN_TOLERANCE, equal_nan=True
+            ):
+                break
+            end = stop
         start = e
     crossed = (outcome == solver.CONVERGED) & ((u_out[:, 1] < 0) | (u_out[:, 2] < 0))
     outcome[crossed] = GAIT_STATUS_CROSSED
