@@ -1,28 +1,30 @@
 """The design of section 10: the performance index over shapes and catalogue drives gives the
-optimal robot for a target mass (Table 4), with its trade-offs and sensitivities."""
+optimal robot for a target mass (Table 4), with its trade-offs and sensitivities.
 
-from .index import pareto_mask, performance_index
-from .search import (
-    REASONS,
-    Design,
-    DesignInputs,
-    design,
-    design_point,
-    design_sheet,
-    drive_classes,
-)
-from .sheet import DesignSheet, build_sheet
+The names are loaded on first use, so that the command line starts without importing xarray.
+"""
 
-__all__ = [
-    "REASONS",
-    "Design",
-    "DesignInputs",
-    "DesignSheet",
-    "build_sheet",
-    "design",
-    "design_point",
-    "design_sheet",
-    "drive_classes",
-    "pareto_mask",
-    "performance_index",
-]
+from importlib import import_module
+
+_NAMES = {
+    "pareto_mask": ".index",
+    "performance_index": ".index",
+    "REASONS": ".search",
+    "Design": ".search",
+    "DesignInputs": ".search",
+    "design": ".search",
+    "design_point": ".search",
+    "design_sheet": ".search",
+    "drive_classes": ".search",
+    "DesignSheet": ".sheet",
+    "build_sheet": ".sheet",
+}
+
+
+def __getattr__(name: str):
+    if name in _NAMES:
+        return getattr(import_module(_NAMES[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = sorted(_NAMES)
