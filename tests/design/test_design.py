@@ -229,3 +229,16 @@ def test_pruned_drive_search_finds_the_exhaustive_optimum(result, rho):
     pruned = search._evaluate_drives(*args, rho, G, exhaustive=False)
     np.testing.assert_array_equal(pruned.payload, full.payload)
     np.testing.assert_array_equal(pruned.leg_length, full.leg_length)
+
+
+def test_varied_speed_is_a_third_pareto_objective():
+    d = design(10.0, grid={"r": [20.0, 25.0], "p": [0.4, 0.6], "froude": [1.2, 1.5]})
+    assert d.shapes.status.dims == ("r", "p", "froude")
+    assert "speed max" in d.pareto.attrs["objectives"]
+    speed = d.shapes.speed.values
+    l0 = d.shapes.leg_length.values
+    froude = d.shapes.froude.values[None, None, :]
+    np.testing.assert_allclose(speed, froude * np.sqrt(G * l0), rtol=1e-12)
+    x = np.stack([d.pareto.payload, -d.pareto.cost_of_locomotion, d.pareto.speed], axis=1)
+    assert pareto_mask(x).all()
+    assert d.optimum.froude in (1.2, 1.5)
