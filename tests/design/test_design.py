@@ -9,7 +9,6 @@ import pytest
 
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
-from quadbound.design.cli import _json_text
 from quadbound.drive import TABLE4_PRINTED, check_table4, combine, get_factors, size_pairs
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitTargets
@@ -170,7 +169,7 @@ def test_density_sensitivity_moves_the_leg_length_as_the_density_law_says(result
 
 
 def test_design_json_is_strict_json(result):
-    text = _json_text(result.to_dict())
+    text = result.to_json()
     data = json.loads(text)
     for key in (
         "target_mass",

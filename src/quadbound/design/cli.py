@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -46,23 +45,6 @@ def _sheet_table(sheet) -> Table:
     for row in sheet.rows():
         table.add_row(*row)
     return table
-
-
-def _json_text(data: dict) -> str:
-    """JSON with NaN and infinity as null (strict JSON for any reader)."""
-
-    def clean(v):
-        if isinstance(v, float) and not np.isfinite(v):
-            return None
-        if isinstance(v, dict):
-            return {k: clean(x) for k, x in v.items()}
-        if isinstance(v, list | tuple):
-            return [clean(x) for x in v]
-        if isinstance(v, np.generic):
-            return clean(v.item())
-        return v
-
-    return json.dumps(clean(data), indent=2, allow_nan=False)
 
 
 @friendly
@@ -180,10 +162,10 @@ def design_command(
         folder = write_report(result, out, animate=animate, progress=progress)
     else:
         out.mkdir(parents=True, exist_ok=True)
-        (out / "design.json").write_text(_json_text(result.to_dict()) + "\n")
+        (out / "design.json").write_text(result.to_json())
         folder = out
     if as_json:
-        typer.echo(_json_text(result.to_dict()))
+        typer.echo(result.to_json())
         return
     console.print(_sheet_table(result.optimum))
     for reason, count in result.infeasible.items():

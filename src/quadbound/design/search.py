@@ -24,6 +24,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from collections.abc import Mapping
@@ -162,6 +163,25 @@ class Design:
             "weight_sensitivity": _records(self.weight_sensitivity),
             "density_sensitivity": _records(self.density_sensitivity),
         }
+
+    def to_json(self, **extra) -> str:
+        """design.json: :meth:`to_dict` (and ``extra`` keys) as strict JSON (NaN -> null)."""
+        return json.dumps(json_safe({**self.to_dict(), **extra}), indent=1, allow_nan=False)
+
+
+def json_safe(x):
+    """NaN and infinities -> None, numpy scalars and arrays -> Python, recursively: strict JSON."""
+    if isinstance(x, dict):
+        return {str(k): json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [json_safe(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return json_safe(x.tolist())
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
 
 
 def _attr(v):

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import math
 import time
 import warnings
@@ -98,8 +97,7 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     index = out / "index.html"
     index.write_text(page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"),
                      encoding="utf-8")  # fmt: skip
-    data = {**design.to_dict(), "timings": timings}
-    (out / "design.json").write_text(json.dumps(_json_safe(data), indent=1, allow_nan=False))
+    (out / "design.json").write_text(design.to_json(timings=timings))
     if clock.progress is not None:
         clock.progress(f"report: total {timings['report']['total']:.2f} s -> {index}")
     return out
@@ -671,18 +669,3 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         "</body></html>",
     ]
     return "\n".join(parts)
-
-
-def _json_safe(x):
-    """NaN and infinities -> None, numpy scalars and arrays -> Python, recursively."""
-    if isinstance(x, dict):
-        return {str(k): _json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _json_safe(x.tolist())
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x

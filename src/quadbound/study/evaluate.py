@@ -94,6 +94,7 @@ def _gait_preflight() -> None:
     the default point: local worker processes forked after this start with them loaded. On a
     cold cache the energetics' kernels compile in a forked process meanwhile (quadbound.jit)."""
     from ..gait import _solver
+    from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
     from ..jit import warm_lossy_kernels
     from ..model import dynamics as dyn
     from .parameters import DEFAULTS
@@ -103,7 +104,13 @@ def _gait_preflight() -> None:
     par = dyn.pack_parameters(d["r"], d["p"], d["j"])[None]
     targets = np.array([[d["apex_height"], d["froude"], d["pitch_rate"]]])
     _solver.solve_path(
-        par, targets, 1e-10, 50, np.empty((1, 3)), np.empty(1, np.int64), np.empty(1, np.int64)
+        par,
+        targets,
+        TOLERANCE,
+        MAX_ITERATIONS,
+        np.empty((1, 3)),
+        np.empty(1, np.int64),
+        np.empty(1, np.int64),
     )
     join()
     points = {"r": np.array([d["r"]])}
