@@ -113,17 +113,20 @@ def test_off_family_flags_jumps_and_crossed_legs():
 
 
 def test_the_sweep_keeps_off_crossed_leg_solutions():
-    """Fig. 9's stripe: at j = 1.24375 the cold start reaches only a crossed-leg solution
-    (back toe behind the hip) for pitch rate 2. Alone, the point is reported as another family
-    (status 9); in a sweep, continuation from its neighbours finds the family's own solution
-    there, and no solved point has a crossed leg."""
+    """Fig. 9's stripe: at j = 1.24375, pitch rate 2, a Newton start from the pronk straight at
+    the target converged to a crossed-leg solution (back toe behind the hip, another family).
+    The cold start continues in pitch rate from the pronk instead and stays on the family, alone
+    and in a sweep, where continuation from the neighbours finds the same solution; no solved
+    point has a crossed leg."""
     j, w = 1.24375, 2.0
     fp = quadbound.find_gait(quadbound.Shape(20.0, 0.6, j), 1.2, 1.5, w)
-    assert fp.ok and fp.crossed
+    assert fp.ok and not fp.crossed
     fixed = {"r": 20.0, "p": 0.6}
     alone = sweep({"j": [j], "pitch_rate": [w]}, fixed, workers=1, progress=False)
-    assert int(alone.status.squeeze()) == 9 and np.isnan(alone.gamma_back.squeeze())
+    assert int(alone.status.squeeze()) == 0
+    assert abs(float(alone.gamma_back.squeeze()) - fp.gamma_back) < 1e-10
     ds = sweep({"j": [1.225, j, 1.2625], "pitch_rate": "1.6:2:5"}, fixed, workers=1, progress=False)
     solved = ds.status.values == 0
     assert solved.all()
+    assert abs(float(ds.gamma_back.sel(j=j, pitch_rate=w)) - fp.gamma_back) < 1e-9
     assert (ds.gamma_back.values > 0).all() and (ds.gamma_front.values > 0).all()

@@ -280,7 +280,12 @@ def active_gait(
         ground_loss = float(
             np.sum(
                 asymptotic_ground_loss(
-                    losses, shape.r, visc, kin["ldot_touchdown"], kin["ldot_liftoff"]
+                    losses.ground_time_constant,
+                    losses.ground_stiffness,
+                    shape.r,
+                    visc,
+                    kin["ldot_touchdown"],
+                    kin["ldot_liftoff"],
                 )
             )
         )

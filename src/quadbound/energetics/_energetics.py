@@ -100,13 +100,23 @@ def check_robot(robot, shape) -> Robot:
 def ground_method(losses: Losses, method: str) -> str:
     """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method``."""
     _check_choice("ground", method, GROUND_METHODS)
-    if losses.lossless_ground:
-        return "none"
-    if method == "integrate":
-        return "integrated"
-    if method == "asymptotic":
-        return "asymptotic"
-    return "asymptotic" if losses.ground_time_constant < GROUND_ASYMPTOTIC_BELOW else "integrated"
+    rg, tg = np.array([losses.ground_stiffness]), np.array([losses.ground_time_constant])
+    return str(_ground_rows(rg, tg, method)[0])
+
+
+def _ground_rows(rg, tg, method: str) -> np.ndarray:
+    """ground_method per row of ground stiffness and time constant."""
+    lossless = np.isinf(rg) | (tg == 0.0)
+    if method == "auto":
+        chosen = np.where(tg < GROUND_ASYMPTOTIC_BELOW, "asymptotic", "integrated")
+    else:
+        chosen = np.full(rg.shape, "integrated" if method == "integrate" else "asymptotic")
+    return np.where(lossless, "none", chosen)
+
+
+def _reference_stiffness(r, tg, stance_time):
+    """The ground stiffness a loss stride integrates with (see ground_parameters)."""
+    return r / np.maximum(1.0, tg / stance_time)
 
 
 def ground_parameters(losses: Losses, method: str, r: float, stance_time: float):
@@ -121,13 +131,13 @@ def ground_parameters(losses: Losses, method: str, r: float, stance_time: float)
     if method != "integrated":
         return {}, 0.0
     tg = losses.ground_time_constant
-    r_ref = r / max(1.0, tg / stance_time)
+    r_ref = float(_reference_stiffness(r, tg, stance_time))
     return {"ground_stiffness": r_ref, "ground_time_constant": tg}, r_ref / losses.ground_stiffness
 
 
-def asymptotic_ground_loss(losses: Losses, r: float, visc, ldot_td, ldot_lo) -> np.ndarray:
-    """Ground loss per leg for tau_g << T_s from int ldot^2 and ldot at touchdown / liftoff."""
-    tg, rg = losses.ground_time_constant, losses.ground_stiffness
+def asymptotic_ground_loss(tg: float, rg: float, r: float, visc, ldot_td, ldot_lo) -> np.ndarray:
+    """Ground loss per leg for tau_g << T_s (time constant tg, stiffness rg) from int ldot^2
+    and ldot at touchdown / liftoff."""
     visc, ldot_td, ldot_lo = (np.asarray(a, float) for a in (visc, ldot_td, ldot_lo))
     return tg * r * r / rg * (visc - 0.5 * tg * (ldot_td**2 + ldot_lo**2))
 
@@ -250,6 +260,113 @@ def _legs(a) -> tuple[float, float]:
     return (float(a[0]), float(a[1])) if len(a) == 2 else tuple(a)
 
 
+# status of a row of energetics_rows
+ROW_OK, ROW_LOSS_STRIDE, ROW_KINEMATICS = 0, 1, 2
+
+
+def energetics_rows(
+    shape, froude, apex, gtd, stride_time, stance_time, losses, *, swing, swing_fraction,
+    ground, rtol, atol,
+) -> dict[str, np.ndarray]:  # fmt: skip
+    """The energetics of m passive gaits at once, as arrays (the core of :func:`energetics`).
+
+    ``shape`` (m, 3) rows (r, p, j); ``froude``, ``stride_time`` (m,); ``apex`` (m, 4) and
+    ``gtd`` (m, 2) the gaits' apex states and touchdown angles; ``stance_time`` (m, 2);
+    ``losses`` (m, 4) rows (b*, f_c*, r_g, tau_g*); all validated by the caller. The loss
+    strides run in one batch call per ground method; each gait's hip kinematics in one sampled
+    stride. Per-leg outputs have shape (m, 2); "status" is ROW_OK, or ROW_LOSS_STRIDE /
+    ROW_KINEMATICS where that stride failed (its outputs NaN).
+    """
+    m = len(apex)
+    r, p, j = shape[:, 0], shape[:, 1], shape[:, 2]
+    b, fc, rg, tg = losses[:, 0], losses[:, 1], losses[:, 2], losses[:, 3]
+    methods = _ground_rows(rg, tg, ground)
+    status = np.full(m, ROW_OK)
+    visc, path, ground_leg = np.full((m, 2), np.nan), np.full((m, 2), np.nan), np.zeros((m, 2))
+    info = np.full((m, k.N_INFO), np.nan)
+    mismatch = np.full(m, np.nan)
+    for integrated in (False, True):
+        rows = np.flatnonzero((methods == "integrated") == integrated)
+        if rows.size == 0:
+            continue
+        par = np.zeros((rows.size, dyn.N_PAR))
+        par[:, dyn.P_R], par[:, dyn.P_P], par[:, dyn.P_J] = r[rows], p[rows], j[rows]
+        par[:, dyn.P_RG] = math.inf
+        if integrated:
+            r_ref = _reference_stiffness(r[rows], tg[rows], np.min(stance_time[rows], axis=1))
+            par[:, dyn.P_RG], par[:, dyn.P_TAUG] = r_ref, tg[rows]
+        n = dyn.GROUND + 2 if integrated else dyn.PATH + 2
+        out, info_rows, extra, st, _, _ = map_apex(
+            par, apex[rows], gtd[rows], n_states=n, rtol=rtol, atol=atol
+        )
+        status[rows[st != k.OK]] = ROW_LOSS_STRIDE
+        info[rows] = info_rows
+        visc[rows] = extra[:, dyn.VISC - 6 : dyn.VISC - 4]
+        path[rows] = extra[:, dyn.PATH - 6 : dyn.PATH - 4]
+        mismatch[rows] = np.max(np.abs(out - apex[rows]), axis=1)
+        if integrated:
+            ground_leg[rows] = (r_ref / rg[rows])[:, None] * extra[:, dyn.GROUND - 6 :]
+    dphi, w_stance, l_min = (np.full((m, 2), np.nan) for _ in range(3))
+    asymptotic = methods == "asymptotic"
+    for e in np.flatnonzero(status == ROW_OK):
+        passive = dyn.pack_parameters(r[e], p[e], j[e])
+        kin = hip_kinematics(passive, apex[e], gtd[e], stride_time[e], rtol=rtol, atol=atol)
+        if kin["status"] != k.OK:
+            status[e] = ROW_KINEMATICS
+            continue
+        dphi[e] = kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]
+        w_stance[e] = kin["hip_speed_stance"]
+        l_min[e] = kin["min_leg_length"]
+        if asymptotic[e]:
+            ground_leg[e] = asymptotic_ground_loss(
+                tg[e], rg[e], r[e], visc[e], kin["ldot_touchdown"], kin["ldot_liftoff"]
+            )
+    bad = status != ROW_OK
+    visc[bad] = path[bad] = ground_leg[bad] = np.nan
+    viscous = b[:, None] * visc
+    coulomb = fc[:, None] * path
+    mech_leg = viscous + coulomb
+    total = mech_leg.sum(axis=1) + ground_leg.sum(axis=1)
+    T, distance = info[:, k.I_TIME], info[:, k.I_DIST]
+    stance = info[:, k.I_LO : k.I_LO + 2] - info[:, k.I_TD : k.I_TD + 2]
+    rotation = np.abs(dphi).sum(axis=1)
+    tau = np.where(rotation > 0, total / np.where(rotation > 0, rotation, 1.0), np.nan)
+    swing_time = swing_fraction * (T[:, None] - stance)
+    w_swing = SWING_PROFILES[swing] * np.abs(dphi) / swing_time
+    power = total / T
+    return {
+        "status": status,
+        "ground_method": methods,
+        "stride_time": T,
+        "distance": distance,
+        "stance_time": stance,
+        "swing_time": swing_time,
+        "viscous_integral": visc,
+        "path_integral": path,
+        "viscous_loss_leg": viscous,
+        "coulomb_loss_leg": coulomb,
+        "mechanical_loss_leg": mech_leg,
+        "ground_loss_leg": ground_leg,
+        "mechanical_loss": mech_leg.sum(axis=1),
+        "ground_loss": ground_leg.sum(axis=1),
+        "total_loss": total,
+        "mean_power": power,
+        "cost_of_locomotion": power * 2.0 * p / froude,
+        "specific_resistance": total / distance,
+        "coulomb_loss_eq35": fc * stance.sum(axis=1),
+        "hip_rotation": dphi,
+        "hip_torque_sign": np.where(dphi != 0.0, np.copysign(1.0, dphi), 0.0),
+        "virtual_hip_torque": tau,
+        "hip_torque": 0.5 * tau,
+        "hip_speed_stance": w_stance,
+        "hip_speed_swing": w_swing,
+        "hip_speed_max": np.maximum(w_stance.max(axis=1), w_swing.max(axis=1)),
+        "min_leg_length": l_min,
+        "apex_mismatch": mismatch,
+        "steps": info[:, k.I_STEPS],
+    }
+
+
 def energetics(
     fixed_point: FixedPoint,
     losses: Losses | None = None,
@@ -274,56 +391,42 @@ def energetics(
     swing_fraction = check_interval("swing_fraction", swing_fraction, 0.0, 1.0, closed=True)
     if swing_fraction == 0.0:
         raise ParameterError("swing_fraction = 0.0 is invalid: it must lie in (0, 1]")
-    method = ground_method(losses, ground)
+    _check_choice("ground", ground, GROUND_METHODS)
     shape = fp.shape
-    apex = fp.apex
-    gtd = np.array([fp.gamma_back, fp.gamma_front])
-    ground_kw, ground_factor = ground_parameters(losses, method, shape.r, min(fp.stance_time))
-    par = dyn.pack_parameters(shape.r, shape.p, shape.j, **ground_kw)
-    n = dyn.GROUND + 2 if method == "integrated" else dyn.PATH + 2
-    out, info, extra, status, _, _ = map_apex(
-        par[None], apex[None], gtd[None], n_states=n, rtol=rtol, atol=atol
+    row = energetics_rows(
+        np.array([[shape.r, shape.p, shape.j]]),
+        np.array([fp.targets.froude]),
+        fp.apex[None],
+        np.array([[fp.gamma_back, fp.gamma_front]]),
+        np.array([fp.stride_time]),
+        np.array([fp.stance_time]),
+        np.array(
+            [
+                [
+                    losses.leg_damping,
+                    losses.coulomb,
+                    losses.ground_stiffness,
+                    losses.ground_time_constant,
+                ]
+            ]
+        ),  # fmt: skip
+        swing=swing,
+        swing_fraction=swing_fraction,
+        ground=ground,
+        rtol=rtol,
+        atol=atol,
     )
-    if status[0] != k.OK:
-        from ..gait.status import StrideStatus
-
+    method = str(row["ground_method"][0])
+    if row["status"][0] == ROW_LOSS_STRIDE:
         raise RuntimeError(
-            f"the loss stride failed: {StrideStatus(int(status[0])).message} (ground "
-            f"{method}; a very small ground_time_constant makes it stiff: try ground='asymptotic')"
+            f"the loss stride failed (ground {method}; a very small ground_time_constant makes "
+            "it stiff: try ground='asymptotic')"
         )
-    x = extra[0].tolist()
-    visc = x[dyn.VISC - 6 : dyn.VISC - 4]
-    path = x[dyn.PATH - 6 : dyn.PATH - 4]
-    passive = dyn.pack_parameters(shape.r, shape.p, shape.j)
-    kin = hip_kinematics(passive, apex, gtd, fp.stride_time, rtol=rtol, atol=atol)
-    if kin["status"] != k.OK:
+    if row["status"][0] == ROW_KINEMATICS:
         raise RuntimeError("the sampled passive stride failed")
-    if method == "integrated":
-        ground_leg = [ground_factor * v for v in x[dyn.GROUND - 6 : dyn.GROUND - 4]]
-    elif method == "asymptotic":
-        ground_leg = asymptotic_ground_loss(
-            losses, shape.r, visc, kin["ldot_touchdown"], kin["ldot_liftoff"]
-        ).tolist()
-    else:
-        ground_leg = [0.0, 0.0]
-    b, fc = losses.leg_damping, losses.coulomb
-    viscous = [b * v for v in visc]
-    coulomb = [fc * v for v in path]
-    mech_leg = [viscous[i] + coulomb[i] for i in range(2)]
-    mechanical = mech_leg[0] + mech_leg[1]
-    ground_loss = ground_leg[0] + ground_leg[1]
-    total = mechanical + ground_loss
-    row = info[0].tolist()
-    T, distance = row[k.I_TIME], row[k.I_DIST]
-    stance = [row[k.I_LO + i] - row[k.I_TD + i] for i in range(2)]
-    power = total / T
-    dphi = (kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]).tolist()
-    sign = [math.copysign(1.0, v) if v != 0.0 else 0.0 for v in dphi]
-    rotation = abs(dphi[0]) + abs(dphi[1])
-    tau = total / rotation if rotation > 0 else math.nan
-    swing_time = [swing_fraction * (T - stance[i]) for i in range(2)]
-    w_swing = [SWING_PROFILES[swing] * abs(dphi[i]) / swing_time[i] for i in range(2)]
-    w_stance = kin["hip_speed_stance"].tolist()
+    fields = {name: v[0] for name, v in row.items() if name not in ("status", "ground_method")}
+    fields = {name: _legs(v) if np.ndim(v) == 1 else float(v) for name, v in fields.items()}
+    fields["steps"] = int(fields["steps"])
     return Energetics(
         shape=shape,
         losses=losses,
@@ -332,31 +435,5 @@ def energetics(
         ground_method=method,
         froude=fp.targets.froude,
         half_hip_separation=shape.p,
-        stride_time=T,
-        distance=distance,
-        stance_time=_legs(stance),
-        swing_time=_legs(swing_time),
-        viscous_integral=_legs(visc),
-        path_integral=_legs(path),
-        viscous_loss_leg=_legs(viscous),
-        coulomb_loss_leg=_legs(coulomb),
-        mechanical_loss_leg=_legs(mech_leg),
-        ground_loss_leg=_legs(ground_leg),
-        mechanical_loss=mechanical,
-        ground_loss=ground_loss,
-        total_loss=total,
-        mean_power=power,
-        cost_of_locomotion=power * 2.0 * shape.p / fp.targets.froude,
-        specific_resistance=total / distance,
-        coulomb_loss_eq35=fc * (stance[0] + stance[1]),
-        hip_rotation=_legs(dphi),
-        hip_torque_sign=_legs(sign),
-        virtual_hip_torque=tau,
-        hip_torque=0.5 * tau,
-        hip_speed_stance=_legs(w_stance),
-        hip_speed_swing=_legs(w_swing),
-        hip_speed_max=max(*w_stance, *w_swing),
-        min_leg_length=_legs(kin["min_leg_length"]),
-        apex_mismatch=float(np.max(np.abs(out[0] - apex))),
-        steps=int(info[0, k.I_STEPS]),
+        **fields,
     )

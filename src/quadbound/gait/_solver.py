@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.dynamics import N_FULL, TH, THD, XD, Y
+from ..model.dynamics import N_FULL, N_PAR, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
@@ -31,7 +31,9 @@ CONTINUATION_STOPPED = 6
 
 FD_STEP = 1e-7
 PRONK_SCAN = 16
-PITCH_STEPS = 8
+PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
+MAX_CONTINUATION_STEPS = 256
+STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
 MAX_HALVINGS = 12
 ANGLE_LIMIT = 1.5
 
@@ -239,48 +241,152 @@ def pronk_angle(par, apex_height, froude, ws):
     return x
 
 
+# The cold start's memo (see cold_start): the key (par, apex height, Froude number) and the pronk
+# angle; then per direction of the pitch rate (negative, positive) the last continuation in it:
+# whether it stopped, the step and Newton iterations of its last try, its node count, and per
+# node the state on arrival there: pitch rate, previous node's, step, the largest |pitch rate|
+# tried until then, steps taken, solution (3) and previous solution (3).
+MAX_NODES = 64
+N_NODE = 11
+N_W, N_W_PREV, N_STEP, N_FAR, N_COUNT, N_U, N_PREV = 0, 1, 2, 3, 4, 5, 8
+M_PRONK = N_PAR + 2
+M_DIR = M_PRONK + 1
+D_STOPPED, D_LAST, D_ITS, D_NODES, D_NODE = 0, 1, 2, 3, 4
+D_SIZE = D_NODE + MAX_NODES * N_NODE
+N_MEMO = M_DIR + 2 * D_SIZE
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def new_memo():
+    memo = np.zeros(N_MEMO)
+    memo[0] = math.nan  # matches no key
+    return memo
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws):
-    """Solve from no guess: the pronk, then continuation in pitch rate if a direct start fails.
+def _memo_key(memo, par, targets):
+    """True when the memo holds this (par, apex height, Froude number); else takes it, cleared."""
+    same = memo[N_PAR] == targets[0] and memo[N_PAR + 1] == targets[1]
+    for q in range(N_PAR):
+        same = same and memo[q] == par[q]
+    if not same:
+        for q in range(N_PAR):
+            memo[q] = par[q]
+        memo[N_PAR], memo[N_PAR + 1] = targets[0], targets[1]
+        for d in (M_DIR, M_DIR + D_SIZE):
+            memo[d + D_STOPPED] = 0.0
+            memo[d + D_NODES] = 0.0
+    return same
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _predict(u, prev, w, w_prev, w_next, guess):
+    """Secant predictor of the solution at pitch rate w_next from the last two nodes."""
+    for q in range(3):
+        slope = (u[q] - prev[q]) / (w - w_prev) if w != w_prev else 0.0
+        guess[q] = u[q] + slope * (w_next - w)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _save_node(memo, d, k, w, w_prev, step, far, count, u, prev):
+    if k >= MAX_NODES:
+        return
+    b = d + D_NODE + k * N_NODE
+    memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP] = w, w_prev, step
+    memo[b + N_FAR], memo[b + N_COUNT] = far, count
+    for q in range(3):
+        memo[b + N_U + q], memo[b + N_PREV + q] = u[q], prev[q]
+    memo[d + D_NODES] = k + 1
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
+    """Solve from no guess: the pronk, then continuation in pitch rate from it.
+
+    The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
+    the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
+    is halved, down to PITCH_NODE / 64: near a fold the family is not followed further. The
+    nodes do not depend on the target: up to a node, the continuation is the same for every
+    target beyond each pitch rate it tried until then. ``memo`` (from new_memo) keeps the pronk
+    angle and, per direction, the last continuation's nodes; a later target with the same
+    parameters resumes at the last node it shares. If that continuation stopped and the target
+    lies beyond all its tries, it stops in the same place; if beyond the tries before its last
+    node only, one try is needed, at the target (every shorter step from there failed). The
+    result is exactly that without the memo, for far fewer strides where a sweep runs along
+    the pitch rate past a fold.
 
     Returns (outcome, iterations, pitch rate reached).
     """
-    g = pronk_angle(par, targets[0], targets[1], ws)
+    if not _memo_key(memo, par, targets):
+        memo[M_PRONK] = pronk_angle(par, targets[0], targets[1], ws)
+    g = memo[M_PRONK]
     if not math.isfinite(g):
         return NO_PRONK, 0, 0.0
+    target = targets[2]
     u[0], u[1], u[2] = 0.0, g, g
-    outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
-    if outcome == CONVERGED or targets[2] == 0.0:
-        return outcome, its, targets[2] if outcome == CONVERGED else 0.0
-    # continuation in pitch rate from the pronk, with a secant predictor and step halving
-    u[0], u[1], u[2] = 0.0, g, g
-    prev = u.copy()
-    w_prev, w = 0.0, 0.0
-    step = targets[2] / PITCH_STEPS
+    if target == 0.0:
+        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
+        return outcome, its, 0.0
+    step_iterations = min(max_iterations, STEP_ITERATIONS)
     trial_targets = targets.copy()
     guess = np.empty(3)
-    min_step = abs(step) / 64.0  # near a fold the family is not followed further
-    for _ in range(4 * PITCH_STEPS + 16):
-        if abs(w - targets[2]) <= 1e-12 * max(1.0, abs(targets[2])):
-            return CONVERGED, its, w
-        w_next = w + step
-        if (step > 0 and w_next > targets[2]) or (step < 0 and w_next < targets[2]):
-            w_next = targets[2]
-        trial_targets[2] = w_next
+    prev = u.copy()
+    d = M_DIR + (D_SIZE if target > 0.0 else 0)
+    # the last stored node this target shares (node 0, the pronk, is shared by all)
+    k = int(memo[d + D_NODES]) - 1
+    while k >= 0 and memo[d + D_NODE + k * N_NODE + N_FAR] >= abs(target):
+        k -= 1
+    if k < 0:
+        w, w_prev, step, far, count = 0.0, 0.0, math.copysign(PITCH_NODE, target), 0.0, 0
+        k = 0
+        _save_node(memo, d, 0, w, w_prev, step, far, count, u, prev)
+        memo[d + D_STOPPED] = 0.0
+    else:
+        b = d + D_NODE + k * N_NODE
+        w, w_prev, step = memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP]
+        far, count = memo[b + N_FAR], int(memo[b + N_COUNT])
         for q in range(3):
-            slope = (u[q] - prev[q]) / (w - w_prev) if w != w_prev else 0.0
-            guess[q] = u[q] + slope * (w_next - w)
-        outcome, its = newton(par, trial_targets, guess, tol, max_iterations, history, ws)
+            u[q], prev[q] = memo[b + N_U + q], memo[b + N_PREV + q]
+        if memo[d + D_STOPPED] != 0.0 and k == int(memo[d + D_NODES]) - 1:
+            # it stopped here: every try from this node failed
+            its = int(memo[d + D_ITS])
+            if abs(target) > abs(w + step):
+                return CONTINUATION_STOPPED, its, w
+            _predict(u, prev, w, w_prev, target, guess)
+            outcome, its_target = newton(par, targets, guess, tol, step_iterations, history, ws)
+            if outcome == CONVERGED:
+                _copy3(u, guess)
+                return CONVERGED, its_target, target
+            clipped = abs(w + memo[d + D_LAST]) >= abs(target)  # the last try was the target
+            return CONTINUATION_STOPPED, its_target if clipped else its, w
+        memo[d + D_NODES] = k + 1
+        memo[d + D_STOPPED] = 0.0
+    its = 0
+    while count < MAX_CONTINUATION_STEPS:
+        count += 1
+        w_next = w + step
+        if abs(w_next) >= abs(target):
+            w_next = target
+        trial_targets[2] = w_next
+        far = max(far, abs(w_next))
+        _predict(u, prev, w, w_prev, w_next, guess)
+        outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
         if outcome == CONVERGED:
+            if w_next == target:
+                _copy3(u, guess)
+                return CONVERGED, its, w_next
             _copy3(prev, u)
-            w_prev = w
             _copy3(u, guess)
-            w = w_next
+            w_prev, w = w, w_next
+            k += 1
+            _save_node(memo, d, k, w, w_prev, step, far, count, u, prev)
+        elif abs(step) < PITCH_NODE / 32.0:
+            if k < MAX_NODES and int(memo[d + D_NODES]) == k + 1:
+                memo[d + D_STOPPED], memo[d + D_LAST], memo[d + D_ITS] = 1.0, step, its
+            return CONTINUATION_STOPPED, its, w
         else:
             step *= 0.5
-            if abs(step) < min_step:
-                return CONTINUATION_STOPPED, its, w
-    return CONTINUATION_STOPPED, its, w
+    return CONTINUATION_STOPPED, its, w  # too many steps
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -296,6 +402,7 @@ def solve_rows(par, targets, guess, from_guess, tol, max_iterations, u_out, out,
     costs seconds of compile time.
     """
     ws = _workspace()
+    memo = new_memo()
     u = np.empty(3)
     have_previous = False
     for e in range(targets.shape[0]):
@@ -311,7 +418,7 @@ def solve_rows(par, targets, guess, from_guess, tol, max_iterations, u_out, out,
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
-                    par[e], targets[e], u, tol, max_iterations, history, ws
+                    par[e], targets[e], u, tol, max_iterations, history, ws, memo
                 )
         out[e, 0] = oc
         out[e, 1] = its

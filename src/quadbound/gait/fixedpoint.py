@@ -401,37 +401,76 @@ def classify(phases: str) -> str:
     return ""
 
 
-def apex_jacobian(par, apex, gtd, step=STABILITY_STEP):
-    """4x4 Jacobian of the apex map (y, theta, xdot, thetadot) at fixed touchdown angles."""
-    trial = np.vstack([apex + step * np.eye(4), apex - step * np.eye(4)])
-    rows = np.broadcast_to(par, (8, dyn.N_PAR))
+def apex_jacobians(par, apex, gtd, step=STABILITY_STEP):
+    """4x4 Jacobians (m, 4, 4) of the apex map (y, theta, xdot, thetadot) at m rows of packed
+    parameters, apex states and touchdown angles (held fixed), by central differences: all
+    8 m strides in one batch call. NaN where a stride fails."""
+    m = len(apex)
+    shift = step * np.eye(4)
+    trial = np.concatenate([apex[:, None] + shift, apex[:, None] - shift], axis=1)
     out, _, _, status, _, _ = map_apex(
-        rows, trial, np.broadcast_to(gtd, (8, 2)), rtol=RTOL, atol=ATOL
+        np.repeat(par, 8, axis=0),
+        trial.reshape(-1, 4),
+        np.repeat(gtd, 8, axis=0),
+        rtol=RTOL,
+        atol=ATOL,
     )
-    if np.any(status != k.OK):
-        return None
-    return (out[:4] - out[4:]).T / (2 * step)
+    out = out.reshape(m, 8, 4)
+    jac = np.swapaxes(out[:, :4] - out[:, 4:], 1, 2) / (2 * step)
+    jac[(status.reshape(m, 8) != k.OK).any(axis=1)] = np.nan
+    return jac
+
+
+def apex_jacobian(par, apex, gtd, step=STABILITY_STEP):
+    """The Jacobian of apex_jacobians for one gait, or None where a stride fails."""
+    jac = apex_jacobians(par[None], apex[None], np.asarray(gtd)[None], step)[0]
+    return None if np.isnan(jac).any() else jac
+
+
+def stability_rows(par, apex, gtd):
+    """Eigenvalues (m, 4) of the apex-map Jacobians, the energy eigenvalue's index and stability.
+
+    Energy conservation makes grad E = (1, 0, xdot, j p^2 thetadot) a left eigenvector with
+    eigenvalue 1; that mode is identified by its left eigenvector and set aside. A gait is
+    stable when the other three eigenvalues lie inside the unit circle. Rows whose Jacobian
+    failed: NaN eigenvalues, index -1, not stable.
+    """
+    jac = apex_jacobians(par, apex, gtd)
+    m = len(apex)
+    values = np.full((m, 4), complex(math.nan, math.nan))
+    energy = np.full(m, -1)
+    stable = np.zeros(m, bool)
+    ok = ~np.isnan(jac).any(axis=(1, 2))
+    if not ok.any():
+        return values, energy, stable
+    vals, left = np.linalg.eig(np.swapaxes(jac[ok], 1, 2))  # left eigenvectors of jac
+    a = apex[ok]
+    grad = np.stack(
+        [
+            np.ones(len(a)),
+            np.zeros(len(a)),
+            a[:, 2],
+            par[ok, dyn.P_J] * par[ok, dyn.P_P] ** 2 * a[:, 3],
+        ],
+        axis=1,
+    )
+    grad /= np.linalg.norm(grad, axis=1, keepdims=True)
+    left = left / np.linalg.norm(left, axis=1, keepdims=True)
+    align = np.abs(np.einsum("mik,mi->mk", left.conj(), grad))
+    e = np.argmax(align, axis=1)
+    others = np.abs(vals)
+    others[np.arange(len(e)), e] = -np.inf
+    values[ok], energy[ok], stable[ok] = vals, e, others.max(axis=1) < 1.0 - 1e-6
+    return values, energy, stable
 
 
 def stability_of(par, targets, u):
-    """Eigenvalues of the apex-map Jacobian, the energy eigenvalue's index and stability.
-
-    Energy conservation makes grad E = (1, 0, xdot, j p^2 thetadot) a left eigenvector with
-    eigenvalue 1; that mode is identified by its left eigenvector and set aside. The gait is
-    stable when the other three eigenvalues lie inside the unit circle.
-    """
-    apex = np.array([targets.apex_height, u[0], targets.froude, targets.pitch_rate])
-    jac = apex_jacobian(par, apex, u[1:])
-    if jac is None:
+    """stability_rows for one gait: (eigenvalues, energy index, stable), or ((), -1, False)."""
+    apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
+    values, energy, stable = stability_rows(par[None], apex, np.asarray(u[1:])[None])
+    if energy[0] < 0:
         return (), -1, False
-    values, left = np.linalg.eig(jac.T)  # left eigenvectors of jac
-    j, p = par[dyn.P_J], par[dyn.P_P]
-    grad = np.array([1.0, 0.0, targets.froude, j * p * p * targets.pitch_rate])
-    grad /= np.linalg.norm(grad)
-    align = [abs(np.vdot(left[:, i] / np.linalg.norm(left[:, i]), grad)) for i in range(4)]
-    energy = int(np.argmax(align))
-    others = [abs(values[i]) for i in range(4) if i != energy]
-    return values, energy, bool(max(others) < 1.0 - 1e-6)
+    return values[0], int(energy[0]), bool(stable[0])
 
 
 # --- several solutions and families -------------------------------------------------------------

@@ -189,83 +189,75 @@ def gait_evaluate_chunk(points, fixed, order):
     only seeds Newton, and the cold start is that family by construction. (Near a fold the
     neighbour's seed could, in principle, land on another branch; the cold start cannot.)
 
-    For each converged point the FixedPoint is rebuilt from the solved unknowns (one stride
-    plus the stability Jacobian, exactly as ``find_gait`` does: ``fixedpoint._finish``) and
-    ``quadbound.energetics`` (defaults: minimum-jerk swing, ground "auto") gives the losses.
+    For the converged points, as ``find_gait`` and ``quadbound.energetics`` (defaults:
+    minimum-jerk swing, ground "auto") compute them for one gait, but all at once: the stride
+    at each solution and the stability Jacobians in two batch calls
+    (``fixedpoint.stability_rows``), the losses by ``energetics_rows``.
     Status: 0 ok; the solver's outcome codes 1-6 where no gait was found (all outputs NaN);
     7 where the energetics failed (gait outputs kept, the others NaN); 8 where the stride at
     the solution failed; 9 where only a crossed-leg solution was found (see
     :func:`_solve_one_family`: the sweep keeps to the pronk-connected, uncrossed family).
     """
-    import warnings
-
-    from ..energetics import Losses, energetics
-    from ..errors import ParameterRangeWarning
+    from ..energetics._energetics import ROW_OK, energetics_rows
     from ..gait import _solver
-    from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, GaitTargets, _finish
+    from ..gait._kernel import I_LO, I_TD, I_TIME, OK
+    from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, stability_rows
+    from ..gait.stride import ATOL, RTOL, map_apex
     from ..model import dynamics as dyn
-    from ..model.params import Shape
 
     order = np.asarray(order, dtype=np.int64)
     n = len(order)
     v = {k: np.full(n, float(fixed[k])) for k in fixed}
     v.update({k: np.asarray(points[k], float) for k in points})
-    names = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
-    r, p, j, y, fr, w = (v[k][order] for k in names)
-    par = np.empty((n, dyn.N_PAR))
-    for e in range(n):
-        par[e] = dyn.pack_parameters(r[e], p[e], j[e])
+    v = {k: a[order] for k, a in v.items()}  # along the path
+    r, p, j, y, fr, w = (v[k] for k in ("r", "p", "j", "apex_height", "froude", "pitch_rate"))
+    par = np.array([dyn.pack_parameters(*shape) for shape in zip(r, p, j, strict=True)])
     targets = np.ascontiguousarray(np.stack([y, fr, w], axis=1))
     u_out = np.empty((n, 3))
     outcome = np.empty(n, dtype=np.int64)
     iterations = np.empty(n, dtype=np.int64)
     _solve_one_family(_solver, par, targets, TOLERANCE, MAX_ITERATIONS, u_out, outcome, iterations)
 
-    out = {name: np.full(n, np.nan) for name in OUTPUTS}
-    status = np.zeros(n, dtype=np.int32)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ParameterRangeWarning)
-        for e, i in enumerate(order):
-            if outcome[e] != _solver.CONVERGED:
-                status[i] = int(outcome[e])
-                continue
-            shape = Shape(r[e], p[e], j[e])
-            gait_targets = GaitTargets(y[e], fr[e], w[e])
-            history = [math.nan] * (int(iterations[e]) + 1)
-            try:
-                fp = _finish(par[e], shape, gait_targets, (u_out[e], True, history, ""), True)
-            except (RuntimeError, ValueError, IndexError):
-                fp = None
-            if fp is None or not math.isfinite(fp.stride_time):
-                status[i] = GAIT_STATUS_STRIDE
-                continue
-            out["gamma_back"][i] = fp.gamma_back
-            out["gamma_front"][i] = fp.gamma_front
-            out["theta_apex"][i] = fp.theta_apex
-            out["stride_time"][i] = fp.stride_time
-            out["stable"][i] = float(fp.stable)
-            losses = Losses(
-                leg_damping=v["leg_damping"][i],
-                coulomb=v["coulomb"][i],
-                ground_stiffness=v["ground_stiffness"][i],
-                ground_time_constant=v["ground_time_constant"][i],
-            )
-            try:
-                en = energetics(fp, losses)
-            except (RuntimeError, ValueError):
-                status[i] = GAIT_STATUS_ENERGETICS
-                continue
-            scale = 2.0 * p[e] / (en.stride_time * fr[e])  # e* = (E*/T*)(2p/Fr), eq. (40)
-            out["mechanical_loss"][i] = en.mechanical_loss
-            out["ground_loss"][i] = en.ground_loss
-            out["total_loss"][i] = en.total_loss
-            out["mechanical_cost"][i] = en.mechanical_loss * scale
-            out["ground_cost"][i] = en.ground_loss * scale
-            out["cost_of_locomotion"][i] = en.cost_of_locomotion
-            out["specific_resistance"][i] = en.specific_resistance
-            out["hip_torque"][i] = en.hip_torque
-            out["hip_speed_max"][i] = en.hip_speed_max
-    out["status"] = status
+    res = {name: np.full(n, np.nan) for name in OUTPUTS}
+    status = np.where(outcome == _solver.CONVERGED, 0, outcome).astype(np.int32)
+    rows = np.flatnonzero(status == 0)
+    apex = np.stack([y[rows], u_out[rows, 0], fr[rows], w[rows]], axis=1)
+    gtd = np.ascontiguousarray(u_out[rows, 1:3])
+    _, info, _, st, _, _ = map_apex(par[rows], apex, gtd, rtol=RTOL, atol=ATOL)
+    good = st == OK
+    status[rows[~good]] = GAIT_STATUS_STRIDE
+    rows, apex, gtd, info = rows[good], apex[good], gtd[good], info[good]
+    _, _, stable = stability_rows(par[rows], apex, gtd)
+    res["gamma_back"][rows], res["gamma_front"][rows] = gtd[:, 0], gtd[:, 1]
+    res["theta_apex"][rows] = apex[:, 1]
+    res["stride_time"][rows] = info[:, I_TIME]
+    res["stable"][rows] = stable
+    loss_names = ("leg_damping", "coulomb", "ground_stiffness", "ground_time_constant")
+    en = energetics_rows(
+        np.stack([r[rows], p[rows], j[rows]], axis=1),
+        fr[rows],
+        apex,
+        gtd,
+        info[:, I_TIME],
+        info[:, I_LO : I_LO + 2] - info[:, I_TD : I_TD + 2],
+        np.stack([v[k][rows] for k in loss_names], axis=1),
+        swing="minimum_jerk",
+        swing_fraction=1.0,
+        ground="auto",
+        rtol=RTOL,
+        atol=ATOL,
+    )
+    status[rows[en["status"] != ROW_OK]] = GAIT_STATUS_ENERGETICS
+    scale = 2.0 * p[rows] / (en["stride_time"] * fr[rows])  # e* = (E*/T*)(2p/Fr), eq. (40)
+    en["mechanical_cost"] = en["mechanical_loss"] * scale
+    en["ground_cost"] = en["ground_loss"] * scale
+    for name in _ENERGETICS_OUTPUTS:
+        res[name][rows] = en[name]
+    out = {name: np.empty(n) for name in OUTPUTS}
+    for name in OUTPUTS:
+        out[name][order] = res[name]  # back to the chunk's indexing
+    out["status"] = np.empty(n, np.int32)
+    out["status"][order] = status
     return out
 
 
