@@ -5,6 +5,8 @@
 # `pip install --user uv` puts uv in ~/.local/bin, which is often not on PATH
 export PATH := $(HOME)/.local/bin:$(PATH)
 
+# --compile-bytecode writes the .pyc files at install: where PYTHONDONTWRITEBYTECODE is set (as
+# on this kind of machine) every process would otherwise compile xarray, dask, ... again (~1 s)
 setup:
 	@command -v uv >/dev/null 2>&1 || { \
 		echo "uv is not on PATH: installing it with pip"; \
@@ -13,7 +15,7 @@ setup:
 		|| python3 -m pip install --user --break-system-packages uv; \
 	}
 	@command -v uv >/dev/null 2>&1 || { echo "uv was installed but is not on PATH"; exit 1; }
-	uv sync
+	uv sync --compile-bytecode
 
 run: setup
 	uv run quadbound design

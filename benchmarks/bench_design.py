@@ -32,17 +32,23 @@ def _timed(cmd: list[str], cwd: Path, env: dict) -> float:
     return time.perf_counter() - t0
 
 
+def fresh_clone(tmp: Path) -> tuple[Path, dict, float]:
+    """HEAD cloned into tmp and synced as `make setup` does: (clone, environment, sync seconds)."""
+    clone = tmp / "quadbound"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "NUMBA_"))}
+    env["UV_PROJECT_ENVIRONMENT"] = str(clone / ".venv")
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    sync = _timed(["uv", "sync", "--frozen", "-q", "--compile-bytecode"], clone, env)
+    return clone, env, sync
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--keep", action="store_true", help="keep the clone (its path is printed)")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="quadbound-bench-design-"))
-    clone = tmp / "quadbound"
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "NUMBA_"))}
-    env["UV_PROJECT_ENVIRONMENT"] = str(clone / ".venv")
     try:
-        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
-        sync = _timed(["uv", "sync", "--frozen", "-q"], clone, env)
+        clone, env, sync = fresh_clone(tmp)
         runs = []
         for label in ("cold", "warm"):
             out = tmp / f"design-{label}"

@@ -29,6 +29,9 @@ NO_DECREASE = 4
 TOO_MANY = 5
 CONTINUATION_STOPPED = 6
 
+# solve_rows modes
+FROM_GUESS, COLD, PATH = 0, 1, 2
+
 FD_STEP = 1e-7
 PRONK_SCAN = 16
 PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
@@ -242,16 +245,16 @@ def pronk_angle(par, apex_height, froude, ws):
 
 
 # The cold start's memo (see cold_start): the key (par, apex height, Froude number) and the pronk
-# angle; then per direction of the pitch rate (negative, positive) the last continuation in it:
-# whether it stopped, the step and Newton iterations of its last try, its node count, and per
-# node the state on arrival there: pitch rate, previous node's, step, the largest |pitch rate|
-# tried until then, steps taken, solution (3) and previous solution (3).
+# angle; then per direction of the pitch rate (negative, positive) the continuation it took:
+# the Newton iterations of its last failed try, the node count, and per node the state on
+# arrival (pitch rate, the previous node's, step, solution and previous solution) and the
+# smallest |step| that failed from there.
 MAX_NODES = 64
-N_NODE = 11
-N_W, N_W_PREV, N_STEP, N_FAR, N_COUNT, N_U, N_PREV = 0, 1, 2, 3, 4, 5, 8
+N_W, N_W_PREV, N_STEP, N_FAIL, N_U, N_PREV = 0, 1, 2, 3, 4, 7
+N_NODE = 10
 M_PRONK = N_PAR + 2
 M_DIR = M_PRONK + 1
-D_STOPPED, D_LAST, D_ITS, D_NODES, D_NODE = 0, 1, 2, 3, 4
+D_ITS, D_NODES, D_NODE = 0, 1, 2
 D_SIZE = D_NODE + MAX_NODES * N_NODE
 N_MEMO = M_DIR + 2 * D_SIZE
 
@@ -273,9 +276,7 @@ def _memo_key(memo, par, targets):
         for q in range(N_PAR):
             memo[q] = par[q]
         memo[N_PAR], memo[N_PAR + 1] = targets[0], targets[1]
-        for d in (M_DIR, M_DIR + D_SIZE):
-            memo[d + D_STOPPED] = 0.0
-            memo[d + D_NODES] = 0.0
+        memo[M_DIR + D_NODES] = memo[M_DIR + D_SIZE + D_NODES] = 0.0
     return same
 
 
@@ -288,15 +289,25 @@ def _predict(u, prev, w, w_prev, w_next, guess):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _save_node(memo, d, k, w, w_prev, step, far, count, u, prev):
+def _save_node(memo, d, k, w, w_prev, step, u, prev):
+    """Node k of direction d (the memo's last); False when the memo is full."""
     if k >= MAX_NODES:
-        return
+        return False
     b = d + D_NODE + k * N_NODE
     memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP] = w, w_prev, step
-    memo[b + N_FAR], memo[b + N_COUNT] = far, count
+    memo[b + N_FAIL] = math.inf
     for q in range(3):
         memo[b + N_U + q], memo[b + N_PREV + q] = u[q], prev[q]
     memo[d + D_NODES] = k + 1
+    return True
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _load_node(memo, d, k, u, prev):
+    b = d + D_NODE + k * N_NODE
+    for q in range(3):
+        u[q], prev[q] = memo[b + N_U + q], memo[b + N_PREV + q]
+    return memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -305,15 +316,15 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
-    is halved, down to PITCH_NODE / 64: near a fold the family is not followed further. The
-    nodes do not depend on the target: up to a node, the continuation is the same for every
-    target beyond each pitch rate it tried until then. ``memo`` (from new_memo) keeps the pronk
-    angle and, per direction, the last continuation's nodes; a later target with the same
-    parameters resumes at the last node it shares. If that continuation stopped and the target
-    lies beyond all its tries, it stops in the same place; if beyond the tries before its last
-    node only, one try is needed, at the target (every shorter step from there failed). The
-    result is exactly that without the memo, for far fewer strides where a sweep runs along
-    the pitch rate past a fold.
+    is halved, down to PITCH_NODE / 64: near a fold the family is not followed further.
+
+    The tries do not depend on the target, except where one would pass it and is cut to it.
+    ``memo`` (from new_memo) keeps the pronk angle and, per direction, the nodes of the last
+    continuation and the tries that failed from each. A later target with the same parameters
+    replays them: a try known to succeed moves to the next node, one known to fail halves the
+    step, and only the tries cut to the target (once per node) and those beyond the memo are
+    computed. The result is exactly that without the memo, for far fewer strides where a sweep
+    runs along the pitch rate (past a fold: one Newton solve per point).
 
     Returns (outcome, iterations, pitch rate reached).
     """
@@ -332,87 +343,89 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
     guess = np.empty(3)
     prev = u.copy()
     d = M_DIR + (D_SIZE if target > 0.0 else 0)
-    # the last stored node this target shares (node 0, the pronk, is shared by all)
-    k = int(memo[d + D_NODES]) - 1
-    while k >= 0 and memo[d + D_NODE + k * N_NODE + N_FAR] >= abs(target):
-        k -= 1
-    if k < 0:
-        w, w_prev, step, far, count = 0.0, 0.0, math.copysign(PITCH_NODE, target), 0.0, 0
-        k = 0
-        _save_node(memo, d, 0, w, w_prev, step, far, count, u, prev)
-        memo[d + D_STOPPED] = 0.0
-    else:
-        b = d + D_NODE + k * N_NODE
-        w, w_prev, step = memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP]
-        far, count = memo[b + N_FAR], int(memo[b + N_COUNT])
-        for q in range(3):
-            u[q], prev[q] = memo[b + N_U + q], memo[b + N_PREV + q]
-        if memo[d + D_STOPPED] != 0.0 and k == int(memo[d + D_NODES]) - 1:
-            # it stopped here: every try from this node failed
-            its = int(memo[d + D_ITS])
-            if abs(target) > abs(w + step):
-                return CONTINUATION_STOPPED, its, w
-            _predict(u, prev, w, w_prev, target, guess)
-            outcome, its_target = newton(par, targets, guess, tol, step_iterations, history, ws)
-            if outcome == CONVERGED:
-                _copy3(u, guess)
-                return CONVERGED, its_target, target
-            clipped = abs(w + memo[d + D_LAST]) >= abs(target)  # the last try was the target
-            return CONTINUATION_STOPPED, its_target if clipped else its, w
-        memo[d + D_NODES] = k + 1
-        memo[d + D_STOPPED] = 0.0
+    recording = True
+    if memo[d + D_NODES] == 0.0:
+        _save_node(memo, d, 0, 0.0, 0.0, math.copysign(PITCH_NODE, target), u, prev)
+    k = 0
+    w, w_prev, step = _load_node(memo, d, 0, u, prev)
+    cut_its = -1  # Newton iterations of the failed try cut to the target from node k
     its = 0
-    while count < MAX_CONTINUATION_STEPS:
-        count += 1
+    for _ in range(MAX_CONTINUATION_STEPS):
+        nodes = int(memo[d + D_NODES]) if recording else k + 1
         w_next = w + step
-        if abs(w_next) >= abs(target):
-            w_next = target
-        trial_targets[2] = w_next
-        far = max(far, abs(w_next))
-        _predict(u, prev, w, w_prev, w_next, guess)
-        outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
-        if outcome == CONVERGED:
-            if w_next == target:
-                _copy3(u, guess)
-                return CONVERGED, its, w_next
-            _copy3(prev, u)
-            _copy3(u, guess)
-            w_prev, w = w, w_next
-            k += 1
-            _save_node(memo, d, k, w, w_prev, step, far, count, u, prev)
-        elif abs(step) < PITCH_NODE / 32.0:
-            if k < MAX_NODES and int(memo[d + D_NODES]) == k + 1:
-                memo[d + D_STOPPED], memo[d + D_LAST], memo[d + D_ITS] = 1.0, step, its
-            return CONTINUATION_STOPPED, its, w
+        fail_at = d + D_NODE + k * N_NODE + N_FAIL
+        if abs(w_next) >= abs(target):  # cut to the target: computed once per node
+            if cut_its < 0:
+                _predict(u, prev, w, w_prev, target, guess)
+                outcome, its = newton(par, targets, guess, tol, step_iterations, history, ws)
+                if outcome == CONVERGED:
+                    _copy3(u, guess)
+                    return CONVERGED, its, target
+                cut_its = its
+            its = cut_its
+        elif recording and k + 1 < nodes and w_next == memo[d + D_NODE + (k + 1) * N_NODE]:
+            k += 1  # known to succeed
+            w, w_prev, step = _load_node(memo, d, k, u, prev)
+            cut_its = -1
+            continue
+        elif recording and abs(step) >= memo[fail_at]:
+            its = int(memo[d + D_ITS])  # known to fail (only the last try's count is needed)
         else:
-            step *= 0.5
+            if recording and k + 1 < nodes:  # a new branch of tries from node k: forget the rest
+                memo[d + D_NODES] = k + 1
+            trial_targets[2] = w_next
+            _predict(u, prev, w, w_prev, w_next, guess)
+            outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
+            if outcome == CONVERGED:
+                _copy3(prev, u)
+                _copy3(u, guess)
+                w_prev, w = w, w_next
+                k += 1
+                cut_its = -1
+                if recording:
+                    recording = _save_node(memo, d, k, w, w_prev, step, u, prev)
+                continue
+            if recording:
+                memo[fail_at] = abs(step)
+                memo[d + D_ITS] = its
+        if abs(step) < PITCH_NODE / 32.0:
+            return CONTINUATION_STOPPED, its, w
+        step *= 0.5
     return CONTINUATION_STOPPED, its, w  # too many steps
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, from_guess, tol, max_iterations, u_out, out, history):
+def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
     """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
 
-    ``from_guess``: each row by Newton from its row of ``guess`` alone. Otherwise in order, each
-    from the previous solution, with the cold start where that fails (or at the start, or after
-    a failure), so that the path follows one gait family, the pronk-connected one, wherever it
-    can. ``u_out`` receives the last iterate of every row (failed rows too); ``out`` rows
-    (outcome, iterations, pitch rate reached); ``history`` the residuals of the last Newton run.
+    ``mode`` FROM_GUESS: each row by Newton from its row of ``guess`` alone; COLD: each row by
+    the cold start; PATH: in order, each from the previous solution (from the secant through
+    the last two where the last three rows are equally spaced on a line, as along a grid
+    line), with the cold start where that fails (or at the start, or after a failure), so that
+    the path follows one gait family, the pronk-connected one, wherever it can. The cold
+    starts share one memo. ``u_out`` receives the last iterate of every row (failed rows too);
+    ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the residuals of the
+    last Newton run.
     The one compiled entry of the solver: each separately compiled caller of the stride kernel
     costs seconds of compile time.
     """
     ws = _workspace()
     memo = new_memo()
     u = np.empty(3)
-    have_previous = False
+    solved_run = 0  # consecutive solved rows just before e
     for e in range(targets.shape[0]):
         reached = targets[e, 2]
-        if from_guess:
+        if mode == FROM_GUESS:
             _copy3(u, guess[e])
             oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
         else:
             done = False
-            if have_previous:
+            if solved_run >= 2 and mode == PATH and _equal_steps(par, targets, e):
+                for q in range(3):  # the secant through the last two solutions
+                    u[q] = 2.0 * u_out[e - 1, q] - u_out[e - 2, q]
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+                done = oc == CONVERGED
+            if not done and solved_run >= 1 and mode == PATH:
                 _copy3(u, u_out[e - 1])
                 oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
                 done = oc == CONVERGED
@@ -424,7 +437,27 @@ def solve_rows(par, targets, guess, from_guess, tol, max_iterations, u_out, out,
         out[e, 1] = its
         out[e, 2] = reached
         _copy3(u_out[e], u)
-        have_previous = oc == CONVERGED
+        solved_run = solved_run + 1 if oc == CONVERGED else 0
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _same_step(a, b, c):
+    """True when b - a equals c - b (to rounding: the steps of a grid line)."""
+    if a == b == c:
+        return True  # also infinite entries (a rigid ground)
+    return abs((c - b) - (b - a)) <= 1e-9 * (abs(a) + abs(b) + abs(c))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _equal_steps(par, targets, e):
+    """Rows e - 2, e - 1, e lie equally spaced on a line in parameter space."""
+    for q in range(par.shape[1]):
+        if not _same_step(par[e - 2, q], par[e - 1, q], par[e, q]):
+            return False
+    for q in range(3):  # noqa: SIM110 (a generator does not compile)
+        if not _same_step(targets[e - 2, q], targets[e - 1, q], targets[e, q]):
+            return False
+    return True
 
 
 def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
@@ -438,7 +471,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
         np.require(par, float, "CW")[None],
         np.require(targets, float, "CW")[None],
         np.require(guess, float, "CW")[None],
-        bool(has_guess),
+        FROM_GUESS if has_guess else COLD,
         float(tol),
         int(max_iterations),
         u_out,
@@ -465,7 +498,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
         np.require(par, float, "CW"),
         targets,
         u,
-        False,
+        PATH,
         float(tol),
         int(max_iterations),
         u,

@@ -273,7 +273,7 @@ def open_sweep(path, *, complete: bool = False):
     group = _open_existing(path)
     if group is None:
         raise ParameterError(f"the store {path} holds no sweep (its creation was interrupted)")
-    ds = xr.open_zarr(path, consolidated=False, zarr_format=3)
+    ds = xr.open_zarr(path, consolidated=False, zarr_format=3, chunks=None)  # no dask
     done = ds[DONE].values.astype(bool)
     ds = ds.drop_vars(DONE).load()
     ds.close()
