@@ -2,11 +2,12 @@
 
 Target (issue 4): energetics for a fixed point costs no more than about two stride maps. The
 reference is one plain passive stride map through the raw batch entry point (``map_apex`` on
-one row, no extra states) and the public ``stride_map``; energetics does one stride with the
-loss integrals (12-14 states, the general integrator) and one sampled passive stride for the
-hip kinematics. Timings interleave the candidates (best of several rounds) so that a busy
-machine slows them alike. Also prints the active-gait solve time and the cost of the ground
-integration against tau_g. Run: uv run python benchmarks/bench_energetics.py
+one row, no extra states) and the public ``stride_map``; energetics runs one passive stride
+with every stance step recorded and evaluates the loss integrals and hip kinematics on it
+(energetics/_stance.py). Timings interleave the candidates (best of several rounds) so that a
+busy machine slows them alike. Also prints the active-gait solve time and the cost of the
+ground against tau_g (the collocation takes T_s / (2 tau_g) sub-intervals per stance).
+Run: uv run python benchmarks/bench_energetics.py
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ import numpy as np
 
 import quadbound as qb
 from quadbound.energetics import Losses, active_gait, energetics
-from quadbound.gait.stride import map_apex
+from quadbound.energetics._stance import N_OUT, stance_integrals
+from quadbound.gait import _kernel as k
+from quadbound.gait.stride import ATOL, RTOL, map_apex
 from quadbound.model import dynamics as dyn
 
 SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
@@ -35,6 +38,34 @@ def best_time(functions: dict, rounds=ROUNDS, calls=CALLS) -> dict:
                 f()
             best[name] = min(best[name], (time.perf_counter() - t) / calls)
     return best
+
+
+def _compiled_work(par, apex, gtd, tau_g):
+    """The kernel's stride alone, and energetics' compiled work: the recorded stride plus the
+    stance integrals (buffers allocated once, as a batch caller would)."""
+    cap = k.STEP_ROWS * 256
+    rec = (np.empty(cap), np.empty((cap, dyn.N_FULL)), np.empty(cap, np.int8), np.zeros(1, int))
+    none = (np.empty(0), np.empty((0, dyn.N_FULL)), np.empty(0, np.int8), np.zeros(1, int))
+    out_apex, info = np.empty((1, 4)), np.empty((1, k.N_INFO))
+    extra, status, done = np.empty((1, 0)), np.empty(1, int), np.empty(1, int)
+    phases, nph = np.zeros((1, k.MAX_PHASES), np.int8), np.zeros(1, int)
+    out = np.empty((2, N_OUT))
+    args = (out_apex, info, extra, status, done, phases, nph)
+
+    def stride(dt, record):
+        record[3][0] = 0
+        k.run_strides(par, apex, gtd, dyn.N_BODY, 1, RTOL, ATOL, dt, record, *args)
+
+    def recorded():
+        stride(-1.0, rec)
+        toes = np.ascontiguousarray(info[0, k.I_TOE : k.I_TOE + 2])
+        stance_integrals(rec[1], rec[2], int(rec[3][0]), par[0], toes, tau_g, out)
+
+    return {
+        "plain stride": lambda: stride(0.0, none),
+        "recorded stride": lambda: stride(-1.0, rec),
+        f"recorded + integrals, tau_g {tau_g:g}": recorded,
+    }
 
 
 def main():
@@ -56,6 +87,11 @@ def main():
         print(f"\n{fp.gait} ({fp.phases}), r = 20, p = 0.6, j = 1, y = 1.2, Fr = 1.5")
         for name, t in times.items():
             print(f"  {name:32s} {t * 1e6:9.1f} us   {t / plain:5.2f} plain stride maps")
+        compiled = best_time(_compiled_work(par, apex, gtd, ground.ground_time_constant))
+        base = compiled["plain stride"]
+        print("  compiled work alone (no Python wrappers):")
+        for name, t in compiled.items():
+            print(f"    {name:30s} {t * 1e6:9.1f} us   {t / base:5.2f} plain strides")
         t = time.perf_counter()
         a = active_gait(fp, ground)
         print(
@@ -63,7 +99,7 @@ def main():
             f"status {a.status}"
         )
     fp = qb.find_gait(SHAPE, 1.2, 1.5, 0.0, stability=False)
-    print("\nground integration cost (pronk): tau_g*, steps per stride, time / plain stride map")
+    print("\nground cost (pronk): tau_g*, body steps per stride, time / plain stride map")
     par = dyn.pack_parameters(SHAPE.r, SHAPE.p, SHAPE.j)[None]
     apex, gtd = fp.apex[None], np.array([[fp.gamma_back, fp.gamma_front]])
     for tg in (0.1, 0.01, 1e-3, 3e-4, 1e-4):
@@ -79,7 +115,8 @@ def main():
         )
         steps = energetics(fp, losses, ground="integrate").steps
         print(
-            f"  {tg:8.0e} {steps:6d} steps   integrate {times['integrate'] / times['plain']:6.1f}"
+            f"  {tg:8.0e} {steps:6d} body steps   integrate "
+            f"{times['integrate'] / times['plain']:6.1f}"
             f"   asymptotic {times['asymptotic'] / times['plain']:5.1f}"
         )
 
