@@ -51,8 +51,8 @@ from ._energetics import (
     ground_method,
     ground_parameters,
 )
-from ._kinematics import hip_kinematics
 from ._losses import Losses, check_losses
+from ._stance import stance_quantities
 
 FD_STEP = 1e-7
 TOLERANCE = 1e-9  # the non-passive stride's noise floor is ~1e-10 (Coulomb switch)
@@ -268,7 +268,7 @@ def active_gait(
     path = x[dyn.PATH - 6 : dyn.PATH - 4]
     work = x[dyn.HIPWORK - 6 : dyn.HIPWORK - 4]
     T = float(info[0, k.I_TIME])
-    kin = hip_kinematics(_pack(shape, losses, sign, tau), apex, gtd, T, rtol=rtol, atol=atol)
+    kin = stance_quantities(_pack(shape, losses, sign, tau), apex, gtd, rtol=rtol, atol=atol)
     liftoff = 0.5 * shape.r * (1.0 - kin["length_liftoff"]) ** 2
     viscous = losses.leg_damping * visc
     coulomb = losses.coulomb * path

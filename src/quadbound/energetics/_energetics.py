@@ -12,15 +12,17 @@ Losses along the stride (dimensionless, in m g l0), per leg i over its stance:
   (eqs. 36-38, NOTES item 4). This is the work the toe does on the ground: the damper's
   dissipation plus the spring energy left in the ground at liftoff, which the robot never gets
   back. The deflection is not fed back on the body (the paper's approximation).
-All integrals run alongside the stance in ONE stride of the compiled kernel, with the ground
-packed into the parameters and the leg friction left out: the extra states do not feed back,
-so that stride is the passive one (``apex_mismatch`` reports the check) and the friction
-losses are b* and f_c* times the integrals.
+All of it comes from ONE passive stride of the compiled kernel with every stance step recorded
+with its continuous extension (the deflection and the friction do not feed back, so that stride
+is the passive one; ``apex_mismatch`` reports its return to the apex): the integrals over each
+stance are evaluated on the recorded steps (see _stance: Gauss-Legendre quadrature, the roots of
+ldot for the Coulomb path, and the linear ground equation by Gauss-Legendre collocation on
+sub-intervals of 2 tau_g, so that a stiff ground costs no body steps). The friction losses are
+b* and f_c* times the integrals.
 
-The ground equation is stiff for small tau_g: the explicit integrator needs about
-0.5 T_s / tau_g steps per stance. Below ``GROUND_ASYMPTOTIC_BELOW`` the ground loss is taken
-from its expansion for tau_g << T_s instead (derived with u = F / r_g = r (1 - l) / r_g, exact
-to O(tau_g^3), boundary layer at touchdown included):
+Below ``GROUND_ASYMPTOTIC_BELOW`` the ground loss is taken from its expansion for
+tau_g << T_s instead (the collocation needs T_s / (2 tau_g) sub-intervals per stance; derived
+with u = F / r_g = r (1 - l) / r_g, exact to O(tau_g^3), boundary layer at touchdown included):
     E_g,i = (tau_g r^2 / r_g) [int ldot_i^2 dt - (tau_g / 2)(ldot_i(td)^2 + ldot_i(lo)^2)]
 i.e. the ground damper moving at lg' = -(r / r_g) ldot, less the end corrections.
 
@@ -33,7 +35,7 @@ the body on the leg times the leg's rate relative to the body), and its integral
 is exact for any phi(t). With one torque magnitude for both leg pairs, signed so that each does
 positive work (tau_i = sign(dphi_i) tau), E* = tau sum_i |dphi_i|, so
     tau = E* / (|dphi_b| + |dphi_f|),   per physical hip tau / 2.
-Hip speed: in stance |phidot| from the sampled passive stride (exact states, see _kinematics);
+Hip speed: in stance the largest |phidot| on the recorded stride (see _stance);
 in swing the hip must bring the leg back through -dphi_i (the orbit is periodic) in the swing
 time T - T_s,i (times ``swing_fraction``): a constant speed |dphi| / T_sw, or a minimum-jerk
 profile (zero speed and acceleration at both ends) with peak speed 15/8 |dphi| / T_sw.
@@ -41,7 +43,6 @@ profile (zero speed and acceleration at both ends) with peak speed 15/8 |dphi| /
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -49,11 +50,11 @@ import numpy as np
 from ..errors import ParameterError, check_interval
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
-from ..gait.stride import ATOL, RTOL, map_apex
+from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
-from ._kinematics import hip_kinematics
 from ._losses import Losses, check_losses
+from ._stance import stance_quantities
 
 GROUND_ASYMPTOTIC_BELOW = 3e-4  # tau_g* below which "auto" uses the expansion (error ~4e-6)
 GROUND_METHODS = ("auto", "integrate", "asymptotic")
@@ -114,11 +115,6 @@ def _ground_rows(rg, tg, method: str) -> np.ndarray:
     return np.where(lossless, "none", chosen)
 
 
-def _reference_stiffness(r, tg, stance_time):
-    """The ground stiffness a loss stride integrates with (see ground_parameters)."""
-    return r / np.maximum(1.0, tg / stance_time)
-
-
 def ground_parameters(losses: Losses, method: str, r: float, stance_time: float):
     """(pack_parameters keywords, factor) of the ground for a loss stride with ``method``.
 
@@ -131,7 +127,7 @@ def ground_parameters(losses: Losses, method: str, r: float, stance_time: float)
     if method != "integrated":
         return {}, 0.0
     tg = losses.ground_time_constant
-    r_ref = float(_reference_stiffness(r, tg, stance_time))
+    r_ref = r / max(1.0, tg / stance_time)
     return {"ground_stiffness": r_ref, "ground_time_constant": tg}, r_ref / losses.ground_stiffness
 
 
@@ -261,66 +257,48 @@ def _legs(a) -> tuple[float, float]:
 
 
 # status of a row of energetics_rows
-ROW_OK, ROW_LOSS_STRIDE, ROW_KINEMATICS = 0, 1, 2
+ROW_OK, ROW_LOSS_STRIDE = 0, 1
 
 
 def energetics_rows(
-    shape, froude, apex, gtd, stride_time, stance_time, losses, *, swing, swing_fraction,
-    ground, rtol, atol,
-) -> dict[str, np.ndarray]:  # fmt: skip
+    shape, froude, apex, gtd, losses, *, swing, swing_fraction, ground, rtol, atol
+) -> dict[str, np.ndarray]:
     """The energetics of m passive gaits at once, as arrays (the core of :func:`energetics`).
 
-    ``shape`` (m, 3) rows (r, p, j); ``froude``, ``stride_time`` (m,); ``apex`` (m, 4) and
-    ``gtd`` (m, 2) the gaits' apex states and touchdown angles; ``stance_time`` (m, 2);
-    ``losses`` (m, 4) rows (b*, f_c*, r_g, tau_g*); all validated by the caller. The loss
-    strides run in one batch call per ground method; each gait's hip kinematics in one sampled
-    stride. Per-leg outputs have shape (m, 2); "status" is ROW_OK, or ROW_LOSS_STRIDE /
-    ROW_KINEMATICS where that stride failed (its outputs NaN).
+    ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd`` (m, 2) the
+    gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g, tau_g*);
+    all validated by the caller. Each gait takes one recorded passive stride (see _stance).
+    Per-leg outputs have shape (m, 2); "status" is ROW_OK, or ROW_LOSS_STRIDE where that
+    stride failed (its outputs NaN).
     """
     m = len(apex)
     r, p, j = shape[:, 0], shape[:, 1], shape[:, 2]
     b, fc, rg, tg = losses[:, 0], losses[:, 1], losses[:, 2], losses[:, 3]
     methods = _ground_rows(rg, tg, ground)
     status = np.full(m, ROW_OK)
-    visc, path, ground_leg = np.full((m, 2), np.nan), np.full((m, 2), np.nan), np.zeros((m, 2))
+    visc, path, ground_leg, dphi, w_stance, l_min = (np.full((m, 2), np.nan) for _ in range(6))
     info = np.full((m, k.N_INFO), np.nan)
     mismatch = np.full(m, np.nan)
-    for integrated in (False, True):
-        rows = np.flatnonzero((methods == "integrated") == integrated)
-        if rows.size == 0:
-            continue
-        par = np.zeros((rows.size, dyn.N_PAR))
-        par[:, dyn.P_R], par[:, dyn.P_P], par[:, dyn.P_J] = r[rows], p[rows], j[rows]
-        par[:, dyn.P_RG] = math.inf
-        if integrated:
-            r_ref = _reference_stiffness(r[rows], tg[rows], np.min(stance_time[rows], axis=1))
-            par[:, dyn.P_RG], par[:, dyn.P_TAUG] = r_ref, tg[rows]
-        n = dyn.GROUND + 2 if integrated else dyn.PATH + 2
-        out, info_rows, extra, st, _, _ = map_apex(
-            par, apex[rows], gtd[rows], n_states=n, rtol=rtol, atol=atol
-        )
-        status[rows[st != k.OK]] = ROW_LOSS_STRIDE
-        info[rows] = info_rows
-        visc[rows] = extra[:, dyn.VISC - 6 : dyn.VISC - 4]
-        path[rows] = extra[:, dyn.PATH - 6 : dyn.PATH - 4]
-        mismatch[rows] = np.max(np.abs(out - apex[rows]), axis=1)
-        if integrated:
-            ground_leg[rows] = (r_ref / rg[rows])[:, None] * extra[:, dyn.GROUND - 6 :]
-    dphi, w_stance, l_min = (np.full((m, 2), np.nan) for _ in range(3))
-    asymptotic = methods == "asymptotic"
-    for e in np.flatnonzero(status == ROW_OK):
+    for e in range(m):
         passive = dyn.pack_parameters(r[e], p[e], j[e])
-        kin = hip_kinematics(passive, apex[e], gtd[e], stride_time[e], rtol=rtol, atol=atol)
-        if kin["status"] != k.OK:
-            status[e] = ROW_KINEMATICS
+        tau_g = tg[e] if methods[e] == "integrated" else 0.0
+        st = stance_quantities(passive, apex[e], gtd[e], tau_g=tau_g, rtol=rtol, atol=atol)
+        if st["status"] != k.OK:
+            status[e] = ROW_LOSS_STRIDE
             continue
-        dphi[e] = kin["hip_angle_liftoff"] - kin["hip_angle_touchdown"]
-        w_stance[e] = kin["hip_speed_stance"]
-        l_min[e] = kin["min_leg_length"]
-        if asymptotic[e]:
+        info[e] = st["info"]
+        mismatch[e] = np.max(np.abs(st["apex"] - apex[e]))
+        visc[e], path[e] = st["viscous_integral"], st["path_integral"]
+        dphi[e] = st["hip_angle_liftoff"] - st["hip_angle_touchdown"]
+        w_stance[e], l_min[e] = st["hip_speed_stance"], st["min_leg_length"]
+        if methods[e] == "integrated":
+            ground_leg[e] = st["ground_integral"] / rg[e]
+        elif methods[e] == "asymptotic":
             ground_leg[e] = asymptotic_ground_loss(
-                tg[e], rg[e], r[e], visc[e], kin["ldot_touchdown"], kin["ldot_liftoff"]
+                tg[e], rg[e], r[e], visc[e], st["ldot_touchdown"], st["ldot_liftoff"]
             )
+        else:
+            ground_leg[e] = 0.0
     bad = status != ROW_OK
     visc[bad] = path[bad] = ground_leg[bad] = np.nan
     viscous = b[:, None] * visc
@@ -398,8 +376,6 @@ def energetics(
         np.array([fp.targets.froude]),
         fp.apex[None],
         np.array([[fp.gamma_back, fp.gamma_front]]),
-        np.array([fp.stride_time]),
-        np.array([fp.stance_time]),
         np.array(
             [
                 [
@@ -418,12 +394,7 @@ def energetics(
     )
     method = str(row["ground_method"][0])
     if row["status"][0] == ROW_LOSS_STRIDE:
-        raise RuntimeError(
-            f"the loss stride failed (ground {method}; a very small ground_time_constant makes "
-            "it stiff: try ground='asymptotic')"
-        )
-    if row["status"][0] == ROW_KINEMATICS:
-        raise RuntimeError("the sampled passive stride failed")
+        raise RuntimeError("the recorded passive stride of the loss integrals failed")
     fields = {name: v[0] for name, v in row.items() if name not in ("status", "ground_method")}
     fields = {name: _legs(v) if np.ndim(v) == 1 else float(v) for name, v in fields.items()}
     fields["steps"] = int(fields["steps"])

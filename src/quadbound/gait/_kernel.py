@@ -141,6 +141,34 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     return True
 
 
+# With dt_rec < 0 the kernel records every accepted stance step instead of samples: STEP_ROWS
+# rows of rec per step, the first holding the body state at the step's start, h and the fraction
+# x_end of the step taken (1, or the located event), the rest the 7 x 6 coefficients of its
+# continuous extension (row-major); rec_t holds the step's start time, rec_phase its phase.
+STEP_ROWS = 4
+STEP_H, STEP_X_END = N_BODY, N_BODY + 1
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _record_step(t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n):
+    k = rec_n[0]
+    if k + STEP_ROWS > rec_t.shape[0]:
+        return False
+    for i in range(N_BODY):
+        rec_s[k, i] = s[i]
+    rec_s[k, STEP_H] = h
+    rec_s[k, STEP_X_END] = x_end
+    for r in range(7):
+        for i in range(N_BODY):
+            q = N_FULL + r * N_BODY + i  # past the first row
+            rec_s[k + q // N_FULL, q % N_FULL] = F[r, i]
+    for q in range(STEP_ROWS):
+        rec_t[k + q] = t
+        rec_phase[k + q] = phase
+    rec_n[0] = k + STEP_ROWS
+    return True
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
     """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
@@ -520,7 +548,7 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
         x_end = 1.0
-        if crossed or dt_rec > 0.0:
+        if crossed or dt_rec != 0.0:
             _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0)
         if crossed:
             for k in range(8):
@@ -542,6 +570,10 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
                 if not _record(q * dt_rec, ytmp, phase, rec_t, rec_s, rec_phase, rec_n):
                     return RECORD_FULL, t, h, steps
                 q += 1
+        elif dt_rec < 0.0 and not _record_step(
+            t0 + t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n
+        ):
+            return RECORD_FULL, t, h, steps
         if crossed:
             _interpolate(s, F, x_end, n, ytmp)
             for i in range(n):
@@ -630,7 +662,7 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
         x_end = 1.0
-        if crossed or dt_rec > 0.0:
+        if crossed or dt_rec != 0.0:
             _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0)
         if crossed:
             for k in range(8):
@@ -654,6 +686,10 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
                 if not _record(q * dt_rec, ytmp, phase, rec_t, rec_s, rec_phase, rec_n):
                     return RECORD_FULL, t, h, steps
                 q += 1
+        elif dt_rec < 0.0 and not _record_step(
+            t0 + t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n
+        ):
+            return RECORD_FULL, t, h, steps
         if crossed:
             _interpolate(s, F, x_end, N_BODY, ytmp)
             for i in range(N_BODY):
@@ -1021,10 +1057,14 @@ def stride_batch(par, apex, gtd, n, rtol, atol, out_apex, out_info, out_extra, s
     )
 
 
-def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph):
-    """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec.
+def simulate_strides(
+    par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, phases, nph, out_apex=None
+):
+    """Run up to ``strides`` strides from an apex, sampling the trajectory every dt_rec > 0
+    (or recording every stance step: dt_rec < 0, see STEP_ROWS).
 
-    Returns (status, strides completed); per-stride results in rows of info, phases, nph.
+    Returns (status, strides completed); per-stride results in rows of info, phases, nph; the
+    last apex reached in ``out_apex`` (1, 4) if given.
     """
     status = np.empty(1, np.int64)
     done = np.empty(1, np.int64)
@@ -1038,7 +1078,7 @@ def simulate_strides(par, apex, gtd, strides, rtol, atol, dt_rec, rec, info, pha
         float(atol),
         float(dt_rec),
         rec,
-        np.empty((1, 4)),
+        np.empty((1, 4)) if out_apex is None else out_apex,
         info,
         np.empty((1, 0)),
         status,

@@ -200,7 +200,7 @@ def gait_evaluate_chunk(points, fixed, order):
     """
     from ..energetics._energetics import ROW_OK, energetics_rows
     from ..gait import _solver
-    from ..gait._kernel import I_LO, I_TD, I_TIME, OK
+    from ..gait._kernel import I_TIME, OK
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, stability_rows
     from ..gait.stride import ATOL, RTOL, map_apex
     from ..model import dynamics as dyn
@@ -238,8 +238,6 @@ def gait_evaluate_chunk(points, fixed, order):
         fr[rows],
         apex,
         gtd,
-        info[:, I_TIME],
-        info[:, I_LO : I_LO + 2] - info[:, I_TD : I_TD + 2],
         np.stack([v[k][rows] for k in loss_names], axis=1),
         swing="minimum_jerk",
         swing_fraction=1.0,

@@ -1,0 +1,333 @@
+"""Loss integrals and hip kinematics of each stance, from one recorded stride.
+
+The kernel records every accepted stance step of the stride with its 7th-order continuous
+extension (``dt_rec < 0``, see gait._kernel.STEP_ROWS), so the body state is known everywhere
+in stance to the integrator's accuracy, and no step crosses an event. Per leg and stance, over
+each step (split into sub-intervals where the ground needs it), at the N_GAUSS Gauss-Legendre
+nodes of each sub-interval:
+
+- the viscous integral int ldot^2 dt (Gauss-Legendre, order 2 N_GAUSS);
+- the Coulomb path int |ldot| dt = sum |l(b) - l(a)| between the stance's ends and the roots of
+  ldot, which are located on the continuous extension: exact, no kink to integrate across; the
+  shortest leg is the smallest l there;
+- the series ground (tau_g g' + g = F, F = r (1 - l), g = 0 at touchdown, deflection g / r_g;
+  loss (1 / r_g) int F g' dt): Gauss-Legendre Runge-Kutta (collocation at the same nodes, order
+  2 N_GAUSS, A-stable) on the pair (g, loss), on sub-intervals no longer than GROUND_STEP tau_g,
+  where its error is ~ 2e-14; the ground is linear, so its stiffness costs no body steps;
+- the largest hip speed |phidot| (the largest value at the nodes and ends, refined by parabola
+  vertices on the continuous extension), the hip angle phi = gamma - theta and ldot at touchdown
+  and liftoff.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..gait import _kernel as k
+from ..model import dynamics as dyn
+
+N_GAUSS = 8
+GROUND_STEP = 2.0  # sub-interval / tau_g: Gauss-Legendre RK error ~ 2e-19 z^17 per sub-interval
+PEAK_ROUNDS = 4
+REFINE_SPAN = 0.1  # of a step: the first spacing of the peak's refinement
+ROOT_ITERATIONS = 40
+
+
+def _gauss_legendre(m: int):
+    """Nodes c, weights b on [0, 1] and the collocation matrix A (a_ij = int_0^c_i l_j)."""
+    x, w = np.polynomial.legendre.leggauss(m)
+    c, b = 0.5 * (x + 1.0), 0.5 * w
+    powers = np.arange(m)
+    vander = c[None, :] ** powers[:, None]  # [k, j] = c_j^k
+    integrals = c[:, None] ** (powers + 1)[None, :] / (powers + 1)[None, :]  # [i, k]
+    return c, b, np.linalg.solve(vander, integrals.T).T
+
+
+GAUSS_C, GAUSS_B, GAUSS_A = _gauss_legendre(N_GAUSS)
+
+# per-leg outputs of stance_integrals
+(
+    OUT_VISC,
+    OUT_PATH,
+    OUT_GROUND,
+    OUT_LMIN,
+    OUT_SPEED,
+    OUT_PHI_TD,
+    OUT_PHI_LO,
+    OUT_LDOT_TD,
+    OUT_LDOT_LO,
+    OUT_L_LO,
+) = range(10)
+N_OUT = 10
+
+
+@njit(cache=True, error_model="numpy")
+def _unpack_step(rec_s, row, s0, F):
+    """Start state s0 and continuous-extension coefficients F of the step recorded at ``row``;
+    returns (h, x_end)."""
+    for i in range(dyn.N_BODY):
+        s0[i] = rec_s[row, i]
+    for r in range(7):
+        for i in range(dyn.N_BODY):
+            q = dyn.N_FULL + r * dyn.N_BODY + i
+            F[r, i] = rec_s[row + q // dyn.N_FULL, q % dyn.N_FULL]
+    return rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
+
+
+@njit(cache=True, error_model="numpy")
+def _leg_at(s0, F, x, par, i, toe, tmp):
+    """(l, ldot, F, phidot) of leg i at fraction x of the step (the state left in tmp)."""
+    k._interpolate(s0, F, x, dyn.N_BODY, tmp)
+    c, sn = math.cos(tmp[dyn.TH]), math.sin(tmp[dyn.TH])
+    _, _, l, ldot, force, phidot = dyn.leg_terms(tmp, par, i, toe, c, sn)
+    return l, ldot, force, phidot
+
+
+@njit(cache=True, error_model="numpy")
+def _hip_angle(s, par, i, toe):
+    """phi = gamma - theta of leg i in state s."""
+    sp = (-1.0 if i == 0 else 1.0) * par[dyn.P_P]
+    dx = s[dyn.X] + sp * math.cos(s[dyn.TH]) - toe
+    dy = s[dyn.Y] + sp * math.sin(s[dyn.TH])
+    return math.atan2(-dx, dy) - s[dyn.TH]
+
+
+@njit(cache=True, error_model="numpy")
+def _ground_operator(z, lu, u, v):
+    """Gauss-Legendre collocation of tau_g g' + g = F over a sub-interval of z = length / tau_g:
+    the stage values are G = g u + v F (u = M^-1 1, v = z M^-1 A, M = I + z A)."""
+    n = N_GAUSS
+    for r in range(n):
+        for q in range(n):
+            lu[r, q] = z * GAUSS_A[r, q] + (1.0 if r == q else 0.0)
+            v[r, q] = z * GAUSS_A[r, q]
+        u[r] = 1.0
+    for c in range(n):  # M is diagonally dominant enough for Gauss elimination without pivots
+        for r in range(c + 1, n):
+            f = lu[r, c] / lu[c, c]
+            for q in range(c, n):
+                lu[r, q] -= f * lu[c, q]
+            u[r] -= f * u[c]
+            for q in range(n):
+                v[r, q] -= f * v[c, q]
+    for c in range(n - 1, -1, -1):
+        for r in range(c + 1, n):
+            u[c] -= lu[c, r] * u[r]
+            for q in range(n):
+                v[c, q] -= lu[c, r] * v[r, q]
+        u[c] /= lu[c, c]
+        for q in range(n):
+            v[c, q] /= lu[c, c]
+
+
+@njit(cache=True, error_model="numpy")
+def _ldot_root(s0, F, a, b, fa, fb, par, i, toe, tmp):
+    """l at the root of ldot in (a, b), where it changes sign from fa to fb: Illinois."""
+    side = 0
+    x = a
+    for _ in range(ROOT_ITERATIONS):
+        x = (a * fb - b * fa) / (fb - fa)
+        f = _leg_at(s0, F, x, par, i, toe, tmp)[1]
+        if f == 0.0 or b - a < 1e-15:
+            break
+        if (f > 0.0) == (fa > 0.0):
+            a, fa = x, f
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            b, fb = x, f
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        if abs(f) < 1e-14:
+            break
+    return _leg_at(s0, F, x, par, i, toe, tmp)[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _peak_speed(s0, F, x, d, lo, hi, par, i, toe, tmp):
+    """max |phidot| of leg i near x in [lo, hi] of the step: vertices of parabolas through
+    three values d apart (shifted inside [lo, hi] at its ends), each round centred on the last
+    vertex with d / 8."""
+    best = abs(_leg_at(s0, F, x, par, i, toe, tmp)[3])
+    for _ in range(PEAK_ROUNDS):
+        d = min(d, 0.5 * (hi - lo))
+        if d <= 0.0:
+            break
+        xb = min(hi - d, max(lo + d, x))
+        xa, xc = xb - d, xb + d
+        fa = abs(_leg_at(s0, F, xa, par, i, toe, tmp)[3])
+        fb = abs(_leg_at(s0, F, xb, par, i, toe, tmp)[3])
+        fc = abs(_leg_at(s0, F, xc, par, i, toe, tmp)[3])
+        best = max(best, fa, fb, fc)
+        den = fa - 2.0 * fb + fc
+        if den >= 0.0:  # not concave: the largest of the three
+            x = xa if fa >= max(fb, fc) else (xc if fc >= fb else xb)
+        else:
+            x = min(hi, max(lo, xb + 0.5 * d * (fa - fc) / den))
+        best = max(best, abs(_leg_at(s0, F, x, par, i, toe, tmp)[3]))
+        d *= 0.125
+    return best
+
+
+@njit(cache=True, error_model="numpy")
+def _refined_peak(rec_s, rec_phase, count, row, x, best, par, i, toe, s0, F, tmp):
+    """The largest |phidot| of leg i near node x of the step at ``row`` (value ``best``),
+    refined on that step and, from their shared end, on the neighbouring stance step on x's
+    side (the peak may lie just past the step's end)."""
+    _, x_end = _unpack_step(rec_s, row, s0, F)
+    best = max(best, _peak_speed(s0, F, x, REFINE_SPAN * x_end, 0.0, x_end, par, i, toe, tmp))
+    nb = row - k.STEP_ROWS if x < 0.5 * x_end else row + k.STEP_ROWS
+    if 0 <= nb < count and (rec_phase[nb] >> i) & 1:
+        _, nb_end = _unpack_step(rec_s, nb, s0, F)
+        x_nb = nb_end if nb < row else 0.0
+        d = REFINE_SPAN * nb_end
+        best = max(best, _peak_speed(s0, F, x_nb, d, 0.0, nb_end, par, i, toe, tmp))
+    return best
+
+
+@njit(cache=True, error_model="numpy")
+def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
+    """Fill ``out`` (2, N_OUT) per leg (columns OUT_*) from the steps recorded in rec_s[:count].
+
+    ``par``: the model whose leg force F the ground carries (the passive model for the loss
+    integrals); ``tau_g``: ground time constant (0: no ground integral). The ground column holds
+    int F g' dt; the loss is that over r_g. Returns False if a leg is in contact in no step.
+    """
+    s0 = np.empty(dyn.N_BODY)
+    F = np.empty((7, dyn.N_BODY))
+    tmp = np.empty(dyn.N_FULL)
+    lu = np.empty((N_GAUSS, N_GAUSS))
+    u = np.empty(N_GAUSS)
+    v = np.empty((N_GAUSS, N_GAUSS))
+    force = np.empty(N_GAUSS)
+    for i in range(2):
+        visc = path = ground = g = 0.0
+        lmin = math.inf
+        best, best_row, best_x = -1.0, -1, 0.0
+        l_anchor = ldot_prev = math.nan
+        started = False
+        for row in range(0, count, k.STEP_ROWS):
+            if not (rec_phase[row] >> i) & 1:
+                continue
+            h, x_end = _unpack_step(rec_s, row, s0, F)
+            l, ldot, _, phid = _leg_at(s0, F, 0.0, par, i, toes[i], tmp)
+            if not started:  # touchdown
+                started = True
+                l_anchor, lmin = l, l
+                out[i, OUT_PHI_TD], out[i, OUT_LDOT_TD] = _hip_angle(tmp, par, i, toes[i]), ldot
+                best, best_row, best_x = abs(phid), row, 0.0
+            x_prev, ldot_prev = 0.0, ldot
+            ground_on = tau_g > 0.0
+            n_sub = 1
+            if ground_on:
+                n_sub = max(1, int(math.ceil(x_end * h / (GROUND_STEP * tau_g))))
+            width = x_end / n_sub
+            if ground_on:
+                _ground_operator(width * h / tau_g, lu, u, v)
+            for sub in range(n_sub):
+                a = sub * width
+                for q in range(N_GAUSS):
+                    x = a + GAUSS_C[q] * width
+                    l, ldot, force[q], phid = _leg_at(s0, F, x, par, i, toes[i], tmp)
+                    visc += GAUSS_B[q] * width * h * ldot * ldot
+                    if abs(phid) > best:
+                        best, best_row, best_x = abs(phid), row, x
+                    if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
+                        l_root = _ldot_root(s0, F, x_prev, x, ldot_prev, ldot, par, i, toes[i], tmp)
+                        path += abs(l_root - l_anchor)
+                        l_anchor, lmin = l_root, min(lmin, l_root)
+                    x_prev, ldot_prev = x, ldot
+                if ground_on:  # the pair (g, int F g') by collocation, G = g u + v F
+                    z = width * h / tau_g
+                    g_start = g
+                    for r in range(N_GAUSS):
+                        stage = g_start * u[r]
+                        for q in range(N_GAUSS):
+                            stage += v[r, q] * force[q]
+                        rate = z * GAUSS_B[r] * (force[r] - stage)
+                        g += rate
+                        ground += rate * force[r]
+            l, ldot, _, phid = _leg_at(s0, F, x_end, par, i, toes[i], tmp)
+            if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
+                l_root = _ldot_root(s0, F, x_prev, x_end, ldot_prev, ldot, par, i, toes[i], tmp)
+                path += abs(l_root - l_anchor)
+                l_anchor, lmin = l_root, min(lmin, l_root)
+            if abs(phid) > best:
+                best, best_row, best_x = abs(phid), row, x_end
+            # liftoff, unless a later step continues the stance
+            out[i, OUT_PHI_LO], out[i, OUT_LDOT_LO] = _hip_angle(tmp, par, i, toes[i]), ldot
+            out[i, OUT_PATH] = path + abs(l - l_anchor)
+            out[i, OUT_L_LO] = l
+            out[i, OUT_LMIN] = min(lmin, l)
+        if not started:
+            return False
+        out[i, OUT_SPEED] = _refined_peak(rec_s, rec_phase, count, best_row, best_x, best, par,
+                                          i, toes[i], s0, F, tmp)  # fmt: skip
+        out[i, OUT_VISC], out[i, OUT_GROUND] = visc, ground
+    return True
+
+
+STEPS_GUESS = 256  # recorded steps a stride's first buffer holds (grown when full)
+NO_STANCE = -1  # status: a leg had no stance in the stride
+
+
+def record_stride(par, apex, gtd, *, rtol, atol):
+    """One stride of model ``par`` from ``apex`` at touchdown angles ``gtd``, every stance step
+    recorded: (status, info row, next apex, (rec_t, rec_s, rec_phase, count))."""
+    capacity = k.STEP_ROWS * STEPS_GUESS
+    while True:
+        rec = (
+            np.empty(capacity),
+            np.empty((capacity, dyn.N_FULL)),
+            np.empty(capacity, np.int8),
+            np.zeros(1, np.int64),
+        )
+        info = np.full((1, k.N_INFO), np.nan)
+        phases = np.zeros((1, k.MAX_PHASES), np.int8)
+        nph = np.zeros(1, np.int64)
+        out_apex = np.full((1, 4), np.nan)
+        status, _ = k.simulate_strides(
+            par, apex, gtd, 1, rtol, atol, -1.0, rec, info, phases, nph, out_apex
+        )
+        if status != k.RECORD_FULL:
+            return status, info[0], out_apex[0], rec
+        capacity *= 4
+
+
+def stance_quantities(par, apex, gtd, *, tau_g=0.0, rtol, atol) -> dict:
+    """Per-leg stance integrals and hip kinematics of one stride (see the module docstring).
+
+    Returns a dict of (2,) arrays (back, front): viscous_integral (int ldot^2 dt),
+    path_integral (int |ldot| dt), ground_integral (int F g' dt; the ground loss is that over
+    r_g; zero for tau_g = 0), min_leg_length, hip_speed_stance (largest |phidot|),
+    hip_angle_touchdown / _liftoff (phi = gamma - theta), ldot_touchdown / _liftoff,
+    length_liftoff; and the
+    kernel's "status", the stride's "info" row and the next "apex".
+    """
+    status, info, next_apex, rec = record_stride(par, apex, gtd, rtol=rtol, atol=atol)
+    _, rec_s, rec_phase, count = rec
+    if status != k.OK:
+        return {"status": int(status)}
+    toes = np.ascontiguousarray(info[k.I_TOE : k.I_TOE + 2])
+    out = np.full((2, N_OUT), np.nan)
+    if not stance_integrals(rec_s, rec_phase, int(count[0]), par, toes, float(tau_g), out):
+        return {"status": NO_STANCE}
+    names = {
+        "viscous_integral": OUT_VISC,
+        "path_integral": OUT_PATH,
+        "ground_integral": OUT_GROUND,
+        "min_leg_length": OUT_LMIN,
+        "hip_speed_stance": OUT_SPEED,
+        "hip_angle_touchdown": OUT_PHI_TD,
+        "hip_angle_liftoff": OUT_PHI_LO,
+        "ldot_touchdown": OUT_LDOT_TD,
+        "ldot_liftoff": OUT_LDOT_LO,
+        "length_liftoff": OUT_L_LO,
+    }
+    quantities = {n: out[:, c] for n, c in names.items()}
+    return {"status": int(status), "info": info, "apex": next_apex, **quantities}
