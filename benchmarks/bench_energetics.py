@@ -56,15 +56,16 @@ def _compiled_work(par, apex, gtd, tau_g):
         record[3][0] = 0
         k.run_strides(par, apex, gtd, dyn.N_BODY, 1, RTOL, ATOL, dt, record, *args)
 
-    def recorded():
+    def recorded(tg):
         stride(-1.0, rec)
         toes = np.ascontiguousarray(info[0, k.I_TOE : k.I_TOE + 2])
-        stance_integrals(rec[1], rec[2], int(rec[3][0]), par[0], toes, tau_g, out)
+        stance_integrals(rec[1], rec[2], int(rec[3][0]), par[0], toes, tg, out)
 
     return {
         "plain stride": lambda: stride(0.0, none),
         "recorded stride": lambda: stride(-1.0, rec),
-        f"recorded + integrals, tau_g {tau_g:g}": recorded,
+        "recorded + integrals, rigid": lambda: recorded(0.0),
+        f"recorded + integrals, tau_g {tau_g:g}": lambda: recorded(tau_g),
     }
 
 

@@ -4,7 +4,7 @@ The kernel records every accepted stance step of the stride with its 7th-order c
 extension (``dt_rec < 0``, see gait._kernel.STEP_ROWS), so the body state is known everywhere
 in stance to the integrator's accuracy, and no step crosses an event. Per leg and stance, over
 each step (split into sub-intervals where the ground needs it), at the N_GAUSS Gauss-Legendre
-nodes of each sub-interval:
+nodes of each sub-interval (N_FRICTION without a ground):
 
 - the viscous integral int ldot^2 dt (Gauss-Legendre, order 2 N_GAUSS);
 - the Coulomb path int |ldot| dt = sum |l(b) - l(a)| between the stance's ends and the roots of
@@ -47,6 +47,9 @@ def _gauss_legendre(m: int):
 
 
 GAUSS_C, GAUSS_B, GAUSS_A = _gauss_legendre(N_GAUSS)
+# without a ground: N_FRICTION nodes per step (order 8: ~1e-13 relative for steps of h omega ~ 0.3)
+N_FRICTION = 4
+FRICTION_C, FRICTION_B, _ = _gauss_legendre(N_FRICTION)
 
 # per-leg outputs of stance_integrals
 (
@@ -191,12 +194,20 @@ def _refined_peak(rec_s, rec_phase, count, row, x, best, par, i, toe, s0, F, tmp
 
 
 @njit(cache=True, error_model="numpy")
+def _state_at(s0, F, x, tmp):
+    """The body state at fraction x of the step into tmp; (cos, sin) of its pitch."""
+    k._interpolate(s0, F, x, dyn.N_BODY, tmp)
+    return math.cos(tmp[dyn.TH]), math.sin(tmp[dyn.TH])
+
+
+@njit(cache=True, error_model="numpy")
 def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
     """Fill ``out`` (2, N_OUT) per leg (columns OUT_*) from the steps recorded in rec_s[:count].
 
     ``par``: the model whose leg force F the ground carries (the passive model for the loss
     integrals); ``tau_g``: ground time constant (0: no ground integral). The ground column holds
-    int F g' dt; the loss is that over r_g. Returns False if a leg is in contact in no step.
+    int F g' dt; the loss is that over r_g. Each state is interpolated once for both legs.
+    Returns False if a leg is in contact in no step.
     """
     s0 = np.empty(dyn.N_BODY)
     F = np.empty((7, dyn.N_BODY))
@@ -204,71 +215,78 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
     lu = np.empty((N_GAUSS, N_GAUSS))
     u = np.empty(N_GAUSS)
     v = np.empty((N_GAUSS, N_GAUSS))
-    force = np.empty(N_GAUSS)
-    for i in range(2):
-        visc = path = ground = g = 0.0
-        lmin = math.inf
-        best, best_row, best_x = -1.0, -1, 0.0
-        l_anchor = ldot_prev = math.nan
-        started = False
-        for row in range(0, count, k.STEP_ROWS):
-            if not (rec_phase[row] >> i) & 1:
-                continue
-            h, x_end = _unpack_step(rec_s, row, s0, F)
-            l, ldot, _, phid = _leg_at(s0, F, 0.0, par, i, toes[i], tmp)
-            if not started:  # touchdown
-                started = True
-                l_anchor, lmin = l, l
-                out[i, OUT_PHI_TD], out[i, OUT_LDOT_TD] = _hip_angle(tmp, par, i, toes[i]), ldot
-                best, best_row, best_x = abs(phid), row, 0.0
-            x_prev, ldot_prev = 0.0, ldot
-            ground_on = tau_g > 0.0
-            n_sub = 1
-            if ground_on:
-                n_sub = max(1, int(math.ceil(x_end * h / (GROUND_STEP * tau_g))))
-            width = x_end / n_sub
-            if ground_on:
-                _ground_operator(width * h / tau_g, lu, u, v)
-            for sub in range(n_sub):
-                a = sub * width
-                for q in range(N_GAUSS):
-                    x = a + GAUSS_C[q] * width
-                    l, ldot, force[q], phid = _leg_at(s0, F, x, par, i, toes[i], tmp)
-                    visc += GAUSS_B[q] * width * h * ldot * ldot
-                    if abs(phid) > best:
-                        best, best_row, best_x = abs(phid), row, x
-                    if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
-                        l_root = _ldot_root(s0, F, x_prev, x, ldot_prev, ldot, par, i, toes[i], tmp)
-                        path += abs(l_root - l_anchor)
-                        l_anchor, lmin = l_root, min(lmin, l_root)
-                    x_prev, ldot_prev = x, ldot
-                if ground_on:  # the pair (g, int F g') by collocation, G = g u + v F
-                    z = width * h / tau_g
-                    g_start = g
+    force = np.empty((2, N_GAUSS))
+    visc, path, ground, g = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
+    lmin, best, best_x = np.full(2, math.inf), np.full(2, -1.0), np.zeros(2)
+    l_anchor, ldot_prev, x_prev = np.zeros(2), np.zeros(2), np.zeros(2)
+    best_row = np.full(2, -1)
+    started = np.zeros(2, np.bool_)
+    ground_on = tau_g > 0.0
+    for row in range(0, count, k.STEP_ROWS):
+        phase = rec_phase[row]
+        h, x_end = _unpack_step(rec_s, row, s0, F)
+        n_sub = 1
+        if ground_on:
+            n_sub = max(1, int(math.ceil(x_end * h / (GROUND_STEP * tau_g))))
+            _ground_operator(x_end * h / (n_sub * tau_g), lu, u, v)
+        width = x_end / n_sub
+        nodes, weights = (GAUSS_C, GAUSS_B) if ground_on else (FRICTION_C, FRICTION_B)
+        c, sn = _state_at(s0, F, 0.0, tmp)
+        for i in range(2):
+            if (phase >> i) & 1:
+                _, _, l, ldot, _, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
+                if not started[i]:  # touchdown
+                    started[i] = True
+                    l_anchor[i], lmin[i] = l, l
+                    out[i, OUT_PHI_TD] = _hip_angle(tmp, par, i, toes[i])
+                    out[i, OUT_LDOT_TD] = ldot
+                    best[i], best_row[i], best_x[i] = abs(phid), row, 0.0
+                x_prev[i], ldot_prev[i] = 0.0, ldot
+        for sub in range(n_sub + 1):  # the last round: the step's end
+            for q in range(nodes.shape[0] if sub < n_sub else 1):
+                x = (sub + nodes[q]) * width if sub < n_sub else x_end
+                c, sn = _state_at(s0, F, x, tmp)
+                for i in range(2):
+                    if not (phase >> i) & 1:
+                        continue
+                    _, _, l, ldot, f, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
+                    if sub < n_sub:
+                        force[i, q] = f
+                        visc[i] += weights[q] * width * h * ldot * ldot
+                    if abs(phid) > best[i]:
+                        best[i], best_row[i], best_x[i] = abs(phid), row, x
+                    if (ldot > 0.0) != (ldot_prev[i] > 0.0) and ldot != 0.0 and ldot_prev[i] != 0.0:
+                        l_root = _ldot_root(
+                            s0, F, x_prev[i], x, ldot_prev[i], ldot, par, i, toes[i], tmp
+                        )
+                        path[i] += abs(l_root - l_anchor[i])
+                        l_anchor[i], lmin[i] = l_root, min(lmin[i], l_root)
+                        c, sn = _state_at(s0, F, x, tmp)  # the root search moved tmp
+                    x_prev[i], ldot_prev[i] = x, ldot
+                    if sub == n_sub:  # liftoff, unless a later step continues the stance
+                        out[i, OUT_PHI_LO] = _hip_angle(tmp, par, i, toes[i])
+                        out[i, OUT_LDOT_LO], out[i, OUT_L_LO] = ldot, l
+                        out[i, OUT_PATH] = path[i] + abs(l - l_anchor[i])
+                        out[i, OUT_LMIN] = min(lmin[i], l)
+            if ground_on and sub < n_sub:  # (g, int F g') by collocation, G = g u + v F
+                z = width * h / tau_g
+                for i in range(2):
+                    if not (phase >> i) & 1:
+                        continue
+                    g_start = g[i]
                     for r in range(N_GAUSS):
                         stage = g_start * u[r]
                         for q in range(N_GAUSS):
-                            stage += v[r, q] * force[q]
-                        rate = z * GAUSS_B[r] * (force[r] - stage)
-                        g += rate
-                        ground += rate * force[r]
-            l, ldot, _, phid = _leg_at(s0, F, x_end, par, i, toes[i], tmp)
-            if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
-                l_root = _ldot_root(s0, F, x_prev, x_end, ldot_prev, ldot, par, i, toes[i], tmp)
-                path += abs(l_root - l_anchor)
-                l_anchor, lmin = l_root, min(lmin, l_root)
-            if abs(phid) > best:
-                best, best_row, best_x = abs(phid), row, x_end
-            # liftoff, unless a later step continues the stance
-            out[i, OUT_PHI_LO], out[i, OUT_LDOT_LO] = _hip_angle(tmp, par, i, toes[i]), ldot
-            out[i, OUT_PATH] = path + abs(l - l_anchor)
-            out[i, OUT_L_LO] = l
-            out[i, OUT_LMIN] = min(lmin, l)
-        if not started:
+                            stage += v[r, q] * force[i, q]
+                        rate = z * GAUSS_B[r] * (force[i, r] - stage)
+                        g[i] += rate
+                        ground[i] += rate * force[i, r]
+    for i in range(2):
+        if not started[i]:
             return False
-        out[i, OUT_SPEED] = _refined_peak(rec_s, rec_phase, count, best_row, best_x, best, par,
-                                          i, toes[i], s0, F, tmp)  # fmt: skip
-        out[i, OUT_VISC], out[i, OUT_GROUND] = visc, ground
+        out[i, OUT_SPEED] = _refined_peak(rec_s, rec_phase, count, best_row[i], best_x[i],
+                                          best[i], par, i, toes[i], s0, F, tmp)  # fmt: skip
+        out[i, OUT_VISC], out[i, OUT_GROUND] = visc[i], ground[i]
     return True
 
 
