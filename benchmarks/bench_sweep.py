@@ -9,7 +9,7 @@ local cluster is reported apart (it is paid once per sweep).
 
 With the toy evaluator the compute is ~0, so the overhead per chunk is the number that
 matters; --sleep S emulates an evaluator costing S seconds per point (default: 0 and 0.001,
-a Newton gait point costs about a millisecond). For the real evaluator:
+a gait point with its energetics costs about half a millisecond). For the real evaluator:
 
     uv run python benchmarks/bench_sweep.py --size 30 --sleep 0 \
         --evaluator quadbound.study.evaluate:gait_evaluate_chunk

@@ -255,7 +255,7 @@ VERDICT_STYLES = {"agree": "green", "partly": "yellow", "disagree": "bold red",
 @_friendly
 def findings_command(
     count: Annotated[
-        int, typer.Option(help="points along each axis of every figure (41: about 5 minutes)")
+        int, typer.Option(help="points along each axis of every figure (41: about 10 s on 2 cores)")
     ] = 21,
     workers: WorkersOption = None,
     out: Annotated[
