@@ -54,7 +54,7 @@ from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
 from ._losses import Losses, check_losses
-from ._stance import stance_quantities
+from ._stance import stance_rows
 
 GROUND_ASYMPTOTIC_BELOW = 3e-4  # tau_g* below which "auto" uses the expansion (error ~4e-6)
 GROUND_METHODS = ("auto", "integrate", "asymptotic")
@@ -267,40 +267,40 @@ def energetics_rows(
 
     ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd`` (m, 2) the
     gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g, tau_g*);
-    all validated by the caller. Each gait takes one recorded passive stride (see _stance).
+    all validated by the caller. Each gait takes one recorded passive stride (see _stance), all
+    in one batch call.
     Per-leg outputs have shape (m, 2); "status" is ROW_OK, or ROW_LOSS_STRIDE where that
     stride failed (its outputs NaN).
     """
     m = len(apex)
-    r, p, j = shape[:, 0], shape[:, 1], shape[:, 2]
+    r, p = shape[:, 0], shape[:, 1]
     b, fc, rg, tg = losses[:, 0], losses[:, 1], losses[:, 2], losses[:, 3]
     methods = _ground_rows(rg, tg, ground)
-    status = np.full(m, ROW_OK)
-    visc, path, ground_leg, dphi, w_stance, l_min = (np.full((m, 2), np.nan) for _ in range(6))
-    info = np.full((m, k.N_INFO), np.nan)
-    mismatch = np.full(m, np.nan)
-    for e in range(m):
-        passive = dyn.pack_parameters(r[e], p[e], j[e])
-        tau_g = tg[e] if methods[e] == "integrated" else 0.0
-        st = stance_quantities(passive, apex[e], gtd[e], tau_g=tau_g, rtol=rtol, atol=atol)
-        if st["status"] != k.OK:
-            status[e] = ROW_LOSS_STRIDE
-            continue
-        info[e] = st["info"]
-        mismatch[e] = np.max(np.abs(st["apex"] - apex[e]))
-        visc[e], path[e] = st["viscous_integral"], st["path_integral"]
-        dphi[e] = st["hip_angle_liftoff"] - st["hip_angle_touchdown"]
-        w_stance[e], l_min[e] = st["hip_speed_stance"], st["min_leg_length"]
-        if methods[e] == "integrated":
-            ground_leg[e] = st["ground_integral"] / rg[e]
-        elif methods[e] == "asymptotic":
-            ground_leg[e] = asymptotic_ground_loss(
-                tg[e], rg[e], r[e], visc[e], st["ldot_touchdown"], st["ldot_liftoff"]
-            )
-        else:
-            ground_leg[e] = 0.0
+    par = np.array([dyn.pack_parameters(*row) for row in shape]).reshape(m, dyn.N_PAR)
+    integrated = methods == "integrated"
+    st = stance_rows(par, apex, gtd, np.where(integrated, tg, 0.0), rtol=rtol, atol=atol)
+    status = np.where(st["status"] == k.OK, ROW_OK, ROW_LOSS_STRIDE)
+    info = st["info"]
+    mismatch = np.max(np.abs(st["apex"] - apex), axis=1)
+    visc, path = st["viscous_integral"], st["path_integral"]
+    dphi = st["hip_angle_liftoff"] - st["hip_angle_touchdown"]
+    w_stance, l_min = st["hip_speed_stance"], st["min_leg_length"]
+    ground_leg = np.zeros((m, 2))
+    if integrated.any():
+        ground_leg[integrated] = st["ground_integral"][integrated] / rg[integrated, None]
+    asymptotic = methods == "asymptotic"
+    if asymptotic.any():
+        ground_leg[asymptotic] = asymptotic_ground_loss(
+            tg[asymptotic, None],
+            rg[asymptotic, None],
+            r[asymptotic, None],
+            visc[asymptotic],
+            st["ldot_touchdown"][asymptotic],
+            st["ldot_liftoff"][asymptotic],
+        )
     bad = status != ROW_OK
-    visc[bad] = path[bad] = ground_leg[bad] = np.nan
+    if bad.any():
+        visc[bad] = path[bad] = ground_leg[bad] = np.nan
     viscous = b[:, None] * visc
     coulomb = fc[:, None] * path
     mech_leg = viscous + coulomb

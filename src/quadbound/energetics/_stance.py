@@ -290,62 +290,89 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
     return True
 
 
-STEPS_GUESS = 256  # recorded steps a stride's first buffer holds (grown when full)
+@njit(cache=True, error_model="numpy")
+def stance_integrals_rows(rec_s, rec_phase, bounds, par, toes, tau_g, out, ok):
+    """stance_integrals for the strides recorded in rows bounds[e, 0]:bounds[e, 1] of the
+    record, with model par[e], toes[e] and tau_g[e], into out[e]; ok[e] False where a leg had
+    no stance (rows with ok[e] False on entry are skipped)."""
+    for e in range(bounds.shape[0]):
+        if ok[e]:
+            a, b = bounds[e, 0], bounds[e, 1]
+            ok[e] = stance_integrals(
+                rec_s[a:b], rec_phase[a:b], b - a, par[e], toes[e], tau_g[e], out[e]
+            )
+
+
+STEPS_GUESS = 64  # recorded steps per stride the first buffer holds (grown where full)
 NO_STANCE = -1  # status: a leg had no stance in the stride
+NAMES = {
+    "viscous_integral": OUT_VISC,
+    "path_integral": OUT_PATH,
+    "ground_integral": OUT_GROUND,
+    "min_leg_length": OUT_LMIN,
+    "hip_speed_stance": OUT_SPEED,
+    "hip_angle_touchdown": OUT_PHI_TD,
+    "hip_angle_liftoff": OUT_PHI_LO,
+    "ldot_touchdown": OUT_LDOT_TD,
+    "ldot_liftoff": OUT_LDOT_LO,
+    "length_liftoff": OUT_L_LO,
+}
 
 
-def record_stride(par, apex, gtd, *, rtol, atol):
-    """One stride of model ``par`` from ``apex`` at touchdown angles ``gtd``, every stance step
-    recorded: (status, info row, next apex, (rec_t, rec_s, rec_phase, count))."""
-    capacity = k.STEP_ROWS * STEPS_GUESS
-    while True:
-        rec = (
-            np.empty(capacity),
-            np.empty((capacity, dyn.N_FULL)),
-            np.empty(capacity, np.int8),
-            np.zeros(1, np.int64),
-        )
-        info = np.full((1, k.N_INFO), np.nan)
-        phases = np.zeros((1, k.MAX_PHASES), np.int8)
-        nph = np.zeros(1, np.int64)
-        out_apex = np.full((1, 4), np.nan)
-        status, _ = k.simulate_strides(
-            par, apex, gtd, 1, rtol, atol, -1.0, rec, info, phases, nph, out_apex
-        )
-        if status != k.RECORD_FULL:
-            return status, info[0], out_apex[0], rec
-        capacity *= 4
+def _record_strides(par, apex, gtd, capacity, rtol, atol):
+    """One stride per row, all recorded into one buffer of ``capacity`` steps: (status,
+    info, next apex, rec)."""
+    m = len(apex)
+    rows = k.STEP_ROWS * capacity
+    rec = (np.empty(rows), np.empty((rows, dyn.N_FULL)), np.empty(rows, np.int8),
+           np.zeros(1, np.int64))  # fmt: skip
+    out_apex = np.full((m, 4), np.nan)
+    info = np.full((m, k.N_INFO), np.nan)
+    status, done = np.zeros(m, np.int64), np.zeros(m, np.int64)
+    phases, nph = np.zeros((m, k.MAX_PHASES), np.int8), np.zeros(m, np.int64)
+    k.run_strides(par, apex, gtd, dyn.N_BODY, 1, float(rtol), float(atol), -1.0, rec, out_apex,
+                  info, np.empty((m, 0)), status, done, phases, nph)  # fmt: skip
+    return status, info, out_apex, rec
+
+
+def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict:
+    """Per-leg stance integrals and hip kinematics of m strides (see the module docstring):
+    rows of packed parameters ``par`` (m, N_PAR), apex states (m, 4), touchdown angles (m, 2)
+    and ground time constants ``tau_g`` (m,) (0: no ground integral). All strides are recorded
+    in one batch call of the kernel (room for ``steps`` steps per stride; rows that find it
+    full are done again with four times the room) and evaluated in one compiled call.
+
+    Returns a dict of (m, 2) arrays (back, front): viscous_integral (int ldot^2 dt),
+    path_integral (int |ldot| dt), ground_integral (int F g' dt; the ground loss is that over
+    r_g), min_leg_length, hip_speed_stance (largest |phidot|), hip_angle_touchdown / _liftoff
+    (phi = gamma - theta), ldot_touchdown / _liftoff, length_liftoff; and the kernel's
+    "status" (NO_STANCE where a leg had none), the strides' "info" rows and next "apex".
+    """
+    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
+    m = len(apex)
+    tau = np.ascontiguousarray(np.broadcast_to(np.asarray(tau_g, float), (m,)))
+    status, info, out_apex, rec = _record_strides(par, apex, gtd, m * steps, rtol, atol)
+    _, rec_s, rec_phase, count = rec
+    start = info[:, k.I_RECORD]
+    bounds = np.stack([start, np.append(start[1:], count[0])[:m]], axis=1).astype(np.int64)
+    out = np.full((m, 2, N_OUT), np.nan)
+    ok = status == k.OK
+    toes = np.ascontiguousarray(info[:, k.I_TOE : k.I_TOE + 2])
+    stance_integrals_rows(rec_s, rec_phase, bounds, par, toes, tau, out, ok)
+    status[(status == k.OK) & ~ok] = NO_STANCE
+    result = {name: out[:, :, c] for name, c in NAMES.items()}
+    result.update(status=status, info=info, apex=out_apex)
+    full = np.flatnonzero(status == k.RECORD_FULL)
+    if full.size and steps < k.MAX_STEPS:
+        again = stance_rows(par[full], apex[full], gtd[full], tau[full], rtol=rtol, atol=atol,
+                            steps=4 * steps)  # fmt: skip
+        for name, v in again.items():
+            result[name][full] = v
+    return result
 
 
 def stance_quantities(par, apex, gtd, *, tau_g=0.0, rtol, atol) -> dict:
-    """Per-leg stance integrals and hip kinematics of one stride (see the module docstring).
-
-    Returns a dict of (2,) arrays (back, front): viscous_integral (int ldot^2 dt),
-    path_integral (int |ldot| dt), ground_integral (int F g' dt; the ground loss is that over
-    r_g; zero for tau_g = 0), min_leg_length, hip_speed_stance (largest |phidot|),
-    hip_angle_touchdown / _liftoff (phi = gamma - theta), ldot_touchdown / _liftoff,
-    length_liftoff; and the
-    kernel's "status", the stride's "info" row and the next "apex".
-    """
-    status, info, next_apex, rec = record_stride(par, apex, gtd, rtol=rtol, atol=atol)
-    _, rec_s, rec_phase, count = rec
-    if status != k.OK:
-        return {"status": int(status)}
-    toes = np.ascontiguousarray(info[k.I_TOE : k.I_TOE + 2])
-    out = np.full((2, N_OUT), np.nan)
-    if not stance_integrals(rec_s, rec_phase, int(count[0]), par, toes, float(tau_g), out):
-        return {"status": NO_STANCE}
-    names = {
-        "viscous_integral": OUT_VISC,
-        "path_integral": OUT_PATH,
-        "ground_integral": OUT_GROUND,
-        "min_leg_length": OUT_LMIN,
-        "hip_speed_stance": OUT_SPEED,
-        "hip_angle_touchdown": OUT_PHI_TD,
-        "hip_angle_liftoff": OUT_PHI_LO,
-        "ldot_touchdown": OUT_LDOT_TD,
-        "ldot_liftoff": OUT_LDOT_LO,
-        "length_liftoff": OUT_L_LO,
-    }
-    quantities = {n: out[:, c] for n, c in names.items()}
-    return {"status": int(status), "info": info, "apex": next_apex, **quantities}
+    """stance_rows for one stride: (2,) arrays, an int "status", the "info" row and "apex"."""
+    rows = stance_rows(np.asarray(par)[None], np.asarray(apex)[None], np.asarray(gtd)[None],
+                       np.array([tau_g], float), rtol=rtol, atol=atol)  # fmt: skip
+    return {name: (int(v[0]) if name == "status" else v[0]) for name, v in rows.items()}

@@ -85,7 +85,8 @@ I_LO = 4  # liftoff time
 I_GLO = 6  # absolute leg angle at liftoff
 I_TOE = 8  # toe position
 I_STEPS = 10  # accepted integration steps
-N_INFO = 11
+I_RECORD = 11  # rows of the record at the stride's start
+N_INFO = 12
 
 # --- event kinds in stance (all are "falling" crossings of their event function) --------------
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
@@ -756,6 +757,8 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     for q in range(N_INFO):
         info[q] = math.nan
     info[I_STEPS] = 0.0
+    rec_t, rec_s, rec_phase, rec_n = rec
+    info[I_RECORD] = rec_n[0]
     status = check_apex(s, par, gtd)
     if status != OK:
         return status, 0
@@ -769,7 +772,6 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
         toe[i] = 0.0
         ctd[i] = math.cos(gtd[i])
     phases[0] = FLIGHT
-    rec_t, rec_s, rec_phase, rec_n = rec
     if dt_rec > 0.0 and not _record(t0, s, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
         return RECORD_FULL, 1
     return OK, 1
