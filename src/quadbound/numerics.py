@@ -1,4 +1,6 @@
-"""Compiler settings shared by the compiled kernels."""
+"""Compiler settings and small numerical helpers shared by the compiled kernels."""
+
+from numba import njit
 
 # LLVM fast-math flags that keep IEEE NaN and infinity semantics (no "nnan"/"ninf"), so that the
 # kernels' finiteness checks stay meaningful: contraction to FMA, reassociation, reciprocals.
@@ -7,3 +9,16 @@ FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
 # Options of compiled helpers that only compiled code calls: no CPython or C-function wrapper is
 # generated for them (each costs compile time, once per helper and specialisation).
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+
+@njit(cache=True, inline="always", **INNER)
+def illinois(x, f, a, fa, b, fb, side):
+    """One step of the Illinois (modified regula falsi) bracketed root search.
+
+    The new point x, value f, replaces the end of the bracket (a, fa), (b, fb) whose value has
+    f's sign; when the same end is replaced twice in a row (``side`` remembers which: 1 for a,
+    -1 for b) the value kept at the other end is halved. Returns (a, fa, b, fb, side).
+    """
+    if (f > 0.0) == (fa > 0.0):
+        return x, f, b, fb * 0.5 if side == 1 else fb, 1
+    return a, fa * 0.5 if side == -1 else fa, x, f, -1

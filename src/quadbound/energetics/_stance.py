@@ -28,6 +28,7 @@ from numba import njit
 
 from ..gait import _kernel as k
 from ..model import dynamics as dyn
+from ..numerics import illinois
 
 N_GAUSS = 8
 GROUND_STEP = 2.0  # sub-interval / tau_g: Gauss-Legendre RK error ~ 2e-19 z^17 per sub-interval
@@ -134,20 +135,9 @@ def _ldot_root(s0, F, a, b, fa, fb, par, i, toe, tmp):
     for _ in range(ROOT_ITERATIONS):
         x = (a * fb - b * fa) / (fb - fa)
         f = _leg_at(s0, F, x, par, i, toe, tmp)[1]
-        if f == 0.0 or b - a < 1e-15:
+        if abs(f) < 1e-14 or b - a < 1e-15:
             break
-        if (f > 0.0) == (fa > 0.0):
-            a, fa = x, f
-            if side == 1:
-                fb *= 0.5
-            side = 1
-        else:
-            b, fb = x, f
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        if abs(f) < 1e-14:
-            break
+        a, fa, b, fb, side = illinois(x, f, a, fa, b, fb, side)
     return _leg_at(s0, F, x, par, i, toe, tmp)[0]
 
 

@@ -18,6 +18,7 @@ from numba import njit
 from ..model.dynamics import N_FULL, N_PAR, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
+from ..numerics import illinois
 from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
 
 # solver outcomes (messages in fixedpoint.py)
@@ -229,16 +230,7 @@ def pronk_angle(par, apex_height, froude, ws):
             if _residual(par, targets, u, ws, r) != OK:
                 return math.nan
         f = r[1]
-        if f > 0.0:
-            a, fa = x, f
-            if side == 1:
-                fb *= 0.5
-            side = 1
-        else:
-            b, fb = x, f
-            if side == -1:
-                fa *= 0.5
-            side = -1
+        a, fa, b, fb, side = illinois(x, f, a, fa, b, fb, side)
         if abs(f) < 1e-13 or b - a < 1e-14:
             break
     return x
