@@ -100,31 +100,38 @@ def _hip_angle(s, par, i, toe):
 
 
 @njit(cache=True, error_model="numpy")
-def _ground_operator(z, lu, u, v):
-    """Gauss-Legendre collocation of tau_g g' + g = F over a sub-interval of z = length / tau_g:
-    the stage values are G = g u + v F (u = M^-1 1, v = z M^-1 A, M = I + z A)."""
+def _ground_factor(z, lu):
+    """LU factors (in place, unit lower) of M = I + z A, the Gauss-Legendre collocation of
+    tau_g g' + g = F over a sub-interval of z = length / tau_g (M is diagonally dominant
+    enough for elimination without pivots)."""
     n = N_GAUSS
     for r in range(n):
         for q in range(n):
             lu[r, q] = z * GAUSS_A[r, q] + (1.0 if r == q else 0.0)
-            v[r, q] = z * GAUSS_A[r, q]
-        u[r] = 1.0
-    for c in range(n):  # M is diagonally dominant enough for Gauss elimination without pivots
+    for c in range(n):
         for r in range(c + 1, n):
             f = lu[r, c] / lu[c, c]
-            for q in range(c, n):
+            lu[r, c] = f
+            for q in range(c + 1, n):
                 lu[r, q] -= f * lu[c, q]
-            u[r] -= f * u[c]
-            for q in range(n):
-                v[r, q] -= f * v[c, q]
-    for c in range(n - 1, -1, -1):
-        for r in range(c + 1, n):
-            u[c] -= lu[c, r] * u[r]
-            for q in range(n):
-                v[c, q] -= lu[c, r] * v[r, q]
-        u[c] /= lu[c, c]
+
+
+@njit(cache=True, error_model="numpy")
+def _ground_stages(lu, z, g, force, stage):
+    """Stage values G of the collocation: M G = g + z A F, with M's factors ``lu``."""
+    n = N_GAUSS
+    for r in range(n):
+        acc = 0.0
         for q in range(n):
-            v[c, q] /= lu[c, c]
+            acc += GAUSS_A[r, q] * force[q]
+        stage[r] = g + z * acc
+    for r in range(n):
+        for q in range(r):
+            stage[r] -= lu[r, q] * stage[q]
+    for r in range(n - 1, -1, -1):
+        for q in range(r + 1, n):
+            stage[r] -= lu[r, q] * stage[q]
+        stage[r] /= lu[r, r]
 
 
 @njit(cache=True, error_model="numpy")
@@ -203,8 +210,7 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
     F = np.empty((7, dyn.N_BODY))
     tmp = np.empty(dyn.N_FULL)
     lu = np.empty((N_GAUSS, N_GAUSS))
-    u = np.empty(N_GAUSS)
-    v = np.empty((N_GAUSS, N_GAUSS))
+    stage = np.empty(N_GAUSS)
     force = np.empty((2, N_GAUSS))
     visc, path, ground, g = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
     lmin, best, best_x = np.full(2, math.inf), np.full(2, -1.0), np.zeros(2)
@@ -218,7 +224,7 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
         n_sub = 1
         if ground_on:
             n_sub = max(1, int(math.ceil(x_end * h / (GROUND_STEP * tau_g))))
-            _ground_operator(x_end * h / (n_sub * tau_g), lu, u, v)
+            _ground_factor(x_end * h / (n_sub * tau_g), lu)
         width = x_end / n_sub
         nodes, weights = (GAUSS_C, GAUSS_B) if ground_on else (FRICTION_C, FRICTION_B)
         c, sn = _state_at(s0, F, 0.0, tmp)
@@ -258,17 +264,14 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
                         out[i, OUT_LDOT_LO], out[i, OUT_L_LO] = ldot, l
                         out[i, OUT_PATH] = path[i] + abs(l - l_anchor[i])
                         out[i, OUT_LMIN] = min(lmin[i], l)
-            if ground_on and sub < n_sub:  # (g, int F g') by collocation, G = g u + v F
+            if ground_on and sub < n_sub:  # (g, int F g') by collocation
                 z = width * h / tau_g
                 for i in range(2):
                     if not (phase >> i) & 1:
                         continue
-                    g_start = g[i]
+                    _ground_stages(lu, z, g[i], force[i], stage)
                     for r in range(N_GAUSS):
-                        stage = g_start * u[r]
-                        for q in range(N_GAUSS):
-                            stage += v[r, q] * force[i, q]
-                        rate = z * GAUSS_B[r] * (force[i, r] - stage)
+                        rate = z * GAUSS_B[r] * (force[i, r] - stage[r])
                         g[i] += rate
                         ground[i] += rate * force[i, r]
     for i in range(2):
