@@ -2,8 +2,9 @@
 the passive solver.
 
 numba compiles one function tree at a time in one process, and a cold start pays for two
-independent trees: the passive stride under the Newton solver, and the general (lossy,
-sampled) stride under ``energetics`` and ``simulate``. :func:`warm_lossy_kernels` compiles the
+independent trees: the passive stride under the Newton solver, and the kernel's batch entry
+(the general, lossy stride and the recording of strides) under ``energetics`` (with its stance
+integrals) and ``simulate``. :func:`warm_lossy_kernels` compiles the
 second in a forked child, which writes numba's on-disk cache; once it is joined, the first
 call here loads from that cache instead of compiling. With a warm cache the child only loads
 and exits. Where the platform does not fork, nothing happens.
