@@ -7,3 +7,7 @@ FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
 # Options of compiled helpers that only compiled code calls: no CPython or C-function wrapper is
 # generated for them (each costs compile time, once per helper and specialisation).
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+# INNER for helpers that neither allocate nor return arrays (the stride kernel): no reference
+# counting of the arrays and views they take and pass on (those calls were ~12% of a stride).
+LEAF = {**INNER, "_nrt": False}

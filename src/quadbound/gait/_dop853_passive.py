@@ -6,11 +6,11 @@ from numba import njit
 
 from ..model.dynamics import passive_accel as _accel
 from ..numerics import FAST
-from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 from ._trig import trig as _trig
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=FAST, **_LEAF)
 def passive_step(s, f, h, par, cb, cf, tb, tf, c0, s0, K, ynew, rtol, atol):
     """Step s by h; stages into K, result into ynew; returns (error norm, cos, sin)."""
     x0, y0, th0, xd0, yd0, thd0 = s[0], s[1], s[2], s[3], s[4], s[5]

@@ -36,7 +36,7 @@ from ..model.dynamics import (
     stance_rhs,
 )
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 from . import _dop853_tableau as _dop
 from ._dop853_passive import passive_step
 from ._trig import trig as _trig
@@ -91,7 +91,7 @@ N_INFO = 11
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _first_root(y, yd, th, thd, sp, c, t_limit):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
 
@@ -128,7 +128,7 @@ def _flight_state(s, t, out):
     out[THD] = s[THD]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k >= rec_t.shape[0]:
@@ -141,7 +141,7 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     return True
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
     """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
     p = par[P_P]
@@ -246,7 +246,7 @@ def _stage_state_by_stage(s, h, n, K, st, out):
                 out[i] += ha * K[q, i]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0):
     """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12].
 
@@ -274,7 +274,7 @@ def _inverse_eighth_root(x):
     return 1.0 / math.sqrt(math.sqrt(math.sqrt(x)))
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _error_norm(s, ynew, h, n, K, rtol, atol):
     e5 = 0.0
     e3 = 0.0
@@ -292,7 +292,7 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
     """Coefficients F of the 7th-order continuous extension of the last step.
 
@@ -315,7 +315,7 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
             F[3 + r, i] = acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0):
     """_dense of the passive model: n = 6 is known at compile time, so the stages are looped
     over outermost, which LLVM unrolls and vectorises across the state."""
@@ -339,7 +339,7 @@ def _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0):
                     F[3 + r, i] += hd * K[q, i]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _interpolate(s, F, x, n, out):
     for i in range(n):
         acc = 0.0
@@ -349,7 +349,7 @@ def _interpolate(s, F, x, n, out):
         out[i] = s[i] + acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _event_values(s, par, ctd, legs, toe, g, c, sn):
     """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply.
 
@@ -371,7 +371,7 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn):
             g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
     """_event_values of the passive model (liftoff where the leg is back at l = 1)."""
     p = par[P_P]
@@ -389,7 +389,7 @@ def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
             g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
     """Root in (0, 1] of event k on the dense output of the step (Illinois regula falsi)."""
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
@@ -418,7 +418,7 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
     return xb
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
     """_locate of the passive model (the same iteration: a separate copy, so that the passive
     stride compiles none of the general code). Its events depend on positions only, so only
@@ -469,7 +469,7 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """The stance integration of the general model (any n, losses, actuation)."""
     rec_t, rec_s, rec_phase, rec_n = rec
@@ -561,7 +561,7 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         rejected = False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """The stance integration of the passive model: the same loop as _stance_loop with the
     unrolled passive step (n = 6). A separate function, not a literal-flag copy of one: numba
@@ -673,7 +673,7 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         rejected = False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     """Place the toe of leg i; fail if the leg would be extending (it could bear no load)."""
     p = par[P_P]
@@ -688,7 +688,7 @@ def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     return ldot < 0.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _lift_off(s, par, i, legs, contact, toe, t, info):
     c, sn = math.cos(s[TH]), math.sin(s[TH])
     dx, dy, _, _, _, _ = leg_terms(s, par, i, toe[i], c, sn)
@@ -714,7 +714,7 @@ def check_apex(s, par, gtd):
     return OK
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     """Start a stride at apex s: reset the legs and results; (status, number of phases)."""
     for q in range(N_INFO):
@@ -739,7 +739,7 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     return OK, 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     """A flight phase from time t of the stride: (status, time after it, apex reached)."""
     legs = iwork[0:2]
@@ -766,7 +766,7 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     return OK, t, False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _end_stance(s, par, gtd, t, work, iwork, info):
     """Apply the events that ended a stance phase at time t (``ev`` in iwork); status."""
     legs = iwork[0:2]
@@ -789,7 +789,7 @@ def _end_stance(s, par, gtd, t, work, iwork, info):
     return OK
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """Advance s (apex state, n entries) by one stride in place.
 
@@ -840,7 +840,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
         nph += 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """run_stride for the passive model (body state only, ``par`` without losses or actuation):
     the same stride, with none of the general model's stance code in its compiled call tree
@@ -889,7 +889,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
         nph += 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def initial_step(par):
     """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
     return 0.05 / math.sqrt(par[0])

@@ -5,14 +5,14 @@ import math
 from numba import njit
 
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 
 # Taylor coefficients of sin and cos (|d| <= 0.25: truncation below 1e-17)
 _S3, _S5, _S7, _S9, _S11 = ((-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 6))
 _C2, _C4, _C6, _C8, _C10, _C12 = ((-1.0) ** k / math.factorial(2 * k) for k in range(1, 7))
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def trig(c0, s0, th0, th):
     """cos and sin of th from those of a nearby th0: a short series of the difference, rotated.
 

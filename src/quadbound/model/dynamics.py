@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 
 # --- state layout -----------------------------------------------------------------------------
 X, Y, TH, XD, YD, THD = 0, 1, 2, 3, 4, 5
@@ -75,7 +75,7 @@ def hip_height(s, p, i):
     return s[Y] + side(i) * p * math.sin(s[TH])
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def leg_terms(s, par, i, toe, c, sn):
     """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
 
@@ -97,7 +97,7 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _spring(dx, dy, r):
     """Force (fx, fy) of a leg spring with toe-to-hip vector (dx, dy), rest length 1."""
     l = math.sqrt(dx * dx + dy * dy)
@@ -105,7 +105,7 @@ def _spring(dx, dy, r):
     return f_over_l * dx, f_over_l * dy
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
