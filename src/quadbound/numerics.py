@@ -4,6 +4,10 @@
 # kernels' finiteness checks stay meaningful: contraction to FMA, reassociation, reciprocals.
 FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
 
+# FAST for code that multiplies by a reciprocal on purpose: with "reassoc" or "arcp" LLVM folds
+# x * (1 / y) into x / y, which would put the division back behind whatever computes x.
+FAST_RECIPROCAL = FAST - {"reassoc", "arcp"}
+
 # Options of compiled helpers that only compiled code calls: no CPython or C-function wrapper is
 # generated for them (each costs compile time, once per helper and specialisation).
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}

@@ -26,12 +26,19 @@ def _combo(terms: list[tuple[float, str]]) -> str:
     return " + ".join(f"{float(c)!r} * {v}" for c, v in terms if c != 0.0) or "0.0"
 
 
-def _stage(st: int, rows) -> list[str]:
-    """Stage ``st`` state from the start state and earlier stage derivatives."""
+def _stage(st: int, coefs, count: int) -> list[str]:
+    """Stage ``st`` state from the start state and the first ``count`` stage derivatives
+    (weights ``coefs``).
+
+    The pitch is kept as its change dth from the start, which is all its cos and sin need.
+    """
     lines = []
     for comp in POS + VEL:
-        terms = [(rows[st][q], f"k{q}_{comp}") for q in range(st)]
-        lines.append(f"    {comp}{st} = {comp}0 + h * ({_combo(terms)})")
+        terms = [(coefs[q], f"k{q}_{comp}") for q in range(count)]
+        if comp == "th":
+            lines.append(f"    dth{st} = h * ({_combo(terms)})")
+        else:
+            lines.append(f"    {comp}{st} = {comp}0 + h * ({_combo(terms)})")
     return lines
 
 
@@ -39,7 +46,7 @@ def _derivative(st: int) -> list[str]:
     # positions move with the velocities; accelerations from the legs
     return [
         f"    k{st}_x, k{st}_y, k{st}_th = xd{st}, yd{st}, thd{st}",
-        f"    c, sn = _trig(c0, s0, th0, th{st})",
+        f"    c, sn = _rotate(c0, s0, th0, dth{st})",
         f"    k{st}_xd, k{st}_yd, k{st}_thd = _accel(x{st}, y{st}, c, sn, par, cb, cf, tb, tf)",
     ]
 
@@ -56,7 +63,7 @@ def source() -> str:
         "from ..model.dynamics import passive_accel as _accel",
         "from ..numerics import FAST",
         "from ..numerics import LEAF as _LEAF",
-        "from ._trig import trig as _trig",
+        "from ._trig import rotate as _rotate",
         "",
         "",
         '@njit(cache=True, error_model="numpy", fastmath=FAST, **_LEAF)',
@@ -66,12 +73,11 @@ def source() -> str:
     ]
     out += [f"    k0_{comp} = f[0, {i}]" for i, comp in enumerate(POS + VEL)]
     for st in range(1, N_STAGES):
-        out += _stage(st, a)
+        out += _stage(st, a[st], st)
         out += _derivative(st)
-    for comp in POS + VEL:
-        terms = [(b[q], f"k{q}_{comp}") for q in range(N_STAGES)]
-        out.append(f"    {comp}12 = {comp}0 + h * ({_combo(terms)})")
-    out += _derivative(12)
+    out += _stage(N_STAGES, b, N_STAGES)
+    out.append(f"    th{N_STAGES} = th0 + dth{N_STAGES}")
+    out += _derivative(N_STAGES)
     out.append("    e5 = 0.0")
     out.append("    e3 = 0.0")
     for i, comp in enumerate(POS + VEL):

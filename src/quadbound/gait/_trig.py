@@ -13,16 +13,25 @@ _C2, _C4, _C6, _C8, _C10, _C12 = ((-1.0) ** k / math.factorial(2 * k) for k in r
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def trig(c0, s0, th0, th):
-    """cos and sin of th from those of a nearby th0: a short series of the difference, rotated.
+def rotate(c0, s0, th0, d):
+    """cos and sin of th0 + d from those of th0: a short series of d, rotated.
 
     Within a step the stage pitch angles differ little from the step's start, so this replaces
-    two library calls per right-hand side by a few multiplications (error ~1e-17).
+    two library calls per right-hand side by a few multiplications (error ~1e-17). The series
+    are summed in Estrin's order (powers d^2, d^4, d^8 in parallel): a shorter dependency chain
+    than Horner's, and the stages of a step wait on it.
     """
-    d = th - th0
     if abs(d) > 0.25:
-        return math.cos(th), math.sin(th)
-    d2 = d * d
-    sd = d * (1.0 + d2 * (_S3 + d2 * (_S5 + d2 * (_S7 + d2 * (_S9 + d2 * _S11)))))
-    cd = 1.0 + d2 * (_C2 + d2 * (_C4 + d2 * (_C6 + d2 * (_C8 + d2 * (_C10 + d2 * _C12)))))
+        return math.cos(th0 + d), math.sin(th0 + d)
+    z = d * d
+    z2 = z * z
+    z4 = z2 * z2
+    sd = d * ((1.0 + _S3 * z) + z2 * (_S5 + _S7 * z) + z4 * (_S9 + _S11 * z))
+    cd = (1.0 + _C2 * z) + z2 * (_C4 + _C6 * z) + z4 * ((_C8 + _C10 * z) + z2 * _C12)
     return c0 * cd - s0 * sd, s0 * cd + c0 * sd
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+def trig(c0, s0, th0, th):
+    """cos and sin of th from those of a nearby th0 (see rotate)."""
+    return rotate(c0, s0, th0, th - th0)

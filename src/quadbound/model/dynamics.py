@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..numerics import FAST as _FAST
+from ..numerics import FAST_RECIPROCAL as _FAST_RECIPROCAL
 from ..numerics import LEAF as _LEAF
 
 # --- state layout -----------------------------------------------------------------------------
@@ -97,37 +98,41 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _spring(dx, dy, r):
-    """Force (fx, fy) of a leg spring with toe-to-hip vector (dx, dy), rest length 1."""
-    l = math.sqrt(dx * dx + dy * dy)
-    f_over_l = r * (1.0 - l) / l
-    return f_over_l * dx, f_over_l * dy
+@njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
+def _spring_over_length(dx, dy, r):
+    """Force over length r (1 - l) / l of a leg spring with toe-to-hip vector (dx, dy), rest
+    length 1, as r (l / l^2 - 1): the square root and the division do not wait on each other."""
+    q = dx * dx + dy * dy
+    return r * (math.sqrt(q) * (1.0 / q) - 1.0)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+@njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
 def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
     ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
     Written without a loop over the legs, so that LLVM inlines it into the unrolled step.
+    The moment of leg i about the COM, s_i p (c, sn) x (F/l) (dx, dy), is s_i p (F/l) times
+    c y - sn (x - toe): the hip offsets cancel, so the arm does not wait on the leg length.
     """
     p = par[P_P]
     r = par[P_R]
     ax = 0.0
     ay = -1.0
-    moment = 0.0
+    moment = 0.0  # over p
     if cb:  # back hip at -p along the body
-        fx, fy = _spring(x - p * c - toe_b, y - p * sn, r)
-        ax += fx
-        ay += fy
-        moment -= p * (c * fy - sn * fx)
+        dx, dy = x - p * c - toe_b, y - p * sn
+        f = _spring_over_length(dx, dy, r)
+        ax += f * dx
+        ay += f * dy
+        moment -= f * (c * y - sn * (x - toe_b))
     if cf:  # front hip at +p
-        fx, fy = _spring(x + p * c - toe_f, y + p * sn, r)
-        ax += fx
-        ay += fy
-        moment += p * (c * fy - sn * fx)
-    return ax, ay, moment / (par[P_J] * p * p)
+        dx, dy = x + p * c - toe_f, y + p * sn
+        f = _spring_over_length(dx, dy, r)
+        ax += f * dx
+        ay += f * dy
+        moment += f * (c * y - sn * (x - toe_f))
+    return ax, ay, moment * (1.0 / (par[P_J] * p))
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
