@@ -38,7 +38,8 @@ from ..model.dynamics import (
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
 from . import _dop853_tableau as _dop
-from ._dop853_passive import passive_step
+from ._dop853_passive import passive_dense, passive_step
+from ._trig import rotate as _rotate
 from ._trig import trig as _trig
 
 # DOP853 tableau (Hairer, Norsett & Wanner), scipy's copy written out by _generate_dop853.py
@@ -209,14 +210,6 @@ def _rhs(s, out, row, n, par, contact, toe, c0, s0, th0):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _passive_rhs(s, out, row, par, contact, toe, c0, s0, th0):
-    """_rhs of the passive model (body state only)."""
-    c, sn = _trig(c0, s0, th0, s[TH])
-    passive_rhs(s, out, row, par, contact, toe, c, sn)
-    return c, sn
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stage_state(s, h, n, K, st, out):
     """out = s + h sum_q A[st, q] K[q], with the state loop outermost.
 
@@ -230,20 +223,6 @@ def _stage_state(s, h, n, K, st, out):
             if a != 0.0:
                 acc += h * a * K[q, i]
         out[i] = acc
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _stage_state_by_stage(s, h, n, K, st, out):
-    """_stage_state with the stage loop outermost: faster when n is a compile-time constant
-    (LLVM unrolls it and vectorises across the state)."""
-    for i in range(n):
-        out[i] = s[i]
-    for q in range(st):
-        a = _A[st, q]
-        if a != 0.0:
-            ha = h * a
-            for i in range(n):
-                out[i] += ha * K[q, i]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -313,30 +292,6 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
                 if d != 0.0:
                     acc += h * d * K[q, i]
             F[3 + r, i] = acc
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0):
-    """_dense of the passive model: n = 6 is known at compile time, so the stages are looped
-    over outermost, which LLVM unrolls and vectorises across the state."""
-    n = N_BODY
-    for st in range(N_STAGES + 1, 16):
-        _stage_state_by_stage(s, h, n, K, st, ytmp)
-        _passive_rhs(ytmp, K, st, par, contact, toe, c0, s0, s[TH])
-    for i in range(n):
-        dy = ynew[i] - s[i]
-        F[0, i] = dy
-        F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
-        for r in range(4):
-            F[3 + r, i] = 0.0
-    for r in range(4):
-        for q in range(16):
-            d = _D[r, q]
-            if d != 0.0:
-                hd = h * d
-                for i in range(n):
-                    F[3 + r, i] += hd * K[q, i]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -418,11 +373,29 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
     return xb
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _passive_event(k, s, par, ctd, toe, c, sn):
+    """Value of event k (4 * leg + kind) of _passive_event_values, for a k that applies."""
+    i = k // 4
+    kind = k - 4 * i
+    sp = side(i) * par[P_P]
+    hip = s[Y] + sp * sn
+    if kind == EV_HIP_GROUND:
+        return hip
+    if kind == EV_TOUCHDOWN:
+        return hip - ctd[i]
+    dx = s[X] + sp * c - toe[i]
+    l = math.sqrt(dx * dx + hip * hip)
+    if kind == EV_LIFTOFF:
+        return par[P_R] * (1.0 - l)
+    return l - COLLAPSED_LENGTH
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
+def _passive_locate(k, g0, g1, s, F, par, ctd, toe, c0, s0, ytmp):
     """_locate of the passive model (the same iteration: a separate copy, so that the passive
     stride compiles none of the general code). Its events depend on positions only, so only
-    those are interpolated.
+    those are interpolated, and only event k is evaluated; ``c0, s0``: cos and sin of s[TH].
     """
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
     side_kept = 0
@@ -433,10 +406,8 @@ def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
             break  # converged to rounding: the event time is known to ~1e-15 of a step
         x_last = x
         _interpolate(s, F, x, 3, ytmp)
-        _passive_event_values(
-            ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH])
-        )
-        g = gtmp[k]
+        c, sn = _rotate(c0, s0, s[TH], ytmp[TH] - s[TH])
+        g = _passive_event(k, ytmp, par, ctd, toe, c, sn)
         if g > 0.0:
             xa, ga = x, g
             if side_kept == 1:
@@ -576,10 +547,9 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
     f = work[25:26]
     g_old = work[26]
     g_new = work[27]
-    gtmp = work[28]
     phase = contact[0] + 2 * contact[1]
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
-    _passive_rhs(s, f, 0, par, contact, toe, c0, s0, s[TH])
+    passive_rhs(s, f, 0, par, contact, toe, c0, s0)
     for k in range(8):
         ev[k] = 0
     _passive_event_values(s, par, ctd, legs, toe, g_old, c0, s0)
@@ -631,13 +601,11 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec > 0.0:
-            _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0)
+            passive_dense(s, ynew, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, F)
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
-                    x = _passive_locate(
-                        k, g_old[k], g_new[k], s, F, par, ctd, legs, toe, ytmp, gtmp
-                    )
+                    x = _passive_locate(k, g_old[k], g_new[k], s, F, par, ctd, toe, c0, s0, ytmp)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
