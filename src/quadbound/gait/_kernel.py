@@ -100,20 +100,23 @@ def _first_root(y, yd, th, thd, sp, c, t_limit):
     before the root of its quadratic lower bound, so no crossing is skipped; near a simple root
     the steps converge quadratically. A final Newton step polishes the root.
     """
+    # none where even the concave bound y + yd t - t^2/2 - |sp| stays above c (at its ends)
+    if min(y, y + (yd - 0.5 * t_limit) * t_limit) - abs(sp) - c > 1e-13:
+        return math.inf
     m = 1.0 + abs(sp) * thd * thd
     t = 0.0
-    h = y + sp * math.sin(th) - c
     for _ in range(400):
+        # sin and cos of one angle: one library call (sincos)
+        sa, ca = math.sin(th + thd * t), math.cos(th + thd * t)
+        h = y + yd * t - 0.5 * t * t + sp * sa - c
+        hd = yd - t + sp * thd * ca
         if h <= 1e-13:
             break
-        hd = yd - t + sp * thd * math.cos(th + thd * t)
         t += 2.0 * h / (math.sqrt(hd * hd + 2.0 * m * h) - hd)
         if t > t_limit:
             return math.inf
-        h = y + yd * t - 0.5 * t * t + sp * math.sin(th + thd * t) - c
     else:
         return math.inf
-    hd = yd - t + sp * thd * math.cos(th + thd * t)
     if hd < 0.0:
         t -= h / hd
     return t
