@@ -76,15 +76,21 @@ def source() -> str:
     for st in range(1, N_STAGES):
         out += _stage(st, a[st], st)
         out += _derivative(st)
-    out += _stage(N_STAGES, b, N_STAGES)
-    out.append(f"    th{N_STAGES} = th0 + dth{N_STAGES}")
+    # the new state from the weighted sum b_ of the stages, which also gives the 3rd-order error
+    # estimate as in Hairer's code: E3 = B - BHH, and BHH has three nonzero weights
+    bhh = [bq - eq for bq, eq in zip(b, e3[:N_STAGES], strict=True)]
+    for comp in POS + VEL:
+        out.append(f"    b_{comp} = {_combo([(b[q], f'k{q}_{comp}') for q in range(N_STAGES)])}")
+    out += [f"    {comp}{N_STAGES} = {comp}0 + h * b_{comp}" for comp in ("x", "y") + VEL]
+    out += [f"    dth{N_STAGES} = h * b_th", f"    th{N_STAGES} = th0 + dth{N_STAGES}"]
     out += _derivative(N_STAGES)
     out.append("    e5 = 0.0")
     out.append("    e3 = 0.0")
     for i, comp in enumerate(POS + VEL):
         out.append(f"    sc = atol + rtol * max(abs({comp}0), abs({comp}12))")
         out.append(f"    d5 = ({_combo([(e5[q], f'k{q}_{comp}') for q in range(13)])}) / sc")
-        out.append(f"    d3 = ({_combo([(e3[q], f'k{q}_{comp}') for q in range(13)])}) / sc")
+        bhh_terms = _combo([(bhh[q], f"k{q}_{comp}") for q in range(N_STAGES)])
+        out.append(f"    d3 = (b_{comp} - ({bhh_terms})) / sc")
         out.append("    e5 += d5 * d5")
         out.append("    e3 += d3 * d3")
         out.append(f"    ynew[{i}] = {comp}12")

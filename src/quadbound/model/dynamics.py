@@ -101,9 +101,9 @@ def leg_terms(s, par, i, toe, c, sn):
 @njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
 def _spring_over_length(dx, dy, r):
     """Force over length r (1 - l) / l of a leg spring with toe-to-hip vector (dx, dy), rest
-    length 1, as r (l / l^2 - 1): the square root and the division do not wait on each other."""
+    length 1, as l (r / l^2) - r: the square root and the division do not wait on each other."""
     q = dx * dx + dy * dy
-    return r * (math.sqrt(q) * (1.0 / q) - 1.0)
+    return math.sqrt(q) * (r / q) - r
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
@@ -111,9 +111,10 @@ def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
     ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
-    Written without a loop over the legs, so that LLVM inlines it into the unrolled step.
-    The moment of leg i about the COM, s_i p (c, sn) x (F/l) (dx, dy), is s_i p (F/l) times
-    c y - sn (x - toe): the hip offsets cancel, so the arm does not wait on the leg length.
+    Written without a loop over the legs, so that LLVM inlines it into the unrolled step, and
+    with short dependency chains from the pitch (the stages wait on them): the moment of leg i
+    about the COM, s_i p (c, sn) x (F/l) (dx, dy), is s_i p (F/l) times c y - sn (x - toe), the
+    hip offsets cancel, so the arm does not wait on the leg length.
     """
     p = par[P_P]
     r = par[P_R]
@@ -121,17 +122,19 @@ def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     ay = -1.0
     moment = 0.0  # over p
     if cb:  # back hip at -p along the body
-        dx, dy = x - p * c - toe_b, y - p * sn
+        ex = x - toe_b
+        dx, dy = ex - p * c, y - p * sn
         f = _spring_over_length(dx, dy, r)
         ax += f * dx
         ay += f * dy
-        moment -= f * (c * y - sn * (x - toe_b))
+        moment -= f * (c * y - sn * ex)
     if cf:  # front hip at +p
-        dx, dy = x + p * c - toe_f, y + p * sn
+        ex = x - toe_f
+        dx, dy = ex + p * c, y + p * sn
         f = _spring_over_length(dx, dy, r)
         ax += f * dx
         ay += f * dy
-        moment += f * (c * y - sn * (x - toe_f))
+        moment += f * (c * y - sn * ex)
     return ax, ay, moment * (1.0 / (par[P_J] * p))
 
 
