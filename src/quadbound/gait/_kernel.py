@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir as llvm_ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from ..model.dynamics import (
     LG,
@@ -250,10 +252,42 @@ def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0):
     return _rhs(ynew, K, N_STAGES, n, par, contact, toe, c0, s0, th0)
 
 
+@intrinsic
+def _float_bits(typingctx, x):
+    """The bits of a float64 as an int64."""
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], llvm_ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _bits_float(typingctx, i):
+    """The float64 with the bits of an int64."""
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], llvm_ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+# bits(x^(-1/8)) ~ 9/8 bits(1) - bits(x)/8, less 0.055 in the exponent to centre the error
+_EIGHTH_ROOT_MAGIC = 9 * (0x3FF << 52) // 8 - round(0.055 * 2**52)
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _inverse_eighth_root(x):
-    """x^(-1/8), the step-size exponent of an order-7 error estimate, without pow."""
-    return 1.0 / math.sqrt(math.sqrt(math.sqrt(x)))
+    """x^(-1/8), the step-size exponent of an order-7 error estimate, to 0.4% (for x > 0).
+
+    The float's bits scaled by -1/8 (exponent and, linearly, mantissa) give it to 3%, and one
+    Newton step on y^-8 = x to 0.4%, ample for a step-size factor: ~25 cycles where three
+    square roots and a division took ~75, and every stage of the next step waits for it.
+    """
+    y = _bits_float(_EIGHTH_ROOT_MAGIC - (_float_bits(x) >> 3))
+    y2 = y * y
+    y4 = y2 * y2
+    return 0.125 * y * (9.0 - x * (y4 * y4))
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
