@@ -95,21 +95,22 @@ EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _first_root(y, yd, th, thd, sp, c, t_limit):
+def _first_root(y, yd, th, thd, sp, c, t_limit, c0, s0):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
 
     Steps are conservative: with |h''| <= M = 1 + |sp| thd^2 the function cannot reach zero
     before the root of its quadratic lower bound, so no crossing is skipped; near a simple root
-    the steps converge quadratically. A final Newton step polishes the root.
+    the steps converge quadratically. A final Newton step polishes the root. ``c0, s0``: cos
+    and sin of th; those of later iterates are rotated from the last (library calls only for
+    turns over 0.25).
     """
     # none where even the concave bound y + yd t - t^2/2 - |sp| stays above c (at its ends)
     if min(y, y + (yd - 0.5 * t_limit) * t_limit) - abs(sp) - c > 1e-13:
         return math.inf
     m = 1.0 + abs(sp) * thd * thd
     t = 0.0
+    a, ca, sa = th, c0, s0
     for _ in range(400):
-        # sin and cos of one angle: one library call (sincos)
-        sa, ca = math.sin(th + thd * t), math.cos(th + thd * t)
         h = y + yd * t - 0.5 * t * t + sp * sa - c
         hd = yd - t + sp * thd * ca
         if h <= 1e-13:
@@ -117,6 +118,8 @@ def _first_root(y, yd, th, thd, sp, c, t_limit):
         t += 2.0 * h / (math.sqrt(hd * hd + 2.0 * m * h) - hd)
         if t > t_limit:
             return math.inf
+        ca, sa = _rotate(ca, sa, a, th + thd * t - a)
+        a = th + thd * t
     else:
         return math.inf
     if hd < 0.0:
@@ -148,8 +151,11 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
-    """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
+def _flight(s, n, par, ctd, legs, t0, dt_rec, rec, tmp, t_leg):
+    """Fly from s to the next event; return (status, event time, touchdown mask, is_apex).
+
+    ``ctd``: cos of the touchdown angles (the hip height at touchdown).
+    """
     p = par[P_P]
     rec_t, rec_s, rec_phase, rec_n = rec
     all_done = legs[0] == DONE and legs[1] == DONE
@@ -161,9 +167,10 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
         t_limit = PHASE_TIME_LIMIT
     t_td = math.inf
     t_ground = math.inf
+    c0, s0 = math.cos(s[TH]), math.sin(s[TH])
     for i in range(2):
-        c = math.cos(gtd[i]) if legs[i] == PENDING else 0.0
-        t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit)
+        c = ctd[i] if legs[i] == PENDING else 0.0
+        t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit, c0, s0)
         if legs[i] == PENDING:
             t_td = min(t_td, t_leg[i])
         else:
@@ -751,7 +758,7 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     contact = iwork[2:4]
     toe = work[29, 0:2]
     status, dt, mask, is_apex = _flight(
-        s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+        s, n, par, work[29, 2:4], legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
     )
     t += dt
     if status != OK:
