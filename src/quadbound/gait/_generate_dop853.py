@@ -42,6 +42,11 @@ def _stage(st: int, coefs, count: int) -> list[str]:
     return lines
 
 
+def _store(st: int) -> list[str]:
+    # into K as soon as computed: a stage no later stage needs is then not kept to the end
+    return [f"    K[{st}, {i}] = k{st}_{comp}" for i, comp in enumerate(POS + VEL)]
+
+
 def _derivative(st: int) -> list[str]:
     # positions move with the velocities; accelerations from the legs
     return [
@@ -73,9 +78,11 @@ def source() -> str:
         "    x0, y0, th0, xd0, yd0, thd0 = s[0], s[1], s[2], s[3], s[4], s[5]",
     ]
     out += [f"    k0_{comp} = f[0, {i}]" for i, comp in enumerate(POS + VEL)]
+    out += _store(0)
     for st in range(1, N_STAGES):
         out += _stage(st, a[st], st)
         out += _derivative(st)
+        out += _store(st)
     # the new state from the weighted sum b_ of the stages, which also gives the 3rd-order error
     # estimate as in Hairer's code: E3 = B - BHH, and BHH has three nonzero weights
     bhh = [bq - eq for bq, eq in zip(b, e3[:N_STAGES], strict=True)]
@@ -94,9 +101,7 @@ def source() -> str:
         out.append("    e5 += d5 * d5")
         out.append("    e3 += d3 * d3")
         out.append(f"    ynew[{i}] = {comp}12")
-    for st in range(13):
-        for i, comp in enumerate(POS + VEL):
-            out.append(f"    K[{st}, {i}] = k{st}_{comp}")
+    out += _store(N_STAGES)
     out += [
         "    if e5 == 0.0 and e3 == 0.0:",
         "        return 0.0, c, sn",
