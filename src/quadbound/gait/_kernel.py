@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir as llvm_ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from ..model.dynamics import (
     LG,
@@ -36,9 +38,10 @@ from ..model.dynamics import (
     stance_rhs,
 )
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 from . import _dop853_tableau as _dop
-from ._dop853_passive import passive_step
+from ._dop853_passive import passive_dense, passive_step
+from ._trig import rotate as _rotate
 from ._trig import trig as _trig
 
 # DOP853 tableau (Hairer, Norsett & Wanner), scipy's copy written out by _generate_dop853.py
@@ -92,28 +95,34 @@ N_INFO = 12
 EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _first_root(y, yd, th, thd, sp, c, t_limit):
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+def _first_root(y, yd, th, thd, sp, c, t_limit, c0, s0):
     """First t in (0, t_limit] where y + yd t - t^2/2 + sp sin(th + thd t) falls to c, else inf.
 
     Steps are conservative: with |h''| <= M = 1 + |sp| thd^2 the function cannot reach zero
     before the root of its quadratic lower bound, so no crossing is skipped; near a simple root
-    the steps converge quadratically. A final Newton step polishes the root.
+    the steps converge quadratically. A final Newton step polishes the root. ``c0, s0``: cos
+    and sin of th; those of later iterates are rotated from the last (library calls only for
+    turns over 0.25).
     """
+    # none where even the concave bound y + yd t - t^2/2 - |sp| stays above c (at its ends)
+    if min(y, y + (yd - 0.5 * t_limit) * t_limit) - abs(sp) - c > 1e-13:
+        return math.inf
     m = 1.0 + abs(sp) * thd * thd
     t = 0.0
-    h = y + sp * math.sin(th) - c
+    a, ca, sa = th, c0, s0
     for _ in range(400):
+        h = y + yd * t - 0.5 * t * t + sp * sa - c
+        hd = yd - t + sp * thd * ca
         if h <= 1e-13:
             break
-        hd = yd - t + sp * thd * math.cos(th + thd * t)
         t += 2.0 * h / (math.sqrt(hd * hd + 2.0 * m * h) - hd)
         if t > t_limit:
             return math.inf
-        h = y + yd * t - 0.5 * t * t + sp * math.sin(th + thd * t) - c
+        ca, sa = _rotate(ca, sa, a, th + thd * t - a)
+        a = th + thd * t
     else:
         return math.inf
-    hd = yd - t + sp * thd * math.cos(th + thd * t)
     if hd < 0.0:
         t -= h / hd
     return t
@@ -129,7 +138,7 @@ def _flight_state(s, t, out):
     out[THD] = s[THD]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k >= rec_t.shape[0]:
@@ -150,7 +159,7 @@ STEP_ROWS = 4
 STEP_H, STEP_X_END = N_BODY, N_BODY + 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _record_step(t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k + STEP_ROWS > rec_t.shape[0]:
@@ -170,9 +179,12 @@ def _record_step(t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n):
     return True
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
-    """Fly from s to the next event; return (status, event time, touchdown mask, is_apex)."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+def _flight(s, n, par, ctd, legs, t0, dt_rec, rec, tmp, t_leg):
+    """Fly from s to the next event; return (status, event time, touchdown mask, is_apex).
+
+    ``ctd``: cos of the touchdown angles (the hip height at touchdown).
+    """
     p = par[P_P]
     rec_t, rec_s, rec_phase, rec_n = rec
     all_done = legs[0] == DONE and legs[1] == DONE
@@ -184,9 +196,10 @@ def _flight(s, n, par, gtd, legs, t0, dt_rec, rec, tmp, t_leg):
         t_limit = PHASE_TIME_LIMIT
     t_td = math.inf
     t_ground = math.inf
+    c0, s0 = math.cos(s[TH]), math.sin(s[TH])
     for i in range(2):
-        c = math.cos(gtd[i]) if legs[i] == PENDING else 0.0
-        t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit)
+        c = ctd[i] if legs[i] == PENDING else 0.0
+        t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit, c0, s0)
         if legs[i] == PENDING:
             t_td = min(t_td, t_leg[i])
         else:
@@ -238,14 +251,6 @@ def _rhs(s, out, row, n, par, contact, toe, c0, s0, th0):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _passive_rhs(s, out, row, par, contact, toe, c0, s0, th0):
-    """_rhs of the passive model (body state only)."""
-    c, sn = _trig(c0, s0, th0, s[TH])
-    passive_rhs(s, out, row, par, contact, toe, c, sn)
-    return c, sn
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _stage_state(s, h, n, K, st, out):
     """out = s + h sum_q A[st, q] K[q], with the state loop outermost.
 
@@ -261,21 +266,7 @@ def _stage_state(s, h, n, K, st, out):
         out[i] = acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _stage_state_by_stage(s, h, n, K, st, out):
-    """_stage_state with the stage loop outermost: faster when n is a compile-time constant
-    (LLVM unrolls it and vectorises across the state)."""
-    for i in range(n):
-        out[i] = s[i]
-    for q in range(st):
-        a = _A[st, q]
-        if a != 0.0:
-            ha = h * a
-            for i in range(n):
-                out[i] += ha * K[q, i]
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0):
     """One DOP853 step of size h; stages in K, result in ynew, f(ynew) in K[12].
 
@@ -297,13 +288,45 @@ def _rk_step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0):
     return _rhs(ynew, K, N_STAGES, n, par, contact, toe, c0, s0, th0)
 
 
+@intrinsic
+def _float_bits(typingctx, x):
+    """The bits of a float64 as an int64."""
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], llvm_ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _bits_float(typingctx, i):
+    """The float64 with the bits of an int64."""
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], llvm_ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+# bits(x^(-1/8)) ~ 9/8 bits(1) - bits(x)/8, less 0.055 in the exponent to centre the error
+_EIGHTH_ROOT_MAGIC = 9 * (0x3FF << 52) // 8 - round(0.055 * 2**52)
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _inverse_eighth_root(x):
-    """x^(-1/8), the step-size exponent of an order-7 error estimate, without pow."""
-    return 1.0 / math.sqrt(math.sqrt(math.sqrt(x)))
+    """x^(-1/8), the step-size exponent of an order-7 error estimate, to 0.4% (for x > 0).
+
+    The float's bits scaled by -1/8 (exponent and, linearly, mantissa) give it to 3%, and one
+    Newton step on y^-8 = x to 0.4%, ample for a step-size factor: ~25 cycles where three
+    square roots and a division took ~75, and every stage of the next step waits for it.
+    """
+    y = _bits_float(_EIGHTH_ROOT_MAGIC - (_float_bits(x) >> 3))
+    y2 = y * y
+    y4 = y2 * y2
+    return 0.125 * y * (9.0 - x * (y4 * y4))
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _error_norm(s, ynew, h, n, K, rtol, atol):
     e5 = 0.0
     e3 = 0.0
@@ -321,7 +344,7 @@ def _error_norm(s, ynew, h, n, K, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
     """Coefficients F of the 7th-order continuous extension of the last step.
 
@@ -344,31 +367,7 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
             F[3 + r, i] = acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0):
-    """_dense of the passive model: n = 6 is known at compile time, so the stages are looped
-    over outermost, which LLVM unrolls and vectorises across the state."""
-    n = N_BODY
-    for st in range(N_STAGES + 1, 16):
-        _stage_state_by_stage(s, h, n, K, st, ytmp)
-        _passive_rhs(ytmp, K, st, par, contact, toe, c0, s0, s[TH])
-    for i in range(n):
-        dy = ynew[i] - s[i]
-        F[0, i] = dy
-        F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
-        for r in range(4):
-            F[3 + r, i] = 0.0
-    for r in range(4):
-        for q in range(16):
-            d = _D[r, q]
-            if d != 0.0:
-                hd = h * d
-                for i in range(n):
-                    F[3 + r, i] += hd * K[q, i]
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _interpolate(s, F, x, n, out):
     for i in range(n):
         acc = 0.0
@@ -378,7 +377,7 @@ def _interpolate(s, F, x, n, out):
         out[i] = s[i] + acc
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _event_values(s, par, ctd, legs, toe, g, c, sn):
     """Values of all candidate events (index 4 * leg + kind); 1 where an event does not apply.
 
@@ -400,7 +399,7 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn):
             g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
     """_event_values of the passive model (liftoff where the leg is back at l = 1)."""
     p = par[P_P]
@@ -418,7 +417,7 @@ def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
             g[4 * i + EV_COLLAPSE] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
     """Root in (0, 1] of event k on the dense output of the step (Illinois regula falsi)."""
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
@@ -447,11 +446,29 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
     return xb
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _passive_event(k, s, par, ctd, toe, c, sn):
+    """Value of event k (4 * leg + kind) of _passive_event_values, for a k that applies."""
+    i = k // 4
+    kind = k - 4 * i
+    sp = side(i) * par[P_P]
+    hip = s[Y] + sp * sn
+    if kind == EV_HIP_GROUND:
+        return hip
+    if kind == EV_TOUCHDOWN:
+        return hip - ctd[i]
+    dx = s[X] + sp * c - toe[i]
+    l = math.sqrt(dx * dx + hip * hip)
+    if kind == EV_LIFTOFF:
+        return par[P_R] * (1.0 - l)
+    return l - COLLAPSED_LENGTH
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+def _passive_locate(k, g0, g1, s, F, par, ctd, toe, c0, s0, ytmp):
     """_locate of the passive model (the same iteration: a separate copy, so that the passive
     stride compiles none of the general code). Its events depend on positions only, so only
-    those are interpolated.
+    those are interpolated, and only event k is evaluated; ``c0, s0``: cos and sin of s[TH].
     """
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
     side_kept = 0
@@ -462,10 +479,8 @@ def _passive_locate(k, g0, g1, s, F, par, ctd, legs, toe, ytmp, gtmp):
             break  # converged to rounding: the event time is known to ~1e-15 of a step
         x_last = x
         _interpolate(s, F, x, 3, ytmp)
-        _passive_event_values(
-            ytmp, par, ctd, legs, toe, gtmp, math.cos(ytmp[TH]), math.sin(ytmp[TH])
-        )
-        g = gtmp[k]
+        c, sn = _rotate(c0, s0, s[TH], ytmp[TH] - s[TH])
+        g = _passive_event(k, ytmp, par, ctd, toe, c, sn)
         if g > 0.0:
             xa, ga = x, g
             if side_kept == 1:
@@ -498,7 +513,7 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """The stance integration of the general model (any n, losses, actuation)."""
     rec_t, rec_s, rec_phase, rec_n = rec
@@ -594,7 +609,7 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         rejected = False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """The stance integration of the passive model: the same loop as _stance_loop with the
     unrolled passive step (n = 6). A separate function, not a literal-flag copy of one: numba
@@ -609,10 +624,9 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
     f = work[25:26]
     g_old = work[26]
     g_new = work[27]
-    gtmp = work[28]
     phase = contact[0] + 2 * contact[1]
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
-    _passive_rhs(s, f, 0, par, contact, toe, c0, s0, s[TH])
+    passive_rhs(s, f, 0, par, contact, toe, c0, s0)
     for k in range(8):
         ev[k] = 0
     _passive_event_values(s, par, ctd, legs, toe, g_old, c0, s0)
@@ -664,13 +678,11 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec != 0.0:
-            _passive_dense(s, ynew, h, par, contact, toe, K, F, ytmp, c0, s0)
+            passive_dense(s, ynew, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, F)
         if crossed:
             for k in range(8):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
-                    x = _passive_locate(
-                        k, g_old[k], g_new[k], s, F, par, ctd, legs, toe, ytmp, gtmp
-                    )
+                    x = _passive_locate(k, g_old[k], g_new[k], s, F, par, ctd, toe, c0, s0, ytmp)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
@@ -710,7 +722,7 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         rejected = False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     """Place the toe of leg i; fail if the leg would be extending (it could bear no load)."""
     p = par[P_P]
@@ -725,7 +737,7 @@ def _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
     return ldot < 0.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _lift_off(s, par, i, legs, contact, toe, t, info):
     c, sn = math.cos(s[TH]), math.sin(s[TH])
     dx, dy, _, _, _, _ = leg_terms(s, par, i, toe[i], c, sn)
@@ -751,7 +763,7 @@ def check_apex(s, par, gtd):
     return OK
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     """Start a stride at apex s: reset the legs and results; (status, number of phases)."""
     for q in range(N_INFO):
@@ -777,14 +789,14 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     return OK, 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     """A flight phase from time t of the stride: (status, time after it, apex reached)."""
     legs = iwork[0:2]
     contact = iwork[2:4]
     toe = work[29, 0:2]
     status, dt, mask, is_apex = _flight(
-        s, n, par, gtd, legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+        s, n, par, work[29, 2:4], legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
     )
     t += dt
     if status != OK:
@@ -804,7 +816,7 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     return OK, t, False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _end_stance(s, par, gtd, t, work, iwork, info):
     """Apply the events that ended a stance phase at time t (``ev`` in iwork); status."""
     legs = iwork[0:2]
@@ -827,7 +839,7 @@ def _end_stance(s, par, gtd, t, work, iwork, info):
     return OK
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """Advance s (apex state, n entries) by one stride in place.
 
@@ -878,7 +890,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
         nph += 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
     """run_stride for the passive model (body state only, ``par`` without losses or actuation):
     the same stride, with none of the general model's stance code in its compiled call tree
@@ -927,7 +939,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
         nph += 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def initial_step(par):
     """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
     return 0.05 / math.sqrt(par[0])

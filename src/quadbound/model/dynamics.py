@@ -19,7 +19,8 @@ import numpy as np
 from numba import njit
 
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
+from ..numerics import FAST_RECIPROCAL as _FAST_RECIPROCAL
+from ..numerics import LEAF as _LEAF
 
 # --- state layout -----------------------------------------------------------------------------
 X, Y, TH, XD, YD, THD = 0, 1, 2, 3, 4, 5
@@ -75,7 +76,7 @@ def hip_height(s, p, i):
     return s[Y] + side(i) * p * math.sin(s[TH])
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def leg_terms(s, par, i, toe, c, sn):
     """Toe-to-hip vector (dx, dy), length l, its rate ldot and the axial force F of leg i.
 
@@ -97,37 +98,44 @@ def leg_terms(s, par, i, toe, c, sn):
     return dx, dy, l, ldot, force, phidot
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _spring(dx, dy, r):
-    """Force (fx, fy) of a leg spring with toe-to-hip vector (dx, dy), rest length 1."""
-    l = math.sqrt(dx * dx + dy * dy)
-    f_over_l = r * (1.0 - l) / l
-    return f_over_l * dx, f_over_l * dy
+@njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
+def _spring_over_length(dx, dy, r):
+    """Force over length r (1 - l) / l of a leg spring with toe-to-hip vector (dx, dy), rest
+    length 1, as l (r / l^2) - r: the square root and the division do not wait on each other."""
+    q = dx * dx + dy * dy
+    return math.sqrt(q) * (r / q) - r
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST_RECIPROCAL, **_LEAF)
 def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
     ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
-    Written without a loop over the legs, so that LLVM inlines it into the unrolled step.
+    Written without a loop over the legs, so that LLVM inlines it into the unrolled step, and
+    with short dependency chains from the pitch (the stages wait on them): the moment of leg i
+    about the COM, s_i p (c, sn) x (F/l) (dx, dy), is s_i p (F/l) (c y - sn (x - toe)), as the
+    hip offsets cancel, so its arm does not wait on the leg length.
     """
     p = par[P_P]
     r = par[P_R]
     ax = 0.0
     ay = -1.0
-    moment = 0.0
+    moment = 0.0  # over p
     if cb:  # back hip at -p along the body
-        fx, fy = _spring(x - p * c - toe_b, y - p * sn, r)
-        ax += fx
-        ay += fy
-        moment -= p * (c * fy - sn * fx)
+        ex = x - toe_b
+        dx, dy = ex - p * c, y - p * sn
+        f = _spring_over_length(dx, dy, r)
+        ax += f * dx
+        ay += f * dy
+        moment -= f * (c * y - sn * ex)
     if cf:  # front hip at +p
-        fx, fy = _spring(x + p * c - toe_f, y + p * sn, r)
-        ax += fx
-        ay += fy
-        moment += p * (c * fy - sn * fx)
-    return ax, ay, moment / (par[P_J] * p * p)
+        ex = x - toe_f
+        dx, dy = ex + p * c, y + p * sn
+        f = _spring_over_length(dx, dy, r)
+        ax += f * dx
+        ay += f * dy
+        moment += f * (c * y - sn * ex)
+    return ax, ay, moment * (1.0 / (par[P_J] * p))
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
