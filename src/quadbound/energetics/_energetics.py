@@ -357,11 +357,11 @@ def energetics(
 ) -> Energetics:
     """Losses, cost of locomotion and hip demand of a passive gait with the given ``losses``.
 
-    One stride of the kernel integrates the loss integrals alongside the stance, one sampled
-    stride gives the hip kinematics. ``swing``: "minimum_jerk" (default) or "constant" hip speed
-    profile of the swing back to the touchdown angle, over ``swing_fraction`` (0, 1] of the time
-    each leg is off the ground. ``ground``: "auto" (integrate unless tau_g* <
-    GROUND_ASYMPTOTIC_BELOW), "integrate" or "asymptotic".
+    One passive stride of the kernel, every stance step recorded, gives the loss integrals and
+    the hip kinematics (see the module docstring). ``swing``: "minimum_jerk" (default) or
+    "constant" hip speed profile of the swing back to the touchdown angle, over
+    ``swing_fraction`` (0, 1] of the time each leg is off the ground. ``ground``: "auto"
+    (integrate unless tau_g* < GROUND_ASYMPTOTIC_BELOW), "integrate" or "asymptotic".
     """
     fp = _check_fixed_point(fixed_point)
     losses = check_losses(losses)

@@ -81,8 +81,8 @@ GAIT_STATUS_MEANINGS = {
     4: "no gait: the line search found no decrease of the residual",
     5: "no gait: too many iterations",
     6: "no gait: continuation in pitch rate from the pronk stopped",
-    GAIT_STATUS_ENERGETICS: "gait found, but its energetics failed (the loss stride or the "
-    "sampled stride): gait outputs kept, loss, cost and hip outputs NaN",
+    GAIT_STATUS_ENERGETICS: "gait found, but its energetics failed (the recorded loss stride): "
+    "gait outputs kept, loss, cost and hip outputs NaN",
     GAIT_STATUS_STRIDE: "the solver converged but the stride at its solution failed",
     GAIT_STATUS_CROSSED: "no gait on the pronk-connected family: the cold start converged to a "
     "crossed-leg solution (a toe behind its hip at touchdown), another family",
