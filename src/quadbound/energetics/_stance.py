@@ -91,19 +91,10 @@ def _leg_at(s0, F, x, par, i, toe, tmp):
 
 
 @njit(cache=True, error_model="numpy")
-def _hip_angle(s, par, i, toe):
-    """phi = gamma - theta of leg i in state s."""
-    sp = (-1.0 if i == 0 else 1.0) * par[dyn.P_P]
-    dx = s[dyn.X] + sp * math.cos(s[dyn.TH]) - toe
-    dy = s[dyn.Y] + sp * math.sin(s[dyn.TH])
-    return math.atan2(-dx, dy) - s[dyn.TH]
-
-
-@njit(cache=True, error_model="numpy")
 def _ground_factor(z, lu):
     """LU factors (in place, unit lower) of M = I + z A, the Gauss-Legendre collocation of
-    tau_g g' + g = F over a sub-interval of z = length / tau_g (M is diagonally dominant
-    enough for elimination without pivots)."""
+    tau_g g' + g = F over a sub-interval of z = length / tau_g. Without pivots: for
+    z <= GROUND_STEP the elimination grows M's entries by at most 1.01 (cond M < 2.3)."""
     n = N_GAUSS
     for r in range(n):
         for q in range(n):
@@ -230,11 +221,11 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
         c, sn = _state_at(s0, F, 0.0, tmp)
         for i in range(2):
             if (phase >> i) & 1:
-                _, _, l, ldot, _, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
+                dx, dy, l, ldot, _, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
                 if not started[i]:  # touchdown
                     started[i] = True
                     l_anchor[i], lmin[i] = l, l
-                    out[i, OUT_PHI_TD] = _hip_angle(tmp, par, i, toes[i])
+                    out[i, OUT_PHI_TD] = math.atan2(-dx, dy) - tmp[dyn.TH]  # gamma - theta
                     out[i, OUT_LDOT_TD] = ldot
                     best[i], best_row[i], best_x[i] = abs(phid), row, 0.0
                 x_prev[i], ldot_prev[i] = 0.0, ldot
@@ -245,7 +236,7 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
                 for i in range(2):
                     if not (phase >> i) & 1:
                         continue
-                    _, _, l, ldot, f, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
+                    dx, dy, l, ldot, f, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
                     if sub < n_sub:
                         force[i, q] = f
                         visc[i] += weights[q] * width * h * ldot * ldot
@@ -260,7 +251,7 @@ def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
                         c, sn = _state_at(s0, F, x, tmp)  # the root search moved tmp
                     x_prev[i], ldot_prev[i] = x, ldot
                     if sub == n_sub:  # liftoff, unless a later step continues the stance
-                        out[i, OUT_PHI_LO] = _hip_angle(tmp, par, i, toes[i])
+                        out[i, OUT_PHI_LO] = math.atan2(-dx, dy) - tmp[dyn.TH]
                         out[i, OUT_LDOT_LO], out[i, OUT_L_LO] = ldot, l
                         out[i, OUT_PATH] = path[i] + abs(l - l_anchor[i])
                         out[i, OUT_LMIN] = min(lmin[i], l)

@@ -319,7 +319,8 @@ def find_gait(
     """The passive periodic gait of ``shape`` with the given apex targets.
 
     Without a guess the solver starts from the pronk (a one-dimensional solve for the touchdown
-    angle) and, if that fails, continues in pitch rate from zero. ``guess`` = (theta_apex,
+    angle) and continues in pitch rate from zero to the target (``_solver.cold_start``): the
+    pronk-connected family. ``guess`` = (theta_apex,
     gamma_back, gamma_front) in rad starts Newton there instead. The result carries a status:
     "ok", "no gait" (with the reason), or "not converged".
     """
