@@ -94,15 +94,24 @@ def test_spring_and_rigid_grounds_are_lossless(gait):
         assert e.ground_loss == 0.0 and e.ground_method == "none"
 
 
-@pytest.mark.parametrize("tg", [1e-3, 3e-4, 1e-4])
+@pytest.mark.parametrize("tg", [1e-3, 1e-4, 1e-5])
 def test_asymptotic_ground_loss_is_second_order_accurate(gait, tg):
     losses = Losses(ground_stiffness=50.0, ground_time_constant=tg)
     integrated = energetics(gait, losses, ground="integrate")
     asymptotic = energetics(gait, losses, ground="asymptotic")
     error = abs(asymptotic.ground_loss / integrated.ground_loss - 1)
     assert error < 60 * tg**2  # measured ~44 tau_g^2 (pronk and bound)
+    assert energetics(gait, losses).ground_method == "integrated"
+
+
+def test_auto_takes_the_expansion_where_the_integral_loses_digits(gait):
+    # the integral's terms cancel to O(tau_g): its rounding error grows as ~1e-16 / tau_g
+    tg = 0.1 * GROUND_ASYMPTOTIC_BELOW
+    losses = Losses(ground_stiffness=50.0, ground_time_constant=tg)
     auto = energetics(gait, losses)
-    assert auto.ground_method == ("asymptotic" if tg < GROUND_ASYMPTOTIC_BELOW else "integrated")
+    assert auto.ground_method == "asymptotic"
+    integrated = energetics(gait, losses, ground="integrate")
+    assert auto.ground_loss == pytest.approx(integrated.ground_loss, rel=1e-15 / tg)
 
 
 # --- leg friction -------------------------------------------------------------------------------

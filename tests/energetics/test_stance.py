@@ -8,8 +8,10 @@ collocation of the ground equation). They agree to the default tolerance's level
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 import quadbound as qb
+from quadbound.energetics import _stance as st
 from quadbound.energetics._stance import stance_quantities
 from quadbound.gait import _kernel as k
 from quadbound.gait.stride import ATOL, RTOL, map_apex
@@ -86,3 +88,60 @@ def test_hip_speed_peak_just_past_a_phase_change(w):
         on = (tr.phase >> leg) & 1 == 1
         sampled = np.abs(np.gradient(tr.hip_angle[on, leg], tr.time[on]))[2:-2].max()
         assert q["hip_speed_stance"][leg] == pytest.approx(sampled, rel=3e-9)
+
+
+def _ground_by_collocation(z, g, force):
+    lu, stage = np.empty((st.N_GAUSS, st.N_GAUSS)), np.empty(st.N_GAUSS)
+    st._ground_factor(z, lu)
+    return st._ground_collocation(lu, z, g, force(st.GAUSS_C), stage)
+
+
+def _ground_exactly(z, g, force):
+    in_v = force(np.polynomial.Polynomial([0.5, 0.5]))  # u = (v + 1) / 2
+    e = 2.0 / z
+    powers = e ** np.arange(st.N_GAUSS)
+    signs = (-1.0) ** np.arange(st.N_GAUSS)
+    return st._ground_exact(g, in_v.coef, signs * powers, powers, np.exp(-z), np.empty(8))
+
+
+def _polynomial_force(seed):
+    """A force of degree 7 over a step (in its fraction u)."""
+    coef = np.random.default_rng(seed).normal(size=8) / np.arange(1, 9) ** 2
+    return np.polynomial.Polynomial(coef)
+
+
+def test_ground_fit_reproduces_a_force_of_degree_7():
+    """F's coefficients in v = 2 u - 1 from its values at the start, nodes and end of a step
+    and its slopes at the ends."""
+    force = _polynomial_force(4)(np.polynomial.Polynomial([0.5, 0.5]))
+    v = np.r_[-1.0, 2 * st.FRICTION_C - 1, 1.0]
+    data = np.r_[force(v), force.deriv()([-1.0, 1.0])]
+    np.testing.assert_allclose(st.GROUND_FIT @ data, force.coef, rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("z", [0.3, 1.0, 2.0, 30.0, 3000.0])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_ground_step_is_exact_for_a_polynomial_force(z, seed):
+    """Over one step, tau_g g' + g = F (in u: g' = z (F - g)) with int F g', against scipy at
+    tight tolerance (Radau: the stiff end), by the method the stance integrals use at this z:
+    the exact solution, or below Z_EXACT the collocation (order 16)."""
+    force = _polynomial_force(seed)
+    g0 = 0.3
+
+    def rhs(u, y):
+        rate = z * (force(u) - y[0])
+        return [rate, force(u) * rate]
+
+    ref = solve_ivp(rhs, (0, 1), [g0, 0.0], method="Radau", rtol=1e-13, atol=1e-15).y[:, -1]
+    method = _ground_exactly if z >= st.Z_EXACT else _ground_by_collocation
+    np.testing.assert_allclose(method(z, g0, force), ref, rtol=0, atol=1e-11 * abs(ref).max())
+
+
+@pytest.mark.parametrize("z", [0.75 * st.Z_EXACT, st.Z_EXACT, 1.25 * st.Z_EXACT])
+def test_ground_step_methods_agree_near_the_switch(z):
+    """The two ground solutions agree to rounding where the stance integrals switch between
+    them (below Z_EXACT the exact one's series lose digits, ~1e-5 at z = 0.3; above it the
+    collocation's error ~2e-19 z^17 grows)."""
+    force = _polynomial_force(3)
+    a, b = _ground_exactly(z, 0.2, force), _ground_by_collocation(z, 0.2, force)
+    np.testing.assert_allclose(a, b, rtol=1e-12)

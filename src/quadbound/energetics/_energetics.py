@@ -16,13 +16,15 @@ All of it comes from ONE passive stride of the compiled kernel with every stance
 with its continuous extension (the deflection and the friction do not feed back, so that stride
 is the passive one; ``apex_mismatch`` reports its return to the apex): the integrals over each
 stance are evaluated on the recorded steps (see _stance: Gauss-Legendre quadrature, the roots of
-ldot for the Coulomb path, and the linear ground equation by Gauss-Legendre collocation on
-sub-intervals of 2 tau_g, so that a stiff ground costs no body steps). The friction losses are
-b* and f_c* times the integrals.
+ldot for the Coulomb path, and the linear ground equation solved exactly or by collocation per
+step, so that a stiff ground costs no body steps). The friction losses are b* and f_c* times
+the integrals.
 
 Below ``GROUND_ASYMPTOTIC_BELOW`` the ground loss is taken from its expansion for
-tau_g << T_s instead (the collocation needs T_s / (2 tau_g) sub-intervals per stance; derived
-with u = F / r_g = r (1 - l) / r_g, exact to O(tau_g^3), boundary layer at touchdown included):
+tau_g << T_s instead: the integral is a sum of O(F^2) terms that cancel to O(tau_g), so its
+rounding error grows as ~1e-16 / tau_g, while the expansion's is ~44 tau_g^2 (both ~5e-11 at
+tau_g 1e-6). Derived with u = F / r_g = r (1 - l) / r_g, exact to O(tau_g^3), boundary layer at
+touchdown included:
     E_g,i = (tau_g r^2 / r_g) [int ldot_i^2 dt - (tau_g / 2)(ldot_i(td)^2 + ldot_i(lo)^2)]
 i.e. the ground damper moving at lg' = -(r / r_g) ldot, less the end corrections.
 
@@ -56,7 +58,7 @@ from ..model.params import Robot, Shape
 from ._losses import Losses, check_losses
 from ._stance import stance_rows
 
-GROUND_ASYMPTOTIC_BELOW = 3e-4  # tau_g* below which "auto" uses the expansion (error ~4e-6)
+GROUND_ASYMPTOTIC_BELOW = 1e-6  # tau_g* below which "auto" uses the expansion (see above)
 GROUND_METHODS = ("auto", "integrate", "asymptotic")
 SWING_PROFILES = {"constant": 1.0, "minimum_jerk": 15.0 / 8.0}  # peak / mean speed
 SHAPE_MATCH = 1e-9  # relative tolerance when a robot is checked against a gait's shape
@@ -276,7 +278,7 @@ def energetics_rows(
     r, p = shape[:, 0], shape[:, 1]
     b, fc, rg, tg = losses[:, 0], losses[:, 1], losses[:, 2], losses[:, 3]
     methods = _ground_rows(rg, tg, ground)
-    par = np.array([dyn.pack_parameters(*row) for row in shape]).reshape(m, dyn.N_PAR)
+    par = dyn.pack_parameters(shape[:, 0], shape[:, 1], shape[:, 2])
     integrated = methods == "integrated"
     st = stance_rows(par, apex, gtd, np.where(integrated, tg, 0.0), rtol=rtol, atol=atol)
     status = np.where(st["status"] == k.OK, ROW_OK, ROW_LOSS_STRIDE)

@@ -2,21 +2,23 @@
 
 The kernel records every accepted stance step of the stride with its 7th-order continuous
 extension (``dt_rec < 0``, see gait._kernel.STEP_ROWS), so the body state is known everywhere
-in stance to the integrator's accuracy, and no step crosses an event. Per leg and stance, over
-each step (split into sub-intervals where the ground needs it), at the N_GAUSS Gauss-Legendre
-nodes of each sub-interval (N_FRICTION without a ground):
+in stance to the integrator's accuracy, and no step crosses an event. Per leg and stance, at
+N_FRICTION Gauss-Legendre nodes of each step and at the step's end:
 
-- the viscous integral int ldot^2 dt (Gauss-Legendre, order 2 N_GAUSS);
+- the viscous integral int ldot^2 dt (Gauss-Legendre, order 2 N_FRICTION);
 - the Coulomb path int |ldot| dt = sum |l(b) - l(a)| between the stance's ends and the roots of
   ldot, which are located on the continuous extension: exact, no kink to integrate across; the
   shortest leg is the smallest l there;
 - the series ground (tau_g g' + g = F, F = r (1 - l), g = 0 at touchdown, deflection g / r_g;
-  loss (1 / r_g) int F g' dt): Gauss-Legendre Runge-Kutta (collocation at the same nodes, order
-  2 N_GAUSS, A-stable) on the pair (g, loss), on sub-intervals no longer than GROUND_STEP tau_g,
-  where its error is ~ 2e-14; the ground is linear, so its stiffness costs no body steps;
-- the largest hip speed |phidot| (the largest value at the nodes and ends, refined by parabola
-  vertices on the continuous extension), the hip angle phi = gamma - theta and ldot at touchdown
-  and liftoff.
+  loss (1 / r_g) int F g' dt), per step with F replaced by its interpolant of degree 7 through
+  its values at the nodes and ends and its rates F' = -r ldot at the ends (as accurate as the
+  continuous extension): on steps shorter than Z_EXACT tau_g by Gauss-Legendre collocation
+  (N_GAUSS stages, order 16, A-stable), on longer ones exactly, as g = g_p + (g0 - g_p(0))
+  exp(-t / tau_g) with the polynomial g_p = sum_k (-tau_g)^k F^(k). The ground is linear, so
+  its stiffness costs no body steps, no sub-intervals and no extra nodes;
+- the largest hip speed |phidot|: the largest value at the nodes and ends, refined by successive
+  parabolic interpolation on the continuous extension (across step ends: phidot is smooth over a
+  phase change); the hip angle phi = gamma - theta and ldot at touchdown and liftoff.
 """
 
 from __future__ import annotations
@@ -27,14 +29,17 @@ import numpy as np
 from numba import njit
 
 from ..gait import _kernel as k
+from ..gait._trig import trig
 from ..model import dynamics as dyn
-from ..numerics import illinois
+from ..numerics import FAST, illinois
 
-N_GAUSS = 8
-GROUND_STEP = 2.0  # sub-interval / tau_g: Gauss-Legendre RK error ~ 2e-19 z^17 per sub-interval
-PEAK_ROUNDS = 4
-REFINE_SPAN = 0.1  # of a step: the first spacing of the peak's refinement
+N_FRICTION = 4  # nodes per step: order 8, ~1e-13 relative for steps of h omega ~ 0.3
+N_GAUSS = 8  # the ground's collocation stages, and the terms of F's interpolant per step
+Z_EXACT = 2.0  # steps of at least Z_EXACT tau_g: the ground's exact solution (below: collocation)
+PEAK_ITERATIONS = 16
+PEAK_TOLERANCE = 1e-6  # of the first bracket: the vertex's value is then exact to ~1e-13
 ROOT_ITERATIONS = 40
+ROOT_TOLERANCE = 1e-9  # |ldot| at the root: l is stationary there, off by ~ldot^2 / lddot < 1e-18
 
 
 def _gauss_legendre(m: int):
@@ -48,9 +53,32 @@ def _gauss_legendre(m: int):
 
 
 GAUSS_C, GAUSS_B, GAUSS_A = _gauss_legendre(N_GAUSS)
-# without a ground: N_FRICTION nodes per step (order 8: ~1e-13 relative for steps of h omega ~ 0.3)
-N_FRICTION = 4
 FRICTION_C, FRICTION_B, _ = _gauss_legendre(N_FRICTION)
+
+
+def _ground_fit():
+    """The matrix from F's values at the step's start, its N_FRICTION nodes and its end, and
+    dF/dv at both ends, to F's coefficients in v = 2 u - 1 (u the fraction of the step)."""
+    v = np.r_[-1.0, 2.0 * FRICTION_C - 1.0, 1.0]
+    m = np.arange(N_GAUSS)
+    slope = m * np.array([-1.0, 1.0])[:, None] ** np.maximum(m - 1, 0)
+    return np.linalg.inv(np.vstack([v[:, None] ** m, slope]))
+
+
+GROUND_FIT = _ground_fit()  # (the interpolant of degree 7 = N_GAUSS - 1)
+# the factors (m + q)! / m! of the q-th derivative of v^(m + q), and int_-1^1 v^n dv
+FALLING = np.array(
+    [[math.perm(m + q, q) if m + q < N_GAUSS else 0.0 for q in range(N_GAUSS)]
+     for m in range(N_GAUSS)]
+)  # fmt: skip
+_MOMENTS = [2.0 / (n + 1) if n % 2 == 0 else 0.0 for n in range(2 * N_GAUSS)]
+# int_-1^1 F g' dv = sum_mq coef_m (F) SLOPE_MOMENTS[m, q] coef_q (g)
+SLOPE_MOMENTS = np.array(
+    [[q * _MOMENTS[m + q - 1] if q else 0.0 for q in range(N_GAUSS)] for m in range(N_GAUSS)]
+)
+
+# The compiled helpers below neither allocate nor return arrays: no reference counting of the
+# arrays and views they take (numba's _nrt=False; see numerics.LEAF).
 
 # per-leg outputs of stance_integrals
 (
@@ -67,8 +95,34 @@ FRICTION_C, FRICTION_B, _ = _gauss_legendre(N_FRICTION)
 ) = range(10)
 N_OUT = 10
 
+# per-leg running values of stance_integrals (columns of its ``legs`` array); peak bookkeeping:
+# the point before the largest |phidot| so far (LEFT), the largest (BEST), the one after (RIGHT)
+(
+    L_STARTED,
+    L_G,
+    L_ANCHOR,
+    L_LDOT,
+    L_X,
+    L_PREV_T,
+    L_PREV_F,
+    L_LEFT_T,
+    L_LEFT_F,
+    L_BEST_T,
+    L_BEST_F,
+    L_RIGHT_T,
+    L_RIGHT_F,
+    L_BEST_ROW,
+    L_DX,
+    L_DY,
+    L_TH,
+    L_F,
+    L_FDOT,
+) = range(19)
+N_LEG = 19  # (at the last step's end: L_DX, L_DY, L_TH toe-to-hip vector and pitch, L_F and
+# L_FDOT the spring force r (1 - l) and its rate)
 
-@njit(cache=True, error_model="numpy")
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _unpack_step(rec_s, row, s0, F):
     """Start state s0 and continuous-extension coefficients F of the step recorded at ``row``;
     returns (h, x_end)."""
@@ -81,20 +135,40 @@ def _unpack_step(rec_s, row, s0, F):
     return rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
 
 
-@njit(cache=True, error_model="numpy")
-def _leg_at(s0, F, x, par, i, toe, tmp):
-    """(l, ldot, F, phidot) of leg i at fraction x of the step (the state left in tmp)."""
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _state_at(s0, F, x, c0, sn0, tmp):
+    """The body state at fraction x of the step into tmp; (cos, sin) of its pitch from those
+    (c0, sn0) of the step's start."""
     k._interpolate(s0, F, x, dyn.N_BODY, tmp)
-    c, sn = math.cos(tmp[dyn.TH]), math.sin(tmp[dyn.TH])
-    _, _, l, ldot, force, phidot = dyn.leg_terms(tmp, par, i, toe, c, sn)
-    return l, ldot, force, phidot
+    return trig(c0, sn0, s0[dyn.TH], tmp[dyn.TH])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _leg_at(s0, F, x, c0, sn0, par, i, toe, tmp):
+    """leg_terms of leg i at fraction x of the step (the state left in tmp)."""
+    c, sn = _state_at(s0, F, x, c0, sn0, tmp)
+    return dyn.leg_terms(tmp, par, i, toe, c, sn)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _ldot_root(s0, F, c0, sn0, a, b, fa, fb, par, i, toe, tmp):
+    """l at the root of ldot in (a, b), where it changes sign from fa to fb: Illinois."""
+    side = 0
+    x = a
+    for _ in range(ROOT_ITERATIONS):
+        x = (a * fb - b * fa) / (fb - fa)
+        f = _leg_at(s0, F, x, c0, sn0, par, i, toe, tmp)[3]
+        if abs(f) < ROOT_TOLERANCE or b - a < 1e-15:
+            break
+        a, fa, b, fb, side = illinois(x, f, a, fa, b, fb, side)
+    return _leg_at(s0, F, x, c0, sn0, par, i, toe, tmp)[2]
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST, _nrt=False)
 def _ground_factor(z, lu):
     """LU factors (in place, unit lower) of M = I + z A, the Gauss-Legendre collocation of
-    tau_g g' + g = F over a sub-interval of z = length / tau_g. Without pivots: for
-    z <= GROUND_STEP the elimination grows M's entries by at most 1.01 (cond M < 2.3)."""
+    tau_g g' + g = F over a step of z = length / tau_g. Without pivots: for z <= Z_EXACT the
+    elimination grows M's entries by at most 1.01 (cond M < 2.3)."""
     n = N_GAUSS
     for r in range(n):
         for q in range(n):
@@ -107,9 +181,10 @@ def _ground_factor(z, lu):
                 lu[r, q] -= f * lu[c, q]
 
 
-@njit(cache=True, error_model="numpy")
-def _ground_stages(lu, z, g, force, stage):
-    """Stage values G of the collocation: M G = g + z A F, with M's factors ``lu``."""
+@njit(cache=True, error_model="numpy", fastmath=FAST, _nrt=False)
+def _ground_collocation(lu, z, g, force, stage):
+    """(g at the step's end, int F g' dt over it): collocation with stage values G solving
+    M G = g + z A F, M's factors in ``lu``."""
     n = N_GAUSS
     for r in range(n):
         acc = 0.0
@@ -123,168 +198,278 @@ def _ground_stages(lu, z, g, force, stage):
         for q in range(r + 1, n):
             stage[r] -= lu[r, q] * stage[q]
         stage[r] /= lu[r, r]
+    work = 0.0
+    for r in range(n):
+        rate = z * GAUSS_B[r] * (force[r] - stage[r])  # the change of g over the node's weight
+        g += rate
+        work += rate * force[r]
+    return g, work
 
 
-@njit(cache=True, error_model="numpy")
-def _ldot_root(s0, F, a, b, fa, fb, par, i, toe, tmp):
-    """l at the root of ldot in (a, b), where it changes sign from fa to fb: Illinois."""
-    side = 0
-    x = a
-    for _ in range(ROOT_ITERATIONS):
-        x = (a * fb - b * fa) / (fb - fa)
-        f = _leg_at(s0, F, x, par, i, toe, tmp)[1]
-        if abs(f) < 1e-14 or b - a < 1e-15:
-            break
-        a, fa, b, fb, side = illinois(x, f, a, fa, b, fb, side)
-    return _leg_at(s0, F, x, par, i, toe, tmp)[0]
-
-
-@njit(cache=True, error_model="numpy")
-def _peak_speed(s0, F, x, d, lo, hi, par, i, toe, tmp):
-    """max |phidot| of leg i near x in [lo, hi] of the step: vertices of parabolas through
-    three values d apart (shifted inside [lo, hi] at its ends), each round centred on the last
-    vertex with d / 8."""
-    best = abs(_leg_at(s0, F, x, par, i, toe, tmp)[3])
-    for _ in range(PEAK_ROUNDS):
-        d = min(d, 0.5 * (hi - lo))
-        if d <= 0.0:
-            break
-        xb = min(hi - d, max(lo + d, x))
-        xa, xc = xb - d, xb + d
-        fa = abs(_leg_at(s0, F, xa, par, i, toe, tmp)[3])
-        fb = abs(_leg_at(s0, F, xb, par, i, toe, tmp)[3])
-        fc = abs(_leg_at(s0, F, xc, par, i, toe, tmp)[3])
-        best = max(best, fa, fb, fc)
-        den = fa - 2.0 * fb + fc
-        if den >= 0.0:  # not concave: the largest of the three
-            x = xa if fa >= max(fb, fc) else (xc if fc >= fb else xb)
-        else:
-            x = min(hi, max(lo, xb + 0.5 * d * (fa - fc) / den))
-        best = max(best, abs(_leg_at(s0, F, x, par, i, toe, tmp)[3]))
-        d *= 0.125
-    return best
-
-
-@njit(cache=True, error_model="numpy")
-def _refined_peak(rec_s, rec_phase, count, row, x, best, par, i, toe, s0, F, tmp):
-    """The largest |phidot| of leg i near node x of the step at ``row`` (value ``best``),
-    refined on that step and, from their shared end, on the neighbouring stance step on x's
-    side (the peak may lie just past the step's end)."""
-    _, x_end = _unpack_step(rec_s, row, s0, F)
-    best = max(best, _peak_speed(s0, F, x, REFINE_SPAN * x_end, 0.0, x_end, par, i, toe, tmp))
-    nb = row - k.STEP_ROWS if x < 0.5 * x_end else row + k.STEP_ROWS
-    if 0 <= nb < count and (rec_phase[nb] >> i) & 1:
-        _, nb_end = _unpack_step(rec_s, nb, s0, F)
-        x_nb = nb_end if nb < row else 0.0
-        d = REFINE_SPAN * nb_end
-        best = max(best, _peak_speed(s0, F, x_nb, d, 0.0, nb_end, par, i, toe, tmp))
-    return best
-
-
-@njit(cache=True, error_model="numpy")
-def _state_at(s0, F, x, tmp):
-    """The body state at fraction x of the step into tmp; (cos, sin) of its pitch."""
-    k._interpolate(s0, F, x, dyn.N_BODY, tmp)
-    return math.cos(tmp[dyn.TH]), math.sin(tmp[dyn.TH])
-
-
-@njit(cache=True, error_model="numpy")
-def stance_integrals(rec_s, rec_phase, count, par, toes, tau_g, out):
-    """Fill ``out`` (2, N_OUT) per leg (columns OUT_*) from the steps recorded in rec_s[:count].
-
-    ``par``: the model whose leg force F the ground carries (the passive model for the loss
-    integrals); ``tau_g``: ground time constant (0: no ground integral). The ground column holds
-    int F g' dt; the loss is that over r_g. Each state is interpolated once for both legs.
-    Returns False if a leg is in contact in no step.
+@njit(cache=True, error_model="numpy", fastmath=FAST, _nrt=False)
+def _ground_exact(g, coef, signed, plain, decay, series):
+    """(g at the step's end, int F g' dt over it), exactly for the force F(v) = sum coef[m] v^m
+    over a step of z = length / tau_g >= Z_EXACT; ``signed`` and ``plain`` hold (-e)^q and e^q
+    with e = 2 / z, ``decay`` exp(-z). In v = 2 u - 1 (u the fraction of the step),
+    g_p = sum_q (-e)^q F^(q)(v) solves tau_g g' + g = F, and with h_p = sum_q e^q F^(q),
+    int_0^1 F z exp(-z u) du = h_p(-1) - exp(-z) h_p(1) (by parts, repeatedly), so
+        int F dg = int F dg_p - (g - g_p(-1)) (h_p(-1) - exp(-z) h_p(1)).
+    Both series end at q = 7 and their terms shrink (e <= 1): no cancellation. ``series``:
+    scratch for g_p's coefficients.
     """
-    s0 = np.empty(dyn.N_BODY)
-    F = np.empty((7, dyn.N_BODY))
-    tmp = np.empty(dyn.N_FULL)
-    lu = np.empty((N_GAUSS, N_GAUSS))
-    stage = np.empty(N_GAUSS)
-    force = np.empty((2, N_GAUSS))
-    visc, path, ground, g = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
-    lmin, best, best_x = np.full(2, math.inf), np.full(2, -1.0), np.zeros(2)
-    l_anchor, ldot_prev, x_prev = np.zeros(2), np.zeros(2), np.zeros(2)
-    best_row = np.full(2, -1)
-    started = np.zeros(2, np.bool_)
-    ground_on = tau_g > 0.0
+    n = N_GAUSS
+    gp_lo = gp_hi = hp_lo = hp_hi = 0.0
+    for m in range(n):  # coefficient m of g_p and h_p; their values at v = -1 and 1
+        gm = hm = 0.0
+        for q in range(n - m):
+            term = FALLING[m, q] * coef[m + q]
+            gm += signed[q] * term
+            hm += plain[q] * term
+        series[m] = gm
+        odd = -1.0 if m % 2 else 1.0
+        gp_lo += odd * gm
+        gp_hi += gm
+        hp_lo += odd * hm
+        hp_hi += hm
+    work = 0.0
+    for m in range(n):  # int_-1^1 F g_p' dv
+        acc = 0.0
+        for q in range(1, n):
+            acc += SLOPE_MOMENTS[m, q] * series[q]
+        work += coef[m] * acc
+    jump = g - gp_lo
+    return gp_hi + jump * decay, work - jump * (hp_lo - decay * hp_hi)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST, _nrt=False)
+def _ground_step(legs, out, phase, z, force, lu, ground_work):
+    """Advance the ground of the legs in contact over a step of z = length / tau_g, from the
+    force data force[i] of leg i (in GROUND_FIT's order)."""
+    stage, coef, at_nodes, signed, plain, series = ground_work
+    exact = z >= Z_EXACT
+    decay = 0.0
+    if exact:
+        e = 2.0 / z
+        signed[0] = plain[0] = 1.0
+        for q in range(1, N_GAUSS):
+            plain[q] = plain[q - 1] * e
+            signed[q] = -signed[q - 1] * e
+        decay = math.exp(-z)
+    else:
+        _ground_factor(z, lu)
+    for i in range(2):
+        if not (phase >> i) & 1:
+            continue
+        for m in range(N_GAUSS):
+            acc = 0.0
+            for q in range(N_GAUSS):
+                acc += GROUND_FIT[m, q] * force[i, q]
+            coef[m] = acc
+        if exact:
+            g, w = _ground_exact(legs[i, L_G], coef, signed, plain, decay, series)
+        else:
+            for j in range(N_GAUSS):  # F at the collocation nodes
+                v, acc = 2.0 * GAUSS_C[j] - 1.0, 0.0
+                for m in range(N_GAUSS - 1, -1, -1):
+                    acc = acc * v + coef[m]
+                at_nodes[j] = acc
+            g, w = _ground_collocation(lu, z, legs[i, L_G], at_nodes, stage)
+        legs[i, L_G] = g
+        out[i, OUT_GROUND] += w
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _speed_at(rec_t, rec_s, count, t, par, i, toe, s0, F, tmp, memo):
+    """|phidot| of leg i at time t, on the recorded step containing t, searched from the step
+    memo[0] (whose start state, coefficients and pitch cos, sin memo[1:3] are in s0 and F)."""
+    row = int(memo[0])
+    while row > 0 and t < rec_t[row]:
+        row -= k.STEP_ROWS
+    while row + k.STEP_ROWS < count and t >= rec_t[row + k.STEP_ROWS]:
+        row += k.STEP_ROWS
+    if row != memo[0] or math.isnan(memo[1]):
+        _unpack_step(rec_s, row, s0, F)
+        memo[0], memo[1], memo[2] = row, math.cos(s0[dyn.TH]), math.sin(s0[dyn.TH])
+    h, x_end = rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
+    x = min(max((t - rec_t[row]) / h, 0.0), x_end)
+    return abs(_leg_at(s0, F, x, memo[1], memo[2], par, i, toe, tmp)[5])
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _parabolic_peak(rec_t, rec_s, count, a, fa, b, fb, c, fc, par, i, toe, s0, F, tmp, memo):
+    """The largest |phidot| in the bracket a < b < c (fb >= fa, fc): successive parabolic
+    interpolation, a bisection of the longer side where a vertex falls outside."""
+    if not a < b < c:
+        return fb
+    tol = PEAK_TOLERANCE * (c - a)
+    for _ in range(PEAK_ITERATIONS):
+        p, q = (b - a) * (fb - fc), (b - c) * (fb - fa)
+        den = p - q
+        v = b - 0.5 * ((b - a) * p - (b - c) * q) / den if den != 0.0 else b
+        if not a < v < c or v == b:
+            v = 0.5 * (a + b) if b - a > c - b else 0.5 * (b + c)
+        if abs(v - b) < tol:
+            break
+        fv = _speed_at(rec_t, rec_s, count, v, par, i, toe, s0, F, tmp, memo)
+        if fv >= fb:
+            if v > b:
+                a, fa = b, fb
+            else:
+                c, fc = b, fb
+            b, fb = v, fv
+        elif v > b:
+            c, fc = v, fv
+        else:
+            a, fa = v, fv
+    return fb
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _peak_speed(rec_t, rec_s, count, leg, par, i, toe, s0, F, tmp, memo):
+    """The largest |phidot| of leg i near the largest value found at the points (leg: its
+    running values). Where that is a stance end, the end's own value unless the speed still
+    rises from it: tried a quarter of the way to the next point, then at a parabola's vertex.
+    ``memo``: 3 values of scratch."""
+    memo[0], memo[1] = leg[L_BEST_ROW], math.nan
+    b, fb = leg[L_BEST_T], leg[L_BEST_F]
+    a, fa, c, fc = leg[L_LEFT_T], leg[L_LEFT_F], leg[L_RIGHT_T], leg[L_RIGHT_F]
+    if not (math.isnan(a) or math.isnan(c)):
+        return _parabolic_peak(
+            rec_t, rec_s, count, a, fa, b, fb, c, fc, par, i, toe, s0, F, tmp, memo
+        )
+    n, fn = (c, fc) if math.isnan(a) else (a, fa)  # the end's neighbour
+    if math.isnan(n) or n == b:
+        return fb
+    q = b + 0.25 * (n - b)
+    fq = _speed_at(rec_t, rec_s, count, q, par, i, toe, s0, F, tmp, memo)
+    if fq <= fb:
+        d1, d2 = (fq - fb) / (q - b), (fn - fb) / (n - b)
+        curv = (d2 - d1) / (n - q)  # the parabola through the three: fb + d1 s + curv s (s - dq)
+        if curv >= 0.0:
+            return fb
+        v = b + 0.5 * ((q - b) - d1 / curv)
+        if not min(b, q) < v < max(b, q):
+            return fb
+        fv = _speed_at(rec_t, rec_s, count, v, par, i, toe, s0, F, tmp, memo)
+        if fv <= fb:
+            return fb
+        q, fq, n, fn = v, fv, q, fq
+    lo, flo, hi, fhi = (b, fb, n, fn) if b < n else (n, fn, b, fb)
+    return _parabolic_peak(
+        rec_t, rec_s, count, lo, flo, q, fq, hi, fhi, par, i, toe, s0, F, tmp, memo
+    )
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _track_peak(legs, i, t, f, row):
+    """Keep leg i's largest |phidot| f so far and its neighbours in time (see L_LEFT_T)."""
+    if f > legs[i, L_BEST_F]:
+        legs[i, L_LEFT_T], legs[i, L_LEFT_F] = legs[i, L_PREV_T], legs[i, L_PREV_F]
+        legs[i, L_BEST_T], legs[i, L_BEST_F], legs[i, L_BEST_ROW] = t, f, row
+        legs[i, L_RIGHT_T] = math.nan
+    elif math.isnan(legs[i, L_RIGHT_T]):
+        legs[i, L_RIGHT_T], legs[i, L_RIGHT_F] = t, f
+    legs[i, L_PREV_T], legs[i, L_PREV_F] = t, f
+
+
+@njit(cache=True, error_model="numpy")
+def scratch():
+    """Work arrays of stance_integrals (allocated once per batch)."""
+    return (np.empty(dyn.N_BODY), np.empty((7, dyn.N_BODY)), np.empty(dyn.N_FULL),
+            np.empty(dyn.N_FULL), np.empty((N_GAUSS, N_GAUSS)), np.empty((6, N_GAUSS)),
+            np.empty((2, N_GAUSS)), np.empty((2, N_LEG)))  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _touchdown(legs, out, i, s0, c0, sn0, par, toe, t, row):
+    """Start leg i's running values at its touchdown, the state s0 at time t."""
+    dx, dy, l, ldot, _, phid = dyn.leg_terms(s0, par, i, toe, c0, sn0)
+    legs[i, :] = 0.0
+    legs[i, L_STARTED], legs[i, L_ANCHOR], legs[i, L_LDOT] = 1.0, l, ldot
+    legs[i, L_LEFT_T] = legs[i, L_RIGHT_T] = math.nan
+    legs[i, L_PREV_T], legs[i, L_PREV_F] = t, abs(phid)
+    legs[i, L_BEST_T], legs[i, L_BEST_F], legs[i, L_BEST_ROW] = t, abs(phid), row
+    legs[i, L_F], legs[i, L_FDOT] = par[dyn.P_R] * (1.0 - l), -par[dyn.P_R] * ldot
+    out[i, OUT_PHI_TD] = math.atan2(-dx, dy) - s0[dyn.TH]  # gamma - theta
+    out[i, OUT_LDOT_TD], out[i, OUT_LMIN] = ldot, l
+    out[i, OUT_VISC] = out[i, OUT_PATH] = out[i, OUT_GROUND] = 0.0
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work):
+    """Fill ``out`` (2, N_OUT) per leg (columns OUT_*) from the steps recorded in rec_*[:count].
+
+    ``par``: the model (the passive one for the loss integrals; the ground carries its spring
+    force F = r (1 - l)); ``tau_g``: ground time constant (0: no ground integral). The ground
+    column holds int F g' dt; the loss is that over r_g. Each state is interpolated once for
+    both legs.
+    ``work``: from scratch(). Returns False if a leg is in contact in no step.
+    """
+    s0, F, tmp, tmp_root, lu, ground_work, force, legs = work
+    legs[:, L_STARTED] = 0.0
+    r = par[dyn.P_R]
+    n_nodes = FRICTION_C.shape[0]
+    c, sn, th = 1.0, 0.0, 0.0  # cos, sin of the pitch th of the last point
     for row in range(0, count, k.STEP_ROWS):
         phase = rec_phase[row]
         h, x_end = _unpack_step(rec_s, row, s0, F)
-        n_sub = 1
-        if ground_on:
-            n_sub = max(1, int(math.ceil(x_end * h / (GROUND_STEP * tau_g))))
-            _ground_factor(x_end * h / (n_sub * tau_g), lu)
-        width = x_end / n_sub
-        nodes, weights = (GAUSS_C, GAUSS_B) if ground_on else (FRICTION_C, FRICTION_B)
-        c, sn = _state_at(s0, F, 0.0, tmp)
+        length, t0 = h * x_end, rec_t[row]
+        c0, sn0 = trig(c, sn, th, s0[dyn.TH])  # (the last point is usually this step's start)
         for i in range(2):
             if (phase >> i) & 1:
+                if legs[i, L_STARTED] == 0.0:
+                    _touchdown(legs, out, i, s0, c0, sn0, par, toes[i], t0, row)
+                legs[i, L_X] = 0.0  # the last point, the previous step's end, is this one's start
+                force[i, 0], force[i, N_GAUSS - 2] = legs[i, L_F], 0.5 * length * legs[i, L_FDOT]
+        for q in range(n_nodes + 1):  # the nodes, then the step's end
+            x = FRICTION_C[q] * x_end if q < n_nodes else x_end
+            c, sn = _state_at(s0, F, x, c0, sn0, tmp)
+            for i in range(2):
+                if not (phase >> i) & 1:
+                    continue
                 dx, dy, l, ldot, _, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
-                if not started[i]:  # touchdown
-                    started[i] = True
-                    l_anchor[i], lmin[i] = l, l
-                    out[i, OUT_PHI_TD] = math.atan2(-dx, dy) - tmp[dyn.TH]  # gamma - theta
-                    out[i, OUT_LDOT_TD] = ldot
-                    best[i], best_row[i], best_x[i] = abs(phid), row, 0.0
-                x_prev[i], ldot_prev[i] = 0.0, ldot
-        for sub in range(n_sub + 1):  # the last round: the step's end
-            for q in range(nodes.shape[0] if sub < n_sub else 1):
-                x = (sub + nodes[q]) * width if sub < n_sub else x_end
-                c, sn = _state_at(s0, F, x, tmp)
-                for i in range(2):
-                    if not (phase >> i) & 1:
-                        continue
-                    dx, dy, l, ldot, f, phid = dyn.leg_terms(tmp, par, i, toes[i], c, sn)
-                    if sub < n_sub:
-                        force[i, q] = f
-                        visc[i] += weights[q] * width * h * ldot * ldot
-                    if abs(phid) > best[i]:
-                        best[i], best_row[i], best_x[i] = abs(phid), row, x
-                    if (ldot > 0.0) != (ldot_prev[i] > 0.0) and ldot != 0.0 and ldot_prev[i] != 0.0:
-                        l_root = _ldot_root(
-                            s0, F, x_prev[i], x, ldot_prev[i], ldot, par, i, toes[i], tmp
-                        )
-                        path[i] += abs(l_root - l_anchor[i])
-                        l_anchor[i], lmin[i] = l_root, min(lmin[i], l_root)
-                        c, sn = _state_at(s0, F, x, tmp)  # the root search moved tmp
-                    x_prev[i], ldot_prev[i] = x, ldot
-                    if sub == n_sub:  # liftoff, unless a later step continues the stance
-                        out[i, OUT_PHI_LO] = math.atan2(-dx, dy) - tmp[dyn.TH]
-                        out[i, OUT_LDOT_LO], out[i, OUT_L_LO] = ldot, l
-                        out[i, OUT_PATH] = path[i] + abs(l - l_anchor[i])
-                        out[i, OUT_LMIN] = min(lmin[i], l)
-            if ground_on and sub < n_sub:  # (g, int F g') by collocation
-                z = width * h / tau_g
-                for i in range(2):
-                    if not (phase >> i) & 1:
-                        continue
-                    _ground_stages(lu, z, g[i], force[i], stage)
-                    for r in range(N_GAUSS):
-                        rate = z * GAUSS_B[r] * (force[i, r] - stage[r])
-                        g[i] += rate
-                        ground[i] += rate * force[i, r]
+                force[i, 1 + q] = r * (1.0 - l)
+                if q < n_nodes:
+                    out[i, OUT_VISC] += FRICTION_B[q] * length * ldot * ldot
+                _track_peak(legs, i, t0 + x * h, abs(phid), row)
+                ldot_prev = legs[i, L_LDOT]
+                if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
+                    l_root = _ldot_root(s0, F, c0, sn0, legs[i, L_X], x, ldot_prev, ldot, par, i,
+                                        toes[i], tmp_root)  # fmt: skip
+                    out[i, OUT_PATH] += abs(l_root - legs[i, L_ANCHOR])
+                    legs[i, L_ANCHOR] = l_root
+                    out[i, OUT_LMIN] = min(out[i, OUT_LMIN], l_root)
+                legs[i, L_X], legs[i, L_LDOT] = x, ldot
+                if q == n_nodes:  # liftoff, unless a later step continues the stance
+                    legs[i, L_DX], legs[i, L_DY], legs[i, L_TH] = dx, dy, tmp[dyn.TH]
+                    legs[i, L_F], legs[i, L_FDOT] = r * (1.0 - l), -r * ldot
+                    force[i, N_GAUSS - 1] = 0.5 * length * legs[i, L_FDOT]
+                    out[i, OUT_LDOT_LO], out[i, OUT_L_LO] = ldot, l
+                    out[i, OUT_LMIN] = min(out[i, OUT_LMIN], l)
+        th = tmp[dyn.TH]
+        if tau_g > 0.0:
+            _ground_step(legs, out, phase, length / tau_g, force, lu, ground_work)
     for i in range(2):
-        if not started[i]:
+        if legs[i, L_STARTED] == 0.0:
             return False
-        out[i, OUT_SPEED] = _refined_peak(rec_s, rec_phase, count, best_row[i], best_x[i],
-                                          best[i], par, i, toes[i], s0, F, tmp)  # fmt: skip
-        out[i, OUT_VISC], out[i, OUT_GROUND] = visc[i], ground[i]
+        out[i, OUT_PHI_LO] = math.atan2(-legs[i, L_DX], legs[i, L_DY]) - legs[i, L_TH]
+        out[i, OUT_PATH] += abs(out[i, OUT_L_LO] - legs[i, L_ANCHOR])
+        out[i, OUT_SPEED] = _peak_speed(rec_t, rec_s, count, legs[i], par, i, toes[i], s0, F, tmp,
+                                        ground_work[0])  # fmt: skip
     return True
 
 
 @njit(cache=True, error_model="numpy")
-def stance_integrals_rows(rec_s, rec_phase, bounds, par, toes, tau_g, out, ok):
+def stance_integrals_rows(rec_t, rec_s, rec_phase, bounds, par, toes, tau_g, out, ok):
     """stance_integrals for the strides recorded in rows bounds[e, 0]:bounds[e, 1] of the
     record, with model par[e], toes[e] and tau_g[e], into out[e]; ok[e] False where a leg had
     no stance (rows with ok[e] False on entry are skipped)."""
+    work = scratch()
     for e in range(bounds.shape[0]):
         if ok[e]:
             a, b = bounds[e, 0], bounds[e, 1]
-            ok[e] = stance_integrals(
-                rec_s[a:b], rec_phase[a:b], b - a, par[e], toes[e], tau_g[e], out[e]
-            )
+            ok[e] = stance_integrals(rec_t[a:b], rec_s[a:b], rec_phase[a:b], b - a, par[e],
+                                     toes[e], tau_g[e], out[e], work)  # fmt: skip
 
 
 STEPS_GUESS = 64  # recorded steps per stride the first buffer holds (grown where full)
@@ -303,28 +488,37 @@ NAMES = {
 }
 
 
-def _record_strides(par, apex, gtd, capacity, rtol, atol):
-    """One stride per row, all recorded into one buffer of ``capacity`` steps: (status,
-    info, next apex, rec)."""
+CHUNK = 32  # strides recorded, then evaluated, together: their record stays in the cache
+
+
+def _record_buffer(steps: int):
+    """A record (rec_t, rec_s, rec_phase, rec_n) with room for ``steps`` steps."""
+    rows = k.STEP_ROWS * steps
+    return (np.empty(rows), np.empty((rows, dyn.N_FULL)), np.empty(rows, np.int8),
+            np.zeros(1, np.int64))  # fmt: skip
+
+
+def _record_strides(par, apex, gtd, rec, rtol, atol):
+    """One stride per row, all recorded into ``rec`` from its start: (status, info, next
+    apex)."""
     m = len(apex)
-    rows = k.STEP_ROWS * capacity
-    rec = (np.empty(rows), np.empty((rows, dyn.N_FULL)), np.empty(rows, np.int8),
-           np.zeros(1, np.int64))  # fmt: skip
     out_apex = np.full((m, 4), np.nan)
     info = np.full((m, k.N_INFO), np.nan)
     status, done = np.zeros(m, np.int64), np.zeros(m, np.int64)
     phases, nph = np.zeros((m, k.MAX_PHASES), np.int8), np.zeros(m, np.int64)
+    rec[3][0] = 0
     k.run_strides(par, apex, gtd, dyn.N_BODY, 1, float(rtol), float(atol), -1.0, rec, out_apex,
                   info, np.empty((m, 0)), status, done, phases, nph)  # fmt: skip
-    return status, info, out_apex, rec
+    return status, info, out_apex
 
 
 def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict:
     """Per-leg stance integrals and hip kinematics of m strides (see the module docstring):
     rows of packed parameters ``par`` (m, N_PAR), apex states (m, 4), touchdown angles (m, 2)
-    and ground time constants ``tau_g`` (m,) (0: no ground integral). All strides are recorded
-    in one batch call of the kernel (room for ``steps`` steps per stride; rows that find it
-    full are done again with four times the room) and evaluated in one compiled call.
+    and ground time constants ``tau_g`` (m,) (0: no ground integral). CHUNK strides at a time
+    are recorded in one batch call of the kernel (room for ``steps`` steps per stride; rows
+    that find it full are done again with four times the room) and evaluated in one compiled
+    call.
 
     Returns a dict of (m, 2) arrays (back, front): viscous_integral (int ldot^2 dt),
     path_integral (int |ldot| dt), ground_integral (int F g' dt; the ground loss is that over
@@ -335,15 +529,20 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
     m = len(apex)
     tau = np.ascontiguousarray(np.broadcast_to(np.asarray(tau_g, float), (m,)))
-    status, info, out_apex, rec = _record_strides(par, apex, gtd, m * steps, rtol, atol)
-    _, rec_s, rec_phase, count = rec
-    start = info[:, k.I_RECORD]
-    bounds = np.stack([start, np.append(start[1:], count[0])[:m]], axis=1).astype(np.int64)
-    out = np.full((m, 2, N_OUT), np.nan)
-    ok = status == k.OK
-    toes = np.ascontiguousarray(info[:, k.I_TOE : k.I_TOE + 2])
-    stance_integrals_rows(rec_s, rec_phase, bounds, par, toes, tau, out, ok)
-    status[(status == k.OK) & ~ok] = NO_STANCE
+    status, info = np.empty(m, np.int64), np.empty((m, k.N_INFO))
+    out_apex, out = np.empty((m, 4)), np.full((m, 2, N_OUT), np.nan)
+    rec = _record_buffer(min(m, CHUNK) * steps)
+    for a in range(0, m, CHUNK):
+        b = min(m, a + CHUNK)
+        status[a:b], info[a:b], out_apex[a:b] = _record_strides(
+            par[a:b], apex[a:b], gtd[a:b], rec, rtol, atol
+        )
+        start = info[a:b, k.I_RECORD]
+        bounds = np.stack([start, np.append(start[1:], rec[3][0])], axis=1).astype(np.int64)
+        ok = status[a:b] == k.OK
+        toes = np.ascontiguousarray(info[a:b, k.I_TOE : k.I_TOE + 2])
+        stance_integrals_rows(*rec[:3], bounds, par[a:b], toes, tau[a:b], out[a:b], ok)
+        status[a:b][(status[a:b] == k.OK) & ~ok] = NO_STANCE
     result = {name: out[:, :, c] for name, c in NAMES.items()}
     result.update(status=status, info=info, apex=out_apex)
     full = np.flatnonzero(status == k.RECORD_FULL)

@@ -55,13 +55,15 @@ def pack_parameters(
     ground_stiffness: float = math.inf,
     ground_time_constant: float = 0.0,
 ) -> np.ndarray:
-    """The ``par`` array of the compiled model (inputs assumed validated by the caller)."""
-    par = np.zeros(N_PAR)
-    par[P_R], par[P_P], par[P_J] = r, p, j
-    par[P_B], par[P_FC] = leg_damping, coulomb
-    par[P_TAU : P_TAU + 2] = hip_torque
-    par[P_FAX : P_FAX + 2] = axial_force
-    par[P_RG], par[P_TAUG] = ground_stiffness, ground_time_constant
+    """The ``par`` array of the compiled model (inputs assumed validated by the caller): shape
+    (N_PAR,) for scalars, (..., N_PAR) for arrays, which broadcast (the pairs on a last axis)."""
+    scalars = (r, p, j, leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    pairs = np.broadcast(np.empty(2), np.asarray(hip_torque), np.asarray(axial_force)).shape[:-1]
+    par = np.zeros(np.broadcast_shapes(np.broadcast(*scalars).shape, pairs) + (N_PAR,))
+    for column, value in zip((P_R, P_P, P_J, P_B, P_FC, P_RG, P_TAUG), scalars, strict=True):
+        par[..., column] = value
+    par[..., P_TAU : P_TAU + 2] = hip_torque
+    par[..., P_FAX : P_FAX + 2] = axial_force
     return par
 
 

@@ -211,7 +211,7 @@ def gait_evaluate_chunk(points, fixed, order):
     v.update({k: np.asarray(points[k], float) for k in points})
     v = {k: a[order] for k, a in v.items()}  # along the path
     r, p, j, y, fr, w = (v[k] for k in ("r", "p", "j", "apex_height", "froude", "pitch_rate"))
-    par = np.array([dyn.pack_parameters(*shape) for shape in zip(r, p, j, strict=True)])
+    par = dyn.pack_parameters(r, p, j)
     targets = np.ascontiguousarray(np.stack([y, fr, w], axis=1))
     u_out = np.empty((n, 3))
     outcome = np.empty(n, dtype=np.int64)
