@@ -61,6 +61,9 @@ MAX_ITERATIONS = 30
 # kernel's default (3e-11) the extra states of the non-passive stride were measured off by up to
 # 3e-7 relative (front-leg hip work of the active pronk, fl-b-bf-b-fl), at 1e-12 by < 1e-10.
 INTEGRALS_TOL = 1e-12
+# the active stride integrates the ground as extra states (explicit steps of ~3 tau_g): below
+# this tau_g* "auto" takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)
+EXTRA_STATE_GROUND_BELOW = 3e-4
 
 
 @dataclass(frozen=True)
@@ -254,7 +257,7 @@ def active_gait(
             **base,
         )
     tau = float(u[3])
-    method = ground_method(losses, ground)
+    method = ground_method(losses, ground, below=EXTRA_STATE_GROUND_BELOW)
     ground_kw, ground_factor = ground_parameters(losses, method, shape.r, min(fp.stance_time))
     par = _pack(shape, losses, sign, tau, **ground_kw)
     apex = np.array([targets.apex_height, u[0], targets.froude, targets.pitch_rate])

@@ -45,9 +45,11 @@ profile (zero speed and acceleration at both ends) with peak speed 15/8 |dphi| /
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numba import njit
 
 from ..errors import ParameterError, check_interval
 from ..gait import _kernel as k
@@ -56,7 +58,18 @@ from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
 from ._losses import Losses, check_losses
-from ._stance import stance_rows
+from ._stance import (
+    OUT_GROUND,
+    OUT_LDOT_LO,
+    OUT_LDOT_TD,
+    OUT_LMIN,
+    OUT_PATH,
+    OUT_PHI_LO,
+    OUT_PHI_TD,
+    OUT_SPEED,
+    OUT_VISC,
+    stance_rows,
+)
 
 GROUND_ASYMPTOTIC_BELOW = 1e-6  # tau_g* below which "auto" uses the expansion (see above)
 GROUND_METHODS = ("auto", "integrate", "asymptotic")
@@ -100,21 +113,25 @@ def check_robot(robot, shape) -> Robot:
     return robot
 
 
-def ground_method(losses: Losses, method: str) -> str:
-    """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method``."""
+GROUND_NONE, GROUND_INTEGRATED, GROUND_ASYMPTOTIC = range(3)
+GROUND_NAMES = ("none", "integrated", "asymptotic")
+
+
+def ground_method(losses: Losses, method: str, below: float = GROUND_ASYMPTOTIC_BELOW) -> str:
+    """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method`` ("auto":
+    the expansion below tau_g* = ``below``)."""
     _check_choice("ground", method, GROUND_METHODS)
     rg, tg = np.array([losses.ground_stiffness]), np.array([losses.ground_time_constant])
-    return str(_ground_rows(rg, tg, method)[0])
+    return GROUND_NAMES[_ground_rows(rg, tg, method, below)[0]]
 
 
-def _ground_rows(rg, tg, method: str) -> np.ndarray:
-    """ground_method per row of ground stiffness and time constant."""
-    lossless = np.isinf(rg) | (tg == 0.0)
+def _ground_rows(rg, tg, method: str, below: float = GROUND_ASYMPTOTIC_BELOW) -> np.ndarray:
+    """The ground's GROUND_* code per row of ground stiffness and time constant."""
     if method == "auto":
-        chosen = np.where(tg < GROUND_ASYMPTOTIC_BELOW, "asymptotic", "integrated")
+        code = np.where(tg < below, GROUND_ASYMPTOTIC, GROUND_INTEGRATED)
     else:
-        chosen = np.full(rg.shape, "integrated" if method == "integrate" else "asymptotic")
-    return np.where(lossless, "none", chosen)
+        code = np.full(rg.shape, GROUND_INTEGRATED if method == "integrate" else GROUND_ASYMPTOTIC)
+    return np.where(np.isinf(rg) | (tg == 0.0), GROUND_NONE, code)
 
 
 def ground_parameters(losses: Losses, method: str, r: float, stance_time: float):
@@ -133,10 +150,10 @@ def ground_parameters(losses: Losses, method: str, r: float, stance_time: float)
     return {"ground_stiffness": r_ref, "ground_time_constant": tg}, r_ref / losses.ground_stiffness
 
 
-def asymptotic_ground_loss(tg: float, rg: float, r: float, visc, ldot_td, ldot_lo) -> np.ndarray:
-    """Ground loss per leg for tau_g << T_s (time constant tg, stiffness rg) from int ldot^2
-    and ldot at touchdown / liftoff."""
-    visc, ldot_td, ldot_lo = (np.asarray(a, float) for a in (visc, ldot_td, ldot_lo))
+@njit(cache=True, error_model="numpy")
+def asymptotic_ground_loss(tg, rg, r, visc, ldot_td, ldot_lo):
+    """Ground loss of a leg for tau_g << T_s (time constant tg, stiffness rg) from int ldot^2
+    and ldot at touchdown / liftoff (scalars, or arrays of one shape)."""
     return tg * r * r / rg * (visc - 0.5 * tg * (ldot_td**2 + ldot_lo**2))
 
 
@@ -260,91 +277,106 @@ def _legs(a) -> tuple[float, float]:
 
 # status of a row of energetics_rows
 ROW_OK, ROW_LOSS_STRIDE = 0, 1
+# the columns of energetics_rows' table: per-leg quantities take two (back, front)
+PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
+           "coulomb_loss_leg", "mechanical_loss_leg", "ground_loss_leg", "hip_rotation",
+           "hip_torque_sign", "hip_speed_stance", "hip_speed_swing", "min_leg_length")  # fmt: skip
+N_LEG_COLUMNS = 2 * len(PER_LEG)
+(C_STANCE, C_SWING, C_VISC, C_PATH, C_VISC_LOSS, C_COULOMB_LOSS, C_MECH_LEG, C_GROUND_LEG,
+ C_ROTATION, C_SIGN, C_SPEED_STANCE, C_SPEED_SWING,
+ C_LMIN) = range(0, N_LEG_COLUMNS, 2)  # fmt: skip
+SCALARS = ("stride_time", "distance", "mechanical_loss", "ground_loss", "total_loss", "mean_power",
+           "cost_of_locomotion", "specific_resistance", "coulomb_loss_eq35", "virtual_hip_torque",
+           "hip_torque", "hip_speed_max", "apex_mismatch", "steps")  # fmt: skip
+N_COLUMNS = N_LEG_COLUMNS + len(SCALARS)
+(C_TIME, C_DISTANCE, C_MECH, C_GROUND, C_TOTAL, C_POWER, C_COST, C_RESISTANCE, C_EQ35,
+ C_VIRTUAL_TAU, C_TAU, C_SPEED_MAX, C_MISMATCH,
+ C_STEPS) = range(N_LEG_COLUMNS, N_COLUMNS)  # fmt: skip
+COLUMNS = {**{n: 2 * i for i, n in enumerate(PER_LEG)},
+           **{n: N_LEG_COLUMNS + i for i, n in enumerate(SCALARS)}}  # fmt: skip
 
 
-def energetics_rows(
-    shape, froude, apex, gtd, losses, *, swing, swing_fraction, ground, rtol, atol
-) -> dict[str, np.ndarray]:
-    """The energetics of m passive gaits at once, as arrays (the core of :func:`energetics`).
+@njit(cache=True, error_model="numpy")
+def _derive_rows(st, info, apex, next_apex, ok, shape, froude, losses, ground, swing_peak,
+                 swing_fraction, out):  # fmt: skip
+    """Fill the table ``out`` (m, N_COLUMNS) from the stance integrals ``st`` (m, 2, N_OUT) and
+    the strides' info rows (formulas: the module docstring); rows not ``ok`` are NaN."""
+    for e in range(out.shape[0]):
+        o = out[e]
+        if not ok[e]:
+            o[:] = np.nan
+            continue
+        r, p = shape[e, 0], shape[e, 1]
+        b, fc, rg, tg = losses[e, 0], losses[e, 1], losses[e, 2], losses[e, 3]
+        T = info[e, k.I_TIME]
+        rotation = mech = ground_loss = eq35 = speed_max = 0.0
+        for i in range(2):
+            visc, path = st[e, i, OUT_VISC], st[e, i, OUT_PATH]
+            if ground[e] == GROUND_INTEGRATED:
+                gl = st[e, i, OUT_GROUND] / rg
+            elif ground[e] == GROUND_ASYMPTOTIC:
+                gl = asymptotic_ground_loss(tg, rg, r, visc, st[e, i, OUT_LDOT_TD],
+                                            st[e, i, OUT_LDOT_LO])  # fmt: skip
+            else:
+                gl = 0.0
+            dphi = st[e, i, OUT_PHI_LO] - st[e, i, OUT_PHI_TD]
+            stance = info[e, k.I_LO + i] - info[e, k.I_TD + i]
+            swing = swing_fraction * (T - stance)
+            speed_swing = swing_peak * abs(dphi) / swing
+            o[C_STANCE + i], o[C_SWING + i] = stance, swing
+            o[C_VISC + i], o[C_PATH + i] = visc, path
+            o[C_VISC_LOSS + i], o[C_COULOMB_LOSS + i] = b * visc, fc * path
+            o[C_MECH_LEG + i], o[C_GROUND_LEG + i] = b * visc + fc * path, gl
+            o[C_ROTATION + i] = dphi
+            o[C_SIGN + i] = 0.0 if dphi == 0.0 else math.copysign(1.0, dphi)
+            o[C_SPEED_STANCE + i], o[C_SPEED_SWING + i] = st[e, i, OUT_SPEED], speed_swing
+            o[C_LMIN + i] = st[e, i, OUT_LMIN]
+            rotation += abs(dphi)
+            mech += b * visc + fc * path
+            ground_loss += gl
+            eq35 += fc * stance
+            speed_max = max(speed_max, st[e, i, OUT_SPEED], speed_swing)
+        total = mech + ground_loss
+        tau = total / rotation if rotation > 0.0 else np.nan
+        o[C_TIME], o[C_DISTANCE] = T, info[e, k.I_DIST]
+        o[C_MECH], o[C_GROUND], o[C_TOTAL] = mech, ground_loss, total
+        o[C_POWER], o[C_COST] = total / T, total / T * 2.0 * p / froude[e]
+        o[C_RESISTANCE], o[C_EQ35] = total / info[e, k.I_DIST], eq35
+        o[C_VIRTUAL_TAU], o[C_TAU], o[C_SPEED_MAX] = tau, 0.5 * tau, speed_max
+        o[C_MISMATCH] = np.max(np.abs(next_apex[e] - apex[e]))
+        o[C_STEPS] = info[e, k.I_STEPS]
 
-    ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd`` (m, 2) the
-    gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g, tau_g*);
-    all validated by the caller. Each gait takes one recorded passive stride (see _stance), all
-    in one batch call.
-    Per-leg outputs have shape (m, 2); "status" is ROW_OK, or ROW_LOSS_STRIDE where that
-    stride failed (its outputs NaN).
+
+def energetics_table(shape, froude, apex, gtd, losses, *, swing, swing_fraction, ground, rtol,
+                     atol):  # fmt: skip
+    """The energetics of m passive gaits at once: (table (m, N_COLUMNS), status (m,), ground
+    codes (m,)). ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd``
+    (m, 2) the gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g,
+    tau_g*); all validated by the caller. Each gait takes one recorded passive stride (see
+    _stance). The table's columns: COLUMNS (per-leg quantities take two, back and front);
+    "status" is ROW_OK, or ROW_LOSS_STRIDE where that stride failed (its row NaN).
     """
-    m = len(apex)
-    r, p = shape[:, 0], shape[:, 1]
-    b, fc, rg, tg = losses[:, 0], losses[:, 1], losses[:, 2], losses[:, 3]
-    methods = _ground_rows(rg, tg, ground)
+    shape, apex, losses = (np.require(a, float, "C") for a in (shape, apex, losses))
+    code = _ground_rows(losses[:, 2], losses[:, 3], ground)
     par = dyn.pack_parameters(shape[:, 0], shape[:, 1], shape[:, 2])
-    integrated = methods == "integrated"
-    st = stance_rows(par, apex, gtd, np.where(integrated, tg, 0.0), rtol=rtol, atol=atol)
-    status = np.where(st["status"] == k.OK, ROW_OK, ROW_LOSS_STRIDE)
-    info = st["info"]
-    mismatch = np.max(np.abs(st["apex"] - apex), axis=1)
-    visc, path = st["viscous_integral"], st["path_integral"]
-    dphi = st["hip_angle_liftoff"] - st["hip_angle_touchdown"]
-    w_stance, l_min = st["hip_speed_stance"], st["min_leg_length"]
-    ground_leg = np.zeros((m, 2))
-    if integrated.any():
-        ground_leg[integrated] = st["ground_integral"][integrated] / rg[integrated, None]
-    asymptotic = methods == "asymptotic"
-    if asymptotic.any():
-        ground_leg[asymptotic] = asymptotic_ground_loss(
-            tg[asymptotic, None],
-            rg[asymptotic, None],
-            r[asymptotic, None],
-            visc[asymptotic],
-            st["ldot_touchdown"][asymptotic],
-            st["ldot_liftoff"][asymptotic],
-        )
-    bad = status != ROW_OK
-    if bad.any():
-        visc[bad] = path[bad] = ground_leg[bad] = np.nan
-    viscous = b[:, None] * visc
-    coulomb = fc[:, None] * path
-    mech_leg = viscous + coulomb
-    total = mech_leg.sum(axis=1) + ground_leg.sum(axis=1)
-    T, distance = info[:, k.I_TIME], info[:, k.I_DIST]
-    stance = info[:, k.I_LO : k.I_LO + 2] - info[:, k.I_TD : k.I_TD + 2]
-    rotation = np.abs(dphi).sum(axis=1)
-    tau = np.where(rotation > 0, total / np.where(rotation > 0, rotation, 1.0), np.nan)
-    swing_time = swing_fraction * (T[:, None] - stance)
-    w_swing = SWING_PROFILES[swing] * np.abs(dphi) / swing_time
-    power = total / T
-    return {
-        "status": status,
-        "ground_method": methods,
-        "stride_time": T,
-        "distance": distance,
-        "stance_time": stance,
-        "swing_time": swing_time,
-        "viscous_integral": visc,
-        "path_integral": path,
-        "viscous_loss_leg": viscous,
-        "coulomb_loss_leg": coulomb,
-        "mechanical_loss_leg": mech_leg,
-        "ground_loss_leg": ground_leg,
-        "mechanical_loss": mech_leg.sum(axis=1),
-        "ground_loss": ground_leg.sum(axis=1),
-        "total_loss": total,
-        "mean_power": power,
-        "cost_of_locomotion": power * 2.0 * p / froude,
-        "specific_resistance": total / distance,
-        "coulomb_loss_eq35": fc * stance.sum(axis=1),
-        "hip_rotation": dphi,
-        "hip_torque_sign": np.where(dphi != 0.0, np.copysign(1.0, dphi), 0.0),
-        "virtual_hip_torque": tau,
-        "hip_torque": 0.5 * tau,
-        "hip_speed_stance": w_stance,
-        "hip_speed_swing": w_swing,
-        "hip_speed_max": np.maximum(w_stance.max(axis=1), w_swing.max(axis=1)),
-        "min_leg_length": l_min,
-        "apex_mismatch": mismatch,
-        "steps": info[:, k.I_STEPS],
-    }
+    tau = np.where(code == GROUND_INTEGRATED, losses[:, 3], 0.0)
+    st = stance_rows(par, apex, gtd, tau, rtol=rtol, atol=atol, table=True)
+    ok = st["status"] == k.OK
+    table = np.empty((len(apex), N_COLUMNS))
+    _derive_rows(st["table"], st["info"], apex, st["apex"], ok, shape,
+                 np.require(froude, float, "C"), losses, code, SWING_PROFILES[swing],
+                 float(swing_fraction), table)  # fmt: skip
+    return table, np.where(ok, ROW_OK, ROW_LOSS_STRIDE), code
+
+
+def energetics_rows(shape, froude, apex, gtd, losses, **options) -> dict[str, np.ndarray]:
+    """energetics_table as a dict of arrays: per-leg quantities (m, 2), the rest (m,); with
+    "status" and "ground_method" (names) per row."""
+    table, status, code = energetics_table(shape, froude, apex, gtd, losses, **options)
+    rows = {n: table[:, c : c + 2] for n, c in COLUMNS.items() if n in PER_LEG}
+    rows.update({n: table[:, c] for n, c in COLUMNS.items() if n in SCALARS})
+    rows.update(status=status, ground_method=np.array(GROUND_NAMES)[code])
+    return rows
 
 
 def energetics(
@@ -373,7 +405,7 @@ def energetics(
         raise ParameterError("swing_fraction = 0.0 is invalid: it must lie in (0, 1]")
     _check_choice("ground", ground, GROUND_METHODS)
     shape = fp.shape
-    row = energetics_rows(
+    table, status, code = energetics_table(
         np.array([[shape.r, shape.p, shape.j]]),
         np.array([fp.targets.froude]),
         fp.apex[None],
@@ -394,18 +426,17 @@ def energetics(
         rtol=rtol,
         atol=atol,
     )
-    method = str(row["ground_method"][0])
-    if row["status"][0] == ROW_LOSS_STRIDE:
+    if status[0] == ROW_LOSS_STRIDE:
         raise RuntimeError("the recorded passive stride of the loss integrals failed")
-    fields = {name: v[0] for name, v in row.items() if name not in ("status", "ground_method")}
-    fields = {name: _legs(v) if np.ndim(v) == 1 else float(v) for name, v in fields.items()}
+    row = table[0].tolist()
+    fields = {n: (row[c], row[c + 1]) if n in PER_LEG else row[c] for n, c in COLUMNS.items()}
     fields["steps"] = int(fields["steps"])
     return Energetics(
         shape=shape,
         losses=losses,
         swing=swing,
         swing_fraction=swing_fraction,
-        ground_method=method,
+        ground_method=GROUND_NAMES[code[0]],
         froude=fp.targets.froude,
         half_hip_separation=shape.p,
         **fields,

@@ -512,7 +512,7 @@ def _record_strides(par, apex, gtd, rec, rtol, atol):
     return status, info, out_apex
 
 
-def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict:
+def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS, table=False) -> dict:
     """Per-leg stance integrals and hip kinematics of m strides (see the module docstring):
     rows of packed parameters ``par`` (m, N_PAR), apex states (m, 4), touchdown angles (m, 2)
     and ground time constants ``tau_g`` (m,) (0: no ground integral). CHUNK strides at a time
@@ -525,6 +525,8 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict
     r_g), min_leg_length, hip_speed_stance (largest |phidot|), hip_angle_touchdown / _liftoff
     (phi = gamma - theta), ldot_touchdown / _liftoff, length_liftoff; and the kernel's
     "status" (NO_STANCE where a leg had none), the strides' "info" rows and next "apex".
+    With ``table``, the (m, 2, N_OUT) array of all of them (columns OUT_*) as "table" instead
+    of the named arrays.
     """
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
     m = len(apex)
@@ -543,12 +545,12 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS) -> dict
         toes = np.ascontiguousarray(info[a:b, k.I_TOE : k.I_TOE + 2])
         stance_integrals_rows(*rec[:3], bounds, par[a:b], toes, tau[a:b], out[a:b], ok)
         status[a:b][(status[a:b] == k.OK) & ~ok] = NO_STANCE
-    result = {name: out[:, :, c] for name, c in NAMES.items()}
+    result = {"table": out} if table else {name: out[:, :, c] for name, c in NAMES.items()}
     result.update(status=status, info=info, apex=out_apex)
     full = np.flatnonzero(status == k.RECORD_FULL)
     if full.size and steps < k.MAX_STEPS:
         again = stance_rows(par[full], apex[full], gtd[full], tau[full], rtol=rtol, atol=atol,
-                            steps=4 * steps)  # fmt: skip
+                            steps=4 * steps, table=table)  # fmt: skip
         for name, v in again.items():
             result[name][full] = v
     return result
