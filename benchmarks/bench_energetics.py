@@ -88,8 +88,10 @@ def _batch(count=1000):
 
     def rows(losses):
         table = np.tile(losses, (count, 1))
-        return lambda: energetics_rows(shape, froude, apex, gtd, table, swing="minimum_jerk",
-                                       swing_fraction=1.0, ground="auto", rtol=RTOL, atol=ATOL)  # fmt: skip
+        options = {"swing": "minimum_jerk", "swing_fraction": 1.0, "ground": "auto"}
+        return lambda: energetics_rows(
+            shape, froude, apex, gtd, table, **options, rtol=RTOL, atol=ATOL
+        )
 
     times = best_time(
         {
