@@ -58,10 +58,17 @@ def pack_parameters(
     """The ``par`` array of the compiled model (inputs assumed validated by the caller): shape
     (N_PAR,) for scalars, (..., N_PAR) for arrays, which broadcast (the pairs on a last axis)."""
     scalars = (r, p, j, leg_damping, coulomb, ground_stiffness, ground_time_constant)
-    pairs = np.broadcast(np.empty(2), np.asarray(hip_torque), np.asarray(axial_force)).shape[:-1]
-    par = np.zeros(np.broadcast_shapes(np.broadcast(*scalars).shape, pairs) + (N_PAR,))
-    for column, value in zip((P_R, P_P, P_J, P_B, P_FC, P_RG, P_TAUG), scalars, strict=True):
-        par[..., column] = value
+    columns = (P_R, P_P, P_J, P_B, P_FC, P_RG, P_TAUG)
+    if all(isinstance(v, float | int) for v in (*scalars, *hip_torque, *axial_force)):
+        par = np.zeros(N_PAR)  # one model given as numbers, the common call: no broadcasting
+        for column, value in zip(columns, scalars, strict=True):
+            par[column] = value
+    else:
+        pairs = np.broadcast(np.empty(2), np.asarray(hip_torque), np.asarray(axial_force))
+        shape = np.broadcast_shapes(np.broadcast(*scalars).shape, pairs.shape[:-1])
+        par = np.zeros(shape + (N_PAR,))
+        for column, value in zip(columns, scalars, strict=True):
+            par[..., column] = value
     par[..., P_TAU : P_TAU + 2] = hip_torque
     par[..., P_FAX : P_FAX + 2] = axial_force
     return par
