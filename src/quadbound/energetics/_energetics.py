@@ -59,6 +59,7 @@ from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
 from ._losses import Losses, check_losses
 from ._stance import (
+    NO_STANCE,
     OUT_GROUND,
     OUT_LDOT_LO,
     OUT_LDOT_TD,
@@ -275,8 +276,8 @@ def _legs(a) -> tuple[float, float]:
     return (float(a[0]), float(a[1])) if len(a) == 2 else tuple(a)
 
 
-# status of a row of energetics_rows
-ROW_OK, ROW_LOSS_STRIDE = 0, 1
+# status of a row of energetics_rows: ok; the recorded stride failed; a leg never touched down
+ROW_OK, ROW_LOSS_STRIDE, ROW_NO_STANCE = 0, 1, 2
 # the columns of energetics_rows' table: per-leg quantities take two (back, front)
 PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
            "coulomb_loss_leg", "mechanical_loss_leg", "ground_loss_leg", "hip_rotation",
@@ -297,14 +298,18 @@ COLUMNS = {**{n: 2 * i for i, n in enumerate(PER_LEG)},
 
 
 @njit(cache=True, error_model="numpy")
-def _derive_rows(st, info, apex, next_apex, ok, shape, froude, losses, ground, swing_peak,
+def _derive_rows(st, info, apex, next_apex, status, shape, froude, losses, ground, swing_peak,
                  swing_fraction, out):  # fmt: skip
     """Fill the table ``out`` (m, N_COLUMNS) from the stance integrals ``st`` (m, 2, N_OUT) and
-    the strides' info rows (formulas: the module docstring); rows not ``ok`` are NaN."""
+    the strides' info rows (formulas: the module docstring). Rows whose stance ``status`` is not
+    OK are NaN, but for the stride's time, distance and steps where only a stance was missing."""
     for e in range(out.shape[0]):
         o = out[e]
-        if not ok[e]:
+        if status[e] != k.OK:
             o[:] = np.nan
+            if status[e] == NO_STANCE:
+                o[C_TIME], o[C_DISTANCE] = info[e, k.I_TIME], info[e, k.I_DIST]
+                o[C_STEPS] = info[e, k.I_STEPS]
             continue
         r, p = shape[e, 0], shape[e, 1]
         b, fc, rg, tg = losses[e, 0], losses[e, 1], losses[e, 2], losses[e, 3]
@@ -354,19 +359,22 @@ def energetics_table(shape, froude, apex, gtd, losses, *, swing, swing_fraction,
     (m, 2) the gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g,
     tau_g*); all validated by the caller. Each gait takes one recorded passive stride (see
     _stance). The table's columns: COLUMNS (per-leg quantities take two, back and front);
-    "status" is ROW_OK, or ROW_LOSS_STRIDE where that stride failed (its row NaN).
+    "status" is ROW_OK, ROW_LOSS_STRIDE where that stride failed (its row NaN) or
+    ROW_NO_STANCE where a leg never touched down (NaN but for stride_time, distance, steps).
     """
     shape, apex, losses = (np.require(a, float, "C") for a in (shape, apex, losses))
     code = _ground_rows(losses[:, 2], losses[:, 3], ground)
     par = dyn.pack_parameters(shape[:, 0], shape[:, 1], shape[:, 2])
     tau = np.where(code == GROUND_INTEGRATED, losses[:, 3], 0.0)
     st = stance_rows(par, apex, gtd, tau, rtol=rtol, atol=atol, table=True)
-    ok = st["status"] == k.OK
     table = np.empty((len(apex), N_COLUMNS))
-    _derive_rows(st["table"], st["info"], apex, st["apex"], ok, shape,
+    _derive_rows(st["table"], st["info"], apex, st["apex"], st["status"], shape,
                  np.require(froude, float, "C"), losses, code, SWING_PROFILES[swing],
                  float(swing_fraction), table)  # fmt: skip
-    return table, np.where(ok, ROW_OK, ROW_LOSS_STRIDE), code
+    row_status = np.full(len(apex), ROW_LOSS_STRIDE)
+    row_status[st["status"] == k.OK] = ROW_OK
+    row_status[st["status"] == NO_STANCE] = ROW_NO_STANCE
+    return table, row_status, code
 
 
 def energetics_rows(shape, froude, apex, gtd, losses, **options) -> dict[str, np.ndarray]:
@@ -428,6 +436,8 @@ def energetics(
     )
     if status[0] == ROW_LOSS_STRIDE:
         raise RuntimeError("the recorded passive stride of the loss integrals failed")
+    if status[0] == ROW_NO_STANCE:
+        raise RuntimeError("a leg never touches the ground in this gait: it has no stance losses")
     row = table[0].tolist()
     fields = {n: (row[c], row[c + 1]) if n in PER_LEG else row[c] for n, c in COLUMNS.items()}
     fields["steps"] = int(fields["steps"])

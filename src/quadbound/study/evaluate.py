@@ -81,9 +81,9 @@ GAIT_STATUS_MEANINGS = {
     4: "no gait: the line search found no decrease of the residual",
     5: "no gait: too many iterations",
     6: "no gait: continuation in pitch rate from the pronk stopped",
-    GAIT_STATUS_ENERGETICS: "gait found, but its energetics failed (the recorded loss stride): "
-    "gait outputs kept, loss, cost and hip outputs NaN",
-    GAIT_STATUS_STRIDE: "the solver converged but the stride at its solution failed",
+    GAIT_STATUS_ENERGETICS: "gait found, but a leg never touches the ground, so it has no "
+    "energetics: gait outputs kept, loss, cost and hip outputs NaN",
+    GAIT_STATUS_STRIDE: "the solver converged but the (recorded) stride at its solution failed",
     GAIT_STATUS_CROSSED: "no gait on the pronk-connected family: the cold start converged to a "
     "crossed-leg solution (a toe behind its hip at touchdown), another family",
 }
@@ -190,19 +190,18 @@ def gait_evaluate_chunk(points, fixed, order):
     neighbour's seed could, in principle, land on another branch; the cold start cannot.)
 
     For the converged points, as ``find_gait`` and ``quadbound.energetics`` (defaults:
-    minimum-jerk swing, ground "auto") compute them for one gait, but all at once: the stride
-    at each solution and the stability Jacobians in two batch calls
-    (``fixedpoint.stability_rows``), the losses by ``energetics_rows``.
+    minimum-jerk swing, ground "auto") compute them for one gait, but all at once: the losses
+    by ``energetics_rows`` (whose recorded stride is the stride at each solution) and the
+    stability Jacobians in one batch call (``fixedpoint.stability_rows``).
     Status: 0 ok; the solver's outcome codes 1-6 where no gait was found (all outputs NaN);
-    7 where the energetics failed (gait outputs kept, the others NaN); 8 where the stride at
+    7 where a leg never touches down (gait outputs kept, the others NaN); 8 where the stride at
     the solution failed; 9 where only a crossed-leg solution was found (see
     :func:`_solve_one_family`: the sweep keeps to the pronk-connected, uncrossed family).
     """
-    from ..energetics._energetics import ROW_OK, energetics_rows
+    from ..energetics._energetics import ROW_LOSS_STRIDE, ROW_NO_STANCE, energetics_rows
     from ..gait import _solver
-    from ..gait._kernel import I_TIME, OK
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, stability_rows
-    from ..gait.stride import ATOL, RTOL, map_apex
+    from ..gait.stride import ATOL, RTOL
     from ..model import dynamics as dyn
 
     order = np.asarray(order, dtype=np.int64)
@@ -223,17 +222,8 @@ def gait_evaluate_chunk(points, fixed, order):
     rows = np.flatnonzero(status == 0)
     apex = np.stack([y[rows], u_out[rows, 0], fr[rows], w[rows]], axis=1)
     gtd = np.ascontiguousarray(u_out[rows, 1:3])
-    _, info, _, st, _, _ = map_apex(par[rows], apex, gtd, rtol=RTOL, atol=ATOL)
-    good = st == OK
-    status[rows[~good]] = GAIT_STATUS_STRIDE
-    rows, apex, gtd, info = rows[good], apex[good], gtd[good], info[good]
-    _, _, stable = stability_rows(par[rows], apex, gtd)
-    res["gamma_back"][rows], res["gamma_front"][rows] = gtd[:, 0], gtd[:, 1]
-    res["theta_apex"][rows] = apex[:, 1]
-    res["stride_time"][rows] = info[:, I_TIME]
-    res["stable"][rows] = stable
     loss_names = ("leg_damping", "coulomb", "ground_stiffness", "ground_time_constant")
-    en = energetics_rows(
+    en = energetics_rows(  # also the stride at each solution (recorded)
         np.stack([r[rows], p[rows], j[rows]], axis=1),
         fr[rows],
         apex,
@@ -245,7 +235,16 @@ def gait_evaluate_chunk(points, fixed, order):
         rtol=RTOL,
         atol=ATOL,
     )
-    status[rows[en["status"] != ROW_OK]] = GAIT_STATUS_ENERGETICS
+    failed = en["status"] == ROW_LOSS_STRIDE
+    status[rows[failed]] = GAIT_STATUS_STRIDE
+    status[rows[en["status"] == ROW_NO_STANCE]] = GAIT_STATUS_ENERGETICS
+    rows, apex, gtd = rows[~failed], apex[~failed], gtd[~failed]
+    en = {name: a[~failed] for name, a in en.items()}
+    _, _, stable = stability_rows(par[rows], apex, gtd)
+    res["gamma_back"][rows], res["gamma_front"][rows] = gtd[:, 0], gtd[:, 1]
+    res["theta_apex"][rows] = apex[:, 1]
+    res["stride_time"][rows] = en["stride_time"]
+    res["stable"][rows] = stable
     scale = 2.0 * p[rows] / (en["stride_time"] * fr[rows])  # e* = (E*/T*)(2p/Fr), eq. (40)
     en["mechanical_cost"] = en["mechanical_loss"] * scale
     en["ground_cost"] = en["ground_loss"] * scale
