@@ -31,7 +31,7 @@ from numba import njit
 from ..gait import _kernel as k
 from ..gait._trig import trig
 from ..model import dynamics as dyn
-from ..numerics import FAST, illinois
+from ..numerics import FAST, LEAF, illinois
 
 N_FRICTION = 4  # nodes per step: order 8, ~1e-13 relative for steps of h omega ~ 0.3
 N_GAUSS = 8  # the ground's collocation stages, and the terms of F's interpolant per step
@@ -78,7 +78,8 @@ SLOPE_MOMENTS = np.array(
 )
 
 # The compiled helpers below neither allocate nor return arrays: no reference counting of the
-# arrays and views they take (numba's _nrt=False; see numerics.LEAF).
+# arrays and views they take (numba's _nrt=False); those only compiled code calls have no
+# Python wrapper either (numerics.LEAF).
 
 # per-leg outputs of stance_integrals
 (
@@ -122,7 +123,7 @@ N_LEG = 19  # (at the last step's end: L_DX, L_DY, L_TH toe-to-hip vector and pi
 # L_FDOT the spring force r (1 - l) and its rate)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _unpack_step(rec_s, row, s0, F):
     """Start state s0 and continuous-extension coefficients F of the step recorded at ``row``;
     returns (h, x_end)."""
@@ -135,7 +136,7 @@ def _unpack_step(rec_s, row, s0, F):
     return rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _state_at(s0, F, x, c0, sn0, tmp):
     """The body state at fraction x of the step into tmp; (cos, sin) of its pitch from those
     (c0, sn0) of the step's start."""
@@ -143,14 +144,14 @@ def _state_at(s0, F, x, c0, sn0, tmp):
     return trig(c0, sn0, s0[dyn.TH], tmp[dyn.TH])
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _leg_at(s0, F, x, c0, sn0, par, i, toe, tmp):
     """leg_terms of leg i at fraction x of the step (the state left in tmp)."""
     c, sn = _state_at(s0, F, x, c0, sn0, tmp)
     return dyn.leg_terms(tmp, par, i, toe, c, sn)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _ldot_root(s0, F, c0, sn0, a, b, fa, fb, par, i, toe, tmp):
     """l at the root of ldot in (a, b), where it changes sign from fa to fb: Illinois."""
     side = 0
@@ -241,7 +242,7 @@ def _ground_exact(g, coef, signed, plain, decay, series):
     return gp_hi + jump * decay, work - jump * (hp_lo - decay * hp_hi)
 
 
-@njit(cache=True, error_model="numpy", fastmath=FAST, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath=FAST, **LEAF)
 def _ground_step(legs, out, phase, z, force, lu, ground_work):
     """Advance the ground of the legs in contact over a step of z = length / tau_g, from the
     force data force[i] of leg i (in GROUND_FIT's order)."""
@@ -278,7 +279,7 @@ def _ground_step(legs, out, phase, z, force, lu, ground_work):
         out[i, OUT_GROUND] += w
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _speed_at(rec_t, rec_s, count, t, par, i, toe, s0, F, tmp, memo):
     """|phidot| of leg i at time t, on the recorded step containing t, searched from the step
     memo[0] (whose start state, coefficients and pitch cos, sin memo[1:3] are in s0 and F)."""
@@ -295,7 +296,7 @@ def _speed_at(rec_t, rec_s, count, t, par, i, toe, s0, F, tmp, memo):
     return abs(_leg_at(s0, F, x, memo[1], memo[2], par, i, toe, tmp)[5])
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _parabolic_peak(rec_t, rec_s, count, a, fa, b, fb, c, fc, par, i, toe, s0, F, tmp, memo):
     """The largest |phidot| in the bracket a < b < c (fb >= fa, fc): successive parabolic
     interpolation, a bisection of the longer side where a vertex falls outside."""
@@ -324,7 +325,7 @@ def _parabolic_peak(rec_t, rec_s, count, a, fa, b, fb, c, fc, par, i, toe, s0, F
     return fb
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _peak_speed(rec_t, rec_s, count, leg, par, i, toe, s0, F, tmp, memo):
     """The largest |phidot| of leg i near the largest value found at the points (leg: its
     running values). Where that is a stance end, the end's own value unless the speed still
@@ -360,7 +361,7 @@ def _peak_speed(rec_t, rec_s, count, leg, par, i, toe, s0, F, tmp, memo):
     )
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _track_peak(legs, i, t, f, row):
     """Keep leg i's largest |phidot| f so far and its neighbours in time (see L_LEFT_T)."""
     if f > legs[i, L_BEST_F]:
@@ -380,7 +381,7 @@ def scratch():
             np.empty((2, N_GAUSS)), np.empty((2, N_LEG)))  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", **LEAF)
 def _touchdown(legs, out, i, s0, c0, sn0, par, toe, t, row):
     """Start leg i's running values at its touchdown, the state s0 at time t."""
     dx, dy, l, ldot, _, phid = dyn.leg_terms(s0, par, i, toe, c0, sn0)
