@@ -34,7 +34,9 @@ from ..model import dynamics as dyn
 from ..numerics import FAST, LEAF, illinois
 
 N_FRICTION = 4  # nodes per step: order 8, ~1e-13 relative for steps of h omega ~ 0.3
-N_GAUSS = 8  # the ground's collocation stages, and the terms of F's interpolant per step
+# the ground's collocation stages, and the terms of F's interpolant per step: F at the nodes and
+# both ends, F' at both ends
+N_GAUSS = N_FRICTION + 4
 Z_EXACT = 2.0  # steps of at least Z_EXACT tau_g: the ground's exact solution (below: collocation)
 PEAK_ITERATIONS = 16
 PEAK_TOLERANCE = 1e-6  # of the first bracket: the vertex's value is then exact to ~1e-13
