@@ -332,7 +332,7 @@ def _peak_speed(rec_t, rec_s, count, leg, par, i, toe, s0, F, tmp, memo):
     """The largest |phidot| of leg i near the largest value found at the points (leg: its
     running values). Where that is a stance end, the end's own value unless the speed still
     rises from it: tried a quarter of the way to the next point, then at a parabola's vertex.
-    ``memo``: 3 values of scratch."""
+    ``memo``: 3 values of scratch (see _speed_at)."""
     memo[0], memo[1] = leg[L_BEST_ROW], math.nan
     b, fb = leg[L_BEST_T], leg[L_BEST_F]
     a, fa, c, fc = leg[L_LEFT_T], leg[L_LEFT_F], leg[L_RIGHT_T], leg[L_RIGHT_F]
@@ -380,7 +380,7 @@ def scratch():
     """Work arrays of stance_integrals (allocated once per batch)."""
     return (np.empty(dyn.N_BODY), np.empty((7, dyn.N_BODY)), np.empty(dyn.N_FULL),
             np.empty(dyn.N_FULL), np.empty((N_GAUSS, N_GAUSS)), np.empty((6, N_GAUSS)),
-            np.empty((2, N_GAUSS)), np.empty((2, N_LEG)))  # fmt: skip
+            np.empty((2, N_GAUSS)), np.empty((2, N_LEG)), np.empty(3))  # fmt: skip
 
 
 @njit(cache=True, error_model="numpy", **LEAF)
@@ -408,7 +408,7 @@ def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work
     both legs.
     ``work``: from scratch(). Returns False if a leg is in contact in no step.
     """
-    s0, F, tmp, tmp_root, lu, ground_work, force, legs = work
+    s0, F, tmp, tmp_root, lu, ground_work, force, legs, memo = work
     legs[:, L_STARTED] = 0.0
     r = par[dyn.P_R]
     n_nodes = FRICTION_C.shape[0]
@@ -458,7 +458,7 @@ def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work
         out[i, OUT_PHI_LO] = math.atan2(-legs[i, L_DX], legs[i, L_DY]) - legs[i, L_TH]
         out[i, OUT_PATH] += abs(out[i, OUT_L_LO] - legs[i, L_ANCHOR])
         out[i, OUT_SPEED] = _peak_speed(rec_t, rec_s, count, legs[i], par, i, toes[i], s0, F, tmp,
-                                        ground_work[0])  # fmt: skip
+                                        memo)  # fmt: skip
     return True
 
 
