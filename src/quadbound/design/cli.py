@@ -20,6 +20,7 @@ TARGET = "Target and drives"
 SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 GAIT = "Gait targets (dimensionless)"
 INDEX = "Performance index, eq. (56)"
+MACHINE = "A buildable robot: geometry and torque over the stride"
 OUT = "Output"
 
 
@@ -80,7 +81,7 @@ def design_command(
     ),
     p: Annotated[
         str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=SHAPE)
-    ] = ("0.25:1:16"),
+    ] = ("0.1:1:19"),
     j: Annotated[
         str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=SHAPE)
     ] = ("1"),
@@ -103,6 +104,56 @@ def design_command(
     w_p: Annotated[
         float, typer.Option(help="weight of the payload term", rich_help_panel=INDEX)
     ] = 0.5,
+    cost: Annotated[
+        str,
+        typer.Option(
+            help="cost measure of the index: specific_resistance (energy per weight and "
+            "distance) or paper (e* of eq. 40, speed in body lengths, which favours short bodies)",
+            rich_help_panel=INDEX,
+        ),
+    ] = "specific_resistance",
+    toe_clearance: Annotated[
+        float,
+        typer.Option(
+            help="least front-to-back toe distance over the stride, in leg lengths "
+            "(negative: no check)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = 0.05,
+    body_clearance: Annotated[
+        float,
+        typer.Option(
+            help="least hip height over the stride, in leg lengths", rich_help_panel=MACHINE
+        ),
+    ] = 0.2,
+    hip_range: Annotated[
+        float,
+        typer.Option(
+            help="largest hip angle |gamma - theta| over the stride, deg", rich_help_panel=MACHINE
+        ),
+    ] = 60.0,
+    leg_mass: Annotated[
+        float,
+        typer.Option(
+            help="mass of one physical leg over the robot's (uniform rod; its swing "
+            "torque adds to the hip's)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = 0.02,
+    safety_factor: Annotated[
+        float,
+        typer.Option(
+            help="on the hip torque, against the drive's ratings", rich_help_panel=MACHINE
+        ),
+    ] = 1.25,
+    torque: Annotated[
+        str,
+        typer.Option(
+            help="torque demand: stride (RMS vs continuous, peak vs peak ratings) or "
+            "mean (the paper's mean torque vs the continuous rating)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = "stride",
     out: Annotated[
         Path,
         typer.Option(help="report folder (index.html, design.json, figures)", rich_help_panel=OUT),
@@ -136,6 +187,7 @@ def design_command(
     from quadbound.energetics import Losses
     from quadbound.gait import GaitTargets
 
+    from .checks import MachineChecks
     from .search import design
 
     t0 = time.perf_counter()
@@ -144,12 +196,14 @@ def design_command(
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
     losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    checks = MachineChecks(toe_clearance, body_clearance, hip_range, leg_mass, safety_factor,
+                           torque)  # fmt: skip
     dims = " x ".join(f"{k} {len(v)}" for k, v in grid.items())
     err.print(f"designing a {mass:g} kg robot: gaits over {dims}, then the drives")
     result = design(
         mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p), grid=grid,
         j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho, workers=workers,
-        progress=progress,
+        progress=progress, cost=cost, checks=checks,
     )  # fmt: skip
     err.print(f"design found in {result.timings['total']:.1f} s; "
               f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "

@@ -46,15 +46,26 @@ from ..drive import (
     size,
     size_pairs,
 )
-from ..energetics import Energetics, Losses, energetics
+from ..energetics import Energetics, Losses, energetics, stride_profile
 from ..errors import ParameterError, ParameterRangeWarning, check_positive
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
+from .checks import (
+    COSTS,
+    GEOMETRY_REASONS,
+    MachineChecks,
+    check_cost,
+    geometry_failures,
+    shape_checks,
+    torque_demand,
+)
 from .index import check_weights, pareto_mask, performance_index
-from .sheet import DesignSheet, build_sheet
+from .sheet import DesignSheet, MachineInputs, build_sheet
 
 G = 9.81
-DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.25, 1.0, 16)}
+# p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
+# the swing torque close it from below); the paper's figures span 0.25-1
+DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.1, 1.0, 19)}
 DEFAULT_GAIT = GaitTargets(apex_height=1.2, froude=1.5, pitch_rate=1.0)
 DEFAULT_LOSSES = Losses(
     leg_damping=0.1, coulomb=0.0, ground_stiffness=100.0, ground_time_constant=0.01
@@ -64,10 +75,14 @@ WEIGHT_STEPS = 11
 SHAPE_NAMES = ("r", "p", "j")
 GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
 
-FEASIBLE, NO_GAIT, PAYLOAD_NEGATIVE, OVER_MASS, OVERLOAD = range(5)
+FEASIBLE, NO_GAIT, TOE_GAP, HIP_HEIGHT, HIP_ANGLE, PAYLOAD_NEGATIVE, OVER_MASS, OVERLOAD = range(8)
+GEOMETRY_CODES = dict(zip(GEOMETRY_REASONS, (TOE_GAP, HIP_HEIGHT, HIP_ANGLE), strict=True))
 REASONS = {
     FEASIBLE: "feasible",
     NO_GAIT: "no passive gait at this shape and gait target",
+    TOE_GAP: "toes too close: the front and back toes come nearer than the toe clearance",
+    HIP_HEIGHT: "body too low: a hip comes nearer the ground than the body clearance",
+    HIP_ANGLE: "hip out of range: a leg swings beyond the hip range",
     PAYLOAD_NEGATIVE: "negative payload: the four drives outweigh the robot the limits allow",
     OVER_MASS: "over the target mass: the gearhead speed limit (eq. 51) needs legs so long that "
     "the density law makes the robot heavier than the target",
@@ -91,6 +106,8 @@ class DesignInputs:
     g: float
     catalogue: str
     pairs: int
+    cost: str = "specific_resistance"
+    checks: MachineChecks = field(default_factory=MachineChecks)
 
     def to_dict(self) -> dict:
         return {
@@ -112,6 +129,8 @@ class DesignInputs:
             "gravity": self.g,
             "catalogue": self.catalogue,
             "pairs": self.pairs,
+            "cost": self.cost,
+            **self.checks.to_dict(),
         }
 
 
@@ -139,6 +158,7 @@ class Design:
     timings: dict[str, float] = field(default_factory=dict)
     fixed_point: FixedPoint | None = None  # the optimum's passive gait
     energetics: Energetics | None = None  # and its energetics
+    cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
 
     @property
     def infeasible(self) -> dict[str, int]:
@@ -159,6 +179,7 @@ class Design:
             "feasible_evaluations": int(self.counts[REASONS[FEASIBLE]]),
             "infeasible": self.infeasible,
             "optimum_index": self.optimum_index,
+            "cost_optima": self.cost_optima,
             "pareto": _records(self.pareto),
             "weight_sensitivity": _records(self.weight_sensitivity),
             "density_sensitivity": _records(self.density_sensitivity),
@@ -263,8 +284,26 @@ class _Drives:
     counts: np.ndarray
 
 
+def continuous_over_peak(drives: DrivePairs, factors, limits: str):
+    """The drives' continuous over peak torque rating at the hip (the factors' tau_max* over
+    tau_stall* with the paper's limits): the weight of the peak in the torque demand."""
+    if limits == "catalogue":
+        return drives.output_cont_torque_Nm / drives.output_peak_torque_Nm
+    return np.full(len(drives), float(factors.tau_max) / float(factors.tau_stall))
+
+
 def _evaluate_drives(
-    demand, reps: DrivePairs, sizes, target, factors, limits, rho, g, *, exhaustive: bool = True
+    demand,
+    reps: DrivePairs,
+    sizes,
+    target,
+    factors,
+    limits,
+    rho,
+    g,
+    checks: MachineChecks,
+    *,
+    exhaustive: bool = True,
 ):
     """Size the representative drives at every solved shape; the best one per shape.
 
@@ -272,8 +311,8 @@ def _evaluate_drives(
     classes go in blocks by their payload bound (the payload at the target mass with no hip
     demand, which no limit can raise) and a shape stops once its best beats every bound left:
     the same optimum for a fraction of the work (the counts are then partial)."""
-    tau, omega, r, p, j, solved = demand
-    n, u = len(tau), len(reps)
+    n, u = len(demand.solved), len(reps)
+    solved, rejected = demand.solved, demand.rejected
     out = _Drives(
         best=np.full(n, -1),
         payload=np.full(n, np.nan),
@@ -283,7 +322,10 @@ def _evaluate_drives(
         feasible_pairs=np.zeros(n, dtype=np.int64),
         counts=np.zeros(len(REASONS), np.int64),
     )
-    out.counts[NO_GAIT] = int((~solved).sum()) * int(sizes.sum())
+    out.counts[NO_GAIT] = int((~solved & (rejected < 0)).sum()) * int(sizes.sum())
+    for code in GEOMETRY_CODES.values():
+        out.counts[code] = int((rejected == code).sum()) * int(sizes.sum())
+    ratio = continuous_over_peak(reps, factors, limits)
     sizing = dict(factors=factors, limits=limits, rho=rho, g=g)
     if exhaustive:
         blocks, bound = [np.arange(u)], np.full(u, np.inf)
@@ -303,14 +345,17 @@ def _evaluate_drives(
         for start in range(0, len(rows), step):
             i = rows[start : start + step]
             col = (slice(None), None)
+            tau = torque_demand(
+                demand.mean[i][col], demand.rms[i][col], demand.peak[i][col], ratio[cls], checks
+            )
             s = size_pairs(
                 drives,
                 target,
-                hip_torque=tau[i][col],
-                hip_speed=omega[i][col],
-                r=r[i][col],
-                p=p[i][col],
-                j=j[i][col],
+                hip_torque=tau,
+                hip_speed=demand.omega[i][col],
+                r=demand.r[i][col],
+                p=demand.p[i][col],
+                j=demand.j[i][col],
                 **sizing,
             )
             reason = np.full(s.shape, FEASIBLE, dtype=np.int8)
@@ -355,6 +400,8 @@ def design(
     limits: str = "catalogue",
     rho: float = PAPER_BODY_DENSITY,
     g: float = G,
+    cost: str = "specific_resistance",
+    checks: MachineChecks | None = None,
     densities=None,
     workers: int | None = 1,
     store=None,
@@ -369,7 +416,10 @@ def design(
     pitch_rate when varied), default r 10-30 (21), p 0.25-1.0 (16); ``j`` when not varied;
     ``factors`` "paper" (Table 3) or "refit"; ``limits`` "catalogue" (each pair's ratings,
     default) or "factors" (the paper's method; see :func:`quadbound.drive.size_pairs`); ``rho``
-    the body density (kg/m^3); ``densities`` the rho values of the sensitivity study (default
+    the body density (kg/m^3); ``cost`` the cost measure of eq. (56): "specific_resistance"
+    (E / (m g distance), default) or "paper" (e* of eq. 40); ``checks``: the geometric and
+    torque limits of :class:`MachineChecks` (default: its defaults; ``MachineChecks.paper()``
+    drops them); ``densities`` the rho values of the sensitivity study (default
     rho x 0.5, 0.75, 1, 1.5, 2); ``workers``, ``store`` and ``progress`` as for
     :func:`quadbound.study.sweep`.
 
@@ -383,6 +433,10 @@ def design(
     t0 = time.perf_counter()
     target = check_positive("target_mass", target_mass)
     weights = check_weights(weights)
+    cost_name = COSTS[check_cost(cost)]
+    checks = MachineChecks() if checks is None else checks
+    if not isinstance(checks, MachineChecks):
+        raise ParameterError(f"checks = {checks!r} is invalid: it must be a MachineChecks")
     targets = _gait_targets(gait)
     losses = DEFAULT_LOSSES if losses is None else losses
     if not isinstance(losses, Losses):
@@ -425,18 +479,26 @@ def design(
     reps_idx, _, sizes = drive_classes(pairs, limits)
     reps = pairs.take(reps_idx)
     flat = _flat_inputs(ds, fixed)
-    demand = _demand(ds, flat)
-    drives = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g)
+    demand, stride_checks = _demand(ds, flat, checks)
+    timings["checks"] = time.perf_counter() - t1
+    drives = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g, checks)
     counts = {REASONS[k]: int(drives.counts[k]) for k in REASONS}
-    cost = ds.cost_of_locomotion.values.reshape(-1)
+    costs = {name: ds[var].values.reshape(-1) for name, var in COSTS.items()}
+    cost_values = costs[cost]
     pi = performance_index(
-        np.where(np.isfinite(drives.payload), cost, np.nan), drives.payload, weights
+        np.where(np.isfinite(drives.payload), cost_values, np.nan), drives.payload, weights
     )
     best = _optimum(pi)
     if best is None:
         raise ParameterError(_no_design_message(target, counts))
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
-    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx)
+    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
+    cost_optima = {
+        name: _row(_optimum(p_i), p_i, costs, drives.payload, flat, reps, drives.best)
+        for name, values in costs.items()
+        for p_i in [performance_index(
+            np.where(np.isfinite(drives.payload), values, np.nan), drives.payload, weights)]
+    }  # fmt: skip
     timings["drives"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
@@ -453,6 +515,8 @@ def design(
         g=g,
         catalogue=source,
         pairs=len(pairs),
+        cost=cost,
+        checks=checks,
     )
     fixed_point, gait_energetics, sheet = _optimum_point(
         flat,
@@ -467,15 +531,17 @@ def design(
         rho,
         g,
         float(pi[best]),
+        checks,
+        cost,
     )
     index = dict(
         zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
     )
     index["pair"] = int(reps_idx[drives.best[best]])
-    pareto = _pareto(shapes, "froude" in grid)
-    w_sens = _weight_sensitivity(cost, drives.payload, weights, flat, reps, drives.best)
+    pareto = _pareto(shapes, cost_name, "froude" in grid)
+    w_sens = _weight_sensitivity(costs, cost, drives.payload, weights, flat, reps, drives.best)
     d_sens = _density_sensitivity(
-        demand, cost, reps, sizes, target, f, limits, densities, g, weights, flat
+        demand, costs, cost, reps, sizes, target, f, limits, densities, g, weights, flat, checks
     )
     timings["optimum"] = time.perf_counter() - t2
     timings["total"] = time.perf_counter() - t0
@@ -492,6 +558,7 @@ def design(
         timings,
         fixed_point,
         gait_energetics,
+        cost_optima,
     )
 
 
@@ -529,16 +596,44 @@ def _flat_inputs(ds: xr.Dataset, fixed: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _demand(ds: xr.Dataset, flat: dict):
+@dataclass(frozen=True)
+class _Demand:
+    """Per shape (flat): the hip demand (torques per physical hip, m g l0: the mean in stance,
+    RMS and peak over the stride; the peak speed), the shape, whether it has a gait that passes
+    the geometric checks, and the geometric reason code of those that do not (-1: none)."""
+
+    mean: np.ndarray
+    rms: np.ndarray
+    peak: np.ndarray
+    omega: np.ndarray
+    r: np.ndarray
+    p: np.ndarray
+    j: np.ndarray
+    solved: np.ndarray
+    rejected: np.ndarray
+
+
+def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
+    """The hip demand and the stride checks of every shape (see _Demand); also the checks."""
     tau = ds.hip_torque.values.reshape(-1)
     omega = ds.hip_speed_max.values.reshape(-1)
     solved = (ds.status.values.reshape(-1) == 0) & np.isfinite(tau) & np.isfinite(omega)
-    solved &= np.isfinite(ds.cost_of_locomotion.values.reshape(-1))
-    tau, omega = np.where(solved, tau, 0.0), np.where(solved, omega, 0.0)
-    return tau, omega, flat["r"], flat["p"], flat["j"], solved
+    for name in COSTS.values():
+        solved &= np.isfinite(ds[name].values.reshape(-1))
+    gait = {k: ds[k].values.reshape(-1) for k in ("theta_apex", "gamma_back", "gamma_front")}
+    sc = shape_checks(flat, {**gait, "hip_torque": tau}, solved, checks)
+    solved &= np.isfinite(sc.torque_rms)
+    rejected = np.full(len(tau), -1)
+    for name, fails in reversed(geometry_failures(sc, checks).items()):
+        rejected[solved & fails] = GEOMETRY_CODES[name]  # the first failing reason is kept
+    ok = solved & (rejected < 0)
+    raw = {"mean": tau, "rms": sc.torque_rms, "peak": sc.torque_peak, "omega": omega}
+    clean = {k: np.where(ok, v, 0.0) for k, v in raw.items()}
+    demand = _Demand(**clean, r=flat["r"], p=flat["p"], j=flat["j"], solved=ok, rejected=rejected)
+    return demand, sc
 
 
-def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
+def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr.Dataset:
     dims, shape = ds.status.dims, ds.status.shape
     pair = np.where(drives.best >= 0, reps_idx[np.maximum(drives.best, 0)], -1)
     new = {
@@ -550,6 +645,12 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
         "robot_mass": (drives.robot_mass, "kg", "M m_m with the best drive"),
         "speed": (speed, "m/s", "Fr sqrt(g l0) with the best drive"),
         "binding": (drives.binding.astype(str), "", "binding sizing limit of the best drive"),
+        "toe_gap": (sc.toe_gap, "l0", "least front-toe minus back-toe distance over the stride"),
+        "hip_height_min": (sc.hip_height, "l0", "least hip height over the stride"),
+        "hip_angle_max": (sc.hip_angle, "rad", "largest |hip angle| over the stride"),
+        "hip_torque_rms": (sc.torque_rms, "m g l0", "RMS hip torque over the stride, per hip"),
+        "hip_torque_peak": (sc.torque_peak, "m g l0", "peak hip torque over the stride, per hip"),
+        "geometry_reason": (rejected, "1", "failed geometric check (REASONS code; -1: none)"),
     }
     out = ds.copy()
     for name, (values, units, description) in new.items():
@@ -561,7 +662,7 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx) -> xr.Dataset:
     return out
 
 
-def _optimum_point(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi):
+def _optimum_point(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi, checks, cost):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
     shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
     targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
@@ -580,6 +681,8 @@ def _optimum_point(flat, best, reps, rep, ds, losses, target, f, limits, rho, g,
         g=g,
         guess=guess,
         performance_index=pi,
+        checks=checks,
+        cost=cost,
     )
 
 
@@ -596,21 +699,28 @@ def design_point(
     g: float = G,
     guess=None,
     performance_index: float = math.nan,
+    checks: MachineChecks | None = None,
+    cost: str = "specific_resistance",
 ) -> tuple[FixedPoint, Energetics, DesignSheet]:
     """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 
     ``drive``: a one-pair :class:`~quadbound.drive.DrivePairs` (catalogue IDs in the sheet) or
     ``(motor_mass kg, motor_size m, reduction)`` for a drive off the scaling laws ("custom", its
-    stage count the fewest reaching the reduction)."""
+    stage count the fewest reaching the reduction). ``checks``: the torque demand and the
+    stride's geometry (default :class:`MachineChecks`); ``cost`` names the P.I.'s measure."""
     f = get_factors(factors)
+    checks = MachineChecks() if checks is None else checks
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
         fp = find_gait(shape, gait.apex_height, gait.froude, gait.pitch_rate, guess=guess)
         if not fp.ok:
             raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
+    profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front))
+    if profile is None:
+        raise RuntimeError("the design's passive stride could not be sampled")
+    peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)
     common = dict(
-        hip_torque=en.hip_torque,
         hip_speed=en.hip_speed_max,
         r=shape.r,
         p=shape.p,
@@ -622,7 +732,9 @@ def design_point(
     if isinstance(drive, DrivePairs):
         if len(drive) != 1:
             raise ParameterError(f"drive has {len(drive)} pairs: a sheet is for one drive")
-        s = size_pairs(drive, target_mass, limits=limits, **common)
+        ratio = float(continuous_over_peak(drive, f, limits)[0])
+        tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
+        s = size_pairs(drive, target_mass, limits=limits, hip_torque=tau, **common)
         used = drive.own_factors(f, g=g) if limits == "catalogue" else f
         names = (
             drive.motor_id[0],
@@ -630,13 +742,36 @@ def design_point(
             drive.gearhead_id[0],
             drive.gearhead_series[0],
         )
+        motor_data = (float(drive.torque_constant_Nm_per_A[0]),
+                      float(drive.terminal_resistance_ohm[0]))  # fmt: skip
     else:
         motor_mass, motor_size, reduction = drive
-        s = size(target_mass, motor_mass, motor_size, reduction, **common)
+        ratio = float(f.tau_max) / float(f.tau_stall)
+        tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
+        s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
-    sheet = build_sheet(
-        fp, en, s, used, drive_names=names, g=g, performance_index=performance_index
+        motor_data = (math.nan, math.nan)
+    continuous_limit = (float(np.ravel(used.tau_max)[0]) * float(np.ravel(s.motor_mass)[0]) * g
+                        * float(np.ravel(s.motor_size)[0]) * float(np.ravel(s.reduction)[0])
+                        * float(np.ravel(s.efficiency)[0]))  # fmt: skip
+    machine = MachineInputs(
+        torque_mean=en.hip_torque,
+        torque_rms=rms,
+        torque_peak=peak,
+        peak_limit=continuous_limit / ratio,
+        safety_factor=checks.safety_factor,
+        leg_mass_fraction=checks.leg_mass_fraction,
+        toe_gap=profile.toe_gap,
+        hip_height=profile.hip_height,
+        hip_angle=profile.hip_angle,
+        torque_constant=motor_data[0],
+        resistance=motor_data[1],
+        cost_measure=check_cost(cost),
     )
+    sheet = build_sheet(
+        fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,
+        machine=machine,
+    )  # fmt: skip
     return fp, en, sheet
 
 
@@ -645,9 +780,9 @@ def design_sheet(*args, **kwargs) -> DesignSheet:
     return design_point(*args, **kwargs)[2]
 
 
-def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:
+def _pareto(shapes: xr.Dataset, cost_name: str, with_speed: bool) -> xr.Dataset:
     payload = shapes.payload.values.reshape(-1)
-    cost = shapes.cost_of_locomotion.values.reshape(-1)
+    cost = shapes[cost_name].values.reshape(-1)
     speed = shapes.speed.values.reshape(-1)
     columns = [payload, -cost] + ([speed] if with_speed else [])
     on = np.flatnonzero(pareto_mask(np.stack(columns, axis=1)))
@@ -655,7 +790,7 @@ def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:
     dims = shapes.status.dims
     data = {
         "payload": payload[on],
-        "cost_of_locomotion": cost[on],
+        **{name: shapes[name].values.reshape(-1)[on] for name in COSTS.values()},
         "speed": speed[on],
         "performance_index": shapes.performance_index.values.reshape(-1)[on],
         "drive": shapes.drive.values.reshape(-1)[on],
@@ -665,13 +800,13 @@ def _pareto(shapes: xr.Dataset, with_speed: bool) -> xr.Dataset:
     return xr.Dataset(
         {k: ("front", v) for k, v in data.items()},
         attrs={
-            "objectives": "payload max, cost_of_locomotion min"
-            + (", speed max" if with_speed else "")
+            "objectives": f"payload max, {cost_name} min" + (", speed max" if with_speed else "")
         },
     )
 
 
-def _weight_sensitivity(cost, payload, weights, flat, reps, best) -> xr.Dataset:
+def _weight_sensitivity(costs, cost_name, payload, weights, flat, reps, best) -> xr.Dataset:
+    cost = costs[cost_name]
     total = sum(weights)
     w_e = np.linspace(0.0, total, WEIGHT_STEPS)
     rows = []
@@ -680,25 +815,29 @@ def _weight_sensitivity(cost, payload, weights, flat, reps, best) -> xr.Dataset:
             np.where(np.isfinite(payload), cost, np.nan), payload, (we, total - we)
         )
         k = _optimum(pi)
-        rows.append(_row(k, pi, cost, payload, flat, reps, best))
+        rows.append(_row(k, pi, costs, payload, flat, reps, best))
     return _sensitivity_dataset("w_e", w_e, rows)
 
 
 def _density_sensitivity(
-    demand, cost, reps, sizes, target, f, limits, densities, g, weights, flat
+    demand, costs, cost_name, reps, sizes, target, f, limits, densities, g, weights, flat, checks
 ) -> xr.Dataset:
+    cost = costs[cost_name]
     rows = []
     for rho in densities:
-        d = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g, exhaustive=False)
+        d = _evaluate_drives(
+            demand, reps, sizes, target, f, limits, rho, g, checks, exhaustive=False
+        )
         pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)
         k = _optimum(pi)
-        row = _row(k, pi, cost, d.payload, flat, reps, d.best)
+        row = _row(k, pi, costs, d.payload, flat, reps, d.best)
         row["leg_length"] = math.nan if k is None else float(d.leg_length[k])
         rows.append(row)
     return _sensitivity_dataset("rho", np.asarray(densities), rows)
 
 
-def _row(k, pi, cost, payload, flat, reps, best) -> dict:
+def _row(k, pi, costs, payload, flat, reps, best) -> dict:
+    """The optimum ``k`` of ``pi`` (None: no feasible one) with both cost measures."""
     if k is None:
         return {
             "r": math.nan,
@@ -707,6 +846,7 @@ def _row(k, pi, cost, payload, flat, reps, best) -> dict:
             "froude": math.nan,
             "payload": math.nan,
             "cost_of_locomotion": math.nan,
+            "specific_resistance": math.nan,
             "performance_index": math.nan,
             "motor": "",
             "reduction": math.nan,
@@ -718,7 +858,8 @@ def _row(k, pi, cost, payload, flat, reps, best) -> dict:
         "j": float(flat["j"][k]),
         "froude": float(flat["froude"][k]),
         "payload": float(payload[k]),
-        "cost_of_locomotion": float(cost[k]),
+        "cost_of_locomotion": float(costs["paper"][k]),
+        "specific_resistance": float(costs["specific_resistance"][k]),
         "performance_index": float(pi[k]),
         "motor": str(reps.motor_id[b]),
         "reduction": float(reps.reduction[b]),

@@ -85,24 +85,65 @@ class DesignSheet:
     cost_of_locomotion: float  # e*, eq. (40)
     specific_resistance: float  # E / (m g distance)
     # hip demand against the drive, per physical hip at the gearhead output
-    hip_torque: float  # N m
+    hip_torque: float  # N m, the mean loss-replacing torque in stance (section 9)
     hip_torque_limit: float  # N m, continuous (thermal)
     hip_speed: float  # rad/s, peak
     hip_speed_limit: float  # rad/s, gearhead max input speed / reduction
-    motor_load: float  # eq. (46), < 1 feasible
+    motor_load: float  # eq. (46) at the sized torque demand, < 1 feasible
+    # the stride as a machine sees it (design/checks.py)
+    hip_torque_rms: float = math.nan  # N m over the stride, stance and swing
+    hip_torque_peak: float = math.nan  # N m over the stride
+    hip_torque_peak_limit: float = math.nan  # N m: min(stall i_g n_g, gearhead intermittent)
+    safety_factor: float = 1.0
+    leg_mass: float = 0.0  # kg, one physical leg (a uniform rod of l0, for the swing torque)
+    toe_gap: float = math.nan  # m, least front minus back toe distance
+    hip_height_min: float = math.nan  # m
+    hip_angle_max: float = math.nan  # deg
+    electrical_power: float = math.nan  # W: the hips' mean power / n_g + four motors' I^2 R
+    run_time_100wh: float = math.nan  # min on 100 Wh
+    cost_measure: str = "specific_resistance"
     performance_index: float = math.nan
 
     @property
     def torque_use(self) -> float:
+        """Mean stance torque over the continuous rating (the paper's check, no margin)."""
         return self.hip_torque / self.hip_torque_limit
+
+    @property
+    def rms_torque_use(self) -> float:
+        """Safety factor x RMS torque over the continuous rating."""
+        return self.safety_factor * self.hip_torque_rms / self.hip_torque_limit
+
+    @property
+    def peak_torque_use(self) -> float:
+        """Safety factor x peak torque over the peak rating."""
+        return self.safety_factor * self.hip_torque_peak / self.hip_torque_peak_limit
 
     @property
     def speed_use(self) -> float:
         return self.hip_speed / self.hip_speed_limit
 
+    @property
+    def binding_use(self) -> str:
+        """The largest of the drive's use ratios (RMS torque, peak torque, speed, motor line)."""
+        uses = {
+            "rms torque": self.rms_torque_use,
+            "peak torque": self.peak_torque_use,
+            "speed": self.speed_use,
+            "motor line (eq. 46)": self.motor_load,
+        }
+        finite = {k: v for k, v in uses.items() if math.isfinite(v)}
+        return max(finite, key=finite.get) if finite else ""
+
     def to_dict(self) -> dict:
         d = asdict(self)
-        d.update(torque_use=self.torque_use, speed_use=self.speed_use)
+        d.update(
+            torque_use=self.torque_use,
+            rms_torque_use=self.rms_torque_use,
+            peak_torque_use=self.peak_torque_use,
+            speed_use=self.speed_use,
+            binding_use=self.binding_use,
+        )
         return d
 
     def rows(self) -> list[tuple[str, str, str, str]]:
@@ -138,22 +179,47 @@ class DesignSheet:
             ),
             ("Stride time", "T", f(self.stride_time), "s"),
             ("Losses per stride", "E", f(self.total_loss), "J"),
-            ("Cost of locomotion", "e*", f(self.cost_of_locomotion), "-"),
-            (
-                "Hip torque / continuous limit",
-                "tau",
-                f"{f(self.hip_torque)} / {f(self.hip_torque_limit)}",
-                "N m",
-            ),
-            (
-                "Hip speed / gearhead limit",
-                "omega",
-                f"{f(self.hip_speed)} / {f(self.hip_speed_limit)}",
-                "rad/s",
-            ),
+            ("Cost of locomotion, eq. (40)", "e*", f(self.cost_of_locomotion), "-"),
+            ("Specific resistance", "E/(m g x)", f(self.specific_resistance), "-"),
+            ("Toe gap (least) / body height (least)", "",
+             f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
+            ("Hip angle range (largest)", "|phi|", f(self.hip_angle_max), "deg"),
+            ("Leg mass (one leg, for the swing)", "m_l", f(self.leg_mass), "kg"),
+            ("Hip torque, mean in stance", "tau", f(self.hip_torque), "N m"),
+            ("Hip torque RMS / continuous limit", "tau_rms",
+             f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}", "N m"),
+            ("Hip torque peak / peak limit", "tau_pk",
+             f"{f(self.hip_torque_peak)} / {f(self.hip_torque_peak_limit)}", "N m"),
+            ("Hip speed / gearhead limit", "omega",
+             f"{f(self.hip_speed)} / {f(self.hip_speed_limit)}", "rad/s"),
+            (f"Use (x {f(self.safety_factor)}): RMS / peak / speed", "",
+             f"{f(self.rms_torque_use)} / {f(self.peak_torque_use)} / {f(self.speed_use)}", "-"),
             ("Motor load, eq. (46)", "", f(self.motor_load), "-"),
-            ("Performance index, eq. (56)", "P.I.", f(self.performance_index), "-"),
-        ]
+            ("Binding drive limit", "", self.binding_use, ""),
+            ("Electrical power (mean)", "P_el", f(self.electrical_power), "W"),
+            ("Run time per 100 Wh", "", f(self.run_time_100wh), "min"),
+            (f"Performance index, eq. (56), on {self.cost_measure.replace('_', ' ')}", "P.I.",
+             f(self.performance_index), "-"),
+        ]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class MachineInputs:
+    """What the sheet takes beyond the template's sizing (torques in m g l0 per physical hip,
+    lengths in l0, the hip angle in rad; the peak rating in N m at the gearhead output)."""
+
+    torque_mean: float
+    torque_rms: float = math.nan
+    torque_peak: float = math.nan
+    peak_limit: float = math.nan
+    safety_factor: float = 1.0
+    leg_mass_fraction: float = 0.0
+    toe_gap: float = math.nan
+    hip_height: float = math.nan
+    hip_angle: float = math.nan
+    torque_constant: float = math.nan  # N m / A
+    resistance: float = math.nan  # ohm
+    cost_measure: str = "specific_resistance"
 
 
 def _fmt(x: float) -> str:
@@ -173,11 +239,13 @@ def build_sheet(
     drive_names: tuple[str, str, str, str] = ("custom", "", "custom", ""),
     g: float = 9.81,
     performance_index: float = math.nan,
+    machine: MachineInputs | None = None,
 ) -> DesignSheet:
     """The sheet of one sized robot (``sizing`` of a single drive, any 0-d or 1-element shape).
 
     ``factors`` are those the sizing used (a per-pair set holds 1-element arrays);
-    ``drive_names`` = (motor id, motor series, gearhead id, gearhead series)."""
+    ``drive_names`` = (motor id, motor series, gearhead id, gearhead series); ``machine``: the
+    stride's torque and geometry (design/checks.py), the drive's peak rating and motor data."""
     s = {
         k: _item(getattr(sizing, k))
         for k in (
@@ -208,6 +276,13 @@ def build_sheet(
     tau_max, omega_g = _item(factors.tau_max), _item(factors.omega_g)
     targets = fixed_point.targets
     motor, motor_series, gearhead, gearhead_series = drive_names
+    mech = machine or MachineInputs(torque_mean=energetics.hip_torque)
+    tau_mean, tau_rms = mech.torque_mean * energy_scale, mech.torque_rms * energy_scale
+    stride_time = fixed_point.stride_time * time_scale
+    mean_power = energetics.total_loss * energy_scale / stride_time
+    # motor current I = (hip torque / (i_g n_g)) / k_t; four motors
+    copper = 4.0 * mech.resistance * (tau_rms / (i_g * n_g * mech.torque_constant)) ** 2
+    electrical = mean_power / n_g + copper
     return DesignSheet(
         motor=str(motor),
         motor_series=str(motor_series),
@@ -244,18 +319,29 @@ def build_sheet(
         pitch_rate=targets.pitch_rate / time_scale,
         gamma_back=math.degrees(fixed_point.gamma_back),
         gamma_front=math.degrees(fixed_point.gamma_front),
-        stride_time=fixed_point.stride_time * time_scale,
+        stride_time=stride_time,
         stride_length=fixed_point.distance * l0,
         mechanical_loss=energetics.mechanical_loss * energy_scale,
         ground_loss=energetics.ground_loss * energy_scale,
         total_loss=energetics.total_loss * energy_scale,
-        mean_power=energetics.total_loss * energy_scale / (fixed_point.stride_time * time_scale),
+        mean_power=mean_power,
         cost_of_locomotion=energetics.cost_of_locomotion,
         specific_resistance=energetics.specific_resistance,
-        hip_torque=s["hip_torque"] * energy_scale,
+        hip_torque=tau_mean,
         hip_torque_limit=tau_max * s["motor_mass"] * g * s["motor_size"] * i_g * n_g,
         hip_speed=s["hip_speed"] / time_scale,
         hip_speed_limit=omega_g * math.sqrt(g / s["motor_size"]) / i_g,
         motor_load=_item(sizing.motor_load),
+        hip_torque_rms=tau_rms,
+        hip_torque_peak=mech.torque_peak * energy_scale,
+        hip_torque_peak_limit=mech.peak_limit,
+        safety_factor=mech.safety_factor,
+        leg_mass=mech.leg_mass_fraction * m,
+        toe_gap=mech.toe_gap * l0,
+        hip_height_min=mech.hip_height * l0,
+        hip_angle_max=math.degrees(mech.hip_angle),
+        electrical_power=electrical,
+        run_time_100wh=100.0 * 60.0 / electrical if electrical > 0 else math.nan,
+        cost_measure=mech.cost_measure,
         performance_index=float(performance_index),
     )

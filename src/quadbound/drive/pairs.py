@@ -62,6 +62,9 @@ class DrivePairs:
     max_input_speed_rad_s: np.ndarray  # min(motor max speed, gearhead max input speed)
     max_cont_torque_Nm: np.ndarray  # motor side: min(motor, gearhead / (i_g n_g))
     output_cont_torque_Nm: np.ndarray  # at the gearhead output
+    output_peak_torque_Nm: np.ndarray  # output: min(stall i_g n_g, gearhead intermittent)
+    torque_constant_Nm_per_A: np.ndarray  # motor (NaN where the catalogue has none)
+    terminal_resistance_ohm: np.ndarray  # motor (NaN where the catalogue has none)
     unit_mass_increase: np.ndarray  # m_g / m_m (eq. 54's (g_p/124.6)^(1/5))
 
     def __post_init__(self):
@@ -185,5 +188,10 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
         max_input_speed_rad_s=speed,
         max_cont_torque_Nm=motor_side,
         output_cont_torque_Nm=motor_side * i_n,
+        output_peak_torque_Nm=np.fmin(
+            motors.stall_torque_Nm[im] * i_n, gearheads.max_int_torque_Nm[ig]
+        ),
+        torque_constant_Nm_per_A=motors.torque_constant_Nm_per_A[im],
+        terminal_resistance_ohm=motors.terminal_resistance_ohm[im],
         unit_mass_increase=gearheads.mass_kg[ig] / motors.mass_kg[im],
     )

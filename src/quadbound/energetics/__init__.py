@@ -5,6 +5,7 @@ paper's premise that such a robot runs very close to its passive gait."""
 from ._active import ActiveGait, active_gait
 from ._energetics import GROUND_ASYMPTOTIC_BELOW, SWING_PROFILES, Energetics, energetics
 from ._losses import Losses, LossesSI
+from ._profile import StrideProfile, stride_profile
 
 __all__ = [
     "GROUND_ASYMPTOTIC_BELOW",
@@ -13,6 +14,8 @@ __all__ = [
     "Energetics",
     "Losses",
     "LossesSI",
+    "StrideProfile",
     "active_gait",
     "energetics",
+    "stride_profile",
 ]

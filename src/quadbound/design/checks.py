@@ -1,0 +1,131 @@
+"""What the template leaves out and a machine needs: geometry, torque over the stride, cost measure.
+
+The paper's design (section 10) sizes the drive on the mean loss-replacing torque and ranks the
+shapes by its cost of locomotion e* (eq. 40). A robot one builds must also
+
+* keep its toes apart, its body off the ground and its hips within their range over the whole
+  stride (read off the passive stride, :func:`quadbound.energetics.stride_profile`);
+* carry the torque over the stride: the stance torque plus the swing leg's, whose peak goes
+  against the drive's peak rating (the motor's stall torque through the gearhead, the gearhead's
+  intermittent rating) and whose RMS goes against the continuous one, both with a safety factor.
+
+The torque enters the sizing of eqs. (48)-(55) as one continuous-equivalent demand per (shape,
+pair): ``safety x max(rms, peak x continuous / peak limit)``, so eq. (52)'s thermal limit holds
+the RMS and the peak at once (``torque="mean"`` gives the paper's: the mean torque alone).
+
+Cost measures for eq. (56): ``"paper"`` is e* = (E*/T*)(2p/Fr), which counts speed in body
+lengths and so falls with the body length (at the pronk it is exactly proportional to p);
+``"specific_resistance"`` is E / (m g distance), the energy per weight and distance an engineer
+pays for (NOTES item 6).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..energetics import stride_profile
+from ..errors import ParameterError, check_interval, check_positive
+from ..model import Shape
+
+COSTS = {"specific_resistance": "specific_resistance", "paper": "cost_of_locomotion"}
+TORQUE_DEMANDS = ("stride", "mean")
+
+
+@dataclass(frozen=True)
+class MachineChecks:
+    """Limits a buildable robot keeps (lengths in leg lengths l0, angles in degrees).
+
+    toe_clearance: least front-toe minus back-toe distance over the stride; body_clearance:
+    least hip height; hip_range: largest |hip angle|; leg_mass_fraction: one physical leg's mass
+    over the robot's (a uniform rod, for the swing torque); safety_factor on the hip torque;
+    torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque)."""
+
+    toe_clearance: float = 0.05
+    body_clearance: float = 0.2
+    hip_range: float = 60.0
+    leg_mass_fraction: float = 0.02
+    safety_factor: float = 1.25
+    torque: str = "stride"
+
+    def __post_init__(self):
+        check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)
+        check_interval("body_clearance", self.body_clearance, -1.0, 1.0, closed=True)
+        if not self.hip_range > 0:
+            raise ParameterError(f"hip_range = {self.hip_range!r} is invalid: it must be > 0")
+        check_interval("hip_range", self.hip_range, 0.0, 180.0, closed=True)
+        check_interval("leg_mass_fraction", self.leg_mass_fraction, 0.0, 0.25, closed=True)
+        check_positive("safety_factor", self.safety_factor)
+        if self.torque not in TORQUE_DEMANDS:
+            raise ParameterError(
+                f"torque = {self.torque!r} is invalid: it must be one of {TORQUE_DEMANDS}"
+            )
+
+    @classmethod
+    def paper(cls) -> MachineChecks:
+        """The paper's method: no geometric limits, massless legs, the mean torque, no margin."""
+        return cls(-2.0, -1.0, 180.0, 0.0, 1.0, "mean")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def check_cost(cost: str) -> str:
+    if cost not in COSTS:
+        raise ParameterError(f"cost = {cost!r} is invalid: it must be one of {tuple(COSTS)}")
+    return cost
+
+
+@dataclass(frozen=True)
+class ShapeChecks:
+    """Per shape (flat, C order of the grid): the stride geometry and the hip torque per
+    physical hip (m g l0); NaN where there is no gait."""
+
+    toe_gap: np.ndarray
+    hip_height: np.ndarray
+    hip_angle: np.ndarray  # rad
+    torque_peak: np.ndarray
+    torque_rms: np.ndarray
+
+
+GEOMETRY_REASONS = ("toe_gap", "hip_height", "hip_angle")
+
+
+def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChecks) -> ShapeChecks:
+    """Profiles of every solved shape's stride; ``gait`` holds flat theta_apex, gamma_back,
+    gamma_front and hip_torque (per physical hip)."""
+    n = len(solved)
+    out = {k: np.full(n, np.nan) for k in ShapeChecks.__dataclass_fields__}
+    for q in np.flatnonzero(solved):
+        shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
+        apex = (flat["apex_height"][q], gait["theta_apex"][q], flat["froude"][q],
+                flat["pitch_rate"][q])  # fmt: skip
+        prof = stride_profile(shape, apex, (gait["gamma_back"][q], gait["gamma_front"][q]))
+        if prof is None:
+            continue
+        tau = gait["hip_torque"][q]
+        out["toe_gap"][q], out["hip_height"][q] = prof.toe_gap, prof.hip_height
+        out["hip_angle"][q] = prof.hip_angle
+        out["torque_peak"][q], out["torque_rms"][q] = prof.hip_torque(tau, checks.leg_mass_fraction)
+    return ShapeChecks(**out)
+
+
+def geometry_failures(sc: ShapeChecks, checks: MachineChecks) -> dict[str, np.ndarray]:
+    """Per geometric reason, the shapes that break it (NaN never breaks: no gait is counted
+    elsewhere)."""
+    with np.errstate(invalid="ignore"):
+        return {
+            "toe_gap": sc.toe_gap < checks.toe_clearance,
+            "hip_height": sc.hip_height < checks.body_clearance,
+            "hip_angle": sc.hip_angle > math.radians(checks.hip_range),
+        }
+
+
+def torque_demand(mean, rms, peak, continuous_over_peak, checks: MachineChecks):
+    """The continuous-equivalent hip torque the sizing holds against the continuous rating
+    (arrays broadcast; see the module docstring)."""
+    if checks.torque == "mean":
+        return checks.safety_factor * np.asarray(mean)
+    return checks.safety_factor * np.maximum(rms, np.asarray(peak) * continuous_over_peak)

@@ -1,0 +1,165 @@
+"""The stride as a machine sees it: hip torque over the stride, swing-leg torque, and geometry.
+
+The paper sizes the drive on the constant torque that replaces the losses (section 9). A hip
+motor also swings its leg, and a body must keep its legs and its belly clear. All of it is read
+off the passive stride sampled by :func:`quadbound.simulate` (its dense output, so the samples
+lie on the stride itself), per virtual leg (back, front), dimensionless (lengths / l0, time /
+sqrt(l0/g), torques / (m g l0)).
+
+Stance. The hip applies the constant loss-replacing torque tau_st (per physical hip); the leg is
+massless there (the template's assumption, kept).
+
+Swing. The hip brings its leg from the liftoff hip angle phi_lo to the next touchdown's phi_td
+in the swing time T_sw = T - T_st by a minimum-jerk profile (zero speed and acceleration at both
+ends, the energetics' default): phi = phi_lo + D (10 s^3 - 15 s^4 + 6 s^5), s = (t - t_lo) /
+T_sw. A physical leg of mass mu m (mu = ``leg_mass_fraction``) is a uniform rod of length l0
+pivoting at its hip, so about the hip I = mu m l0^2 / 3 and its centre of mass sits at l0 / 2.
+With the leg direction u = (sin gamma, -cos gamma), gamma = phi + theta, and the hip's
+acceleration a_H (from the body's: a_cm + thetadd x r - thetadot^2 r), the moment balance about
+the accelerating hip gives the torque of the body on the leg
+
+    tau_sw = I gammadd + mu m (l0 / 2) u x (a_H + g),
+
+in m g l0: tau_sw* = mu [gammadd / 3 + (sin gamma (a_y + 1) + cos gamma a_x) / 2]. It is linear
+in mu, so the profile stores it per unit mu (``swing_torque``) and any leg mass is a product.
+In flight the body falls freely (a_H + g is the rotation's part alone), so the leg's weight
+loads the hip only while the other leg is in stance.
+
+Over the stride, per physical hip of leg i: the peak max(|tau_st|, mu max|tau_sw|) and the RMS
+sqrt((tau_st^2 T_st + mu^2 int tau_sw^2 dt) / T) (a motor's heating goes with the RMS).
+
+Geometry, with the swing leg at full length on its swing profile (the template's swing legs
+retract near the ground, NOTES item 7; a real leg sweeps through):
+- ``toe_gap``: the least x_toe,front - x_toe,back over the stride (toes must not pass);
+- ``hip_height``: the least height of either hip (the body between them is a straight segment,
+  so its lowest point is a hip);
+- ``hip_angle``: the largest |phi| over the stride (a hip's range of motion).
+Sampled every ``dt``: the extrema are off by at most ~speed x dt / 8 (a parabola's error).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..gait.status import StrideStatus
+from ..gait.stride import simulate
+from ..model.params import Shape
+
+SAMPLE_DT = 5e-3  # sqrt(l0/g): ~500 samples a stride; the extrema agree with dt 2e-3 to ~1e-7
+
+
+@dataclass(frozen=True)
+class StrideProfile:
+    """Swing torque per unit leg-mass fraction and the stride's geometry; per-leg tuples are
+    (back, front). See the module docstring for the definitions."""
+
+    stride_time: float
+    stance_time: tuple[float, float]
+    swing_time: tuple[float, float]
+    swing_torque_peak: tuple[float, float]  # max |tau_sw*| / mu
+    swing_torque_square: tuple[float, float]  # int tau_sw*^2 dt / mu^2 over the swing
+    toe_gap: float  # least x_toe,f - x_toe,b (l0)
+    hip_height: float  # least hip height (l0)
+    hip_angle: float  # largest |phi| (rad)
+
+    def hip_torque(self, stance_torque: float, leg_mass_fraction: float) -> tuple[float, float]:
+        """(peak, rms) per physical hip over the stride, the worse leg of each, in m g l0."""
+        mu, tau = float(leg_mass_fraction), abs(float(stance_torque))
+        peak = max(max(tau, mu * s) for s in self.swing_torque_peak)
+        rms = max(
+            np.sqrt((tau**2 * st + mu**2 * sq) / self.stride_time)
+            for st, sq in zip(self.stance_time, self.swing_torque_square, strict=True)
+        )
+        return float(peak), float(rms)
+
+    def to_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+def _minimum_jerk(s):
+    """Position, speed and acceleration shapes of the minimum-jerk move over s in [0, 1]."""
+    s2 = s * s
+    return (
+        s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
+        30.0 * s2 * (1.0 - s) ** 2,
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
+    )
+
+
+def _body_acceleration(shape: Shape, state, force, angle, stance):
+    """(xdd, ydd, thetadd) of the passive template at the samples (NOTES' EOM)."""
+    f = np.where(stance, force, 0.0)
+    side = np.array([-1.0, 1.0])
+    xdd = -(f * np.sin(angle)).sum(axis=1)
+    ydd = (f * np.cos(angle)).sum(axis=1) - 1.0
+    thdd = (side * f * np.cos(angle - state[:, 2:3])).sum(axis=1) / (shape.j * shape.p)
+    return xdd, ydd, thdd
+
+
+def stride_profile(
+    shape: Shape, apex, gamma_touchdown, *, dt: float = SAMPLE_DT
+) -> StrideProfile | None:
+    """The profile of the periodic stride from ``apex`` (y, theta, xdot, thetadot) at touchdown
+    angles (back, front); None when the stride fails or a leg never touches down."""
+    y, th, xd, thd = (float(a) for a in apex)
+    gb, gf = (float(a) for a in gamma_touchdown)
+    traj = simulate(shape, y, th, xd, thd, gb, gf, strides=1, dt=dt)
+    if traj.status != StrideStatus.OK or traj.strides != 1:
+        return None
+    td, lo = traj.touchdown_time[0], traj.liftoff_time[0]
+    if not (np.all(np.isfinite(td)) and np.all(np.isfinite(lo))):
+        return None
+    t, state = traj.time, traj.state
+    period = float(traj.stride_end[0])
+    keep = t <= period
+    t, state = t[keep], state[keep]
+    stance = np.stack([(traj.phase[keep] >> i) & 1 == 1 for i in range(2)], axis=1)
+    force, angle = traj.leg_force[keep], traj.leg_angle[keep]
+    xdd, ydd, thdd = _body_acceleration(shape, state, force, angle, stance)
+    th, thd = state[:, 2], state[:, 5]
+    cos_th, sin_th = np.cos(th), np.sin(th)
+    gamma_td = (gb, gf)
+    hip_y = np.empty((len(t), 2))
+    toe_x = np.empty((len(t), 2))
+    phi_all = np.empty((len(t), 2))
+    swing_peak, swing_square, stance_time, swing_time = [], [], [], []
+    for i, s in enumerate((-1.0, 1.0)):
+        rx, ry = s * shape.p * cos_th, s * shape.p * sin_th
+        hip_y[:, i] = state[:, 1] + ry
+        t_sw = period - (lo[i] - td[i])
+        # at liftoff the leg has unit length from its toe to the hip: gamma_lo = asin(toe - hip)
+        theta_lo = float(np.interp(lo[i], t, th))
+        hip_lo = float(np.interp(lo[i], t, state[:, 0])) + s * shape.p * np.cos(theta_lo)
+        toe = float(traj.toe[keep][stance[:, i], i][0])
+        phi_lo = float(np.arcsin(np.clip(toe - hip_lo, -1.0, 1.0))) - theta_lo
+        theta_td = float(np.interp(td[i], t, th))
+        rise = (gamma_td[i] - theta_td) - phi_lo
+        since = np.where(t >= lo[i], t - lo[i], t + period - lo[i])
+        q, qd, qdd = _minimum_jerk(np.clip(since / t_sw, 0.0, 1.0))
+        phi_sw = phi_lo + rise * q
+        gamma_dd = rise * qdd / t_sw**2 + thdd
+        gamma_sw = phi_sw + th
+        ax = xdd - thdd * ry - thd**2 * rx
+        ay = ydd + thdd * rx - thd**2 * ry
+        tau = gamma_dd / 3.0 + 0.5 * (np.sin(gamma_sw) * (ay + 1.0) + np.cos(gamma_sw) * ax)
+        swinging = ~stance[:, i]
+        tau = np.where(swinging, tau, 0.0)
+        swing_peak.append(float(np.abs(tau).max()))
+        swing_square.append(float(np.trapezoid(tau**2, t)))
+        stance_time.append(float(lo[i] - td[i]))
+        swing_time.append(float(t_sw))
+        hip_x = state[:, 0] + rx
+        toe_x[:, i] = np.where(stance[:, i], traj.toe[keep][:, i], hip_x + np.sin(gamma_sw))
+        phi_all[:, i] = np.where(stance[:, i], traj.hip_angle[keep][:, i], phi_sw)
+    return StrideProfile(
+        stride_time=period,
+        stance_time=tuple(stance_time),
+        swing_time=tuple(swing_time),
+        swing_torque_peak=tuple(swing_peak),
+        swing_torque_square=tuple(swing_square),
+        toe_gap=float((toe_x[:, 1] - toe_x[:, 0]).min()),
+        hip_height=float(hip_y.min()),
+        hip_angle=float(np.abs(phi_all).max()),
+    )
