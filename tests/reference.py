@@ -1,7 +1,7 @@
 """Slow, independent reference for the apex-to-apex stride map (used only by the tests).
 
 Planar bounding quadruped template, dimensionless (lengths / l0, time / sqrt(l0 / g), mass m = 1).
-Conventions: /work/shared/paper/NOTES.md. State z = (x, y, th, xd, yd, thd). Leg 0 is the back leg
+Conventions: docs/conventions.md. State z = (x, y, th, xd, yd, thd). Leg 0 is the back leg
 (s = -1), leg 1 the front leg (s = +1). Every phase, flight included, is integrated numerically with
 scipy's DOP853 and terminal events; nothing here shares code with the compiled implementation.
 

@@ -21,7 +21,8 @@ KEYS = {
 
 
 def test_paper_drive_reproduces_table_4():
-    """Table 4: m_p 8.625 kg, l0 0.3661 m, k 3349 N/m per leg, 2 p l0 = 0.544 m (NOTES item 9)."""
+    """Table 4: m_p 8.625 kg, l0 0.3661 m, k 3349 N/m per leg, 2 p l0 = 0.544 m
+    (docs/errata.md, E9-E11)."""
     args = [
         "size",
         "--mass",

@@ -866,7 +866,7 @@ def size(
                 0.190 if motor_mass is None else motor_mass,
                 0.03408 if motor_size is None else motor_size,
                 43.0 if reduction is None else reduction,
-            )  # the paper's drive, Table 4 (motor mass per NOTES.md item 9)
+            )  # the paper's drive, Table 4 (motor mass per docs/errata.md#E9)
         shape = Shape(r=r, p=p, j=j)
         losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
         fp = quadbound.find_gait(shape, apex_height, froude, pitch_rate)

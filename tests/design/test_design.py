@@ -130,7 +130,8 @@ def test_table4_from_the_papers_drive_and_shape():
     assert sheet.payload == pytest.approx(8.625, abs=1.5e-3)
     assert sheet.leg_length == pytest.approx(0.3661, abs=1e-4)
     assert sheet.leg_stiffness == pytest.approx(3349, rel=1e-3)
-    # NOTES item 9: Table 4's "body length 540 mm" is 2 p l0 = 544 mm, its "j" is m (2 p l0)^2
+    # docs/errata.md, E11-E12: Table 4's "body length 540 mm" is 2 p l0 = 544 mm, its "j" is
+    # m (2 p l0)^2
     assert sheet.body_length == pytest.approx(0.544, abs=1e-3)
     assert sheet.inertia == pytest.approx(10.0 * (0.7431 * 0.36613) ** 2, rel=1e-4)  # J = j m d^2
 

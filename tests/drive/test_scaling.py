@@ -221,8 +221,8 @@ def test_shipped_fits_agree_with_the_checks_in_the_data_folder():
 
 
 @pytest.mark.skipif(not RAW.exists(), reason="raw data folder not available")
-def test_gearhead_efficiency_medians_match_notes():
-    """NOTES item 10: 90/80/75/65/50 % median efficiency for 1-5 stages (GP/GPX)."""
+def test_gearhead_efficiency_medians_match_the_errata():
+    """docs/errata.md#E13: 90/80/75/65/50 % median efficiency for 1-5 stages (GP/GPX)."""
     gears = load_gearheads().where(gear_type=("GP", "GPX"))
     medians = [np.median(gears.efficiency[gears.stages == n]) for n in range(1, 6)]
     np.testing.assert_allclose(medians, [0.90, 0.80, 0.75, 0.65, 0.50])

@@ -1,6 +1,6 @@
 """The performance index of eq. (56) and the Pareto front, on plain arrays.
 
-P.I. = w_e min(e*) / e* + w_p m_p / max(m_p)  (eq. 56, maximised: NOTES item 8)
+P.I. = w_e min(e*) / e* + w_p m_p / max(m_p)  (eq. 56, maximised: docs/errata.md#E8)
 
 The minimum and maximum run over the feasible evaluations only; infeasible ones (NaN cost or
 payload) get a NaN index. Both terms lie in [0, 1] when every feasible payload is >= 0.

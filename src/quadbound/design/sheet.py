@@ -7,7 +7,7 @@ follows from those by the relations of the model, so the sheet is consistent by 
 * ``leg_length`` l0 = L s_m, ``robot_mass`` m = M m_m;
 * ``leg_stiffness`` k = r m g / (2 l0) per physical leg (the virtual leg is 2k);
 * ``half_hip_separation`` d = p l0, ``body_length`` = 2 d (hip to hip);
-* ``inertia`` J = j m d^2 (eq. 14; NOTES item 9: Table 4's "2.917 kg m^2" is m (2 d)^2);
+* ``inertia`` J = j m d^2 (eq. 14; docs/errata.md#E12: Table 4's "2.917 kg m^2" is m (2 d)^2);
 * ``payload`` m_p = m - 4 (m_m + m_g), eq. (53), with m_g from eq. (54) or the catalogue;
 * gait times scale with sqrt(l0 / g), speeds with sqrt(g l0), energies with m g l0, hip torques
   with m g l0 and hip speeds with sqrt(g / l0).

@@ -240,7 +240,7 @@ def maps(
 @app.command("check-table4")
 @_friendly
 def check_table4_cmd() -> None:
-    """Re-derive the paper's Table 4 and flag the inconsistent entries (NOTES item 9)."""
+    """Re-derive the paper's Table 4 and flag the inconsistent entries (docs/errata.md, E9-E12)."""
     from .table4 import check_table4
 
     check = check_table4()

@@ -19,8 +19,8 @@ Steps (all arrays broadcast; no Python loop over combinations):
    ``m_p / m_m``); with a known gearhead mass, ``m_p = M m_m - 4 (m_m + m_g)`` (53).
 6. Robot: ``l0 = L s_m``, mass ``M m_m``, per physical leg ``k = r m g / (2 l0)`` (``r`` is the
    virtual-leg relative stiffness, two physical legs), hip-to-hip length ``2 p l0``, pitch
-   inertia ``J = j m (p l0)^2`` (eq. 14 with d = p l0). NOTES item 9: Table 4's "j = 2.917 kg m^2"
-   is ``m (2 p l0)^2`` rounded, i.e. j = 1 on the full body length, not this J.
+   inertia ``J = j m (p l0)^2`` (eq. 14 with d = p l0). docs/errata.md#E12: Table 4's
+   "j = 2.917 kg m^2" is ``m (2 p l0)^2`` rounded, i.e. j = 1 on the full body length, not this J.
 
 ``binding_limit`` is "payload_negative" when ``m_p < 0`` (infeasible), else "gearhead_speed",
 "thermal", "gearhead_speed+thermal" or "none". The motor-load value of eq. (46) at the final

@@ -1,4 +1,4 @@
-"""Check the paper's Table 4 against the sizing equations (NOTES item 9).
+"""Check the paper's Table 4 against the sizing equations (docs/errata.md, E9-E12).
 
 The example is re-sized from the paper's own inputs (m = 10 kg, s_m = 34.08 mm, g_p = 43,
 r = 25, p = 0.7431, j = 1, Table 3 factors, rho = 224.2 kg/m^3, g = 9.81) with the motor mass
@@ -37,7 +37,7 @@ TABLE4_PRINTED = dict(
     body_length=540.0e-3,
     inertia=2.917,
 )
-TABLE4_MOTOR_MASS = 0.190  # kg, NOTES item 9
+TABLE4_MOTOR_MASS = 0.190  # kg, docs/errata.md#E9
 CHECK_DEMAND = dict(hip_torque=0.01, hip_speed=1.0)
 
 
@@ -131,7 +131,7 @@ def check_table4(
               _close(t["motor_mass"], mm_from_payload, rtol),
               f"printed 19.00e-3 kg is 10x too small: eq. (55) with m_p = 8.625 kg needs "
               f"m_m = {mm_from_payload:.4f} kg and eq. (50) with L = l0/s_m = "
-              f"{length_printed:.3f} needs {mm_from_length:.4f} kg (NOTES item 9)"),
+              f"{length_printed:.3f} needs {mm_from_length:.4f} kg (docs/errata.md#E9)"),
         entry("motor_size", "s_m", "m", t["leg_length"] / length_ratio,
               _close(length_printed, length_ratio, rtol),
               f"input; l0/s_m = {length_printed:.4f} matches eq. (50) L = {length_ratio:.4f} "
@@ -157,6 +157,6 @@ def check_table4(
               f"labelled j (dimensionless, unit j adopted in the text) but in kg m^2; "
               f"J = j m (p l0)^2 = {inertia_j1:.3f} kg m^2 for j = 1; the printed 2.917 is "
               f"m (0.540 m)^2 = {m * 0.540**2:.3f}, i.e. j = 1 on the full body length "
-              f"(NOTES item 9)"),
+              f"(docs/errata.md#E12)"),
     ]  # fmt: skip
     return Table4Check(tuple(entries), res, str(res.binding_limit.item()))

@@ -7,9 +7,9 @@ Losses along the stride (dimensionless, in m g l0), per leg i over its stance:
 - viscous leg friction  E_v,i = b* int ldot_i^2 dt
 - Coulomb leg friction  E_c,i = f_c* int |ldot_i| dt (= 2 f_c* (1 - l_min) for one compression
   and extension; the paper's eq. (35) writes f_c* T_s, an impulse: kept as a labelled comparison,
-  NOTES item 3)
+  docs/errata.md#E4)
 - ground               E_g,i = int F_i lg_i' dt, with b_g lg' + r_g lg = F, lg = 0 at touchdown
-  (eqs. 36-38, NOTES item 4). This is the work the toe does on the ground: the damper's
+  (eqs. 36-38, docs/errata.md#E5). This is the work the toe does on the ground: the damper's
   dissipation plus the spring energy left in the ground at liftoff, which the robot never gets
   back. The deflection is not fed back on the body (the paper's approximation).
 All of it comes from ONE passive stride of the compiled kernel with every stance step recorded
@@ -29,7 +29,7 @@ touchdown included:
 i.e. the ground damper moving at lg' = -(r / r_g) ldot, less the end corrections.
 
 Cost of locomotion, eq. (40): e* = (E* / T*)(2p / Fr), the mean power over the speed in body
-lengths (NOTES item 6). Specific resistance: E / (m g distance) = E* / distance*.
+lengths (docs/errata.md#E7). Specific resistance: E / (m g distance) = E* / distance*.
 
 Hip demand (section 9). A constant torque tau on a virtual leg during its stance does the work
 tau (phi_lo - phi_td), phi = gamma - theta the hip angle: the power is tau phidot (the torque of

@@ -2,11 +2,11 @@
 
 Leg friction (eq. 24): viscous b* and Coulomb f_c* along each virtual leg. Ground (eqs. 36-37): a
 parallel spring-damper under each toe, b_g lg' + r_g lg = F, with b_g = tau_g r_g. All are
-dimensionless with the scales of NOTES.md (forces / (m g), time / sqrt(l0/g)).
+dimensionless with the scales of docs/conventions.md#scales (forces / (m g), time / sqrt(l0/g)).
 
 SI values are given per PHYSICAL leg (one leg, one toe), like ``Robot.leg_stiffness``; the
-virtual leg of the model is a leg pair and has twice each coefficient (NOTES item 9, paper
-section 2). With ``per="pair"`` the SI values are those of the virtual leg, i.e. the paper's
+virtual leg of the model is a leg pair and has twice each coefficient (docs/conventions.md#legs,
+paper section 2). With ``per="pair"`` the SI values are those of the virtual leg, i.e. the paper's
 eq. (17) read literally: b* = b / m sqrt(l0/g), f_c* = f_c / (m g), r_g = k_g l0 / (m g),
 b_g* = b_g / m sqrt(l0/g) = tau_g* r_g.
 """

@@ -1,6 +1,7 @@
 """Compiled hybrid simulation of strides: analytic flight, DOP853 stance, events located exactly.
 
-One stride runs from a flight apex through one stance of each leg to the next apex (NOTES.md).
+One stride runs from a flight apex through one stance of each leg to the next apex
+(docs/conventions.md#stride).
 Flight is ballistic, so its events are roots of closed-form functions, found by conservative
 stepping that cannot skip a first crossing. Stances are integrated by the explicit 8(5,3)
 Runge-Kutta pair of Dormand and Prince (DOP853) with step control; an event is detected on an

@@ -1,8 +1,9 @@
 """Passive periodic gaits: fixed points of the apex return map, their stability and families.
 
 For a shape (r, p, j) and gait targets (apex height y*, Froude number Fr, apex pitch rate
-thetadot*), the unknowns are the apex pitch theta* and the two touchdown angles (NOTES.md). The
-apex map F(y, theta, xdot, thetadot) has four components but only three independent equations:
+thetadot*), the unknowns are the apex pitch theta* and the two touchdown angles
+(docs/conventions.md#fixed-points). The apex map F(y, theta, xdot, thetadot) has four
+components but only three independent equations:
 the passive stride conserves the energy E = xdot^2/2 + j p^2 thetadot^2/2 + y, which is linear
 in y at an apex, so once theta, xdot and thetadot return, y returns too. Newton-Raphson solves
 the three (theta, xdot, thetadot) equations; the y residual is checked afterwards.

@@ -176,7 +176,8 @@ class Trajectory:
     1 back stance, 2 front stance, 3 double stance); per-leg arrays (N, 2) for back and front:
     leg_length, leg_force (axial, toe -> hip), leg_angle (absolute gamma), hip_angle (gamma -
     theta), toe (x of the toe, NaN in swing). Swing legs are drawn held at their touchdown angle,
-    shortened where the hip is too low for a full leg (NOTES item 7: legs retract in swing).
+    shortened where the hip is too low for a full leg (legs retract in swing:
+    docs/conventions.md#swing).
     ``strides`` holds the per-stride StrideResult-like numbers; ``status`` how the run ended.
     """
 

@@ -1,4 +1,6 @@
-"""Equations of motion of the bounding template, dimensionless (paper eqs. 19-30, NOTES.md).
+"""Equations of motion of the bounding template, dimensionless (paper eqs. 19-30).
+
+Conventions: docs/conventions.md#equations.
 
 Lengths are in leg rest lengths l0, time in sqrt(l0/g), forces in m g, torques in m g l0.
 The state vector has a fixed layout (indices below). The first six entries are the rigid body;
@@ -8,7 +10,7 @@ ground deflection of each leg and the running loss integrals. They never feed ba
 Model parameters are packed in one float array ``par`` (layout ``P_*``) so that compiled code
 can take them in one argument. With every actuation and loss term zero the model is the passive,
 conservative template of section 5; the full actuated, dissipative double-stance equations
-(19)-(24) are kept in the same code, with the hip-torque couple sign corrected (NOTES item 5).
+(19)-(24) are kept in the same code, with the hip-torque couple sign corrected (docs/errata.md#E6).
 """
 
 from __future__ import annotations

@@ -513,7 +513,8 @@ def _why(design, comparison) -> str:
     )
     items.append(
         "Differences in l_0, k and the body length follow from these: l_0 = L s_m, "
-        "k = r m g / (2 l_0) per physical leg, body length 2 p l_0 (NOTES item 9: the paper's "
+        "k = r m g / (2 l_0) per physical leg, body length 2 p l_0 (docs/errata.md, E10-E12: "
+        "the paper's "
         "'540 mm' is 2 p l_0 = 544 mm and its J = 2.917 kg m^2 is m (2d)^2, which the table "
         "row above uses for the comparison)."
     )
@@ -528,8 +529,8 @@ def _comparison_html(design, comparison) -> str:
     table = _table(("quantity", "paper (Table 4)", "this design", "unit", "design / paper"),
                    rows, table_id="table4-comparison", numeric=(1, 2, 4))  # fmt: skip
     note = (
-        "<p class='small'>Paper values: Table 4 with the motor mass read as 0.190 kg (NOTES "
-        "item 9; printed 19.00e-3 kg).</p>"
+        "<p class='small'>Paper values: Table 4 with the motor mass read as 0.190 kg "
+        "(docs/errata.md#E9; printed 19.00e-3 kg).</p>"
     )
     out = table + note + "<h3>Why</h3>" + _why(design, comparison)
     check = comparison.get("catalogue") or []
@@ -544,8 +545,8 @@ def _comparison_html(design, comparison) -> str:
         verdict = (
             f"By its catalogue ratings the chosen pair falls short of the demand in: "
             f"{', '.join(short)}. The sizing used limits = '{design.inputs.limits}' with the "
-            f"{design.inputs.factors} factors (NOTES item 10); size with limits='catalogue' to "
-            "hold every pair to its own ratings."
+            f"{design.inputs.factors} factors (docs/errata.md#E13); size with limits='catalogue' "
+            "to hold every pair to its own ratings."
             if short
             else "By its catalogue ratings too, the chosen pair meets the hip demand."
         )

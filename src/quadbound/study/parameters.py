@@ -1,8 +1,9 @@
 """The parameters a study can vary or fix, and the outputs a point evaluation returns.
 
 One table each, so that defaults, units, meanings (written to the dataset ``attrs``) and the
-ranges a value is checked against live in one place. Everything is dimensionless (NOTES.md):
-lengths in l0, times in sqrt(l0/g), energies in m g l0, torques in m g l0, speeds in sqrt(g l0).
+ranges a value is checked against live in one place. Everything is dimensionless
+(docs/conventions.md#scales): lengths in l0, times in sqrt(l0/g), energies in m g l0, torques
+in m g l0, speeds in sqrt(g l0).
 """
 
 from __future__ import annotations
@@ -127,7 +128,7 @@ OUTPUTS: dict[str, Output] = {
         _O("ground_cost", "ground cost of locomotion", "1",
            "(E_g*/T*) (2p/Fr): the ground part of eq. (40)"),
         _O("cost_of_locomotion", "cost of locomotion", "1",
-           "e* = (E*/T*) (2p/Fr), eq. (40): power per speed in body lengths (NOTES.md erratum 6)"),
+           "e* = (E*/T*) (2p/Fr), eq. (40): power per speed in body lengths (docs/errata.md#E7)"),
         _O("specific_resistance", "specific resistance", "1",
            "E / (m g distance) = E*/x*, eq. (39), with x* the distance covered per stride"),
         _O("hip_torque", "hip torque", "m g l0",
