@@ -16,7 +16,7 @@ the RMS and the peak at once (``torque="mean"`` gives the paper's: the mean torq
 Cost measures for eq. (56): ``"paper"`` is e* = (E*/T*)(2p/Fr), which counts speed in body
 lengths and so falls with the body length (at the pronk it is exactly proportional to p);
 ``"specific_resistance"`` is E / (m g distance), the energy per weight and distance an engineer
-pays for (NOTES item 6).
+pays for (docs/errata.md#E7).
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ Over the stride, per physical hip of leg i: the peak max(|tau_st|, mu max|tau_sw
 sqrt((tau_st^2 T_st + mu^2 int tau_sw^2 dt) / T) (a motor's heating goes with the RMS).
 
 Geometry, with the swing leg at full length on its swing profile (the template's swing legs
-retract near the ground, NOTES item 7; a real leg sweeps through):
+retract near the ground, docs/conventions.md#swing; a real leg sweeps through):
 - ``toe_gap``: the least x_toe,front - x_toe,back over the stride (toes must not pass);
 - ``hip_height``: the least height of either hip (the body between them is a straight segment,
   so its lowest point is a hip);
@@ -89,7 +89,7 @@ def _minimum_jerk(s):
 
 
 def _body_acceleration(shape: Shape, state, force, angle, stance):
-    """(xdd, ydd, thetadd) of the passive template at the samples (NOTES' EOM)."""
+    """(xdd, ydd, thetadd) of the passive template at the samples (docs/conventions.md#equations)."""
     f = np.where(stance, force, 0.0)
     side = np.array([-1.0, 1.0])
     xdd = -(f * np.sin(angle)).sum(axis=1)
