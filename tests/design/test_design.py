@@ -9,6 +9,8 @@ import pytest
 
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
+from quadbound.design.checks import COSTS, MachineChecks, torque_demand
+from quadbound.design.search import continuous_over_peak
 from quadbound.drive import TABLE4_PRINTED, check_table4, combine, get_factors, size_pairs
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitTargets
@@ -17,14 +19,25 @@ GRID = {"r": np.array([15.0, 20.0, 25.0, 30.0]), "p": np.array([0.4, 0.6, 0.8])}
 G = 9.81
 
 
-@pytest.fixture(scope="module", params=["catalogue", "factors"])
+MODES = {
+    "paper, catalogue limits": dict(limits="catalogue", cost="paper", checks=MachineChecks.paper()),
+    "paper, factor limits": dict(limits="factors", cost="paper", checks=MachineChecks.paper()),
+    "machine checks": dict(),  # the defaults: specific resistance, stride torque, geometry
+}
+
+
+@pytest.fixture(scope="module", params=list(MODES))
 def result(request):
-    return design(10.0, grid=GRID, limits=request.param)
+    return design(10.0, grid=GRID, **MODES[request.param])
+
+
+def _cost(result):
+    return result.shapes[COSTS[result.inputs.cost]]
 
 
 def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result):
     ds = result.shapes
-    cost, payload = ds.cost_of_locomotion.values, ds.payload.values
+    cost, payload = _cost(result).values, ds.payload.values
     ok = np.isfinite(cost) & np.isfinite(payload)
     # eq. (56) written out again: w_e min(e*)/e* + w_p m_p/max(m_p) over the feasible shapes
     pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
@@ -35,19 +48,23 @@ def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result)
     assert (o.r, o.p) == (ds.r.values[i], ds.p.values[k])
     assert o.performance_index == pytest.approx(np.nanmax(pi), rel=1e-14)
     assert o.payload == pytest.approx(payload[i, k], rel=1e-12)
-    assert o.cost_of_locomotion == pytest.approx(cost[i, k], rel=1e-9)
+    assert getattr(o, COSTS[result.inputs.cost]) == pytest.approx(cost[i, k], rel=1e-9)
 
 
 def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
     """The drive classes give the same best payload as sizing every one of the pairs."""
-    pairs, ds = combine(), result.shapes
+    pairs, ds, checks = combine(), result.shapes, result.inputs.checks
+    ratio = continuous_over_peak(pairs, get_factors("paper"), result.inputs.limits)
     for i, k in ((0, 0), (2, 1), (3, 2)):
         pt = ds.isel(r=i, p=k)
+        tau = torque_demand(
+            float(pt.hip_torque), float(pt.hip_torque_rms), float(pt.hip_torque_peak), ratio, checks
+        )
         s = size_pairs(
             pairs,
             10.0,
             limits=result.inputs.limits,
-            hip_torque=float(pt.hip_torque),
+            hip_torque=tau,
             r=float(pt.r),
             hip_speed=float(pt.hip_speed_max),
             p=float(pt.p),
@@ -90,7 +107,14 @@ def test_sheet_entries_are_consistent(result):
     e = qb.energetics(gait, qb.Losses(0.1, 0.0, 100.0, 0.01))
     assert o.hip_torque == pytest.approx(e.hip_torque * m * G * l0, rel=1e-8)
     assert o.hip_speed == pytest.approx(e.hip_speed_max * math.sqrt(G / l0), rel=1e-8)
-    assert o.torque_use <= 1 + 1e-12 and o.speed_use <= 1 + 1e-12
+    assert o.speed_use <= 1 + 1e-12
+    if result.inputs.checks.torque == "mean":
+        assert o.torque_use <= 1 + 1e-12
+    else:  # the safety factor times the RMS and the peak within their ratings
+        assert o.rms_torque_use <= 1 + 1e-12 and o.peak_torque_use <= 1 + 1e-12
+        assert max(o.rms_torque_use, o.peak_torque_use) == pytest.approx(1.0, rel=1e-9) or (
+            o.binding_limit == "none"
+        )
     # the motor's continuous torque through the gearhead: tau_max* m_m g s_m i_g n_g (Table 3),
     # or the pair's rating: min(motor, gearhead / (i_g n_g)) at the motor, times i_g n_g
     if result.inputs.limits == "factors":
@@ -110,6 +134,7 @@ def test_table4_from_the_papers_drive_and_shape():
         qb.Losses(0.1, 0.0, 100.0, 0.01),
         10.0,
         (0.190, 0.03408, 43.0),
+        checks=MachineChecks.paper(),
     )
     assert sheet.binding_limit == "none"
     check = check_table4()
@@ -138,8 +163,9 @@ def test_table4_from_the_papers_drive_and_shape():
 
 def test_weights_at_the_ends_pick_the_cheapest_and_the_heaviest_payload(result):
     ds, w = result.shapes, result.weight_sensitivity
-    cost = np.where(np.isfinite(ds.payload), ds.cost_of_locomotion, np.nan)
-    assert w.cost_of_locomotion.values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
+    name = COSTS[result.inputs.cost]
+    cost = np.where(np.isfinite(ds.payload), ds[name], np.nan)
+    assert w[name].values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
     assert w.payload.values[0] == pytest.approx(np.nanmax(ds.payload), rel=1e-14)  # w_e 0
 
 
@@ -150,7 +176,7 @@ def test_the_optimum_is_on_the_pareto_front(result):
     on = (front.r.values == o.r) & (front.p.values == o.p)
     assert on.sum() == 1
     # no front point dominates another
-    x = np.stack([front.payload.values, -front.cost_of_locomotion.values], axis=1)
+    x = np.stack([front.payload.values, -front[COSTS[result.inputs.cost]].values], axis=1)
     assert pareto_mask(x).all()
 
 
@@ -222,11 +248,11 @@ def test_pruned_drive_search_finds_the_exhaustive_optimum(result, rho):
     inputs = result.inputs
     fixed = {"j": inputs.j, "apex_height": 1.2, "froude": 1.5, "pitch_rate": 1.0}
     flat = search._flat_inputs(result.shapes, fixed)
-    demand = search._demand(result.shapes, flat)
+    demand, _ = search._demand(result.shapes, flat, inputs.checks)
     idx, _, sizes = search.drive_classes(result.pairs, inputs.limits)
     args = (demand, result.pairs.take(idx), sizes, 10.0, get_factors("paper"), inputs.limits)
-    full = search._evaluate_drives(*args, rho, G)
-    pruned = search._evaluate_drives(*args, rho, G, exhaustive=False)
+    full = search._evaluate_drives(*args, rho, G, inputs.checks)
+    pruned = search._evaluate_drives(*args, rho, G, inputs.checks, exhaustive=False)
     np.testing.assert_array_equal(pruned.payload, full.payload)
     np.testing.assert_array_equal(pruned.leg_length, full.leg_length)
 
@@ -239,6 +265,6 @@ def test_varied_speed_is_a_third_pareto_objective():
     l0 = d.shapes.leg_length.values
     froude = d.shapes.froude.values[None, None, :]
     np.testing.assert_allclose(speed, froude * np.sqrt(G * l0), rtol=1e-12)
-    x = np.stack([d.pareto.payload, -d.pareto.cost_of_locomotion, d.pareto.speed], axis=1)
+    x = np.stack([d.pareto.payload, -d.pareto.specific_resistance, d.pareto.speed], axis=1)
     assert pareto_mask(x).all()
     assert d.optimum.froude in (1.2, 1.5)

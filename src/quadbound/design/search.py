@@ -260,6 +260,7 @@ def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarra
             pairs.max_input_speed_rad_s,
             pairs.stall_torque_Nm,
             pairs.max_cont_torque_Nm,
+            pairs.output_peak_torque_Nm,
         ]
     keys = np.nan_to_num(np.stack(cols, axis=1), nan=-1.0)
     _, cls, sizes = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
