@@ -39,6 +39,18 @@ def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], d
     return grid, single
 
 
+def _print_cost_optima(console, result) -> None:
+    """The optimum under each cost measure, side by side."""
+    for measure, row in result.cost_optima.items():
+        chosen = " (used)" if measure == result.inputs.cost else ""
+        console.print(
+            f"  {measure.replace('_', ' ')} optimum{chosen}: r {row['r']:g}, p {row['p']:g}, "
+            f"payload {row['payload']:.4g} kg, e* {row['cost_of_locomotion']:.4g}, "
+            f"specific resistance {row['specific_resistance']:.4g}, P.I. "
+            f"{row['performance_index']:.4g}"
+        )
+
+
 def _sheet_table(sheet) -> Table:
     table = Table(title="Design sheet (Table 4 form)", title_justify="left")
     for col in ("Parameter", "Symbol", "Value", "Units"):
@@ -225,5 +237,9 @@ def design_command(
     for reason, count in result.infeasible.items():
         if count:
             console.print(f"  infeasible: {count} evaluations: {reason}")
+    _print_cost_optima(console, result)
+    for dim, value in result.grid_edges.items():
+        console.print(f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "
+                      "a wider grid may hold a better design")  # fmt: skip
     where = folder / "index.html" if report else folder / "design.json"
     console.print(f"report: {where}  ({time.perf_counter() - t0:.1f} s)")

@@ -161,6 +161,17 @@ class Design:
     cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
 
     @property
+    def grid_edges(self) -> dict[str, float]:
+        """The varied parameters whose optimum value is the first or last of the grid (a larger
+        grid may hold a better design there)."""
+        return {
+            dim: float(self.shapes[dim].values[i])
+            for dim, i in self.optimum_index.items()
+            if dim in self.shapes.dims and self.shapes.sizes[dim] > 1
+            and i in (0, self.shapes.sizes[dim] - 1)
+        }  # fmt: skip
+
+    @property
     def infeasible(self) -> dict[str, int]:
         return {k: v for k, v in self.counts.items() if k != REASONS[FEASIBLE]}
 
@@ -179,6 +190,7 @@ class Design:
             "feasible_evaluations": int(self.counts[REASONS[FEASIBLE]]),
             "infeasible": self.infeasible,
             "optimum_index": self.optimum_index,
+            "grid_edges": self.grid_edges,
             "cost_optima": self.cost_optima,
             "pareto": _records(self.pareto),
             "weight_sensitivity": _records(self.weight_sensitivity),

@@ -1,0 +1,121 @@
+"""The machine checks of the design: each geometric reason triggers on a case built to break it
+and not at the defaults; the index on either cost measure; the torque over the stride against
+the drive's ratings; the electrical power."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadbound.design import REASONS, design
+from quadbound.design.checks import COSTS, MachineChecks
+from quadbound.design.search import HIP_ANGLE, HIP_HEIGHT, TOE_GAP
+from quadbound.drive import load_motors
+from quadbound.errors import ParameterError
+
+GRID = {"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}
+
+
+@pytest.fixture(scope="module")
+def default():
+    return design(10.0, grid=GRID)
+
+
+def _count(result, code):
+    return result.counts[REASONS[code]]
+
+
+@pytest.mark.parametrize(
+    ("code", "checks"),
+    [
+        (TOE_GAP, MachineChecks(toe_clearance=1.9)),  # toes 1.9 l0 apart: no shape has that
+        (HIP_HEIGHT, MachineChecks(body_clearance=0.95)),  # hips above 0.95 l0 all stride long
+        (HIP_ANGLE, MachineChecks(hip_range=5.0)),  # legs swing by more than 5 deg
+    ],
+)
+def test_each_geometric_reason_triggers_on_a_built_case(default, code, checks):
+    assert _count(default, code) == 0
+    shapes = default.shapes.status.size
+    with pytest.raises(ParameterError, match=REASONS[code].split(":")[0]):
+        design(10.0, grid=GRID, checks=checks)
+    # just past the least value found at the defaults: one shape fails, the others do not
+    name = {TOE_GAP: "toe_gap", HIP_HEIGHT: "hip_height_min", HIP_ANGLE: "hip_angle_max"}[code]
+    values = default.shapes[name].values.ravel()
+    worst = values.min() if code != HIP_ANGLE else values.max()
+    tight = {
+        TOE_GAP: dict(toe_clearance=worst + 1e-9),
+        HIP_HEIGHT: dict(body_clearance=worst + 1e-9),
+        HIP_ANGLE: dict(hip_range=math.degrees(worst) - 1e-7),
+    }[code]
+    d = design(10.0, grid=GRID, checks=MachineChecks(**tight))
+    per_shape = len(d.pairs)
+    assert _count(d, code) == per_shape
+    assert sum(d.counts.values()) == shapes * per_shape
+
+
+def test_the_optimum_keeps_the_default_limits(default):
+    o, c = default.optimum, default.inputs.checks
+    assert o.toe_gap >= c.toe_clearance * o.leg_length
+    assert o.hip_height_min >= c.body_clearance * o.leg_length
+    assert o.hip_angle_max <= c.hip_range
+
+
+def test_both_cost_measures_have_their_optimum_from_the_stored_evaluations(default):
+    """Eq. (56) re-derived from the stored shapes, once per cost measure."""
+    ds = default.shapes
+    payload = ds.payload.values.ravel()
+    for measure, column in COSTS.items():
+        cost = ds[column].values.ravel()
+        ok = np.isfinite(cost) & np.isfinite(payload)
+        pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
+        k = int(np.nanargmax(pi))
+        row = default.cost_optima[measure]
+        assert (row["r"], row["p"]) == (ds.r.values.repeat(2)[k], np.tile(ds.p.values, 2)[k])
+        assert row["performance_index"] == pytest.approx(pi[k], rel=1e-14)
+    assert default.inputs.cost == "specific_resistance"
+    assert default.optimum.performance_index == pytest.approx(
+        default.cost_optima["specific_resistance"]["performance_index"], rel=1e-12
+    )
+
+
+def test_torque_ratings_hold_with_the_safety_factor_and_heavier_legs_cost_payload(default):
+    o = default.optimum
+    assert o.safety_factor == 1.25
+    assert o.hip_torque_peak >= o.hip_torque  # the stance torque is part of the stride
+    assert o.hip_torque_rms < o.hip_torque  # torque in stance only (light legs): below the mean
+    assert o.rms_torque_use <= 1 + 1e-12 and o.peak_torque_use <= 1 + 1e-12
+    assert o.binding_use in ("rms torque", "peak torque", "speed", "motor line (eq. 46)")
+    heavy = design(10.0, grid=GRID, checks=MachineChecks(leg_mass_fraction=0.08))
+    assert heavy.optimum.hip_torque_peak > o.hip_torque_peak
+    assert heavy.optimum.payload <= o.payload + 1e-12
+
+
+def test_electrical_power_adds_the_copper_losses_to_the_mechanical_power(default):
+    o = default.optimum
+    motors = load_motors()
+    i = motors.index([o.motor])[0]
+    k_t, resistance = motors.torque_constant_Nm_per_A[i], motors.terminal_resistance_ohm[i]
+    current = o.hip_torque_rms / (o.reduction * o.efficiency * k_t)
+    assert o.electrical_power == pytest.approx(
+        o.mean_power / o.efficiency + 4 * resistance * current**2, rel=1e-12
+    )
+    assert o.run_time_100wh == pytest.approx(100 * 60 / o.electrical_power, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"hip_range": 0.0}, "hip_range = 0.0"),
+        ({"leg_mass_fraction": 0.5}, "leg_mass_fraction = 0.5"),
+        ({"safety_factor": -1.0}, "safety_factor = -1.0"),
+        ({"torque": "max"}, "torque = 'max'"),
+    ],
+)
+def test_bad_checks_name_the_parameter(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        MachineChecks(**kwargs)
+
+
+def test_bad_cost_names_the_choices():
+    with pytest.raises(ParameterError, match="cost = 'speed'"):
+        design(10.0, grid=GRID, cost="speed")
