@@ -89,7 +89,8 @@ def _minimum_jerk(s):
 
 
 def _body_acceleration(shape: Shape, state, force, angle, stance):
-    """(xdd, ydd, thetadd) of the passive template at the samples (docs/conventions.md#equations)."""
+    """(xdd, ydd, thetadd) of the passive template at the samples (docs/conventions.md#equations
+    gives the equations)."""
     f = np.where(stance, force, 0.0)
     side = np.array([-1.0, 1.0])
     xdd = -(f * np.sin(angle)).sum(axis=1)
