@@ -9,7 +9,11 @@ clone (warm numba cache) is the reference: the ratio cold / warm is the compile'
 
 Target (issue 6): the cold `quadbound design` under 60 s wall on the 2-core machine.
 
-Run: uv run python benchmarks/bench_design.py [--keep]
+``--against REV`` also clones REV (e.g. the commit before a change) and times its warm design
+beside HEAD's, alternating runs, so the ratio HEAD / REV is measured in one run on one machine
+(issue 13: the machine checks keep the warm design within 1.2x of the design before them).
+
+Run: uv run python benchmarks/bench_design.py [--keep] [--against REV] [--repeats N]
 """
 
 from __future__ import annotations
@@ -32,21 +36,50 @@ def _timed(cmd: list[str], cwd: Path, env: dict) -> float:
     return time.perf_counter() - t0
 
 
-def fresh_clone(tmp: Path) -> tuple[Path, dict, float]:
-    """HEAD cloned into tmp and synced as `make setup` does: (clone, environment, sync seconds)."""
-    clone = tmp / "quadbound"
+def fresh_clone(tmp: Path, rev: str = "HEAD", name: str = "quadbound") -> tuple[Path, dict, float]:
+    """``rev`` cloned into tmp and synced as `make setup` does: (clone, environment, sync s)."""
+    clone = tmp / name
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "NUMBA_"))}
     env["UV_PROJECT_ENVIRONMENT"] = str(clone / ".venv")
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    subprocess.run(["git", "-C", str(clone), "checkout", "-q", rev], check=True)
     sync = _timed(["uv", "sync", "--frozen", "-q", "--compile-bytecode"], clone, env)
     return clone, env, sync
+
+
+def _design(clone: Path, env: dict, out: Path) -> float:
+    cmd = ["uv", "run", "--frozen", "quadbound", "design", "--out", str(out)]
+    return _timed(cmd, clone, env)
+
+
+def against(tmp: Path, rev: str, repeats: int) -> None:
+    """Warm `quadbound design` of HEAD and of ``rev``, alternating, best of ``repeats``."""
+    clones = {"HEAD": fresh_clone(tmp, "HEAD", "head"), rev: fresh_clone(tmp, rev, "base")}
+    for label, (clone, env, _) in clones.items():  # compile (fills each clone's numba cache)
+        _design(clone, env, tmp / f"warmup-{label}")
+    best = {label: float("inf") for label in clones}
+    for k in range(repeats):
+        for label, (clone, env, _) in clones.items():
+            best[label] = min(best[label], _design(clone, env, tmp / f"{label}-{k}"))
+    for label, seconds in best.items():
+        print(f"quadbound design at {label}, warm numba cache: {seconds:.1f} s (best of {repeats})")
+    print(f"HEAD / {rev}: {best['HEAD'] / best[rev]:.2f}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--keep", action="store_true", help="keep the clone (its path is printed)")
+    ap.add_argument("--against", help="a revision to time beside HEAD (warm runs only)")
+    ap.add_argument("--repeats", type=int, default=3, help="warm runs each with --against")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="quadbound-bench-design-"))
+    if args.against:
+        try:
+            against(tmp, args.against, args.repeats)
+        finally:
+            if not args.keep:
+                shutil.rmtree(tmp, ignore_errors=True)
+        return
     try:
         clone, env, sync = fresh_clone(tmp)
         runs = []
