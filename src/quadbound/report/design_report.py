@@ -521,6 +521,36 @@ def _why(design, comparison) -> str:
     return "<ul class='why'>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
 
 
+def _cost_measures_html(design) -> str:
+    """The optimum under each cost measure side by side, and why they differ."""
+    rows, used = [], design.inputs.cost
+    for measure, o in design.cost_optima.items():
+        rows.append((_e(measure.replace("_", " ") + (" (used)" if measure == used else "")),
+                     *(_num(o[k]) for k in ("r", "p", "payload", "cost_of_locomotion",
+                                            "specific_resistance", "performance_index")),
+                     _e(o["motor"]), _num(o["reduction"])))  # fmt: skip
+    table = _table(
+        ("cost measure", "r", "p", "payload (kg)", "e*", "E/(m g x)", "P.I.", "motor", "g_p"),
+        rows, table_id="cost-measures", numeric=(1, 2, 3, 4, 5, 6, 8),
+    )  # fmt: skip
+    p_grid = design.shapes.p.values if "p" in design.shapes.dims else np.array([design.optimum.p])
+    edge = {m: o["p"] in (p_grid.min(), p_grid.max()) for m, o in design.cost_optima.items()}
+    why = (
+        "The paper's cost of locomotion e* = (E*/T*)(2p/Fr) (eq. 40) is the loss rate over the "
+        "speed counted in body lengths, Fr/(2p): a shorter body is 'faster' by that count, so "
+        "e* falls with p at any loss rate (at the pronk it is exactly proportional to p). The "
+        "specific resistance E/(m g x) is the energy per weight and distance run, which is what "
+        "a battery pays for; it does not carry the factor p, so its optimum is where the losses "
+        "per metre and the drive's payload balance. "
+        + ("The e* optimum lies on the grid's smallest p: a wider grid would move it further. "
+           if edge.get("paper") else "")
+        + ("The specific-resistance optimum lies on a grid edge in p too. "
+           if edge.get("specific_resistance") else
+           "The specific-resistance optimum lies inside the grid. ")
+    )  # fmt: skip
+    return table + f"<p class='small'>{_e(why)}</p>"
+
+
 def _comparison_html(design, comparison) -> str:
     rows = [
         (_e(r["label"]), _num(r["paper"]), _num(r["design"]), _e(r["unit"]), _num(r["ratio"], 3))
@@ -637,6 +667,8 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         f"the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",
         "<h2>Design sheet (Table 4)</h2>",
         sheet,
+        "<h2>Two cost measures</h2>",
+        _cost_measures_html(design),
         "<h2>How this compares with the paper's Table 4</h2>",
         _comparison_html(design, comparison),
         "<h2>Performance index map (Fig. 17)</h2>",
