@@ -46,7 +46,7 @@ from ..drive import (
     size,
     size_pairs,
 )
-from ..energetics import Energetics, Losses, energetics, stride_profile
+from ..energetics import Energetics, Losses, active_gait, energetics, stride_profile
 from ..errors import ParameterError, ParameterRangeWarning, check_positive
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
@@ -729,6 +729,7 @@ def design_point(
         if not fp.ok:
             raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
+        active = active_gait(fp, losses)  # the premise check: the torque of the active orbit
     profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front))
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
@@ -769,6 +770,7 @@ def design_point(
                         * float(np.ravel(s.efficiency)[0]))  # fmt: skip
     machine = MachineInputs(
         torque_mean=en.hip_torque,
+        torque_active=active.hip_torque_with_ground if active.ok else math.nan,
         torque_rms=rms,
         torque_peak=peak,
         peak_limit=continuous_limit / ratio,

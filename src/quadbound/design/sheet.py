@@ -91,6 +91,7 @@ class DesignSheet:
     hip_speed_limit: float  # rad/s, gearhead max input speed / reduction
     motor_load: float  # eq. (46) at the sized torque demand, < 1 feasible
     # the stride as a machine sees it (design/checks.py)
+    active_hip_torque: float = math.nan  # N m: the active gait's, losses and ground replaced
     hip_torque_rms: float = math.nan  # N m over the stride, stance and swing
     hip_torque_peak: float = math.nan  # N m over the stride
     hip_torque_peak_limit: float = math.nan  # N m: min(stall i_g n_g, gearhead intermittent)
@@ -185,7 +186,9 @@ class DesignSheet:
              f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
             ("Hip angle range (largest)", "|phi|", f(self.hip_angle_max), "deg"),
             ("Leg mass (one leg, for the swing)", "m_l", f(self.leg_mass), "kg"),
-            ("Hip torque, mean in stance", "tau", f(self.hip_torque), "N m"),
+            ("Hip torque, mean in stance (passive estimate)", "tau", f(self.hip_torque), "N m"),
+            ("Hip torque of the active gait (premise check)", "tau_a",
+             f(self.active_hip_torque), "N m"),
             ("Hip torque RMS / continuous limit", "tau_rms",
              f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}", "N m"),
             ("Hip torque peak / peak limit", "tau_pk",
@@ -209,6 +212,7 @@ class MachineInputs:
     lengths in l0, the hip angle in rad; the peak rating in N m at the gearhead output)."""
 
     torque_mean: float
+    torque_active: float = math.nan
     torque_rms: float = math.nan
     torque_peak: float = math.nan
     peak_limit: float = math.nan
@@ -332,6 +336,7 @@ def build_sheet(
         hip_speed=s["hip_speed"] / time_scale,
         hip_speed_limit=omega_g * math.sqrt(g / s["motor_size"]) / i_g,
         motor_load=_item(sizing.motor_load),
+        active_hip_torque=mech.torque_active * energy_scale,
         hip_torque_rms=tau_rms,
         hip_torque_peak=mech.torque_peak * energy_scale,
         hip_torque_peak_limit=mech.peak_limit,
