@@ -228,8 +228,8 @@ def _catalogue(catalogue) -> tuple[DrivePairs, str]:
 
 
 def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Representatives (the lightest pair of each class of identical sizing inputs), the class of
-    every pair and the class sizes."""
+    """Representatives (the lightest orderable pair of each class of identical sizing inputs, the
+    lightest pair where none is orderable), the class of every pair and the class sizes."""
     cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages]
     if limits == "catalogue":
         cols += [
@@ -243,7 +243,7 @@ def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarra
     keys = np.nan_to_num(np.stack(cols, axis=1), nan=-1.0)
     _, cls, sizes = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
     cls = cls.reshape(-1)
-    order = np.lexsort((pairs.drive_mass_kg, cls))  # by class, lightest first
+    order = np.lexsort((pairs.drive_mass_kg, ~pairs.orderable, cls))  # orderable, lightest 1st
     first = np.ones(len(order), dtype=bool)
     first[1:] = cls[order][1:] != cls[order][:-1]
     return order[first], cls, sizes
@@ -323,7 +323,7 @@ def _evaluate_drives(
                 weights=np.broadcast_to(weights, s.shape).ravel(),
             ).astype(np.int64)
             ok = reason == FEASIBLE
-            payload = np.where(ok, s.payload, -np.inf)
+            payload = np.where(ok & drives.orderable, s.payload, -np.inf)  # best: orderable only
             b = np.argmax(payload, axis=1)
             k = np.arange(len(i))
             better = payload[k, b] > running[i]
@@ -625,9 +625,9 @@ def design_point(
         s = size_pairs(drive, target_mass, limits=limits, **common)
         used = drive.own_factors(f, g=g) if limits == "catalogue" else f
         names = (
-            drive.motor_id[0],
+            drive.motor_order_code[0],
             drive.motor_series[0],
-            drive.gearhead_id[0],
+            drive.gearhead_order_code[0],
             drive.gearhead_series[0],
         )
     else:
@@ -720,7 +720,7 @@ def _row(k, pi, cost, payload, flat, reps, best) -> dict:
         "payload": float(payload[k]),
         "cost_of_locomotion": float(cost[k]),
         "performance_index": float(pi[k]),
-        "motor": str(reps.motor_id[b]),
+        "motor": str(reps.motor_order_code[b]),
         "reduction": float(reps.reduction[b]),
     }
 
@@ -737,4 +737,6 @@ def _no_design_message(target: float, counts: dict[str, int]) -> str:
     total = sum(counts.values())
     worst = sorted(((v, k) for k, v in counts.items() if v), reverse=True)
     why = "; ".join(f"{k}: {v} of {total}" for v, k in worst)
+    if counts.get(REASONS[FEASIBLE]):  # feasible pairs exist, none can be ordered
+        why += " (no feasible pair is orderable: id_kind none)"
     return f"no feasible design for target_mass = {target:g} kg: {why}"

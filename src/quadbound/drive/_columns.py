@@ -26,6 +26,9 @@ UNITS: dict[str, tuple[str, float]] = {
     "Nm_per_A": ("torque_constant", 1.0),
     "mNm_per_A": ("torque_constant", 1e-3),
     "kg_m3": ("density", 1.0),
+    "kg_m2": ("inertia", 1.0),
+    "gcm2": ("inertia", 1e-7),  # 1 g cm^2 = 1e-3 kg x 1e-4 m^2
+    "g_cm2": ("inertia", 1e-7),
     "": ("dimensionless", 1.0),
     "pct": ("dimensionless", 1e-2),
 }

@@ -66,6 +66,66 @@ def _fill(cols: dict[str, list], i: int, **values) -> None:
         cols[k][i] = v
 
 
+# ---- how a row is ordered ----------------------------------------------------------------------
+MAXON_PART_NUMBER = re.compile(r"\d{6}")  # every maxon order number in the raw files: 6 digits
+FAULHABER_TYPE = re.compile(r"\d{4}[A-Z]\d{3}[A-Z0-9]*")  # 3274G024BP4: size, series, V, options
+TITLE = re.compile(r"^.*?\s*Ø\s*[\d.]+\s*mm,?\s*(?P<rest>.*)$")  # "ECX SPEED 13L Ø13 mm, ..."
+
+
+def _g(x: float) -> str:
+    return format(x, "g")
+
+
+def _maxon_motor_order(r: dict[str, str], series: str) -> tuple[str, str]:
+    """(order code, id kind): the part number; else, for a configurable motor (ECX SPEED: the
+    page names no order number), a designation from the title and the winding."""
+    if MAXON_PART_NUMBER.fullmatch(r["part_number"]):
+        return r["part_number"], "part_number"
+    m = TITLE.match(r["title"])
+    volt, kn, d = (
+        _num(r["nominal_voltage_V"]),
+        _num(r["speed_constant_rpm_per_V"]),
+        _num(r["diameter_mm"]),
+    )
+    if not (m and series and all(math.isfinite(x) and x > 0 for x in (volt, kn, d))):
+        return "", "none"
+    rest = f", {m['rest']}" if m["rest"] else ""
+    return f"maxon {series}, {_g(d)} mm{rest}, {_g(volt)} V, {_g(kn)} rpm/V", "designation"
+
+
+def _maxon_gear_order(r: dict[str, str]) -> tuple[str, str]:
+    """(order code, id kind): the part number; else (the configurable GPX heads) a designation
+    from type, diameter, nominal reduction, stages and version, e.g. "maxon GPX 22, 22 mm, 103:1,
+    3-stage, Ultra Performance"."""
+    if MAXON_PART_NUMBER.fullmatch(r["part_number"]):
+        return r["part_number"], "part_number"
+    d, ratio, stages = (_num(r[k]) for k in ("outer_diameter_mm", "reduction_nominal", "stages"))
+    if not (r["gearhead_type"] and r["version"] and min(d, ratio, stages) > 0):
+        return "", "none"  # NaN compares False: a missing value leaves the row unidentified
+    return (
+        f"maxon {r['gearhead_type']} {_g(d)}, {_g(d)} mm, {_g(ratio)}:1, {int(stages)}-stage, "
+        f"{r['version']}",
+        "designation",
+    )
+
+
+def _unique_codes(records: list[dict]) -> int:
+    """An order code two rows share identifies neither: both become id_kind none. Returns how
+    many rows that hit."""
+    seen = Counter(r["order_code"] for r in records if r["id_kind"] != "none")
+    hit = 0
+    for r in records:
+        if r["id_kind"] != "none" and seen[r["order_code"]] > 1:
+            r["order_code"], r["id_kind"] = "", "none"
+            hit += 1
+    return hit
+
+
+def _inertia(text: str, factor: float) -> float:
+    x = _num(text) * factor
+    return x if x > 0 else math.nan  # 0 or empty: not given
+
+
 # ---- motors ------------------------------------------------------------------------------------
 def _faulhaber(raw: Path) -> list[dict]:
     out = []
@@ -85,6 +145,9 @@ def _faulhaber(raw: Path) -> list[dict]:
                 nominal_voltage_V=float(r["nominal_voltage_V"]),
                 torque_constant_Nm_per_A=float(r["torque_constant_Nm_per_A"]),
                 terminal_resistance_ohm=float(r["terminal_resistance_ohm"]),
+                rotor_inertia_kg_m2=_inertia(r["inertia_kgm2"], 1.0),
+                order_code=r["ID"] if FAULHABER_TYPE.fullmatch(r["ID"]) else "",
+                id_kind="type_code" if FAULHABER_TYPE.fullmatch(r["ID"]) else "none",
                 source=f"{r['source']} (diameter/length decoded from the type code; "
                 "stall torque = k_t V / R; continuous torque = k_t I_nom)",
             )
@@ -99,9 +162,13 @@ def _maxon(raw: Path) -> tuple[list[dict], Counter]:
             dropped["not brushless"] += 1
             continue
         series = re.sub(r"(\d)([A-Z])$", r"\1 \2", r["family"])  # "ECX SPEED 13L" -> "13 L"
+        code, kind = _maxon_motor_order(r, series)
         out.append(
             dict(
                 id=r["part_number"] or _stem(r["source_file"]),
+                order_code=code,
+                id_kind=kind,
+                rotor_inertia_kg_m2=_inertia(r["rotor_inertia_gcm2"], 1e-7),  # g cm^2 -> kg m^2
                 manufacturer="maxon",
                 series=series,
                 mass_kg=float(r["weight_g"]) * 1e-3,
@@ -123,9 +190,15 @@ def _tmotor(raw: Path) -> list[dict]:
     out = []
     for r in _rows(raw / "tmotor_G_motors_mgdb.csv"):
         kt, volt, res = float(r["k_t"]), float(r["V"]), float(r["R"])
+        # MGDB's key and ID name the model; where they disagree (TM_G40_KV210 has ID G40_KV070)
+        # the row's identity is unknown
+        named = r["key"] == f"TM_{r['ID']}"
         out.append(
             dict(
                 id=r["key"],
+                order_code=f"T-MOTOR {r['ID'].replace('_', ' ')}" if named else "",
+                id_kind="designation" if named else "none",
+                rotor_inertia_kg_m2=_inertia(r["inertia"], 1.0),
                 manufacturer="tmotor",
                 series=r["key"].split("_")[1],
                 mass_kg=float(r["mass"]),
@@ -138,6 +211,15 @@ def _tmotor(raw: Path) -> list[dict]:
                 "continuous torque and dimensions not given)",
             )
         )
+    return out
+
+
+def _kinds(records: list[dict]) -> dict[str, dict[str, int]]:
+    """Rows per manufacturer and id kind."""
+    out: dict[str, dict[str, int]] = {}
+    for r in records:
+        per = out.setdefault(r["manufacturer"], {})
+        per[r["id_kind"]] = per.get(r["id_kind"], 0) + 1
     return out
 
 
@@ -154,6 +236,7 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
     sizes = [np.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"]) for r in known]
     rho_m = fit_density([r["mass_kg"] for r in known], sizes)
     records = maxon + faulhaber + tmotor
+    ambiguous = _unique_codes(records)
     cols = _columns(MotorCatalogue, len(records))
     for i, r in enumerate(records):
         _fill(cols, i, **r)
@@ -168,6 +251,8 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
         motor_density_n=len(known),
         motor_counts=dict(Counter(r["manufacturer"] for r in records)),
         maxon_motors_dropped=dict(dropped),
+        motor_id_kinds=_kinds(records),
+        motor_codes_ambiguous=ambiguous,
     )
     return MotorCatalogue(**cols), info
 
@@ -189,9 +274,12 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
             continue
         d_mm = float(r["outer_diameter_mm"])
         d, length = d_mm * 1e-3, float(r["length_L1_mm"]) * 1e-3
+        code, kind = _maxon_gear_order(r)
         records.append(
             dict(
                 id=r["part_number"] or _stem(r["source_file"]),
+                order_code=code,
+                id_kind=kind,
                 manufacturer="maxon",
                 series=f"{r['gearhead_type']} {d_mm:g}",
                 gear_type=r["gearhead_type"],
@@ -211,10 +299,16 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
                 source=r["source_file"],
             )
         )
+    ambiguous = _unique_codes(records)
     cols = _columns(GearheadCatalogue, len(records))
     for i, r in enumerate(records):
         _fill(cols, i, **r)
-    info = dict(gearhead_count=len(records), gearheads_dropped=dict(dropped))
+    info = dict(
+        gearhead_count=len(records),
+        gearheads_dropped=dict(dropped),
+        gearhead_id_kinds=_kinds(records),
+        gearhead_codes_ambiguous=ambiguous,
+    )
     return GearheadCatalogue(**cols), info
 
 
@@ -308,6 +402,7 @@ in kg, lengths in m, speeds in rad/s (rpm x pi/30), torques in N m, efficiency a
   `ekrimsk/maxon_data`, catalogue 2018-2019): brushless motors only (EC, EC-i, EC-max, EC-4pole,
   EC flat, ECX SPEED); {info["maxon_motors_dropped"].get("not brushless", 0)} brushed motors left
   out. `id` is the part number, or the scraped page name (`motor_0436`) where the page gave none.
+  Rotor inertia: the datasheet's g cm^2 x 1e-7 -> kg m^2 (`rotor_inertia_kg_m2`).
   Stall torque and max continuous torque are the datasheet "stall torque" and "nominal torque
   (max. continuous torque)"; `max_speed_rad_s` is the max permissible speed. Series names are
   normalised ("ECX SPEED 13L" -> "ECX SPEED 13 L").
@@ -319,10 +414,12 @@ in kg, lengths in m, speeds in rad/s (rpm x pi/30), torques in N m, efficiency a
 - **faulhaber** (`faulhaber_bldc_motors_mgdb.csv`, from `ekrimsk/MGDB`): diameter and length are
   decoded from the type code (3242G... = 32 mm x 42 mm), so `size_source = volume`,
   s_m = cbrt(pi r^2 l). Stall torque k_t V / R and continuous torque k_t I_nom are MGDB-derived;
-  `max_speed_rad_s` is MGDB's max intermittent speed.
+  `max_speed_rad_s` is MGDB's max intermittent speed; `rotor_inertia_kg_m2` is MGDB's
+  (already SI) rotor inertia.
 - **tmotor** (`tmotor_G_motors_mgdb.csv`, verbatim MGDB): gimbal outrunners; stall torque
   k_t V / R; no continuous torque and no dimensions (MGDB's `inf` means "not given"), so s_m from
-  mass. Not used in the default refit (see `quadbound.drive.scaling`).
+  mass. Not used in the default refit (see `quadbound.drive.scaling`). `rotor_inertia_kg_m2`:
+  MGDB's (SI) inertia.
 
 ## gearheads.csv ({n["gearheads"]} rows)
 - `maxon_gearheads_catalog.csv` (parsed from `ekrimsk/maxon_data`): GP, GPX (planetary), GS (spur),
@@ -331,6 +428,32 @@ in kg, lengths in m, speeds in rad/s (rpm x pi/30), torques in N m, efficiency a
   `size_m` = cbrt(pi r^2 L1) with the outer diameter and length L1.
 - Rows left out because a needed value is empty or 0 in the source:
 {dropped}
+
+## Ordering: `order_code` and `id_kind` (motors and gearheads)
+`id` stays the row's key (the page name where there is no part number); what to buy is
+`order_code`, and `id_kind` says what it is. Rows per manufacturer and kind:
+- motors: {_kinds_text(info["motor_id_kinds"])}
+- gearheads: {_kinds_text(info["gearhead_id_kinds"])}
+
+- `part_number`: a maxon order number as the raw file gives it (6 digits; every one in the raw
+  files has this form). Nothing else is called a part number.
+- `designation`: the product named by its data, for maxon's configurator or a distributor's
+  search. The rows without a part number are maxon's configurable products (GPX gearheads, ECX
+  SPEED motors: the scraped pages give no fixed order number), so a designation is the most the
+  raw data identify. Gearheads: `maxon <type> <d>, <d> mm, <nominal ratio>:1, <N>-stage,
+  <version>` ("maxon GPX 22, 22 mm, 103:1, 3-stage, Ultra Performance"); ECX SPEED motors: the
+  series, diameter and the title's options, then the winding by its nominal voltage and speed
+  constant ("maxon ECX SPEED 22 L, 22 mm, ceramic bearings, brushless, sensorless, 24 V,
+  2260 rpm/V"). T-motor:
+  MGDB's model name ("T-MOTOR G30 KV290"; not checked against T-motor's shop).
+- `type_code`: the maker's own type designation, Faulhaber's `3274G024BP4`.
+- `none`: the row cannot be identified. A designation two rows share names neither, so both
+  are `none` ({info["motor_codes_ambiguous"]} motors, {info["gearhead_codes_ambiguous"]} \
+gearheads: the ECX SPEED 19 L sterilizable and high-power variants
+  of one winding, which the raw file tells apart only by their ratings); so is the T-motor row
+  whose MGDB key and ID name different models (TM_G40_KV210, ID G40_KV070). These rows stay in
+  the catalogue for the fits, figures and counts, but the design never recommends them
+  (`DrivePairs.orderable`).
 
 ## actuators.csv ({n["actuators"]} rows)
 - `quadruped_actuators.csv` (Cheetah-Software, unitree_ros, MGDB, README excerpts): sparse
@@ -344,6 +467,13 @@ in kg, lengths in m, speeds in rad/s (rpm x pi/30), torques in N m, efficiency a
   leading number of the mass cell is used (e.g. Mini Cheetah 8.91 kg, a sum of link masses).
   Leg-length definitions differ (see `leg_length_definition`).
 """
+
+
+def _kinds_text(kinds: dict[str, dict[str, int]]) -> str:
+    return "; ".join(
+        f"{maker} " + ", ".join(f"{k} {v}" for k, v in sorted(per.items()))
+        for maker, per in kinds.items()
+    )
 
 
 def _columns_doc() -> str:

@@ -15,7 +15,7 @@ import difflib
 import io
 import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar, Self
@@ -69,9 +69,14 @@ class _Catalogue:
 
     def __post_init__(self) -> None:
         n = None
+        given = [getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None]
+        rows = len(np.asarray(given[0])) if given else 0
         for f in fields(self):
-            a = np.asarray(getattr(self, f.name))
+            a = getattr(self, f.name)
             spec = self.column_spec(f.name)
+            if a is None:  # an optional column left out when built in code: empty cells
+                a = np.full(rows, "" if spec.kind == "str" else math.nan, dtype=object)
+            a = np.asarray(a)
             a = a.astype(str) if spec.kind == "str" else a.astype(float)
             if spec.kind == "int":
                 a = a.astype(np.int64)
@@ -295,10 +300,43 @@ def _format_cell(value, spec: ColumnSpec) -> str:
 # the catalogues
 # ------------------------------------------------------------------------------------------------
 _SIZE_SOURCES = ("volume", "mass_density", "given")
+ID_KINDS = ("part_number", "designation", "type_code", "none")
+_ORDER_CODE_DOC = (
+    "what to order the row by: the maxon part number, the manufacturer's type code or a "
+    "designation (series, size, ratio, version) for a configurable product; empty: the id"
+)
+_ID_KIND_DOC = (
+    "part_number (a real maxon order number) | designation (built from the product's data, for "
+    "a configurator or a distributor's search) | type_code (the maker's own type designation) | "
+    "none (not identifiable: kept for fits and counts, never recommended); empty: not stated, "
+    "the id is taken as the order code"
+)
+
+
+def _order_col():
+    return field(default=None, metadata=col(_ORDER_CODE_DOC, kind="str", required=False,
+                                            nullable=True).metadata)  # fmt: skip
+
+
+def _kind_col():
+    return field(default=None, metadata=col(_ID_KIND_DOC, kind="str", required=False,
+                                            nullable=True, choices=ID_KINDS).metadata)  # fmt: skip
+
+
+class _Orderable:
+    """Rows a buyer can order: ``orderable`` and ``order_codes`` (the id where none is given)."""
+
+    @property
+    def orderable(self) -> np.ndarray:
+        return self.id_kind != "none"
+
+    @property
+    def order_codes(self) -> np.ndarray:
+        return np.where(self.order_code == "", self.id, self.order_code)
 
 
 @dataclass(frozen=True, eq=False)
-class MotorCatalogue(_Catalogue):
+class MotorCatalogue(_Orderable, _Catalogue):
     """Electric motors. ``size_m`` is the characteristic length s_m (Table 2): the cube root of the
     volume pi r^2 l where the length is known (``size_source = "volume"``), else
     cbrt(mass / rho_m) with the equivalent density ``size_density_kg_m3`` (``"mass_density"``)."""
@@ -346,6 +384,13 @@ class MotorCatalogue(_Catalogue):
         "terminal resistance", unit="ohm", required=False, nullable=True, check="positive"
     )
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+    order_code: np.ndarray = _order_col()
+    id_kind: np.ndarray = _kind_col()
+    rotor_inertia_kg_m2: np.ndarray = field(
+        default=None,
+        metadata=col("rotor inertia (datasheet)", unit="kg_m2", required=False, nullable=True,
+                     check="positive").metadata,
+    )  # fmt: skip
 
     @classmethod
     def _derive(cls, cols, lines, problems):
@@ -377,7 +422,7 @@ class MotorCatalogue(_Catalogue):
 
 
 @dataclass(frozen=True, eq=False)
-class GearheadCatalogue(_Catalogue):
+class GearheadCatalogue(_Orderable, _Catalogue):
     """Gearheads; speeds and torques are the catalogue's continuous ratings, efficiency a fraction.
     ``size_m`` is the cube root of the gearhead volume pi r^2 L1."""
 
@@ -417,6 +462,8 @@ class GearheadCatalogue(_Catalogue):
         check="positive",
     )  # fmt: skip
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
+    order_code: np.ndarray = _order_col()
+    id_kind: np.ndarray = _kind_col()
 
     @classmethod
     def _derive(cls, cols, lines, problems):

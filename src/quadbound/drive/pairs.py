@@ -19,6 +19,10 @@ input speed is ``min(motor max speed, gearhead max continuous input speed)`` and
 motor-side torque is ``min(motor max continuous torque, gearhead max continuous torque /
 (i_g n_g))``. :meth:`DrivePairs.own_factors` turns these into per-pair dimensionless factors
 (omega_g*, tau_max*, omega_o*, tau_stall*) for sizing with the catalogue's own limits.
+
+Every pair carries what to order (``motor_order_code``, ``gearhead_order_code``) and whether it
+can be ordered at all (``orderable``: both catalogue rows have a part number, type code or
+designation; ``id_kind = "none"`` rows are paired, fitted and counted but never recommended).
 """
 
 from __future__ import annotations
@@ -63,6 +67,10 @@ class DrivePairs:
     max_cont_torque_Nm: np.ndarray  # motor side: min(motor, gearhead / (i_g n_g))
     output_cont_torque_Nm: np.ndarray  # at the gearhead output
     unit_mass_increase: np.ndarray  # m_g / m_m (eq. 54's (g_p/124.6)^(1/5))
+    motor_order_code: np.ndarray  # what to order (catalogue ``order_codes``)
+    gearhead_order_code: np.ndarray
+    motor_orderable: np.ndarray  # bool: the catalogue row's id_kind is not "none"
+    gearhead_orderable: np.ndarray
 
     def __post_init__(self):
         for f in fields(self):
@@ -76,6 +84,12 @@ class DrivePairs:
     def take(self, index) -> DrivePairs:
         idx = np.asarray(index)
         return DrivePairs(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
+
+    @property
+    def orderable(self) -> np.ndarray:
+        """Pairs whose motor and gearhead can both be ordered (a part number, type code or
+        designation); the others count in fits and feasibility but are never recommended."""
+        return self.motor_orderable & self.gearhead_orderable
 
     @property
     def drive_mass_kg(self) -> np.ndarray:
@@ -186,4 +200,8 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
         max_cont_torque_Nm=motor_side,
         output_cont_torque_Nm=motor_side * i_n,
         unit_mass_increase=gearheads.mass_kg[ig] / motors.mass_kg[im],
+        motor_order_code=motors.order_codes[im],
+        gearhead_order_code=gearheads.order_codes[ig],
+        motor_orderable=motors.orderable[im],
+        gearhead_orderable=gearheads.orderable[ig],
     )

@@ -583,6 +583,18 @@ def _inputs_rows(inputs: dict) -> list[tuple[str, str]]:
     return [(_e(a), _e(b)) for a, b in rows]
 
 
+def _not_orderable(pairs) -> str:
+    """The catalogue rows of the pairs that cannot be ordered: counted, never recommended."""
+    motors = np.unique(pairs.motor_index[~pairs.motor_orderable]).size
+    gears = np.unique(pairs.gearhead_index[~pairs.gearhead_orderable]).size
+    return (
+        f"Excluded as not orderable (no part number, type code or designation): {motors} motor "
+        f"and {gears} gearhead catalogue rows, in {int((~pairs.orderable).sum()):,} of the "
+        f"{len(pairs):,} pairs. They count in the feasibility counts and fits but are never "
+        "recommended."
+    )
+
+
 def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     s = design.optimum
     by_name = {i.name: i for i in images}
@@ -634,6 +646,7 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
         "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "
         f"the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",
+        f"<p class='small' id='not-orderable'>{_not_orderable(design.pairs)}</p>",
         "<h2>Design sheet (Table 4)</h2>",
         sheet,
         "<h2>How this compares with the paper's Table 4</h2>",
