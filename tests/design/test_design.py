@@ -3,18 +3,34 @@ is consistent, Table 4 is reproduced, infeasible targets fail clearly."""
 
 import json
 import math
+import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
-from quadbound.drive import TABLE4_PRINTED, check_table4, combine, get_factors, size_pairs
+from quadbound.drive import (
+    TABLE4_PRINTED,
+    check_table4,
+    combine,
+    get_factors,
+    load_gearheads,
+    load_motors,
+    size_pairs,
+)
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitTargets
 
 GRID = {"r": np.array([15.0, 20.0, 25.0, 30.0]), "p": np.array([0.4, 0.6, 0.8])}
 G = 9.81
+# what a recommended maxon drive is ordered by: an order number or a designation (PROVENANCE.md)
+ORDERABLE = re.compile(
+    r"\d{6}"  # a maxon part number
+    r"|maxon GPX? (\d+), \1 mm, \d+(\.\d+)?:1, [1-9]-stage, [A-Za-z][A-Za-z ,]*"  # gearhead
+    r"|maxon ECX SPEED (\d+) [LM], \3 mm(, [A-Za-z ]+)+, \d+ V, \d+ rpm/V"  # motor
+)
 
 
 @pytest.fixture(scope="module", params=["catalogue", "factors"])
@@ -39,7 +55,8 @@ def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result)
 
 
 def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
-    """The drive classes give the same best payload as sizing every one of the pairs."""
+    """The drive classes give the same best payload as sizing every one of the orderable pairs;
+    the feasible count is over all pairs."""
     pairs, ds = combine(), result.shapes
     for i, k in ((0, 0), (2, 1), (3, 2)):
         pt = ds.isel(r=i, p=k)
@@ -55,7 +72,7 @@ def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
         )
         ok = (s.payload >= 0) & (s.motor_load < 1) & (s.robot_mass <= 10.0 * (1 + 1e-9))
         assert int(ok.sum()) == int(pt.feasible_pairs)
-        best = np.max(np.where(ok, s.payload, -np.inf))
+        best = np.max(np.where(ok & pairs.orderable, s.payload, -np.inf))
         assert float(pt.payload) == pytest.approx(best, rel=1e-14)
         assert s.payload[int(pt.drive)] == pytest.approx(best, rel=1e-14)
 
@@ -76,7 +93,7 @@ def test_sheet_entries_are_consistent(result):
     assert l0 == pytest.approx(o.length_ratio * o.motor_size, rel=1e-12)
     assert m == pytest.approx(o.mass_ratio * o.motor_mass, rel=1e-12)
     pair = result.pairs.take([result.optimum_index["pair"]])
-    assert (o.motor, o.gearhead) == (pair.motor_id[0], pair.gearhead_id[0])
+    assert (o.motor, o.gearhead) == (pair.motor_order_code[0], pair.gearhead_order_code[0])
     if result.inputs.limits == "factors":  # eq. (54)-(55) with the paper's gear mass law
         gear = (o.reduction / 124.6) ** 0.2
     else:  # eq. (53) with the catalogue's gearhead mass
@@ -99,6 +116,69 @@ def test_sheet_entries_are_consistent(result):
     else:
         limit = pair.output_cont_torque_Nm[0]
     assert o.hip_torque_limit == pytest.approx(limit, rel=1e-12)
+
+
+def test_every_recommended_drive_can_be_ordered(result):
+    """The optimum, the best pair of every shape and the sensitivity studies' picks: orderable
+    catalogue rows, named by a part number or a designation, never by a scraped page name."""
+    pairs, ds = result.pairs, result.shapes
+    best = ds.drive.values[ds.drive.values >= 0]
+    assert best.size > 0 and pairs.orderable[best].all()
+    for code in (*pairs.motor_order_code[best], *pairs.gearhead_order_code[best]):
+        assert ORDERABLE.fullmatch(code), code
+    o = result.optimum
+    assert ORDERABLE.fullmatch(o.motor) and ORDERABLE.fullmatch(o.gearhead)
+    assert pairs.orderable[result.optimum_index["pair"]]
+    for picks in (result.weight_sensitivity.motor, result.density_sensitivity.motor):
+        assert all(ORDERABLE.fullmatch(str(m)) for m in picks.values if m)
+
+
+def test_drive_class_representative_is_orderable_where_one_is():
+    from quadbound.design.search import drive_classes
+
+    pairs = combine()
+    reps, cls, sizes = drive_classes(pairs, "factors")
+    k = int(np.flatnonzero(sizes > 1)[0])
+    members = np.flatnonzero(cls == k)
+    rep = int(reps[k])
+    assert rep in members
+    # the representative made unorderable: another member of its class represents it
+    flag = pairs.gearhead_orderable.copy()
+    flag[rep] = False
+    reps2, cls2, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    np.testing.assert_array_equal(cls2, cls)
+    assert reps2[k] != rep and reps2[k] in members
+    # a class with no orderable member keeps a representative (it is counted, never chosen)
+    flag[members] = False
+    reps3, _, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    assert reps3[k] in members and len(reps3) == len(reps)
+
+
+def test_unorderable_best_pairs_are_never_recommended_but_still_counted(result):
+    """A catalogue in which the best gearhead of every shape cannot be ordered: other (orderable)
+    drives are recommended, the evaluation counts and feasible pairs are those of before."""
+    if result.inputs.limits != "catalogue":
+        pytest.skip("one limits mode is enough")
+    motors, gears = load_motors(), load_gearheads()
+    best = np.unique(result.shapes.drive.values[result.shapes.drive.values >= 0])
+    hidden = np.unique(result.pairs.gearhead_index[best])
+    kind = gears.id_kind.copy()
+    kind[hidden] = "none"
+    blocked = replace(gears, id_kind=kind)
+    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits="catalogue")
+    assert d.counts == result.counts
+    np.testing.assert_array_equal(d.shapes.feasible_pairs.values, result.shapes.feasible_pairs)
+    assert (~d.pairs.orderable).sum() > (~result.pairs.orderable).sum()
+    chosen = d.shapes.drive.values[d.shapes.drive.values >= 0]
+    assert not np.isin(d.pairs.gearhead_index[chosen], hidden).any()
+    assert d.pairs.orderable[chosen].all()
+    assert d.pairs.gearhead_index[d.optimum_index["pair"]] not in hidden
+    # the hidden pairs were the best: no shape's payload grew, the optimum's gearhead changed
+    old, new = result.shapes.payload.values, d.shapes.payload.values
+    had = np.isfinite(old)
+    assert np.isnan(new[~had]).all()
+    assert np.all(np.nan_to_num(new[had], nan=-1.0) <= old[had] * (1 + 1e-12))
+    assert d.optimum.gearhead != result.optimum.gearhead
 
 
 def test_table4_from_the_papers_drive_and_shape():
