@@ -176,3 +176,16 @@ def test_page_in_chromium(report, tmp_path):
         "How this compares with the paper's Table 4",
         "Performance index map (Fig. 17)",
     ]
+
+
+def test_report_states_the_rows_excluded_as_not_orderable(report):
+    d, _, index, _ = report
+    text = index.read_text(encoding="utf-8")
+    m = re.search(r"id='not-orderable'>Excluded as not orderable [^:]*: (\d+) motor and (\d+) "
+                  r"gearhead catalogue rows, in ([\d,]+) of the ([\d,]+) pairs", text)  # fmt: skip
+    assert m, "the not-orderable line is missing"
+    pairs = d.pairs
+    assert int(m[1]) == np.unique(pairs.motor_index[~pairs.motor_orderable]).size > 0
+    assert int(m[2]) == np.unique(pairs.gearhead_index[~pairs.gearhead_orderable]).size
+    assert int(m[3].replace(",", "")) == int((~pairs.orderable).sum())
+    assert int(m[4].replace(",", "")) == len(pairs)
