@@ -339,11 +339,13 @@ class _Orderable:
 class MotorCatalogue(_Orderable, _Catalogue):
     """Electric motors. ``size_m`` is the characteristic length s_m (Table 2): the cube root of the
     volume pi r^2 l where the length is known (``size_source = "volume"``), else
-    cbrt(mass / rho_m) with the equivalent density ``size_density_kg_m3`` (``"mass_density"``)."""
+    cbrt(mass / rho_m) with the equivalent density ``size_density_kg_m3`` (``"mass_density"``).
+    ``order_code`` and ``id_kind`` say what to order (``orderable``, ``order_codes``)."""
 
     kind: ClassVar[str] = "motor"
 
-    id: np.ndarray = col("unique motor identifier (part number)", kind="str")
+    id: np.ndarray = col("unique motor identifier (the part number where there is one)",
+                         kind="str")  # fmt: skip
     manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
     series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
     mass_kg: np.ndarray = col("motor mass m_m", unit="kg", check="positive")
@@ -428,7 +430,8 @@ class GearheadCatalogue(_Orderable, _Catalogue):
 
     kind: ClassVar[str] = "gearhead"
 
-    id: np.ndarray = col("unique gearhead identifier (part number)", kind="str")
+    id: np.ndarray = col("unique gearhead identifier (the part number where there is one)",
+                         kind="str")  # fmt: skip
     manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
     series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
     gear_type: np.ndarray = col("GP/GPX planetary, GS spur, KD ...", kind="str", required=False,
