@@ -157,15 +157,13 @@ def test_drive_class_representative_is_orderable_where_one_is():
 def test_unorderable_best_pairs_are_never_recommended_but_still_counted(result):
     """A catalogue in which the best gearhead of every shape cannot be ordered: other (orderable)
     drives are recommended, the evaluation counts and feasible pairs are those of before."""
-    if result.inputs.limits != "catalogue":
-        pytest.skip("one limits mode is enough")
     motors, gears = load_motors(), load_gearheads()
     best = np.unique(result.shapes.drive.values[result.shapes.drive.values >= 0])
     hidden = np.unique(result.pairs.gearhead_index[best])
     kind = gears.id_kind.copy()
     kind[hidden] = "none"
     blocked = replace(gears, id_kind=kind)
-    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits="catalogue")
+    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits=result.inputs.limits)
     assert d.counts == result.counts
     np.testing.assert_array_equal(d.shapes.feasible_pairs.values, result.shapes.feasible_pairs)
     assert (~d.pairs.orderable).sum() > (~result.pairs.orderable).sum()
