@@ -93,7 +93,7 @@ def test_torque_ratings_hold_with_the_safety_factor_and_heavier_legs_cost_payloa
 def test_electrical_power_adds_the_copper_losses_to_the_mechanical_power(default):
     o = default.optimum
     motors = load_motors()
-    i = motors.index([o.motor])[0]
+    i = int(np.flatnonzero(motors.order_codes == o.motor)[0])  # the sheet names the order code
     k_t, resistance = motors.torque_constant_Nm_per_A[i], motors.terminal_resistance_ohm[i]
     current = o.hip_torque_rms / (o.reduction * o.efficiency * k_t)
     assert o.electrical_power == pytest.approx(

@@ -187,7 +187,9 @@ def test_unorderable_best_pairs_are_never_recommended_but_still_counted(result):
     kind = gears.id_kind.copy()
     kind[hidden] = "none"
     blocked = replace(gears, id_kind=kind)
-    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits=result.inputs.limits)
+    i = result.inputs
+    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits=i.limits, cost=i.cost,
+               checks=i.checks)  # fmt: skip
     assert d.counts == result.counts
     np.testing.assert_array_equal(d.shapes.feasible_pairs.values, result.shapes.feasible_pairs)
     assert (~d.pairs.orderable).sum() > (~result.pairs.orderable).sum()

@@ -171,8 +171,9 @@ def test_page_in_chromium(report, tmp_path):
     for name, value in expect.items():
         assert table[name][2] == value, (name, table[name], value)
     assert table["Motor"][2].startswith(data["motor"])
-    assert sections[:3] == [
+    assert sections[:4] == [
         "Design sheet (Table 4)",
+        "Two cost measures",
         "How this compares with the paper's Table 4",
         "Performance index map (Fig. 17)",
     ]

@@ -237,6 +237,8 @@ def design_command(
     for reason, count in result.infeasible.items():
         if count:
             console.print(f"  infeasible: {count} evaluations: {reason}")
+    o = result.optimum
+    console.print(f"  order: motor {o.motor}; gearhead {o.gearhead}")
     _print_cost_optima(console, result)
     for dim, value in result.grid_edges.items():
         console.print(f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "

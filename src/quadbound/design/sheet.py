@@ -180,7 +180,7 @@ class DesignSheet:
             ),
             ("Stride time", "T", f(self.stride_time), "s"),
             ("Losses per stride", "E", f(self.total_loss), "J"),
-            ("Cost of locomotion, eq. (40)", "e*", f(self.cost_of_locomotion), "-"),
+            ("Cost of locomotion", "e*, eq. (40)", f(self.cost_of_locomotion), "-"),
             ("Specific resistance", "E/(m g x)", f(self.specific_resistance), "-"),
             ("Toe gap (least) / body height (least)", "",
              f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
@@ -201,7 +201,7 @@ class DesignSheet:
             ("Binding drive limit", "", self.binding_use, ""),
             ("Electrical power (mean)", "P_el", f(self.electrical_power), "W"),
             ("Run time per 100 Wh", "", f(self.run_time_100wh), "min"),
-            (f"Performance index, eq. (56), on {self.cost_measure.replace('_', ' ')}", "P.I.",
+            ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
              f(self.performance_index), "-"),
         ]  # fmt: skip
 
