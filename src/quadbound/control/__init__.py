@@ -1,0 +1,22 @@
+"""Control on the stride map: linearisation in the apex state and the stride inputs (touchdown
+angles, stance hip torque), a discrete LQR stride-to-stride law with saturation, and the
+recovery basin of its nonlinear closed loop on the template."""
+
+from ._basin import RecoveryBasin, plot_basin, recovery_basin
+from ._design import design_control
+from ._law import StrideController, stride_controller
+from ._linear import APEX_NAMES, INPUT_NAMES, OperatingPoint, StrideLinearisation, linearise
+
+__all__ = [
+    "APEX_NAMES",
+    "INPUT_NAMES",
+    "OperatingPoint",
+    "RecoveryBasin",
+    "StrideController",
+    "StrideLinearisation",
+    "design_control",
+    "linearise",
+    "plot_basin",
+    "recovery_basin",
+    "stride_controller",
+]

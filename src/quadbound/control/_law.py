@@ -1,0 +1,319 @@
+"""Stride-level feedback: u = sat(u* - K (x - x*)), updated at every apex.
+
+The gain is the discrete LQR of the linearised map (scipy.linalg.solve_discrete_are) with
+diagonal weights on the four apex coordinates (y, theta, xdot, thetadot) and the three inputs
+(gamma_back, gamma_front, tau). All four apex coordinates are kept: the passive map's energy
+multiplier 1 (and the apex height direction) is reached only through tau, which enters B, so the
+pair (A, B) is stabilisable whenever every multiplier |lambda| >= 1 passes the PBH test
+rank [A - lambda I, B] = 4; this is checked numerically before the Riccati equation is solved.
+
+Saturation: the touchdown angles are clipped to ``angle_limits`` (rad), the leg-pair torque
+magnitude to [-torque_limit, torque_limit] (a negative magnitude reverses the nominal torques,
+i.e. brakes). From a design sheet, the limit is 2 hip_torque_limit / (m g l0): the sheet's limit
+is per physical hip, the model's torque that of a leg pair.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import ParameterError, _as_float
+from ..gait import _kernel as k
+from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
+
+STATE_WEIGHTS = (1.0, 1.0, 1.0, 1.0)  # y (l0), theta (rad), xdot (Froude), thetadot
+INPUT_WEIGHTS = (1.0, 1.0, 1.0)  # gamma_back, gamma_front (rad), tau (m g l0)
+ANGLE_LIMITS = (0.0, math.radians(45.0))  # rad, both touchdown angles
+UNCONTROLLABLE_BELOW = 1e-6  # PBH smallest singular value / ||[A B]||: FD noise ~1e-6
+STABLE_BELOW = 1.0 - 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class StrideController:
+    """Discrete stride-to-stride feedback of a gait, and its closed loop on the template.
+
+    ``gain`` K (3, 4); ``nominal_apex`` x* (4,); ``nominal_inputs`` u* (3,): gamma_back,
+    gamma_front (rad), leg-pair hip torque magnitude (m g l0), applied with ``torque_sign``;
+    ``closed_loop_multipliers``: eigenvalues of A - B K; ``spectral_radius`` their largest
+    magnitude; ``status`` "ok", "not stabilisable" or "not stabilised", ``message`` why.
+    """
+
+    linearisation: StrideLinearisation
+    gain: np.ndarray
+    state_weights: tuple[float, ...]
+    input_weights: tuple[float, ...]
+    torque_limit: float
+    angle_limits: tuple[float, float]
+    closed_loop_multipliers: tuple[complex, ...]
+    spectral_radius: float
+    status: str
+    message: str
+    controllability: tuple[float, ...] = ()
+
+    @property
+    def stable(self) -> bool:
+        return self.status == "ok" and self.spectral_radius < STABLE_BELOW
+
+    @property
+    def nominal_apex(self) -> np.ndarray:
+        return self.linearisation.nominal_apex.copy()
+
+    @property
+    def nominal_inputs(self) -> np.ndarray:
+        return self.linearisation.nominal_inputs.copy()
+
+    @property
+    def torque_sign(self) -> tuple[float, float]:
+        return self.linearisation.torque_sign
+
+    @property
+    def open_loop_radius(self) -> float:
+        return self.linearisation.open_loop_radius
+
+    def _lower_upper(self):
+        lo, hi = self.angle_limits
+        lim = self.torque_limit
+        return np.array([lo, lo, -lim]), np.array([hi, hi, lim])
+
+    def unsaturated_inputs(self, apex) -> np.ndarray:
+        """u* - K (x - x*) for apex (4,) or (m, 4), before the limits."""
+        x = np.asarray(apex, float)
+        return self.linearisation.nominal_inputs + (x - self.linearisation.nominal_apex) @ (
+            -self.gain.T
+        )
+
+    def inputs(self, apex) -> np.ndarray:
+        """Saturated stride inputs for the apex state(s) (y, theta, xdot, thetadot).
+
+        Returns (gamma_back rad, gamma_front rad, leg-pair hip torque magnitude in m g l0), shape
+        (3,) for one apex, (m, 3) for (m, 4); the torques applied are torque_sign * tau.
+        """
+        lower, upper = self._lower_upper()
+        return np.clip(self.unsaturated_inputs(apex), lower, upper)
+
+    def saturated(self, apex) -> np.ndarray:
+        """Which inputs the limits clip, (3,) or (m, 3) booleans."""
+        raw = self.unsaturated_inputs(apex)
+        lower, upper = self._lower_upper()
+        return (raw < lower) | (raw > upper)
+
+    def advance(self, apex, ground_step=0.0, *, inputs=None):
+        """One batched stride from apex rows (m, 4); the ground of this stride is raised by
+        ``ground_step`` (m,) (l0). The inputs are the law's (from the apex as measured before
+        the step) unless ``inputs`` (m, 3) is given. Returns (next apex measured from the new
+        ground (m, 4), NaN where it failed; status (m,); saturated (m, 3))."""
+        apex = np.atleast_2d(np.asarray(apex, float))
+        m = len(apex)
+        if inputs is None:
+            u, sat = self.inputs(apex), self.saturated(apex)
+        else:
+            u, sat = np.broadcast_to(inputs, (m, 3)), np.zeros((m, 3), bool)
+        start = apex.copy()
+        start[:, 0] -= np.broadcast_to(np.asarray(ground_step, float), (m,))
+        lin = self.linearisation
+        out, status = stride_rows(lin.operating_point, start, u, rtol=lin.rtol, atol=lin.atol)
+        return out, status, sat
+
+    def step(self, apex, ground_step: float = 0.0) -> np.ndarray:
+        """Run one closed-loop template stride from ``apex`` (4,) or (m, 4).
+
+        The law sets the inputs from the apex; the stride's ground is ``ground_step`` (l0) above
+        the previous one, so the stride starts ``ground_step`` lower relative to it. Returns the
+        next apex (same shape), measured from the new ground; NaN where the stride failed.
+        """
+        one = np.ndim(apex) == 1
+        out, _, _ = self.advance(apex, ground_step)
+        return out[0] if one else out
+
+    def to_dict(self) -> dict:
+        return {
+            "status": self.status,
+            "message": self.message,
+            "stable": self.stable,
+            "gain": self.gain.tolist(),
+            "state_names": list(APEX_NAMES),
+            "input_names": list(INPUT_NAMES),
+            "nominal_apex": self.nominal_apex.tolist(),
+            "nominal_inputs": self.nominal_inputs.tolist(),
+            "torque_sign": list(self.torque_sign),
+            "state_weights": list(self.state_weights),
+            "input_weights": list(self.input_weights),
+            "torque_limit": self.torque_limit,
+            "angle_limits": list(self.angle_limits),
+            "closed_loop_multipliers": [[v.real, v.imag] for v in self.closed_loop_multipliers],
+            "spectral_radius": self.spectral_radius,
+            "open_loop_radius": self.open_loop_radius,
+            "controllability": list(self.controllability),
+            "linearisation": self.linearisation.to_dict(),
+        }
+
+    def to_xarray(self):
+        import xarray as xr
+
+        ds = self.linearisation.to_xarray()
+        eig = np.asarray(self.closed_loop_multipliers)
+        ds["gain"] = (("input", "state"), self.gain)
+        ds["closed_loop_real"] = (("mode",), eig.real)
+        ds["closed_loop_imag"] = (("mode",), eig.imag)
+        ds.attrs.update(
+            status=self.status,
+            message=self.message,
+            spectral_radius=self.spectral_radius,
+            torque_limit=self.torque_limit,
+            angle_limits=list(self.angle_limits),
+            state_weights=list(self.state_weights),
+            input_weights=list(self.input_weights),
+        )
+        return xr.Dataset(ds)
+
+
+def _weights(name: str, values, n: int) -> tuple[float, ...]:
+    try:
+        w = tuple(_as_float(name, v) for v in values)
+    except TypeError:
+        raise ParameterError(f"{name} = {values!r} is invalid: it must be {n} numbers") from None
+    if len(w) != n or not all(math.isfinite(v) and v > 0 for v in w):
+        raise ParameterError(f"{name} = {values!r} is invalid: it must be {n} finite numbers > 0")
+    return w
+
+
+def _limits(torque_limit, angle_limits, nominal):
+    lim = _as_float("torque_limit", torque_limit)
+    if not lim > 0:
+        raise ParameterError(f"torque_limit = {torque_limit!r} is invalid: it must be > 0")
+    try:
+        lo, hi = (_as_float("angle_limits", a) for a in angle_limits)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"angle_limits = {angle_limits!r} is invalid: it must be (low, high) in rad"
+        ) from None
+    if not (-math.pi / 2 < lo < hi < math.pi / 2):
+        raise ParameterError(
+            f"angle_limits = {angle_limits!r} is invalid: it must satisfy -pi/2 < low < high < pi/2"
+        )
+    gb, gf, tau = nominal
+    if not (lo <= gb <= hi and lo <= gf <= hi):
+        raise ParameterError(
+            f"angle_limits = ({math.degrees(lo):.3g}, {math.degrees(hi):.3g}) deg exclude the "
+            f"nominal touchdown angles ({math.degrees(gb):.3g}, {math.degrees(gf):.3g}) deg"
+        )
+    if abs(tau) > lim:
+        raise ParameterError(
+            f"torque_limit = {lim:.4g} is below the nominal leg-pair torque {abs(tau):.4g} "
+            "(m g l0): the drive cannot hold the gait"
+        )
+    return lim, (lo, hi)
+
+
+def controllability(A, B) -> tuple[tuple[complex, float], ...]:
+    """PBH margins of the multipliers |lambda| >= 1: (lambda, smallest singular value of
+    [A - lambda I, B] over ||[A B]||). A margin ~0 means that mode cannot be steered."""
+    scale = max(np.linalg.norm(np.hstack([A, B]), 2), 1.0)
+    out = []
+    for lam in np.linalg.eigvals(A):
+        if abs(lam) < STABLE_BELOW:
+            continue
+        m = np.hstack([A - lam * np.eye(len(A)), B])
+        out.append((complex(lam), float(np.linalg.svd(m, compute_uv=False)[-1] / scale)))
+    return tuple(out)
+
+
+def lqr_gain(A, B, Q, R) -> np.ndarray:
+    """K = (R + B' P B)^-1 B' P A with P the solution of the discrete algebraic Riccati eq."""
+    P = scipy.linalg.solve_discrete_are(A, B, Q, R)
+    return np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+
+
+def stride_controller(
+    gait,
+    losses=None,
+    *,
+    targets=None,
+    torque_limit: float = math.inf,
+    angle_limits: tuple[float, float] = ANGLE_LIMITS,
+    state_weights=STATE_WEIGHTS,
+    input_weights=INPUT_WEIGHTS,
+    linearisation: StrideLinearisation | None = None,
+) -> StrideController:
+    """Discrete LQR stride controller of a gait.
+
+    Parameters
+    ----------
+    gait : FixedPoint or ActiveGait
+        As in :func:`linearise` (ignored when ``linearisation`` is given).
+    losses : Losses, optional
+        Default none (the passive gait, tau* = 0); with leg friction the active gait.
+    torque_limit : float
+        Largest leg-pair hip torque magnitude, m g l0 (2 x a physical hip's limit).
+    angle_limits : (float, float)
+        Touchdown angle range, rad, for both legs.
+    state_weights, input_weights : sequences of 4 and 3 floats > 0
+        Diagonals of Q (y, theta, xdot, thetadot) and R (gamma_back, gamma_front, tau).
+    linearisation : StrideLinearisation, optional
+        Reuse one instead of linearising again.
+
+    Returns
+    -------
+    StrideController
+        ``status`` "ok" when the closed loop's spectral radius is < 1; "not stabilisable" (a
+        multiplier |lambda| >= 1 fails the PBH test) or "not stabilised" otherwise, with the
+        reason in ``message`` (the gain is then zero or the unstable one).
+    """
+    lin = linearisation if linearisation is not None else linearise(gait, losses, targets=targets)
+    q = _weights("state_weights", state_weights, 4)
+    r = _weights("input_weights", input_weights, 3)
+    lim, angles = _limits(torque_limit, angle_limits, lin.nominal_inputs)
+    A, B = lin.A, lin.B
+    margins = controllability(A, B)
+    base = dict(
+        linearisation=lin,
+        state_weights=q,
+        input_weights=r,
+        torque_limit=lim,
+        angle_limits=angles,
+        controllability=tuple(m for _, m in margins),
+    )
+    weak = [lam for lam, m in margins if m < UNCONTROLLABLE_BELOW]
+    if weak:
+        values = ", ".join(f"{abs(v):.4g}" for v in weak)
+        return StrideController(
+            gain=np.zeros((3, 4)),
+            closed_loop_multipliers=tuple(complex(v) for v in np.linalg.eigvals(A)),
+            spectral_radius=lin.open_loop_radius,
+            status="not stabilisable",
+            message=f"multipliers of magnitude {values} cannot be steered by the inputs (PBH test)",
+            **base,
+        )
+    try:
+        K = lqr_gain(A, B, np.diag(q), np.diag(r))
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        return StrideController(
+            gain=np.zeros((3, 4)),
+            closed_loop_multipliers=tuple(complex(v) for v in np.linalg.eigvals(A)),
+            spectral_radius=lin.open_loop_radius,
+            status="not stabilised",
+            message=f"the Riccati equation has no stabilising solution: {exc}",
+            **base,
+        )
+    values = np.linalg.eigvals(A - B @ K)
+    values = values[np.argsort(-np.abs(values))]
+    radius = float(np.max(np.abs(values)))
+    ok = radius < STABLE_BELOW
+    return StrideController(
+        gain=K,
+        closed_loop_multipliers=tuple(complex(v) for v in values),
+        spectral_radius=radius,
+        status="ok" if ok else "not stabilised",
+        message="closed-loop spectral radius < 1"
+        if ok
+        else f"closed-loop spectral radius {radius:.4g} >= 1",
+        **base,
+    )
+
+
+def stride_ok(status) -> np.ndarray:
+    return np.asarray(status) == k.OK
