@@ -25,7 +25,7 @@ from ..errors import ParameterError, _as_float
 from ..gait import _kernel as k
 from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
 
-STATE_WEIGHTS = (1.0, 1.0, 1.0, 1.0)  # y (l0), theta (rad), xdot (Froude), thetadot
+STATE_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y (l0), theta (rad), xdot (Froude), thetadot
 INPUT_WEIGHTS = (1.0, 1.0, 1.0)  # gamma_back, gamma_front (rad), tau (m g l0)
 ANGLE_LIMITS = (0.0, math.radians(45.0))  # rad, both touchdown angles
 UNCONTROLLABLE_BELOW = 1e-6  # PBH smallest singular value / ||[A B]||: FD noise ~1e-6

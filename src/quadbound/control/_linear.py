@@ -13,8 +13,11 @@ E = y + xdot^2/2 + j p^2 thetadot^2/2 at fixed tau = 0, so grad E is a left eige
 multiplier 1, and grad E . B = (0, 0, sum |dphi_i|): energy is steered by the torque only).
 
 Jacobians: central differences of the compiled batch map, all 14 perturbed strides (and the
-nominal one) in ONE call. Step h = 1e-5: truncation ~h^2 |F'''| ~ 1e-10, integration noise
-~tol / h ~ 3e-6 at the default tolerance 3e-11 (1e-12 gives ~1e-7).
+nominal one) in ONE call. Passive map: step 1e-5 (measured: within 1e-8 of the same at
+rtol = atol = 1e-12, within 6e-8 of the scipy reference's central differences at h = 1e-4).
+With leg friction the general (lossy) stride's liftoff times carry sporadic errors of ~5e-7
+(single strides off a smooth curve by that much even at rtol = atol = 1e-12), so the step is
+5e-4 there: ~5e-4 absolute on entries up to ~15 (against h = 1e-3 at 1e-12).
 """
 
 from __future__ import annotations
@@ -35,7 +38,8 @@ from ..model.params import Shape
 
 APEX_NAMES = ("y", "theta", "xdot", "thetadot")
 INPUT_NAMES = ("gamma_back", "gamma_front", "tau")
-JACOBIAN_STEP = 1e-5
+JACOBIAN_STEP = 1e-5  # passive map
+LOSSY_JACOBIAN_STEP = 5e-4  # with leg friction (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -255,6 +259,11 @@ def _energy_index(shape, apex, A, values) -> int:
     return int(np.argmin(np.abs(np.asarray(values) - vals[best])))
 
 
+def default_step(losses: Losses | None) -> float:
+    """The central-difference step: 1e-5 for the passive map, 5e-4 with leg friction."""
+    return LOSSY_JACOBIAN_STEP if _has_friction(check_losses(losses)) else JACOBIAN_STEP
+
+
 def jacobians(op: OperatingPoint, *, step=JACOBIAN_STEP, rtol=RTOL, atol=ATOL):
     """(A, B, F(x*, u*) - x*) by central differences, the 15 strides in one batch call."""
     z = np.r_[op.apex, op.inputs]
@@ -276,7 +285,7 @@ def linearise(
     losses: Losses | None = None,
     *,
     targets=None,
-    step: float = JACOBIAN_STEP,
+    step: float | None = None,
     rtol: float = RTOL,
     atol: float = ATOL,
 ) -> StrideLinearisation:
@@ -290,8 +299,9 @@ def linearise(
     losses : Losses, optional
         Default none: the passive gait with tau = 0. Leg friction makes the operating point the
         active gait; the ground terms are not fed back on the body.
-    step : float
-        Central-difference step on every state and input coordinate.
+    step : float, optional
+        Central-difference step on every state and input coordinate; default 1e-5 for the
+        passive map, 5e-4 with leg friction (the lossy stride is noisier, module docstring).
     rtol, atol : float
         Integration tolerances of the strides.
 
@@ -299,10 +309,10 @@ def linearise(
     -------
     StrideLinearisation
     """
-    check_positive("step", step)
     check_positive("rtol", rtol)
     check_positive("atol", atol)
     op = operating_point(gait, losses, targets=targets)
+    step = default_step(op.losses) if step is None else check_positive("step", step)
     A, B, residual = jacobians(op, step=step, rtol=rtol, atol=atol)
     values = np.linalg.eigvals(A)
     order = np.argsort(-np.abs(values))
