@@ -152,8 +152,6 @@ class StrideController:
         }
 
     def to_xarray(self):
-        import xarray as xr
-
         ds = self.linearisation.to_xarray()
         eig = np.asarray(self.closed_loop_multipliers)
         ds["gain"] = (("input", "state"), self.gain)
@@ -168,7 +166,7 @@ class StrideController:
             state_weights=list(self.state_weights),
             input_weights=list(self.input_weights),
         )
-        return xr.Dataset(ds)
+        return ds
 
 
 def _weights(name: str, values, n: int) -> tuple[float, ...]:
