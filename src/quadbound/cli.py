@@ -909,3 +909,13 @@ def size(
 
 if __name__ == "__main__":
     app()
+
+
+def _mount_control() -> None:
+    """Add ``quadbound control`` (at the end: its options are the ones declared above)."""
+    from quadbound.control.cli import control_command
+
+    app.command("control")(control_command)
+
+
+_mount_control()

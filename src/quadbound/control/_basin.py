@@ -151,7 +151,7 @@ class RecoveryBasin:
 
 def _range(kind: str, amplitudes: dict) -> str:
     if kind == "combined":
-        return "all four at once, full amplitude"
+        return "all four, full"
     a = amplitudes[kind]
     if kind == "pitch":
         return f"+-{math.degrees(a):.3g} deg"

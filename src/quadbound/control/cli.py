@@ -1,0 +1,238 @@
+"""``quadbound control``: the stride-level feedback law of a gait, its closed loop and basin.
+
+Exit codes: 0 the law stabilises the gait, 1 it does not (or no gait / active gait exists: the
+reason is printed), 2 bad input (one ``error: ...`` line).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from quadbound._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
+from quadbound.cli import (
+    ApexHeightOpt,
+    FroudeOpt,
+    JOpt,
+    JsonOpt,
+    PitchRateOpt,
+    POpt,
+    ROpt,
+    _resolve,
+)
+from quadbound.errors import ParameterError
+
+from ._basin import LEVELS, STRIDES, TOLERANCE, plot_basin, recovery_basin
+from ._law import INPUT_WEIGHTS, STATE_WEIGHTS, stride_controller
+from ._linear import APEX_NAMES, INPUT_NAMES, describe_multipliers
+
+LAW = "Feedback law and limits"
+RUNS = "Closed-loop runs and output"
+SI_KEYS = (
+    "mass",
+    "inertia",
+    "leg_stiffness",
+    "half_hip_separation",
+    "leg_length",
+    "gravity",
+    "apex_height_m",
+    "speed",
+    "pitch_rate_si",
+)
+
+
+def _numbers(name: str, spec: str, n: int) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in spec.split(","))
+    except ValueError:
+        raise ParameterError(
+            f"{name} = {spec!r} is invalid: it must be {n} numbers A,B,..."
+        ) from None
+    if len(values) != n:
+        raise ParameterError(
+            f"{name} = {spec!r} is invalid: it must be {n} comma-separated numbers"
+        )
+    return values
+
+
+def _matrix_table(title: str, rows, matrix, cols) -> Table:
+    table = Table(title=title, title_justify="left")
+    table.add_column("")
+    for c in cols:
+        table.add_column(c, justify="right")
+    for name, row in zip(rows, matrix, strict=True):
+        table.add_row(name, *(f"{v:.4g}" for v in row))
+    return table
+
+
+def _basin_table(basin) -> Table:
+    table = Table(
+        title=f"recovery basin: apex error ||x - x*||_2 <= {basin.tolerance:g} within "
+        f"{basin.strides} strides (fraction of starts)",
+        title_justify="left",
+    )
+    for head in ("perturbation", "range", "starts", "closed loop", "open loop", "saturated"):
+        table.add_column(head, justify="left" if head in ("perturbation", "range") else "right")
+    table.add_column("failed", justify="right")
+    table.add_column("slowest", justify="right")
+    for row in basin.table():
+        table.add_row(
+            row["perturbation"],
+            row["range"],
+            str(row["starts"]),
+            f"{row['recovered']:.2f}",
+            f"{row['open_loop_recovered']:.2f}",
+            f"{row['saturated']:.2f}",
+            f"{row['failed']:.2f}",
+            str(row["slowest_recovery"]) if row["slowest_recovery"] >= 0 else "-",
+        )
+    return table
+
+
+def _print(console: Console, c, basin) -> None:
+    lin = c.linearisation
+    x, u = lin.nominal_apex, lin.nominal_inputs
+    console.print(
+        f"operating point: {lin.source} {lin.phases}; x* = (y {x[0]:.4g}, theta "
+        f"{math.degrees(x[1]):.4g} deg, xdot {x[2]:.4g}, thetadot {x[3]:.4g}); u* = (gamma_back "
+        f"{math.degrees(u[0]):.4g} deg, gamma_front {math.degrees(u[1]):.4g} deg, tau {u[2]:.4g} "
+        f"m g l0 per leg pair, signs {lin.torque_sign[0]:+g}/{lin.torque_sign[1]:+g})"
+    )
+    console.print(_matrix_table("A = dF/dx", APEX_NAMES, lin.A, APEX_NAMES))
+    console.print(_matrix_table("B = dF/du", APEX_NAMES, lin.B, INPUT_NAMES))
+    console.print(
+        f"open-loop multipliers (inputs held): {describe_multipliers(lin.eigenvalues)}; "
+        f"radius {lin.open_loop_radius:.4g}"
+    )
+    console.print(_matrix_table("gain K (u = u* - K (x - x*))", INPUT_NAMES, c.gain, APEX_NAMES))
+    console.print(
+        f"closed-loop multipliers: {describe_multipliers(c.closed_loop_multipliers)}; "
+        f"spectral radius {c.spectral_radius:.4g}"
+    )
+    console.print(
+        f"weights Q {list(c.state_weights)}, R {list(c.input_weights)}; limits: |tau| <= "
+        f"{c.torque_limit:.4g}, gamma in [{math.degrees(c.angle_limits[0]):.3g}, "
+        f"{math.degrees(c.angle_limits[1]):.3g}] deg"
+    )
+    colour = "green" if c.stable else "red"
+    console.print(f"status: [{colour}]{c.status}[/]: {c.message}")
+    if basin is not None:
+        console.print(_basin_table(basin))
+
+
+@friendly
+def control_command(
+    r: ROpt = None,
+    p: POpt = None,
+    j: JOpt = None,
+    apex_height: ApexHeightOpt = None,
+    froude: FroudeOpt = None,
+    pitch_rate: PitchRateOpt = None,
+    leg_damping: LegDamping = 0.1,
+    coulomb: Coulomb = 0.0,
+    ground_stiffness: GroundStiffness = 100.0,
+    ground_time_constant: GroundTimeConstant = 0.01,
+    torque_limit: Annotated[
+        float,
+        typer.Option(
+            help="leg-pair hip torque limit, m g l0 (twice one physical hip's)",
+            rich_help_panel=LAW,
+        ),
+    ] = math.inf,
+    angle_min: Annotated[
+        float, typer.Option(help="smallest touchdown angle, deg", rich_help_panel=LAW)
+    ] = 0.0,
+    angle_max: Annotated[
+        float, typer.Option(help="largest touchdown angle, deg", rich_help_panel=LAW)
+    ] = 45.0,
+    state_weights: Annotated[
+        str,
+        typer.Option(help="LQR weights Q on y,theta,xdot,thetadot", rich_help_panel=LAW),
+    ] = ",".join(f"{v:g}" for v in STATE_WEIGHTS),
+    input_weights: Annotated[
+        str,
+        typer.Option(help="LQR weights R on gamma_back,gamma_front,tau", rich_help_panel=LAW),
+    ] = ",".join(f"{v:g}" for v in INPUT_WEIGHTS),
+    basin: Annotated[
+        bool, typer.Option(help="run the recovery basin", rich_help_panel=RUNS)
+    ] = True,
+    strides: Annotated[int, typer.Option(help="strides per run", rich_help_panel=RUNS)] = STRIDES,
+    tolerance: Annotated[
+        float, typer.Option(help="apex error norm counted as recovered", rich_help_panel=RUNS)
+    ] = TOLERANCE,
+    levels: Annotated[
+        int, typer.Option(help="amplitudes per sign of each perturbation", rich_help_panel=RUNS)
+    ] = LEVELS,
+    plot: Annotated[
+        Path | None,
+        typer.Option(help="draw the basin's runs to FILE (.png, .pdf, .svg)", rich_help_panel=RUNS),
+    ] = None,
+    as_json: JsonOpt = False,
+):
+    """Linearise the stride map of a gait in the apex state and the stride inputs (touchdown
+    angles, stance hip torque), design a discrete LQR stride-to-stride law and run it on the
+    template from perturbed apex states.
+
+    The gait is the passive gait of the shape (--r --p --j) and targets (--apex-height --froude
+    --pitch-rate); with leg friction the operating point is its active gait. Exit code 0 when
+    the law stabilises the gait, 1 when it does not, 2 for bad input.
+    """
+    given = {**locals(), **dict.fromkeys(SI_KEYS), "theta": None}
+    given.update(gamma_back=None, gamma_front=None)
+    import quadbound as qb
+
+    if plot is not None and plot.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ParameterError(f"--plot = '{plot}' is invalid: it must end with .png, .pdf, .svg")
+    shape, _, apex, _ = _resolve(given, False)
+    losses = qb.Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    q = _numbers("--state-weights", state_weights, 4)
+    w = _numbers("--input-weights", input_weights, 3)
+    limits = (math.radians(angle_min), math.radians(angle_max))
+    fp = qb.find_gait(shape, apex.y, apex.xdot, apex.thetadot)
+    if not fp.ok:
+        raise RuntimeError(f"no gait found ({fp.status}): {fp.message}")
+    c = stride_controller(
+        fp,
+        losses,
+        torque_limit=torque_limit,
+        angle_limits=limits,
+        state_weights=q,
+        input_weights=w,
+    )
+    result = None
+    if basin and c.stable:
+        result = recovery_basin(c, strides=strides, tolerance=tolerance, levels=levels)
+    if as_json:
+        record = c.to_dict()
+        record["basin"] = result.to_dict() if result is not None else None
+        typer.echo(json.dumps(_json_safe(record), indent=1))
+    else:
+        _print(Console(), c, result)
+    if plot is not None and result is not None:
+        plot.parent.mkdir(parents=True, exist_ok=True)
+        fig = plot_basin(result)
+        fig.savefig(plot, dpi=120)
+        if not as_json:
+            typer.echo(f"wrote {plot}")
+    if not c.stable:
+        typer.echo(f"not stabilised ({c.status}): {c.message}", err=True)
+        raise typer.Exit(1)
+
+
+def _json_safe(x):
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, float | np.floating) and not math.isfinite(x):
+        return None
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
