@@ -297,6 +297,11 @@ COLOURS = {
 }
 
 
+def _positive(err):
+    """The error where > 0 (an unperturbed start, the ground-step runs, is not drawn)."""
+    return np.where(err > 0, err, np.nan)
+
+
 def plot_basin(basin: RecoveryBasin, title: str = ""):
     """Apex error norm against stride (closed loop solid, open loop dotted) and the recovered
     fractions per perturbation. Returns a matplotlib Figure."""
@@ -313,11 +318,11 @@ def plot_basin(basin: RecoveryBasin, title: str = ""):
         for q, i in enumerate(sel):
             label = kind.replace("_", " ") if q == 0 else None
             ax.semilogy(
-                strides, np.maximum(basin.error[i], floor), color=COLOURS[kind], lw=1.0, label=label
+                strides, _positive(basin.error[i]), color=COLOURS[kind], lw=1.0, label=label
             )
             ax.semilogy(
                 strides,
-                np.maximum(basin.open_error[i], floor),
+                _positive(basin.open_error[i]),
                 color=COLOURS[kind],
                 lw=0.6,
                 ls=":",

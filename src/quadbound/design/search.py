@@ -162,11 +162,19 @@ class Design:
             "pareto": _records(self.pareto),
             "weight_sensitivity": _records(self.weight_sensitivity),
             "density_sensitivity": _records(self.density_sensitivity),
+            "control": _control(self),
         }
 
     def to_json(self, **extra) -> str:
         """design.json: :meth:`to_dict` (and ``extra`` keys) as strict JSON (NaN -> null)."""
         return json.dumps(json_safe({**self.to_dict(), **extra}), indent=1, allow_nan=False)
+
+
+def _control(design) -> dict:
+    """The stride controller of the optimum's gait (quadbound.control.design_control)."""
+    from ..control import design_control
+
+    return design_control(design)
 
 
 def json_safe(x):
