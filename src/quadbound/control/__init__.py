@@ -3,7 +3,7 @@ angles, stance hip torque), a discrete LQR stride-to-stride law with saturation,
 recovery basin of its nonlinear closed loop on the template."""
 
 from ._basin import RecoveryBasin, plot_basin, recovery_basin
-from ._design import design_control
+from ._design import design_control, design_torque_limit
 from ._law import StrideController, stride_controller
 from ._linear import APEX_NAMES, INPUT_NAMES, OperatingPoint, StrideLinearisation, linearise
 
@@ -15,6 +15,7 @@ __all__ = [
     "StrideController",
     "StrideLinearisation",
     "design_control",
+    "design_torque_limit",
     "linearise",
     "plot_basin",
     "recovery_basin",

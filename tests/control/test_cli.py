@@ -1,0 +1,68 @@
+"""`quadbound control`: output, JSON, exit codes."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from quadbound.cli import app
+
+runner = CliRunner()
+DESIGN = ["control", "--r", "25", "--p", "0.25", "--pitch-rate", "1"]
+
+
+def test_prints_linearisation_multipliers_and_basin():
+    result = runner.invoke(app, DESIGN)
+    assert result.exit_code == 0, result.output
+    for text in ("A = dF/dx", "B = dF/du", "closed-loop multipliers", "recovery basin", "ok"):
+        assert text in result.output
+
+
+def test_json(tmp_path):
+    plot = tmp_path / "basin.png"
+    result = runner.invoke(app, [*DESIGN, "--json", "--levels", "1", "--plot", str(plot)])
+    assert result.exit_code == 0, result.output
+    record = json.loads(result.output)
+    assert record["stable"] is True and record["spectral_radius"] < 1.0
+    assert len(record["gain"]) == 3 and len(record["linearisation"]["A"]) == 4
+    assert record["basin"]["starts"] == 2 * 4 + 16
+    assert plot.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--r", "-1"],
+        ["--leg-damping", "-0.1"],
+        ["--state-weights", "1,2"],
+        ["--input-weights", "a,b,c"],
+        ["--torque-limit", "0"],
+        ["--angle-min", "30", "--angle-max", "10"],
+        ["--strides", "0"],
+        ["--plot", "x.txt"],
+        ["--froude", "fast"],
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(args):
+    result = runner.invoke(app, ["control", *args])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ")
+
+
+def test_exit_1_when_the_law_does_not_stabilise(monkeypatch):
+    import quadbound.control.cli as cli
+
+    real = cli.stride_controller
+
+    def unstable(*args, **kwargs):
+        c = real(*args, **kwargs)
+        return dataclasses.replace(c, status="not stabilised", message="forced", spectral_radius=2)
+
+    monkeypatch.setattr(cli, "stride_controller", unstable)
+    result = runner.invoke(app, DESIGN)
+    assert result.exit_code == 1
+    assert "not stabilised" in result.output
