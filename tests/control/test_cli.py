@@ -21,6 +21,14 @@ def test_prints_linearisation_multipliers_and_basin():
         assert text in result.output
 
 
+def test_deadbeat():
+    result = runner.invoke(app, [*DESIGN, "--method", "deadbeat", "--no-basin", "--json"])
+    assert result.exit_code == 0, result.output
+    record = json.loads(result.output)
+    assert record["method"] == "deadbeat" and record["spectral_radius"] < 1e-6
+    assert record["basin"] is None
+
+
 def test_json(tmp_path):
     plot = tmp_path / "basin.png"
     result = runner.invoke(app, [*DESIGN, "--json", "--levels", "1", "--plot", str(plot)])
@@ -44,6 +52,7 @@ def test_json(tmp_path):
         ["--strides", "0"],
         ["--plot", "x.txt"],
         ["--froude", "fast"],
+        ["--method", "pid"],
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args):

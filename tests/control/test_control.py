@@ -146,6 +146,19 @@ def test_closed_loop_converges_where_open_loop_diverges(design_gait, losses):
     assert not (open_[-1] < 10 * open_[0])  # grown ten times, or NaN: a stride failed
 
 
+def test_deadbeat_law_is_nilpotent_and_converges(design_gait):
+    c = stride_controller(design_gait, DEFAULT_LOSSES, method="deadbeat")
+    assert c.status == "ok" and c.method == "deadbeat"
+    M = c.linearisation.A - c.linearisation.B @ c.gain
+    np.testing.assert_allclose(M @ M, 0.0, atol=1e-10)
+    assert np.abs(M).max() > 0.1  # not zero in one stride: four states, three inputs
+    assert c.spectral_radius < 1e-6
+    x0 = c.nominal_apex + np.array([0.0, math.radians(0.2), 0.005, 0.01])
+    err = _run(c, x0, 4)
+    # two strides of the linear map cancel the error; what is left is second order
+    assert err[2] < 0.05 * err[0] and err[4] < 1e-3 * err[0]
+
+
 def test_saturation_is_respected_and_counted(design_gait):
     lin = linearise(design_gait, DEFAULT_LOSSES)
     limit = lin.nominal_inputs[2] + 0.01
@@ -224,6 +237,8 @@ def test_bad_inputs_raise(design_gait, passive):
         stride_controller(design_gait, linearisation=passive, angle_limits=(0.5, 0.6))
     with pytest.raises(ParameterError):
         linearise("a gait")
+    with pytest.raises(ParameterError):
+        stride_controller(design_gait, linearisation=passive, method="pid")
     lossy = linearise(design_gait, DEFAULT_LOSSES)
     with pytest.raises(ParameterError):
         stride_controller(

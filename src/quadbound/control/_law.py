@@ -53,6 +53,7 @@ class StrideController:
     status: str
     message: str
     controllability: tuple[float, ...] = ()
+    method: str = "lqr"
 
     @property
     def stable(self) -> bool:
@@ -148,6 +149,7 @@ class StrideController:
             "spectral_radius": self.spectral_radius,
             "open_loop_radius": self.open_loop_radius,
             "controllability": list(self.controllability),
+            "method": self.method,
             "linearisation": self.linearisation.to_dict(),
         }
 
@@ -226,11 +228,33 @@ def lqr_gain(A, B, Q, R) -> np.ndarray:
     return np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
 
 
+def deadbeat_gain(A, B) -> np.ndarray:
+    """A two-stride deadbeat gain: (A - B K)^2 = 0.
+
+    With n the unit normal of range(B) (three inputs, four states), K = B^+ A + k n'A gives
+    A - B K = (n - B k) n'A, a rank-one matrix v w' that is nilpotent when w'v = 0, i.e.
+    n'A B k = n'A n; k is its least-norm solution. Exists when n'A B != 0 (else ValueError).
+    """
+    u, sv, _ = np.linalg.svd(B)
+    if sv[-1] < UNCONTROLLABLE_BELOW * max(sv[0], 1.0):
+        raise ValueError("B has rank < 3")
+    n = u[:, -1]
+    row = n @ A @ B
+    if np.linalg.norm(row) < UNCONTROLLABLE_BELOW * max(np.linalg.norm(A) * sv[0], 1.0):
+        raise ValueError("n'A B = 0: the direction outside range(B) is not reached in two strides")
+    k = row * (n @ A @ n) / (row @ row)
+    return np.linalg.pinv(B) @ A + np.outer(k, n @ A)
+
+
+METHODS = ("lqr", "deadbeat")
+
+
 def stride_controller(
     gait,
     losses=None,
     *,
     targets=None,
+    method: str = "lqr",
     torque_limit: float = math.inf,
     angle_limits: tuple[float, float] = ANGLE_LIMITS,
     state_weights=STATE_WEIGHTS,
@@ -253,6 +277,9 @@ def stride_controller(
         Diagonals of Q (y, theta, xdot, thetadot) and R (gamma_back, gamma_front, tau).
     linearisation : StrideLinearisation, optional
         Reuse one instead of linearising again.
+    method : "lqr" or "deadbeat"
+        The discrete LQR (default), or a two-stride deadbeat law (:func:`deadbeat_gain`; the
+        weights are then unused).
 
     Returns
     -------
@@ -261,6 +288,8 @@ def stride_controller(
         multiplier |lambda| >= 1 fails the PBH test) or "not stabilised" otherwise, with the
         reason in ``message`` (the gain is then zero or the unstable one).
     """
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r} is invalid: it must be one of {METHODS}")
     lin = linearisation if linearisation is not None else linearise(gait, losses, targets=targets)
     q = _weights("state_weights", state_weights, 4)
     r = _weights("input_weights", input_weights, 3)
@@ -274,6 +303,7 @@ def stride_controller(
         torque_limit=lim,
         angle_limits=angles,
         controllability=tuple(m for _, m in margins),
+        method=method,
     )
     weak = [lam for lam, m in margins if m < UNCONTROLLABLE_BELOW]
     if weak:
@@ -287,14 +317,19 @@ def stride_controller(
             **base,
         )
     try:
-        K = lqr_gain(A, B, np.diag(q), np.diag(r))
+        K = lqr_gain(A, B, np.diag(q), np.diag(r)) if method == "lqr" else deadbeat_gain(A, B)
     except (np.linalg.LinAlgError, ValueError) as exc:
+        why = (
+            "the Riccati equation has no stabilising solution"
+            if method == "lqr"
+            else ("no two-stride deadbeat law")
+        )
         return StrideController(
             gain=np.zeros((3, 4)),
             closed_loop_multipliers=tuple(complex(v) for v in np.linalg.eigvals(A)),
             spectral_radius=lin.open_loop_radius,
             status="not stabilised",
-            message=f"the Riccati equation has no stabilising solution: {exc}",
+            message=f"{why}: {exc}",
             **base,
         )
     values = np.linalg.eigvals(A - B @ K)

@@ -117,7 +117,8 @@ def _print(console: Console, c, basin) -> None:
         f"spectral radius {c.spectral_radius:.4g}"
     )
     console.print(
-        f"weights Q {list(c.state_weights)}, R {list(c.input_weights)}; limits: |tau| <= "
+        f"{c.method}: weights Q {list(c.state_weights)}, R {list(c.input_weights)}; limits: "
+        f"|tau| <= "
         f"{c.torque_limit:.4g}, gamma in [{math.degrees(c.angle_limits[0]):.3g}, "
         f"{math.degrees(c.angle_limits[1]):.3g}] deg"
     )
@@ -139,6 +140,9 @@ def control_command(
     coulomb: Coulomb = 0.0,
     ground_stiffness: GroundStiffness = 100.0,
     ground_time_constant: GroundTimeConstant = 0.01,
+    method: Annotated[
+        str, typer.Option(help="feedback law: lqr or deadbeat (two strides)", rich_help_panel=LAW)
+    ] = "lqr",
     torque_limit: Annotated[
         float,
         typer.Option(
@@ -201,6 +205,7 @@ def control_command(
     c = stride_controller(
         fp,
         losses,
+        method=method,
         torque_limit=torque_limit,
         angle_limits=limits,
         state_weights=q,
