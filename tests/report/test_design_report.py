@@ -33,6 +33,7 @@ PNGS = {
     "pareto.png",
     "sensitivity.png",
     "trajectory.png",
+    "control_basin.png",  # the stride-control section (quadbound.control)
 }
 REQUIRED = (
     "target_mass", "r", "p", "j", "leg_length", "leg_stiffness", "body_length", "inertia",
