@@ -171,13 +171,40 @@ def test_saturation_is_respected_and_counted(design_gait):
     assert np.all((u[:, :2] >= angles[0]) & (u[:, :2] <= angles[1]))
     sat = c.saturated(apex)
     raw = c.unsaturated_inputs(apex)
-    np.testing.assert_array_equal(u[~sat], raw[~sat])
+    free = ~sat.any(axis=1)
+    np.testing.assert_array_equal(u[free], raw[free])  # inside the limits: u* - K dx
     assert sat[:, 2].any() and sat[:, :2].any()
+    np.testing.assert_array_equal(u[sat[:, 2], 2], np.sign(raw[sat[:, 2], 2]) * limit)
     np.testing.assert_allclose(c.inputs(c.nominal_apex), c.nominal_inputs)
     basin = recovery_basin(c, levels=2)
     assert basin.saturated_strides.sum() > 0
-    free = recovery_basin(stride_controller(design_gait, linearisation=lin), levels=2)
-    assert free.saturated_strides.sum() == 0
+    unlimited = recovery_basin(stride_controller(design_gait, linearisation=lin), levels=2)
+    assert unlimited.saturated_strides.sum() == 0
+
+
+def test_angles_are_reoptimised_when_the_torque_saturates(design_gait):
+    # at the drive's continuous limit (0.1302 m g l0, the design's), a speed deficit needs more
+    # torque than there is: clipping the torque alone let those runs diverge (measured: 3 of 8
+    # speed starts); with the angles re-optimised for the clipped torque none does
+    lin = linearise(design_gait, DEFAULT_LOSSES)
+    c = stride_controller(design_gait, linearisation=lin, torque_limit=0.1302)
+    basin = recovery_basin(c)
+    assert basin.saturated_strides[basin.kind == "speed"].sum() > 0
+    assert not basin.diverged.any() and not basin.failed.any()
+    assert basin.fractions()["speed"] >= 0.75
+    # the re-optimised angles minimise the one-stride cost da' R_a da + x+' P x+
+    x = c.nominal_apex + np.array([0.0, 0.0, -0.15, 0.0])
+    u = c.inputs(x)
+    assert c.saturated(x)[2]
+    P, A, B = c.riccati, lin.A, lin.B
+
+    def cost(angles):
+        du = np.r_[angles, u[2]] - c.nominal_inputs
+        xn = A @ (x - c.nominal_apex) + B @ du
+        return du[:2] @ np.diag(c.input_weights[:2]) @ du[:2] + xn @ P @ xn
+
+    for d in 1e-3 * np.array([[1, 0], [-1, 0], [0, 1], [0, -1]]):
+        assert cost(u[:2] + d) > cost(u[:2])
 
 
 def test_ground_step_shifts_the_start(design_gait):

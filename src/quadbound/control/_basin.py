@@ -39,6 +39,7 @@ UNITS = {
 TOLERANCE = 1e-3
 STRIDES = 10
 LEVELS = 4
+DIVERGED = 1.0  # apex error norm beyond which a run is stopped as diverged
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,7 +51,7 @@ class RecoveryBasin:
     norm closed loop and ``open_error`` open loop (NaN after a failed stride), ``recovered`` /
     ``open_recovered``, ``recovery_stride`` (first stride with error <= tolerance, -1 never),
     ``saturated_strides`` (strides with an input clipped), ``failed`` (a closed-loop stride
-    failed).
+    failed), ``diverged`` (the closed-loop error passed DIVERGED and the run was stopped).
     """
 
     kind: np.ndarray
@@ -65,6 +66,7 @@ class RecoveryBasin:
     recovery_stride: np.ndarray
     saturated_strides: np.ndarray
     failed: np.ndarray
+    diverged: np.ndarray
     tolerance: float
     strides: int
     amplitudes: dict
@@ -82,7 +84,7 @@ class RecoveryBasin:
 
     def table(self) -> list[dict]:
         """One row per kind: starts, recovered fraction closed and open loop, saturated and
-        failed fractions, the slowest recovery (strides)."""
+        failed and diverged fractions, the slowest recovery (strides)."""
         rows = []
         for kind in KINDS:
             sel = self.kind == kind
@@ -96,6 +98,7 @@ class RecoveryBasin:
                     "open_loop_recovered": float(np.mean(self.open_recovered[sel])),
                     "saturated": float(np.mean(self.saturated_strides[sel] > 0)),
                     "failed": float(np.mean(self.failed[sel])),
+                    "diverged": float(np.mean(self.diverged[sel])),
                     "slowest_recovery": int(rec.max()) if len(rec) else -1,
                 }
             )
@@ -133,6 +136,7 @@ class RecoveryBasin:
                 "recovery_stride": (("start",), self.recovery_stride),
                 "saturated_strides": (("start",), self.saturated_strides),
                 "failed": (("start",), self.failed),
+                "diverged": (("start",), self.diverged),
             },
             coords={
                 "start": np.arange(len(self.kind)),
@@ -241,6 +245,7 @@ def recovery_basin(
     state = np.stack([start, start])  # closed, open
     alive = np.ones((2, n), bool)
     failed = np.zeros(n, bool)
+    diverged = np.zeros(n, bool)
     saturated = np.zeros(n, np.int64)
     err[:, :, 0] = np.linalg.norm(start - x_star, axis=1)
     for s in range(strides):
@@ -264,7 +269,10 @@ def recovery_basin(
                 failed[rows[~good]] = True
             err[loop, rows[good], s + 1] = np.linalg.norm(out[lo:hi][good] - x_star, axis=1)
             # diverged runs (far outside the linear region) stop: no need to integrate a fall
-            alive[loop, rows[good][err[loop, rows[good], s + 1] > 1.0]] = False
+            gone = rows[good][err[loop, rows[good], s + 1] > DIVERGED]
+            alive[loop, gone] = False
+            if loop == 0:
+                diverged[gone] = True
     recovered, first = _first_below(np.nan_to_num(err[0], nan=np.inf), tolerance)
     open_recovered, _ = _first_below(np.nan_to_num(err[1], nan=np.inf), tolerance)
     return RecoveryBasin(
@@ -280,6 +288,7 @@ def recovery_basin(
         recovery_stride=first,
         saturated_strides=saturated,
         failed=failed,
+        diverged=diverged,
         tolerance=float(tolerance),
         strides=int(strides),
         amplitudes=amps,

@@ -16,7 +16,7 @@ is per physical hip, the model's torque that of a leg pair.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -54,6 +54,7 @@ class StrideController:
     message: str
     controllability: tuple[float, ...] = ()
     method: str = "lqr"
+    riccati: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def stable(self) -> bool:
@@ -87,20 +88,45 @@ class StrideController:
             -self.gain.T
         )
 
+    def _solve(self, apex):
+        """(inputs, which were clipped) for apex rows. Where the torque is clipped (LQR), the
+        angles are re-optimised for the clipped torque: they minimise the one-stride LQR cost
+        da' R_a da + x+' P x+ with x+ = A dx + B_a da + b_tau dtau (P the Riccati solution), which
+        is the LQR's own angle part whenever the torque is not clipped."""
+        x = np.atleast_2d(np.asarray(apex, float))
+        lin = self.linearisation
+        raw = self.unsaturated_inputs(x)
+        lower, upper = self._lower_upper()
+        u = np.clip(raw, lower, upper)
+        sat = (raw < lower) | (raw > upper)
+        rows = np.flatnonzero(sat[:, 2])
+        if self.riccati is not None and len(rows):
+            P, A, B = self.riccati, lin.A, lin.B
+            Ba, bt = B[:, :2], B[:, 2]
+            H = np.diag(self.input_weights[:2]) + Ba.T @ P @ Ba
+            dx = x[rows] - lin.nominal_apex
+            dtau = u[rows, 2] - lin.nominal_inputs[2]
+            rhs = Ba.T @ P @ (A @ dx.T + np.outer(bt, dtau))
+            angles = lin.nominal_inputs[:2] - np.linalg.solve(H, rhs).T
+            u[rows, :2] = np.clip(angles, lower[:2], upper[:2])
+            sat[rows, :2] = (angles < lower[:2]) | (angles > upper[:2])
+        return u, sat
+
     def inputs(self, apex) -> np.ndarray:
         """Saturated stride inputs for the apex state(s) (y, theta, xdot, thetadot).
 
         Returns (gamma_back rad, gamma_front rad, leg-pair hip torque magnitude in m g l0), shape
-        (3,) for one apex, (m, 3) for (m, 4); the torques applied are torque_sign * tau.
+        (3,) for one apex, (m, 3) for (m, 4); the torques applied are torque_sign * tau. Inside
+        the limits this is u* - K (x - x*); the torque is clipped to |tau| <= torque_limit (and
+        then, for the LQR, the angles re-optimised for it), the angles to angle_limits.
         """
-        lower, upper = self._lower_upper()
-        return np.clip(self.unsaturated_inputs(apex), lower, upper)
+        u, _ = self._solve(apex)
+        return u[0] if np.ndim(apex) == 1 else u
 
     def saturated(self, apex) -> np.ndarray:
         """Which inputs the limits clip, (3,) or (m, 3) booleans."""
-        raw = self.unsaturated_inputs(apex)
-        lower, upper = self._lower_upper()
-        return (raw < lower) | (raw > upper)
+        _, sat = self._solve(apex)
+        return sat[0] if np.ndim(apex) == 1 else sat
 
     def advance(self, apex, ground_step=0.0, *, inputs=None):
         """One batched stride from apex rows (m, 4); the ground of this stride is raised by
@@ -222,10 +248,10 @@ def controllability(A, B) -> tuple[tuple[complex, float], ...]:
     return tuple(out)
 
 
-def lqr_gain(A, B, Q, R) -> np.ndarray:
-    """K = (R + B' P B)^-1 B' P A with P the solution of the discrete algebraic Riccati eq."""
+def lqr_solution(A, B, Q, R) -> tuple[np.ndarray, np.ndarray]:
+    """(K, P): K = (R + B' P B)^-1 B' P A, P the solution of the discrete algebraic Riccati eq."""
     P = scipy.linalg.solve_discrete_are(A, B, Q, R)
-    return np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    return np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A), P
 
 
 def deadbeat_gain(A, B) -> np.ndarray:
@@ -317,7 +343,10 @@ def stride_controller(
             **base,
         )
     try:
-        K = lqr_gain(A, B, np.diag(q), np.diag(r)) if method == "lqr" else deadbeat_gain(A, B)
+        if method == "lqr":
+            K, P = lqr_solution(A, B, np.diag(q), np.diag(r))
+        else:
+            K, P = deadbeat_gain(A, B), None
     except (np.linalg.LinAlgError, ValueError) as exc:
         why = (
             "the Riccati equation has no stabilising solution"
@@ -338,6 +367,7 @@ def stride_controller(
     ok = radius < STABLE_BELOW
     return StrideController(
         gain=K,
+        riccati=P,
         closed_loop_multipliers=tuple(complex(v) for v in values),
         spectral_radius=radius,
         status="ok" if ok else "not stabilised",

@@ -81,6 +81,7 @@ def _basin_table(basin) -> Table:
     for head in ("perturbation", "range", "starts", "closed loop", "open loop", "saturated"):
         table.add_column(head, justify="left" if head in ("perturbation", "range") else "right")
     table.add_column("failed", justify="right")
+    table.add_column("diverged", justify="right")
     table.add_column("slowest", justify="right")
     for row in basin.table():
         table.add_row(
@@ -91,6 +92,7 @@ def _basin_table(basin) -> Table:
             f"{row['open_loop_recovered']:.2f}",
             f"{row['saturated']:.2f}",
             f"{row['failed']:.2f}",
+            f"{row['diverged']:.2f}",
             str(row["slowest_recovery"]) if row["slowest_recovery"] >= 0 else "-",
         )
     return table
