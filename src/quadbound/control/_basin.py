@@ -355,9 +355,10 @@ def plot_basin(basin: RecoveryBasin, title: str = ""):
     )
     bx.plot(pos - 0.2, [r["saturated"] for r in rows], "kv", ms=5, label="saturated (closed)")
     bx.set_xticks(pos, [r["perturbation"].replace("_", "\n") for r in rows], fontsize=8)
-    bx.set_ylim(0, 1.05)
+    bx.set_ylim(0, 1.3)
+    bx.set_yticks(np.linspace(0, 1, 6))
     bx.set_ylabel(f"fraction recovered to {basin.tolerance:g} in {basin.strides} strides")
-    bx.legend(fontsize=8, loc="center right")
+    bx.legend(fontsize=8, loc="upper center", ncol=3, handletextpad=0.3, columnspacing=0.8)
     fig.suptitle(
         title or f"recovery basin, closed-loop spectral radius {basin.spectral_radius:.3g}",
         fontsize=11,
