@@ -271,3 +271,12 @@ def test_bad_inputs_raise(design_gait, passive):
         stride_controller(
             design_gait, linearisation=lossy, torque_limit=0.5 * lossy.nominal_inputs[2]
         )
+
+
+def test_an_active_gait_gives_the_same_linearisation(design_gait, lossy):
+    active = qb.active_gait(design_gait, DEFAULT_LOSSES)
+    lin = linearise(active, targets=design_gait)
+    np.testing.assert_array_equal(lin.A, lossy.A)
+    np.testing.assert_array_equal(lin.nominal_inputs, lossy.nominal_inputs)
+    with pytest.raises(ParameterError, match="targets"):
+        linearise(active)

@@ -183,12 +183,14 @@ def control_command(
     as_json: JsonOpt = False,
 ):
     """Linearise the stride map of a gait in the apex state and the stride inputs (touchdown
-    angles, stance hip torque), design a discrete LQR stride-to-stride law and run it on the
-    template from perturbed apex states.
+    angles, stance hip torque), design a discrete LQR (or deadbeat) stride-to-stride law and
+    run it on the template from perturbed apex states.
 
     The gait is the passive gait of the shape (--r --p --j) and targets (--apex-height --froude
-    --pitch-rate); with leg friction the operating point is its active gait. Exit code 0 when
-    the law stabilises the gait, 1 when it does not, 2 for bad input.
+    --pitch-rate; defaults as in `quadbound gait`, the design's gait is --r 25 --p 0.25
+    --pitch-rate 1); with leg friction (default: the design's losses) the operating point is
+    its active gait. Exit code 0 when the law stabilises the gait, 1 when it does not, 2 for
+    bad input.
     """
     given = {**locals(), **dict.fromkeys(SI_KEYS), "theta": None}
     given.update(gamma_back=None, gamma_front=None)
