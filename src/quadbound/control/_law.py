@@ -6,6 +6,9 @@ diagonal weights on the four apex coordinates (y, theta, xdot, thetadot) and the
 multiplier 1 (and the apex height direction) is reached only through tau, which enters B, so the
 pair (A, B) is stabilisable whenever every multiplier |lambda| >= 1 passes the PBH test
 rank [A - lambda I, B] = 4; this is checked numerically before the Riccati equation is solved.
+Default weights Q = diag(100, 10, 100, 10), R = I: with equal weights the closed loop keeps a
+slow multiplier (0.77 at the design gait; three inputs for four states); weighting the apex
+height and speed, i.e. the energy, ten times the pitch and pitch rate brings it to 0.34.
 
 Saturation: the touchdown angles are clipped to ``angle_limits`` (rad), the leg-pair torque
 magnitude to [-torque_limit, torque_limit] (a negative magnitude reverses the nominal torques,
@@ -136,7 +139,7 @@ class StrideController:
         apex = np.atleast_2d(np.asarray(apex, float))
         m = len(apex)
         if inputs is None:
-            u, sat = self.inputs(apex), self.saturated(apex)
+            u, sat = self._solve(apex)
         else:
             u, sat = np.broadcast_to(inputs, (m, 3)), np.zeros((m, 3), bool)
         start = apex.copy()
