@@ -583,41 +583,6 @@ def _inputs_rows(inputs: dict) -> list[tuple[str, str]]:
     return [(_e(a), _e(b)) for a, b in rows]
 
 
-def _control_html(design, out: Path) -> str:
-    """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
-    from ..control import design_control, plot_basin
-    from ..control._design import design_controller
-
-    c = design_control(design)
-    if "stabilised" not in c:
-        return f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>"
-    yes = {True: "yes", False: "no"}
-    rows = c["basin"]["table"]
-    recovers = "; ".join(
-        f"{r['perturbation'].replace('_', ' ')} {r['range']}: {r['recovered']:.0%}" for r in rows
-    )
-    text = (
-        f"stable open loop: {yes[c['stable_open_loop']]}; stabilised with feedback: "
-        f"{yes[c['stabilised']]}, closed-loop radius {c['closed_loop_radius']:.3g} (open loop "
-        f"{c['open_loop_radius']:.3g}); recovers (apex error to {c['basin']['tolerance']:g} "
-        f"within {c['basin']['strides']} strides, share of starts) from {recovers}."
-    )
-    note = (
-        "Discrete LQR on the apex-to-apex map linearised at the active gait, inputs the two "
-        "touchdown angles and the stance hip torque, updated at each apex; the torque saturates "
-        f"at the drive's continuous limit ({c['torque_limit']:.3g} m g l0 per leg pair)."
-    )
-    html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
-    _, basin = design_controller(design)
-    fig = plot_basin(basin)
-    fig.savefig(out / "control_basin.png", dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    image = Image("control_basin.png", "Recovery basin of the stride controller", note)
-    return html + _figure_html(image, out)
-
-
 def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     s = design.optimum
     by_name = {i.name: i for i in images}
@@ -705,3 +670,38 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         "</body></html>",
     ]
     return "\n".join(parts)
+
+
+def _control_html(design, out: Path) -> str:
+    """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
+    from ..control import design_control, plot_basin
+    from ..control._design import design_controller
+
+    c = design_control(design)
+    if "stabilised" not in c:
+        return f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>"
+    yes = {True: "yes", False: "no"}
+    rows = c["basin"]["table"]
+    recovers = "; ".join(
+        f"{r['perturbation'].replace('_', ' ')} {r['range']}: {r['recovered']:.0%}" for r in rows
+    )
+    text = (
+        f"stable open loop: {yes[c['stable_open_loop']]}; stabilised with feedback: "
+        f"{yes[c['stabilised']]}, closed-loop radius {c['closed_loop_radius']:.3g} (open loop "
+        f"{c['open_loop_radius']:.3g}); recovers (apex error to {c['basin']['tolerance']:g} "
+        f"within {c['basin']['strides']} strides, share of starts) from {recovers}."
+    )
+    note = (
+        "Discrete LQR on the apex-to-apex map linearised at the active gait, inputs the two "
+        "touchdown angles and the stance hip torque, updated at each apex; the torque saturates "
+        f"at the drive's continuous limit ({c['torque_limit']:.3g} m g l0 per leg pair)."
+    )
+    html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
+    _, basin = design_controller(design)
+    fig = plot_basin(basin)
+    fig.savefig(out / "control_basin.png", dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    image = Image("control_basin.png", "Recovery basin of the stride controller", note)
+    return html + _figure_html(image, out)
