@@ -26,8 +26,11 @@ def test_design_control_summary(one_shape):
     assert c["open_loop_radius"] > 1.0 > c["closed_loop_radius"]
     assert np.shape(c["gain"]) == (3, 4)
     s = one_shape.optimum
-    # the sheet's continuous limit is per physical hip: the leg pair has twice it
-    limit = 2 * s.hip_torque_limit / (s.robot_mass * s.gravity * s.leg_length)
+    # the sheet's limits are per physical hip: the leg pair has twice the peak rating over
+    # the safety factor
+    peak = s.hip_torque_peak_limit / s.safety_factor
+    limit = 2 * peak / (s.robot_mass * s.gravity * s.leg_length)
+    assert peak > s.hip_torque_limit
     assert design_torque_limit(s) == pytest.approx(limit)
     assert c["torque_limit"] == pytest.approx(limit)
     assert c["nominal_inputs"][2] < limit

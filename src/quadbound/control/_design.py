@@ -13,9 +13,15 @@ _MEMO: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def design_torque_limit(sheet) -> float:
-    """Leg-pair torque limit in m g l0: the sheet's limit is per physical hip (N m), the
-    model's torque that of a leg pair, so twice it over m g l0."""
-    return 2.0 * sheet.hip_torque_limit / (sheet.robot_mass * sheet.gravity * sheet.leg_length)
+    """Leg-pair torque limit in m g l0: the drive's peak rating over the safety factor where the
+    sheet has one (a correction lasts a stance, an intermittent load), else the continuous one;
+    the sheet's limits are per physical hip (N m), the model's torque that of a leg pair, so
+    twice it over m g l0."""
+    peak = getattr(sheet, "hip_torque_peak_limit", float("nan")) / getattr(
+        sheet, "safety_factor", 1.0
+    )
+    limit = peak if np.isfinite(peak) else sheet.hip_torque_limit
+    return 2.0 * limit / (sheet.robot_mass * sheet.gravity * sheet.leg_length)
 
 
 def design_controller(design) -> tuple[StrideController, RecoveryBasin]:
