@@ -1,0 +1,2 @@
+"""The designed robot in MuJoCo: its MJCF model (mjcf), the ground mapping (ground), the stride
+runner (run) and ``quadbound verify`` (verify)."""
