@@ -328,7 +328,8 @@ def _xml(spec: MachineSpec, solref, solimp) -> str:
         <body name="foot_{name}" pos="{_v(0, 0, -(l0 - rho))}">
           <joint name="leg_{name}" type="slide" axis="0 0 -1" range="{_v(-0.9 * l0, 0)}"
                  stiffness="{spec.virtual_leg_stiffness:.17g}" springref="0"
-                 damping="{spec.virtual_leg_damping:.17g}"/>
+                 damping="{spec.virtual_leg_damping:.17g}"
+                 solreflimit="{_v(2 * spec.timestep, 1)}" solimplimit="0.99 0.99 0.001 0.5 2"/>
           <inertial pos="0 0 0" mass="{half:.17g}" diaginertia="{_v(foot_i, foot_i, foot_i)}"/>
           <geom name="toe_{name}" type="sphere" size="{rho:.17g}" rgba="0.8 0.3 0.1 1"
                 contype="0" conaffinity="0" mass="0"/>

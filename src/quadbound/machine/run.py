@@ -24,6 +24,10 @@ Two ways to run a stride:
   flight a hip servo places each leg at its touchdown angle under the motor's torque-speed line
   and the gearhead's limits; in stance the hip applies the controller's torque (signed as the
   nominal gait's sweep of each leg); at each apex the stride-level law updates the inputs.
+  Toe clearance: the template's massless leg is at its touchdown angle the instant it lifts
+  off, a swinging prismatic leg sweeps its toe through the ground (the hip is below l0 then).
+  A real leg folds (a knee) or retracts; here the swinging toe's contact is off from liftoff
+  until the leg is within CLEARANCE_ANGLE of its touchdown angle with the toe above ground.
 """
 
 from __future__ import annotations
@@ -55,6 +59,8 @@ class OpenLoop:
     nominal_inputs: np.ndarray
     nominal_apex: np.ndarray
     spectral_radius: float = math.nan
+    torque_sign: tuple | None = None  # the stance torque's sign per leg, (back, front)
+    source: str = ""
 
     def inputs(self, apex) -> np.ndarray:
         return np.asarray(self.nominal_inputs, dtype=float).copy()
@@ -239,6 +245,11 @@ class Run:
         return max(len(self.apexes) - 1, 0)
 
 
+CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
+CLEARANCE_ANGLE = 0.02  # rad: the swinging leg's contact is back within this of its angle
+SERVO_BANDWIDTH = 120.0  # omega_n of the flight servo x the stride time (outer loop 2 T / 120)
+
+
 def run(
     machine: Machine,
     law,
@@ -252,6 +263,7 @@ def run(
     frame_rate: float = 30.0,
     stride_time: float | None = None,
     hip_torque_on: bool = True,
+    clearance_angle: float = CLEARANCE_ANGLE,
 ) -> Run:
     """``strides`` strides of the physical robot under ``law`` (module docstring)."""
     import time
@@ -264,7 +276,7 @@ def run(
     out = Run(apexes=[apex.copy()], apex_times=[0.0])
     energy_scale = machine.mass * machine.g * machine.l0
     T = stride_time if stride_time is not None else 3.0  # dimensionless, a guess
-    wn = servo_frequency or 12.0 / (T * machine.ts)  # rad/s
+    wn = servo_frequency or SERVO_BANDWIDTH / (T * machine.ts)  # rad/s
     leg_inertia = _leg_inertia(machine)
     kd = 2.0 * leg_inertia * wn
     ratio = wn / 2.0  # kp / kd
@@ -272,50 +284,95 @@ def run(
     gear = machine.gear
     stance = [False, False]
     had_stance = [False, False]
+    rising = False  # the flight's ascent seen since the last stance (no apex in a foot's bounce)
+    extended = -2e-3 * machine.l0
+    armed = [True, True]
+    m.pair_margin[:] = 0.0
     work = pos_work = 0.0
     frame_dt = 1.0 / frame_rate
     next_frame = 0.0
     max_steps = int((strides + 1) * 3.0 * T * machine.ts / machine.dt) + 1000
     last_apex_t = 0.0
-    tau = np.zeros(2)
     dt = machine.dt
     q, v = d.qpos, d.qvel
+    # the loop works on Python floats (numpy scalars cost ~5x more per operation)
+    hxb, hxf = machine.hx
+    lc0, rho = machine.l_center, machine.rho
+    half_gdt = 0.5 * machine.g * dt
+    sign_b, sign_f = float(torque_sign[0]), float(torque_sign[1])
+    stall, omega0, peak = limits.stall_torque, limits.no_load_speed, limits.peak_torque
+    gear_b, gear_f = float(gear[0]), float(gear[1])
+    stuck_after = 3.0 * T * machine.ts
+    ctrl = d.ctrl
+    sin, cos = math.sin, math.cos
+    pair_margin = m.pair_margin
+
+    def clip(t_i, w):
+        lim = peak
+        if t_i * w > 0.0:
+            lim = min(lim, max(stall * (1.0 - abs(w) / omega0), 0.0))
+        return min(max(t_i, -lim), lim)
+
+    ub, uf, ut = float(u[0]), float(u[1]), float(u[2])
     for n in range(max_steps):
-        th, thd = q[TH], v[TH]
-        for i in range(2):
-            h = HIPS[i]
-            omega = v[h]
-            if stance[i]:
-                t_i = torque_sign[i] * u[2] * energy_scale if hip_torque_on else 0.0
-            else:
-                err = u[i] - th - q[h]
-                w_des = min(max(ratio * err - thd, -omega_cap), omega_cap)
-                t_i = kd * (w_des - omega)
-            t_i = limits.clip(t_i, omega)
-            tau[i] = t_i
-            d.ctrl[i] = t_i / gear[i]
+        x, y, th, pb, sb, pf, sf = q.tolist()
+        _, _, thd, wb, _, wf, _ = v.tolist()
+        if stance[0]:
+            tb = sign_b * ut * energy_scale if hip_torque_on else 0.0
+        else:
+            tb = kd * (min(max(ratio * (ub - th - pb) - thd, -omega_cap), omega_cap) - wb)
+        if stance[1]:
+            tf = sign_f * ut * energy_scale if hip_torque_on else 0.0
+        else:
+            tf = kd * (min(max(ratio * (uf - th - pf) - thd, -omega_cap), omega_cap) - wf)
+        tb, tf = clip(tb, wb), clip(tf, wf)
+        ctrl[:] = (tb / gear_b, tf / gear_f)
         mj.mj_step(m, d)
-        p = tau[0] * v[HB] + tau[1] * v[HF]
-        work += p * dt
-        pos_work += max(tau[0] * v[HB], 0.0) * dt + max(tau[1] * v[HF], 0.0) * dt
+        x, y, th, pb, sb, pf, sf = q.tolist()
+        _, vz, thd, wb, _, wf, _ = v.tolist()
+        pwb, pwf = tb * wb * dt, tf * wf * dt
+        work += pwb + pwf
+        pos_work += max(pwb, 0.0) + max(pwf, 0.0)
+        st = sin(th)
+        heights = (
+            y + hxb * st - (lc0 + sb) * cos(pb + th) - rho,
+            y + hxf * st - (lc0 + sf) * cos(pf + th) - rho,
+        )
         for i in range(2):
-            h_toe = machine.toe_height(i)
-            if not stance[i] and h_toe < 0.0:
-                stance[i] = had_stance[i] = True
-            elif stance[i] and h_toe > 0.0:
-                stance[i] = False
+            h_toe = heights[i]
+            if not armed[i]:
+                angle = (pb if i == 0 else pf) + th
+                if h_toe > 0.0 and abs(angle - (ub if i == 0 else uf)) < clearance_angle:
+                    armed[i] = True
+                    pair_margin[i] = 0.0
+            elif not stance[i]:
+                if h_toe < 0.0:
+                    stance[i] = had_stance[i] = True
+                    rising = False
+            elif h_toe > 0.0 and (sb if i == 0 else sf) > extended:
+                stance[i] = False  # liftoff: off the ground with the leg back at rest length
+                armed[i] = False  # toe clearance in the swing (module docstring)
+                pair_margin[i] = CLEARED
+        flying = not (stance[0] or stance[1])
+        vz_now = vz - half_gdt
+        if flying and vz_now > 0.0:
+            rising = True
         if n % record_every == 0:
             out.t.append(d.time)
-            out.torque.append((0.5 * tau[0], 0.5 * tau[1]))
-            out.speed.append((v[HB], v[HF]))
+            out.torque.append((0.5 * tb, 0.5 * tf))
+            out.speed.append((wb, wf))
             out.stance.append((stance[0], stance[1]))
+            reason = _fallen(machine)
+            if reason:
+                out.fell, out.reason = True, reason
+                break
         if d.time >= next_frame:
             out.frames.append((d.time, q.copy()))
             next_frame += frame_dt
-        if all(had_stance) and not any(stance) and machine.vz() < 0.0:
+        if flying and rising and had_stance[0] and had_stance[1] and vz_now < 0.0:
             a = machine.apex()
             out.apexes.append(a)
-            out.inputs.append(u.copy())
+            out.inputs.append(np.array([ub, uf, ut]))
             out.apex_times.append(d.time)
             out.work.append(work)
             out.positive_work.append(pos_work)
@@ -328,11 +385,8 @@ def run(
             if not np.all(np.isfinite(u)):
                 out.fell, out.reason = True, f"the stride law returned {u} at apex {a}"
                 break
-        reason = _fallen(machine)
-        if reason:
-            out.fell, out.reason = True, reason
-            break
-        if d.time - last_apex_t > 3.0 * T * machine.ts:
+            ub, uf, ut = float(u[0]), float(u[1]), float(u[2])
+        if d.time - last_apex_t > stuck_after:
             out.fell, out.reason = True, "no apex within three stride times (stuck or hopping)"
             break
     else:

@@ -1,0 +1,396 @@
+"""``quadbound verify DIR``: run the designed robot in MuJoCo for N strides.
+
+From DIR/design.json (the sheet) and DIR/robot.xml (written from it when missing): the gait is
+solved again (find_gait on the sheet's shape and targets), its energetics give the nominal hip
+torque, and the stride law is ``quadbound.control.stride_controller`` when that package is
+installed (imported lazily), else the open-loop stand-in (the nominal inputs at every apex:
+the passive touchdown angles and the design's hip torque). The robot starts at the law's nominal
+apex with its touchdown angles and runs ``strides`` strides (run.run). Written: DIR/verify.json,
+DIR/verify_apex.png, DIR/verify_hip.png, DIR/verify_frames.png, and a "Run in MuJoCo" section in
+DIR/index.html when the report exists.
+
+Limits are per PHYSICAL hip at the gearhead output (mjcf.Drive.limits): continuous torque (the
+motor's continuous rating x g_p x n_g, at most the gearhead's), peak torque (stall x g_p x n_g,
+at most the gearhead's intermittent rating), speed (the gearhead's max input speed / g_p, at most
+the motor's no-load speed / g_p). ``within_limits``: peak |torque| <= peak torque, rms torque
+<= continuous torque, peak |speed| <= speed limit.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from .mjcf import TIMESTEP, read_design, spec_from_sheet, write_mjcf
+from .run import HipLimits, Machine, OpenLoop, relative_error, run
+
+FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
+SECTION_START = "<!-- quadbound verify: start -->"
+SECTION_END = "<!-- quadbound verify: end -->"
+
+
+def nominal_law(fixed_point, losses, energetics) -> OpenLoop:
+    """The open-loop stand-in: the ACTIVE gait's inputs (energetics.active_gait: its touchdown
+    angles, apex pitch and the constant hip torque that replaces the leg friction and, since
+    MuJoCo's ground dissipates too, the ground loss), or the passive gait's angles with the
+    energetics' torque when the active orbit is not found."""
+    from quadbound.energetics import active_gait
+
+    fp = fixed_point
+    ag = active_gait(fp, losses)
+    if ag.status == "ok" and math.isfinite(ag.virtual_hip_torque):
+        tau = 2.0 * ag.hip_torque_with_ground
+        if not math.isfinite(tau):
+            tau = ag.virtual_hip_torque
+        apex = np.array([fp.apex[0], ag.theta_apex, fp.apex[2], fp.apex[3]])
+        inputs = np.array([ag.gamma_back, ag.gamma_front, tau])
+        return OpenLoop(inputs, apex, fp.spectral_radius, tuple(ag.hip_torque_sign),
+                        "the active gait")  # fmt: skip
+    nominal = np.array([fp.gamma_back, fp.gamma_front, energetics.virtual_hip_torque])
+    return OpenLoop(nominal, fp.apex, fp.spectral_radius, tuple(energetics.hip_torque_sign),
+                    "the passive gait (no active orbit found)")  # fmt: skip
+
+
+def _stride_law(fixed_point, losses, energetics, torque_limit: float):
+    """quadbound.control's law when present (imported here, lazily), else the stand-in."""
+    stand_in = nominal_law(fixed_point, losses, energetics)
+    try:
+        from quadbound.control import stride_controller
+    except ImportError:
+        return (
+            stand_in,
+            stand_in,
+            (
+                f"open loop: the nominal inputs of {stand_in.source} at every apex "
+                "(quadbound.control not installed)"
+            ),
+        )
+    law = stride_controller(fixed_point, losses, torque_limit=torque_limit)
+    status = getattr(law, "status", "ok")
+    return law, stand_in, f"quadbound.control.stride_controller ({status})"
+
+
+def _hip_limits(drive, per_hip: dict) -> HipLimits:
+    """The virtual leg's (two drives') torque-speed line and peaks at the hip."""
+    g, n = drive.reduction, drive.efficiency
+    stall = 2.0 * drive.stall_torque * g * n
+    omega0 = drive.no_load_speed / g
+    return HipLimits(
+        stall_torque=stall if math.isfinite(stall) else math.inf,
+        no_load_speed=omega0 if math.isfinite(omega0) else math.inf,
+        peak_torque=2.0 * per_hip["torque_peak"],
+        speed=per_hip["speed_peak"],
+    )
+
+
+def verify(
+    folder,
+    strides: int = 30,
+    *,
+    timestep: float | None = None,
+    figures: bool = True,
+    law=None,
+) -> dict:
+    """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json."""
+    import quadbound as qb
+
+    t_start = time.perf_counter()
+    if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
+        raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
+    folder = Path(folder)
+    sheet = read_design(folder)
+    options = {} if timestep is None else {"timestep": float(timestep)}
+    spec = spec_from_sheet(sheet, **options)
+    xml = folder / "robot.xml"
+    notes = []
+    if not xml.is_file() or timestep is not None:
+        write_mjcf(spec, xml)
+        notes.append("robot.xml written from design.json")
+    try:
+        machine = Machine.from_xml(xml)
+    except Exception as exc:  # mujoco raises ValueError on a bad file
+        raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
+    l0, g, m = spec.leg_length, spec.gravity, spec.mass
+    ts = math.sqrt(l0 / g)
+    energy_scale = m * g * l0
+    shape = qb.Shape(float(sheet["r"]), float(sheet["p"]), float(sheet["j"]))
+    fp = qb.find_gait(shape, spec_apex(sheet, "apex_height") / l0, float(sheet["froude"]),
+                      float(sheet["pitch_rate"]) * ts)  # fmt: skip
+    if not fp.ok:
+        raise RuntimeError(f"the design's gait is not found again: {fp.message}")
+    losses = qb.Losses(spec.leg_damping, float((sheet.get("inputs") or {}).get("coulomb", 0.0)),
+                       spec.ground_stiffness, spec.ground_time_constant)  # fmt: skip
+    en = qb.energetics(fp, losses)
+    limits = spec.drive.limits()
+    hip = _hip_limits(spec.drive, limits)
+    t_law = time.perf_counter()
+    if law is None:
+        law, stand_in, law_name = _stride_law(fp, losses, en, hip.peak_torque / energy_scale)
+    else:
+        stand_in, law_name = nominal_law(fp, losses, en), type(law).__name__
+    t_law = time.perf_counter() - t_law
+    signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
+    T = fp.stride_time
+    common = dict(stride_time=T)
+
+    # the first stride, passive (hip torque off) and with the nominal inputs, from the fixed point
+    passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)
+    p1 = run(machine, passive, 1, hip, signs, hip_torque_on=False, **common)
+    n1 = run(machine, stand_in, 1, hip, signs, **common)
+
+    out = run(machine, law, strides, hip, signs, **common)
+    tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2))
+    sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2))
+    peak_t = float(tq.max()) if tq.size else 0.0
+    rms_t = float(np.sqrt(np.mean(tq**2, axis=0)).max()) if tq.size else 0.0
+    peak_w = float(sp.max()) if sp.size else 0.0
+    violations = [
+        f"{what} {value:.4g} {unit} > {name} limit {lim:.4g} {unit} (x{value / lim:.3g})"
+        for what, value, name, lim, unit in (
+            ("peak hip torque", peak_t, "peak", limits["torque_peak"], "N m"),
+            ("rms hip torque", rms_t, "continuous", limits["torque_continuous"], "N m"),
+            ("peak hip speed", peak_w, "speed", limits["speed_peak"], "rad/s"),
+        )
+        if value > lim * (1 + 1e-9)
+    ]
+    nominal_apex = np.asarray(law.nominal_apex, dtype=float)
+    result = {
+        "design": str(folder),
+        "strides_requested": strides,
+        "strides_completed": out.strides,
+        "fell": out.fell,
+        "reason": out.reason,
+        "apex_states": [list(map(float, a)) for a in out.apexes[1:]],
+        "start_apex": list(map(float, out.apexes[0])),
+        "template_apex": list(map(float, nominal_apex)),
+        "apex_error_per_stride": [relative_error(a, nominal_apex) for a in out.apexes[1:]],
+        "passive_first_stride_error": _first_error(p1, fp.apex),
+        "first_stride_error": _first_error(n1, stand_in.nominal_apex),
+        "hip_torque_peak": peak_t,
+        "hip_torque_rms": rms_t,
+        "hip_speed_peak": peak_w,
+        "limits": limits,
+        "within_limits": not violations,
+        "limit_violations": violations,
+        "energy_per_stride": [float(w) for w in out.work],
+        "positive_work_per_stride": [float(w) for w in out.positive_work],
+        "template_loss_per_stride": float(en.total_loss * energy_scale),
+        "inputs_per_stride": [list(map(float, u)) for u in out.inputs],
+        "nominal_inputs": list(map(float, np.asarray(law.nominal_inputs, dtype=float))),
+        "controller": law_name,
+        "spectral_radius": float(getattr(law, "spectral_radius", math.nan)),
+        "torque_sign": list(signs),
+        "timestep": machine.dt,
+        "steps": out.steps,
+        "steps_per_second": out.steps / max(out.wall_time, 1e-9),
+        "run_time": out.wall_time,
+        "controller_time": t_law,
+        "leg_mass": spec.leg_mass,
+        "rotor_inertia": spec.drive.rotor_inertia_source,
+        "notes": notes,
+        "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
+        "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
+        "(net hip work of the four drives)",
+    }
+    if figures:
+        _figures(folder, out, result, machine, spec)
+        _html(folder, result)
+    result["total_time"] = time.perf_counter() - t_start
+    (folder / "verify.json").write_text(json.dumps(_safe(result), indent=1))
+    return result
+
+
+def spec_apex(sheet: dict, key: str) -> float:
+    v = sheet.get(key)
+    if not isinstance(v, int | float) or isinstance(v, bool):
+        raise ParameterError(f"design.json: {key} = {v!r} is invalid: it must be a number")
+    return float(v)
+
+
+def _first_error(r, apex) -> float:
+    if r.strides < 1:
+        return math.inf
+    return relative_error(r.apexes[1], apex)
+
+
+def _safe(x):
+    if isinstance(x, dict):
+        return {k: _safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_safe(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, np.generic):
+        return _safe(x.item())
+    return x
+
+
+# -- figures -----------------------------------------------------------------------------------
+def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = ("height y / l0", "pitch theta (rad)", "speed xdot / sqrt(g l0)",
+             "pitch rate thetadot sqrt(l0/g)")  # fmt: skip
+    apexes = np.asarray(out.apexes, dtype=float).reshape(-1, 4)
+    nominal = np.asarray(result["template_apex"])
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
+    for k, ax in enumerate(axes.flat):
+        ax.plot(np.arange(len(apexes)), apexes[:, k], "o-", ms=3, label="MuJoCo")
+        ax.axhline(nominal[k], color="k", ls="--", lw=1, label="template fixed point")
+        ax.set_ylabel(names[k])
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("apex (stride)")
+    axes[0, 0].legend(fontsize=8)
+    status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
+    fig.suptitle(f"Apex states per stride ({result['strides_completed']} strides, {status})",
+                 fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(folder / FIGURES[0], dpi=90)
+    plt.close(fig)
+
+    t = np.asarray(out.t)
+    tq = np.asarray(out.torque, dtype=float).reshape(-1, 2)
+    sp = np.asarray(out.speed, dtype=float).reshape(-1, 2)
+    lim = result["limits"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for i, name in enumerate(("back", "front")):
+        a1.plot(t, tq[:, i], lw=0.7, label=f"{name} hip")
+        a2.plot(t, sp[:, i], lw=0.7, label=f"{name} hip")
+    pairs = ((a1, lim["torque_continuous"], lim["torque_peak"], "N m"),
+             (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"))  # fmt: skip
+    for a, cont, peak, unit in pairs:
+        for sgn in (1, -1):
+            a.axhline(sgn * cont, color="tab:orange", ls="--", lw=1,
+                      label=f"continuous {cont:.3g} {unit}" if sgn > 0 else None)  # fmt: skip
+            a.axhline(sgn * peak, color="tab:red", ls=":", lw=1.2,
+                      label=f"peak {peak:.3g} {unit}" if sgn > 0 else None)  # fmt: skip
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, ncol=4, loc="upper right")
+    a1.set_ylabel("hip torque per physical hip (N m)")
+    a2.set_ylabel("hip speed (rad/s)")
+    a2.set_xlabel("time (s)")
+    fig.suptitle(f"Hip torque and speed (peak {result['hip_torque_peak']:.3g} N m, rms "
+                 f"{result['hip_torque_rms']:.3g} N m, peak speed "
+                 f"{result['hip_speed_peak']:.3g} rad/s)", fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(folder / FIGURES[1], dpi=90)
+    plt.close(fig)
+
+    _strip(folder / FIGURES[2], out, machine, plt)
+
+
+def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
+    """Frames of the last simulated stride(s), drawn from the MuJoCo states."""
+    frames = out.frames
+    if not frames:
+        return
+    t_end = frames[-1][0]
+    span = 1.5 * (out.apex_times[-1] - out.apex_times[-2]) if len(out.apex_times) > 1 else 0.5
+    chosen = [f for f in frames if f[0] >= t_end - span] or frames
+    idx = np.linspace(0, len(chosen) - 1, min(count, len(chosen))).astype(int)
+    l0 = machine.l0
+    fig, ax = plt.subplots(figsize=(11, 2.8))
+    xs = []
+    for k, j in enumerate(idx):
+        tt, q = chosen[j]
+        shade = 0.25 + 0.75 * k / max(len(idx) - 1, 1)
+        x, z, th = q[0], q[1], q[2]
+        hips = [(x + h * math.cos(th), z + h * math.sin(th)) for h in machine.hx]
+        ax.plot([hips[0][0], hips[1][0]], [hips[0][1], hips[1][1]], "-", lw=4,
+                color=(0.2, 0.35, 0.7, shade))  # fmt: skip
+        for i, (hx, hz) in enumerate(hips):
+            gam = q[3 + 2 * i] + th
+            lc = machine.l_center + q[4 + 2 * i]
+            tx, tz = hx + lc * math.sin(gam), hz - lc * math.cos(gam)
+            ax.plot([hx, tx], [hz, tz], "-", lw=1.5, color=(0.1, 0.1, 0.1, shade))
+            ax.plot([tx], [tz], "o", ms=3, color=(0.8, 0.3, 0.1, shade))
+        xs.append(x)
+    ax.axhline(0.0, color="0.4", lw=1)
+    ax.set_aspect("equal")
+    ax.set_xlim(min(xs) - 1.2 * l0, max(xs) + 1.2 * l0)
+    ax.set_ylim(-0.1 * l0, 1.6 * l0)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title("The robot in MuJoCo: frames of its last stride(s), light to dark in time",
+                 fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+# -- report --------------------------------------------------------------------------------
+def section_html(folder: Path, result: dict) -> str:
+    lim = result["limits"]
+    verdict = (
+        f"fell after {result['strides_completed']} of {result['strides_requested']} strides: "
+        f"{result['reason']}"
+        if result["fell"]
+        else f"ran all {result['strides_completed']} strides"
+    )
+    if result["limit_violations"]:
+        verdict += "; outside the drive's limits: " + "; ".join(result["limit_violations"])
+    elif not result["fell"]:
+        verdict += ", within the drive's limits"
+    loss = result["template_loss_per_stride"]
+    work = result["energy_per_stride"]
+    r = result
+    rows = [
+        ("Controller", r["controller"]),
+        ("Timestep", f"{r['timestep']:.3g} s ({r['steps_per_second']:.3g} steps/s)"),
+        ("Passive first stride, error vs the template", f"{r['passive_first_stride_error']:.3g}"),
+        ("First stride with the nominal inputs, error", f"{r['first_stride_error']:.3g}"),
+        ("Hip torque peak / peak limit",
+         f"{r['hip_torque_peak']:.4g} / {lim['torque_peak']:.4g} N m"),
+        ("Hip torque rms / continuous limit",
+         f"{r['hip_torque_rms']:.4g} / {lim['torque_continuous']:.4g} N m"),
+        ("Hip speed peak / limit", f"{r['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s"),
+        ("Hip work per stride (mean) / template loss",
+         f"{np.mean(work) if work else float('nan'):.4g} / {loss:.4g} J"),
+        ("Leg mass per virtual leg; rotor inertia",
+         f"{r['leg_mass']:.3g} kg; {r['rotor_inertia']}"),
+    ]  # fmt: skip
+    table = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
+    imgs = []
+    for name in FIGURES:
+        p = folder / name
+        if p.is_file():
+            data = base64.b64encode(p.read_bytes()).decode()
+            imgs.append(
+                f"<figure><img src='data:image/png;base64,{data}' alt='{name}' "
+                f"style='max-width:100%'><figcaption>{name}</figcaption></figure>"
+            )
+    return (
+        f"{SECTION_START}\n<section id='mujoco'><h2>Run in MuJoCo</h2>"
+        f"<p><b>{html.escape(verdict)}.</b> The robot of robot.xml (MJCF) from the template's "
+        "fixed point, hip servo in flight, the stride law at each apex "
+        "(<code>quadbound verify</code>; numbers in verify.json).</p>"
+        f"<table>{table}</table>{''.join(imgs)}</section>\n{SECTION_END}\n"
+    )
+
+
+def _html(folder: Path, result: dict) -> None:
+    index = folder / "index.html"
+    if not index.is_file():
+        return
+    text = index.read_text()
+    a, b = text.find(SECTION_START), text.find(SECTION_END)
+    if a >= 0 and b > a:  # replace an earlier run's section
+        text = text[:a] + text[b + len(SECTION_END) :].lstrip("\n")
+    section = section_html(folder, result)
+    k = text.lower().rfind("</body>")
+    text = text[:k] + section + text[k:] if k >= 0 else text + section
+    index.write_text(text)
+
+
+__all__ = ["TIMESTEP", "section_html", "verify"]
