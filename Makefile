@@ -17,8 +17,12 @@ setup:
 	@command -v uv >/dev/null 2>&1 || { echo "uv was installed but is not on PATH"; exit 1; }
 	uv sync --compile-bytecode
 
+# design the default robot (out/design), then run it in MuJoCo for 30 strides (verify.json and a
+# section of the report; when it falls or breaks a drive limit, verify says which and exits 1,
+# which `-` reports without failing the run)
 run: setup
 	uv run quadbound design
+	-uv run quadbound verify out/design
 
 test: setup
 	uv run pytest

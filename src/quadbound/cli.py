@@ -101,6 +101,17 @@ def _mount_design() -> None:
 
 _mount_design()
 
+
+def _mount_machine() -> None:
+    """Add ``quadbound mjcf`` and ``quadbound verify DIR`` (the robot in MuJoCo)."""
+    from quadbound.machine.cli import mjcf_command, verify_command
+
+    app.command("mjcf")(mjcf_command)
+    app.command("verify")(verify_command)
+
+
+_mount_machine()
+
 DIM = "Robot, dimensionless"
 SI = "Robot, SI (any of these switches to SI)"
 STATE = "Apex state and touchdown angles"

@@ -164,6 +164,9 @@ def design_command(
         out.mkdir(parents=True, exist_ok=True)
         (out / "design.json").write_text(result.to_json())
         folder = out
+    from quadbound.machine.mjcf import write_design_mjcf  # robot.xml, for `quadbound verify`
+
+    write_design_mjcf(folder)
     if as_json:
         typer.echo(result.to_json())
         return

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from .mjcf import TIMESTEP, read_design, spec_from_sheet, write_mjcf
+from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
 from .run import HipLimits, Machine, OpenLoop, relative_error, run
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
@@ -120,9 +120,9 @@ def verify(
     l0, g, m = spec.leg_length, spec.gravity, spec.mass
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
-    shape = qb.Shape(float(sheet["r"]), float(sheet["p"]), float(sheet["j"]))
-    fp = qb.find_gait(shape, spec_apex(sheet, "apex_height") / l0, float(sheet["froude"]),
-                      float(sheet["pitch_rate"]) * ts)  # fmt: skip
+    shape = qb.Shape(_float(sheet, "r"), _float(sheet, "p"), _float(sheet, "j"))
+    fp = qb.find_gait(shape, _float(sheet, "apex_height") / l0, _float(sheet, "froude"),
+                      _float(sheet, "pitch_rate") * ts)  # fmt: skip
     if not fp.ok:
         raise RuntimeError(f"the design's gait is not found again: {fp.message}")
     losses = qb.Losses(spec.leg_damping, float((sheet.get("inputs") or {}).get("coulomb", 0.0)),
@@ -205,13 +205,6 @@ def verify(
     result["total_time"] = time.perf_counter() - t_start
     (folder / "verify.json").write_text(json.dumps(_safe(result), indent=1))
     return result
-
-
-def spec_apex(sheet: dict, key: str) -> float:
-    v = sheet.get(key)
-    if not isinstance(v, int | float) or isinstance(v, bool):
-        raise ParameterError(f"design.json: {key} = {v!r} is invalid: it must be a number")
-    return float(v)
 
 
 def _first_error(r, apex) -> float:

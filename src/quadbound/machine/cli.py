@@ -1,0 +1,198 @@
+"""``quadbound mjcf`` (the robot as an MJCF model) and ``quadbound verify DIR`` (run it in
+MuJoCo)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
+from ..errors import ParameterError
+
+ROBOT = "Robot (as `quadbound size`)"
+MODEL = "Model"
+
+LegMass = Annotated[
+    float,
+    typer.Option(help="leg mass per virtual leg / robot mass (the template's limit is 0)",
+                 rich_help_panel=MODEL),
+]  # fmt: skip
+FootRadius = Annotated[float, typer.Option(help="toe sphere radius / l0", rich_help_panel=MODEL)]
+Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
+
+
+@friendly
+def mjcf_command(
+    design: Annotated[
+        Path | None,
+        typer.Option(
+            help="a design folder: read DIR/design.json (the other robot options are then ignored)",
+            rich_help_panel=ROBOT,
+        ),
+    ] = None,
+    mass: Annotated[
+        float, typer.Option(help="target robot mass, kg", rich_help_panel=ROBOT)
+    ] = 10.0,
+    motor: Annotated[
+        str | None,
+        typer.Option(
+            help="catalogue motor ID (with --gearhead; default: the "
+            "paper's drive off the scaling laws)",
+            rich_help_panel=ROBOT,
+        ),
+    ] = None,
+    gearhead: Annotated[
+        str | None, typer.Option(help="catalogue gearhead ID", rich_help_panel=ROBOT)
+    ] = None,
+    r: Annotated[
+        float, typer.Option("--r", help="relative leg stiffness", rich_help_panel=ROBOT)
+    ] = 25.0,
+    p: Annotated[
+        float, typer.Option("--p", help="half hip separation / l0", rich_help_panel=ROBOT)
+    ] = 0.7431,
+    j: Annotated[
+        float, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=ROBOT)
+    ] = 1.0,
+    apex_height: Annotated[
+        float, typer.Option(help="apex height / l0", rich_help_panel=ROBOT)
+    ] = 1.2,
+    froude: Annotated[
+        float, typer.Option(help="Froude number at apex", rich_help_panel=ROBOT)
+    ] = 1.5,
+    pitch_rate: Annotated[float, typer.Option(help="apex pitch rate", rich_help_panel=ROBOT)] = 0.0,
+    leg_damping: LegDamping = 0.1,
+    coulomb: Coulomb = 0.0,
+    ground_stiffness: GroundStiffness = 100.0,
+    ground_time_constant: GroundTimeConstant = 0.01,
+    leg_mass: LegMass = 0.01,
+    foot_radius: FootRadius = 0.005,
+    timestep: Timestep = 1e-4,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="the MJCF file (default: DIR/robot.xml with --design, else robot.xml)",
+            rich_help_panel=MODEL,
+        ),
+    ] = None,
+):
+    """Write the robot as a planar MuJoCo model (MJCF): torso (x, z, pitch), two virtual legs
+    as spring slide joints on hip hinges with motors, light feet, the design's ground."""
+    from .mjcf import read_design, spec_from_sheet, write_mjcf
+
+    options = dict(leg_mass_fraction=leg_mass, foot_radius=foot_radius, timestep=timestep)
+    if design is not None:
+        sheet = read_design(design)
+        path = out or Path(design) / "robot.xml"
+    else:
+        sheet = _sized_sheet(
+            mass,
+            motor,
+            gearhead,
+            r,
+            p,
+            j,
+            apex_height,
+            froude,
+            pitch_rate,
+            leg_damping,
+            coulomb,
+            ground_stiffness,
+            ground_time_constant,
+        )
+        path = out or Path("robot.xml")
+    spec = spec_from_sheet(sheet, **options)
+    write_mjcf(spec, path)
+    typer.echo(
+        f"wrote {path}: m {spec.mass:.4g} kg, J {spec.inertia:.4g} kg m^2, l0 "
+        f"{spec.leg_length:.4g} m, 2k {spec.virtual_leg_stiffness:.4g} N/m, gear "
+        f"{spec.drive.reduction:.4g}, rotor inertia {spec.drive.rotor_inertia_source}"
+    )
+
+
+def _sized_sheet(
+    mass,
+    motor,
+    gearhead,
+    r,
+    p,
+    j,
+    apex_height,
+    froude,
+    pitch_rate,
+    leg_damping,
+    coulomb,
+    ground_stiffness,
+    ground_time_constant,
+) -> dict:
+    """The design sheet of one robot sized as `quadbound size` does."""
+    from quadbound.design.search import design_point
+    from quadbound.energetics import Losses
+    from quadbound.gait import GaitTargets
+    from quadbound.model import Shape
+
+    if (motor is None) != (gearhead is None):
+        raise ParameterError("a catalogue drive needs both --motor and --gearhead")
+    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    if motor is not None:
+        from quadbound.drive.pairs import pair
+
+        try:
+            drive = pair(motor, gearhead)
+        except KeyError as exc:
+            raise ParameterError(f"unknown drive: {exc}") from None
+        limits = "catalogue"
+    else:
+        drive, limits = (0.190, 0.03408, 43.0), "factors"  # the paper's drive (Table 4)
+    _, _, sheet = design_point(Shape(r=r, p=p, j=j), GaitTargets(apex_height, froude, pitch_rate),
+                               losses, mass, drive, limits=limits)  # fmt: skip
+    d = sheet.to_dict()
+    d["inputs"] = losses.to_dict()
+    return d
+
+
+@friendly
+def verify_command(
+    folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
+    strides: Annotated[int, typer.Option(help="strides to run")] = 30,
+    timestep: Annotated[
+        float | None, typer.Option(help="MuJoCo timestep, s (rewrites robot.xml)")
+    ] = None,
+    figures: Annotated[
+        bool, typer.Option("--figures/--no-figures", help="figures and the report section")
+    ] = True,
+    as_json: Annotated[bool, typer.Option("--json", help="print verify.json")] = False,
+):
+    """Run the designed robot in MuJoCo for N strides from its gait's apex: hip servo in flight,
+    the stride law at each apex. Exit 0: all strides within the drive's limits; 1: it fell or
+    broke a limit (the reason is printed); 2: bad input."""
+    from .verify import verify
+
+    if strides <= 0:
+        raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
+    if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
+        raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
+    result = verify(folder, strides, timestep=timestep, figures=figures)
+    if as_json:
+        typer.echo((Path(folder) / "verify.json").read_text())
+    else:
+        lim = result["limits"]
+        typer.echo(f"{result['strides_completed']} of {strides} strides in MuJoCo "
+                   f"(dt {result['timestep']:.3g} s, {result['steps_per_second']:.3g} steps/s, "
+                   f"{result['controller']})")  # fmt: skip
+        typer.echo(f"  passive first stride error {result['passive_first_stride_error']:.3g}, "
+                   f"first stride error {result['first_stride_error']:.3g}")  # fmt: skip
+        typer.echo(f"  hip torque peak {result['hip_torque_peak']:.4g} / {lim['torque_peak']:.4g}"
+                   f" N m, rms {result['hip_torque_rms']:.4g} / {lim['torque_continuous']:.4g} "
+                   f"N m; hip speed peak {result['hip_speed_peak']:.4g} / "
+                   f"{lim['speed_peak']:.4g} rad/s")  # fmt: skip
+        typer.echo(f"  report: {Path(folder) / 'verify.json'}")
+    problems = []
+    if result["fell"]:
+        problems.append(f"fell after {result['strides_completed']} strides: {result['reason']}")
+    problems += result["limit_violations"]
+    if problems:
+        typer.echo("failed: " + "; ".join(problems), err=True)
+        raise typer.Exit(1)
