@@ -153,7 +153,6 @@ def _sized_sheet(
     return d
 
 
-@friendly
 def verify_command(
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
     strides: Annotated[int, typer.Option(help="strides to run")] = 30,
@@ -168,6 +167,12 @@ def verify_command(
     """Run the designed robot in MuJoCo for N strides from its gait's apex: hip servo in flight,
     the stride law at each apex. Exit 0: all strides within the drive's limits; 1: it fell or
     broke a limit (the reason is printed); 2: bad input."""
+    if _verify(folder, strides, timestep, figures, as_json):
+        raise typer.Exit(1)
+
+
+@friendly
+def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool) -> list[str]:
     from .verify import verify
 
     if strides <= 0:
@@ -195,4 +200,4 @@ def verify_command(
     problems += result["limit_violations"]
     if problems:
         typer.echo("failed: " + "; ".join(problems), err=True)
-        raise typer.Exit(1)
+    return problems

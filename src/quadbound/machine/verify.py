@@ -102,6 +102,13 @@ def verify(
     import quadbound as qb
 
     t_start = time.perf_counter()
+    clock = {"start": t_start}
+
+    def lap(name):
+        now = time.perf_counter()
+        clock[name] = now - clock["start"]
+        clock["start"] = now
+
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
         raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
     folder = Path(folder)
@@ -128,6 +135,7 @@ def verify(
     losses = qb.Losses(spec.leg_damping, float((sheet.get("inputs") or {}).get("coulomb", 0.0)),
                        spec.ground_stiffness, spec.ground_time_constant)  # fmt: skip
     en = qb.energetics(fp, losses)
+    lap("model_and_gait")
     limits = spec.drive.limits()
     hip = _hip_limits(spec.drive, limits)
     t_law = time.perf_counter()
@@ -136,6 +144,7 @@ def verify(
     else:
         stand_in, law_name = nominal_law(fp, losses, en), type(law).__name__
     t_law = time.perf_counter() - t_law
+    lap("stride_law")
     signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
     T = fp.stride_time
     common = dict(stride_time=T)
@@ -144,8 +153,10 @@ def verify(
     passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)
     p1 = run(machine, passive, 1, hip, signs, hip_torque_on=False, **common)
     n1 = run(machine, stand_in, 1, hip, signs, **common)
+    lap("first_strides")
 
     out = run(machine, law, strides, hip, signs, **common)
+    lap("run")
     tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2))
     sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2))
     peak_t = float(tq.max()) if tq.size else 0.0
@@ -202,6 +213,9 @@ def verify(
     if figures:
         _figures(folder, out, result, machine, spec)
         _html(folder, result)
+        lap("figures_and_report")
+    clock.pop("start")
+    result["timings"] = clock
     result["total_time"] = time.perf_counter() - t_start
     (folder / "verify.json").write_text(json.dumps(_safe(result), indent=1))
     return result
