@@ -56,3 +56,22 @@ def test_error_shrinks_with_the_leg_mass(gait):
 def test_error_shrinks_with_the_timestep(gait):
     e = [_error(gait, dt, 1e-4) for dt in (1e-4, 5e-5)]
     assert e[1] < 0.5 * e[0]
+
+
+def test_physical_run_agrees_too(gait):
+    """run.run, the physical robot (no resets: the hip servo places the legs in flight, the
+    toes land with their momentum, the hips free in stance): with light legs (1e-4 m) at dt
+    5e-5 s it returns within 1e-3 too (measured 2.8e-4 pronk, 8.8e-4 bound; 2.8e-3 for both at
+    1e-3 m and dt 1e-4: the foot's landing momentum and the leg's swing inertia)."""
+    import math
+
+    from quadbound.machine.run import HipLimits, OpenLoop, run
+
+    spec = spec_from_shape(SHAPE, 10.0, 0.4, timestep=5e-5, leg_mass_fraction=1e-4,
+                           foot_radius=1e-4)  # fmt: skip
+    machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(spec)))
+    law = OpenLoop(np.array([gait.gamma_back, gait.gamma_front, 0.0]), gait.apex)
+    free = HipLimits(math.inf, math.inf, math.inf, math.inf)
+    out = run(machine, law, 1, free, stride_time=gait.stride_time, hip_torque_on=False)
+    assert not out.fell and out.strides == 1
+    assert relative_error(out.apexes[1], gait.apex) < 1e-3
