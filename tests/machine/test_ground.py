@@ -7,7 +7,7 @@ import mujoco
 import pytest
 from scipy.integrate import solve_ivp
 
-from quadbound.machine.ground import contact_law, contact_parameters, ground_si
+from quadbound.machine.ground import IMPEDANCE, contact_law, contact_parameters, ground_si
 
 MASS = 2.5  # kg on the foot
 RADIUS = 0.002
@@ -35,7 +35,7 @@ def test_inverse_mapping():
     solref, solimp = contact_parameters(3e4, 50.0, 13.3)
     k, b, m_add = contact_law(solref, solimp, 13.3)
     assert k == pytest.approx(3e4) and b == pytest.approx(50.0)
-    assert m_add == pytest.approx(0.01 / 0.99 / 13.3)
+    assert m_add == pytest.approx(IMPEDANCE / (1 - IMPEDANCE) / 13.3)
 
 
 def test_ground_si_is_the_losses_definition():
@@ -59,13 +59,17 @@ def test_static_penetration(k):
     assert penetration == pytest.approx(MASS * 9.81 / k, rel=2e-3)
 
 
-def _kelvin_voigt_exit(k, b, mass, v0):
-    """Exit speed of a mass hitting a spring-damper at v0 (down), force >= 0, with gravity."""
+def _kelvin_voigt_exit(k, b, mass, added, v0):
+    """Exit speed of a mass hitting a spring-damper at v0 (down), with gravity on ``mass``;
+    ``added``, MuJoCo's added normal mass (ground.py), takes part in the inertia only:
+    (mass + added) u'' = mass g - F, F = k u + b u'. The contact force on the body is
+    (F mass + g mass added) / (mass + added), >= 0 while the contact holds, i.e. F >= -added g
+    (F >= 0 when added = 0); below it the body is in free fall."""
 
     def f(t, s):
         u, du = s  # penetration, its rate
-        force = max(k * u + b * du, 0.0)
-        return [du, 9.81 - force / mass]
+        force = max(k * u + b * du, -added * 9.81)
+        return [du, (mass * 9.81 - force) / (mass + added)]
 
     def out(t, s):
         return s[0]
@@ -90,9 +94,8 @@ def test_rebound(zeta):
         if touched and d.qpos[0] > 0:
             break
     _, _, m_add = contact_law(m.pair_solref[0], m.pair_solimp[0], w)
-    expected = _kelvin_voigt_exit(k, b, MASS + m_add, v0)
-    # the analytic exit speed (at u = 0) less gravity's loss over the last step
-    assert d.qvel[0] == pytest.approx(expected, rel=3e-3)
+    expected = _kelvin_voigt_exit(k, b, MASS, m_add, v0)
+    assert d.qvel[0] == pytest.approx(expected, rel=1e-3)  # measured 3e-4
     if zeta == 0.0:
         assert d.qvel[0] == pytest.approx(v0, rel=3e-3)  # no loss: it comes back
     else:

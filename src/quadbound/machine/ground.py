@@ -26,21 +26,26 @@ linear spring-damper on the foot, for any A, with
     an added normal mass  m_add = d / ((1 - d) Ahat)  [kg]
 
 hence the mapping used here: solref = (-k_g (1 - d) Ahat, -b_g (1 - d) Ahat), solimp = (d, d, w,
-0.5, 2) with d = IMPEDANCE = 0.01 (m_add ~ 1 % of the foot's normal mass; smaller d is allowed
-down to MuJoCo's 1e-4). Like the template's ground the force never pulls (f >= 0). A rigid
-ground (r_g = inf) gets MuJoCo's usual stiff contact instead: solref = (2 dt, 1) (time constant
-and damping ratio), solimp = (RIGID, RIGID, ...).
+0.5, 2) with d = IMPEDANCE = 0.1: m_add = 0.11 / Ahat, ~8 g on the default design's 50 g foot
+(0.1 % of the robot). Smaller d shrinks m_add but, measured on the default design, d = 0.01 made
+the stance chatter (the hip speed jumping ~2 rad/s per step with the noslip pass) and the stride
+converge only at dt ~ 2.5e-5 s; d = 0.1 has the same stride from dt 2e-4 to 2.5e-5 s (apex
+height 1.0862 - 1.0868 l0) and no chatter. The force on the foot never pulls: the contact
+holds while k u + b u' >= -m_add a0 (a0 the foot's unconstrained normal acceleration), which is
+the template's F >= 0 as m_add -> 0. A rigid ground (r_g = inf) gets MuJoCo's usual stiff
+contact instead: solref = (2 dt, 1) (time constant and damping ratio), solimp = (RIGID, RIGID,
+...).
 
 ``Ahat`` is read from the compiled model, so the writer compiles twice (see mjcf.write_mjcf).
 Checked in tests/machine/test_ground.py: the static penetration of a loaded foot is m g / k_g
-and its rebound from a drop matches the Kelvin-Voigt contact (mass m + m_add, force >= 0).
+and its rebound from a drop matches (to 3e-4) the Kelvin-Voigt contact with m_add above.
 """
 
 from __future__ import annotations
 
 import math
 
-IMPEDANCE = 0.01  # d: the constant impedance of the ground contacts
+IMPEDANCE = 0.1  # d: the constant impedance of the ground contacts (module docstring)
 IMPEDANCE_WIDTH = 1e-3  # m, irrelevant with dmin = dmax
 RIGID = 0.99  # the impedance of a rigid ground (0.9999 was measured worse: deeper penetration)
 
