@@ -269,11 +269,19 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     t = np.asarray(out.t)
     tq = np.asarray(out.torque, dtype=float).reshape(-1, 2)
     sp = np.asarray(out.speed, dtype=float).reshape(-1, 2)
+    stance = np.asarray(out.stance, dtype=bool).reshape(-1, 2)
+    # the last three strides (the whole run is too dense to read); the peaks are the run's
+    times = out.apex_times
+    t0 = times[-4] if len(times) > 3 else 0.0
+    keep = t >= t0
+    t, tq, sp, stance = t[keep], tq[keep], sp[keep], stance[keep]
     lim = result["limits"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     for i, name in enumerate(("back", "front")):
-        a1.plot(t, tq[:, i], lw=0.7, label=f"{name} hip")
-        a2.plot(t, sp[:, i], lw=0.7, label=f"{name} hip")
+        a1.plot(t, tq[:, i], lw=0.9, label=f"{name} hip")
+        line = a2.plot(t, sp[:, i], lw=0.9, label=f"{name} hip")[0]
+        a2.fill_between(t, -0.5, 0.5, where=stance[:, i], color=line.get_color(), alpha=0.5,
+                        lw=0, label=f"{name} stance")  # fmt: skip
     pairs = ((a1, lim["torque_continuous"], lim["torque_peak"], "N m"),
              (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"))  # fmt: skip
     for a, cont, peak, unit in pairs:
@@ -283,13 +291,13 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
             a.axhline(sgn * peak, color="tab:red", ls=":", lw=1.2,
                       label=f"peak {peak:.3g} {unit}" if sgn > 0 else None)  # fmt: skip
         a.grid(alpha=0.3)
-        a.legend(fontsize=7, ncol=4, loc="upper right")
+        a.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, 1.02))
     a1.set_ylabel("hip torque per physical hip (N m)")
     a2.set_ylabel("hip speed (rad/s)")
     a2.set_xlabel("time (s)")
-    fig.suptitle(f"Hip torque and speed (peak {result['hip_torque_peak']:.3g} N m, rms "
-                 f"{result['hip_torque_rms']:.3g} N m, peak speed "
-                 f"{result['hip_speed_peak']:.3g} rad/s)", fontsize=10)  # fmt: skip
+    fig.suptitle(f"Hip torque and speed per physical hip, the last strides (whole run: peak "
+                 f"{result['hip_torque_peak']:.3g} N m, rms {result['hip_torque_rms']:.3g} N m, "
+                 f"peak speed {result['hip_speed_peak']:.3g} rad/s)", fontsize=10)  # fmt: skip
     fig.tight_layout()
     fig.savefig(folder / FIGURES[1], dpi=90)
     plt.close(fig)
@@ -329,8 +337,9 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
     ax.set_ylim(-0.1 * l0, 1.6 * l0)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
-    ax.set_title("The robot in MuJoCo: frames of its last stride(s), light to dark in time",
-                 fontsize=10)  # fmt: skip
+    ax.set_title("The robot in MuJoCo: frames of its last stride(s), light to dark in time "
+                 "(a swinging toe below the ground: its contact is off, as a folded leg)",
+                 fontsize=9)  # fmt: skip
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
