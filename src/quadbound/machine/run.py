@@ -286,6 +286,8 @@ def run(
     had_stance = [False, False]
     rising = False  # the flight's ascent seen since the last stance (no apex in a foot's bounce)
     extended = -2e-3 * machine.l0
+    compressed = -1e-2 * machine.l0
+    loaded = [False, False]
     armed = [True, True]
     m.pair_margin[:] = 0.0
     work = pos_work = 0.0
@@ -348,9 +350,14 @@ def run(
             elif not stance[i]:
                 if h_toe < 0.0:
                     stance[i] = had_stance[i] = True
+                    loaded[i] = False
                     rising = False
+            elif not loaded[i]:
+                loaded[i] = (sb if i == 0 else sf) < compressed
             elif h_toe > 0.0 and (sb if i == 0 else sf) > extended:
-                stance[i] = False  # liftoff: off the ground with the leg back at rest length
+                # liftoff: off the ground with the leg back at rest length after it was loaded
+                # (a toe bouncing off the ground at touchdown is still in stance)
+                stance[i] = False
                 armed[i] = False  # toe clearance in the swing (module docstring)
                 pair_margin[i] = CLEARED
         flying = not (stance[0] or stance[1])
