@@ -111,3 +111,15 @@ def test_uses_quadbound_control_when_present(design_dir, monkeypatch):
     assert result["spectral_radius"] == 0.5
     # the torque limit handed over: the virtual leg's peak hip torque in m g l0
     assert calls[0] == pytest.approx(2 * 3.5 / (10.0 * 9.81 * 0.3584615881488164))
+
+
+def test_an_edited_robot_xml_is_run_and_noted(design_dir):
+    import re
+
+    from quadbound.machine.mjcf import write_design_mjcf
+    from quadbound.machine.verify import verify
+
+    xml = write_design_mjcf(design_dir)
+    xml.write_text(re.sub(r'stiffness="[^"]+"', 'stiffness="5000"', xml.read_text()))
+    result = verify(design_dir, 1, figures=False)
+    assert any("virtual leg stiffness 5000" in n for n in result["notes"])

@@ -124,6 +124,7 @@ def verify(
         machine = Machine.from_xml(xml)
     except Exception as exc:  # mujoco raises ValueError on a bad file
         raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
+    notes += _consistency(machine, spec)
     l0, g, m = spec.leg_length, spec.gravity, spec.mass
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
@@ -219,6 +220,24 @@ def verify(
     result["total_time"] = time.perf_counter() - t_start
     (folder / "verify.json").write_text(json.dumps(_safe(result), indent=1))
     return result
+
+
+def _consistency(machine: Machine, spec) -> list[str]:
+    """Notes where robot.xml is not the model design.json gives (it may have been edited)."""
+    m = machine.m
+    pairs = (
+        ("mass", float(sum(m.body_mass)), spec.mass, "kg"),
+        ("virtual leg stiffness", float(m.jnt_stiffness[m.joint("leg_b").id]),
+         spec.virtual_leg_stiffness, "N/m"),
+        ("leg length", machine.l0, spec.leg_length, "m"),
+        ("gear", float(machine.gear[0]), spec.drive.reduction, ""),
+    )  # fmt: skip
+    return [
+        f"robot.xml's {name} {got:.6g} {unit} is not design.json's {want:.6g} {unit} "
+        "(`quadbound mjcf --design DIR` rewrites it)"
+        for name, got, want, unit in pairs
+        if abs(got - want) > 1e-9 * abs(want)
+    ]
 
 
 def _first_error(r, apex) -> float:
