@@ -76,6 +76,7 @@ SHAPE_NAMES = ("r", "p", "j")
 GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
 
 FEASIBLE, NO_GAIT, TOE_GAP, HIP_HEIGHT, HIP_ANGLE, PAYLOAD_NEGATIVE, OVER_MASS, OVERLOAD = range(8)
+NO_ACTIVE = 8
 GEOMETRY_CODES = dict(zip(GEOMETRY_REASONS, (TOE_GAP, HIP_HEIGHT, HIP_ANGLE), strict=True))
 REASONS = {
     FEASIBLE: "feasible",
@@ -87,6 +88,8 @@ REASONS = {
     OVER_MASS: "over the target mass: the gearhead speed limit (eq. 51) needs legs so long that "
     "the density law makes the robot heavier than the target",
     OVERLOAD: "motor overload: the load point lies above the universal motor line (eq. 46)",
+    NO_ACTIVE: "no active gait: constant hip torques cannot keep this passive gait running "
+    "(counted only at the shapes tried, best first)",
 }
 _CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
 _BLOCK = 1024  # drive classes per block when only the best drive is wanted
@@ -506,23 +509,6 @@ def design(
     counts = {REASONS[k]: int(drives.counts[k]) for k in REASONS}
     costs = {name: ds[var].values.reshape(-1) for name, var in COSTS.items()}
     cost_values = costs[cost]
-    pi = performance_index(
-        np.where(np.isfinite(drives.payload), cost_values, np.nan), drives.payload, weights
-    )
-    best = _optimum(pi)
-    if best is None:
-        raise ParameterError(_no_design_message(target, counts))
-    speed = flat["froude"] * np.sqrt(g * drives.leg_length)
-    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
-    cost_optima = {
-        name: _row(_optimum(p_i), p_i, costs, drives.payload, flat, reps, drives.best)
-        for name, values in costs.items()
-        for p_i in [performance_index(
-            np.where(np.isfinite(drives.payload), values, np.nan), drives.payload, weights)]
-    }  # fmt: skip
-    timings["drives"] = time.perf_counter() - t1
-
-    t2 = time.perf_counter()
     inputs = DesignInputs(
         target_mass=target,
         gait=targets,
@@ -539,22 +525,23 @@ def design(
         cost=cost,
         checks=checks,
     )
-    fixed_point, gait_energetics, sheet = _optimum_point(
-        flat,
-        best,
-        reps,
-        int(drives.best[best]),
-        ds,
-        losses,
-        target,
-        f,
-        limits,
-        rho,
-        g,
-        float(pi[best]),
-        checks,
-        cost,
+    timings["drives"] = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    point_args = (reps, ds, losses, target, f, limits, rho, g, checks, cost)
+    best, point, pi = _optimum_with_active_gait(
+        flat, drives, demand.solved, cost_values, weights, counts, point_args
     )
+    if best is None:
+        raise ParameterError(_no_design_message(target, counts))
+    fixed_point, gait_energetics, sheet = point
+    speed = flat["froude"] * np.sqrt(g * drives.leg_length)
+    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
+    cost_optima = {
+        name: _row(_optimum(p_i), p_i, costs, drives.payload, flat, reps, drives.best)
+        for name, values in costs.items()
+        for p_i in [performance_index(
+            np.where(np.isfinite(drives.payload), values, np.nan), drives.payload, weights)]
+    }  # fmt: skip
     index = dict(
         zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
     )
@@ -683,7 +670,38 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
     return out
 
 
-def _optimum_point(flat, best, reps, rep, ds, losses, target, f, limits, rho, g, pi, checks, cost):
+MAX_ACTIVE_TRIES = 20  # shapes tried, best first, for one whose gait also runs actively
+
+
+def _optimum_with_active_gait(flat, drives: _Drives, solved, cost, weights, counts, point_args):
+    """The best shape by eq. (56) whose gait also runs as an active gait (constant hip torques
+    replacing the losses: the paper's premise, section 9), with its gait, energetics and sheet.
+
+    A shape whose passive gait has no active twin is moved, in place, from the feasible count
+    to NO_ACTIVE and out of ``drives`` and ``solved``; the next best is tried. Returns (index,
+    point, P.I.), index None when no feasible shape is left."""
+    for _ in range(MAX_ACTIVE_TRIES):
+        pi = performance_index(
+            np.where(np.isfinite(drives.payload), cost, np.nan), drives.payload, weights
+        )
+        best = _optimum(pi)
+        if best is None:
+            return None, None, pi
+        point = _optimum_point(flat, best, int(drives.best[best]), float(pi[best]), *point_args)
+        if math.isfinite(point[2].active_hip_torque):
+            return best, point, pi
+        moved = int(drives.feasible_pairs[best])
+        counts[REASONS[FEASIBLE]] -= moved
+        counts[REASONS[NO_ACTIVE]] += moved
+        drives.payload[best], drives.best[best], drives.feasible_pairs[best] = math.nan, -1, 0
+        solved[best] = False
+    raise ParameterError(
+        f"no active gait at the {MAX_ACTIVE_TRIES} best shapes: constant hip torques cannot "
+        "keep their passive gaits running with these losses"
+    )
+
+
+def _optimum_point(flat, best, rep, pi, reps, ds, losses, target, f, limits, rho, g, checks, cost):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
     shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
     targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
