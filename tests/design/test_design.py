@@ -11,7 +11,7 @@ import pytest
 
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
-from quadbound.design.checks import COSTS, MachineChecks, torque_demand
+from quadbound.design.checks import COSTS, MachineChecks, reflected_inertia, torque_demand
 from quadbound.design.search import continuous_over_peak
 from quadbound.drive import (
     TABLE4_PRINTED,
@@ -22,6 +22,8 @@ from quadbound.drive import (
     load_motors,
     size_pairs,
 )
+from quadbound.energetics import stride_profile
+from quadbound.energetics._profile import stride_torques
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitTargets
 
@@ -74,9 +76,13 @@ def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
     ratio = continuous_over_peak(pairs, get_factors("paper"), result.inputs.limits)
     for i, k in ((0, 0), (2, 1), (3, 2)):
         pt = ds.isel(r=i, p=k)
-        tau = torque_demand(
-            float(pt.hip_torque), float(pt.hip_torque_rms), float(pt.hip_torque_peak), ratio, checks
-        )
+        profile = stride_profile(qb.Shape(float(pt.r), float(pt.p), 1.0),
+                                 (1.2, float(pt.theta_apex), 1.5, 1.0),
+                                 (float(pt.gamma_back), float(pt.gamma_front)))  # fmt: skip
+        c = reflected_inertia(pairs.rotor_inertia_kg_m2, pairs.reduction, 10.0, 224.2, checks)
+        peak, rms = stride_torques(profile.arrays(), float(pt.hip_torque),
+                                   checks.leg_mass_fraction, c)  # fmt: skip
+        tau = torque_demand(float(pt.hip_torque), rms, peak, ratio, checks)
         s = size_pairs(
             pairs,
             10.0,

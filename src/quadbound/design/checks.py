@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..energetics import stride_profile
+from ..energetics._profile import PER_LEG_TORQUE, stride_torques
 from ..errors import ParameterError, check_interval, check_positive
 from ..model import Shape
 
@@ -41,7 +42,8 @@ class MachineChecks:
     toe_clearance: least front-toe minus back-toe distance over the stride; body_clearance:
     least hip height; hip_range: largest |hip angle|; leg_mass_fraction: one physical leg's mass
     over the robot's (a uniform rod, for the swing torque); safety_factor on the hip torque;
-    torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque)."""
+    torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque);
+    rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data)."""
 
     toe_clearance: float = 0.05
     body_clearance: float = 0.2
@@ -49,6 +51,7 @@ class MachineChecks:
     leg_mass_fraction: float = 0.02
     safety_factor: float = 1.25
     torque: str = "stride"
+    rotor_inertia: bool = True
 
     def __post_init__(self):
         check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)
@@ -66,7 +69,7 @@ class MachineChecks:
     @classmethod
     def paper(cls) -> MachineChecks:
         """The paper's method: no geometric limits, massless legs, the mean torque, no margin."""
-        return cls(-2.0, -1.0, 180.0, 0.0, 1.0, "mean")
+        return cls(-2.0, -1.0, 180.0, 0.0, 1.0, "mean", False)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -86,8 +89,9 @@ class ShapeChecks:
     toe_gap: np.ndarray
     hip_height: np.ndarray
     hip_angle: np.ndarray  # rad
-    torque_peak: np.ndarray
+    torque_peak: np.ndarray  # with the legs' mass, without a rotor
     torque_rms: np.ndarray
+    profile: dict  # the profile's per-leg arrays (n, 2) and stride_time (n,), for stride_torques
 
 
 GEOMETRY_REASONS = ("toe_gap", "hip_height", "hip_angle")
@@ -97,7 +101,8 @@ def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChec
     """Profiles of every solved shape's stride; ``gait`` holds flat theta_apex, gamma_back,
     gamma_front and hip_torque (per physical hip)."""
     n = len(solved)
-    out = {k: np.full(n, np.nan) for k in ShapeChecks.__dataclass_fields__}
+    out = {k: np.full(n, np.nan) for k in ShapeChecks.__dataclass_fields__ if k != "profile"}
+    profile = {k: np.full((n,) if k == "stride_time" else (n, 2), np.nan) for k in PER_LEG_TORQUE}
     for q in np.flatnonzero(solved):
         shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
         apex = (flat["apex_height"][q], gait["theta_apex"][q], flat["froude"][q],
@@ -109,7 +114,9 @@ def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChec
         out["toe_gap"][q], out["hip_height"][q] = prof.toe_gap, prof.hip_height
         out["hip_angle"][q] = prof.hip_angle
         out["torque_peak"][q], out["torque_rms"][q] = prof.hip_torque(tau, checks.leg_mass_fraction)
-    return ShapeChecks(**out)
+        for k, v in prof.arrays().items():
+            profile[k][q] = v
+    return ShapeChecks(**out, profile=profile)
 
 
 def geometry_failures(sc: ShapeChecks, checks: MachineChecks) -> dict[str, np.ndarray]:
@@ -121,6 +128,24 @@ def geometry_failures(sc: ShapeChecks, checks: MachineChecks) -> dict[str, np.nd
             "hip_height": sc.hip_height < checks.body_clearance,
             "hip_angle": sc.hip_angle > math.radians(checks.hip_range),
         }
+
+
+def reflected_inertia(rotor_inertia, reduction, target_mass: float, rho: float, checks):
+    """c = I_r g_p^2 / (m l0^2) of drives (arrays), with the target mass and the density law's
+    leg length l0 = cbrt(m / rho) (the sizing's own l0 differs only where the speed limit binds);
+    0 where the catalogue has no rotor inertia or the checks leave it out."""
+    if not checks.rotor_inertia:
+        return np.zeros(np.shape(reduction))
+    l0 = np.cbrt(target_mass / rho)
+    inertia = np.nan_to_num(np.asarray(rotor_inertia, float), nan=0.0)
+    return inertia * np.asarray(reduction) ** 2 / (target_mass * l0**2)
+
+
+def drive_torques(profile: dict, mean, c, checks: MachineChecks):
+    """(peak, rms) per physical hip over the stride for shapes (rows of ``profile`` and
+    ``mean``) x drives (``c``, reflected inertias): arrays (shapes, drives)."""
+    a = {k: v[:, None] for k, v in profile.items()}  # a drives axis before the legs'
+    return stride_torques(a, np.asarray(mean)[:, None], checks.leg_mass_fraction, c[None, :])
 
 
 def torque_demand(mean, rms, peak, continuous_over_peak, checks: MachineChecks):

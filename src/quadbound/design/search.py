@@ -55,7 +55,9 @@ from .checks import (
     GEOMETRY_REASONS,
     MachineChecks,
     check_cost,
+    drive_torques,
     geometry_failures,
+    reflected_inertia,
     shape_checks,
     torque_demand,
 )
@@ -274,7 +276,9 @@ def _catalogue(catalogue) -> tuple[DrivePairs, str]:
 def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representatives (the lightest orderable pair of each class of identical sizing inputs, the
     lightest pair where none is orderable), the class of every pair and the class sizes."""
-    cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages]
+    # the rotor inertia loads the swing (design/checks.py): drives differing in it differ
+    cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages,
+            pairs.rotor_inertia_kg_m2]  # fmt: skip
     if limits == "catalogue":
         cols += [
             pairs.efficiency,
@@ -369,9 +373,10 @@ def _evaluate_drives(
         for start in range(0, len(rows), step):
             i = rows[start : start + step]
             col = (slice(None), None)
-            tau = torque_demand(
-                demand.mean[i][col], demand.rms[i][col], demand.peak[i][col], ratio[cls], checks
-            )
+            c = reflected_inertia(drives.rotor_inertia_kg_m2, drives.reduction, target, rho, checks)
+            peak, rms = drive_torques({k: v[i] for k, v in demand.profile.items()},
+                                      demand.mean[i], c, checks)  # fmt: skip
+            tau = torque_demand(demand.mean[i][col], rms, peak, ratio[cls], checks)
             s = size_pairs(
                 drives,
                 target,
@@ -611,8 +616,7 @@ class _Demand:
     the geometric checks, and the geometric reason code of those that do not (-1: none)."""
 
     mean: np.ndarray
-    rms: np.ndarray
-    peak: np.ndarray
+    profile: dict  # the stride profiles' arrays (ShapeChecks.profile), zero where not solved
     omega: np.ndarray
     r: np.ndarray
     p: np.ndarray
@@ -635,9 +639,11 @@ def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
     for name, fails in reversed(geometry_failures(sc, checks).items()):
         rejected[solved & fails] = GEOMETRY_CODES[name]  # the first failing reason is kept
     ok = solved & (rejected < 0)
-    raw = {"mean": tau, "rms": sc.torque_rms, "peak": sc.torque_peak, "omega": omega}
-    clean = {k: np.where(ok, v, 0.0) for k, v in raw.items()}
-    demand = _Demand(**clean, r=flat["r"], p=flat["p"], j=flat["j"], solved=ok, rejected=rejected)
+    mean, omega = np.where(ok, tau, 0.0), np.where(ok, omega, 0.0)
+    # unused rows: zero torques over a unit stride time
+    profile = {k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
+               for k, v in sc.profile.items()}  # fmt: skip
+    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected)
     return demand, sc
 
 
@@ -759,7 +765,6 @@ def design_point(
     profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front))
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
-    peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)
     common = dict(
         hip_speed=en.hip_speed_max,
         r=shape.r,
@@ -773,6 +778,8 @@ def design_point(
         if len(drive) != 1:
             raise ParameterError(f"drive has {len(drive)} pairs: a sheet is for one drive")
         ratio = float(continuous_over_peak(drive, f, limits)[0])
+        c = reflected_inertia(drive.rotor_inertia_kg_m2, drive.reduction, target_mass, rho, checks)
+        peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction, float(c[0]))
         tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size_pairs(drive, target_mass, limits=limits, hip_torque=tau, **common)
         used = drive.own_factors(f, g=g) if limits == "catalogue" else f
@@ -787,6 +794,7 @@ def design_point(
     else:
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)
+        peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)  # no rotor data
         tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")

@@ -69,6 +69,7 @@ class DrivePairs:
     output_peak_torque_Nm: np.ndarray  # output: min(stall i_g n_g, gearhead intermittent)
     torque_constant_Nm_per_A: np.ndarray  # motor (NaN where the catalogue has none)
     terminal_resistance_ohm: np.ndarray  # motor (NaN where the catalogue has none)
+    rotor_inertia_kg_m2: np.ndarray  # motor (NaN where the catalogue has none)
     unit_mass_increase: np.ndarray  # m_g / m_m (eq. 54's (g_p/124.6)^(1/5))
     motor_order_code: np.ndarray  # what to order (catalogue ``order_codes``)
     gearhead_order_code: np.ndarray
@@ -207,6 +208,7 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
         ),
         torque_constant_Nm_per_A=motors.torque_constant_Nm_per_A[im],
         terminal_resistance_ohm=motors.terminal_resistance_ohm[im],
+        rotor_inertia_kg_m2=motors.rotor_inertia_kg_m2[im],
         unit_mass_increase=gearheads.mass_kg[ig] / motors.mass_kg[im],
         motor_order_code=motors.order_codes[im],
         gearhead_order_code=gearheads.order_codes[ig],

@@ -25,8 +25,15 @@ in mu, so the profile stores it per unit mu (``swing_torque``) and any leg mass 
 In flight the body falls freely (a_H + g is the rotation's part alone), so the leg's weight
 loads the hip only while the other leg is in stance.
 
-Over the stride, per physical hip of leg i: the peak max(|tau_st|, mu max|tau_sw|) and the RMS
-sqrt((tau_st^2 T_st + mu^2 int tau_sw^2 dt) / T) (a motor's heating goes with the RMS).
+The motor's rotor turns g_p times as fast as the hip: its reflected inertia I_r g_p^2 takes the
+torque I_r g_p^2 phidd on top, in m g l0: c phidd* with c = I_r g_p^2 / (m l0^2), a property of
+the drive (so the profile keeps int phidd^2, int tau_sw phidd and max |phidd| as well). Counted
+in swing, where the hip angle is driven; in stance the reflected inertia is left out (the hip
+angle there follows the body, and its acceleration is ~10x smaller).
+
+Over the stride, per physical hip of leg i: the peak, bounded by max(|tau_st|, mu max|tau_sw| +
+c max|phidd|) (the two swing peaks need not coincide: a bound, exact for c = 0), and the RMS
+sqrt((tau_st^2 T_st + int (mu tau_sw + c phidd)^2 dt) / T) (a motor heats with the RMS).
 
 Geometry, with the swing leg at full length on its swing profile (the template's swing legs
 retract near the ground, docs/conventions.md#swing; a real leg sweeps through):
@@ -60,22 +67,47 @@ class StrideProfile:
     swing_time: tuple[float, float]
     swing_torque_peak: tuple[float, float]  # max |tau_sw*| / mu
     swing_torque_square: tuple[float, float]  # int tau_sw*^2 dt / mu^2 over the swing
+    swing_accel_peak: tuple[float, float]  # max |phidd*| in swing
+    swing_accel_square: tuple[float, float]  # int phidd*^2 dt
+    swing_cross: tuple[float, float]  # int (tau_sw* / mu) phidd* dt
     toe_gap: float  # least x_toe,f - x_toe,b (l0)
     hip_height: float  # least hip height (l0)
     hip_angle: float  # largest |phi| (rad)
 
-    def hip_torque(self, stance_torque: float, leg_mass_fraction: float) -> tuple[float, float]:
-        """(peak, rms) per physical hip over the stride, the worse leg of each, in m g l0."""
-        mu, tau = float(leg_mass_fraction), abs(float(stance_torque))
-        peak = max(max(tau, mu * s) for s in self.swing_torque_peak)
-        rms = max(
-            np.sqrt((tau**2 * st + mu**2 * sq) / self.stride_time)
-            for st, sq in zip(self.stance_time, self.swing_torque_square, strict=True)
+    def hip_torque(
+        self, stance_torque: float, leg_mass_fraction: float, reflected_inertia: float = 0.0
+    ) -> tuple[float, float]:
+        """(peak, rms) per physical hip over the stride, the worse leg of each, in m g l0;
+        ``reflected_inertia`` c = I_r g_p^2 / (m l0^2) (see the module docstring)."""
+        peak, rms = stride_torques(
+            self.arrays(), stance_torque, leg_mass_fraction, reflected_inertia
         )
         return float(peak), float(rms)
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The per-leg numbers as arrays (2,) (stride_time as a scalar), for stride_torques."""
+        return {k: np.asarray(v, float) for k, v in asdict(self).items() if k in PER_LEG_TORQUE}
+
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+PER_LEG_TORQUE = ("stride_time", "stance_time", "swing_torque_peak", "swing_torque_square",
+                  "swing_accel_peak", "swing_accel_square", "swing_cross")  # fmt: skip
+
+
+def stride_torques(a: dict, stance_torque, leg_mass_fraction, reflected_inertia=0.0):
+    """(peak, rms) per physical hip, the worse leg of each, for profile arrays ``a`` whose
+    per-leg entries have a last axis (back, front) (stride_time none); everything broadcasts
+    (shapes x drives in the design's search)."""
+    mu, c = leg_mass_fraction, np.asarray(reflected_inertia)[..., None]
+    tau = np.abs(np.asarray(stance_torque))[..., None]
+    swing_peak = mu * a["swing_torque_peak"] + c * a["swing_accel_peak"]
+    square = (mu**2 * a["swing_torque_square"] + 2 * mu * c * a["swing_cross"]
+              + c**2 * a["swing_accel_square"])  # fmt: skip
+    peak = np.maximum(tau, swing_peak).max(axis=-1)
+    rms = np.sqrt((tau**2 * a["stance_time"] + square) / a["stride_time"][..., None]).max(axis=-1)
+    return peak, rms
 
 
 def _minimum_jerk(s):
@@ -126,6 +158,7 @@ def stride_profile(
     toe_x = np.empty((len(t), 2))
     phi_all = np.empty((len(t), 2))
     swing_peak, swing_square, stance_time, swing_time = [], [], [], []
+    accel_peak, accel_square, cross = [], [], []
     for i, s in enumerate((-1.0, 1.0)):
         rx, ry = s * shape.p * cos_th, s * shape.p * sin_th
         hip_y[:, i] = state[:, 1] + ry
@@ -140,15 +173,20 @@ def stride_profile(
         since = np.where(t >= lo[i], t - lo[i], t + period - lo[i])
         q, qd, qdd = _minimum_jerk(np.clip(since / t_sw, 0.0, 1.0))
         phi_sw = phi_lo + rise * q
-        gamma_dd = rise * qdd / t_sw**2 + thdd
+        phi_dd = rise * qdd / t_sw**2
+        gamma_dd = phi_dd + thdd
         gamma_sw = phi_sw + th
         ax = xdd - thdd * ry - thd**2 * rx
         ay = ydd + thdd * rx - thd**2 * ry
         tau = gamma_dd / 3.0 + 0.5 * (np.sin(gamma_sw) * (ay + 1.0) + np.cos(gamma_sw) * ax)
         swinging = ~stance[:, i]
         tau = np.where(swinging, tau, 0.0)
+        phi_dd = np.where(swinging, phi_dd, 0.0)
         swing_peak.append(float(np.abs(tau).max()))
         swing_square.append(float(np.trapezoid(tau**2, t)))
+        accel_peak.append(float(np.abs(phi_dd).max()))
+        accel_square.append(float(np.trapezoid(phi_dd**2, t)))
+        cross.append(float(np.trapezoid(tau * phi_dd, t)))
         stance_time.append(float(lo[i] - td[i]))
         swing_time.append(float(t_sw))
         hip_x = state[:, 0] + rx
@@ -160,6 +198,9 @@ def stride_profile(
         swing_time=tuple(swing_time),
         swing_torque_peak=tuple(swing_peak),
         swing_torque_square=tuple(swing_square),
+        swing_accel_peak=tuple(accel_peak),
+        swing_accel_square=tuple(accel_square),
+        swing_cross=tuple(cross),
         toe_gap=float((toe_x[:, 1] - toe_x[:, 0]).min()),
         hip_height=float(hip_y.min()),
         hip_angle=float(np.abs(phi_all).max()),
