@@ -45,6 +45,8 @@ def friendly(func):
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
+        except typer.Exit:  # the command's own exit code (click's Exit is a RuntimeError)
+            raise
         except (ParameterError, FileNotFoundError) as exc:
             typer.echo(f"error: {exc}", err=True)
             raise typer.Exit(2) from None

@@ -636,7 +636,14 @@ def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
         ("total loss per stride", e.total_loss, "m g l0", "total_loss_j", "J"),
         ("cost of locomotion e*, eq. (40)", e.cost_of_locomotion, "", None, ""),
         ("specific resistance E/(m g x)", e.specific_resistance, "", None, ""),
-        ("hip torque per physical hip", e.hip_torque, "m g l0", "hip_torque_n_m", "N m"),
+        (
+            "hip torque per physical hip, replacing all losses (friction + ground) on the "
+            "passive gait",
+            e.hip_torque,
+            "m g l0",
+            "hip_torque_n_m",
+            "N m",
+        ),
         ("max hip speed", e.hip_speed_max, "rad/sqrt(l0/g)", "hip_speed_max_rad_s", "rad/s"),
     )
     for name, value, unit, si_key, si_unit in rows:
@@ -660,14 +667,28 @@ def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
             table.add_row(name, f"{math.degrees(value):.4f}", f"{math.degrees(delta):.3g}")
         table.add_row("stride time", _fmt(a.stride_time), f"{a.d_stride_time:.3g}")
         table.add_row(
-            "hip torque per hip (m g l0)",
+            "hip torque per physical hip, replacing leg friction only (m g l0)",
             _fmt(a.hip_torque),
-            f"estimate {_fmt(a.hip_torque_estimate)}",
+            f"passive estimate E_m/(2 sum|dphi|): {_fmt(a.hip_torque_estimate)}",
+        )
+        table.add_row(
+            "hip torque per physical hip, replacing friction + ground (m g l0)",
+            _fmt(a.hip_torque_with_ground),
+            f"passive gait (energetics table): {_fmt(e.hip_torque)}",
         )
         table.add_row(
             "hip work - friction losses", f"{a.energy_residual:.2e}", f"of {_fmt(a.hip_work)}"
         )
     console.print(table)
+    if a.ok:
+        console.print(
+            "hip torques: the energetics table's replaces every loss of the passive gait (leg "
+            "friction and ground); the active gait feeds back a torque replacing the leg "
+            "friction only (the ground is not fed back, the paper's approximation), first "
+            "row; the second adds the ground loss of the active orbit.",
+            markup=False,
+            highlight=False,
+        )
 
 
 @app.command()
@@ -782,7 +803,7 @@ SIZE_ROWS = (
     ("leg_length", "leg rest length l0", "m"),
     ("leg_stiffness", "leg stiffness k, per physical leg", "N/m"),
     ("body_length", "body length, hip to hip (2 p l0)", "m"),
-    ("inertia", "pitch inertia J = j m (p l0)^2", "kg m^2"),
+    ("inertia", "pitch inertia J = j m d^2, d = p l0", "kg m^2"),
     ("robot_mass", "robot mass", "kg"),
     ("payload", "payload m_p, eq. (55)", "kg"),
     ("hip_torque", "hip torque demand, per hip", "m g l0"),

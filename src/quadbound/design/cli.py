@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import re
 import sys
 import time
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Annotated
 
@@ -15,6 +17,8 @@ from rich.table import Table
 from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
 from ..study.cli import ProgressOption
 from ..study.grid import parse_values
+from .progress import Heartbeat
+from .progress import wanted as wanted_lines
 
 TARGET = "Target and drives"
 SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
@@ -38,8 +42,8 @@ def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], d
     return grid, single
 
 
-def _sheet_table(sheet) -> Table:
-    table = Table(title="Design sheet (Table 4 form)", title_justify="left")
+def _sheet_table(sheet, title: str = "Design sheet (Table 4 form)") -> Table:
+    table = Table(title=title, title_justify="left")
     for col in ("Parameter", "Symbol", "Value", "Units"):
         table.add_column(col, justify="right" if col == "Value" else "left")
     for row in sheet.rows():
@@ -104,12 +108,20 @@ def design_command(
         float, typer.Option(help="weight of the payload term", rich_help_panel=INDEX)
     ] = 0.5,
     out: Annotated[
-        Path,
-        typer.Option(help="report folder (index.html, design.json, figures)", rich_help_panel=OUT),
-    ] = Path("out/design"),
+        Path | None,
+        typer.Option(
+            help="report folder (index.html, design.json, figures); default out/design, and "
+            "with --json no report unless --out is given",
+            rich_help_panel=OUT,
+        ),
+    ] = None,
     report: Annotated[
         bool,
-        typer.Option("--report/--no-report", help="write the report folder", rich_help_panel=OUT),
+        typer.Option(
+            "--report/--no-report",
+            help="write the report folder (--no-report: write no file at all)",
+            rich_help_panel=OUT,
+        ),
     ] = True,
     animate: Annotated[
         bool,
@@ -121,7 +133,12 @@ def design_command(
         int, typer.Option(help="local worker processes for the gait sweep", rich_help_panel=OUT)
     ] = 1,
     as_json: Annotated[
-        bool, typer.Option("--json", help="print design.json to stdout", rich_help_panel=OUT)
+        bool,
+        typer.Option(
+            "--json",
+            help="print design.json to stdout (no report is written unless --out is given)",
+            rich_help_panel=OUT,
+        ),
     ] = False,
     progress: ProgressOption = None,
 ):
@@ -131,12 +148,14 @@ def design_command(
     catalogue motor/gearhead pair: the passive gait and its cost of locomotion, the sizing and
     payload (eqs. 48-55), the performance index of eq. (56) and its optimum, the Pareto front of
     payload against cost, and the optimum's sensitivity to the weights and the body density.
-    Writes a report folder (index.html, design.json, PNG and GIF files).
+    Writes a report folder (index.html, design.json, PNG and GIF files). Exit 1 when the
+    target mass is not reached (the thermal limit of eq. 52 made the robot lighter, or the speed
+    limit of eq. 51 heavier): the sheet is then the closest reachable design, labelled so.
     """
     from quadbound.energetics import Losses
     from quadbound.gait import GaitTargets
 
-    from .search import design
+    from .checks import honest_fields, ratings_message
 
     t0 = time.perf_counter()
     console = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 120)
@@ -144,32 +163,74 @@ def design_command(
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
     losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
+    write = report and (out is not None or not as_json)
+    out = Path("out/design") if out is None else out
     dims = " x ".join(f"{k} {len(v)}" for k, v in grid.items())
     err.print(f"designing a {mass:g} kg robot: gaits over {dims}, then the drives")
-    result = design(
-        mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p), grid=grid,
-        j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho, workers=workers,
-        progress=progress,
-    )  # fmt: skip
-    err.print(f"design found in {result.timings['total']:.1f} s; "
-              f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
-              "evaluations feasible")  # fmt: skip
-    folder = None
-    if report:
-        from quadbound.report.design_report import write_report
+    with ExitStack() as stack:
+        beat = stack.enter_context(Heartbeat()) if wanted_lines(progress) else None
+        result = _run_design(
+            beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
+            grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
+            workers=workers, progress=progress,
+        )  # fmt: skip
+        err.print(f"design found in {result.timings['total']:.1f} s; "
+                  f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
+                  "evaluations feasible")  # fmt: skip
+        honest = honest_fields(result)
+        if write:
+            from quadbound.report.design_report import write_report
 
-        err.print(f"writing the report to {out}/ ...")
-        folder = write_report(result, out, animate=animate, progress=progress)
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "design.json").write_text(result.to_json())
-        folder = out
+            if beat is not None:
+                beat.stage(f"writing the report to {out}/")
+            else:
+                err.print(f"writing the report to {out}/ ...")
+            write_report(result, out, animate=animate, progress=beat or progress)
+    warning = ratings_message(honest["catalogue_ratings"])
+    reached = honest["target_reached"]
     if as_json:
-        typer.echo(result.to_json())
-        return
-    console.print(_sheet_table(result.optimum))
-    for reason, count in result.infeasible.items():
-        if count:
-            console.print(f"  infeasible: {count} evaluations: {reason}")
-    where = folder / "index.html" if report else folder / "design.json"
-    console.print(f"report: {where}  ({time.perf_counter() - t0:.1f} s)")
+        typer.echo(result.to_json(**honest))
+        if write:
+            err.print(f"report: {out / 'index.html'}")
+        if warning:
+            err.print(warning, markup=False, highlight=False)
+    else:
+        title = "Design sheet (Table 4 form)"
+        if not reached:
+            title += (
+                f": reachable design, not the target: {result.optimum.robot_mass:.4g} kg of the "
+                f"{mass:g} kg asked (the best by the P.I.)"
+            )
+        console.print(_sheet_table(result.optimum, title))
+        for reason, count in result.infeasible.items():
+            if count:
+                console.print(f"  infeasible: {count} evaluations: {reason}")
+        if warning:
+            console.print(warning, markup=False, highlight=False)
+        where = f"report: {out / 'index.html'}" if write else "no files written (--no-report)"
+        console.print(f"{where}  ({time.perf_counter() - t0:.1f} s)")
+    if not reached:
+        err.print(f"error: {honest['reason']}", markup=False, highlight=False)
+        raise typer.Exit(1)
+
+
+def _run_design(beat, mass, *, progress, **kwargs):
+    """:func:`design`, with heartbeat lines on stderr when ``beat`` is given: the kernels
+    (compiled on a first run), the gaits x/N, then the drives."""
+    from .search import design
+
+    if beat is None:
+        return design(mass, progress=progress, **kwargs)
+    from quadbound.study.evaluate import gait_evaluate_chunk
+
+    beat.stage("loading the gait and energetics kernels (a first run compiles them, ~100 s)")
+    gait_evaluate_chunk.preflight()
+
+    def sweep_line(line: str) -> None:
+        beat.stage(line)
+        m = re.match(r"solving gaits (\d+)/(\d+)", line)
+        if m and m.group(1) == m.group(2):
+            beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")
+
+    return design(mass, progress=sweep_line, **kwargs)

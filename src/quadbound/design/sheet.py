@@ -123,7 +123,7 @@ class DesignSheet:
             ("Leg rest length", "l_0", f(self.leg_length * 1e3), "mm"),
             ("Leg spring stiffness (one leg)", "k", f(self.leg_stiffness), "N/m"),
             ("Body length (hip to hip)", "2d", f(self.body_length * 1e3), "mm"),
-            ("Body pitch inertia", "J", f(self.inertia), "kg m^2"),
+            ("Body pitch inertia, j m d^2 (d = p l_0)", "J", f(self.inertia), "kg m^2"),
             ("Mass ratio", "M", f(self.mass_ratio), "-"),
             ("Length ratio", "L", f(self.length_ratio), "-"),
             ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),

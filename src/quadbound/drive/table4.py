@@ -155,7 +155,7 @@ def check_table4(
               f"from the printed 540.0 mm"),
         entry("inertia", "j", "kg m^2", inertia_j1, _close(t["inertia"], inertia_j1, rtol),
               f"labelled j (dimensionless, unit j adopted in the text) but in kg m^2; "
-              f"J = j m (p l0)^2 = {inertia_j1:.3f} kg m^2 for j = 1; the printed 2.917 is "
+              f"J = j m d^2 (d = p l0) = {inertia_j1:.3f} kg m^2 for j = 1; the printed 2.917 is "
               f"m (0.540 m)^2 = {m * 0.540**2:.3f}, i.e. j = 1 on the full body length "
               f"(NOTES item 9)"),
     ]  # fmt: skip

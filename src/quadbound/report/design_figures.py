@@ -90,13 +90,27 @@ def energetics_maps(design) -> Figure:
     return fig
 
 
+def sheet_factors(design):
+    """The scaling factors the optimum's sizing (and so its sheet) used: with
+    ``limits="catalogue"`` the chosen pair's own (no-load speed and stall torque from its data
+    sheet, :meth:`DrivePairs.own_factors`), with ``limits="factors"`` the named set."""
+    from ..drive import get_factors
+
+    inputs = design.inputs
+    i = design.optimum_index.get("pair")
+    if inputs.limits == "catalogue" and i is not None:
+        return design.pairs.take([i]).own_factors(inputs.factors, g=inputs.g)
+    return get_factors(inputs.factors)
+
+
 def load_point(design, hip_torque: float, hip_speed: float) -> LoadPoint:
-    """Eq. (46) terms of the optimum's drive at its hip demand (tau*, omega*)."""
+    """Eq. (46) terms of the optimum's drive at its hip demand (tau*, omega*), with the factors
+    its sizing used (:func:`sheet_factors`): the two terms add up to the sheet's motor load."""
     from ..drive import motor_load
 
     s = design.optimum
     load = motor_load(hip_torque, hip_speed, s.length_ratio, s.mass_ratio, s.reduction,
-                      s.efficiency, design.inputs.factors)  # fmt: skip
+                      s.efficiency, sheet_factors(design))  # fmt: skip
     return LoadPoint(hip_torque, hip_speed, float(np.ravel(load.torque_term)[0]),
                      float(np.ravel(load.speed_term)[0]))  # fmt: skip
 
@@ -125,11 +139,13 @@ def motor_load_figure(design, point: LoadPoint, demand=None) -> Figure:
         masses = sorted({25.0, 50.0, 100.0, 200.0, round(s.mass_ratio, 1)})
         fig = drive.fig12_motor_load(demand, lengths, masses, mass_ratio=s.mass_ratio,
                     length_ratio=s.length_ratio, reduction=s.reduction, efficiency=s.efficiency,
-                    factors=design.inputs.factors)  # fmt: skip
+                    factors=sheet_factors(design))  # fmt: skip
         for k, ax in enumerate(fig.axes[:2]):
             _star_load(ax, point)
             if k == 0:
-                ax.plot([], [], label=f"optimum, Fr = {s.froude:g}", **{**STAR, "ms": 12})
+                ax.plot([], [], label=f"optimum, Fr = {s.froude:g}: motor load "
+                        f"{point.torque_term + point.speed_term:.3g} (the sheet's)",
+                        **{**STAR, "ms": 12})  # fmt: skip
             ax.legend(fontsize=8, loc="upper right", framealpha=0.95)  # the empty corner
         return fig
     title = f"Optimum's motor load, eq. (46): {s.motor_load:.3g}"

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..design.checks import catalogue_ratings, honest_fields, ratings_message, target_check
 from ..jit import can_fork
 from . import design_figures as figs
 
@@ -97,7 +98,7 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     index = out / "index.html"
     index.write_text(page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"),
                      encoding="utf-8")  # fmt: skip
-    (out / "design.json").write_text(design.to_json(timings=timings))
+    (out / "design.json").write_text(design.to_json(timings=timings, **honest_fields(design)))
     if clock.progress is not None:
         clock.progress(f"report: total {timings['report']['total']:.2f} s -> {index}")
     return out
@@ -165,9 +166,22 @@ def _fig12_caption(design, chosen: Chosen) -> str:
         return (
             "Fig. 12: the optimum gait's load curves over the Froude number (upper: varying L at "
             f"the optimum's M = {s.mass_ratio:.4g}; lower: varying M at its L = "
-            f"{s.length_ratio:.4g}), the optimum's load point starred."
+            f"{s.length_ratio:.4g}), the optimum's load point starred: its motor load "
+            f"{s.motor_load:.4g} is the design sheet's. " + _factors_note(design)
         )
-    return "The optimum's load point under the universal motor line, eq. (46)."
+    return (
+        "The optimum's load point under the universal motor line, eq. (46): its motor load "
+        f"{s.motor_load:.4g} is the design sheet's. " + _factors_note(design)
+    )
+
+
+def _factors_note(design) -> str:
+    if design.inputs.limits == "catalogue":
+        return (
+            "The load terms use the chosen pair's catalogue no-load speed and stall torque "
+            "(limits = 'catalogue'), as its sizing did."
+        )
+    return f"The load terms use the {design.inputs.factors} scaling factors, as the sizing did."
 
 
 def _drive_maps(design, chosen: Chosen):
@@ -279,8 +293,8 @@ def compare_with_table4(design, chosen: Chosen) -> dict:
          "N/m"),
         ("body_length", "body length, hip to hip", t4["body_length"] * 1e3, s.body_length * 1e3,
          "mm"),
-        ("inertia", "inertia as the paper defines it, m (2d)^2", t4["inertia"],
-         s.robot_mass * s.body_length**2, "kg m^2"),
+        ("inertia", "pitch inertia J = j m d^2, d = p l0 (paper: its printed m (2d)^2 = "
+         f"{t4['inertia']:g} kg m^2 / 4, j = 1)", t4["inertia"] / 4, s.inertia, "kg m^2"),
     ]  # fmt: skip
     table = [
         dict(key=k, label=label, paper=a, design=b, unit=u, ratio=b / a if a else math.nan)
@@ -415,6 +429,7 @@ th{background:#eef2f6} td.num{text-align:right;font-variant-numeric:tabular-nums
 figure{margin:1em 0} figure img{max-width:100%;height:auto;border:1px solid #ddd}
 figcaption{font-size:.9em;color:#555} code{background:#f4f4f4;padding:0 .2em}
 ul.why li{margin:.3em 0} .small{font-size:.85em;color:#666}
+.warning{background:#fdf0ef;border-left:4px solid #c0392b;padding:.6em 1em}
 """
 
 
@@ -450,14 +465,38 @@ def _data_uri(path: Path) -> str:
     return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
 
 
+def _title(design) -> str:
+    """The page's h1: the sheet's own robot mass; the target only where it was reached."""
+    s = design.optimum
+    if target_check(design)["target_reached"]:
+        return f"Optimal bounding quadruped of {s.robot_mass:.4g} kg"
+    return (
+        f"Reachable design, not the target: a {s.robot_mass:.4g} kg robot "
+        f"(target {s.target_mass:g} kg not reached)"
+    )
+
+
 def _headline(design) -> str:
     s = design.optimum
     return (
         f"Shape r = {s.r:.4g}, p = {s.p:.4g}, j = {s.j:.4g}; drive {_e(s.motor)} "
         f"({_e(s.motor_series)}) with {_e(s.gearhead)} ({_e(s.gearhead_series)}), "
-        f"g_p = {s.reduction:.4g}; payload {s.payload:.4g} kg of {s.target_mass:g} kg; "
-        f"cost of locomotion e* = {s.cost_of_locomotion:.4g}; P.I. = {s.performance_index:.4g}."
+        f"g_p = {s.reduction:.4g}; payload {s.payload:.4g} kg of the robot's "
+        f"{s.robot_mass:.4g} kg; cost of locomotion e* = {s.cost_of_locomotion:.4g}; "
+        f"P.I. = {s.performance_index:.4g}."
     )
+
+
+def _warnings(design) -> str:
+    """Red boxes above the sheet: the target mass not reached, the catalogue ratings exceeded."""
+    lines = []
+    reason = target_check(design)["reason"]
+    if reason:
+        lines.append(reason + ".")
+    warning = ratings_message(catalogue_ratings(design))
+    if warning:
+        lines.append(warning)
+    return "".join(f"<p class='warning'>{_e(x)}</p>" for x in lines)
 
 
 def _why(design, comparison) -> str:
@@ -514,8 +553,10 @@ def _why(design, comparison) -> str:
     items.append(
         "Differences in l_0, k and the body length follow from these: l_0 = L s_m, "
         "k = r m g / (2 l_0) per physical leg, body length 2 p l_0 (NOTES item 9: the paper's "
-        "'540 mm' is 2 p l_0 = 544 mm and its J = 2.917 kg m^2 is m (2d)^2, which the table "
-        "row above uses for the comparison)."
+        "'540 mm' is 2 p l_0 = 544 mm). One pitch inertia throughout: J = j m d^2 with "
+        "d = p l_0 (eq. 14), as in the design sheet. The paper's Table 4 prints "
+        "2.917 kg m^2, which is m (2d)^2, the full body length squared; the table above "
+        "converts it to J = j m d^2 with the paper's j = 1: 2.917 / 4 = 0.7293 kg m^2."
     )
     return "<ul class='why'>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
 
@@ -628,9 +669,10 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     fig = lambda name: _figure_html(by_name[name], out) if name in by_name else ""  # noqa: E731
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>quadbound design, {s.target_mass:g} kg</title><style>{CSS}</style></head><body>",
-        f"<h1>Optimal bounding quadruped of {s.target_mass:g} kg</h1>",
+        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style></head><body>",
+        f"<h1>{_e(_title(design))}</h1>",
         f"<p class='headline' id='headline'>{_headline(design)}</p>",
+        _warnings(design),
         "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
         "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "
         f"the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",

@@ -245,7 +245,9 @@ def sweep(
     workers: number of local worker processes (default: all cores); 1 runs in this process.
     chunk_size: points per chunk (int) or the chunk extent per dimension (sequence); default:
         chosen from the grid size and the number of workers (adopted from the store on resume).
-    progress: show a progress bar; default: only when the output is a terminal.
+    progress: show a progress bar; default: only when the output is a terminal. A callable
+        receives one line per finished chunk instead ("solving gaits 120/336 (3 without a
+        gait)").
 
     Returns a Dataset with every output as a variable and ``status`` (0 ok, -1 not computed,
     other: the evaluator's failure code), with units and meanings in ``attrs``; the dataset's
@@ -541,7 +543,25 @@ class _RichBar:
         return False
 
 
+class _LineBar(_NoBar):
+    """Progress as lines to a callable (no terminal needed): one per finished chunk."""
+
+    def __init__(self, total: int, done: int, say):
+        self.total, self.done, self.failed, self.say = total, done, 0, say
+
+    def advance(self, points: int, failed: int) -> None:
+        self.done += points
+        self.failed += failed
+        self.say(f"solving gaits {self.done}/{self.total} ({self.failed} without a gait)")
+
+    def __enter__(self):
+        self.say(f"solving gaits {self.done}/{self.total}")
+        return self
+
+
 def _progress(progress, total: int, done: int, store):
+    if callable(progress):
+        return _LineBar(total, done, progress)
     if progress is None:
         from rich.console import Console
 

@@ -1,0 +1,144 @@
+"""What a design's headline must not hide: whether the target mass was reached, and whether the
+chosen pair carries its hip demand by its own catalogue ratings.
+
+* :func:`target_check`: the sheet's robot mass against the target. The thermal limit (eq. 52)
+  caps the mass ratio (the robot comes out lighter), the gearhead speed limit (eq. 51) forces
+  longer legs (heavier, by the density law); then the optimum is the closest reachable design,
+  not a robot of the target mass.
+* :func:`catalogue_ratings`: the chosen pair's continuous output torque, its max input speed
+  (over the reduction, at the hip) and its motor line (eq. 46 with the catalogue's no-load
+  speed and stall torque) against the sheet's hip demand. With ``limits="catalogue"`` the
+  sizing holds every pair to these; with ``limits="factors"`` (the paper's scaling laws) the
+  chosen pair may exceed them.
+
+:func:`honest_fields` is what ``design.json`` carries of both (the command and the report add
+it to :meth:`Design.to_json`).
+"""
+
+from __future__ import annotations
+
+import math
+
+MASS_TOLERANCE = 1e-3  # relative: a robot mass within 0.1 % of the target reaches it
+RATING_TOLERANCE = 1e-9  # relative: a use of 1 + this still meets the rating (rounding)
+TORQUE, SPEED, LINE = "continuous torque", "max input speed", "motor line (eq. 46)"
+
+
+def target_check(design) -> dict:
+    """``target_reached`` (the sheet's robot mass within MASS_TOLERANCE of the target) and, when
+    not, ``reason``; ``heaviest_design``: the heaviest robot over the shapes' best drives (each
+    shape's largest-payload pair), its shape, drive and payload."""
+    import numpy as np
+
+    s = design.optimum
+    target, mass = float(s.target_mass), float(s.robot_mass)
+    sh = design.shapes
+    masses = sh["robot_mass"].values.reshape(-1)
+    heaviest, where = math.nan, None
+    if np.isfinite(masses).any():
+        k = int(np.nanargmax(masses))
+        heaviest = float(masses[k])
+        at = dict(zip(sh.status.dims, np.unravel_index(k, sh.status.shape), strict=True))
+        pair = int(sh["drive"].values.reshape(-1)[k])
+        where = {d: float(sh[d].values[i]) for d, i in at.items()}
+        where.update(robot_mass=heaviest, payload=float(sh["payload"].values.reshape(-1)[k]),
+                     motor=str(design.pairs.motor_id[pair]),
+                     gearhead=str(design.pairs.gearhead_id[pair]))  # fmt: skip
+    reached = abs(mass / target - 1.0) <= MASS_TOLERANCE
+    out = {"target_reached": bool(reached), "reason": None, "heaviest_design": where}
+    if reached:
+        return out
+    drive = f"{s.motor} + {s.gearhead} ({s.motor_series}, {s.gearhead_series})"
+    if mass < target:
+        why = (
+            f"the thermal limit (eq. 52) caps the mass ratio at M_max = {s.mass_ratio_max:.4g}: "
+            f"with the chosen drive, {drive}, m_m = {s.motor_mass:.4g} kg, the hip demand's "
+            f"continuous torque allows a robot of at most {mass:.4g} kg"
+        )
+    else:
+        why = (
+            f"the gearhead speed limit (eq. 51) needs a length ratio of at least "
+            f"L_min = {s.length_ratio_min:.4g}, and the density law makes that robot "
+            f"{mass:.4g} kg with {drive}"
+        )
+    out["reason"] = (
+        f"target mass {target:g} kg not reached: the design (max P.I.) is {mass:.4g} kg "
+        f"({mass / target - 1:+.1%}) because {why}"
+    )
+    if where is not None and abs(heaviest / mass - 1) > MASS_TOLERANCE:
+        shape = ", ".join(f"{d} = {v:.4g}" for d, v in where.items() if d in sh.status.dims)
+        out["reason"] += (
+            f"; the heaviest of the shapes' best drives is {heaviest:.4g} kg ({shape}, "
+            f"{where['motor']} + {where['gearhead']}, payload {where['payload']:.4g} kg)"
+        )
+    return out
+
+
+def catalogue_ratings(design) -> dict | None:
+    """The chosen pair's catalogue ratings at the hip against the sheet's demand: ``torque_use``
+    (hip torque / continuous output torque), ``speed_use`` (hip speed / (max input speed /
+    reduction)), ``motor_load`` (eq. 46 with the catalogue's no-load speed, stall torque and
+    efficiency), the ratings themselves and ``exceeded`` (names of those over 1)."""
+    i = design.optimum_index.get("pair")
+    if i is None:
+        return None
+    s, pairs = design.optimum, design.pairs
+    i_g, n_g = float(pairs.reduction[i]), float(pairs.efficiency[i])
+    torque = float(pairs.output_cont_torque_Nm[i])
+    speed = float(pairs.max_input_speed_rad_s[i]) / i_g
+    load = i_g * s.hip_speed / float(pairs.no_load_speed_rad_s[i]) + s.hip_torque / (
+        i_g * n_g * float(pairs.stall_torque_Nm[i])
+    )
+    uses = {TORQUE: s.hip_torque / torque, SPEED: s.hip_speed / speed, LINE: load}
+    exceeded = [k for k, v in uses.items() if math.isfinite(v) and v > 1 + RATING_TOLERANCE]
+    if math.isfinite(load) and load >= 1 and LINE not in exceeded:
+        exceeded.append(LINE)
+    return {
+        "limits": design.inputs.limits,
+        "motor": str(s.motor),
+        "gearhead": str(s.gearhead),
+        "torque_use": uses[TORQUE],
+        "speed_use": uses[SPEED],
+        "motor_load": load,
+        "hip_torque_rating_Nm": torque,
+        "hip_speed_rating_rad_s": speed,
+        "efficiency": n_g,
+        "exceeded": exceeded,
+    }
+
+
+def ratings_message(ratings: dict | None) -> str | None:
+    """One warning line when the chosen pair exceeds its catalogue ratings, else None."""
+    if not ratings or not ratings["exceeded"]:
+        return None
+    parts = []
+    if TORQUE in ratings["exceeded"]:
+        parts.append(
+            f"hip torque {ratings['torque_use']:.3g}x its continuous rating "
+            f"({ratings['hip_torque_rating_Nm']:.4g} N m at the hip)"
+        )
+    if SPEED in ratings["exceeded"]:
+        parts.append(
+            f"hip speed {ratings['speed_use']:.3g}x its max input speed "
+            f"({ratings['hip_speed_rating_rad_s']:.4g} rad/s at the hip)"
+        )
+    if LINE in ratings["exceeded"]:
+        parts.append(
+            f"motor load {ratings['motor_load']:.3g} >= 1 on the catalogue motor's line (eq. 46)"
+        )
+    how = (
+        "the sizing used --limits factors (the paper's scaling laws), not the pair's data "
+        "sheet; --limits catalogue holds every pair to its own ratings"
+        if ratings["limits"] == "factors"
+        else "check the catalogue data"
+    )
+    return (
+        f"warning: the chosen pair {ratings['motor']} + {ratings['gearhead']} exceeds its own "
+        f"catalogue ratings: {'; '.join(parts)}. {how}."
+    )
+
+
+def honest_fields(design) -> dict:
+    """design.json's ``target_reached``, ``reason``, ``heaviest_design`` and
+    ``catalogue_ratings``."""
+    return {**target_check(design), "catalogue_ratings": catalogue_ratings(design)}
