@@ -1,6 +1,7 @@
 """``quadbound design`` through typer's CliRunner: JSON, the printed sheet, one-line errors."""
 
 import json
+import os
 import subprocess
 import sys
 from importlib.resources import files
@@ -22,22 +23,106 @@ def test_json_has_the_design_sheet_in_si(tmp_path):
     res = run(*SMALL, "--out", tmp_path, "--json")
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
-    assert data["target_mass"] == 10.0
+    assert data["target_mass"] == 10.0 and data["target_reached"] is True
     assert data["r"] in (20.0, 25.0) and data["p"] in (0.5, 0.6)
     assert data["leg_stiffness"] == pytest.approx(
         data["r"] * data["robot_mass"] * 9.81 / (2 * data["leg_length"]), rel=1e-12
     )
-    stored = json.loads((tmp_path / "design.json").read_text())
-    assert stored == data
+    assert data["inertia"] == pytest.approx(
+        data["j"] * data["robot_mass"] * (data["p"] * data["leg_length"]) ** 2, rel=1e-12
+    )
+    assert list(tmp_path.iterdir()) == []  # --no-report: not even design.json
 
 
 def test_sheet_is_printed_with_the_chosen_drive(tmp_path):
-    res = run(*SMALL, "--out", tmp_path, "--mass", "12", "--w-e", "0.3", "--w-p", "0.7")
+    res = run(*SMALL, "--mass", "12", "--w-e", "0.3", "--w-p", "0.7")
     assert res.exit_code == 0, res.output
     assert "Design sheet" in res.stdout and "Maximum payload" in res.stdout
-    data = json.loads((tmp_path / "design.json").read_text())
+    assert "not the target" not in res.stdout
+    assert "no files written (--no-report)" in res.stdout
+    data = json.loads(run(*SMALL, "--mass", "12", "--w-e", "0.3", "--w-p", "0.7", "--json").stdout)
     assert data["inputs"]["w_e"] == 0.3 and data["target_mass"] == 12.0
     assert data["motor"] in res.stdout
+
+
+def test_unreachable_mass_exits_1_with_the_reachable_design_labelled(tmp_path):
+    res = run(*SMALL, "--mass", "300")
+    assert res.exit_code == 1, res.output
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
+    assert len(errors) == 1, res.stderr
+    assert "target mass 300 kg not reached" in errors[0] and "thermal limit (eq. 52)" in errors[0]
+    assert "Design sheet (Table 4 form): reachable design, not the target" in res.stdout
+    assert "Robot mass" in res.stdout  # the sheet is still printed
+    data = json.loads(run(*SMALL, "--mass", "300", "--json").stdout)
+    assert data["target_reached"] is False and "not reached" in data["reason"]
+    assert data["robot_mass"] < 300 * 0.999 and data["target_mass"] == 300.0
+    assert f"the design (max P.I.) is {data['robot_mass']:.4g} kg" in errors[0]
+
+
+def test_no_report_writes_nothing(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default --out (out/design) too
+    for extra in ([], ["--out", "given"], ["--json"], ["--json", "--out", "given"]):
+        res = run(*SMALL, *extra)
+        assert res.exit_code == 0, res.output
+        assert list(tmp_path.iterdir()) == [], extra
+
+
+def test_json_without_out_writes_no_report(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = run("--r", "20,25", "--p", "0.5,0.6", "--no-progress", "--json")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["target_mass"] == 10.0
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_json_with_out_writes_the_report(tmp_path):
+    out = tmp_path / "report"
+    res = run("--r", "20,25", "--p", "0.5", "--no-progress", "--no-animate", "--json",
+              "--out", out)  # fmt: skip
+    assert res.exit_code == 0, res.output
+    printed = json.loads(res.stdout)
+    stored = json.loads((out / "design.json").read_text())
+    assert (out / "index.html").is_file()
+    assert {k: v for k, v in stored.items() if k != "timings"} == printed
+
+
+def test_limits_factors_states_the_exceeded_catalogue_ratings():
+    res = run(*SMALL, "--limits", "factors", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    ratings = data["catalogue_ratings"]
+    assert ratings["limits"] == "factors"
+    assert ratings["motor"] == data["motor"] and ratings["gearhead"] == data["gearhead"]
+    assert "continuous torque" in ratings["exceeded"] and ratings["torque_use"] > 1
+    assert data["torque_use"] <= 1 + 1e-9  # against the scaling-law limit the sizing used
+    assert ratings["torque_use"] == pytest.approx(
+        data["hip_torque"] / ratings["hip_torque_rating_Nm"], rel=1e-12
+    )
+    warning = [ln for ln in res.stderr.splitlines() if ln.startswith("warning:")]
+    assert len(warning) == 1 and "exceeds its own catalogue ratings" in warning[0]
+    assert f"{ratings['torque_use']:.3g}x its continuous rating" in warning[0]
+    sheet = run(*SMALL, "--limits", "factors")
+    assert "exceeds its own catalogue ratings" in sheet.stdout
+
+
+def test_catalogue_limits_meet_the_ratings_silently():
+    res = run(*SMALL, "--json")
+    ratings = json.loads(res.stdout)["catalogue_ratings"]
+    assert ratings["exceeded"] == [] and ratings["limits"] == "catalogue"
+    assert "warning:" not in res.stderr
+
+
+def test_progress_lines_on_stderr_without_a_terminal():
+    args = [a for a in SMALL if a != "--no-progress"]
+    res = run(*args)
+    assert res.exit_code == 0, res.output
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("design [")]
+    text = "\n".join(lines)
+    assert "loading the gait and energetics kernels" in text
+    assert "solving gaits 0/4" in text and "solving gaits 4/4" in text
+    assert "sizing the catalogue drives" in text
+    quiet = run(*SMALL)
+    assert not [ln for ln in quiet.stderr.splitlines() if ln.startswith("design [")]
 
 
 @pytest.mark.parametrize(
@@ -71,11 +156,19 @@ def test_bad_catalogue_file_is_refused_with_the_row_and_column(tmp_path):
 
 
 def test_the_installed_command_runs_as_a_process(tmp_path):
+    """Piped (no terminal): progress lines on stderr, repeated while a stage lasts; with
+    --no-report no file anywhere."""
+    args = [a for a in SMALL if a != "--no-progress"]
     proc = subprocess.run(
-        [sys.executable, "-m", "quadbound.cli", "design", *SMALL, "--out", str(tmp_path)],
+        [sys.executable, "-m", "quadbound.cli", "design", *args, "--out", str(tmp_path / "x")],
         capture_output=True,
         text=True,
         timeout=600,
+        cwd=tmp_path,
+        env={**os.environ, "QUADBOUND_PROGRESS_INTERVAL": "0.05"},
     )
     assert proc.returncode == 0, proc.stderr
-    assert (tmp_path / "design.json").exists()
+    assert list(tmp_path.iterdir()) == []
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("design [")]
+    assert any("solving gaits 4/4" in ln for ln in lines), proc.stderr
+    assert any("(still, " in ln for ln in lines), proc.stderr

@@ -95,6 +95,39 @@ def test_design_json(report):
     assert data["target_mass"] == d.inputs.target_mass
     assert data["inputs"]["grid"]["r"] == list(d.inputs.grid["r"])
     assert data["timings"]["report"]["total"] > 0
+    assert data["target_reached"] is True and data["reason"] is None
+    ratings = data["catalogue_ratings"]
+    assert ratings["limits"] == "catalogue" and ratings["exceeded"] == []
+    assert ratings["torque_use"] <= 1 + 1e-9 and ratings["speed_use"] <= 1 + 1e-9
+
+
+def test_fig12_star_is_the_sheets_motor_load(small_design):
+    """One motor-load figure in the report: Fig. 12's starred point is the sheet's (the load
+    terms with the factors the sizing used, the pair's own under limits='catalogue')."""
+    from quadbound.drive import motor_load
+    from quadbound.report import design_figures as figs
+    from quadbound.report.design_report import chosen_robot
+
+    s = small_design.optimum
+    chosen = chosen_robot(small_design)
+    point = chosen.load
+    assert point.torque_term + point.speed_term == pytest.approx(s.motor_load, rel=1e-9)
+    fig = figs.motor_load_figure(small_design, point, chosen.demand)
+    stars = [
+        line
+        for ax in fig.axes[:2]
+        for a in (ax, *ax.child_axes)
+        for line in a.lines
+        if line.get_marker() == "*" and len(line.get_xdata())
+    ]
+    assert len(stars) >= 2
+    for line in stars:  # x: torque term, y: speed term
+        x, y = float(line.get_xdata()[0]), float(line.get_ydata()[0])
+        assert x + y == pytest.approx(s.motor_load, rel=1e-9)
+    # the paper's factors (the old normalisation) would put the star elsewhere
+    paper = motor_load(point.hip_torque, point.hip_speed, s.length_ratio, s.mass_ratio,
+                       s.reduction, s.efficiency, "paper")  # fmt: skip
+    assert float(np.ravel(paper.value)[0]) != pytest.approx(s.motor_load, rel=1e-3)
 
 
 def test_html_is_self_contained(report):

@@ -134,7 +134,7 @@ def ratings_message(ratings: dict | None) -> str | None:
     )
     return (
         f"warning: the chosen pair {ratings['motor']} + {ratings['gearhead']} exceeds its own "
-        f"catalogue ratings: {'; '.join(parts)}. {how}."
+        f"catalogue ratings: {'; '.join(parts)}. {how[0].upper()}{how[1:]}."
     )
 
 
