@@ -637,8 +637,7 @@ def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
         ("cost of locomotion e*, eq. (40)", e.cost_of_locomotion, "", None, ""),
         ("specific resistance E/(m g x)", e.specific_resistance, "", None, ""),
         (
-            "hip torque per physical hip, replacing all losses (friction + ground) on the "
-            "passive gait",
+            "hip torque per physical hip (passive gait: replaces friction + ground)",
             e.hip_torque,
             "m g l0",
             "hip_torque_n_m",
@@ -667,12 +666,12 @@ def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
             table.add_row(name, f"{math.degrees(value):.4f}", f"{math.degrees(delta):.3g}")
         table.add_row("stride time", _fmt(a.stride_time), f"{a.d_stride_time:.3g}")
         table.add_row(
-            "hip torque per physical hip, replacing leg friction only (m g l0)",
+            "hip torque per physical hip (active: replaces leg friction only)",
             _fmt(a.hip_torque),
             f"passive estimate E_m/(2 sum|dphi|): {_fmt(a.hip_torque_estimate)}",
         )
         table.add_row(
-            "hip torque per physical hip, replacing friction + ground (m g l0)",
+            "hip torque per physical hip (active: replaces friction + ground)",
             _fmt(a.hip_torque_with_ground),
             f"passive gait (energetics table): {_fmt(e.hip_torque)}",
         )
@@ -682,10 +681,10 @@ def _print_losses(console: Console, e, a, robot: Robot | None) -> None:
     console.print(table)
     if a.ok:
         console.print(
-            "hip torques: the energetics table's replaces every loss of the passive gait (leg "
-            "friction and ground); the active gait feeds back a torque replacing the leg "
-            "friction only (the ground is not fed back, the paper's approximation), first "
-            "row; the second adds the ground loss of the active orbit.",
+            "hip torques (m g l0): the energetics table's replaces every loss of the passive "
+            "gait (leg friction and ground); the active gait feeds back a torque replacing "
+            "the leg friction only (the ground is not fed back, the paper's approximation); "
+            "with the active orbit's ground loss added it compares with the passive one.",
             markup=False,
             highlight=False,
         )

@@ -50,6 +50,21 @@ def test_table_and_si_robot():
     assert record["energetics_si"]["hip_torque_n_m"] > 0
 
 
+def test_active_labels_each_hip_torque():
+    """The passive gait's torque (all losses) and the active gait's (leg friction only, and
+    with the ground loss) are labelled as such, per physical hip."""
+    result = runner.invoke(
+        app, ["gait", "--pitch-rate", "1", *LOSSES, "--active"], env={"COLUMNS": "240"}
+    )
+    assert result.exit_code == 0, result.output
+    out = result.output
+    assert "hip torque per physical hip (passive gait: replaces friction + ground)" in out
+    assert "hip torque per physical hip (active: replaces leg friction only)" in out
+    assert "passive estimate E_m/(2 sum|dphi|)" in out
+    assert "hip torque per physical hip (active: replaces friction + ground)" in out
+    assert "the ground is not fed back" in out
+
+
 def test_no_loss_options_no_loss_keys():
     record = json.loads(runner.invoke(app, ["gait", "--json"]).output)
     assert not (KEYS - {"hip_torque"}) & set(record)
