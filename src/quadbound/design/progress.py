@@ -59,7 +59,15 @@ class Heartbeat:
         self.current, self._since = text, time.perf_counter()
         self._write(text)
 
-    __call__ = stage  # a progress callable for the sweep and the report
+    begin = stage  # the report announces each step with begin(), then reports its time
+
+    def __call__(self, line: str) -> None:
+        """A progress callable for the sweep (each line starts a stage) and the report (each
+        line ends a step that :meth:`begin` started: printed once, the stage kept)."""
+        if line.startswith("report: "):
+            self._write(line)
+        else:
+            self.stage(line)
 
     def _beat(self) -> None:
         while not self._stop.wait(self.interval):

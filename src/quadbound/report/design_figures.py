@@ -8,7 +8,7 @@ The heatmaps are :func:`quadbound.study.plot_study`'s, with the design's optimum
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -62,8 +62,9 @@ def index_map(design) -> Figure:
     x, y = _grid_dims(design)
     names = tuple(INDEX_PANELS)
     w_e, w_p = design.inputs.weights
+    m = design.inputs.target_mass
     fig = plot_study(design.shapes, names, x=x, y=y, stars=False,
-                     title=f"Fig. 17: performance index, m = {design.inputs.target_mass:g} kg, "
+                     title=f"Fig. 17: performance index, target m = {m:g} kg, "
                            f"w_e = {w_e:g}, w_p = {w_p:g}")  # fmt: skip
     axes, bars = _main_axes(fig, len(names))
     ox, oy = _optimum_xy(design, x, y)
@@ -99,7 +100,8 @@ def sheet_factors(design):
     inputs = design.inputs
     i = design.optimum_index.get("pair")
     if inputs.limits == "catalogue" and i is not None:
-        return design.pairs.take([i]).own_factors(inputs.factors, g=inputs.g)
+        own = design.pairs.take([i]).own_factors(inputs.factors, g=inputs.g)
+        return replace(own, name="the pair's catalogue")  # a short name for Fig. 12's title
     return get_factors(inputs.factors)
 
 

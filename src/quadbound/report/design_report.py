@@ -50,6 +50,14 @@ class Image:
     caption: str
 
 
+STEPS = {
+    "gait": "the optimum's gait again, and its hip demand over the Froude number (Fig. 12)",
+    "figures": "drawing the figures and the gait's animation",
+    "comparison": "the comparison with Table 4",
+    "html": "index.html",
+}
+
+
 class _Clock:
     def __init__(self, progress):
         self.timings: dict[str, float] = {}
@@ -57,6 +65,9 @@ class _Clock:
         self.t0 = time.perf_counter()
 
     def step(self, name: str, fn, *args, **kwargs):
+        begin = getattr(self.progress, "begin", None)  # a heartbeat: what is being done now
+        if begin is not None:
+            begin(f"report: {STEPS.get(name, name)}")
         t = time.perf_counter()
         out = fn(*args, **kwargs)
         self.timings[name] = time.perf_counter() - t
@@ -413,6 +424,8 @@ def _paper_drive(design, chosen: Chosen, size, t4) -> dict:
         drive_mass=s.drive_mass,
         torque_use=s.torque_use,
         speed_use=s.speed_use,
+        rated_torque_use=(catalogue_ratings(design) or {}).get("torque_use", math.nan),
+        rated_speed_use=(catalogue_ratings(design) or {}).get("speed_use", math.nan),
     )
 
 
@@ -547,8 +560,15 @@ def _why(design, comparison) -> str:
         f"load {_num(f['paper_drive_load'])}); the catalogue's best drive here weighs "
         f"{f['drive_mass']:.4g} kg for four hips and gives {s.payload:.4g} kg. The payload "
         "m - 4(m_m + m_g) rewards the lightest drive that still meets the hip demand: the chosen "
-        f"one uses {f['torque_use']:.1%} of its continuous torque and {f['speed_use']:.1%} of "
-        "its gearhead's speed limit."
+        f"one uses {f['torque_use']:.1%} of its continuous torque limit and "
+        f"{f['speed_use']:.1%} of its speed limit"
+        + (
+            "."
+            if design.inputs.limits == "catalogue"
+            else f", as the {design.inputs.factors} scaling laws set them (limits = 'factors'); "
+            f"by its own catalogue ratings it uses {f['rated_torque_use']:.1%} of its continuous "
+            f"torque and {f['rated_speed_use']:.1%} of its max input speed."
+        )
     )
     items.append(
         "Differences in l_0, k and the body length follow from these: l_0 = L s_m, "
@@ -556,7 +576,7 @@ def _why(design, comparison) -> str:
         "'540 mm' is 2 p l_0 = 544 mm). One pitch inertia throughout: J = j m d^2 with "
         "d = p l_0 (eq. 14), as in the design sheet. The paper's Table 4 prints "
         "2.917 kg m^2, which is m (2d)^2, the full body length squared; the table above "
-        "converts it to J = j m d^2 with the paper's j = 1: 2.917 / 4 = 0.7293 kg m^2."
+        "converts it to J = j m d^2 with the paper's j = 1: 2.917 / 4 = 0.729 kg m^2."
     )
     return "<ul class='why'>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
 
