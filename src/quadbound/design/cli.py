@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
-from ..study.cli import ProgressOption
+from ..study.cli import RUN
 from ..study.grid import parse_values
 from .progress import Heartbeat
 from .progress import wanted as wanted_lines
@@ -25,6 +25,16 @@ SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 GAIT = "Gait targets (dimensionless)"
 INDEX = "Performance index, eq. (56)"
 OUT = "Output"
+
+
+# the sweep's --progress/--no-progress (study.cli.ProgressOption), with what it does here
+ProgressOption = Annotated[
+    bool | None,
+    typer.Option("--progress/--no-progress",
+                 help="progress on stderr: the sweep's bar on a terminal, else a line per stage "
+                      "every few seconds (default: on)",
+                 rich_help_panel=RUN),
+]  # fmt: skip
 
 
 def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], dict]:
@@ -224,7 +234,7 @@ def _run_design(beat, mass, *, progress, **kwargs):
         return design(mass, progress=progress, **kwargs)
     from quadbound.study.evaluate import gait_evaluate_chunk
 
-    beat.stage("loading the gait and energetics kernels (a first run compiles them, ~100 s)")
+    beat.stage("loading the gait and energetics kernels, compiled on a first run (~100 s)")
     gait_evaluate_chunk.preflight()
 
     def sweep_line(line: str) -> None:

@@ -45,12 +45,13 @@ class Heartbeat:
         self.prefix = prefix
         self.t0 = time.perf_counter()
         self.current = ""
-        self._since = self.t0
+        self._since = self._last = self.t0
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
     def _write(self, text: str) -> None:
-        elapsed = time.perf_counter() - self.t0
+        self._last = time.perf_counter()
+        elapsed = self._last - self.t0
         with _LOCK:
             print(f"{self.prefix} [{elapsed:5.0f} s] {text}", file=sys.stderr, flush=True)
 
@@ -70,9 +71,14 @@ class Heartbeat:
             self.stage(line)
 
     def _beat(self) -> None:
-        while not self._stop.wait(self.interval):
-            if self.current:
-                self._write(f"{self.current} (still, {time.perf_counter() - self._since:.0f} s)")
+        """Repeat the current stage once ``interval`` has passed since the last line."""
+        while True:
+            idle = time.perf_counter() - self._last
+            if self._stop.wait(max(self.interval - idle, 0.01)):
+                return
+            now = time.perf_counter()
+            if self.current and now - self._last >= self.interval * 0.999:
+                self._write(f"{self.current} (still, {now - self._since:.0f} s)")
 
     def __enter__(self) -> Heartbeat:
         self._thread = threading.Thread(target=self._beat, name="quadbound-progress", daemon=True)
