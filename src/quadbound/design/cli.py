@@ -232,10 +232,8 @@ def _run_design(beat, mass, *, progress, **kwargs):
 
     if beat is None:
         return design(mass, progress=progress, **kwargs)
-    from quadbound.study.evaluate import gait_evaluate_chunk
-
+    # the sweep's preflight loads them before its first line ("solving gaits 0/N")
     beat.stage("loading the gait and energetics kernels, compiled on a first run (~100 s)")
-    gait_evaluate_chunk.preflight()
 
     def sweep_line(line: str) -> None:
         beat.stage(line)
