@@ -276,9 +276,9 @@ def test_progress_bar_runs(toy, grid2, capsys):
 def test_progress_callable_gets_a_line_per_chunk(toy, grid2):
     lines = []
     sweep(grid2, evaluator=toy, workers=1, progress=lines.append, chunk_size=21)
-    assert lines[0] == "solving gaits 0/63"
-    assert lines[-1].startswith("solving gaits 63/63") and len(lines) > 2
-    done = [int(line.split()[2].split("/")[0]) for line in lines]
+    assert lines[0] == "sweep 0/63 points"
+    assert lines[-1].startswith("sweep 63/63 points (") and len(lines) > 2
+    done = [int(line.split()[1].split("/")[0]) for line in lines]
     assert done == sorted(done)
 
 

@@ -236,9 +236,15 @@ def _run_design(beat, mass, *, progress, **kwargs):
     beat.stage("loading the gait and energetics kernels, compiled on a first run (~100 s)")
 
     def sweep_line(line: str) -> None:
-        beat.stage(line)
-        m = re.match(r"solving gaits (\d+)/(\d+)", line)
-        if m and m.group(1) == m.group(2):
+        m = re.match(r"sweep (\d+)/(\d+) points(?: \((\d+) failed\))?", line)
+        if m is None:
+            beat.stage(line)
+            return
+        done, total, failed = m.groups()
+        beat.stage(
+            f"solving gaits {done}/{total}" + (f" ({failed} without a gait)" if failed else "")
+        )
+        if done == total:
             beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")
 
     return design(mass, progress=sweep_line, **kwargs)

@@ -246,8 +246,8 @@ def sweep(
     chunk_size: points per chunk (int) or the chunk extent per dimension (sequence); default:
         chosen from the grid size and the number of workers (adopted from the store on resume).
     progress: show a progress bar; default: only when the output is a terminal. A callable
-        receives one line per finished chunk instead ("solving gaits 120/336 (3 without a
-        gait)").
+        receives one line as the sweep starts and one per finished chunk instead ("sweep
+        120/336 points (3 failed)").
 
     Returns a Dataset with every output as a variable and ``status`` (0 ok, -1 not computed,
     other: the evaluator's failure code), with units and meanings in ``attrs``; the dataset's
@@ -552,10 +552,10 @@ class _LineBar(_NoBar):
     def advance(self, points: int, failed: int) -> None:
         self.done += points
         self.failed += failed
-        self.say(f"solving gaits {self.done}/{self.total} ({self.failed} without a gait)")
+        self.say(f"sweep {self.done}/{self.total} points ({self.failed} failed)")
 
     def __enter__(self):
-        self.say(f"solving gaits {self.done}/{self.total}")
+        self.say(f"sweep {self.done}/{self.total} points")
         return self
 
 
