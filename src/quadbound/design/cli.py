@@ -165,7 +165,7 @@ def design_command(
     from quadbound.energetics import Losses
     from quadbound.gait import GaitTargets
 
-    from .checks import honest_fields, ratings_message
+    from .honest import honest_fields, ratings_message
 
     t0 = time.perf_counter()
     console = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 120)

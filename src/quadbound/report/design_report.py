@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..design.checks import catalogue_ratings, honest_fields, ratings_message, target_check
+from ..design.honest import catalogue_ratings, honest_fields, ratings_message, target_check
 from ..jit import can_fork
 from . import design_figures as figs
 
