@@ -3,28 +3,57 @@ is consistent, Table 4 is reproduced, infeasible targets fail clearly."""
 
 import json
 import math
+import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
-from quadbound.drive import TABLE4_PRINTED, check_table4, combine, get_factors, size_pairs
+from quadbound.design.checks import COSTS, MachineChecks, torque_demand
+from quadbound.design.search import continuous_over_peak
+from quadbound.drive import (
+    TABLE4_PRINTED,
+    check_table4,
+    combine,
+    get_factors,
+    load_gearheads,
+    load_motors,
+    size_pairs,
+)
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitTargets
 
 GRID = {"r": np.array([15.0, 20.0, 25.0, 30.0]), "p": np.array([0.4, 0.6, 0.8])}
 G = 9.81
+# what a recommended maxon drive is ordered by: an order number or a designation (PROVENANCE.md)
+ORDERABLE = re.compile(
+    r"\d{6}"  # a maxon part number
+    r"|maxon GPX? (\d+), \1 mm, \d+(\.\d+)?:1, [1-9]-stage, [A-Za-z][A-Za-z ,]*"  # gearhead
+    r"|maxon ECX SPEED (\d+) [LM], \3 mm(, [A-Za-z ]+)+, \d+ V, \d+ rpm/V"  # motor
+)
 
 
-@pytest.fixture(scope="module", params=["catalogue", "factors"])
+MODES = {
+    "paper, catalogue limits": dict(limits="catalogue", cost="paper", checks=MachineChecks.paper()),
+    "paper, factor limits": dict(limits="factors", cost="paper", checks=MachineChecks.paper()),
+    "machine checks": dict(),  # the defaults: specific resistance, stride torque, geometry
+}
+
+
+@pytest.fixture(scope="module", params=list(MODES))
 def result(request):
-    return design(10.0, grid=GRID, limits=request.param)
+    return design(10.0, grid=GRID, **MODES[request.param])
+
+
+def _cost(result):
+    return result.shapes[COSTS[result.inputs.cost]]
 
 
 def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result):
     ds = result.shapes
-    cost, payload = ds.cost_of_locomotion.values, ds.payload.values
+    cost, payload = _cost(result).values, ds.payload.values
     ok = np.isfinite(cost) & np.isfinite(payload)
     # eq. (56) written out again: w_e min(e*)/e* + w_p m_p/max(m_p) over the feasible shapes
     pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
@@ -35,19 +64,24 @@ def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result)
     assert (o.r, o.p) == (ds.r.values[i], ds.p.values[k])
     assert o.performance_index == pytest.approx(np.nanmax(pi), rel=1e-14)
     assert o.payload == pytest.approx(payload[i, k], rel=1e-12)
-    assert o.cost_of_locomotion == pytest.approx(cost[i, k], rel=1e-9)
+    assert getattr(o, COSTS[result.inputs.cost]) == pytest.approx(cost[i, k], rel=1e-9)
 
 
 def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
-    """The drive classes give the same best payload as sizing every one of the pairs."""
-    pairs, ds = combine(), result.shapes
+    """The drive classes give the same best payload as sizing every one of the orderable pairs;
+    the feasible count is over all pairs."""
+    pairs, ds, checks = combine(), result.shapes, result.inputs.checks
+    ratio = continuous_over_peak(pairs, get_factors("paper"), result.inputs.limits)
     for i, k in ((0, 0), (2, 1), (3, 2)):
         pt = ds.isel(r=i, p=k)
+        tau = torque_demand(
+            float(pt.hip_torque), float(pt.hip_torque_rms), float(pt.hip_torque_peak), ratio, checks
+        )
         s = size_pairs(
             pairs,
             10.0,
             limits=result.inputs.limits,
-            hip_torque=float(pt.hip_torque),
+            hip_torque=tau,
             r=float(pt.r),
             hip_speed=float(pt.hip_speed_max),
             p=float(pt.p),
@@ -55,7 +89,7 @@ def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
         )
         ok = (s.payload >= 0) & (s.motor_load < 1) & (s.robot_mass <= 10.0 * (1 + 1e-9))
         assert int(ok.sum()) == int(pt.feasible_pairs)
-        best = np.max(np.where(ok, s.payload, -np.inf))
+        best = np.max(np.where(ok & pairs.orderable, s.payload, -np.inf))
         assert float(pt.payload) == pytest.approx(best, rel=1e-14)
         assert s.payload[int(pt.drive)] == pytest.approx(best, rel=1e-14)
 
@@ -76,7 +110,7 @@ def test_sheet_entries_are_consistent(result):
     assert l0 == pytest.approx(o.length_ratio * o.motor_size, rel=1e-12)
     assert m == pytest.approx(o.mass_ratio * o.motor_mass, rel=1e-12)
     pair = result.pairs.take([result.optimum_index["pair"]])
-    assert (o.motor, o.gearhead) == (pair.motor_id[0], pair.gearhead_id[0])
+    assert (o.motor, o.gearhead) == (pair.motor_order_code[0], pair.gearhead_order_code[0])
     if result.inputs.limits == "factors":  # eq. (54)-(55) with the paper's gear mass law
         gear = (o.reduction / 124.6) ** 0.2
     else:  # eq. (53) with the catalogue's gearhead mass
@@ -90,7 +124,14 @@ def test_sheet_entries_are_consistent(result):
     e = qb.energetics(gait, qb.Losses(0.1, 0.0, 100.0, 0.01))
     assert o.hip_torque == pytest.approx(e.hip_torque * m * G * l0, rel=1e-8)
     assert o.hip_speed == pytest.approx(e.hip_speed_max * math.sqrt(G / l0), rel=1e-8)
-    assert o.torque_use <= 1 + 1e-12 and o.speed_use <= 1 + 1e-12
+    assert o.speed_use <= 1 + 1e-12
+    if result.inputs.checks.torque == "mean":
+        assert o.torque_use <= 1 + 1e-12
+    else:  # the safety factor times the RMS and the peak within their ratings
+        assert o.rms_torque_use <= 1 + 1e-12 and o.peak_torque_use <= 1 + 1e-12
+        assert max(o.rms_torque_use, o.peak_torque_use) == pytest.approx(1.0, rel=1e-9) or (
+            o.binding_limit == "none"
+        )
     # the motor's continuous torque through the gearhead: tau_max* m_m g s_m i_g n_g (Table 3),
     # or the pair's rating: min(motor, gearhead / (i_g n_g)) at the motor, times i_g n_g
     if result.inputs.limits == "factors":
@@ -99,6 +140,67 @@ def test_sheet_entries_are_consistent(result):
     else:
         limit = pair.output_cont_torque_Nm[0]
     assert o.hip_torque_limit == pytest.approx(limit, rel=1e-12)
+
+
+def test_every_recommended_drive_can_be_ordered(result):
+    """The optimum, the best pair of every shape and the sensitivity studies' picks: orderable
+    catalogue rows, named by a part number or a designation, never by a scraped page name."""
+    pairs, ds = result.pairs, result.shapes
+    best = ds.drive.values[ds.drive.values >= 0]
+    assert best.size > 0 and pairs.orderable[best].all()
+    for code in (*pairs.motor_order_code[best], *pairs.gearhead_order_code[best]):
+        assert ORDERABLE.fullmatch(code), code
+    o = result.optimum
+    assert ORDERABLE.fullmatch(o.motor) and ORDERABLE.fullmatch(o.gearhead)
+    assert pairs.orderable[result.optimum_index["pair"]]
+    for picks in (result.weight_sensitivity.motor, result.density_sensitivity.motor):
+        assert all(ORDERABLE.fullmatch(str(m)) for m in picks.values if m)
+
+
+def test_drive_class_representative_is_orderable_where_one_is():
+    from quadbound.design.search import drive_classes
+
+    pairs = combine()
+    reps, cls, sizes = drive_classes(pairs, "factors")
+    k = int(np.flatnonzero(sizes > 1)[0])
+    members = np.flatnonzero(cls == k)
+    rep = int(reps[k])
+    assert rep in members
+    # the representative made unorderable: another member of its class represents it
+    flag = pairs.gearhead_orderable.copy()
+    flag[rep] = False
+    reps2, cls2, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    np.testing.assert_array_equal(cls2, cls)
+    assert reps2[k] != rep and reps2[k] in members
+    # a class with no orderable member keeps a representative (it is counted, never chosen)
+    flag[members] = False
+    reps3, _, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    assert reps3[k] in members and len(reps3) == len(reps)
+
+
+def test_unorderable_best_pairs_are_never_recommended_but_still_counted(result):
+    """A catalogue in which the best gearhead of every shape cannot be ordered: other (orderable)
+    drives are recommended, the evaluation counts and feasible pairs are those of before."""
+    motors, gears = load_motors(), load_gearheads()
+    best = np.unique(result.shapes.drive.values[result.shapes.drive.values >= 0])
+    hidden = np.unique(result.pairs.gearhead_index[best])
+    kind = gears.id_kind.copy()
+    kind[hidden] = "none"
+    blocked = replace(gears, id_kind=kind)
+    d = design(10.0, grid=GRID, catalogue=(motors, blocked), limits=result.inputs.limits)
+    assert d.counts == result.counts
+    np.testing.assert_array_equal(d.shapes.feasible_pairs.values, result.shapes.feasible_pairs)
+    assert (~d.pairs.orderable).sum() > (~result.pairs.orderable).sum()
+    chosen = d.shapes.drive.values[d.shapes.drive.values >= 0]
+    assert not np.isin(d.pairs.gearhead_index[chosen], hidden).any()
+    assert d.pairs.orderable[chosen].all()
+    assert d.pairs.gearhead_index[d.optimum_index["pair"]] not in hidden
+    # the hidden pairs were the best: no shape's payload grew, the optimum's gearhead changed
+    old, new = result.shapes.payload.values, d.shapes.payload.values
+    had = np.isfinite(old)
+    assert np.isnan(new[~had]).all()
+    assert np.all(np.nan_to_num(new[had], nan=-1.0) <= old[had] * (1 + 1e-12))
+    assert d.optimum.gearhead != result.optimum.gearhead
 
 
 def test_table4_from_the_papers_drive_and_shape():
@@ -110,6 +212,7 @@ def test_table4_from_the_papers_drive_and_shape():
         qb.Losses(0.1, 0.0, 100.0, 0.01),
         10.0,
         (0.190, 0.03408, 43.0),
+        checks=MachineChecks.paper(),
     )
     assert sheet.binding_limit == "none"
     check = check_table4()
@@ -130,15 +233,17 @@ def test_table4_from_the_papers_drive_and_shape():
     assert sheet.payload == pytest.approx(8.625, abs=1.5e-3)
     assert sheet.leg_length == pytest.approx(0.3661, abs=1e-4)
     assert sheet.leg_stiffness == pytest.approx(3349, rel=1e-3)
-    # NOTES item 9: Table 4's "body length 540 mm" is 2 p l0 = 544 mm, its "j" is m (2 p l0)^2
+    # docs/errata.md, E11-E12: Table 4's "body length 540 mm" is 2 p l0 = 544 mm, its "j" is
+    # m (2 p l0)^2
     assert sheet.body_length == pytest.approx(0.544, abs=1e-3)
     assert sheet.inertia == pytest.approx(10.0 * (0.7431 * 0.36613) ** 2, rel=1e-4)  # J = j m d^2
 
 
 def test_weights_at_the_ends_pick_the_cheapest_and_the_heaviest_payload(result):
     ds, w = result.shapes, result.weight_sensitivity
-    cost = np.where(np.isfinite(ds.payload), ds.cost_of_locomotion, np.nan)
-    assert w.cost_of_locomotion.values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
+    name = COSTS[result.inputs.cost]
+    cost = np.where(np.isfinite(ds.payload), ds[name], np.nan)
+    assert w[name].values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
     assert w.payload.values[0] == pytest.approx(np.nanmax(ds.payload), rel=1e-14)  # w_e 0
 
 
@@ -149,7 +254,7 @@ def test_the_optimum_is_on_the_pareto_front(result):
     on = (front.r.values == o.r) & (front.p.values == o.p)
     assert on.sum() == 1
     # no front point dominates another
-    x = np.stack([front.payload.values, -front.cost_of_locomotion.values], axis=1)
+    x = np.stack([front.payload.values, -front[COSTS[result.inputs.cost]].values], axis=1)
     assert pareto_mask(x).all()
 
 
@@ -221,11 +326,11 @@ def test_pruned_drive_search_finds_the_exhaustive_optimum(result, rho):
     inputs = result.inputs
     fixed = {"j": inputs.j, "apex_height": 1.2, "froude": 1.5, "pitch_rate": 1.0}
     flat = search._flat_inputs(result.shapes, fixed)
-    demand = search._demand(result.shapes, flat)
+    demand, _ = search._demand(result.shapes, flat, inputs.checks)
     idx, _, sizes = search.drive_classes(result.pairs, inputs.limits)
     args = (demand, result.pairs.take(idx), sizes, 10.0, get_factors("paper"), inputs.limits)
-    full = search._evaluate_drives(*args, rho, G)
-    pruned = search._evaluate_drives(*args, rho, G, exhaustive=False)
+    full = search._evaluate_drives(*args, rho, G, inputs.checks)
+    pruned = search._evaluate_drives(*args, rho, G, inputs.checks, exhaustive=False)
     np.testing.assert_array_equal(pruned.payload, full.payload)
     np.testing.assert_array_equal(pruned.leg_length, full.leg_length)
 
@@ -238,6 +343,6 @@ def test_varied_speed_is_a_third_pareto_objective():
     l0 = d.shapes.leg_length.values
     froude = d.shapes.froude.values[None, None, :]
     np.testing.assert_allclose(speed, froude * np.sqrt(G * l0), rtol=1e-12)
-    x = np.stack([d.pareto.payload, -d.pareto.cost_of_locomotion, d.pareto.speed], axis=1)
+    x = np.stack([d.pareto.payload, -d.pareto.specific_resistance, d.pareto.speed], axis=1)
     assert pareto_mask(x).all()
     assert d.optimum.froude in (1.2, 1.5)

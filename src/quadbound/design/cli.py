@@ -24,6 +24,7 @@ TARGET = "Target and drives"
 SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 GAIT = "Gait targets (dimensionless)"
 INDEX = "Performance index, eq. (56)"
+MACHINE = "A buildable robot: geometry and torque over the stride"
 OUT = "Output"
 
 
@@ -50,6 +51,18 @@ def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], d
         if name in single:
             grid[name] = np.array([single.pop(name)])
     return grid, single
+
+
+def _print_cost_optima(console, result) -> None:
+    """The optimum under each cost measure, side by side."""
+    for measure, row in result.cost_optima.items():
+        chosen = " (used)" if measure == result.inputs.cost else ""
+        console.print(
+            f"  {measure.replace('_', ' ')} optimum{chosen}: r {row['r']:g}, p {row['p']:g}, "
+            f"payload {row['payload']:.4g} kg, e* {row['cost_of_locomotion']:.4g}, "
+            f"specific resistance {row['specific_resistance']:.4g}, P.I. "
+            f"{row['performance_index']:.4g}"
+        )
 
 
 def _sheet_table(sheet, title: str = "Design sheet (Table 4 form)") -> Table:
@@ -94,7 +107,7 @@ def design_command(
     ),
     p: Annotated[
         str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=SHAPE)
-    ] = ("0.25:1:16"),
+    ] = ("0.1:1:19"),
     j: Annotated[
         str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=SHAPE)
     ] = ("1"),
@@ -117,6 +130,56 @@ def design_command(
     w_p: Annotated[
         float, typer.Option(help="weight of the payload term", rich_help_panel=INDEX)
     ] = 0.5,
+    cost: Annotated[
+        str,
+        typer.Option(
+            help="cost measure of the index: specific_resistance (energy per weight and "
+            "distance) or paper (e* of eq. 40, speed in body lengths, which favours short bodies)",
+            rich_help_panel=INDEX,
+        ),
+    ] = "specific_resistance",
+    toe_clearance: Annotated[
+        float,
+        typer.Option(
+            help="least front-to-back toe distance over the stride, in leg lengths "
+            "(negative: no check)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = 0.05,
+    body_clearance: Annotated[
+        float,
+        typer.Option(
+            help="least hip height over the stride, in leg lengths", rich_help_panel=MACHINE
+        ),
+    ] = 0.2,
+    hip_range: Annotated[
+        float,
+        typer.Option(
+            help="largest hip angle |gamma - theta| over the stride, deg", rich_help_panel=MACHINE
+        ),
+    ] = 60.0,
+    leg_mass: Annotated[
+        float,
+        typer.Option(
+            help="mass of one physical leg over the robot's (uniform rod; its swing "
+            "torque adds to the hip's)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = 0.02,
+    safety_factor: Annotated[
+        float,
+        typer.Option(
+            help="on the hip torque, against the drive's ratings", rich_help_panel=MACHINE
+        ),
+    ] = 1.25,
+    torque: Annotated[
+        str,
+        typer.Option(
+            help="torque demand: stride (RMS vs continuous, peak vs peak ratings) or "
+            "mean (the paper's mean torque vs the continuous rating)",
+            rich_help_panel=MACHINE,
+        ),
+    ] = "stride",
     out: Annotated[
         Path | None,
         typer.Option(
@@ -165,6 +228,7 @@ def design_command(
     from quadbound.energetics import Losses
     from quadbound.gait import GaitTargets
 
+    from .checks import MachineChecks
     from .honest import honest_fields, ratings_message
 
     t0 = time.perf_counter()
@@ -173,6 +237,8 @@ def design_command(
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
     losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    checks = MachineChecks(toe_clearance, body_clearance, hip_range, leg_mass, safety_factor,
+                           torque)  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out
@@ -183,7 +249,7 @@ def design_command(
         result = _run_design(
             beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
             grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
-            workers=workers, progress=progress,
+            workers=workers, progress=progress, cost=cost, checks=checks,
         )  # fmt: skip
         err.print(f"design found in {result.timings['total']:.1f} s; "
                   f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
@@ -216,6 +282,10 @@ def design_command(
         for reason, count in result.infeasible.items():
             if count:
                 console.print(f"  infeasible: {count} evaluations: {reason}")
+        _print_cost_optima(console, result)
+        for dim, value in result.grid_edges.items():
+            console.print(f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "
+                          "a wider grid may hold a better design")  # fmt: skip
         if warning:
             console.print(warning, markup=False, highlight=False)
         where = f"report: {out / 'index.html'}" if write else "no files written (--no-report)"

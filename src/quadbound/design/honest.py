@@ -21,7 +21,8 @@ import math
 
 MASS_TOLERANCE = 1e-3  # relative: a robot mass within 0.1 % of the target reaches it
 RATING_TOLERANCE = 1e-9  # relative: a use of 1 + this still meets the rating (rounding)
-TORQUE, SPEED, LINE = "continuous torque", "max input speed", "motor line (eq. 46)"
+TORQUE, PEAK = "continuous torque", "peak torque"
+SPEED, LINE = "max input speed", "motor line (eq. 46)"
 
 
 def target_check(design) -> dict:
@@ -42,8 +43,8 @@ def target_check(design) -> dict:
         pair = int(sh["drive"].values.reshape(-1)[k])
         where = {d: float(sh[d].values[i]) for d, i in at.items()}
         where.update(robot_mass=heaviest, payload=float(sh["payload"].values.reshape(-1)[k]),
-                     motor=str(design.pairs.motor_id[pair]),
-                     gearhead=str(design.pairs.gearhead_id[pair]))  # fmt: skip
+                     motor=str(design.pairs.motor_order_code[pair]),
+                     gearhead=str(design.pairs.gearhead_order_code[pair]))  # fmt: skip
     reached = abs(mass / target - 1.0) <= MASS_TOLERANCE
     out = {"target_reached": bool(reached), "reason": None, "heaviest_design": where}
     if reached:
@@ -74,22 +75,50 @@ def target_check(design) -> dict:
     return out
 
 
+def sized_torque(design) -> float:
+    """The hip torque (N m, per physical hip) the optimum's sizing held against the continuous
+    rating, from the sheet: :func:`quadbound.design.checks.torque_demand` of its mean, RMS and
+    peak torques (the safety factor times the mean, or times max(RMS, peak x continuous / peak
+    limit)); the sheet's motor load of eq. (46) is at this torque."""
+    from .checks import MachineChecks, torque_demand
+
+    s = design.optimum
+    checks = getattr(design.inputs, "checks", None) or MachineChecks()
+    ratio = s.hip_torque_limit / s.hip_torque_peak_limit
+    if not math.isfinite(ratio):
+        ratio = 0.0
+    return float(torque_demand(s.hip_torque, s.hip_torque_rms, s.hip_torque_peak, ratio, checks))
+
+
 def catalogue_ratings(design) -> dict | None:
-    """The chosen pair's catalogue ratings at the hip against the sheet's demand: ``torque_use``
-    (hip torque / continuous output torque), ``speed_use`` (hip speed / (max input speed /
-    reduction)), ``motor_load`` (eq. 46 with the catalogue's no-load speed, stall torque and
-    efficiency), the ratings themselves and ``exceeded`` (names of those over 1)."""
+    """The chosen pair's catalogue ratings at the hip against the sheet's demand, with its
+    safety factor: ``torque_use`` (RMS torque, or the mean with ``torque="mean"``, over the
+    continuous output rating), ``peak_torque_use`` (peak torque over the peak rating; NaN with
+    ``torque="mean"``, which does not check it), ``speed_use`` (hip speed / (max input speed /
+    reduction)), ``motor_load`` (eq. 46 at the sized torque with the catalogue's no-load speed,
+    stall torque and efficiency), the demands, the ratings and ``exceeded`` (names of the uses
+    over 1)."""
     i = design.optimum_index.get("pair")
     if i is None:
         return None
     s, pairs = design.optimum, design.pairs
     i_g, n_g = float(pairs.reduction[i]), float(pairs.efficiency[i])
     torque = float(pairs.output_cont_torque_Nm[i])
+    peak = float(pairs.output_peak_torque_Nm[i])
     speed = float(pairs.max_input_speed_rad_s[i]) / i_g
-    load = i_g * s.hip_speed / float(pairs.no_load_speed_rad_s[i]) + s.hip_torque / (
+    demand = sized_torque(design)  # what the sizing held against the continuous limit
+    checks = getattr(design.inputs, "checks", None)
+    stride = checks is None or checks.torque == "stride"
+    continuous = s.safety_factor * (s.hip_torque_rms if stride else s.hip_torque)
+    load = i_g * s.hip_speed / float(pairs.no_load_speed_rad_s[i]) + demand / (
         i_g * n_g * float(pairs.stall_torque_Nm[i])
     )
-    uses = {TORQUE: s.hip_torque / torque, SPEED: s.hip_speed / speed, LINE: load}
+    uses = {
+        TORQUE: continuous / torque,
+        PEAK: s.safety_factor * s.hip_torque_peak / peak if stride else math.nan,
+        SPEED: s.hip_speed / speed,
+        LINE: load,
+    }
     exceeded = [k for k, v in uses.items() if math.isfinite(v) and v > 1 + RATING_TOLERANCE]
     if math.isfinite(load) and load >= 1 and LINE not in exceeded:
         exceeded.append(LINE)
@@ -98,9 +127,14 @@ def catalogue_ratings(design) -> dict | None:
         "motor": str(s.motor),
         "gearhead": str(s.gearhead),
         "torque_use": uses[TORQUE],
+        "peak_torque_use": uses[PEAK],
         "speed_use": uses[SPEED],
         "motor_load": load,
+        "hip_torque_Nm": continuous,
+        "hip_torque_peak_Nm": s.safety_factor * s.hip_torque_peak,
+        "safety_factor": s.safety_factor,
         "hip_torque_rating_Nm": torque,
+        "hip_torque_peak_rating_Nm": peak,
         "hip_speed_rating_rad_s": speed,
         "efficiency": n_g,
         "exceeded": exceeded,
@@ -116,6 +150,11 @@ def ratings_message(ratings: dict | None) -> str | None:
         parts.append(
             f"hip torque {ratings['torque_use']:.3g}x its continuous rating "
             f"({ratings['hip_torque_rating_Nm']:.4g} N m at the hip)"
+        )
+    if PEAK in ratings["exceeded"]:
+        parts.append(
+            f"peak hip torque {ratings['peak_torque_use']:.3g}x its peak rating "
+            f"({ratings['hip_torque_peak_rating_Nm']:.4g} N m at the hip)"
         )
     if SPEED in ratings["exceeded"]:
         parts.append(

@@ -16,12 +16,18 @@ import math
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..design.honest import catalogue_ratings, honest_fields, ratings_message, target_check
+from ..design.honest import (
+    catalogue_ratings,
+    honest_fields,
+    ratings_message,
+    sized_torque,
+    target_check,
+)
 from ..jit import can_fork
 from . import design_figures as figs
 
@@ -164,7 +170,11 @@ def chosen_robot(design) -> Chosen:
             froude = np.union1d(np.linspace(0.6, 2.4, 10), [v["froude"]])
             demand = gait_demand(shape, froude, v["apex_height"], v["pitch_rate"], losses)
     robot = shape.robot(mass=s.robot_mass, leg_length=s.leg_length, gravity=s.gravity)
-    load = figs.load_point(design, en.hip_torque, en.hip_speed_max)
+    # the torque the sizing held (the sheet's motor load is at it), in m g l0
+    sized = sized_torque(design) / (s.robot_mass * s.gravity * s.leg_length)
+    load = figs.load_point(design, sized, en.hip_speed_max)
+    if demand is not None and en.hip_torque > 0:  # Fig. 12's curves at the same demand
+        demand = replace(demand, hip_torque=demand.hip_torque * (sized / en.hip_torque))
     return Chosen(shape, fp, en, robot, traj, load, demand)
 
 
@@ -178,12 +188,23 @@ def _fig12_caption(design, chosen: Chosen) -> str:
             "Fig. 12: the optimum gait's load curves over the Froude number (upper: varying L at "
             f"the optimum's M = {s.mass_ratio:.4g}; lower: varying M at its L = "
             f"{s.length_ratio:.4g}), the optimum's load point starred: its motor load "
-            f"{s.motor_load:.4g} is the design sheet's. " + _factors_note(design)
+            f"{s.motor_load:.4g} is the design sheet's, at the torque the sizing held "
+            f"({sized_torque(design):.4g} N m per hip: {_demand_words(design)}; the curves take "
+            "each Froude number's mean torque times the optimum's ratio of the two). "
+            + _factors_note(design)
         )
     return (
         "The optimum's load point under the universal motor line, eq. (46): its motor load "
         f"{s.motor_load:.4g} is the design sheet's. " + _factors_note(design)
     )
+
+
+def _demand_words(design) -> str:
+    checks = getattr(design.inputs, "checks", None)
+    sf = design.optimum.safety_factor
+    if checks is not None and checks.torque == "mean":
+        return f"the mean stance torque x the safety factor {sf:g}"
+    return f"the safety factor {sf:g} x max(RMS, peak x continuous / peak rating) over the stride"
 
 
 def _factors_note(design) -> str:
@@ -347,8 +368,10 @@ def catalogue_check(design) -> list[dict]:
     i_g, n_g = float(pairs.reduction[i]), float(pairs.efficiency[i])
     law_gear_mass = s.drive_mass / 4 - s.motor_mass
     return [
-        dict(label="continuous hip torque limit", unit="N m", sizing=s.hip_torque_limit,
-             catalogue=float(pairs.max_cont_torque_Nm[i]) * i_g * n_g, demand=s.hip_torque),
+        dict(label="continuous hip torque limit (demand: the torque the sizing held)",
+             unit="N m", sizing=s.hip_torque_limit,
+             catalogue=float(pairs.max_cont_torque_Nm[i]) * i_g * n_g,
+             demand=sized_torque(design)),
         dict(label="hip speed limit", unit="rad/s", sizing=s.hip_speed_limit,
              catalogue=float(pairs.max_input_speed_rad_s[i]) / i_g, demand=s.hip_speed),
         dict(label="gearhead efficiency", unit="-", sizing=s.efficiency, catalogue=n_g,
@@ -572,13 +595,43 @@ def _why(design, comparison) -> str:
     )
     items.append(
         "Differences in l_0, k and the body length follow from these: l_0 = L s_m, "
-        "k = r m g / (2 l_0) per physical leg, body length 2 p l_0 (NOTES item 9: the paper's "
-        "'540 mm' is 2 p l_0 = 544 mm). One pitch inertia throughout: J = j m d^2 with "
-        "d = p l_0 (eq. 14), as in the design sheet. The paper's Table 4 prints "
+        "k = r m g / (2 l_0) per physical leg, body length 2 p l_0 (docs/errata.md, E10-E12: "
+        "the paper's '540 mm' is 2 p l_0 = 544 mm). One pitch inertia throughout: J = j m d^2 "
+        "with d = p l_0 (eq. 14), as in the design sheet. The paper's Table 4 prints "
         "2.917 kg m^2, which is m (2d)^2, the full body length squared; the table above "
         "converts it to J = j m d^2 with the paper's j = 1: 2.917 / 4 = 0.729 kg m^2."
     )
     return "<ul class='why'>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
+
+
+def _cost_measures_html(design) -> str:
+    """The optimum under each cost measure side by side, and why they differ."""
+    rows, used = [], design.inputs.cost
+    for measure, o in design.cost_optima.items():
+        rows.append((_e(measure.replace("_", " ") + (" (used)" if measure == used else "")),
+                     *(_num(o[k]) for k in ("r", "p", "payload", "cost_of_locomotion",
+                                            "specific_resistance", "performance_index")),
+                     _e(o["motor"]), _num(o["reduction"])))  # fmt: skip
+    table = _table(
+        ("cost measure", "r", "p", "payload (kg)", "e*", "E/(m g x)", "P.I.", "motor", "g_p"),
+        rows, table_id="cost-measures", numeric=(1, 2, 3, 4, 5, 6, 8),
+    )  # fmt: skip
+    p_grid = design.shapes.p.values if "p" in design.shapes.dims else np.array([design.optimum.p])
+    edge = {m: o["p"] in (p_grid.min(), p_grid.max()) for m, o in design.cost_optima.items()}
+    why = (
+        "The paper's cost of locomotion e* = (E*/T*)(2p/Fr) (eq. 40) is the loss rate over the "
+        "speed counted in body lengths, Fr/(2p): a shorter body is 'faster' by that count, so "
+        "e* falls with p at any loss rate (at the pronk it is exactly proportional to p). The "
+        "specific resistance E/(m g x) is the energy per weight and distance run, which is what "
+        "a battery pays for; it does not carry the factor p, so its optimum is where the losses "
+        "per metre and the drive's payload balance. "
+        + ("The e* optimum lies on the grid's smallest p: a wider grid would move it further. "
+           if edge.get("paper") else "")
+        + ("The specific-resistance optimum lies on a grid edge in p too. "
+           if edge.get("specific_resistance") else
+           "The specific-resistance optimum lies inside the grid. ")
+    )  # fmt: skip
+    return table + f"<p class='small'>{_e(why)}</p>"
 
 
 def _comparison_html(design, comparison) -> str:
@@ -589,8 +642,8 @@ def _comparison_html(design, comparison) -> str:
     table = _table(("quantity", "paper (Table 4)", "this design", "unit", "design / paper"),
                    rows, table_id="table4-comparison", numeric=(1, 2, 4))  # fmt: skip
     note = (
-        "<p class='small'>Paper values: Table 4 with the motor mass read as 0.190 kg (NOTES "
-        "item 9; printed 19.00e-3 kg).</p>"
+        "<p class='small'>Paper values: Table 4 with the motor mass read as 0.190 kg "
+        "(docs/errata.md#E9; printed 19.00e-3 kg).</p>"
     )
     out = table + note + "<h3>Why</h3>" + _why(design, comparison)
     check = comparison.get("catalogue") or []
@@ -605,8 +658,8 @@ def _comparison_html(design, comparison) -> str:
         verdict = (
             f"By its catalogue ratings the chosen pair falls short of the demand in: "
             f"{', '.join(short)}. The sizing used limits = '{design.inputs.limits}' with the "
-            f"{design.inputs.factors} factors (NOTES item 10); size with limits='catalogue' to "
-            "hold every pair to its own ratings."
+            f"{design.inputs.factors} factors (docs/errata.md#E13); size with limits='catalogue' "
+            "to hold every pair to its own ratings."
             if short
             else "By its catalogue ratings too, the chosen pair meets the hip demand."
         )
@@ -642,6 +695,18 @@ def _inputs_rows(inputs: dict) -> list[tuple[str, str]]:
         else:
             rows.append((k, _num(v) if isinstance(v, float | int) else str(v)))
     return [(_e(a), _e(b)) for a, b in rows]
+
+
+def _not_orderable(pairs) -> str:
+    """The catalogue rows of the pairs that cannot be ordered: counted, never recommended."""
+    motors = np.unique(pairs.motor_index[~pairs.motor_orderable]).size
+    gears = np.unique(pairs.gearhead_index[~pairs.gearhead_orderable]).size
+    return (
+        f"Excluded as not orderable (no part number, type code or designation): {motors} motor "
+        f"and {gears} gearhead catalogue rows, in {int((~pairs.orderable).sum()):,} of the "
+        f"{len(pairs):,} pairs. They count in the feasibility counts and fits but are never "
+        "recommended."
+    )
 
 
 def _html(design, chosen, images, comparison, timings, out: Path) -> str:
@@ -696,8 +761,11 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
         "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "
         f"the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",
+        f"<p class='small' id='not-orderable'>{_not_orderable(design.pairs)}</p>",
         "<h2>Design sheet (Table 4)</h2>",
         sheet,
+        "<h2>Two cost measures</h2>",
+        _cost_measures_html(design),
         "<h2>How this compares with the paper's Table 4</h2>",
         _comparison_html(design, comparison),
         "<h2>Performance index map (Fig. 17)</h2>",
