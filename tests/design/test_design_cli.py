@@ -94,9 +94,12 @@ def test_limits_factors_states_the_exceeded_catalogue_ratings():
     assert ratings["limits"] == "factors"
     assert ratings["motor"] == data["motor"] and ratings["gearhead"] == data["gearhead"]
     assert "continuous torque" in ratings["exceeded"] and ratings["torque_use"] > 1
-    assert data["torque_use"] <= 1 + 1e-9  # against the scaling-law limit the sizing used
+    assert data["rms_torque_use"] <= 1 + 1e-9  # against the scaling-law limit the sizing used
     assert ratings["torque_use"] == pytest.approx(
-        data["hip_torque"] / ratings["hip_torque_rating_Nm"], rel=1e-12
+        ratings["hip_torque_Nm"] / ratings["hip_torque_rating_Nm"], rel=1e-12
+    )
+    assert ratings["hip_torque_Nm"] == pytest.approx(
+        data["safety_factor"] * data["hip_torque_rms"], rel=1e-12
     )
     warning = [ln for ln in res.stderr.splitlines() if ln.startswith("warning:")]
     assert len(warning) == 1 and "exceeds its own catalogue ratings" in warning[0]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 import time
@@ -232,7 +233,9 @@ def design_command(
     from .honest import honest_fields, ratings_message
 
     t0 = time.perf_counter()
-    console = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 120)
+    # piped: 120 columns unless COLUMNS says otherwise (rich would take 80)
+    wide = sys.stdout.isatty() or "COLUMNS" in os.environ
+    console = Console(soft_wrap=True, width=None if wide else 120)
     err = Console(stderr=True, soft_wrap=True)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
