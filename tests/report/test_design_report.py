@@ -33,6 +33,7 @@ PNGS = {
     "pareto.png",
     "sensitivity.png",
     "trajectory.png",
+    "control_basin.png",  # the stride-control section (quadbound.control)
 }
 REQUIRED = (
     "target_mass", "r", "p", "j", "leg_length", "leg_stiffness", "body_length", "inertia",
@@ -103,7 +104,8 @@ def test_design_json(report):
 
 def test_fig12_star_is_the_sheets_motor_load(small_design):
     """One motor-load figure in the report: Fig. 12's starred point is the sheet's (the load
-    terms with the factors the sizing used, the pair's own under limits='catalogue')."""
+    terms with the factors the sizing used, the pair's own under limits='catalogue', at the
+    torque the sizing held)."""
     from quadbound.drive import motor_load
     from quadbound.report import design_figures as figs
     from quadbound.report.design_report import chosen_robot
@@ -197,15 +199,16 @@ def test_page_in_chromium(report, tmp_path):
         "Dimensionless hip separation": f"{data['p']:.4g}",
         "Leg rest length": f"{data['leg_length'] * 1e3:.4g}",
         "Leg spring stiffness (one leg)": f"{data['leg_stiffness']:.4g}",
-        "Body pitch inertia, j m d^2 (d = p l_0)": f"{data['inertia']:.4g}",
+        "Body pitch inertia": f"{data['inertia']:.4g}",
         "Cost of locomotion, eq. (40)": f"{data['cost_of_locomotion']:.4g}",
         "Performance index, eq. (56), on specific resistance": (f"{data['performance_index']:.4g}"),
     }
     for name, value in expect.items():
         assert table[name][2] == value, (name, table[name], value)
     assert table["Motor"][2].startswith(data["motor"])
-    assert sections[:3] == [
+    assert sections[:4] == [
         "Design sheet (Table 4)",
+        "Two cost measures",
         "How this compares with the paper's Table 4",
         "Performance index map (Fig. 17)",
     ]

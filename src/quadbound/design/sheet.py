@@ -165,7 +165,7 @@ class DesignSheet:
             ("Leg rest length", "l_0", f(self.leg_length * 1e3), "mm"),
             ("Leg spring stiffness (one leg)", "k", f(self.leg_stiffness), "N/m"),
             ("Body length (hip to hip)", "2d", f(self.body_length * 1e3), "mm"),
-            ("Body pitch inertia, j m d^2 (d = p l_0)", "J", f(self.inertia), "kg m^2"),
+            ("Body pitch inertia", "J = j m d^2", f(self.inertia), "kg m^2"),
             ("Mass ratio", "M", f(self.mass_ratio), "-"),
             ("Length ratio", "L", f(self.length_ratio), "-"),
             ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),
@@ -180,7 +180,7 @@ class DesignSheet:
             ),
             ("Stride time", "T", f(self.stride_time), "s"),
             ("Losses per stride", "E", f(self.total_loss), "J"),
-            ("Cost of locomotion, eq. (40)", "e*", f(self.cost_of_locomotion), "-"),
+            ("Cost of locomotion", "e*, eq. (40)", f(self.cost_of_locomotion), "-"),
             ("Specific resistance", "E/(m g x)", f(self.specific_resistance), "-"),
             ("Toe gap (least) / body height (least)", "",
              f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
@@ -201,7 +201,7 @@ class DesignSheet:
             ("Binding drive limit", "", self.binding_use, ""),
             ("Electrical power (mean)", "P_el", f(self.electrical_power), "W"),
             ("Run time per 100 Wh", "", f(self.run_time_100wh), "min"),
-            (f"Performance index, eq. (56), on {self.cost_measure.replace('_', ' ')}", "P.I.",
+            ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
              f(self.performance_index), "-"),
         ]  # fmt: skip
 
