@@ -200,8 +200,8 @@ def test_page_in_chromium(report, tmp_path):
         "Leg rest length": f"{data['leg_length'] * 1e3:.4g}",
         "Leg spring stiffness (one leg)": f"{data['leg_stiffness']:.4g}",
         "Body pitch inertia": f"{data['inertia']:.4g}",
-        "Cost of locomotion, eq. (40)": f"{data['cost_of_locomotion']:.4g}",
-        "Performance index, eq. (56), on specific resistance": (f"{data['performance_index']:.4g}"),
+        "Cost of locomotion": f"{data['cost_of_locomotion']:.4g}",
+        "Performance index, eq. (56)": f"{data['performance_index']:.4g}",
     }
     for name, value in expect.items():
         assert table[name][2] == value, (name, table[name], value)
