@@ -259,6 +259,7 @@ def design_command(
                   "evaluations feasible")  # fmt: skip
         honest = honest_fields(result)
         if write:
+            from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
             from quadbound.report.design_report import write_report
 
             if beat is not None:
@@ -266,6 +267,7 @@ def design_command(
             else:
                 err.print(f"writing the report to {out}/ ...")
             write_report(result, out, animate=animate, progress=beat or progress)
+            write_design_mjcf(out)  # robot.xml from the report's design.json
     warning = ratings_message(honest["catalogue_ratings"])
     reached = honest["target_reached"]
     if as_json:
