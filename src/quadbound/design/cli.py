@@ -254,6 +254,8 @@ def design_command(
             grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
             workers=workers, progress=progress, cost=cost, checks=checks,
         )  # fmt: skip
+        if beat is not None:
+            beat.idle()
         err.print(f"design found in {result.timings['total']:.1f} s; "
                   f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
                   "evaluations feasible")  # fmt: skip

@@ -62,6 +62,10 @@ class Heartbeat:
 
     begin = stage  # the report announces each step with begin(), then reports its time
 
+    def idle(self) -> None:
+        """A stage ended and the next prints its own line: repeat nothing meanwhile."""
+        self.current = ""
+
     def __call__(self, line: str) -> None:
         """A progress callable for the sweep (each line starts a stage) and the report (each
         line ends a step that :meth:`begin` started: printed once, the stage kept)."""
