@@ -22,13 +22,14 @@ pays for (docs/errata.md#E7).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from ..energetics import stride_profile
 from ..energetics._profile import PER_LEG_TORQUE, stride_torques
-from ..errors import ParameterError, check_interval, check_positive
+from ..errors import ParameterError, ParameterRangeWarning, check_interval, check_positive
 from ..model import Shape
 
 COSTS = {"specific_resistance": "specific_resistance", "paper": "cost_of_locomotion"}
@@ -104,7 +105,9 @@ def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChec
     out = {k: np.full(n, np.nan) for k in ShapeChecks.__dataclass_fields__ if k != "profile"}
     profile = {k: np.full((n,) if k == "stride_time" else (n, 2), np.nan) for k in PER_LEG_TORQUE}
     for q in np.flatnonzero(solved):
-        shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
+        with warnings.catch_warnings():  # the design states its grid's range once (Design)
+            warnings.simplefilter("ignore", ParameterRangeWarning)
+            shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
         apex = (flat["apex_height"][q], gait["theta_apex"][q], flat["froude"][q],
                 flat["pitch_rate"][q])  # fmt: skip
         prof = stride_profile(shape, apex, (gait["gamma_back"][q], gait["gamma_front"][q]))

@@ -292,6 +292,9 @@ def design_command(
         o = result.optimum
         console.print(f"  order: motor {o.motor}; gearhead {o.gearhead}")
         _print_cost_optima(console, result)
+        for name, (low, high) in result.outside_paper_range.items():
+            console.print(f"  note: the grid's {name} reaches outside the paper's range "
+                          f"{low:g}-{high:g} (eq. 33), which the paper did not study")  # fmt: skip
         for dim, value in result.grid_edges.items():
             console.print(f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "
                           "a wider grid may hold a better design")  # fmt: skip

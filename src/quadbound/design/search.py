@@ -177,6 +177,19 @@ class Design:
         }  # fmt: skip
 
     @property
+    def outside_paper_range(self) -> dict[str, tuple[float, float]]:
+        """Shape parameters whose grid reaches outside the paper's ranges of eq. (33)."""
+        from ..model.params import PAPER_RANGES
+
+        out = {}
+        for name, values in self.inputs.grid.items():
+            if name in PAPER_RANGES:
+                low, high = PAPER_RANGES[name]
+                if min(values) < low or max(values) > high:
+                    out[name] = (float(low), float(high))
+        return out
+
+    @property
     def infeasible(self) -> dict[str, int]:
         return {k: v for k, v in self.counts.items() if k != REASONS[FEASIBLE]}
 
@@ -196,6 +209,7 @@ class Design:
             "infeasible": self.infeasible,
             "optimum_index": self.optimum_index,
             "grid_edges": self.grid_edges,
+            "outside_paper_range": self.outside_paper_range,
             "cost_optima": self.cost_optima,
             "pareto": _records(self.pareto),
             "weight_sensitivity": _records(self.weight_sensitivity),
