@@ -723,7 +723,9 @@ def _optimum_with_active_gait(flat, drives: _Drives, solved, cost, weights, coun
 
 def _optimum_point(flat, best, rep, pi, reps, ds, losses, target, f, limits, rho, g, checks, cost):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
-    shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
+    with warnings.catch_warnings():  # the design states its grid's range (outside_paper_range)
+        warnings.simplefilter("ignore", ParameterRangeWarning)
+        shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
     targets = GaitTargets(flat["apex_height"][best], flat["froude"][best], flat["pitch_rate"][best])
     guess = tuple(
         float(ds[k].values.reshape(-1)[best]) for k in ("theta_apex", "gamma_back", "gamma_front")
