@@ -9,7 +9,7 @@ import pytest
 
 from quadbound.design import REASONS, design
 from quadbound.design.checks import COSTS, MachineChecks
-from quadbound.design.search import HIP_ANGLE, HIP_HEIGHT, TOE_GAP
+from quadbound.design.reasons import HIP_ANGLE, HIP_HEIGHT, TOE_GAP
 from quadbound.drive import load_motors
 from quadbound.errors import ParameterError
 

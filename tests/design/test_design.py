@@ -12,7 +12,7 @@ import pytest
 import quadbound as qb
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
 from quadbound.design.checks import COSTS, MachineChecks, reflected_inertia, torque_demand
-from quadbound.design.search import continuous_over_peak
+from quadbound.design.drives import continuous_over_peak
 from quadbound.drive import (
     TABLE4_PRINTED,
     check_table4,
@@ -164,7 +164,7 @@ def test_every_recommended_drive_can_be_ordered(result):
 
 
 def test_drive_class_representative_is_orderable_where_one_is():
-    from quadbound.design.search import drive_classes
+    from quadbound.design.drives import drive_classes
 
     pairs = combine()
     reps, cls, sizes = drive_classes(pairs, "factors")
@@ -329,16 +329,16 @@ def test_bad_input_is_refused_with_the_parameter_named(kwargs, match):
 
 @pytest.mark.parametrize("rho", [112.1, 448.4])
 def test_pruned_drive_search_finds_the_exhaustive_optimum(result, rho):
-    from quadbound.design import search
+    from quadbound.design import drives, search
 
     inputs = result.inputs
     fixed = {"j": inputs.j, "apex_height": 1.2, "froude": 1.5, "pitch_rate": 1.0}
     flat = search._flat_inputs(result.shapes, fixed)
-    demand, _ = search._demand(result.shapes, flat, inputs.checks)
-    idx, _, sizes = search.drive_classes(result.pairs, inputs.limits)
+    demand, _ = drives._demand(result.shapes, flat, inputs.checks)
+    idx, _, sizes = drives.drive_classes(result.pairs, inputs.limits)
     args = (demand, result.pairs.take(idx), sizes, 10.0, get_factors("paper"), inputs.limits)
-    full = search._evaluate_drives(*args, rho, G, inputs.checks)
-    pruned = search._evaluate_drives(*args, rho, G, inputs.checks, exhaustive=False)
+    full = drives._evaluate_drives(*args, rho, G, inputs.checks)
+    pruned = drives._evaluate_drives(*args, rho, G, inputs.checks, exhaustive=False)
     np.testing.assert_array_equal(pruned.payload, full.payload)
     np.testing.assert_array_equal(pruned.leg_length, full.leg_length)
 

@@ -9,13 +9,13 @@ from importlib import import_module
 _NAMES = {
     "pareto_mask": ".index",
     "performance_index": ".index",
-    "REASONS": ".search",
-    "Design": ".search",
-    "DesignInputs": ".search",
+    "REASONS": ".reasons",
+    "Design": ".result",
+    "DesignInputs": ".result",
     "design": ".search",
     "design_point": ".search",
     "design_sheet": ".search",
-    "drive_classes": ".search",
+    "drive_classes": ".drives",
     "DesignSheet": ".sheet",
     "build_sheet": ".sheet",
 }

@@ -24,12 +24,9 @@
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -37,12 +34,7 @@ import xarray as xr
 from ..drive import (
     PAPER_BODY_DENSITY,
     DrivePairs,
-    GearheadCatalogue,
-    MotorCatalogue,
-    combine,
     get_factors,
-    load_gearheads,
-    load_motors,
     size,
     size_pairs,
 )
@@ -52,17 +44,24 @@ from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from .checks import (
     COSTS,
-    GEOMETRY_REASONS,
     MachineChecks,
     check_cost,
-    drive_torques,
-    geometry_failures,
     reflected_inertia,
-    shape_checks,
     torque_demand,
 )
-from .index import check_weights, pareto_mask, performance_index
+from .drives import (
+    _catalogue,
+    _demand,
+    _Drives,
+    _evaluate_drives,
+    continuous_over_peak,
+    drive_classes,
+)
+from .index import check_weights, performance_index
+from .reasons import FEASIBLE, NO_ACTIVE, REASONS
+from .result import Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
+from .trade_offs import _density_sensitivity, _optimum, _pareto, _row, _weight_sensitivity
 
 G = 9.81
 # p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
@@ -73,361 +72,8 @@ DEFAULT_LOSSES = Losses(
     leg_damping=0.1, coulomb=0.0, ground_stiffness=100.0, ground_time_constant=0.01
 )
 DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
-WEIGHT_STEPS = 11
 SHAPE_NAMES = ("r", "p", "j")
 GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
-
-FEASIBLE, NO_GAIT, TOE_GAP, HIP_HEIGHT, HIP_ANGLE, PAYLOAD_NEGATIVE, OVER_MASS, OVERLOAD = range(8)
-NO_ACTIVE = 8
-GEOMETRY_CODES = dict(zip(GEOMETRY_REASONS, (TOE_GAP, HIP_HEIGHT, HIP_ANGLE), strict=True))
-REASONS = {
-    FEASIBLE: "feasible",
-    NO_GAIT: "no passive gait at this shape and gait target",
-    TOE_GAP: "toes too close: the front and back toes come nearer than the toe clearance",
-    HIP_HEIGHT: "body too low: a hip comes nearer the ground than the body clearance",
-    HIP_ANGLE: "hip out of range: a leg swings beyond the hip range",
-    PAYLOAD_NEGATIVE: "negative payload: the four drives outweigh the robot the limits allow",
-    OVER_MASS: "over the target mass: the gearhead speed limit (eq. 51) needs legs so long that "
-    "the density law makes the robot heavier than the target",
-    OVERLOAD: "motor overload: the load point lies above the universal motor line (eq. 46)",
-    NO_ACTIVE: "no active gait: constant hip torques cannot keep this passive gait running "
-    "(counted only at the shapes tried, best first)",
-}
-_CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
-_BLOCK = 1024  # drive classes per block when only the best drive is wanted
-
-
-@dataclass(frozen=True)
-class DesignInputs:
-    target_mass: float
-    gait: GaitTargets
-    losses: Losses
-    weights: tuple[float, float]
-    grid: dict[str, tuple[float, ...]]
-    j: float
-    factors: str
-    limits: str
-    rho: float
-    g: float
-    catalogue: str
-    pairs: int
-    cost: str = "specific_resistance"
-    checks: MachineChecks = field(default_factory=MachineChecks)
-
-    def to_dict(self) -> dict:
-        return {
-            "target_mass": self.target_mass,
-            "apex_height": self.gait.apex_height,
-            "froude": self.gait.froude,
-            "pitch_rate": self.gait.pitch_rate,
-            "leg_damping": self.losses.leg_damping,
-            "coulomb": self.losses.coulomb,
-            "ground_stiffness": self.losses.ground_stiffness,
-            "ground_time_constant": self.losses.ground_time_constant,
-            "w_e": self.weights[0],
-            "w_p": self.weights[1],
-            "grid": {k: list(v) for k, v in self.grid.items()},
-            "j": self.j,
-            "factors": self.factors,
-            "limits": self.limits,
-            "rho": self.rho,
-            "gravity": self.g,
-            "catalogue": self.catalogue,
-            "pairs": self.pairs,
-            "cost": self.cost,
-            **self.checks.to_dict(),
-        }
-
-
-@dataclass(frozen=True, eq=False)
-class Design:
-    """Result of :func:`design`.
-
-    ``shapes``: Dataset over the grid (the sweep's gait and energetics outputs, plus per shape:
-    ``payload`` of its best pair (kg), ``drive`` (that pair's index into ``pairs``),
-    ``feasible_pairs``, ``performance_index``, the best pair's ``leg_length``, ``robot_mass``,
-    ``speed`` and ``binding``); ``optimum``: the sheet of the best (shape, pair); ``infeasible``:
-    evaluations per failing reason (all shape x pair evaluations); ``pareto``: the front;
-    ``weight_sensitivity`` / ``density_sensitivity``: the optimum as the weights / rho change.
-    """
-
-    inputs: DesignInputs
-    shapes: xr.Dataset
-    pairs: DrivePairs
-    optimum: DesignSheet
-    optimum_index: dict[str, int]
-    counts: dict[str, int]
-    pareto: xr.Dataset
-    weight_sensitivity: xr.Dataset
-    density_sensitivity: xr.Dataset
-    timings: dict[str, float] = field(default_factory=dict)
-    fixed_point: FixedPoint | None = None  # the optimum's passive gait
-    energetics: Energetics | None = None  # and its energetics
-    cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
-
-    @property
-    def grid_edges(self) -> dict[str, float]:
-        """The varied parameters whose optimum value is the first or last of the grid (a larger
-        grid may hold a better design there)."""
-        return {
-            dim: float(self.shapes[dim].values[i])
-            for dim, i in self.optimum_index.items()
-            if dim in self.shapes.dims and self.shapes.sizes[dim] > 1
-            and i in (0, self.shapes.sizes[dim] - 1)
-        }  # fmt: skip
-
-    @property
-    def outside_paper_range(self) -> dict[str, tuple[float, float]]:
-        """Shape parameters whose grid reaches outside the paper's ranges of eq. (33)."""
-        from ..model.params import PAPER_RANGES
-
-        out = {}
-        for name, values in self.inputs.grid.items():
-            if name in PAPER_RANGES:
-                low, high = PAPER_RANGES[name]
-                if min(values) < low or max(values) > high:
-                    out[name] = (float(low), float(high))
-        return out
-
-    @property
-    def infeasible(self) -> dict[str, int]:
-        return {k: v for k, v in self.counts.items() if k != REASONS[FEASIBLE]}
-
-    def to_xarray(self) -> xr.Dataset:
-        ds = self.shapes.copy()
-        ds.attrs.update({f"design_{k}": _attr(v) for k, v in self.inputs.to_dict().items()})
-        return ds
-
-    def to_dict(self) -> dict:
-        """design.json: the optimum's sheet (SI) with the inputs and the summaries."""
-        sheet = self.optimum.to_dict()
-        return {
-            **sheet,
-            "inputs": self.inputs.to_dict(),
-            "evaluations": int(sum(self.counts.values())),
-            "feasible_evaluations": int(self.counts[REASONS[FEASIBLE]]),
-            "infeasible": self.infeasible,
-            "optimum_index": self.optimum_index,
-            "grid_edges": self.grid_edges,
-            "outside_paper_range": self.outside_paper_range,
-            "cost_optima": self.cost_optima,
-            "pareto": _records(self.pareto),
-            "weight_sensitivity": _records(self.weight_sensitivity),
-            "density_sensitivity": _records(self.density_sensitivity),
-            "control": _control(self),
-        }
-
-    def to_json(self, **extra) -> str:
-        """design.json: :meth:`to_dict` (and ``extra`` keys) as strict JSON (NaN -> null)."""
-        return json.dumps(json_safe({**self.to_dict(), **extra}), indent=1, allow_nan=False)
-
-
-def _control(design) -> dict:
-    """The stride controller of the optimum's gait (quadbound.control.design_control)."""
-    from ..control import design_control
-
-    return design_control(design)
-
-
-def json_safe(x):
-    """NaN and infinities -> None, numpy scalars and arrays -> Python, recursively: strict JSON."""
-    if isinstance(x, dict):
-        return {str(k): json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [json_safe(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return json_safe(x.tolist())
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
-def _attr(v):
-    return str(v) if isinstance(v, dict) else v
-
-
-def _records(ds: xr.Dataset) -> list[dict]:
-    dim = next(iter(ds.dims))
-    cols = {k: ds[k].values.tolist() for k in ds.variables}
-    return [{k: cols[k][i] for k in cols} for i in range(ds.sizes[dim])]
-
-
-def _catalogue(catalogue) -> tuple[DrivePairs, str]:
-    """Compatible pairs from ``catalogue``: None (shipped), DrivePairs, (motors, gearheads), or a
-    path: a CSV of motors or of gearheads (the other shipped) or a folder with motors.csv and/or
-    gearheads.csv."""
-    if catalogue is None:
-        return combine(), "shipped catalogue"
-    if isinstance(catalogue, DrivePairs):
-        return catalogue, "given pairs"
-    if isinstance(catalogue, tuple) and len(catalogue) == 2:
-        return combine(*catalogue), "given motors and gearheads"
-    path = Path(catalogue)
-    motors, gearheads = None, None
-    if path.is_dir():
-        if (path / "motors.csv").exists():
-            motors = MotorCatalogue.from_csv(path / "motors.csv")
-        if (path / "gearheads.csv").exists():
-            gearheads = GearheadCatalogue.from_csv(path / "gearheads.csv")
-        if motors is None and gearheads is None:
-            raise ParameterError(
-                f"catalogue = {str(path)!r}: the folder has no motors.csv or gearheads.csv"
-            )
-    elif path.is_file():
-        header = path.read_text(encoding="utf-8-sig").split("\n", 1)[0]
-        if "reduction" in header.split(","):
-            gearheads = GearheadCatalogue.from_csv(path)
-        else:
-            motors = MotorCatalogue.from_csv(path)
-    else:
-        raise ParameterError(f"catalogue = {str(path)!r} is neither a file nor a folder")
-    pairs = combine(motors or load_motors(), gearheads or load_gearheads())
-    return pairs, str(path)
-
-
-def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Representatives (the lightest orderable pair of each class of identical sizing inputs, the
-    lightest pair where none is orderable), the class of every pair and the class sizes."""
-    # the rotor inertia loads the swing (design/checks.py): drives differing in it differ
-    cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages,
-            pairs.rotor_inertia_kg_m2]  # fmt: skip
-    if limits == "catalogue":
-        cols += [
-            pairs.efficiency,
-            pairs.gearhead_mass_kg,
-            pairs.no_load_speed_rad_s,
-            pairs.max_input_speed_rad_s,
-            pairs.stall_torque_Nm,
-            pairs.max_cont_torque_Nm,
-            pairs.output_peak_torque_Nm,
-        ]
-    keys = np.nan_to_num(np.stack(cols, axis=1), nan=-1.0)
-    _, cls, sizes = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    cls = cls.reshape(-1)
-    order = np.lexsort((pairs.drive_mass_kg, ~pairs.orderable, cls))  # orderable, lightest 1st
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = cls[order][1:] != cls[order][:-1]
-    return order[first], cls, sizes
-
-
-@dataclass(frozen=True)
-class _Drives:
-    """Per shape: best class, its payload, its sizing of interest, feasible pair count; and the
-    evaluation counts per reason."""
-
-    best: np.ndarray
-    payload: np.ndarray
-    leg_length: np.ndarray
-    robot_mass: np.ndarray
-    binding: np.ndarray
-    feasible_pairs: np.ndarray
-    counts: np.ndarray
-
-
-def continuous_over_peak(drives: DrivePairs, factors, limits: str):
-    """The drives' continuous over peak torque rating at the hip (the factors' tau_max* over
-    tau_stall* with the paper's limits): the weight of the peak in the torque demand."""
-    if limits == "catalogue":
-        return drives.output_cont_torque_Nm / drives.output_peak_torque_Nm
-    return np.full(len(drives), float(factors.tau_max) / float(factors.tau_stall))
-
-
-def _evaluate_drives(
-    demand,
-    reps: DrivePairs,
-    sizes,
-    target,
-    factors,
-    limits,
-    rho,
-    g,
-    checks: MachineChecks,
-    *,
-    exhaustive: bool = True,
-):
-    """Size the representative drives at every solved shape; the best one per shape.
-
-    Exhaustive: every class at every shape (the counts per reason are complete). Otherwise the
-    classes go in blocks by their payload bound (the payload at the target mass with no hip
-    demand, which no limit can raise) and a shape stops once its best beats every bound left:
-    the same optimum for a fraction of the work (the counts are then partial)."""
-    n, u = len(demand.solved), len(reps)
-    solved, rejected = demand.solved, demand.rejected
-    out = _Drives(
-        best=np.full(n, -1),
-        payload=np.full(n, np.nan),
-        leg_length=np.full(n, np.nan),
-        robot_mass=np.full(n, np.nan),
-        binding=np.full(n, "", dtype=object),
-        feasible_pairs=np.zeros(n, dtype=np.int64),
-        counts=np.zeros(len(REASONS), np.int64),
-    )
-    out.counts[NO_GAIT] = int((~solved & (rejected < 0)).sum()) * int(sizes.sum())
-    for code in GEOMETRY_CODES.values():
-        out.counts[code] = int((rejected == code).sum()) * int(sizes.sum())
-    ratio = continuous_over_peak(reps, factors, limits)
-    sizing = dict(factors=factors, limits=limits, rho=rho, g=g)
-    if exhaustive:
-        blocks, bound = [np.arange(u)], np.full(u, np.inf)
-    else:
-        bound = size_pairs(
-            reps, target, hip_torque=0.0, hip_speed=0.0, r=1.0, p=1.0, j=1.0, **sizing
-        ).payload
-        order = np.argsort(-bound, kind="stable")
-        blocks = np.array_split(order, max(1, u // _BLOCK))
-    running = np.full(n, -np.inf)
-    for cls in blocks:
-        rows = np.flatnonzero(solved & (running < bound[cls].max()))
-        if rows.size == 0:
-            break
-        drives, weights = reps.take(cls), sizes[cls]
-        step = max(1, _CHUNK // len(cls))
-        for start in range(0, len(rows), step):
-            i = rows[start : start + step]
-            col = (slice(None), None)
-            c = reflected_inertia(drives.rotor_inertia_kg_m2, drives.reduction, target, rho, checks)
-            peak, rms = drive_torques({k: v[i] for k, v in demand.profile.items()},
-                                      demand.mean[i], c, checks)  # fmt: skip
-            tau = torque_demand(demand.mean[i][col], rms, peak, ratio[cls], checks)
-            s = size_pairs(
-                drives,
-                target,
-                hip_torque=tau,
-                hip_speed=demand.omega[i][col],
-                r=demand.r[i][col],
-                p=demand.p[i][col],
-                j=demand.j[i][col],
-                **sizing,
-            )
-            reason = np.full(s.shape, FEASIBLE, dtype=np.int8)
-            reason[s.motor_load >= 1] = OVERLOAD
-            reason[s.robot_mass > target * (1 + 1e-9)] = OVER_MASS
-            reason[s.payload < 0] = PAYLOAD_NEGATIVE
-            out.counts[:] += np.bincount(
-                reason.ravel(),
-                minlength=len(REASONS),
-                weights=np.broadcast_to(weights, s.shape).ravel(),
-            ).astype(np.int64)
-            ok = reason == FEASIBLE
-            payload = np.where(ok & drives.orderable, s.payload, -np.inf)  # best: orderable only
-            b = np.argmax(payload, axis=1)
-            k = np.arange(len(i))
-            better = payload[k, b] > running[i]
-            w, kb = i[better], (k[better], b[better])
-            running[w] = payload[kb]
-            out.best[w] = cls[b[better]]
-            out.payload[w] = payload[kb]
-            out.leg_length[w] = s.leg_length[kb]
-            out.robot_mass[w] = s.robot_mass[kb]
-            out.binding[w] = s.binding_limit[kb]
-            out.feasible_pairs[i] += (ok * weights).sum(axis=1)
-    return out
-
-
-def _optimum(pi: np.ndarray) -> int | None:
-    return None if not np.isfinite(pi).any() else int(np.nanargmax(pi))
 
 
 def design(
@@ -623,44 +269,6 @@ def _flat_inputs(ds: xr.Dataset, fixed: dict) -> dict[str, np.ndarray]:
     return out
 
 
-@dataclass(frozen=True)
-class _Demand:
-    """Per shape (flat): the hip demand (torques per physical hip, m g l0: the mean in stance,
-    RMS and peak over the stride; the peak speed), the shape, whether it has a gait that passes
-    the geometric checks, and the geometric reason code of those that do not (-1: none)."""
-
-    mean: np.ndarray
-    profile: dict  # the stride profiles' arrays (ShapeChecks.profile), zero where not solved
-    omega: np.ndarray
-    r: np.ndarray
-    p: np.ndarray
-    j: np.ndarray
-    solved: np.ndarray
-    rejected: np.ndarray
-
-
-def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
-    """The hip demand and the stride checks of every shape (see _Demand); also the checks."""
-    tau = ds.hip_torque.values.reshape(-1)
-    omega = ds.hip_speed_max.values.reshape(-1)
-    solved = (ds.status.values.reshape(-1) == 0) & np.isfinite(tau) & np.isfinite(omega)
-    for name in COSTS.values():
-        solved &= np.isfinite(ds[name].values.reshape(-1))
-    gait = {k: ds[k].values.reshape(-1) for k in ("theta_apex", "gamma_back", "gamma_front")}
-    sc = shape_checks(flat, {**gait, "hip_torque": tau}, solved, checks)
-    solved &= np.isfinite(sc.torque_rms)
-    rejected = np.full(len(tau), -1)
-    for name, fails in reversed(geometry_failures(sc, checks).items()):
-        rejected[solved & fails] = GEOMETRY_CODES[name]  # the first failing reason is kept
-    ok = solved & (rejected < 0)
-    mean, omega = np.where(ok, tau, 0.0), np.where(ok, omega, 0.0)
-    # unused rows: zero torques over a unit stride time
-    profile = {k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
-               for k, v in sc.profile.items()}  # fmt: skip
-    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected)
-    return demand, sc
-
-
 def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr.Dataset:
     dims, shape = ds.status.dims, ds.status.shape
     pair = np.where(drives.best >= 0, reps_idx[np.maximum(drives.best, 0)], -1)
@@ -843,100 +451,6 @@ def design_point(
 def design_sheet(*args, **kwargs) -> DesignSheet:
     """The sheet of :func:`design_point` (same arguments)."""
     return design_point(*args, **kwargs)[2]
-
-
-def _pareto(shapes: xr.Dataset, cost_name: str, with_speed: bool) -> xr.Dataset:
-    payload = shapes.payload.values.reshape(-1)
-    cost = shapes[cost_name].values.reshape(-1)
-    speed = shapes.speed.values.reshape(-1)
-    columns = [payload, -cost] + ([speed] if with_speed else [])
-    on = np.flatnonzero(pareto_mask(np.stack(columns, axis=1)))
-    on = on[np.argsort(cost[on])]
-    dims = shapes.status.dims
-    data = {
-        "payload": payload[on],
-        **{name: shapes[name].values.reshape(-1)[on] for name in COSTS.values()},
-        "speed": speed[on],
-        "performance_index": shapes.performance_index.values.reshape(-1)[on],
-        "drive": shapes.drive.values.reshape(-1)[on],
-    }
-    for d, idx in zip(dims, np.unravel_index(on, shapes.status.shape), strict=True):
-        data[d] = shapes[d].values[idx]
-    return xr.Dataset(
-        {k: ("front", v) for k, v in data.items()},
-        attrs={
-            "objectives": f"payload max, {cost_name} min" + (", speed max" if with_speed else "")
-        },
-    )
-
-
-def _weight_sensitivity(costs, cost_name, payload, weights, flat, reps, best) -> xr.Dataset:
-    cost = costs[cost_name]
-    total = sum(weights)
-    w_e = np.linspace(0.0, total, WEIGHT_STEPS)
-    rows = []
-    for we in w_e:
-        pi = performance_index(
-            np.where(np.isfinite(payload), cost, np.nan), payload, (we, total - we)
-        )
-        k = _optimum(pi)
-        rows.append(_row(k, pi, costs, payload, flat, reps, best))
-    return _sensitivity_dataset("w_e", w_e, rows)
-
-
-def _density_sensitivity(
-    demand, costs, cost_name, reps, sizes, target, f, limits, densities, g, weights, flat, checks
-) -> xr.Dataset:
-    cost = costs[cost_name]
-    rows = []
-    for rho in densities:
-        d = _evaluate_drives(
-            demand, reps, sizes, target, f, limits, rho, g, checks, exhaustive=False
-        )
-        pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)
-        k = _optimum(pi)
-        row = _row(k, pi, costs, d.payload, flat, reps, d.best)
-        row["leg_length"] = math.nan if k is None else float(d.leg_length[k])
-        rows.append(row)
-    return _sensitivity_dataset("rho", np.asarray(densities), rows)
-
-
-def _row(k, pi, costs, payload, flat, reps, best) -> dict:
-    """The optimum ``k`` of ``pi`` (None: no feasible one) with both cost measures."""
-    if k is None:
-        return {
-            "r": math.nan,
-            "p": math.nan,
-            "j": math.nan,
-            "froude": math.nan,
-            "payload": math.nan,
-            "cost_of_locomotion": math.nan,
-            "specific_resistance": math.nan,
-            "performance_index": math.nan,
-            "motor": "",
-            "reduction": math.nan,
-        }
-    b = int(best[k])
-    return {
-        "r": float(flat["r"][k]),
-        "p": float(flat["p"][k]),
-        "j": float(flat["j"][k]),
-        "froude": float(flat["froude"][k]),
-        "payload": float(payload[k]),
-        "cost_of_locomotion": float(costs["paper"][k]),
-        "specific_resistance": float(costs["specific_resistance"][k]),
-        "performance_index": float(pi[k]),
-        "motor": str(reps.motor_order_code[b]),
-        "reduction": float(reps.reduction[b]),
-    }
-
-
-def _sensitivity_dataset(dim: str, values, rows: list[dict]) -> xr.Dataset:
-    keys = rows[0].keys()
-    return xr.Dataset(
-        {k: (dim, np.asarray([r[k] for r in rows])) for k in keys},
-        coords={dim: np.asarray(values, float)},
-    )
 
 
 def _no_design_message(target: float, counts: dict[str, int]) -> str:

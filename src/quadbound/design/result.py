@@ -1,0 +1,175 @@
+"""The design search's result: its inputs, the optimum's sheet, the per-shape Dataset, the
+counts, the trade-offs; design.json."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+from ..drive import DrivePairs
+from ..energetics import Energetics, Losses
+from ..gait import FixedPoint, GaitTargets
+from .checks import MachineChecks
+from .reasons import FEASIBLE, REASONS
+from .sheet import DesignSheet
+
+
+@dataclass(frozen=True)
+class DesignInputs:
+    target_mass: float
+    gait: GaitTargets
+    losses: Losses
+    weights: tuple[float, float]
+    grid: dict[str, tuple[float, ...]]
+    j: float
+    factors: str
+    limits: str
+    rho: float
+    g: float
+    catalogue: str
+    pairs: int
+    cost: str = "specific_resistance"
+    checks: MachineChecks = field(default_factory=MachineChecks)
+
+    def to_dict(self) -> dict:
+        return {
+            "target_mass": self.target_mass,
+            "apex_height": self.gait.apex_height,
+            "froude": self.gait.froude,
+            "pitch_rate": self.gait.pitch_rate,
+            "leg_damping": self.losses.leg_damping,
+            "coulomb": self.losses.coulomb,
+            "ground_stiffness": self.losses.ground_stiffness,
+            "ground_time_constant": self.losses.ground_time_constant,
+            "w_e": self.weights[0],
+            "w_p": self.weights[1],
+            "grid": {k: list(v) for k, v in self.grid.items()},
+            "j": self.j,
+            "factors": self.factors,
+            "limits": self.limits,
+            "rho": self.rho,
+            "gravity": self.g,
+            "catalogue": self.catalogue,
+            "pairs": self.pairs,
+            "cost": self.cost,
+            **self.checks.to_dict(),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Design:
+    """Result of :func:`design`.
+
+    ``shapes``: Dataset over the grid (the sweep's gait and energetics outputs, plus per shape:
+    ``payload`` of its best pair (kg), ``drive`` (that pair's index into ``pairs``),
+    ``feasible_pairs``, ``performance_index``, the best pair's ``leg_length``, ``robot_mass``,
+    ``speed`` and ``binding``); ``optimum``: the sheet of the best (shape, pair); ``infeasible``:
+    evaluations per failing reason (all shape x pair evaluations); ``pareto``: the front;
+    ``weight_sensitivity`` / ``density_sensitivity``: the optimum as the weights / rho change.
+    """
+
+    inputs: DesignInputs
+    shapes: xr.Dataset
+    pairs: DrivePairs
+    optimum: DesignSheet
+    optimum_index: dict[str, int]
+    counts: dict[str, int]
+    pareto: xr.Dataset
+    weight_sensitivity: xr.Dataset
+    density_sensitivity: xr.Dataset
+    timings: dict[str, float] = field(default_factory=dict)
+    fixed_point: FixedPoint | None = None  # the optimum's passive gait
+    energetics: Energetics | None = None  # and its energetics
+    cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
+
+    @property
+    def grid_edges(self) -> dict[str, float]:
+        """The varied parameters whose optimum value is the first or last of the grid (a larger
+        grid may hold a better design there)."""
+        return {
+            dim: float(self.shapes[dim].values[i])
+            for dim, i in self.optimum_index.items()
+            if dim in self.shapes.dims and self.shapes.sizes[dim] > 1
+            and i in (0, self.shapes.sizes[dim] - 1)
+        }  # fmt: skip
+
+    @property
+    def outside_paper_range(self) -> dict[str, tuple[float, float]]:
+        """Shape parameters whose grid reaches outside the paper's ranges of eq. (33)."""
+        from ..model.params import PAPER_RANGES
+
+        out = {}
+        for name, values in self.inputs.grid.items():
+            if name in PAPER_RANGES:
+                low, high = PAPER_RANGES[name]
+                if min(values) < low or max(values) > high:
+                    out[name] = (float(low), float(high))
+        return out
+
+    @property
+    def infeasible(self) -> dict[str, int]:
+        return {k: v for k, v in self.counts.items() if k != REASONS[FEASIBLE]}
+
+    def to_xarray(self) -> xr.Dataset:
+        ds = self.shapes.copy()
+        ds.attrs.update({f"design_{k}": _attr(v) for k, v in self.inputs.to_dict().items()})
+        return ds
+
+    def to_dict(self) -> dict:
+        """design.json: the optimum's sheet (SI) with the inputs and the summaries."""
+        sheet = self.optimum.to_dict()
+        return {
+            **sheet,
+            "inputs": self.inputs.to_dict(),
+            "evaluations": int(sum(self.counts.values())),
+            "feasible_evaluations": int(self.counts[REASONS[FEASIBLE]]),
+            "infeasible": self.infeasible,
+            "optimum_index": self.optimum_index,
+            "grid_edges": self.grid_edges,
+            "outside_paper_range": self.outside_paper_range,
+            "cost_optima": self.cost_optima,
+            "pareto": _records(self.pareto),
+            "weight_sensitivity": _records(self.weight_sensitivity),
+            "density_sensitivity": _records(self.density_sensitivity),
+            "control": _control(self),
+        }
+
+    def to_json(self, **extra) -> str:
+        """design.json: :meth:`to_dict` (and ``extra`` keys) as strict JSON (NaN -> null)."""
+        return json.dumps(json_safe({**self.to_dict(), **extra}), indent=1, allow_nan=False)
+
+
+def _control(design) -> dict:
+    """The stride controller of the optimum's gait (quadbound.control.design_control)."""
+    from ..control import design_control
+
+    return design_control(design)
+
+
+def json_safe(x):
+    """NaN and infinities -> None, numpy scalars and arrays -> Python, recursively: strict JSON."""
+    if isinstance(x, dict):
+        return {str(k): json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [json_safe(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return json_safe(x.tolist())
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _attr(v):
+    return str(v) if isinstance(v, dict) else v
+
+
+def _records(ds: xr.Dataset) -> list[dict]:
+    dim = next(iter(ds.dims))
+    cols = {k: ds[k].values.tolist() for k in ds.variables}
+    return [{k: cols[k][i] for k in cols} for i in range(ds.sizes[dim])]
