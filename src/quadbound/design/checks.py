@@ -147,8 +147,7 @@ def reflected_inertia(rotor_inertia, reduction, target_mass: float, rho: float, 
 def drive_torques(profile: dict, mean, c, checks: MachineChecks):
     """(peak, rms) per physical hip over the stride for shapes (rows of ``profile`` and
     ``mean``) x drives (``c``, reflected inertias): arrays (shapes, drives)."""
-    a = {k: v[:, None] for k, v in profile.items()}  # a drives axis before the legs'
-    return stride_torques(a, np.asarray(mean)[:, None], checks.leg_mass_fraction, c[None, :])
+    return stride_torques(profile, mean, checks.leg_mass_fraction, np.atleast_1d(c))
 
 
 def torque_demand(mean, rms, peak, continuous_over_peak, checks: MachineChecks):

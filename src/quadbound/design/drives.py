@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from ..drive import (
+    LIMITS,
     DrivePairs,
     GearheadCatalogue,
     MotorCatalogue,
@@ -209,7 +210,7 @@ def _evaluate_drives(
             out.payload[w] = payload[kb]
             out.leg_length[w] = s.leg_length[kb]
             out.robot_mass[w] = s.robot_mass[kb]
-            out.binding[w] = s.binding_limit[kb]
+            out.binding[w] = np.asarray(LIMITS)[s.limit_code[kb]]  # not the whole table's
             out.feasible_pairs[i] += (ok * weights).sum(axis=1)
     return out
 

@@ -214,7 +214,20 @@ def design(
     pareto = _pareto(shapes, cost_name, "froude" in grid)
     w_sens = _weight_sensitivity(costs, cost, drives.payload, weights, flat, reps, drives.best)
     d_sens = _density_sensitivity(
-        demand, costs, cost, reps, sizes, target, f, limits, densities, g, weights, flat, checks
+        demand,
+        costs,
+        cost,
+        reps,
+        sizes,
+        target,
+        f,
+        limits,
+        densities,
+        g,
+        weights,
+        flat,
+        checks,
+        known={rho: drives},
     )
     timings["optimum"] = time.perf_counter() - t2
     timings["total"] = time.perf_counter() - t0

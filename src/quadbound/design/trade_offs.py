@@ -59,12 +59,27 @@ def _weight_sensitivity(costs, cost_name, payload, weights, flat, reps, best) ->
 
 
 def _density_sensitivity(
-    demand, costs, cost_name, reps, sizes, target, f, limits, densities, g, weights, flat, checks
+    demand,
+    costs,
+    cost_name,
+    reps,
+    sizes,
+    target,
+    f,
+    limits,
+    densities,
+    g,
+    weights,
+    flat,
+    checks,
+    known: dict | None = None,
 ) -> xr.Dataset:
-    cost = costs[cost_name]
+    """The optimum at each body density; ``known`` maps densities already searched (the
+    design's own) to their drives."""
+    cost, known = costs[cost_name], known or {}
     rows = []
     for rho in densities:
-        d = _evaluate_drives(
+        d = known.get(rho) or _evaluate_drives(
             demand, reps, sizes, target, f, limits, rho, g, checks, exhaustive=False
         )
         pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)

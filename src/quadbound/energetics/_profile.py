@@ -46,9 +46,11 @@ Sampled every ``dt``: the extrema are off by at most ~speed x dt / 8 (a parabola
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from numba import njit
 
 from ..gait.status import StrideStatus
 from ..gait.stride import simulate
@@ -97,17 +99,39 @@ PER_LEG_TORQUE = ("stride_time", "stance_time", "swing_torque_peak", "swing_torq
 
 
 def stride_torques(a: dict, stance_torque, leg_mass_fraction, reflected_inertia=0.0):
-    """(peak, rms) per physical hip, the worse leg of each, for profile arrays ``a`` whose
-    per-leg entries have a last axis (back, front) (stride_time none); everything broadcasts
-    (shapes x drives in the design's search)."""
-    mu, c = leg_mass_fraction, np.asarray(reflected_inertia)[..., None]
-    tau = np.abs(np.asarray(stance_torque))[..., None]
-    swing_peak = mu * a["swing_torque_peak"] + c * a["swing_accel_peak"]
-    square = (mu**2 * a["swing_torque_square"] + 2 * mu * c * a["swing_cross"]
-              + c**2 * a["swing_accel_square"])  # fmt: skip
-    peak = np.maximum(tau, swing_peak).max(axis=-1)
-    rms = np.sqrt((tau**2 * a["stance_time"] + square) / a["stride_time"][..., None]).max(axis=-1)
-    return peak, rms
+    """(peak, rms) per physical hip, the worse leg of each (module docstring), for profiles
+    ``a``: per-leg arrays (2,) of one profile or (n, 2) of n, stride_time () or (n,), with the
+    stance torques (one or n) and reflected inertias c (one or u drives). Returns arrays of
+    shape (n, u), without the axes given as single values; one compiled pass over n x u."""
+    legs = {k: np.atleast_2d(np.asarray(a[k], float)) for k in PER_LEG_TORQUE[1:]}
+    n = legs["stance_time"].shape[0]
+    stride = np.broadcast_to(np.asarray(a["stride_time"], float).reshape(-1), (n,))
+    tau = np.broadcast_to(np.abs(np.asarray(stance_torque, float)).reshape(-1), (n,))
+    c = np.asarray(reflected_inertia, float).reshape(-1)
+    peak, rms = np.empty((n, len(c))), np.empty((n, len(c)))
+    _torque_table(legs["stance_time"], stride, legs["swing_torque_peak"],
+                  legs["swing_torque_square"], legs["swing_accel_peak"],
+                  legs["swing_accel_square"], legs["swing_cross"], np.ascontiguousarray(tau),
+                  c, float(leg_mass_fraction), peak, rms)  # fmt: skip
+    rows = slice(None) if np.ndim(a["stance_time"]) == 2 else 0
+    cols = slice(None) if np.ndim(reflected_inertia) else 0
+    return peak[rows, cols], rms[rows, cols]
+
+
+@njit(cache=True, error_model="numpy")
+def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau, c, mu, peak,
+                  rms):  # fmt: skip
+    """peak[q, k], rms[q, k] of profile q with drive k (see stride_torques)."""
+    for q in range(peak.shape[0]):
+        t = tau[q]
+        for k in range(peak.shape[1]):
+            ck, top, mean_square = c[k], t, 0.0
+            for leg in range(2):
+                top = max(top, mu * t_peak[q, leg] + ck * a_peak[q, leg])
+                swing = (mu * mu * t_square[q, leg] + 2.0 * mu * ck * cross[q, leg]
+                         + ck * ck * a_square[q, leg])  # fmt: skip
+                mean_square = max(mean_square, (t * t * stance[q, leg] + swing) / stride[q])
+            peak[q, k], rms[q, k] = top, math.sqrt(mean_square)
 
 
 def _minimum_jerk(s):
