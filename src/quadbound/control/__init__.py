@@ -5,7 +5,14 @@ recovery basin of its nonlinear closed loop on the template."""
 from ._basin import RecoveryBasin, plot_basin, recovery_basin
 from ._design import design_control, design_torque_limit
 from ._law import StrideController, stride_controller
-from ._linear import APEX_NAMES, INPUT_NAMES, OperatingPoint, StrideLinearisation, linearise
+from ._linear import (
+    APEX_NAMES,
+    INPUT_NAMES,
+    OperatingPoint,
+    StrideLinearisation,
+    linearisation_from_jacobians,
+    linearise,
+)
 
 __all__ = [
     "APEX_NAMES",
@@ -16,6 +23,7 @@ __all__ = [
     "StrideLinearisation",
     "design_control",
     "design_torque_limit",
+    "linearisation_from_jacobians",
     "linearise",
     "plot_basin",
     "recovery_basin",

@@ -22,7 +22,7 @@ With leg friction the general (lossy) stride's liftoff times carry sporadic erro
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -337,6 +337,41 @@ def linearise(
     )
 
 
+def linearisation_from_jacobians(
+    like: StrideLinearisation,
+    A,
+    B,
+    nominal_apex,
+    nominal_inputs,
+    *,
+    residual=None,
+    step: float = float("nan"),
+    source: str | None = None,
+) -> StrideLinearisation:
+    """A StrideLinearisation of another model's stride map (e.g. a MuJoCo robot's, identified
+    by finite differences) at its own orbit x*, u*: A (4, 4), B (4, 3) in this module's
+    coordinates and units, the rest (shape, losses, torque sign, phases) taken from ``like``.
+    Hand it to ``stride_controller(..., linearisation=...)`` for the law."""
+    A = np.asarray(A, float).reshape(4, 4)
+    B = np.asarray(B, float).reshape(4, 3)
+    apex = np.asarray(nominal_apex, float).reshape(4)
+    inputs = np.asarray(nominal_inputs, float).reshape(3)
+    values = np.linalg.eigvals(A)
+    values = values[np.argsort(-np.abs(values))]
+    return replace(
+        like,
+        nominal_apex=apex,
+        nominal_inputs=inputs,
+        A=A,
+        B=B,
+        residual=np.zeros(4) if residual is None else np.asarray(residual, float).reshape(4),
+        step=float(step),
+        source=like.source if source is None else source,
+        eigenvalues=tuple(complex(v) for v in values),
+        energy_index=_energy_index(like.shape, apex, A, values),
+    )
+
+
 def _fmt_complex(v: complex) -> str:
     if abs(v.imag) < 1e-12:
         return f"{v.real:.4g}"
@@ -353,5 +388,6 @@ __all__ = [
     "INPUT_NAMES",
     "OperatingPoint",
     "StrideLinearisation",
+    "linearisation_from_jacobians",
     "linearise",
 ]

@@ -163,23 +163,39 @@ def verify_command(
         bool, typer.Option("--figures/--no-figures", help="figures and the report section")
     ] = True,
     as_json: Annotated[bool, typer.Option("--json", help="print verify.json")] = False,
+    law: Annotated[
+        str,
+        typer.Option(
+            help="stride law: calibrated (LQR on MuJoCo's own stride map) or template "
+            "(quadbound.control's LQR on the template's map)"
+        ),
+    ] = "calibrated",
+    swing: Annotated[
+        str,
+        typer.Option(
+            help="flight servo: profile (the design's minimum-jerk swing) or hold "
+            "(the leg's absolute touchdown angle held through the flight)"
+        ),
+    ] = "profile",
 ):
     """Run the designed robot in MuJoCo for N strides from its gait's apex: hip servo in flight,
     the stride law at each apex. Exit 0: all strides within the drive's limits; 1: it fell or
     broke a limit (the reason is printed); 2: bad input."""
-    if _verify(folder, strides, timestep, figures, as_json):
+    if _verify(folder, strides, timestep, figures, as_json, law, swing):
         raise typer.Exit(1)
 
 
 @friendly
-def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool) -> list[str]:
+def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool, law: str,
+            swing: str) -> list[str]:  # fmt: skip
     from .verify import verify
 
     if strides <= 0:
         raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
     if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
         raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
-    result = verify(folder, strides, timestep=timestep, figures=figures)
+    result = verify(folder, strides, timestep=timestep, figures=figures, law_kind=law,
+                    swing=swing)  # fmt: skip
     if as_json:
         typer.echo((Path(folder) / "verify.json").read_text())
     else:
@@ -193,6 +209,13 @@ def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool) 
                    f" N m, rms {result['hip_torque_rms']:.4g} / {lim['torque_continuous']:.4g} "
                    f"N m; hip speed peak {result['hip_speed_peak']:.4g} / "
                    f"{lim['speed_peak']:.4g} rad/s")  # fmt: skip
+        errors = result["apex_error_per_stride"]
+        conv = result["converged_after"]
+        typer.echo(f"  apex error to the law's fixed point: stride 10 "
+                   f"{errors[9] if len(errors) > 9 else float('nan'):.3g}, last "
+                   f"{errors[-1] if errors else float('nan'):.3g}; "
+                   + (f"within {result['converged_below']:g} from stride {conv}" if conv
+                      else f"not within {result['converged_below']:g} at the end"))  # fmt: skip
         typer.echo(f"  report: {Path(folder) / 'verify.json'}")
     problems = []
     if result["fell"]:

@@ -38,6 +38,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ..energetics._profile import _minimum_jerk
+
 X, Z, TH, HB, LB, HF, LF = range(7)
 HIPS, LEGS = (HB, HF), (LB, LF)
 
@@ -95,8 +97,10 @@ class Machine:
         return cls(mujoco.MjModel.from_xml_path(str(path)))
 
     # -- state ------------------------------------------------------------------------------
-    def set_apex(self, apex, gammas) -> None:
-        """Reset to an apex (dimensionless) with the legs at rest length at ``gammas``."""
+    def set_apex(self, apex, gammas, hip_angles=None) -> None:
+        """Reset to an apex (dimensionless) with the legs at rest length at the absolute angles
+        ``gammas`` (turning with the body: phidot = -thetadot), or at rest on the body at the
+        hip angles ``hip_angles`` when given."""
         mj, d = self.mujoco, self.d
         mj.mj_resetData(self.m, d)
         y, th, xd, thd = (float(a) for a in apex)
@@ -106,8 +110,11 @@ class Machine:
         d.qvel[TH] = thd / self.ts
         d.qvel[Z] = 0.5 * self.g * self.dt  # the velocity half a step before (module docstring)
         for i in range(2):
-            d.qpos[HIPS[i]] = gammas[i] - th
-            d.qvel[HIPS[i]] = -d.qvel[TH]
+            if hip_angles is None:
+                d.qpos[HIPS[i]] = gammas[i] - th
+                d.qvel[HIPS[i]] = -d.qvel[TH]
+            else:
+                d.qpos[HIPS[i]] = hip_angles[i]
         mj.mj_forward(self.m, d)
 
     def vz(self) -> float:
@@ -221,6 +228,61 @@ class HipLimits:
         return min(max(tau, -lim), lim)
 
 
+class SwingServo:
+    """The swing servo of one leg: from its liftoff, a minimum-jerk hip-angle reference (the
+    design's profile, energetics/_profile.py) from the liftoff hip angle phi_lo to the touchdown
+    hip angle phi_td = gamma_td - theta_td, over the predicted swing time; tracked with the
+    leg's inverse dynamics as feedforward and a PD around it.
+
+    Re-aiming: the target phi_td and the touchdown time t_td may change in the swing (the law's
+    angle at the apex, the body's predicted pitch at touchdown); the reference is then
+    phi_lo + (phi_td - phi_lo) q(s), with the progress s advanced at the rate (1 - s) /
+    (t_td - t), so a new t_td changes the reference's speed, not its position (s = (t - t_lo) /
+    (t_td - t_lo) while t_td holds), and a new phi_td moves it by dphi_td q(s).
+
+    Feedforward, per virtual leg, the moment balance about the accelerating hip (as the
+    profile's): tau = I_leg gammadd + I_arm phidd + m_f l_f (sin gamma (a_z + g) + cos gamma a_x)
+    with gamma = phi + theta, gammadd = phidd_ref + thetadd, (a_x, a_z) the hip's acceleration
+    (the last step's, from MuJoCo's qacc), I_leg the leg's inertia about the hip, I_arm the
+    rotors' (armature), m_f l_f the foot's moment arm; PD: kp = I omega_n^2, kd = 2 I omega_n.
+    """
+
+    __slots__ = ("inertia", "armature", "moment", "kp", "kd", "t_lo", "phi_lo", "s", "t_td",
+                 "t_nominal", "phi_td", "ref", "ref_speed")  # fmt: skip
+
+    def __init__(self, inertia, armature, moment, omega_n):
+        total = inertia + armature
+        self.inertia, self.armature, self.moment = inertia, armature, moment
+        self.kp, self.kd = total * omega_n**2, 2.0 * total * omega_n
+        self.t_lo = self.t_td = self.t_nominal = 0.0
+        self.phi_lo = self.phi_td = self.ref = self.ref_speed = 0.0
+        self.s = 1.0
+
+    def start(self, t, phi, t_td, phi_td):
+        """A swing from time t at hip angle phi (a liftoff, or the run's start in flight), its
+        touchdown expected at t_td (the nominal time, until re-aimed) at hip angle phi_td."""
+        self.t_lo, self.phi_lo, self.s = t, phi, 0.0
+        self.t_td = self.t_nominal = t_td
+        self.phi_td = phi_td
+
+    def torque(self, t, dt, phi, w, gamma, thdd, ax, az, g):
+        """Hip torque (virtual leg) at time t for hip angle phi and speed w."""
+        s = self.s
+        left = self.t_td - t
+        rate = (1.0 - s) / left if left > dt and s < 1.0 else 0.0
+        s = min(s + rate * dt, 1.0) if rate > 0.0 else 1.0
+        self.s = s
+        q, qd, qdd = _minimum_jerk(s)
+        rise = self.phi_td - self.phi_lo
+        ref = self.phi_lo + rise * q
+        speed = rise * qd * rate
+        acc = rise * qdd * rate * rate
+        self.ref, self.ref_speed = ref, speed
+        ff = (self.inertia * (acc + thdd) + self.armature * acc
+              + self.moment * (math.sin(gamma) * (az + g) + math.cos(gamma) * ax))  # fmt: skip
+        return ff + self.kp * (ref - phi) + self.kd * (speed - w)
+
+
 @dataclass
 class Run:
     """A MuJoCo run (SI unless said): apexes dimensionless, hip values per PHYSICAL hip."""
@@ -235,6 +297,9 @@ class Run:
     speed: list = field(default_factory=list)  # (back, front) rad/s
     stance: list = field(default_factory=list)
     frames: list = field(default_factory=list)  # (t, qpos) for drawing
+    reference: list = field(default_factory=list)  # (ref_b, ref_f, phi_b, phi_f) swing servo
+    events: list = field(default_factory=list)  # (leg, "touchdown" | "liftoff", t, theta)
+    snapshot: dict | None = None  # the state at the last apex (run's ``resume``)
     fell: bool = False
     reason: str = ""
     steps: int = 0
@@ -248,6 +313,22 @@ class Run:
 CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
 CLEARANCE_ANGLE = 0.02  # rad: the swinging leg's contact is back within this of its angle
 SERVO_BANDWIDTH = 120.0  # omega_n of the flight servo x the stride time (outer loop 2 T / 120)
+
+
+SWING_BANDWIDTH = 25.0  # omega_n of the swing servo's PD x the stride time (feedforward does most)
+SWINGS = ("profile", "hold")
+ACCELERATION_FILTER = 3e-3  # s, the feedforward's low-pass on the body's acceleration
+
+
+@dataclass
+class Timing:
+    """The nominal swing of each leg (back, front), SI: swing time (liftoff to touchdown, s)
+    and the body's pitch at touchdown (rad); the swing servo's prediction while the body's
+    flight to the touchdown is not yet ballistic (the other leg lands first)."""
+
+    swing_time: tuple[float, float]
+    theta_touchdown: tuple[float, float]
+    apex_to_touchdown: tuple[float, float]  # s, from the apex (the run's start)
 
 
 def run(
@@ -264,50 +345,101 @@ def run(
     stride_time: float | None = None,
     hip_torque_on: bool = True,
     clearance_angle: float = CLEARANCE_ANGLE,
+    swing: str = "profile",
+    swing_frequency: float | None = None,
+    timing: Timing | None = None,
+    resume: dict | None = None,
 ) -> Run:
-    """``strides`` strides of the physical robot under ``law`` (module docstring)."""
+    """``strides`` strides of the physical robot under ``law`` (module docstring).
+
+    ``swing``: "profile" (SwingServo: the design's minimum-jerk swing with feedforward) or
+    "hold" (a stiff servo holding the leg's absolute touchdown angle through the flight, with
+    its speed capped at 0.95 of the limit). ``timing``: the nominal swing (default: 0.6 of the
+    stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an earlier run, taken at
+    its last apex) to start from, the torso's apex then overwritten with ``first_apex`` when
+    given; the legs, contacts and servos continue as they were.
+    """
     import time
 
+    if swing not in SWINGS:
+        raise ValueError(f"swing = {swing!r}: it must be one of {SWINGS}")
     mj, m, d = machine.mujoco, machine.m, machine.d
     t0 = time.perf_counter()
-    apex = np.asarray(law.nominal_apex if first_apex is None else first_apex, dtype=float)
-    u = np.asarray(law.inputs(apex), dtype=float)
-    machine.set_apex(apex, u[:2])
-    out = Run(apexes=[apex.copy()], apex_times=[0.0])
-    energy_scale = machine.mass * machine.g * machine.l0
     T = stride_time if stride_time is not None else 3.0  # dimensionless, a guess
-    wn = servo_frequency or SERVO_BANDWIDTH / (T * machine.ts)  # rad/s
-    leg_inertia = _leg_inertia(machine)
-    kd = 2.0 * leg_inertia * wn
+    ts = machine.ts
+    if timing is None:
+        timing = Timing((0.6 * T * ts,) * 2, (0.0, 0.0), (0.25 * T * ts, 0.5 * T * ts))
+    leg_inertia, armature, moment = _leg_parts(machine)
+    omega_sw = swing_frequency or SWING_BANDWIDTH / (T * ts)
+    servos = [SwingServo(leg_inertia, armature, moment, omega_sw) for _ in range(2)]
+    stance = [False, False]
+    loaded = [False, False]
+    armed = [True, True]
+    ballistic = [True, True]
+    profile = swing == "profile"
+    if resume is None:
+        apex = np.asarray(law.nominal_apex if first_apex is None else first_apex, dtype=float)
+        u = np.asarray(law.inputs(apex), dtype=float)
+        if profile:  # the legs at their touchdown hip angles (the swing's end), at rest
+            machine.set_apex(apex, u[:2], [u[i] - timing.theta_touchdown[i] for i in range(2)])
+        else:
+            machine.set_apex(apex, u[:2])
+        m.pair_margin[:] = 0.0
+        for i, sv in enumerate(servos):  # a swing from the start, ending at the touchdown
+            sv.start(0.0, float(d.qpos[HIPS[i]]), float(timing.apex_to_touchdown[i]),
+                     float(u[i]) - float(timing.theta_touchdown[i]))  # fmt: skip
+    else:
+        mj.mj_setState(m, d, resume["state"], mj.mjtState.mjSTATE_INTEGRATION)
+        m.pair_margin[:] = resume["pair_margin"]
+        stance, loaded, armed, ballistic = (list(resume[k]) for k in
+                                            ("stance", "loaded", "armed", "ballistic"))  # fmt: skip
+        for sv, st in zip(servos, resume["servos"], strict=True):
+            for k, v in st.items():
+                setattr(sv, k, v)
+        if first_apex is not None:
+            y, th, xd, thd = (float(a) for a in first_apex)
+            d.qpos[Z], d.qpos[TH] = y * machine.l0, th
+            d.qvel[X], d.qvel[TH] = xd * machine.vs, thd / ts
+            d.qvel[Z] = 0.5 * machine.g * machine.dt
+        mj.mj_forward(m, d)
+        apex = machine.apex()
+        u = np.asarray(law.inputs(apex), dtype=float)
+    out = Run(apexes=[apex.copy()], apex_times=[float(d.time)])
+    energy_scale = machine.mass * machine.g * machine.l0
+    wn = servo_frequency or SERVO_BANDWIDTH / (T * ts)  # rad/s, the "hold" servo
+    total_inertia = leg_inertia + armature
+    kd = 2.0 * total_inertia * wn
     ratio = wn / 2.0  # kp / kd
     omega_cap = 0.95 * limits.speed
     gear = machine.gear
-    stance = [False, False]
     had_stance = [False, False]
-    rising = False  # the flight's ascent seen since the last stance (no apex in a foot's bounce)
+    rising = resume is not None
     extended = -2e-3 * machine.l0
     compressed = -1e-2 * machine.l0
-    loaded = [False, False]
-    armed = [True, True]
-    m.pair_margin[:] = 0.0
     work = pos_work = 0.0
     frame_dt = 1.0 / frame_rate
-    next_frame = 0.0
-    max_steps = int((strides + 1) * 3.0 * T * machine.ts / machine.dt) + 1000
-    last_apex_t = 0.0
+    next_frame = float(d.time)
+    max_steps = int((strides + 1) * 3.0 * T * ts / machine.dt) + 1000
+    last_apex_t = float(d.time)
     dt = machine.dt
-    q, v = d.qpos, d.qvel
+    q, v, qacc = d.qpos, d.qvel, d.qacc
     # the loop works on Python floats (numpy scalars cost ~5x more per operation)
     hxb, hxf = machine.hx
+    hxs = machine.hx
     lc0, rho = machine.l_center, machine.rho
-    half_gdt = 0.5 * machine.g * dt
+    grav = machine.g
+    half_gdt = 0.5 * grav * dt
     sign_b, sign_f = float(torque_sign[0]), float(torque_sign[1])
     stall, omega0, peak = limits.stall_torque, limits.no_load_speed, limits.peak_torque
     gear_b, gear_f = float(gear[0]), float(gear[1])
-    stuck_after = 3.0 * T * machine.ts
+    stuck_after = 3.0 * T * ts
     ctrl = d.ctrl
-    sin, cos = math.sin, math.cos
+    sin, cos, sqrt = math.sin, math.cos, math.sqrt
     pair_margin = m.pair_margin
+    profile = swing == "profile"
+    t_sw = tuple(float(a) for a in timing.swing_time)
+    th_nom = tuple(float(a) for a in timing.theta_touchdown)
+    events = out.events
 
     def clip(t_i, w):
         lim = peak
@@ -316,16 +448,54 @@ def run(
         return min(max(t_i, -lim), lim)
 
     ub, uf, ut = float(u[0]), float(u[1]), float(u[2])
+    tb = tf = 0.0
+    acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
+    smooth = min(dt / ACCELERATION_FILTER, 1.0)
     for n in range(max_steps):
         x, y, th, pb, sb, pf, sf = q.tolist()
-        _, _, thd, wb, _, wf, _ = v.tolist()
+        _, vz, thd, wb, _, wf, _ = v.tolist()
+        t_now = d.time
+        if profile and not (stance[0] and stance[1]):
+            # the body's accelerations, low-passed (a touchdown's impact lasts a few steps)
+            acc_f[0] += (qacc[0] - acc_f[0]) * smooth
+            acc_f[1] += (qacc[1] - acc_f[1]) * smooth
+            acc_f[2] += (qacc[2] - acc_f[2]) * smooth
+            xdd, zdd, thdd = acc_f
+            st, ct = sin(th), cos(th)
+            cmd = (ub, uf)
+            flying = not (stance[0] or stance[1])
+            torques = [0.0, 0.0]
+            for i in range(2):
+                if stance[i]:
+                    continue
+                sv = servos[i]
+                land = math.inf
+                if flying and ballistic[i]:  # the flight to this toe's touchdown is ballistic
+                    c = y + hxs[i] * st - lc0 * cos(cmd[i]) - rho
+                    if c > 0.0:  # else the toe is below the ground there now: no estimate
+                        b = vz - half_gdt + hxs[i] * ct * thd
+                        land = (b + sqrt(b * b + 2.0 * grav * c)) / grav
+                if land < math.inf:
+                    sv.t_td = t_now + land
+                    th_td = th + thd * land
+                else:
+                    sv.t_td = sv.t_nominal
+                    th_td = th_nom[i]
+                sv.phi_td = cmd[i] - th_td
+                phi, w = (pb, wb) if i == 0 else (pf, wf)
+                gam = phi + th
+                h = hxs[i]
+                ax = xdd - thdd * h * st - thd * thd * h * ct
+                az = zdd + thdd * h * ct - thd * thd * h * st
+                torques[i] = sv.torque(t_now, dt, phi, w, gam, thdd, ax, az, grav)
+            tb, tf = torques
         if stance[0]:
             tb = sign_b * ut * energy_scale if hip_torque_on else 0.0
-        else:
+        elif not profile:
             tb = kd * (min(max(ratio * (ub - th - pb) - thd, -omega_cap), omega_cap) - wb)
         if stance[1]:
             tf = sign_f * ut * energy_scale if hip_torque_on else 0.0
-        else:
+        elif not profile:
             tf = kd * (min(max(ratio * (uf - th - pf) - thd, -omega_cap), omega_cap) - wf)
         tb, tf = clip(tb, wb), clip(tf, wf)
         ctrl[:] = (tb / gear_b, tf / gear_f)
@@ -352,6 +522,7 @@ def run(
                     stance[i] = had_stance[i] = True
                     loaded[i] = False
                     rising = False
+                    events.append((i, "touchdown", d.time, th))
             elif not loaded[i]:
                 loaded[i] = (sb if i == 0 else sf) < compressed
             elif h_toe > 0.0 and (sb if i == 0 else sf) > extended:
@@ -360,6 +531,12 @@ def run(
                 stance[i] = False
                 armed[i] = False  # toe clearance in the swing (module docstring)
                 pair_margin[i] = CLEARED
+                phi = pb if i == 0 else pf
+                servos[i].start(d.time, phi, d.time + t_sw[i],
+                                (ub if i == 0 else uf) - th_nom[i])  # fmt: skip
+                ballistic[i] = False  # the other leg's stance comes first (a bound)
+                ballistic[1 - i] = True  # the other's touchdown is next: a ballistic flight
+                events.append((i, "liftoff", d.time, th))
         flying = not (stance[0] or stance[1])
         vz_now = vz - half_gdt
         if flying and vz_now > 0.0:
@@ -369,6 +546,7 @@ def run(
             out.torque.append((0.5 * tb, 0.5 * tf))
             out.speed.append((wb, wf))
             out.stance.append((stance[0], stance[1]))
+            out.reference.append((servos[0].ref, servos[1].ref, pb, pf))
             reason = _fallen(machine)
             if reason:
                 out.fell, out.reason = True, reason
@@ -387,6 +565,7 @@ def run(
             had_stance = [False, False]
             last_apex_t = d.time
             if out.strides >= strides:
+                out.snapshot = _snapshot(machine, stance, loaded, armed, ballistic, servos, acc_f)
                 break
             u = np.asarray(law.inputs(a), dtype=float)
             if not np.all(np.isfinite(u)):
@@ -402,6 +581,34 @@ def run(
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
     return out
+
+
+def _snapshot(machine: Machine, stance, loaded, armed, ballistic, servos, acceleration) -> dict:
+    """Everything a run needs to continue from now (run's ``resume``)."""
+    mj, m, d = machine.mujoco, machine.m, machine.d
+    state = np.empty(mj.mj_stateSize(m, mj.mjtState.mjSTATE_INTEGRATION))
+    mj.mj_getState(m, d, state, mj.mjtState.mjSTATE_INTEGRATION)
+    return {
+        "state": state,
+        "pair_margin": m.pair_margin.copy(),
+        "stance": tuple(stance),
+        "loaded": tuple(loaded),
+        "armed": tuple(armed),
+        "ballistic": tuple(ballistic),
+        "servos": [{k: getattr(s, k) for k in SwingServo.__slots__} for s in servos],
+        "acceleration": tuple(acceleration),
+    }
+
+
+def _leg_parts(machine: Machine) -> tuple[float, float, float]:
+    """(the swinging leg's inertia about its hip (foot at its rest length), the hip's armature,
+    the foot's mass x its distance from the hip)."""
+    m = machine.m
+    foot = float(m.body_mass[m.body("foot_b").id])
+    arm = float(m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]])
+    thigh = float(m.body_inertia[m.body("thigh_b").id][1])
+    foot_own = float(m.body_inertia[m.body("foot_b").id][1])
+    return foot * machine.l_center**2 + thigh + foot_own, arm, foot * machine.l_center
 
 
 def _leg_inertia(machine: Machine) -> float:

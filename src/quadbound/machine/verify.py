@@ -29,9 +29,11 @@ import numpy as np
 
 from ..errors import ParameterError
 from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
-from .run import HipLimits, Machine, OpenLoop, relative_error, run
+from .run import SWINGS, HipLimits, Machine, OpenLoop, Timing, relative_error, run
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
+LAWS = ("calibrated", "template")
+CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 SECTION_START = "<!-- quadbound verify: start -->"
 SECTION_END = "<!-- quadbound verify: end -->"
 
@@ -77,6 +79,22 @@ def _stride_law(fixed_point, losses, energetics, torque_limit: float):
     return law, stand_in, f"quadbound.control.stride_controller ({status})"
 
 
+def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
+    """The template's swing (passive stride from ``apex`` at the inputs' touchdown angles):
+    swing times, pitch at touchdown, apex-to-touchdown times (SI)."""
+    import quadbound as qb
+
+    traj = qb.simulate(shape, *apex, inputs[0], inputs[1], strides=1, dt=1e-3)
+    td, lo = traj.touchdown_time[0], traj.liftoff_time[0]
+    period = float(traj.stride_end[0])
+    theta = [float(np.interp(td[i], traj.time, traj.state[:, 2])) for i in range(2)]
+    return Timing(
+        tuple(float(period - (lo[i] - td[i])) * time_scale for i in range(2)),
+        tuple(theta),
+        tuple(float(td[i]) * time_scale for i in range(2)),
+    )
+
+
 def _hip_limits(drive, per_hip: dict) -> HipLimits:
     """The virtual leg's (two drives') torque-speed line and peaks at the hip."""
     g, n = drive.reduction, drive.efficiency
@@ -97,8 +115,14 @@ def verify(
     timestep: float | None = None,
     figures: bool = True,
     law=None,
+    law_kind: str = "calibrated",
+    swing: str = "profile",
 ) -> dict:
-    """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json."""
+    """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
+
+    ``law_kind``: "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py) or
+    "template" (quadbound.control's law on the template's map); ``swing``: the flight servo,
+    "profile" (the design's minimum-jerk swing) or "hold" (the leg's absolute angle held)."""
     import quadbound as qb
 
     t_start = time.perf_counter()
@@ -109,6 +133,10 @@ def verify(
         clock[name] = now - clock["start"]
         clock["start"] = now
 
+    if law_kind not in LAWS:
+        raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
+    if swing not in SWINGS:
+        raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
         raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
     folder = Path(folder)
@@ -140,15 +168,31 @@ def verify(
     limits = spec.drive.limits()
     hip = _hip_limits(spec.drive, limits)
     t_law = time.perf_counter()
+    torque_limit = hip.peak_torque / energy_scale
     if law is None:
-        law, stand_in, law_name = _stride_law(fp, losses, en, hip.peak_torque / energy_scale)
+        law, stand_in, law_name = _stride_law(fp, losses, en, torque_limit)
     else:
         stand_in, law_name = nominal_law(fp, losses, en), type(law).__name__
-    t_law = time.perf_counter() - t_law
-    lap("stride_law")
+        law_kind = "given"
+    template_law = law
     signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
     T = fp.stride_time
-    common = dict(stride_time=T)
+    timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
+    calibration = None
+    if law_kind == "calibrated" and hasattr(law, "linearisation"):
+        from .calibrate import calibrate
+
+        calibration = calibrate(machine, law, hip, signs, T, timing, torque_limit=torque_limit,
+                                swing=swing)  # fmt: skip
+        law, timing = calibration.law, calibration.timing
+        law_name = (f"LQR on MuJoCo's stride map (calibrated: residual "
+                    f"{np.max(np.abs(calibration.residual)):.2g}, {calibration.strides} strides;"
+                    f" {law.status})")  # fmt: skip
+    elif law_kind == "calibrated":
+        law_kind = "template"  # the open-loop stand-in has no linearisation to start from
+    t_law = time.perf_counter() - t_law
+    lap("stride_law")
+    common = dict(stride_time=T, timing=timing, swing=swing)
 
     # the first stride, passive (hip torque off) and with the nominal inputs, from the fixed point
     passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)
@@ -156,7 +200,12 @@ def verify(
     n1 = run(machine, stand_in, 1, hip, signs, **common)
     lap("first_strides")
 
-    out = run(machine, law, strides, hip, signs, **common)
+    # the template's apex; with the calibrated law the legs, contacts and servos as they are at
+    # an apex of MuJoCo's orbit (from rest at the touchdown angles the legs' first swing jolts
+    # the body: measured, the run from there falls within three strides)
+    start = np.asarray(template_law.nominal_apex, dtype=float)
+    resume = calibration.snapshot if calibration is not None else None
+    out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
     lap("run")
     tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2))
     sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2))
@@ -173,6 +222,12 @@ def verify(
         if value > lim * (1 + 1e-9)
     ]
     nominal_apex = np.asarray(law.nominal_apex, dtype=float)
+    errors = [relative_error(a, nominal_apex) for a in out.apexes[1:]]
+    converged_after = None  # the first stride from which every apex is within the bound
+    if errors and errors[-1] < CONVERGED_BELOW:
+        converged_after = len(errors)
+        while converged_after > 1 and errors[converged_after - 2] < CONVERGED_BELOW:
+            converged_after -= 1
     result = {
         "design": str(folder),
         "strides_requested": strides,
@@ -181,8 +236,14 @@ def verify(
         "reason": out.reason,
         "apex_states": [list(map(float, a)) for a in out.apexes[1:]],
         "start_apex": list(map(float, out.apexes[0])),
-        "template_apex": list(map(float, nominal_apex)),
-        "apex_error_per_stride": [relative_error(a, nominal_apex) for a in out.apexes[1:]],
+        "fixed_point_apex": list(map(float, nominal_apex)),
+        "template_apex": list(map(float, np.asarray(template_law.nominal_apex, dtype=float))),
+        "apex_error_per_stride": errors,
+        "converged_after": converged_after,
+        "converged_below": CONVERGED_BELOW,
+        "law": law_kind,
+        "swing": swing,
+        "calibration": calibration.to_dict() if calibration is not None else None,
         "passive_first_stride_error": _first_error(p1, fp.apex),
         "first_stride_error": _first_error(n1, stand_in.nominal_apex),
         "hip_torque_peak": peak_t,

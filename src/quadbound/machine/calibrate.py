@@ -1,0 +1,232 @@
+"""The stride law calibrated on the MuJoCo robot's own apex-to-apex map.
+
+The template's law (quadbound.control.stride_controller) linearises the template's map; the
+MuJoCo robot differs (legs with ~8 % of the body's pitch inertia at p = 0.25 swinging on their
+hips, the compliant ground fed back, the leg damping), so its orbit and its Jacobians differ.
+Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
+
+* The map. F(x, u; S): one MuJoCo stride from the apex x (y, theta, xdot, thetadot) with the
+  inputs u (gamma_back, gamma_front, tau) held, the legs, contacts and servos starting in the
+  state S they had at an apex of the run (a snapshot; the torso is overwritten with x). Both
+  legs lift off within a stride, so S is nearly the orbit's own after one stride.
+* The fixed point. The unknowns the template uses, z = (theta, gamma_back, gamma_front, tau),
+  at the design's apex targets (y*, xdot*, thetadot*): Newton (chord) on F(x(z), u(z)) - x(z)
+  with the finite-difference Jacobian at the template's orbit, S and the servo's nominal swing
+  (Timing) updated from each stride, until |residual|_inf < ``tol``.
+* The Jacobians. A = dF/dx, B = dF/du at the fixed point by central differences (14 strides);
+  steps ``STEP`` (the map's noise, the contact and liftoff events quantised to the time step,
+  is ~1e-5 on a stride; the steps make it ~1e-2 of the entries).
+* The law. quadbound.control.linearisation_from_jacobians + stride_controller: the control
+  package's own LQR (weights, saturation) on MuJoCo's A, B, x*, u*.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .run import OpenLoop, Timing, run
+
+STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
+TOL = 5e-3  # |F(x*, u*) - x*|_inf: the map's event noise is ~4e-3 (module docstring)
+MAX_ITERATIONS = 4  # per stage
+NEAR = 5e-2  # the first stage's tolerance (forward differences)
+
+
+@dataclass
+class Calibration:
+    """MuJoCo's orbit near the template's and its linearisation; ``law`` the LQR on it."""
+
+    apex: np.ndarray  # x* (4,)
+    inputs: np.ndarray  # u* (3,)
+    residual: np.ndarray  # F(x*, u*) - x*
+    A: np.ndarray
+    B: np.ndarray
+    timing: Timing
+    snapshot: dict
+    template_apex: np.ndarray
+    template_inputs: np.ndarray
+    iterations: int
+    strides: int  # MuJoCo strides run
+    wall_time: float
+    law: object = None
+    history: list = field(default_factory=list)  # |residual|_inf per Newton iteration
+
+    def to_dict(self) -> dict:
+        law = self.law
+        return {
+            "apex": self.apex.tolist(),
+            "inputs": self.inputs.tolist(),
+            "residual": self.residual.tolist(),
+            "residual_norm": float(np.max(np.abs(self.residual))),
+            "template_apex": self.template_apex.tolist(),
+            "template_inputs": self.template_inputs.tolist(),
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "open_loop_multipliers": [[v.real, v.imag] for v in np.linalg.eigvals(self.A)],
+            "closed_loop_multipliers": (
+                [[v.real, v.imag] for v in law.closed_loop_multipliers] if law else []
+            ),
+            "spectral_radius": float(getattr(law, "spectral_radius", math.nan)),
+            "gain": np.asarray(law.gain).tolist() if law is not None else [],
+            "swing_time": list(self.timing.swing_time),
+            "theta_touchdown": list(self.timing.theta_touchdown),
+            "iterations": self.iterations,
+            "residual_history": self.history,
+            "strides": self.strides,
+            "wall_time": self.wall_time,
+        }
+
+
+def timing_from_events(events, apex_time: float, stride_time: float) -> Timing | None:
+    """The nominal swing from one stride's touchdown and liftoff events (run.Run.events)."""
+    td, lo = [None, None], [None, None]
+    for leg, kind, t, th in events:
+        if kind == "touchdown" and td[leg] is None:
+            td[leg] = (t, th)
+        elif kind == "liftoff" and td[leg] is not None and lo[leg] is None:
+            lo[leg] = t
+    if any(a is None for a in td) or any(a is None for a in lo):
+        return None
+    return Timing(
+        tuple(stride_time - (lo[i] - td[i][0]) for i in range(2)),
+        tuple(td[i][1] for i in range(2)),
+        tuple(td[i][0] - apex_time for i in range(2)),
+    )
+
+
+class MujocoMap:
+    """F(x, u; S), one MuJoCo stride (module docstring); counts the strides it runs."""
+
+    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile"):
+        self.machine, self.limits, self.sign = machine, limits, tuple(torque_sign)
+        self.swing = swing
+        self.stride_time, self.timing = stride_time, timing
+        self.snapshot = None
+        self.strides = 0
+
+    def warm_up(self, apex, inputs):
+        """One stride from the apex with the legs at rest: the snapshot S of the next apex."""
+        out = self._run(apex, inputs, None)
+        if out.fell or out.snapshot is None:
+            raise RuntimeError(f"the MuJoCo warm-up stride failed: {out.reason}")
+        self.snapshot = out.snapshot
+        return out
+
+    def _run(self, apex, inputs, snapshot):
+        self.strides += 1
+        law = OpenLoop(np.asarray(inputs, float), np.asarray(apex, float))
+        return run(self.machine, law, 1, self.limits, self.sign, first_apex=apex,
+                   resume=snapshot, stride_time=self.stride_time, timing=self.timing,
+                   swing=self.swing, record_every=50, frame_rate=1e-6)  # fmt: skip
+
+    def __call__(self, apex, inputs):
+        """(next apex or NaNs, the Run)."""
+        out = self._run(apex, inputs, self.snapshot)
+        if out.fell or out.strides < 1:
+            return np.full(4, np.nan), out
+        return np.asarray(out.apexes[1], float), out
+
+    def jacobians(self, apex, inputs, step=STEP, central=True):
+        """(A, B) by finite differences at (apex, inputs)."""
+        z = np.r_[apex, inputs]
+        base = None if central else self(apex, inputs)[0]
+        cols = []
+        for k in range(7):
+            e = np.zeros(7)
+            e[k] = step[k]
+            up = self(*np.split(z + e, [4]))[0]
+            down = self(*np.split(z - e, [4]))[0] if central else base
+            cols.append((up - down) / ((2.0 if central else 1.0) * step[k]))
+        jac = np.array(cols).T
+        if not np.all(np.isfinite(jac)):
+            raise RuntimeError("a perturbed MuJoCo stride failed (the steps are too large)")
+        return jac[:, :4], jac[:, 4:]
+
+
+def calibrate(
+    machine,
+    template_law,
+    limits,
+    torque_sign,
+    stride_time: float,
+    timing: Timing,
+    *,
+    torque_limit: float,
+    tol: float = TOL,
+    max_iterations: int = MAX_ITERATIONS,
+    step=STEP,
+    swing: str = "profile",
+) -> Calibration:
+    """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them."""
+    from quadbound.control import linearisation_from_jacobians, stride_controller
+
+    t0 = time.perf_counter()
+    x0 = np.asarray(template_law.nominal_apex, float)
+    u0 = np.asarray(template_law.nominal_inputs, float)
+    fmap = MujocoMap(machine, limits, torque_sign, stride_time, timing, swing)
+    fmap.warm_up(x0, u0)
+
+    def point(z):
+        return np.array([x0[0], z[0], x0[2], x0[3]]), np.asarray(z[1:], float)
+
+    def evaluate(z):
+        x, u = point(z)
+        nxt, out = fmap(x, u)
+        if np.all(np.isfinite(nxt)):
+            fmap.snapshot = out.snapshot
+            period = out.apex_times[1] - out.apex_times[0]
+            new = timing_from_events(out.events, out.apex_times[0], period)
+            if new is not None:
+                fmap.timing = new
+        return nxt - x
+
+    def newton(z, r, J, tol, limit):
+        k = 0
+        while True:
+            if not np.all(np.isfinite(r)):
+                raise RuntimeError("a MuJoCo stride of the Newton iteration failed")
+            history.append(float(np.max(np.abs(r))))
+            if history[-1] < tol or k >= limit:
+                return z, r, k
+            z = z - np.linalg.solve(J, r)
+            r = evaluate(z)
+            k += 1
+
+    def newton_matrix(A, B):
+        return np.column_stack([A[:, 1] - np.eye(4)[:, 1], B])
+
+    history = []
+    z = np.r_[x0[1], u0]
+    r = evaluate(z)
+    # near: forward differences at the template's orbit
+    A, B = fmap.jacobians(x0, u0, step, central=False)
+    z, r, k1 = newton(z, r, newton_matrix(A, B), NEAR, max_iterations)
+    # there: central differences (the law's), and Newton on them to the tolerance
+    x, u = point(z)
+    A, B = fmap.jacobians(x, u, step, central=True)
+    z, r, k2 = newton(z, r, newton_matrix(A, B), tol, max_iterations)
+    iterations = k1 + k2
+    x, u = point(z)
+    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
+                                       step=float(step[0]), source="MuJoCo stride map")  # fmt: skip
+    law = stride_controller(None, linearisation=lin, torque_limit=torque_limit)
+    return Calibration(
+        apex=x,
+        inputs=u,
+        residual=r,
+        A=A,
+        B=B,
+        timing=fmap.timing,
+        snapshot=fmap.snapshot,
+        template_apex=x0,
+        template_inputs=u0,
+        iterations=iterations,
+        strides=fmap.strides,
+        wall_time=time.perf_counter() - t0,
+        law=law,
+        history=history,
+    )
