@@ -54,6 +54,7 @@ class Calibration:
     wall_time: float
     law: object = None
     history: list = field(default_factory=list)  # |residual|_inf per Newton iteration
+    cached: bool = False  # read from the design folder's cache (no strides run)
 
     def to_dict(self) -> dict:
         law = self.law
@@ -78,6 +79,7 @@ class Calibration:
             "residual_history": self.history,
             "strides": self.strides,
             "wall_time": self.wall_time,
+            "cached": self.cached,
         }
 
 
@@ -229,4 +231,82 @@ def calibrate(
         wall_time=time.perf_counter() - t0,
         law=law,
         history=history,
+    )
+
+
+# -- cache -------------------------------------------------------------------------------------
+CACHE = "verify_calibration.json"
+CACHE_VERSION = 1  # bump when the map (run.run) or the calibration changes
+
+
+def cache_key(*parts) -> str:
+    """A hash of what the calibration depends on (the model file's text, the sheet, settings)."""
+    import hashlib
+    import json
+
+    h = hashlib.sha256()
+    for part in (CACHE_VERSION, *parts):
+        h.update(part if isinstance(part, bytes) else json.dumps(part, default=str).encode())
+    return h.hexdigest()
+
+
+def save(cal: Calibration, path, key: str) -> None:
+    import json
+    from pathlib import Path
+
+    snap = dict(cal.snapshot)
+    snap["state"] = np.asarray(snap["state"]).tolist()
+    snap["pair_margin"] = np.asarray(snap["pair_margin"]).tolist()
+    data = {
+        "key": key,
+        **cal.to_dict(),
+        "apex_to_touchdown": list(cal.timing.apex_to_touchdown),
+        "snapshot": snap,
+    }
+    Path(path).write_text(json.dumps(data))
+
+
+def load(path, key: str, template_law, *, torque_limit: float) -> Calibration | None:
+    """The calibration stored at ``path`` when its key matches, its law rebuilt; else None."""
+    import json
+    from pathlib import Path
+
+    from quadbound.control import linearisation_from_jacobians, stride_controller
+
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("key") != key:
+        return None
+    try:
+        snap = dict(data["snapshot"])
+        snap["state"] = np.asarray(snap["state"], float)
+        snap["pair_margin"] = np.asarray(snap["pair_margin"], float)
+        x, u = np.asarray(data["apex"], float), np.asarray(data["inputs"], float)
+        A, B = np.asarray(data["A"], float), np.asarray(data["B"], float)
+        r = np.asarray(data["residual"], float)
+        timing = Timing(tuple(data["swing_time"]), tuple(data["theta_touchdown"]),
+                        tuple(data["apex_to_touchdown"]))  # fmt: skip
+    except (KeyError, TypeError, ValueError):
+        return None
+    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
+                                       step=float(STEP[0]), source="MuJoCo stride map")  # fmt: skip
+    return Calibration(
+        apex=x,
+        inputs=u,
+        residual=r,
+        A=A,
+        B=B,
+        timing=timing,
+        snapshot=snap,
+        template_apex=np.asarray(data["template_apex"], float),
+        template_inputs=np.asarray(data["template_inputs"], float),
+        iterations=int(data["iterations"]),
+        strides=0,
+        wall_time=0.0,
+        law=stride_controller(None, linearisation=lin, torque_limit=torque_limit),
+        history=list(data["residual_history"]),
+        cached=True,
     )

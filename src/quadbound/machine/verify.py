@@ -117,12 +117,15 @@ def verify(
     law=None,
     law_kind: str = "calibrated",
     swing: str = "profile",
+    cache: bool = True,
 ) -> dict:
     """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
 
     ``law_kind``: "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py) or
     "template" (quadbound.control's law on the template's map); ``swing``: the flight servo,
-    "profile" (the design's minimum-jerk swing) or "hold" (the leg's absolute angle held)."""
+    "profile" (the design's minimum-jerk swing) or "hold" (the leg's absolute angle held).
+    ``cache``: the calibration is stored in DIR/verify_calibration.json, keyed by a hash of
+    robot.xml, design.json and the settings, and reused while they are unchanged."""
     import quadbound as qb
 
     t_start = time.perf_counter()
@@ -180,14 +183,22 @@ def verify(
     timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
     calibration = None
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
-        from .calibrate import calibrate
+        from . import calibrate as cb
 
-        calibration = calibrate(machine, law, hip, signs, T, timing, torque_limit=torque_limit,
-                                swing=swing)  # fmt: skip
+        key = cb.cache_key(xml.read_bytes(), (folder / "design.json").read_bytes(), swing,
+                           list(signs), T, repr(hip))  # fmt: skip
+        calibration = None
+        if cache:
+            calibration = cb.load(folder / cb.CACHE, key, law, torque_limit=torque_limit)
+        if calibration is None:
+            calibration = cb.calibrate(machine, law, hip, signs, T, timing,
+                                       torque_limit=torque_limit, swing=swing)  # fmt: skip
+            if cache:
+                cb.save(calibration, folder / cb.CACHE, key)
         law, timing = calibration.law, calibration.timing
-        law_name = (f"LQR on MuJoCo's stride map (calibrated: residual "
-                    f"{np.max(np.abs(calibration.residual)):.2g}, {calibration.strides} strides;"
-                    f" {law.status})")  # fmt: skip
+        how = "cached" if calibration.cached else f"{calibration.strides} MuJoCo strides"
+        res = float(np.max(np.abs(calibration.residual)))
+        law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
     elif law_kind == "calibrated":
         law_kind = "template"  # the open-loop stand-in has no linearisation to start from
     t_law = time.perf_counter() - t_law
