@@ -72,6 +72,9 @@ def test_physical_run_agrees_too(gait):
     machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(spec)))
     law = OpenLoop(np.array([gait.gamma_back, gait.gamma_front, 0.0]), gait.apex)
     free = HipLimits(math.inf, math.inf, math.inf, math.inf)
-    out = run(machine, law, 1, free, stride_time=gait.stride_time, hip_torque_on=False)
+    # the "hold" servo: the leg at its absolute touchdown angle through the flight, as the
+    # template's massless leg (the profile servo swings it on the design's minimum-jerk path)
+    out = run(machine, law, 1, free, stride_time=gait.stride_time, hip_torque_on=False,
+              swing="hold")  # fmt: skip
     assert not out.fell and out.strides == 1
     assert relative_error(out.apexes[1], gait.apex) < 1e-3

@@ -10,12 +10,18 @@ Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
   state S they had at an apex of the run (a snapshot; the torso is overwritten with x). Both
   legs lift off within a stride, so S is nearly the orbit's own after one stride.
 * The fixed point. The unknowns the template uses, z = (theta, gamma_back, gamma_front, tau),
-  at the design's apex targets (y*, xdot*, thetadot*): Newton (chord) on F(x(z), u(z)) - x(z)
-  with the finite-difference Jacobian at the template's orbit, S and the servo's nominal swing
-  (Timing) updated from each stride, until |residual|_inf < ``tol``.
-* The Jacobians. A = dF/dx, B = dF/du at the fixed point by central differences (14 strides);
-  steps ``STEP`` (the map's noise, the contact and liftoff events quantised to the time step,
-  is ~1e-5 on a stride; the steps make it ~1e-2 of the entries).
+  at the design's apex targets (y*, xdot*, thetadot*): Newton on F(x(z), u(z)) - x(z), S and
+  the servo's nominal swing (Timing) updated from each stride; first with forward differences
+  at the template's orbit (to |r|_inf < NEAR), then with the central differences below (to
+  ``tol``). Each stage stops after MAX_ITERATIONS.
+* The Jacobians. A = dF/dx, B = dF/du by central differences (14 strides) with steps STEP =
+  1e-2 (5e-3 on tau). The map is smooth between events but jumps by up to ~4e-3 (measured on
+  theta and thetadot) where a contact event (a foot's touchdown transient, a joint limit)
+  moves by one time step; a small step (1e-5 .. 3e-4) sees the smooth slope only, or a jump
+  over 2 h, and gives columns off by O(1) (measured: the theta column -4.1 at 1e-5, +1.8 at
+  3e-4, -0.15 at 1e-3 and 2e-3), and an LQR on them that does not hold the robot. At 1e-2 the
+  map is linear to a few percent (F - F* at 3e-3 and 1e-2 scale within 3 %) and a jump costs
+  ~0.2 on an entry. The same jumps are the residual's floor: TOL = 5e-3.
 * The law. quadbound.control.linearisation_from_jacobians + stride_controller: the control
   package's own LQR (weights, saturation) on MuJoCo's A, B, x*, u*.
 """

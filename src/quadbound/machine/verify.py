@@ -191,11 +191,22 @@ def verify(
         if cache:
             calibration = cb.load(folder / cb.CACHE, key, law, torque_limit=torque_limit)
         if calibration is None:
-            calibration = cb.calibrate(machine, law, hip, signs, T, timing,
-                                       torque_limit=torque_limit, swing=swing)  # fmt: skip
-            if cache:
-                cb.save(calibration, folder / cb.CACHE, key)
+            try:
+                calibration = cb.calibrate(machine, law, hip, signs, T, timing,
+                                           torque_limit=torque_limit, swing=swing)  # fmt: skip
+            except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
+                notes.append(f"the calibration on MuJoCo's map failed ({exc}): the template's "
+                             "law is run")  # fmt: skip
+                law_kind = "template"
+            else:
+                if cache:
+                    cb.save(calibration, folder / cb.CACHE, key)
+    if calibration is not None:
         law, timing = calibration.law, calibration.timing
+        if not np.max(np.abs(calibration.residual)) < 5.0 * cb.TOL:
+            notes.append(f"the calibrated fixed point's residual "
+                         f"{np.max(np.abs(calibration.residual)):.3g} is above 5 x its "
+                         f"tolerance {cb.TOL:g}: Newton did not converge")  # fmt: skip
         how = "cached" if calibration.cached else f"{calibration.strides} MuJoCo strides"
         res = float(np.max(np.abs(calibration.residual)))
         law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
@@ -341,18 +352,23 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
              "pitch rate thetadot sqrt(l0/g)")  # fmt: skip
     apexes = np.asarray(out.apexes, dtype=float).reshape(-1, 4)
     nominal = np.asarray(result["template_apex"])
+    fixed = np.asarray(result["fixed_point_apex"])
+    mujoco_fp = result.get("calibration") is not None
     fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
     for k, ax in enumerate(axes.flat):
         ax.plot(np.arange(len(apexes)), apexes[:, k], "o-", ms=3, label="MuJoCo")
         ax.axhline(nominal[k], color="k", ls="--", lw=1, label="template fixed point")
+        if mujoco_fp:
+            ax.axhline(fixed[k], color="tab:red", ls=":", lw=1.2,
+                       label="MuJoCo fixed point (the law's)")  # fmt: skip
         ax.set_ylabel(names[k])
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("apex (stride)")
     axes[0, 0].legend(fontsize=8)
     status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
-    fig.suptitle(f"Apex states per stride ({result['strides_completed']} strides, {status})",
-                 fontsize=10)  # fmt: skip
+    fig.suptitle(f"Apex states per stride ({result['strides_completed']} strides, {status}; "
+                 f"law: {result['law']}, swing: {result['swing']})", fontsize=10)  # fmt: skip
     fig.tight_layout()
     fig.savefig(folder / FIGURES[0], dpi=90)
     plt.close(fig)
@@ -454,6 +470,11 @@ def section_html(folder: Path, result: dict) -> str:
     r = result
     rows = [
         ("Controller", r["controller"]),
+        ("Stride law; swing servo", f"{r.get('law', '')}; {r.get('swing', '')}"),
+        ("Apex error to the law's fixed point, stride 10 / last",
+         f"{_at(r['apex_error_per_stride'], 9):.3g} / {_at(r['apex_error_per_stride'], -1):.3g}"
+         + (f" (within {r['converged_below']:g} from stride {r['converged_after']})"
+            if r.get("converged_after") else "")),
         ("Timestep", f"{r['timestep']:.3g} s ({r['steps_per_second']:.3g} steps/s)"),
         ("Passive first stride, error vs the template", f"{r['passive_first_stride_error']:.3g}"),
         ("First stride with the nominal inputs, error", f"{r['first_stride_error']:.3g}"),
@@ -480,10 +501,18 @@ def section_html(folder: Path, result: dict) -> str:
     return (
         f"{SECTION_START}\n<section id='mujoco'><h2>Run in MuJoCo</h2>"
         f"<p><b>{html.escape(verdict)}.</b> The robot of robot.xml (MJCF) from the template's "
-        "fixed point, hip servo in flight, the stride law at each apex "
+        "apex, the swing servo in flight (the design's minimum-jerk swing), the stride law at "
+        "each apex (by default the LQR calibrated on MuJoCo's own stride map) "
         "(<code>quadbound verify</code>; numbers in verify.json).</p>"
         f"<table>{table}</table>{''.join(imgs)}</section>\n{SECTION_END}\n"
     )
+
+
+def _at(xs, k) -> float:
+    try:
+        return float(xs[k])
+    except IndexError:
+        return math.nan
 
 
 def _html(folder: Path, result: dict) -> None:

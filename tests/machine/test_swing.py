@@ -1,0 +1,101 @@
+"""The swing servo (run.SwingServo) and the stride law calibrated on MuJoCo's map
+(calibrate.py), on the default 10 kg design (tests/machine/design10.json).
+
+Tolerances (measured values in the comments):
+
+* Flight-only tracking: the body held high with its contacts off, each leg swung by the
+  minimum-jerk profile (the design's: 0.75 rad in 0.3 s, the size of the design's swing) under
+  the drive's limits. The feedforward is the leg's exact inverse dynamics but for the body's
+  acceleration, taken one step late and low-passed (3 ms), and the PD (omega_n = 25 / T) takes
+  up the rest: measured, the largest error is 5.1e-4 rad (0.07 % of the move), 3.4e-6 rad at
+  the end; asserted < 0.5 % of the move and < 1e-4 rad (the margin: another design's leg).
+* The calibrated fixed point: Newton on MuJoCo strides stops at |F(x*, u*) - x*|_inf < 5e-3
+  or after its iterations; the map itself jumps by ~4e-3 where a contact event moves by a time
+  step (measured on theta: 3.7e-3), so the residual is asserted < 2e-2 (measured 0.012 on this
+  design, 0.0068 on the current `quadbound design` one).
+* The closed loop: from the template's apex the calibrated law brings the apex within 1e-2 of
+  MuJoCo's fixed point (measured from stride 3: 3.4e-3 at stride 10, 4.8e-3 at the end).
+"""
+
+import numpy as np
+import pytest
+
+from quadbound.energetics._profile import _minimum_jerk
+from quadbound.machine.mjcf import read_design, spec_from_sheet, write_design_mjcf
+from quadbound.machine.run import CLEARED, HIPS, TH, Machine, SwingServo, Z, _leg_parts
+from quadbound.machine.verify import _hip_limits, verify
+
+
+@pytest.fixture
+def machine(design_dir):
+    return Machine.from_xml(write_design_mjcf(design_dir))
+
+
+@pytest.fixture
+def limits(design_dir):
+    spec = spec_from_sheet(read_design(design_dir))
+    return _hip_limits(spec.drive, spec.drive.limits())
+
+
+def test_servo_tracks_its_reference_in_flight(machine, limits):
+    mj, m, d = machine.mujoco, machine.m, machine.d
+    mj.mj_resetData(m, d)
+    d.qpos[Z] = 4.0 * machine.l0  # a flight long enough for the swing (no ground reached)
+    m.pair_margin[:] = CLEARED
+    inertia, armature, moment = _leg_parts(machine)
+    omega = 25.0 / 0.38  # SWING_BANDWIDTH / the design's stride time
+    start, end, duration = (-0.35, 0.3), (0.4, -0.45), 0.3
+    servos = [SwingServo(inertia, armature, moment, omega) for _ in range(2)]
+    for i, sv in enumerate(servos):
+        d.qpos[HIPS[i]] = start[i]
+        sv.start(0.0, start[i], duration, end[i])
+    mj.mj_forward(m, d)
+    errors, refs = [], []
+    for _ in range(int(1.2 * duration / machine.dt)):
+        torques = []
+        for i, sv in enumerate(servos):
+            phi, w = float(d.qpos[HIPS[i]]), float(d.qvel[HIPS[i]])
+            theta, thdd = float(d.qpos[TH]), float(d.qacc[TH])
+            tau = sv.torque(d.time, machine.dt, phi, w, phi + theta, thdd, 0.0, -machine.g,
+                            machine.g)  # fmt: skip
+            torques.append(limits.clip(tau, w))
+        d.ctrl[:] = np.array(torques) / machine.gear
+        mj.mj_step(m, d)
+        errors.append([float(d.qpos[HIPS[i]]) - servos[i].ref for i in range(2)])
+        refs.append([servos[i].ref for i in range(2)])
+    errors, refs = np.abs(np.array(errors)), np.array(refs)
+    # the reference is the design's profile: phi_lo + D q(t / T_sw)
+    t = (np.arange(len(refs)) + 1) * machine.dt
+    q = _minimum_jerk(np.clip(t / duration, 0.0, 1.0))[0]
+    for i in range(2):
+        expected = start[i] + (end[i] - start[i]) * q
+        assert np.max(np.abs(refs[:, i] - expected)) < 1e-3 * abs(end[i] - start[i])
+        move = abs(end[i] - start[i])
+        assert errors[:, i].max() < 5e-3 * move, errors[:, i].max()
+        assert errors[-1, i] < 1e-4
+    assert d.qpos[Z] > machine.l0  # still in the air
+
+
+def test_calibrated_law_converges_on_the_default_design(design_dir):
+    result = verify(design_dir, 30, figures=False)
+    cal = result["calibration"]
+    assert result["law"] == "calibrated" and cal is not None
+    assert cal["residual_norm"] < 2e-2, cal["residual_history"]
+    assert cal["spectral_radius"] < 1.0
+    assert result["strides_completed"] == 30 and not result["fell"]
+    errors = result["apex_error_per_stride"]
+    assert max(errors[9:]) < 1e-2, errors
+    assert result["converged_after"] is not None and result["converged_after"] <= 10
+    # within the drive's limits, or which limit by how much is stated
+    if not result["within_limits"]:
+        assert result["limit_violations"]
+        assert all("limit" in v and "(x" in v for v in result["limit_violations"])
+    # the fixed point keeps the design's apex height, speed and pitch rate (the unknowns are
+    # the apex pitch, the touchdown angles and the torque, as the template's)
+    x, x0 = np.array(cal["apex"]), np.array(cal["template_apex"])
+    assert x[[0, 2, 3]] == pytest.approx(x0[[0, 2, 3]], abs=1e-12)
+    assert abs(x[1] - x0[1]) < 0.3
+    # the calibration is cached: a second run reads it and reproduces the run
+    again = verify(design_dir, 30, figures=False)
+    assert again["calibration"]["cached"]
+    assert again["apex_states"] == result["apex_states"]
