@@ -2,14 +2,20 @@
 
 The design folder is tests/machine/design10.json (the `quadbound design` defaults' sheet) in a
 temporary folder, robot.xml written from it. One untimed run warms numba's cache (the gait
-solve); then ``--repeat`` timed runs of the whole command in this process (gait and stride law,
-the two first-stride checks, the 30-stride run, figures and verify.json), each reporting wall
-and CPU time, MuJoCo steps and steps/s, and the stage timings. The machine is shared: the CPU
-time (process_time) is the one-core figure; the wall time includes waiting for a core.
+solve); then timed runs of the whole command in this process (gait and stride law, the two
+first-stride checks, the 30-stride run, figures and verify.json), each reporting wall and CPU
+time, MuJoCo steps and steps/s, and the stage timings. The machine is shared: the CPU time
+(process_time) is the one-core figure; the wall time includes waiting for a core.
+
+With the calibrated law (the default, ``--law``) the first timed run is "cold": the cache
+DIR/verify_calibration.json removed, the law calibrated on ~30 MuJoCo strides; the ``--repeat``
+runs after it are "warm" (the calibration read from the cache, as a second `quadbound verify`
+of an unchanged design).
 
 Target (issue 16): verify of 30 strides < 10 s warm on one core.
 
 Run: uv run python benchmarks/bench_verify.py [--strides 30] [--repeat 3] [--timestep S]
+                                             [--law calibrated|template] [--swing profile|hold]
                                              [--no-figures] [--design DIR] [--control-from DIR]
 
 Without quadbound.control the open-loop stand-in is used; the default design then falls in its
@@ -49,6 +55,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--timestep", type=float, default=None)
     ap.add_argument("--no-figures", action="store_true")
+    ap.add_argument("--law", default="calibrated", choices=("calibrated", "template"))
+    ap.add_argument("--swing", default="profile", choices=("profile", "hold"))
     ap.add_argument("--design", type=Path, default=None, help="a design folder to copy")
     ap.add_argument("--control-from", type=Path, default=None,
                     help="load quadbound.control from this folder (a checkout's "
@@ -67,14 +75,24 @@ def main() -> None:
             folder.mkdir()
             shutil.copy(DESIGN, folder / "design.json")
         figures = not args.no_figures
-        verify(folder, 1, timestep=args.timestep, figures=False)  # warm-up (numba cache)
+        options = dict(timestep=args.timestep, law_kind=args.law, swing=args.swing)
+        warm_up = {**options, "law_kind": "template"}  # numba cache (the gait solve)
+        verify(folder, 1, figures=False, cache=False, **warm_up)
+        cache = folder / "verify_calibration.json"
         rows = []
-        for _ in range(args.repeat):
+        for k in range(args.repeat + 1):
+            kind = "warm"
+            if k == 0:
+                cache.unlink(missing_ok=True)
+                kind = "cold" if args.law == "calibrated" else "warm"
             w0, c0 = time.perf_counter(), time.process_time()
-            r = verify(folder, args.strides, timestep=args.timestep, figures=figures)
+            r = verify(folder, args.strides, figures=figures, **options)
             wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-            rows.append((wall, cpu, r))
-            print(f"verify {args.strides} strides: wall {wall:.2f} s, cpu {cpu:.2f} s; "
+            if kind == "warm":
+                rows.append((wall, cpu, r))
+            else:
+                cold = (wall, cpu, r)
+            print(f"verify {args.strides} strides ({kind}): wall {wall:.2f} s, cpu {cpu:.2f} s; "
                   f"{r['strides_completed']} strides, fell {r['fell']}; dt {r['timestep']:.3g} s, "
                   f"{r['steps']} steps, {r['steps_per_second']:.0f} steps/s in the run; "
                   + ", ".join(f"{k} {v:.2f}" for k, v in r["timings"].items()))  # fmt: skip
@@ -90,7 +108,12 @@ def main() -> None:
             "controller": best[2]["controller"],
             "target_s": 10.0,
             "meets_target_cpu": best[1] < 10.0,
+            "law": args.law,
+            "swing": args.swing,
         }
+        if args.law == "calibrated":
+            summary["cold_wall_s"], summary["cold_cpu_s"] = cold[0], cold[1]
+            summary["calibration_strides"] = cold[2]["calibration"]["strides"]
         print(json.dumps(summary, indent=1))
 
 

@@ -451,9 +451,9 @@ def run(
     tb = tf = 0.0
     acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
     smooth = min(dt / ACCELERATION_FILTER, 1.0)
-    for n in range(max_steps):
-        x, y, th, pb, sb, pf, sf = q.tolist()
-        _, vz, thd, wb, _, wf, _ = v.tolist()
+    x, y, th, pb, sb, pf, sf = q.tolist()
+    _, vz, thd, wb, _, wf, _ = v.tolist()
+    for n in range(max_steps):  # the state read after each step serves the next one
         t_now = d.time
         if profile and not (stance[0] and stance[1]):
             # the body's accelerations, low-passed (a touchdown's impact lasts a few steps)
