@@ -407,8 +407,7 @@ def run(
     out = Run(apexes=[apex.copy()], apex_times=[float(d.time)])
     energy_scale = machine.mass * machine.g * machine.l0
     wn = servo_frequency or SERVO_BANDWIDTH / (T * ts)  # rad/s, the "hold" servo
-    total_inertia = leg_inertia + armature
-    kd = 2.0 * total_inertia * wn
+    kd = 2.0 * _leg_inertia(machine) * wn
     ratio = wn / 2.0  # kp / kd
     omega_cap = 0.95 * limits.speed
     gear = machine.gear
