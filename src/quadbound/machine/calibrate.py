@@ -11,9 +11,9 @@ Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
   legs lift off within a stride, so S is nearly the orbit's own after one stride.
 * The fixed point. The unknowns the template uses, z = (theta, gamma_back, gamma_front, tau),
   at the design's apex targets (y*, xdot*, thetadot*): Newton on F(x(z), u(z)) - x(z), S and
-  the servo's nominal swing (Timing) updated from each stride; first with forward differences
-  at the template's orbit (to |r|_inf < NEAR), then with the central differences below (to
-  ``tol``). Each stage stops after MAX_ITERATIONS.
+  the servo's nominal swing (Timing) updated from each stride; first with the template's
+  Jacobians (to |r|_inf < NEAR), then with MuJoCo's central differences below (to ``tol``).
+  Each stage stops after MAX_ITERATIONS.
 * The Jacobians. A = dF/dx, B = dF/du by central differences (14 strides) with steps STEP =
   1e-2 (5e-3 on tau). The map is smooth between events but jumps by up to ~4e-3 (measured on
   theta and thetadot) where a contact event (a foot's touchdown transient, a joint limit)
@@ -37,9 +37,9 @@ import numpy as np
 from .run import OpenLoop, Timing, run
 
 STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
-TOL = 5e-3  # |F(x*, u*) - x*|_inf: the map's event noise is ~4e-3 (module docstring)
-MAX_ITERATIONS = 4  # per stage
-NEAR = 5e-2  # the first stage's tolerance (forward differences)
+TOL = 2e-3  # |F(x*, u*) - x*|_inf (the map jumps by up to ~4e-3: module docstring)
+MAX_ITERATIONS = 6  # per stage
+NEAR = 5e-2  # the first stage's tolerance (the template's Jacobians)
 
 
 @dataclass
@@ -210,8 +210,13 @@ def calibrate(
     history = []
     z = np.r_[x0[1], u0]
     r = evaluate(z)
-    # near: forward differences at the template's orbit
-    A, B = fmap.jacobians(x0, u0, step, central=False)
+    # near: the template's own Jacobians (free; measured, 24 strides in all against 32 with
+    # forward differences on MuJoCo at the template's orbit, and a smaller final residual)
+    lin = getattr(template_law, "linearisation", None)
+    if lin is not None:
+        A, B = np.asarray(lin.A, float), np.asarray(lin.B, float)
+    else:
+        A, B = fmap.jacobians(x0, u0, step, central=False)
     z, r, k1 = newton(z, r, newton_matrix(A, B), NEAR, max_iterations)
     # there: central differences (the law's), and Newton on them to the tolerance
     x, u = point(z)
@@ -242,7 +247,7 @@ def calibrate(
 
 # -- cache -------------------------------------------------------------------------------------
 CACHE = "verify_calibration.json"
-CACHE_VERSION = 1  # bump when the map (run.run) or the calibration changes
+CACHE_VERSION = 2  # bump when the map (run.run) or the calibration changes
 
 
 def cache_key(*parts) -> str:
@@ -251,7 +256,8 @@ def cache_key(*parts) -> str:
     import json
 
     h = hashlib.sha256()
-    for part in (CACHE_VERSION, *parts):
+    settings = (CACHE_VERSION, TOL, NEAR, MAX_ITERATIONS, STEP.tolist())
+    for part in (settings, *parts):
         h.update(part if isinstance(part, bytes) else json.dumps(part, default=str).encode())
     return h.hexdigest()
 
