@@ -280,3 +280,25 @@ def test_an_active_gait_gives_the_same_linearisation(design_gait, lossy):
     np.testing.assert_array_equal(lin.nominal_inputs, lossy.nominal_inputs)
     with pytest.raises(ParameterError, match="targets"):
         linearise(active)
+
+
+def test_law_from_another_model_s_jacobians(lossy):
+    """linearisation_from_jacobians: the same A, B, x*, u* give the same law (gain, radius);
+    another model's (here the lossy map's A, B scaled, at a moved orbit) gives the LQR of
+    those, with the operating point's torque sign and shape kept."""
+    from quadbound.control import linearisation_from_jacobians
+
+    same = linearisation_from_jacobians(lossy, lossy.A, lossy.B, lossy.nominal_apex,
+                                        lossy.nominal_inputs, residual=lossy.residual)  # fmt: skip
+    a, b = stride_controller(None, linearisation=lossy), stride_controller(None, linearisation=same)
+    assert np.allclose(a.gain, b.gain, rtol=1e-12, atol=1e-12)
+    assert b.spectral_radius == pytest.approx(a.spectral_radius, rel=1e-12)
+    assert same.eigenvalues == pytest.approx(lossy.eigenvalues, rel=1e-12)
+    x = lossy.nominal_apex + np.array([0.0, -0.07, 0.0, 0.0])
+    u = lossy.nominal_inputs * np.array([1.15, 1.28, 1.95])
+    other = linearisation_from_jacobians(lossy, 1.1 * lossy.A, 0.9 * lossy.B, x, u,
+                                         source="MuJoCo stride map")  # fmt: skip
+    c = stride_controller(None, linearisation=other)
+    assert c.stable and np.allclose(c.nominal_apex, x) and np.allclose(c.nominal_inputs, u)
+    assert other.torque_sign == lossy.torque_sign and other.source == "MuJoCo stride map"
+    assert np.allclose(c.inputs(x), u)  # at its own orbit the law returns its own inputs

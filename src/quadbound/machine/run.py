@@ -21,9 +21,17 @@ Two ways to run a stride:
   at liftoff (the leg back at l0) the leg is set back to flight. The residual errors are then the
   legs' small inertia in stance, the contact's penetration and the integrator.
 * :func:`run`, the physical robot: no resets; the legs have their mass, the hips their motors. In
-  flight a hip servo places each leg at its touchdown angle under the motor's torque-speed line
-  and the gearhead's limits; in stance the hip applies the controller's torque (signed as the
-  nominal gait's sweep of each leg); at each apex the stride-level law updates the inputs.
+  flight the swing servo (SwingServo, ``swing="profile"``, the default) swings each leg from its
+  liftoff hip angle to the commanded touchdown's on the design's minimum-jerk profile over the
+  predicted swing time: the touchdown time and the body's pitch then are the nominal swing's
+  (Timing) until the flight to that touchdown is ballistic (after the other leg's liftoff), then
+  the ballistic prediction, re-aimed every step; ``swing="hold"`` is the earlier stiff servo
+  holding the leg's absolute touchdown angle through the flight. Both are clipped by the
+  motor's torque-speed line and the gearhead's limits. In stance the hip applies the
+  controller's torque (signed as the nominal gait's sweep of each leg); at each apex the
+  stride-level law updates the inputs. A run can resume from a snapshot taken at an apex
+  (``Run.snapshot``: MuJoCo's state, the contacts' and servos' states), the torso's apex
+  overwritten: the MuJoCo stride map of calibrate.py.
   Toe clearance: the template's massless leg is at its touchdown angle the instant it lifts
   off, a swinging prismatic leg sweeps its toe through the ground (the hip is below l0 then).
   A real leg folds (a knee) or retracts; here the swinging toe's contact is off from liftoff
