@@ -216,6 +216,8 @@ def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool, 
                    f"{errors[-1] if errors else float('nan'):.3g}; "
                    + (f"within {result['converged_below']:g} from stride {conv}" if conv
                       else f"not within {result['converged_below']:g} at the end"))  # fmt: skip
+        for note in result["notes"]:
+            typer.echo(f"  note: {note}")
         typer.echo(f"  report: {Path(folder) / 'verify.json'}")
     problems = []
     if result["fell"]:
