@@ -94,7 +94,8 @@ def main() -> None:
                 cold = (wall, cpu, r)
             print(f"verify {args.strides} strides ({kind}): wall {wall:.2f} s, cpu {cpu:.2f} s; "
                   f"{r['strides_completed']} strides, fell {r['fell']}; dt {r['timestep']:.3g} s, "
-                  f"{r['steps']} steps, {r['steps_per_second']:.0f} steps/s in the run; "
+                  f"{r['steps']} steps, {r['steps_per_second']:.0f} steps/s in the run "
+                  f"({r['steps_per_cpu_second']:.0f} per CPU second); "
                   + ", ".join(f"{k} {v:.2f}" for k, v in r["timings"].items()))  # fmt: skip
         best = min(rows, key=lambda x: x[1])
         summary = {
@@ -104,6 +105,7 @@ def main() -> None:
             "timestep_s": best[2]["timestep"],
             "steps": best[2]["steps"],
             "steps_per_second": best[2]["steps_per_second"],
+            "steps_per_cpu_second": best[2]["steps_per_cpu_second"],
             "timings": best[2]["timings"],
             "controller": best[2]["controller"],
             "target_s": 10.0,

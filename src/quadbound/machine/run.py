@@ -312,6 +312,7 @@ class Run:
     reason: str = ""
     steps: int = 0
     wall_time: float = 0.0
+    cpu_time: float = 0.0  # this process's CPU time (the one-core figure on a shared machine)
 
     @property
     def strides(self) -> int:
@@ -372,7 +373,7 @@ def run(
     if swing not in SWINGS:
         raise ValueError(f"swing = {swing!r}: it must be one of {SWINGS}")
     mj, m, d = machine.mujoco, machine.m, machine.d
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     T = stride_time if stride_time is not None else 3.0  # dimensionless, a guess
     ts = machine.ts
     if timing is None:
@@ -464,9 +465,10 @@ def run(
         t_now = d.time
         if profile and not (stance[0] and stance[1]):
             # the body's accelerations, low-passed (a touchdown's impact lasts a few steps)
-            acc_f[0] += (qacc[0] - acc_f[0]) * smooth
-            acc_f[1] += (qacc[1] - acc_f[1]) * smooth
-            acc_f[2] += (qacc[2] - acc_f[2]) * smooth
+            qa = qacc.tolist()  # Python floats: numpy scalars would make all below ~5x slower
+            acc_f[0] += (qa[0] - acc_f[0]) * smooth
+            acc_f[1] += (qa[1] - acc_f[1]) * smooth
+            acc_f[2] += (qa[2] - acc_f[2]) * smooth
             xdd, zdd, thdd = acc_f
             st, ct = sin(th), cos(th)
             cmd = (ub, uf)
@@ -505,7 +507,8 @@ def run(
         elif not profile:
             tf = kd * (min(max(ratio * (uf - th - pf) - thd, -omega_cap), omega_cap) - wf)
         tb, tf = clip(tb, wb), clip(tf, wf)
-        ctrl[:] = (tb / gear_b, tf / gear_f)
+        ctrl[0] = tb / gear_b
+        ctrl[1] = tf / gear_f
         mj.mj_step(m, d)
         x, y, th, pb, sb, pf, sf = q.tolist()
         _, vz, thd, wb, _, wf, _ = v.tolist()
@@ -587,6 +590,7 @@ def run(
     out.steps = n + 1
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
+    out.cpu_time = time.process_time() - c0
     return out
 
 

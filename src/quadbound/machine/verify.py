@@ -285,6 +285,7 @@ def verify(
         "timestep": machine.dt,
         "steps": out.steps,
         "steps_per_second": out.steps / max(out.wall_time, 1e-9),
+        "steps_per_cpu_second": out.steps / max(out.cpu_time, 1e-9),
         "run_time": out.wall_time,
         "controller_time": t_law,
         "leg_mass": spec.leg_mass,
