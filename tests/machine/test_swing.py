@@ -9,12 +9,13 @@ Tolerances (measured values in the comments):
   acceleration, taken one step late and low-passed (3 ms), and the PD (omega_n = 25 / T) takes
   up the rest: measured, the largest error is 5.1e-4 rad (0.07 % of the move), 3.4e-6 rad at
   the end; asserted < 0.5 % of the move and < 1e-4 rad (the margin: another design's leg).
-* The calibrated fixed point: Newton on MuJoCo strides stops at |F(x*, u*) - x*|_inf < 5e-3
-  or after its iterations; the map itself jumps by ~4e-3 where a contact event moves by a time
-  step (measured on theta: 3.7e-3), so the residual is asserted < 2e-2 (measured 0.012 on this
-  design, 0.0068 on the current `quadbound design` one).
+* The calibrated fixed point: Newton on MuJoCo strides stops at |F(x*, u*) - x*|_inf < 2e-3
+  or after its iterations; the map itself jumps by up to ~4e-3 where a contact event moves by
+  a time step (measured on theta: 3.7e-3), so the residual is asserted < 2e-2, the jump's
+  order x5 (measured 1.4e-3 on this design, 1.5e-3 on the current `quadbound design` one).
 * The closed loop: from the template's apex the calibrated law brings the apex within 1e-2 of
-  MuJoCo's fixed point (measured from stride 3: 3.4e-3 at stride 10, 4.8e-3 at the end).
+  MuJoCo's fixed point, the brief's bound (measured from stride 4: 2.3e-3 at stride 10, at
+  most 7.0e-3 after it; the stride-to-stride wander is the map's jumps).
 """
 
 import numpy as np

@@ -21,7 +21,8 @@ Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
   over 2 h, and gives columns off by O(1) (measured: the theta column -4.1 at 1e-5, +1.8 at
   3e-4, -0.15 at 1e-3 and 2e-3), and an LQR on them that does not hold the robot. At 1e-2 the
   map is linear to a few percent (F - F* at 3e-3 and 1e-2 scale within 3 %) and a jump costs
-  ~0.2 on an entry. The same jumps are the residual's floor: TOL = 5e-3.
+  ~0.2 on an entry. The same jumps set the residual's floor: TOL = 2e-3 is reached in
+  ~22-24 strides in all on the default designs (residual 1.4e-3, 1.5e-3).
 * The law. quadbound.control.linearisation_from_jacobians + stride_controller: the control
   package's own LQR (weights, saturation) on MuJoCo's A, B, x*, u*.
 """
