@@ -49,7 +49,7 @@ class MachineChecks:
     toe_clearance: float = 0.05
     body_clearance: float = 0.2
     hip_range: float = 60.0
-    leg_mass_fraction: float = 0.02
+    leg_mass_fraction: float = 0.005
     safety_factor: float = 1.25
     torque: str = "stride"
     rotor_inertia: bool = True

@@ -166,7 +166,7 @@ def design_command(
             "torque adds to the hip's)",
             rich_help_panel=MACHINE,
         ),
-    ] = 0.02,
+    ] = 0.005,
     safety_factor: Annotated[
         float,
         typer.Option(

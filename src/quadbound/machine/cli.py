@@ -16,9 +16,10 @@ ROBOT = "Robot (as `quadbound size`)"
 MODEL = "Model"
 
 LegMass = Annotated[
-    float,
-    typer.Option(help="leg mass per virtual leg / robot mass (the template's limit is 0)",
-                 rich_help_panel=MODEL),
+    float | None,
+    typer.Option(help="leg mass per virtual leg / robot mass (default: the design's own leg mass, "
+                 "two physical legs to a virtual leg; 0.01 for a sheet without one; the "
+                 "template's limit is 0)", rich_help_panel=MODEL),
 ]  # fmt: skip
 FootRadius = Annotated[float, typer.Option(help="toe sphere radius / l0", rich_help_panel=MODEL)]
 Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
@@ -67,7 +68,7 @@ def mjcf_command(
     coulomb: Coulomb = 0.0,
     ground_stiffness: GroundStiffness = 100.0,
     ground_time_constant: GroundTimeConstant = 0.01,
-    leg_mass: LegMass = 0.01,
+    leg_mass: LegMass = None,
     foot_radius: FootRadius = 0.005,
     timestep: Timestep = 1e-4,
     out: Annotated[

@@ -249,8 +249,17 @@ def drive_from_sheet(sheet: dict) -> Drive:
 
 
 def spec_from_sheet(sheet: dict, **options) -> MachineSpec:
-    """The model's inputs from a design sheet (design.json's keys = DesignSheet's fields)."""
+    """The model's inputs from a design sheet (design.json's keys = DesignSheet's fields).
+
+    The legs weigh what the design assumed for its swing torque (the sheet's ``leg_mass`` per
+    physical leg, two to a virtual leg) unless ``leg_mass_fraction`` is given; a sheet without
+    one gets LEG_MASS_FRACTION."""
     inputs = sheet.get("inputs") or {}
+    if options.get("leg_mass_fraction") is None:
+        options.pop("leg_mass_fraction", None)
+        leg = sheet.get("leg_mass")
+        if leg:
+            options["leg_mass_fraction"] = 2.0 * float(leg) / _float(sheet, "robot_mass")
 
     def loss(key, default):
         v = sheet.get(key, inputs.get(key, default))
