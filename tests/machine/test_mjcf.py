@@ -4,10 +4,12 @@ gear, armature and limits read back from the compiled model equal the design she
 import math
 
 import mujoco
+import numpy as np
 import pytest
 
 from quadbound.machine.mjcf import (
     NOT_IN_CATALOGUE,
+    drive_from_sheet,
     read_design,
     spec_from_sheet,
     write_design_mjcf,
@@ -65,3 +67,25 @@ def test_ground_contact_is_the_design_ground(design_dir, sheet):
 def test_leg_mass_option(design_dir):
     m = mujoco.MjModel.from_xml_path(str(write_design_mjcf(design_dir, leg_mass_fraction=0.001)))
     assert m.body_mass[m.body("foot_f").id] == pytest.approx(0.0005 * 10.0)
+
+
+def test_drive_ratings_are_found_by_the_order_code_the_sheet_names(sheet):
+    """A sheet names what to order (a part number or a designation): the ratings are those of
+    the catalogue row with that order code."""
+    from quadbound.drive import load_motors
+
+    motors = load_motors()
+    i = int(np.flatnonzero(motors.id_kind == "designation")[0])
+    named = {**sheet, "motor": str(motors.order_codes[i])}
+    drive = drive_from_sheet(named)
+    assert drive.stall_torque == pytest.approx(motors.stall_torque_Nm[i], rel=1e-12)
+    assert drive.motor_continuous_torque == pytest.approx(motors.max_cont_torque_Nm[i], rel=1e-12)
+
+
+def test_legs_weigh_what_the_design_assumed(sheet):
+    light = spec_from_sheet({k: v for k, v in sheet.items() if k != "leg_mass"})
+    assert light.leg_mass_fraction == pytest.approx(0.01)
+    heavy = spec_from_sheet({**sheet, "leg_mass": 0.05 * sheet["robot_mass"]})
+    assert heavy.leg_mass_fraction == pytest.approx(0.1)  # two physical legs to a virtual leg
+    given = spec_from_sheet({**sheet, "leg_mass": 1.0}, leg_mass_fraction=0.02)
+    assert given.leg_mass_fraction == 0.02

@@ -195,11 +195,12 @@ def read_design(folder) -> dict:
 
 
 def _catalogue_rows(path: Path, key: str) -> dict | None:
+    """The catalogue row whose id or order code (what the sheet names) is ``key``."""
     if not path.is_file():
         return None
     with path.open(newline="") as fh:
         for row in csv.DictReader(fh):
-            if str(row.get("id", "")).strip() == key:
+            if key in (str(row.get("id", "")).strip(), str(row.get("order_code", "")).strip()):
                 return row
     return None
 
