@@ -824,7 +824,8 @@ def _control_html(design, out: Path) -> str:
     note = (
         "Discrete LQR on the apex-to-apex map linearised at the active gait, inputs the two "
         "touchdown angles and the stance hip torque, updated at each apex; the torque saturates "
-        f"at the drive's continuous limit ({c['torque_limit']:.3g} m g l0 per leg pair)."
+        f"at the drive's peak rating over the safety factor ({c['torque_limit']:.3g} m g l0 per "
+        "leg pair)."
     )
     html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
     _, basin = design_controller(design)
