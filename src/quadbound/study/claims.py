@@ -1,0 +1,484 @@
+"""The checks of each finding and guideline of the paper's section 7, built from the generic
+checks of :mod:`.checks` on the maps of the figures each claim rests on."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .checks import (
+    _curvature_check,
+    _depends_check,
+    _interior_check,
+    _linear_check,
+    _locus,
+    _missing,
+    _monotone_check,
+    _optimum_rows,
+    _rising_away_from_zero,
+    _zero_pitch_check,
+)
+from .maprows import _g, _relative, _span, matrix, row_minimum
+from .verdicts import COST, GDSR, MDSR, NAMES, REL_TOL, Check, combine, fraction_verdict
+
+NEAR_OPTIMAL = 0.05  # Guideline 2: "close to its efficient function": within 5 % of the optimum
+SUFFICIENT_RANGE = 0.20  # ... over a band of speeds at least 20 % of the optimal speed wide
+CONSECUTIVE_GAP = 0.01  # Guideline 3: the consecutive choice within 1 % of the joint optimum
+
+
+def _finding1(maps):
+    claim = "an optimal r inside the studied (biological) range 10-30"
+    missing = _missing((3,), maps, claim)
+    if missing:
+        return (missing,)
+    ds = maps[3]
+    wv, rv, data = matrix(ds, COST, "pitch_rate", "r")
+    iz = int(np.argmin(np.abs(wv)))
+    m = row_minimum(rv, data[iz])
+    ok = np.isfinite(data)
+    pronk = Check(
+        "optimal r of the pronk (pitch rate 0) inside the range",
+        "inconclusive" if m.where == "no gait" else "agree" if m.where == "interior" else
+        "disagree",
+        f"pronk (pitch rate {_g(wv[iz])}): optimal r = {_g(m.x)} (refined {_g(m.refined)}), "
+        f"{m.where}, in r {_span(rv)} (Fig. 3)",
+        {"pitch_rate": wv[iz], "r_opt": m.x, "r_opt_refined": m.refined, "where": m.where},
+    )  # fmt: skip
+    checks = [pronk]
+    if ok.any():
+        flat = np.where(ok, data, np.inf)
+        iw, ir = np.unravel_index(int(np.argmin(flat)), data.shape)
+        gm = row_minimum(rv, data[iw])
+        checks.append(
+            Check(
+                "global minimum of the cost at an interior r",
+                "agree" if gm.where == "interior" else "disagree",
+                f"global minimum {_g(data[iw, ir])} at r = {_g(rv[ir])}, pitch rate "
+                f"{_g(wv[iw])} ({gm.where} in r)",
+                {"r": rv[ir], "pitch_rate": wv[iw], "cost": data[iw, ir], "where": gm.where},
+            )
+        )
+    checks.append(
+        _interior_check(3, maps, COST, "pitch_rate", "r", "optimal r inside the range at "
+                        "every pitch rate", core=False)
+    )  # fmt: skip
+    checks.append(
+        _monotone_check(3, maps, MDSR, "pitch_rate", "r", "decreasing",
+                        "MDSR is reduced for larger r (text before Finding 1)")
+    )  # fmt: skip
+    checks.append(
+        _monotone_check(3, maps, GDSR, "pitch_rate", "r", "increasing",
+                        "GDSR is minimized for the smallest r (text before Finding 1)")
+    )  # fmt: skip
+    return tuple(checks)
+
+
+def _finding2(maps):
+    return (
+        _zero_pitch_check(3, maps, "r"),
+        _zero_pitch_check(7, maps, "p"),
+        _zero_pitch_check(9, maps, "j"),
+        _curvature_check(3, maps, MDSR, "r", "pitch_rate", "convex",
+                         "MDSR is convex in pitch rate (text before Finding 2)"),
+        _curvature_check(3, maps, GDSR, "r", "pitch_rate", "concave",
+                         "GDSR is concave in pitch rate (text before Finding 2)"),
+        _rising_away_from_zero(3, maps, "r"),
+    )  # fmt: skip
+
+
+def _damping_shift_check(maps) -> Check:
+    claim = "the optimal r moves right when b* increases (Fig. 5)"
+    missing = _missing((5,), maps, claim, core=False)
+    if missing:
+        return missing
+    ds = maps[5]
+    bs = np.asarray(ds["leg_damping"].values, float)
+    loci = [_locus(ds.sel(leg_damping=b), "r", "ground_stiffness") for b in bs]
+    yv, xv = loci[0][0], loci[0][1]
+    step = float(np.min(np.diff(xv)))
+    rows = hits = 0
+    saturated = 0
+    for k in range(len(yv)):
+        inside = [lc[2][k] for lc in loci]
+        if not all(inside):
+            saturated += 1
+            continue
+        rows += 1
+        opt = np.array([lc[3][k] for lc in loci])
+        hits += bool((np.diff(opt) > -0.5 * step).all() and opt[-1] - opt[0] > 0.5 * step)
+    shows = (
+        f"optimal r rises with b* ({_span(bs)}) at {hits} of {rows} r_g rows where every b* "
+        f"has an interior optimum ({saturated} rows left out: an optimum at the range's end)"
+    )
+    return Check(claim, fraction_verdict(hits, rows), shows,
+                 {"figure": 5, "rows": rows, "rising": hits, "left_out": saturated},
+                 core=False)  # fmt: skip
+
+
+def _damping_loci_check(maps) -> Check:
+    claim = "the optimal r depends on r_g for every b* (Fig. 5)"
+    missing = _missing((5,), maps, claim)
+    if missing:
+        return missing
+    ds = maps[5]
+    parts, verdicts, evidence = [], [], {}
+    for b in np.asarray(ds["leg_damping"].values, float):
+        c = _depends_check(5, {5: ds.sel(leg_damping=b)}, "r", "ground_stiffness", claim)
+        verdicts.append(c.verdict)
+        ev = c.evidence
+        evidence[f"b*={b:g}"] = ev
+        if c.verdict == "inconclusive":
+            parts.append(f"b* {b:g}: {c.shows}")
+            continue
+        ys, xs = ev["ground_stiffness"], ev["r_opt"]
+        end = ev["at_range_end"]
+        tail = (
+            f"; at the r range's end ({_span([e['r'] for e in end])}) for r_g "
+            f"{_span([e['ground_stiffness'] for e in end])}"
+            if end
+            else ""
+        )
+        parts.append(
+            f"b* {b:g}: r {_g(xs[0])} to {_g(xs[-1])} over r_g {_g(ys[0])} to {_g(ys[-1])}{tail}"
+        )
+    shows = "Fig. 5: " + "; ".join(parts)
+    verdict = combine([Check(claim, v, "") for v in verdicts])
+    return Check(claim, verdict, shows, evidence)
+
+
+def _finding3(maps):
+    return (
+        _depends_check(4, maps, "r", "ground_stiffness", "the optimal r depends on r_g (Fig. 4)"),
+        _damping_loci_check(maps),
+        _linear_check(4, maps, "r", "ground_stiffness",
+                      "the optimal r and r_g are linearly related (Fig. 4)"),
+        _damping_shift_check(maps),
+    )  # fmt: skip
+
+
+def _guideline1(maps):
+    claim3 = "Fig. 3 fixes the pitch rate (0) and gives one interior optimal r there"
+    checks = []
+    missing = _missing((3,), maps, claim3)
+    if missing:
+        checks.append(missing)
+    else:
+        wv, rv, data = matrix(maps[3], COST, "pitch_rate", "r")
+        tv, _, tdata = matrix(maps[3], COST, "r", "pitch_rate")
+        iz = int(np.argmin(np.abs(wv)))
+        w_opt = [row_minimum(wv, row) for row in tdata]
+        zero_rows = sum(m.index == iz for m in w_opt if m.where != "no gait")
+        m = row_minimum(rv, data[iz])
+        good = m.where == "interior" and m.local_minima == 1
+        checks.append(
+            Check(
+                claim3,
+                "agree" if good and zero_rows == len(w_opt) else "partly" if good else "disagree",
+                f"pitch rate {_g(wv[iz])} optimal at {zero_rows} of {len(w_opt)} r rows; there "
+                f"r = {_g(m.refined)} ({m.where}, {m.local_minima} local minimum"
+                f"{'s' if m.local_minima != 1 else ''} in r)",
+                {
+                    "figure": 3,
+                    "r_opt": m.refined,
+                    "where": m.where,
+                    "local_minima": m.local_minima,
+                    "rows_at_zero": zero_rows,
+                },
+            )  # fmt: skip
+        )
+    claim4 = "Fig. 4 then gives one interior optimal r for each r_g"
+    missing = _missing((4,), maps, claim4)
+    if missing:
+        checks.append(missing)
+    else:
+        yv, xv, data, mins = _optimum_rows(maps[4], COST, "ground_stiffness", "r")
+        good = [m.where == "interior" and m.local_minima == 1 for m in mins]
+        solved = [m.where != "no gait" for m in mins]
+        edge = [yv[k] for k, m in enumerate(mins) if m.where == "edge"]
+        shows = f"a single interior optimal r at {sum(good)} of {sum(solved)} r_g rows (Fig. 4)"
+        if edge:
+            shows += f"; at the end of the r range for r_g {_span(edge)}"
+        checks.append(
+            Check(
+                claim4,
+                fraction_verdict(sum(good), sum(solved)),
+                shows,
+                {
+                    "figure": 4,
+                    "single_interior": int(sum(good)),
+                    "rows": int(sum(solved)),
+                    "edge_rows_ground_stiffness": edge,
+                },
+            )  # fmt: skip
+        )
+    return tuple(checks)
+
+
+def _finding4(maps):
+    checks = [
+        _interior_check(6, maps, COST, "r", "froude",
+                        "an optimal Fr inside the range for every r (Fig. 6)"),
+    ]  # fmt: skip
+    claim = "the optimal speeds lie along a steep line, Fr between 1.5 and 2.4 (text, Fig. 6)"
+    missing = _missing((6,), maps, claim, core=False)
+    if missing:
+        checks.append(missing)
+    else:
+        rv, fv, keep, refined, grid, mins = _locus(maps[6], "froude", "r")
+        solved = [m.where != "no gait" for m in mins]
+        opt = grid[solved]
+        within = int(((opt >= 1.5 - 1e-9) & (opt <= 2.4 + 1e-9)).sum())
+        checks.append(
+            Check(claim, fraction_verdict(within, len(opt)),
+                  f"optimal Fr {_span(opt)} over r {_span(rv)}; in 1.5-2.4 at {within} of "
+                  f"{len(opt)} rows",
+                  {"figure": 6, "froude_opt": opt, "in_range": within}, core=False)
+        )  # fmt: skip
+        checks.append(_linear_check(6, maps, "froude", "r", "the optimal speeds lie on a line"))
+    return tuple(checks)
+
+
+def _guideline2(maps):
+    claim = (
+        f"near-optimal (within {100 * NEAR_OPTIMAL:g} %) over a band of Fr at least "
+        f"{100 * SUFFICIENT_RANGE:g} % of the optimal Fr wide, for every r (Fig. 6)"
+    )
+    missing = _missing((6,), maps, claim)
+    if missing:
+        return (missing,)
+    rv, fv, data = matrix(maps[6], COST, "r", "froude")
+    widths, rel, hits, rows = [], [], 0, 0
+    for row in data:
+        m = row_minimum(fv, row)
+        if m.where == "no gait":
+            continue
+        rows += 1
+        near = np.isfinite(row) & (row <= m.value * (1 + NEAR_OPTIMAL))
+        lo = hi = m.index  # the contiguous band around the optimum
+        while lo > 0 and near[lo - 1]:
+            lo -= 1
+        while hi < len(row) - 1 and near[hi + 1]:
+            hi += 1
+        width = float(fv[hi] - fv[lo])
+        widths.append(width)
+        rel.append(width / m.x)
+        hits += width >= SUFFICIENT_RANGE * m.x
+    checks = [
+        Check(
+            claim,
+            fraction_verdict(hits, rows),
+            f"cost within {100 * NEAR_OPTIMAL:g} % of the optimum over Fr bands {_span(widths)} "
+            f"wide ({_span(100 * np.array(rel))} % of the optimal Fr); wide enough at {hits} of "
+            f"{rows} r rows",
+            {"figure": 6, "band_width": widths, "band_width_relative": rel},
+        )
+    ]
+    # one nominal speed for every stiffness: the Fr whose worst excess over the rows is least
+    excess = data / np.nanmin(data, axis=1, keepdims=True) - 1.0
+    worst = np.where(np.isfinite(excess).all(axis=0), np.nanmax(excess, axis=0), np.inf)
+    if np.isfinite(worst).any():
+        k = int(np.argmin(worst))
+        checks.append(
+            Check(
+                f"one nominal Fr near-optimal for every r (within {100 * NEAR_OPTIMAL:g} %)",
+                "agree" if worst[k] <= NEAR_OPTIMAL else "disagree",
+                f"nominal Fr = {_g(fv[k])}: at most {100 * worst[k]:.1f} % above each r's "
+                f"optimum over r {_span(rv)}",
+                {"froude_nominal": fv[k], "worst_excess": worst[k]},
+                core=False,
+            )
+        )
+    return tuple(checks)
+
+
+def _finding5(maps):
+    checks = [
+        _interior_check(7, maps, COST, "pitch_rate", "p",
+                        "an optimal p inside the range for every pitch rate (Fig. 7)"),
+        _interior_check(8, maps, COST, "r", "p",
+                        "an optimal p inside the range for every r (Fig. 8)"),
+        _monotone_check(8, maps, COST, "r", "p", "increasing",
+                        "(the alternative) the cost grows with p (Fig. 8)"),
+    ]  # fmt: skip
+    if 8 in maps:
+        rv, pv, data = matrix(maps[8], COST, "r", "p")
+        per_p = data / pv[None, :]
+        lo, hi = np.nanmin(per_p, axis=1), np.nanmax(per_p, axis=1)
+        spread = (hi - lo) / np.maximum(np.abs(lo), np.abs(hi))
+        worst = float(np.nanmax(spread)) if np.isfinite(spread).any() else math.nan
+        checks.append(
+            Check(
+                "(explanation) cost / p constant along p (Fig. 8)",
+                "agree" if worst <= 1e3 * REL_TOL else "disagree",
+                f"cost / p varies by at most {worst:.1e} (relative) along p at every r: the "
+                "losses per unit time do not depend on p, only the 2p/Fr normalisation (eq. 40) "
+                "does" if worst <= 1e3 * REL_TOL else
+                f"cost / p varies by up to {100 * worst:.2g} % along p",
+                {"figure": 8, "max_relative_spread": worst},
+                core=False,
+            )
+        )  # fmt: skip
+    if 7 in maps:
+        places = {}
+        for var in (MDSR, GDSR, COST):
+            _, _, data = matrix(maps[7], var, "pitch_rate", "p")
+            if np.isfinite(data).any():
+                ip = np.unravel_index(int(np.nanargmin(data)), data.shape)[1]
+                places[NAMES[var]] = float(maps[7]["p"].values[ip])
+        pv = maps[7]["p"].values
+        inner = [v for v in places.values() if pv[0] < v < pv[-1]]
+        distinct = len(set(places.values())) > 1
+        checks.append(
+            Check(
+                "MDSR, GDSR and cost have global minima at different p (Fig. 7)",
+                "agree" if distinct and len(inner) == len(places) else
+                "partly" if distinct or inner else "disagree",
+                "global minima at p = " + ", ".join(f"{k} {_g(v)}" for k, v in places.items()),
+                {"figure": 7, "p_global_min": places},
+                core=False,
+            )
+        )  # fmt: skip
+    return tuple(checks)
+
+
+def _finding6(maps):
+    claim = "an optimal (r, p) combination inside the studied ranges (Fig. 8)"
+    missing = _missing((8,), maps, claim)
+    if missing:
+        return (missing,)
+    rv, pv, data = matrix(maps[8], COST, "r", "p")
+    checks = []
+    if np.isfinite(data).any():
+        ir, ip = np.unravel_index(int(np.nanargmin(data)), data.shape)
+        in_p = row_minimum(pv, data[ir]).where
+        in_r = row_minimum(rv, data[:, ip]).where
+        both = in_p == "interior" and in_r == "interior"
+        checks.append(
+            Check(
+                claim,
+                "agree" if both else "disagree",
+                f"global minimum at r = {_g(rv[ir])} ({in_r}), p = {_g(pv[ip])} ({in_p})",
+                {"figure": 8, "r": rv[ir], "p": pv[ip], "where_r": in_r, "where_p": in_p},
+            )
+        )
+    else:
+        checks.append(Check(claim, "inconclusive", "no gait on the map", {"figure": 8}))
+    checks.append(
+        _interior_check(8, maps, COST, "r", "p", "an optimal p inside the range for every r")
+    )
+    yv, xv, keep, refined, grid, mins = _locus(maps[8], "p", "r")
+    if keep.sum() >= 2:
+        ratio = refined[keep] / yv[keep]
+        cv = float(np.std(ratio) / np.mean(ratio))
+        checks.append(
+            Check(
+                "the optimal p / r ratio is constant along the locus (within 10 %)",
+                "agree" if cv <= 0.1 else "disagree",
+                f"p_opt / r {_span(ratio)} over {int(keep.sum())} interior r rows "
+                f"(variation {100 * cv:.0f} %)",
+                {"figure": 8, "ratio": ratio, "coefficient_of_variation": cv},
+                core=False,
+            )
+        )
+    checks.append(
+        _curvature_check(
+            8, maps, MDSR, "r", "p", "convex", "MDSR is rather convex in p (text before Finding 6)"
+        )
+    )
+    checks.append(
+        _curvature_check(
+            8,
+            maps,
+            GDSR,
+            "r",
+            "p",
+            "concave",
+            "GDSR is rather concave in p (text before Finding 6)",
+        )
+    )
+    checks.append(
+        _monotone_check(
+            8,
+            maps,
+            MDSR,
+            "p",
+            "r",
+            "decreasing",
+            "large r gives small MDSR (text before Finding 6)",
+        )
+    )
+    checks.append(
+        _monotone_check(
+            8,
+            maps,
+            GDSR,
+            "p",
+            "r",
+            "increasing",
+            "GDSR is reduced for small r (text before Finding 6)",
+        )
+    )
+    return tuple(checks)  # fmt: skip
+
+
+def _guideline3(maps):
+    claim = "Fig. 8 gives an interior optimal p at the r chosen by Guideline 1 (Fig. 4)"
+    missing = _missing((4, 8), maps, claim)
+    if missing:
+        return (missing,)
+    ds4, ds8 = maps[4], maps[8]
+    rg = float(ds8.attrs.get("ground_stiffness", math.nan))
+    gv, rv4, d4 = matrix(ds4, COST, "ground_stiffness", "r")
+    k = int(np.argmin(np.abs(gv - rg))) if math.isfinite(rg) else len(gv) // 2
+    m4 = row_minimum(rv4, d4[k])
+    rv, pv, d8 = matrix(ds8, COST, "r", "p")
+    if m4.where == "no gait" or not np.isfinite(d8).any():
+        return (Check(claim, "inconclusive", "no gait on the maps", {}),)
+    ir = int(np.argmin(np.abs(rv - m4.x)))
+    m8 = row_minimum(pv, d8[ir])
+    checks = [
+        Check(
+            claim,
+            "agree" if m8.where == "interior" else "disagree",
+            f"Guideline 1 (Fig. 4, r_g = {_g(gv[k])}): r = {_g(m4.x)} ({m4.where}); Fig. 8 at "
+            f"r = {_g(rv[ir])}: optimal p = {_g(m8.x)} ({m8.where}; p range {_span(pv)})",
+            {"ground_stiffness": gv[k], "r_chosen": m4.x, "where_r": m4.where,
+             "p_opt": m8.x, "where_p": m8.where},
+        )
+    ]  # fmt: skip
+    best = float(np.nanmin(d8))
+    gap = _relative(m8.value, best)
+    checks.append(
+        Check(
+            "the consecutive choice (r, then p) reaches the joint optimum of Fig. 8",
+            "agree" if gap <= CONSECUTIVE_GAP else "disagree",
+            f"cost at (r {_g(rv[ir])}, p {_g(m8.x)}) is {100 * gap:.2f} % above Fig. 8's "
+            "global minimum",
+            {"gap": gap},
+            core=False,
+        )
+    )
+    # the two maps share a line when their fixed values agree (Fig. 4 at p, Fig. 8 at r_g)
+    p4 = float(ds4.attrs.get("p", math.nan))
+    same = all(
+        math.isclose(float(ds4.attrs.get(n, math.nan)), float(ds8.attrs.get(n, math.nan)))
+        for n in ("j", "apex_height", "froude", "pitch_rate", "leg_damping", "coulomb",
+                  "ground_time_constant")
+    ) and math.isclose(gv[k], rg)  # fmt: skip
+    ip = int(np.argmin(np.abs(pv - p4))) if math.isfinite(p4) else -1
+    if same and ip >= 0 and math.isclose(pv[ip], p4) and np.array_equal(rv, rv4):
+        a, b = d4[k], d8[:, ip]
+        both = np.isfinite(a) & np.isfinite(b)
+        diff = float(np.max(np.abs(a[both] - b[both]) / np.abs(b[both]))) if both.any() else 0
+        checks.append(
+            Check(
+                "(consistency) Fig. 4 and Fig. 8 agree where they overlap",
+                "agree" if diff <= 1e3 * REL_TOL else "disagree",
+                f"Fig. 4 at r_g {_g(rg)} and Fig. 8 at p {_g(p4)} differ by at most "
+                f"{diff:.1e} (relative) over {int(both.sum())} r values",
+                {"max_relative_difference": diff},
+                core=False,
+            )
+        )
+    return tuple(checks)
