@@ -72,7 +72,7 @@ def test_row_minimum_places():
     assert row_minimum(x, -x).x == 1.0
     row = (x - 0.43) ** 2
     row[5:] = np.nan  # the minimum would be at 0.4, next to the hole
-    assert row_minimum(x, row).where == "no-gait boundary"
+    assert row_minimum(x, row).where == "fold edge"
     assert row_minimum(x, np.full(11, np.nan)).where == "no gait"
     assert row_minimum(x, np.cos(6 * np.pi * x)).local_minima == 3  # (ends are not minima here)
 
@@ -197,7 +197,7 @@ def test_finding2_optimum_off_zero_and_next_to_a_hole():
     ds = make_map(3, lambda r, w: 3 + w, holes=lambda r, w: w < -0.6)
     f2 = by_key(evaluate({3: ds}))["Finding 2"]
     assert f2.verdict == "disagree"
-    assert "no-gait boundary" in f2.model_shows
+    assert "fold edge" in f2.model_shows
     ev = f2.evidence["optimal pitch rate 0 for every r (Fig. 3)"]
     assert ev["at_zero"] == 0 and ev["rows"] == 9
 
@@ -241,8 +241,8 @@ def test_guideline1_and_edge_optima():
 
 
 def test_finding4_and_guideline2():
-    # an optimal speed Fr = 1.2 + r / 50 in the middle; flat (Guideline 2 holds)
-    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 1.2 - r / 50) ** 2, count=19)
+    # an optimal speed Fr = 1.6 + r / 50 (1.8-2.2, inside the text's 1.5-2.4); flat (Guideline 2)
+    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 1.6 - r / 50) ** 2, count=19)
     res = by_key(evaluate({6: ds}))
     assert res["Finding 4"].verdict == "agree"
     assert res["Guideline 2"].verdict == "agree"
@@ -251,6 +251,59 @@ def test_finding4_and_guideline2():
     assert res["Finding 4"].verdict == "disagree"
     sharp = make_map(6, lambda r, fr: 1 + 100 * (fr - 1.5) ** 2, count=19)
     assert by_key(evaluate({6: sharp}))["Guideline 2"].verdict == "disagree"
+
+
+def test_finding4_is_not_agree_when_no_optimum_lies_in_the_claimed_range():
+    # an interior optimal speed at every r, but at Fr 1.0-1.4: below the text's 1.5-2.4
+    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 0.8 - r / 50) ** 2, count=19)
+    f4 = by_key(evaluate({6: ds}))["Finding 4"]
+    assert f4.verdict != "agree"
+    in_range = next(c for c in f4.checks if "1.5 and 2.4" in c.claim)
+    assert in_range.core and in_range.verdict == "disagree"
+    assert in_range.evidence["in_range"] == 0
+
+
+def test_a_fold_edge_optimum_is_flagged_not_counted():
+    # no gait below Fr 1.6; the cost falls towards that fold: every row's minimum sits next to
+    # it, at a grid point inside 1.5-2.4, but it is the fold's minimum, not an optimal speed
+    ds = make_map(6, lambda r, fr: 1 + fr, count=19, holes=lambda r, fr: fr < 1.6)
+    mins = [row_minimum(ds["froude"].values, row) for row in ds["cost_of_locomotion"].values]
+    assert {m.where for m in mins} == {"fold edge"}
+    f4 = by_key(evaluate({6: ds}))["Finding 4"]
+    assert f4.verdict == "disagree"
+    in_range = next(c for c in f4.checks if "1.5 and 2.4" in c.claim)
+    assert in_range.evidence["in_range"] == 0
+    assert in_range.evidence["not_counted"] == {"fold edge": 19}
+    assert "fold edge" in f4.model_shows
+
+
+def test_an_optimum_at_a_jump_to_another_branch_is_flagged():
+    x = np.linspace(0, 1, 11)
+    row = (x - 0.5) ** 2 + 0.1
+    row[7] = 0.0  # the least cost ...
+    t = 2.0 + 0.01 * x
+    t[7] = 3.0  # ... where the stride time jumps: another gait family
+    assert row_minimum(x, row, t).where == "other branch"
+    assert row_minimum(x, row).where == "interior"  # (without the stride time: not told)
+    t[7] = 2.0 + 0.01 * x[7]
+    assert row_minimum(x, row, t).where == "interior"
+
+
+def test_an_even_count_keeps_pitch_rate_zero():
+    for count in (4, 10, 20, 21):
+        w = FIGURES[3].grid(count)["pitch_rate"]
+        assert 0.0 in w and len(w) == count + (count % 2 == 0)
+        assert np.all(np.diff(w) > 0)
+    assert 0.0 not in FIGURES[3].grid(20)["r"]  # (only an axis whose definition holds 0)
+    assert len(FIGURES[6].grid(20)["froude"]) == 20
+
+
+def test_no_pitch_rate_zero_on_the_grid_is_inconclusive():
+    ds = make_map(3, lambda r, w: 1 + w**2 + (r - 20) ** 2 / 100, count=9)
+    ds = ds.isel(pitch_rate=[0, 1, 2, 3, 5, 6, 7, 8])  # 0 dropped: -0.5 is not the pronk
+    f1 = by_key(evaluate({3: ds}))["Finding 1"]
+    pronk = next(c for c in f1.checks if "pronk" in c.claim)
+    assert pronk.verdict == "inconclusive" and "no 0" in pronk.shows
 
 
 def test_finding5_6_guideline3_on_a_map_proportional_to_p():

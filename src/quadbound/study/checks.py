@@ -18,7 +18,10 @@ from .maprows import (
     gait_jump,
     matrix,
     monotonicity,
+    row_minima,
     row_minimum,
+    stride_times,
+    zero_index,
 )
 from .verdicts import COST, NAMES, REL_TOL, Check, fraction_verdict
 
@@ -32,8 +35,7 @@ def _missing(figs, maps, claim, core=True):
 
 
 def _optimum_rows(ds, var, y, x):
-    yv, xv, data = matrix(ds, var, y, x)
-    return yv, xv, data, [row_minimum(xv, row) for row in data]
+    return row_minima(ds, var, y, x)
 
 
 def _interior_check(n, maps, var, y, x, claim, *, core=True, what=None) -> Check:
@@ -55,8 +57,10 @@ def _interior_check(n, maps, var, y, x, claim, *, core=True, what=None) -> Check
     )
     if edge_x:
         shows += f", at the range's end ({', '.join(edge_x)}) at {places.get('edge', 0)}"
-    if places.get("no-gait boundary"):
-        shows += f", next to the no-gait region at {places['no-gait boundary']}"
+    if places.get("fold edge"):
+        shows += f", on a fold edge (next to a grid point without a gait) at {places['fold edge']}"
+    if places.get("other branch"):
+        shows += f", at a jump to another gait branch at {places['other branch']}"
     evidence = {
         "figure": n,
         "variable": var,
@@ -129,11 +133,14 @@ def _zero_pitch_check(n, maps, y) -> Check:
         return missing
     ds = maps[n]
     yv, wv, data = matrix(ds, COST, y, "pitch_rate")
-    periods = matrix(ds, "stride_time", y, "pitch_rate")[2] if "stride_time" in ds else None
-    iz = int(np.argmin(np.abs(wv)))
+    periods = stride_times(ds, y, "pitch_rate")
+    iz = zero_index(wv)
+    if iz is None:
+        shows = f"the pitch-rate grid has no 0 (Fig. {n})"
+        return Check(claim, "inconclusive", shows, {"figure": n})
     rows, hits, exceptions, solved = 0, 0, [], []
     for k, row in enumerate(data):
-        m = row_minimum(wv, row)
+        m = row_minimum(wv, row, None if periods is None else periods[k])
         if m.where == "no gait":
             continue
         rows += 1
@@ -186,7 +193,10 @@ def _rising_away_from_zero(n, maps, y) -> Check:
     if missing:
         return missing
     yv, wv, data = matrix(maps[n], COST, y, "pitch_rate")
-    iz = int(np.argmin(np.abs(wv)))
+    iz = zero_index(wv)
+    if iz is None:
+        return Check(claim, "inconclusive", f"the pitch-rate grid has no 0 (Fig. {n})",
+                     {"figure": n}, core=False)  # fmt: skip
     rows = hits = 0
     for row in data:
         if not np.isfinite(row[iz]):

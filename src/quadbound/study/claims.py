@@ -19,11 +19,21 @@ from .checks import (
     _rising_away_from_zero,
     _zero_pitch_check,
 )
-from .maprows import _g, _relative, _span, matrix, row_minimum
+from .maprows import (
+    _g,
+    _relative,
+    _span,
+    matrix,
+    row_minima,
+    row_minimum,
+    stride_times,
+    zero_index,
+)
 from .verdicts import COST, GDSR, MDSR, NAMES, REL_TOL, Check, combine, fraction_verdict
 
 NEAR_OPTIMAL = 0.05  # Guideline 2: "close to its efficient function": within 5 % of the optimum
 SUFFICIENT_RANGE = 0.20  # ... over a band of speeds at least 20 % of the optimal speed wide
+FROUDE_RANGE = (1.5, 2.4)  # Finding 4's text: "the range of optimal forward speed"
 CONSECUTIVE_GAP = 0.01  # Guideline 3: the consecutive choice within 1 % of the joint optimum
 
 
@@ -33,23 +43,27 @@ def _finding1(maps):
     if missing:
         return (missing,)
     ds = maps[3]
-    wv, rv, data = matrix(ds, COST, "pitch_rate", "r")
-    iz = int(np.argmin(np.abs(wv)))
-    m = row_minimum(rv, data[iz])
+    wv, rv, data, mins = row_minima(ds, COST, "pitch_rate", "r")
+    iz = zero_index(wv)
     ok = np.isfinite(data)
-    pronk = Check(
-        "optimal r of the pronk (pitch rate 0) inside the range",
-        "inconclusive" if m.where == "no gait" else "agree" if m.where == "interior" else
-        "disagree",
-        f"pronk (pitch rate {_g(wv[iz])}): optimal r = {_g(m.x)} (refined {_g(m.refined)}), "
-        f"{m.where}, in r {_span(rv)} (Fig. 3)",
-        {"pitch_rate": wv[iz], "r_opt": m.x, "r_opt_refined": m.refined, "where": m.where},
-    )  # fmt: skip
+    pronk_claim = "optimal r of the pronk (pitch rate 0) inside the range"
+    if iz is None:
+        pronk = Check(pronk_claim, "inconclusive", "the pitch-rate grid has no 0 (Fig. 3)", {})
+    else:
+        m = mins[iz]
+        pronk = Check(
+            pronk_claim,
+            "inconclusive" if m.where == "no gait" else "agree" if m.where == "interior" else
+            "disagree",
+            f"pronk (pitch rate {_g(wv[iz])}): optimal r = {_g(m.x)} (refined {_g(m.refined)}), "
+            f"{m.where}, in r {_span(rv)} (Fig. 3)",
+            {"pitch_rate": wv[iz], "r_opt": m.x, "r_opt_refined": m.refined, "where": m.where},
+        )  # fmt: skip
     checks = [pronk]
     if ok.any():
         flat = np.where(ok, data, np.inf)
         iw, ir = np.unravel_index(int(np.argmin(flat)), data.shape)
-        gm = row_minimum(rv, data[iw])
+        gm = mins[iw]
         checks.append(
             Check(
                 "global minimum of the cost at an interior r",
@@ -164,12 +178,14 @@ def _guideline1(maps):
     if missing:
         checks.append(missing)
     else:
-        wv, rv, data = matrix(maps[3], COST, "pitch_rate", "r")
-        tv, _, tdata = matrix(maps[3], COST, "r", "pitch_rate")
-        iz = int(np.argmin(np.abs(wv)))
-        w_opt = [row_minimum(wv, row) for row in tdata]
-        zero_rows = sum(m.index == iz for m in w_opt if m.where != "no gait")
-        m = row_minimum(rv, data[iz])
+        wv, rv, data, mins = row_minima(maps[3], COST, "pitch_rate", "r")
+        w_opt = row_minima(maps[3], COST, "r", "pitch_rate")[3]
+        iz = zero_index(wv)
+    if not missing and iz is None:
+        checks.append(Check(claim3, "inconclusive", "the pitch-rate grid has no 0 (Fig. 3)", {}))
+    elif not missing:
+        zero_rows = sum(m.index == iz and m.where != "other branch" for m in w_opt)
+        m = mins[iz]
         good = m.where == "interior" and m.local_minima == 1
         checks.append(
             Check(
@@ -220,20 +236,32 @@ def _finding4(maps):
         _interior_check(6, maps, COST, "r", "froude",
                         "an optimal Fr inside the range for every r (Fig. 6)"),
     ]  # fmt: skip
-    claim = "the optimal speeds lie along a steep line, Fr between 1.5 and 2.4 (text, Fig. 6)"
-    missing = _missing((6,), maps, claim, core=False)
+    claim = "the optimal speeds lie between Fr 1.5 and 2.4 (text before Finding 4, Fig. 6)"
+    missing = _missing((6,), maps, claim)
     if missing:
         checks.append(missing)
     else:
         rv, fv, keep, refined, grid, mins = _locus(maps[6], "froude", "r")
-        solved = [m.where != "no gait" for m in mins]
-        opt = grid[solved]
-        within = int(((opt >= 1.5 - 1e-9) & (opt <= 2.4 + 1e-9)).sum())
+        solved = np.array([m.where != "no gait" for m in mins], bool)
+        lo, hi = FROUDE_RANGE
+        opt = refined[keep]  # only an interior optimum can support the claim
+        inside = (opt >= lo - 1e-9) & (opt <= hi + 1e-9)
+        within = int(inside.sum())
+        total = int(solved.sum())
+        shows = (
+            f"optimal Fr {_span(opt)} at the {int(keep.sum())} interior rows, r {_span(rv)}; "
+            f"in {lo:g}-{hi:g} at {within} of {total} rows"
+        )
+        others = {}
+        for m in mins:
+            if m.where not in ("interior", "no gait"):
+                others[m.where] = others.get(m.where, 0) + 1
+        if others:
+            shows += " (not counted: " + ", ".join(f"{c} at {w}" for w, c in others.items()) + ")"
         checks.append(
-            Check(claim, fraction_verdict(within, len(opt)),
-                  f"optimal Fr {_span(opt)} over r {_span(rv)}; in 1.5-2.4 at {within} of "
-                  f"{len(opt)} rows",
-                  {"figure": 6, "froude_opt": opt, "in_range": within}, core=False)
+            Check(claim, fraction_verdict(within, total), shows,
+                  {"figure": 6, "froude_opt": opt, "in_range": within, "rows": total,
+                   "claimed_range": [lo, hi], "not_counted": others})
         )  # fmt: skip
         checks.append(_linear_check(6, maps, "froude", "r", "the optimal speeds lie on a line"))
     return tuple(checks)
@@ -351,8 +379,9 @@ def _finding6(maps):
     checks = []
     if np.isfinite(data).any():
         ir, ip = np.unravel_index(int(np.nanargmin(data)), data.shape)
-        in_p = row_minimum(pv, data[ir]).where
-        in_r = row_minimum(rv, data[:, ip]).where
+        t = stride_times(maps[8], "r", "p")
+        in_p = row_minimum(pv, data[ir], None if t is None else t[ir]).where
+        in_r = row_minimum(rv, data[:, ip], None if t is None else t[:, ip]).where
         both = in_p == "interior" and in_r == "interior"
         checks.append(
             Check(
@@ -431,12 +460,14 @@ def _guideline3(maps):
     rg = float(ds8.attrs.get("ground_stiffness", math.nan))
     gv, rv4, d4 = matrix(ds4, COST, "ground_stiffness", "r")
     k = int(np.argmin(np.abs(gv - rg))) if math.isfinite(rg) else len(gv) // 2
-    m4 = row_minimum(rv4, d4[k])
+    t4 = stride_times(ds4, "ground_stiffness", "r")
+    m4 = row_minimum(rv4, d4[k], None if t4 is None else t4[k])
     rv, pv, d8 = matrix(ds8, COST, "r", "p")
     if m4.where == "no gait" or not np.isfinite(d8).any():
         return (Check(claim, "inconclusive", "no gait on the maps", {}),)
     ir = int(np.argmin(np.abs(rv - m4.x)))
-    m8 = row_minimum(pv, d8[ir])
+    t8 = stride_times(ds8, "r", "p")
+    m8 = row_minimum(pv, d8[ir], None if t8 is None else t8[ir])
     checks = [
         Check(
             claim,

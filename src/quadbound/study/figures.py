@@ -37,7 +37,15 @@ class Axis:
         return cls(name, tuple(float(v) for v in np.linspace(start, stop, count)))
 
     def with_count(self, count: int) -> Axis:
-        return Axis.span(self.name, self.values[0], self.values[-1], count)
+        """``count`` evenly spaced values over the same range; an axis whose values hold 0 (the
+        pitch rate: 0 is the pronk) keeps 0, added as one more value when ``count`` misses it
+        (an even count over -2..2 would otherwise take -0.1 or so for the pronk)."""
+        lo, hi = self.values[0], self.values[-1]
+        tiny = 1e-9 * (abs(hi - lo) or 1.0)
+        values = [0.0 if abs(v) <= tiny else v for v in np.linspace(lo, hi, count)]
+        if any(abs(v) <= tiny for v in self.values) and 0.0 not in values:
+            values = sorted((*values, 0.0))
+        return Axis(self.name, tuple(float(v) for v in values))
 
     @property
     def spec(self) -> str:

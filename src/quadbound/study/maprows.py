@@ -14,6 +14,9 @@ from ..errors import ParameterError
 from .figures import StudyFigure
 from .verdicts import REL_TOL
 
+JUMP_FACTOR = 10.0  # a step in stride time this many times the row's median step: a new branch
+JUMP_LEAST = 0.05  # ... and more than 5 % of the stride time
+
 # --- computations on a map --------------------------------------------------------------------
 
 
@@ -32,6 +35,14 @@ def matrix(ds, var: str, y: str, x: str):
     return np.asarray(ds[y].values, float), np.asarray(ds[x].values, float), data
 
 
+def zero_index(values) -> int | None:
+    """The index of the grid value 0 (the pronk on a pitch-rate axis), None when there is none:
+    the value nearest 0 is not the pronk."""
+    v = np.abs(np.asarray(values, float))
+    i = int(np.argmin(v))
+    return i if v[i] <= 1e-9 * max(float(v.max()), 1.0) else None
+
+
 def _relative(value: float, reference: float) -> float:
     """(value - reference) / |reference| (the plain difference when the reference is 0)."""
     return (value - reference) / abs(reference) if reference else value - reference
@@ -45,8 +56,11 @@ def _tol(row) -> float:
 @dataclass(frozen=True)
 class RowMinimum:
     """The minimum of one grid row. ``where``: "interior" (both neighbours solved), "edge" (at
-    an end of the studied range), "no-gait boundary" (a neighbour has no gait) or "no gait"
-    (nothing solved). ``refined``: the vertex of the parabola through the minimum and its
+    an end of the studied range), "fold edge" (a neighbour has no gait: the family ends there,
+    so the minimum may be the fold's, not the cost's), "other branch" (the stride time jumps
+    from the minimum to a neighbour: the sweep went over to another gait family there) or
+    "no gait" (nothing solved). Only an "interior" minimum is an optimum inside the range.
+    ``refined``: the vertex of the parabola through the minimum and its
     neighbours (the grid value where that is not possible)."""
 
     index: int
@@ -57,7 +71,9 @@ class RowMinimum:
     local_minima: int  # strict local minima along the solved stretches (ends included)
 
 
-def row_minimum(xv, row) -> RowMinimum:
+def row_minimum(xv, row, stride_time=None) -> RowMinimum:
+    """The minimum of ``row`` over ``xv``; with the row's ``stride_time`` a minimum at a jump to
+    another gait branch is told as such."""
     xv, row = np.asarray(xv, float), np.asarray(row, float)
     ok = np.isfinite(row)
     if not ok.any():
@@ -67,9 +83,11 @@ def row_minimum(xv, row) -> RowMinimum:
     if i == 0 or i == n - 1:
         where = "edge"
     elif not (ok[i - 1] and ok[i + 1]):
-        where = "no-gait boundary"
+        where = "fold edge"
     else:
         where = "interior"
+    if stride_time is not None and on_other_branch(xv, stride_time, i):
+        where = "other branch"
     refined = float(xv[i])
     if where == "interior":
         a, b, _ = np.polyfit(xv[i - 1 : i + 2], row[i - 1 : i + 2], 2)
@@ -85,6 +103,20 @@ def row_minimum(xv, row) -> RowMinimum:
         if row[k] < left - tol and row[k] < right - tol:
             minima += 1
     return RowMinimum(i, float(xv[i]), float(row[i]), where, refined, minima)
+
+
+def stride_times(ds, y: str, x: str):
+    """The stride time over (y, x) as :func:`matrix` gives it, None when the map has none."""
+    return matrix(ds, "stride_time", y, x)[2] if "stride_time" in ds else None
+
+
+def row_minima(ds, var: str, y: str, x: str):
+    """(y values, x values, values[y, x], the :class:`RowMinimum` of every row), the minima told
+    apart from jumps to another gait branch where the map has the stride time."""
+    yv, xv, data = matrix(ds, var, y, x)
+    t = stride_times(ds, y, x)
+    mins = [row_minimum(xv, row, None if t is None else t[k]) for k, row in enumerate(data)]
+    return yv, xv, data, mins
 
 
 def monotonicity(row) -> str:
@@ -147,9 +179,6 @@ def _sym(name: str) -> str:
 # --- gait branches ----------------------------------------------------------------------------
 
 
-JUMP_FACTOR = 10.0  # a step in stride time this many times the row's median step: a new branch
-
-
 def gait_jump(xv, stride_time, index: int) -> tuple[float, float]:
     """(largest relative change of the stride time from point ``index`` to a solved neighbour,
     the median relative change between solved neighbours along the row): a change far above
@@ -165,6 +194,13 @@ def gait_jump(xv, stride_time, index: int) -> tuple[float, float]:
         if 0 <= k < len(t) and math.isfinite(t[k])
     ]
     return (max(own) if own else math.nan), float(np.median(steps))
+
+
+def on_other_branch(xv, stride_time, index: int) -> bool:
+    """Is the point ``index`` of a row a jump to another gait branch (its stride time off a solved
+    neighbour's by more than JUMP_FACTOR times the row's median step and by JUMP_LEAST)?"""
+    jump, typical = gait_jump(xv, stride_time, index)
+    return bool(math.isfinite(jump) and jump > JUMP_FACTOR * typical and jump > JUMP_LEAST)
 
 
 def branch_jumps(ds, x: str, y: str, *, extra=None) -> dict:
@@ -185,7 +221,7 @@ def branch_jumps(ds, x: str, y: str, *, extra=None) -> dict:
         with warnings.catch_warnings(), np.errstate(invalid="ignore"):
             warnings.simplefilter("ignore", RuntimeWarning)  # (rows without a gait: all NaN)
             median = np.nanmedian(step, axis=1, keepdims=True)
-            jump = np.isfinite(step) & (step > JUMP_FACTOR * median) & (step > 0.05)
+            jump = np.isfinite(step) & (step > JUMP_FACTOR * median) & (step > JUMP_LEAST)
         found[key] = int(jump.sum())
         for i, k in zip(*np.nonzero(jump), strict=True):
             if axis == 1:
