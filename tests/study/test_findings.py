@@ -211,9 +211,9 @@ def test_finding2_rows_without_a_gait_do_not_count():
 
 
 def test_finding3_moving_and_fixed_optimum():
-    # the optimal r = 10 + r_g / 25 moves with r_g (linearly); with b*: to the right
+    # the optimal r = r_g / 10 moves with r_g (a fixed ratio); with b*: to the right
     def cost(rg, r):
-        return (r - (10 + rg / 25)) ** 2
+        return (r - rg / 10) ** 2
 
     def cost5(b, rg, r):
         return (r - (8 + rg / 25 + 20 * b)) ** 2
@@ -222,8 +222,15 @@ def test_finding3_moving_and_fixed_optimum():
     f3 = res["Finding 3"]
     assert f3.verdict == "agree"
     checks = {c.claim: c.verdict for c in f3.checks}
-    assert checks["the optimal r and r_g are linearly related (Fig. 4)"] == "agree"
+    ratio = "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)"
+    assert checks[ratio] == "agree"
     assert checks["the optimal r moves right when b* increases (Fig. 5)"] == "agree"
+    # an optimal r = 10 + r_g / 25: it moves with r_g, but not as a ratio (the affine law wins)
+    affine = by_key(evaluate({4: make_map(4, lambda rg, r: (r - (10 + rg / 25)) ** 2)}))
+    f3 = affine["Finding 3"]
+    assert f3.verdict == "partly"
+    check = next(c for c in f3.checks if c.claim == ratio)
+    assert check.verdict == "disagree" and check.evidence["winner"] == "affine"
     # an optimal r that ignores the ground stiffness
     fixed = by_key(evaluate({4: make_map(4, lambda rg, r: (r - 20) ** 2)}))["Finding 3"]
     assert fixed.verdict == "disagree"
@@ -404,3 +411,37 @@ def test_cli_findings_bad_count(tmp_path):
     res = CliRunner().invoke(app, ["study", "findings", "--count", "2", "--out", str(tmp_path)])
     assert res.exit_code == 2
     assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("law", "locus", "verdict"),
+    [
+        ("proportional", lambda g: 0.15 * g, "agree"),
+        ("square root", lambda g: 2.2 * np.sqrt(g), "disagree"),
+        ("affine", lambda g: 0.08 * g + 12.0, "disagree"),
+    ],
+)
+def test_finding3_tells_the_ratio_law_from_square_root_and_affine(law, locus, verdict):
+    # the optimal r at locus(r_g) exactly (a parabola in r: the refined optimum is exact), on
+    # r_g 50-180 (inside r 10-30 for every law); the fits must pick the law the map was made of
+    ds = make_map(4, lambda g, r: 1 + (r - locus(g)) ** 2 / 100, count=21)
+    ds = ds.sel(ground_stiffness=slice(60, 180))
+    f3 = by_key(evaluate({4: ds}))["Finding 3"]
+    check = next(c for c in f3.checks if "ratio" in c.claim)
+    assert check.core
+    assert check.evidence["winner"] == law
+    assert check.verdict == verdict
+    assert f"the {law} law wins" in check.shows
+
+
+def test_fit_laws_on_noisy_points_and_too_few_rows():
+    from quadbound.study.checks import best_law, fit_laws
+
+    rng = np.random.default_rng(1)
+    g = np.linspace(50, 250, 12)
+    noisy = 1.9 * np.sqrt(g) + rng.normal(0, 0.05, g.size)
+    assert best_law(fit_laws(g, noisy))[0] == "square root"
+    ds = make_map(4, lambda g, r: 1 + (r - 0.15 * g) ** 2 / 100, count=21)
+    few = by_key(evaluate({4: ds.sel(ground_stiffness=slice(60, 100))}))["Finding 3"]
+    check = next(c for c in few.checks if "ratio" in c.claim)
+    assert check.verdict == "inconclusive"

@@ -272,3 +272,104 @@ def _linear_check(n, maps, x, y, claim) -> Check:
     evidence = {"figure": n, "slope": slope, "intercept": icpt, "max_deviation": resid,
                 "grid_step": step, "shape": curv}  # fmt: skip
     return Check(claim, verdict, shows, evidence, core=False)
+
+
+# the laws a locus x_opt(y) is told apart by: name -> (wording, number of coefficients, fit)
+LAWS = {
+    "proportional": ("x_opt = a y (a fixed ratio)", 1),
+    "square root": ("x_opt = a sqrt(y)", 1),
+    "affine": ("x_opt = a y + b", 2),
+}
+BIC_MARGIN = 2.0  # a law wins when its BIC is at least this much below the next one's
+
+
+def fit_laws(ys, xs) -> dict:
+    """Least-squares fits of the :data:`LAWS` to the points (ys, xs): for each, the coefficients,
+    the residual sum of squares, the largest deviation and the Bayesian information criterion
+    n ln(RSS/n) + k ln n (k: the coefficients and the noise variance). The RSS is floored at
+    n (1e-9 max|x|)^2, below any resolution of a grid, so that exact fits compare by k alone."""
+    ys, xs = np.asarray(ys, float), np.asarray(xs, float)
+    n = len(ys)
+    floor = n * (1e-9 * float(np.max(np.abs(xs)))) ** 2
+    out = {}
+    for name, (_, k) in LAWS.items():
+        if name == "proportional":
+            coef = [float(ys @ xs / (ys @ ys))]
+            pred = coef[0] * ys
+        elif name == "square root":
+            s = np.sqrt(ys)
+            coef = [float(s @ xs / (s @ s))]
+            pred = coef[0] * s
+        else:
+            coef = [float(c) for c in np.polyfit(ys, xs, 1)]
+            pred = coef[0] * ys + coef[1]
+        rss = float(np.sum((xs - pred) ** 2))
+        bic = n * math.log(max(rss, floor) / n) + (k + 1) * math.log(n)
+        out[name] = {
+            "coefficients": coef,
+            "rss": rss,
+            "max_deviation": float(np.max(np.abs(xs - pred))),
+            "bic": bic,
+        }
+    return out
+
+
+NESTED_IN = {"proportional": ("affine",)}  # the affine law with b = 0 is the proportional one
+
+
+def best_law(fits: dict) -> tuple[str, float]:
+    """(the law with the least BIC, its margin below its rivals): a law that nests the winner
+    (the affine law nests the proportional one) is no rival, its extra coefficient having bought
+    nothing."""
+    order = sorted(fits, key=lambda name: fits[name]["bic"])
+    winner = order[0]
+    rivals = [n for n in order[1:] if n not in NESTED_IN.get(winner, ())]
+    return winner, min(fits[n]["bic"] for n in rivals) - fits[winner]["bic"]
+
+
+def _law_check(n, maps, x, y, claim, *, core=True, sel=None) -> Check:
+    """Is the locus of the optimal ``x`` over ``y`` (interior optima only) proportional to ``y``,
+    as the claim says, rather than a square root or affine law? Each is fitted; the least BIC
+    wins (by BIC_MARGIN, else the rows cannot tell the laws apart: inconclusive)."""
+    missing = _missing((n,), maps, claim, core)
+    if missing:
+        return missing
+    ds = maps[n] if sel is None else maps[n].sel(sel)
+    yv, xv, keep, refined, grid, mins = _locus(ds, x, y)
+    label = "" if sel is None else ", ".join(f"{_sym(k)} = {_g(v)}" for k, v in sel.items()) + ": "
+    others = {}
+    for m in mins:
+        if m.where not in ("interior", "no gait"):
+            others[m.where] = others.get(m.where, 0) + 1
+    left_out = "".join(f", {c} at {w}" for w, c in others.items())
+    evidence = {"figure": n, y: yv[keep], f"{x}_opt": refined[keep], "left_out": others}
+    if keep.sum() < 4:
+        shows = (
+            f"{label}{int(keep.sum())} interior optima, fewer than 4 to tell laws apart (Fig. {n})"
+        )
+        return Check(claim, "inconclusive", shows, evidence, core)
+    ys, xs = yv[keep], refined[keep]
+    fits = fit_laws(ys, xs)
+    winner, margin = best_law(fits)
+    prop = fits["proportional"]
+    ratio = xs / ys
+    if winner == "proportional":
+        verdict = "agree" if margin >= BIC_MARGIN else "inconclusive"
+    else:
+        behind = prop["bic"] - fits[winner]["bic"]
+        verdict = "disagree" if behind >= BIC_MARGIN else "inconclusive"
+    a = fits["square root"]["coefficients"][0]
+    s, c = fits["affine"]["coefficients"]
+    shows = (
+        f"{label}{_sym(x)}_opt / {_sym(y)} {_span(ratio)} over {int(keep.sum())} interior rows "
+        f"({_sym(y)} {_span(ys)}{left_out} left out); fits: proportional "
+        f"{_g(prop['coefficients'][0])} {_sym(y)} (largest deviation "
+        f"{_g(prop['max_deviation'])}), square root {_g(a)} "
+        f"sqrt({_sym(y)}) ({_g(fits['square root']['max_deviation'])}), affine {_g(s)} {_sym(y)} "
+        f"{'+' if c >= 0 else '-'} {_g(abs(c))} ({_g(fits['affine']['max_deviation'])}); "
+        f"the {winner} law wins (BIC {_g(margin)} below its rival"
+        + (", too little to tell them apart" if margin < BIC_MARGIN else "")
+        + f") (Fig. {n})"
+    )
+    evidence.update(fits=fits, winner=winner, bic_margin=margin, ratio=ratio)
+    return Check(claim, verdict, shows, evidence, core)

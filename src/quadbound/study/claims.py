@@ -11,6 +11,7 @@ from .checks import (
     _curvature_check,
     _depends_check,
     _interior_check,
+    _law_check,
     _linear_check,
     _locus,
     _missing,
@@ -165,8 +166,8 @@ def _finding3(maps):
     return (
         _depends_check(4, maps, "r", "ground_stiffness", "the optimal r depends on r_g (Fig. 4)"),
         _damping_loci_check(maps),
-        _linear_check(4, maps, "r", "ground_stiffness",
-                      "the optimal r and r_g are linearly related (Fig. 4)"),
+        _law_check(4, maps, "r", "ground_stiffness",
+                   "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)"),
         _damping_shift_check(maps),
     )  # fmt: skip
 
