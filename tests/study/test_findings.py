@@ -405,6 +405,34 @@ def test_cli_findings_real_run(tmp_path):
     data = json.loads(res.stdout)
     assert [d["key"] for d in data] == [f.key for f in FINDINGS]
     assert all(d["verdict"] in ("agree", "partly", "disagree", "inconclusive") for d in data)
+    assert data[0]["fixed"]["fig3"]["leg_damping"] == 0.1  # (each figure's own)
+    # other fixed values: their own stores, and the results say what was held
+    args = ["study", "findings", "--count", "5", "--workers", "1", "--out", str(tmp_path)]
+    res = runner.invoke(app, [*args, "--leg-damping", "0.2", "--set", "froude=1.6"])
+    assert res.exit_code == 0, res.output
+    assert "set here: froude = 1.6, leg_damping = 0.2" in res.output
+    assert "b* 0.2 (set)" in res.output
+    assert (tmp_path / "fig3-5-froude1.6-leg_damping0.2.zarr").exists()
+    assert (tmp_path / "fig5-5-froude1.6.zarr").exists()  # (Fig. 5 varies b*: it keeps its axis)
+
+
+def test_fixed_values_apply_where_a_figure_holds_them_fixed():
+    from quadbound.study.findings import figure_store, with_fixed
+
+    f3 = with_fixed(FIGURES[3], {"leg_damping": 0.2, "r": 12.0})
+    assert f3.fixed["leg_damping"] == 0.2 and "r" not in f3.fixed  # (Fig. 3 varies r)
+    assert figure_store(f3, 21, "o").name == "fig3-21-leg_damping0.2.zarr"
+    assert with_fixed(FIGURES[5], {"leg_damping": 0.2}) is FIGURES[5]
+    assert figure_store(FIGURES[4], 21, "o").name == "fig4-21.zarr"
+    with pytest.raises(ParameterError):
+        check_findings(5, fixed={"leg_damping": -1.0})
+
+
+@pytest.mark.parametrize("spec", ["leg_damping=0.2", "nonsense=1"])
+def test_cli_findings_set_takes_shape_and_target_only(tmp_path, spec):
+    res = CliRunner().invoke(app, ["study", "findings", "--set", spec, "--out", str(tmp_path)])
+    assert res.exit_code == 2
+    assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) == 1
 
 
 def test_cli_findings_bad_count(tmp_path):

@@ -21,7 +21,13 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from quadbound._cli import OneLineErrors
+from quadbound._cli import (
+    Coulomb,
+    GroundStiffness,
+    GroundTimeConstant,
+    LegDamping,
+    OneLineErrors,
+)
 from quadbound._cli import friendly as _friendly
 from quadbound.errors import ParameterError
 
@@ -255,8 +261,19 @@ VERDICT_STYLES = {"agree": "green", "partly": "yellow", "disagree": "bold red",
 @_friendly
 def findings_command(
     count: Annotated[
-        int, typer.Option(help="points along each axis of every figure (41: about 10 s on 2 cores)")
+        int,
+        typer.Option(
+            help="points along each axis of every figure (a pitch-rate axis gets 0 added when "
+            "the count misses it); measured on 2 cores, 41: ~20 s, 21: ~15 s, and ~2 s when "
+            "the stores hold the sweeps; the first run on a machine compiles the model: "
+            "~3-5 min"
+        ),
     ] = 21,
+    set_: SetOption = None,
+    leg_damping: LegDamping = None,
+    coulomb: Coulomb = None,
+    ground_stiffness: GroundStiffness = None,
+    ground_time_constant: GroundTimeConstant = None,
     workers: WorkersOption = None,
     out: Annotated[
         Path, typer.Option("--out", help="folder for the sweeps' stores (shared with figN)")
@@ -275,11 +292,26 @@ def findings_command(
     Sweeps Figs. 3-9 at --count points per axis (resumable stores in --out, the same as
     'quadbound study figN --count N'), then prints, for each claim, what the maps show and the
     verdict: agree, partly, disagree or inconclusive. The model is the judge, not the text.
+
+    The verdicts depend on the values each figure holds fixed (see 'quadbound study list'):
+    --set NAME=VALUE (NAME: r, p, j, apex_height, froude, pitch_rate) and the loss options
+    hold that value fixed instead, in every figure that does not vary it (a figure that varies
+    it keeps its axis); the report states the values every sweep held.
     """
     import json
 
-    from .findings import branch_note, check_findings
+    from .findings import LOSSES, SHAPE_AND_TARGET, branch_note, check_findings
 
+    fixed = parse_fixed(set_ or [])
+    for name in fixed:
+        if name in LOSSES:
+            flag = "--" + name.replace("_", "-")
+            raise ParameterError(f"--set {name}: give the losses as {flag} VALUE")
+        if name not in SHAPE_AND_TARGET:
+            raise ParameterError(f"--set {name}: not a value the findings' figures hold fixed")
+    losses = dict(leg_damping=leg_damping, coulomb=coulomb, ground_stiffness=ground_stiffness,
+                  ground_time_constant=ground_time_constant)  # fmt: skip
+    fixed.update({k: v for k, v in losses.items() if v is not None})
     notes = []
     if isinstance(count, int) and count < 3:
         raise ParameterError(f"--count = {count} is invalid: it must be >= 3")
@@ -295,16 +327,32 @@ def findings_command(
             notes.append(note)
 
     results = check_findings(count, workers, out, evaluator=evaluator, progress=progress,
-                             on_sweep=on_sweep)  # fmt: skip
+                             fixed=fixed, on_sweep=on_sweep)  # fmt: skip
     for note in notes:
         console.print(f"note: {note}")
     if json_:
         typer.echo(json.dumps([r.to_dict() for r in results], indent=1))
         return
-    _print_findings(results, count)
+    _print_findings(results, count, fixed)
 
 
-def _print_findings(results, count) -> None:
+def _fixed_lines(results, overrides) -> list[str]:
+    """One line per figure: the values its sweep held fixed, those set by the options marked."""
+    from .maprows import _sym
+
+    seen = {}
+    for r in results:
+        seen.update(r.fixed)
+    lines = []
+    for name in sorted(seen, key=lambda f: int(f.removeprefix("fig"))):
+        values = ", ".join(
+            f"{_sym(k)} {v:g}{' (set)' if k in overrides else ''}" for k, v in seen[name].items()
+        )
+        lines.append(f"  {name}: {values}")
+    return lines
+
+
+def _print_findings(results, count, overrides=None) -> None:
     from rich import box
     from rich.table import Table
 
@@ -327,6 +375,13 @@ def _print_findings(results, count) -> None:
             f"[{VERDICT_STYLES[r.verdict]}]{r.verdict}[/]",
             r.supporting or "-",
         )
+    overrides = overrides or {}
+    given = ", ".join(f"{k} = {v:g}" for k, v in overrides.items())
+    console.print(
+        "held fixed (each figure's own values" + (f"; set here: {given}" if given else "") + "):"
+    )
+    for line in _fixed_lines(results, overrides):
+        console.print(line)
     console.print(table)
     tally = ", ".join(
         f"{sum(r.verdict == v for r in results)} {v}" for v in VERDICT_STYLES

@@ -29,8 +29,9 @@ For second divided differences the value tolerance becomes 4 tol / h^2 (h: the g
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import ParameterError
@@ -60,6 +61,7 @@ from .maprows import (
     monotonicity,
     row_minimum,
 )
+from .parameters import check_fixed
 from .verdicts import (
     REL_TOL,
     VERDICTS,
@@ -74,11 +76,14 @@ __all__ = [
     "CONSECUTIVE_GAP", "DEFAULT_COUNT", "FINDINGS", "JUMP_FACTOR", "NEAR_OPTIMAL", "REL_TOL",
     "SUFFICIENT_RANGE", "VERDICTS", "Check", "Finding", "FindingResult", "RowMinimum",
     "branch_jumps", "branch_note", "check_findings", "combine", "curvature", "evaluate",
-    "figure_store", "fraction_verdict", "gait_jump", "matrix", "monotonicity", "needed_figures",
+    "LOSSES", "SHAPE_AND_TARGET", "figure_store", "fraction_verdict", "held_fixed",
+    "overridden", "with_fixed", "gait_jump", "matrix", "monotonicity", "needed_figures",
     "results_to_dataset", "row_minimum", "run_figure",
 ]  # fmt: skip
 
 DEFAULT_COUNT = 21
+SHAPE_AND_TARGET = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
+LOSSES = ("leg_damping", "coulomb", "ground_stiffness", "ground_time_constant")
 
 
 @dataclass(frozen=True)
@@ -100,7 +105,18 @@ class Finding:
             "verdicts": {c.claim: c.verdict for c in checks},
             **{c.claim: c.evidence for c in core},
         }
-        return FindingResult(self.key, self.text, self.figures, verdict, shows, evidence, checks)
+        fixed = {f"fig{n}": held_fixed(n, maps[n]) for n in self.figures if n in maps}
+        return FindingResult(
+            self.key, self.text, self.figures, verdict, shows, evidence, checks, fixed
+        )
+
+
+def held_fixed(n: int, ds) -> dict[str, float]:
+    """The values the sweep of figure ``n`` held fixed, as its map records them (the figure's
+    definition's where the map does not say)."""
+    attrs = getattr(ds, "attrs", {})
+    names = attrs.get("fixed_parameters") or list(FIGURES[n].fixed)
+    return {k: float(attrs.get(k, FIGURES[n].fixed.get(k, math.nan))) for k in names}
 
 
 FINDINGS: tuple[Finding, ...] = (
@@ -147,9 +163,26 @@ def evaluate(maps: Mapping[int, object], findings=FINDINGS) -> tuple[FindingResu
 # --- running the sweeps -----------------------------------------------------------------------
 
 
+def with_fixed(fig: StudyFigure, overrides: Mapping[str, float] | None) -> StudyFigure:
+    """The figure holding ``overrides`` fixed instead of its own values; a parameter the figure
+    varies keeps its axis (the override does not apply there)."""
+    varied = set(fig.grid())
+    own = {k: float(v) for k, v in (overrides or {}).items() if k not in varied}
+    return replace(fig, fixed={**fig.fixed, **own}) if own else fig
+
+
+def overridden(fig: StudyFigure) -> dict[str, float]:
+    """The fixed values of ``fig`` that differ from its definition's in :data:`FIGURES`."""
+    base = FIGURES[fig.number].fixed if fig.number in FIGURES else {}
+    return {k: v for k, v in fig.fixed.items() if base.get(k) != v}
+
+
 def figure_store(fig: StudyFigure, count: int | None, store_dir) -> Path:
-    """Where ``quadbound study figN [--count N] --out DIR`` keeps its sweep."""
+    """Where ``quadbound study figN [--count N] --out DIR`` keeps its sweep; a figure with other
+    fixed values than its definition's (``quadbound study findings --leg-damping ...``) keeps
+    its own, named by them (fig3-21-leg_damping0.2.zarr)."""
     suffix = "" if count is None else f"-{count}"
+    suffix += "".join(f"-{k}{v:g}" for k, v in overridden(fig).items())
     return Path(store_dir) / f"{fig.name}{suffix}.zarr"
 
 
@@ -173,20 +206,24 @@ def check_findings(
     store_dir=None,
     *,
     findings=FINDINGS,
+    fixed: Mapping[str, float] | None = None,
     on_sweep: Callable | None = None,
     **run_options,
 ) -> tuple[FindingResult, ...]:
     """Sweep the figures the findings rest on (``count`` points along each axis; None: the
-    definitions' grids) and check every finding. With ``store_dir`` the sweeps go into (and
-    resume from) the same Zarr stores as ``quadbound study figN``. ``on_sweep(fig, store,
-    outcome, seconds)`` is called after each sweep (the CLI prints a line)."""
+    definitions' grids) and check every finding. ``fixed`` replaces values the figures hold
+    fixed (each figure's own otherwise; a figure that varies one keeps its axis). With
+    ``store_dir`` the sweeps go into (and resume from) the same Zarr stores as ``quadbound
+    study figN``. ``on_sweep(fig, store, outcome, seconds)`` is called after each sweep (the
+    CLI prints a line)."""
     import time
 
     if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 3):
         raise ParameterError(f"count = {count!r} is invalid: it must be an integer >= 3")
+    overrides = check_fixed(fixed)
     maps = {}
     for n in needed_figures(findings):
-        fig = FIGURES[n]
+        fig = with_fixed(FIGURES[n], overrides)
         t0 = time.perf_counter()
         outcome = run_figure(fig, count, store_dir, workers=workers, **run_options)
         maps[n] = outcome.dataset

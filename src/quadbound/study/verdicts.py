@@ -59,6 +59,7 @@ class FindingResult:
     model_shows: str  # what the core checks found
     evidence: dict  # the core checks' numbers and every check's verdict
     checks: tuple[Check, ...] = ()
+    fixed: dict = field(default_factory=dict)  # figure name -> the values its sweep held fixed
 
     @property
     def supporting(self) -> str:
@@ -77,6 +78,7 @@ class FindingResult:
             "evidence": _plain(self.evidence),
             "supporting": self.supporting,
             "checks": [c.to_dict() for c in self.checks],
+            "fixed": _plain(self.fixed),
         }
 
 
@@ -100,6 +102,7 @@ def results_to_dataset(results):
             "supporting": column("supporting"),
             "evidence": column("evidence", dump=True),
             "checks": column("checks", dump=True),
+            "fixed": column("fixed", dump=True),
         },
         coords={"finding": keys},
         attrs={"rel_tol": REL_TOL, "verdicts": ", ".join(VERDICTS)},
