@@ -247,7 +247,13 @@ def _depends_check(n, maps, x, y, claim, *, sel=None) -> Check:
             f"; at the range's end ({_sym(x)} {_span([e[1] for e in edges])}) for "
             f"{_sym(y)} {_span([e[0] for e in edges])}"
         )
-    evidence.update(trend=trend, moved=moved, grid_step=step)
+    folds = [yv[k] for k, m in enumerate(mins) if m.where in ("fold edge", "other branch")]
+    if folds:
+        shows += (
+            f"; left out: {len(folds)} row(s) with the optimum on a fold edge or at a jump to "
+            f"another gait branch ({_sym(y)} {_span(folds)})"
+        )
+    evidence.update(trend=trend, moved=moved, grid_step=step, fold_or_branch_rows=folds)
     return Check(claim, "agree" if moved > step else "disagree", shows, evidence)
 
 

@@ -264,9 +264,9 @@ def findings_command(
         int,
         typer.Option(
             help="points along each axis of every figure (a pitch-rate axis gets 0 added when "
-            "the count misses it); measured on 2 cores, 41: ~20 s, 21: ~15 s, and ~2 s when "
-            "the stores hold the sweeps; the first run on a machine compiles the model: "
-            "~3-5 min"
+            "the count misses it). Measured on 2 shared cores: 21: 16 s, 41: 21 s; 8-11 s when "
+            "the stores hold the sweeps; the first run on a machine also compiles the model: "
+            "21: 2.8 min, 41: 4.3 min"
         ),
     ] = 21,
     set_: SetOption = None,
