@@ -473,3 +473,17 @@ def test_fit_laws_on_noisy_points_and_too_few_rows():
     few = by_key(evaluate({4: ds.sel(ground_stiffness=slice(60, 100))}))["Finding 3"]
     check = next(c for c in few.checks if "ratio" in c.claim)
     assert check.verdict == "inconclusive"
+
+
+def test_finding3_law_on_each_locus_of_fig5():
+    # b* 0.05 and 0.1: a square-root locus; b* 0.15 and 0.2: a fixed ratio
+    def cost5(b, g, r):
+        locus = np.where(b < 0.12, 1.8 * np.sqrt(g), 0.1 * g)
+        return 1 + (r - locus) ** 2 / 100
+
+    f3 = by_key(evaluate({5: make_map(5, cost5, count=21)}))["Finding 3"]
+    check = next(c for c in f3.checks if "every locus" in c.claim)
+    winners = {k: v["winner"] for k, v in check.evidence.items()}
+    assert winners == {"b*=0.05": "square root", "b*=0.1": "square root",
+                       "b*=0.15": "proportional", "b*=0.2": "proportional"}  # fmt: skip
+    assert check.verdict == "partly" and not check.core

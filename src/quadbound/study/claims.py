@@ -162,6 +162,31 @@ def _damping_loci_check(maps) -> Check:
     return Check(claim, verdict, shows, evidence)
 
 
+def _damping_laws_check(maps) -> Check:
+    """The ratio law of Fig. 4 on each locus of Fig. 5 (one per b*): which law wins there."""
+    claim = "a leg-to-ground stiffness ratio on every locus of Fig. 5"
+    missing = _missing((5,), maps, claim, core=False)
+    if missing:
+        return missing
+    ds, parts, verdicts, evidence = maps[5], [], [], {}
+    for b in np.asarray(ds["leg_damping"].values, float):
+        c = _law_check(5, maps, "r", "ground_stiffness", claim, core=False,
+                       sel={"leg_damping": float(b)})  # fmt: skip
+        verdicts.append(c.verdict)
+        ev = c.evidence
+        evidence[f"b*={b:g}"] = {k: ev.get(k) for k in ("winner", "bic_margin")}
+        if "winner" in ev:
+            rows = len(ev["ground_stiffness"])
+            parts.append(
+                f"b* {b:g}: {ev['winner']} ({rows} rows, BIC margin {_g(ev['bic_margin'])})"
+            )
+        else:
+            parts.append(f"b* {b:g}: too few interior optima")
+    shows = "Fig. 5, the law that wins: " + "; ".join(parts)
+    return Check(claim, combine([Check(claim, v, "") for v in verdicts]), shows, evidence,
+                 core=False)  # fmt: skip
+
+
 def _finding3(maps):
     return (
         _depends_check(4, maps, "r", "ground_stiffness", "the optimal r depends on r_g (Fig. 4)"),
@@ -169,6 +194,7 @@ def _finding3(maps):
         _law_check(4, maps, "r", "ground_stiffness",
                    "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)"),
         _damping_shift_check(maps),
+        _damping_laws_check(maps),
     )  # fmt: skip
 
 
