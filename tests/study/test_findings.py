@@ -72,7 +72,7 @@ def test_row_minimum_places():
     assert row_minimum(x, -x).x == 1.0
     row = (x - 0.43) ** 2
     row[5:] = np.nan  # the minimum would be at 0.4, next to the hole
-    assert row_minimum(x, row).where == "no-gait boundary"
+    assert row_minimum(x, row).where == "fold edge"
     assert row_minimum(x, np.full(11, np.nan)).where == "no gait"
     assert row_minimum(x, np.cos(6 * np.pi * x)).local_minima == 3  # (ends are not minima here)
 
@@ -197,7 +197,7 @@ def test_finding2_optimum_off_zero_and_next_to_a_hole():
     ds = make_map(3, lambda r, w: 3 + w, holes=lambda r, w: w < -0.6)
     f2 = by_key(evaluate({3: ds}))["Finding 2"]
     assert f2.verdict == "disagree"
-    assert "no-gait boundary" in f2.model_shows
+    assert "fold edge" in f2.model_shows
     ev = f2.evidence["optimal pitch rate 0 for every r (Fig. 3)"]
     assert ev["at_zero"] == 0 and ev["rows"] == 9
 
@@ -211,9 +211,9 @@ def test_finding2_rows_without_a_gait_do_not_count():
 
 
 def test_finding3_moving_and_fixed_optimum():
-    # the optimal r = 10 + r_g / 25 moves with r_g (linearly); with b*: to the right
+    # the optimal r = r_g / 10 moves with r_g (a fixed ratio); with b*: to the right
     def cost(rg, r):
-        return (r - (10 + rg / 25)) ** 2
+        return (r - rg / 10) ** 2
 
     def cost5(b, rg, r):
         return (r - (8 + rg / 25 + 20 * b)) ** 2
@@ -222,8 +222,15 @@ def test_finding3_moving_and_fixed_optimum():
     f3 = res["Finding 3"]
     assert f3.verdict == "agree"
     checks = {c.claim: c.verdict for c in f3.checks}
-    assert checks["the optimal r and r_g are linearly related (Fig. 4)"] == "agree"
+    ratio = "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)"
+    assert checks[ratio] == "agree"
     assert checks["the optimal r moves right when b* increases (Fig. 5)"] == "agree"
+    # an optimal r = 10 + r_g / 25: it moves with r_g, but not as a ratio (the affine law wins)
+    affine = by_key(evaluate({4: make_map(4, lambda rg, r: (r - (10 + rg / 25)) ** 2)}))
+    f3 = affine["Finding 3"]
+    assert f3.verdict == "partly"
+    check = next(c for c in f3.checks if c.claim == ratio)
+    assert check.verdict == "disagree" and check.evidence["winner"] == "affine"
     # an optimal r that ignores the ground stiffness
     fixed = by_key(evaluate({4: make_map(4, lambda rg, r: (r - 20) ** 2)}))["Finding 3"]
     assert fixed.verdict == "disagree"
@@ -241,8 +248,8 @@ def test_guideline1_and_edge_optima():
 
 
 def test_finding4_and_guideline2():
-    # an optimal speed Fr = 1.2 + r / 50 in the middle; flat (Guideline 2 holds)
-    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 1.2 - r / 50) ** 2, count=19)
+    # an optimal speed Fr = 1.6 + r / 50 (1.8-2.2, inside the text's 1.5-2.4); flat (Guideline 2)
+    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 1.6 - r / 50) ** 2, count=19)
     res = by_key(evaluate({6: ds}))
     assert res["Finding 4"].verdict == "agree"
     assert res["Guideline 2"].verdict == "agree"
@@ -251,6 +258,59 @@ def test_finding4_and_guideline2():
     assert res["Finding 4"].verdict == "disagree"
     sharp = make_map(6, lambda r, fr: 1 + 100 * (fr - 1.5) ** 2, count=19)
     assert by_key(evaluate({6: sharp}))["Guideline 2"].verdict == "disagree"
+
+
+def test_finding4_is_not_agree_when_no_optimum_lies_in_the_claimed_range():
+    # an interior optimal speed at every r, but at Fr 1.0-1.4: below the text's 1.5-2.4
+    ds = make_map(6, lambda r, fr: 1 + 0.1 * (fr - 0.8 - r / 50) ** 2, count=19)
+    f4 = by_key(evaluate({6: ds}))["Finding 4"]
+    assert f4.verdict != "agree"
+    in_range = next(c for c in f4.checks if "1.5 and 2.4" in c.claim)
+    assert in_range.core and in_range.verdict == "disagree"
+    assert in_range.evidence["in_range"] == 0
+
+
+def test_a_fold_edge_optimum_is_flagged_not_counted():
+    # no gait below Fr 1.6; the cost falls towards that fold: every row's minimum sits next to
+    # it, at a grid point inside 1.5-2.4, but it is the fold's minimum, not an optimal speed
+    ds = make_map(6, lambda r, fr: 1 + fr, count=19, holes=lambda r, fr: fr < 1.6)
+    mins = [row_minimum(ds["froude"].values, row) for row in ds["cost_of_locomotion"].values]
+    assert {m.where for m in mins} == {"fold edge"}
+    f4 = by_key(evaluate({6: ds}))["Finding 4"]
+    assert f4.verdict == "disagree"
+    in_range = next(c for c in f4.checks if "1.5 and 2.4" in c.claim)
+    assert in_range.evidence["in_range"] == 0
+    assert in_range.evidence["not_counted"] == {"fold edge": 19}
+    assert "fold edge" in f4.model_shows
+
+
+def test_an_optimum_at_a_jump_to_another_branch_is_flagged():
+    x = np.linspace(0, 1, 11)
+    row = (x - 0.5) ** 2 + 0.1
+    row[7] = 0.0  # the least cost ...
+    t = 2.0 + 0.01 * x
+    t[7] = 3.0  # ... where the stride time jumps: another gait family
+    assert row_minimum(x, row, t).where == "other branch"
+    assert row_minimum(x, row).where == "interior"  # (without the stride time: not told)
+    t[7] = 2.0 + 0.01 * x[7]
+    assert row_minimum(x, row, t).where == "interior"
+
+
+def test_an_even_count_keeps_pitch_rate_zero():
+    for count in (4, 10, 20, 21):
+        w = FIGURES[3].grid(count)["pitch_rate"]
+        assert 0.0 in w and len(w) == count + (count % 2 == 0)
+        assert np.all(np.diff(w) > 0)
+    assert 0.0 not in FIGURES[3].grid(20)["r"]  # (only an axis whose definition holds 0)
+    assert len(FIGURES[6].grid(20)["froude"]) == 20
+
+
+def test_no_pitch_rate_zero_on_the_grid_is_inconclusive():
+    ds = make_map(3, lambda r, w: 1 + w**2 + (r - 20) ** 2 / 100, count=9)
+    ds = ds.isel(pitch_rate=[0, 1, 2, 3, 5, 6, 7, 8])  # 0 dropped: -0.5 is not the pronk
+    f1 = by_key(evaluate({3: ds}))["Finding 1"]
+    pronk = next(c for c in f1.checks if "pronk" in c.claim)
+    assert pronk.verdict == "inconclusive" and "no 0" in pronk.shows
 
 
 def test_finding5_6_guideline3_on_a_map_proportional_to_p():
@@ -345,9 +405,85 @@ def test_cli_findings_real_run(tmp_path):
     data = json.loads(res.stdout)
     assert [d["key"] for d in data] == [f.key for f in FINDINGS]
     assert all(d["verdict"] in ("agree", "partly", "disagree", "inconclusive") for d in data)
+    assert data[0]["fixed"]["fig3"]["leg_damping"] == 0.1  # (each figure's own)
+    # other fixed values: their own stores, and the results say what was held
+    args = ["study", "findings", "--count", "5", "--workers", "1", "--out", str(tmp_path)]
+    res = runner.invoke(app, [*args, "--leg-damping", "0.2", "--set", "froude=1.6"])
+    assert res.exit_code == 0, res.output
+    assert "set here: froude = 1.6, leg_damping = 0.2" in res.output
+    assert "b* 0.2 (set)" in res.output
+    assert (tmp_path / "fig3-5-froude1.6-leg_damping0.2.zarr").exists()
+    assert (tmp_path / "fig5-5-froude1.6.zarr").exists()  # (Fig. 5 varies b*: it keeps its axis)
+
+
+def test_fixed_values_apply_where_a_figure_holds_them_fixed():
+    from quadbound.study.findings import figure_store, with_fixed
+
+    f3 = with_fixed(FIGURES[3], {"leg_damping": 0.2, "r": 12.0})
+    assert f3.fixed["leg_damping"] == 0.2 and "r" not in f3.fixed  # (Fig. 3 varies r)
+    assert figure_store(f3, 21, "o").name == "fig3-21-leg_damping0.2.zarr"
+    assert with_fixed(FIGURES[5], {"leg_damping": 0.2}) is FIGURES[5]
+    assert figure_store(FIGURES[4], 21, "o").name == "fig4-21.zarr"
+    with pytest.raises(ParameterError):
+        check_findings(5, fixed={"leg_damping": -1.0})
+
+
+@pytest.mark.parametrize("spec", ["leg_damping=0.2", "nonsense=1"])
+def test_cli_findings_set_takes_shape_and_target_only(tmp_path, spec):
+    res = CliRunner().invoke(app, ["study", "findings", "--set", spec, "--out", str(tmp_path)])
+    assert res.exit_code == 2
+    assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) == 1
 
 
 def test_cli_findings_bad_count(tmp_path):
     res = CliRunner().invoke(app, ["study", "findings", "--count", "2", "--out", str(tmp_path)])
     assert res.exit_code == 2
     assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("law", "locus", "verdict"),
+    [
+        ("proportional", lambda g: 0.15 * g, "agree"),
+        ("square root", lambda g: 2.2 * np.sqrt(g), "disagree"),
+        ("affine", lambda g: 0.08 * g + 12.0, "disagree"),
+    ],
+)
+def test_finding3_tells_the_ratio_law_from_square_root_and_affine(law, locus, verdict):
+    # the optimal r at locus(r_g) exactly (a parabola in r: the refined optimum is exact), on
+    # r_g 50-180 (inside r 10-30 for every law); the fits must pick the law the map was made of
+    ds = make_map(4, lambda g, r: 1 + (r - locus(g)) ** 2 / 100, count=21)
+    ds = ds.sel(ground_stiffness=slice(60, 180))
+    f3 = by_key(evaluate({4: ds}))["Finding 3"]
+    check = next(c for c in f3.checks if "ratio" in c.claim)
+    assert check.core
+    assert check.evidence["winner"] == law
+    assert check.verdict == verdict
+    assert f"the {law} law wins" in check.shows
+
+
+def test_fit_laws_on_noisy_points_and_too_few_rows():
+    from quadbound.study.checks import best_law, fit_laws
+
+    rng = np.random.default_rng(1)
+    g = np.linspace(50, 250, 12)
+    noisy = 1.9 * np.sqrt(g) + rng.normal(0, 0.05, g.size)
+    assert best_law(fit_laws(g, noisy))[0] == "square root"
+    ds = make_map(4, lambda g, r: 1 + (r - 0.15 * g) ** 2 / 100, count=21)
+    few = by_key(evaluate({4: ds.sel(ground_stiffness=slice(60, 100))}))["Finding 3"]
+    check = next(c for c in few.checks if "ratio" in c.claim)
+    assert check.verdict == "inconclusive"
+
+
+def test_finding3_law_on_each_locus_of_fig5():
+    # b* 0.05 and 0.1: a square-root locus; b* 0.15 and 0.2: a fixed ratio
+    def cost5(b, g, r):
+        locus = np.where(b < 0.12, 1.8 * np.sqrt(g), 0.1 * g)
+        return 1 + (r - locus) ** 2 / 100
+
+    f3 = by_key(evaluate({5: make_map(5, cost5, count=21)}))["Finding 3"]
+    check = next(c for c in f3.checks if "every locus" in c.claim)
+    winners = {k: v["winner"] for k, v in check.evidence.items()}
+    assert winners == {"b*=0.05": "square root", "b*=0.1": "square root",
+                       "b*=0.15": "proportional", "b*=0.2": "proportional"}  # fmt: skip
+    assert check.verdict == "partly" and not check.core
