@@ -47,23 +47,28 @@ def fresh_clone(tmp: Path, rev: str = "HEAD", name: str = "quadbound") -> tuple[
     return clone, env, sync
 
 
-def _design(clone: Path, env: dict, out: Path) -> float:
-    cmd = ["uv", "run", "--frozen", "quadbound", "design", "--out", str(out)]
+def _design(clone: Path, env: dict, out: Path, extra: tuple[str, ...] = ()) -> float:
+    cmd = ["uv", "run", "--frozen", "quadbound", "design", "--out", str(out), *extra]
     return _timed(cmd, clone, env)
 
 
-def against(tmp: Path, rev: str, repeats: int) -> None:
-    """Warm `quadbound design` of HEAD and of ``rev``, alternating, best of ``repeats``."""
-    clones = {"HEAD": fresh_clone(tmp, "HEAD", "head"), rev: fresh_clone(tmp, rev, "base")}
-    for label, (clone, env, _) in clones.items():  # compile (fills each clone's numba cache)
-        _design(clone, env, tmp / f"warmup-{label}")
-    best = {label: float("inf") for label in clones}
+def against(tmp: Path, rev: str, repeats: int, head_args: list[str]) -> None:
+    """Warm `quadbound design` of HEAD (also with each of ``head_args``, e.g. REV's grid) and of
+    ``rev``, alternating, best of ``repeats``."""
+    head, base = fresh_clone(tmp, "HEAD", "head"), fresh_clone(tmp, rev, "base")
+    runs = {"HEAD": (head, ()), rev: (base, ())}
+    runs.update({f"HEAD {a}": (head, tuple(a.split())) for a in head_args})
+    for label, ((clone, env, _), extra) in runs.items():  # compile: fills the numba caches
+        _design(clone, env, tmp / f"warmup-{len(label)}", extra)
+    best = {label: float("inf") for label in runs}
     for k in range(repeats):
-        for label, (clone, env, _) in clones.items():
-            best[label] = min(best[label], _design(clone, env, tmp / f"{label}-{k}"))
+        for n, (label, ((clone, env, _), extra)) in enumerate(runs.items()):
+            best[label] = min(best[label], _design(clone, env, tmp / f"run{n}-{k}", extra))
     for label, seconds in best.items():
         print(f"quadbound design at {label}, warm numba cache: {seconds:.1f} s (best of {repeats})")
-    print(f"HEAD / {rev}: {best['HEAD'] / best[rev]:.2f}")
+    for label in runs:
+        if label != rev:
+            print(f"{label} / {rev}: {best[label] / best[rev]:.2f}")
 
 
 def main() -> None:
@@ -71,11 +76,14 @@ def main() -> None:
     ap.add_argument("--keep", action="store_true", help="keep the clone (its path is printed)")
     ap.add_argument("--against", help="a revision to time beside HEAD (warm runs only)")
     ap.add_argument("--repeats", type=int, default=3, help="warm runs each with --against")
+    ap.add_argument("--head-args", action="append", default=[],
+                    help="design options for a further HEAD run with --against (repeatable), "
+                    "e.g. '--p 0.25:1:16' for an older default grid")  # fmt: skip
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="quadbound-bench-design-"))
     if args.against:
         try:
-            against(tmp, args.against, args.repeats)
+            against(tmp, args.against, args.repeats, args.head_args)
         finally:
             if not args.keep:
                 shutil.rmtree(tmp, ignore_errors=True)
