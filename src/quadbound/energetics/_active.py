@@ -42,6 +42,7 @@ from ..gait.fixedpoint import FixedPoint
 from ..gait.status import StrideStatus, phase_string
 from ..gait.stride import ATOL, RTOL, map_apex
 from ..model import dynamics as dyn
+from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
 from ._energetics import (
     _check_fixed_point,
@@ -167,11 +168,11 @@ def _evaluate(shape, losses, sign, targets, u, rtol, atol):
     u = np.atleast_2d(u)
     m = len(u)
     par = np.stack([_pack(shape, losses, sign, row[3]) for row in u])
-    apex = np.empty((m, 4))
-    apex[:, 0] = targets.apex_height
-    apex[:, 1] = u[:, 0]
-    apex[:, 2] = targets.froude
-    apex[:, 3] = targets.pitch_rate
+    apex = np.empty((m, N_APEX))
+    apex[:, A_Y] = targets.apex_height
+    apex[:, A_TH] = u[:, 0]
+    apex[:, A_XD] = targets.froude
+    apex[:, A_THD] = targets.pitch_rate
     out, _, _, status, _, _ = map_apex(par, apex, u[:, 1:3], rtol=rtol, atol=atol)
     res = out - apex
     return res, status

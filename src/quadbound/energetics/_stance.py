@@ -1,9 +1,9 @@
 """Loss integrals and hip kinematics of each stance, from one recorded stride.
 
 The kernel records every accepted stance step of the stride with its 7th-order continuous
-extension (``dt_rec < 0``, see gait._kernel.STEP_ROWS), so the body state is known everywhere
-in stance to the integrator's accuracy, and no step crosses an event. Per leg and stance, at
-N_FRICTION Gauss-Legendre nodes of each step and at the step's end:
+extension (``dt_rec < 0``, in the format of model/layout.py), so the body state is known
+everywhere in stance to the integrator's accuracy, and no step crosses an event. Per leg and
+stance, at N_FRICTION Gauss-Legendre nodes of each step and at the step's end:
 
 - the viscous integral int ldot^2 dt (Gauss-Legendre, order 2 N_FRICTION);
 - the Coulomb path int |ldot| dt = sum |l(b) - l(a)| between the stance's ends and the roots of
@@ -31,6 +31,7 @@ from numba import njit
 from ..gait import _kernel as k
 from ..gait._trig import trig
 from ..model import dynamics as dyn
+from ..model.layout import STEP_H, STEP_ROWS, STEP_X_END, unpack_step
 from ..numerics import FAST, LEAF, illinois
 
 N_FRICTION = 4  # nodes per step: order 8, ~1e-13 relative for steps of h omega ~ 0.3
@@ -123,19 +124,6 @@ N_OUT = 10
 ) = range(19)
 N_LEG = 19  # (at the last step's end: L_DX, L_DY, L_TH toe-to-hip vector and pitch, L_F and
 # L_FDOT the spring force r (1 - l) and its rate)
-
-
-@njit(cache=True, error_model="numpy", **LEAF)
-def _unpack_step(rec_s, row, s0, F):
-    """Start state s0 and continuous-extension coefficients F of the step recorded at ``row``;
-    returns (h, x_end)."""
-    for i in range(dyn.N_BODY):
-        s0[i] = rec_s[row, i]
-    for r in range(7):
-        for i in range(dyn.N_BODY):
-            q = dyn.N_FULL + r * dyn.N_BODY + i
-            F[r, i] = rec_s[row + q // dyn.N_FULL, q % dyn.N_FULL]
-    return rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
 
 
 @njit(cache=True, error_model="numpy", **LEAF)
@@ -287,13 +275,13 @@ def _speed_at(rec_t, rec_s, count, t, par, i, toe, s0, F, tmp, memo):
     memo[0] (whose start state, coefficients and pitch cos, sin memo[1:3] are in s0 and F)."""
     row = int(memo[0])
     while row > 0 and t < rec_t[row]:
-        row -= k.STEP_ROWS
-    while row + k.STEP_ROWS < count and t >= rec_t[row + k.STEP_ROWS]:
-        row += k.STEP_ROWS
+        row -= STEP_ROWS
+    while row + STEP_ROWS < count and t >= rec_t[row + STEP_ROWS]:
+        row += STEP_ROWS
     if row != memo[0] or math.isnan(memo[1]):
-        _unpack_step(rec_s, row, s0, F)
+        unpack_step(rec_s, row, s0, F)
         memo[0], memo[1], memo[2] = row, math.cos(s0[dyn.TH]), math.sin(s0[dyn.TH])
-    h, x_end = rec_s[row, k.STEP_H], rec_s[row, k.STEP_X_END]
+    h, x_end = rec_s[row, STEP_H], rec_s[row, STEP_X_END]
     x = min(max((t - rec_t[row]) / h, 0.0), x_end)
     return abs(_leg_at(s0, F, x, memo[1], memo[2], par, i, toe, tmp)[5])
 
@@ -413,9 +401,9 @@ def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work
     r = par[dyn.P_R]
     n_nodes = FRICTION_C.shape[0]
     c, sn, th = 1.0, 0.0, 0.0  # cos, sin of the pitch th of the last point
-    for row in range(0, count, k.STEP_ROWS):
+    for row in range(0, count, STEP_ROWS):
         phase = rec_phase[row]
-        h, x_end = _unpack_step(rec_s, row, s0, F)
+        h, x_end = unpack_step(rec_s, row, s0, F)
         length, t0 = h * x_end, rec_t[row]
         c0, sn0 = trig(c, sn, th, s0[dyn.TH])  # (the last point is usually this step's start)
         for i in range(2):
@@ -496,7 +484,7 @@ CHUNK = 32  # strides recorded, then evaluated, together: their record stays in 
 
 def _record_buffer(steps: int):
     """A record (rec_t, rec_s, rec_phase, rec_n) with room for ``steps`` steps."""
-    rows = k.STEP_ROWS * steps
+    rows = STEP_ROWS * steps
     return (np.empty(rows), np.empty((rows, dyn.N_FULL)), np.empty(rows, np.int8),
             np.zeros(1, np.int64))  # fmt: skip
 

@@ -20,23 +20,69 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from ..model.dynamics import (
-    LG,
-    N_BODY,
-    N_FULL,
-    P_P,
-    P_R,
-    TH,
-    THD,
-    XD,
-    YD,
-    X,
-    Y,
     hip_height,
     is_passive,
     leg_terms,
     passive_rhs,
     side,
     stance_rhs,
+)
+from ..model.layout import (  # noqa: F401 (the packed layouts; I_*, N_WORK, STEP_* re-exported)
+    A_TH,
+    A_THD,
+    A_XD,
+    A_Y,
+    EV_COLLAPSE,
+    EV_HIP_GROUND,
+    EV_LIFTOFF,
+    EV_TOUCHDOWN,
+    I_DIST,
+    I_GLO,
+    I_LO,
+    I_RECORD,
+    I_STEPS,
+    I_TD,
+    I_TIME,
+    I_TOE,
+    IW_CONTACT,
+    IW_EV,
+    IW_LEGS,
+    LG,
+    N_BODY,
+    N_DENSE,
+    N_EV_KINDS,
+    N_EVENTS,
+    N_FULL,
+    N_INFO,
+    N_IWORK,
+    N_K,
+    N_LEGS,
+    N_POSITION,
+    N_WORK,
+    P_P,
+    P_R,
+    STEP_H,
+    STEP_ROWS,
+    STEP_X_END,
+    TH,
+    THD,
+    W_F,
+    W_F0,
+    W_G_NEW,
+    W_G_OLD,
+    W_G_TMP,
+    W_K,
+    W_LEGS,
+    W_YNEW,
+    W_YTMP,
+    WL_CTD,
+    WL_T_LEG,
+    WL_TOE,
+    XD,
+    YD,
+    X,
+    Y,
+    pack_step,
 )
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
@@ -79,21 +125,8 @@ MAX_STEPS = 20000
 SIMULTANEOUS = 1e-12  # events closer in time than this fire together
 COLLAPSED_LENGTH = 1e-3
 ROOT_ITERATIONS = 60
-N_WORK = 30  # rows of the float work array: stages, dense output, buffers, events, legs
-
-# --- per-stride results in ``info`` --------------------------------------------------------------
-I_TIME = 0  # stride time
-I_DIST = 1  # distance travelled
-I_TD = 2  # touchdown time of leg i at I_TD + i
-I_LO = 4  # liftoff time
-I_GLO = 6  # absolute leg angle at liftoff
-I_TOE = 8  # toe position
-I_STEPS = 10  # accepted integration steps
-I_RECORD = 11  # rows of the record at the stride's start
-N_INFO = 12
-
-# --- event kinds in stance (all are "falling" crossings of their event function) --------------
-EV_LIFTOFF, EV_TOUCHDOWN, EV_HIP_GROUND, EV_COLLAPSE = 0, 1, 2, 3
+# per-stride results in ``info`` (I_*), event kinds (EV_*), the work arrays (N_WORK, W_*, IW_*)
+# and the recorded step (STEP_*): model/layout.py
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -153,26 +186,14 @@ def _record(t, s, phase, rec_t, rec_s, rec_phase, rec_n):
 
 
 # With dt_rec < 0 the kernel records every accepted stance step instead of samples: STEP_ROWS
-# rows of rec per step, the first holding the body state at the step's start, h and the fraction
-# x_end of the step taken (1, or the located event), the rest the 7 x 6 coefficients of its
-# continuous extension (row-major); rec_t holds the step's start time, rec_phase its phase.
-STEP_ROWS = 4
-STEP_H, STEP_X_END = N_BODY, N_BODY + 1
-
-
+# rows of rec per step in the format of model/layout.py (pack_step); rec_t holds the step's
+# start time, rec_phase its phase.
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _record_step(t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n):
     k = rec_n[0]
     if k + STEP_ROWS > rec_t.shape[0]:
         return False
-    for i in range(N_BODY):
-        rec_s[k, i] = s[i]
-    rec_s[k, STEP_H] = h
-    rec_s[k, STEP_X_END] = x_end
-    for r in range(7):
-        for i in range(N_BODY):
-            q = N_FULL + r * N_BODY + i  # past the first row
-            rec_s[k + q // N_FULL, q % N_FULL] = F[r, i]
+    pack_step(rec_s, k, s, F, h, x_end)
     for q in range(STEP_ROWS):
         rec_t[k + q] = t
         rec_phase[k + q] = phase
@@ -226,13 +247,13 @@ def _flight(s, n, par, ctd, legs, t0, dt_rec, rec, tmp, t_leg):
         k = math.floor(t0 / dt_rec) + 1
         while k * dt_rec - t0 < t_event:
             _flight_state(s, k * dt_rec - t0, tmp)
-            for q in range(6, n):
+            for q in range(N_BODY, n):
                 tmp[q] = s[q]
             if not _record(k * dt_rec, tmp, np.int64(FLIGHT), rec_t, rec_s, rec_phase, rec_n):
                 return RECORD_FULL, 0.0, 0, False
             k += 1
     _flight_state(s, t_event, tmp)
-    for q in range(6):
+    for q in range(N_BODY):
         s[q] = tmp[q]
     if is_apex:
         s[YD] = 0.0
@@ -351,7 +372,7 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
 
     Loops over the state outermost (compact code for a run-time n, see _stage_state).
     """
-    for st in range(N_STAGES + 1, 16):
+    for st in range(N_STAGES + 1, N_K):
         _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, c0, s0, s[TH])
     for i in range(n):
@@ -361,7 +382,7 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
         F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
         for r in range(4):
             acc = 0.0
-            for q in range(16):
+            for q in range(N_K):
                 d = _D[r, q]
                 if d != 0.0:
                     acc += h * d * K[q, i]
@@ -372,9 +393,9 @@ def _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
 def _interpolate(s, F, x, n, out):
     for i in range(n):
         acc = 0.0
-        for r in range(6, -1, -1):
+        for r in range(N_DENSE - 1, -1, -1):
             acc += F[r, i]
-            acc *= x if (6 - r) % 2 == 0 else 1.0 - x
+            acc *= x if (N_DENSE - 1 - r) % 2 == 0 else 1.0 - x
         out[i] = s[i] + acc
 
 
@@ -389,15 +410,15 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn):
     p = par[P_P]
     for i in range(2):
         hip = s[Y] + side(i) * p * sn
-        g[4 * i + EV_HIP_GROUND] = hip
-        g[4 * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
+        g[N_EV_KINDS * i + EV_HIP_GROUND] = hip
+        g[N_EV_KINDS * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
         if legs[i] == IN_STANCE:
             _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
-            g[4 * i + EV_LIFTOFF] = force
-            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
+            g[N_EV_KINDS * i + EV_LIFTOFF] = force
+            g[N_EV_KINDS * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
         else:
-            g[4 * i + EV_LIFTOFF] = 1.0
-            g[4 * i + EV_COLLAPSE] = 1.0
+            g[N_EV_KINDS * i + EV_LIFTOFF] = 1.0
+            g[N_EV_KINDS * i + EV_COLLAPSE] = 1.0
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -406,16 +427,16 @@ def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
     p = par[P_P]
     for i in range(2):
         hip = s[Y] + side(i) * p * sn
-        g[4 * i + EV_HIP_GROUND] = hip
-        g[4 * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
+        g[N_EV_KINDS * i + EV_HIP_GROUND] = hip
+        g[N_EV_KINDS * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
         if legs[i] == IN_STANCE:
             dx = s[X] + side(i) * p * c - toe[i]
             l = math.sqrt(dx * dx + hip * hip)
-            g[4 * i + EV_LIFTOFF] = par[P_R] * (1.0 - l)
-            g[4 * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
+            g[N_EV_KINDS * i + EV_LIFTOFF] = par[P_R] * (1.0 - l)
+            g[N_EV_KINDS * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
         else:
-            g[4 * i + EV_LIFTOFF] = 1.0
-            g[4 * i + EV_COLLAPSE] = 1.0
+            g[N_EV_KINDS * i + EV_LIFTOFF] = 1.0
+            g[N_EV_KINDS * i + EV_COLLAPSE] = 1.0
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -450,8 +471,8 @@ def _locate(k, g0, g1, s, F, n, par, ctd, legs, toe, ytmp, gtmp):
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _passive_event(k, s, par, ctd, toe, c, sn):
     """Value of event k (4 * leg + kind) of _passive_event_values, for a k that applies."""
-    i = k // 4
-    kind = k - 4 * i
+    i = k // N_EV_KINDS
+    kind = k - N_EV_KINDS * i
     sp = side(i) * par[P_P]
     hip = s[Y] + sp * sn
     if kind == EV_HIP_GROUND:
@@ -479,7 +500,7 @@ def _passive_locate(k, g0, g1, s, F, par, ctd, toe, c0, s0, ytmp):
         if abs(x - x_last) <= 1e-15:
             break  # converged to rounding: the event time is known to ~1e-15 of a step
         x_last = x
-        _interpolate(s, F, x, 3, ytmp)
+        _interpolate(s, F, x, N_POSITION, ytmp)
         c, sn = _rotate(c0, s0, s[TH], ytmp[TH] - s[TH])
         g = _passive_event(k, ytmp, par, ctd, toe, c, sn)
         if g > 0.0:
@@ -518,23 +539,23 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
 def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
     """The stance integration of the general model (any n, losses, actuation)."""
     rec_t, rec_s, rec_phase, rec_n = rec
-    K = work[0:16]
-    F = work[16:23]
-    ynew = work[23]
-    ytmp = work[24]
-    f = work[25:26]
-    g_old = work[26]
-    g_new = work[27]
-    gtmp = work[28]
+    K = work[W_K : W_K + N_K]
+    F = work[W_F : W_F + N_DENSE]
+    ynew = work[W_YNEW]
+    ytmp = work[W_YTMP]
+    f = work[W_F0 : W_F0 + 1]
+    g_old = work[W_G_OLD]
+    g_new = work[W_G_NEW]
+    gtmp = work[W_G_TMP]
     phase = contact[0] + 2 * contact[1]
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
     _rhs(s, f, 0, n, par, contact, toe, c0, s0, s[TH])
-    for k in range(8):
+    for k in range(N_EVENTS):
         ev[k] = 0
     _event_values(s, par, ctd, legs, toe, g_old, c0, s0)
     # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
     # loaded, or a short compression could hide inside the step; shrink it until it does
-    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
+    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[N_EV_KINDS + EV_LIFTOFF] <= 0.0)
     t = 0.0
     steps = 0
     rejected = False
@@ -552,7 +573,7 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         _event_values(ynew, par, ctd, legs, toe, g_new, c1, s1)
         if fresh:
             if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
-                g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
+                g_old[N_EV_KINDS + EV_LIFTOFF] <= 0.0 and g_new[N_EV_KINDS + EV_LIFTOFF] <= 0.0
             ):
                 h *= 0.25
                 if h < 1e-12:
@@ -561,23 +582,23 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
             fresh = False
         steps += 1
         crossed = False
-        for k in range(8):
+        for k in range(N_EVENTS):
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec != 0.0:
             _dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0)
         if crossed:
-            for k in range(8):
+            for k in range(N_EVENTS):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
                     x = _locate(k, g_old[k], g_new[k], s, F, n, par, ctd, legs, toe, ytmp, gtmp)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
             x_end = 2.0
-            for k in range(8):
+            for k in range(N_EVENTS):
                 x_end = min(x_end, g_new[k])
-            for k in range(8):
+            for k in range(N_EVENTS):
                 if g_new[k] <= x_end + SIMULTANEOUS / h:
                     ev[k] = 1
         if dt_rec > 0.0:
@@ -600,7 +621,7 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         for i in range(n):
             s[i] = ynew[i]
             f[0, i] = K[N_STAGES, i]
-        for k in range(8):
+        for k in range(N_EVENTS):
             g_old[k] = g_new[k]
         c0, s0 = c1, s1
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
@@ -618,22 +639,22 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
     step too.
     """
     rec_t, rec_s, rec_phase, rec_n = rec
-    K = work[0:16]
-    F = work[16:23]
-    ynew = work[23]
-    ytmp = work[24]
-    f = work[25:26]
-    g_old = work[26]
-    g_new = work[27]
+    K = work[W_K : W_K + N_K]
+    F = work[W_F : W_F + N_DENSE]
+    ynew = work[W_YNEW]
+    ytmp = work[W_YTMP]
+    f = work[W_F0 : W_F0 + 1]
+    g_old = work[W_G_OLD]
+    g_new = work[W_G_NEW]
     phase = contact[0] + 2 * contact[1]
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
     passive_rhs(s, f, 0, par, contact, toe, c0, s0)
-    for k in range(8):
+    for k in range(N_EVENTS):
         ev[k] = 0
     _passive_event_values(s, par, ctd, legs, toe, g_old, c0, s0)
     # a leg that has just touched down starts unloaded (F = 0, rising): its first step must end
     # loaded, or a short compression could hide inside the step; shrink it until it does
-    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[4 + EV_LIFTOFF] <= 0.0)
+    fresh = (g_old[EV_LIFTOFF] <= 0.0) or (g_old[N_EV_KINDS + EV_LIFTOFF] <= 0.0)
     t = 0.0
     steps = 0
     rejected = False
@@ -665,7 +686,7 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         _passive_event_values(ynew, par, ctd, legs, toe, g_new, c1, s1)
         if fresh:
             if (g_old[EV_LIFTOFF] <= 0.0 and g_new[EV_LIFTOFF] <= 0.0) or (
-                g_old[4 + EV_LIFTOFF] <= 0.0 and g_new[4 + EV_LIFTOFF] <= 0.0
+                g_old[N_EV_KINDS + EV_LIFTOFF] <= 0.0 and g_new[N_EV_KINDS + EV_LIFTOFF] <= 0.0
             ):
                 h *= 0.25
                 if h < 1e-12:
@@ -674,23 +695,23 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
             fresh = False
         steps += 1
         crossed = False
-        for k in range(8):
+        for k in range(N_EVENTS):
             if g_old[k] > 0.0 and g_new[k] <= 0.0:
                 crossed = True
         x_end = 1.0
         if crossed or dt_rec != 0.0:
             passive_dense(s, ynew, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, K, F)
         if crossed:
-            for k in range(8):
+            for k in range(N_EVENTS):
                 if g_old[k] > 0.0 and g_new[k] <= 0.0:
                     x = _passive_locate(k, g_old[k], g_new[k], s, F, par, ctd, toe, c0, s0, ytmp)
                     g_new[k] = x  # reuse as the located root
                 else:
                     g_new[k] = 2.0
             x_end = 2.0
-            for k in range(8):
+            for k in range(N_EVENTS):
                 x_end = min(x_end, g_new[k])
-            for k in range(8):
+            for k in range(N_EVENTS):
                 if g_new[k] <= x_end + SIMULTANEOUS / h:
                     ev[k] = 1
         if dt_rec > 0.0:
@@ -713,7 +734,7 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
         for i in range(N_BODY):
             s[i] = ynew[i]
             f[0, i] = K[N_STAGES, i]
-        for k in range(8):
+        for k in range(N_EVENTS):
             g_old[k] = g_new[k]
         c0, s0 = c1, s1
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * _inverse_eighth_root(err))
@@ -751,7 +772,7 @@ def _lift_off(s, par, i, legs, contact, toe, t, info):
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def check_apex(s, par, gtd):
     """Status of an apex state as the start of a stride."""
-    for q in range(6):
+    for q in range(N_BODY):
         if not math.isfinite(s[q]):
             return INVALID_INPUT
     for i in range(2):
@@ -775,10 +796,10 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     status = check_apex(s, par, gtd)
     if status != OK:
         return status, 0
-    legs = iwork[0:2]
-    contact = iwork[2:4]
-    toe = work[29, 0:2]
-    ctd = work[29, 2:4]
+    legs = iwork[IW_LEGS : IW_LEGS + N_LEGS]
+    contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
+    toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
+    ctd = work[W_LEGS, WL_CTD : WL_CTD + N_LEGS]
     for i in range(2):
         legs[i] = PENDING
         contact[i] = 0
@@ -793,11 +814,20 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     """A flight phase from time t of the stride: (status, time after it, apex reached)."""
-    legs = iwork[0:2]
-    contact = iwork[2:4]
-    toe = work[29, 0:2]
+    legs = iwork[IW_LEGS : IW_LEGS + N_LEGS]
+    contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
+    toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
     status, dt, mask, is_apex = _flight(
-        s, n, par, work[29, 2:4], legs, t0 + t, dt_rec, rec, work[24], work[29, 4:6]
+        s,
+        n,
+        par,
+        work[W_LEGS, WL_CTD : WL_CTD + N_LEGS],
+        legs,
+        t0 + t,
+        dt_rec,
+        rec,
+        work[W_YTMP],
+        work[W_LEGS, WL_T_LEG : WL_T_LEG + N_LEGS],
     )
     t += dt
     if status != OK:
@@ -820,20 +850,20 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def _end_stance(s, par, gtd, t, work, iwork, info):
     """Apply the events that ended a stance phase at time t (``ev`` in iwork); status."""
-    legs = iwork[0:2]
-    contact = iwork[2:4]
-    ev = iwork[4:12]
-    toe = work[29, 0:2]
+    legs = iwork[IW_LEGS : IW_LEGS + N_LEGS]
+    contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
+    ev = iwork[IW_EV : IW_EV + N_EVENTS]
+    toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
     for i in range(2):
-        if ev[4 * i + EV_HIP_GROUND]:
+        if ev[N_EV_KINDS * i + EV_HIP_GROUND]:
             return HIP_GROUND
-        if ev[4 * i + EV_COLLAPSE]:
+        if ev[N_EV_KINDS * i + EV_COLLAPSE]:
             return LEG_COLLAPSED
     for i in range(2):
-        if ev[4 * i + EV_LIFTOFF]:
+        if ev[N_EV_KINDS * i + EV_LIFTOFF]:
             _lift_off(s, par, i, legs, contact, toe, t, info)
     for i in range(2):
-        if ev[4 * i + EV_TOUCHDOWN] and not _touch_down(
+        if ev[N_EV_KINDS * i + EV_TOUCHDOWN] and not _touch_down(
             s, par, gtd, i, legs, contact, toe, t, info
         ):
             return TOUCHDOWN_EXTENDING
@@ -851,7 +881,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
     status, nph = _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases)
     if status != OK:
         return status, nph, h
-    contact = iwork[2:4]
+    contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
     x_start = s[X]
     t = 0.0
     while True:
@@ -866,10 +896,10 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
                 s,
                 n,
                 par,
-                work[29, 2:4],
-                iwork[0:2],
+                work[W_LEGS, WL_CTD : WL_CTD + N_LEGS],
+                iwork[IW_LEGS : IW_LEGS + N_LEGS],
                 contact,
-                work[29, 0:2],
+                work[W_LEGS, WL_TOE : WL_TOE + N_LEGS],
                 h,
                 rtol,
                 atol,
@@ -877,7 +907,7 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
                 dt_rec,
                 rec,
                 work,
-                iwork[4:12],
+                iwork[IW_EV : IW_EV + N_EVENTS],
             )
             t += dt
             info[I_STEPS] += steps
@@ -900,7 +930,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
     status, nph = _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases)
     if status != OK:
         return status, nph, h
-    contact = iwork[2:4]
+    contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
     x_start = s[X]
     t = 0.0
     n = np.int64(N_BODY)  # non-literal: the same compiled _fly as run_stride's
@@ -915,10 +945,10 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
             status, dt, h, steps = _passive_stance(
                 s,
                 par,
-                work[29, 2:4],
-                iwork[0:2],
+                work[W_LEGS, WL_CTD : WL_CTD + N_LEGS],
+                iwork[IW_LEGS : IW_LEGS + N_LEGS],
                 contact,
-                work[29, 0:2],
+                work[W_LEGS, WL_TOE : WL_TOE + N_LEGS],
                 h,
                 rtol,
                 atol,
@@ -926,7 +956,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
                 dt_rec,
                 rec,
                 work,
-                iwork[4:12],
+                iwork[IW_EV : IW_EV + N_EVENTS],
             )
             t += dt
             info[I_STEPS] += steps
@@ -943,7 +973,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
 def initial_step(par):
     """First trial step of a stride: a small fraction of the stance time scale 1/sqrt(r)."""
-    return 0.05 / math.sqrt(par[0])
+    return 0.05 / math.sqrt(par[P_R])
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -975,11 +1005,11 @@ def run_strides(
     """
     m = apex.shape[0]
     work = np.empty((N_WORK, N_FULL))
-    iwork = np.zeros(12, np.int64)
+    iwork = np.zeros(N_IWORK, np.int64)
     s = np.zeros(N_FULL)
     for e in range(m):
         s[:] = 0.0
-        s[Y], s[TH], s[XD], s[THD] = apex[e, 0], apex[e, 1], apex[e, 2], apex[e, 3]
+        s[Y], s[TH], s[XD], s[THD] = apex[e, A_Y], apex[e, A_TH], apex[e, A_XD], apex[e, A_THD]
         pe = par[e]
         passive = n == N_BODY and is_passive(pe)
         t0 = 0.0
@@ -1027,14 +1057,14 @@ def run_strides(
             q += 1
         status[e] = st
         done[e] = q
-        out_apex[e, 0], out_apex[e, 1], out_apex[e, 2], out_apex[e, 3] = (
+        out_apex[e, A_Y], out_apex[e, A_TH], out_apex[e, A_XD], out_apex[e, A_THD] = (
             s[Y],
             s[TH],
             s[XD],
             s[THD],
         )
-        for i in range(n - 6):
-            extra[e, i] = s[6 + i]
+        for i in range(n - N_BODY):
+            extra[e, i] = s[N_BODY + i]
 
 
 def _no_record():

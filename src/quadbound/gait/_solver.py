@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.dynamics import N_FULL, N_PAR, TH, THD, XD, Y
+from ..model.layout import N_FULL, N_IWORK, N_PAR, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..numerics import illinois
@@ -98,7 +98,7 @@ def _workspace():
     return (
         np.zeros(N_FULL),
         np.empty((N_WORK, N_FULL)),
-        np.zeros(12, np.int64),
+        np.zeros(N_IWORK, np.int64),
         np.empty(N_INFO),
         np.zeros(MAX_PHASES, np.int8),
         rec,

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_finite, check_positive
 from ..model import dynamics as dyn
+from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
 from . import _kernel as k
 from . import _solver
@@ -161,11 +162,11 @@ def _strides(par, targets: GaitTargets, unknowns: np.ndarray):
     """Map apex states built from rows of unknowns (theta, gamma_b, gamma_f)."""
     u = np.atleast_2d(unknowns)
     m = len(u)
-    apex = np.empty((m, 4))
-    apex[:, 0] = targets.apex_height
-    apex[:, 1] = u[:, 0]
-    apex[:, 2] = targets.froude
-    apex[:, 3] = targets.pitch_rate
+    apex = np.empty((m, N_APEX))
+    apex[:, A_Y] = targets.apex_height
+    apex[:, A_TH] = u[:, 0]
+    apex[:, A_XD] = targets.froude
+    apex[:, A_THD] = targets.pitch_rate
     rows = np.broadcast_to(par, (m, dyn.N_PAR))
     return map_apex(rows, apex, u[:, 1:3], rtol=RTOL, atol=ATOL)
 
@@ -173,9 +174,9 @@ def _strides(par, targets: GaitTargets, unknowns: np.ndarray):
 def _residuals(targets, unknowns, out_apex):
     """(theta, xdot, thetadot) residuals of each row; NaN where the stride failed."""
     r = np.empty((len(out_apex), 3))
-    r[:, 0] = out_apex[:, 1] - np.atleast_2d(unknowns)[:, 0]
-    r[:, 1] = out_apex[:, 2] - targets.froude
-    r[:, 2] = out_apex[:, 3] - targets.pitch_rate
+    r[:, 0] = out_apex[:, A_TH] - np.atleast_2d(unknowns)[:, 0]
+    r[:, 1] = out_apex[:, A_XD] - targets.froude
+    r[:, 2] = out_apex[:, A_THD] - targets.pitch_rate
     return r
 
 

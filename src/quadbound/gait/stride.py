@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_positive
 from ..model import dynamics as dyn
+from ..model.layout import N_APEX
 from ..model.params import Shape
 from . import _kernel as k
 from .status import PHASE_NAMES, StrideStatus, phase_string
@@ -36,7 +37,7 @@ def map_apex(par, apex, gtd, *, n_states=dyn.N_BODY, rtol=RTOL, atol=ATOL):
     phase codes (m, MAX_PHASES), number of phases (m,)).
     """
     m = apex.shape[0]
-    out_apex = np.full((m, 4), np.nan)
+    out_apex = np.full((m, N_APEX), np.nan)
     info = np.full((m, k.N_INFO), np.nan)
     extra = np.zeros((m, max(n_states - dyn.N_BODY, 0)))
     status = np.zeros(m, np.int64)
@@ -140,8 +141,8 @@ def stride_map(
     )
     out_shape = arrays[0].shape
     flat = [a.reshape(-1) for a in arrays]
-    apex = np.stack(flat[:4], axis=1)
-    gtd = np.stack(flat[4:], axis=1)
+    apex = np.stack(flat[:N_APEX], axis=1)
+    gtd = np.stack(flat[N_APEX:], axis=1)
     par = np.broadcast_to(dyn.pack_parameters(shape.r, shape.p, shape.j), (len(apex), dyn.N_PAR))
     out, info, _, status, phases, nph = map_apex(par, apex, gtd, rtol=rtol, atol=atol)
 

@@ -3,9 +3,10 @@
 Conventions: docs/conventions.md#equations.
 
 Lengths are in leg rest lengths l0, time in sqrt(l0/g), forces in m g, torques in m g l0.
-The state vector has a fixed layout (indices below). The first six entries are the rigid body;
-the rest are extra states integrated alongside a stance when losses are wanted: the series
-ground deflection of each leg and the running loss integrals. They never feed back on the body.
+The state vector has a fixed layout (model/layout.py, re-exported here). The first six entries
+are the rigid body; the rest are extra states integrated alongside a stance when losses are
+wanted: the series ground deflection of each leg and the running loss integrals. They never feed
+back on the body.
 
 Model parameters are packed in one float array ``par`` (layout ``P_*``) so that compiled code
 can take them in one argument. With every actuation and loss term zero the model is the passive,
@@ -24,25 +25,34 @@ from ..numerics import FAST as _FAST
 from ..numerics import FAST_RECIPROCAL as _FAST_RECIPROCAL
 from ..numerics import LEAF as _LEAF
 
-# --- state layout -----------------------------------------------------------------------------
-X, Y, TH, XD, YD, THD = 0, 1, 2, 3, 4, 5
-N_BODY = 6
-LG = 6  # ground deflection of leg i at LG + i (b_g lg' + r_g lg = F, lg = 0 at touchdown)
-VISC = 8  # integral of ldot^2 (viscous leg-friction loss = b* times this)
-PATH = 10  # integral of |ldot| (Coulomb loss = f_c* times this)
-GROUND = 12  # integral of F lg' (ground loss)
-HIPWORK = 14  # integral of tau_i phidot_i (work of hip torque i)
-N_FULL = 16
-
-# --- parameter layout -------------------------------------------------------------------------
-P_R, P_P, P_J = 0, 1, 2  # relative stiffness (virtual leg), half hip separation, inertia
-P_B, P_FC = 3, 4  # leg viscous and Coulomb friction b*, f_c*
-P_TAU = 5  # hip torques tau*_b, tau*_f at P_TAU + i (torque of the body on leg i, + ccw)
-P_FAX = 7  # axial leg actuator forces f*_b, f*_f at P_FAX + i
-P_RG, P_TAUG = 9, 10  # ground relative stiffness r_g and time constant tau_g* (b_g = tau_g r_g)
-N_PAR = 11
-
-BACK, FRONT = 0, 1
+# the packed layouts (state, parameters, ...) are those of model/layout.py, re-exported here
+from .layout import (  # noqa: E402, F401
+    BACK,
+    FRONT,
+    GROUND,
+    HIPWORK,
+    LG,
+    N_BODY,
+    N_FULL,
+    N_PAR,
+    P_B,
+    P_FAX,
+    P_FC,
+    P_J,
+    P_P,
+    P_R,
+    P_RG,
+    P_TAU,
+    P_TAUG,
+    PATH,
+    TH,
+    THD,
+    VISC,
+    XD,
+    YD,
+    X,
+    Y,
+)
 
 
 def pack_parameters(
