@@ -342,3 +342,25 @@ def test_store_works_where_an_event_loop_runs(tmp_path, toy, grid2):
 
     ds = asyncio.run(main())
     assert (ds["status"] != -1).all()
+
+
+def test_store_of_the_old_status_codes_reads_but_does_not_resume(tmp_path, toy, grid2):
+    """A store written before the one status table (quadbound/status.py; its identity has no
+    ``status_codes``, its status attrs the old codes): open_sweep reads it with the meanings its
+    own attrs give; resuming it is refused (its codes would mix with the new ones)."""
+    from quadbound.status import meanings_of
+
+    store = tmp_path / "old.zarr"
+    sweep(grid2, {"p": 0.5}, evaluator=toy, store=store, workers=1, progress=False)
+    group = zarr.open_group(store, mode="r+")
+    ident = json.loads(group.attrs["sweep_identity"])
+    del ident["status_codes"]
+    group.attrs["sweep_identity"] = json.dumps(ident)
+    old = {1: "no gait: no pronk at this apex height and speed to start from", 3: "singular"}
+    status = zarr.open_array(store / "status", mode="r+")
+    status.attrs.update(flag_values=list(old), flag_meanings=list(old.values()))
+    ds = open_sweep(store)
+    assert meanings_of(ds["status"].attrs) == old
+    assert (ds["status"] != -1).all()
+    with pytest.raises(ParameterError, match="status codes are of scheme 1"):
+        sweep(grid2, {"p": 0.5}, evaluator=toy, store=store, workers=1, progress=False)

@@ -57,6 +57,7 @@ from ..gait.fixedpoint import FixedPoint
 from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
+from ..status import OK, stage_codes
 from ._losses import Losses, check_losses
 from ._stance import (
     NO_STANCE,
@@ -277,7 +278,10 @@ def _legs(a) -> tuple[float, float]:
 
 
 # status of a row of energetics_rows: ok; the recorded stride failed; a leg never touched down
-ROW_OK, ROW_LOSS_STRIDE, ROW_NO_STANCE = 0, 1, 2
+# (the energetics' codes of the one status table, quadbound/status.py)
+ROW_OK = OK
+ROW_LOSS_STRIDE = stage_codes("energetics")["loss_stride"]
+ROW_NO_STANCE = stage_codes("energetics")["no_stance"]
 # the columns of energetics_rows' table: per-leg quantities take two (back, front)
 PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
            "coulomb_loss_leg", "mechanical_loss_leg", "ground_loss_leg", "hip_rotation",

@@ -33,6 +33,7 @@ from ..gait._trig import trig
 from ..model import dynamics as dyn
 from ..model.layout import STEP_H, STEP_ROWS, STEP_X_END, unpack_step
 from ..numerics import FAST, LEAF, illinois
+from ..status import stage_codes
 
 N_FRICTION = 4  # nodes per step: order 8, ~1e-13 relative for steps of h omega ~ 0.3
 # the ground's collocation stages, and the terms of F's interpolant per step: F at the nodes and
@@ -464,7 +465,7 @@ def stance_integrals_rows(rec_t, rec_s, rec_phase, bounds, par, toes, tau_g, out
 
 
 STEPS_GUESS = 64  # recorded steps per stride the first buffer holds (grown where full)
-NO_STANCE = -1  # status: a leg had no stance in the stride
+NO_STANCE = stage_codes("energetics")["no_stance"]  # status: a leg had no stance in the stride
 NAMES = {
     "viscous_integral": OUT_VISC,
     "path_integral": OUT_PATH,

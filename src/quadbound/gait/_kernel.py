@@ -86,6 +86,7 @@ from ..model.layout import (  # noqa: F401 (the packed layouts; I_*, N_WORK, STE
 )
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
+from ..status import stage_codes
 from . import _dop853_tableau as _dop
 from ._dop853_passive import passive_dense, passive_step
 from ._trig import rotate as _rotate
@@ -101,19 +102,20 @@ _D = np.array(_dop.D)
 N_STAGES = 12
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-# --- statuses (messages in status.py) ------------------------------------------------------------
-OK = 0
-INVALID_INPUT = 1
-BAD_ANGLE = 2
-APEX_BELOW_TOUCHDOWN = 3
-HIP_GROUND = 4
-LEG_COLLAPSED = 5
-TOUCHDOWN_EXTENDING = 6
-NO_APEX = 7
-TOO_MANY_PHASES = 8
-TIMEOUT = 9
-STEP_TOO_SMALL = 10
-RECORD_FULL = 11
+# --- statuses: the stride's codes of the one status table (quadbound/status.py) -----------------
+_STRIDE = stage_codes("stride")
+OK = _STRIDE["ok"]
+INVALID_INPUT = _STRIDE["invalid_input"]
+BAD_ANGLE = _STRIDE["bad_angle"]
+APEX_BELOW_TOUCHDOWN = _STRIDE["apex_below_touchdown"]
+HIP_GROUND = _STRIDE["hip_ground"]
+LEG_COLLAPSED = _STRIDE["leg_collapsed"]
+TOUCHDOWN_EXTENDING = _STRIDE["touchdown_extending"]
+NO_APEX = _STRIDE["no_apex"]
+TOO_MANY_PHASES = _STRIDE["too_many_phases"]
+TIMEOUT = _STRIDE["timeout"]
+STEP_TOO_SMALL = _STRIDE["step_too_small"]
+RECORD_FULL = _STRIDE["record_full"]
 
 # --- phases: bit 0 back leg on the ground, bit 1 front leg ----------------------------------------
 FLIGHT, BACK_STANCE, FRONT_STANCE, DOUBLE_STANCE = 0, 1, 2, 3

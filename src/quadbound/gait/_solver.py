@@ -19,16 +19,19 @@ from ..model.layout import N_FULL, N_IWORK, N_PAR, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..numerics import illinois
+from ..status import stage_codes
 from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
 
-# solver outcomes (messages in fixedpoint.py)
-CONVERGED = 0
-NO_PRONK = 1
-START_FAILS = 2
-SINGULAR = 3
-NO_DECREASE = 4
-TOO_MANY = 5
-CONTINUATION_STOPPED = 6
+# solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
+# is OK, the messages are the table's)
+_SOLVER = stage_codes("solver")
+CONVERGED = _SOLVER["ok"]
+NO_PRONK = _SOLVER["no_pronk"]
+START_FAILS = _SOLVER["start_fails"]
+SINGULAR = _SOLVER["singular"]
+NO_DECREASE = _SOLVER["no_decrease"]
+TOO_MANY = _SOLVER["too_many"]
+CONTINUATION_STOPPED = _SOLVER["continuation_stopped"]
 
 # solve_rows modes
 FROM_GUESS, COLD, PATH = 0, 1, 2

@@ -25,6 +25,8 @@ from ..errors import ParameterError, check_finite, check_positive
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
+from ..status import message as status_message
+from ..status import stage_codes
 from . import _kernel as k
 from . import _solver
 from .status import phase_string
@@ -187,14 +189,10 @@ def _residual_and_jacobian(par, targets, u):
     return (r, jac) if ok else (None, None)
 
 
+# the solver's outcomes and their messages, from the one status table (quadbound/status.py)
 OUTCOMES = {
-    _solver.CONVERGED: "",
-    _solver.NO_PRONK: "no pronk at this apex height and speed to start from",
-    _solver.START_FAILS: "the stride from the start fails",
-    _solver.SINGULAR: "singular Jacobian (a fold of the gait family?)",
-    _solver.NO_DECREASE: "the line search found no decrease of the residual",
-    _solver.TOO_MANY: "too many iterations",
-    _solver.CONTINUATION_STOPPED: "continuation in pitch rate from the pronk stopped",
+    code: "" if code == _solver.CONVERGED else status_message(code)
+    for code in stage_codes("solver").values()
 }
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..status import SCHEME
 from .grid import Grid, chunk_grid_shape
 from .parameters import NOT_COMPUTED, OUTPUTS, PARAMETERS, STATUS_ATTRS
 
@@ -30,6 +31,7 @@ IDENTITY_KEY = "sweep_identity"
 STATE_KEY = "sweep_state"
 DONE = "chunk_done"
 FORMAT = 1
+STATUS_SCHEME = SCHEME  # the status codes the store's status holds (stores without: 1)
 
 
 def identity(grid: Grid, fixed: dict, evaluator: str, version: str, chunk_shape, outputs) -> dict:
@@ -41,6 +43,7 @@ def identity(grid: Grid, fixed: dict, evaluator: str, version: str, chunk_shape,
         "quadbound_version": version,
         "chunk_shape": [int(c) for c in chunk_shape],
         "outputs": list(outputs),
+        "status_codes": STATUS_SCHEME,
     }
 
 
@@ -89,6 +92,12 @@ def describe_difference(stored: dict, wanted: dict) -> str | None:
     extra = [n for n in sf if n not in wf]
     if extra:
         return f"the store fixes {', '.join(extra)}, which this run does not"
+    if stored.get("status_codes") != wanted["status_codes"]:
+        return (
+            f"the store's status codes are of scheme {stored.get('status_codes', 1)}, this tool "
+            f"writes scheme {wanted['status_codes']} (quadbound/status.py); the store stays "
+            "readable (its status attrs give its codes' meanings): sweep into a new store"
+        )
     for key, what in (
         ("evaluator", "the evaluator"),
         ("quadbound_version", "the quadbound version"),

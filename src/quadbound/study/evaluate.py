@@ -38,6 +38,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from ..errors import ParameterError
+from ..status import CODES, stage_codes
 from .parameters import OUTPUTS
 
 DEFAULT_EVALUATOR = "quadbound.study.evaluate:gait_evaluate_chunk"
@@ -56,9 +57,10 @@ class ChunkEvaluator(Protocol):
 # --- the real evaluator: a passive periodic gait by Newton, and its energetics -----------------
 
 
-GAIT_STATUS_ENERGETICS = 7
-GAIT_STATUS_STRIDE = 8
-GAIT_STATUS_CROSSED = 9
+# the sweep's codes of the one status table (quadbound/status.py)
+GAIT_STATUS_ENERGETICS = stage_codes("sweep")["no_energetics"]
+GAIT_STATUS_STRIDE = stage_codes("sweep")["stride_failed"]
+GAIT_STATUS_CROSSED = stage_codes("sweep")["crossed"]
 _ENERGETICS_OUTPUTS = (
     "mechanical_loss",
     "ground_loss",
@@ -72,20 +74,12 @@ _ENERGETICS_OUTPUTS = (
 )
 
 
-# The solver's outcome codes (quadbound.gait._solver, messages as in fixedpoint.OUTCOMES), kept
-# literal here so that importing the study does not import the compiled solver (a test checks).
+# code -> meaning of the sweep's status, from the one status table (which imports nothing
+# compiled, so that importing the study does not import the compiled solver: a test checks): the
+# solver's failures (its codes, "no gait: " and its message), then the sweep's own codes
 GAIT_STATUS_MEANINGS = {
-    1: "no gait: no pronk at this apex height and speed to start from",
-    2: "no gait: the stride from the start fails",
-    3: "no gait: singular Jacobian (a fold of the gait family?)",
-    4: "no gait: the line search found no decrease of the residual",
-    5: "no gait: too many iterations",
-    6: "no gait: continuation in pitch rate from the pronk stopped",
-    GAIT_STATUS_ENERGETICS: "gait found, but a leg never touches the ground, so it has no "
-    "energetics: gait outputs kept, loss, cost and hip outputs NaN",
-    GAIT_STATUS_STRIDE: "the solver converged but the (recorded) stride at its solution failed",
-    GAIT_STATUS_CROSSED: "no gait on the pronk-connected family: the cold start converged to a "
-    "crossed-leg solution (a toe behind its hip at touchdown), another family",
+    **{c.value: f"no gait: {c.message}" for c in CODES if c.stage == "solver"},
+    **{c.value: c.message for c in CODES if c.stage == "sweep"},
 }
 
 
@@ -193,16 +187,18 @@ def gait_evaluate_chunk(points, fixed, order):
     minimum-jerk swing, ground "auto") compute them for one gait, but all at once: the losses
     by ``energetics_rows`` (whose recorded stride is the stride at each solution) and the
     stability Jacobians in one batch call (``fixedpoint.stability_rows``).
-    Status: 0 ok; the solver's outcome codes 1-6 where no gait was found (all outputs NaN);
-    7 where a leg never touches down (gait outputs kept, the others NaN); 8 where the stride at
-    the solution failed; 9 where only a crossed-leg solution was found (see
-    :func:`_solve_one_family`: the sweep keeps to the pronk-connected, uncrossed family).
+    Status (the codes of quadbound/status.py): 0 ok; the solver's outcome codes 101-106 where
+    no gait was found (all outputs NaN); 301 where a leg never touches down (gait outputs kept,
+    the others NaN); 302 where the stride at the solution failed; 303 where only a crossed-leg
+    solution was found (see :func:`_solve_one_family`: the sweep keeps to the pronk-connected,
+    uncrossed family). Stores written before that table used 1-6, 7, 8, 9 (their attrs say so).
     """
     from ..energetics._energetics import ROW_LOSS_STRIDE, ROW_NO_STANCE, energetics_rows
     from ..gait import _solver
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, stability_rows
     from ..gait.stride import ATOL, RTOL
     from ..model import dynamics as dyn
+    from ..model.layout import A_TH
 
     order = np.asarray(order, dtype=np.int64)
     n = len(order)
@@ -220,7 +216,7 @@ def gait_evaluate_chunk(points, fixed, order):
     res = {name: np.full(n, np.nan) for name in OUTPUTS}
     status = np.where(outcome == _solver.CONVERGED, 0, outcome).astype(np.int32)
     rows = np.flatnonzero(status == 0)
-    apex = np.stack([y[rows], u_out[rows, 0], fr[rows], w[rows]], axis=1)
+    apex = np.stack([y[rows], u_out[rows, 0], fr[rows], w[rows]], axis=1)  # A_Y, A_TH, ...
     gtd = np.ascontiguousarray(u_out[rows, 1:3])
     loss_names = ("leg_damping", "coulomb", "ground_stiffness", "ground_time_constant")
     en = energetics_rows(  # also the stride at each solution (recorded)
@@ -242,7 +238,7 @@ def gait_evaluate_chunk(points, fixed, order):
     en = {name: a[~failed] for name, a in en.items()}
     _, _, stable = stability_rows(par[rows], apex, gtd)
     res["gamma_back"][rows], res["gamma_front"][rows] = gtd[:, 0], gtd[:, 1]
-    res["theta_apex"][rows] = apex[:, 1]
+    res["theta_apex"][rows] = apex[:, A_TH]
     res["stride_time"][rows] = en["stride_time"]
     res["stable"][rows] = stable
     scale = 2.0 * p[rows] / (en["stride_time"] * fr[rows])  # e* = (E*/T*)(2p/Fr), eq. (40)

@@ -1,0 +1,173 @@
+"""One table of status codes for every stage: the stride, the gait solver, the energetics, the
+sweep. Each stage has its own range of codes, so a code names its stage and its meaning wherever
+it turns up (a stride's status, a solver outcome, an energetics row, a sweep store):
+
+    ===========  =========  ==========================================================
+    stage        codes      what reports them
+    ===========  =========  ==========================================================
+    (all)        0          OK: the stage succeeded
+    stride       1-99       the compiled stride kernel (gait/_kernel.py, StrideStatus)
+    solver       100-199    the compiled gait solver's outcome (gait/_solver.py)
+    energetics   200-299    the energetics of a recorded stride (energetics/)
+    sweep        300-399    the sweep's own verdicts at a grid point (study/evaluate.py)
+    ===========  =========  ==========================================================
+
+Each code has a label (a Python name, lower case) and the message a user reads. The stride's
+IntEnum (StrideStatus), the compiled code's constants and the sweep's status meanings are all
+generated from ``CODES``. This module imports nothing compiled (the study imports it without
+loading the solver).
+
+Sweep stores record the meanings of their codes in the status variable's attrs (``flag_values``,
+``flag_meanings``); stores written before this table (their identity lacks ``status_codes``)
+used other numbers (1-6 the solver's outcomes, 7 no stance, 8 the stride at the solution failed,
+9 a crossed-leg solution): they stay readable, as their attrs still give their own meanings
+(:func:`meanings_of`), but a sweep refuses to resume one (the identity differs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+SCHEME = 2  # the status_codes of a sweep store's identity (stores without it: the old codes)
+
+
+@dataclass(frozen=True)
+class Code:
+    value: int
+    stage: str
+    label: str
+    message: str
+
+
+OK = 0
+
+STAGES = {
+    "stride": range(1, 100),
+    "solver": range(100, 200),
+    "energetics": range(200, 300),
+    "sweep": range(300, 400),
+}
+
+CODES: tuple[Code, ...] = (
+    Code(OK, "all", "ok", "ok"),
+    # --- stride (gait/_kernel.py) -----------------------------------------------------------
+    Code(1, "stride", "invalid_input", "an input is NaN or infinite"),
+    Code(
+        2,
+        "stride",
+        "bad_angle",
+        "a touchdown angle is at or beyond 90 degrees from the vertical",
+    ),
+    Code(3, "stride", "apex_below_touchdown", "the apex is at or below a leg's touchdown height"),
+    Code(4, "stride", "hip_ground", "the body hit the ground (a hip reached ground level)"),
+    Code(5, "stride", "leg_collapsed", "a leg compressed to zero length"),
+    Code(
+        6,
+        "stride",
+        "touchdown_extending",
+        "a leg touched down while extending and cannot bear load",
+    ),
+    Code(7, "stride", "no_apex", "the robot falls after the last liftoff: no flight apex"),
+    Code(8, "stride", "too_many_phases", "too many phases in one stride"),
+    Code(
+        9,
+        "stride",
+        "timeout",
+        "a phase lasted too long (the robot does not lift off or land)",
+    ),
+    Code(10, "stride", "step_too_small", "the integrator step size underflowed"),
+    Code(11, "stride", "record_full", "the trajectory buffer is full"),
+    # --- solver (gait/_solver.py; converged is OK) -------------------------------------------
+    Code(101, "solver", "no_pronk", "no pronk at this apex height and speed to start from"),
+    Code(102, "solver", "start_fails", "the stride from the start fails"),
+    Code(103, "solver", "singular", "singular Jacobian (a fold of the gait family?)"),
+    Code(104, "solver", "no_decrease", "the line search found no decrease of the residual"),
+    Code(105, "solver", "too_many", "too many iterations"),
+    Code(
+        106,
+        "solver",
+        "continuation_stopped",
+        "continuation in pitch rate from the pronk stopped",
+    ),
+    # --- energetics (energetics/) ------------------------------------------------------------
+    Code(201, "energetics", "loss_stride", "the recorded stride with losses failed"),
+    Code(202, "energetics", "no_stance", "a leg never touches the ground: no stance"),
+    # --- sweep (study/evaluate.py) -----------------------------------------------------------
+    Code(
+        301,
+        "sweep",
+        "no_energetics",
+        "gait found, but a leg never touches the ground, so it has no energetics: gait outputs "
+        "kept, loss, cost and hip outputs NaN",
+    ),
+    Code(
+        302,
+        "sweep",
+        "stride_failed",
+        "the solver converged but the (recorded) stride at its solution failed",
+    ),
+    Code(
+        303,
+        "sweep",
+        "crossed",
+        "no gait on the pronk-connected family: the cold start converged to a crossed-leg "
+        "solution (a toe behind its hip at touchdown), another family",
+    ),
+)
+
+BY_VALUE = {c.value: c for c in CODES}
+
+
+def stage_codes(stage: str) -> dict[str, int]:
+    """label -> value of a stage's codes, OK first."""
+    return {"ok": OK, **{c.label: c.value for c in CODES if c.stage == stage}}
+
+
+class CodedStatus(IntEnum):
+    """The base of the generated enums: ``label`` and ``message`` from the table."""
+
+    @property
+    def label(self) -> str:
+        return BY_VALUE[int(self)].label
+
+    @property
+    def message(self) -> str:
+        if int(self) == OK and type(self).__name__ in _OK_MESSAGES:
+            return _OK_MESSAGES[type(self).__name__]
+        return BY_VALUE[int(self)].message
+
+
+_OK_MESSAGES: dict[str, str] = {}  # enum name -> the message of its OK
+
+
+def code_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[CodedStatus]:
+    """An IntEnum of a stage's codes (member names the upper-case labels, OK first)."""
+    members = {label.upper(): value for label, value in stage_codes(stage).items()}
+    enum = CodedStatus(name, members, module=module)
+    if ok_message:
+        _OK_MESSAGES[name] = ok_message
+    return enum
+
+
+def message(code: int) -> str:
+    return BY_VALUE[int(code)].message
+
+
+def label(code: int) -> str:
+    return BY_VALUE[int(code)].label
+
+
+def meanings_of(attrs: dict) -> dict[int, str]:
+    """code -> meaning of a sweep store's status variable, from its attrs (any scheme)."""
+    return dict(zip(attrs.get("flag_values", ()), attrs.get("flag_meanings", ()), strict=True))
+
+
+# the codes of the sweep's status before SCHEME 2 (stores without ``status_codes``), new -> old
+OLD_SWEEP_CODES = {
+    OK: 0,
+    **{101 + q: 1 + q for q in range(6)},
+    301: 7,
+    302: 8,
+    303: 9,
+}

@@ -1,0 +1,72 @@
+"""The one status table (quadbound/status.py): codes unique, stage ranges disjoint, every code
+with a label and a message, and the enums and the sweep's meanings generated from it."""
+
+from __future__ import annotations
+
+from quadbound import status as S
+from quadbound.energetics import _energetics, _stance
+from quadbound.gait import _kernel as k
+from quadbound.gait import _solver
+from quadbound.gait.fixedpoint import OUTCOMES
+from quadbound.gait.status import StrideStatus
+from quadbound.study import _store
+from quadbound.study.evaluate import GAIT_STATUS_MEANINGS
+
+
+def test_codes_unique_with_labels_and_messages():
+    values = [c.value for c in S.CODES]
+    assert len(values) == len(set(values))
+    labels = [(c.stage, c.label) for c in S.CODES]
+    assert len(labels) == len(set(labels))
+    for c in S.CODES:
+        assert c.label.isidentifier() and c.label == c.label.lower()
+        assert c.message.strip()
+
+
+def test_stage_ranges_disjoint_and_hold_their_codes():
+    ranges = list(S.STAGES.values())
+    for a in range(len(ranges)):
+        for b in range(a + 1, len(ranges)):
+            assert not set(ranges[a]) & set(ranges[b])
+    assert all(S.OK not in r for r in ranges)
+    for c in S.CODES:
+        if c.value == S.OK:
+            assert c.stage == "all"
+        else:
+            assert c.value in S.STAGES[c.stage], c
+
+
+def test_stride_enum_and_kernel_constants_from_the_table():
+    assert StrideStatus.OK == k.OK == S.OK
+    assert StrideStatus.OK.message == "stride completed"
+    for s in list(StrideStatus)[1:]:
+        code = S.BY_VALUE[int(s)]
+        assert code.stage == "stride" and s.label == code.label and s.message == code.message
+        assert getattr(k, s.name) == s
+    assert StrideStatus(3).label == "apex_below_touchdown"
+
+
+def test_solver_energetics_and_sweep_codes_from_the_table():
+    assert _solver.CONVERGED == S.OK
+    for name in ("NO_PRONK", "START_FAILS", "SINGULAR", "NO_DECREASE", "TOO_MANY"):
+        assert S.BY_VALUE[getattr(_solver, name)].stage == "solver"
+    assert set(OUTCOMES) == set(S.stage_codes("solver").values())
+    assert _energetics.ROW_OK == S.OK
+    assert S.BY_VALUE[_energetics.ROW_LOSS_STRIDE].stage == "energetics"
+    assert _energetics.ROW_NO_STANCE == _stance.NO_STANCE
+    assert S.BY_VALUE[_stance.NO_STANCE].stage == "energetics"
+    for code, meaning in GAIT_STATUS_MEANINGS.items():
+        assert S.BY_VALUE[code].stage in ("solver", "sweep") and S.message(code) in meaning
+    # the sweep's singular (was 3) no longer reads as the stride's apex below touchdown (3)
+    assert _solver.SINGULAR in GAIT_STATUS_MEANINGS and 3 not in GAIT_STATUS_MEANINGS
+
+
+def test_old_sweep_codes_map_onto_the_table():
+    assert set(S.OLD_SWEEP_CODES) == {S.OK, *GAIT_STATUS_MEANINGS}
+    assert sorted(S.OLD_SWEEP_CODES.values()) == list(range(10))
+
+
+def test_store_identity_carries_the_scheme():
+    assert _store.STATUS_SCHEME == S.SCHEME
+    attrs = _store.status_attrs(GAIT_STATUS_MEANINGS)
+    assert S.meanings_of(attrs) == {int(c): m for c, m in sorted(GAIT_STATUS_MEANINGS.items())}
