@@ -221,7 +221,7 @@ def _flight(s, n, par, ctd, legs, t0, dt_rec, rec, tmp, t_leg):
     t_td = math.inf
     t_ground = math.inf
     c0, s0 = math.cos(s[TH]), math.sin(s[TH])
-    for i in range(2):
+    for i in range(N_LEGS):
         c = ctd[i] if legs[i] == PENDING else 0.0
         t_leg[i] = _first_root(s[Y], s[YD], s[TH], s[THD], side(i) * p, c, t_limit, c0, s0)
         if legs[i] == PENDING:
@@ -242,7 +242,7 @@ def _flight(s, n, par, ctd, legs, t0, dt_rec, rec, tmp, t_leg):
             status = TIMEOUT
             t_event = PHASE_TIME_LIMIT
     else:
-        for i in range(2):
+        for i in range(N_LEGS):
             if legs[i] == PENDING and t_leg[i] <= t_event + SIMULTANEOUS:
                 mask |= 1 << i
     if dt_rec > 0.0:
@@ -410,7 +410,7 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn):
     ``c, sn`` are cos and sin of the pitch angle of s.
     """
     p = par[P_P]
-    for i in range(2):
+    for i in range(N_LEGS):
         hip = s[Y] + side(i) * p * sn
         g[N_EV_KINDS * i + EV_HIP_GROUND] = hip
         g[N_EV_KINDS * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
@@ -427,7 +427,7 @@ def _event_values(s, par, ctd, legs, toe, g, c, sn):
 def _passive_event_values(s, par, ctd, legs, toe, g, c, sn):
     """_event_values of the passive model (liftoff where the leg is back at l = 1)."""
     p = par[P_P]
-    for i in range(2):
+    for i in range(N_LEGS):
         hip = s[Y] + side(i) * p * sn
         g[N_EV_KINDS * i + EV_HIP_GROUND] = hip
         g[N_EV_KINDS * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
@@ -777,7 +777,7 @@ def check_apex(s, par, gtd):
     for q in range(N_BODY):
         if not math.isfinite(s[q]):
             return INVALID_INPUT
-    for i in range(2):
+    for i in range(N_LEGS):
         if not math.isfinite(gtd[i]):
             return INVALID_INPUT
         if abs(gtd[i]) >= 0.5 * math.pi:
@@ -802,7 +802,7 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
     toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
     ctd = work[W_LEGS, WL_CTD : WL_CTD + N_LEGS]
-    for i in range(2):
+    for i in range(N_LEGS):
         legs[i] = PENDING
         contact[i] = 0
         toe[i] = 0.0
@@ -843,7 +843,7 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
         ):
             return RECORD_FULL, t, False
         return OK, t, True
-    for i in range(2):
+    for i in range(N_LEGS):
         if mask & (1 << i) and not _touch_down(s, par, gtd, i, legs, contact, toe, t, info):
             return TOUCHDOWN_EXTENDING, t, False
     return OK, t, False
@@ -856,15 +856,15 @@ def _end_stance(s, par, gtd, t, work, iwork, info):
     contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
     ev = iwork[IW_EV : IW_EV + N_EVENTS]
     toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
-    for i in range(2):
+    for i in range(N_LEGS):
         if ev[N_EV_KINDS * i + EV_HIP_GROUND]:
             return HIP_GROUND
         if ev[N_EV_KINDS * i + EV_COLLAPSE]:
             return LEG_COLLAPSED
-    for i in range(2):
+    for i in range(N_LEGS):
         if ev[N_EV_KINDS * i + EV_LIFTOFF]:
             _lift_off(s, par, i, legs, contact, toe, t, info)
-    for i in range(2):
+    for i in range(N_LEGS):
         if ev[N_EV_KINDS * i + EV_TOUCHDOWN] and not _touch_down(
             s, par, gtd, i, legs, contact, toe, t, info
         ):
