@@ -112,6 +112,7 @@ def test_pairs_carry_the_flags():
     assert bare.orderable.all() and (bare.order_codes == motors.id).all()
 
 
+@pytest.mark.skipif(not DEFAULT_RAW.exists(), reason="raw data folder not available")
 def test_rotor_inertia_matches_the_raw_files():
     motors = load_motors()
     inertia = dict(zip(motors.id, motors.rotor_inertia_kg_m2, strict=True))
