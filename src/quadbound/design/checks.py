@@ -57,9 +57,8 @@ class MachineChecks:
     def __post_init__(self):
         check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)
         check_interval("body_clearance", self.body_clearance, -1.0, 1.0, closed=True)
-        if not self.hip_range > 0:
+        if check_interval("hip_range", self.hip_range, 0.0, 180.0, closed=True) == 0:
             raise ParameterError(f"hip_range = {self.hip_range!r} is invalid: it must be > 0")
-        check_interval("hip_range", self.hip_range, 0.0, 180.0, closed=True)
         check_interval("leg_mass_fraction", self.leg_mass_fraction, 0.0, 0.25, closed=True)
         check_positive("safety_factor", self.safety_factor)
         if self.torque not in TORQUE_DEMANDS:
