@@ -38,6 +38,9 @@ FROM_GUESS, COLD, PATH = 0, 1, 2
 
 FD_STEP = 1e-7
 PRONK_SCAN = 16
+PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
+PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
+PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisection going
 PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
@@ -202,37 +205,121 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _pronk_residual(par, targets, u, ws, r, g):
+    """The pronk's Froude residual at touchdown angle g (both legs), NaN where the stride fails."""
+    u[0], u[1], u[2] = 0.0, g, g
+    return r[1] if _residual(par, targets, u, ws, r) == OK else math.nan
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _pronk_edge(par, targets, u, ws, r, g_fail, g_ok, f_ok):
+    """Bisect from the feasible g_ok toward the failing g_fail (the failure boundary).
+
+    A root can sit just inside the feasible side of the boundary, between two scan points of
+    which one fails. Returns the first feasible point (g, f) whose residual's sign differs
+    from f_ok's (a bracket with g_ok); else the feasible point nearest the boundary reached.
+    After PRONK_EDGE_MIN bisections the search goes on only while the residual could still
+    change sign before the boundary: the secant through the last two feasible points, its
+    slope PRONK_EDGE_SAFETY times steeper (a square-root approach to the boundary changes
+    2.4 times faster over the rest of the interval than over the last half), crosses zero
+    before g_fail.
+    """
+    f_far = f_ok
+    g_prev, f_prev = g_ok, f_ok
+    for q in range(PRONK_EDGE_BISECTIONS):
+        m = 0.5 * (g_fail + g_ok)
+        if m == g_fail or m == g_ok:  # noqa: SIM109 (the interval is at rounding)
+            break
+        f = _pronk_residual(par, targets, u, ws, r, m)
+        if math.isnan(f):
+            g_fail = m
+            continue
+        g_prev, f_prev, g_ok, f_ok = g_ok, f_ok, m, f
+        if (f > 0.0) != (f_far > 0.0):
+            break
+        if q + 1 >= PRONK_EDGE_MIN:
+            slope = (f_ok - f_prev) / (g_ok - g_prev)
+            reach = f_ok + PRONK_EDGE_SAFETY * slope * (g_fail - g_ok)
+            if (reach > 0.0) == (f_ok > 0.0):
+                break
+    return g_ok, f_ok
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _pronk_bracket(par, targets, ws, u, r, bracket):
+    """Bracket the smallest-angle root of the pronk residual in gamma; False where none.
+
+    An adaptive scan: PRONK_SCAN angles from the lowest touchdown angle the apex allows
+    (acos(y*) for y* < 1; 0, excluded, at y* = 1, where a vertical leg touches down at the
+    apex) to 1.45. A sign change between two feasible neighbours brackets a root; where a
+    stride fails next to one that succeeds, the failure boundary is bisected for a sign change
+    just inside its feasible side; where three feasible neighbours of one sign bend back
+    toward zero (the parabola through them changes sign between them), its vertex is evaluated.
+    ``bracket`` receives (a, fa, b, fb) with a < b.
+    """
+    y = targets[0]
+    g_lo = math.acos(y) if y < 1.0 else 0.0
+    g0 = f0 = g1 = f1 = math.nan  # the last two scan points (f NaN where the stride failed)
+    for q in range(PRONK_SCAN):
+        g = g_lo + (1.45 - g_lo) * q / (PRONK_SCAN - 1)
+        if math.cos(g) >= y:  # touchdown at or above the apex: no stride, a boundary
+            g0, f0, g1, f1 = g1, f1, g, math.nan
+            continue
+        f = _pronk_residual(par, targets, u, ws, r, g)
+        a = b = fa = fb = math.nan
+        if not math.isnan(f):
+            if math.isnan(f1):
+                if not math.isnan(g1):  # failure -> success: the boundary just below g
+                    ge, fe = _pronk_edge(par, targets, u, ws, r, g1, g, f)
+                    a, fa, b, fb = ge, fe, g, f
+            elif (f1 > 0.0) != (f > 0.0):
+                a, fa, b, fb = g1, f1, g, f
+            elif not math.isnan(f0):  # three feasible points of one sign
+                # the parabola through them: its vertex, where it bends back toward zero
+                d1 = (f1 - f0) / (g1 - g0)
+                d2 = (f - f1) / (g - g1)
+                c2 = (d2 - d1) / (g - g0)
+                if c2 != 0.0:
+                    gv = 0.5 * (g0 + g1) - d1 / (2.0 * c2)
+                    if g0 < gv < g:
+                        fv_model = f1 + d1 * (gv - g1) + c2 * (gv - g0) * (gv - g1)
+                        if (fv_model > 0.0) != (f > 0.0):
+                            fv = _pronk_residual(par, targets, u, ws, r, gv)
+                            if not math.isnan(fv) and (fv > 0.0) != (f > 0.0):
+                                if gv < g1:
+                                    a, fa, b, fb = g0, f0, gv, fv
+                                else:
+                                    a, fa, b, fb = g1, f1, gv, fv
+        elif not math.isnan(f1):  # success -> failure: the boundary just above g1
+            ge, fe = _pronk_edge(par, targets, u, ws, r, g, g1, f1)
+            a, fa, b, fb = g1, f1, ge, fe
+        if not math.isnan(fa) and not math.isnan(fb) and (fa > 0.0) != (fb > 0.0):
+            bracket[0], bracket[1], bracket[2], bracket[3] = a, fa, b, fb
+            return True
+        g0, f0, g1, f1 = g1, f1, g, f
+    return False
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def pronk_angle(par, apex_height, froude, ws):
-    """Touchdown angle of the pronk at (y*, Fr), or NaN: scan, then bracketed secant."""
+    """Touchdown angle of the pronk at (y*, Fr), or NaN: adaptive scan, then bracketed secant."""
     targets = np.array([apex_height, froude, 0.0])
     u = np.zeros(3)
     r = np.empty(3)
-    a = b = fa = fb = math.nan
-    found = False
-    for q in range(PRONK_SCAN):
-        g = 1.45 * q / (PRONK_SCAN - 1)
-        if math.cos(g) >= apex_height:
-            continue
-        u[1] = u[2] = g
-        f = r[1] if _residual(par, targets, u, ws, r) == OK else math.nan
-        if fa > 0.0 and f <= 0.0:
-            b, fb = g, f
-            found = True
-            break
-        a, fa = g, f
-    if not found:
+    bracket = np.empty(4)
+    if not _pronk_bracket(par, targets, ws, u, r, bracket):
         return math.nan
+    a, fa, b, fb = bracket[0], bracket[1], bracket[2], bracket[3]
     side = 0
     x = b
     for _ in range(80):
         x = (a * fb - b * fa) / (fb - fa)
-        u[1] = u[2] = x
-        if _residual(par, targets, u, ws, r) != OK:
+        f = _pronk_residual(par, targets, u, ws, r, x)
+        if math.isnan(f):
             x = 0.5 * (a + b)
-            u[1] = u[2] = x
-            if _residual(par, targets, u, ws, r) != OK:
+            f = _pronk_residual(par, targets, u, ws, r, x)
+            if math.isnan(f):
                 return math.nan
-        f = r[1]
         a, fa, b, fb, side = illinois(x, f, a, fa, b, fb, side)
         if abs(f) < 1e-13 or b - a < 1e-14:
             break

@@ -221,8 +221,10 @@ def pronk_angle(par, targets: GaitTargets) -> float | None:
     """Touchdown angle of the pronk fixed point at (y*, Fr): a one-dimensional root.
 
     With theta = thetadot = 0 and equal angles the pronk is a spring-mass hop; its next apex
-    speed falls through Fr as the touchdown angle grows. Angles are scanned from small ones and
-    the first sign change (the pronk-connected root) is refined by bracketed secant.
+    speed falls through Fr as the touchdown angle grows. Angles are scanned from small ones
+    (``_solver._pronk_bracket``: where a stride fails next to one that succeeds, the failure
+    boundary is bisected, since a root can sit just inside it, as at apex height 1) and the
+    first sign change (the pronk-connected root) is refined by bracketed secant.
     """
     g = _solver.pronk_angle(
         np.asarray(par, float), targets.apex_height, targets.froude, _solver._workspace()
