@@ -102,3 +102,28 @@ def test_hip_torque_combines_stance_and_swing(bound):
     peak, rms = prof.hip_torque(tau, 0.05)
     assert peak == pytest.approx(max(tau, 0.05 * max(prof.swing_torque_peak)))
     assert rms > rms0
+
+
+def test_reflected_inertia_term_is_the_minimum_jerk_profile_of_the_hip_rotation(bound):
+    """With massless legs only the rotor's c phidd loads the swing: phidd is the minimum-jerk
+    profile through the hip rotation phi_lo - phi_td (the energetics' own) in the swing time,
+    whose peak is (10 / sqrt 3) |D| / T_sw^2 and whose square integrates to
+    (120 / 7) D^2 / T_sw^3."""
+    shape, fp = bound
+    prof = _profile(bound)
+    rotation = energetics(fp, qb.Losses()).hip_rotation
+    c, tau = 0.01, 0.02
+    for i in range(2):
+        d, t_sw = abs(rotation[i]), prof.swing_time[i]
+        assert prof.swing_accel_peak[i] == pytest.approx(10 / math.sqrt(3) * d / t_sw**2, rel=1e-4)
+        assert prof.swing_accel_square[i] == pytest.approx(120 / 7 * d**2 / t_sw**3, rel=1e-3)
+    peak, rms = prof.hip_torque(tau, 0.0, c)
+    square = max(
+        tau**2 * st + c**2 * 120 / 7 * abs(r) ** 2 / sw**3
+        for st, sw, r in zip(prof.stance_time, prof.swing_time, rotation, strict=True)
+    )
+    assert rms == pytest.approx(math.sqrt(square / prof.stride_time), rel=1e-3)
+    assert peak == pytest.approx(
+        max(tau, *(c * 10 / math.sqrt(3) * abs(r) / sw**2
+                   for r, sw in zip(rotation, prof.swing_time, strict=True))), rel=1e-4
+    )  # fmt: skip

@@ -41,7 +41,9 @@ retract near the ground, docs/conventions.md#swing; a real leg sweeps through):
 - ``hip_height``: the least height of either hip (the body between them is a straight segment,
   so its lowest point is a hip);
 - ``hip_angle``: the largest |phi| over the stride (a hip's range of motion).
-Sampled every ``dt``: the extrema are off by at most ~speed x dt / 8 (a parabola's error).
+Sampled every ``dt``: a smooth extremum is off by at most (second derivative) x dt^2 / 8 (~1e-5
+l0 at the default dt); the swing torque's peak sits where the other leg's touchdown makes the
+pitch acceleration jump, and is missed by up to its slope x dt (~3e-4 relative).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ from ..gait.status import StrideStatus
 from ..gait.stride import simulate
 from ..model.params import Shape
 
-SAMPLE_DT = 5e-3  # sqrt(l0/g): ~500 samples a stride; the extrema agree with dt 2e-3 to ~1e-7
+SAMPLE_DT = 5e-3  # sqrt(l0/g): ~500 samples a stride (sampling errors: the module docstring)
 
 
 @dataclass(frozen=True)
