@@ -31,6 +31,8 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
+from .. import defaults
+from ..defaults import GRAVITY as G
 from ..drive import (
     PAPER_BODY_DENSITY,
     DrivePairs,
@@ -63,14 +65,11 @@ from .result import Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import _density_sensitivity, _optimum, _pareto, _row, _weight_sensitivity
 
-G = 9.81
 # p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
 # the swing torque close it from below); the paper's figures span 0.25-1
 DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.1, 1.0, 19)}
-DEFAULT_GAIT = GaitTargets(apex_height=1.2, froude=1.5, pitch_rate=1.0)
-DEFAULT_LOSSES = Losses(
-    leg_damping=0.1, coulomb=0.0, ground_stiffness=100.0, ground_time_constant=0.01
-)
+DEFAULT_GAIT = GaitTargets(defaults.APEX_HEIGHT, defaults.FROUDE, defaults.PITCH_RATE)
+DEFAULT_LOSSES = Losses(**defaults.LOSSES)
 DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
 SHAPE_NAMES = ("r", "p", "j")
 GAIT_NAMES = ("apex_height", "froude", "pitch_rate")

@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..defaults import GRAVITY
 from ..drive.factors import ScalingFactors
 from ..drive.sizing import Sizing
 from ..energetics import Energetics
@@ -241,7 +242,7 @@ def build_sheet(
     factors: ScalingFactors,
     *,
     drive_names: tuple[str, str, str, str] = ("custom", "", "custom", ""),
-    g: float = 9.81,
+    g: float = GRAVITY,
     performance_index: float = math.nan,
     machine: MachineInputs | None = None,
 ) -> DesignSheet:

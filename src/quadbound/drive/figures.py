@@ -13,6 +13,8 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
+from quadbound.defaults import GRAVITY as G
+from quadbound.defaults import TABLE4_REDUCTION
 from quadbound.errors import ParameterError, check_positive
 
 from .catalogue import (
@@ -30,7 +32,6 @@ from .pairs import DrivePairs, combine
 from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, shipped_fit_report
 from .sizing import gearhead_efficiency, size, size_pairs
 
-G = 9.81
 COLORS = {"maxon": "tab:blue", "faulhaber": "tab:orange", "tmotor": "tab:gray"}
 
 
@@ -340,7 +341,7 @@ def fig12_motor_load(
     *,
     mass_ratio: float = 50.0,
     length_ratio: float = 10.0,
-    reduction: float = 43.0,
+    reduction: float = TABLE4_REDUCTION,
     efficiency: float | None = None,
     factors: ScalingFactors | str = "paper",
     zoom: bool = True,

@@ -35,12 +35,11 @@ import numpy as np
 if TYPE_CHECKING:
     import xarray
 
+from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError, check_positive
 
 from .catalogue import GearheadCatalogue, MotorCatalogue, load_gearheads, load_motors
 from .factors import ScalingFactors, get_factors
-
-G = 9.81
 
 
 @dataclass(frozen=True, eq=False)

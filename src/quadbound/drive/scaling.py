@@ -22,6 +22,8 @@ import numpy as np
 if TYPE_CHECKING:
     import xarray
 
+from quadbound.defaults import BODY_DENSITY as PAPER_BODY_DENSITY
+from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError
 
 from .catalogue import (
@@ -36,8 +38,6 @@ from .factors import PAPER_FACTORS, ScalingFactors
 from .fitting import FitResult, fit_factor, fit_power_law, fit_rate
 from .pairs import DrivePairs, combine
 
-G = 9.81
-PAPER_BODY_DENSITY = 224.2  # kg/m^3, Section 9 / Fig. 13
 SHIPPED_FIT_MANUFACTURERS = ("maxon", "faulhaber")
 PLANETARY = ("GP", "GPX")
 

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError
 
 from .catalogue import GearheadCatalogue, MotorCatalogue
@@ -45,7 +46,6 @@ from .scaling import PAPER_BODY_DENSITY
 if TYPE_CHECKING:
     import xarray
 
-G = 9.81
 LIMITS = ("none", "gearhead_speed", "thermal", "gearhead_speed+thermal", "payload_negative")
 
 

@@ -17,6 +17,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
+from ..defaults import GRAVITY, TABLE4_MOTOR_MASS
 from .factors import ScalingFactors, get_factors
 from .scaling import PAPER_BODY_DENSITY
 from .sizing import Sizing, size
@@ -37,7 +38,6 @@ TABLE4_PRINTED = dict(
     body_length=540.0e-3,
     inertia=2.917,
 )
-TABLE4_MOTOR_MASS = 0.190  # kg, docs/errata.md#E9
 CHECK_DEMAND = dict(hip_torque=0.01, hip_speed=1.0)
 
 
@@ -101,7 +101,7 @@ def check_table4(
     rtol: float = 1e-3,
     factors: ScalingFactors | str = "paper",
     rho: float = PAPER_BODY_DENSITY,
-    g: float = 9.81,
+    g: float = GRAVITY,
     hip_torque: float = CHECK_DEMAND["hip_torque"],
     hip_speed: float = CHECK_DEMAND["hip_speed"],
 ) -> Table4Check:

@@ -32,6 +32,7 @@ import math
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
+from ..defaults import GRAVITY
 from ..errors import ParameterError
 from .ground import contact_parameters, ground_si
 
@@ -274,7 +275,7 @@ def spec_from_sheet(sheet: dict, **options) -> MachineSpec:
         half_hip_separation=_float(sheet, "half_hip_separation"),
         leg_length=_float(sheet, "leg_length"),
         leg_stiffness=_float(sheet, "leg_stiffness"),
-        gravity=float(sheet.get("gravity", 9.81)),
+        gravity=float(sheet.get("gravity", GRAVITY)),
         leg_damping=loss("leg_damping", 0.0),
         ground_stiffness=loss("ground_stiffness", math.inf),
         ground_time_constant=loss("ground_time_constant", 0.0),

@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from ..defaults import GRAVITY as STANDARD_GRAVITY
 from ..errors import check_positive, warn_outside
 
 # Ranges studied by the paper, eq. (33)
 PAPER_RANGES = {"r": (10.0, 30.0), "p": (0.25, 1.0), "j": (0.70, 1.45)}
-STANDARD_GRAVITY = 9.81
 
 
 @dataclass(frozen=True)

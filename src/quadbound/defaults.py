@@ -1,0 +1,42 @@
+"""The paper's values that the library and the command line take as defaults, in one place.
+
+Plain numbers (no imports), so that every stage can read them: the gravity, the losses and
+gait targets of the design, the body density of Fig. 13 and the paper's worked example
+(Table 4: its shape and its drive, with the motor mass of docs/errata.md#E9).
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+GRAVITY = 9.81  # m/s^2, the value that reproduces Table 4 (docs/conventions.md)
+BODY_DENSITY = 224.2  # kg/m^3, the robot equivalent density of Section 9 / Fig. 13
+TARGET_MASS = 10.0  # kg, the robot of Table 4
+
+# losses of the design's gait (dimensionless): viscous and Coulomb leg friction b*, f_c*,
+# ground relative stiffness r_g and time constant tau_g* = b_g*/r_g (eq. 37)
+LEG_DAMPING = 0.1
+COULOMB = 0.0
+GROUND_STIFFNESS = 100.0
+GROUND_TIME_CONSTANT = 0.01
+LOSSES = MappingProxyType(
+    dict(
+        leg_damping=LEG_DAMPING,
+        coulomb=COULOMB,
+        ground_stiffness=GROUND_STIFFNESS,
+        ground_time_constant=GROUND_TIME_CONSTANT,
+    )
+)
+
+# apex targets of the design's gait (dimensionless): height / l0, Froude number, pitch rate
+# (the design's bound; 0 is a pronk)
+APEX_HEIGHT = 1.2
+FROUDE = 1.5
+PITCH_RATE = 1.0
+
+# Table 4: the shape of the paper's example and its drive (motor mass per docs/errata.md#E9)
+TABLE4_SHAPE = MappingProxyType(dict(r=25.0, p=0.7431, j=1.0))
+TABLE4_MOTOR_MASS = 0.190  # kg
+TABLE4_MOTOR_SIZE = 0.03408  # m, the motor's characteristic length s_m
+TABLE4_REDUCTION = 43.0  # gearhead reduction g_p
+TABLE4_DRIVE = (TABLE4_MOTOR_MASS, TABLE4_MOTOR_SIZE, TABLE4_REDUCTION)
