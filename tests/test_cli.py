@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 
@@ -12,12 +11,15 @@ from PIL import Image
 from typer.testing import CliRunner
 
 import quadbound as qb
-from quadbound.cli import DEFAULTS, app
+from quadbound.cli import app
+from quadbound.cli.options import PRONK
+from quadbound.cli.simulate import TOUCHDOWN_ANGLE_DEG
 from quadbound.model import units
 
 runner = CliRunner()
 KEYS = {"status", "message", "phases", "apex", "stride_time", "distance", "touchdown_time",
         "liftoff_time"}  # fmt: skip
+DEFAULTS = {**PRONK, "gamma_deg": TOUCHDOWN_ANGLE_DEG}
 DEFAULT_GAMMA = math.radians(DEFAULTS["gamma_deg"])
 
 
@@ -199,8 +201,7 @@ def test_plot_and_animate_write_files(tmp_path):
 def test_top_level_help_version_and_drives():
     res = runner.invoke(app, ["--help"], env={"COLUMNS": "200"})
     assert res.exit_code == 0 and "simulate" in res.stdout
-    if importlib.util.find_spec("quadbound.drive.cli") is not None:
-        assert "drives" in res.stdout
+    assert "drives" in res.stdout
     res = runner.invoke(app, ["--version"])
     assert res.exit_code == 0 and qb.__version__ in res.stdout
 

@@ -63,7 +63,7 @@ def test_bad_input_is_one_line_and_exit_2(args):
 
 
 def test_exit_1_when_the_law_does_not_stabilise(monkeypatch):
-    import quadbound.control.cli as cli
+    import quadbound.cli.control as cli
 
     real = cli.stride_controller
 

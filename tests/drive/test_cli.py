@@ -1,17 +1,17 @@
-"""The `drives` sub-app, through typer's CliRunner."""
+"""`quadbound drives ...`, through typer's CliRunner."""
 
 from __future__ import annotations
 
 import pytest
 from typer.testing import CliRunner
 
-from quadbound.drive.cli import app
+from quadbound.cli import app
 
 runner = CliRunner()
 
 
 def run(*args):
-    return runner.invoke(app, list(args), env={"COLUMNS": "200"})
+    return runner.invoke(app, ["drives", *args], env={"COLUMNS": "200"})
 
 
 def test_list_summary_and_filters():

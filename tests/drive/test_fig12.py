@@ -11,7 +11,7 @@ import quadbound as qb
 from quadbound import drive
 from quadbound.drive import demand as demand_module
 from quadbound.drive import figures, get_factors, motor_load
-from quadbound.drive.cli import app
+from quadbound.cli import app
 from quadbound.gait.fixedpoint import GaitTargets
 
 SHAPE = qb.Shape(r=25.0, p=0.7431, j=1.0)
@@ -180,7 +180,7 @@ runner = CliRunner()
 
 def test_cli_fig12(tmp_path):
     out = tmp_path / "sub" / "f12.png"
-    args = ["fig12", "--out", str(out), "--points", "3", "--lengths", "5,20", "--masses", "50",
+    args = ["drives", "fig12", "--out", str(out), "--points", "3", "--lengths", "5,20", "--masses", "50",
             "--leg-damping", "0.2"]  # fmt: skip
     res = runner.invoke(app, args, env={"COLUMNS": "200"})
     assert res.exit_code == 0, res.output
@@ -203,7 +203,7 @@ def test_cli_fig12(tmp_path):
 )
 def test_cli_fig12_bad_input_one_line(tmp_path, args, message):
     args = [str(tmp_path) if a == "DIR" else a for a in args]
-    res = runner.invoke(app, ["fig12", "--out", str(tmp_path / "f.png"), *args])
+    res = runner.invoke(app, ["drives", "fig12", "--out", str(tmp_path / "f.png"), *args])
     assert res.exit_code == 2, res.output
     out = res.output.strip()
     assert out.startswith("error:") and message in out and len(out.splitlines()) == 1

@@ -1,11 +1,11 @@
-"""The study command line, through typer's CliRunner on the study apps."""
+"""The study commands (sweep, plot, study ...), through typer's CliRunner."""
 
 import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
 from quadbound.study import TOY_EVALUATOR, open_sweep, sweep
-from quadbound.study.cli import app
+from quadbound.cli import app
 
 runner = CliRunner()
 

@@ -10,7 +10,7 @@ import xarray as xr
 from typer.testing import CliRunner
 
 from quadbound.errors import ParameterError
-from quadbound.study.cli import app
+from quadbound.cli import app
 from quadbound.study.figures import FIGURES
 from quadbound.study.findings import (
     FINDINGS,

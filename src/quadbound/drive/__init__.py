@@ -4,7 +4,7 @@ Sections 8-10 of Chatzakos & Papadopoulos (Tables 2-4, eqs. 41-56, Figs. 10-16);
 the gait is :func:`gait_demand`, the hip demand over a Froude range. The public
 API is what this module re-exports. The figure functions (``fig10_stall_torque`` ...,
 ``plot_motor_load``) are re-exported lazily, so that importing the package does not import
-matplotlib; the command line is :mod:`quadbound.drive.cli`.
+matplotlib; the command line is :mod:`quadbound.cli.drives`.
 """
 
 from .catalogue import (

@@ -1,13 +1,6 @@
-"""Command line of the parametric studies: ``sweep``, ``plot``, ``study fig3 ... fig9`` and
-``study findings`` (the paper's findings and guidelines checked against the maps).
+"""``quadbound sweep``, ``quadbound plot``, ``quadbound study fig3 ... fig9`` and ``quadbound
+study findings`` (the paper's findings and guidelines checked against the maps).
 
-To be mounted by the main ``quadbound`` command::
-
-    app.command("sweep")(sweep_command)
-    app.command("plot")(plot_command)
-    app.add_typer(study_app, name="study")
-
-``app`` bundles the three for standalone use and tests. Thin: parse, call the library, print.
 Exit codes: 0 done, 1 the run failed (one ``error: ...`` line), 2 bad input (one line, never a
 traceback), 130 interrupted (the store keeps what was finished: run again to resume).
 """
@@ -21,23 +14,15 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from quadbound._cli import (
-    Coulomb,
-    GroundStiffness,
-    GroundTimeConstant,
-    LegDamping,
-    OneLineErrors,
-)
-from quadbound._cli import friendly as _friendly
-from quadbound.errors import ParameterError
-
-from .evaluate import DEFAULT_EVALUATOR
-from .figures import FIGURES, StudyFigure
-from .grid import parse_assignment, parse_fixed, parse_grid
-from .parameters import PARAMETERS
-from .plot import COST_VARIABLES
-
-RUN = "Execution"
+from ..errors import ParameterError
+from ..study.evaluate import DEFAULT_EVALUATOR
+from ..study.figures import FIGURES, StudyFigure
+from ..study.grid import parse_assignment, parse_fixed, parse_grid
+from ..study.parameters import PARAMETERS
+from ..study.plot import COST_VARIABLES
+from .format import add
+from .options import RUN, LossOptions, Workers, grouped
+from .robot import flag
 
 
 def _console() -> Console:
@@ -57,11 +42,6 @@ SetOption = Annotated[
     list[str] | None,
     typer.Option("--set", help="a fixed parameter, NAME=VALUE (others keep their defaults)"),
 ]
-WorkersOption = Annotated[
-    int | None,
-    typer.Option(help="local worker processes (default: all cores; 1: in this process)",
-                 rich_help_panel=RUN),
-]  # fmt: skip
 SchedulerOption = Annotated[
     str | None,
     typer.Option(help="a Dask scheduler address, tcp://HOST:PORT (instead of --workers)",
@@ -84,7 +64,7 @@ ProgressOption = Annotated[
 
 
 def _run(grid, fixed, out: Path, evaluator, workers, scheduler, chunk_size, progress):
-    from ._engine import run
+    from quadbound.study._engine import run
 
     if out.suffix != ".zarr":
         raise ParameterError(f"--out = '{out}' is invalid: the store's name must end with .zarr")
@@ -129,12 +109,12 @@ def _print_outcome(outcome, out, seconds: float, prefix: str = "", console=None)
     )
 
 
-@_friendly
-def sweep_command(
+def sweep(
+    *,
     vary: VaryOption,
     out: Annotated[Path, typer.Option("--out", help="the Zarr store, FILE.zarr (resumable)")],
     set_: SetOption = None,
-    workers: WorkersOption = None,
+    workers: Workers = None,
     scheduler: SchedulerOption = None,
     evaluator: EvaluatorOption = DEFAULT_EVALUATOR,
     chunk_size: ChunkOption = None,
@@ -160,8 +140,8 @@ def _select(ds, specs):
     return ds
 
 
-@_friendly
-def plot_command(
+def plot(
+    *,
     store: Annotated[Path, typer.Argument(help="a sweep's Zarr store")],
     var: Annotated[
         list[str] | None,
@@ -181,8 +161,8 @@ def plot_command(
     ] = True,
 ):
     """Draw a sweep's heatmaps (one panel per variable) into DIR/STORE-NAME.png."""
-    from ._store import open_sweep
-    from .plot import plot_study
+    from quadbound.study._store import open_sweep
+    from quadbound.study.plot import plot_study
 
     ds = _select(open_sweep(store), sel or [])
     fig = plot_study(ds, tuple(var) if var else COST_VARIABLES, x=x, y=y, stars=stars)
@@ -193,16 +173,7 @@ def plot_command(
     _console().print(f"wrote {path}")
 
 
-study_app = typer.Typer(
-    help="The paper's parametric studies (section 7): sweep and draw figures 3 to 9.",
-    no_args_is_help=True,
-    add_completion=False,
-)
-
-
-@study_app.command("list")
-@_friendly
-def list_command():
+def list_figures():
     """Show the definitions of the study figures (varied pair, ranges, fixed values)."""
     console = _console()
     console.print("study figures (the fixed values are our choice: see quadbound/study/figures.py)")
@@ -215,21 +186,21 @@ def list_command():
 
 
 def _figure_command(fig: StudyFigure):
-    @_friendly
     def command(
+        *,
         out: Annotated[Path, typer.Option("--out", help="folder for the store and the PNG")] = Path(
             "out/study"
         ),
         count: Annotated[
             int | None, typer.Option(help="points along each axis (default: the definition's)")
         ] = None,
-        workers: WorkersOption = None,
+        workers: Workers = None,
         scheduler: SchedulerOption = None,
         evaluator: EvaluatorOption = DEFAULT_EVALUATOR,
         chunk_size: ChunkOption = None,
         progress: ProgressOption = None,
     ):
-        from .findings import figure_store, run_figure
+        from quadbound.study.findings import figure_store, run_figure
 
         _check_execution(workers, scheduler)
         suffix = "" if count is None else f"-{count}"
@@ -249,17 +220,13 @@ def _figure_command(fig: StudyFigure):
     return command
 
 
-for _fig in FIGURES.values():
-    study_app.command(_fig.name)(_figure_command(_fig))
-
-
 VERDICT_STYLES = {"agree": "green", "partly": "yellow", "disagree": "bold red",
                   "inconclusive": "dim"}  # fmt: skip
 
 
-@study_app.command("findings")
-@_friendly
-def findings_command(
+@grouped(defaults=dict.fromkeys(LossOptions.names()), loss=LossOptions)
+def findings(
+    *,
     count: Annotated[
         int,
         typer.Option(
@@ -270,11 +237,8 @@ def findings_command(
         ),
     ] = 21,
     set_: SetOption = None,
-    leg_damping: LegDamping = None,
-    coulomb: Coulomb = None,
-    ground_stiffness: GroundStiffness = None,
-    ground_time_constant: GroundTimeConstant = None,
-    workers: WorkersOption = None,
+    loss: LossOptions,
+    workers: Workers = None,
     out: Annotated[
         Path, typer.Option("--out", help="folder for the sweeps' stores (shared with figN)")
     ] = Path("out/study"),
@@ -300,18 +264,15 @@ def findings_command(
     """
     import json
 
-    from .findings import LOSSES, SHAPE_AND_TARGET, branch_note, check_findings
+    from quadbound.study.findings import LOSSES, SHAPE_AND_TARGET, branch_note, check_findings
 
     fixed = parse_fixed(set_ or [])
     for name in fixed:
         if name in LOSSES:
-            flag = "--" + name.replace("_", "-")
-            raise ParameterError(f"--set {name}: give the losses as {flag} VALUE")
+            raise ParameterError(f"--set {name}: give the losses as {flag(name)} VALUE")
         if name not in SHAPE_AND_TARGET:
             raise ParameterError(f"--set {name}: not a value the findings' figures hold fixed")
-    losses = dict(leg_damping=leg_damping, coulomb=coulomb, ground_stiffness=ground_stiffness,
-                  ground_time_constant=ground_time_constant)  # fmt: skip
-    fixed.update({k: v for k, v in losses.items() if v is not None})
+    fixed.update(loss.values())
     notes = []
     if isinstance(count, int) and count < 3:
         raise ParameterError(f"--count = {count} is invalid: it must be >= 3")
@@ -338,7 +299,7 @@ def findings_command(
 
 def _fixed_lines(results, overrides) -> list[str]:
     """One line per figure: the values its sweep held fixed, those set by the options marked."""
-    from .maprows import _sym
+    from quadbound.study.maprows import _sym
 
     seen = {}
     for r in results:
@@ -390,13 +351,15 @@ def _print_findings(results, count, overrides=None) -> None:
     console.print(f"{len(results)} claims: {tally}")
 
 
-app = typer.Typer(
-    cls=OneLineErrors,
-    help="Parametric studies: sweeps, their heatmaps, the paper's figures 3 to 9.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
-app.command("sweep")(sweep_command)
-app.command("plot")(plot_command)
-app.add_typer(study_app, name="study")
+def study_group() -> typer.Typer:
+    """``quadbound study``: list, fig3 ... fig9, findings."""
+    group = typer.Typer(
+        help="The paper's parametric studies (section 7): sweep and draw figures 3 to 9.",
+        no_args_is_help=True,
+        add_completion=False,
+    )
+    add(group, "list", list_figures)
+    for fig in FIGURES.values():
+        add(group, fig.name, _figure_command(fig))
+    add(group, "findings", findings)
+    return group

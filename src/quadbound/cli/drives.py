@@ -1,7 +1,6 @@
 """``quadbound drives ...``: list the catalogues, fit the scaling laws, draw the drive figures.
 
-Thin: parse, call the library, print. Bad input gives a one-line ``error: ...`` on stderr and
-exit code 2, never a traceback.
+Exit codes: 0 done, 1 no gait to draw (fig12), 2 for bad input (one ``error: ...`` line).
 """
 
 from __future__ import annotations
@@ -14,16 +13,21 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from quadbound._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping
-from quadbound._cli import friendly as _friendly
-from quadbound.errors import ParameterError
-
-from .catalogue import load_actuators, load_bodies, load_gearheads, load_motors
-
-app = typer.Typer(
-    help="Electric drives: motor and gearhead catalogues, scaling-law fits, drive figures.",
-    no_args_is_help=True,
-    add_completion=False,
+from .. import defaults
+from ..drive.catalogue import load_actuators, load_bodies, load_gearheads, load_motors
+from ..errors import ParameterError, check_positive
+from .format import add
+from .options import (
+    APEX,
+    ApexHeight,
+    BodyDensity,
+    Factors,
+    J,
+    LossOptions,
+    P,
+    PitchRate,
+    R,
+    grouped,
 )
 
 
@@ -119,9 +123,8 @@ def _match(cat, text: str) -> np.ndarray:
     return mask
 
 
-@app.command("list")
-@_friendly
 def list_(
+    *,
     family: Annotated[
         str | None,
         typer.Option(
@@ -168,9 +171,8 @@ def _out_dir(out: Path) -> Path:
     return out
 
 
-@app.command("fit")
-@_friendly
 def fit(
+    *,
     out: Annotated[
         Path | None, typer.Option("--out", help="draw Figs. 10, 11, 13, 14 here")
     ] = None,
@@ -178,7 +180,7 @@ def fit(
     gearheads: GearheadsOption = None,
 ) -> None:
     """Fit the scaling laws (log-space least squares) and print them beside the paper's."""
-    from .scaling import fit_report, shipped_fit_report
+    from quadbound.drive.scaling import fit_report, shipped_fit_report
 
     out = None if out is None else _out_dir(out)  # refuse a bad --out before any work
     if motors is None and gearheads is None:
@@ -195,7 +197,7 @@ def fit(
                       f"{f.scatter:.3g}")  # fmt: skip
     console().print(table)
     if out is not None:
-        from . import figures
+        from quadbound.drive import figures
 
         drawn = dict(
             fig10_stall_torque=figures.fig10_stall_torque(
@@ -210,21 +212,22 @@ def fit(
             console().print(f"wrote {out / (name + '.png')}")
 
 
-@app.command("maps")
-@_friendly
 def maps(
+    *,
     hip_torque: Annotated[float, typer.Option("--hip-torque", help="tau* per physical hip")],
     hip_speed: Annotated[float, typer.Option("--hip-speed", help="omega* per physical hip")],
     out: Annotated[Path, typer.Option("--out", help="folder for fig15/fig16 PNGs")],
-    target_mass: Annotated[float, typer.Option(help="robot mass m (kg)")] = 10.0,
-    factors: Annotated[str, typer.Option(help="paper | refit")] = "paper",
-    limits: Annotated[str, typer.Option(help="factors | catalogue (pairs)")] = "factors",
-    rho: Annotated[float, typer.Option(help="robot equivalent density (kg/m^3)")] = 224.2,
+    target_mass: Annotated[
+        float, typer.Option(help="target robot mass, kg")
+    ] = defaults.TARGET_MASS,
+    factors: Factors = "paper",
+    limits: Annotated[
+        str, typer.Option(help="drive limits: factors (the scaling laws) or catalogue (pairs)")
+    ] = "factors",
+    rho: BodyDensity = defaults.BODY_DENSITY,
 ) -> None:
     """Draw Figs. 15 and 16 (max mass ratio, payload) for a hip demand."""
-    from quadbound.errors import check_positive
-
-    from . import figures
+    from quadbound.drive import figures
 
     check_positive("--hip-torque", hip_torque, allow_zero=True)
     check_positive("--hip-speed", hip_speed, allow_zero=True)
@@ -237,13 +240,11 @@ def maps(
         console().print(f"wrote {out / (name + '.png')}")
 
 
-@app.command("check-table4")
-@_friendly
-def check_table4_cmd() -> None:
+def check_table4() -> None:
     """Re-derive the paper's Table 4 and flag the inconsistent entries (docs/errata.md, E9-E12)."""
-    from .table4 import check_table4
+    from quadbound.drive.table4 import check_table4 as run
 
-    check = check_table4()
+    check = run()
     table = Table(title=f"Table 4 check (limits binding: {check.binding_limit})")
     for c in ("entry", "printed", "computed", "verdict", "reason"):
         table.add_column(c)
@@ -272,53 +273,46 @@ def _out_file(out: Path) -> Path:
     return out
 
 
-GAIT = "gait (dimensionless)"
-DRIVE = "drive (eq. 46)"
+DRIVE = "Drive (eq. 46)"
 
 
 def _opt(text: str, panel: str, *names: str):
     return typer.Option(*names, help=text, rich_help_panel=panel)
 
 
-@app.command("fig12")
-@_friendly
+@grouped(loss=LossOptions)
 def fig12(
+    *,
     out: Annotated[Path, typer.Option("--out", help="PNG file to write")] = Path(
         "fig12_motor_load.png"
     ),
-    r: Annotated[float, _opt("relative leg stiffness", GAIT, "--r")] = 25.0,
-    p: Annotated[float, _opt("half hip separation / l0", GAIT, "--p")] = 0.7431,
-    j: Annotated[float, _opt("pitch inertia / (m d^2)", GAIT, "--j")] = 1.0,
-    apex_height: Annotated[float, _opt("apex height / l0", GAIT)] = 1.2,
-    pitch_rate: Annotated[float, _opt("apex pitch rate (0: pronk)", GAIT)] = 0.0,
-    froude_min: Annotated[float, _opt("lowest Froude number", GAIT)] = 0.6,
-    froude_max: Annotated[float, _opt("highest Froude number", GAIT)] = 2.4,
-    points: Annotated[int, _opt("Froude numbers, evenly spaced", GAIT)] = 10,
-    leg_damping: LegDamping = 0.1,
-    coulomb: Coulomb = 0.0,
-    ground_stiffness: GroundStiffness = 100.0,
-    ground_time_constant: GroundTimeConstant = 0.01,
+    r: R = defaults.TABLE4_SHAPE["r"],
+    p: P = defaults.TABLE4_SHAPE["p"],
+    j: J = defaults.TABLE4_SHAPE["j"],
+    apex_height: ApexHeight = defaults.APEX_HEIGHT,
+    pitch_rate: PitchRate = 0.0,
+    froude_min: Annotated[float, _opt("lowest Froude number", APEX)] = 0.6,
+    froude_max: Annotated[float, _opt("highest Froude number", APEX)] = 2.4,
+    points: Annotated[int, _opt("Froude numbers, evenly spaced", APEX)] = 10,
+    loss: LossOptions,
     lengths: Annotated[str, _opt("length ratios L, upper panel", DRIVE)] = "5,10,20,40",
     masses: Annotated[str, _opt("mass ratios M, lower panel", DRIVE)] = "25,50,100,200",
     mass_ratio: Annotated[float, _opt("M fixed in the upper panel", DRIVE)] = 50.0,
     length_ratio: Annotated[float, _opt("L fixed in the lower panel", DRIVE)] = 10.0,
-    reduction: Annotated[float, _opt("gearhead reduction i_g", DRIVE)] = 43.0,
+    reduction: Annotated[float, _opt("gearhead reduction i_g", DRIVE)] = defaults.TABLE4_REDUCTION,
     efficiency: Annotated[float | None, _opt("gearhead efficiency n_g [exp(-C2 N)]", DRIVE)] = None,
-    factors: Annotated[str, _opt("scaling factors: paper | refit", DRIVE)] = "paper",
+    factors: Annotated[str, _opt("scaling factors: paper (Table 3) or refit", DRIVE)] = "paper",
 ) -> None:
     """Draw Fig. 12: the universal motor curve and the load curves of a gait over Fr.
 
     The passive gait (a pronk at pitch rate 0) and its energetics give the hip demand at each
     Froude number; eq. (46) maps it to motor coordinates for each length ratio (upper panel) and
     mass ratio (lower panel). Exit 1 when no Froude number has a gait."""
-    from quadbound.energetics import Losses
-    from quadbound.errors import check_positive
+    from quadbound.drive import figures
+    from quadbound.drive.demand import gait_demand
+    from quadbound.drive.factors import get_factors
+    from quadbound.drive.sizing import gearhead_efficiency
     from quadbound.model import Shape
-
-    from . import figures
-    from .demand import gait_demand
-    from .factors import get_factors
-    from .sizing import gearhead_efficiency
 
     check_positive("--froude-min", froude_min)
     check_positive("--froude-max", froude_max)
@@ -333,7 +327,7 @@ def fig12(
     gearhead_efficiency(reduction, efficiency=efficiency, factors=factors)
     out = _out_file(out)
     shape = Shape(r=r, p=p, j=j)
-    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    losses = loss.losses()
     froude = np.linspace(froude_min, froude_max, points)
     demand = gait_demand(shape, froude, apex_height, pitch_rate, losses)
     table = Table(title=f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
@@ -355,3 +349,16 @@ def fig12(
                                    efficiency=efficiency, factors=factors)  # fmt: skip
     fig.savefig(out, dpi=120)
     console().print(f"wrote {out}")
+
+
+def drives_group() -> typer.Typer:
+    """``quadbound drives``: list, fit, maps, check-table4, fig12."""
+    group = typer.Typer(
+        help="Electric drives: motor and gearhead catalogues, scaling-law fits, drive figures.",
+        no_args_is_help=True,
+        add_completion=False,
+    )
+    for name, func in (("list", list_), ("fit", fit), ("maps", maps),
+                       ("check-table4", check_table4), ("fig12", fig12)):  # fmt: skip
+        add(group, name, func)
+    return group

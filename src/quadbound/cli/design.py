@@ -15,22 +15,28 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
-from ..study.cli import RUN
+from .. import defaults
+from ..design.progress import Heartbeat
+from ..design.progress import wanted as wanted_lines
 from ..study.grid import parse_values
-from .progress import Heartbeat
-from .progress import wanted as wanted_lines
+from .options import (
+    APEX,
+    DRIVE,
+    RUN,
+    ApexHeight,
+    BodyDensity,
+    Factors,
+    LossOptions,
+    TargetMass,
+    grouped,
+)
 
-TARGET = "Target and drives"
-SHAPE = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
-GAIT = "Gait targets (dimensionless)"
+GRID = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 INDEX = "Performance index, eq. (56)"
 MACHINE = "A buildable robot: geometry and torque over the stride"
-OUT = "Output"
 
-
-# the sweep's --progress/--no-progress (study.cli.ProgressOption), with what it does here
-ProgressOption = Annotated[
+# the sweep's --progress/--no-progress (cli.study.Progress), with what it does here
+Progress = Annotated[
     bool | None,
     typer.Option("--progress/--no-progress",
                  help="progress on stderr: the sweep's bar on a terminal, else a line per stage "
@@ -75,56 +81,51 @@ def _sheet_table(sheet, title: str = "Design sheet (Table 4 form)") -> Table:
     return table
 
 
-@friendly
-def design_command(
-    mass: Annotated[
-        float, typer.Option(help="target robot mass, kg", rich_help_panel=TARGET)
-    ] = 10.0,
+@grouped(loss=LossOptions)
+def design(
+    *,
+    mass: TargetMass = defaults.TARGET_MASS,
     catalogue: Annotated[
         Path | None,
         typer.Option(
             help="a motors or gearheads CSV (the other shipped), or a folder with motors.csv "
             "and/or gearheads.csv (default: the shipped catalogue)",
-            rich_help_panel=TARGET,
+            rich_help_panel=DRIVE,
         ),
     ] = None,
-    factors: Annotated[
-        str, typer.Option(help="scaling factors: paper (Table 3) or refit", rich_help_panel=TARGET)
-    ] = "paper",
+    factors: Factors = "paper",
     limits: Annotated[
         str,
         typer.Option(
             help="drive limits from each pair's catalogue ratings (efficiency, gearhead mass, "
             "speed and torque ratings) or from the scaling factors (the paper's method): "
             "catalogue | factors",
-            rich_help_panel=TARGET,
+            rich_help_panel=DRIVE,
         ),
     ] = "catalogue",
-    rho: Annotated[
-        float, typer.Option(help="body density, kg/m^3 (Fig. 13)", rich_help_panel=TARGET)
-    ] = 224.2,
-    r: Annotated[str, typer.Option("--r", help="relative leg stiffness", rich_help_panel=SHAPE)] = (
+    rho: BodyDensity = defaults.BODY_DENSITY,
+    r: Annotated[str, typer.Option("--r", help="relative leg stiffness", rich_help_panel=GRID)] = (
         "10:30:21"
     ),
     p: Annotated[
-        str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=SHAPE)
+        str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=GRID)
     ] = ("0.1:1:19"),
-    j: Annotated[
-        str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=SHAPE)
-    ] = ("1"),
-    apex_height: Annotated[
-        float, typer.Option(help="apex height / l0", rich_help_panel=GAIT)
-    ] = 1.2,
+    j: Annotated[str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=GRID)] = (
+        "1"
+    ),
+    apex_height: ApexHeight = defaults.APEX_HEIGHT,
     froude: Annotated[
-        str, typer.Option(help="Froude number at apex (one value or a range)", rich_help_panel=GAIT)
-    ] = "1.5",
+        str,
+        typer.Option(
+            help="apex speed, Froude number v / sqrt(g l0): one value or a grid as --r",
+            rich_help_panel=APEX,
+        ),
+    ] = f"{defaults.FROUDE:g}",  # fmt: skip
     pitch_rate: Annotated[
-        float, typer.Option(help="apex pitch rate (0: pronk)", rich_help_panel=GAIT)
-    ] = 1.0,
-    leg_damping: LegDamping = 0.1,
-    coulomb: Coulomb = 0.0,
-    ground_stiffness: GroundStiffness = 100.0,
-    ground_time_constant: GroundTimeConstant = 0.01,
+        float,
+        typer.Option(help="apex pitch rate, rad per sqrt(l0/g) (0: a pronk)", rich_help_panel=APEX),
+    ] = defaults.PITCH_RATE,  # fmt: skip
+    loss: LossOptions,
     w_e: Annotated[
         float, typer.Option(help="weight of the cost term", rich_help_panel=INDEX)
     ] = 0.5,
@@ -186,7 +187,7 @@ def design_command(
         typer.Option(
             help="report folder (index.html, design.json, figures); default out/design, and "
             "with --json no report unless --out is given",
-            rich_help_panel=OUT,
+            rich_help_panel=RUN,
         ),
     ] = None,
     report: Annotated[
@@ -194,27 +195,27 @@ def design_command(
         typer.Option(
             "--report/--no-report",
             help="write the report folder (--no-report: write no file at all)",
-            rich_help_panel=OUT,
+            rich_help_panel=RUN,
         ),
     ] = True,
     animate: Annotated[
         bool,
         typer.Option(
-            "--animate/--no-animate", help="the gait's GIF in the report", rich_help_panel=OUT
+            "--animate/--no-animate", help="the gait's GIF in the report", rich_help_panel=RUN
         ),
     ] = True,
     workers: Annotated[
-        int, typer.Option(help="local worker processes for the gait sweep", rich_help_panel=OUT)
+        int, typer.Option(help="local worker processes for the gait sweep", rich_help_panel=RUN)
     ] = 1,
     as_json: Annotated[
         bool,
         typer.Option(
             "--json",
             help="print design.json to stdout (no report is written unless --out is given)",
-            rich_help_panel=OUT,
+            rich_help_panel=RUN,
         ),
     ] = False,
-    progress: ProgressOption = None,
+    progress: Progress = None,
 ):
     """Design the robot for a target mass: the best shape, the motor and gearhead to buy.
 
@@ -226,11 +227,9 @@ def design_command(
     target mass is not reached (the thermal limit of eq. 52 made the robot lighter, or the speed
     limit of eq. 51 heavier): the sheet is then the closest reachable design, labelled so.
     """
-    from quadbound.energetics import Losses
+    from quadbound.design.checks import MachineChecks
+    from quadbound.design.honest import honest_fields, ratings_message
     from quadbound.gait import GaitTargets
-
-    from .checks import MachineChecks
-    from .honest import honest_fields, ratings_message
 
     t0 = time.perf_counter()
     # piped: 120 columns unless COLUMNS says otherwise (rich would take 80)
@@ -238,8 +237,8 @@ def design_command(
     console = Console(soft_wrap=True, width=None if wide else 120)
     err = Console(stderr=True, soft_wrap=True)
     grid, single = _grid(r, p, j, froude)
-    gait = GaitTargets(apex_height, single.get("froude", 1.5), pitch_rate)
-    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
+    losses = loss.losses()
     checks = MachineChecks(toe_clearance, body_clearance, hip_range, leg_mass, safety_factor,
                            torque)  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
@@ -310,10 +309,10 @@ def design_command(
 def _run_design(beat, mass, *, progress, **kwargs):
     """:func:`design`, with heartbeat lines on stderr when ``beat`` is given: the kernels
     (compiled on a first run), the gaits x/N, then the drives."""
-    from .search import design
+    from quadbound.design.search import design as run
 
     if beat is None:
-        return design(mass, progress=progress, **kwargs)
+        return run(mass, progress=progress, **kwargs)
     # the sweep's preflight loads them before its first line ("solving gaits 0/N")
     beat.stage("loading the gait and energetics kernels, compiled on a first run (~100 s)")
 
@@ -329,4 +328,4 @@ def _run_design(beat, mass, *, progress, **kwargs):
         if done == total:
             beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")
 
-    return design(mass, progress=sweep_line, **kwargs)
+    return run(mass, progress=sweep_line, **kwargs)

@@ -11,41 +11,21 @@ import math
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from quadbound._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
-from quadbound.cli import (
-    ApexHeightOpt,
-    FroudeOpt,
-    JOpt,
-    JsonOpt,
-    PitchRateOpt,
-    POpt,
-    ROpt,
-    _resolve,
-)
-from quadbound.errors import ParameterError
-
-from ._basin import LEVELS, STRIDES, TOLERANCE, plot_basin, recovery_basin
-from ._law import INPUT_WEIGHTS, STATE_WEIGHTS, stride_controller
-from ._linear import APEX_NAMES, INPUT_NAMES, describe_multipliers
+from ..control import APEX_NAMES, INPUT_NAMES, plot_basin, recovery_basin, stride_controller
+from ..control._basin import LEVELS, STRIDES, TOLERANCE
+from ..control._law import INPUT_WEIGHTS, STATE_WEIGHTS
+from ..control._linear import describe_multipliers
+from ..errors import ParameterError
+from .format import check_plot_path, json_safe, save_figure
+from .options import PRONK, ApexOptions, Json, LossOptions, ShapeOptions, grouped
+from .robot import resolve
 
 LAW = "Feedback law and limits"
 RUNS = "Closed-loop runs and output"
-SI_KEYS = (
-    "mass",
-    "inertia",
-    "leg_stiffness",
-    "half_hip_separation",
-    "leg_length",
-    "gravity",
-    "apex_height_m",
-    "speed",
-    "pitch_rate_si",
-)
 
 
 def _numbers(name: str, spec: str, n: int) -> tuple[float, ...]:
@@ -130,18 +110,12 @@ def _print(console: Console, c, basin) -> None:
         console.print(_basin_table(basin))
 
 
-@friendly
-def control_command(
-    r: ROpt = None,
-    p: POpt = None,
-    j: JOpt = None,
-    apex_height: ApexHeightOpt = None,
-    froude: FroudeOpt = None,
-    pitch_rate: PitchRateOpt = None,
-    leg_damping: LegDamping = 0.1,
-    coulomb: Coulomb = 0.0,
-    ground_stiffness: GroundStiffness = 100.0,
-    ground_time_constant: GroundTimeConstant = 0.01,
+@grouped(defaults=PRONK, shape=ShapeOptions, apex=ApexOptions, loss=LossOptions)
+def control(
+    *,
+    shape: ShapeOptions,
+    apex: ApexOptions,
+    loss: LossOptions,
     method: Annotated[
         str, typer.Option(help="feedback law: lqr or deadbeat (two strides)", rich_help_panel=LAW)
     ] = "lqr",
@@ -180,11 +154,13 @@ def control_command(
         Path | None,
         typer.Option(help="draw the basin's runs to FILE (.png, .pdf, .svg)", rich_help_panel=RUNS),
     ] = None,
-    as_json: JsonOpt = False,
+    as_json: Json = False,
 ):
-    """Linearise the stride map of a gait in the apex state and the stride inputs (touchdown
-    angles, stance hip torque), design a discrete LQR (or deadbeat) stride-to-stride law and
-    run it on the template from perturbed apex states.
+    """A gait's stride-to-stride feedback law (LQR or deadbeat), its closed loop and basin.
+
+    Linearises the stride map of the gait in the apex state and the stride inputs (touchdown
+    angles, stance hip torque), designs a discrete LQR (or deadbeat) law and runs it on the
+    template from perturbed apex states.
 
     The gait is the passive gait of the shape (--r --p --j) and targets (--apex-height --froude
     --pitch-rate; defaults as in `quadbound gait`, the design's gait is --r 25 --p 0.25
@@ -192,18 +168,15 @@ def control_command(
     its active gait. Exit code 0 when the law stabilises the gait, 1 when it does not, 2 for
     bad input.
     """
-    given = {**locals(), **dict.fromkeys(SI_KEYS), "theta": None}
-    given.update(gamma_back=None, gamma_front=None)
     import quadbound as qb
 
-    if plot is not None and plot.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ParameterError(f"--plot = '{plot}' is invalid: it must end with .png, .pdf, .svg")
-    shape, _, apex, _ = _resolve(given, False)
-    losses = qb.Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
+    check_plot_path("--plot", plot)
+    shape_, _, state = resolve(shape, apex)
+    losses = loss.losses()
     q = _numbers("--state-weights", state_weights, 4)
     w = _numbers("--input-weights", input_weights, 3)
     limits = (math.radians(angle_min), math.radians(angle_max))
-    fp = qb.find_gait(shape, apex.y, apex.xdot, apex.thetadot)
+    fp = qb.find_gait(shape_, state.y, state.xdot, state.thetadot)
     if not fp.ok:
         raise RuntimeError(f"no gait found ({fp.status}): {fp.message}")
     c = stride_controller(
@@ -221,27 +194,13 @@ def control_command(
     if as_json:
         record = c.to_dict()
         record["basin"] = result.to_dict() if result is not None else None
-        typer.echo(json.dumps(_json_safe(record), indent=1))
+        typer.echo(json.dumps(json_safe(record), indent=1))
     else:
         _print(Console(), c, result)
     if plot is not None and result is not None:
-        plot.parent.mkdir(parents=True, exist_ok=True)
-        fig = plot_basin(result)
-        fig.savefig(plot, dpi=120)
+        save_figure(plot_basin(result), plot)
         if not as_json:
             typer.echo(f"wrote {plot}")
     if not c.stable:
         typer.echo(f"not stabilised ({c.status}): {c.message}", err=True)
         raise typer.Exit(1)
-
-
-def _json_safe(x):
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, float | np.floating) and not math.isfinite(x):
-        return None
-    if isinstance(x, np.generic):
-        return x.item()
-    return x

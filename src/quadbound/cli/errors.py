@@ -1,19 +1,22 @@
-"""What every ``quadbound`` command shares: one-line errors and exit codes.
+"""The one error wrapper of every ``quadbound`` command: one-line errors and exit codes.
 
 Exit codes: 0 done, 1 the work failed (a stride, a gait, a run: the reason is printed), 2 bad
-input (one ``error: ...`` line on stderr, never a traceback), 130 interrupted.
+input (one ``error: ...`` line on stderr, never a traceback), 130 interrupted. Anything else
+the library raises (a KeyError, a plain ValueError, ...) is a bug and surfaces with its
+traceback.
 """
 
 from __future__ import annotations
 
 import functools
 import sys
-from typing import Annotated
 
 import typer
 from typer.core import TyperGroup
 
-from .errors import ParameterError
+from ..errors import ParameterError
+
+BAD_INPUT, FAILED, INTERRUPTED = 2, 1, 130
 
 
 class OneLineErrors(TyperGroup):
@@ -33,13 +36,20 @@ class OneLineErrors(TyperGroup):
             sys.exit(exc.exit_code)
         except typer.Abort:
             typer.echo("Aborted!", err=True)
-            sys.exit(1)
+            sys.exit(FAILED)
         sys.exit(code if isinstance(code, int) else 0)
 
 
+def fail(message: str, code: int = FAILED) -> typer.Exit:
+    """Print ``message`` on stderr; the exit to raise (``raise fail(...)``)."""
+    typer.echo(message, err=True)
+    return typer.Exit(code)
+
+
 def friendly(func):
-    """Expected failures as one line: bad input (and a missing input file) exit 2, a failed
-    run exit 1, Ctrl-C 130 (what a resumable run had stored is kept)."""
+    """Expected failures as one line: bad input (a ParameterError, a missing input file) exit 2,
+    a failed run (RuntimeError, NotImplementedError, OSError) exit 1, Ctrl-C 130 (what a
+    resumable run had stored is kept)."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
@@ -48,29 +58,11 @@ def friendly(func):
         except typer.Exit:  # the command's own exit code (click's Exit is a RuntimeError)
             raise
         except (ParameterError, FileNotFoundError) as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(2) from None
+            raise fail(f"error: {exc}", BAD_INPUT) from None
         except (NotImplementedError, RuntimeError, OSError) as exc:
-            typer.echo(f"error: {exc}", err=True)
-            raise typer.Exit(1) from None
+            raise fail(f"error: {exc}") from None
         except KeyboardInterrupt:
-            typer.echo("interrupted: what was stored is kept; run again to resume", err=True)
-            raise typer.Exit(130) from None
+            message = "interrupted: what was stored is kept; run again to resume"
+            raise fail(message, INTERRUPTED) from None
 
     return wrapper
-
-
-# the loss options of the commands that take a lossy gait (size, design, drives fig12)
-LOSSES_PANEL = "Losses (dimensionless)"
-LegDamping = Annotated[
-    float, typer.Option(help="viscous leg friction b*", rich_help_panel=LOSSES_PANEL)
-]
-Coulomb = Annotated[
-    float, typer.Option(help="Coulomb leg friction f_c*", rich_help_panel=LOSSES_PANEL)
-]
-GroundStiffness = Annotated[
-    float, typer.Option(help="ground relative stiffness r_g", rich_help_panel=LOSSES_PANEL)
-]
-GroundTimeConstant = Annotated[
-    float, typer.Option(help="ground time constant tau_g* = b_g*/r_g", rich_help_panel=LOSSES_PANEL)
-]

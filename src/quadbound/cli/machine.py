@@ -9,12 +9,27 @@ from typing import Annotated
 
 import typer
 
-from .._cli import Coulomb, GroundStiffness, GroundTimeConstant, LegDamping, friendly
+from .. import defaults
 from ..errors import ParameterError
+from .options import (
+    ApexOptions,
+    GearheadId,
+    Json,
+    LossOptions,
+    MotorId,
+    ShapeOptions,
+    TargetMass,
+    grouped,
+)
+from .size import catalogue_drive
 
-ROBOT = "Robot (as `quadbound size`)"
-MODEL = "Model"
+MODEL = "Model and output"
 
+Design = Annotated[
+    Path | None,
+    typer.Option(help="a design folder: read DIR/design.json (the robot options below are then "
+                 "ignored)"),
+]  # fmt: skip
 LegMass = Annotated[
     float | None,
     typer.Option(help="leg mass per virtual leg / robot mass (default: the design's own leg mass, "
@@ -23,86 +38,45 @@ LegMass = Annotated[
 ]  # fmt: skip
 FootRadius = Annotated[float, typer.Option(help="toe sphere radius / l0", rich_help_panel=MODEL)]
 Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
+MjcfFile = Annotated[
+    Path | None,
+    typer.Option(help="the MJCF file (default: DIR/robot.xml with --design, else robot.xml)",
+                 rich_help_panel=MODEL),
+]  # fmt: skip
 
 
-@friendly
-def mjcf_command(
-    design: Annotated[
-        Path | None,
-        typer.Option(
-            help="a design folder: read DIR/design.json (the other robot options are then ignored)",
-            rich_help_panel=ROBOT,
-        ),
-    ] = None,
-    mass: Annotated[
-        float, typer.Option(help="target robot mass, kg", rich_help_panel=ROBOT)
-    ] = 10.0,
-    motor: Annotated[
-        str | None,
-        typer.Option(
-            help="catalogue motor ID (with --gearhead; default: the "
-            "paper's drive off the scaling laws)",
-            rich_help_panel=ROBOT,
-        ),
-    ] = None,
-    gearhead: Annotated[
-        str | None, typer.Option(help="catalogue gearhead ID", rich_help_panel=ROBOT)
-    ] = None,
-    r: Annotated[
-        float, typer.Option("--r", help="relative leg stiffness", rich_help_panel=ROBOT)
-    ] = 25.0,
-    p: Annotated[
-        float, typer.Option("--p", help="half hip separation / l0", rich_help_panel=ROBOT)
-    ] = 0.7431,
-    j: Annotated[
-        float, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=ROBOT)
-    ] = 1.0,
-    apex_height: Annotated[
-        float, typer.Option(help="apex height / l0", rich_help_panel=ROBOT)
-    ] = 1.2,
-    froude: Annotated[
-        float, typer.Option(help="Froude number at apex", rich_help_panel=ROBOT)
-    ] = 1.5,
-    pitch_rate: Annotated[float, typer.Option(help="apex pitch rate", rich_help_panel=ROBOT)] = 0.0,
-    leg_damping: LegDamping = 0.1,
-    coulomb: Coulomb = 0.0,
-    ground_stiffness: GroundStiffness = 100.0,
-    ground_time_constant: GroundTimeConstant = 0.01,
+@grouped(shape=ShapeOptions, apex=ApexOptions, loss=LossOptions)
+def mjcf(
+    *,
+    design: Design = None,
+    mass: TargetMass = defaults.TARGET_MASS,
+    motor: MotorId = None,
+    gearhead: GearheadId = None,
+    shape: ShapeOptions,
+    apex: ApexOptions,
+    loss: LossOptions,
     leg_mass: LegMass = None,
     foot_radius: FootRadius = 0.005,
     timestep: Timestep = 1e-4,
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            help="the MJCF file (default: DIR/robot.xml with --design, else robot.xml)",
-            rich_help_panel=MODEL,
-        ),
-    ] = None,
+    out: MjcfFile = None,
 ):
-    """Write the robot as a planar MuJoCo model (MJCF): torso (x, z, pitch), two virtual legs
-    as spring slide joints on hip hinges with motors, light feet, the design's ground."""
-    from .mjcf import read_design, spec_from_sheet, write_mjcf
+    """Write the robot as a planar MuJoCo model (MJCF).
+
+    The model: the torso (x, z, pitch), two virtual legs as spring slide joints on hip hinges
+    with motors, light feet, the design's ground.
+
+    The robot is a design's (--design DIR) or one sized as `quadbound size` does: for --mass
+    with the catalogue pair --motor --gearhead (its ratings), or the paper's Table 4 drive off
+    the scaling laws.
+    """
+    from quadbound.machine.mjcf import read_design, spec_from_sheet, write_mjcf
 
     options = dict(leg_mass_fraction=leg_mass, foot_radius=foot_radius, timestep=timestep)
     if design is not None:
         sheet = read_design(design)
         path = out or Path(design) / "robot.xml"
     else:
-        sheet = _sized_sheet(
-            mass,
-            motor,
-            gearhead,
-            r,
-            p,
-            j,
-            apex_height,
-            froude,
-            pitch_rate,
-            leg_damping,
-            coulomb,
-            ground_stiffness,
-            ground_time_constant,
-        )
+        sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss)
         path = out or Path("robot.xml")
     spec = spec_from_sheet(sheet, **options)
     write_mjcf(spec, path)
@@ -113,48 +87,26 @@ def mjcf_command(
     )
 
 
-def _sized_sheet(
-    mass,
-    motor,
-    gearhead,
-    r,
-    p,
-    j,
-    apex_height,
-    froude,
-    pitch_rate,
-    leg_damping,
-    coulomb,
-    ground_stiffness,
-    ground_time_constant,
-) -> dict:
+def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
+                 loss: LossOptions) -> dict:  # fmt: skip
     """The design sheet of one robot sized as `quadbound size` does."""
     from quadbound.design.search import design_point
-    from quadbound.energetics import Losses
-    from quadbound.gait import GaitTargets
-    from quadbound.model import Shape
 
-    if (motor is None) != (gearhead is None):
-        raise ParameterError("a catalogue drive needs both --motor and --gearhead")
-    losses = Losses(leg_damping, coulomb, ground_stiffness, ground_time_constant)
-    if motor is not None:
+    losses = loss.losses()
+    if catalogue_drive(motor, gearhead, {}):
         from quadbound.drive.pairs import pair
 
-        try:
-            drive = pair(motor, gearhead)
-        except KeyError as exc:
-            raise ParameterError(f"unknown drive: {exc}") from None
-        limits = "catalogue"
+        drive, limits = pair(motor, gearhead), "catalogue"
     else:
-        drive, limits = (0.190, 0.03408, 43.0), "factors"  # the paper's drive (Table 4)
-    _, _, sheet = design_point(Shape(r=r, p=p, j=j), GaitTargets(apex_height, froude, pitch_rate),
-                               losses, mass, drive, limits=limits)  # fmt: skip
+        drive, limits = defaults.TABLE4_DRIVE, "factors"
+    _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits)
     d = sheet.to_dict()
     d["inputs"] = losses.to_dict()
     return d
 
 
-def verify_command(
+def verify(
+    *,
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
     strides: Annotated[int, typer.Option(help="strides to run")] = 30,
     timestep: Annotated[
@@ -163,7 +115,7 @@ def verify_command(
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="figures and the report section")
     ] = True,
-    as_json: Annotated[bool, typer.Option("--json", help="print verify.json")] = False,
+    as_json: Json = False,
     law: Annotated[
         str,
         typer.Option(
@@ -179,23 +131,18 @@ def verify_command(
         ),
     ] = "profile",
 ):
-    """Run the designed robot in MuJoCo for N strides from its gait's apex: hip servo in flight,
-    the stride law at each apex. Exit 0: all strides within the drive's limits; 1: it fell or
-    broke a limit (the reason is printed); 2: bad input."""
-    if _verify(folder, strides, timestep, figures, as_json, law, swing):
-        raise typer.Exit(1)
+    """Run the designed robot in MuJoCo for N strides from its gait's apex.
 
-
-@friendly
-def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool, law: str,
-            swing: str) -> list[str]:  # fmt: skip
-    from .verify import verify
+    The hip servo acts in flight, the stride law at each apex. Exit 0: all strides within the
+    drive's limits; 1: it fell or broke a limit (the reason is printed); 2: bad input.
+    """
+    from quadbound.machine.verify import verify as run
 
     if strides <= 0:
         raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
     if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
         raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
-    result = verify(folder, strides, timestep=timestep, figures=figures, law_kind=law,
+    result = run(folder, strides, timestep=timestep, figures=figures, law_kind=law,
                     swing=swing)  # fmt: skip
     if as_json:
         typer.echo((Path(folder) / "verify.json").read_text())
@@ -226,4 +173,4 @@ def _verify(folder: Path, strides: int, timestep, figures: bool, as_json: bool, 
     problems += result["limit_violations"]
     if problems:
         typer.echo("failed: " + "; ".join(problems), err=True)
-    return problems
+        raise typer.Exit(1)

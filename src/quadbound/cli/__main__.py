@@ -1,0 +1,5 @@
+"""``python -m quadbound.cli``: the ``quadbound`` command."""
+
+from . import app
+
+app()

@@ -1,0 +1,241 @@
+"""``quadbound simulate``: strides of the template from an apex state, drawn and animated.
+
+Exit codes: 0 when the strides completed, 1 when a stride failed (the status message is
+printed), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ..errors import ParameterError, check_finite, check_interval
+from ..gait import StrideStatus
+from .format import check_plot_path, fmt, save_figure
+from .options import (
+    PRONK,
+    RUN,
+    Animate,
+    ApexOptions,
+    Json,
+    OptionGroup,
+    Plot,
+    ShapeOptions,
+    grouped,
+)
+from .robot import SIOptions, flag, resolve
+
+ANGLES = "Apex pitch and touchdown angles"
+TOUCHDOWN_ANGLE_DEG = 19.0  # the pronk's touchdown angle (back and front)
+
+Theta = Annotated[
+    float, typer.Option(help="apex pitch angle, nose up > 0, deg (rad with --radians)",
+                        rich_help_panel=ANGLES)
+]  # fmt: skip
+GammaBack = Annotated[
+    float, typer.Option(help="back leg touchdown angle from the vertical, toe ahead > 0, deg "
+                        "(rad with --radians)", rich_help_panel=ANGLES)
+]  # fmt: skip
+GammaFront = Annotated[
+    float, typer.Option(help="front leg touchdown angle", rich_help_panel=ANGLES)
+]
+Radians = Annotated[
+    bool, typer.Option("--radians", help="read the angles and --pitch-rate-si in radians",
+                       rich_help_panel=ANGLES)
+]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class AngleOptions(OptionGroup):
+    theta: Theta = 0.0
+    gamma_back: GammaBack = TOUCHDOWN_ANGLE_DEG
+    gamma_front: GammaFront = TOUCHDOWN_ANGLE_DEG
+    radians: Radians = False
+
+    def pitch(self) -> float:
+        """The apex pitch, rad."""
+        return self._rad(check_finite("--theta", self.theta))
+
+    def touchdown(self) -> tuple[float, float]:
+        """The touchdown angles (back, front), rad; a default stays 19 deg with --radians."""
+        limit = math.pi / 2 if self.radians else 90.0
+        return tuple(
+            self._rad(check_interval(flag(n), getattr(self, n), -limit, limit))
+            if n in self.given
+            else math.radians(TOUCHDOWN_ANGLE_DEG)
+            for n in ("gamma_back", "gamma_front")
+        )
+
+    def _rad(self, angle: float) -> float:
+        return angle if self.radians else math.radians(angle)
+
+
+@grouped(defaults=PRONK, shape=ShapeOptions, apex=ApexOptions, si=SIOptions, angles=AngleOptions)
+def simulate(
+    *,
+    shape: ShapeOptions,
+    apex: ApexOptions,
+    si: SIOptions,
+    angles: AngleOptions,
+    strides: Annotated[int, typer.Option(help="number of strides", rich_help_panel=RUN)] = 1,
+    dt: Annotated[
+        float, typer.Option(help="sampling step, in sqrt(l0/g)", rich_help_panel=RUN)
+    ] = 0.005,
+    as_json: Json = False,
+    plot: Plot = None,
+    animate: Animate = None,
+):
+    """Simulate strides of the passive template from an apex state at fixed touchdown angles.
+
+    Give the robot in dimensionless form (--r --p --j with --apex-height --froude --pitch-rate;
+    the default is a pronk) or in SI (--mass --inertia --leg-stiffness --half-hip-separation
+    --leg-length with --apex-height-m --speed --pitch-rate-si). Exit code 0 when every stride
+    completed, 1 when one failed, 2 for bad input.
+    """
+    import quadbound
+    from quadbound.report import trajectory_summary
+
+    check_outputs(plot, animate)
+    gammas = angles.touchdown()
+    shape_, robot, state = resolve(shape, apex, si, theta=angles.pitch(), radians=angles.radians)
+    traj = quadbound.simulate(shape_, *state, *gammas, strides=strides, dt=dt)
+    summary = trajectory_summary(traj, robot)
+    summary["strides_requested"] = strides
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+    else:
+        print_summary(Console(), summary, robot)
+    draw(traj, robot, plot, animate, quiet=as_json)
+    if traj.status != StrideStatus.OK:
+        typer.echo(f"stride {traj.strides + 1} failed: {traj.status.message}", err=True)
+        raise typer.Exit(1)
+
+
+def check_outputs(plot: Path | None, animate: Path | None) -> None:
+    """Refuse picture names that cannot be written before any work."""
+    check_plot_path("--plot", plot)
+    if animate is not None and animate.suffix.lower() != ".gif":
+        raise ParameterError(f"--animate = '{animate}' is invalid: it must end with .gif")
+
+
+def draw(traj, robot, plot: Path | None, animate: Path | None, *, quiet: bool) -> None:
+    """The time histories into ``plot`` and the animation into ``animate`` (when given)."""
+    if plot is None and animate is None:
+        return
+    if len(traj.time) < 2:
+        typer.echo("note: nothing was simulated, so nothing is drawn", err=True)
+        return
+    from quadbound.report import animate_trajectory, plot_trajectory
+
+    if plot is not None:
+        save_figure(plot_trajectory(traj, robot), plot)
+        if not quiet:
+            typer.echo(f"wrote {plot}")
+    if animate is not None:
+        try:
+            animate_trajectory(traj, animate, robot)
+        except OSError as exc:
+            raise ParameterError(f"cannot write the picture: {exc}") from None
+        if not quiet:
+            typer.echo(f"wrote {animate}")
+
+
+def print_summary(console: Console, summary: dict, robot) -> None:
+    shape = summary["shape"]
+    gb, gf = (math.degrees(summary["gamma_touchdown"][leg]) for leg in ("back", "front"))
+    console.print(
+        f"shape: r = {shape['r']:.4g}, p = {shape['p']:.4g}, j = {shape['j']:.4g}; "
+        f"touchdown angles: back {gb:.2f} deg, front {gf:.2f} deg"
+    )
+    if robot is not None:
+        console.print(
+            f"robot: m = {robot.mass:g} kg, J = {robot.inertia:g} kg m^2, k = "
+            f"{robot.leg_stiffness:g} N/m per leg, d = {robot.half_hip_separation:g} m, "
+            f"l0 = {robot.leg_length:g} m, g = {robot.gravity:g} m/s^2"
+        )
+    start = summary["start"]
+    if start is not None and robot is not None:
+        si_start = summary["si"]["start"]
+        console.print(
+            f"start apex: height = {si_start['height_m']:.4g} m ({start['y']:.4g} l0), "
+            f"pitch = {math.degrees(start['theta']):.3g} deg, speed = "
+            f"{si_start['speed_m_s']:.4g} m/s (Fr {start['xdot']:.4g}), pitch rate = "
+            f"{math.degrees(si_start['pitch_rate_rad_s']):.4g} deg/s"
+        )
+    elif start is not None:
+        console.print(
+            f"start apex: y = {start['y']:.4g} l0, pitch = {math.degrees(start['theta']):.3g} deg, "
+            f"Fr = {start['xdot']:.4g}, pitch rate = {start['thetadot']:.4g}"
+        )
+    si = summary.get("si")
+    source = si if si else summary
+    apex = source["apex"]
+    if si:
+        apex_heads = ("height (m)", "pitch (deg)", "speed (m/s)", "pitch rate (deg/s)")
+        apex_cols = (
+            apex["height_m"],
+            apex["pitch_rad"],
+            apex["speed_m_s"],
+            apex["pitch_rate_rad_s"],
+        )
+        degrees = (False, True, False, True)
+        timing = (
+            si["stride_time_s"],
+            si["distance_m"],
+            si["touchdown_time_s"],
+            si["liftoff_time_s"],
+        )
+        time_unit, length_unit = " (s)", " (m)"
+    else:
+        apex_heads = ("y", "pitch (deg)", "Fr", "pitch rate")
+        apex_cols = (apex["y"], apex["theta"], apex["xdot"], apex["thetadot"])
+        degrees = (False, True, False, False)
+        timing = (
+            summary["stride_time"],
+            summary["distance"],
+            summary["touchdown_time"],
+            summary["liftoff_time"],
+        )
+        time_unit, length_unit = "", ""
+    n = len(summary["phases"])
+    if n:
+        table = Table(title="apex at the end of each stride" + ("" if si else " (dimensionless)"))
+        for head in ("stride", "phases", *apex_heads):
+            table.add_column(head, justify="left" if head == "phases" else "right")
+        for i in range(n):
+            values = (
+                math.degrees(c[i]) if deg else c[i]
+                for c, deg in zip(apex_cols, degrees, strict=True)
+            )
+            table.add_row(str(i + 1), summary["phases"][i], *map(fmt, values))
+        console.print(table)
+        stride_time, distance, td, lo = timing
+        table = Table(title="timing, from the apex that starts each stride")
+        for head in ("stride", "duration", "distance", "touchdown", "", "liftoff", ""):
+            table.add_column(head, justify="right")
+        table.add_row(
+            "",
+            time_unit,
+            length_unit,
+            "back" + time_unit,
+            "front",
+            "back" + time_unit,
+            "front",
+            style="dim",
+        )
+        for i in range(n):
+            table.add_row(
+                str(i + 1),
+                *map(fmt, (stride_time[i], distance[i], td["back"][i], td["front"][i])),
+                *map(fmt, (lo["back"][i], lo["front"][i])),
+            )
+        console.print(table)
+    colour = "green" if summary["status"] == StrideStatus.OK.label else "red"
+    console.print(f"status: [{colour}]{summary['status']}[/]: {summary['message']}")
