@@ -29,6 +29,7 @@ from .options import (
     R,
     grouped,
 )
+from .options import DRIVE as MASS_AND_DRIVE
 
 
 def console() -> Console:
@@ -218,12 +219,16 @@ def maps(
     hip_speed: Annotated[float, typer.Option("--hip-speed", help="omega* per physical hip")],
     out: Annotated[Path, typer.Option("--out", help="folder for fig15/fig16 PNGs")],
     target_mass: Annotated[
-        float, typer.Option(help="target robot mass, kg")
+        float, typer.Option(help="target robot mass, kg", rich_help_panel=MASS_AND_DRIVE)
     ] = defaults.TARGET_MASS,
     factors: Factors = "paper",
     limits: Annotated[
-        str, typer.Option(help="drive limits: factors (the scaling laws) or catalogue (pairs)")
-    ] = "factors",
+        str,
+        typer.Option(
+            help="drive limits: factors (the scaling laws) or catalogue (pairs)",
+            rich_help_panel=MASS_AND_DRIVE,
+        ),
+    ] = "factors",  # fmt: skip
     rho: BodyDensity = defaults.BODY_DENSITY,
 ) -> None:
     """Draw Figs. 15 and 16 (max mass ratio, payload) for a hip demand."""
@@ -300,7 +305,9 @@ def fig12(
     mass_ratio: Annotated[float, _opt("M fixed in the upper panel", DRIVE)] = 50.0,
     length_ratio: Annotated[float, _opt("L fixed in the lower panel", DRIVE)] = 10.0,
     reduction: Annotated[float, _opt("gearhead reduction i_g", DRIVE)] = defaults.TABLE4_REDUCTION,
-    efficiency: Annotated[float | None, _opt("gearhead efficiency n_g [exp(-C2 N)]", DRIVE)] = None,
+    efficiency: Annotated[
+        float | None, _opt("gearhead efficiency n_g (default: exp(-C2 N))", DRIVE)
+    ] = None,
     factors: Annotated[str, _opt("scaling factors: paper (Table 3) or refit", DRIVE)] = "paper",
 ) -> None:
     """Draw Fig. 12: the universal motor curve and the load curves of a gait over Fr.

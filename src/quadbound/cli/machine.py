@@ -12,6 +12,7 @@ import typer
 from .. import defaults
 from ..errors import ParameterError
 from .options import (
+    RUN,
     ApexOptions,
     GearheadId,
     Json,
@@ -24,6 +25,7 @@ from .options import (
 from .size import catalogue_drive
 
 MODEL = "Model and output"
+CONTROLLERS = "Controllers"
 
 Design = Annotated[
     Path | None,
@@ -108,26 +110,32 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
 def verify(
     *,
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
-    strides: Annotated[int, typer.Option(help="strides to run")] = 30,
+    strides: Annotated[int, typer.Option(help="strides to run", rich_help_panel=RUN)] = 30,
     timestep: Annotated[
-        float | None, typer.Option(help="MuJoCo timestep, s (rewrites robot.xml)")
+        float | None,
+        typer.Option(help="MuJoCo timestep, s (rewrites robot.xml)", rich_help_panel=RUN),
     ] = None,
     figures: Annotated[
-        bool, typer.Option("--figures/--no-figures", help="figures and the report section")
+        bool,
+        typer.Option(
+            "--figures/--no-figures", help="figures and the report section", rich_help_panel=RUN
+        ),
     ] = True,
     as_json: Json = False,
     law: Annotated[
         str,
         typer.Option(
             help="stride law: calibrated (LQR on MuJoCo's own stride map) or template "
-            "(quadbound.control's LQR on the template's map)"
+            "(quadbound.control's LQR on the template's map)",
+            rich_help_panel=CONTROLLERS,
         ),
     ] = "calibrated",
     swing: Annotated[
         str,
         typer.Option(
             help="flight servo: profile (the design's minimum-jerk swing) or hold "
-            "(the leg's absolute touchdown angle held through the flight)"
+            "(the leg's absolute touchdown angle held through the flight)",
+            rich_help_panel=CONTROLLERS,
         ),
     ] = "profile",
 ):

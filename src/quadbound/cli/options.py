@@ -74,9 +74,6 @@ BodyDensity = Annotated[float, _option("robot equivalent body density, kg/m^3 (F
 Json = Annotated[bool, _option("print the results as JSON", RUN, "--json")]
 Plot = Annotated[Path | None, _option("draw the time histories to FILE (.png, .pdf, .svg)", RUN)]
 Animate = Annotated[Path | None, _option("animate the run into FILE.gif", RUN)]
-Workers = Annotated[
-    int | None, _option("local worker processes (default: all cores; 1: in this process)", RUN)
-]
 
 
 @dataclass(frozen=True)

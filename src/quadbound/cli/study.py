@@ -21,8 +21,10 @@ from ..study.grid import parse_assignment, parse_fixed, parse_grid
 from ..study.parameters import PARAMETERS
 from ..study.plot import COST_VARIABLES
 from .format import add
-from .options import RUN, LossOptions, Workers, grouped
+from .options import LossOptions, grouped
 from .robot import flag
+
+EXECUTION = "Execution"
 
 
 def _console() -> Console:
@@ -42,24 +44,29 @@ SetOption = Annotated[
     list[str] | None,
     typer.Option("--set", help="a fixed parameter, NAME=VALUE (others keep their defaults)"),
 ]
+Workers = Annotated[
+    int | None,
+    typer.Option(help="local worker processes (default: all cores; 1: in this process)",
+                 rich_help_panel=EXECUTION),
+]  # fmt: skip
 SchedulerOption = Annotated[
     str | None,
     typer.Option(help="a Dask scheduler address, tcp://HOST:PORT (instead of --workers)",
-                 rich_help_panel=RUN),
+                 rich_help_panel=EXECUTION),
 ]  # fmt: skip
 EvaluatorOption = Annotated[
     str,
-    typer.Option(help="the point evaluator, module:function", rich_help_panel=RUN),
+    typer.Option(help="the point evaluator, module:function", rich_help_panel=EXECUTION),
 ]
 ChunkOption = Annotated[
     int | None,
     typer.Option(help="points per chunk (default: from the grid size and the workers)",
-                 rich_help_panel=RUN),
+                 rich_help_panel=EXECUTION),
 ]  # fmt: skip
 ProgressOption = Annotated[
     bool | None,
     typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)",
-                 rich_help_panel=RUN),
+                 rich_help_panel=EXECUTION),
 ]  # fmt: skip
 
 
