@@ -9,9 +9,9 @@ from typer.testing import CliRunner
 
 import quadbound as qb
 from quadbound import drive
+from quadbound.cli import app
 from quadbound.drive import demand as demand_module
 from quadbound.drive import figures, get_factors, motor_load
-from quadbound.cli import app
 from quadbound.gait.fixedpoint import GaitTargets
 
 SHAPE = qb.Shape(r=25.0, p=0.7431, j=1.0)
@@ -180,8 +180,8 @@ runner = CliRunner()
 
 def test_cli_fig12(tmp_path):
     out = tmp_path / "sub" / "f12.png"
-    args = ["drives", "fig12", "--out", str(out), "--points", "3", "--lengths", "5,20", "--masses", "50",
-            "--leg-damping", "0.2"]  # fmt: skip
+    args = ["drives", "fig12", "--out", str(out), "--points", "3", "--lengths", "5,20",
+            "--masses", "50", "--leg-damping", "0.2"]  # fmt: skip
     res = runner.invoke(app, args, env={"COLUMNS": "200"})
     assert res.exit_code == 0, res.output
     assert out.stat().st_size > 20_000 and "pronk" in res.output and "wrote" in res.output

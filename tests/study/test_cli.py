@@ -4,8 +4,8 @@ import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
-from quadbound.study import TOY_EVALUATOR, open_sweep, sweep
 from quadbound.cli import app
+from quadbound.study import TOY_EVALUATOR, open_sweep, sweep
 
 runner = CliRunner()
 

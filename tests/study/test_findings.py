@@ -9,8 +9,8 @@ import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
-from quadbound.errors import ParameterError
 from quadbound.cli import app
+from quadbound.errors import ParameterError
 from quadbound.study.figures import FIGURES
 from quadbound.study.findings import (
     FINDINGS,
