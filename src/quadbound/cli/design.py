@@ -27,8 +27,10 @@ from .options import (
     BodyDensity,
     Factors,
     LossOptions,
+    PitchRate,
     TargetMass,
     grouped,
+    option,
 )
 
 GRID = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
@@ -42,6 +44,66 @@ Progress = Annotated[
                  help="progress on stderr: the sweep's bar on a terminal, else a line per stage "
                       "every few seconds (default: on)",
                  rich_help_panel=RUN),
+]  # fmt: skip
+
+
+Catalogue = Annotated[
+    Path | None,
+    option("a motors or gearheads CSV (the other shipped), or a folder with motors.csv and/or "
+           "gearheads.csv (default: the shipped catalogue)", DRIVE),
+]  # fmt: skip
+Limits = Annotated[
+    str,
+    option("drive limits from each pair's catalogue ratings (efficiency, gearhead mass, speed and "
+           "torque ratings) or from the scaling factors (the paper's method): catalogue | factors",
+           DRIVE),
+]  # fmt: skip
+GridR = Annotated[str, option("relative leg stiffness", GRID, "--r")]
+GridP = Annotated[str, option("half hip separation / l0", GRID, "--p")]
+GridJ = Annotated[str, option("pitch inertia / (m d^2)", GRID, "--j")]
+GridFroude = Annotated[
+    str, option("apex speed, Froude number v / sqrt(g l0): one value or a grid as --r", APEX)
+]
+Cost = Annotated[
+    str,
+    option("cost measure of the index: specific_resistance (energy per weight and distance) or "
+           "paper (e* of eq. 40, speed in body lengths, which favours short bodies)", INDEX),
+]  # fmt: skip
+ToeClearance = Annotated[
+    float,
+    option("least front-to-back toe distance over the stride, in leg lengths (negative: no "
+           "check)", MACHINE),
+]  # fmt: skip
+BodyClearance = Annotated[
+    float, option("least hip height over the stride, in leg lengths", MACHINE)
+]
+HipRange = Annotated[
+    float, option("largest hip angle |gamma - theta| over the stride, deg", MACHINE)
+]
+LegMass = Annotated[
+    float,
+    option("mass of one physical leg over the robot's (uniform rod; its swing torque adds to the "
+           "hip's)", MACHINE),
+]  # fmt: skip
+SafetyFactor = Annotated[float, option("on the hip torque, against the drive's ratings", MACHINE)]
+Torque = Annotated[
+    str,
+    option("torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
+           "mean torque vs the continuous rating)", MACHINE),
+]  # fmt: skip
+ReportFolder = Annotated[
+    Path | None,
+    option("report folder (index.html, design.json, figures); default out/design, and with --json "
+           "no report unless --out is given", RUN),
+]  # fmt: skip
+WriteReport = Annotated[
+    bool, option("write the report folder (--no-report: write no file at all)", RUN,
+                 "--report/--no-report")
+]  # fmt: skip
+DesignJson = Annotated[
+    bool,
+    option("print design.json to stdout (no report is written unless --out is given)", RUN,
+           "--json"),
 ]  # fmt: skip
 
 
@@ -85,136 +147,33 @@ def _sheet_table(sheet, title: str = "Design sheet (Table 4 form)") -> Table:
 def design(
     *,
     mass: TargetMass = defaults.TARGET_MASS,
-    catalogue: Annotated[
-        Path | None,
-        typer.Option(
-            help="a motors or gearheads CSV (the other shipped), or a folder with motors.csv "
-            "and/or gearheads.csv (default: the shipped catalogue)",
-            rich_help_panel=DRIVE,
-        ),
-    ] = None,
+    catalogue: Catalogue = None,
     factors: Factors = "paper",
-    limits: Annotated[
-        str,
-        typer.Option(
-            help="drive limits from each pair's catalogue ratings (efficiency, gearhead mass, "
-            "speed and torque ratings) or from the scaling factors (the paper's method): "
-            "catalogue | factors",
-            rich_help_panel=DRIVE,
-        ),
-    ] = "catalogue",
+    limits: Limits = "catalogue",
     rho: BodyDensity = defaults.BODY_DENSITY,
-    r: Annotated[str, typer.Option("--r", help="relative leg stiffness", rich_help_panel=GRID)] = (
-        "10:30:21"
-    ),
-    p: Annotated[
-        str, typer.Option("--p", help="half hip separation / l0", rich_help_panel=GRID)
-    ] = ("0.1:1:19"),
-    j: Annotated[str, typer.Option("--j", help="pitch inertia / (m d^2)", rich_help_panel=GRID)] = (
-        "1"
-    ),
+    r: GridR = "10:30:21",
+    p: GridP = "0.1:1:19",
+    j: GridJ = "1",
     apex_height: ApexHeight = defaults.APEX_HEIGHT,
-    froude: Annotated[
-        str,
-        typer.Option(
-            help="apex speed, Froude number v / sqrt(g l0): one value or a grid as --r",
-            rich_help_panel=APEX,
-        ),
-    ] = f"{defaults.FROUDE:g}",  # fmt: skip
-    pitch_rate: Annotated[
-        float,
-        typer.Option(help="apex pitch rate, rad per sqrt(l0/g) (0: a pronk)", rich_help_panel=APEX),
-    ] = defaults.PITCH_RATE,  # fmt: skip
+    froude: GridFroude = f"{defaults.FROUDE:g}",
+    pitch_rate: PitchRate = defaults.PITCH_RATE,
     loss: LossOptions,
-    w_e: Annotated[
-        float, typer.Option(help="weight of the cost term", rich_help_panel=INDEX)
-    ] = 0.5,
-    w_p: Annotated[
-        float, typer.Option(help="weight of the payload term", rich_help_panel=INDEX)
-    ] = 0.5,
-    cost: Annotated[
-        str,
-        typer.Option(
-            help="cost measure of the index: specific_resistance (energy per weight and "
-            "distance) or paper (e* of eq. 40, speed in body lengths, which favours short bodies)",
-            rich_help_panel=INDEX,
-        ),
-    ] = "specific_resistance",
-    toe_clearance: Annotated[
-        float,
-        typer.Option(
-            help="least front-to-back toe distance over the stride, in leg lengths "
-            "(negative: no check)",
-            rich_help_panel=MACHINE,
-        ),
-    ] = 0.05,
-    body_clearance: Annotated[
-        float,
-        typer.Option(
-            help="least hip height over the stride, in leg lengths", rich_help_panel=MACHINE
-        ),
-    ] = 0.2,
-    hip_range: Annotated[
-        float,
-        typer.Option(
-            help="largest hip angle |gamma - theta| over the stride, deg", rich_help_panel=MACHINE
-        ),
-    ] = 60.0,
-    leg_mass: Annotated[
-        float,
-        typer.Option(
-            help="mass of one physical leg over the robot's (uniform rod; its swing "
-            "torque adds to the hip's)",
-            rich_help_panel=MACHINE,
-        ),
-    ] = 0.005,
-    safety_factor: Annotated[
-        float,
-        typer.Option(
-            help="on the hip torque, against the drive's ratings", rich_help_panel=MACHINE
-        ),
-    ] = 1.25,
-    torque: Annotated[
-        str,
-        typer.Option(
-            help="torque demand: stride (RMS vs continuous, peak vs peak ratings) or "
-            "mean (the paper's mean torque vs the continuous rating)",
-            rich_help_panel=MACHINE,
-        ),
-    ] = "stride",
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            help="report folder (index.html, design.json, figures); default out/design, and "
-            "with --json no report unless --out is given",
-            rich_help_panel=RUN,
-        ),
-    ] = None,
-    report: Annotated[
-        bool,
-        typer.Option(
-            "--report/--no-report",
-            help="write the report folder (--no-report: write no file at all)",
-            rich_help_panel=RUN,
-        ),
-    ] = True,
+    w_e: Annotated[float, option("weight of the cost term", INDEX)] = 0.5,
+    w_p: Annotated[float, option("weight of the payload term", INDEX)] = 0.5,
+    cost: Cost = "specific_resistance",
+    toe_clearance: ToeClearance = 0.05,
+    body_clearance: BodyClearance = 0.2,
+    hip_range: HipRange = 60.0,
+    leg_mass: LegMass = 0.005,
+    safety_factor: SafetyFactor = 1.25,
+    torque: Torque = "stride",
+    out: ReportFolder = None,
+    report: WriteReport = True,
     animate: Annotated[
-        bool,
-        typer.Option(
-            "--animate/--no-animate", help="the gait's GIF in the report", rich_help_panel=RUN
-        ),
+        bool, option("the gait's GIF in the report", RUN, "--animate/--no-animate")
     ] = True,
-    workers: Annotated[
-        int, typer.Option(help="local worker processes for the gait sweep", rich_help_panel=RUN)
-    ] = 1,
-    as_json: Annotated[
-        bool,
-        typer.Option(
-            "--json",
-            help="print design.json to stdout (no report is written unless --out is given)",
-            rich_help_panel=RUN,
-        ),
-    ] = False,
+    workers: Annotated[int, option("local worker processes for the gait sweep", RUN)] = 1,
+    as_json: DesignJson = False,
     progress: Progress = None,
 ):
     """Design the robot for a target mass: the best shape, the motor and gearhead to buy.

@@ -30,50 +30,51 @@ DRIVE = "Robot mass and drive"
 RUN = "Run and output"
 
 
-def _option(help: str, panel: str | None = None, *names: str) -> typer.models.OptionInfo:
+def option(help: str, panel: str | None = None, *names: str):
+    """A typer option for ``Annotated``: its help, its panel of the help, its names."""
     return typer.Option(*names, help=help, rich_help_panel=panel)
 
 
 # the shape, eqs. (14)-(16)
-R = Annotated[float, _option("relative leg stiffness r = 2 k l0 / (m g)", SHAPE, "--r")]
-P = Annotated[float, _option("half hip separation / leg length, p = d / l0", SHAPE, "--p")]
-J = Annotated[float, _option("pitch inertia / (m d^2), j", SHAPE, "--j")]
+R = Annotated[float, option("relative leg stiffness r = 2 k l0 / (m g)", SHAPE, "--r")]
+P = Annotated[float, option("half hip separation / leg length, p = d / l0", SHAPE, "--p")]
+J = Annotated[float, option("pitch inertia / (m d^2), j", SHAPE, "--j")]
 
 # the apex state (a simulation's start, a gait's targets)
-ApexHeight = Annotated[float, _option("apex COM height / l0", APEX)]
-Froude = Annotated[float, _option("apex speed, Froude number v / sqrt(g l0)", APEX)]
-PitchRate = Annotated[float, _option("apex pitch rate, rad per sqrt(l0/g) (0: a pronk)", APEX)]
+ApexHeight = Annotated[float, option("apex COM height / l0", APEX)]
+Froude = Annotated[float, option("apex speed, Froude number v / sqrt(g l0)", APEX)]
+PitchRate = Annotated[float, option("apex pitch rate, rad per sqrt(l0/g) (0: a pronk)", APEX)]
 
 # the robot and apex state in SI
-Mass = Annotated[float | None, _option("body mass, kg", SI)]
-Inertia = Annotated[float | None, _option("pitch inertia J, kg m^2", SI)]
-LegStiffness = Annotated[float | None, _option("stiffness of ONE physical leg, N/m", SI)]
-HalfHipSeparation = Annotated[float | None, _option("hip to COM distance d, m", SI)]
-LegLength = Annotated[float | None, _option("leg rest length l0, m", SI)]
-Gravity = Annotated[float, _option("gravity, m/s^2", SI)]
-ApexHeightSI = Annotated[float | None, _option("apex COM height, m (default: --apex-height)", SI)]
-SpeedSI = Annotated[float | None, _option("apex forward speed, m/s (default: --froude)", SI)]
-PitchRateSI = Annotated[float, _option("apex pitch rate, deg/s (rad/s with --radians)", SI)]
+Mass = Annotated[float | None, option("body mass, kg", SI)]
+Inertia = Annotated[float | None, option("pitch inertia J, kg m^2", SI)]
+LegStiffness = Annotated[float | None, option("stiffness of ONE physical leg, N/m", SI)]
+HalfHipSeparation = Annotated[float | None, option("hip to COM distance d, m", SI)]
+LegLength = Annotated[float | None, option("leg rest length l0, m", SI)]
+Gravity = Annotated[float, option("gravity, m/s^2", SI)]
+ApexHeightSI = Annotated[float | None, option("apex COM height, m (default: --apex-height)", SI)]
+SpeedSI = Annotated[float | None, option("apex forward speed, m/s (default: --froude)", SI)]
+PitchRateSI = Annotated[float, option("apex pitch rate, deg/s (rad/s with --radians)", SI)]
 
 # the losses (None: not given, where a command says what that means)
-LegDamping = Annotated[float | None, _option("viscous leg friction b*", LOSSES)]
-Coulomb = Annotated[float | None, _option("Coulomb leg friction f_c*", LOSSES)]
-GroundStiffness = Annotated[float | None, _option("ground relative stiffness r_g", LOSSES)]
+LegDamping = Annotated[float | None, option("viscous leg friction b*", LOSSES)]
+Coulomb = Annotated[float | None, option("Coulomb leg friction f_c*", LOSSES)]
+GroundStiffness = Annotated[float | None, option("ground relative stiffness r_g", LOSSES)]
 GroundTimeConstant = Annotated[
-    float | None, _option("ground time constant tau_g* = b_g*/r_g", LOSSES)
+    float | None, option("ground time constant tau_g* = b_g*/r_g", LOSSES)
 ]
 
 # the robot's mass and drive
-TargetMass = Annotated[float, _option("target robot mass, kg", DRIVE)]
-MotorId = Annotated[str | None, _option("catalogue motor ID (with --gearhead)", DRIVE)]
-GearheadId = Annotated[str | None, _option("catalogue gearhead ID (with --motor)", DRIVE)]
-Factors = Annotated[str, _option("scaling factors: paper (Table 3) or refit", DRIVE)]
-BodyDensity = Annotated[float, _option("robot equivalent body density, kg/m^3 (Fig. 13)", DRIVE)]
+TargetMass = Annotated[float, option("target robot mass, kg", DRIVE)]
+MotorId = Annotated[str | None, option("catalogue motor ID (with --gearhead)", DRIVE)]
+GearheadId = Annotated[str | None, option("catalogue gearhead ID (with --motor)", DRIVE)]
+Factors = Annotated[str, option("scaling factors: paper (Table 3) or refit", DRIVE)]
+BodyDensity = Annotated[float, option("robot equivalent body density, kg/m^3 (Fig. 13)", DRIVE)]
 
 # running and output
-Json = Annotated[bool, _option("print the results as JSON", RUN, "--json")]
-Plot = Annotated[Path | None, _option("draw the time histories to FILE (.png, .pdf, .svg)", RUN)]
-Animate = Annotated[Path | None, _option("animate the run into FILE.gif", RUN)]
+Json = Annotated[bool, option("print the results as JSON", RUN, "--json")]
+Plot = Annotated[Path | None, option("draw the time histories to FILE (.png, .pdf, .svg)", RUN)]
+Animate = Annotated[Path | None, option("animate the run into FILE.gif", RUN)]
 
 
 @dataclass(frozen=True)

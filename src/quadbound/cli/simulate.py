@@ -147,95 +147,82 @@ def draw(traj, robot, plot: Path | None, animate: Path | None, *, quiet: bool) -
             typer.echo(f"wrote {animate}")
 
 
+# the stride tables' apex columns (heading, key, an angle in rad) and timing keys
+APEX_COLUMNS = (("y", "y", False), ("pitch (deg)", "theta", True), ("Fr", "xdot", False),
+                ("pitch rate", "thetadot", False))  # fmt: skip
+APEX_COLUMNS_SI = (("height (m)", "height_m", False), ("pitch (deg)", "pitch_rad", True),
+                   ("speed (m/s)", "speed_m_s", False),
+                   ("pitch rate (deg/s)", "pitch_rate_rad_s", True))  # fmt: skip
+TIMING = ("stride_time", "distance", "touchdown_time", "liftoff_time")
+TIMING_SI = ("stride_time_s", "distance_m", "touchdown_time_s", "liftoff_time_s")
+
+
 def print_summary(console: Console, summary: dict, robot) -> None:
-    shape = summary["shape"]
+    """The run's shape, robot and start, a table of the apexes and one of the timings."""
+    for line in _summary_lines(summary, robot):
+        console.print(line)
+    if summary["phases"]:
+        console.print(_apex_table(summary))
+        console.print(_timing_table(summary))
+    colour = "green" if summary["status"] == StrideStatus.OK.label else "red"
+    console.print(f"status: [{colour}]{summary['status']}[/]: {summary['message']}")
+
+
+def _summary_lines(summary: dict, robot) -> list[str]:
+    shape, start = summary["shape"], summary["start"]
     gb, gf = (math.degrees(summary["gamma_touchdown"][leg]) for leg in ("back", "front"))
-    console.print(
+    lines = [
         f"shape: r = {shape['r']:.4g}, p = {shape['p']:.4g}, j = {shape['j']:.4g}; "
         f"touchdown angles: back {gb:.2f} deg, front {gf:.2f} deg"
-    )
+    ]
     if robot is not None:
-        console.print(
+        lines.append(
             f"robot: m = {robot.mass:g} kg, J = {robot.inertia:g} kg m^2, k = "
             f"{robot.leg_stiffness:g} N/m per leg, d = {robot.half_hip_separation:g} m, "
             f"l0 = {robot.leg_length:g} m, g = {robot.gravity:g} m/s^2"
         )
-    start = summary["start"]
     if start is not None and robot is not None:
         si_start = summary["si"]["start"]
-        console.print(
+        lines.append(
             f"start apex: height = {si_start['height_m']:.4g} m ({start['y']:.4g} l0), "
             f"pitch = {math.degrees(start['theta']):.3g} deg, speed = "
             f"{si_start['speed_m_s']:.4g} m/s (Fr {start['xdot']:.4g}), pitch rate = "
             f"{math.degrees(si_start['pitch_rate_rad_s']):.4g} deg/s"
         )
     elif start is not None:
-        console.print(
+        lines.append(
             f"start apex: y = {start['y']:.4g} l0, pitch = {math.degrees(start['theta']):.3g} deg, "
             f"Fr = {start['xdot']:.4g}, pitch rate = {start['thetadot']:.4g}"
         )
+    return lines
+
+
+def _apex_table(summary: dict) -> Table:
     si = summary.get("si")
-    source = si if si else summary
-    apex = source["apex"]
-    if si:
-        apex_heads = ("height (m)", "pitch (deg)", "speed (m/s)", "pitch rate (deg/s)")
-        apex_cols = (
-            apex["height_m"],
-            apex["pitch_rad"],
-            apex["speed_m_s"],
-            apex["pitch_rate_rad_s"],
-        )
-        degrees = (False, True, False, True)
-        timing = (
-            si["stride_time_s"],
-            si["distance_m"],
-            si["touchdown_time_s"],
-            si["liftoff_time_s"],
-        )
-        time_unit, length_unit = " (s)", " (m)"
-    else:
-        apex_heads = ("y", "pitch (deg)", "Fr", "pitch rate")
-        apex_cols = (apex["y"], apex["theta"], apex["xdot"], apex["thetadot"])
-        degrees = (False, True, False, False)
-        timing = (
-            summary["stride_time"],
-            summary["distance"],
-            summary["touchdown_time"],
-            summary["liftoff_time"],
-        )
-        time_unit, length_unit = "", ""
-    n = len(summary["phases"])
-    if n:
-        table = Table(title="apex at the end of each stride" + ("" if si else " (dimensionless)"))
-        for head in ("stride", "phases", *apex_heads):
-            table.add_column(head, justify="left" if head == "phases" else "right")
-        for i in range(n):
-            values = (
-                math.degrees(c[i]) if deg else c[i]
-                for c, deg in zip(apex_cols, degrees, strict=True)
-            )
-            table.add_row(str(i + 1), summary["phases"][i], *map(fmt, values))
-        console.print(table)
-        stride_time, distance, td, lo = timing
-        table = Table(title="timing, from the apex that starts each stride")
-        for head in ("stride", "duration", "distance", "touchdown", "", "liftoff", ""):
-            table.add_column(head, justify="right")
+    apex, columns = (si["apex"], APEX_COLUMNS_SI) if si else (summary["apex"], APEX_COLUMNS)
+    table = Table(title="apex at the end of each stride" + ("" if si else " (dimensionless)"))
+    for head in ("stride", "phases", *(c[0] for c in columns)):
+        table.add_column(head, justify="left" if head == "phases" else "right")
+    for i, phases in enumerate(summary["phases"]):
+        values = (math.degrees(apex[key][i]) if deg else apex[key][i] for _, key, deg in columns)
+        table.add_row(str(i + 1), phases, *map(fmt, values))
+    return table
+
+
+def _timing_table(summary: dict) -> Table:
+    si = summary.get("si")
+    source, keys = (si, TIMING_SI) if si else (summary, TIMING)
+    stride_time, distance, td, lo = (source[k] for k in keys)
+    time_unit, length_unit = (" (s)", " (m)") if si else ("", "")
+    table = Table(title="timing, from the apex that starts each stride")
+    for head in ("stride", "duration", "distance", "touchdown", "", "liftoff", ""):
+        table.add_column(head, justify="right")
+    table.add_row("", time_unit, length_unit, "back" + time_unit, "front", "back" + time_unit,
+                  "front", style="dim")  # fmt: skip
+    for i in range(len(summary["phases"])):
         table.add_row(
-            "",
-            time_unit,
-            length_unit,
-            "back" + time_unit,
-            "front",
-            "back" + time_unit,
-            "front",
-            style="dim",
+            str(i + 1),
+            *map(fmt, (stride_time[i], distance[i], td["back"][i], td["front"][i])),
+            *map(fmt, (lo["back"][i], lo["front"][i])),
         )
-        for i in range(n):
-            table.add_row(
-                str(i + 1),
-                *map(fmt, (stride_time[i], distance[i], td["back"][i], td["front"][i])),
-                *map(fmt, (lo["back"][i], lo["front"][i])),
-            )
-        console.print(table)
-    colour = "green" if summary["status"] == StrideStatus.OK.label else "red"
-    console.print(f"status: [{colour}]{summary['status']}[/]: {summary['message']}")
+    return table

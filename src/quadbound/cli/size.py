@@ -27,21 +27,14 @@ from .options import (
     ShapeOptions,
     TargetMass,
     grouped,
+    option,
 )
 
-MotorMass = Annotated[
-    float | None,
-    typer.Option(help="motor mass m_m, kg (default: Table 4's)", rich_help_panel=DRIVE),
-]
+MotorMass = Annotated[float | None, option("motor mass m_m, kg (default: Table 4's)", DRIVE)]
 MotorSize = Annotated[
-    float | None,
-    typer.Option(help="motor characteristic length s_m, m (default: Table 4's)",
-                 rich_help_panel=DRIVE),
-]  # fmt: skip
-Reduction = Annotated[
-    float | None, typer.Option(help="gearhead reduction g_p (default: Table 4's)",
-                               rich_help_panel=DRIVE)
-]  # fmt: skip
+    float | None, option("motor characteristic length s_m, m (default: Table 4's)", DRIVE)
+]
+Reduction = Annotated[float | None, option("gearhead reduction g_p (default: Table 4's)", DRIVE)]
 
 SIZE_ROWS = (
     ("mass_ratio", "mass ratio M = m / m_m", ""),

@@ -21,7 +21,7 @@ from ..study.grid import parse_assignment, parse_fixed, parse_grid
 from ..study.parameters import PARAMETERS
 from ..study.plot import COST_VARIABLES
 from .format import add
-from .options import LossOptions, grouped
+from .options import LossOptions, grouped, option
 from .robot import flag
 
 EXECUTION = "Execution"
@@ -45,29 +45,20 @@ SetOption = Annotated[
     typer.Option("--set", help="a fixed parameter, NAME=VALUE (others keep their defaults)"),
 ]
 Workers = Annotated[
-    int | None,
-    typer.Option(help="local worker processes (default: all cores; 1: in this process)",
-                 rich_help_panel=EXECUTION),
-]  # fmt: skip
+    int | None, option("local worker processes (default: all cores; 1: in this process)", EXECUTION)
+]
 SchedulerOption = Annotated[
     str | None,
-    typer.Option(help="a Dask scheduler address, tcp://HOST:PORT (instead of --workers)",
-                 rich_help_panel=EXECUTION),
-]  # fmt: skip
-EvaluatorOption = Annotated[
-    str,
-    typer.Option(help="the point evaluator, module:function", rich_help_panel=EXECUTION),
+    option("a Dask scheduler address, tcp://HOST:PORT (instead of --workers)", EXECUTION),
 ]
+EvaluatorOption = Annotated[str, option("the point evaluator, module:function", EXECUTION)]
 ChunkOption = Annotated[
-    int | None,
-    typer.Option(help="points per chunk (default: from the grid size and the workers)",
-                 rich_help_panel=EXECUTION),
-]  # fmt: skip
+    int | None, option("points per chunk (default: from the grid size and the workers)", EXECUTION)
+]
 ProgressOption = Annotated[
     bool | None,
-    typer.Option("--progress/--no-progress", help="progress bar (default: on a terminal)",
-                 rich_help_panel=EXECUTION),
-]  # fmt: skip
+    option("progress bar (default: on a terminal)", EXECUTION, "--progress/--no-progress"),
+]
 
 
 def _run(grid, fixed, out: Path, evaluator, workers, scheduler, chunk_size, progress):
