@@ -10,7 +10,9 @@ from typer.main import get_command
 from typer.testing import CliRunner
 
 from quadbound.cli import app
+from quadbound.cli.errors import friendly
 from quadbound.cli.format import add, reflow
+from quadbound.errors import ParameterError
 
 runner = CliRunner()
 WIDE = 120
@@ -127,3 +129,35 @@ def test_a_hard_wrapped_docstring_is_caught_and_reflow_mends_it():
     add(mounted, "other", lambda: None)
     res = runner.invoke(mounted, ["hello", "--help"], env={"COLUMNS": str(WIDE)})
     assert "A paragraph written over three short lines of source that" in res.stdout
+
+
+@pytest.mark.parametrize(
+    ("exc", "code"),
+    [(ParameterError("x = 1 is invalid"), 2), (FileNotFoundError("no such file"), 2),
+     (RuntimeError("the solver failed"), 1), (OSError("disk full"), 1), (KeyboardInterrupt(), 130)],
+)  # fmt: skip
+def test_the_one_wrapper_maps_expected_failures_to_exit_codes(exc, code, capsys):
+    def command():
+        raise exc
+
+    with pytest.raises(typer.Exit) as caught:
+        friendly(command)()
+    assert caught.value.exit_code == code
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("exc", [KeyError("motor"), ValueError("shapes differ"), TypeError("x")])
+def test_a_library_bug_is_not_bad_input(exc):
+    def command():
+        raise exc
+
+    with pytest.raises(type(exc)):
+        friendly(command)()
+
+
+@pytest.mark.parametrize("command", ["size", "mjcf"])
+def test_an_unknown_catalogue_id_is_bad_input(command, tmp_path):
+    res = runner.invoke(app, [command, "--motor", "nope", "--gearhead", "203120"],
+                        env={"COLUMNS": str(WIDE)})  # fmt: skip
+    assert res.exit_code == 2, res.output
+    assert res.stderr.startswith("error: motor id 'nope' is not in the catalogue"), res.stderr
