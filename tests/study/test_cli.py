@@ -16,21 +16,9 @@ def invoke(*args):
 
 def test_sweep_then_plot(tmp_path):
     out = tmp_path / "s.zarr"
-    res = invoke(
-        "sweep",
-        "--vary",
-        "r=10:30:5",
-        "--vary",
-        "pitch_rate=-2,0,2",
-        "--set",
-        "p=0.5",
-        "--out",
-        out,
-        "--workers",
-        1,
-        "--evaluator",
-        TOY_EVALUATOR,
-    )
+    args = ("sweep", "--vary", "r=10:30:5", "--vary", "pitch_rate=-2,0,2", "--set", "p=0.5",
+            "--out", out, "--workers", 1, "--evaluator", TOY_EVALUATOR)  # fmt: skip
+    res = invoke(*args)
     assert res.exit_code == 0, res.output
     assert "15 points (r 5 x pitch_rate 3)" in res.output
     ds = open_sweep(out, complete=True)
@@ -42,21 +30,7 @@ def test_sweep_then_plot(tmp_path):
         progress=False,
     )
     xr.testing.assert_allclose(ds, ref, rtol=1e-12, atol=0)
-    res = invoke(
-        "sweep",
-        "--vary",
-        "r=10:30:5",
-        "--vary",
-        "pitch_rate=-2,0,2",
-        "--set",
-        "p=0.5",
-        "--out",
-        out,
-        "--workers",
-        1,
-        "--evaluator",
-        TOY_EVALUATOR,
-    )
+    res = invoke(*args)
     assert res.exit_code == 0 and "nothing to compute" in res.output
     res = invoke("plot", out, "--out", tmp_path / "png")
     assert res.exit_code == 0, res.output
