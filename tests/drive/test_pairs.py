@@ -50,7 +50,7 @@ def test_combined_properties(pairs):
     np.testing.assert_allclose(pairs.max_cont_torque_Nm, motor_side)
     np.testing.assert_allclose(pairs.output_cont_torque_Nm, motor_side * i_n)
     np.testing.assert_allclose(pairs.unit_mass_increase, gears.mass_kg[ig] / motors.mass_kg[im])
-    f = pairs.own_factors("paper")
+    f = pairs.own_factors()
     np.testing.assert_allclose(f.omega_g * np.sqrt(G / pairs.motor_size_m), speed)
     np.testing.assert_allclose(
         f.tau_max * pairs.motor_mass_kg * G * pairs.motor_size_m, pairs.max_cont_torque_Nm

@@ -225,3 +225,28 @@ def test_report_states_the_rows_excluded_as_not_orderable(report):
     assert int(m[2]) == np.unique(pairs.gearhead_index[~pairs.gearhead_orderable]).size
     assert int(m[3].replace(",", "")) == int((~pairs.orderable).sum())
     assert int(m[4].replace(",", "")) == len(pairs)
+
+
+def test_report_draws_and_computes_nothing(small_design, tmp_path, monkeypatch):
+    """The report draws what the design computed: no gait is solved or run and no drive class,
+    sizing of the Table 4 drive or Froude-number demand is recomputed while it is written."""
+    import quadbound
+    import quadbound.design
+    import quadbound.drive
+    import quadbound.gait
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the report computed what the design should have")
+
+    for module, name in [(quadbound, "find_gait"), (quadbound.gait, "find_gait"),
+                         (quadbound, "simulate"), (quadbound.gait, "simulate"),
+                         (quadbound, "energetics"), (quadbound.drive, "gait_demand"),
+                         (quadbound.drive, "size"), (quadbound.design, "drive_classes")]:  # fmt: skip
+        monkeypatch.setattr(module, name, forbidden)
+    write_report(small_design, tmp_path, animate=False, progress=False)
+    assert (tmp_path / "index.html").stat().st_size > 0
+    details = small_design.details
+    assert details.trajectory is not None and len(details.drive_classes) > 0
+    assert details.load.torque_term + details.load.speed_term == pytest.approx(
+        small_design.optimum.motor_load, rel=1e-9
+    )

@@ -77,16 +77,22 @@ def target_check(design) -> dict:
 
 def sized_torque(design) -> float:
     """The hip torque (N m, per physical hip) the optimum's sizing held against the continuous
-    rating, from the sheet: :func:`quadbound.design.checks.torque_demand` of its mean, RMS and
-    peak torques (the safety factor times the mean, or times max(RMS, peak x continuous / peak
-    limit)); the sheet's motor load of eq. (46) is at this torque."""
+    rating (:func:`held_torque` of the design's sheet and checks)."""
+    return held_torque(design.optimum, getattr(design.inputs, "checks", None))
+
+
+def held_torque(sheet, checks) -> float:
+    """The hip torque (N m, per physical hip) a sizing held against the continuous rating:
+    :func:`quadbound.design.checks.torque_demand` of the sheet's mean, RMS and peak torques
+    (the safety factor times the mean, or times max(RMS, peak x continuous / peak limit)); the
+    sheet's motor load of eq. (46) is at this torque."""
     from .checks import MachineChecks, torque_demand
 
-    s = design.optimum
-    checks = getattr(design.inputs, "checks", None) or MachineChecks()
+    s = sheet
     ratio = s.hip_torque_limit / s.hip_torque_peak_limit
     if not math.isfinite(ratio):
         ratio = 0.0
+    checks = checks or MachineChecks()
     return float(torque_demand(s.hip_torque, s.hip_torque_rms, s.hip_torque_peak, ratio, checks))
 
 

@@ -14,6 +14,7 @@ from ..drive import DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
 from .checks import MachineChecks
+from .details import OptimumDetails
 from .reasons import FEASIBLE, REASONS
 from .sheet import DesignSheet
 
@@ -85,6 +86,7 @@ class Design:
     fixed_point: FixedPoint | None = None  # the optimum's passive gait
     energetics: Energetics | None = None  # and its energetics
     cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
+    details: OptimumDetails | None = None  # what the report shows of the optimum
 
     @property
     def grid_edges(self) -> dict[str, float]:

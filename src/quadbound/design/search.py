@@ -49,6 +49,7 @@ from .checks import (
     reflected_inertia,
     torque_demand,
 )
+from .details import optimum_details
 from .drives import (
     _catalogue,
     _demand,
@@ -57,6 +58,7 @@ from .drives import (
     continuous_over_peak,
     drive_classes,
 )
+from .honest import held_torque
 from .index import check_weights, performance_index
 from .reasons import FEASIBLE, NO_ACTIVE, REASONS
 from .result import Design, DesignInputs
@@ -230,6 +232,10 @@ def design(
         known={rho: drives},
     )
     timings["optimum"] = time.perf_counter() - t2
+    t3 = time.perf_counter()
+    details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
+                              held_torque(sheet, checks), reps_idx)  # fmt: skip
+    timings["details"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
     return Design(
         inputs,
@@ -245,6 +251,7 @@ def design(
         fixed_point,
         gait_energetics,
         cost_optima,
+        details,
     )
 
 

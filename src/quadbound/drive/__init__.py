@@ -21,7 +21,7 @@ from .catalogue import (
     motor_density_used,
 )
 from .demand import GaitDemand, gait_demand
-from .factors import FACTOR_SETS, PAPER_FACTORS, ScalingFactors, get_factors
+from .factors import FACTOR_SETS, PAPER_FACTORS, ScalingFactors
 from .fitting import FitResult, fit_factor, fit_power_law, fit_rate
 from .motor_load import MotorLoad, motor_load
 from .pairs import DrivePairs, combine, pair
@@ -38,6 +38,7 @@ from .scaling import (
     fit_reduction_stages,
     fit_report,
     fit_stall_torque,
+    get_factors,
     refit_factors,
     shipped_fit_report,
 )

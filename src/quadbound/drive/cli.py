@@ -317,7 +317,7 @@ def fig12(
 
     from . import figures
     from .demand import gait_demand
-    from .factors import get_factors
+    from .scaling import get_factors
     from .sizing import gearhead_efficiency
 
     check_positive("--froude-min", froude_min)

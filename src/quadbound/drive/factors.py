@@ -20,12 +20,9 @@ A field may hold an array (per-drive factors from catalogue data, see
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import asdict, dataclass
 
 import numpy as np
-
-from quadbound.errors import ParameterError
 
 FACTOR_SETS = ("paper", "refit")
 
@@ -78,22 +75,3 @@ PAPER_FACTORS = ScalingFactors(
     gear_mass_ref=124.6,
     gear_mass_exp=1 / 5,
 )
-
-
-def get_factors(factors: ScalingFactors | str = "paper") -> ScalingFactors:
-    """``"paper"`` (Table 3 as printed), ``"refit"`` (fitted to the shipped catalogue, see
-    :func:`quadbound.drive.scaling.refit_factors`) or a :class:`ScalingFactors` itself."""
-    if isinstance(factors, ScalingFactors):
-        return factors
-    if factors == "paper":
-        return PAPER_FACTORS
-    if factors == "refit":
-        from .scaling import refit_factors
-
-        return refit_factors()
-    close = difflib.get_close_matches(str(factors), FACTOR_SETS, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
-    raise ParameterError(
-        f"factors = {factors!r} is invalid: it must be one of {', '.join(FACTOR_SETS)} "
-        f"or a ScalingFactors{hint}"
-    )

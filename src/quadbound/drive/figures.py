@@ -24,10 +24,10 @@ from .catalogue import (
     load_motors,
 )
 from .demand import GaitDemand
-from .factors import ScalingFactors, get_factors
+from .factors import ScalingFactors
 from .motor_load import MotorLoad
 from .pairs import DrivePairs, combine
-from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, shipped_fit_report
+from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, get_factors, shipped_fit_report
 from .sizing import gearhead_efficiency, size, size_pairs
 
 G = 9.81

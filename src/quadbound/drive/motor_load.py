@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .factors import ScalingFactors, get_factors
+from .factors import ScalingFactors
+from .scaling import get_factors
 
 
 @dataclass(frozen=True, eq=False)

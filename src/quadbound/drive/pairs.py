@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 from quadbound.errors import ParameterError, check_positive
 
 from .catalogue import GearheadCatalogue, MotorCatalogue, load_gearheads, load_motors
-from .factors import ScalingFactors, get_factors
+from .factors import PAPER_FACTORS, ScalingFactors
 
 G = 9.81
 
@@ -99,12 +99,11 @@ class DrivePairs:
     def drive_mass_kg(self) -> np.ndarray:
         return self.motor_mass_kg + self.gearhead_mass_kg
 
-    def own_factors(self, base: ScalingFactors | str = "paper", g: float = G) -> ScalingFactors:
+    def own_factors(self, base: ScalingFactors = PAPER_FACTORS, g: float = G) -> ScalingFactors:
         """Per-pair dimensionless factors from the catalogue values (arrays over the pairs):
         omega_o* = omega_o / sqrt(g/s_m), omega_g* = max input speed / sqrt(g/s_m),
         tau_stall* = tau_stall / (m_m g s_m), tau_max* = max continuous torque / (m_m g s_m).
         The stage and gear-mass laws are those of ``base``."""
-        base = get_factors(base)
         root = np.sqrt(g / self.motor_size_m)
         size = self.motor_mass_kg * g * self.motor_size_m
         return replace(

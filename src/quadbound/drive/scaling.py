@@ -13,6 +13,7 @@ gearheads; T-motor gimbal motors, sized by mass only, are not fitted).
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from functools import cache
 from typing import TYPE_CHECKING
@@ -32,7 +33,7 @@ from .catalogue import (
     load_gearheads,
     load_motors,
 )
-from .factors import PAPER_FACTORS, ScalingFactors
+from .factors import FACTOR_SETS, PAPER_FACTORS, ScalingFactors
 from .fitting import FitResult, fit_factor, fit_power_law, fit_rate
 from .pairs import DrivePairs, combine
 
@@ -291,3 +292,20 @@ def shipped_fit_report() -> FitReport:
 def refit_factors() -> ScalingFactors:
     """The "refit" factor set: Table 3's laws fitted to the shipped catalogue."""
     return shipped_fit_report().factors("refit")
+
+
+def get_factors(factors: ScalingFactors | str = "paper") -> ScalingFactors:
+    """``"paper"`` (Table 3 as printed), ``"refit"`` (fitted to the shipped catalogue, see
+    :func:`refit_factors`) or a :class:`ScalingFactors` itself."""
+    if isinstance(factors, ScalingFactors):
+        return factors
+    if factors == "paper":
+        return PAPER_FACTORS
+    if factors == "refit":
+        return refit_factors()
+    close = difflib.get_close_matches(str(factors), FACTOR_SETS, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise ParameterError(
+        f"factors = {factors!r} is invalid: it must be one of {', '.join(FACTOR_SETS)} "
+        f"or a ScalingFactors{hint}"
+    )

@@ -37,10 +37,10 @@ import numpy as np
 from quadbound.errors import ParameterError
 
 from .catalogue import GearheadCatalogue, MotorCatalogue
-from .factors import ScalingFactors, get_factors
+from .factors import ScalingFactors
 from .motor_load import motor_load
 from .pairs import DrivePairs, pair
-from .scaling import PAPER_BODY_DENSITY
+from .scaling import PAPER_BODY_DENSITY, get_factors
 
 if TYPE_CHECKING:
     import xarray
@@ -294,7 +294,7 @@ def size_pairs(
         return size(
             target_mass, pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction,
             efficiency=pairs.efficiency, gearhead_mass=pairs.gearhead_mass_kg,
-            factors=pairs.own_factors(factors, g=g), **common,
+            factors=pairs.own_factors(get_factors(factors), g=g), **common,
         )  # fmt: skip
     raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
 

@@ -17,8 +17,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
-from .factors import ScalingFactors, get_factors
-from .scaling import PAPER_BODY_DENSITY
+from .factors import ScalingFactors
+from .scaling import PAPER_BODY_DENSITY, get_factors
 from .sizing import Sizing, size
 
 if TYPE_CHECKING:

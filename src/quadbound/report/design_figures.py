@@ -8,10 +8,10 @@ The heatmaps are :func:`quadbound.study.plot_study`'s, with the design's optimum
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-
 import numpy as np
 from matplotlib.figure import Figure
+
+from ..design.details import LoadPoint
 
 STAR = dict(marker="*", ms=20, mfc="red", mec="white", mew=1.2, ls="none", zorder=6)
 INDEX_PANELS = {
@@ -19,16 +19,6 @@ INDEX_PANELS = {
     "payload": ("payload of the best drive (maximised)", "kg"),
     "performance_index": ("performance index P.I., eq. (56)", "P.I."),
 }
-
-
-@dataclass(frozen=True)
-class LoadPoint:
-    """The optimum's dimensionless hip demand and its eq. (46) terms."""
-
-    hip_torque: float
-    hip_speed: float
-    torque_term: float
-    speed_term: float
 
 
 def save(fig, path, dpi: int = 100) -> None:
@@ -91,32 +81,6 @@ def energetics_maps(design) -> Figure:
     return fig
 
 
-def sheet_factors(design):
-    """The scaling factors the optimum's sizing (and so its sheet) used: with
-    ``limits="catalogue"`` the chosen pair's own (no-load speed and stall torque from its data
-    sheet, :meth:`DrivePairs.own_factors`), with ``limits="factors"`` the named set."""
-    from ..drive import get_factors
-
-    inputs = design.inputs
-    i = design.optimum_index.get("pair")
-    if inputs.limits == "catalogue" and i is not None:
-        own = design.pairs.take([i]).own_factors(inputs.factors, g=inputs.g)
-        return replace(own, name="the pair's catalogue")  # a short name for Fig. 12's title
-    return get_factors(inputs.factors)
-
-
-def load_point(design, hip_torque: float, hip_speed: float) -> LoadPoint:
-    """Eq. (46) terms of the optimum's drive at its hip demand (tau*, omega*), with the factors
-    its sizing used (:func:`sheet_factors`): the two terms add up to the sheet's motor load."""
-    from ..drive import motor_load
-
-    s = design.optimum
-    load = motor_load(hip_torque, hip_speed, s.length_ratio, s.mass_ratio, s.reduction,
-                      s.efficiency, sheet_factors(design))  # fmt: skip
-    return LoadPoint(hip_torque, hip_speed, float(np.ravel(load.torque_term)[0]),
-                     float(np.ravel(load.speed_term)[0]))  # fmt: skip
-
-
 def _star_load(ax, point: LoadPoint, label: str | None = None) -> None:
     for a in (ax, *ax.child_axes):
         a.plot([point.torque_term], [point.speed_term], label=label, **{**STAR, "ms": 16})
@@ -141,7 +105,7 @@ def motor_load_figure(design, point: LoadPoint, demand=None) -> Figure:
         masses = sorted({25.0, 50.0, 100.0, 200.0, round(s.mass_ratio, 1)})
         fig = drive.fig12_motor_load(demand, lengths, masses, mass_ratio=s.mass_ratio,
                     length_ratio=s.length_ratio, reduction=s.reduction, efficiency=s.efficiency,
-                    factors=sheet_factors(design))  # fmt: skip
+                    factors=design.details.factors)  # fmt: skip
         for k, ax in enumerate(fig.axes[:2]):
             _star_load(ax, point)
             if k == 0:
@@ -159,12 +123,11 @@ def motor_load_figure(design, point: LoadPoint, demand=None) -> Figure:
 
 def drive_maps(design, point: LoadPoint) -> tuple[Figure, Figure]:
     """Figs. 15 and 16 at the optimum's hip demand over the design's pairs, its drive starred."""
-    from ..design import drive_classes
     from ..drive import fig15_mass_ratio, fig16_payload
 
     s, inputs = design.optimum, design.inputs
     # one pair per class of identical sizing inputs: the same points, ~30x fewer to draw
-    reps = design.pairs.take(drive_classes(design.pairs, inputs.limits)[0])
+    reps = design.pairs.take(design.details.drive_classes)
     kw = dict(target_mass=inputs.target_mass, factors=inputs.factors, rho=inputs.rho,
               pairs=reps, limits=inputs.limits, n=120)  # fmt: skip
     out = []

@@ -10,15 +10,12 @@ timings; beside it design.json (``Design.to_dict()``, NaN as null) and every ima
 
 from __future__ import annotations
 
-import math
 import time
-import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
+from ..design.details import STRIDES, OptimumDetails
 from ..design.honest import (
     honest_fields,
     sized_torque,
@@ -43,20 +40,6 @@ from .table4_comparison import compare_with_table4
 
 GIF_FRAMES = 60  # at most, for the animation (size and write time)
 GIF_DPI = 72
-STRIDES = 3
-
-
-@dataclass(frozen=True)
-class Chosen:
-    """The optimum's gait re-solved, its energetics, the SI robot, a run and the load point."""
-
-    shape: object
-    fixed_point: object
-    energetics: object
-    robot: object
-    trajectory: object
-    load: figs.LoadPoint
-    demand: object  # GaitDemand over the Froude number, or None
 
 
 @dataclass(frozen=True)
@@ -134,64 +117,17 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
 # --- the chosen robot ---------------------------------------------------------------------------
 
 
-def optimum_parameters(design) -> dict[str, float]:
-    """r, p, j and the gait targets of the optimum (grid values or the fixed inputs)."""
-    ds = design.shapes
-    point = ds.isel({k: v for k, v in design.optimum_index.items() if k in ds.status.dims})
-    g = design.inputs.gait
-    fixed = dict(j=design.inputs.j, apex_height=g.apex_height, froude=g.froude,
-                 pitch_rate=g.pitch_rate)  # fmt: skip
-    out = {}
-    for name in ("r", "p", "j", "apex_height", "froude", "pitch_rate"):
-        if name in point.coords:
-            out[name] = float(point[name])
-        else:
-            out[name] = float(ds.attrs.get(name, fixed.get(name, math.nan)))
-    for name in ("theta_apex", "gamma_back", "gamma_front"):
-        out[name] = float(point[name])
-    return out
-
-
-def chosen_robot(design) -> Chosen:
-    """Re-solve the optimum's gait from the sweep's solution, its energetics, the SI robot and a
-    run of a few strides; the Froude-number demand for Fig. 12 when the drive module has it."""
-    import quadbound as qb
-
-    from .. import drive
-    from ..errors import ParameterRangeWarning
-
-    v = optimum_parameters(design)
-    s = design.optimum
-    shape = qb.Shape(v["r"], v["p"], v["j"])
-    args = (shape, v["apex_height"], v["froude"], v["pitch_rate"])
-    losses = design.inputs.losses
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ParameterRangeWarning)
-        fp, en = design.fixed_point, design.energetics
-        if fp is None or en is None:  # a Design built by hand: solve the optimum's gait again
-            fp = qb.find_gait(*args, guess=(v["theta_apex"], v["gamma_back"], v["gamma_front"]))
-            if not fp.ok:
-                raise RuntimeError(f"the optimum's gait did not re-converge: {fp.message}")
-            en = qb.energetics(fp, losses)
-        traj = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=STRIDES)
-        demand = None
-        gait_demand = getattr(drive, "gait_demand", None)
-        if gait_demand is not None:
-            froude = np.union1d(np.linspace(0.6, 2.4, 10), [v["froude"]])
-            demand = gait_demand(shape, froude, v["apex_height"], v["pitch_rate"], losses)
-    robot = shape.robot(mass=s.robot_mass, leg_length=s.leg_length, gravity=s.gravity)
-    # the torque the sizing held (the sheet's motor load is at it), in m g l0
-    sized = sized_torque(design) / (s.robot_mass * s.gravity * s.leg_length)
-    load = figs.load_point(design, sized, en.hip_speed_max)
-    if demand is not None and en.hip_torque > 0:  # Fig. 12's curves at the same demand
-        demand = replace(demand, hip_torque=demand.hip_torque * (sized / en.hip_torque))
-    return Chosen(shape, fp, en, robot, traj, load, demand)
+def chosen_robot(design) -> OptimumDetails:
+    """The optimum as the design computed it for the report (:class:`OptimumDetails`)."""
+    if design.details is None:
+        raise ValueError("the design has no details of its optimum: make it with design()")
+    return design.details
 
 
 # --- figures --------------------------------------------------------------------------------------
 
 
-def _fig12_caption(design, chosen: Chosen) -> str:
+def _fig12_caption(design, chosen: OptimumDetails) -> str:
     s = design.optimum
     if figs.has_fig12(chosen.demand):
         return (
@@ -226,11 +162,11 @@ def _factors_note(design) -> str:
     return f"The load terms use the {design.inputs.factors} scaling factors, as the sizing did."
 
 
-def _drive_maps(design, chosen: Chosen):
+def _drive_maps(design, chosen: OptimumDetails):
     return list(figs.drive_maps(design, chosen.load))
 
 
-def _trajectory(design, chosen: Chosen):
+def _trajectory(design, chosen: OptimumDetails):
     from .trajectory import plot_trajectory
 
     return plot_trajectory(chosen.trajectory, chosen.robot)
@@ -285,7 +221,7 @@ def _draw(k: int) -> list[Image]:
     return [Image(n, t, text) for n, t in zip(names, titles, strict=True)]
 
 
-def _figures(design, chosen: Chosen, out: Path, animate: bool) -> list[Image]:
+def _figures(design, chosen: OptimumDetails, out: Path, animate: bool) -> list[Image]:
     """Every figure of the report, drawn on two forked processes where the platform forks
     (they are independent; matplotlib's rendering dominates the report's time)."""
     global _JOB
@@ -304,7 +240,7 @@ def _figures(design, chosen: Chosen, out: Path, animate: bool) -> list[Image]:
     return [image for images in drawn for image in images]
 
 
-def _animation(chosen: Chosen, path: Path) -> None:
+def _animation(chosen: OptimumDetails, path: Path) -> None:
     from .trajectory import animate_trajectory
 
     animate_trajectory(chosen.trajectory, path, chosen.robot, fps=20, min_frames=30,

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .design_report import Chosen
+    from ..design.details import OptimumDetails
 
 import math
 
@@ -18,11 +18,11 @@ from ..design.honest import (
 )
 
 
-def compare_with_table4(design, chosen: Chosen) -> dict:
+def compare_with_table4(design, chosen: OptimumDetails) -> dict:
     """Where the optimum differs from the paper's Table 4, and what the design's own data say
     about why: the ranges of cost and payload over the feasible shapes, the P.I. terms' spans,
     e* along p, the paper's shape on this grid and the paper's drive at the optimum's demand."""
-    from ..drive import TABLE4_PRINTED, size
+    from ..drive import TABLE4_PRINTED
     from ..drive.table4 import TABLE4_MOTOR_MASS
 
     s, sh, inputs = design.optimum, design.shapes, design.inputs
@@ -67,7 +67,7 @@ def compare_with_table4(design, chosen: Chosen) -> dict:
     )
     facts.update(_along_p(design, cost))
     facts.update(_paper_shape(design, cost))
-    facts.update(_paper_drive(design, chosen, size, t4))
+    facts.update(_paper_drive(design, chosen))
     return dict(table=table, facts=facts, catalogue=catalogue_check(design))
 
 
@@ -146,23 +146,21 @@ def _paper_shape(design, cost) -> dict:
     )
 
 
-def _paper_drive(design, chosen: Chosen, size, t4) -> dict:
-    """The paper's drive (0.190 kg, 34.08 mm, g_p 43, mass law 54) sized at the optimum."""
-    s, inputs, v = design.optimum, design.inputs, chosen.shape
-    z = size(inputs.target_mass, t4["motor_mass"], t4["motor_size"], t4["reduction"],
-             hip_torque=chosen.load.hip_torque, hip_speed=chosen.load.hip_speed, r=v.r, p=v.p,
-             j=v.j, factors=inputs.factors, rho=inputs.rho, g=inputs.g)  # fmt: skip
-    f = {k: float(np.ravel(getattr(z, k))[0]) for k in ("payload", "robot_mass", "motor_load")}
+def _paper_drive(design, chosen: OptimumDetails) -> dict:
+    """The paper's drive (0.190 kg, 34.08 mm, g_p 43, mass law 54) sized at the optimum (by the
+    design: ``chosen.table4_drive``) beside the optimum's own drive."""
+    s, t4 = design.optimum, chosen.table4_drive
+    ratings = catalogue_ratings(design) or {}
     return dict(
-        paper_drive_payload=f["payload"],
-        paper_drive_mass=f["robot_mass"] - f["payload"],
-        paper_drive_robot_mass=f["robot_mass"],
-        paper_drive_load=f["motor_load"],
+        paper_drive_payload=t4["payload"],
+        paper_drive_mass=t4["drive_mass"],
+        paper_drive_robot_mass=t4["robot_mass"],
+        paper_drive_load=t4["motor_load"],
         drive_mass=s.drive_mass,
         torque_use=s.torque_use,
         speed_use=s.speed_use,
-        rated_torque_use=(catalogue_ratings(design) or {}).get("torque_use", math.nan),
-        rated_speed_use=(catalogue_ratings(design) or {}).get("speed_use", math.nan),
+        rated_torque_use=ratings.get("torque_use", math.nan),
+        rated_speed_use=ratings.get("speed_use", math.nan),
     )
 
 
