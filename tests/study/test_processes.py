@@ -69,7 +69,7 @@ def _wait(predicate, timeout: float, what: str, procs=()):
 
 def _chunks_done(store: Path) -> int:
     try:
-        return int(zarr.open_array(store / "chunk_done", mode="r")[...].sum())
+        return int(zarr.open_array(store / "engine" / "chunk_done", mode="r")[...].sum())
     except Exception:  # not created yet
         return 0
 

@@ -2,6 +2,7 @@
 
 import functools
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -94,11 +95,11 @@ def test_half_written_chunk_is_recomputed(tmp_path, toy, grid2):
     n_chunks = ref.stats.chunks_total
     g = zarr.open_group(store, mode="r+")
     # a chunk whose results were (partly) written but whose flag was not: garbage, flag unset
-    g["chunk_done"][1, 1] = 0
+    g["engine/chunk_done"][1, 1] = 0
     g["cost_of_locomotion"][3:6, 3:6] = -99.0
     g["status"][3:6, 3:4] = 7
     # a chunk never written at all
-    g["chunk_done"][2, 0] = 0
+    g["engine/chunk_done"][2, 0] = 0
     for name in (*OUTPUTS, "status"):
         g[name][6:9, 0:3] = g[name].fill_value
     part = open_sweep(store)
@@ -352,6 +353,7 @@ def test_store_of_the_old_status_codes_reads_but_does_not_resume(tmp_path, toy, 
 
     store = tmp_path / "old.zarr"
     sweep(grid2, {"p": 0.5}, evaluator=toy, store=store, workers=1, progress=False)
+    _as_first_layout(store)
     group = zarr.open_group(store, mode="r+")
     ident = json.loads(group.attrs["sweep_identity"])
     del ident["status_codes"]
@@ -364,3 +366,44 @@ def test_store_of_the_old_status_codes_reads_but_does_not_resume(tmp_path, toy, 
     assert (ds["status"] != -1).all()
     with pytest.raises(ParameterError, match="status codes are of scheme 1"):
         sweep(grid2, {"p": 0.5}, evaluator=toy, store=store, workers=1, progress=False)
+
+
+def _as_first_layout(store):
+    """Turn a store into the first layout: no consolidated metadata, the chunk-done flags
+    beside the results instead of in the ``engine`` subgroup."""
+    root = json.loads((store / "zarr.json").read_text())
+    root.pop("consolidated_metadata", None)
+    (store / "zarr.json").write_text(json.dumps(root))
+    (store / "engine" / "chunk_done").rename(store / "chunk_done")
+    shutil.rmtree(store / "engine")
+
+
+def test_store_opens_with_xarray_alone_and_without_a_warning(tmp_path, toy, grid2):
+    """``xr.open_zarr(path)`` with its defaults opens a sweep store with no warning (the metadata
+    is consolidated) and shows the results alone (the engine's flags are in a subgroup)."""
+    import warnings
+
+    import xarray as xr
+
+    store = tmp_path / "a.zarr"
+    ref = sweep(grid2, evaluator=toy, store=store, workers=1, chunk_size=10, progress=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ds = xr.open_zarr(store).load()
+    assert "chunk_done" not in ds.variables
+    assert set(ds.data_vars) == set(ref.data_vars)
+    assert_same(ds.drop_attrs(deep=False), ref.drop_attrs(deep=False))
+
+
+def test_store_of_the_first_layout_reads_and_resumes(tmp_path, toy, grid2):
+    """A store of the first layout (flags beside the results, no consolidated metadata) is read
+    as before and resumed: its unset chunks are computed, the rest is kept."""
+    store = tmp_path / "old.zarr"
+    ref = run(grid2, evaluator=toy, store=store, workers=1, chunk_size=(3, 3), progress=False)
+    _as_first_layout(store)
+    g = zarr.open_group(store, mode="r+")
+    g["chunk_done"][0, 0] = 0
+    assert_same(open_sweep(store), ref.dataset)
+    again = run(grid2, evaluator=toy, store=store, workers=1, chunk_size=(3, 3), progress=False)
+    assert again.stats.chunks_computed == 1
+    assert_same(open_sweep(store, complete=True), ref.dataset)

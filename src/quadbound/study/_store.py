@@ -2,11 +2,15 @@
 
 Layout of a store (Zarr format 3, one group): a coordinate array per varied parameter, one array
 per output plus ``status`` (int32, -1 where not computed), all chunked exactly like the sweep's
-chunks so that each chunk is written to its own region (its own files), and ``chunk_done``
-(uint8, one element per chunk, each in its own file), set for a chunk only after all its
-results are written. A chunk whose flag is not set is recomputed on resume, so a chunk
+chunks so that each chunk is written to its own region (its own files), and in the subgroup
+``engine`` the engine's bookkeeping ``chunk_done`` (uint8, one element per chunk, each in its
+own file), set for a chunk only after all its results are written; ``xr.open_zarr`` of the store
+shows the results alone. A chunk whose flag is not set is recomputed on resume, so a chunk
 half-written when the process died is never trusted. Zarr's local store writes each file to a
-temporary name and renames it, so a flag file is either there or not.
+temporary name and renames it, so a flag file is either there or not. The metadata is
+consolidated once the store is created (writing chunks leaves it unchanged), so
+``xr.open_zarr(path)`` opens it without a warning. Stores of the first layout (the flags beside
+the results, no consolidated metadata) are read and resumed as well.
 
 The group attribute ``sweep_identity`` (JSON) holds what the results depend on: the grid, the
 fixed parameters, the evaluator, the quadbound version, the chunk shape, the outputs. It is
@@ -18,6 +22,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +35,7 @@ from .parameters import NOT_COMPUTED, OUTPUTS, PARAMETERS, STATUS_ATTRS
 IDENTITY_KEY = "sweep_identity"
 STATE_KEY = "sweep_state"
 DONE = "chunk_done"
+ENGINE = "engine"  # the subgroup of the engine's bookkeeping (not opened with the results)
 FORMAT = 1
 STATUS_SCHEME = SCHEME  # the status codes the store's status holds (stores without: 1)
 
@@ -162,8 +168,9 @@ class ZarrSink:
                     "path (or delete the store to start again)"
                 )
         self._group = group
-        self.done = np.asarray(group[DONE][...], dtype=bool)
-        self._arrays = {n: group[n] for n in (*self.outputs, "status", DONE)}
+        self._arrays = {n: group[n] for n in (*self.outputs, "status")}
+        self._arrays[DONE] = _done_flags(group)
+        self.done = np.asarray(self._arrays[DONE][...], dtype=bool)
 
     def write(self, chunk, results: dict) -> None:
         # plain synchronous writes: they also work where an event loop already runs (Jupyter);
@@ -251,7 +258,7 @@ def _create(path: Path, ident: dict, grid: Grid, attrs: dict, status_meta: dict)
         dimension_names=dims,
         attributes=status_meta,
     )
-    group.create_array(
+    group.create_group(ENGINE).create_array(
         DONE,
         shape=chunk_grid_shape(grid.shape, chunks),
         chunks=(1,) * len(dims),
@@ -265,7 +272,15 @@ def _create(path: Path, ident: dict, grid: Grid, attrs: dict, status_meta: dict)
         },
     )
     group.attrs.update({**attrs, IDENTITY_KEY: json.dumps(ident), STATE_KEY: "ready"})
-    return group
+    with warnings.catch_warnings():  # consolidated metadata is zarr-python's v3 extension,
+        warnings.filterwarnings("ignore", "Consolidated metadata", UserWarning)  # as xarray's
+        zarr.consolidate_metadata(path, zarr_format=3)  # chunk writes leave the metadata as is
+    return zarr.open_group(path, mode="r+")
+
+
+def _done_flags(group):
+    """The chunk-done flags: in the engine's subgroup (stores before that: beside the results)."""
+    return group[f"{ENGINE}/{DONE}"] if ENGINE in group else group[DONE]
 
 
 def open_sweep(path, *, complete: bool = False):
@@ -282,9 +297,10 @@ def open_sweep(path, *, complete: bool = False):
     group = _open_existing(path)
     if group is None:
         raise ParameterError(f"the store {path} holds no sweep (its creation was interrupted)")
-    ds = xr.open_zarr(path, consolidated=False, zarr_format=3, chunks=None)  # no dask
-    done = ds[DONE].values.astype(bool)
-    ds = ds.drop_vars(DONE).load()
+    done = np.asarray(_done_flags(group)[...], dtype=bool)
+    consolidated = group.metadata.consolidated_metadata is not None  # older stores: without
+    ds = xr.open_zarr(path, consolidated=consolidated, zarr_format=3, chunks=None)
+    ds = ds.drop_vars(DONE, errors="ignore").load()  # older stores hold the flags beside
     ds.close()
     for key in (IDENTITY_KEY, STATE_KEY):
         ds.attrs.pop(key, None)
