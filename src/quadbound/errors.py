@@ -32,6 +32,7 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
 
 
 def check_finite(name: str, value) -> float:
+    """``value`` as a float; ParameterError naming ``name`` unless it is a finite number."""
     x = _as_float(name, value)
     if not math.isfinite(x):
         raise ParameterError(f"{name} = {value!r} is invalid: it must be finite")

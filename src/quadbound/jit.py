@@ -21,6 +21,7 @@ JOIN_TIMEOUT = 300.0  # s: far above a cold compile; a hung child is then left t
 
 
 def can_fork() -> bool:
+    """Whether worker processes can be forked here (Linux with the fork start method)."""
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
 
 

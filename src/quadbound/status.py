@@ -145,16 +145,21 @@ def code_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[
     """An IntEnum of a stage's codes (member names the upper-case labels, OK first)."""
     members = {label.upper(): value for label, value in stage_codes(stage).items()}
     enum = CodedStatus(name, members, module=module)
+    enum.__doc__ = (
+        f"The {stage} stage's status codes (quadbound/status.py); ``.message`` says each."
+    )
     if ok_message:
         _OK_MESSAGES[name] = ok_message
     return enum
 
 
 def message(code: int) -> str:
+    """The message of a status code of the table (any stage)."""
     return BY_VALUE[int(code)].message
 
 
 def label(code: int) -> str:
+    """The short label of a status code of the table (any stage)."""
     return BY_VALUE[int(code)].label
 
 

@@ -40,7 +40,7 @@ def test_optima_per_row_and_global():
     # swapped axes: the optimum over j for each r
     swapped = optima(ds, "cost_of_locomotion", x="j", y="r")
     np.testing.assert_array_equal(swapped.x_opt, [0, 1, 2, 3, 2])  # (4, 3) failed
-    out = opt.to_dataset()
+    out = opt.to_xarray()
     assert list(out["r_opt"].values) == [0, 1, 2, 3]
 
 

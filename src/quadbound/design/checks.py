@@ -76,6 +76,7 @@ class MachineChecks:
 
 
 def check_cost(cost: str) -> str:
+    """The cost measure's name (a key of COSTS); ParameterError otherwise."""
     if cost not in COSTS:
         raise ParameterError(f"cost = {cost!r} is invalid: it must be one of {tuple(COSTS)}")
     return cost

@@ -229,6 +229,8 @@ def fit_density(mass, size) -> float:
 
 
 def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
+    """The motor catalogue from the raw maxon, Faulhaber and T-motor tables, and what was
+    dropped or fitted."""
     faulhaber = _faulhaber(raw)
     maxon, dropped = _maxon(raw)
     tmotor = _tmotor(raw)
@@ -259,6 +261,7 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
 
 # ---- gearheads ---------------------------------------------------------------------------------
 def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
+    """The gearhead catalogue from the raw tables, and the rows dropped (by the missing field)."""
     need = {
         "stages": "stages",
         "weight_g": "mass",
@@ -314,6 +317,7 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
 
 # ---- actuators and bodies ----------------------------------------------------------------------
 def build_actuators(raw: Path) -> ActuatorCatalogue:
+    """The catalogue of legged robots' actuators (motor-side torque and speed, torque constant)."""
     rows = _rows(raw / "quadruped_actuators.csv")
     cols = _columns(ActuatorCatalogue, len(rows))
     for i, r in enumerate(rows):
@@ -351,6 +355,7 @@ def build_actuators(raw: Path) -> ActuatorCatalogue:
 
 
 def build_bodies(raw: Path) -> BodyCatalogue:
+    """The body catalogue: animals (mass, leg length) and robots."""
     records = []
     for r in _rows(raw / "animals_herr2002_table1.csv"):
         records.append(
@@ -500,6 +505,7 @@ def _columns_doc() -> str:
 
 
 def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
+    """Build every shipped catalogue from ``raw`` into ``out``; a summary of the counts."""
     raw, out = Path(raw), Path(out)
     out.mkdir(parents=True, exist_ok=True)
     motors, info = build_motors(raw)
@@ -517,6 +523,8 @@ def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Command line: rebuild the shipped catalogues
+    (``python -m quadbound.drive.build_catalogue``)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("raw", nargs="?", type=Path, default=DEFAULT_RAW, help="raw data folder")
     parser.add_argument("--out", type=Path, default=DATA_DIR, help="output folder")

@@ -264,6 +264,7 @@ def cache_key(*parts) -> str:
 
 
 def save(cal: Calibration, path, key: str) -> None:
+    """Write the calibration ``cal`` to ``path`` as JSON under ``key`` (its cache entry)."""
     import json
     from pathlib import Path
 

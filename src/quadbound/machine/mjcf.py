@@ -402,6 +402,7 @@ def mjcf_string(spec: MachineSpec) -> str:
 
 
 def write_mjcf(spec: MachineSpec, path) -> Path:
+    """Write the MJCF model of ``spec`` to ``path`` (folders made as needed); the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(mjcf_string(spec))

@@ -455,6 +455,7 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
 
 # -- report --------------------------------------------------------------------------------
 def section_html(folder: Path, result: dict) -> str:
+    """The report's "Run in MuJoCo" section for the verify ``result`` in ``folder``."""
     lim = result["limits"]
     verdict = (
         f"fell after {result['strides_completed']} of {result['strides_requested']} strides: "

@@ -24,8 +24,9 @@ import logging
 import os
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -50,9 +51,10 @@ CONNECT_TIMEOUT = "10s"
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-@dataclass
+@dataclass(frozen=True)
 class SweepStats:
-    """What a run did and what it cost (seconds)."""
+    """What a run did and what it cost (seconds). The run counts into a mutable copy
+    (:func:`_tally`) and freezes it at its end."""
 
     points_total: int = 0
     points_computed: int = 0
@@ -67,7 +69,7 @@ class SweepStats:
     compute: float = 0.0  # sum over chunks of the evaluator's own time, on the workers
     write: float = 0.0  # sum of the time spent storing results, in this process
     resubmitted: int = 0
-    chunk_times: list[float] = field(default_factory=list, repr=False)
+    chunk_times: tuple[float, ...] = field(default=(), repr=False)
 
     @property
     def overhead_fraction(self) -> float:
@@ -80,11 +82,35 @@ class SweepStats:
         n = max(self.chunks_computed, 1)
         return (self.wall * max(self.workers, 1) - self.compute) / n
 
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d.update(chunk_shape=list(self.chunk_shape), chunk_times=list(self.chunk_times))
+        return d
 
-@dataclass
+
+def _tally(points_total: int) -> SimpleNamespace:
+    """A run's counters, SweepStats' fields as mutable attributes."""
+    tally = SimpleNamespace(**asdict(SweepStats(points_total=points_total)))
+    tally.chunk_times = []
+    return tally
+
+
+def _frozen(tally: SimpleNamespace) -> SweepStats:
+    return SweepStats(**{**vars(tally), "chunk_times": tuple(tally.chunk_times)})
+
+
+@dataclass(frozen=True)
 class SweepOutcome:
+    """The sweep's Dataset and what the run did."""
+
     dataset: object
     stats: SweepStats
+
+    def to_xarray(self):
+        return self.dataset
+
+    def to_dict(self) -> dict:
+        return {"stats": self.stats.to_dict(), "dims": dict(self.dataset.sizes)}
 
 
 def _evaluate_task(evaluator, points, fixed, order, outputs):
@@ -161,7 +187,7 @@ def run(
     meanings = evaluator_attribute(fn, "status_meanings")
     status_meta = _store.status_attrs(meanings)
 
-    stats = SweepStats(points_total=g.size)
+    stats = _tally(g.size)
     client, cleanup = None, []
     try:
         if scheduler is not None:
@@ -214,7 +240,7 @@ def run(
                 fn_close()
             except Exception:  # closing must never hide the real error
                 logging.getLogger(__name__).debug("cleanup failed", exc_info=True)
-    return SweepOutcome(ds, stats)
+    return SweepOutcome(ds, _frozen(stats))
 
 
 def sweep(

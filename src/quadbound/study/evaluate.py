@@ -414,6 +414,7 @@ def evaluator_attribute(evaluator, name: str, default=None):
 
 
 def output_names(evaluator) -> tuple[str, ...]:
+    """The outputs an evaluator declares (its ``outputs`` attribute), or the default OUTPUTS."""
     names = evaluator_attribute(evaluator, "outputs")
     if names is None:
         return tuple(OUTPUTS)

@@ -151,6 +151,7 @@ FINDINGS: tuple[Finding, ...] = (
 
 
 def needed_figures(findings=FINDINGS) -> tuple[int, ...]:
+    """The figure numbers whose maps the ``findings`` need."""
     return tuple(sorted({n for f in findings for n in f.figures}))
 
 

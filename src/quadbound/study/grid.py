@@ -267,6 +267,7 @@ class Chunk:
 
 
 def chunk_grid_shape(shape, chunk_shape) -> tuple[int, ...]:
+    """How many chunks of ``chunk_shape`` there are along each dimension of ``shape``."""
     return tuple(math.ceil(n / c) for n, c in zip(shape, chunk_shape, strict=True))
 
 

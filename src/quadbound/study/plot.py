@@ -43,7 +43,10 @@ class Optima:
     global_y: float
     global_value: float
 
-    def to_dataset(self):
+    def to_dict(self) -> dict:
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
+
+    def to_xarray(self):
         import xarray as xr
 
         dim = self.y or "row"
