@@ -94,6 +94,9 @@ class ShapeChecks:
     torque_rms: np.ndarray
     profile: dict  # the profile's per-leg arrays (n, 2) and stride_time (n,), for stride_torques
 
+    def to_dict(self) -> dict:
+        return asdict(self)
+
 
 GEOMETRY_REASONS = ("toe_gap", "hip_height", "hip_angle")
 

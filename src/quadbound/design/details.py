@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -25,6 +25,9 @@ class LoadPoint:
     hip_speed: float
     torque_term: float
     speed_term: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -44,7 +47,7 @@ class OptimumDetails:
     def to_dict(self) -> dict:
         return {
             "parameters": dict(self.parameters),
-            "load": vars(self.load),
+            "load": self.load.to_dict(),
             "table4_drive": dict(self.table4_drive),
             "drive_classes": len(self.drive_classes),
         }

@@ -43,7 +43,7 @@ MAX_ITERATIONS = 6  # per stage
 NEAR = 5e-2  # the first stage's tolerance (the template's Jacobians)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Calibration:
     """MuJoCo's orbit near the template's and its linearisation; ``law`` the LQR on it."""
 

@@ -41,7 +41,8 @@ Two ways to run a stride:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from types import SimpleNamespace
 from typing import Protocol
 
 import numpy as np
@@ -291,9 +292,10 @@ class SwingServo:
         return ff + self.kp * (ref - phi) + self.kd * (speed - w)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Run:
-    """A MuJoCo run (SI unless said): apexes dimensionless, hip values per PHYSICAL hip."""
+    """A MuJoCo run (SI unless said): apexes dimensionless, hip values per PHYSICAL hip. The
+    runner records into a mutable copy (:func:`_recording`) and freezes it at the end."""
 
     apexes: list = field(default_factory=list)  # dimensionless, the first is the start
     inputs: list = field(default_factory=list)  # per stride (gamma_b, gamma_f, tau*) applied
@@ -318,6 +320,17 @@ class Run:
     def strides(self) -> int:
         return max(len(self.apexes) - 1, 0)
 
+    def to_dict(self) -> dict:
+        """The per-stride and per-step records as lists (frames and snapshot left out)."""
+        skip = ("frames", "snapshot")
+        return {k: np.asarray(v).tolist() if isinstance(v, list) else v
+                for k, v in vars(self).items() if k not in skip}  # fmt: skip
+
+
+def _recording(**values) -> SimpleNamespace:
+    """A run's record as it fills: Run's fields as mutable attributes."""
+    return SimpleNamespace(**{**vars(Run()), **values})
+
 
 CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
 CLEARANCE_ANGLE = 0.02  # rad: the swinging leg's contact is back within this of its angle
@@ -329,7 +342,7 @@ SWINGS = ("profile", "hold")
 ACCELERATION_FILTER = 3e-3  # s, the feedforward's low-pass on the body's acceleration
 
 
-@dataclass
+@dataclass(frozen=True)
 class Timing:
     """The nominal swing of each leg (back, front), SI: swing time (liftoff to touchdown, s)
     and the body's pitch at touchdown (rad); the swing servo's prediction while the body's
@@ -338,6 +351,9 @@ class Timing:
     swing_time: tuple[float, float]
     theta_touchdown: tuple[float, float]
     apex_to_touchdown: tuple[float, float]  # s, from the apex (the run's start)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 def run(
@@ -413,7 +429,7 @@ def run(
         mj.mj_forward(m, d)
         apex = machine.apex()
         u = np.asarray(law.inputs(apex), dtype=float)
-    out = Run(apexes=[apex.copy()], apex_times=[float(d.time)])
+    out = _recording(apexes=[apex.copy()], apex_times=[float(d.time)])
     energy_scale = machine.mass * machine.g * machine.l0
     wn = servo_frequency or SERVO_BANDWIDTH / (T * ts)  # rad/s, the "hold" servo
     kd = 2.0 * _leg_inertia(machine) * wn
@@ -591,7 +607,7 @@ def run(
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0
-    return out
+    return Run(**vars(out))
 
 
 def _snapshot(machine: Machine, stance, loaded, armed, ballistic, servos, acceleration) -> dict:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -69,6 +69,9 @@ class RowMinimum:
     where: str
     refined: float
     local_minima: int  # strict local minima along the solved stretches (ends included)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 def row_minimum(xv, row, stride_time=None) -> RowMinimum:

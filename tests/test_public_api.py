@@ -1,0 +1,90 @@
+"""The public API, read as a user reads it: every public function and class of a public module
+has a docstring; every result type (a dataclass a public function returns) is frozen and
+converts to a dict or an xarray object."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import pkgutil
+import typing
+
+import pytest
+
+import quadbound
+
+
+def _public_modules():
+    for info in pkgutil.walk_packages(quadbound.__path__, "quadbound."):
+        parts = info.name.split(".")[1:]
+        if any(p.startswith("_") for p in parts) or "cli" in parts:  # private, or command lines
+            continue
+        yield importlib.import_module(info.name)
+
+
+MODULES = [quadbound, *_public_modules()]
+
+
+def _public_objects(module):
+    """The module's public functions and classes: its ``__all__`` (what it exports, wherever
+    defined), else its public names defined in it."""
+    exported = getattr(module, "__all__", None)
+    names = exported or [n for n in vars(module) if not n.startswith("_")]
+    for name in names:
+        obj = getattr(module, name, None)
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue
+        if exported or obj.__module__ == module.__name__:
+            yield name, obj
+
+
+def test_every_public_function_and_class_is_documented():
+    missing = [
+        f"{m.__name__}.{name}"
+        for m in MODULES
+        for name, obj in _public_objects(m)
+        if not (obj.__doc__ or "").strip()
+    ]
+    assert not missing, f"no docstring: {missing}"
+
+
+def _result_types():
+    """Dataclasses of quadbound that a public function is annotated to return."""
+    found = {}
+    for m in MODULES:
+        for _, fn in _public_objects(m):
+            if not inspect.isfunction(fn):
+                continue
+            ret = fn.__annotations__.get("return")
+            if isinstance(ret, str):  # postponed annotations: resolve in the function's module
+                try:
+                    ret = eval(ret, vars(inspect.getmodule(fn)))
+                except Exception:  # a name only imported for type checking
+                    continue
+            for t in (ret, *typing.get_args(ret)):  # X, or the parts of X | None
+                if dataclasses.is_dataclass(t) and t.__module__.startswith("quadbound"):
+                    found[f"{t.__module__}.{t.__qualname__}"] = t
+    return found
+
+
+# returned by public functions, but specifications and parts of the machinery, not results
+NOT_RESULTS = {
+    "quadbound.study.grid.Grid",  # a checked grid (an input of the sweep)
+    "quadbound.study.grid.Chunk",  # a block of it
+    "quadbound.study.figures.StudyFigure",  # a figure's definition
+}
+RESULTS = {k: t for k, t in _result_types().items() if k not in NOT_RESULTS}
+
+
+def test_the_result_types_are_found():
+    """The discovery sees the pipeline's main results (a check that the test can fail)."""
+    names = {t.__name__ for t in RESULTS.values()}
+    assert {"FixedPoint", "Energetics", "Design", "SweepOutcome", "Sizing"} <= names, names
+
+
+@pytest.mark.parametrize("name", sorted(RESULTS))
+def test_result_types_are_frozen_and_convert(name):
+    t = RESULTS[name]
+    assert t.__dataclass_params__.frozen, f"{name} is not frozen"
+    assert hasattr(t, "to_dict") or hasattr(t, "to_xarray"), f"{name} has no to_dict/to_xarray"
