@@ -60,7 +60,7 @@ from .drives import (
 )
 from .honest import held_torque
 from .index import check_weights, performance_index
-from .reasons import FEASIBLE, NO_ACTIVE, REASONS
+from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
 from .result import Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import _density_sensitivity, _optimum, _pareto, _row, _weight_sensitivity
@@ -255,6 +255,11 @@ def design(
     )
 
 
+def _table_codes(reasons: np.ndarray) -> np.ndarray:
+    """Reason positions (-1 none) as codes of the status table (0 none)."""
+    return np.where(reasons >= 0, np.asarray(CODES)[np.maximum(reasons, 0)], 0)
+
+
 def _gait_targets(gait) -> GaitTargets:
     if gait is None:
         return DEFAULT_GAIT
@@ -306,7 +311,11 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
         "hip_angle_max": (sc.hip_angle, "rad", "largest |hip angle| over the stride"),
         "hip_torque_rms": (sc.torque_rms, "m g l0", "RMS hip torque over the stride, per hip"),
         "hip_torque_peak": (sc.torque_peak, "m g l0", "peak hip torque over the stride, per hip"),
-        "geometry_reason": (rejected, "1", "failed geometric check (REASONS code; -1: none)"),
+        "geometry_reason": (
+            _table_codes(rejected),
+            "1",
+            "failed geometric check (status table code; 0: none)",
+        ),  # fmt: skip
     }
     out = ds.copy()
     for name, (values, units, description) in new.items():
