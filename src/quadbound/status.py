@@ -10,7 +10,7 @@ it turns up (a stride's status, a solver outcome, an energetics row, a sweep sto
     solver       100-199    the compiled gait solver's outcome (gait/_solver.py)
     energetics   200-299    the energetics of a recorded stride (energetics/)
     sweep        300-399    the sweep's own verdicts at a grid point (study/evaluate.py)
-    design       400-499    why a (shape, drive) evaluation of the design is infeasible
+    design       500-599    why a (shape, drive) evaluation of the design is infeasible
     ===========  =========  ==========================================================
 
 Each code has a label (a Python name, lower case) and the message a user reads. The stride's
@@ -48,7 +48,7 @@ STAGES = {
     "solver": range(100, 200),
     "energetics": range(200, 300),
     "sweep": range(300, 400),
-    "design": range(400, 500),
+    "design": range(500, 600),
 }
 
 CODES: tuple[Code, ...] = (
@@ -117,41 +117,41 @@ CODES: tuple[Code, ...] = (
         "solution (a toe behind its hip at touchdown), another family",
     ),
     # --- design (design/reasons.py; OK is a feasible evaluation) -----------------------------
-    Code(401, "design", "no_gait", "no passive gait at this shape and gait target"),
+    Code(501, "design", "no_gait", "no passive gait at this shape and gait target"),
     Code(
-        402,
+        502,
         "design",
         "toe_gap",
         "toes too close: the front and back toes come nearer than the toe clearance",
     ),
     Code(
-        403,
+        503,
         "design",
         "hip_height",
         "body too low: a hip comes nearer the ground than the body clearance",
     ),
-    Code(404, "design", "hip_angle", "hip out of range: a leg swings beyond the hip range"),
+    Code(504, "design", "hip_angle", "hip out of range: a leg swings beyond the hip range"),
     Code(
-        405,
+        505,
         "design",
         "payload_negative",
         "negative payload: the four drives outweigh the robot the limits allow",
     ),
     Code(
-        406,
+        506,
         "design",
         "over_mass",
         "over the target mass: the gearhead speed limit (eq. 51) needs legs so long that the "
         "density law makes the robot heavier than the target",
     ),
     Code(
-        407,
+        507,
         "design",
         "overload",
         "motor overload: the load point lies above the universal motor line (eq. 46)",
     ),
     Code(
-        408,
+        508,
         "design",
         "no_active",
         "no active gait: constant hip torques cannot keep this passive gait running (counted "

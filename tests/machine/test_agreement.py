@@ -3,7 +3,7 @@ bound from find_gait) returns to the template's apex, with light legs, no dampin
 ground, and the error shrinks with the timestep and the leg mass.
 
 Measured (shape r 20, p 0.6, j 1; m 10 kg, l0 0.4 m, toe radius 1e-4 l0; relative error
-|apex - apex*|_inf / |apex*|_inf, massless-leg resets of run.passive_stride):
+|apex - apex*|_inf / |apex*|_inf, massless-leg resets of model.passive_stride):
 
     leg mass / m     1e-2    1e-3    1e-4     (per virtual leg)
     pronk dt 1e-4    3.3e-3  2.8e-4  8.3e-4
@@ -21,7 +21,7 @@ import pytest
 
 import quadbound as qb
 from quadbound.machine.mjcf import mjcf_string, spec_from_shape
-from quadbound.machine.run import Machine, passive_stride, relative_error
+from quadbound.machine.model import Machine, passive_stride, relative_error
 
 SHAPE = qb.Shape(20.0, 0.6, 1.0)
 
@@ -65,7 +65,8 @@ def test_physical_run_agrees_too(gait):
     1e-3 m and dt 1e-4: the foot's landing momentum and the leg's swing inertia)."""
     import math
 
-    from quadbound.machine.run import HipLimits, OpenLoop, run
+    from quadbound.machine.run import OpenLoop, run
+    from quadbound.machine.servo import HipLimits
 
     spec = spec_from_shape(SHAPE, 10.0, 0.4, timestep=5e-5, leg_mass_fraction=1e-4,
                            foot_radius=1e-4)  # fmt: skip

@@ -1,4 +1,4 @@
-"""The swing servo (run.SwingServo) and the stride law calibrated on MuJoCo's map
+"""The swing servo (servo.SwingServo) and the stride law calibrated on MuJoCo's map
 (calibrate.py), on the default 10 kg design (tests/machine/design10.json).
 
 Tolerances (measured values in the comments):
@@ -23,7 +23,10 @@ import pytest
 
 from quadbound.energetics._profile import _minimum_jerk
 from quadbound.machine.mjcf import read_design, spec_from_sheet, write_design_mjcf
-from quadbound.machine.run import CLEARED, HIPS, TH, Machine, SwingServo, Z, _leg_parts
+from quadbound.machine.model import HIPS, TH, Machine, Z
+from quadbound.machine.model import leg_parts as _leg_parts
+from quadbound.machine.run import CLEARED
+from quadbound.machine.servo import SwingServo
 from quadbound.machine.verify import _hip_limits, verify
 
 

@@ -2,7 +2,7 @@
 one status table (quadbound/status.py), the first failing reason counted per evaluation.
 
 The search counts into arrays indexed by a reason's position (FEASIBLE = 0, NO_GAIT = 1, ...);
-``CODES[position]`` is its code in the table (0, 401, ...), the code the shapes Dataset stores.
+``CODES[position]`` is its code in the table (0, 501, ...), the code the shapes Dataset stores.
 """
 
 from __future__ import annotations

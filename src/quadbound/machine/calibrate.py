@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .run import OpenLoop, Timing, run
+from .run import OpenLoop, run
+from .servo import Timing
 
 STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
 TOL = 2e-3  # |F(x*, u*) - x*|_inf (the map jumps by up to ~4e-3: module docstring)

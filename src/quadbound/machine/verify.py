@@ -29,7 +29,9 @@ import numpy as np
 
 from ..errors import ParameterError
 from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
-from .run import SWINGS, HipLimits, Machine, OpenLoop, Timing, relative_error, run
+from .model import Machine, relative_error
+from .run import SWINGS, OpenLoop, run
+from .servo import HipLimits, Timing
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
 LAWS = ("calibrated", "template")

@@ -1,0 +1,206 @@
+"""The MJCF robot in MuJoCo as the template sees it, and its passive stride.
+
+State and conventions (mjcf.py): qpos = (x, y, theta, phi_b, s_b, phi_f, s_f), leg angle
+gamma_i = phi_i + theta (absolute, from the downward vertical), leg length l_i = l0 + s_i; the
+apex state (y, theta, xdot, thetadot) is dimensionless as in the template (the torso's frame,
+the hips' midpoint, is the template's body).
+
+Timing. MuJoCo's Euler / implicitfast integrators are semi-implicit: v_{n+1} = v_n + a_n dt,
+q_{n+1} = q_n + v_{n+1} dt, so with q_n exact the stored velocity is the one at t_n - dt/2. A
+run therefore starts from the apex with the vertical velocity of half a step earlier (+g dt/2),
+and an apex is read as vz(t) = qvel_z - g dt/2 and extrapolated back along the ballistic flight
+(y_apex = y + vz^2 / (2 g), theta_apex = theta + thetadot vz / g). Uncorrected, this half-step
+lag is a touchdown dt/2 early, an error of order g dt / sqrt(g l0) in the apex.
+
+:func:`passive_stride` is the template's own limit ("massless" legs): in flight the legs are set
+kinematically to their touchdown angles (phi = gamma_td - theta, no spring motion); at
+touchdown the toe is pinned where it crossed the ground (interpolated within the step) and the
+leg joints are given the state the massless leg has there (toe at rest), the torso untouched;
+at liftoff (the leg back at l0) the leg is set back to flight. The residual errors are then the
+legs' small inertia in stance, the contact's penetration and the integrator. The physical run
+is run.py's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+X, Z, TH, HB, LB, HF, LF = range(7)
+HIPS, LEGS = (HB, HF), (LB, LF)
+
+
+class Machine:
+    """A compiled MJCF robot (mjcf.py's layout) with its scales."""
+
+    def __init__(self, model, gravity: float | None = None):
+        import mujoco
+
+        self.mujoco = mujoco
+        self.m = model
+        self.d = mujoco.MjData(model)
+        self.g = -float(model.opt.gravity[2]) if gravity is None else gravity
+        self.dt = float(model.opt.timestep)
+        self.rho = float(model.geom_size[model.geom("toe_b").id][0])
+        foot = model.body("foot_b").id
+        self.l_center = -float(model.body_pos[foot][2])  # hip to toe centre at rest
+        self.l0 = self.l_center + self.rho
+        self.hx = (float(model.body_pos[model.body("thigh_b").id][0]),
+                   float(model.body_pos[model.body("thigh_f").id][0]))  # fmt: skip
+        self.ts = math.sqrt(self.l0 / self.g)
+        self.vs = math.sqrt(self.g * self.l0)
+        self.mass = float(sum(model.body_mass))
+        self.gear = np.array(model.actuator_gear[:, 0], dtype=float)
+
+    @classmethod
+    def from_xml(cls, path) -> Machine:
+        import mujoco
+
+        return cls(mujoco.MjModel.from_xml_path(str(path)))
+
+    # -- state ------------------------------------------------------------------------------
+    def set_apex(self, apex, gammas, hip_angles=None) -> None:
+        """Reset to an apex (dimensionless) with the legs at rest length at the absolute angles
+        ``gammas`` (turning with the body: phidot = -thetadot), or at rest on the body at the
+        hip angles ``hip_angles`` when given."""
+        mj, d = self.mujoco, self.d
+        mj.mj_resetData(self.m, d)
+        y, th, xd, thd = (float(a) for a in apex)
+        d.qpos[Z] = y * self.l0
+        d.qpos[TH] = th
+        d.qvel[X] = xd * self.vs
+        d.qvel[TH] = thd / self.ts
+        d.qvel[Z] = 0.5 * self.g * self.dt  # the velocity half a step before (module docstring)
+        for i in range(2):
+            if hip_angles is None:
+                d.qpos[HIPS[i]] = gammas[i] - th
+                d.qvel[HIPS[i]] = -d.qvel[TH]
+            else:
+                d.qpos[HIPS[i]] = hip_angles[i]
+        mj.mj_forward(self.m, d)
+
+    def vz(self) -> float:
+        """The torso's vertical speed now (the stored one is half a step old)."""
+        return float(self.d.qvel[Z]) - 0.5 * self.g * self.dt
+
+    def apex(self) -> np.ndarray:
+        """The flight's apex (dimensionless), extrapolated ballistically from now."""
+        q, v = self.d.qpos, self.d.qvel
+        vz = self.vz()
+        y = q[Z] + vz * vz / (2.0 * self.g)
+        th = q[TH] + v[TH] * vz / self.g
+        return np.array([y / self.l0, th, v[X] / self.vs, v[TH] * self.ts])
+
+    def hip(self, i: int) -> tuple[float, float, float, float]:
+        """Hip i's position and velocity (x, z, vx, vz)."""
+        q, v = self.d.qpos, self.d.qvel
+        c, s = math.cos(q[TH]), math.sin(q[TH])
+        h = self.hx[i]
+        return q[X] + h * c, q[Z] + h * s, v[X] - h * s * v[TH], v[Z] + h * c * v[TH]
+
+    def toe_height(self, i: int) -> float:
+        """Height of toe i's lowest point above the ground (< 0: penetrating)."""
+        q = self.d.qpos
+        hz = q[Z] + self.hx[i] * math.sin(q[TH])
+        gamma = q[HIPS[i]] + q[TH]
+        return hz - (self.l_center + q[LEGS[i]]) * math.cos(gamma) - self.rho
+
+    def toe_x(self, i: int) -> float:
+        q = self.d.qpos
+        hx = q[X] + self.hx[i] * math.cos(q[TH])
+        return hx + (self.l_center + q[LEGS[i]]) * math.sin(q[HIPS[i]] + q[TH])
+
+    # -- massless-leg resets ---------------------------------------------------------------
+    def hold(self, i: int, gamma: float) -> None:
+        """Leg i in flight as a massless leg: at rest length, at the absolute angle gamma."""
+        q, v = self.d.qpos, self.d.qvel
+        q[HIPS[i]] = gamma - q[TH]
+        v[HIPS[i]] = -v[TH]
+        q[LEGS[i]] = 0.0
+        v[LEGS[i]] = 0.0
+
+    def pin(self, i: int) -> None:
+        """Touchdown of leg i as a massless leg: the toe pinned where it crossed the ground."""
+        q, v = self.d.qpos, self.d.qvel
+        depth = -self.toe_height(i)
+        hx, hz, hvx, hvz = self.hip(i)
+        lag = depth / max(-hvz, 1e-9)  # time since the crossing (the toe moves with the hip)
+        x_pin = self.toe_x(i) - hvx * lag
+        cx, cz = x_pin - hx, self.rho - hz  # hip to the toe's centre
+        lc = math.hypot(cx, cz)
+        gamma = math.atan2(cx, -cz)
+        sg, cg = math.sin(gamma), math.cos(gamma)
+        q[HIPS[i]] = gamma - q[TH]
+        q[LEGS[i]] = lc - self.l_center
+        v[LEGS[i]] = -(hvx * sg - hvz * cg)  # toe at rest: ldot = -v_hip . e_leg
+        v[HIPS[i]] = -(hvx * cg + hvz * sg) / lc - v[TH]
+
+
+def relative_error(a, b) -> float:
+    """|a - b|_inf / |b|_inf of two apex states."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) -> dict:
+    """One passive stride with massless-leg resets (module docstring) from ``apex``; returns
+    the next apex (dimensionless), the stride time (dimensionless) and the step count."""
+    mj, m, d = machine.mujoco, machine.m, machine.d
+    machine.set_apex(apex, gammas)
+    flight = [True, True]
+    landed = [False, False]
+    steps = int(max_time * machine.ts / machine.dt)
+    for n in range(steps):
+        for i in range(2):
+            if flight[i]:
+                machine.hold(i, gammas[i])
+        mj.mj_step(m, d)
+        for i in range(2):
+            if flight[i]:
+                machine.hold(i, gammas[i])
+                if not landed[i] and machine.toe_height(i) < 0.0:
+                    machine.pin(i)
+                    flight[i], landed[i] = False, True
+            elif d.qpos[LEGS[i]] >= 0.0 and d.qvel[LEGS[i]] > 0.0:
+                flight[i] = True
+                machine.hold(i, gammas[i])
+        if all(landed) and all(flight) and machine.vz() < 0.0:
+            return {"apex": machine.apex(), "time": d.time / machine.ts, "steps": n + 1,
+                    "ok": True}  # fmt: skip
+        if d.qpos[Z] < 0.3 * machine.l0:
+            break
+    return {"apex": np.full(4, np.nan), "time": d.time / machine.ts, "steps": n + 1, "ok": False}
+
+
+def leg_parts(machine: Machine) -> tuple[float, float, float]:
+    """(the swinging leg's inertia about its hip (foot at its rest length), the hip's armature,
+    the foot's mass x its distance from the hip)."""
+    m = machine.m
+    foot = float(m.body_mass[m.body("foot_b").id])
+    arm = float(m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]])
+    thigh = float(m.body_inertia[m.body("thigh_b").id][1])
+    foot_own = float(m.body_inertia[m.body("foot_b").id][1])
+    return foot * machine.l_center**2 + thigh + foot_own, arm, foot * machine.l_center
+
+
+def swing_inertia(machine: Machine) -> float:
+    """The swinging leg's inertia about its hip (foot at l0, the hip's armature)."""
+    m = machine.m
+    foot = m.body_mass[m.body("foot_b").id]
+    arm = m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]]
+    thigh = m.body_inertia[m.body("thigh_b").id][1]
+    return float(foot * machine.l_center**2 + arm + thigh)
+
+
+def fallen(machine: Machine) -> str:
+    """Why the body counts as fallen (too low, tipped over, hit the ground), or "" if not."""
+    q = machine.d.qpos
+    if q[Z] < 0.4 * machine.l0:
+        return f"the body fell: height {q[Z] / machine.l0:.3g} l0"
+    if abs(q[TH]) > 1.0:
+        return f"the body tipped over: pitch {math.degrees(q[TH]):.3g} deg"
+    hx = max(abs(machine.hx[0]), abs(machine.hx[1]))
+    if q[Z] - hx * abs(math.sin(q[TH])) < 0.05 * machine.l0:
+        return "the body hit the ground"
+    return ""
