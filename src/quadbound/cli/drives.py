@@ -317,7 +317,7 @@ def fig12(
     mass ratio (lower panel). Exit 1 when no Froude number has a gait."""
     from quadbound.drive import figures
     from quadbound.drive.demand import gait_demand
-    from quadbound.drive.factors import get_factors
+    from quadbound.drive.scaling import get_factors
     from quadbound.drive.sizing import gearhead_efficiency
     from quadbound.model import Shape
 

@@ -76,6 +76,7 @@ class MachineChecks:
 
 
 def check_cost(cost: str) -> str:
+    """The cost measure's name (a key of COSTS); ParameterError otherwise."""
     if cost not in COSTS:
         raise ParameterError(f"cost = {cost!r} is invalid: it must be one of {tuple(COSTS)}")
     return cost
@@ -92,6 +93,9 @@ class ShapeChecks:
     torque_peak: np.ndarray  # with the legs' mass, without a rotor
     torque_rms: np.ndarray
     profile: dict  # the profile's per-leg arrays (n, 2) and stride_time (n,), for stride_torques
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 GEOMETRY_REASONS = ("toe_gap", "hip_height", "hip_angle")

@@ -51,6 +51,7 @@ from .checks import (
     reflected_inertia,
     torque_demand,
 )
+from .details import optimum_details
 from .drives import (
     _catalogue,
     _demand,
@@ -59,8 +60,9 @@ from .drives import (
     continuous_over_peak,
     drive_classes,
 )
+from .honest import held_torque
 from .index import check_weights, performance_index
-from .reasons import FEASIBLE, NO_ACTIVE, REASONS
+from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
 from .result import Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import _density_sensitivity, _optimum, _pareto, _row, _weight_sensitivity
@@ -229,6 +231,10 @@ def design(
         known={rho: drives},
     )
     timings["optimum"] = time.perf_counter() - t2
+    t3 = time.perf_counter()
+    details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
+                              held_torque(sheet, checks), reps_idx)  # fmt: skip
+    timings["details"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
     return Design(
         inputs,
@@ -244,7 +250,13 @@ def design(
         fixed_point,
         gait_energetics,
         cost_optima,
+        details,
     )
+
+
+def _table_codes(reasons: np.ndarray) -> np.ndarray:
+    """Reason positions (-1 none) as codes of the status table (0 none)."""
+    return np.where(reasons >= 0, np.asarray(CODES)[np.maximum(reasons, 0)], 0)
 
 
 def _gait_targets(gait) -> GaitTargets:
@@ -298,7 +310,11 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
         "hip_angle_max": (sc.hip_angle, "rad", "largest |hip angle| over the stride"),
         "hip_torque_rms": (sc.torque_rms, "m g l0", "RMS hip torque over the stride, per hip"),
         "hip_torque_peak": (sc.torque_peak, "m g l0", "peak hip torque over the stride, per hip"),
-        "geometry_reason": (rejected, "1", "failed geometric check (REASONS code; -1: none)"),
+        "geometry_reason": (
+            _table_codes(rejected),
+            "1",
+            "failed geometric check (status table code; 0: none)",
+        ),  # fmt: skip
     }
     out = ds.copy()
     for name, (values, units, description) in new.items():

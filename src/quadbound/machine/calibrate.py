@@ -35,7 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .run import OpenLoop, Timing, run
+from .run import OpenLoop, run
+from .servo import Timing
 
 STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
 TOL = 2e-3  # |F(x*, u*) - x*|_inf (the map jumps by up to ~4e-3: module docstring)
@@ -43,7 +44,7 @@ MAX_ITERATIONS = 6  # per stage
 NEAR = 5e-2  # the first stage's tolerance (the template's Jacobians)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Calibration:
     """MuJoCo's orbit near the template's and its linearisation; ``law`` the LQR on it."""
 
@@ -264,6 +265,7 @@ def cache_key(*parts) -> str:
 
 
 def save(cal: Calibration, path, key: str) -> None:
+    """Write the calibration ``cal`` to ``path`` as JSON under ``key`` (its cache entry)."""
     import json
     from pathlib import Path
 

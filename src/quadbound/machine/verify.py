@@ -29,7 +29,9 @@ import numpy as np
 
 from ..errors import ParameterError
 from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
-from .run import SWINGS, HipLimits, Machine, OpenLoop, Timing, relative_error, run
+from .model import Machine, relative_error
+from .run import SWINGS, OpenLoop, run
+from .servo import HipLimits, Timing
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
 LAWS = ("calibrated", "template")
@@ -455,6 +457,7 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
 
 # -- report --------------------------------------------------------------------------------
 def section_html(folder: Path, result: dict) -> str:
+    """The report's "Run in MuJoCo" section for the verify ``result`` in ``folder``."""
     lim = result["limits"]
     verdict = (
         f"fell after {result['strides_completed']} of {result['strides_requested']} strides: "
