@@ -20,7 +20,8 @@ from ..control._basin import LEVELS, STRIDES, TOLERANCE
 from ..control._law import INPUT_WEIGHTS, STATE_WEIGHTS
 from ..control._linear import describe_multipliers
 from ..errors import ParameterError
-from .format import check_plot_path, json_safe, save_figure
+from ..serialize import json_safe
+from .format import check_plot_path, save_figure
 from .options import PRONK, ApexOptions, Json, LossOptions, ShapeOptions, grouped
 from .robot import resolve
 

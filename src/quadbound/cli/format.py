@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import inspect
-import math
 from pathlib import Path
 
-import numpy as np
 import typer
 
 from ..errors import ParameterError
@@ -32,19 +30,6 @@ def fmt(value, digits: int = 4) -> str:
     if value is None:
         return "-"
     return f"{0.0 if abs(value) < 1e-9 else value:.{digits}g}"
-
-
-def json_safe(x):
-    """``x`` as strict JSON values: non-finite floats as None, numpy values as Python's."""
-    if isinstance(x, dict):
-        return {k: json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple | np.ndarray):
-        return [json_safe(v) for v in x] if not isinstance(x, np.ndarray) or x.ndim else x.item()
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def check_plot_path(option: str, path: Path | None) -> None:

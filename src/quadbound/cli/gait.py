@@ -17,7 +17,8 @@ from rich.table import Table
 from ..errors import ParameterError
 from ..gait.fixedpoint import GAIT_TYPES
 from ..model import units
-from .format import fmt, json_safe
+from ..serialize import json_safe
+from .format import fmt
 from .options import (
     NO_LOSSES,
     PRONK,

@@ -15,7 +15,8 @@ from rich.table import Table
 
 from .. import defaults
 from ..errors import ParameterError
-from .format import fmt, json_safe
+from ..serialize import json_safe
+from .format import fmt
 from .options import (
     DRIVE,
     ApexOptions,

@@ -4,15 +4,14 @@ counts, the trade-offs; design.json."""
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 
-import numpy as np
 import xarray as xr
 
 from ..drive import DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
+from ..serialize import json_safe
 from .checks import MachineChecks
 from .details import OptimumDetails
 from .reasons import FEASIBLE, REASONS
@@ -150,21 +149,6 @@ def _control(design) -> dict:
     from ..control import design_control
 
     return design_control(design)
-
-
-def json_safe(x):
-    """NaN and infinities -> None, numpy scalars and arrays -> Python, recursively: strict JSON."""
-    if isinstance(x, dict):
-        return {str(k): json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [json_safe(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return json_safe(x.tolist())
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def _attr(v):

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..serialize import json_safe
 from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
 from .model import Machine, relative_error
 from .run import SWINGS, OpenLoop, run
@@ -304,7 +305,7 @@ def verify(
     clock.pop("start")
     result["timings"] = clock
     result["total_time"] = time.perf_counter() - t_start
-    (folder / "verify.json").write_text(json.dumps(_safe(result), indent=1))
+    (folder / "verify.json").write_text(json.dumps(json_safe(result), indent=1, allow_nan=False))
     return result
 
 
@@ -330,18 +331,6 @@ def _first_error(r, apex) -> float:
     if r.strides < 1:
         return math.inf
     return relative_error(r.apexes[1], apex)
-
-
-def _safe(x):
-    if isinstance(x, dict):
-        return {k: _safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_safe(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, np.generic):
-        return _safe(x.item())
-    return x
 
 
 # -- figures -----------------------------------------------------------------------------------
