@@ -46,6 +46,8 @@ GAIT_TYPES = {
 
 
 class GaitStatus:
+    """A found gait's status (FixedPoint.status); its ``reason`` names the solver's outcome."""
+
     OK = "ok"
     NO_GAIT = "no gait"
     NOT_CONVERGED = "not converged"
