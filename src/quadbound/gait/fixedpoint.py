@@ -299,7 +299,8 @@ def _check_shape(shape):
 
 
 def _check_guess(guess):
-    g = np.asarray(guess, float)
+    """The guess as a new float array (never the caller's: the solver writes into it)."""
+    g = np.array(guess, float)
     if g.shape != (3,) or not np.all(np.isfinite(g)):
         raise ParameterError(
             f"guess = {guess!r} is invalid: it must be 3 finite numbers (theta_apex, gamma_back,"
