@@ -10,6 +10,7 @@ it turns up (a stride's status, a solver outcome, an energetics row, a sweep sto
     solver       100-199    the compiled gait solver's outcome (gait/_solver.py)
     energetics   200-299    the energetics of a recorded stride (energetics/)
     sweep        300-399    the sweep's own verdicts at a grid point (study/evaluate.py)
+    family       400-499    the end of a gait family's continuation (gait/_arclength.py)
     ===========  =========  ==========================================================
 
 Each code has a label (a Python name, lower case) and the message a user reads. The stride's
@@ -47,6 +48,7 @@ STAGES = {
     "solver": range(100, 200),
     "energetics": range(200, 300),
     "sweep": range(300, 400),
+    "family": range(400, 500),
 }
 
 CODES: tuple[Code, ...] = (
@@ -114,6 +116,19 @@ CODES: tuple[Code, ...] = (
         "no gait on the pronk-connected family: the cold start converged to a crossed-leg "
         "solution (a toe behind its hip at touchdown), another family",
     ),
+    # --- family (gait/_arclength.py; the range's end reached is OK) -------------------------
+    Code(
+        401,
+        "family",
+        "step_too_small",
+        "the family's continuation stopped: the arclength step fell below its minimum",
+    ),
+    Code(402, "family", "max_points", "the family's continuation reached its point limit"),
+    Code(
+        403, "family", "start_fails", "the family's start is not a gait (the corrector fails there)"
+    ),
+    Code(404, "family", "stride_fails", "a stride of the corrector failed"),
+    Code(405, "family", "not_converged", "the corrector did not converge"),
 )
 
 BY_VALUE = {c.value: c for c in CODES}

@@ -1,19 +1,13 @@
 """Passive periodic gaits of the template: the hybrid simulation and the apex return map."""
 
-from .fixedpoint import (
-    FixedPoint,
-    GaitFamily,
-    GaitTargets,
-    continue_gait,
-    find_gait,
-    find_gaits,
-    mirror,
-)
+from .family import GaitCurve, GaitFamily, continue_gait, switch_branch, trace_family
+from .fixedpoint import FixedPoint, GaitTargets, find_gait, find_gaits, mirror
 from .status import StrideStatus
 from .stride import StrideResult, Trajectory, simulate, stride_map
 
 __all__ = [
     "FixedPoint",
+    "GaitCurve",
     "GaitFamily",
     "GaitTargets",
     "StrideResult",
@@ -25,4 +19,6 @@ __all__ = [
     "mirror",
     "simulate",
     "stride_map",
+    "switch_branch",
+    "trace_family",
 ]

@@ -398,7 +398,8 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
-    is halved, down to PITCH_NODE / 64: near a fold the family is not followed further.
+    is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
+    continuation (``_arclength.reach``), through folds, to the target where it gets there.
 
     The tries do not depend on the target, except where one would pass it and is cut to it.
     ``memo`` (from new_memo) keeps the pronk angle and, per direction, the nodes of the last
@@ -470,10 +471,12 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
             if recording:
                 memo[fail_at] = abs(step)
                 memo[d + D_ITS] = its
-        if abs(step) < PITCH_NODE / 32.0:
-            return CONTINUATION_STOPPED, its, w
+        if abs(step) < PITCH_NODE / 32.0:  # on by arclength, through folds
+            return _arclength.reach(
+                par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its
+            )
         step *= 0.5
-    return CONTINUATION_STOPPED, its, w  # too many steps
+    return _arclength.reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -599,3 +602,6 @@ def residual_jacobian(par, targets, u, r, jac):
     """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
     ws = _workspace()
     return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
+
+
+from . import _arclength  # noqa: E402 (it imports this module's residual and Newton)
