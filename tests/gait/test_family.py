@@ -1,0 +1,131 @@
+"""Gait families by pseudo-arclength continuation: folds, multipliers, the near-fold example."""
+
+import numpy as np
+import pytest
+
+import quadbound as qb
+from quadbound.gait import family as fam
+from quadbound.gait import fixedpoint as fpm
+from quadbound.model import dynamics as dyn
+
+SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
+
+
+@pytest.fixture(scope="module")
+def curve():
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    return fam.trace_family(start, "pitch_rate", 0.0, 3.0)
+
+
+def _solves(value, guess, froude=1.5):
+    """A fixed point at pitch rate ``value`` found by Newton from ``guess`` (or None)."""
+    fp = qb.find_gait(SHAPE, 1.2, froude, value, guess=guess)
+    return fp.unknowns if fp.ok else None
+
+
+def test_family_passes_its_fold_and_comes_back_on_the_upper_branch(curve):
+    folds = curve.events_of("fold")
+    assert folds, curve.events
+    fold = folds[0]
+    i = int(np.searchsorted(curve.arclength, fold.arclength))
+    assert curve.values[:i].max() <= fold.value + 1e-9  # the fold is the family's maximum
+    assert curve.values[i:].max() <= fold.value + 1e-9
+    # both branches at a pitch rate just below the fold: two distinct fixed points
+    below = fold.value - 0.05
+    lower = curve.unknowns[:i][np.argmin(np.abs(curve.values[:i] - below))]
+    upper = curve.unknowns[i:][np.argmin(np.abs(curve.values[i:] - below))]
+    a, b = _solves(below, lower), _solves(below, upper)
+    assert a is not None and b is not None and np.max(np.abs(a - b)) > 0.05
+    # independently: Newton from the fold's unknowns converges just below it, never just above
+    u_fold = np.array(fold.unknowns)
+    assert _solves(fold.value - 1e-4, u_fold) is not None
+    assert _solves(fold.value + 1e-4, u_fold) is None
+    # every point of the curve is a fixed point
+    for q in range(0, len(curve), 17):
+        np.testing.assert_allclose(
+            _solves(curve.values[q], curve.unknowns[q]), curve.unknowns[q], atol=1e-8
+        )
+
+
+def test_fold_agrees_between_pitch_rate_and_froude_parametrisations(curve):
+    fold = curve.events_of("fold")[0]
+    start = qb.find_gait(SHAPE, 1.2, 1.5, fold.value, guess=fold.unknowns)
+    assert start.ok
+    along_froude = fam.trace_family(start, "froude", 1.45, 1.55, step=0.005)
+    folds = along_froude.events_of("fold")
+    assert len(folds) == 1
+    # the fold point of one parametrisation is the fold point of the other (R = 0, dR/du
+    # singular): its location, Froude 1.5, to the solver's accuracy (residuals 1e-10,
+    # Jacobian ~1e-7 relative; a fold's parameter is stationary along the arc)
+    assert folds[0].value == pytest.approx(1.5, abs=1e-7)
+    np.testing.assert_allclose(folds[0].unknowns, fold.unknowns, atol=1e-4)
+
+
+def test_fold_location_converges_with_the_step(curve):
+    fold = curve.events_of("fold")[0]
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    finer = fam.trace_family(start, "pitch_rate", 0.0, 3.0, step=0.01).events_of("fold")[0]
+    assert finer.value == pytest.approx(fold.value, abs=1e-8)
+
+
+def test_multipliers_equal_the_fixed_points(curve):
+    for q in (5, len(curve) // 2):
+        fp = qb.find_gait(SHAPE, 1.2, 1.5, curve.values[q], guess=curve.unknowns[q])
+        np.testing.assert_allclose(
+            np.sort_complex(curve.multipliers[q]),
+            np.sort_complex(fp.eigenvalues),
+            rtol=1e-6,
+            atol=1e-8,
+        )
+        assert curve.stable[q] == fp.stable
+    # along a shape parameter too: the rows carry the varied r
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 0.5)
+    along_r = fam.trace_family(start, "r", 15.0, 25.0, step=0.5, events=False)
+    q = len(along_r) // 3
+    shape = qb.Shape(r=along_r.values[q], p=0.6, j=1.0)
+    fp = qb.find_gait(shape, 1.2, 1.5, 0.5, guess=along_r.unknowns[q])
+    np.testing.assert_allclose(
+        np.sort_complex(along_r.multipliers[q]),
+        np.sort_complex(fp.eigenvalues),
+        rtol=1e-6,
+        atol=1e-8,
+    )
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    jac = fpm.apex_jacobian(par, fp.apex, fp.unknowns[1:])
+    np.testing.assert_allclose(
+        np.sort_complex(np.linalg.eigvals(jac)), np.sort_complex(along_r.multipliers[q]), rtol=1e-9
+    )
+
+
+def test_crossed_leg_is_a_label_and_located(curve):
+    crossings = curve.events_of("crossed_leg")
+    assert crossings  # the front touchdown angle passes through 0 on the lower branch
+    e = crossings[0]
+    leg = 1 if e.detail == "back leg" else 2
+    assert abs(e.unknowns[leg]) < 1e-9
+    i = int(np.searchsorted(curve.arclength, e.arclength))
+    assert curve.crossed[i - 1, leg - 1] != curve.crossed[i, leg - 1]  # the family goes on
+
+
+def test_curve_converts(curve):
+    ds = curve.to_xarray()
+    assert ds["pitch_rate"].dims == ("point",) and ds.sizes["point"] == len(curve)
+    assert set(ds["event_kind"].values) <= set(fam.EVENT_KINDS)
+    d = curve.to_dict()
+    assert len(d["values"]) == len(curve) and d["events"][0]["kind"] in fam.EVENT_KINDS
+
+
+def test_bad_parameter_and_range():
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    with pytest.raises(qb.ParameterError, match="parameter"):
+        fam.trace_family(start, "speed", 0.0, 1.0)
+    with pytest.raises(qb.ParameterError, match="pitch_rate"):
+        fam.trace_family(start, "pitch_rate", 2.0, 3.0)
+
+
+def test_near_fold_target_of_the_issue_solves():
+    """Natural continuation stopped at 1.75; the gait (8.9e-12, 0.975150, 0.475117) exists."""
+    shape = qb.Shape(r=12.415, p=0.3116, j=0.8426)
+    fp = qb.find_gait(shape, 1.2041, 2.4282, 1.7954)
+    assert fp.ok, fp.message
+    np.testing.assert_allclose(fp.unknowns, [0.0, 0.975150, 0.475117], atol=2e-6)
