@@ -950,3 +950,13 @@ def _mount_control() -> None:
 
 
 _mount_control()
+
+
+def _mount_family() -> None:
+    """Add ``quadbound family`` (at the end: its options are the ones declared above)."""
+    from quadbound.gait.family_cli import family_command
+
+    app.command("family")(family_command)
+
+
+_mount_family()
