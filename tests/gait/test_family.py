@@ -23,6 +23,13 @@ def _solves(value, guess, froude=1.5):
     return fp.unknowns if fp.ok else None
 
 
+def _interpolated(values, unknowns, value):
+    """Unknowns interpolated on the first segment of a branch that brackets ``value``."""
+    q = np.flatnonzero((values[:-1] - value) * (values[1:] - value) <= 0)[0]
+    w = (value - values[q]) / (values[q + 1] - values[q])
+    return unknowns[q] + w * (unknowns[q + 1] - unknowns[q])
+
+
 def test_family_passes_its_fold_and_comes_back_on_the_upper_branch(curve):
     folds = curve.events_of("fold")
     assert folds, curve.events
@@ -32,8 +39,8 @@ def test_family_passes_its_fold_and_comes_back_on_the_upper_branch(curve):
     assert curve.values[i:].max() <= fold.value + 1e-9
     # both branches at a pitch rate just below the fold: two distinct fixed points
     below = fold.value - 0.05
-    lower = curve.unknowns[:i][np.argmin(np.abs(curve.values[:i] - below))]
-    upper = curve.unknowns[i:][np.argmin(np.abs(curve.values[i:] - below))]
+    lower = _interpolated(curve.values[:i], curve.unknowns[:i], below)
+    upper = _interpolated(curve.values[i:], curve.unknowns[i:], below)
     a, b = _solves(below, lower), _solves(below, upper)
     assert a is not None and b is not None and np.max(np.abs(a - b)) > 0.05
     # independently: Newton from the fold's unknowns converges just below it, never just above

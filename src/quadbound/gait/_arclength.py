@@ -41,6 +41,7 @@ U_FROM_SOLVER = False  # dR/du from _solver.residual_jacobian (True once it is e
 DIFF_STEP = 1e-7  # relative central-difference step: the map bends on a 1e-5 scale near grazing
 CORRECTOR_ITERATIONS = 8
 GROW, SHRINK = 1.5, 0.5
+CHORD_QUICK = 4  # chord iterations of a quick correction (the step grows after one)
 MIN_ALIGNMENT = 0.9  # cosine between successive tangents: a sharper turn halves the step
 
 
@@ -200,6 +201,64 @@ def correct(par, targets, which, x_pred, t, tol, x, t_new):
     return NOT_CONVERGED, CORRECTOR_ITERATIONS, math.nan
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _residual_at(par, targets, which, x, r, ws):
+    par_w = np.empty_like(par)
+    targets_w = np.empty(3)
+    _place(par, targets, which, x[3], par_w, targets_w)
+    return _residual(par_w, targets_w, x[:3].copy(), ws, r) == OK
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def correct_chord(par, targets, which, x_pred, t, tol, x, t_new, jac):
+    """``correct`` that starts from the Jacobian ``jac`` of the previous point (chord steps:
+    one stride each); a step that does not halve the residual takes a fresh Jacobian, and
+    one that does not reduce it after a fresh one fails. ``jac`` receives the Jacobian at x."""
+    r = np.empty(3)
+    a = np.empty((4, 4))
+    b = np.empty(4)
+    dx = np.empty(4)
+    ws = _workspace()
+    for q in range(4):
+        x[q] = x_pred[q]
+    last = math.inf
+    fresh = False
+    for it in range(2 * CORRECTOR_ITERATIONS + 1):
+        ok = (
+            extended(par, targets, which, x, r, jac)
+            if fresh
+            else _residual_at(par, targets, which, x, r, ws)
+        )
+        if not ok:
+            return STRIDE_FAILS, it, math.nan
+        err = max(abs(r[0]), abs(r[1]), abs(r[2]))
+        if err <= tol:
+            if not fresh and not extended(par, targets, which, x, r, jac):
+                return STRIDE_FAILS, it, math.nan
+            det = tangent(jac, t, t_new)
+            return (CONVERGED if det != 0.0 else NOT_CONVERGED), it, det
+        if it == 2 * CORRECTOR_ITERATIONS or (fresh and not err < last):
+            return NOT_CONVERGED, it, math.nan
+        if not fresh and not err < 0.5 * last and it > 0:
+            fresh = True  # the chord stalls: a fresh Jacobian here, then Newton
+            continue
+        last = err
+        g = 0.0
+        for q in range(4):
+            g += t[q] * (x[q] - x_pred[q])
+        _bordered(jac, t, a)
+        for i in range(3):
+            b[i] = -r[i]
+        b[3] = -g
+        if _solve(a, b, dx) == 0.0:
+            return NOT_CONVERGED, it, math.nan
+        for q in range(4):
+            x[q] += dx[q]
+        if not math.isfinite(x[0] + x[1] + x[2] + x[3]):
+            return NOT_CONVERGED, it, math.nan
+    return NOT_CONVERGED, 2 * CORRECTOR_ITERATIONS, math.nan
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
@@ -245,18 +304,22 @@ def march(par, targets, which, x0, t0, ds, ds_min, ds_max, lo, hi, tol, xs, ts, 
     x = np.empty(4)
     t = np.empty(4)
     pred = np.empty(4)
+    jac = np.empty((3, 4))
+    jac_last = np.empty((3, 4))
     for q in range(4):
         xs[0, q] = x0[q]
     outcome, _, dets[0] = correct(par, targets, which, x0, t0, tol, xs[0], ts[0])
     if outcome != CONVERGED:
         return START_FAILS, 0
+    extended(par, targets, which, xs[0], np.empty(3), jac_last)
     n = 1
     while n < m:
         if ds < ds_min:
             return STEP_TOO_SMALL, n
         for q in range(4):
             pred[q] = xs[n - 1, q] + ds * ts[n - 1, q]
-        outcome, its, det = correct(par, targets, which, pred, ts[n - 1], tol, x, t)
+        jac[:, :] = jac_last
+        outcome, its, det = correct_chord(par, targets, which, pred, ts[n - 1], tol, x, t, jac)
         if outcome != CONVERGED or _dot(t, ts[n - 1]) < MIN_ALIGNMENT:
             ds *= SHRINK
             continue
@@ -272,8 +335,9 @@ def march(par, targets, which, x0, t0, ds, ds_min, ds_max, lo, hi, tol, xs, ts, 
             xs[n, q] = x[q]
             ts[n, q] = t[q]
         dets[n] = det
+        jac_last[:, :] = jac
         n += 1
-        if its <= 2:
+        if its <= CHORD_QUICK:
             ds = min(ds * GROW, ds_max)
     return MAX_POINTS, n
 

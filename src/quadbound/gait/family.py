@@ -225,7 +225,7 @@ def _march(problem: _Problem, x0, direction, lo, hi, ds, max_points):
         return arc.START_FAILS, np.empty((0, 4)), np.empty((0, 4)), np.empty(0)
     xs, ts, dets = np.empty((max_points, 4)), np.empty((max_points, 4)), np.empty(max_points)
     outcome, n = arc.march(
-        problem.par, problem.targets, problem.which, x0, t0, ds, 1e-7 * ds, 8 * ds,
+        problem.par, problem.targets, problem.which, x0, t0, ds, 1e-5 * ds, 8 * ds,
         lo, hi, TOLERANCE, xs, ts, dets,
     )  # fmt: skip
     return outcome, xs[:n], ts[:n], dets[:n]
@@ -314,19 +314,17 @@ def _crossing_products(mult, energy):
     return minus, plus
 
 
-def _test_functions(problem, x, t, det):
-    """The events' test functions at one point (x, its tangent t, det([dR/dx; t]))."""
-    par, apex, gtd = problem.rows(x[None])
-    mult, energy, _ = stability_rows(par, apex, gtd)
+def _test_function(problem, name, x, t, det):
+    """Test function ``name`` at one point (x, its tangent t, det([dR/dx; t]))."""
+    if name == "fold":
+        return t[3]
+    if name == "branch_point":
+        return det
+    if name.startswith("crossed"):
+        return x[1] if name == "crossed_back" else x[2]
+    mult, energy, _ = stability_rows(*problem.rows(x[None]))
     minus, plus = _crossing_products(mult, energy)
-    return {
-        "fold": t[3],
-        "branch_point": det,
-        "multiplier_plus_one": minus[0],
-        "period_doubling": plus[0],
-        "crossed_back": x[1],
-        "crossed_front": x[2],
-    }
+    return minus[0] if name == "multiplier_plus_one" else plus[0]
 
 
 def _events(problem, xs, ts, dets, mult, energy, s) -> tuple[FamilyEvent, ...]:
@@ -362,7 +360,7 @@ def _locate(problem, name, x0, t0, x1, f0, f1, s0):
         if point is None:
             return None
         x, t, det = point
-        f = _test_functions(problem, x, t, det)[name]
+        f = _test_function(problem, name, x, t, det)
         if not math.isfinite(f):
             return None
         previous, value = value, x[3]
