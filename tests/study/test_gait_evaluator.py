@@ -92,7 +92,7 @@ def test_status_meanings_match_the_solver():
     assert 0 not in meanings and all(code > 0 for code in meanings)
 
 
-def test_off_family_flags_jumps_and_crossed_legs():
+def test_off_family_flags_jumps_not_crossed_legs():
     from quadbound.study.evaluate import FAMILY_JUMP, _off_family
 
     ok = _solver.CONVERGED
@@ -107,7 +107,9 @@ def test_off_family_flags_jumps_and_crossed_legs():
     )
     outcome = np.full(5, ok)
     assert _off_family(u, outcome, 0, ok) == 2  # the jump
-    assert _off_family(u, outcome, 2, ok) == 4  # crossed (no jump from 2 to 3)
+    assert _off_family(u, outcome, 2, ok) == 4  # a jump (1.7 rad) from 3 to 4
+    u[3:] = [[0, 0.9, 0.1], [0, 0.9, -0.05]]  # a front leg crossing, no jump: one family
+    assert _off_family(u, outcome, 2, ok) is None
     outcome[2] = ok + 1  # a failed point is never compared
     assert _off_family(u[:4], outcome[:4], 0, ok) is None
 
@@ -130,3 +132,19 @@ def test_the_sweep_keeps_off_crossed_leg_solutions():
     assert solved.all()
     assert abs(float(ds.gamma_back.sel(j=j, pitch_rate=w)) - fp.gamma_back) < 1e-9
     assert (ds.gamma_back.values > 0).all() and (ds.gamma_front.values > 0).all()
+
+
+def test_the_sweep_keeps_the_family_through_a_crossed_leg():
+    """Along pitch rate the front touchdown angle of the pronk-connected family passes
+    continuously through 0 (near 2.351 at the defaults): the sweep keeps every point, equal to
+    find_gait's solution, with the sign of gamma_front as the crossed-leg label (issue 14)."""
+    rates = np.linspace(2.30, 2.40, 6)
+    ds = sweep({"pitch_rate": rates}, {}, workers=1, progress=False)
+    assert (ds.status.values == 0).all()
+    front = ds.gamma_front.values
+    assert front[0] > 0 > front[-1]
+    assert np.max(np.abs(np.diff(front))) < 0.05
+    for w, g in zip(rates, front, strict=True):
+        fp = quadbound.find_gait(quadbound.Shape(20.0, 0.6, 1.0), 1.2, 1.5, w)
+        assert fp.ok and abs(fp.gamma_front - g) < 1e-9
+        assert fp.crossed == (g < 0)

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import functools
 import importlib
-import math
 import time
 from typing import Protocol, runtime_checkable
 
@@ -119,13 +118,14 @@ REJOIN_TOLERANCE = 1e-8  # rad: two paths agree (Newton converges to 1e-10)
 
 
 def _off_family(u: np.ndarray, outcome: np.ndarray, start: int, converged: int) -> int | None:
-    """The first path index after ``start`` whose solution jumped from its predecessor's or has
-    a crossed leg (a touchdown angle < 0: a toe behind its hip)."""
+    """The first path index after ``start`` whose solution jumped from its predecessor's.
+
+    A crossed leg (a touchdown angle < 0: a toe behind its hip) is no sign of another family:
+    along a family the touchdown angles pass continuously through 0 (issue 14)."""
     ok = outcome[start:] == converged
-    crossed = ok & ((u[start:, 1] < 0) | (u[start:, 2] < 0))
     step = np.max(np.abs(np.diff(u[start:], axis=0)), axis=1)
     jumped = ok[1:] & ok[:-1] & (step > FAMILY_JUMP)
-    flagged = np.flatnonzero(jumped | crossed[1:])
+    flagged = np.flatnonzero(jumped)
     return None if flagged.size == 0 else start + 1 + int(flagged[0])
 
 
@@ -135,11 +135,12 @@ def _solve_one_family(solver, par, targets, tol, max_iterations, u_out, outcome,
     Continuation seeds Newton with the neighbour's solution; near another family's basin
     Newton can converge there (Fig. 9 had a stripe of crossed-leg solutions, back touchdown
     angle ~ -1 rad). Grid neighbours on one family differ by far less than FAMILY_JUMP, so a
-    larger jump, or a crossed leg, restarts the path at that point from the cold start (the
-    pronk, then continuation in pitch rate) and continues from there; each restart is further
-    along, so this ends (after MAX_RESTARTS at most); a restart re-solves the path only until
-    it meets the old solutions again. A solution that still has a crossed leg
-    is not this family: status GAIT_STATUS_CROSSED."""
+    larger jump restarts the path at that point from the cold start (the pronk, then
+    continuation in pitch rate, by arclength through folds) and continues from there; each
+    restart is further along, so this ends (after MAX_RESTARTS at most); a restart re-solves
+    the path only until it meets the old solutions again. Solutions with a crossed leg are
+    kept (the family passes through gamma = 0; the sign of the touchdown angles labels them):
+    GAIT_STATUS_CROSSED is no longer given (stores written before keep its meaning)."""
     solver.solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations)
     n, start = len(par), 0
     for _ in range(MAX_RESTARTS):
@@ -167,9 +168,6 @@ def _solve_one_family(solver, par, targets, tol, max_iterations, u_out, outcome,
                 break
             end = stop
         start = e
-    crossed = (outcome == solver.CONVERGED) & ((u_out[:, 1] < 0) | (u_out[:, 2] < 0))
-    outcome[crossed] = GAIT_STATUS_CROSSED
-    u_out[crossed] = math.nan
 
 
 def gait_evaluate_chunk(points, fixed, order):
@@ -189,9 +187,10 @@ def gait_evaluate_chunk(points, fixed, order):
     stability Jacobians in one batch call (``fixedpoint.stability_rows``).
     Status (the codes of quadbound/status.py): 0 ok; the solver's outcome codes 101-106 where
     no gait was found (all outputs NaN); 301 where a leg never touches down (gait outputs kept,
-    the others NaN); 302 where the stride at the solution failed; 303 where only a crossed-leg
-    solution was found (see :func:`_solve_one_family`: the sweep keeps to the pronk-connected,
-    uncrossed family). Stores written before that table used 1-6, 7, 8, 9 (their attrs say so).
+    the others NaN); 302 where the stride at the solution failed. A crossed leg (gamma_back or
+    gamma_front < 0) is a label of the solution, not a cut (see :func:`_solve_one_family`);
+    stores written before kept such points as 303. Stores written before the table used 1-6,
+    7, 8, 9 (their attrs say so).
     """
     from ..energetics._energetics import ROW_LOSS_STRIDE, ROW_NO_STANCE, energetics_rows
     from ..gait import _solver
