@@ -129,6 +129,7 @@ CODES: tuple[Code, ...] = (
     ),
     Code(404, "family", "stride_fails", "a stride of the corrector failed"),
     Code(405, "family", "not_converged", "the corrector did not converge"),
+    Code(406, "family", "turned", "the family turned back at a fold"),
 )
 
 BY_VALUE = {c.value: c for c in CODES}

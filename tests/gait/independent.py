@@ -37,10 +37,11 @@ def _pronk(shape, y, fr, g):
     return math.nan if r is None else r[1]
 
 
-def solutions(shape, y, fr, thd, *, starts=12, seed=0, tol=1e-9):
-    """Distinct solutions (theta, gamma_b, gamma_f) found by hybrd from many starts."""
+def solutions(shape, y, fr, thd, *, starts=12, seed=0, tol=1e-9, dense=0):
+    """Distinct solutions (theta, gamma_b, gamma_f) found by hybrd from many starts: around
+    the pronk's angles, plus ``dense`` starts uniform over theta in +-0.6, angles in +-1.4."""
     rng = np.random.default_rng(seed)
-    seeds = []
+    seeds = [(rng.uniform(-0.6, 0.6), *rng.uniform(-1.4, 1.4, 2)) for _ in range(dense)]
     for g in pronk_angles(shape, y, fr)[:2] or [0.3]:
         seeds += [(0.0, g, g), (0.0, 1.3 * g, 0.7 * g), (0.0, 0.7 * g, 1.3 * g)]
         seeds += [(rng.normal(0, 0.1), *(g * rng.uniform(0.5, 1.6, 2))) for _ in range(starts)]

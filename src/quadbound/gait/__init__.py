@@ -1,7 +1,8 @@
 """Passive periodic gaits of the template: the hybrid simulation and the apex return map."""
 
-from .family import GaitCurve, GaitFamily, continue_gait, switch_branch, trace_family
-from .fixedpoint import FixedPoint, GaitTargets, find_gait, find_gaits, mirror
+from .family import GaitCurve, find_gaits, switch_branch, trace_family
+from .fixedpoint import FixedPoint, GaitTargets, find_gait, mirror
+from .natural import GaitFamily, continue_gait
 from .status import StrideStatus
 from .stride import StrideResult, Trajectory, simulate, stride_map
 

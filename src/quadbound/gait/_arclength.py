@@ -36,6 +36,7 @@ MAX_POINTS = _FAMILY["max_points"]
 START_FAILS = _FAMILY["start_fails"]
 STRIDE_FAILS = _FAMILY["stride_fails"]
 NOT_CONVERGED = _FAMILY["not_converged"]
+TURNED = _FAMILY["turned"]
 
 U_FROM_SOLVER = False  # dR/du from _solver.residual_jacobian (True once it is exact)
 DIFF_STEP = 1e-7  # relative central-difference step: the map bends on a 1e-5 scale near grazing
@@ -291,12 +292,13 @@ def _jac_at(par, targets, which, x):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def march(par, targets, which, x0, t0, ds, ds_min, ds_max, lo, hi, tol, xs, ts, dets):
+def march(par, targets, which, x0, t0, ds, ds_min, ds_max, lo, hi, tol, xs, ts, dets, turn=False):
     """Follow the family from (x0, tangent t0) until lambda leaves [lo, hi] (the last point
     is then on the bound), the rows of xs are full, or the step falls below ds_min.
 
-    Rows of xs/ts/dets receive the points, their tangents and det([dR/dx; t]) (its sign
-    changes at a branch point of the family). Step: x + ds t corrected; ds grows by GROW
+    With ``turn`` it stops at the first fold too (the tangent's lambda component changes
+    sign: TURNED). Rows of xs/ts/dets receive the points, their tangents and det([dR/dx; t])
+    (its sign changes at a branch point of the family). Step: x + ds t corrected; ds grows by GROW
     after a quick correction, halves after a failure or a turn sharper than MIN_ALIGNMENT.
     Returns (outcome, number of points).
     """
@@ -337,6 +339,8 @@ def march(par, targets, which, x0, t0, ds, ds_min, ds_max, lo, hi, tol, xs, ts, 
         dets[n] = det
         jac_last[:, :] = jac
         n += 1
+        if turn and ts[n - 1, 3] * ts[0, 3] < 0.0:
+            return TURNED, n
         if its <= CHORD_QUICK:
             ds = min(ds * GROW, ds_max)
     return MAX_POINTS, n
@@ -362,7 +366,7 @@ def initial_tangent(par, targets, which, x, direction, t):
     return True
 
 
-REACH_POINTS = 160  # arclength steps of the cold start's rescue, at most
+REACH_POINTS = 64  # arclength steps of the cold start's rescue, at most
 REACH_STEP = 0.02
 
 
@@ -370,8 +374,9 @@ REACH_STEP = 0.02
 def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its):
     """The cold start past the end of its natural continuation in pitch rate (``_solver``):
     from the last solution u at pitch rate w (prev at w_prev) the family is followed by
-    arclength, through folds, between 0 and the target pitch rate; where it reaches the
-    target, Newton there fills u and history. Returns (outcome, iterations, reached)."""
+    arclength toward the target pitch rate, up to its first fold (where it turns away from the
+    target: the pronk-connected family has no gait there); where it reaches the target,
+    Newton there fills u and history. Returns (outcome, iterations, reached)."""
     target = targets[2]
     x0 = np.empty(4)
     t0 = np.empty(4)
@@ -385,9 +390,8 @@ def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, it
     ts = np.empty((REACH_POINTS, 4))
     dets = np.empty(REACH_POINTS)
     lo, hi = min(0.0, target), max(0.0, target)
-    outcome, n = march(
-        par, targets, 5, x0, t0, REACH_STEP, 1e-9, 8 * REACH_STEP, lo, hi, tol, xs, ts, dets
-    )
+    ds, ds_max = REACH_STEP, 8 * REACH_STEP
+    outcome, n = march(par, targets, 5, x0, t0, ds, 1e-9, ds_max, lo, hi, tol, xs, ts, dets, True)
     reached = w
     for q in range(n):
         if abs(xs[q, 3]) > abs(reached) and (xs[q, 3] > 0.0) == (target > 0.0):

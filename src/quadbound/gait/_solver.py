@@ -399,7 +399,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
     is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
-    continuation (``_arclength.reach``), through folds, to the target where it gets there.
+    continuation (``_arclength.reach``) to the target, or to the fold where the family turns.
 
     The tries do not depend on the target, except where one would pass it and is cut to it.
     ``memo`` (from new_memo) keeps the pronk angle and, per direction, the nodes of the last
@@ -471,11 +471,10 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
             if recording:
                 memo[fail_at] = abs(step)
                 memo[d + D_ITS] = its
-        if abs(step) < PITCH_NODE / 32.0:  # on by arclength, through folds
-            return _arclength.reach(
-                par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its
-            )
+        if abs(step) < PITCH_NODE / 32.0:
+            break
         step *= 0.5
+    # (also after too many steps) on by arclength, to the target or the family's fold
     return _arclength.reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its)
 
 

@@ -30,16 +30,17 @@ from ..status import message as status_message
 from . import _arclength as arc
 from . import _kernel as k
 from .fixedpoint import (
-    SHAPE_PARAMETERS,
-    TARGET_PARAMETERS,
     TOLERANCE,
     FixedPoint,
     GaitTargets,
-    _residual_and_jacobian,
-    _strides,
+    _check_shape,
+    _finish,
+    _same,
     classify,
     find_gait,
+    mirror,
     newton,
+    pronk_angle,
     stability_rows,
 )
 from .status import phase_string
@@ -418,140 +419,83 @@ def _at(curve: GaitCurve, value: float):
     return (q["apex_height"], q["froude"], q["pitch_rate"]), shape
 
 
-# --- natural-parameter continuation (the former API, kept) --------------------------------------
+# --- all the gaits at a target ---------------------------------------------------------------
+
+FAMILY_SOURCES = 4  # solutions whose pitch-rate families are followed for more solutions
+FAMILY_SPAN = 3.0  # the pitch-rate interval each side of the target they are followed over
 
 
-@dataclass
-class _Path:
-    values: np.ndarray
-    reached: float
-    u: np.ndarray
-    history: list
-    reason: str
-    solutions: list  # (value, u) of every converged point
+def find_gaits(
+    shape: Shape,
+    apex_height: float,
+    froude: float,
+    pitch_rate: float = 0.0,
+    *,
+    starts: int = 24,
+    seed: int = 0,
+    tol: float = TOLERANCE,
+) -> list[FixedPoint]:
+    """All distinct passive gaits found, the pronk-connected one first.
 
-
-def _continuation(problem, values, u_start, tol, *, max_halvings=6):
-    """Natural-parameter continuation of u through ``values`` with a secant predictor.
-
-    ``problem(value) -> (par, targets)``. Steps that fail are halved up to ``max_halvings``
-    times; the path stops there, with the reason (loss of convergence or a fold: the residual
-    Jacobian's determinant changing sign along the path).
+    Starts: the pronk-connected solution; structured and random (theta, gamma_b, gamma_f)
+    around the pronk's angles with either leg possibly crossed; the families through the
+    target: each of the first FAMILY_SOURCES solutions' family is traced in pitch rate by
+    arclength (through folds) and Newton starts wherever it crosses the target pitch rate again
+    (the upper branches past folds); then for every solution its images: the mirror (x and
+    time reversed, legs relabelled) and the body turned by pi (theta + pi, the legs swapped).
+    Solutions are identified modulo 2 pi.
     """
-    solutions = [(float(values[0]), np.asarray(u_start, float))]
-    history: list = []
-    det_last = None
-    for target in values[1:]:
-        lam, u = solutions[-1]
-        step = target - lam
-        if step == 0.0:
-            continue
-        halvings = 0
-        while True:
-            trial_value = lam + step
-            if len(solutions) > 1:
-                (l0, u0), (l1, u1) = solutions[-2], solutions[-1]
-                guess = u1 + (u1 - u0) * (trial_value - l1) / (l1 - l0)
-            else:
-                guess = u
-            par, targets = problem(trial_value)
-            u_new, ok, history, reason = newton(par, targets, guess, tol=tol)
-            if ok:
-                _, jac = _residual_and_jacobian(par, targets, u_new)
-                det = float(np.linalg.det(jac)) if jac is not None else math.nan
-                if det_last is not None and det * det_last < 0:
-                    return _Path(
-                        values, lam, u, history, "a fold: the family turns back", solutions
-                    )
-                det_last = det
-                solutions.append((float(trial_value), u_new))
-                lam, u = solutions[-1]
-                if abs(trial_value - target) <= 1e-12 * max(1.0, abs(target)):
-                    break
-                step = target - lam
-                continue
-            halvings += 1
-            if halvings > max_halvings:
-                why = reason or "no convergence"
-                return _Path(values, lam, u, history, f"loss of convergence ({why})", solutions)
-            step *= 0.5
-    lam, u = solutions[-1]
-    return _Path(values, lam, u, history, "", solutions)
+    _check_shape(shape)
+    targets = GaitTargets(apex_height, froude, pitch_rate)
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    found: list[FixedPoint] = []
+
+    def add(u0) -> None:
+        if any(_same(u0, f.unknowns) for f in found):
+            return
+        solved = newton(par, targets, u0, tol=tol)
+        if solved[1] and not any(_same(solved[0], f.unknowns) for f in found):
+            found.append(_finish(par, shape, targets, solved, True))
+
+    first = find_gait(shape, apex_height, froude, pitch_rate, tol=tol)
+    if first.ok:
+        found.append(first)
+    for u0 in _starts(pronk_angle(par, targets) or 0.3, starts, seed):
+        add(u0)
+    for fp in list(found[:FAMILY_SOURCES]):
+        for u0 in _family_crossings(fp):
+            add(u0)
+    for fp in list(found):
+        add(mirror(fp))
+        add(turned(fp.unknowns))
+    return found
 
 
-@dataclass(frozen=True)
-class GaitFamily:
-    """A gait family followed in one parameter: the values reached and the solution at each."""
-
-    parameter: str
-    values: np.ndarray
-    unknowns: np.ndarray
-    stride_time: np.ndarray
-    phases: tuple[str, ...]
-    end: str
-    end_value: float
-
-    def to_xarray(self):
-        import xarray as xr
-
-        return xr.Dataset(
-            {
-                "theta_apex": (self.parameter, self.unknowns[:, 0]),
-                "gamma_back": (self.parameter, self.unknowns[:, 1]),
-                "gamma_front": (self.parameter, self.unknowns[:, 2]),
-                "stride_time": (self.parameter, self.stride_time),
-                "phases": (self.parameter, list(self.phases)),
-            },
-            coords={self.parameter: self.values},
-            attrs={"end": self.end, "end_value": self.end_value},
-        )
+def _starts(g: float, starts: int, seed: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    structured = [(0.0, g, -g), (0.0, -g, g), (0.1, g, g), (-0.1, g, g), (0.0, 1.5 * g, 0.5 * g)]
+    out = [np.array(u) for u in structured]
+    for _ in range(starts):
+        signs = rng.choice([-1.0, 1.0], size=2, p=[0.3, 0.7])
+        out.append(np.array([rng.normal(0.0, 0.15), *(signs * g * rng.uniform(0.6, 1.5, size=2))]))
+    return out
 
 
-def continue_gait(start: FixedPoint, parameter: str, values) -> GaitFamily:
-    """Follow the family of ``start`` through ``values`` of one target or shape parameter.
-
-    Natural-parameter continuation with a secant predictor and step halving. The family ends at
-    a fold (the residual Jacobian turns singular and changes sign), a loss of convergence, or a
-    gait change (another phase sequence); ``end`` says which, ``end_value`` where.
-    """
-    if not start.ok:
-        raise ParameterError(f"start = {start.status!r} is invalid: it must be a converged gait")
-    names = SHAPE_PARAMETERS + TARGET_PARAMETERS
-    if parameter not in names:
-        raise ParameterError(f"parameter = {parameter!r} is invalid: it must be one of {names}")
-    values = np.asarray(values, float)
-    if values.ndim != 1 or len(values) < 2 or not np.all(np.isfinite(values)):
-        raise ParameterError("values are invalid: they must be at least 2 finite numbers")
-    base = {**start.shape.to_dict(), **asdict(start.targets)}
-
-    def problem(v):
-        q = {**base, parameter: v}
-        shape = Shape(r=q["r"], p=q["p"], j=q["j"])
-        par = dyn.pack_parameters(shape.r, shape.p, shape.j)
-        return par, GaitTargets(q["apex_height"], q["froude"], q["pitch_rate"])
-
-    grid = np.concatenate([[base[parameter]], values])
-    path = _continuation(problem, grid, start.unknowns, TOLERANCE)
-    end, end_value = path.reason or "the last value was reached", path.reached
-    reached, unknowns, phases, times = [], [], [], []
-    for value, u in path.solutions:
-        par, targets = problem(value)
-        _, info, _, _, ph, nph = _strides(par, targets, u)
-        phase = phase_string(ph[0], nph[0])
-        if phase != start.phases:
-            end, end_value = f"gait change: {start.phases} -> {phase}", value
-            break
-        if np.any(np.abs(values - value) <= 1e-12 * max(1.0, abs(value))):  # not a sub-step
-            reached.append(value)
-            unknowns.append(u)
-            phases.append(phase)
-            times.append(info[0, k.I_TIME])
-    return GaitFamily(
-        parameter=parameter,
-        values=np.array(reached),
-        unknowns=np.array(unknowns).reshape(-1, 3),
-        stride_time=np.array(times),
-        phases=tuple(phases),
-        end=end,
-        end_value=float(end_value),
+def _family_crossings(fp: FixedPoint) -> list[np.ndarray]:
+    """Unknowns interpolated where the pitch-rate family of fp meets fp's pitch rate again."""
+    w = fp.targets.pitch_rate
+    curve = trace_family(
+        fp, "pitch_rate", w - FAMILY_SPAN, w + FAMILY_SPAN, max_points=150, events=False
     )
+    v, u = curve.values, curve.unknowns
+    out = []
+    for q in np.flatnonzero((v[:-1] - w) * (v[1:] - w) <= 0):
+        if v[q + 1] != v[q]:
+            out.append(u[q] + (w - v[q]) / (v[q + 1] - v[q]) * (u[q + 1] - u[q]))
+    return out
+
+
+def turned(u) -> np.ndarray:
+    """Unknowns of the same gait with the body turned by pi: the hips trade places, so the
+    back leg's angle is the front's and the apex pitch is theta + pi (wrapped)."""
+    return np.array([(u[0] + 2 * math.pi) % (2 * math.pi) - math.pi, u[2], u[1]])

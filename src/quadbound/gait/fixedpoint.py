@@ -425,52 +425,6 @@ SHAPE_PARAMETERS = ("r", "p", "j")
 TARGET_PARAMETERS = ("apex_height", "froude", "pitch_rate")
 
 
-def find_gaits(
-    shape: Shape,
-    apex_height: float,
-    froude: float,
-    pitch_rate: float = 0.0,
-    *,
-    starts: int = 24,
-    seed: int = 0,
-    tol: float = TOLERANCE,
-) -> list[FixedPoint]:
-    """All distinct passive gaits found from many starts, pronk-connected one first.
-
-    Starts: the pronk-connected solution, then Newton from random (theta, gamma_b, gamma_f)
-    around the pronk's angles with either leg possibly crossed (toe behind its hip). Solutions
-    are identified modulo 2 pi copies of the angles; a gait and its relabelled mirror image are
-    both kept (they are distinct motions of the same robot).
-    """
-    _check_shape(shape)
-    targets = GaitTargets(apex_height, froude, pitch_rate)
-    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
-    found: list[FixedPoint] = []
-    first = find_gait(shape, apex_height, froude, pitch_rate, tol=tol)
-    if first.ok:
-        found.append(first)
-    g = pronk_angle(par, targets) or 0.3
-    rng = np.random.default_rng(seed)
-    structured = [(0.0, g, -g), (0.0, -g, g), (0.1, g, g), (-0.1, g, g), (0.0, 1.5 * g, 0.5 * g)]
-    for q in range(len(structured) + starts):
-        if q < len(structured):
-            u0 = np.array(structured[q])
-        else:
-            signs = rng.choice([-1.0, 1.0], size=2, p=[0.3, 0.7])
-            u0 = np.array([rng.normal(0.0, 0.15), *(signs * g * rng.uniform(0.6, 1.5, size=2))])
-        solved = newton(par, targets, u0, tol=tol)
-        if solved[1] and not any(_same(solved[0], f.unknowns) for f in found):
-            found.append(_finish(par, shape, targets, solved, True))
-    # the mirror image of an asymmetric gait is a gait too
-    for fp in list(found):
-        image = mirror(fp)
-        if not any(_same(image, f.unknowns) for f in found):
-            solved = newton(par, targets, image, tol=tol)
-            if solved[1]:
-                found.append(_finish(par, shape, targets, solved, True))
-    return found
-
-
 def _same(u, v, tol=1e-6):
     d = (np.asarray(u) - np.asarray(v) + math.pi) % (2 * math.pi) - math.pi
     return bool(np.max(np.abs(d)) < tol)
