@@ -485,7 +485,7 @@ def _family_crossings(fp: FixedPoint) -> list[np.ndarray]:
     """Unknowns interpolated where the pitch-rate family of fp meets fp's pitch rate again."""
     w = fp.targets.pitch_rate
     curve = trace_family(
-        fp, "pitch_rate", w - FAMILY_SPAN, w + FAMILY_SPAN, max_points=150, events=False
+        fp, "pitch_rate", w - FAMILY_SPAN, w + FAMILY_SPAN, max_points=MAX_POINTS, events=False
     )
     v, u = curve.values, curve.unknowns
     out = []
