@@ -1,0 +1,42 @@
+"""find_gaits against a dense independent search (scipy on the stride map), issue 14."""
+
+import numpy as np
+import pytest
+from independent import _wrap, residual, solutions
+
+import quadbound as qb
+from quadbound.gait import family as fam
+
+# a target whose second gait sits on the upper branch of the pitch-rate family, past its fold
+SHAPE = qb.Shape(r=26.12430662054087, p=0.4873390655533676, j=0.8117789376501668)
+TARGET = (1.2246279975795777, 1.407379381368677, 1.195757963852536)
+
+
+@pytest.fixture(scope="module")
+def found():
+    return qb.find_gaits(SHAPE, *TARGET)
+
+
+def test_find_gaits_has_every_solution_of_the_dense_search(found):
+    reference = solutions(SHAPE, *TARGET, starts=16, seed=6, dense=300)
+    assert len(reference) >= 2  # the pronk-connected gait and the upper-branch one
+    for u in reference:
+        assert any(np.max(np.abs(_wrap(u - f.unknowns))) < 1e-6 for f in found), u
+
+
+def test_find_gaits_are_distinct_fixed_points(found):
+    for a in range(len(found)):
+        r = residual(SHAPE, *TARGET, found[a].unknowns)
+        assert r is not None and np.max(np.abs(r)) < 1e-9
+        for b in range(a + 1, len(found)):
+            assert np.max(np.abs(_wrap(found[a].unknowns - found[b].unknowns))) > 1e-6
+
+
+def test_turned_body_is_the_same_gait(found):
+    """Turning the body by pi swaps the hips: (theta + pi, gamma_f, gamma_b) is a gait whose
+    stride is the original's with the legs relabelled."""
+    fp = found[0]
+    image = qb.find_gait(SHAPE, *TARGET, guess=fam.turned(fp.unknowns))
+    assert image.ok and image.iterations == 0
+    assert image.stride_time == pytest.approx(fp.stride_time, abs=1e-9)
+    assert image.stance_time[::-1] == pytest.approx(fp.stance_time, abs=1e-9)
