@@ -195,12 +195,21 @@ class _Problem:
         apex = np.column_stack([tg[:, 0], x[:, 0], tg[:, 1], tg[:, 2]])
         return par, apex, np.ascontiguousarray(x[:, 1:3])
 
-    def correct(self, x_pred, t):
+    def correct(self, x_pred, t, jac=None):
+        """The corrected point, its tangent and det([dR/dx; t]), or None. With ``jac`` (the
+        extended Jacobian of a nearby point) chord steps (``_arclength.correct_chord``)."""
         x, t_new = np.empty(4), np.empty(4)
-        outcome, _, det = arc.correct(
-            self.par, self.targets, self.which, x_pred, t, TOLERANCE, x, t_new
-        )
+        args = (self.par, self.targets, self.which, x_pred, t, TOLERANCE, x, t_new)
+        if jac is None:
+            outcome, _, det = arc.correct(*args)
+        else:
+            outcome, _, det = arc.correct_chord(*args, jac.copy())
         return (x, t_new, det) if outcome == arc.CONVERGED else None
+
+    def jacobian(self, x):
+        r, jac = np.empty(3), np.empty((3, 4))
+        ok = arc.extended(self.par, self.targets, self.which, x, r, jac)
+        return jac if ok else None
 
 
 def _problem(shape: Shape, targets: GaitTargets, parameter: str) -> _Problem:
@@ -353,11 +362,12 @@ def _locate(problem, name, x0, t0, x1, f0, f1, s0):
     a, fa, b, fb = 0.0, f0, float(t0 @ (x1 - x0)), f1
     side = 0
     x, value = x1, math.nan
+    jac0 = problem.jacobian(x0)
     for _ in range(LOCATE_ITERATIONS):
         sigma = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not min(a, b) < sigma < max(a, b):
             sigma = 0.5 * (a + b)
-        point = problem.correct(x0 + sigma * t0, t0)
+        point = problem.correct(x0 + sigma * t0, t0, jac0)
         if point is None:
             return None
         x, t, det = point
