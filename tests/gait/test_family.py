@@ -136,3 +136,26 @@ def test_near_fold_target_of_the_issue_solves():
     fp = qb.find_gait(shape, 1.2041, 2.4282, 1.7954)
     assert fp.ok, fp.message
     np.testing.assert_allclose(fp.unknowns, [0.0, 0.975150, 0.475117], atol=2e-6)
+
+
+def _nearest_one(multipliers, energy_index):
+    """The real multiplier nearest 1 other than the energy one."""
+    others = np.delete(multipliers, energy_index)
+    real = others[np.abs(others.imag) < 1e-12].real
+    return real[np.argmin(np.abs(real - 1))]
+
+
+def test_no_branch_switch_where_the_extended_jacobian_has_full_rank():
+    """Along Froude (pitch rate 1) a multiplier crosses +1 near Fr 1.9 (the apex map at fixed
+    touchdown angles); the family's extended Jacobian keeps full rank there, so no other
+    family branches off: switch_branch says so instead of retracing the same family."""
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    curve = fam.trace_family(start, "froude", 1.2, 2.4)
+    crossings = curve.events_of("multiplier_plus_one")
+    assert len(crossings) == 1 and 1.8 < crossings[0].value < 2.0
+    e = crossings[0]
+    i = int(np.searchsorted(curve.arclength, e.arclength))
+    a, b = (_nearest_one(curve.multipliers[q], curve.energy_index[q]) for q in (i - 1, i))
+    assert (a - 1) * (b - 1) < 0  # a real multiplier other than the energy one passes 1
+    with pytest.raises(qb.ParameterError, match="full rank"):
+        fam.switch_branch(curve, e, 1.2, 2.4)

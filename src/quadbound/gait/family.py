@@ -394,32 +394,48 @@ def _locate(problem, name, x0, t0, x1, f0, f1, s0):
 # --- branch switching ---------------------------------------------------------------------------
 
 
+BRANCH_RANK_TOLERANCE = 1e-5  # smallest / largest singular value of a rank-deficient Jacobian
+
+
 def switch_branch(
     curve: GaitCurve, event: FamilyEvent, lo: float, hi: float, *, step: float = 0.02, **kw
 ) -> GaitCurve:
     """The other family through a branch point of ``curve``: a step along the null vector of
-    the extended Jacobian there that is not the curve's tangent, corrected, then traced."""
+    the extended Jacobian there that is not the curve's tangent, corrected, then traced.
+
+    A branch point of the family has a rank-deficient extended Jacobian (two null vectors);
+    where it has full rank (a multiplier +1 need not be one: the touchdown angles move too)
+    no other family leaves the point, and that is the error raised.
+    """
     if event.kind not in ("branch_point", "multiplier_plus_one"):
         raise ParameterError(f"event = {event.kind!r} is invalid: it must be a branch point")
     problem = _problem(curve.shape, curve.targets, curve.parameter)
     x_b = np.array([*event.unknowns, event.value])
-    r, jac = np.empty(3), np.empty((3, 4))
-    if not arc.extended(problem.par, problem.targets, problem.which, x_b, r, jac):
+    jac = problem.jacobian(x_b)
+    if jac is None:
         raise ParameterError("event is invalid: the stride fails at the branch point")
-    null = np.linalg.svd(jac)[2][-2:]  # the two right singular vectors of the smallest values
+    _, sv, vt = np.linalg.svd(jac)
+    if sv[-1] > BRANCH_RANK_TOLERANCE * sv[0]:
+        raise ParameterError(
+            f"event = {event.kind} at {curve.parameter} {event.value:.8g} is invalid: the "
+            f"extended Jacobian has full rank there (singular values {sv[-1]:.3g} / "
+            f"{sv[0]:.3g}): no other family leaves it"
+        )
+    null = vt[-2:]  # the two right singular vectors of the smallest values
     i = int(np.argmin(np.abs(curve.arclength - event.arclength)))
-    t = curve.tangent[i] / np.linalg.norm(curve.tangent[i])
-    v = null.T @ (null @ t)
-    other = null[0] - (null[0] @ v) * v / (v @ v) if v @ v > 0 else null[0]
+    t = null.T @ (null @ curve.tangent[i])
+    other = null[0] - (null[0] @ t) * t / (t @ t) if t @ t > 0 else null[0]
     other = null[1] if np.linalg.norm(other) < 1e-3 else other
     other /= np.linalg.norm(other)
+    on_curve = np.column_stack([curve.unknowns, curve.values])
     for sign in (1.0, -1.0):
         point = problem.correct(x_b + sign * step * other, other)
-        if point is not None and np.linalg.norm(point[0][:3] - x_b[:3]) > 0.1 * step:
-            targets, shape = _at(curve, point[0][3])
-            fp = find_gait(shape, *targets, guess=point[0][:3])
-            if fp.ok:
-                return trace_family(fp, curve.parameter, lo, hi, step=step, **kw)
+        if point is None or np.min(np.linalg.norm(on_curve - point[0], axis=1)) < 0.1 * step:
+            continue  # back on the curve it left
+        targets, shape = _at(curve, point[0][3])
+        fp = find_gait(shape, *targets, guess=point[0][:3])
+        if fp.ok:
+            return trace_family(fp, curve.parameter, lo, hi, step=step, **kw)
     raise ParameterError("event is invalid: no other family leaves this branch point")
 
 
