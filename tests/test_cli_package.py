@@ -35,6 +35,7 @@ def command_paths(group=None, prefix=()) -> list[tuple[str, ...]]:
 BAD_INPUT = {
     ("simulate",): ["--r", "0"],
     ("gait",): ["--apex-height", "nan"],
+    ("family",): ["--vary", "pitch_rate=1:-1"],
     ("size",): ["--motor", "496651"],
     ("design",): ["--r", "10:30"],
     ("mjcf",): ["--motor", "496651"],

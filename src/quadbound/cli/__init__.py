@@ -44,12 +44,13 @@ def main(
 def _mount() -> None:
     """Every command and command group, in the order of the help: a new one is mounted here
     (a module under quadbound/cli/ with its command functions, added with ``add``)."""
-    from . import control, design, drives, gait, machine, simulate, size, study
+    from . import control, design, drives, family, gait, machine, simulate, size, study
     from .format import add
 
     for name, func in (
         ("simulate", simulate.simulate),
         ("gait", gait.gait),
+        ("family", family.family),
         ("size", size.size),
         ("design", design.design),
         ("mjcf", machine.mjcf),
