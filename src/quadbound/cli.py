@@ -950,3 +950,13 @@ def _mount_control() -> None:
 
 
 _mount_control()
+
+
+def _mount_explore() -> None:
+    """Add ``quadbound explore`` (the interactive explorer in the browser)."""
+    from quadbound.explore.cli import explore_command
+
+    app.command("explore")(explore_command)
+
+
+_mount_explore()

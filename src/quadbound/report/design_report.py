@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..design.evaluations import write_evaluations
 from ..design.honest import (
     honest_fields,
     sized_torque,
@@ -126,6 +127,7 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     index.write_text(page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"),
                      encoding="utf-8")  # fmt: skip
     (out / "design.json").write_text(design.to_json(timings=timings, **honest_fields(design)))
+    write_evaluations(design, out)  # every shape's payload and costs, for the explorer
     if clock.progress is not None:
         clock.progress(f"report: total {timings['report']['total']:.2f} s -> {index}")
     return out

@@ -1,0 +1,129 @@
+"""The gait view: inputs, the live passive gait, its stride, multipliers, cost and hip demand.
+
+Each accepted change solves the gait from the last good one (``solve.solve_gait``) and redraws;
+when no gait exists the status says why and the last good gait stays on the page, greyed.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import time
+
+import panel as pn
+
+from quadbound.gait.fixedpoint import GAIT_TYPES
+
+from .gait_figures import GaitFigures
+from .inputs import Inputs
+from .solve import SHAPE, GaitSnapshot, solve_gait
+
+
+def _cell(key: str, value: float, text: str) -> str:
+    return f'<td class="qb-num" data-key="{key}" data-value="{value!r}">{html.escape(text)}</td>'
+
+
+def _g(value: float, digits: int = 6) -> str:
+    return f"{value:.{digits}g}" if math.isfinite(value) else "-"
+
+
+def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
+    """The numbers of a good snapshot as a table; each value cell carries ``data-key`` (the
+    ``quadbound gait --json`` key) and ``data-value`` (full precision, that key's unit)."""
+    fp, e = snapshot.fixed_point, snapshot.energetics
+    si = e.to_si(robot) if robot is not None else {}
+    deg = math.degrees
+    rows = [
+        ("gait", None, GAIT_TYPES.get(fp.gait, fp.gait), fp.phases),
+        ("apex pitch (deg)", ("theta_apex", fp.theta_apex), _g(deg(fp.theta_apex)), ""),
+        ("touchdown angle back (deg)", ("gamma_back", fp.gamma_back), _g(deg(fp.gamma_back)), ""),
+        ("touchdown angle front (deg)", ("gamma_front", fp.gamma_front),
+         _g(deg(fp.gamma_front)), ""),
+        ("stride time / sqrt(l0/g)", ("stride_time", fp.stride_time), _g(fp.stride_time),
+         f"{si['stride_time_s']:.4g} s" if si else ""),
+        ("largest |multiplier| (energy mode aside)", ("spectral_radius", fp.spectral_radius),
+         _g(fp.spectral_radius, 4), "stable" if fp.stable else "unstable"),
+        ("loss per stride / (m g l0)", ("total_loss", e.total_loss), _g(e.total_loss, 4),
+         f"{si['total_loss_j']:.4g} J" if si else ""),
+        ("cost of locomotion e*, eq. (40)", ("cost_of_locomotion", e.cost_of_locomotion),
+         _g(e.cost_of_locomotion, 4), ""),
+        ("specific resistance E/(m g x)", ("specific_resistance", e.specific_resistance),
+         _g(e.specific_resistance, 4), ""),
+        ("hip torque per hip / (m g l0)", ("hip_torque", e.hip_torque), _g(e.hip_torque, 4),
+         f"{si['hip_torque_n_m']:.4g} N m" if si else ""),
+        ("max hip speed / sqrt(g/l0)", ("hip_speed_max", e.hip_speed_max),
+         _g(e.hip_speed_max, 4), f"{si['hip_speed_max_rad_s']:.4g} rad/s" if si else ""),
+    ]  # fmt: skip
+    body = []
+    for label, keyed, text, extra in rows:
+        value = _cell(*keyed, text) if keyed else f"<td>{html.escape(text)}</td>"
+        body.append(f"<tr><th>{html.escape(label)}</th>{value}<td>{html.escape(extra)}</td></tr>")
+    start = "continued from the last gait" if snapshot.start == "continued" else "from the pronk"
+    return (
+        '<table class="qb-numbers" style="font-size:13px">' + "".join(body) + "</table>"
+        f'<div style="font-size:11px;color:#555">solved {start}: residual {fp.residual:.1e}, '
+        f"{fp.iterations} Newton iterations</div>"
+    )
+
+
+class GaitView:
+    """The gait view of one browser session."""
+
+    def __init__(self, robot_of=None, values: dict | None = None):
+        self.robot_of = robot_of  # shape -> Robot (SI axes) or None
+        self.figures = GaitFigures()
+        self.inputs = Inputs(self.update, values)
+        self.status = pn.pane.Alert("", alert_type="success", css_classes=["qb-status"])
+        self.numbers = pn.pane.HTML("", css_classes=["qb-numbers-pane"], min_width=420)
+        self.last_good: GaitSnapshot | None = None
+        self.last: GaitSnapshot | None = None
+        self.solve_ms = math.nan
+
+    def update(self, values: dict, guess=None) -> GaitSnapshot:
+        """Solve for ``values`` (from ``guess``, else the last good gait) and redraw."""
+        if guess is None and self.last_good is not None:
+            guess = self.last_good.fixed_point.unknowns
+        t0 = time.perf_counter()
+        snap = solve_gait(values, guess)
+        self.solve_ms = 1e3 * (time.perf_counter() - t0)
+        self.last = snap
+        if snap.ok:
+            self.last_good = snap
+            robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
+            self.figures.show(snap, robot)
+            self.numbers.object = numbers_html(snap, robot)
+            self.status.alert_type = "success"
+            self.status.object = (
+                f"gait found: {GAIT_TYPES.get(snap.fixed_point.gait, snap.fixed_point.gait)} "
+                f"({self.solve_ms:.0f} ms)"
+            )
+        else:
+            self.figures.grey(True)
+            self.status.alert_type = "warning"
+            kept = " The last good gait is shown greyed." if self.last_good else ""
+            self.status.object = f"no gait ({snap.status}): {snap.message}.{kept}"
+        return snap
+
+    def load(self, values: dict, guess=None) -> GaitSnapshot:
+        """Show the gait of ``values`` (a map cell, a design) starting from ``guess``."""
+        self.inputs.set({k: v for k, v in values.items() if k in self.inputs.fields})
+        return self.update(self.inputs.values(), guess)
+
+    def start(self) -> None:
+        self.update(self.inputs.values())
+
+    def layout(self):
+        shape = ", ".join(SHAPE)
+        side = pn.Column(self.inputs.layout(), width=430)
+        main = pn.Column(
+            self.status,
+            pn.Row(self.figures.animation, self.figures.multipliers, sizing_mode="stretch_width"),
+            pn.Row(
+                pn.Column(*self.figures.histories, sizing_mode="stretch_width"),
+                self.numbers,
+                sizing_mode="stretch_width",
+            ),
+            sizing_mode="stretch_width",
+        )
+        note = f"Drag a slider or type a value: the passive gait of ({shape}) follows live."
+        return pn.Row(pn.Column(note, side), main, sizing_mode="stretch_width")
