@@ -10,20 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from browser import CHROMIUM, CHROMIUM_ARGS, browser_or_skip
 from quadbound.design import design
 from quadbound.report import write_report
 
-CHROMIUM = Path(os.environ.get("QUADBOUND_CHROMIUM", "/usr/bin/chromium"))  # Debian package
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 PNGS = {
     "pi_map.png",
     "energetics.png",
@@ -52,24 +42,6 @@ def report(small_design, tmp_path_factory):
     lines = []
     folder = write_report(small_design, out, progress=lines.append)
     return small_design, folder, folder / "index.html", lines
-
-
-def _browser_or_skip():
-    """Chromium through playwright; a missing piece fails under CI=true, else skips."""
-    strict = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-    problem = None
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        problem = "playwright is not installed (uv sync --group dev)"
-        sync_playwright = None
-    if problem is None and not CHROMIUM.is_file():
-        problem = f"{CHROMIUM} is missing (apt-get install chromium chromium-driver)"
-    if problem:
-        if strict:
-            pytest.fail(f"CI=true: {problem}")
-        pytest.skip(problem)
-    return sync_playwright
 
 
 def test_files_and_timings(report):
@@ -151,7 +123,7 @@ def test_no_animation(small_design, tmp_path):
 
 
 def test_page_in_chromium(report, tmp_path):
-    sync_playwright = _browser_or_skip()
+    sync_playwright = browser_or_skip()
     d, out, index, _ = report
     data = json.loads((out / "design.json").read_text())
     with sync_playwright() as pw:

@@ -47,7 +47,7 @@ class Explorer:
             self.robot = (float(s["robot_mass"]), float(s["leg_length"]))
             tabs.append(("Design", self.design.layout()))
         self.tabs = pn.Tabs(*tabs, dynamic=False, sizing_mode="stretch_width")
-        self.gait.start()
+        pn.state.onload(self.gait.start)  # after the page is up: the animation starts
 
     def _robot_of(self, shape: Shape):
         if self.robot is None or not self.si.value:

@@ -61,7 +61,9 @@ class DesignView:
             d: pn.widgets.Select(name=d, options=[float(v) for v in self.ev[d].values])
             for d in self.dims[1:-1]
         }
-        self.landscape = Heatmap("qb-pi", self._picked, height=380)
+        self.landscape = Heatmap(
+            "qb-pi", self._picked, height=400, best="best P.I. at these weights"
+        )
         self.front_all = ColumnDataSource(data={"cost": [], "payload": []})
         self.front = ColumnDataSource(data={"cost": [], "payload": []})
         self.best = ColumnDataSource(data={"cost": [], "payload": []})

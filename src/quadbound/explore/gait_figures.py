@@ -141,7 +141,7 @@ class GaitFigures:
         return f
 
     def _histories(self):
-        figs, first = [], None
+        figs, time_range = [], Range1d(0.0, 1.0)
         rows = (
             ("y", "COM height / l0", ("y",)),
             ("pitch", "pitch (deg)", ("pitch",)),
@@ -150,7 +150,7 @@ class GaitFigures:
         for key, label, columns in rows:
             f = figure(
                 height=150, sizing_mode="stretch_width", tools="", toolbar_location=None,
-                x_range=first.x_range if first else None, name=f"qb-{key}",
+                x_range=time_range, name=f"qb-{key}",
             )  # fmt: skip
             f.vstrip("x0", "x1", source=self.shades, color="color", alpha=0.6, legend_field="label")
             for q, col in enumerate(columns):
@@ -161,7 +161,6 @@ class GaitFigures:
             f.legend.location = "top_right"
             f.legend.label_text_font_size = "8pt"
             f.legend.visible = key == "y"
-            first = first or f
             figs.append(f)
         figs[-1].xaxis.axis_label = "time / sqrt(l0/g)"
         return figs
@@ -199,6 +198,8 @@ class GaitFigures:
             "label": [STANCE_SHADES[c][1] for _, _, c in shades],
         }
         self.trajectory.data = cols
+        time_range = self.histories[0].x_range
+        time_range.start, time_range.end = float(cols["t"][0]), float(cols["t"][-1])
         values = fp.eigenvalues
         others = [v for i, v in enumerate(values) if i != fp.energy_index]
         self.eigen.data = {

@@ -9,9 +9,11 @@ from __future__ import annotations
 import html
 import math
 import time
+import warnings
 
 import panel as pn
 
+from quadbound.errors import ParameterRangeWarning
 from quadbound.gait.fixedpoint import GAIT_TYPES
 
 from .gait_figures import GaitFigures
@@ -24,7 +26,9 @@ def _cell(key: str, value: float, text: str) -> str:
 
 
 def _g(value: float, digits: int = 6) -> str:
-    return f"{value:.{digits}g}" if math.isfinite(value) else "-"
+    if not math.isfinite(value):
+        return "-"
+    return f"{0.0 if abs(value) < 1e-7 else value:.{digits}g}"  # (solver noise around 0)
 
 
 def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
@@ -89,7 +93,9 @@ class GaitView:
         self.last = snap
         if snap.ok:
             self.last_good = snap
-            robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParameterRangeWarning)
+                robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
             self.figures.show(snap, robot)
             self.numbers.object = numbers_html(snap, robot)
             self.status.alert_type = "success"

@@ -22,6 +22,7 @@ from bokeh.plotting import figure
 from quadbound.study.plot import _edges
 
 MISSING = "#d0d0d0"
+CELL_COLUMNS = ("x", "y", "width", "height", "value", "text", "ok")
 
 
 def cell_columns(data: np.ndarray, xv: np.ndarray, yv: np.ndarray) -> dict:
@@ -47,8 +48,8 @@ def cell_columns(data: np.ndarray, xv: np.ndarray, yv: np.ndarray) -> dict:
 class Heatmap:
     """One heatmap figure; ``show`` redraws it, ``on_pick(x, y)`` runs on a click."""
 
-    def __init__(self, name: str, on_pick=None, *, height: int = 430):
-        self.cells = ColumnDataSource(data=cell_columns(np.zeros((0, 0)), np.zeros(0), np.zeros(0)))
+    def __init__(self, name: str, on_pick=None, *, height: int = 430, best="global optimum"):
+        self.cells = ColumnDataSource(data={k: [] for k in CELL_COLUMNS}, name=f"{name}-cells")
         self.missing = ColumnDataSource(data={k: [] for k in ("x", "y", "width", "height")})
         self.row_stars = ColumnDataSource(data={"x": [], "y": []})
         self.best = ColumnDataSource(data={"x": [], "y": []})
@@ -66,13 +67,13 @@ class Heatmap:
         f.scatter("x", "y", source=self.row_stars, marker="star", size=13, fill_color="white",
                   line_color="black", legend_label="row optimum")  # fmt: skip
         f.scatter("x", "y", source=self.best, marker="star", size=24, fill_color=None,
-                  line_color="black", line_width=2, legend_label="global optimum")  # fmt: skip
+                  line_color="black", line_width=2, legend_label=best)  # fmt: skip
         f.add_tools(TapTool(renderers=[rects]), HoverTool(renderers=[rects], tooltips=[
             ("x", "@x{0.[000]}"), ("y", "@y{0.[000]}"), ("value", "@text")]))  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
-        f.legend.location = "top_left"
-        f.legend.background_fill_alpha = 0.6
-        f.legend.label_text_font_size = "8pt"
+        legend = f.legend[0]
+        legend.orientation, legend.label_text_font_size = "horizontal", "8pt"
+        f.add_layout(legend, "below")
         self.figure = f
         self.cells.selected.on_change("indices", self._picked)
 

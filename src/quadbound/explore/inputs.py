@@ -25,10 +25,15 @@ SLIDERS = {
 }
 
 
+LABELS = {
+    "r": "r", "p": "p", "j": "j", "apex_height": "y*", "froude": "Fr", "pitch_rate": "θ'*",
+    "leg_damping": "b*", "coulomb": "f_c*", "ground_stiffness": "r_g",
+    "ground_time_constant": "τ_g*",
+}  # fmt: skip
+
+
 def _label(name: str) -> str:
-    p = PARAMETERS[name]
-    plain = p.symbol.strip("$").replace("\\dot\\theta", "θ'").replace("\\tau", "τ")
-    return f"{plain.replace('{', '').replace('}', '').replace('_', '')}: {p.long_name}"
+    return f"{LABELS[name]}: {PARAMETERS[name].long_name}"
 
 
 class Field:

@@ -48,9 +48,9 @@ class MapView:
         names = [v for v in self.ds.data_vars if v != "status" and self.ds[v].dtype.kind in "fiu"]
         default = "cost_of_locomotion" if "cost_of_locomotion" in names else names[0]
         self.variable = pn.widgets.Select(name="variable", options=names, value=default,
-                                          css_classes=["qb-map-variable"])  # fmt: skip
-        self.x = pn.widgets.Select(name="x", options=dims, value=dims[-1])
-        self.y = pn.widgets.Select(name="y", options=dims, value=dims[0])
+                                          css_classes=["qb-map-variable"], width=240)  # fmt: skip
+        self.x = pn.widgets.Select(name="x", options=dims, value=dims[-1], width=240)
+        self.y = pn.widgets.Select(name="y", options=dims, value=dims[0], width=240)
         self.others = {
             d: pn.widgets.Select(name=d, options=[float(v) for v in self.ds[d].values])
             for d in dims

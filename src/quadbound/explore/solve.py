@@ -76,10 +76,10 @@ def losses_of(params: dict) -> Losses:
 def solve_gait(values: dict, guess=None) -> GaitSnapshot:
     """The passive gait for ``values`` (continuing from ``guess``), its energetics and a stride."""
     params = check_params(values)
-    shape = qb.Shape(*(params[n] for n in SHAPE))
     targets = tuple(params[n] for n in TARGETS)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings():  # (outside the paper's ranges is the explorer's business)
         warnings.simplefilter("ignore", ParameterRangeWarning)
+        shape = qb.Shape(*(params[n] for n in SHAPE))
         fp, start = None, ""
         if guess is not None and all(math.isfinite(g) for g in guess):
             fp, start = qb.find_gait(shape, *targets, guess=guess), "continued"
