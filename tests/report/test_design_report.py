@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from browser import CHROMIUM, CHROMIUM_ARGS, browser_or_skip
+
 from quadbound.design import design
 from quadbound.report import write_report
 
