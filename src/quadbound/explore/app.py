@@ -47,7 +47,9 @@ class Explorer:
             self.robot = (float(s["robot_mass"]), float(s["leg_length"]))
             tabs.append(("Design", self.design.layout()))
         self.tabs = pn.Tabs(*tabs, dynamic=False, sizing_mode="stretch_width")
-        pn.state.onload(self.gait.start)  # after the page is up: the animation starts
+        self.gait.start()  # the first gait goes out with the page
+        if pn.state.curdoc is not None:  # and its animation starts once the page is up
+            pn.state.curdoc.js_on_event("document_ready", self.gait.figures.animate)
 
     def _robot_of(self, shape: Shape):
         if self.robot is None or not self.si.value:

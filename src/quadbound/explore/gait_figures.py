@@ -20,7 +20,7 @@ from quadbound.report.trajectory import STANCE_SHADES, stance_intervals
 LEG_COLOURS = ("#1f77b4", "#ff7f0e")
 GREY = "#9a9a9a"
 ANIMATION_SECONDS = 2.5  # one stride, whatever its length
-FRAME_MS = 40
+FRAME_MS = 66
 TRAJECTORY_NAME = "qb-trajectory"
 
 # the browser animates the robot: body, legs and ground ticks of the sample ``i``
@@ -30,18 +30,24 @@ const key = 'qbAnimation' + traj.id;
 if (window[key]) clearInterval(window[key]);
 if (n < 2) return;
 const step = Math.max(1, Math.round(n * frame_ms / (1000 * seconds)));
+// the columns are replaced in place and announced with change.emit(): nothing is sent back to
+// the server (setting source.data would sync every frame over the websocket)
+function put(source, columns) {
+  for (const name in columns) source.data[name] = columns[name];
+  source.change.emit();
+}
 let i = 0;
 function draw() {
   const x0 = d.x[i];
-  body.data = {x: [d.hbx[i] - x0, d.hfx[i] - x0], y: [d.hby[i], d.hfy[i]]};
-  legs.data = {xs: [[d.hbx[i] - x0, d.fbx[i] - x0], [d.hfx[i] - x0, d.ffx[i] - x0]],
-               ys: [[d.hby[i], d.fby[i]], [d.hfy[i], d.ffy[i]]], color: colours};
-  com.data = {x: [0], y: [d.y[i]], t: [d.t[i]]};
+  put(body, {x: [d.hbx[i] - x0, d.hfx[i] - x0], y: [d.hby[i], d.hfy[i]]});
+  put(legs, {xs: [[d.hbx[i] - x0, d.fbx[i] - x0], [d.hfx[i] - x0, d.ffx[i] - x0]],
+             ys: [[d.hby[i], d.fby[i]], [d.hfy[i], d.ffy[i]]], color: colours});
+  put(com, {x: [0], y: [d.y[i]], t: [d.t[i]]});
   const xs = [], ys = [];
   for (let k = Math.floor((x0 - 3) / spacing); k <= Math.ceil((x0 + 3) / spacing); k++) {
     const gx = k * spacing - x0; xs.push([gx, gx - 0.08]); ys.push([0, -0.08]);
   }
-  ticks.data = {xs: xs, ys: ys};
+  put(ticks, {xs: xs, ys: ys});
   i = (i + step) % n;
 }
 draw();
@@ -107,7 +113,8 @@ class GaitFigures:
             r for f in (self.animation, *self.histories, self.multipliers) for r in f.renderers
         ]
         _mutable_grey(self._renderers)
-        self.trajectory.js_on_change("data", self._animate_js())
+        self.animate = self._animate_js()
+        self.trajectory.js_on_change("data", self.animate)
 
     @staticmethod
     def _empty() -> dict:

@@ -12,6 +12,8 @@ import time
 import warnings
 
 import panel as pn
+from bokeh.models import Div
+from panel.io import hold
 
 from quadbound.errors import ParameterRangeWarning
 from quadbound.gait.fixedpoint import GAIT_TYPES
@@ -70,6 +72,17 @@ def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
     )
 
 
+OK_STYLE = "background:#d4edda;color:#155724"
+FAIL_STYLE = "background:#fff3cd;color:#856404"
+
+
+def _banner(text: str, style: str, css_class: str = "qb-gait-found") -> str:
+    return (
+        f'<div class="{css_class}" style="{style};padding:8px 12px;border-radius:4px;'
+        f'font-size:14px">{html.escape(text)}</div>'
+    )
+
+
 class GaitView:
     """The gait view of one browser session."""
 
@@ -77,14 +90,20 @@ class GaitView:
         self.robot_of = robot_of  # shape -> Robot (SI axes) or None
         self.figures = GaitFigures()
         self.inputs = Inputs(self.update, values)
-        self.status = pn.pane.Alert("", alert_type="success", css_classes=["qb-status"])
-        self.numbers = pn.pane.HTML("", css_classes=["qb-numbers-pane"], min_width=420)
+        # plain Bokeh Divs: one property change per update (a Panel pane restyles on each)
+        self.status = Div(text="", css_classes=["qb-status"], sizing_mode="stretch_width")
+        self.numbers = Div(text="", css_classes=["qb-numbers-pane"], width=440)
         self.last_good: GaitSnapshot | None = None
         self.last: GaitSnapshot | None = None
         self.solve_ms = math.nan
 
     def update(self, values: dict, guess=None) -> GaitSnapshot:
-        """Solve for ``values`` (from ``guess``, else the last good gait) and redraw."""
+        """Solve for ``values`` (from ``guess``, else the last good gait) and redraw (the
+        changes go to the browser as one message)."""
+        with hold():
+            return self._update(values, guess)
+
+    def _update(self, values: dict, guess) -> GaitSnapshot:
         if guess is None and self.last_good is not None:
             guess = self.last_good.fixed_point.unknowns
         t0 = time.perf_counter()
@@ -97,17 +116,14 @@ class GaitView:
                 warnings.simplefilter("ignore", ParameterRangeWarning)
                 robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
             self.figures.show(snap, robot)
-            self.numbers.object = numbers_html(snap, robot)
-            self.status.alert_type = "success"
-            self.status.object = (
-                f"gait found: {GAIT_TYPES.get(snap.fixed_point.gait, snap.fixed_point.gait)} "
-                f"({self.solve_ms:.0f} ms)"
-            )
+            self.numbers.text = numbers_html(snap, robot)
+            gait = GAIT_TYPES.get(snap.fixed_point.gait, snap.fixed_point.gait)
+            self.status.text = _banner(f"gait found: {gait} ({self.solve_ms:.0f} ms)", OK_STYLE)
         else:
             self.figures.grey(True)
-            self.status.alert_type = "warning"
             kept = " The last good gait is shown greyed." if self.last_good else ""
-            self.status.object = f"no gait ({snap.status}): {snap.message}.{kept}"
+            text = f"no gait ({snap.status}): {snap.message}.{kept}"
+            self.status.text = _banner(text, FAIL_STYLE, "qb-no-gait")
         return snap
 
     def load(self, values: dict, guess=None) -> GaitSnapshot:

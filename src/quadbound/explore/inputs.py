@@ -4,6 +4,7 @@ ranges; a bad entry shows a message naming the parameter, its value and the allo
 from __future__ import annotations
 
 import panel as pn
+from panel.io import hold
 
 from quadbound.errors import ParameterError
 from quadbound.study.parameters import PARAMETERS
@@ -71,6 +72,10 @@ class Field:
     def _slid(self, event) -> None:
         if self._quiet:
             return
+        with hold():  # the text box and the new gait in one message
+            self._follow(event)
+
+    def _follow(self, event) -> None:
         self._quiet = True
         try:
             self.text.value = f"{event.new:g}"
