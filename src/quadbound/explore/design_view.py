@@ -62,7 +62,7 @@ class DesignView:
             for d in self.dims[1:-1]
         }
         self.landscape = Heatmap(
-            "qb-pi", self._picked, height=400, best="best P.I. at these weights"
+            "qb-pi", self._picked, height=400, best="best P.I. at these weights", rows=None
         )
         self.front_all = ColumnDataSource(data={"cost": [], "payload": []})
         self.front = ColumnDataSource(data={"cost": [], "payload": []})
@@ -147,7 +147,8 @@ class DesignView:
                 "<th>drive</th></tr>" + "".join(rows) + "</table>"
                 "<div style='font-size:11px;color:#555'>Re-ranked from the stored evaluations; "
                 "the design's check that the optimum also runs as an active gait was made for "
-                "its own optimum only.</div>")  # fmt: skip
+                "its own optimum only. Click a cell of the landscape to open its gait."
+                "</div>")  # fmt: skip
 
     def limits_figure(self):
         """The chosen drive's use of each rating (demand x safety factor / rating)."""

@@ -22,6 +22,8 @@ GREY = "#9a9a9a"
 ANIMATION_SECONDS = 2.5  # one stride, whatever its length
 FRAME_MS = 66
 TRAJECTORY_NAME = "qb-trajectory"
+FRAME = (600, 300)  # pixels of the robot's frame; VIEW (in l0) has the same aspect
+VIEW = ((-1.7, 1.7), (-0.1, 1.6))
 
 # the browser animates the robot: body, legs and ground ticks of the sample ``i``
 ANIMATE_JS = """
@@ -133,9 +135,10 @@ class GaitFigures:
         )  # fmt: skip
 
     def _animation(self):
+        (x0, x1), (y0, y1) = VIEW
         f = figure(
-            height=300, sizing_mode="stretch_width", match_aspect=True, title="the stride",
-            x_range=Range1d(-1.6, 1.6), y_range=Range1d(-0.15, 1.9), tools="",
+            frame_width=FRAME[0], frame_height=FRAME[1], title="the stride (true aspect)",
+            x_range=Range1d(x0, x1), y_range=Range1d(y0, y1), tools="",
             toolbar_location=None, name="qb-animation",
         )  # fmt: skip
         f.hspan(y=[0.0], line_color="#555555", line_width=2)
@@ -232,8 +235,9 @@ class GaitFigures:
         self.animation.xaxis.axis_label = "x - x_COM (m)" if si else "x - x_COM / l0"
         self.animation.yaxis.axis_label = "height (m)" if si else "height / l0"
         scale = robot.leg_length if si else 1.0
-        self.animation.x_range.start, self.animation.x_range.end = -1.6 * scale, 1.6 * scale
-        self.animation.y_range.start, self.animation.y_range.end = -0.15 * scale, 1.9 * scale
+        (x0, x1), (y0, y1) = VIEW
+        self.animation.x_range.start, self.animation.x_range.end = x0 * scale, x1 * scale
+        self.animation.y_range.start, self.animation.y_range.end = y0 * scale, y1 * scale
 
     def grey(self, on: bool) -> None:
         for r in self._renderers:

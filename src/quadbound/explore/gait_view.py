@@ -117,12 +117,14 @@ class GaitView:
                 robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
             self.figures.show(snap, robot)
             self.numbers.text = numbers_html(snap, robot)
+            self.numbers.styles = {"opacity": "1"}
             gait = GAIT_TYPES.get(snap.fixed_point.gait, snap.fixed_point.gait)
             self.status.text = _banner(f"gait found: {gait} ({self.solve_ms:.0f} ms)", OK_STYLE)
         else:
             self.figures.grey(True)
+            self.numbers.styles = {"opacity": "0.45"}
             kept = " The last good gait is shown greyed." if self.last_good else ""
-            text = f"no gait ({snap.status}): {snap.message}.{kept}"
+            text = f"No gait at these inputs ({snap.status}: {snap.message}).{kept}"
             self.status.text = _banner(text, FAIL_STYLE, "qb-no-gait")
         return snap
 

@@ -48,7 +48,15 @@ def cell_columns(data: np.ndarray, xv: np.ndarray, yv: np.ndarray) -> dict:
 class Heatmap:
     """One heatmap figure; ``show`` redraws it, ``on_pick(x, y)`` runs on a click."""
 
-    def __init__(self, name: str, on_pick=None, *, height: int = 430, best="global optimum"):
+    def __init__(
+        self,
+        name: str,
+        on_pick=None,
+        *,
+        height: int = 430,
+        best="global optimum",
+        rows="row optimum",
+    ):
         self.cells = ColumnDataSource(data={k: [] for k in CELL_COLUMNS}, name=f"{name}-cells")
         self.missing = ColumnDataSource(data={k: [] for k in ("x", "y", "width", "height")})
         self.row_stars = ColumnDataSource(data={"x": [], "y": []})
@@ -64,8 +72,9 @@ class Heatmap:
             fill_color={"field": "value", "transform": self.mapper},
             selection_line_color="red", selection_line_width=3, nonselection_fill_alpha=1.0,
         )  # fmt: skip
-        f.scatter("x", "y", source=self.row_stars, marker="star", size=13, fill_color="white",
-                  line_color="black", legend_label="row optimum")  # fmt: skip
+        if rows:
+            f.scatter("x", "y", source=self.row_stars, marker="star", size=13,
+                      fill_color="white", line_color="black", legend_label=rows)  # fmt: skip
         f.scatter("x", "y", source=self.best, marker="star", size=24, fill_color=None,
                   line_color="black", line_width=2, legend_label=best)  # fmt: skip
         f.add_tools(TapTool(renderers=[rects]), HoverTool(renderers=[rects], tooltips=[
