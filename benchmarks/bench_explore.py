@@ -9,6 +9,10 @@ page in Chromium through playwright and measures in the browser:
   steps (r walks up and back). The server's own solve time for each change (the page's status
   line) is the reference measured in the same run: the ratio latency / solve is what the page
   costs on top of the computation.
+- reference: the same measurement on a bare page served in this process (one slider, one
+  line of as many points as the stride, no solve), the floor of a Bokeh-server round trip on
+  this machine at this moment (the 2 cores are shared); the ratio explorer / bare says what the
+  explorer adds to it.
 - first page load, warm: after one load (the server and the browser cache warm), each of
   ``--loads`` fresh pages timed from navigation to the gait's numbers on the page and the
   stride drawn.
@@ -21,6 +25,7 @@ Run: uv run python benchmarks/bench_explore.py [--changes 20] [--loads 5] [--sto
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import statistics
 import sys
@@ -51,15 +56,53 @@ HOOK_JS = """() => {
 READY = ".qb-num[data-key=gamma_back]"
 
 
-def _load(page, url: str) -> float:
+def _load(page, url: str, *, drawn: bool = True) -> float:
     t0 = time.perf_counter()
     page.goto(url, wait_until="load")
     page.wait_for_selector(READY, timeout=60_000)
-    page.wait_for_function(
-        "() => Bokeh.documents.some(d => { const m = d.get_model_by_name('qb-body');"
-        " return m && m.data.x.length > 0; })"
-    )
+    if drawn:
+        page.wait_for_function(
+            "() => Bokeh.documents.some(d => { const m = d.get_model_by_name('qb-body');"
+            " return m && m.data.x.length > 0; })"
+        )
     return time.perf_counter() - t0
+
+
+def _bare_page():
+    """One slider and one line of a stride's size (the reference page)."""
+    import numpy as np
+    import panel as pn
+    from bokeh.models import ColumnDataSource, Div
+    from bokeh.plotting import figure
+
+    t = np.linspace(0.0, 2.5, 251)
+    slider = pn.widgets.FloatSlider(
+        start=5, end=40, step=0.5, value=20, css_classes=["qb-slider-r"]
+    )
+    source = ColumnDataSource(name="qb-trajectory", data={"t": t, "y": np.sin(t)})
+    plot = figure(height=300, sizing_mode="stretch_width")
+    plot.line("t", "y", source=source)
+    ready = Div(text='<span class="qb-num" data-key="gamma_back">bare</span>')
+
+    def moved(event):
+        source.data = {"t": t, "y": np.sin(t * event.new / 20)}
+
+    slider.param.watch(moved, "value")
+    return pn.Column(slider, ready, plot)
+
+
+def _serve_bare() -> tuple[object, str]:
+    import socket
+
+    import panel as pn
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = pn.serve(_bare_page, port=port, address="127.0.0.1", show=False, threaded=True,
+                      verbose=False, websocket_origin=[f"127.0.0.1:{port}"])  # fmt: skip
+    time.sleep(2.0)
+    return server, f"http://127.0.0.1:{port}/"
 
 
 def _solve_ms(page) -> float:
@@ -68,7 +111,7 @@ def _solve_ms(page) -> float:
     return float(m.group(1)) if m else float("nan")
 
 
-def _changes(page, n: int) -> tuple[list[float], list[float]]:
+def _changes(page, n: int, with_solve: bool = True) -> tuple[list[float], list[float]]:
     assert page.evaluate(HOOK_JS), "no trajectory source on the page"
     handle = page.locator(".qb-slider-r .noUi-handle")
     handle.focus()
@@ -80,7 +123,7 @@ def _changes(page, n: int) -> tuple[list[float], list[float]]:
         page.wait_for_function(f"() => window.qbLatency.length > {count}", timeout=20_000)
         page.wait_for_timeout(150)  # let the page settle before the next change
         latencies.append(page.evaluate("() => window.qbLatency[window.qbLatency.length - 1]"))
-        solves.append(_solve_ms(page))
+        solves.append(_solve_ms(page) if with_solve else float("nan"))
     return latencies, solves
 
 
@@ -112,6 +155,12 @@ def main() -> None:
             page = browser.new_page(viewport={"width": 1500, "height": 1100})
             _load(page, url)
             latencies, solves = _changes(page, args.changes)
+            page.close()
+            bare_server, bare_url = _serve_bare()
+            page = browser.new_page(viewport={"width": 1500, "height": 1100})
+            _load(page, bare_url, drawn=False)
+            bare, _ = _changes(page, args.changes, with_solve=False)
+            bare_server.stop()
             browser.close()
     finally:
         stop_server(proc)
@@ -124,6 +173,12 @@ def main() -> None:
           f"over {len(latencies)} changes (target < 300 ms median)")  # fmt: skip
     print(f"server solve per change (reference, same run): median {solve:.1f} ms; "
           f"latency / solve = {med / solve:.1f}")  # fmt: skip
+    bare_med = statistics.median(bare)
+    print(f"bare page (reference, same run): median {bare_med:.0f} ms; explorer / bare = "
+          f"{med / bare_med:.2f}")  # fmt: skip
+    load = os.getloadavg()
+    print(f"load average during the run: {load[0]:.1f} (1 min), {load[1]:.1f} (5 min) on "
+          f"{os.cpu_count()} cores")  # fmt: skip
     ok = med < 300 and statistics.median(loads) < 5
     print("targets met" if ok else "TARGET MISSED")
 

@@ -15,7 +15,7 @@ import panel as pn
 from bokeh.models import Div
 from panel.io import hold
 
-from quadbound.errors import ParameterRangeWarning
+from quadbound.errors import ParameterError, ParameterRangeWarning
 from quadbound.gait.fixedpoint import GAIT_TYPES
 
 from .gait_figures import GaitFigures
@@ -97,11 +97,16 @@ class GaitView:
         self.last: GaitSnapshot | None = None
         self.solve_ms = math.nan
 
-    def update(self, values: dict, guess=None) -> GaitSnapshot:
+    def update(self, values: dict, guess=None) -> GaitSnapshot | None:
         """Solve for ``values`` (from ``guess``, else the last good gait) and redraw (the
         changes go to the browser as one message)."""
         with hold():
-            return self._update(values, guess)
+            try:
+                return self._update(values, guess)
+            except (ParameterError, ValueError, RuntimeError) as exc:  # shown, never a traceback
+                self.figures.grey(True)
+                self.status.text = _banner(f"not solved: {exc}", FAIL_STYLE, "qb-no-gait")
+                return None
 
     def _update(self, values: dict, guess) -> GaitSnapshot:
         if guess is None and self.last_good is not None:
@@ -128,7 +133,7 @@ class GaitView:
             self.status.text = _banner(text, FAIL_STYLE, "qb-no-gait")
         return snap
 
-    def load(self, values: dict, guess=None) -> GaitSnapshot:
+    def load(self, values: dict, guess=None) -> GaitSnapshot | None:
         """Show the gait of ``values`` (a map cell, a design) starting from ``guess``."""
         self.inputs.set({k: v for k, v in values.items() if k in self.inputs.fields})
         return self.update(self.inputs.values(), guess)
