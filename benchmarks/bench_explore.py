@@ -157,6 +157,11 @@ def main() -> None:
             latencies, solves = _changes(page, args.changes)
             page.close()
             bare_server, bare_url = _serve_bare()
+            bare_loads = []
+            for _ in range(1 + args.loads):
+                page = browser.new_page(viewport={"width": 1500, "height": 1100})
+                bare_loads.append(_load(page, bare_url, drawn=False))
+                page.close()
             page = browser.new_page(viewport={"width": 1500, "height": 1100})
             _load(page, bare_url, drawn=False)
             bare, _ = _changes(page, args.changes, with_solve=False)
@@ -174,8 +179,10 @@ def main() -> None:
     print(f"server solve per change (reference, same run): median {solve:.1f} ms; "
           f"latency / solve = {med / solve:.1f}")  # fmt: skip
     bare_med = statistics.median(bare)
-    print(f"bare page (reference, same run): median {bare_med:.0f} ms; explorer / bare = "
-          f"{med / bare_med:.2f}")  # fmt: skip
+    bare_load = statistics.median(bare_loads[1:])
+    print(f"bare page (reference, same run): slider to draw median {bare_med:.0f} ms, explorer "
+          f"/ bare = {med / bare_med:.2f}; warm load median {bare_load:.2f} s, explorer / bare = "
+          f"{statistics.median(loads) / bare_load:.2f}")  # fmt: skip
     load = os.getloadavg()
     print(f"load average during the run: {load[0]:.1f} (1 min), {load[1]:.1f} (5 min) on "
           f"{os.cpu_count()} cores")  # fmt: skip

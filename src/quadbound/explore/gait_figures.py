@@ -96,6 +96,13 @@ def stride_columns(traj, p: float, scale: tuple[float, float]) -> dict:
     return cols
 
 
+def _cover(time_range, end: float) -> None:
+    """Show [0, end], changing the range only when the stride no longer fits it well (a range
+    change re-lays the plots out; a drag changes the stride time a little at each step)."""
+    if time_range.start != 0.0 or not 0.9 * time_range.end <= end <= time_range.end:
+        time_range.start, time_range.end = 0.0, end * 1.04
+
+
 class GaitFigures:
     """The four figures of the gait view and the sources they draw."""
 
@@ -208,8 +215,7 @@ class GaitFigures:
             "label": [STANCE_SHADES[c][1] for _, _, c in shades],
         }
         self.trajectory.data = cols
-        time_range = self.histories[0].x_range
-        time_range.start, time_range.end = float(cols["t"][0]), float(cols["t"][-1])
+        _cover(self.histories[0].x_range, float(cols["t"][-1]))
         values = fp.eigenvalues
         others = [v for i, v in enumerate(values) if i != fp.energy_index]
         self.eigen.data = {
@@ -219,9 +225,10 @@ class GaitFigures:
         }
         energy = [values[fp.energy_index]] if fp.energy_index >= 0 else []
         self.energy.data = {"re": [v.real for v in energy], "im": [v.imag for v in energy]}
-        reach = max([1.2, *(abs(v) * 1.15 for v in values)])
+        reach = float(math.ceil(max([1.0, *(abs(v) * 1.1 for v in values)])))
         for rng in (self.multipliers.x_range, self.multipliers.y_range):
-            rng.start, rng.end = -reach, reach
+            if rng.end != reach:  # (whole units: a drag seldom re-lays the plot out)
+                rng.start, rng.end = -reach, reach
         self._units(robot)
         self.grey(False)
 

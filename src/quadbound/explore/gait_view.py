@@ -91,8 +91,9 @@ class GaitView:
         self.figures = GaitFigures()
         self.inputs = Inputs(self.update, values)
         # plain Bokeh Divs: one property change per update (a Panel pane restyles on each)
-        self.status = Div(text="", css_classes=["qb-status"], sizing_mode="stretch_width")
-        self.numbers = Div(text="", css_classes=["qb-numbers-pane"], width=440)
+        # fixed sizes: new text re-lays out nothing around them
+        self.status = Div(text="", css_classes=["qb-status"], width=760, height=40)
+        self.numbers = Div(text="", css_classes=["qb-numbers-pane"], width=440, height=330)
         self.last_good: GaitSnapshot | None = None
         self.last: GaitSnapshot | None = None
         self.solve_ms = math.nan
