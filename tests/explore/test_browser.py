@@ -200,3 +200,16 @@ def test_cli_warns_for_an_exposed_host_and_checks_the_port():
     assert "error: --port = 70000 is invalid: it must be in [0, 65535]" in result.stderr
     result = CliRunner().invoke(app, ["explore", "--store", "missing.zarr", "--no-show"])
     assert result.exit_code == 2 and "error: the store missing.zarr does not exist" in result.stderr
+
+
+def test_cli_refuses_a_design_without_evaluations_and_a_one_dimensional_store(
+    design_folder, tmp_path
+):
+    (tmp_path / "design.json").write_text((design_folder / "design.json").read_text())
+    result = CliRunner().invoke(app, ["explore", "--design", str(tmp_path), "--no-show"])
+    assert result.exit_code == 2 and "has no evaluations.zarr" in result.stderr
+    line = tmp_path / "line.zarr"
+    sweep = ["sweep", "--vary", "r=18:20:2", "--workers", "1", "--out", str(line), "--no-progress"]
+    assert CliRunner().invoke(app, sweep).exit_code == 0
+    result = CliRunner().invoke(app, ["explore", "--store", str(line), "--no-show"])
+    assert result.exit_code == 2 and "has 1 dimension(s): a map needs two" in result.stderr

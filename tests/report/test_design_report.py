@@ -48,7 +48,7 @@ def test_files_and_timings(report):
     d, out, index, lines = report
     assert index.is_file()
     names = {p.name for p in out.iterdir()}
-    assert PNGS | {"gait.gif", "index.html", "design.json"} <= names
+    assert PNGS | {"gait.gif", "index.html", "design.json", "evaluations.zarr"} <= names
     for name in PNGS:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "gait.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")

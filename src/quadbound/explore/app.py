@@ -80,7 +80,9 @@ def check_inputs(store: Path | None, design: Path | None) -> None:
     from quadbound.study import open_sweep
 
     if store is not None:
-        open_sweep(store)
+        from .map_view import map_dims
+
+        map_dims(open_sweep(store), store)
     if design is not None:
         if not (Path(design) / "design.json").is_file():
             raise ParameterError(f"--design {design} holds no design.json (run quadbound design)")

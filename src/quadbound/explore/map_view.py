@@ -8,6 +8,7 @@ import math
 import numpy as np
 import panel as pn
 
+from quadbound.errors import ParameterError
 from quadbound.study import open_sweep, optima
 from quadbound.study.parameters import OUTPUTS, PARAMETERS
 from quadbound.study.plot import _valid
@@ -36,15 +37,21 @@ def cell_inputs(ds, point: dict) -> tuple[dict, tuple | None]:
     return values, guess
 
 
+def map_dims(ds, store) -> list[str]:
+    """The store's grid dimensions; ParameterError when it has fewer than a map needs."""
+    dims = list(ds["status"].dims if "status" in ds else ds.dims)
+    if len(dims) < 2:
+        raise ParameterError(f"the store {store} has {len(dims)} dimension(s): a map needs two")
+    return dims
+
+
 class MapView:
     """The map view of one session; ``on_load(values, guess)`` shows a gait."""
 
     def __init__(self, store, on_load):
         self.ds = open_sweep(store)
         self.store, self._on_load = str(store), on_load
-        dims = list(self.ds["status"].dims if "status" in self.ds else self.ds.dims)
-        if len(dims) < 2:
-            raise ValueError(f"the store {store} has one dimension ({dims[0]}): a map needs two")
+        dims = map_dims(self.ds, store)
         names = [v for v in self.ds.data_vars if v != "status" and self.ds[v].dtype.kind in "fiu"]
         default = "cost_of_locomotion" if "cost_of_locomotion" in names else names[0]
         self.variable = pn.widgets.Select(name="variable", options=names, value=default,
