@@ -43,6 +43,7 @@ BAD_INPUT = {
     ("control",): ["--state-weights", "1,2"],
     ("sweep",): ["--vary", "nope=1:2:3", "--out", "DIR/s.zarr"],
     ("plot",): ["DIR/none.zarr"],
+    ("explore",): ["--store", "DIR/none.zarr", "--no-show"],
     ("study", "list"): ["--bogus"],
     ("study", "findings"): ["--count", "2"],
     ("drives", "list"): ["--family", "nope"],

@@ -44,7 +44,7 @@ def main(
 def _mount() -> None:
     """Every command and command group, in the order of the help: a new one is mounted here
     (a module under quadbound/cli/ with its command functions, added with ``add``)."""
-    from . import control, design, drives, family, gait, machine, simulate, size, study
+    from . import control, design, drives, explore, family, gait, machine, simulate, size, study
     from .format import add
 
     for name, func in (
@@ -58,6 +58,7 @@ def _mount() -> None:
         ("control", control.control),
         ("sweep", study.sweep),
         ("plot", study.plot),
+        ("explore", explore.explore),
     ):
         add(app, name, func)
     app.add_typer(study.study_group(), name="study")
