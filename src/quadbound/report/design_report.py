@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 from ..design.details import STRIDES, OptimumDetails
@@ -25,6 +24,7 @@ from ..jit import can_fork
 from . import design_figures as figs
 from .html_parts import (
     CSS,
+    Image,
     _comparison_html,
     _cost_measures_html,
     _e,
@@ -43,15 +43,8 @@ GIF_FRAMES = 60  # at most, for the animation (size and write time)
 GIF_DPI = 72
 
 
-@dataclass(frozen=True)
-class Image:
-    name: str
-    title: str
-    caption: str
-
-
 STEPS = {
-    "gait": "the optimum's gait again, and its hip demand over the Froude number (Fig. 12)",
+    "gait": "the optimum's gait, run and demand as the design computed them",
     "figures": "drawing the figures and the gait's animation",
     "comparison": "the comparison with Table 4",
     "html": "index.html",

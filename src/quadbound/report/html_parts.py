@@ -3,14 +3,10 @@ sections (why this optimum, the two cost measures, the Table 4 comparison)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from .design_report import Image
-
 import base64
 import html
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +16,16 @@ from ..design.honest import (
     ratings_message,
     target_check,
 )
+
+
+@dataclass(frozen=True)
+class Image:
+    """A figure of the report: its file name, title and caption."""
+
+    name: str
+    title: str
+    caption: str
+
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;
