@@ -89,6 +89,7 @@ from ..numerics import LEAF as _LEAF
 from ..status import stage_codes
 from . import _dop853_tableau as _dop
 from ._dop853_passive import passive_dense, passive_step
+from ._sensitivity import flight_jump, sens_event, sens_step
 from ._trig import rotate as _rotate
 from ._trig import trig as _trig
 
@@ -634,11 +635,14 @@ def _stance_loop(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev):
+def _passive_stance(
+    s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, var=None
+):
     """The stance integration of the passive model: the same loop as _stance_loop with the
     unrolled passive step (n = 6). A separate function, not a literal-flag copy of one: numba
     types both branches of a constant flag, so the passive stride would compile the general
-    step too.
+    step too. ``var`` = (sens, swork, gtd): the sensitivities carried along (_sensitivity.py),
+    or None: numba prunes its branches (``var is not None`` of an omitted argument).
     """
     rec_t, rec_s, rec_phase, rec_n = rec
     K = work[W_K : W_K + N_K]
@@ -729,9 +733,17 @@ def _passive_stance(s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, 
             return RECORD_FULL, t, h, steps
         if crossed:
             _interpolate(s, F, x_end, N_BODY, ytmp)
+            if var is not None:
+                sens, sw, gtd = var
+                sens_event(
+                    s, ytmp, F, x_end, h, K, par, contact, toe, c0, s0, gtd, ev, g_new, sens, sw
+                )
             for i in range(N_BODY):
                 s[i] = ytmp[i]
             return OK, t + x_end * h, h, steps
+        if var is not None:
+            sens, sw, _ = var
+            sens_step(s, K, h, par, contact, toe, c0, s0, sens, sw)
         t += h
         for i in range(N_BODY):
             s[i] = ynew[i]
@@ -814,8 +826,11 @@ def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
-    """A flight phase from time t of the stride: (status, time after it, apex reached)."""
+def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info, var=None):
+    """A flight phase from time t of the stride: (status, time after it, apex reached).
+
+    ``var``: the sensitivities (_sensitivity.py) or None (pruned at compile time).
+    """
     legs = iwork[IW_LEGS : IW_LEGS + N_LEGS]
     contact = iwork[IW_CONTACT : IW_CONTACT + N_LEGS]
     toe = work[W_LEGS, WL_TOE : WL_TOE + N_LEGS]
@@ -834,6 +849,9 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info):
     t += dt
     if status != OK:
         return status, t, False
+    if var is not None:
+        sens, _, _ = var
+        flight_jump(s, dt, mask, is_apex, par, toe, gtd, iwork[IW_EV : IW_EV + N_EVENTS], sens)
     if is_apex:
         info[I_TIME] = t
         info[I_DIST] = s[X] - x_start
@@ -924,10 +942,15 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases):
+def run_passive_stride(
+    s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases, var=None
+):
     """run_stride for the passive model (body state only, ``par`` without losses or actuation):
     the same stride, with none of the general model's stance code in its compiled call tree
     (the solver's stride; each compiled caller of the kernel compiles all of its callees).
+
+    ``var`` = (sens, swork, gtd): carry the sensitivities ``sens`` (layout SN_*, seeded by the
+    caller) through the stride (_sensitivity.py); None (the default) compiles them out.
     """
     status, nph = _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases)
     if status != OK:
@@ -939,7 +962,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
     while True:
         if not (contact[0] or contact[1]):
             status, t, is_apex = _fly(
-                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info
+                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info, var
             )
             if status != OK or is_apex:
                 return status, nph, h
@@ -959,6 +982,7 @@ def run_passive_stride(s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork,
                 rec,
                 work,
                 iwork[IW_EV : IW_EV + N_EVENTS],
+                var,
             )
             t += dt
             info[I_STEPS] += steps

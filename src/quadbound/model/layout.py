@@ -11,6 +11,8 @@ the sweeps (study/) and the tests import the slots from here; no other module nu
 - the stance events, index ``N_EV_KINDS * leg + kind`` (EV_*);
 - the kernel's float work array ``work`` (W_*, rows of N_FULL) and int work array ``iwork``
   (IW_*);
+- the stride's sensitivities ``sens`` (SN_*), their work array ``swork`` (SW_*) and the
+  stride Jacobian's rows and columns (J_*);
 - the recorded step (``dt_rec < 0``): STEP_ROWS rows of the record per accepted stance step,
   written by ``pack_step`` and read by ``unpack_step``.
 
@@ -90,6 +92,28 @@ IW_LEGS = 0  # progress of leg i through the stride (PENDING, IN_STANCE, DONE) a
 IW_CONTACT = 2  # leg i on the ground
 IW_EV = 4  # IW_EV : IW_EV + N_EVENTS: events that ended the last stance
 N_IWORK = IW_EV + N_EVENTS
+
+# --- stride sensitivities ``sens``: N_SENS rows, one column per input seeded --------------------
+# Rows X ... THD: derivatives of the body state; SN_TOE + i: of the toe of leg i (fixed at its
+# touchdown); SN_TIME: of the elapsed stride time; SN_GAMMA + i: of the touchdown angle of leg i
+# (the seed, read only). See gait/_sensitivity.py.
+SN_TOE = N_BODY
+SN_TIME = SN_TOE + N_LEGS
+SN_GAMMA = SN_TIME + 1
+N_SENS = SN_GAMMA + N_LEGS
+
+# --- sensitivity work ``swork``: (N_SWORK, N_BODY, columns) -------------------------------------
+SW_K = 0  # SW_K : SW_K + N_K: the stage derivatives of the body rows of ``sens``
+SW_F = SW_K + N_K  # SW_F : SW_F + N_DENSE: their continuous extension's coefficients
+SW_STAGE = SW_F + N_DENSE  # a stage's sensitivities
+N_SWORK = SW_STAGE + 1
+
+# --- stride Jacobian (stride_jacobians): rows d(next apex, stride time, distance), columns
+# d(apex y, theta, xdot, thetadot, touchdown angle gamma_b, gamma_f) ----------------------------
+J_TIME, J_DIST = N_APEX, N_APEX + 1  # rows after the apex state A_*
+N_JAC_OUT = N_APEX + 2
+J_GAMMA = N_APEX  # column of gamma_b; gamma_f at J_GAMMA + 1 (apex columns A_*)
+N_JAC_IN = N_APEX + N_LEGS
 
 # --- recorded step (``dt_rec < 0``): STEP_ROWS rows of the record (N_FULL columns) per step -------
 # The first row holds the body state at the step's start (columns 0 : N_BODY), h and the

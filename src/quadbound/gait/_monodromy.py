@@ -1,0 +1,97 @@
+"""The exact Jacobian of the passive stride map, from the compiled stride with sensitivities.
+
+``stride_jacobians`` maps a batch of apex states through one passive stride each and returns,
+per row, the Jacobian of (next apex y, theta, xdot, thetadot, stride time, distance) with
+respect to (apex y, theta, xdot, thetadot, gamma_b, gamma_f) (layout J_*): the derivative of
+the computed map (variational equations on the integrator's own steps, the event jumps;
+gait/_sensitivity.py). Its 4 x 4 apex block at fixed touchdown angles is the monodromy matrix
+of the apex map, whose eigenvalues are the gait's multipliers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..model.layout import (
+    A_TH,
+    A_THD,
+    A_XD,
+    A_Y,
+    APEX_STATE,
+    J_DIST,
+    J_GAMMA,
+    J_TIME,
+    N_APEX,
+    N_BODY,
+    N_FULL,
+    N_INFO,
+    N_IWORK,
+    N_JAC_IN,
+    N_JAC_OUT,
+    N_LEGS,
+    N_SENS,
+    N_SWORK,
+    N_WORK,
+    SN_GAMMA,
+    SN_TIME,
+    TH,
+    THD,
+    XD,
+    X,
+    Y,
+)
+from ..numerics import FAST as _FAST
+from ._kernel import MAX_PHASES, OK, initial_step, run_passive_stride
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
+    """Rows of passive ``par`` (m, N_PAR), ``apex`` (m, 4), ``gtd`` (m, 2): the next apex into
+    out_apex (m, 4), the Jacobian into jac (m, N_JAC_OUT, N_JAC_IN), the stride's status."""
+    s = np.zeros(N_FULL)
+    work = np.empty((N_WORK, N_FULL))
+    iwork = np.zeros(N_IWORK, np.int64)
+    info = np.empty(N_INFO)
+    phases = np.zeros(MAX_PHASES, np.int8)
+    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    sens = np.zeros((N_SENS, N_JAC_IN))
+    sw = np.empty((N_SWORK, N_BODY, N_JAC_IN))
+    for e in range(apex.shape[0]):
+        s[:] = 0.0
+        s[Y], s[TH], s[XD], s[THD] = apex[e, A_Y], apex[e, A_TH], apex[e, A_XD], apex[e, A_THD]
+        sens[:] = 0.0
+        for q in range(N_APEX):
+            sens[APEX_STATE[q], q] = 1.0
+        for i in range(N_LEGS):
+            sens[SN_GAMMA + i, J_GAMMA + i] = 1.0
+        pe = par[e]
+        g = gtd[e]
+        status[e], _, _ = run_passive_stride(
+            s, pe, g, rtol, atol, initial_step(pe), 0.0, 0.0, rec, work, iwork, info, phases,
+            (sens, sw, g),
+        )  # fmt: skip
+        for q in range(N_APEX):
+            out_apex[e, q] = s[APEX_STATE[q]]
+        for c in range(N_JAC_IN):
+            for q in range(N_APEX):
+                jac[e, q, c] = sens[APEX_STATE[q], c]
+            jac[e, J_TIME, c] = sens[SN_TIME, c]
+            jac[e, J_DIST, c] = sens[X, c]
+
+
+def stride_jacobian_rows(par, apex, gtd, rtol, atol):
+    """Python entry of stride_jacobians: (next apex (m, 4), Jacobians (m, 6, 6), status (m,)),
+    NaN where a stride failed. ``par`` rows must be passive (no losses or actuation)."""
+    par = np.require(par, float, "CW")
+    apex = np.require(apex, float, "CW")
+    gtd = np.require(gtd, float, "CW")
+    m = len(apex)
+    out = np.empty((m, N_APEX))
+    jac = np.empty((m, N_JAC_OUT, N_JAC_IN))
+    status = np.empty(m, np.int64)
+    stride_jacobians(par, apex, gtd, float(rtol), float(atol), out, jac, status)
+    bad = status != OK
+    out[bad] = np.nan
+    jac[bad] = np.nan
+    return out, jac, status
