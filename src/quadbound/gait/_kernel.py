@@ -742,8 +742,7 @@ def _passive_stance(
                 s[i] = ytmp[i]
             return OK, t + x_end * h, h, steps
         if var is not None:
-            sens, sw, _ = var
-            sens_step(s, K, h, par, contact, toe, c0, s0, sens, sw)
+            sens_step(s, K, h, par, contact, toe, c0, s0, var[0])
         t += h
         for i in range(N_BODY):
             s[i] = ynew[i]
