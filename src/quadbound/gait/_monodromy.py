@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..errors import ParameterError
 from ..model.layout import (
     A_TH,
     A_THD,
@@ -33,6 +34,10 @@ from ..model.layout import (
     N_SENS,
     N_SWORK,
     N_WORK,
+    P_B,
+    P_FAX,
+    P_FC,
+    P_TAU,
     SN_GAMMA,
     SN_TIME,
     TH,
@@ -83,6 +88,11 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
 def stride_jacobian_rows(par, apex, gtd, rtol, atol):
     """Python entry of stride_jacobians: (next apex (m, 4), Jacobians (m, 6, 6), status (m,)),
     NaN where a stride failed. ``par`` rows must be passive (no losses or actuation)."""
+    if not np.all(passive_rows(par)):
+        raise ParameterError(
+            "par is invalid: the exact stride Jacobian is of the passive model only (leg friction,"
+            " hip torques and axial forces must be zero)"
+        )
     par = np.require(par, float, "CW")
     apex = np.require(apex, float, "CW")
     gtd = np.require(gtd, float, "CW")
@@ -95,3 +105,10 @@ def stride_jacobian_rows(par, apex, gtd, rtol, atol):
     out[bad] = np.nan
     jac[bad] = np.nan
     return out, jac, status
+
+
+def passive_rows(par) -> np.ndarray:
+    """Rows of packed parameters with no losses or actuation (as dynamics.is_passive)."""
+    par = np.atleast_2d(par)
+    active = (P_B, P_FC, P_TAU, P_TAU + 1, P_FAX, P_FAX + 1)
+    return np.all(par[:, active] == 0.0, axis=1)

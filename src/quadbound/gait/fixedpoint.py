@@ -8,10 +8,9 @@ the passive stride conserves the energy E = xdot^2/2 + j p^2 thetadot^2/2 + y, w
 in y at an apex, so once theta, xdot and thetadot return, y returns too. Newton-Raphson solves
 the three (theta, xdot, thetadot) equations; the y residual is checked afterwards.
 
-Jacobians are forward differences of the compiled batch map (all perturbed strides in one call):
-the step FD_STEP = 1e-7 balances truncation (~1e-7 relative) against the map's integration
-noise (~1e-11 / 1e-7), which keeps Newton's convergence quadratic down to ~1e-11. Stability uses
-central differences (STABILITY_STEP = 1e-5: truncation ~1e-10, noise ~1e-6).
+Stability uses the exact monodromy matrix of the apex map (the variational equations and event
+jumps of the compiled stride, gait/_sensitivity.py); central differences (STABILITY_STEP = 1e-5:
+truncation ~1e-10, noise ~1e-6) remain for a given step and for models with losses.
 """
 
 from __future__ import annotations
@@ -29,6 +28,7 @@ from ..status import message as status_message
 from ..status import stage_codes
 from . import _kernel as k
 from . import _solver
+from ._monodromy import passive_rows, stride_jacobian_rows
 from .status import phase_string
 from .stride import ATOL, RTOL, map_apex
 
@@ -404,10 +404,19 @@ def classify(phases: str) -> str:
     return ""
 
 
-def apex_jacobians(par, apex, gtd, step=STABILITY_STEP):
+def apex_jacobians(par, apex, gtd, step=None):
     """4x4 Jacobians (m, 4, 4) of the apex map (y, theta, xdot, thetadot) at m rows of packed
-    parameters, apex states and touchdown angles (held fixed), by central differences: all
-    8 m strides in one batch call. NaN where a stride fails."""
+    parameters, apex states and touchdown angles (held fixed). NaN where a stride fails.
+
+    Exact (step None) where every row is passive: the monodromy matrix from the variational
+    equations and the event jumps inside the compiled stride (``_monodromy.stride_jacobians``,
+    one stride per row). With a ``step`` (or a row with losses or actuation): central
+    differences of the batch map, all 8 m strides in one call (STABILITY_STEP by default).
+    """
+    if step is None and np.all(passive_rows(par)):
+        _, jac, _ = stride_jacobian_rows(par, apex, gtd, RTOL, ATOL)
+        return np.ascontiguousarray(jac[:, :N_APEX, :N_APEX])
+    step = STABILITY_STEP if step is None else step
     m = len(apex)
     shift = step * np.eye(4)
     trial = np.concatenate([apex[:, None] + shift, apex[:, None] - shift], axis=1)
@@ -424,7 +433,7 @@ def apex_jacobians(par, apex, gtd, step=STABILITY_STEP):
     return jac
 
 
-def apex_jacobian(par, apex, gtd, step=STABILITY_STEP):
+def apex_jacobian(par, apex, gtd, step=None):
     """The Jacobian of apex_jacobians for one gait, or None where a stride fails."""
     jac = apex_jacobians(par[None], apex[None], np.asarray(gtd)[None], step)[0]
     return None if np.isnan(jac).any() else jac
