@@ -15,7 +15,19 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.layout import N_FULL, N_IWORK, N_PAR, TH, THD, XD, Y
+from ..model.layout import (
+    N_BODY,
+    N_FULL,
+    N_IWORK,
+    N_PAR,
+    N_SENS,
+    N_SWORK,
+    SN_GAMMA,
+    TH,
+    THD,
+    XD,
+    Y,
+)
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..numerics import illinois
@@ -145,6 +157,33 @@ def _max_abs(r):
     return max(abs(r[0]), abs(r[1]), abs(r[2]))
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _exact_residual_jacobian(par, targets, u, ws, r, jac):
+    """_residual's residuals r and their exact Jacobian dr/du from one stride with
+    sensitivities (gait/_sensitivity.py: d(next apex)/d(theta, gamma_b, gamma_f)); status."""
+    s, work, iwork, info, phases, rec = ws
+    sens = np.zeros((N_SENS, 3))
+    sw = np.empty((N_SWORK, N_BODY, 3))
+    sens[TH, 0] = 1.0
+    sens[SN_GAMMA, 1] = 1.0
+    sens[SN_GAMMA + 1, 2] = 1.0
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    gtd = u[1:3]
+    st, _, _ = run_passive_stride(
+        s, par, gtd, 3e-11, 3e-11, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        (sens, sw, gtd),
+    )  # fmt: skip
+    r[0] = s[TH] - u[0]
+    r[1] = s[XD] - targets[1]
+    r[2] = s[THD] - targets[2]
+    for q in range(3):
+        jac[0, q] = sens[TH, q] - (1.0 if q == 0 else 0.0)
+        jac[1, q] = sens[XD, q]
+        jac[2, q] = sens[THD, q]
+    return st
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _jacobian(par, targets, u, r0, ws, jac):
     trial = np.empty(3)
@@ -161,7 +200,12 @@ def _jacobian(par, targets, u, r0, ws, jac):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def newton(par, targets, u, tol, max_iterations, history, ws):
-    """Damped Newton from u (updated in place). Returns (outcome, iterations)."""
+    """Damped Newton from u (updated in place). Returns (outcome, iterations).
+
+    The start's residuals and exact Jacobian come from one stride with sensitivities
+    (_exact_residual_jacobian); a trial of the line search is a plain stride, and the exact
+    Jacobian is computed where one is accepted short of the tolerance.
+    """
     r = np.empty(3)
     r_new = np.empty(3)
     jac = np.empty((3, 3))
@@ -169,7 +213,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
+    if _exact_residual_jacobian(par, targets, u, ws, r, jac) != OK:
         return START_FAILS, 0
     history[0] = _max_abs(r)
     for it in range(max_iterations):
@@ -191,7 +235,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
             if _residual(par, targets, trial, ws, r_new) == OK:
                 e = _max_abs(r_new)
                 if e < (1.0 - 1e-4 * alpha) * history[it] and (
-                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
+                    e <= tol or _exact_residual_jacobian(par, targets, trial, ws, r_new, jac) == OK
                 ):
                     _copy3(u, trial)
                     _copy3(r, r_new)
@@ -596,6 +640,6 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def residual_jacobian(par, targets, u, r, jac):
-    """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
-    ws = _workspace()
-    return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
+    """Residuals r and their exact Jacobian at u (one stride with sensitivities); False if the
+    stride fails."""
+    return _exact_residual_jacobian(par, targets, u, _workspace(), r, jac) == OK
