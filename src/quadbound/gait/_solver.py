@@ -202,9 +202,12 @@ def _jacobian(par, targets, u, r0, ws, jac):
 def newton(par, targets, u, tol, max_iterations, history, ws):
     """Damped Newton from u (updated in place). Returns (outcome, iterations).
 
-    The start's residuals and exact Jacobian come from one stride with sensitivities
-    (_exact_residual_jacobian); a trial of the line search is a plain stride, and the exact
-    Jacobian is computed where one is accepted short of the tolerance.
+    Its Jacobian is the forward difference _jacobian: with the exact one (one stride with
+    sensitivities, _exact_residual_jacobian, ~4 plain strides against the differences' 3)
+    find_gait was slower, measured in alternate runs of bench_find_gait (thread CPU time):
+    the exact Jacobian at each accepted iterate: median +3%, 90th percentile +15%, 99th +20%;
+    with every line-search trial a stride with sensitivities: median -3%, 90th +85%, 99th
+    +110% (many trials, in the continuation's failing steps).
     """
     r = np.empty(3)
     r_new = np.empty(3)
@@ -213,7 +216,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if _exact_residual_jacobian(par, targets, u, ws, r, jac) != OK:
+    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
         return START_FAILS, 0
     history[0] = _max_abs(r)
     for it in range(max_iterations):
@@ -235,7 +238,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
             if _residual(par, targets, trial, ws, r_new) == OK:
                 e = _max_abs(r_new)
                 if e < (1.0 - 1e-4 * alpha) * history[it] and (
-                    e <= tol or _exact_residual_jacobian(par, targets, trial, ws, r_new, jac) == OK
+                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
                 ):
                     _copy3(u, trial)
                     _copy3(r, r_new)
