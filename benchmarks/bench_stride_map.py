@@ -2,8 +2,10 @@
 
 Prints maps/s of the compiled batch map at two tolerances, the accuracy of each against the
 independent scipy reference of the tests (tests/reference.py, DOP853 at rtol = atol = 1e-11),
-the reference's own maps/s measured in the same run, the ratio, and the numba compile time
-cold (empty cache) and cached. Run: uv run python benchmarks/bench_stride_map.py
+the reference's own maps/s measured in the same run, the ratio, the stride with sensitivities
+(the exact 6 x 6 Jacobian of each stride, gait/_monodromy.py) against the plain map in the same
+run, and the numba compile time cold (empty cache) and cached.
+Run: uv run python benchmarks/bench_stride_map.py
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from reference import INPUT_KEYS, random_stride_inputs, reference_stride  # noqa: E402
 
 from quadbound.gait import _kernel as k  # noqa: E402
+from quadbound.gait._monodromy import stride_jacobian_rows  # noqa: E402
 from quadbound.gait.stride import RTOL, map_apex  # noqa: E402
 from quadbound.model import dynamics as dyn  # noqa: E402
 
@@ -55,6 +58,15 @@ def throughput(par, apex, gtd, tol, repeats=3):
     for _ in range(repeats):
         t = time.perf_counter()
         map_apex(par, apex, gtd, rtol=tol, atol=tol)
+        best = min(best, time.perf_counter() - t)
+    return len(apex) / best
+
+
+def jacobian_throughput(par, apex, gtd, tol, repeats=3):
+    best = np.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        stride_jacobian_rows(par, apex, gtd, tol, tol)
         best = min(best, time.perf_counter() - t)
     return len(apex) / best
 
@@ -93,6 +105,13 @@ def main():
             f"compiled map, rtol=atol={tol:.0e}: {rate:,.0f} maps/s on one core, "
             f"{rate / ref_rate:,.0f}x the reference; max error vs reference {err:.1e} ({n} strides)"
         )
+    stride_jacobian_rows(par[:10], apex[:10], gtd[:10], RTOL, RTOL)  # compile / load
+    rate = throughput(par, apex, gtd, RTOL)
+    jac_rate = jacobian_throughput(par, apex, gtd, RTOL)
+    print(
+        f"stride with sensitivities (6 x 6 Jacobian), rtol=atol={RTOL:.0e}: {jac_rate:,.0f} /s, "
+        f"{rate / jac_rate:.1f} plain maps' time each"
+    )
     print(f"numba compile time: cold {cold:.1f} s, cached {cached:.1f} s (import + first map)")
 
 

@@ -47,6 +47,7 @@ from ..model.layout import (
     Y,
 )
 from ..numerics import FAST as _FAST
+from ..numerics import INNER as _INNER
 from ._kernel import MAX_PHASES, OK, initial_step, run_passive_stride
 
 
@@ -83,6 +84,35 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
                 jac[e, q, c] = sens[APEX_STATE[q], c]
             jac[e, J_TIME, c] = sens[SN_TIME, c]
             jac[e, J_DIST, c] = sens[X, c]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def exact_residual_jacobian(par, targets, u, ws, r, jac):
+    """The gait solver's residuals r (_solver._residual: next apex theta, xdot, thetadot minus
+    theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
+    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities; the stride's
+    status. ``ws``: _solver._workspace()."""
+    s, work, iwork, info, phases, rec = ws
+    sens = np.zeros((N_SENS, 3))
+    sw = np.empty((N_SWORK, N_BODY, 3))
+    sens[TH, 0] = 1.0
+    sens[SN_GAMMA, 1] = 1.0
+    sens[SN_GAMMA + 1, 2] = 1.0
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    gtd = u[1:3]
+    st, _, _ = run_passive_stride(
+        s, par, gtd, 3e-11, 3e-11, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        (sens, sw, gtd),
+    )  # fmt: skip
+    r[0] = s[TH] - u[0]
+    r[1] = s[XD] - targets[1]
+    r[2] = s[THD] - targets[2]
+    for q in range(3):
+        jac[0, q] = sens[TH, q] - (1.0 if q == 0 else 0.0)
+        jac[1, q] = sens[XD, q]
+        jac[2, q] = sens[THD, q]
+    return st
 
 
 def stride_jacobian_rows(par, apex, gtd, rtol, atol):

@@ -9,8 +9,10 @@ stride compiles to the same code as before.
 - Flight is ballistic: its flow is affine in the state, with the exact Jacobian.
 - Stance: each accepted DOP853 step is differentiated as computed. The variational equations
   dS/dt = Df S run on the same stages with the same step size (error control acts on the state
-  only), so that S is the derivative of the computed map. Df includes the toe positions, which
-  are constants of a stance that depend on the touchdown.
+  only), so that S is the derivative of the computed map: the generated, unrolled step of
+  _dop853_variational.py, and here the step that ends at an event, with its continuous
+  extension. Df (_accel_jacobian.py) includes the toe positions, which are constants of a
+  stance that depend on the touchdown.
 - Events: an event located at time tau of a flight (or at fraction x of a step, on its
   continuous extension P) moves with the inputs by d tau = -(grad g . S) / (grad g . rate), from
   its guard g (rate: f in flight, dP/dx in stance); the state there moves by S + rate d tau.

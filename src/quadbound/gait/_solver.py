@@ -15,24 +15,13 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.layout import (
-    N_BODY,
-    N_FULL,
-    N_IWORK,
-    N_PAR,
-    N_SENS,
-    N_SWORK,
-    SN_GAMMA,
-    TH,
-    THD,
-    XD,
-    Y,
-)
+from ..model.layout import N_FULL, N_IWORK, N_PAR, TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..numerics import illinois
 from ..status import stage_codes
 from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
+from ._monodromy import exact_residual_jacobian
 
 # solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
 # is OK, the messages are the table's)
@@ -157,33 +146,6 @@ def _max_abs(r):
     return max(abs(r[0]), abs(r[1]), abs(r[2]))
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _exact_residual_jacobian(par, targets, u, ws, r, jac):
-    """_residual's residuals r and their exact Jacobian dr/du from one stride with
-    sensitivities (gait/_sensitivity.py: d(next apex)/d(theta, gamma_b, gamma_f)); status."""
-    s, work, iwork, info, phases, rec = ws
-    sens = np.zeros((N_SENS, 3))
-    sw = np.empty((N_SWORK, N_BODY, 3))
-    sens[TH, 0] = 1.0
-    sens[SN_GAMMA, 1] = 1.0
-    sens[SN_GAMMA + 1, 2] = 1.0
-    s[:] = 0.0
-    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    gtd = u[1:3]
-    st, _, _ = run_passive_stride(
-        s, par, gtd, 3e-11, 3e-11, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
-        (sens, sw, gtd),
-    )  # fmt: skip
-    r[0] = s[TH] - u[0]
-    r[1] = s[XD] - targets[1]
-    r[2] = s[THD] - targets[2]
-    for q in range(3):
-        jac[0, q] = sens[TH, q] - (1.0 if q == 0 else 0.0)
-        jac[1, q] = sens[XD, q]
-        jac[2, q] = sens[THD, q]
-    return st
-
-
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _jacobian(par, targets, u, r0, ws, jac):
     trial = np.empty(3)
@@ -203,7 +165,7 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     """Damped Newton from u (updated in place). Returns (outcome, iterations).
 
     Its Jacobian is the forward difference _jacobian: with the exact one (one stride with
-    sensitivities, _exact_residual_jacobian, ~4 plain strides against the differences' 3)
+    sensitivities, exact_residual_jacobian, ~4 plain strides against the differences' 3)
     find_gait was slower, measured in alternate runs of bench_find_gait (thread CPU time):
     the exact Jacobian at each accepted iterate: median +3%, 90th percentile +15%, 99th +20%;
     with every line-search trial a stride with sensitivities: median -3%, 90th +85%, 99th
@@ -645,4 +607,4 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
 def residual_jacobian(par, targets, u, r, jac):
     """Residuals r and their exact Jacobian at u (one stride with sensitivities); False if the
     stride fails."""
-    return _exact_residual_jacobian(par, targets, u, _workspace(), r, jac) == OK
+    return exact_residual_jacobian(par, targets, u, _workspace(), r, jac) == OK
