@@ -530,8 +530,9 @@ def _stance(s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, 
     losses or actuation) takes its own specialised loop.
     """
     if n == N_BODY and is_passive(par):
+        # var None as run_passive_stride passes it: one compiled _passive_stance for both
         return _passive_stance(
-            s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
+            s, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev, None
         )
     return _stance_loop(
         s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0, dt_rec, rec, work, ev
@@ -905,8 +906,8 @@ def run_stride(s, n, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info
     t = 0.0
     while True:
         if not (contact[0] or contact[1]):
-            status, t, is_apex = _fly(
-                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info
+            status, t, is_apex = _fly(  # var None as run_passive_stride passes it
+                s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info, None
             )
             if status != OK or is_apex:
                 return status, nph, h
