@@ -164,12 +164,14 @@ def _jacobian(par, targets, u, r0, ws, jac):
 def newton(par, targets, u, tol, max_iterations, history, ws):
     """Damped Newton from u (updated in place). Returns (outcome, iterations).
 
-    Its Jacobian is the forward difference _jacobian: with the exact one (one stride with
-    sensitivities, exact_residual_jacobian, ~4 plain strides against the differences' 3)
-    find_gait was slower, measured in alternate runs of bench_find_gait (thread CPU time):
-    the exact Jacobian at each accepted iterate: median +3%, 90th percentile +15%, 99th +20%;
-    with every line-search trial a stride with sensitivities: median -3%, 90th +85%, 99th
-    +110% (many trials, in the continuation's failing steps).
+    Its Jacobian is the forward difference _jacobian. The exact one (one stride with
+    sensitivities, _monodromy.exact_residual_jacobian) costs about as much (~4 plain strides,
+    against the differences' 3 plus the residual's), and find_gait measured slower with it, in
+    alternate runs of bench_find_gait (thread CPU time, 3 rounds): the exact Jacobian computed
+    at each accepted iterate (a plain stride per trial): median and 99th percentile from 0.75x
+    to 1.5x the differences' (noise), not faster; every line-search trial a stride with
+    sensitivities: 99th percentile 2.1-2.3x (the continuation's failing steps take many
+    trials). residual_jacobian (continuation's tangents) and the multipliers use the exact one.
     """
     r = np.empty(3)
     r_new = np.empty(3)
