@@ -166,10 +166,10 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
 
     Its Jacobian is the forward difference _jacobian. The exact one (one stride with
     sensitivities, _monodromy.exact_residual_jacobian) costs about as much (~4 plain strides,
-    against the differences' 3 plus the residual's), and find_gait measured slower with it, in
+    against the differences' 3 plus the residual's), and find_gait was not faster with it, in
     alternate runs of bench_find_gait (thread CPU time, 3 rounds): the exact Jacobian computed
     at each accepted iterate (a plain stride per trial): median and 99th percentile from 0.75x
-    to 1.5x the differences' (noise), not faster; every line-search trial a stride with
+    to 1.5x the differences' (noise); every line-search trial a stride with
     sensitivities: 99th percentile 2.1-2.3x (the continuation's failing steps take many
     trials). residual_jacobian (continuation's tangents) and the multipliers use the exact one.
     """
