@@ -2,13 +2,13 @@
 
 A point of the family is x = (theta*, gamma_b, gamma_f, lambda), lambda one of the shape
 parameters r, p, j or the targets y*, Fr, thetadot* (``PARAMETERS``, by index ``which``). The
-three apex residuals R(x) (``_solver._residual``) vanish on the family; the tangent t spans the
+three apex residuals R(x) (``_newton._residual``) vanish on the family; the tangent t spans the
 null space of the 3x4 extended Jacobian [dR/du | dR/dlambda]. A step predicts x + ds t and
 corrects by Newton on R = 0 plus the arclength constraint t . (x - x_pred) = 0 (a 4x4 system),
 so the family turns at folds (where dR/du is singular but the extended Jacobian is not).
 
 Derivatives: all in ``extended`` (the one place where an exact monodromy drops in: the flag
-U_FROM_SOLVER takes dR/du from ``_solver.residual_jacobian``).
+U_FROM_SOLVER takes dR/du from ``_newton.residual_jacobian``).
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ from numba import njit
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..status import stage_codes
-from . import _solver
+from . import _newton
 from ._kernel import OK
-from ._solver import _residual, _workspace, residual_jacobian
+from ._newton import _residual, _workspace, residual_jacobian
 
 PARAMETERS = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
 N_SHAPE = 3  # PARAMETERS[:3] are par columns 0-2 (P_R, P_P, P_J); the rest target columns
@@ -38,7 +38,7 @@ STRIDE_FAILS = _FAMILY["stride_fails"]
 NOT_CONVERGED = _FAMILY["not_converged"]
 TURNED = _FAMILY["turned"]
 
-U_FROM_SOLVER = False  # dR/du from _solver.residual_jacobian (True once it is exact)
+U_FROM_SOLVER = False  # dR/du from _newton.residual_jacobian (exact: the monodromy)
 DIFF_STEP = 1e-7  # relative central-difference step: the map bends on a 1e-5 scale near grazing
 CORRECTOR_ITERATIONS = 8
 GROW, SHRINK = 1.5, 0.5
@@ -96,7 +96,7 @@ def extended(par, targets, which, x, r, jac):
     """Residuals r (3) and the extended Jacobian jac (3x4) at x; False where a stride fails.
 
     The one place of the family's derivatives. With U_FROM_SOLVER the dR/du columns come from
-    ``_solver.residual_jacobian`` (the exact monodromy drops in there); without it, like
+    ``_newton.residual_jacobian`` (the exact monodromy); without it, like
     dR/dlambda, from central differences of the residual: residual_jacobian's forward
     differences are too coarse near grazing strides (entries ~1e4 with a smallest singular
     value ~0.4: a 3e-4 relative error stalls the corrector short of the fold).
@@ -397,8 +397,8 @@ def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, it
         if abs(xs[q, 3]) > abs(reached) and (xs[q, 3] > 0.0) == (target > 0.0):
             reached = xs[q, 3]
     if outcome != RANGE_END or n == 0 or abs(xs[n - 1, 3] - target) > 1e-12 * max(1.0, abs(target)):
-        return _solver.CONTINUATION_STOPPED, its, reached
+        return _newton.CONTINUATION_STOPPED, its, reached
     for q in range(3):
         u[q] = xs[n - 1, q]
-    outcome, its = _solver.newton(par, targets, u, tol, max_iterations, history, ws)
+    outcome, its = _newton.newton(par, targets, u, tol, max_iterations, history, ws)
     return outcome, its, target

@@ -1,11 +1,11 @@
-"""Compiled Newton-Raphson for passive gaits: one call solves one target or a whole path.
+"""Compiled gait solving: one call solves one target or a whole path.
 
-The same method as ``fixedpoint.py`` describes (three apex equations in theta, gamma_b,
-gamma_f; forward-difference Jacobian from the stride map; backtracking line search; a pronk
-start refined by bracketed secant; continuation in pitch rate from the pronk), written against
-the stride kernel so that no Python runs between strides. ``solve_path`` solves a sequence of
-targets, each from the previous solution, falling back to a cold start where that fails: the
-continuation a sweep uses inside each chunk.
+The method ``fixedpoint.py`` describes, on ``_newton``'s core (three apex equations in theta,
+gamma_b, gamma_f; Newton with a backtracking line search): a pronk start refined by bracketed
+secant, continuation in pitch rate from the pronk (on by pseudo-arclength, ``_arclength``, past
+the natural continuation's stop), written against the stride kernel so that no Python runs
+between strides. ``solve_path`` solves a sequence of targets, each from the previous solution,
+falling back to a cold start where that fails: the continuation a sweep uses inside each chunk.
 """
 
 from __future__ import annotations
@@ -15,28 +15,34 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.layout import N_FULL, N_IWORK, N_PAR, TH, THD, XD, Y
+from ..model.layout import N_PAR
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..numerics import illinois
-from ..status import stage_codes
-from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
-
-# solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
-# is OK, the messages are the table's)
-_SOLVER = stage_codes("solver")
-CONVERGED = _SOLVER["ok"]
-NO_PRONK = _SOLVER["no_pronk"]
-START_FAILS = _SOLVER["start_fails"]
-SINGULAR = _SOLVER["singular"]
-NO_DECREASE = _SOLVER["no_decrease"]
-TOO_MANY = _SOLVER["too_many"]
-CONTINUATION_STOPPED = _SOLVER["continuation_stopped"]
+from . import _arclength
+from ._kernel import OK
+from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exported)
+    ANGLE_LIMIT,
+    CONTINUATION_STOPPED,
+    CONVERGED,
+    FD_STEP,
+    NO_DECREASE,
+    NO_PRONK,
+    SINGULAR,
+    START_FAILS,
+    TOO_MANY,
+    _copy3,
+    _max_abs,
+    _residual,
+    _solve3,
+    _workspace,
+    newton,
+    residual_jacobian,
+)
 
 # solve_rows modes
 FROM_GUESS, COLD, PATH = 0, 1, 2
 
-FD_STEP = 1e-7
 PRONK_SCAN = 16
 PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
 PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
@@ -44,164 +50,6 @@ PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisec
 PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
-MAX_HALVINGS = 12
-ANGLE_LIMIT = 1.5
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _copy3(dst, src):
-    """dst[:3] = src[:3] (an explicit loop compiles much faster than array slice assignment)."""
-    dst[0], dst[1], dst[2] = src[0], src[1], src[2]
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _solve3(a, b, lu, x):
-    """x = a^-1 b for a 3x3 system by Gaussian elimination with partial pivoting; det(a).
-
-    The arithmetic of LAPACK's getrf/getrs, without np.linalg.solve and det, whose compiled
-    implementations cost several seconds of compile time.
-    """
-    for i in range(3):
-        for q in range(3):
-            lu[i, q] = a[i, q]
-        x[i] = b[i]
-    det = 1.0
-    for c in range(3):
-        p = c
-        for i in range(c + 1, 3):
-            if abs(lu[i, c]) > abs(lu[p, c]):
-                p = i
-        if p != c:
-            det = -det
-            for q in range(3):
-                lu[c, q], lu[p, q] = lu[p, q], lu[c, q]
-            x[c], x[p] = x[p], x[c]
-        pivot = lu[c, c]
-        det *= pivot
-        if pivot == 0.0:
-            return 0.0
-        for i in range(c + 1, 3):
-            f = lu[i, c] / pivot
-            for q in range(c + 1, 3):
-                lu[i, q] -= f * lu[c, q]
-            x[i] -= f * x[c]
-    for c in range(2, -1, -1):
-        acc = x[c]
-        for q in range(c + 1, 3):
-            acc -= lu[c, q] * x[q]
-        x[c] = acc / lu[c, c]
-    return det
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _workspace():
-    rec = (
-        np.empty(0),
-        np.empty((0, N_FULL)),
-        np.empty(0, np.int8),
-        np.zeros(1, np.int64),
-    )
-    return (
-        np.zeros(N_FULL),
-        np.empty((N_WORK, N_FULL)),
-        np.zeros(N_IWORK, np.int64),
-        np.empty(N_INFO),
-        np.zeros(MAX_PHASES, np.int8),
-        rec,
-    )
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _residual(par, targets, u, ws, out):
-    """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
-    s, work, iwork, info, phases, rec = ws
-    s[:] = 0.0
-    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    gtd = u[1:3]
-    # the passive stride: the general model's stance code is never compiled into the solver
-    st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        3e-11,
-        3e-11,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-    )
-    out[0] = s[TH] - u[0]
-    out[1] = s[XD] - targets[1]
-    out[2] = s[THD] - targets[2]
-    return st
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _max_abs(r):
-    return max(abs(r[0]), abs(r[1]), abs(r[2]))
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _jacobian(par, targets, u, r0, ws, jac):
-    trial = np.empty(3)
-    r = np.empty(3)
-    for q in range(3):
-        _copy3(trial, u)
-        trial[q] += FD_STEP
-        if _residual(par, targets, trial, ws, r) != OK:
-            return False
-        for i in range(3):
-            jac[i, q] = (r[i] - r0[i]) / FD_STEP
-    return True
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def newton(par, targets, u, tol, max_iterations, history, ws):
-    """Damped Newton from u (updated in place). Returns (outcome, iterations)."""
-    r = np.empty(3)
-    r_new = np.empty(3)
-    jac = np.empty((3, 3))
-    trial = np.empty(3)
-    step = np.empty(3)
-    lu = np.empty((3, 3))
-    minus_r = np.empty(3)
-    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
-        return START_FAILS, 0
-    history[0] = _max_abs(r)
-    for it in range(max_iterations):
-        if history[it] <= tol:
-            return CONVERGED, it
-        for q in range(3):
-            minus_r[q] = -r[q]
-        if abs(_solve3(jac, minus_r, lu, step)) < 1e-300:
-            return SINGULAR, it
-        if not (math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])):
-            return SINGULAR, it
-        alpha = 1.0
-        accepted = False
-        for _ in range(MAX_HALVINGS):
-            for q in range(3):
-                trial[q] = u[q] + alpha * step[q]
-            for q in range(1, 3):
-                trial[q] = min(ANGLE_LIMIT, max(-ANGLE_LIMIT, trial[q]))
-            if _residual(par, targets, trial, ws, r_new) == OK:
-                e = _max_abs(r_new)
-                if e < (1.0 - 1e-4 * alpha) * history[it] and (
-                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
-                ):
-                    _copy3(u, trial)
-                    _copy3(r, r_new)
-                    history[it + 1] = e
-                    accepted = True
-                    break
-            alpha *= 0.5
-        if not accepted:
-            return NO_DECREASE, it
-    return (CONVERGED if history[max_iterations] <= tol else TOO_MANY), max_iterations
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -594,13 +442,3 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
     u_out[...] = u
     outcome[...] = out[:, 0]
     iterations[...] = out[:, 1]
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
-def residual_jacobian(par, targets, u, r, jac):
-    """Residuals r and their forward-difference Jacobian at u; False if a stride fails."""
-    ws = _workspace()
-    return _residual(par, targets, u, ws, r) == OK and _jacobian(par, targets, u, r, ws, jac)
-
-
-from . import _arclength  # noqa: E402 (it imports this module's residual and Newton)

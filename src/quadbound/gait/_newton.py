@@ -1,0 +1,207 @@
+"""The gait solver's core, compiled: the three apex residuals of a passive gait in (theta,
+gamma_b, gamma_f), their Jacobian and damped Newton-Raphson with a backtracking line search.
+``_solver`` (the pronk start, the cold start's continuation, paths) and ``_arclength`` (the
+pseudo-arclength continuation of a family) both build on it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..model.layout import N_FULL, N_IWORK, TH, THD, XD, Y
+from ..numerics import FAST as _FAST
+from ..numerics import INNER as _INNER
+from ..status import stage_codes
+from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
+from ._monodromy import exact_residual_jacobian
+
+# solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
+# is OK, the messages are the table's)
+_SOLVER = stage_codes("solver")
+CONVERGED = _SOLVER["ok"]
+NO_PRONK = _SOLVER["no_pronk"]
+START_FAILS = _SOLVER["start_fails"]
+SINGULAR = _SOLVER["singular"]
+NO_DECREASE = _SOLVER["no_decrease"]
+TOO_MANY = _SOLVER["too_many"]
+CONTINUATION_STOPPED = _SOLVER["continuation_stopped"]
+
+FD_STEP = 1e-7  # Newton's forward-difference step
+ANGLE_LIMIT = 1.5  # rad: Newton keeps the unknowns within this
+MAX_HALVINGS = 12  # line-search halvings per Newton step
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _copy3(dst, src):
+    """dst[:3] = src[:3] (an explicit loop compiles much faster than array slice assignment)."""
+    dst[0], dst[1], dst[2] = src[0], src[1], src[2]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _solve3(a, b, lu, x):
+    """x = a^-1 b for a 3x3 system by Gaussian elimination with partial pivoting; det(a).
+
+    The arithmetic of LAPACK's getrf/getrs, without np.linalg.solve and det, whose compiled
+    implementations cost several seconds of compile time.
+    """
+    for i in range(3):
+        for q in range(3):
+            lu[i, q] = a[i, q]
+        x[i] = b[i]
+    det = 1.0
+    for c in range(3):
+        p = c
+        for i in range(c + 1, 3):
+            if abs(lu[i, c]) > abs(lu[p, c]):
+                p = i
+        if p != c:
+            det = -det
+            for q in range(3):
+                lu[c, q], lu[p, q] = lu[p, q], lu[c, q]
+            x[c], x[p] = x[p], x[c]
+        pivot = lu[c, c]
+        det *= pivot
+        if pivot == 0.0:
+            return 0.0
+        for i in range(c + 1, 3):
+            f = lu[i, c] / pivot
+            for q in range(c + 1, 3):
+                lu[i, q] -= f * lu[c, q]
+            x[i] -= f * x[c]
+    for c in range(2, -1, -1):
+        acc = x[c]
+        for q in range(c + 1, 3):
+            acc -= lu[c, q] * x[q]
+        x[c] = acc / lu[c, c]
+    return det
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _workspace():
+    rec = (
+        np.empty(0),
+        np.empty((0, N_FULL)),
+        np.empty(0, np.int8),
+        np.zeros(1, np.int64),
+    )
+    return (
+        np.zeros(N_FULL),
+        np.empty((N_WORK, N_FULL)),
+        np.zeros(N_IWORK, np.int64),
+        np.empty(N_INFO),
+        np.zeros(MAX_PHASES, np.int8),
+        rec,
+    )
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _residual(par, targets, u, ws, out):
+    """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
+    s, work, iwork, info, phases, rec = ws
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    gtd = u[1:3]
+    # the passive stride: the general model's stance code is never compiled into the solver
+    st, _, _ = run_passive_stride(
+        s,
+        par,
+        gtd,
+        3e-11,
+        3e-11,
+        initial_step(par),
+        0.0,
+        0.0,
+        rec,
+        work,
+        iwork,
+        info,
+        phases,
+    )
+    out[0] = s[TH] - u[0]
+    out[1] = s[XD] - targets[1]
+    out[2] = s[THD] - targets[2]
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _max_abs(r):
+    return max(abs(r[0]), abs(r[1]), abs(r[2]))
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _jacobian(par, targets, u, r0, ws, jac):
+    trial = np.empty(3)
+    r = np.empty(3)
+    for q in range(3):
+        _copy3(trial, u)
+        trial[q] += FD_STEP
+        if _residual(par, targets, trial, ws, r) != OK:
+            return False
+        for i in range(3):
+            jac[i, q] = (r[i] - r0[i]) / FD_STEP
+    return True
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def newton(par, targets, u, tol, max_iterations, history, ws):
+    """Damped Newton from u (updated in place). Returns (outcome, iterations).
+
+    Its Jacobian is the forward difference _jacobian. The exact one (one stride with
+    sensitivities, _monodromy.exact_residual_jacobian) costs about as much (~4 plain strides,
+    against the differences' 3 plus the residual's), and find_gait was not faster with it, in
+    alternate runs of bench_find_gait (thread CPU time, 3 rounds): the exact Jacobian computed
+    at each accepted iterate (a plain stride per trial): median and 99th percentile from 0.75x
+    to 1.5x the differences' (noise); every line-search trial a stride with
+    sensitivities: 99th percentile 2.1-2.3x (the continuation's failing steps take many
+    trials). residual_jacobian (continuation's tangents) and the multipliers use the exact one.
+    """
+    r = np.empty(3)
+    r_new = np.empty(3)
+    jac = np.empty((3, 3))
+    trial = np.empty(3)
+    step = np.empty(3)
+    lu = np.empty((3, 3))
+    minus_r = np.empty(3)
+    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
+        return START_FAILS, 0
+    history[0] = _max_abs(r)
+    for it in range(max_iterations):
+        if history[it] <= tol:
+            return CONVERGED, it
+        for q in range(3):
+            minus_r[q] = -r[q]
+        if abs(_solve3(jac, minus_r, lu, step)) < 1e-300:
+            return SINGULAR, it
+        if not (math.isfinite(step[0]) and math.isfinite(step[1]) and math.isfinite(step[2])):
+            return SINGULAR, it
+        alpha = 1.0
+        accepted = False
+        for _ in range(MAX_HALVINGS):
+            for q in range(3):
+                trial[q] = u[q] + alpha * step[q]
+            for q in range(1, 3):
+                trial[q] = min(ANGLE_LIMIT, max(-ANGLE_LIMIT, trial[q]))
+            if _residual(par, targets, trial, ws, r_new) == OK:
+                e = _max_abs(r_new)
+                if e < (1.0 - 1e-4 * alpha) * history[it] and (
+                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
+                ):
+                    _copy3(u, trial)
+                    _copy3(r, r_new)
+                    history[it + 1] = e
+                    accepted = True
+                    break
+            alpha *= 0.5
+        if not accepted:
+            return NO_DECREASE, it
+    return (CONVERGED if history[max_iterations] <= tol else TOO_MANY), max_iterations
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def residual_jacobian(par, targets, u, r, jac):
+    """Residuals r and their exact Jacobian at u (one stride with sensitivities); False if the
+    stride fails."""
+    return exact_residual_jacobian(par, targets, u, _workspace(), r, jac) == OK
