@@ -38,7 +38,7 @@ STRIDE_FAILS = _FAMILY["stride_fails"]
 NOT_CONVERGED = _FAMILY["not_converged"]
 TURNED = _FAMILY["turned"]
 
-U_FROM_SOLVER = False  # dR/du from _newton.residual_jacobian (exact: the monodromy)
+U_FROM_SOLVER = True  # dR/du from _newton.residual_jacobian (exact: the monodromy)
 DIFF_STEP = 1e-7  # relative central-difference step: the map bends on a 1e-5 scale near grazing
 CORRECTOR_ITERATIONS = 8
 GROW, SHRINK = 1.5, 0.5
