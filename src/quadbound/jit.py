@@ -4,8 +4,9 @@ the passive solver.
 numba compiles one function tree at a time in one process, and a cold start pays for two
 independent trees: the passive stride under the Newton solver, and the kernel's batch entry
 (the general, lossy stride and the recording of strides) under ``energetics`` (with its stance
-integrals) and ``simulate``. :func:`warm_lossy_kernels` compiles the
-second in a forked child, which writes numba's on-disk cache; once it is joined, the first
+integrals) and ``simulate``; the stride with sensitivities (exact Jacobians) hangs under both
+the solver's continuation and the multipliers. :func:`warm_lossy_kernels` compiles the
+sensitivities and then the lossy kernels in a forked child, which writes numba's on-disk cache; once it is joined, the first
 call here loads from that cache instead of compiling. With a warm cache the child only loads
 and exits. Where the platform does not fork, nothing happens.
 """
@@ -25,13 +26,31 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
 
 
+def _compile_sensitivities() -> None:
+    """Evaluate the exact residual Jacobian and apex Jacobian once (the stride with
+    sensitivities): the solver's continuation and the multipliers load them from the cache."""
+    import numpy as np
+
+    from quadbound.gait import _newton
+    from quadbound.gait.fixedpoint import apex_jacobians
+    from quadbound.model import dynamics as dyn
+
+    par = dyn.pack_parameters(20.0, 0.6, 1.0)
+    _newton.residual_jacobian(par, np.array([1.2, 1.5, 0.0]), np.array([0.0, 0.33, 0.33]),
+                              np.empty(3), np.empty((3, 3)))  # fmt: skip
+    apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
+
+
 def _compile_lossy() -> None:
     """Run energetics and simulate once on a made-up (not periodic) bound: compiles and caches
-    their kernels; the numbers are thrown away."""
+    their kernels (after the stride with sensitivities, which the solver reaches late in its
+    own compile); the numbers are thrown away."""
     import warnings
 
     import quadbound as qb
     from quadbound.gait.fixedpoint import FixedPoint, GaitStatus, GaitTargets
+
+    _compile_sensitivities()
 
     shape = qb.Shape(20.0, 0.6, 1.0)
     gait = FixedPoint(
