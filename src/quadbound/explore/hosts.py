@@ -20,6 +20,7 @@ def is_loopback(host: str) -> bool:
 
 
 def check_port(port: int) -> int:
+    """The port as an int; ParameterError unless it is 0 (a free one) to 65535."""
     if not 0 <= int(port) <= 65535:
         raise ParameterError(f"--port = {port} is invalid: it must be in [0, 65535]")
     return int(port)

@@ -70,6 +70,7 @@ def check_params(values: dict) -> dict:
 
 
 def losses_of(params: dict) -> Losses:
+    """The Losses of the page's checked values."""
     return Losses(*(params[n] for n in LOSSES))
 
 

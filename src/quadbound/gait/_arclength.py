@@ -143,6 +143,24 @@ def _bordered(jac, t, a):
         a[3, q] = t[q]
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _corrector_step(jac, t, r, x_pred, x, a, b, dx):
+    """One Newton step on [R(x); t . (x - x_pred)] = 0 with the bordered matrix [jac; t]: x
+    updated in place; False where the matrix is singular or x turns non-finite."""
+    g = 0.0
+    for q in range(4):
+        g += t[q] * (x[q] - x_pred[q])
+    _bordered(jac, t, a)
+    for i in range(3):
+        b[i] = -r[i]
+    b[3] = -g
+    if _solve(a, b, dx) == 0.0:
+        return False
+    for q in range(4):
+        x[q] += dx[q]
+    return math.isfinite(x[0] + x[1] + x[2] + x[3])
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def tangent(jac, t_prev, t):
     """The unit null vector t of jac (3x4) with t . t_prev > 0; det([jac; t]) (0: singular)."""
@@ -186,18 +204,7 @@ def correct(par, targets, which, x_pred, t, tol, x, t_new):
         if it == CORRECTOR_ITERATIONS or not err < last:  # no contraction: a smaller step
             return NOT_CONVERGED, it, math.nan
         last = err
-        g = 0.0
-        for q in range(4):
-            g += t[q] * (x[q] - x_pred[q])
-        _bordered(jac, t, a)
-        for i in range(3):
-            b[i] = -r[i]
-        b[3] = -g
-        if _solve(a, b, dx) == 0.0:
-            return NOT_CONVERGED, it, math.nan
-        for q in range(4):
-            x[q] += dx[q]
-        if not math.isfinite(x[0] + x[1] + x[2] + x[3]):
+        if not _corrector_step(jac, t, r, x_pred, x, a, b, dx):
             return NOT_CONVERGED, it, math.nan
     return NOT_CONVERGED, CORRECTOR_ITERATIONS, math.nan
 
@@ -244,18 +251,7 @@ def correct_chord(par, targets, which, x_pred, t, tol, x, t_new, jac):
             fresh = True  # the chord stalls: a fresh Jacobian here, then Newton
             continue
         last = err
-        g = 0.0
-        for q in range(4):
-            g += t[q] * (x[q] - x_pred[q])
-        _bordered(jac, t, a)
-        for i in range(3):
-            b[i] = -r[i]
-        b[3] = -g
-        if _solve(a, b, dx) == 0.0:
-            return NOT_CONVERGED, it, math.nan
-        for q in range(4):
-            x[q] += dx[q]
-        if not math.isfinite(x[0] + x[1] + x[2] + x[3]):
+        if not _corrector_step(jac, t, r, x_pred, x, a, b, dx):
             return NOT_CONVERGED, it, math.nan
     return NOT_CONVERGED, 2 * CORRECTOR_ITERATIONS, math.nan
 
