@@ -6,9 +6,10 @@ independent trees: the passive stride under the Newton solver, and the kernel's 
 (the general, lossy stride and the recording of strides) under ``energetics`` (with its stance
 integrals) and ``simulate``; the stride with sensitivities (exact Jacobians) hangs under both
 the solver's continuation and the multipliers. :func:`warm_lossy_kernels` compiles the
-sensitivities and then the lossy kernels in a forked child, which writes numba's on-disk cache; once it is joined, the first
-call here loads from that cache instead of compiling. With a warm cache the child only loads
-and exits. Where the platform does not fork, nothing happens.
+sensitivities and then the lossy kernels in a forked child, which writes numba's on-disk
+cache; once it is joined, the first call here loads from that cache instead of compiling.
+With a warm cache the child only loads and exits. Where the platform does not fork, nothing
+happens.
 """
 
 from __future__ import annotations
