@@ -83,9 +83,8 @@ class SweepStats:
         return (self.wall * max(self.workers, 1) - self.compute) / n
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d.update(chunk_shape=list(self.chunk_shape), chunk_times=list(self.chunk_times))
-        return d
+        return {**asdict(self), "chunk_shape": list(self.chunk_shape),
+                "chunk_times": list(self.chunk_times)}  # fmt: skip
 
 
 def _tally(points_total: int) -> SimpleNamespace:
