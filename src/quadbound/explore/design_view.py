@@ -17,8 +17,10 @@ from quadbound.design.checks import COSTS
 from quadbound.design.evaluations import read_evaluations
 from quadbound.design.index import pareto_mask, performance_index
 from quadbound.errors import ParameterError
+from quadbound.gait.fixedpoint import TARGET_PARAMETERS
 
 from .heatmap import Heatmap
+from .solve import LOSSES
 
 COST_LABELS = {"specific_resistance": "specific resistance E/(m g x)", "paper": "e*, eq. (40)"}
 LIMITS = (  # design.json: (use, demand, limit, unit, label)
@@ -178,18 +180,7 @@ class DesignView:
         point = {**sel, x: xv, y: yv}
         cell = self.ev.sel(point, method="nearest")
         inp = self.inputs
-        values = {
-            n: inp[n]
-            for n in (
-                "apex_height",
-                "froude",
-                "pitch_rate",
-                "leg_damping",
-                "coulomb",
-                "ground_stiffness",
-                "ground_time_constant",
-            )
-        }
+        values = {n: inp[n] for n in (*TARGET_PARAMETERS, *LOSSES)}
         values.update(j=inp["j"], **point)  # fmt: skip
         guess = tuple(float(cell[u]) for u in ("theta_apex", "gamma_back", "gamma_front"))
         leg = float(cell["leg_length"])
