@@ -3,10 +3,17 @@ with a label and a message, and the enums and the sweep's meanings generated fro
 
 from __future__ import annotations
 
+import json
+import math
+
+import pytest
+
+import quadbound as qb
 from quadbound import status as S
-from quadbound.energetics import _energetics, _stance
+from quadbound.energetics import ActiveGait, ActiveStatus, Losses, _energetics, _stance
+from quadbound.errors import ParameterError
+from quadbound.gait import GaitStatus, GaitTargets, _solver
 from quadbound.gait import _kernel as k
-from quadbound.gait import _solver
 from quadbound.gait.fixedpoint import OUTCOMES
 from quadbound.gait.status import StrideStatus
 from quadbound.study import _store
@@ -70,3 +77,50 @@ def test_store_identity_carries_the_scheme():
     assert _store.STATUS_SCHEME == S.SCHEME
     attrs = _store.status_attrs(GAIT_STATUS_MEANINGS)
     assert S.meanings_of(attrs) == {int(c): m for c, m in sorted(GAIT_STATUS_MEANINGS.items())}
+
+
+@pytest.mark.parametrize(
+    ("enum", "stage", "texts"),
+    [
+        (GaitStatus, "gait", ["ok", "no gait", "not converged"]),
+        (ActiveStatus, "active", ["ok", "not converged"]),
+    ],
+)
+def test_gait_result_enums_from_the_table(enum, stage, texts):
+    """The values are what a result's status has always said; code, label and message are the
+    table's, and each failing code lies in its stage's range."""
+    assert [m.value for m in enum] == texts
+    assert enum.OK.code == S.OK and enum.OK == "ok" and enum.OK.message == "converged"
+    for m in list(enum)[1:]:
+        code = S.BY_VALUE[m.code]
+        assert code.stage == stage and m.code in S.STAGES[stage]
+        assert m.label == code.label == m.value.replace(" ", "_") and m.message == code.message
+    assert [m.code for m in enum] == list(S.stage_codes(stage).values())
+
+
+def _no_gait(status):
+    return qb.FixedPoint(qb.Shape(20.0, 0.6, 1.0), GaitTargets(1.2, 1.5), status, "why")
+
+
+def test_results_take_the_text_and_give_it_back():
+    fp = _no_gait("no gait")
+    assert fp.status is GaitStatus.NO_GAIT and not fp.ok and fp.status.code == 601
+    d = fp.to_dict()
+    assert (
+        type(d["status"]) is str and json.loads(json.dumps(d, default=str))["status"] == "no gait"
+    )
+    assert fp.to_xarray().attrs["status"] == "no gait"
+    a = ActiveGait(fp.shape, Losses(0.1, 0.0, 100.0, 0.01), "not converged", "why")
+    assert (
+        a.status is ActiveStatus.NOT_CONVERGED
+        and not a.ok
+        and math.isnan(a.to_dict()["torque_error"])
+    )
+    assert type(a.to_dict()["status"]) is str
+
+
+def test_a_status_outside_the_table_is_bad_input():
+    with pytest.raises(ParameterError, match="status = 'lost' is invalid.*'no gait'"):
+        _no_gait("lost")
+    with pytest.raises(ParameterError, match="'ok', 'not converged'"):
+        ActiveGait(qb.Shape(20.0, 0.6, 1.0), Losses(0.1, 0.0, 100.0, 0.01), "no gait", "why")

@@ -6,11 +6,12 @@ energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design,
 
 from importlib.metadata import version as _version
 
-from .energetics import ActiveGait, Energetics, Losses, active_gait, energetics
+from .energetics import ActiveGait, ActiveStatus, Energetics, Losses, active_gait, energetics
 from .errors import ParameterError, ParameterRangeWarning
 from .gait import (
     FixedPoint,
     GaitFamily,
+    GaitStatus,
     StrideResult,
     StrideStatus,
     Trajectory,
@@ -26,9 +27,11 @@ __version__ = _version("quadbound")
 
 __all__ = [
     "ActiveGait",
+    "ActiveStatus",
     "Energetics",
     "FixedPoint",
     "GaitFamily",
+    "GaitStatus",
     "Losses",
     "ParameterError",
     "ParameterRangeWarning",

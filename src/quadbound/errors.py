@@ -51,6 +51,18 @@ def check_interval(name: str, value, low: float, high: float, *, closed: bool = 
     return x
 
 
+def check_member(name: str, value, enum):
+    """``value`` as a member of ``enum`` (a member or its value); ParameterError naming the
+    allowed values otherwise."""
+    try:
+        return enum(value)
+    except ValueError:
+        allowed = ", ".join(repr(m.value) for m in enum)
+        raise ParameterError(
+            f"{name} = {value!r} is invalid: it must be one of {allowed}"
+        ) from None
+
+
 def warn_outside(name: str, value: float, low: float, high: float, what: str) -> None:
     """Warn when a valid value lies outside the range studied by ``what``."""
     if not (low <= value <= high):

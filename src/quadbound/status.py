@@ -12,12 +12,16 @@ it turns up (a stride's status, a solver outcome, an energetics row, a sweep sto
     sweep        300-399    the sweep's own verdicts at a grid point (study/evaluate.py)
     family       400-499    the end of a gait family's continuation (gait/_arclength.py)
     design       500-599    why a (shape, drive) evaluation of the design is infeasible
+    gait         600-699    a passive gait's outcome (gait/fixedpoint.py, GaitStatus)
+    active       700-799    an active gait's outcome (energetics/_active.py, ActiveStatus)
     ===========  =========  ==========================================================
 
 Each code has a label (a Python name, lower case) and the message a user reads. The stride's
 IntEnum (StrideStatus), the compiled code's constants and the sweep's status meanings are all
-generated from ``CODES``. This module imports nothing compiled (the study imports it without
-loading the solver).
+generated from ``CODES``; so are the text enums of the gait results (GaitStatus, ActiveStatus),
+whose values are the labels in words ("ok", "no gait", "not converged": what a result's
+``status`` and the JSON outputs say) and whose ``code`` is the table's number. This module
+imports nothing compiled (the study imports it without loading the solver).
 
 Sweep stores record the meanings of their codes in the status variable's attrs (``flag_values``,
 ``flag_meanings``); stores written before this table (their identity lacks ``status_codes``)
@@ -29,7 +33,7 @@ used other numbers (1-6 the solver's outcomes, 7 no stance, 8 the stride at the 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
+from enum import IntEnum, StrEnum
 
 SCHEME = 2  # the status_codes of a sweep store's identity (stores without it: the old codes)
 
@@ -51,6 +55,8 @@ STAGES = {
     "sweep": range(300, 400),
     "family": range(400, 500),
     "design": range(500, 600),
+    "gait": range(600, 700),
+    "active": range(700, 800),
 }
 
 CODES: tuple[Code, ...] = (
@@ -173,6 +179,16 @@ CODES: tuple[Code, ...] = (
         "no active gait: constant hip torques cannot keep this passive gait running (counted "
         "only at the shapes tried, best first)",
     ),
+    # --- gait (gait/fixedpoint.py; a converged gait is OK) ---------------------------------
+    Code(601, "gait", "no_gait", "no gait found: the solver could not start or failed at once"),
+    Code(602, "gait", "not_converged", "the solver iterated but did not converge to a gait"),
+    # --- active (energetics/_active.py; a converged active gait is OK) ----------------------
+    Code(
+        701,
+        "active",
+        "not_converged",
+        "no active gait: Newton on the orbit with constant hip torques did not converge",
+    ),
 )
 
 BY_VALUE = {c.value: c for c in CODES}
@@ -183,33 +199,62 @@ def stage_codes(stage: str) -> dict[str, int]:
     return {"ok": OK, **{c.label: c.value for c in CODES if c.stage == stage}}
 
 
-class CodedStatus(IntEnum):
-    """The base of the generated enums: ``label`` and ``message`` from the table."""
+class _Coded:
+    """``label`` and ``message`` of a generated enum's member from the table, by its ``code``."""
 
     @property
     def label(self) -> str:
-        return BY_VALUE[int(self)].label
+        return BY_VALUE[self.code].label
 
     @property
     def message(self) -> str:
-        if int(self) == OK and type(self).__name__ in _OK_MESSAGES:
+        if self.code == OK and type(self).__name__ in _OK_MESSAGES:
             return _OK_MESSAGES[type(self).__name__]
-        return BY_VALUE[int(self)].message
+        return BY_VALUE[self.code].message
+
+
+class CodedStatus(_Coded, IntEnum):
+    """The base of the generated integer enums: the value is the table's code."""
+
+    @property
+    def code(self) -> int:
+        return int(self)
+
+
+class TextStatus(_Coded, StrEnum):
+    """The base of the generated text enums: the value is the label in words ("no gait")."""
+
+    @property
+    def code(self) -> int:
+        return stage_codes(_STAGE_OF[type(self).__name__])[self.value.replace(" ", "_")]
 
 
 _OK_MESSAGES: dict[str, str] = {}  # enum name -> the message of its OK
+_STAGE_OF: dict[str, str] = {}  # text enum name -> its stage
 
 
-def code_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[CodedStatus]:
-    """An IntEnum of a stage's codes (member names the upper-case labels, OK first)."""
-    members = {label.upper(): value for label, value in stage_codes(stage).items()}
-    enum = CodedStatus(name, members, module=module)
+def _generated(base, name, stage, module, members, ok_message):
+    enum = base(name, members, module=module)
     enum.__doc__ = (
         f"The {stage} stage's status codes (quadbound/status.py); ``.message`` says each."
     )
     if ok_message:
         _OK_MESSAGES[name] = ok_message
     return enum
+
+
+def code_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[CodedStatus]:
+    """An IntEnum of a stage's codes (member names the upper-case labels, OK first)."""
+    members = {label.upper(): value for label, value in stage_codes(stage).items()}
+    return _generated(CodedStatus, name, stage, module, members, ok_message)
+
+
+def text_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[TextStatus]:
+    """A StrEnum of a stage's codes: member names the upper-case labels, values the labels in
+    words (``NOT_CONVERGED = "not converged"``), ``code`` the table's number, OK first."""
+    _STAGE_OF[name] = stage
+    members = {label.upper(): label.replace("_", " ") for label in stage_codes(stage)}
+    return _generated(TextStatus, name, stage, module, members, ok_message)
 
 
 def message(code: int) -> str:

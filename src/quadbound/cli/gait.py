@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import ParameterError
-from ..gait.fixedpoint import GAIT_TYPES
+from ..gait.fixedpoint import GAIT_TYPES, GaitStatus
 from ..model import units
 from ..serialize import json_safe
 from .format import fmt
@@ -106,7 +106,8 @@ def gait(
                 print_losses(console, *extras[id(g)], robot)
     if not found:
         why = gaits[0].message if gaits else "no start converged"
-        typer.echo(f"no gait found ({gaits[0].status if gaits else 'no gait'}): {why}", err=True)
+        status = gaits[0].status if gaits else GaitStatus.NO_GAIT
+        typer.echo(f"no gait found ({status}): {why}", err=True)
         raise typer.Exit(1)
     if plot is not None or animate is not None:
         best = found[0]
@@ -137,7 +138,7 @@ def _energetics(found, losses, swing: str, active: bool) -> dict:
 def gait_record(fp, robot) -> dict:
     """The JSON form of a gait (keys of the issue; SI equivalents when a robot is given)."""
     record = {
-        "status": fp.status,
+        "status": str(fp.status),
         "message": fp.message,
         "theta_apex": fp.theta_apex,
         "gamma_back": fp.gamma_back,

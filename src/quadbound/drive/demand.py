@@ -24,7 +24,7 @@ import numpy as np
 
 from quadbound.energetics import Losses, energetics
 from quadbound.errors import ParameterError
-from quadbound.gait import continue_gait, find_gait
+from quadbound.gait import GaitStatus, continue_gait, find_gait
 from quadbound.model import Shape
 
 from .factors import ScalingFactors
@@ -34,9 +34,9 @@ from .sizing import gearhead_efficiency
 if TYPE_CHECKING:
     import xarray
 
-OK = "ok"
+OK = str(GaitStatus.OK)
 ENERGETICS_FAILED = "energetics failed"
-STATUSES = ("ok", "no gait", "not converged", ENERGETICS_FAILED)
+STATUSES = (*(str(s) for s in GaitStatus), ENERGETICS_FAILED)  # a gait's, then the demand's
 DEFAULT_FROUDE = np.linspace(0.6, 2.4, 10)
 CONTINUATION_STEPS = 8  # sub-steps of the Froude continuation from a neighbour
 

@@ -2,7 +2,7 @@
 locomotion, the hip torque and speed a drive must deliver, and the active gait that tests the
 paper's premise that such a robot runs very close to its passive gait."""
 
-from ._active import ActiveGait, active_gait
+from ._active import ActiveGait, ActiveStatus, active_gait
 from ._energetics import GROUND_ASYMPTOTIC_BELOW, SWING_PROFILES, Energetics, energetics
 from ._losses import Losses, LossesSI
 from ._profile import StrideProfile, stride_profile
@@ -11,6 +11,7 @@ __all__ = [
     "GROUND_ASYMPTOTIC_BELOW",
     "SWING_PROFILES",
     "ActiveGait",
+    "ActiveStatus",
     "Energetics",
     "Losses",
     "LossesSI",

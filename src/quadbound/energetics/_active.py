@@ -37,6 +37,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..errors import check_member
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
 from ..gait.status import StrideStatus, phase_string
@@ -44,6 +45,7 @@ from ..gait.stride import ATOL, RTOL, map_apex
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
+from ..status import text_enum
 from ._energetics import (
     _check_fixed_point,
     _legs,
@@ -67,6 +69,11 @@ INTEGRALS_TOL = 1e-12
 EXTRA_STATE_GROUND_BELOW = 3e-4
 
 
+# an active gait's status (ActiveGait.status: "ok", "not converged"), from the one status table
+# (quadbound/status.py); ActiveGait.message gives the reason
+ActiveStatus = text_enum("ActiveStatus", "active", __name__, ok_message="converged")
+
+
 @dataclass(frozen=True)
 class ActiveGait:
     """The periodic orbit of the robot with leg friction and constant hip torques.
@@ -85,7 +92,7 @@ class ActiveGait:
 
     shape: Shape
     losses: Losses
-    status: str
+    status: ActiveStatus  # given as a member or its text ("ok", "not converged")
     message: str
     theta_apex: float = math.nan
     gamma_back: float = math.nan
@@ -122,9 +129,12 @@ class ActiveGait:
     d_stride_time: float = math.nan
     orbit_distance: float = math.nan
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", check_member("status", self.status, ActiveStatus))
+
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status == ActiveStatus.OK
 
     @property
     def unknowns(self) -> np.ndarray:
@@ -141,6 +151,7 @@ class ActiveGait:
         d = asdict(self)
         d["shape"] = self.shape.to_dict()
         d["losses"] = self.losses.to_dict()
+        d["status"] = str(self.status)
         d["ok"] = self.ok
         d["torque_error"] = self.torque_error if self.ok else math.nan
         return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
@@ -227,7 +238,8 @@ def active_gait(
     """The periodic orbit of ``fixed_point``'s robot with ``losses`` and constant hip torques.
 
     Starts from the passive gait and the passive torque estimate; returns an ActiveGait whose
-    status is "ok" or "not converged" (with the reason). ``ground`` as in ``energetics``.
+    status (ActiveStatus) is "ok" or "not converged" (with the reason). ``ground`` as in
+    ``energetics``.
     """
     fp = _check_fixed_point(fixed_point)
     losses = check_losses(losses)
@@ -250,7 +262,7 @@ def active_gait(
     )
     if not ok:
         return ActiveGait(
-            status="not converged",
+            status=ActiveStatus.NOT_CONVERGED,
             message=reason,
             residual=history[-1] if history else math.nan,
             iterations=max(len(history) - 1, 0),
@@ -299,8 +311,8 @@ def active_gait(
     rot_active = float(np.sum(np.abs(dphi)))
     du = u[:3] - fp.unknowns
     return ActiveGait(
-        status="ok",
-        message="converged",
+        status=ActiveStatus.OK,
+        message=ActiveStatus.OK.message,
         theta_apex=float(u[0]),
         gamma_back=float(u[1]),
         gamma_front=float(u[2]),

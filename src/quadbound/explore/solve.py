@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import quadbound as qb
 from quadbound.energetics import Losses
 from quadbound.errors import ParameterError, ParameterRangeWarning
+from quadbound.gait import GaitStatus
 from quadbound.study.parameters import PARAMETERS
 
 SHAPE = ("r", "p", "j")
@@ -47,13 +48,13 @@ class GaitSnapshot:
 
     @property
     def ok(self) -> bool:
-        return self.status == "ok"
+        return self.status == GaitStatus.OK
 
     def to_dict(self) -> dict:
         fp, e = self.fixed_point, self.energetics
         return {
             "params": dict(self.params),
-            "status": self.status,
+            "status": str(self.status),
             "message": self.message,
             "start": self.start,
             "gait": fp.to_dict() if fp is not None else None,
@@ -96,4 +97,4 @@ def solve_gait(values: dict, guess=None) -> GaitSnapshot:
     traj = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=1, dt=SAMPLE_STEP)
     if traj.status != qb.StrideStatus.OK:
         return GaitSnapshot(params, traj.status.label, traj.status.message, start, fp, e)
-    return GaitSnapshot(params, "ok", "converged", start, fp, e, traj)
+    return GaitSnapshot(params, str(GaitStatus.OK), GaitStatus.OK.message, start, fp, e, traj)

@@ -1,7 +1,7 @@
 """Passive periodic gaits of the template: the hybrid simulation and the apex return map."""
 
 from .family import GaitCurve, find_gaits, switch_branch, trace_family
-from .fixedpoint import FixedPoint, GaitTargets, find_gait, mirror
+from .fixedpoint import FixedPoint, GaitStatus, GaitTargets, find_gait, mirror
 from .natural import GaitFamily, continue_gait
 from .status import StrideStatus
 from .stride import StrideResult, Trajectory, simulate, stride_map
@@ -10,6 +10,7 @@ __all__ = [
     "FixedPoint",
     "GaitCurve",
     "GaitFamily",
+    "GaitStatus",
     "GaitTargets",
     "StrideResult",
     "StrideStatus",

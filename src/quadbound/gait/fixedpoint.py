@@ -20,12 +20,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, check_finite, check_positive
+from ..errors import ParameterError, check_finite, check_member, check_positive
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
 from ..status import message as status_message
-from ..status import stage_codes
+from ..status import stage_codes, text_enum
 from . import _kernel as k
 from . import _solver
 from ._monodromy import passive_rows, stride_jacobian_rows
@@ -45,12 +45,9 @@ GAIT_TYPES = {
 }
 
 
-class GaitStatus:
-    """A found gait's status (FixedPoint.status); its ``reason`` names the solver's outcome."""
-
-    OK = "ok"
-    NO_GAIT = "no gait"
-    NOT_CONVERGED = "not converged"
+# a gait's status (FixedPoint.status: "ok", "no gait", "not converged"), from the one status
+# table (quadbound/status.py); FixedPoint.message gives the reason, the solver's outcome
+GaitStatus = text_enum("GaitStatus", "gait", __name__, ok_message="converged")
 
 
 @dataclass(frozen=True)
@@ -79,7 +76,7 @@ class FixedPoint:
 
     shape: Shape
     targets: GaitTargets
-    status: str
+    status: GaitStatus  # given as a member or its text ("ok", "no gait", "not converged")
     message: str
     theta_apex: float = math.nan
     gamma_back: float = math.nan
@@ -100,6 +97,9 @@ class FixedPoint:
     stable: bool = False
     crossed: bool = False
     extra: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", check_member("status", self.status, GaitStatus))
 
     @property
     def ok(self) -> bool:
@@ -126,6 +126,7 @@ class FixedPoint:
         d["shape"] = self.shape.to_dict()
         d["targets"] = asdict(self.targets)
         d["eigenvalues"] = [[v.real, v.imag] for v in self.eigenvalues]
+        d["status"] = str(self.status)
         d["ok"] = self.ok
         return d
 
@@ -149,7 +150,7 @@ class FixedPoint:
             attrs={
                 **self.shape.to_dict(),
                 **asdict(self.targets),
-                "status": self.status,
+                "status": str(self.status),
                 "message": self.message,
                 "phases": self.phases,
                 "gait": self.gait,
@@ -314,7 +315,7 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
         shape,
         targets,
         GaitStatus.OK,
-        "converged",
+        GaitStatus.OK.message,
         theta_apex=float(u[0]),
         gamma_back=float(u[1]),
         gamma_front=float(u[2]),

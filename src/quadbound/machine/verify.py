@@ -50,7 +50,7 @@ def nominal_law(fixed_point, losses, energetics) -> OpenLoop:
 
     fp = fixed_point
     ag = active_gait(fp, losses)
-    if ag.status == "ok" and math.isfinite(ag.virtual_hip_torque):
+    if ag.ok and math.isfinite(ag.virtual_hip_torque):
         tau = 2.0 * ag.hip_torque_with_ground
         if not math.isfinite(tau):
             tau = ag.virtual_hip_torque
