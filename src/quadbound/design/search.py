@@ -56,16 +56,15 @@ from .drives import (
     _catalogue,
     _demand,
     _Drives,
-    _evaluate_drives,
     continuous_over_peak,
     drive_classes,
 )
 from .honest import held_torque
-from .index import check_weights, performance_index
+from .index import check_weights
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
 from .result import Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
-from .trade_offs import _density_sensitivity, _optimum, _pareto, _row, _weight_sensitivity
+from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weight_sensitivity
 
 # p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
 # the swing torque close it from below); the paper's figures span 0.25-1
@@ -171,10 +170,10 @@ def design(
     flat = _flat_inputs(ds, fixed)
     demand, stride_checks = _demand(ds, flat, checks)
     timings["checks"] = time.perf_counter() - t1
-    drives = _evaluate_drives(demand, reps, sizes, target, f, limits, rho, g, checks)
-    counts = {REASONS[k]: int(drives.counts[k]) for k in REASONS}
     costs = {name: ds[var].values.reshape(-1) for name, var in COSTS.items()}
-    cost_values = costs[cost]
+    ranking = Ranking(flat, costs, cost, weights, demand, reps, sizes, target, f, limits, g, checks)
+    drives = ranking.drives_at(rho)
+    counts = {REASONS[k]: int(drives.counts[k]) for k in REASONS}
     inputs = DesignInputs(
         target_mass=target,
         gait=targets,
@@ -193,43 +192,22 @@ def design(
     )
     timings["drives"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    point_args = (reps, ds, losses, target, f, limits, rho, g, checks, cost)
-    best, point, pi = _optimum_with_active_gait(
-        flat, drives, demand.solved, cost_values, weights, counts, point_args
-    )
+    best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
     if best is None:
         raise ParameterError(_no_design_message(target, counts))
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
     cost_optima = {
-        name: _row(_optimum(p_i), p_i, costs, drives.payload, flat, reps, drives.best)
-        for name, values in costs.items()
-        for p_i in [performance_index(
-            np.where(np.isfinite(drives.payload), values, np.nan), drives.payload, weights)]
-    }  # fmt: skip
+        name: ranking.optimum_row(ranking.index(drives, cost=name), drives)[1] for name in costs
+    }
     index = dict(
         zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
     )
     index["pair"] = int(reps_idx[drives.best[best]])
     pareto = _pareto(shapes, cost_name, "froude" in grid)
-    w_sens = _weight_sensitivity(costs, cost, drives.payload, weights, flat, reps, drives.best)
-    d_sens = _density_sensitivity(
-        demand,
-        costs,
-        cost,
-        reps,
-        sizes,
-        target,
-        f,
-        limits,
-        densities,
-        g,
-        weights,
-        flat,
-        checks,
-        known={rho: drives},
-    )
+    w_sens = _weight_sensitivity(ranking, drives)
+    d_sens = _density_sensitivity(ranking, densities, known={rho: drives})
     timings["optimum"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
@@ -329,36 +307,36 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
 MAX_ACTIVE_TRIES = 20  # shapes tried, best first, for one whose gait also runs actively
 
 
-def _optimum_with_active_gait(flat, drives: _Drives, solved, cost, weights, counts, point_args):
+def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_args):
     """The best shape by eq. (56) whose gait also runs as an active gait (constant hip torques
     replacing the losses: the paper's premise, section 9), with its gait, energetics and sheet.
 
     A shape whose passive gait has no active twin is moved, in place, from the feasible count
-    to NO_ACTIVE and out of ``drives`` and ``solved``; the next best is tried. Returns (index,
-    point, P.I.), index None when no feasible shape is left."""
+    to NO_ACTIVE and out of ``drives`` and the demand's solved shapes; the next best is tried.
+    ``point_args``: (the sweep's dataset, losses, rho). Returns (index, point, P.I.), index None
+    when no feasible shape is left."""
     for _ in range(MAX_ACTIVE_TRIES):
-        pi = performance_index(
-            np.where(np.isfinite(drives.payload), cost, np.nan), drives.payload, weights
-        )
+        pi = ranking.index(drives)
         best = _optimum(pi)
         if best is None:
             return None, None, pi
-        point = _optimum_point(flat, best, int(drives.best[best]), float(pi[best]), *point_args)
+        point = _optimum_point(ranking, best, int(drives.best[best]), float(pi[best]), *point_args)
         if math.isfinite(point[2].active_hip_torque):
             return best, point, pi
         moved = int(drives.feasible_pairs[best])
         counts[REASONS[FEASIBLE]] -= moved
         counts[REASONS[NO_ACTIVE]] += moved
         drives.payload[best], drives.best[best], drives.feasible_pairs[best] = math.nan, -1, 0
-        solved[best] = False
+        ranking.demand.solved[best] = False
     raise ParameterError(
         f"no active gait at the {MAX_ACTIVE_TRIES} best shapes: constant hip torques cannot "
         "keep their passive gaits running with these losses"
     )
 
 
-def _optimum_point(flat, best, rep, pi, reps, ds, losses, target, f, limits, rho, g, checks, cost):
+def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
+    flat = ranking.flat
     with warnings.catch_warnings():  # the design states its grid's range (outside_paper_range)
         warnings.simplefilter("ignore", ParameterRangeWarning)
         shape = Shape(flat["r"][best], flat["p"][best], flat["j"][best])
@@ -370,16 +348,16 @@ def _optimum_point(flat, best, rep, pi, reps, ds, losses, target, f, limits, rho
         shape,
         targets,
         losses,
-        target,
-        reps.take([rep]),
-        factors=f,
-        limits=limits,
+        ranking.target,
+        ranking.reps.take([rep]),
+        factors=ranking.factors,
+        limits=ranking.limits,
         rho=rho,
-        g=g,
+        g=ranking.g,
         guess=guess,
         performance_index=pi,
-        checks=checks,
-        cost=cost,
+        checks=ranking.checks,
+        cost=ranking.cost,
     )
 
 

@@ -4,12 +4,14 @@ optimum's sensitivity to the weights and to the body density."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
 
-from .checks import COSTS
-from .drives import _evaluate_drives
+from ..drive import DrivePairs
+from .checks import COSTS, MachineChecks
+from .drives import _Drives, _evaluate_drives
 from .index import pareto_mask, performance_index
 
 WEIGHT_STEPS = 11
@@ -44,80 +46,89 @@ def _pareto(shapes: xr.Dataset, cost_name: str, with_speed: bool) -> xr.Dataset:
     )
 
 
-def _weight_sensitivity(costs, cost_name, payload, weights, flat, reps, best) -> xr.Dataset:
-    cost = costs[cost_name]
-    total = sum(weights)
-    w_e = np.linspace(0.0, total, WEIGHT_STEPS)
-    rows = []
-    for we in w_e:
-        pi = performance_index(
-            np.where(np.isfinite(payload), cost, np.nan), payload, (we, total - we)
-        )
+@dataclass(frozen=True)
+class Ranking:
+    """What a design's optima are ranked and re-sized with: the shapes' flat inputs and both
+    cost measures, the representative drives with their class sizes and the shapes' demand, the
+    sizing inputs (target mass kg, factors, limits, g, checks), the cost measure and weights."""
+
+    flat: dict
+    costs: dict
+    cost: str
+    weights: tuple[float, float]
+    demand: object
+    reps: DrivePairs
+    sizes: np.ndarray
+    target: float
+    factors: object
+    limits: str
+    g: float
+    checks: MachineChecks
+
+    def drives_at(self, rho: float, *, exhaustive: bool = True) -> _Drives:
+        """The representative drives sized at every shape for body density ``rho``."""
+        sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
+        return _evaluate_drives(self.demand, self.reps, self.sizes, *sizing, exhaustive=exhaustive)
+
+    def index(self, drives: _Drives, cost: str | None = None, weights=None) -> np.ndarray:
+        """Eq. (56) at every shape with its best drive (NaN where none is feasible)."""
+        cost_values = self.costs[self.cost if cost is None else cost]
+        return performance_index(cost_values, drives.payload, weights or self.weights)
+
+    def optimum_row(self, pi: np.ndarray, drives: _Drives) -> tuple[int | None, dict]:
+        """The optimum of ``pi`` (None: no feasible shape) and its row, with both costs."""
         k = _optimum(pi)
-        rows.append(_row(k, pi, costs, payload, flat, reps, best))
+        return k, self._row(k, pi, drives)
+
+    def _row(self, k, pi, drives: _Drives) -> dict:
+        """The optimum ``k`` of ``pi`` (None: no feasible one) with both cost measures."""
+        if k is None:
+            return {
+                "r": math.nan,
+                "p": math.nan,
+                "j": math.nan,
+                "froude": math.nan,
+                "payload": math.nan,
+                "cost_of_locomotion": math.nan,
+                "specific_resistance": math.nan,
+                "performance_index": math.nan,
+                "motor": "",
+                "reduction": math.nan,
+            }
+        flat, costs, b = self.flat, self.costs, int(drives.best[k])
+        return {
+            "r": float(flat["r"][k]),
+            "p": float(flat["p"][k]),
+            "j": float(flat["j"][k]),
+            "froude": float(flat["froude"][k]),
+            "payload": float(drives.payload[k]),
+            "cost_of_locomotion": float(costs["paper"][k]),
+            "specific_resistance": float(costs["specific_resistance"][k]),
+            "performance_index": float(pi[k]),
+            "motor": str(self.reps.motor_order_code[b]),
+            "reduction": float(self.reps.reduction[b]),
+        }
+
+
+def _weight_sensitivity(ranking: Ranking, drives: _Drives) -> xr.Dataset:
+    total = sum(ranking.weights)
+    w_e = np.linspace(0.0, total, WEIGHT_STEPS)
+    rows = [ranking.optimum_row(ranking.index(drives, weights=(we, total - we)), drives)[1]
+            for we in w_e]  # fmt: skip
     return _sensitivity_dataset("w_e", w_e, rows)
 
 
-def _density_sensitivity(
-    demand,
-    costs,
-    cost_name,
-    reps,
-    sizes,
-    target,
-    f,
-    limits,
-    densities,
-    g,
-    weights,
-    flat,
-    checks,
-    known: dict | None = None,
-) -> xr.Dataset:
+def _density_sensitivity(ranking: Ranking, densities, known: dict | None = None) -> xr.Dataset:
     """The optimum at each body density; ``known`` maps densities already searched (the
     design's own) to their drives."""
-    cost, known = costs[cost_name], known or {}
+    known = known or {}
     rows = []
     for rho in densities:
-        d = known.get(rho) or _evaluate_drives(
-            demand, reps, sizes, target, f, limits, rho, g, checks, exhaustive=False
-        )
-        pi = performance_index(np.where(np.isfinite(d.payload), cost, np.nan), d.payload, weights)
-        k = _optimum(pi)
-        row = _row(k, pi, costs, d.payload, flat, reps, d.best)
+        d = known.get(rho) or ranking.drives_at(rho, exhaustive=False)
+        k, row = ranking.optimum_row(ranking.index(d), d)
         row["leg_length"] = math.nan if k is None else float(d.leg_length[k])
         rows.append(row)
     return _sensitivity_dataset("rho", np.asarray(densities), rows)
-
-
-def _row(k, pi, costs, payload, flat, reps, best) -> dict:
-    """The optimum ``k`` of ``pi`` (None: no feasible one) with both cost measures."""
-    if k is None:
-        return {
-            "r": math.nan,
-            "p": math.nan,
-            "j": math.nan,
-            "froude": math.nan,
-            "payload": math.nan,
-            "cost_of_locomotion": math.nan,
-            "specific_resistance": math.nan,
-            "performance_index": math.nan,
-            "motor": "",
-            "reduction": math.nan,
-        }
-    b = int(best[k])
-    return {
-        "r": float(flat["r"][k]),
-        "p": float(flat["p"][k]),
-        "j": float(flat["j"][k]),
-        "froude": float(flat["froude"][k]),
-        "payload": float(payload[k]),
-        "cost_of_locomotion": float(costs["paper"][k]),
-        "specific_resistance": float(costs["specific_resistance"][k]),
-        "performance_index": float(pi[k]),
-        "motor": str(reps.motor_order_code[b]),
-        "reduction": float(reps.reduction[b]),
-    }
 
 
 def _sensitivity_dataset(dim: str, values, rows: list[dict]) -> xr.Dataset:
