@@ -334,17 +334,23 @@ def stride_controller(
         controllability=tuple(m for _, m in margins),
         method=method,
     )
-    weak = [lam for lam, m in margins if m < UNCONTROLLABLE_BELOW]
-    if weak:
-        values = ", ".join(f"{abs(v):.4g}" for v in weak)
+
+    def without_law(status: str, message: str) -> StrideController:
+        """No gain: the open loop's multipliers, with the reason."""
         return StrideController(
             gain=np.zeros((3, 4)),
             closed_loop_multipliers=tuple(complex(v) for v in np.linalg.eigvals(A)),
             spectral_radius=lin.open_loop_radius,
-            status="not stabilisable",
-            message=f"multipliers of magnitude {values} cannot be steered by the inputs (PBH test)",
+            status=status,
+            message=message,
             **base,
         )
+
+    weak = [lam for lam, m in margins if m < UNCONTROLLABLE_BELOW]
+    if weak:
+        values = ", ".join(f"{abs(v):.4g}" for v in weak)
+        why = f"multipliers of magnitude {values} cannot be steered by the inputs (PBH test)"
+        return without_law("not stabilisable", why)
     try:
         if method == "lqr":
             K, P = lqr_solution(A, B, np.diag(q), np.diag(r))
@@ -356,14 +362,7 @@ def stride_controller(
             if method == "lqr"
             else ("no two-stride deadbeat law")
         )
-        return StrideController(
-            gain=np.zeros((3, 4)),
-            closed_loop_multipliers=tuple(complex(v) for v in np.linalg.eigvals(A)),
-            spectral_radius=lin.open_loop_radius,
-            status="not stabilised",
-            message=f"{why}: {exc}",
-            **base,
-        )
+        return without_law("not stabilised", f"{why}: {exc}")
     values = np.linalg.eigvals(A - B @ K)
     values = values[np.argsort(-np.abs(values))]
     radius = float(np.max(np.abs(values)))

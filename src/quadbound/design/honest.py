@@ -147,26 +147,23 @@ def catalogue_ratings(design) -> dict | None:
     }
 
 
+# the ratings a use is measured against: (exceeded key, what, use, rating, its value, unit)
+_RATED = (
+    (TORQUE, "hip torque", "torque_use", "continuous rating", "hip_torque_rating_Nm", "N m"),
+    (PEAK, "peak hip torque", "peak_torque_use", "peak rating", "hip_torque_peak_rating_Nm", "N m"),
+    (SPEED, "hip speed", "speed_use", "max input speed", "hip_speed_rating_rad_s", "rad/s"),
+)
+
+
 def ratings_message(ratings: dict | None) -> str | None:
     """One warning line when the chosen pair exceeds its catalogue ratings, else None."""
     if not ratings or not ratings["exceeded"]:
         return None
-    parts = []
-    if TORQUE in ratings["exceeded"]:
-        parts.append(
-            f"hip torque {ratings['torque_use']:.3g}x its continuous rating "
-            f"({ratings['hip_torque_rating_Nm']:.4g} N m at the hip)"
-        )
-    if PEAK in ratings["exceeded"]:
-        parts.append(
-            f"peak hip torque {ratings['peak_torque_use']:.3g}x its peak rating "
-            f"({ratings['hip_torque_peak_rating_Nm']:.4g} N m at the hip)"
-        )
-    if SPEED in ratings["exceeded"]:
-        parts.append(
-            f"hip speed {ratings['speed_use']:.3g}x its max input speed "
-            f"({ratings['hip_speed_rating_rad_s']:.4g} rad/s at the hip)"
-        )
+    parts = [
+        f"{what} {ratings[use]:.3g}x its {rating} ({ratings[limit]:.4g} {unit} at the hip)"
+        for key, what, use, rating, limit, unit in _RATED
+        if key in ratings["exceeded"]
+    ]
     if LINE in ratings["exceeded"]:
         parts.append(
             f"motor load {ratings['motor_load']:.3g} >= 1 on the catalogue motor's line (eq. 46)"

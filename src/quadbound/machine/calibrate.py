@@ -172,8 +172,6 @@ def calibrate(
     swing: str = "profile",
 ) -> Calibration:
     """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them."""
-    from quadbound.control import linearisation_from_jacobians, stride_controller
-
     t0 = time.perf_counter()
     x0 = np.asarray(template_law.nominal_apex, float)
     u0 = np.asarray(template_law.nominal_inputs, float)
@@ -226,9 +224,7 @@ def calibrate(
     z, r, k2 = newton(z, r, newton_matrix(A, B), tol, max_iterations)
     iterations = k1 + k2
     x, u = point(z)
-    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
-                                       step=float(step[0]), source="MuJoCo stride map")  # fmt: skip
-    law = stride_controller(None, linearisation=lin, torque_limit=torque_limit)
+    law = _law_on_mujoco(template_law, (A, B), (x, u, r), float(step[0]), torque_limit)
     return Calibration(
         apex=x,
         inputs=u,
@@ -245,6 +241,16 @@ def calibrate(
         law=law,
         history=history,
     )
+
+
+def _law_on_mujoco(template_law, jacobians, point, step: float, torque_limit: float):
+    """The stride law (its LQR) on MuJoCo's Jacobians (A, B) at its fixed point (x, u, residual)."""
+    from quadbound.control import linearisation_from_jacobians, stride_controller
+
+    (A, B), (x, u, r) = jacobians, point
+    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
+                                       step=step, source="MuJoCo stride map")  # fmt: skip
+    return stride_controller(None, linearisation=lin, torque_limit=torque_limit)
 
 
 # -- cache -------------------------------------------------------------------------------------
@@ -286,8 +292,6 @@ def load(path, key: str, template_law, *, torque_limit: float) -> Calibration | 
     import json
     from pathlib import Path
 
-    from quadbound.control import linearisation_from_jacobians, stride_controller
-
     path = Path(path)
     try:
         data = json.loads(path.read_text())
@@ -306,8 +310,6 @@ def load(path, key: str, template_law, *, torque_limit: float) -> Calibration | 
                         tuple(data["apex_to_touchdown"]))  # fmt: skip
     except (KeyError, TypeError, ValueError):
         return None
-    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
-                                       step=float(STEP[0]), source="MuJoCo stride map")  # fmt: skip
     return Calibration(
         apex=x,
         inputs=u,
@@ -321,7 +323,7 @@ def load(path, key: str, template_law, *, torque_limit: float) -> Calibration | 
         iterations=int(data["iterations"]),
         strides=0,
         wall_time=0.0,
-        law=stride_controller(None, linearisation=lin, torque_limit=torque_limit),
+        law=_law_on_mujoco(template_law, (A, B), (x, u, r), float(STEP[0]), torque_limit),
         history=list(data["residual_history"]),
         cached=True,
     )

@@ -12,11 +12,19 @@ import difflib
 import math
 from dataclasses import dataclass
 
+from .. import defaults as D
 from ..errors import ParameterError
 
 
+class _Described:
+    """A table entry with a long name, units and a description: its variable's attrs."""
+
+    def attrs(self) -> dict:
+        return {"long_name": self.long_name, "units": self.units, "description": self.description}
+
+
 @dataclass(frozen=True)
-class Parameter:
+class Parameter(_Described):
     """A dimensionless parameter of the study.
 
     ``low`` / ``high`` bound the values accepted (``low_closed`` says whether ``low`` itself is
@@ -61,11 +69,10 @@ class Parameter:
         """Axis label: symbol and meaning."""
         return f"{self.symbol}  ({self.long_name})"
 
-    def attrs(self) -> dict:
-        return {"long_name": self.long_name, "units": self.units, "description": self.description}
-
 
 _P = Parameter
+# the gait targets' and losses' defaults are the paper's (quadbound/defaults.py); the study's
+# shape (r 20, p 0.6, j 1) and pitch rate (0, the pronk) are its own
 PARAMETERS: dict[str, Parameter] = {
     p.name: p
     for p in (
@@ -75,22 +82,23 @@ PARAMETERS: dict[str, Parameter] = {
            "hip to centre-of-mass distance d / l0, eq. (16)", 0.0, studied=(0.25, 1.0)),
         _P("j", 1.0, "$j$", "pitch inertia", "1",
            "body pitch inertia J / (m d^2), eq. (14)", 0.0, studied=(0.70, 1.45)),
-        _P("apex_height", 1.2, "$y^*$", "apex height", "l0",
+        _P("apex_height", D.APEX_HEIGHT, "$y^*$", "apex height", "l0",
            "centre-of-mass height at the flight apex (Poincare section) / l0", 0.0),
-        _P("froude", 1.5, "$Fr$", "Froude number", "sqrt(g l0)",
+        _P("froude", D.FROUDE, "$Fr$", "Froude number", "sqrt(g l0)",
            "forward speed at the apex, v / sqrt(g l0), eq. (13)", 0.0),
         _P("pitch_rate", 0.0, r"$\dot\theta^*$", "apex pitch rate", "rad / sqrt(l0/g)",
-           "body pitch rate at the apex, nose up > 0; 0 is the pronk"),
-        _P("leg_damping", 0.1, "$b^*$", "leg viscous friction", "m sqrt(g/l0)",
+           "body pitch rate at the apex, nose up > 0; 0 is the pronk"),  # (the design's: 1)
+        _P("leg_damping", D.LEG_DAMPING, "$b^*$", "leg viscous friction", "m sqrt(g/l0)",
            "dimensionless viscous friction coefficient of a virtual leg, eq. (17)", 0.0,
            low_closed=True),
-        _P("coulomb", 0.0, "$f_c^*$", "leg Coulomb friction", "m g",
+        _P("coulomb", D.COULOMB, "$f_c^*$", "leg Coulomb friction", "m g",
            "dimensionless Coulomb friction force of a virtual leg, eq. (24)", 0.0,
            low_closed=True),
-        _P("ground_stiffness", 100.0, "$r_g$", "relative ground stiffness", "1",
+        _P("ground_stiffness", D.GROUND_STIFFNESS, "$r_g$", "relative ground stiffness", "1",
            "ground stiffness along the leg, k_g l0 / (m g), eq. (36)", 0.0),
-        _P("ground_time_constant", 0.01, r"$\tau_g^*$", "ground time constant", "sqrt(l0/g)",
-           "ground damping over ground stiffness, b_g / r_g, eq. (37)", 0.0, low_closed=True),
+        _P("ground_time_constant", D.GROUND_TIME_CONSTANT, r"$\tau_g^*$", "ground time constant",
+           "sqrt(l0/g)", "ground damping over ground stiffness, b_g / r_g, eq. (37)", 0.0,
+           low_closed=True),
     )
 }  # fmt: skip
 
@@ -98,14 +106,13 @@ DEFAULTS: dict[str, float] = {name: p.default for name, p in PARAMETERS.items()}
 
 
 @dataclass(frozen=True)
-class Output:
+class Output(_Described):
+    """An output of a point evaluation (a variable of the sweep's dataset)."""
+
     name: str
     long_name: str
     units: str
     description: str
-
-    def attrs(self) -> dict:
-        return {"long_name": self.long_name, "units": self.units, "description": self.description}
 
 
 _O = Output
