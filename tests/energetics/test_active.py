@@ -5,17 +5,7 @@ import json
 import numpy as np
 import pytest
 
-import quadbound as qb
 from quadbound.energetics import Losses, active_gait, energetics
-
-SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
-
-
-@pytest.fixture(scope="module", params=[0.0, 1.0], ids=["pronk", "bound"])
-def gait(request):
-    fp = qb.find_gait(SHAPE, 1.2, 1.5, request.param, stability=False)
-    assert fp.ok
-    return fp
 
 
 @pytest.mark.parametrize(

@@ -13,16 +13,8 @@ from quadbound.gait.stride import map_apex
 from quadbound.model import dynamics as dyn
 from quadbound.model import units
 
+from .conftest import SHAPE
 from .ground_reference import force_squared_integral, ground_loss_reference
-
-SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
-
-
-@pytest.fixture(scope="module", params=[0.0, 1.0], ids=["pronk", "bound"])
-def gait(request):
-    fp = qb.find_gait(SHAPE, 1.2, 1.5, request.param, stability=False)
-    assert fp.ok
-    return fp
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -44,13 +43,6 @@ def sweep_store(tmp_path_factory):
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     return path
-
-
-@pytest.fixture(scope="session")
-def small_design():
-    from quadbound.design import design
-
-    return design(grid={"r": np.linspace(15, 30, 4), "p": np.linspace(0.4, 0.9, 3)})
 
 
 @pytest.fixture(scope="session")

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 from browser import CHROMIUM, CHROMIUM_ARGS, browser_or_skip
 
-from quadbound.design import design
 from quadbound.report import write_report
 
 PNGS = {
@@ -29,11 +28,6 @@ REQUIRED = (
     "target_mass", "r", "p", "j", "leg_length", "leg_stiffness", "body_length", "inertia",
     "payload", "motor", "gearhead", "reduction", "cost_of_locomotion", "performance_index",
 )  # fmt: skip
-
-
-@pytest.fixture(scope="module")
-def small_design():
-    return design(grid={"r": np.linspace(15, 30, 4), "p": np.linspace(0.4, 0.9, 3)})
 
 
 @pytest.fixture(scope="module")
