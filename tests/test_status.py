@@ -10,6 +10,7 @@ import pytest
 
 import quadbound as qb
 from quadbound import status as S
+from quadbound.control import ControlStatus
 from quadbound.energetics import ActiveGait, ActiveStatus, Losses, _energetics, _stance
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, GaitTargets, _solver
@@ -84,18 +85,25 @@ def test_store_identity_carries_the_scheme():
     [
         (GaitStatus, "gait", ["ok", "no gait", "not converged"]),
         (ActiveStatus, "active", ["ok", "not converged"]),
+        (ControlStatus, "control", ["ok", "not stabilisable", "not stabilised"]),
     ],
 )
 def test_gait_result_enums_from_the_table(enum, stage, texts):
     """The values are what a result's status has always said; code, label and message are the
     table's, and each failing code lies in its stage's range."""
     assert [m.value for m in enum] == texts
-    assert enum.OK.code == S.OK and enum.OK == "ok" and enum.OK.message == "converged"
+    assert enum.OK.code == S.OK and enum.OK == "ok" and enum.OK.message
     for m in list(enum)[1:]:
         code = S.BY_VALUE[m.code]
         assert code.stage == stage and m.code in S.STAGES[stage]
         assert m.label == code.label == m.value.replace(" ", "_") and m.message == code.message
     assert [m.code for m in enum] == list(S.stage_codes(stage).values())
+
+
+def test_each_enum_has_its_own_ok_message():
+    assert GaitStatus.OK.message == ActiveStatus.OK.message == "converged"
+    assert ControlStatus.OK.message == "closed-loop spectral radius < 1"
+    assert S.message(S.OK) == "ok"  # the table's own, untouched
 
 
 def _no_gait(status):

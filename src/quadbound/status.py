@@ -14,14 +14,16 @@ it turns up (a stride's status, a solver outcome, an energetics row, a sweep sto
     design       500-599    why a (shape, drive) evaluation of the design is infeasible
     gait         600-699    a passive gait's outcome (gait/fixedpoint.py, GaitStatus)
     active       700-799    an active gait's outcome (energetics/_active.py, ActiveStatus)
+    control      800-899    a stride law's outcome (control/_law.py, ControlStatus)
     ===========  =========  ==========================================================
 
 Each code has a label (a Python name, lower case) and the message a user reads. The stride's
 IntEnum (StrideStatus), the compiled code's constants and the sweep's status meanings are all
-generated from ``CODES``; so are the text enums of the gait results (GaitStatus, ActiveStatus),
-whose values are the labels in words ("ok", "no gait", "not converged": what a result's
-``status`` and the JSON outputs say) and whose ``code`` is the table's number. This module
-imports nothing compiled (the study imports it without loading the solver).
+generated from ``CODES``; so are the text enums of the gait results (GaitStatus, ActiveStatus)
+and of the stride law (ControlStatus), whose values are the labels in words ("ok", "no gait",
+"not converged": what a result's ``status`` and the JSON outputs say) and whose ``code`` is
+the table's number. This module imports nothing compiled (the study imports it without
+loading the solver).
 
 Sweep stores record the meanings of their codes in the status variable's attrs (``flag_values``,
 ``flag_meanings``); stores written before this table (their identity lacks ``status_codes``)
@@ -57,6 +59,7 @@ STAGES = {
     "design": range(500, 600),
     "gait": range(600, 700),
     "active": range(700, 800),
+    "control": range(800, 900),
 }
 
 CODES: tuple[Code, ...] = (
@@ -189,6 +192,14 @@ CODES: tuple[Code, ...] = (
         "not_converged",
         "no active gait: Newton on the orbit with constant hip torques did not converge",
     ),
+    # --- control (control/_law.py; a law whose closed loop is stable is OK) -----------------
+    Code(
+        801,
+        "control",
+        "not_stabilisable",
+        "a multiplier on or outside the unit circle cannot be steered by the inputs",
+    ),
+    Code(802, "control", "not_stabilised", "the law found does not make the closed loop stable"),
 )
 
 BY_VALUE = {c.value: c for c in CODES}

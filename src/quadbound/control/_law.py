@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from ..errors import ParameterError, _as_float
+from ..errors import ParameterError, _as_float, check_member
 from ..gait import _kernel as k
+from ..status import text_enum
 from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
 
 STATE_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y (l0), theta (rad), xdot (Froude), thetadot
@@ -33,6 +34,12 @@ INPUT_WEIGHTS = (1.0, 1.0, 1.0)  # gamma_back, gamma_front (rad), tau (m g l0)
 ANGLE_LIMITS = (0.0, math.radians(45.0))  # rad, both touchdown angles
 UNCONTROLLABLE_BELOW = 1e-6  # PBH smallest singular value / ||[A B]||: FD noise ~1e-6
 STABLE_BELOW = 1.0 - 1e-9
+
+# a stride law's status (StrideController.status: "ok", "not stabilisable", "not stabilised"),
+# from the one status table (quadbound/status.py); StrideController.message gives the reason
+ControlStatus = text_enum(
+    "ControlStatus", "control", __name__, ok_message="closed-loop spectral radius < 1"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,7 +49,8 @@ class StrideController:
     ``gain`` K (3, 4); ``nominal_apex`` x* (4,); ``nominal_inputs`` u* (3,): gamma_back,
     gamma_front (rad), leg-pair hip torque magnitude (m g l0), applied with ``torque_sign``;
     ``closed_loop_multipliers``: eigenvalues of A - B K; ``spectral_radius`` their largest
-    magnitude; ``status`` "ok", "not stabilisable" or "not stabilised", ``message`` why.
+    magnitude; ``status`` (ControlStatus) "ok", "not stabilisable" or "not stabilised",
+    ``message`` why.
     """
 
     linearisation: StrideLinearisation
@@ -53,15 +61,18 @@ class StrideController:
     angle_limits: tuple[float, float]
     closed_loop_multipliers: tuple[complex, ...]
     spectral_radius: float
-    status: str
+    status: ControlStatus  # given as a member or its text
     message: str
     controllability: tuple[float, ...] = ()
     method: str = "lqr"
     riccati: np.ndarray | None = field(default=None, repr=False)
 
+    def __post_init__(self):
+        object.__setattr__(self, "status", check_member("status", self.status, ControlStatus))
+
     @property
     def stable(self) -> bool:
-        return self.status == "ok" and self.spectral_radius < STABLE_BELOW
+        return self.status == ControlStatus.OK and self.spectral_radius < STABLE_BELOW
 
     @property
     def nominal_apex(self) -> np.ndarray:
@@ -161,7 +172,7 @@ class StrideController:
 
     def to_dict(self) -> dict:
         return {
-            "status": self.status,
+            "status": str(self.status),
             "message": self.message,
             "stable": self.stable,
             "gain": self.gain.tolist(),
@@ -189,7 +200,7 @@ class StrideController:
         ds["closed_loop_real"] = (("mode",), eig.real)
         ds["closed_loop_imag"] = (("mode",), eig.imag)
         ds.attrs.update(
-            status=self.status,
+            status=str(self.status),
             message=self.message,
             spectral_radius=self.spectral_radius,
             torque_limit=self.torque_limit,
@@ -335,7 +346,7 @@ def stride_controller(
         method=method,
     )
 
-    def without_law(status: str, message: str) -> StrideController:
+    def without_law(status: ControlStatus, message: str) -> StrideController:
         """No gain: the open loop's multipliers, with the reason."""
         return StrideController(
             gain=np.zeros((3, 4)),
@@ -350,7 +361,7 @@ def stride_controller(
     if weak:
         values = ", ".join(f"{abs(v):.4g}" for v in weak)
         why = f"multipliers of magnitude {values} cannot be steered by the inputs (PBH test)"
-        return without_law("not stabilisable", why)
+        return without_law(ControlStatus.NOT_STABILISABLE, why)
     try:
         if method == "lqr":
             K, P = lqr_solution(A, B, np.diag(q), np.diag(r))
@@ -362,7 +373,7 @@ def stride_controller(
             if method == "lqr"
             else ("no two-stride deadbeat law")
         )
-        return without_law("not stabilised", f"{why}: {exc}")
+        return without_law(ControlStatus.NOT_STABILISED, f"{why}: {exc}")
     values = np.linalg.eigvals(A - B @ K)
     values = values[np.argsort(-np.abs(values))]
     radius = float(np.max(np.abs(values)))
@@ -372,8 +383,8 @@ def stride_controller(
         riccati=P,
         closed_loop_multipliers=tuple(complex(v) for v in values),
         spectral_radius=radius,
-        status="ok" if ok else "not stabilised",
-        message="closed-loop spectral radius < 1"
+        status=ControlStatus.OK if ok else ControlStatus.NOT_STABILISED,
+        message=ControlStatus.OK.message
         if ok
         else f"closed-loop spectral radius {radius:.4g} >= 1",
         **base,
