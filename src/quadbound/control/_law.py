@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from ..errors import ParameterError, _as_float, check_member
+from ..errors import ParameterError, _as_float
 from ..gait import _kernel as k
+from ..gait.status import WithStatus
 from ..status import text_enum
 from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
 
@@ -43,7 +44,7 @@ ControlStatus = text_enum(
 
 
 @dataclass(frozen=True, eq=False)
-class StrideController:
+class StrideController(WithStatus):
     """Discrete stride-to-stride feedback of a gait, and its closed loop on the template.
 
     ``gain`` K (3, 4); ``nominal_apex`` x* (4,); ``nominal_inputs`` u* (3,): gamma_back,
@@ -66,13 +67,11 @@ class StrideController:
     controllability: tuple[float, ...] = ()
     method: str = "lqr"
     riccati: np.ndarray | None = field(default=None, repr=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "status", check_member("status", self.status, ControlStatus))
+    STATUS = ControlStatus
 
     @property
     def stable(self) -> bool:
-        return self.status == ControlStatus.OK and self.spectral_radius < STABLE_BELOW
+        return self.ok and self.spectral_radius < STABLE_BELOW
 
     @property
     def nominal_apex(self) -> np.ndarray:

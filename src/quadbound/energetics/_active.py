@@ -37,10 +37,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..errors import check_member
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
-from ..gait.status import StrideStatus, phase_string
+from ..gait.status import StrideStatus, WithStatus, phase_string
 from ..gait.stride import ATOL, RTOL, map_apex
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
@@ -75,7 +74,7 @@ ActiveStatus = text_enum("ActiveStatus", "active", __name__, ok_message="converg
 
 
 @dataclass(frozen=True)
-class ActiveGait:
+class ActiveGait(WithStatus):
     """The periodic orbit of the robot with leg friction and constant hip torques.
 
     Same targets (apex height, Froude number, pitch rate) as the passive gait it starts from;
@@ -128,13 +127,7 @@ class ActiveGait:
     d_gamma_front: float = math.nan
     d_stride_time: float = math.nan
     orbit_distance: float = math.nan
-
-    def __post_init__(self):
-        object.__setattr__(self, "status", check_member("status", self.status, ActiveStatus))
-
-    @property
-    def ok(self) -> bool:
-        return self.status == ActiveStatus.OK
+    STATUS = ActiveStatus
 
     @property
     def unknowns(self) -> np.ndarray:

@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, check_finite, check_member, check_positive
+from ..errors import ParameterError, check_finite, check_positive
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
@@ -29,7 +29,7 @@ from ..status import stage_codes, text_enum
 from . import _kernel as k
 from . import _solver
 from ._monodromy import passive_rows, stride_jacobian_rows
-from .status import phase_string
+from .status import WithStatus, phase_string
 from .stride import ATOL, RTOL, map_apex
 
 FD_STEP = _solver.FD_STEP
@@ -65,7 +65,7 @@ class GaitTargets:
 
 
 @dataclass(frozen=True)
-class FixedPoint:
+class FixedPoint(WithStatus):
     """A passive periodic gait (or the reason none was found).
 
     Angles in rad; times in sqrt(l0/g). ``apex`` is (y, theta, xdot, thetadot) at the section;
@@ -97,13 +97,7 @@ class FixedPoint:
     stable: bool = False
     crossed: bool = False
     extra: dict = field(default_factory=dict, repr=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "status", check_member("status", self.status, GaitStatus))
-
-    @property
-    def ok(self) -> bool:
-        return self.status == GaitStatus.OK
+    STATUS = GaitStatus
 
     @property
     def unknowns(self) -> np.ndarray:

@@ -2,12 +2,27 @@
 
 from __future__ import annotations
 
+from ..errors import check_member
 from ..status import code_enum
 from . import _kernel as k
 
 # the stride's codes of the one status table (quadbound/status.py): labels and messages there
 StrideStatus = code_enum("StrideStatus", "stride", __name__, ok_message="stride completed")
 assert all(getattr(k, s.name) == s for s in StrideStatus)  # the kernel's constants agree
+
+
+class WithStatus:
+    """A result whose ``status`` is a member of its text enum ``STATUS`` (generated from the
+    status table), given as the member or its text; ``ok`` when it is the enum's OK."""
+
+    STATUS: type  # the text enum (a TextStatus of quadbound/status.py)
+
+    def __post_init__(self):
+        object.__setattr__(self, "status", check_member("status", self.status, self.STATUS))
+
+    @property
+    def ok(self) -> bool:
+        return self.status == self.STATUS.OK
 
 
 PHASE_CODES = {k.FLIGHT: "fl", k.BACK_STANCE: "b", k.FRONT_STANCE: "f", k.DOUBLE_STANCE: "bf"}
