@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from quadbound.defaults import APEX_HEIGHT
 from quadbound.energetics import Losses, energetics
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, continue_gait, find_gait
@@ -167,7 +168,7 @@ def _from_neighbour(neighbour, froude: float):
 def gait_demand(
     shape: Shape,
     froude=DEFAULT_FROUDE,
-    apex_height: float = 1.2,
+    apex_height: float = APEX_HEIGHT,
     pitch_rate: float = 0.0,
     losses: Losses | None = None,
     *,
