@@ -271,6 +271,10 @@ def test_pareto_mask_and_index_on_known_points():
     np.testing.assert_array_equal(pareto_mask(pts), [True, True, True, False, False, True])
     pi = performance_index([1.0, 2.0, np.nan], [5.0, 10.0, 1.0], (0.5, 0.5))
     np.testing.assert_allclose(pi, [0.5 + 0.25, 0.25 + 0.5, np.nan])
+    # an infeasible shape (no payload) has no index and sets neither the least cost nor the
+    # largest payload, whatever its cost: the search ranks costs without masking them first
+    pi = performance_index([1.0, 2.0, 0.5], [5.0, 10.0, np.nan], (0.5, 0.5))
+    np.testing.assert_allclose(pi, [0.5 + 0.25, 0.25 + 0.5, np.nan])
 
 
 def test_density_sensitivity_moves_the_leg_length_as_the_density_law_says(result):
