@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 
 import pytest
 
@@ -98,6 +99,7 @@ def test_gait_result_enums_from_the_table(enum, stage, texts):
         assert code.stage == stage and m.code in S.STAGES[stage]
         assert m.label == code.label == m.value.replace(" ", "_") and m.message == code.message
     assert [m.code for m in enum] == list(S.stage_codes(stage).values())
+    assert all(pickle.loads(pickle.dumps(m)) is m for m in enum)  # (results cross processes)
 
 
 def test_each_enum_has_its_own_ok_message():
