@@ -9,9 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..drive import DrivePairs
+from ..drive import DrivePairs, ScalingFactors
 from .checks import COSTS, MachineChecks
-from .drives import _Drives, _evaluate_drives
+from .drives import _Demand, _Drives, _evaluate_drives
 from .index import pareto_mask, performance_index
 
 WEIGHT_STEPS = 11
@@ -56,11 +56,11 @@ class Ranking:
     costs: dict
     cost: str
     weights: tuple[float, float]
-    demand: object
+    demand: _Demand
     reps: DrivePairs
     sizes: np.ndarray
     target: float
-    factors: object
+    factors: ScalingFactors
     limits: str
     g: float
     checks: MachineChecks

@@ -1,4 +1,5 @@
-"""Outcome of a stride: a status per evaluation, with the message a user reads."""
+"""Outcome of a stride: a status per evaluation, with the message a user reads; and the status
+field of the results whose status is a text enum of the table (WithStatus)."""
 
 from __future__ import annotations
 
