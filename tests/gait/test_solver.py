@@ -37,7 +37,7 @@ def test_cold_starts_sharing_a_memo_equal_each_alone(order):
     targets = np.stack([np.full(n, 1.2), np.full(n, 1.5), w], axis=1)
     u = np.empty((n, 3))
     out = np.empty((n, 3))
-    _solver.solve_rows(
+    _solver._solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
         np.empty(MAX_ITERATIONS + 1),
     )  # fmt: skip
@@ -55,7 +55,7 @@ def test_the_memo_is_keyed_on_the_parameters():
     targets = np.stack([np.full(6, 1.2), np.full(6, 1.5), w], axis=1)
     u = np.empty((6, 3))
     out = np.empty((6, 3))
-    _solver.solve_rows(
+    _solver._solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
         np.empty(MAX_ITERATIONS + 1),
     )  # fmt: skip

@@ -88,7 +88,8 @@ from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
 from ..status import stage_codes
 from . import _dop853_tableau as _dop
-from ._dop853_passive import passive_dense, passive_step
+from ._dop853_dense import passive_dense
+from ._dop853_passive import passive_step
 from ._sensitivity import flight_jump, sens_event, sens_step
 from ._trig import rotate as _rotate
 from ._trig import trig as _trig

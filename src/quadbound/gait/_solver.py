@@ -43,6 +43,12 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
 # solve_rows modes
 FROM_GUESS, COLD, PATH = 0, 1, 2
 
+# A cold start that needs the arclength rescue (never leaves this module: solve_rows stops there
+# and its driver runs reach_row, a compiled entry of its own) and the rescue's start state
+NEEDS_ARCLENGTH = -1
+R_PREV, R_W, R_W_PREV, R_ITS = 0, 3, 4, 5
+N_RESCUE = 6
+
 PRONK_SCAN = 16
 PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
 PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
@@ -241,13 +247,14 @@ def _load_node(memo, d, k, u, prev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
     is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
-    continuation (``_arclength.reach``) to the target, or to the fold where the family turns.
+    continuation (``_arclength.reach``) to the target, or to the fold where the family turns:
+    cold_start then returns NEEDS_ARCLENGTH, u and ``rescue`` holding where reach starts.
 
     The tries do not depend on the target, except where one would pass it and is cut to it.
     ``memo`` (from new_memo) keeps the pronk angle and, per direction, the nodes of the last
@@ -322,30 +329,43 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
         if abs(step) < PITCH_NODE / 32.0:
             break
         step *= 0.5
-    # (also after too many steps) on by arclength, to the target or the family's fold
-    return _arclength.reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its)
+    # (also after too many steps) on by arclength, to the target or the family's fold: handed to
+    # the caller with the state it starts from (see solve_rows)
+    for q in range(3):
+        rescue[R_PREV + q] = prev[q]
+    rescue[R_W], rescue[R_W_PREV], rescue[R_ITS] = w, w_prev, its
+    return NEEDS_ARCLENGTH, its, w
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
-    """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
+def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, start, memo,
+               rescue):  # fmt: skip
+    """Solve the targets (rows, with parameter rows ``par``) from row ``start`` on, in one
+    compiled call; returns the row where it stopped: the number of rows, or a row whose cold
+    start needs the arclength rescue (``out`` row NEEDS_ARCLENGTH, ``rescue`` its state: the
+    driver, ``_solve_rows``, runs reach_row on it and calls again from the next row).
 
     ``mode`` FROM_GUESS: each row by Newton from its row of ``guess`` alone; COLD: each row by
     the cold start; PATH: in order, each from the previous solution (from the secant through
     the last two where the last three rows are equally spaced on a line, as along a grid
     line), with the cold start where that fails (or at the start, or after a failure), so that
     the path follows one gait family, the pronk-connected one, wherever it can. The cold
-    starts share one memo. ``u_out`` receives the last iterate of every row (failed rows too);
-    ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the residuals of the
-    last Newton run.
-    The one compiled entry of the solver: each separately compiled caller of the stride kernel
-    costs seconds of compile time.
+    starts share one ``memo`` (new_memo). ``u_out`` receives the last iterate of every row
+    (failed rows too); ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the
+    residuals of the last Newton run.
+    The solver's compiled entry for the strides between rescues: each separately compiled
+    caller of the stride kernel costs seconds of compile time, and the rescue's tree
+    (continuation with exact Jacobians) compiles apart from this one, in parallel at a cold
+    start (quadbound.jit).
     """
     ws = _workspace()
-    memo = new_memo()
     u = np.empty(3)
     solved_run = 0  # consecutive solved rows just before e
-    for e in range(targets.shape[0]):
+    for e in range(start - 1, max(start - 3, -1), -1):
+        if out[e, 0] != CONVERGED:
+            break
+        solved_run += 1
+    for e in range(start, targets.shape[0]):
         reached = targets[e, 2]
         if mode == FROM_GUESS:
             _copy3(u, guess[e])
@@ -363,13 +383,43 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
-                    par[e], targets[e], u, tol, max_iterations, history, ws, memo
+                    par[e], targets[e], u, tol, max_iterations, history, ws, memo, rescue
                 )
         out[e, 0] = oc
         out[e, 1] = its
         out[e, 2] = reached
         _copy3(u_out[e], u)
+        if oc == NEEDS_ARCLENGTH:
+            return e
         solved_run = solved_run + 1 if oc == CONVERGED else 0
+    return targets.shape[0]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def reach_row(par, targets, tol, max_iterations, history, u, out, rescue):
+    """The arclength rescue of one row's cold start (``_arclength.reach``) from the state
+    solve_rows left: u (the last solution) and ``rescue``; fills u and out (the row's
+    outcome, iterations, pitch rate reached)."""
+    prev = rescue[R_PREV : R_PREV + 3].copy()
+    oc, its, reached = _arclength.reach(
+        par, targets, u, prev, rescue[R_W], rescue[R_W_PREV], tol, max_iterations, history,
+        _workspace(), int(rescue[R_ITS]),
+    )  # fmt: skip
+    out[0], out[1], out[2] = oc, its, reached
+
+
+def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
+    """solve_rows over all rows, with reach_row where a cold start needs the rescue."""
+    memo = new_memo()
+    rescue = np.empty(N_RESCUE)
+    n = targets.shape[0]
+    e = 0
+    while e < n:
+        e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, e,
+                       memo, rescue)  # fmt: skip
+        if e < n:
+            reach_row(par[e], targets[e], tol, max_iterations, history, u_out[e], out[e], rescue)
+            e += 1
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
@@ -399,7 +449,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
     """
     u_out = np.empty((1, 3))
     out = np.empty((1, 3))
-    solve_rows(
+    _solve_rows(
         np.require(par, float, "CW")[None],
         np.require(targets, float, "CW")[None],
         np.require(guess, float, "CW")[None],
@@ -426,7 +476,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
     m = targets.shape[0]
     u = np.empty((m, 3))
     out = np.empty((m, 3))
-    solve_rows(
+    _solve_rows(
         np.require(par, float, "CW"),
         targets,
         u,
