@@ -1,11 +1,16 @@
-"""The parallel JIT warm-up: the forked child compiles (or loads) the lossy kernels cleanly."""
+"""The parallel JIT warm-up: the forked child compiles (or loads) the exact-Jacobian kernels
+cleanly, and the lossy warm-up runs here."""
 
 import pytest
 
-from quadbound.jit import can_fork, warm_lossy_kernels
+from quadbound.jit import can_fork, compile_lossy, warm_exact_kernels
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
-def test_the_warm_up_child_runs_energetics_and_simulate_and_exits_cleanly():
-    join = warm_lossy_kernels()
+def test_the_warm_up_child_runs_the_exact_jacobians_and_the_rescue_and_exits_cleanly():
+    join = warm_exact_kernels()
     assert join() == 0
+
+
+def test_the_lossy_warm_up_runs_energetics_and_simulate():
+    compile_lossy()

@@ -1,15 +1,15 @@
-"""Compile in parallel: the lossy-stride kernels in a forked process while this one compiles
-the passive solver.
+"""Compile in parallel: the exact-Jacobian trees in a forked process while this one compiles the
+solver and the lossy kernels.
 
-numba compiles one function tree at a time in one process, and a cold start pays for two
-independent trees: the passive stride under the Newton solver, and the kernel's batch entry
-(the general, lossy stride and the recording of strides) under ``energetics`` (with its stance
-integrals) and ``simulate``; the stride with sensitivities (exact Jacobians) hangs under both
-the solver's continuation and the multipliers. :func:`warm_lossy_kernels` compiles the
-sensitivities and then the lossy kernels in a forked child, which writes numba's on-disk
-cache; once it is joined, the first call here loads from that cache instead of compiling.
-With a warm cache the child only loads and exits. Where the platform does not fork, nothing
-happens.
+numba compiles one function tree at a time in one process. A cold start pays for four trees
+over the shared stride kernel: the passive stride under the Newton solver (``_solver.solve_rows``),
+the general, lossy stride under ``energetics`` and ``simulate``, the stride with sensitivities
+(exact Jacobians) under the multipliers, and the arclength continuation over it, the cold
+start's rescue (``_solver.reach_row``). :func:`warm_exact_kernels` compiles the last two in a
+forked child, which writes numba's on-disk cache, while this process compiles the first two
+(:func:`compile_lossy` after the solver); once the child is joined, their first call here loads
+from that cache instead of compiling. With a warm cache the child only loads and exits. Where
+the platform does not fork, nothing happens.
 """
 
 from __future__ import annotations
@@ -27,31 +27,33 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
 
 
-def _compile_sensitivities() -> None:
-    """Evaluate the exact residual Jacobian and apex Jacobian once (the stride with
-    sensitivities): the solver's continuation and the multipliers load them from the cache."""
+def _compile_exact() -> None:
+    """Evaluate the exact residual Jacobian, the apex Jacobians and the cold start's arclength
+    rescue once, on made-up (not periodic) states: the numbers are thrown away."""
     import numpy as np
 
-    from quadbound.gait import _newton
-    from quadbound.gait.fixedpoint import apex_jacobians
+    from quadbound.gait import _newton, _solver
+    from quadbound.gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, apex_jacobians
     from quadbound.model import dynamics as dyn
 
     par = dyn.pack_parameters(20.0, 0.6, 1.0)
     _newton.residual_jacobian(par, np.array([1.2, 1.5, 0.0]), np.array([0.0, 0.33, 0.33]),
                               np.empty(3), np.empty((3, 3)))  # fmt: skip
     apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
+    rescue = np.zeros(_solver.N_RESCUE)
+    rescue[_solver.R_PREV : _solver.R_PREV + 3] = 0.0, 0.33, 0.33
+    _solver.reach_row(par, np.array([1.2, 1.5, 0.05]), TOLERANCE, MAX_ITERATIONS,
+                      np.empty(MAX_ITERATIONS + 1), np.array([0.0, 0.33, 0.33]), np.empty(3),
+                      rescue)  # fmt: skip
 
 
-def _compile_lossy() -> None:
-    """Run energetics and simulate once on a made-up (not periodic) bound: compiles and caches
-    their kernels (after the stride with sensitivities, which the solver reaches late in its
-    own compile); the numbers are thrown away."""
+def compile_lossy() -> None:
+    """Run energetics and simulate once on a made-up (not periodic) bound: compiles (or loads)
+    their kernels; the numbers are thrown away."""
     import warnings
 
     import quadbound as qb
     from quadbound.gait.fixedpoint import FixedPoint, GaitStatus, GaitTargets
-
-    _compile_sensitivities()
 
     shape = qb.Shape(20.0, 0.6, 1.0)
     gait = FixedPoint(
@@ -72,13 +74,14 @@ def _compile_lossy() -> None:
         qb.simulate(shape, 1.2, 0.0, 1.5, 0.0, 0.33, 0.33)
 
 
-def warm_lossy_kernels() -> Callable[[], int | None]:
-    """Start compiling the lossy-stride kernels in a forked process; returns ``join()``, to be
-    called before this process first needs them, which gives the child's exit code (None
-    where nothing was started or it is still running after JOIN_TIMEOUT)."""
+def warm_exact_kernels() -> Callable[[], int | None]:
+    """Start compiling the exact-Jacobian kernels (sensitivities, multipliers, the arclength
+    rescue) in a forked process; returns ``join()``, to be called before this process first
+    needs them, which gives the child's exit code (None where nothing was started or it is
+    still running after JOIN_TIMEOUT)."""
     if not can_fork():
         return lambda: None
-    child = mp.get_context("fork").Process(target=_compile_lossy, daemon=True)
+    child = mp.get_context("fork").Process(target=_compile_exact, daemon=True)
     child.start()
 
     def join() -> int | None:

@@ -85,14 +85,15 @@ GAIT_STATUS_MEANINGS = {
 def _gait_preflight() -> None:
     """Load (or compile) the solver and the energetics before a sweep starts, by evaluating
     the default point: local worker processes forked after this start with them loaded. On a
-    cold cache the energetics' kernels compile in a forked process meanwhile (quadbound.jit)."""
+    cold cache the solver and then the lossy kernels compile here while the exact-Jacobian
+    kernels compile in a forked process (quadbound.jit)."""
     from ..gait import _solver
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
-    from ..jit import warm_lossy_kernels
+    from ..jit import compile_lossy, warm_exact_kernels
     from ..model import dynamics as dyn
     from .parameters import DEFAULTS
 
-    join = warm_lossy_kernels()
+    join = warm_exact_kernels()
     d = DEFAULTS
     par = dyn.pack_parameters(d["r"], d["p"], d["j"])[None]
     targets = np.array([[d["apex_height"], d["froude"], d["pitch_rate"]]])
@@ -105,6 +106,7 @@ def _gait_preflight() -> None:
         np.empty(1, np.int64),
         np.empty(1, np.int64),
     )
+    compile_lossy()
     join()
     points = {"r": np.array([d["r"]])}
     fixed = {k: v for k, v in d.items() if k != "r"}
