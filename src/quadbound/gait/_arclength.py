@@ -161,7 +161,7 @@ def _corrector_step(jac, t, r, x_pred, x, a, b, dx):
     return math.isfinite(x[0] + x[1] + x[2] + x[3])
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def tangent(jac, t_prev, t):
     """The unit null vector t of jac (3x4) with t . t_prev > 0; det([jac; t]) (0: singular)."""
     a = np.empty((4, 4))
@@ -209,7 +209,7 @@ def correct(par, targets, which, x_pred, t, tol, x, t_new):
     return NOT_CONVERGED, CORRECTOR_ITERATIONS, math.nan
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _residual_at(par, targets, which, x, r, ws):
     par_w = np.empty_like(par)
     targets_w = np.empty(3)
@@ -261,7 +261,7 @@ def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _to_bound(par, targets, which, x0, x1, bound, tol, x, t_new):
     """The family's point at lambda = bound between x0 and x1 (a fixed-lambda corrector from
     their linear interpolation); t_new its tangent oriented along x1 - x0."""
@@ -280,7 +280,7 @@ def _to_bound(par, targets, which, x0, x1, bound, tol, x, t_new):
     return outcome, det
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _jac_at(par, targets, which, x):
     jac = np.empty((3, 4))
     extended(par, targets, which, x, np.empty(3), jac)
@@ -366,7 +366,7 @@ REACH_POINTS = 64  # arclength steps of the cold start's rescue, at most
 REACH_STEP = 0.02
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its):
     """The cold start past the end of its natural continuation in pitch rate (``_solver``):
     from the last solution u at pitch rate w (prev at w_prev) the family is followed by
