@@ -5,7 +5,7 @@ import pytest
 from independent import _wrap, residual, solutions
 
 import quadbound as qb
-from quadbound.gait import family as fam
+from quadbound.gait import gaits
 
 # a target whose second gait sits on the upper branch of the pitch-rate family, past its fold
 SHAPE = qb.Shape(r=26.12430662054087, p=0.4873390655533676, j=0.8117789376501668)
@@ -36,7 +36,7 @@ def test_turned_body_is_the_same_gait(found):
     """Turning the body by pi swaps the hips: (theta + pi, gamma_f, gamma_b) is a gait whose
     stride is the original's with the legs relabelled."""
     fp = found[0]
-    image = qb.find_gait(SHAPE, *TARGET, guess=fam.turned(fp.unknowns))
+    image = qb.find_gait(SHAPE, *TARGET, guess=gaits.turned(fp.unknowns))
     assert image.ok and image.iterations == 0
     assert image.stride_time == pytest.approx(fp.stride_time, abs=1e-9)
     assert image.stance_time[::-1] == pytest.approx(fp.stance_time, abs=1e-9)

@@ -1,7 +1,8 @@
 """Passive periodic gaits of the template: the hybrid simulation and the apex return map."""
 
-from .family import GaitCurve, find_gaits, switch_branch, trace_family
+from .family import GaitCurve, switch_branch, trace_family
 from .fixedpoint import FixedPoint, GaitTargets, find_gait, mirror
+from .gaits import find_gaits
 from .natural import GaitFamily, continue_gait
 from .status import StrideStatus
 from .stride import StrideResult, Trajectory, simulate, stride_map

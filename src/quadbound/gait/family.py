@@ -33,14 +33,8 @@ from .fixedpoint import (
     TOLERANCE,
     FixedPoint,
     GaitTargets,
-    _check_shape,
-    _finish,
-    _same,
     classify,
     find_gait,
-    mirror,
-    newton,
-    pronk_angle,
     stability_rows,
 )
 from .status import phase_string
@@ -271,12 +265,19 @@ def trace_family(
         raise ParameterError(f"max_points = {max_points} is invalid: it must be >= 2")
     ds = step if step is not None else min(0.05, (hi - lo) / 50)
     x0 = np.array([*start.unknowns, value])
+    xs, ts, dets, ends = both_ways(problem, x0, lo, hi, ds, max_points)
+    return _curve(problem, start, parameter, xs, ts, dets, ends, events)
+
+
+def both_ways(problem: _Problem, x0, lo, hi, ds, max_points):
+    """The family through x0 marched backward and forward, joined into one curve from its
+    backward end: points, tangents, det([dR/dx; t]) and the two ends' outcomes."""
     back = _march(problem, x0, -1.0, lo, hi, ds, max_points)
     fore = _march(problem, x0, 1.0, lo, hi, ds, max_points)
     xs = np.concatenate([back[1][::-1], fore[1][1:]])
     ts = np.concatenate([-back[2][::-1], fore[2][1:]])
     dets = np.concatenate([-back[3][::-1], fore[3][1:]])  # det([J; -t]) = -det([J; t])
-    return _curve(problem, start, parameter, xs, ts, dets, (back[0], fore[0]), events)
+    return xs, ts, dets, (back[0], fore[0])
 
 
 def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCurve:
@@ -411,117 +412,45 @@ def switch_branch(
         raise ParameterError(f"event = {event.kind!r} is invalid: it must be a branch point")
     problem = _problem(curve.shape, curve.targets, curve.parameter)
     x_b = np.array([*event.unknowns, event.value])
+    i = int(np.argmin(np.abs(curve.arclength - event.arclength)))
+    on_curve = np.column_stack([curve.unknowns, curve.values])
+    where = f"{event.kind} at {curve.parameter} {event.value:.8g}"
+    for x in other_branch(problem, x_b, curve.tangent[i], on_curve, step, where):
+        targets, shape = _at(curve, x[3])
+        fp = find_gait(shape, *targets, guess=x[:3])
+        if fp.ok:
+            return trace_family(fp, curve.parameter, lo, hi, step=step, **kw)
+    raise ParameterError(f"event = {where} is invalid: no other family leaves it")
+
+
+def other_branch(problem, x_b, along, on_curve, step, where):
+    """Points (x: unknowns and parameter) a step from the branch point x_b on the family that
+    crosses the curve there (tangent ``along``, points ``on_curve``), corrected; a
+    ParameterError naming ``where`` if the extended Jacobian has full rank at x_b."""
     jac = problem.jacobian(x_b)
     if jac is None:
-        raise ParameterError("event is invalid: the stride fails at the branch point")
+        raise ParameterError(f"event = {where} is invalid: the stride fails there")
     _, sv, vt = np.linalg.svd(jac)
     if sv[-1] > BRANCH_RANK_TOLERANCE * sv[0]:
         raise ParameterError(
-            f"event = {event.kind} at {curve.parameter} {event.value:.8g} is invalid: the "
-            f"extended Jacobian has full rank there (singular values {sv[-1]:.3g} / "
-            f"{sv[0]:.3g}): no other family leaves it"
+            f"event = {where} is invalid: the extended Jacobian has full rank there (singular "
+            f"values {sv[-1]:.3g} / {sv[0]:.3g}): no other family leaves it"
         )
     null = vt[-2:]  # the two right singular vectors of the smallest values
-    i = int(np.argmin(np.abs(curve.arclength - event.arclength)))
-    t = null.T @ (null @ curve.tangent[i])
+    t = null.T @ (null @ along)
     other = null[0] - (null[0] @ t) * t / (t @ t) if t @ t > 0 else null[0]
     other = null[1] if np.linalg.norm(other) < 1e-3 else other
     other /= np.linalg.norm(other)
-    on_curve = np.column_stack([curve.unknowns, curve.values])
+    points = []
     for sign in (1.0, -1.0):
         point = problem.correct(x_b + sign * step * other, other)
         if point is None or np.min(np.linalg.norm(on_curve - point[0], axis=1)) < 0.1 * step:
             continue  # back on the curve it left
-        targets, shape = _at(curve, point[0][3])
-        fp = find_gait(shape, *targets, guess=point[0][:3])
-        if fp.ok:
-            return trace_family(fp, curve.parameter, lo, hi, step=step, **kw)
-    raise ParameterError("event is invalid: no other family leaves this branch point")
+        points.append(point[0])
+    return points
 
 
 def _at(curve: GaitCurve, value: float):
     q = {**curve.shape.to_dict(), **asdict(curve.targets), curve.parameter: value}
     shape = Shape(r=q["r"], p=q["p"], j=q["j"])
     return (q["apex_height"], q["froude"], q["pitch_rate"]), shape
-
-
-# --- all the gaits at a target ---------------------------------------------------------------
-
-FAMILY_SOURCES = 4  # solutions whose pitch-rate families are followed for more solutions
-FAMILY_SPAN = 3.0  # the pitch-rate interval each side of the target they are followed over
-
-
-def find_gaits(
-    shape: Shape,
-    apex_height: float,
-    froude: float,
-    pitch_rate: float = 0.0,
-    *,
-    starts: int = 24,
-    seed: int = 0,
-    tol: float = TOLERANCE,
-) -> list[FixedPoint]:
-    """All distinct passive gaits found, the pronk-connected one first.
-
-    Starts: the pronk-connected solution; structured and random (theta, gamma_b, gamma_f)
-    around the pronk's angles with either leg possibly crossed; the families through the
-    target: each of the first FAMILY_SOURCES solutions' family is traced in pitch rate by
-    arclength (through folds) and Newton starts wherever it crosses the target pitch rate again
-    (the upper branches past folds); then for every solution its images: the mirror (x and
-    time reversed, legs relabelled) and the body turned by pi (theta + pi, the legs swapped).
-    Solutions are identified modulo 2 pi.
-    """
-    _check_shape(shape)
-    targets = GaitTargets(apex_height, froude, pitch_rate)
-    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
-    found: list[FixedPoint] = []
-
-    def add(u0) -> None:
-        if any(_same(u0, f.unknowns) for f in found):
-            return
-        solved = newton(par, targets, u0, tol=tol)
-        if solved[1] and not any(_same(solved[0], f.unknowns) for f in found):
-            found.append(_finish(par, shape, targets, solved, True))
-
-    first = find_gait(shape, apex_height, froude, pitch_rate, tol=tol)
-    if first.ok:
-        found.append(first)
-    for u0 in _starts(pronk_angle(par, targets) or 0.3, starts, seed):
-        add(u0)
-    for fp in list(found[:FAMILY_SOURCES]):
-        for u0 in _family_crossings(fp):
-            add(u0)
-    for fp in list(found):
-        add(mirror(fp))
-        add(turned(fp.unknowns))
-    return found
-
-
-def _starts(g: float, starts: int, seed: int) -> list[np.ndarray]:
-    rng = np.random.default_rng(seed)
-    structured = [(0.0, g, -g), (0.0, -g, g), (0.1, g, g), (-0.1, g, g), (0.0, 1.5 * g, 0.5 * g)]
-    out = [np.array(u) for u in structured]
-    for _ in range(starts):
-        signs = rng.choice([-1.0, 1.0], size=2, p=[0.3, 0.7])
-        out.append(np.array([rng.normal(0.0, 0.15), *(signs * g * rng.uniform(0.6, 1.5, size=2))]))
-    return out
-
-
-def _family_crossings(fp: FixedPoint) -> list[np.ndarray]:
-    """Unknowns interpolated where the pitch-rate family of fp meets fp's pitch rate again."""
-    w = fp.targets.pitch_rate
-    curve = trace_family(
-        fp, "pitch_rate", w - FAMILY_SPAN, w + FAMILY_SPAN, max_points=MAX_POINTS, events=False
-    )
-    v, u = curve.values, curve.unknowns
-    out = []
-    for q in np.flatnonzero((v[:-1] - w) * (v[1:] - w) <= 0):
-        if v[q + 1] != v[q]:
-            out.append(u[q] + (w - v[q]) / (v[q + 1] - v[q]) * (u[q + 1] - u[q]))
-    return out
-
-
-def turned(u) -> np.ndarray:
-    """Unknowns of the same gait with the body turned by pi: the hips trade places, so the
-    back leg's angle is the front's and the apex pitch is theta + pi (wrapped)."""
-    return np.array([(u[0] + 2 * math.pi) % (2 * math.pi) - math.pi, u[2], u[1]])
