@@ -13,6 +13,21 @@ from scipy.optimize import brentq, root
 import quadbound as qb
 
 
+def random_targets(n, seed):
+    """n random targets (shape, y*, Fr, thetadot*) over the paper's ranges, every fourth at
+    apex height 1."""
+    rng = np.random.default_rng(seed)
+    return [
+        (
+            qb.Shape(r=rng.uniform(10, 30), p=rng.uniform(0.25, 1.0), j=rng.uniform(0.7, 1.45)),
+            rng.uniform(1.05, 1.3) if q % 4 else 1.0,
+            rng.uniform(0.6, 2.4),
+            rng.uniform(-2.0, 2.0),
+        )
+        for q in range(n)
+    ]
+
+
 def residual(shape, y, fr, thd, u):
     """(theta, xdot, thetadot) residuals of the stride map at unknowns u; None where it fails."""
     res = qb.stride_map(shape, y, u[0], fr, thd, u[1], u[2])

@@ -7,23 +7,10 @@ independent search finds a gait; find_gait (from no guess) must find one at >= 9
 
 import numpy as np
 import pytest
-from independent import confirm, solutions
+from independent import confirm, random_targets, solutions
 
 import quadbound as qb
 from quadbound.gait import family as fam
-
-
-def _random_targets(n, seed):
-    rng = np.random.default_rng(seed)
-    return [
-        (
-            qb.Shape(r=rng.uniform(10, 30), p=rng.uniform(0.25, 1.0), j=rng.uniform(0.7, 1.45)),
-            rng.uniform(1.05, 1.3) if q % 4 else 1.0,  # every fourth at apex height 1
-            rng.uniform(0.6, 2.4),
-            rng.uniform(-2.0, 2.0),
-        )
-        for q in range(n)
-    ]
 
 
 def _near_fold_targets(n, seed):
@@ -68,7 +55,7 @@ def _coverage(targets):
     [(24, 6, 1), pytest.param(300, 60, 2, marks=pytest.mark.slow)],
 )
 def test_find_gait_covers_the_independent_search(n, folds, seed):
-    targets = _random_targets(n, seed) + _near_fold_targets(folds, seed)
+    targets = random_targets(n, seed) + _near_fold_targets(folds, seed)
     confirmed, missed = _coverage(targets)
     assert confirmed >= n // 2 + folds
     assert len(missed) <= 0.005 * confirmed, missed

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from independent import confirm
 
 import quadbound as qb
 from quadbound.gait import family as fam
@@ -159,3 +160,84 @@ def test_no_branch_switch_where_the_extended_jacobian_has_full_rank():
     assert (a - 1) * (b - 1) < 0  # a real multiplier other than the energy one passes 1
     with pytest.raises(qb.ParameterError, match="full rank"):
         fam.switch_branch(curve, e, 1.2, 2.4)
+
+
+# a family of symmetric bounds (theta* = 0: each its own mirror image) with the front leg far
+# behind its hip, where an asymmetric family branches off (a pitchfork of the time-reversal
+# symmetry); its start is found by find_gaits' level-pitch grid
+PITCHFORK_SHAPE = qb.Shape(r=24.4, p=0.88, j=0.91)
+PITCHFORK_TARGET = (1.1, 1.75, 1.2)
+PITCHFORK_GUESS = (0.0, 1.14, -1.03)
+PITCHFORK_RANGE = (0.8, 1.6)
+# the corrector's accuracy at a rank-deficient point: the square root of its tolerance
+AT_BRANCH_POINT = np.sqrt(fpm.TOLERANCE)
+
+
+@pytest.fixture(scope="module")
+def pitchfork():
+    start = qb.find_gait(PITCHFORK_SHAPE, *PITCHFORK_TARGET, guess=PITCHFORK_GUESS)
+    curve = fam.trace_family(start, "pitch_rate", *PITCHFORK_RANGE)
+    points = curve.events_of("branch_point")
+    assert len(points) == 1, curve.events
+    return curve, points[0], fam.switch_branch(curve, points[0], *PITCHFORK_RANGE)
+
+
+def test_branch_point_of_the_symmetric_family_is_not_a_fold(pitchfork):
+    curve, bp, _ = pitchfork
+    assert np.max(np.abs(curve.unknowns[:, 0])) < 1e-6  # symmetric all along
+    assert not curve.events_of("fold")
+    i = int(np.searchsorted(curve.arclength, bp.arclength))
+    assert min(abs(curve.tangent[i - 1, 3]), abs(curve.tangent[i, 3])) > 0.5  # lambda moves on
+    # a real multiplier other than the energy one passes +1 there
+    a, b = (_nearest_one(curve.multipliers[q], curve.energy_index[q]) for q in (i - 1, i))
+    assert (a - 1) * (b - 1) < 0
+    at = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, bp.value, guess=bp.unknowns)
+    assert at.ok
+    others = np.delete(at.eigenvalues, at.energy_index)
+    assert np.min(np.abs(others - 1)) < 1e-4
+    # the extended Jacobian there is rank deficient: two null vectors
+    problem = fam._problem(curve.shape, curve.targets, "pitch_rate")
+    sv = np.linalg.svd(problem.jacobian(np.array([*bp.unknowns, bp.value])), compute_uv=False)
+    assert sv[-1] < fam.BRANCH_RANK_TOLERANCE * sv[0]
+
+
+def test_switched_branch_is_an_asymmetric_family_through_the_branch_point(pitchfork):
+    curve, bp, branch = pitchfork
+    # a family of valid gaits: Newton from each sampled point stays there, and the
+    # independent search (hybrd on the stride map) confirms it
+    for q in range(0, len(branch), 23):
+        w, u = branch.values[q], branch.unknowns[q]
+        fp = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, w, guess=u)
+        assert fp.ok and fp.iterations <= 1
+        np.testing.assert_allclose(fp.unknowns, u, atol=1e-8)
+        np.testing.assert_allclose(confirm(PITCHFORK_SHAPE, 1.1, 1.75, w, u), u, atol=1e-6)
+    # distinct from the symmetric family: the apex pitch leaves 0 (both signs: a pitchfork)
+    assert branch.unknowns[:, 0].min() < -0.5 and branch.unknowns[:, 0].max() > 0.5
+    # it meets the first family at the branch point: its own branch point is the same point
+    met = branch.events_of("branch_point")
+    assert len(met) == 1
+    assert met[0].value == pytest.approx(bp.value, abs=AT_BRANCH_POINT)
+    np.testing.assert_allclose(met[0].unknowns, bp.unknowns, atol=AT_BRANCH_POINT)
+    # asymmetric: each gait's mirror image is another gait of the branch at the same pitch rate
+    for q in (len(branch) // 4, 3 * len(branch) // 4):
+        w, u = branch.values[q], branch.unknowns[q]
+        fp = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, w, guess=u)
+        image = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, w, guess=fpm.mirror(fp))
+        assert image.ok and image.iterations == 0
+        assert abs(image.unknowns[0] + u[0]) < 1e-8 and abs(u[0]) > 0.05
+        v = branch.values
+        crossings = np.flatnonzero((v[:-1] - w) * (v[1:] - w) < 0)
+        solved = [_solves_at(w, branch.unknowns[c : c + 2], v[c : c + 2]) for c in crossings]
+        assert any(s is not None and np.max(np.abs(s - image.unknowns)) < 1e-8 for s in solved)
+
+
+def _solves_at(w, unknowns, values):
+    """The pitchfork target's gait at pitch rate w from unknowns interpolated on a segment."""
+    u = unknowns[0] + (w - values[0]) / (values[1] - values[0]) * (unknowns[1] - unknowns[0])
+    fp = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, w, guess=u)
+    return fp.unknowns if fp.ok else None
+
+
+def test_no_branch_switch_at_a_fold(curve):
+    with pytest.raises(qb.ParameterError, match="fold.*must be a branch point"):
+        fam.switch_branch(curve, curve.events_of("fold")[0], 0.0, 3.0)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from independent import _wrap, residual, solutions
+from independent import _wrap, random_targets, residual, solutions
 
 import quadbound as qb
 from quadbound.gait import gaits
@@ -40,3 +40,33 @@ def test_turned_body_is_the_same_gait(found):
     assert image.ok and image.iterations == 0
     assert image.stride_time == pytest.approx(fp.stride_time, abs=1e-9)
     assert image.stance_time[::-1] == pytest.approx(fp.stance_time, abs=1e-9)
+
+
+def _coverage(targets):
+    """Solutions of the dense independent search that find_gaits has, of all it found; and
+    the pairs of find_gaits' solutions that are the same modulo 2 pi."""
+    found_of_reference, reference, duplicates = 0, 0, []
+    for shape, y, fr, thd in targets:
+        dense = solutions(shape, y, fr, thd, starts=16, seed=6, dense=300)
+        found = [f.unknowns for f in qb.find_gaits(shape, y, fr, thd)]
+        reference += len(dense)
+        found_of_reference += sum(
+            any(np.max(np.abs(_wrap(u - f))) < 1e-6 for f in found) for u in dense
+        )
+        duplicates += [
+            (shape, y, fr, thd, a, b)
+            for a in range(len(found))
+            for b in range(a + 1, len(found))
+            if np.max(np.abs(_wrap(found[a] - found[b]))) < 1e-6
+        ]
+    return found_of_reference, reference, duplicates
+
+
+@pytest.mark.parametrize(("n", "seed"), [(8, 1), pytest.param(60, 2, marks=pytest.mark.slow)])
+def test_find_gaits_covers_the_dense_search_on_random_targets(n, seed):
+    """>= 95 % of the distinct solutions a dense independent search finds (issue 14) on random
+    targets over the paper's ranges (drawn as test_coverage draws them), none twice."""
+    found, reference, duplicates = _coverage(random_targets(n, seed))
+    assert reference >= n
+    assert found >= 0.95 * reference, (found, reference)
+    assert not duplicates

@@ -25,6 +25,7 @@ from .fixedpoint import (
     newton,
     pronk_angle,
 )
+from .stride import ATOL, RTOL, map_apex
 
 FAMILY_SPAN = 3.0  # the pitch-rate interval each side of the target families are followed over
 FAMILY_POINTS = 1000  # arclength points of a family in each direction, at most
@@ -32,10 +33,11 @@ FAMILY_STEP = 0.05  # initial arclength step
 MAX_FAMILIES = 12  # families (branches included) traced per target, at most
 BRANCH_STEP = 0.02  # the step off a branch point onto the other family
 SAME_BRANCH_POINT = 1e-4  # branch points closer than this (max norm in x) are one
-# symmetric bounds with the front leg far behind its hip (the upper branches past the pitch-rate
-# folds): gamma_b = a, gamma_f = -FRONT_RATIO a
-LARGE_ANGLES = (0.75, 1.0, 1.25)
-FRONT_RATIO = 0.9
+# the grid of level-pitch starts (theta 0, the touchdown angles over +-ANGLE_LIMIT): the
+# symmetric bounds off the families through the pronk (narrow Newton basins near 1 rad where
+# the stride turns to double stance need a grid step of ~0.02)
+GRID_POINTS = 128
+ANGLE_LIMIT = 1.45
 
 
 def find_gaits(
@@ -50,8 +52,9 @@ def find_gaits(
 ) -> list[FixedPoint]:
     """All distinct passive gaits found, the pronk-connected one first.
 
-    Starts: the pronk-connected solution; structured (small and large touchdown angles, either
-    leg crossed) and random (theta, gamma_b, gamma_f) around the pronk's angles. Families: the
+    Starts: the pronk-connected solution; structured (either leg crossed) and random (theta,
+    gamma_b, gamma_f) around the pronk's angles; the cells of a level-pitch grid of touchdown
+    angles (one batched stride call) where all three residuals change sign. Families: the
     pitch-rate family of every solution not yet on a traced family is followed by arclength
     (through folds) over FAMILY_SPAN each side of the target, and Newton starts wherever it
     crosses the target pitch rate (the upper branches past folds); at each branch point of a
@@ -67,6 +70,8 @@ def find_gaits(
     if first.ok:
         search.found.append(first)
     for u0 in _starts(pronk_angle(search.par, search.targets) or 0.3, starts, seed):
+        search.add(u0)
+    for u0 in _level_starts(search.par, search.targets):
         search.add(u0)
     search.follow_families()
     for fp in list(search.found):
@@ -168,12 +173,30 @@ def _crossings(xs: np.ndarray, w: float) -> list[np.ndarray]:
 def _starts(g: float, starts: int, seed: int) -> list[np.ndarray]:
     rng = np.random.default_rng(seed)
     structured = [(0.0, g, -g), (0.0, -g, g), (0.1, g, g), (-0.1, g, g), (0.0, 1.5 * g, 0.5 * g)]
-    structured += [(0.0, a, -FRONT_RATIO * a) for a in LARGE_ANGLES]
     out = [np.array(u) for u in structured]
     for _ in range(starts):
         signs = rng.choice([-1.0, 1.0], size=2, p=[0.3, 0.7])
         out.append(np.array([rng.normal(0.0, 0.15), *(signs * g * rng.uniform(0.6, 1.5, size=2))]))
     return out
+
+
+def _level_starts(par, targets: GaitTargets) -> list[np.ndarray]:
+    """Centres of the cells of a GRID_POINTS^2 grid of (gamma_b, gamma_f) at theta 0 where each
+    residual changes sign between the cell's corners (no corner's stride failing)."""
+    g = np.linspace(-ANGLE_LIMIT, ANGLE_LIMIT, GRID_POINTS)
+    gb, gf = (a.ravel() for a in np.meshgrid(g, g, indexing="ij"))
+    apex = np.zeros((len(gb), 4))
+    apex[:] = (targets.apex_height, 0.0, targets.froude, targets.pitch_rate)
+    rows = np.repeat(par[None], len(gb), axis=0)
+    out, _, _, status, _, _ = map_apex(rows, apex, np.column_stack([gb, gf]), rtol=RTOL, atol=ATOL)
+    res = out[:, 1:] - apex[:, 1:]  # theta, xdot, thetadot
+    res[status != 0] = math.nan
+    res = res.reshape(GRID_POINTS, GRID_POINTS, 3)
+    corners = np.stack([res[:-1, :-1], res[1:, :-1], res[:-1, 1:], res[1:, 1:]])
+    with np.errstate(invalid="ignore"):
+        change = (corners.min(axis=0) < 0) & (corners.max(axis=0) > 0)  # NaN: no change
+    centre = 0.5 * (g[:-1] + g[1:])
+    return [np.array([0.0, centre[i], centre[j]]) for i, j in np.argwhere(change.all(axis=2))]
 
 
 def turned(u) -> np.ndarray:
