@@ -423,15 +423,16 @@ def switch_branch(
     raise ParameterError(f"event = {where} is invalid: no other family leaves it")
 
 
-def other_branch(problem, x_b, along, on_curve, step, where):
+def other_branch(problem, x_b, along, on_curve, step, where, rank=BRANCH_RANK_TOLERANCE):
     """Points (x: unknowns and parameter) a step from the branch point x_b on the family that
     crosses the curve there (tangent ``along``, points ``on_curve``), corrected; a
-    ParameterError naming ``where`` if the extended Jacobian has full rank at x_b."""
+    ParameterError naming ``where`` if the extended Jacobian has full rank at x_b (its
+    smallest singular value over the largest above ``rank``)."""
     jac = problem.jacobian(x_b)
     if jac is None:
         raise ParameterError(f"event = {where} is invalid: the stride fails there")
     _, sv, vt = np.linalg.svd(jac)
-    if sv[-1] > BRANCH_RANK_TOLERANCE * sv[0]:
+    if sv[-1] > rank * sv[0]:
         raise ParameterError(
             f"event = {where} is invalid: the extended Jacobian has full rank there (singular "
             f"values {sv[-1]:.3g} / {sv[0]:.3g}): no other family leaves it"

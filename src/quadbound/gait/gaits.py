@@ -32,6 +32,7 @@ FAMILY_POINTS = 1000  # arclength points of a family in each direction, at most
 FAMILY_STEP = 0.05  # initial arclength step
 MAX_FAMILIES = 12  # families (branches included) traced per target, at most
 BRANCH_STEP = 0.02  # the step off a branch point onto the other family
+NEAR_BRANCH_RANK = 1e-2  # the rank test next to a branch point the corrector did not locate
 SAME_BRANCH_POINT = 1e-4  # branch points closer than this (max norm in x) are one
 # the grid of level-pitch starts (theta 0, the touchdown angles over +-ANGLE_LIMIT): the
 # symmetric bounds off the families through the pronk (narrow Newton basins near 1 rad where
@@ -146,14 +147,17 @@ class _Search:
         """Locate the branch point between points i and i + 1 and queue the other family."""
         f0, f1 = dets[i], dets[i + 1]
         event = fam._locate(self.problem, "branch_point", xs[i], ts[i], xs[i + 1], f0, f1, 0.0)
-        if event is None:
-            return
-        x_b = np.array([*event.unknowns, event.value])
+        if event is not None:
+            x_b, rank = np.array([*event.unknowns, event.value]), fam.BRANCH_RANK_TOLERANCE
+        else:  # the corrector fails next to the branch point: the nearer end, a looser rank
+            x_b, rank = xs[i if abs(f0) < abs(f1) else i + 1], NEAR_BRANCH_RANK
         if any(np.max(np.abs(x_b - b)) < SAME_BRANCH_POINT for b in self.branch_points):
             return
         self.branch_points.append(x_b)
         try:
-            points = fam.other_branch(self.problem, x_b, ts[i], xs, BRANCH_STEP, "branch point")
+            points = fam.other_branch(
+                self.problem, x_b, ts[i], xs, BRANCH_STEP, "branch point", rank
+            )
         except ParameterError:
             return  # det changes sign where the stride's phases change, not at a branch point
         if points:
