@@ -59,9 +59,10 @@ def find_gaits(
     pitch-rate family of every solution not yet on a traced family is followed by arclength
     (through folds) over FAMILY_SPAN each side of the target, and Newton starts wherever it
     crosses the target pitch rate (the upper branches past folds); at each branch point of a
-    family (det([dR/dx; t]) changes sign and the extended Jacobian is rank deficient) the
-    family branching off is followed too (the asymmetric bounds off the symmetric ones), up to
-    MAX_FAMILIES in all. Then for every solution its images: the mirror (x and time reversed,
+    family (det([dR/dx; t]) changes sign and the extended Jacobian is rank deficient; where
+    the corrector cannot locate it, next to a pitchfork, the segment's nearer end with the
+    looser NEAR_BRANCH_RANK) the family branching off is followed too (the asymmetric bounds
+    off the symmetric ones), up to MAX_FAMILIES in all. Then for every solution its images: the mirror (x and time reversed,
     legs relabelled) and the body turned by pi (theta + pi, the legs swapped). Solutions are
     identified modulo 2 pi.
     """
