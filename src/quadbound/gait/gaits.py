@@ -62,9 +62,9 @@ def find_gaits(
     family (det([dR/dx; t]) changes sign and the extended Jacobian is rank deficient; where
     the corrector cannot locate it, next to a pitchfork, the segment's nearer end with the
     looser NEAR_BRANCH_RANK) the family branching off is followed too (the asymmetric bounds
-    off the symmetric ones), up to MAX_FAMILIES in all. Then for every solution its images: the mirror (x and time reversed,
-    legs relabelled) and the body turned by pi (theta + pi, the legs swapped). Solutions are
-    identified modulo 2 pi.
+    off the symmetric ones), up to MAX_FAMILIES in all. Then for every solution its images:
+    the mirror (x and time reversed, legs relabelled) and the body turned by pi (theta + pi,
+    the legs swapped). Solutions are identified modulo 2 pi.
     """
     _check_shape(shape)
     search = _Search(shape, GaitTargets(apex_height, froude, pitch_rate), tol)
