@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from independent import _wrap, random_targets, residual, solutions
+from independent import _wrap, confirm, random_targets, residual, solutions
 
 import quadbound as qb
-from quadbound.gait import gaits
+from quadbound.gait import gaits, mirror
 
 # a target whose second gait sits on the upper branch of the pitch-rate family, past its fold
 SHAPE = qb.Shape(r=26.12430662054087, p=0.4873390655533676, j=0.8117789376501668)
@@ -70,3 +70,20 @@ def test_find_gaits_covers_the_dense_search_on_random_targets(n, seed):
     assert reference >= n
     assert found >= 0.95 * reference, (found, reference)
     assert not duplicates
+
+
+# a target (random_targets(60, 2)[50]) whose asymmetric gait lies on a family that branches off
+# the upper symmetric one at a pitchfork (pitch rate ~0.4485) the corrector does not locate
+# (next to it, it lands on either branch): switched onto from the bracketing segment's end
+PITCHFORK_SHAPE = qb.Shape(r=24.188695860446362, p=0.5087667023448351, j=1.069371222705894)
+PITCHFORK_TARGET = (1.0676122651344704, 1.159856625597985, 0.8999372714619422)
+
+
+def test_find_gaits_has_the_asymmetric_gaits_off_a_pitchfork():
+    found = qb.find_gaits(PITCHFORK_SHAPE, *PITCHFORK_TARGET)
+    asymmetric = confirm(PITCHFORK_SHAPE, *PITCHFORK_TARGET, [0.89, 1.167, -0.507])
+    assert asymmetric is not None and abs(asymmetric[0]) > 0.5  # the independent search's gait
+    same = [f for f in found if np.max(np.abs(_wrap(asymmetric - f.unknowns))) < 1e-6]
+    assert len(same) == 1
+    image = mirror(same[0])  # and its mirror image, the other side of the pitchfork
+    assert any(np.max(np.abs(_wrap(image - f.unknowns))) < 1e-6 for f in found), image
