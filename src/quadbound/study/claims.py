@@ -331,7 +331,7 @@ def _guideline2(maps):
     ]
     # one nominal speed for every stiffness: the Fr whose worst excess over the rows is least
     excess = data / np.nanmin(data, axis=1, keepdims=True) - 1.0
-    worst = np.where(np.isfinite(excess).all(axis=0), np.nanmax(excess, axis=0), np.inf)
+    worst = np.where(np.isfinite(excess).all(axis=0), excess.max(axis=0, initial=-np.inf), np.inf)
     if np.isfinite(worst).any():
         k = int(np.argmin(worst))
         checks.append(
