@@ -10,6 +10,8 @@ of the apex map, whose eigenvalues are the gait's multipliers.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -49,6 +51,9 @@ from ..model.layout import (
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ._kernel import MAX_PHASES, OK, initial_step, run_passive_stride
+from ._linear3 import _solve3
+
+POLISH_LIMIT = 1e-6  # rad: a polishing step beyond this finds no fixed point near the row's
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -86,12 +91,26 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
             jac[e, J_DIST, c] = sens[X, c]
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def stride_workspace():
+    """Scratch of one plain or sensitive stride: (state, work, iwork, info, phases, record)."""
+    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    return (
+        np.zeros(N_FULL),
+        np.empty((N_WORK, N_FULL)),
+        np.zeros(N_IWORK, np.int64),
+        np.empty(N_INFO),
+        np.zeros(MAX_PHASES, np.int8),
+        rec,
+    )
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def exact_residual_jacobian(par, targets, u, ws, r, jac):
-    """The gait solver's residuals r (_solver._residual: next apex theta, xdot, thetadot minus
+def residual_sensitivities(par, targets, u, ws, r, jac, tol):
+    """The gait solver's residuals r (_newton._residual: next apex theta, xdot, thetadot minus
     theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
-    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities; the stride's
-    status. ``ws``: _solver._workspace()."""
+    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities at rtol = atol
+    = tol; the stride's status. ``ws``: stride_workspace()."""
     s, work, iwork, info, phases, rec = ws
     sens = np.zeros((N_SENS, 3))
     sw = np.empty((N_SWORK, N_BODY, 3))
@@ -102,7 +121,7 @@ def exact_residual_jacobian(par, targets, u, ws, r, jac):
     s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
     gtd = u[1:3]
     st, _, _ = run_passive_stride(
-        s, par, gtd, 3e-11, 3e-11, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        s, par, gtd, tol, tol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
         (sens, sw, gtd),
     )  # fmt: skip
     r[0] = s[TH] - u[0]
@@ -113,6 +132,85 @@ def exact_residual_jacobian(par, targets, u, ws, r, jac):
         jac[1, q] = sens[XD, q]
         jac[2, q] = sens[THD, q]
     return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def exact_residual_jacobian(par, targets, u, ws, r, jac):
+    """residual_sensitivities at the solver's tolerance (3e-11, as _newton._residual)."""
+    return residual_sensitivities(par, targets, u, ws, r, jac, 3e-11)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _polish(par, z, tol, ws):
+    """One Newton step of the three apex equations at rtol = atol = tol from z = (apex,
+    gamma_b, gamma_f) (theta and the angles updated in place); False where its stride fails
+    or the step exceeds POLISH_LIMIT (no fixed point of that map this near: z kept)."""
+    targets = np.array([z[A_Y], z[A_XD], z[A_THD]])
+    u = np.array([z[A_TH], z[N_APEX], z[N_APEX + 1]])
+    r = np.empty(3)
+    jac = np.empty((3, 3))
+    step = np.empty(3)
+    if residual_sensitivities(par, targets, u, ws, r, jac, tol) != OK:
+        return False
+    _solve3(jac, r, np.empty((3, 3)), step)
+    if not max(abs(step[0]), abs(step[1]), abs(step[2])) <= POLISH_LIMIT:
+        return False
+    z[A_TH] -= step[0]
+    z[N_APEX] -= step[1]
+    z[N_APEX + 1] -= step[2]
+    return True
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def _apex_monodromy(par, z, tol, ws, jac):
+    """The 4 x 4 monodromy matrix at z = (apex, gamma_b, gamma_f) into jac, from a stride with
+    the apex sensitivities at rtol = atol = tol; the stride's status."""
+    s, work, iwork, info, phases, rec = ws
+    sens = np.zeros((N_SENS, N_APEX))
+    sw = np.empty((N_SWORK, N_BODY, N_APEX))
+    s[:] = 0.0
+    for q in range(N_APEX):
+        s[APEX_STATE[q]] = z[q]
+        sens[APEX_STATE[q], q] = 1.0
+    gtd = z[N_APEX:]
+    st, _, _ = run_passive_stride(
+        s, par, gtd, tol, tol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        (sens, sw, gtd),
+    )  # fmt: skip
+    for q in range(N_APEX):
+        for c in range(N_APEX):
+            jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def monodromy_rows(
+    par, apex, gtd, rtol, atol, tol, polish, out_apex, info, phases, nph, status, jac
+):
+    """Rows of passive ``par``, ``apex``, ``gtd``: the stride at rtol, atol (next apex, info,
+    phase codes and count, status; as the batch map) and the monodromy matrix
+    (jac, (m, 4, 4); NaN where its stride fails) from the stride with sensitivities at rtol =
+    atol = tol, with ``polish`` at the point one Newton step nearer that map's fixed point
+    (_polish; the row's own point where that step fails)."""
+    ws = stride_workspace()
+    s, work, iwork, _, _, rec = ws
+    z = np.empty(N_APEX + N_LEGS)
+    for e in range(apex.shape[0]):
+        pe = par[e]
+        s[:] = 0.0
+        for q in range(N_APEX):
+            s[APEX_STATE[q]] = apex[e, q]
+        status[e], nph[e], _ = run_passive_stride(
+            s, pe, gtd[e], rtol, atol, initial_step(pe), 0.0, 0.0, rec, work, iwork, info[e],
+            phases[e],
+        )  # fmt: skip
+        for q in range(N_APEX):
+            out_apex[e, q] = s[APEX_STATE[q]]
+            z[q] = apex[e, q]
+        z[N_APEX], z[N_APEX + 1] = gtd[e, 0], gtd[e, 1]
+        if polish:
+            _polish(pe, z, tol, ws)
+        _apex_monodromy(pe, z, tol, ws, jac[e])
 
 
 def stride_jacobian_rows(par, apex, gtd, rtol, atol):

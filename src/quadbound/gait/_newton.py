@@ -11,12 +11,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.layout import N_FULL, N_IWORK, TH, THD, XD, Y
+from ..model.layout import TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..status import stage_codes
-from ._kernel import MAX_PHASES, N_INFO, N_WORK, OK, initial_step, run_passive_stride
+from ._kernel import OK, initial_step, run_passive_stride
+from ._linear3 import _copy3, _solve3
 from ._monodromy import exact_residual_jacobian
+from ._monodromy import stride_workspace as _workspace
 
 # solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
 # is OK, the messages are the table's)
@@ -32,69 +34,6 @@ CONTINUATION_STOPPED = _SOLVER["continuation_stopped"]
 FD_STEP = 1e-7  # Newton's forward-difference step
 ANGLE_LIMIT = 1.5  # rad: Newton keeps the unknowns within this
 MAX_HALVINGS = 12  # line-search halvings per Newton step
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _copy3(dst, src):
-    """dst[:3] = src[:3] (an explicit loop compiles much faster than array slice assignment)."""
-    dst[0], dst[1], dst[2] = src[0], src[1], src[2]
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def _solve3(a, b, lu, x):
-    """x = a^-1 b for a 3x3 system by Gaussian elimination with partial pivoting; det(a).
-
-    The arithmetic of LAPACK's getrf/getrs, without np.linalg.solve and det, whose compiled
-    implementations cost several seconds of compile time.
-    """
-    for i in range(3):
-        for q in range(3):
-            lu[i, q] = a[i, q]
-        x[i] = b[i]
-    det = 1.0
-    for c in range(3):
-        p = c
-        for i in range(c + 1, 3):
-            if abs(lu[i, c]) > abs(lu[p, c]):
-                p = i
-        if p != c:
-            det = -det
-            for q in range(3):
-                lu[c, q], lu[p, q] = lu[p, q], lu[c, q]
-            x[c], x[p] = x[p], x[c]
-        pivot = lu[c, c]
-        det *= pivot
-        if pivot == 0.0:
-            return 0.0
-        for i in range(c + 1, 3):
-            f = lu[i, c] / pivot
-            for q in range(c + 1, 3):
-                lu[i, q] -= f * lu[c, q]
-            x[i] -= f * x[c]
-    for c in range(2, -1, -1):
-        acc = x[c]
-        for q in range(c + 1, 3):
-            acc -= lu[c, q] * x[q]
-        x[c] = acc / lu[c, c]
-    return det
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _workspace():
-    rec = (
-        np.empty(0),
-        np.empty((0, N_FULL)),
-        np.empty(0, np.int8),
-        np.zeros(1, np.int64),
-    )
-    return (
-        np.zeros(N_FULL),
-        np.empty((N_WORK, N_FULL)),
-        np.zeros(N_IWORK, np.int64),
-        np.empty(N_INFO),
-        np.zeros(MAX_PHASES, np.int8),
-        rec,
-    )
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)

@@ -28,12 +28,15 @@ from ..status import message as status_message
 from ..status import stage_codes
 from . import _kernel as k
 from . import _solver
-from ._monodromy import passive_rows, stride_jacobian_rows
+from ._monodromy import monodromy_rows, passive_rows
 from .status import phase_string
 from .stride import ATOL, RTOL, map_apex
 
 FD_STEP = _solver.FD_STEP
 STABILITY_STEP = 1e-5
+# rtol = atol of the multipliers' stride (stability_rows): the energy multiplier is then 1 to
+# ~1e-10 (at the solver's 3e-11, to ~2e-8: the derivative of the integration error)
+MULTIPLIER_TOL = 1e-13
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
 
@@ -305,11 +308,20 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),
         )
-    out, info, _, status, phases, nph = _strides(par, targets, u)
+    apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
+    gtd = np.asarray(u[1:], float)[None]
+    if stability and passive_rows(par)[0]:  # the gait's stride and its multipliers in one call
+        out, info, _, phases, nph, jac = _linearised_rows(par[None], apex, gtd, True)
+        eig, energy, stable = (a[0] for a in _spectra(jac, par[None], apex))
+        eig, energy_index, stable = (
+            (eig, int(energy), bool(stable)) if energy >= 0 else ((), -1, False)
+        )
+    else:
+        out, info, _, _, phases, nph = _strides(par, targets, u)
+        eig, energy_index, stable = stability_of(par, targets, u) if stability else ((), -1, False)
     phase = phase_string(phases[0], nph[0])
     td = info[0, k.I_TD : k.I_TD + 2]
     lo = info[0, k.I_LO : k.I_LO + 2]
-    eig, energy_index, stable = stability_of(par, targets, u) if stability else ((), -1, False)
     return FixedPoint(
         shape,
         targets,
@@ -349,6 +361,27 @@ def classify(phases: str) -> str:
     return ""
 
 
+def _linearised_rows(par, apex, gtd, polish):
+    """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, 4 x 4
+    monodromy matrices) of passive rows; the matrices at rtol = atol = MULTIPLIER_TOL from the
+    polished point with ``polish``, else at the stride's RTOL, ATOL from the row's own."""
+    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
+    m = len(apex)
+    out = np.empty((m, N_APEX))
+    info = np.empty((m, k.N_INFO))
+    status = np.empty(m, np.int64)
+    phases = np.zeros((m, k.MAX_PHASES), np.int8)
+    nph = np.zeros(m, np.int64)
+    jac = np.empty((m, N_APEX, N_APEX))
+    tol = MULTIPLIER_TOL if polish else RTOL
+    monodromy_rows(par, apex, gtd, RTOL, ATOL, tol, polish, out, info, phases, nph, status, jac)
+    bad = status != k.OK
+    out[bad] = np.nan
+    info[bad, : k.I_STEPS] = np.nan
+    jac[bad] = np.nan
+    return out, info, status, phases, nph, jac
+
+
 def apex_jacobians(par, apex, gtd, step=None):
     """4x4 Jacobians (m, 4, 4) of the apex map (y, theta, xdot, thetadot) at m rows of packed
     parameters, apex states and touchdown angles (held fixed). NaN where a stride fails.
@@ -359,8 +392,7 @@ def apex_jacobians(par, apex, gtd, step=None):
     differences of the batch map, all 8 m strides in one call (STABILITY_STEP by default).
     """
     if step is None and np.all(passive_rows(par)):
-        _, jac, _ = stride_jacobian_rows(par, apex, gtd, RTOL, ATOL)
-        return np.ascontiguousarray(jac[:, :N_APEX, :N_APEX])
+        return _linearised_rows(par, apex, gtd, False)[-1]
     step = STABILITY_STEP if step is None else step
     m = len(apex)
     shift = step * np.eye(4)
@@ -391,8 +423,22 @@ def stability_rows(par, apex, gtd):
     eigenvalue 1; that mode is identified by its left eigenvector and set aside. A gait is
     stable when the other three eigenvalues lie inside the unit circle. Rows whose Jacobian
     failed: NaN eigenvalues, index -1, not stable.
+
+    The Jacobians of passive rows are the exact monodromy matrices of the map at rtol = atol =
+    MULTIPLIER_TOL, one Newton step from the row toward that map's fixed point (_monodromy.
+    _polish): the energy multiplier is then 1 to ~1e-10, where at the solver's tolerance the
+    derivative of the integration error leaves it 1 to ~2e-8 (tests/gait/test_monodromy.py).
+    Rows with losses: apex_jacobians' central differences.
     """
-    jac = apex_jacobians(par, apex, gtd)
+    if np.all(passive_rows(par)):
+        jac = _linearised_rows(par, apex, gtd, True)[-1]
+    else:
+        jac = apex_jacobians(par, apex, gtd)
+    return _spectra(jac, par, apex)
+
+
+def _spectra(jac, par, apex):
+    """stability_rows' eigenvalues, energy indices and stability from the Jacobians."""
     m = len(apex)
     values = np.full((m, 4), complex(math.nan, math.nan))
     energy = np.full(m, -1)
