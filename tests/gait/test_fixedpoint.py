@@ -8,6 +8,7 @@ import pytest
 from reference import reference_stride
 
 import quadbound as qb
+from quadbound.gait import _newton, _solver
 from quadbound.gait import fixedpoint as fpm
 from quadbound.model import dynamics as dyn
 from quadbound.model import units
@@ -178,3 +179,33 @@ def test_find_gaits_returns_distinct_classified_solutions():
     for a in range(len(sols)):
         for b in range(a + 1, len(sols)):
             assert not fpm._same(sols[a].unknowns, sols[b].unknowns)
+
+
+@pytest.mark.parametrize(
+    ("shape", "targets"),
+    [
+        (SHAPE, (1.2, 1.5, 0.5)),
+        (SHAPE, (1.2, 1.5, -1.0)),
+        (SHAPE, (1.2, 1.5, 2.0)),
+        (qb.Shape(r=23, p=0.6, j=1.12), (1.24, 1.7, 0.2)),
+        (qb.Shape(r=12, p=0.9, j=0.8), (1.1, 2.2, -1.7)),
+    ],
+)
+def test_continuation_jacobians_give_the_same_fixed_point(shape, targets):
+    """The cold start with each of newton's Jacobians on its continuation's steps (Newton's
+    differences at every iterate; differences or the exact one at the first iterate, Broyden's
+    updates after): the same gait, to the solution's accuracy (residual 1e-10, so ~1e-9 in the
+    unknowns)."""
+    par = dyn.pack_parameters(shape.r, shape.p, shape.j)
+    found = []
+    for jacobian in (_newton.NEWTON, _newton.FD_BROYDEN, _newton.EXACT_BROYDEN):
+        u = np.zeros(3)
+        history = np.full(fpm.MAX_ITERATIONS + 1, np.nan)
+        outcome, its, _ = _solver.solve_one(
+            par, np.array(targets), u, False, fpm.TOLERANCE, fpm.MAX_ITERATIONS, u, history,
+            jacobian,
+        )  # fmt: skip
+        assert outcome == _solver.CONVERGED and history[its] <= fpm.TOLERANCE, jacobian
+        found.append(u)
+    np.testing.assert_allclose(found[1], found[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(found[2], found[0], rtol=0, atol=1e-9)

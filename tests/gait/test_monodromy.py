@@ -128,7 +128,11 @@ def test_jacobian_equals_differences_of_the_scipy_reference():
     assert np.max(np.abs(jac[:5] - ref)) < 1e-6 * np.max(np.abs(ref))
 
 
-@pytest.mark.parametrize(("shape", "targets", "phases"), GAITS)
+# the fixed-point tests' gaits (tests/gait/test_fixedpoint.py) not in GAITS
+MORE_GAITS = [(SHAPE, (1.2, 1.5, 0.5), "fl-b-fl-f-fl"), (SHAPE, (1.2, 1.5, 2.0), "fl-b-fl-f-fl")]
+
+
+@pytest.mark.parametrize(("shape", "targets", "phases"), GAITS + MORE_GAITS)
 def test_energy_multiplier_is_one(shape, targets, phases):
     """The passive map conserves E = y + xdot^2/2 + j p^2 thetadot^2/2 (linear in y at an
     apex) at fixed touchdown angles: E(F(x)) = E(x) for every x, so grad E(F(x)) J(x) =
@@ -136,14 +140,17 @@ def test_energy_multiplier_is_one(shape, targets, phases):
     matrix J with eigenvalue 1.
 
     J is the exact derivative of the computed map, which conserves E only to its integration
-    error: the multiplier's distance from 1 is the derivative of that error, 1e-10 to 2e-8 at
-    the default tolerance 3e-11 (measured; the central differences' are the same) and below
-    1e-10 at 1e-13, at the fixed point of that map (it converges with the tolerance: no error
-    of the linearisation itself).
+    error: at the solver's tolerance 3e-11 the multiplier's distance from 1 is the derivative
+    of that error, up to 2.2e-8 (the double stances; it falls with the tolerance, and the
+    central differences' is the same), so find_gait's multipliers come from the map at 1e-13,
+    at its fixed point (one Newton step from the solver's): 1 to 1e-10. Here also at that
+    map's fixed point found independently (Newton to 1e-12 on the exact 6 x 6 Jacobian), both
+    the eigenvalue and the left eigenvector identity.
     """
     fp = _gait(shape, targets)
     assert fp.phases == phases
-    assert abs(fp.eigenvalues[fp.energy_index] - 1.0) < 5e-8  # default tolerance
+    assert abs(fp.eigenvalues[fp.energy_index] - 1.0) < 1e-10
+    assert abs(_energy_multiplier(_par(shape), fp, fpm.RTOL) - 1.0) < 5e-8  # solver's tolerance
     z, out, jac = _fixed_point(_par(shape), np.r_[fp.apex, fp.unknowns[1:]], 1e-13)
     jp2 = shape.j * shape.p**2
     grad_in = np.array([1.0, 0.0, z[2], jp2 * z[3]])
@@ -151,6 +158,18 @@ def test_energy_multiplier_is_one(shape, targets, phases):
     np.testing.assert_allclose(grad_out @ jac, grad_in, rtol=0, atol=1e-10 * np.abs(jac).max())
     values = np.linalg.eigvals(jac)
     assert np.min(np.abs(values - 1.0)) < 1e-10
+    # find_gait's multipliers are those of this fixed point
+    np.testing.assert_allclose(
+        np.sort_complex(np.array(fp.eigenvalues)), np.sort_complex(values), rtol=0, atol=1e-8
+    )
+
+
+def _energy_multiplier(par, fp, tol):
+    """The energy multiplier of the exact monodromy matrix at fp's own point, rtol = atol = tol."""
+    _, jac, status = stride_jacobian_rows(par[None], fp.apex[None], fp.unknowns[None, 1:], tol, tol)
+    assert status[0] == 0
+    values, energy, _ = fpm._spectra(jac[:, :N_APEX, :N_APEX], par[None], fp.apex[None])
+    return values[0, energy[0]]
 
 
 def _fixed_point(par, z, tol):
@@ -212,7 +231,9 @@ def test_multipliers_equal_the_finite_difference_ones(pitch_rate):
     a = np.sort_complex(np.linalg.eigvals(exact))
     b = np.sort_complex(np.linalg.eigvals(fd))
     np.testing.assert_allclose(a, b, atol=1e-5)
-    np.testing.assert_allclose(np.sort_complex(np.array(fp.eigenvalues)), a, atol=1e-12)
+    # find_gait's: the map at fpm.MULTIPLIER_TOL (test_energy_multiplier_is_one), whose
+    # derivative differs from the solver tolerance's by the latter's integration error
+    np.testing.assert_allclose(np.sort_complex(np.array(fp.eigenvalues)), a, atol=1e-6)
 
 
 def test_residual_jacobian_equals_forward_differences():

@@ -34,6 +34,9 @@ CONTINUATION_STOPPED = _SOLVER["continuation_stopped"]
 FD_STEP = 1e-7  # Newton's forward-difference step
 ANGLE_LIMIT = 1.5  # rad: Newton keeps the unknowns within this
 MAX_HALVINGS = 12  # line-search halvings per Newton step
+# newton's Jacobians: at every iterate (forward differences), or at the first only (forward
+# differences or exact) with Broyden's updates after
+NEWTON, FD_BROYDEN, EXACT_BROYDEN = 0, 1, 2
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
@@ -84,18 +87,29 @@ def _jacobian(par, targets, u, r0, ws, jac):
     return True
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _broyden_update(jac, du, r_old, r_new):
+    """Broyden's rank-one update: jac += (dr - jac du) du^T / (du . du), dr = r_new - r_old."""
+    dd = du[0] * du[0] + du[1] * du[1] + du[2] * du[2]
+    if dd == 0.0:
+        return
+    for i in range(3):
+        miss = r_new[i] - r_old[i] - (jac[i, 0] * du[0] + jac[i, 1] * du[1] + jac[i, 2] * du[2])
+        for q in range(3):
+            jac[i, q] += miss * du[q] / dd
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def newton(par, targets, u, tol, max_iterations, history, ws):
+def newton(par, targets, u, tol, max_iterations, history, ws, jacobian=NEWTON):
     """Damped Newton from u (updated in place). Returns (outcome, iterations).
 
-    Its Jacobian is the forward difference _jacobian. The exact one (one stride with
-    sensitivities, _monodromy.exact_residual_jacobian) costs about as much (~4 plain strides,
-    against the differences' 3 plus the residual's), and find_gait was not faster with it, in
-    alternate runs of bench_find_gait (thread CPU time, 3 rounds): the exact Jacobian computed
-    at each accepted iterate (a plain stride per trial): median and 99th percentile from 0.75x
-    to 1.5x the differences' (noise); every line-search trial a stride with
-    sensitivities: 99th percentile 2.1-2.3x (the continuation's failing steps take many
-    trials). residual_jacobian (continuation's tangents) and the multipliers use the exact one.
+    ``jacobian`` NEWTON: the forward-difference _jacobian at every accepted iterate (quadratic
+    convergence; the exact one, a stride with sensitivities, costs about as much, ~4.8 plain
+    strides against the differences' 3 plus the residual's). FD_BROYDEN, EXACT_BROYDEN: the
+    Jacobian at the first iterate only (forward differences; or the exact one, whose stride
+    also gives the residual), then Broyden's rank-one update after each accepted step (one
+    stride per iteration, superlinear). A Jacobian is computed only where the residual is
+    above ``tol``. The choice for the cold start's continuation: _solver.CONTINUATION_JACOBIAN.
     """
     r = np.empty(3)
     r_new = np.empty(3)
@@ -104,9 +118,18 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if _residual(par, targets, u, ws, r) != OK or not _jacobian(par, targets, u, r, ws, jac):
+    if jacobian == EXACT_BROYDEN:
+        if exact_residual_jacobian(par, targets, u, ws, r, jac) != OK:
+            return START_FAILS, 0
+    elif _residual(par, targets, u, ws, r) != OK:
         return START_FAILS, 0
     history[0] = _max_abs(r)
+    if (
+        history[0] > tol
+        and jacobian != EXACT_BROYDEN
+        and not _jacobian(par, targets, u, r, ws, jac)
+    ):
+        return START_FAILS, 0
     for it in range(max_iterations):
         if history[it] <= tol:
             return CONVERGED, it
@@ -126,8 +149,12 @@ def newton(par, targets, u, tol, max_iterations, history, ws):
             if _residual(par, targets, trial, ws, r_new) == OK:
                 e = _max_abs(r_new)
                 if e < (1.0 - 1e-4 * alpha) * history[it] and (
-                    e <= tol or _jacobian(par, targets, trial, r_new, ws, jac)
+                    e <= tol or jacobian != NEWTON or _jacobian(par, targets, trial, r_new, ws, jac)
                 ):
+                    if jacobian != NEWTON:
+                        for q in range(3):
+                            step[q] = trial[q] - u[q]
+                        _broyden_update(jac, step, r, r_new)
                     _copy3(u, trial)
                     _copy3(r, r_new)
                     history[it + 1] = e

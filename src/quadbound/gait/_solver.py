@@ -25,7 +25,10 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
     ANGLE_LIMIT,
     CONTINUATION_STOPPED,
     CONVERGED,
+    EXACT_BROYDEN,
+    FD_BROYDEN,
     FD_STEP,
+    NEWTON,
     NO_DECREASE,
     NO_PRONK,
     SINGULAR,
@@ -50,6 +53,8 @@ PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisec
 PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
+# the Jacobian of the continuation's steps (newton's choices; bench_find_gait measures them)
+CONTINUATION_JACOBIAN = FD_BROYDEN
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -241,7 +246,7 @@ def _load_node(memo, d, k, u, prev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
@@ -256,6 +261,10 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
     step, and only the tries cut to the target (once per node) and those beyond the memo are
     computed. The result is exactly that without the memo, for far fewer strides where a sweep
     runs along the pitch rate (past a fold: one Newton solve per point).
+
+    The steps between nodes take newton's ``jacobian`` (the Jacobian at the first iterate,
+    Broyden's updates after: CONTINUATION_JACOBIAN); the step onto the target, whose residual
+    history the gait reports, Newton's.
 
     Returns (outcome, iterations, pitch rate reached).
     """
@@ -306,7 +315,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
                 memo[d + D_NODES] = k + 1
             trial_targets[2] = w_next
             _predict(u, prev, w, w_prev, w_next, guess)
-            outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
+            outcome, its = newton(
+                par, trial_targets, guess, tol, step_iterations, history, ws, jacobian
+            )
             if outcome == CONVERGED:
                 _copy3(prev, u)
                 _copy3(u, guess)
@@ -327,7 +338,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
+def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian):
     """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
 
     ``mode`` FROM_GUESS: each row by Newton from its row of ``guess`` alone; COLD: each row by
@@ -337,7 +348,7 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
     the path follows one gait family, the pronk-connected one, wherever it can. The cold
     starts share one memo. ``u_out`` receives the last iterate of every row (failed rows too);
     ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the residuals of the
-    last Newton run.
+    last Newton run; ``jacobian`` the continuation's (cold_start).
     The one compiled entry of the solver: each separately compiled caller of the stride kernel
     costs seconds of compile time.
     """
@@ -363,7 +374,7 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
-                    par[e], targets[e], u, tol, max_iterations, history, ws, memo
+                    par[e], targets[e], u, tol, max_iterations, history, ws, memo, jacobian
                 )
         out[e, 0] = oc
         out[e, 1] = its
@@ -392,10 +403,13 @@ def _equal_steps(par, targets, e):
     return True
 
 
-def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
+def solve_one(
+    par, targets, guess, has_guess, tol, max_iterations, u, history, jacobian=CONTINUATION_JACOBIAN
+):
     """One target: from the guess, else a cold start. Returns (outcome, iterations, reached).
 
-    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals.
+    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals;
+    ``jacobian``: the cold start's continuation's (solve_rows).
     """
     u_out = np.empty((1, 3))
     out = np.empty((1, 3))
@@ -409,6 +423,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
         u_out,
         out,
         history,
+        jacobian,
     )
     u[:] = u_out[0]
     return int(out[0, 0]), int(out[0, 1]), float(out[0, 2])
@@ -436,6 +451,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
         u,
         out,
         np.empty(int(max_iterations) + 1),
+        CONTINUATION_JACOBIAN,
     )
     ok = out[:, 0] == CONVERGED
     u[~ok] = math.nan
