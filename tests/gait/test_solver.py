@@ -39,7 +39,7 @@ def test_cold_starts_sharing_a_memo_equal_each_alone(order):
     out = np.empty((n, 3))
     _solver.solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
-        np.empty(MAX_ITERATIONS + 1),
+        np.empty(MAX_ITERATIONS + 1), _solver.CONTINUATION_JACOBIAN,
     )  # fmt: skip
     shared = np.column_stack([out, u])
     alone = _alone(par, targets)
@@ -57,6 +57,6 @@ def test_the_memo_is_keyed_on_the_parameters():
     out = np.empty((6, 3))
     _solver.solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
-        np.empty(MAX_ITERATIONS + 1),
+        np.empty(MAX_ITERATIONS + 1), _solver.CONTINUATION_JACOBIAN,
     )  # fmt: skip
     np.testing.assert_array_equal(np.column_stack([out, u]), _alone(par, targets))
