@@ -308,17 +308,7 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),
         )
-    apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
-    gtd = np.asarray(u[1:], float)[None]
-    if stability and passive_rows(par)[0]:  # the gait's stride and its multipliers in one call
-        out, info, _, phases, nph, jac = _linearised_rows(par[None], apex, gtd, True)
-        eig, energy, stable = (a[0] for a in _spectra(jac, par[None], apex))
-        eig, energy_index, stable = (
-            (eig, int(energy), bool(stable)) if energy >= 0 else ((), -1, False)
-        )
-    else:
-        out, info, _, _, phases, nph = _strides(par, targets, u)
-        eig, energy_index, stable = stability_of(par, targets, u) if stability else ((), -1, False)
+    out, info, phases, nph, (eig, energy_index, stable) = _gait_stride(par, targets, u, stability)
     phase = phase_string(phases[0], nph[0])
     td = info[0, k.I_TD : k.I_TD + 2]
     lo = info[0, k.I_LO : k.I_LO + 2]
@@ -346,6 +336,26 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
         stable=stable,
         crossed=bool(u[1] < 0 or u[2] < 0),
     )
+
+
+def _gait_stride(par, targets, u, stability):
+    """The gait's stride (next apex, info, phase codes and count; rows of one) and, with
+    ``stability``, stability_of's (eigenvalues, energy index, stable): of a passive gait in one
+    compiled call."""
+    if not (stability and passive_rows(par)[0]):
+        out, info, _, _, phases, nph = _strides(par, targets, u)
+        return (
+            out,
+            info,
+            phases,
+            nph,
+            stability_of(par, targets, u) if stability else ((), -1, False),
+        )
+    apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
+    out, info, _, phases, nph, jac = _linearised_rows(par[None], apex, u[None, 1:], True)
+    values, energy, stable = _spectra(jac, par[None], apex)
+    spectrum = (values[0], int(energy[0]), bool(stable[0])) if energy[0] >= 0 else ((), -1, False)
+    return out, info, phases, nph, spectrum
 
 
 def classify(phases: str) -> str:
@@ -443,28 +453,33 @@ def _spectra(jac, par, apex):
     values = np.full((m, 4), complex(math.nan, math.nan))
     energy = np.full(m, -1)
     stable = np.zeros(m, bool)
-    ok = ~np.isnan(jac).any(axis=(1, 2))
-    if not ok.any():
-        return values, energy, stable
-    vals, left = np.linalg.eig(np.swapaxes(jac[ok], 1, 2))  # left eigenvectors of jac
-    a = apex[ok]
-    grad = np.stack(
-        [
-            np.ones(len(a)),
-            np.zeros(len(a)),
-            a[:, 2],
-            par[ok, dyn.P_J] * par[ok, dyn.P_P] ** 2 * a[:, 3],
-        ],
-        axis=1,
-    )
-    grad /= np.linalg.norm(grad, axis=1, keepdims=True)
-    left = left / np.linalg.norm(left, axis=1, keepdims=True)
-    align = np.abs(np.einsum("mik,mi->mk", left.conj(), grad))
-    e = np.argmax(align, axis=1)
-    others = np.abs(vals)
-    others[np.arange(len(e)), e] = -np.inf
-    values[ok], energy[ok], stable[ok] = vals, e, others.max(axis=1) < 1.0 - 1e-6
+    for e in np.flatnonzero(~np.isnan(jac).any(axis=(1, 2))):
+        spectrum = _left_eigen(jac[e])
+        if spectrum is None:
+            continue
+        vals, left = spectrum
+        a = apex[e]
+        grad = np.array([1.0, 0.0, a[A_XD], par[e, dyn.P_J] * par[e, dyn.P_P] ** 2 * a[A_THD]])
+        energy[e] = np.argmax(np.abs(grad @ left))  # grad E's length alike for all vectors
+        others = np.abs(vals)
+        others[energy[e]] = -np.inf
+        values[e], stable[e] = vals, others.max() < 1.0 - 1e-6
     return values, energy, stable
+
+
+def _left_eigen(jac):
+    """Eigenvalues and unit left eigenvectors (columns) of a real square matrix by LAPACK's
+    dgeev, or None where it fails (for a 4 x 4 np.linalg.eig's checks cost ~8 times as much)."""
+    from scipy.linalg import lapack
+
+    wr, wi, vl, _, info = lapack.dgeev(jac, compute_vl=1, compute_vr=0)
+    if info != 0:
+        return None
+    left = vl.astype(complex)
+    for q in np.flatnonzero(wi > 0.0):  # a complex pair: real and imaginary parts in q, q + 1
+        left[:, q] = vl[:, q] + 1j * vl[:, q + 1]
+        left[:, q + 1] = left[:, q].conj()
+    return wr + 1j * wi, left
 
 
 def stability_of(par, targets, u):
