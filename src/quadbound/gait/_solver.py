@@ -50,7 +50,8 @@ PRONK_SCAN = 16
 PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
 PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
 PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisection going
-PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
+PITCH_NODE = 0.5  # continuation nodes of the cold start, in pitch rate
+MIN_PITCH_STEP = 0.25 / 32  # the cold start's continuation halves a failed step down to this
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
 # the Jacobian of the continuation's steps (newton's choices; bench_find_gait measures them)
@@ -251,7 +252,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
-    is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
+    is halved, down to MIN_PITCH_STEP / 2; from there the family is followed by pseudo-arclength
     continuation (``_arclength.reach``) to the target, or to the fold where the family turns.
 
     The tries do not depend on the target, except where one would pass it and is cut to it.
@@ -330,7 +331,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
             if recording:
                 memo[fail_at] = abs(step)
                 memo[d + D_ITS] = its
-        if abs(step) < PITCH_NODE / 32.0:
+        if abs(step) < MIN_PITCH_STEP:
             break
         step *= 0.5
     # (also after too many steps) on by arclength, to the target or the family's fold
