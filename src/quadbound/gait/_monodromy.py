@@ -237,6 +237,7 @@ def stride_jacobian_rows(par, apex, gtd, rtol, atol):
 
 def passive_rows(par) -> np.ndarray:
     """Rows of packed parameters with no losses or actuation (as dynamics.is_passive)."""
-    par = np.atleast_2d(par)
-    active = (P_B, P_FC, P_TAU, P_TAU + 1, P_FAX, P_FAX + 1)
-    return np.all(par[:, active] == 0.0, axis=1)
+    return ~np.atleast_2d(par)[:, _ACTIVE].any(axis=1)
+
+
+_ACTIVE = np.array([P_B, P_FC, P_TAU, P_TAU + 1, P_FAX, P_FAX + 1])  # passive_rows' columns

@@ -375,7 +375,7 @@ def _linearised_rows(par, apex, gtd, polish):
     """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, 4 x 4
     monodromy matrices) of passive rows; the matrices at rtol = atol = MULTIPLIER_TOL from the
     polished point with ``polish``, else at the stride's RTOL, ATOL from the row's own."""
-    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
+    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
     m = len(apex)
     out = np.empty((m, N_APEX))
     info = np.empty((m, k.N_INFO))
