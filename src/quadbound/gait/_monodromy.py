@@ -5,7 +5,9 @@ per row, the Jacobian of (next apex y, theta, xdot, thetadot, stride time, dista
 respect to (apex y, theta, xdot, thetadot, gamma_b, gamma_f) (layout J_*): the derivative of
 the computed map (variational equations on the integrator's own steps, the event jumps;
 gait/_sensitivity.py). Its 4 x 4 apex block at fixed touchdown angles is the monodromy matrix
-of the apex map, whose eigenvalues are the gait's multipliers.
+of the apex map, whose eigenvalues are the gait's multipliers. ``monodromy_rows`` gives the
+gait's stride and that 4 x 4 block in one call, optionally at a tighter tolerance from the point
+one Newton step nearer the tighter map's fixed point (the multipliers of fixedpoint.py).
 """
 
 from __future__ import annotations

@@ -54,7 +54,10 @@ PITCH_NODE = 0.5  # continuation nodes of the cold start, in pitch rate
 MIN_PITCH_STEP = 0.25 / 32  # the cold start's continuation halves a failed step down to this
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
-# the Jacobian of the continuation's steps (newton's choices; bench_find_gait measures them)
+# the Jacobian of the continuation's steps, one of newton's: bench_find_gait, solver from no guess
+# in turn on 1,000 targets, median / 99th percentile against Newton's (forward differences at
+# every iterate): differences at the first iterate and Broyden's updates 0.84-0.85 / 0.54-0.62,
+# the exact Jacobian there 0.85-0.89 / 0.58-0.61 (two runs on a loaded machine)
 CONTINUATION_JACOBIAN = FD_BROYDEN
 
 

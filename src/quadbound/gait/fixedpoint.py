@@ -9,8 +9,11 @@ in y at an apex, so once theta, xdot and thetadot return, y returns too. Newton-
 the three (theta, xdot, thetadot) equations; the y residual is checked afterwards.
 
 Stability uses the exact monodromy matrix of the apex map (the variational equations and event
-jumps of the compiled stride, gait/_sensitivity.py); central differences (STABILITY_STEP = 1e-5:
-truncation ~1e-10, noise ~1e-6) remain for a given step and for models with losses.
+jumps of the compiled stride, gait/_sensitivity.py), of the map at rtol = atol = MULTIPLIER_TOL
+at its fixed point (one Newton step from the solver's): the energy multiplier is then 1 to
+~1e-10, where the derivative of the solver tolerance's integration error leaves it 1 to ~2e-8.
+Central differences (STABILITY_STEP = 1e-5: truncation ~1e-10, noise ~1e-6) remain for a
+given step and for models with losses.
 """
 
 from __future__ import annotations
