@@ -376,8 +376,8 @@ def classify(phases: str) -> str:
 
 def _linearised_rows(par, apex, gtd, polish):
     """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, 4 x 4
-    monodromy matrices) of passive rows; the matrices at rtol = atol = MULTIPLIER_TOL from the
-    polished point with ``polish``, else at the stride's RTOL, ATOL from the row's own."""
+    monodromy matrices) of passive rows; the matrices of the map at rtol = atol =
+    MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row."""
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
     m = len(apex)
     out = np.empty((m, N_APEX))
@@ -386,8 +386,9 @@ def _linearised_rows(par, apex, gtd, polish):
     phases = np.zeros((m, k.MAX_PHASES), np.int8)
     nph = np.zeros(m, np.int64)
     jac = np.empty((m, N_APEX, N_APEX))
-    tol = MULTIPLIER_TOL if polish else RTOL
-    monodromy_rows(par, apex, gtd, RTOL, ATOL, tol, polish, out, info, phases, nph, status, jac)
+    monodromy_rows(
+        par, apex, gtd, RTOL, ATOL, MULTIPLIER_TOL, polish, out, info, phases, nph, status, jac
+    )
     bad = status != k.OK
     out[bad] = np.nan
     info[bad, : k.I_STEPS] = np.nan
@@ -400,9 +401,10 @@ def apex_jacobians(par, apex, gtd, step=None):
     parameters, apex states and touchdown angles (held fixed). NaN where a stride fails.
 
     Exact (step None) where every row is passive: the monodromy matrix from the variational
-    equations and the event jumps inside the compiled stride (``_monodromy.stride_jacobians``,
-    one stride per row). With a ``step`` (or a row with losses or actuation): central
-    differences of the batch map, all 8 m strides in one call (STABILITY_STEP by default).
+    equations and the event jumps inside the compiled stride (``_monodromy.monodromy_rows``,
+    one stride per row, at the multipliers' tolerance MULTIPLIER_TOL). With a ``step`` (or a
+    row with losses or actuation): central differences of the batch map, all 8 m strides in
+    one call (STABILITY_STEP by default).
     """
     if step is None and np.all(passive_rows(par)):
         return _linearised_rows(par, apex, gtd, False)[-1]
