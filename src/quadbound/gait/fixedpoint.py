@@ -458,33 +458,32 @@ def _spectra(jac, par, apex):
     values = np.full((m, 4), complex(math.nan, math.nan))
     energy = np.full(m, -1)
     stable = np.zeros(m, bool)
+    jp2 = par[:, dyn.P_J] * par[:, dyn.P_P] ** 2
     for e in np.flatnonzero(~np.isnan(jac).any(axis=(1, 2))):
-        spectrum = _left_eigen(jac[e])
-        if spectrum is None:
-            continue
-        vals, left = spectrum
-        a = apex[e]
-        grad = np.array([1.0, 0.0, a[A_XD], par[e, dyn.P_J] * par[e, dyn.P_P] ** 2 * a[A_THD]])
-        energy[e] = np.argmax(np.abs(grad @ left))  # grad E's length alike for all vectors
-        others = np.abs(vals)
-        others[energy[e]] = -np.inf
-        values[e], stable[e] = vals, others.max() < 1.0 - 1e-6
+        grad = np.array([1.0, 0.0, apex[e, A_XD], jp2[e] * apex[e, A_THD]])
+        mode = _energy_mode(jac[e], grad)
+        if mode is not None:
+            values[e], energy[e] = mode
+            others = np.abs(values[e])
+            others[energy[e]] = -np.inf
+            stable[e] = others.max() < 1.0 - 1e-6
     return values, energy, stable
 
 
-def _left_eigen(jac):
-    """Eigenvalues and unit left eigenvectors (columns) of a real square matrix by LAPACK's
-    dgeev, or None where it fails (for a 4 x 4 np.linalg.eig's checks cost ~8 times as much)."""
+def _energy_mode(jac, grad):
+    """(eigenvalues, index of the one whose unit left eigenvector lies nearest grad) of a real
+    square matrix, by LAPACK's dgeev (for a 4 x 4 np.linalg.eig's checks cost ~8 times the
+    decomposition); None where it fails."""
     from scipy.linalg import lapack
 
     wr, wi, vl, _, info = lapack.dgeev(jac, compute_vl=1, compute_vr=0)
     if info != 0:
         return None
-    left = vl.astype(complex)
-    for q in np.flatnonzero(wi > 0.0):  # a complex pair: real and imaginary parts in q, q + 1
-        left[:, q] = vl[:, q] + 1j * vl[:, q + 1]
-        left[:, q + 1] = left[:, q].conj()
-    return wr + 1j * wi, left
+    dots = grad @ vl  # a complex pair's vector: columns q (real part) and q + 1 (imaginary)
+    align = np.abs(dots)
+    for q in np.flatnonzero(wi > 0.0):
+        align[q] = align[q + 1] = math.hypot(dots[q], dots[q + 1])
+    return wr + 1j * wi, int(np.argmax(align))
 
 
 def stability_of(par, targets, u):
