@@ -57,7 +57,7 @@ STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one hal
 # the Jacobian of the continuation's steps, one of newton's: bench_find_gait, solver from no guess
 # in turn on 1,000 targets, median / 99th percentile against Newton's (forward differences at
 # every iterate): differences at the first iterate and Broyden's updates 0.84-0.85 / 0.54-0.62,
-# the exact Jacobian there 0.85-0.89 / 0.58-0.61 (two runs on a loaded machine)
+# the exact Jacobian there 0.85-0.89 / 0.54-0.61 (three runs; the exact one never faster)
 CONTINUATION_JACOBIAN = FD_BROYDEN
 
 
