@@ -396,5 +396,5 @@ def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, it
         return _newton.CONTINUATION_STOPPED, its, reached
     for q in range(3):
         u[q] = xs[n - 1, q]
-    outcome, its = _newton.newton(par, targets, u, tol, max_iterations, history, ws)
+    outcome, its = _newton.newton(par, targets, u, tol, max_iterations, history, ws, _newton.NEWTON)
     return outcome, its, target

@@ -25,7 +25,10 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
     ANGLE_LIMIT,
     CONTINUATION_STOPPED,
     CONVERGED,
+    EXACT_BROYDEN,
+    FD_BROYDEN,
     FD_STEP,
+    NEWTON,
     NO_DECREASE,
     NO_PRONK,
     SINGULAR,
@@ -53,9 +56,15 @@ PRONK_SCAN = 16
 PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
 PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
 PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisection going
-PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
+PITCH_NODE = 0.5  # continuation nodes of the cold start, in pitch rate
+MIN_PITCH_STEP = 0.25 / 32  # the cold start's continuation halves a failed step down to this
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
+# the Jacobian of the continuation's steps, one of newton's: bench_find_gait, solver from no guess
+# in turn on 1,000 targets, median / 99th percentile against Newton's (forward differences at
+# every iterate): differences at the first iterate and Broyden's updates 0.84-0.85 / 0.54-0.62,
+# the exact Jacobian there 0.85-0.89 / 0.54-0.61 (three runs; the exact one never faster)
+CONTINUATION_JACOBIAN = FD_BROYDEN
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -247,12 +256,12 @@ def _load_node(memo, d, k, u, prev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian, rescue):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
-    is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
+    is halved, down to MIN_PITCH_STEP / 2; from there the family is followed by pseudo-arclength
     continuation (``_arclength.reach``) to the target, or to the fold where the family turns:
     cold_start then returns NEEDS_ARCLENGTH, u and ``rescue`` holding where reach starts.
 
@@ -264,6 +273,10 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
     computed. The result is exactly that without the memo, for far fewer strides where a sweep
     runs along the pitch rate (past a fold: one Newton solve per point).
 
+    The steps between nodes take newton's ``jacobian`` (the Jacobian at the first iterate,
+    Broyden's updates after: CONTINUATION_JACOBIAN); the step onto the target, whose residual
+    history the gait reports, Newton's.
+
     Returns (outcome, iterations, pitch rate reached).
     """
     if not _memo_key(memo, par, targets):
@@ -274,7 +287,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
     target = targets[2]
     u[0], u[1], u[2] = 0.0, g, g
     if target == 0.0:
-        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
+        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws, NEWTON)
         return outcome, its, 0.0
     step_iterations = min(max_iterations, STEP_ITERATIONS)
     trial_targets = targets.copy()
@@ -295,7 +308,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
         if abs(w_next) >= abs(target):  # cut to the target: computed once per node
             if cut_its < 0:
                 _predict(u, prev, w, w_prev, target, guess)
-                outcome, its = newton(par, targets, guess, tol, step_iterations, history, ws)
+                outcome, its = newton(
+                    par, targets, guess, tol, step_iterations, history, ws, NEWTON
+                )
                 if outcome == CONVERGED:
                     _copy3(u, guess)
                     return CONVERGED, its, target
@@ -313,7 +328,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
                 memo[d + D_NODES] = k + 1
             trial_targets[2] = w_next
             _predict(u, prev, w, w_prev, w_next, guess)
-            outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
+            outcome, its = newton(
+                par, trial_targets, guess, tol, step_iterations, history, ws, jacobian
+            )
             if outcome == CONVERGED:
                 _copy3(prev, u)
                 _copy3(u, guess)
@@ -326,7 +343,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
             if recording:
                 memo[fail_at] = abs(step)
                 memo[d + D_ITS] = its
-        if abs(step) < PITCH_NODE / 32.0:
+        if abs(step) < MIN_PITCH_STEP:
             break
         step *= 0.5
     # (also after too many steps) on by arclength, to the target or the family's fold: handed to
@@ -338,8 +355,8 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, rescue):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, start, memo,
-               rescue):  # fmt: skip
+def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian,
+               start, memo, rescue):  # fmt: skip
     """Solve the targets (rows, with parameter rows ``par``) from row ``start`` on, in one
     compiled call; returns the row where it stopped: the number of rows, or a row whose cold
     start needs the arclength rescue (``out`` row NEEDS_ARCLENGTH, ``rescue`` its state: the
@@ -352,7 +369,7 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
     the path follows one gait family, the pronk-connected one, wherever it can. The cold
     starts share one ``memo`` (new_memo). ``u_out`` receives the last iterate of every row
     (failed rows too); ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the
-    residuals of the last Newton run.
+    residuals of the last Newton run; ``jacobian`` the continuation's (cold_start).
     The solver's compiled entry for the strides between rescues: each separately compiled
     caller of the stride kernel costs seconds of compile time, and the rescue's tree
     (continuation with exact Jacobians) compiles apart from this one, in parallel at a cold
@@ -369,21 +386,30 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
         reached = targets[e, 2]
         if mode == FROM_GUESS:
             _copy3(u, guess[e])
-            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
         else:
             done = False
             if solved_run >= 2 and mode == PATH and _equal_steps(par, targets, e):
                 for q in range(3):  # the secant through the last two solutions
                     u[q] = 2.0 * u_out[e - 1, q] - u_out[e - 2, q]
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
                 done = oc == CONVERGED
             if not done and solved_run >= 1 and mode == PATH:
                 _copy3(u, u_out[e - 1])
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
-                    par[e], targets[e], u, tol, max_iterations, history, ws, memo, rescue
+                    par[e],
+                    targets[e],
+                    u,
+                    tol,
+                    max_iterations,
+                    history,
+                    ws,
+                    memo,
+                    jacobian,
+                    rescue,
                 )
         out[e, 0] = oc
         out[e, 1] = its
@@ -408,15 +434,15 @@ def reach_row(par, targets, tol, max_iterations, history, u, out, rescue):
     out[0], out[1], out[2] = oc, its, reached
 
 
-def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
+def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian):
     """solve_rows over all rows, with reach_row where a cold start needs the rescue."""
     memo = new_memo()
     rescue = np.empty(N_RESCUE)
     n = targets.shape[0]
     e = 0
     while e < n:
-        e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, e,
-                       memo, rescue)  # fmt: skip
+        e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history,
+                       jacobian, e, memo, rescue)  # fmt: skip
         if e < n:
             reach_row(par[e], targets[e], tol, max_iterations, history, u_out[e], out[e], rescue)
             e += 1
@@ -442,10 +468,13 @@ def _equal_steps(par, targets, e):
     return True
 
 
-def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
+def solve_one(
+    par, targets, guess, has_guess, tol, max_iterations, u, history, jacobian=CONTINUATION_JACOBIAN
+):
     """One target: from the guess, else a cold start. Returns (outcome, iterations, reached).
 
-    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals.
+    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals;
+    ``jacobian``: the cold start's continuation's (solve_rows).
     """
     u_out = np.empty((1, 3))
     out = np.empty((1, 3))
@@ -459,6 +488,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
         u_out,
         out,
         history,
+        jacobian,
     )
     u[:] = u_out[0]
     return int(out[0, 0]), int(out[0, 1]), float(out[0, 2])
@@ -486,6 +516,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
         u,
         out,
         np.empty(int(max_iterations) + 1),
+        CONTINUATION_JACOBIAN,
     )
     ok = out[:, 0] == CONVERGED
     u[~ok] = math.nan

@@ -9,8 +9,11 @@ in y at an apex, so once theta, xdot and thetadot return, y returns too. Newton-
 the three (theta, xdot, thetadot) equations; the y residual is checked afterwards.
 
 Stability uses the exact monodromy matrix of the apex map (the variational equations and event
-jumps of the compiled stride, gait/_sensitivity.py); central differences (STABILITY_STEP = 1e-5:
-truncation ~1e-10, noise ~1e-6) remain for a given step and for models with losses.
+jumps of the compiled stride, gait/_sensitivity.py), of the map at rtol = atol = MULTIPLIER_TOL
+at its fixed point (one Newton step from the solver's): the energy multiplier is then 1 to
+~1e-10, where the derivative of the solver tolerance's integration error leaves it 1 to ~2e-8.
+Central differences (STABILITY_STEP = 1e-5: truncation ~1e-10, noise ~1e-6) remain for a
+given step and for models with losses.
 """
 
 from __future__ import annotations
@@ -28,12 +31,15 @@ from ..status import message as status_message
 from ..status import stage_codes, text_enum
 from . import _kernel as k
 from . import _solver
-from ._monodromy import passive_rows, stride_jacobian_rows
+from ._monodromy import monodromy_rows, passive_rows
 from .status import WithStatus, phase_string
 from .stride import ATOL, RTOL, map_apex
 
 FD_STEP = _solver.FD_STEP
 STABILITY_STEP = 1e-5
+# rtol = atol of the multipliers' stride (stability_rows): the energy multiplier is then 1 to
+# ~1e-10 (at the solver's 3e-11, to ~2e-8: the derivative of the integration error)
+MULTIPLIER_TOL = 1e-13
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
 
@@ -300,11 +306,10 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),
         )
-    out, info, _, status, phases, nph = _strides(par, targets, u)
+    out, info, phases, nph, (eig, energy_index, stable) = _gait_stride(par, targets, u, stability)
     phase = phase_string(phases[0], nph[0])
     td = info[0, k.I_TD : k.I_TD + 2]
     lo = info[0, k.I_LO : k.I_LO + 2]
-    eig, energy_index, stable = stability_of(par, targets, u) if stability else ((), -1, False)
     return FixedPoint(
         shape,
         targets,
@@ -331,6 +336,26 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
     )
 
 
+def _gait_stride(par, targets, u, stability):
+    """The gait's stride (next apex, info, phase codes and count; rows of one) and, with
+    ``stability``, stability_of's (eigenvalues, energy index, stable): of a passive gait in one
+    compiled call."""
+    if not (stability and passive_rows(par)[0]):
+        out, info, _, _, phases, nph = _strides(par, targets, u)
+        return (
+            out,
+            info,
+            phases,
+            nph,
+            stability_of(par, targets, u) if stability else ((), -1, False),
+        )
+    apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
+    out, info, _, phases, nph, jac = _linearised_rows(par[None], apex, u[None, 1:], True)
+    values, energy, stable = _spectra(jac, par[None], apex)
+    spectrum = (values[0], int(energy[0]), bool(stable[0])) if energy[0] >= 0 else ((), -1, False)
+    return out, info, phases, nph, spectrum
+
+
 def classify(phases: str) -> str:
     """Gait type from the phase sequence of a stride."""
     if phases == "fl-bf-fl":
@@ -344,18 +369,40 @@ def classify(phases: str) -> str:
     return ""
 
 
+def _linearised_rows(par, apex, gtd, polish):
+    """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, 4 x 4
+    monodromy matrices) of passive rows; the matrices of the map at rtol = atol =
+    MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row."""
+    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
+    m = len(apex)
+    out = np.empty((m, N_APEX))
+    info = np.empty((m, k.N_INFO))
+    status = np.empty(m, np.int64)
+    phases = np.zeros((m, k.MAX_PHASES), np.int8)
+    nph = np.zeros(m, np.int64)
+    jac = np.empty((m, N_APEX, N_APEX))
+    monodromy_rows(
+        par, apex, gtd, RTOL, ATOL, MULTIPLIER_TOL, polish, out, info, phases, nph, status, jac
+    )
+    bad = status != k.OK
+    out[bad] = np.nan
+    info[bad, : k.I_STEPS] = np.nan
+    jac[bad] = np.nan
+    return out, info, status, phases, nph, jac
+
+
 def apex_jacobians(par, apex, gtd, step=None):
     """4x4 Jacobians (m, 4, 4) of the apex map (y, theta, xdot, thetadot) at m rows of packed
     parameters, apex states and touchdown angles (held fixed). NaN where a stride fails.
 
     Exact (step None) where every row is passive: the monodromy matrix from the variational
-    equations and the event jumps inside the compiled stride (``_monodromy.stride_jacobians``,
-    one stride per row). With a ``step`` (or a row with losses or actuation): central
-    differences of the batch map, all 8 m strides in one call (STABILITY_STEP by default).
+    equations and the event jumps inside the compiled stride (``_monodromy.monodromy_rows``,
+    one stride per row, at the multipliers' tolerance MULTIPLIER_TOL). With a ``step`` (or a
+    row with losses or actuation): central differences of the batch map, all 8 m strides in
+    one call (STABILITY_STEP by default).
     """
     if step is None and np.all(passive_rows(par)):
-        _, jac, _ = stride_jacobian_rows(par, apex, gtd, RTOL, ATOL)
-        return np.ascontiguousarray(jac[:, :N_APEX, :N_APEX])
+        return _linearised_rows(par, apex, gtd, False)[-1]
     step = STABILITY_STEP if step is None else step
     m = len(apex)
     shift = step * np.eye(4)
@@ -386,34 +433,52 @@ def stability_rows(par, apex, gtd):
     eigenvalue 1; that mode is identified by its left eigenvector and set aside. A gait is
     stable when the other three eigenvalues lie inside the unit circle. Rows whose Jacobian
     failed: NaN eigenvalues, index -1, not stable.
+
+    The Jacobians of passive rows are the exact monodromy matrices of the map at rtol = atol =
+    MULTIPLIER_TOL, one Newton step from the row toward that map's fixed point (_monodromy.
+    _polish): the energy multiplier is then 1 to ~1e-10, where at the solver's tolerance the
+    derivative of the integration error leaves it 1 to ~2e-8 (tests/gait/test_monodromy.py).
+    Rows with losses: apex_jacobians' central differences.
     """
-    jac = apex_jacobians(par, apex, gtd)
+    if np.all(passive_rows(par)):
+        jac = _linearised_rows(par, apex, gtd, True)[-1]
+    else:
+        jac = apex_jacobians(par, apex, gtd)
+    return _spectra(jac, par, apex)
+
+
+def _spectra(jac, par, apex):
+    """stability_rows' eigenvalues, energy indices and stability from the Jacobians."""
     m = len(apex)
     values = np.full((m, 4), complex(math.nan, math.nan))
     energy = np.full(m, -1)
     stable = np.zeros(m, bool)
-    ok = ~np.isnan(jac).any(axis=(1, 2))
-    if not ok.any():
-        return values, energy, stable
-    vals, left = np.linalg.eig(np.swapaxes(jac[ok], 1, 2))  # left eigenvectors of jac
-    a = apex[ok]
-    grad = np.stack(
-        [
-            np.ones(len(a)),
-            np.zeros(len(a)),
-            a[:, 2],
-            par[ok, dyn.P_J] * par[ok, dyn.P_P] ** 2 * a[:, 3],
-        ],
-        axis=1,
-    )
-    grad /= np.linalg.norm(grad, axis=1, keepdims=True)
-    left = left / np.linalg.norm(left, axis=1, keepdims=True)
-    align = np.abs(np.einsum("mik,mi->mk", left.conj(), grad))
-    e = np.argmax(align, axis=1)
-    others = np.abs(vals)
-    others[np.arange(len(e)), e] = -np.inf
-    values[ok], energy[ok], stable[ok] = vals, e, others.max(axis=1) < 1.0 - 1e-6
+    jp2 = par[:, dyn.P_J] * par[:, dyn.P_P] ** 2
+    for e in np.flatnonzero(~np.isnan(jac).any(axis=(1, 2))):
+        grad = np.array([1.0, 0.0, apex[e, A_XD], jp2[e] * apex[e, A_THD]])
+        mode = _energy_mode(jac[e], grad)
+        if mode is not None:
+            values[e], energy[e] = mode
+            others = np.abs(values[e])
+            others[energy[e]] = -np.inf
+            stable[e] = others.max() < 1.0 - 1e-6
     return values, energy, stable
+
+
+def _energy_mode(jac, grad):
+    """(eigenvalues, index of the one whose unit left eigenvector lies nearest grad) of a real
+    square matrix, by LAPACK's dgeev (for a 4 x 4 np.linalg.eig's checks cost ~8 times the
+    decomposition); None where it fails."""
+    from scipy.linalg import lapack
+
+    wr, wi, vl, _, info = lapack.dgeev(jac, compute_vl=1, compute_vr=0)
+    if info != 0:
+        return None
+    dots = grad @ vl  # a complex pair's vector: columns q (real part) and q + 1 (imaginary)
+    align = np.abs(dots)
+    for q in np.flatnonzero(wi > 0.0):
+        align[q] = align[q + 1] = math.hypot(dots[q], dots[q + 1])
+    return wr + 1j * wi, int(np.argmax(align))
 
 
 def stability_of(par, targets, u):
