@@ -17,8 +17,6 @@ import re
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
-
 from .catalogue import (
     DATA_DIR,
     ActuatorCatalogue,
@@ -224,8 +222,13 @@ def _kinds(records: list[dict]) -> dict[str, dict[str, int]]:
 
 
 def fit_density(mass, size) -> float:
-    """Equivalent density m / s^3 fitted in log space (the geometric mean)."""
-    return float(np.exp(np.mean(np.log(np.asarray(mass) / np.asarray(size) ** 3))))
+    """Equivalent density m / s^3 fitted in log space (the geometric mean).
+
+    Scalar libm functions and an exact sum: numpy's vectorised log, exp and cbrt differ in the last
+    bit between CPUs, and the shipped files must be rebuilt byte for byte anywhere.
+    """
+    logs = [math.log(m / s**3) for m, s in zip(mass, size, strict=True)]
+    return math.exp(math.fsum(logs) / len(logs))
 
 
 def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
@@ -235,7 +238,7 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
     maxon, dropped = _maxon(raw)
     tmotor = _tmotor(raw)
     known = [r for r in faulhaber if r.get("length_m")]
-    sizes = [np.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"]) for r in known]
+    sizes = [math.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"]) for r in known]
     rho_m = fit_density([r["mass_kg"] for r in known], sizes)
     records = maxon + faulhaber + tmotor
     ambiguous = _unique_codes(records)
@@ -243,10 +246,10 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
     for i, r in enumerate(records):
         _fill(cols, i, **r)
         if "length_m" in r:
-            size = float(np.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"]))
+            size = math.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"])
             _fill(cols, i, size_m=size, size_source="volume")
         else:
-            size = float(np.cbrt(r["mass_kg"] / rho_m))
+            size = math.cbrt(r["mass_kg"] / rho_m)
             _fill(cols, i, size_m=size, size_source="mass_density", size_density_kg_m3=rho_m)
     info = dict(
         motor_density_kg_m3=rho_m,
@@ -289,7 +292,7 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
                 version=r["version"],
                 diameter_m=d,
                 length_m=length,
-                size_m=float(np.cbrt(math.pi * (d / 2) ** 2 * length)),
+                size_m=math.cbrt(math.pi * (d / 2) ** 2 * length),
                 mass_kg=float(r["weight_g"]) * 1e-3,
                 reduction=float(r["reduction_absolute"]),
                 reduction_nominal=float(r["reduction_nominal"]),

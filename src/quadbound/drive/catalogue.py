@@ -414,11 +414,11 @@ class MotorCatalogue(_Orderable, _Catalogue):
                         Problem(line, "size_density_kg_m3", "needed with size_source mass_density")
                     )
             elif volume_known:
-                cols["size_m"][i] = float(np.cbrt(math.pi * (d / 2) ** 2 * length))
+                cols["size_m"][i] = math.cbrt(math.pi * (d / 2) ** 2 * length)
                 cols["size_source"][i] = "volume"
             else:
                 rho = rho if math.isfinite(rho) else density
-                cols["size_m"][i] = float(np.cbrt(m / rho))
+                cols["size_m"][i] = math.cbrt(m / rho)
                 cols["size_source"][i] = "mass_density"
                 cols["size_density_kg_m3"][i] = rho
 
@@ -473,7 +473,7 @@ class GearheadCatalogue(_Orderable, _Catalogue):
         for i in range(len(lines)):
             if not math.isfinite(cols["size_m"][i]):
                 d, length = cols["diameter_m"][i], cols["length_m"][i]
-                cols["size_m"][i] = float(np.cbrt(math.pi * (d / 2) ** 2 * length))
+                cols["size_m"][i] = math.cbrt(math.pi * (d / 2) ** 2 * length)
 
 
 @dataclass(frozen=True, eq=False)
