@@ -12,6 +12,7 @@ import pytest
 import quadbound as qb
 from quadbound import status as S
 from quadbound.control import ControlStatus
+from quadbound.energetics import EnergeticsStatus
 from quadbound.energetics import ActiveGait, ActiveStatus, Losses, _energetics, _stance
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, GaitTargets, _solver
@@ -86,7 +87,12 @@ def test_store_identity_carries_the_scheme():
     [
         (GaitStatus, "gait", ["ok", "no gait", "not converged"]),
         (ActiveStatus, "active", ["ok", "not converged"]),
-        (ControlStatus, "control", ["ok", "not stabilisable", "not stabilised"]),
+        (
+            ControlStatus,
+            "control",
+            ["ok", "not stabilisable", "not stabilised", "no gait", "law failed"],
+        ),
+        (EnergeticsStatus, "energetics", ["ok", "loss stride", "no stance", "hips still"]),
     ],
 )
 def test_gait_result_enums_from_the_table(enum, stage, texts):

@@ -6,7 +6,16 @@ energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design,
 
 from importlib.metadata import version as _version
 
-from .energetics import ActiveGait, ActiveStatus, Energetics, Losses, active_gait, energetics
+from .energetics import (
+    ActiveGait,
+    ActiveStatus,
+    Energetics,
+    EnergeticsError,
+    EnergeticsStatus,
+    Losses,
+    active_gait,
+    energetics,
+)
 from .errors import ParameterError, ParameterRangeWarning
 from .gait import (
     FixedPoint,
@@ -29,6 +38,8 @@ __all__ = [
     "ActiveGait",
     "ActiveStatus",
     "Energetics",
+    "EnergeticsError",
+    "EnergeticsStatus",
     "FixedPoint",
     "GaitFamily",
     "GaitStatus",

@@ -106,6 +106,12 @@ CODES: tuple[Code, ...] = (
     # --- energetics (energetics/) ------------------------------------------------------------
     Code(201, "energetics", "loss_stride", "the recorded stride with losses failed"),
     Code(202, "energetics", "no_stance", "a leg never touches the ground: no stance"),
+    Code(
+        203,
+        "energetics",
+        "hips_still",
+        "the hip demand is not finite: the hips do not rotate in stance",
+    ),
     # --- sweep (study/evaluate.py) -----------------------------------------------------------
     Code(
         301,
@@ -200,6 +206,8 @@ CODES: tuple[Code, ...] = (
         "a multiplier on or outside the unit circle cannot be steered by the inputs",
     ),
     Code(802, "control", "not_stabilised", "the law found does not make the closed loop stable"),
+    Code(803, "control", "no_gait", "no stride law: the design has no gait"),
+    Code(804, "control", "law_failed", "the stride law could not be built"),
 )
 
 BY_VALUE = {c.value: c for c in CODES}

@@ -70,11 +70,13 @@ def test_failures_are_statuses_with_reasons(monkeypatch):
     np.testing.assert_allclose(d.hip_torque, direct.hip_torque, rtol=1e-8)
 
     def broken(fp, losses, **kw):
-        raise RuntimeError("the loss stride failed: injected")
+        raise qb.EnergeticsError(
+            qb.EnergeticsStatus.LOSS_STRIDE, "the loss stride failed: injected"
+        )
 
     monkeypatch.setattr(demand_module, "energetics", broken)
     e = drive.gait_demand(SHAPE, [1.5], losses=LOSSES)
-    assert e.status[0] == "energetics failed" and "injected" in e.message[0]
+    assert e.status[0] == "loss stride" and "injected" in e.message[0]
     assert np.isnan(e.hip_speed[0]) and e.gait[0] == "pronk"
 
 
@@ -132,7 +134,7 @@ def test_fig12_markers_colorbars_and_titles(tmp_path, demand):
 
 def test_fig12_leaves_out_failed_points(demand, monkeypatch):
     def broken(fp, losses, **kw):
-        raise RuntimeError("injected")
+        raise qb.EnergeticsError(qb.EnergeticsStatus.LOSS_STRIDE, "injected")
 
     fr = [0.6, 1.5]
     partial = drive.gait_demand(SHAPE, fr, losses=LOSSES)
@@ -140,7 +142,7 @@ def test_fig12_leaves_out_failed_points(demand, monkeypatch):
     failed = drive.gait_demand(SHAPE, [1.0], losses=LOSSES)
     with pytest.raises(qb.ParameterError, match="no Froude number with a gait: Fr = 1"):
         drive.fig12_motor_load(failed)
-    status = np.array(["ok", "energetics failed"])
+    status = np.array(["ok", "loss stride"])
     fields = {**vars(partial), "status": status}
     one_bad = drive.GaitDemand(**fields)
     fig = drive.fig12_motor_load(one_bad, lengths=[10], masses=[50], zoom=False)

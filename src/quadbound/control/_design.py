@@ -7,7 +7,7 @@ import weakref
 import numpy as np
 
 from ._basin import RecoveryBasin, recovery_basin
-from ._law import StrideController, stride_controller
+from ._law import ControlStatus, StrideController, stride_controller
 
 _MEMO: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -47,11 +47,11 @@ def design_control(design) -> dict:
     when the design has no gait or the controller cannot be built.
     """
     if getattr(design, "fixed_point", None) is None or not design.fixed_point.ok:
-        return {"status": "unavailable", "message": "the design has no gait"}
+        return {"status": str(ControlStatus.NO_GAIT), "message": ControlStatus.NO_GAIT.message}
     try:
         controller, basin = design_controller(design)
     except (RuntimeError, ValueError) as exc:
-        return {"status": "failed", "message": str(exc)}
+        return {"status": str(ControlStatus.LAW_FAILED), "message": str(exc)}
     lin = controller.linearisation
     return {
         "status": controller.status,

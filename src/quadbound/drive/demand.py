@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from quadbound.defaults import APEX_HEIGHT
-from quadbound.energetics import Losses, energetics
+from quadbound.energetics import EnergeticsError, EnergeticsStatus, Losses, energetics
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, continue_gait, find_gait
 from quadbound.model import Shape
@@ -36,8 +36,8 @@ if TYPE_CHECKING:
     import xarray
 
 OK = str(GaitStatus.OK)
-ENERGETICS_FAILED = "energetics failed"
-STATUSES = (*(str(s) for s in GaitStatus), ENERGETICS_FAILED)  # a gait's, then the demand's
+# a point's status: its gait's (GaitStatus), then why that gait has no hip demand
+STATUSES = (*(str(s) for s in GaitStatus), *(str(s) for s in EnergeticsStatus if s.code != 0))
 DEFAULT_FROUDE = np.linspace(0.6, 2.4, 10)
 CONTINUATION_STEPS = 8  # sub-steps of the Froude continuation from a neighbour
 
@@ -215,14 +215,14 @@ def gait_demand(
             continue
         try:
             e = energetics(g, losses, **energetics_options)
-        except RuntimeError as exc:
-            status.append(ENERGETICS_FAILED)
+        except EnergeticsError as exc:
+            status.append(str(exc.status))
             message.append(str(exc))
             continue
         torque[i], speed[i], cot[i] = e.hip_torque, e.hip_speed_max, e.cost_of_locomotion
         if not (math.isfinite(e.hip_torque) and math.isfinite(e.hip_speed_max)):
-            status.append(ENERGETICS_FAILED)
-            message.append("the hip demand is not finite (the hips do not rotate in stance)")
+            status.append(str(EnergeticsStatus.HIPS_STILL))
+            message.append(EnergeticsStatus.HIPS_STILL.message)
             torque[i] = speed[i] = cot[i] = math.nan
             continue
         status.append(OK)

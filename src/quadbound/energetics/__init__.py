@@ -3,7 +3,14 @@ locomotion, the hip torque and speed a drive must deliver, and the active gait t
 paper's premise that such a robot runs very close to its passive gait."""
 
 from ._active import ActiveGait, ActiveStatus, active_gait
-from ._energetics import GROUND_ASYMPTOTIC_BELOW, SWING_PROFILES, Energetics, energetics
+from ._energetics import (
+    GROUND_ASYMPTOTIC_BELOW,
+    SWING_PROFILES,
+    Energetics,
+    EnergeticsError,
+    EnergeticsStatus,
+    energetics,
+)
 from ._losses import Losses, LossesSI
 from ._profile import StrideProfile, stride_profile
 
@@ -13,6 +20,8 @@ __all__ = [
     "ActiveGait",
     "ActiveStatus",
     "Energetics",
+    "EnergeticsError",
+    "EnergeticsStatus",
     "Losses",
     "LossesSI",
     "StrideProfile",

@@ -57,7 +57,7 @@ from ..gait.fixedpoint import FixedPoint
 from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
-from ..status import OK, stage_codes
+from ..status import OK, stage_codes, text_enum
 from ._losses import Losses, check_losses
 from ._stance import (
     NO_STANCE,
@@ -281,6 +281,18 @@ def _legs(a) -> tuple[float, float]:
 # (the energetics' codes of the one status table, quadbound/status.py)
 ROW_OK = OK
 ROW_LOSS_STRIDE = stage_codes("energetics")["loss_stride"]
+# why a gait has no energetics ("loss stride", "no stance", "hips still"), from the status table
+EnergeticsStatus = text_enum("EnergeticsStatus", "energetics", __name__)
+
+
+class EnergeticsError(RuntimeError):
+    """A gait without energetics; ``status`` (EnergeticsStatus) says why, the text says more."""
+
+    def __init__(self, status: EnergeticsStatus, detail: str = ""):
+        super().__init__(detail or status.message)
+        self.status = status
+
+
 ROW_NO_STANCE = stage_codes("energetics")["no_stance"]
 # the columns of energetics_rows' table: per-leg quantities take two (back, front)
 PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
@@ -439,9 +451,14 @@ def energetics(
         atol=atol,
     )
     if status[0] == ROW_LOSS_STRIDE:
-        raise RuntimeError("the recorded passive stride of the loss integrals failed")
+        raise EnergeticsError(
+            EnergeticsStatus.LOSS_STRIDE, "the recorded passive stride of the loss integrals failed"
+        )
     if status[0] == ROW_NO_STANCE:
-        raise RuntimeError("a leg never touches the ground in this gait: it has no stance losses")
+        raise EnergeticsError(
+            EnergeticsStatus.NO_STANCE,
+            "a leg never touches the ground in this gait: it has no stance losses",
+        )
     row = table[0].tolist()
     fields = {n: (row[c], row[c + 1]) if n in PER_LEG else row[c] for n, c in COLUMNS.items()}
     fields["steps"] = int(fields["steps"])

@@ -26,8 +26,6 @@ NAMES = SHAPE + TARGETS + LOSSES
 START = {**{n: PARAMETERS[n].default for n in NAMES}, "pitch_rate": 1.0}
 SAMPLE_STEP = 0.01  # of the drawn stride, in sqrt(l0/g)
 
-NO_ENERGETICS = "no energetics"
-
 
 @dataclass(frozen=True)
 class GaitSnapshot:
@@ -92,8 +90,8 @@ def solve_gait(values: dict, guess=None) -> GaitSnapshot:
         return GaitSnapshot(params, fp.status, fp.message, "", fp)
     try:
         e = qb.energetics(fp, losses_of(params))
-    except RuntimeError as exc:
-        return GaitSnapshot(params, NO_ENERGETICS, str(exc), start, fp)
+    except qb.EnergeticsError as exc:
+        return GaitSnapshot(params, str(exc.status), str(exc), start, fp)
     traj = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=1, dt=SAMPLE_STEP)
     if traj.status != qb.StrideStatus.OK:
         return GaitSnapshot(params, traj.status.label, traj.status.message, start, fp, e)
