@@ -15,6 +15,17 @@ from quadbound.model import dynamics as dyn
 from quadbound.model import layout as L
 
 SRC = Path(L.__file__).resolve().parents[1]
+KERNEL_MODULES = (
+    "_kernel.py",
+    "_codes.py",
+    "_record.py",
+    "_flight.py",
+    "_dop853_general.py",
+    "_events.py",
+    "_stance_models.py",
+    "_stance.py",
+    "_stride.py",
+)
 
 
 # the layout's helpers have no Python wrapper (numerics.LEAF): called through compiled ones
@@ -151,5 +162,6 @@ def test_kernel_records_steps_in_the_layout_format():
     ],
 )
 def test_no_magic_slots_in_the_kernel(pattern):
-    text = (SRC / "gait" / "_kernel.py").read_text()
-    assert not re.findall(pattern, text)
+    for name in KERNEL_MODULES:
+        text = (SRC / "gait" / name).read_text()
+        assert not re.findall(pattern, text), name

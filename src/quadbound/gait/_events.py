@@ -2,9 +2,9 @@
 
 All are falling crossings, index 4 * leg + kind (EV_*): touchdown (hip height down to
 cos(gamma_td)), hip at the ground, liftoff (axial force down to zero), leg collapsed to zero.
-The model enters by its ``leg`` function, the liftoff value and length of a leg in stance:
-(s, par, i, toe_i, hip, c, sn) -> (liftoff, length), ``c, sn`` cos and sin of the pitch of s
-and ``hip`` the hip's height; and, to locate, its ``state_at`` (_stance_models.py).
+The model enters by its ``leg`` function, the liftoff value and length of leg i in stance:
+(s, par, i, toe, c, sn) -> (liftoff, length), ``c, sn`` cos and sin of the pitch of s; and, to
+locate, its ``state_at`` (_stance_models.py).
 """
 
 from __future__ import annotations
@@ -36,17 +36,19 @@ ROOT_ITERATIONS = 60
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def passive_leg(s, par, i, toe_i, hip, c, sn):
+def passive_leg(s, par, i, toe, c, sn):
     """The passive leg: it lifts off where it is back at its rest length l = 1."""
-    dx = s[X] + side(i) * par[P_P] * c - toe_i
+    sp = side(i) * par[P_P]
+    hip = s[Y] + sp * sn
+    dx = s[X] + sp * c - toe[i]
     l = math.sqrt(dx * dx + hip * hip)
     return par[P_R] * (1.0 - l), l
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def general_leg(s, par, i, toe_i, hip, c, sn):
+def general_leg(s, par, i, toe, c, sn):
     """The general leg: it lifts off where its axial force falls to zero."""
-    _, _, l, _, force, _ = leg_terms(s, par, i, toe_i, c, sn)
+    _, _, l, _, force, _ = leg_terms(s, par, i, toe[i], c, sn)
     return force, l
 
 
@@ -59,7 +61,7 @@ def event_values(leg, s, par, ctd, legs, toe, g, c, sn):
         g[N_EV_KINDS * i + EV_HIP_GROUND] = hip
         g[N_EV_KINDS * i + EV_TOUCHDOWN] = hip - ctd[i] if legs[i] == PENDING else 1.0
         if legs[i] == IN_STANCE:
-            liftoff, l = leg(s, par, i, toe[i], hip, c, sn)
+            liftoff, l = leg(s, par, i, toe, c, sn)
             g[N_EV_KINDS * i + EV_LIFTOFF] = liftoff
             g[N_EV_KINDS * i + EV_COLLAPSE] = l - COLLAPSED_LENGTH
         else:
@@ -77,7 +79,7 @@ def _event_value(leg, k, s, par, ctd, toe, c, sn):
         return hip
     if kind == EV_TOUCHDOWN:
         return hip - ctd[i]
-    liftoff, l = leg(s, par, i, toe[i], hip, c, sn)
+    liftoff, l = leg(s, par, i, toe, c, sn)
     if kind == EV_LIFTOFF:
         return liftoff
     return l - COLLAPSED_LENGTH
