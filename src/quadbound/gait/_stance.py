@@ -106,7 +106,7 @@ def _fire(model, g_old, g_new, s, F, n, par, ctd, toe, c0, s0, ytmp, h, ev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _record_step_span(s, F, h, n, t0, t, x_end, dt_rec, phase, rec, ytmp):
+def _record_span(s, F, h, n, t0, t, x_end, dt_rec, phase, rec, ytmp):
     """Record the step from stance time t to its fraction x_end (dt_rec > 0: the samples in it,
     dt_rec < 0: the step itself); False where the record is full."""
     rec_t, rec_s, rec_phase, rec_n = rec
@@ -118,9 +118,7 @@ def _record_step_span(s, F, h, n, t0, t, x_end, dt_rec, phase, rec, ytmp):
                 return False
             q += 1
         return True
-    return dt_rec == 0.0 or record_step(
-        t0 + t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n
-    )
+    return record_step(t0 + t, s, F, h, x_end, phase, rec_t, rec_s, rec_phase, rec_n)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -188,7 +186,7 @@ def stance(
             model.dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0)
         if crossed:
             x_end = _fire(model, g_old, g_new, s, F, n, par, ctd, toe, c0, s0, ytmp, h, ev)
-        if not _record_step_span(s, F, h, n, t0, t, x_end, dt_rec, phase, rec, ytmp):
+        if dt_rec != 0.0 and not _record_span(s, F, h, n, t0, t, x_end, dt_rec, phase, rec, ytmp):
             return RECORD_FULL, t, h, steps
         if crossed:
             interpolate(s, F, x_end, n, ytmp)
