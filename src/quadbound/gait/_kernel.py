@@ -49,7 +49,7 @@ from ._codes import OK
 from ._dop853_general import interpolate as _interpolate  # noqa: F401 (re-exported)
 from ._stance import _inverse_eighth_root  # noqa: F401 (re-exported)
 from ._stance_models import GENERAL, PASSIVE
-from ._stride import check_apex, initial_step, run_passive_stride, run_stride  # noqa: F401
+from ._stride import initial_step, run_passive_stride, run_stride  # noqa: F401 (re-exported)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
