@@ -37,9 +37,9 @@ def test_cold_starts_sharing_a_memo_equal_each_alone(order):
     targets = np.stack([np.full(n, 1.2), np.full(n, 1.5), w], axis=1)
     u = np.empty((n, 3))
     out = np.empty((n, 3))
-    _solver.solve_rows(
+    _solver._solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
-        np.empty(MAX_ITERATIONS + 1),
+        np.empty(MAX_ITERATIONS + 1), _solver.CONTINUATION_JACOBIAN,
     )  # fmt: skip
     shared = np.column_stack([out, u])
     alone = _alone(par, targets)
@@ -55,8 +55,8 @@ def test_the_memo_is_keyed_on_the_parameters():
     targets = np.stack([np.full(6, 1.2), np.full(6, 1.5), w], axis=1)
     u = np.empty((6, 3))
     out = np.empty((6, 3))
-    _solver.solve_rows(
+    _solver._solve_rows(
         par, targets, u, _solver.COLD, TOLERANCE, MAX_ITERATIONS, u, out,
-        np.empty(MAX_ITERATIONS + 1),
+        np.empty(MAX_ITERATIONS + 1), _solver.CONTINUATION_JACOBIAN,
     )  # fmt: skip
     np.testing.assert_array_equal(np.column_stack([out, u]), _alone(par, targets))

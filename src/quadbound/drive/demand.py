@@ -22,9 +22,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from quadbound.defaults import APEX_HEIGHT
 from quadbound.energetics import Losses, energetics
 from quadbound.errors import ParameterError
-from quadbound.gait import continue_gait, find_gait
+from quadbound.gait import GaitStatus, continue_gait, find_gait
 from quadbound.model import Shape
 
 from .factors import ScalingFactors
@@ -34,9 +35,9 @@ from .sizing import gearhead_efficiency
 if TYPE_CHECKING:
     import xarray
 
-OK = "ok"
+OK = str(GaitStatus.OK)
 ENERGETICS_FAILED = "energetics failed"
-STATUSES = ("ok", "no gait", "not converged", ENERGETICS_FAILED)
+STATUSES = (*(str(s) for s in GaitStatus), ENERGETICS_FAILED)  # a gait's, then the demand's
 DEFAULT_FROUDE = np.linspace(0.6, 2.4, 10)
 CONTINUATION_STEPS = 8  # sub-steps of the Froude continuation from a neighbour
 
@@ -167,7 +168,7 @@ def _from_neighbour(neighbour, froude: float):
 def gait_demand(
     shape: Shape,
     froude=DEFAULT_FROUDE,
-    apex_height: float = 1.2,
+    apex_height: float = APEX_HEIGHT,
     pitch_rate: float = 0.0,
     losses: Losses | None = None,
     *,

@@ -25,7 +25,10 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
     ANGLE_LIMIT,
     CONTINUATION_STOPPED,
     CONVERGED,
+    EXACT_BROYDEN,
+    FD_BROYDEN,
     FD_STEP,
+    NEWTON,
     NO_DECREASE,
     NO_PRONK,
     SINGULAR,
@@ -43,13 +46,25 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
 # solve_rows modes
 FROM_GUESS, COLD, PATH = 0, 1, 2
 
+# A cold start that needs the arclength rescue (never leaves this module: solve_rows stops there
+# and its driver runs reach_row, a compiled entry of its own) and the rescue's start state
+NEEDS_ARCLENGTH = -1
+R_PREV, R_W, R_W_PREV, R_ITS = 0, 3, 4, 5
+N_RESCUE = 6
+
 PRONK_SCAN = 16
 PRONK_EDGE_BISECTIONS = 48  # toward a failure boundary, at most (far below the tolerance)
 PRONK_EDGE_MIN = 2  # bisections toward a failure boundary, at least
 PRONK_EDGE_SAFETY = 4.0  # the secant's slope factor that keeps a boundary bisection going
-PITCH_NODE = 0.25  # continuation nodes of the cold start, in pitch rate
+PITCH_NODE = 0.5  # continuation nodes of the cold start, in pitch rate
+MIN_PITCH_STEP = 0.25 / 32  # the cold start's continuation halves a failed step down to this
 MAX_CONTINUATION_STEPS = 256
 STEP_ITERATIONS = 8  # Newton iterations per continuation step (a slower one halves the step)
+# the Jacobian of the continuation's steps, one of newton's: bench_find_gait, solver from no guess
+# in turn on 1,000 targets, median / 99th percentile against Newton's (forward differences at
+# every iterate): differences at the first iterate and Broyden's updates 0.84-0.85 / 0.54-0.62,
+# the exact Jacobian there 0.85-0.89 / 0.54-0.61 (three runs; the exact one never faster)
+CONTINUATION_JACOBIAN = FD_BROYDEN
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -241,13 +256,14 @@ def _load_node(memo, d, k, u, prev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian, rescue):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
     the target, each from a secant predictor by Newton (at most STEP_ITERATIONS); a failed step
-    is halved, down to PITCH_NODE / 64; from there the family is followed by pseudo-arclength
-    continuation (``_arclength.reach``) to the target, or to the fold where the family turns.
+    is halved, down to MIN_PITCH_STEP / 2; from there the family is followed by pseudo-arclength
+    continuation (``_arclength.reach``) to the target, or to the fold where the family turns:
+    cold_start then returns NEEDS_ARCLENGTH, u and ``rescue`` holding where reach starts.
 
     The tries do not depend on the target, except where one would pass it and is cut to it.
     ``memo`` (from new_memo) keeps the pronk angle and, per direction, the nodes of the last
@@ -256,6 +272,10 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
     step, and only the tries cut to the target (once per node) and those beyond the memo are
     computed. The result is exactly that without the memo, for far fewer strides where a sweep
     runs along the pitch rate (past a fold: one Newton solve per point).
+
+    The steps between nodes take newton's ``jacobian`` (the Jacobian at the first iterate,
+    Broyden's updates after: CONTINUATION_JACOBIAN); the step onto the target, whose residual
+    history the gait reports, Newton's.
 
     Returns (outcome, iterations, pitch rate reached).
     """
@@ -267,7 +287,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
     target = targets[2]
     u[0], u[1], u[2] = 0.0, g, g
     if target == 0.0:
-        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws)
+        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws, NEWTON)
         return outcome, its, 0.0
     step_iterations = min(max_iterations, STEP_ITERATIONS)
     trial_targets = targets.copy()
@@ -288,7 +308,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
         if abs(w_next) >= abs(target):  # cut to the target: computed once per node
             if cut_its < 0:
                 _predict(u, prev, w, w_prev, target, guess)
-                outcome, its = newton(par, targets, guess, tol, step_iterations, history, ws)
+                outcome, its = newton(
+                    par, targets, guess, tol, step_iterations, history, ws, NEWTON
+                )
                 if outcome == CONVERGED:
                     _copy3(u, guess)
                     return CONVERGED, its, target
@@ -306,7 +328,9 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
                 memo[d + D_NODES] = k + 1
             trial_targets[2] = w_next
             _predict(u, prev, w, w_prev, w_next, guess)
-            outcome, its = newton(par, trial_targets, guess, tol, step_iterations, history, ws)
+            outcome, its = newton(
+                par, trial_targets, guess, tol, step_iterations, history, ws, jacobian
+            )
             if outcome == CONVERGED:
                 _copy3(prev, u)
                 _copy3(u, guess)
@@ -319,57 +343,109 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo):
             if recording:
                 memo[fail_at] = abs(step)
                 memo[d + D_ITS] = its
-        if abs(step) < PITCH_NODE / 32.0:
+        if abs(step) < MIN_PITCH_STEP:
             break
         step *= 0.5
-    # (also after too many steps) on by arclength, to the target or the family's fold
-    return _arclength.reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, its)
+    # (also after too many steps) on by arclength, to the target or the family's fold: handed to
+    # the caller with the state it starts from (see solve_rows)
+    for q in range(3):
+        rescue[R_PREV + q] = prev[q]
+    rescue[R_W], rescue[R_W_PREV], rescue[R_ITS] = w, w_prev, its
+    return NEEDS_ARCLENGTH, its, w
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history):
-    """Solve the targets (rows, with parameter rows ``par``) in one compiled call.
+def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian,
+               start, memo, rescue):  # fmt: skip
+    """Solve the targets (rows, with parameter rows ``par``) from row ``start`` on, in one
+    compiled call; returns the row where it stopped: the number of rows, or a row whose cold
+    start needs the arclength rescue (``out`` row NEEDS_ARCLENGTH, ``rescue`` its state: the
+    driver, ``_solve_rows``, runs reach_row on it and calls again from the next row).
 
     ``mode`` FROM_GUESS: each row by Newton from its row of ``guess`` alone; COLD: each row by
     the cold start; PATH: in order, each from the previous solution (from the secant through
     the last two where the last three rows are equally spaced on a line, as along a grid
     line), with the cold start where that fails (or at the start, or after a failure), so that
     the path follows one gait family, the pronk-connected one, wherever it can. The cold
-    starts share one memo. ``u_out`` receives the last iterate of every row (failed rows too);
-    ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the residuals of the
-    last Newton run.
-    The one compiled entry of the solver: each separately compiled caller of the stride kernel
-    costs seconds of compile time.
+    starts share one ``memo`` (new_memo). ``u_out`` receives the last iterate of every row
+    (failed rows too); ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the
+    residuals of the last Newton run; ``jacobian`` the continuation's (cold_start).
+    The solver's compiled entry for the strides between rescues: each separately compiled
+    caller of the stride kernel costs seconds of compile time, and the rescue's tree
+    (continuation with exact Jacobians) compiles apart from this one, in parallel at a cold
+    start (quadbound.jit).
     """
     ws = _workspace()
-    memo = new_memo()
     u = np.empty(3)
     solved_run = 0  # consecutive solved rows just before e
-    for e in range(targets.shape[0]):
+    for e in range(start - 1, max(start - 3, -1), -1):
+        if out[e, 0] != CONVERGED:
+            break
+        solved_run += 1
+    for e in range(start, targets.shape[0]):
         reached = targets[e, 2]
         if mode == FROM_GUESS:
             _copy3(u, guess[e])
-            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
         else:
             done = False
             if solved_run >= 2 and mode == PATH and _equal_steps(par, targets, e):
                 for q in range(3):  # the secant through the last two solutions
                     u[q] = 2.0 * u_out[e - 1, q] - u_out[e - 2, q]
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
                 done = oc == CONVERGED
             if not done and solved_run >= 1 and mode == PATH:
                 _copy3(u, u_out[e - 1])
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws)
+                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
-                    par[e], targets[e], u, tol, max_iterations, history, ws, memo
+                    par[e],
+                    targets[e],
+                    u,
+                    tol,
+                    max_iterations,
+                    history,
+                    ws,
+                    memo,
+                    jacobian,
+                    rescue,
                 )
         out[e, 0] = oc
         out[e, 1] = its
         out[e, 2] = reached
         _copy3(u_out[e], u)
+        if oc == NEEDS_ARCLENGTH:
+            return e
         solved_run = solved_run + 1 if oc == CONVERGED else 0
+    return targets.shape[0]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST)
+def reach_row(par, targets, tol, max_iterations, history, u, out, rescue):
+    """The arclength rescue of one row's cold start (``_arclength.reach``) from the state
+    solve_rows left: u (the last solution) and ``rescue``; fills u and out (the row's
+    outcome, iterations, pitch rate reached)."""
+    prev = rescue[R_PREV : R_PREV + 3].copy()
+    oc, its, reached = _arclength.reach(
+        par, targets, u, prev, rescue[R_W], rescue[R_W_PREV], tol, max_iterations, history,
+        _workspace(), int(rescue[R_ITS]),
+    )  # fmt: skip
+    out[0], out[1], out[2] = oc, its, reached
+
+
+def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian):
+    """solve_rows over all rows, with reach_row where a cold start needs the rescue."""
+    memo = new_memo()
+    rescue = np.empty(N_RESCUE)
+    n = targets.shape[0]
+    e = 0
+    while e < n:
+        e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history,
+                       jacobian, e, memo, rescue)  # fmt: skip
+        if e < n:
+            reach_row(par[e], targets[e], tol, max_iterations, history, u_out[e], out[e], rescue)
+            e += 1
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
@@ -392,14 +468,17 @@ def _equal_steps(par, targets, e):
     return True
 
 
-def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
+def solve_one(
+    par, targets, guess, has_guess, tol, max_iterations, u, history, jacobian=CONTINUATION_JACOBIAN
+):
     """One target: from the guess, else a cold start. Returns (outcome, iterations, reached).
 
-    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals.
+    ``u`` receives the last iterate, ``history`` (length max_iterations + 1) the residuals;
+    ``jacobian``: the cold start's continuation's (solve_rows).
     """
     u_out = np.empty((1, 3))
     out = np.empty((1, 3))
-    solve_rows(
+    _solve_rows(
         np.require(par, float, "CW")[None],
         np.require(targets, float, "CW")[None],
         np.require(guess, float, "CW")[None],
@@ -409,6 +488,7 @@ def solve_one(par, targets, guess, has_guess, tol, max_iterations, u, history):
         u_out,
         out,
         history,
+        jacobian,
     )
     u[:] = u_out[0]
     return int(out[0, 0]), int(out[0, 1]), float(out[0, 2])
@@ -426,7 +506,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
     m = targets.shape[0]
     u = np.empty((m, 3))
     out = np.empty((m, 3))
-    solve_rows(
+    _solve_rows(
         np.require(par, float, "CW"),
         targets,
         u,
@@ -436,6 +516,7 @@ def solve_path(par, targets, tol, max_iterations, u_out, outcome, iterations):
         u,
         out,
         np.empty(int(max_iterations) + 1),
+        CONTINUATION_JACOBIAN,
     )
     ok = out[:, 0] == CONVERGED
     u[~ok] = math.nan

@@ -36,8 +36,9 @@ from ..model.dynamics import passive_rhs
 from ..model.layout import N_POSITION, TH
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
+from ._dop853_dense import passive_dense
 from ._dop853_general import general_dense, general_first_rhs, general_step, interpolate
-from ._dop853_passive import passive_dense, passive_step
+from ._dop853_passive import passive_step
 from ._events import general_leg, passive_leg
 from ._trig import rotate as _rotate
 
