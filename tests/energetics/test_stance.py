@@ -33,18 +33,30 @@ def gait(request):
     return fp
 
 
+# The path integral's extra state integrates |ldot|, whose kink at the deepest compression the
+# general stance does not locate: a step across it is sometimes accepted with an error up to
+# ~1e-9 (which step depends on rounding; seen once in a cold-compiled run). The median over
+# three tolerances is robust to one such step; the smooth integrals agree among the three to
+# ~1e-12.
+REFERENCE_TOLERANCES = (1e-12, 1e-13, 3e-14)
+
+
 def _extra_states(fp, tg, n):
     """The first n states of a stride with the loss integrals as extra states, the ground with
-    a reference stiffness r_ref (see energetics.ground_parameters): (extra states, r_ref)."""
+    a reference stiffness r_ref (see energetics.ground_parameters): (extra states, r_ref), the
+    median over REFERENCE_TOLERANCES."""
     s = fp.shape
     r_ref = s.r / max(1.0, tg / min(fp.stance_time))
     par = dyn.pack_parameters(s.r, s.p, s.j, ground_stiffness=r_ref, ground_time_constant=tg)
     gtd = np.array([[fp.gamma_back, fp.gamma_front]])
-    _, _, extra, status, _, _ = map_apex(
-        par[None], fp.apex[None], gtd, n_states=n, rtol=1e-13, atol=1e-13
-    )
-    assert status[0] == k.OK
-    return extra[0], r_ref
+    runs = []
+    for tol in REFERENCE_TOLERANCES:
+        _, _, extra, status, _, _ = map_apex(
+            par[None], fp.apex[None], gtd, n_states=n, rtol=tol, atol=tol
+        )
+        assert status[0] == k.OK
+        runs.append(extra[0])
+    return np.median(runs, axis=0), r_ref
 
 
 @pytest.mark.parametrize("tg", [0.002, 0.01, 0.05])
