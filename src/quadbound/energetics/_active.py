@@ -40,7 +40,7 @@ import numpy as np
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
 from ..gait.status import StrideStatus, WithStatus, phase_string
-from ..gait.stride import ATOL, RTOL, map_apex
+from ..gait.stride import map_apex
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
@@ -57,11 +57,13 @@ from ._losses import Losses, check_losses
 from ._stance import stance_quantities
 
 FD_STEP = 1e-7
-TOLERANCE = 1e-9  # the non-passive stride's noise floor is ~1e-10 (Coulomb switch)
+TOLERANCE = 1e-9  # on the orbit's residual (its strides at INTEGRALS_TOL are good to ~1e-12)
 MAX_ITERATIONS = 30
-# The loss and work integrals of the converged orbit are integrated at this tolerance: at the
-# kernel's default (3e-11) the extra states of the non-passive stride were measured off by up to
-# 3e-7 relative (front-leg hip work of the active pronk, fl-b-bf-b-fl), at 1e-12 by < 1e-10.
+# The active orbit's strides run at this tolerance (Newton's and the integrals'): at the
+# kernel's default (3e-11) the non-passive stride's apex was measured off by up to 1.2e-8 (r 15,
+# p 0.5, b* 0.1 and hip torques +-0.01), too coarse for Newton's 1e-9 (its line search then
+# stalls or fails), and its extra states by up to 3e-7 relative (front-leg hip work of the
+# active pronk, fl-b-bf-b-fl); at 1e-12 both by ~1e-12 and < 1e-10.
 INTEGRALS_TOL = 1e-12
 # the active stride integrates the ground as extra states (explicit steps of ~3 tau_g): below
 # this tau_g* "auto" takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)
@@ -225,8 +227,8 @@ def active_gait(
     ground: str = "auto",
     tol: float = TOLERANCE,
     max_iterations: int = MAX_ITERATIONS,
-    rtol: float = RTOL,
-    atol: float = ATOL,
+    rtol: float = INTEGRALS_TOL,
+    atol: float = INTEGRALS_TOL,
 ) -> ActiveGait:
     """The periodic orbit of ``fixed_point``'s robot with ``losses`` and constant hip torques.
 

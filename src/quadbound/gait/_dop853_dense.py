@@ -1,4 +1,5 @@
-"""The continuous extension of a passive DOP853 step (compiled helper).
+"""The continuous extension of a DOP853 step (compiled helpers): its coefficients from the
+stages (both models), and the passive step's three extra stages.
 
 Written with loops over the tableau, not unrolled like the step itself (_dop853_passive.py): it
 runs only at the steps where an event fires or a record is due, a few per stride against the
@@ -44,7 +45,13 @@ def passive_dense(s, ynew, h, par, cb, cf, tb, tf, c0, s0, K, F):
         K[st, 3] = ax
         K[st, 4] = ay
         K[st, 5] = ath
-    for i in range(N_BODY):
+    dense_coefficients(s, ynew, h, N_BODY, K, F)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST, **_LEAF)
+def dense_coefficients(s, ynew, h, n, K, F):
+    """F from the 16 stages in K of the step of size h from s to ynew (first n entries)."""
+    for i in range(n):
         dq = ynew[i] - s[i]
         F[0, i] = dq
         F[1, i] = h * K[0, i] - dq

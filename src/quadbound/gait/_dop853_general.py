@@ -17,6 +17,7 @@ from ..model.layout import N_DENSE, N_K, TH
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
 from . import _dop853_tableau as _dop
+from ._dop853_dense import dense_coefficients
 from ._trig import trig as _trig
 
 # DOP853 tableau (Hairer, Norsett & Wanner), scipy's copy written out by _generate_dop853.py
@@ -24,7 +25,6 @@ _A = np.array(_dop.A)
 _B = np.array(_dop.B)
 _E3 = np.array(_dop.E3)
 _E5 = np.array(_dop.E5)
-_D = np.array(_dop.D)
 N_STAGES = 12
 
 
@@ -105,18 +105,7 @@ def general_dense(s, ynew, h, n, par, contact, toe, K, F, ytmp, c0, s0):
     for st in range(N_STAGES + 1, N_K):
         _stage_state(s, h, n, K, st, ytmp)
         _rhs(ytmp, K, st, n, par, contact, toe, c0, s0, s[TH])
-    for i in range(n):
-        dy = ynew[i] - s[i]
-        F[0, i] = dy
-        F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for q in range(N_K):
-                d = _D[r, q]
-                if d != 0.0:
-                    acc += h * d * K[q, i]
-            F[3 + r, i] = acc
+    dense_coefficients(s, ynew, h, n, K, F)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
