@@ -12,8 +12,14 @@ import pytest
 import quadbound as qb
 from quadbound import status as S
 from quadbound.control import ControlStatus
-from quadbound.energetics import EnergeticsStatus
-from quadbound.energetics import ActiveGait, ActiveStatus, Losses, _energetics, _stance
+from quadbound.energetics import (
+    ActiveGait,
+    ActiveStatus,
+    EnergeticsStatus,
+    Losses,
+    _energetics,
+    _stance,
+)
 from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, GaitTargets, _solver
 from quadbound.gait import _kernel as k
