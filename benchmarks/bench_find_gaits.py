@@ -9,27 +9,20 @@ Run: uv run python benchmarks/bench_find_gaits.py
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-import quadbound as qb
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "gait"))
+
+from independent import random_targets  # noqa: E402 (the coverage tests' targets)
+
+import quadbound as qb  # noqa: E402
 
 N = 20
 REPEATS = 3
-
-
-def _targets(n, seed=1):
-    rng = np.random.default_rng(seed)
-    return [
-        (
-            qb.Shape(r=rng.uniform(10, 30), p=rng.uniform(0.25, 1.0), j=rng.uniform(0.7, 1.45)),
-            rng.uniform(1.05, 1.3) if q % 4 else 1.0,
-            rng.uniform(0.6, 2.4),
-            rng.uniform(-2.0, 2.0),
-        )
-        for q in range(n)
-    ]
 
 
 def _timed(f, targets):
@@ -42,7 +35,7 @@ def _timed(f, targets):
 
 
 def main():
-    targets = _targets(N)
+    targets = random_targets(N, seed=1)
     qb.find_gaits(*targets[0])  # load the compiled code
     all_t, one_t = [], []
     for _ in range(REPEATS):  # alternately, so that the load of the machine hits both alike

@@ -161,7 +161,7 @@ class DesignView:
         f = figure(height=220, width=520, y_range=[r[0] for r in rows][::-1],
                    x_range=Range1d(0, max(1.2, *(v * 1.1 for _, v in rows))),
                    tools="", toolbar_location=None, name="qb-limits",
-                   title=f"chosen drive: {s.get('motor')} + {s.get('gearhead')}")  # fmt: skip
+                   title="the chosen drive's use of its ratings")  # fmt: skip
         colour = ["crimson" if v > 1 else "seagreen" for _, v in rows]
         f.hbar(y=[r[0] for r in rows], right=[r[1] for r in rows], height=0.6, color=colour)
         f.add_layout(Span(location=1.0, dimension="height", line_dash="dashed"))
@@ -173,7 +173,8 @@ class DesignView:
         s = self.sheet
         parts = [f"{label}: {s[d]:.3g} / {s[lim]:.3g} {unit}" for _, d, lim, unit, label in LIMITS
                  if s.get(d) is not None and s.get(lim) is not None]  # fmt: skip
-        return "; ".join(parts) + f"; binding: {s.get('binding_use')}"
+        drive = f"**chosen drive:** {s.get('motor')} + gearhead {s.get('gearhead')}"
+        return drive + "\n\n" + "; ".join(parts) + f"; binding: {s.get('binding_use')}"
 
     def _picked(self, xv: float, yv: float) -> None:
         y, x, sel = self._grid()

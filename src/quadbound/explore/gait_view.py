@@ -147,7 +147,7 @@ class GaitView:
         side = pn.Column(self.inputs.layout(), width=430)
         main = pn.Column(
             self.status,
-            pn.Row(self.figures.animation, self.figures.multipliers, sizing_mode="stretch_width"),
+            pn.Row(self.figures.animation, self.figures.multipliers),
             pn.Row(
                 pn.Column(*self.figures.histories, sizing_mode="stretch_width"),
                 self.numbers,
