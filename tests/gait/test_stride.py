@@ -7,6 +7,7 @@ import pytest
 from reference import INPUT_KEYS, random_stride_inputs, reference_slip_stride, reference_stride
 
 import quadbound as qb
+from quadbound.gait import _kernel as k
 from quadbound.gait.stride import map_apex
 from quadbound.model import dynamics as dyn
 
@@ -233,3 +234,28 @@ def test_simulate_several_strides_and_dataset():
     assert np.all(traj.leg_force[stance] >= -1e-9)
     ds = traj.to_xarray()
     assert set(ds.data_vars) >= {"y", "theta", "leg_force", "leg_length", "hip_angle", "phase"}
+
+
+@pytest.mark.parametrize("tol", [1e-10, 3e-11, 1e-11])
+def test_located_events_converge_with_the_tolerance(tol):
+    """Damped, actuated random strides (b* 0-0.2, hip torques -+0-0.02): where the phases match
+    those of the map at 1e-14, the touchdown and liftoff times agree with it to 100 tol but on
+    under 1 % of the strides (a near-grazing stride is ill-conditioned: one of 300 is at 137 tol
+    at 1e-11). (The locator once stopped when two iterates agreed, returning its bracket's far
+    end: 11-16 % of such strides were then off by more, up to 5e-5.)"""
+    n = 300
+    inp = random_stride_inputs(n, seed=3)
+    rng = np.random.default_rng(0)
+    losses = zip(rng.uniform(0.0, 0.2, n), rng.uniform(0.0, 0.02, n), strict=True)
+    rows = zip(inp["r"], inp["p"], inp["j"], losses, strict=True)
+    par = np.stack([dyn.pack_parameters(r, p, j, leg_damping=b, hip_torque=(-t, t))
+                    for r, p, j, (b, t) in rows])  # fmt: skip
+    apex = np.stack([inp[q] for q in ("y", "theta", "xdot", "thetadot")], axis=1)
+    gtd = np.stack([inp["gamma_back"], inp["gamma_front"]], axis=1)
+    _, ref, _, ref_status, ref_phases, _ = map_apex(par, apex, gtd, rtol=1e-14, atol=1e-14)
+    _, info, _, status, phases, _ = map_apex(par, apex, gtd, rtol=tol, atol=tol)
+    same = (status == 0) & (ref_status == 0) & np.all(phases == ref_phases, axis=1)
+    assert same.sum() > 150
+    events = np.r_[k.I_TD : k.I_TD + 2, k.I_LO : k.I_LO + 2]
+    error = np.nanmax(np.abs(info[same][:, events] - ref[same][:, events]), axis=1)
+    assert np.mean(error > 100 * tol) < 0.01

@@ -33,6 +33,9 @@ from ._codes import IN_STANCE, PENDING
 
 COLLAPSED_LENGTH = 1e-3
 ROOT_ITERATIONS = 60
+# the bracket's width (in fractions of a step) at which a crossing counts as located: the
+# bracket, not two iterates in a row, which can agree while its event end is still far
+BRACKET_WIDTH = 1e-15
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -92,15 +95,11 @@ def locate(model, k, g0, g1, s, F, n, par, ctd, toe, c0, s0, ytmp):
     state that model.state_at interpolates into ytmp."""
     xa, xb, ga, gb = 0.0, 1.0, g0, g1
     side_kept = 0
-    x_last = -1.0
     for _ in range(ROOT_ITERATIONS):
         x = (xa * gb - xb * ga) / (gb - ga)
-        if abs(x - x_last) <= 1e-15:
-            break  # converged to rounding: the event time is known to ~1e-15 of a step
-        x_last = x
         c, sn = model.state_at(s, F, x, n, c0, s0, ytmp)
         g = _event_value(model.leg, k, ytmp, par, ctd, toe, c, sn)
         xa, ga, xb, gb, side_kept = illinois(x, g, xa, ga, xb, gb, side_kept)
-        if g == 0.0:
-            break
+        if g == 0.0 or xb - xa <= BRACKET_WIDTH:
+            break  # the bracket's event side xb is the event time to ~1e-15 of a step
     return xb
