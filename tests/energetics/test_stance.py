@@ -34,10 +34,10 @@ def gait(request):
 
 
 # The path integral's extra state integrates |ldot|, whose kink at the deepest compression the
-# general stance does not locate: a step across it is sometimes accepted with an error up to
-# ~1e-9 (which step depends on rounding; seen once in a cold-compiled run). The median over
-# three tolerances is robust to one such step; the smooth integrals agree among the three to
-# ~1e-12.
+# general stance does not locate: the three tolerances below differ by up to ~1e-11 there. One
+# cold-compiled run was 9e-10 off at 1e-13 (before the event locator stopped on its bracket's
+# width, which may have been the cause). The median over three tolerances is robust to one such
+# run; the smooth integrals agree among the three to ~1e-12.
 REFERENCE_TOLERANCES = (1e-12, 1e-13, 3e-14)
 
 

@@ -59,11 +59,12 @@ from ._stance import stance_quantities
 FD_STEP = 1e-7
 TOLERANCE = 1e-9  # on the orbit's residual (its strides at INTEGRALS_TOL are good to ~1e-12)
 MAX_ITERATIONS = 30
-# The active orbit's strides run at this tolerance (Newton's and the integrals'): at the
-# kernel's default (3e-11) the non-passive stride's apex was measured off by up to 1.2e-8 (r 15,
-# p 0.5, b* 0.1 and hip torques +-0.01), too coarse for Newton's 1e-9 (its line search then
-# stalls or fails), and its extra states by up to 3e-7 relative (front-leg hip work of the
-# active pronk, fl-b-bf-b-fl); at 1e-12 both by ~1e-12 and < 1e-10.
+# The active orbit's strides run at this tolerance (Newton's and the integrals'), which keeps
+# the residual's error ~1e-12, three orders under Newton's 1e-9. Measured before the event
+# locator stopped on its bracket's width (it could return the bracket's far end): at the
+# kernel's default 3e-11 the actuated lossy stride was then off by up to 1.2e-8 in the apex and
+# Newton's line search stalled or failed, and the extra states by up to 3e-7 relative. Since,
+# at 3e-11 Newton converges as at 1e-12 and the hip work agrees with it to ~4e-10 relative.
 INTEGRALS_TOL = 1e-12
 # the active stride integrates the ground as extra states (explicit steps of ~3 tau_g): below
 # this tau_g* "auto" takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)
