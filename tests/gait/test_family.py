@@ -168,6 +168,7 @@ def test_no_branch_switch_where_the_extended_jacobian_has_full_rank():
 PITCHFORK_SHAPE = qb.Shape(r=24.4, p=0.88, j=0.91)
 PITCHFORK_TARGET = (1.1, 1.75, 1.2)
 PITCHFORK_GUESS = (0.0, 1.14, -1.03)
+NEAR_BRANCH_POINT = 1e-2  # rad (max norm of the unknowns)
 PITCHFORK_RANGE = (0.8, 1.6)
 # the corrector's accuracy at a rank-deficient point: the square root of its tolerance
 AT_BRANCH_POINT = np.sqrt(fpm.TOLERANCE)
@@ -205,13 +206,19 @@ def test_switched_branch_is_an_asymmetric_family_through_the_branch_point(pitchf
     curve, bp, branch = pitchfork
     # a family of valid gaits: Newton from each sampled point stays there, and the
     # independent search (hybrd on the stride map) confirms it (not the two ends: the family
-    # stops at the edge of the strides' domain, where find_gait's Jacobian strides fail)
+    # stops at the edge of the strides' domain, where find_gait's Jacobian strides fail; nor
+    # within NEAR_BRANCH_POINT of the branch point, where the two families meet and hybrd's
+    # difference Jacobian, singular there, can take it onto the other: seen 3e-5 from it)
+    confirmed = 0
     for q in range(1, len(branch) - 1, 23):
         w, u = branch.values[q], branch.unknowns[q]
         fp = qb.find_gait(PITCHFORK_SHAPE, 1.1, 1.75, w, guess=u)
         assert fp.ok and fp.iterations <= 1
         np.testing.assert_allclose(fp.unknowns, u, atol=1e-8)
-        np.testing.assert_allclose(confirm(PITCHFORK_SHAPE, 1.1, 1.75, w, u), u, atol=1e-6)
+        if np.max(np.abs(u - np.array(bp.unknowns))) > NEAR_BRANCH_POINT:
+            np.testing.assert_allclose(confirm(PITCHFORK_SHAPE, 1.1, 1.75, w, u), u, atol=1e-6)
+            confirmed += 1
+    assert confirmed >= 6
     # distinct from the symmetric family: the apex pitch leaves 0 (both signs: a pitchfork)
     assert branch.unknowns[:, 0].min() < -0.5 and branch.unknowns[:, 0].max() > 0.5
     # it meets the first family at the branch point: its own branch point is the same point
