@@ -281,6 +281,7 @@ def _legs(a) -> tuple[float, float]:
 # (the energetics' codes of the one status table, quadbound/status.py)
 ROW_OK = OK
 ROW_LOSS_STRIDE = stage_codes("energetics")["loss_stride"]
+ROW_NO_STANCE = stage_codes("energetics")["no_stance"]
 # why a gait has no energetics ("loss stride", "no stance", "hips still"), from the status table
 EnergeticsStatus = text_enum("EnergeticsStatus", "energetics", __name__)
 
@@ -293,7 +294,6 @@ class EnergeticsError(RuntimeError):
         self.status = status
 
 
-ROW_NO_STANCE = stage_codes("energetics")["no_stance"]
 # the columns of energetics_rows' table: per-leg quantities take two (back, front)
 PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
            "coulomb_loss_leg", "mechanical_loss_leg", "ground_loss_leg", "hip_rotation",
