@@ -40,3 +40,17 @@ TABLE4_MOTOR_MASS = 0.190  # kg
 TABLE4_MOTOR_SIZE = 0.03408  # m, the motor's characteristic length s_m
 TABLE4_REDUCTION = 43.0  # gearhead reduction g_p
 TABLE4_DRIVE = (TABLE4_MOTOR_MASS, TABLE4_MOTOR_SIZE, TABLE4_REDUCTION)
+
+# the leg of the machine, per PHYSICAL leg (quadbound.robot.description gives the sources: public
+# models of electric quadrupeds put 5-10 % of the robot in each distal leg, 0.15-0.21 m_leg l^2
+# about the hip; this is the light end): mass of the robot's, inertia about the hip of
+# m_leg l0^2, centre of mass from the hip of l0, the unsprung foot of the leg's mass, its
+# radius of l0
+LEG_MASS = 0.03
+LEG_INERTIA = 0.2
+LEG_COM = 0.35
+FOOT_MASS = 0.1
+FOOT_RADIUS = 0.005
+# the design's swing-torque estimate today: 0.5 % per leg (the template's gait has massless
+# legs; heavier legs wait for the machine model of issue 22 in the design loop)
+DESIGN_LEG_MASS = 0.005

@@ -26,6 +26,7 @@ from .options import (
     ApexHeight,
     BodyDensity,
     Factors,
+    LegOptions,
     LossOptions,
     PitchRate,
     TargetMass,
@@ -80,11 +81,6 @@ BodyClearance = Annotated[
 HipRange = Annotated[
     float, option("largest hip angle |gamma - theta| over the stride, deg", MACHINE)
 ]
-LegMass = Annotated[
-    float,
-    option("mass of one physical leg over the robot's (uniform rod; its swing torque adds to the "
-           "hip's)", MACHINE),
-]  # fmt: skip
 SafetyFactor = Annotated[float, option("on the hip torque, against the drive's ratings", MACHINE)]
 Torque = Annotated[
     str,
@@ -143,7 +139,7 @@ def _sheet_table(sheet, title: str = "Design sheet (Table 4 form)") -> Table:
     return table
 
 
-@grouped(loss=LossOptions)
+@grouped(loss=LossOptions, leg=LegOptions)
 def design(
     *,
     mass: TargetMass = defaults.TARGET_MASS,
@@ -164,7 +160,7 @@ def design(
     toe_clearance: ToeClearance = 0.05,
     body_clearance: BodyClearance = 0.2,
     hip_range: HipRange = 60.0,
-    leg_mass: LegMass = 0.005,
+    leg: LegOptions,
     safety_factor: SafetyFactor = 1.25,
     torque: Torque = "stride",
     out: ReportFolder = None,
@@ -198,8 +194,10 @@ def design(
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
-    checks = MachineChecks(toe_clearance, body_clearance, hip_range, leg_mass, safety_factor,
-                           torque)  # fmt: skip
+    legs = {"leg_mass": "leg_mass_fraction"}
+    checks = MachineChecks(toe_clearance, body_clearance, hip_range, safety_factor=safety_factor,
+                           torque=torque, **{legs.get(k, k): v
+                                             for k, v in leg.checked().items()})  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out
@@ -227,7 +225,11 @@ def design(
             else:
                 err.print(f"writing the report to {out}/ ...")
             write_report(result, out, animate=animate, progress=beat or progress)
-            write_design_mjcf(out)  # robot.xml from the report's design.json
+            if result.robot is not None and result.robot.leg.mass > 0:
+                write_design_mjcf(out)  # robot.xml from design.json's robot
+            else:
+                err.print("note: no robot.xml: the legs are massless (the paper's template); "
+                          "give --leg-mass for a MuJoCo model")  # fmt: skip
     warning = ratings_message(honest["catalogue_ratings"])
     reached = honest["target_reached"]
     if as_json:

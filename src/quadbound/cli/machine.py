@@ -16,6 +16,7 @@ from .options import (
     ApexOptions,
     GearheadId,
     Json,
+    LegOptions,
     LossOptions,
     MotorId,
     ShapeOptions,
@@ -32,13 +33,6 @@ Design = Annotated[
     typer.Option(help="a design folder: read DIR/design.json (the robot options below are then "
                  "ignored)"),
 ]  # fmt: skip
-LegMass = Annotated[
-    float | None,
-    typer.Option(help="leg mass per virtual leg / robot mass (default: the design's own leg mass, "
-                 "two physical legs to a virtual leg; 0.01 for a sheet without one; the "
-                 "template's limit is 0)", rich_help_panel=MODEL),
-]  # fmt: skip
-FootRadius = Annotated[float, typer.Option(help="toe sphere radius / l0", rich_help_panel=MODEL)]
 Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
 MjcfFile = Annotated[
     Path | None,
@@ -47,7 +41,7 @@ MjcfFile = Annotated[
 ]  # fmt: skip
 
 
-@grouped(shape=ShapeOptions, apex=ApexOptions, loss=LossOptions)
+@grouped(shape=ShapeOptions, apex=ApexOptions, loss=LossOptions, leg=LegOptions)
 def mjcf(
     *,
     design: Design = None,
@@ -57,8 +51,7 @@ def mjcf(
     shape: ShapeOptions,
     apex: ApexOptions,
     loss: LossOptions,
-    leg_mass: LegMass = None,
-    foot_radius: FootRadius = 0.005,
+    leg: LegOptions,
     timestep: Timestep = 1e-4,
     out: MjcfFile = None,
 ):
@@ -71,21 +64,25 @@ def mjcf(
     with the catalogue pair --motor --gearhead (its ratings), or the paper's Table 4 drive off
     the scaling laws.
     """
-    from quadbound.machine.mjcf import read_design, spec_from_sheet, write_mjcf
+    from quadbound.machine.mjcf import write_mjcf
+    from quadbound.robot.build import description_of, read_design
 
-    options = dict(leg_mass_fraction=leg_mass, foot_radius=foot_radius, timestep=timestep)
+    ratios = leg.checked()
     if design is not None:
         sheet = read_design(design)
         path = out or Path(design) / "robot.xml"
     else:
         sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss)
         path = out or Path("robot.xml")
-    spec = spec_from_sheet(sheet, **options)
-    write_mjcf(spec, path)
+        ratios.setdefault("leg_mass", defaults.LEG_MASS)
+    desc = description_of(sheet, **ratios)
+    write_mjcf(desc, path, timestep=timestep)
+    rotor = "catalogue" if math.isfinite(desc.drive.rotor_inertia) else "not in catalogue"
     typer.echo(
-        f"wrote {path}: m {spec.mass:.4g} kg, J {spec.inertia:.4g} kg m^2, l0 "
-        f"{spec.leg_length:.4g} m, 2k {spec.virtual_leg_stiffness:.4g} N/m, gear "
-        f"{spec.drive.reduction:.4g}, rotor inertia {spec.drive.rotor_inertia_source}"
+        f"wrote {path}: m {desc.mass:.4g} kg, J {desc.inertia:.4g} kg m^2, l0 "
+        f"{desc.leg_length:.4g} m, k {desc.leg_stiffness:.4g} N/m per leg, leg "
+        f"{desc.leg.mass:.4g} kg ({desc.leg.inertia:.4g} kg m^2 about the hip, foot "
+        f"{desc.leg.foot_mass:.4g} kg), gear {desc.drive.reduction:.4g}, rotor inertia {rotor}"
     )
 
 

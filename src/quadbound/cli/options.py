@@ -130,6 +130,46 @@ class LossOptions(OptionGroup):
         return {n: getattr(self, n) for n in self.names() if getattr(self, n) is not None}
 
 
+LEG = "The leg (per PHYSICAL leg)"
+LegMass = Annotated[
+    float | None,
+    option("mass of ONE physical leg over the robot's (0: the template's massless legs)", LEG),
+]
+LegInertia = Annotated[
+    float | None, option("one leg's inertia about its hip over m_leg l0^2 (a uniform rod 1/3)", LEG)
+]
+LegCom = Annotated[float | None, option("the leg's centre of mass from the hip over l0", LEG)]
+FootMass = Annotated[
+    float | None, option("the unsprung foot's mass (below the leg spring) over the leg's", LEG)
+]
+FootRadius = Annotated[float | None, option("the foot sphere's radius over l0", LEG)]
+
+
+@dataclass(frozen=True)
+class LegOptions(OptionGroup):
+    """The leg model's ratios (quadbound.robot.LegModel.of_robot); None: not given."""
+
+    leg_mass: LegMass = None
+    leg_inertia: LegInertia = None
+    leg_com: LegCom = None
+    foot_mass: FootMass = None
+    foot_radius: FootRadius = None
+
+    def ratios(self) -> dict[str, float]:
+        """The given ratios, by quadbound.robot.build.describe's names."""
+        return {n: getattr(self, n) for n in self.names() if getattr(self, n) is not None}
+
+    def checked(self) -> dict[str, float]:
+        """:meth:`ratios` after LegModel's checks (ParameterError naming a bad ratio)."""
+        from ..robot import LegModel
+
+        names = {"leg_mass": "mass", "leg_inertia": "inertia", "leg_com": "com",
+                 "foot_mass": "foot_mass", "foot_radius": "foot_radius"}  # fmt: skip
+        given = self.ratios()
+        LegModel.of_robot(1.0, 1.0, **{names[k]: v for k, v in given.items()})
+        return given
+
+
 # the gait's losses when only some are given: none (a rigid ground)
 NO_LOSSES = dict(leg_damping=0.0, coulomb=0.0, ground_stiffness=math.inf, ground_time_constant=0.0)
 # the pronk that `simulate`, `gait` and `control` start from (it repeats for ~5 strides)

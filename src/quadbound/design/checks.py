@@ -27,10 +27,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..defaults import DESIGN_LEG_MASS, FOOT_MASS, FOOT_RADIUS, LEG_COM, LEG_INERTIA
 from ..energetics import stride_profile
 from ..energetics._profile import PER_LEG_TORQUE, stride_torques
 from ..errors import ParameterError, ParameterRangeWarning, check_interval, check_positive
 from ..model import Shape
+from ..robot.description import LEG_MASS_MAX, LegModel
 
 COSTS = {"specific_resistance": "specific_resistance", "paper": "cost_of_locomotion"}
 TORQUE_DEMANDS = ("stride", "mean")
@@ -42,24 +44,33 @@ class MachineChecks:
 
     toe_clearance: least front-toe minus back-toe distance over the stride; body_clearance:
     least hip height; hip_range: largest |hip angle|; leg_mass_fraction: one physical leg's mass
-    over the robot's (a uniform rod, for the swing torque); safety_factor on the hip torque;
+    over the robot's, leg_inertia its inertia about the hip over m_leg l0^2, leg_com its centre
+    of mass from the hip over l0 (the robot description's leg: the swing torque); foot_mass the
+    unsprung foot over the leg's mass, foot_radius over l0 (robot.xml); safety_factor on the hip
+    torque;
     torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque);
     rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data)."""
 
     toe_clearance: float = 0.05
     body_clearance: float = 0.2
     hip_range: float = 60.0
-    leg_mass_fraction: float = 0.005
+    leg_mass_fraction: float = DESIGN_LEG_MASS
     safety_factor: float = 1.25
     torque: str = "stride"
     rotor_inertia: bool = True
+    leg_inertia: float = LEG_INERTIA
+    leg_com: float = LEG_COM
+    foot_mass: float = FOOT_MASS
+    foot_radius: float = FOOT_RADIUS
 
     def __post_init__(self):
         check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)
         check_interval("body_clearance", self.body_clearance, -1.0, 1.0, closed=True)
         if check_interval("hip_range", self.hip_range, 0.0, 180.0, closed=True) == 0:
             raise ParameterError(f"hip_range = {self.hip_range!r} is invalid: it must be > 0")
-        check_interval("leg_mass_fraction", self.leg_mass_fraction, 0.0, 0.25, closed=True)
+        check_interval("leg_mass_fraction", self.leg_mass_fraction, 0.0, LEG_MASS_MAX, closed=True)
+        LegModel.of_robot(1.0, 1.0, self.leg_mass_fraction, self.leg_inertia, self.leg_com,
+                          self.foot_mass, self.foot_radius)  # fmt: skip
         check_positive("safety_factor", self.safety_factor)
         if self.torque not in TORQUE_DEMANDS:
             raise ParameterError(
@@ -113,7 +124,8 @@ def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChec
             shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
         apex = (flat["apex_height"][q], gait["theta_apex"][q], flat["froude"][q],
                 flat["pitch_rate"][q])  # fmt: skip
-        prof = stride_profile(shape, apex, (gait["gamma_back"][q], gait["gamma_front"][q]))
+        prof = stride_profile(shape, apex, (gait["gamma_back"][q], gait["gamma_front"][q]),
+                              leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
         if prof is None:
             continue
         tau = gait["hip_torque"][q]

@@ -11,6 +11,7 @@ import xarray as xr
 from ..drive import DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
+from ..robot import RobotDescription
 from ..serialize import json_safe
 from .checks import MachineChecks
 from .details import OptimumDetails
@@ -86,6 +87,7 @@ class Design:
     energetics: Energetics | None = None  # and its energetics
     cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
     details: OptimumDetails | None = None  # what the report shows of the optimum
+    robot: RobotDescription | None = None  # the optimum as built (robot.xml, verify read it)
 
     @property
     def grid_edges(self) -> dict[str, float]:
@@ -137,6 +139,7 @@ class Design:
             "weight_sensitivity": _records(self.weight_sensitivity),
             "density_sensitivity": _records(self.density_sensitivity),
             "control": _control(self),
+            "robot": None if self.robot is None else self.robot.to_dict(),
         }
 
     def to_json(self, **extra) -> str:

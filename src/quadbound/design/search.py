@@ -44,6 +44,7 @@ from ..energetics import Energetics, Losses, active_gait, energetics, stride_pro
 from ..errors import ParameterError, ParameterRangeWarning, check_positive
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
+from ..robot.build import describe
 from .checks import (
     COSTS,
     MachineChecks,
@@ -213,6 +214,7 @@ def design(
     details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
                               held_torque(sheet, checks), reps_idx)  # fmt: skip
     timings["details"] = time.perf_counter() - t3
+    robot = describe({**sheet.to_dict(), "inputs": inputs.to_dict()})
     timings["total"] = time.perf_counter() - t0
     return Design(
         inputs,
@@ -229,6 +231,7 @@ def design(
         gait_energetics,
         cost_optima,
         details,
+        robot,
     )
 
 
@@ -392,7 +395,8 @@ def design_point(
             raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
         active = active_gait(fp, losses)  # the premise check: the torque of the active orbit
-    profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front))
+    profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front),
+                             leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
     common = dict(

@@ -12,15 +12,17 @@ massless there (the template's assumption, kept).
 Swing. The hip brings its leg from the liftoff hip angle phi_lo to the next touchdown's phi_td
 in the swing time T_sw = T - T_st by a minimum-jerk profile (zero speed and acceleration at both
 ends, the energetics' default): phi = phi_lo + D (10 s^3 - 15 s^4 + 6 s^5), s = (t - t_lo) /
-T_sw. A physical leg of mass mu m (mu = ``leg_mass_fraction``) is a uniform rod of length l0
-pivoting at its hip, so about the hip I = mu m l0^2 / 3 and its centre of mass sits at l0 / 2.
+T_sw. A physical leg of mass mu m (mu = ``leg_mass_fraction``) pivots at its hip with its
+inertia I = iota mu m l0^2 about the hip and its centre of mass at kappa l0 along it (the robot
+description's leg, quadbound.robot.LegModel: ``leg_inertia`` iota, ``leg_com`` kappa; a uniform
+rod has 1/3 and 1/2).
 With the leg direction u = (sin gamma, -cos gamma), gamma = phi + theta, and the hip's
 acceleration a_H (from the body's: a_cm + thetadd x r - thetadot^2 r), the moment balance about
 the accelerating hip gives the torque of the body on the leg
 
-    tau_sw = I gammadd + mu m (l0 / 2) u x (a_H + g),
+    tau_sw = I gammadd + mu m kappa l0 u x (a_H + g),
 
-in m g l0: tau_sw* = mu [gammadd / 3 + (sin gamma (a_y + 1) + cos gamma a_x) / 2]. It is linear
+in m g l0: tau_sw* = mu [iota gammadd + kappa (sin gamma (a_y + 1) + cos gamma a_x)]. It is linear
 in mu, so the profile stores it per unit mu (``swing_torque``) and any leg mass is a product.
 In flight the body falls freely (a_H + g is the rotation's part alone), so the leg's weight
 loads the hip only while the other leg is in stance.
@@ -54,6 +56,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numba import njit
 
+from ..defaults import LEG_COM, LEG_INERTIA
 from ..gait.status import StrideStatus
 from ..gait.stride import simulate
 from ..model.params import Shape
@@ -158,10 +161,17 @@ def _body_acceleration(shape: Shape, state, force, angle, stance):
 
 
 def stride_profile(
-    shape: Shape, apex, gamma_touchdown, *, dt: float = SAMPLE_DT
+    shape: Shape,
+    apex,
+    gamma_touchdown,
+    *,
+    dt: float = SAMPLE_DT,
+    leg_inertia: float = LEG_INERTIA,
+    leg_com: float = LEG_COM,
 ) -> StrideProfile | None:
     """The profile of the periodic stride from ``apex`` (y, theta, xdot, thetadot) at touchdown
-    angles (back, front); None when the stride fails or a leg never touches down."""
+    angles (back, front), for a leg of ``leg_inertia`` m_leg l0^2 about the hip with its centre
+    of mass ``leg_com`` l0 from it; None when the stride fails or a leg never touches down."""
     y, th, xd, thd = (float(a) for a in apex)
     gb, gf = (float(a) for a in gamma_touchdown)
     traj = simulate(shape, y, th, xd, thd, gb, gf, strides=1, dt=dt)
@@ -204,7 +214,8 @@ def stride_profile(
         gamma_sw = phi_sw + th
         ax = xdd - thdd * ry - thd**2 * rx
         ay = ydd + thdd * rx - thd**2 * ry
-        tau = gamma_dd / 3.0 + 0.5 * (np.sin(gamma_sw) * (ay + 1.0) + np.cos(gamma_sw) * ax)
+        tau = leg_inertia * gamma_dd + leg_com * (np.sin(gamma_sw) * (ay + 1.0)
+                                                  + np.cos(gamma_sw) * ax)  # fmt: skip
         swinging = ~stance[:, i]
         tau = np.where(swinging, tau, 0.0)
         phi_dd = np.where(swinging, phi_dd, 0.0)

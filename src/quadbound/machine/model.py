@@ -174,23 +174,25 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
 
 
 def leg_parts(machine: Machine) -> tuple[float, float, float]:
-    """(the swinging leg's inertia about its hip (foot at its rest length), the hip's armature,
-    the foot's mass x its distance from the hip)."""
+    """(the swinging leg's inertia about its hip, foot at its rest length; the hip's armature;
+    the leg's first mass moment about the hip, m_leg c) of a virtual leg, from the compiled
+    model (thigh and foot bodies, their centres of mass on the leg's axis)."""
     m = machine.m
-    foot = float(m.body_mass[m.body("foot_b").id])
+    inertia = moment = 0.0
+    for name in ("thigh_b", "foot_b"):
+        b = m.body(name).id
+        depth = -float(m.body_ipos[b][2]) + (machine.l_center if name == "foot_b" else 0.0)
+        mass = float(m.body_mass[b])
+        inertia += mass * depth * depth + float(m.body_inertia[b][1])
+        moment += mass * depth
     arm = float(m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]])
-    thigh = float(m.body_inertia[m.body("thigh_b").id][1])
-    foot_own = float(m.body_inertia[m.body("foot_b").id][1])
-    return foot * machine.l_center**2 + thigh + foot_own, arm, foot * machine.l_center
+    return inertia, arm, moment
 
 
 def swing_inertia(machine: Machine) -> float:
-    """The swinging leg's inertia about its hip (foot at l0, the hip's armature)."""
-    m = machine.m
-    foot = m.body_mass[m.body("foot_b").id]
-    arm = m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]]
-    thigh = m.body_inertia[m.body("thigh_b").id][1]
-    return float(foot * machine.l_center**2 + arm + thigh)
+    """The swinging leg's inertia about its hip with the hip's armature (foot at l0)."""
+    inertia, arm, _ = leg_parts(machine)
+    return inertia + arm
 
 
 def fallen(machine: Machine) -> str:

@@ -9,11 +9,11 @@ apex with its touchdown angles and runs ``strides`` strides (run.run). Written: 
 DIR/verify_apex.png, DIR/verify_hip.png, DIR/verify_frames.png, and a "Run in MuJoCo" section in
 DIR/index.html when the report exists.
 
-Limits are per PHYSICAL hip at the gearhead output (mjcf.Drive.limits): continuous torque (the
-motor's continuous rating x g_p x n_g, at most the gearhead's), peak torque (stall x g_p x n_g,
-at most the gearhead's intermittent rating), speed (the gearhead's max input speed / g_p, at most
-the motor's no-load speed / g_p). ``within_limits``: peak |torque| <= peak torque, rms torque
-<= continuous torque, peak |speed| <= speed limit.
+Limits are per PHYSICAL hip at the gearhead output (quadbound.robot.DriveRatings.limits):
+continuous torque (the motor's continuous rating x g_p x n_g, at most the gearhead's), peak
+torque (stall x g_p x n_g, at most the gearhead's intermittent rating), speed (the gearhead's
+max input speed / g_p, at most the motor's no-load speed / g_p). ``within_limits``: peak
+|torque| <= peak torque, rms torque <= continuous torque, peak |speed| <= speed limit.
 """
 
 from __future__ import annotations
@@ -28,8 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..robot.build import description_of, read_design
+from ..robot.build import sheet_number as _float
 from ..serialize import json_safe
-from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
+from .mjcf import TIMESTEP, write_mjcf
 from .model import Machine, relative_error
 from .run import SWINGS, OpenLoop, run
 from .servo import HipLimits, Timing
@@ -98,16 +100,14 @@ def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
     )
 
 
-def _hip_limits(drive, per_hip: dict) -> HipLimits:
+def _hip_limits(drive) -> HipLimits:
     """The virtual leg's (two drives') torque-speed line and peaks at the hip."""
-    g, n = drive.reduction, drive.efficiency
-    stall = 2.0 * drive.stall_torque * g * n
-    omega0 = drive.no_load_speed / g
+    stall, omega0 = 2.0 * drive.stall_torque, drive.no_load_speed
     return HipLimits(
         stall_torque=stall if math.isfinite(stall) else math.inf,
         no_load_speed=omega0 if math.isfinite(omega0) else math.inf,
-        peak_torque=2.0 * per_hip["torque_peak"],
-        speed=per_hip["speed_peak"],
+        peak_torque=2.0 * drive.peak_torque,
+        speed=drive.peak_speed,
     )
 
 
@@ -148,11 +148,11 @@ def verify(
     folder = Path(folder)
     sheet = read_design(folder)
     options = {} if timestep is None else {"timestep": float(timestep)}
-    spec = spec_from_sheet(sheet, **options)
+    spec = description_of(sheet)
     xml = folder / "robot.xml"
     notes = []
     if not xml.is_file() or timestep is not None:
-        write_mjcf(spec, xml)
+        write_mjcf(spec, xml, **options)
         notes.append("robot.xml written from design.json")
     try:
         machine = Machine.from_xml(xml)
@@ -167,12 +167,11 @@ def verify(
                       _float(sheet, "pitch_rate") * ts)  # fmt: skip
     if not fp.ok:
         raise RuntimeError(f"the design's gait is not found again: {fp.message}")
-    losses = qb.Losses(spec.leg_damping, float((sheet.get("inputs") or {}).get("coulomb", 0.0)),
-                       spec.ground_stiffness, spec.ground_time_constant)  # fmt: skip
+    losses = spec.losses
     en = qb.energetics(fp, losses)
     lap("model_and_gait")
     limits = spec.drive.limits()
-    hip = _hip_limits(spec.drive, limits)
+    hip = _hip_limits(spec.drive)
     t_law = time.perf_counter()
     torque_limit = hip.peak_torque / energy_scale
     if law is None:
@@ -291,8 +290,11 @@ def verify(
         "steps_per_cpu_second": out.steps / max(out.cpu_time, 1e-9),
         "run_time": out.wall_time,
         "controller_time": t_law,
-        "leg_mass": spec.leg_mass,
-        "rotor_inertia": spec.drive.rotor_inertia_source,
+        "leg_mass": spec.leg.mass,
+        "leg": spec.leg.to_dict(),
+        "rotor_inertia": "catalogue"
+        if math.isfinite(spec.drive.rotor_inertia)
+        else "not in catalogue",
         "notes": notes,
         "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
         "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
@@ -323,7 +325,7 @@ def _consistency(machine: Machine, spec) -> list[str]:
         f"robot.xml's {name} {got:.6g} {unit} is not design.json's {want:.6g} {unit} "
         "(`quadbound mjcf --design DIR` rewrites it)"
         for name, got, want, unit in pairs
-        if abs(got - want) > 1e-9 * abs(want)
+        if abs(got - want) > 1e-5 * abs(want)  # robot.xml holds 6 significant digits
     ]
 
 

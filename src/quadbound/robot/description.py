@@ -41,15 +41,21 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
-from ..defaults import APEX_HEIGHT, FROUDE, GRAVITY, LOSSES, PITCH_RATE
+from ..defaults import (
+    APEX_HEIGHT,
+    FOOT_MASS,
+    FOOT_RADIUS,
+    FROUDE,
+    GRAVITY,
+    LEG_COM,
+    LEG_INERTIA,
+    LEG_MASS,
+    LOSSES,
+    PITCH_RATE,
+)
 from ..energetics import Losses
 from ..errors import ParameterError, check_interval, check_positive
 
-LEG_MASS = 0.03  # of the robot's mass, per physical leg (module docstring: sources)
-LEG_INERTIA = 0.2  # about the hip, of m_leg l0^2
-LEG_COM = 0.35  # the leg's centre of mass from the hip, of l0
-FOOT_MASS = 0.1  # the unsprung foot, of the leg's mass
-FOOT_RADIUS = 0.005  # of l0
 FRICTION = 2.0  # toe on ground (Coulomb); the toe does not slip
 LEG_MASS_MAX = 0.2  # per physical leg: four legs of 20 % leave the body 20 % of the robot
 
