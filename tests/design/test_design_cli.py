@@ -138,7 +138,7 @@ def test_progress_lines_on_stderr_without_a_terminal():
         (["--limits", "loose"], "error: limits = 'loose' is invalid"),
         (["--cost", "speed"], "error: cost = 'speed' is invalid"),
         (["--hip-range", "0"], "error: hip_range = 0.0 is invalid"),
-        (["--leg-mass", "0.5"], "error: leg_mass_fraction = 0.5 is invalid"),
+        (["--leg-mass", "0.5"], "error: leg_mass = 0.5 is invalid"),
         (["--torque", "max"], "error: torque = 'max' is invalid"),
         (["--catalogue", "/nonexistent/motors.csv"], "is neither a file nor a folder"),
     ],

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import quadbound as qb
+from quadbound.defaults import LEG_COM, LEG_INERTIA
 from quadbound.energetics import energetics, stride_profile
 from quadbound.energetics._profile import _minimum_jerk
 
@@ -81,7 +82,8 @@ def test_swing_torque_against_finite_differences_of_the_sampled_motion(bound):
     ax = (hip_vx[2:] - hip_vx[:-2]) / (2 * dt)
     ay = (hip_vy[2:] - hip_vy[:-2]) / (2 * dt)
     g = gamma[inner]
-    tau = gdd / 3 + 0.5 * (np.sin(g) * (ay + 1) + np.cos(g) * ax)
+    iota, kappa = LEG_INERTIA, LEG_COM  # the profile's default leg (of m_leg l0^2, of l0)
+    tau = iota * gdd + kappa * (np.sin(g) * (ay + 1) + np.cos(g) * ax)
     # away from the phase changes (where the differences straddle a kink) and from the samples
     # shortened at the stride's end
     tt = t[inner]

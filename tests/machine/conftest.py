@@ -19,3 +19,12 @@ def design_dir(tmp_path) -> Path:
 @pytest.fixture
 def sheet() -> dict:
     return json.loads(DESIGN10.read_text())
+
+
+def split_leg(virtual_fraction: float, foot_radius: float = 0.005) -> dict:
+    """LegModel.of_robot's ratios for a virtual leg of ``virtual_fraction`` of the robot's mass
+    split half at the hip and half in the foot (the model the agreement tests measured)."""
+    lc = 1.0 - foot_radius
+    least = 0.5 * lc * lc + 0.2 * foot_radius**2
+    return dict(mass=0.5 * virtual_fraction, foot_mass=0.5, com=0.5 * lc,
+                inertia=least * (1 + 1e-9), foot_radius=foot_radius)  # fmt: skip

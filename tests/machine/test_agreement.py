@@ -20,8 +20,11 @@ import numpy as np
 import pytest
 
 import quadbound as qb
-from quadbound.machine.mjcf import mjcf_string, spec_from_shape
+from quadbound.machine.mjcf import mjcf_string
 from quadbound.machine.model import Machine, passive_stride, relative_error
+from quadbound.robot.build import describe_shape
+
+from .conftest import split_leg
 
 SHAPE = qb.Shape(20.0, 0.6, 1.0)
 
@@ -34,9 +37,8 @@ def gait(request):
 
 
 def _error(fp, dt, leg_mass):
-    spec = spec_from_shape(SHAPE, 10.0, 0.4, timestep=dt, leg_mass_fraction=leg_mass,
-                           foot_radius=1e-4)  # fmt: skip
-    machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(spec)))
+    robot = describe_shape(SHAPE, 10.0, 0.4, **split_leg(leg_mass, 1e-4))
+    machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(robot, timestep=dt)))
     out = passive_stride(machine, fp.apex, (fp.gamma_back, fp.gamma_front))
     assert out["ok"]
     # the template's next apex from the same start (the fixed point, to ~1e-11)
@@ -68,9 +70,8 @@ def test_physical_run_agrees_too(gait):
     from quadbound.machine.run import OpenLoop, run
     from quadbound.machine.servo import HipLimits
 
-    spec = spec_from_shape(SHAPE, 10.0, 0.4, timestep=5e-5, leg_mass_fraction=1e-4,
-                           foot_radius=1e-4)  # fmt: skip
-    machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(spec)))
+    robot = describe_shape(SHAPE, 10.0, 0.4, **split_leg(1e-4, 1e-4))
+    machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(robot, timestep=5e-5)))
     law = OpenLoop(np.array([gait.gamma_back, gait.gamma_front, 0.0]), gait.apex)
     free = HipLimits(math.inf, math.inf, math.inf, math.inf)
     # the "hold" servo: the leg at its absolute touchdown angle through the flight, as the

@@ -26,7 +26,7 @@ def invoke(*args):
     return runner.invoke(app, [*map(str, args)], env={"COLUMNS": "200"})
 
 
-def test_default_design_runs_and_reports(design_dir):
+def test_default_design_runs_and_reports(design_dir, sheet):
     (design_dir / "index.html").write_text("<html><body><h1>report</h1></body></html>")
     res = invoke("verify", design_dir, "--json")
     data = json.loads(res.stdout)
@@ -35,7 +35,7 @@ def test_default_design_runs_and_reports(design_dir):
     assert len(data["apex_states"]) == data["strides_completed"]
     assert all(len(a) == 4 for a in data["apex_states"])
     lim = data["limits"]
-    assert lim["torque_continuous"] == pytest.approx(2.2892338955, rel=1e-9)  # the sheet's
+    assert lim["torque_continuous"] == pytest.approx(sheet["hip_torque_limit"], rel=1e-9)
     assert lim["torque_peak"] == pytest.approx(3.5) and lim["speed_peak"] > 14
     ok = data["strides_completed"] == 30 and not data["fell"] and data["within_limits"]
     assert res.exit_code == (0 if ok else 1), res.output

@@ -12,7 +12,15 @@ import json
 import math
 from pathlib import Path
 
-from ..defaults import FOOT_MASS, FOOT_RADIUS, GRAVITY, LEG_COM, LEG_INERTIA, LOSSES
+from ..defaults import (
+    DESIGN_LEG_MASS,
+    FOOT_MASS,
+    FOOT_RADIUS,
+    GRAVITY,
+    LEG_COM,
+    LEG_INERTIA,
+    LOSSES,
+)
 from ..energetics import Losses
 from ..errors import ParameterError
 from .description import DriveRatings, LegModel, RobotDescription
@@ -152,7 +160,8 @@ def describe(
 
     The leg: the given ratios (:meth:`LegModel.of_robot`), else the sheet's (its ``inputs``:
     ``leg_mass_fraction``, ``leg_inertia``, ``leg_com``, ``foot_mass``, ``foot_radius``; the
-    sheet's ``leg_mass`` in kg per physical leg), else the defaults."""
+    sheet's ``leg_mass`` in kg per physical leg), else the defaults (a sheet with no leg mass
+    at all: the design's default, ``defaults.DESIGN_LEG_MASS``)."""
     m, l0 = sheet_number(sheet, "robot_mass"), sheet_number(sheet, "leg_length")
     inputs = sheet.get("inputs") or {}
 
@@ -168,7 +177,7 @@ def describe(
     leg = LegModel.of_robot(
         m,
         l0,
-        mass=ratio(leg_mass, "leg_mass_fraction", 0.0),
+        mass=ratio(leg_mass, "leg_mass_fraction", DESIGN_LEG_MASS),
         inertia=ratio(leg_inertia, "leg_inertia", LEG_INERTIA),
         com=ratio(leg_com, "leg_com", LEG_COM),
         foot_mass=ratio(foot_mass, "foot_mass", FOOT_MASS),
@@ -211,3 +220,21 @@ def description_of(sheet: dict, **leg) -> RobotDescription:
              "foot_mass": "foot_mass", "foot_radius": "foot_radius"}  # fmt: skip
     current.update({names[k]: float(v) for k, v in given.items()})
     return desc.with_leg(**current)
+
+
+def describe_shape(
+    shape, robot_mass: float, leg_length: float, losses=None, **leg
+) -> RobotDescription:
+    """A robot of the template's ``shape`` (no drive ratings: unlimited hips) for tests and
+    studies; ``leg``: :meth:`LegModel.of_robot`'s ratios (default leg otherwise)."""
+    robot = shape.robot(robot_mass, leg_length)
+    return RobotDescription(
+        mass=robot.mass,
+        inertia=robot.inertia,
+        half_hip_separation=robot.half_hip_separation,
+        leg_length=robot.leg_length,
+        leg_stiffness=robot.leg_stiffness,
+        leg=LegModel.of_robot(robot.mass, robot.leg_length, **leg),
+        losses=losses or Losses(0.0, 0.0, math.inf, 0.0),
+        gravity=robot.gravity,
+    )
