@@ -111,7 +111,7 @@ def test_leg_options_replace_the_files_leg(design_dir):
         ({"leg_mass": 0.3}, "leg_mass = 0.3 is invalid"),
         ({"leg_inertia": -0.1}, "leg_inertia = -0.1 is invalid"),
         ({"foot_mass": 1.5}, "foot_mass = 1.5 is invalid"),
-        ({"leg_inertia": 0.01}, "leg inertia"),  # less than its foot alone has
+        ({"leg_inertia": 0.01}, "leg_inertia = 0.01 .* at least"),  # less than its foot has
     ],
 )
 def test_impossible_legs_are_refused(sheet, leg, message):

@@ -93,23 +93,26 @@ class LegModel:
             )
         if self.mass == 0.0:
             return
-        l0 = self.rest_length
+        l0, m = self.rest_length, self.mass
         if not (self.com <= l0):
             raise ParameterError(
-                f"leg com = {self.com:.6g} m is invalid: it must lie on the leg, in [0, {l0:.6g}]"
+                f"leg_com = {self.com / l0:.6g} (of l0) is invalid: it must lie on the leg, in "
+                "[0, 1]"
             )
         upper, cu = self.upper_mass, self.upper_com
         if upper > 0.0 and not (-1e-12 * l0 <= cu <= l0):
             raise ParameterError(
-                f"leg com = {self.com:.6g} m is invalid with a foot of {self.foot_mass:.6g} kg: "
-                f"the upper leg's centre of mass would sit at {cu:.6g} m, off the leg"
+                f"leg_com = {self.com / l0:.6g} (of l0) is invalid with foot_mass = "
+                f"{self.foot_mass / m:.6g} (of the leg): the rest of the leg would have its centre "
+                f"of mass at {cu / l0:.4g} l0, off the leg"
             )
         least = self.foot_mass * self.foot_center**2 + self.foot_own_inertia + upper * cu**2
         if self.inertia < least * (1.0 - 1e-12):
             raise ParameterError(
-                f"leg inertia = {self.inertia:.6g} kg m^2 is invalid: with its mass, centre of "
-                f"mass and foot the leg has at least {least:.6g} kg m^2 about the hip "
-                f"({least / (self.mass * l0 * l0):.4g} m_leg l0^2)"
+                f"leg_inertia = {self.inertia / (m * l0 * l0):.6g} (of m_leg l0^2) is invalid: a "
+                f"leg with its centre of mass at {self.com / l0:.4g} l0 and a foot of "
+                f"{self.foot_mass / m:.4g} of its mass has at least {least / (m * l0 * l0):.4g} "
+                "m_leg l0^2 about the hip"
             )
 
     @classmethod
