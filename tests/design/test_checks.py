@@ -119,3 +119,31 @@ def test_bad_checks_name_the_parameter(kwargs, match):
 def test_bad_cost_names_the_choices():
     with pytest.raises(ParameterError, match="cost = 'speed'"):
         design(10.0, grid=GRID, cost="speed")
+
+
+def test_the_swing_torque_and_the_robot_description_share_one_leg():
+    """The sheet's swing torque and design.json's robot (robot.xml's) are one leg: the
+    description's inertia and centre of mass are the checks' ratios, and the swing torque of
+    the profile is the leg's: I gammadd + m_l c (u x (a_H + g)) is linear in (inertia, com)."""
+    from quadbound.energetics import stride_profile
+    from quadbound.model import Shape
+
+    checks = MachineChecks(leg_mass_fraction=0.03, leg_inertia=0.18, leg_com=0.3)
+    d = design(10.0, grid=GRID, checks=checks)
+    leg, o = d.robot.leg, d.optimum
+    l0, m = o.leg_length, o.robot_mass
+    assert leg.mass == pytest.approx(0.03 * m, rel=1e-12) == pytest.approx(o.leg_mass)
+    assert leg.inertia == pytest.approx(0.18 * leg.mass * l0**2, rel=1e-12)
+    assert leg.inertia == pytest.approx(o.leg_inertia, rel=1e-12)
+    assert leg.com == pytest.approx(0.3 * l0, rel=1e-12)
+    fp = d.fixed_point
+    shape, gammas = Shape(o.r, o.p, o.j), (fp.gamma_back, fp.gamma_front)
+
+    def peak(iota, kappa):
+        p = stride_profile(shape, fp.apex, gammas, leg_inertia=iota, leg_com=kappa)
+        return np.array(p.swing_torque_peak), np.array(p.swing_torque_square)
+
+    # the peak of a sum is at most the sum of the peaks, the square integral is a quadratic form
+    a, b, both = peak(1.0, 0.0), peak(0.0, 1.0), peak(0.18, 0.3)
+    assert np.all(both[0] <= 0.18 * a[0] + 0.3 * b[0] + 1e-12)
+    assert np.all(both[0] > 0) and not np.allclose(both[0], peak(1 / 3, 0.5)[0])

@@ -444,6 +444,7 @@ def design_point(
         peak_limit=continuous_limit / ratio,
         safety_factor=checks.safety_factor,
         leg_mass_fraction=checks.leg_mass_fraction,
+        leg_inertia=checks.leg_inertia,
         toe_gap=profile.toe_gap,
         hip_height=profile.hip_height,
         hip_angle=profile.hip_angle,

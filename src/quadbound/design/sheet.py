@@ -97,7 +97,8 @@ class DesignSheet:
     hip_torque_peak: float = math.nan  # N m over the stride
     hip_torque_peak_limit: float = math.nan  # N m: min(stall i_g n_g, gearhead intermittent)
     safety_factor: float = 1.0
-    leg_mass: float = 0.0  # kg, one physical leg (a uniform rod of l0, for the swing torque)
+    leg_mass: float = 0.0  # kg, one physical leg (the robot description's leg, for the swing)
+    leg_inertia: float = 0.0  # kg m^2, one physical leg about its hip
     toe_gap: float = math.nan  # m, least front minus back toe distance
     hip_height_min: float = math.nan  # m
     hip_angle_max: float = math.nan  # deg
@@ -186,7 +187,8 @@ class DesignSheet:
             ("Toe gap (least) / body height (least)", "",
              f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
             ("Hip angle range (largest)", "|phi|", f(self.hip_angle_max), "deg"),
-            ("Leg mass (one leg, for the swing)", "m_l", f(self.leg_mass), "kg"),
+            ("Leg mass / inertia about the hip (one leg)", "m_l / I_l",
+             f"{f(self.leg_mass)} / {f(self.leg_inertia)}", "kg / kg m^2"),
             ("Hip torque, mean in stance (passive estimate)", "tau", f(self.hip_torque), "N m"),
             ("Hip torque of the active gait (premise check)", "tau_a",
              f(self.active_hip_torque), "N m"),
@@ -219,6 +221,7 @@ class MachineInputs:
     peak_limit: float = math.nan
     safety_factor: float = 1.0
     leg_mass_fraction: float = 0.0
+    leg_inertia: float = 0.0  # of m_leg l0^2
     toe_gap: float = math.nan
     hip_height: float = math.nan
     hip_angle: float = math.nan
@@ -343,6 +346,7 @@ def build_sheet(
         hip_torque_peak_limit=mech.peak_limit,
         safety_factor=mech.safety_factor,
         leg_mass=mech.leg_mass_fraction * m,
+        leg_inertia=mech.leg_inertia * mech.leg_mass_fraction * m * l0 * l0,
         toe_gap=mech.toe_gap * l0,
         hip_height_min=mech.hip_height * l0,
         hip_angle_max=math.degrees(mech.hip_angle),
