@@ -74,7 +74,6 @@ def mjcf(
     else:
         sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss)
         path = out or Path("robot.xml")
-        ratios.setdefault("leg_mass", defaults.LEG_MASS)
     desc = description_of(sheet, **ratios)
     write_mjcf(desc, path, timestep=timestep)
     rotor = "catalogue" if math.isfinite(desc.drive.rotor_inertia) else "not in catalogue"
