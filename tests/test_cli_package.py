@@ -40,6 +40,7 @@ BAD_INPUT = {
     ("design",): ["--r", "10:30"],
     ("mjcf",): ["--motor", "496651"],
     ("verify",): ["DIR", "--strides", "0"],
+    ("urdf",): ["DIR"],  # no design.json there
     ("control",): ["--state-weights", "1,2"],
     ("sweep",): ["--vary", "nope=1:2:3", "--out", "DIR/s.zarr"],
     ("plot",): ["DIR/none.zarr"],

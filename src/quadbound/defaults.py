@@ -54,3 +54,11 @@ FOOT_RADIUS = 0.005
 # the design's swing-torque estimate today: 0.5 % per leg (the template's gait has massless
 # legs; heavier legs wait for the machine model of issue 22 in the design loop)
 DESIGN_LEG_MASS = 0.005
+
+# the 3-D robot (robot3d.xml, robot.urdf): the lateral distance between a left and a right leg
+# over l0, from public models with one hip pitch motor per leg: Unitree A1 2 x 0.132 m over legs
+# of 0.4 m (0.66; mujoco_menagerie unitree_a1/a1.xml: hips at y 0.047 m, thighs 0.08505 m out,
+# thigh and calf 0.2 m each), Go2 2 x 0.142 m over 0.426 m (0.67; unitree_go2/go2.xml: 0.0465 +
+# 0.0955 m, 0.213 m each); the body's height over l0 (A1's trunk box 0.114 m: 0.29)
+HIP_WIDTH = 0.66
+BODY_HEIGHT = 0.25

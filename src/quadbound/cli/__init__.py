@@ -54,6 +54,7 @@ def _mount() -> None:
         ("size", size.size),
         ("design", design.design),
         ("mjcf", machine.mjcf),
+        ("urdf", machine.urdf),
         ("verify", machine.verify),
         ("control", control.control),
         ("sweep", study.sweep),

@@ -218,6 +218,7 @@ def design(
         honest = honest_fields(result)
         if write:
             from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
+            from quadbound.machine.urdf import write_design_urdf
             from quadbound.report.design_report import write_report
 
             if beat is not None:
@@ -227,6 +228,8 @@ def design(
             write_report(result, out, animate=animate, progress=beat or progress)
             if result.robot is not None and result.robot.leg.mass > 0:
                 write_design_mjcf(out)  # robot.xml from design.json's robot
+                write_design_mjcf(out, model="3d")  # robot3d.xml, the four-legged robot
+                write_design_urdf(out)
             else:
                 err.print("note: no robot.xml: the legs are massless (the paper's template); "
                           "give --leg-mass for a MuJoCo model")  # fmt: skip

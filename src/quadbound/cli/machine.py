@@ -36,8 +36,18 @@ Design = Annotated[
 Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
 MjcfFile = Annotated[
     Path | None,
-    typer.Option(help="the MJCF file (default: DIR/robot.xml with --design, else robot.xml)",
-                 rich_help_panel=MODEL),
+    typer.Option(help="the MJCF file (default: DIR/robot.xml, or DIR/robot3d.xml with --model "
+                 "3d, with --design; else robot.xml or robot3d.xml)", rich_help_panel=MODEL),
+]  # fmt: skip
+Model = Annotated[
+    str,
+    typer.Option(help="planar (torso on x, z, pitch; two virtual legs) or 3d (free torso, four "
+                 "legs)", rich_help_panel=MODEL),
+]  # fmt: skip
+HipWidth = Annotated[
+    float | None,
+    typer.Option(help="3-D: the distance between a left and a right leg over l0 (default "
+                 f"{defaults.HIP_WIDTH:g}, from Unitree A1 and Go2)", rich_help_panel=MODEL),
 ]  # fmt: skip
 
 
@@ -52,30 +62,35 @@ def mjcf(
     apex: ApexOptions,
     loss: LossOptions,
     leg: LegOptions,
+    model: Model = "planar",
+    hip_width: HipWidth = None,
     timestep: Timestep = 1e-4,
     out: MjcfFile = None,
 ):
-    """Write the robot as a planar MuJoCo model (MJCF).
+    """Write the robot as a MuJoCo model (MJCF), planar or 3-D.
 
-    The model: the torso (x, z, pitch), two virtual legs as spring slide joints on hip hinges
-    with motors, light feet, the design's ground.
+    Planar: the torso (x, z, pitch), two virtual legs as spring slide joints on hip hinges with
+    motors, the legs' upper parts and unsprung feet, the design's ground. 3-D (--model 3d): a
+    free torso with four such legs, one hip pitch drive each.
 
     The robot is a design's (--design DIR) or one sized as `quadbound size` does: for --mass
     with the catalogue pair --motor --gearhead (its ratings), or the paper's Table 4 drive off
     the scaling laws.
     """
-    from quadbound.machine.mjcf import write_mjcf
+    from quadbound.machine.mjcf import FILES, MODELS, write_mjcf
     from quadbound.robot.build import description_of, read_design
 
+    if model not in MODELS:
+        raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
     ratios = leg.checked()
     if design is not None:
         sheet = read_design(design)
-        path = out or Path(design) / "robot.xml"
+        path = out or Path(design) / FILES[model]
     else:
         sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss)
-        path = out or Path("robot.xml")
-    desc = description_of(sheet, **ratios)
-    write_mjcf(desc, path, timestep=timestep)
+        path = out or Path(FILES[model])
+    desc = description_of(sheet, hip_width=hip_width, **ratios)
+    write_mjcf(desc, path, model=model, timestep=timestep)
     rotor = "catalogue" if math.isfinite(desc.drive.rotor_inertia) else "not in catalogue"
     typer.echo(
         f"wrote {path}: m {desc.mass:.4g} kg, J {desc.inertia:.4g} kg m^2, l0 "
@@ -83,6 +98,19 @@ def mjcf(
         f"{desc.leg.mass:.4g} kg ({desc.leg.inertia:.4g} kg m^2 about the hip, foot "
         f"{desc.leg.foot_mass:.4g} kg), gear {desc.drive.reduction:.4g}, rotor inertia {rotor}"
     )
+
+
+def urdf(
+    *,
+    folder: Annotated[Path, typer.Argument(help="a design folder (design.json)")],
+    hip_width: HipWidth = None,
+):
+    """Write DIR/robot.urdf: the 3-D robot's bodies, joints, limits, masses and inertias for
+    ROS, pinocchio or Isaac (robot3d.xml's, from the same description)."""
+    from quadbound.machine.urdf import write_design_urdf
+
+    path = write_design_urdf(folder, hip_width=hip_width)
+    typer.echo(f"wrote {path}")
 
 
 def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,

@@ -39,13 +39,17 @@ LEAST_INERTIA = 1e-9  # of m_leg l0^2: a part's own inertia at least (MuJoCo's b
 NOT_IN_CATALOGUE = "not in catalogue"
 
 
+MODELS = ("planar", "3d")
+LEGS_3D = (("bl", -1, 1), ("br", -1, -1), ("fl", 1, 1), ("fr", 1, -1))  # (name, x side, y side)
+
+
 def _inertia(value: float, floor: float) -> list[float]:
     v = max(value, floor)
     return [v, v, v]
 
 
-def _spec(desc: RobotDescription, timestep: float, noslip_iterations: int):
-    """The MjSpec of ``desc`` with a provisional ground contact (mjcf_spec sets the real one)."""
+def _new_spec(desc: RobotDescription, what: str, timestep: float, noslip_iterations: int):
+    """An MjSpec with the options, the ground plane and a comment naming the robot."""
     import mujoco
 
     if desc.leg.mass <= 0.0 or desc.leg.foot_mass <= 0.0 or desc.leg.upper_mass <= 0.0:
@@ -54,25 +58,15 @@ def _spec(desc: RobotDescription, timestep: float, noslip_iterations: int):
             "MuJoCo's legs need mass in both parts (leg_mass > 0 and 0 < foot_mass < 1; the "
             "massless legs are the template's)"
         )
-    l0, d, g = desc.leg_length, desc.half_hip_separation, desc.gravity
-    leg = desc.virtual_leg()
-    rho = leg.foot_radius
-    floor = LEAST_INERTIA * leg.mass * l0 * l0
-    dr = desc.drive
-    ctrl_max = 2.0 * dr.stall_torque / dr.reduction
-    force_max = 2.0 * dr.peak_torque / dr.reduction
-    if not math.isfinite(ctrl_max):
-        ctrl_max = force_max
-    limited = math.isfinite(force_max)
-
+    dr, l0 = desc.drive, desc.leg_length
     spec = mujoco.MjSpec()
     spec.modelname = "quadbound"
     spec.comment = (
-        f"written by quadbound.machine.mjcf from the robot description; SI units. m "
-        f"{desc.mass:.6g} kg, J {desc.inertia:.6g} kg m^2, d {d:.6g} m, l0 {l0:.6g} m, one "
-        f"physical leg {desc.leg.mass:.6g} kg ({desc.leg.inertia:.6g} kg m^2 about the hip, "
-        f"foot {desc.leg.foot_mass:.6g} kg), motor {dr.motor} gearhead {dr.gearhead} g_p "
-        f"{dr.reduction:.6g} n_g {dr.efficiency:.6g}, rotor inertia "
+        f"written by quadbound.machine.mjcf from the robot description: {what}; SI units. m "
+        f"{desc.mass:.6g} kg, J {desc.inertia:.6g} kg m^2, d {desc.half_hip_separation:.6g} m, "
+        f"l0 {l0:.6g} m, one physical leg {desc.leg.mass:.6g} kg ({desc.leg.inertia:.6g} kg "
+        f"m^2 about the hip, foot {desc.leg.foot_mass:.6g} kg), motor {dr.motor} gearhead "
+        f"{dr.gearhead} g_p {dr.reduction:.6g} n_g {dr.efficiency:.6g}, rotor inertia "
         f"{'catalogue' if math.isfinite(dr.rotor_inertia) else NOT_IN_CATALOGUE}"
     )
     spec.compiler.degree = False
@@ -80,21 +74,68 @@ def _spec(desc: RobotDescription, timestep: float, noslip_iterations: int):
     spec.compiler.autolimits = True
     opt = spec.option
     opt.timestep = timestep
-    opt.gravity = [0.0, 0.0, -g]
+    opt.gravity = [0.0, 0.0, -desc.gravity]
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     opt.noslip_iterations = noslip_iterations
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 360
-    world = spec.worldbody
-    world.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                   rgba=[0.85, 0.85, 0.8, 1], contype=0, conaffinity=0)  # fmt: skip
-    torso = world.add_body(
-        name="torso",
-        mass=desc.torso_mass,
-        ipos=[0, 0, 0],
-        inertia=_inertia(desc.torso_inertia, 0.0),
-        explicitinertial=True,
-    )
+    spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                            rgba=[0.85, 0.85, 0.8, 1], contype=0, conaffinity=0)  # fmt: skip
+    return spec
+
+
+def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, timestep: float):
+    """Leg ``name`` on ``torso`` at ``pos``: ``legs`` physical legs side by side (2 a virtual
+    leg, 1 a leg of the 3-D robot) with their drives, spring, damper and ground contact."""
+    import mujoco
+
+    l0, dr = desc.leg_length, desc.drive
+    leg = desc.leg.scaled(float(legs))
+    rho, floor = leg.foot_radius, LEAST_INERTIA * leg.mass * l0 * l0
+    thigh = torso.add_body(name=f"thigh_{name}", pos=list(pos), mass=leg.upper_mass,
+                           ipos=[0, 0, -leg.upper_com], explicitinertial=True,
+                           inertia=_inertia(leg.upper_inertia, floor))  # fmt: skip
+    thigh.add_joint(name=f"hip_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, -1, 0],
+                    armature=legs * dr.armature)  # fmt: skip
+    thigh.add_geom(name=f"shank_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                   fromto=[0, 0, 0, 0, 0, -(l0 - rho)], size=[0.3 * rho, 0, 0],
+                   rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    foot = thigh.add_body(name=f"foot_{name}", pos=[0, 0, -leg.foot_center],
+                          mass=leg.foot_mass, ipos=[0, 0, 0], explicitinertial=True,
+                          inertia=_inertia(leg.foot_own_inertia, floor))  # fmt: skip
+    foot.add_joint(name=f"leg_{name}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1],
+                   range=[-0.9 * l0, 0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                   stiffness=[legs * desc.leg_stiffness, 0.0, 0.0], springref=0.0,
+                   damping=[legs * desc.virtual_leg_damping / 2.0, 0.0, 0.0],
+                   solref_limit=[2.0 * timestep, 1.0],
+                   solimp_limit=[0.99, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
+    foot.add_geom(name=f"toe_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[rho, 0, 0],
+                  rgba=[0.8, 0.3, 0.1, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    act = spec.add_actuator(name=f"hip_{name}", target=f"hip_{name}",
+                            trntype=mujoco.mjtTrn.mjTRN_JOINT)  # fmt: skip
+    act.set_to_motor()
+    act.gear = [dr.reduction, 0, 0, 0, 0, 0]
+    ctrl_max = legs * dr.stall_torque / dr.reduction
+    force_max = legs * dr.peak_torque / dr.reduction
+    if math.isfinite(force_max):
+        act.ctrllimited = act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        ctrl_max = ctrl_max if math.isfinite(ctrl_max) else force_max
+        act.ctrlrange, act.forcerange = [-ctrl_max, ctrl_max], [-force_max, force_max]
+    f = desc.friction
+    spec.add_pair(name=f"ground_{name}", geomname1=f"toe_{name}", geomname2="ground",
+                  condim=3, friction=[f, f, 0.005, 0.0001, 0.0001])  # fmt: skip
+
+
+def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
+    """The planar robot: the torso on x, z and pitch, a virtual leg (two physical legs) at each
+    hip."""
+    import mujoco
+
+    spec = _new_spec(desc, "planar, two virtual legs", timestep, noslip_iterations)
+    d, l0 = desc.half_hip_separation, desc.leg_length
+    torso = spec.worldbody.add_body(name="torso", mass=desc.torso_mass, ipos=[0, 0, 0],
+                                    inertia=_inertia(desc.torso_inertia, 0.0),
+                                    explicitinertial=True)  # fmt: skip
     slide, hinge = mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE
     torso.add_joint(name="x", type=slide, axis=[1, 0, 0])
     torso.add_joint(name="z", type=slide, axis=[0, 0, 1])
@@ -102,57 +143,64 @@ def _spec(desc: RobotDescription, timestep: float, noslip_iterations: int):
     torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.05 * l0, 0.04 * l0],
                    rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     for name, x in (("b", -d), ("f", d)):
-        thigh = torso.add_body(
-            name=f"thigh_{name}",
-            pos=[x, 0, 0],
-            mass=leg.upper_mass,
-            ipos=[0, 0, -leg.upper_com],
-            inertia=_inertia(leg.upper_inertia, floor),
-            explicitinertial=True,
-        )
-        thigh.add_joint(name=f"hip_{name}", type=hinge, axis=[0, -1, 0], armature=2.0 * dr.armature)
-        thigh.add_geom(name=f"shank_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                       fromto=[0, 0, 0, 0, 0, -(l0 - rho)], size=[0.3 * rho, 0, 0],
-                       rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
-        foot = thigh.add_body(
-            name=f"foot_{name}",
-            pos=[0, 0, -leg.foot_center],
-            mass=leg.foot_mass,
-            ipos=[0, 0, 0],
-            inertia=_inertia(leg.foot_own_inertia, floor),
-            explicitinertial=True,
-        )
-        foot.add_joint(name=f"leg_{name}", type=slide, axis=[0, 0, -1], range=[-0.9 * l0, 0],
-                       limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-                       stiffness=[desc.virtual_leg_stiffness, 0.0, 0.0], springref=0.0,
-                       damping=[desc.virtual_leg_damping, 0.0, 0.0],
-                       solref_limit=[2.0 * timestep, 1.0],
-                       solimp_limit=[0.99, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
-        foot.add_geom(name=f"toe_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[rho, 0, 0],
-                      rgba=[0.8, 0.3, 0.1, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
-        act = spec.add_actuator(name=f"hip_{name}", target=f"hip_{name}",
-                                trntype=mujoco.mjtTrn.mjTRN_JOINT)  # fmt: skip
-        act.set_to_motor()
-        act.gear = [dr.reduction, 0, 0, 0, 0, 0]
-        if limited:
-            act.ctrllimited = act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.ctrlrange, act.forcerange = [-ctrl_max, ctrl_max], [-force_max, force_max]
-        f = desc.friction
-        spec.add_pair(name=f"ground_{name}", geomname1=f"toe_{name}", geomname2="ground",
-                      condim=3, friction=[f, f, 0.005, 0.0001, 0.0001])  # fmt: skip
+        _add_leg(spec, torso, name, (x, 0, 0), desc, 2, timestep)
     return spec
 
 
-def mjcf_spec(desc: RobotDescription, *, timestep: float = TIMESTEP,
+def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) inertia of the 3-D robot's torso about its centre of mass, kg m^2.
+
+    Pitch is the description's (J less the four legs' mass at the hips). Roll and yaw are
+    stated from a body of the torso's mass less its drives, a box of the body length 2d, the hip
+    width w and the body height h, with the four drives (motor and gearhead) as points at the
+    hips (+-d, +-w/2): roll = m_box (w^2 + h^2) / 12 + 4 m_drive (w/2)^2, and yaw from the same
+    body's perpendicular axes, yaw = roll + pitch - m_box h^2 / 6 (exact for the box and the
+    points; it keeps the three a valid inertia)."""
+    drive = desc.drive.mass if math.isfinite(desc.drive.mass) else 0.0
+    drive = min(drive, 0.25 * desc.torso_mass)
+    box = desc.torso_mass - 4.0 * drive
+    w, h = desc.hip_width, desc.body_height
+    roll = box * (w * w + h * h) / 12.0 + 4.0 * drive * (0.5 * w) ** 2
+    pitch = desc.torso_inertia
+    return roll, pitch, max(roll + pitch - box * h * h / 6.0, abs(roll - pitch))
+
+
+def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int):
+    """The 3-D robot: a free-floating torso, four physical legs at (+-d, +-w/2) with one hip
+    pitch drive each."""
+    import mujoco
+
+    spec = _new_spec(desc, "3-D, four legs", timestep, noslip_iterations)
+    d, w, h = desc.half_hip_separation, desc.hip_width, desc.body_height
+    torso = spec.worldbody.add_body(name="torso", mass=desc.torso_mass, ipos=[0, 0, 0],
+                                    inertia=list(torso_inertia_3d(desc)),
+                                    explicitinertial=True)  # fmt: skip
+    torso.add_freejoint(name="root")
+    torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.5 * w, 0.5 * h],
+                   rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    for name, sx, sy in LEGS_3D:
+        _add_leg(spec, torso, name, (sx * d, sy * 0.5 * w, 0), desc, 1, timestep)
+    return spec
+
+
+def mjcf_spec(desc: RobotDescription, *, model: str = "planar", timestep: float = TIMESTEP,
               noslip_iterations: int = NOSLIP_ITERATIONS):  # fmt: skip
-    """The robot's MjSpec; the ground's solref from the feet's compiled ``body_invweight0``
-    (ground.py), so the spec is compiled once before the contact is set."""
-    spec = _spec(desc, timestep, noslip_iterations)
+    """The robot's MjSpec, ``model`` "planar" (robot.xml) or "3d" (robot3d.xml); the ground's
+    solref from the feet's compiled ``body_invweight0`` (ground.py), so the spec is compiled
+    once before the contact is set. The ground under a toe is the virtual leg's (r_g, tau_g*)
+    shared by its legs."""
+    if model not in MODELS:
+        raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
+    build = _planar if model == "planar" else _three_d
+    spec = build(desc, timestep, noslip_iterations)
     probe = spec.compile()
-    invweight = float(probe.body_invweight0[probe.body("foot_b").id, 0])
+    legs = 2.0 if model == "planar" else 1.0
     k_g, b_g = desc.virtual_ground
-    solref, solimp = contact_parameters(k_g, b_g, invweight, timestep=timestep)
     for pair in spec.pairs:
+        foot = probe.body("foot_" + pair.name.split("_", 1)[1]).id
+        invweight = float(probe.body_invweight0[foot, 0])
+        solref, solimp = contact_parameters(k_g * legs / 2.0, b_g * legs / 2.0, invweight,
+                                            timestep=timestep)  # fmt: skip
         pair.solref, pair.solimp = list(solref), list(solimp)
     return spec
 
@@ -172,11 +220,17 @@ def write_mjcf(desc: RobotDescription, path, **options) -> Path:
     return path
 
 
-def write_design_mjcf(folder, *, timestep: float = TIMESTEP, **leg) -> Path:
-    """DIR/robot.xml from DIR/design.json's robot (leg ratios given here replace its leg)."""
+FILES = {"planar": "robot.xml", "3d": "robot3d.xml"}
+
+
+def write_design_mjcf(folder, *, model: str = "planar", timestep: float = TIMESTEP,
+                      hip_width: float | None = None, **leg) -> Path:  # fmt: skip
+    """DIR/robot.xml (DIR/robot3d.xml for ``model`` "3d") from DIR/design.json's robot (leg
+    ratios and a hip width over l0 given here replace its own)."""
     folder = Path(folder)
-    desc = description_of(read_design(folder), **leg)
-    return write_mjcf(desc, folder / "robot.xml", timestep=timestep)
+    desc = description_of(read_design(folder), hip_width=hip_width, **leg)
+    return write_mjcf(desc, folder / FILES[model], model=model, timestep=timestep)
 
 
-__all__ = ["mjcf_spec", "mjcf_string", "read_design", "write_design_mjcf", "write_mjcf"]
+__all__ = ["mjcf_spec", "mjcf_string", "read_design", "torso_inertia_3d", "write_design_mjcf",
+           "write_mjcf"]  # fmt: skip

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from ..defaults import (
@@ -17,6 +18,7 @@ from ..defaults import (
     FOOT_MASS,
     FOOT_RADIUS,
     GRAVITY,
+    HIP_WIDTH,
     LEG_COM,
     LEG_INERTIA,
     LOSSES,
@@ -131,6 +133,7 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         torque_constant=_num(motor, "torque_constant_Nm_per_A"),
         resistance=_num(motor, "terminal_resistance_ohm"),
         voltage=_num(motor, "nominal_voltage_V"),
+        mass=float(sheet.get("drive_mass") or math.nan) / 4.0,
         sensorless="sensorless" in source.lower(),
         safety_factor=float(sheet.get("safety_factor") or 1.0),
     )
@@ -155,8 +158,10 @@ def describe(
     leg_com: float | None = None,
     foot_mass: float | None = None,
     foot_radius: float | None = None,
+    hip_width: float | None = None,
 ) -> RobotDescription:
-    """The description of the robot a design sheet sizes (design.json's keys).
+    """The description of the robot a design sheet sizes (design.json's keys); ``hip_width``
+    over l0 (default ``defaults.HIP_WIDTH``).
 
     The leg: the given ratios (:meth:`LegModel.of_robot`), else the sheet's (its ``inputs``:
     ``leg_mass_fraction``, ``leg_inertia``, ``leg_com``, ``foot_mass``, ``foot_radius``; the
@@ -197,16 +202,19 @@ def describe(
         froude=sheet_number(sheet, "froude"),
         pitch_rate=sheet_number(sheet, "pitch_rate") * ts,
         gravity=float(sheet.get("gravity", GRAVITY)),
+        hip_width=ratio(hip_width, "hip_width", HIP_WIDTH) * l0,
     )
 
 
-def description_of(sheet: dict, **leg) -> RobotDescription:
+def description_of(sheet: dict, *, hip_width: float | None = None, **leg) -> RobotDescription:
     """design.json's robot: its ``"robot"`` entry, else (an older file) :func:`describe`;
-    leg ratios given here replace the file's leg."""
+    leg ratios and a hip width (over l0) given here replace the file's."""
     robot = sheet.get("robot")
     if robot is None:
-        return describe(sheet, **leg)
+        return describe(sheet, hip_width=hip_width, **leg)
     desc = RobotDescription.from_dict(robot)
+    if hip_width is not None:
+        desc = replace(desc, hip_width=float(hip_width) * desc.leg_length)
     given = {k: v for k, v in leg.items() if v is not None}
     if not given:
         return desc

@@ -43,10 +43,12 @@ from dataclasses import asdict, dataclass, field, fields, replace
 
 from ..defaults import (
     APEX_HEIGHT,
+    BODY_HEIGHT,
     FOOT_MASS,
     FOOT_RADIUS,
     FROUDE,
     GRAVITY,
+    HIP_WIDTH,
     LEG_COM,
     LEG_INERTIA,
     LEG_MASS,
@@ -203,6 +205,7 @@ class DriveRatings:
     torque_constant: float = math.nan  # N m / A
     resistance: float = math.nan  # ohm
     voltage: float = math.nan  # V
+    mass: float = math.nan  # kg, motor and gearhead of one hip
     sensorless: bool = False
     safety_factor: float = 1.0
 
@@ -254,11 +257,23 @@ class RobotDescription:
     pitch_rate: float = PITCH_RATE  # dimensionless, sqrt(l0/g)
     gravity: float = GRAVITY
     friction: float = FRICTION
+    hip_width: float | None = None  # m, left leg to right leg (3-D); None: HIP_WIDTH l0
+    body_height: float | None = None  # m (3-D: roll and yaw inertia); None: BODY_HEIGHT l0
 
     def __post_init__(self):
+        for name, ratio in (("hip_width", HIP_WIDTH), ("body_height", BODY_HEIGHT)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, ratio * float(self.leg_length))
         for name in ("mass", "inertia", "half_hip_separation", "leg_length", "leg_stiffness",
                      "gravity", "apex_height", "froude", "friction"):  # fmt: skip
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        for name in ("hip_width", "body_height"):
+            value = float(getattr(self, name)) / self.leg_length
+            if not (0.0 < value <= 2.0):  # NaN fails too
+                raise ParameterError(
+                    f"{name} = {value!r} (of l0) is invalid: it must lie in (0, 2] (a body wider "
+                    "or taller than two leg lengths is not this robot)"
+                )
         if not math.isfinite(self.pitch_rate):
             raise ParameterError(f"pitch_rate = {self.pitch_rate!r} is invalid: it must be finite")
         if not math.isclose(self.leg.rest_length, self.leg_length, rel_tol=1e-12):
