@@ -1,8 +1,12 @@
 """Make the test-only reference implementation (tests/reference.py) importable from subfolders;
 the fixtures several test folders share."""
 
+import os
 import sys
 from pathlib import Path
+
+if "DISPLAY" not in os.environ:  # as quadbound does, before any test module imports mujoco
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest

@@ -4,7 +4,13 @@ The pipeline: model (the dimensionless template), gait (stride map, passive peri
 energetics, drive (motors, gearheads, sizing), study (parameter sweeps), design, report.
 """
 
+import os as _os
 from importlib.metadata import version as _version
+
+# MuJoCo picks its OpenGL backend when it is first imported: without a screen, EGL (headless;
+# machine/render.py says what happens where it is missing too)
+if "DISPLAY" not in _os.environ:
+    _os.environ.setdefault("MUJOCO_GL", "egl")
 
 from .energetics import (
     ActiveGait,

@@ -37,6 +37,7 @@ TIMESTEP = 1e-4  # s
 NOSLIP_ITERATIONS = 10
 LEAST_INERTIA = 1e-9  # of m_leg l0^2: a part's own inertia at least (MuJoCo's bodies need one)
 NOT_IN_CATALOGUE = "not in catalogue"
+VISUAL = 0.012  # of l0: the drawn legs' radius (no mass, no contact)
 
 
 MODELS = ("planar", "3d")
@@ -79,8 +80,25 @@ def _new_spec(desc: RobotDescription, what: str, timestep: float, noslip_iterati
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     opt.noslip_iterations = noslip_iterations
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 360
-    spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                            rgba=[0.85, 0.85, 0.8, 1], contype=0, conaffinity=0)  # fmt: skip
+    # what MuJoCo's renderer shows: a checkered ground (the run's speed at a glance), a light
+    # from above and a side camera following the robot, slightly from above
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+                     rgb1=[0.82, 0.82, 0.78], rgb2=[0.68, 0.68, 0.64])  # fmt: skip
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=1536,
+                     rgb1=[0.75, 0.82, 0.9], rgb2=[1.0, 1.0, 1.0])  # fmt: skip
+    spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0 / l0, 1.0 / l0],
+                      texuniform=True)  # fmt: skip
+    world = spec.worldbody
+    world.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                   material="grid", contype=0, conaffinity=0)  # fmt: skip
+    world.add_light(name="sun", pos=[0, 0, 6 * l0], dir=[0, 0.3, -1], diffuse=[0.8, 0.8, 0.8],
+                    mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)  # fmt: skip
+    tilt = math.radians(75.0)  # the camera's axis 15 deg below the horizontal
+    world.add_camera(name="side", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                     pos=[0, -2.6 * l0, 2.6 * l0 * math.tan(math.pi / 2 - tilt)],
+                     quat=[math.cos(tilt / 2), math.sin(tilt / 2), 0, 0])  # fmt: skip
     return spec
 
 
@@ -98,7 +116,7 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
     thigh.add_joint(name=f"hip_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, -1, 0],
                     armature=legs * dr.armature)  # fmt: skip
     thigh.add_geom(name=f"shank_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                   fromto=[0, 0, 0, 0, 0, -(l0 - rho)], size=[0.3 * rho, 0, 0],
+                   fromto=[0, 0, 0, 0, 0, -(l0 - rho)], size=[VISUAL * l0, 0, 0],
                    rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     foot = thigh.add_body(name=f"foot_{name}", pos=[0, 0, -leg.foot_center],
                           mass=leg.foot_mass, ipos=[0, 0, 0], explicitinertial=True,
@@ -111,6 +129,16 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
                    solimp_limit=[0.99, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
     foot.add_geom(name=f"toe_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[rho, 0, 0],
                   rgba=[0.8, 0.3, 0.1, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    foot.add_geom(
+        name=f"foot_{name}",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        group=1,
+        size=[max(rho, 1.5 * VISUAL * l0), 0, 0],
+        rgba=[0.8, 0.3, 0.1, 1],
+        contype=0,
+        conaffinity=0,
+        mass=0,
+    )  # fmt: skip (drawn only)
     act = spec.add_actuator(name=f"hip_{name}", target=f"hip_{name}",
                             trntype=mujoco.mjtTrn.mjTRN_JOINT)  # fmt: skip
     act.set_to_motor()
@@ -140,7 +168,7 @@ def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
     torso.add_joint(name="x", type=slide, axis=[1, 0, 0])
     torso.add_joint(name="z", type=slide, axis=[0, 0, 1])
     torso.add_joint(name="pitch", type=hinge, axis=[0, -1, 0])
-    torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.05 * l0, 0.04 * l0],
+    torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.08 * l0, 0.06 * l0],
                    rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     for name, x in (("b", -d), ("f", d)):
         _add_leg(spec, torso, name, (x, 0, 0), desc, 2, timestep)

@@ -1,0 +1,81 @@
+"""Pictures of a MuJoCo run by MuJoCo's own renderer, headless: a strip of frames and a GIF.
+
+The renderer needs an OpenGL context without a screen: EGL (Debian's libegl1 and
+libgl1-mesa-dri, software rendering where there is no GPU) or OSMesa (libosmesa6); MUJOCO_GL
+chooses when mujoco is first imported, and quadbound sets it to "egl" when it is unset and there
+is no DISPLAY. Where none works, :func:`renderer` returns None
+with the reason, and the callers draw the frames with matplotlib from the body poses instead
+(and say so).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+WIDTH, HEIGHT = 640, 360
+CAMERA = "side"  # mjcf.py's tracking camera
+
+
+def renderer(model, width: int = WIDTH, height: int = HEIGHT):
+    """(a mujoco.Renderer, "") or (None, why there is none)."""
+    try:
+        import mujoco
+
+        return mujoco.Renderer(model, height, width), ""
+    except Exception as exc:  # no GL: mujoco raises RuntimeError, a missing library others
+        gl = os.environ.get("MUJOCO_GL")
+        return None, f"no headless OpenGL ({gl}: {type(exc).__name__}: {exc})"
+
+
+def render_frames(model, frames, *, count: int | None = None, camera: str = CAMERA):
+    """Images (H, W, 3) uint8 of ``frames`` [(t, qpos), ...] (``count`` evenly spaced when
+    given), or (None, reason) without GL."""
+    import mujoco
+
+    rend, why = renderer(model)
+    if rend is None:
+        return None, why
+    picks = frames
+    if count is not None and len(frames) > count:
+        picks = [frames[int(i)] for i in np.linspace(0, len(frames) - 1, count)]
+    data = mujoco.MjData(model)
+    images = []
+    with rend:
+        for _, qpos in picks:
+            data.qpos[:] = qpos
+            mujoco.mj_forward(model, data)
+            rend.update_scene(data, camera=camera)
+            images.append(rend.render().copy())
+    return images, ""
+
+
+def save_strip(images, path, columns: int = 5) -> Path:
+    """The images tiled in rows of ``columns`` as one PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = -(-len(images) // columns)
+    h, w, _ = images[0].shape
+    sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
+    for k, img in enumerate(images):
+        r, c = divmod(k, columns)
+        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = img
+    path = Path(path)
+    plt.imsave(path, sheet)
+    return path
+
+
+def save_gif(images, path, fps: float = 30.0) -> Path:
+    """The images as an animated GIF (Pillow, matplotlib's own dependency)."""
+    from PIL import Image
+
+    path = Path(path)
+    frames = [Image.fromarray(img) for img in images]
+    frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
+                   duration=int(round(1000.0 / fps)))  # fmt: skip
+    return path
