@@ -68,13 +68,15 @@ class Run:
     work: list = field(default_factory=list)  # J, net hip work per stride (both virtual legs)
     positive_work: list = field(default_factory=list)
     t: list = field(default_factory=list)
-    torque: list = field(default_factory=list)  # (back, front) N m per physical hip
+    torque: list = field(default_factory=list)  # (back, front) N m per physical hip, applied
+    torque_commanded: list = field(default_factory=list)  # (back, front) N m, before the clip
     speed: list = field(default_factory=list)  # (back, front) rad/s
     stance: list = field(default_factory=list)
     frames: list = field(default_factory=list)  # (t, qpos) for drawing
     reference: list = field(default_factory=list)  # (ref_b, ref_f, phi_b, phi_f) swing servo
     events: list = field(default_factory=list)  # (leg, "touchdown" | "liftoff", t, theta)
     snapshot: dict | None = None  # the state at the last apex (run's ``resume``)
+    hip: dict = field(default_factory=dict)  # every step's hip statistics (:func:`_hip_stats`)
     fell: bool = False
     reason: str = ""
     steps: int = 0
@@ -227,6 +229,11 @@ def run(
     smooth = min(dt / ACCELERATION_FILTER, 1.0)
     x, y, th, pb, sb, pf, sf = q.tolist()
     _, vz, thd, wb, _, wf, _ = v.tolist()
+    # every step's hip statistics per virtual leg (back, front): the steps the drive's limits
+    # clipped, the commanded torque's peak and sum of squares, the applied torque's, the speed's
+    sat, cmd_peak, cmd_sq, app_sq = [0, 0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
+    app_peak = [0.0, 0.0]
+    spd_peak, spd_sq = [0.0, 0.0], [0.0, 0.0]
     for n in range(max_steps):  # the state read after each step serves the next one
         t_now = d.time
         if profile and not (stance[0] and stance[1]):
@@ -272,13 +279,39 @@ def run(
             tf = sign_f * ut * energy_scale if hip_torque_on else 0.0
         elif not profile:
             tf = kd * (min(max(ratio * (uf - th - pf) - thd, -omega_cap), omega_cap) - wf)
+        cb, cf = tb, tf  # commanded (the servo's or the law's), before the drive's limits
         tb, tf = clip(tb, wb), clip(tf, wf)
+        if tb != cb:
+            sat[0] += 1
+        if tf != cf:
+            sat[1] += 1
+        acb, acf = abs(cb), abs(cf)
+        if acb > cmd_peak[0]:
+            cmd_peak[0] = acb
+        if acf > cmd_peak[1]:
+            cmd_peak[1] = acf
+        cmd_sq[0] += cb * cb
+        cmd_sq[1] += cf * cf
+        atb, atf = abs(tb), abs(tf)
+        if atb > app_peak[0]:
+            app_peak[0] = atb
+        if atf > app_peak[1]:
+            app_peak[1] = atf
         ctrl[0] = tb / gear_b
         ctrl[1] = tf / gear_f
         mj.mj_step(m, d)
         x, y, th, pb, sb, pf, sf = q.tolist()
         _, vz, thd, wb, _, wf, _ = v.tolist()
         pwb, pwf = tb * wb * dt, tf * wf * dt
+        app_sq[0] += tb * tb
+        app_sq[1] += tf * tf
+        spd_sq[0] += wb * wb
+        spd_sq[1] += wf * wf
+        awb, awf = abs(wb), abs(wf)
+        if awb > spd_peak[0]:
+            spd_peak[0] = awb
+        if awf > spd_peak[1]:
+            spd_peak[1] = awf
         work += pwb + pwf
         pos_work += max(pwb, 0.0) + max(pwf, 0.0)
         st = sin(th)
@@ -320,6 +353,7 @@ def run(
         if n % record_every == 0:
             out.t.append(d.time)
             out.torque.append((0.5 * tb, 0.5 * tf))
+            out.torque_commanded.append((0.5 * cb, 0.5 * cf))
             out.speed.append((wb, wf))
             out.stance.append((stance[0], stance[1]))
             out.reference.append((servos[0].ref, servos[1].ref, pb, pf))
@@ -354,10 +388,28 @@ def run(
     else:
         out.fell, out.reason = True, "step budget exhausted"
     out.steps = n + 1
+    out.hip = _hip_stats(out.steps, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq)
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0
     return Run(**vars(out))
+
+
+def _hip_stats(steps, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq) -> dict:
+    """Per PHYSICAL hip (back, front), over every step of the run: ``saturated_fraction`` (the
+    share of steps at which the drive's limits clipped the commanded torque), the commanded
+    torque's peak and RMS, the applied torque's RMS (N m), the speed's peak and RMS (rad/s)."""
+    n = max(steps, 1)
+    return {
+        "steps": steps,
+        "saturated_fraction": [s / n for s in sat],
+        "torque_commanded_peak": [0.5 * a for a in cmd_peak],
+        "torque_commanded_rms": [0.5 * math.sqrt(a / n) for a in cmd_sq],
+        "torque_applied_peak": [0.5 * a for a in app_peak],
+        "torque_applied_rms": [0.5 * math.sqrt(a / n) for a in app_sq],
+        "speed_peak": list(spd_peak),
+        "speed_rms": [math.sqrt(a / n) for a in spd_sq],
+    }
 
 
 def _snapshot(machine: Machine, stance, loaded, armed, ballistic, servos, acceleration) -> dict:
