@@ -27,26 +27,78 @@ def invoke(*args):
 
 
 def test_default_design_runs_and_reports(design_dir):
-    (design_dir / "index.html").write_text("<html><body><h1>report</h1></body></html>")
-    res = invoke("verify", design_dir, "--json")
-    data = json.loads(res.stdout)
+    """What a run must show: every stride, on the designed gait (the calibrated law holds it
+    there), the four ratings checked on the commanded torque with their margins, the share of
+    steps at a limit per hip, the electrical side beside the model's, and one verdict in the
+    exit status, the last line, verify.json, design.json and the report's title and box."""
+    (design_dir / "index.html").write_text(
+        "<html><head><title>quadbound design, 10 kg</title></head><body><h1>report</h1>"
+        "</body></html>"
+    )
+    res = invoke("verify", design_dir)
+    data = json.loads((design_dir / "verify.json").read_text())
     assert set(data) >= KEYS
     assert data["strides_requested"] == 30
+    # the run itself: all strides, on the design's orbit, on a converged calibration
+    assert data["strides_completed"] == 30 and not data["fell"], data["reason"]
+    assert data["calibration_ok"] is True and data["law"] == "calibrated"
+    assert data["on_designed_gait"] is True, data["gait"]["reason"]
     assert len(data["apex_states"]) == data["strides_completed"]
-    assert all(len(a) == 4 for a in data["apex_states"])
     lim = data["limits"]
     assert lim["torque_continuous"] == pytest.approx(2.2892338955, rel=1e-9)  # the sheet's
     assert lim["torque_peak"] == pytest.approx(3.5) and lim["speed_peak"] > 14
-    ok = data["strides_completed"] == 30 and not data["fell"] and data["within_limits"]
-    assert res.exit_code == (0 if ok else 1), res.output
-    if not ok:  # a finding: the reason is printed and stored
-        assert "failed:" in res.stderr
-        assert data["reason"] or data["limit_violations"]
-    for name in ("verify.json", "verify_apex.png", "verify_hip.png", "verify_frames.png"):
+    # the ratings on the commanded torque: what the drive gave never exceeds its peak, what
+    # was asked may (the check can fail), and each margin is value / limit of its rating
+    assert data["hip_torque_applied_peak"] <= lim["torque_peak"] * (1 + 1e-9)
+    assert data["hip_torque_peak"] >= data["hip_torque_applied_peak"]
+    m = data["margins"]
+    assert set(m) == {"torque_rms", "torque_peak", "speed_rms", "speed_peak"}
+    for check, key in (("torque_rms", "torque_continuous"), ("torque_peak", "torque_peak"),
+                       ("speed_rms", "speed_continuous"), ("speed_peak", "speed_peak")):
+        assert m[check]["limit"] == lim[key]
+        assert m[check]["use"] == pytest.approx(m[check]["value"] / lim[key])
+        assert (m[check]["use"] > 1) == any(
+            v.startswith(("rms hip torque", "peak hip torque", "rms hip speed", "peak hip speed")[
+                ("torque_rms", "torque_peak", "speed_rms", "speed_peak").index(check)])
+            for v in data["limit_violations"])  # fmt: skip
+    assert len(data["saturated_fraction"]) == 2
+    assert all(0 <= f <= 1 for f in data["saturated_fraction"])
+    assert (max(data["saturated_fraction"]) > 0.02) == any(
+        r.startswith("saturated") for r in data["reasons"])
+    # the electrical side, MuJoCo's and the model's
+    run_el, model_el = data["electrical"]["mujoco"], data["electrical"]["model"]
+    sides = [run_el] + ([model_el] if "hip_torque_rms" in json.loads(
+        (design_dir / "design.json").read_text()) else [])  # design10.json predates the sheet's
+    for side in sides:
+        assert side["current_rms"] > 0 and side["current_peak"] >= side["current_rms"]
+        assert side["electrical_power"] > 0 and side["run_time_100wh"] > 0
+    assert run_el["electrical_power"] > run_el["copper_loss"] > 0
+    assert data["electrical"]["motor"]["voltage"] > 0
+    # one verdict everywhere
+    assert data["passed"] == (not data["reasons"])
+    assert res.exit_code == (0 if data["passed"] else 1), res.output
+    last = (res.stdout if data["passed"] else res.stderr).strip().splitlines()[-1]
+    assert last.startswith("passed in MuJoCo" if data["passed"] else "failed in MuJoCo")
+    assert "rms torque" in last and "peak speed" in last  # the margins
+    record = json.loads((design_dir / "design.json").read_text())["mujoco"]
+    assert record["passed"] == data["passed"] and record["reasons"] == data["reasons"]
+    assert record["margins"] == data["margins"]
+    for name in ("verify.json", "verify_apex.png", "verify_hip.png", "verify_motor.png",
+                 "verify_frames.png"):  # fmt: skip
         assert (design_dir / name).is_file()
     page = (design_dir / "index.html").read_text()
-    assert page.count("Run in MuJoCo") == 1 and page.rstrip().endswith("</html>")
-    assert page.index("Run in MuJoCo") < page.index("</body>")
+    assert page.count("Run in MuJoCo") == 2 and page.rstrip().endswith("</html>")
+    assert page.index("id='mujoco'") < page.index("</body>")
+    word = "passed" if data["passed"] else "FAILED"
+    assert f"({word} in MuJoCo)</title>" in page
+    box = page[page.index("id='verdict'"):]
+    assert box.index("MuJoCo") < box.index("</p>") and page.index("id='verdict'") < page.index(
+        "id='mujoco'")  # the box is at the top, before the section
+    # a second run replaces, not repeats
+    invoke("verify", design_dir)
+    page = (design_dir / "index.html").read_text()
+    assert page.count("id='verdict'") == 1 and page.count("id='mujoco'") == 1
+    assert page.count("in MuJoCo)</title>") == 1
 
 
 @pytest.mark.parametrize(

@@ -161,10 +161,29 @@ def verify(
                    f"{result['controller']})")  # fmt: skip
         typer.echo(f"  passive first stride error {result['passive_first_stride_error']:.3g}, "
                    f"first stride error {result['first_stride_error']:.3g}")  # fmt: skip
-        typer.echo(f"  hip torque peak {result['hip_torque_peak']:.4g} / {lim['torque_peak']:.4g}"
-                   f" N m, rms {result['hip_torque_rms']:.4g} / {lim['torque_continuous']:.4g} "
-                   f"N m; hip speed peak {result['hip_speed_peak']:.4g} / "
-                   f"{lim['speed_peak']:.4g} rad/s")  # fmt: skip
+        hip = result["hip"]
+        el, mot = result["electrical"], result["electrical"]["motor"]
+        run_el, mod_el = el["mujoco"], el["model"] or {}
+        typer.echo(f"  hip torque (commanded) peak {result['hip_torque_peak']:.4g} / "
+                   f"{lim['torque_peak']:.4g} N m, rms {result['hip_torque_rms']:.4g} / "
+                   f"{lim['torque_continuous']:.4g} N m; hip speed peak "
+                   f"{result['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
+                   f"{result['hip_speed_rms']:.4g} / {lim['speed_continuous']:.4g} rad/s")
+        typer.echo(f"  at a drive limit: back hip {hip['saturated_fraction'][0]:.2%}, front "
+                   f"{hip['saturated_fraction'][1]:.2%} of the steps")
+        gait = result["gait"]
+        typer.echo("  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
+                   + ", ".join(f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / "
+                               f"{v:.4g}" for k, v in gait["targets"].items()))  # fmt: skip
+        typer.echo(f"  electrical, MuJoCo / model: current rms {run_el['current_rms']:.3g} / "
+                   f"{mod_el.get('current_rms', math.nan):.3g} A, peak "
+                   f"{run_el['current_peak']:.3g} / {mod_el.get('current_peak', math.nan):.3g} A;"
+                   f" voltage needed {run_el['voltage_needed']:.3g} / "
+                   f"{mod_el.get('voltage_needed', math.nan):.3g} V (nominal {mot['voltage']:.3g}"
+                   f" V); power {run_el['electrical_power']:.3g} / "
+                   f"{mod_el.get('electrical_power', math.nan):.3g} W; "
+                   f"{run_el['run_time_100wh']:.3g} / {mod_el.get('run_time_100wh', math.nan):.3g}"
+                   " min per 100 Wh")  # fmt: skip
         errors = result["apex_error_per_stride"]
         conv = result["converged_after"]
         typer.echo(f"  apex error to the law's fixed point: stride 10 "
@@ -175,10 +194,10 @@ def verify(
         for note in result["notes"]:
             typer.echo(f"  note: {note}")
         typer.echo(f"  report: {Path(folder) / 'verify.json'}")
-    problems = []
-    if result["fell"]:
-        problems.append(f"fell after {result['strides_completed']} strides: {result['reason']}")
-    problems += result["limit_violations"]
-    if problems:
-        typer.echo("failed: " + "; ".join(problems), err=True)
+    from quadbound.machine.verdict import summary_line
+
+    line = summary_line(result)
+    if not result["passed"]:
+        typer.echo(line, err=True)
         raise typer.Exit(1)
+    typer.echo(line)

@@ -22,6 +22,7 @@ import base64
 import html
 import json
 import math
+import re
 import time
 from pathlib import Path
 
@@ -32,9 +33,20 @@ from ..serialize import json_safe
 from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
 from .model import Machine, relative_error
 from .run import SWINGS, OpenLoop, run
+from ..report.verdict_box import (
+    TITLE_END,
+    TITLE_START,
+    VERDICT_CSS,
+    VERDICT_END,
+    VERDICT_START,
+    between,
+    title_verdict,
+    verdict_box,
+)
+from . import verdict as vd
 from .servo import HipLimits, Timing
 
-FIGURES = ("verify_apex.png", "verify_hip.png", "verify_frames.png")
+FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png")
 LAWS = ("calibrated", "template")
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 SECTION_START = "<!-- quadbound verify: start -->"
@@ -181,6 +193,8 @@ def verify(
         stand_in, law_name = nominal_law(fp, losses, en), type(law).__name__
         law_kind = "given"
     template_law = law
+    law_kind_asked = law_kind
+    calibration_problem = ""
     signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
     T = fp.stride_time
     timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
@@ -188,7 +202,7 @@ def verify(
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
         from . import calibrate as cb
 
-        key = cb.cache_key(xml.read_bytes(), (folder / "design.json").read_bytes(), swing,
+        key = cb.cache_key(xml.read_bytes(), _design_bytes(sheet), swing,
                            list(signs), T, repr(hip))  # fmt: skip
         calibration = None
         if cache:
@@ -198,23 +212,28 @@ def verify(
                 calibration = cb.calibrate(machine, law, hip, signs, T, timing,
                                            torque_limit=torque_limit, swing=swing)  # fmt: skip
             except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
-                notes.append(f"the calibration on MuJoCo's map failed ({exc}): the template's "
-                             "law is run")  # fmt: skip
+                calibration_problem = (f"the calibration on MuJoCo's stride map failed ({exc}): "
+                                       "the template's law was run instead")  # fmt: skip
                 law_kind = "template"
+                law_name += "; calibration FAILED, the template's law run"
             else:
                 if cache:
                     cb.save(calibration, folder / cb.CACHE, key)
     if calibration is not None:
         law, timing = calibration.law, calibration.timing
         if not np.max(np.abs(calibration.residual)) < 5.0 * cb.TOL:
-            notes.append(f"the calibrated fixed point's residual "
-                         f"{np.max(np.abs(calibration.residual)):.3g} is above 5 x its "
-                         f"tolerance {cb.TOL:g}: Newton did not converge")  # fmt: skip
+            calibration_problem = (f"the calibration did not converge: its fixed point's "
+                                   f"residual {np.max(np.abs(calibration.residual)):.3g} is "
+                                   f"above 5 x its tolerance {cb.TOL:g}")  # fmt: skip
         how = "cached" if calibration.cached else f"{calibration.strides} MuJoCo strides"
         res = float(np.max(np.abs(calibration.residual)))
         law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
-    elif law_kind == "calibrated":
-        law_kind = "template"  # the open-loop stand-in has no linearisation to start from
+        if calibration_problem:
+            law_name += "; calibration NOT CONVERGED"
+    elif law_kind == "calibrated" and not calibration_problem:
+        calibration_problem = ("no calibration on MuJoCo's stride map: the stride law has no "
+                               "linearisation to start from; the open-loop stand-in was run")
+        law_kind = "template"
     t_law = time.perf_counter() - t_law
     lap("stride_law")
     common = dict(stride_time=T, timing=timing, swing=swing)
@@ -232,20 +251,34 @@ def verify(
     resume = calibration.snapshot if calibration is not None else None
     out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
     lap("run")
-    tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2))
-    sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2))
-    peak_t = float(tq.max()) if tq.size else 0.0
-    rms_t = float(np.sqrt(np.mean(tq**2, axis=0)).max()) if tq.size else 0.0
-    peak_w = float(sp.max()) if sp.size else 0.0
-    violations = [
-        f"{what} {value:.4g} {unit} > {name} limit {lim:.4g} {unit} (x{value / lim:.3g})"
-        for what, value, name, lim, unit in (
-            ("peak hip torque", peak_t, "peak", limits["torque_peak"], "N m"),
-            ("rms hip torque", rms_t, "continuous", limits["torque_continuous"], "N m"),
-            ("peak hip speed", peak_w, "speed", limits["speed_peak"], "rad/s"),
-        )
-        if value > lim * (1 + 1e-9)
-    ]
+    # the verdict: the drive's four ratings on the commanded torque, saturation, the designed
+    # gait, the stride law, the supply (verdict.py)
+    hip_stats = out.hip
+    margins, violations = vd.drive_checks(hip_stats, limits)
+    reasons = []
+    if out.fell:
+        reasons.append(f"fell after {out.strides} of {strides} strides: {out.reason}")
+    elif out.strides < strides:
+        reasons.append(f"ran {out.strides} of {strides} strides")
+    reasons += violations
+    saturated = vd.saturation_check(hip_stats)
+    if saturated:
+        reasons.append(saturated)
+    gait = vd.gait_check(out.apexes[1:], vd.design_targets(sheet, ts))
+    if not gait["on_designed_gait"]:
+        reasons.append(gait["reason"])
+    if calibration_problem:
+        reasons.append(calibration_problem)
+    duration = (out.apex_times[-1] - out.apex_times[0]) if out.strides else 0.0
+    motor = {**vd.motor_from_drive(spec.drive), **_motor_constants(sheet)}
+    power = vd.electrical(out.t, out.torque, out.speed, hip_stats, out.work, duration, motor,
+                          _model_side(sheet))  # fmt: skip
+    if power["reason"]:
+        reasons.append(power["reason"])
+    verdict = vd.verdict(reasons, margins)
+    peak_t = margins["torque_peak"]["value"]
+    rms_t = margins["torque_rms"]["value"]
+    peak_w = margins["speed_peak"]["value"]
     nominal_apex = np.asarray(law.nominal_apex, dtype=float)
     errors = [relative_error(a, nominal_apex) for a in out.apexes[1:]]
     converged_after = None  # the first stride from which every apex is within the bound
@@ -255,6 +288,7 @@ def verify(
             converged_after -= 1
     result = {
         "design": str(folder),
+        **verdict,
         "strides_requested": strides,
         "strides_completed": out.strides,
         "fell": out.fell,
@@ -274,9 +308,18 @@ def verify(
         "hip_torque_peak": peak_t,
         "hip_torque_rms": rms_t,
         "hip_speed_peak": peak_w,
+        "hip_speed_rms": margins["speed_rms"]["value"],
+        "hip_torque_applied_peak": max(hip_stats["torque_applied_peak"]),
+        "hip": hip_stats,
+        "saturated_fraction": hip_stats["saturated_fraction"],
         "limits": limits,
         "within_limits": not violations,
         "limit_violations": violations,
+        "on_designed_gait": gait["on_designed_gait"],
+        "gait": gait,
+        "calibration_ok": not calibration_problem if law_kind_asked == "calibrated" else None,
+        "electrical": power,
+        "model": _model_side(sheet),
         "energy_per_stride": [float(w) for w in out.work],
         "positive_work_per_stride": [float(w) for w in out.positive_work],
         "template_loss_per_stride": float(en.total_loss * energy_scale),
@@ -306,7 +349,76 @@ def verify(
     result["timings"] = clock
     result["total_time"] = time.perf_counter() - t_start
     (folder / "verify.json").write_text(json.dumps(json_safe(result), indent=1, allow_nan=False))
+    _record_in_design(folder, result)
     return result
+
+
+VERDICT_KEY = "mujoco"  # design.json's entry for verify's verdict
+
+
+def _design_bytes(sheet: dict) -> bytes:
+    """design.json's content without verify's own verdict (the calibration cache's key must not
+    change when verify records its result there)."""
+    rest = {k: v for k, v in sheet.items() if k != VERDICT_KEY}
+    return json.dumps(rest, sort_keys=True).encode()
+
+
+def verdict_record(result: dict) -> dict:
+    """What design.json keeps of a verify run: the verdict, its margins and the electrical side."""
+    keys = ("passed", "reasons", "margins", "binding", "strides_requested", "strides_completed",
+            "fell", "within_limits", "on_designed_gait", "saturated_fraction", "calibration_ok",
+            "law", "swing", "controller")  # fmt: skip
+    record = {k: result.get(k) for k in keys}
+    record["electrical"] = {k: result["electrical"][k] for k in ("mujoco", "model")}
+    record["summary"] = vd.summary_line(result)
+    return record
+
+
+def _record_in_design(folder: Path, result: dict) -> None:
+    """Write the verdict into DIR/design.json (key ``mujoco``), the rest of the file unchanged."""
+    path = folder / "design.json"
+    sheet = json.loads(path.read_text())
+    sheet[VERDICT_KEY] = verdict_record(result)
+    path.write_text(json.dumps(json_safe(sheet), indent=1, allow_nan=False))
+
+
+def _motor_constants(sheet: dict) -> dict:
+    """The motor's torque constant (N m/A), terminal resistance (ohm) and nominal voltage (V)
+    from its catalogue row (the design's catalogue, else the shipped one); NaN when unknown.
+    (The robot description's DriveRatings carries them once design.json has it.)"""
+    from ..drive.catalogue import DATA_DIR, load_motors
+
+    key = str(sheet.get("motor", ""))
+    paths = [None]
+    given = (sheet.get("inputs") or {}).get("catalogue")
+    if isinstance(given, str) and given and Path(given).exists():
+        p = Path(given)
+        p = p / "motors.csv" if p.is_dir() else p
+        if p.is_file() and p.resolve() != (DATA_DIR / "motors.csv").resolve():
+            paths.insert(0, p)
+    for path in paths:
+        try:
+            cat = load_motors(path)
+        except Exception:  # noqa: BLE001 - a user's file that is not a motor catalogue
+            continue
+        hit = np.flatnonzero((cat.id == key) | (cat.order_codes == key))
+        if hit.size:
+            i = int(hit[0])
+            return {"torque_constant": float(cat.torque_constant_Nm_per_A[i]),
+                    "resistance": float(cat.terminal_resistance_ohm[i]),
+                    "voltage": float(cat.nominal_voltage_V[i])}  # fmt: skip
+    return {"torque_constant": math.nan, "resistance": math.nan, "voltage": math.nan}
+
+
+def _model_side(sheet: dict) -> dict:
+    """The design model's prediction of what the run measures (design.json's sheet)."""
+    keys = ("hip_torque_rms", "hip_torque_peak", "hip_speed", "hip_speed_rms",
+            "electrical_power", "run_time_100wh")  # fmt: skip
+    out = {}
+    for k in keys:
+        v = sheet.get(k)
+        out[k] = float(v) if isinstance(v, int | float) and not isinstance(v, bool) else math.nan
+    return out
 
 
 def _consistency(machine: Machine, spec) -> list[str]:
@@ -376,9 +488,12 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     t, tq, sp, stance = t[keep], tq[keep], sp[keep], stance[keep]
     lim = result["limits"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    cmd = np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]
     for i, name in enumerate(("back", "front")):
-        a1.plot(t, tq[:, i], lw=0.9, label=f"{name} hip")
-        line = a2.plot(t, sp[:, i], lw=0.9, label=f"{name} hip")[0]
+        a1.plot(t, cmd[:, i], lw=1.0, ls=":", color=("navy", "darkred")[i],
+                label=f"{name} commanded")  # fmt: skip
+        a1.plot(t, tq[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")
+        line = a2.plot(t, sp[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")[0]
         a2.fill_between(t, -0.5, 0.5, where=stance[:, i], color=line.get_color(), alpha=0.5,
                         lw=0, label=f"{name} stance")  # fmt: skip
     pairs = ((a1, lim["torque_continuous"], lim["torque_peak"], "N m"),
@@ -392,16 +507,82 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, 1.02))
     a1.set_ylabel("hip torque per physical hip (N m)")
+    peak_cmd = max(lim["torque_peak"] * 1.6, 1e-9) if math.isfinite(lim["torque_peak"]) else None
+    if peak_cmd is not None and np.abs(cmd).max() > peak_cmd:  # a spike would flatten the rest
+        a1.set_ylim(-peak_cmd, peak_cmd)
     a2.set_ylabel("hip speed (rad/s)")
     a2.set_xlabel("time (s)")
-    fig.suptitle(f"Hip torque and speed per physical hip, the last strides (whole run: peak "
-                 f"{result['hip_torque_peak']:.3g} N m, rms {result['hip_torque_rms']:.3g} N m, "
-                 f"peak speed {result['hip_speed_peak']:.3g} rad/s)", fontsize=10)  # fmt: skip
+    fig.suptitle(f"Hip torque (applied; dashed: commanded) and speed per physical hip, the last "
+                 f"strides\n(whole run, commanded: peak {result['hip_torque_peak']:.3g} N m, rms "
+                 f"{result['hip_torque_rms']:.3g} N m; speed peak {result['hip_speed_peak']:.3g}, "
+                 f"rms {result['hip_speed_rms']:.3g} rad/s)", fontsize=10)  # fmt: skip
     fig.tight_layout()
     fig.savefig(folder / FIGURES[1], dpi=90)
     plt.close(fig)
 
-    _strip(folder / FIGURES[2], out, machine, plt)
+    motor_figure(folder / FIGURES[2], out, result, plt)
+    _strip(folder / FIGURES[3], out, machine, plt)
+
+
+def motor_figure(path: Path, out, result: dict, plt) -> None:
+    """The motor's torque-speed plane (SI, at the motor shaft): the continuous region (the
+    continuous torque and speed ratings), the intermittent one (the peak torque under the
+    torque-speed line, the intermittent speed), the run's operating points (every sample of the
+    last strides, applied; commanded beyond the drive's reach in red) and the RMS and peak
+    points of MuJoCo's run and of the design model."""
+    mot, lim, model = result["electrical"]["motor"], result["limits"], result.get("model") or {}
+    g, n = mot["reduction"], mot["efficiency"]
+    to_motor = 1.0 / (g * n)  # hip torque -> motor torque
+    tc, tp = lim["torque_continuous"] * to_motor, lim["torque_peak"] * to_motor
+    wc, wp = lim["speed_continuous"] * g, lim["speed_peak"] * g
+    stall, w0 = mot.get("stall_torque", math.nan) * to_motor, mot.get("no_load_speed", math.nan) * g
+    t = np.asarray(out.t)
+    times = out.apex_times
+    keep = t >= (times[-4] if len(times) > 3 else 0.0)
+    tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2)[keep]) * to_motor
+    cmd = np.abs(np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]) * to_motor
+    sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2)[keep]) * g
+    fig, ax = plt.subplots(figsize=(11, 5.2))
+    w_top = np.nanmax([wp, wc, sp.max() if sp.size else 0.0]) * 1.1
+    w = np.linspace(0.0, w_top, 400)
+    line = stall * (1.0 - w / w0) if math.isfinite(stall) and math.isfinite(w0) else np.full_like(w, np.inf)
+    inter = np.where(w <= wp, np.minimum(tp, np.maximum(line, 0.0)), 0.0)
+    ax.fill_between(w, 0.0, inter, color="tab:orange", alpha=0.18, lw=0,
+                    label=f"intermittent: peak {tp:.3g} N m under the motor line, "
+                    f"<= {wp:.4g} rad/s")  # fmt: skip
+    cont = np.where(w <= wc, np.minimum(tc, inter), 0.0)
+    ax.fill_between(w, 0.0, cont, color="tab:green", alpha=0.3, lw=0,
+                    label=f"continuous: {tc:.3g} N m, <= {wc:.4g} rad/s")  # fmt: skip
+    if np.isfinite(line).any():
+        ax.plot(w, line, color="0.4", lw=0.8, ls="--", label="motor torque-speed line")
+    ax.plot(sp.ravel(), tq.ravel(), ".", ms=1.5, color="tab:blue", alpha=0.5,
+            label="MuJoCo, applied (last strides)")  # fmt: skip
+    beyond = cmd > tq + 1e-12
+    if beyond.any():
+        ax.plot(sp[beyond], cmd[beyond], ".", ms=2.5, color="tab:red",
+                label="MuJoCo, commanded beyond the drive")  # fmt: skip
+    m = result["margins"]
+    ax.plot([m["speed_rms"]["value"] * g], [m["torque_rms"]["value"] * to_motor], "*", ms=13,
+            color="tab:blue", mec="k", label="MuJoCo RMS point (commanded torque)")  # fmt: skip
+    ax.plot([m["speed_peak"]["value"] * g], [result["hip_torque_applied_peak"] * to_motor], "^",
+            ms=9, color="tab:blue", mec="k", label="MuJoCo peaks (applied)")  # fmt: skip
+    if math.isfinite(model.get("hip_torque_rms", math.nan)):
+        ax.plot([model.get("hip_speed_rms", math.nan) * g], [model["hip_torque_rms"] * to_motor],
+                "*", ms=13, color="tab:purple", mec="k", label="model RMS point")  # fmt: skip
+        ax.plot([model["hip_speed"] * g], [model["hip_torque_peak"] * to_motor], "^", ms=9,
+                color="tab:purple", mec="k", label="model peaks")  # fmt: skip
+    top = np.nanmax([tp, tc]) * 1.5
+    ax.set_xlim(0.0, w_top)
+    ax.set_ylim(0.0, top)
+    ax.set_xlabel("motor speed |omega_m| (rad/s)")
+    ax.set_ylabel("motor torque |tau_m| (N m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(f"The motor's operating points: hip torque / (g_p n_g), hip speed x g_p "
+                 f"(g_p {g:.4g}, n_g {n:.3g})", fontsize=10)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
 
 
 def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
@@ -445,25 +626,77 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
 
 
 # -- report --------------------------------------------------------------------------------
+def _row_value(x, unit="", digits=4) -> str:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return str(x)
+    return "n/a" if not math.isfinite(x) else f"{x:.{digits}g}{' ' + unit if unit else ''}"
+
+
+def _left(use) -> str:
+    if not (isinstance(use, int | float) and math.isfinite(use)):
+        return "n/a"
+    return f"{1 - use:.0%} left" if use <= 1 else f"{use - 1:.0%} OVER"
+
+
+def verdict_rows(result: dict) -> list[tuple[str, str, str, str]]:
+    """(quantity, MuJoCo, the design model's prediction, rating) for the report's table."""
+    r, m, model = result, result["margins"], result.get("model") or {}
+    el = result["electrical"]
+    run_el, mod_el, mot = el["mujoco"], el.get("model") or {}, el["motor"]
+    rows = []
+    names = {"torque_rms": ("RMS hip torque (commanded)", "hip_torque_rms"),
+             "torque_peak": ("Peak hip torque (commanded)", "hip_torque_peak"),
+             "speed_rms": ("RMS hip speed", "hip_speed_rms"),
+             "speed_peak": ("Peak hip speed", "hip_speed")}  # fmt: skip
+    for check, (label, key) in names.items():
+        g = m[check]
+        rows.append((label, f"{_row_value(g['value'], g['unit'])} ({_left(g['use'])})",
+                     _row_value(model.get(key), g["unit"]),
+                     f"{_row_value(g['limit'], g['unit'])} "
+                     f"({'continuous' if 'rms' in check else 'peak'})"))  # fmt: skip
+    sat = r["saturated_fraction"]
+    rows.append(("Steps at a drive limit (back / front hip)",
+                 f"{sat[0]:.2%} / {sat[1]:.2%}", "0 (the model is not clipped)",
+                 f"at most {vd.SATURATED_MAX:.0%}"))  # fmt: skip
+    gait = r["gait"]
+    for name, label in (("apex_height", "Apex height y/l0"), ("froude", "Froude number"),
+                        ("pitch_rate", "Apex pitch rate (sqrt(l0/g))")):  # fmt: skip
+        tol = gait["tolerance"][name]
+        rows.append((f"{label}, last {gait['strides']} strides",
+                     _row_value(gait["settled"].get(name)),
+                     f"{_row_value(gait['targets'][name])} (the design's target)",
+                     f"within {tol:.0%}" if vd.GAIT_RELATIVE[name] else f"within {tol:g}"))
+    rows += [
+        ("Motor current RMS / peak", f"{_row_value(run_el['current_rms'])} / "
+         f"{_row_value(run_el['current_peak'], 'A')}",
+         f"{_row_value(mod_el.get('current_rms'))} / {_row_value(mod_el.get('current_peak'), 'A')}",
+         f"k_t {_row_value(mot['torque_constant'], 'N m/A')}"),
+        ("Voltage needed (k_e omega + R I)", _row_value(run_el["voltage_needed"], "V"),
+         _row_value(mod_el.get("voltage_needed"), "V") + " (both peaks at once)",
+         f"{_row_value(mot['voltage'], 'V')} nominal"),
+        ("Electrical power, four motors", _row_value(run_el["electrical_power"], "W")
+         + f" (mech. {_row_value(run_el['mechanical_power'], 'W')}, I^2R "
+           f"{_row_value(run_el['copper_loss'], 'W')})",
+         _row_value(mod_el.get("electrical_power"), "W"), ""),
+        ("Run time per 100 Wh", _row_value(run_el["run_time_100wh"], "min"),
+         _row_value(mod_el.get("run_time_100wh"), "min"), ""),
+    ]  # fmt: skip
+    return rows
+
+
 def section_html(folder: Path, result: dict) -> str:
     """The report's "Run in MuJoCo" section for the verify ``result`` in ``folder``."""
-    lim = result["limits"]
-    verdict = (
-        f"fell after {result['strides_completed']} of {result['strides_requested']} strides: "
-        f"{result['reason']}"
-        if result["fell"]
-        else f"ran all {result['strides_completed']} strides"
-    )
-    if result["limit_violations"]:
-        verdict += "; outside the drive's limits: " + "; ".join(result["limit_violations"])
-    elif not result["fell"]:
-        verdict += ", within the drive's limits"
-    loss = result["template_loss_per_stride"]
-    work = result["energy_per_stride"]
     r = result
+    verdict = vd.summary_line(r)
+    loss = r["template_loss_per_stride"]
+    work = r["energy_per_stride"]
     rows = [
-        ("Controller", r["controller"]),
+        ("Stride law", r["controller"]),
         ("Stride law; swing servo", f"{r.get('law', '')}; {r.get('swing', '')}"),
+        ("Strides run", f"{r['strides_completed']} of {r['strides_requested']}"
+         + (f" (fell: {r['reason']})" if r["fell"] else "")),
         ("Apex error to the law's fixed point, stride 10 / last",
          f"{_at(r['apex_error_per_stride'], 9):.3g} / {_at(r['apex_error_per_stride'], -1):.3g}"
          + (f" (within {r['converged_below']:g} from stride {r['converged_after']})"
@@ -471,17 +704,21 @@ def section_html(folder: Path, result: dict) -> str:
         ("Timestep", f"{r['timestep']:.3g} s ({r['steps_per_second']:.3g} steps/s)"),
         ("Passive first stride, error vs the template", f"{r['passive_first_stride_error']:.3g}"),
         ("First stride with the nominal inputs, error", f"{r['first_stride_error']:.3g}"),
-        ("Hip torque peak / peak limit",
-         f"{r['hip_torque_peak']:.4g} / {lim['torque_peak']:.4g} N m"),
-        ("Hip torque rms / continuous limit",
-         f"{r['hip_torque_rms']:.4g} / {lim['torque_continuous']:.4g} N m"),
-        ("Hip speed peak / limit", f"{r['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s"),
         ("Hip work per stride (mean) / template loss",
          f"{np.mean(work) if work else float('nan'):.4g} / {loss:.4g} J"),
         ("Leg mass per virtual leg; rotor inertia",
          f"{r['leg_mass']:.3g} kg; {r['rotor_inertia']}"),
     ]  # fmt: skip
     table = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
+    checks = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
+        for row in verdict_rows(r)
+    )
+    checks = ("<table id='mujoco-checks'><thead><tr><th>quantity</th><th>MuJoCo</th>"
+              "<th>design model (the sheet)</th><th>rating / target</th></tr></thead>"
+              f"<tbody>{checks}</tbody></table>")  # fmt: skip
+    reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
+    reasons = f"<ul id='mujoco-reasons'>{reasons}</ul>" if reasons else ""
     imgs = []
     for name in FIGURES:
         p = folder / name
@@ -491,13 +728,16 @@ def section_html(folder: Path, result: dict) -> str:
                 f"<figure><img src='data:image/png;base64,{data}' alt='{name}' "
                 f"style='max-width:100%'><figcaption>{name}</figcaption></figure>"
             )
+    cls = "passed" if r["passed"] else "failed"
     return (
         f"{SECTION_START}\n<section id='mujoco'><h2>Run in MuJoCo</h2>"
-        f"<p><b>{html.escape(verdict)}.</b> The robot of robot.xml (MJCF) from the template's "
+        f"<p class='verdict {cls}'><b>{html.escape(verdict)}.</b></p>{reasons}"
+        "<p>The robot of robot.xml (MJCF) from the template's "
         "apex, the swing servo in flight (the design's minimum-jerk swing), the stride law at "
         "each apex (by default the LQR calibrated on MuJoCo's own stride map) "
-        "(<code>quadbound verify</code>; numbers in verify.json).</p>"
-        f"<table>{table}</table>{''.join(imgs)}</section>\n{SECTION_END}\n"
+        "(<code>quadbound verify</code>; numbers in verify.json). The torques are those "
+        "commanded, before the drive's limits clip them.</p>"
+        f"{checks}<table>{table}</table>{''.join(imgs)}</section>\n{SECTION_END}\n"
     )
 
 
@@ -509,6 +749,9 @@ def _at(xs, k) -> float:
 
 
 def _html(folder: Path, result: dict) -> None:
+    """Splice the run into DIR/index.html: its section (before </body>), the verdict in the
+    summary box and in the title (between the report's markers; a page without them gets the
+    box after its first heading)."""
     index = folder / "index.html"
     if not index.is_file():
         return
@@ -519,7 +762,20 @@ def _html(folder: Path, result: dict) -> None:
     section = section_html(folder, result)
     k = text.lower().rfind("</body>")
     text = text[:k] + section + text[k:] if k >= 0 else text + section
+    text, found = between(text, VERDICT_START, VERDICT_END, verdict_box(result))
+    if not found:  # an older page: the box after its first heading
+        h = text.find("</h1>")
+        at = h + len("</h1>") if h >= 0 else text.lower().find("<body>") + len("<body>")
+        text = text[:at] + verdict_box(result) + text[at:]
+    text, _ = between(text, TITLE_START, TITLE_END, title_verdict(result))
+    text = re.sub(r"<title>(.*?)(?: \((?:passed|FAILED) in MuJoCo\))?</title>",
+                  lambda mt: f"<title>{mt.group(1)} ("
+                  f"{'passed' if result['passed'] else 'FAILED'} in MuJoCo)</title>",
+                  text, count=1, flags=re.S)  # fmt: skip
+    if "verdict.passed{" not in text:
+        h = text.lower().find("</head>")
+        text = text[:h] + VERDICT_CSS + text[h:] if h >= 0 else VERDICT_CSS + text
     index.write_text(text)
 
 
-__all__ = ["TIMESTEP", "section_html", "verify"]
+__all__ = ["TIMESTEP", "section_html", "title_verdict", "verdict_box", "verify"]

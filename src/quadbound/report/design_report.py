@@ -38,6 +38,7 @@ from .html_parts import (
     _warnings,
 )
 from .table4_comparison import compare_with_table4
+from .verdict_box import VERDICT_CSS, title_verdict, verdict_box
 
 GIF_FRAMES = 60  # at most, for the animation (size and write time)
 GIF_DPI = 72
@@ -290,9 +291,11 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     fig = lambda name: _figure_html(by_name[name], out) if name in by_name else ""  # noqa: E731
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style></head><body>",
-        f"<h1>{_e(_title(design))}</h1>",
+        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style>"
+        f"{VERDICT_CSS}</head><body>",
+        f"<h1>{_e(_title(design))}{title_verdict(None)}</h1>",
         f"<p class='headline' id='headline'>{_headline(design)}</p>",
+        verdict_box(None),
         _warnings(design),
         "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
         "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "

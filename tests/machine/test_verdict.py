@@ -1,0 +1,193 @@
+"""The verdict of a MuJoCo run (machine/verdict.py): the drive's four ratings on the commanded
+torque, saturation, the designed gait, the electrical side, and a failed calibration as a
+reason. Each check is shown failing where it must."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from quadbound.machine import verdict as vd
+from quadbound.machine.mjcf import read_design, spec_from_sheet, write_design_mjcf
+from quadbound.machine.model import Machine
+from quadbound.machine.run import OpenLoop, run
+from quadbound.machine.verify import _hip_limits, verify
+
+LIMITS = {"torque_continuous": 1.4, "torque_peak": 3.5, "speed_continuous": 13.0,
+          "speed_peak": 23.6}  # fmt: skip
+
+
+def stats(rms=1.0, peak=2.0, speed_rms=5.0, speed_peak=15.0, saturated=(0.0, 0.0)):
+    return {
+        "steps": 1000,
+        "saturated_fraction": list(saturated),
+        "torque_commanded_peak": [peak, 0.5 * peak],
+        "torque_commanded_rms": [rms, 0.5 * rms],
+        "torque_applied_peak": [min(peak, 3.5), 0.5 * peak],
+        "torque_applied_rms": [rms, 0.5 * rms],
+        "speed_peak": [0.5 * speed_peak, speed_peak],
+        "speed_rms": [0.5 * speed_rms, speed_rms],
+    }
+
+
+def test_within_the_four_ratings():
+    margins, violations = vd.drive_checks(stats(), LIMITS)
+    assert violations == []
+    assert margins["torque_rms"]["use"] == pytest.approx(1.0 / 1.4)
+    assert margins["torque_peak"]["margin"] == pytest.approx(1 - 2.0 / 3.5)
+    assert margins["speed_rms"]["value"] == 5.0 and margins["speed_peak"]["value"] == 15.0
+
+
+@pytest.mark.parametrize(
+    "change, check, words",
+    [
+        (dict(rms=1.5), "torque_rms", "rms hip torque 1.5 N m > continuous limit 1.4"),
+        (dict(peak=9.9), "torque_peak", "peak hip torque 9.9 N m > peak limit 3.5"),
+        (dict(speed_rms=13.5), "speed_rms", "rms hip speed 13.5 rad/s > continuous speed"),
+        (dict(speed_peak=24.0), "speed_peak", "peak hip speed 24 rad/s > intermittent speed"),
+    ],
+)
+def test_each_rating_can_fail(change, check, words):
+    margins, violations = vd.drive_checks(stats(**change), LIMITS)
+    assert len(violations) == 1 and violations[0].startswith(words), violations
+    assert margins[check]["margin"] < 0
+
+
+def test_the_peak_speed_goes_against_the_intermittent_speed_the_rms_against_the_continuous():
+    # 15 rad/s peak is over the continuous 13 and within the intermittent 23.6: passes
+    _, violations = vd.drive_checks(stats(speed_peak=15.0, speed_rms=12.0), LIMITS)
+    assert violations == []
+
+
+def test_an_unknown_rating_is_not_checked_and_missing_keys_are_refused():
+    margins, violations = vd.drive_checks(stats(rms=5.0), {**LIMITS,
+                                                           "torque_continuous": math.nan})
+    assert violations == [] and math.isnan(margins["torque_rms"]["use"])
+    with pytest.raises(KeyError, match="speed_continuous"):
+        vd.drive_checks(stats(), {k: v for k, v in LIMITS.items() if k != "speed_continuous"})
+
+
+def test_saturation():
+    assert vd.saturation_check(stats(saturated=(0.0, 0.019))) == ""
+    reason = vd.saturation_check(stats(saturated=(0.0, 0.046)))
+    assert reason.startswith("saturated") and "front hip's in 4.6%" in reason
+    assert "back" not in reason
+
+
+TARGETS = {"apex_height": 1.2, "froude": 1.5, "pitch_rate": 1.0}
+
+
+def apexes(y=1.2, xdot=1.5, thetadot=1.0, n=8):
+    return [[y, 0.05, xdot, thetadot]] * n
+
+
+def test_on_the_designed_gait():
+    g = vd.gait_check(apexes(1.201, 1.502, 0.997), TARGETS)
+    assert g["on_designed_gait"] and g["reason"] == ""
+    assert g["settled"]["apex_height"] == pytest.approx(1.201)
+
+
+@pytest.mark.parametrize(
+    "orbit, words",
+    [  # the 20 kg run of issue 23: another orbit, each of its numbers off
+        (dict(y=1.088), "apex height 1.088 against the design's 1.2"),
+        (dict(xdot=1.60), "froude 1.6 against the design's 1.5"),
+        (dict(thetadot=0.78), "pitch rate 0.78 against the design's 1"),
+    ],
+)
+def test_another_orbit_fails(orbit, words):
+    g = vd.gait_check(apexes(**orbit), TARGETS)
+    assert not g["on_designed_gait"]
+    assert g["reason"].startswith("off the designed gait") and words in g["reason"]
+
+
+def test_a_settled_mean_on_target_is_not_enough():
+    # alternating apexes whose mean is the target: not on the gait
+    a = [[1.2 + (0.1 if k % 2 else -0.1), 0.0, 1.5, 1.0] for k in range(10)]
+    assert not vd.gait_check(a, TARGETS)["on_designed_gait"]
+    assert not vd.gait_check(apexes(n=3), TARGETS)["on_designed_gait"]  # too few strides
+
+
+def test_electrical_by_hand():
+    motor = {"reduction": 100.0, "efficiency": 0.8, "torque_constant": 0.01, "resistance": 0.5,
+             "voltage": 12.0}  # fmt: skip
+    hip = stats()
+    hip["torque_applied_rms"] = [1.6, 0.8]  # N m at the hip: 2 A and 1 A
+    hip["torque_applied_peak"] = [3.2, 1.6]  # 4 A
+    t = [0.0, 0.1]
+    torque = [[3.2, 0.0], [0.0, 0.0]]
+    speed = [[5.0, 0.0], [0.0, -8.0]]  # motor 500 rad/s: 5 V + 0.5 x 4 A; 800 rad/s: 8 V
+    out = vd.electrical(t, torque, speed, hip, work=[2.0, 2.0], duration=1.0, motor=motor,
+                        model={"hip_torque_rms": 0.8, "hip_torque_peak": 1.6, "hip_speed": 10.0,
+                               "electrical_power": 20.0})  # fmt: skip
+    run_el = out["mujoco"]
+    assert run_el["current_rms"] == pytest.approx(2.0)
+    assert run_el["current_peak"] == pytest.approx(4.0)
+    assert run_el["voltage_needed"] == pytest.approx(8.0)
+    assert run_el["copper_loss"] == pytest.approx(2 * 0.5 * (2.0**2 + 1.0**2))  # four motors
+    assert run_el["electrical_power"] == pytest.approx(4.0 / 0.8 + 5.0)
+    assert run_el["run_time_100wh"] == pytest.approx(6000.0 / 10.0)
+    mod = out["model"]
+    assert mod["current_rms"] == pytest.approx(1.0) and mod["current_peak"] == pytest.approx(2.0)
+    assert mod["voltage_needed"] == pytest.approx(10.0 + 0.5 * 2.0)
+    assert mod["run_time_100wh"] == pytest.approx(300.0)
+    assert out["reason"] == ""
+    low = vd.electrical(t, torque, speed, hip, [2.0], 1.0, {**motor, "voltage": 6.0})
+    assert low["reason"].startswith("supply: the motor needs 8 V")
+
+
+def test_verdict_and_its_line():
+    margins, violations = vd.drive_checks(stats(peak=9.9), LIMITS)
+    v = vd.verdict(violations, margins)
+    assert not v["passed"] and v["binding"] == "torque_peak"
+    line = vd.summary_line({**v, "strides_completed": 30})
+    assert line.startswith("failed in MuJoCo: peak hip torque 9.9") and "183% over" in line
+    ok = vd.verdict([], vd.drive_checks(stats(), LIMITS)[0])
+    assert ok["passed"]
+    line = vd.summary_line({**ok, "strides_completed": 30})
+    assert line.startswith("passed in MuJoCo (30 strides): margins rms torque 1 / 1.4 N m")
+
+
+def test_the_runner_measures_a_torque_beyond_the_peak(design_dir):
+    """The peak check can fail: a stance torque the drive cannot give is clipped in MuJoCo, and
+    the runner reports what was commanded, so verify's peak check sees it."""
+    sheet = read_design(design_dir)
+    spec = spec_from_sheet(sheet)
+    machine = Machine.from_xml(write_design_mjcf(design_dir))
+    limits = spec.drive.limits()
+    hip = _hip_limits(spec.drive, limits)
+    e = spec.mass * spec.gravity * spec.leg_length
+    apex = np.array([1.2, 0.0, 1.5, 5.23 * math.sqrt(spec.leg_length / spec.gravity)])
+    g = math.radians(sheet["gamma_back"]), math.radians(sheet["gamma_front"])
+    tau = 3.0 * hip.peak_torque / e  # the virtual leg's torque: 3 x the peak rating
+    out = run(machine, OpenLoop(np.array([g[0], g[1], tau]), apex), 1, hip, stride_time=3.0)
+    h = out.hip
+    assert max(h["torque_applied_peak"]) <= limits["torque_peak"] * (1 + 1e-9)
+    assert max(h["torque_commanded_peak"]) > 2.5 * limits["torque_peak"]
+    assert max(h["saturated_fraction"]) > 0.05
+    commanded = np.abs(np.asarray(out.torque_commanded))
+    applied = np.abs(np.asarray(out.torque))
+    assert commanded.max() > applied.max() and np.all(commanded >= applied - 1e-12)
+    _, violations = vd.drive_checks(h, limits)
+    assert any(v.startswith("peak hip torque") for v in violations)
+
+
+def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
+    from quadbound.machine import calibrate
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("Newton stalled (planted)")
+
+    monkeypatch.setattr(calibrate, "calibrate", fail)
+    (design_dir / "index.html").write_text("<html><head><title>t</title></head><body><h1>x</h1>"
+                                           "</body></html>")  # fmt: skip
+    result = verify(design_dir, 2, cache=False)
+    assert not result["passed"] and result["calibration_ok"] is False
+    assert any("calibration on MuJoCo's stride map failed (Newton stalled (planted))" in r
+               for r in result["reasons"])  # fmt: skip
+    assert "calibration FAILED" in result["controller"] and "(ok)" not in result["controller"][-5:]
+    page = (design_dir / "index.html").read_text()
+    assert "calibration FAILED" in page and "Newton stalled (planted)" in page
+    assert "(FAILED in MuJoCo)</title>" in page
+    assert json.loads((design_dir / "design.json").read_text())["mujoco"]["passed"] is False
