@@ -91,6 +91,11 @@ Torque = Annotated[
     option("torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
            "mean torque vs the continuous rating)", MACHINE),
 ]  # fmt: skip
+AllowSensorless = Annotated[
+    bool,
+    option("admit motors without position sensing (sensorless); by default they are left out, "
+           "a hip servo needs the rotor's position", MACHINE),
+]  # fmt: skip
 ReportFolder = Annotated[
     Path | None,
     option("report folder (index.html, design.json, figures); default out/design, and with --json "
@@ -167,6 +172,7 @@ def design(
     leg_mass: LegMass = 0.005,
     safety_factor: SafetyFactor = 1.25,
     torque: Torque = "stride",
+    allow_sensorless: AllowSensorless = False,
     out: ReportFolder = None,
     report: WriteReport = True,
     animate: Annotated[
@@ -199,7 +205,7 @@ def design(
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
     checks = MachineChecks(toe_clearance, body_clearance, hip_range, leg_mass, safety_factor,
-                           torque)  # fmt: skip
+                           torque, allow_sensorless=allow_sensorless)  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out

@@ -44,7 +44,8 @@ class MachineChecks:
     least hip height; hip_range: largest |hip angle|; leg_mass_fraction: one physical leg's mass
     over the robot's (a uniform rod, for the swing torque); safety_factor on the hip torque;
     torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque);
-    rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data)."""
+    rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data);
+    allow_sensorless: admit motors without position sensing (a hip servo needs it)."""
 
     toe_clearance: float = 0.05
     body_clearance: float = 0.2
@@ -53,6 +54,7 @@ class MachineChecks:
     safety_factor: float = 1.25
     torque: str = "stride"
     rotor_inertia: bool = True
+    allow_sensorless: bool = False
 
     def __post_init__(self):
         check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)

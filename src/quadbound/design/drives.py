@@ -43,10 +43,26 @@ _CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 array
 _BLOCK = 1024  # drive classes per block when only the best drive is wanted
 
 
-def _catalogue(catalogue) -> tuple[DrivePairs, str]:
+def _catalogue(catalogue, allow_sensorless: bool = False) -> tuple[DrivePairs, str]:
     """Compatible pairs from ``catalogue``: None (shipped), DrivePairs, (motors, gearheads), or a
     path: a CSV of motors or of gearheads (the other shipped) or a folder with motors.csv and/or
-    gearheads.csv."""
+    gearheads.csv. Pairs with a sensorless motor are left out unless ``allow_sensorless``: a
+    hip servo needs the rotor's position (:attr:`MotorCatalogue.sensorless`)."""
+    pairs, source = _all_pairs(catalogue)
+    if allow_sensorless:
+        return pairs, source
+    sensed = ~np.asarray(pairs.motor_sensorless, dtype=bool)
+    left_out = int((~sensed).sum())
+    if left_out and not sensed.any():
+        raise ParameterError(
+            f"the catalogue ({source}) has only sensorless motors ({left_out} pairs): hips need "
+            "position sensing; --allow-sensorless (allow_sensorless=True) admits them"
+        )
+    return (pairs.take(np.flatnonzero(sensed)), source) if left_out else (pairs, source)
+
+
+def _all_pairs(catalogue) -> tuple[DrivePairs, str]:
+    """The compatible pairs of ``catalogue`` (see :func:`_catalogue`), sensorless or not."""
     if catalogue is None:
         return combine(), "shipped catalogue"
     if isinstance(catalogue, DrivePairs):

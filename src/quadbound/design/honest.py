@@ -23,6 +23,7 @@ MASS_TOLERANCE = 1e-3  # relative: a robot mass within 0.1 % of the target reach
 RATING_TOLERANCE = 1e-9  # relative: a use of 1 + this still meets the rating (rounding)
 TORQUE, PEAK = "continuous torque", "peak torque"
 SPEED, LINE = "max input speed", "motor line (eq. 46)"
+RMS_SPEED = "continuous input speed"
 
 
 def target_check(design) -> dict:
@@ -100,7 +101,8 @@ def catalogue_ratings(design) -> dict | None:
     """The chosen pair's catalogue ratings at the hip against the sheet's demand, with its
     safety factor: ``torque_use`` (RMS torque, or the mean with ``torque="mean"``, over the
     continuous output rating), ``peak_torque_use`` (peak torque over the peak rating; NaN with
-    ``torque="mean"``, which does not check it), ``speed_use`` (hip speed / (max input speed /
+    ``torque="mean"``, which does not check it), ``speed_use`` (peak hip speed / (intermittent
+    input speed / reduction)), ``rms_speed_use`` (RMS hip speed / (continuous input speed /
     reduction)), ``motor_load`` (eq. 46 at the sized torque with the catalogue's no-load speed,
     stall torque and efficiency), the demands, the ratings and ``exceeded`` (names of the uses
     over 1)."""
@@ -111,7 +113,8 @@ def catalogue_ratings(design) -> dict | None:
     i_g, n_g = float(pairs.reduction[i]), float(pairs.efficiency[i])
     torque = float(pairs.output_cont_torque_Nm[i])
     peak = float(pairs.output_peak_torque_Nm[i])
-    speed = float(pairs.max_input_speed_rad_s[i]) / i_g
+    speed = float(pairs.max_input_speed_rad_s[i]) / i_g  # continuous
+    peak_speed = float(pairs.peak_input_speed_rad_s[i]) / i_g  # intermittent
     demand = sized_torque(design)  # what the sizing held against the continuous limit
     checks = getattr(design.inputs, "checks", None)
     stride = checks is None or checks.torque == "stride"
@@ -122,7 +125,8 @@ def catalogue_ratings(design) -> dict | None:
     uses = {
         TORQUE: continuous / torque,
         PEAK: s.safety_factor * s.hip_torque_peak / peak if stride else math.nan,
-        SPEED: s.hip_speed / speed,
+        SPEED: s.hip_speed / peak_speed,
+        RMS_SPEED: s.hip_speed_rms / speed,
         LINE: load,
     }
     exceeded = [k for k, v in uses.items() if math.isfinite(v) and v > 1 + RATING_TOLERANCE]
@@ -135,13 +139,15 @@ def catalogue_ratings(design) -> dict | None:
         "torque_use": uses[TORQUE],
         "peak_torque_use": uses[PEAK],
         "speed_use": uses[SPEED],
+        "rms_speed_use": uses[RMS_SPEED],
         "motor_load": load,
         "hip_torque_Nm": continuous,
         "hip_torque_peak_Nm": s.safety_factor * s.hip_torque_peak,
         "safety_factor": s.safety_factor,
         "hip_torque_rating_Nm": torque,
         "hip_torque_peak_rating_Nm": peak,
-        "hip_speed_rating_rad_s": speed,
+        "hip_speed_rating_rad_s": peak_speed,
+        "hip_speed_continuous_rating_rad_s": speed,
         "efficiency": n_g,
         "exceeded": exceeded,
     }
@@ -151,7 +157,10 @@ def catalogue_ratings(design) -> dict | None:
 _RATED = (
     (TORQUE, "hip torque", "torque_use", "continuous rating", "hip_torque_rating_Nm", "N m"),
     (PEAK, "peak hip torque", "peak_torque_use", "peak rating", "hip_torque_peak_rating_Nm", "N m"),
-    (SPEED, "hip speed", "speed_use", "max input speed", "hip_speed_rating_rad_s", "rad/s"),
+    (SPEED, "peak hip speed", "speed_use", "intermittent input speed", "hip_speed_rating_rad_s",
+     "rad/s"),
+    (RMS_SPEED, "rms hip speed", "rms_speed_use", "continuous input speed",
+     "hip_speed_continuous_rating_rad_s", "rad/s"),
 )
 
 

@@ -144,7 +144,7 @@ def design(
             f"grid parameter {sorted(unknown)[0]!r} is unknown: a design grid "
             f"varies {', '.join(SHAPE_NAMES + GAIT_NAMES)}"
         )
-    pairs, source = _catalogue(catalogue)
+    pairs, source = _catalogue(catalogue, allow_sensorless=checks.allow_sensorless)
     if len(pairs) == 0:
         raise ParameterError(f"the catalogue ({source}) has no compatible motor/gearhead pair")
 
@@ -421,6 +421,9 @@ def design_point(
         )
         motor_data = (float(drive.torque_constant_Nm_per_A[0]),
                       float(drive.terminal_resistance_ohm[0]))  # fmt: skip
+        parts = dict(speed_peak_limit=float(drive.peak_input_speed_rad_s[0] / drive.reduction[0]),
+                     voltage=float(drive.motor_voltage_V[0]),
+                     sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
     else:
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)
@@ -429,6 +432,7 @@ def design_point(
         s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
         motor_data = (math.nan, math.nan)
+        parts = {}
     continuous_limit = (float(np.ravel(used.tau_max)[0]) * float(np.ravel(s.motor_mass)[0]) * g
                         * float(np.ravel(s.motor_size)[0]) * float(np.ravel(s.reduction)[0])
                         * float(np.ravel(s.efficiency)[0]))  # fmt: skip
@@ -446,6 +450,9 @@ def design_point(
         torque_constant=motor_data[0],
         resistance=motor_data[1],
         cost_measure=check_cost(cost),
+        speed_rms=profile.hip_speed_rms,
+        torque_demand=checks.torque,
+        **parts,
     )
     sheet = build_sheet(
         fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,

@@ -31,6 +31,8 @@ from ..drive.sizing import Sizing
 from ..energetics import Energetics
 from ..gait import FixedPoint
 
+BATTERY_MINUTES = 30.0  # the run time the sheet's battery is sized for
+BATTERY_WH_PER_KG = 150.0  # a Li-ion pack's specific energy (cells ~250, pack with case ~150)
 
 @dataclass(frozen=True)
 class DesignSheet:
@@ -105,9 +107,30 @@ class DesignSheet:
     run_time_100wh: float = math.nan  # min on 100 Wh
     cost_measure: str = "specific_resistance"
     performance_index: float = math.nan
+    # one set of limits (robot/description.py's DriveRatings.limits): the peak hip speed
+    # against the intermittent speed, the RMS against the continuous one (hip_speed_limit)
+    hip_speed_rms: float = math.nan  # rad/s over the stride
+    hip_speed_peak_limit: float = math.nan  # rad/s: intermittent input speed / reduction
+    torque_demand: str = "stride"  # what the sizing held: "stride" (RMS, peak) or "mean"
+    # the parts and the electrical side (per motor)
+    sensorless: bool = False  # the motor has no position sensing
+    motor_voltage: float = math.nan  # V, nominal
+    current_rms: float = math.nan  # A
+    current_peak: float = math.nan  # A
+    voltage_needed: float = math.nan  # V: k_e omega_motor + R I with the peaks at once
 
     @property
     def torque_use(self) -> float:
+        """The torque the sizing held over the continuous rating, with the safety factor: the
+        RMS over the stride (``torque_demand`` "stride"), or the mean (``"mean"``, the
+        paper's); design.json's one ``torque_use`` (catalogue_ratings' is the same number
+        with limits = "catalogue")."""
+        if self.torque_demand == "mean":
+            return self.safety_factor * self.hip_torque / self.hip_torque_limit
+        return self.rms_torque_use
+
+    @property
+    def mean_torque_use(self) -> float:
         """Mean stance torque over the continuous rating (the paper's check, no margin)."""
         return self.hip_torque / self.hip_torque_limit
 
@@ -123,7 +146,31 @@ class DesignSheet:
 
     @property
     def speed_use(self) -> float:
-        return self.hip_speed / self.hip_speed_limit
+        """Peak hip speed over the intermittent speed limit."""
+        return self.hip_speed / self.peak_speed_limit
+
+    @property
+    def rms_speed_use(self) -> float:
+        """RMS hip speed over the continuous speed limit."""
+        return self.hip_speed_rms / self.hip_speed_limit
+
+    @property
+    def peak_speed_limit(self) -> float:
+        """The intermittent hip speed limit (the continuous one where it is not known)."""
+        if math.isfinite(self.hip_speed_peak_limit):
+            return self.hip_speed_peak_limit
+        return self.hip_speed_limit
+
+    @property
+    def mass_budget(self) -> dict[str, float]:
+        """kg: what the payload m - 4 (m_m + m_g) must hold: the four legs, a battery for
+        BATTERY_MINUTES at the electrical power (BATTERY_WH_PER_KG, a Li-ion pack), and what
+        is left for the frame, the electronics and the load."""
+        legs = 4.0 * self.leg_mass
+        battery = (self.electrical_power * BATTERY_MINUTES / 60.0 / BATTERY_WH_PER_KG
+                   if math.isfinite(self.electrical_power) else math.nan)  # fmt: skip
+        return {"drives": self.drive_mass, "legs": legs, "battery": battery,
+                "frame_electronics_load": self.payload - legs - battery}  # fmt: skip
 
     @property
     def binding_use(self) -> str:
@@ -131,7 +178,8 @@ class DesignSheet:
         uses = {
             "rms torque": self.rms_torque_use,
             "peak torque": self.peak_torque_use,
-            "speed": self.speed_use,
+            "peak speed": self.speed_use,
+            "rms speed": self.rms_speed_use,
             "motor line (eq. 46)": self.motor_load,
         }
         finite = {k: v for k, v in uses.items() if math.isfinite(v)}
@@ -141,25 +189,33 @@ class DesignSheet:
         d = asdict(self)
         d.update(
             torque_use=self.torque_use,
+            mean_torque_use=self.mean_torque_use,
             rms_torque_use=self.rms_torque_use,
             peak_torque_use=self.peak_torque_use,
             speed_use=self.speed_use,
+            rms_speed_use=self.rms_speed_use,
             binding_use=self.binding_use,
+            mass_budget=self.mass_budget,
+            battery={"minutes": BATTERY_MINUTES, "wh_per_kg": BATTERY_WH_PER_KG},
         )
         return d
 
     def rows(self) -> list[tuple[str, str, str, str]]:
         """(parameter, symbol, value, unit) in the order of Table 4, then the rest."""
         f = _fmt
+        budget = self.mass_budget
         return [
             ("Motor", "", f"{self.motor} ({self.motor_series})", ""),
+            ("Position sensing (the hip servo needs it)", "",
+             "none: sensorless (--allow-sensorless)" if self.sensorless else "yes", ""),
             ("Gearhead", "", f"{self.gearhead} ({self.gearhead_series})", ""),
             ("Motor mass", "m_m", f(self.motor_mass), "kg"),
             ("Motor characteristic length", "s_m", f(self.motor_size * 1e3), "mm"),
             ("Reduction rate", "g_p", f(self.reduction), "-"),
             ("Gearhead efficiency", "n_g", f(self.efficiency), "-"),
             ("Robot mass", "m", f(self.robot_mass), "kg"),
-            ("Maximum payload", "m_p", f(self.payload), "kg"),
+            ("Maximum payload: all but the four drives (frame, legs, electronics, battery and "
+             "the load)", "m_p", f(self.payload), "kg"),
             ("Leg relative stiffness", "r", f(self.r), "-"),
             ("Dimensionless hip separation", "p", f(self.p), "-"),
             ("Dimensionless pitch inertia", "j", f(self.j), "-"),
@@ -170,7 +226,12 @@ class DesignSheet:
             ("Mass ratio", "M", f(self.mass_ratio), "-"),
             ("Length ratio", "L", f(self.length_ratio), "-"),
             ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),
-            ("Binding limit", "", self.binding_limit, ""),
+            ("Mass budget of the payload: legs (four) / battery for "
+             f"{BATTERY_MINUTES:g} min ({BATTERY_WH_PER_KG:g} Wh/kg) / left for frame, "
+             "electronics and load", "",
+             f"{f(budget['legs'])} / {f(budget['battery'])} / "
+             f"{f(budget['frame_electronics_load'])}", "kg"),
+            ("Binding limit", "", self._binding_text(), ""),
             ("Gait", "", f"{self.gait} {self.phases}{' stable' if self.stable else ''}", ""),
             ("Speed", "v", f(self.speed), "m/s"),
             (
@@ -194,17 +255,36 @@ class DesignSheet:
              f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}", "N m"),
             ("Hip torque peak / peak limit", "tau_pk",
              f"{f(self.hip_torque_peak)} / {f(self.hip_torque_peak_limit)}", "N m"),
-            ("Hip speed / gearhead limit", "omega",
-             f"{f(self.hip_speed)} / {f(self.hip_speed_limit)}", "rad/s"),
-            (f"Use (x {f(self.safety_factor)}): RMS / peak / speed", "",
-             f"{f(self.rms_torque_use)} / {f(self.peak_torque_use)} / {f(self.speed_use)}", "-"),
+            ("Hip speed peak / intermittent limit", "omega_pk",
+             f"{f(self.hip_speed)} / {f(self.peak_speed_limit)}", "rad/s"),
+            ("Hip speed RMS / continuous limit", "omega_rms",
+             f"{f(self.hip_speed_rms)} / {f(self.hip_speed_limit)}", "rad/s"),
+            (f"Use: torque RMS / peak (x {f(self.safety_factor)}), speed RMS / peak", "",
+             f"{f(self.rms_torque_use)} / {f(self.peak_torque_use)}, "
+             f"{f(self.rms_speed_use)} / {f(self.speed_use)}", "-"),
             ("Motor load, eq. (46)", "", f(self.motor_load), "-"),
-            ("Binding drive limit", "", self.binding_use, ""),
+            ("Motor current RMS / peak", "I", f"{f(self.current_rms)} / {f(self.current_peak)}",
+             "A"),
+            ("Voltage needed at peak speed / motor nominal", "k_e omega_m + R I",
+             f"{f(self.voltage_needed)} / {f(self.motor_voltage)}", "V"),
             ("Electrical power (mean)", "P_el", f(self.electrical_power), "W"),
             ("Run time per 100 Wh", "", f(self.run_time_100wh), "min"),
             ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
              f(self.performance_index), "-"),
         ]  # fmt: skip
+
+
+    def _binding_text(self) -> str:
+        """One row for what binds: the drive rating used most (with its use) and whether a
+        sizing limit of eqs. (51)-(52) bound the robot's ratios."""
+        uses = {"rms torque": self.rms_torque_use, "peak torque": self.peak_torque_use,
+                "peak speed": self.speed_use, "rms speed": self.rms_speed_use,
+                "motor line (eq. 46)": self.motor_load}  # fmt: skip
+        top = self.binding_use
+        drive = f"{top} (use {_fmt(uses[top])})" if top else "n/a"
+        sizing = self.binding_limit
+        return drive + ("; sizing: no limit of eqs. (51)-(52) binds" if sizing in ("", "none")
+                        else f"; sizing: {sizing}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -225,6 +305,11 @@ class MachineInputs:
     torque_constant: float = math.nan  # N m / A
     resistance: float = math.nan  # ohm
     cost_measure: str = "specific_resistance"
+    speed_rms: float = math.nan  # sqrt(g / l0), the stride's RMS hip speed
+    speed_peak_limit: float = math.nan  # rad/s at the hip: intermittent input speed / g_p
+    voltage: float = math.nan  # V, the motor's nominal
+    sensorless: bool = False
+    torque_demand: str = "stride"
 
 
 def _fmt(x: float) -> str:
@@ -288,6 +373,10 @@ def build_sheet(
     # motor current I = (hip torque / (i_g n_g)) / k_t; four motors
     copper = 4.0 * mech.resistance * (tau_rms / (i_g * n_g * mech.torque_constant)) ** 2
     electrical = mean_power / n_g + copper
+    per_amp = i_g * n_g * mech.torque_constant  # hip torque per ampere
+    tau_peak = mech.torque_peak * energy_scale
+    hip_speed = s["hip_speed"] / time_scale
+    voltage = mech.torque_constant * i_g * hip_speed + mech.resistance * tau_peak / per_amp
     return DesignSheet(
         motor=str(motor),
         motor_series=str(motor_series),
@@ -350,4 +439,12 @@ def build_sheet(
         run_time_100wh=100.0 * 60.0 / electrical if electrical > 0 else math.nan,
         cost_measure=mech.cost_measure,
         performance_index=float(performance_index),
+        hip_speed_rms=mech.speed_rms / time_scale,
+        hip_speed_peak_limit=mech.speed_peak_limit,
+        torque_demand=mech.torque_demand,
+        sensorless=bool(mech.sensorless),
+        motor_voltage=mech.voltage,
+        current_rms=tau_rms / per_amp,
+        current_peak=tau_peak / per_amp,
+        voltage_needed=voltage,
     )

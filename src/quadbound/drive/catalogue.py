@@ -344,6 +344,14 @@ class MotorCatalogue(_Orderable, _Catalogue):
 
     kind: ClassVar[str] = "motor"
 
+    @property
+    def sensorless(self) -> np.ndarray:
+        """Motors without position sensing (no Hall sensors, no encoder): the catalogue's
+        description (``source``, ``order_code``) says "sensorless". A hip servo needs the
+        rotor's position from standstill, so the design leaves these out unless asked."""
+        text = np.char.lower(np.char.add(self.source.astype(str), self.order_codes.astype(str)))
+        return np.char.find(text, "sensorless") >= 0
+
     id: np.ndarray = col("unique motor identifier (the part number where there is one)",
                          kind="str")  # fmt: skip
     manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)

@@ -63,6 +63,7 @@ class DrivePairs:
     no_load_speed_rad_s: np.ndarray  # motor
     stall_torque_Nm: np.ndarray  # motor
     max_input_speed_rad_s: np.ndarray  # min(motor max speed, gearhead max input speed)
+    peak_input_speed_rad_s: np.ndarray  # min(motor max speed, gearhead intermittent input speed)
     max_cont_torque_Nm: np.ndarray  # motor side: min(motor, gearhead / (i_g n_g))
     output_cont_torque_Nm: np.ndarray  # at the gearhead output
     output_peak_torque_Nm: np.ndarray  # output: min(stall i_g n_g, gearhead intermittent)
@@ -73,6 +74,8 @@ class DrivePairs:
     motor_order_code: np.ndarray  # what to order (catalogue ``order_codes``)
     gearhead_order_code: np.ndarray
     motor_orderable: np.ndarray  # bool: the catalogue row's id_kind is not "none"
+    motor_sensorless: np.ndarray  # bool: no position sensing (MotorCatalogue.sensorless)
+    motor_voltage_V: np.ndarray  # motor's nominal voltage (NaN where the catalogue has none)
     gearhead_orderable: np.ndarray
 
     def __post_init__(self):
@@ -181,6 +184,7 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
     gear_cont = gearheads.max_cont_torque_Nm[ig]
     motor_side = np.fmin(motor_cont, gear_cont / i_n)  # fmin: a missing motor value -> gearhead
     speed = np.fmin(motors.max_speed_rad_s[im], gearheads.max_input_speed_rad_s[ig])
+    peak_speed = np.fmin(motors.max_speed_rad_s[im], gearheads.max_int_input_speed_rad_s[ig])
     return DrivePairs(
         motor_index=im,
         gearhead_index=ig,
@@ -199,6 +203,7 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
         no_load_speed_rad_s=motors.no_load_speed_rad_s[im],
         stall_torque_Nm=motors.stall_torque_Nm[im],
         max_input_speed_rad_s=speed,
+        peak_input_speed_rad_s=np.fmax(peak_speed, speed),  # never below the continuous
         max_cont_torque_Nm=motor_side,
         output_cont_torque_Nm=motor_side * i_n,
         output_peak_torque_Nm=np.fmin(
@@ -211,5 +216,7 @@ def _pairs(motors: MotorCatalogue, gearheads: GearheadCatalogue, im, ig) -> Driv
         motor_order_code=motors.order_codes[im],
         gearhead_order_code=gearheads.order_codes[ig],
         motor_orderable=motors.orderable[im],
+        motor_sensorless=motors.sensorless[im],
+        motor_voltage_V=motors.nominal_voltage_V[im],
         gearhead_orderable=gearheads.orderable[ig],
     )

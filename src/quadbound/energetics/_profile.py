@@ -40,7 +40,10 @@ retract near the ground, docs/conventions.md#swing; a real leg sweeps through):
 - ``toe_gap``: the least x_toe,front - x_toe,back over the stride (toes must not pass);
 - ``hip_height``: the least height of either hip (the body between them is a straight segment,
   so its lowest point is a hip);
-- ``hip_angle``: the largest |phi| over the stride (a hip's range of motion).
+- ``hip_angle``: the largest |phi| over the stride (a hip's range of motion);
+- ``hip_speed_rms``: the RMS hip speed phidot over the stride, the worse leg (against the
+  drive's continuous speed; its peak, the energetics' ``hip_speed_max``, against the
+  intermittent one).
 Sampled every ``dt``: a smooth extremum is off by at most (second derivative) x dt^2 / 8 (~1e-5
 l0 at the default dt); the swing torque's peak sits where the other leg's touchdown makes the
 pitch acceleration jump, and is missed by up to its slope x dt (~3e-4 relative).
@@ -77,6 +80,7 @@ class StrideProfile:
     toe_gap: float  # least x_toe,f - x_toe,b (l0)
     hip_height: float  # least hip height (l0)
     hip_angle: float  # largest |phi| (rad)
+    hip_speed_rms: float = math.nan  # RMS phidot over the stride, the worse leg (sqrt(g/l0))
 
     def hip_torque(
         self, stance_torque: float, leg_mass_fraction: float, reflected_inertia: float = 0.0
@@ -218,6 +222,9 @@ def stride_profile(
         hip_x = state[:, 0] + rx
         toe_x[:, i] = np.where(stance[:, i], traj.toe[keep][:, i], hip_x + np.sin(gamma_sw))
         phi_all[:, i] = np.where(stance[:, i], traj.hip_angle[keep][:, i], phi_sw)
+    # the hip speed over the stride: phi is continuous (liftoff and touchdown angles are the
+    # swing's ends), its derivative sampled (stance: the template's; swing: the profile's)
+    speed_square = [float(np.trapezoid(np.gradient(phi_all[:, i], t) ** 2, t)) for i in range(2)]
     return StrideProfile(
         stride_time=period,
         stance_time=tuple(stance_time),
@@ -230,4 +237,5 @@ def stride_profile(
         toe_gap=float((toe_x[:, 1] - toe_x[:, 0]).min()),
         hip_height=float(hip_y.min()),
         hip_angle=float(np.abs(phi_all).max()),
+        hip_speed_rms=math.sqrt(max(speed_square) / period),
     )

@@ -26,7 +26,8 @@ COST_LABELS = {"specific_resistance": "specific resistance E/(m g x)", "paper": 
 LIMITS = (  # design.json: (use, demand, limit, unit, label)
     ("rms_torque_use", "hip_torque_rms", "hip_torque_limit", "N m", "RMS hip torque"),
     ("peak_torque_use", "hip_torque_peak", "hip_torque_peak_limit", "N m", "peak hip torque"),
-    ("speed_use", "hip_speed", "hip_speed_limit", "rad/s", "hip speed"),
+    ("speed_use", "hip_speed", "hip_speed_peak_limit", "rad/s", "peak hip speed"),
+    ("rms_speed_use", "hip_speed_rms", "hip_speed_limit", "rad/s", "RMS hip speed"),
 )
 
 
