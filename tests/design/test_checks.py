@@ -119,3 +119,24 @@ def test_bad_checks_name_the_parameter(kwargs, match):
 def test_bad_cost_names_the_choices():
     with pytest.raises(ParameterError, match="cost = 'speed'"):
         design(10.0, grid=GRID, cost="speed")
+
+
+def test_sensorless_motors_are_left_out_unless_asked():
+    """A hip servo needs the rotor's position: pairs with a sensorless motor are not among the
+    design's unless allow_sensorless (``--allow-sensorless``)."""
+    from quadbound.design.drives import _catalogue
+    from quadbound.drive import combine, load_motors
+
+    motors = load_motors()
+    text = [f"{a} {b}".lower() for a, b in zip(motors.source, motors.order_codes, strict=True)]
+    assert motors.sensorless.tolist() == ["sensorless" in t for t in text]
+    assert 0 < motors.sensorless.sum() < len(motors)
+    everything = combine()
+    pairs, _ = _catalogue(None)
+    assert not pairs.motor_sensorless.any()
+    assert len(pairs) == int((~everything.motor_sensorless).sum())
+    allowed, _ = _catalogue(None, allow_sensorless=True)
+    assert len(allowed) == len(everything) and allowed.motor_sensorless.any()
+    only = everything.take(np.flatnonzero(everything.motor_sensorless))
+    with pytest.raises(ParameterError, match="only sensorless motors"):
+        _catalogue(only)

@@ -71,8 +71,9 @@ def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result)
 
 def test_best_drive_per_shape_is_the_best_over_all_pairs(result):
     """The drive classes give the same best payload as sizing every one of the orderable pairs;
-    the feasible count is over all pairs."""
-    pairs, ds, checks = combine(), result.shapes, result.inputs.checks
+    the feasible count is over all pairs (the design's: those with position sensing)."""
+    pairs, ds, checks = result.pairs, result.shapes, result.inputs.checks
+    assert len(pairs) == int((~combine().motor_sensorless).sum())
     ratio = continuous_over_peak(pairs, get_factors("paper"), result.inputs.limits)
     for i, k in ((0, 0), (2, 1), (3, 2)):
         pt = ds.isel(r=i, p=k)

@@ -490,7 +490,7 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     cmd = np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]
     for i, name in enumerate(("back", "front")):
-        a1.plot(t, cmd[:, i], lw=1.0, ls=":", color=("navy", "darkred")[i],
+        a1.plot(t, cmd[:, i], lw=1.0, ls="-.", color=("navy", "darkred")[i],
                 label=f"{name} commanded")  # fmt: skip
         a1.plot(t, tq[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")
         line = a2.plot(t, sp[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")[0]
@@ -512,7 +512,7 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         a1.set_ylim(-peak_cmd, peak_cmd)
     a2.set_ylabel("hip speed (rad/s)")
     a2.set_xlabel("time (s)")
-    fig.suptitle(f"Hip torque (applied; dashed: commanded) and speed per physical hip, the last "
+    fig.suptitle(f"Hip torque (applied; dash-dot: commanded) and speed per physical hip, the last "
                  f"strides\n(whole run, commanded: peak {result['hip_torque_peak']:.3g} N m, rms "
                  f"{result['hip_torque_rms']:.3g} N m; speed peak {result['hip_speed_peak']:.3g}, "
                  f"rms {result['hip_speed_rms']:.3g} rad/s)", fontsize=10)  # fmt: skip
@@ -578,10 +578,10 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     ax.set_ylabel("motor torque |tau_m| (N m)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title(f"The motor's operating points: hip torque / (g_p n_g), hip speed x g_p "
+    ax.set_title(f"The motor's operating points (SI, at the motor shaft): hip torque / (g_p n_g), hip speed x g_p "
                  f"(g_p {g:.4g}, n_g {n:.3g})", fontsize=10)  # fmt: skip
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)
 
 
