@@ -198,16 +198,18 @@ def design(
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
+    accept = _runs_actively(ranking, ds, losses)  # the design's own rejection, for the others
     cost_optima = {
-        name: ranking.optimum_row(ranking.index(drives, cost=name), drives)[1] for name in costs
+        name: ranking.optimum_row(ranking.index(drives, cost=name), drives, accept)[1]
+        for name in costs
     }
     index = dict(
         zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
     )
     index["pair"] = int(reps_idx[drives.best[best]])
     pareto = _pareto(shapes, cost_name, "froude" in grid)
-    w_sens = _weight_sensitivity(ranking, drives)
-    d_sens = _density_sensitivity(ranking, densities, known={rho: drives})
+    w_sens = _weight_sensitivity(ranking, drives, accept)
+    d_sens = _density_sensitivity(ranking, densities, known={rho: drives}, accept=accept)
     timings["optimum"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
@@ -334,6 +336,33 @@ def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_a
     )
 
 
+def _runs_actively(ranking: Ranking, ds, losses):
+    """``accept(k)``: whether shape k's gait also runs as an active gait (the test
+    :func:`_optimum_with_active_gait` applies to the design's optimum), cached per shape, for
+    the trade-offs' optima (the other cost measure, the weights, the densities)."""
+    seen: dict[int, bool] = {}
+    flat = ranking.flat
+
+    def accept(k) -> bool:
+        k = int(k)
+        if k not in seen:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParameterRangeWarning)
+                shape = Shape(flat["r"][k], flat["p"][k], flat["j"][k])
+                guess = tuple(float(ds[n].values.reshape(-1)[k])
+                              for n in ("theta_apex", "gamma_back", "gamma_front"))  # fmt: skip
+                fp = find_gait(shape, flat["apex_height"][k], flat["froude"][k],
+                               flat["pitch_rate"][k], guess=guess)  # fmt: skip
+                ok = bool(fp.ok)
+                if ok:
+                    active = active_gait(fp, losses)
+                    ok = bool(active.ok and math.isfinite(active.hip_torque_with_ground))
+            seen[k] = ok
+        return seen[k]
+
+    return accept
+
+
 def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
     flat = ranking.flat
@@ -421,9 +450,11 @@ def design_point(
         )
         motor_data = (float(drive.torque_constant_Nm_per_A[0]),
                       float(drive.terminal_resistance_ohm[0]))  # fmt: skip
-        parts = dict(speed_peak_limit=float(drive.peak_input_speed_rad_s[0] / drive.reduction[0]),
-                     voltage=float(drive.motor_voltage_V[0]),
+        parts = dict(voltage=float(drive.motor_voltage_V[0]),
                      sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
+        if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
+            parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0]
+                                              / drive.reduction[0])  # fmt: skip
     else:
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)

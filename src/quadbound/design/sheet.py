@@ -214,8 +214,7 @@ class DesignSheet:
             ("Reduction rate", "g_p", f(self.reduction), "-"),
             ("Gearhead efficiency", "n_g", f(self.efficiency), "-"),
             ("Robot mass", "m", f(self.robot_mass), "kg"),
-            ("Maximum payload: all but the four drives (frame, legs, electronics, battery and "
-             "the load)", "m_p", f(self.payload), "kg"),
+            ("Maximum payload", "m_p = m - 4(m_m+m_g)", f(self.payload), "kg"),
             ("Leg relative stiffness", "r", f(self.r), "-"),
             ("Dimensionless hip separation", "p", f(self.p), "-"),
             ("Dimensionless pitch inertia", "j", f(self.j), "-"),
@@ -226,9 +225,9 @@ class DesignSheet:
             ("Mass ratio", "M", f(self.mass_ratio), "-"),
             ("Length ratio", "L", f(self.length_ratio), "-"),
             ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),
-            ("Mass budget of the payload: legs (four) / battery for "
-             f"{BATTERY_MINUTES:g} min ({BATTERY_WH_PER_KG:g} Wh/kg) / left for frame, "
-             "electronics and load", "",
+            ("The payload is all but the drives; it holds: legs (four) / battery for "
+             f"{BATTERY_MINUTES:g} min ({BATTERY_WH_PER_KG:g} Wh/kg, at P_el) / what is left "
+             "for the frame, electronics and load", "",
              f"{f(budget['legs'])} / {f(budget['battery'])} / "
              f"{f(budget['frame_electronics_load'])}", "kg"),
             ("Binding limit", "", self._binding_text(), ""),

@@ -15,6 +15,7 @@ from .drives import _Demand, _Drives, _evaluate_drives
 from .index import pareto_mask, performance_index
 
 WEIGHT_STEPS = 11
+MAX_REJECTED = 20  # shapes an optimum of the trade-offs may reject (search.MAX_ACTIVE_TRIES)
 
 
 def _optimum(pi: np.ndarray) -> int | None:
@@ -75,9 +76,20 @@ class Ranking:
         cost_values = self.costs[self.cost if cost is None else cost]
         return performance_index(cost_values, drives.payload, weights or self.weights)
 
-    def optimum_row(self, pi: np.ndarray, drives: _Drives) -> tuple[int | None, dict]:
-        """The optimum of ``pi`` (None: no feasible shape) and its row, with both costs."""
+    def optimum_row(self, pi: np.ndarray, drives: _Drives, accept=None) -> tuple[int | None, dict]:
+        """The optimum of ``pi`` (None: no feasible shape) and its row, with both costs;
+        ``accept(k)``: the design's own test of a shape (its gait runs actively), the best
+        accepted shape is taken (at most MAX_REJECTED rejected, then None)."""
         k = _optimum(pi)
+        if accept is not None:
+            pi = pi.copy()
+            for _ in range(MAX_REJECTED):
+                if k is None or accept(k):
+                    break
+                pi[k] = np.nan
+                k = _optimum(pi)
+            else:
+                k = None
         return k, self._row(k, pi, drives)
 
     def _row(self, k, pi, drives: _Drives) -> dict:
@@ -110,22 +122,25 @@ class Ranking:
         }
 
 
-def _weight_sensitivity(ranking: Ranking, drives: _Drives) -> xr.Dataset:
+def _weight_sensitivity(ranking: Ranking, drives: _Drives, accept=None) -> xr.Dataset:
+    """The optimum as w_e varies (w_p = total - w_e), each the best shape ``accept`` admits
+    (the design's own rejections: a gait that does not run actively)."""
     total = sum(ranking.weights)
     w_e = np.linspace(0.0, total, WEIGHT_STEPS)
-    rows = [ranking.optimum_row(ranking.index(drives, weights=(we, total - we)), drives)[1]
-            for we in w_e]  # fmt: skip
+    rows = [ranking.optimum_row(ranking.index(drives, weights=(we, total - we)), drives,
+                                accept)[1] for we in w_e]  # fmt: skip
     return _sensitivity_dataset("w_e", w_e, rows)
 
 
-def _density_sensitivity(ranking: Ranking, densities, known: dict | None = None) -> xr.Dataset:
+def _density_sensitivity(ranking: Ranking, densities, known: dict | None = None,
+                         accept=None) -> xr.Dataset:  # fmt: skip
     """The optimum at each body density; ``known`` maps densities already searched (the
-    design's own) to their drives."""
+    design's own) to their drives; ``accept`` as for :func:`_weight_sensitivity`."""
     known = known or {}
     rows = []
     for rho in densities:
         d = known.get(rho) or ranking.drives_at(rho, exhaustive=False)
-        k, row = ranking.optimum_row(ranking.index(d), d)
+        k, row = ranking.optimum_row(ranking.index(d), d, accept)
         row["leg_length"] = math.nan if k is None else float(d.leg_length[k])
         rows.append(row)
     return _sensitivity_dataset("rho", np.asarray(densities), rows)

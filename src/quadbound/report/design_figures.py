@@ -150,18 +150,24 @@ def drive_maps(design, point: LoadPoint) -> tuple[Figure, Figure]:
 
 
 def pareto_figure(design) -> Figure:
-    """Payload against cost over every feasible shape, the front and the optimum."""
+    """Payload against cost over every feasible shape, the front and the optimum, on the cost
+    measure the front was computed on (the design's, ``design.inputs.cost``)."""
+    from ..design.checks import COSTS
+
     sh, front, s = design.shapes, design.pareto, design.optimum
-    cost = sh.cost_of_locomotion.values.ravel()
+    name = COSTS[design.inputs.cost]
+    label = {"cost_of_locomotion": "cost of locomotion e*, eq. (40)",
+             "specific_resistance": "specific resistance E/(m g x)"}[name]  # fmt: skip
+    cost = sh[name].values.ravel()
     payload = sh.payload.values.ravel()
     ok = np.isfinite(cost) & np.isfinite(payload)
     fig = Figure(figsize=(6.4, 4.6), layout="constrained")
     ax = fig.add_subplot()
     ax.scatter(cost[ok], payload[ok], s=14, color="0.65", label=f"feasible shapes ({ok.sum()})")
-    ax.plot(front.cost_of_locomotion.values, front.payload.values, "-o", color="tab:blue", ms=6,
+    ax.plot(front[name].values, front.payload.values, "-o", color="tab:blue", ms=6,
             mec="k", label=f"Pareto front ({front.sizes.get('front', 0)})")  # fmt: skip
-    ax.plot([s.cost_of_locomotion], [s.payload], label="optimum (max P.I.)", **STAR)
-    ax.set(xlabel="cost of locomotion e* (lower is better)",
+    ax.plot([getattr(s, name)], [s.payload], label="optimum (max P.I.)", **STAR)
+    ax.set(xlabel=f"{label} (lower is better)",
            ylabel="payload of the best drive $m_p$ (kg)",
            title="Payload against cost: each shape with its best drive")  # fmt: skip
     ax.ticklabel_format(axis="y", useOffset=False)

@@ -108,32 +108,47 @@ def _warnings(design) -> str:
     return "".join(f"<p class='warning'>{_e(x)}</p>" for x in lines)
 
 
+MEASURES = {"paper": ("the cost of locomotion e*", "e*"),
+            "specific_resistance": ("the specific resistance E/(m g x)", "E/(m g x)")}
+
+
 def _why(design, comparison) -> str:
     f = comparison["facts"]
     s = design.optimum
+    measure = f.get("cost_measure", "paper")
+    name, short = MEASURES[measure]
+    own = getattr(s, "cost_of_locomotion" if measure == "paper" else "specific_resistance")
     items = [
         f"Over the {f['n_feasible']} feasible shapes (of {f['n_shapes']}), the payload of the "
         f"best drive ranges only from {f['payload_min']:.4g} to {f['payload_max']:.4g} kg "
-        f"({f['payload_spread']:.2%} spread), while the cost of locomotion e* ranges from "
-        f"{f['cost_min']:.4g} to {f['cost_max']:.4g} (a factor {1 + f['cost_spread']:.3g}).",
-        f"So in the P.I. of eq. (56) the cost term w_e min(e*)/e* spans "
+        f"({f['payload_spread']:.2%} spread), while {name}, the cost measure the index uses, "
+        f"ranges from {f['cost_min']:.4g} to {f['cost_max']:.4g} (a factor "
+        f"{1 + f['cost_spread']:.3g}).",
+        f"So in the P.I. of eq. (56) the cost term w_e min({short})/{short} spans "
         f"{f['cost_term_span']:.3g} across shapes and the payload term w_p m_p/max(m_p) only "
         f"{f['payload_term_span']:.3g} (w_e = {f['w_e']:g}, w_p = {f['w_p']:g}): "
         + (
-            "the index is decided by the cost, i.e. it picks the shape of least e*."
+            f"the index is decided by the cost, i.e. it favours the shapes of least {short}."
             if f["cost_term_span"] > f["payload_term_span"]
             else "the payload term varies more, so the index follows the payload."
         ),
     ]
     if "p_steps" in f:
-        items.append(
-            f"e* = (E*/T*)(2p/Fr) (eq. 40) carries the factor 2p: it rises with p in "
-            f"{f['p_steps_rising']} of {f['p_steps']} steps along p of the grid. At the "
-            f"optimum's r, going from p = {f['p_low']:.4g} to {f['p_high']:.4g} (x"
-            f"{f['p_ratio']:.3g}) multiplies e* by {f['cost_ratio_p']:.3g}, of which the loss "
-            f"rate E*/T* contributes x{f['power_ratio_p']:.3g}."
-            + (" Hence the smallest p wins." if f["p_steps_rising"] == f["p_steps"] else "")
-        )
+        steps = (f"{short} rises with p in {f['p_steps_rising']} of {f['p_steps']} steps along "
+                 f"p of the grid. At the optimum's r, going from p = {f['p_low']:.4g} to "
+                 f"{f['p_high']:.4g} (x{f['p_ratio']:.3g}) multiplies {short} by "
+                 f"{f['cost_ratio_p']:.3g}, of which the loss rate E*/T* contributes "
+                 f"x{f['power_ratio_p']:.3g}.")  # fmt: skip
+        if measure == "paper":
+            text = "e* = (E*/T*)(2p/Fr) (eq. 40) carries the factor 2p: " + steps
+        else:
+            text = ("The specific resistance does not carry e*'s factor 2p (eq. 40): " + steps)
+        if f["optimum_at_p_edge"]:
+            text += " Hence the smallest p wins."
+        else:
+            text += (f" The optimum p = {s.p:.4g} lies inside the grid ({own:.4g} there), "
+                     "not at its smallest p.")  # fmt: skip
+        items.append(text)
         if f["optimum_at_p_edge"]:
             items.append(
                 f"The optimum p = {s.p:.4g} is the smallest p of the grid "
@@ -144,9 +159,9 @@ def _why(design, comparison) -> str:
         rank = f"rank {f['near_rank']}" if f["near_rank"] > 0 else "no rank (infeasible)"
         items.append(
             f"The grid point nearest the paper's shape, r = {f['near_r']:.4g}, "
-            f"p = {f['near_p']:.4g}, has e* = {_num(f['near_cost'])}, payload "
+            f"p = {f['near_p']:.4g}, has {short} = {_num(f['near_cost'])}, payload "
             f"{_num(f['near_payload'])} kg and P.I. {_num(f['near_pi'])} ({rank} of "
-            f"{f['n_feasible']}), against the optimum's e* = {s.cost_of_locomotion:.4g}, "
+            f"{f['n_feasible']}), against the optimum's {short} = {own:.4g}, "
             f"payload {s.payload:.4g} kg, P.I. {s.performance_index:.4g}."
         )
     items.append(
@@ -156,14 +171,14 @@ def _why(design, comparison) -> str:
         f"load {_num(f['paper_drive_load'])}); the catalogue's best drive here weighs "
         f"{f['drive_mass']:.4g} kg for four hips and gives {s.payload:.4g} kg. The payload "
         "m - 4(m_m + m_g) rewards the lightest drive that still meets the hip demand: the chosen "
-        f"one uses {f['torque_use']:.1%} of its continuous torque limit and "
-        f"{f['speed_use']:.1%} of its speed limit"
+        f"one uses {f['torque_use']:.1%} of its continuous torque limit (the held torque with "
+        f"the safety factor) and {f['speed_use']:.1%} of its intermittent speed limit"
         + (
             "."
             if design.inputs.limits == "catalogue"
             else f", as the {design.inputs.factors} scaling laws set them (limits = 'factors'); "
             f"by its own catalogue ratings it uses {f['rated_torque_use']:.1%} of its continuous "
-            f"torque and {f['rated_speed_use']:.1%} of its max input speed."
+            f"torque and {f['rated_speed_use']:.1%} of its intermittent input speed."
         )
     )
     items.append(

@@ -46,7 +46,9 @@ def compare_with_table4(design, chosen: OptimumDetails) -> dict:
         dict(key=k, label=label, paper=a, design=b, unit=u, ratio=b / a if a else math.nan)
         for k, label, a, b, u in rows
     ]
-    cost = sh.cost_of_locomotion.where(np.isfinite(sh.payload))
+    from ..design.checks import COSTS
+
+    cost = sh[COSTS[inputs.cost]].where(np.isfinite(sh.payload))  # the measure the P.I. used
     payload = sh.payload
     c = cost.values[np.isfinite(cost.values)]
     m = payload.values[np.isfinite(payload.values)]
@@ -64,6 +66,7 @@ def compare_with_table4(design, chosen: OptimumDetails) -> dict:
         payload_term_span=float(w_p * (1 - m.min() / m.max())),
         w_e=w_e,
         w_p=w_p,
+        cost_measure=inputs.cost,
     )
     facts.update(_along_p(design, cost))
     facts.update(_paper_shape(design, cost))
