@@ -66,6 +66,31 @@ def test_design_json(report):
     ratings = data["catalogue_ratings"]
     assert ratings["limits"] == "catalogue" and ratings["exceeded"] == []
     assert ratings["torque_use"] <= 1 + 1e-9 and ratings["speed_use"] <= 1 + 1e-9
+    # one torque_use and one speed_use (the held torque; the peak speed vs the intermittent)
+    assert data["torque_use"] == pytest.approx(ratings["torque_use"], rel=1e-12)
+    assert data["speed_use"] == pytest.approx(ratings["speed_use"], rel=1e-12)
+    assert data["speed_use"] == pytest.approx(data["hip_speed"] / data["hip_speed_peak_limit"])
+    assert data["rms_speed_use"] == pytest.approx(data["hip_speed_rms"] / data["hip_speed_limit"])
+    budget = data["mass_budget"]
+    assert budget["legs"] + budget["battery"] + budget["frame_electronics_load"] == pytest.approx(
+        data["payload"])
+    assert data["sensorless"] is False
+
+
+def test_the_report_agrees_with_itself(report):
+    """The 'Why' text and the weight table follow the cost measure used; 'the smallest p wins'
+    only where the optimum is there; one 'Binding limit' row; the verdict box waits for verify."""
+    d, out, index, _ = report
+    page = index.read_text()
+    why = page[page.index("<h3>Why</h3>"):page.index("<h3>Why</h3>") + 5000]
+    assert d.inputs.cost == "specific_resistance"
+    assert "the specific resistance E/(m g x), the cost measure the index uses" in why
+    at_edge = d.optimum.p == float(d.shapes.p.min())
+    assert ("Hence the smallest p wins." in why) == at_edge
+    weights = page[page.index('id="weight-sensitivity"'):]
+    assert "<th>E/(m g x)</th>" in weights[:weights.index("</thead>")]
+    assert page.count(">Binding limit<") == 1 and "Binding drive limit" not in page
+    assert "Not yet run in MuJoCo" in page and "id='verdict'" in page
 
 
 def test_fig12_star_is_the_sheets_motor_load(small_design):
