@@ -140,3 +140,19 @@ def test_sensorless_motors_are_left_out_unless_asked():
     only = everything.take(np.flatnonzero(everything.motor_sensorless))
     with pytest.raises(ParameterError, match="only sensorless motors"):
         _catalogue(only)
+
+
+def test_trade_off_optima_apply_the_designs_rejection():
+    """The weights' and the other cost measure's optima skip a shape the design rejects (its
+    gait has no active twin), as the design's own optimum does."""
+    from types import SimpleNamespace
+
+    from quadbound.design.trade_offs import Ranking
+
+    fake = SimpleNamespace(_row=lambda k, pi, drives: {"k": k})
+    pi = np.array([0.2, 0.9, 0.5, np.nan, 0.7])
+    assert Ranking.optimum_row(fake, pi, None)[0] == 1
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: k != 1)[0] == 4
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: k in (0, 2))[0] == 2
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: False)[0] is None
+    assert pi[1] == 0.9  # the caller's index is left alone

@@ -243,3 +243,30 @@ def test_report_draws_and_computes_nothing(small_design, tmp_path, monkeypatch):
     assert details.load.torque_term + details.load.speed_term == pytest.approx(
         small_design.optimum.motor_load, rel=1e-9
     )
+
+
+def test_why_follows_the_cost_measure_and_the_optimum():
+    """An interior optimum on the specific resistance is not 'the smallest p wins', and the
+    text names the measure used; on e* at the grid's edge it is."""
+    from types import SimpleNamespace
+
+    from quadbound.report.html_parts import _why
+
+    facts = dict(n_feasible=10, n_shapes=12, payload_min=9.0, payload_max=9.3,
+                 payload_spread=0.03, cost_min=0.026, cost_max=0.055, cost_spread=1.1,
+                 cost_term_span=0.27, payload_term_span=0.02, w_e=0.5, w_p=0.5,
+                 p_steps=10, p_steps_rising=10, p_low=0.1, p_high=1.0, p_ratio=10.0,
+                 cost_ratio_p=1.5, power_ratio_p=1.5, optimum_at_p_edge=False,
+                 grid_p_min=0.1, paper_drive_payload=8.6, paper_drive_mass=1.4,
+                 paper_drive_load=0.1, drive_mass=0.72, torque_use=0.97, speed_use=0.53,
+                 cost_measure="specific_resistance")  # fmt: skip
+    optimum = SimpleNamespace(p=0.25, cost_of_locomotion=0.013, specific_resistance=0.0263,
+                              payload=9.28, performance_index=0.99, drive_mass=0.72)
+    design = SimpleNamespace(optimum=optimum, inputs=SimpleNamespace(limits="catalogue"))
+    text = _why(design, {"facts": facts})
+    assert "smallest p wins" not in text and "lies inside the grid" in text
+    assert "specific resistance E/(m g x), the cost measure the index uses" in text
+    edge = _why(SimpleNamespace(optimum=SimpleNamespace(**{**vars(optimum), "p": 0.1}),
+                                inputs=design.inputs),
+                {"facts": {**facts, "optimum_at_p_edge": True, "cost_measure": "paper"}})
+    assert "Hence the smallest p wins." in edge and "carries the factor 2p" in edge
