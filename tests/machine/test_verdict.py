@@ -61,8 +61,7 @@ def test_the_peak_speed_goes_against_the_intermittent_speed_the_rms_against_the_
 
 
 def test_an_unknown_rating_is_not_checked_and_missing_keys_are_refused():
-    margins, violations = vd.drive_checks(stats(rms=5.0), {**LIMITS,
-                                                           "torque_continuous": math.nan})
+    margins, violations = vd.drive_checks(stats(rms=5.0), {**LIMITS, "torque_continuous": math.nan})
     assert violations == [] and math.isnan(margins["torque_rms"]["use"])
     with pytest.raises(KeyError, match="speed_continuous"):
         vd.drive_checks(stats(), {k: v for k, v in LIMITS.items() if k != "speed_continuous"})

@@ -53,8 +53,12 @@ def test_default_design_runs_and_reports(design_dir):
     assert data["hip_torque_peak"] >= data["hip_torque_applied_peak"]
     m = data["margins"]
     assert set(m) == {"torque_rms", "torque_peak", "speed_rms", "speed_peak"}
-    for check, key in (("torque_rms", "torque_continuous"), ("torque_peak", "torque_peak"),
-                       ("speed_rms", "speed_continuous"), ("speed_peak", "speed_peak")):
+    for check, key in (
+        ("torque_rms", "torque_continuous"),
+        ("torque_peak", "torque_peak"),
+        ("speed_rms", "speed_continuous"),
+        ("speed_peak", "speed_peak"),
+    ):
         assert m[check]["limit"] == lim[key]
         assert m[check]["use"] == pytest.approx(m[check]["value"] / lim[key])
         assert (m[check]["use"] > 1) == any(
@@ -64,11 +68,15 @@ def test_default_design_runs_and_reports(design_dir):
     assert len(data["saturated_fraction"]) == 2
     assert all(0 <= f <= 1 for f in data["saturated_fraction"])
     assert (max(data["saturated_fraction"]) > 0.02) == any(
-        r.startswith("saturated") for r in data["reasons"])
+        r.startswith("saturated") for r in data["reasons"]
+    )
     # the electrical side, MuJoCo's and the model's
     run_el, model_el = data["electrical"]["mujoco"], data["electrical"]["model"]
-    sides = [run_el] + ([model_el] if "hip_torque_rms" in json.loads(
-        (design_dir / "design.json").read_text()) else [])  # design10.json predates the sheet's
+    sides = [run_el] + (
+        [model_el]
+        if "hip_torque_rms" in json.loads((design_dir / "design.json").read_text())
+        else []
+    )  # design10.json predates the sheet's
     for side in sides:
         assert side["current_rms"] > 0 and side["current_peak"] >= side["current_rms"]
         assert side["electrical_power"] > 0 and side["run_time_100wh"] > 0
@@ -91,9 +99,10 @@ def test_default_design_runs_and_reports(design_dir):
     assert page.index("id='mujoco'") < page.index("</body>")
     word = "passed" if data["passed"] else "FAILED"
     assert f"({word} in MuJoCo)</title>" in page
-    box = page[page.index("id='verdict'"):]
+    box = page[page.index("id='verdict'") :]
     assert box.index("MuJoCo") < box.index("</p>") and page.index("id='verdict'") < page.index(
-        "id='mujoco'")  # the box is at the top, before the section
+        "id='mujoco'"
+    )  # the box is at the top, before the section
     # a second run replaces, not repeats
     invoke("verify", design_dir)
     page = (design_dir / "index.html").read_text()

@@ -73,7 +73,8 @@ def test_design_json(report):
     assert data["rms_speed_use"] == pytest.approx(data["hip_speed_rms"] / data["hip_speed_limit"])
     budget = data["mass_budget"]
     assert budget["legs"] + budget["battery"] + budget["frame_electronics_load"] == pytest.approx(
-        data["payload"])
+        data["payload"]
+    )
     assert data["sensorless"] is False
 
 
@@ -82,13 +83,13 @@ def test_the_report_agrees_with_itself(report):
     only where the optimum is there; one 'Binding limit' row; the verdict box waits for verify."""
     d, out, index, _ = report
     page = index.read_text()
-    why = page[page.index("<h3>Why</h3>"):page.index("<h3>Why</h3>") + 5000]
+    why = page[page.index("<h3>Why</h3>") : page.index("<h3>Why</h3>") + 5000]
     assert d.inputs.cost == "specific_resistance"
     assert "the specific resistance E/(m g x), the cost measure the index uses" in why
     at_edge = d.optimum.p == float(d.shapes.p.min())
     assert ("Hence the smallest p wins." in why) == at_edge
-    weights = page[page.index('id="weight-sensitivity"'):]
-    assert "<th>E/(m g x)</th>" in weights[:weights.index("</thead>")]
+    weights = page[page.index('id="weight-sensitivity"') :]
+    assert "<th>E/(m g x)</th>" in weights[: weights.index("</thead>")]
     assert page.count(">Binding limit<") == 1 and "Binding drive limit" not in page
     assert "Not yet run in MuJoCo" in page and "id='verdict'" in page
 
@@ -260,13 +261,22 @@ def test_why_follows_the_cost_measure_and_the_optimum():
                  grid_p_min=0.1, paper_drive_payload=8.6, paper_drive_mass=1.4,
                  paper_drive_load=0.1, drive_mass=0.72, torque_use=0.97, speed_use=0.53,
                  cost_measure="specific_resistance")  # fmt: skip
-    optimum = SimpleNamespace(p=0.25, cost_of_locomotion=0.013, specific_resistance=0.0263,
-                              payload=9.28, performance_index=0.99, drive_mass=0.72)
+    optimum = SimpleNamespace(
+        p=0.25,
+        cost_of_locomotion=0.013,
+        specific_resistance=0.0263,
+        payload=9.28,
+        performance_index=0.99,
+        drive_mass=0.72,
+    )
     design = SimpleNamespace(optimum=optimum, inputs=SimpleNamespace(limits="catalogue"))
     text = _why(design, {"facts": facts})
     assert "smallest p wins" not in text and "lies inside the grid" in text
     assert "specific resistance E/(m g x), the cost measure the index uses" in text
-    edge = _why(SimpleNamespace(optimum=SimpleNamespace(**{**vars(optimum), "p": 0.1}),
-                                inputs=design.inputs),
-                {"facts": {**facts, "optimum_at_p_edge": True, "cost_measure": "paper"}})
+    edge = _why(
+        SimpleNamespace(
+            optimum=SimpleNamespace(**{**vars(optimum), "p": 0.1}), inputs=design.inputs
+        ),
+        {"facts": {**facts, "optimum_at_p_edge": True, "cost_measure": "paper"}},
+    )
     assert "Hence the smallest p wins." in edge and "carries the factor 2p" in edge

@@ -164,13 +164,17 @@ def verify(
         hip = result["hip"]
         el, mot = result["electrical"], result["electrical"]["motor"]
         run_el, mod_el = el["mujoco"], el["model"] or {}
-        typer.echo(f"  hip torque (commanded) peak {result['hip_torque_peak']:.4g} / "
-                   f"{lim['torque_peak']:.4g} N m, rms {result['hip_torque_rms']:.4g} / "
-                   f"{lim['torque_continuous']:.4g} N m; hip speed peak "
-                   f"{result['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
-                   f"{result['hip_speed_rms']:.4g} / {lim['speed_continuous']:.4g} rad/s")
-        typer.echo(f"  at a drive limit: back hip {hip['saturated_fraction'][0]:.2%}, front "
-                   f"{hip['saturated_fraction'][1]:.2%} of the steps")
+        typer.echo(
+            f"  hip torque (commanded) peak {result['hip_torque_peak']:.4g} / "
+            f"{lim['torque_peak']:.4g} N m, rms {result['hip_torque_rms']:.4g} / "
+            f"{lim['torque_continuous']:.4g} N m; hip speed peak "
+            f"{result['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
+            f"{result['hip_speed_rms']:.4g} / {lim['speed_continuous']:.4g} rad/s"
+        )
+        typer.echo(
+            f"  at a drive limit: back hip {hip['saturated_fraction'][0]:.2%}, front "
+            f"{hip['saturated_fraction'][1]:.2%} of the steps"
+        )
         gait = result["gait"]
         typer.echo("  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
                    + ", ".join(f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / "

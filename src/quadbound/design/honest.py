@@ -157,10 +157,22 @@ def catalogue_ratings(design) -> dict | None:
 _RATED = (
     (TORQUE, "hip torque", "torque_use", "continuous rating", "hip_torque_rating_Nm", "N m"),
     (PEAK, "peak hip torque", "peak_torque_use", "peak rating", "hip_torque_peak_rating_Nm", "N m"),
-    (SPEED, "peak hip speed", "speed_use", "intermittent input speed", "hip_speed_rating_rad_s",
-     "rad/s"),
-    (RMS_SPEED, "rms hip speed", "rms_speed_use", "continuous input speed",
-     "hip_speed_continuous_rating_rad_s", "rad/s"),
+    (
+        SPEED,
+        "peak hip speed",
+        "speed_use",
+        "intermittent input speed",
+        "hip_speed_rating_rad_s",
+        "rad/s",
+    ),
+    (
+        RMS_SPEED,
+        "rms hip speed",
+        "rms_speed_use",
+        "continuous input speed",
+        "hip_speed_continuous_rating_rad_s",
+        "rad/s",
+    ),
 )
 
 

@@ -34,6 +34,7 @@ from ..gait import FixedPoint
 BATTERY_MINUTES = 30.0  # the run time the sheet's battery is sized for
 BATTERY_WH_PER_KG = 150.0  # a Li-ion pack's specific energy (cells ~250, pack with case ~150)
 
+
 @dataclass(frozen=True)
 class DesignSheet:
     """One designed robot in SI units (angles in degrees); see the module docstring."""
@@ -271,7 +272,6 @@ class DesignSheet:
             ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
              f(self.performance_index), "-"),
         ]  # fmt: skip
-
 
     def _binding_text(self) -> str:
         """One row for what binds: the drive rating used most (with its use) and whether a

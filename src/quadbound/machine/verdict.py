@@ -119,8 +119,10 @@ def gait_check(apexes, targets: dict, strides: int = SETTLED_STRIDES,
         out["worst"][name] = worst
         if not abs(worst) <= tol[name]:
             unit = " (relative)" if GAIT_RELATIVE[name] else ""
-            off.append(f"{name.replace('_', ' ')} {values.mean():.4g} against the design's "
-                       f"{target:.4g} (worst {worst:+.3g}{unit}, tolerance {tol[name]:g})")
+            off.append(
+                f"{name.replace('_', ' ')} {values.mean():.4g} against the design's "
+                f"{target:.4g} (worst {worst:+.3g}{unit}, tolerance {tol[name]:g})"
+            )
     out["on_designed_gait"] = not off
     if off:
         out["reason"] = (f"off the designed gait over the last {strides} strides: "
@@ -152,8 +154,10 @@ def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
     hip_torque_rms, hip_torque_peak, hip_speed (peak), electrical_power (W), for the model's
     side."""
     g, n = float(motor["reduction"]), float(motor["efficiency"])
-    kt, r_ohm = float(motor.get("torque_constant", math.nan)), float(
-        motor.get("resistance", math.nan))
+    kt, r_ohm = (
+        float(motor.get("torque_constant", math.nan)),
+        float(motor.get("resistance", math.nan)),
+    )
     v_nom = float(motor.get("voltage", math.nan))
     gear = g * n * kt  # hip torque per ampere
     tq = np.asarray(torque, dtype=float).reshape(-1, 2)
@@ -217,8 +221,11 @@ def margins_text(margins: dict) -> str:
         name = check.replace("_", " ").replace("torque ", "torque ").split()
         label = f"{name[1]} {name[0]}"  # "rms torque", "peak speed"
         left = m["margin"]
-        how = "n/a" if not math.isfinite(left) else (
-            f"{left:.0%} left" if left >= 0 else f"{-left:.0%} over")
+        how = (
+            "n/a"
+            if not math.isfinite(left)
+            else (f"{left:.0%} left" if left >= 0 else f"{-left:.0%} over")
+        )
         parts.append(f"{label} {m['value']:.4g} / {m['limit']:.4g} {m['unit']} ({how})")
     return ", ".join(parts)
 

@@ -29,10 +29,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..serialize import json_safe
-from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
-from .model import Machine, relative_error
-from .run import SWINGS, OpenLoop, run
 from ..report.verdict_box import (
     TITLE_END,
     TITLE_START,
@@ -43,7 +39,11 @@ from ..report.verdict_box import (
     title_verdict,
     verdict_box,
 )
+from ..serialize import json_safe
 from . import verdict as vd
+from .mjcf import TIMESTEP, _float, read_design, spec_from_sheet, write_mjcf
+from .model import Machine, relative_error
+from .run import SWINGS, OpenLoop, run
 from .servo import HipLimits, Timing
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png")
@@ -231,8 +231,10 @@ def verify(
         if calibration_problem:
             law_name += "; calibration NOT CONVERGED"
     elif law_kind == "calibrated" and not calibration_problem:
-        calibration_problem = ("no calibration on MuJoCo's stride map: the stride law has no "
-                               "linearisation to start from; the open-loop stand-in was run")
+        calibration_problem = (
+            "no calibration on MuJoCo's stride map: the stride law has no "
+            "linearisation to start from; the open-loop stand-in was run"
+        )
         law_kind = "template"
     t_law = time.perf_counter() - t_law
     lap("stride_law")
@@ -545,7 +547,8 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     fig, ax = plt.subplots(figsize=(11, 5.2))
     w_top = np.nanmax([wp, wc, sp.max() if sp.size else 0.0]) * 1.1
     w = np.linspace(0.0, w_top, 400)
-    line = stall * (1.0 - w / w0) if math.isfinite(stall) and math.isfinite(w0) else np.full_like(w, np.inf)
+    known = math.isfinite(stall) and math.isfinite(w0)
+    line = stall * (1.0 - w / w0) if known else np.full_like(w, np.inf)
     inter = np.where(w <= wp, np.minimum(tp, np.maximum(line, 0.0)), 0.0)
     ax.fill_between(w, 0.0, inter, color="tab:orange", alpha=0.18, lw=0,
                     label=f"intermittent: peak {tp:.3g} N m under the motor line, "
@@ -578,8 +581,8 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     ax.set_ylabel("motor torque |tau_m| (N m)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title(f"The motor's operating points (SI, at the motor shaft): hip torque / (g_p n_g), hip speed x g_p "
-                 f"(g_p {g:.4g}, n_g {n:.3g})", fontsize=10)  # fmt: skip
+    ax.set_title(f"The motor's operating points (SI, at the motor shaft): hip torque / (g_p n_g), "
+                 f"hip speed x g_p (g_p {g:.4g}, n_g {n:.3g})", fontsize=10)  # fmt: skip
     fig.tight_layout()
     fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)
@@ -664,10 +667,14 @@ def verdict_rows(result: dict) -> list[tuple[str, str, str, str]]:
     for name, label in (("apex_height", "Apex height y/l0"), ("froude", "Froude number"),
                         ("pitch_rate", "Apex pitch rate (sqrt(l0/g))")):  # fmt: skip
         tol = gait["tolerance"][name]
-        rows.append((f"{label}, last {gait['strides']} strides",
-                     _row_value(gait["settled"].get(name)),
-                     f"{_row_value(gait['targets'][name])} (the design's target)",
-                     f"within {tol:.0%}" if vd.GAIT_RELATIVE[name] else f"within {tol:g}"))
+        rows.append(
+            (
+                f"{label}, last {gait['strides']} strides",
+                _row_value(gait["settled"].get(name)),
+                f"{_row_value(gait['targets'][name])} (the design's target)",
+                f"within {tol:.0%}" if vd.GAIT_RELATIVE[name] else f"within {tol:g}",
+            )
+        )
     rows += [
         ("Motor current RMS / peak", f"{_row_value(run_el['current_rms'])} / "
          f"{_row_value(run_el['current_peak'], 'A')}",

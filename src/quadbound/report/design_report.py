@@ -264,8 +264,15 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
 
     used = COSTS[design.inputs.cost]  # the cost measure of the index
     weights = _table(
-        ("w_e", "r", "p", "payload (kg)", "e*" if used == "cost_of_locomotion" else "E/(m g x)",
-         "motor", "g_p"),
+        (
+            "w_e",
+            "r",
+            "p",
+            "payload (kg)",
+            "e*" if used == "cost_of_locomotion" else "E/(m g x)",
+            "motor",
+            "g_p",
+        ),
         [
             tuple(_num(w[k].values[i]) for k in ("w_e", "r", "p", "payload", used))
             + (_e(w.motor.values[i]), _num(w.reduction.values[i]))

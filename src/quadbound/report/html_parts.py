@@ -108,8 +108,10 @@ def _warnings(design) -> str:
     return "".join(f"<p class='warning'>{_e(x)}</p>" for x in lines)
 
 
-MEASURES = {"paper": ("the cost of locomotion e*", "e*"),
-            "specific_resistance": ("the specific resistance E/(m g x)", "E/(m g x)")}
+MEASURES = {
+    "paper": ("the cost of locomotion e*", "e*"),
+    "specific_resistance": ("the specific resistance E/(m g x)", "E/(m g x)"),
+}
 
 
 def _why(design, comparison) -> str:
@@ -142,7 +144,7 @@ def _why(design, comparison) -> str:
         if measure == "paper":
             text = "e* = (E*/T*)(2p/Fr) (eq. 40) carries the factor 2p: " + steps
         else:
-            text = ("The specific resistance does not carry e*'s factor 2p (eq. 40): " + steps)
+            text = "The specific resistance does not carry e*'s factor 2p (eq. 40): " + steps
         if f["optimum_at_p_edge"]:
             text += " Hence the smallest p wins."
         else:

@@ -42,7 +42,7 @@ def between(text: str, start: str, end: str, content: str) -> tuple[str, bool]:
     b = text.find(end, a + 1) if a >= 0 else -1
     if a < 0 or b < 0:
         return text, False
-    return text[:a] + content + text[b + len(end):], True
+    return text[:a] + content + text[b + len(end) :], True
 
 
 VERDICT_CSS = ("<style>.verdict{font-size:1.05em;padding:.6em 1em;border-left:4px solid #999;"
