@@ -66,6 +66,32 @@ def test_design_json(report):
     ratings = data["catalogue_ratings"]
     assert ratings["limits"] == "catalogue" and ratings["exceeded"] == []
     assert ratings["torque_use"] <= 1 + 1e-9 and ratings["speed_use"] <= 1 + 1e-9
+    # one torque_use and one speed_use (the held torque; the peak speed vs the intermittent)
+    assert data["torque_use"] == pytest.approx(ratings["torque_use"], rel=1e-12)
+    assert data["speed_use"] == pytest.approx(ratings["speed_use"], rel=1e-12)
+    assert data["speed_use"] == pytest.approx(data["hip_speed"] / data["hip_speed_peak_limit"])
+    assert data["rms_speed_use"] == pytest.approx(data["hip_speed_rms"] / data["hip_speed_limit"])
+    budget = data["mass_budget"]
+    assert budget["legs"] + budget["battery"] + budget["frame_electronics_load"] == pytest.approx(
+        data["payload"]
+    )
+    assert data["sensorless"] is False
+
+
+def test_the_report_agrees_with_itself(report):
+    """The 'Why' text and the weight table follow the cost measure used; 'the smallest p wins'
+    only where the optimum is there; one 'Binding limit' row; the verdict box waits for verify."""
+    d, out, index, _ = report
+    page = index.read_text()
+    why = page[page.index("<h3>Why</h3>") : page.index("<h3>Why</h3>") + 5000]
+    assert d.inputs.cost == "specific_resistance"
+    assert "the specific resistance E/(m g x), the cost measure the index uses" in why
+    at_edge = d.optimum.p == float(d.shapes.p.min())
+    assert ("Hence the smallest p wins." in why) == at_edge
+    weights = page[page.index('id="weight-sensitivity"') :]
+    assert "<th>E/(m g x)</th>" in weights[: weights.index("</thead>")]
+    assert page.count(">Binding limit<") == 1 and "Binding drive limit" not in page
+    assert "Not yet run in MuJoCo" in page and "id='verdict'" in page
 
 
 def test_fig12_star_is_the_sheets_motor_load(small_design):
@@ -218,3 +244,39 @@ def test_report_draws_and_computes_nothing(small_design, tmp_path, monkeypatch):
     assert details.load.torque_term + details.load.speed_term == pytest.approx(
         small_design.optimum.motor_load, rel=1e-9
     )
+
+
+def test_why_follows_the_cost_measure_and_the_optimum():
+    """An interior optimum on the specific resistance is not 'the smallest p wins', and the
+    text names the measure used; on e* at the grid's edge it is."""
+    from types import SimpleNamespace
+
+    from quadbound.report.html_parts import _why
+
+    facts = dict(n_feasible=10, n_shapes=12, payload_min=9.0, payload_max=9.3,
+                 payload_spread=0.03, cost_min=0.026, cost_max=0.055, cost_spread=1.1,
+                 cost_term_span=0.27, payload_term_span=0.02, w_e=0.5, w_p=0.5,
+                 p_steps=10, p_steps_rising=10, p_low=0.1, p_high=1.0, p_ratio=10.0,
+                 cost_ratio_p=1.5, power_ratio_p=1.5, optimum_at_p_edge=False,
+                 grid_p_min=0.1, paper_drive_payload=8.6, paper_drive_mass=1.4,
+                 paper_drive_load=0.1, drive_mass=0.72, torque_use=0.97, speed_use=0.53,
+                 cost_measure="specific_resistance")  # fmt: skip
+    optimum = SimpleNamespace(
+        p=0.25,
+        cost_of_locomotion=0.013,
+        specific_resistance=0.0263,
+        payload=9.28,
+        performance_index=0.99,
+        drive_mass=0.72,
+    )
+    design = SimpleNamespace(optimum=optimum, inputs=SimpleNamespace(limits="catalogue"))
+    text = _why(design, {"facts": facts})
+    assert "smallest p wins" not in text and "lies inside the grid" in text
+    assert "specific resistance E/(m g x), the cost measure the index uses" in text
+    edge = _why(
+        SimpleNamespace(
+            optimum=SimpleNamespace(**{**vars(optimum), "p": 0.1}), inputs=design.inputs
+        ),
+        {"facts": {**facts, "optimum_at_p_edge": True, "cost_measure": "paper"}},
+    )
+    assert "Hence the smallest p wins." in edge and "carries the factor 2p" in edge

@@ -87,6 +87,11 @@ Torque = Annotated[
     option("torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
            "mean torque vs the continuous rating)", MACHINE),
 ]  # fmt: skip
+AllowSensorless = Annotated[
+    bool,
+    option("admit motors without position sensing (sensorless); by default they are left out, "
+           "a hip servo needs the rotor's position", MACHINE),
+]  # fmt: skip
 ReportFolder = Annotated[
     Path | None,
     option("report folder (index.html, design.json, figures); default out/design, and with --json "
@@ -163,6 +168,7 @@ def design(
     leg: LegOptions,
     safety_factor: SafetyFactor = 1.25,
     torque: Torque = "stride",
+    allow_sensorless: AllowSensorless = False,
     out: ReportFolder = None,
     report: WriteReport = True,
     animate: Annotated[
@@ -196,8 +202,8 @@ def design(
     losses = loss.losses()
     legs = {"leg_mass": "leg_mass_fraction"}
     checks = MachineChecks(toe_clearance, body_clearance, hip_range, safety_factor=safety_factor,
-                           torque=torque, **{legs.get(k, k): v
-                                             for k, v in leg.checked().items()})  # fmt: skip
+                           torque=torque, allow_sensorless=allow_sensorless,
+                           **{legs.get(k, k): v for k, v in leg.checked().items()})  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out

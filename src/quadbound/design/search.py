@@ -145,7 +145,7 @@ def design(
             f"grid parameter {sorted(unknown)[0]!r} is unknown: a design grid "
             f"varies {', '.join(SHAPE_NAMES + GAIT_NAMES)}"
         )
-    pairs, source = _catalogue(catalogue)
+    pairs, source = _catalogue(catalogue, allow_sensorless=checks.allow_sensorless)
     if len(pairs) == 0:
         raise ParameterError(f"the catalogue ({source}) has no compatible motor/gearhead pair")
 
@@ -199,16 +199,18 @@ def design(
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
+    accept = _runs_actively(ranking, ds, losses)  # the design's own rejection, for the others
     cost_optima = {
-        name: ranking.optimum_row(ranking.index(drives, cost=name), drives)[1] for name in costs
+        name: ranking.optimum_row(ranking.index(drives, cost=name), drives, accept)[1]
+        for name in costs
     }
     index = dict(
         zip(ds.status.dims, (int(i) for i in np.unravel_index(best, ds.status.shape)), strict=True)
     )
     index["pair"] = int(reps_idx[drives.best[best]])
     pareto = _pareto(shapes, cost_name, "froude" in grid)
-    w_sens = _weight_sensitivity(ranking, drives)
-    d_sens = _density_sensitivity(ranking, densities, known={rho: drives})
+    w_sens = _weight_sensitivity(ranking, drives, accept)
+    d_sens = _density_sensitivity(ranking, densities, known={rho: drives}, accept=accept)
     timings["optimum"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
@@ -337,6 +339,33 @@ def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_a
     )
 
 
+def _runs_actively(ranking: Ranking, ds, losses):
+    """``accept(k)``: whether shape k's gait also runs as an active gait (the test
+    :func:`_optimum_with_active_gait` applies to the design's optimum), cached per shape, for
+    the trade-offs' optima (the other cost measure, the weights, the densities)."""
+    seen: dict[int, bool] = {}
+    flat = ranking.flat
+
+    def accept(k) -> bool:
+        k = int(k)
+        if k not in seen:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParameterRangeWarning)
+                shape = Shape(flat["r"][k], flat["p"][k], flat["j"][k])
+                guess = tuple(float(ds[n].values.reshape(-1)[k])
+                              for n in ("theta_apex", "gamma_back", "gamma_front"))  # fmt: skip
+                fp = find_gait(shape, flat["apex_height"][k], flat["froude"][k],
+                               flat["pitch_rate"][k], guess=guess)  # fmt: skip
+                ok = bool(fp.ok)
+                if ok:
+                    active = active_gait(fp, losses)
+                    ok = bool(active.ok and math.isfinite(active.hip_torque_with_ground))
+            seen[k] = ok
+        return seen[k]
+
+    return accept
+
+
 def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
     flat = ranking.flat
@@ -425,6 +454,11 @@ def design_point(
         )
         motor_data = (float(drive.torque_constant_Nm_per_A[0]),
                       float(drive.terminal_resistance_ohm[0]))  # fmt: skip
+        parts = dict(voltage=float(drive.motor_voltage_V[0]),
+                     sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
+        if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
+            parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0]
+                                              / drive.reduction[0])  # fmt: skip
     else:
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)
@@ -433,6 +467,7 @@ def design_point(
         s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
         motor_data = (math.nan, math.nan)
+        parts = {}
     continuous_limit = (float(np.ravel(used.tau_max)[0]) * float(np.ravel(s.motor_mass)[0]) * g
                         * float(np.ravel(s.motor_size)[0]) * float(np.ravel(s.reduction)[0])
                         * float(np.ravel(s.efficiency)[0]))  # fmt: skip
@@ -451,6 +486,9 @@ def design_point(
         torque_constant=motor_data[0],
         resistance=motor_data[1],
         cost_measure=check_cost(cost),
+        speed_rms=profile.hip_speed_rms,
+        torque_demand=checks.torque,
+        **parts,
     )
     sheet = build_sheet(
         fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,
