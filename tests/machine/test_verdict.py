@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from quadbound.machine import verdict as vd
-from quadbound.machine.mjcf import read_design, spec_from_sheet, write_design_mjcf
+from quadbound.machine.mjcf import write_design_mjcf
 from quadbound.machine.model import Machine
 from quadbound.machine.run import OpenLoop, run
 from quadbound.machine.verify import _hip_limits, verify
+from quadbound.robot.build import description_of, read_design
 
 LIMITS = {"torque_continuous": 1.4, "torque_peak": 3.5, "speed_continuous": 13.0,
           "speed_peak": 23.6}  # fmt: skip
@@ -152,10 +153,10 @@ def test_the_runner_measures_a_torque_beyond_the_peak(design_dir):
     """The peak check can fail: a stance torque the drive cannot give is clipped in MuJoCo, and
     the runner reports what was commanded, so verify's peak check sees it."""
     sheet = read_design(design_dir)
-    spec = spec_from_sheet(sheet)
+    spec = description_of(sheet)
     machine = Machine.from_xml(write_design_mjcf(design_dir))
     limits = spec.drive.limits()
-    hip = _hip_limits(spec.drive, limits)
+    hip = _hip_limits(spec.drive)
     e = spec.mass * spec.gravity * spec.leg_length
     apex = np.array([1.2, 0.0, 1.5, 5.23 * math.sqrt(spec.leg_length / spec.gravity)])
     g = math.radians(sheet["gamma_back"]), math.radians(sheet["gamma_front"])

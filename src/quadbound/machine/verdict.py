@@ -130,6 +130,11 @@ def gait_check(apexes, targets: dict, strides: int = SETTLED_STRIDES,
     return out
 
 
+# the drive's figures electrical() reads (quadbound.robot.DriveRatings' names)
+MOTOR_KEYS = ("reduction", "efficiency", "torque_constant", "resistance", "voltage",
+              "stall_torque", "no_load_speed")  # fmt: skip
+
+
 def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
                model: dict | None = None) -> dict:  # fmt: skip
     """The electrical side of a run (module docstring); per motor unless said.

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
-from ..report.verdict_box import (
+from ..page import (
     TITLE_END,
     TITLE_START,
     VERDICT_CSS,
@@ -271,7 +271,8 @@ def verify(
     if calibration_problem:
         reasons.append(calibration_problem)
     duration = (out.apex_times[-1] - out.apex_times[0]) if out.strides else 0.0
-    motor = spec.drive.to_dict()
+    motor = {k: v for k, v in spec.drive.to_dict().items()
+             if isinstance(v, float) and k in vd.MOTOR_KEYS}  # fmt: skip
     power = vd.electrical(out.t, out.torque, out.speed, hip_stats, out.work, duration, motor,
                           _model_side(sheet))  # fmt: skip
     if power["reason"]:
@@ -743,12 +744,13 @@ def _html(folder: Path, result: dict) -> None:
     section = section_html(folder, result)
     k = text.lower().rfind("</body>")
     text = text[:k] + section + text[k:] if k >= 0 else text + section
-    text, found = between(text, VERDICT_START, VERDICT_END, verdict_box(result))
+    box = verdict_box(vd.summary_line(result), result["passed"])
+    text, found = between(text, VERDICT_START, VERDICT_END, box)
     if not found:  # an older page: the box after its first heading
         h = text.find("</h1>")
         at = h + len("</h1>") if h >= 0 else text.lower().find("<body>") + len("<body>")
-        text = text[:at] + verdict_box(result) + text[at:]
-    text, _ = between(text, TITLE_START, TITLE_END, title_verdict(result))
+        text = text[:at] + box + text[at:]
+    text, _ = between(text, TITLE_START, TITLE_END, title_verdict(result["passed"]))
     text = re.sub(r"<title>(.*?)(?: \((?:passed|FAILED) in MuJoCo\))?</title>",
                   lambda mt: f"<title>{mt.group(1)} ("
                   f"{'passed' if result['passed'] else 'FAILED'} in MuJoCo)</title>",

@@ -21,6 +21,7 @@ from ..design.honest import (
     sized_torque,
 )
 from ..jit import can_fork
+from ..page import VERDICT_CSS, title_verdict, verdict_box
 from . import design_figures as figs
 from .html_parts import (
     CSS,
@@ -38,7 +39,6 @@ from .html_parts import (
     _warnings,
 )
 from .table4_comparison import compare_with_table4
-from .verdict_box import VERDICT_CSS, title_verdict, verdict_box
 
 GIF_FRAMES = 60  # at most, for the animation (size and write time)
 GIF_DPI = 72

@@ -1,14 +1,13 @@
-"""The MuJoCo verdict's place in the design report: the summary box and the title.
+"""The design report page's marked regions: the MuJoCo verdict's summary box and title.
 
-The design report writes them empty ("not yet run in MuJoCo") between these markers;
-``quadbound verify`` (machine/verify.py) writes its verdict between them.
+The design report (report/design_report.py) writes them empty ("not yet run in MuJoCo")
+between these markers; ``quadbound verify`` (machine/verify.py) writes its verdict between
+them. Both read this module, which sits below both layers.
 """
 
 from __future__ import annotations
 
 import html
-
-from ..machine.verdict import summary_line
 
 VERDICT_START = "<!-- quadbound verdict: start -->"
 VERDICT_END = "<!-- quadbound verdict: end -->"
@@ -18,26 +17,26 @@ PENDING = ("Not yet run in MuJoCo: <code>quadbound verify DIR</code> runs this r
            "writes its verdict here.")  # fmt: skip
 
 
-def verdict_box(result: dict | None) -> str:
-    """The summary box's verdict paragraph (``None``: not yet run)."""
-    if result is None:
+def verdict_box(summary: str | None, passed: bool = False) -> str:
+    """The summary box's verdict paragraph: the verdict's one-line ``summary`` (``None``: not
+    yet run)."""
+    if summary is None:
         body, cls = PENDING, "pending"
     else:
-        cls = "passed" if result["passed"] else "failed"
-        body = html.escape(summary_line(result)) + ". <a href='#mujoco'>Run in MuJoCo</a>"
+        cls = "passed" if passed else "failed"
+        body = html.escape(summary) + ". <a href='#mujoco'>Run in MuJoCo</a>"
     return f"{VERDICT_START}<p class='verdict {cls}' id='verdict'>{body}</p>{VERDICT_END}"
 
 
-def title_verdict(result: dict | None) -> str:
-    """The h1's verdict (empty until verify runs)."""
-    if result is None:
-        text = ""
-    else:
-        text = ": passed in MuJoCo" if result["passed"] else ": FAILED in MuJoCo"
+def title_verdict(passed: bool | None) -> str:
+    """The h1's verdict (``None``: empty until verify runs)."""
+    text = {None: "", True: ": passed in MuJoCo", False: ": FAILED in MuJoCo"}[passed]
     return f"{TITLE_START}<span class='title-verdict'>{html.escape(text)}</span>{TITLE_END}"
 
 
 def between(text: str, start: str, end: str, content: str) -> tuple[str, bool]:
+    """``text`` with what lies between the markers ``start`` and ``end`` (markers included)
+    replaced by ``content``, and whether the markers were found."""
     a = text.find(start)
     b = text.find(end, a + 1) if a >= 0 else -1
     if a < 0 or b < 0:
