@@ -53,11 +53,20 @@ def _cost(result):
     return result.shapes[COSTS[result.inputs.cost]]
 
 
+def _reaching(result) -> np.ndarray:
+    """The shapes whose robot weighs the target mass within 0.1 % (all, when none does)."""
+    mass = result.shapes.robot_mass.values
+    with np.errstate(invalid="ignore"):
+        ok = np.abs(mass / result.inputs.target_mass - 1) <= 1e-3
+    return ok if ok.any() else np.isfinite(mass)
+
+
 def test_optimum_is_the_maximum_of_the_index_over_the_stored_evaluations(result):
     ds = result.shapes
     cost, payload = _cost(result).values, ds.payload.values
-    ok = np.isfinite(cost) & np.isfinite(payload)
+    ok = np.isfinite(cost) & np.isfinite(payload) & _reaching(result)
     # eq. (56) written out again: w_e min(e*)/e* + w_p m_p/max(m_p) over the feasible shapes
+    # that reach the target mass (a design is for its target)
     pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
     np.testing.assert_allclose(ds.performance_index.values, pi, rtol=1e-14, equal_nan=True)
     i, k = np.unravel_index(np.nanargmax(pi), pi.shape)
@@ -251,9 +260,10 @@ def test_table4_from_the_papers_drive_and_shape():
 def test_weights_at_the_ends_pick_the_cheapest_and_the_heaviest_payload(result):
     ds, w = result.shapes, result.weight_sensitivity
     name = COSTS[result.inputs.cost]
-    cost = np.where(np.isfinite(ds.payload), ds[name], np.nan)
+    payload = np.where(_reaching(result), ds.payload, np.nan)
+    cost = np.where(np.isfinite(payload), ds[name], np.nan)
     assert w[name].values[-1] == pytest.approx(np.nanmin(cost), rel=1e-14)  # w_e 1
-    assert w.payload.values[0] == pytest.approx(np.nanmax(ds.payload), rel=1e-14)  # w_e 0
+    assert w.payload.values[0] == pytest.approx(np.nanmax(payload), rel=1e-14)  # w_e 0
 
 
 def test_the_optimum_is_on_the_pareto_front(result):

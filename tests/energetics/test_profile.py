@@ -9,7 +9,7 @@ import pytest
 import quadbound as qb
 from quadbound.defaults import LEG_COM, LEG_INERTIA
 from quadbound.energetics import energetics, stride_profile
-from quadbound.energetics._profile import _minimum_jerk
+from quadbound.energetics._profile import CARRY_SPAN, _carry, _minimum_jerk
 
 
 @pytest.fixture(scope="module")
@@ -58,8 +58,9 @@ def test_extrema_converge_with_the_sampling(bound):
 
 
 def test_swing_torque_against_finite_differences_of_the_sampled_motion(bound):
-    """The torque on a swinging rod written out from the sampled state by central differences of
-    its angle and of its hip's velocity, instead of the model's accelerations."""
+    """The torque on a swinging leg written out from the sampled state by central differences of
+    its angle and of its hip's velocity, instead of the model's accelerations; the swing leaves
+    at the liftoff speed read off the sampled stance."""
     shape, fp = bound
     prof = _profile(bound)
     dt = 1e-3
@@ -74,7 +75,14 @@ def test_swing_torque_against_finite_differences_of_the_sampled_motion(bound):
     phi_td = fp.gamma_front - np.interp(td, t, x[:, 2])
     t_sw = period - (lo - td)
     since = np.where(t >= lo, t - lo, t + period - lo)
-    gamma = phi_lo + (phi_td - phi_lo) * _minimum_jerk(np.clip(since / t_sw, 0, 1))[0] + x[:, 2]
+    # the leg leaves at its stance speed: the template's hip rate at liftoff, differenced from
+    # the sampled stance (the profile computes it from the hip's velocity and the leg angle)
+    stance = ((tr.phase >> i) & 1 == 1) & (t < lo)
+    k = np.flatnonzero(stance)[-2:]
+    w_lo = np.diff(tr.hip_angle[k, i])[0] / np.diff(t[k])[0]
+    u = np.clip(since / t_sw, 0, 1)
+    phi = phi_lo + (phi_td - phi_lo) * _minimum_jerk(u)[0] + w_lo * t_sw * _carry(u)[0]
+    gamma = phi + x[:, 2]
     hip_vx = x[:, 3] - s * shape.p * np.sin(x[:, 2]) * x[:, 5]
     hip_vy = x[:, 4] + s * shape.p * np.cos(x[:, 2]) * x[:, 5]
     inner = slice(1, -1)
@@ -106,26 +114,36 @@ def test_hip_torque_combines_stance_and_swing(bound):
     assert rms > rms0
 
 
-def test_reflected_inertia_term_is_the_minimum_jerk_profile_of_the_hip_rotation(bound):
-    """With massless legs only the rotor's c phidd loads the swing: phidd is the minimum-jerk
-    profile through the hip rotation phi_lo - phi_td (the energetics' own) in the swing time,
-    whose peak is (10 / sqrt 3) |D| / T_sw^2 and whose square integrates to
-    (120 / 7) D^2 / T_sw^3."""
+def _liftoff_speed(shape, fp, i):
+    """The template's hip rate at leg i's liftoff, differenced from the sampled stance."""
+    tr = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, dt=1e-4)
+    lo = tr.liftoff_time[0, i]
+    k = np.flatnonzero(((tr.phase >> i) & 1 == 1) & (tr.time < lo))[-2:]
+    return np.diff(tr.hip_angle[k, i])[0] / np.diff(tr.time[k])[0]
+
+
+def test_reflected_inertia_term_is_the_swing_profile_of_the_hip_rotation(bound):
+    """With massless legs only the rotor's c phidd loads the swing: phidd is the profile through
+    the hip rotation D = phi_td - phi_lo (the energetics' own) leaving at the liftoff speed w,
+    W = w T_sw: phidd T_sw^2 = D h''(s) + W c''(s), whose square integrates to
+    (120/7 D^2 + 2 (192/7 f^3 - 36 f^2) D W + 192/35 W^2 / f) / T_sw^3 (h the minimum-jerk
+    move, c the carry over the swing's first f = CARRY_SPAN)."""
     shape, fp = bound
     prof = _profile(bound)
     rotation = energetics(fp, qb.Losses()).hip_rotation
     c, tau = 0.01, 0.02
+    s = np.linspace(0.0, 1.0, 200001)
+    squares = []
     for i in range(2):
-        d, t_sw = abs(rotation[i]), prof.swing_time[i]
-        assert prof.swing_accel_peak[i] == pytest.approx(10 / math.sqrt(3) * d / t_sw**2, rel=1e-4)
-        assert prof.swing_accel_square[i] == pytest.approx(120 / 7 * d**2 / t_sw**3, rel=1e-3)
+        d, t_sw = -rotation[i], prof.swing_time[i]
+        w = _liftoff_speed(shape, fp, i) * t_sw
+        f = CARRY_SPAN
+        cross = 192 / 7 * f**3 - 36 * f**2
+        square = (120 / 7 * d * d + 2 * cross * d * w + 192 / 35 * w * w / f) / t_sw**3
+        peak = np.abs(d * _minimum_jerk(s)[2] + w * _carry(s)[2]).max() / t_sw**2
+        assert prof.swing_accel_peak[i] == pytest.approx(peak, rel=2e-3)
+        assert prof.swing_accel_square[i] == pytest.approx(square, rel=2e-3)
+        squares.append(tau**2 * prof.stance_time[i] + c**2 * square)
     peak, rms = prof.hip_torque(tau, 0.0, c)
-    square = max(
-        tau**2 * st + c**2 * 120 / 7 * abs(r) ** 2 / sw**3
-        for st, sw, r in zip(prof.stance_time, prof.swing_time, rotation, strict=True)
-    )
-    assert rms == pytest.approx(math.sqrt(square / prof.stride_time), rel=1e-3)
-    assert peak == pytest.approx(
-        max(tau, *(c * 10 / math.sqrt(3) * abs(r) / sw**2
-                   for r, sw in zip(rotation, prof.swing_time, strict=True))), rel=1e-4
-    )  # fmt: skip
+    assert rms == pytest.approx(math.sqrt(max(squares) / prof.stride_time), rel=2e-3)
+    assert peak == pytest.approx(max(tau, c * max(prof.swing_accel_peak)), rel=1e-12)

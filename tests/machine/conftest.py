@@ -4,7 +4,9 @@ from pathlib import Path
 
 import pytest
 
-DESIGN10 = Path(__file__).with_name("design10.json")  # `quadbound design` defaults, trimmed
+# `quadbound design` defaults as of 2026-12-23, trimmed (r 25, p 0.25; the default design is
+# r 28 since the ranking keeps to the shapes that reach the target mass)
+DESIGN10 = Path(__file__).with_name("design10.json")
 
 
 @pytest.fixture

@@ -98,11 +98,11 @@ def _split_leg_design(design_dir):
     return design_dir
 
 
-@pytest.mark.xfail(strict=True, reason="issue 22: with the leg's mass near the hip (the robot "
-                   "description's default leg) the legs' swing carries over from stride to "
-                   "stride, a mode the 4-state apex map does not see: the apex wanders 0.2-1.4 % "
-                   "about the law's fixed point instead of settling")  # fmt: skip
 def test_calibrated_law_settles_with_the_default_leg(design_dir):
+    """With the leg's mass near the hip (the description's default leg) the legs' swing used to
+    carry over from stride to stride (the apex wandered 0.2-1.4 % about the law's fixed point
+    while the swing's reference started at rest and the servo braked the leg's liftoff speed at
+    once); with the liftoff speed carried into the swing it settles."""
     result = verify(design_dir, 30, figures=False)
     assert result["strides_completed"] == 30 and not result["fell"]
     assert max(result["apex_error_per_stride"][9:]) < 1e-2

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 
-MASS_TOLERANCE = 1e-3  # relative: a robot mass within 0.1 % of the target reaches it
+from .index import MASS_TOLERANCE
+
 RATING_TOLERANCE = 1e-9  # relative: a use of 1 + this still meets the rating (rounding)
 TORQUE, PEAK = "continuous torque", "peak torque"
 SPEED, LINE = "max input speed", "motor line (eq. 46)"

@@ -29,6 +29,18 @@ def check_weights(weights) -> tuple[float, float]:
     return w_e, w_p
 
 
+MASS_TOLERANCE = 1e-3  # relative: a robot mass within 0.1 % of the target reaches it
+
+
+def reaching(robot_mass, target: float) -> np.ndarray:
+    """The shapes whose robot (with its best drive) reaches the target mass; all of them when
+    none does (the design then says by how much the best one misses)."""
+    mass = np.asarray(robot_mass, float)
+    with np.errstate(invalid="ignore"):
+        ok = np.abs(mass / target - 1.0) <= MASS_TOLERANCE
+    return ok if ok.any() else np.isfinite(mass)
+
+
 def performance_index(cost, payload, weights=(0.5, 0.5)) -> np.ndarray:
     """Eq. (56) for every (broadcast) evaluation; NaN where cost or payload is NaN."""
     w_e, w_p = check_weights(weights)

@@ -12,7 +12,7 @@ import xarray as xr
 from ..drive import DrivePairs, ScalingFactors
 from .checks import COSTS, MachineChecks
 from .drives import _Demand, _Drives, _evaluate_drives
-from .index import pareto_mask, performance_index
+from .index import pareto_mask, performance_index, reaching
 
 WEIGHT_STEPS = 11
 MAX_REJECTED = 20  # shapes an optimum of the trade-offs may reject (search.MAX_ACTIVE_TRIES)
@@ -72,9 +72,12 @@ class Ranking:
         return _evaluate_drives(self.demand, self.reps, self.sizes, *sizing, exhaustive=exhaustive)
 
     def index(self, drives: _Drives, cost: str | None = None, weights=None) -> np.ndarray:
-        """Eq. (56) at every shape with its best drive (NaN where none is feasible)."""
+        """Eq. (56) at every shape with its best drive, over the shapes whose robot reaches the
+        target mass when any does (a design is for its target mass; NaN elsewhere and where no
+        drive is feasible)."""
         cost_values = self.costs[self.cost if cost is None else cost]
-        return performance_index(cost_values, drives.payload, weights or self.weights)
+        payload = np.where(reaching(drives.robot_mass, self.target), drives.payload, np.nan)
+        return performance_index(cost_values, payload, weights or self.weights)
 
     def optimum_row(self, pi: np.ndarray, drives: _Drives, accept=None) -> tuple[int | None, dict]:
         """The optimum of ``pi`` (None: no feasible shape) and its row, with both costs;

@@ -9,9 +9,11 @@ sqrt(l0/g), torques / (m g l0)).
 Stance. The hip applies the constant loss-replacing torque tau_st (per physical hip); the leg is
 massless there (the template's assumption, kept).
 
-Swing. The hip brings its leg from the liftoff hip angle phi_lo to the next touchdown's phi_td
-in the swing time T_sw = T - T_st by a minimum-jerk profile (zero speed and acceleration at both
-ends, the energetics' default): phi = phi_lo + D (10 s^3 - 15 s^4 + 6 s^5), s = (t - t_lo) /
+Swing. The hip brings its leg from the liftoff hip angle phi_lo, leaving at the hip speed w_lo
+the leg has there, to the next touchdown's phi_td at rest, in the swing time T_sw = T - T_st:
+phi = phi_lo + D (10 s^3 - 15 s^4 + 6 s^5) + w_lo T_sw c(s) (the minimum-jerk move and the
+liftoff speed's share, brought to rest over the first half of the swing: ``_carry``; no
+acceleration at either end), s = (t - t_lo) /
 T_sw. A physical leg of mass mu m (mu = ``leg_mass_fraction``) pivots at its hip with its
 inertia I = iota mu m l0^2 about the hip and its centre of mass at kappa l0 along it (the robot
 description's leg, quadbound.robot.LegModel: ``leg_inertia`` iota, ``leg_com`` kappa; a uniform
@@ -143,6 +145,27 @@ def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau
             peak[q, k], rms[q, k] = top, math.sqrt(mean_square)
 
 
+CARRY_SPAN = 0.5  # of the swing: the leg's liftoff speed is brought to rest over its first half
+
+
+def _carry(s):
+    """The liftoff speed's share of the swing and its two derivatives in s: f k(s / f) for
+    s < f = CARRY_SPAN, 0 after, with k(u) = u - 6 u^3 + 8 u^4 - 3 u^5 (slope 1 and no curvature
+    at u = 0; no value, slope or curvature at u = 1, so the share ends smoothly). Measured on
+    the default design in MuJoCo, against carrying the speed over the whole swing (f = 1) and
+    over 0.3 of it: RMS hip torque 1.15 against 1.24 and 1.18 N m, peak 2.45 against 2.63 and
+    2.52 N m; with half the leg's mass at its toe only f = 0.5 kept the stride law calibrated
+    and the RMS torque within the continuous rating."""
+    f = CARRY_SPAN
+    u = min(s / f, 1.0) if isinstance(s, float) else np.minimum(s / f, 1.0)
+    u2 = u * u
+    return (
+        f * (u - 6.0 * u2 * u + 8.0 * u2 * u2 - 3.0 * u2 * u2 * u),
+        1.0 - 18.0 * u2 + 32.0 * u2 * u - 15.0 * u2 * u2,
+        (-36.0 * u + 96.0 * u2 - 60.0 * u2 * u) / f,
+    )
+
+
 def _minimum_jerk(s):
     """Position, speed and acceleration shapes of the minimum-jerk move over s in [0, 1]."""
     s2 = s * s
@@ -210,10 +233,19 @@ def stride_profile(
         phi_lo = float(np.arcsin(np.clip(toe - hip_lo, -1.0, 1.0))) - theta_lo
         theta_td = float(np.interp(td[i], t, th))
         rise = (gamma_td[i] - theta_td) - phi_lo
+        # the hip's speed at liftoff (the toe at rest, the leg at unit length):
+        # gammadot = -(v_hip . (cos gamma, sin gamma)), phidot = gammadot - thetadot
+        xd_lo, yd_lo, thd_lo = (float(np.interp(lo[i], t, state[:, k])) for k in (3, 4, 5))
+        gamma_lo = phi_lo + theta_lo
+        hvx = xd_lo - s * shape.p * np.sin(theta_lo) * thd_lo
+        hvy = yd_lo + s * shape.p * np.cos(theta_lo) * thd_lo
+        carry = -(hvx * np.cos(gamma_lo) + hvy * np.sin(gamma_lo)) - thd_lo  # w_lo
         since = np.where(t >= lo[i], t - lo[i], t + period - lo[i])
-        q, qd, qdd = _minimum_jerk(np.clip(since / t_sw, 0.0, 1.0))
-        phi_sw = phi_lo + rise * q
-        phi_dd = rise * qdd / t_sw**2
+        u = np.clip(since / t_sw, 0.0, 1.0)
+        q, qd, qdd = _minimum_jerk(u)
+        c, _, cdd = _carry(u)
+        phi_sw = phi_lo + rise * q + carry * t_sw * c
+        phi_dd = (rise * qdd + carry * t_sw * cdd) / t_sw**2
         gamma_dd = phi_dd + thdd
         gamma_sw = phi_sw + th
         ax = xdd - thdd * ry - thd**2 * rx

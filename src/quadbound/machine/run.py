@@ -342,7 +342,8 @@ def run(
                 pair_margin[i] = CLEARED
                 phi = pb if i == 0 else pf
                 servos[i].start(d.time, phi, d.time + t_sw[i],
-                                (ub if i == 0 else uf) - th_nom[i])  # fmt: skip
+                                (ub if i == 0 else uf) - th_nom[i],
+                                wb if i == 0 else wf)  # fmt: skip
                 ballistic[i] = False  # the other leg's stance comes first (a bound)
                 ballistic[1 - i] = True  # the other's touchdown is next: a ballistic flight
                 events.append((i, "liftoff", d.time, th))

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from ..energetics._profile import _minimum_jerk
+from ..energetics._profile import _carry, _minimum_jerk
 
 
 @dataclass(frozen=True)
@@ -27,10 +27,13 @@ class HipLimits:
 
 
 class SwingServo:
-    """The swing servo of one leg: from its liftoff, a minimum-jerk hip-angle reference (the
-    design's profile, energetics/_profile.py) from the liftoff hip angle phi_lo to the touchdown
-    hip angle phi_td = gamma_td - theta_td, over the predicted swing time; tracked with the
-    leg's inverse dynamics as feedforward and a PD around it.
+    """The swing servo of one leg: from its liftoff, the design's hip-angle reference
+    (energetics/_profile.py) from the liftoff hip angle phi_lo, leaving at the leg's liftoff
+    speed w_lo, to the touchdown hip angle phi_td = gamma_td - theta_td at rest, over the
+    predicted swing time T: phi_lo + (phi_td - phi_lo) q(s) + w_lo T c(s) (q the minimum-jerk
+    move, c the liftoff speed's share over the swing's first half); tracked with the leg's
+    inverse dynamics as feedforward and a PD around it. (A reference that starts at rest would
+    brake the leg's liftoff speed at once: a torque spike of the PD's damping times that speed.)
 
     Re-aiming: the target phi_td and the touchdown time t_td may change in the swing (the law's
     angle at the apex, the body's predicted pitch at touchdown); the reference is then
@@ -46,20 +49,22 @@ class SwingServo:
     """
 
     __slots__ = ("inertia", "armature", "moment", "kp", "kd", "t_lo", "phi_lo", "s", "t_td",
-                 "t_nominal", "phi_td", "ref", "ref_speed")  # fmt: skip
+                 "t_nominal", "phi_td", "ref", "ref_speed", "carry")  # fmt: skip
 
     def __init__(self, inertia, armature, moment, omega_n):
         total = inertia + armature
         self.inertia, self.armature, self.moment = inertia, armature, moment
         self.kp, self.kd = total * omega_n**2, 2.0 * total * omega_n
         self.t_lo = self.t_td = self.t_nominal = 0.0
-        self.phi_lo = self.phi_td = self.ref = self.ref_speed = 0.0
+        self.phi_lo = self.phi_td = self.ref = self.ref_speed = self.carry = 0.0
         self.s = 1.0
 
-    def start(self, t, phi, t_td, phi_td):
-        """A swing from time t at hip angle phi (a liftoff, or the run's start in flight), its
-        touchdown expected at t_td (the nominal time, until re-aimed) at hip angle phi_td."""
+    def start(self, t, phi, t_td, phi_td, speed=0.0):
+        """A swing from time t at hip angle phi and hip speed ``speed`` (a liftoff, or the
+        run's start in flight), its touchdown expected at t_td (the nominal time, until
+        re-aimed) at hip angle phi_td."""
         self.t_lo, self.phi_lo, self.s = t, phi, 0.0
+        self.carry = speed * (t_td - t)
         self.t_td = self.t_nominal = t_td
         self.phi_td = phi_td
 
@@ -71,10 +76,11 @@ class SwingServo:
         s = min(s + rate * dt, 1.0) if rate > 0.0 else 1.0
         self.s = s
         q, qd, qdd = _minimum_jerk(s)
-        rise = self.phi_td - self.phi_lo
-        ref = self.phi_lo + rise * q
-        speed = rise * qd * rate
-        acc = rise * qdd * rate * rate
+        c, cd, cdd = _carry(s)
+        rise, carry = self.phi_td - self.phi_lo, self.carry
+        ref = self.phi_lo + rise * q + carry * c
+        speed = (rise * qd + carry * cd) * rate
+        acc = (rise * qdd + carry * cdd) * rate * rate
         self.ref, self.ref_speed = ref, speed
         ff = (self.inertia * (acc + thdd) + self.armature * acc
               + self.moment * (math.sin(gamma) * (az + g) + math.cos(gamma) * ax))  # fmt: skip

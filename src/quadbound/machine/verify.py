@@ -48,6 +48,8 @@ from .model import Machine, relative_error
 from .run import SWINGS, OpenLoop, run
 from .servo import HipLimits, Timing
 
+# the swing servo's reference, part of the calibration's cache key (a change recalibrates)
+SWING_REFERENCE = "minimum jerk, the liftoff speed carried over half the swing"
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png")
 LAWS = ("calibrated", "template")
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
@@ -201,7 +203,7 @@ def verify(
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
         from . import calibrate as cb
 
-        key = cb.cache_key(xml.read_bytes(), _design_bytes(sheet), swing,
+        key = cb.cache_key(SWING_REFERENCE, xml.read_bytes(), _design_bytes(sheet), swing,
                            list(signs), T, repr(hip))  # fmt: skip
         calibration = None
         if cache:
