@@ -17,12 +17,11 @@ setup:
 	@command -v uv >/dev/null 2>&1 || { echo "uv was installed but is not on PATH"; exit 1; }
 	uv sync --compile-bytecode
 
-# design the default robot (out/design), then run it in MuJoCo for 30 strides (verify.json and a
-# section of the report; when it falls or breaks a drive limit, verify says which and exits 1,
-# which `-` reports without failing the run)
+# design the default robot (out/design), then run it in MuJoCo for 30 strides (verify.json and the
+# report's verdict); a design that fails in MuJoCo fails `make run` (exit 1, the reason printed)
 run: setup
 	uv run quadbound design
-	-uv run quadbound verify out/design
+	uv run quadbound verify out/design
 
 test: setup
 	uv run pytest
