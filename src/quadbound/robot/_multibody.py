@@ -1,0 +1,872 @@
+"""The planar multibody robot, compiled: mass matrix, velocity terms, constrained accelerations,
+impacts, the swing servo, the hybrid stride (DOP853 with dense output and located events).
+
+Everything here is dimensionless (the template's units: m, l0, sqrt(l0/g); g = 1). The flat
+parameter array ``p`` (indices P_*) and the machine state (indices S_*) are built and read by
+dynamics.py, which documents the model. Coordinates q = (x, y, theta, phi_b, s_b, phi_f, s_f) as
+robot.xml's qpos: leg i's hip at (x, y) + s_i d (cos theta, sin theta) (s_b = -1, s_f = +1), its
+absolute angle gamma_i = phi_i + theta, its direction e = (sin gamma, -cos gamma); the upper leg's
+centre of mass at c_u e from the hip, the foot's centre at (l0 - rho + s_i) e.
+
+The ODE state y: q (7), qdot (7), the swing servos' progress (2), the servo feedforward's
+low-passed torso acceleration (3, run.py's ACCELERATION_FILTER), and integrals (Y_W..: hip work,
+torque squared, leg damping loss, ground work per leg).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..gait import _dop853_tableau as _dop
+
+# -- parameters (dimensionless) ---------------------------------------------------------------
+P_MT, P_JT, P_D, P_L0 = 0, 1, 2, 3  # torso mass, torso pitch inertia, half hip separation, l0
+P_MU, P_CU, P_IU = 4, 5, 6  # upper leg (virtual): mass, COM from the hip, own inertia
+P_MF, P_RHO, P_IF = 7, 8, 9  # foot (virtual): mass, radius, own inertia
+P_IA = 10  # hip armature (virtual: two rotors)
+P_K, P_B = 11, 12  # virtual leg spring 2k, damping b
+P_KG, P_BG, P_MADD, P_RIGID = 13, 14, 15, 16  # ground under a virtual toe; MuJoCo's added mass
+P_G = 17  # gravity (1)
+P_SVI, P_SVA, P_SVM, P_WSW = 18, 19, 20, 21  # servo: leg inertia, armature, first moment, omega_n
+P_STALL, P_W0, P_PEAK = 22, 23, 24  # HipLimits (virtual leg), inf when unlimited
+P_EXT, P_CMP, P_CLR, P_TF = 25, 26, 27, 28  # run.py: extended, compressed, clearance, filter
+P_HIPON = 29  # stance torque on (1) or off (0)
+P_FRIC = 30  # toe friction coefficient (inf: the toe sticks; reported, not enforced yet)
+N_P = 31
+
+# -- stride inputs ----------------------------------------------------------------------------
+I_UB, I_UF, I_UT, I_SB, I_SF = 0, 1, 2, 3, 4  # touchdown angles, stance torque, its signs
+I_TSWB, I_TSWF, I_THB, I_THF = 5, 6, 7, 8  # Timing: swing times, pitch at touchdown
+I_TMAX = 9  # the stride's time budget
+N_I = 10
+
+# -- ODE state --------------------------------------------------------------------------------
+NQ = 7
+Y_SV = 14  # servo progress (2)
+Y_AF = 16  # filtered torso acceleration (xdd, zdd, thdd)
+Y_W = 19  # integrals: hip work b, f; torque^2 b, f; leg damping loss; ground work b, f
+N_INT = 7
+NY = Y_W + N_INT
+
+# -- machine state (the map's state at an apex) -----------------------------------------------
+# y[:Y_W] (the mechanical state, servos and filter), then the discrete state
+S_PHILO = 19  # servo start angle (2)
+S_TNOM = 21  # servo nominal touchdown time, from now (2)
+S_MODE = 23  # flags (N_MODE): below
+M_GROUND, M_LOCK, M_RST, M_LOADED, M_ARMED, M_BALL, M_HAD = 0, 2, 4, 6, 8, 10, 12
+M_RISING = 14
+N_MODE = 15
+N_S = S_MODE + N_MODE
+
+# -- events (all fire when their value falls through zero); per leg 8, then global -----------
+E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO = range(8)
+N_EL = 8
+E_APEX = 2 * N_EL
+E_FALL_Y, E_FALL_TH, E_FALL_BODY = E_APEX + 1, E_APEX + 2, E_APEX + 3
+N_E = E_APEX + 4
+
+# -- aux outputs of a dynamics evaluation -----------------------------------------------------
+A_TAU, A_FN, A_FLIM, A_LAW, A_FT, A_TTD, A_RATE, A_DIST, A_UD = 0, 2, 4, 6, 8, 10, 12, 14, 16
+N_AUX = 18
+
+# -- status -----------------------------------------------------------------------------------
+ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT = 0, 1, 2, 3, 4, 5
+
+_A = np.array(_dop.A)
+_B = np.array(_dop.B)
+_C = np.array(_dop.C)
+_E3 = np.array(_dop.E3)
+_E5 = np.array(_dop.E5)
+_DD = np.array(_dop.D)
+N_STAGES = 12
+N_K = 16
+
+
+@njit(cache=True)
+def _point(M, bias, p, m, own, c, foot, i, th, gam, thd, gd, sd, Jx, Jz):
+    """Add a body of leg i (mass m, own inertia ``own``, at c along the leg; the foot slides
+    with s) to M and bias; its COM Jacobian rows in Jx, Jz; returns its (ax, az) velocity
+    terms."""
+    si = -1.0 if i == 0 else 1.0
+    d = p[P_D]
+    sth, cth = math.sin(th), math.cos(th)
+    sg, cg = math.sin(gam), math.cos(gam)
+    ph, sl = 3 + 2 * i, 4 + 2 * i
+    for k in range(NQ):
+        Jx[k] = 0.0
+        Jz[k] = 0.0
+    Jx[0] = 1.0
+    Jz[1] = 1.0
+    Jx[2] = -si * d * sth + c * cg
+    Jz[2] = si * d * cth + c * sg
+    Jx[ph] = c * cg
+    Jz[ph] = c * sg
+    cd = 0.0
+    if foot:
+        Jx[sl] = sg
+        Jz[sl] = -cg
+        cd = sd
+    ax = -si * d * cth * thd * thd + 2.0 * cd * cg * gd - c * sg * gd * gd
+    az = -si * d * sth * thd * thd + 2.0 * cd * sg * gd + c * cg * gd * gd
+    if m != 0.0:
+        for a in range(NQ):
+            if Jx[a] != 0.0 or Jz[a] != 0.0:
+                for b in range(NQ):
+                    M[a, b] += m * (Jx[a] * Jx[b] + Jz[a] * Jz[b])
+                bias[a] += m * (Jx[a] * ax + Jz[a] * (az + p[P_G]))
+    M[2, 2] += own
+    M[2, ph] += own
+    M[ph, 2] += own
+    M[ph, ph] += own
+    return ax, az
+
+
+@njit(cache=True)
+def mass_bias(p, y, M, bias, Jxf, Jzf, vpf):
+    """M(q) and bias (Coriolis, centrifugal and gravity: MuJoCo's qfrc_bias) at y; the feet
+    centres' Jacobian rows (Jxf[i], Jzf[i]) and velocity terms vpf[i] = (ax, az)."""
+    for a in range(NQ):
+        bias[a] = 0.0
+        for b in range(NQ):
+            M[a, b] = 0.0
+    M[0, 0] = p[P_MT]
+    M[1, 1] = p[P_MT]
+    M[2, 2] = p[P_JT]
+    bias[1] = p[P_MT] * p[P_G]
+    th, thd = y[2], y[NQ + 2]
+    Jx = np.empty(NQ)
+    Jz = np.empty(NQ)
+    for i in range(2):
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        gam = y[ph] + th
+        gd = thd + y[NQ + ph]
+        _point(M, bias, p, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, Jx, Jz)
+        c = p[P_L0] - p[P_RHO] + y[sl]
+        ax, az = _point(M, bias, p, p[P_MF], p[P_IF], c, True, i, th, gam, thd, gd,
+                        y[NQ + sl], Jxf[i], Jzf[i])  # fmt: skip
+        vpf[i, 0] = ax
+        vpf[i, 1] = az
+        M[ph, ph] += p[P_IA]
+
+
+@njit(cache=True)
+def _cholesky(M, L):
+    n = M.shape[0]
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        L[j, j] = math.sqrt(s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+        for i in range(j):
+            L[i, j] = 0.0
+
+
+@njit(cache=True)
+def _chosolve(L, b, x):
+    n = L.shape[0]
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+
+
+@njit(cache=True)
+def _gauss(A, b, n):
+    """Solve A[:n,:n] x = b[:n] in place (partial pivoting); x in b."""
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(A[r, c]) > abs(A[piv, c]):
+                piv = r
+        if piv != c:
+            for k in range(n):
+                A[c, k], A[piv, k] = A[piv, k], A[c, k]
+            b[c], b[piv] = b[piv], b[c]
+        for r in range(c + 1, n):
+            f = A[r, c] / A[c, c]
+            for k in range(c, n):
+                A[r, k] -= f * A[c, k]
+            b[r] -= f * b[c]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for k in range(r + 1, n):
+            s -= A[r, k] * b[k]
+        b[r] = s / A[r, r]
+
+
+@njit(cache=True)
+def minimum_jerk(s):
+    s2 = s * s
+    return (s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - s) ** 2,
+            60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))  # fmt: skip
+
+
+@njit(cache=True)
+def clip(p, tau, w):
+    """HipLimits.clip: the peak torque and, when motoring, the torque-speed line."""
+    lim = p[P_PEAK]
+    if tau * w > 0.0 and math.isfinite(p[P_W0]):
+        lim = min(lim, max(p[P_STALL] * (1.0 - abs(w) / p[P_W0]), 0.0))
+    return min(max(tau, -lim), lim)
+
+
+@njit(cache=True)
+def _servo(t, y, p, md, fs, inp, i, aux):
+    """SwingServo.torque of leg i (run.py's profile swing), in continuous time: the progress
+    rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]."""
+    th, thd, vz = y[2], y[NQ + 2], y[NQ + 1]
+    si = -1.0 if i == 0 else 1.0
+    h = si * p[P_D]
+    st, ct = math.sin(th), math.cos(th)
+    cmd = inp[I_UB + i]
+    g = p[P_G]
+    flying = md[M_RST] == 0 and md[M_RST + 1] == 0
+    land = math.inf
+    if flying and md[M_BALL + i] != 0:
+        c = y[1] + h * st - (p[P_L0] - p[P_RHO]) * math.cos(cmd) - p[P_RHO]
+        if c > 0.0:
+            b = vz + h * ct * thd
+            land = (b + math.sqrt(b * b + 2.0 * g * c)) / g
+    if land < math.inf:
+        t_td = t + land
+        th_td = th + thd * land
+    else:
+        t_td = fs[S_TNOM - S_PHILO + i]
+        th_td = inp[I_THB + i]
+    aux[A_TTD + i] = t_td
+    s = y[Y_SV + i]
+    left = t_td - t
+    rate = (1.0 - s) / left if (left > 0.0 and s < 1.0) else 0.0
+    aux[A_RATE + i] = rate
+    q, qd, qdd = minimum_jerk(s)
+    phi_lo = fs[i]
+    rise = (cmd - th_td) - phi_lo
+    ref = phi_lo + rise * q
+    speed = rise * qd * rate
+    acc = rise * qdd * rate * rate
+    xdd, zdd, thdd = y[Y_AF], y[Y_AF + 1], y[Y_AF + 2]
+    ax = xdd - thdd * h * st - thd * thd * h * ct
+    az = zdd + thdd * h * ct - thd * thd * h * st
+    gam = y[3 + 2 * i] + th
+    ff = (p[P_SVI] * (acc + thdd) + p[P_SVA] * acc
+          + p[P_SVM] * (math.sin(gam) * (az + g) + math.cos(gam) * ax))  # fmt: skip
+    total = p[P_SVI] + p[P_SVA]
+    w = p[P_WSW]
+    return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])
+
+
+@njit(cache=True)
+def evaluate(t, y, p, md, fs, inp, dy, aux):
+    """The ODE's right-hand side dy at (t, y) in the mode md; aux: torques, ground and limit
+    forces, the recontact law, the servo's touchdown times and rates, toe heights."""
+    M = np.empty((NQ, NQ))
+    L = np.empty((NQ, NQ))
+    bias = np.empty(NQ)
+    Jxf = np.empty((2, NQ))
+    Jzf = np.empty((2, NQ))
+    vpf = np.empty((2, 2))
+    mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
+    qd = y[NQ:2 * NQ]
+    Q = np.empty(NQ)
+    for a in range(NQ):
+        Q[a] = -bias[a]
+    both = md[M_RST] != 0 and md[M_RST + 1] != 0
+    for i in range(2):
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        aux[A_RATE + i] = 0.0
+        aux[A_TTD + i] = math.inf
+        if md[M_RST + i] != 0:
+            tau = inp[I_SB + i] * inp[I_UT] * p[P_HIPON]
+        elif not both:
+            tau = _servo(t, y, p, md, fs, inp, i, aux)
+        else:
+            tau = 0.0
+        tau = clip(p, tau, qd[ph])
+        aux[A_TAU + i] = tau
+        Q[ph] += tau
+        Q[sl] += -p[P_K] * y[sl] - p[P_B] * qd[sl]
+    # constraint rows
+    J = np.zeros((6, NQ))
+    R = np.zeros(6)
+    rhs = np.zeros(6)
+    kind = np.zeros(6, np.int64)  # 0 lock, 1 normal, 2 tangential
+    leg = np.zeros(6, np.int64)
+    nr = 0
+    rho = p[P_RHO]
+    for i in range(2):
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        dist = y[1] + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2]) \
+            - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2]) - rho
+        aux[A_DIST + i] = dist
+        vz = 0.0
+        for a in range(NQ):
+            vz += Jzf[i, a] * qd[a]
+        aux[A_UD + i] = -vz
+        aux[A_FN + i] = 0.0
+        aux[A_FLIM + i] = 0.0
+        aux[A_FT + i] = 0.0
+        if md[M_LOCK + i] != 0:
+            J[nr, sl] = 1.0
+            kind[nr], leg[nr] = 0, i
+            nr += 1
+        if md[M_GROUND + i] != 0:
+            u, ud = -dist, -vz
+            for a in range(NQ):
+                J[nr, a] = Jzf[i, a]
+            kind[nr], leg[nr] = 1, i
+            if p[P_RIGID] != 0.0:
+                rhs[nr] = -vpf[i, 1]
+                nr += 1
+            elif p[P_MADD] > 0.0:
+                R[nr] = 1.0 / p[P_MADD]
+                rhs[nr] = (p[P_KG] * u + p[P_BG] * ud) / p[P_MADD]
+                nr += 1
+            else:  # no added mass: the ground force is given
+                fn = p[P_KG] * u + p[P_BG] * ud
+                for a in range(NQ):
+                    Q[a] += Jzf[i, a] * fn
+                    J[nr, a] = 0.0
+                aux[A_FN + i] = fn
+            lever = rho + 0.5 * dist
+            for a in range(NQ):
+                J[nr, a] = Jxf[i, a]
+            J[nr, 2] += lever
+            J[nr, ph] += lever
+            gd = qd[2] + qd[ph]
+            rhs[nr] = -(vpf[i, 0] + 0.5 * vz * gd)
+            kind[nr], leg[nr] = 2, i
+            nr += 1
+    _cholesky(M, L)
+    qdd = dy[NQ:2 * NQ]
+    _chosolve(L, Q, qdd)  # the unconstrained accelerations
+    if nr > 0:
+        X = np.empty((nr, NQ))
+        col = np.empty(NQ)
+        for r in range(nr):
+            _chosolve(L, J[r], col)
+            for a in range(NQ):
+                X[r, a] = col[a]
+        A = np.empty((6, 6))
+        lam = np.empty(6)
+        for r in range(nr):
+            s = rhs[r]
+            for a in range(NQ):
+                s -= J[r, a] * qdd[a]
+            lam[r] = s
+            for c in range(nr):
+                v = 0.0
+                for a in range(NQ):
+                    v += J[r, a] * X[c, a]
+                A[r, c] = v
+            A[r, r] += R[r]
+        _gauss(A, lam, nr)
+        for r in range(nr):
+            for a in range(NQ):
+                qdd[a] += X[r, a] * lam[r]
+            i = leg[r]
+            if kind[r] == 0:
+                aux[A_FLIM + i] = -lam[r]
+            elif kind[r] == 1:
+                aux[A_FN + i] = lam[r]
+            else:
+                aux[A_FT + i] = lam[r]
+    for i in range(2):  # the recontact law of a penetrating toe off the ground (MuJoCo's row)
+        if md[M_GROUND + i] == 0:
+            a_n = 0.0
+            for a in range(NQ):
+                a_n += Jzf[i, a] * qdd[a]
+            aux[A_LAW + i] = p[P_KG] * (-aux[A_DIST + i]) + p[P_BG] * aux[A_UD + i] \
+                - p[P_MADD] * a_n
+        else:
+            aux[A_LAW + i] = aux[A_FN + i]
+    for a in range(NQ):
+        dy[a] = qd[a]
+    for i in range(2):
+        dy[Y_SV + i] = aux[A_RATE + i] if md[M_RST + i] == 0 else 0.0
+    for k in range(3):
+        dy[Y_AF + k] = 0.0 if both else (qdd[k] - y[Y_AF + k]) / p[P_TF]
+    tb, tf = aux[A_TAU], aux[A_TAU + 1]
+    dy[Y_W] = tb * qd[3]
+    dy[Y_W + 1] = tf * qd[5]
+    dy[Y_W + 2] = tb * tb
+    dy[Y_W + 3] = tf * tf
+    dy[Y_W + 4] = p[P_B] * (qd[4] * qd[4] + qd[6] * qd[6])
+    dy[Y_W + 5] = aux[A_FN] * aux[A_UD]
+    dy[Y_W + 6] = aux[A_FN + 1] * aux[A_UD + 1]
+
+
+@njit(cache=True)
+def energy(p, y):
+    """Mechanical energy of the robot: kinetic, gravity, leg springs (not the ground's)."""
+    M = np.empty((NQ, NQ))
+    bias = np.empty(NQ)
+    Jxf = np.empty((2, NQ))
+    Jzf = np.empty((2, NQ))
+    vpf = np.empty((2, 2))
+    mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
+    ke = 0.0
+    for a in range(NQ):
+        for b in range(NQ):
+            ke += 0.5 * y[NQ + a] * M[a, b] * y[NQ + b]
+    pe = p[P_MT] * y[1]
+    th = y[2]
+    for i in range(2):
+        si = -1.0 if i == 0 else 1.0
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        hz = y[1] + si * p[P_D] * math.sin(th)
+        cg = math.cos(y[ph] + th)
+        pe += p[P_MU] * (hz - p[P_CU] * cg) + p[P_MF] * (hz - (p[P_L0] - p[P_RHO] + y[sl]) * cg)
+        pe += 0.5 * p[P_K] * y[sl] * y[sl]
+    return ke + pe * p[P_G]
+
+
+@njit(cache=True)
+def impulse(p, y, md, new_leg, new_kind):
+    """The impact of a new hard row (kind 0: leg new_leg's slide limit; 2: its toe's horizontal
+    stop, with the normal row soft, or hard on a rigid ground) with every active row kept:
+    qdot changes in y; returns the kinetic energy lost. Unilateral rows that would pull are
+    dropped (md updated)."""
+    M = np.empty((NQ, NQ))
+    L = np.empty((NQ, NQ))
+    bias = np.empty(NQ)
+    Jxf = np.empty((2, NQ))
+    Jzf = np.empty((2, NQ))
+    vpf = np.empty((2, 2))
+    mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
+    qd = y[NQ:2 * NQ]
+    ke0 = 0.0
+    for a in range(NQ):
+        for b in range(NQ):
+            ke0 += 0.5 * qd[a] * M[a, b] * qd[b]
+    _cholesky(M, L)
+    rho = p[P_RHO]
+    for attempt in range(3):
+        J = np.zeros((6, NQ))
+        R = np.zeros(6)
+        kind = np.zeros(6, np.int64)
+        leg = np.zeros(6, np.int64)
+        nr = 0
+        for i in range(2):
+            ph, sl = 3 + 2 * i, 4 + 2 * i
+            if md[M_LOCK + i] != 0:
+                J[nr, sl] = 1.0
+                kind[nr], leg[nr] = 0, i
+                nr += 1
+            if md[M_GROUND + i] != 0:
+                dist = y[1] + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2]) \
+                    - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2]) - rho
+                if p[P_RIGID] != 0.0 or p[P_MADD] > 0.0:
+                    for a in range(NQ):
+                        J[nr, a] = Jzf[i, a]
+                    R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
+                    kind[nr], leg[nr] = 1, i
+                    nr += 1
+                lever = rho + 0.5 * dist
+                for a in range(NQ):
+                    J[nr, a] = Jxf[i, a]
+                J[nr, 2] += lever
+                J[nr, ph] += lever
+                kind[nr], leg[nr] = 2, i
+                nr += 1
+        X = np.empty((nr, NQ))
+        col = np.empty(NQ)
+        A = np.empty((6, 6))
+        P = np.empty(6)
+        for r in range(nr):
+            _chosolve(L, J[r], col)
+            for a in range(NQ):
+                X[r, a] = col[a]
+        for r in range(nr):
+            v = 0.0
+            for a in range(NQ):
+                v += J[r, a] * qd[a]
+            P[r] = 0.0 if R[r] > 0.0 else -v  # soft rows keep their velocity but for R P
+            for c in range(nr):
+                w = 0.0
+                for a in range(NQ):
+                    w += J[r, a] * X[c, a]
+                A[r, c] = w
+            A[r, r] += R[r]
+        _gauss(A, P, nr)
+        bad = False
+        for r in range(nr):
+            i = leg[r]
+            if kind[r] == 0 and P[r] > 0.0:  # the limit would pull the foot out: it separates
+                md[M_LOCK + i] = 0
+                bad = True
+            elif kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
+                md[M_GROUND + i] = 0
+                bad = True
+        if not bad:
+            break
+    for r in range(nr):
+        for a in range(NQ):
+            qd[a] += X[r, a] * P[r]
+    ke1 = 0.0
+    for a in range(NQ):
+        for b in range(NQ):
+            ke1 += 0.5 * qd[a] * M[a, b] * qd[b]
+    return ke0 - ke1
+
+
+@njit(cache=True)
+def event_values(t, y, p, md, inp, aux, g):
+    """The events' values at (t, y) (aux from evaluate there); inactive ones +1."""
+    for k in range(N_E):
+        g[k] = 1.0
+    for i in range(2):
+        sl = 4 + 2 * i
+        b = N_EL * i
+        dist = aux[A_DIST + i]
+        s = y[sl]
+        if md[M_ARMED + i] != 0 and md[M_GROUND + i] == 0:
+            g[b + E_CONTACT] = max(dist, -aux[A_LAW + i])
+        if md[M_GROUND + i] != 0:
+            g[b + E_OFF] = aux[A_FN + i]
+        if md[M_RST + i] != 0 and md[M_LOADED + i] == 0:
+            g[b + E_LOADED] = s - p[P_CMP]
+        if md[M_RST + i] != 0 and md[M_LOADED + i] != 0:
+            g[b + E_RLIFT] = -min(dist, s - p[P_EXT])
+        if md[M_ARMED + i] == 0:
+            gam = y[3 + 2 * i] + y[2]
+            g[b + E_ARM] = -min(dist, p[P_CLR] - abs(gam - inp[I_UB + i]))
+        if md[M_LOCK + i] != 0:
+            g[b + E_UNLOCK] = aux[A_FLIM + i]
+        else:
+            g[b + E_LOCK] = -s
+        if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0:
+            g[b + E_SERVO] = aux[A_TTD + i] - t
+    if (md[M_RST] == 0 and md[M_RST + 1] == 0 and md[M_RISING] != 0 and md[M_HAD] != 0
+            and md[M_HAD + 1] != 0):  # fmt: skip
+        g[E_APEX] = y[NQ + 1]
+    g[E_FALL_Y] = y[1] - 0.4
+    g[E_FALL_TH] = 1.0 - abs(y[2])
+    g[E_FALL_BODY] = y[1] - p[P_D] * abs(math.sin(y[2])) - 0.05
+
+
+@njit(cache=True)
+def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux):
+    """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
+    n = y.shape[0]
+    ys = np.empty(n)
+    for st in range(N_STAGES + 1, N_K):
+        for a in range(n):
+            s = 0.0
+            for q in range(st):
+                s += _A[st, q] * K[q, a]
+            ys[a] = y[a] + h * s
+        evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux)
+    for a in range(n):
+        dlt = ynew[a] - y[a]
+        F[0, a] = dlt
+        F[1, a] = h * K[0, a] - dlt
+        F[2, a] = 2.0 * dlt - h * (K[N_STAGES, a] + K[0, a])
+        for r in range(4):
+            s = 0.0
+            for q in range(N_K):
+                s += _DD[r, q] * K[q, a]
+            F[3 + r, a] = h * s
+
+
+@njit(cache=True)
+def _dense(y, F, x, out):
+    n = y.shape[0]
+    for a in range(n):
+        v = 0.0
+        for r in range(6, -1, -1):
+            v += F[r, a]
+            v *= x if (6 - r) % 2 == 0 else 1.0 - x
+        out[a] = y[a] + v
+
+
+@njit(cache=True)
+def _fire(k, t, y, p, md, fs, inp, rec):
+    """Apply event k at (t, y): the mode, the servo, impulses. rec: per-leg touchdown and
+    liftoff times, impact losses (rec[4], rec[5]). Returns 1 at the apex, -1 at a fall."""
+    if k >= E_APEX:
+        return 1 if k == E_APEX else -1
+    i, e = k // N_EL, k % N_EL
+    if e == E_CONTACT:
+        md[M_GROUND + i] = 1
+        rec[4] += impulse(p, y, md, i, 2)
+        if md[M_RST + i] == 0:
+            md[M_RST + i] = 1
+            md[M_HAD + i] = 1
+            md[M_LOADED + i] = 0
+            md[M_RISING] = 0
+            rec[i] = t
+    elif e == E_OFF:
+        md[M_GROUND + i] = 0
+    elif e == E_LOADED:
+        md[M_LOADED + i] = 1
+    elif e == E_RLIFT:
+        md[M_RST + i] = 0
+        md[M_ARMED + i] = 0
+        y[Y_SV + i] = 0.0
+        fs[i] = y[3 + 2 * i]
+        fs[S_TNOM - S_PHILO + i] = t + inp[I_TSWB + i]
+        md[M_BALL + i] = 0
+        md[M_BALL + 1 - i] = 1
+        rec[2 + i] = t
+        if md[M_RST + 1 - i] == 0 and y[NQ + 1] > 0.0:
+            md[M_RISING] = 1
+    elif e == E_ARM:
+        md[M_ARMED + i] = 1
+    elif e == E_UNLOCK:
+        md[M_LOCK + i] = 0
+    elif e == E_LOCK:
+        md[M_LOCK + i] = 1
+        rec[5] += impulse(p, y, md, i, 0)
+    elif e == E_SERVO:
+        y[Y_SV + i] = 1.0
+    return 0
+
+
+@njit(cache=True)
+def _settle(t, y, p, md, fs, inp, dy, aux):
+    """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
+    that would pull, a ground that would pull)."""
+    for it in range(4):
+        evaluate(t, y, p, md, fs, inp, dy, aux)
+        changed = False
+        for i in range(2):
+            if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < 0.0:
+                md[M_LOCK + i] = 0
+                changed = True
+            if md[M_GROUND + i] != 0 and aux[A_FN + i] < 0.0:
+                md[M_GROUND + i] = 0
+                changed = True
+        if not changed:
+            break
+
+
+@njit(cache=True)
+def _track(y, aux, peaks):
+    for i in range(2):
+        peaks[i] = max(peaks[i], abs(aux[A_TAU + i]))
+        peaks[2 + i] = max(peaks[2 + i], abs(y[NQ + 3 + 2 * i]))
+        if aux[A_FN + i] > 1e-9:
+            peaks[4 + i] = max(peaks[4 + i], abs(aux[A_FT + i]) / aux[A_FN + i])
+
+
+# the stride's output row (dynamics.py names them)
+O_STATUS, O_TIME, O_STEPS, O_EVENTS = 0, 1, 2, 3
+O_TD, O_LO = 4, 6  # touchdown and (runner) liftoff times per leg
+O_LOSS_TD, O_LOSS_LOCK = 8, 9  # impact losses: toe stops, foot on the slide limit
+O_PEAK_TAU, O_PEAK_W, O_FRIC = 10, 12, 14  # per leg; O_FRIC the largest |f_t| / f_n
+O_INT = 16  # the integrals (N_INT)
+O_E0, O_E1 = O_INT + N_INT, O_INT + N_INT + 1  # mechanical energy at the start and the end
+N_O = O_E1 + 1
+
+
+@njit(cache=True)
+def stride(p, s0, inp, tol, s1, out, rec_t, rec_y):
+    """One stride from the machine state s0 (an apex) to the next apex: s1 (N_S), out (N_O).
+    Steps are recorded into rec_t/rec_y while room (rec_t.size 0: none); returns the count."""
+    n = NY
+    y = np.zeros(n)
+    for a in range(Y_W):
+        y[a] = s0[a]
+    y[0] = 0.0
+    fs = np.empty(4)
+    for a in range(4):
+        fs[a] = s0[S_PHILO + a]
+    md = np.empty(N_MODE, np.int64)
+    for a in range(N_MODE):
+        md[a] = int(s0[S_MODE + a])
+    for a in range(N_O):
+        out[a] = 0.0
+    for a in range(N_S):
+        s1[a] = math.nan
+    aux = np.empty(N_AUX)
+    K = np.empty((N_K, n))
+    F = np.empty((7, n))
+    ynew = np.empty(n)
+    ys = np.empty(n)
+    yt = np.empty(n)
+    g0 = np.empty(N_E)
+    g1 = np.empty(N_E)
+    gt = np.empty(N_E)
+    dyt = np.empty(n)
+    rec = np.zeros(6)
+    rec[0:4] = math.nan
+    peaks = np.zeros(6)
+    t = 0.0
+    out[O_E0] = energy(p, y)
+    _settle(t, y, p, md, fs, inp, K[0], aux)
+    event_values(t, y, p, md, inp, aux, g0)
+    _track(y, aux, peaks)
+    h = 1e-2
+    status = -2
+    steps = 0
+    nev = 0
+    nrec = 0
+    tmax = inp[I_TMAX]
+    while status == -2:
+        if steps > 200000:
+            status = ST_STEPS
+            break
+        if t >= tmax:
+            status = ST_TIMEOUT
+            break
+        h = min(h, tmax - t + 1e-12)
+        for st in range(1, N_STAGES):
+            for a in range(n):
+                s = 0.0
+                for q in range(st):
+                    s += _A[st, q] * K[q, a]
+                ys[a] = y[a] + h * s
+            evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux)
+        for a in range(n):
+            s = 0.0
+            for q in range(N_STAGES):
+                s += _B[q] * K[q, a]
+            ynew[a] = y[a] + h * s
+        evaluate(t + h, ynew, p, md, fs, inp, K[N_STAGES], aux)
+        e5 = 0.0
+        e3 = 0.0
+        for a in range(n):
+            sc = tol + tol * max(abs(y[a]), abs(ynew[a]))
+            s5 = 0.0
+            s3 = 0.0
+            for q in range(N_STAGES + 1):
+                s5 += _E5[q] * K[q, a]
+                s3 += _E3[q] * K[q, a]
+            e5 += (s5 / sc) ** 2
+            e3 += (s3 / sc) ** 2
+        den = e5 + 0.01 * e3
+        err = abs(h) * e5 / math.sqrt(den * n) if den > 0.0 else 0.0
+        if not (err <= 1.0):
+            fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
+            h *= fac
+            if h < 1e-14:
+                status = ST_STEP
+            continue
+        steps += 1
+        event_values(t + h, ynew, p, md, inp, aux, g1)
+        first = -1
+        for k in range(N_E):
+            if g0[k] > 0.0 and g1[k] <= 0.0:
+                first = k
+                break
+        if first >= 0:
+            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux)
+            tbest = 2.0
+            kbest = -1
+            for k in range(N_E):
+                if not (g0[k] > 0.0 and g1[k] <= 0.0):
+                    continue
+                a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
+                for it in range(80):
+                    if b_ - a_ < 1e-15 or b_ > tbest:
+                        break
+                    x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
+                    if not (a_ < x < b_):
+                        x = 0.5 * (a_ + b_)
+                    _dense(y, F, x, yt)
+                    evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux)
+                    event_values(t + x * h, yt, p, md, inp, aux, gt)
+                    f = gt[k]
+                    if f > 0.0:
+                        a_, fa = x, f
+                        if side == 1:
+                            fb *= 0.5
+                        side = 1
+                    else:
+                        b_, fb = x, f
+                        if side == -1:
+                            fa *= 0.5
+                        side = -1
+                if b_ < tbest:
+                    tbest, kbest = b_, k
+            x = tbest
+            _dense(y, F, x, yt)
+            t = t + x * h
+            for a in range(n):
+                y[a] = yt[a]
+            evaluate(t, y, p, md, fs, inp, dyt, aux)
+            event_values(t, y, p, md, inp, aux, gt)
+            _track(y, aux, peaks)
+            for k in range(N_E):  # the others at the same instant fire with it
+                g1[k] = gt[k]
+            fired = 0
+            for k in range(N_E):
+                if k == kbest or (g0[k] > 0.0 and g1[k] <= 0.0):
+                    r = _fire(k, t, y, p, md, fs, inp, rec)
+                    nev += 1
+                    if r != 0:
+                        fired = r
+            if fired == 1:
+                status = ST_OK
+            elif fired == -1:
+                status = ST_FELL
+            _settle(t, y, p, md, fs, inp, K[0], aux)
+            event_values(t, y, p, md, inp, aux, g0)
+            for i in range(2):  # a servo whose touchdown time passed is at its end
+                if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0 and aux[A_TTD + i] <= t:
+                    y[Y_SV + i] = 1.0
+            _track(y, aux, peaks)
+        else:
+            t += h
+            for a in range(n):
+                y[a] = ynew[a]
+                K[0, a] = K[N_STAGES, a]
+            for k in range(N_E):
+                g0[k] = g1[k]
+            _track(y, aux, peaks)
+        if nrec < rec_t.size:
+            rec_t[nrec] = t
+            for a in range(n):
+                rec_y[nrec, a] = y[a]
+            nrec += 1
+        fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-1.0 / 8.0)))
+        h *= fac
+    out[O_STATUS] = status
+    out[O_TIME] = t
+    out[O_STEPS] = steps
+    out[O_EVENTS] = nev
+    for a in range(4):
+        out[O_TD + a] = rec[a]
+    out[O_LOSS_TD] = rec[4]
+    out[O_LOSS_LOCK] = rec[5]
+    for a in range(2):
+        out[O_PEAK_TAU + a] = peaks[a]
+        out[O_PEAK_W + a] = peaks[2 + a]
+        out[O_FRIC + a] = peaks[4 + a]
+    for a in range(N_INT):
+        out[O_INT + a] = y[Y_W + a]
+    out[O_E1] = energy(p, y)
+    for a in range(Y_W):
+        s1[a] = y[a]
+    for a in range(2):
+        s1[S_PHILO + a] = fs[a]
+        s1[S_TNOM + a] = fs[2 + a] - t
+    for a in range(N_MODE):
+        s1[S_MODE + a] = md[a]
+    # the next stride starts at this apex: the legs' stance history is reset there
+    s1[S_MODE + M_HAD] = 0.0
+    s1[S_MODE + M_HAD + 1] = 0.0
+    return nrec
+
+
+@njit(cache=True)
+def strides(p, s0, inp, tol, s1, out):
+    """A batch: rows of s0 (N_S) and inp (N_I), one parameter row per stride or one for all."""
+    rec_t = np.empty(0)
+    rec_y = np.empty((0, NY))
+    for j in range(s0.shape[0]):
+        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y)

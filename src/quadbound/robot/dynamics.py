@@ -1,0 +1,256 @@
+"""The planar multibody robot of robot.xml, compiled: its equations of motion and its stride map.
+
+The same physics as robot.xml (machine/mjcf.py): a torso (x, y, pitch theta) with, per VIRTUAL
+leg, a hip hinge (angle phi relative to the torso, the rotors' armature on it) carrying the
+upper leg (mass, centre of mass on the leg, own inertia) and a foot on a slide joint along the
+leg (length l = l0 + s, s <= 0; a spring 2k with rest at s = 0 and a damper b), the foot an
+unsprung sphere whose lowest point is the toe. qpos = (x, y, theta, phi_b, s_b, phi_f, s_f).
+
+Its equations are Lagrange's, written as M(q) qdd + c(q, qd) = Q + J^T lambda with M and c
+assembled from each body's centre-of-mass Jacobian (_multibody.mass_bias; the same as MuJoCo's
+mj_fullM and qfrc_bias, tests/robot/test_dynamics.py). The constraints:
+
+* the slide limit s <= 0, rigid (MuJoCo's limit is soft with a time constant of 2 dt): while
+  the foot rests on it (flight) its force holds s = 0; it releases when that force would pull;
+  a foot reaching it again (after liftoff) stops there in a plastic impact;
+* the toe on the ground (ground.py): the normal force is the spring-damper k_g, b_g with
+  MuJoCo's added mass, lambda_n = k_g u + b_g u' - m_add J_n qdd (u the penetration of the
+  sphere, J_n qdd MuJoCo's row acceleration); m_add = d / ((1 - d) Ahat), Ahat the foot's
+  body_invweight0 (computed here from M at qpos0, as MuJoCo does); on a rigid ground the toe
+  is held at the surface instead. The toe does not slip (noslip): its contact point (MuJoCo's,
+  half way into the penetration, rho + dist/2 below the foot's centre, turning with the leg)
+  has no horizontal velocity, an impulsive stop at touchdown. The friction cone is not
+  enforced; the largest |f_t| / f_n of a stride is reported (out "friction").
+* liftoff where the ground force reaches zero; a penetrating toe off the ground is back on it
+  where MuJoCo's row would push again.
+
+The hips: in stance (run.py's stance: from touchdown until the toe is above the ground with the
+leg within P_EXT of its rest length, after it was compressed by P_CMP) the stance torque
+sign_i tau; in flight the swing servo of run.py/servo.py in continuous time (SwingServo: the
+minimum-jerk reference re-aimed at the ballistic touchdown, its progress s with ds/dt =
+(1 - s) / (t_td - t), feedforward on the torso's acceleration low-passed with run.py's
+ACCELERATION_FILTER time constant, PD), both clipped by HipLimits.clip; the swinging leg's toe
+cannot touch the ground until it is within CLEARANCE_ANGLE of its touchdown angle with the toe
+above the ground (run.py's pair_margin). An apex is where the torso's vertical velocity falls
+through zero in flight after both legs had a stance.
+
+Units: the parameter array and the states are dimensionless (m, l0, sqrt(l0/g)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _multibody as mb
+from .description import RobotDescription
+
+IMPEDANCE = 0.1  # ground.py's d
+LEAST_INERTIA = 1e-9  # mjcf.py's floor of a part's own inertia, of m_leg l0^2
+SWING_BANDWIDTH = 25.0  # run.py
+ACCELERATION_FILTER = 3e-3  # s, run.py
+CLEARANCE_ANGLE = 0.02  # rad, run.py
+EXTENDED, COMPRESSED = -2e-3, -1e-2  # of l0, run.py's liftoff detection
+TOL = 1e-10
+
+
+def _foot_invweight(p: np.ndarray) -> float:
+    """MuJoCo's body_invweight0 of a foot (dimensionless): the mean of the diagonal of
+    J M^-1 J^T of its centre of mass at qpos0 (the y row of this planar model is zero)."""
+    y = np.zeros(mb.NY)
+    M, bias = np.empty((7, 7)), np.empty(7)
+    Jx, Jz, vp = np.empty((2, 7)), np.empty((2, 7)), np.empty((2, 2))
+    mb.mass_bias(p, y, M, bias, Jx, Jz, vp)
+    Minv = np.linalg.inv(M)
+    return float((Jx[0] @ Minv @ Jx[0] + Jz[0] @ Minv @ Jz[0]) / 3.0)
+
+
+def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
+               hip_torque_on: bool = True) -> np.ndarray:  # fmt: skip
+    """The flat dimensionless parameter array of ``desc`` (its robot.xml, mjcf.mjcf_spec);
+    ``stride_time`` (dimensionless) sets the swing servo's bandwidth as run.py's; ``limits``
+    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited)."""
+    m, l0, g = desc.mass, desc.leg_length, desc.gravity
+    ts = math.sqrt(l0 / g)
+    leg = desc.virtual_leg()
+    floor = LEAST_INERTIA * leg.mass * l0 * l0
+    mi = m * l0 * l0
+    p = np.zeros(mb.N_P)
+    p[mb.P_MT], p[mb.P_JT] = desc.torso_mass / m, desc.torso_inertia / mi
+    p[mb.P_D], p[mb.P_L0], p[mb.P_G] = desc.half_hip_separation / l0, 1.0, 1.0
+    upper_i = max(leg.upper_inertia, floor)
+    foot_i = max(leg.foot_own_inertia, floor)
+    p[mb.P_MU], p[mb.P_CU], p[mb.P_IU] = leg.upper_mass / m, leg.upper_com / l0, upper_i / mi
+    p[mb.P_MF], p[mb.P_RHO], p[mb.P_IF] = leg.foot_mass / m, leg.foot_radius / l0, foot_i / mi
+    p[mb.P_IA] = 2.0 * desc.drive.armature / mi
+    p[mb.P_K] = desc.virtual_leg_stiffness * l0 / (m * g)
+    p[mb.P_B] = desc.virtual_leg_damping * ts / m
+    k_g, b_g = desc.virtual_ground
+    if math.isinf(k_g):
+        p[mb.P_RIGID] = 1.0
+    else:
+        p[mb.P_KG], p[mb.P_BG] = k_g * l0 / (m * g), b_g * ts / m
+        p[mb.P_MADD] = IMPEDANCE / ((1.0 - IMPEDANCE) * _foot_invweight(p))
+    # the swing servo's leg (model.leg_parts: thigh and foot about the hip, foot at l0)
+    lc = (l0 - leg.foot_radius) / l0
+    p[mb.P_SVI] = p[mb.P_MU] * p[mb.P_CU] ** 2 + p[mb.P_IU] + p[mb.P_MF] * lc * lc + p[mb.P_IF]
+    p[mb.P_SVA] = p[mb.P_IA]
+    p[mb.P_SVM] = p[mb.P_MU] * p[mb.P_CU] + p[mb.P_MF] * lc
+    p[mb.P_WSW] = SWING_BANDWIDTH / stride_time
+    if limits is None:
+        p[mb.P_STALL], p[mb.P_W0], p[mb.P_PEAK] = math.inf, math.inf, math.inf
+    else:
+        scale = m * g * l0
+        p[mb.P_STALL] = limits.stall_torque / scale
+        p[mb.P_W0] = limits.no_load_speed * ts
+        p[mb.P_PEAK] = limits.peak_torque / scale
+    p[mb.P_EXT], p[mb.P_CMP], p[mb.P_CLR] = EXTENDED, COMPRESSED, CLEARANCE_ANGLE
+    p[mb.P_TF] = ACCELERATION_FILTER / ts
+    p[mb.P_HIPON] = 1.0 if hip_torque_on else 0.0
+    p[mb.P_FRIC] = desc.friction
+    return p
+
+
+def with_ground(p: np.ndarray, stiffness=None, damping=None, added_mass=None, rigid=None):
+    """A copy of ``p`` with other ground values (dimensionless)."""
+    q = p.copy()
+    for idx, v in ((mb.P_KG, stiffness), (mb.P_BG, damping), (mb.P_MADD, added_mass),
+                   (mb.P_RIGID, rigid)):  # fmt: skip
+        if v is not None:
+            q[idx] = float(v)
+    return q
+
+
+def mass_matrix(p, q, qd=None):
+    """(M, bias) at q, qd (dimensionless); bias = MuJoCo's qfrc_bias (Coriolis + gravity)."""
+    y = np.zeros(mb.NY)
+    y[:7] = q
+    if qd is not None:
+        y[7:14] = qd
+    M, bias = np.empty((7, 7)), np.empty(7)
+    Jx, Jz, vp = np.empty((2, 7)), np.empty((2, 7)), np.empty((2, 2))
+    mb.mass_bias(np.asarray(p, float), y, M, bias, Jx, Jz, vp)
+    return M, bias
+
+
+def start_state(apex, inputs, theta_touchdown, apex_to_touchdown) -> np.ndarray:
+    """run.py's start from an apex (resume None, swing "profile"): the legs at rest on the body
+    at the touchdown hip angles gamma_td - theta_td, at rest length, their servos starting;
+    ``theta_touchdown`` (rad) and ``apex_to_touchdown`` (dimensionless) per leg (Timing)."""
+    s = np.zeros(mb.N_S)
+    y, th, xd, thd = (float(a) for a in apex)
+    s[1], s[2], s[7], s[9] = y, th, xd, thd
+    for i in range(2):
+        phi = float(inputs[i]) - float(theta_touchdown[i])
+        s[3 + 2 * i] = phi
+        s[mb.S_PHILO + i] = phi
+        s[mb.S_TNOM + i] = float(apex_to_touchdown[i])
+        s[mb.S_MODE + mb.M_LOCK + i] = 1
+        s[mb.S_MODE + mb.M_ARMED + i] = 1
+        s[mb.S_MODE + mb.M_BALL + i] = 1
+    s[mb.Y_AF + 1] = -1.0
+    return s
+
+
+def stride_inputs(inputs, torque_sign, swing_time, theta_touchdown, max_time=30.0):
+    """The stride's input row: (gamma_b, gamma_f, tau) (tau in m g l0, the virtual leg pair's),
+    the stance torque's sign per leg, Timing's swing time (dimensionless) and pitch at
+    touchdown per leg."""
+    u = np.zeros(mb.N_I)
+    u[mb.I_UB], u[mb.I_UF], u[mb.I_UT] = (float(a) for a in inputs)
+    u[mb.I_SB], u[mb.I_SF] = (float(a) for a in torque_sign)
+    u[mb.I_TSWB], u[mb.I_TSWF] = (float(a) for a in swing_time)
+    u[mb.I_THB], u[mb.I_THF] = (float(a) for a in theta_touchdown)
+    u[mb.I_TMAX] = max_time
+    return u
+
+
+@dataclass(frozen=True)
+class MachineStride:
+    """One stride of the machine model (dimensionless; per VIRTUAL leg unless said)."""
+
+    status: int
+    state: np.ndarray  # the next apex's machine state (N_S)
+    time: float
+    touchdown: np.ndarray  # (back, front) times
+    liftoff: np.ndarray  # run.py's liftoff (the stance torque's end)
+    hip_work: np.ndarray
+    torque_rms: np.ndarray
+    torque_peak: np.ndarray
+    speed_peak: np.ndarray
+    leg_damping_loss: float
+    ground_work: np.ndarray  # the robot's work on the ground (its loss with the added mass)
+    impact_loss_toe: float
+    impact_loss_limit: float
+    energy: tuple  # mechanical energy (start, end)
+    friction: np.ndarray  # the largest |f_t| / f_n in stance
+    steps: int
+    events: int
+
+    @property
+    def apex(self) -> np.ndarray:
+        """(y, theta, xdot, thetadot) of the torso at the next apex."""
+        s = self.state
+        return np.array([s[1], s[2], s[7], s[9]])
+
+    @property
+    def balance(self) -> float:
+        """Energy balance residual: E1 - E0 - (hip work - losses)."""
+        return float(self.energy[1] - self.energy[0] - (self.hip_work.sum()
+                     - self.leg_damping_loss - self.ground_work.sum() - self.impact_loss_toe
+                     - self.impact_loss_limit))  # fmt: skip
+
+
+def _result(s1, o) -> MachineStride:
+    T = o[mb.O_TIME]
+    I = o[mb.O_INT:mb.O_INT + mb.N_INT]
+    return MachineStride(
+        status=int(o[mb.O_STATUS]),
+        state=s1.copy(),
+        time=float(T),
+        touchdown=o[mb.O_TD:mb.O_TD + 2].copy(),
+        liftoff=o[mb.O_LO:mb.O_LO + 2].copy(),
+        hip_work=I[0:2].copy(),
+        torque_rms=np.sqrt(I[2:4] / T) if T > 0 else np.full(2, np.nan),
+        torque_peak=o[mb.O_PEAK_TAU:mb.O_PEAK_TAU + 2].copy(),
+        speed_peak=o[mb.O_PEAK_W:mb.O_PEAK_W + 2].copy(),
+        leg_damping_loss=float(I[4]),
+        ground_work=I[5:7].copy(),
+        impact_loss_toe=float(o[mb.O_LOSS_TD]),
+        impact_loss_limit=float(o[mb.O_LOSS_LOCK]),
+        energy=(float(o[mb.O_E0]), float(o[mb.O_E1])),
+        friction=o[mb.O_FRIC:mb.O_FRIC + 2].copy(),
+        steps=int(o[mb.O_STEPS]),
+        events=int(o[mb.O_EVENTS]),
+    )
+
+
+def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
+    """One stride from the machine state ``state`` under the input row ``inputs``; with
+    ``record`` > 0 also the accepted steps (t, y) (at most ``record``)."""
+    s1, out = np.empty(mb.N_S), np.empty(mb.N_O)
+    rt, ry = np.empty(record), np.empty((record, mb.NY))
+    n = mb.stride(np.asarray(p, float), np.asarray(state, float), np.asarray(inputs, float),
+                  float(tol), s1, out, rt, ry)  # fmt: skip
+    res = _result(s1, out)
+    return (res, rt[:n], ry[:n]) if record else res
+
+
+def machine_strides(p, states, inputs, tol: float = TOL):
+    """A batch of strides (rows of ``states`` and ``inputs``; ``p`` one row or one per
+    stride): the next states (n, N_S) and the raw output rows (n, N_O)."""
+    states = np.atleast_2d(np.asarray(states, float))
+    inputs = np.atleast_2d(np.asarray(inputs, float))
+    p = np.atleast_2d(np.asarray(p, float))
+    n = max(states.shape[0], inputs.shape[0])
+    states = np.broadcast_to(states, (n, mb.N_S)).copy()
+    inputs = np.broadcast_to(inputs, (n, mb.N_I)).copy()
+    s1, out = np.empty((n, mb.N_S)), np.empty((n, mb.N_O))
+    mb.strides(p, states, inputs, float(tol), s1, out)
+    return s1, out
+
+
+__all__ = ["MachineStride", "machine_stride", "machine_strides", "mass_matrix", "parameters",
+           "start_state", "stride_inputs", "with_ground"]  # fmt: skip
