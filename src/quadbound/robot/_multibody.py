@@ -58,19 +58,22 @@ S_TNOM = 21  # servo nominal touchdown time, from now (2)
 S_MODE = 23  # flags (N_MODE): below
 M_GROUND, M_LOCK, M_RST, M_LOADED, M_ARMED, M_BALL, M_HAD = 0, 2, 4, 6, 8, 10, 12
 M_RISING = 14
-N_MODE = 15
+M_SLIP = 15  # the toe's slip direction (sign of its horizontal velocity), 0 while it sticks
+N_MODE = 17
 N_S = S_MODE + N_MODE
 
 # -- events (all fire when their value falls through zero); per leg 8, then global -----------
-E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO = range(8)
-N_EL = 8
+E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO, E_STICK, E_SLIP = \
+    range(10)
+N_EL = 10
 E_APEX = 2 * N_EL
 E_FALL_Y, E_FALL_TH, E_FALL_BODY = E_APEX + 1, E_APEX + 2, E_APEX + 3
 N_E = E_APEX + 4
 
 # -- aux outputs of a dynamics evaluation -----------------------------------------------------
 A_TAU, A_FN, A_FLIM, A_LAW, A_FT, A_TTD, A_RATE, A_DIST, A_UD = 0, 2, 4, 6, 8, 10, 12, 14, 16
-N_AUX = 18
+A_VT = 18  # the contact point's horizontal velocity
+N_AUX = 20
 
 # -- status -----------------------------------------------------------------------------------
 ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT = 0, 1, 2, 3, 4, 5
@@ -301,12 +304,14 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
         Q[sl] += -p[P_K] * y[sl] - p[P_B] * qd[sl]
     # constraint rows
     J = np.zeros((6, NQ))
+    W = np.zeros((6, NQ))  # the rows' force directions (J but for a slipping toe's normal row)
     R = np.zeros(6)
     rhs = np.zeros(6)
     kind = np.zeros(6, np.int64)  # 0 lock, 1 normal, 2 tangential
     leg = np.zeros(6, np.int64)
     nr = 0
     rho = p[P_RHO]
+    mu = p[P_FRIC]
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
         dist = y[1] + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2]) \
@@ -319,14 +324,27 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
         aux[A_FN + i] = 0.0
         aux[A_FLIM + i] = 0.0
         aux[A_FT + i] = 0.0
+        lever = rho + 0.5 * dist
+        vt = lever * (qd[2] + qd[ph])
+        for a in range(NQ):
+            vt += Jxf[i, a] * qd[a]
+        aux[A_VT + i] = vt
         if md[M_LOCK + i] != 0:
             J[nr, sl] = 1.0
+            W[nr, sl] = 1.0
             kind[nr], leg[nr] = 0, i
             nr += 1
         if md[M_GROUND + i] != 0:
             u, ud = -dist, -vz
+            slip = md[M_SLIP + i]
             for a in range(NQ):
                 J[nr, a] = Jzf[i, a]
+                W[nr, a] = Jzf[i, a]
+            if slip != 0:  # Coulomb: the normal force drags mu f_n against the slip
+                for a in range(NQ):
+                    W[nr, a] -= slip * mu * Jxf[i, a]
+                W[nr, 2] -= slip * mu * lever
+                W[nr, ph] -= slip * mu * lever
             kind[nr], leg[nr] = 1, i
             if p[P_RIGID] != 0.0:
                 rhs[nr] = -vpf[i, 1]
@@ -338,18 +356,24 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
             else:  # no added mass: the ground force is given
                 fn = p[P_KG] * u + p[P_BG] * ud
                 for a in range(NQ):
-                    Q[a] += Jzf[i, a] * fn
+                    Q[a] += W[nr, a] * fn
                     J[nr, a] = 0.0
+                    W[nr, a] = 0.0
                 aux[A_FN + i] = fn
-            lever = rho + 0.5 * dist
-            for a in range(NQ):
-                J[nr, a] = Jxf[i, a]
-            J[nr, 2] += lever
-            J[nr, ph] += lever
-            gd = qd[2] + qd[ph]
-            rhs[nr] = -(vpf[i, 0] + 0.5 * vz * gd)
-            kind[nr], leg[nr] = 2, i
-            nr += 1
+                if slip != 0:
+                    aux[A_FT + i] = -slip * mu * fn
+            if slip == 0:
+                for a in range(NQ):
+                    J[nr, a] = Jxf[i, a]
+                    W[nr, a] = Jxf[i, a]
+                J[nr, 2] += lever
+                J[nr, ph] += lever
+                W[nr, 2] += lever
+                W[nr, ph] += lever
+                gd = qd[2] + qd[ph]
+                rhs[nr] = -(vpf[i, 0] + 0.5 * vz * gd)
+                kind[nr], leg[nr] = 2, i
+                nr += 1
     _cholesky(M, L)
     qdd = dy[NQ:2 * NQ]
     _chosolve(L, Q, qdd)  # the unconstrained accelerations
@@ -357,7 +381,7 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
         X = np.empty((nr, NQ))
         col = np.empty(NQ)
         for r in range(nr):
-            _chosolve(L, J[r], col)
+            _chosolve(L, W[r], col)
             for a in range(NQ):
                 X[r, a] = col[a]
         A = np.empty((6, 6))
@@ -382,6 +406,8 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
                 aux[A_FLIM + i] = -lam[r]
             elif kind[r] == 1:
                 aux[A_FN + i] = lam[r]
+                if md[M_SLIP + i] != 0:
+                    aux[A_FT + i] = -md[M_SLIP + i] * mu * lam[r]
             else:
                 aux[A_FT + i] = lam[r]
     for i in range(2):  # the recontact law of a penetrating toe off the ground (MuJoCo's row)
@@ -405,8 +431,9 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
     dy[Y_W + 2] = tb * tb
     dy[Y_W + 3] = tf * tf
     dy[Y_W + 4] = p[P_B] * (qd[4] * qd[4] + qd[6] * qd[6])
-    dy[Y_W + 5] = aux[A_FN] * aux[A_UD]
-    dy[Y_W + 6] = aux[A_FN + 1] * aux[A_UD + 1]
+    # the robot's work on the ground: normal (with the added mass) and, slipping, tangential
+    dy[Y_W + 5] = aux[A_FN] * aux[A_UD] - aux[A_FT] * aux[A_VT]
+    dy[Y_W + 6] = aux[A_FN + 1] * aux[A_UD + 1] - aux[A_FT + 1] * aux[A_VT + 1]
 
 
 @njit(cache=True)
@@ -505,10 +532,9 @@ def impulse(p, y, md, new_leg, new_kind):
         bad = False
         for r in range(nr):
             i = leg[r]
-            if kind[r] == 0 and P[r] > 0.0:  # the limit would pull the foot out: it separates
-                md[M_LOCK + i] = 0
-                bad = True
-            elif kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
+            # a locked limit is held through the impact (its small pull, if any, is then
+            # released at the acceleration level, _settle: dropping it here chattered)
+            if kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
                 md[M_GROUND + i] = 0
                 bad = True
         if not bad:
@@ -547,9 +573,13 @@ def event_values(t, y, p, md, inp, aux, g):
         if md[M_LOCK + i] != 0:
             g[b + E_UNLOCK] = aux[A_FLIM + i]
         else:
-            g[b + E_LOCK] = -s
+            g[b + E_LOCK] = 1e-13 - s  # (released at s = 0, a foot moving out is caught)
         if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0:
             g[b + E_SERVO] = aux[A_TTD + i] - t
+        if md[M_GROUND + i] != 0 and md[M_SLIP + i] != 0:
+            g[b + E_STICK] = md[M_SLIP + i] * aux[A_VT + i]
+        if md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0 and math.isfinite(p[P_FRIC]):
+            g[b + E_SLIP] = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i])
     if (md[M_RST] == 0 and md[M_RST + 1] == 0 and md[M_RISING] != 0 and md[M_HAD] != 0
             and md[M_HAD + 1] != 0):  # fmt: skip
         g[E_APEX] = y[NQ + 1]
@@ -602,7 +632,12 @@ def _fire(k, t, y, p, md, fs, inp, rec):
     i, e = k // N_EL, k % N_EL
     if e == E_CONTACT:
         md[M_GROUND + i] = 1
-        rec[4] += impulse(p, y, md, i, 2)
+        md[M_SLIP + i] = 0
+        if math.isfinite(p[P_FRIC]) and p[P_RIGID] == 0.0:  # Coulomb: the toe slides to rest
+            vt = _toe_speed(p, y, i)
+            md[M_SLIP + i] = 1 if vt > 0.0 else (-1 if vt < 0.0 else 0)
+        else:
+            rec[4] += impulse(p, y, md, i, 2)
         if md[M_RST + i] == 0:
             md[M_RST + i] = 1
             md[M_HAD + i] = 1
@@ -611,6 +646,7 @@ def _fire(k, t, y, p, md, fs, inp, rec):
             rec[i] = t
     elif e == E_OFF:
         md[M_GROUND + i] = 0
+        md[M_SLIP + i] = 0
     elif e == E_LOADED:
         md[M_LOADED + i] = 1
     elif e == E_RLIFT:
@@ -628,30 +664,61 @@ def _fire(k, t, y, p, md, fs, inp, rec):
         md[M_ARMED + i] = 1
     elif e == E_UNLOCK:
         md[M_LOCK + i] = 0
+        y[4 + 2 * i] = min(y[4 + 2 * i], 0.0)
     elif e == E_LOCK:
         md[M_LOCK + i] = 1
+        y[4 + 2 * i] = 0.0
         rec[5] += impulse(p, y, md, i, 0)
     elif e == E_SERVO:
         y[Y_SV + i] = 1.0
+    elif e == E_STICK:
+        md[M_SLIP + i] = 0
+    elif e == E_SLIP:
+        aux = np.empty(N_AUX)
+        dy = np.empty(NY)
+        evaluate(t, y, p, md, fs, inp, dy, aux)
+        md[M_SLIP + i] = -1 if aux[A_FT + i] > 0.0 else 1
     return 0
+
+
+@njit(cache=True)
+def _toe_speed(p, y, i):
+    ph, sl = 3 + 2 * i, 4 + 2 * i
+    si = -1.0 if i == 0 else 1.0
+    th, gam = y[2], y[ph] + y[2]
+    c = p[P_L0] - p[P_RHO] + y[sl]
+    dist = y[1] + si * p[P_D] * math.sin(th) - c * math.cos(gam) - p[P_RHO]
+    qd = y[NQ:2 * NQ]
+    vx = qd[0] - si * p[P_D] * math.sin(th) * qd[2] + c * math.cos(gam) * (qd[2] + qd[ph]) \
+        + math.sin(gam) * qd[sl]
+    return vx + (p[P_RHO] + 0.5 * dist) * (qd[2] + qd[ph])
 
 
 @njit(cache=True)
 def _settle(t, y, p, md, fs, inp, dy, aux):
     """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
     that would pull, a ground that would pull)."""
-    for it in range(4):
+    for it in range(8):  # an active set: the worst violation released first, then again
         evaluate(t, y, p, md, fs, inp, dy, aux)
-        changed = False
+        worst, which, leg = 0.0, -1, -1
         for i in range(2):
-            if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < 0.0:
-                md[M_LOCK + i] = 0
-                changed = True
-            if md[M_GROUND + i] != 0 and aux[A_FN + i] < 0.0:
-                md[M_GROUND + i] = 0
-                changed = True
-        if not changed:
+            if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < worst:
+                worst, which, leg = aux[A_FLIM + i], 0, i
+            if md[M_GROUND + i] != 0 and aux[A_FN + i] < worst:
+                worst, which, leg = aux[A_FN + i], 1, i
+            elif (md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0
+                  and p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]) < worst):  # fmt: skip
+                worst, which, leg = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]), 2, i
+        if which < 0:
             break
+        if which == 0:
+            md[M_LOCK + leg] = 0
+            y[4 + 2 * leg] = min(y[4 + 2 * leg], 0.0)
+        elif which == 1:
+            md[M_GROUND + leg] = 0
+            md[M_SLIP + leg] = 0
+        else:
+            md[M_SLIP + leg] = -1 if aux[A_FT + leg] > 0.0 else 1
 
 
 @njit(cache=True)
@@ -674,7 +741,7 @@ N_O = O_E1 + 1
 
 
 @njit(cache=True)
-def stride(p, s0, inp, tol, s1, out, rec_t, rec_y):
+def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     """One stride from the machine state s0 (an apex) to the next apex: s1 (N_S), out (N_O).
     Steps are recorded into rec_t/rec_y while room (rec_t.size 0: none); returns the count."""
     n = NY
@@ -806,6 +873,9 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y):
             fired = 0
             for k in range(N_E):
                 if k == kbest or (g0[k] > 0.0 and g1[k] <= 0.0):
+                    if nev < elog.shape[0]:
+                        elog[nev, 0] = t
+                        elog[nev, 1] = k
                     r = _fire(k, t, y, p, md, fs, inp, rec)
                     nev += 1
                     if r != 0:
@@ -868,5 +938,7 @@ def strides(p, s0, inp, tol, s1, out):
     """A batch: rows of s0 (N_S) and inp (N_I), one parameter row per stride or one for all."""
     rec_t = np.empty(0)
     rec_y = np.empty((0, NY))
+    elog = np.empty((0, 2))
     for j in range(s0.shape[0]):
-        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y)
+        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y,
+               elog)

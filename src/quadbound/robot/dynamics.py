@@ -232,10 +232,11 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     ``record`` > 0 also the accepted steps (t, y) (at most ``record``)."""
     s1, out = np.empty(mb.N_S), np.empty(mb.N_O)
     rt, ry = np.empty(record), np.empty((record, mb.NY))
+    elog = np.empty((200 if record else 0, 2))
     n = mb.stride(np.asarray(p, float), np.asarray(state, float), np.asarray(inputs, float),
-                  float(tol), s1, out, rt, ry)  # fmt: skip
+                  float(tol), s1, out, rt, ry, elog)  # fmt: skip
     res = _result(s1, out)
-    return (res, rt[:n], ry[:n]) if record else res
+    return (res, rt[:n], ry[:n], elog[:res.events]) if record else res
 
 
 def machine_strides(p, states, inputs, tol: float = TOL):
