@@ -532,9 +532,16 @@ def impulse(p, y, md, new_leg, new_kind):
         bad = False
         for r in range(nr):
             i = leg[r]
-            # a locked limit is held through the impact (its small pull, if any, is then
-            # released at the acceleration level, _settle: dropping it here chattered)
-            if kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
+            # the impacting leg's limit separates if it would pull (a toe landing); the other
+            # leg's is held through the impact (its small pull, if any, is released at the
+            # acceleration level, _settle: dropping it here chattered)
+            if kind[r] == 0 and i == new_leg and P[r] > 0.0:
+                md[M_LOCK + i] = 0
+                bad = True
+                break  # one row at a time (the limit first): then solved again
+        for r in range(nr):
+            i = leg[r]
+            if not bad and kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
                 md[M_GROUND + i] = 0
                 bad = True
         if not bad:
