@@ -539,11 +539,9 @@ def impulse(p, y, md, new_leg, new_kind):
                 md[M_LOCK + i] = 0
                 bad = True
                 break  # one row at a time (the limit first): then solved again
-        for r in range(nr):
-            i = leg[r]
-            if not bad and kind[r] == 1 and p[P_RIGID] != 0.0 and P[r] < 0.0:
-                md[M_GROUND + i] = 0
-                bad = True
+        # (a rigid ground's normal row is held through the impact, its impulse of either sign:
+        # with the toe's horizontal stop it can pull, by O(leg mass); the acceleration-level
+        # release follows in _settle)
         if not bad:
             break
     for r in range(nr):

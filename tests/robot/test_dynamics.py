@@ -1,0 +1,156 @@
+"""The machine model's equations against MuJoCo's (robot.xml from the same description) and its
+energy bookkeeping; an independent scipy solve of a stance phase against the compiled kernel."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from quadbound.machine.mjcf import mjcf_spec
+from quadbound.robot import _multibody as mb
+from quadbound.robot import dynamics as dyn
+
+from ._robot import description, machine_start
+
+
+def _scales(desc):
+    L = np.array([1, 1, 0, 0, 1, 0, 1], float) * (desc.leg_length - 1.0) + 1.0  # l0 or 1
+    return L, math.sqrt(desc.leg_length / desc.gravity)
+
+
+@pytest.mark.parametrize("leg", [0.005, 0.03, 0.08])
+def test_mass_matrix_and_bias_equal_mujocos(leg):
+    """mj_fullM and qfrc_bias at random states (SI) = the model's M and bias, to 1e-12; the
+    foot's body_invweight0 (the ground's added mass) too."""
+    desc = description(leg)
+    p = dyn.parameters(desc)
+    m = mjcf_spec(desc).compile()
+    d = mujoco.MjData(m)
+    assert dyn._foot_invweight(p) / desc.mass == pytest.approx(
+        m.body_invweight0[m.body("foot_b").id, 0], rel=1e-12)
+    L, ts = _scales(desc)
+    l0 = desc.leg_length
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q = np.array([rng.normal(), 1 + 0.2 * rng.normal(), 0.4 * rng.normal(), rng.normal(),
+                      -0.2 * rng.random(), rng.normal(), -0.2 * rng.random()])  # fmt: skip
+        qd = 2.0 * rng.normal(size=7)
+        d.qpos[:], d.qvel[:] = q * L, qd * L / ts
+        mujoco.mj_forward(m, d)
+        full = np.zeros((7, 7))
+        mujoco.mj_fullM(m, full, d.M) if False else mujoco.mj_fullM(m, d, full)
+        M, bias = dyn.mass_matrix(p, q, qd)
+        M_si = M * desc.mass * l0**2 / np.outer(L, L)
+        b_si = bias * desc.mass * desc.gravity * l0 / L
+        assert np.max(np.abs(M_si - full)) <= 1e-12 * np.max(np.abs(full))
+        assert np.max(np.abs(b_si - d.qfrc_bias)) <= 1e-12 * np.max(np.abs(d.qfrc_bias))
+
+
+def test_energy_balance_of_an_active_stride(gait):
+    """Over a whole stride with every loss and the hips acting: E1 - E0 = hip work - leg
+    damping - ground work - impact losses, to the solver's tolerance."""
+    p, s0, u = machine_start(description(0.005), gait)
+    r = dyn.machine_stride(p, s0, u, 1e-10)
+    assert r.status == mb.ST_OK
+    assert r.leg_damping_loss > 0 and r.ground_work.min() > 0 and r.hip_work.sum() != 0
+    assert abs(r.balance) < 1e-9
+
+
+def test_passive_flight_conserves_energy(gait):
+    """Hips torque-free (servo off), no touchdown within the time: E1 = E0 to 1e-10."""
+    p, s0, u = machine_start(description(0.03), gait)
+    p[[mb.P_SVI, mb.P_SVA, mb.P_SVM]] = 0.0
+    u[mb.I_TMAX] = 0.3
+    r = dyn.machine_stride(p, s0, u, 1e-11)
+    assert r.status == mb.ST_TIMEOUT and np.all(np.isnan(r.touchdown))
+    assert abs(r.energy[1] - r.energy[0]) < 1e-10
+    assert abs(r.state[9] - s0[9]) > 1e-6  # the body's pitch rate changed: legs moved
+
+
+def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
+    """An independent stance right-hand side (SI): MuJoCo's M and bias, the back toe's contact
+    Jacobian from mj_jac at MuJoCo's contact point (half way into the penetration) and its
+    derivative from mj_jacDot (plus the contact point's own motion down the sphere), the
+    front foot on its limit; solved as a KKT system with numpy."""
+    rho = desc.leg.foot_radius
+    foot = m.body("foot_b").id
+    k, b = desc.virtual_leg_stiffness, desc.virtual_leg_damping
+
+    def f(t, x):
+        d.qpos[:], d.qvel[:] = x[:7], x[7:]
+        mujoco.mj_forward(m, d)
+        M = np.zeros((7, 7))
+        mujoco.mj_fullM(m, d, M)
+        Q = -d.qfrc_bias.copy()
+        Q[[4, 6]] += -k * x[[4, 6]] - b * x[[11, 13]]
+        Q[[3, 5]] += tau
+        centre = d.xpos[foot].copy()
+        dist = centre[2] - rho
+        point = centre - np.array([0, 0, rho + 0.5 * dist])
+        jp, jr = np.zeros((3, 7)), np.zeros((3, 7))
+        mujoco.mj_jac(m, d, jp, jr, point, foot)
+        jdp, jdr = np.zeros((3, 7)), np.zeros((3, 7))
+        mujoco.mj_jacDot(m, d, jdp, jdr, point, foot)
+        jc = np.zeros((3, 7))
+        mujoco.mj_jac(m, d, jc, jr, centre, foot)
+        vz = jc[2] @ x[7:]
+        gd = x[9] + x[10]
+        Jn, Jt = jp[2], jp[0]
+        Jl = np.eye(7)[6]
+        u, ud = -dist, -vz
+        A = np.zeros((10, 10))
+        A[:7, :7] = M
+        rows = [Jn, Jt, Jl]
+        for r, J in enumerate(rows):
+            A[:7, 7 + r] = -J
+            A[7 + r, :7] = J
+        A[7, 7] = 1.0 / madd
+        # the normal row is MuJoCo's: f_n = k u + b u' - m_add J_n qacc (no J_n-dot term)
+        rhs = np.concatenate([Q, [(kg * u + bg * ud) / madd,
+                                  -(jdp[0] @ x[7:]) - 0.5 * vz * gd, 0.0]])  # fmt: skip
+        sol = np.linalg.solve(A, rhs)
+        return np.concatenate([x[7:], sol[:7]])
+
+    return f
+
+
+def test_stance_against_an_independent_scipy_solve(gait):
+    """A back stance (toe stuck, soft ground with the added mass, front foot on its limit,
+    constant hip torques) from the same state: the kernel at 1e-12 against solve_ivp DOP853 at
+    rtol 1e-12 on the reference equations above, over 0.08 time units (before the front foot leaves its limit)."""
+    from scipy.integrate import solve_ivp
+
+    desc = description(0.03)
+    p, s0, u = machine_start(desc, gait)
+    p[[mb.P_SVI, mb.P_SVA, mb.P_SVM]] = 0.0  # the flight leg's servo off: its hip torque 0
+    p[mb.P_FRIC] = math.inf
+    r, rt, ry, _ = dyn.machine_stride(p, s0, u, 1e-10, record=4000)
+    t_td = r.touchdown[0]
+    k = np.searchsorted(rt, t_td + 0.1)
+    state = np.concatenate([ry[k, :mb.Y_W], r.state[mb.Y_W:]])  # a state in the back stance
+    state[mb.S_MODE:] = 0
+    for flag, val in ((mb.M_GROUND, 1), (mb.M_LOCK + 1, 1), (mb.M_RST, 1), (mb.M_LOADED, 1),
+                      (mb.M_ARMED, 1), (mb.M_ARMED + 1, 0)):  # fmt: skip
+        state[mb.S_MODE + flag] = val
+    state[mb.S_PHILO:mb.S_MODE] = r.state[mb.S_PHILO:mb.S_MODE]
+    state[4 + 2] = 0.0
+    uu = u.copy()
+    uu[mb.I_TMAX] = 0.08
+    out, _, _, log = dyn.machine_stride(p, state, uu, 1e-12, record=1)
+    assert out.status == mb.ST_TIMEOUT and out.events == 0, log
+    L, ts = _scales(desc)
+    m = mjcf_spec(desc).compile()
+    dd = mujoco.MjData(m)
+    tau = np.array([u[mb.I_SB] * u[mb.I_UT], 0.0]) * desc.mass * desc.gravity * desc.leg_length
+    f = _reference_rhs(desc, p, m, dd, tau, p[mb.P_MADD] * desc.mass,
+                       p[mb.P_KG] * desc.mass * desc.gravity / desc.leg_length,
+                       p[mb.P_BG] * desc.mass / ts)  # fmt: skip
+    x0 = np.concatenate([state[:7] * L, state[7:14] * L / ts])
+    sol = solve_ivp(f, (0, 0.08 * ts), x0, method="DOP853", rtol=1e-12, atol=1e-13)
+    x1 = sol.y[:, -1]
+    mine = np.concatenate([out.state[:7] * L, out.state[7:14] * L / ts])
+    mine[0] += x0[0]  # the kernel starts x at 0
+    scale = np.concatenate([np.full(7, 1.0), np.full(7, 1.0 / ts)])
+    err = np.max(np.abs(mine - x1) / scale)
+    assert err < 1e-8, err
