@@ -47,8 +47,10 @@ def main(leg=0.005, dt=1e-4, repeats=5):
         _, out = dyn.machine_strides(p, states, inputs, tol)
         per = (time.process_time() - c) / n
         one = dyn.machine_stride(p, s0, u, tol)
-        print(f"machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
-              f"ratio {mj / per:.1f}x, apex vs MuJoCo {relative_error(one.apex, apex):.2e}")
+        print(
+            f"machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
+            f"ratio {mj / per:.1f}x, apex vs MuJoCo {relative_error(one.apex, apex):.2e}"
+        )
 
 
 if __name__ == "__main__":

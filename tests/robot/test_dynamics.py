@@ -28,7 +28,8 @@ def test_mass_matrix_and_bias_equal_mujocos(leg):
     m = mjcf_spec(desc).compile()
     d = mujoco.MjData(m)
     assert dyn._foot_invweight(p) / desc.mass == pytest.approx(
-        m.body_invweight0[m.body("foot_b").id, 0], rel=1e-12)
+        m.body_invweight0[m.body("foot_b").id, 0], rel=1e-12
+    )
     L, ts = _scales(desc)
     l0 = desc.leg_length
     rng = np.random.default_rng(1)
@@ -118,7 +119,8 @@ def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
 def test_stance_against_an_independent_scipy_solve(gait):
     """A back stance (toe stuck, soft ground with the added mass, front foot on its limit,
     constant hip torques) from the same state: the kernel at 1e-12 against solve_ivp DOP853 at
-    rtol 1e-12 on the reference equations above, over 0.08 time units (before the front foot leaves its limit)."""
+    rtol 1e-12 on the reference equations above, over 0.08 time units (before the front foot
+    leaves its limit)."""
     from scipy.integrate import solve_ivp
 
     desc = description(0.03)
@@ -128,12 +130,12 @@ def test_stance_against_an_independent_scipy_solve(gait):
     r, rt, ry, _ = dyn.machine_stride(p, s0, u, 1e-10, record=4000)
     t_td = r.touchdown[0]
     k = np.searchsorted(rt, t_td + 0.1)
-    state = np.concatenate([ry[k, :mb.Y_W], r.state[mb.Y_W:]])  # a state in the back stance
-    state[mb.S_MODE:] = 0
+    state = np.concatenate([ry[k, : mb.Y_W], r.state[mb.Y_W :]])  # a state in the back stance
+    state[mb.S_MODE :] = 0
     for flag, val in ((mb.M_GROUND, 1), (mb.M_LOCK + 1, 1), (mb.M_RST, 1), (mb.M_LOADED, 1),
                       (mb.M_ARMED, 1), (mb.M_ARMED + 1, 0)):  # fmt: skip
         state[mb.S_MODE + flag] = val
-    state[mb.S_PHILO:mb.S_MODE] = r.state[mb.S_PHILO:mb.S_MODE]
+    state[mb.S_PHILO : mb.S_MODE] = r.state[mb.S_PHILO : mb.S_MODE]
     state[4 + 2] = 0.0
     uu = u.copy()
     uu[mb.I_TMAX] = 0.08

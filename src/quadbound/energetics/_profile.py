@@ -148,6 +148,7 @@ def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau
 CARRY_SPAN = 0.5  # of the swing: the leg's liftoff speed is brought to rest over its first half
 
 
+@njit(cache=True)
 def _carry(s):
     """The liftoff speed's share of the swing and its two derivatives in s: f k(s / f) for
     s < f = CARRY_SPAN, 0 after, with k(u) = u - 6 u^3 + 8 u^4 - 3 u^5 (slope 1 and no curvature
@@ -157,7 +158,7 @@ def _carry(s):
     2.52 N m; with half the leg's mass at its toe only f = 0.5 kept the stride law calibrated
     and the RMS torque within the continuous rating."""
     f = CARRY_SPAN
-    u = min(s / f, 1.0) if isinstance(s, float) else np.minimum(s / f, 1.0)
+    u = np.minimum(s / f, 1.0)  # a number or an array (numba compiles each)
     u2 = u * u
     return (
         f * (u - 6.0 * u2 * u + 8.0 * u2 * u2 - 3.0 * u2 * u2 * u),
@@ -166,6 +167,7 @@ def _carry(s):
     )
 
 
+@njit(cache=True)
 def _minimum_jerk(s):
     """Position, speed and acceleration shapes of the minimum-jerk move over s in [0, 1]."""
     s2 = s * s

@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..energetics._profile import _carry, _minimum_jerk
 from ..gait import _dop853_tableau as _dop
 
 # -- parameters (dimensionless) ---------------------------------------------------------------
@@ -55,7 +56,8 @@ NY = Y_W + N_INT
 # y[:Y_W] (the mechanical state, servos and filter), then the discrete state
 S_PHILO = 19  # servo start angle (2)
 S_TNOM = 21  # servo nominal touchdown time, from now (2)
-S_MODE = 23  # flags (N_MODE): below
+S_CARRY = 23  # servo: the liftoff speed x the nominal swing time (2)
+S_MODE = 25  # flags (N_MODE): below
 M_GROUND, M_LOCK, M_RST, M_LOADED, M_ARMED, M_BALL, M_HAD = 0, 2, 4, 6, 8, 10, 12
 M_RISING = 14
 M_SLIP = 15  # the toe's slip direction (sign of its horizontal velocity), 0 while it sticks
@@ -63,8 +65,7 @@ N_MODE = 17
 N_S = S_MODE + N_MODE
 
 # -- events (all fire when their value falls through zero); per leg 8, then global -----------
-E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO, E_STICK, E_SLIP = \
-    range(10)
+E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO, E_STICK, E_SLIP = range(10)
 N_EL = 10
 E_APEX = 2 * N_EL
 E_FALL_Y, E_FALL_TH, E_FALL_BODY = E_APEX + 1, E_APEX + 2, E_APEX + 3
@@ -212,13 +213,6 @@ def _gauss(A, b, n):
 
 
 @njit(cache=True)
-def minimum_jerk(s):
-    s2 = s * s
-    return (s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - s) ** 2,
-            60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))  # fmt: skip
-
-
-@njit(cache=True)
 def clip(p, tau, w):
     """HipLimits.clip: the peak torque and, when motoring, the torque-speed line."""
     lim = p[P_PEAK]
@@ -255,12 +249,13 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     left = t_td - t
     rate = (1.0 - s) / left if (left > 0.0 and s < 1.0) else 0.0
     aux[A_RATE + i] = rate
-    q, qd, qdd = minimum_jerk(s)
-    phi_lo = fs[i]
+    q, qd, qdd = _minimum_jerk(s)
+    c, cd, cdd = _carry(s)
+    phi_lo, carry = fs[i], fs[S_CARRY - S_PHILO + i]
     rise = (cmd - th_td) - phi_lo
-    ref = phi_lo + rise * q
-    speed = rise * qd * rate
-    acc = rise * qdd * rate * rate
+    ref = phi_lo + rise * q + carry * c
+    speed = (rise * qd + carry * cd) * rate
+    acc = (rise * qdd + carry * cdd) * rate * rate
     xdd, zdd, thdd = y[Y_AF], y[Y_AF + 1], y[Y_AF + 2]
     ax = xdd - thdd * h * st - thd * thd * h * ct
     az = zdd + thdd * h * ct - thd * thd * h * st
@@ -283,7 +278,7 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
     Jzf = np.empty((2, NQ))
     vpf = np.empty((2, 2))
     mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
-    qd = y[NQ:2 * NQ]
+    qd = y[NQ : 2 * NQ]
     Q = np.empty(NQ)
     for a in range(NQ):
         Q[a] = -bias[a]
@@ -314,8 +309,12 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
     mu = p[P_FRIC]
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
-        dist = y[1] + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2]) \
-            - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2]) - rho
+        dist = (
+            y[1]
+            + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2])
+            - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2])
+            - rho
+        )
         aux[A_DIST + i] = dist
         vz = 0.0
         for a in range(NQ):
@@ -375,7 +374,7 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
                 kind[nr], leg[nr] = 2, i
                 nr += 1
     _cholesky(M, L)
-    qdd = dy[NQ:2 * NQ]
+    qdd = dy[NQ : 2 * NQ]
     _chosolve(L, Q, qdd)  # the unconstrained accelerations
     if nr > 0:
         X = np.empty((nr, NQ))
@@ -415,8 +414,9 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
             a_n = 0.0
             for a in range(NQ):
                 a_n += Jzf[i, a] * qdd[a]
-            aux[A_LAW + i] = p[P_KG] * (-aux[A_DIST + i]) + p[P_BG] * aux[A_UD + i] \
-                - p[P_MADD] * a_n
+            aux[A_LAW + i] = (
+                p[P_KG] * (-aux[A_DIST + i]) + p[P_BG] * aux[A_UD + i] - p[P_MADD] * a_n
+            )
         else:
             aux[A_LAW + i] = aux[A_FN + i]
     for a in range(NQ):
@@ -474,14 +474,14 @@ def impulse(p, y, md, new_leg, new_kind):
     Jzf = np.empty((2, NQ))
     vpf = np.empty((2, 2))
     mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
-    qd = y[NQ:2 * NQ]
+    qd = y[NQ : 2 * NQ]
     ke0 = 0.0
     for a in range(NQ):
         for b in range(NQ):
             ke0 += 0.5 * qd[a] * M[a, b] * qd[b]
     _cholesky(M, L)
     rho = p[P_RHO]
-    for attempt in range(3):
+    for _attempt in range(3):
         J = np.zeros((6, NQ))
         R = np.zeros(6)
         kind = np.zeros(6, np.int64)
@@ -494,8 +494,12 @@ def impulse(p, y, md, new_leg, new_kind):
                 kind[nr], leg[nr] = 0, i
                 nr += 1
             if md[M_GROUND + i] != 0:
-                dist = y[1] + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2]) \
-                    - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2]) - rho
+                dist = (
+                    y[1]
+                    + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2])
+                    - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2])
+                    - rho
+                )
                 if p[P_RIGID] != 0.0 or p[P_MADD] > 0.0:
                     for a in range(NQ):
                         J[nr, a] = Jzf[i, a]
@@ -660,6 +664,7 @@ def _fire(k, t, y, p, md, fs, inp, rec):
         y[Y_SV + i] = 0.0
         fs[i] = y[3 + 2 * i]
         fs[S_TNOM - S_PHILO + i] = t + inp[I_TSWB + i]
+        fs[S_CARRY - S_PHILO + i] = y[NQ + 3 + 2 * i] * inp[I_TSWB + i]
         md[M_BALL + i] = 0
         md[M_BALL + 1 - i] = 1
         rec[2 + i] = t
@@ -693,9 +698,13 @@ def _toe_speed(p, y, i):
     th, gam = y[2], y[ph] + y[2]
     c = p[P_L0] - p[P_RHO] + y[sl]
     dist = y[1] + si * p[P_D] * math.sin(th) - c * math.cos(gam) - p[P_RHO]
-    qd = y[NQ:2 * NQ]
-    vx = qd[0] - si * p[P_D] * math.sin(th) * qd[2] + c * math.cos(gam) * (qd[2] + qd[ph]) \
+    qd = y[NQ : 2 * NQ]
+    vx = (
+        qd[0]
+        - si * p[P_D] * math.sin(th) * qd[2]
+        + c * math.cos(gam) * (qd[2] + qd[ph])
         + math.sin(gam) * qd[sl]
+    )
     return vx + (p[P_RHO] + 0.5 * dist) * (qd[2] + qd[ph])
 
 
@@ -703,7 +712,7 @@ def _toe_speed(p, y, i):
 def _settle(t, y, p, md, fs, inp, dy, aux):
     """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
     that would pull, a ground that would pull)."""
-    for it in range(8):  # an active set: the worst violation released first, then again
+    for _it in range(8):  # an active set: the worst violation released first, then again
         evaluate(t, y, p, md, fs, inp, dy, aux)
         worst, which, leg = 0.0, -1, -1
         for i in range(2):
@@ -754,8 +763,8 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     for a in range(Y_W):
         y[a] = s0[a]
     y[0] = 0.0
-    fs = np.empty(4)
-    for a in range(4):
+    fs = np.empty(6)
+    for a in range(6):
         fs[a] = s0[S_PHILO + a]
     md = np.empty(N_MODE, np.int64)
     for a in range(N_MODE):
@@ -843,7 +852,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 if not (g0[k] > 0.0 and g1[k] <= 0.0):
                     continue
                 a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
-                for it in range(80):
+                for _it in range(80):
                     if b_ - a_ < 1e-15 or b_ > tbest:
                         break
                     x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
@@ -930,6 +939,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     for a in range(2):
         s1[S_PHILO + a] = fs[a]
         s1[S_TNOM + a] = fs[2 + a] - t
+        s1[S_CARRY + a] = fs[4 + a]
     for a in range(N_MODE):
         s1[S_MODE + a] = md[a]
     # the next stride starts at this apex: the legs' stance history is reset there
@@ -945,5 +955,4 @@ def strides(p, s0, inp, tol, s1, out):
     rec_y = np.empty((0, NY))
     elog = np.empty((0, 2))
     for j in range(s0.shape[0]):
-        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y,
-               elog)
+        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y, elog)
