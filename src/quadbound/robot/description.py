@@ -294,17 +294,25 @@ class RobotDescription:
 
     # -- scales and derived figures ---------------------------------------------------------
     @property
+    def robot(self):
+        """The template's SI robot (model.Robot: m, J, k, d, l0, g): its scales and shape."""
+        from ..model import Robot
+
+        return Robot(self.mass, self.inertia, self.leg_stiffness, self.half_hip_separation,
+                     self.leg_length, self.gravity)  # fmt: skip
+
+    @property
     def time_scale(self) -> float:
-        return math.sqrt(self.leg_length / self.gravity)
+        return self.robot.time_scale
 
     @property
     def speed_scale(self) -> float:
-        return math.sqrt(self.gravity * self.leg_length)
+        return self.robot.speed_scale
 
     @property
     def energy_scale(self) -> float:
         """J: m g l0 (also the torque scale, N m)."""
-        return self.mass * self.gravity * self.leg_length
+        return self.robot.energy_scale
 
     @property
     def torso_mass(self) -> float:
@@ -317,10 +325,7 @@ class RobotDescription:
     @property
     def shape(self):
         """The template's shape (r, p, j) of this robot."""
-        from ..model import Shape
-
-        m, g, l0, d = self.mass, self.gravity, self.leg_length, self.half_hip_separation
-        return Shape(2.0 * self.leg_stiffness * l0 / (m * g), d / l0, self.inertia / (m * d * d))
+        return self.robot.shape
 
     @property
     def targets_si(self) -> dict[str, float]:
