@@ -44,11 +44,13 @@ def render_frames(model, frames, *, count: int | None = None, camera: str = CAME
     data = mujoco.MjData(model)
     images = []
     with rend:
-        for _, qpos in picks:
+        for k, (_, qpos) in enumerate(picks):
             data.qpos[:] = qpos
             mujoco.mj_forward(model, data)
-            rend.update_scene(data, camera=camera)
-            images.append(rend.render().copy())
+            for _ in range(2 if k == 0 else 1):  # the first picture after a jump lacks the
+                rend.update_scene(data, camera=camera)  # ground: the first is drawn twice
+                image = rend.render()
+            images.append(image.copy())
     return images, ""
 
 

@@ -50,7 +50,9 @@ from .servo import HipLimits, Timing
 
 # the swing servo's reference, part of the calibration's cache key (a change recalibrates)
 SWING_REFERENCE = "minimum jerk, the liftoff speed carried over half the swing"
-FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png")
+FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png",
+           "verify_render.png")  # fmt: skip
+ANIMATION = "verify_run.gif"  # the last strides by MuJoCo's renderer
 LAWS = ("calibrated", "template")
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 SECTION_START = "<!-- quadbound verify: start -->"
@@ -501,6 +503,34 @@ def _figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
 
     motor_figure(folder / FIGURES[2], out, result, plt)
     _strip(folder / FIGURES[3], out, machine, plt)
+    why = _rendered(folder, out, machine)
+    if why:
+        result["notes"].append(f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
+                               "from the body poses instead")  # fmt: skip
+
+
+def _last_strides(out, strides: float = 1.5) -> list:
+    """The run's frames (t, qpos) over its last ``strides`` stride times."""
+    frames = out.frames
+    if not frames:
+        return []
+    span = (strides * (out.apex_times[-1] - out.apex_times[-2]) if len(out.apex_times) > 1
+            else 0.5)  # fmt: skip
+    return [f for f in frames if f[0] >= frames[-1][0] - span] or frames
+
+
+def _rendered(folder: Path, out, machine: Machine) -> str:
+    """verify_render.png (10 frames of the last stride and a half) and verify_run.gif (the
+    last three strides) by MuJoCo's renderer; "" or why there are none (no headless GL)."""
+    from .render import render_frames, save_gif, save_strip
+
+    images, why = render_frames(machine.m, _last_strides(out), count=10)
+    if images is None:
+        return why
+    save_strip(images, folder / FIGURES[4])
+    movie, _ = render_frames(machine.m, _last_strides(out, 3.0))
+    save_gif(movie, folder / ANIMATION, fps=15.0)  # half speed
+    return ""
 
 
 def motor_figure(path: Path, out, result: dict, plt) -> None:
@@ -567,12 +597,9 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
 
 def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
     """Frames of the last simulated stride(s), drawn from the MuJoCo states."""
-    frames = out.frames
-    if not frames:
+    chosen = _last_strides(out)
+    if not chosen:
         return
-    t_end = frames[-1][0]
-    span = 1.5 * (out.apex_times[-1] - out.apex_times[-2]) if len(out.apex_times) > 1 else 0.5
-    chosen = [f for f in frames if f[0] >= t_end - span] or frames
     idx = np.linspace(0, len(chosen) - 1, min(count, len(chosen))).astype(int)
     l0 = machine.l0
     fig, ax = plt.subplots(figsize=(11, 2.8))
@@ -704,12 +731,13 @@ def section_html(folder: Path, result: dict) -> str:
     reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
     reasons = f"<ul id='mujoco-reasons'>{reasons}</ul>" if reasons else ""
     imgs = []
-    for name in FIGURES:
+    for name in (*FIGURES, ANIMATION):
         p = folder / name
         if p.is_file():
             data = base64.b64encode(p.read_bytes()).decode()
+            kind = "gif" if name.endswith(".gif") else "png"
             imgs.append(
-                f"<figure><img src='data:image/png;base64,{data}' alt='{name}' "
+                f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
                 f"style='max-width:100%'><figcaption>{name}</figcaption></figure>"
             )
     cls = "passed" if r["passed"] else "failed"
