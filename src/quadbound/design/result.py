@@ -61,6 +61,39 @@ class DesignInputs:
         }
 
 
+@dataclass(frozen=True)
+class Screening:
+    """A candidate design's machine check (quadbound.machine.loop): passed or not, why, the
+    one-line summary, and the check's own record (verify.json's verdict keys)."""
+
+    passed: bool
+    reasons: tuple[str, ...] = ()
+    summary: str = ""
+    record: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"passed": self.passed, "reasons": list(self.reasons), "summary": self.summary,
+                **self.record}  # fmt: skip
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    """One of the best designs by eq. (56) put to the machine check: its rank, its shape's flat
+    index in the grid, its sheet and the robot description built from it."""
+
+    rank: int
+    index: int
+    sheet: DesignSheet
+    performance_index: float
+    robot: RobotDescription
+
+    def to_dict(self) -> dict:
+        s = self.sheet
+        return {"rank": self.rank, "r": s.r, "p": s.p, "j": s.j, "motor": s.motor,
+                "gearhead": s.gearhead, "payload": s.payload,
+                "performance_index": self.performance_index}  # fmt: skip
+
+
 @dataclass(frozen=True, eq=False)
 class Design:
     """Result of :func:`design`.
@@ -88,6 +121,14 @@ class Design:
     cost_optima: dict[str, dict] = field(default_factory=dict)  # the optimum per cost measure
     details: OptimumDetails | None = None  # what the report shows of the optimum
     robot: RobotDescription | None = None  # the optimum as built (robot.xml, verify read it)
+    screening: tuple = ()  # (Candidate, Screening) pairs of the machine check, best first
+
+    @property
+    def verified(self) -> bool | None:
+        """Whether a screened design passed its machine check (None: not screened)."""
+        if not self.screening:
+            return None
+        return any(r.passed for _, r in self.screening)
 
     @property
     def grid_edges(self) -> dict[str, float]:
@@ -140,6 +181,8 @@ class Design:
             "density_sensitivity": _records(self.density_sensitivity),
             "control": _control(self),
             "robot": None if self.robot is None else self.robot.to_dict(),
+            "machine_check": [{**c.to_dict(), **r.to_dict()} for c, r in self.screening],
+            "verified": self.verified,
         }
 
     def to_json(self, **extra) -> str:

@@ -63,7 +63,7 @@ from .drives import (
 from .honest import held_torque
 from .index import check_weights
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
-from .result import Design, DesignInputs
+from .result import Candidate, Design, DesignInputs
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weight_sensitivity
 
@@ -96,6 +96,8 @@ def design(
     workers: int | None = 1,
     store=None,
     progress=None,
+    screen=None,
+    candidates: int = 5,
 ) -> Design:
     """The optimal robot of ``target_mass`` (kg) over a shape grid and a drive catalogue.
 
@@ -111,7 +113,10 @@ def design(
     torque limits of :class:`MachineChecks` (default: its defaults; ``MachineChecks.paper()``
     drops them); ``densities`` the rho values of the sensitivity study (default
     rho x 0.5, 0.75, 1, 1.5, 2); ``workers``, ``store`` and ``progress`` as for
-    :func:`quadbound.study.sweep`.
+    :func:`quadbound.study.sweep`. ``screen``: a machine check of the ``candidates`` best
+    designs (a callable taking a list of :class:`Candidate` and returning their
+    :class:`Screening`, e.g. quadbound.machine.loop.mujoco_screen()); the design is then the
+    best that passes (the best, with its failed screening, when none does).
 
     Raises ParameterError on bad input and when no evaluation is feasible (naming the reasons).
     """
@@ -136,6 +141,9 @@ def design(
         raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
     rho = check_positive("rho", rho)
     g = check_positive("g", g)
+    if screen is not None and (isinstance(candidates, bool) or not isinstance(candidates, int)
+                               or candidates < 1):  # fmt: skip
+        raise ParameterError(f"candidates = {candidates!r} is invalid: it must be an integer >= 1")
     densities = tuple(rho * x for x in DENSITY_FACTORS) if densities is None else densities
     densities = tuple(check_positive("densities", d) for d in np.atleast_1d(densities))
     grid = dict(DEFAULT_GRID if grid is None else grid)
@@ -196,6 +204,18 @@ def design(
     best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
     if best is None:
         raise ParameterError(_no_design_message(target, counts))
+    screening = ()
+    if screen is not None:
+        best, point, pi, screening = _screened(
+            ranking,
+            drives,
+            counts,
+            (ds, losses, rho),
+            (best, point, pi),
+            screen,
+            candidates,
+            inputs,
+        )
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
@@ -234,6 +254,7 @@ def design(
         cost_optima,
         details,
         robot,
+        screening,
     )
 
 
@@ -312,17 +333,21 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
 MAX_ACTIVE_TRIES = 20  # shapes tried, best first, for one whose gait also runs actively
 
 
-def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_args):
+def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_args,
+                              exclude=()):  # fmt: skip
     """The best shape by eq. (56) whose gait also runs as an active gait (constant hip torques
     replacing the losses: the paper's premise, section 9), with its gait, energetics and sheet.
 
     A shape whose passive gait has no active twin is moved, in place, from the feasible count
     to NO_ACTIVE and out of ``drives`` and the demand's solved shapes; the next best is tried.
-    ``point_args``: (the sweep's dataset, losses, rho). Returns (index, point, P.I.), index None
-    when no feasible shape is left."""
+    ``point_args``: (the sweep's dataset, losses, rho); ``exclude``: shapes not to return (those
+    already taken). Returns (index, point, P.I.), index None when no feasible shape is left; the
+    P.I. is every shape's (``exclude`` not applied)."""
     for _ in range(MAX_ACTIVE_TRIES):
         pi = ranking.index(drives)
-        best = _optimum(pi)
+        ranked = pi.copy()
+        ranked[list(exclude)] = np.nan
+        best = _optimum(ranked)
         if best is None:
             return None, None, pi
         point = _optimum_point(ranking, best, int(drives.best[best]), float(pi[best]), *point_args)
@@ -337,6 +362,36 @@ def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_a
         f"no active gait at the {MAX_ACTIVE_TRIES} best shapes: constant hip torques cannot "
         "keep their passive gaits running with these losses"
     )
+
+
+def _screened(ranking: Ranking, drives: _Drives, counts, point_args, first, screen,
+              count: int, inputs: DesignInputs):  # fmt: skip
+    """The ``count`` best shapes with an active gait (``first`` = (index, point, P.I.) the
+    best) run through ``screen`` (a list of Candidate -> a list of Screening, in the same
+    order); the best that passes is the design's, else the best. Returns (index, point, P.I.,
+    the candidates with their screenings)."""
+    chosen = [first]
+    while len(chosen) < count:
+        best, point, pi = _optimum_with_active_gait(
+            ranking, drives, counts, point_args, exclude=[c[0] for c in chosen]
+        )
+        if best is None:
+            break
+        chosen.append((best, point, pi))
+    candidates = [
+        Candidate(rank=k + 1, index=int(i), sheet=pt[2], performance_index=float(pt[2].
+                  performance_index), robot=describe({**pt[2].to_dict(),
+                                                      "inputs": inputs.to_dict()}))
+        for k, (i, pt, _) in enumerate(chosen)
+    ]  # fmt: skip
+    results = tuple(screen(candidates))
+    if len(results) != len(candidates):
+        raise RuntimeError(f"the screen returned {len(results)} results for {len(candidates)}")
+    screened = tuple(zip(candidates, results, strict=True))
+    passing = [k for k, (_, r) in enumerate(screened) if r.passed]
+    k = passing[0] if passing else 0
+    index, point, _ = chosen[k]
+    return index, point, chosen[-1][2], screened
 
 
 def _runs_actively(ranking: Ranking, ds, losses):

@@ -1,0 +1,92 @@
+"""MuJoCo in the design loop: the candidates' runner keeps going past a candidate that raises,
+hangs or whose worker dies, and stops the worse ones once the best that passes is known; the
+design keeps the best candidate that passes, or says that none did."""
+
+import os
+import time
+
+import numpy as np
+import pytest
+
+from quadbound.design import design
+from quadbound.design.result import Screening
+from quadbound.machine.loop import NOT_NEEDED, run_in_processes
+
+GRID = {"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}
+
+
+def _task(kind):
+    if kind == "raise":
+        raise ValueError("a planted failure")
+    if kind == "hang":
+        time.sleep(60)
+    if kind == "die":
+        os._exit(3)
+    return {"passed": kind == "pass", "reasons": [] if kind == "pass" else ["planted"]}
+
+
+def _passed(outcome):
+    return outcome[0] == "ok" and outcome[1]["passed"]
+
+
+def test_faults_are_reasons_and_the_others_go_on():
+    t0 = time.monotonic()
+    out = run_in_processes(_task, ["raise", "hang", "die", "fail", "fail"], 2, 2.0, done=_passed)
+    assert time.monotonic() - t0 < 20
+    assert out[0][0] == "error" and "ValueError: a planted failure" in out[0][1]
+    assert out[1] == ("error", "the run timed out after 2 s")
+    assert out[2] == ("error", "its worker died (exit code 3)")
+    assert out[3][0] == out[4][0] == "ok" and not out[3][1]["passed"]
+
+
+def test_once_the_best_passing_is_known_the_worse_are_not_run():
+    out = run_in_processes(_task, ["fail", "pass", "hang", "pass", "pass"], 2, 30.0,
+                           done=_passed)  # fmt: skip
+    assert out[0][0] == "ok" and out[1][1]["passed"]
+    assert out[2:] == [("skipped", NOT_NEEDED)] * 3  # the hanging one stopped, not waited on
+
+
+def test_a_passed_candidate_waits_for_the_better_ones():
+    out = run_in_processes(_task, ["hang", "pass"], 2, 1.5, done=_passed)
+    assert out[0] == ("error", "the run timed out after 1.5 s") and out[1][1]["passed"]
+
+
+def _rejecting(first_n):
+    def screen(candidates):
+        return [Screening(c.rank > first_n, () if c.rank > first_n else ("planted",))
+                for c in candidates]  # fmt: skip
+
+    return screen
+
+
+def test_the_design_is_the_best_candidate_that_passes():
+    plain = design(10.0, grid=GRID)
+    kept = design(10.0, grid=GRID, screen=_rejecting(1), candidates=3)
+    assert kept.verified is True
+    (c1, r1), (c2, r2) = kept.screening[:2]
+    assert (c1.sheet.r, c1.sheet.p) == (plain.optimum.r, plain.optimum.p)  # the P.I. optimum
+    assert not r1.passed and r2.passed
+    assert (kept.optimum.r, kept.optimum.p) == (c2.sheet.r, c2.sheet.p)
+    assert (kept.optimum.r, kept.optimum.p) != (plain.optimum.r, plain.optimum.p)
+    assert kept.optimum.performance_index <= plain.optimum.performance_index
+    assert [c.rank for c, _ in kept.screening] == [1, 2, 3]
+    pis = [c.performance_index for c, _ in kept.screening]
+    assert pis == sorted(pis, reverse=True)
+    data = kept.to_dict()
+    assert data["verified"] is True and data["machine_check"][0]["reasons"] == ["planted"]
+
+
+def test_no_candidate_passing_keeps_the_best_and_says_so():
+    none = design(10.0, grid=GRID, screen=_rejecting(9), candidates=2)
+    plain = design(10.0, grid=GRID)
+    assert none.verified is False and len(none.screening) == 2
+    assert (none.optimum.r, none.optimum.p) == (plain.optimum.r, plain.optimum.p)
+    assert design(10.0, grid=GRID).verified is None
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True])
+def test_a_bad_candidate_count_is_refused(bad):
+    from quadbound.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="candidates"):
+        design(10.0, grid=GRID, screen=_rejecting(0), candidates=bad)
