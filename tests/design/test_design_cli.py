@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 from importlib.resources import files
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -16,7 +17,11 @@ SMALL = ["--r", "20,25", "--p", "0.5,0.6", "--no-report", "--no-progress"]
 
 
 def run(*args):
-    return runner.invoke(app, ["design", *map(str, args)], env={"COLUMNS": "200"})
+    """`quadbound design ARGS`, without the MuJoCo check unless ARGS ask for one (its own test)."""
+    args = [*map(str, args)]
+    if "--candidates" not in args:
+        args += ["--candidates", "0"]
+    return runner.invoke(app, ["design", *args], env={"COLUMNS": "200"})
 
 
 def test_json_has_the_design_sheet_in_si(tmp_path):
@@ -170,7 +175,17 @@ def test_the_installed_command_runs_as_a_process(tmp_path):
     --no-report no file anywhere."""
     args = [a for a in SMALL if a != "--no-progress"]
     proc = subprocess.run(
-        [sys.executable, "-m", "quadbound.cli", "design", *args, "--out", str(tmp_path / "x")],
+        [
+            sys.executable,
+            "-m",
+            "quadbound.cli",
+            "design",
+            *args,
+            "--candidates",
+            "0",
+            "--out",
+            str(tmp_path / "x"),
+        ],
         capture_output=True,
         text=True,
         timeout=600,
@@ -182,3 +197,31 @@ def test_the_installed_command_runs_as_a_process(tmp_path):
     lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("design [")]
     assert any("solving gaits 4/4" in ln for ln in lines), proc.stderr
     assert any("(still, " in ln for ln in lines), proc.stderr
+
+
+def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_path):
+    """--candidates 2: the two best designs run in MuJoCo (verify, 30 strides) in folders of
+    their own; the sheet is the best that passed, or the command exits 1 saying none did."""
+    res = run("--r", "20,25", "--p", "0.5,0.6", "--no-progress", "--no-animate", "--candidates",
+              "2", "--out", tmp_path)  # fmt: skip
+    data = json.loads((tmp_path / "design.json").read_text())
+    checks = data["machine_check"]
+    assert 1 <= len(checks) <= 2 and [c["rank"] for c in checks] == list(range(1, len(checks) + 1))
+    lines = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("MuJoCo candidate")]
+    assert len(lines) == len(checks)
+    for c, line in zip(checks, lines, strict=True):
+        verdict = (
+            json.loads((Path(c["folder"]) / "verify.json").read_text())
+            if (Path(c["folder"]) / "verify.json").is_file()
+            else None
+        )
+        if verdict is not None:  # a run that was not stopped as not needed
+            assert verdict["passed"] == c["passed"]
+        assert ("passed" if c["passed"] else "failed") in line
+    if data["verified"]:
+        assert res.exit_code == 0, res.output
+        first = next(c for c in checks if c["passed"])
+        assert (data["r"], data["p"]) == (first["r"], first["p"])
+        assert all(not c["passed"] for c in checks[: checks.index(first)])
+    else:
+        assert res.exit_code == 1 and "passes in MuJoCo" in res.stderr

@@ -18,6 +18,7 @@ from rich.table import Table
 from .. import defaults
 from ..design.progress import Heartbeat
 from ..design.progress import wanted as wanted_lines
+from ..errors import ParameterError
 from ..study.grid import parse_values
 from .options import (
     APEX,
@@ -37,6 +38,7 @@ from .options import (
 GRID = "Shape grid (START:STOP:COUNT, a comma list, or one value)"
 INDEX = "Performance index, eq. (56)"
 MACHINE = "A buildable robot: geometry and torque over the stride"
+MUJOCO = "MuJoCo in the loop"
 
 # the sweep's --progress/--no-progress (cli.study.Progress), with what it does here
 Progress = Annotated[
@@ -175,6 +177,21 @@ def design(
         bool, option("the gait's GIF in the report", RUN, "--animate/--no-animate")
     ] = True,
     workers: Annotated[int, option("local worker processes for the gait sweep", RUN)] = 1,
+    candidates: Annotated[
+        int,
+        option(
+            "run the best N designs in MuJoCo (verify, 30 strides) and keep the best that "
+            "passes; 0: no MuJoCo check",
+            MUJOCO,
+        ),
+    ] = 5,
+    scheduler: Annotated[
+        str | None,
+        option(
+            "run the MuJoCo checks on a Dask scheduler, tcp://HOST:PORT (default: local processes)",
+            MUJOCO,
+        ),
+    ] = None,
     as_json: DesignJson = False,
     progress: Progress = None,
 ):
@@ -209,12 +226,24 @@ def design(
     out = Path("out/design") if out is None else out
     dims = " x ".join(f"{k} {len(v)}" for k, v in grid.items())
     err.print(f"designing a {mass:g} kg robot: gaits over {dims}, then the drives")
+    if isinstance(candidates, bool) or candidates < 0:
+        raise ParameterError(f"candidates = {candidates!r} is invalid: it must be >= 0")
+    screen = None
+    if candidates > 0 and checks.leg_mass_fraction == 0:
+        err.print("note: no MuJoCo check: massless legs (the paper's template) have no MuJoCo "
+                  "model; give --leg-mass for one")  # fmt: skip
+    elif candidates > 0:
+        from quadbound.machine.loop import mujoco_screen
+
+        screen = mujoco_screen(folder=(out / "candidates") if write else None,
+                               scheduler=scheduler, progress=err.print)  # fmt: skip
     with ExitStack() as stack:
         beat = stack.enter_context(Heartbeat()) if wanted_lines(progress) else None
         result = _run_design(
             beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
             grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
-            workers=workers, progress=progress, cost=cost, checks=checks,
+            workers=workers, progress=progress, cost=cost, checks=checks, screen=screen,
+            candidates=max(candidates, 1),
         )  # fmt: skip
         if beat is not None:
             beat.idle()
@@ -271,9 +300,27 @@ def design(
             console.print(warning, markup=False, highlight=False)
         where = f"report: {out / 'index.html'}" if write else "no files written (--no-report)"
         console.print(f"{where}  ({time.perf_counter() - t0:.1f} s)")
+    if result.screening and not as_json:
+        _print_screening(console, result)
     if not reached:
         err.print(f"error: {honest['reason']}", markup=False, highlight=False)
         raise typer.Exit(1)
+    if result.verified is False:
+        why = "; ".join(f"{c.rank}: {'; '.join(r.reasons)}" for c, r in result.screening)
+        err.print(f"error: none of the {len(result.screening)} best designs passes in MuJoCo "
+                  f"({why})", markup=False, highlight=False)  # fmt: skip
+        raise typer.Exit(1)
+
+
+def _print_screening(console, result) -> None:
+    """The candidates of the MuJoCo check, one line each."""
+    for c, r in result.screening:
+        s = c.sheet
+        mark = "passed" if r.passed else "failed"
+        why = "" if r.passed else ": " + "; ".join(r.reasons)
+        console.print(f"  MuJoCo candidate {c.rank}: r {s.r:g}, p {s.p:g}, {s.motor} + "
+                      f"{s.gearhead}, P.I. {c.performance_index:.4g}: {mark}{why}",
+                      markup=False, highlight=False)  # fmt: skip
 
 
 def _run_design(beat, mass, *, progress, **kwargs):

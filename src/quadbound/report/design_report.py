@@ -339,6 +339,7 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         fig("gait.gif"),
         fig("trajectory.png"),
         _control_html(design, out),
+        _screening_html(design),
         "<h2>Feasibility</h2>",
         f"<p>{total:,} (shape, drive pair) evaluations; first failing reason per evaluation.</p>",
         counts,
@@ -350,6 +351,32 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         "</body></html>",
     ]
     return "\n".join(parts)
+
+
+def _screening_html(design) -> str:
+    """The candidates the design put to its MuJoCo check, best first by eq. (56)."""
+    if not design.screening:
+        return ""
+    rows = [
+        (str(c.rank), f"{c.sheet.r:g}", f"{c.sheet.p:g}", _e(c.sheet.motor), _e(c.sheet.gearhead),
+         f"{c.performance_index:.4g}", "passed" if r.passed else "failed",
+         _e("; ".join(r.reasons) or r.summary))
+        for c, r in design.screening
+    ]  # fmt: skip
+    verdict = "the design is the best that passed"
+    if not design.verified:
+        verdict = "none passed: the design shown is the best by eq. (56), and it FAILS in MuJoCo"
+    return (
+        "<h2 id='candidates'>The candidates in MuJoCo</h2>"
+        f"<p>The best designs by eq. (56), each run in MuJoCo (verify, calibrated stride law): "
+        f"{verdict}.</p>"
+        + _table(
+            ("rank", "r", "p", "motor", "gearhead", "P.I.", "MuJoCo", "why"),
+            rows,
+            table_id="candidates-table",
+            numeric=(0, 1, 2, 5),
+        )  # fmt: skip
+    )
 
 
 def _control_html(design, out: Path) -> str:
