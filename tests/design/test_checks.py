@@ -84,7 +84,17 @@ def test_torque_ratings_hold_with_the_safety_factor_and_heavier_legs_cost_payloa
     assert o.hip_torque_peak >= o.hip_torque  # the stance torque is part of the stride
     assert o.hip_torque_rms < o.hip_torque  # torque in stance only (light legs): below the mean
     assert o.rms_torque_use <= 1 + 1e-12 and o.peak_torque_use <= 1 + 1e-12
-    assert o.binding_use in ("rms torque", "peak torque", "speed", "motor line (eq. 46)")
+    # the binding limit is the largest use, each recomputed from the sheet's own SI entries
+    uses = {
+        "rms torque": o.safety_factor * o.hip_torque_rms / o.hip_torque_limit,
+        "peak torque": o.safety_factor * o.hip_torque_peak / o.hip_torque_peak_limit,
+        "speed": o.hip_speed / o.hip_speed_limit,
+        "motor line (eq. 46)": o.motor_load,
+    }
+    assert all(math.isfinite(u) and u > 0 for u in uses.values())
+    assert max(uses.values()) > 1.5 * min(uses.values())  # the uses differ: the choice matters
+    assert o.binding_use == max(uses, key=uses.get)
+    assert o.to_dict()["binding_use"] == o.binding_use
     heavy = design(10.0, grid=GRID, checks=MachineChecks(leg_mass_fraction=0.08))
     assert heavy.optimum.hip_torque_peak > o.hip_torque_peak
     assert heavy.optimum.payload <= o.payload + 1e-12
