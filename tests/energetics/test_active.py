@@ -7,6 +7,8 @@ import pytest
 
 from quadbound.energetics import Losses, active_gait, energetics
 
+from .ground_reference import active_losses_reference
+
 
 @pytest.mark.parametrize(
     "losses",
@@ -20,9 +22,17 @@ def test_hip_work_equals_the_losses_over_the_active_orbit(gait, losses):
     # energy balance from the integrals run alongside the stance (HIPWORK, VISC, PATH)
     assert abs(a.energy_residual) < 5e-8 * max(1.0, a.hip_work / 1e-2)
     assert a.hip_work == pytest.approx(a.mechanical_loss, abs=5e-8)
-    assert a.mechanical_loss == pytest.approx(
-        sum(a.viscous_loss_leg) + sum(a.coulomb_loss_leg) + sum(a.liftoff_loss_leg), rel=1e-12
-    )
+    # each loss against its own integral over the active stride, sampled and integrated here
+    reference = active_losses_reference(a, gait.targets)
+    for leg, (viscous, coulomb, liftoff, _) in enumerate(reference):
+        assert a.viscous_loss_leg[leg] == pytest.approx(viscous, rel=1e-6, abs=1e-12)
+        assert a.coulomb_loss_leg[leg] == pytest.approx(coulomb, rel=1e-6, abs=1e-12)
+        assert a.liftoff_loss_leg[leg] == pytest.approx(liftoff, rel=1e-6, abs=1e-12)
+    assert a.mechanical_loss == pytest.approx(sum(sum(leg[:3]) for leg in reference), rel=1e-6)
+    # the torque per physical hip (two hips per virtual leg) replaces the losses over the
+    # rotation of the hips in stance
+    rotation = sum(abs(v) for v in a.hip_rotation)
+    assert 2 * a.hip_torque * rotation == pytest.approx(a.mechanical_loss, rel=1e-6)
     # a constant torque does tau (phi_lo - phi_td) on each leg. The hip rotation comes from a
     # sampled stride with reconstructed event states; one cold-cache CI run gave a relative
     # difference of 2e-7 here (1e-9 absolute) where warm runs give < 1e-9: see the session note
@@ -75,6 +85,21 @@ def test_passive_estimate_of_the_torque_is_reported(gait):
     assert a.ground_loss == pytest.approx(passive.ground_loss, rel=0.02)
     assert a.hip_torque_with_ground > a.hip_torque
     assert a.passive_unknowns == tuple(gait.unknowns)
+
+
+def test_ground_loss_along_the_active_orbit_and_the_torque_that_also_replaces_it(gait):
+    """The ground loss is integrated along the active orbit (not the passive one, ~1e-4 away),
+    and hip_torque_with_ground, per physical hip, does work equal to all the losses."""
+    rg, tg = 60.0, 0.02
+    a = active_gait(gait, Losses(leg_damping=0.02, ground_stiffness=rg, ground_time_constant=tg))
+    assert a.ok and a.ground_method == "integrated"
+    reference = active_losses_reference(a, gait.targets, rg, tg)
+    ground = sum(leg[3] for leg in reference)
+    assert a.ground_loss == pytest.approx(ground, rel=1e-8)
+    mechanical = sum(sum(leg[:3]) for leg in reference)
+    rotation = sum(abs(v) for v in a.hip_rotation)
+    assert 2 * a.hip_torque_with_ground * rotation == pytest.approx(mechanical + ground, rel=1e-6)
+    assert 2 * a.hip_torque * rotation == pytest.approx(mechanical, rel=1e-6)
 
 
 def test_failure_is_a_value(gait):
