@@ -193,28 +193,87 @@ def test_report_states_the_rows_excluded_as_not_orderable(report):
     assert int(m[4].replace(",", "")) == len(pairs)
 
 
+def _forbid_computations(monkeypatch, allowed):
+    """Replace each gait, loss and drive computation under every name it has in a loaded
+    quadbound module (the package re-export, the module that defines it, a module's ``from ...
+    import``; an import inside a function, or a module loaded later, reads the defining
+    module's), so that a call fails whichever way it is reached, unless a function whose code is
+    in ``allowed`` is on the stack. Returns the list of the forbidden calls made."""
+    import sys
+
+    from quadbound.design.drives import drive_classes
+    from quadbound.drive.demand import gait_demand
+    from quadbound.drive.sizing import size
+    from quadbound.energetics._active import active_gait
+    from quadbound.energetics._energetics import energetics
+    from quadbound.gait.fixedpoint import find_gait
+    from quadbound.gait.stride import simulate, stride_map
+
+    computations = (
+        find_gait, simulate, stride_map, energetics, active_gait, gait_demand, size, drive_classes
+    )  # fmt: skip
+    calls = []
+
+    def forbidden(name, original):
+        def call(*args, **kwargs):
+            frame = sys._getframe(1)
+            while frame is not None:
+                if frame.f_code in allowed:
+                    return original(*args, **kwargs)
+                frame = frame.f_back
+            calls.append(name)
+            raise AssertionError(f"the report computed what the design should have: {name}")
+
+        return call
+
+    replaced = set()
+    for module_name, module in list(sys.modules.items()):
+        if not module_name.startswith("quadbound"):
+            continue
+        for name, value in list(vars(module).items()):
+            if any(value is f for f in computations):
+                monkeypatch.setattr(module, name, forbidden(f"{module_name}.{name}", value))
+                replaced.add(value.__name__)
+    assert replaced == {f.__name__ for f in computations}
+    return calls
+
+
 def test_report_draws_and_computes_nothing(small_design, tmp_path, monkeypatch):
     """The report draws what the design computed: no gait is solved or run and no drive class,
-    sizing of the Table 4 drive or Froude-number demand is recomputed while it is written."""
-    import quadbound
-    import quadbound.design
-    import quadbound.drive
-    import quadbound.gait
+    sizing of the Table 4 drive or Froude-number demand is recomputed while it is written.
 
-    def forbidden(*args, **kwargs):
-        raise AssertionError("the report computed what the design should have")
+    Two computations are the report's own: the map of Figs. 15-16, the sizing over the (motor
+    size, reduction) plane (drive/figures.py), which is the figure; and the stride controller
+    with its basin (control/_design.py's design_controller, see the next test)."""
+    from quadbound.control import _design
+    from quadbound.drive.figures import _design_map
 
-    computations = [
-        (quadbound, "find_gait"), (quadbound.gait, "find_gait"), (quadbound, "simulate"),
-        (quadbound.gait, "simulate"), (quadbound, "energetics"), (quadbound.drive, "gait_demand"),
-        (quadbound.drive, "size"), (quadbound.design, "drive_classes"),
-    ]  # fmt: skip
-    for module, name in computations:
-        monkeypatch.setattr(module, name, forbidden)
+    monkeypatch.setattr(_design, "_MEMO", {})  # whatever ran before, the controller is designed
+    allowed = {_design_map.__code__, _design.design_controller.__code__}
+    calls = _forbid_computations(monkeypatch, allowed)
     write_report(small_design, tmp_path, animate=False, progress=False)
+    assert calls == []
     assert (tmp_path / "index.html").stat().st_size > 0
     details = small_design.details
     assert details.trajectory is not None and len(details.drive_classes) > 0
     assert details.load.torque_term + details.load.speed_term == pytest.approx(
         small_design.optimum.motor_load, rel=1e-9
     )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 26 (results as types): the report designs the stride controller and runs its "
+    "basin (active gait, stride maps) while it is written, memoised in control/_design.py",
+)
+def test_report_does_not_design_the_controller(small_design, tmp_path, monkeypatch):
+    from quadbound.control import _design
+    from quadbound.drive.figures import _design_map
+
+    monkeypatch.setattr(_design, "_MEMO", {})
+    calls = _forbid_computations(monkeypatch, {_design_map.__code__})
+    try:
+        write_report(small_design, tmp_path, animate=False, progress=False)
+    except AssertionError:
+        pass
+    assert calls == []
