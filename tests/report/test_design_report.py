@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -272,8 +273,6 @@ def test_report_does_not_design_the_controller(small_design, tmp_path, monkeypat
 
     monkeypatch.setattr(_design, "_MEMO", {})
     calls = _forbid_computations(monkeypatch, {_design_map.__code__})
-    try:
+    with contextlib.suppress(AssertionError):
         write_report(small_design, tmp_path, animate=False, progress=False)
-    except AssertionError:
-        pass
     assert calls == []
