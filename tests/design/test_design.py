@@ -280,9 +280,17 @@ def test_pareto_mask_and_index_on_known_points():
 def test_density_sensitivity_moves_the_leg_length_as_the_density_law_says(result):
     d = result.density_sensitivity
     assert d.rho.values[2] == pytest.approx(224.2)
-    # same drive class: l0 ~ rho^(-1/3) where the density law sets l0 (no speed limit)
+    # where the density law sets l0 (no speed limit), eqs. (49)-(50): rho l0^3 = rho_m s_m^3 M,
+    # and M m_m is the target mass; the catalogue's maxon motors have s_m^3 = m_m / rho_size
+    # (their size from the fitted motor density), so l0 rho^(1/3) = cbrt(m rho_m / rho_size)
+    # at every density, whatever drive the optimum takes there
+    from quadbound.drive.catalogue import motor_density_used
+
     l0 = d.leg_length.values
     assert np.all(np.diff(l0) < 0)
+    rho_m = get_factors("paper").rho_m
+    law = np.cbrt(result.inputs.target_mass * rho_m / motor_density_used())
+    np.testing.assert_allclose(l0 * np.cbrt(d.rho.values), law, rtol=1e-12)
 
 
 def test_design_json_is_strict_json(result):
