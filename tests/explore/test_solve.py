@@ -49,7 +49,8 @@ def test_gait_is_the_cli_gait_after_a_drag():
 def test_no_gait_is_a_status_with_the_solvers_reason():
     snap = solve_gait({**START, "froude": 3.0, "apex_height": 1.0, "r": 5.0})
     assert not snap.ok
-    assert snap.status in ("no gait", "not converged") and snap.message
+    assert snap.status == "no gait"
+    assert snap.message == "no pronk at this apex height and speed to start from"
     assert snap.trajectory is None
 
 

@@ -136,7 +136,10 @@ def test_no_gait_is_a_quick_status(apex_height, froude):
     t = time.perf_counter()
     fp = qb.find_gait(SHAPE, apex_height, froude, 0.0)
     assert time.perf_counter() - t < 1.0  # a status, never a hang (generous bound)
-    assert not fp.ok and fp.status in ("no gait", "not converged") and fp.message
+    # below the leg length, at 60 times gravity's speed or at none, no pronk leaves the apex to
+    # start the continuation from: the solver never ran, so no gait (not "not converged")
+    assert fp.status == qb.GaitStatus.NO_GAIT and fp.status == "no gait"
+    assert fp.message == "no pronk at this apex height and speed to start from"
 
 
 def test_user_guess_and_bad_input():
