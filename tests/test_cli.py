@@ -184,8 +184,13 @@ def test_a_later_failure_keeps_the_completed_strides():
 
 def test_range_warning_goes_to_stderr_and_the_run_continues():
     res = run("--r", 35)
-    assert "warning: r = 35 lies outside the paper's range" in res.stderr
-    assert res.exit_code in (0, 1)
+    # a warning, not an error: the stride is run and completes (at r 35 the default pronk does)
+    assert res.stderr.strip() == (
+        "warning: r = 35 lies outside the paper's range, eq. (33) (10 to 30); "
+        "results are extrapolated"
+    )
+    assert res.exit_code == 0, res.output
+    assert "status: ok: stride completed" in res.stdout
 
 
 def test_plot_and_animate_write_files(tmp_path):
