@@ -188,10 +188,8 @@ def test_every_problem_is_reported_and_nothing_half_loaded(tmp_path):
         GOOD_MOTORS + "C,acme,X,0.1,0.03,0.05,900,oops,0.01\nD,acme,X,-1,0.03,0.05,900,0.1,0.01\n"
     )
     path = write(tmp_path, text)
-    result = None
-    with pytest.raises(CatalogueError) as err:
-        result = MotorCatalogue.from_csv(path)
-    assert result is None
+    with pytest.raises(CatalogueError) as err:  # no catalogue of the good rows comes back
+        MotorCatalogue.from_csv(path)
     found = {(p.line, p.column) for p in err.value.problems}
     assert found == {(4, "stall_torque_Nm"), (5, "mass_kg")}
     assert "and 1 more problem" in str(err.value)
