@@ -160,8 +160,11 @@ def test_broadcasting_and_shapes():
         ((1.2, 0.0, 1.5, 0.0, math.pi / 2, 0.2), qb.StrideStatus.BAD_ANGLE),
         ((1.2, 0.0, 1.5, 0.0, 0.2, -1.7), qb.StrideStatus.BAD_ANGLE),
         ((0.9, 0.0, 1.5, 0.0, 0.2, 0.2), qb.StrideStatus.APEX_BELOW_TOUCHDOWN),
-        ((1.2, 0.0, 1.5, 0.0, 0.2, 0.2), qb.StrideStatus.APEX_BELOW_TOUCHDOWN),  # next: too low
-    ][:5],
+        # the centre is above the touchdown height cos(0.2) = 0.980, the pitched-down back hip
+        # (y - p sin(theta) = 0.912) below it; and the front hip pitched up the other way
+        ((1.2, 0.5, 1.5, 0.0, 0.2, 0.2), qb.StrideStatus.APEX_BELOW_TOUCHDOWN),
+        ((1.2, -0.5, 1.5, 0.0, 0.2, 0.2), qb.StrideStatus.APEX_BELOW_TOUCHDOWN),
+    ],
 )
 def test_bad_inputs_give_status(args, status):
     res = qb.stride_map(qb.Shape(r=20, p=0.6, j=1.0), *args)
