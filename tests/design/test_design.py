@@ -365,4 +365,12 @@ def test_varied_speed_is_a_third_pareto_objective():
     np.testing.assert_allclose(speed, froude * np.sqrt(G * l0), rtol=1e-12)
     x = np.stack([d.pareto.payload, -d.pareto.specific_resistance, d.pareto.speed], axis=1)
     assert pareto_mask(x).all()
-    assert d.optimum.froude in (1.2, 1.5)
+    # the optimum is the maximum of eq. (56), written out again, over all three grid axes
+    cost, payload = d.shapes.specific_resistance.values, d.shapes.payload.values
+    ok = np.isfinite(cost) & np.isfinite(payload)
+    pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
+    i, k, f = np.unravel_index(np.nanargmax(pi), pi.shape)
+    o = d.optimum
+    assert (o.r, o.p, o.froude) == (d.shapes.r.values[i], d.shapes.p.values[k], froude[0, 0, f])
+    assert o.payload == pytest.approx(payload[i, k, f], rel=1e-12)
+    assert o.performance_index == pytest.approx(pi[i, k, f], rel=1e-14)

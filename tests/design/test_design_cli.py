@@ -6,10 +6,12 @@ import subprocess
 import sys
 from importlib.resources import files
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from quadbound.cli import app
+from quadbound.design import design
 
 runner = CliRunner()
 SMALL = ["--r", "20,25", "--p", "0.5,0.6", "--no-report", "--no-progress"]
@@ -24,7 +26,16 @@ def test_json_has_the_design_sheet_in_si(tmp_path):
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     assert data["target_mass"] == 10.0 and data["target_reached"] is True
-    assert data["r"] in (20.0, 25.0) and data["p"] in (0.5, 0.6)
+    # the optimum is the maximum of eq. (56), written out again, over the API's evaluations of
+    # the same grid
+    shapes = design(10.0, grid={"r": [20.0, 25.0], "p": [0.5, 0.6]}).shapes
+    cost, payload = shapes.specific_resistance.values, shapes.payload.values
+    ok = np.isfinite(cost) & np.isfinite(payload)
+    pi = np.where(ok, 0.5 * cost[ok].min() / cost + 0.5 * payload / payload[ok].max(), np.nan)
+    i, k = np.unravel_index(np.nanargmax(pi), pi.shape)
+    assert (data["r"], data["p"]) == (shapes.r.values[i], shapes.p.values[k])
+    assert data["payload"] == pytest.approx(payload[i, k], rel=1e-12)
+    assert data["performance_index"] == pytest.approx(pi[i, k], rel=1e-14)
     assert data["leg_stiffness"] == pytest.approx(
         data["r"] * data["robot_mass"] * 9.81 / (2 * data["leg_length"]), rel=1e-12
     )
