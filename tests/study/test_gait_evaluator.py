@@ -77,10 +77,16 @@ def test_failure_is_nan_with_a_status():
 def test_chunk_follows_order_and_indexes_like_points():
     fixed = {k: v for k, v in DEFAULTS.items() if k not in ("r", "pitch_rate")}
     points = {"r": np.array([15.0, 15.0, 20.0, 20.0]), "pitch_rate": np.array([0, 0.5, 0.5, 0])}
-    forward = gait_evaluate_chunk(points, fixed, np.array([0, 1, 2, 3]))
-    backward = gait_evaluate_chunk(points, fixed, np.array([3, 2, 1, 0]))
-    for name in ANGLES:
-        np.testing.assert_allclose(forward[name], backward[name], rtol=0, atol=1e-10)
+    # each point's values are its own, whatever the path: against find_gait at that point, along
+    # the identity, the reversal and a cycle (the last not its own inverse)
+    references = [_reference(r, w)[0] for r, w in zip(points["r"], points["pitch_rate"])]
+    assert all(fp.ok for fp in references)
+    for order in ([0, 1, 2, 3], [3, 2, 1, 0], [1, 2, 3, 0]):
+        out = gait_evaluate_chunk(points, fixed, np.array(order))
+        assert (out["status"] == 0).all()
+        for name in ANGLES:
+            expected = [getattr(fp, name) for fp in references]
+            np.testing.assert_allclose(out[name], expected, rtol=0, atol=1e-10, err_msg=name)
 
 
 def test_status_meanings_match_the_solver():
