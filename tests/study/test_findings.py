@@ -15,6 +15,7 @@ from quadbound.study.figures import FIGURES
 from quadbound.study.findings import (
     FINDINGS,
     REL_TOL,
+    VERDICTS,
     Check,
     FindingResult,
     branch_jumps,
@@ -395,6 +396,7 @@ def test_cli_findings_real_run(tmp_path):
     for f in FINDINGS:
         assert f.key in res.output
     assert "9 claims:" in res.output
+    printed = res.output
     assert (tmp_path / "fig3-5.zarr").exists()
     # again, as JSON, from the stores (nothing to compute)
     res = runner.invoke(
@@ -404,7 +406,19 @@ def test_cli_findings_real_run(tmp_path):
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     assert [d["key"] for d in data] == [f.key for f in FINDINGS]
-    assert all(d["verdict"] in ("agree", "partly", "disagree", "inconclusive") for d in data)
+    # each verdict is its core checks' by the stated rule (all agree, all disagree, else
+    # partly; inconclusive checks count only when every one is), written out again here
+    for d in data:
+        core = [c["verdict"] for c in d["checks"] if c["core"]]
+        decided = [v for v in core if v != "inconclusive"]
+        expected = (
+            "inconclusive" if not decided else decided[0] if len(set(decided)) == 1 else "partly"
+        )
+        assert core and d["verdict"] == expected, d["key"]
+    # and the stores give what the run printed
+    counts = {v: sum(d["verdict"] == v for d in data) for v in VERDICTS}
+    tally = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+    assert f"9 claims: {tally}" in printed
     assert data[0]["fixed"]["fig3"]["leg_damping"] == 0.1  # (each figure's own)
     # other fixed values: their own stores, and the results say what was held
     args = ["study", "findings", "--count", "5", "--workers", "1", "--out", str(tmp_path)]

@@ -79,7 +79,8 @@ def test_chunk_follows_order_and_indexes_like_points():
     points = {"r": np.array([15.0, 15.0, 20.0, 20.0]), "pitch_rate": np.array([0, 0.5, 0.5, 0])}
     # each point's values are its own, whatever the path: against find_gait at that point, along
     # the identity, the reversal and a cycle (the last not its own inverse)
-    references = [_reference(r, w)[0] for r, w in zip(points["r"], points["pitch_rate"])]
+    pairs = zip(points["r"], points["pitch_rate"], strict=True)
+    references = [_reference(r, w)[0] for r, w in pairs]
     assert all(fp.ok for fp in references)
     for order in ([0, 1, 2, 3], [3, 2, 1, 0], [1, 2, 3, 0]):
         out = gait_evaluate_chunk(points, fixed, np.array(order))
