@@ -49,9 +49,29 @@ def test_every_public_function_and_class_is_documented():
     assert not missing, f"no docstring: {missing}"
 
 
+def _quadbound_classes():
+    """Every class defined in quadbound, by name (for names imported only for type checking)."""
+    import sys
+
+    return {
+        name: obj
+        for module_name, module in list(sys.modules.items())
+        if module_name.startswith("quadbound")
+        for name, obj in vars(module).items()
+        if inspect.isclass(obj) and obj.__module__.startswith("quadbound")
+    }
+
+
+UNRESOLVED = []  # (function, annotation, error) of return annotations that did not resolve
+
+
 def _result_types():
-    """Dataclasses of quadbound that a public function is annotated to return."""
+    """Dataclasses of quadbound that a public function is annotated to return. A postponed
+    annotation resolves in the function's module, then among quadbound's classes by name (a name
+    imported only under TYPE_CHECKING); one that resolves in neither is recorded in UNRESOLVED
+    (and fails test_every_return_annotation_resolves), never silently dropped."""
     found = {}
+    classes = None
     for m in MODULES:
         for _, fn in _public_objects(m):
             if not inspect.isfunction(fn):
@@ -60,8 +80,13 @@ def _result_types():
             if isinstance(ret, str):  # postponed annotations: resolve in the function's module
                 try:
                     ret = eval(ret, vars(inspect.getmodule(fn)))
-                except Exception:  # a name only imported for type checking
-                    continue
+                except NameError:
+                    classes = classes or _quadbound_classes()
+                    try:
+                        ret = eval(ret, {**classes, **vars(inspect.getmodule(fn))})
+                    except Exception as exc:
+                        UNRESOLVED.append((f"{fn.__module__}.{fn.__qualname__}", ret, repr(exc)))
+                        continue
             for t in (ret, *typing.get_args(ret)):  # X, or the parts of X | None
                 if dataclasses.is_dataclass(t) and t.__module__.startswith("quadbound"):
                     found[f"{t.__module__}.{t.__qualname__}"] = t
@@ -75,6 +100,10 @@ NOT_RESULTS = {
     "quadbound.study.figures.StudyFigure",  # a figure's definition
 }
 RESULTS = {k: t for k, t in _result_types().items() if k not in NOT_RESULTS}
+
+
+def test_every_return_annotation_resolves():
+    assert UNRESOLVED == [], "return annotations that name no class (fix the annotation)"
 
 
 def test_the_result_types_are_found():
