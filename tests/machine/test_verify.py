@@ -1,11 +1,9 @@
 """``quadbound verify DIR`` and ``quadbound mjcf``: the default 10 kg design run in MuJoCo, the
 result reported (exit 0 within limits, 1 with the reason when it falls or breaks a limit), bad
-inputs as one ``error:`` line with exit 2, and the stride law taken from quadbound.control when
-that package is importable."""
+inputs as one ``error:`` line with exit 2, and the stride law taken from quadbound.control with
+the drive's peak torque."""
 
 import json
-import sys
-import types
 
 import mujoco
 import numpy as np
@@ -84,8 +82,10 @@ def test_mjcf_from_size_options(tmp_path):
     assert sum(m.body_mass) == pytest.approx(10.0) and m.actuator_gear[0, 0] == 88.7885
 
 
-def test_uses_quadbound_control_when_present(design_dir, monkeypatch):
-    """The lazy import: a stand-in ``quadbound.control`` with the agreed names is used."""
+def test_the_stride_law_is_quadbound_controls_with_the_drives_peak_torque(design_dir, monkeypatch):
+    """verify takes its law from quadbound.control.stride_controller (a stand-in law here, so
+    that nothing is calibrated) and hands it the drive's peak hip torque."""
+    import quadbound.control
     from quadbound.machine.verify import verify
 
     calls = []
@@ -101,11 +101,11 @@ def test_uses_quadbound_control_when_present(design_dir, monkeypatch):
         def inputs(self, apex):
             return self.nominal_inputs.copy()
 
-    fake = types.ModuleType("quadbound.control")
-    fake.stride_controller = lambda fp, losses, torque_limit=None, **kw: Law(
-        fp, losses, torque_limit
+    monkeypatch.setattr(
+        quadbound.control,
+        "stride_controller",
+        lambda fp, losses, torque_limit=None, **kw: Law(fp, losses, torque_limit),
     )
-    monkeypatch.setitem(sys.modules, "quadbound.control", fake)
     result = verify(design_dir, 2, figures=False)
     assert result["controller"].startswith("quadbound.control.stride_controller")
     assert result["spectral_radius"] == 0.5
