@@ -39,8 +39,8 @@ def test_robot_xml_matches_the_description(design_dir, sheet):
         assert m.body_mass[f] == pytest.approx(2 * desc.leg.foot_mass, rel=XML)
         assert abs(m.body_pos[b][0]) == pytest.approx(d, rel=XML)  # hips at +-d
     # pitch inertia: the torso's plus the four legs' mass at the hips = the sheet's J = j m d^2
+    # (J = j m d^2 of a computed sheet is tested in tests/design; here J is the fixture's own)
     assert m.body_inertia[torso][1] + 4 * desc.leg.mass * d**2 == pytest.approx(J, rel=XML)
-    assert pytest.approx(sheet["j"] * mass * d**2) == J
     # leg: rest length l0 to the toe's lowest point, virtual leg 2k, damping b* m / t_s
     foot = m.body("foot_b").id
     radius = m.geom_size[m.geom("toe_b").id][0]
