@@ -75,3 +75,16 @@ def test_exit_1_when_the_law_does_not_stabilise(monkeypatch):
     result = runner.invoke(app, DESIGN)
     assert result.exit_code == 1
     assert "not stabilised" in result.output
+
+
+def test_the_basin_table_is_whole_without_a_terminal():
+    """In a pipe (CliRunner's output is not a terminal) and with no COLUMNS, no cell is cut:
+    at rich's default 80 columns the perturbations read "pitch..." and "groun..."."""
+    result = runner.invoke(app, DESIGN, env={"COLUMNS": None})
+    assert result.exit_code == 0, result.output
+    assert "…" not in result.output
+    for name in ("speed", "pitch", "pitch_rate", "ground_step", "combined"):
+        assert any(line.startswith(f"│ {name} ") for line in result.output.splitlines()), name
+    # a width the user asks for is kept
+    narrow = runner.invoke(app, DESIGN, env={"COLUMNS": "80"})
+    assert max(len(line) for line in narrow.output.splitlines()) <= 80

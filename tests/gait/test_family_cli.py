@@ -41,3 +41,15 @@ def test_family_writes_the_curve_and_the_diagram(tmp_path):
     assert result.exit_code == 0
     printed, written = json.loads(result.output), json.loads(js.read_text())
     assert printed["values"] == written["values"] and printed["parameter"] == "froude"
+
+
+def test_the_events_are_whole_without_a_terminal():
+    """In a pipe (CliRunner's output is not a terminal) and with no COLUMNS, no cell is cut:
+    rich's default 80 columns read "multiplie..." and "crossed_l..." for the event names."""
+    args = ["family", "--vary", "pitch_rate=-0.5:0.5", "--max-points", "60"]
+    result = runner.invoke(app, args, env={"COLUMNS": None})
+    assert result.exit_code == 0, result.output
+    assert "…" not in result.output
+    assert result.output.count("│ multiplier_plus_one │") == 3
+    ends = "ends: backward the range's end was reached; forward the range's end was reached"
+    assert ends in result.output.splitlines()  # one line, not wrapped at 80

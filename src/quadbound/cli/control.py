@@ -22,6 +22,7 @@ from ..control._linear import describe_multipliers
 from ..errors import ParameterError
 from ..serialize import json_safe
 from .format import check_plot_path, save_figure
+from .format import console as format_console
 from .options import PRONK, ApexOptions, Json, LossOptions, ShapeOptions, grouped
 from .robot import resolve
 
@@ -197,7 +198,7 @@ def control(
         record["basin"] = result.to_dict() if result is not None else None
         typer.echo(json.dumps(json_safe(record), indent=1))
     else:
-        _print(Console(), c, result)
+        _print(format_console(), c, result)
     if plot is not None and result is not None:
         save_figure(plot_basin(result), plot)
         if not as_json:

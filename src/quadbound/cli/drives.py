@@ -17,6 +17,7 @@ from .. import defaults
 from ..drive.catalogue import load_actuators, load_bodies, load_gearheads, load_motors
 from ..errors import ParameterError, check_positive
 from .format import add
+from .format import console as format_console
 from .options import (
     APEX,
     ApexHeight,
@@ -34,7 +35,7 @@ from .options import DRIVE as MASS_AND_DRIVE
 
 def console() -> Console:
     """A console made per call, so that the terminal width (COLUMNS) is read when printing."""
-    return Console()
+    return format_console()
 
 
 KINDS = ("motors", "gearheads", "actuators", "bodies")

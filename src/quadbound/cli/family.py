@@ -13,13 +13,13 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
 from ..errors import ParameterError
 from ..gait.family import MAX_POINTS, PARAMETERS, GaitCurve, trace_family
 from ..gait.family_output import plot_curve, write_curve
 from ..gait.fixedpoint import find_gait
+from .format import console as format_console
 from .options import PRONK, ApexOptions, Json, ShapeOptions, grouped
 
 
@@ -100,6 +100,6 @@ def family(
     if as_json:
         typer.echo(json.dumps(curve.to_dict()))
         return
-    console = Console()
+    console = format_console()
     console.print(_events_table(curve))
     console.print(f"ends: backward {curve.end_message[0]}; forward {curve.end_message[1]}")

@@ -3,14 +3,30 @@
 from __future__ import annotations
 
 import inspect
+import os
 from pathlib import Path
 
 import typer
+from rich.console import Console
 
 from ..errors import ParameterError
 from .errors import friendly
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+# the width of a command's output without a terminal (a pipe, a file): wide enough that rich
+# neither cuts a table's cells ("crossed_l...") nor wraps its lines, as it does at its default 80
+PIPE_WIDTH = 1000
+
+
+def console(*, stderr: bool = False, **kwargs) -> Console:
+    """The rich Console a command prints its tables on: a terminal's own width; without a
+    terminal, unless COLUMNS or ``width`` says otherwise, PIPE_WIDTH, so that cells are whole."""
+    out = Console(stderr=stderr, **kwargs)
+    if not out.is_terminal and "width" not in kwargs and not os.environ.get("COLUMNS"):
+        out = Console(stderr=stderr, width=PIPE_WIDTH, **kwargs)
+    return out
 
 
 def reflow(doc: str | None) -> str:

@@ -18,6 +18,7 @@ from ..errors import ParameterError
 from ..gait.fixedpoint import GAIT_TYPES, GaitStatus
 from ..model import units
 from ..serialize import json_safe
+from .format import console as format_console
 from .format import fmt
 from .options import (
     NO_LOSSES,
@@ -99,7 +100,7 @@ def gait(
                 record.update(losses_record(*extras[id(g)], robot))
         typer.echo(json.dumps(records if all_solutions else records[0], indent=2))
     else:
-        console = Console()
+        console = format_console()
         for i, g in enumerate(found):
             print_gait(console, g, robot, i + 1 if all_solutions else None)
             if id(g) in extras:

@@ -19,6 +19,7 @@ from rich.table import Table
 from ..errors import ParameterError, check_finite, check_interval
 from ..gait import StrideStatus
 from .format import check_plot_path, fmt, save_figure
+from .format import console as format_console
 from .options import (
     PRONK,
     RUN,
@@ -111,7 +112,7 @@ def simulate(
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
     else:
-        print_summary(Console(), summary, robot)
+        print_summary(format_console(), summary, robot)
     draw(traj, robot, plot, animate, quiet=as_json)
     if traj.status != StrideStatus.OK:
         typer.echo(f"stride {traj.strides + 1} failed: {traj.status.message}", err=True)

@@ -10,12 +10,12 @@ import json
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
 from .. import defaults
 from ..errors import ParameterError
 from ..serialize import json_safe
+from .format import console as format_console
 from .format import fmt
 from .options import (
     DRIVE,
@@ -114,7 +114,7 @@ def size(
     if as_json:
         typer.echo(json.dumps(record, indent=2, default=str))
     else:
-        Console().print(_table(record, mass, factors))
+        format_console().print(_table(record, mass, factors))
     if not record.get("feasible", True):
         typer.echo(f"no feasible design: the {record.get('binding_limit')} limit fails", err=True)
         raise typer.Exit(1)

@@ -21,6 +21,7 @@ from ..study.grid import parse_assignment, parse_fixed, parse_grid
 from ..study.parameters import PARAMETERS
 from ..study.plot import COST_VARIABLES
 from .format import add
+from .format import console as format_console
 from .options import LossOptions, grouped, option
 from .robot import flag
 
@@ -29,7 +30,7 @@ EXECUTION = "Execution"
 
 def _console() -> Console:
     """Made per call (the terminal width is read when printing); long lines are not broken."""
-    return Console(soft_wrap=True)
+    return format_console(soft_wrap=True)
 
 
 VaryOption = Annotated[
