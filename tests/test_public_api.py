@@ -117,3 +117,34 @@ def test_result_types_are_frozen_and_convert(name):
     t = RESULTS[name]
     assert t.__dataclass_params__.frozen, f"{name} is not frozen"
     assert hasattr(t, "to_dict") or hasattr(t, "to_xarray"), f"{name} has no to_dict/to_xarray"
+
+
+def test_the_package_exports_the_current_family_api_not_the_former():
+    """quadbound's top level gives trace_family / GaitCurve (arclength, through folds); the
+    natural-parameter continue_gait / GaitFamily, documented as the former API, stay in
+    quadbound.gait only; nothing it exports comes from a module that calls itself former."""
+    exported = set(quadbound.__all__)
+    assert {"trace_family", "GaitCurve", "find_gait", "find_gaits"} <= exported
+    assert not {"continue_gait", "GaitFamily"} & exported
+    assert quadbound.trace_family is quadbound.gait.trace_family
+    assert quadbound.GaitCurve is quadbound.gait.GaitCurve
+    for name in exported - {"__version__"}:
+        module = inspect.getmodule(getattr(quadbound, name))
+        assert "the former API" not in (module.__doc__ or ""), name
+
+
+def test_design_docstring_gives_the_default_grid():
+    import re
+
+    import numpy as np
+
+    from quadbound.design import design
+    from quadbound.design.search import DEFAULT_GRID
+
+    doc = " ".join(design.__doc__.split())
+    stated = re.search(r"default r (\S+)-(\S+) \((\d+)\), p (\S+)-(\S+) \((\d+)\)", doc)
+    assert stated, "design() states no default grid"
+    for name, (lo, hi, n) in zip("rp", (stated.groups()[:3], stated.groups()[3:]), strict=True):
+        grid = DEFAULT_GRID[name]
+        np.testing.assert_allclose([grid[0], grid[-1]], [float(lo), float(hi)], rtol=1e-12)
+        assert len(grid) == int(n) and np.allclose(np.diff(grid), np.diff(grid)[0]), name

@@ -19,16 +19,16 @@ from .energetics import (
 from .errors import ParameterError, ParameterRangeWarning
 from .gait import (
     FixedPoint,
-    GaitFamily,
+    GaitCurve,
     GaitStatus,
     StrideResult,
     StrideStatus,
     Trajectory,
-    continue_gait,
     find_gait,
     find_gaits,
     simulate,
     stride_map,
+    trace_family,
 )
 from .model import Robot, Shape
 
@@ -41,7 +41,7 @@ __all__ = [
     "EnergeticsError",
     "EnergeticsStatus",
     "FixedPoint",
-    "GaitFamily",
+    "GaitCurve",
     "GaitStatus",
     "Losses",
     "ParameterError",
@@ -53,10 +53,10 @@ __all__ = [
     "Trajectory",
     "__version__",
     "active_gait",
-    "continue_gait",
     "energetics",
     "find_gait",
     "find_gaits",
     "simulate",
     "stride_map",
+    "trace_family",
 ]

@@ -8,7 +8,7 @@ import pytest
 from reference import reference_stride
 
 import quadbound as qb
-from quadbound.gait import _newton, _solver
+from quadbound.gait import _newton, _solver, continue_gait
 from quadbound.gait import fixedpoint as fpm
 from quadbound.model import dynamics as dyn
 from quadbound.model import units
@@ -163,13 +163,13 @@ def test_results_convert():
 
 def test_continuation_follows_the_family_and_reports_its_end():
     fp = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
-    fam = qb.continue_gait(fp, "pitch_rate", np.linspace(1.0, 4.0, 13))
+    fam = continue_gait(fp, "pitch_rate", np.linspace(1.0, 4.0, 13))
     assert fam.values[0] == 1.0 and 2.0 < fam.end_value < 4.0
     assert "convergence" in fam.end or "fold" in fam.end or "gait change" in fam.end
     # each member is a fixed point found directly from the previous one
     direct = qb.find_gait(SHAPE, 1.2, 1.5, fam.values[-1], guess=fam.unknowns[-1])
     np.testing.assert_allclose(direct.unknowns, fam.unknowns[-1], atol=1e-9)
-    along_r = qb.continue_gait(fp, "r", np.linspace(20, 12, 9))
+    along_r = continue_gait(fp, "r", np.linspace(20, 12, 9))
     assert along_r.end == "the last value was reached" and len(along_r.values) == 9
     ds = along_r.to_xarray()
     assert ds["gamma_back"].dims == ("r",)

@@ -103,7 +103,7 @@ def design(
     default 1.2, 1.5, 1.0); ``losses``: default b* 0.1, r_g 100, tau_g* 0.01; ``catalogue``: see
     :func:`_catalogue` (default: the shipped maxon motors and gearheads, compatible pairs);
     ``weights`` (w_e, w_p) of eq. (56); ``grid``: values of r, p (and j, apex_height, froude or
-    pitch_rate when varied), default r 10-30 (21), p 0.25-1.0 (16); ``j`` when not varied;
+    pitch_rate when varied), default r 10-30 (21), p 0.1-1.0 (19); ``j`` when not varied;
     ``factors`` "paper" (Table 3) or "refit"; ``limits`` "catalogue" (each pair's ratings,
     default) or "factors" (the paper's method; see :func:`quadbound.drive.size_pairs`); ``rho``
     the body density (kg/m^3); ``cost`` the cost measure of eq. (56): "specific_resistance"

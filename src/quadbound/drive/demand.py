@@ -10,7 +10,7 @@ draws them for a pronk (apex pitch rate 0) from Fr = 0.6 to 2.4.
 A Froude number where no gait is found, or where its energetics fail, keeps NaN demand and says
 why in ``status`` / ``message``. When the search from no guess fails next to a Froude number that
 succeeded, the family of that neighbour is followed along the Froude number
-(:func:`quadbound.continue_gait`) and its solution polished by :func:`quadbound.find_gait`;
+(:func:`quadbound.gait.continue_gait`) and its solution polished by :func:`quadbound.find_gait`;
 ``method`` records which way each point was found.
 """
 
