@@ -164,6 +164,25 @@ def test_energy_multiplier_is_one(shape, targets, phases):
     )
 
 
+def test_the_multipliers_say_whether_the_polish_was_taken():
+    """find_gait's multipliers are at the polished point (one Newton step to the fixed point of
+    the map at MULTIPLIER_TOL) or, where that step fails, at the solver's own point: a flag the
+    caller reads, not a silent fallback."""
+    fp = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    assert fp.multipliers_polished is True
+    assert abs(fp.eigenvalues[fp.energy_index] - 1.0) < 1e-10
+    # solved only to 1e-3 (residual ~6e-4): the polishing step exceeds POLISH_LIMIT and fails
+    rough = qb.find_gait(SHAPE, 1.2, 1.5, 1.0, tol=1e-3)
+    assert rough.ok and rough.residual > 1e-4
+    assert rough.multipliers_polished is False
+    assert rough.to_dict()["multipliers_polished"] is False
+    # what the flag warns of: these multipliers are not at a fixed point (energy's is not 1)
+    assert abs(rough.eigenvalues[rough.energy_index] - 1.0) > 1e-5
+    # no multipliers, no flag
+    assert qb.find_gait(SHAPE, 1.2, 1.5, 1.0, stability=False).multipliers_polished is None
+    assert qb.find_gait(SHAPE, 0.5, 1.5, 0.0).multipliers_polished is None  # no gait
+
+
 def _energy_multiplier(par, fp, tol):
     """The energy multiplier of the exact monodromy matrix at fp's own point, rtol = atol = tol."""
     _, jac, status = stride_jacobian_rows(par[None], fp.apex[None], fp.unknowns[None, 1:], tol, tol)

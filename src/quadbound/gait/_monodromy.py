@@ -187,13 +187,14 @@ def _apex_monodromy(par, z, tol, ws, jac):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def monodromy_rows(
-    par, apex, gtd, rtol, atol, tol, polish, out_apex, info, phases, nph, status, jac
+    par, apex, gtd, rtol, atol, tol, polish, out_apex, info, phases, nph, status, jac, polished
 ):
     """Rows of passive ``par``, ``apex``, ``gtd``: the stride at rtol, atol (next apex, info,
     phase codes and count, status; as the batch map) and the monodromy matrix
     (jac, (m, 4, 4); NaN where its stride fails) from the stride with sensitivities at rtol =
     atol = tol, with ``polish`` at the point one Newton step nearer that map's fixed point
-    (_polish; the row's own point where that step fails)."""
+    (_polish; the row's own point where that step fails). ``polished`` (m,) says which: 1 at
+    the polished point, 0 at the row's own (the polish failed, or ``polish`` is off)."""
     ws = stride_workspace()
     s, work, iwork, _, _, rec = ws
     z = np.empty(N_APEX + N_LEGS)
@@ -210,8 +211,7 @@ def monodromy_rows(
             out_apex[e, q] = s[APEX_STATE[q]]
             z[q] = apex[e, q]
         z[N_APEX], z[N_APEX + 1] = gtd[e, 0], gtd[e, 1]
-        if polish:
-            _polish(pe, z, tol, ws)
+        polished[e] = 1 if polish and _polish(pe, z, tol, ws) else 0
         _apex_monodromy(pe, z, tol, ws, jac[e])
 
 

@@ -78,6 +78,11 @@ class FixedPoint(WithStatus):
     ``stance_time`` per leg (back, front); ``liftoff_angle`` the absolute leg angles at liftoff.
     ``eigenvalues`` of the 4x4 apex-map Jacobian at fixed touchdown angles, with the energy
     eigenvalue (= 1) at index ``energy_index``; ``stable`` judges the other three.
+    ``multipliers_polished``: True where the multipliers are those at the point one Newton step
+    nearer the fixed point of the map at MULTIPLIER_TOL (the energy multiplier then 1 to
+    ~1e-10), False where that step failed and they are at the solver's point (1 to ~2e-8; see
+    stability_rows), None where none were computed by the monodromy (no stability asked, no
+    gait, or a row with losses).
     """
 
     shape: Shape
@@ -102,6 +107,7 @@ class FixedPoint(WithStatus):
     energy_index: int = -1
     stable: bool = False
     crossed: bool = False
+    multipliers_polished: bool | None = None
     extra: dict = field(default_factory=dict, repr=False)
     STATUS = GaitStatus
 
@@ -306,7 +312,9 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),
         )
-    out, info, phases, nph, (eig, energy_index, stable) = _gait_stride(par, targets, u, stability)
+    out, info, phases, nph, (eig, energy_index, stable), polished = _gait_stride(
+        par, targets, u, stability
+    )
     phase = phase_string(phases[0], nph[0])
     td = info[0, k.I_TD : k.I_TD + 2]
     lo = info[0, k.I_LO : k.I_LO + 2]
@@ -333,13 +341,14 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
         energy_index=energy_index,
         stable=stable,
         crossed=bool(u[1] < 0 or u[2] < 0),
+        multipliers_polished=polished,
     )
 
 
 def _gait_stride(par, targets, u, stability):
     """The gait's stride (next apex, info, phase codes and count; rows of one) and, with
     ``stability``, stability_of's (eigenvalues, energy index, stable): of a passive gait in one
-    compiled call."""
+    compiled call; last, FixedPoint.multipliers_polished."""
     if not (stability and passive_rows(par)[0]):
         out, info, _, _, phases, nph = _strides(par, targets, u)
         return (
@@ -348,12 +357,14 @@ def _gait_stride(par, targets, u, stability):
             phases,
             nph,
             stability_of(par, targets, u) if stability else ((), -1, False),
+            None,
         )
     apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
-    out, info, _, phases, nph, jac = _linearised_rows(par[None], apex, u[None, 1:], True)
+    out, info, _, phases, nph, polished, jac = _linearised_rows(par[None], apex, u[None, 1:], True)
     values, energy, stable = _spectra(jac, par[None], apex)
-    spectrum = (values[0], int(energy[0]), bool(stable[0])) if energy[0] >= 0 else ((), -1, False)
-    return out, info, phases, nph, spectrum
+    if energy[0] < 0:
+        return out, info, phases, nph, ((), -1, False), None
+    return out, info, phases, nph, (values[0], int(energy[0]), bool(stable[0])), bool(polished[0])
 
 
 def classify(phases: str) -> str:
@@ -370,9 +381,10 @@ def classify(phases: str) -> str:
 
 
 def _linearised_rows(par, apex, gtd, polish):
-    """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, 4 x 4
-    monodromy matrices) of passive rows; the matrices of the map at rtol = atol =
-    MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row."""
+    """_monodromy.monodromy_rows: (next apex, info, status, phase codes, phase counts, polished,
+    4 x 4 monodromy matrices) of passive rows; the matrices of the map at rtol = atol =
+    MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row
+    (``polished`` True where that step was taken, False where it failed: the row's point)."""
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
     m = len(apex)
     out = np.empty((m, N_APEX))
@@ -381,14 +393,16 @@ def _linearised_rows(par, apex, gtd, polish):
     phases = np.zeros((m, k.MAX_PHASES), np.int8)
     nph = np.zeros(m, np.int64)
     jac = np.empty((m, N_APEX, N_APEX))
+    polished = np.zeros(m, np.int8)
     monodromy_rows(
-        par, apex, gtd, RTOL, ATOL, MULTIPLIER_TOL, polish, out, info, phases, nph, status, jac
-    )
+        par, apex, gtd, RTOL, ATOL, MULTIPLIER_TOL, polish, out, info, phases, nph, status, jac,
+        polished,
+    )  # fmt: skip
     bad = status != k.OK
     out[bad] = np.nan
     info[bad, : k.I_STEPS] = np.nan
     jac[bad] = np.nan
-    return out, info, status, phases, nph, jac
+    return out, info, status, phases, nph, polished.astype(bool), jac
 
 
 def apex_jacobians(par, apex, gtd, step=None):
