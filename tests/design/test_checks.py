@@ -88,7 +88,8 @@ def test_torque_ratings_hold_with_the_safety_factor_and_heavier_legs_cost_payloa
     uses = {
         "rms torque": o.safety_factor * o.hip_torque_rms / o.hip_torque_limit,
         "peak torque": o.safety_factor * o.hip_torque_peak / o.hip_torque_peak_limit,
-        "speed": o.hip_speed / o.hip_speed_limit,
+        "peak speed": o.hip_speed / o.hip_speed_peak_limit,  # the intermittent speed rating
+        "rms speed": o.hip_speed_rms / o.hip_speed_limit,  # the continuous one
         "motor line (eq. 46)": o.motor_load,
     }
     assert all(math.isfinite(u) and u > 0 for u in uses.values())
@@ -157,3 +158,40 @@ def test_the_swing_torque_and_the_robot_description_share_one_leg():
     a, b, both = peak(1.0, 0.0), peak(0.0, 1.0), peak(0.18, 0.3)
     assert np.all(both[0] <= 0.18 * a[0] + 0.3 * b[0] + 1e-12)
     assert np.all(both[0] > 0) and not np.allclose(both[0], peak(1 / 3, 0.5)[0])
+
+
+def test_sensorless_motors_are_left_out_unless_asked():
+    """A hip servo needs the rotor's position: pairs with a sensorless motor are not among the
+    design's unless allow_sensorless (``--allow-sensorless``)."""
+    from quadbound.design.drives import _catalogue
+    from quadbound.drive import combine, load_motors
+
+    motors = load_motors()
+    text = [f"{a} {b}".lower() for a, b in zip(motors.source, motors.order_codes, strict=True)]
+    assert motors.sensorless.tolist() == ["sensorless" in t for t in text]
+    assert 0 < motors.sensorless.sum() < len(motors)
+    everything = combine()
+    pairs, _ = _catalogue(None)
+    assert not pairs.motor_sensorless.any()
+    assert len(pairs) == int((~everything.motor_sensorless).sum())
+    allowed, _ = _catalogue(None, allow_sensorless=True)
+    assert len(allowed) == len(everything) and allowed.motor_sensorless.any()
+    only = everything.take(np.flatnonzero(everything.motor_sensorless))
+    with pytest.raises(ParameterError, match="only sensorless motors"):
+        _catalogue(only)
+
+
+def test_trade_off_optima_apply_the_designs_rejection():
+    """The weights' and the other cost measure's optima skip a shape the design rejects (its
+    gait has no active twin), as the design's own optimum does."""
+    from types import SimpleNamespace
+
+    from quadbound.design.trade_offs import Ranking
+
+    fake = SimpleNamespace(_row=lambda k, pi, drives: {"k": k})
+    pi = np.array([0.2, 0.9, 0.5, np.nan, 0.7])
+    assert Ranking.optimum_row(fake, pi, None)[0] == 1
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: k != 1)[0] == 4
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: k in (0, 2))[0] == 2
+    assert Ranking.optimum_row(fake, pi, None, accept=lambda k: False)[0] is None
+    assert pi[1] == 0.9  # the caller's index is left alone

@@ -87,6 +87,11 @@ Torque = Annotated[
     option("torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
            "mean torque vs the continuous rating)", MACHINE),
 ]  # fmt: skip
+AllowSensorless = Annotated[
+    bool,
+    option("admit motors without position sensing (sensorless); by default they are left out, "
+           "a hip servo needs the rotor's position", MACHINE),
+]  # fmt: skip
 ReportFolder = Annotated[
     Path | None,
     option("report folder (index.html, design.json, figures); default out/design, and with --json "
@@ -163,6 +168,7 @@ def design(
     leg: LegOptions,
     safety_factor: SafetyFactor = 1.25,
     torque: Torque = "stride",
+    allow_sensorless: AllowSensorless = False,
     out: ReportFolder = None,
     report: WriteReport = True,
     animate: Annotated[
@@ -196,8 +202,8 @@ def design(
     losses = loss.losses()
     legs = {"leg_mass": "leg_mass_fraction"}
     checks = MachineChecks(toe_clearance, body_clearance, hip_range, safety_factor=safety_factor,
-                           torque=torque, **{legs.get(k, k): v
-                                             for k, v in leg.checked().items()})  # fmt: skip
+                           torque=torque, allow_sensorless=allow_sensorless,
+                           **{legs.get(k, k): v for k, v in leg.checked().items()})  # fmt: skip
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out
@@ -218,6 +224,7 @@ def design(
         honest = honest_fields(result)
         if write:
             from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
+            from quadbound.machine.urdf import write_design_urdf
             from quadbound.report.design_report import write_report
 
             if beat is not None:
@@ -227,6 +234,8 @@ def design(
             write_report(result, out, animate=animate, progress=beat or progress)
             if result.robot is not None and result.robot.leg.mass > 0:
                 write_design_mjcf(out)  # robot.xml from design.json's robot
+                write_design_mjcf(out, model="3d")  # robot3d.xml, the four-legged robot
+                write_design_urdf(out)
             else:
                 err.print("note: no robot.xml: the legs are massless (the paper's template); "
                           "give --leg-mass for a MuJoCo model")  # fmt: skip

@@ -49,7 +49,8 @@ class MachineChecks:
     unsprung foot over the leg's mass, foot_radius over l0 (robot.xml); safety_factor on the hip
     torque;
     torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque);
-    rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data)."""
+    rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data);
+    allow_sensorless: admit motors without position sensing (a hip servo needs it)."""
 
     toe_clearance: float = 0.05
     body_clearance: float = 0.2
@@ -62,6 +63,7 @@ class MachineChecks:
     leg_com: float = LEG_COM
     foot_mass: float = FOOT_MASS
     foot_radius: float = FOOT_RADIUS
+    allow_sensorless: bool = False
 
     def __post_init__(self):
         check_interval("toe_clearance", self.toe_clearance, -2.0, 2.0, closed=True)

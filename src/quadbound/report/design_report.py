@@ -21,6 +21,7 @@ from ..design.honest import (
     sized_torque,
 )
 from ..jit import can_fork
+from ..page import VERDICT_CSS, title_verdict, verdict_box
 from . import design_figures as figs
 from .html_parts import (
     CSS,
@@ -259,10 +260,21 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         numeric=(1, 2),
     )
     w = design.weight_sensitivity
+    from ..design.checks import COSTS
+
+    used = COSTS[design.inputs.cost]  # the cost measure of the index
     weights = _table(
-        ("w_e", "r", "p", "payload (kg)", "e*", "motor", "g_p"),
+        (
+            "w_e",
+            "r",
+            "p",
+            "payload (kg)",
+            "e*" if used == "cost_of_locomotion" else "E/(m g x)",
+            "motor",
+            "g_p",
+        ),
         [
-            tuple(_num(w[k].values[i]) for k in ("w_e", "r", "p", "payload", "cost_of_locomotion"))
+            tuple(_num(w[k].values[i]) for k in ("w_e", "r", "p", "payload", used))
             + (_e(w.motor.values[i]), _num(w.reduction.values[i]))
             for i in range(w.sizes["w_e"])
         ],
@@ -290,9 +302,11 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     fig = lambda name: _figure_html(by_name[name], out) if name in by_name else ""  # noqa: E731
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style></head><body>",
-        f"<h1>{_e(_title(design))}</h1>",
+        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style>"
+        f"{VERDICT_CSS}</head><body>",
+        f"<h1>{_e(_title(design))}{title_verdict(None)}</h1>",
         f"<p class='headline' id='headline'>{_headline(design)}</p>",
+        verdict_box(None),
         _warnings(design),
         "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
         "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "
