@@ -49,9 +49,29 @@ def test_every_public_function_and_class_is_documented():
     assert not missing, f"no docstring: {missing}"
 
 
+def _quadbound_classes():
+    """Every class defined in quadbound, by name (for names imported only for type checking)."""
+    import sys
+
+    return {
+        name: obj
+        for module_name, module in list(sys.modules.items())
+        if module_name.startswith("quadbound")
+        for name, obj in vars(module).items()
+        if inspect.isclass(obj) and obj.__module__.startswith("quadbound")
+    }
+
+
+UNRESOLVED = []  # (function, annotation, error) of return annotations that did not resolve
+
+
 def _result_types():
-    """Dataclasses of quadbound that a public function is annotated to return."""
+    """Dataclasses of quadbound that a public function is annotated to return. A postponed
+    annotation resolves in the function's module, then among quadbound's classes by name (a name
+    imported only under TYPE_CHECKING); one that resolves in neither is recorded in UNRESOLVED
+    (and fails test_every_return_annotation_resolves), never silently dropped."""
     found = {}
+    classes = None
     for m in MODULES:
         for _, fn in _public_objects(m):
             if not inspect.isfunction(fn):
@@ -60,8 +80,13 @@ def _result_types():
             if isinstance(ret, str):  # postponed annotations: resolve in the function's module
                 try:
                     ret = eval(ret, vars(inspect.getmodule(fn)))
-                except Exception:  # a name only imported for type checking
-                    continue
+                except NameError:
+                    classes = classes or _quadbound_classes()
+                    try:
+                        ret = eval(ret, {**classes, **vars(inspect.getmodule(fn))})
+                    except Exception as exc:
+                        UNRESOLVED.append((f"{fn.__module__}.{fn.__qualname__}", ret, repr(exc)))
+                        continue
             for t in (ret, *typing.get_args(ret)):  # X, or the parts of X | None
                 if dataclasses.is_dataclass(t) and t.__module__.startswith("quadbound"):
                     found[f"{t.__module__}.{t.__qualname__}"] = t
@@ -77,6 +102,10 @@ NOT_RESULTS = {
 RESULTS = {k: t for k, t in _result_types().items() if k not in NOT_RESULTS}
 
 
+def test_every_return_annotation_resolves():
+    assert UNRESOLVED == [], "return annotations that name no class (fix the annotation)"
+
+
 def test_the_result_types_are_found():
     """The discovery sees the pipeline's main results (a check that the test can fail)."""
     names = {t.__name__ for t in RESULTS.values()}
@@ -88,3 +117,34 @@ def test_result_types_are_frozen_and_convert(name):
     t = RESULTS[name]
     assert t.__dataclass_params__.frozen, f"{name} is not frozen"
     assert hasattr(t, "to_dict") or hasattr(t, "to_xarray"), f"{name} has no to_dict/to_xarray"
+
+
+def test_the_package_exports_the_current_family_api_not_the_former():
+    """quadbound's top level gives trace_family / GaitCurve (arclength, through folds); the
+    natural-parameter continue_gait / GaitFamily, documented as the former API, stay in
+    quadbound.gait only; nothing it exports comes from a module that calls itself former."""
+    exported = set(quadbound.__all__)
+    assert {"trace_family", "GaitCurve", "find_gait", "find_gaits"} <= exported
+    assert not {"continue_gait", "GaitFamily"} & exported
+    assert quadbound.trace_family is quadbound.gait.trace_family
+    assert quadbound.GaitCurve is quadbound.gait.GaitCurve
+    for name in exported - {"__version__"}:
+        module = inspect.getmodule(getattr(quadbound, name))
+        assert "the former API" not in (module.__doc__ or ""), name
+
+
+def test_design_docstring_gives_the_default_grid():
+    import re
+
+    import numpy as np
+
+    from quadbound.design import design
+    from quadbound.design.search import DEFAULT_GRID
+
+    doc = " ".join(design.__doc__.split())
+    stated = re.search(r"default r (\S+)-(\S+) \((\d+)\), p (\S+)-(\S+) \((\d+)\)", doc)
+    assert stated, "design() states no default grid"
+    for name, (lo, hi, n) in zip("rp", (stated.groups()[:3], stated.groups()[3:]), strict=True):
+        grid = DEFAULT_GRID[name]
+        np.testing.assert_allclose([grid[0], grid[-1]], [float(lo), float(hi)], rtol=1e-12)
+        assert len(grid) == int(n) and np.allclose(np.diff(grid), np.diff(grid)[0]), name
