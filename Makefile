@@ -36,5 +36,6 @@ bench:
 	uv run python benchmarks/bench_energetics.py
 	uv run python benchmarks/bench_sweep.py --sleep 0 --evaluator quadbound.study.evaluate:gait_evaluate_chunk
 	uv run python benchmarks/bench_design.py
+	uv run python benchmarks/bench_design_loop.py
 	uv run python benchmarks/bench_verify.py
 	uv run python benchmarks/bench_studies.py

@@ -316,10 +316,9 @@ def _print_screening(console, result) -> None:
     """The candidates of the MuJoCo check, one line each."""
     for c, r in result.screening:
         s = c.sheet
-        mark = "passed" if r.passed else "failed"
-        why = "" if r.passed else ": " + "; ".join(r.reasons)
+        what = r.summary if r.passed else "failed: " + "; ".join(r.reasons)
         console.print(f"  MuJoCo candidate {c.rank}: r {s.r:g}, p {s.p:g}, {s.motor} + "
-                      f"{s.gearhead}, P.I. {c.performance_index:.4g}: {mark}{why}",
+                      f"{s.gearhead}, P.I. {c.performance_index:.4g}: {what}",
                       markup=False, highlight=False)  # fmt: skip
 
 
