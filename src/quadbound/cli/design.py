@@ -298,10 +298,10 @@ def design(
                           "a wider grid may hold a better design")  # fmt: skip
         if warning:
             console.print(warning, markup=False, highlight=False)
+        if result.screening:
+            _print_screening(console, result)
         where = f"report: {out / 'index.html'}" if write else "no files written (--no-report)"
         console.print(f"{where}  ({time.perf_counter() - t0:.1f} s)")
-    if result.screening and not as_json:
-        _print_screening(console, result)
     if not reached:
         err.print(f"error: {honest['reason']}", markup=False, highlight=False)
         raise typer.Exit(1)
@@ -312,8 +312,34 @@ def design(
         raise typer.Exit(1)
 
 
+def _mujoco_table(result) -> Table | None:
+    """The design's run in MuJoCo beside the sheet's prediction, per physical hip."""
+    passed = [(c, r) for c, r in result.screening if r.passed]
+    if not passed:
+        return None
+    c, r = passed[0]
+    s, margins = c.sheet, r.record.get("margins") or {}
+    model = {"torque_rms": s.hip_torque_rms, "torque_peak": s.hip_torque_peak,
+             "speed_rms": s.hip_speed_rms, "speed_peak": s.hip_speed}  # fmt: skip
+    names = {"torque_rms": "Hip torque RMS", "torque_peak": "Hip torque peak",
+             "speed_rms": "Hip speed RMS", "speed_peak": "Hip speed peak"}  # fmt: skip
+    table = Table(title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the sheet's "
+                  "prediction, the rating")  # fmt: skip
+    for col in ("Quantity", "MuJoCo", "Sheet", "Rating", "Margin", "Units"):
+        table.add_column(col, justify="left" if col in ("Quantity", "Units") else "right")
+    for key, name in names.items():
+        m = margins.get(key)
+        if m:
+            table.add_row(name, f"{m['value']:.4g}", f"{model[key]:.4g}", f"{m['limit']:.4g}",
+                          f"{100 * m['margin']:.0f} %", m["unit"])  # fmt: skip
+    return table
+
+
 def _print_screening(console, result) -> None:
-    """The candidates of the MuJoCo check, one line each."""
+    """The candidates of the MuJoCo check, one line each, and the design's run."""
+    table = _mujoco_table(result)
+    if table is not None:
+        console.print(table)
     for c, r in result.screening:
         s = c.sheet
         what = r.summary if r.passed else "failed: " + "; ".join(r.reasons)
