@@ -93,8 +93,15 @@ def install_listener(log: str) -> None:
             for disp in seen.values():
                 for sig, hits in disp._cache_hits.items():
                     py = disp.py_func
-                    rec = {"pid": os.getpid(), "name": f"{py.__module__}.{py.__qualname__}",
-                           "sig": str(tuple(sig)), "hits": hits, "depth": -1, "incl": 0.0, "excl": 0.0}
+                    rec = {
+                        "pid": os.getpid(),
+                        "name": f"{py.__module__}.{py.__qualname__}",
+                        "sig": str(tuple(sig)),
+                        "hits": hits,
+                        "depth": -1,  # not a compile: summarise() skips it
+                        "incl": 0.0,
+                        "excl": 0.0,
+                    }
                     fh.write(json.dumps(rec) + "\n")
 
     atexit.register(_cache_loads)
@@ -202,7 +209,7 @@ def main() -> None:
         for name, res in results.items():
             for r in res["records"]:
                 excl[(r["name"], name)].append(r["excl"])
-        print(f"\nlargest exclusive compiles (CPU s; function, command: specialisations):")
+        print("\nlargest exclusive compiles (CPU s; function, command: specialisations):")
         rows = sorted(excl.items(), key=lambda kv: -sum(kv[1]))[: args.functions]
         for (fn, name), secs in rows:
             print(f"  {sum(secs):7.2f} s  {fn}  [{name}: {len(secs)}]")

@@ -7,7 +7,7 @@ from quadbound.jit import can_fork, compile_lossy, warm_exact_kernels
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
-def test_the_warm_up_child_runs_the_exact_jacobians_and_the_rescue_and_exits_cleanly():
+def test_the_warm_up_child_runs_the_apex_jacobians_and_exits_cleanly():
     join = warm_exact_kernels()
     assert join() == 0
 

@@ -1,15 +1,20 @@
-"""Compile in parallel: the exact-Jacobian trees in a forked process while this one compiles the
-solver and the lossy kernels.
+"""Compile in parallel: the stride with sensitivities in a forked process while this one compiles
+the solver and the lossy kernels.
 
-numba compiles one function tree at a time in one process. A cold start pays for four trees
-over the shared stride kernel: the passive stride under the Newton solver (``_solver.solve_rows``),
-the general, lossy stride under ``energetics`` and ``simulate``, the stride with sensitivities
-(exact Jacobians) under the multipliers, and the arclength continuation over it, the cold
-start's rescue (``_solver.reach_row``). :func:`warm_exact_kernels` compiles the last two in a
-forked child, which writes numba's on-disk cache, while this process compiles the first two
-(:func:`compile_lossy` after the solver); once the child is joined, their first call here loads
-from that cache instead of compiling. With a warm cache the child only loads and exits. Where
-the platform does not fork, nothing happens.
+numba compiles one function tree at a time in one process. A sweep (and so the design) needs
+three trees over the shared stride kernel: the passive stride under the Newton solver
+(``_solver.solve_rows``), the general, lossy stride under ``energetics`` and ``simulate``, and
+the stride with sensitivities under the multipliers (``_monodromy.monodromy_rows``, the
+stability of every gait). :func:`warm_exact_kernels` compiles the last in a forked child, which
+writes numba's on-disk cache, while this process compiles the first two (:func:`compile_lossy`
+after the solver); once the child is joined, the first call here loads from that cache instead
+of compiling. With a warm cache the child only loads and exits. Where the platform does not
+fork, nothing happens.
+
+Compiled on first use only, not here: the cold start's arclength rescue (``_solver.reach_row``,
+its continuation with exact Jacobians) and the exact residual Jacobian
+(``_solver.residual_jacobian``), which a sweep over the design's grid never calls; warming them
+cost ~55 CPU s of a cold start (benchmarks/bench_compile.py).
 """
 
 from __future__ import annotations
@@ -28,23 +33,15 @@ def can_fork() -> bool:
 
 
 def _compile_exact() -> None:
-    """Evaluate the exact residual Jacobian, the apex Jacobians and the cold start's arclength
-    rescue once, on made-up (not periodic) states: the numbers are thrown away."""
+    """Evaluate the apex Jacobians (the stride with sensitivities) once, on a made-up (not
+    periodic) state: the numbers are thrown away."""
     import numpy as np
 
-    from quadbound.gait import _newton, _solver
-    from quadbound.gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, apex_jacobians
+    from quadbound.gait.fixedpoint import apex_jacobians
     from quadbound.model import dynamics as dyn
 
     par = dyn.pack_parameters(20.0, 0.6, 1.0)
-    _newton.residual_jacobian(par, np.array([1.2, 1.5, 0.0]), np.array([0.0, 0.33, 0.33]),
-                              np.empty(3), np.empty((3, 3)))  # fmt: skip
     apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
-    rescue = np.zeros(_solver.N_RESCUE)
-    rescue[_solver.R_PREV : _solver.R_PREV + 3] = 0.0, 0.33, 0.33
-    _solver.reach_row(par, np.array([1.2, 1.5, 0.05]), TOLERANCE, MAX_ITERATIONS,
-                      np.empty(MAX_ITERATIONS + 1), np.array([0.0, 0.33, 0.33]), np.empty(3),
-                      rescue)  # fmt: skip
 
 
 def compile_lossy() -> None:
@@ -75,10 +72,10 @@ def compile_lossy() -> None:
 
 
 def warm_exact_kernels() -> Callable[[], int | None]:
-    """Start compiling the exact-Jacobian kernels (sensitivities, multipliers, the arclength
-    rescue) in a forked process; returns ``join()``, to be called before this process first
-    needs them, which gives the child's exit code (None where nothing was started or it is
-    still running after JOIN_TIMEOUT)."""
+    """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
+    forked process; returns ``join()``, to be called before this process first needs them,
+    which gives the child's exit code (None where nothing was started or it is still running
+    after JOIN_TIMEOUT)."""
     if not can_fork():
         return lambda: None
     child = mp.get_context("fork").Process(target=_compile_exact, daemon=True)

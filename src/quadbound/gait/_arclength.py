@@ -27,6 +27,9 @@ from ._newton import _residual, _workspace, residual_jacobian
 
 PARAMETERS = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
 N_SHAPE = 3  # PARAMETERS[:3] are par columns 0-2 (P_R, P_P, P_J); the rest target columns
+# the pitch rate's index as reach passes it: an int64 as from family.py (a literal 5 would compile
+# the whole continuation tree once more in a process that also traces a family)
+_PITCH_RATE = np.int64(PARAMETERS.index("pitch_rate"))
 
 _FAMILY = stage_codes("family")
 CONVERGED = _FAMILY["ok"]
@@ -387,7 +390,9 @@ def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, it
     dets = np.empty(REACH_POINTS)
     lo, hi = min(0.0, target), max(0.0, target)
     ds, ds_max = REACH_STEP, 8 * REACH_STEP
-    outcome, n = march(par, targets, 5, x0, t0, ds, 1e-9, ds_max, lo, hi, tol, xs, ts, dets, True)
+    outcome, n = march(
+        par, targets, _PITCH_RATE, x0, t0, ds, 1e-9, ds_max, lo, hi, tol, xs, ts, dets, True
+    )
     reached = w
     for q in range(n):
         if abs(xs[q, 3]) > abs(reached) and (xs[q, 3] > 0.0) == (target > 0.0):
@@ -396,5 +401,7 @@ def reach(par, targets, u, prev, w, w_prev, tol, max_iterations, history, ws, it
         return _newton.CONTINUATION_STOPPED, its, reached
     for q in range(3):
         u[q] = xs[n - 1, q]
-    outcome, its = _newton.newton(par, targets, u, tol, max_iterations, history, ws, _newton.NEWTON)
+    outcome, its = _newton.newton(
+        par, targets, u, tol, max_iterations, history, ws, _newton.NEWTON_I64, None
+    )
     return outcome, its, target

@@ -37,6 +37,9 @@ MAX_HALVINGS = 12  # line-search halvings per Newton step
 # newton's Jacobians: at every iterate (forward differences), or at the first only (forward
 # differences or exact) with Broyden's updates after
 NEWTON, FD_BROYDEN, EXACT_BROYDEN = 0, 1, 2
+# NEWTON as compiled callers pass it: an int64 like the run-time choices, not a literal (numba
+# compiles a function once more for each literal argument value)
+NEWTON_I64 = np.int64(NEWTON)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
@@ -100,7 +103,7 @@ def _broyden_update(jac, du, r_old, r_new):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def newton(par, targets, u, tol, max_iterations, history, ws, jacobian):
+def newton(par, targets, u, tol, max_iterations, history, ws, jacobian, exact):
     """Damped Newton from u (updated in place). Returns (outcome, iterations).
 
     ``jacobian`` NEWTON: the forward-difference _jacobian at every accepted iterate (quadratic
@@ -110,6 +113,11 @@ def newton(par, targets, u, tol, max_iterations, history, ws, jacobian):
     also gives the residual), then Broyden's rank-one update after each accepted step (one
     stride per iteration, superlinear). A Jacobian is computed only where the residual is
     above ``tol``. The choice for the cold start's continuation: _solver.CONTINUATION_JACOBIAN.
+
+    ``exact``: None, or anything else where ``jacobian`` may be EXACT_BROYDEN. With None (the
+    solver's own choices) numba prunes the exact Jacobian's branch, so that the solver's tree
+    compiles none of the stride with sensitivities (~20 CPU s of a cold compile); EXACT_BROYDEN
+    with ``exact`` None is FD_BROYDEN.
     """
     r = np.empty(3)
     r_new = np.empty(3)
@@ -118,17 +126,17 @@ def newton(par, targets, u, tol, max_iterations, history, ws, jacobian):
     step = np.empty(3)
     lu = np.empty((3, 3))
     minus_r = np.empty(3)
-    if jacobian == EXACT_BROYDEN:
-        if exact_residual_jacobian(par, targets, u, ws, r, jac) != OK:
-            return START_FAILS, 0
-    elif _residual(par, targets, u, ws, r) != OK:
+    started = False  # residual and Jacobian from the stride with sensitivities
+    # the outer branch is on an argument's type: pruned at compile time where exact is None
+    if exact is not None:  # noqa: SIM102 (one branch with `and` would not be pruned)
+        if jacobian == EXACT_BROYDEN:
+            if exact_residual_jacobian(par, targets, u, ws, r, jac) != OK:
+                return START_FAILS, 0
+            started = True
+    if not started and _residual(par, targets, u, ws, r) != OK:
         return START_FAILS, 0
     history[0] = _max_abs(r)
-    if (
-        history[0] > tol
-        and jacobian != EXACT_BROYDEN
-        and not _jacobian(par, targets, u, r, ws, jac)
-    ):
+    if history[0] > tol and not started and not _jacobian(par, targets, u, r, ws, jac):
         return START_FAILS, 0
     for it in range(max_iterations):
         if history[it] <= tol:

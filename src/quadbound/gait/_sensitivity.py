@@ -63,6 +63,9 @@ _A = np.array(_dop.A)
 _B = np.array(_dop.B)
 _D = np.array(_dop.D)
 N_STAGES = 12
+# int64 starts of the first event's index: a literal start makes numba's type inference resolve
+# the call with that literal first, compiling _jump once per literal before the int64 one
+_ZERO, _MINUS_ONE = np.int64(0), np.int64(-1)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
@@ -229,7 +232,7 @@ def sens_event(s, e, F, x_end, h, K, par, contact, toe, c0, s0, gtd, ev, roots, 
         _increment(F, x_end, YD)[1],
         _increment(F, x_end, THD)[1],
     )
-    first = 0
+    first = _ZERO  # not a literal 0: numba would compile _jump once more for it
     for k in range(N_EVENTS):
         if roots[k] < roots[first]:
             first = k
@@ -253,7 +256,7 @@ def flight_jump(e, t, mask, is_apex, par, toe, gtd, ev, sens):
                 sens[q, col] += rate[q] * d
             sens[SN_TIME, col] += d
         return
-    first = -1
+    first = _MINUS_ONE  # not a literal -1: numba would compile _jump once more for it
     for k in range(N_EVENTS):
         i = k // N_EV_KINDS
         ev[k] = k % N_EV_KINDS == EV_TOUCHDOWN and (mask & (1 << i)) != 0

@@ -29,6 +29,7 @@ from ._newton import (  # noqa: F401 (the solver's outcomes and core, re-exporte
     FD_BROYDEN,
     FD_STEP,
     NEWTON,
+    NEWTON_I64,
     NO_DECREASE,
     NO_PRONK,
     SINGULAR,
@@ -256,7 +257,7 @@ def _load_node(memo, d, k, u, prev):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian, rescue):
+def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian, rescue, exact):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
     The continuation steps on the fixed nodes k * PITCH_NODE short of the target, then onto
@@ -275,7 +276,8 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
 
     The steps between nodes take newton's ``jacobian`` (the Jacobian at the first iterate,
     Broyden's updates after: CONTINUATION_JACOBIAN); the step onto the target, whose residual
-    history the gait reports, Newton's.
+    history the gait reports, Newton's. ``exact``: newton's (None but where the continuation
+    takes the exact Jacobian, EXACT_BROYDEN).
 
     Returns (outcome, iterations, pitch rate reached).
     """
@@ -287,7 +289,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
     target = targets[2]
     u[0], u[1], u[2] = 0.0, g, g
     if target == 0.0:
-        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws, NEWTON)
+        outcome, its = newton(par, targets, u, tol, max_iterations, history, ws, NEWTON_I64, exact)
         return outcome, its, 0.0
     step_iterations = min(max_iterations, STEP_ITERATIONS)
     trial_targets = targets.copy()
@@ -309,7 +311,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
             if cut_its < 0:
                 _predict(u, prev, w, w_prev, target, guess)
                 outcome, its = newton(
-                    par, targets, guess, tol, step_iterations, history, ws, NEWTON
+                    par, targets, guess, tol, step_iterations, history, ws, NEWTON_I64, exact
                 )
                 if outcome == CONVERGED:
                     _copy3(u, guess)
@@ -329,7 +331,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
             trial_targets[2] = w_next
             _predict(u, prev, w, w_prev, w_next, guess)
             outcome, its = newton(
-                par, trial_targets, guess, tol, step_iterations, history, ws, jacobian
+                par, trial_targets, guess, tol, step_iterations, history, ws, jacobian, exact
             )
             if outcome == CONVERGED:
                 _copy3(prev, u)
@@ -356,7 +358,7 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
 def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian,
-               start, memo, rescue):  # fmt: skip
+               start, memo, rescue, exact):  # fmt: skip
     """Solve the targets (rows, with parameter rows ``par``) from row ``start`` on, in one
     compiled call; returns the row where it stopped: the number of rows, or a row whose cold
     start needs the arclength rescue (``out`` row NEEDS_ARCLENGTH, ``rescue`` its state: the
@@ -369,7 +371,8 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
     the path follows one gait family, the pronk-connected one, wherever it can. The cold
     starts share one ``memo`` (new_memo). ``u_out`` receives the last iterate of every row
     (failed rows too); ``out`` rows (outcome, iterations, pitch rate reached); ``history`` the
-    residuals of the last Newton run; ``jacobian`` the continuation's (cold_start).
+    residuals of the last Newton run; ``jacobian`` the continuation's (cold_start); ``exact``
+    None (pruned: no stride with sensitivities in this tree) but with EXACT_BROYDEN.
     The solver's compiled entry for the strides between rescues: each separately compiled
     caller of the stride kernel costs seconds of compile time, and the rescue's tree
     (continuation with exact Jacobians) compiles apart from this one, in parallel at a cold
@@ -386,17 +389,23 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
         reached = targets[e, 2]
         if mode == FROM_GUESS:
             _copy3(u, guess[e])
-            oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
+            oc, its = newton(
+                par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON_I64, exact
+            )
         else:
             done = False
             if solved_run >= 2 and mode == PATH and _equal_steps(par, targets, e):
                 for q in range(3):  # the secant through the last two solutions
                     u[q] = 2.0 * u_out[e - 1, q] - u_out[e - 2, q]
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
+                oc, its = newton(
+                    par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON_I64, exact
+                )
                 done = oc == CONVERGED
             if not done and solved_run >= 1 and mode == PATH:
                 _copy3(u, u_out[e - 1])
-                oc, its = newton(par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON)
+                oc, its = newton(
+                    par[e], targets[e], u, tol, max_iterations, history, ws, NEWTON_I64, exact
+                )
                 done = oc == CONVERGED
             if not done:
                 oc, its, reached = cold_start(
@@ -410,6 +419,7 @@ def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, histo
                     memo,
                     jacobian,
                     rescue,
+                    exact,
                 )
         out[e, 0] = oc
         out[e, 1] = its
@@ -438,11 +448,12 @@ def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, hist
     """solve_rows over all rows, with reach_row where a cold start needs the rescue."""
     memo = new_memo()
     rescue = np.empty(N_RESCUE)
+    exact = True if jacobian == EXACT_BROYDEN else None  # None: one compiled tree without it
     n = targets.shape[0]
     e = 0
     while e < n:
         e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history,
-                       jacobian, e, memo, rescue)  # fmt: skip
+                       jacobian, e, memo, rescue, exact)  # fmt: skip
         if e < n:
             reach_row(par[e], targets[e], tol, max_iterations, history, u_out[e], out[e], rescue)
             e += 1
