@@ -136,7 +136,7 @@ def residual_sensitivities(par, targets, u, ws, r, jac, tol):
     return st
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def exact_residual_jacobian(par, targets, u, ws, r, jac):
     """residual_sensitivities at the solver's tolerance (3e-11, as _newton._residual)."""
     return residual_sensitivities(par, targets, u, ws, r, jac, 3e-11)

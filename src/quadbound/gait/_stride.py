@@ -246,7 +246,9 @@ def run_stride(
         nph += 1
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+# inlined into its callers (numba IR): a compiled wrapper would be one more library over the
+# whole stride, optimised and code-generated again (~0.6-1.8 CPU s of a cold compile per tree)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def run_passive_stride(
     s, par, gtd, rtol, atol, h, t0, dt_rec, rec, work, iwork, info, phases, var=None
 ):
