@@ -1,6 +1,6 @@
 # Everyday commands. `make run` and `make test` set everything up first, so a fresh machine
 # with only Python, pip and make needs nothing else.
-.PHONY: setup run test lint bench
+.PHONY: setup run test test-all lint bench
 
 # `pip install --user uv` puts uv in ~/.local/bin, which is often not on PATH
 export PATH := $(HOME)/.local/bin:$(PATH)
@@ -24,7 +24,12 @@ run: setup
 	uv run quadbound design
 	-uv run quadbound verify out/design
 
+# the tests but those marked slow (pyproject's pytest markers); `make test-all` (CI's .ci/run)
+# runs every test
 test: setup
+	uv run pytest -m "not slow"
+
+test-all: setup
 	uv run pytest
 
 lint:

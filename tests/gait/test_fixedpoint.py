@@ -182,6 +182,16 @@ def test_find_gaits_returns_distinct_classified_solutions():
 
 
 @pytest.mark.parametrize(
+    "jacobian",
+    [
+        _newton.FD_BROYDEN,
+        # the exact first Jacobian compiles a solver tree of its own (with the stride with
+        # sensitivities, ~20 CPU s cold): an option the benchmark compares, not the solver's
+        pytest.param(_newton.EXACT_BROYDEN, marks=pytest.mark.slow),
+    ],
+    ids=["fd-broyden", "exact-broyden"],
+)
+@pytest.mark.parametrize(
     ("shape", "targets"),
     [
         (SHAPE, (1.2, 1.5, 0.5)),
@@ -191,21 +201,20 @@ def test_find_gaits_returns_distinct_classified_solutions():
         (qb.Shape(r=12, p=0.9, j=0.8), (1.1, 2.2, -1.7)),
     ],
 )
-def test_continuation_jacobians_give_the_same_fixed_point(shape, targets):
+def test_continuation_jacobians_give_the_same_fixed_point(shape, targets, jacobian):
     """The cold start with each of newton's Jacobians on its continuation's steps (Newton's
     differences at every iterate; differences or the exact one at the first iterate, Broyden's
     updates after): the same gait, to the solution's accuracy (residual 1e-10, so ~1e-9 in the
     unknowns)."""
     par = dyn.pack_parameters(shape.r, shape.p, shape.j)
     found = []
-    for jacobian in (_newton.NEWTON, _newton.FD_BROYDEN, _newton.EXACT_BROYDEN):
+    for choice in (_newton.NEWTON, jacobian):
         u = np.zeros(3)
         history = np.full(fpm.MAX_ITERATIONS + 1, np.nan)
         outcome, its, _ = _solver.solve_one(
             par, np.array(targets), u, False, fpm.TOLERANCE, fpm.MAX_ITERATIONS, u, history,
-            jacobian,
+            choice,
         )  # fmt: skip
-        assert outcome == _solver.CONVERGED and history[its] <= fpm.TOLERANCE, jacobian
+        assert outcome == _solver.CONVERGED and history[its] <= fpm.TOLERANCE, choice
         found.append(u)
     np.testing.assert_allclose(found[1], found[0], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(found[2], found[0], rtol=0, atol=1e-9)

@@ -142,7 +142,7 @@ def exact_residual_jacobian(par, targets, u, ws, r, jac):
     return residual_sensitivities(par, targets, u, ws, r, jac, 3e-11)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _polish(par, z, tol, ws):
     """One Newton step of the three apex equations at rtol = atol = tol from z = (apex,
     gamma_b, gamma_f) (theta and the angles updated in place); False where its stride fails
@@ -163,7 +163,7 @@ def _polish(par, z, tol, ws):
     return True
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _apex_monodromy(par, z, tol, ws, jac):
     """The 4 x 4 monodromy matrix at z = (apex, gamma_b, gamma_f) into jac, from a stride with
     the apex sensitivities at rtol = atol = tol; the stride's status."""

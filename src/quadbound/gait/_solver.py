@@ -109,7 +109,7 @@ def _pronk_edge(par, targets, u, ws, r, g_fail, g_ok, f_ok):
     return g_ok, f_ok
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _pronk_bracket(par, targets, ws, u, r, bracket):
     """Bracket the smallest-angle root of the pronk residual in gamma; False where none.
 

@@ -110,7 +110,7 @@ def check_apex(s, par, gtd):
     return OK
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _begin(s, par, gtd, t0, dt_rec, rec, work, iwork, info, phases):
     """Start a stride at apex s: reset the legs and results; (status, number of phases)."""
     for q in range(N_INFO):
@@ -176,7 +176,7 @@ def _fly(s, n, par, gtd, t0, t, x_start, dt_rec, rec, work, iwork, info, var=Non
     return OK, t, False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def _end_stance(s, par, gtd, t, work, iwork, info):
     """Apply the events that ended a stance phase at time t (``ev`` in iwork); status."""
     legs = iwork[IW_LEGS : IW_LEGS + N_LEGS]
