@@ -4,6 +4,21 @@ from numba import njit
 
 # LLVM fast-math flags that keep IEEE NaN and infinity semantics (no "nnan"/"ninf"), so that the
 # kernels' finiteness checks stay meaningful: contraction to FMA, reassociation, reciprocals.
+#
+# They make results depend, in the last bits, on whether a process compiled the kernels itself
+# or loaded them from numba's cache (measured, issue 25): two cold runs agree bit for bit (in
+# either compile order), as do runs on caches written by different programs (the design with
+# its forked child, the test suite, a script); cold against cached differ by a few ulp (and a
+# DOP853 step more or less on kinked integrands); with FAST empty, cold and cached agree bit for
+# bit. A process that mixes the two (an entry loaded from a cache another process wrote while
+# compiling another itself) fails test_monodromy's bit-identity of the plain stride and the
+# stride with sensitivities by 1.8e-15, which holds all-cold and all-cached. The likely reason
+# (inferred, not traced): numba links a copy of every callee into each caller's module, where
+# LLVM optimises it again in the caller's context, and with these flags the copies may round
+# differently; a cold process runs the callees' own compiles (the first definition of a symbol
+# in the JIT), a cached entry its own copies. Tests that depend on a step sequence must allow
+# for it. (Also: numba's cache does not see edits to callees in other files, so a cache written
+# before a kernel edit keeps the old code in its callers; delete __pycache__ after such edits.)
 FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
 
 # FAST for code that multiplies by a reciprocal on purpose: with "reassoc" or "arcp" LLVM folds
