@@ -22,6 +22,7 @@ from numba import njit
 
 from ..energetics._profile import _carry, _minimum_jerk
 from ..gait import _dop853_tableau as _dop
+from ..gait._dop853_dense import dense_coefficients
 
 # -- parameters (dimensionless) ---------------------------------------------------------------
 P_MT, P_JT, P_D, P_L0 = 0, 1, 2, 3  # torso mass, torso pitch inertia, half hip separation, l0
@@ -84,7 +85,6 @@ _B = np.array(_dop.B)
 _C = np.array(_dop.C)
 _E3 = np.array(_dop.E3)
 _E5 = np.array(_dop.E5)
-_DD = np.array(_dop.D)
 N_STAGES = 12
 N_K = 16
 
@@ -609,16 +609,7 @@ def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux):
                 s += _A[st, q] * K[q, a]
             ys[a] = y[a] + h * s
         evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux)
-    for a in range(n):
-        dlt = ynew[a] - y[a]
-        F[0, a] = dlt
-        F[1, a] = h * K[0, a] - dlt
-        F[2, a] = 2.0 * dlt - h * (K[N_STAGES, a] + K[0, a])
-        for r in range(4):
-            s = 0.0
-            for q in range(N_K):
-                s += _DD[r, q] * K[q, a]
-            F[3 + r, a] = h * s
+    dense_coefficients(y, ynew, h, n, K, F)
 
 
 @njit(cache=True)
