@@ -356,7 +356,7 @@ def _run_design(beat, mass, *, progress, **kwargs):
     if beat is None:
         return run(mass, progress=progress, **kwargs)
     # the sweep's preflight loads them before its first line ("solving gaits 0/N")
-    beat.stage("loading the gait and energetics kernels, compiled on a first run (~100 s)")
+    beat.stage("loading the gait and energetics kernels, compiled on a first run (about a minute)")
 
     def sweep_line(line: str) -> None:
         m = re.match(r"sweep (\d+)/(\d+) points(?: \((\d+) failed\))?", line)
