@@ -13,6 +13,10 @@ from quadbound.robot import dynamics as dyn
 
 from ._robot import description, machine_start
 
+# the machine model is not yet on any command's path: its ~40 s cold compile stays out of
+# `make test` (CI runs it with the slow tests)
+pytestmark = pytest.mark.slow
+
 
 def _scales(desc):
     L = np.array([1, 1, 0, 0, 1, 0, 1], float) * (desc.leg_length - 1.0) + 1.0  # l0 or 1
