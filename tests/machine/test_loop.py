@@ -90,3 +90,16 @@ def test_a_bad_candidate_count_is_refused(bad):
 
     with pytest.raises(ParameterError, match="candidates"):
         design(10.0, grid=GRID, screen=_rejecting(0), candidates=bad)
+
+
+def test_on_a_dask_cluster_a_raise_is_a_reason_and_the_others_come_back():
+    from dask.distributed import Client, LocalCluster
+
+    from quadbound.machine.loop import run_on_dask
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+        out = run_on_dask(client, _task, ["pass", "raise", "fail"], 30.0)
+    assert out[0] == ("ok", {"passed": True, "reasons": []})
+    assert out[1][0] == "error" and "a planted failure" in out[1][1]
+    assert out[2][0] == "ok" and not out[2][1]["passed"]

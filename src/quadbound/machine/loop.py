@@ -49,7 +49,7 @@ def mujoco_screen(*, strides: int = 30, workers: int | None = None, timeout: flo
         base = Path(folder) if folder is not None else Path(tempfile.mkdtemp(prefix="qb-"))
         tasks = [_write_candidate(c, base / f"rank_{c.rank}") for c in candidates]
         if scheduler is not None:
-            outcomes = _on_dask(scheduler, tasks, strides, timeout)
+            outcomes = run_on_dask(scheduler, _check, [(t, strides) for t in tasks], timeout)
         else:
             outcomes = run_in_processes(_check, [(t, strides) for t in tasks], workers,
                                         timeout, done=_passed, progress=progress)  # fmt: skip
@@ -176,14 +176,15 @@ def _outcome_text(outcome) -> str:
     return value
 
 
-def _on_dask(scheduler, tasks, strides: int, timeout: float) -> list:
-    """The candidates on a Dask cluster: ("ok", verdict) or ("error", why) per task."""
+def run_on_dask(scheduler, fn, tasks, timeout: float) -> list:
+    """``fn(task)`` for every task on a Dask cluster (an address or a Client): ("ok", value) or
+    ("error", why) per task, in the tasks' order; ``timeout`` s per task, all in parallel."""
     from dask.distributed import Client
     from dask.distributed import wait as dask_wait
 
     client = scheduler if isinstance(scheduler, Client) else Client(scheduler, timeout="10s")
     try:
-        futures = [client.submit(_check, (t, strides), pure=False) for t in tasks]
+        futures = [client.submit(fn, t, pure=False) for t in tasks]
         with contextlib.suppress(TimeoutError):  # the unfinished ones are reported below
             dask_wait(futures, timeout=timeout * len(tasks))
         outcomes = []
