@@ -74,6 +74,19 @@ def test_the_design_is_the_best_candidate_that_passes():
     assert pis == sorted(pis, reverse=True)
     data = kept.to_dict()
     assert data["verified"] is True and data["machine_check"][0]["reasons"] == ["planted"]
+    # the trade-offs apply the design's MuJoCo rejection too: at the design's weights the
+    # weight table names the design, not the rejected optimum
+    row = kept.weight_sensitivity.sel(w_e=0.5)
+    assert (float(row.r), float(row.p)) == (kept.optimum.r, kept.optimum.p)
+
+
+def test_a_candidate_not_run_is_neither_passed_nor_rejected():
+    from quadbound.machine.loop import _screening
+
+    skipped = _screening(("skipped", NOT_NEEDED), "x")
+    assert not skipped.run and not skipped.passed and not skipped.rejected
+    died = _screening(("error", "its worker died (exit code 3)"), "x")
+    assert died.run and died.rejected
 
 
 def test_no_candidate_passing_keeps_the_best_and_says_so():

@@ -342,7 +342,7 @@ def _print_screening(console, result) -> None:
         console.print(table)
     for c, r in result.screening:
         s = c.sheet
-        what = r.summary if r.passed else "failed: " + "; ".join(r.reasons)
+        what = r.summary if r.passed or not r.run else "failed: " + "; ".join(r.reasons)
         console.print(f"  MuJoCo candidate {c.rank}: r {s.r:g}, p {s.p:g}, {s.motor} + "
                       f"{s.gearhead}, P.I. {c.performance_index:.4g}: {what}",
                       markup=False, highlight=False)  # fmt: skip

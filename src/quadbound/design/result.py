@@ -64,16 +64,22 @@ class DesignInputs:
 @dataclass(frozen=True)
 class Screening:
     """A candidate design's machine check (quadbound.machine.loop): passed or not, why, the
-    one-line summary, and the check's own record (verify.json's verdict keys)."""
+    one-line summary, the check's own record (verify.json's verdict keys); ``run`` False for a
+    candidate not checked (a better one passed), which is neither passed nor rejected."""
 
     passed: bool
     reasons: tuple[str, ...] = ()
     summary: str = ""
     record: dict = field(default_factory=dict)
+    run: bool = True
+
+    @property
+    def rejected(self) -> bool:
+        return self.run and not self.passed
 
     def to_dict(self) -> dict:
-        return {"passed": self.passed, "reasons": list(self.reasons), "summary": self.summary,
-                **self.record}  # fmt: skip
+        return {"passed": self.passed, "run": self.run, "reasons": list(self.reasons),
+                "summary": self.summary, **self.record}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)

@@ -219,7 +219,13 @@ def design(
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
-    accept = _runs_actively(ranking, ds, losses)  # the design's own rejection, for the others
+    # the design's own rejections (no active gait; failed in MuJoCo), for the other optima
+    runs_actively = _runs_actively(ranking, ds, losses)
+    failed = {c.index for c, r in screening if r.rejected}
+
+    def accept(k) -> bool:
+        return int(k) not in failed and runs_actively(k)
+
     cost_optima = {
         name: ranking.optimum_row(ranking.index(drives, cost=name), drives, accept)[1]
         for name in costs

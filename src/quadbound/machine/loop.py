@@ -92,7 +92,7 @@ def _passed(outcome) -> bool:
 def _screening(outcome, folder: str) -> Screening:
     kind, value = outcome
     if kind != "ok":
-        return Screening(False, (value,), value, {"folder": folder})
+        return Screening(False, (value,), value, {"folder": folder}, run=kind != "skipped")
     return Screening(value["passed"], tuple(value["reasons"]), value["summary"],
                      {**value["record"], "folder": folder})  # fmt: skip
 

@@ -359,7 +359,8 @@ def _screening_html(design) -> str:
         return ""
     rows = [
         (str(c.rank), f"{c.sheet.r:g}", f"{c.sheet.p:g}", _e(c.sheet.motor), _e(c.sheet.gearhead),
-         f"{c.performance_index:.4g}", "passed" if r.passed else "failed",
+         f"{c.performance_index:.4g}",
+         "passed" if r.passed else ("failed" if r.run else "not run"),
          _e("; ".join(r.reasons) or r.summary))
         for c, r in design.screening
     ]  # fmt: skip

@@ -117,7 +117,8 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         speed = float(sheet.get("hip_speed_limit") or math.nan)
     if not math.isfinite(peak_speed):
         peak_speed = speed
-    source = (motor or {}).get("source", "")
+    # as MotorCatalogue.sensorless reads it: its description says so
+    text = " ".join(str((motor or {}).get(k, "")) for k in ("source", "order_code"))
     return DriveRatings(
         motor=motor_id,
         gearhead=gear_id,
@@ -134,7 +135,7 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         resistance=_num(motor, "terminal_resistance_ohm"),
         voltage=_num(motor, "nominal_voltage_V"),
         mass=float(sheet.get("drive_mass") or math.nan) / 4.0,
-        sensorless="sensorless" in source.lower(),
+        sensorless="sensorless" in text.lower(),
         safety_factor=float(sheet.get("safety_factor") or 1.0),
     )
 

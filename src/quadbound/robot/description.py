@@ -224,14 +224,6 @@ class DriveRatings:
             "speed_peak": self.peak_speed,
         }
 
-    def torque_limit(self, speed: float) -> float:
-        """N m: the most torque the drive gives while motoring at ``speed`` (rad/s at the
-        output): the peak rating, under the motor's torque-speed line."""
-        lim = self.peak_torque if math.isfinite(self.peak_torque) else math.inf
-        if math.isfinite(self.no_load_speed) and math.isfinite(self.stall_torque):
-            lim = min(lim, max(self.stall_torque * (1.0 - abs(speed) / self.no_load_speed), 0.0))
-        return lim
-
     def to_dict(self) -> dict:
         return asdict(self)
 
