@@ -45,7 +45,8 @@ from __future__ import annotations
 
 import math
 
-IMPEDANCE = 0.1  # d: the constant impedance of the ground contacts (module docstring)
+from ..robot.machine import IMPEDANCE  # d: the ground's impedance (module docstring)
+
 IMPEDANCE_WIDTH = 1e-3  # m, irrelevant with dmin = dmax
 RIGID = 0.99  # the impedance of a rigid ground (0.9999 was measured worse: deeper penetration)
 

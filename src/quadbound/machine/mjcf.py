@@ -31,11 +31,11 @@ from pathlib import Path
 from ..errors import ParameterError
 from ..robot import RobotDescription
 from ..robot.build import description_of, read_design
+from ..robot.machine import LEAST_INERTIA
 from .ground import contact_parameters
 
 TIMESTEP = 1e-4  # s
 NOSLIP_ITERATIONS = 10
-LEAST_INERTIA = 1e-9  # of m_leg l0^2: a part's own inertia at least (MuJoCo's bodies need one)
 NOT_IN_CATALOGUE = "not in catalogue"
 VISUAL = 0.012  # of l0: the drawn legs' radius (no mass, no contact)
 

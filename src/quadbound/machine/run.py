@@ -29,6 +29,13 @@ from typing import Protocol
 
 import numpy as np
 
+from ..robot.machine import (
+    ACCELERATION_FILTER,
+    CLEARANCE_ANGLE,
+    COMPRESSED,
+    EXTENDED,
+    SWING_BANDWIDTH,
+)
 from .model import HIPS, TH, Machine, X, Z, fallen, leg_parts, swing_inertia
 from .servo import HipLimits, SwingServo, Timing
 
@@ -100,13 +107,10 @@ def _recording(**values) -> SimpleNamespace:
 
 
 CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
-CLEARANCE_ANGLE = 0.02  # rad: the swinging leg's contact is back within this of its angle
 SERVO_BANDWIDTH = 120.0  # omega_n of the flight servo x the stride time (outer loop 2 T / 120)
 
 
-SWING_BANDWIDTH = 25.0  # omega_n of the swing servo's PD x the stride time (feedforward does most)
 SWINGS = ("profile", "hold")
-ACCELERATION_FILTER = 3e-3  # s, the feedforward's low-pass on the body's acceleration
 
 
 def run(
@@ -190,8 +194,8 @@ def run(
     gear = machine.gear
     had_stance = [False, False]
     rising = resume is not None
-    extended = -2e-3 * machine.l0
-    compressed = -1e-2 * machine.l0
+    extended = EXTENDED * machine.l0
+    compressed = COMPRESSED * machine.l0
     work = pos_work = 0.0
     frame_dt = 1.0 / frame_rate
     next_frame = float(d.time)

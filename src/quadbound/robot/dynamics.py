@@ -50,13 +50,16 @@ import numpy as np
 
 from . import _multibody as mb
 from .description import RobotDescription
+from .machine import (
+    ACCELERATION_FILTER,
+    CLEARANCE_ANGLE,
+    COMPRESSED,
+    EXTENDED,
+    IMPEDANCE,
+    LEAST_INERTIA,
+    SWING_BANDWIDTH,
+)
 
-IMPEDANCE = 0.1  # ground.py's d
-LEAST_INERTIA = 1e-9  # mjcf.py's floor of a part's own inertia, of m_leg l0^2
-SWING_BANDWIDTH = 25.0  # run.py
-ACCELERATION_FILTER = 3e-3  # s, run.py
-CLEARANCE_ANGLE = 0.02  # rad, run.py
-EXTENDED, COMPRESSED = -2e-3, -1e-2  # of l0, run.py's liftoff detection
 TOL = 1e-10
 
 
