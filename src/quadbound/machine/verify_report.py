@@ -112,7 +112,7 @@ def section_html(folder: Path, result: dict) -> str:
         ("First stride with the nominal inputs, error", f"{r['first_stride_error']:.3g}"),
         ("Hip work per stride (mean) / template loss",
          f"{np.mean(work) if work else float('nan'):.4g} / {loss:.4g} J"),
-        ("Leg mass per virtual leg; rotor inertia",
+        ("Leg mass per physical leg; rotor inertia",
          f"{r['leg_mass']:.3g} kg; {r['rotor_inertia']}"),
     ]  # fmt: skip
     table = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
