@@ -3,7 +3,10 @@ command line's --json, verify.json)."""
 
 from __future__ import annotations
 
+import json
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -21,3 +24,12 @@ def json_safe(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+def write_json(path, obj, *, indent: int | None = 1) -> None:
+    """``obj`` as strict JSON in ``path``, written whole or not at all (a temporary file renamed
+    into place): a process stopped while it writes leaves no half file."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(json_safe(obj), indent=indent, allow_nan=False))
+    os.replace(tmp, path)

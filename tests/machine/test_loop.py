@@ -3,6 +3,8 @@ hangs or whose worker dies, and stops the worse ones once the best that passes i
 design keeps the best candidate that passes, or says that none did."""
 
 import os
+from pathlib import Path
+from types import SimpleNamespace
 import time
 
 import numpy as np
@@ -116,3 +118,27 @@ def test_on_a_dask_cluster_a_raise_is_a_reason_and_the_others_come_back():
     assert out[0] == ("ok", {"passed": True, "reasons": []})
     assert out[1][0] == "error" and "a planted failure" in out[1][1]
     assert out[2][0] == "ok" and not out[2][1]["passed"]
+
+
+def _writes_then(task):
+    """A candidate's run that writes its verify.json (as verify does) before it is done."""
+    folder, _ = task
+    (Path(folder) / "verify.json").write_text('{"passed": true}')
+    time.sleep(0.5 if folder.endswith("rank_1") else 60)
+    return {"passed": True, "reasons": [], "summary": "", "record": {}}
+
+
+def test_a_stopped_candidate_leaves_no_verdict_behind(tmp_path, monkeypatch):
+    """The worse candidate wrote its verify.json and was stopped before its verdict came back:
+    its folder must not show a verdict the screening does not have."""
+    from quadbound.machine import loop
+
+    monkeypatch.setattr(loop, "_check", _writes_then)
+    monkeypatch.setattr(
+        loop, "_write_candidate", lambda c, folder: (folder.mkdir(parents=True), str(folder))[1]
+    )
+    ranked = [SimpleNamespace(rank=k) for k in (1, 2)]
+    out = loop.mujoco_screen(workers=2, folder=tmp_path)(ranked)
+    assert out[0].passed and not out[1].run
+    assert (tmp_path / "rank_1" / "verify.json").is_file()
+    assert not (tmp_path / "rank_2" / "verify.json").exists()

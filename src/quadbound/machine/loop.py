@@ -17,7 +17,6 @@ screening says so).
 from __future__ import annotations
 
 import contextlib
-import json
 import multiprocessing
 import os
 import tempfile
@@ -28,7 +27,7 @@ from pathlib import Path
 
 from ..design.result import Candidate, Screening
 from ..errors import ParameterError
-from ..serialize import json_safe
+from ..serialize import write_json
 
 TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~30 s)
 NOT_NEEDED = "not run: a better candidate passed"
@@ -53,6 +52,9 @@ def mujoco_screen(*, strides: int = 30, workers: int | None = None, timeout: flo
         else:
             outcomes = run_in_processes(_check, [(t, strides) for t in tasks], workers,
                                         timeout, done=_passed, progress=progress)  # fmt: skip
+        for outcome, task in zip(outcomes, tasks, strict=True):
+            if outcome[0] == "skipped":  # stopped: a verdict it wrote was not received
+                (Path(task) / "verify.json").unlink(missing_ok=True)
         return [_screening(o, t) for o, t in zip(outcomes, tasks, strict=True)]
 
     return screen
@@ -62,7 +64,7 @@ def _write_candidate(candidate: Candidate, folder: Path) -> str:
     folder.mkdir(parents=True, exist_ok=True)
     sheet = {**candidate.sheet.to_dict(), "robot": candidate.robot.to_dict(),
              "rank": candidate.rank}  # fmt: skip
-    (folder / "design.json").write_text(json.dumps(json_safe(sheet), indent=1, allow_nan=False))
+    write_json(folder / "design.json", sheet)
     for stale in ("robot.xml", "verify.json"):
         (folder / stale).unlink(missing_ok=True)
     return str(folder)
@@ -138,10 +140,11 @@ def run_in_processes(fn, tasks, workers: int, timeout: float, *, done=None, prog
             running[k] = (proc, parent, time.monotonic())
         if enough():
             for k, (proc, conn, _) in running.items():
+                # a result already in is kept; the others are stopped
+                outcomes[k] = _receive(proc, conn) if conn.poll() else ("skipped", NOT_NEEDED)
                 proc.terminate()
                 proc.join()
                 conn.close()
-                outcomes[k] = ("skipped", NOT_NEEDED)
             running.clear()
             for k in todo:
                 outcomes[k] = ("skipped", NOT_NEEDED)
@@ -151,11 +154,7 @@ def run_in_processes(fn, tasks, workers: int, timeout: float, *, done=None, prog
         ready = wait([conn for _, conn, _ in running.values()], timeout=max(left, 0.0))
         for k, (proc, conn, start) in list(running.items()):
             if conn in ready:
-                try:
-                    outcomes[k] = conn.recv()
-                except EOFError:  # the process ended without a result: it died
-                    proc.join()
-                    outcomes[k] = ("error", f"its worker died (exit code {proc.exitcode})")
+                outcomes[k] = _receive(proc, conn)
             elif time.monotonic() - start >= timeout:
                 proc.terminate()
                 outcomes[k] = ("error", f"the run timed out after {timeout:g} s")
@@ -167,6 +166,14 @@ def run_in_processes(fn, tasks, workers: int, timeout: float, *, done=None, prog
             if progress is not None:
                 progress(f"MuJoCo check {k + 1}/{len(tasks)}: {_outcome_text(outcomes[k])}")
     return outcomes
+
+
+def _receive(proc, conn):
+    try:
+        return conn.recv()
+    except EOFError:  # the process ended without a result: it died
+        proc.join()
+        return ("error", f"its worker died (exit code {proc.exitcode})")
 
 
 def _outcome_text(outcome) -> str:

@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
-from ..serialize import json_safe
+from ..serialize import write_json
 from . import verdict as vd
 from .mjcf import TIMESTEP, write_mjcf
 from .model import Machine, relative_error
@@ -342,7 +342,7 @@ def verify(
     clock.pop("start")
     result["timings"] = clock
     result["total_time"] = time.perf_counter() - t_start
-    (folder / "verify.json").write_text(json.dumps(json_safe(result), indent=1, allow_nan=False))
+    write_json(folder / "verify.json", result)
     _record_in_design(folder, result)
     return result
 
@@ -373,7 +373,7 @@ def _record_in_design(folder: Path, result: dict) -> None:
     path = folder / "design.json"
     sheet = json.loads(path.read_text())
     sheet[VERDICT_KEY] = verdict_record(result)
-    path.write_text(json.dumps(json_safe(sheet), indent=1, allow_nan=False))
+    write_json(path, sheet)
 
 
 def _model_side(sheet: dict) -> dict:
