@@ -221,13 +221,11 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
     lines = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("MuJoCo candidate")]
     assert len(lines) == len(checks)
     for c, line in zip(checks, lines, strict=True):
-        verdict = (
-            json.loads((Path(c["folder"]) / "verify.json").read_text())
-            if (Path(c["folder"]) / "verify.json").is_file()
-            else None
-        )
-        if verdict is not None:  # a run that was not stopped as not needed
-            assert verdict["passed"] == c["passed"]
+        written = Path(c["folder"]) / "verify.json"
+        if not c["run"]:  # stopped or never started: a better candidate passed
+            assert not written.exists() and not c["passed"] and "not run" in line
+            continue
+        assert json.loads(written.read_text())["passed"] == c["passed"]
         assert ("passed" if c["passed"] else "failed") in line
     if data["verified"]:
         assert res.exit_code == 0, res.output
