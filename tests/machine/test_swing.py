@@ -82,20 +82,26 @@ def test_servo_tracks_its_reference_in_flight(machine, limits):
     assert d.qpos[Z] > machine.l0  # still in the air
 
 
+def _with_leg(design_dir, **leg):
+    """The design in ``design_dir`` with its robot description's leg replaced (description_of's
+    leg ratios: leg_mass, leg_com, leg_inertia, foot_mass, ...)."""
+    from quadbound.serialize import json_safe
+
+    sheet = read_design(design_dir)
+    sheet["robot"] = json_safe(description_of(sheet, **leg).to_dict())
+    (design_dir / "design.json").write_text(json.dumps(sheet))
+    return design_dir
+
+
 def _split_leg_design(design_dir):
     """The default design with its legs' mass half at the hip and half in the foot (the leg of
     robot.xml before the robot description): the 4-state law on MuJoCo's map settles there."""
-    from quadbound.serialize import json_safe
-
     from .conftest import split_leg
 
     sheet = read_design(design_dir)
     ratios = split_leg(2 * sheet["leg_mass"] / sheet["robot_mass"])
     names = {"mass": "leg_mass", "com": "leg_com", "inertia": "leg_inertia"}
-    desc = description_of(sheet, **{names.get(k, k): v for k, v in ratios.items()})
-    sheet["robot"] = json_safe(desc.to_dict())
-    (design_dir / "design.json").write_text(json.dumps(sheet))
-    return design_dir
+    return _with_leg(design_dir, **{names.get(k, k): v for k, v in ratios.items()})
 
 
 def test_calibrated_law_settles_with_the_default_leg(design_dir):
@@ -106,6 +112,17 @@ def test_calibrated_law_settles_with_the_default_leg(design_dir):
     result = verify(design_dir, 30, figures=False)
     assert result["strides_completed"] == 30 and not result["fell"]
     assert max(result["apex_error_per_stride"][9:]) < 1e-2
+
+
+def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
+    """The map depends on the legs' state S at apex: Jacobians measured with the S of an earlier
+    Newton iterate gave an LQR that over-corrected the pitch (closed-loop multiplier ~ -2: with
+    legs of 1 % per leg the robot fell after 6 strides); measured again at the fixed point with
+    the orbit's own S the law holds the robot for 30 strides on the designed gait."""
+    result = verify(_with_leg(design_dir, leg_mass=0.01), 30, figures=False)
+    assert result["strides_completed"] == 30 and not result["fell"], result["reasons"]
+    assert max(result["apex_error_per_stride"][9:]) < 1e-2
+    assert result["on_designed_gait"]
 
 
 def test_calibrated_law_converges_on_the_default_design(design_dir):

@@ -13,7 +13,11 @@ Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
   at the design's apex targets (y*, xdot*, thetadot*): Newton on F(x(z), u(z)) - x(z), S and
   the servo's nominal swing (Timing) updated from each stride; first with the template's
   Jacobians (to |r|_inf < NEAR), then with MuJoCo's central differences below (to ``tol``).
-  Each stage stops after MAX_ITERATIONS.
+  Each stage stops after MAX_ITERATIONS. The law's Jacobians are then measured again at the
+  fixed point, with the S and timing of the orbit there: the map depends on S (the legs' state),
+  and Jacobians from the S of an earlier iterate are not the orbit's (measured, 10 kg design
+  with 1 % legs: d theta'/d theta 1.685 with an earlier S against 0.393 with the orbit's own;
+  the LQR on the first fell within 6 strides, on the second it ran 30).
 * The Jacobians. A = dF/dx, B = dF/du by central differences (14 strides) with steps STEP =
   1e-2 (5e-3 on tau). The map is smooth between events but jumps by up to ~4e-3 (measured on
   theta and thetadot) where a contact event (a foot's touchdown transient, a joint limit)
@@ -224,6 +228,8 @@ def calibrate(
     z, r, k2 = newton(z, r, newton_matrix(A, B), tol, max_iterations)
     iterations = k1 + k2
     x, u = point(z)
+    if k2 > 0:  # the law's Jacobians at the fixed point, with the orbit's own legs (S, timing)
+        A, B = fmap.jacobians(x, u, step, central=True)
     law = _law_on_mujoco(template_law, (A, B), (x, u, r), float(step[0]), torque_limit)
     return Calibration(
         apex=x,
@@ -255,7 +261,7 @@ def _law_on_mujoco(template_law, jacobians, point, step: float, torque_limit: fl
 
 # -- cache -------------------------------------------------------------------------------------
 CACHE = "verify_calibration.json"
-CACHE_VERSION = 2  # bump when the map (run.run) or the calibration changes
+CACHE_VERSION = 3  # bump when the map (run.run) or the calibration changes
 
 
 def cache_key(*parts) -> str:
