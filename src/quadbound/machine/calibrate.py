@@ -17,7 +17,19 @@ Here both are measured on MuJoCo strides (run.run, the swing servo in flight):
   fixed point, with the S and timing of the orbit there: the map depends on S (the legs' state),
   and Jacobians from the S of an earlier iterate are not the orbit's (measured, 10 kg design
   with 1 % legs: d theta'/d theta 1.685 with an earlier S against 0.393 with the orbit's own;
-  the LQR on the first fell within 6 strides, on the second it ran 30).
+  the LQR on the first fell within 6 strides, on the second it ran 30). Where it ends, on the
+  10 kg design (r 25, p 0.25) with heavier legs, measured: from the template's guess the
+  fixed point is found up to 2 % legs; at 3 % the template's inputs pitch the body by -0.62
+  rad in a stride and the first Newton stride falls. A continuation in leg mass from the
+  neighbour's orbit failed at 1.25-1.5 %: S taken from each stride is an iteration on S beside
+  Newton's, and it diverged (residual 0.016 -> 0.33). Newton on the whole map (unknowns theta,
+  S, u; equations (x', S') = (x, S)) converged there, and the 4-state law's closed loop on the
+  whole map (x, S) had radius 0.55, 0.51, 0.70, 0.91 at 0.5, 1, 1.5, 2 % legs (the run at 2 %
+  fell after 28 strides); an LQR on (x, S) did worse in the runs than this one (S moved
+  without its swing's reference is not how the orbit moves). Not used: with the snapshot's
+  other parts held its orbit was not the run's, and the FD Jacobians (entries +-0.2 from the
+  map's jumps) made the closed loop's radius vary between calibrations (0.59-0.88 on the
+  default design).
 * The Jacobians. A = dF/dx, B = dF/du by central differences (14 strides) with steps STEP =
   1e-2 (5e-3 on tau). The map is smooth between events but jumps by up to ~4e-3 (measured on
   theta and thetadot) where a contact event (a foot's touchdown transient, a joint limit)
