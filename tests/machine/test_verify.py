@@ -24,6 +24,14 @@ def invoke(*args):
     return runner.invoke(app, [*map(str, args)], env={"COLUMNS": "200"})
 
 
+def test_json_is_all_that_is_printed(design_dir):
+    """--json: standard output is verify.json alone (the verdict line goes with it only on a
+    failure, to standard error), so it parses as it is."""
+    res = invoke("verify", design_dir, "--json", "--strides", "6", "--no-figures")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout) == json.loads((design_dir / "verify.json").read_text())
+
+
 def test_default_design_runs_and_reports(design_dir, sheet):
     """What a run must show: every stride, on the designed gait (the calibrated law holds it
     there), the four ratings checked on the commanded torque with their margins, the share of

@@ -228,4 +228,5 @@ def verify(
     if not result["passed"]:
         typer.echo(line, err=True)
         raise typer.Exit(1)
-    typer.echo(line)
+    if not as_json:  # the JSON alone on stdout
+        typer.echo(line)
