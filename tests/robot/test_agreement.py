@@ -1,13 +1,14 @@
 """The machine model against MuJoCo's stride of the same robot (robot.xml from the same
-description, run.py's runner and servo) from the same apex and inputs.
+description, run.py's runner and servo, the toe as machine/toe.py has it) from the same apex
+and inputs.
 
-Measured (this session, legs 0.5 % per physical leg, the default shape's bound): relative apex
-error 2.3e-2 at dt 1e-4, 1.6e-2 at 5e-5, 1.4e-2 at 2.5e-5; MuJoCo itself converges (its apex
-moves 6e-3 from 1e-4 to 5e-5 and 1.2e-3 from 5e-5 to 2.5e-5), so ~1.4e-2 is a modelling
-difference, not MuJoCo's step: its toe contact (elliptic cone, noslip) sits on the friction
-cone at every stance step with the contact point's tangential velocity flipping sign each step
-(+-0.8 m/s), while the model's toe sticks between Coulomb slips at touchdown and liftoff. The
-issue's 2e-3 is not met (xfail, strict: it fails loudly once it passes)."""
+Measured (legs 0.5 % per physical leg, the default shape's bound from the template's apex and
+inputs): relative apex error 9.3e-4 at dt 5e-5 and 5.5e-4 at 1.25e-5 (MuJoCo converged: its
+apex moves 2e-4 between the two). Before the toe's Coulomb stick in MuJoCo (its own friction on
+the soft contact, elliptic cone with noslip) it was 1.4e-2: the friction sat on the cone with
+the contact point's velocity flipping sign every step. At 3 % both complete the stride and
+differ by 5.7e-2 (MuJoCo converged to 1e-3): not diagnosed. At 8 % both fall from this apex
+(pitch 57 deg) and the comparison needs another start (not built)."""
 
 import math
 
@@ -39,17 +40,20 @@ def _both(gait, leg, dt):
     return mine, mj
 
 
-def test_one_stride_near_mujocos(gait):
-    mine, mj = _both(gait, 0.005, 1e-4)
-    assert mine.status == 0 and not mj.fell
-    err = relative_error(mine.apex, np.asarray(mj.apexes[-1]))
-    assert err < 3e-2, err  # measured 2.26e-2
-    ts = math.sqrt(0.3585 / 9.81)
-    assert mine.time == pytest.approx(mj.apex_times[-1] / ts, rel=1e-2)
-
-
-@pytest.mark.xfail(strict=True, reason="MuJoCo's toe contact chatters on its friction cone "
-                   "(module docstring): 1.4e-2 at dt 2.5e-5, not 2e-3")  # fmt: skip
 def test_one_stride_within_the_issues_2e_3(gait):
     mine, mj = _both(gait, 0.005, 2.5e-5)
+    assert mine.status == 0 and not mj.fell
+    assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3
+    ts = math.sqrt(0.3585 / 9.81)
+    assert mine.time == pytest.approx(mj.apex_times[-1] / ts, rel=2e-3)
+    # both toes slid at touchdown, stuck, and slipped before liftoff at the coefficient
+    assert mj.pins.ratio == pytest.approx([2.0, 2.0], rel=2e-2)
+    assert np.allclose(mine.friction, 2.0)
+
+
+@pytest.mark.xfail(strict=True, reason="at 3 % legs the model and MuJoCo differ by 5.7e-2 "
+                   "(module docstring)")  # fmt: skip
+def test_one_stride_at_3_percent_legs(gait):
+    mine, mj = _both(gait, 0.03, 5e-5)
+    assert mine.status == 0 and not mj.fell
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3

@@ -74,10 +74,10 @@ def test_passive_flight_conserves_energy(gait):
 
 
 def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
-    """An independent stance right-hand side (SI): MuJoCo's M and bias, the back toe's contact
-    Jacobian from mj_jac at MuJoCo's contact point (half way into the penetration) and its
-    derivative from mj_jacDot (plus the contact point's own motion down the sphere), the
-    front foot on its limit; solved as a KKT system with numpy."""
+    """An independent stance right-hand side (SI): MuJoCo's M and bias, the back toe's normal
+    row from mj_jac at the foot's centre, its stick row from mj_jac and mj_jacDot at the toe's
+    tip (a point of the foot, rho below its centre on the leg), the front foot on its limit;
+    solved as a KKT system with numpy."""
     rho = desc.leg.foot_radius
     foot = m.body("foot_b").id
     k, b = desc.virtual_leg_stiffness, desc.virtual_leg_damping
@@ -92,7 +92,8 @@ def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
         Q[[3, 5]] += tau
         centre = d.xpos[foot].copy()
         dist = centre[2] - rho
-        point = centre - np.array([0, 0, rho + 0.5 * dist])
+        gam = x[2] + x[3]
+        point = centre + rho * np.array([np.sin(gam), 0.0, -np.cos(gam)])  # the toe's tip
         jp, jr = np.zeros((3, 7)), np.zeros((3, 7))
         mujoco.mj_jac(m, d, jp, jr, point, foot)
         jdp, jdr = np.zeros((3, 7)), np.zeros((3, 7))
@@ -100,8 +101,7 @@ def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
         jc = np.zeros((3, 7))
         mujoco.mj_jac(m, d, jc, jr, centre, foot)
         vz = jc[2] @ x[7:]
-        gd = x[9] + x[10]
-        Jn, Jt = jp[2], jp[0]
+        Jn, Jt = jc[2], jp[0]
         Jl = np.eye(7)[6]
         u, ud = -dist, -vz
         A = np.zeros((10, 10))
@@ -113,7 +113,7 @@ def _reference_rhs(desc, p, m, d, tau, madd, kg, bg):
         A[7, 7] = 1.0 / madd
         # the normal row is MuJoCo's: f_n = k u + b u' - m_add J_n qacc (no J_n-dot term)
         rhs = np.concatenate([Q, [(kg * u + bg * ud) / madd,
-                                  -(jdp[0] @ x[7:]) - 0.5 * vz * gd, 0.0]])  # fmt: skip
+                                  -(jdp[0] @ x[7:]), 0.0]])  # fmt: skip
         sol = np.linalg.solve(A, rhs)
         return np.concatenate([x[7:], sol[:7]])
 

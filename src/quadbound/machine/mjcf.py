@@ -37,6 +37,8 @@ from .ground import contact_parameters
 TIMESTEP = 1e-4  # s
 NOSLIP_ITERATIONS = 10
 NOT_IN_CATALOGUE = "not in catalogue"
+PIN_REACH = 1e3  # m, the toe pin's tendon (_add_toe_pin): its vertical pull is 1e-3 / PIN_REACH
+PIN_IMPEDANCE = 0.9999  # the toe pin's (MuJoCo's most rigid)
 VISUAL = 0.012  # of l0: the drawn legs' radius (no mass, no contact)
 
 
@@ -172,7 +174,27 @@ def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
                    rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     for name, x in (("b", -d), ("f", d)):
         _add_leg(spec, torso, name, (x, 0, 0), desc, 2, timestep)
+        _add_toe_pin(spec, name, desc, timestep)
     return spec
+
+
+def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float):
+    """The toe's horizontal pin in stance (run.py switches it, machine/toe.py): a spatial tendon
+    from the toe's tip (a site at the leg's end, l0 + s from the hip) to a world site PIN_REACH
+    ahead of it at its height, held at its length by an equality; the pin is horizontal to
+    (toe height change) / PIN_REACH, so the normal stays the ground's spring-damper. Inactive
+    until a touchdown."""
+    import mujoco
+
+    foot = spec.body(f"foot_{name}")
+    foot.add_site(name=f"tip_{name}", pos=[0, 0, -desc.leg.foot_radius])
+    spec.worldbody.add_site(name=f"anchor_{name}", pos=[PIN_REACH, 0, 0])
+    tendon = spec.add_tendon(name=f"pin_{name}", rgba=[0, 0, 0, 0], group=5)
+    tendon.wrap_site(f"tip_{name}")
+    tendon.wrap_site(f"anchor_{name}")
+    spec.add_equality(name=f"pin_{name}", type=mujoco.mjtEq.mjEQ_TENDON, name1=f"pin_{name}",
+                      active=False, solref=[2.0 * timestep, 1.0],
+                      solimp=[PIN_IMPEDANCE, PIN_IMPEDANCE, 0.001, 0.5, 2.0])  # fmt: skip
 
 
 def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:

@@ -38,6 +38,7 @@ from ..robot.machine import (
 )
 from .model import HIPS, TH, Machine, X, Z, fallen, leg_parts, swing_inertia
 from .servo import HipLimits, SwingServo, Timing
+from .toe import toe_pins
 
 
 class StrideLaw(Protocol):
@@ -83,6 +84,7 @@ class Run:
     reference: list = field(default_factory=list)  # (ref_b, ref_f, phi_b, phi_f) swing servo
     events: list = field(default_factory=list)  # (leg, "touchdown" | "liftoff", t, theta)
     snapshot: dict | None = None  # the state at the last apex (run's ``resume``)
+    pins: object = None  # the toes' pins (toe.ToePins: their events and friction ratios)
     hip: dict = field(default_factory=dict)  # every step's hip statistics (:func:`_hip_stats`)
     fell: bool = False
     reason: str = ""
@@ -96,7 +98,7 @@ class Run:
 
     def to_dict(self) -> dict:
         """The per-stride and per-step records as lists (frames and snapshot left out)."""
-        skip = ("frames", "snapshot")
+        skip = ("frames", "snapshot", "pins")
         return {k: np.asarray(v).tolist() if isinstance(v, list) else v
                 for k, v in vars(self).items() if k not in skip}  # fmt: skip
 
@@ -238,6 +240,7 @@ def run(
     sat, cmd_peak, cmd_sq, app_sq = [0, 0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
     app_peak = [0.0, 0.0]
     spd_peak, spd_sq = [0.0, 0.0], [0.0, 0.0]
+    pins = toe_pins(machine)
     for n in range(max_steps):  # the state read after each step serves the next one
         t_now = d.time
         if profile and not (stance[0] and stance[1]):
@@ -351,6 +354,8 @@ def run(
                 ballistic[i] = False  # the other leg's stance comes first (a bound)
                 ballistic[1 - i] = True  # the other's touchdown is next: a ballistic flight
                 events.append((i, "liftoff", d.time, th))
+        if pins is not None:
+            pins.update(stance)
         flying = not (stance[0] or stance[1])
         vz_now = vz - half_gdt
         if flying and vz_now > 0.0:
@@ -393,6 +398,9 @@ def run(
     else:
         out.fell, out.reason = True, "step budget exhausted"
     out.steps = n + 1
+    out.pins = pins
+    if pins is not None:
+        pins.close()
     out.hip = _hip_stats(out.steps, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq)
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0

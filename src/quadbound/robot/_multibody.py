@@ -323,7 +323,8 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
         aux[A_FN + i] = 0.0
         aux[A_FLIM + i] = 0.0
         aux[A_FT + i] = 0.0
-        lever = rho + 0.5 * dist
+        gam = y[ph] + y[2]
+        lever = rho * math.cos(gam)  # the toe's tip (rho below the foot's centre on the leg)
         vt = lever * (qd[2] + qd[ph])
         for a in range(NQ):
             vt += Jxf[i, a] * qd[a]
@@ -370,7 +371,7 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
                 W[nr, 2] += lever
                 W[nr, ph] += lever
                 gd = qd[2] + qd[ph]
-                rhs[nr] = -(vpf[i, 0] + 0.5 * vz * gd)
+                rhs[nr] = -(vpf[i, 0] - rho * math.sin(gam) * gd * gd)
                 kind[nr], leg[nr] = 2, i
                 nr += 1
     _cholesky(M, L)
@@ -481,7 +482,8 @@ def impulse(p, y, md, new_leg, new_kind):
             ke0 += 0.5 * qd[a] * M[a, b] * qd[b]
     _cholesky(M, L)
     rho = p[P_RHO]
-    for _attempt in range(3):
+    free = np.zeros(2, np.int64)  # a toe whose normal row is out of this impact (it would pull)
+    for _attempt in range(5):
         J = np.zeros((6, NQ))
         R = np.zeros(6)
         kind = np.zeros(6, np.int64)
@@ -494,19 +496,13 @@ def impulse(p, y, md, new_leg, new_kind):
                 kind[nr], leg[nr] = 0, i
                 nr += 1
             if md[M_GROUND + i] != 0:
-                dist = (
-                    y[1]
-                    + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2])
-                    - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2])
-                    - rho
-                )
-                if p[P_RIGID] != 0.0 or p[P_MADD] > 0.0:
+                if (p[P_RIGID] != 0.0 or p[P_MADD] > 0.0) and free[i] == 0:
                     for a in range(NQ):
                         J[nr, a] = Jzf[i, a]
                     R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
                     kind[nr], leg[nr] = 1, i
                     nr += 1
-                lever = rho + 0.5 * dist
+                lever = rho * math.cos(y[ph] + y[2])  # the toe's tip
                 for a in range(NQ):
                     J[nr, a] = Jxf[i, a]
                 J[nr, 2] += lever
@@ -533,21 +529,26 @@ def impulse(p, y, md, new_leg, new_kind):
                 A[r, c] = w
             A[r, r] += R[r]
         _gauss(A, P, nr)
-        bad = False
+        # the rows that would pull leave the impact, the worst first, then solved again: the
+        # impacting leg's limit (a toe landing: the foot leaves it) and a ground's normal row
+        # (MuJoCo's contact never pulls); the other leg's limit is held through the impact (its
+        # small pull, if any, is released at the acceleration level, _settle: dropping it here
+        # chattered, both feet re-hitting their limits at once)
+        worst, which = 0.0, -1
         for r in range(nr):
-            i = leg[r]
-            # the impacting leg's limit separates if it would pull (a toe landing); the other
-            # leg's is held through the impact (its small pull, if any, is released at the
-            # acceleration level, _settle: dropping it here chattered)
-            if kind[r] == 0 and i == new_leg and P[r] > 0.0:
-                md[M_LOCK + i] = 0
-                bad = True
-                break  # one row at a time (the limit first): then solved again
-        # (a rigid ground's normal row is held through the impact, its impulse of either sign:
-        # with the toe's horizontal stop it can pull, by O(leg mass); the acceleration-level
-        # release follows in _settle)
-        if not bad:
+            pull = 0.0
+            if kind[r] == 0 and leg[r] == new_leg:
+                pull = P[r]
+            elif kind[r] == 1:
+                pull = -P[r]
+            if pull > worst:
+                worst, which = pull, r
+        if which < 0:
             break
+        if kind[which] == 0:
+            md[M_LOCK + leg[which]] = 0
+        else:
+            free[leg[which]] = 1
     for r in range(nr):
         for a in range(NQ):
             qd[a] += X[r, a] * P[r]
@@ -688,7 +689,6 @@ def _toe_speed(p, y, i):
     si = -1.0 if i == 0 else 1.0
     th, gam = y[2], y[ph] + y[2]
     c = p[P_L0] - p[P_RHO] + y[sl]
-    dist = y[1] + si * p[P_D] * math.sin(th) - c * math.cos(gam) - p[P_RHO]
     qd = y[NQ : 2 * NQ]
     vx = (
         qd[0]
@@ -696,7 +696,7 @@ def _toe_speed(p, y, i):
         + c * math.cos(gam) * (qd[2] + qd[ph])
         + math.sin(gam) * qd[sl]
     )
-    return vx + (p[P_RHO] + 0.5 * dist) * (qd[2] + qd[ph])
+    return vx + p[P_RHO] * math.cos(gam) * (qd[2] + qd[ph])
 
 
 @njit(cache=True)
@@ -844,7 +844,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                     continue
                 a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
                 for _it in range(80):
-                    if b_ - a_ < 1e-15 or b_ > tbest:
+                    if b_ - a_ < 1e-15 or a_ >= tbest:  # (its bracket after the earliest)
                         break
                     x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
                     if not (a_ < x < b_):
