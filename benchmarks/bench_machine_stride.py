@@ -1,6 +1,8 @@
 """The compiled machine stride (quadbound.robot.dynamics) against MuJoCo's stride of the same
 robot (robot.xml from the same description, run.py's runner and servo), in one run: CPU time
-per stride and their ratio (issue 22 asks >= 100x at the agreement of tests/robot).
+per stride and their ratio (issue 22 asks >= 100x at the agreement of tests/robot: MuJoCo at
+dt 2.5e-5 s, where its stride is within 2e-3 of the model's at 0.5 % legs; the model at tol
+1e-8 and 1e-10).
 
     uv run python benchmarks/bench_machine_stride.py
 """
@@ -22,7 +24,7 @@ from quadbound.robot import dynamics as dyn  # noqa: E402
 from tests.robot._robot import description, machine_start, template_gait  # noqa: E402
 
 
-def main(leg=0.005, dt=1e-4, repeats=5):
+def main(leg=0.005, dt=2.5e-5, repeats=3):
     gait = template_gait()
     fp, law, timing = gait
     desc = description(leg)

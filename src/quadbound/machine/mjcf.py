@@ -18,7 +18,10 @@ torque times the gearhead efficiency n_g, ctrlrange from the stall torque and fo
 peak rating (DriveRatings at the output, / g_p); armature = 2 I_r g_p^2 when the catalogue has
 the rotor inertia, else 0. The torso has the rest: m - 4 m_leg and J - 4 m_leg d^2, so that with
 the legs' mass at the hips the model has the sheet's m and J. The ground contact maps (r_g,
-tau_g*) through ground.py; friction is elliptic with noslip iterations: the toe does not slip.
+tau_g*) through ground.py; friction is elliptic with noslip iterations (what a viewer sees), but
+the planar robot's runner (run.py) switches it off and holds each toe by Coulomb's law with a
+hard stick instead (machine/toe.py: a tendon pin from the toe's tip, ``pin_b`` / ``pin_f``,
+inactive in the file), as the compiled model has it (robot/_multibody.py).
 MuJoCo's moving bodies need mass and inertia: a massless-leg description (the paper's template)
 is refused, and an inertia below 1e-9 m_leg l0^2 (a point mass) is raised to it.
 """

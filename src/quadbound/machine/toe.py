@@ -98,6 +98,11 @@ class ToePins:
         d = self.machine.d
         dt = self.machine.dt
         for i in range(2):
+            if not (stance[i] or self.stuck[i]):  # in the air (the swing)
+                if self.slip[i] != 0.0 or self.tip_x[i] == self.tip_x[i]:
+                    self.slip[i], self.tip_x[i] = 0.0, math.nan
+                    d.xfrc_applied[self.foot[i]] = 0.0
+                continue
             x = float(d.site_xpos[self.tip[i], 0])
             v = (x - self.tip_x[i]) / dt
             self.tip_x[i] = x

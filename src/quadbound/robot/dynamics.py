@@ -17,14 +17,14 @@ mj_fullM and qfrc_bias, tests/robot/test_dynamics.py). The constraints:
   MuJoCo's added mass, lambda_n = k_g u + b_g u' - m_add J_n qdd (u the penetration of the
   sphere, J_n qdd MuJoCo's row acceleration); m_add = d / ((1 - d) Ahat), Ahat the foot's
   body_invweight0 (computed here from M at qpos0, as MuJoCo does); on a rigid ground the toe
-  is held at the surface instead. Friction is Coulomb's with MuJoCo's coefficient (friction,
-  2): the toe's contact point (MuJoCo's, half way into the penetration, rho + dist/2 below the
-  foot's centre, turning with the leg) slides against mu f_n until its horizontal velocity is
-  zero, then sticks (a hard row) until |f_t| reaches mu f_n. A touchdown on the soft ground is
-  then not impulsive (the toe slides to rest, ~2 % of l0 at 0.5 % legs); with an infinite
-  coefficient (p[P_FRIC] = inf) or a rigid ground the toe is stopped impulsively. The largest
-  |f_t| / f_n of a stride is reported (``friction``). MuJoCo's own contact does not do this
-  exactly: tests/robot/test_agreement.py says how it differs.
+  is held at the surface instead. Friction is Coulomb's with the description's coefficient
+  (friction, 2) at the toe's tip (the point of the foot rho below its centre on the leg, as
+  robot.xml's toe pin, machine/toe.py): the tip slides against mu f_n until its horizontal
+  velocity is zero, then sticks (a hard row) until |f_t| reaches mu f_n. A touchdown on the
+  soft ground is then not impulsive (the toe slides to rest); with an infinite coefficient
+  (p[P_FRIC] = inf) or a rigid ground the toe is stopped impulsively (an impact in which a
+  ground row that would pull takes no part). The largest |f_t| / f_n of a stride is reported
+  (``friction``). MuJoCo's runner does the same (tests/robot/test_agreement.py).
 * liftoff where the ground force reaches zero; a penetrating toe off the ground is back on it
   where MuJoCo's row would push again.
 
