@@ -267,19 +267,33 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])
 
 
+N_WS = 50  # rows of NQ of an evaluation's workspace (_evaluate)
+
+
+@njit(cache=True)
+def workspace():
+    """The scratch arrays of _evaluate (allocated once per stride, not per call)."""
+    return np.empty((N_WS, NQ)), np.empty((2, 6), np.int64)
+
+
 @njit(cache=True)
 def evaluate(t, y, p, md, fs, inp, dy, aux):
     """The ODE's right-hand side dy at (t, y) in the mode md; aux: torques, ground and limit
     forces, the recontact law, the servo's touchdown times and rates, toe heights."""
-    M = np.empty((NQ, NQ))
-    L = np.empty((NQ, NQ))
-    bias = np.empty(NQ)
-    Jxf = np.empty((2, NQ))
-    Jzf = np.empty((2, NQ))
-    vpf = np.empty((2, 2))
+    ws, iw = workspace()
+    _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw)
+
+
+@njit(cache=True)
+def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
+    """evaluate with the scratch arrays ws, iw (workspace)."""
+    M, L, J, W, X = ws[0:7], ws[7:14], ws[14:20], ws[20:26], ws[26:32]
+    Jxf, Jzf, vpf = ws[32:34], ws[34:36], ws[36:38, :2]
+    bias, Q, col, R, rhs, lam = ws[38], ws[39], ws[40], ws[41, :6], ws[42, :6], ws[43, :6]
+    A = ws[44:50, :6]
+    kind, leg = iw[0], iw[1]
     mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
     qd = y[NQ : 2 * NQ]
-    Q = np.empty(NQ)
     for a in range(NQ):
         Q[a] = -bias[a]
     both = md[M_RST] != 0 and md[M_RST + 1] != 0
@@ -298,12 +312,16 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
         Q[ph] += tau
         Q[sl] += -p[P_K] * y[sl] - p[P_B] * qd[sl]
     # constraint rows
-    J = np.zeros((6, NQ))
-    W = np.zeros((6, NQ))  # the rows' force directions (J but for a slipping toe's normal row)
-    R = np.zeros(6)
-    rhs = np.zeros(6)
-    kind = np.zeros(6, np.int64)  # 0 lock, 1 normal, 2 tangential
-    leg = np.zeros(6, np.int64)
+    # J the rows, W their force directions (J but for a slipping toe's normal row), kind 0 lock,
+    # 1 normal, 2 tangential
+    for r in range(6):
+        for a in range(NQ):
+            J[r, a] = 0.0
+            W[r, a] = 0.0
+        R[r] = 0.0
+        rhs[r] = 0.0
+        kind[r] = 0
+        leg[r] = 0
     nr = 0
     rho = p[P_RHO]
     mu = p[P_FRIC]
@@ -378,14 +396,10 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
     qdd = dy[NQ : 2 * NQ]
     _chosolve(L, Q, qdd)  # the unconstrained accelerations
     if nr > 0:
-        X = np.empty((nr, NQ))
-        col = np.empty(NQ)
         for r in range(nr):
             _chosolve(L, W[r], col)
             for a in range(NQ):
                 X[r, a] = col[a]
-        A = np.empty((6, 6))
-        lam = np.empty(6)
         for r in range(nr):
             s = rhs[r]
             for a in range(NQ):
@@ -599,17 +613,16 @@ def event_values(t, y, p, md, inp, aux, g):
 
 
 @njit(cache=True)
-def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux):
+def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, ws, iw):
     """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
     n = y.shape[0]
-    ys = np.empty(n)
     for st in range(N_STAGES + 1, N_K):
         for a in range(n):
             s = 0.0
             for q in range(st):
                 s += _A[st, q] * K[q, a]
             ys[a] = y[a] + h * s
-        evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux)
+        _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw)
     dense_coefficients(y, ynew, h, n, K, F)
 
 
@@ -775,6 +788,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     gt = np.empty(N_E)
     dyt = np.empty(n)
     rec = np.zeros(6)
+    ws, iw = workspace()
     rec[0:4] = math.nan
     peaks = np.zeros(6)
     t = 0.0
@@ -802,13 +816,13 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 for q in range(st):
                     s += _A[st, q] * K[q, a]
                 ys[a] = y[a] + h * s
-            evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux)
+            _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw)
         for a in range(n):
             s = 0.0
             for q in range(N_STAGES):
                 s += _B[q] * K[q, a]
             ynew[a] = y[a] + h * s
-        evaluate(t + h, ynew, p, md, fs, inp, K[N_STAGES], aux)
+        _evaluate(t + h, ynew, p, md, fs, inp, K[N_STAGES], aux, ws, iw)
         e5 = 0.0
         e3 = 0.0
         for a in range(n):
@@ -836,7 +850,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 first = k
                 break
         if first >= 0:
-            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux)
+            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, ws, iw)
             tbest = 2.0
             kbest = -1
             for k in range(N_E):
@@ -850,7 +864,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                     if not (a_ < x < b_):
                         x = 0.5 * (a_ + b_)
                     _dense(y, F, x, yt)
-                    evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux)
+                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw)
                     event_values(t + x * h, yt, p, md, inp, aux, gt)
                     f = gt[k]
                     if f > 0.0:
