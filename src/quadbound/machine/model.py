@@ -34,6 +34,11 @@ HIPS, LEGS = (HB, HF), (LB, LF)
 class Machine:
     """A compiled MJCF robot (mjcf.py's layout) with its scales."""
 
+    kind = "planar"
+    legs = ("b", "f")
+    pair = (0, 1)  # each leg's pair (a virtual leg is its own pair)
+    hips_per_leg = 2  # the physical hips a virtual leg stands for
+
     def __init__(self, model, gravity: float | None = None):
         import mujoco
 
@@ -59,6 +64,9 @@ class Machine:
 
         return cls(mujoco.MjModel.from_xml_path(str(path)))
 
+    def reader(self) -> PlanarReader:
+        return PlanarReader(self)
+
     # -- state ------------------------------------------------------------------------------
     def set_apex(self, apex, gammas, hip_angles=None) -> None:
         """Reset to an apex (dimensionless) with the legs at rest length at the absolute angles
@@ -79,6 +87,25 @@ class Machine:
             else:
                 d.qpos[HIPS[i]] = hip_angles[i]
         mj.mj_forward(self.m, d)
+
+    def overwrite_apex(self, apex) -> None:
+        """The torso's state set to an apex (dimensionless), the legs as they are (a run
+        resumed from a snapshot)."""
+        d = self.d
+        y, th, xd, thd = (float(a) for a in apex)
+        d.qpos[Z], d.qpos[TH] = y * self.l0, th
+        d.qvel[X], d.qvel[TH] = xd * self.vs, thd / self.ts
+        d.qvel[Z] = 0.5 * self.g * self.dt
+
+    def hip_angles(self) -> list[float]:
+        return [float(self.d.qpos[h]) for h in HIPS]
+
+    def lateral(self) -> tuple:
+        """The lateral state (roll, yaw, lateral position): none in the plane."""
+        return ()
+
+    def fallen(self) -> str:
+        return fallen(self)
 
     def vz(self) -> float:
         """The torso's vertical speed now (the stored one is half a step old)."""
@@ -137,6 +164,41 @@ class Machine:
         v[HIPS[i]] = -(hvx * cg + hvz * sg) / lc - v[TH]
 
 
+class PlanarReader:
+    """The runner's view of the planar robot's state as Python floats (numpy scalars cost ~5x
+    more per operation): the torso's height, vertical speed, pitch and pitch rate, each leg's
+    hip angle, speed and slide, the toes' heights and the hips' heights and climb rates."""
+
+    def __init__(self, machine: Machine):
+        self.q, self.v, self.qacc = machine.d.qpos, machine.d.qvel, machine.d.qacc
+        self.hx = machine.hx
+        self.lc0, self.rho = machine.l_center, machine.rho
+
+    def read(self):
+        """(y, vz, theta, thetadot, phi, w, s) now; phi, w, s per leg."""
+        _, y, th, pb, sb, pf, sf = self.q.tolist()
+        _, vz, thd, wb, _, wf, _ = self.v.tolist()
+        return y, vz, th, thd, (pb, pf), (wb, wf), (sb, sf)
+
+    def heights(self, y, th, phi, s):
+        """Each toe's lowest point above the ground (< 0: penetrating)."""
+        st, lc0, rho, (hxb, hxf) = math.sin(th), self.lc0, self.rho, self.hx
+        return (y + hxb * st - (lc0 + s[0]) * math.cos(phi[0] + th) - rho,
+                y + hxf * st - (lc0 + s[1]) * math.cos(phi[1] + th) - rho)  # fmt: skip
+
+    def hip_height(self, i, y, st):
+        return y + self.hx[i] * st
+
+    def hip_climb(self, i, vz, ct, thd):
+        """Hip i's vertical speed given the torso's vz."""
+        return vz + self.hx[i] * ct * thd
+
+    def acceleration(self):
+        """(xdd, zdd, thetadd) of the torso."""
+        qa = self.qacc.tolist()
+        return qa[0], qa[1], qa[2]
+
+
 def relative_error(a, b) -> float:
     """|a - b|_inf / |b|_inf of two apex states."""
     a, b = np.asarray(a, float), np.asarray(b, float)
@@ -175,17 +237,18 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
 
 def leg_parts(machine: Machine) -> tuple[float, float, float]:
     """(the swinging leg's inertia about its hip, foot at its rest length; the hip's armature;
-    the leg's first mass moment about the hip, m_leg c) of a virtual leg, from the compiled
+    the leg's first mass moment about the hip, m_leg c) of one leg (a virtual leg of the
+    planar model, a physical leg of the 3-D one), from the compiled
     model (thigh and foot bodies, their centres of mass on the leg's axis)."""
-    m = machine.m
+    m, leg = machine.m, machine.legs[0]
     inertia = moment = 0.0
-    for name in ("thigh_b", "foot_b"):
+    for name in (f"thigh_{leg}", f"foot_{leg}"):
         b = m.body(name).id
-        depth = -float(m.body_ipos[b][2]) + (machine.l_center if name == "foot_b" else 0.0)
+        depth = -float(m.body_ipos[b][2]) + (machine.l_center if name[0] == "f" else 0.0)
         mass = float(m.body_mass[b])
         inertia += mass * depth * depth + float(m.body_inertia[b][1])
         moment += mass * depth
-    arm = float(m.dof_armature[m.jnt_dofadr[m.joint("hip_b").id]])
+    arm = float(m.dof_armature[m.jnt_dofadr[m.joint(f"hip_{leg}").id]])
     return inertia, arm, moment
 
 

@@ -36,7 +36,7 @@ from ..robot.machine import (
     EXTENDED,
     SWING_BANDWIDTH,
 )
-from .model import HIPS, TH, Machine, X, Z, fallen, leg_parts, swing_inertia
+from .model import Machine, leg_parts, swing_inertia
 from .servo import HipLimits, SwingServo, Timing
 
 
@@ -80,6 +80,7 @@ class Run:
     speed: list = field(default_factory=list)  # (back, front) rad/s
     stance: list = field(default_factory=list)
     frames: list = field(default_factory=list)  # (t, qpos) for drawing
+    lateral: list = field(default_factory=list)  # 3-D: (roll, yaw, lateral m) per sample
     reference: list = field(default_factory=list)  # (ref_b, ref_f, phi_b, phi_f) swing servo
     events: list = field(default_factory=list)  # (leg, "touchdown" | "liftoff", t, theta)
     snapshot: dict | None = None  # the state at the last apex (run's ``resume``)
@@ -150,13 +151,15 @@ def run(
     ts = machine.ts
     if timing is None:
         timing = Timing((0.6 * T * ts,) * 2, (0.0, 0.0), (0.25 * T * ts, 0.5 * T * ts))
+    pair = machine.pair  # each leg's pair: the law's inputs are per pair (back, front)
+    legs = range(len(pair))
     leg_inertia, armature, moment = leg_parts(machine)
     omega_sw = swing_frequency or SWING_BANDWIDTH / (T * ts)
-    servos = [SwingServo(leg_inertia, armature, moment, omega_sw) for _ in range(2)]
-    stance = [False, False]
-    loaded = [False, False]
-    armed = [True, True]
-    ballistic = [True, True]
+    servos = [SwingServo(leg_inertia, armature, moment, omega_sw) for _ in legs]
+    stance = [False for _ in legs]
+    loaded = [False for _ in legs]
+    armed = [True for _ in legs]
+    ballistic = [True for _ in legs]
     profile = swing == "profile"
     if resume is None:
         apex = np.asarray(law.nominal_apex if first_apex is None else first_apex, dtype=float)
@@ -166,22 +169,20 @@ def run(
         else:
             machine.set_apex(apex, u[:2])
         m.pair_margin[:] = 0.0
-        for i, sv in enumerate(servos):  # a swing from the start, ending at the touchdown
-            sv.start(0.0, float(d.qpos[HIPS[i]]), float(timing.apex_to_touchdown[i]),
-                     float(u[i]) - float(timing.theta_touchdown[i]))  # fmt: skip
+        for i, (sv, phi) in enumerate(zip(servos, machine.hip_angles(), strict=True)):
+            p = pair[i]  # a swing from the start, ending at the touchdown
+            sv.start(0.0, phi, float(timing.apex_to_touchdown[p]),
+                     float(u[p]) - float(timing.theta_touchdown[p]))  # fmt: skip
     else:
         mj.mj_setState(m, d, resume["state"], mj.mjtState.mjSTATE_INTEGRATION)
         m.pair_margin[:] = resume["pair_margin"]
         stance, loaded, armed, ballistic = (list(resume[k]) for k in
                                             ("stance", "loaded", "armed", "ballistic"))  # fmt: skip
         for sv, st in zip(servos, resume["servos"], strict=True):
-            for k, v in st.items():
-                setattr(sv, k, v)
+            for k in SwingServo.MOTION:  # the leg's inertia and gains are its own
+                setattr(sv, k, st[k])
         if first_apex is not None:
-            y, th, xd, thd = (float(a) for a in first_apex)
-            d.qpos[Z], d.qpos[TH] = y * machine.l0, th
-            d.qvel[X], d.qvel[TH] = xd * machine.vs, thd / ts
-            d.qvel[Z] = 0.5 * machine.g * machine.dt
+            machine.overwrite_apex(first_apex)
         mj.mj_forward(m, d)
         apex = machine.apex()
         u = np.asarray(law.inputs(apex), dtype=float)
@@ -191,8 +192,8 @@ def run(
     kd = 2.0 * swing_inertia(machine) * wn
     ratio = wn / 2.0  # kp / kd
     omega_cap = 0.95 * limits.speed
-    gear = machine.gear
-    had_stance = [False, False]
+    gear = machine.gear.tolist()
+    had_stance = [False, False]  # per pair
     rising = resume is not None
     extended = EXTENDED * machine.l0
     compressed = COMPRESSED * machine.l0
@@ -202,24 +203,25 @@ def run(
     max_steps = int((strides + 1) * 3.0 * T * ts / machine.dt) + 1000
     last_apex_t = float(d.time)
     dt = machine.dt
-    q, v, qacc = d.qpos, d.qvel, d.qacc
+    q = d.qpos
     # the loop works on Python floats (numpy scalars cost ~5x more per operation)
-    hxb, hxf = machine.hx
-    hxs = machine.hx
+    state = machine.reader()
     lc0, rho = machine.l_center, machine.rho
     grav = machine.g
     half_gdt = 0.5 * grav * dt
-    sign_b, sign_f = float(torque_sign[0]), float(torque_sign[1])
+    share = 2.0 / len(pair)  # a leg's share of its pair's stance torque (1 for a virtual leg)
+    per_hip = 1.0 / machine.hips_per_leg  # a leg's torque per physical hip
+    sign = [float(torque_sign[p]) for p in pair]
     stall, omega0, peak = limits.stall_torque, limits.no_load_speed, limits.peak_torque
-    gear_b, gear_f = float(gear[0]), float(gear[1])
     stuck_after = 3.0 * T * ts
     ctrl = d.ctrl
     sin, cos, sqrt = math.sin, math.cos, math.sqrt
     pair_margin = m.pair_margin
-    profile = swing == "profile"
-    t_sw = tuple(float(a) for a in timing.swing_time)
-    th_nom = tuple(float(a) for a in timing.theta_touchdown)
+    t_sw = tuple(float(timing.swing_time[p]) for p in pair)
+    th_nom = tuple(float(timing.theta_touchdown[p]) for p in pair)
+    others = [[j for j in legs if pair[j] != pair[i]] for i in legs]  # the other pair's legs
     events = out.events
+    lateral = out.lateral if machine.kind == "3d" else None
 
     def clip(t_i, w):
         lim = peak
@@ -227,39 +229,38 @@ def run(
             lim = min(lim, max(stall * (1.0 - abs(w) / omega0), 0.0))
         return min(max(t_i, -lim), lim)
 
-    ub, uf, ut = float(u[0]), float(u[1]), float(u[2])
-    tb = tf = 0.0
+    cmd, ut = (float(u[0]), float(u[1])), float(u[2])  # each pair's touchdown angle, torque
+    torques = [0.0 for _ in legs]
     acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
     smooth = min(dt / ACCELERATION_FILTER, 1.0)
-    x, y, th, pb, sb, pf, sf = q.tolist()
-    _, vz, thd, wb, _, wf, _ = v.tolist()
-    # every step's hip statistics per virtual leg (back, front): the steps the drive's limits
-    # clipped, the commanded torque's peak and sum of squares, the applied torque's, the speed's
-    sat, cmd_peak, cmd_sq, app_sq = [0, 0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
-    app_peak = [0.0, 0.0]
-    spd_peak, spd_sq = [0.0, 0.0], [0.0, 0.0]
+    y, vz, th, thd, phi, w, s = state.read()
+    # every step's hip statistics per leg: the steps the drive's limits clipped, the commanded
+    # torque's peak and sum of squares, the applied torque's, the speed's
+    sat = [0 for _ in legs]
+    cmd_peak, cmd_sq, app_sq = ([0.0 for _ in legs] for _ in range(3))
+    app_peak, spd_peak, spd_sq = ([0.0 for _ in legs] for _ in range(3))
     for n in range(max_steps):  # the state read after each step serves the next one
         t_now = d.time
-        if profile and not (stance[0] and stance[1]):
+        if profile and not all(stance):
             # the body's accelerations, low-passed (a touchdown's impact lasts a few steps)
-            qa = qacc.tolist()  # Python floats: numpy scalars would make all below ~5x slower
+            qa = state.acceleration()
             acc_f[0] += (qa[0] - acc_f[0]) * smooth
             acc_f[1] += (qa[1] - acc_f[1]) * smooth
             acc_f[2] += (qa[2] - acc_f[2]) * smooth
             xdd, zdd, thdd = acc_f
             st, ct = sin(th), cos(th)
-            cmd = (ub, uf)
-            flying = not (stance[0] or stance[1])
-            torques = [0.0, 0.0]
-            for i in range(2):
+            flying = not any(stance)
+            for i in legs:
                 if stance[i]:
+                    torques[i] = 0.0
                     continue
                 sv = servos[i]
+                aim = cmd[pair[i]]
                 land = math.inf
                 if flying and ballistic[i]:  # the flight to this toe's touchdown is ballistic
-                    c = y + hxs[i] * st - lc0 * cos(cmd[i]) - rho
+                    c = state.hip_height(i, y, st) - lc0 * cos(aim) - rho
                     if c > 0.0:  # else the toe is below the ground there now: no estimate
-                        b = vz - half_gdt + hxs[i] * ct * thd
+                        b = state.hip_climb(i, vz - half_gdt, ct, thd)
                         land = (b + sqrt(b * b + 2.0 * grav * c)) / grav
                 if land < math.inf:
                     sv.t_td = t_now + land
@@ -267,102 +268,86 @@ def run(
                 else:
                     sv.t_td = sv.t_nominal
                     th_td = th_nom[i]
-                sv.phi_td = cmd[i] - th_td
-                phi, w = (pb, wb) if i == 0 else (pf, wf)
-                gam = phi + th
-                h = hxs[i]
+                sv.phi_td = aim - th_td
+                gam = phi[i] + th
+                h = machine.hx[i]
                 ax = xdd - thdd * h * st - thd * thd * h * ct
                 az = zdd + thdd * h * ct - thd * thd * h * st
-                torques[i] = sv.torque(t_now, dt, phi, w, gam, thdd, ax, az, grav)
-            tb, tf = torques
-        if stance[0]:
-            tb = sign_b * ut * energy_scale if hip_torque_on else 0.0
-        elif not profile:
-            tb = kd * (min(max(ratio * (ub - th - pb) - thd, -omega_cap), omega_cap) - wb)
-        if stance[1]:
-            tf = sign_f * ut * energy_scale if hip_torque_on else 0.0
-        elif not profile:
-            tf = kd * (min(max(ratio * (uf - th - pf) - thd, -omega_cap), omega_cap) - wf)
-        cb, cf = tb, tf  # commanded (the servo's or the law's), before the drive's limits
-        tb, tf = clip(tb, wb), clip(tf, wf)
-        if tb != cb:
-            sat[0] += 1
-        if tf != cf:
-            sat[1] += 1
-        acb, acf = abs(cb), abs(cf)
-        if acb > cmd_peak[0]:
-            cmd_peak[0] = acb
-        if acf > cmd_peak[1]:
-            cmd_peak[1] = acf
-        cmd_sq[0] += cb * cb
-        cmd_sq[1] += cf * cf
-        atb, atf = abs(tb), abs(tf)
-        if atb > app_peak[0]:
-            app_peak[0] = atb
-        if atf > app_peak[1]:
-            app_peak[1] = atf
-        ctrl[0] = tb / gear_b
-        ctrl[1] = tf / gear_f
+                torques[i] = sv.torque(t_now, dt, phi[i], w[i], gam, thdd, ax, az, grav)
+        commanded = []  # the servo's or the law's, before the drive's limits
+        for i in legs:
+            if stance[i]:
+                c_i = sign[i] * ut * energy_scale * share if hip_torque_on else 0.0
+            elif profile:
+                c_i = torques[i]
+            else:
+                aim = cmd[pair[i]]
+                c_i = kd * (min(max(ratio * (aim - th - phi[i]) - thd, -omega_cap), omega_cap)
+                            - w[i])  # fmt: skip
+            commanded.append(c_i)
+            t_i = clip(c_i, w[i])
+            torques[i] = t_i
+            if t_i != c_i:
+                sat[i] += 1
+            a_c, a_t = abs(c_i), abs(t_i)
+            if a_c > cmd_peak[i]:
+                cmd_peak[i] = a_c
+            cmd_sq[i] += c_i * c_i
+            if a_t > app_peak[i]:
+                app_peak[i] = a_t
+            ctrl[i] = t_i / gear[i]
         mj.mj_step(m, d)
-        x, y, th, pb, sb, pf, sf = q.tolist()
-        _, vz, thd, wb, _, wf, _ = v.tolist()
-        pwb, pwf = tb * wb * dt, tf * wf * dt
-        app_sq[0] += tb * tb
-        app_sq[1] += tf * tf
-        spd_sq[0] += wb * wb
-        spd_sq[1] += wf * wf
-        awb, awf = abs(wb), abs(wf)
-        if awb > spd_peak[0]:
-            spd_peak[0] = awb
-        if awf > spd_peak[1]:
-            spd_peak[1] = awf
-        work += pwb + pwf
-        pos_work += max(pwb, 0.0) + max(pwf, 0.0)
-        st = sin(th)
-        heights = (
-            y + hxb * st - (lc0 + sb) * cos(pb + th) - rho,
-            y + hxf * st - (lc0 + sf) * cos(pf + th) - rho,
-        )
-        for i in range(2):
+        y, vz, th, thd, phi, w, s = state.read()
+        pw = [torques[i] * w[i] * dt for i in legs]
+        for i in legs:
+            t_i, w_i = torques[i], w[i]
+            app_sq[i] += t_i * t_i
+            spd_sq[i] += w_i * w_i
+            if abs(w_i) > spd_peak[i]:
+                spd_peak[i] = abs(w_i)
+        work += sum(pw)
+        pos_work += sum(max(p_i, 0.0) for p_i in pw)
+        heights = state.heights(y, th, phi, s)
+        for i in legs:
             h_toe = heights[i]
             if not armed[i]:
-                angle = (pb if i == 0 else pf) + th
-                if h_toe > 0.0 and abs(angle - (ub if i == 0 else uf)) < clearance_angle:
+                if h_toe > 0.0 and abs(phi[i] + th - cmd[pair[i]]) < clearance_angle:
                     armed[i] = True
                     pair_margin[i] = 0.0
             elif not stance[i]:
                 if h_toe < 0.0:
-                    stance[i] = had_stance[i] = True
+                    stance[i] = had_stance[pair[i]] = True
                     loaded[i] = False
                     rising = False
                     events.append((i, "touchdown", d.time, th))
             elif not loaded[i]:
-                loaded[i] = (sb if i == 0 else sf) < compressed
-            elif h_toe > 0.0 and (sb if i == 0 else sf) > extended:
+                loaded[i] = s[i] < compressed
+            elif h_toe > 0.0 and s[i] > extended:
                 # liftoff: off the ground with the leg back at rest length after it was loaded
                 # (a toe bouncing off the ground at touchdown is still in stance)
                 stance[i] = False
                 armed[i] = False  # toe clearance in the swing (module docstring)
                 pair_margin[i] = CLEARED
-                phi = pb if i == 0 else pf
-                servos[i].start(d.time, phi, d.time + t_sw[i],
-                                (ub if i == 0 else uf) - th_nom[i],
-                                wb if i == 0 else wf)  # fmt: skip
-                ballistic[i] = False  # the other leg's stance comes first (a bound)
-                ballistic[1 - i] = True  # the other's touchdown is next: a ballistic flight
+                servos[i].start(d.time, phi[i], d.time + t_sw[i], cmd[pair[i]] - th_nom[i],
+                                w[i])  # fmt: skip
+                ballistic[i] = False  # the other pair's stance comes first (a bound)
+                for j in others[i]:  # the other pair's touchdown is next: a ballistic flight
+                    ballistic[j] = True
                 events.append((i, "liftoff", d.time, th))
-        flying = not (stance[0] or stance[1])
+        flying = not any(stance)
         vz_now = vz - half_gdt
         if flying and vz_now > 0.0:
             rising = True
         if n % record_every == 0:
             out.t.append(d.time)
-            out.torque.append((0.5 * tb, 0.5 * tf))
-            out.torque_commanded.append((0.5 * cb, 0.5 * cf))
-            out.speed.append((wb, wf))
-            out.stance.append((stance[0], stance[1]))
-            out.reference.append((servos[0].ref, servos[1].ref, pb, pf))
-            reason = fallen(machine)
+            out.torque.append(tuple(per_hip * t_i for t_i in torques))
+            out.torque_commanded.append(tuple(per_hip * c_i for c_i in commanded))
+            out.speed.append(tuple(w))
+            out.stance.append(tuple(stance))
+            out.reference.append((*(sv.ref for sv in servos), *phi))
+            if lateral is not None:
+                lateral.append(machine.lateral())
+            reason = machine.fallen()
             if reason:
                 out.fell, out.reason = True, reason
                 break
@@ -372,7 +357,7 @@ def run(
         if flying and rising and had_stance[0] and had_stance[1] and vz_now < 0.0:
             a = machine.apex()
             out.apexes.append(a)
-            out.inputs.append(np.array([ub, uf, ut]))
+            out.inputs.append(np.array([cmd[0], cmd[1], ut]))
             out.apex_times.append(d.time)
             out.work.append(work)
             out.positive_work.append(pos_work)
@@ -386,32 +371,34 @@ def run(
             if not np.all(np.isfinite(u)):
                 out.fell, out.reason = True, f"the stride law returned {u} at apex {a}"
                 break
-            ub, uf, ut = float(u[0]), float(u[1]), float(u[2])
+            cmd, ut = (float(u[0]), float(u[1])), float(u[2])
         if d.time - last_apex_t > stuck_after:
             out.fell, out.reason = True, "no apex within three stride times (stuck or hopping)"
             break
     else:
         out.fell, out.reason = True, "step budget exhausted"
     out.steps = n + 1
-    out.hip = _hip_stats(out.steps, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq)
+    out.hip = _hip_stats(out.steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak,
+                         spd_sq)  # fmt: skip
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0
     return Run(**vars(out))
 
 
-def _hip_stats(steps, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq) -> dict:
-    """Per PHYSICAL hip (back, front), over every step of the run: ``saturated_fraction`` (the
+def _hip_stats(steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq) -> dict:
+    """Per leg, per PHYSICAL hip (``per_hip`` of the leg's torque: 1/2 for a virtual leg), over
+    every step of the run: ``saturated_fraction`` (the
     share of steps at which the drive's limits clipped the commanded torque), the commanded
     torque's peak and RMS, the applied torque's RMS (N m), the speed's peak and RMS (rad/s)."""
     n = max(steps, 1)
     return {
         "steps": steps,
         "saturated_fraction": [s / n for s in sat],
-        "torque_commanded_peak": [0.5 * a for a in cmd_peak],
-        "torque_commanded_rms": [0.5 * math.sqrt(a / n) for a in cmd_sq],
-        "torque_applied_peak": [0.5 * a for a in app_peak],
-        "torque_applied_rms": [0.5 * math.sqrt(a / n) for a in app_sq],
+        "torque_commanded_peak": [per_hip * a for a in cmd_peak],
+        "torque_commanded_rms": [per_hip * math.sqrt(a / n) for a in cmd_sq],
+        "torque_applied_peak": [per_hip * a for a in app_peak],
+        "torque_applied_rms": [per_hip * math.sqrt(a / n) for a in app_sq],
         "speed_peak": list(spd_peak),
         "speed_rms": [math.sqrt(a / n) for a in spd_sq],
     }

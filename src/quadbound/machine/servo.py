@@ -48,8 +48,8 @@ class SwingServo:
     rotors' (armature), m_f l_f the foot's moment arm; PD: kp = I omega_n^2, kd = 2 I omega_n.
     """
 
-    __slots__ = ("inertia", "armature", "moment", "kp", "kd", "t_lo", "phi_lo", "s", "t_td",
-                 "t_nominal", "phi_td", "ref", "ref_speed", "carry")  # fmt: skip
+    MOTION = ("t_lo", "phi_lo", "s", "t_td", "t_nominal", "phi_td", "ref", "ref_speed", "carry")
+    __slots__ = ("inertia", "armature", "moment", "kp", "kd", *MOTION)
 
     def __init__(self, inertia, armature, moment, omega_n):
         total = inertia + armature
