@@ -131,6 +131,10 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
     return d
 
 
+def _hip_names(result: dict) -> tuple:
+    return ("bl", "br", "fl", "fr") if result.get("robot_model") == "3d" else ("back", "front")
+
+
 def verify(
     *,
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
@@ -162,11 +166,20 @@ def verify(
             rich_help_panel=CONTROLLERS,
         ),
     ] = "profile",
+    model: Annotated[
+        str,
+        typer.Option(
+            help="planar (robot.xml, two virtual legs) or 3d (robot3d.xml, four legs, roll and "
+            "yaw free, the planar robot's calibrated law per pair of legs: verify3d.json)",
+            rich_help_panel=RUN,
+        ),
+    ] = "planar",
 ):
     """Run the designed robot in MuJoCo for N strides from its gait's apex.
 
     The hip servo acts in flight, the stride law at each apex. Exit 0: all strides within the
-    drive's limits; 1: it fell or broke a limit (the reason is printed); 2: bad input.
+    drive's limits (and, 3-D, |roll| and the yaw drift within 5 deg); 1: it fell or broke a
+    limit (the reason is printed); 2: bad input.
     """
     from quadbound.machine.verify import verify as run
 
@@ -174,17 +187,21 @@ def verify(
         raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
     if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
         raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
+    from quadbound.machine.verify import RESULTS
+
     result = run(folder, strides, timestep=timestep, figures=figures, law_kind=law,
-                    swing=swing)  # fmt: skip
+                 swing=swing, model=model)  # fmt: skip
+    report = Path(folder) / RESULTS.get(model, "verify.json")
     if as_json:
-        typer.echo((Path(folder) / "verify.json").read_text())
+        typer.echo(report.read_text())
     else:
         lim = result["limits"]
         typer.echo(f"{result['strides_completed']} of {strides} strides in MuJoCo "
                    f"(dt {result['timestep']:.3g} s, {result['steps_per_second']:.3g} steps/s, "
                    f"{result['controller']})")  # fmt: skip
-        typer.echo(f"  passive first stride error {result['passive_first_stride_error']:.3g}, "
-                   f"first stride error {result['first_stride_error']:.3g}")  # fmt: skip
+        if result["first_stride_error"] is not None:
+            typer.echo(f"  passive first stride error {result['passive_first_stride_error']:.3g}"
+                       f", first stride error {result['first_stride_error']:.3g}")  # fmt: skip
         hip = result["hip"]
         el, mot = result["electrical"], result["electrical"]["motor"]
         run_el, mod_el = el["mujoco"], el["model"] or {}
@@ -195,10 +212,9 @@ def verify(
             f"{result['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
             f"{result['hip_speed_rms']:.4g} / {lim['speed_continuous']:.4g} rad/s"
         )
-        typer.echo(
-            f"  at a drive limit: back hip {hip['saturated_fraction'][0]:.2%}, front "
-            f"{hip['saturated_fraction'][1]:.2%} of the steps"
-        )
+        typer.echo("  at a drive limit: " + ", ".join(
+            f"{name} hip {f:.2%}" for name, f in zip(_hip_names(result), hip["saturated_fraction"],
+                                                    strict=True)) + " of the steps")  # fmt: skip
         gait = result["gait"]
         typer.echo("  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
                    + ", ".join(f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / "
@@ -221,7 +237,12 @@ def verify(
                       else f"not within {result['converged_below']:g} at the end"))  # fmt: skip
         for note in result["notes"]:
             typer.echo(f"  note: {note}")
-        typer.echo(f"  report: {Path(folder) / 'verify.json'}")
+        if model == "3d":
+            typer.echo(f"  3-D: |roll| max {result['roll_max_deg']:.3g} deg, yaw drift "
+                       f"{result['yaw_drift_deg']:.3g} deg, lateral drift "
+                       f"{result['lateral_drift_m']:.3g} m (limit {result['lateral_limit_deg']:g}"
+                       " deg)")  # fmt: skip
+        typer.echo(f"  report: {report}")
     from quadbound.machine.verdict import summary_line
 
     line = summary_line(result)

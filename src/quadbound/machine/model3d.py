@@ -190,9 +190,12 @@ class Reader3D:
         return qa[0], qa[2], -qa[4]
 
 
-def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D) -> dict:
+def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D, *, roll: float = 0.0,
+                         yaw_rate: float = 0.0, lateral_speed: float = 0.0) -> dict:  # fmt: skip
     """A planar run's snapshot (run.Run.snapshot) as the 3-D robot's: each pair's legs in the
-    virtual leg's state, the servos and contact states copied per leg, no lateral motion."""
+    virtual leg's state, the servos and contact states copied per leg; no lateral motion, or
+    the torso rolled by ``roll`` (deg, about its own x axis), turning at ``yaw_rate`` (rad/s)
+    and pushed sideways at ``lateral_speed`` (m/s)."""
     mj = machine.mujoco
     mj.mj_setState(planar.m, planar.d, snapshot["state"], mj.mjtState.mjSTATE_INTEGRATION)
     pq, pv, pw = planar.d.qpos, planar.d.qvel, planar.d.qacc_warmstart
@@ -210,6 +213,12 @@ def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D) -> dict:
         for i, p in enumerate(machine.pair):
             target[first + 2 * i] = src[3 + 2 * p]
             target[first + 2 * i + 1] = src[4 + 2 * p]
+    if roll:
+        half = 0.5 * math.radians(roll)
+        mj.mju_mulQuat(d.qpos[3:7], d.qpos[3:7].copy(), np.array([math.cos(half),
+                       math.sin(half), 0.0, 0.0]))  # fmt: skip
+    d.qvel[5] += yaw_rate
+    d.qvel[1] += lateral_speed
     mj.mj_forward(m, d)
     state = np.empty(mj.mj_stateSize(m, mj.mjtState.mjSTATE_INTEGRATION))
     mj.mj_getState(m, d, state, mj.mjtState.mjSTATE_INTEGRATION)

@@ -72,10 +72,11 @@ def drive_checks(hip: dict, limits: dict) -> tuple[dict, list[str]]:
     return margins, violations
 
 
-def saturation_check(hip: dict, most: float = SATURATED_MAX) -> str:
-    """A reason when the drive's limits clipped either hip's torque in more than ``most`` of
+def saturation_check(hip: dict, most: float = SATURATED_MAX,
+                     names=("back", "front")) -> str:  # fmt: skip
+    """A reason when the drive's limits clipped any hip's torque in more than ``most`` of
     the steps, else ''."""
-    over = [(name, f) for name, f in zip(("back", "front"), hip["saturated_fraction"],
+    over = [(name, f) for name, f in zip(names, hip["saturated_fraction"],
                                          strict=True) if f > most]  # fmt: skip
     if not over:
         return ""
@@ -136,7 +137,7 @@ MOTOR_KEYS = ("reduction", "efficiency", "torque_constant", "resistance", "volta
 
 
 def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
-               model: dict | None = None) -> dict:  # fmt: skip
+               model: dict | None = None, motors_per_hip: int = 2) -> dict:  # fmt: skip
     """The electrical side of a run (module docstring); per motor unless said.
 
     ``t``, ``torque``, ``speed``: the run's samples ((n, 2) per physical hip, N m applied and
@@ -144,7 +145,8 @@ def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
     work per stride (J) over ``duration`` s; ``motor``: reduction, efficiency, torque_constant
     (N m/A, k_e = k_t in SI), resistance (ohm), voltage (V). ``model``: the sheet's
     hip_torque_rms, hip_torque_peak, hip_speed (peak), electrical_power (W), for the model's
-    side."""
+    side. ``motors_per_hip``: the motors each of the run's hips stands for (2: a virtual leg of
+    the plane; 1: a leg of the 3-D robot)."""
     g, n = float(motor["reduction"]), float(motor["efficiency"])
     kt, r_ohm = (
         float(motor.get("torque_constant", math.nan)),
@@ -161,7 +163,7 @@ def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
     k = int(np.argmax(np.abs(volts))) if volts.size else 0
     v_need = float(np.abs(volts).reshape(-1)[k]) if volts.size else math.nan
     mech = float(np.sum(work)) / duration if duration > 0 else math.nan
-    copper = 2.0 * r_ohm * sum(i * i for i in i_rms)  # two motors per hip of the plane
+    copper = motors_per_hip * r_ohm * sum(i * i for i in i_rms)
     power = mech / n + copper
     mujoco = {
         "current_rms": max(i_rms) if i_rms else math.nan,

@@ -31,8 +31,9 @@ from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
 from ..serialize import write_json
 from . import verdict as vd
-from .mjcf import TIMESTEP, write_mjcf
+from .mjcf import FILES, MODELS, TIMESTEP, write_mjcf
 from .model import Machine, relative_error
+from .model3d import Machine3D, snapshot_from_planar
 from .run import SWINGS, OpenLoop, run
 from .servo import HipLimits, Timing
 from .verify_figures import figures as _figures
@@ -101,13 +102,14 @@ def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
     )
 
 
-def _hip_limits(drive) -> HipLimits:
-    """The virtual leg's (two drives') torque-speed line and peaks at the hip."""
-    stall, omega0 = 2.0 * drive.stall_torque, drive.no_load_speed
+def _hip_limits(drive, drives: int = 2) -> HipLimits:
+    """The torque-speed line and peaks at the hip of a leg of ``drives`` drives (2: the
+    virtual leg; 1: a leg of the 3-D robot)."""
+    stall, omega0 = drives * drive.stall_torque, drive.no_load_speed
     return HipLimits(
         stall_torque=stall if math.isfinite(stall) else math.inf,
         no_load_speed=omega0 if math.isfinite(omega0) else math.inf,
-        peak_torque=2.0 * drive.peak_torque,
+        peak_torque=drives * drive.peak_torque,
         speed=drive.peak_speed,
     )
 
@@ -122,8 +124,18 @@ def verify(
     law_kind: str = "calibrated",
     swing: str = "profile",
     cache: bool = True,
+    model: str = "planar",
+    perturbation: dict | None = None,
 ) -> dict:
     """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
+
+    ``model``: "planar" (robot.xml, two virtual legs) or "3d" (robot3d.xml, four legs, roll and
+    yaw free: verify3d.json): the 3-D robot runs the planar robot's calibrated law, each pair of
+    legs the virtual leg's inputs (touchdown angle, half its stance torque each), started in
+    the state of the planar run's apex (model3d.snapshot_from_planar) with ``perturbation``
+    (its roll, yaw rate, lateral speed) added; its lateral state is measured (roll_max_deg,
+    yaw_drift_deg, lateral_drift_m) and |roll|, |yaw drift| <= LATERAL_LIMIT_DEG
+    are part of the verdict.
 
     ``law_kind``: "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py) or
     "template" (quadbound.control's law on the template's map); ``swing``: the flight servo,
@@ -144,6 +156,8 @@ def verify(
         raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
     if swing not in SWINGS:
         raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
+    if model not in MODELS:
+        raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
         raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
     folder = Path(folder)
@@ -160,6 +174,9 @@ def verify(
     except Exception as exc:  # mujoco raises ValueError on a bad file
         raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
     notes += _consistency(machine, spec)
+    three_d = model == "3d"
+    if three_d:
+        machine_3d = _machine_3d(folder, spec, options, notes)
     l0, g, m = spec.leg_length, spec.gravity, spec.mass
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
@@ -228,17 +245,23 @@ def verify(
     lap("stride_law")
     common = dict(stride_time=T, timing=timing, swing=swing)
 
-    # the first stride, passive (hip torque off) and with the nominal inputs, from the fixed point
-    passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)
-    p1 = run(machine, passive, 1, hip, signs, hip_torque_on=False, **common)
-    n1 = run(machine, stand_in, 1, hip, signs, **common)
-    lap("first_strides")
+    if not three_d:  # the first stride, passive (hip torque off) and with the nominal
+        # inputs, from the fixed point
+        passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)
+        p1 = run(machine, passive, 1, hip, signs, hip_torque_on=False, **common)
+        n1 = run(machine, stand_in, 1, hip, signs, **common)
+        lap("first_strides")
 
     # the template's apex; with the calibrated law the legs, contacts and servos as they are at
     # an apex of MuJoCo's orbit (from rest at the touchdown angles the legs' first swing jolts
     # the body: measured, the run from there falls within three strides)
     start = np.asarray(template_law.nominal_apex, dtype=float)
     resume = calibration.snapshot if calibration is not None else None
+    if three_d:
+        if resume is None:  # the planar run's first apex is the state to start from
+            resume = run(machine, law, 1, hip, signs, first_apex=start, **common).snapshot
+        resume = snapshot_from_planar(machine, resume, machine_3d, **(perturbation or {}))
+        machine, hip = machine_3d, _hip_limits(spec.drive, drives=1)
     out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
     lap("run")
     # the verdict: the drive's four ratings on the commanded torque, saturation, the designed
@@ -251,7 +274,7 @@ def verify(
     elif out.strides < strides:
         reasons.append(f"ran {out.strides} of {strides} strides")
     reasons += violations
-    saturated = vd.saturation_check(hip_stats)
+    saturated = vd.saturation_check(hip_stats, names=machine.legs if three_d else ("back", "front"))
     if saturated:
         reasons.append(saturated)
     gait = vd.gait_check(out.apexes[1:], vd.design_targets(sheet, ts))
@@ -263,9 +286,11 @@ def verify(
     motor = {k: v for k, v in spec.drive.to_dict().items()
              if isinstance(v, float) and k in vd.MOTOR_KEYS}  # fmt: skip
     power = vd.electrical(out.t, out.torque, out.speed, hip_stats, out.work, duration, motor,
-                          _model_side(sheet))  # fmt: skip
+                          _model_side(sheet), motors_per_hip=machine.hips_per_leg)  # fmt: skip
     if power["reason"]:
         reasons.append(power["reason"])
+    lateral = lateral_metrics(out) if three_d else {}
+    reasons += lateral.pop("reasons", [])
     verdict = vd.verdict(reasons, margins)
     peak_t = margins["torque_peak"]["value"]
     rms_t = margins["torque_rms"]["value"]
@@ -294,8 +319,8 @@ def verify(
         "law": law_kind,
         "swing": swing,
         "calibration": calibration.to_dict() if calibration is not None else None,
-        "passive_first_stride_error": _first_error(p1, fp.apex),
-        "first_stride_error": _first_error(n1, stand_in.nominal_apex),
+        "passive_first_stride_error": None if three_d else _first_error(p1, fp.apex),
+        "first_stride_error": None if three_d else _first_error(n1, stand_in.nominal_apex),
         "hip_torque_peak": peak_t,
         "hip_torque_rms": rms_t,
         "hip_speed_peak": peak_w,
@@ -331,29 +356,79 @@ def verify(
         if math.isfinite(spec.drive.rotor_inertia)
         else "not in catalogue",
         "notes": notes,
+        "robot_model": model,
+        **lateral,
         "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
         "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
         "(net hip work of the four drives)",
     }
-    if figures:
+    if figures and three_d:
+        from .verify3d_figures import figures as _figures_3d
+
+        _figures_3d(folder, out, result, machine)
+        lap("figures_and_report")
+    elif figures:
         _figures(folder, out, result, machine, spec)
         _html(folder, result)
         lap("figures_and_report")
     clock.pop("start")
     result["timings"] = clock
     result["total_time"] = time.perf_counter() - t_start
-    write_json(folder / "verify.json", result)
-    _record_in_design(folder, result)
+    write_json(folder / RESULTS[model], result)
+    _record_in_design(folder, result, VERDICT_KEY if not three_d else VERDICT_KEY_3D)
     return result
 
 
+RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
+LATERAL_LIMIT_DEG = 5.0  # |roll| and the yaw drift over the run (issue 24)
+
+
+def lateral_metrics(out) -> dict:
+    """The 3-D run's lateral state over its samples (run.Run.lateral): the largest |roll|, the
+    yaw's and the lateral position's largest departure from the start, and the reasons where
+    roll or the yaw drift exceed LATERAL_LIMIT_DEG."""
+    lat = np.asarray(out.lateral, dtype=float).reshape(-1, 3)
+    if not len(lat):
+        return {"roll_max_deg": math.nan, "yaw_drift_deg": math.nan, "lateral_drift_m": math.nan,
+                "reasons": []}  # fmt: skip
+    roll = float(np.degrees(np.max(np.abs(lat[:, 0]))))
+    yaw = float(np.degrees(np.max(np.abs(lat[:, 1] - lat[0, 1]))))
+    side = float(np.max(np.abs(lat[:, 2] - lat[0, 2])))
+    reasons = [f"{what} {value:.3g} deg > {LATERAL_LIMIT_DEG:g} deg"
+               for what, value in (("|roll|", roll), ("yaw drift", yaw))
+               if not value <= LATERAL_LIMIT_DEG]  # fmt: skip
+    return {"roll_max_deg": roll, "yaw_drift_deg": yaw, "lateral_drift_m": side,
+            "lateral_limit_deg": LATERAL_LIMIT_DEG,
+            "lateral_per_stride": _at_apexes(out, lat), "reasons": reasons}  # fmt: skip
+
+
+def _at_apexes(out, lat) -> list:
+    """(roll deg, yaw deg, lateral m) at each apex (the sample nearest in time)."""
+    t = np.asarray(out.t, dtype=float)[: len(lat)]
+    picks = np.clip(np.searchsorted(t, out.apex_times), 0, len(lat) - 1)
+    return [[math.degrees(lat[k, 0]), math.degrees(lat[k, 1]), float(lat[k, 2])] for k in picks]
+
+
+def _machine_3d(folder: Path, spec, options: dict, notes: list) -> Machine3D:
+    """DIR/robot3d.xml compiled, written from design.json when missing (or for a timestep)."""
+    xml = folder / FILES["3d"]
+    if not xml.is_file() or options:
+        write_mjcf(spec, xml, model="3d", **options)
+        notes.append(f"{xml.name} written from design.json")
+    try:
+        return Machine3D.from_xml(xml)
+    except Exception as exc:  # mujoco raises ValueError on a bad file
+        raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
+
+
 VERDICT_KEY = "mujoco"  # design.json's entry for verify's verdict
+VERDICT_KEY_3D = "mujoco_3d"  # and for the 3-D robot's
 
 
 def _design_bytes(sheet: dict) -> bytes:
     """design.json's content without verify's own verdict (the calibration cache's key must not
     change when verify records its result there)."""
-    rest = {k: v for k, v in sheet.items() if k != VERDICT_KEY}
+    rest = {k: v for k, v in sheet.items() if k not in (VERDICT_KEY, VERDICT_KEY_3D)}
     return json.dumps(rest, sort_keys=True).encode()
 
 
@@ -368,11 +443,11 @@ def verdict_record(result: dict) -> dict:
     return record
 
 
-def _record_in_design(folder: Path, result: dict) -> None:
-    """Write the verdict into DIR/design.json (key ``mujoco``), the rest of the file unchanged."""
+def _record_in_design(folder: Path, result: dict, key: str = VERDICT_KEY) -> None:
+    """Write the verdict into DIR/design.json (``key``), the rest of the file unchanged."""
     path = folder / "design.json"
     sheet = json.loads(path.read_text())
-    sheet[VERDICT_KEY] = verdict_record(result)
+    sheet[key] = verdict_record(result)
     write_json(path, sheet)
 
 
