@@ -28,6 +28,15 @@ def pitch_quaternion(theta: float) -> tuple[float, float, float, float]:
     return (math.cos(0.5 * theta), 0.0, -math.sin(0.5 * theta), 0.0)
 
 
+def euler_quaternion(roll: float, theta: float, yaw: float) -> np.ndarray:
+    """The orientation of yaw, pitch theta (nose up) and roll, in that order from the world
+    (attitude's inverse)."""
+    halves = (0.5 * yaw, -0.5 * theta, 0.5 * roll)
+    (cz, sz), (cy, sy), (cx, sx) = ((math.cos(a), math.sin(a)) for a in halves)
+    return np.array([cz * cy * cx + sz * sy * sx, cz * cy * sx - sz * sy * cx,
+                     cz * sy * cx + sz * cy * sx, sz * cy * cx - cz * sy * sx])  # fmt: skip
+
+
 def attitude(quat) -> tuple[float, float, float]:
     """(roll, pitch, yaw) of a unit quaternion (w, x, y, z), the conventions above."""
     w, x, y, z = (float(a) for a in quat)
@@ -96,14 +105,19 @@ class Machine3D:
         mj.mj_forward(self.m, d)
 
     def overwrite_apex(self, apex) -> None:
-        """The torso's sagittal state set to an apex (dimensionless), level, the legs as they
-        are (a run resumed from a snapshot)."""
+        """The torso's sagittal state set to an apex (dimensionless), its roll, yaw, their
+        rates and its sideways speed kept, the legs as they are (a run resumed from a
+        snapshot)."""
         y, th, xd, thd = (float(a) for a in apex)
-        d = self.d
-        d.qpos[2] = y * self.l0
-        d.qpos[3:7] = pitch_quaternion(th)
-        d.qvel[0], d.qvel[1], d.qvel[2] = xd * self.vs, 0.0, 0.5 * self.g * self.dt
-        d.qvel[3], d.qvel[4], d.qvel[5] = 0.0, -thd / self.ts, 0.0
+        q, v = self.d.qpos, self.d.qvel
+        roll, _, yaw = attitude(q[3:7])
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        sideways = -float(v[0]) * sy + float(v[1]) * cy
+        q[2] = y * self.l0
+        q[3:7] = euler_quaternion(roll, th, yaw)
+        forward = xd * self.vs
+        v[0], v[1] = forward * cy - sideways * sy, forward * sy + sideways * cy
+        v[2], v[4] = 0.5 * self.g * self.dt, -thd / self.ts
 
     def hip_angles(self) -> list[float]:
         return [float(self.d.qpos[a]) for a in self.hip_q]

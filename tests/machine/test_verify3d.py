@@ -1,0 +1,178 @@
+"""The 3-D robot in MuJoCo (verify --model 3d): its runner's view equals the planar one's at a
+symmetric state, its strides the planar robot's when started without lateral motion, and
+verify3d.json carries the lateral metrics."""
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from quadbound.cli import app
+from quadbound.machine.model3d import Machine3D, attitude, snapshot_from_planar
+from quadbound.machine.run import run
+from quadbound.machine.verify import _hip_limits, verify
+
+from .conftest import DESIGN10
+
+APEX_AGREEMENT = 2e-3  # issue 24: the symmetric 3-D run's sagittal apexes against the planar's
+
+
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    """A design folder whose planar verify has run (its calibration cached): the planar run's
+    verify.json, the folder, and the calibration's law and snapshot."""
+    folder = tmp_path_factory.mktemp("robot3d") / "design"
+    folder.mkdir()
+    shutil.copy(DESIGN10, folder / "design.json")
+    planar = verify(folder, 10, figures=False)
+    return folder, planar
+
+
+def _setting(folder):
+    """The planar and 3-D machines, the calibrated law, its snapshot and the run options, as
+    verify builds them (the calibration read from the folder's cache)."""
+    from quadbound.machine import verify as v
+
+    captured = {}
+
+    def spy(machine, law, strides, limits, signs, **options):
+        captured.update(machine=machine, law=law, limits=limits, signs=signs, options=options)
+        return real(machine, law, strides, limits, signs, **options)
+
+    real = v.run
+    v.run = spy
+    try:
+        v.verify(folder, 1, figures=False)
+    finally:
+        v.run = real
+    return captured
+
+
+def _three_d(folder) -> Machine3D:
+    from quadbound.machine.mjcf import write_design_mjcf
+
+    return Machine3D.from_xml(write_design_mjcf(folder, model="3d"))
+
+
+def _pose(machine):
+    """(x, z, pitch, phi_back, s_back, phi_front, s_front) of either model."""
+    q = machine.d.qpos
+    if machine.kind == "planar":
+        return np.array(q[:7])
+    _, th, _ = attitude(q[3:7])
+    return np.array([q[0], q[2], th, q[7], q[8], q[11], q[12]])
+
+
+def test_the_3d_readers_view_is_the_planar_one_at_a_symmetric_state(calibrated):
+    folder, _ = calibrated
+    s = _setting(folder)
+    planar = s["machine"]
+    snap = s["options"]["resume"]
+    three = _three_d(folder)
+    converted = snapshot_from_planar(planar, snap, three)
+    three.mujoco.mj_setState(three.m, three.d, converted["state"],
+                             three.mujoco.mjtState.mjSTATE_INTEGRATION)  # fmt: skip
+    three.mujoco.mj_forward(three.m, three.d)
+    planar.mujoco.mj_forward(planar.m, planar.d)
+    np.testing.assert_allclose(_pose(three), _pose(planar), rtol=0, atol=1e-12)
+    a, b = planar.reader(), three.reader()
+    y, vz, th, thd, phi, w, sl = a.read()
+    y3, vz3, th3, thd3, phi3, w3, sl3 = b.read()
+    assert (y3, vz3, thd3) == pytest.approx((y, vz, thd), abs=1e-12)
+    assert th3 == pytest.approx(th, abs=1e-12)
+    pairs = three.pair
+    np.testing.assert_allclose(phi3, [phi[p] for p in pairs], atol=1e-12)
+    np.testing.assert_allclose(w3, [w[p] for p in pairs], atol=1e-12)
+    heights = a.heights(y, th, phi, sl)
+    np.testing.assert_allclose(b.heights(y3, th3, phi3, sl3), [heights[p] for p in pairs],
+                               atol=1e-9)  # fmt: skip
+    st, ct = math.sin(th), math.cos(th)
+    for i, p in enumerate(pairs):
+        assert b.hip_height(i, y3, st) == pytest.approx(a.hip_height(p, y, st), abs=1e-12)
+        assert b.hip_climb(i, vz3, ct, thd3) == pytest.approx(a.hip_climb(p, vz, ct, thd),
+                                                              abs=1e-12)  # fmt: skip
+    np.testing.assert_allclose(three.apex(), planar.apex(), atol=1e-12)
+    assert three.lateral() == pytest.approx((0.0, 0.0, 0.0), abs=1e-15)
+    # the MuJoCo toe (the contact geom) where the reader puts it
+    toe = three.d.geom_xpos[three.m.geom("toe_fl").id][2] - three.rho
+    assert b.heights(y3, th3, phi3, sl3)[2] == pytest.approx(toe, abs=1e-12)
+
+
+def _symmetric_runs(folder, strides):
+    s = _setting(folder)
+    planar, law, signs, options = s["machine"], s["law"], s["signs"], dict(s["options"])
+    snap = options.pop("resume")
+    three = _three_d(folder)
+    start = snapshot_from_planar(planar, snap, three)
+    flat = run(planar, law, strides, s["limits"], signs, resume=snap, **options)
+    limits = _hip_limits(_drive(folder), drives=1)
+    spatial = run(three, law, strides, limits, signs, resume=start, **options)
+    return flat, spatial
+
+
+def _drive(folder):
+    from quadbound.robot.build import description_of, read_design
+
+    return description_of(read_design(folder)).drive
+
+
+def test_a_symmetric_3d_robot_runs_the_planar_robots_first_stride(calibrated):
+    """Each pair of legs runs as the virtual leg it stands for: half its stance torque each,
+    its swing, its touchdown and liftoff, and no lateral motion."""
+    flat, spatial = _symmetric_runs(calibrated[0], 1)
+    assert spatial.strides == flat.strides == 1
+    np.testing.assert_allclose(spatial.apexes[1], flat.apexes[1], rtol=0, atol=APEX_AGREEMENT)
+    lat = np.abs(np.asarray(spatial.lateral))
+    # no roll, yaw or lateral motion but rounding's left-right asymmetry (the constraint solver
+    # takes the toes in turn), grown by the unstable lateral mode: measured 1.3e-8 rad
+    assert lat.max() < 1e-6
+    # the torque per physical hip: the planar run's half of a virtual leg's, each leg's own
+    tq3, tq = np.asarray(spatial.torque), np.asarray(flat.torque)
+    n = min(len(tq), len(tq3))
+    assert np.max(np.abs(tq3[:n, 0] - tq[:n, 0])) < 0.05 * np.max(np.abs(tq[:n, 0]))
+    np.testing.assert_allclose(tq3[:, 0], tq3[:, 1], rtol=0, atol=1e-6)  # left = right
+
+
+@pytest.mark.xfail(strict=True, reason="measured: 1.3e-4 after the first stride, 1.1e-2 after "
+                   "the second (the back legs land 1.6 ms earlier in 3-D); in free flight the "
+                   "two models agree to 1e-7 until a foot reaches its slide's end stop, then "
+                   "part by 3e-5 rad per 100 steps: the end stop's and the ground's constraint "
+                   "impulses are not the same in the two models")  # fmt: skip
+def test_a_symmetric_3d_robot_runs_the_planar_robots_strides(calibrated):
+    flat, spatial = _symmetric_runs(calibrated[0], 10)
+    assert spatial.strides == flat.strides == 10
+    np.testing.assert_allclose(np.asarray(spatial.apexes), np.asarray(flat.apexes), rtol=0,
+                               atol=APEX_AGREEMENT)  # fmt: skip
+
+
+def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrated):
+    folder, planar = calibrated
+    (folder / "robot3d.xml").unlink(missing_ok=True)
+    before = (folder / "verify.json").read_text()
+    result = verify(folder, 2, model="3d", figures=False)
+    assert (folder / "verify.json").read_text() == before  # the planar verdict is kept
+    data = json.loads((folder / "verify3d.json").read_text())
+    assert data["robot_model"] == "3d" and "robot3d.xml written from design.json" in data["notes"]
+    for key in ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m"):
+        assert math.isfinite(data[key]) and data[key] >= 0.0
+    assert len(data["lateral_per_stride"]) == result["strides_completed"] + 1
+    assert len(data["hip"]["saturated_fraction"]) == 4  # per physical leg
+    sheet = json.loads((folder / "design.json").read_text())
+    assert sheet["mujoco_3d"]["strides_requested"] == 2 and "mujoco" in sheet
+    # the metric measures: a start rolled by 3 deg shows as |roll| >= 3 deg
+    rolled = verify(folder, 1, model="3d", figures=False, perturbation={"roll": 3.0})
+    assert rolled["roll_max_deg"] >= 3.0 - 1e-9
+    assert rolled["lateral_per_stride"][0][0] == pytest.approx(3.0, abs=1e-3)  # one step on
+
+
+def test_verify_3d_on_the_command_line(calibrated):
+    folder, _ = calibrated
+    res = CliRunner().invoke(app, ["verify", str(folder), "--model", "3d", "--strides", "1",
+                                   "--no-figures"], env={"COLUMNS": "200"})  # fmt: skip
+    assert res.exit_code in (0, 1), res.output
+    assert "3-D: |roll| max" in res.output
+    bad = CliRunner().invoke(app, ["verify", str(folder), "--model", "2d"])
+    assert bad.exit_code == 2 and "model" in bad.stderr and len(bad.stderr.splitlines()) == 1
