@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 from quadbound.cli import app
 from quadbound.machine.model3d import Machine3D, attitude, snapshot_from_planar
 from quadbound.machine.run import run
-from quadbound.machine.verify import _hip_limits, verify
+from quadbound.machine.verify import _hip_limits, basin_starts, verify
+from quadbound.machine.verify3d_report import write_section
 
 from .conftest import DESIGN10
 
@@ -152,7 +153,7 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     folder, planar = calibrated
     (folder / "robot3d.xml").unlink(missing_ok=True)
     before = (folder / "verify.json").read_text()
-    result = verify(folder, 2, model="3d", figures=False)
+    result = verify(folder, 2, model="3d", figures=False, basin=True)
     assert (folder / "verify.json").read_text() == before  # the planar verdict is kept
     data = json.loads((folder / "verify3d.json").read_text())
     assert data["robot_model"] == "3d" and "robot3d.xml written from design.json" in data["notes"]
@@ -160,6 +161,16 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
         assert math.isfinite(data[key]) and data[key] >= 0.0
     assert len(data["lateral_per_stride"]) == result["strides_completed"] + 1
     assert len(data["hip"]["saturated_fraction"]) == 4  # per physical leg
+    assert [b["start"] for b in data["basin"]] == list(basin_starts(1.0, 1.0))
+    for row in data["basin"]:
+        assert 0 <= row["strides"] <= 2 and row["roll_max_deg"] >= 0.0
+    assert data["basin"][0]["roll_max_deg"] >= 3.0 - 1e-9  # the rolled start
+    # the report's 3-D section, after the planar one, replaced by a second run
+    (folder / "index.html").write_text("<html><body><h1>report</h1></body></html>")
+    write_section(folder, data)
+    write_section(folder, data)
+    page = (folder / "index.html").read_text()
+    assert page.count("Run in MuJoCo, 3-D") == 1 and page.count("id='mujoco3d-basin'") == 1
     sheet = json.loads((folder / "design.json").read_text())
     assert sheet["mujoco_3d"]["strides_requested"] == 2 and "mujoco" in sheet
     # the metric measures: a start rolled by 3 deg shows as |roll| >= 3 deg

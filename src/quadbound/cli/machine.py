@@ -174,6 +174,14 @@ def verify(
             rich_help_panel=RUN,
         ),
     ] = "planar",
+    basin: Annotated[
+        bool,
+        typer.Option(
+            "--basin/--no-basin",
+            help="3d: the run again from rolled, turning and pushed starts (the basin table)",
+            rich_help_panel=RUN,
+        ),
+    ] = False,
 ):
     """Run the designed robot in MuJoCo for N strides from its gait's apex.
 
@@ -190,7 +198,7 @@ def verify(
     from quadbound.machine.verify import RESULTS
 
     result = run(folder, strides, timestep=timestep, figures=figures, law_kind=law,
-                 swing=swing, model=model)  # fmt: skip
+                 swing=swing, model=model, basin=basin)  # fmt: skip
     report = Path(folder) / RESULTS.get(model, "verify.json")
     if as_json:
         typer.echo(report.read_text())
@@ -242,6 +250,11 @@ def verify(
                        f"{result['yaw_drift_deg']:.3g} deg, lateral drift "
                        f"{result['lateral_drift_m']:.3g} m (limit {result['lateral_limit_deg']:g}"
                        " deg)")  # fmt: skip
+            for b in result.get("basin") or []:
+                typer.echo(f"  basin, {b['start']}: {b['strides']} strides"
+                           f"{' (fell)' if b['fell'] else ''}, |roll| max "
+                           f"{b['roll_max_deg']:.3g} deg, yaw drift {b['yaw_drift_deg']:.3g} deg, "
+                           f"lateral drift {b['lateral_drift_m']:.3g} m")  # fmt: skip
         typer.echo(f"  report: {report}")
     from quadbound.machine.verdict import summary_line
 

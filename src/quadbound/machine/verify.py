@@ -126,6 +126,7 @@ def verify(
     cache: bool = True,
     model: str = "planar",
     perturbation: dict | None = None,
+    basin: bool = False,
 ) -> dict:
     """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
 
@@ -135,7 +136,8 @@ def verify(
     the state of the planar run's apex (model3d.snapshot_from_planar) with ``perturbation``
     (its roll, yaw rate, lateral speed) added; its lateral state is measured (roll_max_deg,
     yaw_drift_deg, lateral_drift_m) and |roll|, |yaw drift| <= LATERAL_LIMIT_DEG
-    are part of the verdict.
+    are part of the verdict. ``basin`` (3-D): the run again from each of BASIN's starts
+    (``basin`` in verify3d.json; not part of the verdict).
 
     ``law_kind``: "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py) or
     "template" (quadbound.control's law on the template's map); ``swing``: the flight servo,
@@ -257,13 +259,24 @@ def verify(
     # the body: measured, the run from there falls within three strides)
     start = np.asarray(template_law.nominal_apex, dtype=float)
     resume = calibration.snapshot if calibration is not None else None
+    basin_rows = []
     if three_d:
         if resume is None:  # the planar run's first apex is the state to start from
             resume = run(machine, law, 1, hip, signs, first_apex=start, **common).snapshot
+        planar_state, planar = resume, machine
         resume = snapshot_from_planar(machine, resume, machine_3d, **(perturbation or {}))
         machine, hip = machine_3d, _hip_limits(spec.drive, drives=1)
     out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
     lap("run")
+    if three_d and basin:
+        for name, push in basin_starts(machine.vs, T * ts).items():
+            state = snapshot_from_planar(planar, planar_state, machine, **push)
+            b = run(machine, law, strides, hip, signs, first_apex=start, resume=state,
+                    **common)  # fmt: skip
+            metrics = {k: lateral_metrics(b)[k] for k in LATERAL_KEYS}
+            basin_rows.append({"start": name, **push, "strides": b.strides, "fell": b.fell,
+                               "reason": b.reason, **metrics})  # fmt: skip
+        lap("basin")
     # the verdict: the drive's four ratings on the commanded torque, saturation, the designed
     # gait, the stride law, the supply (verdict.py)
     hip_stats = out.hip
@@ -358,14 +371,17 @@ def verify(
         "notes": notes,
         "robot_model": model,
         **lateral,
+        **({"perturbation": perturbation or {}, "basin": basin_rows} if three_d else {}),
         "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
         "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
         "(net hip work of the four drives)",
     }
     if figures and three_d:
         from .verify3d_figures import figures as _figures_3d
+        from .verify3d_report import write_section as _html_3d
 
         _figures_3d(folder, out, result, machine)
+        _html_3d(folder, result)
         lap("figures_and_report")
     elif figures:
         _figures(folder, out, result, machine, spec)
@@ -380,6 +396,19 @@ def verify(
 
 
 RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
+LATERAL_KEYS = ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m")
+
+
+def basin_starts(speed_scale: float, stride_time: float) -> dict:
+    """The basin table's starts (model3d.snapshot_from_planar's perturbations): rolled 3 deg,
+    turning 2 deg per stride, pushed sideways at 5 % of sqrt(g l0)."""
+    return {
+        "roll 3 deg": {"roll": 3.0},
+        "yaw rate 2 deg per stride": {"yaw_rate": math.radians(2.0) / stride_time},
+        "lateral push 0.05 sqrt(g l0)": {"lateral_speed": 0.05 * speed_scale},
+    }
+
+
 LATERAL_LIMIT_DEG = 5.0  # |roll| and the yaw drift over the run (issue 24)
 
 

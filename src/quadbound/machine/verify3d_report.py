@@ -1,0 +1,84 @@
+"""The 3-D verify's section of the design report (index.html): "Run in MuJoCo, 3-D", its own
+marked region after the planar run's (the page's title and verdict box stay the planar
+verify's)."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from . import verdict as vd
+from .verify3d_figures import ANIMATION_3D, FIGURES_3D
+
+SECTION_START = "<!-- quadbound verify 3d: start -->"
+SECTION_END = "<!-- quadbound verify 3d: end -->"
+
+
+def _table(header, rows, ident="") -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>"
+                   for row in rows)  # fmt: skip
+    return f"<table{f' id={ident!r}' if ident else ''}><thead><tr>{head}</tr></thead>" \
+           f"<tbody>{body}</tbody></table>"  # fmt: skip
+
+
+def basin_rows(result: dict) -> list[tuple]:
+    """(start, strides run, |roll| max deg, yaw drift deg, lateral drift m) per basin start."""
+    return [(b["start"], f"{b['strides']} of {result['strides_requested']}"
+             + (" (fell)" if b["fell"] else ""), f"{b['roll_max_deg']:.3g}",
+             f"{b['yaw_drift_deg']:.3g}", f"{b['lateral_drift_m']:.3g}")
+            for b in result.get("basin") or []]  # fmt: skip
+
+
+def section_html(folder: Path, result: dict) -> str:
+    r = result
+    rows = [
+        ("Strides run", f"{r['strides_completed']} of {r['strides_requested']}"
+         + (f" (fell: {r['reason']})" if r["fell"] else "")),
+        ("|roll| max", f"{r['roll_max_deg']:.3g} deg (at most {r['lateral_limit_deg']:g})"),
+        ("Yaw drift", f"{r['yaw_drift_deg']:.3g} deg (at most {r['lateral_limit_deg']:g})"),
+        ("Lateral drift", f"{r['lateral_drift_m']:.3g} m"),
+        ("Hip torque commanded, peak / rms", f"{r['hip_torque_peak']:.4g} / "
+         f"{r['hip_torque_rms']:.4g} N m per physical hip"),
+        ("Stride law", r["controller"] + "; per pair of legs (each leg half the stance torque)"),
+    ]  # fmt: skip
+    info = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
+    basin = basin_rows(r)
+    header = ("start", "strides", "|roll| max (deg)", "yaw drift (deg)", "lateral drift (m)")
+    basin_html = _table(header, basin, "mujoco3d-basin") if basin else ""
+    reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
+    imgs = []
+    for name in (*FIGURES_3D, ANIMATION_3D):
+        p = folder / name
+        if p.is_file():
+            kind = "gif" if name.endswith(".gif") else "png"
+            data = base64.b64encode(p.read_bytes()).decode()
+            imgs.append(f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
+                        "style='max-width:100%'>"
+                        f"<figcaption>{name}</figcaption></figure>")  # fmt: skip
+    cls = "passed" if r["passed"] else "failed"
+    return (
+        f"{SECTION_START}\n<section id='mujoco3d'><h2>Run in MuJoCo, 3-D</h2>"
+        f"<p class='verdict {cls}'><b>{html.escape(vd.summary_line(r))}.</b></p>"
+        f"<ul>{reasons}</ul><p>The robot of robot3d.xml (four legs, roll and yaw free) under "
+        "the planar robot's calibrated stride law, each pair of legs the virtual leg's inputs, "
+        "started in the planar run's apex state (<code>quadbound verify DIR --model 3d</code>;"
+        f" numbers in verify3d.json).</p><table>{info}</table>{basin_html}{''.join(imgs)}"
+        f"</section>\n{SECTION_END}\n"
+    )
+
+
+def write_section(folder: Path, result: dict) -> None:
+    """Splice the 3-D run's section into DIR/index.html (before </body>), replacing an
+    earlier one; nothing without the page."""
+    index = folder / "index.html"
+    if not index.is_file():
+        return
+    text = index.read_text()
+    a, b = text.find(SECTION_START), text.find(SECTION_END)
+    if a >= 0 and b > a:
+        text = text[:a] + text[b + len(SECTION_END) :].lstrip("\n")
+    k = text.lower().rfind("</body>")
+    section = section_html(folder, result)
+    index.write_text(text[:k] + section + text[k:] if k >= 0 else text + section)
