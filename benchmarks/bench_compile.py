@@ -9,8 +9,9 @@ the machine's cores are shared, and a compile is single-threaded CPU work.
 
 Per command the table gives the process tree's CPU seconds (getrusage of the children), the
 compile CPU seconds summed over the top-level compiles (the entries Python called), their
-number, and per entry its inclusive seconds; ``--functions N`` lists the N largest exclusive
-compiles over all commands.
+number, and per entry its inclusive seconds; with forked children, the compile seconds per
+process (the command's own first: on an idle machine with a core per process, its wall time is
+about the largest); ``--functions N`` lists the N largest exclusive compiles over all commands.
 
 Run: uv run python benchmarks/bench_compile.py [--commands design,gait,sweep,verify]
      [--functions 25] [--json FILE]
@@ -108,6 +109,9 @@ def install_listener(log: str) -> None:
 
 
 def _child(log: str, argv: list[str]) -> None:
+    with open(log, "a") as fh:  # which pid is the command's own (summarise; not a compile)
+        fh.write(json.dumps({"pid": os.getpid(), "name": "(main)", "depth": -2, "excl": 0.0}))
+        fh.write("\n")
     install_listener(log)
     from quadbound.cli import app
 
@@ -162,11 +166,16 @@ def run_command(name: str, out: Path, cache: Path | None) -> dict:
 def summarise(result: dict) -> dict:
     recs = result["records"]
     top = [r for r in recs if r["depth"] == 0]
+    main = next((r["pid"] for r in recs if r["depth"] == -2), top[0]["pid"] if top else None)
     entries: dict[str, float] = defaultdict(float)
     for r in top:
-        entries[f"{r['name']}{'' if r['pid'] == top[0]['pid'] else ' [fork]'}"] += r["incl"]
+        entries[f"{r['name']}{'' if r['pid'] == main else ' [fork]'}"] += r["incl"]
+    per_process: dict[int, float] = defaultdict(float)
+    for r in top:
+        per_process[r["pid"]] += r["incl"]
     return {
         "compile": sum(r["incl"] for r in top),
+        "per_process": [per_process[p] for p in sorted(per_process, key=lambda p: p != main)],
         "n_top": len(top),
         "n_all": len(recs),
         "pids": len({r["pid"] for r in recs}),
@@ -202,6 +211,12 @@ def main() -> None:
             f"numba compile CPU {s['compile']:.1f} s in {s['n_top']} entries "
             f"({s['n_all']} functions compiled, {s['pids']} process(es))"
         )
+        if len(s["per_process"]) > 1:
+            print(
+                "  per process (this one, then the forked): "
+                + ", ".join(f"{sec:.1f}" for sec in s["per_process"])
+                + " s"
+            )
         for entry, sec in s["entries"].items():
             print(f"  {sec:7.2f} s  {entry}")
     if args.functions:

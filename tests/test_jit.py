@@ -1,14 +1,61 @@
-"""The parallel JIT warm-up: the forked child compiles (or loads) the exact-Jacobian kernels
-cleanly, and the lossy warm-up runs here."""
+"""The parallel JIT warm-up: the forked children compile (or load) the exact-Jacobian kernels
+and energetics' cleanly, the multipliers await theirs, and the lossy warm-up runs here."""
 
+import multiprocessing as mp
+
+import numpy as np
 import pytest
 
-from quadbound.jit import can_fork, compile_lossy, warm_exact_kernels
+from quadbound.gait import fixedpoint
+from quadbound.jit import (
+    _fork,
+    can_fork,
+    compile_lossy,
+    warm_energetics,
+    warm_exact_kernels,
+)
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_warm_up_child_runs_the_apex_jacobians_and_exits_cleanly():
     join = warm_exact_kernels()
+    assert join() == 0
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_the_energetics_warm_up_child_exits_cleanly():
+    assert warm_energetics()() == 0
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_the_multipliers_await_the_warm_up_child_before_their_first_call():
+    """The child's join is registered with fixedpoint and taken (called) by the first
+    computation of multipliers, which then loads what the child compiled."""
+    fixedpoint.PENDING_COMPILES.clear()
+    calls = []
+    join = warm_exact_kernels()
+    fixedpoint.PENDING_COMPILES[-1] = lambda: calls.append(join())
+    par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
+    jac = fixedpoint.apex_jacobians(
+        par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]])
+    )
+    assert calls == [0] and not fixedpoint.PENDING_COMPILES
+    assert np.isfinite(jac).all()
+
+
+def _join_in_a_grandchild(join):
+    raise SystemExit(0 if join() is None else 3)
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_a_join_inherited_by_a_later_fork_does_nothing_there():
+    """A sweep worker forked after the warm-up inherits its joins: called there (not the
+    child's parent) they return None instead of failing."""
+    join = _fork(lambda: None)
+    other = mp.get_context("fork").Process(target=_join_in_a_grandchild, args=(join,))
+    other.start()
+    other.join(60)
+    assert other.exitcode == 0
     assert join() == 0
 
 

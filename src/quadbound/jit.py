@@ -1,15 +1,19 @@
-"""Compile in parallel: the stride with sensitivities in a forked process while this one compiles
-the solver and the lossy kernels.
+"""Compile in parallel: the kernels a command needs, split over forked processes that write numba's
+on-disk cache while this one compiles the rest.
 
 numba compiles one function tree at a time in one process. A sweep (and so the design) needs
-three trees over the shared stride kernel: the passive stride under the Newton solver
-(``_solver.solve_rows``), the general, lossy stride under ``energetics`` and ``simulate``, and
-the stride with sensitivities under the multipliers (``_monodromy.monodromy_rows``, the
-stability of every gait). :func:`warm_exact_kernels` compiles the last in a forked child, which
-writes numba's on-disk cache, while this process compiles the first two (:func:`compile_lossy`
-after the solver); once the child is joined, the first call here loads from that cache instead
-of compiling. With a warm cache the child only loads and exits. Where the platform does not
-fork, nothing happens.
+four trees over the shared stride kernel: the passive stride under the Newton solver
+(``_solver.solve_rows``), the stride with sensitivities under the multipliers
+(``_monodromy.monodromy_rows``, the stability of every gait), the batch stride of both models
+(``_kernel.run_strides``, under ``simulate`` and ``energetics``) and energetics' own kernels
+over its recorded stance steps. The sweep's preflight compiles the batch stride first
+(:func:`compile_strides`: the passive stride's tree, which all the others share), then forks
+a child for the multipliers (:func:`warm_exact_kernels`) and one for energetics
+(:func:`warm_energetics`), which inherit it compiled, and compiles the solver here. A process
+loads from the cache what its children compiled once they are joined: the multipliers' join
+is also registered with ``gait.fixedpoint``, which awaits it before its first call of them
+(the ``gait`` command forks that child and solves meanwhile). With a warm cache a child only
+loads and exits. Where the platform does not fork, nothing is started: first use compiles.
 
 Compiled on first use only, not here: the cold start's arclength rescue (``_solver.reach_row``,
 its continuation with exact Jacobians) and the exact residual Jacobian
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 import sys
 from collections.abc import Callable
 
@@ -44,17 +49,13 @@ def _compile_exact() -> None:
     apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
 
 
-def compile_lossy() -> None:
-    """Run energetics and simulate once on a made-up (not periodic) bound: compiles (or loads)
-    their kernels; the numbers are thrown away."""
-    import warnings
-
+def _warm_up_gait():
+    """A made-up (not periodic) bound of the default-like shape, to run kernels on once."""
     import quadbound as qb
     from quadbound.gait.fixedpoint import FixedPoint, GaitStatus, GaitTargets
 
-    shape = qb.Shape(20.0, 0.6, 1.0)
-    gait = FixedPoint(
-        shape,
+    return FixedPoint(
+        qb.Shape(20.0, 0.6, 1.0),
         GaitTargets(1.2, 1.5, 0.0),
         GaitStatus.OK,
         "jit warm-up",
@@ -64,25 +65,66 @@ def compile_lossy() -> None:
         stride_time=2.0,
         stance_time=(0.3, 0.3),
     )
+
+
+def compile_strides() -> None:
+    """Run simulate once on a made-up bound: compiles (or loads) the batch stride of both
+    models (``_kernel.run_strides``); the numbers are thrown away."""
+    import quadbound as qb
+
+    qb.simulate(qb.Shape(20.0, 0.6, 1.0), 1.2, 0.0, 1.5, 0.0, 0.33, 0.33)
+
+
+def _compile_energetics() -> None:
+    """Run energetics once on a made-up bound (its errors swallowed): compiles (or loads) its
+    kernels; the numbers are thrown away."""
+    import warnings
+
+    import quadbound as qb
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with contextlib.suppress(RuntimeError, ValueError):
-            qb.energetics(gait, qb.Losses(0.1, 0.0, 100.0, 0.01))
-        qb.simulate(shape, 1.2, 0.0, 1.5, 0.0, 0.33, 0.33)
+            qb.energetics(_warm_up_gait(), qb.Losses(0.1, 0.0, 100.0, 0.01))
 
 
-def warm_exact_kernels() -> Callable[[], int | None]:
-    """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
-    forked process; returns ``join()``, to be called before this process first needs them,
-    which gives the child's exit code (None where nothing was started or it is still running
-    after JOIN_TIMEOUT)."""
+def compile_lossy() -> None:
+    """energetics and simulate once, here: their kernels compiled (or loaded)."""
+    _compile_energetics()
+    compile_strides()
+
+
+def _fork(target: Callable[[], None]) -> Callable[[], int | None]:
+    """Run ``target`` in a forked process; returns ``join()``, which gives its exit code (None
+    where nothing was started or it is still running after JOIN_TIMEOUT)."""
     if not can_fork():
         return lambda: None
-    child = mp.get_context("fork").Process(target=_compile_exact, daemon=True)
+    parent = os.getpid()
+    child = mp.get_context("fork").Process(target=target, daemon=True)
     child.start()
 
     def join() -> int | None:
+        if os.getpid() != parent:  # inherited by a process forked later: not its child
+            return None
         child.join(JOIN_TIMEOUT)
         return child.exitcode
 
     return join
+
+
+def warm_exact_kernels() -> Callable[[], int | None]:
+    """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
+    forked process; returns its ``join()``, also registered with ``gait.fixedpoint`` (awaited
+    before this process first computes multipliers)."""
+    from quadbound.gait import fixedpoint
+
+    join = _fork(_compile_exact)
+    fixedpoint.PENDING_COMPILES.append(join)
+    return join
+
+
+def warm_energetics() -> Callable[[], int | None]:
+    """Start compiling energetics' kernels in a forked process (after compile_strides, whose
+    batch stride the child then inherits); returns its ``join()``, to be called before this
+    process first runs energetics."""
+    return _fork(_compile_energetics)

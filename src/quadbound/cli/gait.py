@@ -81,10 +81,12 @@ def gait(
     the losses not given are then none (a rigid ground).
     """
     import quadbound
+    from quadbound.jit import warm_exact_kernels
 
     check_outputs(plot, animate)
     shape_, robot, state = resolve(shape, apex, si, radians=radians)
     losses = _losses(loss, swing) if active or loss.given else None
+    warm_exact_kernels()  # the multipliers' kernels compile in a child while the solver does here
     targets = (state.y, state.xdot, state.thetadot)
     gaits = (
         quadbound.find_gaits(shape_, *targets)

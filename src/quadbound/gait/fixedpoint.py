@@ -43,6 +43,18 @@ MULTIPLIER_TOL = 1e-13
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
 
+# joins of forked processes that compile monodromy_rows into numba's cache (quadbound.jit's
+# warm-up), awaited before this process first calls it: it then loads the kernel instead of
+# compiling it a second time beside them
+PENDING_COMPILES: list = []
+
+
+def await_pending_compiles() -> None:
+    """Join the warm-up processes in PENDING_COMPILES (none: nothing to wait for)."""
+    while PENDING_COMPILES:
+        PENDING_COMPILES.pop()()
+
+
 GAIT_TYPES = {
     "pronk": "pronk (both leg pairs together)",
     "bound_double_stance": "bound with a double stance",
@@ -386,6 +398,7 @@ def _linearised_rows(par, apex, gtd, polish):
     MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row
     (``polished`` True where that step was taken, False where it failed: the row's point)."""
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
+    await_pending_compiles()
     m = len(apex)
     out = np.empty((m, N_APEX))
     info = np.empty((m, k.N_INFO))

@@ -85,15 +85,17 @@ GAIT_STATUS_MEANINGS = {
 def _gait_preflight() -> None:
     """Load (or compile) the solver and the energetics before a sweep starts, by evaluating
     the default point: local worker processes forked after this start with them loaded. On a
-    cold cache the solver and then the lossy kernels compile here while the exact-Jacobian
-    kernels compile in a forked process (quadbound.jit)."""
+    cold cache the batch stride compiles here first; then the exact-Jacobian kernels and
+    energetics' compile in two forked processes, which inherit it, while the solver compiles
+    here (quadbound.jit)."""
     from ..gait import _solver
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
-    from ..jit import compile_lossy, warm_exact_kernels
+    from ..jit import compile_strides, warm_energetics, warm_exact_kernels
     from ..model import dynamics as dyn
     from .parameters import DEFAULTS
 
-    join = warm_exact_kernels()
+    compile_strides()  # first: the passive stride's tree, which the children and solver share
+    joins = [warm_exact_kernels(), warm_energetics()]
     d = DEFAULTS
     par = dyn.pack_parameters(d["r"], d["p"], d["j"])[None]
     targets = np.array([[d["apex_height"], d["froude"], d["pitch_rate"]]])
@@ -106,8 +108,8 @@ def _gait_preflight() -> None:
         np.empty(1, np.int64),
         np.empty(1, np.int64),
     )
-    compile_lossy()
-    join()
+    for join in joins:
+        join()
     points = {"r": np.array([d["r"]])}
     fixed = {k: v for k, v in d.items() if k != "r"}
     gait_evaluate_chunk(points, fixed, np.zeros(1, dtype=np.int64))
