@@ -1,6 +1,6 @@
 # Everyday commands. `make run` and `make test` set everything up first, so a fresh machine
 # with only Python, pip and make needs nothing else.
-.PHONY: setup run test test-all lint bench
+.PHONY: setup run test test-all lint typecheck bench
 
 # `pip install --user uv` puts uv in ~/.local/bin, which is often not on PATH
 export PATH := $(HOME)/.local/bin:$(PATH)
@@ -31,9 +31,13 @@ test: setup
 test-all: setup
 	uv run pytest
 
-lint:
+lint: typecheck
 	uv run ruff check src tests benchmarks
 	uv run ruff format --check src tests benchmarks
+
+# mypy over src (pyproject's [tool.mypy]; CI's .ci/run runs it before the tests)
+typecheck: setup
+	uv run mypy
 
 bench:
 	uv run python benchmarks/bench_stride_map.py

@@ -114,6 +114,22 @@ def test_gait_result_enums_from_the_table(enum, stage, texts):
     assert all(pickle.loads(pickle.dumps(m)) is m for m in enum)  # (results cross processes)
 
 
+@pytest.mark.parametrize(
+    "members",
+    [
+        {"OK": "ok", "NO_GAIT": "no gait"},  # a code of the table left out
+        {"OK": "ok", "NOT_CONVERGED": "not converged", "NO_GAIT": "no gait"},  # out of order
+        {"OK": "ok", "NO_GAIT": "no gait", "NOT_CONVERGED": "not converged", "X": "x"},  # extra
+    ],
+)
+def test_a_status_enum_that_disagrees_with_the_table_fails_at_import(members):
+    """The enums are written out (so that mypy sees their members) and checked against the
+    table: one that leaves out, reorders or adds a code is refused, naming the stage."""
+    enum = S.TextStatus("Wrong", members)
+    with pytest.raises(TypeError, match="'gait' codes"):
+        S.of_stage("gait")(enum)
+
+
 def test_each_enum_has_its_own_ok_message():
     assert GaitStatus.OK.message == ActiveStatus.OK.message == "converged"
     assert ControlStatus.OK.message == "closed-loop spectral radius < 1"

@@ -1,5 +1,7 @@
 """Compiler settings and small numerical helpers shared by the compiled kernels."""
 
+from collections.abc import Iterable
+
 from numba import njit
 
 # LLVM fast-math flags that keep IEEE NaN and infinity semantics (no "nnan"/"ninf"), so that the
@@ -45,3 +47,9 @@ def illinois(x, f, a, fa, b, fb, side):
     if (f > 0.0) == (fa > 0.0):
         return x, f, b, fb * 0.5 if side == 1 else fb, 1
     return a, fa * 0.5 if side == -1 else fa, x, f, -1
+
+
+def leg_pair(values: Iterable[float]) -> tuple[float, float]:
+    """A per-leg (back, front) pair as two floats; a ValueError unless there are exactly two."""
+    back, front = values
+    return float(back), float(front)

@@ -17,13 +17,14 @@ it turns up (a stride's status, a solver outcome, an energetics row, a sweep sto
     control      800-899    a stride law's outcome (control/_law.py, ControlStatus)
     ===========  =========  ==========================================================
 
-Each code has a label (a Python name, lower case) and the message a user reads. The stride's
-IntEnum (StrideStatus), the compiled code's constants and the sweep's status meanings are all
-generated from ``CODES``; so are the text enums of the gait results (GaitStatus, ActiveStatus)
-and of the stride law (ControlStatus), whose values are the labels in words ("ok", "no gait",
-"not converged": what a result's ``status`` and the JSON outputs say) and whose ``code`` is
-the table's number. This module imports nothing compiled (the study imports it without
-loading the solver).
+Each code has a label (a Python name, lower case) and the message a user reads. The compiled
+code's constants and the sweep's status meanings are generated from ``CODES``; the status
+enums, written out so that a type checker sees their members, are checked against it at import
+(:func:`of_stage`): the stride's IntEnum (StrideStatus), and the text enums of the gait results
+(GaitStatus, ActiveStatus) and of the stride law (ControlStatus), whose values are the labels
+in words ("ok", "no gait", "not converged": what a result's ``status`` and the JSON outputs
+say) and whose ``code`` is the table's number. This module imports nothing compiled (the study
+imports it without loading the solver).
 
 Sweep stores record the meanings of their codes in the status variable's attrs (``flag_values``,
 ``flag_meanings``); stores written before this table (their identity lacks ``status_codes``)
@@ -34,8 +35,10 @@ used other numbers (1-6 the solver's outcomes, 7 no stance, 8 the stride at the 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum, StrEnum
+from typing import TypeVar
 
 SCHEME = 2  # the status_codes of a sweep store's identity (stores without it: the old codes)
 
@@ -219,7 +222,11 @@ def stage_codes(stage: str) -> dict[str, int]:
 
 
 class _Coded:
-    """``label`` and ``message`` of a generated enum's member from the table, by its ``code``."""
+    """``label`` and ``message`` of a status enum's member from the table, by its ``code``."""
+
+    @property
+    def code(self) -> int:
+        raise NotImplementedError
 
     @property
     def label(self) -> str:
@@ -233,7 +240,7 @@ class _Coded:
 
 
 class CodedStatus(_Coded, IntEnum):
-    """The base of the generated integer enums: the value is the table's code."""
+    """The base of the integer status enums: the value is the table's code."""
 
     @property
     def code(self) -> int:
@@ -241,7 +248,7 @@ class CodedStatus(_Coded, IntEnum):
 
 
 class TextStatus(_Coded, StrEnum):
-    """The base of the generated text enums: the value is the label in words ("no gait")."""
+    """The base of the text status enums: the value is the label in words ("no gait")."""
 
     @property
     def code(self) -> int:
@@ -251,29 +258,37 @@ class TextStatus(_Coded, StrEnum):
 _OK_MESSAGES: dict[str, str] = {}  # enum name -> the message of its OK
 _STAGE_OF: dict[str, str] = {}  # text enum name -> its stage
 
-
-def _generated(base, name, stage, module, members, ok_message):
-    enum = base(name, members, module=module)
-    enum.__doc__ = (
-        f"The {stage} stage's status codes (quadbound/status.py); ``.message`` says each."
-    )
-    if ok_message:
-        _OK_MESSAGES[name] = ok_message
-    return enum
+S = TypeVar("S", bound=type[CodedStatus] | type[TextStatus])
 
 
-def code_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[CodedStatus]:
-    """An IntEnum of a stage's codes (member names the upper-case labels, OK first)."""
-    members = {label.upper(): value for label, value in stage_codes(stage).items()}
-    return _generated(CodedStatus, name, stage, module, members, ok_message)
+def table_members(base: type, stage: str) -> list[tuple[str, int | str]]:
+    """(name, value) of the members a status enum of ``stage`` has, OK first: the upper-case
+    labels; the code (a CodedStatus) or the label in words (a TextStatus)."""
+    codes = stage_codes(stage).items()
+    if issubclass(base, CodedStatus):
+        return [(label.upper(), value) for label, value in codes]
+    return [(label.upper(), label.replace("_", " ")) for label, _ in codes]
 
 
-def text_enum(name: str, stage: str, module: str, ok_message: str = "") -> type[TextStatus]:
-    """A StrEnum of a stage's codes: member names the upper-case labels, values the labels in
-    words (``NOT_CONVERGED = "not converged"``), ``code`` the table's number, OK first."""
-    _STAGE_OF[name] = stage
-    members = {label.upper(): label.replace("_", " ") for label in stage_codes(stage)}
-    return _generated(TextStatus, name, stage, module, members, ok_message)
+def of_stage(stage: str, ok_message: str = "") -> Callable[[S], S]:
+    """Class decorator of a status enum: its members must be exactly ``stage``'s codes of the
+    table, in its order (a TypeError at import names the difference); ``ok_message`` is the
+    message of its OK (else the table's "ok")."""
+
+    def check(enum: S) -> S:
+        members = [(m.name, m.value) for m in enum]
+        expected = table_members(enum, stage)
+        if members != expected:
+            raise TypeError(
+                f"{enum.__name__}'s members {members} are not the status table's {stage!r} "
+                f"codes {expected}"
+            )
+        _STAGE_OF[enum.__name__] = stage
+        if ok_message:
+            _OK_MESSAGES[enum.__name__] = ok_message
+        return enum
+
+    return check
 
 
 def message(code: int) -> str:

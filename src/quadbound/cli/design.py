@@ -8,7 +8,7 @@ import sys
 import time
 from contextlib import ExitStack
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -218,9 +218,16 @@ def design(
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
     legs = {"leg_mass": "leg_mass_fraction"}
-    checks = MachineChecks(toe_clearance, body_clearance, hip_range, safety_factor=safety_factor,
-                           torque=torque, allow_sensorless=allow_sensorless,
-                           **{legs.get(k, k): v for k, v in leg.checked().items()})  # fmt: skip
+    leg_model: dict[str, Any] = {legs.get(k, k): v for k, v in leg.checked().items()}
+    checks = MachineChecks(
+        toe_clearance,
+        body_clearance,
+        hip_range,
+        safety_factor=safety_factor,
+        torque=torque,
+        allow_sensorless=allow_sensorless,
+        **leg_model,
+    )
     # --json prints and writes nothing unless --out is explicit; --no-report writes nothing
     write = report and (out is not None or not as_json)
     out = Path("out/design") if out is None else out

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -112,7 +112,9 @@ def gait(
         raise typer.Exit(1)
     if plot is not None or animate is not None:
         best = found[0]
-        traj = quadbound.simulate(shape_, *best.apex, best.gamma_back, best.gamma_front, strides=3)
+        traj = quadbound.simulate(
+            shape_, *best.apex_state, best.gamma_back, best.gamma_front, strides=3
+        )
         draw(traj, robot, plot, animate, quiet=as_json)
 
 
@@ -126,7 +128,7 @@ def _losses(loss: LossOptions, swing: str):
     return loss.losses()
 
 
-def _energetics(found, losses, swing: str, active: bool) -> dict:
+def _energetics(found, losses, swing: str, active: bool) -> dict[int, tuple[Any, Any]]:
     """{id(gait): (its energetics, its active gait or None)}."""
     from quadbound.energetics import active_gait, energetics
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -122,7 +122,8 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
     if catalogue_drive(motor, gearhead, {}):
         from quadbound.drive.pairs import pair
 
-        drive, limits = pair(motor, gearhead), "catalogue"
+        drive: Any = pair(motor, gearhead)
+        limits = "catalogue"
     else:
         drive, limits = defaults.TABLE4_DRIVE, "factors"
     _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits)

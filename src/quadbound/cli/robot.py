@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import typer
 
@@ -25,6 +26,12 @@ from .options import (
     ShapeOptions,
     SpeedSI,
 )
+
+if TYPE_CHECKING:
+    from ..model import Robot, Shape
+    from ..model.units import ApexState
+
+Resolved = tuple["Shape", "Robot | None", "ApexState"]  # shape, robot or None, apex state
 
 SI_ROBOT = ("mass", "inertia", "leg_stiffness", "half_hip_separation", "leg_length")
 
@@ -48,7 +55,7 @@ def flag(name: str) -> str:
 
 
 def resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions | None = None, *,
-            theta: float = 0.0, radians: bool = False):  # fmt: skip
+            theta: float = 0.0, radians: bool = False) -> Resolved:  # fmt: skip
     """(shape, robot or None, dimensionless apex state); ``theta`` the apex pitch (rad).
     Warnings of values outside the paper's ranges are printed on stderr."""
     with warnings.catch_warnings(record=True) as caught:
@@ -59,7 +66,9 @@ def resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions | None = None,
     return resolved
 
 
-def _resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions, theta: float, radians):
+def _resolve(
+    shape: ShapeOptions, apex: ApexOptions, si: SIOptions, theta: float, radians: bool
+) -> Resolved:
     from ..model import Robot, Shape, units
 
     si_given = [n for n in SIOptions.names() if n in si.given]
@@ -87,7 +96,7 @@ def _resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions, theta: float
     robot = Robot(**{n: getattr(si, n) for n in SI_ROBOT}, gravity=si.gravity)
     height, speed = si.apex_height_m, si.speed
     to_rad = (lambda a: a) if radians else math.radians
-    state = units.ApexStateSI(
+    state_si = units.ApexStateSI(
         height=check_positive(
             "--apex-height-m",
             units.length_to_si(robot, apex.apex_height) if height is None else height,
@@ -98,4 +107,4 @@ def _resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions, theta: float
         ),
         pitch_rate=to_rad(check_finite("--pitch-rate-si", si.pitch_rate_si)),
     )
-    return robot.shape, robot, units.apex_to_dimensionless(robot, state)
+    return robot.shape, robot, units.apex_to_dimensionless(robot, state_si)

@@ -67,12 +67,13 @@ class AngleOptions(OptionGroup):
     def touchdown(self) -> tuple[float, float]:
         """The touchdown angles (back, front), rad; a default stays 19 deg with --radians."""
         limit = math.pi / 2 if self.radians else 90.0
-        return tuple(
+        back, front = (
             self._rad(check_interval(flag(n), getattr(self, n), -limit, limit))
             if n in self.given
             else math.radians(TOUCHDOWN_ANGLE_DEG)
             for n in ("gamma_back", "gamma_front")
         )
+        return back, front
 
     def _rad(self, angle: float) -> float:
         return angle if self.radians else math.radians(angle)

@@ -7,7 +7,7 @@ printed), 2 for bad input.
 from __future__ import annotations
 
 import json
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.table import Table
@@ -67,7 +67,10 @@ def catalogue_drive(motor: str | None, gearhead: str | None, values: dict) -> bo
 def paper_drive(motor_mass, motor_size, reduction) -> tuple[float, float, float]:
     """The given drive values, Table 4's where one is not given."""
     given = (motor_mass, motor_size, reduction)
-    return tuple(d if v is None else v for v, d in zip(given, defaults.TABLE4_DRIVE, strict=True))
+    mass, size, ratio = (
+        d if v is None else v for v, d in zip(given, defaults.TABLE4_DRIVE, strict=True)
+    )
+    return mass, size, ratio
 
 
 @grouped(shape=ShapeOptions, apex=ApexOptions, loss=LossOptions)
@@ -103,8 +106,14 @@ def size(
         typer.echo(f"no gait found ({fp.status}): {fp.message}", err=True)
         raise typer.Exit(1)
     demand = quadbound.energetics(fp, loss.losses())
-    common = dict(hip_torque=demand.hip_torque, hip_speed=demand.hip_speed_max, r=shape.r,
-                  p=shape.p, j=shape.j, factors=factors)  # fmt: skip
+    common: dict[str, Any] = dict(
+        hip_torque=demand.hip_torque,
+        hip_speed=demand.hip_speed_max,
+        r=shape.r,
+        p=shape.p,
+        j=shape.j,
+        factors=factors,
+    )
     if by_id:
         sizing = drive.size_drive(mass, motor, gearhead, **common)
     else:

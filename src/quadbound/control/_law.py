@@ -27,7 +27,7 @@ import scipy.linalg
 from ..errors import ParameterError, _as_float
 from ..gait import _kernel as k
 from ..gait.status import WithStatus
-from ..status import text_enum
+from ..status import TextStatus, of_stage
 from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
 
 STATE_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y (l0), theta (rad), xdot (Froude), thetadot
@@ -36,11 +36,18 @@ ANGLE_LIMITS = (0.0, math.radians(45.0))  # rad, both touchdown angles
 UNCONTROLLABLE_BELOW = 1e-6  # PBH smallest singular value / ||[A B]||: FD noise ~1e-6
 STABLE_BELOW = 1.0 - 1e-9
 
+
 # a stride law's status (StrideController.status: "ok", "not stabilisable", "not stabilised"),
 # from the one status table (quadbound/status.py); StrideController.message gives the reason
-ControlStatus = text_enum(
-    "ControlStatus", "control", __name__, ok_message="closed-loop spectral radius < 1"
-)
+@of_stage("control", ok_message="closed-loop spectral radius < 1")
+class ControlStatus(TextStatus):
+    """The control stage's status codes (quadbound/status.py); ``.message`` says each."""
+
+    OK = "ok"
+    NOT_STABILISABLE = "not stabilisable"
+    NOT_STABILISED = "not stabilised"
+    NO_GAIT = "no gait"
+    LAW_FAILED = "law failed"
 
 
 @dataclass(frozen=True, eq=False)
@@ -358,8 +365,8 @@ def stride_controller(
 
     weak = [lam for lam, m in margins if m < UNCONTROLLABLE_BELOW]
     if weak:
-        values = ", ".join(f"{abs(v):.4g}" for v in weak)
-        why = f"multipliers of magnitude {values} cannot be steered by the inputs (PBH test)"
+        magnitudes = ", ".join(f"{abs(v):.4g}" for v in weak)
+        why = f"multipliers of magnitude {magnitudes} cannot be steered by the inputs (PBH test)"
         return without_law(ControlStatus.NOT_STABILISABLE, why)
     try:
         if method == "lqr":

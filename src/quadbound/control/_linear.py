@@ -35,6 +35,7 @@ from ..gait.status import StrideStatus
 from ..gait.stride import ATOL, RTOL, map_apex
 from ..model import dynamics as dyn
 from ..model.params import Shape
+from ..numerics import leg_pair
 
 APEX_NAMES = ("y", "theta", "xdot", "thetadot")
 INPUT_NAMES = ("gamma_back", "gamma_front", "tau")
@@ -102,11 +103,11 @@ def operating_point(gait, losses: Losses | None = None, *, targets=None) -> Oper
     model = Losses(leg_damping=losses.leg_damping, coulomb=losses.coulomb)
     if active is not None:
         theta, gb, gf, tau = active.unknowns
-        sign = tuple(float(s) for s in active.hip_torque_sign)
+        sign = leg_pair(active.hip_torque_sign)
         source, phases, period = "active gait", active.phases, active.stride_time
     else:
         theta, gb, gf, tau = gait.theta_apex, gait.gamma_back, gait.gamma_front, 0.0
-        sign = tuple(float(s) for s in energetics(gait, Losses()).hip_torque_sign)
+        sign = leg_pair(energetics(gait, Losses()).hip_torque_sign)
         source, phases, period = "passive gait", gait.phases, gait.stride_time
     apex = np.array([targets.apex_height, theta, targets.froude, targets.pitch_rate])
     return OperatingPoint(

@@ -10,8 +10,14 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import asdict, dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..gait.fixedpoint import FixedPoint
+    from ..gait.stride import Trajectory
+    from ..model import Robot
 
 STRIDES = 3  # strides of the optimum's run (the report's animation and trajectory)
 DEMAND_FROUDE = np.linspace(0.6, 2.4, 10)  # Fig. 12's Froude numbers (with the optimum's own)
@@ -35,8 +41,8 @@ class OptimumDetails:
     """The optimum as the report shows it (see the module's docstring)."""
 
     parameters: dict  # r, p, j, the targets and the gait's unknowns
-    robot: object  # quadbound.model.Robot (SI)
-    trajectory: object  # quadbound.gait.Trajectory: STRIDES strides of the passive gait
+    robot: Robot  # SI
+    trajectory: Trajectory  # STRIDES strides of the passive gait
     load: LoadPoint
     factors: object  # the ScalingFactors the optimum's sizing used (sheet_factors)
     demand: object  # quadbound.drive.GaitDemand over the Froude number (its torque scaled to
@@ -113,8 +119,8 @@ def _table4_drive(inputs, sheet, shape, load: LoadPoint) -> dict:
     )
 
 
-def optimum_details(inputs, shapes, pairs, sheet, optimum_index, fixed_point, energetics,
-                    sized_torque: float, drive_classes) -> OptimumDetails:  # fmt: skip
+def optimum_details(inputs, shapes, pairs, sheet, optimum_index, fixed_point: FixedPoint,
+                    energetics, sized_torque: float, drive_classes) -> OptimumDetails:  # fmt: skip
     """Everything :class:`OptimumDetails` holds, for the design's optimum."""
     from .. import drive
     from ..errors import ParameterRangeWarning
@@ -126,7 +132,7 @@ def optimum_details(inputs, shapes, pairs, sheet, optimum_index, fixed_point, en
     fp, en = fixed_point, energetics
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
-        trajectory = simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=STRIDES)
+        trajectory = simulate(shape, *fp.apex_state, fp.gamma_back, fp.gamma_front, strides=STRIDES)
         froude = np.union1d(DEMAND_FROUDE, [v["froude"]])
         demand = drive.gait_demand(shape, froude, v["apex_height"], v["pitch_rate"], inputs.losses)
     robot = shape.robot(mass=sheet.robot_mass, leg_length=sheet.leg_length, gravity=sheet.gravity)

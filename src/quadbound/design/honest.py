@@ -18,6 +18,7 @@ it to :meth:`Design.to_json`).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from .index import MASS_TOLERANCE
 
@@ -37,7 +38,8 @@ def target_check(design) -> dict:
     target, mass = float(s.target_mass), float(s.robot_mass)
     sh = design.shapes
     masses = sh["robot_mass"].values.reshape(-1)
-    heaviest, where = math.nan, None
+    heaviest = math.nan
+    where: dict[str, Any] | None = None
     if np.isfinite(masses).any():
         k = int(np.nanargmax(masses))
         heaviest = float(masses[k])
@@ -48,7 +50,11 @@ def target_check(design) -> dict:
                      motor=str(design.pairs.motor_order_code[pair]),
                      gearhead=str(design.pairs.gearhead_order_code[pair]))  # fmt: skip
     reached = abs(mass / target - 1.0) <= MASS_TOLERANCE
-    out = {"target_reached": bool(reached), "reason": None, "heaviest_design": where}
+    out: dict[str, Any] = {
+        "target_reached": bool(reached),
+        "reason": None,
+        "heaviest_design": where,
+    }
     if reached:
         return out
     drive = f"{s.motor} + {s.gearhead} ({s.motor_series}, {s.gearhead_series})"

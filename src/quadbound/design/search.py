@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -63,7 +64,7 @@ from .drives import (
 from .honest import held_torque
 from .index import check_weights
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
-from .result import Candidate, Design, DesignInputs
+from .result import Candidate, Design, DesignInputs, Screening
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weight_sensitivity
 
@@ -204,7 +205,7 @@ def design(
     best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
     if best is None:
         raise ParameterError(_no_design_message(target, counts))
-    screening = ()
+    screening: tuple[tuple[Candidate, Screening], ...] = ()
     if screen is not None:
         best, point, pi, screening = _screened(
             ranking,
@@ -489,7 +490,7 @@ def design_point(
                              leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
-    common = dict(
+    common: dict[str, Any] = dict(
         hip_speed=en.hip_speed_max,
         r=shape.r,
         p=shape.p,
@@ -515,7 +516,7 @@ def design_point(
         )
         motor_data = (float(drive.torque_constant_Nm_per_A[0]),
                       float(drive.terminal_resistance_ohm[0]))  # fmt: skip
-        parts = dict(voltage=float(drive.motor_voltage_V[0]),
+        parts: dict[str, Any] = dict(voltage=float(drive.motor_voltage_V[0]),
                      sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
         if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
             parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0]

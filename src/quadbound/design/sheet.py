@@ -185,7 +185,7 @@ class DesignSheet:
             "motor line (eq. 46)": self.motor_load,
         }
         finite = {k: v for k, v in uses.items() if math.isfinite(v)}
-        return max(finite, key=finite.get) if finite else ""
+        return max(finite, key=finite.__getitem__) if finite else ""
 
     def to_dict(self) -> dict:
         d = asdict(self)

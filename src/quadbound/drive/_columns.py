@@ -9,7 +9,8 @@ column may use another unit of the same dimension (``mass_g``, ``no_load_speed_r
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field
+from typing import Any
 
 # unit suffix -> (dimension, factor to the SI unit of that dimension)
 UNITS: dict[str, tuple[str, float]] = {
@@ -73,8 +74,10 @@ def col(
     nullable: bool = False,
     check: str = "nonneg",
     choices: tuple[str, ...] = (),
+    default: Any = MISSING,
 ):
-    """Dataclass field carrying the column's metadata (see :class:`ColumnSpec`)."""
+    """Dataclass field carrying the column's metadata (see :class:`ColumnSpec`); ``default``
+    that of an optional field (None: the column may be left out)."""
     meta = dict(
         doc=doc,
         unit=unit,
@@ -84,7 +87,7 @@ def col(
         check=check,
         choices=choices,
     )
-    return field(metadata={"column": meta})
+    return field(default=default, metadata={"column": meta})
 
 
 def spec_of(name: str, meta: dict) -> ColumnSpec:

@@ -16,6 +16,7 @@ import math
 import re
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 from .catalogue import (
     DATA_DIR,
@@ -55,7 +56,7 @@ def _stem(source: str) -> str:
     return Path(source.split(":")[-1]).stem
 
 
-def _columns(cls, n: int) -> dict[str, list]:
+def _columns(cls, n: int) -> dict[str, Any]:
     return {s.name: ["" if s.kind == "str" else math.nan] * n for s in cls.column_specs()}
 
 
@@ -154,7 +155,8 @@ def _faulhaber(raw: Path) -> list[dict]:
 
 
 def _maxon(raw: Path) -> tuple[list[dict], Counter]:
-    out, dropped = [], Counter()
+    out: list[dict] = []
+    dropped: Counter[str] = Counter()
     for r in _rows(raw / "maxon_motors_catalog.csv"):
         if r["brushless"] != "1":
             dropped["not brushless"] += 1
@@ -272,7 +274,8 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
         "max_cont_input_speed_rpm": "max continuous input speed",
         "length_L1_mm": "length L1",
     }
-    records, dropped = [], Counter()
+    records: list[dict[str, Any]] = []
+    dropped: Counter[str] = Counter()
     for r in _rows(raw / "maxon_gearheads_catalog.csv"):
         missing = [what for k, what in need.items() if not r[k] or float(r[k]) <= 0]
         if missing:
@@ -359,7 +362,7 @@ def build_actuators(raw: Path) -> ActuatorCatalogue:
 
 def build_bodies(raw: Path) -> BodyCatalogue:
     """The body catalogue: animals (mass, leg length) and robots."""
-    records = []
+    records: list[dict[str, Any]] = []
     for r in _rows(raw / "animals_herr2002_table1.csv"):
         records.append(
             dict(
@@ -517,8 +520,10 @@ def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
     actuators, bodies = build_actuators(raw), build_bodies(raw)
     n = dict(motors=len(motors), gearheads=len(gearheads), actuators=len(actuators),
              bodies=len(bodies))  # fmt: skip
-    for name, cat in dict(motors=motors, gearheads=gearheads, actuators=actuators,
-                          bodies=bodies).items():  # fmt: skip
+    tables: dict[str, Any] = dict(
+        motors=motors, gearheads=gearheads, actuators=actuators, bodies=bodies
+    )
+    for name, cat in tables.items():
         cat.to_csv(out / f"{name}.csv")
     (out / "build_info.json").write_text(json.dumps(info, indent=2, sort_keys=True) + "\n")
     (out / "PROVENANCE.md").write_text(_provenance(info, n) + _columns_doc())

@@ -15,10 +15,10 @@ import difflib
 import io
 import json
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, ClassVar, Self
+from typing import TYPE_CHECKING, Any, ClassVar, Self
 
 import numpy as np
 
@@ -66,6 +66,7 @@ class _Catalogue:
 
     kind: ClassVar[str] = "catalogue"
     key: ClassVar[str] = "id"
+    __dataclass_fields__: ClassVar[dict[str, Any]]  # every subclass is a dataclass
 
     def __post_init__(self) -> None:
         n = None
@@ -314,17 +315,21 @@ _ID_KIND_DOC = (
 
 
 def _order_col():
-    return field(default=None, metadata=col(_ORDER_CODE_DOC, kind="str", required=False,
-                                            nullable=True).metadata)  # fmt: skip
+    return col(_ORDER_CODE_DOC, kind="str", required=False, nullable=True, default=None)
 
 
 def _kind_col():
-    return field(default=None, metadata=col(_ID_KIND_DOC, kind="str", required=False,
-                                            nullable=True, choices=ID_KINDS).metadata)  # fmt: skip
+    return col(
+        _ID_KIND_DOC, kind="str", required=False, nullable=True, choices=ID_KINDS, default=None
+    )
 
 
 class _Orderable:
     """Rows a buyer can order: ``orderable`` and ``order_codes`` (the id where none is given)."""
+
+    id: np.ndarray  # the columns of the catalogues that take this in
+    order_code: np.ndarray
+    id_kind: np.ndarray
 
     @property
     def orderable(self) -> np.ndarray:
@@ -396,11 +401,14 @@ class MotorCatalogue(_Orderable, _Catalogue):
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
     order_code: np.ndarray = _order_col()
     id_kind: np.ndarray = _kind_col()
-    rotor_inertia_kg_m2: np.ndarray = field(
+    rotor_inertia_kg_m2: np.ndarray = col(
+        "rotor inertia (datasheet)",
+        unit="kg_m2",
+        required=False,
+        nullable=True,
+        check="positive",
         default=None,
-        metadata=col("rotor inertia (datasheet)", unit="kg_m2", required=False, nullable=True,
-                     check="positive").metadata,
-    )  # fmt: skip
+    )
 
     @classmethod
     def _derive(cls, cols, lines, problems):

@@ -132,8 +132,8 @@ class GaitDemand:
         for f in fields(self):
             v = getattr(self, f.name)
             if isinstance(v, np.ndarray) and f.name != "froude":
-                attrs = {"units": units[f.name]} if f.name in units else {}
-                data[f.name] = ("froude", v, attrs)
+                column: dict[str, str] = {"units": units[f.name]} if f.name in units else {}
+                data[f.name] = ("froude", v, column)
         attrs = {**{k: float(v) for k, v in self.shape.to_dict().items()},
                  "apex_height": self.apex_height, "pitch_rate": self.pitch_rate,
                  **{f"losses_{k}": float(v) for k, v in asdict(self.losses).items()}}  # fmt: skip

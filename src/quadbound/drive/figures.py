@@ -166,7 +166,9 @@ def fig14_gear_mass(pairs: DrivePairs | None = None, report: FitReport | None = 
            title="Fig. 14: gearhead mass relative to motor mass, eq. (54)")  # fmt: skip
     ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend(fontsize=8, loc="upper left")
-    legend.legend_handles[0].set_alpha(1.0)
+    handle = legend.legend_handles[0]
+    if handle is not None:
+        handle.set_alpha(1.0)
     return fig
 
 
@@ -200,7 +202,7 @@ def _design_map(
     if quantity == "mass_ratio":
         zc, zd, label = cont.mass_ratio, disc.mass_ratio, "max mass ratio M"
         good_c, good_d = zc > 0, zd > 0
-        norm = LogNorm(vmin=max(np.nanmin(zc), 1.0), vmax=np.nanmax(zc))
+        norm: Normalize = LogNorm(vmin=max(np.nanmin(zc), 1.0), vmax=np.nanmax(zc))
     else:
         # above the target mass only where the speed limit made the robot heavier (eq. 49)
         zc, zd, label = cont.payload, disc.payload, "max payload $m_p$ (kg)"

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -134,7 +135,7 @@ def fit_power_law(x, y, *, names, symbols, papers, law: str, data: str):
     grad = np.array([c / b**2, -1.0 / b])
     se_ln_ref = math.sqrt(float(grad @ cov @ grad))
     ref = math.exp(ln_ref)
-    common = dict(r2_log=r2, n=len(y), scatter=math.exp(s), law=law, data=data,
+    common: dict[str, Any] = dict(r2_log=r2, n=len(y), scatter=math.exp(s), law=law, data=data,
                   method="least squares on ln y = b ln x + c; x_ref = exp(-c / b)")  # fmt: skip
     ref_fit = FitResult(
         name=names[0],

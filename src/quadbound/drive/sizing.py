@@ -30,7 +30,7 @@ design is reported too (``motor_load``, feasible if < 1); the paper's (48)-(55) 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -179,7 +179,7 @@ class Sizing:
         for k, v in self.to_dict().items():
             if k in ("factors", "binding_limit"):
                 continue
-            attrs = {"units": units.get(k, "1")}
+            attrs: dict[str, Any] = {"units": units.get(k, "1")}
             if k == "limit_code":  # CF-style flags instead of a large string array
                 attrs.update(flag_values=list(range(len(LIMITS))), flag_meanings=" ".join(LIMITS))
             data[k] = (dims, np.broadcast_to(v, self.shape), attrs)
@@ -259,9 +259,9 @@ def size(
     )  # fmt: skip
     shape = np.broadcast_shapes(*(np.shape(a) for a in arrays))
     # same-shape results are kept as they are; smaller ones become read-only broadcast views
-    arrays = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
+    views = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
     names = [fl.name for fl in fields(Sizing) if fl.name != "factors"]
-    return Sizing(**dict(zip(names, arrays, strict=True)), factors=f.name)
+    return Sizing(**dict(zip(names, views, strict=True)), factors=f.name)
 
 
 def size_pairs(

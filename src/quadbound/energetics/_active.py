@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ from ..gait.stride import map_apex
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
-from ..status import text_enum
+from ..status import TextStatus, of_stage
 from ._energetics import (
     _check_fixed_point,
     _legs,
@@ -73,7 +74,12 @@ EXTRA_STATE_GROUND_BELOW = 3e-4
 
 # an active gait's status (ActiveGait.status: "ok", "not converged"), from the one status table
 # (quadbound/status.py); ActiveGait.message gives the reason
-ActiveStatus = text_enum("ActiveStatus", "active", __name__, ok_message="converged")
+@of_stage("active", ok_message="converged")
+class ActiveStatus(TextStatus):
+    """The active stage's status codes (quadbound/status.py); ``.message`` says each."""
+
+    OK = "ok"
+    NOT_CONVERGED = "not converged"
 
 
 @dataclass(frozen=True)
@@ -244,7 +250,7 @@ def active_gait(
     rotation = float(np.sum(np.abs(passive.hip_rotation)))
     sign = np.array(passive.hip_torque_sign)
     tau_est = passive.mechanical_loss / rotation
-    base = {
+    base: dict[str, Any] = {
         "shape": shape,
         "losses": losses,
         "passive_unknowns": tuple(float(v) for v in fp.unknowns),

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -57,7 +58,7 @@ from ..gait.fixedpoint import FixedPoint
 from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
-from ..status import OK, stage_codes, text_enum
+from ..status import OK, TextStatus, of_stage, stage_codes
 from ._losses import Losses, check_losses
 from ._stance import (
     NO_STANCE,
@@ -282,8 +283,17 @@ def _legs(a) -> tuple[float, float]:
 ROW_OK = OK
 ROW_LOSS_STRIDE = stage_codes("energetics")["loss_stride"]
 ROW_NO_STANCE = stage_codes("energetics")["no_stance"]
+
+
 # why a gait has no energetics ("loss stride", "no stance", "hips still"), from the status table
-EnergeticsStatus = text_enum("EnergeticsStatus", "energetics", __name__)
+@of_stage("energetics")
+class EnergeticsStatus(TextStatus):
+    """The energetics stage's status codes (quadbound/status.py); ``.message`` says each."""
+
+    OK = "ok"
+    LOSS_STRIDE = "loss stride"
+    NO_STANCE = "no stance"
+    HIPS_STILL = "hips still"
 
 
 class EnergeticsError(RuntimeError):
@@ -460,7 +470,9 @@ def energetics(
             "a leg never touches the ground in this gait: it has no stance losses",
         )
     row = table[0].tolist()
-    fields = {n: (row[c], row[c + 1]) if n in PER_LEG else row[c] for n, c in COLUMNS.items()}
+    fields: dict[str, Any] = {
+        n: (row[c], row[c + 1]) if n in PER_LEG else row[c] for n, c in COLUMNS.items()
+    }
     fields["steps"] = int(fields["steps"])
     return Energetics(
         shape=shape,

@@ -65,6 +65,7 @@ from ..defaults import LEG_COM, LEG_INERTIA
 from ..gait.status import StrideStatus
 from ..gait.stride import simulate
 from ..model.params import Shape
+from ..numerics import leg_pair
 
 SAMPLE_DT = 5e-3  # sqrt(l0/g): ~500 samples a stride (sampling errors: the module docstring)
 
@@ -201,9 +202,9 @@ def stride_profile(
     """The profile of the periodic stride from ``apex`` (y, theta, xdot, thetadot) at touchdown
     angles (back, front), for a leg of ``leg_inertia`` m_leg l0^2 about the hip with its centre
     of mass ``leg_com`` l0 from it; None when the stride fails or a leg never touches down."""
-    y, th, xd, thd = (float(a) for a in apex)
+    y0, th0, xd0, thd0 = (float(a) for a in apex)
     gb, gf = (float(a) for a in gamma_touchdown)
-    traj = simulate(shape, y, th, xd, thd, gb, gf, strides=1, dt=dt)
+    traj = simulate(shape, y0, th0, xd0, thd0, gb, gf, strides=1, dt=dt)
     if traj.status != StrideStatus.OK or traj.strides != 1:
         return None
     td, lo = traj.touchdown_time[0], traj.liftoff_time[0]
@@ -272,13 +273,13 @@ def stride_profile(
     speed_square = [float(np.trapezoid(np.gradient(phi_all[:, i], t) ** 2, t)) for i in range(2)]
     return StrideProfile(
         stride_time=period,
-        stance_time=tuple(stance_time),
-        swing_time=tuple(swing_time),
-        swing_torque_peak=tuple(swing_peak),
-        swing_torque_square=tuple(swing_square),
-        swing_accel_peak=tuple(accel_peak),
-        swing_accel_square=tuple(accel_square),
-        swing_cross=tuple(cross),
+        stance_time=leg_pair(stance_time),
+        swing_time=leg_pair(swing_time),
+        swing_torque_peak=leg_pair(swing_peak),
+        swing_torque_square=leg_pair(swing_square),
+        swing_accel_peak=leg_pair(accel_peak),
+        swing_accel_square=leg_pair(accel_square),
+        swing_cross=leg_pair(cross),
         toe_gap=float((toe_x[:, 1] - toe_x[:, 0]).min()),
         hip_height=float(hip_y.min()),
         hip_angle=float(np.abs(phi_all).max()),

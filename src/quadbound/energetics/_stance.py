@@ -520,7 +520,7 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS, table=F
     With ``table``, the (m, 2, N_OUT) array of all of them (columns OUT_*) as "table" instead
     of the named arrays.
     """
-    par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))
+    par, apex, gtd = (np.require(a, float, ("C", "W")) for a in (par, apex, gtd))
     m = len(apex)
     tau = np.ascontiguousarray(np.broadcast_to(np.asarray(tau_g, float), (m,)))
     status, info = np.empty(m, np.int64), np.empty((m, k.N_INFO))
@@ -537,7 +537,9 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS, table=F
         toes = np.ascontiguousarray(info[a:b, k.I_TOE : k.I_TOE + 2])
         stance_integrals_rows(*rec[:3], bounds, par[a:b], toes, tau[a:b], out[a:b], ok)
         status[a:b][(status[a:b] == k.OK) & ~ok] = NO_STANCE
-    result = {"table": out} if table else {name: out[:, :, c] for name, c in NAMES.items()}
+    result: dict[str, np.ndarray] = (
+        {"table": out} if table else {name: out[:, :, c] for name, c in NAMES.items()}
+    )
     result.update(status=status, info=info, apex=out_apex)
     full = np.flatnonzero(status == k.RECORD_FULL)
     if full.size and steps < k.MAX_STEPS:

@@ -106,7 +106,7 @@ def serve(
     port = check_port(port)
     check_inputs(store, design)
     snap = solve_gait(START)  # loads the compiled kernels from numba's cache
-    if not math.isfinite(snap.fixed_point.residual):
+    if snap.fixed_point is None or not math.isfinite(snap.fixed_point.residual):
         raise RuntimeError(f"the start gait failed: {snap.message}")
     if port == 0:
         with socket.socket() as s:

@@ -60,7 +60,7 @@ window[key] = setInterval(draw, frame_ms);
 def _mutable_grey(renderers) -> None:
     """Give each renderer a grey muted glyph (``muted = True`` then greys it)."""
     for r in renderers:
-        props = {
+        props: dict[str, str | float] = {
             p: GREY
             for p in ("line_color", "fill_color")
             if hasattr(r.glyph, p) and getattr(r.glyph, p) is not None

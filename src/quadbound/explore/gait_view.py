@@ -36,7 +36,7 @@ def _g(value: float, digits: int = 6) -> str:
 def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
     """The numbers of a good snapshot as a table; each value cell carries ``data-key`` (the
     ``quadbound gait --json`` key) and ``data-value`` (full precision, that key's unit)."""
-    fp, e = snapshot.fixed_point, snapshot.energetics
+    fp, e = snapshot.found()
     si = e.to_si(robot) if robot is not None else {}
     deg = math.degrees
     rows = [
@@ -111,20 +111,21 @@ class GaitView:
 
     def _update(self, values: dict, guess) -> GaitSnapshot:
         if guess is None and self.last_good is not None:
-            guess = self.last_good.fixed_point.unknowns
+            guess = self.last_good.found()[0].unknowns
         t0 = time.perf_counter()
         snap = solve_gait(values, guess)
         self.solve_ms = 1e3 * (time.perf_counter() - t0)
         self.last = snap
         if snap.ok:
             self.last_good = snap
+            fp = snap.found()[0]
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ParameterRangeWarning)
-                robot = self.robot_of(snap.fixed_point.shape) if self.robot_of else None
+                robot = self.robot_of(fp.shape) if self.robot_of else None
             self.figures.show(snap, robot)
             self.numbers.text = numbers_html(snap, robot)
             self.numbers.styles = {"opacity": "1"}
-            gait = GAIT_TYPES.get(snap.fixed_point.gait, snap.fixed_point.gait)
+            gait = GAIT_TYPES.get(fp.gait, fp.gait)
             self.status.text = _banner(f"gait found: {gait} ({self.solve_ms:.0f} ms)", OK_STYLE)
         else:
             self.figures.grey(True)

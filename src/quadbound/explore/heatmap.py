@@ -28,8 +28,8 @@ CELL_COLUMNS = ("x", "y", "width", "height", "value", "text", "ok")
 def cell_columns(data: np.ndarray, xv: np.ndarray, yv: np.ndarray) -> dict:
     """Rectangle columns of a (len(yv), len(xv)) array: centres, sizes, value, finite flag."""
     xe, ye = _edges(xv), _edges(yv)
-    gx, gy = np.meshgrid(np.arange(len(xv)), np.arange(len(yv)))
-    gx, gy = gx.ravel(), gy.ravel()
+    grid_x, grid_y = np.meshgrid(np.arange(len(xv)), np.arange(len(yv)))
+    gx, gy = grid_x.ravel(), grid_y.ravel()
     value = np.asarray(data, float).ravel()
     ok = np.isfinite(value)
     return {

@@ -29,16 +29,18 @@ def start_server(args: list[str], *, timeout: float = 180.0) -> tuple[subprocess
         cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )  # fmt: skip
+    stderr = proc.stderr
+    assert stderr is not None  # stderr=PIPE
     lines: list[str] = []
     sel = selectors.DefaultSelector()
-    sel.register(proc.stderr, selectors.EVENT_READ)
+    sel.register(stderr, selectors.EVENT_READ)
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if not sel.select(timeout=0.5):
             if proc.poll() is not None:
                 break
             continue
-        line = proc.stderr.readline()
+        line = stderr.readline()
         if not line and proc.poll() is not None:
             break
         lines.append(line)

@@ -48,6 +48,12 @@ class GaitSnapshot:
     def ok(self) -> bool:
         return self.status == GaitStatus.OK
 
+    def found(self) -> tuple[qb.FixedPoint, qb.Energetics]:
+        """The gait and its energetics; a ValueError with the reason where there are none."""
+        if self.fixed_point is None or self.energetics is None:
+            raise ValueError(f"no gait ({self.status}): {self.message}")
+        return self.fixed_point, self.energetics
+
     def to_dict(self) -> dict:
         fp, e = self.fixed_point, self.energetics
         return {
@@ -92,7 +98,9 @@ def solve_gait(values: dict, guess=None) -> GaitSnapshot:
         e = qb.energetics(fp, losses_of(params))
     except qb.EnergeticsError as exc:
         return GaitSnapshot(params, str(exc.status), str(exc), start, fp)
-    traj = qb.simulate(shape, *fp.apex, fp.gamma_back, fp.gamma_front, strides=1, dt=SAMPLE_STEP)
+    traj = qb.simulate(
+        shape, *fp.apex_state, fp.gamma_back, fp.gamma_front, strides=1, dt=SAMPLE_STEP
+    )
     if traj.status != qb.StrideStatus.OK:
         return GaitSnapshot(params, traj.status.label, traj.status.message, start, fp, e)
     return GaitSnapshot(params, str(GaitStatus.OK), GaitStatus.OK.message, start, fp, e, traj)

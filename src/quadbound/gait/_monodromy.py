@@ -239,7 +239,7 @@ def stride_jacobian_rows(par, apex, gtd, rtol, atol):
 
 def passive_rows(par) -> np.ndarray:
     """Rows of packed parameters with no losses or actuation (as dynamics.is_passive)."""
-    return ~np.atleast_2d(par)[:, _ACTIVE].any(axis=1)
+    return np.logical_not(np.atleast_2d(par)[:, _ACTIVE].any(axis=1))
 
 
 _ACTIVE = np.array([P_B, P_FC, P_TAU, P_TAU + 1, P_FAX, P_FAX + 1])  # passive_rows' columns

@@ -206,6 +206,11 @@ class _Problem:
         return jac if ok else None
 
 
+def end_message(end: int) -> str:
+    """What ended one side of a family's continuation (an end code of _arclength)."""
+    return "the range's end was reached" if end == arc.RANGE_END else status_message(end)
+
+
 def _problem(shape: Shape, targets: GaitTargets, parameter: str) -> _Problem:
     if parameter not in PARAMETERS:
         raise ParameterError(
@@ -303,10 +308,8 @@ def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCu
         energy_index=energy,
         stable=stable,
         events=curve_events,
-        end=tuple(int(e) for e in ends),
-        end_message=tuple(
-            "the range's end was reached" if e == arc.RANGE_END else status_message(e) for e in ends
-        ),
+        end=(int(ends[0]), int(ends[1])),
+        end_message=(end_message(ends[0]), end_message(ends[1])),
     )
 
 

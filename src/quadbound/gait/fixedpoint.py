@@ -27,8 +27,9 @@ from ..errors import ParameterError, check_finite, check_positive
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
+from ..numerics import leg_pair
+from ..status import TextStatus, of_stage, stage_codes
 from ..status import message as status_message
-from ..status import stage_codes, text_enum
 from . import _kernel as k
 from . import _solver
 from ._monodromy import monodromy_rows, passive_rows
@@ -53,7 +54,13 @@ GAIT_TYPES = {
 
 # a gait's status (FixedPoint.status: "ok", "no gait", "not converged"), from the one status
 # table (quadbound/status.py); FixedPoint.message gives the reason, the solver's outcome
-GaitStatus = text_enum("GaitStatus", "gait", __name__, ok_message="converged")
+@of_stage("gait", ok_message="converged")
+class GaitStatus(TextStatus):
+    """The gait stage's status codes (quadbound/status.py); ``.message`` says each."""
+
+    OK = "ok"
+    NO_GAIT = "no gait"
+    NOT_CONVERGED = "not converged"
 
 
 @dataclass(frozen=True)
@@ -117,8 +124,13 @@ class FixedPoint(WithStatus):
 
     @property
     def apex(self) -> np.ndarray:
+        return np.array(self.apex_state)
+
+    @property
+    def apex_state(self) -> tuple[float, float, float, float]:
+        """The apex (y, theta, xdot, thetadot), as the arguments of ``simulate``."""
         t = self.targets
-        return np.array([t.apex_height, self.theta_apex, t.froude, t.pitch_rate])
+        return t.apex_height, self.theta_apex, t.froude, t.pitch_rate
 
     @property
     def spectral_radius(self) -> float:
@@ -330,7 +342,7 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
         distance=float(info[0, k.I_DIST]),
         stance_time=(float(lo[0] - td[0]), float(lo[1] - td[1])),
         touchdown_time=(float(td[0]), float(td[1])),
-        liftoff_angle=tuple(float(v) for v in info[0, k.I_GLO : k.I_GLO + 2]),
+        liftoff_angle=leg_pair(info[0, k.I_GLO : k.I_GLO + 2]),
         phases=phase,
         gait=classify(phase),
         residual=history[-1],

@@ -156,8 +156,12 @@ def stride_map(
         ],
         dtype=object,
     )
+    y, theta, xdot, thetadot = (out[:, q].reshape(out_shape) for q in range(4))
     return StrideResult(
-        *(out[:, q].reshape(out_shape) for q in range(4)),
+        y,
+        theta,
+        xdot,
+        thetadot,
         stride_time=info[:, k.I_TIME].reshape(out_shape),
         distance=info[:, k.I_DIST].reshape(out_shape),
         touchdown_time=legwise(k.I_TD),

@@ -32,11 +32,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..numerics import leg_pair
 from .run import OpenLoop, run
 from .servo import Timing
+
+if TYPE_CHECKING:
+    from ..control import StrideController
 
 STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
 TOL = 2e-3  # |F(x*, u*) - x*|_inf (the map jumps by up to ~4e-3: module docstring)
@@ -60,7 +65,7 @@ class Calibration:
     iterations: int
     strides: int  # MuJoCo strides run
     wall_time: float
-    law: object = None
+    law: StrideController | None = None
     history: list = field(default_factory=list)  # |residual|_inf per Newton iteration
     cached: bool = False  # read from the design folder's cache (no strides run)
 
@@ -93,18 +98,19 @@ class Calibration:
 
 def timing_from_events(events, apex_time: float, stride_time: float) -> Timing | None:
     """The nominal swing from one stride's touchdown and liftoff events (run.Run.events)."""
-    td, lo = [None, None], [None, None]
+    td: dict[int, tuple[float, float]] = {}  # leg -> its first touchdown's (time, pitch)
+    lo: dict[int, float] = {}  # leg -> the time of its liftoff after that touchdown
     for leg, kind, t, th in events:
-        if kind == "touchdown" and td[leg] is None:
+        if kind == "touchdown" and leg not in td:
             td[leg] = (t, th)
-        elif kind == "liftoff" and td[leg] is not None and lo[leg] is None:
+        elif kind == "liftoff" and leg in td and leg not in lo:
             lo[leg] = t
-    if any(a is None for a in td) or any(a is None for a in lo):
+    if len(td) < 2 or len(lo) < 2:
         return None
     return Timing(
-        tuple(stride_time - (lo[i] - td[i][0]) for i in range(2)),
-        tuple(td[i][1] for i in range(2)),
-        tuple(td[i][0] - apex_time for i in range(2)),
+        leg_pair(stride_time - (lo[i] - td[i][0]) for i in range(2)),
+        leg_pair(td[i][1] for i in range(2)),
+        leg_pair(td[i][0] - apex_time for i in range(2)),
     )
 
 
@@ -207,7 +213,7 @@ def calibrate(
     def newton_matrix(A, B):
         return np.column_stack([A[:, 1] - np.eye(4)[:, 1], B])
 
-    history = []
+    history: list[float] = []
     z = np.r_[x0[1], u0]
     r = evaluate(z)
     # near: the template's own Jacobians (free; measured, 24 strides in all against 32 with

@@ -117,7 +117,7 @@ def run_in_processes(fn, tasks, workers: int, timeout: float, *, done=None, prog
     once it holds for a task and for none before it, the tasks after it are stopped or never
     started."""
     forks = "fork" in multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("fork" if forks else "spawn")
+    ctx = multiprocessing.get_context("fork") if forks else multiprocessing.get_context("spawn")
     outcomes: list = [None] * len(tasks)
     running: dict = {}  # index -> (process, connection, start)
     todo = list(range(len(tasks)))

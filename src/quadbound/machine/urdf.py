@@ -47,7 +47,7 @@ def _joint(robot, name, kind, parent, child, xyz, axis, **limit) -> ET.Element:
     ET.SubElement(joint, "child", link=child)
     ET.SubElement(joint, "origin", xyz=_v(*xyz), rpy="0 0 0")
     ET.SubElement(joint, "axis", xyz=_v(*axis))
-    ET.SubElement(joint, "limit", **{k: f"{v:.17g}" for k, v in limit.items()})
+    ET.SubElement(joint, "limit", {k: f"{v:.17g}" for k, v in limit.items()})
     return joint
 
 

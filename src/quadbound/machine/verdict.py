@@ -29,6 +29,7 @@ sheet's RMS and peak torque, peak speed, electrical power) side by side.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -100,7 +101,7 @@ def gait_check(apexes, targets: dict, strides: int = SETTLED_STRIDES,
     lie within ``tolerance`` of the design's ``targets`` (GAIT_TOLERANCE by default)."""
     tol = dict(GAIT_TOLERANCE if tolerance is None else tolerance)
     a = np.asarray(apexes, dtype=float).reshape(-1, 4)
-    out = {"targets": dict(targets), "tolerance": tol, "strides": strides,
+    out: dict[str, Any] = {"targets": dict(targets), "tolerance": tol, "strides": strides,
            "settled": {}, "worst": {}, "on_designed_gait": False, "reason": ""}  # fmt: skip
     if len(a) < strides:
         out["reason"] = (f"off the designed gait: {len(a)} apexes, fewer than the {strides} "
@@ -201,7 +202,7 @@ def _run_time(power: float) -> float:
 def verdict(reasons: list[str], margins: dict) -> dict:
     """``passed`` (no reason), the reasons, the margins and the binding rating (least margin)."""
     finite = {k: v["margin"] for k, v in margins.items() if math.isfinite(v["margin"])}
-    binding = min(finite, key=finite.get) if finite else ""
+    binding = min(finite, key=finite.__getitem__) if finite else ""
     return {"passed": not reasons, "reasons": list(reasons), "margins": margins,
             "binding": binding}  # fmt: skip
 

@@ -23,10 +23,12 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
+from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
 from ..serialize import write_json
@@ -90,14 +92,15 @@ def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
     swing times, pitch at touchdown, apex-to-touchdown times (SI)."""
     import quadbound as qb
 
-    traj = qb.simulate(shape, *apex, inputs[0], inputs[1], strides=1, dt=1e-3)
+    y, theta, xdot, thetadot = apex
+    traj = qb.simulate(shape, y, theta, xdot, thetadot, inputs[0], inputs[1], strides=1, dt=1e-3)
     td, lo = traj.touchdown_time[0], traj.liftoff_time[0]
     period = float(traj.stride_end[0])
     theta = [float(np.interp(td[i], traj.time, traj.state[:, 2])) for i in range(2)]
     return Timing(
-        tuple(float(period - (lo[i] - td[i])) * time_scale for i in range(2)),
-        tuple(theta),
-        tuple(float(td[i]) * time_scale for i in range(2)),
+        leg_pair((period - (lo - td)) * time_scale),
+        leg_pair(theta),
+        leg_pair(td * time_scale),
     )
 
 
@@ -226,7 +229,7 @@ def verify(
         law_kind = "template"
     t_law = time.perf_counter() - t_law
     lap("stride_law")
-    common = dict(stride_time=T, timing=timing, swing=swing)
+    common: dict[str, Any] = dict(stride_time=T, timing=timing, swing=swing)
 
     # the first stride, passive (hip torque off) and with the nominal inputs, from the fixed point
     passive = OpenLoop(np.array([fp.gamma_back, fp.gamma_front, 0.0]), fp.apex)

@@ -78,7 +78,7 @@ def pack_parameters(
     else:
         pairs = np.broadcast(np.empty(2), np.asarray(hip_torque), np.asarray(axial_force))
         shape = np.broadcast_shapes(np.broadcast(*scalars).shape, pairs.shape[:-1])
-        par = np.zeros(shape + (N_PAR,))
+        par = np.zeros((*shape, N_PAR))
         for column, value in zip(columns, scalars, strict=True):
             par[..., column] = value
     par[..., P_TAU : P_TAU + 2] = hip_torque

@@ -8,12 +8,14 @@ The heatmaps are :func:`quadbound.study.plot_study`'s, with the design's optimum
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from matplotlib.figure import Figure
 
 from ..design.details import LoadPoint
 
-STAR = dict(marker="*", ms=20, mfc="red", mec="white", mew=1.2, ls="none", zorder=6)
+STAR: dict[str, Any] = dict(marker="*", ms=20, mfc="red", mec="white", mew=1.2, ls="none", zorder=6)
 INDEX_PANELS = {
     "cost_of_locomotion": ("cost of locomotion e* (minimised)", "e*"),
     "payload": ("payload of the best drive (maximised)", "kg"),

@@ -206,11 +206,9 @@ def _draw(k: int) -> list[Image]:
     names, build, title, caption = FIGURES[k]
     if build is None:
         _animation(chosen, out / names[0])
-        fig_list = [None]
     else:
-        fig_list = build(design, chosen)
-        for name, fig in zip(names, fig_list if isinstance(fig_list, list) else [fig_list],
-                             strict=True):  # fmt: skip
+        built = build(design, chosen)
+        for name, fig in zip(names, built if isinstance(built, list) else [built], strict=True):
             figs.save(fig, out / name, dpi=100)
     titles = title if isinstance(title, tuple) else (title,) * len(names)
     text = caption(design, chosen) if callable(caption) else caption

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def trajectory_summary(traj: Trajectory, robot: Robot | None = None) -> dict:
     """
     table = stride_table(traj)
     apex = table["apex"]
-    summary = {
+    summary: dict[str, Any] = {
         "status": traj.status.label,
         "message": traj.status.message,
         "strides_completed": traj.strides,

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
@@ -137,7 +138,9 @@ def plot_trajectory(traj: Trajectory, robot: Robot | None = None) -> Figure:
         middle = 0.5 * (pitch.max() + pitch.min())
         axes[1].set_ylim(middle - 1.0, middle + 1.0)
 
-    handles = [Patch(color=colour, label=label) for colour, label in STANCE_SHADES.values()]
+    handles: list[Artist] = [
+        Patch(color=colour, label=label) for colour, label in STANCE_SHADES.values()
+    ]
     handles += axes[2].get_legend_handles_labels()[0]
     if traj.strides:
         handles.append(Line2D([], [], color="0.35", ls="--", lw=1.0, label="apex, end of stride"))

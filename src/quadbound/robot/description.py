@@ -249,12 +249,12 @@ class RobotDescription:
     pitch_rate: float = PITCH_RATE  # dimensionless, sqrt(l0/g)
     gravity: float = GRAVITY
     friction: float = FRICTION
-    hip_width: float | None = None  # m, left leg to right leg (3-D); None: HIP_WIDTH l0
-    body_height: float | None = None  # m (3-D: roll and yaw inertia); None: BODY_HEIGHT l0
+    hip_width: float = math.nan  # m, left leg to right leg (3-D); NaN or None: HIP_WIDTH l0
+    body_height: float = math.nan  # m (3-D: roll and yaw inertia); NaN or None: BODY_HEIGHT l0
 
     def __post_init__(self):
         for name, ratio in (("hip_width", HIP_WIDTH), ("body_height", BODY_HEIGHT)):
-            if getattr(self, name) is None:
+            if getattr(self, name) is None or math.isnan(getattr(self, name)):
                 object.__setattr__(self, name, ratio * float(self.leg_length))
         for name in ("mass", "inertia", "half_hip_separation", "leg_length", "leg_stiffness",
                      "gravity", "apex_height", "froude", "friction"):  # fmt: skip

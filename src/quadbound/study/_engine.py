@@ -27,6 +27,7 @@ import uuid
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -43,6 +44,9 @@ from .evaluate import (
 )
 from .grid import Chunk, Grid, choose_chunk_shape, chunk_points, chunks, make_grid, resolve_fixed
 from .grid import snake_order as _snake
+
+if TYPE_CHECKING:
+    import xarray as xr
 from .parameters import PARAMETERS, STATUS_ATTRS
 
 TASK_RETRIES = 2
@@ -102,7 +106,7 @@ def _frozen(tally: SimpleNamespace) -> SweepStats:
 class SweepOutcome:
     """The sweep's Dataset and what the run did."""
 
-    dataset: object
+    dataset: xr.Dataset
     stats: SweepStats
 
     def to_xarray(self):
@@ -457,12 +461,9 @@ def _run_forked(n_workers, fn, g, fixed_all, outputs, todo, sink, stats, bar):
 
 
 def _worker_lost(exc) -> bool:
+    from distributed.comm.core import CommClosedError
     from distributed.scheduler import KilledWorker
 
-    try:
-        from distributed.comm.core import CommClosedError
-    except ImportError:  # pragma: no cover
-        CommClosedError = OSError  # noqa: N806
     return isinstance(exc, KilledWorker | CommClosedError)
 
 

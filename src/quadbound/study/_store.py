@@ -24,6 +24,7 @@ import json
 import shutil
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,7 +68,7 @@ def dataset_attrs(ident: dict) -> dict:
 
 
 def status_attrs(status_meanings: dict | None) -> dict:
-    attrs = dict(STATUS_ATTRS)
+    attrs: dict[str, Any] = dict(STATUS_ATTRS)
     if status_meanings:
         attrs["flag_values"] = [int(k) for k in sorted(status_meanings)]
         attrs["flag_meanings"] = [str(status_meanings[k]) for k in sorted(status_meanings)]

@@ -46,7 +46,7 @@ def _interior_check(n, maps, var, y, x, claim, *, core=True, what=None) -> Check
     yv, xv, data, mins = _optimum_rows(maps[n], var, y, x)
     solved = [m for m in mins if m.where != "no gait"]
     inside = [m for m in solved if m.where == "interior"]
-    places = {}
+    places: dict[str, int] = {}
     for m in solved:
         places[m.where] = places.get(m.where, 0) + 1
     opt = np.array([m.x for m in solved])
@@ -156,7 +156,7 @@ def _zero_pitch_check(n, maps, y) -> Check:
                      branch_jump=bool(jump > JUMP_FACTOR * typical))  # fmt: skip
         exceptions.append(e)
     shows = f"optimal pitch rate {_g(wv[iz])} at {hits} of {rows} rows, {_sym(y)} {_span(solved)}"
-    groups = {}
+    groups: dict[str, list[dict]] = {}
     for e in exceptions:
         groups.setdefault(e["where"], []).append(e)
     parts = []
@@ -343,7 +343,7 @@ def _law_check(n, maps, x, y, claim, *, core=True, sel=None) -> Check:
     ds = maps[n] if sel is None else maps[n].sel(sel)
     yv, xv, keep, refined, grid, mins = _locus(ds, x, y)
     label = "" if sel is None else ", ".join(f"{_sym(k)} = {_g(v)}" for k, v in sel.items()) + ": "
-    others = {}
+    others: dict[str, int] = {}
     for m in mins:
         if m.where not in ("interior", "no gait"):
             others[m.where] = others.get(m.where, 0) + 1

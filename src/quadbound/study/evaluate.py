@@ -32,6 +32,7 @@ from __future__ import annotations
 import functools
 import importlib
 import time
+from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -255,8 +256,13 @@ def gait_evaluate_chunk(points, fixed, order):
     return out
 
 
-gait_evaluate_chunk.preflight = _gait_preflight
-gait_evaluate_chunk.status_meanings = GAIT_STATUS_MEANINGS
+def _attach(evaluator: Callable, **attributes: object) -> None:
+    """Give ``evaluator`` the optional attributes of the protocol (module docstring)."""
+    for name, value in attributes.items():
+        setattr(evaluator, name, value)
+
+
+_attach(gait_evaluate_chunk, preflight=_gait_preflight, status_meanings=GAIT_STATUS_MEANINGS)
 
 
 # --- an analytic stand-in -------------------------------------------------------------------------
@@ -338,13 +344,13 @@ def toy_evaluate_chunk(points, fixed, order, *, sleep: float = 0.0):
     return out
 
 
-toy_evaluate_chunk.status_meanings = TOY_STATUS_MEANINGS
+_attach(toy_evaluate_chunk, status_meanings=TOY_STATUS_MEANINGS)
 
 
 # --- resolving an evaluator -----------------------------------------------------------------------
 
 
-def resolve_evaluator(evaluator) -> tuple[object, str]:
+def resolve_evaluator(evaluator) -> tuple[Callable[..., dict], str]:
     """(callable, name) of an evaluator given as ``"module:function"``, a module-level function
     or a ``functools.partial`` of one with keyword arguments. Bad ones raise ParameterError."""
     if isinstance(evaluator, str):

@@ -137,7 +137,7 @@ class Grid:
             and all(np.array_equal(a, b) for a, b in zip(self.values, other.values, strict=True))
         )
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # equal grids compare by value: unhashable
 
 
 def make_grid(grid) -> Grid:

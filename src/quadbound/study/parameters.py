@@ -19,6 +19,10 @@ from ..errors import ParameterError
 class _Described:
     """A table entry with a long name, units and a description: its variable's attrs."""
 
+    long_name: str
+    units: str
+    description: str
+
     def attrs(self) -> dict:
         return {"long_name": self.long_name, "units": self.units, "description": self.description}
 

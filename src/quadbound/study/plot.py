@@ -140,7 +140,7 @@ def _edges(v: np.ndarray) -> np.ndarray:
 
 
 def _symbol(name: str | None) -> str:
-    p = PARAMETERS.get(name)
+    p = PARAMETERS.get(name) if name is not None else None
     return p.symbol if p is not None else str(name)
 
 
@@ -205,6 +205,7 @@ def plot_study(
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+    from matplotlib.artist import Artist
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Rectangle
 
@@ -272,7 +273,7 @@ def plot_study(
         ax.set_xlabel(_label(x))
         ax.set_ylabel(_label(y))
         ax.set_title(_var_title(var), fontsize=10)
-    handles = [
+    handles: list[Artist] = [
         Line2D([], [], ls="none", marker="*", ms=9, mfc="white", mec="black", mew=0.5,
                label=f"minimum over {_symbol(x)} for each {_symbol(y)}" if y else "minimum"),
         Line2D([], [], ls="none", marker="*", ms=13, mfc="none", mec="black", mew=1.4,
