@@ -62,3 +62,27 @@ DESIGN_LEG_MASS = 0.005
 # 0.0955 m, 0.213 m each); the body's height over l0 (A1's trunk box 0.114 m: 0.29)
 HIP_WIDTH = 0.66
 BODY_HEIGHT = 0.25
+
+# the design's search (quadbound.design.design and `quadbound design`): the shape grid as
+# (first, last, count) of r and p (p from 0.1: with the specific resistance the optimum is inside
+# the grid, the toe check and the swing torque close it from below; the paper's figures span
+# 0.25-1), j where it is not varied, the weights (w_e, w_p) of eq. (56), the scaling factors
+# (Table 3), each pair's own ratings as the limits, the cost measure of the P.I., and how many
+# of the best designs are run in MuJoCo
+GRID_R = (10.0, 30.0, 21)
+GRID_P = (0.1, 1.0, 19)
+GRID_J = 1.0
+WEIGHTS = (0.5, 0.5)
+FACTORS = "paper"
+LIMITS = "catalogue"
+COST = "specific_resistance"
+CANDIDATES = 5
+
+# the limits a buildable robot keeps (quadbound.design.MachineChecks): the least toe gap and hip
+# height over l0, the largest |hip angle| in degrees, the margin on the drive's torque ratings,
+# and the torque measured over the stride (peak and RMS; "mean": the paper's mean torque)
+TOE_CLEARANCE = 0.05
+BODY_CLEARANCE = 0.2
+HIP_RANGE = 60.0
+SAFETY_FACTOR = 1.25
+TORQUE = "stride"

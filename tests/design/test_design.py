@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import quadbound as qb
+from quadbound import defaults
 from quadbound.design import REASONS, design, design_sheet, pareto_mask, performance_index
 from quadbound.design.checks import COSTS, MachineChecks, reflected_inertia, torque_demand
 from quadbound.design.drives import continuous_over_peak
@@ -385,3 +386,32 @@ def test_varied_speed_is_a_third_pareto_objective():
     assert (o.r, o.p, o.froude) == (d.shapes.r.values[i], d.shapes.p.values[k], froude[0, 0, f])
     assert o.payload == pytest.approx(payload[i, k, f], rel=1e-12)
     assert o.performance_index == pytest.approx(pi[i, k, f], rel=1e-14)
+
+
+def test_design_sheet_on_the_optimum_reproduces_it(result):
+    """design_sheet at the optimum's shape, gait and pair (Newton started from the optimum's
+    gait) gives the optimum's sheet; with the defaults nothing needs passing, as design() and
+    design_sheet() read the same ones (quadbound.defaults)."""
+    from quadbound.design import design_sheet
+
+    inputs = result.inputs
+    given = dict(limits=inputs.limits, cost=inputs.cost, checks=inputs.checks)
+    if inputs.checks == MachineChecks() and (inputs.limits, inputs.cost) == (
+        defaults.LIMITS,
+        defaults.COST,
+    ):
+        given = {}
+    fp, pair = result.fixed_point, result.optimum_index["pair"]
+    sheet = design_sheet(
+        fp.shape,
+        fp.targets,
+        inputs.losses,
+        inputs.target_mass,
+        result.pairs.take([pair]),
+        guess=tuple(fp.unknowns),
+        **given,
+    )
+    optimum = result.optimum
+    assert (sheet.motor, sheet.gearhead) == (optimum.motor, optimum.gearhead)
+    for name in ("payload", "robot_mass", "leg_length", "hip_torque_rms", "motor_load"):
+        assert getattr(sheet, name) == pytest.approx(getattr(optimum, name), rel=1e-12), name

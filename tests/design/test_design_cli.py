@@ -234,3 +234,35 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
         assert all(not c["passed"] for c in checks[: checks.index(first)])
     else:
         assert res.exit_code == 1 and "passes in MuJoCo" in res.stderr
+
+
+def test_every_default_quadbound_design_shows_is_the_apis():
+    """What `quadbound design --help` shows as a default is what design(), its grid, its gait,
+    its losses and MachineChecks() take when nothing is given (one home: quadbound.defaults)."""
+    import inspect
+
+    import typer.main
+
+    from quadbound.cli.design import _grid
+    from quadbound.design.checks import MachineChecks
+    from quadbound.design.search import DEFAULT_GAIT, DEFAULT_GRID, DEFAULT_LOSSES
+
+    shown = {p.name: p.default for p in typer.main.get_command(app).commands["design"].params}
+    api = {name: p.default for name, p in inspect.signature(design).parameters.items()}
+    assert shown["mass"] == api["target_mass"]
+    for name in ("factors", "limits", "rho", "cost", "candidates"):
+        assert shown[name] == api[name], name
+    assert (shown["w_e"], shown["w_p"]) == tuple(api["weights"])
+    grid, single = _grid(shown["r"], shown["p"], shown["j"], shown["froude"])
+    assert set(grid) == set(DEFAULT_GRID)
+    for name, values in DEFAULT_GRID.items():
+        np.testing.assert_array_equal(grid[name], values)
+    assert single["j"] == api["j"]
+    gait = (shown["apex_height"], single["froude"], shown["pitch_rate"])
+    assert gait == (DEFAULT_GAIT.apex_height, DEFAULT_GAIT.froude, DEFAULT_GAIT.pitch_rate)
+    for name in ("leg_damping", "coulomb", "ground_stiffness", "ground_time_constant"):
+        assert shown[name] == getattr(DEFAULT_LOSSES, name), name
+    checks = MachineChecks()
+    for name in ("toe_clearance", "body_clearance", "hip_range", "safety_factor", "torque"):
+        assert shown[name] == getattr(checks, name), name
+    assert shown["allow_sensorless"] == checks.allow_sensorless

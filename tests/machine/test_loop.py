@@ -3,9 +3,9 @@ hangs or whose worker dies, and stops the worse ones once the best that passes i
 design keeps the best candidate that passes, or says that none did."""
 
 import os
+import time
 from pathlib import Path
 from types import SimpleNamespace
-import time
 
 import numpy as np
 import pytest

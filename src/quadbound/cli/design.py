@@ -110,6 +110,19 @@ DesignJson = Annotated[
 ]  # fmt: skip
 
 
+def grid_text(first: float, last: float, count: int) -> str:
+    """A grid option's text of (first, last, count): "10:30:21"."""
+    return f"{first:g}:{last:g}:{count}"
+
+
+# the design's default grid (quadbound.defaults) as the options write it
+GRID_R, GRID_P, GRID_J = (
+    grid_text(*defaults.GRID_R),
+    grid_text(*defaults.GRID_P),
+    f"{defaults.GRID_J:g}",
+)
+
+
 def _grid(r: str, p: str, j: str, froude: str) -> tuple[dict[str, np.ndarray], dict]:
     """Varied values (more than one) into the grid, single values into the fixed targets."""
     grid, single = {}, {}
@@ -151,25 +164,25 @@ def design(
     *,
     mass: TargetMass = defaults.TARGET_MASS,
     catalogue: Catalogue = None,
-    factors: Factors = "paper",
-    limits: Limits = "catalogue",
+    factors: Factors = defaults.FACTORS,
+    limits: Limits = defaults.LIMITS,
     rho: BodyDensity = defaults.BODY_DENSITY,
-    r: GridR = "10:30:21",
-    p: GridP = "0.1:1:19",
-    j: GridJ = "1",
+    r: GridR = GRID_R,
+    p: GridP = GRID_P,
+    j: GridJ = GRID_J,
     apex_height: ApexHeight = defaults.APEX_HEIGHT,
     froude: GridFroude = f"{defaults.FROUDE:g}",
     pitch_rate: PitchRate = defaults.PITCH_RATE,
     loss: LossOptions,
-    w_e: Annotated[float, option("weight of the cost term", INDEX)] = 0.5,
-    w_p: Annotated[float, option("weight of the payload term", INDEX)] = 0.5,
-    cost: Cost = "specific_resistance",
-    toe_clearance: ToeClearance = 0.05,
-    body_clearance: BodyClearance = 0.2,
-    hip_range: HipRange = 60.0,
+    w_e: Annotated[float, option("weight of the cost term", INDEX)] = defaults.WEIGHTS[0],
+    w_p: Annotated[float, option("weight of the payload term", INDEX)] = defaults.WEIGHTS[1],
+    cost: Cost = defaults.COST,
+    toe_clearance: ToeClearance = defaults.TOE_CLEARANCE,
+    body_clearance: BodyClearance = defaults.BODY_CLEARANCE,
+    hip_range: HipRange = defaults.HIP_RANGE,
     leg: LegOptions,
-    safety_factor: SafetyFactor = 1.25,
-    torque: Torque = "stride",
+    safety_factor: SafetyFactor = defaults.SAFETY_FACTOR,
+    torque: Torque = defaults.TORQUE,
     allow_sensorless: AllowSensorless = False,
     out: ReportFolder = None,
     report: WriteReport = True,
@@ -184,7 +197,7 @@ def design(
             "passes; 0: no MuJoCo check",
             MUJOCO,
         ),
-    ] = 5,
+    ] = defaults.CANDIDATES,
     scheduler: Annotated[
         str | None,
         option(

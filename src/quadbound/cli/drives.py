@@ -222,7 +222,7 @@ def maps(
     target_mass: Annotated[
         float, typer.Option(help="target robot mass, kg", rich_help_panel=MASS_AND_DRIVE)
     ] = defaults.TARGET_MASS,
-    factors: Factors = "paper",
+    factors: Factors = defaults.FACTORS,
     limits: Annotated[
         str,
         typer.Option(
@@ -309,7 +309,9 @@ def fig12(
     efficiency: Annotated[
         float | None, _opt("gearhead efficiency n_g (default: exp(-C2 N))", DRIVE)
     ] = None,
-    factors: Annotated[str, _opt("scaling factors: paper (Table 3) or refit", DRIVE)] = "paper",
+    factors: Annotated[
+        str, _opt("scaling factors: paper (Table 3) or refit", DRIVE)
+    ] = defaults.FACTORS,
 ) -> None:
     """Draw Fig. 12: the universal motor curve and the load curves of a gait over Fr.
 

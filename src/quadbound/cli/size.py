@@ -82,7 +82,7 @@ def size(
     reduction: Reduction = None,
     motor: MotorId = None,
     gearhead: GearheadId = None,
-    factors: Factors = "paper",
+    factors: Factors = defaults.FACTORS,
     shape: ShapeOptions,
     apex: ApexOptions,
     loss: LossOptions,

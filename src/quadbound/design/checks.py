@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .. import defaults
 from ..defaults import DESIGN_LEG_MASS, FOOT_MASS, FOOT_RADIUS, LEG_COM, LEG_INERTIA
 from ..energetics import stride_profile
 from ..energetics._profile import PER_LEG_TORQUE, stride_torques
@@ -52,12 +53,12 @@ class MachineChecks:
     rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data);
     allow_sensorless: admit motors without position sensing (a hip servo needs it)."""
 
-    toe_clearance: float = 0.05
-    body_clearance: float = 0.2
-    hip_range: float = 60.0
+    toe_clearance: float = defaults.TOE_CLEARANCE
+    body_clearance: float = defaults.BODY_CLEARANCE
+    hip_range: float = defaults.HIP_RANGE
     leg_mass_fraction: float = DESIGN_LEG_MASS
-    safety_factor: float = 1.25
-    torque: str = "stride"
+    safety_factor: float = defaults.SAFETY_FACTOR
+    torque: str = defaults.TORQUE
     rotor_inertia: bool = True
     leg_inertia: float = LEG_INERTIA
     leg_com: float = LEG_COM

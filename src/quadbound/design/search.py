@@ -33,9 +33,7 @@ import numpy as np
 import xarray as xr
 
 from .. import defaults
-from ..defaults import GRAVITY as G
 from ..drive import (
-    PAPER_BODY_DENSITY,
     DrivePairs,
     get_factors,
     size,
@@ -68,9 +66,7 @@ from .result import Candidate, Design, DesignInputs, Screening
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weight_sensitivity
 
-# p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
-# the swing torque close it from below); the paper's figures span 0.25-1
-DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.1, 1.0, 19)}
+DEFAULT_GRID = {"r": np.linspace(*defaults.GRID_R), "p": np.linspace(*defaults.GRID_P)}
 DEFAULT_GAIT = GaitTargets(defaults.APEX_HEIGHT, defaults.FROUDE, defaults.PITCH_RATE)
 DEFAULT_LOSSES = Losses(**defaults.LOSSES)
 DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
@@ -79,26 +75,26 @@ GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
 
 
 def design(
-    target_mass: float = 10.0,
+    target_mass: float = defaults.TARGET_MASS,
     *,
     gait: GaitTargets | Mapping | None = None,
     losses: Losses | None = None,
     catalogue=None,
-    weights=(0.5, 0.5),
+    weights=defaults.WEIGHTS,
     grid: Mapping | None = None,
-    j: float = 1.0,
-    factors: str = "paper",
-    limits: str = "catalogue",
-    rho: float = PAPER_BODY_DENSITY,
-    g: float = G,
-    cost: str = "specific_resistance",
+    j: float = defaults.GRID_J,
+    factors: str = defaults.FACTORS,
+    limits: str = defaults.LIMITS,
+    rho: float = defaults.BODY_DENSITY,
+    g: float = defaults.GRAVITY,
+    cost: str = defaults.COST,
     checks: MachineChecks | None = None,
     densities=None,
     workers: int | None = 1,
     store=None,
     progress=None,
     screen=None,
-    candidates: int = 5,
+    candidates: int = defaults.CANDIDATES,
 ) -> Design:
     """The optimal robot of ``target_mass`` (kg) over a shape grid and a drive catalogue.
 
@@ -462,14 +458,14 @@ def design_point(
     target_mass: float,
     drive,
     *,
-    factors="paper",
-    limits: str = "factors",
-    rho: float = PAPER_BODY_DENSITY,
-    g: float = G,
+    factors=defaults.FACTORS,
+    limits: str = defaults.LIMITS,
+    rho: float = defaults.BODY_DENSITY,
+    g: float = defaults.GRAVITY,
     guess=None,
     performance_index: float = math.nan,
     checks: MachineChecks | None = None,
-    cost: str = "specific_resistance",
+    cost: str = defaults.COST,
 ) -> tuple[FixedPoint, Energetics, DesignSheet]:
     """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 

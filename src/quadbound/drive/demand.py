@@ -28,6 +28,7 @@ from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, continue_gait, find_gait
 from quadbound.model import Shape
 
+from .. import defaults
 from .factors import ScalingFactors
 from .motor_load import MotorLoad, motor_load
 from .sizing import gearhead_efficiency
@@ -98,7 +99,7 @@ class GaitDemand:
         *,
         efficiency=None,
         stages=None,
-        factors: ScalingFactors | str = "paper",
+        factors: ScalingFactors | str = defaults.FACTORS,
     ) -> MotorLoad:
         """Eq. (46) terms of every Froude number for a drive: :func:`motor_load` with this demand.
 

@@ -17,6 +17,7 @@ from quadbound.defaults import GRAVITY as G
 from quadbound.defaults import TABLE4_REDUCTION
 from quadbound.errors import ParameterError, check_positive
 
+from .. import defaults
 from .catalogue import (
     BodyCatalogue,
     GearheadCatalogue,
@@ -345,7 +346,7 @@ def fig12_motor_load(
     length_ratio: float = 10.0,
     reduction: float = TABLE4_REDUCTION,
     efficiency: float | None = None,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     zoom: bool = True,
 ) -> Figure:
     """Fig. 12: the universal motor curve and the load curves of a gait over the Froude number.

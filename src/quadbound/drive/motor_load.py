@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import defaults
 from .factors import ScalingFactors
 from .scaling import get_factors
 
@@ -58,7 +59,7 @@ def motor_load(
     mass_ratio,
     reduction,
     efficiency,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
 ) -> MotorLoad:
     """Universal motor-load value for dimensionless hip demand (tau*, omega*), eq. (46).
 

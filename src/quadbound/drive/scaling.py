@@ -27,6 +27,7 @@ from quadbound.defaults import BODY_DENSITY as PAPER_BODY_DENSITY
 from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError
 
+from .. import defaults
 from .catalogue import (
     BodyCatalogue,
     GearheadCatalogue,
@@ -294,7 +295,7 @@ def refit_factors() -> ScalingFactors:
     return shipped_fit_report().factors("refit")
 
 
-def get_factors(factors: ScalingFactors | str = "paper") -> ScalingFactors:
+def get_factors(factors: ScalingFactors | str = defaults.FACTORS) -> ScalingFactors:
     """``"paper"`` (Table 3 as printed), ``"refit"`` (fitted to the shipped catalogue, see
     :func:`refit_factors`) or a :class:`ScalingFactors` itself."""
     if isinstance(factors, ScalingFactors):

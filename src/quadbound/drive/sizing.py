@@ -37,6 +37,7 @@ import numpy as np
 from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError
 
+from .. import defaults
 from .catalogue import GearheadCatalogue, MotorCatalogue
 from .factors import ScalingFactors
 from .motor_load import motor_load
@@ -73,7 +74,7 @@ def _scalar(x):
 
 
 def gearhead_efficiency(
-    reduction, *, efficiency=None, stages=None, factors: ScalingFactors | str = "paper"
+    reduction, *, efficiency=None, stages=None, factors: ScalingFactors | str = defaults.FACTORS
 ) -> np.ndarray:
     """Gearhead efficiency n_g as :func:`size` takes it: ``efficiency`` (fraction) as given, else
     exp(-C2 N) for ``stages`` N, else for the fewest stages reaching ``reduction`` by exp(C1 N)."""
@@ -199,7 +200,7 @@ def size(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     rho=PAPER_BODY_DENSITY,
     g: float = G,
     gearhead_mass=None,
@@ -273,7 +274,7 @@ def size_pairs(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     limits: str = "factors",
     rho=PAPER_BODY_DENSITY,
     g: float = G,
@@ -309,7 +310,7 @@ def size_drive(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     limits: str = "factors",
     rho=PAPER_BODY_DENSITY,
     g: float = G,

@@ -17,6 +17,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
+from .. import defaults
 from ..defaults import GRAVITY, TABLE4_MOTOR_MASS
 from .factors import ScalingFactors
 from .scaling import PAPER_BODY_DENSITY, get_factors
@@ -99,7 +100,7 @@ def _close(a: float, b: float, rtol: float) -> bool:
 def check_table4(
     *,
     rtol: float = 1e-3,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     rho: float = PAPER_BODY_DENSITY,
     g: float = GRAVITY,
     hip_torque: float = CHECK_DEMAND["hip_torque"],

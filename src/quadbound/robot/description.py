@@ -249,12 +249,13 @@ class RobotDescription:
     pitch_rate: float = PITCH_RATE  # dimensionless, sqrt(l0/g)
     gravity: float = GRAVITY
     friction: float = FRICTION
-    hip_width: float = math.nan  # m, left leg to right leg (3-D); NaN or None: HIP_WIDTH l0
-    body_height: float = math.nan  # m (3-D: roll and yaw inertia); NaN or None: BODY_HEIGHT l0
+    # floats once built: None (not given) becomes the ratio times l0 in __post_init__
+    hip_width: float = None  # type: ignore[assignment]  # m, left leg to right (3-D); HIP_WIDTH l0
+    body_height: float = None  # type: ignore[assignment]  # m (3-D: roll, yaw); BODY_HEIGHT l0
 
     def __post_init__(self):
         for name, ratio in (("hip_width", HIP_WIDTH), ("body_height", BODY_HEIGHT)):
-            if getattr(self, name) is None or math.isnan(getattr(self, name)):
+            if getattr(self, name) is None:
                 object.__setattr__(self, name, ratio * float(self.leg_length))
         for name in ("mass", "inertia", "half_hip_separation", "leg_length", "leg_stiffness",
                      "gravity", "apex_height", "froude", "friction"):  # fmt: skip
