@@ -86,3 +86,8 @@ BODY_CLEARANCE = 0.2
 HIP_RANGE = 60.0
 SAFETY_FACTOR = 1.25
 TORQUE = "stride"
+
+# the swing leg's profile between liftoff and touchdown (quadbound.energetics) and the strides
+# the MuJoCo check runs (quadbound verify, the design's screening)
+SWING = "minimum_jerk"
+VERIFY_STRIDES = 30

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import re
@@ -269,15 +268,11 @@ def test_report_draws_and_computes_nothing(small_design, tmp_path, monkeypatch):
     """The report draws what the design computed: no gait is solved or run and no drive class,
     sizing of the Table 4 drive or Froude-number demand is recomputed while it is written.
 
-    Two computations are the report's own: the map of Figs. 15-16, the sizing over the (motor
-    size, reduction) plane (drive/figures.py), which is the figure; and the stride controller
-    with its basin (control/_design.py's design_controller, see the next test)."""
-    from quadbound.control import _design
+    One computation is the report's own: the map of Figs. 15-16, the sizing over the (motor
+    size, reduction) plane (drive/figures.py), which is the figure."""
     from quadbound.drive.figures import _design_map
 
-    monkeypatch.setattr(_design, "_MEMO", {})  # whatever ran before, the controller is designed
-    allowed = {_design_map.__code__, _design.design_controller.__code__}
-    calls = _forbid_computations(monkeypatch, allowed)
+    calls = _forbid_computations(monkeypatch, {_design_map.__code__})
     write_report(small_design, tmp_path, animate=False, progress=False)
     assert calls == []
     assert (tmp_path / "index.html").stat().st_size > 0
@@ -324,17 +319,19 @@ def test_why_follows_the_cost_measure_and_the_optimum():
     assert "Hence the smallest p wins." in edge and "carries the factor 2p" in edge
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 26 (results as types): the report designs the stride controller and runs its "
-    "basin (active gait, stride maps) while it is written, memoised in control/_design.py",
-)
 def test_report_does_not_design_the_controller(small_design, tmp_path, monkeypatch):
+    """The stride controller and its basin come with the design (Design.control): the report
+    and design.json draw and write them, designing no law and running no basin."""
     from quadbound.control import _design
     from quadbound.drive.figures import _design_map
 
-    monkeypatch.setattr(_design, "_MEMO", {})
+    for name in ("stride_controller", "recovery_basin"):
+        monkeypatch.setattr(_design, name, lambda *a, **k: pytest.fail("a law was designed"))
     calls = _forbid_computations(monkeypatch, {_design_map.__code__})
-    with contextlib.suppress(AssertionError):
-        write_report(small_design, tmp_path, animate=False, progress=False)
+    write_report(small_design, tmp_path, animate=False, progress=False)
     assert calls == []
+    written = json.loads((tmp_path / "design.json").read_text())["control"]
+    law = small_design.control.controller
+    assert written["closed_loop_radius"] == law.spectral_radius
+    assert written["gain"] == np.asarray(law.gain).tolist()
+    assert f"closed-loop radius {law.spectral_radius:.3g}" in (tmp_path / "index.html").read_text()

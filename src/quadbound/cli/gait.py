@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .. import defaults
 from ..errors import ParameterError
 from ..gait.fixedpoint import GAIT_TYPES, GaitStatus
 from ..model import units
@@ -68,7 +69,7 @@ def gait(
     plot: Plot = None,
     animate: Animate = None,
     loss: LossOptions,
-    swing: Swing = "minimum_jerk",
+    swing: Swing = defaults.SWING,
     active: Active = False,
 ):
     """Find the passive periodic gait for apex targets: touchdown angles, apex pitch, stability.

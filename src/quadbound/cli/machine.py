@@ -135,7 +135,9 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
 def verify(
     *,
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
-    strides: Annotated[int, typer.Option(help="strides to run", rich_help_panel=RUN)] = 30,
+    strides: Annotated[
+        int, typer.Option(help="strides to run", rich_help_panel=RUN)
+    ] = defaults.VERIFY_STRIDES,
     timestep: Annotated[
         float | None,
         typer.Option(help="MuJoCo timestep, s (rewrites robot.xml)", rich_help_panel=RUN),

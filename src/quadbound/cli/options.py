@@ -173,7 +173,9 @@ class LegOptions(OptionGroup):
 # the gait's losses when only some are given: none (a rigid ground)
 NO_LOSSES = dict(leg_damping=0.0, coulomb=0.0, ground_stiffness=math.inf, ground_time_constant=0.0)
 # the pronk that `simulate`, `gait` and `control` start from (it repeats for ~5 strides)
-PRONK = dict(r=20.0, p=0.6, j=1.0, apex_height=1.2, froude=1.5, pitch_rate=0.0)
+PRONK = dict(
+    r=20.0, p=0.6, j=1.0, apex_height=defaults.APEX_HEIGHT, froude=defaults.FROUDE, pitch_rate=0.0
+)
 
 
 CONTEXT = "_context"  # the parameter typer fills with the running command's context

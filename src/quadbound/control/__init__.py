@@ -3,7 +3,7 @@ angles, stance hip torque), a discrete LQR stride-to-stride law with saturation,
 recovery basin of its nonlinear closed loop on the template."""
 
 from ._basin import RecoveryBasin, plot_basin, recovery_basin
-from ._design import design_control, design_torque_limit
+from ._design import DesignControl, design_control, design_control_of, design_torque_limit
 from ._law import ControlStatus, StrideController, stride_controller
 from ._linear import (
     APEX_NAMES,
@@ -18,11 +18,13 @@ __all__ = [
     "APEX_NAMES",
     "INPUT_NAMES",
     "ControlStatus",
+    "DesignControl",
     "OperatingPoint",
     "RecoveryBasin",
     "StrideController",
     "StrideLinearisation",
     "design_control",
+    "design_control_of",
     "design_torque_limit",
     "linearisation_from_jacobians",
     "linearise",

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import xarray as xr
 
+from ..control import DesignControl
 from ..drive import DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
@@ -128,6 +129,7 @@ class Design:
     details: OptimumDetails | None = None  # what the report shows of the optimum
     robot: RobotDescription | None = None  # the optimum as built (robot.xml, verify read it)
     screening: tuple = ()  # (Candidate, Screening) pairs of the machine check, best first
+    control: DesignControl | None = None  # the stride controller of the optimum's gait
 
     @property
     def verified(self) -> bool | None:
@@ -185,7 +187,7 @@ class Design:
             "pareto": _records(self.pareto),
             "weight_sensitivity": _records(self.weight_sensitivity),
             "density_sensitivity": _records(self.density_sensitivity),
-            "control": _control(self),
+            "control": None if self.control is None else self.control.to_dict(),
             "robot": None if self.robot is None else self.robot.to_dict(),
             "machine_check": [{**c.to_dict(), **r.to_dict()} for c, r in self.screening],
             "verified": self.verified,
@@ -194,13 +196,6 @@ class Design:
     def to_json(self, **extra) -> str:
         """design.json: :meth:`to_dict` (and ``extra`` keys) as strict JSON (NaN -> null)."""
         return json.dumps(json_safe({**self.to_dict(), **extra}), indent=1, allow_nan=False)
-
-
-def _control(design) -> dict:
-    """The stride controller of the optimum's gait (quadbound.control.design_control)."""
-    from ..control import design_control
-
-    return design_control(design)
 
 
 def _attr(v):

@@ -33,6 +33,7 @@ import numpy as np
 import xarray as xr
 
 from .. import defaults
+from ..control import design_control_of
 from ..drive import (
     DrivePairs,
     get_factors,
@@ -240,6 +241,9 @@ def design(
                               held_torque(sheet, checks), reps_idx)  # fmt: skip
     timings["details"] = time.perf_counter() - t3
     robot = describe({**sheet.to_dict(), "inputs": inputs.to_dict()})
+    t4 = time.perf_counter()
+    control = design_control_of(fixed_point, losses, sheet)
+    timings["control"] = time.perf_counter() - t4
     timings["total"] = time.perf_counter() - t0
     return Design(
         inputs,
@@ -258,6 +262,7 @@ def design(
         details,
         robot,
         screening,
+        control,
     )
 
 

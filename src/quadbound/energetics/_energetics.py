@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from .. import defaults
 from ..errors import ParameterError, check_interval
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
@@ -417,7 +418,7 @@ def energetics(
     fixed_point: FixedPoint,
     losses: Losses | None = None,
     *,
-    swing: str = "minimum_jerk",
+    swing: str = defaults.SWING,
     swing_fraction: float = 1.0,
     ground: str = "auto",
     rtol: float = RTOL,

@@ -25,6 +25,7 @@ import traceback
 from multiprocessing.connection import wait
 from pathlib import Path
 
+from .. import defaults
 from ..design.result import Candidate, Screening
 from ..errors import ParameterError
 from ..serialize import write_json
@@ -33,8 +34,15 @@ TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~
 NOT_NEEDED = "not run: a better candidate passed"
 
 
-def mujoco_screen(*, strides: int = 30, workers: int | None = None, timeout: float = TIMEOUT,
-                  folder=None, scheduler=None, progress=None):  # fmt: skip
+def mujoco_screen(
+    *,
+    strides: int = defaults.VERIFY_STRIDES,
+    workers: int | None = None,
+    timeout: float = TIMEOUT,
+    folder=None,
+    scheduler=None,
+    progress=None,
+):
     """A ``screen`` for :func:`quadbound.design.design` (module docstring): ``folder`` holds the
     candidates' folders (rank_1, rank_2, ...; default a temporary folder); ``progress`` gets a
     line per candidate done."""

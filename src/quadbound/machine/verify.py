@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import defaults
 from ..errors import ParameterError
 from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
@@ -117,7 +118,7 @@ def _hip_limits(drive) -> HipLimits:
 
 def verify(
     folder,
-    strides: int = 30,
+    strides: int = defaults.VERIFY_STRIDES,
     *,
     timestep: float | None = None,
     figures: bool = True,

@@ -380,10 +380,9 @@ def _screening_html(design) -> str:
 
 def _control_html(design, out: Path) -> str:
     """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
-    from ..control import design_control, plot_basin
-    from ..control._design import design_controller
+    from ..control import plot_basin
 
-    c = design_control(design)
+    c = design.control.to_dict()
     if "stabilised" not in c:
         return f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>"
     yes = {True: "yes", False: "no"}
@@ -404,8 +403,7 @@ def _control_html(design, out: Path) -> str:
         "leg pair)."
     )
     html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
-    _, basin = design_controller(design)
-    fig = plot_basin(basin)
+    fig = plot_basin(design.control.basin)
     fig.savefig(out / "control_basin.png", dpi=110)
     import matplotlib.pyplot as plt
 

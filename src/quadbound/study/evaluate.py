@@ -37,6 +37,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from .. import defaults
 from ..errors import ParameterError
 from ..status import CODES, stage_codes
 from .parameters import OUTPUTS
@@ -227,7 +228,7 @@ def gait_evaluate_chunk(points, fixed, order):
         apex,
         gtd,
         np.stack([v[k][rows] for k in loss_names], axis=1),
-        swing="minimum_jerk",
+        swing=defaults.SWING,
         swing_fraction=1.0,
         ground="auto",
         rtol=RTOL,
