@@ -146,6 +146,30 @@ def test_closed_loop_converges_where_open_loop_diverges(design_gait, losses):
     assert not (open_[-1] < 10 * open_[0])  # grown ten times, or NaN: a stride failed
 
 
+def test_the_law_is_a_type_and_an_unused_weight_is_bad_input(design_gait, passive):
+    """A law is an object (LQR with its weights, Deadbeat with none): weights given to the
+    deadbeat law, a law given twice and bad LQR weights are refused, naming what is wrong;
+    the name and the object give the same law."""
+    from quadbound.control import LQR, Deadbeat
+
+    with pytest.raises(ParameterError, match="state_weights is invalid with method 'deadbeat'"):
+        stride_controller(design_gait, linearisation=passive, method="deadbeat",
+                          state_weights=(1, 1, 1, 1))  # fmt: skip
+    with pytest.raises(ParameterError, match="not both"):
+        stride_controller(design_gait, linearisation=passive, law=Deadbeat(), method="lqr")
+    with pytest.raises(ParameterError, match="input_weights"):
+        LQR(input_weights=(1.0, 0.0, 1.0))
+    by_name = stride_controller(design_gait, linearisation=passive, method="deadbeat")
+    by_type = stride_controller(design_gait, linearisation=passive, law=Deadbeat())
+    np.testing.assert_array_equal(by_name.gain, by_type.gain)
+    assert by_type.method == "deadbeat" and by_type.state_weights == by_type.input_weights == ()
+    weighted = stride_controller(design_gait, linearisation=passive, law=LQR((1, 1, 1, 1)))
+    assert weighted.state_weights == (1.0, 1.0, 1.0, 1.0) and weighted.method == "lqr"
+    assert not np.allclose(
+        weighted.gain, stride_controller(design_gait, linearisation=passive).gain
+    )
+
+
 def test_deadbeat_law_is_nilpotent_and_converges(design_gait):
     c = stride_controller(design_gait, DEFAULT_LOSSES, method="deadbeat")
     assert c.status == "ok" and c.method == "deadbeat"

@@ -17,7 +17,7 @@ from rich.table import Table
 
 from ..control import APEX_NAMES, INPUT_NAMES, plot_basin, recovery_basin, stride_controller
 from ..control._basin import LEVELS, STRIDES, TOLERANCE
-from ..control._law import INPUT_WEIGHTS, STATE_WEIGHTS
+from ..control._law import ANGLE_LIMITS, INPUT_WEIGHTS, STATE_WEIGHTS, law_of
 from ..control._linear import describe_multipliers
 from ..errors import ParameterError
 from ..serialize import json_safe
@@ -101,7 +101,13 @@ def _print(console: Console, c, basin) -> None:
         f"spectral radius {c.spectral_radius:.4g}"
     )
     console.print(
-        f"{c.method}: weights Q {list(c.state_weights)}, R {list(c.input_weights)}; limits: "
+        f"{c.method}"
+        + (
+            f": weights Q {list(c.state_weights)}, R {list(c.input_weights)}"
+            if c.state_weights
+            else ""
+        )
+        + "; limits: "
         f"|tau| <= "
         f"{c.torque_limit:.4g}, gamma in [{math.degrees(c.angle_limits[0]):.3g}, "
         f"{math.degrees(c.angle_limits[1]):.3g}] deg"
@@ -130,10 +136,10 @@ def control(
     ] = math.inf,
     angle_min: Annotated[
         float, typer.Option(help="smallest touchdown angle, deg", rich_help_panel=LAW)
-    ] = 0.0,
+    ] = math.degrees(ANGLE_LIMITS[0]),
     angle_max: Annotated[
         float, typer.Option(help="largest touchdown angle, deg", rich_help_panel=LAW)
-    ] = 45.0,
+    ] = math.degrees(ANGLE_LIMITS[1]),
     state_weights: Annotated[
         str,
         typer.Option(help="LQR weights Q on y,theta,xdot,thetadot", rich_help_panel=LAW),
@@ -181,14 +187,9 @@ def control(
     fp = qb.find_gait(shape_, state.y, state.xdot, state.thetadot)
     if not fp.ok:
         raise RuntimeError(f"no gait found ({fp.status}): {fp.message}")
+    weights = {} if method == "deadbeat" else {"state_weights": q, "input_weights": w}
     c = stride_controller(
-        fp,
-        losses,
-        method=method,
-        torque_limit=torque_limit,
-        angle_limits=limits,
-        state_weights=q,
-        input_weights=w,
+        fp, losses, law=law_of(method, **weights), torque_limit=torque_limit, angle_limits=limits
     )
     result = None
     if basin and c.stable:

@@ -4,7 +4,7 @@ recovery basin of its nonlinear closed loop on the template."""
 
 from ._basin import RecoveryBasin, plot_basin, recovery_basin
 from ._design import DesignControl, design_control, design_control_of, design_torque_limit
-from ._law import ControlStatus, StrideController, stride_controller
+from ._law import LQR, ControlStatus, Deadbeat, StrideController, stride_controller
 from ._linear import (
     APEX_NAMES,
     INPUT_NAMES,
@@ -17,7 +17,9 @@ from ._linear import (
 __all__ = [
     "APEX_NAMES",
     "INPUT_NAMES",
+    "LQR",
     "ControlStatus",
+    "Deadbeat",
     "DesignControl",
     "OperatingPoint",
     "RecoveryBasin",

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -63,8 +64,7 @@ class StrideController(WithStatus):
 
     linearisation: StrideLinearisation
     gain: np.ndarray
-    state_weights: tuple[float, ...]
-    input_weights: tuple[float, ...]
+    law: LQR | Deadbeat
     torque_limit: float
     angle_limits: tuple[float, float]
     closed_loop_multipliers: tuple[complex, ...]
@@ -72,9 +72,22 @@ class StrideController(WithStatus):
     status: ControlStatus  # given as a member or its text
     message: str
     controllability: tuple[float, ...] = ()
-    method: str = "lqr"
     riccati: np.ndarray | None = field(default=None, repr=False)
     STATUS = ControlStatus
+
+    @property
+    def method(self) -> str:
+        return self.law.name
+
+    @property
+    def state_weights(self) -> tuple[float, ...]:
+        """The LQR's Q diagonal (y, theta, xdot, thetadot); none for a deadbeat law."""
+        return self.law.state_weights if isinstance(self.law, LQR) else ()
+
+    @property
+    def input_weights(self) -> tuple[float, ...]:
+        """The LQR's R diagonal (gamma_back, gamma_front, tau); none for a deadbeat law."""
+        return self.law.input_weights if isinstance(self.law, LQR) else ()
 
     @property
     def stable(self) -> bool:
@@ -292,7 +305,53 @@ def deadbeat_gain(A, B) -> np.ndarray:
     return np.linalg.pinv(B) @ A + np.outer(k, n @ A)
 
 
+@dataclass(frozen=True)
+class LQR:
+    """The discrete LQR stride law: Q = diag(state_weights) on (y, theta, xdot, thetadot),
+    R = diag(input_weights) on (gamma_back, gamma_front, tau), each weight finite and > 0."""
+
+    state_weights: tuple[float, ...] = STATE_WEIGHTS
+    input_weights: tuple[float, ...] = INPUT_WEIGHTS
+    name: ClassVar[str] = "lqr"
+    failure: ClassVar[str] = "the Riccati equation has no stabilising solution"
+
+    def __post_init__(self):
+        object.__setattr__(self, "state_weights", _weights("state_weights", self.state_weights, 4))
+        object.__setattr__(self, "input_weights", _weights("input_weights", self.input_weights, 3))
+
+    def gain(self, A, B) -> tuple[np.ndarray, np.ndarray | None]:
+        """(K, the Riccati solution P)."""
+        return lqr_solution(A, B, np.diag(self.state_weights), np.diag(self.input_weights))
+
+
+@dataclass(frozen=True)
+class Deadbeat:
+    """The two-stride deadbeat law (:func:`deadbeat_gain`): it has no weights."""
+
+    name: ClassVar[str] = "deadbeat"
+    failure: ClassVar[str] = "no two-stride deadbeat law"
+
+    def gain(self, A, B) -> tuple[np.ndarray, np.ndarray | None]:
+        """(K, None: no Riccati solution)."""
+        return deadbeat_gain(A, B), None
+
+
 METHODS = ("lqr", "deadbeat")
+
+
+def law_of(method: str | None, state_weights=None, input_weights=None) -> LQR | Deadbeat:
+    """The law a ``method`` name (and LQR weights) stands for; weights given to a deadbeat law
+    are bad input (it would not use them)."""
+    if method in (None, "lqr"):
+        weights = {"state_weights": state_weights, "input_weights": input_weights}
+        return LQR(**{k: v for k, v in weights.items() if v is not None})
+    if method == "deadbeat":
+        given = [n for n, v in (("state_weights", state_weights), ("input_weights", input_weights))
+                 if v is not None]  # fmt: skip
+        if given:
+            raise ParameterError(f"{given[0]} is invalid with method 'deadbeat': it has no weights")
+        return Deadbeat()
+    raise ParameterError(f"method = {method!r} is invalid: it must be one of {METHODS}")
 
 
 def stride_controller(
@@ -300,14 +359,15 @@ def stride_controller(
     losses=None,
     *,
     targets=None,
-    method: str = "lqr",
+    law: LQR | Deadbeat | None = None,
     torque_limit: float = math.inf,
     angle_limits: tuple[float, float] = ANGLE_LIMITS,
-    state_weights=STATE_WEIGHTS,
-    input_weights=INPUT_WEIGHTS,
     linearisation: StrideLinearisation | None = None,
+    method: str | None = None,
+    state_weights=None,
+    input_weights=None,
 ) -> StrideController:
-    """Discrete LQR stride controller of a gait.
+    """Discrete stride controller of a gait (the LQR by default).
 
     Parameters
     ----------
@@ -319,13 +379,13 @@ def stride_controller(
         Largest leg-pair hip torque magnitude, m g l0 (2 x a physical hip's limit).
     angle_limits : (float, float)
         Touchdown angle range, rad, for both legs.
-    state_weights, input_weights : sequences of 4 and 3 floats > 0
-        Diagonals of Q (y, theta, xdot, thetadot) and R (gamma_back, gamma_front, tau).
+    law : LQR or Deadbeat
+        The discrete LQR with its weights (default ``LQR()``), or the two-stride deadbeat law.
     linearisation : StrideLinearisation, optional
         Reuse one instead of linearising again.
-    method : "lqr" or "deadbeat"
-        The discrete LQR (default), or a two-stride deadbeat law (:func:`deadbeat_gain`; the
-        weights are then unused).
+    method, state_weights, input_weights
+        The law by name instead: "lqr" with the diagonals of Q (4 floats > 0) and R (3), or
+        "deadbeat" (no weights); not with ``law``.
 
     Returns
     -------
@@ -334,22 +394,21 @@ def stride_controller(
         multiplier |lambda| >= 1 fails the PBH test) or "not stabilised" otherwise, with the
         reason in ``message`` (the gain is then zero or the unstable one).
     """
-    if method not in METHODS:
-        raise ParameterError(f"method = {method!r} is invalid: it must be one of {METHODS}")
+    by_name = (method, state_weights, input_weights)
+    if law is None:
+        law = law_of(*by_name)
+    elif any(v is not None for v in by_name):
+        raise ParameterError("give the law as law= or by method= and its weights, not both")
     lin = linearisation if linearisation is not None else linearise(gait, losses, targets=targets)
-    q = _weights("state_weights", state_weights, 4)
-    r = _weights("input_weights", input_weights, 3)
     lim, angles = _limits(torque_limit, angle_limits, lin.nominal_inputs)
     A, B = lin.A, lin.B
     margins = controllability(A, B)
     base = dict(
         linearisation=lin,
-        state_weights=q,
-        input_weights=r,
+        law=law,
         torque_limit=lim,
         angle_limits=angles,
         controllability=tuple(m for _, m in margins),
-        method=method,
     )
 
     def without_law(status: ControlStatus, message: str) -> StrideController:
@@ -369,17 +428,9 @@ def stride_controller(
         why = f"multipliers of magnitude {magnitudes} cannot be steered by the inputs (PBH test)"
         return without_law(ControlStatus.NOT_STABILISABLE, why)
     try:
-        if method == "lqr":
-            K, P = lqr_solution(A, B, np.diag(q), np.diag(r))
-        else:
-            K, P = deadbeat_gain(A, B), None
+        K, P = law.gain(A, B)
     except (np.linalg.LinAlgError, ValueError) as exc:
-        why = (
-            "the Riccati equation has no stabilising solution"
-            if method == "lqr"
-            else ("no two-stride deadbeat law")
-        )
-        return without_law(ControlStatus.NOT_STABILISED, f"{why}: {exc}")
+        return without_law(ControlStatus.NOT_STABILISED, f"{law.failure}: {exc}")
     values = np.linalg.eigvals(A - B @ K)
     values = values[np.argsort(-np.abs(values))]
     radius = float(np.max(np.abs(values)))
