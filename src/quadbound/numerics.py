@@ -1,7 +1,10 @@
-"""Compiler settings and small numerical helpers shared by the compiled kernels."""
+"""Compiler settings and small numerical helpers shared by the compiled kernels, and the
+package's Python-level Newton iteration (:func:`newton`)."""
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 # LLVM fast-math flags that keep IEEE NaN and infinity semantics (no "nnan"/"ninf"), so that the
@@ -36,8 +39,7 @@ INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 LEAF = {**INNER, "_nrt": False}
 
 
-@njit(cache=True, inline="always", **INNER)
-def illinois(x, f, a, fa, b, fb, side):
+def illinois_step(x, f, a, fa, b, fb, side):
     """One step of the Illinois (modified regula falsi) bracketed root search.
 
     The new point x, value f, replaces the end of the bracket (a, fa), (b, fb) whose value has
@@ -49,7 +51,81 @@ def illinois(x, f, a, fa, b, fb, side):
     return a, fa * 0.5 if side == -1 else fa, x, f, -1
 
 
+# the same step compiled, for the kernels (the event locator, the solver's bracket)
+illinois = njit(cache=True, inline="always", **INNER)(illinois_step)
+
+
 def leg_pair(values: Iterable[float]) -> tuple[float, float]:
     """A per-leg (back, front) pair as two floats; a ValueError unless there are exactly two."""
     back, front = values
     return float(back), float(front)
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """Where :func:`newton` stopped: ``x`` and its ``residual``, whether max |r| <= tol, the max
+    norms of the residual from the start's on (``history``), and ``reason`` ("" if converged)."""
+
+    x: np.ndarray
+    residual: np.ndarray | None
+    converged: bool
+    history: tuple[float, ...]
+    reason: str
+
+
+# what ``evaluate`` gives :func:`newton`: (r, J) at x, or why x cannot be evaluated
+Evaluation = tuple[np.ndarray, np.ndarray] | str
+
+
+def newton(
+    evaluate: Callable[[np.ndarray], Evaluation],
+    x0,
+    *,
+    tol: float,
+    max_iterations: int,
+    line_search: bool = True,
+    halvings: int = 12,
+    start: Evaluation | None = None,
+) -> NewtonResult:
+    """Newton-Raphson on r(x) = 0 in the max norm, the Python-level one of the package.
+
+    ``evaluate(x)`` returns (r, J): the residual and a Jacobian (at x; or the same matrix each
+    time: the chord method), or a str saying why x cannot be evaluated. With ``line_search``
+    a step is halved (at most ``halvings`` trials) until max |r| decreases by the Armijo
+    fraction 1e-4 of the step; without, every step is taken and a failed evaluation ends the
+    search. ``start``: the evaluation at x0 when the caller has it."""
+    x = np.asarray(x0, float).copy()
+    here = evaluate(x) if start is None else start
+    if isinstance(here, str):
+        return NewtonResult(x, None, False, (), f"the start fails: {here}")
+    r, jac = here
+    history = [float(np.max(np.abs(r)))]
+    for _ in range(max_iterations):
+        if history[-1] <= tol:
+            break
+        try:
+            step = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            return NewtonResult(x, r, False, tuple(history), "singular Jacobian")
+        taken = _newton_step(evaluate, x, step, history[-1], line_search, halvings)
+        if isinstance(taken, str):
+            return NewtonResult(x, r, False, tuple(history), taken)
+        x, (r, jac) = taken
+        history.append(float(np.max(np.abs(r))))
+    converged = history[-1] <= tol
+    return NewtonResult(x, r, converged, tuple(history), "" if converged else "too many iterations")
+
+
+def _newton_step(evaluate, x, step, norm: float, line_search: bool, halvings: int):
+    """The next iterate and its evaluation, or why there is none."""
+    if not line_search:
+        trial = evaluate(x + step)
+        return trial if isinstance(trial, str) else (x + step, trial)
+    alpha = 1.0
+    for _ in range(halvings):
+        z = x + alpha * step
+        trial = evaluate(z)
+        if not isinstance(trial, str) and np.max(np.abs(trial[0])) < (1 - 1e-4 * alpha) * norm:
+            return z, trial
+        alpha *= 0.5
+    return "the line search found no decrease of the residual"

@@ -39,12 +39,13 @@ from typing import Any
 import numpy as np
 
 from ..gait import _kernel as k
-from ..gait.fixedpoint import FixedPoint
+from ..gait.fixedpoint import FD_STEP, FixedPoint
 from ..gait.status import StrideStatus, WithStatus, phase_string
 from ..gait.stride import map_apex
 from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
+from ..numerics import newton
 from ..status import TextStatus, of_stage
 from ._energetics import (
     _check_fixed_point,
@@ -57,7 +58,6 @@ from ._energetics import (
 from ._losses import Losses, check_losses
 from ._stance import stance_quantities
 
-FD_STEP = 1e-7
 TOLERANCE = 1e-9  # on the orbit's residual (its strides at INTEGRALS_TOL are good to ~1e-12)
 MAX_ITERATIONS = 30
 # The active orbit's strides run at this tolerance (Newton's and the integrals'), which keeps
@@ -192,39 +192,17 @@ def _evaluate(shape, losses, sign, targets, u, rtol, atol):
 
 
 def _newton(shape, losses, sign, targets, u0, tol, max_iterations, rtol, atol):
-    u = np.asarray(u0, float).copy()
+    """Newton (numerics.newton) on the orbit's residual; its Jacobian by forward differences,
+    the unknowns and their four perturbations in one batch of strides."""
 
     def with_jacobian(v):
         trial = np.vstack([v, v + FD_STEP * np.eye(4)])
         res, status = _evaluate(shape, losses, sign, targets, trial, rtol, atol)
-        if status[0] != k.OK or np.any(status[1:] != k.OK):
-            return None, None, int(np.max(status))
-        return res[0], (res[1:] - res[0]).T / FD_STEP, k.OK
+        if np.any(status != k.OK):
+            return StrideStatus(int(np.max(status))).message
+        return res[0], (res[1:] - res[0]).T / FD_STEP
 
-    res, jac, st = with_jacobian(u)
-    if res is None:
-        return u, False, [], f"the start fails: {StrideStatus(st).message}"
-    history = [float(np.max(np.abs(res)))]
-    for _ in range(max_iterations):
-        if history[-1] <= tol:
-            return u, True, history, ""
-        try:
-            step = np.linalg.solve(jac, -res)
-        except np.linalg.LinAlgError:
-            return u, False, history, "singular Jacobian"
-        alpha = 1.0
-        for _ in range(12):
-            trial = u + alpha * step
-            r_new, j_new, st = with_jacobian(trial)
-            if r_new is not None and np.max(np.abs(r_new)) < (1 - 1e-4 * alpha) * history[-1]:
-                u, res, jac = trial, r_new, j_new
-                history.append(float(np.max(np.abs(res))))
-                break
-            alpha *= 0.5
-        else:
-            return u, False, history, "the line search found no decrease of the residual"
-    converged = history[-1] <= tol
-    return u, converged, history, "" if converged else "too many iterations"
+    return newton(with_jacobian, u0, tol=tol, max_iterations=max_iterations)
 
 
 def active_gait(
@@ -259,13 +237,12 @@ def active_gait(
         "hip_torque_sign": _legs(sign),
     }
     u0 = np.r_[fp.unknowns, tau_est]
-    u, ok, history, reason = _newton(
-        shape, losses, sign, targets, u0, tol, max_iterations, rtol, atol
-    )
-    if not ok:
+    found = _newton(shape, losses, sign, targets, u0, tol, max_iterations, rtol, atol)
+    u, history = found.x, found.history
+    if not found.converged:
         return ActiveGait(
             status=ActiveStatus.NOT_CONVERGED,
-            message=reason,
+            message=found.reason,
             residual=history[-1] if history else math.nan,
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),

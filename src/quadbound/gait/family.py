@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model import dynamics as dyn
 from ..model.params import Shape
+from ..numerics import illinois_step
 from ..status import message as status_message
 from . import _arclength as arc
 from . import _kernel as k
@@ -381,14 +382,7 @@ def _locate(problem, name, x0, t0, x1, f0, f1, s0):
         previous, value = value, x[3]
         if f == 0.0 or abs(b - a) < 1e-12 or abs(value - previous) < 1e-12:
             break
-        if (f > 0) == (fa > 0):
-            a, fa = sigma, f * 1.0
-            fb = fb * 0.5 if side == 1 else fb
-            side = 1
-        else:
-            b, fb = sigma, f
-            fa = fa * 0.5 if side == -1 else fa
-            side = -1
+        a, fa, b, fb, side = illinois_step(sigma, f, a, fa, b, fb, side)
     kind = "crossed_leg" if name.startswith("crossed") else name
     detail = name.split("_")[1] + " leg" if kind == "crossed_leg" else ""
     u = (float(x[0]), float(x[1]), float(x[2]))

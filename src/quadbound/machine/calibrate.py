@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..numerics import leg_pair
+from ..numerics import leg_pair, newton
 from .run import OpenLoop, run
 from .servo import Timing
 
@@ -46,6 +46,7 @@ if TYPE_CHECKING:
 STEP = np.array([1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 5e-3])  # x (4), u (3): FD steps
 TOL = 2e-3  # |F(x*, u*) - x*|_inf (the map jumps by up to ~4e-3: module docstring)
 MAX_ITERATIONS = 6  # per stage
+STRIDE_FAILED = "a MuJoCo stride of the Newton iteration failed"
 NEAR = 5e-2  # the first stage's tolerance (the template's Jacobians)
 
 
@@ -198,17 +199,19 @@ def calibrate(
                 fmap.timing = new
         return nxt - x
 
-    def newton(z, r, J, tol, limit):
-        k = 0
-        while True:
-            if not np.all(np.isfinite(r)):
-                raise RuntimeError("a MuJoCo stride of the Newton iteration failed")
-            history.append(float(np.max(np.abs(r))))
-            if history[-1] < tol or k >= limit:
-                return z, r, k
-            z = z - np.linalg.solve(J, r)
-            r = evaluate(z)
-            k += 1
+    def chord(z, r, J, tol, limit):
+        """Newton (numerics.newton) with the one matrix J, every step taken, from z at r."""
+
+        def with_matrix(v):
+            r = evaluate(v)
+            return (r, J) if np.all(np.isfinite(r)) else STRIDE_FAILED
+
+        found = newton(with_matrix, z, tol=tol, max_iterations=limit, line_search=False,
+                       start=(r, J))  # fmt: skip
+        if found.reason not in ("", "too many iterations"):  # at the limit, the next stage goes on
+            raise RuntimeError(found.reason)
+        history.extend(found.history)
+        return found.x, found.residual, len(found.history) - 1
 
     def newton_matrix(A, B):
         return np.column_stack([A[:, 1] - np.eye(4)[:, 1], B])
@@ -216,6 +219,8 @@ def calibrate(
     history: list[float] = []
     z = np.r_[x0[1], u0]
     r = evaluate(z)
+    if not np.all(np.isfinite(r)):
+        raise RuntimeError(STRIDE_FAILED)
     # near: the template's own Jacobians (free; measured, 24 strides in all against 32 with
     # forward differences on MuJoCo at the template's orbit, and a smaller final residual)
     lin = getattr(template_law, "linearisation", None)
@@ -223,11 +228,11 @@ def calibrate(
         A, B = np.asarray(lin.A, float), np.asarray(lin.B, float)
     else:
         A, B = fmap.jacobians(x0, u0, step, central=False)
-    z, r, k1 = newton(z, r, newton_matrix(A, B), NEAR, max_iterations)
+    z, r, k1 = chord(z, r, newton_matrix(A, B), NEAR, max_iterations)
     # there: central differences (the law's), and Newton on them to the tolerance
     x, u = point(z)
     A, B = fmap.jacobians(x, u, step, central=True)
-    z, r, k2 = newton(z, r, newton_matrix(A, B), tol, max_iterations)
+    z, r, k2 = chord(z, r, newton_matrix(A, B), tol, max_iterations)
     iterations = k1 + k2
     x, u = point(z)
     law = _law_on_mujoco(template_law, (A, B), (x, u, r), float(step[0]), torque_limit)

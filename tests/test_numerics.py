@@ -1,0 +1,75 @@
+"""The package's Python-level Newton (numerics.newton) and the Illinois step, against scipy."""
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from quadbound.numerics import illinois_step, newton
+
+
+def _system(x):
+    """A nonlinear system with a root scipy finds too: r and its Jacobian."""
+    r = np.array([x[0] ** 2 + x[1] ** 2 - 4.0, np.exp(x[0]) + x[1] - 1.0])
+    jac = np.array([[2 * x[0], 2 * x[1]], [np.exp(x[0]), 1.0]])
+    return r, jac
+
+
+def test_newton_finds_scipys_root_with_its_line_search():
+    found = newton(_system, [1.0, -1.0], tol=1e-13, max_iterations=30)
+    reference = scipy.optimize.root(lambda x: _system(x)[0], [1.0, -1.0], tol=1e-14)
+    assert found.converged and found.reason == ""
+    np.testing.assert_allclose(found.x, reference.x, rtol=0, atol=1e-12)
+    assert found.history[-1] <= 1e-13 and found.history[0] > found.history[-1]
+    # quadratic convergence: the last steps square the residual (within a factor)
+    h = found.history
+    assert h[-2] < 1e-4 and h[-1] < 10 * h[-2] ** 2
+
+
+def test_chord_newton_takes_every_step_and_stops_at_its_limit():
+    """With one matrix (the chord method) every step is taken; at the limit it says so."""
+    _, fixed = _system(np.array([1.0, -1.0]))
+    found = newton(lambda x: (_system(x)[0], fixed), [1.0, -1.0], tol=1e-300,
+                   max_iterations=3, line_search=False)  # fmt: skip
+    assert not found.converged and found.reason == "too many iterations"
+    assert len(found.history) == 4  # the start and three steps
+
+
+def test_a_failed_start_a_failed_step_and_a_singular_matrix_are_reasons():
+    start = newton(lambda x: "the stride fails", [0.0], tol=1e-9, max_iterations=5)
+    assert start.reason == "the start fails: the stride fails" and start.history == ()
+    calls = []
+
+    def fails_after_the_start(x):
+        calls.append(x)
+        return _system(x) if len(calls) == 1 else "a trial fails"
+
+    step = newton(fails_after_the_start, [1.0, -1.0], tol=1e-9, max_iterations=5)
+    assert step.reason == "the line search found no decrease of the residual"
+    assert len(calls) == 1 + 12  # the start and twelve halvings
+    calls.clear()
+    chord = newton(fails_after_the_start, [1.0, -1.0], tol=1e-9, max_iterations=5,
+                   line_search=False)  # fmt: skip
+    assert chord.reason == "a trial fails"
+    singular = newton(lambda x: (x - 1.0, np.zeros((1, 1))), [0.0], tol=1e-9, max_iterations=5)
+    assert singular.reason == "singular Jacobian" and not singular.converged
+
+
+@pytest.mark.parametrize("fa_sign", [1.0, -1.0])
+def test_illinois_step_replaces_the_end_of_the_same_sign_and_halves_the_kept_one(fa_sign):
+    a, fa, b, fb = 0.0, fa_sign, 1.0, -fa_sign
+    same = illinois_step(0.4, 0.5 * fa_sign, a, fa, b, fb, 1)  # a replaced twice: fb halved
+    assert same == (0.4, 0.5 * fa_sign, 1.0, -0.5 * fa_sign, 1)
+    other = illinois_step(0.6, -0.5 * fa_sign, a, fa, b, fb, 1)  # b replaced: nothing halved
+    assert other == (0.0, fa_sign, 0.6, -0.5 * fa_sign, -1)
+
+
+def test_the_line_search_keeps_newton_from_diverging():
+    """arctan from 1.5: the full Newton steps overshoot and grow (|x| 1.5 -> 1.69 -> 2.32 ...);
+    halved until the residual decreases, they converge to 0."""
+    found = newton(lambda x: (np.arctan(x), np.diag(1 / (1 + x**2))), [1.5], tol=1e-13,
+                   max_iterations=40)  # fmt: skip
+    assert found.converged and abs(found.x[0]) < 1e-13
+    assert all(b < a for a, b in zip(found.history, found.history[1:], strict=False))
+    undamped = newton(lambda x: (np.arctan(x), np.diag(1 / (1 + x**2))), [1.5], tol=1e-13,
+                      max_iterations=5, line_search=False)  # fmt: skip
+    assert not undamped.converged and undamped.history[-1] > undamped.history[0]
