@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -122,7 +122,8 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
     if catalogue_drive(motor, gearhead, {}):
         from quadbound.drive.pairs import pair
 
-        drive, limits = pair(motor, gearhead), "catalogue"
+        drive: Any = pair(motor, gearhead)
+        limits = "catalogue"
     else:
         drive, limits = defaults.TABLE4_DRIVE, "factors"
     _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits)
@@ -138,7 +139,9 @@ def _hip_names(result: dict) -> tuple:
 def verify(
     *,
     folder: Annotated[Path, typer.Argument(help="a design folder (design.json, robot.xml)")],
-    strides: Annotated[int, typer.Option(help="strides to run", rich_help_panel=RUN)] = 30,
+    strides: Annotated[
+        int, typer.Option(help="strides to run", rich_help_panel=RUN)
+    ] = defaults.VERIFY_STRIDES,
     timestep: Annotated[
         float | None,
         typer.Option(help="MuJoCo timestep, s (rewrites robot.xml)", rich_help_panel=RUN),

@@ -27,14 +27,14 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
 from .. import defaults
-from ..defaults import GRAVITY as G
+from ..control import design_control_of
 from ..drive import (
-    PAPER_BODY_DENSITY,
     DrivePairs,
     get_factors,
     size,
@@ -63,13 +63,11 @@ from .drives import (
 from .honest import held_torque
 from .index import check_weights
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
-from .result import Candidate, Design, DesignInputs
+from .result import Candidate, Design, DesignInputs, Screening
 from .sheet import DesignSheet, MachineInputs, build_sheet
 from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weight_sensitivity
 
-# p from 0.1: with the specific resistance the optimum is inside the grid (the toe check and
-# the swing torque close it from below); the paper's figures span 0.25-1
-DEFAULT_GRID = {"r": np.linspace(10.0, 30.0, 21), "p": np.linspace(0.1, 1.0, 19)}
+DEFAULT_GRID = {"r": np.linspace(*defaults.GRID_R), "p": np.linspace(*defaults.GRID_P)}
 DEFAULT_GAIT = GaitTargets(defaults.APEX_HEIGHT, defaults.FROUDE, defaults.PITCH_RATE)
 DEFAULT_LOSSES = Losses(**defaults.LOSSES)
 DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
@@ -78,26 +76,26 @@ GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
 
 
 def design(
-    target_mass: float = 10.0,
+    target_mass: float = defaults.TARGET_MASS,
     *,
     gait: GaitTargets | Mapping | None = None,
     losses: Losses | None = None,
     catalogue=None,
-    weights=(0.5, 0.5),
+    weights=defaults.WEIGHTS,
     grid: Mapping | None = None,
-    j: float = 1.0,
-    factors: str = "paper",
-    limits: str = "catalogue",
-    rho: float = PAPER_BODY_DENSITY,
-    g: float = G,
-    cost: str = "specific_resistance",
+    j: float = defaults.GRID_J,
+    factors: str = defaults.FACTORS,
+    limits: str = defaults.LIMITS,
+    rho: float = defaults.BODY_DENSITY,
+    g: float = defaults.GRAVITY,
+    cost: str = defaults.COST,
     checks: MachineChecks | None = None,
     densities=None,
     workers: int | None = 1,
     store=None,
     progress=None,
     screen=None,
-    candidates: int = 5,
+    candidates: int = defaults.CANDIDATES,
 ) -> Design:
     """The optimal robot of ``target_mass`` (kg) over a shape grid and a drive catalogue.
 
@@ -204,7 +202,7 @@ def design(
     best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
     if best is None:
         raise ParameterError(_no_design_message(target, counts))
-    screening = ()
+    screening: tuple[tuple[Candidate, Screening], ...] = ()
     if screen is not None:
         best, point, pi, screening = _screened(
             ranking,
@@ -243,6 +241,9 @@ def design(
                               held_torque(sheet, checks), reps_idx)  # fmt: skip
     timings["details"] = time.perf_counter() - t3
     robot = describe({**sheet.to_dict(), "inputs": inputs.to_dict()})
+    t4 = time.perf_counter()
+    control = design_control_of(fixed_point, losses, sheet)
+    timings["control"] = time.perf_counter() - t4
     timings["total"] = time.perf_counter() - t0
     return Design(
         inputs,
@@ -261,6 +262,7 @@ def design(
         details,
         robot,
         screening,
+        control,
     )
 
 
@@ -461,14 +463,14 @@ def design_point(
     target_mass: float,
     drive,
     *,
-    factors="paper",
-    limits: str = "factors",
-    rho: float = PAPER_BODY_DENSITY,
-    g: float = G,
+    factors=defaults.FACTORS,
+    limits: str = defaults.LIMITS,
+    rho: float = defaults.BODY_DENSITY,
+    g: float = defaults.GRAVITY,
     guess=None,
     performance_index: float = math.nan,
     checks: MachineChecks | None = None,
-    cost: str = "specific_resistance",
+    cost: str = defaults.COST,
 ) -> tuple[FixedPoint, Energetics, DesignSheet]:
     """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 
@@ -489,7 +491,7 @@ def design_point(
                              leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
-    common = dict(
+    common: dict[str, Any] = dict(
         hip_speed=en.hip_speed_max,
         r=shape.r,
         p=shape.p,
@@ -515,7 +517,7 @@ def design_point(
         )
         motor_data = (float(drive.torque_constant_Nm_per_A[0]),
                       float(drive.terminal_resistance_ohm[0]))  # fmt: skip
-        parts = dict(voltage=float(drive.motor_voltage_V[0]),
+        parts: dict[str, Any] = dict(voltage=float(drive.motor_voltage_V[0]),
                      sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
         if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
             parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0]

@@ -28,6 +28,7 @@ from quadbound.errors import ParameterError
 from quadbound.gait import GaitStatus, continue_gait, find_gait
 from quadbound.model import Shape
 
+from .. import defaults
 from .factors import ScalingFactors
 from .motor_load import MotorLoad, motor_load
 from .sizing import gearhead_efficiency
@@ -98,7 +99,7 @@ class GaitDemand:
         *,
         efficiency=None,
         stages=None,
-        factors: ScalingFactors | str = "paper",
+        factors: ScalingFactors | str = defaults.FACTORS,
     ) -> MotorLoad:
         """Eq. (46) terms of every Froude number for a drive: :func:`motor_load` with this demand.
 
@@ -132,8 +133,8 @@ class GaitDemand:
         for f in fields(self):
             v = getattr(self, f.name)
             if isinstance(v, np.ndarray) and f.name != "froude":
-                attrs = {"units": units[f.name]} if f.name in units else {}
-                data[f.name] = ("froude", v, attrs)
+                column: dict[str, str] = {"units": units[f.name]} if f.name in units else {}
+                data[f.name] = ("froude", v, column)
         attrs = {**{k: float(v) for k, v in self.shape.to_dict().items()},
                  "apex_height": self.apex_height, "pitch_rate": self.pitch_rate,
                  **{f"losses_{k}": float(v) for k, v in asdict(self.losses).items()}}  # fmt: skip

@@ -30,13 +30,14 @@ design is reported too (``motor_load``, feasible if < 1); the paper's (48)-(55) 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from quadbound.defaults import GRAVITY as G
 from quadbound.errors import ParameterError
 
+from .. import defaults
 from .catalogue import GearheadCatalogue, MotorCatalogue
 from .factors import ScalingFactors
 from .motor_load import motor_load
@@ -73,7 +74,7 @@ def _scalar(x):
 
 
 def gearhead_efficiency(
-    reduction, *, efficiency=None, stages=None, factors: ScalingFactors | str = "paper"
+    reduction, *, efficiency=None, stages=None, factors: ScalingFactors | str = defaults.FACTORS
 ) -> np.ndarray:
     """Gearhead efficiency n_g as :func:`size` takes it: ``efficiency`` (fraction) as given, else
     exp(-C2 N) for ``stages`` N, else for the fewest stages reaching ``reduction`` by exp(C1 N)."""
@@ -179,7 +180,7 @@ class Sizing:
         for k, v in self.to_dict().items():
             if k in ("factors", "binding_limit"):
                 continue
-            attrs = {"units": units.get(k, "1")}
+            attrs: dict[str, Any] = {"units": units.get(k, "1")}
             if k == "limit_code":  # CF-style flags instead of a large string array
                 attrs.update(flag_values=list(range(len(LIMITS))), flag_meanings=" ".join(LIMITS))
             data[k] = (dims, np.broadcast_to(v, self.shape), attrs)
@@ -199,7 +200,7 @@ def size(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     rho=PAPER_BODY_DENSITY,
     g: float = G,
     gearhead_mass=None,
@@ -259,9 +260,9 @@ def size(
     )  # fmt: skip
     shape = np.broadcast_shapes(*(np.shape(a) for a in arrays))
     # same-shape results are kept as they are; smaller ones become read-only broadcast views
-    arrays = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
+    views = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
     names = [fl.name for fl in fields(Sizing) if fl.name != "factors"]
-    return Sizing(**dict(zip(names, arrays, strict=True)), factors=f.name)
+    return Sizing(**dict(zip(names, views, strict=True)), factors=f.name)
 
 
 def size_pairs(
@@ -273,7 +274,7 @@ def size_pairs(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     limits: str = "factors",
     rho=PAPER_BODY_DENSITY,
     g: float = G,
@@ -309,7 +310,7 @@ def size_drive(
     r,
     p,
     j,
-    factors: ScalingFactors | str = "paper",
+    factors: ScalingFactors | str = defaults.FACTORS,
     limits: str = "factors",
     rho=PAPER_BODY_DENSITY,
     g: float = G,

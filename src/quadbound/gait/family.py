@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..model import dynamics as dyn
 from ..model.params import Shape
+from ..numerics import illinois_step
 from ..status import message as status_message
 from . import _arclength as arc
 from . import _kernel as k
@@ -206,6 +207,11 @@ class _Problem:
         return jac if ok else None
 
 
+def end_message(end: int) -> str:
+    """What ended one side of a family's continuation (an end code of _arclength)."""
+    return "the range's end was reached" if end == arc.RANGE_END else status_message(end)
+
+
 def _problem(shape: Shape, targets: GaitTargets, parameter: str) -> _Problem:
     if parameter not in PARAMETERS:
         raise ParameterError(
@@ -303,10 +309,8 @@ def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCu
         energy_index=energy,
         stable=stable,
         events=curve_events,
-        end=tuple(int(e) for e in ends),
-        end_message=tuple(
-            "the range's end was reached" if e == arc.RANGE_END else status_message(e) for e in ends
-        ),
+        end=(int(ends[0]), int(ends[1])),
+        end_message=(end_message(ends[0]), end_message(ends[1])),
     )
 
 
@@ -378,14 +382,7 @@ def _locate(problem, name, x0, t0, x1, f0, f1, s0):
         previous, value = value, x[3]
         if f == 0.0 or abs(b - a) < 1e-12 or abs(value - previous) < 1e-12:
             break
-        if (f > 0) == (fa > 0):
-            a, fa = sigma, f * 1.0
-            fb = fb * 0.5 if side == 1 else fb
-            side = 1
-        else:
-            b, fb = sigma, f
-            fa = fa * 0.5 if side == -1 else fa
-            side = -1
+        a, fa, b, fb, side = illinois_step(sigma, f, a, fa, b, fb, side)
     kind = "crossed_leg" if name.startswith("crossed") else name
     detail = name.split("_")[1] + " leg" if kind == "crossed_leg" else ""
     u = (float(x[0]), float(x[1]), float(x[2]))

@@ -25,6 +25,7 @@ import traceback
 from multiprocessing.connection import wait
 from pathlib import Path
 
+from .. import defaults
 from ..design.result import Candidate, Screening
 from ..errors import ParameterError
 from ..serialize import write_json
@@ -33,8 +34,15 @@ TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~
 NOT_NEEDED = "not run: a better candidate passed"
 
 
-def mujoco_screen(*, strides: int = 30, workers: int | None = None, timeout: float = TIMEOUT,
-                  folder=None, scheduler=None, progress=None):  # fmt: skip
+def mujoco_screen(
+    *,
+    strides: int = defaults.VERIFY_STRIDES,
+    workers: int | None = None,
+    timeout: float = TIMEOUT,
+    folder=None,
+    scheduler=None,
+    progress=None,
+):
     """A ``screen`` for :func:`quadbound.design.design` (module docstring): ``folder`` holds the
     candidates' folders (rank_1, rank_2, ...; default a temporary folder); ``progress`` gets a
     line per candidate done."""
@@ -117,7 +125,7 @@ def run_in_processes(fn, tasks, workers: int, timeout: float, *, done=None, prog
     once it holds for a task and for none before it, the tasks after it are stopped or never
     started."""
     forks = "fork" in multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("fork" if forks else "spawn")
+    ctx = multiprocessing.get_context("fork") if forks else multiprocessing.get_context("spawn")
     outcomes: list = [None] * len(tasks)
     running: dict = {}  # index -> (process, connection, start)
     todo = list(range(len(tasks)))

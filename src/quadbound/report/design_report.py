@@ -206,11 +206,9 @@ def _draw(k: int) -> list[Image]:
     names, build, title, caption = FIGURES[k]
     if build is None:
         _animation(chosen, out / names[0])
-        fig_list = [None]
     else:
-        fig_list = build(design, chosen)
-        for name, fig in zip(names, fig_list if isinstance(fig_list, list) else [fig_list],
-                             strict=True):  # fmt: skip
+        built = build(design, chosen)
+        for name, fig in zip(names, built if isinstance(built, list) else [built], strict=True):
             figs.save(fig, out / name, dpi=100)
     titles = title if isinstance(title, tuple) else (title,) * len(names)
     text = caption(design, chosen) if callable(caption) else caption
@@ -382,10 +380,9 @@ def _screening_html(design) -> str:
 
 def _control_html(design, out: Path) -> str:
     """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
-    from ..control import design_control, plot_basin
-    from ..control._design import design_controller
+    from ..control import plot_basin
 
-    c = design_control(design)
+    c = design.control.to_dict()
     if "stabilised" not in c:
         return f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>"
     yes = {True: "yes", False: "no"}
@@ -406,8 +403,7 @@ def _control_html(design, out: Path) -> str:
         "leg pair)."
     )
     html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
-    _, basin = design_controller(design)
-    fig = plot_basin(basin)
+    fig = plot_basin(design.control.basin)
     fig.savefig(out / "control_basin.png", dpi=110)
     import matplotlib.pyplot as plt
 

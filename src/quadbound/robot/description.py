@@ -249,8 +249,9 @@ class RobotDescription:
     pitch_rate: float = PITCH_RATE  # dimensionless, sqrt(l0/g)
     gravity: float = GRAVITY
     friction: float = FRICTION
-    hip_width: float | None = None  # m, left leg to right leg (3-D); None: HIP_WIDTH l0
-    body_height: float | None = None  # m (3-D: roll and yaw inertia); None: BODY_HEIGHT l0
+    # floats once built: None (not given) becomes the ratio times l0 in __post_init__
+    hip_width: float = None  # type: ignore[assignment]  # m, left leg to right (3-D); HIP_WIDTH l0
+    body_height: float = None  # type: ignore[assignment]  # m (3-D: roll, yaw); BODY_HEIGHT l0
 
     def __post_init__(self):
         for name, ratio in (("hip_width", HIP_WIDTH), ("body_height", BODY_HEIGHT)):

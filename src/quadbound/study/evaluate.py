@@ -32,10 +32,12 @@ from __future__ import annotations
 import functools
 import importlib
 import time
+from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from .. import defaults
 from ..errors import ParameterError
 from ..status import CODES, stage_codes
 from .parameters import OUTPUTS
@@ -228,7 +230,7 @@ def gait_evaluate_chunk(points, fixed, order):
         apex,
         gtd,
         np.stack([v[k][rows] for k in loss_names], axis=1),
-        swing="minimum_jerk",
+        swing=defaults.SWING,
         swing_fraction=1.0,
         ground="auto",
         rtol=RTOL,
@@ -257,8 +259,13 @@ def gait_evaluate_chunk(points, fixed, order):
     return out
 
 
-gait_evaluate_chunk.preflight = _gait_preflight
-gait_evaluate_chunk.status_meanings = GAIT_STATUS_MEANINGS
+def _attach(evaluator: Callable, **attributes: object) -> None:
+    """Give ``evaluator`` the optional attributes of the protocol (module docstring)."""
+    for name, value in attributes.items():
+        setattr(evaluator, name, value)
+
+
+_attach(gait_evaluate_chunk, preflight=_gait_preflight, status_meanings=GAIT_STATUS_MEANINGS)
 
 
 # --- an analytic stand-in -------------------------------------------------------------------------
@@ -340,13 +347,13 @@ def toy_evaluate_chunk(points, fixed, order, *, sleep: float = 0.0):
     return out
 
 
-toy_evaluate_chunk.status_meanings = TOY_STATUS_MEANINGS
+_attach(toy_evaluate_chunk, status_meanings=TOY_STATUS_MEANINGS)
 
 
 # --- resolving an evaluator -----------------------------------------------------------------------
 
 
-def resolve_evaluator(evaluator) -> tuple[object, str]:
+def resolve_evaluator(evaluator) -> tuple[Callable[..., dict], str]:
     """(callable, name) of an evaluator given as ``"module:function"``, a module-level function
     or a ``functools.partial`` of one with keyword arguments. Bad ones raise ParameterError."""
     if isinstance(evaluator, str):
