@@ -24,8 +24,12 @@ is run.py's.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .model3d import Machine3D
 
 X, Z, TH, HB, LB, HF, LF = range(7)
 HIPS, LEGS = (HB, HF), (LB, LF)
@@ -235,7 +239,7 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
     return {"apex": np.full(4, np.nan), "time": d.time / machine.ts, "steps": n + 1, "ok": False}
 
 
-def leg_parts(machine: Machine) -> tuple[float, float, float]:
+def leg_parts(machine: Machine | Machine3D) -> tuple[float, float, float]:
     """(the swinging leg's inertia about its hip, foot at its rest length; the hip's armature;
     the leg's first mass moment about the hip, m_leg c) of one leg (a virtual leg of the
     planar model, a physical leg of the 3-D one), from the compiled
@@ -252,7 +256,7 @@ def leg_parts(machine: Machine) -> tuple[float, float, float]:
     return inertia, arm, moment
 
 
-def swing_inertia(machine: Machine) -> float:
+def swing_inertia(machine: Machine | Machine3D) -> float:
     """The swinging leg's inertia about its hip with the hip's armature (foot at l0)."""
     inertia, arm, _ = leg_parts(machine)
     return inertia + arm

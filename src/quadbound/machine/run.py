@@ -37,6 +37,7 @@ from ..robot.machine import (
     SWING_BANDWIDTH,
 )
 from .model import Machine, leg_parts, swing_inertia
+from .model3d import Machine3D
 from .servo import HipLimits, SwingServo, Timing
 from .toe import toe_pins
 
@@ -117,7 +118,7 @@ SWINGS = ("profile", "hold")
 
 
 def run(
-    machine: Machine,
+    machine: Machine | Machine3D,
     law,
     strides: int,
     limits: HipLimits,
@@ -415,7 +416,9 @@ def _hip_stats(steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak
     }
 
 
-def _snapshot(machine: Machine, stance, loaded, armed, ballistic, servos, acceleration) -> dict:
+def _snapshot(
+    machine: Machine | Machine3D, stance, loaded, armed, ballistic, servos, acceleration
+) -> dict:
     """Everything a run needs to continue from now (run's ``resume``)."""
     mj, m, d = machine.mujoco, machine.m, machine.d
     state = np.empty(mj.mj_stateSize(m, mj.mjtState.mjSTATE_INTEGRATION))

@@ -52,7 +52,7 @@ class ToePins:
         self.slip = [0.0, 0.0]  # the slip's direction (sign of the tip's velocity), 0: none
         self.tip_x = [math.nan, math.nan]
         self.ratio = [0.0, 0.0]  # the largest |f_t| / f_n while stuck, per leg
-        self.events = []  # (time, leg, "stick" | "slip" | "off")
+        self.events: list[tuple[float, int, str]] = []  # (time, leg, "stick" | "slip" | "off")
 
     def close(self) -> None:
         """The contact pairs' own friction back, the pins off."""

@@ -264,18 +264,22 @@ def verify(
     start = np.asarray(template_law.nominal_apex, dtype=float)
     resume = calibration.snapshot if calibration is not None else None
     basin_rows = []
+    robot: Machine | Machine3D = machine  # the robot run: the planar one or the 3-D one
     if three_d:
         if resume is None:  # the planar run's first apex is the state to start from
             resume = run(machine, law, 1, hip, signs, first_apex=start, **common).snapshot
+        if resume is None:
+            raise RuntimeError("the planar robot's first stride failed: no apex state to start "
+                               "the 3-D robot from")  # fmt: skip
         planar_state, planar = resume, machine
         resume = snapshot_from_planar(machine, resume, machine_3d, **(perturbation or {}))
-        machine, hip = machine_3d, _hip_limits(spec.drive, drives=1)
-    out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
+        robot, hip = machine_3d, _hip_limits(spec.drive, drives=1)
+    out = run(robot, law, strides, hip, signs, first_apex=start, resume=resume, **common)
     lap("run")
     if three_d and basin:
-        for name, push in basin_starts(machine.vs, T * ts).items():
-            state = snapshot_from_planar(planar, planar_state, machine, **push)
-            b = run(machine, law, strides, hip, signs, first_apex=start, resume=state,
+        for name, push in basin_starts(robot.vs, T * ts).items():
+            state = snapshot_from_planar(planar, planar_state, machine_3d, **push)
+            b = run(robot, law, strides, hip, signs, first_apex=start, resume=state,
                     **common)  # fmt: skip
             metrics = {k: lateral_metrics(b)[k] for k in LATERAL_KEYS}
             basin_rows.append({"start": name, **push, "strides": b.strides, "fell": b.fell,
@@ -291,7 +295,7 @@ def verify(
     elif out.strides < strides:
         reasons.append(f"ran {out.strides} of {strides} strides")
     reasons += violations
-    saturated = vd.saturation_check(hip_stats, names=machine.legs if three_d else ("back", "front"))
+    saturated = vd.saturation_check(hip_stats, names=robot.legs if three_d else ("back", "front"))
     if saturated:
         reasons.append(saturated)
     gait = vd.gait_check(out.apexes[1:], vd.design_targets(sheet, ts))
@@ -303,7 +307,7 @@ def verify(
     motor = {k: v for k, v in spec.drive.to_dict().items()
              if isinstance(v, float) and k in vd.MOTOR_KEYS}  # fmt: skip
     power = vd.electrical(out.t, out.torque, out.speed, hip_stats, out.work, duration, motor,
-                          _model_side(sheet), motors_per_hip=machine.hips_per_leg)  # fmt: skip
+                          _model_side(sheet), motors_per_hip=robot.hips_per_leg)  # fmt: skip
     if power["reason"]:
         reasons.append(power["reason"])
     lateral = lateral_metrics(out) if three_d else {}
@@ -361,7 +365,7 @@ def verify(
         "controller": law_name,
         "spectral_radius": float(getattr(law, "spectral_radius", math.nan)),
         "torque_sign": list(signs),
-        "timestep": machine.dt,
+        "timestep": robot.dt,
         "steps": out.steps,
         "steps_per_second": out.steps / max(out.wall_time, 1e-9),
         "steps_per_cpu_second": out.steps / max(out.cpu_time, 1e-9),
@@ -384,7 +388,7 @@ def verify(
         from .verify3d_figures import figures as _figures_3d
         from .verify3d_report import write_section as _html_3d
 
-        _figures_3d(folder, out, result, machine)
+        _figures_3d(folder, out, result, robot)
         _html_3d(folder, result)
         lap("figures_and_report")
     elif figures:
