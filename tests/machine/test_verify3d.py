@@ -187,3 +187,35 @@ def test_verify_3d_on_the_command_line(calibrated):
     assert "3-D: |roll| max" in res.output
     bad = CliRunner().invoke(app, ["verify", str(folder), "--model", "2d"])
     assert bad.exit_code == 2 and "model" in bad.stderr and len(bad.stderr.splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_the_default_design_in_3d_with_abduction_holds_roll_and_yaw(tmp_path):
+    """Issue 24: 30 strides without falling, |roll| <= 5 deg, yaw drift <= 5 deg, within the
+    drive's limits (with the abduction drives and their roll law, the yaw law on the hips, the
+    law calibrated again on the 3-D robot's map; measured: roll 0.027 deg, yaw 0.18 deg on the
+    `quadbound design` default of 2026-12-24, r 28: design10_r28.json, design10.json's keys).
+    Measured too: design10.json (r 25) falls in pitch at stride 12 so, its lateral state held
+    (roll 0.003 deg), its 3-D calibration's residual 7e-3; without abduction the next test."""
+    shutil.copy(DESIGN10.with_name("design10_r28.json"), tmp_path / "design.json")
+    verify(tmp_path, 1, figures=False)  # the planar calibration
+    r = verify(tmp_path, 30, model="3d", abduction=True, figures=False)
+    assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
+    assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
+    assert r["within_limits"], r["limit_violations"]
+    assert r["passed"], r["reasons"]
+
+
+@pytest.mark.slow
+def test_the_test_design_in_3d_holds_roll_and_yaw_on_its_hips(calibrated):
+    """Issue 24's figures on the hips alone (no abduction; the yaw law on the hips, the law
+    calibrated again on the 3-D robot's map): design10.json (r 25) runs 30 strides with roll
+    0.00014 deg and yaw drift 0.00009 deg (measured). Measured too: the r 28 default runs 30
+    strides so (roll 0.017, yaw 0.019 deg) but its 3-D calibration stops at a residual of
+    0.014, above 5 x its tolerance: a failed verdict; under the planar law unchanged (no 3-D
+    calibration) the roll grew about tenfold a stride and the robot fell at stride 18."""
+    folder, _ = calibrated
+    r = verify(folder, 30, model="3d", figures=False)
+    assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
+    assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
+    assert r["passed"], r["reasons"]

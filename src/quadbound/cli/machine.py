@@ -182,6 +182,14 @@ def verify(
             rich_help_panel=RUN,
         ),
     ] = False,
+    abduction: Annotated[
+        bool,
+        typer.Option(
+            "--abduction/--no-abduction",
+            help="3d: an abduction drive per leg (robot3d_abduction.xml) and the roll law on it",
+            rich_help_panel=RUN,
+        ),
+    ] = False,
 ):
     """Run the designed robot in MuJoCo for N strides from its gait's apex.
 
@@ -198,7 +206,7 @@ def verify(
     from quadbound.machine.verify import RESULTS
 
     result = run(folder, strides, timestep=timestep, figures=figures, law_kind=law,
-                 swing=swing, model=model, basin=basin)  # fmt: skip
+                 swing=swing, model=model, basin=basin, abduction=abduction)  # fmt: skip
     report = Path(folder) / RESULTS.get(model, "verify.json")
     if as_json:
         typer.echo(report.read_text())

@@ -91,10 +91,13 @@ class Calibration:
         }
 
 
-def timing_from_events(events, apex_time: float, stride_time: float) -> Timing | None:
-    """The nominal swing from one stride's touchdown and liftoff events (run.Run.events)."""
+def timing_from_events(events, apex_time: float, stride_time: float,
+                       pair=(0, 1)) -> Timing | None:  # fmt: skip
+    """The nominal swing from one stride's touchdown and liftoff events (run.Run.events),
+    per pair of legs (``pair``: each leg's; a pair's first leg down and its first up)."""
     td, lo = [None, None], [None, None]
-    for leg, kind, t, th in events:
+    for i, kind, t, th in events:
+        leg = pair[i]
         if kind == "touchdown" and td[leg] is None:
             td[leg] = (t, th)
         elif kind == "liftoff" and td[leg] is not None and lo[leg] is None:
@@ -111,8 +114,10 @@ def timing_from_events(events, apex_time: float, stride_time: float) -> Timing |
 class MujocoMap:
     """F(x, u; S), one MuJoCo stride (module docstring); counts the strides it runs."""
 
-    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile"):
+    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile",
+                 run_options=None):  # fmt: skip
         self.machine, self.limits, self.sign = machine, limits, tuple(torque_sign)
+        self.run_options = run_options or {}
         self.swing = swing
         self.stride_time, self.timing = stride_time, timing
         self.snapshot = None
@@ -131,7 +136,8 @@ class MujocoMap:
         law = OpenLoop(np.asarray(inputs, float), np.asarray(apex, float))
         return run(self.machine, law, 1, self.limits, self.sign, first_apex=apex,
                    resume=snapshot, stride_time=self.stride_time, timing=self.timing,
-                   swing=self.swing, record_every=50, frame_rate=1e-6)  # fmt: skip
+                   swing=self.swing, record_every=50, frame_rate=1e-6,
+                   **self.run_options)  # fmt: skip
 
     def __call__(self, apex, inputs):
         """(next apex or NaNs, the Run)."""
@@ -170,13 +176,21 @@ def calibrate(
     max_iterations: int = MAX_ITERATIONS,
     step=STEP,
     swing: str = "profile",
+    snapshot: dict | None = None,
+    run_options: dict | None = None,
 ) -> Calibration:
-    """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them."""
+    """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them.
+    ``snapshot``: the legs', contacts' and servos' state to start from (else one warm-up
+    stride from rest); ``run_options``: more of run.run's arguments (the 3-D robot's lateral
+    laws)."""
     t0 = time.perf_counter()
     x0 = np.asarray(template_law.nominal_apex, float)
     u0 = np.asarray(template_law.nominal_inputs, float)
-    fmap = MujocoMap(machine, limits, torque_sign, stride_time, timing, swing)
-    fmap.warm_up(x0, u0)
+    fmap = MujocoMap(machine, limits, torque_sign, stride_time, timing, swing, run_options)
+    if snapshot is None:
+        fmap.warm_up(x0, u0)
+    else:
+        fmap.snapshot = snapshot
 
     def point(z):
         return np.array([x0[0], z[0], x0[2], x0[3]]), np.asarray(z[1:], float)
@@ -187,7 +201,7 @@ def calibrate(
         if np.all(np.isfinite(nxt)):
             fmap.snapshot = out.snapshot
             period = out.apex_times[1] - out.apex_times[0]
-            new = timing_from_events(out.events, out.apex_times[0], period)
+            new = timing_from_events(out.events, out.apex_times[0], period, machine.pair)
             if new is not None:
                 fmap.timing = new
         return nxt - x

@@ -102,9 +102,12 @@ def _new_spec(desc: RobotDescription, what: str, timestep: float, noslip_iterati
     return spec
 
 
-def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, timestep: float):
+def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, timestep: float,
+             abduction: bool = False):  # fmt: skip
     """Leg ``name`` on ``torso`` at ``pos``: ``legs`` physical legs side by side (2 a virtual
-    leg, 1 a leg of the 3-D robot) with their drives, spring, damper and ground contact."""
+    leg, 1 a leg of the 3-D robot) with their drives, spring, damper and ground contact;
+    ``abduction``: a hinge about the body's x axis at the hip first (its drive added by
+    _add_abduction_drive)."""
     import mujoco
 
     l0, dr = desc.leg_length, desc.drive
@@ -113,6 +116,9 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
     thigh = torso.add_body(name=f"thigh_{name}", pos=list(pos), mass=leg.upper_mass,
                            ipos=[0, 0, -leg.upper_com], explicitinertial=True,
                            inertia=_inertia(leg.upper_inertia, floor))  # fmt: skip
+    if abduction:
+        thigh.add_joint(name=f"abd_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0],
+                        armature=legs * dr.armature)  # fmt: skip
     thigh.add_joint(name=f"hip_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, -1, 0],
                     armature=legs * dr.armature)  # fmt: skip
     thigh.add_geom(name=f"shank_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
@@ -139,8 +145,17 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
         conaffinity=0,
         mass=0,
     )  # fmt: skip (drawn only)
-    act = spec.add_actuator(name=f"hip_{name}", target=f"hip_{name}",
-                            trntype=mujoco.mjtTrn.mjTRN_JOINT)  # fmt: skip
+    _add_drive(spec, f"hip_{name}", dr, legs)
+    f = desc.friction
+    spec.add_pair(name=f"ground_{name}", geomname1=f"toe_{name}", geomname2="ground",
+                  condim=3, friction=[f, f, 0.005, 0.0001, 0.0001])  # fmt: skip
+
+
+def _add_drive(spec, joint: str, dr, legs: int) -> None:
+    """A motor actuator named as its joint: ``legs`` drives' gear and limits."""
+    import mujoco
+
+    act = spec.add_actuator(name=joint, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
     act.set_to_motor()
     act.gear = [dr.reduction, 0, 0, 0, 0, 0]
     ctrl_max = legs * dr.stall_torque / dr.reduction
@@ -149,9 +164,6 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
         act.ctrllimited = act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         ctrl_max = ctrl_max if math.isfinite(ctrl_max) else force_max
         act.ctrlrange, act.forcerange = [-ctrl_max, ctrl_max], [-force_max, force_max]
-    f = desc.friction
-    spec.add_pair(name=f"ground_{name}", geomname1=f"toe_{name}", geomname2="ground",
-                  condim=3, friction=[f, f, 0.005, 0.0001, 0.0001])  # fmt: skip
 
 
 def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
@@ -193,9 +205,11 @@ def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:
     return roll, pitch, max(roll + pitch - box * h * h / 6.0, abs(roll - pitch))
 
 
-def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int):
+def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int,
+             abduction: bool = False):  # fmt: skip
     """The 3-D robot: a free-floating torso, four physical legs at (+-d, +-w/2) with one hip
-    pitch drive each."""
+    pitch drive each (and with ``abduction`` an abduction hinge and drive each, its actuators
+    after the four hip actuators; the drives' mass is not added to the description's)."""
     import mujoco
 
     spec = _new_spec(desc, "3-D, four legs", timestep, noslip_iterations)
@@ -207,20 +221,25 @@ def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int):
     torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.5 * w, 0.5 * h],
                    rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     for name, sx, sy in LEGS_3D:
-        _add_leg(spec, torso, name, (sx * d, sy * 0.5 * w, 0), desc, 1, timestep)
+        _add_leg(spec, torso, name, (sx * d, sy * 0.5 * w, 0), desc, 1, timestep, abduction)
+    if abduction:
+        for name, _, _ in LEGS_3D:
+            _add_drive(spec, f"abd_{name}", desc.drive, 1)
     return spec
 
 
 def mjcf_spec(desc: RobotDescription, *, model: str = "planar", timestep: float = TIMESTEP,
-              noslip_iterations: int = NOSLIP_ITERATIONS):  # fmt: skip
+              noslip_iterations: int = NOSLIP_ITERATIONS, abduction: bool = False):  # fmt: skip
     """The robot's MjSpec, ``model`` "planar" (robot.xml) or "3d" (robot3d.xml); the ground's
     solref from the feet's compiled ``body_invweight0`` (ground.py), so the spec is compiled
     once before the contact is set. The ground under a toe is the virtual leg's (r_g, tau_g*)
     shared by its legs."""
     if model not in MODELS:
         raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
-    build = _planar if model == "planar" else _three_d
-    spec = build(desc, timestep, noslip_iterations)
+    if model == "planar":
+        spec = _planar(desc, timestep, noslip_iterations)
+    else:
+        spec = _three_d(desc, timestep, noslip_iterations, abduction)
     probe = spec.compile()
     legs = 2.0 if model == "planar" else 1.0
     k_g, b_g = desc.virtual_ground

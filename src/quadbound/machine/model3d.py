@@ -74,12 +74,20 @@ class Machine3D:
         self.gear = np.array(model.actuator_gear[:, 0], dtype=float)
         self.hip_q = tuple(int(model.jnt_qposadr[model.joint(f"hip_{n}").id]) for n in self.legs)
         self.hip_v = tuple(int(model.jnt_dofadr[model.joint(f"hip_{n}").id]) for n in self.legs)
+        joints = {model.joint(j).name for j in range(model.njnt)}
+        self.abduction = all(f"abd_{n}" in joints for n in self.legs)  # robot3d.xml's option
+
+    source = b""  # the MJCF text it was read from (from_xml)
 
     @classmethod
     def from_xml(cls, path) -> Machine3D:
+        from pathlib import Path
+
         import mujoco
 
-        return cls(mujoco.MjModel.from_xml_path(str(path)))
+        machine = cls(mujoco.MjModel.from_xml_path(str(path)))
+        machine.source = Path(path).read_bytes()
+        return machine
 
     def reader(self):
         return Reader3D(self)
@@ -162,6 +170,7 @@ class Reader3D:
 
     def __init__(self, machine: Machine3D):
         self.q, self.v, self.qacc = machine.d.qpos, machine.d.qvel, machine.d.qacc
+        self.hip_q, self.hip_v = machine.hip_q, machine.hip_v
         self.hx, self.hy = machine.hx, machine.hy
         self.lc0, self.rho = machine.l_center, machine.rho
         self.n = len(machine.legs)
@@ -176,7 +185,9 @@ class Reader3D:
         self.row = (r_zx, 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy))
         self.omega = (v[3], v[4], v[5])
         th = math.asin(max(-1.0, min(1.0, r_zx)))
-        return q[2], v[2], th, -v[4], q[7::2], v[6::2], q[8::2]
+        phi = [q[a] for a in self.hip_q]
+        slide = [q[a + 1] for a in self.hip_q]  # each leg's slide follows its hip
+        return q[2], v[2], th, -v[4], phi, [v[a] for a in self.hip_v], slide
 
     def heights(self, y, th, phi, s):
         """Each toe's lowest point above the ground (< 0: penetrating)."""
@@ -198,18 +209,23 @@ class Reader3D:
         hx, hy = self.hx[i], self.hy[i]
         return vz - r_zx * wz * hy + r_zy * wz * hx + r_zz * (wx * hy - wy * hx)
 
+    def yaw(self):
+        """(yaw, world yaw rate) now (the last read's rotation row and angular velocity)."""
+        qw, qx, qy, qz = self.q[3:7].tolist()
+        yaw = math.atan2(2.0 * (qx * qy + qw * qz), 1.0 - 2.0 * (qy * qy + qz * qz))
+        r_zx, r_zy, r_zz = self.row
+        wx, wy, wz = self.omega
+        return yaw, r_zx * wx + r_zy * wy + r_zz * wz
+
     def acceleration(self):
         """(xdd, zdd, thetadd) of the torso (world x and z, pitch)."""
         qa = self.qacc.tolist()
         return qa[0], qa[2], -qa[4]
 
 
-def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D, *, roll: float = 0.0,
-                         yaw_rate: float = 0.0, lateral_speed: float = 0.0) -> dict:  # fmt: skip
+def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D) -> dict:
     """A planar run's snapshot (run.Run.snapshot) as the 3-D robot's: each pair's legs in the
-    virtual leg's state, the servos and contact states copied per leg; no lateral motion, or
-    the torso rolled by ``roll`` (deg, about its own x axis), turning at ``yaw_rate`` (rad/s)
-    and pushed sideways at ``lateral_speed`` (m/s)."""
+    virtual leg's state, the servos and contact states copied per leg; no lateral motion."""
     mj = machine.mujoco
     mj.mj_setState(planar.m, planar.d, snapshot["state"], mj.mjtState.mjSTATE_INTEGRATION)
     pq, pv, pw = planar.d.qpos, planar.d.qvel, planar.d.qacc_warmstart
@@ -223,19 +239,12 @@ def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D, *, roll: fl
             target[3:7] = pitch_quaternion(float(src[2]))
         else:
             target[4] = -src[2]
-        first = 7 if pose else 6
-        for i, p in enumerate(machine.pair):
-            target[first + 2 * i] = src[3 + 2 * p]
-            target[first + 2 * i + 1] = src[4 + 2 * p]
-    if roll:
-        half = 0.5 * math.radians(roll)
-        mj.mju_mulQuat(d.qpos[3:7], d.qpos[3:7].copy(), np.array([math.cos(half),
-                       math.sin(half), 0.0, 0.0]))  # fmt: skip
-    d.qvel[5] += yaw_rate
-    d.qvel[1] += lateral_speed
+        hips = machine.hip_q if pose else machine.hip_v
+        for i, p in enumerate(machine.pair):  # a leg's slide follows its hip
+            target[hips[i]] = src[3 + 2 * p]
+            target[hips[i] + 1] = src[4 + 2 * p]
     mj.mj_forward(m, d)
-    state = np.empty(mj.mj_stateSize(m, mj.mjtState.mjSTATE_INTEGRATION))
-    mj.mj_getState(m, d, state, mj.mjtState.mjSTATE_INTEGRATION)
+    state = _state(machine)
     per_leg = [snapshot[k] for k in ("stance", "loaded", "armed", "ballistic")]
     stance, loaded, armed, ballistic = ([v[p] for p in machine.pair] for v in per_leg)
     return {
@@ -249,3 +258,59 @@ def snapshot_from_planar(planar, snapshot: dict, machine: Machine3D, *, roll: fl
         # sets each servo's inertia and gains from its own leg
         "acceleration": tuple(snapshot["acceleration"]),
     }
+
+
+def _state(machine: Machine3D) -> np.ndarray:
+    mj = machine.mujoco
+    state = np.empty(mj.mj_stateSize(machine.m, mj.mjtState.mjSTATE_INTEGRATION))
+    mj.mj_getState(machine.m, machine.d, state, mj.mjtState.mjSTATE_INTEGRATION)
+    return state
+
+
+def perturbed(machine: Machine3D, snapshot: dict, *, roll: float = 0.0, yaw_rate: float = 0.0,
+              lateral_speed: float = 0.0) -> dict:  # fmt: skip
+    """A 3-D snapshot with the torso rolled by ``roll`` (deg, about its own x axis), turning at
+    ``yaw_rate`` (rad/s, about its z axis) and pushed sideways at ``lateral_speed`` (m/s)."""
+    mj, m, d = machine.mujoco, machine.m, machine.d
+    mj.mj_setState(m, d, snapshot["state"], mj.mjtState.mjSTATE_INTEGRATION)
+    if roll:
+        half = 0.5 * math.radians(roll)
+        mj.mju_mulQuat(d.qpos[3:7], d.qpos[3:7].copy(), np.array([math.cos(half),
+                       math.sin(half), 0.0, 0.0]))  # fmt: skip
+    d.qvel[5] += yaw_rate
+    d.qvel[1] += lateral_speed
+    mj.mj_forward(m, d)
+    return {**snapshot, "state": _state(machine)}
+
+
+class RollLaw:
+    """The 3-D robot's roll law on its abduction drives (robot3d.xml with ``abduction``): in
+    stance the legs on the ground share the moment -(stiffness roll + damping roll rate) on the
+    torso (the abduction hinge is between torso and thigh: the torso gets minus the drive's
+    torque); in flight each abduction hinge is held at 0 by a PD (swing_stiffness, swing_damping),
+    every torque clipped at the drive's peak."""
+
+    def __init__(self, machine: Machine3D, stiffness: float, damping: float,
+                 swing_stiffness: float, swing_damping: float, peak: float):  # fmt: skip
+        m = machine.m
+        self.d = machine.d
+        joints = [m.joint(f"abd_{n}") for n in machine.legs]
+        self.q_adr = [int(j.qposadr[0]) for j in joints]
+        self.v_adr = [int(j.dofadr[0]) for j in joints]
+        self.act = [m.actuator(f"abd_{n}").id for n in machine.legs]
+        self.gear = [float(m.actuator_gear[a, 0]) for a in self.act]
+        self.k, self.b, self.ks, self.bs, self.peak = (stiffness, damping, swing_stiffness,
+                                                       swing_damping, peak)  # fmt: skip
+
+    def __call__(self, stance) -> None:
+        q, v, ctrl = self.d.qpos, self.d.qvel, self.d.ctrl
+        qw, qx, qy, qz = q[3:7].tolist()
+        roll = math.atan2(2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy))
+        moment = self.k * roll + self.b * float(v[3])
+        on_ground = sum(1 for s in stance if s)
+        for i, a in enumerate(self.act):
+            if stance[i]:
+                tau = moment / on_ground
+            else:
+                tau = -self.ks * float(q[self.q_adr[i]]) - self.bs * float(v[self.v_adr[i]])
+            ctrl[a] = min(max(tau, -self.peak), self.peak) / self.gear[i]

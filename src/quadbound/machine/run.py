@@ -65,6 +65,21 @@ class OpenLoop:
 
 
 @dataclass(frozen=True)
+class YawLaw:
+    """The 3-D robot's yaw law: in stance, each pair's torque split between its left and
+    right legs, +delta on the left, -delta on the right (per leg, N m): a hip torque on a leg
+    in stance pushes its toe along x and the ground the hip back, so the split is a yaw moment
+    of about delta w / l on the body (w the hip width, l the leg). delta = -(rate_gain r +
+    angle_gain (psi - psi_0)), r the world yaw rate, psi the yaw, psi_0 the run's first."""
+
+    rate_gain: float  # N m per rad/s
+    angle_gain: float  # N m per rad
+
+    def delta(self, yaw: float, yaw_rate: float) -> float:
+        return -(self.rate_gain * yaw_rate + self.angle_gain * yaw)
+
+
+@dataclass(frozen=True)
 class Run:
     """A MuJoCo run (SI unless said): apexes dimensionless, hip values per PHYSICAL hip. The
     runner records into a mutable copy (:func:`_recording`) and freezes it at the end."""
@@ -132,6 +147,8 @@ def run(
     swing_frequency: float | None = None,
     timing: Timing | None = None,
     resume: dict | None = None,
+    roll_law=None,
+    yaw_law: YawLaw | None = None,
 ) -> Run:
     """``strides`` strides of the physical robot under ``law`` (module docstring).
 
@@ -140,7 +157,9 @@ def run(
     its speed capped at 0.95 of the limit). ``timing``: the nominal swing (default: 0.6 of the
     stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an earlier run, taken at
     its last apex) to start from, the torso's apex then overwritten with ``first_apex`` when
-    given; the legs, contacts and servos continue as they were.
+    given; the legs, contacts and servos continue as they were. ``roll_law``: called with the
+    legs' stance flags before every step (the 3-D robot's abduction drives, model3d.RollLaw);
+    ``yaw_law``: the 3-D robot's left-right split of the stance torque (YawLaw).
     """
 
     if swing not in SWINGS:
@@ -222,6 +241,9 @@ def run(
     others = [[j for j in legs if pair[j] != pair[i]] for i in legs]  # the other pair's legs
     events = out.events
     lateral = out.lateral if machine.kind == "3d" else None
+    side = [math.copysign(1.0, h) for h in getattr(machine, "hy", [0.0 for _ in legs])]
+    if yaw_law is not None:
+        yaw_start = state.yaw()[0]
 
     def clip(t_i, w):
         lim = peak
@@ -275,9 +297,15 @@ def run(
                 az = zdd + thdd * h * ct - thd * thd * h * st
                 torques[i] = sv.torque(t_now, dt, phi[i], w[i], gam, thdd, ax, az, grav)
         commanded = []  # the servo's or the law's, before the drive's limits
+        split = 0.0
+        if yaw_law is not None and any(stance):
+            yaw, yaw_rate = state.yaw()
+            split = yaw_law.delta(yaw - yaw_start, yaw_rate)
         for i in legs:
             if stance[i]:
                 c_i = sign[i] * ut * energy_scale * share if hip_torque_on else 0.0
+                if split:
+                    c_i += side[i] * split
             elif profile:
                 c_i = torques[i]
             else:
@@ -296,6 +324,8 @@ def run(
             if a_t > app_peak[i]:
                 app_peak[i] = a_t
             ctrl[i] = t_i / gear[i]
+        if roll_law is not None:
+            roll_law(stance)
         mj.mj_step(m, d)
         y, vz, th, thd, phi, w, s = state.read()
         pw = [torques[i] * w[i] * dt for i in legs]

@@ -29,12 +29,13 @@ import numpy as np
 from ..errors import ParameterError
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
+from ..robot.machine import SWING_BANDWIDTH
 from ..serialize import write_json
 from . import verdict as vd
 from .mjcf import FILES, MODELS, TIMESTEP, write_mjcf
-from .model import Machine, relative_error
-from .model3d import Machine3D, snapshot_from_planar
-from .run import SWINGS, OpenLoop, run
+from .model import Machine, leg_parts, relative_error
+from .model3d import Machine3D, RollLaw, perturbed, snapshot_from_planar
+from .run import SWINGS, OpenLoop, YawLaw, run
 from .servo import HipLimits, Timing
 from .verify_figures import figures as _figures
 from .verify_report import write_section as _html
@@ -127,6 +128,7 @@ def verify(
     model: str = "planar",
     perturbation: dict | None = None,
     basin: bool = False,
+    abduction: bool = False,
 ) -> dict:
     """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
 
@@ -178,7 +180,7 @@ def verify(
     notes += _consistency(machine, spec)
     three_d = model == "3d"
     if three_d:
-        machine_3d = _machine_3d(folder, spec, options, notes)
+        machine_3d = _machine_3d(folder, spec, options, notes, abduction)
     l0, g, m = spec.leg_length, spec.gravity, spec.mass
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
@@ -259,20 +261,39 @@ def verify(
     # the body: measured, the run from there falls within three strides)
     start = np.asarray(template_law.nominal_apex, dtype=float)
     resume = calibration.snapshot if calibration is not None else None
-    basin_rows = []
+    basin_rows, lateral_laws_used, calibration_3d = [], {}, None
     if three_d:
         if resume is None:  # the planar run's first apex is the state to start from
             resume = run(machine, law, 1, hip, signs, first_apex=start, **common).snapshot
-        planar_state, planar = resume, machine
-        resume = snapshot_from_planar(machine, resume, machine_3d, **(perturbation or {}))
+        resume = snapshot_from_planar(machine, resume, machine_3d)
         machine, hip = machine_3d, _hip_limits(spec.drive, drives=1)
-    out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common)
+        stance_time = T * ts - float(np.mean(timing.swing_time))
+        lateral_laws_used = lateral_laws(machine, stance_time, T * ts)
+        if calibration is not None:  # the law calibrated again, on the 3-D robot's own map
+            calibration_3d = _calibrate_3d(folder, machine, law, hip, signs, T, timing, resume,
+                                           lateral_laws_used, torque_limit, swing, cache,
+                                           sheet)  # fmt: skip
+            law, timing, resume = calibration_3d.law, calibration_3d.timing, calibration_3d.snapshot
+            common["timing"] = timing
+            res_3d = float(np.max(np.abs(calibration_3d.residual)))
+            if not res_3d < 5.0 * cb.TOL:
+                calibration_problem = (f"the calibration on the 3-D robot's map did not "
+                                       f"converge: residual {res_3d:.3g} above 5 x its tolerance "
+                                       f"{cb.TOL:g}")  # fmt: skip
+            how = "cached" if calibration_3d.cached else f"{calibration_3d.strides} strides"
+            law_name += (f"; calibrated again on the 3-D robot's map (residual "
+                         f"{np.max(np.abs(calibration_3d.residual)):.2g}, {how})")  # fmt: skip
+        lap("calibration_3d")
+        snapshot_3d = resume
+        resume = perturbed(machine, snapshot_3d, **(perturbation or {}))
+    out = run(machine, law, strides, hip, signs, first_apex=start, resume=resume, **common,
+              **lateral_laws_used)  # fmt: skip
     lap("run")
     if three_d and basin:
         for name, push in basin_starts(machine.vs, T * ts).items():
-            state = snapshot_from_planar(planar, planar_state, machine, **push)
+            state = perturbed(machine, snapshot_3d, **push)
             b = run(machine, law, strides, hip, signs, first_apex=start, resume=state,
-                    **common)  # fmt: skip
+                    **common, **lateral_laws_used)  # fmt: skip
             metrics = {k: lateral_metrics(b)[k] for k in LATERAL_KEYS}
             basin_rows.append({"start": name, **push, "strides": b.strides, "fell": b.fell,
                                "reason": b.reason, **metrics})  # fmt: skip
@@ -371,7 +392,17 @@ def verify(
         "notes": notes,
         "robot_model": model,
         **lateral,
-        **({"perturbation": perturbation or {}, "basin": basin_rows} if three_d else {}),
+        **(
+            {
+                "perturbation": perturbation or {},
+                "basin": basin_rows,
+                "abduction": abduction,
+                "lateral_laws": {k: _law_gains(v) for k, v in lateral_laws_used.items()},
+                "calibration_3d": calibration_3d.to_dict() if calibration_3d else None,
+            }
+            if three_d
+            else {}
+        ),
         "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
         "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
         "(net hip work of the four drives)",
@@ -438,11 +469,85 @@ def _at_apexes(out, lat) -> list:
     return [[math.degrees(lat[k, 0]), math.degrees(lat[k, 1]), float(lat[k, 2])] for k in picks]
 
 
-def _machine_3d(folder: Path, spec, options: dict, notes: list) -> Machine3D:
-    """DIR/robot3d.xml compiled, written from design.json when missing (or for a timestep)."""
-    xml = folder / FILES["3d"]
+ROLL_GAIN = 1.73  # the roll law's bandwidth x the stance time / 2
+ROLL_DAMPING = 1.2  # its damping ratio
+# of the split that stops the yaw rate within one stance (measured on the default design with
+# abduction: 0.5 drifts 9.9 deg over 30 strides, 1.0 0.18 deg, 2 falls after 26)
+YAW_GAIN = 1.0
+
+
+def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> dict:
+    """run.run's lateral laws for the 3-D robot (a stance of ``stance_time`` s per pair, a
+    stride of ``stride_time`` s): the yaw law (the stance torque split left-right) and, with
+    abduction drives, the roll law on them (model3d.RollLaw), their gains from the robot's roll
+    and yaw inertia about its centre of mass at rest."""
+    roll, yaw = _lateral_inertia(machine)
+    width = abs(machine.hy[0] - machine.hy[1])
+    split = YAW_GAIN * yaw * machine.l0 / (width * stance_time)
+    laws = {"yaw_law": YawLaw(split, split / stride_time)}
+    if machine.abduction:
+        omega = ROLL_GAIN * 2.0 / stance_time
+        leg, arm, _ = leg_parts(machine)
+        omega_swing = SWING_BANDWIDTH / stride_time
+        laws["roll_law"] = RollLaw(machine, roll * omega**2, 2.0 * ROLL_DAMPING * roll * omega,
+                                   (leg + arm) * omega_swing**2, 2.0 * (leg + arm) * omega_swing,
+                                   float(machine.m.actuator_forcerange[4, 1]
+                                         * machine.m.actuator_gear[4, 0]))  # fmt: skip
+    return laws
+
+
+CACHE_3D = "verify_calibration3d.json"
+
+
+def _calibrate_3d(folder, machine, planar_law, hip, signs, T, timing, snapshot, laws,
+                  torque_limit, swing, cache, sheet):  # fmt: skip
+    """calibrate.calibrate on the 3-D robot (its lateral laws on), from the planar robot's
+    calibrated law and apex state; cached in DIR/verify_calibration3d.json."""
+    from . import calibrate as cb
+
+    key = cb.cache_key(SWING_REFERENCE, "3d", machine.source, _design_bytes(sheet), swing,
+                       list(signs), T, repr(hip),
+                       {k: _law_gains(v) for k, v in laws.items()})  # fmt: skip
+    if cache:
+        found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
+        if found is not None:
+            return found
+    cal = cb.calibrate(machine, planar_law, hip, signs, T, timing, torque_limit=torque_limit,
+                       swing=swing, snapshot=snapshot, run_options=laws)  # fmt: skip
+    if cache:
+        cb.save(cal, folder / CACHE_3D, key)
+    return cal
+
+
+def _law_gains(law) -> dict:
+    """A lateral law's gains (verify3d.json, the cache key)."""
+    keep = ("rate_gain", "angle_gain", "k", "b", "ks", "bs", "peak")
+    return {k: float(getattr(law, k)) for k in keep if hasattr(law, k)}
+
+
+def _lateral_inertia(machine: Machine3D) -> tuple[float, float]:
+    """(roll, yaw) inertia of the whole robot about its centre of mass, at rest."""
+    mj, m = machine.mujoco, machine.m
+    d = mj.MjData(m)
+    mj.mj_forward(m, d)
+    com = d.subtree_com[1]
+    roll = yaw = 0.0
+    for b in range(1, m.nbody):
+        r = d.xipos[b] - com
+        roll += m.body_mass[b] * (r[1] ** 2 + r[2] ** 2) + m.body_inertia[b][0]
+        yaw += m.body_mass[b] * (r[0] ** 2 + r[1] ** 2) + m.body_inertia[b][2]
+    return float(roll), float(yaw)
+
+
+ABDUCTION_FILE = "robot3d_abduction.xml"  # robot3d.xml with an abduction drive per leg
+
+
+def _machine_3d(folder: Path, spec, options: dict, notes: list, abduction: bool) -> Machine3D:
+    """DIR/robot3d.xml (DIR/robot3d_abduction.xml with ``abduction``) compiled, written from
+    design.json when missing (or for a timestep)."""
+    xml = folder / (ABDUCTION_FILE if abduction else FILES["3d"])
     if not xml.is_file() or options:
-        write_mjcf(spec, xml, model="3d", **options)
+        write_mjcf(spec, xml, model="3d", abduction=abduction, **options)
         notes.append(f"{xml.name} written from design.json")
     try:
         return Machine3D.from_xml(xml)
