@@ -3,11 +3,12 @@ against the planar `quadbound verify DIR` of the same strides in the same run (t
 
 The design folder is tests/machine/design10.json in a temporary folder. Untimed first: a planar
 verify (numba's cache for the gait solve, the calibration on MuJoCo's stride map, cached in the
-folder as a second `quadbound verify` finds it). Then ``--repeat`` rounds, each the planar and
-the 3-D verify alternating (the machine is shared: alternating spreads its load over both), each
-reporting wall and CPU time, strides completed, MuJoCo steps and steps per CPU second. The 3-D
-robot may fall before 30 strides (it does today, without a lateral law): the time per stride
-and per step are the comparable figures then, and the 30-stride time is extrapolated from them.
+folder as a second `quadbound verify` finds it); then a 3-D verify of one stride, timed apart
+("cold 3-D"): the law calibrated again on the 3-D robot's map, cached. Then ``--repeat``
+rounds, each the planar and the 3-D verify alternating (the machine is shared: alternating spreads its load over both), each
+reporting wall and CPU time, strides completed, MuJoCo steps and steps per CPU second. Should
+the 3-D robot fall before 30 strides, the time per stride is the comparable figure, and the
+30-stride time is extrapolated from it.
 
 Target (issue 24): the 3-D verify of 30 strides < 30 s on this machine (CPU, one core).
 
@@ -58,6 +59,10 @@ def main() -> None:
         folder.mkdir()
         shutil.copy(DESIGN, folder / "design.json")
         verify(folder, 1, figures=False)  # numba's cache and the calibration (cached)
+        c0 = time.process_time()
+        verify(folder, 1, figures=False, model="3d")  # the 3-D calibration (cached)
+        cold_3d = time.process_time() - c0
+        print(f"cold 3-D (its calibration and one stride): cpu {cold_3d:.2f} s")
         rows = {"planar": [], "3d": []}
         for _ in range(args.repeat):
             for model in ("planar", "3d"):
@@ -74,8 +79,10 @@ def main() -> None:
                                                 / flat["cpu_s_per_stride"]),  # fmt: skip
             "ratio_steps_per_cpu_second_planar_over_3d": (flat["steps_per_cpu_second"]
                                                           / three["steps_per_cpu_second"]),
+            "cold_3d_cpu_s": cold_3d,
             "target_s": TARGET_S,
             "meets_target_cpu": three["cpu_s_for_requested_strides"] < TARGET_S,
+            "meets_target_cpu_cold": three["cpu_s_for_requested_strides"] + cold_3d < TARGET_S,
         }  # fmt: skip
         print(json.dumps(summary, indent=1))
 
