@@ -4,11 +4,11 @@ against the planar `quadbound verify DIR` of the same strides in the same run (t
 The design folder is tests/machine/design10.json in a temporary folder. Untimed first: a planar
 verify (numba's cache for the gait solve, the calibration on MuJoCo's stride map, cached in the
 folder as a second `quadbound verify` finds it); then a 3-D verify of one stride, timed apart
-("cold 3-D"): the law calibrated again on the 3-D robot's map, cached. Then ``--repeat``
-rounds, each the planar and the 3-D verify alternating (the machine is shared: alternating
-spreads its load over both), each reporting wall and CPU time, strides completed, MuJoCo steps and steps per CPU second. Should
-the 3-D robot fall before 30 strides, the time per stride is the comparable figure, and the
-30-stride time is extrapolated from it.
+("cold 3-D"): the law calibrated again on the 3-D robot's map, cached. Then ``--repeat`` rounds,
+each the planar and the 3-D verify alternating (the machine is shared: alternating spreads its
+load over both), each reporting wall and CPU time, strides completed, MuJoCo steps and steps per
+CPU second. Should the 3-D robot fall before 30 strides, the time per stride is the comparable
+figure, and the 30-stride time is extrapolated from it.
 
 Target (issue 24): the 3-D verify of 30 strides < 30 s on this machine (CPU, one core).
 
