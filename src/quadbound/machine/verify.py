@@ -491,8 +491,7 @@ def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> 
         omega_swing = SWING_BANDWIDTH / stride_time
         laws["roll_law"] = RollLaw(machine, roll * omega**2, 2.0 * ROLL_DAMPING * roll * omega,
                                    (leg + arm) * omega_swing**2, 2.0 * (leg + arm) * omega_swing,
-                                   float(machine.m.actuator_forcerange[4, 1]
-                                         * machine.m.actuator_gear[4, 0]))  # fmt: skip
+                                   _peak_torque(machine, f"abd_{machine.legs[0]}"))  # fmt: skip
     return laws
 
 
@@ -523,6 +522,12 @@ def _law_gains(law) -> dict:
     """A lateral law's gains (verify3d.json, the cache key)."""
     keep = ("rate_gain", "angle_gain", "k", "b", "ks", "bs", "peak")
     return {k: float(getattr(law, k)) for k in keep if hasattr(law, k)}
+
+
+def _peak_torque(machine, actuator: str) -> float:
+    """An actuator's peak torque at its joint (force range x gear), N m."""
+    a = machine.m.actuator(actuator)
+    return float(a.forcerange[1] * a.gear[0])
 
 
 def _lateral_inertia(machine: Machine3D) -> tuple[float, float]:
