@@ -209,13 +209,18 @@ def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int,
              abduction: bool = False):  # fmt: skip
     """The 3-D robot: a free-floating torso, four physical legs at (+-d, +-w/2) with one hip
     pitch drive each (and with ``abduction`` an abduction hinge and drive each, its actuators
-    after the four hip actuators; the drives' mass is not added to the description's)."""
+    after the four hip actuators, the four drives' mass added to the torso at the hips)."""
     import mujoco
 
     spec = _new_spec(desc, "3-D, four legs", timestep, noslip_iterations)
     d, w, h = desc.half_hip_separation, desc.hip_width, desc.body_height
-    torso = spec.worldbody.add_body(name="torso", mass=desc.torso_mass, ipos=[0, 0, 0],
-                                    inertia=list(torso_inertia_3d(desc)),
+    mass, inertia = desc.torso_mass, list(torso_inertia_3d(desc))
+    if abduction:  # four more drives at the hips (+-d, +-w/2)
+        extra = 4.0 * desc.drive.mass if math.isfinite(desc.drive.mass) else 0.0
+        mass += extra
+        inertia = [inertia[0] + extra * (0.5 * w) ** 2, inertia[1] + extra * d * d,
+                   inertia[2] + extra * (d * d + (0.5 * w) ** 2)]  # fmt: skip
+    torso = spec.worldbody.add_body(name="torso", mass=mass, ipos=[0, 0, 0], inertia=inertia,
                                     explicitinertial=True)  # fmt: skip
     torso.add_freejoint(name="root")
     torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.5 * w, 0.5 * h],
