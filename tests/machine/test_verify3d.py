@@ -209,15 +209,17 @@ def test_the_default_design_in_3d_with_abduction_holds_roll_and_yaw(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_test_design_in_3d_holds_roll_and_yaw_on_its_hips(calibrated):
+@pytest.mark.parametrize("design", ["design10.json", "design10_r28.json"])
+def test_the_designs_in_3d_hold_roll_and_yaw_on_their_hips(tmp_path, design):
     """Issue 24's figures on the hips alone (no abduction; the yaw law on the hips, the law
     calibrated again on the 3-D robot's map): design10.json (r 25) runs 30 strides with roll
-    0.00014 deg and yaw drift 0.00009 deg (measured). Measured too: the r 28 default runs 30
-    strides so (roll 0.017, yaw 0.019 deg) but its 3-D calibration stops at a residual of
-    0.014, above 5 x its tolerance: a failed verdict; under the planar law unchanged (no 3-D
-    calibration) the roll grew about tenfold a stride and the robot fell at stride 18."""
-    folder, _ = calibrated
-    r = verify(folder, 30, model="3d", figures=False)
+    0.00014 deg and yaw drift 0.00009 deg, the r 28 default (design10_r28.json) with 5.7e-5 and
+    5.4e-5 deg (measured). Measured too: under the planar law unchanged (no 3-D calibration)
+    the roll grew about tenfold a stride and the r 28 robot fell at stride 18; without the yaw
+    law design10 drifts 3.3 deg in roll and 3.9 deg in yaw over the 30 strides."""
+    shutil.copy(DESIGN10.with_name(design), tmp_path / "design.json")
+    verify(tmp_path, 1, figures=False)  # the planar calibration
+    r = verify(tmp_path, 30, model="3d", figures=False)
     assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
     assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
     assert r["passed"], r["reasons"]

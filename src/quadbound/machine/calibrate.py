@@ -178,11 +178,13 @@ def calibrate(
     swing: str = "profile",
     snapshot: dict | None = None,
     run_options: dict | None = None,
+    keep_best: bool = False,
 ) -> Calibration:
     """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them.
     ``snapshot``: the legs', contacts' and servos' state to start from (else one warm-up
     stride from rest); ``run_options``: more of run.run's arguments (the 3-D robot's lateral
-    laws)."""
+    laws); ``keep_best``: each Newton stage ends at its iterate of least residual, not its
+    last."""
     t0 = time.perf_counter()
     x0 = np.asarray(template_law.nominal_apex, float)
     u0 = np.asarray(template_law.nominal_inputs, float)
@@ -208,11 +210,16 @@ def calibrate(
 
     def newton(z, r, J, tol, limit):
         k = 0
+        best = (z, r, fmap.snapshot, fmap.timing)
         while True:
             if not np.all(np.isfinite(r)):
                 raise RuntimeError("a MuJoCo stride of the Newton iteration failed")
             history.append(float(np.max(np.abs(r))))
+            if keep_best and history[-1] < np.max(np.abs(best[1])):
+                best = (z, r, fmap.snapshot, fmap.timing)
             if history[-1] < tol or k >= limit:
+                if keep_best:  # the map's jumps can carry the last iterate off the best one
+                    z, r, fmap.snapshot, fmap.timing = best
                 return z, r, k
             z = z - np.linalg.solve(J, r)
             r = evaluate(z)

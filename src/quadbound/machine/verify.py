@@ -504,15 +504,16 @@ def _calibrate_3d(folder, machine, planar_law, hip, signs, T, timing, snapshot, 
     calibrated law and apex state; cached in DIR/verify_calibration3d.json."""
     from . import calibrate as cb
 
-    key = cb.cache_key(SWING_REFERENCE, "3d", machine.source, _design_bytes(sheet), swing,
-                       list(signs), T, repr(hip),
+    key = cb.cache_key(SWING_REFERENCE, "3d, best iterate", machine.source,
+                       _design_bytes(sheet), swing, list(signs), T, repr(hip),
                        {k: _law_gains(v) for k, v in laws.items()})  # fmt: skip
     if cache:
         found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
         if found is not None:
             return found
     cal = cb.calibrate(machine, planar_law, hip, signs, T, timing, torque_limit=torque_limit,
-                       swing=swing, snapshot=snapshot, run_options=laws)  # fmt: skip
+                       swing=swing, snapshot=snapshot, run_options=laws,
+                       keep_best=True)  # fmt: skip
     if cache:
         cb.save(cal, folder / CACHE_3D, key)
     return cal
