@@ -32,6 +32,7 @@ def basin_rows(result: dict) -> list[tuple]:
 
 
 def section_html(folder: Path, result: dict) -> str:
+    """The report's "Run in MuJoCo, 3-D" section for the 3-D verify ``result`` in ``folder``."""
     r = result
     rows = [
         ("Strides run", f"{r['strides_completed']} of {r['strides_requested']}"
