@@ -113,11 +113,14 @@ class Calibration:
         }
 
 
-def timing_from_events(events, apex_time: float, stride_time: float) -> Timing | None:
-    """The nominal swing from one stride's touchdown and liftoff events (run.Run.events)."""
-    td: dict[int, tuple[float, float]] = {}  # leg -> its first touchdown's (time, pitch)
-    lo: dict[int, float] = {}  # leg -> the time of its liftoff after that touchdown
-    for leg, kind, t, th in events:
+def timing_from_events(events, apex_time: float, stride_time: float,
+                       pair=(0, 1)) -> Timing | None:  # fmt: skip
+    """The nominal swing from one stride's touchdown and liftoff events (run.Run.events),
+    per pair of legs (``pair``: each leg's; a pair's first leg down and its first up)."""
+    td: dict[int, tuple[float, float]] = {}  # pair -> its first touchdown's (time, pitch)
+    lo: dict[int, float] = {}  # pair -> the time of its first liftoff after that touchdown
+    for i, kind, t, th in events:
+        leg = pair[i]
         if kind == "touchdown" and leg not in td:
             td[leg] = (t, th)
         elif kind == "liftoff" and leg in td and leg not in lo:
@@ -134,8 +137,10 @@ def timing_from_events(events, apex_time: float, stride_time: float) -> Timing |
 class MujocoMap:
     """F(x, u; S), one MuJoCo stride (module docstring); counts the strides it runs."""
 
-    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile"):
+    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile",
+                 run_options=None):  # fmt: skip
         self.machine, self.limits, self.sign = machine, limits, tuple(torque_sign)
+        self.run_options = run_options or {}
         self.swing = swing
         self.stride_time, self.timing = stride_time, timing
         self.snapshot = None
@@ -154,7 +159,8 @@ class MujocoMap:
         law = OpenLoop(np.asarray(inputs, float), np.asarray(apex, float))
         return run(self.machine, law, 1, self.limits, self.sign, first_apex=apex,
                    resume=snapshot, stride_time=self.stride_time, timing=self.timing,
-                   swing=self.swing, record_every=50, frame_rate=1e-6)  # fmt: skip
+                   swing=self.swing, record_every=50, frame_rate=1e-6,
+                   **self.run_options)  # fmt: skip
 
     def __call__(self, apex, inputs):
         """(next apex or NaNs, the Run)."""
@@ -193,13 +199,23 @@ def calibrate(
     max_iterations: int = MAX_ITERATIONS,
     step=STEP,
     swing: str = "profile",
+    snapshot: dict | None = None,
+    run_options: dict | None = None,
+    keep_best: bool = False,
 ) -> Calibration:
-    """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them."""
+    """MuJoCo's fixed point near the template law's, its Jacobians and the LQR on them.
+    ``snapshot``: the legs', contacts' and servos' state to start from (else one warm-up
+    stride from rest); ``run_options``: more of run.run's arguments (the 3-D robot's lateral
+    laws); ``keep_best``: each Newton stage ends at its iterate of least residual, not its
+    last."""
     t0 = time.perf_counter()
     x0 = np.asarray(template_law.nominal_apex, float)
     u0 = np.asarray(template_law.nominal_inputs, float)
-    fmap = MujocoMap(machine, limits, torque_sign, stride_time, timing, swing)
-    fmap.warm_up(x0, u0)
+    fmap = MujocoMap(machine, limits, torque_sign, stride_time, timing, swing, run_options)
+    if snapshot is None:
+        fmap.warm_up(x0, u0)
+    else:
+        fmap.snapshot = snapshot
 
     def point(z):
         return np.array([x0[0], z[0], x0[2], x0[3]]), np.asarray(z[1:], float)
@@ -210,23 +226,37 @@ def calibrate(
         if np.all(np.isfinite(nxt)):
             fmap.snapshot = out.snapshot
             period = out.apex_times[1] - out.apex_times[0]
-            new = timing_from_events(out.events, out.apex_times[0], period)
+            new = timing_from_events(out.events, out.apex_times[0], period, machine.pair)
             if new is not None:
                 fmap.timing = new
         return nxt - x
 
     def chord(z, r, J, tol, limit):
-        """Newton (numerics.newton) with the one matrix J, every step taken, from z at r."""
+        """Newton (numerics.newton) with the one matrix J, every step taken, from z at r; with
+        ``keep_best`` it ends at its iterate of least residual (the map's jumps can carry the
+        last iterate off the best one)."""
+        best = [z, r, fmap.snapshot, fmap.timing]
 
         def with_matrix(v):
             r = evaluate(v)
-            return (r, J) if np.all(np.isfinite(r)) else STRIDE_FAILED
+            if not np.all(np.isfinite(r)):
+                return STRIDE_FAILED
+            if np.max(np.abs(r)) < np.max(np.abs(best[1])):
+                best[:] = [v, r, fmap.snapshot, fmap.timing]
+            return r, J
 
         found = newton(with_matrix, z, tol=tol, max_iterations=limit, line_search=False,
                        start=(r, J))  # fmt: skip
         if found.reason not in ("", "too many iterations"):  # at the limit, the next stage goes on
             raise RuntimeError(found.reason)
         history.extend(found.history)
+        if (
+            keep_best
+            and found.residual is not None
+            and (np.max(np.abs(best[1])) < np.max(np.abs(found.residual)))
+        ):
+            z, r, fmap.snapshot, fmap.timing = best
+            return z, r, len(found.history) - 1
         return found.x, found.residual, len(found.history) - 1
 
     def newton_matrix(A, B):

@@ -193,6 +193,10 @@ class PlanarReader:
     def hip_height(self, i, y, st):
         return y + self.hx[i] * st
 
+    def yaw(self):
+        """(yaw, yaw rate): the planar robot does not turn."""
+        return 0.0, 0.0
+
     def hip_climb(self, i, vz, ct, thd):
         """Hip i's vertical speed given the torso's vz."""
         return vz + self.hx[i] * ct * thd
