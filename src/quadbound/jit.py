@@ -6,10 +6,11 @@ four trees over the shared stride kernel: the passive stride under the Newton so
 (``_solver.solve_rows``), the stride with sensitivities under the multipliers
 (``_monodromy.monodromy_rows``, the stability of every gait), the batch stride of both models
 (``_kernel.run_strides``, under ``simulate`` and ``energetics``) and energetics' own kernels
-over its recorded stance steps. The sweep's preflight compiles the batch stride first
-(:func:`compile_strides`: the passive stride's tree, which all the others share), then forks
-a child for the multipliers (:func:`warm_exact_kernels`) and one for energetics
-(:func:`warm_energetics`), which inherit it compiled, and compiles the solver here. A process
+over its recorded stance steps. :func:`compile_sweep_kernels` (the sweep's preflight, the test
+suite's start) forks a child for the multipliers (:func:`warm_exact_kernels`), compiles the
+batch stride here (:func:`compile_strides`), forks a child for energetics
+(:func:`warm_energetics`), which inherits the batch stride compiled, and compiles the solver
+here, which reuses the batch stride's passive stride. A process
 loads from the cache what its children compiled once they are joined: the multipliers' join
 is also registered with ``gait.fixedpoint``, which awaits it before its first call of them
 (the ``gait`` command forks that child and solves meanwhile). With a warm cache a child only
@@ -128,3 +129,36 @@ def warm_energetics() -> Callable[[], int | None]:
     batch stride the child then inherits); returns its ``join()``, to be called before this
     process first runs energetics."""
     return _fork(_compile_energetics)
+
+
+def _compile_solver() -> None:
+    """Solve a made-up point along a sweep's path once (``_solver.solve_path``): compiles (or
+    loads) the solver."""
+    import numpy as np
+
+    from quadbound.gait import _solver
+    from quadbound.gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
+    from quadbound.model import dynamics as dyn
+
+    _solver.solve_path(
+        dyn.pack_parameters(20.0, 0.6, 1.0)[None],
+        np.array([[1.2, 1.5, 0.0]]),
+        TOLERANCE,
+        MAX_ITERATIONS,
+        np.empty((1, 3)),
+        np.empty(1, np.int64),
+        np.empty(1, np.int64),
+    )
+
+
+def compile_sweep_kernels() -> None:
+    """Compile (or load) a sweep's kernels, over two forked processes and this one: the
+    multipliers' in a child from the start (both cores busy; it compiles the passive stride
+    too), the batch stride here, energetics' in a child forked after it (which inherits it),
+    the solver here (which reuses its passive stride); returns once all are in."""
+    joins = [warm_exact_kernels()]
+    compile_strides()
+    joins.append(warm_energetics())
+    _compile_solver()
+    for join in joins:
+        join()

@@ -198,6 +198,10 @@ def monodromy_rows(
     ws = stride_workspace()
     s, work, iwork, _, _, rec = ws
     z = np.empty(N_APEX + N_LEGS)
+    # no columns: the plain stride, state for state, from the stride with sensitivities (one
+    # compiled stride in this tree, not two; _sensitivity.py)
+    no_sens = np.zeros((N_SENS, 0))
+    no_sw = np.empty((N_SWORK, N_BODY, 0))
     for e in range(apex.shape[0]):
         pe = par[e]
         s[:] = 0.0
@@ -205,7 +209,7 @@ def monodromy_rows(
             s[APEX_STATE[q]] = apex[e, q]
         status[e], nph[e], _ = run_passive_stride(
             s, pe, gtd[e], rtol, atol, initial_step(pe), 0.0, 0.0, rec, work, iwork, info[e],
-            phases[e],
+            phases[e], (no_sens, no_sw, gtd[e]),
         )  # fmt: skip
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]

@@ -13,6 +13,9 @@ stride compiles to the same code as before.
   _dop853_variational.py, and here the step that ends at an event, with its continuous
   extension. Df (_accel_jacobian.py) includes the toe positions, which are constants of a
   stance that depend on the touchdown.
+- With no columns (``sens`` of shape (N_SENS, 0)) the stride is the plain one, state for
+  state: the multipliers' kernel (_monodromy.monodromy_rows) takes its row's stride so, from
+  the one compiled stride with sensitivities (no plain stride's tree of its own to compile).
 - Events: an event located at time tau of a flight (or at fraction x of a step, on its
   continuous extension P) moves with the inputs by d tau = -(grad g . S) / (grad g . rate), from
   its guard g (rate: f in flight, dP/dx in stance); the state there moves by S + rate d tau.
@@ -121,8 +124,9 @@ def _stage(st, s, K, h, par, contact, toe, c0, s0, sens, sw):
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def sens_step(s, K, h, par, contact, toe, c0, s0, sens):
     """Advance the sensitivities over an accepted step of size h from s (its stages in K):
-    the generated, unrolled variational step."""
-    variational_step(s, K, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, sens)
+    the generated, unrolled variational step (nothing with no columns: the plain stride)."""
+    if sens.shape[1] > 0:
+        variational_step(s, K, h, par, contact[0], contact[1], toe[0], toe[1], c0, s0, sens)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
@@ -202,6 +206,8 @@ def sens_event(s, e, F, x_end, h, K, par, contact, toe, c0, s0, gtd, ev, roots, 
     step of size h from s (cos and sin of its pitch c0, s0; stages in K, the state's continuous
     extension F, the state there e; ``roots``: each event's located fraction, ``ev`` those
     that fired)."""
+    if sens.shape[1] == 0:  # no columns: the plain stride
+        return
     for st in range(N_STAGES + 1, N_K):
         _state_stage(st, s, K, h, par, contact, toe, c0, s0)
     for st in range(N_K):  # stage 12 (A[12] = B) is the step's end, 13-15 the extension's
@@ -244,6 +250,8 @@ def flight_jump(e, t, mask, is_apex, par, toe, gtd, ev, sens):
     """The sensitivities over a flight of duration t ending at state e: the ballistic flow's
     Jacobian, then the section, the apex (ydot = 0) or the touchdowns of the legs in ``mask``
     (``ev``: scratch of N_EVENTS)."""
+    if sens.shape[1] == 0:  # no columns: the plain stride
+        return
     for col in range(sens.shape[1]):
         sens[X, col] += t * sens[XD, col]
         sens[Y, col] += t * sens[YD, col]

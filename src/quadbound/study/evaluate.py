@@ -85,31 +85,12 @@ GAIT_STATUS_MEANINGS = {
 def _gait_preflight() -> None:
     """Load (or compile) the solver and the energetics before a sweep starts, by evaluating
     the default point: local worker processes forked after this start with them loaded. On a
-    cold cache the batch stride compiles here first; then the exact-Jacobian kernels and
-    energetics' compile in two forked processes, which inherit it, while the solver compiles
-    here (quadbound.jit)."""
-    from ..gait import _solver
-    from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
-    from ..jit import compile_strides, warm_energetics, warm_exact_kernels
-    from ..model import dynamics as dyn
+    cold cache they compile over forked processes first (quadbound.jit.compile_sweep_kernels)."""
+    from ..jit import compile_sweep_kernels
     from .parameters import DEFAULTS
 
-    compile_strides()  # first: the passive stride's tree, which the children and solver share
-    joins = [warm_exact_kernels(), warm_energetics()]
+    compile_sweep_kernels()
     d = DEFAULTS
-    par = dyn.pack_parameters(d["r"], d["p"], d["j"])[None]
-    targets = np.array([[d["apex_height"], d["froude"], d["pitch_rate"]]])
-    _solver.solve_path(
-        par,
-        targets,
-        TOLERANCE,
-        MAX_ITERATIONS,
-        np.empty((1, 3)),
-        np.empty(1, np.int64),
-        np.empty(1, np.int64),
-    )
-    for join in joins:
-        join()
     points = {"r": np.array([d["r"]])}
     fixed = {k: v for k, v in d.items() if k != "r"}
     gait_evaluate_chunk(points, fixed, np.zeros(1, dtype=np.int64))
