@@ -293,6 +293,29 @@ def test_stride_with_sensitivities_leaves_the_stride_bit_identical():
     assert np.all(np.isfinite(jac[ok])) and np.all(np.isnan(jac[~ok]))
 
 
+def test_the_multipliers_kernel_gives_the_plain_stride_bit_identical():
+    """monodromy_rows takes its row's stride from the stride with sensitivities with no
+    columns: next apex, info, status and phases as the plain batch map's, bit for bit."""
+    inputs = random_stride_inputs(300, seed=12)
+    par = np.stack(
+        [
+            dyn.pack_parameters(r, p, j)
+            for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
+        ]
+    )
+    apex = np.stack([inputs[q] for q in ("y", "theta", "xdot", "thetadot")], axis=1)
+    gtd = np.stack([inputs["gamma_back"], inputs["gamma_front"]], axis=1)
+    plain, info, _, status, phases, nph = map_apex(par, apex, gtd)
+    out, info_m, status_m, phases_m, nph_m, _, _ = fpm._linearised_rows(par, apex, gtd, False)
+    np.testing.assert_array_equal(status_m, status)
+    ok = status == 0
+    assert ok.sum() > 50
+    np.testing.assert_array_equal(out[ok], plain[ok])
+    np.testing.assert_array_equal(info_m[ok], info[ok])
+    np.testing.assert_array_equal(nph_m, nph)
+    np.testing.assert_array_equal(phases_m, phases)
+
+
 def test_lossy_rows_are_refused_and_apex_jacobians_falls_back_to_differences():
     par = dyn.pack_parameters(20.0, 0.6, 1.0, leg_damping=0.05)
     apex = np.array([[1.2, 0.0, 1.5, 1.0]])
