@@ -6,8 +6,13 @@ import multiprocessing as mp
 import numpy as np
 import pytest
 
+from quadbound.energetics._stance import stance_integrals_rows
 from quadbound.gait import fixedpoint
+from quadbound.gait._monodromy import monodromy_rows
 from quadbound.jit import (
+    _cached,
+    _compile_energetics,
+    _compile_exact,
     _fork,
     can_fork,
     compile_lossy,
@@ -18,13 +23,24 @@ from quadbound.jit import (
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_warm_up_child_runs_the_apex_jacobians_and_exits_cleanly():
-    join = warm_exact_kernels()
-    assert join() == 0
+    assert _fork(_compile_exact)() == 0
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_energetics_warm_up_child_exits_cleanly():
-    assert warm_energetics()() == 0
+    assert _fork(_compile_energetics)() == 0
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_nothing_is_forked_where_the_cache_holds_the_kernels():
+    """After the kernels ran here (cache=True wrote them), the warm-ups start no child."""
+    fixedpoint.PENDING_COMPILES.clear()
+    compile_lossy()
+    par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
+    fixedpoint.apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
+    assert _cached(monodromy_rows) and _cached(stance_integrals_rows)
+    assert warm_exact_kernels()() is None and warm_energetics()() is None
+    assert fixedpoint.PENDING_COMPILES == []
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
@@ -33,8 +49,8 @@ def test_the_multipliers_await_the_warm_up_child_before_their_first_call():
     computation of multipliers, which then loads what the child compiled."""
     fixedpoint.PENDING_COMPILES.clear()
     calls = []
-    join = warm_exact_kernels()
-    fixedpoint.PENDING_COMPILES[-1] = lambda: calls.append(join())
+    join = _fork(_compile_exact)
+    fixedpoint.PENDING_COMPILES.append(lambda: calls.append(join()))
     par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
     jac = fixedpoint.apex_jacobians(
         par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]])

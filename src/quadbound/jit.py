@@ -113,12 +113,25 @@ def _fork(target: Callable[[], None]) -> Callable[[], int | None]:
     return join
 
 
+def _cached(dispatcher) -> bool:
+    """Whether numba's cache holds a compiled entry of ``dispatcher`` for its source as it is
+    (numba's cache index, a private API: False where it cannot tell)."""
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 (any failure: unknown, so warm up)
+        return False
+
+
 def warm_exact_kernels() -> Callable[[], int | None]:
     """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
     forked process; returns its ``join()``, also registered with ``gait.fixedpoint`` (awaited
-    before this process first computes multipliers)."""
+    before this process first computes multipliers). Nothing is started where the cache holds
+    the kernel already (a child would only load it again: ~1 CPU s)."""
     from quadbound.gait import fixedpoint
+    from quadbound.gait._monodromy import monodromy_rows
 
+    if _cached(monodromy_rows):
+        return lambda: None
     join = _fork(_compile_exact)
     fixedpoint.PENDING_COMPILES.append(join)
     return join
@@ -127,8 +140,10 @@ def warm_exact_kernels() -> Callable[[], int | None]:
 def warm_energetics() -> Callable[[], int | None]:
     """Start compiling energetics' kernels in a forked process (after compile_strides, whose
     batch stride the child then inherits); returns its ``join()``, to be called before this
-    process first runs energetics."""
-    return _fork(_compile_energetics)
+    process first runs energetics. Nothing is started where the cache holds its kernels."""
+    from quadbound.energetics._stance import stance_integrals_rows
+
+    return (lambda: None) if _cached(stance_integrals_rows) else _fork(_compile_energetics)
 
 
 def _compile_solver() -> None:
