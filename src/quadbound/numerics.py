@@ -19,6 +19,11 @@ from numba import njit
 # in the JIT), a cached entry its own copies. Tests that depend on a step sequence must allow
 # for it. (Also: numba's cache does not see edits to callees in other files, so a cache written
 # before a kernel edit keeps the old code in its callers; delete __pycache__ after such edits.)
+# Kept for speed (bench_ab's probe, this tree against FAST empty, 5 alternating rounds on a
+# loaded machine, issue 25): the stride with sensitivities 0.88x without them (best 29.3k
+# against 33.1k strides/s), the plain stride 0.96x (within the noise), find_gait's median no
+# slower. Without them, a process that mixes compiled and cached kernels (the warm-up
+# children's, quadbound.jit) would agree with one that compiled all.
 FAST = {"contract", "reassoc", "arcp", "nsz", "afn"}
 
 # FAST for code that multiplies by a reciprocal on purpose: with "reassoc" or "arcp" LLVM folds
