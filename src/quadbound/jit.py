@@ -6,10 +6,11 @@ four trees over the shared stride kernel: the passive stride under the Newton so
 (``_solver.solve_rows``), the stride with sensitivities under the multipliers
 (``_monodromy.monodromy_rows``, the stability of every gait), the batch stride of both models
 (``_kernel.run_strides``, under ``simulate`` and ``energetics``) and energetics' own kernels
-over its recorded stance steps. The sweep's preflight compiles the batch stride first
-(:func:`compile_strides`: the passive stride's tree, which all the others share), then forks
-a child for the multipliers (:func:`warm_exact_kernels`) and one for energetics
-(:func:`warm_energetics`), which inherit it compiled, and compiles the solver here. A process
+over its recorded stance steps. :func:`compile_sweep_kernels` (the sweep's preflight, the test
+suite's start) forks a child for the multipliers (:func:`warm_exact_kernels`), compiles the
+batch stride here (:func:`compile_strides`), forks a child for energetics
+(:func:`warm_energetics`), which inherits the batch stride compiled, and compiles the solver
+here, which reuses the batch stride's passive stride. A process
 loads from the cache what its children compiled once they are joined: the multipliers' join
 is also registered with ``gait.fixedpoint``, which awaits it before its first call of them
 (the ``gait`` command forks that child and solves meanwhile). With a warm cache a child only
@@ -112,12 +113,25 @@ def _fork(target: Callable[[], None]) -> Callable[[], int | None]:
     return join
 
 
+def _cached(dispatcher) -> bool:
+    """Whether numba's cache holds a compiled entry of ``dispatcher`` for its source as it is
+    (numba's cache index, a private API: False where it cannot tell)."""
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 (any failure: unknown, so warm up)
+        return False
+
+
 def warm_exact_kernels() -> Callable[[], int | None]:
     """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
     forked process; returns its ``join()``, also registered with ``gait.fixedpoint`` (awaited
-    before this process first computes multipliers)."""
+    before this process first computes multipliers). Nothing is started where the cache holds
+    the kernel already (a child would only load it again: ~1 CPU s)."""
     from quadbound.gait import fixedpoint
+    from quadbound.gait._monodromy import monodromy_rows
 
+    if _cached(monodromy_rows):
+        return lambda: None
     join = _fork(_compile_exact)
     fixedpoint.PENDING_COMPILES.append(join)
     return join
@@ -126,5 +140,40 @@ def warm_exact_kernels() -> Callable[[], int | None]:
 def warm_energetics() -> Callable[[], int | None]:
     """Start compiling energetics' kernels in a forked process (after compile_strides, whose
     batch stride the child then inherits); returns its ``join()``, to be called before this
-    process first runs energetics."""
-    return _fork(_compile_energetics)
+    process first runs energetics. Nothing is started where the cache holds its kernels."""
+    from quadbound.energetics._stance import stance_integrals_rows
+
+    return (lambda: None) if _cached(stance_integrals_rows) else _fork(_compile_energetics)
+
+
+def _compile_solver() -> None:
+    """Solve a made-up point along a sweep's path once (``_solver.solve_path``): compiles (or
+    loads) the solver."""
+    import numpy as np
+
+    from quadbound.gait import _solver
+    from quadbound.gait.fixedpoint import MAX_ITERATIONS, TOLERANCE
+    from quadbound.model import dynamics as dyn
+
+    _solver.solve_path(
+        dyn.pack_parameters(20.0, 0.6, 1.0)[None],
+        np.array([[1.2, 1.5, 0.0]]),
+        TOLERANCE,
+        MAX_ITERATIONS,
+        np.empty((1, 3)),
+        np.empty(1, np.int64),
+        np.empty(1, np.int64),
+    )
+
+
+def compile_sweep_kernels() -> None:
+    """Compile (or load) a sweep's kernels, over two forked processes and this one: the
+    multipliers' in a child from the start (both cores busy; it compiles the passive stride
+    too), the batch stride here, energetics' in a child forked after it (which inherits it),
+    the solver here (which reuses its passive stride); returns once all are in."""
+    joins = [warm_exact_kernels()]
+    compile_strides()
+    joins.append(warm_energetics())
+    _compile_solver()
+    for join in joins:
+        join()
