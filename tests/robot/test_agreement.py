@@ -2,13 +2,12 @@
 description, run.py's runner and servo, the toe as machine/toe.py has it) from the same apex
 and inputs.
 
-Measured (legs 0.5 % per physical leg, the default shape's bound from the template's apex and
-inputs): relative apex error 9.3e-4 at dt 5e-5 and 5.5e-4 at 1.25e-5 (MuJoCo converged: its
-apex moves 2e-4 between the two). Before the toe's Coulomb stick in MuJoCo (its own friction on
-the soft contact, elliptic cone with noslip) it was 1.4e-2: the friction sat on the cone with
-the contact point's velocity flipping sign every step. At 3 % both complete the stride and
-differ by 5.7e-2 (MuJoCo converged to 1e-3): not diagnosed. At 8 % both fall from this apex
-(pitch 57 deg) and the comparison needs another start (not built)."""
+Measured (the default shape's bound from the template's apex and inputs, relative apex error):
+legs 0.5 % per physical leg 1.1e-3 at dt 5e-5 and 2.5e-5; 3 % 3.4e-3, 2.8e-3, 1.7e-3 and 6.5e-4
+at dt 5e-5, 2.5e-5, 1.25e-5 and 6.25e-6 (first order: MuJoCo's toe switches act a step late).
+Before the toe's Coulomb stick in MuJoCo (its own friction on the soft contact, elliptic cone
+with noslip) it was 1.4e-2 at 0.5 %: the friction sat on the cone with the contact point's
+velocity flipping sign every step. At 8 % both fall from this apex (pitch 57 deg)."""
 
 import math
 
@@ -51,9 +50,9 @@ def test_one_stride_within_the_issues_2e_3(gait):
     assert np.allclose(mine.friction, 2.0)
 
 
-@pytest.mark.xfail(strict=True, reason="at 3 % legs the model and MuJoCo differ by 5.7e-2 "
-                   "(module docstring)")  # fmt: skip
 def test_one_stride_at_3_percent_legs(gait):
-    mine, mj = _both(gait, 0.03, 5e-5)
+    """MuJoCo's error is first order in dt here (its toe's switches lag a step): 3.4e-3 at
+    dt 5e-5, 2.8e-3 at 2.5e-5, 1.7e-3 at 1.25e-5, 6.5e-4 at 6.25e-6."""
+    mine, mj = _both(gait, 0.03, 1.25e-5)
     assert mine.status == 0 and not mj.fell
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3

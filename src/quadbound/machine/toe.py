@@ -19,7 +19,7 @@ penetration, up to ~4 % of l0, is several foot radii: a toe stuck there would ro
 negative radius).
 
 A touchdown starts slipping (the toe slides to rest). Every switch acts from the next step on
-(the forces read are the last step's): the error is of order dt.
+(the forces read are the last step's) and holds SETTLE_STEPS steps: the error is of order dt.
 """
 
 from __future__ import annotations
@@ -27,6 +27,11 @@ from __future__ import annotations
 import math
 
 from .mjcf import PIN_REACH
+
+# a stick or a slip holds at least this many steps (but for the contact's end): the pin's stop of
+# the last step's residual speed (its time constant is 2 steps) would exceed the cone, and a slip's
+# first steps read the pinned tip's speed
+SETTLE_STEPS = 4
 
 
 class ToePins:
@@ -50,6 +55,7 @@ class ToePins:
             m.pair_friction[p, :2] = 0.0
         self.stuck = [False, False]
         self.slip = [0.0, 0.0]  # the slip's direction (sign of the tip's velocity), 0: none
+        self.since = [0, 0]  # steps since the last stick or slip
         self.tip_x = [math.nan, math.nan]
         self.ratio = [0.0, 0.0]  # the largest |f_t| / f_n while stuck, per leg
         self.events = []  # (time, leg, "stick" | "slip" | "off")
@@ -84,13 +90,13 @@ class ToePins:
         m.site_pos[self.anchor[i]] = (tip[0] + PIN_REACH, 0.0, tip[2])
         m.eq_data[self.eq[i], 0] = PIN_REACH - m.tendon_length0[self.tendon[i]]
         d.eq_active[self.eq[i]] = 1
-        self.stuck[i], self.slip[i] = True, 0.0
+        self.stuck[i], self.slip[i], self.since[i] = True, 0.0, 0
         self.events.append((float(d.time), i, "stick"))
 
     def _unstick(self, i: int, slip: float, what: str) -> None:
         d = self.machine.d
         d.eq_active[self.eq[i]] = 0
-        self.stuck[i], self.slip[i] = False, slip
+        self.stuck[i], self.slip[i], self.since[i] = False, slip, 0
         self.events.append((float(d.time), i, what))
 
     def update(self, stance) -> None:
@@ -107,21 +113,25 @@ class ToePins:
             v = (x - self.tip_x[i]) / dt
             self.tip_x[i] = x
             fn = self._normal_force(i)
+            self.since[i] += 1
             force = 0.0
             if self.stuck[i]:
                 ft = self._pin_force(i)
                 if fn <= 0.0:
                     self._unstick(i, 0.0, "off")
-                elif abs(ft) > self.mu * fn:
+                elif abs(ft) > self.mu * fn and self.since[i] >= SETTLE_STEPS:
                     self._unstick(i, -math.copysign(1.0, ft), "slip")
-                else:
+                    force = -self.slip[i] * self.mu * fn
+                elif self.since[i] >= SETTLE_STEPS:
                     self.ratio[i] = max(self.ratio[i], abs(ft) / fn)
             elif fn > 0.0 and stance[i]:
                 if self.slip[i] == 0.0:  # a touchdown (or a contact again): it slides
                     self.slip[i] = math.copysign(1.0, v) if v == v and v != 0.0 else 0.0
                     self.events.append((float(d.time), i, "slip"))
-                if self.slip[i] == 0.0 or v * self.slip[i] <= 0.0:
-                    self._stick(i)
+                    self.since[i] = SETTLE_STEPS
+                if self.slip[i] == 0.0 or (self.since[i] >= SETTLE_STEPS
+                                           and v * self.slip[i] <= 0.0):  # fmt: skip
+                    self._stick(i)  # (the model's stick: the slip's speed falls through zero)
                 else:
                     force = -self.slip[i] * self.mu * fn
             else:

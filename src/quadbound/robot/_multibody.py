@@ -516,6 +516,8 @@ def impulse(p, y, md, new_leg, new_kind):
                     R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
                     kind[nr], leg[nr] = 1, i
                     nr += 1
+                if md[M_SLIP + i] != 0:  # a slipping toe: no stop (its friction ~ the soft
+                    continue  # normal row's impulse, of order the added mass, is left out)
                 lever = rho * math.cos(y[ph] + y[2])  # the toe's tip
                 for a in range(NQ):
                     J[nr, a] = Jxf[i, a]
@@ -566,6 +568,9 @@ def impulse(p, y, md, new_leg, new_kind):
     for r in range(nr):
         for a in range(NQ):
             qd[a] += X[r, a] * P[r]
+    for i in range(2):  # a slipping toe the impact turned back sticks
+        if md[M_GROUND + i] != 0 and md[M_SLIP + i] * _toe_speed(p, y, i) <= 0.0:
+            md[M_SLIP + i] = 0
     ke1 = 0.0
     for a in range(NQ):
         for b in range(NQ):
