@@ -7,7 +7,11 @@ legs 0.5 % per physical leg 1.1e-3 at dt 5e-5 and 2.5e-5; 3 % 3.4e-3, 2.8e-3, 1.
 at dt 5e-5, 2.5e-5, 1.25e-5 and 6.25e-6 (first order: MuJoCo's toe switches act a step late).
 Before the toe's Coulomb stick in MuJoCo (its own friction on the soft contact, elliptic cone
 with noslip) it was 1.4e-2 at 0.5 %: the friction sat on the cone with the contact point's
-velocity flipping sign every step. At 8 % both fall from this apex (pitch 57 deg)."""
+velocity flipping sign every step. At 8 % both fall from this apex (pitch 57 deg); from a
+slower pitch rate and steeper touchdowns (test_one_stride_at_8_percent_legs) 6.3e-3, 4.0e-3,
+2.9e-3, 2.3e-3 and 2.1e-3 at dt 5e-5 ... 3.125e-6, extrapolated (first order) to 1.8e-3: a
+difference of ~2.6e-3 in the pitch rate that does not go with dt (not the slide limit's
+rebound: its damping ratio 1, 3 or 10 gives the same)."""
 
 import math
 
@@ -16,7 +20,7 @@ import pytest
 
 from quadbound.machine.mjcf import mjcf_spec
 from quadbound.machine.model import Machine, relative_error
-from quadbound.machine.run import run
+from quadbound.machine.run import OpenLoop, run
 from quadbound.machine.servo import HipLimits
 from quadbound.robot import dynamics as dyn
 
@@ -27,10 +31,11 @@ from ._robot import description, machine_start
 pytestmark = pytest.mark.slow
 
 
-def _both(gait, leg, dt):
-    fp, law, timing = gait
+def _both(gait, leg, dt, law=None):
+    fp, template_law, timing = gait
+    law = law or template_law
     desc = description(leg)
-    p, s0, u = machine_start(desc, gait)
+    p, s0, u = machine_start(desc, (fp, law, timing))
     mine = dyn.machine_stride(p, s0, u, 1e-10)
     inf = math.inf
     machine = Machine(mjcf_spec(desc, timestep=dt).compile())
@@ -54,5 +59,19 @@ def test_one_stride_at_3_percent_legs(gait):
     """MuJoCo's error is first order in dt here (its toe's switches lag a step): 3.4e-3 at
     dt 5e-5, 2.8e-3 at 2.5e-5, 1.7e-3 at 1.25e-5, 6.5e-4 at 6.25e-6."""
     mine, mj = _both(gait, 0.03, 1.25e-5)
+    assert mine.status == 0 and not mj.fell
+    assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3
+
+
+@pytest.mark.xfail(strict=True, reason="at 8 % legs 2.1e-3 at dt 3.125e-6, 1.8e-3 extrapolated "
+                   "(module docstring)")  # fmt: skip
+def test_one_stride_at_8_percent_legs(gait):
+    """From the template's apex with the pitch rate 0.3 lower and both touchdowns 0.1 and 0.05
+    rad steeper (the template's own start falls at 8 %, in both)."""
+    _, law, _ = gait
+    apex = np.asarray(law.nominal_apex) - [0.0, 0.0, 0.0, 0.3]
+    inputs = np.asarray(law.nominal_inputs) - [0.1, 0.05, 0.0]
+    start = OpenLoop(inputs, apex, torque_sign=law.torque_sign)
+    mine, mj = _both(gait, 0.08, 6.25e-6, start)
     assert mine.status == 0 and not mj.fell
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3
