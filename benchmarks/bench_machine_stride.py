@@ -2,7 +2,7 @@
 robot (robot.xml from the same description, run.py's runner and servo), in one run: CPU time
 per stride and their ratio (issue 22 asks >= 100x at the agreement of tests/robot: MuJoCo at
 dt 2.5e-5 s, where its stride is within 2e-3 of the model's at 0.5 % legs; the model at tol
-1e-8 and 1e-10).
+1e-6, 1e-8 and 1e-10, each against its own stride at 1e-12).
 
     uv run python benchmarks/bench_machine_stride.py
 """
@@ -42,7 +42,8 @@ def main(leg=0.005, dt=2.5e-5, repeats=3):
         apex = np.asarray(r.apexes[-1])
     mj = float(np.median(mj_times))
     print(f"MuJoCo stride (dt {dt:g} s, {r.steps} steps): {1e3 * mj:.1f} ms CPU")
-    for tol in (1e-8, 1e-10):
+    exact = dyn.machine_stride(p, s0, u, 1e-12).apex
+    for tol in (1e-6, 1e-8, 1e-10):
         n = 20
         states, inputs = np.tile(s0, (n, 1)), np.tile(u, (n, 1))
         c = time.process_time()
@@ -51,9 +52,9 @@ def main(leg=0.005, dt=2.5e-5, repeats=3):
         one = dyn.machine_stride(p, s0, u, tol)
         print(
             f"machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
-            f"ratio {mj / per:.1f}x, apex vs MuJoCo {relative_error(one.apex, apex):.2e}"
+            f"ratio {mj / per:.1f}x, apex vs MuJoCo {relative_error(one.apex, apex):.2e}, "
+            f"vs tol 1e-12 {relative_error(one.apex, exact):.1e}"
         )
-
 
 if __name__ == "__main__":
     main()
