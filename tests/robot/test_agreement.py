@@ -2,16 +2,14 @@
 description, run.py's runner and servo, the toe as machine/toe.py has it) from the same apex
 and inputs.
 
-Measured (the default shape's bound from the template's apex and inputs, relative apex error):
-legs 0.5 % per physical leg 1.1e-3 at dt 5e-5 and 2.5e-5; 3 % 3.4e-3, 2.8e-3, 1.7e-3 and 6.5e-4
-at dt 5e-5, 2.5e-5, 1.25e-5 and 6.25e-6 (first order: MuJoCo's toe switches act a step late).
-Before the toe's Coulomb stick in MuJoCo (its own friction on the soft contact, elliptic cone
-with noslip) it was 1.4e-2 at 0.5 %: the friction sat on the cone with the contact point's
-velocity flipping sign every step. At 8 % both fall from this apex (pitch 57 deg); from a
-slower pitch rate and steeper touchdowns (test_one_stride_at_8_percent_legs) 6.3e-3, 4.0e-3,
-2.9e-3, 2.3e-3 and 2.1e-3 at dt 5e-5 ... 3.125e-6, extrapolated (first order) to 1.8e-3: a
-difference of ~2.6e-3 in the pitch rate that does not go with dt (not the slide limit's
-rebound: its damping ratio 1, 3 or 10 gives the same)."""
+Measured (relative apex error, MuJoCo at dt 2.5e-5 / 1.25e-5 / 6.25e-6): legs 0.5 % per physical
+leg 1.1e-3 / 3.4e-4 / -; 3 % 2.7e-3 / 1.6e-3 / 6.5e-4 (first order: MuJoCo's toe switches act
+a step late); 8 % (from a start that completes a stride: the template's own falls, in both)
+- / 1.3e-3 / 8.0e-4. Before the toe's Coulomb stick in MuJoCo (its own friction on the soft
+contact, elliptic cone with noslip) it was 1.4e-2 at 0.5 %: the friction sat on the cone with
+the contact point's velocity flipping sign every step; before the model's impacts reached the
+swing servo's low-passed acceleration (as run.py's filter on MuJoCo's qacc does) 8 % stayed
+at ~2e-3 for every dt."""
 
 import math
 
@@ -56,15 +54,12 @@ def test_one_stride_within_the_issues_2e_3(gait):
 
 
 def test_one_stride_at_3_percent_legs(gait):
-    """MuJoCo's error is first order in dt here (its toe's switches lag a step): 3.4e-3 at
-    dt 5e-5, 2.8e-3 at 2.5e-5, 1.7e-3 at 1.25e-5, 6.5e-4 at 6.25e-6."""
+    """MuJoCo's error is first order in dt here (its toe's switches lag a step)."""
     mine, mj = _both(gait, 0.03, 1.25e-5)
     assert mine.status == 0 and not mj.fell
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3
 
 
-@pytest.mark.xfail(strict=True, reason="at 8 % legs 2.1e-3 at dt 3.125e-6, 1.8e-3 extrapolated "
-                   "(module docstring)")  # fmt: skip
 def test_one_stride_at_8_percent_legs(gait):
     """From the template's apex with the pitch rate 0.3 lower and both touchdowns 0.1 and 0.05
     rad steeper (the template's own start falls at 8 %, in both)."""
@@ -72,6 +67,6 @@ def test_one_stride_at_8_percent_legs(gait):
     apex = np.asarray(law.nominal_apex) - [0.0, 0.0, 0.0, 0.3]
     inputs = np.asarray(law.nominal_inputs) - [0.1, 0.05, 0.0]
     start = OpenLoop(inputs, apex, torque_sign=law.torque_sign)
-    mine, mj = _both(gait, 0.08, 6.25e-6, start)
+    mine, mj = _both(gait, 0.08, 1.25e-5, start)
     assert mine.status == 0 and not mj.fell
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3

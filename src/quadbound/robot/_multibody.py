@@ -477,11 +477,63 @@ def energy(p, y):
 
 
 @njit(cache=True)
+def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
+    """impulse's solve with the unilateral rows of ``mask`` in (the others out): P, and whether
+    it is the impact's (limits in push, or ``any_limit``; normal rows in push; limits out
+    separate)."""
+    for r in range(nr):
+        on[r] = 1
+    for k in range(nu):
+        if (mask >> k) & 1 == 0:
+            on[uni[k]] = 0
+    m = 0
+    for r in range(nr):  # the reduced system over the rows in
+        if on[r] == 0:
+            continue
+        rhs[m] = 0.0 if R[r] > 0.0 else -v0[r]  # soft rows: J dv + R P = 0
+        c2 = 0
+        for c in range(nr):
+            if on[c] != 0:
+                A[m, c2] = G[r, c] + (R[r] if c == r else 0.0)
+                c2 += 1
+        m += 1
+    _gauss(A, rhs, m)
+    m = 0
+    for r in range(nr):
+        if on[r] != 0:
+            P[r] = rhs[m]
+            m += 1
+        else:
+            P[r] = 0.0
+    for r in range(nr):
+        if kind[r] == 2:
+            continue
+        if on[r] != 0:
+            if kind[r] == 1 and P[r] < 0.0:
+                return False
+            if kind[r] == 0 and P[r] > 0.0 and not any_limit:
+                return False
+        elif kind[r] == 0:  # out of the impact: the foot leaves its limit
+            v = v0[r]
+            for c in range(nr):
+                v += G[r, c] * P[c]
+            if v > -SEPARATION:
+                return False
+    return True
+
+
+SEPARATION = 1e-6  # the least speed (l0 / t_s) at which an impact releases a slide limit
+
+
+@njit(cache=True)
 def impulse(p, y, md, new_leg, new_kind):
     """The impact of a new hard row (kind 0: leg new_leg's slide limit; 2: its toe's horizontal
-    stop, with the normal row soft, or hard on a rigid ground) with every active row kept:
-    qdot changes in y; returns the kinetic energy lost. Unilateral rows that would pull are
-    dropped (md updated)."""
+    stop, with the normal row soft, or hard on a rigid ground) with every active row: qdot
+    changes in y; returns the kinetic energy lost. The unilateral rows (the slide limits, the
+    ground's normal rows) are those of the plastic impact's complementarity problem, solved by
+    enumeration (the largest set first): a limit in the impact pushes and ends at rest, one out
+    of it separates; a soft normal row in the impact pushes (MuJoCo's never pull). A limit out
+    of the impact is released (md updated)."""
     M = np.empty((NQ, NQ))
     L = np.empty((NQ, NQ))
     bias = np.empty(NQ)
@@ -496,78 +548,96 @@ def impulse(p, y, md, new_leg, new_kind):
             ke0 += 0.5 * qd[a] * M[a, b] * qd[b]
     _cholesky(M, L)
     rho = p[P_RHO]
-    free = np.zeros(2, np.int64)  # a toe whose normal row is out of this impact (it would pull)
-    for _attempt in range(5):
-        J = np.zeros((6, NQ))
-        R = np.zeros(6)
-        kind = np.zeros(6, np.int64)
-        leg = np.zeros(6, np.int64)
-        nr = 0
-        for i in range(2):
-            ph, sl = 3 + 2 * i, 4 + 2 * i
-            if md[M_LOCK + i] != 0:
-                J[nr, sl] = 1.0
-                kind[nr], leg[nr] = 0, i
-                nr += 1
-            if md[M_GROUND + i] != 0:
-                if (p[P_RIGID] != 0.0 or p[P_MADD] > 0.0) and free[i] == 0:
-                    for a in range(NQ):
-                        J[nr, a] = Jzf[i, a]
-                    R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
-                    kind[nr], leg[nr] = 1, i
-                    nr += 1
-                if md[M_SLIP + i] != 0:  # a slipping toe: no stop (its friction ~ the soft
-                    continue  # normal row's impulse, of order the added mass, is left out)
-                lever = rho * math.cos(y[ph] + y[2])  # the toe's tip
+    J = np.zeros((6, NQ))
+    R = np.zeros(6)
+    kind = np.zeros(6, np.int64)
+    leg = np.zeros(6, np.int64)
+    nr = 0
+    for i in range(2):
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        if md[M_LOCK + i] != 0:
+            J[nr, sl] = 1.0
+            kind[nr], leg[nr] = 0, i
+            nr += 1
+        if md[M_GROUND + i] != 0:
+            if p[P_RIGID] != 0.0 or p[P_MADD] > 0.0:
                 for a in range(NQ):
-                    J[nr, a] = Jxf[i, a]
-                J[nr, 2] += lever
-                J[nr, ph] += lever
-                kind[nr], leg[nr] = 2, i
+                    J[nr, a] = Jzf[i, a]
+                R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
+                kind[nr], leg[nr] = 1, i
                 nr += 1
-        X = np.empty((nr, NQ))
-        col = np.empty(NQ)
-        A = np.empty((6, 6))
-        P = np.empty(6)
-        for r in range(nr):
-            _chosolve(L, J[r], col)
+            if md[M_SLIP + i] != 0:  # a slipping toe: no stop (its friction ~ the soft
+                continue  # normal row's impulse, of order the added mass, is left out)
+            lever = rho * math.cos(y[ph] + y[2])  # the toe's tip
             for a in range(NQ):
-                X[r, a] = col[a]
-        for r in range(nr):
-            v = 0.0
-            for a in range(NQ):
-                v += J[r, a] * qd[a]
-            P[r] = 0.0 if R[r] > 0.0 else -v  # soft rows keep their velocity but for R P
-            for c in range(nr):
-                w = 0.0
-                for a in range(NQ):
-                    w += J[r, a] * X[c, a]
-                A[r, c] = w
-            A[r, r] += R[r]
-        _gauss(A, P, nr)
-        # the rows that would pull leave the impact, the worst first, then solved again: the
-        # impacting leg's limit (a toe landing: the foot leaves it) and a ground's normal row
-        # (MuJoCo's contact never pulls); the other leg's limit is held through the impact (its
-        # small pull, if any, is released at the acceleration level, _settle: dropping it here
-        # chattered, both feet re-hitting their limits at once)
-        worst, which = 0.0, -1
-        for r in range(nr):
-            pull = 0.0
-            if kind[r] == 0 and leg[r] == new_leg:
-                pull = P[r]
-            elif kind[r] == 1:
-                pull = -P[r]
-            if pull > worst:
-                worst, which = pull, r
-        if which < 0:
-            break
-        if kind[which] == 0:
-            md[M_LOCK + leg[which]] = 0
-        else:
-            free[leg[which]] = 1
+                J[nr, a] = Jxf[i, a]
+            J[nr, 2] += lever
+            J[nr, ph] += lever
+            kind[nr], leg[nr] = 2, i
+            nr += 1
+    X = np.empty((6, NQ))
+    col = np.empty(NQ)
+    G = np.empty((6, 6))  # J M^-1 J^T + R
+    v0 = np.empty(6)
     for r in range(nr):
+        _chosolve(L, J[r], col)
         for a in range(NQ):
-            qd[a] += X[r, a] * P[r]
+            X[r, a] = col[a]
+    for r in range(nr):
+        v = 0.0
+        for a in range(NQ):
+            v += J[r, a] * qd[a]
+        v0[r] = v
+        for c in range(nr):
+            w = 0.0
+            for a in range(NQ):
+                w += J[r, a] * X[c, a]
+            G[r, c] = w
+    uni = np.empty(6, np.int64)  # the unilateral rows
+    nu = 0
+    for r in range(nr):
+        if kind[r] != 2:
+            uni[nu] = r
+            nu += 1
+    A = np.empty((6, 6))
+    rhs = np.empty(6)
+    on = np.empty(6, np.int64)
+    P = np.zeros(6)
+    best = -1
+    # pass 0: the sets with every limit in (the most rows first); 1: any set, a limit out of the
+    # impact only when it separates at SEPARATION at least (slower, the foot stays on its limit
+    # and is released at the acceleration level, _settle: else both feet re-hit their limits in
+    # turn without end, a Zeno sequence); 2: every limit in, pushing or not
+    best = -1
+    for stage in range(3):
+        for count in range(nu, -1, -1):
+            for mask in range(1 << nu):
+                bits = 0
+                limits_out = False
+                for k in range(nu):
+                    bits += (mask >> k) & 1
+                    if kind[uni[k]] == 0 and (mask >> k) & 1 == 0:
+                        limits_out = True
+                if bits != count or (limits_out and stage != 1):
+                    continue
+                if _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, stage == 2):
+                    best = mask
+                    break
+            if best >= 0:
+                break
+        if best >= 0:
+            break
+    for r in range(nr):
+        if kind[r] == 0 and on[r] == 0:
+            md[M_LOCK + leg[r]] = 0
+    both = md[M_RST] != 0 and md[M_RST + 1] != 0
+    for a in range(NQ):
+        dv = 0.0
+        for r in range(nr):
+            dv += X[r, a] * P[r]
+        qd[a] += dv
+        if a < 3 and not both:  # the servo's low-passed torso acceleration takes the impulse
+            y[Y_AF + a] += dv / p[P_TF]  # (run.py's filter on MuJoCo's qacc does)
     for i in range(2):  # a slipping toe the impact turned back sticks
         if md[M_GROUND + i] != 0 and md[M_SLIP + i] * _toe_speed(p, y, i) <= 0.0:
             md[M_SLIP + i] = 0
