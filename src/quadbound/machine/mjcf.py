@@ -191,7 +191,10 @@ def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float):
 
     foot = spec.body(f"foot_{name}")
     foot.add_site(name=f"tip_{name}", pos=[0, 0, -desc.leg.foot_radius])
-    spec.worldbody.add_site(name=f"anchor_{name}", pos=[PIN_REACH, 0, 0])
+    # the runner places the world's end at each stick (toe.py); near the origin in the file, so
+    # that the model's extent (the renderer's clipping planes) stays the robot's, but not at it
+    # (a site at its body's frame is compiled as that frame: its pos is then never read)
+    spec.worldbody.add_site(name=f"anchor_{name}", pos=[0, 0, -desc.leg_length])
     tendon = spec.add_tendon(name=f"pin_{name}", rgba=[0, 0, 0, 0], group=5)
     tendon.wrap_site(f"tip_{name}")
     tendon.wrap_site(f"anchor_{name}")
