@@ -85,8 +85,8 @@ def _new_spec(desc: RobotDescription, what: str, timestep: float, noslip_iterati
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     opt.noslip_iterations = noslip_iterations
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 640, 360
-    # the scene's scale is the robot's (the toe pins' anchors, PIN_REACH away, would make it
-    # ~1 km, and the clipping planes, relative to it, would hide the robot)
+    # the scene's scale is the robot's, whatever sites the world holds (MuJoCo sets the
+    # clipping planes from it: a toe pin's anchor PIN_REACH away hid the robot)
     spec.stat.extent, spec.stat.center = 2.0 * l0, [0.0, 0.0, l0]
     # what MuJoCo's renderer shows: a checkered ground (the run's speed at a glance), a light
     # from above and a side camera following the robot, slightly from above
