@@ -7,11 +7,12 @@ written before that key existed is described the same way by :func:`description_
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 from ..defaults import (
     DESIGN_LEG_MASS,
@@ -56,24 +57,27 @@ def read_design(folder) -> dict:
     return data
 
 
-def _catalogue_row(path: Path, key: str) -> dict | None:
-    """The catalogue row whose id or order code (what the sheet names) is ``key``."""
-    if not path.is_file():
-        return None
-    with path.open(newline="") as fh:
-        for row in csv.DictReader(fh):
-            if key in (str(row.get("id", "")).strip(), str(row.get("order_code", "")).strip()):
-                return row
-    return None
+def _catalogue_row(load, folders: list[Path], name: str, key: str):
+    """(catalogue, row) of the first of the folders' ``name`` files (read by the drive layer's
+    ``load``) with a row whose id or order code (what the sheet names) is ``key``; (None, None)
+    where none has it."""
+    for folder in folders:
+        path = folder / name
+        if not path.is_file():
+            continue
+        catalogue = load(path)
+        hits = np.flatnonzero((catalogue.id == key) | (catalogue.order_codes == key))
+        if len(hits):
+            return catalogue, int(hits[0])
+    return None, None
 
 
-def _num(row: dict | None, col: str) -> float:
-    if row is None:
+def _num(catalogue, row: int | None, col: str) -> float:
+    """A number of a catalogue row; NaN without the row or the value."""
+    if catalogue is None or row is None:
         return math.nan
-    try:
-        return float(row.get(col) or "nan")
-    except ValueError:
-        return math.nan
+    value = getattr(catalogue, col)[row]
+    return math.nan if value is None else float(value)
 
 
 def _min(*xs: float) -> float:
@@ -90,7 +94,7 @@ def drive_ratings(sheet: dict) -> DriveRatings:
     the gearhead's max input speed / g_p, at most the motor's no-load speed / g_p; peak speed the
     same with the gearhead's intermittent input speed. A rating the catalogue lacks falls back
     on the sheet's own limit (``hip_torque_limit``, ``hip_speed_limit``)."""
-    from ..drive.catalogue import DATA_DIR
+    from ..drive.catalogue import DATA_DIR, load_gearheads, load_motors
 
     folders = [DATA_DIR]
     given = (sheet.get("inputs") or {}).get("catalogue")
@@ -98,17 +102,22 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         p = Path(given)
         folders.insert(0, p if p.is_dir() else p.parent)
     motor_id, gear_id = str(sheet.get("motor", "custom")), str(sheet.get("gearhead", "custom"))
-    motor = gear = None
-    for f in folders:
-        motor = motor or _catalogue_row(f / "motors.csv", motor_id)
-        gear = gear or _catalogue_row(f / "gearheads.csv", gear_id)
+    motors, m = _catalogue_row(load_motors, folders, "motors.csv", motor_id)
+    gears, i = _catalogue_row(load_gearheads, folders, "gearheads.csv", gear_id)
+
+    def motor(col: str) -> float:
+        return _num(motors, m, col)
+
+    def gear(col: str) -> float:
+        return _num(gears, i, col)
+
     g, n = sheet_number(sheet, "reduction"), sheet_number(sheet, "efficiency")
-    stall = _num(motor, "stall_torque_Nm") * g * n
-    no_load = _num(motor, "no_load_speed_rad_s") / g
-    cont = _min(_num(motor, "max_cont_torque_Nm") * g * n, _num(gear, "max_cont_torque_Nm"))
-    peak = _min(stall, _num(gear, "max_int_torque_Nm"))
-    speed = _min(no_load, _num(gear, "max_input_speed_rad_s") / g)
-    peak_speed = _min(no_load, _num(gear, "max_int_input_speed_rad_s") / g)
+    stall = motor("stall_torque_Nm") * g * n
+    no_load = motor("no_load_speed_rad_s") / g
+    cont = _min(motor("max_cont_torque_Nm") * g * n, gear("max_cont_torque_Nm"))
+    peak = _min(stall, gear("max_int_torque_Nm"))
+    speed = _min(no_load, gear("max_input_speed_rad_s") / g)
+    peak_speed = _min(no_load, gear("max_int_input_speed_rad_s") / g)
     if not math.isfinite(cont):
         cont = float(sheet.get("hip_torque_limit") or math.nan)
     if not math.isfinite(peak):
@@ -117,8 +126,6 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         speed = float(sheet.get("hip_speed_limit") or math.nan)
     if not math.isfinite(peak_speed):
         peak_speed = speed
-    # as MotorCatalogue.sensorless reads it: its description says so
-    text = " ".join(str((motor or {}).get(k, "")) for k in ("source", "order_code"))
     return DriveRatings(
         motor=motor_id,
         gearhead=gear_id,
@@ -130,12 +137,12 @@ def drive_ratings(sheet: dict) -> DriveRatings:
         peak_speed=peak_speed,
         stall_torque=stall,
         no_load_speed=no_load,
-        rotor_inertia=_num(motor, "rotor_inertia_kg_m2"),
-        torque_constant=_num(motor, "torque_constant_Nm_per_A"),
-        resistance=_num(motor, "terminal_resistance_ohm"),
-        voltage=_num(motor, "nominal_voltage_V"),
+        rotor_inertia=motor("rotor_inertia_kg_m2"),
+        torque_constant=motor("torque_constant_Nm_per_A"),
+        resistance=motor("terminal_resistance_ohm"),
+        voltage=motor("nominal_voltage_V"),
         mass=float(sheet.get("drive_mass") or math.nan) / 4.0,
-        sensorless="sensorless" in text.lower(),
+        sensorless=motors is not None and bool(motors.sensorless[m]),
         safety_factor=float(sheet.get("safety_factor") or 1.0),
     )
 
