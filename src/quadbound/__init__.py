@@ -22,7 +22,7 @@ from .energetics import (
     active_gait,
     energetics,
 )
-from .errors import ParameterError, ParameterRangeWarning
+from .errors import NoSolution, ParameterError, ParameterRangeWarning
 from .gait import (
     FixedPoint,
     GaitCurve,
@@ -50,6 +50,7 @@ __all__ = [
     "GaitCurve",
     "GaitStatus",
     "Losses",
+    "NoSolution",
     "ParameterError",
     "ParameterRangeWarning",
     "Robot",

@@ -10,6 +10,12 @@ class ParameterError(ValueError):
     """A parameter is outside its allowed range; the message names it, its value and the range."""
 
 
+class NoSolution(RuntimeError):
+    """The inputs are valid but what they ask for does not exist (no feasible design, no other
+    family at a point): the work failed (the CLI's exit 1), not the input; the message says
+    why."""
+
+
 class ParameterRangeWarning(UserWarning):
     """A parameter is valid but outside the range the paper studied."""
 

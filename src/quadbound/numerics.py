@@ -72,6 +72,15 @@ class NewtonResult:
     history: tuple[float, ...]
     reason: str
 
+    def to_dict(self) -> dict:
+        return {
+            "x": self.x.tolist(),
+            "residual": None if self.residual is None else self.residual.tolist(),
+            "converged": self.converged,
+            "history": list(self.history),
+            "reason": self.reason,
+        }
+
 
 # what ``evaluate`` gives :func:`newton`: (r, J) at x, or why x cannot be evaluated
 Evaluation = tuple[np.ndarray, np.ndarray] | str

@@ -329,7 +329,7 @@ def test_design_json_is_strict_json(result):
 
 
 def test_no_feasible_drive_names_the_limits():
-    with pytest.raises(ParameterError, match="no feasible design for target_mass = 0.002 kg"):
+    with pytest.raises(qb.NoSolution, match="no feasible design for target_mass = 0.002 kg"):
         design(0.002, grid={"r": [20.0, 25.0], "p": [0.5, 0.6]})
 
 

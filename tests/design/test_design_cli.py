@@ -147,7 +147,6 @@ def test_progress_lines_on_stderr_without_a_terminal():
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--mass", "0.002"], "error: no feasible design for target_mass = 0.002 kg"),
         (["--mass", "-3"], "error: target_mass = -3.0 is invalid"),
         (["--w-e", "-1"], "error: weight w_e = -1.0 is invalid"),
         (["--r", "10:30:x"], "error: grid r = '10:30:x' is invalid"),
@@ -266,3 +265,11 @@ def test_every_default_quadbound_design_shows_is_the_apis():
     for name in ("toe_clearance", "body_clearance", "hip_range", "safety_factor", "torque"):
         assert shown[name] == getattr(checks, name), name
     assert shown["allow_sensorless"] == checks.allow_sensorless
+
+
+def test_no_feasible_design_is_a_failed_run_exit_1():
+    """Valid input with no feasible design: the work failed (exit 1), not the input (2)."""
+    res = run(*SMALL, "--mass", "0.002")
+    assert res.exit_code == 1, res.output
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1 and "no feasible design for target_mass = 0.002 kg" in lines[0]

@@ -158,7 +158,7 @@ def test_no_branch_switch_where_the_extended_jacobian_has_full_rank():
     i = int(np.searchsorted(curve.arclength, e.arclength))
     a, b = (_nearest_one(curve.multipliers[q], curve.energy_index[q]) for q in (i - 1, i))
     assert (a - 1) * (b - 1) < 0  # a real multiplier other than the energy one passes 1
-    with pytest.raises(qb.ParameterError, match="full rank"):
+    with pytest.raises(qb.NoSolution, match="full rank"):
         fam.switch_branch(curve, e, 1.2, 2.4)
 
 

@@ -41,7 +41,7 @@ from ..drive import (
     size_pairs,
 )
 from ..energetics import Energetics, Losses, active_gait, energetics, stride_profile
-from ..errors import ParameterError, ParameterRangeWarning, check_positive
+from ..errors import NoSolution, ParameterError, ParameterRangeWarning, check_positive
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from ..robot.build import describe
@@ -201,7 +201,7 @@ def design(
     t2 = time.perf_counter()
     best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
     if best is None:
-        raise ParameterError(_no_design_message(target, counts))
+        raise NoSolution(_no_design_message(target, counts))
     screening: tuple[tuple[Candidate, Screening], ...] = ()
     if screen is not None:
         best, point, pi, screening = _screened(

@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import NoSolution, ParameterError
 from ..model import dynamics as dyn
 from ..model.params import Shape
 from ..numerics import illinois_step
@@ -403,7 +403,8 @@ def switch_branch(
 
     A branch point of the family has a rank-deficient extended Jacobian (two null vectors);
     where it has full rank (a multiplier +1 need not be one: the touchdown angles move too)
-    no other family leaves the point, and that is the error raised.
+    no other family leaves the point, and that is the error raised (NoSolution: valid input,
+    nothing to find).
     """
     if event.kind not in ("branch_point", "multiplier_plus_one"):
         raise ParameterError(f"event = {event.kind!r} is invalid: it must be a branch point")
@@ -417,22 +418,22 @@ def switch_branch(
         fp = find_gait(shape, *targets, guess=x[:3])
         if fp.ok:
             return trace_family(fp, curve.parameter, lo, hi, step=step, **kw)
-    raise ParameterError(f"event = {where} is invalid: no other family leaves it")
+    raise NoSolution(f"no other family leaves {where}")
 
 
 def other_branch(problem, x_b, along, on_curve, step, where, rank=BRANCH_RANK_TOLERANCE):
     """Points (x: unknowns and parameter) a step from the branch point x_b on the family that
     crosses the curve there (tangent ``along``, points ``on_curve``), corrected; a
-    ParameterError naming ``where`` if the extended Jacobian has full rank at x_b (its
-    smallest singular value over the largest above ``rank``)."""
+    NoSolution naming ``where`` if the extended Jacobian has full rank at x_b (its smallest
+    singular value over the largest above ``rank``) or the stride fails there."""
     jac = problem.jacobian(x_b)
     if jac is None:
-        raise ParameterError(f"event = {where} is invalid: the stride fails there")
+        raise NoSolution(f"no other family at {where}: the stride fails there")
     _, sv, vt = np.linalg.svd(jac)
     if sv[-1] > rank * sv[0]:
-        raise ParameterError(
-            f"event = {where} is invalid: the extended Jacobian has full rank there (singular "
-            f"values {sv[-1]:.3g} / {sv[0]:.3g}): no other family leaves it"
+        raise NoSolution(
+            f"no other family at {where}: the extended Jacobian has full rank there (singular "
+            f"values {sv[-1]:.3g} / {sv[0]:.3g})"
         )
     null = vt[-2:]  # the two right singular vectors of the smallest values
     t = null.T @ (null @ along)

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import NoSolution
 from ..model import dynamics as dyn
 from ..model.params import Shape
 from . import family as fam
@@ -159,7 +159,7 @@ class _Search:
             points = fam.other_branch(
                 self.problem, x_b, ts[i], xs, BRANCH_STEP, "branch point", rank
             )
-        except ParameterError:
+        except NoSolution:
             return  # det changes sign where the stride's phases change, not at a branch point
         if points:
             self.branch_starts.append(points[0])
