@@ -41,6 +41,9 @@ STABILITY_STEP = 1e-5
 # rtol = atol of the multipliers' stride (stability_rows): the energy multiplier is then 1 to
 # ~1e-10 (at the solver's 3e-11, to ~2e-8: the derivative of the integration error)
 MULTIPLIER_TOL = 1e-13
+# a gait is stable when its multipliers but the energy one lie below this: the margin is the
+# noise of the central-difference multipliers (~1e-6), the fallback of the exact ones
+STABLE_BELOW = 1.0 - 1e-6
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
 
@@ -487,7 +490,7 @@ def _spectra(jac, par, apex):
             values[e], energy[e] = mode
             others = np.abs(values[e])
             others[energy[e]] = -np.inf
-            stable[e] = others.max() < 1.0 - 1e-6
+            stable[e] = others.max() < STABLE_BELOW
     return values, energy, stable
 
 
