@@ -11,7 +11,7 @@ from quadbound.design import REASONS, design
 from quadbound.design.checks import COSTS, MachineChecks
 from quadbound.design.reasons import HIP_ANGLE, HIP_HEIGHT, TOE_GAP
 from quadbound.drive import load_motors
-from quadbound.errors import ParameterError
+from quadbound.errors import NoSolution, ParameterError
 
 GRID = {"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}
 
@@ -36,7 +36,7 @@ def _count(result, code):
 def test_each_geometric_reason_triggers_on_a_built_case(default, code, checks):
     assert _count(default, code) == 0
     shapes = default.shapes.status.size
-    with pytest.raises(ParameterError, match=REASONS[code].split(":")[0]):
+    with pytest.raises(NoSolution, match=REASONS[code].split(":")[0]):
         design(10.0, grid=GRID, checks=checks)
     # just past the least value found at the defaults: one shape fails, the others do not
     name = {TOE_GAP: "toe_gap", HIP_HEIGHT: "hip_height_min", HIP_ANGLE: "hip_angle_max"}[code]
