@@ -4,7 +4,7 @@ field of the results whose status is a text enum of the table (WithStatus)."""
 from __future__ import annotations
 
 from ..errors import check_member
-from ..status import OK, CodedStatus, TextStatus, of_stage
+from ..status import CodedStatus, TextStatus, of_stage
 from . import _kernel as k
 
 
@@ -42,7 +42,7 @@ class WithStatus:
 
     @property
     def ok(self) -> bool:
-        return self.status.code == OK
+        return self.status == self.STATUS["OK"]
 
 
 PHASE_CODES = {k.FLIGHT: "fl", k.BACK_STANCE: "b", k.FRONT_STANCE: "f", k.DOUBLE_STANCE: "bf"}
