@@ -91,3 +91,4 @@ TORQUE = "stride"
 # the MuJoCo check runs (quadbound verify, the design's screening)
 SWING = "minimum_jerk"
 VERIFY_STRIDES = 30
+MUJOCO_TIMESTEP = 1e-4  # s, robot.xml's (the agreement tests of the machine model use smaller)

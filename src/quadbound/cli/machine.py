@@ -64,7 +64,7 @@ def mjcf(
     leg: LegOptions,
     model: Model = "planar",
     hip_width: HipWidth = None,
-    timestep: Timestep = 1e-4,
+    timestep: Timestep = defaults.MUJOCO_TIMESTEP,
     out: MjcfFile = None,
 ):
     """Write the robot as a MuJoCo model (MJCF), planar or 3-D.

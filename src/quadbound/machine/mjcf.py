@@ -31,13 +31,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from .. import defaults
 from ..errors import ParameterError
 from ..robot import RobotDescription
 from ..robot.build import description_of, read_design
 from ..robot.machine import LEAST_INERTIA
 from .ground import contact_parameters
 
-TIMESTEP = 1e-4  # s
+TIMESTEP = defaults.MUJOCO_TIMESTEP  # s
 NOSLIP_ITERATIONS = 10
 NOT_IN_CATALOGUE = "not in catalogue"
 PIN_REACH = 1e3  # m, the toe pin's tendon (_add_toe_pin): its vertical pull is 1e-3 / PIN_REACH

@@ -24,24 +24,19 @@ is run.py's.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from .model3d import Machine3D
 
 X, Z, TH, HB, LB, HF, LF = range(7)
 HIPS, LEGS = (HB, HF), (LB, LF)
 
 
-class Machine:
-    """A compiled MJCF robot (mjcf.py's layout) with its scales."""
+class MachineModel:
+    """A compiled MJCF robot's data and scales, its legs (``legs``) named as in the MJCF: gravity,
+    time step, toe radius, hip-to-toe-centre length at rest, l0, each leg's hip position along
+    the body, the time and speed scales, the mass and the gears (Machine's and Machine3D's)."""
 
-    kind = "planar"
-    legs = ("b", "f")
-    pair = (0, 1)  # each leg's pair (a virtual leg is its own pair)
-    hips_per_leg = 2  # the physical hips a virtual leg stands for
+    legs: tuple[str, ...] = ()
 
     def __init__(self, model, gravity: float | None = None):
         import mujoco
@@ -51,16 +46,25 @@ class Machine:
         self.d = mujoco.MjData(model)
         self.g = -float(model.opt.gravity[2]) if gravity is None else gravity
         self.dt = float(model.opt.timestep)
-        self.rho = float(model.geom_size[model.geom("toe_b").id][0])
-        foot = model.body("foot_b").id
-        self.l_center = -float(model.body_pos[foot][2])  # hip to toe centre at rest
+        first = self.legs[0]
+        self.rho = float(model.geom_size[model.geom(f"toe_{first}").id][0])
+        self.l_center = -float(model.body_pos[model.body(f"foot_{first}").id][2])
         self.l0 = self.l_center + self.rho
-        self.hx = (float(model.body_pos[model.body("thigh_b").id][0]),
-                   float(model.body_pos[model.body("thigh_f").id][0]))  # fmt: skip
+        self.hx = tuple(float(model.body_pos[model.body(f"thigh_{n}").id][0])
+                        for n in self.legs)  # fmt: skip
         self.ts = math.sqrt(self.l0 / self.g)
         self.vs = math.sqrt(self.g * self.l0)
         self.mass = float(sum(model.body_mass))
         self.gear = np.array(model.actuator_gear[:, 0], dtype=float)
+
+
+class Machine(MachineModel):
+    """A compiled MJCF robot (mjcf.py's layout) with its scales."""
+
+    kind = "planar"
+    legs = ("b", "f")
+    pair = (0, 1)  # each leg's pair (a virtual leg is its own pair)
+    hips_per_leg = 2  # the physical hips a virtual leg stands for
 
     @classmethod
     def from_xml(cls, path) -> Machine:
@@ -243,7 +247,7 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
     return {"apex": np.full(4, np.nan), "time": d.time / machine.ts, "steps": n + 1, "ok": False}
 
 
-def leg_parts(machine: Machine | Machine3D) -> tuple[float, float, float]:
+def leg_parts(machine: MachineModel) -> tuple[float, float, float]:
     """(the swinging leg's inertia about its hip, foot at its rest length; the hip's armature;
     the leg's first mass moment about the hip, m_leg c) of one leg (a virtual leg of the
     planar model, a physical leg of the 3-D one), from the compiled
@@ -260,7 +264,7 @@ def leg_parts(machine: Machine | Machine3D) -> tuple[float, float, float]:
     return inertia, arm, moment
 
 
-def swing_inertia(machine: Machine | Machine3D) -> float:
+def swing_inertia(machine: MachineModel) -> float:
     """The swinging leg's inertia about its hip with the hip's armature (foot at l0)."""
     inertia, arm, _ = leg_parts(machine)
     return inertia + arm

@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from .mjcf import LEGS_3D
+from .model import MachineModel
 
 NAMES_3D = tuple(name for name, _, _ in LEGS_3D)
 PAIRS_3D = (0, 0, 1, 1)  # each leg's pair: back, front
@@ -46,7 +47,7 @@ def attitude(quat) -> tuple[float, float, float]:
             math.atan2(r_yx, r_xx))  # fmt: skip
 
 
-class Machine3D:
+class Machine3D(MachineModel):
     """robot3d.xml compiled, with the planar Machine's scales and the legs' layout."""
 
     kind = "3d"
@@ -55,23 +56,9 @@ class Machine3D:
     hips_per_leg = 1  # physical hips per leg (a virtual leg of the planar model has two)
 
     def __init__(self, model, gravity: float | None = None):
-        import mujoco
-
-        self.mujoco = mujoco
-        self.m = model
-        self.d = mujoco.MjData(model)
-        self.g = -float(model.opt.gravity[2]) if gravity is None else gravity
-        self.dt = float(model.opt.timestep)
-        self.rho = float(model.geom_size[model.geom("toe_bl").id][0])
-        self.l_center = -float(model.body_pos[model.body("foot_bl").id][2])
-        self.l0 = self.l_center + self.rho
+        super().__init__(model, gravity)
         thighs = [model.body(f"thigh_{n}").id for n in self.legs]
-        self.hx = tuple(float(model.body_pos[b][0]) for b in thighs)
         self.hy = tuple(float(model.body_pos[b][1]) for b in thighs)
-        self.ts = math.sqrt(self.l0 / self.g)
-        self.vs = math.sqrt(self.g * self.l0)
-        self.mass = float(sum(model.body_mass))
-        self.gear = np.array(model.actuator_gear[:, 0], dtype=float)
         self.hip_q = tuple(int(model.jnt_qposadr[model.joint(f"hip_{n}").id]) for n in self.legs)
         self.hip_v = tuple(int(model.jnt_dofadr[model.joint(f"hip_{n}").id]) for n in self.legs)
         joints = {model.joint(j).name for j in range(model.njnt)}

@@ -237,7 +237,6 @@ def run(
     share = 2.0 / len(pair)  # a leg's share of its pair's stance torque (1 for a virtual leg)
     per_hip = 1.0 / machine.hips_per_leg  # a leg's torque per physical hip
     sign = [float(torque_sign[p]) for p in pair]
-    stall, omega0, peak = limits.stall_torque, limits.no_load_speed, limits.peak_torque
     stuck_after = 3.0 * T * ts
     ctrl = d.ctrl
     sin, cos, sqrt = math.sin, math.cos, math.sqrt
@@ -251,12 +250,7 @@ def run(
     if yaw_law is not None:
         yaw_start = state.yaw()[0]
 
-    def clip(t_i, w):
-        lim = peak
-        if t_i * w > 0.0:
-            lim = min(lim, max(stall * (1.0 - abs(w) / omega0), 0.0))
-        return min(max(t_i, -lim), lim)
-
+    clip = limits.clip  # the drive's torque-speed line and peak (servo.HipLimits)
     cmd, ut = (float(u[0]), float(u[1])), float(u[2])  # each pair's touchdown angle, torque
     torques = [0.0 for _ in legs]
     acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])

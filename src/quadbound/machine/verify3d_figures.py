@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .verify_figures import _last_strides
+from .verify_figures import rendered
 
 FIGURES_3D = ("verify3d_state.png", "verify3d_render.png")
 ANIMATION_3D = "verify3d_run.gif"
@@ -54,18 +54,6 @@ def figures(folder: Path, out, result: dict, machine) -> None:
     fig.tight_layout()
     fig.savefig(folder / FIGURES_3D[0], dpi=90)
     plt.close(fig)
-    why = _rendered(folder, out, machine)
+    why = rendered(folder, out, machine, FIGURES_3D[1], ANIMATION_3D)
     if why:
         result["notes"].append(f"MuJoCo's renderer: {why}; no pictures of the 3-D run")
-
-
-def _rendered(folder: Path, out, machine) -> str:
-    from .render import render_frames, save_gif, save_strip
-
-    images, why = render_frames(machine.m, _last_strides(out), count=10)
-    if images is None:
-        return why
-    save_strip(images, folder / FIGURES_3D[1])
-    movie, _ = render_frames(machine.m, _last_strides(out, 3.0))
-    save_gif(movie, folder / ANIMATION_3D, fps=15.0)  # half speed
-    return ""

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import Machine
+from .model import Machine, MachineModel
 
 FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png",
            "verify_render.png")  # fmt: skip
@@ -93,7 +93,7 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
 
     motor_figure(folder / FIGURES[2], out, result, plt)
     _strip(folder / FIGURES[3], out, machine, plt)
-    why = _rendered(folder, out, machine)
+    why = rendered(folder, out, machine)
     if why:
         result["notes"].append(f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
                                "from the body poses instead")  # fmt: skip
@@ -109,17 +109,19 @@ def _last_strides(out, strides: float = 1.5) -> list:
     return [f for f in frames if f[0] >= frames[-1][0] - span] or frames
 
 
-def _rendered(folder: Path, out, machine: Machine) -> str:
-    """verify_render.png (10 frames of the last stride and a half) and verify_run.gif (the
-    last three strides) by MuJoCo's renderer; "" or why there are none (no headless GL)."""
+def rendered(folder: Path, out, machine: MachineModel, strip: str = FIGURES[4],
+             animation: str = ANIMATION) -> str:  # fmt: skip
+    """The strip (10 frames of the last stride and a half, verify_render.png) and the animation
+    (the last three strides, verify_run.gif) by MuJoCo's renderer; "" or why there are none (no
+    headless GL)."""
     from .render import render_frames, save_gif, save_strip
 
     images, why = render_frames(machine.m, _last_strides(out), count=10)
     if images is None:
         return why
-    save_strip(images, folder / FIGURES[4])
+    save_strip(images, folder / strip)
     movie, _ = render_frames(machine.m, _last_strides(out, 3.0))
-    save_gif(movie, folder / ANIMATION, fps=15.0)  # half speed
+    save_gif(movie, folder / animation, fps=15.0)  # half speed
     return ""
 
 
