@@ -19,9 +19,10 @@ peak rating (DriveRatings at the output, / g_p); armature = 2 I_r g_p^2 when the
 the rotor inertia, else 0. The torso has the rest: m - 4 m_leg and J - 4 m_leg d^2, so that with
 the legs' mass at the hips the model has the sheet's m and J. The ground contact maps (r_g,
 tau_g*) through ground.py; friction is elliptic with noslip iterations (what a viewer sees), but
-the planar robot's runner (run.py) switches it off and holds each toe by Coulomb's law with a
+the runner (run.py) switches it off and holds each toe by Coulomb's law with a
 hard stick instead (machine/toe.py: a tendon pin from the toe's tip, ``pin_b`` / ``pin_f``,
-inactive in the file), as the compiled model has it (robot/_multibody.py).
+inactive in the file), as the compiled model has it (robot/_multibody.py); the 3-D robot's
+toes the same with two pins each, along x and y (``pin_bl_x``, ``pin_bl_y``, ...).
 MuJoCo's moving bodies need mass and inertia: a massless-leg description (the paper's template)
 is refused, and an inertia below 1e-9 m_leg l0^2 (a point mass) is raised to it.
 """
@@ -43,6 +44,11 @@ NOSLIP_ITERATIONS = 10
 NOT_IN_CATALOGUE = "not in catalogue"
 PIN_REACH = 1e3  # m, the toe pin's tendon (_add_toe_pin): its vertical pull is 1e-3 / PIN_REACH
 PIN_IMPEDANCE = 0.9999  # the toe pin's (MuJoCo's most rigid)
+# the 3-D toes' sideways pins': without abduction a toe cannot move sideways on the body, so the
+# four y pins hold three of its freedoms (y, roll, yaw) and their left-right squeeze is the pins'
+# regularisation's: at 0.9999 a nanometre's change of the toes' width (a roll of 1e-4 rad) pulls
+# tens of N to kN; at 0.9 a few N, the tip held within 1e-5 l0 (tests/machine/test_toe.py)
+PIN_IMPEDANCE_Y = 0.9
 VISUAL = 0.012  # of l0: the drawn legs' radius (no mass, no contact)
 
 
@@ -197,26 +203,31 @@ def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
     return spec
 
 
-def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float):
+def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float,
+                 axes: tuple[tuple[str, float], ...] = (("", PIN_IMPEDANCE),)):  # fmt: skip
     """The toe's horizontal pin in stance (run.py switches it, machine/toe.py): a spatial tendon
     from the toe's tip (a site at the leg's end, l0 + s from the hip) to a world site PIN_REACH
     ahead of it at its height, held at its length by an equality; the pin is horizontal to
     (toe height change) / PIN_REACH, so the normal stays the ground's spring-damper. Inactive
-    until a touchdown."""
+    until a touchdown. ``axes``: the pins' name suffixes and impedances, one pin each (the
+    planar robot's one, "": along x; the 3-D robot's two, "_x" and "_y", the anchors PIN_REACH
+    along x and y)."""
     import mujoco
 
     foot = spec.body(f"foot_{name}")
     foot.add_site(name=f"tip_{name}", pos=[0, 0, -desc.leg.foot_radius])
-    # the runner places the world's end at each stick (toe.py); near the origin in the file, so
-    # that the model's extent (the renderer's clipping planes) stays the robot's, but not at it
-    # (a site at its body's frame is compiled as that frame: its pos is then never read)
-    spec.worldbody.add_site(name=f"anchor_{name}", pos=[0, 0, -desc.leg_length])
-    tendon = spec.add_tendon(name=f"pin_{name}", rgba=[0, 0, 0, 0], group=5)
-    tendon.wrap_site(f"tip_{name}")
-    tendon.wrap_site(f"anchor_{name}")
-    spec.add_equality(name=f"pin_{name}", type=mujoco.mjtEq.mjEQ_TENDON, name1=f"pin_{name}",
-                      active=False, solref=[2.0 * timestep, 1.0],
-                      solimp=[PIN_IMPEDANCE, PIN_IMPEDANCE, 0.001, 0.5, 2.0])  # fmt: skip
+    for axis, impedance in axes:
+        pin = f"pin_{name}{axis}"
+        # the runner places the world's end at each stick (toe.py); near the origin in the file,
+        # so that the model's extent (the renderer's clipping planes) stays the robot's, but not
+        # at it (a site at its body's frame is compiled as that frame: its pos is never read)
+        spec.worldbody.add_site(name=f"anchor_{name}{axis}", pos=[0, 0, -desc.leg_length])
+        tendon = spec.add_tendon(name=pin, rgba=[0, 0, 0, 0], group=5)
+        tendon.wrap_site(f"tip_{name}")
+        tendon.wrap_site(f"anchor_{name}{axis}")
+        spec.add_equality(name=pin, type=mujoco.mjtEq.mjEQ_TENDON, name1=pin, active=False,
+                          solref=[2.0 * timestep, 1.0],
+                          solimp=[impedance, impedance, 0.001, 0.5, 2.0])  # fmt: skip
 
 
 def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:
@@ -259,6 +270,8 @@ def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int,
                    rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
     for name, sx, sy in LEGS_3D:
         _add_leg(spec, torso, name, (sx * d, sy * 0.5 * w, 0), desc, 1, timestep, abduction)
+        _add_toe_pin(spec, name, desc, timestep, (("_x", PIN_IMPEDANCE),
+                                                  ("_y", PIN_IMPEDANCE_Y)))  # fmt: skip
     if abduction:
         for name, _, _ in LEGS_3D:
             _add_drive(spec, f"abd_{name}", desc.drive, 1)

@@ -162,8 +162,8 @@ def run(
     stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an earlier run, taken at
     its last apex) to start from, the torso's apex then overwritten with ``first_apex`` when
     given; the legs, contacts and servos continue as they were. ``pinned_toes``: the toes held
-    by Coulomb's law with a hard stick (toe.py) where the model has the pins (robot.xml), else
-    by MuJoCo's own contact friction (the 3-D robot's). ``roll_law``: called with the legs'
+    by Coulomb's law with a hard stick (toe.py) where the model has the pins (robot.xml and
+    robot3d.xml), else by MuJoCo's own contact friction. ``roll_law``: called with the legs'
     stance flags before every step (the 3-D robot's abduction drives, model3d.RollLaw);
     ``yaw_law``: the 3-D robot's left-right split of the stance torque (YawLaw).
     """

@@ -35,17 +35,21 @@ SETTLE_STEPS = 4
 
 
 class ToePins:
-    """The two toes of a planar robot.xml (``machine``: model.Machine); ``friction`` the
-    Coulomb coefficient (default: the contact pair's)."""
+    """The toes of a robot with pins (``machine``: model.Machine, robot.xml, one pin per toe
+    along x; or model3d.Machine3D, robot3d.xml, two per toe, along x and y); ``friction`` the
+    Coulomb coefficient (default: the contact pair's). The pin force, the slip's direction and
+    the kinetic friction are horizontal vectors of one (planar) or two (x, y) components."""
 
     def __init__(self, machine, friction: float | None = None):
         m = machine.m
         self.machine = machine
-        names = ("b", "f")
-        self.eq = [m.equality(f"pin_{n}").id for n in names]
-        self.tendon = [m.tendon(f"pin_{n}").id for n in names]
+        names = tuple(machine.legs)
+        suffixes = ("",) if _has_tendon(m, f"pin_{names[0]}") else ("_x", "_y")
+        self.axes = len(suffixes)
+        self.eq = [[m.equality(f"pin_{n}{s}").id for s in suffixes] for n in names]
+        self.tendon = [[m.tendon(f"pin_{n}{s}").id for s in suffixes] for n in names]
+        self.anchor = [[m.site(f"anchor_{n}{s}").id for s in suffixes] for n in names]
         self.tip = [m.site(f"tip_{n}").id for n in names]
-        self.anchor = [m.site(f"anchor_{n}").id for n in names]
         self.toe = [m.geom(f"toe_{n}").id for n in names]
         self.foot = [m.body(f"foot_{n}").id for n in names]
         self.pair = [m.pair(f"ground_{n}").id for n in names]
@@ -53,11 +57,12 @@ class ToePins:
         self.mu = float(self.saved[0][0]) if friction is None else float(friction)
         for p in self.pair:
             m.pair_friction[p, :2] = 0.0
-        self.stuck = [False, False]
-        self.slip = [0.0, 0.0]  # the slip's direction (sign of the tip's velocity), 0: none
-        self.since = [0, 0]  # steps since the last stick or slip
-        self.tip_x = [math.nan, math.nan]
-        self.ratio = [0.0, 0.0]  # the largest |f_t| / f_n while stuck, per leg
+        n, zero = len(names), (0.0,) * self.axes
+        self.stuck = [False] * n
+        self.slip = [zero] * n  # the slip's unit direction (the tip's velocity's), zero: none
+        self.since = [0] * n  # steps since the last stick or slip
+        self.tip_x = [(math.nan,) * self.axes] * n  # the tip's horizontal position
+        self.ratio = [0.0] * n  # the largest |f_t| / f_n while stuck, per leg
         self.events: list[tuple[float, int, str]] = []  # (time, leg, "stick" | "slip" | "off")
 
     def close(self) -> None:
@@ -65,7 +70,8 @@ class ToePins:
         m, d = self.machine.m, self.machine.d
         for i, p in enumerate(self.pair):
             m.pair_friction[p] = self.saved[i]
-            d.eq_active[self.eq[i]] = 0
+            for e in self.eq[i]:
+                d.eq_active[e] = 0
             d.xfrc_applied[self.foot[i]] = 0.0
 
     def _normal_force(self, i: int) -> float:
@@ -76,26 +82,38 @@ class ToePins:
                 return float(d.efc_force[c.efc_address])
         return 0.0
 
-    def _pin_force(self, i: int) -> float:
-        """The pin's horizontal force on toe i's tip (world x) in the last step."""
+    def _pin_force(self, i: int) -> tuple[float, ...]:
+        """The pins' horizontal force on toe i's tip (world x, and y in 3-D) in the last step."""
         d = self.machine.d
-        for k in range(d.nefc):
-            if d.efc_type[k] == 0 and d.efc_id[k] == self.eq[i]:  # mjCNSTR_EQUALITY
-                return -float(d.efc_force[k])  # the tendon's direction is -x at the tip
-        return 0.0
+        out = []
+        for e in self.eq[i]:
+            f = 0.0
+            for k in range(d.nefc):
+                if d.efc_type[k] == 0 and d.efc_id[k] == e:  # mjCNSTR_EQUALITY
+                    f = -float(d.efc_force[k])  # each tendon's direction is -axis at the tip
+                    break
+            out.append(f)
+        return tuple(out)
 
     def _stick(self, i: int) -> None:
         m, d = self.machine.m, self.machine.d
         tip = d.site_xpos[self.tip[i]]
-        m.site_pos[self.anchor[i]] = (tip[0] + PIN_REACH, 0.0, tip[2])
-        m.eq_data[self.eq[i], 0] = PIN_REACH - m.tendon_length0[self.tendon[i]]
-        d.eq_active[self.eq[i]] = 1
-        self.stuck[i], self.slip[i], self.since[i] = True, 0.0, 0
+        for a, (e, t, s) in enumerate(zip(self.eq[i], self.tendon[i], self.anchor[i])):
+            if self.axes == 1:
+                m.site_pos[s] = (tip[0] + PIN_REACH, 0.0, tip[2])
+            else:
+                at = [float(tip[0]), float(tip[1]), float(tip[2])]
+                at[a] += PIN_REACH
+                m.site_pos[s] = at
+            m.eq_data[e, 0] = PIN_REACH - m.tendon_length0[t]
+            d.eq_active[e] = 1
+        self.stuck[i], self.slip[i], self.since[i] = True, (0.0,) * self.axes, 0
         self.events.append((float(d.time), i, "stick"))
 
-    def _unstick(self, i: int, slip: float, what: str) -> None:
+    def _unstick(self, i: int, slip: tuple[float, ...], what: str) -> None:
         d = self.machine.d
-        d.eq_active[self.eq[i]] = 0
+        for e in self.eq[i]:
+            d.eq_active[e] = 0
         self.stuck[i], self.slip[i], self.since[i] = False, slip, 0
         self.events.append((float(d.time), i, what))
 
@@ -103,47 +121,73 @@ class ToePins:
         """After a step: the toes' stick and slip for the next (module docstring)."""
         d = self.machine.d
         dt = self.machine.dt
-        for i in range(2):
+        axes, none = self.axes, (0.0,) * self.axes
+        for i in range(len(self.tip)):
             if not (stance[i] or self.stuck[i]):  # in the air (the swing)
-                if self.slip[i] != 0.0 or self.tip_x[i] == self.tip_x[i]:
-                    self.slip[i], self.tip_x[i] = 0.0, math.nan
+                if self.slip[i] != none or self.tip_x[i][0] == self.tip_x[i][0]:
+                    self.slip[i], self.tip_x[i] = none, (math.nan,) * axes
                     d.xfrc_applied[self.foot[i]] = 0.0
                 continue
-            x = float(d.site_xpos[self.tip[i], 0])
-            v = (x - self.tip_x[i]) / dt
+            x = tuple(float(d.site_xpos[self.tip[i], a]) for a in range(axes))
+            v = tuple((x[a] - self.tip_x[i][a]) / dt for a in range(axes))
             self.tip_x[i] = x
             fn = self._normal_force(i)
             self.since[i] += 1
-            force = 0.0
+            force = none
             if self.stuck[i]:
                 ft = self._pin_force(i)
+                size = math.hypot(*ft)
                 if fn <= 0.0:
-                    self._unstick(i, 0.0, "off")
-                elif abs(ft) > self.mu * fn and self.since[i] >= SETTLE_STEPS:
-                    self._unstick(i, -math.copysign(1.0, ft), "slip")
-                    force = -self.slip[i] * self.mu * fn
+                    self._unstick(i, none, "off")
+                elif size > self.mu * fn and self.since[i] >= SETTLE_STEPS:
+                    self._unstick(i, tuple(-f / size for f in ft), "slip")
+                    force = tuple(-s * self.mu * fn for s in self.slip[i])
                 elif self.since[i] >= SETTLE_STEPS:
-                    self.ratio[i] = max(self.ratio[i], abs(ft) / fn)
+                    self.ratio[i] = max(self.ratio[i], size / fn)
             elif fn > 0.0 and stance[i]:
-                if self.slip[i] == 0.0:  # a touchdown (or a contact again): it slides
-                    self.slip[i] = math.copysign(1.0, v) if v == v and v != 0.0 else 0.0
+                speed = math.hypot(*v)
+                if self.slip[i] == none:  # a touchdown (or a contact again): it slides
+                    self.slip[i] = tuple(c / speed for c in v) if speed > 0.0 else none
                     self.events.append((float(d.time), i, "slip"))
                     self.since[i] = SETTLE_STEPS
-                if self.slip[i] == 0.0 or (self.since[i] >= SETTLE_STEPS
-                                           and v * self.slip[i] <= 0.0):  # fmt: skip
+                along = sum(c * s for c, s in zip(v, self.slip[i]))
+                if self.slip[i] == none or (self.since[i] >= SETTLE_STEPS
+                                            and along <= 0.0):  # fmt: skip
                     self._stick(i)  # (the model's stick: the slip's speed falls through zero)
                 else:
-                    force = -self.slip[i] * self.mu * fn
+                    if self.since[i] >= SETTLE_STEPS:  # against the slip's velocity now
+                        self.slip[i] = tuple(c / speed for c in v)
+                    force = tuple(-s * self.mu * fn for s in self.slip[i])
             else:
-                self.slip[i] = 0.0
-            xf = d.xfrc_applied[self.foot[i]]
-            xf[0] = force
-            arm = float(d.site_xpos[self.tip[i], 2] - d.xipos[self.foot[i], 2])
-            xf[4] = arm * force  # its moment about the foot's centre (y)
+                self.slip[i] = none
+            self._apply(i, force)
+
+    def _apply(self, i: int, force: tuple[float, ...]) -> None:
+        """The horizontal ``force`` at toe i's tip, as a force and moment at the foot's centre."""
+        d = self.machine.d
+        xf = d.xfrc_applied[self.foot[i]]
+        tip, centre = d.site_xpos[self.tip[i]], d.xipos[self.foot[i]]
+        arm = float(tip[2] - centre[2])
+        xf[0] = force[0]
+        xf[4] = arm * force[0]  # its moment about the foot's centre (y)
+        if self.axes == 2:  # (tip - centre) x (f_x, f_y, 0)
+            rx, ry = float(tip[0] - centre[0]), float(tip[1] - centre[1])
+            xf[1] = force[1]
+            xf[3] = -arm * force[1]
+            xf[5] = rx * force[1] - ry * force[0]
+
+
+def _has_tendon(m, name: str) -> bool:
+    try:
+        m.tendon(name)
+    except KeyError:
+        return False
+    return True
 
 
 def toe_pins(machine) -> ToePins | None:
-    """The toes of ``machine`` (None when its model has no pins: the 3-D robot)."""
+    """The toes of ``machine`` (None when its model has no pins: a robot3d.xml written before
+    the 3-D toes had them)."""
     try:
         return ToePins(machine)
     except KeyError:
