@@ -98,7 +98,7 @@ class ToePins:
     def _stick(self, i: int) -> None:
         m, d = self.machine.m, self.machine.d
         tip = d.site_xpos[self.tip[i]]
-        for a, (e, t, s) in enumerate(zip(self.eq[i], self.tendon[i], self.anchor[i])):
+        for a, (e, t, s) in enumerate(zip(self.eq[i], self.tendon[i], self.anchor[i], strict=True)):
             if self.axes == 1:
                 m.site_pos[s] = (tip[0] + PIN_REACH, 0.0, tip[2])
             else:
@@ -150,7 +150,7 @@ class ToePins:
                     self.slip[i] = tuple(c / speed for c in v) if speed > 0.0 else none
                     self.events.append((float(d.time), i, "slip"))
                     self.since[i] = SETTLE_STEPS
-                along = sum(c * s for c, s in zip(v, self.slip[i]))
+                along = sum(c * s for c, s in zip(v, self.slip[i], strict=True))
                 if self.slip[i] == none or (self.since[i] >= SETTLE_STEPS
                                             and along <= 0.0):  # fmt: skip
                     self._stick(i)  # (the model's stick: the slip's speed falls through zero)
