@@ -108,9 +108,7 @@ def _symmetric_runs(folder, strides):
     snap = options.pop("resume")
     three = _three_d(folder)
     start = snapshot_from_planar(planar, snap, three)
-    # the 3-D robot's toes have MuJoCo's own contact friction, so the planar robot's too here
-    flat = run(planar, law, strides, s["limits"], signs, resume=snap, pinned_toes=False,
-               **options)  # fmt: skip
+    flat = run(planar, law, strides, s["limits"], signs, resume=snap, **options)
     limits = _hip_limits(_drive(folder), drives=1)
     spatial = run(three, law, strides, limits, signs, resume=start, **options)
     return flat, spatial
@@ -130,8 +128,9 @@ def test_a_symmetric_3d_robot_runs_the_planar_robots_first_stride(calibrated):
     np.testing.assert_allclose(spatial.apexes[1], flat.apexes[1], rtol=0, atol=APEX_AGREEMENT)
     lat = np.abs(np.asarray(spatial.lateral))
     # no roll, yaw or lateral motion but rounding's left-right asymmetry (the constraint solver
-    # takes the toes in turn), grown by the unstable lateral mode: measured 1.3e-8 rad
-    assert lat.max() < 1e-6
+    # takes the toes in turn), grown by the unstable lateral mode: measured ~1e-15 rad (1.3e-8
+    # with MuJoCo's own friction; ~1e-7 with the y pins' anchors all on +y, not mirrored)
+    assert lat.max() < 1e-10
     # the torque per physical hip: the planar run's half of a virtual leg's, each leg's own
     tq3, tq = np.asarray(spatial.torque), np.asarray(flat.torque)
     n = min(len(tq), len(tq3))
@@ -139,11 +138,15 @@ def test_a_symmetric_3d_robot_runs_the_planar_robots_first_stride(calibrated):
     np.testing.assert_allclose(tq3[:, 0], tq3[:, 1], rtol=0, atol=1e-6)  # left = right
 
 
-@pytest.mark.xfail(strict=True, reason="measured: 1.3e-4 after the first stride, 1.1e-2 after "
-                   "the second (the back legs land 1.6 ms earlier in 3-D); in free flight the "
-                   "two models agree to 1e-7 until a foot reaches its slide's end stop, then "
-                   "part by 3e-5 rad per 100 steps: the end stop's and the ground's constraint "
-                   "impulses are not the same in the two models")  # fmt: skip
+@pytest.mark.xfail(strict=True, reason="measured, both robots' toes pinned (toe.py): 1.1e-5 "
+                   "after the first stride, 1.3e-4 after the second, 6.9e-3 after the third "
+                   "(the back legs touch down one step, 1e-4 s, later in 3-D; the toes' events "
+                   "agree to the step before), 7.3e-3 at most, 1.2e-3 after the tenth; the "
+                   "lateral motion ~1e-15 rad after the first, 8.5e-6 after the tenth. With "
+                   "MuJoCo's own friction in both: 1.3e-4 and 1.1e-2 after the first two. In "
+                   "free flight the two models agree to 1e-7 until a foot reaches its slide's "
+                   "end stop, then part by 3e-5 rad per 100 steps: the end stop's and the "
+                   "ground's constraint impulses are not the same in the two models")  # fmt: skip
 def test_a_symmetric_3d_robot_runs_the_planar_robots_strides(calibrated):
     flat, spatial = _symmetric_runs(calibrated[0], 10)
     assert spatial.strides == flat.strides == 10

@@ -1,6 +1,6 @@
 """The toe on the ground in MuJoCo: Coulomb friction with a hard stick (robot.xml's toe pin,
-mjcf._add_toe_pin), the normal force the ground's spring-damper (ground.py), as the compiled
-machine model has it (robot/_multibody.py).
+robot3d.xml's two, mjcf._add_toe_pin), the normal force the ground's spring-damper (ground.py),
+as the compiled machine model has it (robot/_multibody.py).
 
 MuJoCo's own friction on this contact does not hold the toe: the ground's impedance d = 0.1
 (ground.py) makes every row of the contact soft, the friction rows too, and with noslip the
@@ -17,6 +17,11 @@ The tip (rho below the foot's centre along the leg) is a point of the foot, so t
 holonomic; MuJoCo's contact point, half way into the penetration, is not (the ground's
 penetration, up to ~4 % of l0, is several foot radii: a toe stuck there would roll on a
 negative radius).
+
+In 3-D (robot3d.xml, the legs of ``machine.legs``) a stuck toe is held along x and y by two
+pins, and the pin force, the slip's direction and the kinetic friction are horizontal 2-vectors
+(the cone |f_t| <= mu f_n; the friction against the tip's velocity); the planar robot's toes run
+as before the 3-D generalisation, step for step (tests/machine/test_toe.py).
 
 A touchdown starts slipping (the toe slides to rest). Every switch acts from the next step on
 (the forces read are the last step's) and holds SETTLE_STEPS steps: the error is of order dt.
@@ -49,6 +54,11 @@ class ToePins:
         self.eq = [[m.equality(f"pin_{n}{s}").id for s in suffixes] for n in names]
         self.tendon = [[m.tendon(f"pin_{n}{s}").id for s in suffixes] for n in names]
         self.anchor = [[m.site(f"anchor_{n}{s}").id for s in suffixes] for n in names]
+        # each pin's anchor PIN_REACH along +x (ahead) and, in 3-D, along y outwards: the left
+        # and right toes' pins mirrored, as the robot (their second-order pull of a toe's height
+        # change, (dz^2 + dx^2) / 2 PIN_REACH along the pin, does not push the body sideways)
+        hips = [float(m.body_pos[m.body(f"thigh_{n}").id][1]) for n in names]
+        self.side = [(1.0,) if self.axes == 1 else (1.0, math.copysign(1.0, y)) for y in hips]
         self.tip = [m.site(f"tip_{n}").id for n in names]
         self.toe = [m.geom(f"toe_{n}").id for n in names]
         self.foot = [m.body(f"foot_{n}").id for n in names]
@@ -86,11 +96,11 @@ class ToePins:
         """The pins' horizontal force on toe i's tip (world x, and y in 3-D) in the last step."""
         d = self.machine.d
         out = []
-        for e in self.eq[i]:
+        for e, side in zip(self.eq[i], self.side[i], strict=True):
             f = 0.0
             for k in range(d.nefc):
                 if d.efc_type[k] == 0 and d.efc_id[k] == e:  # mjCNSTR_EQUALITY
-                    f = -float(d.efc_force[k])  # each tendon's direction is -axis at the tip
+                    f = -float(d.efc_force[k]) * side  # the tendon's direction: -side at the tip
                     break
             out.append(f)
         return tuple(out)
@@ -103,7 +113,7 @@ class ToePins:
                 m.site_pos[s] = (tip[0] + PIN_REACH, 0.0, tip[2])
             else:
                 at = [float(tip[0]), float(tip[1]), float(tip[2])]
-                at[a] += PIN_REACH
+                at[a] += self.side[i][a] * PIN_REACH
                 m.site_pos[s] = at
             m.eq_data[e, 0] = PIN_REACH - m.tendon_length0[t]
             d.eq_active[e] = 1
