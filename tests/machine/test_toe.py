@@ -143,7 +143,7 @@ def test_a_3d_toe_landing_sideways_slides_against_its_velocity(desc):
     machine.d.qvel[1] = 0.2 * machine.vs
     mujoco.mj_forward(machine.m, machine.d)
     pins = toe_pins(machine)
-    seen = []
+    seen, wrenches = [], []
     last = {}
 
     def record(machine, pins):
@@ -154,6 +154,7 @@ def test_a_3d_toe_landing_sideways_slides_against_its_velocity(desc):
                 f = machine.d.xfrc_applied[pins.foot[i], :2]
                 if not pins.stuck[i] and pins.since[i] > SETTLE_STEPS and f.any():
                     seen.append((v[i], f.copy(), pins._normal_force(i)))
+                    wrenches.append(_at_tip_and_applied(machine, pins, i))
         last["tips"] = tips
 
     _stand(machine, 600, pins=pins, record=record)
@@ -163,7 +164,22 @@ def test_a_3d_toe_landing_sideways_slides_against_its_velocity(desc):
     for v, f, fn in seen:  # f: set from the step before's velocity, v this step's
         assert np.hypot(*f) == pytest.approx(pins.mu * fn, rel=1e-12)  # mu f_n
         assert np.dot(f, v) / (np.hypot(*f) * np.hypot(*v)) < -0.99  # against the slip
+    for at_tip, applied in wrenches:  # the force and moment at the foot's centre: at the tip
+        np.testing.assert_allclose(applied, at_tip, rtol=1e-12, atol=1e-12 * np.abs(at_tip).max())
     pins.close()
+
+
+def _at_tip_and_applied(machine, pins, i):
+    """The generalised forces of toe i's kinetic friction applied at its tip, and of the
+    foot's applied force and moment (xfrc_applied, at the foot's centre of mass)."""
+    m, d = machine.m, machine.d
+    xf = d.xfrc_applied[pins.foot[i]]
+    at_tip, applied = np.zeros(m.nv), np.zeros(m.nv)
+    mujoco.mj_applyFT(m, d, np.array([xf[0], xf[1], 0.0]), np.zeros(3),
+                      d.site_xpos[pins.tip[i]].copy(), pins.foot[i], at_tip)  # fmt: skip
+    mujoco.mj_applyFT(m, d, xf[:3].copy(), xf[3:].copy(), d.xipos[pins.foot[i]].copy(),
+                      pins.foot[i], applied)  # fmt: skip
+    return at_tip, applied
 
 
 class _PlanarReference:
