@@ -195,15 +195,14 @@ def test_verify_3d_on_the_command_line(calibrated):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured: with the four abduction drives' mass counted "
-                   "(+0.72 kg at the hips) the r 28 default falls at stride 20 (rms hip torque "
-                   "1.69 N m over its continuous 1.41, yaw drift 17 deg); without that mass it "
-                   "ran 30 strides, roll 0.027 deg, yaw 0.18 deg, passed")  # fmt: skip
 def test_the_default_design_in_3d_with_abduction_holds_roll_and_yaw(tmp_path):
     """Issue 24: 30 strides without falling, |roll| <= 5 deg, yaw drift <= 5 deg, within the
     drive's limits, on the `quadbound design` default of 2026-12-24 (r 28: design10_r28.json,
-    design10.json's keys) with the abduction drives and their roll law, the yaw law on the
-    hips, the law calibrated again on the 3-D robot's map."""
+    design10.json's keys) with the abduction drives (their mass counted, +0.72 kg at the hips)
+    and their roll law, the yaw law on the hips, the law calibrated again on the 3-D robot's map.
+    Measured with the toes pinned as the planar robot's: roll 2.9e-6 deg, yaw drift 3.0e-5 deg,
+    RMS / peak hip torque 1.157 / 2.584 N m (with MuJoCo's own toe friction it fell at stride 20,
+    RMS 1.69 N m over the continuous 1.41)."""
     shutil.copy(DESIGN10.with_name("design10_r28.json"), tmp_path / "design.json")
     verify(tmp_path, 1, figures=False)  # the planar calibration
     r = verify(tmp_path, 30, model="3d", abduction=True, figures=False)

@@ -150,7 +150,6 @@ def run(
     swing_frequency: float | None = None,
     timing: Timing | None = None,
     resume: dict | None = None,
-    pinned_toes: bool = True,
     roll_law=None,
     yaw_law: YawLaw | None = None,
 ) -> Run:
@@ -161,11 +160,11 @@ def run(
     its speed capped at 0.95 of the limit). ``timing``: the nominal swing (default: 0.6 of the
     stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an earlier run, taken at
     its last apex) to start from, the torso's apex then overwritten with ``first_apex`` when
-    given; the legs, contacts and servos continue as they were. ``pinned_toes``: the toes held
-    by Coulomb's law with a hard stick (toe.py) where the model has the pins (robot.xml and
-    robot3d.xml), else by MuJoCo's own contact friction. ``roll_law``: called with the legs'
-    stance flags before every step (the 3-D robot's abduction drives, model3d.RollLaw);
-    ``yaw_law``: the 3-D robot's left-right split of the stance torque (YawLaw).
+    given; the legs, contacts and servos continue as they were. The toes are held by Coulomb's
+    law with a hard stick (toe.py) where the model has the pins (robot.xml and robot3d.xml do),
+    else by MuJoCo's own contact friction. ``roll_law``: called with the legs' stance flags
+    before every step (the 3-D robot's abduction drives, model3d.RollLaw); ``yaw_law``: the 3-D
+    robot's left-right split of the stance torque (YawLaw).
     """
 
     if swing not in SWINGS:
@@ -261,7 +260,7 @@ def run(
     sat = [0 for _ in legs]
     cmd_peak, cmd_sq, app_sq = ([0.0 for _ in legs] for _ in range(3))
     app_peak, spd_peak, spd_sq = ([0.0 for _ in legs] for _ in range(3))
-    pins = toe_pins(machine) if pinned_toes else None
+    pins = toe_pins(machine)
     for n in range(max_steps):  # the state read after each step serves the next one
         t_now = d.time
         if profile and not all(stance):
