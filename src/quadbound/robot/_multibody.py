@@ -37,7 +37,8 @@ P_STALL, P_W0, P_PEAK = 22, 23, 24  # HipLimits (virtual leg), inf when unlimite
 P_EXT, P_CMP, P_CLR, P_TF = 25, 26, 27, 28  # run.py: extended, compressed, clearance, filter
 P_HIPON = 29  # stance torque on (1) or off (0)
 P_FRIC = 30  # toe friction coefficient (inf: the toe sticks; reported, not enforced yet)
-N_P = 31
+P_PLACE = 31  # 1: the template's swing (the leg placed at its touchdown angle, held there)
+N_P = 32
 
 # -- stride inputs ----------------------------------------------------------------------------
 I_UB, I_UF, I_UT, I_SB, I_SF = 0, 1, 2, 3, 4  # touchdown angles, stance torque, its signs
@@ -75,7 +76,8 @@ N_E = E_APEX + 4
 # -- aux outputs of a dynamics evaluation -----------------------------------------------------
 A_TAU, A_FN, A_FLIM, A_LAW, A_FT, A_TTD, A_RATE, A_DIST, A_UD = 0, 2, 4, 6, 8, 10, 12, 14, 16
 A_VT = 18  # the contact point's horizontal velocity
-N_AUX = 20
+A_AN = 20  # the foot centre's vertical acceleration
+N_AUX = 22
 
 # -- status -----------------------------------------------------------------------------------
 ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT = 0, 1, 2, 3, 4, 5
@@ -303,17 +305,20 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
         aux[A_TTD + i] = math.inf
         if md[M_RST + i] != 0:
             tau = inp[I_SB + i] * inp[I_UT] * p[P_HIPON]
+        elif _placed(p, md, i):
+            tau = 0.0  # the placed leg's hip torque is its row's multiplier (below)
         elif not both:
             tau = _servo(t, y, p, md, fs, inp, i, aux)
         else:
             tau = 0.0
-        tau = clip(p, tau, qd[ph])
+        if not _placed(p, md, i):
+            tau = clip(p, tau, qd[ph])
         aux[A_TAU + i] = tau
         Q[ph] += tau
         Q[sl] += -p[P_K] * y[sl] - p[P_B] * qd[sl]
     # constraint rows
     # J the rows, W their force directions (J but for a slipping toe's normal row), kind 0 lock,
-    # 1 normal, 2 tangential
+    # 1 normal, 2 tangential, 3 a placed leg's absolute angle (its force the hip torque)
     for r in range(6):
         for a in range(NQ):
             J[r, a] = 0.0
@@ -392,6 +397,12 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
                 rhs[nr] = -(vpf[i, 0] - rho * math.sin(gam) * gd * gd)
                 kind[nr], leg[nr] = 2, i
                 nr += 1
+        if _placed(p, md, i):  # gamma'' = 0 by the hip torque
+            J[nr, 2] = 1.0
+            J[nr, ph] = 1.0
+            W[nr, ph] = 1.0
+            kind[nr], leg[nr] = 3, i
+            nr += 1
     _cholesky(M, L)
     qdd = dy[NQ : 2 * NQ]
     _chosolve(L, Q, qdd)  # the unconstrained accelerations
@@ -422,13 +433,16 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
                 aux[A_FN + i] = lam[r]
                 if md[M_SLIP + i] != 0:
                     aux[A_FT + i] = -md[M_SLIP + i] * mu * lam[r]
-            else:
+            elif kind[r] == 2:
                 aux[A_FT + i] = lam[r]
+            else:
+                aux[A_TAU + i] = lam[r]
     for i in range(2):  # the recontact law of a penetrating toe off the ground (MuJoCo's row)
+        a_n = 0.0
+        for a in range(NQ):
+            a_n += Jzf[i, a] * qdd[a]
+        aux[A_AN + i] = a_n + vpf[i, 1]
         if md[M_GROUND + i] == 0:
-            a_n = 0.0
-            for a in range(NQ):
-                a_n += Jzf[i, a] * qdd[a]
             aux[A_LAW + i] = (
                 p[P_KG] * (-aux[A_DIST + i]) + p[P_BG] * aux[A_UD + i] - p[P_MADD] * a_n
             )
@@ -506,7 +520,7 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
         else:
             P[r] = 0.0
     for r in range(nr):
-        if kind[r] == 2:
+        if kind[r] >= 2:
             continue
         if on[r] != 0:
             if kind[r] == 1 and P[r] < 0.0:
@@ -522,6 +536,7 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
     return True
 
 
+RIGID_CLEAR = 1e-12  # l0: a toe's least height above a rigid ground (events)
 SEPARATION = 1e-6  # the least speed (l0 / t_s) at which an impact releases a slide limit
 
 
@@ -549,6 +564,7 @@ def impulse(p, y, md, new_leg, new_kind):
     _cholesky(M, L)
     rho = p[P_RHO]
     J = np.zeros((6, NQ))
+    W = np.zeros((6, NQ))  # the rows' force directions: J but for a placed leg's
     R = np.zeros(6)
     kind = np.zeros(6, np.int64)
     leg = np.zeros(6, np.int64)
@@ -575,12 +591,22 @@ def impulse(p, y, md, new_leg, new_kind):
             J[nr, ph] += lever
             kind[nr], leg[nr] = 2, i
             nr += 1
+    for r in range(nr):
+        for a in range(NQ):
+            W[r, a] = J[r, a]
+    for i in range(2):
+        if _placed(p, md, i):  # the placed leg keeps its absolute angle through the impact
+            J[nr, 2] = 1.0
+            J[nr, 3 + 2 * i] = 1.0
+            W[nr, 3 + 2 * i] = 1.0
+            kind[nr], leg[nr] = 3, i
+            nr += 1
     X = np.empty((6, NQ))
     col = np.empty(NQ)
-    G = np.empty((6, 6))  # J M^-1 J^T + R
+    G = np.empty((6, 6))  # J M^-1 W^T + R
     v0 = np.empty(6)
     for r in range(nr):
-        _chosolve(L, J[r], col)
+        _chosolve(L, W[r], col)
         for a in range(NQ):
             X[r, a] = col[a]
     for r in range(nr):
@@ -596,7 +622,7 @@ def impulse(p, y, md, new_leg, new_kind):
     uni = np.empty(6, np.int64)  # the unilateral rows
     nu = 0
     for r in range(nr):
-        if kind[r] != 2:
+        if kind[r] < 2:
             uni[nu] = r
             nu += 1
     A = np.empty((6, 6))
@@ -664,11 +690,16 @@ def event_values(t, y, p, md, inp, aux, g):
             g[b + E_OFF] = aux[A_FN + i]
         if md[M_RST + i] != 0 and md[M_LOADED + i] == 0:
             g[b + E_LOADED] = s - p[P_CMP]
+        # on a rigid ground a toe is above it by RIGID_CLEAR (its height at the surface is the
+        # solver's drift), and never while on it
+        up = dist
+        if p[P_RIGID] != 0.0:
+            up = dist - RIGID_CLEAR if md[M_GROUND + i] == 0 else min(dist, 0.0)
         if md[M_RST + i] != 0 and md[M_LOADED + i] != 0:
-            g[b + E_RLIFT] = -min(dist, s - p[P_EXT])
+            g[b + E_RLIFT] = -min(up, s - p[P_EXT])
         if md[M_ARMED + i] == 0:
             gam = y[3 + 2 * i] + y[2]
-            g[b + E_ARM] = -min(dist, p[P_CLR] - abs(gam - inp[I_UB + i]))
+            g[b + E_ARM] = -min(up, p[P_CLR] - abs(gam - inp[I_UB + i]))
         if md[M_LOCK + i] != 0:
             g[b + E_UNLOCK] = aux[A_FLIM + i]
         else:
@@ -713,6 +744,24 @@ def _dense(y, F, x, out):
 
 
 @njit(cache=True)
+def _liftoff(i, t, y, p, md, fs, inp, rec):
+    """run.py's liftoff of leg i: its stance torque ends, its swing starts."""
+    md[M_RST + i] = 0
+    if _placed(p, md, i):
+        _place(y, inp, i)
+    md[M_ARMED + i] = 0
+    y[Y_SV + i] = 0.0
+    fs[i] = y[3 + 2 * i]
+    fs[S_TNOM - S_PHILO + i] = t + inp[I_TSWB + i]
+    fs[S_CARRY - S_PHILO + i] = y[NQ + 3 + 2 * i] * inp[I_TSWB + i]
+    md[M_BALL + i] = 0
+    md[M_BALL + 1 - i] = 1
+    rec[2 + i] = t
+    if md[M_RST + 1 - i] == 0 and y[NQ + 1] > 0.0:
+        md[M_RISING] = 1
+
+
+@njit(cache=True)
 def _fire(k, t, y, p, md, fs, inp, rec):
     """Apply event k at (t, y): the mode, the servo, impulses. rec: per-leg touchdown and
     liftoff times, impact losses (rec[4], rec[5]). Returns 1 at the apex, -1 at a fall."""
@@ -736,20 +785,15 @@ def _fire(k, t, y, p, md, fs, inp, rec):
     elif e == E_OFF:
         md[M_GROUND + i] = 0
         md[M_SLIP + i] = 0
+        # on a rigid ground the toe is at the surface when its force ends (its height there is
+        # the solver's drift, of either sign): the runner's liftoff is then, its leg extended
+        if (p[P_RIGID] != 0.0 and md[M_RST + i] != 0 and md[M_LOADED + i] != 0
+                and y[4 + 2 * i] > p[P_EXT]):  # fmt: skip
+            _liftoff(i, t, y, p, md, fs, inp, rec)
     elif e == E_LOADED:
         md[M_LOADED + i] = 1
     elif e == E_RLIFT:
-        md[M_RST + i] = 0
-        md[M_ARMED + i] = 0
-        y[Y_SV + i] = 0.0
-        fs[i] = y[3 + 2 * i]
-        fs[S_TNOM - S_PHILO + i] = t + inp[I_TSWB + i]
-        fs[S_CARRY - S_PHILO + i] = y[NQ + 3 + 2 * i] * inp[I_TSWB + i]
-        md[M_BALL + i] = 0
-        md[M_BALL + 1 - i] = 1
-        rec[2 + i] = t
-        if md[M_RST + 1 - i] == 0 and y[NQ + 1] > 0.0:
-            md[M_RISING] = 1
+        _liftoff(i, t, y, p, md, fs, inp, rec)
     elif e == E_ARM:
         md[M_ARMED + i] = 1
     elif e == E_UNLOCK:
@@ -772,6 +816,20 @@ def _fire(k, t, y, p, md, fs, inp, rec):
 
 
 @njit(cache=True)
+def _placed(p, md, i):
+    """Whether leg i's swing is the template's (P_PLACE): in flight, off the ground."""
+    return p[P_PLACE] != 0.0 and md[M_RST + i] == 0 and md[M_GROUND + i] == 0
+
+
+@njit(cache=True)
+def _place(y, inp, i):
+    """The template's swing: leg i at its touchdown angle, at rest in absolute angle (a jump
+    of the leg alone; its effect on the torso is of the leg's mass)."""
+    y[3 + 2 * i] = inp[I_UB + i] - y[2]
+    y[NQ + 3 + 2 * i] = -y[NQ + 2]
+
+
+@njit(cache=True)
 def _toe_speed(p, y, i):
     ph, sl = 3 + 2 * i, 4 + 2 * i
     si = -1.0 if i == 0 else 1.0
@@ -790,13 +848,19 @@ def _toe_speed(p, y, i):
 @njit(cache=True)
 def _settle(t, y, p, md, fs, inp, dy, aux):
     """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
-    that would pull, a ground that would pull)."""
+    that would pull, a ground that would pull). A toe on a rigid ground that would pull but,
+    released, would accelerate into the ground (no consistent release: the leg's inertia at a
+    touchdown at zero spring force) is held, pulling, until its force turns: released, it
+    would sink through the surface undetected (a rigid ground has no recontact law)."""
+    held = np.zeros(2, np.int64)
     for _it in range(8):  # an active set: the worst violation released first, then again
         evaluate(t, y, p, md, fs, inp, dy, aux)
         worst, which, leg = 0.0, -1, -1
         for i in range(2):
             if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < worst:
                 worst, which, leg = aux[A_FLIM + i], 0, i
+            if held[i] != 0:
+                continue
             if md[M_GROUND + i] != 0 and aux[A_FN + i] < worst:
                 worst, which, leg = aux[A_FN + i], 1, i
             elif (md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0
@@ -808,8 +872,15 @@ def _settle(t, y, p, md, fs, inp, dy, aux):
             md[M_LOCK + leg] = 0
             y[4 + 2 * leg] = min(y[4 + 2 * leg], 0.0)
         elif which == 1:
+            slip = md[M_SLIP + leg]
             md[M_GROUND + leg] = 0
             md[M_SLIP + leg] = 0
+            if p[P_RIGID] != 0.0 and aux[A_DIST + leg] <= 0.0:
+                evaluate(t, y, p, md, fs, inp, dy, aux)
+                if aux[A_AN + leg] < 0.0 and aux[A_UD + leg] >= 0.0:
+                    md[M_GROUND + leg] = 1
+                    md[M_SLIP + leg] = slip
+                    held[leg] = 1
         else:
             md[M_SLIP + leg] = -1 if aux[A_FT + leg] > 0.0 else 1
 
@@ -867,6 +938,9 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     rec[0:4] = math.nan
     peaks = np.zeros(6)
     t = 0.0
+    for i in range(2):
+        if _placed(p, md, i):
+            _place(y, inp, i)
     out[O_E0] = energy(p, y)
     _settle(t, y, p, md, fs, inp, K[0], aux)
     event_values(t, y, p, md, inp, aux, g0)

@@ -78,10 +78,11 @@ def _foot_invweight(p: np.ndarray) -> float:
 
 
 def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
-               hip_torque_on: bool = True) -> np.ndarray:  # fmt: skip
+               hip_torque_on: bool = True, placed_swing: bool = False) -> np.ndarray:  # fmt: skip
     """The flat dimensionless parameter array of ``desc`` (its robot.xml, mjcf.mjcf_spec);
     ``stride_time`` (dimensionless) sets the swing servo's bandwidth as run.py's; ``limits``
-    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited)."""
+    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited); ``placed_swing`` the
+    template's swing instead of the servo (module docstring)."""
     m, l0, g = desc.mass, desc.leg_length, desc.gravity
     ts = math.sqrt(l0 / g)
     leg = desc.virtual_leg()
@@ -120,6 +121,7 @@ def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
     p[mb.P_TF] = ACCELERATION_FILTER / ts
     p[mb.P_HIPON] = 1.0 if hip_torque_on else 0.0
     p[mb.P_FRIC] = desc.friction
+    p[mb.P_PLACE] = 1.0 if placed_swing else 0.0
     return p
 
 
