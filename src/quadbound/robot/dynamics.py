@@ -29,7 +29,11 @@ mj_fullM and qfrc_bias, tests/robot/test_dynamics.py). The constraints:
   run.py's filter on MuJoCo's qacc sees an impact). The largest |f_t| / f_n of a stride is reported
   (``friction``). MuJoCo's runner does the same (tests/robot/test_agreement.py).
 * liftoff where the ground force reaches zero; a penetrating toe off the ground is back on it
-  where MuJoCo's row would push again.
+  where MuJoCo's row would push again. On a rigid ground a toe's height on it is the solver's
+  drift: the runner's liftoff is at the force's zero (the leg within P_EXT), the toe counts as
+  above it from RIGID_CLEAR, and a toe that at touchdown would pull (the leg's inertia against
+  a spring at rest) but, released, sink is held until its force turns (there is no recontact
+  law to catch it).
 
 The hips: in stance (run.py's stance: from touchdown until the toe is above the ground with the
 leg within P_EXT of its rest length, after it was compressed by P_CMP) the stance torque
@@ -40,6 +44,12 @@ ACCELERATION_FILTER time constant, PD), both clipped by HipLimits.clip; the swin
 cannot touch the ground until it is within CLEARANCE_ANGLE of its touchdown angle with the toe
 above the ground (run.py's pair_margin). An apex is where the torso's vertical velocity falls
 through zero in flight after both legs had a stance.
+
+The template's swing (``parameters(placed_swing=True)``, the massless-leg limit's): at liftoff
+the leg is placed at its touchdown angle (a jump of the leg alone) and its hip holds the absolute
+angle (a constraint row, in the impacts too) until touchdown. With a rigid ground, infinite
+friction, no leg damping, a point toe, no armature, the stance torque off and legs of mass m -> 0
+the stride is the template's to first order in m (tests/robot/test_massless.py).
 
 Units: the parameter array and the states are dimensionless (m, l0, sqrt(l0/g)).
 """
