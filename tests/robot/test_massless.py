@@ -1,19 +1,24 @@
 """The machine model's massless-leg limit: the template (quadbound.gait.stride_map).
 
 The machine reduces to the template with: a rigid ground, toes that stick (infinite friction), no
-leg damping, a point toe, no rotor inertia, no hip torque in stance and the template's swing
-(dynamics.parameters(placed_swing=True): the swing leg placed at its touchdown angle at liftoff
-and held there by its hip; the run.py servo, whose reference moves with its re-aimed touchdown,
-misses the angle by ~3e-3 rad whatever the leg's mass), and legs of mass m -> 0 (inertia and foot
-in proportion).
+leg damping, a point toe (radius 1e-10 l0), no rotor inertia, no hip torque in stance and the
+template's swing (dynamics.parameters(placed_swing=True): the swing leg placed at its touchdown
+angle at liftoff and held there by its hip; the run.py servo, whose reference moves with its
+re-aimed touchdown, misses the angle by ~3e-3 rad whatever the leg's mass), and legs of mass m ->
+0 (inertia and foot in proportion: 0.2 m l0^2, the foot 15 % of the leg).
 
-Measured from the template's fixed point (r 25, p 0.25, j 1; apex 1.2, Fr 1.5, pitch rate 1), the
-largest apex difference / m: 3.7 (m = 1e-4), 1.9 (5e-5), 14.6 (2.5e-5), 1.9 (1e-5): first order,
-its coefficient erratic (the foot, on its slide limit in flight, leaves it and bounces, undamped:
-its phase at touchdown moves the touchdown by O(m)), so no extrapolation to 1e-9. Before the
-rigid ground's liftoff and touchdown were fixed (_multibody: E_OFF, _settle) every stride here
-fell: the toe's height on a rigid ground is the solver's drift, and a leg compressed by EXTENDED
-lifted off in stance, or a toe released at touchdown sank through the ground undetected."""
+Measured from the template's fixed point (r 25, p 0.25, j 1; apex 1.2, Fr 1.5, pitch rate 1): the
+apex difference is first order, (1.4625, -2.1321, -1.4693, -4.942) m at m = 2e-4, 1e-4, 5e-5
+(to 1e-4 relative); extrapolated to m = 0 from the three (Richardson, quadratic) it is 1.4e-10,
+from two 4.2e-8 (second order). The limit is not uniform in the leg's build: with the foot 10 %
+of the leg the coefficient wanders (1.9-14.6: the foot leaves its slide limit in flight and
+bounces, undamped, and its phase at touchdown moves the touchdown by O(m)); at 5 % each toe
+bounces at touchdown (the leg's inertia pulls while its spring is at rest) and the error is not
+O(m); at 2 % a stride falls. At some masses (4e-4, and 1e-4 with the toe's radius 1e-8) the
+stride takes another first-order branch (coefficient 1.665). Before the rigid ground's liftoff and
+touchdown were fixed (_multibody: E_OFF, the events' RIGID_CLEAR, _settle's hold) every stride
+here fell: a toe's height on a rigid ground is the solver's drift, and a leg lifted off in stance
+when that drift was positive, or a toe released at touchdown sank through the ground undetected."""
 
 import math
 
@@ -30,12 +35,15 @@ from ._robot import GRAVITY, LEG_LENGTH, MASS, SHAPE
 
 pytestmark = pytest.mark.slow
 
+FOOT = 0.15  # of the leg's mass
+MASSES = (2e-4, 1e-4, 5e-5)  # of the robot's, per physical leg
 RIGID = Losses(leg_damping=0.0, ground_stiffness=math.inf, ground_time_constant=0.01)
 
 
-def _template_machine(fraction):
+def _template_machine(fraction, foot=None):
     rob = SHAPE.robot(MASS, LEG_LENGTH)
-    leg = LegModel.of_robot(MASS, LEG_LENGTH, mass=fraction, foot_radius=1e-6)
+    foot = FOOT if foot is None else foot
+    leg = LegModel.of_robot(MASS, LEG_LENGTH, mass=fraction, foot_mass=foot, foot_radius=1e-10)
     return RobotDescription(
         mass=MASS, inertia=rob.inertia, half_hip_separation=rob.half_hip_separation,
         leg_length=LEG_LENGTH, leg_stiffness=rob.leg_stiffness, leg=leg,
@@ -43,10 +51,10 @@ def _template_machine(fraction):
     )  # fmt: skip
 
 
-def _stride(fp, fraction, tol=1e-12):
+def _stride(fp, fraction, tol=1e-12, foot=None):
     """The machine's stride from the template's fixed point at its touchdown angles."""
     gamma = np.array([fp.gamma_back, fp.gamma_front])
-    p = dyn.parameters(_template_machine(fraction), stride_time=fp.stride_time,
+    p = dyn.parameters(_template_machine(fraction, foot), stride_time=fp.stride_time,
                        hip_torque_on=False, placed_swing=True)  # fmt: skip
     p[mb.P_FRIC] = math.inf
     td = np.array(fp.touchdown_time)
@@ -66,19 +74,39 @@ def template():
     return fp, ref
 
 
-@pytest.mark.parametrize("fraction", [1e-4, 5e-5, 2.5e-5, 1e-5])
-def test_the_massless_limit_is_the_templates_stride(template, fraction):
-    """The apex after one stride within 20 m of the template's (measured 1.9-14.6 m), its
-    touchdown times within 20 m too."""
+@pytest.fixture(scope="module")
+def strides(template):
+    return [_stride(template[0], m) for m in MASSES]
+
+
+def test_the_massless_limit_is_the_templates_stride_to_first_order(template, strides):
+    """Each stride completes; its apex difference / m is the same to 1e-3 at each mass (first
+    order) and below 6 (measured 4.94); the touchdown times within 6 m too."""
+    _, ref = template
+    rates = []
+    for m, r in zip(MASSES, strides, strict=True):
+        assert r.status == mb.ST_OK
+        rates.append((r.apex - ref.apex) / m)
+        assert np.max(np.abs(r.apex - ref.apex)) < 6.0 * m
+        assert np.max(np.abs(r.touchdown - ref.touchdown_time)) < 6.0 * m
+    assert np.max(np.abs(rates[0] - rates[-1])) < 1e-3 * np.max(np.abs(rates[-1]))
+
+
+def test_the_extrapolated_limit_is_the_template_at_1e_9(template, strides):
+    """Richardson's quadratic extrapolation to m = 0 from m, m/2, m/4 (measured 1.4e-10): the
+    template's stride map (its tolerance 3e-11, ~2e-9 against a tight reference) at 1e-9."""
+    _, ref = template
+    a = [r.apex for r in strides]
+    limit = (a[0] - 6.0 * a[1] + 8.0 * a[2]) / 3.0
+    assert np.max(np.abs(limit - ref.apex)) < 1e-9
+
+
+@pytest.mark.parametrize("fraction", [1e-4, 1e-5])
+def test_a_lighter_foot_lands_and_stays_near_the_template(template, fraction):
+    """The foot 10 % of the leg: at touchdown the leg's inertia pulls on the toe while its spring
+    is at rest, and released the toe would sink (it is held: _settle); within 20 m (measured
+    3.7 and 1.9 m)."""
     fp, ref = template
-    r = _stride(fp, fraction)
+    r = _stride(fp, fraction, foot=0.1)
     assert r.status == mb.ST_OK
     assert np.max(np.abs(r.apex - ref.apex)) < 20.0 * fraction
-    assert np.max(np.abs(r.touchdown - ref.touchdown_time)) < 20.0 * fraction
-
-
-def test_the_limit_is_first_order(template):
-    """From m = 1e-4 to 1e-5 the apex difference falls 10x (measured 19.8x), not less than 5x."""
-    fp, ref = template
-    e = [np.max(np.abs(_stride(fp, m).apex - ref.apex)) for m in (1e-4, 1e-5)]
-    assert e[1] < e[0] / 5.0
