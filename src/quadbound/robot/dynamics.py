@@ -29,7 +29,11 @@ mj_fullM and qfrc_bias, tests/robot/test_dynamics.py). The constraints:
   run.py's filter on MuJoCo's qacc sees an impact). The largest |f_t| / f_n of a stride is reported
   (``friction``). MuJoCo's runner does the same (tests/robot/test_agreement.py).
 * liftoff where the ground force reaches zero; a penetrating toe off the ground is back on it
-  where MuJoCo's row would push again.
+  where MuJoCo's row would push again. On a rigid ground a toe's height on it is the solver's
+  drift: the runner's liftoff is at the force's zero (the leg within P_EXT), the toe counts as
+  above it from RIGID_CLEAR, and a toe that at touchdown would pull (the leg's inertia against
+  a spring at rest) but, released, sink is held until its force turns (there is no recontact
+  law to catch it).
 
 The hips: in stance (run.py's stance: from touchdown until the toe is above the ground with the
 leg within P_EXT of its rest length, after it was compressed by P_CMP) the stance torque
@@ -40,6 +44,12 @@ ACCELERATION_FILTER time constant, PD), both clipped by HipLimits.clip; the swin
 cannot touch the ground until it is within CLEARANCE_ANGLE of its touchdown angle with the toe
 above the ground (run.py's pair_margin). An apex is where the torso's vertical velocity falls
 through zero in flight after both legs had a stance.
+
+The template's swing (``parameters(placed_swing=True)``, the massless-leg limit's): at liftoff
+the leg is placed at its touchdown angle (a jump of the leg alone) and its hip holds the absolute
+angle (a constraint row, in the impacts too) until touchdown. With a rigid ground, infinite
+friction, no leg damping, a point toe, no armature, the stance torque off and legs of mass m -> 0
+the stride is the template's to first order in m (tests/robot/test_massless.py).
 
 Units: the parameter array and the states are dimensionless (m, l0, sqrt(l0/g)).
 """
@@ -78,10 +88,11 @@ def _foot_invweight(p: np.ndarray) -> float:
 
 
 def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
-               hip_torque_on: bool = True) -> np.ndarray:  # fmt: skip
+               hip_torque_on: bool = True, placed_swing: bool = False) -> np.ndarray:  # fmt: skip
     """The flat dimensionless parameter array of ``desc`` (its robot.xml, mjcf.mjcf_spec);
     ``stride_time`` (dimensionless) sets the swing servo's bandwidth as run.py's; ``limits``
-    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited)."""
+    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited); ``placed_swing`` the
+    template's swing instead of the servo (module docstring)."""
     m, l0, g = desc.mass, desc.leg_length, desc.gravity
     ts = math.sqrt(l0 / g)
     leg = desc.virtual_leg()
@@ -120,6 +131,7 @@ def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
     p[mb.P_TF] = ACCELERATION_FILTER / ts
     p[mb.P_HIPON] = 1.0 if hip_torque_on else 0.0
     p[mb.P_FRIC] = desc.friction
+    p[mb.P_PLACE] = 1.0 if placed_swing else 0.0
     return p
 
 
