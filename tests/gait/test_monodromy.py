@@ -211,15 +211,7 @@ def test_energy_is_conserved_to_first_order_off_fixed_points():
     """grad E(F(x)) J(x) = grad E(x) away from fixed points too (E(F(x)) = E(x) for all x),
     over random strides, at rtol = atol = 1e-13 (at 3e-11: to ~6e-8 of the largest entry, the
     derivative of the integration error, see test_energy_multiplier_is_one)."""
-    inputs = random_stride_inputs(40, seed=7)
-    par = np.stack(
-        [
-            dyn.pack_parameters(r, p, j)
-            for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
-        ]
-    )
-    apex = np.stack([inputs[q] for q in ("y", "theta", "xdot", "thetadot")], axis=1)
-    gtd = np.stack([inputs["gamma_back"], inputs["gamma_front"]], axis=1)
+    par, apex, gtd = _random_rows(seed=7, n=40)
     out, jac, status = stride_jacobian_rows(par, apex, gtd, 1e-13, 1e-13)
     ok = status == 0
     assert ok.sum() >= 10
@@ -274,16 +266,18 @@ def test_residual_jacobian_equals_forward_differences():
     np.testing.assert_array_equal(r, fpm._residuals(fp.targets, u, out0)[0])
 
 
-def test_stride_with_sensitivities_leaves_the_stride_bit_identical():
-    inputs = random_stride_inputs(300, seed=11)
-    par = np.stack(
-        [
-            dyn.pack_parameters(r, p, j)
-            for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
-        ]
-    )
+def _random_rows(seed: int, n: int):
+    """(parameters, apexes, touchdown angles) of n random strides, as the batch maps take them."""
+    inputs = random_stride_inputs(n, seed=seed)
+    shapes = zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
+    par = np.stack([dyn.pack_parameters(r, p, j) for r, p, j in shapes])
     apex = np.stack([inputs[q] for q in ("y", "theta", "xdot", "thetadot")], axis=1)
     gtd = np.stack([inputs["gamma_back"], inputs["gamma_front"]], axis=1)
+    return par, apex, gtd
+
+
+def test_stride_with_sensitivities_leaves_the_stride_bit_identical():
+    par, apex, gtd = _random_rows(seed=11, n=300)
     plain, _, _, status, _, _ = map_apex(par, apex, gtd)
     out, jac, status_sens = stride_jacobian_rows(par, apex, gtd, RTOL, ATOL)
     np.testing.assert_array_equal(status_sens, status)
@@ -296,15 +290,7 @@ def test_stride_with_sensitivities_leaves_the_stride_bit_identical():
 def test_the_multipliers_kernel_gives_the_plain_stride_bit_identical():
     """monodromy_rows takes its row's stride from the stride with sensitivities with no
     columns: next apex, info, status and phases as the plain batch map's, bit for bit."""
-    inputs = random_stride_inputs(300, seed=12)
-    par = np.stack(
-        [
-            dyn.pack_parameters(r, p, j)
-            for r, p, j in zip(inputs["r"], inputs["p"], inputs["j"], strict=True)
-        ]
-    )
-    apex = np.stack([inputs[q] for q in ("y", "theta", "xdot", "thetadot")], axis=1)
-    gtd = np.stack([inputs["gamma_back"], inputs["gamma_front"]], axis=1)
+    par, apex, gtd = _random_rows(seed=12, n=300)
     plain, info, _, status, phases, nph = map_apex(par, apex, gtd)
     out, info_m, status_m, phases_m, nph_m, _, _ = fpm._linearised_rows(par, apex, gtd, False)
     np.testing.assert_array_equal(status_m, status)
