@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 from quadbound.cli import app
 from quadbound.machine.model3d import Machine3D, attitude, snapshot_from_planar
 from quadbound.machine.run import run
-from quadbound.machine.verify import _hip_limits, basin_starts, verify
+from quadbound.machine.verify import _hip_limits, verify
+from quadbound.machine.verify3d import basin_starts
 from quadbound.machine.verify3d_report import write_section
 
 from .conftest import DESIGN10

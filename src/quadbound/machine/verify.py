@@ -32,14 +32,21 @@ from ..errors import ParameterError
 from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
-from ..robot.machine import SWING_BANDWIDTH
 from ..serialize import write_json
 from . import verdict as vd
-from .mjcf import FILES, MODELS, TIMESTEP, write_mjcf
-from .model import Machine, leg_parts, relative_error
-from .model3d import Machine3D, RollLaw, perturbed, snapshot_from_planar
-from .run import SWINGS, OpenLoop, YawLaw, run
+from .mjcf import MODELS, TIMESTEP, write_mjcf
+from .model import Machine, relative_error
+from .model3d import Machine3D, perturbed, snapshot_from_planar
+from .run import SWINGS, OpenLoop, run
 from .servo import HipLimits, Timing
+from .verify3d import (
+    LATERAL_KEYS,
+    basin_starts,
+    compiled_3d,
+    lateral_laws,
+    lateral_metrics,
+    law_gains,
+)
 from .verify_figures import figures as _figures
 from .verify_report import write_section as _html
 
@@ -184,7 +191,7 @@ def verify(
     notes += _consistency(machine, spec)
     three_d = model == "3d"
     if three_d:
-        machine_3d = _machine_3d(folder, spec, options, notes, abduction)
+        machine_3d = compiled_3d(folder, spec, options, notes, abduction)
     l0, g, m = spec.leg_length, spec.gravity, spec.mass
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
@@ -405,7 +412,7 @@ def verify(
                 "perturbation": perturbation or {},
                 "basin": basin_rows,
                 "abduction": abduction,
-                "lateral_laws": {k: _law_gains(v) for k, v in lateral_laws_used.items()},
+                "lateral_laws": {k: law_gains(v) for k, v in lateral_laws_used.items()},
                 "calibration_3d": calibration_3d.to_dict() if calibration_3d else None,
             }
             if three_d
@@ -435,72 +442,6 @@ def verify(
 
 
 RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
-LATERAL_KEYS = ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m")
-
-
-def basin_starts(speed_scale: float, stride_time: float) -> dict:
-    """The basin table's starts (model3d.snapshot_from_planar's perturbations): rolled 3 deg,
-    turning 2 deg per stride, pushed sideways at 5 % of sqrt(g l0)."""
-    return {
-        "roll 3 deg": {"roll": 3.0},
-        "yaw rate 2 deg per stride": {"yaw_rate": math.radians(2.0) / stride_time},
-        "lateral push 0.05 sqrt(g l0)": {"lateral_speed": 0.05 * speed_scale},
-    }
-
-
-LATERAL_LIMIT_DEG = 5.0  # |roll| and the yaw drift over the run (issue 24)
-
-
-def lateral_metrics(out) -> dict:
-    """The 3-D run's lateral state over its samples (run.Run.lateral): the largest |roll|, the
-    yaw's and the lateral position's largest departure from the start, and the reasons where
-    roll or the yaw drift exceed LATERAL_LIMIT_DEG."""
-    lat = np.asarray(out.lateral, dtype=float).reshape(-1, 3)
-    if not len(lat):
-        return {"roll_max_deg": math.nan, "yaw_drift_deg": math.nan, "lateral_drift_m": math.nan,
-                "reasons": []}  # fmt: skip
-    roll = float(np.degrees(np.max(np.abs(lat[:, 0]))))
-    yaw = float(np.degrees(np.max(np.abs(lat[:, 1] - lat[0, 1]))))
-    side = float(np.max(np.abs(lat[:, 2] - lat[0, 2])))
-    reasons = [f"{what} {value:.3g} deg > {LATERAL_LIMIT_DEG:g} deg"
-               for what, value in (("|roll|", roll), ("yaw drift", yaw))
-               if not value <= LATERAL_LIMIT_DEG]  # fmt: skip
-    return {"roll_max_deg": roll, "yaw_drift_deg": yaw, "lateral_drift_m": side,
-            "lateral_limit_deg": LATERAL_LIMIT_DEG,
-            "lateral_per_stride": _at_apexes(out, lat), "reasons": reasons}  # fmt: skip
-
-
-def _at_apexes(out, lat) -> list:
-    """(roll deg, yaw deg, lateral m) at each apex (the sample nearest in time)."""
-    t = np.asarray(out.t, dtype=float)[: len(lat)]
-    picks = np.clip(np.searchsorted(t, out.apex_times), 0, len(lat) - 1)
-    return [[math.degrees(lat[k, 0]), math.degrees(lat[k, 1]), float(lat[k, 2])] for k in picks]
-
-
-ROLL_GAIN = 1.73  # the roll law's bandwidth x the stance time / 2
-ROLL_DAMPING = 1.2  # its damping ratio
-# of the split that stops the yaw rate within one stance (measured on the default design with
-# abduction: 0.5 drifts 9.9 deg over 30 strides, 1.0 0.18 deg, 2 falls after 26)
-YAW_GAIN = 1.0
-
-
-def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> dict:
-    """run.run's lateral laws for the 3-D robot (a stance of ``stance_time`` s per pair, a
-    stride of ``stride_time`` s): the yaw law (the stance torque split left-right) and, with
-    abduction drives, the roll law on them (model3d.RollLaw), their gains from the robot's roll
-    and yaw inertia about its centre of mass at rest."""
-    roll, yaw = _lateral_inertia(machine)
-    width = abs(machine.hy[0] - machine.hy[1])
-    split = YAW_GAIN * yaw * machine.l0 / (width * stance_time)
-    laws: dict[str, object] = {"yaw_law": YawLaw(split, split / stride_time)}
-    if machine.abduction:
-        omega = ROLL_GAIN * 2.0 / stance_time
-        leg, arm, _ = leg_parts(machine)
-        omega_swing = SWING_BANDWIDTH / stride_time
-        laws["roll_law"] = RollLaw(machine, roll * omega**2, 2.0 * ROLL_DAMPING * roll * omega,
-                                   (leg + arm) * omega_swing**2, 2.0 * (leg + arm) * omega_swing,
-                                   _peak_torque(machine, f"abd_{machine.legs[0]}"))  # fmt: skip
-    return laws
 
 
 CACHE_3D = "verify_calibration3d.json"
@@ -514,7 +455,7 @@ def _calibrate_3d(folder, machine, planar_law, hip, signs, T, timing, snapshot, 
 
     key = cb.cache_key(SWING_REFERENCE, "3d, best iterate", machine.source,
                        _design_bytes(sheet), swing, list(signs), T, repr(hip),
-                       {k: _law_gains(v) for k, v in laws.items()})  # fmt: skip
+                       {k: law_gains(v) for k, v in laws.items()})  # fmt: skip
     if cache:
         found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
         if found is not None:
@@ -525,48 +466,6 @@ def _calibrate_3d(folder, machine, planar_law, hip, signs, T, timing, snapshot, 
     if cache:
         cb.save(cal, folder / CACHE_3D, key)
     return cal
-
-
-def _law_gains(law) -> dict:
-    """A lateral law's gains (verify3d.json, the cache key)."""
-    keep = ("rate_gain", "angle_gain", "k", "b", "ks", "bs", "peak")
-    return {k: float(getattr(law, k)) for k in keep if hasattr(law, k)}
-
-
-def _peak_torque(machine, actuator: str) -> float:
-    """An actuator's peak torque at its joint (force range x gear), N m."""
-    a = machine.m.actuator(actuator)
-    return float(a.forcerange[1] * a.gear[0])
-
-
-def _lateral_inertia(machine: Machine3D) -> tuple[float, float]:
-    """(roll, yaw) inertia of the whole robot about its centre of mass, at rest."""
-    mj, m = machine.mujoco, machine.m
-    d = mj.MjData(m)
-    mj.mj_forward(m, d)
-    com = d.subtree_com[1]
-    roll = yaw = 0.0
-    for b in range(1, m.nbody):
-        r = d.xipos[b] - com
-        roll += m.body_mass[b] * (r[1] ** 2 + r[2] ** 2) + m.body_inertia[b][0]
-        yaw += m.body_mass[b] * (r[0] ** 2 + r[1] ** 2) + m.body_inertia[b][2]
-    return float(roll), float(yaw)
-
-
-ABDUCTION_FILE = "robot3d_abduction.xml"  # robot3d.xml with an abduction drive per leg
-
-
-def _machine_3d(folder: Path, spec, options: dict, notes: list, abduction: bool) -> Machine3D:
-    """DIR/robot3d.xml (DIR/robot3d_abduction.xml with ``abduction``) compiled, written from
-    design.json when missing (or for a timestep)."""
-    xml = folder / (ABDUCTION_FILE if abduction else FILES["3d"])
-    if not xml.is_file() or options:
-        write_mjcf(spec, xml, model="3d", abduction=abduction, **options)
-        notes.append(f"{xml.name} written from design.json")
-    try:
-        return Machine3D.from_xml(xml)
-    except Exception as exc:  # mujoco raises ValueError on a bad file
-        raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
 
 
 VERDICT_KEY = "mujoco"  # design.json's entry for verify's verdict
