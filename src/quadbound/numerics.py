@@ -87,8 +87,9 @@ class NewtonResult:
         }
 
 
-# what ``evaluate`` gives :func:`newton`: (r, J) at x, or why x cannot be evaluated
-Evaluation = tuple[np.ndarray, np.ndarray] | str
+# what ``evaluate`` gives :func:`newton`: (r, J) at x (J None: ``jacobian``'s), or why x
+# cannot be evaluated
+Evaluation = tuple[np.ndarray, np.ndarray | None] | str
 
 
 def newton(
@@ -100,6 +101,7 @@ def newton(
     line_search: bool = True,
     halvings: int = 12,
     start: Evaluation | None = None,
+    jacobian: Callable[[np.ndarray, np.ndarray], np.ndarray | str] | None = None,
 ) -> NewtonResult:
     """Newton-Raphson on r(x) = 0 in the max norm, the Python-level one of the package.
 
@@ -107,7 +109,9 @@ def newton(
     time: the chord method), or a str saying why x cannot be evaluated. With ``line_search``
     a step is halved (at most ``halvings`` trials) until max |r| decreases by the Armijo
     fraction 1e-4 of the step; without, every step is taken and a failed evaluation ends the
-    search. ``start``: the evaluation at x0 when the caller has it."""
+    search. ``start``: the evaluation at x0 when the caller has it. ``jacobian(x, r)``: the
+    Jacobian where ``evaluate`` gives None for it, computed at the accepted iterates only (the
+    line search's trials then cost a residual each), or a str saying why it cannot be."""
     x = np.asarray(x0, float).copy()
     here = evaluate(x) if start is None else start
     if isinstance(here, str):
@@ -117,6 +121,10 @@ def newton(
     for _ in range(max_iterations):
         if history[-1] <= tol:
             break
+        if jac is None:
+            jac = jacobian(x, r) if jacobian is not None else "no Jacobian"
+            if isinstance(jac, str):
+                return NewtonResult(x, r, False, tuple(history), jac)
         try:
             step = np.linalg.solve(jac, -r)
         except np.linalg.LinAlgError:

@@ -154,13 +154,14 @@ def verify(
     ] = True,
     as_json: Json = False,
     law: Annotated[
-        str,
+        str | None,
         typer.Option(
-            help="stride law: calibrated (LQR on MuJoCo's own stride map) or template "
-            "(quadbound.control's LQR on the template's map)",
+            help="stride law: machine (planar default: the whole-state LQR on the machine "
+            "model's orbit at the design's leg mass), calibrated (3d default: LQR on MuJoCo's "
+            "own stride map) or template (quadbound.control's LQR on the template's map)",
             rich_help_panel=CONTROLLERS,
         ),
-    ] = "calibrated",
+    ] = None,
     swing: Annotated[
         str,
         typer.Option(

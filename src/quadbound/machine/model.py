@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 X, Z, TH, HB, LB, HF, LF = range(7)
+CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
 HIPS, LEGS = (HB, HF), (LB, LF)
 
 

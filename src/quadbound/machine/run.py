@@ -34,16 +34,21 @@ from ..robot.machine import (
     CLEARANCE_ANGLE,
     COMPRESSED,
     EXTENDED,
-    SWING_BANDWIDTH,
 )
-from .model import Machine, leg_parts, swing_inertia
+from .model import CLEARED, Machine, swing_inertia
 from .model3d import Machine3D
 from .servo import HipLimits, SwingServo, Timing
+from .state import apex_state, swing_servos
 from .toe import toe_pins
 
 
 class StrideLaw(Protocol):
-    """What ``quadbound.control.stride_controller`` provides (see verify.py)."""
+    """What ``quadbound.control.stride_controller`` provides (see verify.py): ``inputs`` of the
+    apex at every apex. A full-state law (robot.full_state.FullStateLaw) declares ``full_state
+    = True`` and provides ``inputs_from_state(s)`` instead, s the compiled model's apex state
+    (N_S, machine/state.py) read from the run at each apex; the planar robot's profile swing
+    only. Its run starts (``resume`` None) with the legs placed at its nominal inputs' angles,
+    then takes its inputs from that start's state."""
 
     nominal_inputs: np.ndarray  # (gamma_back, gamma_front, virtual-leg hip torque m g l0)
     nominal_apex: np.ndarray  # (y, theta, xdot, thetadot)
@@ -125,7 +130,6 @@ def _recording(**values) -> SimpleNamespace:
     return SimpleNamespace(**{**vars(Run()), **values})
 
 
-CLEARED = -1e3  # m, a contact pair's margin while its toe swings: no contact (toe clearance)
 SERVO_BANDWIDTH = 120.0  # omega_n of the flight servo x the stride time (outer loop 2 T / 120)
 
 
@@ -177,17 +181,17 @@ def run(
         timing = Timing((0.6 * T * ts,) * 2, (0.0, 0.0), (0.25 * T * ts, 0.5 * T * ts))
     pair = machine.pair  # each leg's pair: the law's inputs are per pair (back, front)
     legs = range(len(pair))
-    leg_inertia, armature, moment = leg_parts(machine)
-    omega_sw = swing_frequency or SWING_BANDWIDTH / (T * ts)
-    servos = [SwingServo(leg_inertia, armature, moment, omega_sw) for _ in legs]
+    servos = swing_servos(machine, stride_time, swing_frequency)
     stance = [False for _ in legs]
     loaded = [False for _ in legs]
     armed = [True for _ in legs]
     ballistic = [True for _ in legs]
     profile = swing == "profile"
+    full = _full_state(law, machine, profile)
     if resume is None:
         apex = np.asarray(law.nominal_apex if first_apex is None else first_apex, dtype=float)
-        u = np.asarray(law.inputs(apex), dtype=float)
+        # a full-state law's legs start at its nominal angles (its inputs need the state)
+        u = np.asarray(law.nominal_inputs if full else law.inputs(apex), dtype=float)
         if profile:  # the legs at their touchdown hip angles (the swing's end), at rest
             machine.set_apex(apex, u[:2], [u[i] - timing.theta_touchdown[i] for i in range(2)])
         else:
@@ -209,7 +213,8 @@ def run(
             machine.overwrite_apex(first_apex)
         mj.mj_forward(m, d)
         apex = machine.apex()
-        u = np.asarray(law.inputs(apex), dtype=float)
+        if not full:
+            u = np.asarray(law.inputs(apex), dtype=float)
     out = _recording(apexes=[apex.copy()], apex_times=[float(d.time)])
     energy_scale = machine.mass * machine.g * machine.l0
     wn = servo_frequency or SERVO_BANDWIDTH / (T * ts)  # rad/s, the "hold" servo
@@ -250,9 +255,11 @@ def run(
         yaw_start = state.yaw()[0]
 
     clip = limits.clip  # the drive's torque-speed line and peak (servo.HipLimits)
+    acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
+    if full:
+        u = _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos, acc_f)
     cmd, ut = (float(u[0]), float(u[1])), float(u[2])  # each pair's touchdown angle, torque
     torques = [0.0 for _ in legs]
-    acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
     smooth = min(dt / ACCELERATION_FILTER, 1.0)
     y, vz, th, thd, phi, w, s = state.read()
     # every step's hip statistics per leg: the steps the drive's limits clipped, the commanded
@@ -399,7 +406,11 @@ def run(
             if len(out.apexes) - 1 >= strides:  # the strides done
                 out.snapshot = _snapshot(machine, stance, loaded, armed, ballistic, servos, acc_f)
                 break
-            u = np.asarray(law.inputs(a), dtype=float)
+            if full:
+                u = _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos,
+                                       acc_f)  # fmt: skip
+            else:
+                u = np.asarray(law.inputs(a), dtype=float)
             if not np.all(np.isfinite(u)):
                 out.fell, out.reason = True, f"the stride law returned {u} at apex {a}"
                 break
@@ -419,6 +430,31 @@ def run(
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0
     return Run(**vars(out))
+
+
+def _full_state(law, machine, profile: bool) -> bool:
+    """Whether ``law`` is a full-state law (StrideLaw), refused but for the planar robot's
+    profile swing (the compiled model's state and servo)."""
+    if not getattr(law, "full_state", False):
+        return False
+    if machine.kind != "planar":
+        raise ValueError(f"a full-state law (full_state = True) with machine kind = "
+                         f"{machine.kind!r}: it runs the planar robot only (the compiled "
+                         "model's state is planar)")  # fmt: skip
+    if not profile:
+        raise ValueError('a full-state law (full_state = True) with swing = "hold": it needs '
+                         'the profile swing (the compiled model\'s servo is in its state)')
+    return True
+
+
+def _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos, acc_f):
+    """The full-state law's inputs at the apex now: its state as state_from_snapshot would read
+    the run's snapshot here (read from MuJoCo's data, not copied)."""
+    d = machine.d
+    motion = [{k: getattr(sv, k) for k in SwingServo.MOTION} for sv in servos]
+    s = apex_state(machine, float(d.time), d.qpos, d.qvel, stance, loaded, armed, ballistic,
+                   motion, acc_f)  # fmt: skip
+    return np.asarray(law.inputs_from_state(s), dtype=float)
 
 
 def _hip_stats(steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq) -> dict:

@@ -32,6 +32,7 @@ from ..errors import ParameterError
 from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
+from ..robot.template import template_law, template_swing
 from ..serialize import write_json
 from . import verdict as vd
 from .mjcf import MODELS, TIMESTEP, write_mjcf
@@ -52,30 +53,15 @@ from .verify_report import write_section as _html
 
 # the swing servo's reference, part of the calibration's cache key (a change recalibrates)
 SWING_REFERENCE = "minimum jerk, the liftoff speed carried over half the swing"
-LAWS = ("calibrated", "template")
+LAWS = ("machine", "calibrated", "template")
+DEFAULT_LAW = {"planar": "machine", "3d": "calibrated"}  # the law each model runs by default
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 
 
 def nominal_law(fixed_point, losses, energetics) -> OpenLoop:
-    """The open-loop stand-in: the ACTIVE gait's inputs (energetics.active_gait: its touchdown
-    angles, apex pitch and the constant hip torque that replaces the leg friction and, since
-    MuJoCo's ground dissipates too, the ground loss), or the passive gait's angles with the
-    energetics' torque when the active orbit is not found."""
-    from quadbound.energetics import active_gait
-
-    fp = fixed_point
-    ag = active_gait(fp, losses)
-    if ag.ok and math.isfinite(ag.virtual_hip_torque):
-        tau = 2.0 * ag.hip_torque_with_ground
-        if not math.isfinite(tau):
-            tau = ag.virtual_hip_torque
-        apex = np.array([fp.apex[0], ag.theta_apex, fp.apex[2], fp.apex[3]])
-        inputs = np.array([ag.gamma_back, ag.gamma_front, tau])
-        return OpenLoop(inputs, apex, fp.spectral_radius, tuple(ag.hip_torque_sign),
-                        "the active gait")  # fmt: skip
-    nominal = np.array([fp.gamma_back, fp.gamma_front, energetics.virtual_hip_torque])
-    return OpenLoop(nominal, fp.apex, fp.spectral_radius, tuple(energetics.hip_torque_sign),
-                    "the passive gait (no active orbit found)")  # fmt: skip
+    """The open-loop stand-in: the template's nominal law (robot.template.template_law) held."""
+    law = template_law(fixed_point, losses, energetics)
+    return OpenLoop(law.inputs, law.apex, law.spectral_radius, law.torque_sign, law.source)
 
 
 def _stride_law(fixed_point, losses, energetics, torque_limit: float):
@@ -98,20 +84,46 @@ def _stride_law(fixed_point, losses, energetics, torque_limit: float):
 
 
 def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
-    """The template's swing (passive stride from ``apex`` at the inputs' touchdown angles):
-    swing times, pitch at touchdown, apex-to-touchdown times (SI)."""
-    import quadbound as qb
-
-    y, theta, xdot, thetadot = apex
-    traj = qb.simulate(shape, y, theta, xdot, thetadot, inputs[0], inputs[1], strides=1, dt=1e-3)
-    td, lo = traj.touchdown_time[0], traj.liftoff_time[0]
-    period = float(traj.stride_end[0])
-    theta = [float(np.interp(td[i], traj.time, traj.state[:, 2])) for i in range(2)]
+    """The template's swing (robot.template.template_swing) in SI."""
+    sw = template_swing(shape, apex, inputs)
     return Timing(
-        leg_pair((period - (lo - td)) * time_scale),
-        leg_pair(theta),
-        leg_pair(td * time_scale),
+        leg_pair(np.array(sw.swing_time) * time_scale),
+        sw.theta_touchdown,
+        leg_pair(np.array(sw.apex_to_touchdown) * time_scale),
     )
+
+
+def _machine_law(spec, fixed_point, hip: HipLimits, machine: Machine, stride_time: float):
+    """(orbit, law, Timing, snapshot): the machine model's orbit of ``spec`` at its leg mass
+    under the hips' limits ``hip`` (robot/gait.py), its whole-state LQR, the swing timing of
+    its inputs (SI) and MuJoCo's start in the orbit's apex state (machine/state.py)."""
+    from ..robot import _multibody as mb
+    from ..robot.gait import full_state_lqr, machine_gait
+    from .state import snapshot_from_state
+
+    orbit = machine_gait(spec, fixed_point, limits=hip)
+    law = full_state_lqr(orbit) if orbit.ok else None
+    ts = machine.ts
+    u = orbit.inputs
+    timing = Timing(
+        leg_pair(u[[mb.I_TSWB, mb.I_TSWF]] * ts), leg_pair(u[[mb.I_THB, mb.I_THF]]), (0.0, 0.0)
+    )
+    snapshot = snapshot_from_state(machine, orbit.state, stride_time=stride_time) if law else None
+    return orbit, law, timing, snapshot
+
+
+def _orbit_record(orbit, spec) -> dict:
+    """The machine model's orbit for verify.json: its record (robot/gait.py, dimensionless,
+    per virtual leg) and the stride's hip torque and speed per PHYSICAL hip in N m, rad/s."""
+    out = orbit.to_dict()
+    st = orbit.stride
+    if st is not None:
+        half = 0.5 * spec.mass * spec.gravity * spec.leg_length  # a virtual leg's two drives
+        out["hip_torque_rms_si"] = (st.torque_rms * half).tolist()
+        out["hip_torque_peak_si"] = (st.torque_peak * half).tolist()
+        ts = math.sqrt(spec.leg_length / spec.gravity)
+        out["hip_speed_peak_si"] = (st.speed_peak / ts).tolist()
+    return out
 
 
 def _hip_limits(drive, drives: int = 2) -> HipLimits:
@@ -133,7 +145,7 @@ def verify(
     timestep: float | None = None,
     figures: bool = True,
     law=None,
-    law_kind: str = "calibrated",
+    law_kind: str | None = None,
     swing: str = "profile",
     cache: bool = True,
     model: str = "planar",
@@ -152,9 +164,12 @@ def verify(
     are part of the verdict. ``basin`` (3-D): the run again from each of BASIN's starts
     (``basin`` in verify3d.json; not part of the verdict).
 
-    ``law_kind``: "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py) or
-    "template" (quadbound.control's law on the template's map); ``swing``: the flight servo,
-    "profile" (the design's minimum-jerk swing) or "hold" (the leg's absolute angle held).
+    ``law_kind``: "machine" (planar; the default there: the machine model's orbit at the
+    design's leg mass and its whole-state LQR, robot/gait.py, the run started in the orbit's
+    state, machine/state.py), "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py;
+    the 3-D default) or "template" (quadbound.control's law on the template's map);
+    ``swing``: the flight servo, "profile" (the design's minimum-jerk swing) or "hold" (the
+    leg's absolute angle held).
     ``cache``: the calibration is stored in DIR/verify_calibration.json, keyed by a hash of
     robot.xml, design.json and the settings, and reused while they are unchanged."""
     import quadbound as qb
@@ -167,12 +182,16 @@ def verify(
         clock[name] = now - clock["start"]
         clock["start"] = now
 
-    if law_kind not in LAWS:
-        raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
-    if swing not in SWINGS:
-        raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
     if model not in MODELS:
         raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
+    law_kind = DEFAULT_LAW[model] if law_kind is None else law_kind
+    if law_kind not in LAWS:
+        raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
+    if law_kind == "machine" and model != "planar":
+        raise ParameterError(f"law = 'machine' with model = {model!r}: the machine model's "
+                             "law runs the planar robot only")  # fmt: skip
+    if swing not in SWINGS:
+        raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
         raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
     folder = Path(folder)
@@ -219,6 +238,21 @@ def verify(
     T = fp.stride_time
     timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
     calibration = None
+    orbit, resume = None, None
+    if law_kind == "machine":
+        orbit, full_law, orbit_timing, resume = _machine_law(spec, fp, hip, machine, T)
+        if orbit.ok and full_law.spectral_radius < 1.0:
+            law, timing, signs = full_law, orbit_timing, full_law.torque_sign
+            law_name = (f"whole-state LQR on the machine model's orbit at legs "
+                        f"{orbit.leg_mass:.3g} of the robot each (residual {orbit.residual:.2g},"
+                        f" closed-loop radius {full_law.spectral_radius:.3g})")  # fmt: skip
+        else:
+            why = orbit.status if not orbit.ok else (
+                f"its whole-state LQR's closed-loop radius is {full_law.spectral_radius:.3g}")
+            calibration_problem = (f"the machine model's orbit failed ({why}): the "
+                                   "calibrated law was run instead")  # fmt: skip
+            law_kind, resume = "calibrated", None
+            law_name += "; machine model's orbit FAILED"
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
         from . import calibrate as cb
 
@@ -271,7 +305,10 @@ def verify(
     # an apex of MuJoCo's orbit (from rest at the touchdown angles the legs' first swing jolts
     # the body: measured, the run from there falls within three strides)
     start = np.asarray(template_law.nominal_apex, dtype=float)
-    resume = calibration.snapshot if calibration is not None else None
+    if calibration is not None:
+        resume = calibration.snapshot
+    if law_kind == "machine":
+        start = None  # the orbit's own apex state, legs and servos included
     basin_rows, lateral_laws_used, calibration_3d = [], {}, None
     robot: Machine | Machine3D = machine  # the robot run: the planar one or the 3-D one
     if three_d:
@@ -368,6 +405,7 @@ def verify(
         "law": law_kind,
         "swing": swing,
         "calibration": calibration.to_dict() if calibration is not None else None,
+        "machine_orbit": _orbit_record(orbit, spec) if orbit is not None else None,
         "passive_first_stride_error": None if three_d else _first_error(p1, fp.apex),
         "first_stride_error": None if three_d else _first_error(n1, stand_in.nominal_apex),
         "hip_torque_peak": peak_t,
@@ -382,7 +420,9 @@ def verify(
         "limit_violations": violations,
         "on_designed_gait": gait["on_designed_gait"],
         "gait": gait,
-        "calibration_ok": not calibration_problem if law_kind_asked == "calibrated" else None,
+        "calibration_ok": not calibration_problem
+        if law_kind_asked in ("calibrated", "machine")
+        else None,
         "electrical": power,
         "model": _model_side(sheet),
         "energy_per_stride": [float(w) for w in out.work],

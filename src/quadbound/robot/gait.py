@@ -1,0 +1,280 @@
+"""The machine's periodic bound: a fixed point of the compiled model's stride map on its whole
+apex state, found by continuation in leg mass from the template's active gait.
+
+The map. One stride of the machine model (dynamics.machine_stride) takes the apex state s (the
+torso, the legs' hip angles, lengths and rates, the swing servos' internal states) and the
+stride inputs u (the touchdown angles and the stance torque; the swing's nominal timing held) to
+the next apex state. Its legs' state carries over from stride to stride: a leg still swinging
+at the apex ends its swing from there, so the torso's four apex coordinates alone are not a
+state of this map (a leg-swing mode they cannot see).
+
+The fixed point. The torso's apex height, forward speed and pitch rate are the design's targets
+(the template's apex; x and the vertical speed are 0 at an apex), so the unknowns are the apex
+pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
+s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
+Newton's Jacobian is by forward differences over one batch of strides (dynamics.
+machine_strides); the map is smooth between the events of one event sequence, and the stride's
+own tolerance TOL sets the residual's floor (~1e-9 at 1e-10).
+
+The continuation. From the template's active gait (its inputs, apex pitch and swing timing, as
+verify runs the MuJoCo robot), one stride of the machine with light legs gives the legs' state
+and the mode flags at an apex; Newton then converges at the lightest leg mass of the path and
+each next leg mass starts from the last orbit. The path ends where Newton fails: the gait's
+leg mass is then the last reached, with its status saying so.
+
+The linearisation. A = ds'/ds over STATE at the inputs held, B = ds'/du, by central
+differences at the fixed point: the multipliers of the whole map (the leg-swing mode among
+them) and the full-state law of :func:`full_state_lqr`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..control._law import lqr_solution
+from ..numerics import newton
+from . import _multibody as mb
+from .description import RobotDescription
+from .dynamics import (
+    MachineStride,
+    machine_stride,
+    machine_strides,
+    parameters,
+    start_state,
+    stride_inputs,
+)
+from .full_state import FullStateLaw
+from .template import TemplateLaw, TemplateSwing, template_law, template_swing
+
+# the apex state's entries Newton moves: pitch; legs' hip angles and slides; their rates; the
+# swing servos' progress, low-passed torso acceleration, start angle, nominal time, carry
+FREE = np.array([2, 3, 4, 5, 6, 10, 11, 12, 13, *range(mb.Y_SV, mb.S_MODE)])
+STATE = np.array([1, 2, 7, 9, *FREE[1:]])  # the map's state: the torso's four apex entries + FREE
+INPUTS = np.array([mb.I_UB, mb.I_UF, mb.I_UT])
+TOL = 1e-10  # the strides' tolerance
+RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the strides' floor
+FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
+CENTRAL_STEP = 1e-5  # the linearisation's central differences
+MAX_ITERATIONS = 20
+FELL = "a stride of the Newton iteration failed (the machine fell)"
+
+
+@dataclass(frozen=True)
+class MachineGait:
+    """A periodic bound of the machine model (dimensionless; per virtual leg)."""
+
+    status: str  # "ok", or why the gait is not at the leg mass asked for
+    leg_mass: float  # the leg mass (fraction of the robot, per physical leg) it was found at
+    state: np.ndarray  # s* (N_S): the apex state
+    inputs: np.ndarray  # u* (N_I): the stride's input row
+    stride: MachineStride | None  # the stride from s* at u*
+    residual: float  # max |s'[STATE] - s[STATE]|
+    A: np.ndarray  # ds'/ds over STATE, inputs held
+    B: np.ndarray  # ds'/du over STATE x INPUTS
+    path: tuple[tuple[float, int, float], ...]  # (leg mass, Newton iterations, residual)
+    strides: int  # machine strides run in all
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        """The whole map's eigenvalues, largest modulus first."""
+        ev = np.linalg.eigvals(self.A)
+        return ev[np.argsort(-np.abs(ev))]
+
+    @property
+    def apex(self) -> np.ndarray:
+        """(y, theta, xdot, thetadot) of the torso at the apex."""
+        return self.state[[1, 2, 7, 9]].copy()
+
+    @property
+    def law_inputs(self) -> np.ndarray:
+        """(gamma_back, gamma_front, tau) (tau in m g l0, the virtual leg pair's)."""
+        return self.inputs[INPUTS].copy()
+
+    def to_dict(self) -> dict:
+        st = self.stride
+        return {
+            "status": self.status,
+            "leg_mass": self.leg_mass,
+            "apex": self.apex.tolist(),
+            "inputs": self.law_inputs.tolist(),
+            "residual": self.residual,
+            "spectral_radius": float(np.max(np.abs(self.multipliers))) if self.A.size else None,
+            "multipliers": [[v.real, v.imag] for v in self.multipliers] if self.A.size else [],
+            "path": [list(p) for p in self.path],
+            "strides": self.strides,
+            "stride_time": st.time if st else None,
+            "torque_rms": st.torque_rms.tolist() if st else None,
+            "torque_peak": st.torque_peak.tolist() if st else None,
+            "speed_peak": st.speed_peak.tolist() if st else None,
+        }
+
+
+def _with(s, u, z):
+    """The state and input rows with the unknowns z = (s[FREE], u[INPUTS]) put in."""
+    s, u = s.copy(), u.copy()
+    s[FREE] = z[: FREE.size]
+    u[INPUTS] = z[FREE.size :]
+    return s, u
+
+
+def _residuals(p, s, u, Z):
+    """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed."""
+    S, U = np.empty((len(Z), mb.N_S)), np.empty((len(Z), mb.N_I))
+    for j, z in enumerate(Z):
+        S[j], U[j] = _with(s, u, z)
+    s1, out = machine_strides(p, S, U, TOL)
+    R = s1[:, STATE] - S[:, STATE]
+    R[out[:, mb.O_STATUS] != 0] = math.nan
+    return R
+
+
+def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+    """Newton on the whole apex state from ``state`` and ``inputs`` (rows N_S, N_I; the torso's
+    y, xdot, thetadot in ``state`` are the targets, its x and ydot 0). Returns (NewtonResult, its
+    state and input rows, strides run)."""
+    s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
+    s[0], s[8] = 0.0, 0.0
+    z0 = np.concatenate([s[FREE], u[INPUTS]])
+    n = z0.size
+    count = [0]
+
+    def evaluate(z):
+        count[0] += 1
+        r = _residuals(p, s, u, z[None])[0]
+        return (r, None) if np.all(np.isfinite(r)) else FELL
+
+    def jacobian(z, r):
+        h = FD_STEP * np.maximum(1.0, np.abs(z))
+        R = _residuals(p, s, u, z + np.diag(h))
+        count[0] += n
+        return ((R - r) / h[:, None]).T if np.all(np.isfinite(R)) else FELL
+
+    res = newton(evaluate, z0, tol=tol, max_iterations=max_iterations, jacobian=jacobian)
+    s1, u1 = _with(s, u, res.x)
+    return res, s1, u1, count[0]
+
+
+def linearisation(p, state, inputs):
+    """(A, B): ds'/ds over STATE, ds'/du over INPUTS, central differences at (state, inputs)."""
+    base = np.concatenate([state[STATE], inputs[INPUTS]])
+    n, m = STATE.size, INPUTS.size
+    h = CENTRAL_STEP * np.maximum(1.0, np.abs(base))
+    S = np.repeat(state[None], 2 * (n + m), 0)
+    U = np.repeat(inputs[None], 2 * (n + m), 0)
+    for k in range(n + m):
+        for sign, row in ((1.0, k), (-1.0, n + m + k)):
+            if k < n:
+                S[row, STATE[k]] += sign * h[k]
+            else:
+                U[row, INPUTS[k - n]] += sign * h[k]
+    s1, out = machine_strides(p, S, U, TOL)
+    D = (s1[: n + m, STATE] - s1[n + m :, STATE]).T / (2.0 * h)
+    if np.any(out[:, mb.O_STATUS] != 0):
+        return np.full((n, n), math.nan), np.full((n, m), math.nan)
+    return D[:, :n], D[:, n:]
+
+
+def continue_in_leg_mass(
+    parameters_at: Callable[[float], np.ndarray],
+    leg_masses: Sequence[float],
+    state,
+    inputs,
+) -> MachineGait:
+    """The machine's bound along ``leg_masses`` (increasing, per physical leg), each Newton
+    started from the last orbit; ``parameters_at(m)`` the parameter row at leg mass m;
+    ``state`` and ``inputs`` the start (an apex state of the machine at the first mass)."""
+    s, u = np.asarray(state, float), np.asarray(inputs, float)
+    path: list[tuple[float, int, float]] = []
+    strides, reached, status = 0, math.nan, "ok"
+    p = None
+    for m in leg_masses:
+        q = parameters_at(m)
+        res, s1, u1, k = periodic_gait(q, s, u)
+        strides += k
+        path.append((float(m), len(res.history) - 1, res.history[-1]))
+        if not res.converged:
+            status = (
+                (f"the gait ends between {reached:g} and {m:g} of the robot per leg: {res.reason}")
+                if path[:-1]
+                else f"no gait at {m:g} per leg: {res.reason}"
+            )
+            break
+        s, u, p, reached = s1, u1, q, float(m)
+    if p is None:
+        empty = np.zeros((0, 0))
+        return MachineGait(
+            status, math.nan, s, u, None, math.nan, empty, empty, tuple(path), strides
+        )
+    stride = machine_stride(p, s, u, TOL)
+    residual = float(np.max(np.abs(stride.state[STATE] - s[STATE])))
+    A, B = linearisation(p, s, u)
+    strides += 1 + 2 * (STATE.size + INPUTS.size)
+    return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
+
+
+def leg_mass_path(target: float, start: float = 0.005, step: float = 0.005) -> tuple[float, ...]:
+    """The continuation's leg masses from ``start`` up to ``target`` (per physical leg)."""
+    if target <= start:
+        return (float(target),)
+    n = max(1, math.ceil((target - start) / step - 1e-9))
+    return tuple(float(x) for x in np.linspace(start, target, n + 1))
+
+
+def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
+    """(state, inputs): the machine's apex state after one stride of run.py's start from the
+    template's law (the legs at rest at their touchdown angles), its torso put back at the
+    law's apex: the legs, servos and mode flags are then those of an apex of a run."""
+    s0 = start_state(law.apex, law.inputs, swing.theta_touchdown, swing.apex_to_touchdown)
+    u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
+    first = machine_stride(p, s0, u, TOL)
+    s = first.state.copy() if first.status == 0 else s0
+    s[[1, 2, 7, 9]] = law.apex
+    s[0], s[8] = 0.0, 0.0
+    return s, u
+
+
+def machine_gait(
+    desc: RobotDescription, fixed_point, *, start: float = 0.005, step: float = 0.005, limits=None
+) -> MachineGait:
+    """The machine's bound of ``desc`` (its leg mass the target) at the template gait
+    ``fixed_point``'s apex targets, by continuation in leg mass from ``start`` (per physical
+    leg, the leg's other ratios kept) with the template's law and swing as the first guess;
+    ``limits`` the hips' (machine.servo.HipLimits-like, SI) or None (unlimited)."""
+    law = template_law(fixed_point, desc.losses)
+    swing = template_swing(desc.shape, law.apex, law.inputs)
+    target = desc.leg.mass / desc.mass
+    path = leg_mass_path(target, start, step)
+
+    def parameters_at(m: float) -> np.ndarray:
+        leg = desc.leg.scaled(m / target) if target > 0 else desc.leg
+        return parameters(replace(desc, leg=leg), fixed_point.stride_time, limits)
+
+    s, u = machine_start(parameters_at(path[0]), law, swing)
+    return continue_in_leg_mass(parameters_at, path, s, u)
+
+
+TORSO_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y, theta, xdot, thetadot (as control's LQR)
+LEG_WEIGHT = 1.0  # the legs' and servos' entries
+INPUT_WEIGHTS = (1.0, 1.0, 1.0)
+
+
+def full_state_lqr(
+    gait: MachineGait,
+    torso_weights=TORSO_WEIGHTS,
+    leg_weight=LEG_WEIGHT,
+    input_weights=INPUT_WEIGHTS,
+) -> FullStateLaw:
+    """The discrete LQR of the whole map's (A, B) at the gait."""
+    Q = np.diag([*torso_weights, *([leg_weight] * (STATE.size - 4))])
+    K, _ = lqr_solution(gait.A, gait.B, Q, np.diag(input_weights))
+    radius = float(np.max(np.abs(np.linalg.eigvals(gait.A - gait.B @ K))))
+    sign = (float(gait.inputs[mb.I_SB]), float(gait.inputs[mb.I_SF]))
+    return FullStateLaw(gait.state, gait.law_inputs, K, tuple(STATE), radius, sign)

@@ -1,0 +1,138 @@
+"""The machine's periodic bound on its whole apex state (robot/gait.py): a fixed point of the
+compiled model's map at 3 % legs reached by continuation in leg mass, and the whole-state law
+that holds the leg-swing mode a law on the torso's four apex entries cannot."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from quadbound.robot import dynamics as dyn
+from quadbound.robot.gait import (
+    INPUTS,
+    RESIDUAL,
+    STATE,
+    full_state_lqr,
+    machine_gait,
+)
+
+from ._robot import description
+
+pytestmark = pytest.mark.slow  # the machine model's compile (~40 s cold) and ~600 strides
+
+LEGS = 0.03
+
+
+@pytest.fixture(scope="module")
+def gait3(gait):
+    return machine_gait(description(LEGS), gait[0], step=0.0125)
+
+
+def _parameters(gait):
+    return dyn.parameters(description(LEGS), gait[0].stride_time)
+
+
+def _closed_loop(g, p, law, strides, kick=1e-3):
+    """max |s - s*| over STATE after each stride of the model under ``law`` from s* kicked in
+    pitch and the back hip's rate."""
+    s = g.state.copy()
+    s[2] += kick
+    s[11] += kick
+    out = []
+    for _ in range(strides):
+        u = g.inputs.copy()
+        u[INPUTS] = law.inputs_from_state(s)
+        r = dyn.machine_stride(p, s, u, 1e-8)
+        if r.status != 0:
+            break
+        s = r.state.copy()
+        out.append(float(np.max(np.abs(s[STATE] - g.state[STATE]))))
+    return out
+
+
+def test_the_gait_at_3_percent_legs_is_a_fixed_point_of_the_whole_map(gait, gait3):
+    g = gait3
+    assert g.ok and g.leg_mass == pytest.approx(LEGS)
+    assert [m for m, _, _ in g.path] == pytest.approx([0.005, 0.0175, 0.03])
+    assert g.residual < RESIDUAL
+    p = _parameters(gait)
+    # the orbit is the model's, not its tolerance's: at 1e-12 the stride still returns to it
+    tight = dyn.machine_stride(p, g.state, g.inputs, 1e-12)
+    assert np.max(np.abs(tight.state[STATE] - g.state[STATE])) < 1e-7
+    # the torso at the design's targets, the legs' torque and speed the stride's own
+    assert g.apex[[0, 2, 3]] == pytest.approx([1.2, 1.5, 1.0], abs=1e-12)
+    assert np.all(g.stride.torque_peak >= g.stride.torque_rms)
+
+
+def test_the_whole_state_law_holds_the_leg_swing_mode(gait, gait3):
+    g, p = gait3, _parameters(gait)
+    law = full_state_lqr(g)
+    assert law.spectral_radius < 1.0
+    assert np.max(np.abs(g.multipliers)) > 1.0  # the open loop is not stable
+    dev = _closed_loop(g, p, law, 12)
+    assert len(dev) == 12 and dev[-1] < 1e-3 * dev[0]  # measured 5.4e-5 (radius 0.31)
+    # the same gains on the torso's four entries only: the leg-swing mode grows
+    torso = law.gain.copy()
+    torso[:, 4:] = 0.0
+    assert np.max(np.abs(np.linalg.eigvals(g.A - g.B @ torso))) > 1.0
+    dev4 = _closed_loop(g, p, replace(law, gain=torso), 25)
+    assert dev4[-1] > 3.0 * dev4[0]  # measured 13x
+
+
+def _mujoco(desc, dt):
+    from quadbound.machine.mjcf import mjcf_spec
+    from quadbound.machine.model import Machine
+
+    return Machine(mjcf_spec(desc, timestep=dt).compile())
+
+
+def test_the_orbit_state_as_mujocos_snapshot_and_back(gait, gait3):
+    """The round trip is the identity but for a foot at its slide limit (s = 0, s' = 0), which
+    reads back locked; the compiled stride from either gives the same apex."""
+    from quadbound.machine.state import snapshot_from_state, state_from_snapshot
+    from quadbound.robot import _multibody as mb
+
+    g = gait3
+    machine = _mujoco(description(LEGS), 1e-4)
+    back = state_from_snapshot(machine, snapshot_from_state(machine, g.state))
+    lock = [mb.S_MODE + mb.M_LOCK + i for i in range(2)]
+    rest = np.setdiff1d(np.arange(mb.N_S), lock)
+    assert np.max(np.abs(back[rest] - g.state[rest])) < 1e-12
+    p = _parameters(gait)
+    a = dyn.machine_stride(p, g.state, g.inputs, 1e-10).state
+    b = dyn.machine_stride(p, back, g.inputs, 1e-10).state
+    assert np.max(np.abs(a[STATE] - b[STATE])) < 1e-8
+
+
+def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
+    """MuJoCo started in the orbit's apex state (machine/state.py): one stride at the orbit's
+    inputs returns within the issue's 2e-3 at dt 1.25e-5 (measured 1.7e-3), and under the
+    whole-state LQR robot.xml at its own dt 1e-4 bounds 30 strides within 2e-2 of the orbit
+    (measured 7e-3: the model's agreement at that dt), where the template's gait fell."""
+    import math
+
+    from quadbound.machine.model import relative_error
+    from quadbound.machine.run import OpenLoop, run
+    from quadbound.machine.servo import HipLimits, Timing
+    from quadbound.machine.state import snapshot_from_state
+    from quadbound.robot import _multibody as mb
+
+    g, desc = gait3, description(LEGS)
+    T, inf = gait[0].stride_time, math.inf
+    free = HipLimits(inf, inf, inf, inf)
+    law = full_state_lqr(g)
+    open_loop = OpenLoop(law.nominal_inputs, law.nominal_apex, torque_sign=law.torque_sign)
+    errors = []
+    for dt, strides, stride_law in ((1.25e-5, 1, open_loop), (1e-4, 30, law)):
+        machine = _mujoco(desc, dt)
+        u = g.inputs
+        timing = Timing(
+            tuple(u[[mb.I_TSWB, mb.I_TSWF]] * machine.ts), tuple(u[[mb.I_THB, mb.I_THF]]), (0, 0)
+        )
+        start = snapshot_from_state(machine, g.state, stride_time=T)
+        out = run(machine, stride_law, strides, free, law.torque_sign, stride_time=T,
+                  timing=timing, resume=start)  # fmt: skip
+        assert not out.fell and out.strides == strides
+        errors.append(max(relative_error(a, g.apex) for a in out.apexes[1:]))
+    assert errors[0] < 2e-3
+    assert errors[1] < 2e-2
