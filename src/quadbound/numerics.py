@@ -122,9 +122,10 @@ def newton(
         if history[-1] <= tol:
             break
         if jac is None:
-            jac = jacobian(x, r) if jacobian is not None else "no Jacobian"
-            if isinstance(jac, str):
-                return NewtonResult(x, r, False, tuple(history), jac)
+            got = jacobian(x, r) if jacobian is not None else "no Jacobian"
+            if isinstance(got, str):
+                return NewtonResult(x, r, False, tuple(history), got)
+            jac = got
         try:
             step = np.linalg.solve(jac, -r)
         except np.linalg.LinAlgError:

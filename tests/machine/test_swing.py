@@ -109,7 +109,7 @@ def test_calibrated_law_settles_with_the_default_leg(design_dir):
     carry over from stride to stride (the apex wandered 0.2-1.4 % about the law's fixed point
     while the swing's reference started at rest and the servo braked the leg's liftoff speed at
     once); with the liftoff speed carried into the swing it settles."""
-    result = verify(design_dir, 30, figures=False)
+    result = verify(design_dir, 30, figures=False, law_kind="calibrated")
     assert result["strides_completed"] == 30 and not result["fell"]
     assert max(result["apex_error_per_stride"][9:]) < 1e-2
 
@@ -119,7 +119,7 @@ def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
     Newton iterate gave an LQR that over-corrected the pitch (closed-loop multiplier ~ -2: with
     legs of 1 % per leg the robot fell after 6 strides); measured again at the fixed point with
     the orbit's own S the law holds the robot for 30 strides on the designed gait."""
-    result = verify(_with_leg(design_dir, leg_mass=0.01), 30, figures=False)
+    result = verify(_with_leg(design_dir, leg_mass=0.01), 30, figures=False, law_kind="calibrated")
     assert result["strides_completed"] == 30 and not result["fell"], result["reasons"]
     assert max(result["apex_error_per_stride"][9:]) < 1e-2
     assert result["on_designed_gait"]
@@ -127,7 +127,7 @@ def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
 
 def test_calibrated_law_converges_on_the_default_design(design_dir):
     design_dir = _split_leg_design(design_dir)
-    result = verify(design_dir, 30, figures=False)
+    result = verify(design_dir, 30, figures=False, law_kind="calibrated")
     cal = result["calibration"]
     assert result["law"] == "calibrated" and cal is not None
     assert cal["residual_norm"] < 2e-2, cal["residual_history"]
@@ -146,6 +146,6 @@ def test_calibrated_law_converges_on_the_default_design(design_dir):
     assert x[[0, 2, 3]] == pytest.approx(x0[[0, 2, 3]], abs=1e-12)
     assert abs(x[1] - x0[1]) < 0.3
     # the calibration is cached: a second run reads it and reproduces the run
-    again = verify(design_dir, 30, figures=False)
+    again = verify(design_dir, 30, figures=False, law_kind="calibrated")
     assert again["calibration"]["cached"]
     assert again["apex_states"] == result["apex_states"]

@@ -182,7 +182,7 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     monkeypatch.setattr(calibrate, "calibrate", fail)
     (design_dir / "index.html").write_text("<html><head><title>t</title></head><body><h1>x</h1>"
                                            "</body></html>")  # fmt: skip
-    result = verify(design_dir, 2, cache=False)
+    result = verify(design_dir, 2, cache=False, law_kind="calibrated")
     assert not result["passed"] and result["calibration_ok"] is False
     assert any("calibration on MuJoCo's stride map failed (Newton stalled (planted))" in r
                for r in result["reasons"])  # fmt: skip
@@ -191,3 +191,35 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     assert "calibration FAILED" in page and "Newton stalled (planted)" in page
     assert "(FAILED in MuJoCo)</title>" in page
     assert json.loads((design_dir / "design.json").read_text())["mujoco"]["passed"] is False
+
+
+def test_a_failed_machine_orbit_is_a_reason(design_dir, monkeypatch):
+    """No orbit of the machine model: the calibrated law runs and the verdict fails, saying
+    why (a fallback is a status the user reads)."""
+    from dataclasses import replace
+
+    from quadbound.robot import gait
+
+    found = gait.machine_gait
+
+    def lost(*args, **kwargs):
+        return replace(found(*args, **kwargs), status="no gait at 0.005 per leg (planted)")
+
+    monkeypatch.setattr(gait, "machine_gait", lost)
+    result = verify(design_dir, 2, figures=False)
+    assert not result["passed"] and result["calibration_ok"] is False
+    assert result["law"] == "calibrated" and result["machine_orbit"]["status"].endswith("(planted)")
+    assert any("machine model's orbit failed (no gait at 0.005 per leg (planted))" in r
+               for r in result["reasons"])  # fmt: skip
+
+
+def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
+    """The machine model's orbit (its stride's RMS and peak hip torque and peak speed per
+    physical hip) against MuJoCo's run of it on the default design: within 5 % (measured
+    0.7 %, 1.8 %, 0.0 %)."""
+    result = verify(design_dir, 6, figures=False)
+    orbit = result["machine_orbit"]
+    assert result["law"] == "machine" and orbit["status"] == "ok"
+    assert max(orbit["hip_torque_rms_si"]) == pytest.approx(result["hip_torque_rms"], rel=5e-2)
+    assert max(orbit["hip_torque_peak_si"]) == pytest.approx(result["hip_torque_peak"], rel=5e-2)
+    assert max(orbit["hip_speed_peak_si"]) == pytest.approx(result["hip_speed_peak"], rel=5e-2)

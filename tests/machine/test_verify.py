@@ -33,7 +33,7 @@ def test_json_is_all_that_is_printed(design_dir):
 
 
 def test_default_design_runs_and_reports(design_dir, sheet):
-    """What a run must show: every stride, on the designed gait (the calibrated law holds it
+    """What a run must show: every stride, on the designed gait (the machine model's law holds it
     there), the four ratings checked on the commanded torque with their margins, the share of
     steps at a limit per hip, the electrical side beside the model's, and one verdict in the
     exit status, the last line, verify.json, design.json and the report's title and box."""
@@ -47,7 +47,8 @@ def test_default_design_runs_and_reports(design_dir, sheet):
     assert data["strides_requested"] == 30
     # the run itself: all strides, on the design's orbit, on a converged calibration
     assert data["strides_completed"] == 30 and not data["fell"], data["reason"]
-    assert data["calibration_ok"] is True and data["law"] == "calibrated"
+    assert data["calibration_ok"] is True and data["law"] == "machine"
+    assert data["machine_orbit"]["status"] == "ok"
     assert data["on_designed_gait"] is True, data["gait"]["reason"]
     assert len(data["apex_states"]) == data["strides_completed"]
     lim = data["limits"]
@@ -175,7 +176,7 @@ def test_the_stride_law_is_quadbound_controls_with_the_drives_peak_torque(design
         "stride_controller",
         lambda fp, losses, torque_limit=None, **kw: Law(fp, losses, torque_limit),
     )
-    result = verify(design_dir, 2, figures=False)
+    result = verify(design_dir, 2, figures=False, law_kind="calibrated")
     assert result["controller"].startswith("quadbound.control.stride_controller")
     assert result["spectral_radius"] == 0.5
     # the torque limit handed over: the virtual leg's peak hip torque in m g l0

@@ -29,7 +29,7 @@ def calibrated(tmp_path_factory):
     folder = tmp_path_factory.mktemp("robot3d") / "design"
     folder.mkdir()
     shutil.copy(DESIGN10, folder / "design.json")
-    planar = verify(folder, 10, figures=False)
+    planar = verify(folder, 10, figures=False, law_kind="calibrated")
     return folder, planar
 
 
@@ -205,7 +205,7 @@ def test_the_default_design_in_3d_with_abduction_holds_roll_and_yaw(tmp_path):
     RMS / peak hip torque 1.157 / 2.584 N m (with MuJoCo's own toe friction it fell at stride 20,
     RMS 1.69 N m over the continuous 1.41)."""
     shutil.copy(DESIGN10.with_name("design10_r28.json"), tmp_path / "design.json")
-    verify(tmp_path, 1, figures=False)  # the planar calibration
+    verify(tmp_path, 1, figures=False, law_kind="calibrated")  # the planar calibration
     r = verify(tmp_path, 30, model="3d", abduction=True, figures=False)
     assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
     assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
@@ -223,7 +223,7 @@ def test_the_designs_in_3d_hold_roll_and_yaw_on_their_hips(tmp_path, design):
     the roll grew about tenfold a stride and the r 28 robot fell at stride 18; without the yaw
     law design10 drifts 3.3 deg in roll and 3.9 deg in yaw over the 30 strides."""
     shutil.copy(DESIGN10.with_name(design), tmp_path / "design.json")
-    verify(tmp_path, 1, figures=False)  # the planar calibration
+    verify(tmp_path, 1, figures=False, law_kind="calibrated")  # the planar calibration
     r = verify(tmp_path, 30, model="3d", figures=False)
     assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
     assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0

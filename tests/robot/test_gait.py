@@ -136,3 +136,14 @@ def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
         errors.append(max(relative_error(a, g.apex) for a in out.apexes[1:]))
     assert errors[0] < 2e-3
     assert errors[1] < 2e-2
+
+
+def test_a_start_that_falls_is_a_status(gait, gait3):
+    from quadbound.robot.gait import continue_in_leg_mass
+
+    low = gait3.state.copy()
+    low[1] = 0.5  # the torso's apex below the legs' length: the first stride cannot run
+    p = _parameters(gait)
+    g = continue_in_leg_mass(lambda m: p, [LEGS], low, gait3.inputs)
+    assert not g.ok and g.status.startswith(f"no gait at {LEGS:g} per leg: ")
+    assert g.stride is None and np.isnan(g.path[0][2])

@@ -2,9 +2,9 @@
 
 :func:`mujoco_screen` gives :func:`quadbound.design.design` its ``screen``: each candidate (the
 design's sheet and robot description, best first by eq. 56) is written to a folder of its own
-(design.json with its robot) and run by :func:`quadbound.machine.verify.verify` under the
-calibrated stride law, ``strides`` strides; its verdict (passed, reasons, margins) is the
-candidate's :class:`~quadbound.design.Screening`.
+(design.json with its robot) and run by :func:`quadbound.machine.verify.verify` under its
+default law (the machine model's orbit and whole-state LQR), ``strides`` strides; its verdict
+(passed, reasons, margins) is the candidate's :class:`~quadbound.design.Screening`.
 
 Candidates run in parallel, each in a process of its own forked from this one (at most
 ``workers`` at once), or on a Dask cluster (``scheduler``: an address or a Client). A candidate

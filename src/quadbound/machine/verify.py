@@ -247,8 +247,11 @@ def verify(
                         f"{orbit.leg_mass:.3g} of the robot each (residual {orbit.residual:.2g},"
                         f" closed-loop radius {full_law.spectral_radius:.3g})")  # fmt: skip
         else:
-            why = orbit.status if not orbit.ok else (
-                f"its whole-state LQR's closed-loop radius is {full_law.spectral_radius:.3g}")
+            why = (
+                orbit.status
+                if not orbit.ok
+                else (f"its whole-state LQR's closed-loop radius is {full_law.spectral_radius:.3g}")
+            )
             calibration_problem = (f"the machine model's orbit failed ({why}): the "
                                    "calibrated law was run instead")  # fmt: skip
             law_kind, resume = "calibrated", None
@@ -304,7 +307,7 @@ def verify(
     # the template's apex; with the calibrated law the legs, contacts and servos as they are at
     # an apex of MuJoCo's orbit (from rest at the touchdown angles the legs' first swing jolts
     # the body: measured, the run from there falls within three strides)
-    start = np.asarray(template_law.nominal_apex, dtype=float)
+    start: np.ndarray | None = np.asarray(template_law.nominal_apex, dtype=float)
     if calibration is not None:
         resume = calibration.snapshot
     if law_kind == "machine":

@@ -199,7 +199,8 @@ def continue_in_leg_mass(
         q = parameters_at(m)
         res, s1, u1, k = periodic_gait(q, s, u)
         strides += k
-        path.append((float(m), len(res.history) - 1, res.history[-1]))
+        last = res.history[-1] if res.history else math.nan  # nan: the start fell
+        path.append((float(m), max(len(res.history) - 1, 0), last))
         if not res.converged:
             status = (
                 (f"the gait ends between {reached:g} and {m:g} of the robot per leg: {res.reason}")
