@@ -47,7 +47,7 @@ def _setting(folder):
     real = v.run
     v.run = spy
     try:
-        v.verify(folder, 1, figures=False)
+        v.verify(folder, 1, figures=False, law_kind="calibrated")
     finally:
         v.run = real
     return captured
