@@ -13,8 +13,9 @@ The fixed point. The torso's apex height, forward speed and pitch rate are the d
 pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
 s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
 Newton's Jacobian is by forward differences over one batch of strides (dynamics.
-machine_strides); the map is smooth between the events of one event sequence, and the stride's
-own tolerance TOL sets the residual's floor (~1e-9 at 1e-10).
+machine_strides), kept with Broyden's update while a step cuts the residual tenfold; the map
+is smooth between the events of one event sequence, and the stride's own tolerance TOL sets
+the residual's floor (~1e-9 at 1e-10).
 
 The continuation. From the template's active gait (its inputs, apex pitch and swing timing, as
 verify runs the MuJoCo robot), one stride of the machine with light legs gives the legs' state
@@ -60,6 +61,7 @@ RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the st
 FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
 CENTRAL_STEP = 1e-5  # the linearisation's central differences
 MAX_ITERATIONS = 20
+BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyden's update)
 FELL = "a stride of the Newton iteration failed (the machine fell)"
 
 
@@ -145,17 +147,27 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     z0 = np.concatenate([s[FREE], u[INPUTS]])
     n = z0.size
     count = [0]
+    last: list = []  # (z, r, J) of the last Jacobian's point, Broyden-updated
 
     def evaluate(z):
         count[0] += 1
         r = _residuals(p, s, u, z[None])[0]
-        return (r, None) if np.all(np.isfinite(r)) else FELL
+        if not np.all(np.isfinite(r)):
+            return FELL
+        if not last or np.max(np.abs(r)) > BROYDEN_RATE * np.max(np.abs(last[1])):
+            return r, None  # a fresh Jacobian where the last step did not converge fast
+        z0, r0, J0 = last
+        dz = z - z0
+        return r, J0 + np.outer(r - r0 - J0 @ dz, dz) / (dz @ dz)
 
     def jacobian(z, r):
         h = FD_STEP * np.maximum(1.0, np.abs(z))
         R = _residuals(p, s, u, z + np.diag(h))
         count[0] += n
-        return ((R - r) / h[:, None]).T if np.all(np.isfinite(R)) else FELL
+        if not np.all(np.isfinite(R)):
+            return FELL
+        last[:] = [z.copy(), r.copy(), ((R - r) / h[:, None]).T]
+        return last[2]
 
     res = newton(evaluate, z0, tol=tol, max_iterations=max_iterations, jacobian=jacobian)
     s1, u1 = _with(s, u, res.x)
