@@ -76,6 +76,16 @@ def test_newton_converges_quadratically():
             assert math.log(b) / math.log(a) > 1.7, e
 
 
+def test_the_solver_integrates_at_the_stride_maps_tolerance():
+    # Newton's residual is the public stride map's at its default tolerance: the gait it
+    # returns is a fixed point of qb.stride_map to the solver's tolerance, not of another map
+    fp = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    res = qb.stride_map(SHAPE, 1.2, fp.theta_apex, 1.5, 1.0, fp.gamma_back, fp.gamma_front)
+    residual = max(abs(res.theta - fp.theta_apex), abs(res.xdot - 1.5), abs(res.thetadot - 1.0))
+    assert residual <= fpm.TOLERANCE
+    assert residual == pytest.approx(fp.residual, abs=1e-13)
+
+
 def test_energy_eigenvalue_and_perturbation_growth():
     fp = qb.find_gait(SHAPE, 1.2, 1.5, 0.5)
     lam = np.array(fp.eigenvalues)

@@ -31,3 +31,7 @@ MAX_PHASES = 8
 PHASE_TIME_LIMIT = 50.0
 MAX_STEPS = 20000
 SIMULTANEOUS = 1e-12  # events closer in time than this fire together
+# the stride's default integration tolerance (rtol = atol): the map then agrees with a tight
+# (1e-11) scipy reference to about 2e-9 over the paper's ranges (tests/gait/test_stride.py);
+# 1e-10 still gives < 1e-8. The solver's Newton (_newton, _monodromy) integrates at it too.
+STRIDE_TOL = 3e-11

@@ -52,7 +52,7 @@ from ..model.layout import (
 )
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
-from ._kernel import MAX_PHASES, OK, initial_step, run_passive_stride
+from ._kernel import MAX_PHASES, OK, STRIDE_TOL, initial_step, run_passive_stride
 from ._linear3 import _solve3
 
 POLISH_LIMIT = 1e-6  # rad: a polishing step beyond this finds no fixed point near the row's
@@ -138,8 +138,8 @@ def residual_sensitivities(par, targets, u, ws, r, jac, tol):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def exact_residual_jacobian(par, targets, u, ws, r, jac):
-    """residual_sensitivities at the solver's tolerance (3e-11, as _newton._residual)."""
-    return residual_sensitivities(par, targets, u, ws, r, jac, 3e-11)
+    """residual_sensitivities at the stride's STRIDE_TOL (as _newton._residual)."""
+    return residual_sensitivities(par, targets, u, ws, r, jac, STRIDE_TOL)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")

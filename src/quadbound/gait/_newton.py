@@ -15,7 +15,7 @@ from ..model.layout import TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..status import stage_codes
-from ._kernel import OK, initial_step, run_passive_stride
+from ._kernel import OK, STRIDE_TOL, initial_step, run_passive_stride
 from ._linear3 import _copy3, _solve3
 from ._monodromy import exact_residual_jacobian
 from ._monodromy import stride_workspace as _workspace
@@ -54,8 +54,8 @@ def _residual(par, targets, u, ws, out):
         s,
         par,
         gtd,
-        3e-11,
-        3e-11,
+        STRIDE_TOL,
+        STRIDE_TOL,
         initial_step(par),
         0.0,
         0.0,

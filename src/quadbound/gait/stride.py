@@ -17,10 +17,9 @@ from ..model.params import Shape
 from . import _kernel as k
 from .status import PHASE_NAMES, StrideStatus, phase_string
 
-# Default integration tolerances: the map then agrees with a tight (1e-11) scipy reference to
-# about 2e-9 over the paper's ranges (tests/gait/test_stride.py); 1e-10 still gives < 1e-8.
-RTOL = 3e-11
-ATOL = 3e-11
+# default integration tolerances: the kernel's one STRIDE_TOL (gait/_codes.py)
+RTOL = k.STRIDE_TOL
+ATOL = k.STRIDE_TOL
 
 APEX_NAMES = ("y", "theta", "xdot", "thetadot")
 
