@@ -1,10 +1,12 @@
-"""The package's Python-level Newton (numerics.newton) and the Illinois step, against scipy."""
+"""The package's Python-level Newton (numerics.newton) and the Illinois step, against scipy;
+the compiled kernels' dense solve (numerics.gauss), against numpy."""
 
 import numpy as np
 import pytest
 import scipy.optimize
+from numba import njit
 
-from quadbound.numerics import illinois_step, newton
+from quadbound.numerics import FAST, gauss, illinois_step, newton
 
 
 def _system(x):
@@ -73,3 +75,52 @@ def test_the_line_search_keeps_newton_from_diverging():
     undamped = newton(lambda x: (np.arctan(x), np.diag(1 / (1 + x**2))), [1.5], tol=1e-13,
                       max_iterations=5, line_search=False)  # fmt: skip
     assert not undamped.converged and undamped.history[-1] > undamped.history[0]
+
+
+@njit(cache=False)
+def _gauss_ieee(a, b, n, x):
+    return gauss(a, b, n, x)
+
+
+@njit(cache=False, error_model="numpy", fastmath=FAST)
+def _gauss_fast(a, b, n, x):
+    return gauss(a, b, n, x)
+
+
+@pytest.mark.parametrize("solve", [_gauss_ieee, _gauss_fast], ids=["ieee", "fast"])
+def test_gauss_solves_like_numpy(solve):
+    """Random well-conditioned systems of 1 to 6 unknowns, in the leading block of a strided
+    6x6 view (the machine model's workspace) and with x in b: numpy's solution and det."""
+    rng = np.random.default_rng(7)
+    for n in range(1, 7):
+        for _ in range(20):
+            m = rng.standard_normal((n, n)) + n * np.eye(n)[rng.permutation(n)]
+            assert np.linalg.cond(m) < 1e3
+            rhs = rng.standard_normal(n)
+            a = np.zeros((12, 7))[::2, :6]
+            a[:n, :n] = m
+            b = np.zeros(6)
+            b[:n] = rhs
+            det = solve(a, b, n, b)
+            np.testing.assert_allclose(b[:n], np.linalg.solve(m, rhs), rtol=1e-13, atol=1e-14)
+            assert det == pytest.approx(np.linalg.det(m), rel=1e-13)
+
+
+@pytest.mark.parametrize("solve", [_gauss_ieee, _gauss_fast], ids=["ieee", "fast"])
+def test_gauss_returns_zero_for_a_zero_pivot(solve):
+    """det 0.0 (the gait's callers' singular status) and x left as it was."""
+    for m in ([[1.0, 2.0], [2.0, 4.0]], [[0.0, 1.0], [0.0, 3.0]]):
+        x = np.full(2, 9.0)
+        assert solve(np.array(m), np.array([1.0, 1.0]), 2, x) == 0.0
+        assert np.all(x == 9.0)
+
+
+def test_the_machine_model_raises_on_a_singular_constraint_matrix():
+    """Its contact solve raises ZeroDivisionError where a pivot is zero, solves otherwise."""
+    from quadbound.robot import _multibody as mb
+
+    with pytest.raises(ZeroDivisionError):
+        mb._solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 1.0]), 2)
+    b = np.array([1.0, 1.0])
+    mb._solve(np.array([[2.0, 1.0], [1.0, 3.0]]), b, 2)
+    np.testing.assert_allclose(b, [0.4, 0.2], rtol=1e-15)

@@ -60,6 +60,44 @@ def illinois_step(x, f, a, fa, b, fb, side):
 illinois = njit(cache=True, inline="always", **INNER)(illinois_step)
 
 
+@njit(cache=True, inline="always", **INNER)
+def gauss(a, b, n, x):
+    """x[:n] = a[:n, :n]^-1 b[:n] by Gaussian elimination with partial pivoting; det(a[:n, :n]).
+
+    The compiled kernels' one dense solve (the gait's Newton steps, the family's bordered
+    systems, the machine model's constraint forces and impacts): the arithmetic of LAPACK's
+    getrf/getrs, without np.linalg.solve and det, whose compiled implementations cost several
+    seconds of compile time. Inlined, so it takes its caller's fastmath and error model. a[:n, :n]
+    and b[:n] are overwritten; x may be b. Returns 0.0 where a pivot is zero (x then unwritten).
+    """
+    det = 1.0
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(a[i, c]) > abs(a[p, c]):
+                p = i
+        if p != c:
+            det = -det
+            for q in range(n):
+                a[c, q], a[p, q] = a[p, q], a[c, q]
+            b[c], b[p] = b[p], b[c]
+        pivot = a[c, c]
+        det *= pivot
+        if pivot == 0.0:
+            return 0.0
+        for i in range(c + 1, n):
+            f = a[i, c] / pivot
+            for q in range(c + 1, n):
+                a[i, q] -= f * a[c, q]
+            b[i] -= f * b[c]
+    for c in range(n - 1, -1, -1):
+        acc = b[c]
+        for q in range(c + 1, n):
+            acc -= a[c, q] * x[q]
+        x[c] = acc / a[c, c]
+    return det
+
+
 def leg_pair(values: Iterable[float]) -> tuple[float, float]:
     """A per-leg (back, front) pair as two floats; a ValueError unless there are exactly two."""
     back, front = values

@@ -20,6 +20,7 @@ from numba import njit
 
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
+from ..numerics import gauss
 from ..status import stage_codes
 from . import _newton
 from ._kernel import OK
@@ -64,34 +65,8 @@ def _place(par, targets, which, lam, par_w, targets_w):
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _solve(a, b, x):
-    """x = a^-1 b (n x n, Gaussian elimination with partial pivoting; a, b overwritten); det."""
-    n = b.shape[0]
-    det = 1.0
-    for c in range(n):
-        p = c
-        for i in range(c + 1, n):
-            if abs(a[i, c]) > abs(a[p, c]):
-                p = i
-        if p != c:
-            det = -det
-            for q in range(n):
-                a[c, q], a[p, q] = a[p, q], a[c, q]
-            b[c], b[p] = b[p], b[c]
-        pivot = a[c, c]
-        det *= pivot
-        if pivot == 0.0:
-            return 0.0
-        for i in range(c + 1, n):
-            f = a[i, c] / pivot
-            for q in range(c + 1, n):
-                a[i, q] -= f * a[c, q]
-            b[i] -= f * b[c]
-    for c in range(n - 1, -1, -1):
-        acc = b[c]
-        for q in range(c + 1, n):
-            acc -= a[c, q] * x[q]
-        x[c] = acc / a[c, c]
-    return det
+    """x = a^-1 b (n x n, numerics.gauss; a, b overwritten); det."""
+    return gauss(a, b, b.shape[0], x)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)

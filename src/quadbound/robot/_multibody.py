@@ -23,6 +23,7 @@ from numba import njit
 from ..energetics._profile import _carry, _minimum_jerk
 from ..gait import _dop853_tableau as _dop
 from ..gait._dop853_dense import dense_coefficients
+from ..numerics import gauss
 
 # -- parameters (dimensionless) ---------------------------------------------------------------
 P_MT, P_JT, P_D, P_L0 = 0, 1, 2, 3  # torso mass, torso pitch inertia, half hip separation, l0
@@ -191,27 +192,10 @@ def _chosolve(L, b, x):
 
 
 @njit(cache=True)
-def _gauss(A, b, n):
-    """Solve A[:n,:n] x = b[:n] in place (partial pivoting); x in b."""
-    for c in range(n):
-        piv = c
-        for r in range(c + 1, n):
-            if abs(A[r, c]) > abs(A[piv, c]):
-                piv = r
-        if piv != c:
-            for k in range(n):
-                A[c, k], A[piv, k] = A[piv, k], A[c, k]
-            b[c], b[piv] = b[piv], b[c]
-        for r in range(c + 1, n):
-            f = A[r, c] / A[c, c]
-            for k in range(c, n):
-                A[r, k] -= f * A[c, k]
-            b[r] -= f * b[c]
-    for r in range(n - 1, -1, -1):
-        s = b[r]
-        for k in range(r + 1, n):
-            s -= A[r, k] * b[k]
-        b[r] = s / A[r, r]
+def _solve(A, b, n):
+    """A[:n, :n] x = b[:n] in place (numerics.gauss): x in b; ZeroDivisionError where singular."""
+    if gauss(A, b, n, b) == 0.0:
+        raise ZeroDivisionError("singular constraint matrix")
 
 
 @njit(cache=True)
@@ -422,7 +406,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
                     v += J[r, a] * X[c, a]
                 A[r, c] = v
             A[r, r] += R[r]
-        _gauss(A, lam, nr)
+        _solve(A, lam, nr)
         for r in range(nr):
             for a in range(NQ):
                 qdd[a] += X[r, a] * lam[r]
@@ -511,7 +495,7 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
                 A[m, c2] = G[r, c] + (R[r] if c == r else 0.0)
                 c2 += 1
         m += 1
-    _gauss(A, rhs, m)
+    _solve(A, rhs, m)
     m = 0
     for r in range(nr):
         if on[r] != 0:
