@@ -93,10 +93,10 @@ def main() -> None:
             else:
                 cold = (wall, cpu, r)
             print(f"verify {args.strides} strides ({kind}): wall {wall:.2f} s, cpu {cpu:.2f} s; "
-                  f"{r['strides_completed']} strides, fell {r['fell']}; dt {r['timestep']:.3g} s, "
-                  f"{r['steps']} steps, {r['steps_per_second']:.0f} steps/s in the run "
-                  f"({r['steps_per_cpu_second']:.0f} per CPU second); "
-                  + ", ".join(f"{k} {v:.2f}" for k, v in r["timings"].items()))  # fmt: skip
+                  f"{r.strides_completed} strides, fell {r.fell}; dt {r.timestep:.3g} s, "
+                  f"{r.steps} steps, {r.steps_per_second:.0f} steps/s in the run "
+                  f"({r.steps_per_cpu_second:.0f} per CPU second); "
+                  + ", ".join(f"{k} {v:.2f}" for k, v in r.timings.items()))  # fmt: skip
         best = min(rows, key=lambda x: x[1])
         summary = {
             "strides": args.strides,

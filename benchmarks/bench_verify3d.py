@@ -33,15 +33,15 @@ def _timed(verify, folder, strides, figures, model):
     w0, c0 = time.perf_counter(), time.process_time()
     r = verify(folder, strides, figures=figures, model=model)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    done = max(r["strides_completed"], 1)
-    row = {"model": model, "wall_s": wall, "cpu_s": cpu, "strides": r["strides_completed"],
-           "fell": r["fell"], "steps": r["steps"],
-           "steps_per_cpu_second": r["steps_per_cpu_second"], "run_s": r["run_time"],
+    done = max(r.strides_completed, 1)
+    row = {"model": model, "wall_s": wall, "cpu_s": cpu, "strides": r.strides_completed,
+           "fell": r.fell, "steps": r.steps,
+           "steps_per_cpu_second": r.steps_per_cpu_second, "run_s": r.run_time,
            "cpu_s_per_stride": cpu / done,
            "cpu_s_for_requested_strides": cpu / done * strides}  # fmt: skip
-    print(f"{model:6s}: wall {wall:6.2f} s, cpu {cpu:6.2f} s, {r['strides_completed']} strides "
-          f"(fell {r['fell']}), {r['steps']} steps, {r['steps_per_cpu_second']:.0f} steps per "
-          f"CPU second in the run ({r['run_time']:.2f} s)")  # fmt: skip
+    print(f"{model:6s}: wall {wall:6.2f} s, cpu {cpu:6.2f} s, {r.strides_completed} strides "
+          f"(fell {r.fell}), {r.steps} steps, {r.steps_per_cpu_second:.0f} steps per "
+          f"CPU second in the run ({r.run_time:.2f} s)")  # fmt: skip
     return row
 
 

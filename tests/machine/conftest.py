@@ -9,6 +9,23 @@ import pytest
 DESIGN10 = Path(__file__).with_name("design10.json")
 
 
+# verify.json's keys, in order (those of verify's result when it was a dict): the planar robot's
+VERIFY_JSON_KEYS = [
+    "design", "passed", "reasons", "margins", "binding", "strides_requested",
+    "strides_completed", "fell", "reason", "apex_states", "start_apex", "fixed_point_apex",
+    "template_apex", "apex_error_per_stride", "converged_after", "converged_below", "law",
+    "swing", "calibration", "passive_first_stride_error", "first_stride_error",
+    "hip_torque_peak", "hip_torque_rms", "hip_speed_peak", "hip_speed_rms",
+    "hip_torque_applied_peak", "hip", "saturated_fraction", "limits", "within_limits",
+    "limit_violations", "on_designed_gait", "gait", "calibration_ok", "electrical", "model",
+    "energy_per_stride", "positive_work_per_stride", "template_loss_per_stride",
+    "inputs_per_stride", "nominal_inputs", "controller", "spectral_radius", "torque_sign",
+    "timestep", "steps", "steps_per_second", "steps_per_cpu_second", "run_time",
+    "controller_time", "leg_mass", "leg", "rotor_inertia", "notes", "robot_model", "units",
+    "timings", "total_time",
+]  # fmt: skip
+
+
 @pytest.fixture
 def design_dir(tmp_path) -> Path:
     """A design folder holding the default 10 kg design's design.json (no report)."""

@@ -110,8 +110,8 @@ def test_calibrated_law_settles_with_the_default_leg(design_dir):
     while the swing's reference started at rest and the servo braked the leg's liftoff speed at
     once); with the liftoff speed carried into the swing it settles."""
     result = verify(design_dir, 30, figures=False)
-    assert result["strides_completed"] == 30 and not result["fell"]
-    assert max(result["apex_error_per_stride"][9:]) < 1e-2
+    assert result.strides_completed == 30 and not result.fell
+    assert max(result.apex_error_per_stride[9:]) < 1e-2
 
 
 def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
@@ -120,26 +120,26 @@ def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
     legs of 1 % per leg the robot fell after 6 strides); measured again at the fixed point with
     the orbit's own S the law holds the robot for 30 strides on the designed gait."""
     result = verify(_with_leg(design_dir, leg_mass=0.01), 30, figures=False)
-    assert result["strides_completed"] == 30 and not result["fell"], result["reasons"]
-    assert max(result["apex_error_per_stride"][9:]) < 1e-2
-    assert result["on_designed_gait"]
+    assert result.strides_completed == 30 and not result.fell, result.reasons
+    assert max(result.apex_error_per_stride[9:]) < 1e-2
+    assert result.on_designed_gait
 
 
 def test_calibrated_law_converges_on_the_default_design(design_dir):
     design_dir = _split_leg_design(design_dir)
     result = verify(design_dir, 30, figures=False)
-    cal = result["calibration"]
-    assert result["law"] == "calibrated" and cal is not None
+    cal = result.calibration
+    assert result.law == "calibrated" and cal is not None
     assert cal["residual_norm"] < 2e-2, cal["residual_history"]
     assert cal["spectral_radius"] < 1.0
-    assert result["strides_completed"] == 30 and not result["fell"]
-    errors = result["apex_error_per_stride"]
+    assert result.strides_completed == 30 and not result.fell
+    errors = result.apex_error_per_stride
     assert max(errors[9:]) < 1e-2, errors
-    assert result["converged_after"] is not None and result["converged_after"] <= 10
+    assert result.converged_after is not None and result.converged_after <= 10
     # within the drive's limits, or which limit by how much is stated
-    if not result["within_limits"]:
-        assert result["limit_violations"]
-        assert all("limit" in v and "(x" in v for v in result["limit_violations"])
+    if not result.within_limits:
+        assert result.limit_violations
+        assert all("limit" in v and "(x" in v for v in result.limit_violations)
     # the fixed point keeps the design's apex height, speed and pitch rate (the unknowns are
     # the apex pitch, the touchdown angles and the torque, as the template's)
     x, x0 = np.array(cal["apex"]), np.array(cal["template_apex"])
@@ -147,5 +147,5 @@ def test_calibrated_law_converges_on_the_default_design(design_dir):
     assert abs(x[1] - x0[1]) < 0.3
     # the calibration is cached: a second run reads it and reproduces the run
     again = verify(design_dir, 30, figures=False)
-    assert again["calibration"]["cached"]
-    assert again["apex_states"] == result["apex_states"]
+    assert again.calibration["cached"]
+    assert again.apex_states == result.apex_states

@@ -183,10 +183,10 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     (design_dir / "index.html").write_text("<html><head><title>t</title></head><body><h1>x</h1>"
                                            "</body></html>")  # fmt: skip
     result = verify(design_dir, 2, cache=False)
-    assert not result["passed"] and result["calibration_ok"] is False
+    assert not result.passed and result.calibration_ok is False
     assert any("calibration on MuJoCo's stride map failed (Newton stalled (planted))" in r
-               for r in result["reasons"])  # fmt: skip
-    assert "calibration FAILED" in result["controller"] and "(ok)" not in result["controller"][-5:]
+               for r in result.reasons)  # fmt: skip
+    assert "calibration FAILED" in result.controller and "(ok)" not in result.controller[-5:]
     page = (design_dir / "index.html").read_text()
     assert "calibration FAILED" in page and "Newton stalled (planted)" in page
     assert "(FAILED in MuJoCo)</title>" in page

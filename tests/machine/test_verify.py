@@ -3,6 +3,7 @@ result reported (exit 0 within limits, 1 with the reason when it falls or breaks
 inputs as one ``error:`` line with exit 2, and the stride law taken from quadbound.control with
 the drive's peak torque."""
 
+import dataclasses
 import json
 
 import mujoco
@@ -11,6 +12,8 @@ import pytest
 from typer.testing import CliRunner
 
 from quadbound.cli import app
+
+from .conftest import VERIFY_JSON_KEYS
 
 runner = CliRunner()
 KEYS = {
@@ -176,8 +179,8 @@ def test_the_stride_law_is_quadbound_controls_with_the_drives_peak_torque(design
         lambda fp, losses, torque_limit=None, **kw: Law(fp, losses, torque_limit),
     )
     result = verify(design_dir, 2, figures=False)
-    assert result["controller"].startswith("quadbound.control.stride_controller")
-    assert result["spectral_radius"] == 0.5
+    assert result.controller.startswith("quadbound.control.stride_controller")
+    assert result.spectral_radius == 0.5
     # the torque limit handed over: the virtual leg's peak hip torque in m g l0
     assert calls[0] == pytest.approx(2 * 3.5 / (10.0 * 9.81 * 0.3584615881488164))
 
@@ -191,4 +194,22 @@ def test_an_edited_robot_xml_is_run_and_noted(design_dir):
     xml = write_design_mjcf(design_dir)
     xml.write_text(re.sub(r'stiffness="[^"]+"', 'stiffness="5000"', xml.read_text()))
     result = verify(design_dir, 1, figures=False)
-    assert any("virtual leg stiffness 5000" in n for n in result["notes"])
+    assert any("virtual leg stiffness 5000" in n for n in result.notes)
+
+
+def test_the_result_is_verify_json(design_dir):
+    """verify's result is frozen; its to_dict() is verify.json, key for key in order, and the
+    verdict recorded in design.json is the result's."""
+    from quadbound.machine.verify import VerifyResult, verdict_record, verify
+    from quadbound.serialize import json_safe
+
+    result = verify(design_dir, 2, figures=False)
+    written = json.loads((design_dir / "verify.json").read_text())
+    assert isinstance(result, VerifyResult) and list(written) == VERIFY_JSON_KEYS
+    assert json.loads(json.dumps(json_safe(result.to_dict()))) == written
+    assert result.strides_completed == written["strides_completed"] == 2
+    sheet = json.loads((design_dir / "design.json").read_text())
+    assert sheet["mujoco"] == json.loads(json.dumps(json_safe(verdict_record(result))))
+    assert sheet["mujoco"]["passed"] is result.passed
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.passed = not result.passed  # type: ignore[misc]

@@ -17,7 +17,7 @@ from quadbound.machine.verify import _hip_limits, verify
 from quadbound.machine.verify3d import basin_starts
 from quadbound.machine.verify3d_report import write_section
 
-from .conftest import DESIGN10
+from .conftest import DESIGN10, VERIFY_JSON_KEYS
 
 APEX_AGREEMENT = 2e-3  # issue 24: the symmetric 3-D run's sagittal apexes against the planar's
 
@@ -162,10 +162,16 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     result = verify(folder, 2, model="3d", figures=False, basin=True)
     assert (folder / "verify.json").read_text() == before  # the planar verdict is kept
     data = json.loads((folder / "verify3d.json").read_text())
+    lateral = ["roll_max_deg", "yaw_drift_deg", "lateral_drift_m", "lateral_limit_deg",
+               "lateral_per_stride"]  # fmt: skip
+    three_d = ["perturbation", "basin", "abduction", "lateral_laws", "calibration_3d"]
+    keys = VERIFY_JSON_KEYS
+    assert list(data) == keys[: keys.index("units")] + lateral + three_d + keys[-3:]
+    assert list(result.to_dict()) == list(data) and list(result.lateral) == lateral
     assert data["robot_model"] == "3d" and "robot3d.xml written from design.json" in data["notes"]
     for key in ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m"):
         assert math.isfinite(data[key]) and data[key] >= 0.0
-    assert len(data["lateral_per_stride"]) == result["strides_completed"] + 1
+    assert len(data["lateral_per_stride"]) == result.strides_completed + 1
     assert len(data["hip"]["saturated_fraction"]) == 4  # per physical leg
     assert [b["start"] for b in data["basin"]] == list(basin_starts(1.0, 1.0))
     for row in data["basin"]:
@@ -181,8 +187,8 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     assert sheet["mujoco_3d"]["strides_requested"] == 2 and "mujoco" in sheet
     # the metric measures: a start rolled by 3 deg shows as |roll| >= 3 deg
     rolled = verify(folder, 1, model="3d", figures=False, perturbation={"roll": 3.0})
-    assert rolled["roll_max_deg"] >= 3.0 - 1e-9
-    assert rolled["lateral_per_stride"][0][0] == pytest.approx(3.0, abs=1e-3)  # one step on
+    assert rolled.lateral["roll_max_deg"] >= 3.0 - 1e-9
+    assert rolled.lateral["lateral_per_stride"][0][0] == pytest.approx(3.0, abs=1e-3)  # one step on
 
 
 def test_verify_3d_on_the_command_line(calibrated):
@@ -207,10 +213,10 @@ def test_the_default_design_in_3d_with_abduction_holds_roll_and_yaw(tmp_path):
     shutil.copy(DESIGN10.with_name("design10_r28.json"), tmp_path / "design.json")
     verify(tmp_path, 1, figures=False)  # the planar calibration
     r = verify(tmp_path, 30, model="3d", abduction=True, figures=False)
-    assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
-    assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
-    assert r["within_limits"], r["limit_violations"]
-    assert r["passed"], r["reasons"]
+    assert r.strides_completed == 30 and not r.fell, r.reason
+    assert r.lateral["roll_max_deg"] <= 5.0 and r.lateral["yaw_drift_deg"] <= 5.0
+    assert r.within_limits, r.limit_violations
+    assert r.passed, r.reasons
 
 
 @pytest.mark.slow
@@ -225,9 +231,9 @@ def test_the_designs_in_3d_hold_roll_and_yaw_on_their_hips(tmp_path, design):
     shutil.copy(DESIGN10.with_name(design), tmp_path / "design.json")
     verify(tmp_path, 1, figures=False)  # the planar calibration
     r = verify(tmp_path, 30, model="3d", figures=False)
-    assert r["strides_completed"] == 30 and not r["fell"], r["reason"]
-    assert r["roll_max_deg"] <= 5.0 and r["yaw_drift_deg"] <= 5.0
-    assert r["passed"], r["reasons"]
+    assert r.strides_completed == 30 and not r.fell, r.reason
+    assert r.lateral["roll_max_deg"] <= 5.0 and r.lateral["yaw_drift_deg"] <= 5.0
+    assert r.passed, r.reasons
 
 
 def test_the_abduction_option_adds_a_drive_per_leg_and_its_mass():

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -24,6 +24,9 @@ from .options import (
     grouped,
 )
 from .size import catalogue_drive
+
+if TYPE_CHECKING:
+    from ..machine.verify_result import VerifyResult
 
 MODEL = "Model and output"
 CONTROLLERS = "Controllers"
@@ -132,8 +135,8 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
     return d
 
 
-def _hip_names(result: dict) -> tuple:
-    return ("bl", "br", "fl", "fr") if result.get("robot_model") == "3d" else ("back", "front")
+def _hip_names(result: VerifyResult) -> tuple:
+    return ("bl", "br", "fl", "fr") if result.robot_model == "3d" else ("back", "front")
 
 
 def verify(
@@ -214,27 +217,27 @@ def verify(
     if as_json:
         typer.echo(report.read_text())
     else:
-        lim = result["limits"]
-        typer.echo(f"{result['strides_completed']} of {strides} strides in MuJoCo "
-                   f"(dt {result['timestep']:.3g} s, {result['steps_per_second']:.3g} steps/s, "
-                   f"{result['controller']})")  # fmt: skip
-        if result["first_stride_error"] is not None:
-            typer.echo(f"  passive first stride error {result['passive_first_stride_error']:.3g}"
-                       f", first stride error {result['first_stride_error']:.3g}")  # fmt: skip
-        hip = result["hip"]
-        el, mot = result["electrical"], result["electrical"]["motor"]
+        lim = result.limits
+        typer.echo(f"{result.strides_completed} of {strides} strides in MuJoCo "
+                   f"(dt {result.timestep:.3g} s, {result.steps_per_second:.3g} steps/s, "
+                   f"{result.controller})")  # fmt: skip
+        if result.first_stride_error is not None:
+            typer.echo(f"  passive first stride error {result.passive_first_stride_error:.3g}"
+                       f", first stride error {result.first_stride_error:.3g}")  # fmt: skip
+        hip = result.hip
+        el, mot = result.electrical, result.electrical["motor"]
         run_el, mod_el = el["mujoco"], el["model"] or {}
         typer.echo(
-            f"  hip torque (commanded) peak {result['hip_torque_peak']:.4g} / "
-            f"{lim['torque_peak']:.4g} N m, rms {result['hip_torque_rms']:.4g} / "
+            f"  hip torque (commanded) peak {result.hip_torque_peak:.4g} / "
+            f"{lim['torque_peak']:.4g} N m, rms {result.hip_torque_rms:.4g} / "
             f"{lim['torque_continuous']:.4g} N m; hip speed peak "
-            f"{result['hip_speed_peak']:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
-            f"{result['hip_speed_rms']:.4g} / {lim['speed_continuous']:.4g} rad/s"
+            f"{result.hip_speed_peak:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
+            f"{result.hip_speed_rms:.4g} / {lim['speed_continuous']:.4g} rad/s"
         )
         typer.echo("  at a drive limit: " + ", ".join(
             f"{name} hip {f:.2%}" for name, f in zip(_hip_names(result), hip["saturated_fraction"],
                                                     strict=True)) + " of the steps")  # fmt: skip
-        gait = result["gait"]
+        gait = result.gait
         typer.echo("  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
                    + ", ".join(f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / "
                                f"{v:.4g}" for k, v in gait["targets"].items()))  # fmt: skip
@@ -247,21 +250,22 @@ def verify(
                    f"{mod_el.get('electrical_power', math.nan):.3g} W; "
                    f"{run_el['run_time_100wh']:.3g} / {mod_el.get('run_time_100wh', math.nan):.3g}"
                    " min per 100 Wh")  # fmt: skip
-        errors = result["apex_error_per_stride"]
-        conv = result["converged_after"]
+        errors = result.apex_error_per_stride
+        conv = result.converged_after
         typer.echo(f"  apex error to the law's fixed point: stride 10 "
                    f"{errors[9] if len(errors) > 9 else float('nan'):.3g}, last "
                    f"{errors[-1] if errors else float('nan'):.3g}; "
-                   + (f"within {result['converged_below']:g} from stride {conv}" if conv
-                      else f"not within {result['converged_below']:g} at the end"))  # fmt: skip
-        for note in result["notes"]:
+                   + (f"within {result.converged_below:g} from stride {conv}" if conv
+                      else f"not within {result.converged_below:g} at the end"))  # fmt: skip
+        for note in result.notes:
             typer.echo(f"  note: {note}")
         if model == "3d":
-            typer.echo(f"  3-D: |roll| max {result['roll_max_deg']:.3g} deg, yaw drift "
-                       f"{result['yaw_drift_deg']:.3g} deg, lateral drift "
-                       f"{result['lateral_drift_m']:.3g} m (limit {result['lateral_limit_deg']:g}"
+            lat = result.lateral
+            typer.echo(f"  3-D: |roll| max {lat['roll_max_deg']:.3g} deg, yaw drift "
+                       f"{lat['yaw_drift_deg']:.3g} deg, lateral drift "
+                       f"{lat['lateral_drift_m']:.3g} m (limit {lat['lateral_limit_deg']:g}"
                        " deg)")  # fmt: skip
-            for b in result.get("basin") or []:
+            for b in result.three_d.get("basin") or []:
                 typer.echo(f"  basin, {b['start']}: {b['strides']} strides"
                            f"{' (fell)' if b['fell'] else ''}, |roll| max "
                            f"{b['roll_max_deg']:.3g} deg, yaw drift {b['yaw_drift_deg']:.3g} deg, "
@@ -269,8 +273,8 @@ def verify(
         typer.echo(f"  report: {report}")
     from quadbound.machine.verdict import summary_line
 
-    line = summary_line(result)
-    if not result["passed"]:
+    line = summary_line(result.to_dict())
+    if not result.passed:
         typer.echo(line, err=True)
         raise typer.Exit(1)
     if not as_json:  # the JSON alone on stdout

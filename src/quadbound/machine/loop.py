@@ -86,11 +86,11 @@ def _check(task) -> dict:
     folder, strides = task
     r = verify(folder, strides, figures=False)
     return {
-        "passed": bool(r["passed"]),
-        "reasons": list(r["reasons"]),
-        "summary": vd.summary_line(r),
-        "record": {k: r.get(k) for k in ("margins", "on_designed_gait", "saturated_fraction",
-                                         "strides_completed", "fell", "controller")},
+        "passed": bool(r.passed),
+        "reasons": list(r.reasons),
+        "summary": vd.summary_line(r.to_dict()),
+        "record": {k: getattr(r, k) for k in ("margins", "on_designed_gait", "saturated_fraction",
+                                              "strides_completed", "fell", "controller")},
     }  # fmt: skip
 
 

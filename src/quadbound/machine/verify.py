@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +50,7 @@ from .verify3d import (
 )
 from .verify_figures import figures as _figures
 from .verify_report import write_section as _html
+from .verify_result import VerifyResult
 
 # the swing servo's reference, part of the calibration's cache key (a change recalibrates)
 SWING_REFERENCE = "minimum jerk, the liftoff speed carried over half the swing"
@@ -140,8 +142,9 @@ def verify(
     perturbation: dict | None = None,
     basin: bool = False,
     abduction: bool = False,
-) -> dict:
-    """Run the design in DIR for ``strides`` strides; returns (and writes) verify.json.
+) -> VerifyResult:
+    """Run the design in DIR for ``strides`` strides; returns the result, written as verify.json
+    (its ``to_dict()``).
 
     ``model``: "planar" (robot.xml, two virtual legs) or "3d" (robot3d.xml, four legs, roll and
     yaw free: verify3d.json): the 3-D robot runs the planar robot's calibrated law, each pair of
@@ -351,92 +354,86 @@ def verify(
         converged_after = len(errors)
         while converged_after > 1 and errors[converged_after - 2] < CONVERGED_BELOW:
             converged_after -= 1
-    result = {
-        "design": str(folder),
+    result = VerifyResult(
+        design=str(folder),
         **verdict,
-        "strides_requested": strides,
-        "strides_completed": out.strides,
-        "fell": out.fell,
-        "reason": out.reason,
-        "apex_states": [list(map(float, a)) for a in out.apexes[1:]],
-        "start_apex": list(map(float, out.apexes[0])),
-        "fixed_point_apex": list(map(float, nominal_apex)),
-        "template_apex": list(map(float, np.asarray(template_law.nominal_apex, dtype=float))),
-        "apex_error_per_stride": errors,
-        "converged_after": converged_after,
-        "converged_below": CONVERGED_BELOW,
-        "law": law_kind,
-        "swing": swing,
-        "calibration": calibration.to_dict() if calibration is not None else None,
-        "passive_first_stride_error": None if three_d else _first_error(p1, fp.apex),
-        "first_stride_error": None if three_d else _first_error(n1, stand_in.nominal_apex),
-        "hip_torque_peak": peak_t,
-        "hip_torque_rms": rms_t,
-        "hip_speed_peak": peak_w,
-        "hip_speed_rms": margins["speed_rms"]["value"],
-        "hip_torque_applied_peak": max(hip_stats["torque_applied_peak"]),
-        "hip": hip_stats,
-        "saturated_fraction": hip_stats["saturated_fraction"],
-        "limits": limits,
-        "within_limits": not violations,
-        "limit_violations": violations,
-        "on_designed_gait": gait["on_designed_gait"],
-        "gait": gait,
-        "calibration_ok": not calibration_problem if law_kind_asked == "calibrated" else None,
-        "electrical": power,
-        "model": _model_side(sheet),
-        "energy_per_stride": [float(w) for w in out.work],
-        "positive_work_per_stride": [float(w) for w in out.positive_work],
-        "template_loss_per_stride": float(en.total_loss * energy_scale),
-        "inputs_per_stride": [list(map(float, u)) for u in out.inputs],
-        "nominal_inputs": list(map(float, np.asarray(law.nominal_inputs, dtype=float))),
-        "controller": law_name,
-        "spectral_radius": float(getattr(law, "spectral_radius", math.nan)),
-        "torque_sign": list(signs),
-        "timestep": robot.dt,
-        "steps": out.steps,
-        "steps_per_second": out.steps / max(out.wall_time, 1e-9),
-        "steps_per_cpu_second": out.steps / max(out.cpu_time, 1e-9),
-        "run_time": out.wall_time,
-        "controller_time": t_law,
-        "leg_mass": spec.leg.mass,
-        "leg": spec.leg.to_dict(),
-        "rotor_inertia": "catalogue"
+        strides_requested=strides,
+        strides_completed=out.strides,
+        fell=out.fell,
+        reason=out.reason,
+        apex_states=[list(map(float, a)) for a in out.apexes[1:]],
+        start_apex=list(map(float, out.apexes[0])),
+        fixed_point_apex=list(map(float, nominal_apex)),
+        template_apex=list(map(float, np.asarray(template_law.nominal_apex, dtype=float))),
+        apex_error_per_stride=errors,
+        converged_after=converged_after,
+        converged_below=CONVERGED_BELOW,
+        law=law_kind,
+        swing=swing,
+        calibration=calibration.to_dict() if calibration is not None else None,
+        passive_first_stride_error=None if three_d else _first_error(p1, fp.apex),
+        first_stride_error=None if three_d else _first_error(n1, stand_in.nominal_apex),
+        hip_torque_peak=peak_t,
+        hip_torque_rms=rms_t,
+        hip_speed_peak=peak_w,
+        hip_speed_rms=margins["speed_rms"]["value"],
+        hip_torque_applied_peak=max(hip_stats["torque_applied_peak"]),
+        hip=hip_stats,
+        saturated_fraction=hip_stats["saturated_fraction"],
+        limits=limits,
+        within_limits=not violations,
+        limit_violations=violations,
+        on_designed_gait=gait["on_designed_gait"],
+        gait=gait,
+        calibration_ok=not calibration_problem if law_kind_asked == "calibrated" else None,
+        electrical=power,
+        model=_model_side(sheet),
+        energy_per_stride=[float(w) for w in out.work],
+        positive_work_per_stride=[float(w) for w in out.positive_work],
+        template_loss_per_stride=float(en.total_loss * energy_scale),
+        inputs_per_stride=[list(map(float, u)) for u in out.inputs],
+        nominal_inputs=list(map(float, np.asarray(law.nominal_inputs, dtype=float))),
+        controller=law_name,
+        spectral_radius=float(getattr(law, "spectral_radius", math.nan)),
+        torque_sign=list(signs),
+        timestep=robot.dt,
+        steps=out.steps,
+        steps_per_second=out.steps / max(out.wall_time, 1e-9),
+        steps_per_cpu_second=out.steps / max(out.cpu_time, 1e-9),
+        run_time=out.wall_time,
+        controller_time=t_law,
+        leg_mass=spec.leg.mass,
+        leg=spec.leg.to_dict(),
+        rotor_inertia="catalogue"
         if math.isfinite(spec.drive.rotor_inertia)
         else "not in catalogue",
-        "notes": notes,
-        "robot_model": model,
-        **lateral,
-        **(
-            {
-                "perturbation": perturbation or {},
-                "basin": basin_rows,
-                "abduction": abduction,
-                "lateral_laws": {k: law_gains(v) for k, v in lateral_laws_used.items()},
-                "calibration_3d": calibration_3d.to_dict() if calibration_3d else None,
-            }
-            if three_d
-            else {}
-        ),
-        "units": "apex states dimensionless (y/l0, theta rad, xdot/sqrt(g l0), thetadot "
-        "sqrt(l0/g)); hip torque N m and speed rad/s per physical hip; energy J per stride "
-        "(net hip work of the four drives)",
-    }
+        notes=notes,
+        robot_model=model,
+        lateral=lateral,
+        three_d={
+            "perturbation": perturbation or {},
+            "basin": basin_rows,
+            "abduction": abduction,
+            "lateral_laws": {k: law_gains(v) for k, v in lateral_laws_used.items()},
+            "calibration_3d": calibration_3d.to_dict() if calibration_3d else None,
+        }
+        if three_d
+        else {},
+    )
     if figures and three_d:
         from .verify3d_figures import figures as _figures_3d
         from .verify3d_report import write_section as _html_3d
 
-        _figures_3d(folder, out, result, robot)
-        _html_3d(folder, result)
+        _figures_3d(folder, out, result.to_dict(), robot)
+        _html_3d(folder, result.to_dict())
         lap("figures_and_report")
     elif figures:
-        _figures(folder, out, result, machine, spec)
-        _html(folder, result)
+        _figures(folder, out, result.to_dict(), machine, spec)
+        _html(folder, result.to_dict())
         lap("figures_and_report")
     clock.pop("start")
-    result["timings"] = clock
-    result["total_time"] = time.perf_counter() - t_start
-    write_json(folder / RESULTS[model], result)
+    result = replace(result, timings=clock, total_time=time.perf_counter() - t_start)
+    write_json(folder / RESULTS[model], result.to_dict())
     _record_in_design(folder, result, VERDICT_KEY if not three_d else VERDICT_KEY_3D)
     return result
 
@@ -479,18 +476,18 @@ def _design_bytes(sheet: dict) -> bytes:
     return json.dumps(rest, sort_keys=True).encode()
 
 
-def verdict_record(result: dict) -> dict:
+def verdict_record(result: VerifyResult) -> dict:
     """What design.json keeps of a verify run: the verdict, its margins and the electrical side."""
     keys = ("passed", "reasons", "margins", "binding", "strides_requested", "strides_completed",
             "fell", "within_limits", "on_designed_gait", "saturated_fraction", "calibration_ok",
             "law", "swing", "controller")  # fmt: skip
-    record = {k: result.get(k) for k in keys}
-    record["electrical"] = {k: result["electrical"][k] for k in ("mujoco", "model")}
-    record["summary"] = vd.summary_line(result)
+    record = {k: getattr(result, k) for k in keys}
+    record["electrical"] = {k: result.electrical[k] for k in ("mujoco", "model")}
+    record["summary"] = vd.summary_line(result.to_dict())
     return record
 
 
-def _record_in_design(folder: Path, result: dict, key: str = VERDICT_KEY) -> None:
+def _record_in_design(folder: Path, result: VerifyResult, key: str = VERDICT_KEY) -> None:
     """Write the verdict into DIR/design.json (``key``), the rest of the file unchanged."""
     path = folder / "design.json"
     sheet = json.loads(path.read_text())
@@ -533,4 +530,4 @@ def _first_error(r, apex) -> float:
     return relative_error(r.apexes[1], apex)
 
 
-__all__ = ["TIMESTEP", "verify"]
+__all__ = ["TIMESTEP", "VerifyResult", "verify"]
