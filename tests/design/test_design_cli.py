@@ -131,6 +131,30 @@ def test_catalogue_limits_meet_the_ratings_silently():
     assert "warning:" not in res.stderr
 
 
+def test_the_sweeps_records_are_the_heartbeats_stages():
+    """solving gaits done/total (the failed points from the first chunk on); sizing the drives
+    once every gait is solved."""
+    from quadbound.cli.design import _sweep_stage
+    from quadbound.study import SweepProgress
+
+    class Beat:
+        def __init__(self):
+            self.stages = []
+
+        def stage(self, text):
+            self.stages.append(text)
+
+    beat = Beat()
+    for at in (SweepProgress(0, 4), SweepProgress(2, 4, 0), SweepProgress(4, 4, 1)):
+        _sweep_stage(beat, at)
+    assert beat.stages == [
+        "solving gaits 0/4",
+        "solving gaits 2/4 (0 without a gait)",
+        "solving gaits 4/4 (1 without a gait)",
+        "sizing the catalogue drives at every shape, the optimum, sensitivities",
+    ]
+
+
 def test_progress_lines_on_stderr_without_a_terminal():
     args = [a for a in SMALL if a != "--no-progress"]
     res = run(*args)

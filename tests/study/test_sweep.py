@@ -14,6 +14,7 @@ from quadbound.errors import ParameterError
 from quadbound.study import (
     DEFAULT_EVALUATOR,
     OUTPUTS,
+    SweepProgress,
     make_grid,
     open_sweep,
     run,
@@ -274,13 +275,18 @@ def test_progress_bar_runs(toy, grid2, capsys):
     assert ds.sizes == {"r": 9, "pitch_rate": 7}
 
 
-def test_progress_callable_gets_a_line_per_chunk(toy, grid2):
-    lines = []
-    sweep(grid2, evaluator=toy, workers=1, progress=lines.append, chunk_size=21)
-    assert lines[0] == "sweep 0/63 points"
-    assert lines[-1].startswith("sweep 63/63 points (") and len(lines) > 2
-    done = [int(line.split()[1].split("/")[0]) for line in lines]
-    assert done == sorted(done)
+def test_progress_callable_gets_a_record_per_chunk(toy, grid2):
+    """One SweepProgress as the sweep starts (no failures counted yet), one per chunk; the last
+    counts the points whose status is a failure."""
+    seen = []
+    ds = sweep(grid2, evaluator=toy, workers=1, progress=seen.append, chunk_size=21)
+    assert seen[0] == SweepProgress(0, 63) and str(seen[0]) == "sweep 0/63 points"
+    done = [p.done for p in seen]
+    assert done == sorted(done) and done[-1] == 63 and len(seen) > 2
+    assert {p.total for p in seen} == {63}
+    failed = int((ds.status != 0).sum())
+    assert seen[-1] == SweepProgress(63, 63, failed)
+    assert str(seen[-1]) == f"sweep 63/63 points ({failed} failed)"
 
 
 @pytest.fixture(scope="module")

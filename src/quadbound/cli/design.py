@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import os
-import re
 import sys
 import time
 from contextlib import ExitStack
+from functools import partial
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -19,6 +19,7 @@ from .. import defaults
 from ..design.progress import Heartbeat
 from ..design.progress import wanted as wanted_lines
 from ..errors import ParameterError
+from ..study import SweepProgress
 from ..study.grid import parse_values
 from .options import (
     APEX,
@@ -378,16 +379,12 @@ def _run_design(beat, mass, *, progress, **kwargs):
     # the sweep's preflight loads them before its first line ("solving gaits 0/N")
     beat.stage("loading the gait and energetics kernels, compiled on a first run (about a minute)")
 
-    def sweep_line(line: str) -> None:
-        m = re.match(r"sweep (\d+)/(\d+) points(?: \((\d+) failed\))?", line)
-        if m is None:
-            beat.stage(line)
-            return
-        done, total, failed = m.groups()
-        beat.stage(
-            f"solving gaits {done}/{total}" + (f" ({failed} without a gait)" if failed else "")
-        )
-        if done == total:
-            beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")
+    return run(mass, progress=partial(_sweep_stage, beat), **kwargs)
 
-    return run(mass, progress=sweep_line, **kwargs)
+
+def _sweep_stage(beat, at: SweepProgress) -> None:
+    """The heartbeat's stage for the sweep at ``at``: the gaits solved; once all are, the drives."""
+    failed = "" if at.failed is None else f" ({at.failed} without a gait)"
+    beat.stage(f"solving gaits {at.done}/{at.total}{failed}")
+    if at.done == at.total:
+        beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")

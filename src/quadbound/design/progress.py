@@ -5,7 +5,8 @@ nothing would appear for the minute or two a cold start spends compiling. :class
 prints one line when a stage starts (``compiling kernels``, ``solving gaits 0/336``, ``sizing
 drives``, ``writing the report``) and repeats the current stage with the elapsed time every
 ``interval`` seconds until the next one. It is a callable receiving a line, so it is also the
-``progress`` of :func:`quadbound.study.sweep` and :func:`quadbound.report.write_report`.
+``progress`` of :func:`quadbound.report.write_report` (the design command turns the sweep's
+records, :class:`quadbound.study.SweepProgress`, into its stages).
 """
 
 from __future__ import annotations
@@ -67,8 +68,8 @@ class Heartbeat:
         self.current = ""
 
     def __call__(self, line: str) -> None:
-        """A progress callable for the sweep (each line starts a stage) and the report (each
-        line ends a step that :meth:`begin` started: printed once, the stage kept)."""
+        """A progress callable: a line starts a stage, or, from the report, ends a step that
+        :meth:`begin` started ("report: ...": printed once, the stage kept)."""
         if line.startswith("report: "):
             self._write(line)
         else:

@@ -6,7 +6,7 @@ paper's heatmaps (section 7); ``FIGURES`` holds the definitions of its figures 3
 ``check_findings`` checks its Findings 1-6 and Guidelines 1-3 against the maps (``FINDINGS``).
 """
 
-from ._engine import SweepOutcome, SweepStats, run, sweep
+from ._engine import SweepOutcome, SweepProgress, SweepStats, run, sweep
 from ._store import open_sweep
 from .evaluate import (
     DEFAULT_EVALUATOR,
@@ -38,6 +38,7 @@ __all__ = [
     "Optima",
     "StudyFigure",
     "SweepOutcome",
+    "SweepProgress",
     "SweepStats",
     "check_findings",
     "figure",

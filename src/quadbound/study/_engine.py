@@ -275,8 +275,8 @@ def sweep(
     chunk_size: points per chunk (int) or the chunk extent per dimension (sequence); default:
         chosen from the grid size and the number of workers (adopted from the store on resume).
     progress: show a progress bar; default: only when the output is a terminal. A callable
-        receives one line as the sweep starts and one per finished chunk instead ("sweep
-        120/336 points (3 failed)").
+        receives a :class:`SweepProgress` as the sweep starts and one per finished chunk
+        instead (str() of one: "sweep 120/336 points (3 failed)").
 
     Returns a Dataset with every output as a variable and ``status`` (0 ok, -1 not computed,
     other: the evaluator's failure code), with units and meanings in ``attrs``; the dataset's
@@ -569,8 +569,26 @@ class _RichBar:
         return False
 
 
+@dataclass(frozen=True)
+class SweepProgress:
+    """Where a sweep is: ``done`` of its ``total`` points, ``failed`` of them without a result
+    (None as it starts, before any chunk of this run has finished); str() gives it as a line."""
+
+    done: int
+    total: int
+    failed: int | None = None
+
+    def __str__(self) -> str:
+        failed = "" if self.failed is None else f" ({self.failed} failed)"
+        return f"sweep {self.done}/{self.total} points{failed}"
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
 class _LineBar(_NoBar):
-    """Progress as lines to a callable (no terminal needed): one per finished chunk."""
+    """Progress as SweepProgress records to a callable (no terminal needed): one as the sweep
+    starts, one per finished chunk."""
 
     def __init__(self, total: int, done: int, say):
         self.total, self.done, self.failed, self.say = total, done, 0, say
@@ -578,10 +596,10 @@ class _LineBar(_NoBar):
     def advance(self, points: int, failed: int) -> None:
         self.done += points
         self.failed += failed
-        self.say(f"sweep {self.done}/{self.total} points ({self.failed} failed)")
+        self.say(SweepProgress(self.done, self.total, self.failed))
 
     def __enter__(self):
-        self.say(f"sweep {self.done}/{self.total} points")
+        self.say(SweepProgress(self.done, self.total))
         return self
 
 
@@ -598,4 +616,4 @@ def _progress(progress, total: int, done: int, store):
     return _RichBar(total, done, label)
 
 
-__all__ = ["STATUS_ATTRS", "SweepOutcome", "SweepStats", "run", "sweep"]
+__all__ = ["STATUS_ATTRS", "SweepOutcome", "SweepProgress", "SweepStats", "run", "sweep"]
