@@ -131,6 +131,21 @@ def test_catalogue_limits_meet_the_ratings_silently():
     assert "warning:" not in res.stderr
 
 
+def test_the_sheets_cells_are_whole_without_a_terminal(tmp_path):
+    """In a pipe (CliRunner's output is not a terminal) and with no COLUMNS, each row of the
+    sheet is one line, its cells whole: the motor's and the gearhead's long names."""
+    args = [*SMALL, "--candidates", "0"]
+    sheet = json.loads(runner.invoke(app, ["design", *args, "--json", "--out", tmp_path]).stdout)
+    res = runner.invoke(app, ["design", *args], env={"COLUMNS": None})
+    assert res.exit_code == 0, res.output
+    assert "…" not in res.stdout
+    rows = [ln for ln in res.stdout.splitlines() if ln.startswith("│")]
+    assert rows and all(not ln.startswith("│   ") for ln in rows)  # no continuation lines
+    for part in ("motor", "gearhead"):
+        name = f"{sheet[part]} ({sheet[part + '_series']})"
+        assert len(name) > 40 and any(f" {name} │" in ln for ln in rows), name
+
+
 def test_the_sweeps_records_are_the_heartbeats_stages():
     """solving gaits done/total (the failed points from the first chunk on); sizing the drives
     once every gait is solved."""

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import sys
 import time
 from contextlib import ExitStack
 from functools import partial
@@ -21,6 +19,7 @@ from ..design.progress import wanted as wanted_lines
 from ..errors import ParameterError
 from ..study import SweepProgress
 from ..study.grid import parse_values
+from .format import console as format_console
 from .options import (
     APEX,
     DRIVE,
@@ -224,9 +223,7 @@ def design(
     from quadbound.gait import GaitTargets
 
     t0 = time.perf_counter()
-    # piped: 120 columns unless COLUMNS says otherwise (rich would take 80)
-    wide = sys.stdout.isatty() or "COLUMNS" in os.environ
-    console = Console(soft_wrap=True, width=None if wide else 120)
+    console = format_console(soft_wrap=True)  # piped: the sheet's cells whole
     err = Console(stderr=True, soft_wrap=True)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
