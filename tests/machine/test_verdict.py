@@ -183,10 +183,10 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     (design_dir / "index.html").write_text("<html><head><title>t</title></head><body><h1>x</h1>"
                                            "</body></html>")  # fmt: skip
     result = verify(design_dir, 2, cache=False, law_kind="calibrated")
-    assert not result["passed"] and result["calibration_ok"] is False
+    assert not result.passed and result.calibration_ok is False
     assert any("calibration on MuJoCo's stride map failed (Newton stalled (planted))" in r
-               for r in result["reasons"])  # fmt: skip
-    assert "calibration FAILED" in result["controller"] and "(ok)" not in result["controller"][-5:]
+               for r in result.reasons)  # fmt: skip
+    assert "calibration FAILED" in result.controller and "(ok)" not in result.controller[-5:]
     page = (design_dir / "index.html").read_text()
     assert "calibration FAILED" in page and "Newton stalled (planted)" in page
     assert "(FAILED in MuJoCo)</title>" in page
@@ -207,10 +207,10 @@ def test_a_failed_machine_orbit_is_a_reason(design_dir, monkeypatch):
 
     monkeypatch.setattr(gait, "machine_gait", lost)
     result = verify(design_dir, 2, figures=False)
-    assert not result["passed"] and result["calibration_ok"] is False
-    assert result["law"] == "calibrated" and result["machine_orbit"]["status"].endswith("(planted)")
+    assert not result.passed and result.calibration_ok is False
+    assert result.law == "calibrated" and result.machine_orbit["status"].endswith("(planted)")
     assert any("machine model's orbit failed (no gait at 0.005 per leg (planted))" in r
-               for r in result["reasons"])  # fmt: skip
+               for r in result.reasons)  # fmt: skip
 
 
 def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
@@ -218,8 +218,8 @@ def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     physical hip) against MuJoCo's run of it on the default design: within 5 % (measured
     0.7 %, 1.8 %, 0.0 %)."""
     result = verify(design_dir, 6, figures=False)
-    orbit = result["machine_orbit"]
-    assert result["law"] == "machine" and orbit["status"] == "ok"
-    assert max(orbit["hip_torque_rms_si"]) == pytest.approx(result["hip_torque_rms"], rel=5e-2)
-    assert max(orbit["hip_torque_peak_si"]) == pytest.approx(result["hip_torque_peak"], rel=5e-2)
-    assert max(orbit["hip_speed_peak_si"]) == pytest.approx(result["hip_speed_peak"], rel=5e-2)
+    orbit = result.machine_orbit
+    assert result.law == "machine" and orbit["status"] == "ok"
+    assert max(orbit["hip_torque_rms_si"]) == pytest.approx(result.hip_torque_rms, rel=5e-2)
+    assert max(orbit["hip_torque_peak_si"]) == pytest.approx(result.hip_torque_peak, rel=5e-2)
+    assert max(orbit["hip_speed_peak_si"]) == pytest.approx(result.hip_speed_peak, rel=5e-2)

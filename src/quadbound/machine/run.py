@@ -442,8 +442,10 @@ def _full_state(law, machine, profile: bool) -> bool:
                          f"{machine.kind!r}: it runs the planar robot only (the compiled "
                          "model's state is planar)")  # fmt: skip
     if not profile:
-        raise ValueError('a full-state law (full_state = True) with swing = "hold": it needs '
-                         'the profile swing (the compiled model\'s servo is in its state)')
+        raise ValueError(
+            'a full-state law (full_state = True) with swing = "hold": it needs '
+            "the profile swing (the compiled model's servo is in its state)"
+        )
     return True
 
 
