@@ -4,13 +4,14 @@ nominal law verify runs open loop) and the template's swing timing."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from ..energetics import active_gait, energetics
 from ..gait import simulate
 from ..numerics import leg_pair
+from ..serialize import json_safe
 
 
 @dataclass(frozen=True)
@@ -25,6 +26,9 @@ class TemplateLaw:
     torque_sign: tuple[float, float]  # the stance torque's sign per leg (back, front)
     source: str
 
+    def to_dict(self) -> dict:
+        return json_safe(asdict(self))
+
 
 @dataclass(frozen=True)
 class TemplateSwing:
@@ -34,6 +38,9 @@ class TemplateSwing:
     swing_time: tuple[float, float]
     theta_touchdown: tuple[float, float]
     apex_to_touchdown: tuple[float, float]
+
+    def to_dict(self) -> dict:
+        return json_safe(asdict(self))
 
 
 def template_law(fixed_point, losses, gait_energetics=None) -> TemplateLaw:
