@@ -151,20 +151,31 @@ def test_verdict_and_its_line():
 
 def test_the_runner_measures_a_torque_beyond_the_peak(design_dir):
     """The peak check can fail: a stance torque the drive cannot give is clipped in MuJoCo, and
-    the runner reports what was commanded, so verify's peak check sees it."""
+    the runner reports what was commanded, so verify's peak check sees it (one stride of the
+    template's law from its apex, as verify starts it, with the stance torque 3x the peak)."""
+    import quadbound as qb
+    from quadbound.machine.verify import nominal_law, template_timing
+
     sheet = read_design(design_dir)
     spec = description_of(sheet)
     machine = Machine.from_xml(write_design_mjcf(design_dir))
     limits = spec.drive.limits()
     hip = _hip_limits(spec.drive)
     e = spec.mass * spec.gravity * spec.leg_length
-    apex = np.array([1.2, 0.0, 1.5, 5.23 * math.sqrt(spec.leg_length / spec.gravity)])
-    g = math.radians(sheet["gamma_back"]), math.radians(sheet["gamma_front"])
-    tau = 3.0 * hip.peak_torque / e  # the virtual leg's torque: 3 x the peak rating
-    out = run(machine, OpenLoop(np.array([g[0], g[1], tau]), apex), 1, hip, stride_time=3.0)
+    ts = math.sqrt(spec.leg_length / spec.gravity)
+    shape = qb.Shape(sheet["r"], sheet["p"], sheet["j"])
+    fp = qb.find_gait(shape, sheet["apex_height"] / spec.leg_length, sheet["froude"],
+                      sheet["pitch_rate"] * ts)  # fmt: skip
+    law = nominal_law(fp, spec.losses, qb.energetics(fp, spec.losses))
+    inputs = np.array(law.nominal_inputs)
+    inputs[2] = 3.0 * hip.peak_torque / e  # the virtual leg's torque: 3 x the peak rating
+    out = run(machine, OpenLoop(inputs, law.nominal_apex), 1, hip, law.torque_sign,
+              stride_time=fp.stride_time,
+              timing=template_timing(shape, law.nominal_apex, inputs, ts))  # fmt: skip
+    assert not out.fell and np.all(np.asarray(out.stance).any(axis=0)), out.reason
     h = out.hip
     assert max(h["torque_applied_peak"]) <= limits["torque_peak"] * (1 + 1e-9)
-    assert max(h["torque_commanded_peak"]) > 2.5 * limits["torque_peak"]
+    assert min(h["torque_commanded_peak"]) > 2.9 * limits["torque_peak"]  # both stances
     assert max(h["saturated_fraction"]) > 0.05
     commanded = np.abs(np.asarray(out.torque_commanded))
     applied = np.abs(np.asarray(out.torque))

@@ -48,8 +48,13 @@ def test_one_stride_within_the_issues_2e_3(gait):
     assert relative_error(mine.apex, np.asarray(mj.apexes[-1])) < 2e-3
     ts = math.sqrt(0.3585 / 9.81)
     assert mine.time == pytest.approx(mj.apex_times[-1] / ts, rel=2e-3)
-    # both toes slid at touchdown, stuck, and slipped before liftoff at the coefficient
-    assert mj.pins.ratio == pytest.approx([2.0, 2.0], rel=2e-2)
+    # both toes slid at touchdown, stuck, and slipped before liftoff at the coefficient (the
+    # largest |f_t| / f_n while stuck, one step before the slip, is 1.96-1.99 in MuJoCo: near
+    # liftoff the ratio climbs ~2 % per step)
+    for leg in range(2):
+        kinds = [k for _, i, k in mj.pins.events if i == leg]
+        assert kinds == ["slip", "stick", "slip"], mj.pins.events
+    assert max(mj.pins.ratio) <= 2.0 and min(mj.pins.ratio) > 1.9
     assert np.allclose(mine.friction, 2.0)
 
 

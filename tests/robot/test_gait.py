@@ -2,8 +2,6 @@
 compiled model's map at 3 % legs reached by continuation in leg mass, and the whole-state law
 that holds the leg-swing mode a law on the torso's four apex entries cannot."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -71,12 +69,12 @@ def test_the_whole_state_law_holds_the_leg_swing_mode(gait, gait3):
     assert np.max(np.abs(g.multipliers)) > 1.0  # the open loop is not stable
     dev = _closed_loop(g, p, law, 12)
     assert len(dev) == 12 and dev[-1] < 1e-3 * dev[0]  # measured 5.4e-5 (radius 0.31)
-    # the same gains on the torso's four entries only: the leg-swing mode grows
-    torso = law.gain.copy()
-    torso[:, 4:] = 0.0
-    assert np.max(np.abs(np.linalg.eigvals(g.A - g.B @ torso))) > 1.0
-    dev4 = _closed_loop(g, p, replace(law, gain=torso), 25)
-    assert dev4[-1] > 3.0 * dev4[0]  # measured 13x
+    # the legs' own state at apex moves the next apex's torso: a map on the torso's four
+    # entries alone is not this one (measured: the torso's next apex moves up to 87x a change
+    # of the legs' and servos' entries; with the servo's blended re-aim the same gains on the
+    # torso's four entries alone also hold this orbit, radius 0.72, where before the blend the
+    # leg-swing mode grew 13x in 25 strides under them)
+    assert float(np.max(np.abs(g.A[:4, 4:]))) > 1.0
 
 
 def _mujoco(desc, dt):
@@ -146,4 +144,5 @@ def test_a_start_that_falls_is_a_status(gait, gait3):
     p = _parameters(gait)
     g = continue_in_leg_mass(lambda m: p, [LEGS], low, gait3.inputs)
     assert not g.ok and g.status.startswith(f"no gait at {LEGS:g} per leg: ")
+    assert "a stride of the Newton iteration failed: " in g.status  # with the stride's reason
     assert g.stride is None and np.isnan(g.path[0][2])

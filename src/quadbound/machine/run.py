@@ -29,6 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
+from ..robot._multibody import switch_blend
 from ..robot.machine import (
     ACCELERATION_FILTER,
     CLEARANCE_ANGLE,
@@ -291,12 +292,11 @@ def run(
                     if c > 0.0:  # else the toe is below the ground there now: no estimate
                         b = state.hip_climb(i, vz - half_gdt, ct, thd)
                         land = (b + sqrt(b * b + 2.0 * grav * c)) / grav
-                if land < math.inf:
-                    sv.t_td = t_now + land
-                    th_td = th + thd * land
-                else:
-                    sv.t_td = sv.t_nominal
-                    th_td = th_nom[i]
+                sv.t_td, th_td = sv.t_nominal, th_nom[i]
+                if land < math.inf:  # the prediction blended in since the switch
+                    b = switch_blend(t_now, sv.t_switch, t_now + land)
+                    sv.t_td += b * (t_now + land - sv.t_td)
+                    th_td += b * (th + thd * land - th_td)
                 sv.phi_td = aim - th_td
                 gam = phi[i] + th
                 h = machine.hx[i]
@@ -370,6 +370,7 @@ def run(
                 ballistic[i] = False  # the other pair's stance comes first (a bound)
                 for j in others[i]:  # the other pair's touchdown is next: a ballistic flight
                     ballistic[j] = True
+                    servos[j].t_switch = d.time
                 events.append((i, "liftoff", d.time, th))
         if pins is not None:
             pins.update(stance)

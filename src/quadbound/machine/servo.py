@@ -39,7 +39,12 @@ class SwingServo:
     angle at the apex, the body's predicted pitch at touchdown); the reference is then
     phi_lo + (phi_td - phi_lo) q(s), with the progress s advanced at the rate (1 - s) /
     (t_td - t), so a new t_td changes the reference's speed, not its position (s = (t - t_lo) /
-    (t_td - t_lo) while t_td holds), and a new phi_td moves it by dphi_td q(s).
+    (t_td - t_lo) while t_td holds), and a new phi_td moves it by dphi_td q(s). Where the flight
+    turns ballistic (the other leg's liftoff, at t_switch) the predicted touchdown (time and
+    pitch from the torso's ballistic flight) replaces the nominal one over a minimum-jerk blend
+    from t_switch to the predicted touchdown (robot/_multibody.switch_blend): the nominal swing
+    may be far from the real one (with legs of 3 % of the robot each the front's nominal target
+    was 0.5 rad off; switched at once, the reference jumped by that and the PD asked 19 N m).
 
     Feedforward, per virtual leg, the moment balance about the accelerating hip (as the
     profile's): tau = I_leg gammadd + I_arm phidd + m_f l_f (sin gamma (a_z + g) + cos gamma a_x)
@@ -48,7 +53,8 @@ class SwingServo:
     rotors' (armature), m_f l_f the foot's moment arm; PD: kp = I omega_n^2, kd = 2 I omega_n.
     """
 
-    MOTION = ("t_lo", "phi_lo", "s", "t_td", "t_nominal", "phi_td", "ref", "ref_speed", "carry")
+    MOTION = ("t_lo", "phi_lo", "s", "t_td", "t_nominal", "phi_td", "ref", "ref_speed", "carry",
+              "t_switch")  # fmt: skip
     __slots__ = ("inertia", "armature", "moment", "kp", "kd", *MOTION)
 
     def __init__(self, inertia, armature, moment, omega_n):
@@ -57,6 +63,7 @@ class SwingServo:
         self.kp, self.kd = total * omega_n**2, 2.0 * total * omega_n
         self.t_lo = self.t_td = self.t_nominal = 0.0
         self.phi_lo = self.phi_td = self.ref = self.ref_speed = self.carry = 0.0
+        self.t_switch = 0.0  # when the flight turned ballistic (the other leg's liftoff)
         self.s = 1.0
 
     def start(self, t, phi, t_td, phi_td, speed=0.0):

@@ -15,6 +15,7 @@ s[Y_AF:+3]             the snapshot's ``acceleration`` (run.py's low-passed tors
 s[S_PHILO + i]         SwingServo.phi_lo (rad)
 s[S_TNOM + i]          (SwingServo.t_nominal - t) / t_s, t the apex's time
 s[S_CARRY + i]         SwingServo.carry (rad: the liftoff speed x the nominal swing time)
+s[S_SWITCH + i]        (SwingServo.t_switch - t) / t_s: when its flight turned ballistic
 M_GROUND, M_RST        0: the toes off the ground, no stance (at an apex; the snapshot's
                        ``stance``)
 M_LOCK                 the foot on its slide limit: MuJoCo's s >= -LOCKED l0 (its soft limit
@@ -143,6 +144,7 @@ def snapshot_from_state(
         sv.phi_td = math.nan
         sv.ref, sv.ref_speed = float(d.qpos[HIPS[i]]), float(d.qvel[HIPS[i]])
         sv.carry = float(s[mb.S_CARRY + i])
+        sv.t_switch = time + float(s[mb.S_SWITCH + i]) * ts
     armed = tuple(_flag(s, mb.M_ARMED, i) != 0.0 for i in range(2))
     af = s[mb.Y_AF : mb.Y_AF + 3]
     return {
@@ -225,6 +227,7 @@ def apex_state(
         s[mb.S_PHILO + i] = float(sv["phi_lo"])
         s[mb.S_TNOM + i] = (float(sv["t_nominal"]) - (t - tau)) / ts
         s[mb.S_CARRY + i] = float(sv["carry"])
+        s[mb.S_SWITCH + i] = (float(sv["t_switch"]) - (t - tau)) / ts
         s[mb.S_MODE + mb.M_LOADED + i] = float(bool(loaded[i]))
         s[mb.S_MODE + mb.M_ARMED + i] = float(bool(armed[i]))
         s[mb.S_MODE + mb.M_BALL + i] = float(bool(ballistic[i]))

@@ -60,7 +60,8 @@ NY = Y_W + N_INT
 S_PHILO = 19  # servo start angle (2)
 S_TNOM = 21  # servo nominal touchdown time, from now (2)
 S_CARRY = 23  # servo: the liftoff speed x the nominal swing time (2)
-S_MODE = 25  # flags (N_MODE): below
+S_SWITCH = 25  # servo: when its flight turned ballistic (the other leg's liftoff), from now (2)
+S_MODE = 27  # flags (N_MODE): below
 M_GROUND, M_LOCK, M_RST, M_LOADED, M_ARMED, M_BALL, M_HAD = 0, 2, 4, 6, 8, 10, 12
 M_RISING = 14
 M_SLIP = 15  # the toe's slip direction (sign of its horizontal velocity), 0 while it sticks
@@ -208,6 +209,22 @@ def clip(p, tau, w):
 
 
 @njit(cache=True)
+def switch_blend(t, t_switch, t_landing):
+    """The share of the ballistic prediction in the swing servo's target at time t: the
+    minimum-jerk move from 0 at the switch (t_switch: the other leg's liftoff) to 1 at the
+    predicted touchdown, so that the reference keeps its position, speed and acceleration
+    where the prediction takes over (the nominal swing's end may lie far from it)."""
+    if t_landing <= t_switch:
+        return 1.0
+    x = (t - t_switch) / (t_landing - t_switch)
+    if x >= 1.0:
+        return 1.0
+    if x <= 0.0:
+        return 0.0
+    return _minimum_jerk(x)[0]
+
+
+@njit(cache=True)
 def _servo(t, y, p, md, fs, inp, i, aux):
     """SwingServo.torque of leg i (run.py's profile swing), in continuous time: the progress
     rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]."""
@@ -224,12 +241,13 @@ def _servo(t, y, p, md, fs, inp, i, aux):
         if c > 0.0:
             b = vz + h * ct * thd
             land = (b + math.sqrt(b * b + 2.0 * g * c)) / g
-    if land < math.inf:
-        t_td = t + land
-        th_td = th + thd * land
-    else:
-        t_td = fs[S_TNOM - S_PHILO + i]
-        th_td = inp[I_THB + i]
+    t_td = fs[S_TNOM - S_PHILO + i]
+    th_td = inp[I_THB + i]
+    if land < math.inf:  # the prediction blended in from the nominal one since the switch
+        t0 = fs[S_SWITCH - S_PHILO + i]
+        b = switch_blend(t, t0, t + land)
+        t_td += b * (t + land - t_td)
+        th_td += b * (th + thd * land - th_td)
     aux[A_TTD + i] = t_td
     s = y[Y_SV + i]
     left = t_td - t
@@ -740,6 +758,7 @@ def _liftoff(i, t, y, p, md, fs, inp, rec):
     fs[S_CARRY - S_PHILO + i] = y[NQ + 3 + 2 * i] * inp[I_TSWB + i]
     md[M_BALL + i] = 0
     md[M_BALL + 1 - i] = 1
+    fs[S_SWITCH - S_PHILO + 1 - i] = t
     rec[2 + i] = t
     if md[M_RST + 1 - i] == 0 and y[NQ + 1] > 0.0:
         md[M_RISING] = 1
@@ -897,8 +916,8 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     for a in range(Y_W):
         y[a] = s0[a]
     y[0] = 0.0
-    fs = np.empty(6)
-    for a in range(6):
+    fs = np.empty(S_MODE - S_PHILO)
+    for a in range(S_MODE - S_PHILO):
         fs[a] = s0[S_PHILO + a]
     md = np.empty(N_MODE, np.int64)
     for a in range(N_MODE):
@@ -1078,6 +1097,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
         s1[S_PHILO + a] = fs[a]
         s1[S_TNOM + a] = fs[2 + a] - t
         s1[S_CARRY + a] = fs[4 + a]
+        s1[S_SWITCH + a] = fs[6 + a] - t
     for a in range(N_MODE):
         s1[S_MODE + a] = md[a]
     # the next stride starts at this apex: the legs' stance history is reset there

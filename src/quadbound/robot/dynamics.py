@@ -176,6 +176,15 @@ def start_state(apex, inputs, theta_touchdown, apex_to_touchdown) -> np.ndarray:
     return s
 
 
+STATUS_REASONS = {
+    mb.ST_OK: "ok",
+    mb.ST_FELL: "the machine fell (torso below 0.4 l0, |pitch| over 1 rad, or a hip at the ground)",
+    mb.ST_TIMEOUT: "no apex within the stride's time budget",
+    mb.ST_STEP: "the integrator's step fell below 1e-14",
+    mb.ST_STEPS: "more than 200000 integration steps",
+}
+
+
 def stride_inputs(inputs, torque_sign, swing_time, theta_touchdown, max_time=30.0):
     """The stride's input row: (gamma_b, gamma_f, tau) (tau in m g l0, the virtual leg pair's),
     the stance torque's sign per leg, Timing's swing time (dimensionless) and pitch at

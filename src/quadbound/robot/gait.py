@@ -41,6 +41,7 @@ from ..numerics import newton
 from . import _multibody as mb
 from .description import RobotDescription
 from .dynamics import (
+    STATUS_REASONS,
     MachineStride,
     machine_stride,
     machine_strides,
@@ -62,7 +63,6 @@ FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-
 CENTRAL_STEP = 1e-5  # the linearisation's central differences
 MAX_ITERATIONS = 20
 BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyden's update)
-FELL = "a stride of the Newton iteration failed (the machine fell)"
 
 
 @dataclass(frozen=True)
@@ -128,14 +128,20 @@ def _with(s, u, z):
 
 
 def _residuals(p, s, u, Z):
-    """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed."""
+    """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed;
+    and the first failed stride's status (0: none failed)."""
     S, U = np.empty((len(Z), mb.N_S)), np.empty((len(Z), mb.N_I))
     for j, z in enumerate(Z):
         S[j], U[j] = _with(s, u, z)
     s1, out = machine_strides(p, S, U, TOL)
     R = s1[:, STATE] - S[:, STATE]
-    R[out[:, mb.O_STATUS] != 0] = math.nan
-    return R
+    status = out[:, mb.O_STATUS].astype(int)
+    R[status != 0] = math.nan
+    return R, int(status[status != 0][0]) if np.any(status != 0) else 0
+
+
+def _failed(status: int) -> str:
+    return f"a stride of the Newton iteration failed: {STATUS_REASONS.get(status, status)}"
 
 
 def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
@@ -151,9 +157,10 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
 
     def evaluate(z):
         count[0] += 1
-        r = _residuals(p, s, u, z[None])[0]
-        if not np.all(np.isfinite(r)):
-            return FELL
+        R, status = _residuals(p, s, u, z[None])
+        r = R[0]
+        if status:
+            return _failed(status)
         if not last or np.max(np.abs(r)) > BROYDEN_RATE * np.max(np.abs(last[1])):
             return r, None  # a fresh Jacobian where the last step did not converge fast
         z0, r0, J0 = last
@@ -162,10 +169,10 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
 
     def jacobian(z, r):
         h = FD_STEP * np.maximum(1.0, np.abs(z))
-        R = _residuals(p, s, u, z + np.diag(h))
+        R, status = _residuals(p, s, u, z + np.diag(h))
         count[0] += n
-        if not np.all(np.isfinite(R)):
-            return FELL
+        if status:
+            return _failed(status)
         last[:] = [z.copy(), r.copy(), ((R - r) / h[:, None]).T]
         return last[2]
 
