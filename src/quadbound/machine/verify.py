@@ -54,8 +54,10 @@ from .verify_report import write_section as _html
 from .verify_result import VerifyResult
 
 # the swing servo's reference, part of the calibration's cache key (a change recalibrates)
-SWING_REFERENCE = ("minimum jerk, the liftoff speed carried over half the swing, the ballistic "
-                   "prediction blended in from the switch")
+SWING_REFERENCE = (
+    "minimum jerk, the liftoff speed carried over half the swing, the ballistic "
+    "prediction blended in from the switch"
+)
 LAWS = ("machine", "calibrated", "template")
 DEFAULT_LAW = {"planar": "machine", "3d": "calibrated"}  # the law each model runs by default
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
