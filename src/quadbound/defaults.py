@@ -51,9 +51,8 @@ LEG_INERTIA = 0.2
 LEG_COM = 0.35
 FOOT_MASS = 0.1
 FOOT_RADIUS = 0.005
-# the design's swing-torque estimate today: 0.5 % per leg (the template's gait has massless
-# legs; heavier legs wait for the machine model of issue 22 in the design loop)
-DESIGN_LEG_MASS = 0.005
+# the design's leg: LEG_MASS per leg (its MuJoCo check runs the machine model's orbit with it)
+DESIGN_LEG_MASS = LEG_MASS
 
 # the 3-D robot (robot3d.xml, robot.urdf): the lateral distance between a left and a right leg
 # over l0, from public models with one hip pitch motor per leg: Unitree A1 2 x 0.132 m over legs

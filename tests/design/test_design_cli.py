@@ -134,16 +134,17 @@ def test_catalogue_limits_meet_the_ratings_silently():
 def test_the_sheets_cells_are_whole_without_a_terminal(tmp_path):
     """In a pipe (CliRunner's output is not a terminal) and with no COLUMNS, each row of the
     sheet is one line, its cells whole: the motor's and the gearhead's long names."""
-    args = [*SMALL, "--candidates", "0"]
+    args = [*SMALL, "--candidates", "0", "--leg-mass", "0.005"]  # its optimum's motor: ECX 22
     sheet = json.loads(runner.invoke(app, ["design", *args, "--json", "--out", tmp_path]).stdout)
     res = runner.invoke(app, ["design", *args], env={"COLUMNS": None})
     assert res.exit_code == 0, res.output
     assert "…" not in res.stdout
     rows = [ln for ln in res.stdout.splitlines() if ln.startswith("│")]
     assert rows and all(not ln.startswith("│   ") for ln in rows)  # no continuation lines
-    for part in ("motor", "gearhead"):
-        name = f"{sheet[part]} ({sheet[part + '_series']})"
-        assert len(name) > 40 and any(f" {name} │" in ln for ln in rows), name
+    names = [f"{sheet[part]} ({sheet[part + '_series']})" for part in ("motor", "gearhead")]
+    assert max(map(len, names)) > 40, names  # a cell wider than a narrow terminal's share
+    for name in names:
+        assert any(f" {name} │" in ln for ln in rows), name
 
 
 def test_the_sweeps_records_are_the_heartbeats_stages():

@@ -147,12 +147,22 @@ def test_malformed_design_json(tmp_path, text):
 
 
 def test_mjcf_from_size_options(tmp_path):
+    """The robot sized as `quadbound size` does: 10 kg with light legs; with the default legs
+    (3 % each) this pair's torque carries a lighter robot (mass ratio at its maximum), and the
+    model is the mass the command reports."""
+    import re
+
     out = tmp_path / "robot.xml"
-    res = invoke("mjcf", "--motor", "323219", "--gearhead", "370782", "--r", 25, "--p", 0.25,
-                 "--pitch-rate", 1, "--out", out)  # fmt: skip
-    assert res.exit_code == 0, res.output
-    m = mujoco.MjModel.from_xml_path(str(out))
-    assert sum(m.body_mass) == pytest.approx(10.0) and m.actuator_gear[0, 0] == 88.7885
+    for legs, mass in (("0.005", 10.0), (None, None)):
+        extra = ["--leg-mass", legs] if legs else []
+        res = invoke("mjcf", "--motor", "323219", "--gearhead", "370782", "--r", 25, "--p", 0.25,
+                     "--pitch-rate", 1, "--out", out, *extra)  # fmt: skip
+        assert res.exit_code == 0, res.output
+        reported = float(re.search(r": m (\S+) kg", res.output).group(1))
+        m = mujoco.MjModel.from_xml_path(str(out))
+        assert sum(m.body_mass) == pytest.approx(mass or reported, rel=1e-3)
+        assert m.actuator_gear[0, 0] == 88.7885
+    assert f"carries {reported:.4g} kg with these legs, not the 10 kg asked" in res.output
 
 
 def test_the_stride_law_is_quadbound_controls_with_the_drives_peak_torque(design_dir, monkeypatch):

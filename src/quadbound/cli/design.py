@@ -228,8 +228,7 @@ def design(
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
-    legs = {"leg_mass": "leg_mass_fraction"}
-    leg_model: dict[str, Any] = {legs.get(k, k): v for k, v in leg.checked().items()}
+    leg_model: dict[str, Any] = leg.check_fields()
     checks = MachineChecks(
         toe_clearance,
         body_clearance,

@@ -90,10 +90,15 @@ def mjcf(
         sheet = read_design(design)
         path = out or Path(design) / FILES[model]
     else:
-        sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss)
+        sheet = _sized_sheet(mass, motor, gearhead, shape, apex, loss, leg)
         path = out or Path(FILES[model])
     desc = description_of(sheet, hip_width=hip_width, **ratios)
     write_mjcf(desc, path, model=model, timestep=timestep)
+    target = sheet.get("target_mass")
+    if design is None and isinstance(target, float) and desc.mass < target * (1 - 1e-9):
+        typer.echo(f"note: the drive carries {desc.mass:.4g} kg with these legs, not the "
+                   f"{target:g} kg asked (its mass ratio at its maximum, "
+                   f"{sheet.get('mass_ratio_max', math.nan):.4g})", err=True)  # fmt: skip
     rotor = "catalogue" if math.isfinite(desc.drive.rotor_inertia) else "not in catalogue"
     typer.echo(
         f"wrote {path}: m {desc.mass:.4g} kg, J {desc.inertia:.4g} kg m^2, l0 "
@@ -117,8 +122,10 @@ def urdf(
 
 
 def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
-                 loss: LossOptions) -> dict:  # fmt: skip
-    """The design sheet of one robot sized as `quadbound size` does."""
+                 loss: LossOptions, leg: LegOptions) -> dict:  # fmt: skip
+    """The design sheet of one robot sized as the design sizes it (its swing torque with the
+    given leg)."""
+    from quadbound.design.checks import MachineChecks
     from quadbound.design.search import design_point
 
     losses = loss.losses()
@@ -129,7 +136,9 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
         limits = "catalogue"
     else:
         drive, limits = defaults.TABLE4_DRIVE, "factors"
-    _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits)
+    checks = MachineChecks(**leg.check_fields())
+    _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits,
+                               checks=checks)  # fmt: skip
     d = sheet.to_dict()
     d["inputs"] = losses.to_dict()
     return d

@@ -16,7 +16,7 @@ import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -168,6 +168,11 @@ class LegOptions(OptionGroup):
         given = self.ratios()
         LegModel.of_robot(1.0, 1.0, **{names[k]: v for k, v in given.items()})
         return given
+
+    def check_fields(self) -> dict[str, Any]:
+        """:meth:`checked` by quadbound.design.MachineChecks' field names (the sizing's leg)."""
+        return {("leg_mass_fraction" if k == "leg_mass" else k): v
+                for k, v in self.checked().items()}  # fmt: skip
 
 
 # the gait's losses when only some are given: none (a rigid ground)
