@@ -313,3 +313,33 @@ def test_no_feasible_design_is_a_failed_run_exit_1():
     assert res.exit_code == 1, res.output
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("error:")]
     assert len(lines) == 1 and "no feasible design for target_mass = 0.002 kg" in lines[0]
+
+
+def test_the_mujoco_table_shows_the_machine_orbit_beside_the_run():
+    """The design's MuJoCo check: per quantity the run, the machine model's orbit (- where it
+    has none), the sheet and the rating."""
+    from types import SimpleNamespace
+
+    from rich.console import Console
+
+    from quadbound.cli.design import _mujoco_table
+
+    run = (("torque_rms", 1.791, "N m"), ("torque_peak", 3.573, "N m"),
+           ("speed_rms", 7.052, "rad/s"), ("speed_peak", 16.72, "rad/s"))  # fmt: skip
+    margins = {k: {"value": v, "limit": 10.0, "margin": 1 - v / 10.0, "unit": u} for k, v, u in run}
+    sheet = SimpleNamespace(hip_torque_rms=1.796, hip_torque_peak=3.255, hip_speed_rms=5.484,
+                            hip_speed=12.5)  # fmt: skip
+    record = {"margins": margins, "machine_demand": {"torque_rms": 1.787, "torque_peak": 3.5726,
+                                                     "speed_peak": 16.76}}  # fmt: skip
+    result = SimpleNamespace(screening=[(SimpleNamespace(rank=3, sheet=sheet),
+                                         SimpleNamespace(passed=True, record=record))])  # fmt: skip
+    console = Console(width=200, record=True)
+    console.print(_mujoco_table(result))
+    text = console.export_text()
+    rows = {ln.split("│")[1].strip(): [c.strip() for c in ln.split("│")[2:-1]]
+            for ln in text.splitlines() if ln.startswith("│")}  # fmt: skip
+    assert "Orbit" in text
+    assert rows["Hip torque RMS"][:3] == ["1.791", "1.787", "1.796"]
+    assert rows["Hip torque peak"][:3] == ["3.573", "3.573", "3.255"]
+    assert rows["Hip speed RMS"][:3] == ["7.052", "-", "5.484"]
+    assert rows["Hip speed peak"][:3] == ["16.72", "16.76", "12.5"]

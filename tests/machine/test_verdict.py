@@ -234,3 +234,7 @@ def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     assert max(orbit["hip_torque_rms_si"]) == pytest.approx(result.hip_torque_rms, rel=5e-2)
     assert max(orbit["hip_torque_peak_si"]) == pytest.approx(result.hip_torque_peak, rel=5e-2)
     assert max(orbit["hip_speed_peak_si"]) == pytest.approx(result.hip_speed_peak, rel=5e-2)
+    demand = result.machine_demand  # the design's MuJoCo check prints it (its Orbit column)
+    assert demand == {"torque_rms": max(orbit["hip_torque_rms_si"]),
+                      "torque_peak": max(orbit["hip_torque_peak_si"]),
+                      "speed_peak": max(orbit["hip_speed_peak_si"])}  # fmt: skip

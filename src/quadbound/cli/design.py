@@ -340,14 +340,16 @@ def _mujoco_table(result) -> Table | None:
              "speed_rms": s.hip_speed_rms, "speed_peak": s.hip_speed}  # fmt: skip
     names = {"torque_rms": "Hip torque RMS", "torque_peak": "Hip torque peak",
              "speed_rms": "Hip speed RMS", "speed_peak": "Hip speed peak"}  # fmt: skip
-    table = Table(title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the sheet's "
-                  "prediction, the rating")  # fmt: skip
-    for col in ("Quantity", "MuJoCo", "Sheet", "Rating", "Margin", "Units"):
+    orbit = r.record.get("machine_demand") or {}
+    table = Table(title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the machine "
+                  "model's orbit, the sheet's prediction, the rating")  # fmt: skip
+    for col in ("Quantity", "MuJoCo", "Orbit", "Sheet", "Rating", "Margin", "Units"):
         table.add_column(col, justify="left" if col in ("Quantity", "Units") else "right")
     for key, name in names.items():
         m = margins.get(key)
         if m:
-            table.add_row(name, f"{m['value']:.4g}", f"{model[key]:.4g}", f"{m['limit']:.4g}",
+            o = f"{orbit[key]:.4g}" if key in orbit else "-"
+            table.add_row(name, f"{m['value']:.4g}", o, f"{model[key]:.4g}", f"{m['limit']:.4g}",
                           f"{100 * m['margin']:.0f} %", m["unit"])  # fmt: skip
     return table
 

@@ -89,8 +89,10 @@ def _check(task) -> dict:
         "passed": bool(r.passed),
         "reasons": list(r.reasons),
         "summary": vd.summary_line(r.to_dict()),
-        "record": {k: getattr(r, k) for k in ("margins", "on_designed_gait", "saturated_fraction",
-                                              "strides_completed", "fell", "controller")},
+        "record": {**{k: getattr(r, k) for k in ("margins", "on_designed_gait",
+                                                 "saturated_fraction", "strides_completed",
+                                                 "fell", "controller")},
+                   "machine_demand": r.machine_demand},
     }  # fmt: skip
 
 
