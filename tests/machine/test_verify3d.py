@@ -256,3 +256,24 @@ def test_the_abduction_option_adds_a_drive_per_leg_and_its_mass():
         assert hip.id < 4 <= abd.id
         assert abd.forcerange[1] * abd.gear[0] == pytest.approx(desc.drive.peak_torque, rel=1e-5)
         np.testing.assert_allclose(m.jnt_axis[m.joint(f"abd_{name}").id], [1, 0, 0])
+
+
+@pytest.mark.slow
+def test_the_default_design_in_3d_runs_the_machine_law(tmp_path):
+    """The `quadbound design` default of 2026-12-24 (legs 3 % each: design10_legs3.json) in 3-D
+    under the machine model's whole-state law on the robot's planar view (Machine3D.planar_view):
+    30 strides within the drive's limits, measured RMS / peak hip torque 1.79 / 3.57 N m and
+    |roll| 2e-10 deg (symmetric start); with the calibrated law it fell at stride 1."""
+    shutil.copy(DESIGN10.with_name("design10_legs3.json"), tmp_path / "design.json")
+    r = verify(tmp_path, 30, model="3d", figures=False)
+    assert r.law == "machine" and r.machine_orbit["status"] == "ok"
+    assert r.strides_completed == 30 and not r.fell, r.reason
+    assert r.lateral["roll_max_deg"] <= 5.0 and r.lateral["yaw_drift_deg"] <= 5.0
+    assert r.passed, r.reasons
+
+
+def test_the_machine_law_is_refused_with_abduction(design_dir):
+    from quadbound.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="abduction drives"):
+        verify(design_dir, 1, model="3d", abduction=True, law_kind="machine", figures=False)

@@ -168,9 +168,9 @@ def verify(
     law: Annotated[
         str | None,
         typer.Option(
-            help="stride law: machine (planar default: the whole-state LQR on the machine "
-            "model's orbit at the design's leg mass), calibrated (3d default: LQR on MuJoCo's "
-            "own stride map) or template (quadbound.control's LQR on the template's map)",
+            help="stride law: machine (the default: the whole-state LQR on the machine "
+            "model's orbit at the design's leg mass), calibrated (LQR on MuJoCo's own stride "
+            "map) or template (quadbound.control's LQR on the template's map)",
             rich_help_panel=CONTROLLERS,
         ),
     ] = None,

@@ -117,6 +117,21 @@ class Machine3D(MachineModel):
     def hip_angles(self) -> list[float]:
         return [float(self.d.qpos[a]) for a in self.hip_q]
 
+    def planar_view(self) -> tuple[list[float], list[float], tuple[int, int]]:
+        """(qpos, qvel) of the planar robot this one stands for (model.Machine's layout: x, z,
+        pitch, then per pair the hip angle and slide; pitch rate = -omega_y), each pair's legs
+        averaged, and the first leg of each pair (its flags and servo stand for the pair's)."""
+        q, v = self.d.qpos, self.d.qvel
+        _, th, _ = attitude(q[3:7])
+        pos, vel = [float(q[0]), float(q[2]), th], [float(v[0]), float(v[2]), -float(v[4])]
+        for pair in range(2):
+            legs = [i for i, p in enumerate(self.pair) if p == pair]
+            for src, out, at in ((q, pos, self.hip_q), (v, vel, self.hip_v)):
+                out += [float(np.mean([src[at[i]] for i in legs])),
+                        float(np.mean([src[at[i] + 1] for i in legs]))]  # fmt: skip
+        first = tuple(self.pair.index(p) for p in range(2))
+        return pos, vel, first  # type: ignore[return-value]
+
     def vz(self) -> float:
         return float(self.d.qvel[2]) - 0.5 * self.g * self.dt
 

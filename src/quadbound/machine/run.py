@@ -47,9 +47,9 @@ class StrideLaw(Protocol):
     """What ``quadbound.control.stride_controller`` provides (see verify.py): ``inputs`` of the
     apex at every apex. A full-state law (robot.full_state.FullStateLaw) declares ``full_state
     = True`` and provides ``inputs_from_state(s)`` instead, s the compiled model's apex state
-    (N_S, machine/state.py) read from the run at each apex; the planar robot's profile swing
-    only. Its run starts (``resume`` None) with the legs placed at its nominal inputs' angles,
-    then takes its inputs from that start's state."""
+    (N_S, machine/state.py) read from the run at each apex (the 3-D robot's planar view's);
+    the profile swing only. Its run starts (``resume`` None) with the legs placed at its
+    nominal inputs' angles, then takes its inputs from that start's state."""
 
     nominal_inputs: np.ndarray  # (gamma_back, gamma_front, virtual-leg hip torque m g l0)
     nominal_apex: np.ndarray  # (y, theta, xdot, thetadot)
@@ -434,14 +434,10 @@ def run(
 
 
 def _full_state(law, machine, profile: bool) -> bool:
-    """Whether ``law`` is a full-state law (StrideLaw), refused but for the planar robot's
-    profile swing (the compiled model's state and servo)."""
+    """Whether ``law`` is a full-state law (StrideLaw), refused but for the profile swing (the
+    compiled model's state and servo; the 3-D robot's state is its planar view's)."""
     if not getattr(law, "full_state", False):
         return False
-    if machine.kind != "planar":
-        raise ValueError(f"a full-state law (full_state = True) with machine kind = "
-                         f"{machine.kind!r}: it runs the planar robot only (the compiled "
-                         "model's state is planar)")  # fmt: skip
     if not profile:
         raise ValueError(
             'a full-state law (full_state = True) with swing = "hold": it needs '
@@ -452,11 +448,16 @@ def _full_state(law, machine, profile: bool) -> bool:
 
 def _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos, acc_f):
     """The full-state law's inputs at the apex now: its state as state_from_snapshot would read
-    the run's snapshot here (read from MuJoCo's data, not copied)."""
+    the run's snapshot here (read from MuJoCo's data, not copied); the 3-D robot's is the
+    planar robot's it stands for (Machine3D.planar_view: each pair's legs averaged, the first
+    leg's flags and servo)."""
     d = machine.d
     motion = [{k: getattr(sv, k) for k in SwingServo.MOTION} for sv in servos]
-    s = apex_state(machine, float(d.time), d.qpos, d.qvel, stance, loaded, armed, ballistic,
-                   motion, acc_f)  # fmt: skip
+    qpos, qvel, flags = d.qpos, d.qvel, [stance, loaded, armed, ballistic, motion]
+    if machine.kind == "3d":
+        qpos, qvel, first = machine.planar_view()
+        flags = [[f[i] for i in first] for f in flags]
+    s = apex_state(machine, float(d.time), qpos, qvel, *flags, acc_f)
     return np.asarray(law.inputs_from_state(s), dtype=float)
 
 

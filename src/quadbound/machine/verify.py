@@ -59,7 +59,7 @@ SWING_REFERENCE = (
     "prediction blended in from the switch"
 )
 LAWS = ("machine", "calibrated", "template")
-DEFAULT_LAW = {"planar": "machine", "3d": "calibrated"}  # the law each model runs by default
+DEFAULT_LAW = "machine"
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 
 
@@ -162,18 +162,21 @@ def verify(
     (its ``to_dict()``).
 
     ``model``: "planar" (robot.xml, two virtual legs) or "3d" (robot3d.xml, four legs, roll and
-    yaw free: verify3d.json): the 3-D robot runs the planar robot's calibrated law, each pair of
-    legs the virtual leg's inputs (touchdown angle, half its stance torque each), started in
-    the state of the planar run's apex (model3d.snapshot_from_planar) with ``perturbation``
+    yaw free: verify3d.json): the 3-D robot runs the planar robot's law (on its planar view,
+    Machine3D.planar_view), each pair of legs the virtual leg's inputs (touchdown angle, half its
+    stance torque each), started in the state of the planar orbit's or run's apex
+    (model3d.snapshot_from_planar) with ``perturbation``
     (its roll, yaw rate, lateral speed) added; its lateral state is measured (roll_max_deg,
     yaw_drift_deg, lateral_drift_m) and |roll|, |yaw drift| <= LATERAL_LIMIT_DEG
     are part of the verdict. ``basin`` (3-D): the run again from each of BASIN's starts
     (``basin`` in verify3d.json; not part of the verdict).
 
-    ``law_kind``: "machine" (planar; the default there: the machine model's orbit at the
-    design's leg mass and its whole-state LQR, robot/gait.py, the run started in the orbit's
-    state, machine/state.py), "calibrated" (the LQR on MuJoCo's own stride map, calibrate.py;
-    the 3-D default) or "template" (quadbound.control's law on the template's map);
+    ``law_kind``: "machine" (the default: the machine model's orbit at the design's leg mass
+    under the drive's limits and its whole-state LQR, robot/gait.py, the run started in the
+    orbit's state, machine/state.py), "calibrated" (the LQR on MuJoCo's own stride map,
+    calibrate.py; for the 3-D robot calibrated again on its own map; the default with
+    ``abduction``, whose drives the planar machine model does not carry) or "template"
+    (quadbound.control's law on the template's map);
     ``swing``: the flight servo, "profile" (the design's minimum-jerk swing) or "hold" (the
     leg's absolute angle held).
     ``cache``: the calibration is stored in DIR/verify_calibration.json, keyed by a hash of
@@ -190,12 +193,15 @@ def verify(
 
     if model not in MODELS:
         raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
-    law_kind = DEFAULT_LAW[model] if law_kind is None else law_kind
+    abducted = model == "3d" and abduction  # the machine model has no abduction drives
+    if law_kind is None:
+        law_kind = "calibrated" if abducted else DEFAULT_LAW
+    if law_kind == "machine" and abducted:
+        raise ParameterError("law = 'machine' with the abduction drives: the machine model's "
+                             "orbit is the planar robot's, without their mass at the hips; "
+                             "use law = 'calibrated'")  # fmt: skip
     if law_kind not in LAWS:
         raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
-    if law_kind == "machine" and model != "planar":
-        raise ParameterError(f"law = 'machine' with model = {model!r}: the machine model's "
-                             "law runs the planar robot only")  # fmt: skip
     if swing not in SWINGS:
         raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
