@@ -51,7 +51,7 @@ def _closed_loop(g, p, law, strides, kick=1e-3):
 def test_the_gait_at_3_percent_legs_is_a_fixed_point_of_the_whole_map(gait, gait3):
     g = gait3
     assert g.ok and g.leg_mass == pytest.approx(LEGS)
-    assert [m for m, _, _ in g.path] == pytest.approx([0.005, 0.0175, 0.03])
+    assert [m for m, _, _ in g.path] == pytest.approx([0.03])  # Newton at 3 % directly
     assert g.residual < RESIDUAL
     p = _parameters(gait)
     # the orbit is the model's, not its tolerance's: at 1e-12 the stride still returns to it
@@ -146,3 +146,20 @@ def test_a_start_that_falls_is_a_status(gait, gait3):
     assert not g.ok and g.status.startswith(f"no gait at {LEGS:g} per leg: ")
     assert "a stride of the Newton iteration failed: " in g.status  # with the stride's reason
     assert g.stride is None and np.isnan(g.path[0][2])
+
+
+def test_where_newton_at_the_target_fails_the_continuation_runs(gait, monkeypatch):
+    from dataclasses import replace
+
+    from quadbound.robot import gait as G
+
+    original = G.continue_in_leg_mass
+
+    def direct_fails(parameters_at, leg_masses, state, inputs):
+        g = original(parameters_at, leg_masses, state, inputs)
+        return replace(g, status="planted") if len(leg_masses) == 1 else g
+
+    monkeypatch.setattr(G, "continue_in_leg_mass", direct_fails)
+    g = G.machine_gait(description(LEGS), gait[0], step=0.0125)
+    assert g.ok and [m for m, _, _ in g.path] == pytest.approx([0.03, 0.005, 0.0175, 0.03])
+    assert g.residual < RESIDUAL

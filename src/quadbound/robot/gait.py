@@ -265,20 +265,29 @@ def machine_gait(
     desc: RobotDescription, fixed_point, *, start: float = 0.005, step: float = 0.005, limits=None
 ) -> MachineGait:
     """The machine's bound of ``desc`` (its leg mass the target) at the template gait
-    ``fixed_point``'s apex targets, by continuation in leg mass from ``start`` (per physical
-    leg, the leg's other ratios kept) with the template's law and swing as the first guess;
-    ``limits`` the hips' (machine.servo.HipLimits-like, SI) or None (unlimited)."""
+    ``fixed_point``'s apex targets, with the template's law and swing as the first guess:
+    Newton at the target leg mass from there, and where that fails by continuation in leg mass
+    from ``start`` (per physical leg, the leg's other ratios kept; the gait's ``path`` holds
+    both tries). ``limits`` the hips' (machine.servo.HipLimits-like, SI) or None (unlimited).
+    (Measured at 3 % legs: 143 strides directly, 466 by continuation from 0.5 %.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
     target = desc.leg.mass / desc.mass
-    path = leg_mass_path(target, start, step)
 
     def parameters_at(m: float) -> np.ndarray:
         leg = desc.leg.scaled(m / target) if target > 0 else desc.leg
         return parameters(replace(desc, leg=leg), fixed_point.stride_time, limits)
 
-    s, u = machine_start(parameters_at(path[0]), law, swing)
-    return continue_in_leg_mass(parameters_at, path, s, u)
+    def from_template(path) -> MachineGait:
+        s, u = machine_start(parameters_at(path[0]), law, swing)
+        return continue_in_leg_mass(parameters_at, path, s, u)
+
+    direct = from_template((target,))
+    path = leg_mass_path(target, start, step)
+    if direct.ok or len(path) == 1:
+        return direct
+    gait = from_template(path)
+    return replace(gait, path=direct.path + gait.path, strides=direct.strides + gait.strides)
 
 
 TORSO_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y, theta, xdot, thetadot (as control's LQR)
