@@ -224,6 +224,27 @@ def test_a_failed_machine_orbit_is_a_reason(design_dir, monkeypatch):
                for r in result.reasons)  # fmt: skip
 
 
+def test_a_failed_orbit_and_a_failed_calibration_are_both_reasons(design_dir, monkeypatch):
+    """The fallback's own failure does not hide why it ran."""
+    from dataclasses import replace
+
+    from quadbound.machine import calibrate
+    from quadbound.robot import gait
+
+    found = gait.machine_gait
+    monkeypatch.setattr(gait, "machine_gait",
+                        lambda *a, **k: replace(found(*a, **k), status="lost (planted)"))  # fmt: skip
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("Newton stalled (planted)")
+
+    monkeypatch.setattr(calibrate, "calibrate", fail)
+    result = verify(design_dir, 1, figures=False, cache=False)
+    assert not result.passed and result.calibration_ok is False
+    assert any("machine model's orbit failed (lost (planted))" in r for r in result.reasons)
+    assert any("Newton stalled (planted)" in r for r in result.reasons)
+
+
 def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     """The machine model's orbit (its stride's RMS and peak hip torque and peak speed per
     physical hip) against MuJoCo's run of it on the default design: within 5 % (measured

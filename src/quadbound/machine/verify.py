@@ -245,7 +245,7 @@ def verify(
         law_kind = "given"
     template_law = law
     law_kind_asked = law_kind
-    calibration_problem = ""
+    problems: list[str] = []  # the law's: each a reason of the verdict
     signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
     T = fp.stride_time
     timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
@@ -264,8 +264,8 @@ def verify(
                 if not orbit.ok
                 else (f"its whole-state LQR's closed-loop radius is {full_law.spectral_radius:.3g}")
             )
-            calibration_problem = (f"the machine model's orbit failed ({why}): the "
-                                   "calibrated law was run instead")  # fmt: skip
+            problems.append(f"the machine model's orbit failed ({why}): the calibrated law "
+                            "was run instead")  # fmt: skip
             law_kind, resume = "calibrated", None
             law_name += "; machine model's orbit FAILED"
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
@@ -281,8 +281,8 @@ def verify(
                 calibration = cb.calibrate(machine, law, hip, signs, T, timing,
                                            torque_limit=torque_limit, swing=swing)  # fmt: skip
             except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
-                calibration_problem = (f"the calibration on MuJoCo's stride map failed ({exc}): "
-                                       "the template's law was run instead")  # fmt: skip
+                problems.append(f"the calibration on MuJoCo's stride map failed ({exc}): the "
+                                "template's law was run instead")  # fmt: skip
                 law_kind = "template"
                 law_name += "; calibration FAILED, the template's law run"
             else:
@@ -290,17 +290,18 @@ def verify(
                     cb.save(calibration, folder / cb.CACHE, key)
     if calibration is not None:
         law, timing = calibration.law, calibration.timing
-        if not np.max(np.abs(calibration.residual)) < 5.0 * cb.TOL:
-            calibration_problem = (f"the calibration did not converge: its fixed point's "
-                                   f"residual {np.max(np.abs(calibration.residual)):.3g} is "
-                                   f"above 5 x its tolerance {cb.TOL:g}")  # fmt: skip
+        converged = bool(np.max(np.abs(calibration.residual)) < 5.0 * cb.TOL)
+        if not converged:
+            problems.append(f"the calibration did not converge: its fixed point's residual "
+                            f"{np.max(np.abs(calibration.residual)):.3g} is above 5 x its "
+                            f"tolerance {cb.TOL:g}")  # fmt: skip
         how = "cached" if calibration.cached else f"{calibration.strides} MuJoCo strides"
         res = float(np.max(np.abs(calibration.residual)))
         law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
-        if calibration_problem:
+        if not converged:
             law_name += "; calibration NOT CONVERGED"
-    elif law_kind == "calibrated" and not calibration_problem:
-        calibration_problem = (
+    elif law_kind == "calibrated" and not problems:
+        problems.append(
             "no calibration on MuJoCo's stride map: the stride law has no "
             "linearisation to start from; the open-loop stand-in was run"
         )
@@ -344,9 +345,9 @@ def verify(
             common["timing"] = timing
             res_3d = float(np.max(np.abs(calibration_3d.residual)))
             if not res_3d < 5.0 * cb.TOL:
-                calibration_problem = (f"the calibration on the 3-D robot's map did not "
-                                       f"converge: residual {res_3d:.3g} above 5 x its tolerance "
-                                       f"{cb.TOL:g}")  # fmt: skip
+                problems.append(f"the calibration on the 3-D robot's map did not converge: "
+                                f"residual {res_3d:.3g} above 5 x its tolerance "
+                                f"{cb.TOL:g}")  # fmt: skip
             how = "cached" if calibration_3d.cached else f"{calibration_3d.strides} strides"
             law_name += (f"; calibrated again on the 3-D robot's map (residual "
                          f"{np.max(np.abs(calibration_3d.residual)):.2g}, {how})")  # fmt: skip
@@ -381,8 +382,7 @@ def verify(
     gait = vd.gait_check(out.apexes[1:], vd.design_targets(sheet, ts))
     if not gait["on_designed_gait"]:
         reasons.append(gait["reason"])
-    if calibration_problem:
-        reasons.append(calibration_problem)
+    reasons += problems
     duration = (out.apex_times[-1] - out.apex_times[0]) if out.strides else 0.0
     motor = {k: v for k, v in spec.drive.to_dict().items()
              if isinstance(v, float) and k in vd.MOTOR_KEYS}  # fmt: skip
@@ -435,7 +435,7 @@ def verify(
         limit_violations=violations,
         on_designed_gait=gait["on_designed_gait"],
         gait=gait,
-        calibration_ok=not calibration_problem
+        calibration_ok=not problems
         if law_kind_asked in ("calibrated", "machine")
         else None,
         electrical=power,
