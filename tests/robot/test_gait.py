@@ -163,3 +163,14 @@ def test_where_newton_at_the_target_fails_the_continuation_runs(gait, monkeypatc
     g = G.machine_gait(description(LEGS), gait[0], step=0.0125)
     assert g.ok and [m for m, _, _ in g.path] == pytest.approx([0.03, 0.005, 0.0175, 0.03])
     assert g.residual < RESIDUAL
+
+
+def test_a_failed_continuation_step_is_halved(gait):
+    """Legs of 10 % per leg: the fixed steps of 1 % stopped at 2.4 % (Newton's line search at
+    3.35 %); halving a failed step carries the orbit to 8.66 %, where the strides beyond fall
+    (measured: 8.664 % reached, the next try at 8.668 % falls), and the status says between
+    which masses it ends."""
+    g = machine_gait(description(0.10), gait[0], step=0.01)
+    assert not g.ok and g.status.startswith("the gait ends between ")
+    assert 0.08 < g.leg_mass < 0.10
+    assert np.isfinite(g.residual) and g.residual < RESIDUAL

@@ -62,6 +62,7 @@ RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the st
 FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
 CENTRAL_STEP = 1e-5  # the linearisation's central differences
 MAX_ITERATIONS = 20
+HALVINGS = 3  # a continuation step whose Newton fails is halved at most this often in a row
 BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyden's update)
 
 
@@ -87,6 +88,8 @@ class MachineGait:
     @property
     def multipliers(self) -> np.ndarray:
         """The whole map's eigenvalues, largest modulus first."""
+        if not np.all(np.isfinite(self.A)):  # no linearisation (the status says why)
+            return np.full(len(self.A), complex(math.nan))
         ev = np.linalg.eigvals(self.A)
         return ev[np.argsort(-np.abs(ev))]
 
@@ -206,28 +209,37 @@ def continue_in_leg_mass(
     leg_masses: Sequence[float],
     state,
     inputs,
+    halvings: int = HALVINGS,
 ) -> MachineGait:
     """The machine's bound along ``leg_masses`` (increasing, per physical leg), each Newton
-    started from the last orbit; ``parameters_at(m)`` the parameter row at leg mass m;
-    ``state`` and ``inputs`` the start (an apex state of the machine at the first mass)."""
+    started from the last orbit, a step whose Newton fails halved (at most ``halvings`` times
+    in a row; every try is in the path); ``parameters_at(m)`` the parameter row at leg mass
+    m; ``state`` and ``inputs`` the start (an apex state of the machine at the first mass)."""
     s, u = np.asarray(state, float), np.asarray(inputs, float)
     path: list[tuple[float, int, float]] = []
     strides, reached, status = 0, math.nan, "ok"
     p = None
-    for m in leg_masses:
+    todo, cut = list(leg_masses)[::-1], 0  # a stack: the next mass last
+    while todo:
+        m = todo.pop()
         q = parameters_at(m)
         res, s1, u1, k = periodic_gait(q, s, u)
         strides += k
         last = res.history[-1] if res.history else math.nan  # nan: the start fell
         path.append((float(m), max(len(res.history) - 1, 0), last))
-        if not res.converged:
-            status = (
-                (f"the gait ends between {reached:g} and {m:g} of the robot per leg: {res.reason}")
-                if path[:-1]
-                else f"no gait at {m:g} per leg: {res.reason}"
-            )
-            break
-        s, u, p, reached = s1, u1, q, float(m)
+        if res.converged:
+            s, u, p, reached, cut = s1, u1, q, float(m), 0
+            continue
+        if math.isfinite(reached) and cut < halvings:
+            cut += 1
+            todo += [m, 0.5 * (reached + m)]  # the midpoint first, then m again
+            continue
+        status = (
+            f"the gait ends between {reached:g} and {m:g} of the robot per leg: {res.reason}"
+            if math.isfinite(reached)
+            else f"no gait at {m:g} per leg: {res.reason}"
+        )
+        break
     if p is None:
         empty = np.zeros((0, 0))
         return MachineGait(
@@ -237,6 +249,8 @@ def continue_in_leg_mass(
     residual = float(np.max(np.abs(stride.state[STATE] - s[STATE])))
     A, B = linearisation(p, s, u)
     strides += 1 + 2 * (STATE.size + INPUTS.size)
+    if status == "ok" and not np.all(np.isfinite(A)):
+        status = "the orbit's linearisation failed: a stride of its central differences fell"
     return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
 
 
