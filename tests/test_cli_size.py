@@ -52,8 +52,8 @@ def test_paper_drive_reproduces_table_4():
 
 def test_catalogue_drive():
     result = runner.invoke(app, ["size", "--motor", "496651", "--gearhead", "203120", "--json"])
-    assert result.exit_code in (0, 1), result.output  # 1: infeasible, with the limit named
-    record = json.loads(result.output.split("\nno feasible")[0])
+    assert result.exit_code == 0, result.output  # this pair carries the 10 kg robot
+    record = json.loads(result.output)
     assert set(record) >= KEYS
 
 

@@ -195,8 +195,9 @@ def test_verify_3d_on_the_command_line(calibrated):
     folder, _ = calibrated
     res = CliRunner().invoke(app, ["verify", str(folder), "--model", "3d", "--strides", "1",
                                    "--no-figures"], env={"COLUMNS": "200"})  # fmt: skip
-    assert res.exit_code in (0, 1), res.output
-    assert "3-D: |roll| max" in res.output
+    # one stride: fewer apexes than the gait check holds, so the verdict fails (exit 1)
+    assert res.exit_code == 1, res.output
+    assert "3-D: |roll| max" in res.output and "fewer than the 5 held" in res.output
     bad = CliRunner().invoke(app, ["verify", str(folder), "--model", "2d"])
     assert bad.exit_code == 2 and "model" in bad.stderr and len(bad.stderr.splitlines()) == 1
 
