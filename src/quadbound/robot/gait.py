@@ -1,5 +1,6 @@
 """The machine's periodic bound: a fixed point of the compiled model's stride map on its whole
-apex state, found by continuation in leg mass from the template's active gait.
+apex state, found from the template's active gait (at the leg mass asked, else by
+continuation in leg mass).
 
 The map. One stride of the machine model (dynamics.machine_stride) takes the apex state s (the
 torso, the legs' hip angles, lengths and rates, the swing servos' internal states) and the
@@ -17,11 +18,12 @@ machine_strides), kept with Broyden's update while a step cuts the residual tenf
 is smooth between the events of one event sequence, and the stride's own tolerance TOL sets
 the residual's floor (~1e-9 at 1e-10).
 
-The continuation. From the template's active gait (its inputs, apex pitch and swing timing, as
-verify runs the MuJoCo robot), one stride of the machine with light legs gives the legs' state
-and the mode flags at an apex; Newton then converges at the lightest leg mass of the path and
-each next leg mass starts from the last orbit. The path ends where Newton fails: the gait's
-leg mass is then the last reached, with its status saying so.
+The start and the continuation. From the template's active gait (its inputs, apex pitch and
+swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
+and the mode flags at an apex; Newton starts there at the leg mass asked. Where it fails, the
+same start at light legs begins a continuation in leg mass, each leg mass from the last orbit,
+a failed step halved; the path ends where Newton still fails: the gait's leg mass is then the
+last reached, with its status saying so (``path`` holds every try).
 
 The linearisation. A = ds'/ds over STATE at the inputs held, B = ds'/du, by central
 differences at the fixed point: the multipliers of the whole map (the leg-swing mode among
@@ -49,13 +51,15 @@ from .dynamics import (
     start_state,
     stride_inputs,
 )
-from .full_state import FullStateLaw
+from .full_state import APEX, FullStateLaw
 from .template import TemplateLaw, TemplateSwing, template_law, template_swing
 
 # the apex state's entries Newton moves: pitch; legs' hip angles and slides; their rates; the
 # swing servos' progress, low-passed torso acceleration, start angle, nominal time, carry
 FREE = np.array([2, 3, 4, 5, 6, 10, 11, 12, 13, *range(mb.Y_SV, mb.S_MODE)])
-STATE = np.array([1, 2, 7, 9, *FREE[1:]])  # the map's state: the torso's four apex entries + FREE
+TORSO = list(APEX)  # the torso's apex entries (y, theta, xdot, thetadot) in the state
+STATE = np.array([*TORSO, *FREE[1:]])  # the map's state: the torso's four + FREE less the pitch
+AT_APEX_ZERO = [0, mb.NQ + 1]  # x and the vertical speed, 0 at an apex
 INPUTS = np.array([mb.I_UB, mb.I_UF, mb.I_UT])
 TOL = 1e-10  # the strides' tolerance
 RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the strides' floor
@@ -96,7 +100,7 @@ class MachineGait:
     @property
     def apex(self) -> np.ndarray:
         """(y, theta, xdot, thetadot) of the torso at the apex."""
-        return self.state[[1, 2, 7, 9]].copy()
+        return self.state[TORSO].copy()
 
     @property
     def law_inputs(self) -> np.ndarray:
@@ -152,7 +156,7 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     y, xdot, thetadot in ``state`` are the targets, its x and ydot 0). Returns (NewtonResult, its
     state and input rows, strides run)."""
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
-    s[0], s[8] = 0.0, 0.0
+    s[AT_APEX_ZERO] = 0.0
     z0 = np.concatenate([s[FREE], u[INPUTS]])
     n = z0.size
     count = [0]
@@ -270,8 +274,8 @@ def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
     u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
     first = machine_stride(p, s0, u, TOL)
     s = first.state.copy() if first.status == 0 else s0
-    s[[1, 2, 7, 9]] = law.apex
-    s[0], s[8] = 0.0, 0.0
+    s[TORSO] = law.apex
+    s[AT_APEX_ZERO] = 0.0
     return s, u
 
 
