@@ -18,7 +18,7 @@ from quadbound.control import stride_controller  # noqa: E402
 from quadbound.machine import calibrate as cb  # noqa: E402
 from quadbound.machine.mjcf import mjcf_spec  # noqa: E402
 from quadbound.machine.model import Machine  # noqa: E402
-from quadbound.machine.servo import HipLimits  # noqa: E402
+from quadbound.robot.description import HipLimits  # noqa: E402
 from quadbound.robot.gait import machine_gait  # noqa: E402
 from tests.robot._robot import LOSSES, description, template_gait  # noqa: E402
 

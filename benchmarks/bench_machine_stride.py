@@ -19,8 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from quadbound.machine.mjcf import mjcf_spec  # noqa: E402
 from quadbound.machine.model import Machine, relative_error  # noqa: E402
 from quadbound.machine.run import run  # noqa: E402
-from quadbound.machine.servo import HipLimits  # noqa: E402
 from quadbound.robot import dynamics as dyn  # noqa: E402
+from quadbound.robot.description import HipLimits  # noqa: E402
 from tests.robot._robot import description, machine_start, template_gait  # noqa: E402
 
 

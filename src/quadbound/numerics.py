@@ -149,7 +149,9 @@ def newton(
     fraction 1e-4 of the step; without, every step is taken and a failed evaluation ends the
     search. ``start``: the evaluation at x0 when the caller has it. ``jacobian(x, r)``: the
     Jacobian where ``evaluate`` gives None for it, computed at the accepted iterates only (the
-    line search's trials then cost a residual each), or a str saying why it cannot be."""
+    line search's trials then cost a residual each), or a str saying why it cannot be; a line
+    search that fails on a Jacobian ``evaluate`` gave (an update, not ``jacobian``'s) is tried
+    again once with ``jacobian``'s."""
     x = np.asarray(x0, float).copy()
     here = evaluate(x) if start is None else start
     if isinstance(here, str):
@@ -159,6 +161,7 @@ def newton(
     for _ in range(max_iterations):
         if history[-1] <= tol:
             break
+        fresh = jac is None
         if jac is None:
             got = jacobian(x, r) if jacobian is not None else "no Jacobian"
             if isinstance(got, str):
@@ -169,6 +172,9 @@ def newton(
         except np.linalg.LinAlgError:
             return NewtonResult(x, r, False, tuple(history), "singular Jacobian")
         taken = _newton_step(evaluate, x, step, history[-1], line_search, halvings)
+        if isinstance(taken, str) and not fresh and jacobian is not None:
+            jac = None  # the update failed: once more with the caller's Jacobian
+            continue
         if isinstance(taken, str):
             return NewtonResult(x, r, False, tuple(history), taken)
         x, (r, jac) = taken

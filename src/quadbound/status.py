@@ -191,6 +191,13 @@ CODES: tuple[Code, ...] = (
         "no active gait: constant hip torques cannot keep this passive gait running (counted "
         "only at the shapes tried, best first)",
     ),
+    Code(
+        509,
+        "design",
+        "no_machine_gait",
+        "no machine gait: the machine model (legs with mass, the rotors, the swing servo) has no "
+        "periodic bound at this shape (counted only at the shapes evaluated on it, best first)",
+    ),
     # --- gait (gait/fixedpoint.py; a converged gait is OK) ---------------------------------
     Code(601, "gait", "no_gait", "no gait found: the solver could not start or failed at once"),
     Code(602, "gait", "not_converged", "the solver iterated but did not converge to a gait"),

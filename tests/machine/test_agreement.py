@@ -68,7 +68,7 @@ def test_physical_run_agrees_too(gait):
     import math
 
     from quadbound.machine.run import OpenLoop, run
-    from quadbound.machine.servo import HipLimits
+    from quadbound.robot.description import HipLimits
 
     robot = describe_shape(SHAPE, 10.0, 0.4, **split_leg(1e-4, 1e-4))
     machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(robot, timestep=5e-5)))

@@ -29,7 +29,7 @@ from quadbound.machine.model import HIPS, TH, Machine, Z
 from quadbound.machine.model import leg_parts as _leg_parts
 from quadbound.machine.run import CLEARED
 from quadbound.machine.servo import SwingServo
-from quadbound.machine.verify import _hip_limits, verify
+from quadbound.machine.verify import verify
 from quadbound.robot.build import description_of, read_design
 
 
@@ -40,7 +40,7 @@ def machine(design_dir):
 
 @pytest.fixture
 def limits(design_dir):
-    return _hip_limits(description_of(read_design(design_dir)).drive)
+    return description_of(read_design(design_dir)).drive.hip_limits()
 
 
 # the machine law's runs about the model's orbit: MuJoCo at robot.xml's dt 1e-4 agrees with the

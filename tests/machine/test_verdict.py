@@ -12,7 +12,7 @@ from quadbound.machine import verdict as vd
 from quadbound.machine.mjcf import write_design_mjcf
 from quadbound.machine.model import Machine
 from quadbound.machine.run import OpenLoop, run
-from quadbound.machine.verify import _hip_limits, verify
+from quadbound.machine.verify import verify
 from quadbound.robot.build import description_of, read_design
 
 LIMITS = {"torque_continuous": 1.4, "torque_peak": 3.5, "speed_continuous": 13.0,
@@ -160,7 +160,7 @@ def test_the_runner_measures_a_torque_beyond_the_peak(design_dir):
     spec = description_of(sheet)
     machine = Machine.from_xml(write_design_mjcf(design_dir))
     limits = spec.drive.limits()
-    hip = _hip_limits(spec.drive)
+    hip = spec.drive.hip_limits()
     e = spec.mass * spec.gravity * spec.leg_length
     ts = math.sqrt(spec.leg_length / spec.gravity)
     shape = qb.Shape(sheet["r"], sheet["p"], sheet["j"])
@@ -232,8 +232,11 @@ def test_a_failed_orbit_and_a_failed_calibration_are_both_reasons(design_dir, mo
     from quadbound.robot import gait
 
     found = gait.machine_gait
-    monkeypatch.setattr(gait, "machine_gait",
-                        lambda *a, **k: replace(found(*a, **k), status="lost (planted)"))  # fmt: skip
+
+    def lost(*a, **k):
+        return replace(found(*a, **k), status="lost (planted)")
+
+    monkeypatch.setattr(gait, "machine_gait", lost)
 
     def fail(*args, **kwargs):
         raise RuntimeError("Newton stalled (planted)")
@@ -247,15 +250,13 @@ def test_a_failed_orbit_and_a_failed_calibration_are_both_reasons(design_dir, mo
 
 def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     """The machine model's orbit (its stride's RMS and peak hip torque and peak speed per
-    physical hip) against MuJoCo's run of it on the default design: within 5 % (measured
-    0.7 %, 1.8 %, 0.0 %)."""
+    physical hip, and RMS speed) against MuJoCo's run of it on the default design: within 5 %
+    (measured 0.7 %, 1.8 %, 0.0 %)."""
     result = verify(design_dir, 6, figures=False)
     orbit = result.machine_orbit
     assert result.law == "machine" and orbit["status"] == "ok"
-    assert max(orbit["hip_torque_rms_si"]) == pytest.approx(result.hip_torque_rms, rel=5e-2)
-    assert max(orbit["hip_torque_peak_si"]) == pytest.approx(result.hip_torque_peak, rel=5e-2)
-    assert max(orbit["hip_speed_peak_si"]) == pytest.approx(result.hip_speed_peak, rel=5e-2)
     demand = result.machine_demand  # the design's MuJoCo check prints it (its Orbit column)
-    assert demand == {"torque_rms": max(orbit["hip_torque_rms_si"]),
-                      "torque_peak": max(orbit["hip_torque_peak_si"]),
-                      "speed_peak": max(orbit["hip_speed_peak_si"])}  # fmt: skip
+    assert demand["torque_rms"] == pytest.approx(result.hip_torque_rms, rel=5e-2)
+    assert demand["torque_peak"] == pytest.approx(result.hip_torque_peak, rel=5e-2)
+    assert demand["speed_peak"] == pytest.approx(result.hip_speed_peak, rel=5e-2)
+    assert demand["speed_rms"] == pytest.approx(result.hip_speed_rms, rel=5e-2)

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from quadbound.cli import app
 from quadbound.machine.model3d import Machine3D, attitude, snapshot_from_planar
 from quadbound.machine.run import run
-from quadbound.machine.verify import _hip_limits, verify
+from quadbound.machine.verify import verify
 from quadbound.machine.verify3d import basin_starts
 from quadbound.machine.verify3d_report import write_section
 
@@ -110,7 +110,7 @@ def _symmetric_runs(folder, strides):
     three = _three_d(folder)
     start = snapshot_from_planar(planar, snap, three)
     flat = run(planar, law, strides, s["limits"], signs, resume=snap, **options)
-    limits = _hip_limits(_drive(folder), drives=1)
+    limits = _drive(folder).hip_limits(drives=1)
     spatial = run(three, law, strides, limits, signs, resume=start, **options)
     return flat, spatial
 

@@ -19,8 +19,8 @@ import pytest
 from quadbound.machine.mjcf import mjcf_spec
 from quadbound.machine.model import Machine, relative_error
 from quadbound.machine.run import OpenLoop, run
-from quadbound.machine.servo import HipLimits
 from quadbound.robot import dynamics as dyn
+from quadbound.robot.description import HipLimits
 
 from ._robot import description, machine_start
 

@@ -111,9 +111,10 @@ def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
 
     from quadbound.machine.model import relative_error
     from quadbound.machine.run import OpenLoop, run
-    from quadbound.machine.servo import HipLimits, Timing
+    from quadbound.machine.servo import Timing
     from quadbound.machine.state import snapshot_from_state
     from quadbound.robot import _multibody as mb
+    from quadbound.robot.description import HipLimits
 
     g, desc = gait3, description(LEGS)
     T, inf = gait[0].stride_time, math.inf

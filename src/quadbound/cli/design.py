@@ -260,7 +260,7 @@ def design(
             beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
             grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
             workers=workers, progress=progress, cost=cost, checks=checks, screen=screen,
-            candidates=max(candidates, 1),
+            candidates=max(candidates, 1), log=err.print,
         )  # fmt: skip
         if beat is not None:
             beat.idle()

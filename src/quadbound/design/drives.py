@@ -195,12 +195,13 @@ def _evaluate_drives(
             c = reflected_inertia(drives.rotor_inertia_kg_m2, drives.reduction, target, rho, checks)
             peak, rms = drive_torques({k: v[i] for k, v in demand.profile.items()},
                                       demand.mean[i], c, checks)  # fmt: skip
+            peak, rms, omega = demand.on_machine(i, peak, rms)
             tau = torque_demand(demand.mean[i][col], rms, peak, ratio[cls], checks)
             s = size_pairs(
                 drives,
                 target,
                 hip_torque=tau,
-                hip_speed=demand.omega[i][col],
+                hip_speed=omega[col],
                 r=demand.r[i][col],
                 p=demand.p[i][col],
                 j=demand.j[i][col],
@@ -235,7 +236,13 @@ def _evaluate_drives(
 class _Demand:
     """Per shape (flat): the hip demand (torques per physical hip, m g l0: the mean in stance,
     RMS and peak over the stride; the peak speed), the shape, whether it has a gait that passes
-    the geometric checks, and the geometric reason code of those that do not (-1: none)."""
+    the geometric checks, and the geometric reason code of those that do not (-1: none).
+
+    ``machine``: per shape, the machine model's orbit (design/on_machine.py) with one drive:
+    its RMS torque, peak torque and peak speed, and the template's RMS and peak torque with that
+    drive; NaN where not evaluated. Where known, a drive's torques are the machine's shifted by
+    the template's difference between its rotor and the orbit's (exact for the orbit's drive);
+    the speed is the machine's."""
 
     mean: np.ndarray
     profile: dict  # the stride profiles' arrays (ShapeChecks.profile), zero where not solved
@@ -245,6 +252,32 @@ class _Demand:
     j: np.ndarray
     solved: np.ndarray
     rejected: np.ndarray
+    machine: np.ndarray  # (shapes, 5)
+
+    def on_machine(self, rows, peak, rms):
+        """(peak, rms, peak speed) at ``rows`` from the template's (``peak``, ``rms``: arrays
+        rows x drives): the machine's where known (see the class), else the template's."""
+        m = self.machine[rows]
+        known = np.isfinite(m[:, 0])
+        omega = np.where(known, m[:, 2], self.omega[rows])
+        if known.any():
+            peak, rms = peak.copy(), rms.copy()
+            rms[known] += (m[known, 0] - m[known, 3])[:, None]
+            peak[known] += (m[known, 1] - m[known, 4])[:, None]
+        return peak, rms, omega
+
+    def template_torques(self, k: int, c, checks) -> tuple[float, float]:
+        """(peak, rms) of the template at shape ``k`` with a drive of reflected inertia ``c``."""
+        peak, rms = drive_torques({n: v[k : k + 1] for n, v in self.profile.items()},
+                                  self.mean[k : k + 1], c, checks)  # fmt: skip
+        return float(np.ravel(peak)[0]), float(np.ravel(rms)[0])
+
+    def row(self, k: int) -> _Demand:
+        """Shape ``k`` alone."""
+        one = slice(k, k + 1)
+        return _Demand(self.mean[one], {n: v[one] for n, v in self.profile.items()},
+                       self.omega[one], self.r[one], self.p[one], self.j[one],
+                       self.solved[one], self.rejected[one], self.machine[one])  # fmt: skip
 
 
 def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
@@ -265,5 +298,6 @@ def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
     # unused rows: zero torques over a unit stride time
     profile = {k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
                for k, v in sc.profile.items()}  # fmt: skip
-    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected)
+    machine = np.full((len(tau), 5), np.nan)
+    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected, machine)
     return demand, sc

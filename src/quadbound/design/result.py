@@ -130,6 +130,8 @@ class Design:
     robot: RobotDescription | None = None  # the optimum as built (robot.xml, verify read it)
     screening: tuple = ()  # (Candidate, Screening) pairs of the machine check, best first
     control: DesignControl | None = None  # the stride controller of the optimum's gait
+    # the best shapes evaluated on the machine model (design/on_machine.py), by flat index
+    machine: dict = field(default_factory=dict)
 
     @property
     def verified(self) -> bool | None:
@@ -190,6 +192,7 @@ class Design:
             "control": None if self.control is None else self.control.to_dict(),
             "robot": None if self.robot is None else self.robot.to_dict(),
             "machine_check": [{**c.to_dict(), **r.to_dict()} for c, r in self.screening],
+            "machine_model": [e.to_dict() for e in self.machine.values()],
             "verified": self.verified,
         }
 

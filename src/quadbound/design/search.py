@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -45,6 +46,7 @@ from ..errors import NoSolution, ParameterError, ParameterRangeWarning, check_po
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from ..robot.build import describe
+from ..robot.gait import HipDemand
 from .checks import (
     COSTS,
     MachineChecks,
@@ -62,6 +64,8 @@ from .drives import (
 )
 from .honest import held_torque
 from .index import check_weights
+from .on_machine import MachineEvaluation, best_on_machine
+from .on_machine import evaluate as evaluate_on_machine
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
 from .result import Candidate, Design, DesignInputs, Screening
 from .sheet import DesignSheet, MachineInputs, build_sheet
@@ -96,6 +100,8 @@ def design(
     progress=None,
     screen=None,
     candidates: int = defaults.CANDIDATES,
+    on_machine: bool | None = None,
+    log=None,
 ) -> Design:
     """The optimal robot of ``target_mass`` (kg) over a shape grid and a drive catalogue.
 
@@ -114,7 +120,10 @@ def design(
     :func:`quadbound.study.sweep`. ``screen``: a machine check of the ``candidates`` best
     designs (a callable taking a list of :class:`Candidate` and returning their
     :class:`Screening`, e.g. quadbound.machine.loop.mujoco_screen()); the design is then the
-    best that passes (the best, with its failed screening, when none does).
+    best that passes (the best, with its failed screening, when none does). ``on_machine``:
+    the ``candidates`` best evaluated on the machine model first, their drives sized again on
+    its demand (design/on_machine.py; default: with a ``screen`` and legs with mass); ``log``
+    gets a line per shape so evaluated.
 
     Raises ParameterError on bad input and when no evaluation is feasible (naming the reasons).
     """
@@ -199,21 +208,22 @@ def design(
     )
     timings["drives"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    best, point, pi = _optimum_with_active_gait(ranking, drives, counts, (ds, losses, rho))
-    if best is None:
+    point_args = (ds, losses, rho)
+    if on_machine is None:
+        on_machine = screen is not None and checks.leg_mass_fraction > 0
+    count = candidates if screen is not None or on_machine else 1
+    evaluations: dict[int, MachineEvaluation] = {}
+    if on_machine:
+        chosen, evaluations = _on_machine(ranking, drives, counts, point_args, count, inputs, log)
+    else:
+        chosen = _best_shapes(ranking, drives, counts, point_args, count)
+    if not chosen:
         raise NoSolution(_no_design_message(target, counts))
     screening: tuple[tuple[Candidate, Screening], ...] = ()
+    best, point, _ = chosen[0]
     if screen is not None:
-        best, point, pi, screening = _screened(
-            ranking,
-            drives,
-            counts,
-            (ds, losses, rho),
-            (best, point, pi),
-            screen,
-            candidates,
-            inputs,
-        )
+        best, point, screening = _screened(chosen, screen, inputs)
+    pi = ranking.index(drives)
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
     shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
@@ -263,6 +273,7 @@ def design(
         robot,
         screening,
         control,
+        evaluations,
     )
 
 
@@ -372,13 +383,9 @@ def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_a
     )
 
 
-def _screened(ranking: Ranking, drives: _Drives, counts, point_args, first, screen,
-              count: int, inputs: DesignInputs):  # fmt: skip
-    """The ``count`` best shapes with an active gait (``first`` = (index, point, P.I.) the
-    best) run through ``screen`` (a list of Candidate -> a list of Screening, in the same
-    order); the best that passes is the design's, else the best. Returns (index, point, P.I.,
-    the candidates with their screenings)."""
-    chosen = [first]
+def _best_shapes(ranking: Ranking, drives: _Drives, counts, point_args, count: int) -> list:
+    """The ``count`` best shapes with an active gait, [(index, point, P.I.)], best first."""
+    chosen: list = []
     while len(chosen) < count:
         best, point, pi = _optimum_with_active_gait(
             ranking, drives, counts, point_args, exclude=[c[0] for c in chosen]
@@ -386,6 +393,37 @@ def _screened(ranking: Ranking, drives: _Drives, counts, point_args, first, scre
         if best is None:
             break
         chosen.append((best, point, pi))
+    return chosen
+
+
+def _on_machine(ranking: Ranking, drives: _Drives, counts, point_args, count: int,
+                inputs: DesignInputs, log=None):  # fmt: skip
+    """The ``count`` best shapes after their evaluation on the machine model (design/
+    on_machine.py), their points' sheets with the machine's demand; and the evaluations."""
+    leg = inputs.to_dict()
+
+    def choose(n: int) -> list:
+        return _best_shapes(ranking, drives, counts, point_args, n)
+
+    def at(k: int, drive: int, point) -> MachineEvaluation:
+        return evaluate_on_machine(k, drive, point, leg)
+
+    ds, losses, rho = point_args
+    chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)
+    out = []
+    for k, point, pi in chosen:
+        ev = done.get(k)
+        if ev is not None and ev.demand is not None:
+            point = _optimum_point(ranking, k, int(drives.best[k]), float(pi[k]), ds, losses,
+                                   rho, demand=ev.demand)  # fmt: skip
+        out.append((k, point, pi))
+    return out, done
+
+
+def _screened(chosen: list, screen, inputs: DesignInputs):
+    """The shapes ``chosen`` [(index, point, P.I.)], best first, run through ``screen`` (a
+    list of Candidate -> a list of Screening, in the same order); the best that passes is the
+    design's, else the best. Returns (index, point, the candidates with their screenings)."""
     candidates = [
         Candidate(rank=k + 1, index=int(i), sheet=pt[2], performance_index=float(pt[2].
                   performance_index), robot=describe({**pt[2].to_dict(),
@@ -399,7 +437,7 @@ def _screened(ranking: Ranking, drives: _Drives, counts, point_args, first, scre
     passing = [k for k, (_, r) in enumerate(screened) if r.passed]
     k = passing[0] if passing else 0
     index, point, _ = chosen[k]
-    return index, point, chosen[-1][2], screened
+    return index, point, screened
 
 
 def _runs_actively(ranking: Ranking, ds, losses):
@@ -429,8 +467,9 @@ def _runs_actively(ranking: Ranking, ds, losses):
     return accept
 
 
-def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho):
-    """The optimum's gait, energetics and sheet, Newton started from the sweep's solution."""
+def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho, demand=None):
+    """The optimum's gait, energetics and sheet, Newton started from the sweep's solution
+    (``demand``: the machine model's, design_point's)."""
     flat = ranking.flat
     with warnings.catch_warnings():  # the design states its grid's range (outside_paper_range)
         warnings.simplefilter("ignore", ParameterRangeWarning)
@@ -453,6 +492,7 @@ def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho):
         performance_index=pi,
         checks=ranking.checks,
         cost=ranking.cost,
+        demand=demand,
     )
 
 
@@ -471,13 +511,17 @@ def design_point(
     performance_index: float = math.nan,
     checks: MachineChecks | None = None,
     cost: str = defaults.COST,
+    demand: HipDemand | None = None,
 ) -> tuple[FixedPoint, Energetics, DesignSheet]:
     """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 
     ``drive``: a one-pair :class:`~quadbound.drive.DrivePairs` (catalogue IDs in the sheet) or
     ``(motor_mass kg, motor_size m, reduction)`` for a drive off the scaling laws ("custom", its
     stage count the fewest reaching the reduction). ``checks``: the torque demand and the
-    stride's geometry (default :class:`MachineChecks`); ``cost`` names the P.I.'s measure."""
+    stride's geometry (default :class:`MachineChecks`); ``cost`` names the P.I.'s measure;
+    ``demand``: the machine model's (robot/gait.HipDemand of its orbit at this shape and drive)
+    in place of the template's stride demand (the RMS and peak torque, the peak and RMS speed,
+    the hips' power)."""
     f = get_factors(factors)
     checks = MachineChecks() if checks is None else checks
     with warnings.catch_warnings():
@@ -491,8 +535,9 @@ def design_point(
                              leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
+    speed_rms = profile.hip_speed_rms if demand is None else demand.speed_rms
     common: dict[str, Any] = dict(
-        hip_speed=en.hip_speed_max,
+        hip_speed=en.hip_speed_max if demand is None else demand.speed_peak,
         r=shape.r,
         p=shape.p,
         j=shape.j,
@@ -506,6 +551,9 @@ def design_point(
         ratio = float(continuous_over_peak(drive, f, limits)[0])
         c = reflected_inertia(drive.rotor_inertia_kg_m2, drive.reduction, target_mass, rho, checks)
         peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction, float(c[0]))
+        template = (rms, peak, en.hip_speed_max)
+        if demand is not None:
+            peak, rms = demand.torque_peak, demand.torque_rms
         tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size_pairs(drive, target_mass, limits=limits, hip_torque=tau, **common)
         used = drive.own_factors(f, g=g) if limits == "catalogue" else f
@@ -526,6 +574,9 @@ def design_point(
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)
         peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)  # no rotor data
+        template = (rms, peak, en.hip_speed_max)
+        if demand is not None:
+            peak, rms = demand.torque_peak, demand.torque_rms
         tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
@@ -549,10 +600,13 @@ def design_point(
         torque_constant=motor_data[0],
         resistance=motor_data[1],
         cost_measure=check_cost(cost),
-        speed_rms=profile.hip_speed_rms,
+        speed_rms=speed_rms,
         torque_demand=checks.torque,
         **parts,
     )
+    if demand is not None:
+        machine = replace(machine, power=demand.power, demand_model="machine model",
+                          template=template)  # fmt: skip
     sheet = build_sheet(
         fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,
         machine=machine,

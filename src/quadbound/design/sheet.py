@@ -120,6 +120,13 @@ class DesignSheet:
     current_rms: float = math.nan  # A
     current_peak: float = math.nan  # A
     voltage_needed: float = math.nan  # V: k_e omega_motor + R I with the peaks at once
+    # what gave the stride's hip demand (RMS and peak torque, peak and RMS speed, the power):
+    # "template" (the massless-leg gait with the swing estimate) or "machine model" (the orbit
+    # of the compiled multibody robot, design/on_machine.py; the template's figures kept here)
+    demand_model: str = "template"
+    template_hip_torque_rms: float = math.nan  # N m
+    template_hip_torque_peak: float = math.nan  # N m
+    template_hip_speed: float = math.nan  # rad/s, peak
 
     @property
     def torque_use(self) -> float:
@@ -253,6 +260,7 @@ class DesignSheet:
             ("Hip torque, mean in stance (passive estimate)", "tau", f(self.hip_torque), "N m"),
             ("Hip torque of the active gait (premise check)", "tau_a",
              f(self.active_hip_torque), "N m"),
+            ("Stride demand (torque, speed, power) from", "", self._demand_text(), ""),
             ("Hip torque RMS / continuous limit", "tau_rms",
              f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}", "N m"),
             ("Hip torque peak / peak limit", "tau_pk",
@@ -274,6 +282,15 @@ class DesignSheet:
             ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
              f(self.performance_index), "-"),
         ]  # fmt: skip
+
+    def _demand_text(self) -> str:
+        if self.demand_model != "machine model":
+            return "the template (massless legs; the swing estimated)"
+        f = _fmt
+        return (f"the machine model's orbit (legs {f(self.leg_mass)} kg each, the rotors); the "
+                f"template's RMS / peak torque {f(self.template_hip_torque_rms)} / "
+                f"{f(self.template_hip_torque_peak)} N m, peak speed "
+                f"{f(self.template_hip_speed)} rad/s")  # fmt: skip
 
     def _binding_text(self) -> str:
         """One row for what binds: the drive rating used most (with its use) and whether a
@@ -312,6 +329,12 @@ class MachineInputs:
     voltage: float = math.nan  # V, the motor's nominal
     sensorless: bool = False
     torque_demand: str = "stride"
+    # the machine model's demand (design/on_machine.py): the four drives' net mean hip power
+    # (m g l0 / sqrt(l0 / g); NaN: the template's losses over the stride) and the template's
+    # (RMS torque, peak torque, peak speed) it replaced
+    power: float = math.nan
+    demand_model: str = "template"
+    template: tuple[float, float, float] = (math.nan, math.nan, math.nan)
 
 
 def _fmt(x: float) -> str:
@@ -374,7 +397,8 @@ def build_sheet(
     mean_power = energetics.total_loss * energy_scale / stride_time
     # motor current I = (hip torque / (i_g n_g)) / k_t; four motors
     copper = 4.0 * mech.resistance * (tau_rms / (i_g * n_g * mech.torque_constant)) ** 2
-    electrical = mean_power / n_g + copper
+    hip_power = mech.power * energy_scale / time_scale if math.isfinite(mech.power) else mean_power
+    electrical = hip_power / n_g + copper
     per_amp = i_g * n_g * mech.torque_constant  # hip torque per ampere
     tau_peak = mech.torque_peak * energy_scale
     hip_speed = s["hip_speed"] / time_scale
@@ -450,4 +474,8 @@ def build_sheet(
         current_rms=tau_rms / per_amp,
         current_peak=tau_peak / per_amp,
         voltage_needed=voltage,
+        demand_model=mech.demand_model,
+        template_hip_torque_rms=mech.template[0] * energy_scale,
+        template_hip_torque_peak=mech.template[1] * energy_scale,
+        template_hip_speed=mech.template[2] / time_scale,
     )

@@ -10,7 +10,7 @@ import numpy as np
 import xarray as xr
 
 from ..drive import DrivePairs, ScalingFactors
-from .checks import COSTS, MachineChecks
+from .checks import COSTS, MachineChecks, reflected_inertia
 from .drives import _Demand, _Drives, _evaluate_drives
 from .index import pareto_mask, performance_index, reaching
 
@@ -70,6 +70,24 @@ class Ranking:
         """The representative drives sized at every shape for body density ``rho``."""
         sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
         return _evaluate_drives(self.demand, self.reps, self.sizes, *sizing, exhaustive=exhaustive)
+
+    def resize(self, drives: _Drives, k: int, rho: float) -> np.ndarray:
+        """Shape ``k``'s drives sized again (its demand as it is now), written into ``drives``
+        in place; returns the shape's evaluation counts per reason."""
+        sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
+        one = _evaluate_drives(self.demand.row(k), self.reps, self.sizes, *sizing)
+        for name in ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs"):
+            getattr(drives, name)[k] = getattr(one, name)[0]
+        return one.counts
+
+    def template_torques(self, k: int, drive: int, rho: float) -> tuple[float, float]:
+        """(peak, rms) of the template's stride demand at shape ``k`` with drive class
+        ``drive`` (its rotor reflected), per physical hip, m g l0."""
+        reps = self.reps
+        c = reflected_inertia(reps.rotor_inertia_kg_m2[drive : drive + 1],
+                              reps.reduction[drive : drive + 1], self.target, rho,
+                              self.checks)  # fmt: skip
+        return self.demand.template_torques(k, c, self.checks)
 
     def index(self, drives: _Drives, cost: str | None = None, weights=None) -> np.ndarray:
         """Eq. (56) at every shape with its best drive, over the shapes whose robot reaches the

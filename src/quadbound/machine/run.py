@@ -30,6 +30,7 @@ from typing import Protocol
 import numpy as np
 
 from ..robot._multibody import switch_blend
+from ..robot.description import HipLimits
 from ..robot.machine import (
     ACCELERATION_FILTER,
     CLEARANCE_ANGLE,
@@ -38,7 +39,7 @@ from ..robot.machine import (
 )
 from .model import CLEARED, Machine, swing_inertia
 from .model3d import Machine3D
-from .servo import HipLimits, SwingServo, Timing
+from .servo import SwingServo, Timing
 from .state import apex_state, swing_servos
 from .toe import toe_pins
 
@@ -255,7 +256,7 @@ def run(
     if yaw_law is not None:
         yaw_start = state.yaw()[0]
 
-    clip = limits.clip  # the drive's torque-speed line and peak (servo.HipLimits)
+    clip = limits.clip  # the drive's torque-speed line and peak (robot.description.HipLimits)
     acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
     if full:
         u = _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos, acc_f)

@@ -9,23 +9,6 @@ from dataclasses import asdict, dataclass
 from ..energetics._profile import _carry, _minimum_jerk
 
 
-@dataclass(frozen=True)
-class HipLimits:
-    """Per VIRTUAL leg (two drives) at the hip: the torque-speed line and the gearhead."""
-
-    stall_torque: float  # N m at the hip (2 x stall x g_p x n_g), inf when unknown
-    no_load_speed: float  # rad/s at the hip (motor no-load speed / g_p), inf when unknown
-    peak_torque: float  # N m at the hip (2 x gearhead intermittent output), or stall
-    speed: float  # rad/s at the hip, the gearhead's max input speed / g_p
-
-    def clip(self, tau: float, omega: float) -> float:
-        """tau limited by the peak torque and, when motoring, tau_stall (1 - |omega| / omega_0)."""
-        lim = self.peak_torque
-        if tau * omega > 0.0 and math.isfinite(self.no_load_speed):
-            lim = min(lim, max(self.stall_torque * (1.0 - abs(omega) / self.no_load_speed), 0.0))
-        return min(max(tau, -lim), lim)
-
-
 class SwingServo:
     """The swing servo of one leg: from its liftoff, the design's hip-angle reference
     (energetics/_profile.py) from the liftoff hip angle phi_lo, leaving at the leg's liftoff

@@ -33,6 +33,7 @@ from ..errors import ParameterError
 from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
+from ..robot.description import HipLimits
 from ..robot.template import template_law, template_swing
 from ..serialize import write_json
 from . import verdict as vd
@@ -40,7 +41,7 @@ from .mjcf import MODELS, TIMESTEP, write_mjcf
 from .model import Machine, relative_error
 from .model3d import Machine3D, perturbed, snapshot_from_planar
 from .run import SWINGS, OpenLoop, run
-from .servo import HipLimits, Timing
+from .servo import Timing
 from .verify3d import (
     LATERAL_KEYS,
     basin_starts,
@@ -119,28 +120,12 @@ def _machine_law(spec, fixed_point, hip: HipLimits, machine: Machine, stride_tim
 
 def _orbit_record(orbit, spec) -> dict:
     """The machine model's orbit for verify.json: its record (robot/gait.py, dimensionless,
-    per virtual leg) and the stride's hip torque and speed per PHYSICAL hip in N m, rad/s."""
+    per virtual leg) and its stride's demand on a PHYSICAL hip (robot/gait.HipDemand) in N m,
+    rad/s and W (``demand_si``)."""
     out = orbit.to_dict()
-    st = orbit.stride
-    if st is not None:
-        half = 0.5 * spec.mass * spec.gravity * spec.leg_length  # a virtual leg's two drives
-        out["hip_torque_rms_si"] = (st.torque_rms * half).tolist()
-        out["hip_torque_peak_si"] = (st.torque_peak * half).tolist()
-        ts = math.sqrt(spec.leg_length / spec.gravity)
-        out["hip_speed_peak_si"] = (st.speed_peak / ts).tolist()
+    if orbit.demand is not None:
+        out["demand_si"] = orbit.demand.si(spec.mass, spec.leg_length, spec.gravity)
     return out
-
-
-def _hip_limits(drive, drives: int = 2) -> HipLimits:
-    """The torque-speed line and peaks at the hip of a leg of ``drives`` drives (2: the
-    virtual leg; 1: a leg of the 3-D robot)."""
-    stall, omega0 = drives * drive.stall_torque, drive.no_load_speed
-    return HipLimits(
-        stall_torque=stall if math.isfinite(stall) else math.inf,
-        no_load_speed=omega0 if math.isfinite(omega0) else math.inf,
-        peak_torque=drives * drive.peak_torque,
-        speed=drive.peak_speed,
-    )
 
 
 def verify(
@@ -235,7 +220,7 @@ def verify(
     en = qb.energetics(fp, losses)
     lap("model_and_gait")
     limits = spec.drive.limits()
-    hip = _hip_limits(spec.drive)
+    hip = spec.drive.hip_limits()
     t_law = time.perf_counter()
     torque_limit = hip.peak_torque / energy_scale
     if law is None:
@@ -334,7 +319,7 @@ def verify(
             raise RuntimeError("the planar robot's first stride failed: no apex state to start "
                                "the 3-D robot from")  # fmt: skip
         resume = snapshot_from_planar(machine, resume, machine_3d)
-        robot, hip = machine_3d, _hip_limits(spec.drive, drives=1)
+        robot, hip = machine_3d, spec.drive.hip_limits(drives=1)
         stance_time = T * ts - float(np.mean(timing.swing_time))
         lateral_laws_used = lateral_laws(machine_3d, stance_time, T * ts)
         if calibration is not None:  # the law calibrated again, on the 3-D robot's own map
@@ -435,9 +420,7 @@ def verify(
         limit_violations=violations,
         on_designed_gait=gait["on_designed_gait"],
         gait=gait,
-        calibration_ok=not problems
-        if law_kind_asked in ("calibrated", "machine")
-        else None,
+        calibration_ok=not problems if law_kind_asked in ("calibrated", "machine") else None,
         electrical=power,
         model=_model_side(sheet),
         energy_per_stride=[float(w) for w in out.work],

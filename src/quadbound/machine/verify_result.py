@@ -107,11 +107,8 @@ class VerifyResult:
 
     @property
     def machine_demand(self) -> dict[str, float]:
-        """The machine model's orbit's hip demand per physical hip (the larger leg's), by the
-        margins' keys (torque_rms, torque_peak N m; speed_peak rad/s); empty without an orbit."""
+        """The machine model's orbit's hip demand per physical hip (the larger leg's each:
+        torque_rms, torque_peak N m; speed_peak, speed_rms rad/s; power W, the four drives');
+        empty without an orbit."""
         orbit = self.machine_orbit or {}
-        if orbit.get("status") != "ok":
-            return {}
-        keys = {"torque_rms": "hip_torque_rms_si", "torque_peak": "hip_torque_peak_si",
-                "speed_peak": "hip_speed_peak_si"}  # fmt: skip
-        return {k: float(max(orbit[v])) for k, v in keys.items()}
+        return dict(orbit["demand_si"]) if orbit.get("status") == "ok" else {}

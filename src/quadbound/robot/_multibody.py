@@ -10,7 +10,7 @@ centre of mass at c_u e from the hip, the foot's centre at (l0 - rho + s_i) e.
 
 The ODE state y: q (7), qdot (7), the swing servos' progress (2), the servo feedforward's
 low-passed torso acceleration (3, run.py's ACCELERATION_FILTER), and integrals (Y_W..: hip work,
-torque squared, leg damping loss, ground work per leg).
+torque squared, leg damping loss, ground work per leg, hip speed squared).
 """
 
 from __future__ import annotations
@@ -51,8 +51,8 @@ N_I = 10
 NQ = 7
 Y_SV = 14  # servo progress (2)
 Y_AF = 16  # filtered torso acceleration (xdd, zdd, thdd)
-Y_W = 19  # integrals: hip work b, f; torque^2 b, f; leg damping loss; ground work b, f
-N_INT = 7
+Y_W = 19  # integrals: hip work b, f; torque^2 b, f; leg damping loss; ground work b, f;
+N_INT = 9  # hip speed^2 b, f
 NY = Y_W + N_INT
 
 # -- machine state (the map's state at an apex) -----------------------------------------------
@@ -79,10 +79,12 @@ N_E = E_APEX + 4
 A_TAU, A_FN, A_FLIM, A_LAW, A_FT, A_TTD, A_RATE, A_DIST, A_UD = 0, 2, 4, 6, 8, 10, 12, 14, 16
 A_VT = 18  # the contact point's horizontal velocity
 A_AN = 20  # the foot centre's vertical acceleration
-N_AUX = 22
+A_SINGULAR = 22  # 1: the evaluation's constraint matrix was singular (its accelerations NaN)
+N_AUX = 23
 
 # -- status -----------------------------------------------------------------------------------
-ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT = 0, 1, 2, 3, 4, 5
+ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT, ST_SINGULAR = 0, 1, 2, 3, 4, 5, 6
+ST_RAISED = 7  # the stride's arithmetic raised (a division by zero): a status, not an exception
 
 _A = np.array(_dop.A)
 _B = np.array(_dop.B)
@@ -194,9 +196,13 @@ def _chosolve(L, b, x):
 
 @njit(cache=True)
 def _solve(A, b, n):
-    """A[:n, :n] x = b[:n] in place (numerics.gauss): x in b; ZeroDivisionError where singular."""
+    """A[:n, :n] x = b[:n] in place (numerics.gauss): x in b; where A is singular (the contact
+    rows dependent) x is NaN and the result False (the stride's status says so)."""
     if gauss(A, b, n, b) == 0.0:
-        raise ZeroDivisionError("singular constraint matrix")
+        for i in range(n):
+            b[i] = math.nan
+        return False
+    return True
 
 
 @njit(cache=True)
@@ -405,6 +411,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
             W[nr, ph] = 1.0
             kind[nr], leg[nr] = 3, i
             nr += 1
+    aux[A_SINGULAR] = 0.0
     _cholesky(M, L)
     qdd = dy[NQ : 2 * NQ]
     _chosolve(L, Q, qdd)  # the unconstrained accelerations
@@ -424,7 +431,8 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
                     v += J[r, a] * X[c, a]
                 A[r, c] = v
             A[r, r] += R[r]
-        _solve(A, lam, nr)
+        if not _solve(A, lam, nr):
+            aux[A_SINGULAR] = 1.0
         for r in range(nr):
             for a in range(NQ):
                 qdd[a] += X[r, a] * lam[r]
@@ -465,6 +473,8 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
     # the robot's work on the ground: normal (with the added mass) and, slipping, tangential
     dy[Y_W + 5] = aux[A_FN] * aux[A_UD] - aux[A_FT] * aux[A_VT]
     dy[Y_W + 6] = aux[A_FN + 1] * aux[A_UD + 1] - aux[A_FT + 1] * aux[A_VT + 1]
+    dy[Y_W + 7] = qd[3] * qd[3]
+    dy[Y_W + 8] = qd[5] * qd[5]
 
 
 @njit(cache=True)
@@ -992,7 +1002,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
             h *= fac
             if h < 1e-14:
-                status = ST_STEP
+                status = ST_SINGULAR if aux[A_SINGULAR] != 0.0 else ST_STEP
             continue
         steps += 1
         event_values(t + h, ynew, p, md, inp, aux, g1)
@@ -1055,6 +1065,8 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 status = ST_OK
             elif fired == -1:
                 status = ST_FELL
+            if not math.isfinite(y[NQ]):  # an impact's constraint matrix was singular
+                status = ST_SINGULAR
             _settle(t, y, p, md, fs, inp, K[0], aux)
             event_values(t, y, p, md, inp, aux, g0)
             for i in range(2):  # a servo whose touchdown time passed is at its end
@@ -1113,4 +1125,9 @@ def strides(p, s0, inp, tol, s1, out):
     rec_y = np.empty((0, NY))
     elog = np.empty((0, 2))
     for j in range(s0.shape[0]):
-        stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y, elog)
+        try:
+            stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y,
+                   elog)  # fmt: skip
+        except Exception:  # noqa: BLE001 - numba's try: any error is this stride's status
+            s1[j, :] = math.nan
+            out[j, O_STATUS] = ST_RAISED

@@ -183,6 +183,24 @@ class LegModel:
 
 
 @dataclass(frozen=True)
+class HipLimits:
+    """A leg's drives at the hip (DriveRatings.hip_limits: a virtual leg's two, or one leg of
+    the 3-D robot): the torque-speed line and the gearhead's ratings."""
+
+    stall_torque: float  # N m at the hip (drives x stall x g_p x n_g), inf when unknown
+    no_load_speed: float  # rad/s at the hip (motor no-load speed / g_p), inf when unknown
+    peak_torque: float  # N m at the hip (drives x gearhead intermittent output), or stall
+    speed: float  # rad/s at the hip, the gearhead's max input speed / g_p
+
+    def clip(self, tau: float, omega: float) -> float:
+        """tau limited by the peak torque and, when motoring, tau_stall (1 - |omega| / omega_0)."""
+        lim = self.peak_torque
+        if tau * omega > 0.0 and math.isfinite(self.no_load_speed):
+            lim = min(lim, max(self.stall_torque * (1.0 - abs(omega) / self.no_load_speed), 0.0))
+        return min(max(tau, -lim), lim)
+
+
+@dataclass(frozen=True)
 class DriveRatings:
     """One PHYSICAL hip's drive, SI at the gearhead output unless said (NaN: not known).
 
@@ -223,6 +241,17 @@ class DriveRatings:
             "speed_continuous": self.continuous_speed,
             "speed_peak": self.peak_speed,
         }
+
+    def hip_limits(self, drives: int = 2) -> HipLimits:
+        """The torque-speed line and peaks at the hip of a leg of ``drives`` drives (2: the
+        planar model's virtual leg; 1: a leg of the 3-D robot)."""
+        stall, omega0 = drives * self.stall_torque, self.no_load_speed
+        return HipLimits(
+            stall_torque=stall if math.isfinite(stall) else math.inf,
+            no_load_speed=omega0 if math.isfinite(omega0) else math.inf,
+            peak_torque=drives * self.peak_torque,
+            speed=self.peak_speed,
+        )
 
     def to_dict(self) -> dict:
         return asdict(self)

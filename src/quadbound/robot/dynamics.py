@@ -91,7 +91,7 @@ def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
                hip_torque_on: bool = True, placed_swing: bool = False) -> np.ndarray:  # fmt: skip
     """The flat dimensionless parameter array of ``desc`` (its robot.xml, mjcf.mjcf_spec);
     ``stride_time`` (dimensionless) sets the swing servo's bandwidth as run.py's; ``limits``
-    a machine.servo.HipLimits (per virtual leg, SI) or None (unlimited); ``placed_swing`` the
+    a description.HipLimits (per virtual leg, SI) or None (unlimited); ``placed_swing`` the
     template's swing instead of the servo (module docstring)."""
     m, l0, g = desc.mass, desc.leg_length, desc.gravity
     ts = math.sqrt(l0 / g)
@@ -182,6 +182,8 @@ STATUS_REASONS = {
     mb.ST_TIMEOUT: "no apex within the stride's time budget",
     mb.ST_STEP: "the integrator's step fell below 1e-14",
     mb.ST_STEPS: "more than 200000 integration steps",
+    mb.ST_SINGULAR: "a singular constraint matrix (the contacts' and limits' rows dependent)",
+    mb.ST_RAISED: "the stride's arithmetic failed (a division by zero in the compiled model)",
 }
 
 
@@ -211,6 +213,7 @@ class MachineStride:
     torque_rms: np.ndarray
     torque_peak: np.ndarray
     speed_peak: np.ndarray
+    speed_rms: np.ndarray  # the hip angle's rate (relative to the torso)
     leg_damping_loss: float
     ground_work: np.ndarray  # the robot's work on the ground (its loss with the added mass)
     impact_loss_toe: float
@@ -247,6 +250,7 @@ def _result(s1, o) -> MachineStride:
         torque_rms=np.sqrt(I[2:4] / T) if T > 0 else np.full(2, np.nan),
         torque_peak=o[mb.O_PEAK_TAU : mb.O_PEAK_TAU + 2].copy(),
         speed_peak=o[mb.O_PEAK_W : mb.O_PEAK_W + 2].copy(),
+        speed_rms=np.sqrt(I[7:9] / T) if T > 0 else np.full(2, np.nan),
         leg_damping_loss=float(I[4]),
         ground_work=I[5:7].copy(),
         impact_loss_toe=float(o[mb.O_LOSS_TD]),
@@ -264,8 +268,13 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     s1, out = np.empty(mb.N_S), np.empty(mb.N_O)
     rt, ry = np.empty(record), np.empty((record, mb.NY))
     elog = np.empty((200 if record else 0, 2))
-    n = mb.stride(np.asarray(p, float), np.asarray(state, float), np.asarray(inputs, float),
-                  float(tol), s1, out, rt, ry, elog)  # fmt: skip
+    try:
+        n = mb.stride(np.asarray(p, float), np.asarray(state, float),
+                      np.asarray(inputs, float), float(tol), s1, out, rt, ry, elog)  # fmt: skip
+    except ZeroDivisionError:  # as mb.strides: a status
+        n, s1[:] = 0, math.nan
+        out[:] = 0.0
+        out[mb.O_STATUS] = mb.ST_RAISED
     res = _result(s1, out)
     return (res, rt[:n], ry[:n], elog[: res.events]) if record else res
 

@@ -14,7 +14,7 @@ The fixed point. The torso's apex height, forward speed and pitch rate are the d
 pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
 s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
 Newton's Jacobian is by forward differences over one batch of strides (dynamics.
-machine_strides), kept with Broyden's update while a step cuts the residual tenfold; the map
+machine_strides), kept with Broyden's update while each step cuts the residual tenfold; the map
 is smooth between the events of one event sequence, and the stride's own tolerance TOL sets
 the residual's floor (~1e-9 at 1e-10).
 
@@ -71,6 +71,36 @@ BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyd
 
 
 @dataclass(frozen=True)
+class HipDemand:
+    """A stride's demand on ONE physical hip (the larger of the back and front hips' each),
+    dimensionless: torques in m g l0, speeds in sqrt(g / l0) (a virtual leg's torque is its two
+    drives'); ``power`` the four drives' net mean power (m g l0 per sqrt(l0 / g))."""
+
+    torque_rms: float
+    torque_peak: float
+    speed_peak: float
+    speed_rms: float
+    power: float
+
+    @classmethod
+    def of_stride(cls, stride: MachineStride) -> HipDemand:
+        return cls(
+            torque_rms=0.5 * float(np.max(stride.torque_rms)),
+            torque_peak=0.5 * float(np.max(stride.torque_peak)),
+            speed_peak=float(np.max(stride.speed_peak)),
+            speed_rms=float(np.max(stride.speed_rms)),
+            power=float(np.sum(stride.hip_work)) / stride.time,
+        )
+
+    def si(self, mass: float, leg_length: float, gravity: float) -> dict[str, float]:
+        """N m, rad/s and W for a robot of ``mass`` kg, legs ``leg_length`` m."""
+        torque, rate = mass * gravity * leg_length, math.sqrt(gravity / leg_length)
+        return {"torque_rms": self.torque_rms * torque, "torque_peak": self.torque_peak * torque,
+                "speed_peak": self.speed_peak * rate, "speed_rms": self.speed_rms * rate,
+                "power": self.power * torque * rate}  # fmt: skip
+
+
+@dataclass(frozen=True)
 class MachineGait:
     """A periodic bound of the machine model (dimensionless; per virtual leg)."""
 
@@ -92,6 +122,8 @@ class MachineGait:
     @property
     def multipliers(self) -> np.ndarray:
         """The whole map's eigenvalues, largest modulus first."""
+        if not self.A.size:  # not linearised
+            return np.zeros(0, complex)
         if not np.all(np.isfinite(self.A)):  # no linearisation (the status says why)
             return np.full(len(self.A), complex(math.nan))
         ev = np.linalg.eigvals(self.A)
@@ -101,6 +133,11 @@ class MachineGait:
     def apex(self) -> np.ndarray:
         """(y, theta, xdot, thetadot) of the torso at the apex."""
         return self.state[TORSO].copy()
+
+    @property
+    def demand(self) -> HipDemand | None:
+        """The orbit's stride's demand per physical hip (None without a stride)."""
+        return HipDemand.of_stride(self.stride) if self.stride is not None else None
 
     @property
     def law_inputs(self) -> np.ndarray:
@@ -160,7 +197,8 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     z0 = np.concatenate([s[FREE], u[INPUTS]])
     n = z0.size
     count = [0]
-    last: list = []  # (z, r, J) of the last Jacobian's point, Broyden-updated
+    # (z, r, J) of the last Jacobian's point, Broyden-updated; the least residual since
+    last: list = []
 
     def evaluate(z):
         count[0] += 1
@@ -168,9 +206,11 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
         r = R[0]
         if status:
             return _failed(status)
-        if not last or np.max(np.abs(r)) > BROYDEN_RATE * np.max(np.abs(last[1])):
-            return r, None  # a fresh Jacobian where the last step did not converge fast
-        z0, r0, J0 = last
+        norm = float(np.max(np.abs(r)))
+        if not last or norm > BROYDEN_RATE * last[3]:
+            return r, None  # a fresh Jacobian where the step did not cut the residual tenfold
+        last[3] = norm
+        z0, r0, J0, _ = last
         dz = z - z0
         return r, J0 + np.outer(r - r0 - J0 @ dz, dz) / (dz @ dz)
 
@@ -178,9 +218,14 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
         h = FD_STEP * np.maximum(1.0, np.abs(z))
         R, status = _residuals(p, s, u, z + np.diag(h))
         count[0] += n
+        bad = np.flatnonzero(~np.all(np.isfinite(R), axis=1))
+        if bad.size:  # a step that crosses an event's edge: the backward difference there
+            h[bad] = -h[bad]
+            R[bad], status = _residuals(p, s, u, z + np.diag(h)[bad])
+            count[0] += bad.size
         if status:
             return _failed(status)
-        last[:] = [z.copy(), r.copy(), ((R - r) / h[:, None]).T]
+        last[:] = [z.copy(), r.copy(), ((R - r) / h[:, None]).T, float(np.max(np.abs(r)))]
         return last[2]
 
     res = newton(evaluate, z0, tol=tol, max_iterations=max_iterations, jacobian=jacobian)
@@ -214,11 +259,13 @@ def continue_in_leg_mass(
     state,
     inputs,
     halvings: int = HALVINGS,
+    linearise: bool = True,
 ) -> MachineGait:
     """The machine's bound along ``leg_masses`` (increasing, per physical leg), each Newton
     started from the last orbit, a step whose Newton fails halved (at most ``halvings`` times
     in a row; every try is in the path); ``parameters_at(m)`` the parameter row at leg mass
-    m; ``state`` and ``inputs`` the start (an apex state of the machine at the first mass)."""
+    m; ``state`` and ``inputs`` the start (an apex state of the machine at the first mass);
+    ``linearise`` False: no (A, B) (empty; the orbit and its stride only)."""
     s, u = np.asarray(state, float), np.asarray(inputs, float)
     path: list[tuple[float, int, float]] = []
     strides, reached, status = 0, math.nan, "ok"
@@ -251,8 +298,13 @@ def continue_in_leg_mass(
         )
     stride = machine_stride(p, s, u, TOL)
     residual = float(np.max(np.abs(stride.state[STATE] - s[STATE])))
+    strides += 1
+    if not linearise:
+        empty = np.zeros((0, 0))
+        return MachineGait(status, reached, s, u, stride, residual, empty, empty, tuple(path),
+                           strides)  # fmt: skip
     A, B = linearisation(p, s, u)
-    strides += 1 + 2 * (STATE.size + INPUTS.size)
+    strides += 2 * (STATE.size + INPUTS.size)
     if status == "ok" and not np.all(np.isfinite(A)):
         status = "the orbit's linearisation failed: a stride of its central differences fell"
     return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
@@ -280,13 +332,20 @@ def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
 
 
 def machine_gait(
-    desc: RobotDescription, fixed_point, *, start: float = 0.005, step: float = 0.005, limits=None
+    desc: RobotDescription,
+    fixed_point,
+    *,
+    start: float = 0.005,
+    step: float = 0.005,
+    limits=None,
+    linearise: bool = True,
 ) -> MachineGait:
     """The machine's bound of ``desc`` (its leg mass the target) at the template gait
     ``fixed_point``'s apex targets, with the template's law and swing as the first guess:
     Newton at the target leg mass from there, and where that fails by continuation in leg mass
     from ``start`` (per physical leg, the leg's other ratios kept; the gait's ``path`` holds
-    both tries). ``limits`` the hips' (machine.servo.HipLimits-like, SI) or None (unlimited).
+    both tries). ``limits`` the hips' (description.HipLimits, SI) or None (unlimited);
+    ``linearise`` False: the orbit without its (A, B).
     (Measured at 3 % legs: 143 strides directly, 466 by continuation from 0.5 %.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
@@ -298,7 +357,7 @@ def machine_gait(
 
     def from_template(path) -> MachineGait:
         s, u = machine_start(parameters_at(path[0]), law, swing)
-        return continue_in_leg_mass(parameters_at, path, s, u)
+        return continue_in_leg_mass(parameters_at, path, s, u, linearise=linearise)
 
     direct = from_template((target,))
     path = leg_mass_path(target, start, step)

@@ -1,0 +1,126 @@
+"""The best designs evaluated on the machine model (design/on_machine.py): the machine's demand
+replaces the template's at the shapes evaluated, the drives are sized again on it, a shape
+without a machine orbit is infeasible, and the sheet reports the machine's figures."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadbound.design import search
+from quadbound.design.on_machine import MachineEvaluation
+from quadbound.robot.gait import HipDemand
+
+GRID = {"r": np.array([24.0, 25.0, 26.0]), "p": np.array([0.25, 0.3])}
+
+
+def _scales(sheet):
+    """(torque m g l0 in N m, time sqrt(l0 / g) in s) of a sheet."""
+    return sheet.robot_mass * sheet.gravity * sheet.leg_length, math.sqrt(
+        sheet.leg_length / sheet.gravity
+    )
+
+
+def _planted(speed_factor=1.0, torque_factor=1.0, fails=()):
+    """An evaluation that returns the template's own demand at the shape scaled (no machine
+    run), or fails at the flat indices ``fails``."""
+    calls = []
+
+    def evaluate(k, drive, point, leg):
+        _, _, sheet = point
+        e, ts = _scales(sheet)
+        calls.append(k)
+        where = ((sheet.r, sheet.p, sheet.j), drive, sheet.motor,
+                 (sheet.robot_mass, sheet.leg_length, sheet.gravity))  # fmt: skip
+        if k in fails:
+            return MachineEvaluation(k, *where, "no gait (planted)", math.nan, None, 0, 0.0)
+        demand = HipDemand(
+            torque_rms=torque_factor * sheet.hip_torque_rms / e,
+            torque_peak=torque_factor * sheet.hip_torque_peak / e,
+            speed_peak=speed_factor * sheet.hip_speed * ts,
+            speed_rms=sheet.hip_speed_rms * ts,
+            power=sheet.mean_power * ts / e,
+        )
+        return MachineEvaluation(k, *where, "ok", 0.03, demand, 0, 0.0)
+
+    return evaluate, calls
+
+
+@pytest.fixture(scope="module")
+def template():
+    return search.design(10.0, grid=GRID, on_machine=False, candidates=3)
+
+
+def test_the_template_demand_unchanged_gives_the_template_design(monkeypatch, template):
+    """The machine's demand equal to the template's: the same optimum and drive, the sheet's
+    figures the template's (now labelled the machine model's), every count the same."""
+    evaluate, calls = _planted()
+    monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=3)
+    assert len(calls) == 3 and d.optimum_index == template.optimum_index
+    o, t = d.optimum, template.optimum
+    assert o.demand_model == "machine model" and t.demand_model == "template"
+    assert o.hip_torque_rms == pytest.approx(t.hip_torque_rms, rel=1e-12)
+    assert o.template_hip_torque_rms == pytest.approx(t.hip_torque_rms, rel=1e-12)
+    assert o.payload == pytest.approx(t.payload, rel=1e-12)
+    assert d.counts == template.counts
+
+
+def test_a_faster_swing_resizes_the_drive(monkeypatch, template):
+    """The machine's swing 1.6x faster than the template's at every shape evaluated: the sheet
+    carries that speed (dimensionless, the gait's), within its drive's speed rating, and the
+    drive or the shape changed where the template's drive could not carry it."""
+    factor = 1.6
+    evaluate, _ = _planted(speed_factor=factor)
+    monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=3)
+    o, t = d.optimum, template.optimum
+    _, ts = _scales(o)
+    k = int(np.ravel_multi_index(tuple(d.optimum_index[n] for n in ("r", "p")),
+                                 (len(GRID["r"]), len(GRID["p"]))))  # fmt: skip
+    ev = d.machine[k]
+    assert o.hip_speed * ts == pytest.approx(ev.demand.speed_peak, rel=1e-9)
+    assert o.speed_use <= 1.0 + 1e-9
+    assert t.hip_speed * factor > t.peak_speed_limit  # the template's drive could not
+    assert (o.motor, o.gearhead, o.r, o.p) != (t.motor, t.gearhead, t.r, t.p)
+    assert sum(d.counts.values()) == sum(template.counts.values())
+
+
+def test_a_shape_without_a_machine_orbit_is_infeasible(monkeypatch, template):
+    """The template's optimum has no machine orbit (planted): another shape is the design, the
+    optimum's feasible pairs are counted under 'no machine gait', the total kept."""
+    best = int(np.ravel_multi_index(tuple(template.optimum_index[n] for n in ("r", "p")),
+                                    (len(GRID["r"]), len(GRID["p"]))))  # fmt: skip
+    evaluate, _ = _planted(fails=(best,))
+    monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=3)
+    assert d.optimum_index != template.optimum_index
+    no_machine = [k for k in d.counts if k.startswith("no machine gait")]
+    assert len(no_machine) == 1 and d.counts[no_machine[0]] > 0
+    assert sum(d.counts.values()) == sum(template.counts.values())
+    assert not d.machine[best].ok and d.to_dict()["machine_model"][0]["status"] != "ok"
+
+
+@pytest.mark.slow
+def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
+    """The real evaluation: the sheet's RMS and peak hip torque and peak speed are the machine
+    orbit's, and MuJoCo's 30 strides of the design (quadbound verify) measure them within 5 %
+    (measured on the default design: 0.2 %, 0.1 %, 0.2 %)."""
+    from quadbound.machine.verify import verify
+    from quadbound.serialize import write_json
+
+    d = search.design(10.0, grid={"r": np.array([25.0]), "p": np.array([0.25])},
+                      on_machine=True, candidates=1)  # fmt: skip
+    o = d.optimum
+    assert o.demand_model == "machine model"
+    (ev,) = d.machine.values()
+    si = ev.demand.si(*ev.si)
+    assert o.hip_torque_rms == pytest.approx(si["torque_rms"], rel=1e-9)
+    folder = tmp_path / "design"
+    folder.mkdir()
+    write_json(folder / "design.json", d.to_dict())
+    r = verify(folder, 30, figures=False)
+    assert r.passed, r.reasons
+    assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.05)
+    assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.05)
+    assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.05)
