@@ -26,7 +26,7 @@ def _planted(speed_factor=1.0, torque_factor=1.0, fails=()):
     run), or fails at the flat indices ``fails``."""
     calls = []
 
-    def evaluate(k, drive, point, leg):
+    def evaluate(k, drive, point, leg, near=None):
         _, _, sheet = point
         e, ts = _scales(sheet)
         calls.append(k)

@@ -242,7 +242,9 @@ class _Demand:
     its RMS torque, peak torque and peak speed, and the template's RMS and peak torque with that
     drive; NaN where not evaluated. Where known, a drive's torques are the machine's shifted by
     the template's difference between its rotor and the orbit's (exact for the orbit's drive);
-    the speed is the machine's."""
+    the speed is the machine's. ``scale``: (RMS, peak, speed) factors on the template's demand
+    where the machine's is not known (1: the template's; design/on_machine.py sets them from the
+    shapes evaluated)."""
 
     mean: np.ndarray
     profile: dict  # the stride profiles' arrays (ShapeChecks.profile), zero where not solved
@@ -253,17 +255,19 @@ class _Demand:
     solved: np.ndarray
     rejected: np.ndarray
     machine: np.ndarray  # (shapes, 5)
+    scale: np.ndarray  # (3,)
 
     def on_machine(self, rows, peak, rms):
         """(peak, rms, peak speed) at ``rows`` from the template's (``peak``, ``rms``: arrays
-        rows x drives): the machine's where known (see the class), else the template's."""
+        rows x drives): the machine's where known (see the class), else the template's scaled."""
         m = self.machine[rows]
         known = np.isfinite(m[:, 0])
-        omega = np.where(known, m[:, 2], self.omega[rows])
-        if known.any():
-            peak, rms = peak.copy(), rms.copy()
-            rms[known] += (m[known, 0] - m[known, 3])[:, None]
-            peak[known] += (m[known, 1] - m[known, 4])[:, None]
+        omega = np.where(known, m[:, 2], self.scale[2] * self.omega[rows])
+        peak, rms = peak.copy(), rms.copy()
+        rms[~known] *= self.scale[0]
+        peak[~known] *= self.scale[1]
+        rms[known] += (m[known, 0] - m[known, 3])[:, None]
+        peak[known] += (m[known, 1] - m[known, 4])[:, None]
         return peak, rms, omega
 
     def template_torques(self, k: int, c, checks) -> tuple[float, float]:
@@ -272,12 +276,11 @@ class _Demand:
                                   self.mean[k : k + 1], c, checks)  # fmt: skip
         return float(np.ravel(peak)[0]), float(np.ravel(rms)[0])
 
-    def row(self, k: int) -> _Demand:
-        """Shape ``k`` alone."""
-        one = slice(k, k + 1)
-        return _Demand(self.mean[one], {n: v[one] for n, v in self.profile.items()},
-                       self.omega[one], self.r[one], self.p[one], self.j[one],
-                       self.solved[one], self.rejected[one], self.machine[one])  # fmt: skip
+    def rows(self, k) -> _Demand:
+        """The shapes ``k`` (an index array) alone."""
+        return _Demand(self.mean[k], {n: v[k] for n, v in self.profile.items()},
+                       self.omega[k], self.r[k], self.p[k], self.j[k], self.solved[k],
+                       self.rejected[k], self.machine[k], self.scale)  # fmt: skip
 
 
 def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
@@ -299,5 +302,6 @@ def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
     profile = {k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
                for k, v in sc.profile.items()}  # fmt: skip
     machine = np.full((len(tau), 5), np.nan)
-    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected, machine)
+    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected, machine,
+                     np.ones(3))  # fmt: skip
     return demand, sc

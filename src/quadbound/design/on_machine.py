@@ -9,9 +9,14 @@ The orbit's stride demand per physical hip (RMS and peak torque, peak and RMS sp
 power) replaces the template's at that shape, every drive class is sized there again against
 it (a drive too slow for the machine's swing drops out, a faster one may take its place) and the
 index is ranked again. Shapes new among the best ``count``, or whose best drive changed, are
-evaluated in turn, at most MAX_ROUNDS times; a shape whose machine has no bound is infeasible
-there (NO_MACHINE, its feasible evaluations moved). The candidates' sheets then carry the
-machine's demand (design_point's ``demand``).
+evaluated in turn, at most MAX_ROUNDS times (then the best ``count`` are evaluated without
+ranking again); a shape whose machine has no bound is infeasible there (NO_MACHINE, its
+feasible evaluations moved). After each round the shapes not evaluated have the template's
+demand scaled by the median ratio of the machine's to the template's over the shapes evaluated
+(measured on the default design: RMS torque x1.00, peak x1.10, peak speed x1.34), so they rank
+by what the machine would likely need and the ranking settles in a round or two. Newton starts
+from the nearest evaluated shape's orbit. The candidates' sheets carry the machine's demand
+(design_point's ``demand``).
 
 What stays the template's: the cost of locomotion (the index's cost term) and the rest of the
 grid (measured: an orbit costs ~1-2 s at legs of 3 % per leg, ~80 compiled strides).
@@ -27,12 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot.build import describe
-from ..robot.gait import HipDemand, machine_gait
+from ..robot.gait import HipDemand, MachineGait, machine_gait
 from .drives import _Drives
 from .reasons import FEASIBLE, NO_MACHINE, REASONS
 from .trade_offs import Ranking
 
-MAX_ROUNDS = 4  # rankings evaluated again after a machine evaluation changed them
+MAX_ROUNDS = 10  # rankings evaluated again after a machine evaluation changed them
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,7 @@ class MachineEvaluation:
     strides: int
     seconds: float
     path: tuple = ()  # robot/gait.MachineGait.path: (leg mass, Newton iterations, residual)
+    gait: MachineGait | None = None  # the orbit (a neighbour's start)
 
     @property
     def ok(self) -> bool:
@@ -78,17 +84,21 @@ class MachineEvaluation:
                 f"{d['speed_peak']:.4g} rad/s")  # fmt: skip
 
 
-def evaluate(index: int, drive: int, point, inputs: dict) -> MachineEvaluation:
+def evaluate(index: int, drive: int, point, inputs: dict,
+             near: MachineEvaluation | None = None) -> MachineEvaluation:  # fmt: skip
     """The machine model's orbit of the robot ``point``'s sheet sizes (its fixed point the
-    start), the hips unlimited; ``inputs`` the design's (DesignInputs.to_dict: the leg)."""
+    start), the hips unlimited; ``inputs`` the design's (DesignInputs.to_dict: the leg);
+    ``near`` a neighbouring shape's evaluation, whose orbit Newton tries first."""
     fixed_point, _, sheet = point
     robot = describe({**sheet.to_dict(), "inputs": inputs})
     start = time.process_time()
-    gait = machine_gait(robot, fixed_point, linearise=False)
+    guess = near.gait if near is not None else None
+    gait = machine_gait(robot, fixed_point, linearise=False, guess=guess)
     return MachineEvaluation(
         index, (sheet.r, sheet.p, sheet.j), drive, sheet.motor,
         (robot.mass, robot.leg_length, robot.gravity), gait.status, gait.leg_mass,
         gait.demand if gait.ok else None, gait.strides, time.process_time() - start, gait.path,
+        gait,
     )  # fmt: skip
 
 
@@ -98,30 +108,69 @@ def best_on_machine(
     counts: dict,
     rho: float,
     choose: Callable[[int], list],
-    evaluate_at: Callable[[int, int, tuple], MachineEvaluation],
+    evaluate_at: Callable[[int, int, tuple, MachineEvaluation | None], MachineEvaluation],
     count: int,
     progress=None,
 ) -> tuple[list, dict[int, MachineEvaluation]]:
     """The ``count`` best shapes after their machine evaluation (module docstring):
     ``choose(n)`` the n best with an active gait, [(index, point, P.I.)], best first, from
-    ``drives`` as they now are; ``evaluate_at(index, drive, point)`` a MachineEvaluation.
+    ``drives`` as they now are; ``evaluate_at(index, drive, point, near)`` a
+    MachineEvaluation (``near``: the nearest shape's orbit found so far, or None).
     ``drives``, ``counts`` and ``ranking.demand`` are updated in place. Returns the last
     choice and the evaluations by shape."""
     done: dict[int, MachineEvaluation] = {}
-    chosen = choose(count)
-    for _ in range(MAX_ROUNDS):
-        todo = [(k, pt) for k, pt, _ in chosen
+
+    def stale(chosen) -> list:
+        return [(k, pt) for k, pt, _ in chosen
                 if k not in done or done[k].drive != int(drives.best[k])]  # fmt: skip
-        if not todo:
-            break
+
+    def run(todo) -> None:
         for k, point in todo:
-            ev = evaluate_at(k, int(drives.best[k]), point)
+            ev = evaluate_at(k, int(drives.best[k]), point, _nearest(ranking, k, done))
             done[k] = ev
             _apply(ranking, drives, counts, rho, ev)
             if progress is not None:
                 progress(ev.line())
+
+    chosen = choose(count)
+    for _ in range(MAX_ROUNDS):
+        todo = stale(chosen)
+        if not todo:
+            break
+        run(todo)
+        _rescale(ranking, drives, counts, rho, done)
         chosen = choose(count)
-    return chosen, done
+    run(stale(chosen))  # the rounds ran out: the best evaluated, not ranked again
+    return [c for c in chosen if done[c[0]].ok], done
+
+
+def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: dict) -> None:
+    """The template's demand at the shapes not evaluated scaled by the median ratio of the
+    machine's to the template's at those evaluated (RMS and peak torque, peak speed), and
+    their drives sized again: the shapes not evaluated then rank by what the machine would
+    likely need, not by the template's (lower) estimate."""
+    demand = ranking.demand
+    m = demand.machine
+    ok = [ev.index for ev in done.values() if ev.ok]
+    if not ok:
+        return
+    ratios = np.stack([m[ok, 0] / m[ok, 3], m[ok, 1] / m[ok, 4], m[ok, 2] / demand.omega[ok]], 1)
+    rows = np.flatnonzero(demand.solved & ~np.isfinite(m[:, 0]))
+    before = ranking.resize(drives, rows, rho)
+    demand.scale[:] = np.median(ratios, axis=0)
+    delta = ranking.resize(drives, rows, rho) - before
+    for code, n in enumerate(delta):
+        counts[REASONS[code]] += int(n)
+
+
+def _nearest(ranking: Ranking, k: int, done: dict) -> MachineEvaluation | None:
+    """The evaluated shape with an orbit nearest shape ``k`` (in r and 10 p), or None."""
+    flat = ranking.flat
+    found = [ev for ev in done.values() if ev.ok and ev.gait is not None]
+    if not found:
+        return None
+    return min(found, key=lambda ev: abs(flat["r"][ev.index] - flat["r"][k])
+               + 10.0 * abs(flat["p"][ev.index] - flat["p"][k]))  # fmt: skip
 
 
 def _apply(ranking: Ranking, drives: _Drives, counts: dict, rho: float,

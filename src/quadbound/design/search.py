@@ -405,8 +405,8 @@ def _on_machine(ranking: Ranking, drives: _Drives, counts, point_args, count: in
     def choose(n: int) -> list:
         return _best_shapes(ranking, drives, counts, point_args, n)
 
-    def at(k: int, drive: int, point) -> MachineEvaluation:
-        return evaluate_on_machine(k, drive, point, leg)
+    def at(k: int, drive: int, point, near) -> MachineEvaluation:
+        return evaluate_on_machine(k, drive, point, leg, near)
 
     ds, losses, rho = point_args
     chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)

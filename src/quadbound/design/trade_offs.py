@@ -71,14 +71,16 @@ class Ranking:
         sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
         return _evaluate_drives(self.demand, self.reps, self.sizes, *sizing, exhaustive=exhaustive)
 
-    def resize(self, drives: _Drives, k: int, rho: float) -> np.ndarray:
-        """Shape ``k``'s drives sized again (its demand as it is now), written into ``drives``
-        in place; returns the shape's evaluation counts per reason."""
+    def resize(self, drives: _Drives, k, rho: float) -> np.ndarray:
+        """The drives of shapes ``k`` (an index or an index array) sized again (their demand
+        as it is now), written into ``drives`` in place; returns their evaluation counts per
+        reason."""
+        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
         sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
-        one = _evaluate_drives(self.demand.row(k), self.reps, self.sizes, *sizing)
+        some = _evaluate_drives(self.demand.rows(k), self.reps, self.sizes, *sizing)
         for name in ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs"):
-            getattr(drives, name)[k] = getattr(one, name)[0]
-        return one.counts
+            getattr(drives, name)[k] = getattr(some, name)
+        return some.counts
 
     def template_torques(self, k: int, drive: int, rho: float) -> tuple[float, float]:
         """(peak, rms) of the template's stride demand at shape ``k`` with drive class

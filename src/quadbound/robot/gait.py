@@ -339,13 +339,16 @@ def machine_gait(
     step: float = 0.005,
     limits=None,
     linearise: bool = True,
+    guess: MachineGait | None = None,
 ) -> MachineGait:
     """The machine's bound of ``desc`` (its leg mass the target) at the template gait
     ``fixed_point``'s apex targets, with the template's law and swing as the first guess:
     Newton at the target leg mass from there, and where that fails by continuation in leg mass
     from ``start`` (per physical leg, the leg's other ratios kept; the gait's ``path`` holds
     both tries). ``limits`` the hips' (description.HipLimits, SI) or None (unlimited);
-    ``linearise`` False: the orbit without its (A, B).
+    ``linearise`` False: the orbit without its (A, B). ``guess``: an orbit of a neighbouring
+    robot (another shape's, found at the same leg mass) Newton starts from first, its torso
+    put at this gait's targets; where that fails, the template's start as above.
     (Measured at 3 % legs: 143 strides directly, 466 by continuation from 0.5 %.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
@@ -359,12 +362,21 @@ def machine_gait(
         s, u = machine_start(parameters_at(path[0]), law, swing)
         return continue_in_leg_mass(parameters_at, path, s, u, linearise=linearise)
 
-    direct = from_template((target,))
+    tries: list[MachineGait] = []
+    if guess is not None and guess.ok:
+        s = guess.state.copy()
+        s[TORSO] = law.apex  # the swing's timing this robot's, the unknown inputs the guess's
+        u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
+        u[INPUTS] = guess.inputs[INPUTS]
+        tries.append(continue_in_leg_mass(parameters_at, (target,), s, u, linearise=linearise))
+    if not tries or not tries[-1].ok:
+        tries.append(from_template((target,)))
     path = leg_mass_path(target, start, step)
-    if direct.ok or len(path) == 1:
-        return direct
-    gait = from_template(path)
-    return replace(gait, path=direct.path + gait.path, strides=direct.strides + gait.strides)
+    if not tries[-1].ok and len(path) > 1:
+        tries.append(from_template(path))
+    last = tries[-1]
+    return replace(last, path=sum((g.path for g in tries), ()),
+                   strides=sum(g.strides for g in tries))  # fmt: skip
 
 
 TORSO_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y, theta, xdot, thetadot (as control's LQR)
