@@ -160,3 +160,20 @@ def test_stance_against_an_independent_scipy_solve(gait):
     scale = np.concatenate([np.full(7, 1.0), np.full(7, 1.0 / ts)])
     err = np.max(np.abs(mine - x1) / scale)
     assert err < 1e-8, err
+
+
+def test_a_stride_whose_arithmetic_fails_is_a_status_not_an_exception():
+    """A division by zero inside the compiled stride (planted: the feedforward filter's time
+    constant 0) is the stride's status with its reason, one stride or a batch, the others of
+    the batch unharmed."""
+    from ._robot import template_gait
+
+    p, s0, u = machine_start(description(0.005), template_gait())
+    bad = p.copy()
+    bad[mb.P_TF] = 0.0
+    one = dyn.machine_stride(bad, s0, u, 1e-8)
+    assert one.status == mb.ST_RAISED and np.all(np.isnan(one.state))
+    assert "division by zero" in dyn.STATUS_REASONS[one.status]
+    s1, out = dyn.machine_strides(np.stack([bad, p]), np.stack([s0, s0]), np.stack([u, u]), 1e-8)
+    assert out[0, mb.O_STATUS] == mb.ST_RAISED and out[1, mb.O_STATUS] == mb.ST_OK
+    assert np.all(np.isfinite(s1[1, : mb.S_MODE]))

@@ -156,8 +156,8 @@ def test_where_newton_at_the_target_fails_the_continuation_runs(gait, monkeypatc
 
     original = G.continue_in_leg_mass
 
-    def direct_fails(parameters_at, leg_masses, state, inputs):
-        g = original(parameters_at, leg_masses, state, inputs)
+    def direct_fails(parameters_at, leg_masses, state, inputs, **kw):
+        g = original(parameters_at, leg_masses, state, inputs, **kw)
         return replace(g, status="planted") if len(leg_masses) == 1 else g
 
     monkeypatch.setattr(G, "continue_in_leg_mass", direct_fails)
@@ -175,3 +175,21 @@ def test_a_failed_continuation_step_is_halved(gait):
     assert not g.ok and g.status.startswith("the gait ends between ")
     assert 0.08 < g.leg_mass < 0.10
     assert np.isfinite(g.residual) and g.residual < RESIDUAL
+
+
+def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
+    """Newton from a neighbouring robot's orbit (legs of 3 % for a robot with 3.5 %): the same
+    orbit as from the template's start, in fewer strides (measured 56 against 140); a guess
+    that is not an orbit (its status failed) is not used."""
+    from dataclasses import replace
+
+    desc = description(0.035)
+    near = machine_gait(desc, gait[0], guess=gait3, linearise=False)
+    far = machine_gait(desc, gait[0], linearise=False)
+    assert near.ok and far.ok and len(near.path) == 1
+    assert near.strides < far.strides
+    assert np.max(np.abs(near.state[STATE] - far.state[STATE])) < 1e-6
+    assert np.max(np.abs(near.inputs[INPUTS] - far.inputs[INPUTS])) < 1e-6
+    unused = machine_gait(desc, gait[0], guess=replace(gait3, status="lost"), linearise=False)
+    assert unused.strides == far.strides
+    assert near.A.size == 0 and near.multipliers.size == 0  # linearise=False: no (A, B)
