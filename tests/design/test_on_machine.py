@@ -124,3 +124,19 @@ def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.05)
     assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.05)
     assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.05)
+
+
+def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):
+    """The report's machine-model section: a row per shape evaluated, the sheet's figures
+    named the machine model's with the template's beside them; design.json's machine_model."""
+    from quadbound.report.design_report import write_report
+
+    evaluate, calls = _planted(speed_factor=1.2)
+    monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=2)
+    html = (write_report(d, tmp_path, animate=False, progress=False) / "index.html").read_text()
+    section = html.split("id='machine-model'")[1].split("</table>")[0]
+    assert section.count("<tr>") - 1 == len(d.machine) == len(set(calls))
+    assert "sheet is the machine model" in section
+    assert f"{d.optimum.template_hip_speed:.4g} rad/s" in section
+    assert len(d.to_dict()["machine_model"]) == len(d.machine)

@@ -337,6 +337,7 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         fig("gait.gif"),
         fig("trajectory.png"),
         _control_html(design, out),
+        _machine_html(design),
         _screening_html(design),
         "<h2>Feasibility</h2>",
         f"<p>{total:,} (shape, drive pair) evaluations; first failing reason per evaluation.</p>",
@@ -367,13 +368,60 @@ def _screening_html(design) -> str:
         verdict = "none passed: the design shown is the best by eq. (56), and it FAILS in MuJoCo"
     return (
         "<h2 id='candidates'>The candidates in MuJoCo</h2>"
-        f"<p>The best designs by eq. (56), each run in MuJoCo (verify, calibrated stride law): "
+        f"<p>The best designs by eq. (56), each run in MuJoCo (verify, its default stride law: "
+        f"the machine model's orbit under the drive's limits and its whole-state LQR): "
         f"{verdict}.</p>"
         + _table(
             ("rank", "r", "p", "motor", "gearhead", "P.I.", "MuJoCo", "why"),
             rows,
             table_id="candidates-table",
             numeric=(0, 1, 2, 5),
+        )  # fmt: skip
+    )
+
+
+def _machine_html(design) -> str:
+    """The shapes evaluated on the machine model (design/on_machine.py), in the order run."""
+    if not design.machine:
+        return ""
+    rows = []
+    for ev in design.machine.values():
+        d = ev.to_dict()
+        si = d["demand_si"] or {}
+        rows.append((f"{d['r']:g}", f"{d['p']:g}", _e(d["motor"]), _e(d["status"]),
+                     str(d["strides"]), f"{d['seconds']:.2f}",
+                     *(f"{si[k]:.4g}" if k in si else "-"
+                       for k in ("torque_rms", "torque_peak", "speed_peak"))))  # fmt: skip
+    o = design.optimum
+    sheet = (f"The design's sheet is the machine model's: RMS / peak hip torque "
+             f"{o.hip_torque_rms:.4g} / {o.hip_torque_peak:.4g} N m, peak speed "
+             f"{o.hip_speed:.4g} rad/s (the template's {o.template_hip_torque_rms:.4g} / "
+             f"{o.template_hip_torque_peak:.4g} N m, {o.template_hip_speed:.4g} rad/s)."
+             if o.demand_model == "machine model" else
+             "The design's sheet is the TEMPLATE's: its shape was not evaluated.")  # fmt: skip
+    return (
+        "<h2 id='machine-model'>The best shapes on the machine model</h2>"
+        "<p>The template ranks every shape; the best are then evaluated on the machine model "
+        "(the compiled multibody robot of robot.xml: legs with mass, the rotors, the swing "
+        "servo, the ground): its periodic bound at the design's leg mass, whose stride's hip "
+        "demand replaces the template's there, every drive sized again on it. The shapes not "
+        "evaluated rank by the template's demand scaled by the machine's median ratio to it "
+        f"(RMS torque, peak torque, peak speed). {_e(sheet)}</p>"
+        + _table(
+            (
+                "r",
+                "p",
+                "motor",
+                "orbit",
+                "strides",
+                "CPU s",
+                "RMS torque N m",
+                "peak torque N m",
+                "peak speed rad/s",
+            ),
+            rows,
+            table_id="machine-table",
+            numeric=(0, 1, 4, 5, 6, 7, 8),
         )  # fmt: skip
     )
 
