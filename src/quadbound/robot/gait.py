@@ -310,7 +310,13 @@ def continue_in_leg_mass(
     return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
 
 
-def leg_mass_path(target: float, start: float = 0.005, step: float = 0.005) -> tuple[float, ...]:
+CONTINUATION_STEP = 0.0125  # leg mass per step (a failed step halved): measured, legs of 8 %
+# reached in 685 strides (3646 in steps of 0.005), a failed direct start at 3 % in 909 (1074)
+
+
+def leg_mass_path(
+    target: float, start: float = 0.005, step: float = CONTINUATION_STEP
+) -> tuple[float, ...]:
     """The continuation's leg masses from ``start`` up to ``target`` (per physical leg)."""
     if target <= start:
         return (float(target),)
@@ -336,7 +342,7 @@ def machine_gait(
     fixed_point,
     *,
     start: float = 0.005,
-    step: float = 0.005,
+    step: float = CONTINUATION_STEP,
     limits=None,
     linearise: bool = True,
     guess: MachineGait | None = None,
@@ -349,7 +355,7 @@ def machine_gait(
     ``linearise`` False: the orbit without its (A, B). ``guess``: an orbit of a neighbouring
     robot (another shape's, found at the same leg mass) Newton starts from first, its torso
     put at this gait's targets; where that fails, the template's start as above.
-    (Measured at 3 % legs: 143 strides directly, 466 by continuation from 0.5 %.)"""
+    (Measured at 3 % legs: ~140 strides directly, ~60 from a neighbouring shape's orbit.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
     target = desc.leg.mass / desc.mass
