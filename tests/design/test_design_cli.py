@@ -256,6 +256,10 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
               "2", "--out", tmp_path)  # fmt: skip
     data = json.loads((tmp_path / "design.json").read_text())
     checks = data["machine_check"]
+    # evaluated on the machine model first: the sheet is its orbit's, a line per evaluation
+    # (a shape again where its best drive changed), design.json the last of each shape's
+    assert data["demand_model"] == "machine model" and data["machine_model"]
+    assert res.stderr.count("machine model: r ") >= len(data["machine_model"])
     assert 1 <= len(checks) <= 2 and [c["rank"] for c in checks] == list(range(1, len(checks) + 1))
     lines = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("MuJoCo candidate")]
     assert len(lines) == len(checks)

@@ -63,7 +63,7 @@ def _rejecting(first_n):
 
 def test_the_design_is_the_best_candidate_that_passes():
     plain = design(10.0, grid=GRID)
-    kept = design(10.0, grid=GRID, screen=_rejecting(1), candidates=3)
+    kept = design(10.0, grid=GRID, screen=_rejecting(1), candidates=3, on_machine=False)
     assert kept.verified is True
     (c1, r1), (c2, r2) = kept.screening[:2]
     assert (c1.sheet.r, c1.sheet.p) == (plain.optimum.r, plain.optimum.p)  # the P.I. optimum
@@ -92,7 +92,7 @@ def test_a_candidate_not_run_is_neither_passed_nor_rejected():
 
 
 def test_no_candidate_passing_keeps_the_best_and_says_so():
-    none = design(10.0, grid=GRID, screen=_rejecting(9), candidates=2)
+    none = design(10.0, grid=GRID, screen=_rejecting(9), candidates=2, on_machine=False)
     plain = design(10.0, grid=GRID)
     assert none.verified is False and len(none.screening) == 2
     assert (none.optimum.r, none.optimum.p) == (plain.optimum.r, plain.optimum.p)
