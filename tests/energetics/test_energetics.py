@@ -146,10 +146,21 @@ def test_losses_are_linear_in_the_friction_coefficients(gait):
     assert energetics(gait).total_loss == 0.0
 
 
-def test_totals_cost_and_specific_resistance(gait):
-    e = energetics(gait, Losses(0.01, 0.003, 80.0, 0.01))
-    assert e.mechanical_loss == pytest.approx(sum(e.mechanical_loss_leg))
-    assert e.total_loss == pytest.approx(e.mechanical_loss + e.ground_loss)
+def test_totals_cost_and_specific_resistance(gait, trajectory):
+    b, fc, rg, tg = 0.01, 0.003, 80.0, 0.01
+    e = energetics(gait, Losses(b, fc, rg, tg))
+    # each leg's friction from the sampled stride: b* int ldot^2 + f_c* 2 (1 - l_min) (the
+    # Coulomb force does f_c* over the compression and again over the extension)
+    reference = []
+    for leg in range(2):
+        on = (trajectory.phase >> leg) & 1 == 1
+        t, l = trajectory.time[on], trajectory.leg_length[on, leg]
+        viscous = np.trapezoid(np.gradient(l, t) ** 2, t)
+        reference.append(b * viscous + fc * 2 * (1 - l.min()))
+        assert e.mechanical_loss_leg[leg] == pytest.approx(reference[leg], rel=2e-4)
+    assert e.mechanical_loss == pytest.approx(sum(reference), rel=2e-4)
+    ground = sum(ground_loss_reference(gait, leg, rg, tg) for leg in range(2))
+    assert e.total_loss == pytest.approx(sum(reference) + ground, rel=2e-4)
     assert e.stride_time == pytest.approx(gait.stride_time, abs=1e-9)
     assert e.distance == pytest.approx(gait.distance, abs=1e-9)
     assert e.cost_of_locomotion == pytest.approx(
