@@ -179,9 +179,16 @@ def test_failure_statuses():
     assert (
         qb.stride_map(shape, 25.0, 0.0, 0.0, 0.0, 0.0, 0.0).status == qb.StrideStatus.LEG_COLLAPSED
     )
-    # far too steep touchdown angles for the speed: it falls after liftoff or hits the ground
-    fail = qb.stride_map(shape, 1.1, 0.0, 0.3, 0.0, 0.6, 0.6).status
-    assert fail in (qb.StrideStatus.NO_APEX, qb.StrideStatus.HIP_GROUND)
+    # far too steep touchdown angles for the speed: the robot bounces back and leaves the
+    # ground falling. The last sample's vertical speed plus the legs' push over the time left
+    # to liftoff bounds the liftoff's from above; below zero, the flight has no apex
+    steep = (1.1, 0.0, 0.3, 0.0, 0.6, 0.6)
+    assert qb.stride_map(shape, *steep).status == qb.StrideStatus.NO_APEX
+    t = qb.simulate(shape, *steep, dt=1e-5)
+    assert t.status == qb.StrideStatus.NO_APEX and np.isfinite(t.liftoff_time).all()
+    left = t.liftoff_time.max() - t.time[-1]
+    assert 0 <= left < 1e-5
+    assert t.state[-1, 4] + t.leg_force[-1].sum() * left < 0
     # pitching from a low apex: the back hip swings into the ground
     low = qb.stride_map(qb.Shape(r=10, p=0.6, j=1.0), 1.05, 0.0, 1.0, 2.0, 0.2, 0.2)
     assert low.status == qb.StrideStatus.HIP_GROUND
