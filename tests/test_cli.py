@@ -179,7 +179,13 @@ def test_a_later_failure_keeps_the_completed_strides():
     res, out = run_json("--gamma-back", 22, "--gamma-front", 12, "--theta", 3, "--strides", 3)
     assert res.exit_code == 1
     assert out["strides_completed"] == 1 and len(out["stride_time"]) == 1
-    assert out["status"] != "ok"
+    # the first stride's apex pitches the front hip (y + p sin theta) below its touchdown height
+    # cos(12 deg): the second stride cannot start
+    y, theta = out["apex"]["y"][0], out["apex"]["theta"][0]
+    p, gamma_front = out["shape"]["p"], out["gamma_touchdown"]["front"]
+    assert y + p * math.sin(theta) < math.cos(gamma_front) < y
+    assert out["status"] == "apex_below_touchdown"
+    assert res.stderr.strip() == f"stride 2 failed: {qb.StrideStatus.APEX_BELOW_TOUCHDOWN.message}"
 
 
 def test_range_warning_goes_to_stderr_and_the_run_continues():
