@@ -98,7 +98,10 @@ def test_a_shape_without_a_machine_orbit_is_infeasible(monkeypatch, template):
     no_machine = [k for k in d.counts if k.startswith("no machine gait")]
     assert len(no_machine) == 1 and d.counts[no_machine[0]] > 0
     assert sum(d.counts.values()) == sum(template.counts.values())
-    assert not d.machine[best].ok and d.to_dict()["machine_model"][0]["status"] != "ok"
+    assert d.machine[best].status == "no gait (planted)"
+    o = template.optimum
+    written = [m["status"] for m in d.to_dict()["machine_model"] if (m["r"], m["p"]) == (o.r, o.p)]
+    assert written == ["no gait (planted)"]
 
 
 @pytest.mark.slow
