@@ -2,7 +2,11 @@
 apex state, continuation in leg mass) against the orbit found on MuJoCo itself (machine/
 calibrate.py: Newton on MuJoCo strides in the torso's four unknowns, robot.xml's dt 1e-4), in
 one run, CPU seconds and strides; at 0.5 % legs (both converge) and at 3 % (the compiled model
-only: MuJoCo's calibration does not reach an orbit there).
+only: MuJoCo's calibration does not reach an orbit there). Then the orbit without its
+linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
+around the default shape: from the template's start and from the neighbouring shape's orbit
+(the design's start once one shape is evaluated), the median CPU time of each (issue 22 asks
+<= 50 ms from the template's guess).
 
     uv run python benchmarks/bench_machine_gait.py
 """
@@ -12,15 +16,18 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from quadbound import find_gait  # noqa: E402
 from quadbound.control import stride_controller  # noqa: E402
 from quadbound.machine import calibrate as cb  # noqa: E402
 from quadbound.machine.mjcf import mjcf_spec  # noqa: E402
 from quadbound.machine.model import Machine  # noqa: E402
 from quadbound.robot.description import HipLimits  # noqa: E402
 from quadbound.robot.gait import machine_gait  # noqa: E402
-from tests.robot._robot import LOSSES, description, template_gait  # noqa: E402
+from tests.robot._robot import LOSSES, SHAPE, description, template_gait  # noqa: E402
 
 
 def _cpu(fn):
@@ -51,6 +58,29 @@ def main():
         cal, t_mj = _cpu(on_mujoco)
         print(f"legs {leg:g}: MuJoCo calibration {t_mj:.2f} s CPU, {cal.strides} strides; "
               f"ratio {t_mj / t_model:.1f}x")  # fmt: skip
+    neighbours(fp)
+
+
+def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
+    """The orbit (no linearisation) of three shapes, from the template and from a neighbour."""
+    from dataclasses import replace
+
+    base = description(leg)
+    rows = {"template": [], "neighbour": []}
+    near = machine_gait(base, fp, linearise=False)
+    for r in stiffness:
+        desc = replace(base, leg_stiffness=base.leg_stiffness * r / SHAPE.r)
+        shape = replace(SHAPE, r=r)
+        fp_r = find_gait(shape, 1.2, 1.5, 1.0, guess=(fp.theta_apex, fp.gamma_back,
+                                                         fp.gamma_front))  # fmt: skip
+        for how, guess in (("template", None), ("neighbour", near)):
+            g, t = _cpu(lambda d=desc, f=fp_r, q=guess: machine_gait(d, f, linearise=False,
+                                                                       guess=q))  # fmt: skip
+            rows[how].append((t, g.strides, g.status))
+    for how, got in rows.items():
+        times = [t for t, _, _ in got]
+        print(f"legs {leg:g}, r {stiffness}: from the {how}: median {1e3 * np.median(times):.0f} "
+              f"ms CPU; strides {[n for _, n, _ in got]}; {[s for _, _, s in got]}")  # fmt: skip
 
 
 if __name__ == "__main__":

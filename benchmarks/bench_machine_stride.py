@@ -56,5 +56,6 @@ def main(leg=0.005, dt=2.5e-5, repeats=3):
             f"vs tol 1e-12 {relative_error(one.apex, exact):.1e}"
         )
 
+
 if __name__ == "__main__":
     main()
