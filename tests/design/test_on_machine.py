@@ -107,8 +107,9 @@ def test_a_shape_without_a_machine_orbit_is_infeasible(monkeypatch, template):
 @pytest.mark.slow
 def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     """The real evaluation: the sheet's RMS and peak hip torque and peak speed are the machine
-    orbit's, and MuJoCo's 30 strides of the design (quadbound verify) measure them within 5 %
-    (measured on the default design: 0.2 %, 0.1 %, 0.2 %)."""
+    orbit's, and MuJoCo's 30 strides of the design (quadbound verify) measure them within 3 %
+    (the machine model's periodic gait against MuJoCo; the sheet against verify is asked within
+    5 %; measured on the default design: 0.2 %, 0.1 %, 0.2 %)."""
     from quadbound.machine.verify import verify
     from quadbound.serialize import write_json
 
@@ -124,9 +125,9 @@ def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     write_json(folder / "design.json", d.to_dict())
     r = verify(folder, 30, figures=False)
     assert r.passed, r.reasons
-    assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.05)
-    assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.05)
-    assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.05)
+    assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.03)
+    assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.03)
+    assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.03)
 
 
 def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):

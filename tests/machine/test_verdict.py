@@ -250,13 +250,13 @@ def test_a_failed_orbit_and_a_failed_calibration_are_both_reasons(design_dir, mo
 
 def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     """The machine model's orbit (its stride's RMS and peak hip torque and peak speed per
-    physical hip, and RMS speed) against MuJoCo's run of it on the default design: within 5 %
+    physical hip, and RMS speed) against MuJoCo's run of it on the default design: within 3 %
     (measured 0.7 %, 1.8 %, 0.0 %)."""
     result = verify(design_dir, 6, figures=False)
     orbit = result.machine_orbit
     assert result.law == "machine" and orbit["status"] == "ok"
     demand = result.machine_demand  # the design's MuJoCo check prints it (its Orbit column)
-    assert demand["torque_rms"] == pytest.approx(result.hip_torque_rms, rel=5e-2)
-    assert demand["torque_peak"] == pytest.approx(result.hip_torque_peak, rel=5e-2)
-    assert demand["speed_peak"] == pytest.approx(result.hip_speed_peak, rel=5e-2)
-    assert demand["speed_rms"] == pytest.approx(result.hip_speed_rms, rel=5e-2)
+    assert demand["torque_rms"] == pytest.approx(result.hip_torque_rms, rel=3e-2)
+    assert demand["torque_peak"] == pytest.approx(result.hip_torque_peak, rel=3e-2)
+    assert demand["speed_peak"] == pytest.approx(result.hip_speed_peak, rel=3e-2)
+    assert demand["speed_rms"] == pytest.approx(result.hip_speed_rms, rel=3e-2)
