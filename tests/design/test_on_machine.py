@@ -128,6 +128,9 @@ def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.03)
     assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.03)
     assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.03)
+    # the electrical power: the orbit's hip power and its four drives' copper (k_t, R)
+    measured = r.to_dict()["electrical"]["mujoco"]["electrical_power"]
+    assert measured == pytest.approx(o.electrical_power, rel=0.03)
 
 
 def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):

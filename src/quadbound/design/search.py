@@ -605,8 +605,8 @@ def design_point(
         **parts,
     )
     if demand is not None:
-        machine = replace(machine, power=demand.power, demand_model="machine model",
-                          template=template)  # fmt: skip
+        machine = replace(machine, power=demand.power, torque_rms_all=demand.torque_rms_all,
+                          demand_model="machine model", template=template)  # fmt: skip
     sheet = build_sheet(
         fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,
         machine=machine,

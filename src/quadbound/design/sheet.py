@@ -333,6 +333,7 @@ class MachineInputs:
     # (m g l0 / sqrt(l0 / g); NaN: the template's losses over the stride) and the template's
     # (RMS torque, peak torque, peak speed) it replaced
     power: float = math.nan
+    torque_rms_all: float = math.nan  # m g l0: over the four drives (copper; NaN: torque_rms)
     demand_model: str = "template"
     template: tuple[float, float, float] = (math.nan, math.nan, math.nan)
 
@@ -396,7 +397,8 @@ def build_sheet(
     stride_time = fixed_point.stride_time * time_scale
     mean_power = energetics.total_loss * energy_scale / stride_time
     # motor current I = (hip torque / (i_g n_g)) / k_t; four motors
-    copper = 4.0 * mech.resistance * (tau_rms / (i_g * n_g * mech.torque_constant)) ** 2
+    tau_all = mech.torque_rms_all * energy_scale if math.isfinite(mech.torque_rms_all) else tau_rms
+    copper = 4.0 * mech.resistance * (tau_all / (i_g * n_g * mech.torque_constant)) ** 2
     hip_power = mech.power * energy_scale / time_scale if math.isfinite(mech.power) else mean_power
     electrical = hip_power / n_g + copper
     per_amp = i_g * n_g * mech.torque_constant  # hip torque per ampere

@@ -75,13 +75,16 @@ BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyd
 class HipDemand:
     """A stride's demand on ONE physical hip (the larger of the back and front hips' each),
     dimensionless: torques in m g l0, speeds in sqrt(g / l0) (a virtual leg's torque is its two
-    drives'); ``power`` the four drives' net mean power (m g l0 per sqrt(l0 / g))."""
+    drives'); ``power`` the four drives' net mean power (m g l0 per sqrt(l0 / g));
+    ``torque_rms_all`` the RMS torque over all four drives (their copper loss; ``torque_rms``
+    is the larger hip's, the rating's)."""
 
     torque_rms: float
     torque_peak: float
     speed_peak: float
     speed_rms: float
     power: float
+    torque_rms_all: float = math.nan
 
     @classmethod
     def of_stride(cls, stride: MachineStride) -> HipDemand:
@@ -91,6 +94,7 @@ class HipDemand:
             speed_peak=float(np.max(stride.speed_peak)),
             speed_rms=float(np.max(stride.speed_rms)),
             power=float(np.sum(stride.hip_work)) / stride.time,
+            torque_rms_all=0.5 * float(np.sqrt(np.mean(stride.torque_rms**2))),
         )
 
     def si(self, mass: float, leg_length: float, gravity: float) -> dict[str, float]:
@@ -98,7 +102,8 @@ class HipDemand:
         torque, rate = mass * gravity * leg_length, math.sqrt(gravity / leg_length)
         return {"torque_rms": self.torque_rms * torque, "torque_peak": self.torque_peak * torque,
                 "speed_peak": self.speed_peak * rate, "speed_rms": self.speed_rms * rate,
-                "power": self.power * torque * rate}  # fmt: skip
+                "power": self.power * torque * rate,
+                "torque_rms_all": self.torque_rms_all * torque}  # fmt: skip
 
 
 @dataclass(frozen=True)
