@@ -278,3 +278,34 @@ def test_the_machine_law_is_refused_with_abduction(design_dir):
 
     with pytest.raises(ParameterError, match="abduction drives"):
         verify(design_dir, 1, model="3d", abduction=True, law_kind="machine", figures=False)
+
+
+def test_a_step_raises_the_left_legs_ground_alone(calibrated):
+    """The basin's step (verify3d.basin_robot, mjcf.add_step): the left legs' contacts on a
+    plane STEP_HEIGHT up, the right legs' on the floor, the runner's toe heights over each
+    toe's own ground; a step of ~0 runs the flat robot's strides (to the contact's 1e-12 m),
+    and the 1 cm step perturbs it (the basin row's)."""
+    from quadbound.machine.verify3d import STEP_HEIGHT, basin_robot
+
+    folder, _ = calibrated
+    flat_robot = _three_d(folder)
+    step, rest = basin_robot(flat_robot, {"step": STEP_HEIGHT})
+    assert rest == {} and basin_robot(flat_robot, {"roll": 3.0}) == (flat_robot, {"roll": 3.0})
+    left = [i for i, y in enumerate(step.hy) if y > 0]
+    assert sorted(left) == sorted(i for i, n in enumerate(step.legs) if n.endswith("l"))
+    assert step.ground == tuple(STEP_HEIGHT if i in left else 0.0 for i in range(4))
+    assert flat_robot.ground == (0.0,) * 4
+    state = (0.7, 0.0, 0.05, 0.0, [0.1] * 4, [0.0] * 4, [-0.01] * 4)
+    y, _, th, _, phi, _, s = state
+    up, down = step.reader().heights(y, th, phi, s), flat_robot.reader().heights(y, th, phi, s)
+    np.testing.assert_allclose(
+        np.subtract(down, up), [STEP_HEIGHT if i in left else 0.0 for i in range(4)], atol=1e-15
+    )
+    s_ = _setting(folder)
+    law, signs, options = s_["law"], s_["signs"], dict(s_["options"])
+    start = snapshot_from_planar(s_["machine"], options.pop("resume"), flat_robot)
+    limits = _drive(folder).hip_limits(drives=1)
+    tiny, _ = basin_robot(flat_robot, {"step": 1e-12})
+    runs = [run(r, law, 3, limits, signs, resume=start, **options) for r in (flat_robot, tiny)]
+    assert runs[0].strides == runs[1].strides == 3
+    np.testing.assert_allclose(np.asarray(runs[1].apexes), np.asarray(runs[0].apexes), atol=1e-9)

@@ -302,6 +302,27 @@ def mjcf_spec(desc: RobotDescription, *, model: str = "planar", timestep: float 
     return spec
 
 
+STEP = "step"  # the basin's raised ground: a plane geom the toes of one side stand on
+
+
+def add_step(spec, height: float, side: float = 1.0) -> None:
+    """The ground under one side of a 3-D robot's spec ``height`` m higher (``side`` +1: the
+    left legs, y > 0; -1: the right): a second ground plane at that height, the side's toes'
+    contact pairs (ground_LEG: their solref, solimp, friction kept) on it instead of the floor.
+    A run started in flight meets it at its first touchdown: a step under one side."""
+    import mujoco
+
+    spec.worldbody.add_geom(name=STEP, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                            pos=[0.0, 0.0, height], contype=0, conaffinity=0,
+                            rgba=[0.55, 0.55, 0.6, 0.5])  # fmt: skip
+    for p in spec.pairs:
+        if p.name.startswith("ground_") and spec.body("thigh_" + p.name[7:]).pos[1] * side > 0:
+            if p.geomname1 == "ground":  # (the compiler orders a pair plane first)
+                p.geomname1 = STEP
+            else:
+                p.geomname2 = STEP
+
+
 def mjcf_string(desc: RobotDescription, **options) -> str:
     """The MJCF text of :func:`mjcf_spec`."""
     spec = mjcf_spec(desc, **options)
@@ -329,5 +350,5 @@ def write_design_mjcf(folder, *, model: str = "planar", timestep: float = TIMEST
     return write_mjcf(desc, folder / FILES[model], model=model, timestep=timestep)
 
 
-__all__ = ["mjcf_spec", "mjcf_string", "read_design", "torso_inertia_3d", "write_design_mjcf",
-           "write_mjcf"]  # fmt: skip
+__all__ = ["add_step", "mjcf_spec", "mjcf_string", "read_design", "torso_inertia_3d",
+           "write_design_mjcf", "write_mjcf"]  # fmt: skip

@@ -63,6 +63,7 @@ class Machine3D(MachineModel):
         self.hip_v = tuple(int(model.jnt_dofadr[model.joint(f"hip_{n}").id]) for n in self.legs)
         joints = {model.joint(j).name for j in range(model.njnt)}
         self.abduction = all(f"abd_{n}" in joints for n in self.legs)  # robot3d.xml's option
+        self.ground = _ground_heights(model, self.legs)
 
     source = b""  # the MJCF text it was read from (from_xml)
 
@@ -166,6 +167,18 @@ class Machine3D(MachineModel):
         return ""
 
 
+def _ground_heights(model, legs) -> tuple[float, ...]:
+    """Each leg's ground height (m): the plane its toe's contact pair is on (the floor at 0, or
+    mjcf.add_step's raised one)."""
+    heights = []
+    for n in legs:
+        p = model.pair(f"ground_{n}").id
+        plane = [int(g) for g in (model.pair_geom1[p], model.pair_geom2[p])
+                 if model.geom_type[g] == 0]  # mjGEOM_PLANE  # fmt: skip
+        heights.append(float(model.geom_pos[plane[0], 2]))
+    return tuple(heights)
+
+
 class Reader3D:
     """The runner's view of the 3-D robot's state as Python floats (run.py's PlanarReader's
     interface): the sagittal state, each leg's hip angle, speed and slide, toe heights."""
@@ -178,6 +191,7 @@ class Reader3D:
         self.n = len(machine.legs)
         self.row = (0.0, 0.0, 1.0)  # the rotation's z row (R_zx, R_zy, R_zz)
         self.omega = (0.0, 0.0, 0.0)
+        self.ground = machine.ground  # each toe's ground height (mjcf.add_step's step)
 
     def read(self):
         """(y, vz, theta, thetadot, phi, w, s) now; phi, w, s per leg."""
@@ -192,12 +206,12 @@ class Reader3D:
         return q[2], v[2], th, -v[4], phi, [v[a] for a in self.hip_v], slide
 
     def heights(self, y, th, phi, s):
-        """Each toe's lowest point above the ground (< 0: penetrating)."""
+        """Each toe's lowest point above its ground (< 0: penetrating)."""
         r_zx, r_zy, r_zz = self.row
-        lc0, rho, hx, hy = self.lc0, self.rho, self.hx, self.hy
+        lc0, rho, hx, hy, ground = self.lc0, self.rho, self.hx, self.hy, self.ground
         sin, cos = math.sin, math.cos
         return [y + r_zx * hx[i] + r_zy * hy[i]
-                + (lc0 + s[i]) * (r_zx * sin(phi[i]) - r_zz * cos(phi[i])) - rho
+                + (lc0 + s[i]) * (r_zx * sin(phi[i]) - r_zz * cos(phi[i])) - rho - ground[i]
                 for i in range(self.n)]  # fmt: skip
 
     def hip_height(self, i, y, st):

@@ -44,6 +44,7 @@ from .run import SWINGS, OpenLoop, run
 from .servo import Timing
 from .verify3d import (
     LATERAL_KEYS,
+    basin_robot,
     basin_starts,
     compiled_3d,
     lateral_laws,
@@ -344,8 +345,9 @@ def verify(
     lap("run")
     if three_d and basin:
         for name, push in basin_starts(machine_3d.vs, T * ts).items():
-            state = perturbed(machine_3d, snapshot_3d, **push)
-            b = run(machine_3d, law, strides, hip, signs, first_apex=start, resume=state,
+            robot_b, rest = basin_robot(machine_3d, push)
+            state = perturbed(robot_b, snapshot_3d, **rest)
+            b = run(robot_b, law, strides, hip, signs, first_apex=start, resume=state,
                     **common, **lateral_laws_used)  # fmt: skip
             metrics = {k: lateral_metrics(b)[k] for k in LATERAL_KEYS}
             basin_rows.append({"start": name, **push, "strides": b.strides, "fell": b.fell,

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..robot.machine import SWING_BANDWIDTH
-from .mjcf import FILES, write_mjcf
+from .mjcf import FILES, add_step, write_mjcf
 from .model import leg_parts
 from .model3d import Machine3D, RollLaw
 from .run import YawLaw
@@ -19,14 +19,34 @@ from .run import YawLaw
 LATERAL_KEYS = ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m")
 
 
+STEP_HEIGHT = 0.01  # m: the basin's step under the left legs (issue 24)
+
+
 def basin_starts(speed_scale: float, stride_time: float) -> dict:
-    """The basin table's starts (model3d.snapshot_from_planar's perturbations): rolled 3 deg,
-    turning 2 deg per stride, pushed sideways at 5 % of sqrt(g l0)."""
+    """The basin table's starts (model3d.perturbed's perturbations): rolled 3 deg, turning 2
+    deg per stride, pushed sideways at 5 % of sqrt(g l0); and the ground under the left legs a
+    STEP_HEIGHT step higher from the start on (``step``, m: basin_robot's)."""
     return {
         "roll 3 deg": {"roll": 3.0},
         "yaw rate 2 deg per stride": {"yaw_rate": math.radians(2.0) / stride_time},
         "lateral push 0.05 sqrt(g l0)": {"lateral_speed": 0.05 * speed_scale},
+        f"step {100 * STEP_HEIGHT:g} cm under the left legs": {"step": STEP_HEIGHT},
     }
+
+
+def basin_robot(machine: Machine3D, start: dict) -> tuple[Machine3D, dict]:
+    """The robot a basin start runs and the rest of the start (model3d.perturbed's keys): the
+    robot itself, or for ``step`` (m) the robot whose left legs' ground is that much higher
+    (mjcf.add_step: the start in flight meets it at the first touchdown)."""
+    start = dict(start)
+    height = start.pop("step", 0.0)
+    if not height:
+        return machine, start
+    import mujoco
+
+    spec = mujoco.MjSpec.from_string(machine.source.decode())
+    add_step(spec, height)
+    return Machine3D(spec.compile(), machine.g), start
 
 
 LATERAL_LIMIT_DEG = 5.0  # |roll| and the yaw drift over the run (issue 24)
