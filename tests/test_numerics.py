@@ -126,3 +126,27 @@ def test_the_machine_models_contact_solve_says_where_its_matrix_is_singular():
     b = np.array([1.0, 1.0])
     assert mb._solve(np.array([[2.0, 1.0], [1.0, 3.0]]), b, 2)
     np.testing.assert_allclose(b, [0.4, 0.2], rtol=1e-15)
+
+
+def test_newtons_broyden_update_spares_jacobians_and_finds_the_same_root():
+    """With ``broyden`` a step that cut the residual keeps the Jacobian (rank-one updated):
+    the same root as with a fresh Jacobian each step, in fewer of the caller's Jacobians."""
+    from quadbound.numerics import newton
+
+    def r(x):
+        return np.array([x[0] ** 3 + x[1] - 2.0, np.sin(x[0]) + 2.0 * x[1] - 1.0])
+
+    def jac(x, _r):
+        calls.append(1)
+        return np.array([[3.0 * x[0] ** 2, 1.0], [np.cos(x[0]), 2.0]])
+
+    found = {}
+    for rate in (0.0, 0.9):
+        calls: list = []
+        res = newton(lambda x: (r(x), None), [2.0, 2.0], tol=1e-12, max_iterations=50,
+                     jacobian=jac, broyden=rate)  # fmt: skip
+        assert res.converged
+        found[rate] = (res.x, len(calls))
+    np.testing.assert_allclose(found[0.9][0], found[0.0][0], atol=1e-10)
+    assert np.max(np.abs(r(found[0.9][0]))) <= 1e-12
+    assert found[0.9][1] < found[0.0][1]

@@ -140,6 +140,7 @@ def newton(
     halvings: int = 12,
     start: Evaluation | None = None,
     jacobian: Callable[[np.ndarray, np.ndarray], np.ndarray | str] | None = None,
+    broyden: float = 0.0,
 ) -> NewtonResult:
     """Newton-Raphson on r(x) = 0 in the max norm, the Python-level one of the package.
 
@@ -151,7 +152,9 @@ def newton(
     Jacobian where ``evaluate`` gives None for it, computed at the accepted iterates only (the
     line search's trials then cost a residual each), or a str saying why it cannot be; a line
     search that fails on a Jacobian ``evaluate`` gave (an update, not ``jacobian``'s) is tried
-    again once with ``jacobian``'s."""
+    again once with ``jacobian``'s. ``broyden`` > 0: where ``evaluate`` gives no Jacobian, a step
+    that cut max |r| to at most ``broyden`` times its last keeps the Jacobian with Broyden's
+    rank-one update (J + (dr - J dx) dx^T / dx.dx), else the next is ``jacobian``'s."""
     x = np.asarray(x0, float).copy()
     here = evaluate(x) if start is None else start
     if isinstance(here, str):
@@ -177,8 +180,12 @@ def newton(
             continue
         if isinstance(taken, str):
             return NewtonResult(x, r, False, tuple(history), taken)
-        x, (r, jac) = taken
-        history.append(float(np.max(np.abs(r))))
+        (x_new, (r_new, jac_new)), norm = taken, float(np.max(np.abs(taken[1][0])))
+        if jac_new is None and broyden > 0.0 and norm <= broyden * history[-1]:
+            dx = x_new - x
+            jac_new = jac + np.outer(r_new - r - jac @ dx, dx) / (dx @ dx)
+        x, r, jac = x_new, r_new, jac_new
+        history.append(norm)
     converged = history[-1] <= tol
     return NewtonResult(x, r, converged, tuple(history), "" if converged else "too many iterations")
 

@@ -5,6 +5,7 @@ that holds the leg-swing mode a law on the torso's four apex entries cannot."""
 import numpy as np
 import pytest
 
+import quadbound as qb
 from quadbound.robot import dynamics as dyn
 from quadbound.robot.gait import (
     INPUTS,
@@ -179,18 +180,23 @@ def test_a_failed_continuation_step_is_halved(gait):
 
 
 def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
-    """Newton from a neighbouring robot's orbit (legs of 3 % for a robot with 3.5 %): the same
-    orbit as from the template's start, in fewer strides (measured 56 against 140); a guess
-    that is not an orbit (its status failed) is not used."""
+    """Newton from another robot's orbit (``guess``): tried first, its torso put at this
+    robot's targets; the robot's own orbit as a guess ends at once (one stride: Newton at its
+    residual), a neighbouring shape's (r 26 from r 25) reaches the orbit the template's start
+    reaches; a guess that is not an orbit (its status failed) is not used."""
     from dataclasses import replace
 
-    desc = description(0.035)
-    near = machine_gait(desc, gait[0], guess=gait3, linearise=False)
-    far = machine_gait(desc, gait[0], linearise=False)
-    assert near.ok and far.ok and len(near.path) == 1
-    assert near.strides < far.strides
+    desc = description(LEGS)
+    again = machine_gait(desc, gait[0], guess=gait3, linearise=False)
+    assert again.ok and len(again.path) == 1 and again.path[0][1] == 0 and again.strides <= 2
+    assert np.max(np.abs(again.state[STATE] - gait3.state[STATE])) < 1e-12
+    r26 = replace(desc, leg_stiffness=desc.leg_stiffness * 26.0 / 25.0)
+    fp26 = qb.find_gait(replace(gait[0].shape, r=26.0), 1.2, 1.5, 1.0)
+    near = machine_gait(r26, fp26, guess=gait3, linearise=False)
+    far = machine_gait(r26, fp26, linearise=False)
+    assert near.ok and far.ok
     assert np.max(np.abs(near.state[STATE] - far.state[STATE])) < 1e-6
     assert np.max(np.abs(near.inputs[INPUTS] - far.inputs[INPUTS])) < 1e-6
-    unused = machine_gait(desc, gait[0], guess=replace(gait3, status="lost"), linearise=False)
+    unused = machine_gait(r26, fp26, guess=replace(gait3, status="lost"), linearise=False)
     assert unused.strides == far.strides
     assert near.A.size == 0 and near.multipliers.size == 0  # linearise=False: no (A, B)

@@ -14,9 +14,9 @@ The fixed point. The torso's apex height, forward speed and pitch rate are the d
 pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
 s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
 Newton's Jacobian is by forward differences over one batch of strides (dynamics.
-machine_strides), kept with Broyden's update while each step cuts the residual tenfold; the map
-is smooth between the events of one event sequence, and the stride's own tolerance TOL sets
-the residual's floor (~1e-9 at 1e-10).
+machine_strides), kept with Broyden's update while each step cuts the residual to 0.7 of its
+last (numerics.newton's ``broyden``); the map is smooth between the events of one event
+sequence, and the stride's own tolerance TOL sets the residual's floor (~1e-9 at 1e-10).
 
 The start and the continuation. From the template's active gait (its inputs, apex pitch and
 swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
@@ -68,7 +68,10 @@ FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-
 CENTRAL_STEP = 1e-5  # the linearisation's central differences
 MAX_ITERATIONS = 20
 HALVINGS = 3  # a continuation step whose Newton fails is halved at most this often in a row
-BROYDEN_RATE = 0.1  # a step that cut the residual 10x keeps the Jacobian (Broyden's update)
+# a step that cut the residual to this share of its last keeps the Jacobian with Broyden's
+# update (numerics.newton); measured over eight robots from the template's start, 0.5 % to 8 %
+# legs: 1504 strides in all at 0.7, 3121 at 0.1, and 0.9999 lost three of the eight
+BROYDEN_RATE = 0.7
 
 
 @dataclass(frozen=True)
@@ -203,22 +206,11 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     z0 = np.concatenate([s[FREE], u[INPUTS]])
     n = z0.size
     count = [0]
-    # (z, r, J) of the last Jacobian's point, Broyden-updated; the least residual since
-    last: list = []
 
     def evaluate(z):
         count[0] += 1
         R, status = _residuals(p, s, u, z[None])
-        r = R[0]
-        if status:
-            return _failed(status)
-        norm = float(np.max(np.abs(r)))
-        if not last or norm > BROYDEN_RATE * last[3]:
-            return r, None  # a fresh Jacobian where the step did not cut the residual tenfold
-        last[3] = norm
-        z0, r0, J0, _ = last
-        dz = z - z0
-        return r, J0 + np.outer(r - r0 - J0 @ dz, dz) / (dz @ dz)
+        return _failed(status) if status else (R[0], None)
 
     def jacobian(z, r):
         h = FD_STEP * np.maximum(1.0, np.abs(z))
@@ -231,10 +223,16 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
             count[0] += bad.size
         if status:
             return _failed(status)
-        last[:] = [z.copy(), r.copy(), ((R - r) / h[:, None]).T, float(np.max(np.abs(r)))]
-        return last[2]
+        return ((R - r) / h[:, None]).T
 
-    res = newton(evaluate, z0, tol=tol, max_iterations=max_iterations, jacobian=jacobian)
+    res = newton(
+        evaluate,
+        z0,
+        tol=tol,
+        max_iterations=max_iterations,
+        jacobian=jacobian,
+        broyden=BROYDEN_RATE,
+    )
     s1, u1 = _with(s, u, res.x)
     return res, s1, u1, count[0]
 
@@ -387,7 +385,8 @@ def machine_gait(
     tries: list[MachineGait] = []
     if guess is not None and guess.ok:
         s = guess.state.copy()
-        s[TORSO] = law.apex  # the swing's timing this robot's, the unknown inputs the guess's
+        held = [0, 2, 3]  # the torso's targets this robot's (y, xdot, thetadot), its pitch the
+        s[np.asarray(TORSO)[held]] = law.apex[held]  # guess's; the swing's timing this robot's
         u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
         u[INPUTS] = guess.inputs[INPUTS]
         tries.append(continue_in_leg_mass(parameters_at, (target,), s, u, linearise=linearise))
