@@ -193,8 +193,9 @@ def design(
     candidates: Annotated[
         int,
         option(
-            "run the best N designs in MuJoCo (verify, 30 strides) and keep the best that "
-            "passes; 0: no MuJoCo check",
+            "evaluate the best N shapes on the machine model (their drives sized again on its "
+            "orbit's demand), then run the best N designs in MuJoCo (verify, 30 strides) and "
+            "keep the best that passes; 0: neither (the template's sheet)",
             MUJOCO,
         ),
     ] = defaults.CANDIDATES,
@@ -247,8 +248,8 @@ def design(
         raise ParameterError(f"candidates = {candidates!r} is invalid: it must be >= 0")
     screen = None
     if candidates > 0 and checks.leg_mass_fraction == 0:
-        err.print("note: no MuJoCo check: massless legs (the paper's template) have no MuJoCo "
-                  "model; give --leg-mass for one")  # fmt: skip
+        err.print("note: no machine model and no MuJoCo check: massless legs (the paper's "
+                  "template) have no multibody model; give --leg-mass for one")  # fmt: skip
     elif candidates > 0:
         from quadbound.machine.loop import mujoco_screen
 
