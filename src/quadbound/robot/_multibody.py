@@ -54,6 +54,10 @@ Y_AF = 16  # filtered torso acceleration (xdd, zdd, thdd)
 Y_W = 19  # integrals: hip work b, f; torque^2 b, f; leg damping loss; ground work b, f;
 N_INT = 9  # hip speed^2 b, f
 NY = Y_W + N_INT
+# the step's error control: the mechanical state, servos, filter and the energy integrals; the
+# hip speed's squares (a quadrature read at the end, fed back nowhere) are integrated with the
+# same steps but do not choose them
+N_CONTROLLED = Y_W + 7
 
 # -- machine state (the map's state at an apex) -----------------------------------------------
 # y[:Y_W] (the mechanical state, servos and filter), then the discrete state
@@ -987,7 +991,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
         _evaluate(t + h, ynew, p, md, fs, inp, K[N_STAGES], aux, ws, iw)
         e5 = 0.0
         e3 = 0.0
-        for a in range(n):
+        for a in range(N_CONTROLLED):
             sc = tol + tol * max(abs(y[a]), abs(ynew[a]))
             s5 = 0.0
             s3 = 0.0
@@ -997,7 +1001,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             e5 += (s5 / sc) ** 2
             e3 += (s3 / sc) ** 2
         den = e5 + 0.01 * e3
-        err = abs(h) * e5 / math.sqrt(den * n) if den > 0.0 else 0.0
+        err = abs(h) * e5 / math.sqrt(den * N_CONTROLLED) if den > 0.0 else 0.0
         if not (err <= 1.0):
             fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
             h *= fac
