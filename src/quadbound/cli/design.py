@@ -261,7 +261,7 @@ def design(
             beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
             grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
             workers=workers, progress=progress, cost=cost, checks=checks, screen=screen,
-            candidates=max(candidates, 1), log=err.print,
+            candidates=max(candidates, 1), log=err.print if beat is None else beat.note,
         )  # fmt: skip
         if beat is not None:
             beat.idle()
@@ -386,4 +386,7 @@ def _sweep_stage(beat, at: SweepProgress) -> None:
     failed = "" if at.failed is None else f" ({at.failed} without a gait)"
     beat.stage(f"solving gaits {at.done}/{at.total}{failed}")
     if at.done == at.total:
-        beat.stage("sizing the catalogue drives at every shape, the optimum, sensitivities")
+        beat.stage(
+            "sizing the catalogue drives at every shape, the optimum and the best shapes "
+            "on the machine model, sensitivities"
+        )

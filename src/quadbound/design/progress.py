@@ -63,6 +63,10 @@ class Heartbeat:
 
     begin = stage  # the report announces each step with begin(), then reports its time
 
+    def note(self, text: str) -> None:
+        """A line printed once, the stage kept (repeated as before)."""
+        self._write(text)
+
     def idle(self) -> None:
         """A stage ended and the next prints its own line: repeat nothing meanwhile."""
         self.current = ""

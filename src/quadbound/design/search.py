@@ -409,6 +409,9 @@ def _on_machine(ranking: Ranking, drives: _Drives, counts, point_args, count: in
         return evaluate_on_machine(k, drive, point, leg, near)
 
     ds, losses, rho = point_args
+    if log is not None:
+        log(f"machine model: the {count} best shapes evaluated (its kernels compiled on a first "
+            "run)")  # fmt: skip
     chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)
     out = []
     for k, point, pi in chosen:
