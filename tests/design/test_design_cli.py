@@ -348,3 +348,18 @@ def test_the_mujoco_table_shows_the_machine_orbit_beside_the_run():
     assert rows["Hip torque peak"][:3] == ["3.573", "3.573", "3.255"]
     assert rows["Hip speed RMS"][:3] == ["7.052", "-", "5.484"]
     assert rows["Hip speed peak"][:3] == ["16.72", "16.76", "12.5"]
+
+
+def test_a_heartbeat_note_prints_once_and_the_stage_goes_on(capsys):
+    """The machine model's lines (Heartbeat.note) print once each; the stage's line repeats."""
+    import time
+
+    from quadbound.design.progress import Heartbeat
+
+    with Heartbeat(interval=0.05) as beat:
+        beat.stage("stage A")
+        beat.note("machine model: a line")
+        time.sleep(0.3)
+    err = capsys.readouterr().err
+    assert err.count("machine model: a line") == 1
+    assert "stage A (still, " in err and err.index("stage A") < err.index("machine model")
