@@ -173,7 +173,9 @@ def _cholesky(M, L):
         s = M[j, j]
         for k in range(j):
             s -= L[j, k] * L[j, k]
-        L[j, j] = math.sqrt(s)
+        # a pivot <= 0 (M not positive definite: a trial stage state far off) is NaN, which
+        # the step control rejects; a zero one divided by raised ZeroDivisionError
+        L[j, j] = math.sqrt(s) if s > 0.0 else math.nan
         for i in range(j + 1, n):
             s = M[i, j]
             for k in range(j):
