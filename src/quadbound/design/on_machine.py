@@ -158,9 +158,7 @@ def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: 
     rows = np.flatnonzero(demand.solved & ~np.isfinite(m[:, 0]))
     before = ranking.resize(drives, rows, rho)
     demand.scale[:] = np.median(ratios, axis=0)
-    delta = ranking.resize(drives, rows, rho) - before
-    for code, n in enumerate(delta):
-        counts[REASONS[code]] += int(n)
+    _count(counts, ranking.resize(drives, rows, rho) - before)
 
 
 def _nearest(ranking: Ranking, k: int, done: dict) -> MachineEvaluation | None:
@@ -189,5 +187,10 @@ def _apply(ranking: Ranking, drives: _Drives, counts: dict, rho: float,
         drives.payload[k], drives.best[k], drives.feasible_pairs[k] = math.nan, -1, 0
         delta = np.zeros_like(before)
         delta[FEASIBLE], delta[NO_MACHINE] = -before[FEASIBLE], before[FEASIBLE]
+    _count(counts, delta)
+
+
+def _count(counts: dict, delta) -> None:
+    """``counts`` (by reason) moved by ``delta`` (by reason code)."""
     for code, n in enumerate(delta):
         counts[REASONS[code]] += int(n)
