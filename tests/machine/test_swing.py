@@ -119,6 +119,7 @@ def test_calibrated_law_settles_with_the_default_leg(design_dir):
     assert max(result.apex_error_per_stride[9:]) < 1e-2
 
 
+@pytest.mark.slow  # the orbit's linearisation and a MuJoCo run (9 s)
 def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
     """The map depends on the legs' state S at apex: Jacobians measured with the S of an earlier
     Newton iterate gave an LQR that over-corrected the pitch (closed-loop multiplier ~ -2: with

@@ -204,6 +204,8 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     assert json.loads((design_dir / "design.json").read_text())["mujoco"]["passed"] is False
 
 
+# a calibrated fallback run (9 s); the default test of both reasons fails an orbit too
+@pytest.mark.slow
 def test_a_failed_machine_orbit_is_a_reason(design_dir, monkeypatch):
     """No orbit of the machine model: the calibrated law runs and the verdict fails, saying
     why (a fallback is a status the user reads)."""

@@ -35,6 +35,8 @@ def test_json_is_all_that_is_printed(design_dir):
     assert json.loads(res.stdout) == json.loads((design_dir / "verify.json").read_text())
 
 
+# the whole 30-stride run with its figures (26 s)
+@pytest.mark.slow
 def test_default_design_runs_and_reports(design_dir, sheet):
     """What a run must show: every stride, on the designed gait (the machine model's law holds it
     there), the four ratings checked on the commanded torque with their margins, the share of
@@ -196,6 +198,7 @@ def test_the_stride_law_is_quadbound_controls_with_the_drives_peak_torque(design
     assert calls[0] == pytest.approx(2 * 3.5 / (10.0 * 9.81 * 0.3584615881488164))
 
 
+@pytest.mark.slow  # a second full verify (7 s)
 def test_an_edited_robot_xml_is_run_and_noted(design_dir):
     import re
 

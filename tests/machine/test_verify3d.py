@@ -191,6 +191,7 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     assert rolled.lateral["lateral_per_stride"][0][0] == pytest.approx(3.0, abs=1e-3)  # one step on
 
 
+@pytest.mark.slow  # the 3-D verify through the CLI (7 s); the API's run is a default test
 def test_verify_3d_on_the_command_line(calibrated):
     folder, _ = calibrated
     res = CliRunner().invoke(app, ["verify", str(folder), "--model", "3d", "--strides", "1",
