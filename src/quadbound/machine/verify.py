@@ -72,19 +72,11 @@ def nominal_law(fixed_point, losses, energetics) -> OpenLoop:
 
 
 def _stride_law(fixed_point, losses, energetics, torque_limit: float):
-    """quadbound.control's law when present (imported here, lazily), else the stand-in."""
+    """quadbound.control's stride law (imported when a run needs it) and the open-loop
+    stand-in (the template's nominal law)."""
+    from quadbound.control import stride_controller
+
     stand_in = nominal_law(fixed_point, losses, energetics)
-    try:
-        from quadbound.control import stride_controller
-    except ImportError:
-        return (
-            stand_in,
-            stand_in,
-            (
-                f"open loop: the nominal inputs of {stand_in.source} at every apex "
-                "(quadbound.control not installed)"
-            ),
-        )
     law = stride_controller(fixed_point, losses, torque_limit=torque_limit)
     status = getattr(law, "status", "ok")
     return law, stand_in, f"quadbound.control.stride_controller ({status})"
