@@ -163,8 +163,7 @@ def test_where_newton_at_the_target_fails_the_continuation_runs(gait, monkeypatc
 
     monkeypatch.setattr(G, "continue_in_leg_mass", direct_fails)
     g = G.machine_gait(description(LEGS), gait[0], step=0.0125)
-    # both of the template's starts at the target (one stride, two strides), then the path
-    assert g.ok and [m for m, _, _ in g.path] == pytest.approx([0.03, 0.03, 0.005, 0.0175, 0.03])
+    assert g.ok and [m for m, _, _ in g.path] == pytest.approx([0.03, 0.005, 0.0175, 0.03])
     assert g.residual < RESIDUAL
 
 

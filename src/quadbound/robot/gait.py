@@ -20,9 +20,9 @@ sequence, and the stride's own tolerance TOL sets the residual's floor (~1e-9 at
 
 The start and the continuation. From the template's active gait (its inputs, apex pitch and
 swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
-and the mode flags at an apex; Newton starts there at the leg mass asked (or from a neighbouring
-robot's orbit, ``guess``), else after a second stride. Where it fails, the first start at light
-legs begins a continuation in leg mass, each leg mass from the last orbit, a failed step
+and the mode flags at an apex; Newton starts there at the leg mass asked (first from a
+neighbouring robot's orbit where one is given, ``guess``). Where it fails, the same start at
+light legs begins a continuation in leg mass, each leg mass from the last orbit, a failed step
 halved; the path ends where Newton still fails: the gait's leg mass is then the last reached,
 with its status saying so (``path`` holds every try).
 
@@ -314,12 +314,8 @@ def continue_in_leg_mass(
     return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
 
 
-# the template's starts tried at the target leg mass: the legs' state after one stride of the
-# template's law, else after two (measured: a shape whose Newton stalled from the first, r 25
-# p 0.25 at 3 % legs, converged from the second in 193 strides; the continuation took 900)
-START_STRIDES = (1, 2)
 CONTINUATION_STEP = 0.0125  # leg mass per step (a failed step halved): measured, legs of 8 %
-# reached in 685 strides (3646 in steps of 0.005), a failed direct start at 3 % in 909 (1074)
+# reached in 685 strides (3646 in steps of 0.005)
 
 
 def leg_mass_path(
@@ -332,20 +328,14 @@ def leg_mass_path(
     return tuple(float(x) for x in np.linspace(start, target, n + 1))
 
 
-def machine_start(p, law: TemplateLaw, swing: TemplateSwing, strides: int = 1):
-    """(state, inputs): the machine's apex state after ``strides`` strides of run.py's start
-    from the template's law (the legs at rest at their touchdown angles), the torso put back at
-    the law's apex after each: the legs, servos and mode flags are then those of an apex of a
-    run (the start itself where a stride falls)."""
-    s = start_state(law.apex, law.inputs, swing.theta_touchdown, swing.apex_to_touchdown)
+def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
+    """(state, inputs): the machine's apex state after one stride of run.py's start from the
+    template's law (the legs at rest at their touchdown angles), its torso put back at the
+    law's apex: the legs, servos and mode flags are then those of an apex of a run."""
+    s0 = start_state(law.apex, law.inputs, swing.theta_touchdown, swing.apex_to_touchdown)
     u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
-    for _ in range(strides):
-        stride = machine_stride(p, s, u, TOL)
-        if stride.status != 0:
-            break
-        s = stride.state.copy()
-        s[TORSO] = law.apex
-        s[AT_APEX_ZERO] = 0.0
+    first = machine_stride(p, s0, u, TOL)
+    s = first.state.copy() if first.status == 0 else s0
     s[TORSO] = law.apex
     s[AT_APEX_ZERO] = 0.0
     return s, u
@@ -378,8 +368,8 @@ def machine_gait(
         leg = desc.leg.scaled(m / target) if target > 0 else desc.leg
         return parameters(replace(desc, leg=leg), fixed_point.stride_time, limits)
 
-    def from_template(path, strides: int = 1) -> MachineGait:
-        s, u = machine_start(parameters_at(path[0]), law, swing, strides)
+    def from_template(path) -> MachineGait:
+        s, u = machine_start(parameters_at(path[0]), law, swing)
         return continue_in_leg_mass(parameters_at, path, s, u, linearise=linearise)
 
     tries: list[MachineGait] = []
@@ -390,10 +380,8 @@ def machine_gait(
         u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
         u[INPUTS] = guess.inputs[INPUTS]
         tries.append(continue_in_leg_mass(parameters_at, (target,), s, u, linearise=linearise))
-    for strides in START_STRIDES:  # Newton at the target from the template's start
-        if tries and tries[-1].ok:
-            break
-        tries.append(from_template((target,), strides))
+    if not tries or not tries[-1].ok:  # Newton at the target from the template's start
+        tries.append(from_template((target,)))
     path = leg_mass_path(target, start, step)
     if not tries[-1].ok and len(path) > 1:
         tries.append(from_template(path))
