@@ -180,14 +180,14 @@ def test_a_failed_continuation_step_is_halved(gait):
 
 def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
     """Newton from another robot's orbit (``guess``): tried first, its torso put at this
-    robot's targets; the robot's own orbit as a guess ends at once (one stride: Newton at its
-    residual), a neighbouring shape's (r 26 from r 25) reaches the orbit the template's start
+    robot's targets; the robot's own orbit as a guess ends at once (no Newton step: a stride at
+    the coarse tolerance, the same at TOL, then the gait's stride), a neighbouring shape's (r 26 from r 25) reaches the orbit the template's start
     reaches; a guess that is not an orbit (its status failed) is not used."""
     from dataclasses import replace
 
     desc = description(LEGS)
     again = machine_gait(desc, gait[0], guess=gait3, linearise=False)
-    assert again.ok and len(again.path) == 1 and again.path[0][1] == 0 and again.strides <= 2
+    assert again.ok and len(again.path) == 1 and again.path[0][1] == 0 and again.strides <= 3
     assert np.max(np.abs(again.state[STATE] - gait3.state[STATE])) < 1e-12
     r26 = replace(desc, leg_stiffness=desc.leg_stiffness * 26.0 / 25.0)
     fp26 = qb.find_gait(replace(gait[0].shape, r=26.0), 1.2, 1.5, 1.0)
@@ -199,3 +199,47 @@ def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
     unused = machine_gait(r26, fp26, guess=replace(gait3, status="lost"), linearise=False)
     assert unused.strides == far.strides
     assert near.A.size == 0 and near.multipliers.size == 0  # linearise=False: no (A, B)
+
+
+def test_newton_picard_reaches_full_newtons_orbit_in_fewer_strides(gait, gait3):
+    """Newton on the pitch and the inputs with the legs' state by Picard (robot/gait.
+    newton_picard) converges by itself from the template's start (not by periodic_gait's
+    fallback to Newton on every unknown) to the orbit full Newton reaches, with fewer strides
+    (measured at 3 % legs: 31 against 65); the map's leg block, with the torso's equations
+    solved, contracts (measured 0.04)."""
+    from quadbound.robot import gait as G
+    from quadbound.robot.template import template_law, template_swing
+
+    desc = description(LEGS)
+    law = template_law(gait[0], desc.losses)
+    s, u = G.machine_start(_parameters(gait), law, template_swing(desc.shape, law.apex, law.inputs))
+    p = _parameters(gait)
+    res, s1, u1, n = G.newton_picard(p, s, u)
+    full, s2, u2, m = G.full_newton(p, s, u)
+    assert res.converged and full.converged and n < m
+    assert np.max(np.abs(s1[STATE] - s2[STATE])) < 1e-6
+    assert np.max(np.abs(u1[INPUTS] - u2[INPUTS])) < 1e-6
+    assert np.max(np.abs(s1[STATE] - gait3.state[STATE])) < 1e-6
+    # the contraction its Picard half rests on, from the whole map's linearisation
+    A, B = gait3.A, gait3.B
+    J = np.hstack([A - np.eye(len(A)), B])
+    a, legs = [1, *range(len(A), len(A) + 3)], list(range(4, len(A)))
+    G_legs = A[np.ix_(legs, legs)] - J[np.ix_(legs, a)] @ np.linalg.solve(
+        J[np.ix_(range(4), a)], J[np.ix_(range(4), legs)])  # fmt: skip
+    assert np.max(np.abs(np.linalg.eigvals(G_legs))) < 0.2
+
+
+def test_where_newton_picard_fails_full_newton_runs(gait, gait3, monkeypatch):
+    from dataclasses import replace
+
+    from quadbound.robot import gait as G
+
+    original = G.newton_picard
+
+    def fails(*args, **kw):
+        res, s, u, n = original(*args, **kw)
+        return replace(res, converged=False, reason="planted"), s, u, n
+
+    monkeypatch.setattr(G, "newton_picard", fails)
+    res, s, u, n = G.periodic_gait(_parameters(gait), gait3.state, gait3.inputs)
+    assert res.converged and np.max(np.abs(s[STATE] - gait3.state[STATE])) < 1e-7

@@ -13,10 +13,16 @@ The fixed point. The torso's apex height, forward speed and pitch rate are the d
 (the template's apex; x and the vertical speed are 0 at an apex), so the unknowns are the apex
 pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
 s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
-Newton's Jacobian is by forward differences over one batch of strides (dynamics.
-machine_strides), kept with Broyden's update while each step cuts the residual to 0.7 of its
-last (numerics.newton's ``broyden``); the map is smooth between the events of one event
-sequence, and the stride's own tolerance TOL sets the residual's floor (~1e-9 at 1e-10).
+Newton-Picard solves them first: Newton on the pitch and the inputs for the torso's four
+equations, the legs' state by Picard iteration (the stride's own output at the apex, corrected
+to first order for Newton's step), since the whole map contracts strongly in the legs' and
+servos' directions once the torso's equations hold (measured 0.04 at 3 % legs): 5 strides per
+Jacobian instead of 26, the strides at a coarse tolerance until the residual is small. Where it
+fails, Newton on all the unknowns: its Jacobian by forward differences over one batch of
+strides (dynamics.machine_strides), kept with Broyden's update while each step cuts the
+residual to 0.7 of its last (numerics.newton's ``broyden``). The map is smooth between the
+events of one event sequence, and the stride's own tolerance TOL sets the residual's floor
+(~1e-9 at 1e-10).
 
 The start and the continuation. From the template's active gait (its inputs, apex pitch and
 swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
@@ -40,7 +46,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..control._law import lqr_solution
-from ..numerics import newton
+from ..numerics import NewtonResult, newton
 from . import _multibody as mb
 from .description import RobotDescription
 from .dynamics import (
@@ -198,9 +204,20 @@ def _failed(status: int) -> str:
 
 
 def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
-    """Newton on the whole apex state from ``state`` and ``inputs`` (rows N_S, N_I; the torso's
-    y, xdot, thetadot in ``state`` are the targets, its x and ydot 0). Returns (NewtonResult, its
-    state and input rows, strides run)."""
+    """The fixed point from ``state`` and ``inputs`` (rows N_S, N_I; the torso's y, xdot,
+    thetadot in ``state`` are the targets, its x and ydot 0): Newton-Picard first, and where it
+    fails Newton on all the unknowns from the same start. Returns (NewtonResult, its state and
+    input rows, strides run)."""
+    res, s1, u1, count = newton_picard(p, state, inputs, tol=tol, max_iterations=max_iterations)
+    if res.converged:
+        return res, s1, u1, count
+    res, s1, u1, more = full_newton(p, state, inputs, tol=tol, max_iterations=max_iterations)
+    return res, s1, u1, count + more
+
+
+def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+    """Newton on the whole apex state (FREE and INPUTS: forward differences of every unknown);
+    arguments and result as :func:`periodic_gait`'s."""
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
     z0 = np.concatenate([s[FREE], u[INPUTS]])
@@ -235,6 +252,121 @@ def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     )
     s1, u1 = _with(s, u, res.x)
     return res, s1, u1, count[0]
+
+
+# Newton-Picard: Newton on the pitch and the inputs (the torso's four equations), Picard on the
+# legs' and servos' state (the stride's own output, corrected to first order for Newton's step).
+# Its rate is the leg block's spectral radius once the torso's equations are solved: 0.04 on the
+# default robot at 3 % legs (whose whole map has 5 multipliers of 25 above 0.001)
+LEGS = FREE[1:]
+PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
+COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
+COARSE_RESIDUAL = 1e-5
+COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise ~1e-7 / 1e-4)
+PICARD_RATE = 0.3  # a step that cuts the residual less than this refreshes the Jacobian
+PICARD_GROWTH = 2.0  # a step whose residual grows more than this is halved
+
+
+def _picard_rows(p, s, u, h, tol):
+    """Strides from (s, u) with a = (pitch, INPUTS) moved by each row of h: (s', statuses)."""
+    S, U = np.repeat(s[None], len(h), 0), np.repeat(u[None], len(h), 0)
+    S[:, 2] += h[:, 0]
+    U[:, INPUTS] += h[:, 1:]
+    s1, out = machine_strides(p, S, U, tol)
+    return s1, out[:, mb.O_STATUS].astype(int)
+
+
+def _picard_jacobian(p, s, u, s1, tol, step):
+    """ds'/da at (s, u) (a row per unknown a = (pitch, INPUTS)) by forward differences from the
+    stride s1 there (at ``tol``), backward where a forward stride fails (an event's edge); or
+    why a stride failed."""
+    h = np.diag(step * np.maximum(1.0, np.abs(np.concatenate([s[[2]], u[INPUTS]]))))
+    rows, status = _picard_rows(p, s, u, h, tol)
+    bad = np.flatnonzero(status)
+    if bad.size:
+        h[bad] *= -1.0
+        rows[bad], status[bad] = _picard_rows(p, s, u, h[bad], tol)
+    if np.any(status):
+        return _failed(int(status[status != 0][0]))
+    return (rows - s1) / np.diag(h)[:, None]
+
+
+def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+    """The fixed point by Newton on a = (pitch, INPUTS) for the torso's four equations, the legs'
+    state by Picard: each stride's legs at the apex are the next iterate's, plus ds'/da times
+    Newton's step in a (the forward differences give both). A step whose stride fails or whose
+    residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is kept
+    while a step cuts the residual to PICARD_RATE of its last. The strides run at COARSE_TOL
+    until the residual is below COARSE_RESIDUAL (or a coarse stride fails where one at TOL does
+    not: an event its longer steps miss), then at TOL. Arguments and result as
+    :func:`periodic_gait`'s (the residual over STATE)."""
+    s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
+    s[AT_APEX_ZERO] = 0.0
+    count, fine = 0, False
+
+    def stride(s, u):
+        """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails)."""
+        nonlocal count, fine
+        for at_tol in (False, True)[fine:]:
+            s1, out = machine_strides(p, s, u, TOL if at_tol else COARSE_TOL)
+            count += 1
+            if out[0, mb.O_STATUS] == 0:
+                fine = at_tol
+                return s1[0]
+        return _failed(int(out[0, mb.O_STATUS]))
+
+    s1, D, history, r = stride(s, u), None, [], None
+    reason = s1 if isinstance(s1, str) else ""
+    for _ in range(max_iterations):
+        if reason:
+            break
+        r = s1[STATE] - s[STATE]
+        res = float(np.max(np.abs(r)))
+        if fine and res <= tol:
+            history.append(res)
+            break
+        if not fine and res < COARSE_RESIDUAL:  # this point at TOL (the Jacobian kept)
+            fine = True
+            s1 = stride(s, u)
+            reason = s1 if isinstance(s1, str) else ""
+            continue
+        history.append(res)
+        if D is None:
+            D = _picard_jacobian(p, s, u, s1, TOL if fine else COARSE_TOL,
+                                 FD_STEP if fine else COARSE_FD_STEP)  # fmt: skip
+            count += PICARD_UNKNOWNS
+            if isinstance(D, str):
+                reason = D
+                break
+        torso = D[:, TORSO].T - np.outer(np.eye(4)[1], np.eye(PICARD_UNKNOWNS)[0])
+        try:
+            da = -np.linalg.solve(torso, r[:4])
+        except np.linalg.LinAlgError:
+            reason = "Newton-Picard's torso Jacobian is singular"
+            break
+        d_legs = s1[LEGS] + D[:, LEGS].T @ da - s[LEGS]
+        why = ""
+        for halving in range(HALVINGS + 1):
+            lam = 0.5**halving
+            st, ut = s.copy(), u.copy()
+            st[LEGS] += lam * d_legs
+            st[2] += lam * da[0]
+            ut[INPUTS] += lam * da[1:]
+            t1 = stride(st, ut)
+            why = t1 if isinstance(t1, str) else ""
+            if not why and np.max(np.abs(t1[STATE] - st[STATE])) < PICARD_GROWTH * res:
+                break
+        else:
+            reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
+            break
+        slow = np.max(np.abs(t1[STATE] - st[STATE])) > PICARD_RATE * res
+        s, u, s1 = st, ut, t1
+        if lam < 1.0 or slow:
+            D = None  # a fresh Jacobian at the next step
+    else:
+        reason = f"no convergence in {max_iterations} iterations"
+    z = np.concatenate([s[FREE], u[INPUTS]])
+    return NewtonResult(z, r, reason == "", tuple(history), reason), s, u, count
 
 
 def linearisation(p, state, inputs):
@@ -359,7 +491,8 @@ def machine_gait(
     ``linearise`` False: the orbit without its (A, B). ``guess``: an orbit of a neighbouring
     robot (another shape's, found at the same leg mass) Newton starts from first, its torso
     put at this gait's targets; where that fails, the template's start as above.
-    (Measured at 3 % legs: ~140 strides directly, ~60 from a neighbouring shape's orbit.)"""
+    (Measured at 3 % legs: ~31 strides from the template's start, 7-28 from a neighbouring
+    shape's orbit.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
     target = desc.leg.mass / desc.mass
