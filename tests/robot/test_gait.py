@@ -181,8 +181,9 @@ def test_a_failed_continuation_step_is_halved(gait):
 def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
     """Newton from another robot's orbit (``guess``): tried first, its torso put at this
     robot's targets; the robot's own orbit as a guess ends at once (no Newton step: a stride at
-    the coarse tolerance, the same at TOL, then the gait's stride), a neighbouring shape's (r 26 from r 25) reaches the orbit the template's start
-    reaches; a guess that is not an orbit (its status failed) is not used."""
+    the coarse tolerance, the same at TOL, then the gait's stride), a neighbouring shape's (r 26
+    from r 25) reaches the orbit the template's start reaches; a guess that is not an orbit (its
+    status failed) is not used."""
     from dataclasses import replace
 
     desc = description(LEGS)
