@@ -103,11 +103,15 @@ def test_the_3d_readers_view_is_the_planar_one_at_a_symmetric_state(calibrated):
     assert b.heights(y3, th3, phi3, sl3)[2] == pytest.approx(toe, abs=1e-12)
 
 
-def _symmetric_runs(folder, strides):
+def _symmetric_runs(folder, strides, timestep=None):
+    """The planar and the 3-D robot from the same start under the same law (both MuJoCo
+    models at ``timestep`` where given, robot.xml's otherwise)."""
     s = _setting(folder)
     planar, law, signs, options = s["machine"], s["law"], s["signs"], dict(s["options"])
     snap = options.pop("resume")
     three = _three_d(folder)
+    for machine in (planar, three) if timestep else ():
+        machine.m.opt.timestep = machine.dt = timestep
     start = snapshot_from_planar(planar, snap, three)
     flat = run(planar, law, strides, s["limits"], signs, resume=snap, **options)
     limits = _drive(folder).hip_limits(drives=1)
@@ -139,17 +143,19 @@ def test_a_symmetric_3d_robot_runs_the_planar_robots_first_stride(calibrated):
     np.testing.assert_allclose(tq3[:, 0], tq3[:, 1], rtol=0, atol=1e-6)  # left = right
 
 
-@pytest.mark.xfail(strict=True, reason="measured, both robots' toes pinned (toe.py): 1.1e-5 "
-                   "after the first stride, 1.3e-4 after the second, 6.9e-3 after the third "
-                   "(the back legs touch down one step, 1e-4 s, later in 3-D; the toes' events "
-                   "agree to the step before), 7.3e-3 at most, 1.2e-3 after the tenth; the "
-                   "lateral motion ~1e-15 rad after the first, 8.5e-6 after the tenth. With "
-                   "MuJoCo's own friction in both: 1.3e-4 and 1.1e-2 after the first two. In "
-                   "free flight the two models agree to 1e-7 until a foot reaches its slide's "
-                   "end stop, then part by 3e-5 rad per 100 steps: the end stop's and the "
-                   "ground's constraint impulses are not the same in the two models")  # fmt: skip
+SYMMETRIC_TIMESTEP = 1.25e-5  # s: both MuJoCo models, for their agreement over 10 strides
+
+
+@pytest.mark.slow  # 10 strides of both robots at 1/8 of robot.xml's timestep (~17 s)
 def test_a_symmetric_3d_robot_runs_the_planar_robots_strides(calibrated):
-    flat, spatial = _symmetric_runs(calibrated[0], 10)
+    """Over 10 strides the symmetric 3-D run's sagittal apexes are the planar run's within 2e-3,
+    with both MuJoCo models at SYMMETRIC_TIMESTEP. The two differ where a foot reaches its
+    slide's end stop or the ground: their constraint impulses are MuJoCo's per step, not the
+    same in a virtual leg as in its two legs, and part the runs by a touchdown a step apart;
+    that difference is MuJoCo's discretisation, first order in the timestep (measured, the
+    largest over the 10 apexes: 7.5e-3 at robot.xml's 1e-4 s, 3.4e-3 at 5e-5, 1.8e-3 at
+    2.5e-5, 9.2e-4 at 1.25e-5; the first apex 1.2e-5 at 1e-4 s), not the models'."""
+    flat, spatial = _symmetric_runs(calibrated[0], 10, SYMMETRIC_TIMESTEP)
     assert spatial.strides == flat.strides == 10
     np.testing.assert_allclose(np.asarray(spatial.apexes), np.asarray(flat.apexes), rtol=0,
                                atol=APEX_AGREEMENT)  # fmt: skip
