@@ -99,105 +99,134 @@ N_STAGES = 12
 N_K = 16
 
 
+# -- the evaluation's workspace: one array of rows of NQ (views of it would cost numba two atomic
+# reference counts each, per call: a large share of a stride's time when the right-hand side
+# sliced it)
+W_M, W_L, W_J, W_W, W_X = 0, 7, 14, 20, 27  # mass matrix, its Cholesky factor, rows J, W, X
+W_Q = W_W + 6  # the applied forces (W's last row)
+W_JXF, W_JZF, W_VPF = 33, 35, 37  # the feet's COM Jacobian rows (2 each), velocity terms
+W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper leg's (2)
+N_WS = 46
+
+
 @njit(cache=True)
-def _point(M, bias, p, m, own, c, foot, i, th, gam, thd, gd, sd, Jx, Jz):
+def _point(S, d, g, m, own, c, foot, i, th, gam, thd, gd, sd, rx, rz):
     """Add a body of leg i (mass m, own inertia ``own``, at c along the leg; the foot slides
-    with s) to M and bias; its COM Jacobian rows in Jx, Jz; returns its (ax, az) velocity
-    terms."""
+    with s) to the workspace S's mass matrix and bias; its COM Jacobian rows in S[rx], S[rz];
+    returns its (ax, az) velocity terms (d the half hip separation, g gravity)."""
     si = -1.0 if i == 0 else 1.0
-    d = p[P_D]
     sth, cth = math.sin(th), math.cos(th)
     sg, cg = math.sin(gam), math.cos(gam)
     ph, sl = 3 + 2 * i, 4 + 2 * i
     for k in range(NQ):
-        Jx[k] = 0.0
-        Jz[k] = 0.0
-    Jx[0] = 1.0
-    Jz[1] = 1.0
-    Jx[2] = -si * d * sth + c * cg
-    Jz[2] = si * d * cth + c * sg
-    Jx[ph] = c * cg
-    Jz[ph] = c * sg
+        S[rx, k] = 0.0
+        S[rz, k] = 0.0
+    S[rx, 0] = 1.0
+    S[rz, 1] = 1.0
+    S[rx, 2] = -si * d * sth + c * cg
+    S[rz, 2] = si * d * cth + c * sg
+    S[rx, ph] = c * cg
+    S[rz, ph] = c * sg
     cd = 0.0
     if foot:
-        Jx[sl] = sg
-        Jz[sl] = -cg
+        S[rx, sl] = sg
+        S[rz, sl] = -cg
         cd = sd
     ax = -si * d * cth * thd * thd + 2.0 * cd * cg * gd - c * sg * gd * gd
     az = -si * d * sth * thd * thd + 2.0 * cd * sg * gd + c * cg * gd * gd
     if m != 0.0:
         for a in range(NQ):
-            if Jx[a] != 0.0 or Jz[a] != 0.0:
+            if S[rx, a] != 0.0 or S[rz, a] != 0.0:
                 for b in range(NQ):
-                    M[a, b] += m * (Jx[a] * Jx[b] + Jz[a] * Jz[b])
-                bias[a] += m * (Jx[a] * ax + Jz[a] * (az + p[P_G]))
-    M[2, 2] += own
-    M[2, ph] += own
-    M[ph, 2] += own
-    M[ph, ph] += own
+                    S[W_M + a, b] += m * (S[rx, a] * S[rx, b] + S[rz, a] * S[rz, b])
+                S[W_BIAS, a] += m * (S[rx, a] * ax + S[rz, a] * (az + g))
+    S[W_M + 2, 2] += own
+    S[W_M + 2, ph] += own
+    S[W_M + ph, 2] += own
+    S[W_M + ph, ph] += own
     return ax, az
+
+
+@njit(cache=True)
+def _mass_bias(p, y, S):
+    """mass_bias into the workspace S (rows W_M, W_BIAS, W_JXF, W_JZF, W_VPF)."""
+    for a in range(NQ):
+        S[W_BIAS, a] = 0.0
+        for b in range(NQ):
+            S[W_M + a, b] = 0.0
+    S[W_M, 0] = p[P_MT]
+    S[W_M + 1, 1] = p[P_MT]
+    S[W_M + 2, 2] = p[P_JT]
+    S[W_BIAS, 1] = p[P_MT] * p[P_G]
+    th, thd = y[2], y[NQ + 2]
+    for i in range(2):
+        ph, sl = 3 + 2 * i, 4 + 2 * i
+        gam = y[ph] + th
+        gd = thd + y[NQ + ph]
+        d, g = p[P_D], p[P_G]
+        _point(S, d, g, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, W_JU,
+               W_JU + 1)  # fmt: skip
+        c = p[P_L0] - p[P_RHO] + y[sl]
+        ax, az = _point(S, d, g, p[P_MF], p[P_IF], c, True, i, th, gam, thd, gd, y[NQ + sl],
+                        W_JXF + i, W_JZF + i)  # fmt: skip
+        S[W_VPF + i, 0] = ax
+        S[W_VPF + i, 1] = az
+        S[W_M + ph, ph] += p[P_IA]
 
 
 @njit(cache=True)
 def mass_bias(p, y, M, bias, Jxf, Jzf, vpf):
     """M(q) and bias (Coriolis, centrifugal and gravity: MuJoCo's qfrc_bias) at y; the feet
     centres' Jacobian rows (Jxf[i], Jzf[i]) and velocity terms vpf[i] = (ax, az)."""
+    S = np.empty((N_WS, NQ))
+    _mass_bias(p, y, S)
     for a in range(NQ):
-        bias[a] = 0.0
+        bias[a] = S[W_BIAS, a]
         for b in range(NQ):
-            M[a, b] = 0.0
-    M[0, 0] = p[P_MT]
-    M[1, 1] = p[P_MT]
-    M[2, 2] = p[P_JT]
-    bias[1] = p[P_MT] * p[P_G]
-    th, thd = y[2], y[NQ + 2]
-    Jx = np.empty(NQ)
-    Jz = np.empty(NQ)
+            M[a, b] = S[W_M + a, b]
+        for i in range(2):
+            Jxf[i, a] = S[W_JXF + i, a]
+            Jzf[i, a] = S[W_JZF + i, a]
     for i in range(2):
-        ph, sl = 3 + 2 * i, 4 + 2 * i
-        gam = y[ph] + th
-        gd = thd + y[NQ + ph]
-        _point(M, bias, p, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, Jx, Jz)
-        c = p[P_L0] - p[P_RHO] + y[sl]
-        ax, az = _point(M, bias, p, p[P_MF], p[P_IF], c, True, i, th, gam, thd, gd,
-                        y[NQ + sl], Jxf[i], Jzf[i])  # fmt: skip
-        vpf[i, 0] = ax
-        vpf[i, 1] = az
-        M[ph, ph] += p[P_IA]
+        vpf[i, 0] = S[W_VPF + i, 0]
+        vpf[i, 1] = S[W_VPF + i, 1]
 
 
 @njit(cache=True)
-def _cholesky(M, L):
-    n = M.shape[0]
+def _cholesky(S, m, r):
+    """The Cholesky factor of the NQ x NQ matrix at S's rows m.. into its rows r.. (rows of
+    one array, not views: a view or another array passed costs numba reference counts)."""
+    n = NQ
     for j in range(n):
-        s = M[j, j]
+        s = S[m + j, j]
         for k in range(j):
-            s -= L[j, k] * L[j, k]
+            s -= S[r + j, k] * S[r + j, k]
         # a pivot <= 0 (M not positive definite: a trial stage state far off) is NaN, which
         # the step control rejects; a zero one divided by raised ZeroDivisionError
-        L[j, j] = math.sqrt(s) if s > 0.0 else math.nan
+        S[r + j, j] = math.sqrt(s) if s > 0.0 else math.nan
         for i in range(j + 1, n):
-            s = M[i, j]
+            s = S[m + i, j]
             for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / L[j, j]
+                s -= S[r + i, k] * S[r + j, k]
+            S[r + i, j] = s / S[r + j, j]
         for i in range(j):
-            L[i, j] = 0.0
+            S[r + i, j] = 0.0
 
 
 @njit(cache=True)
-def _chosolve(L, b, x):
-    n = L.shape[0]
+def _chosolve(S, r, b, x):
+    """S[x] = (L L^T)^-1 S[b], L the factor at S's rows r.. (as _cholesky)."""
+    n = NQ
     for i in range(n):
-        s = b[i]
+        s = S[b, i]
         for k in range(i):
-            s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
+            s -= S[r + i, k] * S[x, k]
+        S[x, i] = s / S[r + i, i]
     for i in range(n - 1, -1, -1):
-        s = x[i]
+        s = S[x, i]
         for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
+            s -= S[r + k, i] * S[x, k]
+        S[x, i] = s / S[r + i, i]
 
 
 @njit(cache=True)
@@ -283,69 +312,73 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])
 
 
-N_WS = 50  # rows of NQ of an evaluation's workspace (_evaluate)
-
-
 @njit(cache=True)
 def workspace():
-    """The scratch arrays of _evaluate (allocated once per stride, not per call)."""
-    return np.empty((N_WS, NQ)), np.empty((2, 6), np.int64)
+    """The scratch arrays of the right-hand side (_rhs), allocated once per stride, not per
+    call: the rows of NQ (W_*), the constraint rows' kinds and legs, the constraint solve's
+    matrix and forces."""
+    return np.empty((N_WS, NQ)), np.empty((2, 6), np.int64), np.empty((6, 6)), np.empty(6)
 
 
 @njit(cache=True)
 def evaluate(t, y, p, md, fs, inp, dy, aux):
     """The ODE's right-hand side dy at (t, y) in the mode md; aux: torques, ground and limit
     forces, the recontact law, the servo's touchdown times and rates, toe heights."""
-    ws, iw = workspace()
-    _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw)
+    ws, iw, A, lam = workspace()
+    _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw, A, lam)
 
 
 @njit(cache=True)
-def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
-    """evaluate with the scratch arrays ws, iw (workspace)."""
-    M, L, J, W, X = ws[0:7], ws[7:14], ws[14:20], ws[20:26], ws[26:32]
-    Jxf, Jzf, vpf = ws[32:34], ws[34:36], ws[36:38, :2]
-    bias, Q, col, R, rhs, lam = ws[38], ws[39], ws[40], ws[41, :6], ws[42, :6], ws[43, :6]
-    A = ws[44:50, :6]
-    kind, leg = iw[0], iw[1]
-    mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
-    qd = y[NQ : 2 * NQ]
+def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
+    """evaluate with the scratch arrays of workspace()."""
+    _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam)
+
+
+@njit(cache=True, inline="always")
+def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
+    """The right-hand side with the scratch arrays of workspace() (S's rows W_* indexed, not
+    sliced), inlined in _evaluate and in the step's stages (_step)."""
+    _mass_bias(p, y, S)
     for a in range(NQ):
-        Q[a] = -bias[a]
+        S[W_QD, a] = y[NQ + a]
+        S[W_Q, a] = -S[W_BIAS, a]
     both = md[M_RST] != 0 and md[M_RST + 1] != 0
+    placed = (_placed(p, md, 0), _placed(p, md, 1))
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
         aux[A_RATE + i] = 0.0
         aux[A_TTD + i] = math.inf
         if md[M_RST + i] != 0:
             tau = inp[I_SB + i] * inp[I_UT] * p[P_HIPON]
-        elif _placed(p, md, i):
+        elif placed[i]:
             tau = 0.0  # the placed leg's hip torque is its row's multiplier (below)
         elif not both:
             tau = _servo(t, y, p, md, fs, inp, i, aux)
         else:
             tau = 0.0
-        if not _placed(p, md, i):
-            tau = clip(p, tau, qd[ph])
+        if not placed[i]:
+            tau = clip(p, tau, y[NQ + ph])
         aux[A_TAU + i] = tau
-        Q[ph] += tau
-        Q[sl] += -p[P_K] * y[sl] - p[P_B] * qd[sl]
+        S[W_Q, ph] += tau
+        S[W_Q, sl] += -p[P_K] * y[sl] - p[P_B] * y[NQ + sl]
     # constraint rows
     # J the rows, W their force directions (J but for a slipping toe's normal row), kind 0 lock,
     # 1 normal, 2 tangential, 3 a placed leg's absolute angle (its force the hip torque)
+    J, W = W_J, W_W
     for r in range(6):
         for a in range(NQ):
-            J[r, a] = 0.0
-            W[r, a] = 0.0
-        R[r] = 0.0
-        rhs[r] = 0.0
-        kind[r] = 0
-        leg[r] = 0
+            S[J + r, a] = 0.0
+            S[W + r, a] = 0.0
+        S[W_RR, r] = 0.0
+        S[W_RHS, r] = 0.0
+        iw[0, r] = 0
+        iw[1, r] = 0
     nr = 0
     rho = p[P_RHO]
     mu = p[P_FRIC]
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
+        jx, jz = W_JXF + i, W_JZF + i
         dist = (
             y[1]
             + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2])
@@ -355,109 +388,107 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
         aux[A_DIST + i] = dist
         vz = 0.0
         for a in range(NQ):
-            vz += Jzf[i, a] * qd[a]
+            vz += S[jz, a] * y[NQ + a]
         aux[A_UD + i] = -vz
         aux[A_FN + i] = 0.0
         aux[A_FLIM + i] = 0.0
         aux[A_FT + i] = 0.0
         gam = y[ph] + y[2]
         lever = rho * math.cos(gam)  # the toe's tip (rho below the foot's centre on the leg)
-        vt = lever * (qd[2] + qd[ph])
+        vt = lever * (y[NQ + 2] + y[NQ + ph])
         for a in range(NQ):
-            vt += Jxf[i, a] * qd[a]
+            vt += S[jx, a] * y[NQ + a]
         aux[A_VT + i] = vt
         if md[M_LOCK + i] != 0:
-            J[nr, sl] = 1.0
-            W[nr, sl] = 1.0
-            kind[nr], leg[nr] = 0, i
+            S[J + nr, sl] = 1.0
+            S[W + nr, sl] = 1.0
+            iw[0, nr], iw[1, nr] = 0, i
             nr += 1
         if md[M_GROUND + i] != 0:
             u, ud = -dist, -vz
             slip = md[M_SLIP + i]
             for a in range(NQ):
-                J[nr, a] = Jzf[i, a]
-                W[nr, a] = Jzf[i, a]
+                S[J + nr, a] = S[jz, a]
+                S[W + nr, a] = S[jz, a]
             if slip != 0:  # Coulomb: the normal force drags mu f_n against the slip
                 for a in range(NQ):
-                    W[nr, a] -= slip * mu * Jxf[i, a]
-                W[nr, 2] -= slip * mu * lever
-                W[nr, ph] -= slip * mu * lever
-            kind[nr], leg[nr] = 1, i
+                    S[W + nr, a] -= slip * mu * S[jx, a]
+                S[W + nr, 2] -= slip * mu * lever
+                S[W + nr, ph] -= slip * mu * lever
+            iw[0, nr], iw[1, nr] = 1, i
             if p[P_RIGID] != 0.0:
-                rhs[nr] = -vpf[i, 1]
+                S[W_RHS, nr] = -S[W_VPF + i, 1]
                 nr += 1
             elif p[P_MADD] > 0.0:
-                R[nr] = 1.0 / p[P_MADD]
-                rhs[nr] = (p[P_KG] * u + p[P_BG] * ud) / p[P_MADD]
+                S[W_RR, nr] = 1.0 / p[P_MADD]
+                S[W_RHS, nr] = (p[P_KG] * u + p[P_BG] * ud) / p[P_MADD]
                 nr += 1
             else:  # no added mass: the ground force is given
                 fn = p[P_KG] * u + p[P_BG] * ud
                 for a in range(NQ):
-                    Q[a] += W[nr, a] * fn
-                    J[nr, a] = 0.0
-                    W[nr, a] = 0.0
+                    S[W_Q, a] += S[W + nr, a] * fn
+                    S[J + nr, a] = 0.0
+                    S[W + nr, a] = 0.0
                 aux[A_FN + i] = fn
                 if slip != 0:
                     aux[A_FT + i] = -slip * mu * fn
             if slip == 0:
                 for a in range(NQ):
-                    J[nr, a] = Jxf[i, a]
-                    W[nr, a] = Jxf[i, a]
-                J[nr, 2] += lever
-                J[nr, ph] += lever
-                W[nr, 2] += lever
-                W[nr, ph] += lever
-                gd = qd[2] + qd[ph]
-                rhs[nr] = -(vpf[i, 0] - rho * math.sin(gam) * gd * gd)
-                kind[nr], leg[nr] = 2, i
+                    S[J + nr, a] = S[jx, a]
+                    S[W + nr, a] = S[jx, a]
+                S[J + nr, 2] += lever
+                S[J + nr, ph] += lever
+                S[W + nr, 2] += lever
+                S[W + nr, ph] += lever
+                gd = y[NQ + 2] + y[NQ + ph]
+                S[W_RHS, nr] = -(S[W_VPF + i, 0] - rho * math.sin(gam) * gd * gd)
+                iw[0, nr], iw[1, nr] = 2, i
                 nr += 1
-        if _placed(p, md, i):  # gamma'' = 0 by the hip torque
-            J[nr, 2] = 1.0
-            J[nr, ph] = 1.0
-            W[nr, ph] = 1.0
-            kind[nr], leg[nr] = 3, i
+        if placed[i]:  # gamma'' = 0 by the hip torque
+            S[J + nr, 2] = 1.0
+            S[J + nr, ph] = 1.0
+            S[W + nr, ph] = 1.0
+            iw[0, nr], iw[1, nr] = 3, i
             nr += 1
     aux[A_SINGULAR] = 0.0
-    _cholesky(M, L)
-    qdd = dy[NQ : 2 * NQ]
-    _chosolve(L, Q, qdd)  # the unconstrained accelerations
+    _cholesky(S, W_M, W_L)
+    _chosolve(S, W_L, W_Q, W_QDD)  # the unconstrained accelerations
     if nr > 0:
         for r in range(nr):
-            _chosolve(L, W[r], col)
-            for a in range(NQ):
-                X[r, a] = col[a]
+            _chosolve(S, W_L, W + r, W_X + r)
         for r in range(nr):
-            s = rhs[r]
+            s = S[W_RHS, r]
             for a in range(NQ):
-                s -= J[r, a] * qdd[a]
+                s -= S[J + r, a] * S[W_QDD, a]
             lam[r] = s
             for c in range(nr):
                 v = 0.0
                 for a in range(NQ):
-                    v += J[r, a] * X[c, a]
+                    v += S[J + r, a] * S[W_X + c, a]
                 A[r, c] = v
-            A[r, r] += R[r]
+            A[r, r] += S[W_RR, r]
         if not _solve(A, lam, nr):
             aux[A_SINGULAR] = 1.0
         for r in range(nr):
             for a in range(NQ):
-                qdd[a] += X[r, a] * lam[r]
-            i = leg[r]
-            if kind[r] == 0:
+                S[W_QDD, a] += S[W_X + r, a] * lam[r]
+            i = iw[1, r]
+            kind = iw[0, r]
+            if kind == 0:
                 aux[A_FLIM + i] = -lam[r]
-            elif kind[r] == 1:
+            elif kind == 1:
                 aux[A_FN + i] = lam[r]
                 if md[M_SLIP + i] != 0:
                     aux[A_FT + i] = -md[M_SLIP + i] * mu * lam[r]
-            elif kind[r] == 2:
+            elif kind == 2:
                 aux[A_FT + i] = lam[r]
             else:
                 aux[A_TAU + i] = lam[r]
     for i in range(2):  # the recontact law of a penetrating toe off the ground (MuJoCo's row)
         a_n = 0.0
         for a in range(NQ):
-            a_n += Jzf[i, a] * qdd[a]
-        aux[A_AN + i] = a_n + vpf[i, 1]
+            a_n += S[W_JZF + i, a] * S[W_QDD, a]
+        aux[A_AN + i] = a_n + S[W_VPF + i, 1]
         if md[M_GROUND + i] == 0:
             aux[A_LAW + i] = (
                 p[P_KG] * (-aux[A_DIST + i]) + p[P_BG] * aux[A_UD + i] - p[P_MADD] * a_n
@@ -465,22 +496,24 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw):
         else:
             aux[A_LAW + i] = aux[A_FN + i]
     for a in range(NQ):
-        dy[a] = qd[a]
+        dy[a] = y[NQ + a]
+        dy[NQ + a] = S[W_QDD, a]
     for i in range(2):
         dy[Y_SV + i] = aux[A_RATE + i] if md[M_RST + i] == 0 else 0.0
     for k in range(3):
-        dy[Y_AF + k] = 0.0 if both else (qdd[k] - y[Y_AF + k]) / p[P_TF]
+        dy[Y_AF + k] = 0.0 if both else (S[W_QDD, k] - y[Y_AF + k]) / p[P_TF]
     tb, tf = aux[A_TAU], aux[A_TAU + 1]
-    dy[Y_W] = tb * qd[3]
-    dy[Y_W + 1] = tf * qd[5]
+    qd3, qd4, qd5, qd6 = y[NQ + 3], y[NQ + 4], y[NQ + 5], y[NQ + 6]
+    dy[Y_W] = tb * qd3
+    dy[Y_W + 1] = tf * qd5
     dy[Y_W + 2] = tb * tb
     dy[Y_W + 3] = tf * tf
-    dy[Y_W + 4] = p[P_B] * (qd[4] * qd[4] + qd[6] * qd[6])
+    dy[Y_W + 4] = p[P_B] * (qd4 * qd4 + qd6 * qd6)
     # the robot's work on the ground: normal (with the added mass) and, slipping, tangential
     dy[Y_W + 5] = aux[A_FN] * aux[A_UD] - aux[A_FT] * aux[A_VT]
     dy[Y_W + 6] = aux[A_FN + 1] * aux[A_UD + 1] - aux[A_FT + 1] * aux[A_VT + 1]
-    dy[Y_W + 7] = qd[3] * qd[3]
-    dy[Y_W + 8] = qd[5] * qd[5]
+    dy[Y_W + 7] = qd3 * qd3
+    dy[Y_W + 8] = qd5 * qd5
 
 
 @njit(cache=True)
@@ -567,22 +600,17 @@ def impulse(p, y, md, new_leg, new_kind):
     enumeration (the largest set first): a limit in the impact pushes and ends at rest, one out
     of it separates; a soft normal row in the impact pushes (MuJoCo's never pull). A limit out
     of the impact is released (md updated)."""
-    M = np.empty((NQ, NQ))
-    L = np.empty((NQ, NQ))
-    bias = np.empty(NQ)
-    Jxf = np.empty((2, NQ))
-    Jzf = np.empty((2, NQ))
-    vpf = np.empty((2, 2))
-    mass_bias(p, y, M, bias, Jxf, Jzf, vpf)
+    S = np.zeros((N_WS, NQ))  # the workspace's rows (W_*): M, its factor, W, X, the feet's
+    _mass_bias(p, y, S)
     qd = y[NQ : 2 * NQ]
     ke0 = 0.0
     for a in range(NQ):
         for b in range(NQ):
-            ke0 += 0.5 * qd[a] * M[a, b] * qd[b]
-    _cholesky(M, L)
+            ke0 += 0.5 * qd[a] * S[W_M + a, b] * qd[b]
+    _cholesky(S, W_M, W_L)
     rho = p[P_RHO]
     J = np.zeros((6, NQ))
-    W = np.zeros((6, NQ))  # the rows' force directions: J but for a placed leg's
+    W = W_W  # S's rows of the force directions: J but for a placed leg's
     R = np.zeros(6)
     kind = np.zeros(6, np.int64)
     leg = np.zeros(6, np.int64)
@@ -596,7 +624,7 @@ def impulse(p, y, md, new_leg, new_kind):
         if md[M_GROUND + i] != 0:
             if p[P_RIGID] != 0.0 or p[P_MADD] > 0.0:
                 for a in range(NQ):
-                    J[nr, a] = Jzf[i, a]
+                    J[nr, a] = S[W_JZF + i, a]
                 R[nr] = 0.0 if p[P_RIGID] != 0.0 else 1.0 / p[P_MADD]
                 kind[nr], leg[nr] = 1, i
                 nr += 1
@@ -604,29 +632,25 @@ def impulse(p, y, md, new_leg, new_kind):
                 continue  # normal row's impulse, of order the added mass, is left out)
             lever = rho * math.cos(y[ph] + y[2])  # the toe's tip
             for a in range(NQ):
-                J[nr, a] = Jxf[i, a]
+                J[nr, a] = S[W_JXF + i, a]
             J[nr, 2] += lever
             J[nr, ph] += lever
             kind[nr], leg[nr] = 2, i
             nr += 1
     for r in range(nr):
         for a in range(NQ):
-            W[r, a] = J[r, a]
+            S[W + r, a] = J[r, a]
     for i in range(2):
         if _placed(p, md, i):  # the placed leg keeps its absolute angle through the impact
             J[nr, 2] = 1.0
             J[nr, 3 + 2 * i] = 1.0
-            W[nr, 3 + 2 * i] = 1.0
+            S[W + nr, 3 + 2 * i] = 1.0
             kind[nr], leg[nr] = 3, i
             nr += 1
-    X = np.empty((6, NQ))
-    col = np.empty(NQ)
     G = np.empty((6, 6))  # J M^-1 W^T + R
     v0 = np.empty(6)
     for r in range(nr):
-        _chosolve(L, W[r], col)
-        for a in range(NQ):
-            X[r, a] = col[a]
+        _chosolve(S, W_L, W + r, W_X + r)
     for r in range(nr):
         v = 0.0
         for a in range(NQ):
@@ -635,7 +659,7 @@ def impulse(p, y, md, new_leg, new_kind):
         for c in range(nr):
             w = 0.0
             for a in range(NQ):
-                w += J[r, a] * X[c, a]
+                w += J[r, a] * S[W_X + c, a]
             G[r, c] = w
     uni = np.empty(6, np.int64)  # the unilateral rows
     nu = 0
@@ -678,7 +702,7 @@ def impulse(p, y, md, new_leg, new_kind):
     for a in range(NQ):
         dv = 0.0
         for r in range(nr):
-            dv += X[r, a] * P[r]
+            dv += S[W_X + r, a] * P[r]
         qd[a] += dv
         if a < 3 and not both:  # the servo's low-passed torso acceleration takes the impulse
             y[Y_AF + a] += dv / p[P_TF]  # (run.py's filter on MuJoCo's qacc does)
@@ -688,7 +712,7 @@ def impulse(p, y, md, new_leg, new_kind):
     ke1 = 0.0
     for a in range(NQ):
         for b in range(NQ):
-            ke1 += 0.5 * qd[a] * M[a, b] * qd[b]
+            ke1 += 0.5 * qd[a] * S[W_M + a, b] * qd[b]
     return ke0 - ke1
 
 
@@ -737,7 +761,32 @@ def event_values(t, y, p, md, inp, aux, g):
 
 
 @njit(cache=True)
-def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, ws, iw):
+def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
+    """DOP853's stages 1..N_STAGES of the step h from (t, y) (K[0] given) into K, its result
+    into ynew (K[N_STAGES] the right-hand side there). One call per step with the right-hand
+    side inlined: a call per stage, passing arrays, costs numba two atomic reference counts
+    per array (measured: ~40 % of a stride's time)."""
+    n = y.shape[0]
+    for st in range(1, N_STAGES + 1):
+        last = st == N_STAGES
+        for a in range(n):
+            s = 0.0
+            if last:
+                for q in range(N_STAGES):
+                    s += _B[q] * K[q, a]
+            else:
+                for q in range(st):
+                    s += _A[st, q] * K[q, a]
+            ys[a] = y[a] + h * s
+        _rhs(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
+        for a in range(n):
+            K[st, a] = dy[a]
+    for a in range(n):
+        ynew[a] = ys[a]
+
+
+@njit(cache=True)
+def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dy, ws, iw, A, lam):
     """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
     n = y.shape[0]
     for st in range(N_STAGES + 1, N_K):
@@ -746,7 +795,7 @@ def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, ws, iw):
             for q in range(st):
                 s += _A[st, q] * K[q, a]
             ys[a] = y[a] + h * s
-        _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw)
+        _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw, A, lam)
     dense_coefficients(y, ynew, h, n, K, F)
 
 
@@ -953,7 +1002,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     gt = np.empty(N_E)
     dyt = np.empty(n)
     rec = np.zeros(6)
-    ws, iw = workspace()
+    ws, iw, A6, lam = workspace()
     rec[0:4] = math.nan
     peaks = np.zeros(6)
     t = 0.0
@@ -978,19 +1027,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             status = ST_TIMEOUT
             break
         h = min(h, tmax - t + 1e-12)
-        for st in range(1, N_STAGES):
-            for a in range(n):
-                s = 0.0
-                for q in range(st):
-                    s += _A[st, q] * K[q, a]
-                ys[a] = y[a] + h * s
-            _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw)
-        for a in range(n):
-            s = 0.0
-            for q in range(N_STAGES):
-                s += _B[q] * K[q, a]
-            ynew[a] = y[a] + h * s
-        _evaluate(t + h, ynew, p, md, fs, inp, K[N_STAGES], aux, ws, iw)
+        _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dyt, ws, iw, A6, lam)
         e5 = 0.0
         e3 = 0.0
         for a in range(N_CONTROLLED):
@@ -1018,7 +1055,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 first = k
                 break
         if first >= 0:
-            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, ws, iw)
+            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dyt, ws, iw, A6, lam)
             tbest = 2.0
             kbest = -1
             for k in range(N_E):
@@ -1032,7 +1069,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                     if not (a_ < x < b_):
                         x = 0.5 * (a_ + b_)
                     _dense(y, F, x, yt)
-                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw)
+                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
                     event_values(t + x * h, yt, p, md, inp, aux, gt)
                     f = gt[k]
                     if f > 0.0:
