@@ -19,7 +19,8 @@ from the nearest evaluated shape's orbit. The candidates' sheets carry the machi
 (design_point's ``demand``).
 
 What stays the template's: the cost of locomotion (the index's cost term) and the rest of the
-grid (measured: an orbit costs ~1-2 s at legs of 3 % per leg, ~80 compiled strides).
+grid (measured at legs of 3 % per leg: an orbit costs ~0.17 s CPU from the template's start,
+~30 compiled strides, ~0.1 s from a neighbouring shape's).
 """
 
 from __future__ import annotations
