@@ -10,12 +10,12 @@ from quadbound.energetics._stance import stance_integrals_rows
 from quadbound.gait import fixedpoint
 from quadbound.gait._monodromy import monodromy_rows
 from quadbound.jit import (
-    _cached,
     _compile_energetics,
     _compile_exact,
-    _fork,
+    cached,
     can_fork,
     compile_lossy,
+    fork,
     warm_energetics,
     warm_exact_kernels,
 )
@@ -23,12 +23,12 @@ from quadbound.jit import (
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_warm_up_child_runs_the_apex_jacobians_and_exits_cleanly():
-    assert _fork(_compile_exact)() == 0
+    assert fork(_compile_exact)() == 0
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_energetics_warm_up_child_exits_cleanly():
-    assert _fork(_compile_energetics)() == 0
+    assert fork(_compile_energetics)() == 0
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
@@ -38,7 +38,7 @@ def test_nothing_is_forked_where_the_cache_holds_the_kernels():
     compile_lossy()
     par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
     fixedpoint.apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
-    assert _cached(monodromy_rows) and _cached(stance_integrals_rows)
+    assert cached(monodromy_rows) and cached(stance_integrals_rows)
     assert warm_exact_kernels()() is None and warm_energetics()() is None
     assert fixedpoint.PENDING_COMPILES == []
 
@@ -49,7 +49,7 @@ def test_the_multipliers_await_the_warm_up_child_before_their_first_call():
     computation of multipliers, which then loads what the child compiled."""
     fixedpoint.PENDING_COMPILES.clear()
     calls = []
-    join = _fork(_compile_exact)
+    join = fork(_compile_exact)
     fixedpoint.PENDING_COMPILES.append(lambda: calls.append(join()))
     par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
     jac = fixedpoint.apex_jacobians(
@@ -67,7 +67,7 @@ def _join_in_a_grandchild(join):
 def test_a_join_inherited_by_a_later_fork_does_nothing_there():
     """A sweep worker forked after the warm-up inherits its joins: called there (not the
     child's parent) they return None instead of failing."""
-    join = _fork(lambda: None)
+    join = fork(lambda: None)
     other = mp.get_context("fork").Process(target=_join_in_a_grandchild, args=(join,))
     other.start()
     other.join(60)
@@ -107,3 +107,20 @@ def test_the_lossy_warm_up_runs_energetics_and_simulate(monkeypatch):
     assert math.isfinite(e.ground_loss) and e.ground_loss > 0
     trajectory = outcomes["simulate"]
     assert trajectory.status == qb.StrideStatus.OK and len(trajectory.time) > 1
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cached(monkeypatch):
+    """The design forks the machine model's compile at its start (robot.dynamics.
+    warm_machine_model): the child runs its made-up stride and exits 0; once the kernels ran
+    here no child is started."""
+    from quadbound.robot import _multibody as mb
+    from quadbound.robot import dynamics as dyn
+
+    assert fork(dyn._compile_machine)() == 0
+    dyn._compile_machine()
+    assert cached(mb.strides) and dyn.warm_machine_model()() is None
+    started = []
+    monkeypatch.setattr("quadbound.jit.cached", lambda d: False)
+    monkeypatch.setattr("quadbound.jit.fork", lambda target: started.append(target) or (lambda: 0))
+    assert dyn.warm_machine_model()() == 0 and started == [dyn._compile_machine]

@@ -95,7 +95,7 @@ def compile_lossy() -> None:
     compile_strides()
 
 
-def _fork(target: Callable[[], None]) -> Callable[[], int | None]:
+def fork(target: Callable[[], None]) -> Callable[[], int | None]:
     """Run ``target`` in a forked process; returns ``join()``, which gives its exit code (None
     where nothing was started or it is still running after JOIN_TIMEOUT)."""
     if not can_fork():
@@ -113,7 +113,7 @@ def _fork(target: Callable[[], None]) -> Callable[[], int | None]:
     return join
 
 
-def _cached(dispatcher) -> bool:
+def cached(dispatcher) -> bool:
     """Whether numba's cache holds a compiled entry of ``dispatcher`` for its source as it is
     (numba's cache index, a private API: False where it cannot tell)."""
     try:
@@ -130,9 +130,9 @@ def warm_exact_kernels() -> Callable[[], int | None]:
     from quadbound.gait import fixedpoint
     from quadbound.gait._monodromy import monodromy_rows
 
-    if _cached(monodromy_rows):
+    if cached(monodromy_rows):
         return lambda: None
-    join = _fork(_compile_exact)
+    join = fork(_compile_exact)
     fixedpoint.PENDING_COMPILES.append(join)
     return join
 
@@ -143,7 +143,7 @@ def warm_energetics() -> Callable[[], int | None]:
     process first runs energetics. Nothing is started where the cache holds its kernels."""
     from quadbound.energetics._stance import stance_integrals_rows
 
-    return (lambda: None) if _cached(stance_integrals_rows) else _fork(_compile_energetics)
+    return (lambda: None) if cached(stance_integrals_rows) else fork(_compile_energetics)
 
 
 def _compile_solver() -> None:

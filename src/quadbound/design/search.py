@@ -46,6 +46,7 @@ from ..errors import NoSolution, ParameterError, ParameterRangeWarning, check_po
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from ..robot.build import describe
+from ..robot.dynamics import warm_machine_model
 from ..robot.gait import HipDemand
 from .checks import (
     COSTS,
@@ -176,6 +177,10 @@ def design(
     }
     for name in grid:
         fixed.pop(name, None)
+    if on_machine is None:
+        on_machine = screen is not None and checks.leg_mass_fraction > 0
+    # the machine model's kernels compile in a child beside the grid's (a cold cache)
+    machine_compiled = warm_machine_model() if on_machine else (lambda: None)
     sweep = run(grid, fixed, workers=workers, store=store, progress=progress)
     ds = sweep.dataset
     timings["gaits"] = time.perf_counter() - t0
@@ -209,11 +214,10 @@ def design(
     timings["drives"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     point_args = (ds, losses, rho)
-    if on_machine is None:
-        on_machine = screen is not None and checks.leg_mass_fraction > 0
     count = candidates if screen is not None or on_machine else 1
     evaluations: dict[int, MachineEvaluation] = {}
     if on_machine:
+        machine_compiled()
         chosen, evaluations = _on_machine(ranking, drives, counts, point_args, count, inputs, log)
     else:
         chosen = _best_shapes(ranking, drives, counts, point_args, count)

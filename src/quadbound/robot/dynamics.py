@@ -57,6 +57,7 @@ Units: the parameter array and the states are dimensionless (m, l0, sqrt(l0/g)).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -295,3 +296,35 @@ def machine_strides(p, states, inputs, tol: float = TOL):
 
 __all__ = ["MachineStride", "machine_stride", "machine_strides", "mass_matrix", "parameters",
            "start_state", "stride_inputs", "with_ground"]  # fmt: skip
+
+
+def _compile_machine() -> None:
+    """One stride (single and batch) of a made-up robot, the default-like shape at 10 kg:
+    compiles (or loads) the machine model's kernels; the numbers are thrown away."""
+    from ..energetics import Losses
+    from ..model import Shape
+    from .description import DriveRatings, LegModel
+
+    mass, l0 = 10.0, 0.36
+    robot = Shape(25.0, 0.25, 1.0).robot(mass, l0)
+    desc = RobotDescription(
+        mass=mass, inertia=robot.inertia, half_hip_separation=robot.half_hip_separation,
+        leg_length=l0, leg_stiffness=robot.leg_stiffness, leg=LegModel.of_robot(mass, l0),
+        drive=DriveRatings(reduction=60.0, rotor_inertia=1e-6),
+        losses=Losses(0.1, 0.0, 100.0, 0.01), gravity=9.81,
+    )  # fmt: skip
+    p = parameters(desc, 2.0)
+    s = start_state((1.2, 0.0, 1.5, 0.0), (0.35, 0.35, 0.0), (0.0, 0.0), (0.3, 1.2))
+    u = stride_inputs((0.35, 0.35, 0.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0), max_time=3.0)
+    machine_stride(p, s, u, 1e-4)
+    machine_strides(p, s, u, 1e-4)
+
+
+def warm_machine_model() -> Callable[[], int | None]:
+    """Start compiling the machine model's kernels in a forked process (quadbound.jit); returns
+    its ``join()``, to be called before this process first runs a machine stride (the design
+    forks it at its start: the compile then runs beside the grid's; measured cold, ~17 s).
+    Nothing is started where the cache holds them."""
+    from ..jit import cached, fork
+
+    return (lambda: None) if cached(mb.strides) else fork(_compile_machine)
