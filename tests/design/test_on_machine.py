@@ -147,3 +147,26 @@ def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):
     assert "sheet is the machine model" in section
     assert f"{d.optimum.template_hip_speed:.4g} rad/s" in section
     assert len(d.to_dict()["machine_model"]) == len(d.machine)
+
+
+def test_the_index_map_marks_the_shapes_evaluated_on_the_machine_model(monkeypatch, template):
+    """Fig. 17's panels mark each shape evaluated on the machine model where it is: a square
+    with an orbit, a cross without (planted at the template's optimum); the hatching's legend
+    names the design's infeasible shapes, not a sweep's 'not computed'."""
+    from quadbound.report.design_figures import index_map
+
+    best = int(np.ravel_multi_index(tuple(template.optimum_index[n] for n in ("r", "p")),
+                                    (len(GRID["r"]), len(GRID["p"]))))  # fmt: skip
+    evaluate, _ = _planted(fails=(best,))
+    monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=3)
+    fig = index_map(d)
+    ax = fig.axes[2]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    o = template.optimum
+    crossed = lines["no machine gait"]
+    assert list(zip(crossed.get_xdata(), crossed.get_ydata(), strict=True)) == [(o.p, o.r)]
+    squares = lines["orbit on the machine model"]
+    assert len(squares.get_xdata()) == sum(ev.ok for ev in d.machine.values()) > 0
+    labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    assert any(text.startswith("infeasible") for text in labels)

@@ -57,16 +57,34 @@ def index_map(design) -> Figure:
     m = design.inputs.target_mass
     fig = plot_study(design.shapes, names, x=x, y=y, stars=False,
                      title=f"Fig. 17: performance index, target m = {m:g} kg, "
-                           f"w_e = {w_e:g}, w_p = {w_p:g}")  # fmt: skip
+                           f"w_e = {w_e:g}, w_p = {w_p:g}",
+                     missing="infeasible: no gait, no drive, or no machine gait")  # fmt: skip
     axes, bars = _main_axes(fig, len(names))
     ox, oy = _optimum_xy(design, x, y)
     for ax, name in zip(axes, names, strict=True):
         ax.plot([ox], [oy], clip_on=False, label="optimum (max P.I.)", **STAR)
+        _machine_marks(ax, design, x, y)
         ax.set_title(INDEX_PANELS[name][0], fontsize=10)
     for bar, name in zip(bars, names, strict=False):
         bar.set_ylabel(INDEX_PANELS[name][1])
     axes[-1].legend(loc="upper right", fontsize=8, framealpha=0.9)
     return fig
+
+
+def _machine_marks(ax, design, x: str, y: str) -> None:
+    """The shapes evaluated on the machine model (design/on_machine.py): a square where it has
+    an orbit, a cross where it has none (those shapes infeasible: "no machine gait")."""
+    found: dict[bool, list] = {True: [], False: []}
+    for ev in design.machine.values():
+        at = dict(zip(("r", "p", "j"), ev.shape, strict=True))
+        found[ev.ok].append((at[x], at[y]))
+    for ok, style, label in (
+        (True, {"marker": "s", "mfc": "none", "mec": "darkorange"}, "orbit on the machine model"),
+        (False, {"marker": "x", "color": "crimson"}, "no machine gait"),
+    ):
+        if found[ok]:
+            xs, ys = zip(*found[ok], strict=True)
+            ax.plot(xs, ys, ls="none", ms=6, mew=1.2, zorder=5, label=label, **style)  # fmt: skip
 
 
 def energetics_maps(design) -> Figure:

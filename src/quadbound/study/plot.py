@@ -192,13 +192,15 @@ def plot_study(
     title: str | None = None,
     cmap: str = "viridis",
     stars: bool = True,
+    missing: str = "no gait / not computed",
 ):
     """A figure with one heatmap per variable (default: mechanical, ground and overall cost of
     locomotion side by side), as in the paper's figures 3 to 9.
 
     x is the horizontal variable (default: the last dimension), y the vertical one (default: the
     first). Filled white stars: the minimum over x for each y; hollow black star: the global
-    minimum (``stars=False`` leaves them out); failed or missing points are hatched grey. Fixed
+    minimum (``stars=False`` leaves them out); failed or missing points are hatched grey (the
+    legend's ``missing`` says what they are). Fixed
     parameters go in the title. A one-dimensional sweep gives line plots with the minimum marked.
     """
     import matplotlib
@@ -284,9 +286,7 @@ def plot_study(
     if not stars or all(np.isnan(opt.global_value) for _, opt in results):
         handles = []
     if any_failed:
-        handles.append(
-            Patch(facecolor="0.85", hatch="///", edgecolor="0.6", label="no gait / not computed")
-        )
+        handles.append(Patch(facecolor="0.85", hatch="///", edgecolor="0.6", label=missing))
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=9,
                    frameon=False)  # fmt: skip
