@@ -114,12 +114,12 @@ def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cach
     """The design forks the machine model's compile at its start (robot.dynamics.
     warm_machine_model): the child runs its made-up stride and exits 0; once the kernels ran
     here no child is started."""
-    from quadbound.robot import _multibody as mb
+    from quadbound.robot import _stride
     from quadbound.robot import dynamics as dyn
 
     assert fork(dyn._compile_machine)() == 0
     dyn._compile_machine()
-    assert cached(mb.strides) and dyn.warm_machine_model()() is None
+    assert cached(_stride.strides) and dyn.warm_machine_model()() is None
     started = []
     monkeypatch.setattr("quadbound.jit.cached", lambda d: False)
     monkeypatch.setattr("quadbound.jit.fork", lambda target: started.append(target) or (lambda: 0))

@@ -1,5 +1,7 @@
-"""The planar multibody robot, compiled: mass matrix, velocity terms, constrained accelerations,
-impacts, the swing servo, the hybrid stride (DOP853 with dense output and located events).
+"""The planar multibody robot, compiled: the layout of its flat arrays, mass matrix, velocity
+terms, constrained accelerations (the ODE's right-hand side), the swing servo and impacts. Its
+hybrid modes and events are _hybrid.py's, the stride (DOP853 with dense output and located
+events) _stride.py's.
 
 Everything here is dimensionless (the template's units: m, l0, sqrt(l0/g); g = 1). The flat
 parameter array ``p`` (indices P_*) and the machine state (indices S_*) are built and read by
@@ -21,8 +23,6 @@ import numpy as np
 from numba import njit
 
 from ..energetics._profile import _carry, _minimum_jerk
-from ..gait import _dop853_tableau as _dop
-from ..gait._dop853_dense import dense_coefficients
 from ..numerics import gauss
 
 # -- parameters (dimensionless) ---------------------------------------------------------------
@@ -89,14 +89,6 @@ N_AUX = 23
 # -- status -----------------------------------------------------------------------------------
 ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT, ST_SINGULAR = 0, 1, 2, 3, 4, 5, 6
 ST_RAISED = 7  # the stride's arithmetic raised (a division by zero): a status, not an exception
-
-_A = np.array(_dop.A)
-_B = np.array(_dop.B)
-_C = np.array(_dop.C)
-_E3 = np.array(_dop.E3)
-_E5 = np.array(_dop.E5)
-N_STAGES = 12
-N_K = 16
 
 
 # -- the evaluation's workspace: one array of rows of NQ (views of it would cost numba two atomic
@@ -587,7 +579,6 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
     return True
 
 
-RIGID_CLEAR = 1e-12  # l0: a toe's least height above a rigid ground (events)
 SEPARATION = 1e-6  # the least speed (l0 / t_s) at which an impact releases a slide limit
 
 
@@ -717,184 +708,9 @@ def impulse(p, y, md, new_leg, new_kind):
 
 
 @njit(cache=True)
-def event_values(t, y, p, md, inp, aux, g):
-    """The events' values at (t, y) (aux from evaluate there); inactive ones +1."""
-    for k in range(N_E):
-        g[k] = 1.0
-    for i in range(2):
-        sl = 4 + 2 * i
-        b = N_EL * i
-        dist = aux[A_DIST + i]
-        s = y[sl]
-        if md[M_ARMED + i] != 0 and md[M_GROUND + i] == 0:
-            g[b + E_CONTACT] = max(dist, -aux[A_LAW + i])
-        if md[M_GROUND + i] != 0:
-            g[b + E_OFF] = aux[A_FN + i]
-        if md[M_RST + i] != 0 and md[M_LOADED + i] == 0:
-            g[b + E_LOADED] = s - p[P_CMP]
-        # on a rigid ground a toe is above it by RIGID_CLEAR (its height at the surface is the
-        # solver's drift), and never while on it
-        up = dist
-        if p[P_RIGID] != 0.0:
-            up = dist - RIGID_CLEAR if md[M_GROUND + i] == 0 else min(dist, 0.0)
-        if md[M_RST + i] != 0 and md[M_LOADED + i] != 0:
-            g[b + E_RLIFT] = -min(up, s - p[P_EXT])
-        if md[M_ARMED + i] == 0:
-            gam = y[3 + 2 * i] + y[2]
-            g[b + E_ARM] = -min(up, p[P_CLR] - abs(gam - inp[I_UB + i]))
-        if md[M_LOCK + i] != 0:
-            g[b + E_UNLOCK] = aux[A_FLIM + i]
-        else:
-            g[b + E_LOCK] = 1e-13 - s  # (released at s = 0, a foot moving out is caught)
-        if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0:
-            g[b + E_SERVO] = aux[A_TTD + i] - t
-        if md[M_GROUND + i] != 0 and md[M_SLIP + i] != 0:
-            g[b + E_STICK] = md[M_SLIP + i] * aux[A_VT + i]
-        if md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0 and math.isfinite(p[P_FRIC]):
-            g[b + E_SLIP] = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i])
-    if (md[M_RST] == 0 and md[M_RST + 1] == 0 and md[M_RISING] != 0 and md[M_HAD] != 0
-            and md[M_HAD + 1] != 0):  # fmt: skip
-        g[E_APEX] = y[NQ + 1]
-    g[E_FALL_Y] = y[1] - 0.4
-    g[E_FALL_TH] = 1.0 - abs(y[2])
-    g[E_FALL_BODY] = y[1] - p[P_D] * abs(math.sin(y[2])) - 0.05
-
-
-@njit(cache=True)
-def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
-    """DOP853's stages 1..N_STAGES of the step h from (t, y) (K[0] given) into K, its result
-    into ynew (K[N_STAGES] the right-hand side there). One call per step with the right-hand
-    side inlined: a call per stage, passing arrays, costs numba two atomic reference counts
-    per array (measured: ~40 % of a stride's time)."""
-    n = y.shape[0]
-    for st in range(1, N_STAGES + 1):
-        last = st == N_STAGES
-        for a in range(n):
-            s = 0.0
-            if last:
-                for q in range(N_STAGES):
-                    s += _B[q] * K[q, a]
-            else:
-                for q in range(st):
-                    s += _A[st, q] * K[q, a]
-            ys[a] = y[a] + h * s
-        _rhs(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
-        for a in range(n):
-            K[st, a] = dy[a]
-    for a in range(n):
-        ynew[a] = ys[a]
-
-
-@njit(cache=True)
-def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dy, ws, iw, A, lam):
-    """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
-    n = y.shape[0]
-    for st in range(N_STAGES + 1, N_K):
-        for a in range(n):
-            s = 0.0
-            for q in range(st):
-                s += _A[st, q] * K[q, a]
-            ys[a] = y[a] + h * s
-        _evaluate(t + _C[st] * h, ys, p, md, fs, inp, K[st], aux, ws, iw, A, lam)
-    dense_coefficients(y, ynew, h, n, K, F)
-
-
-@njit(cache=True)
-def _dense(y, F, x, out):
-    n = y.shape[0]
-    for a in range(n):
-        v = 0.0
-        for r in range(6, -1, -1):
-            v += F[r, a]
-            v *= x if (6 - r) % 2 == 0 else 1.0 - x
-        out[a] = y[a] + v
-
-
-@njit(cache=True)
-def _liftoff(i, t, y, p, md, fs, inp, rec):
-    """run.py's liftoff of leg i: its stance torque ends, its swing starts."""
-    md[M_RST + i] = 0
-    if _placed(p, md, i):
-        _place(y, inp, i)
-    md[M_ARMED + i] = 0
-    y[Y_SV + i] = 0.0
-    fs[i] = y[3 + 2 * i]
-    fs[S_TNOM - S_PHILO + i] = t + inp[I_TSWB + i]
-    fs[S_CARRY - S_PHILO + i] = y[NQ + 3 + 2 * i] * inp[I_TSWB + i]
-    md[M_BALL + i] = 0
-    md[M_BALL + 1 - i] = 1
-    fs[S_SWITCH - S_PHILO + 1 - i] = t
-    rec[2 + i] = t
-    if md[M_RST + 1 - i] == 0 and y[NQ + 1] > 0.0:
-        md[M_RISING] = 1
-
-
-@njit(cache=True)
-def _fire(k, t, y, p, md, fs, inp, rec):
-    """Apply event k at (t, y): the mode, the servo, impulses. rec: per-leg touchdown and
-    liftoff times, impact losses (rec[4], rec[5]). Returns 1 at the apex, -1 at a fall."""
-    if k >= E_APEX:
-        return 1 if k == E_APEX else -1
-    i, e = k // N_EL, k % N_EL
-    if e == E_CONTACT:
-        md[M_GROUND + i] = 1
-        md[M_SLIP + i] = 0
-        if math.isfinite(p[P_FRIC]) and p[P_RIGID] == 0.0:  # Coulomb: the toe slides to rest
-            vt = _toe_speed(p, y, i)
-            md[M_SLIP + i] = 1 if vt > 0.0 else (-1 if vt < 0.0 else 0)
-        else:
-            rec[4] += impulse(p, y, md, i, 2)
-        if md[M_RST + i] == 0:
-            md[M_RST + i] = 1
-            md[M_HAD + i] = 1
-            md[M_LOADED + i] = 0
-            md[M_RISING] = 0
-            rec[i] = t
-    elif e == E_OFF:
-        md[M_GROUND + i] = 0
-        md[M_SLIP + i] = 0
-        # on a rigid ground the toe is at the surface when its force ends (its height there is
-        # the solver's drift, of either sign): the runner's liftoff is then, its leg extended
-        if (p[P_RIGID] != 0.0 and md[M_RST + i] != 0 and md[M_LOADED + i] != 0
-                and y[4 + 2 * i] > p[P_EXT]):  # fmt: skip
-            _liftoff(i, t, y, p, md, fs, inp, rec)
-    elif e == E_LOADED:
-        md[M_LOADED + i] = 1
-    elif e == E_RLIFT:
-        _liftoff(i, t, y, p, md, fs, inp, rec)
-    elif e == E_ARM:
-        md[M_ARMED + i] = 1
-    elif e == E_UNLOCK:
-        md[M_LOCK + i] = 0
-        y[4 + 2 * i] = min(y[4 + 2 * i], 0.0)
-    elif e == E_LOCK:
-        md[M_LOCK + i] = 1
-        y[4 + 2 * i] = 0.0
-        rec[5] += impulse(p, y, md, i, 0)
-    elif e == E_SERVO:
-        y[Y_SV + i] = 1.0
-    elif e == E_STICK:
-        md[M_SLIP + i] = 0
-    elif e == E_SLIP:
-        aux = np.empty(N_AUX)
-        dy = np.empty(NY)
-        evaluate(t, y, p, md, fs, inp, dy, aux)
-        md[M_SLIP + i] = -1 if aux[A_FT + i] > 0.0 else 1
-    return 0
-
-
-@njit(cache=True)
 def _placed(p, md, i):
     """Whether leg i's swing is the template's (P_PLACE): in flight, off the ground."""
     return p[P_PLACE] != 0.0 and md[M_RST + i] == 0 and md[M_GROUND + i] == 0
-
-
-@njit(cache=True)
-def _place(y, inp, i):
-    """The template's swing: leg i at its touchdown angle, at rest in absolute angle (a jump
-    of the leg alone; its effect on the torso is of the leg's mass)."""
-    y[3 + 2 * i] = inp[I_UB + i] - y[2]
-    y[NQ + 3 + 2 * i] = -y[NQ + 2]
 
 
 @njit(cache=True)
@@ -913,55 +729,6 @@ def _toe_speed(p, y, i):
     return vx + p[P_RHO] * math.cos(gam) * (qd[2] + qd[ph])
 
 
-@njit(cache=True)
-def _settle(t, y, p, md, fs, inp, dy, aux):
-    """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
-    that would pull, a ground that would pull). A toe on a rigid ground that would pull but,
-    released, would accelerate into the ground (no consistent release: the leg's inertia at a
-    touchdown at zero spring force) is held, pulling, until its force turns: released, it
-    would sink through the surface undetected (a rigid ground has no recontact law)."""
-    held = np.zeros(2, np.int64)
-    for _it in range(8):  # an active set: the worst violation released first, then again
-        evaluate(t, y, p, md, fs, inp, dy, aux)
-        worst, which, leg = 0.0, -1, -1
-        for i in range(2):
-            if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < worst:
-                worst, which, leg = aux[A_FLIM + i], 0, i
-            if held[i] != 0:
-                continue
-            if md[M_GROUND + i] != 0 and aux[A_FN + i] < worst:
-                worst, which, leg = aux[A_FN + i], 1, i
-            elif (md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0
-                  and p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]) < worst):  # fmt: skip
-                worst, which, leg = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]), 2, i
-        if which < 0:
-            break
-        if which == 0:
-            md[M_LOCK + leg] = 0
-            y[4 + 2 * leg] = min(y[4 + 2 * leg], 0.0)
-        elif which == 1:
-            slip = md[M_SLIP + leg]
-            md[M_GROUND + leg] = 0
-            md[M_SLIP + leg] = 0
-            if p[P_RIGID] != 0.0 and aux[A_DIST + leg] <= 0.0:
-                evaluate(t, y, p, md, fs, inp, dy, aux)
-                if aux[A_AN + leg] < 0.0 and aux[A_UD + leg] >= 0.0:
-                    md[M_GROUND + leg] = 1
-                    md[M_SLIP + leg] = slip
-                    held[leg] = 1
-        else:
-            md[M_SLIP + leg] = -1 if aux[A_FT + leg] > 0.0 else 1
-
-
-@njit(cache=True)
-def _track(y, aux, peaks):
-    for i in range(2):
-        peaks[i] = max(peaks[i], abs(aux[A_TAU + i]))
-        peaks[2 + i] = max(peaks[2 + i], abs(y[NQ + 3 + 2 * i]))
-        if aux[A_FN + i] > 1e-9:
-            peaks[4 + i] = max(peaks[4 + i], abs(aux[A_FT + i]) / aux[A_FN + i])
-
-
 # the stride's output row (dynamics.py names them)
 O_STATUS, O_TIME, O_STEPS, O_EVENTS = 0, 1, 2, 3
 O_TD, O_LO = 4, 6  # touchdown and (runner) liftoff times per leg
@@ -970,207 +737,3 @@ O_PEAK_TAU, O_PEAK_W, O_FRIC = 10, 12, 14  # per leg; O_FRIC the largest |f_t| /
 O_INT = 16  # the integrals (N_INT)
 O_E0, O_E1 = O_INT + N_INT, O_INT + N_INT + 1  # mechanical energy at the start and the end
 N_O = O_E1 + 1
-
-
-@njit(cache=True)
-def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
-    """One stride from the machine state s0 (an apex) to the next apex: s1 (N_S), out (N_O).
-    Steps are recorded into rec_t/rec_y while room (rec_t.size 0: none); returns the count."""
-    n = NY
-    y = np.zeros(n)
-    for a in range(Y_W):
-        y[a] = s0[a]
-    y[0] = 0.0
-    fs = np.empty(S_MODE - S_PHILO)
-    for a in range(S_MODE - S_PHILO):
-        fs[a] = s0[S_PHILO + a]
-    md = np.empty(N_MODE, np.int64)
-    for a in range(N_MODE):
-        md[a] = int(s0[S_MODE + a])
-    for a in range(N_O):
-        out[a] = 0.0
-    for a in range(N_S):
-        s1[a] = math.nan
-    aux = np.empty(N_AUX)
-    K = np.empty((N_K, n))
-    F = np.empty((7, n))
-    ynew = np.empty(n)
-    ys = np.empty(n)
-    yt = np.empty(n)
-    g0 = np.empty(N_E)
-    g1 = np.empty(N_E)
-    gt = np.empty(N_E)
-    dyt = np.empty(n)
-    rec = np.zeros(6)
-    ws, iw, A6, lam = workspace()
-    rec[0:4] = math.nan
-    peaks = np.zeros(6)
-    t = 0.0
-    for i in range(2):
-        if _placed(p, md, i):
-            _place(y, inp, i)
-    out[O_E0] = energy(p, y)
-    _settle(t, y, p, md, fs, inp, K[0], aux)
-    event_values(t, y, p, md, inp, aux, g0)
-    _track(y, aux, peaks)
-    h = 1e-2
-    status = -2
-    steps = 0
-    nev = 0
-    nrec = 0
-    tmax = inp[I_TMAX]
-    while status == -2:
-        if steps > 200000:
-            status = ST_STEPS
-            break
-        if t >= tmax:
-            status = ST_TIMEOUT
-            break
-        h = min(h, tmax - t + 1e-12)
-        _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dyt, ws, iw, A6, lam)
-        e5 = 0.0
-        e3 = 0.0
-        for a in range(N_CONTROLLED):
-            sc = tol + tol * max(abs(y[a]), abs(ynew[a]))
-            s5 = 0.0
-            s3 = 0.0
-            for q in range(N_STAGES + 1):
-                s5 += _E5[q] * K[q, a]
-                s3 += _E3[q] * K[q, a]
-            e5 += (s5 / sc) ** 2
-            e3 += (s3 / sc) ** 2
-        den = e5 + 0.01 * e3
-        err = abs(h) * e5 / math.sqrt(den * N_CONTROLLED) if den > 0.0 else 0.0
-        if not (err <= 1.0):
-            fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
-            h *= fac
-            if h < 1e-14:
-                status = ST_SINGULAR if aux[A_SINGULAR] != 0.0 else ST_STEP
-            continue
-        steps += 1
-        event_values(t + h, ynew, p, md, inp, aux, g1)
-        first = -1
-        for k in range(N_E):
-            if g0[k] > 0.0 and g1[k] <= 0.0:
-                first = k
-                break
-        if first >= 0:
-            _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dyt, ws, iw, A6, lam)
-            tbest = 2.0
-            kbest = -1
-            for k in range(N_E):
-                if not (g0[k] > 0.0 and g1[k] <= 0.0):
-                    continue
-                a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
-                for _it in range(80):
-                    if b_ - a_ < 1e-15 or a_ >= tbest:  # (its bracket after the earliest)
-                        break
-                    x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
-                    if not (a_ < x < b_):
-                        x = 0.5 * (a_ + b_)
-                    _dense(y, F, x, yt)
-                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
-                    event_values(t + x * h, yt, p, md, inp, aux, gt)
-                    f = gt[k]
-                    if f > 0.0:
-                        a_, fa = x, f
-                        if side == 1:
-                            fb *= 0.5
-                        side = 1
-                    else:
-                        b_, fb = x, f
-                        if side == -1:
-                            fa *= 0.5
-                        side = -1
-                if b_ < tbest:
-                    tbest, kbest = b_, k
-            x = tbest
-            _dense(y, F, x, yt)
-            t = t + x * h
-            for a in range(n):
-                y[a] = yt[a]
-            evaluate(t, y, p, md, fs, inp, dyt, aux)
-            event_values(t, y, p, md, inp, aux, gt)
-            _track(y, aux, peaks)
-            for k in range(N_E):  # the others at the same instant fire with it
-                g1[k] = gt[k]
-            fired = 0
-            for k in range(N_E):
-                if k == kbest or (g0[k] > 0.0 and g1[k] <= 0.0):
-                    if nev < elog.shape[0]:
-                        elog[nev, 0] = t
-                        elog[nev, 1] = k
-                    r = _fire(k, t, y, p, md, fs, inp, rec)
-                    nev += 1
-                    if r != 0:
-                        fired = r
-            if fired == 1:
-                status = ST_OK
-            elif fired == -1:
-                status = ST_FELL
-            if not math.isfinite(y[NQ]):  # an impact's constraint matrix was singular
-                status = ST_SINGULAR
-            _settle(t, y, p, md, fs, inp, K[0], aux)
-            event_values(t, y, p, md, inp, aux, g0)
-            for i in range(2):  # a servo whose touchdown time passed is at its end
-                if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0 and aux[A_TTD + i] <= t:
-                    y[Y_SV + i] = 1.0
-            _track(y, aux, peaks)
-        else:
-            t += h
-            for a in range(n):
-                y[a] = ynew[a]
-                K[0, a] = K[N_STAGES, a]
-            for k in range(N_E):
-                g0[k] = g1[k]
-            _track(y, aux, peaks)
-        if nrec < rec_t.size:
-            rec_t[nrec] = t
-            for a in range(n):
-                rec_y[nrec, a] = y[a]
-            nrec += 1
-        fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-1.0 / 8.0)))
-        h *= fac
-    out[O_STATUS] = status
-    out[O_TIME] = t
-    out[O_STEPS] = steps
-    out[O_EVENTS] = nev
-    for a in range(4):
-        out[O_TD + a] = rec[a]
-    out[O_LOSS_TD] = rec[4]
-    out[O_LOSS_LOCK] = rec[5]
-    for a in range(2):
-        out[O_PEAK_TAU + a] = peaks[a]
-        out[O_PEAK_W + a] = peaks[2 + a]
-        out[O_FRIC + a] = peaks[4 + a]
-    for a in range(N_INT):
-        out[O_INT + a] = y[Y_W + a]
-    out[O_E1] = energy(p, y)
-    for a in range(Y_W):
-        s1[a] = y[a]
-    for a in range(2):
-        s1[S_PHILO + a] = fs[a]
-        s1[S_TNOM + a] = fs[2 + a] - t
-        s1[S_CARRY + a] = fs[4 + a]
-        s1[S_SWITCH + a] = fs[6 + a] - t
-    for a in range(N_MODE):
-        s1[S_MODE + a] = md[a]
-    # the next stride starts at this apex: the legs' stance history is reset there
-    s1[S_MODE + M_HAD] = 0.0
-    s1[S_MODE + M_HAD + 1] = 0.0
-    return nrec
-
-
-@njit(cache=True)
-def strides(p, s0, inp, tol, s1, out):
-    """A batch: rows of s0 (N_S) and inp (N_I), one parameter row per stride or one for all."""
-    rec_t = np.empty(0)
-    rec_y = np.empty((0, NY))
-    elog = np.empty((0, 2))
-    for j in range(s0.shape[0]):
-        try:
-            stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y,
-                   elog)  # fmt: skip
-        except Exception:  # noqa: BLE001 - numba's try: any error is this stride's status
-            s1[j, :] = math.nan
-            out[j, O_STATUS] = ST_RAISED

@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _multibody as mb
+from . import _stride
 from .description import RobotDescription
 from .machine import (
     ACCELERATION_FILTER,
@@ -270,9 +271,9 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     rt, ry = np.empty(record), np.empty((record, mb.NY))
     elog = np.empty((200 if record else 0, 2))
     try:
-        n = mb.stride(np.asarray(p, float), np.asarray(state, float),
+        n = _stride.stride(np.asarray(p, float), np.asarray(state, float),
                       np.asarray(inputs, float), float(tol), s1, out, rt, ry, elog)  # fmt: skip
-    except ZeroDivisionError:  # as mb.strides: a status
+    except ZeroDivisionError:  # as _stride.strides: a status
         n, s1[:] = 0, math.nan
         out[:] = 0.0
         out[mb.O_STATUS] = mb.ST_RAISED
@@ -290,7 +291,7 @@ def machine_strides(p, states, inputs, tol: float = TOL):
     states = np.broadcast_to(states, (n, mb.N_S)).copy()
     inputs = np.broadcast_to(inputs, (n, mb.N_I)).copy()
     s1, out = np.empty((n, mb.N_S)), np.empty((n, mb.N_O))
-    mb.strides(p, states, inputs, float(tol), s1, out)
+    _stride.strides(p, states, inputs, float(tol), s1, out)
     return s1, out
 
 
@@ -327,4 +328,4 @@ def warm_machine_model() -> Callable[[], int | None]:
     Nothing is started where the cache holds them."""
     from ..jit import cached, fork
 
-    return (lambda: None) if cached(mb.strides) else fork(_compile_machine)
+    return (lambda: None) if cached(_stride.strides) else fork(_compile_machine)
