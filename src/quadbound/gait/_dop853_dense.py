@@ -6,19 +6,16 @@ runs only at the steps where an event fires or a record is due, a few per stride
 step's dozens, and the loop form compiles in a fraction of the unrolled one's time.
 """
 
-import numpy as np
 from numba import njit
 
 from ..model.dynamics import passive_accel
 from ..model.layout import N_BODY, N_K
 from ..numerics import FAST
 from ..numerics import LEAF as _LEAF
-from . import _dop853_tableau as _dop
+from ._dop853_arrays import N_STAGES  # the step's stages; K[N_STAGES] holds f(ynew)
+from ._dop853_arrays import A as _A
+from ._dop853_arrays import D as _D
 from ._trig import rotate
-
-_A = np.array(_dop.A)
-_D = np.array(_dop.D)
-N_STAGES = 12  # the step's stages; K[N_STAGES] holds f(ynew)
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST, **_LEAF)

@@ -57,15 +57,14 @@ from ..model.layout import (
 )
 from ..numerics import FAST as _FAST
 from ..numerics import LEAF as _LEAF
-from . import _dop853_tableau as _dop
 from ._accel_jacobian import accel_jacobian as _accel_jacobian
+from ._dop853_arrays import N_STAGES
+from ._dop853_arrays import A as _A
+from ._dop853_arrays import B as _B
+from ._dop853_arrays import D as _D
 from ._dop853_variational import variational_step
 from ._trig import rotate as _rotate
 
-_A = np.array(_dop.A)
-_B = np.array(_dop.B)
-_D = np.array(_dop.D)
-N_STAGES = 12
 # int64 starts of the first event's index: a literal start makes numba's type inference resolve
 # the call with that literal first, compiling _jump once per literal before the int64 one
 _ZERO, _MINUS_ONE = np.int64(0), np.int64(-1)

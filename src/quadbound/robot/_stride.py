@@ -9,8 +9,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ..gait import _dop853_tableau as _dop
+from ..gait._dop853_arrays import E3 as _E3
+from ..gait._dop853_arrays import E5 as _E5
+from ..gait._dop853_arrays import N_STAGES
+from ..gait._dop853_arrays import A as _A
+from ..gait._dop853_arrays import B as _B
+from ..gait._dop853_arrays import C as _C
 from ..gait._dop853_dense import dense_coefficients
+from ..model.layout import N_K
 from ._hybrid import _fire, _place, _settle, _track, event_values
 from ._multibody import (
     A_SINGULAR,
@@ -61,14 +67,6 @@ from ._multibody import (
     evaluate,
     workspace,
 )
-
-_A = np.array(_dop.A)
-_B = np.array(_dop.B)
-_C = np.array(_dop.C)
-_E3 = np.array(_dop.E3)
-_E5 = np.array(_dop.E5)
-N_STAGES = 12
-N_K = 16
 
 
 @njit(cache=True)
