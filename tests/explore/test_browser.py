@@ -98,29 +98,48 @@ def _check_gait(page, values: dict, time_scale: float) -> None:
     assert t[-1] / time_scale == pytest.approx(ref["stride_time"], abs=0.0101)
 
 
+def _opened(design_folder) -> dict:
+    """The gait view's inputs as the page opens with ``--design``: the design's optimum (its
+    shape, targets and losses), not the explorer's own start."""
+    from quadbound.explore.design_view import DesignView
+
+    return {**START, **DesignView(design_folder, lambda *a: None).optimum()[0]}
+
+
+def test_the_page_opens_at_the_designs_optimum(page, design_folder):
+    import json
+
+    sheet = json.loads((design_folder / "design.json").read_text())
+    opened = _opened(design_folder)
+    assert (opened["r"], opened["p"]) == (sheet["r"], sheet["p"]) != (START["r"], START["p"])
+    assert (_text(page, "r"), _text(page, "p")) == (f"{sheet['r']:g}", f"{sheet['p']:g}")
+
+
 def test_slider_moves_the_gait_and_the_animation(page, design_folder):
     import json
 
     sheet = json.loads((design_folder / "design.json").read_text())
     time_scale = math.sqrt(sheet["leg_length"] / 9.81)  # SI axes: the design's robot
+    opened = _opened(design_folder)
     old = _value(page, "gamma_back")
-    _check_gait(page, START, time_scale)
+    _check_gait(page, opened, time_scale)
     handle = page.locator(".qb-slider-r .noUi-handle")
     handle.focus()
-    for _ in range(4):  # r 20 -> 22 in steps of 0.5, each solved from the last
-        handle.press("ArrowRight")
-    _until(page, lambda: _text(page, "r") == "22", "r = 22 in the text box")
+    r = opened["r"] - 2.0
+    for _ in range(4):  # r down by 2 in steps of 0.5, each solved from the last
+        handle.press("ArrowLeft")
+    _until(page, lambda: _text(page, "r") == f"{r:g}", f"r = {r:g} in the text box")
     new = _wait_value_change(page, "gamma_back", old)
     assert new != old
     page.wait_for_timeout(1500)  # the last change's numbers are in
-    assert _text(page, "r") == "22"
-    _check_gait(page, {**START, "r": 22.0}, time_scale)
+    assert _text(page, "r") == f"{r:g}"
+    _check_gait(page, {**opened, "r": r}, time_scale)
     before = page.evaluate(SOURCE_JS, ["qb-body", "y"])
     page.wait_for_timeout(300)
     assert page.evaluate(SOURCE_JS, ["qb-body", "y"]) != before, "the robot is not animated"
 
 
-def test_bad_values_show_a_message_and_the_server_keeps_serving(page):
+def test_bad_values_show_a_message_and_the_server_keeps_serving(page, design_folder):
     message = page.locator(".qb-input-error")
     box = page.locator(".qb-text-p input")
     for typed, needle in (("abc", "p = 'abc' is not a number"),
@@ -134,7 +153,7 @@ def test_bad_values_show_a_message_and_the_server_keeps_serving(page):
     _wait_value_change(page, "gamma_back", old)
     assert not message.is_visible()
     page.wait_for_timeout(500)
-    values = {**START, "r": float(_text(page, "r")), "p": 0.65}
+    values = {**_opened(design_folder), "r": float(_text(page, "r")), "p": 0.65}
     ref = cli_gait(values)
     assert _value(page, "gamma_back") == pytest.approx(ref["gamma_back"], abs=1e-9)
 

@@ -35,19 +35,22 @@ class Explorer:
         self.robot = None  # (mass kg, leg length m) of the design's robot: SI axes
         self.si = pn.widgets.Checkbox(name="SI units (the design's robot)", value=True,
                                       visible=design is not None)  # fmt: skip
-        self.gait = GaitView(self._robot_of)
+        self.design = DesignView(design, self._load_design) if design is not None else None
+        # with a design the gait view opens at its optimum, in its robot's units
+        opening = self.design.optimum() if self.design is not None else None
+        self.gait = GaitView(self._robot_of, opening[0] if opening else None)
         self.si.param.watch(lambda _: self.gait.update(self.gait.inputs.values()), "value")
         tabs = [("Gait", pn.Column(self.si, self.gait.layout(), sizing_mode="stretch_width"))]
         self.map = MapView(store, self.load) if store is not None else None
         if self.map is not None:
             tabs.append(("Map", self.map.layout()))
-        self.design = DesignView(design, self._load_design) if design is not None else None
         if self.design is not None:
             s = self.design.sheet
             self.robot = (float(s["robot_mass"]), float(s["leg_length"]))
             tabs.append(("Design", self.design.layout()))
         self.tabs = pn.Tabs(*tabs, dynamic=False, sizing_mode="stretch_width")
-        self.gait.start()  # the first gait goes out with the page
+        # the first gait goes out with the page
+        self.gait.update(self.gait.inputs.values(), opening[1] if opening else None)
         if pn.state.curdoc is not None:  # and its animation starts once the page is up
             pn.state.curdoc.js_on_event("document_ready", self.gait.figures.animate)
 

@@ -179,14 +179,23 @@ class DesignView:
 
     def _picked(self, xv: float, yv: float) -> None:
         y, x, sel = self._grid()
-        point = {**sel, x: xv, y: yv}
+        self._on_load(*self.at({**sel, x: xv, y: yv}))
+
+    def at(self, point: dict) -> tuple[dict, tuple, float | None]:
+        """The gait view's inputs at the grid cell nearest ``point`` (the design's targets and
+        losses, the cell's shape), its gait's (theta, gamma_b, gamma_f) as Newton's guess and
+        its robot's leg length (None where the cell has no drive)."""
         cell = self.ev.sel(point, method="nearest")
         inp = self.inputs
         values = {n: inp[n] for n in (*TARGET_PARAMETERS, *LOSSES)}
-        values.update(j=inp["j"], **point)  # fmt: skip
+        values.update(j=inp["j"], **{d: float(cell[d]) for d in point})  # fmt: skip
         guess = tuple(float(cell[u]) for u in ("theta_apex", "gamma_back", "gamma_front"))
         leg = float(cell["leg_length"])
-        self._on_load(values, guess, leg if math.isfinite(leg) else None)
+        return values, guess, leg if math.isfinite(leg) else None
+
+    def optimum(self) -> tuple[dict, tuple, float | None]:
+        """:meth:`at` the design's optimum (design.json's shape): where the explorer opens."""
+        return self.at({d: float(self.sheet[d]) for d in self.ev.dims if d in self.sheet})
 
     def layout(self):
         controls = pn.Column(

@@ -140,9 +140,6 @@ class GaitView:
         self.inputs.set({k: v for k, v in values.items() if k in self.inputs.fields})
         return self.update(self.inputs.values(), guess)
 
-    def start(self) -> None:
-        self.update(self.inputs.values())
-
     def layout(self):
         shape = ", ".join(SHAPE)
         side = pn.Column(self.inputs.layout(), width=430)
