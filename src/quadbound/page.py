@@ -13,8 +13,10 @@ VERDICT_START = "<!-- quadbound verdict: start -->"
 VERDICT_END = "<!-- quadbound verdict: end -->"
 TITLE_START = "<!-- quadbound title verdict: start -->"
 TITLE_END = "<!-- quadbound title verdict: end -->"
-PENDING = ("Not yet run in MuJoCo: <code>quadbound verify DIR</code> runs this robot and "
-           "writes its verdict here.")  # fmt: skip
+PENDING = (
+    "Not yet run in MuJoCo: <code>quadbound verify DIR</code> runs this robot and "
+    "writes its verdict here."
+)
 
 
 def verdict_box(summary: str | None, passed: bool = False) -> str:
@@ -44,6 +46,8 @@ def between(text: str, start: str, end: str, content: str) -> tuple[str, bool]:
     return text[:a] + content + text[b + len(end) :], True
 
 
-VERDICT_CSS = ("<style>.verdict{font-size:1.05em;padding:.6em 1em;border-left:4px solid #999;"
-               "background:#f4f4f4}.verdict.passed{border-color:#2e8b57;background:#eef8f1}"
-               ".verdict.failed{border-color:#c0392b;background:#fdf0ef}</style>")  # fmt: skip
+VERDICT_CSS = (
+    "<style>.verdict{font-size:1.05em;padding:.6em 1em;border-left:4px solid #999;"
+    "background:#f4f4f4}.verdict.passed{border-color:#2e8b57;background:#eef8f1}"
+    ".verdict.failed{border-color:#c0392b;background:#fdf0ef}</style>"
+)

@@ -43,24 +43,31 @@ MUJOCO = "MuJoCo in the loop"
 # the sweep's --progress/--no-progress (cli.study.Progress), with what it does here
 Progress = Annotated[
     bool | None,
-    typer.Option("--progress/--no-progress",
-                 help="progress on stderr: the sweep's bar on a terminal, else a line per stage "
-                      "every few seconds (default: on)",
-                 rich_help_panel=RUN),
-]  # fmt: skip
+    typer.Option(
+        "--progress/--no-progress",
+        help="progress on stderr: the sweep's bar on a terminal, else a line per stage "
+        "every few seconds (default: on)",
+        rich_help_panel=RUN,
+    ),
+]
 
 
 Catalogue = Annotated[
     Path | None,
-    option("a motors or gearheads CSV (the other shipped), or a folder with motors.csv and/or "
-           "gearheads.csv (default: the shipped catalogue)", DRIVE),
-]  # fmt: skip
+    option(
+        "a motors or gearheads CSV (the other shipped), or a folder with motors.csv and/or "
+        "gearheads.csv (default: the shipped catalogue)",
+        DRIVE,
+    ),
+]
 Limits = Annotated[
     str,
-    option("drive limits from each pair's catalogue ratings (efficiency, gearhead mass, speed and "
-           "torque ratings) or from the scaling factors (the paper's method): catalogue | factors",
-           DRIVE),
-]  # fmt: skip
+    option(
+        "drive limits from each pair's catalogue ratings (efficiency, gearhead mass, speed and "
+        "torque ratings) or from the scaling factors (the paper's method): catalogue | factors",
+        DRIVE,
+    ),
+]
 GridR = Annotated[str, option("relative leg stiffness", GRID, "--r")]
 GridP = Annotated[str, option("half hip separation / l0", GRID, "--p")]
 GridJ = Annotated[str, option("pitch inertia / (m d^2)", GRID, "--j")]
@@ -69,14 +76,19 @@ GridFroude = Annotated[
 ]
 Cost = Annotated[
     str,
-    option("cost measure of the index: specific_resistance (energy per weight and distance) or "
-           "paper (e* of eq. 40, speed in body lengths, which favours short bodies)", INDEX),
-]  # fmt: skip
+    option(
+        "cost measure of the index: specific_resistance (energy per weight and distance) or "
+        "paper (e* of eq. 40, speed in body lengths, which favours short bodies)",
+        INDEX,
+    ),
+]
 ToeClearance = Annotated[
     float,
-    option("least front-to-back toe distance over the stride, in leg lengths (negative: no "
-           "check)", MACHINE),
-]  # fmt: skip
+    option(
+        "least front-to-back toe distance over the stride, in leg lengths (negative: no check)",
+        MACHINE,
+    ),
+]
 BodyClearance = Annotated[
     float, option("least hip height over the stride, in leg lengths", MACHINE)
 ]
@@ -86,28 +98,40 @@ HipRange = Annotated[
 SafetyFactor = Annotated[float, option("on the hip torque, against the drive's ratings", MACHINE)]
 Torque = Annotated[
     str,
-    option("torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
-           "mean torque vs the continuous rating)", MACHINE),
-]  # fmt: skip
+    option(
+        "torque demand: stride (RMS vs continuous, peak vs peak ratings) or mean (the paper's "
+        "mean torque vs the continuous rating)",
+        MACHINE,
+    ),
+]
 AllowSensorless = Annotated[
     bool,
-    option("admit motors without position sensing (sensorless); by default they are left out, "
-           "a hip servo needs the rotor's position", MACHINE),
-]  # fmt: skip
+    option(
+        "admit motors without position sensing (sensorless); by default they are left out, "
+        "a hip servo needs the rotor's position",
+        MACHINE,
+    ),
+]
 ReportFolder = Annotated[
     Path | None,
-    option("report folder (index.html, design.json, figures); default out/design, and with --json "
-           "no report unless --out is given", RUN),
-]  # fmt: skip
+    option(
+        "report folder (index.html, design.json, figures); default out/design, and with --json "
+        "no report unless --out is given",
+        RUN,
+    ),
+]
 WriteReport = Annotated[
-    bool, option("write the report folder (--no-report: write no file at all)", RUN,
-                 "--report/--no-report")
-]  # fmt: skip
+    bool,
+    option(
+        "write the report folder (--no-report: write no file at all)", RUN, "--report/--no-report"
+    ),
+]
 DesignJson = Annotated[
     bool,
-    option("print design.json to stdout (no report is written unless --out is given)", RUN,
-           "--json"),
-]  # fmt: skip
+    option(
+        "print design.json to stdout (no report is written unless --out is given)", RUN, "--json"
+    ),
+]
 
 
 def grid_text(first: float, last: float, count: int) -> str:
@@ -248,26 +272,45 @@ def design(
         raise ParameterError(f"candidates = {candidates!r} is invalid: it must be >= 0")
     screen = None
     if candidates > 0 and checks.leg_mass_fraction == 0:
-        err.print("note: no machine model and no MuJoCo check: massless legs (the paper's "
-                  "template) have no multibody model; give --leg-mass for one")  # fmt: skip
+        err.print(
+            "note: no machine model and no MuJoCo check: massless legs (the paper's "
+            "template) have no multibody model; give --leg-mass for one"
+        )
     elif candidates > 0:
         from quadbound.machine.loop import mujoco_screen
 
-        screen = mujoco_screen(folder=(out / "candidates") if write else None,
-                               scheduler=scheduler, progress=err.print)  # fmt: skip
+        screen = mujoco_screen(
+            folder=(out / "candidates") if write else None, scheduler=scheduler, progress=err.print
+        )
     with ExitStack() as stack:
         beat = stack.enter_context(Heartbeat()) if wanted_lines(progress) else None
         result = _run_design(
-            beat, mass, gait=gait, losses=losses, catalogue=catalogue, weights=(w_e, w_p),
-            grid=grid, j=single.get("j", 1.0), factors=factors, limits=limits, rho=rho,
-            workers=workers, progress=progress, cost=cost, checks=checks, screen=screen,
-            candidates=max(candidates, 1), log=err.print if beat is None else beat.note,
-        )  # fmt: skip
+            beat,
+            mass,
+            gait=gait,
+            losses=losses,
+            catalogue=catalogue,
+            weights=(w_e, w_p),
+            grid=grid,
+            j=single.get("j", 1.0),
+            factors=factors,
+            limits=limits,
+            rho=rho,
+            workers=workers,
+            progress=progress,
+            cost=cost,
+            checks=checks,
+            screen=screen,
+            candidates=max(candidates, 1),
+            log=err.print if beat is None else beat.note,
+        )
         if beat is not None:
             beat.idle()
-        err.print(f"design found in {result.timings['total']:.1f} s; "
-                  f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
-                  "evaluations feasible")  # fmt: skip
+        err.print(
+            f"design found in {result.timings['total']:.1f} s; "
+            f"{result.counts['feasible']} of {sum(result.counts.values())} shape x pair "
+            "evaluations feasible"
+        )
         honest = honest_fields(result)
         if write:
             from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
@@ -284,8 +327,10 @@ def design(
                 write_design_mjcf(out, model="3d")  # robot3d.xml, the four-legged robot
                 write_design_urdf(out)
             else:
-                err.print("note: no robot.xml: the legs are massless (the paper's template); "
-                          "give --leg-mass for a MuJoCo model")  # fmt: skip
+                err.print(
+                    "note: no robot.xml: the legs are massless (the paper's template); "
+                    "give --leg-mass for a MuJoCo model"
+                )
     warning = ratings_message(honest["catalogue_ratings"])
     reached = honest["target_reached"]
     if as_json:
@@ -309,11 +354,15 @@ def design(
         console.print(f"  order: motor {o.motor}; gearhead {o.gearhead}")
         _print_cost_optima(console, result)
         for name, (low, high) in result.outside_paper_range.items():
-            console.print(f"  note: the grid's {name} reaches outside the paper's range "
-                          f"{low:g}-{high:g} (eq. 33), which the paper did not study")  # fmt: skip
+            console.print(
+                f"  note: the grid's {name} reaches outside the paper's range "
+                f"{low:g}-{high:g} (eq. 33), which the paper did not study"
+            )
         for dim, value in result.grid_edges.items():
-            console.print(f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "
-                          "a wider grid may hold a better design")  # fmt: skip
+            console.print(
+                f"  note: the optimum lies on the grid's edge {dim} = {value:g}; "
+                "a wider grid may hold a better design"
+            )
         if warning:
             console.print(warning, markup=False, highlight=False)
         if result.screening:
@@ -325,8 +374,11 @@ def design(
         raise typer.Exit(1)
     if result.verified is False:
         why = "; ".join(f"{c.rank}: {'; '.join(r.reasons)}" for c, r in result.screening)
-        err.print(f"error: none of the {len(result.screening)} best designs passes in MuJoCo "
-                  f"({why})", markup=False, highlight=False)  # fmt: skip
+        err.print(
+            f"error: none of the {len(result.screening)} best designs passes in MuJoCo ({why})",
+            markup=False,
+            highlight=False,
+        )
         raise typer.Exit(1)
 
 
@@ -337,21 +389,38 @@ def _mujoco_table(result) -> Table | None:
         return None
     c, r = passed[0]
     s, margins = c.sheet, r.record.get("margins") or {}
-    model = {"torque_rms": s.hip_torque_rms, "torque_peak": s.hip_torque_peak,
-             "speed_rms": s.hip_speed_rms, "speed_peak": s.hip_speed}  # fmt: skip
-    names = {"torque_rms": "Hip torque RMS", "torque_peak": "Hip torque peak",
-             "speed_rms": "Hip speed RMS", "speed_peak": "Hip speed peak"}  # fmt: skip
+    model = {
+        "torque_rms": s.hip_torque_rms,
+        "torque_peak": s.hip_torque_peak,
+        "speed_rms": s.hip_speed_rms,
+        "speed_peak": s.hip_speed,
+    }
+    names = {
+        "torque_rms": "Hip torque RMS",
+        "torque_peak": "Hip torque peak",
+        "speed_rms": "Hip speed RMS",
+        "speed_peak": "Hip speed peak",
+    }
     orbit = r.record.get("machine_demand") or {}
-    table = Table(title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the machine "
-                  "model's orbit, the sheet's prediction, the rating")  # fmt: skip
+    table = Table(
+        title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the machine "
+        "model's orbit, the sheet's prediction, the rating"
+    )
     for col in ("Quantity", "MuJoCo", "Orbit", "Sheet", "Rating", "Margin", "Units"):
         table.add_column(col, justify="left" if col in ("Quantity", "Units") else "right")
     for key, name in names.items():
         m = margins.get(key)
         if m:
             o = f"{orbit[key]:.4g}" if key in orbit else "-"
-            table.add_row(name, f"{m['value']:.4g}", o, f"{model[key]:.4g}", f"{m['limit']:.4g}",
-                          f"{100 * m['margin']:.0f} %", m["unit"])  # fmt: skip
+            table.add_row(
+                name,
+                f"{m['value']:.4g}",
+                o,
+                f"{model[key]:.4g}",
+                f"{m['limit']:.4g}",
+                f"{100 * m['margin']:.0f} %",
+                m["unit"],
+            )
     return table
 
 
@@ -363,9 +432,12 @@ def _print_screening(console, result) -> None:
     for c, r in result.screening:
         s = c.sheet
         what = r.summary if r.passed or not r.run else "failed: " + "; ".join(r.reasons)
-        console.print(f"  MuJoCo candidate {c.rank}: r {s.r:g}, p {s.p:g}, {s.motor} + "
-                      f"{s.gearhead}, P.I. {c.performance_index:.4g}: {what}",
-                      markup=False, highlight=False)  # fmt: skip
+        console.print(
+            f"  MuJoCo candidate {c.rank}: r {s.r:g}, p {s.p:g}, {s.motor} + "
+            f"{s.gearhead}, P.I. {c.performance_index:.4g}: {what}",
+            markup=False,
+            highlight=False,
+        )
 
 
 def _run_design(beat, mass, *, progress, **kwargs):

@@ -46,8 +46,12 @@ GearheadsOption = Annotated[
 
 
 def _catalogues(motors: Path | None, gearheads: Path | None) -> dict:
-    return dict(motors=load_motors(motors), gearheads=load_gearheads(gearheads),
-                actuators=load_actuators(), bodies=load_bodies())  # fmt: skip
+    return dict(
+        motors=load_motors(motors),
+        gearheads=load_gearheads(gearheads),
+        actuators=load_actuators(),
+        bodies=load_bodies(),
+    )
 
 
 def _range(values: np.ndarray, scale: float = 1.0, fmt: str = ".3g") -> str:
@@ -66,8 +70,9 @@ def _summary(cats: dict, kinds) -> Table:
             sub = cat.take(groups == name)
             series = len(np.unique(sub.series)) if hasattr(sub, "series") else len(sub)
             size = _range(sub.size_m, 1e3) if hasattr(sub, "size_m") else "-"
-            table.add_row(kind, name or "?", str(len(sub)), str(series),
-                          _range(sub.mass_kg, 1e3), size)  # fmt: skip
+            table.add_row(
+                kind, name or "?", str(len(sub)), str(series), _range(sub.mass_kg, 1e3), size
+            )
     return table
 
 
@@ -78,21 +83,33 @@ def _series_table(kind: str, cat) -> Table:
     keys = sorted(set(zip(cat.manufacturer, cat.series, strict=True)))
     for maker, series in keys:
         sub = cat.take((cat.manufacturer == maker) & (cat.series == series))
-        table.add_row(maker, series, str(len(sub)), _range(sub.mass_kg, 1e3),
-                      _range(sub.size_m, 1e3))  # fmt: skip
+        table.add_row(
+            maker, series, str(len(sub)), _range(sub.mass_kg, 1e3), _range(sub.size_m, 1e3)
+        )
     return table
 
 
-MOTOR_COLUMNS = (("id", "id", 1, "s"), ("series", "series", 1, "s"), ("mass_kg", "mass g", 1e3,
-                 ".4g"), ("size_m", "s_m mm", 1e3, ".4g"), ("size_source", "s_m from", 1, "s"),
-                 ("stall_torque_Nm", "stall mNm", 1e3, ".4g"),
-                 ("max_cont_torque_Nm", "cont mNm", 1e3, ".4g"),
-                 ("no_load_speed_rad_s", "no-load rpm", 30 / np.pi, ".5g"))  # fmt: skip
-GEAR_COLUMNS = (("id", "id", 1, "s"), ("series", "series", 1, "s"), ("version", "version", 1,
-                "s"), ("reduction", "ratio", 1, ".4g"), ("stages", "N", 1, "d"),
-                ("efficiency", "eff %", 100, ".3g"), ("mass_kg", "mass g", 1e3, ".4g"),
-                ("max_cont_torque_Nm", "cont Nm", 1, ".3g"),
-                ("max_input_speed_rad_s", "max in rpm", 30 / np.pi, ".5g"))  # fmt: skip
+MOTOR_COLUMNS = (
+    ("id", "id", 1, "s"),
+    ("series", "series", 1, "s"),
+    ("mass_kg", "mass g", 1e3, ".4g"),
+    ("size_m", "s_m mm", 1e3, ".4g"),
+    ("size_source", "s_m from", 1, "s"),
+    ("stall_torque_Nm", "stall mNm", 1e3, ".4g"),
+    ("max_cont_torque_Nm", "cont mNm", 1e3, ".4g"),
+    ("no_load_speed_rad_s", "no-load rpm", 30 / np.pi, ".5g"),
+)
+GEAR_COLUMNS = (
+    ("id", "id", 1, "s"),
+    ("series", "series", 1, "s"),
+    ("version", "version", 1, "s"),
+    ("reduction", "ratio", 1, ".4g"),
+    ("stages", "N", 1, "d"),
+    ("efficiency", "eff %", 100, ".3g"),
+    ("mass_kg", "mass g", 1e3, ".4g"),
+    ("max_cont_torque_Nm", "cont Nm", 1, ".3g"),
+    ("max_input_speed_rad_s", "max in rpm", 30 / np.pi, ".5g"),
+)
 
 
 def _rows_table(title: str, cat, columns, limit: int) -> Table:
@@ -140,7 +157,7 @@ def list_(
     gearheads: GearheadsOption = None,
     limit: Annotated[int, typer.Option("--limit", min=1, help="rows to show")] = 40,
 ) -> None:
-    """Show what the catalogues hold (summary, per series, or matching rows)."""  # fmt: skip
+    """Show what the catalogues hold (summary, per series, or matching rows)."""
     cats = _catalogues(motors, gearheads)
     if family is None:
         console().print(_summary(cats, KINDS))
@@ -190,25 +207,44 @@ def fit(
     else:
         report = fit_report(load_motors(motors) if motors else None, load_gearheads(gearheads))
     table = Table(title="scaling factors: refit vs paper (Table 3, eq. 54, Fig. 13)")
-    for c in ("factor", "law", "refit", "95% CI", "paper", "refit/paper", "R² log", "n",
-              "scatter ×/÷"):  # fmt: skip
+    for c in (
+        "factor",
+        "law",
+        "refit",
+        "95% CI",
+        "paper",
+        "refit/paper",
+        "R² log",
+        "n",
+        "scatter ×/÷",
+    ):
         table.add_column(c, justify="left" if c in ("factor", "law") else "right")
     for f in report.fits:
-        table.add_row(f.name, f.law, f"{f.factor:.4g}", f"{f.ci95_low:.4g} - {f.ci95_high:.4g}",
-                      f"{f.paper:.4g}", f"{f.ratio_to_paper:.3g}", f"{f.r2_log:.3f}", str(f.n),
-                      f"{f.scatter:.3g}")  # fmt: skip
+        table.add_row(
+            f.name,
+            f.law,
+            f"{f.factor:.4g}",
+            f"{f.ci95_low:.4g} - {f.ci95_high:.4g}",
+            f"{f.paper:.4g}",
+            f"{f.ratio_to_paper:.3g}",
+            f"{f.r2_log:.3f}",
+            str(f.n),
+            f"{f.scatter:.3g}",
+        )
     console().print(table)
     if out is not None:
         from quadbound.drive import figures
 
         drawn = dict(
             fig10_stall_torque=figures.fig10_stall_torque(
-                load_motors(motors) if motors else None, report),
+                load_motors(motors) if motors else None, report
+            ),
             fig11_gearhead_speed=figures.fig11_gearhead_speed(
-                load_gearheads(gearheads) if gearheads else None, report),
+                load_gearheads(gearheads) if gearheads else None, report
+            ),
             fig13_body_density=figures.fig13_body_density(None, report),
             fig14_gear_mass=figures.fig14_gear_mass(None, report),
-        )  # fmt: skip
+        )
         for name, fig in drawn.items():
             fig.savefig(out / f"{name}.png", dpi=120)
             console().print(f"wrote {out / (name + '.png')}")
@@ -229,7 +265,7 @@ def maps(
             help="drive limits: factors (the scaling laws) or catalogue (pairs)",
             rich_help_panel=MASS_AND_DRIVE,
         ),
-    ] = "factors",  # fmt: skip
+    ] = "factors",
     rho: BodyDensity = defaults.BODY_DENSITY,
 ) -> None:
     """Draw Figs. 15 and 16 (max mass ratio, payload) for a hip demand."""
@@ -240,8 +276,10 @@ def maps(
     check_positive("--target-mass", target_mass)
     out = _out_dir(out)
     kw = dict(target_mass=target_mass, factors=factors, limits=limits, rho=rho)
-    for name, func in (("fig15_mass_ratio", figures.fig15_mass_ratio),
-                       ("fig16_payload", figures.fig16_payload)):  # fmt: skip
+    for name, func in (
+        ("fig15_mass_ratio", figures.fig15_mass_ratio),
+        ("fig16_payload", figures.fig16_payload),
+    ):
         func(hip_torque, hip_speed, **kw).savefig(out / f"{name}.png", dpi=120)
         console().print(f"wrote {out / (name + '.png')}")
 
@@ -340,23 +378,35 @@ def fig12(
     losses = loss.losses()
     froude = np.linspace(froude_min, froude_max, points)
     demand = gait_demand(shape, froude, apex_height, pitch_rate, losses)
-    table = Table(title=f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
-                        f"{apex_height:g}, pitch rate {pitch_rate:g})")  # fmt: skip
+    table = Table(
+        title=f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
+        f"{apex_height:g}, pitch rate {pitch_rate:g})"
+    )
     for c in ("Fr", "gait", "tau*", "omega*", "status"):
         table.add_column(c, justify="left" if c in ("gait", "status") else "right")
     for i, fr in enumerate(demand.froude):
         ok = demand.ok[i]
-        table.add_row(f"{fr:.4g}", demand.gait[i] or "-",
-                      f"{demand.hip_torque[i]:.4g}" if ok else "-",
-                      f"{demand.hip_speed[i]:.4g}" if ok else "-",
-                      "ok" if ok else f"{demand.status[i]}: {demand.message[i]}")  # fmt: skip
+        table.add_row(
+            f"{fr:.4g}",
+            demand.gait[i] or "-",
+            f"{demand.hip_torque[i]:.4g}" if ok else "-",
+            f"{demand.hip_speed[i]:.4g}" if ok else "-",
+            "ok" if ok else f"{demand.status[i]}: {demand.message[i]}",
+        )
     console().print(table)
     if not demand.ok.any():
         typer.echo("no gait at any Froude number: nothing to draw", err=True)
         raise typer.Exit(1)
-    fig = figures.fig12_motor_load(demand, length_list, mass_list, mass_ratio=mass_ratio,
-                                   length_ratio=length_ratio, reduction=reduction,
-                                   efficiency=efficiency, factors=factors)  # fmt: skip
+    fig = figures.fig12_motor_load(
+        demand,
+        length_list,
+        mass_list,
+        mass_ratio=mass_ratio,
+        length_ratio=length_ratio,
+        reduction=reduction,
+        efficiency=efficiency,
+        factors=factors,
+    )
     fig.savefig(out, dpi=120)
     console().print(f"wrote {out}")
 
@@ -368,7 +418,12 @@ def drives_group() -> typer.Typer:
         no_args_is_help=True,
         add_completion=False,
     )
-    for name, func in (("list", list_), ("fit", fit), ("maps", maps),
-                       ("check-table4", check_table4), ("fig12", fig12)):  # fmt: skip
+    for name, func in (
+        ("list", list_),
+        ("fit", fit),
+        ("maps", maps),
+        ("check-table4", check_table4),
+        ("fig12", fig12),
+    ):
         add(group, name, func)
     return group

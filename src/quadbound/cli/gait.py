@@ -45,9 +45,12 @@ Swing = Annotated[
 ]
 Active = Annotated[
     bool,
-    typer.Option("--active", help="also solve the active gait (friction, constant hip torques) "
-                 "and compare", rich_help_panel=ENERGETICS),
-]  # fmt: skip
+    typer.Option(
+        "--active",
+        help="also solve the active gait (friction, constant hip torques) and compare",
+        rich_help_panel=ENERGETICS,
+    ),
+]
 Radians = Annotated[
     bool, typer.Option("--radians", help="read --pitch-rate-si in rad/s", rich_help_panel=SI)
 ]
@@ -56,8 +59,13 @@ AllSolutions = Annotated[
 ]
 
 
-@grouped(defaults={**PRONK, **NO_LOSSES}, shape=ShapeOptions, apex=ApexOptions, si=SIOptions,
-         loss=LossOptions)  # fmt: skip
+@grouped(
+    defaults={**PRONK, **NO_LOSSES},
+    shape=ShapeOptions,
+    apex=ApexOptions,
+    si=SIOptions,
+    loss=LossOptions,
+)
 def gait(
     *,
     shape: ShapeOptions,

@@ -33,25 +33,34 @@ CONTROLLERS = "Controllers"
 
 Design = Annotated[
     Path | None,
-    typer.Option(help="a design folder: read DIR/design.json (the robot options below are then "
-                 "ignored)"),
-]  # fmt: skip
+    typer.Option(
+        help="a design folder: read DIR/design.json (the robot options below are then ignored)"
+    ),
+]
 Timestep = Annotated[float, typer.Option(help="MuJoCo timestep, s", rich_help_panel=MODEL)]
 MjcfFile = Annotated[
     Path | None,
-    typer.Option(help="the MJCF file (default: DIR/robot.xml, or DIR/robot3d.xml with --model "
-                 "3d, with --design; else robot.xml or robot3d.xml)", rich_help_panel=MODEL),
-]  # fmt: skip
+    typer.Option(
+        help="the MJCF file (default: DIR/robot.xml, or DIR/robot3d.xml with --model "
+        "3d, with --design; else robot.xml or robot3d.xml)",
+        rich_help_panel=MODEL,
+    ),
+]
 Model = Annotated[
     str,
-    typer.Option(help="planar (torso on x, z, pitch; two virtual legs) or 3d (free torso, four "
-                 "legs)", rich_help_panel=MODEL),
-]  # fmt: skip
+    typer.Option(
+        help="planar (torso on x, z, pitch; two virtual legs) or 3d (free torso, four legs)",
+        rich_help_panel=MODEL,
+    ),
+]
 HipWidth = Annotated[
     float | None,
-    typer.Option(help="3-D: the distance between a left and a right leg over l0 (default "
-                 f"{defaults.HIP_WIDTH:g}, from Unitree A1 and Go2)", rich_help_panel=MODEL),
-]  # fmt: skip
+    typer.Option(
+        help="3-D: the distance between a left and a right leg over l0 (default "
+        f"{defaults.HIP_WIDTH:g}, from Unitree A1 and Go2)",
+        rich_help_panel=MODEL,
+    ),
+]
 
 
 @grouped(shape=ShapeOptions, apex=ApexOptions, loss=LossOptions, leg=LegOptions)
@@ -96,9 +105,12 @@ def mjcf(
     write_mjcf(desc, path, model=model, timestep=timestep)
     target = sheet.get("target_mass")
     if design is None and isinstance(target, float) and desc.mass < target * (1 - 1e-9):
-        typer.echo(f"note: the drive carries {desc.mass:.4g} kg with these legs, not the "
-                   f"{target:g} kg asked (its mass ratio at its maximum, "
-                   f"{sheet.get('mass_ratio_max', math.nan):.4g})", err=True)  # fmt: skip
+        typer.echo(
+            f"note: the drive carries {desc.mass:.4g} kg with these legs, not the "
+            f"{target:g} kg asked (its mass ratio at its maximum, "
+            f"{sheet.get('mass_ratio_max', math.nan):.4g})",
+            err=True,
+        )
     rotor = "catalogue" if math.isfinite(desc.drive.rotor_inertia) else "not in catalogue"
     typer.echo(
         f"wrote {path}: m {desc.mass:.4g} kg, J {desc.inertia:.4g} kg m^2, l0 "
@@ -121,8 +133,15 @@ def urdf(
     typer.echo(f"wrote {path}")
 
 
-def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
-                 loss: LossOptions, leg: LegOptions) -> dict:  # fmt: skip
+def _sized_sheet(
+    mass,
+    motor,
+    gearhead,
+    shape: ShapeOptions,
+    apex: ApexOptions,
+    loss: LossOptions,
+    leg: LegOptions,
+) -> dict:
     """The design sheet of one robot sized as the design sizes it (its swing torque with the
     given leg)."""
     from quadbound.design.checks import MachineChecks
@@ -137,8 +156,9 @@ def _sized_sheet(mass, motor, gearhead, shape: ShapeOptions, apex: ApexOptions,
     else:
         drive, limits = defaults.TABLE4_DRIVE, "factors"
     checks = MachineChecks(**leg.check_fields())
-    _, _, sheet = design_point(shape.shape(), apex.targets(), losses, mass, drive, limits=limits,
-                               checks=checks)  # fmt: skip
+    _, _, sheet = design_point(
+        shape.shape(), apex.targets(), losses, mass, drive, limits=limits, checks=checks
+    )
     d = sheet.to_dict()
     d["inputs"] = losses.to_dict()
     return d
@@ -221,19 +241,32 @@ def verify(
         raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
     from quadbound.machine.verify import RESULTS
 
-    result = run(folder, strides, timestep=timestep, figures=figures, law_kind=law,
-                 swing=swing, model=model, basin=basin, abduction=abduction)  # fmt: skip
+    result = run(
+        folder,
+        strides,
+        timestep=timestep,
+        figures=figures,
+        law_kind=law,
+        swing=swing,
+        model=model,
+        basin=basin,
+        abduction=abduction,
+    )
     report = Path(folder) / RESULTS.get(model, "verify.json")
     if as_json:
         typer.echo(report.read_text())
     else:
         lim = result.limits
-        typer.echo(f"{result.strides_completed} of {strides} strides in MuJoCo "
-                   f"(dt {result.timestep:.3g} s, {result.steps_per_second:.3g} steps/s, "
-                   f"{result.controller})")  # fmt: skip
+        typer.echo(
+            f"{result.strides_completed} of {strides} strides in MuJoCo "
+            f"(dt {result.timestep:.3g} s, {result.steps_per_second:.3g} steps/s, "
+            f"{result.controller})"
+        )
         if result.first_stride_error is not None:
-            typer.echo(f"  passive first stride error {result.passive_first_stride_error:.3g}"
-                       f", first stride error {result.first_stride_error:.3g}")  # fmt: skip
+            typer.echo(
+                f"  passive first stride error {result.passive_first_stride_error:.3g}"
+                f", first stride error {result.first_stride_error:.3g}"
+            )
         hip = result.hip
         el, mot = result.electrical, result.electrical["motor"]
         run_el, mod_el = el["mujoco"], el["model"] or {}
@@ -244,42 +277,62 @@ def verify(
             f"{result.hip_speed_peak:.4g} / {lim['speed_peak']:.4g} rad/s, rms "
             f"{result.hip_speed_rms:.4g} / {lim['speed_continuous']:.4g} rad/s"
         )
-        typer.echo("  at a drive limit: " + ", ".join(
-            f"{name} hip {f:.2%}" for name, f in zip(_hip_names(result), hip["saturated_fraction"],
-                                                    strict=True)) + " of the steps")  # fmt: skip
+        typer.echo(
+            "  at a drive limit: "
+            + ", ".join(
+                f"{name} hip {f:.2%}"
+                for name, f in zip(_hip_names(result), hip["saturated_fraction"], strict=True)
+            )
+            + " of the steps"
+        )
         gait = result.gait
-        typer.echo("  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
-                   + ", ".join(f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / "
-                               f"{v:.4g}" for k, v in gait["targets"].items()))  # fmt: skip
-        typer.echo(f"  electrical, MuJoCo / model: current rms {run_el['current_rms']:.3g} / "
-                   f"{mod_el.get('current_rms', math.nan):.3g} A, peak "
-                   f"{run_el['current_peak']:.3g} / {mod_el.get('current_peak', math.nan):.3g} A;"
-                   f" voltage needed {run_el['voltage_needed']:.3g} / "
-                   f"{mod_el.get('voltage_needed', math.nan):.3g} V (nominal {mot['voltage']:.3g}"
-                   f" V); power {run_el['electrical_power']:.3g} / "
-                   f"{mod_el.get('electrical_power', math.nan):.3g} W; "
-                   f"{run_el['run_time_100wh']:.3g} / {mod_el.get('run_time_100wh', math.nan):.3g}"
-                   " min per 100 Wh")  # fmt: skip
+        typer.echo(
+            "  settled apex (last {n} strides) vs the design: ".format(n=gait["strides"])
+            + ", ".join(
+                f"{k.replace('_', ' ')} {gait['settled'].get(k, math.nan):.4g} / {v:.4g}"
+                for k, v in gait["targets"].items()
+            )
+        )
+        typer.echo(
+            f"  electrical, MuJoCo / model: current rms {run_el['current_rms']:.3g} / "
+            f"{mod_el.get('current_rms', math.nan):.3g} A, peak "
+            f"{run_el['current_peak']:.3g} / {mod_el.get('current_peak', math.nan):.3g} A;"
+            f" voltage needed {run_el['voltage_needed']:.3g} / "
+            f"{mod_el.get('voltage_needed', math.nan):.3g} V (nominal {mot['voltage']:.3g}"
+            f" V); power {run_el['electrical_power']:.3g} / "
+            f"{mod_el.get('electrical_power', math.nan):.3g} W; "
+            f"{run_el['run_time_100wh']:.3g} / {mod_el.get('run_time_100wh', math.nan):.3g}"
+            " min per 100 Wh"
+        )
         errors = result.apex_error_per_stride
         conv = result.converged_after
-        typer.echo(f"  apex error to the law's fixed point: stride 10 "
-                   f"{errors[9] if len(errors) > 9 else float('nan'):.3g}, last "
-                   f"{errors[-1] if errors else float('nan'):.3g}; "
-                   + (f"within {result.converged_below:g} from stride {conv}" if conv
-                      else f"not within {result.converged_below:g} at the end"))  # fmt: skip
+        typer.echo(
+            f"  apex error to the law's fixed point: stride 10 "
+            f"{errors[9] if len(errors) > 9 else float('nan'):.3g}, last "
+            f"{errors[-1] if errors else float('nan'):.3g}; "
+            + (
+                f"within {result.converged_below:g} from stride {conv}"
+                if conv
+                else f"not within {result.converged_below:g} at the end"
+            )
+        )
         for note in result.notes:
             typer.echo(f"  note: {note}")
         if model == "3d":
             lat = result.lateral
-            typer.echo(f"  3-D: |roll| max {lat['roll_max_deg']:.3g} deg, yaw drift "
-                       f"{lat['yaw_drift_deg']:.3g} deg, lateral drift "
-                       f"{lat['lateral_drift_m']:.3g} m (limit {lat['lateral_limit_deg']:g}"
-                       " deg)")  # fmt: skip
+            typer.echo(
+                f"  3-D: |roll| max {lat['roll_max_deg']:.3g} deg, yaw drift "
+                f"{lat['yaw_drift_deg']:.3g} deg, lateral drift "
+                f"{lat['lateral_drift_m']:.3g} m (limit {lat['lateral_limit_deg']:g}"
+                " deg)"
+            )
             for b in result.three_d.get("basin") or []:
-                typer.echo(f"  basin, {b['start']}: {b['strides']} strides"
-                           f"{' (fell)' if b['fell'] else ''}, |roll| max "
-                           f"{b['roll_max_deg']:.3g} deg, yaw drift {b['yaw_drift_deg']:.3g} deg, "
-                           f"lateral drift {b['lateral_drift_m']:.3g} m")  # fmt: skip
+                typer.echo(
+                    f"  basin, {b['start']}: {b['strides']} strides"
+                    f"{' (fell)' if b['fell'] else ''}, |roll| max "
+                    f"{b['roll_max_deg']:.3g} deg, yaw drift {b['yaw_drift_deg']:.3g} deg, "
+                    f"lateral drift {b['lateral_drift_m']:.3g} m"
+                )
         typer.echo(f"  report: {report}")
     from quadbound.machine.verdict import summary_line
 

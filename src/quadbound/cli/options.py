@@ -122,8 +122,9 @@ class LossOptions(OptionGroup):
     def losses(self):
         from ..energetics import Losses
 
-        return Losses(self.leg_damping, self.coulomb, self.ground_stiffness,
-                      self.ground_time_constant)  # fmt: skip
+        return Losses(
+            self.leg_damping, self.coulomb, self.ground_stiffness, self.ground_time_constant
+        )
 
     def values(self) -> dict[str, float]:
         """The losses that have a value (not None)."""
@@ -163,16 +164,22 @@ class LegOptions(OptionGroup):
         """:meth:`ratios` after LegModel's checks (ParameterError naming a bad ratio)."""
         from ..robot import LegModel
 
-        names = {"leg_mass": "mass", "leg_inertia": "inertia", "leg_com": "com",
-                 "foot_mass": "foot_mass", "foot_radius": "foot_radius"}  # fmt: skip
+        names = {
+            "leg_mass": "mass",
+            "leg_inertia": "inertia",
+            "leg_com": "com",
+            "foot_mass": "foot_mass",
+            "foot_radius": "foot_radius",
+        }
         given = self.ratios()
         LegModel.of_robot(1.0, 1.0, **{names[k]: v for k, v in given.items()})
         return given
 
     def check_fields(self) -> dict[str, Any]:
         """:meth:`checked` by quadbound.design.MachineChecks' field names (the sizing's leg)."""
-        return {("leg_mass_fraction" if k == "leg_mass" else k): v
-                for k, v in self.checked().items()}  # fmt: skip
+        return {
+            ("leg_mass_fraction" if k == "leg_mass" else k): v for k, v in self.checked().items()
+        }
 
 
 # the gait's losses when only some are given: none (a rigid ground)
@@ -212,12 +219,18 @@ def grouped(defaults: Mapping[str, object] | None = None, **groups: type[OptionG
             hints = typing.get_type_hints(cls, include_extras=True)
             members[param.name] = cls
             params += [
-                inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, annotation=hints[f.name],
-                                  default=defaults.pop(f.name, f.default))
-                for f in dataclasses.fields(cls) if f.name != "given"
-            ]  # fmt: skip
-        params.append(inspect.Parameter(CONTEXT, inspect.Parameter.KEYWORD_ONLY,
-                                        annotation=typer.Context))  # fmt: skip
+                inspect.Parameter(
+                    f.name,
+                    inspect.Parameter.KEYWORD_ONLY,
+                    annotation=hints[f.name],
+                    default=defaults.pop(f.name, f.default),
+                )
+                for f in dataclasses.fields(cls)
+                if f.name != "given"
+            ]
+        params.append(
+            inspect.Parameter(CONTEXT, inspect.Parameter.KEYWORD_ONLY, annotation=typer.Context)
+        )
         if set(groups) - set(members) or defaults:
             raise TypeError(f"{func.__name__}: no such group or field in {groups}, {defaults}")
 

@@ -54,8 +54,14 @@ def flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def resolve(shape: ShapeOptions, apex: ApexOptions, si: SIOptions | None = None, *,
-            theta: float = 0.0, radians: bool = False) -> Resolved:  # fmt: skip
+def resolve(
+    shape: ShapeOptions,
+    apex: ApexOptions,
+    si: SIOptions | None = None,
+    *,
+    theta: float = 0.0,
+    radians: bool = False,
+) -> Resolved:
     """(shape, robot or None, dimensionless apex state); ``theta`` the apex pitch (rad).
     Warnings of values outside the paper's ranges are printed on stderr."""
     with warnings.catch_warnings(record=True) as caught:

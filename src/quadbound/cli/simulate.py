@@ -37,20 +37,27 @@ ANGLES = "Apex pitch and touchdown angles"
 TOUCHDOWN_ANGLE_DEG = 19.0  # the pronk's touchdown angle (back and front)
 
 Theta = Annotated[
-    float, typer.Option(help="apex pitch angle, nose up > 0, deg (rad with --radians)",
-                        rich_help_panel=ANGLES)
-]  # fmt: skip
+    float,
+    typer.Option(
+        help="apex pitch angle, nose up > 0, deg (rad with --radians)", rich_help_panel=ANGLES
+    ),
+]
 GammaBack = Annotated[
-    float, typer.Option(help="back leg touchdown angle from the vertical, toe ahead > 0, deg "
-                        "(rad with --radians)", rich_help_panel=ANGLES)
-]  # fmt: skip
+    float,
+    typer.Option(
+        help="back leg touchdown angle from the vertical, toe ahead > 0, deg (rad with --radians)",
+        rich_help_panel=ANGLES,
+    ),
+]
 GammaFront = Annotated[
     float, typer.Option(help="front leg touchdown angle", rich_help_panel=ANGLES)
 ]
 Radians = Annotated[
-    bool, typer.Option("--radians", help="read the angles and --pitch-rate-si in radians",
-                       rich_help_panel=ANGLES)
-]  # fmt: skip
+    bool,
+    typer.Option(
+        "--radians", help="read the angles and --pitch-rate-si in radians", rich_help_panel=ANGLES
+    ),
+]
 
 
 @dataclass(frozen=True)
@@ -150,11 +157,18 @@ def draw(traj, robot, plot: Path | None, animate: Path | None, *, quiet: bool) -
 
 
 # the stride tables' apex columns (heading, key, an angle in rad) and timing keys
-APEX_COLUMNS = (("y", "y", False), ("pitch (deg)", "theta", True), ("Fr", "xdot", False),
-                ("pitch rate", "thetadot", False))  # fmt: skip
-APEX_COLUMNS_SI = (("height (m)", "height_m", False), ("pitch (deg)", "pitch_rad", True),
-                   ("speed (m/s)", "speed_m_s", False),
-                   ("pitch rate (deg/s)", "pitch_rate_rad_s", True))  # fmt: skip
+APEX_COLUMNS = (
+    ("y", "y", False),
+    ("pitch (deg)", "theta", True),
+    ("Fr", "xdot", False),
+    ("pitch rate", "thetadot", False),
+)
+APEX_COLUMNS_SI = (
+    ("height (m)", "height_m", False),
+    ("pitch (deg)", "pitch_rad", True),
+    ("speed (m/s)", "speed_m_s", False),
+    ("pitch rate (deg/s)", "pitch_rate_rad_s", True),
+)
 TIMING = ("stride_time", "distance", "touchdown_time", "liftoff_time")
 TIMING_SI = ("stride_time_s", "distance_m", "touchdown_time_s", "liftoff_time_s")
 
@@ -219,8 +233,16 @@ def _timing_table(summary: dict) -> Table:
     table = Table(title="timing, from the apex that starts each stride")
     for head in ("stride", "duration", "distance", "touchdown", "", "liftoff", ""):
         table.add_column(head, justify="right")
-    table.add_row("", time_unit, length_unit, "back" + time_unit, "front", "back" + time_unit,
-                  "front", style="dim")  # fmt: skip
+    table.add_row(
+        "",
+        time_unit,
+        length_unit,
+        "back" + time_unit,
+        "front",
+        "back" + time_unit,
+        "front",
+        style="dim",
+    )
     for i in range(len(summary["phases"])):
         table.add_row(
             str(i + 1),

@@ -219,8 +219,12 @@ def _figure_command(fig: StudyFigure):
     return command
 
 
-VERDICT_STYLES = {"agree": "green", "partly": "yellow", "disagree": "bold red",
-                  "inconclusive": "dim"}  # fmt: skip
+VERDICT_STYLES = {
+    "agree": "green",
+    "partly": "yellow",
+    "disagree": "bold red",
+    "inconclusive": "dim",
+}
 
 
 @grouped(defaults=dict.fromkeys(LossOptions.names()), loss=LossOptions)
@@ -286,8 +290,9 @@ def findings(
         if note:
             notes.append(note)
 
-    results = check_findings(count, workers, out, evaluator=evaluator, progress=progress,
-                             fixed=fixed, on_sweep=on_sweep)  # fmt: skip
+    results = check_findings(
+        count, workers, out, evaluator=evaluator, progress=progress, fixed=fixed, on_sweep=on_sweep
+    )
     for note in notes:
         console.print(f"note: {note}")
     if json_:
@@ -319,8 +324,12 @@ def _print_findings(results, count, overrides=None) -> None:
     console = _console()
     if not console.is_terminal:
         console = Console(soft_wrap=False, width=200)
-    table = Table(title=f"the paper's findings against the model's maps ({count} x {count})",
-                  box=box.SIMPLE_HEAD, show_lines=True, expand=False)  # fmt: skip
+    table = Table(
+        title=f"the paper's findings against the model's maps ({count} x {count})",
+        box=box.SIMPLE_HEAD,
+        show_lines=True,
+        expand=False,
+    )
     table.add_column("finding", no_wrap=True)
     table.add_column("the paper claims", ratio=2)
     table.add_column("the model shows", ratio=4)
@@ -344,9 +353,10 @@ def _print_findings(results, count, overrides=None) -> None:
         console.print(line)
     console.print(table)
     tally = ", ".join(
-        f"{sum(r.verdict == v for r in results)} {v}" for v in VERDICT_STYLES
+        f"{sum(r.verdict == v for r in results)} {v}"
+        for v in VERDICT_STYLES
         if any(r.verdict == v for r in results)
-    )  # fmt: skip
+    )
     console.print(f"{len(results)} claims: {tally}")
 
 

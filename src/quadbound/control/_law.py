@@ -348,8 +348,11 @@ def law_of(method: str | None, state_weights=None, input_weights=None) -> LQR | 
         weights = {"state_weights": state_weights, "input_weights": input_weights}
         return LQR(**{k: v for k, v in weights.items() if v is not None})
     if method == "deadbeat":
-        given = [n for n, v in (("state_weights", state_weights), ("input_weights", input_weights))
-                 if v is not None]  # fmt: skip
+        given = [
+            n
+            for n, v in (("state_weights", state_weights), ("input_weights", input_weights))
+            if v is not None
+        ]
         if given:
             raise ParameterError(f"{given[0]} is invalid with method 'deadbeat': it has no weights")
         return Deadbeat()

@@ -72,8 +72,15 @@ class MachineChecks:
         if check_interval("hip_range", self.hip_range, 0.0, 180.0, closed=True) == 0:
             raise ParameterError(f"hip_range = {self.hip_range!r} is invalid: it must be > 0")
         check_interval("leg_mass_fraction", self.leg_mass_fraction, 0.0, LEG_MASS_MAX, closed=True)
-        LegModel.of_robot(1.0, 1.0, self.leg_mass_fraction, self.leg_inertia, self.leg_com,
-                          self.foot_mass, self.foot_radius)  # fmt: skip
+        LegModel.of_robot(
+            1.0,
+            1.0,
+            self.leg_mass_fraction,
+            self.leg_inertia,
+            self.leg_com,
+            self.foot_mass,
+            self.foot_radius,
+        )
         check_positive("safety_factor", self.safety_factor)
         if self.torque not in TORQUE_DEMANDS:
             raise ParameterError(
@@ -125,10 +132,19 @@ def shape_checks(flat: dict, gait: dict, solved: np.ndarray, checks: MachineChec
         with warnings.catch_warnings():  # the design states its grid's range once (Design)
             warnings.simplefilter("ignore", ParameterRangeWarning)
             shape = Shape(flat["r"][q], flat["p"][q], flat["j"][q])
-        apex = (flat["apex_height"][q], gait["theta_apex"][q], flat["froude"][q],
-                flat["pitch_rate"][q])  # fmt: skip
-        prof = stride_profile(shape, apex, (gait["gamma_back"][q], gait["gamma_front"][q]),
-                              leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
+        apex = (
+            flat["apex_height"][q],
+            gait["theta_apex"][q],
+            flat["froude"][q],
+            flat["pitch_rate"][q],
+        )
+        prof = stride_profile(
+            shape,
+            apex,
+            (gait["gamma_back"][q], gait["gamma_front"][q]),
+            leg_inertia=checks.leg_inertia,
+            leg_com=checks.leg_com,
+        )
         if prof is None:
             continue
         tau = gait["hip_torque"][q]

@@ -94,10 +94,15 @@ def load_point(sheet, factors, hip_torque: float, hip_speed: float) -> LoadPoint
     from ..drive import motor_load
 
     s = sheet
-    load = motor_load(hip_torque, hip_speed, s.length_ratio, s.mass_ratio, s.reduction,
-                      s.efficiency, factors)  # fmt: skip
-    return LoadPoint(hip_torque, hip_speed, float(np.ravel(load.torque_term)[0]),
-                     float(np.ravel(load.speed_term)[0]))  # fmt: skip
+    load = motor_load(
+        hip_torque, hip_speed, s.length_ratio, s.mass_ratio, s.reduction, s.efficiency, factors
+    )
+    return LoadPoint(
+        hip_torque,
+        hip_speed,
+        float(np.ravel(load.torque_term)[0]),
+        float(np.ravel(load.speed_term)[0]),
+    )
 
 
 def _table4_drive(inputs, sheet, shape, load: LoadPoint) -> dict:
@@ -107,9 +112,20 @@ def _table4_drive(inputs, sheet, shape, load: LoadPoint) -> dict:
     from ..drive.table4 import TABLE4_MOTOR_MASS
 
     t4 = TABLE4_PRINTED
-    z = size(inputs.target_mass, TABLE4_MOTOR_MASS, t4["motor_size"], t4["reduction"],
-             hip_torque=load.hip_torque, hip_speed=load.hip_speed, r=shape.r, p=shape.p,
-             j=shape.j, factors=inputs.factors, rho=inputs.rho, g=inputs.g)  # fmt: skip
+    z = size(
+        inputs.target_mass,
+        TABLE4_MOTOR_MASS,
+        t4["motor_size"],
+        t4["reduction"],
+        hip_torque=load.hip_torque,
+        hip_speed=load.hip_speed,
+        r=shape.r,
+        p=shape.p,
+        j=shape.j,
+        factors=inputs.factors,
+        rho=inputs.rho,
+        g=inputs.g,
+    )
     f = {k: float(np.ravel(getattr(z, k))[0]) for k in ("payload", "robot_mass", "motor_load")}
     return dict(
         payload=f["payload"],
@@ -119,8 +135,17 @@ def _table4_drive(inputs, sheet, shape, load: LoadPoint) -> dict:
     )
 
 
-def optimum_details(inputs, shapes, pairs, sheet, optimum_index, fixed_point: FixedPoint,
-                    energetics, sized_torque: float, drive_classes) -> OptimumDetails:  # fmt: skip
+def optimum_details(
+    inputs,
+    shapes,
+    pairs,
+    sheet,
+    optimum_index,
+    fixed_point: FixedPoint,
+    energetics,
+    sized_torque: float,
+    drive_classes,
+) -> OptimumDetails:
     """Everything :class:`OptimumDetails` holds, for the design's optimum."""
     from .. import drive
     from ..errors import ParameterRangeWarning

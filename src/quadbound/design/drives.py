@@ -96,8 +96,13 @@ def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarra
     """Representatives (the lightest orderable pair of each class of identical sizing inputs, the
     lightest pair where none is orderable), the class of every pair and the class sizes."""
     # the rotor inertia loads the swing (design/checks.py): drives differing in it differ
-    cols = [pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction, pairs.stages,
-            pairs.rotor_inertia_kg_m2]  # fmt: skip
+    cols = [
+        pairs.motor_mass_kg,
+        pairs.motor_size_m,
+        pairs.reduction,
+        pairs.stages,
+        pairs.rotor_inertia_kg_m2,
+    ]
     if limits == "catalogue":
         cols += [
             pairs.efficiency,
@@ -193,8 +198,9 @@ def _evaluate_drives(
             i = rows[start : start + step]
             col = (slice(None), None)
             c = reflected_inertia(drives.rotor_inertia_kg_m2, drives.reduction, target, rho, checks)
-            peak, rms = drive_torques({k: v[i] for k, v in demand.profile.items()},
-                                      demand.mean[i], c, checks)  # fmt: skip
+            peak, rms = drive_torques(
+                {k: v[i] for k, v in demand.profile.items()}, demand.mean[i], c, checks
+            )
             peak, rms, omega = demand.on_machine(i, peak, rms)
             tau = torque_demand(demand.mean[i][col], rms, peak, ratio[cls], checks)
             s = size_pairs(
@@ -272,15 +278,25 @@ class _Demand:
 
     def template_torques(self, k: int, c, checks) -> tuple[float, float]:
         """(peak, rms) of the template at shape ``k`` with a drive of reflected inertia ``c``."""
-        peak, rms = drive_torques({n: v[k : k + 1] for n, v in self.profile.items()},
-                                  self.mean[k : k + 1], c, checks)  # fmt: skip
+        peak, rms = drive_torques(
+            {n: v[k : k + 1] for n, v in self.profile.items()}, self.mean[k : k + 1], c, checks
+        )
         return float(np.ravel(peak)[0]), float(np.ravel(rms)[0])
 
     def rows(self, k) -> _Demand:
         """The shapes ``k`` (an index array) alone."""
-        return _Demand(self.mean[k], {n: v[k] for n, v in self.profile.items()},
-                       self.omega[k], self.r[k], self.p[k], self.j[k], self.solved[k],
-                       self.rejected[k], self.machine[k], self.scale)  # fmt: skip
+        return _Demand(
+            self.mean[k],
+            {n: v[k] for n, v in self.profile.items()},
+            self.omega[k],
+            self.r[k],
+            self.p[k],
+            self.j[k],
+            self.solved[k],
+            self.rejected[k],
+            self.machine[k],
+            self.scale,
+        )
 
 
 def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
@@ -299,9 +315,12 @@ def _demand(ds: xr.Dataset, flat: dict, checks: MachineChecks):
     ok = solved & (rejected < 0)
     mean, omega = np.where(ok, tau, 0.0), np.where(ok, omega, 0.0)
     # unused rows: zero torques over a unit stride time
-    profile = {k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
-               for k, v in sc.profile.items()}  # fmt: skip
+    profile = {
+        k: np.where(ok if v.ndim == 1 else ok[:, None], v, 1.0 if v.ndim == 1 else 0.0)
+        for k, v in sc.profile.items()
+    }
     machine = np.full((len(tau), 5), np.nan)
-    demand = _Demand(mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected, machine,
-                     np.ones(3))  # fmt: skip
+    demand = _Demand(
+        mean, profile, omega, flat["r"], flat["p"], flat["j"], ok, rejected, machine, np.ones(3)
+    )
     return demand, sc

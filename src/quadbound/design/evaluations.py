@@ -17,10 +17,20 @@ from ..errors import ParameterError
 
 FILENAME = "evaluations.zarr"
 VARIABLES = (
-    "status", "payload", "cost_of_locomotion", "specific_resistance", "performance_index",
-    "drive", "feasible_pairs", "speed", "robot_mass", "leg_length",
-    "theta_apex", "gamma_back", "gamma_front",
-)  # fmt: skip
+    "status",
+    "payload",
+    "cost_of_locomotion",
+    "specific_resistance",
+    "performance_index",
+    "drive",
+    "feasible_pairs",
+    "speed",
+    "robot_mass",
+    "leg_length",
+    "theta_apex",
+    "gamma_back",
+    "gamma_front",
+)
 
 
 def evaluations_dataset(design):

@@ -46,9 +46,12 @@ def target_check(design) -> dict:
         at = dict(zip(sh.status.dims, np.unravel_index(k, sh.status.shape), strict=True))
         pair = int(sh["drive"].values.reshape(-1)[k])
         where = {d: float(sh[d].values[i]) for d, i in at.items()}
-        where.update(robot_mass=heaviest, payload=float(sh["payload"].values.reshape(-1)[k]),
-                     motor=str(design.pairs.motor_order_code[pair]),
-                     gearhead=str(design.pairs.gearhead_order_code[pair]))  # fmt: skip
+        where.update(
+            robot_mass=heaviest,
+            payload=float(sh["payload"].values.reshape(-1)[k]),
+            motor=str(design.pairs.motor_order_code[pair]),
+            gearhead=str(design.pairs.gearhead_order_code[pair]),
+        )
     reached = abs(mass / target - 1.0) <= MASS_TOLERANCE
     out: dict[str, Any] = {
         "target_reached": bool(reached),

@@ -68,10 +68,18 @@ class MachineEvaluation:
     def to_dict(self) -> dict:
         d = self.demand
         r, p, j = self.shape
-        return {"r": r, "p": p, "j": j, "motor": self.motor, "status": self.status,
-                "leg_mass": self.leg_mass, "strides": self.strides, "seconds": self.seconds,
-                "path": [list(p) for p in self.path],
-                "demand_si": None if d is None else d.si(*self.si)}  # fmt: skip
+        return {
+            "r": r,
+            "p": p,
+            "j": j,
+            "motor": self.motor,
+            "status": self.status,
+            "leg_mass": self.leg_mass,
+            "strides": self.strides,
+            "seconds": self.seconds,
+            "path": [list(p) for p in self.path],
+            "demand_si": None if d is None else d.si(*self.si),
+        }
 
     def line(self) -> str:
         """One line for the terminal."""
@@ -80,13 +88,16 @@ class MachineEvaluation:
         if not self.ok or self.demand is None:
             return f"{where}: no orbit ({self.status}; {self.seconds:.1f} s)"
         d = self.demand.si(*self.si)
-        return (f"{where}: orbit in {self.strides} strides ({self.seconds:.1f} s); per hip RMS "
-                f"/ peak torque {d['torque_rms']:.4g} / {d['torque_peak']:.4g} N m, peak speed "
-                f"{d['speed_peak']:.4g} rad/s")  # fmt: skip
+        return (
+            f"{where}: orbit in {self.strides} strides ({self.seconds:.1f} s); per hip RMS "
+            f"/ peak torque {d['torque_rms']:.4g} / {d['torque_peak']:.4g} N m, peak speed "
+            f"{d['speed_peak']:.4g} rad/s"
+        )
 
 
-def evaluate(index: int, drive: int, point, inputs: dict,
-             near: MachineEvaluation | None = None) -> MachineEvaluation:  # fmt: skip
+def evaluate(
+    index: int, drive: int, point, inputs: dict, near: MachineEvaluation | None = None
+) -> MachineEvaluation:
     """The machine model's orbit of the robot ``point``'s sheet sizes (its fixed point the
     start), the hips unlimited; ``inputs`` the design's (DesignInputs.to_dict: the leg);
     ``near`` a neighbouring shape's evaluation, whose orbit Newton tries first."""
@@ -96,11 +107,19 @@ def evaluate(index: int, drive: int, point, inputs: dict,
     guess = near.gait if near is not None else None
     gait = machine_gait(robot, fixed_point, linearise=False, guess=guess)
     return MachineEvaluation(
-        index, (sheet.r, sheet.p, sheet.j), drive, sheet.motor,
-        (robot.mass, robot.leg_length, robot.gravity), gait.status, gait.leg_mass,
-        gait.demand if gait.ok else None, gait.strides, time.process_time() - start, gait.path,
+        index,
+        (sheet.r, sheet.p, sheet.j),
+        drive,
+        sheet.motor,
+        (robot.mass, robot.leg_length, robot.gravity),
+        gait.status,
+        gait.leg_mass,
+        gait.demand if gait.ok else None,
+        gait.strides,
+        time.process_time() - start,
+        gait.path,
         gait,
-    )  # fmt: skip
+    )
 
 
 def best_on_machine(
@@ -122,8 +141,9 @@ def best_on_machine(
     done: dict[int, MachineEvaluation] = {}
 
     def stale(chosen) -> list:
-        return [(k, pt) for k, pt, _ in chosen
-                if k not in done or done[k].drive != int(drives.best[k])]  # fmt: skip
+        return [
+            (k, pt) for k, pt, _ in chosen if k not in done or done[k].drive != int(drives.best[k])
+        ]
 
     def run(todo) -> None:
         for k, point in todo:
@@ -168,12 +188,17 @@ def _nearest(ranking: Ranking, k: int, done: dict) -> MachineEvaluation | None:
     found = [ev for ev in done.values() if ev.ok and ev.gait is not None]
     if not found:
         return None
-    return min(found, key=lambda ev: abs(flat["r"][ev.index] - flat["r"][k])
-               + 10.0 * abs(flat["p"][ev.index] - flat["p"][k]))  # fmt: skip
+    return min(
+        found,
+        key=lambda ev: (
+            abs(flat["r"][ev.index] - flat["r"][k]) + 10.0 * abs(flat["p"][ev.index] - flat["p"][k])
+        ),
+    )
 
 
-def _apply(ranking: Ranking, drives: _Drives, counts: dict, rho: float,
-           ev: MachineEvaluation) -> None:  # fmt: skip
+def _apply(
+    ranking: Ranking, drives: _Drives, counts: dict, rho: float, ev: MachineEvaluation
+) -> None:
     """Shape ev.index sized again on its machine demand, or made infeasible without one."""
     k = ev.index
     before = ranking.resize(drives, k, rho)

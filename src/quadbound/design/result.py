@@ -79,8 +79,13 @@ class Screening:
         return self.run and not self.passed
 
     def to_dict(self) -> dict:
-        return {"passed": self.passed, "run": self.run, "reasons": list(self.reasons),
-                "summary": self.summary, **self.record}  # fmt: skip
+        return {
+            "passed": self.passed,
+            "run": self.run,
+            "reasons": list(self.reasons),
+            "summary": self.summary,
+            **self.record,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,9 +101,16 @@ class Candidate:
 
     def to_dict(self) -> dict:
         s = self.sheet
-        return {"rank": self.rank, "r": s.r, "p": s.p, "j": s.j, "motor": s.motor,
-                "gearhead": s.gearhead, "payload": s.payload,
-                "performance_index": self.performance_index}  # fmt: skip
+        return {
+            "rank": self.rank,
+            "r": s.r,
+            "p": s.p,
+            "j": s.j,
+            "motor": s.motor,
+            "gearhead": s.gearhead,
+            "payload": s.payload,
+            "performance_index": self.performance_index,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,9 +160,10 @@ class Design:
         return {
             dim: float(self.shapes[dim].values[i])
             for dim, i in self.optimum_index.items()
-            if dim in self.shapes.dims and self.shapes.sizes[dim] > 1
+            if dim in self.shapes.dims
+            and self.shapes.sizes[dim] > 1
             and i in (0, self.shapes.sizes[dim] - 1)
-        }  # fmt: skip
+        }
 
     @property
     def outside_paper_range(self) -> dict[str, tuple[float, float]]:

@@ -149,8 +149,9 @@ def design(
         raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
     rho = check_positive("rho", rho)
     g = check_positive("g", g)
-    if screen is not None and (isinstance(candidates, bool) or not isinstance(candidates, int)
-                               or candidates < 1):  # fmt: skip
+    if screen is not None and (
+        isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1
+    ):
         raise ParameterError(f"candidates = {candidates!r} is invalid: it must be an integer >= 1")
     densities = tuple(rho * x for x in DENSITY_FACTORS) if densities is None else densities
     densities = tuple(check_positive("densities", d) for d in np.atleast_1d(densities))
@@ -251,8 +252,17 @@ def design(
     d_sens = _density_sensitivity(ranking, densities, known={rho: drives}, accept=accept)
     timings["optimum"] = time.perf_counter() - t2
     t3 = time.perf_counter()
-    details = optimum_details(inputs, shapes, pairs, sheet, index, fixed_point, gait_energetics,
-                              held_torque(sheet, checks), reps_idx)  # fmt: skip
+    details = optimum_details(
+        inputs,
+        shapes,
+        pairs,
+        sheet,
+        index,
+        fixed_point,
+        gait_energetics,
+        held_torque(sheet, checks),
+        reps_idx,
+    )
     timings["details"] = time.perf_counter() - t3
     robot = describe({**sheet.to_dict(), "inputs": inputs.to_dict()})
     t4 = time.perf_counter()
@@ -341,7 +351,7 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
             _table_codes(rejected),
             "1",
             "failed geometric check (status table code; 0: none)",
-        ),  # fmt: skip
+        ),
     }
     out = ds.copy()
     for name, (values, units, description) in new.items():
@@ -356,8 +366,7 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
 MAX_ACTIVE_TRIES = 20  # shapes tried, best first, for one whose gait also runs actively
 
 
-def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_args,
-                              exclude=()):  # fmt: skip
+def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_args, exclude=()):
     """The best shape by eq. (56) whose gait also runs as an active gait (constant hip torques
     replacing the losses: the paper's premise, section 9), with its gait, energetics and sheet.
 
@@ -400,8 +409,15 @@ def _best_shapes(ranking: Ranking, drives: _Drives, counts, point_args, count: i
     return chosen
 
 
-def _on_machine(ranking: Ranking, drives: _Drives, counts, point_args, count: int,
-                inputs: DesignInputs, log=None):  # fmt: skip
+def _on_machine(
+    ranking: Ranking,
+    drives: _Drives,
+    counts,
+    point_args,
+    count: int,
+    inputs: DesignInputs,
+    log=None,
+):
     """The ``count`` best shapes after their evaluation on the machine model (design/
     on_machine.py), their points' sheets with the machine's demand; and the evaluations."""
     leg = inputs.to_dict()
@@ -414,15 +430,18 @@ def _on_machine(ranking: Ranking, drives: _Drives, counts, point_args, count: in
 
     ds, losses, rho = point_args
     if log is not None:
-        log(f"machine model: the {count} best shapes evaluated (its kernels compiled on a first "
-            "run)")  # fmt: skip
+        log(
+            f"machine model: the {count} best shapes evaluated (its kernels compiled on a first "
+            "run)"
+        )
     chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)
     out = []
     for k, point, pi in chosen:
         ev = done.get(k)
         if ev is not None and ev.demand is not None:
-            point = _optimum_point(ranking, k, int(drives.best[k]), float(pi[k]), ds, losses,
-                                   rho, demand=ev.demand)  # fmt: skip
+            point = _optimum_point(
+                ranking, k, int(drives.best[k]), float(pi[k]), ds, losses, rho, demand=ev.demand
+            )
         out.append((k, point, pi))
     return out, done
 
@@ -432,11 +451,15 @@ def _screened(chosen: list, screen, inputs: DesignInputs):
     list of Candidate -> a list of Screening, in the same order); the best that passes is the
     design's, else the best. Returns (index, point, the candidates with their screenings)."""
     candidates = [
-        Candidate(rank=k + 1, index=int(i), sheet=pt[2], performance_index=float(pt[2].
-                  performance_index), robot=describe({**pt[2].to_dict(),
-                                                      "inputs": inputs.to_dict()}))
+        Candidate(
+            rank=k + 1,
+            index=int(i),
+            sheet=pt[2],
+            performance_index=float(pt[2].performance_index),
+            robot=describe({**pt[2].to_dict(), "inputs": inputs.to_dict()}),
+        )
         for k, (i, pt, _) in enumerate(chosen)
-    ]  # fmt: skip
+    ]
     results = tuple(screen(candidates))
     if len(results) != len(candidates):
         raise RuntimeError(f"the screen returned {len(results)} results for {len(candidates)}")
@@ -460,10 +483,17 @@ def _runs_actively(ranking: Ranking, ds, losses):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ParameterRangeWarning)
                 shape = Shape(flat["r"][k], flat["p"][k], flat["j"][k])
-                guess = tuple(float(ds[n].values.reshape(-1)[k])
-                              for n in ("theta_apex", "gamma_back", "gamma_front"))  # fmt: skip
-                fp = find_gait(shape, flat["apex_height"][k], flat["froude"][k],
-                               flat["pitch_rate"][k], guess=guess)  # fmt: skip
+                guess = tuple(
+                    float(ds[n].values.reshape(-1)[k])
+                    for n in ("theta_apex", "gamma_back", "gamma_front")
+                )
+                fp = find_gait(
+                    shape,
+                    flat["apex_height"][k],
+                    flat["froude"][k],
+                    flat["pitch_rate"][k],
+                    guess=guess,
+                )
                 ok = bool(fp.ok)
                 if ok:
                     active = active_gait(fp, losses)
@@ -538,8 +568,13 @@ def design_point(
             raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
         active = active_gait(fp, losses)  # the premise check: the torque of the active orbit
-    profile = stride_profile(shape, fp.apex, (fp.gamma_back, fp.gamma_front),
-                             leg_inertia=checks.leg_inertia, leg_com=checks.leg_com)  # fmt: skip
+    profile = stride_profile(
+        shape,
+        fp.apex,
+        (fp.gamma_back, fp.gamma_front),
+        leg_inertia=checks.leg_inertia,
+        leg_com=checks.leg_com,
+    )
     if profile is None:
         raise RuntimeError("the design's passive stride could not be sampled")
     speed_rms = profile.hip_speed_rms if demand is None else demand.speed_rms
@@ -570,13 +605,15 @@ def design_point(
             drive.gearhead_order_code[0],
             drive.gearhead_series[0],
         )
-        motor_data = (float(drive.torque_constant_Nm_per_A[0]),
-                      float(drive.terminal_resistance_ohm[0]))  # fmt: skip
-        parts: dict[str, Any] = dict(voltage=float(drive.motor_voltage_V[0]),
-                     sensorless=bool(drive.motor_sensorless[0]))  # fmt: skip
+        motor_data = (
+            float(drive.torque_constant_Nm_per_A[0]),
+            float(drive.terminal_resistance_ohm[0]),
+        )
+        parts: dict[str, Any] = dict(
+            voltage=float(drive.motor_voltage_V[0]), sensorless=bool(drive.motor_sensorless[0])
+        )
         if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
-            parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0]
-                                              / drive.reduction[0])  # fmt: skip
+            parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0] / drive.reduction[0])
     else:
         motor_mass, motor_size, reduction = drive
         ratio = float(f.tau_max) / float(f.tau_stall)
@@ -589,9 +626,14 @@ def design_point(
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
         motor_data = (math.nan, math.nan)
         parts = {}
-    continuous_limit = (float(np.ravel(used.tau_max)[0]) * float(np.ravel(s.motor_mass)[0]) * g
-                        * float(np.ravel(s.motor_size)[0]) * float(np.ravel(s.reduction)[0])
-                        * float(np.ravel(s.efficiency)[0]))  # fmt: skip
+    continuous_limit = (
+        float(np.ravel(used.tau_max)[0])
+        * float(np.ravel(s.motor_mass)[0])
+        * g
+        * float(np.ravel(s.motor_size)[0])
+        * float(np.ravel(s.reduction)[0])
+        * float(np.ravel(s.efficiency)[0])
+    )
     machine = MachineInputs(
         torque_mean=en.hip_torque,
         torque_active=active.hip_torque_with_ground if active.ok else math.nan,
@@ -612,12 +654,23 @@ def design_point(
         **parts,
     )
     if demand is not None:
-        machine = replace(machine, power=demand.power, torque_rms_all=demand.torque_rms_all,
-                          demand_model="machine model", template=template)  # fmt: skip
+        machine = replace(
+            machine,
+            power=demand.power,
+            torque_rms_all=demand.torque_rms_all,
+            demand_model="machine model",
+            template=template,
+        )
     sheet = build_sheet(
-        fp, en, s, used, drive_names=names, g=g, performance_index=performance_index,
+        fp,
+        en,
+        s,
+        used,
+        drive_names=names,
+        g=g,
+        performance_index=performance_index,
         machine=machine,
-    )  # fmt: skip
+    )
     return fp, en, sheet
 
 

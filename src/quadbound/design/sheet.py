@@ -176,10 +176,17 @@ class DesignSheet:
         BATTERY_MINUTES at the electrical power (BATTERY_WH_PER_KG, a Li-ion pack), and what
         is left for the frame, the electronics and the load."""
         legs = 4.0 * self.leg_mass
-        battery = (self.electrical_power * BATTERY_MINUTES / 60.0 / BATTERY_WH_PER_KG
-                   if math.isfinite(self.electrical_power) else math.nan)  # fmt: skip
-        return {"drives": self.drive_mass, "legs": legs, "battery": battery,
-                "frame_electronics_load": self.payload - legs - battery}  # fmt: skip
+        battery = (
+            self.electrical_power * BATTERY_MINUTES / 60.0 / BATTERY_WH_PER_KG
+            if math.isfinite(self.electrical_power)
+            else math.nan
+        )
+        return {
+            "drives": self.drive_mass,
+            "legs": legs,
+            "battery": battery,
+            "frame_electronics_load": self.payload - legs - battery,
+        }
 
     @property
     def binding_use(self) -> str:
@@ -215,8 +222,12 @@ class DesignSheet:
         budget = self.mass_budget
         return [
             ("Motor", "", f"{self.motor} ({self.motor_series})", ""),
-            ("Position sensing (the hip servo needs it)", "",
-             "none: sensorless (--allow-sensorless)" if self.sensorless else "yes", ""),
+            (
+                "Position sensing (the hip servo needs it)",
+                "",
+                "none: sensorless (--allow-sensorless)" if self.sensorless else "yes",
+                "",
+            ),
             ("Gearhead", "", f"{self.gearhead} ({self.gearhead_series})", ""),
             ("Motor mass", "m_m", f(self.motor_mass), "kg"),
             ("Motor characteristic length", "s_m", f(self.motor_size * 1e3), "mm"),
@@ -234,11 +245,15 @@ class DesignSheet:
             ("Mass ratio", "M", f(self.mass_ratio), "-"),
             ("Length ratio", "L", f(self.length_ratio), "-"),
             ("Drive mass (four hips)", "4(m_m+m_g)", f(self.drive_mass), "kg"),
-            ("The payload is all but the drives; it holds: legs (four) / battery for "
-             f"{BATTERY_MINUTES:g} min ({BATTERY_WH_PER_KG:g} Wh/kg, at P_el) / what is left "
-             "for the frame, electronics and load", "",
-             f"{f(budget['legs'])} / {f(budget['battery'])} / "
-             f"{f(budget['frame_electronics_load'])}", "kg"),
+            (
+                "The payload is all but the drives; it holds: legs (four) / battery for "
+                f"{BATTERY_MINUTES:g} min ({BATTERY_WH_PER_KG:g} Wh/kg, at P_el) / what is left "
+                "for the frame, electronics and load",
+                "",
+                f"{f(budget['legs'])} / {f(budget['battery'])} / "
+                f"{f(budget['frame_electronics_load'])}",
+                "kg",
+            ),
             ("Binding limit", "", self._binding_text(), ""),
             ("Gait", "", f"{self.gait} {self.phases}{' stable' if self.stable else ''}", ""),
             ("Speed", "v", f(self.speed), "m/s"),
@@ -252,57 +267,110 @@ class DesignSheet:
             ("Losses per stride", "E", f(self.total_loss), "J"),
             ("Cost of locomotion", "e*, eq. (40)", f(self.cost_of_locomotion), "-"),
             ("Specific resistance", "E/(m g x)", f(self.specific_resistance), "-"),
-            ("Toe gap (least) / body height (least)", "",
-             f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}", "mm"),
+            (
+                "Toe gap (least) / body height (least)",
+                "",
+                f"{f(self.toe_gap * 1e3)} / {f(self.hip_height_min * 1e3)}",
+                "mm",
+            ),
             ("Hip angle range (largest)", "|phi|", f(self.hip_angle_max), "deg"),
-            ("Leg mass / inertia about the hip (one leg)", "m_l / I_l",
-             f"{f(self.leg_mass)} / {f(self.leg_inertia)}", "kg / kg m^2"),
+            (
+                "Leg mass / inertia about the hip (one leg)",
+                "m_l / I_l",
+                f"{f(self.leg_mass)} / {f(self.leg_inertia)}",
+                "kg / kg m^2",
+            ),
             ("Hip torque, mean in stance (passive estimate)", "tau", f(self.hip_torque), "N m"),
-            ("Hip torque of the active gait (premise check)", "tau_a",
-             f(self.active_hip_torque), "N m"),
+            (
+                "Hip torque of the active gait (premise check)",
+                "tau_a",
+                f(self.active_hip_torque),
+                "N m",
+            ),
             ("Stride demand (torque, speed, power) from", "", self._demand_text(), ""),
-            ("Hip torque RMS / continuous limit", "tau_rms",
-             f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}", "N m"),
-            ("Hip torque peak / peak limit", "tau_pk",
-             f"{f(self.hip_torque_peak)} / {f(self.hip_torque_peak_limit)}", "N m"),
-            ("Hip speed peak / intermittent limit", "omega_pk",
-             f"{f(self.hip_speed)} / {f(self.peak_speed_limit)}", "rad/s"),
-            ("Hip speed RMS / continuous limit", "omega_rms",
-             f"{f(self.hip_speed_rms)} / {f(self.hip_speed_limit)}", "rad/s"),
-            (f"Use: torque RMS / peak (x {f(self.safety_factor)}), speed RMS / peak", "",
-             f"{f(self.rms_torque_use)} / {f(self.peak_torque_use)}, "
-             f"{f(self.rms_speed_use)} / {f(self.speed_use)}", "-"),
+            (
+                "Hip torque RMS / continuous limit",
+                "tau_rms",
+                f"{f(self.hip_torque_rms)} / {f(self.hip_torque_limit)}",
+                "N m",
+            ),
+            (
+                "Hip torque peak / peak limit",
+                "tau_pk",
+                f"{f(self.hip_torque_peak)} / {f(self.hip_torque_peak_limit)}",
+                "N m",
+            ),
+            (
+                "Hip speed peak / intermittent limit",
+                "omega_pk",
+                f"{f(self.hip_speed)} / {f(self.peak_speed_limit)}",
+                "rad/s",
+            ),
+            (
+                "Hip speed RMS / continuous limit",
+                "omega_rms",
+                f"{f(self.hip_speed_rms)} / {f(self.hip_speed_limit)}",
+                "rad/s",
+            ),
+            (
+                f"Use: torque RMS / peak (x {f(self.safety_factor)}), speed RMS / peak",
+                "",
+                f"{f(self.rms_torque_use)} / {f(self.peak_torque_use)}, "
+                f"{f(self.rms_speed_use)} / {f(self.speed_use)}",
+                "-",
+            ),
             ("Motor load, eq. (46)", "", f(self.motor_load), "-"),
-            ("Motor current RMS / peak", "I", f"{f(self.current_rms)} / {f(self.current_peak)}",
-             "A"),
-            ("Voltage needed at peak speed / motor nominal", "k_e omega_m + R I",
-             f"{f(self.voltage_needed)} / {f(self.motor_voltage)}", "V"),
+            (
+                "Motor current RMS / peak",
+                "I",
+                f"{f(self.current_rms)} / {f(self.current_peak)}",
+                "A",
+            ),
+            (
+                "Voltage needed at peak speed / motor nominal",
+                "k_e omega_m + R I",
+                f"{f(self.voltage_needed)} / {f(self.motor_voltage)}",
+                "V",
+            ),
             ("Electrical power (mean)", "P_el", f(self.electrical_power), "W"),
             ("Run time per 100 Wh", "", f(self.run_time_100wh), "min"),
-            ("Performance index, eq. (56)", f"P.I. ({self.cost_measure.replace('_', ' ')})",
-             f(self.performance_index), "-"),
-        ]  # fmt: skip
+            (
+                "Performance index, eq. (56)",
+                f"P.I. ({self.cost_measure.replace('_', ' ')})",
+                f(self.performance_index),
+                "-",
+            ),
+        ]
 
     def _demand_text(self) -> str:
         if self.demand_model != "machine model":
             return "the template (massless legs; the swing estimated)"
         f = _fmt
-        return (f"the machine model's orbit (legs {f(self.leg_mass)} kg each, the rotors); the "
-                f"template's RMS / peak torque {f(self.template_hip_torque_rms)} / "
-                f"{f(self.template_hip_torque_peak)} N m, peak speed "
-                f"{f(self.template_hip_speed)} rad/s")  # fmt: skip
+        return (
+            f"the machine model's orbit (legs {f(self.leg_mass)} kg each, the rotors); the "
+            f"template's RMS / peak torque {f(self.template_hip_torque_rms)} / "
+            f"{f(self.template_hip_torque_peak)} N m, peak speed "
+            f"{f(self.template_hip_speed)} rad/s"
+        )
 
     def _binding_text(self) -> str:
         """One row for what binds: the drive rating used most (with its use) and whether a
         sizing limit of eqs. (51)-(52) bound the robot's ratios."""
-        uses = {"rms torque": self.rms_torque_use, "peak torque": self.peak_torque_use,
-                "peak speed": self.speed_use, "rms speed": self.rms_speed_use,
-                "motor line (eq. 46)": self.motor_load}  # fmt: skip
+        uses = {
+            "rms torque": self.rms_torque_use,
+            "peak torque": self.peak_torque_use,
+            "peak speed": self.speed_use,
+            "rms speed": self.rms_speed_use,
+            "motor line (eq. 46)": self.motor_load,
+        }
         top = self.binding_use
         drive = f"{top} (use {_fmt(uses[top])})" if top else "n/a"
         sizing = self.binding_limit
-        return drive + ("; sizing: no limit of eqs. (51)-(52) binds" if sizing in ("", "none")
-                        else f"; sizing: {sizing}")  # fmt: skip
+        return drive + (
+            "; sizing: no limit of eqs. (51)-(52) binds"
+            if sizing in ("", "none")
+            else f"; sizing: {sizing}"
+        )
 
 
 @dataclass(frozen=True)

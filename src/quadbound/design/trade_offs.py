@@ -86,9 +86,13 @@ class Ranking:
         """(peak, rms) of the template's stride demand at shape ``k`` with drive class
         ``drive`` (its rotor reflected), per physical hip, m g l0."""
         reps = self.reps
-        c = reflected_inertia(reps.rotor_inertia_kg_m2[drive : drive + 1],
-                              reps.reduction[drive : drive + 1], self.target, rho,
-                              self.checks)  # fmt: skip
+        c = reflected_inertia(
+            reps.rotor_inertia_kg_m2[drive : drive + 1],
+            reps.reduction[drive : drive + 1],
+            self.target,
+            rho,
+            self.checks,
+        )
         return self.demand.template_torques(k, c, self.checks)
 
     def index(self, drives: _Drives, cost: str | None = None, weights=None) -> np.ndarray:
@@ -150,13 +154,16 @@ def _weight_sensitivity(ranking: Ranking, drives: _Drives, accept=None) -> xr.Da
     (the design's own rejections: a gait that does not run actively)."""
     total = sum(ranking.weights)
     w_e = np.linspace(0.0, total, WEIGHT_STEPS)
-    rows = [ranking.optimum_row(ranking.index(drives, weights=(we, total - we)), drives,
-                                accept)[1] for we in w_e]  # fmt: skip
+    rows = [
+        ranking.optimum_row(ranking.index(drives, weights=(we, total - we)), drives, accept)[1]
+        for we in w_e
+    ]
     return _sensitivity_dataset("w_e", w_e, rows)
 
 
-def _density_sensitivity(ranking: Ranking, densities, known: dict | None = None,
-                         accept=None) -> xr.Dataset:  # fmt: skip
+def _density_sensitivity(
+    ranking: Ranking, densities, known: dict | None = None, accept=None
+) -> xr.Dataset:
     """The optimum at each body density; ``known`` maps densities already searched (the
     design's own) to their drives; ``accept`` as for :func:`_weight_sensitivity`."""
     known = known or {}

@@ -500,8 +500,12 @@ def _columns_doc() -> str:
         "computed from the volume (diameter and length) or, for motors, from the mass and",
         "`size_density_kg_m3` (default: the density above).",
     ]
-    cats = (("motors", MotorCatalogue), ("gearheads", GearheadCatalogue),
-            ("actuators", ActuatorCatalogue), ("bodies", BodyCatalogue))  # fmt: skip
+    cats = (
+        ("motors", MotorCatalogue),
+        ("gearheads", GearheadCatalogue),
+        ("actuators", ActuatorCatalogue),
+        ("bodies", BodyCatalogue),
+    )
     for name, cls in cats:
         parts.append(f"\n### {name}.csv\n")
         for spec in cls.column_specs():
@@ -518,8 +522,9 @@ def build(raw: Path = DEFAULT_RAW, out: Path = DATA_DIR) -> dict:
     gearheads, ginfo = build_gearheads(raw)
     info.update(ginfo)
     actuators, bodies = build_actuators(raw), build_bodies(raw)
-    n = dict(motors=len(motors), gearheads=len(gearheads), actuators=len(actuators),
-             bodies=len(bodies))  # fmt: skip
+    n = dict(
+        motors=len(motors), gearheads=len(gearheads), actuators=len(actuators), bodies=len(bodies)
+    )
     tables: dict[str, Any] = dict(
         motors=motors, gearheads=gearheads, actuators=actuators, bodies=bodies
     )

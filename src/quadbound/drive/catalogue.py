@@ -357,8 +357,7 @@ class MotorCatalogue(_Orderable, _Catalogue):
         text = np.char.lower(np.char.add(self.source.astype(str), self.order_codes.astype(str)))
         return np.char.find(text, "sensorless") >= 0
 
-    id: np.ndarray = col("unique motor identifier (the part number where there is one)",
-                         kind="str")  # fmt: skip
+    id: np.ndarray = col("unique motor identifier (the part number where there is one)", kind="str")
     manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
     series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
     mass_kg: np.ndarray = col("motor mass m_m", unit="kg", check="positive")
@@ -446,19 +445,24 @@ class GearheadCatalogue(_Orderable, _Catalogue):
 
     kind: ClassVar[str] = "gearhead"
 
-    id: np.ndarray = col("unique gearhead identifier (the part number where there is one)",
-                         kind="str")  # fmt: skip
+    id: np.ndarray = col(
+        "unique gearhead identifier (the part number where there is one)", kind="str"
+    )
     manufacturer: np.ndarray = col("manufacturer", kind="str", required=False, nullable=True)
     series: np.ndarray = col("product series", kind="str", required=False, nullable=True)
-    gear_type: np.ndarray = col("GP/GPX planetary, GS spur, KD ...", kind="str", required=False,
-                                nullable=True)  # fmt: skip
+    gear_type: np.ndarray = col(
+        "GP/GPX planetary, GS spur, KD ...", kind="str", required=False, nullable=True
+    )
     version: np.ndarray = col("product version", kind="str", required=False, nullable=True)
     diameter_m: np.ndarray = col("outer diameter", unit="m", check="positive")
     length_m: np.ndarray = col("length L1", unit="m", check="positive")
     size_m: np.ndarray = col(
-        "characteristic length cbrt(pi r^2 L1)", unit="m", required=False, nullable=True,
+        "characteristic length cbrt(pi r^2 L1)",
+        unit="m",
+        required=False,
+        nullable=True,
         check="positive",
-    )  # fmt: skip
+    )
     mass_kg: np.ndarray = col("gearhead mass m_g", unit="kg", check="positive")
     reduction: np.ndarray = col("absolute reduction ratio g_p", check="positive")
     reduction_nominal: np.ndarray = col(
@@ -470,16 +474,22 @@ class GearheadCatalogue(_Orderable, _Catalogue):
         "max continuous output torque", unit="Nm", check="positive"
     )
     max_int_torque_Nm: np.ndarray = col(
-        "max intermittent output torque", unit="Nm", required=False, nullable=True,
+        "max intermittent output torque",
+        unit="Nm",
+        required=False,
+        nullable=True,
         check="positive",
-    )  # fmt: skip
+    )
     max_input_speed_rad_s: np.ndarray = col(
         "max continuous input speed", unit="rad_s", check="positive"
     )
     max_int_input_speed_rad_s: np.ndarray = col(
-        "max intermittent input speed", unit="rad_s", required=False, nullable=True,
+        "max intermittent input speed",
+        unit="rad_s",
+        required=False,
+        nullable=True,
         check="positive",
-    )  # fmt: skip
+    )
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
     order_code: np.ndarray = _order_col()
     id_kind: np.ndarray = _kind_col()
@@ -523,17 +533,21 @@ class ActuatorCatalogue(_Catalogue):
         "motor-side no-load speed", unit="rad_s", required=False, nullable=True, check="positive"
     )
     torque_constant_Nm_per_A: np.ndarray = col(
-        "torque constant (motor side)", unit="Nm_per_A", required=False, nullable=True,
+        "torque constant (motor side)",
+        unit="Nm_per_A",
+        required=False,
+        nullable=True,
         check="positive",
-    )  # fmt: skip
+    )
     terminal_resistance_ohm: np.ndarray = col(
         "winding resistance", unit="ohm", required=False, nullable=True, check="positive"
     )
     nominal_voltage_V: np.ndarray = col(
         "supply voltage", unit="V", required=False, nullable=True, check="positive"
     )
-    confidence: np.ndarray = col("confidence of the source", kind="str", required=False,
-                                 nullable=True)  # fmt: skip
+    confidence: np.ndarray = col(
+        "confidence of the source", kind="str", required=False, nullable=True
+    )
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
 
 
@@ -547,10 +561,12 @@ class BodyCatalogue(_Catalogue):
     group: np.ndarray = col("animal | robot", kind="str", choices=("animal", "robot"))
     mass_kg: np.ndarray = col("body mass", unit="kg", check="positive")
     leg_length_m: np.ndarray = col("leg length l0", unit="m", check="positive")
-    leg_length_definition: np.ndarray = col("what the leg length is", kind="str", required=False,
-                                            nullable=True)  # fmt: skip
-    confidence: np.ndarray = col("confidence of the source", kind="str", required=False,
-                                 nullable=True)  # fmt: skip
+    leg_length_definition: np.ndarray = col(
+        "what the leg length is", kind="str", required=False, nullable=True
+    )
+    confidence: np.ndarray = col(
+        "confidence of the source", kind="str", required=False, nullable=True
+    )
     source: np.ndarray = col("provenance of the row", kind="str", required=False, nullable=True)
 
 

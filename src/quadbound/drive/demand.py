@@ -109,8 +109,9 @@ class GaitDemand:
         gearhead efficiency n_g is taken as :func:`quadbound.drive.size` takes it (``efficiency``,
         else exp(-C2 N) for ``stages`` or for the fewest stages reaching the reduction)."""
         n_g = gearhead_efficiency(reduction, efficiency=efficiency, stages=stages, factors=factors)
-        load = motor_load(self.hip_torque, self.hip_speed, length_ratio, mass_ratio, reduction,
-                          n_g, factors)  # fmt: skip
+        load = motor_load(
+            self.hip_torque, self.hip_speed, length_ratio, mass_ratio, reduction, n_g, factors
+        )
         speed, torque = np.broadcast_arrays(load.speed_term, load.torque_term)
         return MotorLoad(speed_term=speed.copy(), torque_term=torque.copy())
 
@@ -127,17 +128,26 @@ class GaitDemand:
         """Dataset over ``froude``; shape, apex targets and losses as attributes."""
         import xarray as xr
 
-        units = dict(hip_torque="m g l0", hip_speed="rad / sqrt(l0/g)", theta_apex="rad",
-                     gamma_back="rad", gamma_front="rad", cost_of_locomotion="1")  # fmt: skip
+        units = dict(
+            hip_torque="m g l0",
+            hip_speed="rad / sqrt(l0/g)",
+            theta_apex="rad",
+            gamma_back="rad",
+            gamma_front="rad",
+            cost_of_locomotion="1",
+        )
         data = {}
         for f in fields(self):
             v = getattr(self, f.name)
             if isinstance(v, np.ndarray) and f.name != "froude":
                 column: dict[str, str] = {"units": units[f.name]} if f.name in units else {}
                 data[f.name] = ("froude", v, column)
-        attrs = {**{k: float(v) for k, v in self.shape.to_dict().items()},
-                 "apex_height": self.apex_height, "pitch_rate": self.pitch_rate,
-                 **{f"losses_{k}": float(v) for k, v in asdict(self.losses).items()}}  # fmt: skip
+        attrs = {
+            **{k: float(v) for k, v in self.shape.to_dict().items()},
+            "apex_height": self.apex_height,
+            "pitch_rate": self.pitch_rate,
+            **{f"losses_{k}": float(v) for k, v in asdict(self.losses).items()},
+        }
         return xr.Dataset(data, coords={"froude": self.froude}, attrs=attrs)
 
 

@@ -63,15 +63,25 @@ def fig10_stall_torque(
     for maker in np.unique(motors.manufacturer):
         sel = motors.manufacturer == maker
         fitted = maker in fit.data
-        ax.scatter(x[sel], motors.stall_torque_Nm[sel], s=10, alpha=0.6,
-                   marker="o" if fitted else "x", color=COLORS.get(maker, "k"),
-                   label=f"{maker} ({sel.sum()}){'' if fitted else ', not fitted'}")  # fmt: skip
+        ax.scatter(
+            x[sel],
+            motors.stall_torque_Nm[sel],
+            s=10,
+            alpha=0.6,
+            marker="o" if fitted else "x",
+            color=COLORS.get(maker, "k"),
+            label=f"{maker} ({sel.sum()}){'' if fitted else ', not fitted'}",
+        )
     xs = np.geomspace(x.min(), x.max(), 50)
     ax.plot(xs, fit.factor * xs, "k-", lw=2, label=_fit_label(fit))
     ax.plot(xs, fit.paper * xs, "r--", lw=2, label=f"paper C = {fit.paper:g}")
-    ax.set(xscale="log", yscale="log", xlabel="motor size $m_m g s_m$ (N m)",
-           ylabel=r"stall torque $\tau_{stall}$ (N m)",
-           title=r"Fig. 10: $\tau_{stall} = C\, m_m g s_m$")  # fmt: skip
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="motor size $m_m g s_m$ (N m)",
+        ylabel=r"stall torque $\tau_{stall}$ (N m)",
+        title=r"Fig. 10: $\tau_{stall} = C\, m_m g s_m$",
+    )
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
@@ -89,14 +99,24 @@ def fig11_gearhead_speed(
     s = gearheads.size_m
     for kind, color in (("GP", "tab:blue"), ("GPX", "tab:green")):
         sel = gearheads.gear_type == kind
-        ax.scatter(s[sel] * 1e3, gearheads.max_input_speed_rad_s[sel], s=12, alpha=0.3,
-                   color=color, label=f"maxon {kind} ({sel.sum()})")  # fmt: skip
+        ax.scatter(
+            s[sel] * 1e3,
+            gearheads.max_input_speed_rad_s[sel],
+            s=12,
+            alpha=0.3,
+            color=color,
+            label=f"maxon {kind} ({sel.sum()})",
+        )
     xs = np.geomspace(s.min(), s.max(), 50)
     ax.plot(xs * 1e3, fit.factor * np.sqrt(G / xs), "k-", lw=2, label=_fit_label(fit))
     ax.plot(xs * 1e3, fit.paper * np.sqrt(G / xs), "r--", lw=2, label=f"paper C = {fit.paper:g}")
-    ax.set(xscale="log", yscale="log", xlabel="gearhead size $s = (\\pi r^2 L_1)^{1/3}$ (mm)",
-           ylabel=r"max continuous input speed $\omega_g$ (rad/s)",
-           title=r"Fig. 11: $\omega_g = C \sqrt{g/s}$")  # fmt: skip
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="gearhead size $s = (\\pi r^2 L_1)^{1/3}$ (mm)",
+        ylabel=r"max continuous input speed $\omega_g$ (rad/s)",
+        title=r"Fig. 11: $\omega_g = C \sqrt{g/s}$",
+    )
     _plain_log(ax.xaxis)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
@@ -113,31 +133,70 @@ def fig13_body_density(
     ax = fig.add_subplot()
     # label offsets by mass rank (points, alignment), chosen so the shipped labels do not overlap
     offsets = dict(
-        robot=[(-6, -4, "right"), (-6, 8, "right"), (6, -11, "left"), (6, -4, "left"),
-               (-6, 4, "right"), (6, -11, "left")],
-        animal=[(6, -3, "left"), (6, -8, "left"), (-6, 6, "right"), (6, -9, "left"),
-                (6, -8, "left"), (-6, 5, "right")],
-    )  # fmt: skip
+        robot=[
+            (-6, -4, "right"),
+            (-6, 8, "right"),
+            (6, -11, "left"),
+            (6, -4, "left"),
+            (-6, 4, "right"),
+            (6, -11, "left"),
+        ],
+        animal=[
+            (6, -3, "left"),
+            (6, -8, "left"),
+            (-6, 6, "right"),
+            (6, -9, "left"),
+            (6, -8, "left"),
+            (-6, 5, "right"),
+        ],
+    )
     for group, marker, color in (("animal", "o", "tab:brown"), ("robot", "s", "tab:blue")):
         sel = np.flatnonzero(bodies.group == group)
-        ax.scatter(bodies.mass_kg[sel], bodies.leg_length_m[sel], marker=marker, color=color,
-                   s=36, label=f"{group}s ({len(sel)})", zorder=3)  # fmt: skip
+        ax.scatter(
+            bodies.mass_kg[sel],
+            bodies.leg_length_m[sel],
+            marker=marker,
+            color=color,
+            s=36,
+            label=f"{group}s ({len(sel)})",
+            zorder=3,
+        )
         for rank, i in enumerate(sel[np.argsort(bodies.mass_kg[sel])]):
             dx, dy, ha = offsets[group][rank % len(offsets[group])]
-            ax.annotate(bodies.id[i], (bodies.mass_kg[i], bodies.leg_length_m[i]), xytext=(dx, dy),
-                        textcoords="offset points", fontsize=7, color=color, ha=ha)  # fmt: skip
+            ax.annotate(
+                bodies.id[i],
+                (bodies.mass_kg[i], bodies.leg_length_m[i]),
+                xytext=(dx, dy),
+                textcoords="offset points",
+                fontsize=7,
+                color=color,
+                ha=ha,
+            )
     ms = np.geomspace(bodies.mass_kg.min() / 2, bodies.mass_kg.max() * 2, 50)
-    styles = {"rho_all": ("-", "k", "all"), "rho_animals": ("-.", "tab:brown", "animals"),
-              "rho_robots": (":", "tab:blue", "robots")}  # fmt: skip
+    styles = {
+        "rho_all": ("-", "k", "all"),
+        "rho_animals": ("-.", "tab:brown", "animals"),
+        "rho_robots": (":", "tab:blue", "robots"),
+    }
     for name, (style, color, label) in styles.items():
         if name in report.names:
             fit = report[name]
             text = f"fit {label}: ρ = {fit.factor:.0f} kg/m³ (n {fit.n}, ×/÷{fit.scatter:.2f})"
             ax.plot(ms, np.cbrt(ms / fit.factor), ls=style, color=color, lw=1.5, label=text)
-    ax.plot(ms, np.cbrt(ms / PAPER_BODY_DENSITY), "r--", lw=2,
-            label=f"paper: ρ = {PAPER_BODY_DENSITY} kg/m³")  # fmt: skip
-    ax.set(xscale="log", yscale="log", xlabel="body mass m (kg)", ylabel="leg length $l_0$ (m)",
-           title=r"Fig. 13: $m = \rho\, l_0^3$")  # fmt: skip
+    ax.plot(
+        ms,
+        np.cbrt(ms / PAPER_BODY_DENSITY),
+        "r--",
+        lw=2,
+        label=f"paper: ρ = {PAPER_BODY_DENSITY} kg/m³",
+    )
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="body mass m (kg)",
+        ylabel="leg length $l_0$ (m)",
+        title=r"Fig. 13: $m = \rho\, l_0^3$",
+    )
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     return fig
@@ -150,21 +209,39 @@ def fig14_gear_mass(pairs: DrivePairs | None = None, report: FitReport | None = 
     ref, exp = report["gear_mass_ref"], report["gear_mass_exp"]
     fig = Figure(figsize=(6.4, 4.8), layout="constrained")
     ax = fig.add_subplot()
-    ax.scatter(pairs.reduction, pairs.unit_mass_increase, s=3, alpha=0.05, color="tab:blue",
-               rasterized=True, label=f"compatible maxon pairs ({len(pairs)})")  # fmt: skip
+    ax.scatter(
+        pairs.reduction,
+        pairs.unit_mass_increase,
+        s=3,
+        alpha=0.05,
+        color="tab:blue",
+        rasterized=True,
+        label=f"compatible maxon pairs ({len(pairs)})",
+    )
     # median per stage count, to show the trend under the cloud
     for n in np.unique(pairs.stages):
         sel = pairs.stages == n
         label = "median per stage count" if n == pairs.stages.min() else None
-        ax.plot(np.median(pairs.reduction[sel]), np.median(pairs.unit_mass_increase[sel]), "o",
-                color="navy", ms=7, mec="w", label=label)  # fmt: skip
+        ax.plot(
+            np.median(pairs.reduction[sel]),
+            np.median(pairs.unit_mass_increase[sel]),
+            "o",
+            color="navy",
+            ms=7,
+            mec="w",
+            label=label,
+        )
     gs = np.geomspace(pairs.reduction.min(), pairs.reduction.max(), 100)
     text = f"refit $(g_p/{ref.factor:.4g})^{{{exp.factor:.3f}}}$ (R²log {exp.r2_log:.2f})"
     ax.plot(gs, (gs / ref.factor) ** exp.factor, "k-", lw=2, label=text)
     ax.plot(gs, (gs / ref.paper) ** exp.paper, "r--", lw=2, label="paper $(g_p/124.6)^{1/5}$")
-    ax.set(xscale="log", yscale="log", xlabel="reduction ratio $g_p$",
-           ylabel="unit mass increase $m_g / m_m$",
-           title="Fig. 14: gearhead mass relative to motor mass, eq. (54)")  # fmt: skip
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="reduction ratio $g_p$",
+        ylabel="unit mass increase $m_g / m_m$",
+        title="Fig. 14: gearhead mass relative to motor mass, eq. (54)",
+    )
     ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend(fontsize=8, loc="upper left")
     handle = legend.legend_handles[0]
@@ -212,35 +289,65 @@ def _design_map(
     bad_c = (cont.payload < 0) & np.isfinite(zc)
     fig = Figure(figsize=(11, 4.6), layout="constrained")
     left, right = fig.subplots(1, 2, sharex=True, sharey=True)
-    mesh = left.pcolormesh(S * 1e3, GP, np.where(good_c & ~bad_c, zc, np.nan), norm=norm,
-                           cmap="viridis", shading="auto")  # fmt: skip
-    left.contourf(S * 1e3, GP, bad_c.astype(float), levels=[0.5, 1.5], colors="none",
-                  hatches=["///"])  # fmt: skip
-    for flag, color, text in ((cont.speed_limited, "orange", "gearhead speed"),
-                              (cont.thermal_limited, "r", "thermal")):  # fmt: skip
+    mesh = left.pcolormesh(
+        S * 1e3,
+        GP,
+        np.where(good_c & ~bad_c, zc, np.nan),
+        norm=norm,
+        cmap="viridis",
+        shading="auto",
+    )
+    left.contourf(
+        S * 1e3, GP, bad_c.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"]
+    )
+    for flag, color, text in (
+        (cont.speed_limited, "orange", "gearhead speed"),
+        (cont.thermal_limited, "r", "thermal"),
+    ):
         if flag.any() and not flag.all():
-            left.contour(S * 1e3, GP, flag.astype(float), levels=[0.5], colors=color,
-                         linewidths=1.5)  # fmt: skip
+            left.contour(
+                S * 1e3, GP, flag.astype(float), levels=[0.5], colors=color, linewidths=1.5
+            )
             left.plot([], [], color=color, label=f"{text} limit boundary")
     left.plot([], [], " ", label="hatched: payload < 0")
     left.set_title(f"continuous: $m_m = \\rho_m s_m^3$, {f.name} factors")
     ok = good_d & (disc.payload >= 0)
-    right.scatter(pairs.motor_size_m[~ok] * 1e3, pairs.reduction[~ok], s=8, marker="x",
-                  color="0.6", label=f"payload < 0 ({(~ok).sum()})")  # fmt: skip
-    right.scatter(pairs.motor_size_m[ok] * 1e3, pairs.reduction[ok], c=zd[ok], norm=norm,
-                  cmap="viridis", s=14, edgecolors="k", linewidths=0.2,
-                  label=f"feasible pairs ({ok.sum()})")  # fmt: skip
+    right.scatter(
+        pairs.motor_size_m[~ok] * 1e3,
+        pairs.reduction[~ok],
+        s=8,
+        marker="x",
+        color="0.6",
+        label=f"payload < 0 ({(~ok).sum()})",
+    )
+    right.scatter(
+        pairs.motor_size_m[ok] * 1e3,
+        pairs.reduction[ok],
+        c=zd[ok],
+        norm=norm,
+        cmap="viridis",
+        s=14,
+        edgecolors="k",
+        linewidths=0.2,
+        label=f"feasible pairs ({ok.sum()})",
+    )
     right.set_title(f"catalogue pairs ({len(pairs)}), limits from {limits}")
     for ax in (left, right):
-        ax.set(xscale="log", yscale="log", xlabel="motor size $s_m$ (mm)",
-               xlim=np.array(size_range) * 1e3, ylim=reduction_range)  # fmt: skip
+        ax.set(
+            xscale="log",
+            yscale="log",
+            xlabel="motor size $s_m$ (mm)",
+            xlim=np.array(size_range) * 1e3,
+            ylim=reduction_range,
+        )
         _plain_log(ax.xaxis)
         ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     left.set_ylabel("reduction $g_p$")
     extend = "max" if quantity == "payload" else "neither"
     fig.colorbar(mesh, ax=[left, right], label=label, extend=extend)
-    fig.suptitle(f"m = {target_mass:g} kg, τ* = {hip_torque:g}, ω* = {hip_speed:g}, "
-                 f"ρ = {rho:g} kg/m³")  # fmt: skip
+    fig.suptitle(
+        f"m = {target_mass:g} kg, τ* = {hip_torque:g}, ω* = {hip_speed:g}, ρ = {rho:g} kg/m³"
+    )
     return fig
 
 
@@ -262,8 +369,16 @@ def fig16_payload(hip_torque: float, hip_speed: float, **kwargs) -> Figure:
 
 
 def _map_defaults(kwargs: dict) -> dict:
-    d = dict(target_mass=10.0, factors="paper", rho=PAPER_BODY_DENSITY, pairs=None,
-             limits="factors", size_range=None, reduction_range=None, n=200)  # fmt: skip
+    d = dict(
+        target_mass=10.0,
+        factors="paper",
+        rho=PAPER_BODY_DENSITY,
+        pairs=None,
+        limits="factors",
+        size_range=None,
+        reduction_range=None,
+        n=200,
+    )
     unknown = set(kwargs) - set(d)
     if unknown:
         raise TypeError(f"unknown keyword(s) {', '.join(sorted(unknown))}; allowed: {', '.join(d)}")
@@ -275,9 +390,13 @@ def _universal_curve(ax, top: float) -> None:
     """The feasible triangle under the universal motor line speed + torque = 1, eq. (46)."""
     ax.fill_between([0, 1], [1, 0], color="tab:green", alpha=0.08, label="feasible")
     ax.plot([0, 1], [1, 0], "k-", lw=2, label="universal motor curve: speed + torque = 1")
-    ax.set(xlim=(0, top), ylim=(0, top), aspect="equal",
-           xlabel=r"torque term $M L \tau^* / (i_g n_g \tau^*_{stall})$",
-           ylabel=r"speed term $i_g \omega^* / (\omega^*_o \sqrt{L})$")  # fmt: skip
+    ax.set(
+        xlim=(0, top),
+        ylim=(0, top),
+        aspect="equal",
+        xlabel=r"torque term $M L \tau^* / (i_g n_g \tau^*_{stall})$",
+        ylabel=r"speed term $i_g \omega^* / (\omega^*_o \sqrt{L})$",
+    )
     ax.grid(True, alpha=0.3)
 
 
@@ -300,8 +419,9 @@ def plot_motor_load(points, froude=None, *, title: str | None = None) -> Figure:
     if froude is None:
         ax.scatter(torque, speed, s=30, color="tab:blue", edgecolors="k", zorder=3)
     else:
-        sc = ax.scatter(torque, speed, c=np.ravel(froude), cmap="plasma", s=30, edgecolors="k",
-                        zorder=3)  # fmt: skip
+        sc = ax.scatter(
+            torque, speed, c=np.ravel(froude), cmap="plasma", s=30, edgecolors="k", zorder=3
+        )
         fig.colorbar(sc, ax=ax, label="Froude number Fr")
     ax.set_title(title or "Universal motor-load curve, eq. (46)")
     ax.legend(fontsize=8, loc="upper right")
@@ -329,12 +449,15 @@ def _ratios(name: str, values) -> np.ndarray:
 def _gait_title(demand: GaitDemand, factors: ScalingFactors) -> str:
     sh, lo = demand.shape, demand.losses
     gait = "pronk" if demand.pitch_rate == 0 else "bound"
-    return (f"r = {sh.r:g}, p = {sh.p:g}, j = {sh.j:g}, y* = {demand.apex_height:g}, "
-            rf"$\dot\theta^*$ = {demand.pitch_rate:g} ({gait})" "\n"
-            f"losses b* = {lo.leg_damping:g}, f_c* = {lo.coulomb:g}, r_g = {lo.ground_stiffness:g},"
-            f" τ_g* = {lo.ground_time_constant:g}; {factors.name} factors "
-            f"ω_o* = {np.ravel(factors.omega_o)[0]:.4g}, "
-            f"τ_stall* = {np.ravel(factors.tau_stall)[0]:.4g}")  # fmt: skip
+    return (
+        f"r = {sh.r:g}, p = {sh.p:g}, j = {sh.j:g}, y* = {demand.apex_height:g}, "
+        rf"$\dot\theta^*$ = {demand.pitch_rate:g} ({gait})"
+        "\n"
+        f"losses b* = {lo.leg_damping:g}, f_c* = {lo.coulomb:g}, r_g = {lo.ground_stiffness:g},"
+        f" τ_g* = {lo.ground_time_constant:g}; {factors.name} factors "
+        f"ω_o* = {np.ravel(factors.omega_o)[0]:.4g}, "
+        f"τ_stall* = {np.ravel(factors.tau_stall)[0]:.4g}"
+    )
 
 
 def fig12_motor_load(
@@ -379,11 +502,19 @@ def fig12_motor_load(
     fr = demand.froude[ok]
     norm = Normalize(vmin=fr.min(), vmax=fr.max() if fr.max() > fr.min() else fr.min() + 1.0)
     panels = (
-        ("L", L, demand.load(L[:, None], m_fixed, i_g, efficiency=n_g, factors=f),
-         f"increasing length ratio L, M = {m_fixed:g}"),
-        ("M", M, demand.load(l_fixed, M[:, None], i_g, efficiency=n_g, factors=f),
-         f"increasing mass ratio M, L = {l_fixed:g}"),
-    )  # fmt: skip
+        (
+            "L",
+            L,
+            demand.load(L[:, None], m_fixed, i_g, efficiency=n_g, factors=f),
+            f"increasing length ratio L, M = {m_fixed:g}",
+        ),
+        (
+            "M",
+            M,
+            demand.load(l_fixed, M[:, None], i_g, efficiency=n_g, factors=f),
+            f"increasing mass ratio M, L = {l_fixed:g}",
+        ),
+    )
     fig = Figure(figsize=(7.6, 11.0), layout="constrained")
     axes = fig.subplots(2, 1)
     for ax, (symbol, values, load, text) in zip(axes, panels, strict=True):
@@ -403,16 +534,34 @@ def fig12_motor_load(
         for k, v in enumerate(values):
             for t in targets:
                 t.plot(torque[k], speed[k], "-", color="0.55", lw=0.8, zorder=2)
-                sc = t.scatter(torque[k], speed[k], c=fr, cmap="plasma", norm=norm, s=34,
-                               marker=_MARKERS[k], edgecolors="k", linewidths=0.6,
-                               zorder=3)  # fmt: skip
-            ax.scatter([], [], marker=_MARKERS[k], facecolors="w", edgecolors="k",
-                       label=f"{symbol} = {v:g}")  # fmt: skip
+                sc = t.scatter(
+                    torque[k],
+                    speed[k],
+                    c=fr,
+                    cmap="plasma",
+                    norm=norm,
+                    s=34,
+                    marker=_MARKERS[k],
+                    edgecolors="k",
+                    linewidths=0.6,
+                    zorder=3,
+                )
+            ax.scatter(
+                [],
+                [],
+                marker=_MARKERS[k],
+                facecolors="w",
+                edgecolors="k",
+                label=f"{symbol} = {v:g}",
+            )
         ax.legend(fontsize=8, loc="lower right", framealpha=0.95)
         ax.set_title(f"{text}, $i_g$ = {i_g:g}, $n_g$ = {n_g:.3g}", fontsize=10)
         fig.colorbar(sc, ax=ax, label="Froude number Fr", shrink=0.85)
     missing = (~ok).sum()
     note = f"; {missing} of {len(ok)} Froude numbers without a gait" if missing else ""
-    fig.suptitle(f"Fig. 12: universal motor curve and load curves, Fr = {fr.min():g} to "
-                 f"{fr.max():g}{note}\n{_gait_title(demand, f)}", fontsize=9)  # fmt: skip
+    fig.suptitle(
+        f"Fig. 12: universal motor curve and load curves, Fr = {fr.min():g} to "
+        f"{fr.max():g}{note}\n{_gait_title(demand, f)}",
+        fontsize=9,
+    )
     return fig

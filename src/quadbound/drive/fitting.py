@@ -135,8 +135,14 @@ def fit_power_law(x, y, *, names, symbols, papers, law: str, data: str):
     grad = np.array([c / b**2, -1.0 / b])
     se_ln_ref = math.sqrt(float(grad @ cov @ grad))
     ref = math.exp(ln_ref)
-    common: dict[str, Any] = dict(r2_log=r2, n=len(y), scatter=math.exp(s), law=law, data=data,
-                  method="least squares on ln y = b ln x + c; x_ref = exp(-c / b)")  # fmt: skip
+    common: dict[str, Any] = dict(
+        r2_log=r2,
+        n=len(y),
+        scatter=math.exp(s),
+        law=law,
+        data=data,
+        method="least squares on ln y = b ln x + c; x_ref = exp(-c / b)",
+    )
     ref_fit = FitResult(
         name=names[0],
         symbol=symbols[0],

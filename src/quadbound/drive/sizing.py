@@ -161,8 +161,12 @@ class Sizing:
         """All fields plus ``motor_load``, ``payload_ratio`` and ``feasible``; 0-d arrays become
         Python scalars."""
         d = {f.name: getattr(self, f.name) for f in fields(self)}
-        d.update(binding_limit=self.binding_limit, motor_load=self.motor_load,
-                 payload_ratio=self.payload_ratio, feasible=self.feasible)  # fmt: skip
+        d.update(
+            binding_limit=self.binding_limit,
+            motor_load=self.motor_load,
+            payload_ratio=self.payload_ratio,
+            feasible=self.feasible,
+        )
         return {k: _scalar(v) for k, v in d.items()}
 
     def to_xarray(self, dims: tuple[str, ...] | None = None) -> xarray.Dataset:
@@ -173,9 +177,18 @@ class Sizing:
         dims = dims or (("combination",) if nd == 1 else tuple(f"dim_{k}" for k in range(nd)))
         if len(dims) != nd:
             raise ParameterError(f"dims = {dims!r} must name {nd} dimensions")
-        units = dict(target_mass="kg", motor_mass="kg", motor_size="m", robot_mass="kg",
-                     payload="kg", leg_length="m", leg_stiffness="N/m",
-                     virtual_leg_stiffness="N/m", body_length="m", inertia="kg m^2")  # fmt: skip
+        units = dict(
+            target_mass="kg",
+            motor_mass="kg",
+            motor_size="m",
+            robot_mass="kg",
+            payload="kg",
+            leg_length="m",
+            leg_stiffness="N/m",
+            virtual_leg_stiffness="N/m",
+            body_length="m",
+            inertia="kg m^2",
+        )
         data = {}
         for k, v in self.to_dict().items():
             if k in ("factors", "binding_limit"):
@@ -253,11 +266,34 @@ def size(
     code = np.where(payload < 0, np.int8(4), code).astype(np.int8)
     k_leg = r_ * robot_mass * g / (2 * l0)
     arrays = (
-        m, m_m, s_m, i_g, n_g, tau, omega, mass_target, length_density, length_min, mass_density,
-        mass_max, length, mass, unit_gear, robot_mass, payload, l0, k_leg, 2 * k_leg,
-        2 * p_ * l0, j_ * robot_mass * (p_ * l0) ** 2, load.speed_term, load.torque_term,
-        speed_limited, thermal_limited, code,
-    )  # fmt: skip
+        m,
+        m_m,
+        s_m,
+        i_g,
+        n_g,
+        tau,
+        omega,
+        mass_target,
+        length_density,
+        length_min,
+        mass_density,
+        mass_max,
+        length,
+        mass,
+        unit_gear,
+        robot_mass,
+        payload,
+        l0,
+        k_leg,
+        2 * k_leg,
+        2 * p_ * l0,
+        j_ * robot_mass * (p_ * l0) ** 2,
+        load.speed_term,
+        load.torque_term,
+        speed_limited,
+        thermal_limited,
+        code,
+    )
     shape = np.broadcast_shapes(*(np.shape(a) for a in arrays))
     # same-shape results are kept as they are; smaller ones become read-only broadcast views
     views = [a if np.shape(a) == shape else np.broadcast_to(a, shape) for a in arrays]
@@ -289,14 +325,26 @@ def size_pairs(
     """
     common = dict(hip_torque=hip_torque, hip_speed=hip_speed, r=r, p=p, j=j, rho=rho, g=g)
     if limits == "factors":
-        return size(target_mass, pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction,
-                    stages=pairs.stages, factors=factors, **common)  # fmt: skip
+        return size(
+            target_mass,
+            pairs.motor_mass_kg,
+            pairs.motor_size_m,
+            pairs.reduction,
+            stages=pairs.stages,
+            factors=factors,
+            **common,
+        )
     if limits == "catalogue":
         return size(
-            target_mass, pairs.motor_mass_kg, pairs.motor_size_m, pairs.reduction,
-            efficiency=pairs.efficiency, gearhead_mass=pairs.gearhead_mass_kg,
-            factors=pairs.own_factors(get_factors(factors), g=g), **common,
-        )  # fmt: skip
+            target_mass,
+            pairs.motor_mass_kg,
+            pairs.motor_size_m,
+            pairs.reduction,
+            efficiency=pairs.efficiency,
+            gearhead_mass=pairs.gearhead_mass_kg,
+            factors=pairs.own_factors(get_factors(factors), g=g),
+            **common,
+        )
     raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
 
 
@@ -321,8 +369,19 @@ def size_drive(
     broadcast); the shipped catalogues unless ``motors`` / ``gearheads`` are given."""
     drives = pair(motor_id, gearhead_id, motors, gearheads)
     scalar = isinstance(motor_id, str) and isinstance(gearhead_id, str)
-    result = size_pairs(drives, target_mass, hip_torque=hip_torque, hip_speed=hip_speed, r=r,
-                        p=p, j=j, factors=factors, limits=limits, rho=rho, g=g)  # fmt: skip
+    result = size_pairs(
+        drives,
+        target_mass,
+        hip_torque=hip_torque,
+        hip_speed=hip_speed,
+        r=r,
+        p=p,
+        j=j,
+        factors=factors,
+        limits=limits,
+        rho=rho,
+        g=g,
+    )
     if scalar and result.shape == (1,):
         values = {fl.name: getattr(result, fl.name) for fl in fields(result)}
         values = {

@@ -80,8 +80,11 @@ class Table4Check:
 
         keys = ("symbol", "unit", "printed", "computed", "consistent", "reason")
         cols = {k: ("entry", [getattr(e, k) for e in self.entries]) for k in keys}
-        return xr.Dataset(cols, coords={"entry": [e.parameter for e in self.entries]},
-                          attrs={"binding_limit": self.binding_limit})  # fmt: skip
+        return xr.Dataset(
+            cols,
+            coords={"entry": [e.parameter for e in self.entries]},
+            attrs={"binding_limit": self.binding_limit},
+        )
 
     def __str__(self) -> str:
         lines = [f"{'entry':15s} {'printed':>10s} {'computed':>10s}  verdict"]
@@ -110,8 +113,20 @@ def check_table4(
     f = get_factors(factors)
     t = TABLE4_PRINTED
     m, s_m, g_p = t["robot_mass"], t["motor_size"], t["reduction"]
-    res = size(m, TABLE4_MOTOR_MASS, s_m, g_p, hip_torque=hip_torque, hip_speed=hip_speed,
-               r=t["r"], p=t["p"], j=1.0, factors=f, rho=rho, g=g)  # fmt: skip
+    res = size(
+        m,
+        TABLE4_MOTOR_MASS,
+        s_m,
+        g_p,
+        hip_torque=hip_torque,
+        hip_speed=hip_speed,
+        r=t["r"],
+        p=t["p"],
+        j=1.0,
+        factors=f,
+        rho=rho,
+        g=g,
+    )
     mass_ratio = float(res.mass_ratio_target)  # unconstrained (48)
     length_ratio = float(res.length_ratio_density)  # unconstrained (50)
     unit = 1.0 + float(f.gear_mass_increase(g_p))
@@ -128,36 +143,87 @@ def check_table4(
         return Table4Entry(name, symbol, unit_, t.get(name, math.nan), computed, ok, reason)
 
     entries = [
-        entry("motor_mass", "m_m", "kg", mm_from_payload,
-              _close(t["motor_mass"], mm_from_payload, rtol),
-              f"printed 19.00e-3 kg is 10x too small: eq. (55) with m_p = 8.625 kg needs "
-              f"m_m = {mm_from_payload:.4f} kg and eq. (50) with L = l0/s_m = "
-              f"{length_printed:.3f} needs {mm_from_length:.4f} kg (docs/errata.md#E9)"),
-        entry("motor_size", "s_m", "m", t["leg_length"] / length_ratio,
-              _close(length_printed, length_ratio, rtol),
-              f"input; l0/s_m = {length_printed:.4f} matches eq. (50) L = {length_ratio:.4f} "
-              f"(with m_m = {TABLE4_MOTOR_MASS} kg)"),
-        entry("reduction", "g_p", "-", g_p, True,
-              "input; with m_m = 0.190 kg it reproduces m_p through eqs. (54)-(55)"),
-        entry("robot_mass", "m", "kg", float(res.robot_mass), _close(m, float(res.robot_mass),
-              rtol), f"target mass; limits binding: {res.binding_limit.item()}"),
-        entry("payload", "m_p", "kg", payload, _close(t["payload"], payload, rtol),
-              f"eq. (55): m_m (M - 4 (1 + (43/124.6)^(1/5))) with M = {mass_ratio:.3f}"),
+        entry(
+            "motor_mass",
+            "m_m",
+            "kg",
+            mm_from_payload,
+            _close(t["motor_mass"], mm_from_payload, rtol),
+            f"printed 19.00e-3 kg is 10x too small: eq. (55) with m_p = 8.625 kg needs "
+            f"m_m = {mm_from_payload:.4f} kg and eq. (50) with L = l0/s_m = "
+            f"{length_printed:.3f} needs {mm_from_length:.4f} kg (docs/errata.md#E9)",
+        ),
+        entry(
+            "motor_size",
+            "s_m",
+            "m",
+            t["leg_length"] / length_ratio,
+            _close(length_printed, length_ratio, rtol),
+            f"input; l0/s_m = {length_printed:.4f} matches eq. (50) L = {length_ratio:.4f} "
+            f"(with m_m = {TABLE4_MOTOR_MASS} kg)",
+        ),
+        entry(
+            "reduction",
+            "g_p",
+            "-",
+            g_p,
+            True,
+            "input; with m_m = 0.190 kg it reproduces m_p through eqs. (54)-(55)",
+        ),
+        entry(
+            "robot_mass",
+            "m",
+            "kg",
+            float(res.robot_mass),
+            _close(m, float(res.robot_mass), rtol),
+            f"target mass; limits binding: {res.binding_limit.item()}",
+        ),
+        entry(
+            "payload",
+            "m_p",
+            "kg",
+            payload,
+            _close(t["payload"], payload, rtol),
+            f"eq. (55): m_m (M - 4 (1 + (43/124.6)^(1/5))) with M = {mass_ratio:.3f}",
+        ),
         entry("r", "r", "-", t["r"], True, "input (eq. 33 range 10-30)"),
         entry("p", "p", "-", t["p"], True, "input (eq. 33 range 0.25-1)"),
-        entry("leg_length", "l0", "m", l0, _close(t["leg_length"], l0, rtol),
-              f"l0 = L s_m with L = cbrt(rho_m/rho M) = {length_ratio:.4f}"),
-        entry("leg_stiffness", "k", "N/m", k_leg, _close(t["leg_stiffness"], k_leg, rtol),
-              f"per physical leg r m g/(2 l0) with g = {g}; the virtual leg has "
-              f"{2 * k_leg:.0f} N/m"),
-        entry("body_length", "d", "m", 2 * half, _close(t["body_length"], 2 * half, rtol),
-              f"labelled d, but eq. (16) d = p l0 = {half * 1e3:.1f} mm; the hip-to-hip length "
-              f"2 p l0 = {2e3 * half:.1f} mm is {abs(2 * half / t['body_length'] - 1):.1%} "
-              f"from the printed 540.0 mm"),
-        entry("inertia", "j", "kg m^2", inertia_j1, _close(t["inertia"], inertia_j1, rtol),
-              f"labelled j (dimensionless, unit j adopted in the text) but in kg m^2; "
-              f"J = j m d^2 (d = p l0) = {inertia_j1:.3f} kg m^2 for j = 1; the printed 2.917 is "
-              f"m (0.540 m)^2 = {m * 0.540**2:.3f}, i.e. j = 1 on the full body length "
-              f"(docs/errata.md#E12)"),
-    ]  # fmt: skip
+        entry(
+            "leg_length",
+            "l0",
+            "m",
+            l0,
+            _close(t["leg_length"], l0, rtol),
+            f"l0 = L s_m with L = cbrt(rho_m/rho M) = {length_ratio:.4f}",
+        ),
+        entry(
+            "leg_stiffness",
+            "k",
+            "N/m",
+            k_leg,
+            _close(t["leg_stiffness"], k_leg, rtol),
+            f"per physical leg r m g/(2 l0) with g = {g}; the virtual leg has {2 * k_leg:.0f} N/m",
+        ),
+        entry(
+            "body_length",
+            "d",
+            "m",
+            2 * half,
+            _close(t["body_length"], 2 * half, rtol),
+            f"labelled d, but eq. (16) d = p l0 = {half * 1e3:.1f} mm; the hip-to-hip length "
+            f"2 p l0 = {2e3 * half:.1f} mm is {abs(2 * half / t['body_length'] - 1):.1%} "
+            f"from the printed 540.0 mm",
+        ),
+        entry(
+            "inertia",
+            "j",
+            "kg m^2",
+            inertia_j1,
+            _close(t["inertia"], inertia_j1, rtol),
+            f"labelled j (dimensionless, unit j adopted in the text) but in kg m^2; "
+            f"J = j m d^2 (d = p l0) = {inertia_j1:.3f} kg m^2 for j = 1; the printed 2.917 is "
+            f"m (0.540 m)^2 = {m * 0.540**2:.3f}, i.e. j = 1 on the full body length "
+            f"(docs/errata.md#E12)",
+        ),
+    ]
     return Table4Check(tuple(entries), res, str(res.binding_limit.item()))

@@ -306,27 +306,91 @@ class EnergeticsError(RuntimeError):
 
 
 # the columns of energetics_rows' table: per-leg quantities take two (back, front)
-PER_LEG = ("stance_time", "swing_time", "viscous_integral", "path_integral", "viscous_loss_leg",
-           "coulomb_loss_leg", "mechanical_loss_leg", "ground_loss_leg", "hip_rotation",
-           "hip_torque_sign", "hip_speed_stance", "hip_speed_swing", "min_leg_length")  # fmt: skip
+PER_LEG = (
+    "stance_time",
+    "swing_time",
+    "viscous_integral",
+    "path_integral",
+    "viscous_loss_leg",
+    "coulomb_loss_leg",
+    "mechanical_loss_leg",
+    "ground_loss_leg",
+    "hip_rotation",
+    "hip_torque_sign",
+    "hip_speed_stance",
+    "hip_speed_swing",
+    "min_leg_length",
+)
 N_LEG_COLUMNS = 2 * len(PER_LEG)
-(C_STANCE, C_SWING, C_VISC, C_PATH, C_VISC_LOSS, C_COULOMB_LOSS, C_MECH_LEG, C_GROUND_LEG,
- C_ROTATION, C_SIGN, C_SPEED_STANCE, C_SPEED_SWING,
- C_LMIN) = range(0, N_LEG_COLUMNS, 2)  # fmt: skip
-SCALARS = ("stride_time", "distance", "mechanical_loss", "ground_loss", "total_loss", "mean_power",
-           "cost_of_locomotion", "specific_resistance", "coulomb_loss_eq35", "virtual_hip_torque",
-           "hip_torque", "hip_speed_max", "apex_mismatch", "steps")  # fmt: skip
+(
+    C_STANCE,
+    C_SWING,
+    C_VISC,
+    C_PATH,
+    C_VISC_LOSS,
+    C_COULOMB_LOSS,
+    C_MECH_LEG,
+    C_GROUND_LEG,
+    C_ROTATION,
+    C_SIGN,
+    C_SPEED_STANCE,
+    C_SPEED_SWING,
+    C_LMIN,
+) = range(0, N_LEG_COLUMNS, 2)
+SCALARS = (
+    "stride_time",
+    "distance",
+    "mechanical_loss",
+    "ground_loss",
+    "total_loss",
+    "mean_power",
+    "cost_of_locomotion",
+    "specific_resistance",
+    "coulomb_loss_eq35",
+    "virtual_hip_torque",
+    "hip_torque",
+    "hip_speed_max",
+    "apex_mismatch",
+    "steps",
+)
 N_COLUMNS = N_LEG_COLUMNS + len(SCALARS)
-(C_TIME, C_DISTANCE, C_MECH, C_GROUND, C_TOTAL, C_POWER, C_COST, C_RESISTANCE, C_EQ35,
- C_VIRTUAL_TAU, C_TAU, C_SPEED_MAX, C_MISMATCH,
- C_STEPS) = range(N_LEG_COLUMNS, N_COLUMNS)  # fmt: skip
-COLUMNS = {**{n: 2 * i for i, n in enumerate(PER_LEG)},
-           **{n: N_LEG_COLUMNS + i for i, n in enumerate(SCALARS)}}  # fmt: skip
+(
+    C_TIME,
+    C_DISTANCE,
+    C_MECH,
+    C_GROUND,
+    C_TOTAL,
+    C_POWER,
+    C_COST,
+    C_RESISTANCE,
+    C_EQ35,
+    C_VIRTUAL_TAU,
+    C_TAU,
+    C_SPEED_MAX,
+    C_MISMATCH,
+    C_STEPS,
+) = range(N_LEG_COLUMNS, N_COLUMNS)
+COLUMNS = {
+    **{n: 2 * i for i, n in enumerate(PER_LEG)},
+    **{n: N_LEG_COLUMNS + i for i, n in enumerate(SCALARS)},
+}
 
 
 @njit(cache=True, error_model="numpy")
-def _derive_rows(st, info, apex, next_apex, status, shape, froude, losses, ground, swing_peak,
-                 swing_fraction, out):  # fmt: skip
+def _derive_rows(
+    st,
+    info,
+    apex,
+    next_apex,
+    status,
+    shape,
+    froude,
+    losses,
+    ground,
+    swing_peak,
+    swing_fraction,
+    out,
+):
     """Fill the table ``out`` (m, N_COLUMNS) from the stance integrals ``st`` (m, 2, N_OUT) and
     the strides' info rows (formulas: the module docstring). Rows whose stance ``status`` is not
     OK are NaN, but for the stride's time, distance and steps where only a stance was missing."""
@@ -347,8 +411,9 @@ def _derive_rows(st, info, apex, next_apex, status, shape, froude, losses, groun
             if ground[e] == GROUND_INTEGRATED:
                 gl = st[e, i, OUT_GROUND] / rg
             elif ground[e] == GROUND_ASYMPTOTIC:
-                gl = asymptotic_ground_loss(tg, rg, r, visc, st[e, i, OUT_LDOT_TD],
-                                            st[e, i, OUT_LDOT_LO])  # fmt: skip
+                gl = asymptotic_ground_loss(
+                    tg, rg, r, visc, st[e, i, OUT_LDOT_TD], st[e, i, OUT_LDOT_LO]
+                )
             else:
                 gl = 0.0
             dphi = st[e, i, OUT_PHI_LO] - st[e, i, OUT_PHI_TD]
@@ -379,8 +444,9 @@ def _derive_rows(st, info, apex, next_apex, status, shape, froude, losses, groun
         o[C_STEPS] = info[e, k.I_STEPS]
 
 
-def energetics_table(shape, froude, apex, gtd, losses, *, swing, swing_fraction, ground, rtol,
-                     atol):  # fmt: skip
+def energetics_table(
+    shape, froude, apex, gtd, losses, *, swing, swing_fraction, ground, rtol, atol
+):
     """The energetics of m passive gaits at once: (table (m, N_COLUMNS), status (m,), ground
     codes (m,)). ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd``
     (m, 2) the gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g,
@@ -395,9 +461,20 @@ def energetics_table(shape, froude, apex, gtd, losses, *, swing, swing_fraction,
     tau = np.where(code == GROUND_INTEGRATED, losses[:, 3], 0.0)
     st = stance_rows(par, apex, gtd, tau, rtol=rtol, atol=atol, table=True)
     table = np.empty((len(apex), N_COLUMNS))
-    _derive_rows(st["table"], st["info"], apex, st["apex"], st["status"], shape,
-                 np.require(froude, float, "C"), losses, code, SWING_PROFILES[swing],
-                 float(swing_fraction), table)  # fmt: skip
+    _derive_rows(
+        st["table"],
+        st["info"],
+        apex,
+        st["apex"],
+        st["status"],
+        shape,
+        np.require(froude, float, "C"),
+        losses,
+        code,
+        SWING_PROFILES[swing],
+        float(swing_fraction),
+        table,
+    )
     row_status = np.full(len(apex), ROW_LOSS_STRIDE)
     row_status[st["status"] == k.OK] = ROW_OK
     row_status[st["status"] == NO_STANCE] = ROW_NO_STANCE
@@ -454,7 +531,7 @@ def energetics(
                     losses.ground_time_constant,
                 ]
             ]
-        ),  # fmt: skip
+        ),
         swing=swing,
         swing_fraction=swing_fraction,
         ground=ground,

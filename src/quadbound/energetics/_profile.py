@@ -106,8 +106,15 @@ class StrideProfile:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
 
-PER_LEG_TORQUE = ("stride_time", "stance_time", "swing_torque_peak", "swing_torque_square",
-                  "swing_accel_peak", "swing_accel_square", "swing_cross")  # fmt: skip
+PER_LEG_TORQUE = (
+    "stride_time",
+    "stance_time",
+    "swing_torque_peak",
+    "swing_torque_square",
+    "swing_accel_peak",
+    "swing_accel_square",
+    "swing_cross",
+)
 
 
 def stride_torques(a: dict, stance_torque, leg_mass_fraction, reflected_inertia=0.0):
@@ -121,18 +128,27 @@ def stride_torques(a: dict, stance_torque, leg_mass_fraction, reflected_inertia=
     tau = np.broadcast_to(np.abs(np.asarray(stance_torque, float)).reshape(-1), (n,))
     c = np.asarray(reflected_inertia, float).reshape(-1)
     peak, rms = np.empty((n, len(c))), np.empty((n, len(c)))
-    _torque_table(legs["stance_time"], stride, legs["swing_torque_peak"],
-                  legs["swing_torque_square"], legs["swing_accel_peak"],
-                  legs["swing_accel_square"], legs["swing_cross"], np.ascontiguousarray(tau),
-                  c, float(leg_mass_fraction), peak, rms)  # fmt: skip
+    _torque_table(
+        legs["stance_time"],
+        stride,
+        legs["swing_torque_peak"],
+        legs["swing_torque_square"],
+        legs["swing_accel_peak"],
+        legs["swing_accel_square"],
+        legs["swing_cross"],
+        np.ascontiguousarray(tau),
+        c,
+        float(leg_mass_fraction),
+        peak,
+        rms,
+    )
     rows = slice(None) if np.ndim(a["stance_time"]) == 2 else 0
     cols = slice(None) if np.ndim(reflected_inertia) else 0
     return peak[rows, cols], rms[rows, cols]
 
 
 @njit(cache=True, error_model="numpy")
-def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau, c, mu, peak,
-                  rms):  # fmt: skip
+def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau, c, mu, peak, rms):
     """peak[q, k], rms[q, k] of profile q with drive k (see stride_torques)."""
     for q in range(peak.shape[0]):
         t = tau[q]
@@ -140,8 +156,11 @@ def _torque_table(stance, stride, t_peak, t_square, a_peak, a_square, cross, tau
             ck, top, mean_square = c[k], t, 0.0
             for leg in range(2):
                 top = max(top, mu * t_peak[q, leg] + ck * a_peak[q, leg])
-                swing = (mu * mu * t_square[q, leg] + 2.0 * mu * ck * cross[q, leg]
-                         + ck * ck * a_square[q, leg])  # fmt: skip
+                swing = (
+                    mu * mu * t_square[q, leg]
+                    + 2.0 * mu * ck * cross[q, leg]
+                    + ck * ck * a_square[q, leg]
+                )
                 mean_square = max(mean_square, (t * t * stance[q, leg] + swing) / stride[q])
             peak[q, k], rms[q, k] = top, math.sqrt(mean_square)
 
@@ -253,8 +272,9 @@ def stride_profile(
         gamma_sw = phi_sw + th
         ax = xdd - thdd * ry - thd**2 * rx
         ay = ydd + thdd * rx - thd**2 * ry
-        tau = leg_inertia * gamma_dd + leg_com * (np.sin(gamma_sw) * (ay + 1.0)
-                                                  + np.cos(gamma_sw) * ax)  # fmt: skip
+        tau = leg_inertia * gamma_dd + leg_com * (
+            np.sin(gamma_sw) * (ay + 1.0) + np.cos(gamma_sw) * ax
+        )
         swinging = ~stance[:, i]
         tau = np.where(swinging, tau, 0.0)
         phi_dd = np.where(swinging, phi_dd, 0.0)

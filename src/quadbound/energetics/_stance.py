@@ -72,9 +72,11 @@ def _ground_fit():
 GROUND_FIT = _ground_fit()  # (the interpolant of degree 7 = N_GAUSS - 1)
 # the factors (m + q)! / m! of the q-th derivative of v^(m + q), and int_-1^1 v^n dv
 FALLING = np.array(
-    [[math.perm(m + q, q) if m + q < N_GAUSS else 0.0 for q in range(N_GAUSS)]
-     for m in range(N_GAUSS)]
-)  # fmt: skip
+    [
+        [math.perm(m + q, q) if m + q < N_GAUSS else 0.0 for q in range(N_GAUSS)]
+        for m in range(N_GAUSS)
+    ]
+)
 _MOMENTS = [2.0 / (n + 1) if n % 2 == 0 else 0.0 for n in range(2 * N_GAUSS)]
 # int_-1^1 F g' dv = sum_mq coef_m (F) SLOPE_MOMENTS[m, q] coef_q (g)
 SLOPE_MOMENTS = np.array(
@@ -367,9 +369,17 @@ def _track_peak(legs, i, t, f, row):
 @njit(cache=True, error_model="numpy")
 def scratch():
     """Work arrays of stance_integrals (allocated once per batch)."""
-    return (np.empty(dyn.N_BODY), np.empty((7, dyn.N_BODY)), np.empty(dyn.N_FULL),
-            np.empty(dyn.N_FULL), np.empty((N_GAUSS, N_GAUSS)), np.empty((6, N_GAUSS)),
-            np.empty((2, N_GAUSS)), np.empty((2, N_LEG)), np.empty(3))  # fmt: skip
+    return (
+        np.empty(dyn.N_BODY),
+        np.empty((7, dyn.N_BODY)),
+        np.empty(dyn.N_FULL),
+        np.empty(dyn.N_FULL),
+        np.empty((N_GAUSS, N_GAUSS)),
+        np.empty((6, N_GAUSS)),
+        np.empty((2, N_GAUSS)),
+        np.empty((2, N_LEG)),
+        np.empty(3),
+    )
 
 
 @njit(cache=True, error_model="numpy", **LEAF)
@@ -426,8 +436,9 @@ def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work
                 _track_peak(legs, i, t0 + x * h, abs(phid), row)
                 ldot_prev = legs[i, L_LDOT]
                 if (ldot > 0.0) != (ldot_prev > 0.0) and ldot != 0.0 and ldot_prev != 0.0:
-                    l_root = _ldot_root(s0, F, c0, sn0, legs[i, L_X], x, ldot_prev, ldot, par, i,
-                                        toes[i], tmp_root)  # fmt: skip
+                    l_root = _ldot_root(
+                        s0, F, c0, sn0, legs[i, L_X], x, ldot_prev, ldot, par, i, toes[i], tmp_root
+                    )
                     out[i, OUT_PATH] += abs(l_root - legs[i, L_ANCHOR])
                     legs[i, L_ANCHOR] = l_root
                     out[i, OUT_LMIN] = min(out[i, OUT_LMIN], l_root)
@@ -446,8 +457,9 @@ def stance_integrals(rec_t, rec_s, rec_phase, count, par, toes, tau_g, out, work
             return False
         out[i, OUT_PHI_LO] = math.atan2(-legs[i, L_DX], legs[i, L_DY]) - legs[i, L_TH]
         out[i, OUT_PATH] += abs(out[i, OUT_L_LO] - legs[i, L_ANCHOR])
-        out[i, OUT_SPEED] = _peak_speed(rec_t, rec_s, count, legs[i], par, i, toes[i], s0, F, tmp,
-                                        memo)  # fmt: skip
+        out[i, OUT_SPEED] = _peak_speed(
+            rec_t, rec_s, count, legs[i], par, i, toes[i], s0, F, tmp, memo
+        )
     return True
 
 
@@ -460,8 +472,17 @@ def stance_integrals_rows(rec_t, rec_s, rec_phase, bounds, par, toes, tau_g, out
     for e in range(bounds.shape[0]):
         if ok[e]:
             a, b = bounds[e, 0], bounds[e, 1]
-            ok[e] = stance_integrals(rec_t[a:b], rec_s[a:b], rec_phase[a:b], b - a, par[e],
-                                     toes[e], tau_g[e], out[e], work)  # fmt: skip
+            ok[e] = stance_integrals(
+                rec_t[a:b],
+                rec_s[a:b],
+                rec_phase[a:b],
+                b - a,
+                par[e],
+                toes[e],
+                tau_g[e],
+                out[e],
+                work,
+            )
 
 
 STEPS_GUESS = 64  # recorded steps per stride the first buffer holds (grown where full)
@@ -486,8 +507,12 @@ CHUNK = 32  # strides recorded, then evaluated, together: their record stays in 
 def _record_buffer(steps: int):
     """A record (rec_t, rec_s, rec_phase, rec_n) with room for ``steps`` steps."""
     rows = STEP_ROWS * steps
-    return (np.empty(rows), np.empty((rows, dyn.N_FULL)), np.empty(rows, np.int8),
-            np.zeros(1, np.int64))  # fmt: skip
+    return (
+        np.empty(rows),
+        np.empty((rows, dyn.N_FULL)),
+        np.empty(rows, np.int8),
+        np.zeros(1, np.int64),
+    )
 
 
 def _record_strides(par, apex, gtd, rec, rtol, atol):
@@ -499,8 +524,24 @@ def _record_strides(par, apex, gtd, rec, rtol, atol):
     status, done = np.zeros(m, np.int64), np.zeros(m, np.int64)
     phases, nph = np.zeros((m, k.MAX_PHASES), np.int8), np.zeros(m, np.int64)
     rec[3][0] = 0
-    k.run_strides(par, apex, gtd, dyn.N_BODY, 1, float(rtol), float(atol), -1.0, rec, out_apex,
-                  info, np.empty((m, 0)), status, done, phases, nph)  # fmt: skip
+    k.run_strides(
+        par,
+        apex,
+        gtd,
+        dyn.N_BODY,
+        1,
+        float(rtol),
+        float(atol),
+        -1.0,
+        rec,
+        out_apex,
+        info,
+        np.empty((m, 0)),
+        status,
+        done,
+        phases,
+        nph,
+    )
     return status, info, out_apex
 
 
@@ -543,8 +584,16 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS, table=F
     result.update(status=status, info=info, apex=out_apex)
     full = np.flatnonzero(status == k.RECORD_FULL)
     if full.size and steps < k.MAX_STEPS:
-        again = stance_rows(par[full], apex[full], gtd[full], tau[full], rtol=rtol, atol=atol,
-                            steps=4 * steps, table=table)  # fmt: skip
+        again = stance_rows(
+            par[full],
+            apex[full],
+            gtd[full],
+            tau[full],
+            rtol=rtol,
+            atol=atol,
+            steps=4 * steps,
+            table=table,
+        )
         for name, v in again.items():
             result[name][full] = v
     return result
@@ -552,6 +601,12 @@ def stance_rows(par, apex, gtd, tau_g, *, rtol, atol, steps=STEPS_GUESS, table=F
 
 def stance_quantities(par, apex, gtd, *, tau_g=0.0, rtol, atol) -> dict:
     """stance_rows for one stride: (2,) arrays, an int "status", the "info" row and "apex"."""
-    rows = stance_rows(np.asarray(par)[None], np.asarray(apex)[None], np.asarray(gtd)[None],
-                       np.array([tau_g], float), rtol=rtol, atol=atol)  # fmt: skip
+    rows = stance_rows(
+        np.asarray(par)[None],
+        np.asarray(apex)[None],
+        np.asarray(gtd)[None],
+        np.array([tau_g], float),
+        rtol=rtol,
+        atol=atol,
+    )
     return {name: (int(v[0]) if name == "status" else v[0]) for name, v in rows.items()}

@@ -33,8 +33,9 @@ class Explorer:
         from .map_view import MapView
 
         self.robot = None  # (mass kg, leg length m) of the design's robot: SI axes
-        self.si = pn.widgets.Checkbox(name="SI units (the design's robot)", value=True,
-                                      visible=design is not None)  # fmt: skip
+        self.si = pn.widgets.Checkbox(
+            name="SI units (the design's robot)", value=True, visible=design is not None
+        )
         self.design = DesignView(design, self._load_design) if design is not None else None
         # with a design the gait view opens at its optimum, in its robot's units
         opening = self.design.optimum() if self.design is not None else None
@@ -116,13 +117,19 @@ def serve(
             s.bind((host if host != "localhost" else LOOPBACK, 0))
             port = s.getsockname()[1]
     logging.getLogger("bokeh").setLevel(logging.WARNING)
-    origins = [f"{host}:{port}"] + ([f"localhost:{port}", f"127.0.0.1:{port}"]
-                                    if is_loopback(host) else [])  # fmt: skip
+    origins = [f"{host}:{port}"] + (
+        [f"localhost:{port}", f"127.0.0.1:{port}"] if is_loopback(host) else []
+    )
     server = pn.serve(
         {"/": lambda: Explorer(store, design).page()},
-        port=port, address=host, websocket_origin=origins, show=False, start=False,
-        title=TITLE, verbose=False,
-    )  # fmt: skip
+        port=port,
+        address=host,
+        websocket_origin=origins,
+        show=False,
+        start=False,
+        title=TITLE,
+        verbose=False,
+    )
     server.start()
     url = f"http://{host if ':' not in host else f'[{host}]'}:{port}/"
     if ready is not None:

@@ -35,8 +35,9 @@ def rank(ev, cost: str, w_e: float):
     """P.I. of every shape (eq. 56) for the weights (w_e, 1 - w_e) and the cost measure."""
     payload = ev["payload"].values
     values = ev[COSTS[cost]].values
-    return performance_index(np.where(np.isfinite(payload), values, np.nan), payload,
-                             (w_e, 1.0 - w_e))  # fmt: skip
+    return performance_index(
+        np.where(np.isfinite(payload), values, np.nan), payload, (w_e, 1.0 - w_e)
+    )
 
 
 class DesignView:
@@ -53,12 +54,17 @@ class DesignView:
         inputs = self.ev.attrs["design_inputs"]
         self.inputs = inputs
         total = inputs["w_e"] + inputs["w_p"]
-        self.w_e = pn.widgets.FloatSlider(name="w_e: weight of the cost (w_p = 1 - w_e)",
-                                          start=0.0, end=1.0, step=0.05,
-                                          value=round(inputs["w_e"] / total, 2),
-                                          css_classes=["qb-w-e"])  # fmt: skip
-        self.cost = pn.widgets.Select(name="cost measure", value=inputs["cost"],
-                                      options={COST_LABELS[k]: k for k in COSTS})  # fmt: skip
+        self.w_e = pn.widgets.FloatSlider(
+            name="w_e: weight of the cost (w_p = 1 - w_e)",
+            start=0.0,
+            end=1.0,
+            step=0.05,
+            value=round(inputs["w_e"] / total, 2),
+            css_classes=["qb-w-e"],
+        )
+        self.cost = pn.widgets.Select(
+            name="cost measure", value=inputs["cost"], options={COST_LABELS[k]: k for k in COSTS}
+        )
         self.dims = list(self.ev["status"].dims)
         self.extra = {  # dimensions beyond the landscape's (y, x): the first and the last
             d: pn.widgets.Select(name=d, options=[float(v) for v in self.ev[d].values])
@@ -77,15 +83,41 @@ class DesignView:
         self.redraw()
 
     def _pareto_figure(self):
-        f = figure(height=380, sizing_mode="stretch_width", tools="", toolbar_location=None,
-                   title="Pareto front: payload against cost", name="qb-pareto")  # fmt: skip
-        f.scatter("cost", "payload", source=self.front_all, color="#bbbbbb", size=6,
-                  legend_label="feasible shapes")  # fmt: skip
+        f = figure(
+            height=380,
+            sizing_mode="stretch_width",
+            tools="",
+            toolbar_location=None,
+            title="Pareto front: payload against cost",
+            name="qb-pareto",
+        )
+        f.scatter(
+            "cost",
+            "payload",
+            source=self.front_all,
+            color="#bbbbbb",
+            size=6,
+            legend_label="feasible shapes",
+        )
         f.line("cost", "payload", source=self.front, color="crimson", line_width=2)
-        f.scatter("cost", "payload", source=self.front, color="crimson", size=7,
-                  legend_label="Pareto front")  # fmt: skip
-        f.scatter("cost", "payload", source=self.best, marker="star", size=22, color="gold",
-                  line_color="black", legend_label="best P.I. at these weights")  # fmt: skip
+        f.scatter(
+            "cost",
+            "payload",
+            source=self.front,
+            color="crimson",
+            size=7,
+            legend_label="Pareto front",
+        )
+        f.scatter(
+            "cost",
+            "payload",
+            source=self.best,
+            marker="star",
+            size=22,
+            color="gold",
+            line_color="black",
+            legend_label="best P.I. at these weights",
+        )
         f.yaxis.axis_label = "payload (kg)"
         f.legend.location = "bottom_right"
         f.legend.label_text_font_size = "8pt"
@@ -108,11 +140,19 @@ class DesignView:
         if k is not None:
             idx = dict(zip(self.dims, np.unravel_index(k, pi.shape), strict=True))
             best_point = {d: float(self.ev[d].values[i]) for d, i in idx.items()}
-        star = (best_point[x], best_point[y]) if best_point and all(
-            best_point[d] == v for d, v in sel.items()) else None  # fmt: skip
-        self.landscape.show(data, self.ev[x].values, self.ev[y].values, labels=(x, y),
-                            title=f"P.I., eq. (56): w_e {w_e:.2f}, w_p {1 - w_e:.2f}, "
-                            f"cost {COST_LABELS[cost]}", best=star)  # fmt: skip
+        star = (
+            (best_point[x], best_point[y])
+            if best_point and all(best_point[d] == v for d, v in sel.items())
+            else None
+        )
+        self.landscape.show(
+            data,
+            self.ev[x].values,
+            self.ev[y].values,
+            labels=(x, y),
+            title=f"P.I., eq. (56): w_e {w_e:.2f}, w_p {1 - w_e:.2f}, cost {COST_LABELS[cost]}",
+            best=star,
+        )
         self._front(cost, k)
         self.ranking.object = self._ranking_html(pi, cost)
 
@@ -124,14 +164,19 @@ class DesignView:
         on = on[np.argsort(values[on])]
         self.front_all.data = {"cost": values[ok], "payload": payload[ok]}
         self.front.data = {"cost": values[on], "payload": payload[on]}
-        self.best.data = {"cost": [values[k]] if k is not None else [],
-                          "payload": [payload[k]] if k is not None else []}  # fmt: skip
+        self.best.data = {
+            "cost": [values[k]] if k is not None else [],
+            "payload": [payload[k]] if k is not None else [],
+        }
         self.pareto.xaxis.axis_label = COST_LABELS[cost]
 
     def _ranking_html(self, pi, cost: str) -> str:
         flat = pi.values.reshape(-1)
-        order = [i for i in np.argsort(-np.where(np.isfinite(flat), flat, -np.inf)) if
-                 np.isfinite(flat[i])][:5]  # fmt: skip
+        order = [
+            i
+            for i in np.argsort(-np.where(np.isfinite(flat), flat, -np.inf))
+            if np.isfinite(flat[i])
+        ][:5]
         rows = []
         drives = self.ev.attrs["drives"]
         for n, i in enumerate(order):
@@ -146,12 +191,14 @@ class DesignView:
                 f"<td>{motor} + {gear}</td></tr>"
             )
         head = "<tr><th>#</th><th>shape</th><th>payload</th><th>cost</th><th>P.I.</th>"
-        return (f'<table class="qb-ranking-table" style="font-size:12px">{head}'
-                "<th>drive</th></tr>" + "".join(rows) + "</table>"
-                "<div style='font-size:11px;color:#555'>Re-ranked from the stored evaluations; "
-                "the design's check that the optimum also runs as an active gait was made for "
-                "its own optimum only. Click a cell of the landscape to open its gait."
-                "</div>")  # fmt: skip
+        return (
+            f'<table class="qb-ranking-table" style="font-size:12px">{head}'
+            "<th>drive</th></tr>" + "".join(rows) + "</table>"
+            "<div style='font-size:11px;color:#555'>Re-ranked from the stored evaluations; "
+            "the design's check that the optimum also runs as an active gait was made for "
+            "its own optimum only. Click a cell of the landscape to open its gait."
+            "</div>"
+        )
 
     def limits_figure(self):
         """The chosen drive's use of each rating (demand x safety factor / rating)."""
@@ -159,10 +206,16 @@ class DesignView:
         rows = [(label, s.get(use)) for use, _, _, _, label in LIMITS]
         rows.append(("motor load, eq. (46)", s.get("motor_load")))
         rows = [(label, v) for label, v in rows if v is not None and math.isfinite(v)]
-        f = figure(height=220, width=520, y_range=[r[0] for r in rows][::-1],
-                   x_range=Range1d(0, max(1.2, *(v * 1.1 for _, v in rows))),
-                   tools="", toolbar_location=None, name="qb-limits",
-                   title="the chosen drive's use of its ratings")  # fmt: skip
+        f = figure(
+            height=220,
+            width=520,
+            y_range=[r[0] for r in rows][::-1],
+            x_range=Range1d(0, max(1.2, *(v * 1.1 for _, v in rows))),
+            tools="",
+            toolbar_location=None,
+            name="qb-limits",
+            title="the chosen drive's use of its ratings",
+        )
         colour = ["crimson" if v > 1 else "seagreen" for _, v in rows]
         f.hbar(y=[r[0] for r in rows], right=[r[1] for r in rows], height=0.6, color=colour)
         f.add_layout(Span(location=1.0, dimension="height", line_dash="dashed"))
@@ -172,8 +225,11 @@ class DesignView:
 
     def _limits_text(self) -> str:
         s = self.sheet
-        parts = [f"{label}: {s[d]:.3g} / {s[lim]:.3g} {unit}" for _, d, lim, unit, label in LIMITS
-                 if s.get(d) is not None and s.get(lim) is not None]  # fmt: skip
+        parts = [
+            f"{label}: {s[d]:.3g} / {s[lim]:.3g} {unit}"
+            for _, d, lim, unit, label in LIMITS
+            if s.get(d) is not None and s.get(lim) is not None
+        ]
         drive = f"**chosen drive:** {s.get('motor')} + gearhead {s.get('gearhead')}"
         return drive + "\n\n" + "; ".join(parts) + f"; binding: {s.get('binding_use')}"
 
@@ -188,7 +244,7 @@ class DesignView:
         cell = self.ev.sel(point, method="nearest")
         inp = self.inputs
         values = {n: inp[n] for n in (*TARGET_PARAMETERS, *LOSSES)}
-        values.update(j=inp["j"], **{d: float(cell[d]) for d in point})  # fmt: skip
+        values.update(j=inp["j"], **{d: float(cell[d]) for d in point})
         guess = tuple(float(cell[u]) for u in ("theta_apex", "gamma_back", "gamma_front"))
         leg = float(cell["leg_length"])
         return values, guess, leg if math.isfinite(leg) else None
@@ -201,9 +257,19 @@ class DesignView:
         controls = pn.Column(
             f"**design** `{self.folder}`: {self.sheet.get('target_mass')} kg, "
             f"optimum r {self.sheet.get('r')}, p {self.sheet.get('p')}",
-            self.w_e, self.cost, *self.extra.values(), self.limits_figure(),
-            pn.pane.Markdown(self._limits_text(), width=520), width=540,
-        )  # fmt: skip
-        return pn.Row(controls, pn.Column(
-            pn.Row(self.landscape.figure, self.pareto, sizing_mode="stretch_width"),
-            self.ranking, sizing_mode="stretch_width"), sizing_mode="stretch_width")  # fmt: skip
+            self.w_e,
+            self.cost,
+            *self.extra.values(),
+            self.limits_figure(),
+            pn.pane.Markdown(self._limits_text(), width=520),
+            width=540,
+        )
+        return pn.Row(
+            controls,
+            pn.Column(
+                pn.Row(self.landscape.figure, self.pareto, sizing_mode="stretch_width"),
+                self.ranking,
+                sizing_mode="stretch_width",
+            ),
+            sizing_mode="stretch_width",
+        )

@@ -134,20 +134,31 @@ class GaitFigures:
     def _animate_js(self) -> CustomJS:
         return CustomJS(
             args=dict(
-                traj=self.trajectory, body=self.body, legs=self.legs, com=self.com,
-                ticks=self.ticks, colours=list(LEG_COLOURS), frame_ms=FRAME_MS,
-                seconds=ANIMATION_SECONDS, spacing=0.25,
+                traj=self.trajectory,
+                body=self.body,
+                legs=self.legs,
+                com=self.com,
+                ticks=self.ticks,
+                colours=list(LEG_COLOURS),
+                frame_ms=FRAME_MS,
+                seconds=ANIMATION_SECONDS,
+                spacing=0.25,
             ),
             code=ANIMATE_JS,
-        )  # fmt: skip
+        )
 
     def _animation(self):
         (x0, x1), (y0, y1) = VIEW
         f = figure(
-            frame_width=FRAME[0], frame_height=FRAME[1], title="the stride (true aspect)",
-            x_range=Range1d(x0, x1), y_range=Range1d(y0, y1), tools="",
-            toolbar_location=None, name="qb-animation",
-        )  # fmt: skip
+            frame_width=FRAME[0],
+            frame_height=FRAME[1],
+            title="the stride (true aspect)",
+            x_range=Range1d(x0, x1),
+            y_range=Range1d(y0, y1),
+            tools="",
+            toolbar_location=None,
+            name="qb-animation",
+        )
         f.hspan(y=[0.0], line_color="#555555", line_width=2)
         f.multi_line("xs", "ys", source=self.ticks, line_color="#777777")
         f.multi_line("xs", "ys", source=self.legs, line_color="color", line_width=3)
@@ -166,14 +177,24 @@ class GaitFigures:
         )
         for key, label, columns in rows:
             f = figure(
-                height=150, sizing_mode="stretch_width", tools="", toolbar_location=None,
-                x_range=time_range, name=f"qb-{key}",
-            )  # fmt: skip
+                height=150,
+                sizing_mode="stretch_width",
+                tools="",
+                toolbar_location=None,
+                x_range=time_range,
+                name=f"qb-{key}",
+            )
             f.vstrip("x0", "x1", source=self.shades, color="color", alpha=0.6, legend_field="label")
             for q, col in enumerate(columns):
                 colour = "black" if len(columns) == 1 else LEG_COLOURS[q]
-                f.line("t", col, source=self.trajectory, line_color=colour, line_width=2,
-                       line_dash="solid" if q == 0 else "dashed")  # fmt: skip
+                f.line(
+                    "t",
+                    col,
+                    source=self.trajectory,
+                    line_color=colour,
+                    line_width=2,
+                    line_dash="solid" if q == 0 else "dashed",
+                )
             f.yaxis.axis_label = label
             f.legend.location = "top_right"
             f.legend.label_text_font_size = "8pt"
@@ -184,15 +205,29 @@ class GaitFigures:
 
     def _multipliers(self):
         f = figure(
-            height=300, width=300, match_aspect=True, title="multipliers (apex map)",
-            x_range=Range1d(-3, 3), y_range=Range1d(-3, 3), tools="", toolbar_location=None,
+            height=300,
+            width=300,
+            match_aspect=True,
+            title="multipliers (apex map)",
+            x_range=Range1d(-3, 3),
+            y_range=Range1d(-3, 3),
+            tools="",
+            toolbar_location=None,
             name="qb-multipliers",
-        )  # fmt: skip
+        )
         a = np.linspace(0, 2 * math.pi, 181)
         f.line(np.cos(a), np.sin(a), line_color="#444444", line_dash="dashed")
         f.scatter("re", "im", source=self.eigen, size=10, color="navy", legend_label="multiplier")
-        f.scatter("re", "im", source=self.energy, size=12, marker="square_x", color="#777777",
-                  fill_alpha=0.0, legend_label="energy mode (= 1)")  # fmt: skip
+        f.scatter(
+            "re",
+            "im",
+            source=self.energy,
+            size=12,
+            marker="square_x",
+            color="#777777",
+            fill_alpha=0.0,
+            legend_label="energy mode (= 1)",
+        )
         f.xaxis.axis_label, f.yaxis.axis_label = "Re", "Im"
         f.legend.location = "bottom_left"
         f.legend.label_text_font_size = "8pt"

@@ -43,23 +43,55 @@ def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
         ("gait", None, GAIT_TYPES.get(fp.gait, fp.gait), fp.phases),
         ("apex pitch (deg)", ("theta_apex", fp.theta_apex), _g(deg(fp.theta_apex)), ""),
         ("touchdown angle back (deg)", ("gamma_back", fp.gamma_back), _g(deg(fp.gamma_back)), ""),
-        ("touchdown angle front (deg)", ("gamma_front", fp.gamma_front),
-         _g(deg(fp.gamma_front)), ""),
-        ("stride time / sqrt(l0/g)", ("stride_time", fp.stride_time), _g(fp.stride_time),
-         f"{si['stride_time_s']:.4g} s" if si else ""),
-        ("largest |multiplier| (energy mode aside)", ("spectral_radius", fp.spectral_radius),
-         _g(fp.spectral_radius, 4), "stable" if fp.stable else "unstable"),
-        ("loss per stride / (m g l0)", ("total_loss", e.total_loss), _g(e.total_loss, 4),
-         f"{si['total_loss_j']:.4g} J" if si else ""),
-        ("cost of locomotion e*, eq. (40)", ("cost_of_locomotion", e.cost_of_locomotion),
-         _g(e.cost_of_locomotion, 4), ""),
-        ("specific resistance E/(m g x)", ("specific_resistance", e.specific_resistance),
-         _g(e.specific_resistance, 4), ""),
-        ("hip torque per hip / (m g l0)", ("hip_torque", e.hip_torque), _g(e.hip_torque, 4),
-         f"{si['hip_torque_n_m']:.4g} N m" if si else ""),
-        ("max hip speed / sqrt(g/l0)", ("hip_speed_max", e.hip_speed_max),
-         _g(e.hip_speed_max, 4), f"{si['hip_speed_max_rad_s']:.4g} rad/s" if si else ""),
-    ]  # fmt: skip
+        (
+            "touchdown angle front (deg)",
+            ("gamma_front", fp.gamma_front),
+            _g(deg(fp.gamma_front)),
+            "",
+        ),
+        (
+            "stride time / sqrt(l0/g)",
+            ("stride_time", fp.stride_time),
+            _g(fp.stride_time),
+            f"{si['stride_time_s']:.4g} s" if si else "",
+        ),
+        (
+            "largest |multiplier| (energy mode aside)",
+            ("spectral_radius", fp.spectral_radius),
+            _g(fp.spectral_radius, 4),
+            "stable" if fp.stable else "unstable",
+        ),
+        (
+            "loss per stride / (m g l0)",
+            ("total_loss", e.total_loss),
+            _g(e.total_loss, 4),
+            f"{si['total_loss_j']:.4g} J" if si else "",
+        ),
+        (
+            "cost of locomotion e*, eq. (40)",
+            ("cost_of_locomotion", e.cost_of_locomotion),
+            _g(e.cost_of_locomotion, 4),
+            "",
+        ),
+        (
+            "specific resistance E/(m g x)",
+            ("specific_resistance", e.specific_resistance),
+            _g(e.specific_resistance, 4),
+            "",
+        ),
+        (
+            "hip torque per hip / (m g l0)",
+            ("hip_torque", e.hip_torque),
+            _g(e.hip_torque, 4),
+            f"{si['hip_torque_n_m']:.4g} N m" if si else "",
+        ),
+        (
+            "max hip speed / sqrt(g/l0)",
+            ("hip_speed_max", e.hip_speed_max),
+            _g(e.hip_speed_max, 4),
+            f"{si['hip_speed_max_rad_s']:.4g} rad/s" if si else "",
+        ),
+    ]
     body = []
     for label, keyed, text, extra in rows:
         value = _cell(*keyed, text) if keyed else f"<td>{html.escape(text)}</td>"

@@ -63,22 +63,67 @@ class Heatmap:
         self.best = ColumnDataSource(data={"x": [], "y": []})
         self.mapper = LinearColorMapper(palette=Viridis256, nan_color=MISSING)
         self._on_pick = on_pick
-        f = figure(height=height, sizing_mode="stretch_width", tools="", toolbar_location=None,
-                   name=name, x_range=Range1d(0, 1), y_range=Range1d(0, 1))  # fmt: skip
-        f.rect("x", "y", "width", "height", source=self.missing, fill_color=MISSING,
-               line_color=None, hatch_pattern="/", hatch_color="#999999")  # fmt: skip
+        f = figure(
+            height=height,
+            sizing_mode="stretch_width",
+            tools="",
+            toolbar_location=None,
+            name=name,
+            x_range=Range1d(0, 1),
+            y_range=Range1d(0, 1),
+        )
+        f.rect(
+            "x",
+            "y",
+            "width",
+            "height",
+            source=self.missing,
+            fill_color=MISSING,
+            line_color=None,
+            hatch_pattern="/",
+            hatch_color="#999999",
+        )
         rects = f.rect(
-            "x", "y", "width", "height", source=self.cells, line_color=None,
+            "x",
+            "y",
+            "width",
+            "height",
+            source=self.cells,
+            line_color=None,
             fill_color={"field": "value", "transform": self.mapper},
-            selection_line_color="red", selection_line_width=3, nonselection_fill_alpha=1.0,
-        )  # fmt: skip
+            selection_line_color="red",
+            selection_line_width=3,
+            nonselection_fill_alpha=1.0,
+        )
         if rows:
-            f.scatter("x", "y", source=self.row_stars, marker="star", size=13,
-                      fill_color="white", line_color="black", legend_label=rows)  # fmt: skip
-        f.scatter("x", "y", source=self.best, marker="star", size=24, fill_color=None,
-                  line_color="black", line_width=2, legend_label=best)  # fmt: skip
-        f.add_tools(TapTool(renderers=[rects]), HoverTool(renderers=[rects], tooltips=[
-            ("x", "@x{0.[000]}"), ("y", "@y{0.[000]}"), ("value", "@text")]))  # fmt: skip
+            f.scatter(
+                "x",
+                "y",
+                source=self.row_stars,
+                marker="star",
+                size=13,
+                fill_color="white",
+                line_color="black",
+                legend_label=rows,
+            )
+        f.scatter(
+            "x",
+            "y",
+            source=self.best,
+            marker="star",
+            size=24,
+            fill_color=None,
+            line_color="black",
+            line_width=2,
+            legend_label=best,
+        )
+        f.add_tools(
+            TapTool(renderers=[rects]),
+            HoverTool(
+                renderers=[rects],
+                tooltips=[("x", "@x{0.[000]}"), ("y", "@y{0.[000]}"), ("value", "@text")],
+            ),
+        )
         f.add_layout(ColorBar(color_mapper=self.mapper, width=12), "right")
         legend = f.legend[0]
         legend.orientation, legend.label_text_font_size = "horizontal", "8pt"

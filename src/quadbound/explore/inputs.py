@@ -27,10 +27,17 @@ SLIDERS = {
 
 
 LABELS = {
-    "r": "r", "p": "p", "j": "j", "apex_height": "y*", "froude": "Fr", "pitch_rate": "θ'*",
-    "leg_damping": "b*", "coulomb": "f_c*", "ground_stiffness": "r_g",
+    "r": "r",
+    "p": "p",
+    "j": "j",
+    "apex_height": "y*",
+    "froude": "Fr",
+    "pitch_rate": "θ'*",
+    "leg_damping": "b*",
+    "coulomb": "f_c*",
+    "ground_stiffness": "r_g",
     "ground_time_constant": "τ_g*",
-}  # fmt: skip
+}
 
 
 def _label(name: str) -> str:
@@ -44,9 +51,15 @@ class Field:
         low, high, step = SLIDERS[name]
         self.name, self._on_value, self._on_error = name, on_value, on_error
         self.slider = pn.widgets.FloatSlider(
-            name=_label(name), start=low, end=high, step=step, value=value,
-            css_classes=[f"qb-slider-{name}"], sizing_mode="stretch_width", format="0[.]000",
-        )  # fmt: skip
+            name=_label(name),
+            start=low,
+            end=high,
+            step=step,
+            value=value,
+            css_classes=[f"qb-slider-{name}"],
+            sizing_mode="stretch_width",
+            format="0[.]000",
+        )
         self.text = pn.widgets.TextInput(
             value=f"{value:g}", width=90, css_classes=[f"qb-text-{name}"], margin=(22, 5, 5, 5)
         )
@@ -141,6 +154,12 @@ class Inputs:
         gait = [self.fields[n].layout() for n in ("apex_height", "froude", "pitch_rate")]
         loss = [self.fields[n].layout() for n in NAMES[6:]]
         return pn.Column(
-            "### Shape", *shape, "### Apex targets", *gait, "### Losses", *loss,
-            self.message, sizing_mode="stretch_width",
-        )  # fmt: skip
+            "### Shape",
+            *shape,
+            "### Apex targets",
+            *gait,
+            "### Losses",
+            *loss,
+            self.message,
+            sizing_mode="stretch_width",
+        )

@@ -26,9 +26,12 @@ def start_server(args: list[str], *, timeout: float = 180.0) -> tuple[subprocess
     """
     cmd = [explore_executable(), "explore", "--no-show", *args]
     proc = subprocess.Popen(
-        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        cmd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )  # fmt: skip
+    )
     stderr = proc.stderr
     assert stderr is not None  # stderr=PIPE
     lines: list[str] = []

@@ -54,8 +54,13 @@ class MapView:
         dims = map_dims(self.ds, store)
         names = [v for v in self.ds.data_vars if v != "status" and self.ds[v].dtype.kind in "fiu"]
         default = "cost_of_locomotion" if "cost_of_locomotion" in names else names[0]
-        self.variable = pn.widgets.Select(name="variable", options=names, value=default,
-                                          css_classes=["qb-map-variable"], width=240)  # fmt: skip
+        self.variable = pn.widgets.Select(
+            name="variable",
+            options=names,
+            value=default,
+            css_classes=["qb-map-variable"],
+            width=240,
+        )
         self.x = pn.widgets.Select(name="x", options=dims, value=dims[-1], width=240)
         self.y = pn.widgets.Select(name="y", options=dims, value=dims[0], width=240)
         self.others = {
@@ -88,9 +93,14 @@ class MapView:
             PARAMETERS[d].long_name + f" ({d})" if d in PARAMETERS else d for d in (x, y)
         )
         self.heatmap.show(
-            data, sub[x].values, sub[y].values, labels=labels, title=_title(var),
-            row_stars=stars, best=best,
-        )  # fmt: skip
+            data,
+            sub[x].values,
+            sub[y].values,
+            labels=labels,
+            title=_title(var),
+            row_stars=stars,
+            best=best,
+        )
         failed = int((~np.isfinite(data)).sum())
         self.note.object = (
             f"store `{self.store}`: white stars the minimum over {x} for each {y}, the hollow "
@@ -105,6 +115,8 @@ class MapView:
 
     def layout(self):
         controls = pn.Column(self.variable, self.x, self.y, *self.others.values(), width=260)
-        return pn.Row(controls, pn.Column(self.note, self.heatmap.figure,
-                                          sizing_mode="stretch_width"),
-                      sizing_mode="stretch_width")  # fmt: skip
+        return pn.Row(
+            controls,
+            pn.Column(self.note, self.heatmap.figure, sizing_mode="stretch_width"),
+            sizing_mode="stretch_width",
+        )

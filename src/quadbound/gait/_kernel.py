@@ -95,11 +95,43 @@ def run_strides(
             row = e * strides + q
             h, info_row, phases_row = initial_step(pe), info[row], phases[row]
             if passive:  # the solver's stride; the passive model's loop (_stance_models.py)
-                st, k, _ = run_stride(PASSIVE, s, n, pe, gtd[e], rtol, atol, h, t0, dt_rec, rec,
-                                      work, iwork, info_row, phases_row, None)  # fmt: skip
+                st, k, _ = run_stride(
+                    PASSIVE,
+                    s,
+                    n,
+                    pe,
+                    gtd[e],
+                    rtol,
+                    atol,
+                    h,
+                    t0,
+                    dt_rec,
+                    rec,
+                    work,
+                    iwork,
+                    info_row,
+                    phases_row,
+                    None,
+                )
             else:
-                st, k, _ = run_stride(GENERAL, s, n, pe, gtd[e], rtol, atol, h, t0, dt_rec, rec,
-                                      work, iwork, info_row, phases_row, None)  # fmt: skip
+                st, k, _ = run_stride(
+                    GENERAL,
+                    s,
+                    n,
+                    pe,
+                    gtd[e],
+                    rtol,
+                    atol,
+                    h,
+                    t0,
+                    dt_rec,
+                    rec,
+                    work,
+                    iwork,
+                    info_row,
+                    phases_row,
+                    None,
+                )
             nph[row] = k
             if st != OK:
                 break

@@ -81,9 +81,21 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
         pe = par[e]
         g = gtd[e]
         status[e], _, _ = run_passive_stride(
-            s, pe, g, rtol, atol, initial_step(pe), 0.0, 0.0, rec, work, iwork, info, phases,
+            s,
+            pe,
+            g,
+            rtol,
+            atol,
+            initial_step(pe),
+            0.0,
+            0.0,
+            rec,
+            work,
+            iwork,
+            info,
+            phases,
             (sens, sw, g),
-        )  # fmt: skip
+        )
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]
         for c in range(N_JAC_IN):
@@ -123,9 +135,21 @@ def residual_sensitivities(par, targets, u, ws, r, jac, tol):
     s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
     gtd = u[1:3]
     st, _, _ = run_passive_stride(
-        s, par, gtd, tol, tol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        s,
+        par,
+        gtd,
+        tol,
+        tol,
+        initial_step(par),
+        0.0,
+        0.0,
+        rec,
+        work,
+        iwork,
+        info,
+        phases,
         (sens, sw, gtd),
-    )  # fmt: skip
+    )
     r[0] = s[TH] - u[0]
     r[1] = s[XD] - targets[1]
     r[2] = s[THD] - targets[2]
@@ -176,9 +200,21 @@ def _apex_monodromy(par, z, tol, ws, jac):
         sens[APEX_STATE[q], q] = 1.0
     gtd = z[N_APEX:]
     st, _, _ = run_passive_stride(
-        s, par, gtd, tol, tol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases,
+        s,
+        par,
+        gtd,
+        tol,
+        tol,
+        initial_step(par),
+        0.0,
+        0.0,
+        rec,
+        work,
+        iwork,
+        info,
+        phases,
         (sens, sw, gtd),
-    )  # fmt: skip
+    )
     for q in range(N_APEX):
         for c in range(N_APEX):
             jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan
@@ -208,9 +244,21 @@ def monodromy_rows(
         for q in range(N_APEX):
             s[APEX_STATE[q]] = apex[e, q]
         status[e], nph[e], _ = run_passive_stride(
-            s, pe, gtd[e], rtol, atol, initial_step(pe), 0.0, 0.0, rec, work, iwork, info[e],
-            phases[e], (no_sens, no_sw, gtd[e]),
-        )  # fmt: skip
+            s,
+            pe,
+            gtd[e],
+            rtol,
+            atol,
+            initial_step(pe),
+            0.0,
+            0.0,
+            rec,
+            work,
+            iwork,
+            info[e],
+            phases[e],
+            (no_sens, no_sw, gtd[e]),
+        )
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]
             z[q] = apex[e, q]

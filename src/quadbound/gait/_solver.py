@@ -357,8 +357,22 @@ def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST)
-def solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history, jacobian,
-               start, memo, rescue, exact):  # fmt: skip
+def solve_rows(
+    par,
+    targets,
+    guess,
+    mode,
+    tol,
+    max_iterations,
+    u_out,
+    out,
+    history,
+    jacobian,
+    start,
+    memo,
+    rescue,
+    exact,
+):
     """Solve the targets (rows, with parameter rows ``par``) from row ``start`` on, in one
     compiled call; returns the row where it stopped: the number of rows, or a row whose cold
     start needs the arclength rescue (``out`` row NEEDS_ARCLENGTH, ``rescue`` its state: the
@@ -438,9 +452,18 @@ def reach_row(par, targets, tol, max_iterations, history, u, out, rescue):
     outcome, iterations, pitch rate reached)."""
     prev = rescue[R_PREV : R_PREV + 3].copy()
     oc, its, reached = _arclength.reach(
-        par, targets, u, prev, rescue[R_W], rescue[R_W_PREV], tol, max_iterations, history,
-        _workspace(), int(rescue[R_ITS]),
-    )  # fmt: skip
+        par,
+        targets,
+        u,
+        prev,
+        rescue[R_W],
+        rescue[R_W_PREV],
+        tol,
+        max_iterations,
+        history,
+        _workspace(),
+        int(rescue[R_ITS]),
+    )
     out[0], out[1], out[2] = oc, its, reached
 
 
@@ -452,8 +475,22 @@ def _solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, hist
     n = targets.shape[0]
     e = 0
     while e < n:
-        e = solve_rows(par, targets, guess, mode, tol, max_iterations, u_out, out, history,
-                       jacobian, e, memo, rescue, exact)  # fmt: skip
+        e = solve_rows(
+            par,
+            targets,
+            guess,
+            mode,
+            tol,
+            max_iterations,
+            u_out,
+            out,
+            history,
+            jacobian,
+            e,
+            memo,
+            rescue,
+            exact,
+        )
         if e < n:
             reach_row(par[e], targets[e], tol, max_iterations, history, u_out[e], out[e], rescue)
             e += 1

@@ -231,9 +231,24 @@ def run_stride(
                 return status, nph, h
         else:
             status, dt, h, steps = stance(
-                model, s, n, par, ctd, legs, contact, toe, h, rtol, atol, t0 + t, dt_rec, rec,
-                work, ev, var,
-            )  # fmt: skip
+                model,
+                s,
+                n,
+                par,
+                ctd,
+                legs,
+                contact,
+                toe,
+                h,
+                rtol,
+                atol,
+                t0 + t,
+                dt_rec,
+                rec,
+                work,
+                ev,
+                var,
+            )
             t += dt
             info[I_STEPS] += steps
             if status == OK:

@@ -235,9 +235,21 @@ def _march(problem: _Problem, x0, direction, lo, hi, ds, max_points):
         return arc.START_FAILS, np.empty((0, 4)), np.empty((0, 4)), np.empty(0)
     xs, ts, dets = np.empty((max_points, 4)), np.empty((max_points, 4)), np.empty(max_points)
     outcome, n = arc.march(
-        problem.par, problem.targets, problem.which, x0, t0, ds, 1e-5 * ds, 8 * ds,
-        lo, hi, TOLERANCE, xs, ts, dets,
-    )  # fmt: skip
+        problem.par,
+        problem.targets,
+        problem.which,
+        x0,
+        t0,
+        ds,
+        1e-5 * ds,
+        8 * ds,
+        lo,
+        hi,
+        TOLERANCE,
+        xs,
+        ts,
+        dets,
+    )
     return outcome, xs[:n], ts[:n], dets[:n]
 
 

@@ -423,9 +423,21 @@ def _linearised_rows(par, apex, gtd, polish):
     jac = np.empty((m, N_APEX, N_APEX))
     polished = np.zeros(m, np.int8)
     monodromy_rows(
-        par, apex, gtd, RTOL, ATOL, MULTIPLIER_TOL, polish, out, info, phases, nph, status, jac,
+        par,
+        apex,
+        gtd,
+        RTOL,
+        ATOL,
+        MULTIPLIER_TOL,
+        polish,
+        out,
+        info,
+        phases,
+        nph,
+        status,
+        jac,
         polished,
-    )  # fmt: skip
+    )
     bad = status != k.OK
     out[bad] = np.nan
     info[bad, : k.I_STEPS] = np.nan

@@ -113,8 +113,7 @@ class Calibration:
         }
 
 
-def timing_from_events(events, apex_time: float, stride_time: float,
-                       pair=(0, 1)) -> Timing | None:  # fmt: skip
+def timing_from_events(events, apex_time: float, stride_time: float, pair=(0, 1)) -> Timing | None:
     """The nominal swing from one stride's touchdown and liftoff events (run.Run.events),
     per pair of legs (``pair``: each leg's; a pair's first leg down and its first up)."""
     td: dict[int, tuple[float, float]] = {}  # pair -> its first touchdown's (time, pitch)
@@ -137,8 +136,9 @@ def timing_from_events(events, apex_time: float, stride_time: float,
 class MujocoMap:
     """F(x, u; S), one MuJoCo stride (module docstring); counts the strides it runs."""
 
-    def __init__(self, machine, limits, torque_sign, stride_time, timing, swing="profile",
-                 run_options=None):  # fmt: skip
+    def __init__(
+        self, machine, limits, torque_sign, stride_time, timing, swing="profile", run_options=None
+    ):
         self.machine, self.limits, self.sign = machine, limits, tuple(torque_sign)
         self.run_options = run_options or {}
         self.swing = swing
@@ -157,10 +157,21 @@ class MujocoMap:
     def _run(self, apex, inputs, snapshot):
         self.strides += 1
         law = OpenLoop(np.asarray(inputs, float), np.asarray(apex, float))
-        return run(self.machine, law, 1, self.limits, self.sign, first_apex=apex,
-                   resume=snapshot, stride_time=self.stride_time, timing=self.timing,
-                   swing=self.swing, record_every=50, frame_rate=1e-6,
-                   **self.run_options)  # fmt: skip
+        return run(
+            self.machine,
+            law,
+            1,
+            self.limits,
+            self.sign,
+            first_apex=apex,
+            resume=snapshot,
+            stride_time=self.stride_time,
+            timing=self.timing,
+            swing=self.swing,
+            record_every=50,
+            frame_rate=1e-6,
+            **self.run_options,
+        )
 
     def __call__(self, apex, inputs):
         """(next apex or NaNs, the Run)."""
@@ -245,8 +256,9 @@ def calibrate(
                 best[:] = [v, r, fmap.snapshot, fmap.timing]
             return r, J
 
-        found = newton(with_matrix, z, tol=tol, max_iterations=limit, line_search=False,
-                       start=(r, J))  # fmt: skip
+        found = newton(
+            with_matrix, z, tol=tol, max_iterations=limit, line_search=False, start=(r, J)
+        )
         if found.reason not in ("", "too many iterations"):  # at the limit, the next stage goes on
             raise RuntimeError(found.reason)
         history.extend(found.history)
@@ -307,8 +319,9 @@ def _law_on_mujoco(template_law, jacobians, point, step: float, torque_limit: fl
     from quadbound.control import linearisation_from_jacobians, stride_controller
 
     (A, B), (x, u, r) = jacobians, point
-    lin = linearisation_from_jacobians(template_law.linearisation, A, B, x, u, residual=r,
-                                       step=step, source="MuJoCo stride map")  # fmt: skip
+    lin = linearisation_from_jacobians(
+        template_law.linearisation, A, B, x, u, residual=r, step=step, source="MuJoCo stride map"
+    )
     return stride_controller(None, linearisation=lin, torque_limit=torque_limit)
 
 
@@ -365,8 +378,11 @@ def load(path, key: str, template_law, *, torque_limit: float) -> Calibration | 
         x, u = np.asarray(data["apex"], float), np.asarray(data["inputs"], float)
         A, B = np.asarray(data["A"], float), np.asarray(data["B"], float)
         r = np.asarray(data["residual"], float)
-        timing = Timing(tuple(data["swing_time"]), tuple(data["theta_touchdown"]),
-                        tuple(data["apex_to_touchdown"]))  # fmt: skip
+        timing = Timing(
+            tuple(data["swing_time"]),
+            tuple(data["theta_touchdown"]),
+            tuple(data["apex_to_touchdown"]),
+        )
     except (KeyError, TypeError, ValueError):
         return None
     return Calibration(

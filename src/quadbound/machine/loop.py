@@ -58,8 +58,14 @@ def mujoco_screen(
         if scheduler is not None:
             outcomes = run_on_dask(scheduler, _check, [(t, strides) for t in tasks], timeout)
         else:
-            outcomes = run_in_processes(_check, [(t, strides) for t in tasks], workers,
-                                        timeout, done=_passed, progress=progress)  # fmt: skip
+            outcomes = run_in_processes(
+                _check,
+                [(t, strides) for t in tasks],
+                workers,
+                timeout,
+                done=_passed,
+                progress=progress,
+            )
         for outcome, task in zip(outcomes, tasks, strict=True):
             if outcome[0] == "skipped":  # stopped: a verdict it wrote was not received
                 (Path(task) / "verify.json").unlink(missing_ok=True)
@@ -70,8 +76,11 @@ def mujoco_screen(
 
 def _write_candidate(candidate: Candidate, folder: Path) -> str:
     folder.mkdir(parents=True, exist_ok=True)
-    sheet = {**candidate.sheet.to_dict(), "robot": candidate.robot.to_dict(),
-             "rank": candidate.rank}  # fmt: skip
+    sheet = {
+        **candidate.sheet.to_dict(),
+        "robot": candidate.robot.to_dict(),
+        "rank": candidate.rank,
+    }
     write_json(folder / "design.json", sheet)
     for stale in ("robot.xml", "verify.json"):
         (folder / stale).unlink(missing_ok=True)
@@ -89,11 +98,21 @@ def _check(task) -> dict:
         "passed": bool(r.passed),
         "reasons": list(r.reasons),
         "summary": vd.summary_line(r.to_dict()),
-        "record": {**{k: getattr(r, k) for k in ("margins", "on_designed_gait",
-                                                 "saturated_fraction", "strides_completed",
-                                                 "fell", "controller")},
-                   "machine_demand": r.machine_demand},
-    }  # fmt: skip
+        "record": {
+            **{
+                k: getattr(r, k)
+                for k in (
+                    "margins",
+                    "on_designed_gait",
+                    "saturated_fraction",
+                    "strides_completed",
+                    "fell",
+                    "controller",
+                )
+            },
+            "machine_demand": r.machine_demand,
+        },
+    }
 
 
 def _passed(outcome) -> bool:
@@ -105,8 +124,12 @@ def _screening(outcome, folder: str) -> Screening:
     kind, value = outcome
     if kind != "ok":
         return Screening(False, (value,), value, {"folder": folder}, run=kind != "skipped")
-    return Screening(value["passed"], tuple(value["reasons"]), value["summary"],
-                     {**value["record"], "folder": folder})  # fmt: skip
+    return Screening(
+        value["passed"],
+        tuple(value["reasons"]),
+        value["summary"],
+        {**value["record"], "folder": folder},
+    )
 
 
 def _child(fn, task, conn) -> None:

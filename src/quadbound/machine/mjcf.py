@@ -97,28 +97,63 @@ def _new_spec(desc: RobotDescription, what: str, timestep: float, noslip_iterati
     spec.stat.extent, spec.stat.center = 2.0 * l0, [0.0, 0.0, l0]
     # what MuJoCo's renderer shows: a checkered ground (the run's speed at a glance), a light
     # from above and a side camera following the robot, slightly from above
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
-                     rgb1=[0.82, 0.82, 0.78], rgb2=[0.68, 0.68, 0.64])  # fmt: skip
-    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=1536,
-                     rgb1=[0.75, 0.82, 0.9], rgb2=[1.0, 1.0, 1.0])  # fmt: skip
-    spec.add_material(name="grid", textures=["", "grid"], texrepeat=[1.0 / l0, 1.0 / l0],
-                      texuniform=True)  # fmt: skip
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=256,
+        height=256,
+        rgb1=[0.82, 0.82, 0.78],
+        rgb2=[0.68, 0.68, 0.64],
+    )
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        width=256,
+        height=1536,
+        rgb1=[0.75, 0.82, 0.9],
+        rgb2=[1.0, 1.0, 1.0],
+    )
+    spec.add_material(
+        name="grid", textures=["", "grid"], texrepeat=[1.0 / l0, 1.0 / l0], texuniform=True
+    )
     world = spec.worldbody
-    world.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                   material="grid", contype=0, conaffinity=0)  # fmt: skip
-    world.add_light(name="sun", pos=[0, 0, 6 * l0], dir=[0, 0.3, -1], diffuse=[0.8, 0.8, 0.8],
-                    mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)  # fmt: skip
+    world.add_geom(
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 1],
+        material="grid",
+        contype=0,
+        conaffinity=0,
+    )
+    world.add_light(
+        name="sun",
+        pos=[0, 0, 6 * l0],
+        dir=[0, 0.3, -1],
+        diffuse=[0.8, 0.8, 0.8],
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+    )
     tilt = math.radians(75.0)  # the camera's axis 15 deg below the horizontal
-    world.add_camera(name="side", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                     pos=[0, -2.6 * l0, 2.6 * l0 * math.tan(math.pi / 2 - tilt)],
-                     quat=[math.cos(tilt / 2), math.sin(tilt / 2), 0, 0])  # fmt: skip
+    world.add_camera(
+        name="side",
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+        pos=[0, -2.6 * l0, 2.6 * l0 * math.tan(math.pi / 2 - tilt)],
+        quat=[math.cos(tilt / 2), math.sin(tilt / 2), 0, 0],
+    )
     return spec
 
 
-def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, timestep: float,
-             abduction: bool = False):  # fmt: skip
+def _add_leg(
+    spec,
+    torso,
+    name: str,
+    pos,
+    desc: RobotDescription,
+    legs: int,
+    timestep: float,
+    abduction: bool = False,
+):
     """Leg ``name`` on ``torso`` at ``pos``: ``legs`` physical legs side by side (2 a virtual
     leg, 1 a leg of the 3-D robot) with their drives, spring, damper and ground contact;
     ``abduction``: a hinge about the body's x axis at the hip first (its drive added by
@@ -128,28 +163,66 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
     l0, dr = desc.leg_length, desc.drive
     leg = desc.leg.scaled(float(legs))
     rho, floor = leg.foot_radius, LEAST_INERTIA * leg.mass * l0 * l0
-    thigh = torso.add_body(name=f"thigh_{name}", pos=list(pos), mass=leg.upper_mass,
-                           ipos=[0, 0, -leg.upper_com], explicitinertial=True,
-                           inertia=_inertia(leg.upper_inertia, floor))  # fmt: skip
+    thigh = torso.add_body(
+        name=f"thigh_{name}",
+        pos=list(pos),
+        mass=leg.upper_mass,
+        ipos=[0, 0, -leg.upper_com],
+        explicitinertial=True,
+        inertia=_inertia(leg.upper_inertia, floor),
+    )
     if abduction:
-        thigh.add_joint(name=f"abd_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0],
-                        armature=legs * dr.armature)  # fmt: skip
-    thigh.add_joint(name=f"hip_{name}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, -1, 0],
-                    armature=legs * dr.armature)  # fmt: skip
-    thigh.add_geom(name=f"shank_{name}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                   fromto=[0, 0, 0, 0, 0, -(l0 - rho)], size=[VISUAL * l0, 0, 0],
-                   rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
-    foot = thigh.add_body(name=f"foot_{name}", pos=[0, 0, -leg.foot_center],
-                          mass=leg.foot_mass, ipos=[0, 0, 0], explicitinertial=True,
-                          inertia=_inertia(leg.foot_own_inertia, floor))  # fmt: skip
-    foot.add_joint(name=f"leg_{name}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, -1],
-                   range=[-0.9 * l0, 0], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-                   stiffness=[legs * desc.leg_stiffness, 0.0, 0.0], springref=0.0,
-                   damping=[legs * desc.virtual_leg_damping / 2.0, 0.0, 0.0],
-                   solref_limit=[2.0 * timestep, 1.0],
-                   solimp_limit=[0.99, 0.99, 0.001, 0.5, 2.0])  # fmt: skip
-    foot.add_geom(name=f"toe_{name}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[rho, 0, 0],
-                  rgba=[0.8, 0.3, 0.1, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+        thigh.add_joint(
+            name=f"abd_{name}",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[1, 0, 0],
+            armature=legs * dr.armature,
+        )
+    thigh.add_joint(
+        name=f"hip_{name}",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=[0, -1, 0],
+        armature=legs * dr.armature,
+    )
+    thigh.add_geom(
+        name=f"shank_{name}",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0, 0, 0, 0, 0, -(l0 - rho)],
+        size=[VISUAL * l0, 0, 0],
+        rgba=[0.2, 0.2, 0.2, 1],
+        contype=0,
+        conaffinity=0,
+        mass=0,
+    )
+    foot = thigh.add_body(
+        name=f"foot_{name}",
+        pos=[0, 0, -leg.foot_center],
+        mass=leg.foot_mass,
+        ipos=[0, 0, 0],
+        explicitinertial=True,
+        inertia=_inertia(leg.foot_own_inertia, floor),
+    )
+    foot.add_joint(
+        name=f"leg_{name}",
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0, 0, -1],
+        range=[-0.9 * l0, 0],
+        limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        stiffness=[legs * desc.leg_stiffness, 0.0, 0.0],
+        springref=0.0,
+        damping=[legs * desc.virtual_leg_damping / 2.0, 0.0, 0.0],
+        solref_limit=[2.0 * timestep, 1.0],
+        solimp_limit=[0.99, 0.99, 0.001, 0.5, 2.0],
+    )
+    foot.add_geom(
+        name=f"toe_{name}",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[rho, 0, 0],
+        rgba=[0.8, 0.3, 0.1, 1],
+        contype=0,
+        conaffinity=0,
+        mass=0,
+    )
     foot.add_geom(
         name=f"foot_{name}",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -162,8 +235,13 @@ def _add_leg(spec, torso, name: str, pos, desc: RobotDescription, legs: int, tim
     )  # fmt: skip (drawn only)
     _add_drive(spec, f"hip_{name}", dr, legs)
     f = desc.friction
-    spec.add_pair(name=f"ground_{name}", geomname1=f"toe_{name}", geomname2="ground",
-                  condim=3, friction=[f, f, 0.005, 0.0001, 0.0001])  # fmt: skip
+    spec.add_pair(
+        name=f"ground_{name}",
+        geomname1=f"toe_{name}",
+        geomname2="ground",
+        condim=3,
+        friction=[f, f, 0.005, 0.0001, 0.0001],
+    )
 
 
 def _add_drive(spec, joint: str, dr, legs: int) -> None:
@@ -188,23 +266,39 @@ def _planar(desc: RobotDescription, timestep: float, noslip_iterations: int):
 
     spec = _new_spec(desc, "planar, two virtual legs", timestep, noslip_iterations)
     d, l0 = desc.half_hip_separation, desc.leg_length
-    torso = spec.worldbody.add_body(name="torso", mass=desc.torso_mass, ipos=[0, 0, 0],
-                                    inertia=_inertia(desc.torso_inertia, 0.0),
-                                    explicitinertial=True)  # fmt: skip
+    torso = spec.worldbody.add_body(
+        name="torso",
+        mass=desc.torso_mass,
+        ipos=[0, 0, 0],
+        inertia=_inertia(desc.torso_inertia, 0.0),
+        explicitinertial=True,
+    )
     slide, hinge = mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE
     torso.add_joint(name="x", type=slide, axis=[1, 0, 0])
     torso.add_joint(name="z", type=slide, axis=[0, 0, 1])
     torso.add_joint(name="pitch", type=hinge, axis=[0, -1, 0])
-    torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.08 * l0, 0.06 * l0],
-                   rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    torso.add_geom(
+        name="body",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[d, 0.08 * l0, 0.06 * l0],
+        rgba=[0.3, 0.45, 0.7, 1],
+        contype=0,
+        conaffinity=0,
+        mass=0,
+    )
     for name, x in (("b", -d), ("f", d)):
         _add_leg(spec, torso, name, (x, 0, 0), desc, 2, timestep)
         _add_toe_pin(spec, name, desc, timestep)
     return spec
 
 
-def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float,
-                 axes: tuple[tuple[str, float], ...] = (("", PIN_IMPEDANCE),)):  # fmt: skip
+def _add_toe_pin(
+    spec,
+    name: str,
+    desc: RobotDescription,
+    timestep: float,
+    axes: tuple[tuple[str, float], ...] = (("", PIN_IMPEDANCE),),
+):
     """The toe's horizontal pin in stance (run.py switches it, machine/toe.py): a spatial tendon
     from the toe's tip (a site at the leg's end, l0 + s from the hip) to a world site PIN_REACH
     ahead of it at its height, held at its length by an equality; the pin is horizontal to
@@ -225,9 +319,14 @@ def _add_toe_pin(spec, name: str, desc: RobotDescription, timestep: float,
         tendon = spec.add_tendon(name=pin, rgba=[0, 0, 0, 0], group=5)
         tendon.wrap_site(f"tip_{name}")
         tendon.wrap_site(f"anchor_{name}{axis}")
-        spec.add_equality(name=pin, type=mujoco.mjtEq.mjEQ_TENDON, name1=pin, active=False,
-                          solref=[2.0 * timestep, 1.0],
-                          solimp=[impedance, impedance, 0.001, 0.5, 2.0])  # fmt: skip
+        spec.add_equality(
+            name=pin,
+            type=mujoco.mjtEq.mjEQ_TENDON,
+            name1=pin,
+            active=False,
+            solref=[2.0 * timestep, 1.0],
+            solimp=[impedance, impedance, 0.001, 0.5, 2.0],
+        )
 
 
 def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:
@@ -248,8 +347,9 @@ def torso_inertia_3d(desc: RobotDescription) -> tuple[float, float, float]:
     return roll, pitch, max(roll + pitch - box * h * h / 6.0, abs(roll - pitch))
 
 
-def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int,
-             abduction: bool = False):  # fmt: skip
+def _three_d(
+    desc: RobotDescription, timestep: float, noslip_iterations: int, abduction: bool = False
+):
     """The 3-D robot: a free-floating torso, four physical legs at (+-d, +-w/2) with one hip
     pitch drive each (and with ``abduction`` an abduction hinge and drive each, its actuators
     after the four hip actuators, the four drives' mass added to the torso at the hips)."""
@@ -261,25 +361,41 @@ def _three_d(desc: RobotDescription, timestep: float, noslip_iterations: int,
     if abduction:  # four more drives at the hips (+-d, +-w/2)
         extra = 4.0 * desc.drive.mass if math.isfinite(desc.drive.mass) else 0.0
         mass += extra
-        inertia = [inertia[0] + extra * (0.5 * w) ** 2, inertia[1] + extra * d * d,
-                   inertia[2] + extra * (d * d + (0.5 * w) ** 2)]  # fmt: skip
-    torso = spec.worldbody.add_body(name="torso", mass=mass, ipos=[0, 0, 0], inertia=inertia,
-                                    explicitinertial=True)  # fmt: skip
+        inertia = [
+            inertia[0] + extra * (0.5 * w) ** 2,
+            inertia[1] + extra * d * d,
+            inertia[2] + extra * (d * d + (0.5 * w) ** 2),
+        ]
+    torso = spec.worldbody.add_body(
+        name="torso", mass=mass, ipos=[0, 0, 0], inertia=inertia, explicitinertial=True
+    )
     torso.add_freejoint(name="root")
-    torso.add_geom(name="body", type=mujoco.mjtGeom.mjGEOM_BOX, size=[d, 0.5 * w, 0.5 * h],
-                   rgba=[0.3, 0.45, 0.7, 1], contype=0, conaffinity=0, mass=0)  # fmt: skip
+    torso.add_geom(
+        name="body",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[d, 0.5 * w, 0.5 * h],
+        rgba=[0.3, 0.45, 0.7, 1],
+        contype=0,
+        conaffinity=0,
+        mass=0,
+    )
     for name, sx, sy in LEGS_3D:
         _add_leg(spec, torso, name, (sx * d, sy * 0.5 * w, 0), desc, 1, timestep, abduction)
-        _add_toe_pin(spec, name, desc, timestep, (("_x", PIN_IMPEDANCE),
-                                                  ("_y", PIN_IMPEDANCE_Y)))  # fmt: skip
+        _add_toe_pin(spec, name, desc, timestep, (("_x", PIN_IMPEDANCE), ("_y", PIN_IMPEDANCE_Y)))
     if abduction:
         for name, _, _ in LEGS_3D:
             _add_drive(spec, f"abd_{name}", desc.drive, 1)
     return spec
 
 
-def mjcf_spec(desc: RobotDescription, *, model: str = "planar", timestep: float = TIMESTEP,
-              noslip_iterations: int = NOSLIP_ITERATIONS, abduction: bool = False):  # fmt: skip
+def mjcf_spec(
+    desc: RobotDescription,
+    *,
+    model: str = "planar",
+    timestep: float = TIMESTEP,
+    noslip_iterations: int = NOSLIP_ITERATIONS,
+    abduction: bool = False,
+):
     """The robot's MjSpec, ``model`` "planar" (robot.xml) or "3d" (robot3d.xml); the ground's
     solref from the feet's compiled ``body_invweight0`` (ground.py), so the spec is compiled
     once before the contact is set. The ground under a toe is the virtual leg's (r_g, tau_g*)
@@ -296,8 +412,9 @@ def mjcf_spec(desc: RobotDescription, *, model: str = "planar", timestep: float 
     for pair in spec.pairs:
         foot = probe.body("foot_" + pair.name.split("_", 1)[1]).id
         invweight = float(probe.body_invweight0[foot, 0])
-        solref, solimp = contact_parameters(k_g * legs / 2.0, b_g * legs / 2.0, invweight,
-                                            timestep=timestep)  # fmt: skip
+        solref, solimp = contact_parameters(
+            k_g * legs / 2.0, b_g * legs / 2.0, invweight, timestep=timestep
+        )
         pair.solref, pair.solimp = list(solref), list(solimp)
     return spec
 
@@ -312,9 +429,15 @@ def add_step(spec, height: float, side: float = 1.0) -> None:
     A run started in flight meets it at its first touchdown: a step under one side."""
     import mujoco
 
-    spec.worldbody.add_geom(name=STEP, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                            pos=[0.0, 0.0, height], contype=0, conaffinity=0,
-                            rgba=[0.55, 0.55, 0.6, 0.5])  # fmt: skip
+    spec.worldbody.add_geom(
+        name=STEP,
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 1],
+        pos=[0.0, 0.0, height],
+        contype=0,
+        conaffinity=0,
+        rgba=[0.55, 0.55, 0.6, 0.5],
+    )
     for p in spec.pairs:
         if p.name.startswith("ground_") and spec.body("thigh_" + p.name[7:]).pos[1] * side > 0:
             if p.geomname1 == "ground":  # (the compiler orders a pair plane first)
@@ -341,8 +464,14 @@ def write_mjcf(desc: RobotDescription, path, **options) -> Path:
 FILES = {"planar": "robot.xml", "3d": "robot3d.xml"}
 
 
-def write_design_mjcf(folder, *, model: str = "planar", timestep: float = TIMESTEP,
-                      hip_width: float | None = None, **leg) -> Path:  # fmt: skip
+def write_design_mjcf(
+    folder,
+    *,
+    model: str = "planar",
+    timestep: float = TIMESTEP,
+    hip_width: float | None = None,
+    **leg,
+) -> Path:
     """DIR/robot.xml (DIR/robot3d.xml for ``model`` "3d") from DIR/design.json's robot (leg
     ratios and a hip width over l0 given here replace its own)."""
     folder = Path(folder)
@@ -350,5 +479,12 @@ def write_design_mjcf(folder, *, model: str = "planar", timestep: float = TIMEST
     return write_mjcf(desc, folder / FILES[model], model=model, timestep=timestep)
 
 
-__all__ = ["add_step", "mjcf_spec", "mjcf_string", "read_design", "torso_inertia_3d",
-           "write_design_mjcf", "write_mjcf"]  # fmt: skip
+__all__ = [
+    "add_step",
+    "mjcf_spec",
+    "mjcf_string",
+    "read_design",
+    "torso_inertia_3d",
+    "write_design_mjcf",
+    "write_mjcf",
+]

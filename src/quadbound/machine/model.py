@@ -51,8 +51,7 @@ class MachineModel:
         self.rho = float(model.geom_size[model.geom(f"toe_{first}").id][0])
         self.l_center = -float(model.body_pos[model.body(f"foot_{first}").id][2])
         self.l0 = self.l_center + self.rho
-        self.hx = tuple(float(model.body_pos[model.body(f"thigh_{n}").id][0])
-                        for n in self.legs)  # fmt: skip
+        self.hx = tuple(float(model.body_pos[model.body(f"thigh_{n}").id][0]) for n in self.legs)
         self.ts = math.sqrt(self.l0 / self.g)
         self.vs = math.sqrt(self.g * self.l0)
         self.mass = float(sum(model.body_mass))
@@ -192,8 +191,10 @@ class PlanarReader:
     def heights(self, y, th, phi, s):
         """Each toe's lowest point above the ground (< 0: penetrating)."""
         st, lc0, rho, (hxb, hxf) = math.sin(th), self.lc0, self.rho, self.hx
-        return (y + hxb * st - (lc0 + s[0]) * math.cos(phi[0] + th) - rho,
-                y + hxf * st - (lc0 + s[1]) * math.cos(phi[1] + th) - rho)  # fmt: skip
+        return (
+            y + hxb * st - (lc0 + s[0]) * math.cos(phi[0] + th) - rho,
+            y + hxf * st - (lc0 + s[1]) * math.cos(phi[1] + th) - rho,
+        )
 
     def hip_height(self, i, y, st):
         return y + self.hx[i] * st
@@ -241,8 +242,7 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
                 flight[i] = True
                 machine.hold(i, gammas[i])
         if all(landed) and all(flight) and machine.vz() < 0.0:
-            return {"apex": machine.apex(), "time": d.time / machine.ts, "steps": n + 1,
-                    "ok": True}  # fmt: skip
+            return {"apex": machine.apex(), "time": d.time / machine.ts, "steps": n + 1, "ok": True}
         if d.qpos[Z] < 0.3 * machine.l0:
             break
     return {"apex": np.full(4, np.nan), "time": d.time / machine.ts, "steps": n + 1, "ok": False}

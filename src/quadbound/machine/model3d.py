@@ -34,8 +34,14 @@ def euler_quaternion(roll: float, theta: float, yaw: float) -> np.ndarray:
     (attitude's inverse)."""
     halves = (0.5 * yaw, -0.5 * theta, 0.5 * roll)
     (cz, sz), (cy, sy), (cx, sx) = ((math.cos(a), math.sin(a)) for a in halves)
-    return np.array([cz * cy * cx + sz * sy * sx, cz * cy * sx - sz * sy * cx,
-                     cz * sy * cx + sz * cy * sx, sz * cy * cx - cz * sy * sx])  # fmt: skip
+    return np.array(
+        [
+            cz * cy * cx + sz * sy * sx,
+            cz * cy * sx - sz * sy * cx,
+            cz * sy * cx + sz * cy * sx,
+            sz * cy * cx - cz * sy * sx,
+        ]
+    )
 
 
 def attitude(quat) -> tuple[float, float, float]:
@@ -43,8 +49,7 @@ def attitude(quat) -> tuple[float, float, float]:
     w, x, y, z = (float(a) for a in quat)
     r_zx, r_zy, r_zz = 2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)
     r_xx, r_yx = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)
-    return (math.atan2(r_zy, r_zz), math.asin(max(-1.0, min(1.0, r_zx))),
-            math.atan2(r_yx, r_xx))  # fmt: skip
+    return (math.atan2(r_zy, r_zz), math.asin(max(-1.0, min(1.0, r_zx))), math.atan2(r_yx, r_xx))
 
 
 class Machine3D(MachineModel):
@@ -128,8 +133,10 @@ class Machine3D(MachineModel):
         for pair in range(2):
             legs = [i for i, p in enumerate(self.pair) if p == pair]
             for src, out, at in ((q, pos, self.hip_q), (v, vel, self.hip_v)):
-                out += [float(np.mean([src[at[i]] for i in legs])),
-                        float(np.mean([src[at[i] + 1] for i in legs]))]  # fmt: skip
+                out += [
+                    float(np.mean([src[at[i]] for i in legs])),
+                    float(np.mean([src[at[i] + 1] for i in legs])),
+                ]
         first = tuple(self.pair.index(p) for p in range(2))
         return pos, vel, first  # type: ignore[return-value]
 
@@ -158,8 +165,10 @@ class Machine3D(MachineModel):
         if q[2] < 0.4 * self.l0:
             return f"the body fell: height {q[2] / self.l0:.3g} l0"
         if abs(th) > 1.0 or abs(roll) > 1.0:
-            return (f"the body tipped over: pitch {math.degrees(th):.3g} deg, roll "
-                    f"{math.degrees(roll):.3g} deg")  # fmt: skip
+            return (
+                f"the body tipped over: pitch {math.degrees(th):.3g} deg, roll "
+                f"{math.degrees(roll):.3g} deg"
+            )
         low = max(abs(h) for h in self.hx) * abs(math.sin(th))
         low += max(abs(h) for h in self.hy) * abs(math.sin(roll))
         if q[2] - low < 0.05 * self.l0:
@@ -173,8 +182,9 @@ def _ground_heights(model, legs) -> tuple[float, ...]:
     heights = []
     for n in legs:
         p = model.pair(f"ground_{n}").id
-        plane = [int(g) for g in (model.pair_geom1[p], model.pair_geom2[p])
-                 if model.geom_type[g] == 0]  # mjGEOM_PLANE  # fmt: skip
+        plane = [
+            int(g) for g in (model.pair_geom1[p], model.pair_geom2[p]) if model.geom_type[g] == 0
+        ]  # mjGEOM_PLANE
         heights.append(float(model.geom_pos[plane[0], 2]))
     return tuple(heights)
 
@@ -210,9 +220,15 @@ class Reader3D:
         r_zx, r_zy, r_zz = self.row
         lc0, rho, hx, hy, ground = self.lc0, self.rho, self.hx, self.hy, self.ground
         sin, cos = math.sin, math.cos
-        return [y + r_zx * hx[i] + r_zy * hy[i]
-                + (lc0 + s[i]) * (r_zx * sin(phi[i]) - r_zz * cos(phi[i])) - rho - ground[i]
-                for i in range(self.n)]  # fmt: skip
+        return [
+            y
+            + r_zx * hx[i]
+            + r_zy * hy[i]
+            + (lc0 + s[i]) * (r_zx * sin(phi[i]) - r_zz * cos(phi[i]))
+            - rho
+            - ground[i]
+            for i in range(self.n)
+        ]
 
     def hip_height(self, i, y, st):
         r_zx, r_zy, _ = self.row
@@ -283,16 +299,23 @@ def _state(machine: Machine3D) -> np.ndarray:
     return state
 
 
-def perturbed(machine: Machine3D, snapshot: dict, *, roll: float = 0.0, yaw_rate: float = 0.0,
-              lateral_speed: float = 0.0) -> dict:  # fmt: skip
+def perturbed(
+    machine: Machine3D,
+    snapshot: dict,
+    *,
+    roll: float = 0.0,
+    yaw_rate: float = 0.0,
+    lateral_speed: float = 0.0,
+) -> dict:
     """A 3-D snapshot with the torso rolled by ``roll`` (deg, about its own x axis), turning at
     ``yaw_rate`` (rad/s, about its z axis) and pushed sideways at ``lateral_speed`` (m/s)."""
     mj, m, d = machine.mujoco, machine.m, machine.d
     mj.mj_setState(m, d, snapshot["state"], mj.mjtState.mjSTATE_INTEGRATION)
     if roll:
         half = 0.5 * math.radians(roll)
-        mj.mju_mulQuat(d.qpos[3:7], d.qpos[3:7].copy(), np.array([math.cos(half),
-                       math.sin(half), 0.0, 0.0]))  # fmt: skip
+        mj.mju_mulQuat(
+            d.qpos[3:7], d.qpos[3:7].copy(), np.array([math.cos(half), math.sin(half), 0.0, 0.0])
+        )
     d.qvel[5] += yaw_rate
     d.qvel[1] += lateral_speed
     mj.mj_forward(m, d)
@@ -306,8 +329,15 @@ class RollLaw:
     torque); in flight each abduction hinge is held at 0 by a PD (swing_stiffness, swing_damping),
     every torque clipped at the drive's peak."""
 
-    def __init__(self, machine: Machine3D, stiffness: float, damping: float,
-                 swing_stiffness: float, swing_damping: float, peak: float):  # fmt: skip
+    def __init__(
+        self,
+        machine: Machine3D,
+        stiffness: float,
+        damping: float,
+        swing_stiffness: float,
+        swing_damping: float,
+        peak: float,
+    ):
         m = machine.m
         self.d = machine.d
         joints = [m.joint(f"abd_{n}") for n in machine.legs]
@@ -315,8 +345,13 @@ class RollLaw:
         self.v_adr = [int(j.dofadr[0]) for j in joints]
         self.act = [m.actuator(f"abd_{n}").id for n in machine.legs]
         self.gear = [float(m.actuator_gear[a, 0]) for a in self.act]
-        self.k, self.b, self.ks, self.bs, self.peak = (stiffness, damping, swing_stiffness,
-                                                       swing_damping, peak)  # fmt: skip
+        self.k, self.b, self.ks, self.bs, self.peak = (
+            stiffness,
+            damping,
+            swing_stiffness,
+            swing_damping,
+            peak,
+        )
 
     def __call__(self, stance) -> None:
         q, v, ctrl = self.d.qpos, self.d.qvel, self.d.ctrl

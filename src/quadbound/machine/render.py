@@ -78,6 +78,7 @@ def save_gif(images, path, fps: float = 30.0) -> Path:
 
     path = Path(path)
     frames = [Image.fromarray(img) for img in images]
-    frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
-                   duration=int(round(1000.0 / fps)))  # fmt: skip
+    frames[0].save(
+        path, save_all=True, append_images=frames[1:], loop=0, duration=int(round(1000.0 / fps))
+    )
     return path

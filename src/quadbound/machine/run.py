@@ -123,8 +123,11 @@ class Run:
     def to_dict(self) -> dict:
         """The per-stride and per-step records as lists (frames and snapshot left out)."""
         skip = ("frames", "snapshot", "pins")
-        return {k: np.asarray(v).tolist() if isinstance(v, list) else v
-                for k, v in vars(self).items() if k not in skip}  # fmt: skip
+        return {
+            k: np.asarray(v).tolist() if isinstance(v, list) else v
+            for k, v in vars(self).items()
+            if k not in skip
+        }
 
 
 def _recording(**values) -> SimpleNamespace:
@@ -201,13 +204,18 @@ def run(
         m.pair_margin[:] = 0.0
         for i, (sv, phi) in enumerate(zip(servos, machine.hip_angles(), strict=True)):
             p = pair[i]  # a swing from the start, ending at the touchdown
-            sv.start(0.0, phi, float(timing.apex_to_touchdown[p]),
-                     float(u[p]) - float(timing.theta_touchdown[p]))  # fmt: skip
+            sv.start(
+                0.0,
+                phi,
+                float(timing.apex_to_touchdown[p]),
+                float(u[p]) - float(timing.theta_touchdown[p]),
+            )
     else:
         mj.mj_setState(m, d, resume["state"], mj.mjtState.mjSTATE_INTEGRATION)
         m.pair_margin[:] = resume["pair_margin"]
-        stance, loaded, armed, ballistic = (list(resume[k]) for k in
-                                            ("stance", "loaded", "armed", "ballistic"))  # fmt: skip
+        stance, loaded, armed, ballistic = (
+            list(resume[k]) for k in ("stance", "loaded", "armed", "ballistic")
+        )
         for sv, st in zip(servos, resume["servos"], strict=True):
             for k in SwingServo.MOTION:  # the leg's inertia and gains are its own
                 setattr(sv, k, st[k])
@@ -318,8 +326,9 @@ def run(
                 c_i = torques[i]
             else:
                 aim = cmd[pair[i]]
-                c_i = kd * (min(max(ratio * (aim - th - phi[i]) - thd, -omega_cap), omega_cap)
-                            - w[i])  # fmt: skip
+                c_i = kd * (
+                    min(max(ratio * (aim - th - phi[i]) - thd, -omega_cap), omega_cap) - w[i]
+                )
             commanded.append(c_i)
             t_i = clip(c_i, w[i])
             torques[i] = t_i
@@ -366,8 +375,7 @@ def run(
                 stance[i] = False
                 armed[i] = False  # toe clearance in the swing (module docstring)
                 pair_margin[i] = CLEARED
-                servos[i].start(d.time, phi[i], d.time + t_sw[i], cmd[pair[i]] - th_nom[i],
-                                w[i])  # fmt: skip
+                servos[i].start(d.time, phi[i], d.time + t_sw[i], cmd[pair[i]] - th_nom[i], w[i])
                 ballistic[i] = False  # the other pair's stance comes first (a bound)
                 for j in others[i]:  # the other pair's touchdown is next: a ballistic flight
                     ballistic[j] = True
@@ -409,8 +417,9 @@ def run(
                 out.snapshot = _snapshot(machine, stance, loaded, armed, ballistic, servos, acc_f)
                 break
             if full:
-                u = _inputs_from_state(law, machine, stance, loaded, armed, ballistic, servos,
-                                       acc_f)  # fmt: skip
+                u = _inputs_from_state(
+                    law, machine, stance, loaded, armed, ballistic, servos, acc_f
+                )
             else:
                 u = np.asarray(law.inputs(a), dtype=float)
             if not np.all(np.isfinite(u)):
@@ -426,8 +435,9 @@ def run(
     out.pins = pins
     if pins is not None:
         pins.close()
-    out.hip = _hip_stats(out.steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak,
-                         spd_sq)  # fmt: skip
+    out.hip = _hip_stats(
+        out.steps, per_hip, sat, cmd_peak, cmd_sq, app_peak, app_sq, spd_peak, spd_sq
+    )
     out.frames.append((d.time, q.copy()))
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0

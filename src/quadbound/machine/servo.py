@@ -36,8 +36,18 @@ class SwingServo:
     rotors' (armature), m_f l_f the foot's moment arm; PD: kp = I omega_n^2, kd = 2 I omega_n.
     """
 
-    MOTION = ("t_lo", "phi_lo", "s", "t_td", "t_nominal", "phi_td", "ref", "ref_speed", "carry",
-              "t_switch")  # fmt: skip
+    MOTION = (
+        "t_lo",
+        "phi_lo",
+        "s",
+        "t_td",
+        "t_nominal",
+        "phi_td",
+        "ref",
+        "ref_speed",
+        "carry",
+        "t_switch",
+    )
     __slots__ = ("inertia", "armature", "moment", "kp", "kd", *MOTION)
 
     def __init__(self, inertia, armature, moment, omega_n):
@@ -72,8 +82,11 @@ class SwingServo:
         speed = (rise * qd + carry * cd) * rate
         acc = (rise * qdd + carry * cdd) * rate * rate
         self.ref, self.ref_speed = ref, speed
-        ff = (self.inertia * (acc + thdd) + self.armature * acc
-              + self.moment * (math.sin(gamma) * (az + g) + math.cos(gamma) * ax))  # fmt: skip
+        ff = (
+            self.inertia * (acc + thdd)
+            + self.armature * acc
+            + self.moment * (math.sin(gamma) * (az + g) + math.cos(gamma) * ax)
+        )
         return ff + self.kp * (ref - phi) + self.kd * (speed - w)
 
 

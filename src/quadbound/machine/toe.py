@@ -161,8 +161,7 @@ class ToePins:
                     self.events.append((float(d.time), i, "slip"))
                     self.since[i] = SETTLE_STEPS
                 along = sum(c * s for c, s in zip(v, self.slip[i], strict=True))
-                if self.slip[i] == none or (self.since[i] >= SETTLE_STEPS
-                                            and along <= 0.0):  # fmt: skip
+                if self.slip[i] == none or (self.since[i] >= SETTLE_STEPS and along <= 0.0):
                     self._stick(i)  # (the model's stick: the slip's speed falls through zero)
                 else:
                     if self.since[i] >= SETTLE_STEPS:  # against the slip's velocity now

@@ -33,8 +33,16 @@ def _link(robot, name: str, mass: float, com_z: float, inertia, geometry=None) -
     ET.SubElement(inertial, "origin", xyz=_v(0, 0, com_z), rpy="0 0 0")
     ET.SubElement(inertial, "mass", value=f"{mass:.17g}")
     ixx, iyy, izz = inertia
-    ET.SubElement(inertial, "inertia", ixx=f"{ixx:.17g}", iyy=f"{iyy:.17g}", izz=f"{izz:.17g}",
-                  ixy="0", ixz="0", iyz="0")  # fmt: skip
+    ET.SubElement(
+        inertial,
+        "inertia",
+        ixx=f"{ixx:.17g}",
+        iyy=f"{iyy:.17g}",
+        izz=f"{izz:.17g}",
+        ixy="0",
+        ixz="0",
+        iyz="0",
+    )
     if geometry is not None:
         for kind in ("visual", "collision"):
             shape = ET.SubElement(ET.SubElement(link, kind), "geometry")
@@ -58,21 +66,39 @@ def urdf_string(desc: RobotDescription) -> str:
     floor = LEAST_INERTIA * leg.mass * l0 * l0
     k_g, b_g = desc.virtual_ground
     robot = ET.Element("robot", name="quadbound")
-    robot.append(ET.Comment(
-        f" written by quadbound.machine.urdf from the robot description (SI). Leg spring "
-        f"{desc.leg_stiffness:.6g} N/m per leg (rest at leg_* = 0), ground per toe k_g "
-        f"{k_g / 2:.6g} N/m, b_g {b_g / 2:.6g} N s/m, friction {desc.friction:g}; hip drive: "
-        f"{dr.motor} with gearhead {dr.gearhead}, g_p {dr.reduction:.6g}, rotor inertia "
-        f"{dr.rotor_inertia:.6g} kg m^2 "
-    ))  # fmt: skip
+    robot.append(
+        ET.Comment(
+            f" written by quadbound.machine.urdf from the robot description (SI). Leg spring "
+            f"{desc.leg_stiffness:.6g} N/m per leg (rest at leg_* = 0), ground per toe k_g "
+            f"{k_g / 2:.6g} N/m, b_g {b_g / 2:.6g} N s/m, friction {desc.friction:g}; hip drive: "
+            f"{dr.motor} with gearhead {dr.gearhead}, g_p {dr.reduction:.6g}, rotor inertia "
+            f"{dr.rotor_inertia:.6g} kg m^2 "
+        )
+    )
     # MuJoCo's URDF import: keep the floating base as a body of its own (other readers skip it)
-    ET.SubElement(ET.SubElement(robot, "mujoco"), "compiler", fusestatic="false",
-                  discardvisual="false", angle="radian")  # fmt: skip
-    ET.SubElement(robot, "quadbound", leg_stiffness=f"{desc.leg_stiffness:.17g}",
-                  ground_stiffness=f"{k_g / 2:.17g}", ground_damping=f"{b_g / 2:.17g}",
-                  armature=f"{dr.armature:.17g}")  # fmt: skip
-    _link(robot, "torso", desc.torso_mass, 0.0, torso_inertia_3d(desc),
-          ("box", {"size": _v(2 * d, w, h)}))  # fmt: skip
+    ET.SubElement(
+        ET.SubElement(robot, "mujoco"),
+        "compiler",
+        fusestatic="false",
+        discardvisual="false",
+        angle="radian",
+    )
+    ET.SubElement(
+        robot,
+        "quadbound",
+        leg_stiffness=f"{desc.leg_stiffness:.17g}",
+        ground_stiffness=f"{k_g / 2:.17g}",
+        ground_damping=f"{b_g / 2:.17g}",
+        armature=f"{dr.armature:.17g}",
+    )
+    _link(
+        robot,
+        "torso",
+        desc.torso_mass,
+        0.0,
+        torso_inertia_3d(desc),
+        ("box", {"size": _v(2 * d, w, h)}),
+    )
     unlimited = 1e9  # URDF needs an effort and a velocity: a drive without ratings has none
     peak = dr.peak_torque if math.isfinite(dr.peak_torque) else unlimited
     speed = dr.peak_speed if math.isfinite(dr.peak_speed) else unlimited
@@ -80,10 +106,25 @@ def urdf_string(desc: RobotDescription) -> str:
     for name, sx, sy in LEGS_3D:
         _link(robot, f"thigh_{name}", leg.upper_mass, -leg.upper_com, (own, own, own))
         foot = max(leg.foot_own_inertia, floor)
-        _link(robot, f"foot_{name}", leg.foot_mass, 0.0, (foot, foot, foot),
-              ("sphere", {"radius": f"{leg.foot_radius:.17g}"}))  # fmt: skip
-        _joint(robot, f"hip_{name}", "continuous", "torso", f"thigh_{name}",
-               (sx * d, sy * 0.5 * w, 0), (0, -1, 0), effort=peak, velocity=speed)  # fmt: skip
+        _link(
+            robot,
+            f"foot_{name}",
+            leg.foot_mass,
+            0.0,
+            (foot, foot, foot),
+            ("sphere", {"radius": f"{leg.foot_radius:.17g}"}),
+        )
+        _joint(
+            robot,
+            f"hip_{name}",
+            "continuous",
+            "torso",
+            f"thigh_{name}",
+            (sx * d, sy * 0.5 * w, 0),
+            (0, -1, 0),
+            effort=peak,
+            velocity=speed,
+        )
         slide = _joint(
             robot,
             f"leg_{name}",
@@ -97,8 +138,9 @@ def urdf_string(desc: RobotDescription) -> str:
             effort=0.9 * l0 * desc.leg_stiffness,
             velocity=10.0 * desc.speed_scale,
         )  # fmt: skip (a bound, not a rating)
-        ET.SubElement(slide, "dynamics", damping=f"{desc.virtual_leg_damping / 2:.17g}",
-                      friction="0")  # fmt: skip
+        ET.SubElement(
+            slide, "dynamics", damping=f"{desc.virtual_leg_damping / 2:.17g}", friction="0"
+        )
     ET.indent(robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"
 

@@ -42,12 +42,18 @@ BATTERY_WH = 100.0
 
 # (check, run statistic, limit key, unit, words)
 RATINGS = (
-    ("torque_rms", "torque_commanded_rms", "torque_continuous", "N m",
-     "rms hip torque", "continuous"),
+    (
+        "torque_rms",
+        "torque_commanded_rms",
+        "torque_continuous",
+        "N m",
+        "rms hip torque",
+        "continuous",
+    ),
     ("torque_peak", "torque_commanded_peak", "torque_peak", "N m", "peak hip torque", "peak"),
     ("speed_rms", "speed_rms", "speed_continuous", "rad/s", "rms hip speed", "continuous speed"),
     ("speed_peak", "speed_peak", "speed_peak", "rad/s", "peak hip speed", "intermittent speed"),
-)  # fmt: skip
+)
 LIMIT_KEYS = ("torque_continuous", "torque_peak", "speed_continuous", "speed_peak")
 
 
@@ -65,25 +71,31 @@ def drive_checks(hip: dict, limits: dict) -> tuple[dict, list[str]]:
         value = float(max(hip[stat]))
         lim = float(limits[key])
         use = value / lim if math.isfinite(lim) and lim > 0 else math.nan
-        margins[check] = {"value": value, "limit": lim, "use": use, "margin": 1.0 - use,
-                          "unit": unit}  # fmt: skip
+        margins[check] = {
+            "value": value,
+            "limit": lim,
+            "use": use,
+            "margin": 1.0 - use,
+            "unit": unit,
+        }
         if math.isfinite(use) and use > 1.0 + 1e-9:
-            violations.append(f"{what} {value:.4g} {unit} > {name} limit {lim:.4g} {unit} "
-                              f"(x{use:.3g})")  # fmt: skip
+            violations.append(
+                f"{what} {value:.4g} {unit} > {name} limit {lim:.4g} {unit} (x{use:.3g})"
+            )
     return margins, violations
 
 
-def saturation_check(hip: dict, most: float = SATURATED_MAX,
-                     names=("back", "front")) -> str:  # fmt: skip
+def saturation_check(hip: dict, most: float = SATURATED_MAX, names=("back", "front")) -> str:
     """A reason when the drive's limits clipped any hip's torque in more than ``most`` of
     the steps, else ''."""
-    over = [(name, f) for name, f in zip(names, hip["saturated_fraction"],
-                                         strict=True) if f > most]  # fmt: skip
+    over = [(name, f) for name, f in zip(names, hip["saturated_fraction"], strict=True) if f > most]
     if not over:
         return ""
     which = ", ".join(f"the {name} hip's in {f:.1%}" for name, f in over)
-    return (f"saturated: the drive's limits clipped the commanded torque, {which} of the steps "
-            f"(at most {most:.0%})")  # fmt: skip
+    return (
+        f"saturated: the drive's limits clipped the commanded torque, {which} of the steps "
+        f"(at most {most:.0%})"
+    )
 
 
 def design_targets(sheet: dict, time_scale: float) -> dict:
@@ -96,17 +108,27 @@ def design_targets(sheet: dict, time_scale: float) -> dict:
     }
 
 
-def gait_check(apexes, targets: dict, strides: int = SETTLED_STRIDES,
-               tolerance: dict | None = None) -> dict:  # fmt: skip
+def gait_check(
+    apexes, targets: dict, strides: int = SETTLED_STRIDES, tolerance: dict | None = None
+) -> dict:
     """Whether the last ``strides`` apexes (dimensionless (y, theta, xdot, thetadot) each) all
     lie within ``tolerance`` of the design's ``targets`` (GAIT_TOLERANCE by default)."""
     tol = dict(GAIT_TOLERANCE if tolerance is None else tolerance)
     a = np.asarray(apexes, dtype=float).reshape(-1, 4)
-    out: dict[str, Any] = {"targets": dict(targets), "tolerance": tol, "strides": strides,
-           "settled": {}, "worst": {}, "on_designed_gait": False, "reason": ""}  # fmt: skip
+    out: dict[str, Any] = {
+        "targets": dict(targets),
+        "tolerance": tol,
+        "strides": strides,
+        "settled": {},
+        "worst": {},
+        "on_designed_gait": False,
+        "reason": "",
+    }
     if len(a) < strides:
-        out["reason"] = (f"off the designed gait: {len(a)} apexes, fewer than the {strides} "
-                         "held against the design's targets")  # fmt: skip
+        out["reason"] = (
+            f"off the designed gait: {len(a)} apexes, fewer than the {strides} "
+            "held against the design's targets"
+        )
         return out
     last = a[-strides:]
     off = []
@@ -127,18 +149,33 @@ def gait_check(apexes, targets: dict, strides: int = SETTLED_STRIDES,
             )
     out["on_designed_gait"] = not off
     if off:
-        out["reason"] = (f"off the designed gait over the last {strides} strides: "
-                         + "; ".join(off))  # fmt: skip
+        out["reason"] = f"off the designed gait over the last {strides} strides: " + "; ".join(off)
     return out
 
 
 # the drive's figures electrical() reads (quadbound.robot.DriveRatings' names)
-MOTOR_KEYS = ("reduction", "efficiency", "torque_constant", "resistance", "voltage",
-              "stall_torque", "no_load_speed")  # fmt: skip
+MOTOR_KEYS = (
+    "reduction",
+    "efficiency",
+    "torque_constant",
+    "resistance",
+    "voltage",
+    "stall_torque",
+    "no_load_speed",
+)
 
 
-def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
-               model: dict | None = None, motors_per_hip: int = 2) -> dict:  # fmt: skip
+def electrical(
+    t,
+    torque,
+    speed,
+    hip: dict,
+    work,
+    duration: float,
+    motor: dict,
+    model: dict | None = None,
+    motors_per_hip: int = 2,
+) -> dict:
     """The electrical side of a run (module docstring); per motor unless said.
 
     ``t``, ``torque``, ``speed``: the run's samples ((n, 2) per physical hip, N m applied and
@@ -176,9 +213,17 @@ def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
         "electrical_power": power,
         "run_time_100wh": _run_time(power),
     }
-    out = {"motor": {**{k: float(v) for k, v in motor.items()}, "torque_constant": kt,
-                     "resistance": r_ohm, "voltage": v_nom},
-           "mujoco": mujoco, "model": {}, "reason": ""}  # fmt: skip
+    out = {
+        "motor": {
+            **{k: float(v) for k, v in motor.items()},
+            "torque_constant": kt,
+            "resistance": r_ohm,
+            "voltage": v_nom,
+        },
+        "mujoco": mujoco,
+        "model": {},
+        "reason": "",
+    }
     if model:
         tau_rms, tau_pk = float(model["hip_torque_rms"]), float(model["hip_torque_peak"])
         w_pk = float(model["hip_speed"])
@@ -191,9 +236,11 @@ def electrical(t, torque, speed, hip: dict, work, duration: float, motor: dict,
             "run_time_100wh": _run_time(p_model),
         }
     if math.isfinite(v_need) and math.isfinite(v_nom) and v_need > v_nom * (1 + 1e-9):
-        out["reason"] = (f"supply: the motor needs {v_need:.3g} V (k_e omega + R I at "
-                         f"{mujoco['voltage_needed_speed']:.3g} rad/s at the hip), more than its "
-                         f"nominal {v_nom:.3g} V")  # fmt: skip
+        out["reason"] = (
+            f"supply: the motor needs {v_need:.3g} V (k_e omega + R I at "
+            f"{mujoco['voltage_needed_speed']:.3g} rad/s at the hip), more than its "
+            f"nominal {v_nom:.3g} V"
+        )
     return out
 
 
@@ -205,8 +252,7 @@ def verdict(reasons: list[str], margins: dict) -> dict:
     """``passed`` (no reason), the reasons, the margins and the binding rating (least margin)."""
     finite = {k: v["margin"] for k, v in margins.items() if math.isfinite(v["margin"])}
     binding = min(finite, key=finite.__getitem__) if finite else ""
-    return {"passed": not reasons, "reasons": list(reasons), "margins": margins,
-            "binding": binding}  # fmt: skip
+    return {"passed": not reasons, "reasons": list(reasons), "margins": margins, "binding": binding}
 
 
 def margins_text(margins: dict) -> str:

@@ -175,9 +175,11 @@ def verify(
     if law_kind is None:
         law_kind = "calibrated" if abducted else DEFAULT_LAW
     if law_kind == "machine" and abducted:
-        raise ParameterError("law = 'machine' with the abduction drives: the machine model's "
-                             "orbit is the planar robot's, without their mass at the hips; "
-                             "use law = 'calibrated'")  # fmt: skip
+        raise ParameterError(
+            "law = 'machine' with the abduction drives: the machine model's "
+            "orbit is the planar robot's, without their mass at the hips; "
+            "use law = 'calibrated'"
+        )
     if law_kind not in LAWS:
         raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
     if swing not in SWINGS:
@@ -205,8 +207,12 @@ def verify(
     ts = math.sqrt(l0 / g)
     energy_scale = m * g * l0
     shape = qb.Shape(_float(sheet, "r"), _float(sheet, "p"), _float(sheet, "j"))
-    fp = qb.find_gait(shape, _float(sheet, "apex_height") / l0, _float(sheet, "froude"),
-                      _float(sheet, "pitch_rate") * ts)  # fmt: skip
+    fp = qb.find_gait(
+        shape,
+        _float(sheet, "apex_height") / l0,
+        _float(sheet, "froude"),
+        _float(sheet, "pitch_rate") * ts,
+    )
     if not fp.ok:
         raise RuntimeError(f"the design's gait is not found again: {fp.message}")
     losses = spec.losses
@@ -233,34 +239,47 @@ def verify(
         orbit, full_law, orbit_timing, resume = _machine_law(spec, fp, hip, machine, T)
         if orbit.ok and full_law.spectral_radius < 1.0:
             law, timing, signs = full_law, orbit_timing, full_law.torque_sign
-            law_name = (f"whole-state LQR on the machine model's orbit at legs "
-                        f"{orbit.leg_mass:.3g} of the robot each (residual {orbit.residual:.2g},"
-                        f" closed-loop radius {full_law.spectral_radius:.3g})")  # fmt: skip
+            law_name = (
+                f"whole-state LQR on the machine model's orbit at legs "
+                f"{orbit.leg_mass:.3g} of the robot each (residual {orbit.residual:.2g},"
+                f" closed-loop radius {full_law.spectral_radius:.3g})"
+            )
         else:
             why = (
                 orbit.status
                 if not orbit.ok
                 else (f"its whole-state LQR's closed-loop radius is {full_law.spectral_radius:.3g}")
             )
-            problems.append(f"the machine model's orbit failed ({why}): the calibrated law "
-                            "was run instead")  # fmt: skip
+            problems.append(
+                f"the machine model's orbit failed ({why}): the calibrated law was run instead"
+            )
             law_kind, resume = "calibrated", None
             law_name += "; machine model's orbit FAILED"
     if law_kind == "calibrated" and hasattr(law, "linearisation"):
         from . import calibrate as cb
 
-        key = cb.cache_key(SWING_REFERENCE, xml.read_bytes(), _design_bytes(sheet), swing,
-                           list(signs), T, repr(hip))  # fmt: skip
+        key = cb.cache_key(
+            SWING_REFERENCE,
+            xml.read_bytes(),
+            _design_bytes(sheet),
+            swing,
+            list(signs),
+            T,
+            repr(hip),
+        )
         calibration = None
         if cache:
             calibration = cb.load(folder / cb.CACHE, key, law, torque_limit=torque_limit)
         if calibration is None:
             try:
-                calibration = cb.calibrate(machine, law, hip, signs, T, timing,
-                                           torque_limit=torque_limit, swing=swing)  # fmt: skip
+                calibration = cb.calibrate(
+                    machine, law, hip, signs, T, timing, torque_limit=torque_limit, swing=swing
+                )
             except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
-                problems.append(f"the calibration on MuJoCo's stride map failed ({exc}): the "
-                                "template's law was run instead")  # fmt: skip
+                problems.append(
+                    f"the calibration on MuJoCo's stride map failed ({exc}): the "
+                    "template's law was run instead"
+                )
                 law_kind = "template"
                 law_name += "; calibration FAILED, the template's law run"
             else:
@@ -270,9 +289,11 @@ def verify(
         law, timing = calibration.law, calibration.timing
         converged = bool(np.max(np.abs(calibration.residual)) < 5.0 * cb.TOL)
         if not converged:
-            problems.append(f"the calibration did not converge: its fixed point's residual "
-                            f"{np.max(np.abs(calibration.residual)):.3g} is above 5 x its "
-                            f"tolerance {cb.TOL:g}")  # fmt: skip
+            problems.append(
+                f"the calibration did not converge: its fixed point's residual "
+                f"{np.max(np.abs(calibration.residual)):.3g} is above 5 x its "
+                f"tolerance {cb.TOL:g}"
+            )
         how = "cached" if calibration.cached else f"{calibration.strides} MuJoCo strides"
         res = float(np.max(np.abs(calibration.residual)))
         law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
@@ -309,41 +330,84 @@ def verify(
         if resume is None:  # the planar run's first apex is the state to start from
             resume = run(machine, law, 1, hip, signs, first_apex=start, **common).snapshot
         if resume is None:
-            raise RuntimeError("the planar robot's first stride failed: no apex state to start "
-                               "the 3-D robot from")  # fmt: skip
+            raise RuntimeError(
+                "the planar robot's first stride failed: no apex state to start the 3-D robot from"
+            )
         resume = snapshot_from_planar(machine, resume, machine_3d)
         robot, hip = machine_3d, spec.drive.hip_limits(drives=1)
         stance_time = T * ts - float(np.mean(timing.swing_time))
         lateral_laws_used = lateral_laws(machine_3d, stance_time, T * ts)
         if calibration is not None:  # the law calibrated again, on the 3-D robot's own map
-            calibration_3d = _calibrate_3d(folder, machine_3d, law, hip, signs, T, timing,
-                                           resume, lateral_laws_used, torque_limit, swing, cache,
-                                           sheet)  # fmt: skip
+            calibration_3d = _calibrate_3d(
+                folder,
+                machine_3d,
+                law,
+                hip,
+                signs,
+                T,
+                timing,
+                resume,
+                lateral_laws_used,
+                torque_limit,
+                swing,
+                cache,
+                sheet,
+            )
             law, timing, resume = calibration_3d.law, calibration_3d.timing, calibration_3d.snapshot
             common["timing"] = timing
             res_3d = float(np.max(np.abs(calibration_3d.residual)))
             if not res_3d < 5.0 * cb.TOL:
-                problems.append(f"the calibration on the 3-D robot's map did not converge: "
-                                f"residual {res_3d:.3g} above 5 x its tolerance "
-                                f"{cb.TOL:g}")  # fmt: skip
+                problems.append(
+                    f"the calibration on the 3-D robot's map did not converge: "
+                    f"residual {res_3d:.3g} above 5 x its tolerance "
+                    f"{cb.TOL:g}"
+                )
             how = "cached" if calibration_3d.cached else f"{calibration_3d.strides} strides"
-            law_name += (f"; calibrated again on the 3-D robot's map (residual "
-                         f"{np.max(np.abs(calibration_3d.residual)):.2g}, {how})")  # fmt: skip
+            law_name += (
+                f"; calibrated again on the 3-D robot's map (residual "
+                f"{np.max(np.abs(calibration_3d.residual)):.2g}, {how})"
+            )
         lap("calibration_3d")
         snapshot_3d = resume
         resume = perturbed(machine_3d, snapshot_3d, **(perturbation or {}))
-    out = run(robot, law, strides, hip, signs, first_apex=start, resume=resume, **common,
-              **lateral_laws_used)  # fmt: skip
+    out = run(
+        robot,
+        law,
+        strides,
+        hip,
+        signs,
+        first_apex=start,
+        resume=resume,
+        **common,
+        **lateral_laws_used,
+    )
     lap("run")
     if three_d and basin:
         for name, push in basin_starts(machine_3d.vs, T * ts).items():
             robot_b, rest = basin_robot(machine_3d, push)
             state = perturbed(robot_b, snapshot_3d, **rest)
-            b = run(robot_b, law, strides, hip, signs, first_apex=start, resume=state,
-                    **common, **lateral_laws_used)  # fmt: skip
+            b = run(
+                robot_b,
+                law,
+                strides,
+                hip,
+                signs,
+                first_apex=start,
+                resume=state,
+                **common,
+                **lateral_laws_used,
+            )
             metrics = {k: lateral_metrics(b)[k] for k in LATERAL_KEYS}
-            basin_rows.append({"start": name, **push, "strides": b.strides, "fell": b.fell,
-                               "reason": b.reason, **metrics})  # fmt: skip
+            basin_rows.append(
+                {
+                    "start": name,
+                    **push,
+                    "strides": b.strides,
+                    "fell": b.fell,
+                    "reason": b.reason,
+                    **metrics,
+                }
+            )
         lap("basin")
     # the verdict: the drive's four ratings on the commanded torque, saturation, the designed
     # gait, the stride law, the supply (verdict.py)
@@ -363,10 +427,20 @@ def verify(
         reasons.append(gait["reason"])
     reasons += problems
     duration = (out.apex_times[-1] - out.apex_times[0]) if out.strides else 0.0
-    motor = {k: v for k, v in spec.drive.to_dict().items()
-             if isinstance(v, float) and k in vd.MOTOR_KEYS}  # fmt: skip
-    power = vd.electrical(out.t, out.torque, out.speed, hip_stats, out.work, duration, motor,
-                          _model_side(sheet), motors_per_hip=robot.hips_per_leg)  # fmt: skip
+    motor = {
+        k: v for k, v in spec.drive.to_dict().items() if isinstance(v, float) and k in vd.MOTOR_KEYS
+    }
+    power = vd.electrical(
+        out.t,
+        out.torque,
+        out.speed,
+        hip_stats,
+        out.work,
+        duration,
+        motor,
+        _model_side(sheet),
+        motors_per_hip=robot.hips_per_leg,
+    )
     if power["reason"]:
         reasons.append(power["reason"])
     lateral = lateral_metrics(out) if three_d else {}
@@ -473,22 +547,53 @@ RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
 CACHE_3D = "verify_calibration3d.json"
 
 
-def _calibrate_3d(folder, machine, planar_law, hip, signs, T, timing, snapshot, laws,
-                  torque_limit, swing, cache, sheet):  # fmt: skip
+def _calibrate_3d(
+    folder,
+    machine,
+    planar_law,
+    hip,
+    signs,
+    T,
+    timing,
+    snapshot,
+    laws,
+    torque_limit,
+    swing,
+    cache,
+    sheet,
+):
     """calibrate.calibrate on the 3-D robot (its lateral laws on), from the planar robot's
     calibrated law and apex state; cached in DIR/verify_calibration3d.json."""
     from . import calibrate as cb
 
-    key = cb.cache_key(SWING_REFERENCE, "3d, best iterate", machine.source,
-                       _design_bytes(sheet), swing, list(signs), T, repr(hip),
-                       {k: law_gains(v) for k, v in laws.items()})  # fmt: skip
+    key = cb.cache_key(
+        SWING_REFERENCE,
+        "3d, best iterate",
+        machine.source,
+        _design_bytes(sheet),
+        swing,
+        list(signs),
+        T,
+        repr(hip),
+        {k: law_gains(v) for k, v in laws.items()},
+    )
     if cache:
         found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
         if found is not None:
             return found
-    cal = cb.calibrate(machine, planar_law, hip, signs, T, timing, torque_limit=torque_limit,
-                       swing=swing, snapshot=snapshot, run_options=laws,
-                       keep_best=True)  # fmt: skip
+    cal = cb.calibrate(
+        machine,
+        planar_law,
+        hip,
+        signs,
+        T,
+        timing,
+        torque_limit=torque_limit,
+        swing=swing,
+        snapshot=snapshot,
+        run_options=laws,
+        keep_best=True,
+    )
     if cache:
         cb.save(cal, folder / CACHE_3D, key)
     return cal
@@ -507,9 +612,22 @@ def _design_bytes(sheet: dict) -> bytes:
 
 def verdict_record(result: VerifyResult) -> dict:
     """What design.json keeps of a verify run: the verdict, its margins and the electrical side."""
-    keys = ("passed", "reasons", "margins", "binding", "strides_requested", "strides_completed",
-            "fell", "within_limits", "on_designed_gait", "saturated_fraction", "calibration_ok",
-            "law", "swing", "controller")  # fmt: skip
+    keys = (
+        "passed",
+        "reasons",
+        "margins",
+        "binding",
+        "strides_requested",
+        "strides_completed",
+        "fell",
+        "within_limits",
+        "on_designed_gait",
+        "saturated_fraction",
+        "calibration_ok",
+        "law",
+        "swing",
+        "controller",
+    )
     record = {k: getattr(result, k) for k in keys}
     record["electrical"] = {k: result.electrical[k] for k in ("mujoco", "model")}
     record["summary"] = vd.summary_line(result.to_dict())
@@ -526,8 +644,14 @@ def _record_in_design(folder: Path, result: VerifyResult, key: str = VERDICT_KEY
 
 def _model_side(sheet: dict) -> dict:
     """The design model's prediction of what the run measures (design.json's sheet)."""
-    keys = ("hip_torque_rms", "hip_torque_peak", "hip_speed", "hip_speed_rms",
-            "electrical_power", "run_time_100wh")  # fmt: skip
+    keys = (
+        "hip_torque_rms",
+        "hip_torque_peak",
+        "hip_speed",
+        "hip_speed_rms",
+        "electrical_power",
+        "run_time_100wh",
+    )
     out = {}
     for k in keys:
         v = sheet.get(k)
@@ -540,11 +664,15 @@ def _consistency(machine: Machine, spec) -> list[str]:
     m = machine.m
     pairs = (
         ("mass", float(sum(m.body_mass)), spec.mass, "kg"),
-        ("virtual leg stiffness", float(m.jnt_stiffness[m.joint("leg_b").id]),
-         spec.virtual_leg_stiffness, "N/m"),
+        (
+            "virtual leg stiffness",
+            float(m.jnt_stiffness[m.joint("leg_b").id]),
+            spec.virtual_leg_stiffness,
+            "N/m",
+        ),
         ("leg length", machine.l0, spec.leg_length, "m"),
         ("gear", float(machine.gear[0]), spec.drive.reduction, ""),
-    )  # fmt: skip
+    )
     return [
         f"robot.xml's {name} {got:.6g} {unit} is not design.json's {want:.6g} {unit} "
         "(`quadbound mjcf --design DIR` rewrites it)"

@@ -58,17 +58,28 @@ def lateral_metrics(out) -> dict:
     roll or the yaw drift exceed LATERAL_LIMIT_DEG."""
     lat = np.asarray(out.lateral, dtype=float).reshape(-1, 3)
     if not len(lat):
-        return {"roll_max_deg": math.nan, "yaw_drift_deg": math.nan, "lateral_drift_m": math.nan,
-                "reasons": []}  # fmt: skip
+        return {
+            "roll_max_deg": math.nan,
+            "yaw_drift_deg": math.nan,
+            "lateral_drift_m": math.nan,
+            "reasons": [],
+        }
     roll = float(np.degrees(np.max(np.abs(lat[:, 0]))))
     yaw = float(np.degrees(np.max(np.abs(lat[:, 1] - lat[0, 1]))))
     side = float(np.max(np.abs(lat[:, 2] - lat[0, 2])))
-    reasons = [f"{what} {value:.3g} deg > {LATERAL_LIMIT_DEG:g} deg"
-               for what, value in (("|roll|", roll), ("yaw drift", yaw))
-               if not value <= LATERAL_LIMIT_DEG]  # fmt: skip
-    return {"roll_max_deg": roll, "yaw_drift_deg": yaw, "lateral_drift_m": side,
-            "lateral_limit_deg": LATERAL_LIMIT_DEG,
-            "lateral_per_stride": _at_apexes(out, lat), "reasons": reasons}  # fmt: skip
+    reasons = [
+        f"{what} {value:.3g} deg > {LATERAL_LIMIT_DEG:g} deg"
+        for what, value in (("|roll|", roll), ("yaw drift", yaw))
+        if not value <= LATERAL_LIMIT_DEG
+    ]
+    return {
+        "roll_max_deg": roll,
+        "yaw_drift_deg": yaw,
+        "lateral_drift_m": side,
+        "lateral_limit_deg": LATERAL_LIMIT_DEG,
+        "lateral_per_stride": _at_apexes(out, lat),
+        "reasons": reasons,
+    }
 
 
 def _at_apexes(out, lat) -> list:
@@ -98,9 +109,14 @@ def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> 
         omega = ROLL_GAIN * 2.0 / stance_time
         leg, arm, _ = leg_parts(machine)
         omega_swing = SWING_BANDWIDTH / stride_time
-        laws["roll_law"] = RollLaw(machine, roll * omega**2, 2.0 * ROLL_DAMPING * roll * omega,
-                                   (leg + arm) * omega_swing**2, 2.0 * (leg + arm) * omega_swing,
-                                   _peak_torque(machine, f"abd_{machine.legs[0]}"))  # fmt: skip
+        laws["roll_law"] = RollLaw(
+            machine,
+            roll * omega**2,
+            2.0 * ROLL_DAMPING * roll * omega,
+            (leg + arm) * omega_swing**2,
+            2.0 * (leg + arm) * omega_swing,
+            _peak_torque(machine, f"abd_{machine.legs[0]}"),
+        )
     return laws
 
 

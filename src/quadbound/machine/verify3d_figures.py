@@ -35,9 +35,11 @@ def figures(folder: Path, out, result: dict, machine) -> None:
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     lim = result.get("lateral_limit_deg", np.nan)
-    rows = ((np.degrees(lat[:, 0]), "roll (deg)", lim),
-            (np.degrees(lat[:, 1] - lat[0, 1]), "yaw - yaw at start (deg)", lim),
-            (1e3 * (lat[:, 2] - lat[0, 2]), "lateral position (mm)", None))  # fmt: skip
+    rows = (
+        (np.degrees(lat[:, 0]), "roll (deg)", lim),
+        (np.degrees(lat[:, 1] - lat[0, 1]), "yaw - yaw at start (deg)", lim),
+        (1e3 * (lat[:, 2] - lat[0, 2]), "lateral position (mm)", None),
+    )
     for ax, (values, label, limit) in zip(axes[1], rows, strict=True):
         ax.plot(t[: len(values)], values, lw=0.9)
         if limit is not None:
@@ -47,10 +49,12 @@ def figures(folder: Path, out, result: dict, machine) -> None:
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
-    fig.suptitle(f"The 3-D robot, {result['strides_completed']} strides ({status}): |roll| max "
-                 f"{result['roll_max_deg']:.3g} deg, yaw drift {result['yaw_drift_deg']:.3g} "
-                 f"deg, lateral drift {1e3 * result['lateral_drift_m']:.3g} mm",
-                 fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"The 3-D robot, {result['strides_completed']} strides ({status}): |roll| max "
+        f"{result['roll_max_deg']:.3g} deg, yaw drift {result['yaw_drift_deg']:.3g} "
+        f"deg, lateral drift {1e3 * result['lateral_drift_m']:.3g} mm",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(folder / FIGURES_3D[0], dpi=90)
     plt.close(fig)

@@ -17,33 +17,47 @@ SECTION_END = "<!-- quadbound verify 3d: end -->"
 
 def _table(header, rows, ident="") -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>"
-                   for row in rows)  # fmt: skip
-    return f"<table{f' id={ident!r}' if ident else ''}><thead><tr>{head}</tr></thead>" \
-           f"<tbody>{body}</tbody></table>"  # fmt: skip
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return (
+        f"<table{f' id={ident!r}' if ident else ''}><thead><tr>{head}</tr></thead>"
+        f"<tbody>{body}</tbody></table>"
+    )
 
 
 def basin_rows(result: dict) -> list[tuple]:
     """(start, strides run, |roll| max deg, yaw drift deg, lateral drift m) per basin start."""
-    return [(b["start"], f"{b['strides']} of {result['strides_requested']}"
-             + (" (fell)" if b["fell"] else ""), f"{b['roll_max_deg']:.3g}",
-             f"{b['yaw_drift_deg']:.3g}", f"{b['lateral_drift_m']:.3g}")
-            for b in result.get("basin") or []]  # fmt: skip
+    return [
+        (
+            b["start"],
+            f"{b['strides']} of {result['strides_requested']}" + (" (fell)" if b["fell"] else ""),
+            f"{b['roll_max_deg']:.3g}",
+            f"{b['yaw_drift_deg']:.3g}",
+            f"{b['lateral_drift_m']:.3g}",
+        )
+        for b in result.get("basin") or []
+    ]
 
 
 def section_html(folder: Path, result: dict) -> str:
     """The report's "Run in MuJoCo, 3-D" section for the 3-D verify ``result`` in ``folder``."""
     r = result
     rows = [
-        ("Strides run", f"{r['strides_completed']} of {r['strides_requested']}"
-         + (f" (fell: {r['reason']})" if r["fell"] else "")),
+        (
+            "Strides run",
+            f"{r['strides_completed']} of {r['strides_requested']}"
+            + (f" (fell: {r['reason']})" if r["fell"] else ""),
+        ),
         ("|roll| max", f"{r['roll_max_deg']:.3g} deg (at most {r['lateral_limit_deg']:g})"),
         ("Yaw drift", f"{r['yaw_drift_deg']:.3g} deg (at most {r['lateral_limit_deg']:g})"),
         ("Lateral drift", f"{r['lateral_drift_m']:.3g} m"),
-        ("Hip torque commanded, peak / rms", f"{r['hip_torque_peak']:.4g} / "
-         f"{r['hip_torque_rms']:.4g} N m per physical hip"),
+        (
+            "Hip torque commanded, peak / rms",
+            f"{r['hip_torque_peak']:.4g} / {r['hip_torque_rms']:.4g} N m per physical hip",
+        ),
         ("Stride law", r["controller"] + "; per pair of legs (each leg half the stance torque)"),
-    ]  # fmt: skip
+    ]
     info = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
     basin = basin_rows(r)
     header = ("start", "strides", "|roll| max (deg)", "yaw drift (deg)", "lateral drift (m)")
@@ -55,9 +69,11 @@ def section_html(folder: Path, result: dict) -> str:
         if p.is_file():
             kind = "gif" if name.endswith(".gif") else "png"
             data = base64.b64encode(p.read_bytes()).decode()
-            imgs.append(f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
-                        "style='max-width:100%'>"
-                        f"<figcaption>{name}</figcaption></figure>")  # fmt: skip
+            imgs.append(
+                f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
+                "style='max-width:100%'>"
+                f"<figcaption>{name}</figcaption></figure>"
+            )
     cls = "passed" if r["passed"] else "failed"
     return (
         f"{SECTION_START}\n<section id='mujoco3d'><h2>Run in MuJoCo, 3-D</h2>"

@@ -10,8 +10,13 @@ import numpy as np
 
 from .model import Machine, MachineModel
 
-FIGURES = ("verify_apex.png", "verify_hip.png", "verify_motor.png", "verify_frames.png",
-           "verify_render.png")  # fmt: skip
+FIGURES = (
+    "verify_apex.png",
+    "verify_hip.png",
+    "verify_motor.png",
+    "verify_frames.png",
+    "verify_render.png",
+)
 ANIMATION = "verify_run.gif"  # the last strides by MuJoCo's renderer
 
 
@@ -23,8 +28,12 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = ("height y / l0", "pitch theta (rad)", "speed xdot / sqrt(g l0)",
-             "pitch rate thetadot sqrt(l0/g)")  # fmt: skip
+    names = (
+        "height y / l0",
+        "pitch theta (rad)",
+        "speed xdot / sqrt(g l0)",
+        "pitch rate thetadot sqrt(l0/g)",
+    )
     apexes = np.asarray(out.apexes, dtype=float).reshape(-1, 4)
     nominal = np.asarray(result["template_apex"])
     fixed = np.asarray(result["fixed_point_apex"])
@@ -34,16 +43,20 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         ax.plot(np.arange(len(apexes)), apexes[:, k], "o-", ms=3, label="MuJoCo")
         ax.axhline(nominal[k], color="k", ls="--", lw=1, label="template fixed point")
         if mujoco_fp:
-            ax.axhline(fixed[k], color="tab:red", ls=":", lw=1.2,
-                       label="MuJoCo fixed point (the law's)")  # fmt: skip
+            ax.axhline(
+                fixed[k], color="tab:red", ls=":", lw=1.2, label="MuJoCo fixed point (the law's)"
+            )
         ax.set_ylabel(names[k])
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("apex (stride)")
     axes[0, 0].legend(fontsize=8)
     status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
-    fig.suptitle(f"Apex states per stride ({result['strides_completed']} strides, {status}; "
-                 f"law: {result['law']}, swing: {result['swing']})", fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"Apex states per stride ({result['strides_completed']} strides, {status}; "
+        f"law: {result['law']}, swing: {result['swing']})",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(folder / FIGURES[0], dpi=90)
     plt.close(fig)
@@ -61,20 +74,41 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     cmd = np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]
     for i, name in enumerate(("back", "front")):
-        a1.plot(t, cmd[:, i], lw=1.0, ls="-.", color=("navy", "darkred")[i],
-                label=f"{name} commanded")  # fmt: skip
+        a1.plot(
+            t, cmd[:, i], lw=1.0, ls="-.", color=("navy", "darkred")[i], label=f"{name} commanded"
+        )
         a1.plot(t, tq[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")
         line = a2.plot(t, sp[:, i], lw=0.9, color=f"C{i}", label=f"{name} hip")[0]
-        a2.fill_between(t, -0.5, 0.5, where=stance[:, i], color=line.get_color(), alpha=0.5,
-                        lw=0, label=f"{name} stance")  # fmt: skip
-    pairs = ((a1, lim["torque_continuous"], lim["torque_peak"], "N m"),
-             (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"))  # fmt: skip
+        a2.fill_between(
+            t,
+            -0.5,
+            0.5,
+            where=stance[:, i],
+            color=line.get_color(),
+            alpha=0.5,
+            lw=0,
+            label=f"{name} stance",
+        )
+    pairs = (
+        (a1, lim["torque_continuous"], lim["torque_peak"], "N m"),
+        (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"),
+    )
     for a, cont, peak, unit in pairs:
         for sgn in (1, -1):
-            a.axhline(sgn * cont, color="tab:orange", ls="--", lw=1,
-                      label=f"continuous {cont:.3g} {unit}" if sgn > 0 else None)  # fmt: skip
-            a.axhline(sgn * peak, color="tab:red", ls=":", lw=1.2,
-                      label=f"peak {peak:.3g} {unit}" if sgn > 0 else None)  # fmt: skip
+            a.axhline(
+                sgn * cont,
+                color="tab:orange",
+                ls="--",
+                lw=1,
+                label=f"continuous {cont:.3g} {unit}" if sgn > 0 else None,
+            )
+            a.axhline(
+                sgn * peak,
+                color="tab:red",
+                ls=":",
+                lw=1.2,
+                label=f"peak {peak:.3g} {unit}" if sgn > 0 else None,
+            )
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, 1.02))
     a1.set_ylabel("hip torque per physical hip (N m)")
@@ -83,10 +117,13 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         a1.set_ylim(-peak_cmd, peak_cmd)
     a2.set_ylabel("hip speed (rad/s)")
     a2.set_xlabel("time (s)")
-    fig.suptitle(f"Hip torque (applied; dash-dot: commanded) and speed per physical hip, the last "
-                 f"strides\n(whole run, commanded: peak {result['hip_torque_peak']:.3g} N m, rms "
-                 f"{result['hip_torque_rms']:.3g} N m; speed peak {result['hip_speed_peak']:.3g}, "
-                 f"rms {result['hip_speed_rms']:.3g} rad/s)", fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"Hip torque (applied; dash-dot: commanded) and speed per physical hip, the last "
+        f"strides\n(whole run, commanded: peak {result['hip_torque_peak']:.3g} N m, rms "
+        f"{result['hip_torque_rms']:.3g} N m; speed peak {result['hip_speed_peak']:.3g}, "
+        f"rms {result['hip_speed_rms']:.3g} rad/s)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(folder / FIGURES[1], dpi=90)
     plt.close(fig)
@@ -95,8 +132,10 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     _strip(folder / FIGURES[3], out, machine, plt)
     why = rendered(folder, out, machine)
     if why:
-        result["notes"].append(f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
-                               "from the body poses instead")  # fmt: skip
+        result["notes"].append(
+            f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
+            "from the body poses instead"
+        )
 
 
 def _last_strides(out, strides: float = 1.5) -> list:
@@ -104,13 +143,13 @@ def _last_strides(out, strides: float = 1.5) -> list:
     frames = out.frames
     if not frames:
         return []
-    span = (strides * (out.apex_times[-1] - out.apex_times[-2]) if len(out.apex_times) > 1
-            else 0.5)  # fmt: skip
+    span = strides * (out.apex_times[-1] - out.apex_times[-2]) if len(out.apex_times) > 1 else 0.5
     return [f for f in frames if f[0] >= frames[-1][0] - span] or frames
 
 
-def rendered(folder: Path, out, machine: MachineModel, strip: str = FIGURES[4],
-             animation: str = ANIMATION) -> str:  # fmt: skip
+def rendered(
+    folder: Path, out, machine: MachineModel, strip: str = FIGURES[4], animation: str = ANIMATION
+) -> str:
     """The strip (10 frames of the last stride and a half, verify_render.png) and the animation
     (the last three strides, verify_run.gif) by MuJoCo's renderer; "" or why there are none (no
     headless GL)."""
@@ -149,30 +188,84 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     known = math.isfinite(stall) and math.isfinite(w0)
     line = stall * (1.0 - w / w0) if known else np.full_like(w, np.inf)
     inter = np.where(w <= wp, np.minimum(tp, np.maximum(line, 0.0)), 0.0)
-    ax.fill_between(w, 0.0, inter, color="tab:orange", alpha=0.18, lw=0,
-                    label=f"intermittent: peak {tp:.3g} N m under the motor line, "
-                    f"<= {wp:.4g} rad/s")  # fmt: skip
+    ax.fill_between(
+        w,
+        0.0,
+        inter,
+        color="tab:orange",
+        alpha=0.18,
+        lw=0,
+        label=f"intermittent: peak {tp:.3g} N m under the motor line, <= {wp:.4g} rad/s",
+    )
     cont = np.where(w <= wc, np.minimum(tc, inter), 0.0)
-    ax.fill_between(w, 0.0, cont, color="tab:green", alpha=0.3, lw=0,
-                    label=f"continuous: {tc:.3g} N m, <= {wc:.4g} rad/s")  # fmt: skip
+    ax.fill_between(
+        w,
+        0.0,
+        cont,
+        color="tab:green",
+        alpha=0.3,
+        lw=0,
+        label=f"continuous: {tc:.3g} N m, <= {wc:.4g} rad/s",
+    )
     if np.isfinite(line).any():
         ax.plot(w, line, color="0.4", lw=0.8, ls="--", label="motor torque-speed line")
-    ax.plot(sp.ravel(), tq.ravel(), ".", ms=1.5, color="tab:blue", alpha=0.5,
-            label="MuJoCo, applied (last strides)")  # fmt: skip
+    ax.plot(
+        sp.ravel(),
+        tq.ravel(),
+        ".",
+        ms=1.5,
+        color="tab:blue",
+        alpha=0.5,
+        label="MuJoCo, applied (last strides)",
+    )
     beyond = cmd > tq + 1e-12
     if beyond.any():
-        ax.plot(sp[beyond], cmd[beyond], ".", ms=2.5, color="tab:red",
-                label="MuJoCo, commanded beyond the drive")  # fmt: skip
+        ax.plot(
+            sp[beyond],
+            cmd[beyond],
+            ".",
+            ms=2.5,
+            color="tab:red",
+            label="MuJoCo, commanded beyond the drive",
+        )
     m = result["margins"]
-    ax.plot([m["speed_rms"]["value"] * g], [m["torque_rms"]["value"] * to_motor], "*", ms=13,
-            color="tab:blue", mec="k", label="MuJoCo RMS point (commanded torque)")  # fmt: skip
-    ax.plot([m["speed_peak"]["value"] * g], [result["hip_torque_applied_peak"] * to_motor], "^",
-            ms=9, color="tab:blue", mec="k", label="MuJoCo peaks (applied)")  # fmt: skip
+    ax.plot(
+        [m["speed_rms"]["value"] * g],
+        [m["torque_rms"]["value"] * to_motor],
+        "*",
+        ms=13,
+        color="tab:blue",
+        mec="k",
+        label="MuJoCo RMS point (commanded torque)",
+    )
+    ax.plot(
+        [m["speed_peak"]["value"] * g],
+        [result["hip_torque_applied_peak"] * to_motor],
+        "^",
+        ms=9,
+        color="tab:blue",
+        mec="k",
+        label="MuJoCo peaks (applied)",
+    )
     if math.isfinite(model.get("hip_torque_rms", math.nan)):
-        ax.plot([model.get("hip_speed_rms", math.nan) * g], [model["hip_torque_rms"] * to_motor],
-                "*", ms=13, color="tab:purple", mec="k", label="model RMS point")  # fmt: skip
-        ax.plot([model["hip_speed"] * g], [model["hip_torque_peak"] * to_motor], "^", ms=9,
-                color="tab:purple", mec="k", label="model peaks")  # fmt: skip
+        ax.plot(
+            [model.get("hip_speed_rms", math.nan) * g],
+            [model["hip_torque_rms"] * to_motor],
+            "*",
+            ms=13,
+            color="tab:purple",
+            mec="k",
+            label="model RMS point",
+        )
+        ax.plot(
+            [model["hip_speed"] * g],
+            [model["hip_torque_peak"] * to_motor],
+            "^",
+            ms=9,
+            color="tab:purple",
+            mec="k",
+            label="model peaks",
+        )
     top = np.nanmax([tp, tc]) * 1.5
     ax.set_xlim(0.0, w_top)
     ax.set_ylim(0.0, top)
@@ -180,8 +273,11 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     ax.set_ylabel("motor torque |tau_m| (N m)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title(f"The motor's operating points (SI, at the motor shaft): hip torque / (g_p n_g), "
-                 f"hip speed x g_p (g_p {g:.4g}, n_g {n:.3g})", fontsize=10)  # fmt: skip
+    ax.set_title(
+        f"The motor's operating points (SI, at the motor shaft): hip torque / (g_p n_g), "
+        f"hip speed x g_p (g_p {g:.4g}, n_g {n:.3g})",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)
@@ -201,8 +297,13 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
         shade = 0.25 + 0.75 * k / max(len(idx) - 1, 1)
         x, z, th = q[0], q[1], q[2]
         hips = [(x + h * math.cos(th), z + h * math.sin(th)) for h in machine.hx]
-        ax.plot([hips[0][0], hips[1][0]], [hips[0][1], hips[1][1]], "-", lw=4,
-                color=(0.2, 0.35, 0.7, shade))  # fmt: skip
+        ax.plot(
+            [hips[0][0], hips[1][0]],
+            [hips[0][1], hips[1][1]],
+            "-",
+            lw=4,
+            color=(0.2, 0.35, 0.7, shade),
+        )
         for i, (hx, hz) in enumerate(hips):
             gam = q[3 + 2 * i] + th
             lc = machine.l_center + q[4 + 2 * i]
@@ -216,9 +317,11 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
     ax.set_ylim(-0.1 * l0, 1.6 * l0)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
-    ax.set_title("The robot in MuJoCo: frames of its last stride(s), light to dark in time "
-                 "(a swinging toe below the ground: its contact is off, as a folded leg)",
-                 fontsize=9)  # fmt: skip
+    ax.set_title(
+        "The robot in MuJoCo: frames of its last stride(s), light to dark in time "
+        "(a swinging toe below the ground: its contact is off, as a folded leg)",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

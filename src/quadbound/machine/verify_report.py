@@ -48,23 +48,38 @@ def verdict_rows(result: dict) -> list[tuple[str, str, str, str]]:
     el = result["electrical"]
     run_el, mod_el, mot = el["mujoco"], el.get("model") or {}, el["motor"]
     rows = []
-    names = {"torque_rms": ("RMS hip torque (commanded)", "hip_torque_rms"),
-             "torque_peak": ("Peak hip torque (commanded)", "hip_torque_peak"),
-             "speed_rms": ("RMS hip speed", "hip_speed_rms"),
-             "speed_peak": ("Peak hip speed", "hip_speed")}  # fmt: skip
+    names = {
+        "torque_rms": ("RMS hip torque (commanded)", "hip_torque_rms"),
+        "torque_peak": ("Peak hip torque (commanded)", "hip_torque_peak"),
+        "speed_rms": ("RMS hip speed", "hip_speed_rms"),
+        "speed_peak": ("Peak hip speed", "hip_speed"),
+    }
     for check, (label, key) in names.items():
         g = m[check]
-        rows.append((label, f"{_row_value(g['value'], g['unit'])} ({_left(g['use'])})",
-                     _row_value(model.get(key), g["unit"]),
-                     f"{_row_value(g['limit'], g['unit'])} "
-                     f"({'continuous' if 'rms' in check else 'peak'})"))  # fmt: skip
+        rows.append(
+            (
+                label,
+                f"{_row_value(g['value'], g['unit'])} ({_left(g['use'])})",
+                _row_value(model.get(key), g["unit"]),
+                f"{_row_value(g['limit'], g['unit'])} "
+                f"({'continuous' if 'rms' in check else 'peak'})",
+            )
+        )
     sat = r["saturated_fraction"]
-    rows.append(("Steps at a drive limit (back / front hip)",
-                 f"{sat[0]:.2%} / {sat[1]:.2%}", "0 (the model is not clipped)",
-                 f"at most {vd.SATURATED_MAX:.0%}"))  # fmt: skip
+    rows.append(
+        (
+            "Steps at a drive limit (back / front hip)",
+            f"{sat[0]:.2%} / {sat[1]:.2%}",
+            "0 (the model is not clipped)",
+            f"at most {vd.SATURATED_MAX:.0%}",
+        )
+    )
     gait = r["gait"]
-    for name, label in (("apex_height", "Apex height y/l0"), ("froude", "Froude number"),
-                        ("pitch_rate", "Apex pitch rate (sqrt(l0/g))")):  # fmt: skip
+    for name, label in (
+        ("apex_height", "Apex height y/l0"),
+        ("froude", "Froude number"),
+        ("pitch_rate", "Apex pitch rate (sqrt(l0/g))"),
+    ):
         tol = gait["tolerance"][name]
         rows.append(
             (
@@ -75,20 +90,34 @@ def verdict_rows(result: dict) -> list[tuple[str, str, str, str]]:
             )
         )
     rows += [
-        ("Motor current RMS / peak", f"{_row_value(run_el['current_rms'])} / "
-         f"{_row_value(run_el['current_peak'], 'A')}",
-         f"{_row_value(mod_el.get('current_rms'))} / {_row_value(mod_el.get('current_peak'), 'A')}",
-         f"k_t {_row_value(mot['torque_constant'], 'N m/A')}"),
-        ("Voltage needed (k_e omega + R I)", _row_value(run_el["voltage_needed"], "V"),
-         _row_value(mod_el.get("voltage_needed"), "V") + " (both peaks at once)",
-         f"{_row_value(mot['voltage'], 'V')} nominal"),
-        ("Electrical power, four motors", _row_value(run_el["electrical_power"], "W")
-         + f" (mech. {_row_value(run_el['mechanical_power'], 'W')}, I^2R "
-           f"{_row_value(run_el['copper_loss'], 'W')})",
-         _row_value(mod_el.get("electrical_power"), "W"), ""),
-        ("Run time per 100 Wh", _row_value(run_el["run_time_100wh"], "min"),
-         _row_value(mod_el.get("run_time_100wh"), "min"), ""),
-    ]  # fmt: skip
+        (
+            "Motor current RMS / peak",
+            f"{_row_value(run_el['current_rms'])} / {_row_value(run_el['current_peak'], 'A')}",
+            f"{_row_value(mod_el.get('current_rms'))} / "
+            f"{_row_value(mod_el.get('current_peak'), 'A')}",
+            f"k_t {_row_value(mot['torque_constant'], 'N m/A')}",
+        ),
+        (
+            "Voltage needed (k_e omega + R I)",
+            _row_value(run_el["voltage_needed"], "V"),
+            _row_value(mod_el.get("voltage_needed"), "V") + " (both peaks at once)",
+            f"{_row_value(mot['voltage'], 'V')} nominal",
+        ),
+        (
+            "Electrical power, four motors",
+            _row_value(run_el["electrical_power"], "W")
+            + f" (mech. {_row_value(run_el['mechanical_power'], 'W')}, I^2R "
+            f"{_row_value(run_el['copper_loss'], 'W')})",
+            _row_value(mod_el.get("electrical_power"), "W"),
+            "",
+        ),
+        (
+            "Run time per 100 Wh",
+            _row_value(run_el["run_time_100wh"], "min"),
+            _row_value(mod_el.get("run_time_100wh"), "min"),
+            "",
+        ),
+    ]
     return rows
 
 
@@ -101,28 +130,42 @@ def section_html(folder: Path, result: dict) -> str:
     rows = [
         ("Stride law", r["controller"]),
         ("Stride law; swing servo", f"{r.get('law', '')}; {r.get('swing', '')}"),
-        ("Strides run", f"{r['strides_completed']} of {r['strides_requested']}"
-         + (f" (fell: {r['reason']})" if r["fell"] else "")),
-        ("Apex error to the law's fixed point, stride 10 / last",
-         f"{_at(r['apex_error_per_stride'], 9):.3g} / {_at(r['apex_error_per_stride'], -1):.3g}"
-         + (f" (within {r['converged_below']:g} from stride {r['converged_after']})"
-            if r.get("converged_after") else "")),
+        (
+            "Strides run",
+            f"{r['strides_completed']} of {r['strides_requested']}"
+            + (f" (fell: {r['reason']})" if r["fell"] else ""),
+        ),
+        (
+            "Apex error to the law's fixed point, stride 10 / last",
+            f"{_at(r['apex_error_per_stride'], 9):.3g} / {_at(r['apex_error_per_stride'], -1):.3g}"
+            + (
+                f" (within {r['converged_below']:g} from stride {r['converged_after']})"
+                if r.get("converged_after")
+                else ""
+            ),
+        ),
         ("Timestep", f"{r['timestep']:.3g} s ({r['steps_per_second']:.3g} steps/s)"),
         ("Passive first stride, error vs the template", f"{r['passive_first_stride_error']:.3g}"),
         ("First stride with the nominal inputs, error", f"{r['first_stride_error']:.3g}"),
-        ("Hip work per stride (mean) / template loss",
-         f"{np.mean(work) if work else float('nan'):.4g} / {loss:.4g} J"),
-        ("Leg mass per physical leg; rotor inertia",
-         f"{r['leg_mass']:.3g} kg; {r['rotor_inertia']}"),
-    ]  # fmt: skip
+        (
+            "Hip work per stride (mean) / template loss",
+            f"{np.mean(work) if work else float('nan'):.4g} / {loss:.4g} J",
+        ),
+        (
+            "Leg mass per physical leg; rotor inertia",
+            f"{r['leg_mass']:.3g} kg; {r['rotor_inertia']}",
+        ),
+    ]
     table = "".join(f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows)
     checks = "".join(
         "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
         for row in verdict_rows(r)
     )
-    checks = ("<table id='mujoco-checks'><thead><tr><th>quantity</th><th>MuJoCo</th>"
-              "<th>design model (the sheet)</th><th>rating / target</th></tr></thead>"
-              f"<tbody>{checks}</tbody></table>")  # fmt: skip
+    checks = (
+        "<table id='mujoco-checks'><thead><tr><th>quantity</th><th>MuJoCo</th>"
+        "<th>design model (the sheet)</th><th>rating / target</th></tr></thead>"
+        f"<tbody>{checks}</tbody></table>"
+    )
     reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
     reasons = f"<ul id='mujoco-reasons'>{reasons}</ul>" if reasons else ""
     imgs = []
@@ -176,10 +219,15 @@ def write_section(folder: Path, result: dict) -> None:
         at = h + len("</h1>") if h >= 0 else text.lower().find("<body>") + len("<body>")
         text = text[:at] + box + text[at:]
     text, _ = between(text, TITLE_START, TITLE_END, title_verdict(result["passed"]))
-    text = re.sub(r"<title>(.*?)(?: \((?:passed|FAILED) in MuJoCo\))?</title>",
-                  lambda mt: f"<title>{mt.group(1)} ("
-                  f"{'passed' if result['passed'] else 'FAILED'} in MuJoCo)</title>",
-                  text, count=1, flags=re.S)  # fmt: skip
+    text = re.sub(
+        r"<title>(.*?)(?: \((?:passed|FAILED) in MuJoCo\))?</title>",
+        lambda mt: (
+            f"<title>{mt.group(1)} ({'passed' if result['passed'] else 'FAILED'} in MuJoCo)</title>"
+        ),
+        text,
+        count=1,
+        flags=re.S,
+    )
     if "verdict.passed{" not in text:
         h = text.lower().find("</head>")
         text = text[:h] + VERDICT_CSS + text[h:] if h >= 0 else VERDICT_CSS + text

@@ -55,10 +55,15 @@ def index_map(design) -> Figure:
     names = tuple(INDEX_PANELS)
     w_e, w_p = design.inputs.weights
     m = design.inputs.target_mass
-    fig = plot_study(design.shapes, names, x=x, y=y, stars=False,
-                     title=f"Fig. 17: performance index, target m = {m:g} kg, "
-                           f"w_e = {w_e:g}, w_p = {w_p:g}",
-                     missing="infeasible: no gait, no drive, or no machine gait")  # fmt: skip
+    fig = plot_study(
+        design.shapes,
+        names,
+        x=x,
+        y=y,
+        stars=False,
+        title=f"Fig. 17: performance index, target m = {m:g} kg, w_e = {w_e:g}, w_p = {w_p:g}",
+        missing="infeasible: no gait, no drive, or no machine gait",
+    )
     axes, bars = _main_axes(fig, len(names))
     ox, oy = _optimum_xy(design, x, y)
     for ax, name in zip(axes, names, strict=True):
@@ -84,7 +89,7 @@ def _machine_marks(ax, design, x: str, y: str) -> None:
     ):
         if found[ok]:
             xs, ys = zip(*found[ok], strict=True)
-            ax.plot(xs, ys, ls="none", ms=6, mew=1.2, zorder=5, label=label, **style)  # fmt: skip
+            ax.plot(xs, ys, ls="none", ms=6, mew=1.2, zorder=5, label=label, **style)
 
 
 def energetics_maps(design) -> Figure:
@@ -123,15 +128,26 @@ def motor_load_figure(design, point: LoadPoint, demand=None) -> Figure:
     if has_fig12(demand):
         lengths = sorted({5.0, 10.0, 20.0, 40.0, round(s.length_ratio, 2)})
         masses = sorted({25.0, 50.0, 100.0, 200.0, round(s.mass_ratio, 1)})
-        fig = drive.fig12_motor_load(demand, lengths, masses, mass_ratio=s.mass_ratio,
-                    length_ratio=s.length_ratio, reduction=s.reduction, efficiency=s.efficiency,
-                    factors=design.details.factors)  # fmt: skip
+        fig = drive.fig12_motor_load(
+            demand,
+            lengths,
+            masses,
+            mass_ratio=s.mass_ratio,
+            length_ratio=s.length_ratio,
+            reduction=s.reduction,
+            efficiency=s.efficiency,
+            factors=design.details.factors,
+        )
         for k, ax in enumerate(fig.axes[:2]):
             _star_load(ax, point)
             if k == 0:
-                ax.plot([], [], label=f"optimum, Fr = {s.froude:g}: motor load "
-                        f"{point.torque_term + point.speed_term:.3g} (the sheet's)",
-                        **{**STAR, "ms": 12})  # fmt: skip
+                ax.plot(
+                    [],
+                    [],
+                    label=f"optimum, Fr = {s.froude:g}: motor load "
+                    f"{point.torque_term + point.speed_term:.3g} (the sheet's)",
+                    **{**STAR, "ms": 12},
+                )
             ax.legend(fontsize=8, loc="upper right", framealpha=0.95)  # the empty corner
         return fig
     title = f"Optimum's motor load, eq. (46): {s.motor_load:.3g}"
@@ -148,23 +164,36 @@ def drive_maps(design, point: LoadPoint) -> tuple[Figure, Figure]:
     s, inputs = design.optimum, design.inputs
     # one pair per class of identical sizing inputs: the same points, ~30x fewer to draw
     reps = design.pairs.take(design.details.drive_classes)
-    kw = dict(target_mass=inputs.target_mass, factors=inputs.factors, rho=inputs.rho,
-              pairs=reps, limits=inputs.limits, n=120)  # fmt: skip
+    kw = dict(
+        target_mass=inputs.target_mass,
+        factors=inputs.factors,
+        rho=inputs.rho,
+        pairs=reps,
+        limits=inputs.limits,
+        n=120,
+    )
     out = []
     for fn in (fig15_mass_ratio, fig16_payload):
         fig = fn(point.hip_torque, point.hip_speed, **kw)
-        fig.axes[1].set_title(f"catalogue pairs ({len(design.pairs)}) as {len(reps)} classes of "
-                              f"identical sizing, limits from {inputs.limits}",
-                              fontsize=9)  # fmt: skip
+        fig.axes[1].set_title(
+            f"catalogue pairs ({len(design.pairs)}) as {len(reps)} classes of "
+            f"identical sizing, limits from {inputs.limits}",
+            fontsize=9,
+        )
         left, right = fig.axes[:2]
         for c in right.collections:
             c.set_label(c.get_label().replace("feasible pairs", "classes with payload ≥ 0"))
         for ax in (left, right):
-            ax.plot([s.motor_size * 1e3], [s.reduction], label="chosen drive",
-                    **{**STAR, "ms": 16, "mec": "black"})  # fmt: skip
+            ax.plot(
+                [s.motor_size * 1e3],
+                [s.reduction],
+                label="chosen drive",
+                **{**STAR, "ms": 16, "mec": "black"},
+            )
         left.legend(fontsize=7, loc="upper right", framealpha=0.9)
-        right.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=3,
-                     frameon=False)  # fmt: skip
+        right.legend(
+            fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=3, frameon=False
+        )
         out.append(fig)
     return out[0], out[1]
 
@@ -176,20 +205,31 @@ def pareto_figure(design) -> Figure:
 
     sh, front, s = design.shapes, design.pareto, design.optimum
     name = COSTS[design.inputs.cost]
-    label = {"cost_of_locomotion": "cost of locomotion e*, eq. (40)",
-             "specific_resistance": "specific resistance E/(m g x)"}[name]  # fmt: skip
+    label = {
+        "cost_of_locomotion": "cost of locomotion e*, eq. (40)",
+        "specific_resistance": "specific resistance E/(m g x)",
+    }[name]
     cost = sh[name].values.ravel()
     payload = sh.payload.values.ravel()
     ok = np.isfinite(cost) & np.isfinite(payload)
     fig = Figure(figsize=(6.4, 4.6), layout="constrained")
     ax = fig.add_subplot()
     ax.scatter(cost[ok], payload[ok], s=14, color="0.65", label=f"feasible shapes ({ok.sum()})")
-    ax.plot(front[name].values, front.payload.values, "-o", color="tab:blue", ms=6,
-            mec="k", label=f"Pareto front ({front.sizes.get('front', 0)})")  # fmt: skip
+    ax.plot(
+        front[name].values,
+        front.payload.values,
+        "-o",
+        color="tab:blue",
+        ms=6,
+        mec="k",
+        label=f"Pareto front ({front.sizes.get('front', 0)})",
+    )
     ax.plot([getattr(s, name)], [s.payload], label="optimum (max P.I.)", **STAR)
-    ax.set(xlabel=f"{label} (lower is better)",
-           ylabel="payload of the best drive $m_p$ (kg)",
-           title="Payload against cost: each shape with its best drive")  # fmt: skip
+    ax.set(
+        xlabel=f"{label} (lower is better)",
+        ylabel="payload of the best drive $m_p$ (kg)",
+        title="Payload against cost: each shape with its best drive",
+    )
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
@@ -202,8 +242,11 @@ def sensitivity_figure(design) -> Figure:
     fig = Figure(figsize=(10.0, 3.8), layout="constrained")
     left, right = fig.subplots(1, 2)
     left.plot(w.w_e, w.r, "o-", color="tab:blue", label="r")
-    left.set(xlabel="cost weight $w_e$ (w_p = total - w_e)", ylabel="optimal r",
-             title="Optimum shape vs the weights")  # fmt: skip
+    left.set(
+        xlabel="cost weight $w_e$ (w_p = total - w_e)",
+        ylabel="optimal r",
+        title="Optimum shape vs the weights",
+    )
     left.yaxis.label.set_color("tab:blue")
     twin = left.twinx()
     twin.plot(w.w_e, w.p, "s--", color="tab:red", label="p")
@@ -211,8 +254,11 @@ def sensitivity_figure(design) -> Figure:
     left.axvline(design.inputs.weights[0], color="0.5", lw=0.8, ls=":")
     left.grid(alpha=0.3)
     right.plot(d.rho, d.payload, "o-", color="tab:green")
-    right.set(xlabel="body density ρ (kg/m³)", ylabel="optimum's payload (kg)",
-              title="Optimum vs the body density")  # fmt: skip
+    right.set(
+        xlabel="body density ρ (kg/m³)",
+        ylabel="optimum's payload (kg)",
+        title="Optimum vs the body density",
+    )
     right.yaxis.label.set_color("tab:green")
     right.ticklabel_format(axis="y", useOffset=False)
     twin2 = right.twinx()

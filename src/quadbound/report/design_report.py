@@ -101,8 +101,9 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     page = clock.step("html", _html, design, chosen, images, comparison, timings, out)
     timings["report"]["total"] = clock.total()
     index = out / "index.html"
-    index.write_text(page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"),
-                     encoding="utf-8")  # fmt: skip
+    index.write_text(
+        page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"), encoding="utf-8"
+    )
     (out / "design.json").write_text(design.to_json(timings=timings, **honest_fields(design)))
     write_evaluations(design, out)  # every shape's payload and costs, for the explorer
     if clock.progress is not None:
@@ -171,32 +172,64 @@ def _trajectory(design, chosen: OptimumDetails):
 # (files, figure builder, title, caption): each builder returns one figure per file; the
 # caption is a string or a function of (design, chosen)
 FIGURES = (
-    (("pi_map.png",), lambda d, c: figs.index_map(d), "Performance index map (Fig. 17)",
-     "Cost of locomotion, the best drive's payload and the P.I. of eq. (56) over the shape "
-     "grid; the red star is the optimum. Hatched: no feasible design."),
-    (("energetics.png",), lambda d, c: figs.energetics_maps(d), "Energetics over the shape grid",
-     "Mechanical (leg friction), ground and overall cost of locomotion; white stars: the "
-     "minimum over p for each r, hollow star: the global minimum, red star: the design's "
-     "optimum."),
-    (("motor_load.png",), lambda d, c: figs.motor_load_figure(d, c.load, c.demand),
-     "Motor load (Fig. 12)", _fig12_caption),
-    (("fig15_mass_ratio.png", "fig16_payload.png"), _drive_maps,
-     ("Mass ratio over motor size and reduction (Fig. 15)",
-      "Payload over motor size and reduction (Fig. 16)"),
-     "At the optimum shape's hip demand; the star is the chosen drive."),
-    (("pareto.png",), lambda d, c: figs.pareto_figure(d), "Pareto front: payload against cost",
-     "Every feasible shape with its best drive (grey); the non-dominated front (blue); "
-     "the optimum (red star)."),
-    (("sensitivity.png",), lambda d, c: figs.sensitivity_figure(d),
-     "Sensitivity to weights and density",
-     "Left: the optimum's r and p as the cost weight w_e varies at the same total weight "
-     "(dotted: the design's w_e). Right: the optimum's payload and leg length as the body "
-     "density rho varies (dotted: the design's rho)."),
-    (("gait.gif",), None, "Animation of the chosen robot's gait",
-     f"{STRIDES} strides of the passive gait in SI units."),
-    (("trajectory.png",), _trajectory, "Trajectory of the chosen robot",
-     f"{STRIDES} strides of its passive gait, SI units."),
-)  # fmt: skip
+    (
+        ("pi_map.png",),
+        lambda d, c: figs.index_map(d),
+        "Performance index map (Fig. 17)",
+        "Cost of locomotion, the best drive's payload and the P.I. of eq. (56) over the shape "
+        "grid; the red star is the optimum. Hatched: no feasible design.",
+    ),
+    (
+        ("energetics.png",),
+        lambda d, c: figs.energetics_maps(d),
+        "Energetics over the shape grid",
+        "Mechanical (leg friction), ground and overall cost of locomotion; white stars: the "
+        "minimum over p for each r, hollow star: the global minimum, red star: the design's "
+        "optimum.",
+    ),
+    (
+        ("motor_load.png",),
+        lambda d, c: figs.motor_load_figure(d, c.load, c.demand),
+        "Motor load (Fig. 12)",
+        _fig12_caption,
+    ),
+    (
+        ("fig15_mass_ratio.png", "fig16_payload.png"),
+        _drive_maps,
+        (
+            "Mass ratio over motor size and reduction (Fig. 15)",
+            "Payload over motor size and reduction (Fig. 16)",
+        ),
+        "At the optimum shape's hip demand; the star is the chosen drive.",
+    ),
+    (
+        ("pareto.png",),
+        lambda d, c: figs.pareto_figure(d),
+        "Pareto front: payload against cost",
+        "Every feasible shape with its best drive (grey); the non-dominated front (blue); "
+        "the optimum (red star).",
+    ),
+    (
+        ("sensitivity.png",),
+        lambda d, c: figs.sensitivity_figure(d),
+        "Sensitivity to weights and density",
+        "Left: the optimum's r and p as the cost weight w_e varies at the same total weight "
+        "(dotted: the design's w_e). Right: the optimum's payload and leg length as the body "
+        "density rho varies (dotted: the design's rho).",
+    ),
+    (
+        ("gait.gif",),
+        None,
+        "Animation of the chosen robot's gait",
+        f"{STRIDES} strides of the passive gait in SI units.",
+    ),
+    (
+        ("trajectory.png",),
+        _trajectory,
+        "Trajectory of the chosen robot",
+        f"{STRIDES} strides of its passive gait, SI units.",
+    ),
+)
 _JOB: tuple = ()  # (design, chosen, out) for the forked figure processes
 
 
@@ -237,8 +270,15 @@ def _figures(design, chosen: OptimumDetails, out: Path, animate: bool) -> list[I
 def _animation(chosen: OptimumDetails, path: Path) -> None:
     from .trajectory import animate_trajectory
 
-    animate_trajectory(chosen.trajectory, path, chosen.robot, fps=20, min_frames=30,
-                       max_frames=GIF_FRAMES, dpi=GIF_DPI)  # fmt: skip
+    animate_trajectory(
+        chosen.trajectory,
+        path,
+        chosen.robot,
+        fps=20,
+        min_frames=30,
+        max_frames=GIF_FRAMES,
+        dpi=GIF_DPI,
+    )
 
 
 # --- the comparison with Table 4 ------------------------------------------------------------------
@@ -247,9 +287,12 @@ def _animation(chosen: OptimumDetails, path: Path) -> None:
 def _html(design, chosen, images, comparison, timings, out: Path) -> str:
     s = design.optimum
     by_name = {i.name: i for i in images}
-    sheet = _table(("Parameter", "Symbol", "Value", "Unit"),
-                   [tuple(_e(c) for c in row) for row in s.rows()], table_id="design-sheet",
-                   numeric=(2,))  # fmt: skip
+    sheet = _table(
+        ("Parameter", "Symbol", "Value", "Unit"),
+        [tuple(_e(c) for c in row) for row in s.rows()],
+        table_id="design-sheet",
+        numeric=(2,),
+    )
     total = sum(design.counts.values())
     counts = _table(
         ("reason", "evaluations", "share"),
@@ -288,7 +331,7 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
                 _num(d.leg_length.values[i] * 1e3),
                 _e(d.motor.values[i]),
                 _num(d.reduction.values[i]),
-            )  # fmt: skip
+            )
             for i in range(d.sizes["rho"])
         ],
         table_id="density-sensitivity",
@@ -357,12 +400,18 @@ def _screening_html(design) -> str:
     if not design.screening:
         return ""
     rows = [
-        (str(c.rank), f"{c.sheet.r:g}", f"{c.sheet.p:g}", _e(c.sheet.motor), _e(c.sheet.gearhead),
-         f"{c.performance_index:.4g}",
-         "passed" if r.passed else ("failed" if r.run else "not run"),
-         _e("; ".join(r.reasons) or r.summary))
+        (
+            str(c.rank),
+            f"{c.sheet.r:g}",
+            f"{c.sheet.p:g}",
+            _e(c.sheet.motor),
+            _e(c.sheet.gearhead),
+            f"{c.performance_index:.4g}",
+            "passed" if r.passed else ("failed" if r.run else "not run"),
+            _e("; ".join(r.reasons) or r.summary),
+        )
         for c, r in design.screening
-    ]  # fmt: skip
+    ]
     verdict = "the design is the best that passed"
     if not design.verified:
         verdict = "none passed: the design shown is the best by eq. (56), and it FAILS in MuJoCo"
@@ -376,7 +425,7 @@ def _screening_html(design) -> str:
             rows,
             table_id="candidates-table",
             numeric=(0, 1, 2, 5),
-        )  # fmt: skip
+        )
     )
 
 
@@ -388,17 +437,29 @@ def _machine_html(design) -> str:
     for ev in design.machine.values():
         d = ev.to_dict()
         si = d["demand_si"] or {}
-        rows.append((f"{d['r']:g}", f"{d['p']:g}", _e(d["motor"]), _e(d["status"]),
-                     str(d["strides"]), f"{d['seconds']:.2f}",
-                     *(f"{si[k]:.4g}" if k in si else "-"
-                       for k in ("torque_rms", "torque_peak", "speed_peak"))))  # fmt: skip
+        rows.append(
+            (
+                f"{d['r']:g}",
+                f"{d['p']:g}",
+                _e(d["motor"]),
+                _e(d["status"]),
+                str(d["strides"]),
+                f"{d['seconds']:.2f}",
+                *(
+                    f"{si[k]:.4g}" if k in si else "-"
+                    for k in ("torque_rms", "torque_peak", "speed_peak")
+                ),
+            )
+        )
     o = design.optimum
-    sheet = (f"The design's sheet is the machine model's: RMS / peak hip torque "
-             f"{o.hip_torque_rms:.4g} / {o.hip_torque_peak:.4g} N m, peak speed "
-             f"{o.hip_speed:.4g} rad/s (the template's {o.template_hip_torque_rms:.4g} / "
-             f"{o.template_hip_torque_peak:.4g} N m, {o.template_hip_speed:.4g} rad/s)."
-             if o.demand_model == "machine model" else
-             "The design's sheet is the TEMPLATE's: its shape was not evaluated.")  # fmt: skip
+    sheet = (
+        f"The design's sheet is the machine model's: RMS / peak hip torque "
+        f"{o.hip_torque_rms:.4g} / {o.hip_torque_peak:.4g} N m, peak speed "
+        f"{o.hip_speed:.4g} rad/s (the template's {o.template_hip_torque_rms:.4g} / "
+        f"{o.template_hip_torque_peak:.4g} N m, {o.template_hip_speed:.4g} rad/s)."
+        if o.demand_model == "machine model"
+        else "The design's sheet is the TEMPLATE's: its shape was not evaluated."
+    )
     return (
         "<h2 id='machine-model'>The best shapes on the machine model</h2>"
         "<p>The template ranks every shape; the best are then evaluated on the machine model "
@@ -422,7 +483,7 @@ def _machine_html(design) -> str:
             rows,
             table_id="machine-table",
             numeric=(0, 1, 4, 5, 6, 7, 8),
-        )  # fmt: skip
+        )
     )
 
 

@@ -136,11 +136,13 @@ def _why(design, comparison) -> str:
         ),
     ]
     if "p_steps" in f:
-        steps = (f"{short} rises with p in {f['p_steps_rising']} of {f['p_steps']} steps along "
-                 f"p of the grid. At the optimum's r, going from p = {f['p_low']:.4g} to "
-                 f"{f['p_high']:.4g} (x{f['p_ratio']:.3g}) multiplies {short} by "
-                 f"{f['cost_ratio_p']:.3g}, of which the loss rate E*/T* contributes "
-                 f"x{f['power_ratio_p']:.3g}.")  # fmt: skip
+        steps = (
+            f"{short} rises with p in {f['p_steps_rising']} of {f['p_steps']} steps along "
+            f"p of the grid. At the optimum's r, going from p = {f['p_low']:.4g} to "
+            f"{f['p_high']:.4g} (x{f['p_ratio']:.3g}) multiplies {short} by "
+            f"{f['cost_ratio_p']:.3g}, of which the loss rate E*/T* contributes "
+            f"x{f['power_ratio_p']:.3g}."
+        )
         if measure == "paper":
             text = "e* = (E*/T*)(2p/Fr) (eq. 40) carries the factor 2p: " + steps
         else:
@@ -148,8 +150,10 @@ def _why(design, comparison) -> str:
         if f["optimum_at_p_edge"]:
             text += " Hence the smallest p wins."
         else:
-            text += (f" The optimum p = {s.p:.4g} lies inside the grid ({own:.4g} there), "
-                     "not at its smallest p.")  # fmt: skip
+            text += (
+                f" The optimum p = {s.p:.4g} lies inside the grid ({own:.4g} there), "
+                "not at its smallest p."
+            )
         items.append(text)
         if f["optimum_at_p_edge"]:
             items.append(
@@ -198,14 +202,30 @@ def _cost_measures_html(design) -> str:
     """The optimum under each cost measure side by side, and why they differ."""
     rows, used = [], design.inputs.cost
     for measure, o in design.cost_optima.items():
-        rows.append((_e(measure.replace("_", " ") + (" (used)" if measure == used else "")),
-                     *(_num(o[k]) for k in ("r", "p", "payload", "cost_of_locomotion",
-                                            "specific_resistance", "performance_index")),
-                     _e(o["motor"]), _num(o["reduction"])))  # fmt: skip
+        rows.append(
+            (
+                _e(measure.replace("_", " ") + (" (used)" if measure == used else "")),
+                *(
+                    _num(o[k])
+                    for k in (
+                        "r",
+                        "p",
+                        "payload",
+                        "cost_of_locomotion",
+                        "specific_resistance",
+                        "performance_index",
+                    )
+                ),
+                _e(o["motor"]),
+                _num(o["reduction"]),
+            )
+        )
     table = _table(
         ("cost measure", "r", "p", "payload (kg)", "e*", "E/(m g x)", "P.I.", "motor", "g_p"),
-        rows, table_id="cost-measures", numeric=(1, 2, 3, 4, 5, 6, 8),
-    )  # fmt: skip
+        rows,
+        table_id="cost-measures",
+        numeric=(1, 2, 3, 4, 5, 6, 8),
+    )
     p_grid = design.shapes.p.values if "p" in design.shapes.dims else np.array([design.optimum.p])
     edge = {m: o["p"] in (p_grid.min(), p_grid.max()) for m, o in design.cost_optima.items()}
     why = (
@@ -215,12 +235,17 @@ def _cost_measures_html(design) -> str:
         "specific resistance E/(m g x) is the energy per weight and distance run, which is what "
         "a battery pays for; it does not carry the factor p, so its optimum is where the losses "
         "per metre and the drive's payload balance. "
-        + ("The e* optimum lies on the grid's smallest p: a wider grid would move it further. "
-           if edge.get("paper") else "")
-        + ("The specific-resistance optimum lies on a grid edge in p too. "
-           if edge.get("specific_resistance") else
-           "The specific-resistance optimum lies inside the grid. ")
-    )  # fmt: skip
+        + (
+            "The e* optimum lies on the grid's smallest p: a wider grid would move it further. "
+            if edge.get("paper")
+            else ""
+        )
+        + (
+            "The specific-resistance optimum lies on a grid edge in p too. "
+            if edge.get("specific_resistance")
+            else "The specific-resistance optimum lies inside the grid. "
+        )
+    )
     return table + f"<p class='small'>{_e(why)}</p>"
 
 
@@ -229,8 +254,12 @@ def _comparison_html(design, comparison) -> str:
         (_e(r["label"]), _num(r["paper"]), _num(r["design"]), _e(r["unit"]), _num(r["ratio"], 3))
         for r in comparison["table"]
     ]
-    table = _table(("quantity", "paper (Table 4)", "this design", "unit", "design / paper"),
-                   rows, table_id="table4-comparison", numeric=(1, 2, 4))  # fmt: skip
+    table = _table(
+        ("quantity", "paper (Table 4)", "this design", "unit", "design / paper"),
+        rows,
+        table_id="table4-comparison",
+        numeric=(1, 2, 4),
+    )
     note = (
         "<p class='small'>Paper values: Table 4 with the motor mass read as 0.190 kg "
         "(docs/errata.md#E9; printed 19.00e-3 kg).</p>"
@@ -239,10 +268,15 @@ def _comparison_html(design, comparison) -> str:
     check = comparison.get("catalogue") or []
     if check:
         rows = [
-            (_e(c["label"]), _num(c["sizing"]), _num(c["catalogue"]), _num(c["demand"]),
-             _e(c["unit"]))
+            (
+                _e(c["label"]),
+                _num(c["sizing"]),
+                _num(c["catalogue"]),
+                _num(c["demand"]),
+                _e(c["unit"]),
+            )
             for c in check
-        ]  # fmt: skip
+        ]
         short = [c["label"] for c in check[:2] if c["catalogue"] < c["demand"]]
         s = design.optimum
         verdict = (
@@ -260,7 +294,7 @@ def _comparison_html(design, comparison) -> str:
                 rows,
                 table_id="catalogue-check",
                 numeric=(1, 2, 3),
-            )  # fmt: skip
+            )
             + f"<p>{_e(verdict)}</p>"
         )
     return out

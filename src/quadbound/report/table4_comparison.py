@@ -35,13 +35,23 @@ def compare_with_table4(design, chosen: OptimumDetails) -> dict:
         ("reduction", "reduction g_p", t4["reduction"], s.reduction, "-"),
         ("payload", "payload m_p", t4["payload"], s.payload, "kg"),
         ("leg_length", "leg length l_0", t4["leg_length"] * 1e3, s.leg_length * 1e3, "mm"),
-        ("leg_stiffness", "leg stiffness k (one leg)", t4["leg_stiffness"], s.leg_stiffness,
-         "N/m"),
-        ("body_length", "body length, hip to hip", t4["body_length"] * 1e3, s.body_length * 1e3,
-         "mm"),
-        ("inertia", "pitch inertia J = j m d^2, d = p l0 (paper: its printed m (2d)^2 = "
-         f"{t4['inertia']:g} kg m^2 / 4, j = 1)", t4["inertia"] / 4, s.inertia, "kg m^2"),
-    ]  # fmt: skip
+        ("leg_stiffness", "leg stiffness k (one leg)", t4["leg_stiffness"], s.leg_stiffness, "N/m"),
+        (
+            "body_length",
+            "body length, hip to hip",
+            t4["body_length"] * 1e3,
+            s.body_length * 1e3,
+            "mm",
+        ),
+        (
+            "inertia",
+            "pitch inertia J = j m d^2, d = p l0 (paper: its printed m (2d)^2 = "
+            f"{t4['inertia']:g} kg m^2 / 4, j = 1)",
+            t4["inertia"] / 4,
+            s.inertia,
+            "kg m^2",
+        ),
+    ]
     table = [
         dict(key=k, label=label, paper=a, design=b, unit=u, ratio=b / a if a else math.nan)
         for k, label, a, b, u in rows
@@ -85,17 +95,35 @@ def catalogue_check(design) -> list[dict]:
     i_g, n_g = float(pairs.reduction[i]), float(pairs.efficiency[i])
     law_gear_mass = s.drive_mass / 4 - s.motor_mass
     return [
-        dict(label="continuous hip torque limit (demand: the torque the sizing held)",
-             unit="N m", sizing=s.hip_torque_limit,
-             catalogue=float(pairs.max_cont_torque_Nm[i]) * i_g * n_g,
-             demand=sized_torque(design)),
-        dict(label="hip speed limit", unit="rad/s", sizing=s.hip_speed_limit,
-             catalogue=float(pairs.max_input_speed_rad_s[i]) / i_g, demand=s.hip_speed),
-        dict(label="gearhead efficiency", unit="-", sizing=s.efficiency, catalogue=n_g,
-             demand=math.nan),
-        dict(label="gearhead mass", unit="kg", sizing=law_gear_mass,
-             catalogue=float(pairs.gearhead_mass_kg[i]), demand=math.nan),
-    ]  # fmt: skip
+        dict(
+            label="continuous hip torque limit (demand: the torque the sizing held)",
+            unit="N m",
+            sizing=s.hip_torque_limit,
+            catalogue=float(pairs.max_cont_torque_Nm[i]) * i_g * n_g,
+            demand=sized_torque(design),
+        ),
+        dict(
+            label="hip speed limit",
+            unit="rad/s",
+            sizing=s.hip_speed_limit,
+            catalogue=float(pairs.max_input_speed_rad_s[i]) / i_g,
+            demand=s.hip_speed,
+        ),
+        dict(
+            label="gearhead efficiency",
+            unit="-",
+            sizing=s.efficiency,
+            catalogue=n_g,
+            demand=math.nan,
+        ),
+        dict(
+            label="gearhead mass",
+            unit="kg",
+            sizing=law_gear_mass,
+            catalogue=float(pairs.gearhead_mass_kg[i]),
+            demand=math.nan,
+        ),
+    ]
 
 
 def _along_p(design, cost) -> dict:

@@ -107,8 +107,13 @@ def event_values(t, y, p, md, inp, aux, g):
             g[b + E_STICK] = md[M_SLIP + i] * aux[A_VT + i]
         if md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0 and math.isfinite(p[P_FRIC]):
             g[b + E_SLIP] = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i])
-    if (md[M_RST] == 0 and md[M_RST + 1] == 0 and md[M_RISING] != 0 and md[M_HAD] != 0
-            and md[M_HAD + 1] != 0):  # fmt: skip
+    if (
+        md[M_RST] == 0
+        and md[M_RST + 1] == 0
+        and md[M_RISING] != 0
+        and md[M_HAD] != 0
+        and md[M_HAD + 1] != 0
+    ):
         g[E_APEX] = y[NQ + 1]
     g[E_FALL_Y] = y[1] - 0.4
     g[E_FALL_TH] = 1.0 - abs(y[2])
@@ -160,8 +165,12 @@ def _fire(k, t, y, p, md, fs, inp, rec):
         md[M_SLIP + i] = 0
         # on a rigid ground the toe is at the surface when its force ends (its height there is
         # the solver's drift, of either sign): the runner's liftoff is then, its leg extended
-        if (p[P_RIGID] != 0.0 and md[M_RST + i] != 0 and md[M_LOADED + i] != 0
-                and y[4 + 2 * i] > p[P_EXT]):  # fmt: skip
+        if (
+            p[P_RIGID] != 0.0
+            and md[M_RST + i] != 0
+            and md[M_LOADED + i] != 0
+            and y[4 + 2 * i] > p[P_EXT]
+        ):
             _liftoff(i, t, y, p, md, fs, inp, rec)
     elif e == E_LOADED:
         md[M_LOADED + i] = 1
@@ -214,8 +223,11 @@ def _settle(t, y, p, md, fs, inp, dy, aux):
                 continue
             if md[M_GROUND + i] != 0 and aux[A_FN + i] < worst:
                 worst, which, leg = aux[A_FN + i], 1, i
-            elif (md[M_GROUND + i] != 0 and md[M_SLIP + i] == 0
-                  and p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]) < worst):  # fmt: skip
+            elif (
+                md[M_GROUND + i] != 0
+                and md[M_SLIP + i] == 0
+                and p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]) < worst
+            ):
                 worst, which, leg = p[P_FRIC] * aux[A_FN + i] - abs(aux[A_FT + i]), 2, i
         if which < 0:
             break

@@ -156,11 +156,25 @@ def _mass_bias(p, y, S):
         gam = y[ph] + th
         gd = thd + y[NQ + ph]
         d, g = p[P_D], p[P_G]
-        _point(S, d, g, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, W_JU,
-               W_JU + 1)  # fmt: skip
+        _point(S, d, g, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, W_JU, W_JU + 1)
         c = p[P_L0] - p[P_RHO] + y[sl]
-        ax, az = _point(S, d, g, p[P_MF], p[P_IF], c, True, i, th, gam, thd, gd, y[NQ + sl],
-                        W_JXF + i, W_JZF + i)  # fmt: skip
+        ax, az = _point(
+            S,
+            d,
+            g,
+            p[P_MF],
+            p[P_IF],
+            c,
+            True,
+            i,
+            th,
+            gam,
+            thd,
+            gd,
+            y[NQ + sl],
+            W_JXF + i,
+            W_JZF + i,
+        )
         S[W_VPF + i, 0] = ax
         S[W_VPF + i, 1] = az
         S[W_M + ph, ph] += p[P_IA]
@@ -297,8 +311,11 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     ax = xdd - thdd * h * st - thd * thd * h * ct
     az = zdd + thdd * h * ct - thd * thd * h * st
     gam = y[3 + 2 * i] + th
-    ff = (p[P_SVI] * (acc + thdd) + p[P_SVA] * acc
-          + p[P_SVM] * (math.sin(gam) * (az + g) + math.cos(gam) * ax))  # fmt: skip
+    ff = (
+        p[P_SVI] * (acc + thdd)
+        + p[P_SVA] * acc
+        + p[P_SVM] * (math.sin(gam) * (az + g) + math.cos(gam) * ax)
+    )
     total = p[P_SVI] + p[P_SVA]
     w = p[P_WSW]
     return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])

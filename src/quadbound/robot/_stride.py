@@ -316,8 +316,9 @@ def strides(p, s0, inp, tol, s1, out):
     elog = np.empty((0, 2))
     for j in range(s0.shape[0]):
         try:
-            stride(p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y,
-                   elog)  # fmt: skip
+            stride(
+                p[j if p.shape[0] > 1 else 0], s0[j], inp[j], tol, s1[j], out[j], rec_t, rec_y, elog
+            )
         except Exception:  # noqa: BLE001 - numba's try: any error is this stride's status
             s1[j, :] = math.nan
             out[j, O_STATUS] = ST_RAISED

@@ -227,13 +227,22 @@ def description_of(sheet: dict, *, hip_width: float | None = None, **leg) -> Rob
     if not given:
         return desc
     lg = desc.leg
-    current = dict(mass=lg.mass / desc.mass, inertia=lg.inertia / max(lg.mass * desc.leg_length**2,
-                   1e-300), com=lg.com / desc.leg_length, foot_mass=lg.foot_mass / max(lg.mass,
-                   1e-300), foot_radius=lg.foot_radius / desc.leg_length)  # fmt: skip
+    current = dict(
+        mass=lg.mass / desc.mass,
+        inertia=lg.inertia / max(lg.mass * desc.leg_length**2, 1e-300),
+        com=lg.com / desc.leg_length,
+        foot_mass=lg.foot_mass / max(lg.mass, 1e-300),
+        foot_radius=lg.foot_radius / desc.leg_length,
+    )
     if lg.mass == 0.0:
         current.update(inertia=LEG_INERTIA, com=LEG_COM, foot_mass=FOOT_MASS)
-    names = {"leg_mass": "mass", "leg_inertia": "inertia", "leg_com": "com",
-             "foot_mass": "foot_mass", "foot_radius": "foot_radius"}  # fmt: skip
+    names = {
+        "leg_mass": "mass",
+        "leg_inertia": "inertia",
+        "leg_com": "com",
+        "foot_mass": "foot_mass",
+        "foot_radius": "foot_radius",
+    }
     current.update({names[k]: float(v) for k, v in given.items()})
     return desc.with_leg(**current)
 

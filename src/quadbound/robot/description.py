@@ -169,14 +169,22 @@ class LegModel:
     @property
     def upper_inertia(self) -> float:
         """kg m^2: the upper leg's own inertia about its centre of mass."""
-        rest = (self.inertia - self.foot_mass * self.foot_center**2 - self.foot_own_inertia
-                - self.upper_mass * self.upper_com**2)  # fmt: skip
+        rest = (
+            self.inertia
+            - self.foot_mass * self.foot_center**2
+            - self.foot_own_inertia
+            - self.upper_mass * self.upper_com**2
+        )
         return max(rest, 0.0)
 
     def scaled(self, factor: float) -> LegModel:
         """The same leg with masses and inertias x ``factor`` (two legs: a virtual leg)."""
-        return replace(self, mass=self.mass * factor, inertia=self.inertia * factor,
-                       foot_mass=self.foot_mass * factor)  # fmt: skip
+        return replace(
+            self,
+            mass=self.mass * factor,
+            inertia=self.inertia * factor,
+            foot_mass=self.foot_mass * factor,
+        )
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -286,8 +294,17 @@ class RobotDescription:
         for name, ratio in (("hip_width", HIP_WIDTH), ("body_height", BODY_HEIGHT)):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, ratio * float(self.leg_length))
-        for name in ("mass", "inertia", "half_hip_separation", "leg_length", "leg_stiffness",
-                     "gravity", "apex_height", "froude", "friction"):  # fmt: skip
+        for name in (
+            "mass",
+            "inertia",
+            "half_hip_separation",
+            "leg_length",
+            "leg_stiffness",
+            "gravity",
+            "apex_height",
+            "froude",
+            "friction",
+        ):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
         for name in ("hip_width", "body_height"):
             value = float(getattr(self, name)) / self.leg_length
@@ -320,8 +337,14 @@ class RobotDescription:
         """The template's SI robot (model.Robot: m, J, k, d, l0, g): its scales and shape."""
         from ..model import Robot
 
-        return Robot(self.mass, self.inertia, self.leg_stiffness, self.half_hip_separation,
-                     self.leg_length, self.gravity)  # fmt: skip
+        return Robot(
+            self.mass,
+            self.inertia,
+            self.leg_stiffness,
+            self.half_hip_separation,
+            self.leg_length,
+            self.gravity,
+        )
 
     @property
     def time_scale(self) -> float:
@@ -397,8 +420,10 @@ class RobotDescription:
         if not isinstance(data, dict):
             raise ParameterError(f"a robot description must be an object, not {data!r}")
         names = {f.name for f in fields(cls)}
-        missing = sorted({"mass", "inertia", "half_hip_separation", "leg_length",
-                          "leg_stiffness", "leg"} - set(data))  # fmt: skip
+        missing = sorted(
+            {"mass", "inertia", "half_hip_separation", "leg_length", "leg_stiffness", "leg"}
+            - set(data)
+        )
         if missing:
             raise ParameterError(f"the robot description has no {', '.join(missing)}")
         kw = {k: v for k, v in data.items() if k in names}

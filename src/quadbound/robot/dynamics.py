@@ -89,8 +89,13 @@ def _foot_invweight(p: np.ndarray) -> float:
     return float((Jx[0] @ Minv @ Jx[0] + Jz[0] @ Minv @ Jz[0]) / 3.0)
 
 
-def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
-               hip_torque_on: bool = True, placed_swing: bool = False) -> np.ndarray:  # fmt: skip
+def parameters(
+    desc: RobotDescription,
+    stride_time: float = 3.0,
+    limits=None,
+    hip_torque_on: bool = True,
+    placed_swing: bool = False,
+) -> np.ndarray:
     """The flat dimensionless parameter array of ``desc`` (its robot.xml, mjcf.mjcf_spec);
     ``stride_time`` (dimensionless) sets the swing servo's bandwidth as run.py's; ``limits``
     a description.HipLimits (per virtual leg, SI) or None (unlimited); ``placed_swing`` the
@@ -140,8 +145,12 @@ def parameters(desc: RobotDescription, stride_time: float = 3.0, limits=None,
 def with_ground(p: np.ndarray, stiffness=None, damping=None, added_mass=None, rigid=None):
     """A copy of ``p`` with other ground values (dimensionless)."""
     q = p.copy()
-    for idx, v in ((mb.P_KG, stiffness), (mb.P_BG, damping), (mb.P_MADD, added_mass),
-                   (mb.P_RIGID, rigid)):  # fmt: skip
+    for idx, v in (
+        (mb.P_KG, stiffness),
+        (mb.P_BG, damping),
+        (mb.P_MADD, added_mass),
+        (mb.P_RIGID, rigid),
+    ):
         if v is not None:
             q[idx] = float(v)
     return q
@@ -234,9 +243,17 @@ class MachineStride:
     @property
     def balance(self) -> float:
         """Energy balance residual: E1 - E0 - (hip work - losses)."""
-        return float(self.energy[1] - self.energy[0] - (self.hip_work.sum()
-                     - self.leg_damping_loss - self.ground_work.sum() - self.impact_loss_toe
-                     - self.impact_loss_limit))  # fmt: skip
+        return float(
+            self.energy[1]
+            - self.energy[0]
+            - (
+                self.hip_work.sum()
+                - self.leg_damping_loss
+                - self.ground_work.sum()
+                - self.impact_loss_toe
+                - self.impact_loss_limit
+            )
+        )
 
 
 def _result(s1, o) -> MachineStride:
@@ -271,8 +288,17 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     rt, ry = np.empty(record), np.empty((record, mb.NY))
     elog = np.empty((200 if record else 0, 2))
     try:
-        n = _stride.stride(np.asarray(p, float), np.asarray(state, float),
-                      np.asarray(inputs, float), float(tol), s1, out, rt, ry, elog)  # fmt: skip
+        n = _stride.stride(
+            np.asarray(p, float),
+            np.asarray(state, float),
+            np.asarray(inputs, float),
+            float(tol),
+            s1,
+            out,
+            rt,
+            ry,
+            elog,
+        )
     except ZeroDivisionError:  # as _stride.strides: a status
         n, s1[:] = 0, math.nan
         out[:] = 0.0
@@ -295,8 +321,16 @@ def machine_strides(p, states, inputs, tol: float = TOL):
     return s1, out
 
 
-__all__ = ["MachineStride", "machine_stride", "machine_strides", "mass_matrix", "parameters",
-           "start_state", "stride_inputs", "with_ground"]  # fmt: skip
+__all__ = [
+    "MachineStride",
+    "machine_stride",
+    "machine_strides",
+    "mass_matrix",
+    "parameters",
+    "start_state",
+    "stride_inputs",
+    "with_ground",
+]
 
 
 def _compile_machine() -> None:
@@ -309,11 +343,16 @@ def _compile_machine() -> None:
     mass, l0 = 10.0, 0.36
     robot = Shape(25.0, 0.25, 1.0).robot(mass, l0)
     desc = RobotDescription(
-        mass=mass, inertia=robot.inertia, half_hip_separation=robot.half_hip_separation,
-        leg_length=l0, leg_stiffness=robot.leg_stiffness, leg=LegModel.of_robot(mass, l0),
+        mass=mass,
+        inertia=robot.inertia,
+        half_hip_separation=robot.half_hip_separation,
+        leg_length=l0,
+        leg_stiffness=robot.leg_stiffness,
+        leg=LegModel.of_robot(mass, l0),
         drive=DriveRatings(reduction=60.0, rotor_inertia=1e-6),
-        losses=Losses(0.1, 0.0, 100.0, 0.01), gravity=9.81,
-    )  # fmt: skip
+        losses=Losses(0.1, 0.0, 100.0, 0.01),
+        gravity=9.81,
+    )
     p = parameters(desc, 2.0)
     s = start_state((1.2, 0.0, 1.5, 0.0), (0.35, 0.35, 0.0), (0.0, 0.0), (0.3, 1.2))
     u = stride_inputs((0.35, 0.35, 0.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0), max_time=3.0)

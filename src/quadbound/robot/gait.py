@@ -109,10 +109,14 @@ class HipDemand:
     def si(self, mass: float, leg_length: float, gravity: float) -> dict[str, float]:
         """N m, rad/s and W for a robot of ``mass`` kg, legs ``leg_length`` m."""
         torque, rate = mass * gravity * leg_length, math.sqrt(gravity / leg_length)
-        return {"torque_rms": self.torque_rms * torque, "torque_peak": self.torque_peak * torque,
-                "speed_peak": self.speed_peak * rate, "speed_rms": self.speed_rms * rate,
-                "power": self.power * torque * rate,
-                "torque_rms_all": self.torque_rms_all * torque}  # fmt: skip
+        return {
+            "torque_rms": self.torque_rms * torque,
+            "torque_peak": self.torque_peak * torque,
+            "speed_peak": self.speed_peak * rate,
+            "speed_rms": self.speed_rms * rate,
+            "power": self.power * torque * rate,
+            "torque_rms_all": self.torque_rms_all * torque,
+        }
 
 
 @dataclass(frozen=True)
@@ -332,8 +336,9 @@ def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
             continue
         history.append(res)
         if D is None:
-            D = _picard_jacobian(p, s, u, s1, TOL if fine else COARSE_TOL,
-                                 FD_STEP if fine else COARSE_FD_STEP)  # fmt: skip
+            D = _picard_jacobian(
+                p, s, u, s1, TOL if fine else COARSE_TOL, FD_STEP if fine else COARSE_FD_STEP
+            )
             count += PICARD_UNKNOWNS
             if isinstance(D, str):
                 reason = D
@@ -437,8 +442,9 @@ def continue_in_leg_mass(
     strides += 1
     if not linearise:
         empty = np.zeros((0, 0))
-        return MachineGait(status, reached, s, u, stride, residual, empty, empty, tuple(path),
-                           strides)  # fmt: skip
+        return MachineGait(
+            status, reached, s, u, stride, residual, empty, empty, tuple(path), strides
+        )
     A, B = linearisation(p, s, u)
     strides += 2 * (STATE.size + INPUTS.size)
     if status == "ok" and not np.all(np.isfinite(A)):
@@ -519,8 +525,9 @@ def machine_gait(
     if not tries[-1].ok and len(path) > 1:
         tries.append(from_template(path))
     last = tries[-1]
-    return replace(last, path=sum((g.path for g in tries), ()),
-                   strides=sum(g.strides for g in tries))  # fmt: skip
+    return replace(
+        last, path=sum((g.path for g in tries), ()), strides=sum(g.strides for g in tries)
+    )
 
 
 TORSO_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y, theta, xdot, thetadot (as control's LQR)

@@ -87,8 +87,11 @@ class SweepStats:
         return (self.wall * max(self.workers, 1) - self.compute) / n
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "chunk_shape": list(self.chunk_shape),
-                "chunk_times": list(self.chunk_times)}  # fmt: skip
+        return {
+            **asdict(self),
+            "chunk_shape": list(self.chunk_shape),
+            "chunk_times": list(self.chunk_times),
+        }
 
 
 def _tally(points_total: int) -> SimpleNamespace:

@@ -152,8 +152,11 @@ def _zero_pitch_check(n, maps, y) -> Check:
         e = {y: yv[k], "pitch_rate_opt": m.x, "where": m.where, "pronk_excess": excess}
         if periods is not None:
             jump, typical = gait_jump(wv, periods[k], m.index)
-            e.update(stride_time_jump=jump, stride_time_typical_step=typical,
-                     branch_jump=bool(jump > JUMP_FACTOR * typical))  # fmt: skip
+            e.update(
+                stride_time_jump=jump,
+                stride_time_typical_step=typical,
+                branch_jump=bool(jump > JUMP_FACTOR * typical),
+            )
         exceptions.append(e)
     shows = f"optimal pitch rate {_g(wv[iz])} at {hits} of {rows} rows, {_sym(y)} {_span(solved)}"
     groups: dict[str, list[dict]] = {}
@@ -195,8 +198,13 @@ def _rising_away_from_zero(n, maps, y) -> Check:
     yv, wv, data = matrix(maps[n], COST, y, "pitch_rate")
     iz = zero_index(wv)
     if iz is None:
-        return Check(claim, "inconclusive", f"the pitch-rate grid has no 0 (Fig. {n})",
-                     {"figure": n}, core=False)  # fmt: skip
+        return Check(
+            claim,
+            "inconclusive",
+            f"the pitch-rate grid has no 0 (Fig. {n})",
+            {"figure": n},
+            core=False,
+        )
     rows = hits = 0
     for row in data:
         if not np.isfinite(row[iz]):
@@ -206,8 +214,13 @@ def _rising_away_from_zero(n, maps, y) -> Check:
         hits += right in ("increasing", "constant") and left in ("increasing", "constant")
     shows = f"cost rising monotonically away from pitch rate 0 on both sides at {hits} of {rows} "
     shows += f"{_sym(y)} rows (Fig. {n})"
-    return Check(claim, fraction_verdict(hits, rows), shows,
-                 {"figure": n, "rows": rows, "monotone": hits}, core=False)  # fmt: skip
+    return Check(
+        claim,
+        fraction_verdict(hits, rows),
+        shows,
+        {"figure": n, "rows": rows, "monotone": hits},
+        core=False,
+    )
 
 
 def _locus(ds, x, y, var=COST):
@@ -229,9 +242,13 @@ def _depends_check(n, maps, x, y, claim, *, sel=None) -> Check:
     step = float(np.min(np.diff(xv)))
     edges = [(yv[k], m.x) for k, m in enumerate(mins) if m.where == "edge"]
     label = "" if sel is None else ", ".join(f"{_sym(k)} = {_g(v)}" for k, v in sel.items()) + ": "
-    evidence = {"figure": n, **({k: v for k, v in sel.items()} if sel else {}),
-                y: yv[keep], f"{x}_opt": refined[keep],
-                "at_range_end": [{y: a, x: b} for a, b in edges]}  # fmt: skip
+    evidence = {
+        "figure": n,
+        **({k: v for k, v in sel.items()} if sel else {}),
+        y: yv[keep],
+        f"{x}_opt": refined[keep],
+        "at_range_end": [{y: a, x: b} for a, b in edges],
+    }
     if keep.sum() < 2:
         shows = f"{label}fewer than 2 rows with an interior optimal {_sym(x)} (Fig. {n})"
         return Check(claim, "inconclusive", shows, evidence)
@@ -263,8 +280,13 @@ def _linear_check(n, maps, x, y, claim) -> Check:
         return missing
     yv, xv, keep, refined, grid, mins = _locus(maps[n], x, y)
     if keep.sum() < 3:
-        return Check(claim, "inconclusive", f"fewer than 3 interior optima (Fig. {n})",
-                     {"figure": n}, core=False)  # fmt: skip
+        return Check(
+            claim,
+            "inconclusive",
+            f"fewer than 3 interior optima (Fig. {n})",
+            {"figure": n},
+            core=False,
+        )
     ys, xs = yv[keep], refined[keep]
     slope, icpt = np.polyfit(ys, xs, 1)
     resid = float(np.max(np.abs(xs - (slope * ys + icpt))))
@@ -275,8 +297,14 @@ def _linear_check(n, maps, x, y, claim) -> Check:
         f"interior locus fits {_sym(x)}_opt = {_g(slope)} {_sym(y)} + {_g(icpt)} with largest "
         f"deviation {_g(resid)} ({_g(resid / step)} grid steps; {curv}) (Fig. {n})"
     )
-    evidence = {"figure": n, "slope": slope, "intercept": icpt, "max_deviation": resid,
-                "grid_step": step, "shape": curv}  # fmt: skip
+    evidence = {
+        "figure": n,
+        "slope": slope,
+        "intercept": icpt,
+        "max_deviation": resid,
+        "grid_step": step,
+        "shape": curv,
+    }
     return Check(claim, verdict, shows, evidence, core=False)
 
 

@@ -54,12 +54,15 @@ def _finding1(maps):
         m = mins[iz]
         pronk = Check(
             pronk_claim,
-            "inconclusive" if m.where == "no gait" else "agree" if m.where == "interior" else
-            "disagree",
+            "inconclusive"
+            if m.where == "no gait"
+            else "agree"
+            if m.where == "interior"
+            else "disagree",
             f"pronk (pitch rate {_g(wv[iz])}): optimal r = {_g(m.x)} (refined {_g(m.refined)}), "
             f"{m.where}, in r {_span(rv)} (Fig. 3)",
             {"pitch_rate": wv[iz], "r_opt": m.x, "r_opt_refined": m.refined, "where": m.where},
-        )  # fmt: skip
+        )
     checks = [pronk]
     if ok.any():
         flat = np.where(ok, data, np.inf)
@@ -75,17 +78,38 @@ def _finding1(maps):
             )
         )
     checks.append(
-        _interior_check(3, maps, COST, "pitch_rate", "r", "optimal r inside the range at "
-                        "every pitch rate", core=False)
-    )  # fmt: skip
+        _interior_check(
+            3,
+            maps,
+            COST,
+            "pitch_rate",
+            "r",
+            "optimal r inside the range at every pitch rate",
+            core=False,
+        )
+    )
     checks.append(
-        _monotone_check(3, maps, MDSR, "pitch_rate", "r", "decreasing",
-                        "MDSR is reduced for larger r (text before Finding 1)")
-    )  # fmt: skip
+        _monotone_check(
+            3,
+            maps,
+            MDSR,
+            "pitch_rate",
+            "r",
+            "decreasing",
+            "MDSR is reduced for larger r (text before Finding 1)",
+        )
+    )
     checks.append(
-        _monotone_check(3, maps, GDSR, "pitch_rate", "r", "increasing",
-                        "GDSR is minimized for the smallest r (text before Finding 1)")
-    )  # fmt: skip
+        _monotone_check(
+            3,
+            maps,
+            GDSR,
+            "pitch_rate",
+            "r",
+            "increasing",
+            "GDSR is minimized for the smallest r (text before Finding 1)",
+        )
+    )
     return tuple(checks)
 
 
@@ -94,12 +118,26 @@ def _finding2(maps):
         _zero_pitch_check(3, maps, "r"),
         _zero_pitch_check(7, maps, "p"),
         _zero_pitch_check(9, maps, "j"),
-        _curvature_check(3, maps, MDSR, "r", "pitch_rate", "convex",
-                         "MDSR is convex in pitch rate (text before Finding 2)"),
-        _curvature_check(3, maps, GDSR, "r", "pitch_rate", "concave",
-                         "GDSR is concave in pitch rate (text before Finding 2)"),
+        _curvature_check(
+            3,
+            maps,
+            MDSR,
+            "r",
+            "pitch_rate",
+            "convex",
+            "MDSR is convex in pitch rate (text before Finding 2)",
+        ),
+        _curvature_check(
+            3,
+            maps,
+            GDSR,
+            "r",
+            "pitch_rate",
+            "concave",
+            "GDSR is concave in pitch rate (text before Finding 2)",
+        ),
         _rising_away_from_zero(3, maps, "r"),
-    )  # fmt: skip
+    )
 
 
 def _damping_shift_check(maps) -> Check:
@@ -126,9 +164,13 @@ def _damping_shift_check(maps) -> Check:
         f"optimal r rises with b* ({_span(bs)}) at {hits} of {rows} r_g rows where every b* "
         f"has an interior optimum ({saturated} rows left out: an optimum at the range's end)"
     )
-    return Check(claim, fraction_verdict(hits, rows), shows,
-                 {"figure": 5, "rows": rows, "rising": hits, "left_out": saturated},
-                 core=False)  # fmt: skip
+    return Check(
+        claim,
+        fraction_verdict(hits, rows),
+        shows,
+        {"figure": 5, "rows": rows, "rising": hits, "left_out": saturated},
+        core=False,
+    )
 
 
 def _damping_loci_check(maps) -> Check:
@@ -170,8 +212,9 @@ def _damping_laws_check(maps) -> Check:
         return missing
     ds, parts, verdicts, evidence = maps[5], [], [], {}
     for b in np.asarray(ds["leg_damping"].values, float):
-        c = _law_check(5, maps, "r", "ground_stiffness", claim, core=False,
-                       sel={"leg_damping": float(b)})  # fmt: skip
+        c = _law_check(
+            5, maps, "r", "ground_stiffness", claim, core=False, sel={"leg_damping": float(b)}
+        )
         verdicts.append(c.verdict)
         ev = c.evidence
         evidence[f"b*={b:g}"] = {k: ev.get(k) for k in ("winner", "bic_margin")}
@@ -183,19 +226,25 @@ def _damping_laws_check(maps) -> Check:
         else:
             parts.append(f"b* {b:g}: too few interior optima")
     shows = "Fig. 5, the law that wins: " + "; ".join(parts)
-    return Check(claim, combine([Check(claim, v, "") for v in verdicts]), shows, evidence,
-                 core=False)  # fmt: skip
+    return Check(
+        claim, combine([Check(claim, v, "") for v in verdicts]), shows, evidence, core=False
+    )
 
 
 def _finding3(maps):
     return (
         _depends_check(4, maps, "r", "ground_stiffness", "the optimal r depends on r_g (Fig. 4)"),
         _damping_loci_check(maps),
-        _law_check(4, maps, "r", "ground_stiffness",
-                   "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)"),
+        _law_check(
+            4,
+            maps,
+            "r",
+            "ground_stiffness",
+            "a leg-to-ground stiffness ratio: the optimal r proportional to r_g (Fig. 4)",
+        ),
         _damping_shift_check(maps),
         _damping_laws_check(maps),
-    )  # fmt: skip
+    )
 
 
 def _guideline1(maps):
@@ -228,7 +277,7 @@ def _guideline1(maps):
                     "local_minima": m.local_minima,
                     "rows_at_zero": zero_rows,
                 },
-            )  # fmt: skip
+            )
         )
     claim4 = "Fig. 4 then gives one interior optimal r for each r_g"
     missing = _missing((4,), maps, claim4)
@@ -253,16 +302,17 @@ def _guideline1(maps):
                     "rows": int(sum(solved)),
                     "edge_rows_ground_stiffness": edge,
                 },
-            )  # fmt: skip
+            )
         )
     return tuple(checks)
 
 
 def _finding4(maps):
     checks = [
-        _interior_check(6, maps, COST, "r", "froude",
-                        "an optimal Fr inside the range for every r (Fig. 6)"),
-    ]  # fmt: skip
+        _interior_check(
+            6, maps, COST, "r", "froude", "an optimal Fr inside the range for every r (Fig. 6)"
+        ),
+    ]
     claim = "the optimal speeds lie between Fr 1.5 and 2.4 (text before Finding 4, Fig. 6)"
     missing = _missing((6,), maps, claim)
     if missing:
@@ -286,10 +336,20 @@ def _finding4(maps):
         if others:
             shows += " (not counted: " + ", ".join(f"{c} at {w}" for w, c in others.items()) + ")"
         checks.append(
-            Check(claim, fraction_verdict(within, total), shows,
-                  {"figure": 6, "froude_opt": opt, "in_range": within, "rows": total,
-                   "claimed_range": [lo, hi], "not_counted": others})
-        )  # fmt: skip
+            Check(
+                claim,
+                fraction_verdict(within, total),
+                shows,
+                {
+                    "figure": 6,
+                    "froude_opt": opt,
+                    "in_range": within,
+                    "rows": total,
+                    "claimed_range": [lo, hi],
+                    "not_counted": others,
+                },
+            )
+        )
         checks.append(_linear_check(6, maps, "froude", "r", "the optimal speeds lie on a line"))
     return tuple(checks)
 
@@ -349,13 +409,27 @@ def _guideline2(maps):
 
 def _finding5(maps):
     checks = [
-        _interior_check(7, maps, COST, "pitch_rate", "p",
-                        "an optimal p inside the range for every pitch rate (Fig. 7)"),
-        _interior_check(8, maps, COST, "r", "p",
-                        "an optimal p inside the range for every r (Fig. 8)"),
-        _monotone_check(8, maps, COST, "r", "p", "increasing",
-                        "(the alternative) the cost grows with p (Fig. 8)"),
-    ]  # fmt: skip
+        _interior_check(
+            7,
+            maps,
+            COST,
+            "pitch_rate",
+            "p",
+            "an optimal p inside the range for every pitch rate (Fig. 7)",
+        ),
+        _interior_check(
+            8, maps, COST, "r", "p", "an optimal p inside the range for every r (Fig. 8)"
+        ),
+        _monotone_check(
+            8,
+            maps,
+            COST,
+            "r",
+            "p",
+            "increasing",
+            "(the alternative) the cost grows with p (Fig. 8)",
+        ),
+    ]
     if 8 in maps:
         rv, pv, data = matrix(maps[8], COST, "r", "p")
         per_p = data / pv[None, :]
@@ -368,12 +442,13 @@ def _finding5(maps):
                 "agree" if worst <= 1e3 * REL_TOL else "disagree",
                 f"cost / p varies by at most {worst:.1e} (relative) along p at every r: the "
                 "losses per unit time do not depend on p, only the 2p/Fr normalisation (eq. 40) "
-                "does" if worst <= 1e3 * REL_TOL else
-                f"cost / p varies by up to {100 * worst:.2g} % along p",
+                "does"
+                if worst <= 1e3 * REL_TOL
+                else f"cost / p varies by up to {100 * worst:.2g} % along p",
                 {"figure": 8, "max_relative_spread": worst},
                 core=False,
             )
-        )  # fmt: skip
+        )
     if 7 in maps:
         places = {}
         for var in (MDSR, GDSR, COST):
@@ -387,13 +462,16 @@ def _finding5(maps):
         checks.append(
             Check(
                 "MDSR, GDSR and cost have global minima at different p (Fig. 7)",
-                "agree" if distinct and len(inner) == len(places) else
-                "partly" if distinct or inner else "disagree",
+                "agree"
+                if distinct and len(inner) == len(places)
+                else "partly"
+                if distinct or inner
+                else "disagree",
                 "global minima at p = " + ", ".join(f"{k} {_g(v)}" for k, v in places.items()),
                 {"figure": 7, "p_global_min": places},
                 core=False,
             )
-        )  # fmt: skip
+        )
     return tuple(checks)
 
 
@@ -475,7 +553,7 @@ def _finding6(maps):
             "GDSR is reduced for small r (text before Finding 6)",
         )
     )
-    return tuple(checks)  # fmt: skip
+    return tuple(checks)
 
 
 def _guideline3(maps):
@@ -501,10 +579,15 @@ def _guideline3(maps):
             "agree" if m8.where == "interior" else "disagree",
             f"Guideline 1 (Fig. 4, r_g = {_g(gv[k])}): r = {_g(m4.x)} ({m4.where}); Fig. 8 at "
             f"r = {_g(rv[ir])}: optimal p = {_g(m8.x)} ({m8.where}; p range {_span(pv)})",
-            {"ground_stiffness": gv[k], "r_chosen": m4.x, "where_r": m4.where,
-             "p_opt": m8.x, "where_p": m8.where},
+            {
+                "ground_stiffness": gv[k],
+                "r_chosen": m4.x,
+                "where_r": m4.where,
+                "p_opt": m8.x,
+                "where_p": m8.where,
+            },
         )
-    ]  # fmt: skip
+    ]
     best = float(np.nanmin(d8))
     gap = _relative(m8.value, best)
     checks.append(
@@ -521,9 +604,16 @@ def _guideline3(maps):
     p4 = float(ds4.attrs.get("p", math.nan))
     same = all(
         math.isclose(float(ds4.attrs.get(n, math.nan)), float(ds8.attrs.get(n, math.nan)))
-        for n in ("j", "apex_height", "froude", "pitch_rate", "leg_damping", "coulomb",
-                  "ground_time_constant")
-    ) and math.isclose(gv[k], rg)  # fmt: skip
+        for n in (
+            "j",
+            "apex_height",
+            "froude",
+            "pitch_rate",
+            "leg_damping",
+            "coulomb",
+            "ground_time_constant",
+        )
+    ) and math.isclose(gv[k], rg)
     ip = int(np.argmin(np.abs(pv - p4))) if math.isfinite(p4) else -1
     if same and ip >= 0 and math.isclose(pv[ip], p4) and np.array_equal(rv, rv4):
         a, b = d4[k], d8[:, ip]

@@ -91,62 +91,116 @@ class StudyFigure:
 
     def plot(self, ds):
         if self.kind == "locus":
-            return plot_locus(ds, "cost_of_locomotion", x=self.x.name, y=self.y.name,
-                              line=self.lines.name, title=self.title)  # fmt: skip
+            return plot_locus(
+                ds,
+                "cost_of_locomotion",
+                x=self.x.name,
+                y=self.y.name,
+                line=self.lines.name,
+                title=self.title,
+            )
         return plot_study(ds, self.variables, x=self.x.name, y=self.y.name, title=self.title)
 
 
 _GROUND = {"coulomb": 0.0, "ground_time_constant": 0.01}
-_FIG4_FIXED = {
-    "p": 0.75, "j": 1.0, "apex_height": 1.2, "froude": 1.8, "pitch_rate": 0.0, **_GROUND
-}  # fmt: skip
+_FIG4_FIXED = {"p": 0.75, "j": 1.0, "apex_height": 1.2, "froude": 1.8, "pitch_rate": 0.0, **_GROUND}
 
 FIGURES: dict[int, StudyFigure] = {
     f.number: f
     for f in (
         StudyFigure(
-            3, "relative stiffness and pitch rate",
-            x=Axis.span("pitch_rate", -2.0, 2.0, 41), y=Axis.span("r", 10.0, 30.0, 41),
-            fixed={"p": 0.6, "j": 1.0, "apex_height": 1.2, "froude": 1.5, "leg_damping": 0.1,
-                   "ground_stiffness": 100.0, **_GROUND},
+            3,
+            "relative stiffness and pitch rate",
+            x=Axis.span("pitch_rate", -2.0, 2.0, 41),
+            y=Axis.span("r", 10.0, 30.0, 41),
+            fixed={
+                "p": 0.6,
+                "j": 1.0,
+                "apex_height": 1.2,
+                "froude": 1.5,
+                "leg_damping": 0.1,
+                "ground_stiffness": 100.0,
+                **_GROUND,
+            },
         ),
         StudyFigure(
-            4, "leg and ground relative stiffness (pronk)",
-            x=Axis.span("r", 10.0, 30.0, 41), y=Axis.span("ground_stiffness", 50.0, 250.0, 41),
+            4,
+            "leg and ground relative stiffness (pronk)",
+            x=Axis.span("r", 10.0, 30.0, 41),
+            y=Axis.span("ground_stiffness", 50.0, 250.0, 41),
             fixed={**_FIG4_FIXED, "leg_damping": 0.1},
         ),
         StudyFigure(
-            5, "leg friction b* and the locus of the optimal leg and ground stiffness (pronk)",
-            x=Axis.span("r", 10.0, 30.0, 41), y=Axis.span("ground_stiffness", 50.0, 250.0, 21),
+            5,
+            "leg friction b* and the locus of the optimal leg and ground stiffness (pronk)",
+            x=Axis.span("r", 10.0, 30.0, 41),
+            y=Axis.span("ground_stiffness", 50.0, 250.0, 21),
             lines=Axis("leg_damping", (0.05, 0.1, 0.15, 0.2)),
-            fixed=dict(_FIG4_FIXED), kind="locus",
+            fixed=dict(_FIG4_FIXED),
+            kind="locus",
         ),
         StudyFigure(
-            6, "relative stiffness and Froude number (pronk)",
-            x=Axis.span("froude", 0.6, 2.4, 37), y=Axis.span("r", 10.0, 30.0, 41),
-            fixed={"p": 0.6, "j": 1.0, "apex_height": 1.2, "pitch_rate": 0.0,
-                   "leg_damping": 0.1, "ground_stiffness": 150.0, **_GROUND},
+            6,
+            "relative stiffness and Froude number (pronk)",
+            x=Axis.span("froude", 0.6, 2.4, 37),
+            y=Axis.span("r", 10.0, 30.0, 41),
+            fixed={
+                "p": 0.6,
+                "j": 1.0,
+                "apex_height": 1.2,
+                "pitch_rate": 0.0,
+                "leg_damping": 0.1,
+                "ground_stiffness": 150.0,
+                **_GROUND,
+            },
         ),
         StudyFigure(
-            7, "half hip separation and pitch rate",
-            x=Axis.span("pitch_rate", -2.0, 2.0, 41), y=Axis.span("p", 0.25, 1.0, 31),
-            fixed={"r": 25.0, "j": 1.0, "apex_height": 1.2, "froude": 1.5, "leg_damping": 0.15,
-                   "ground_stiffness": 100.0, **_GROUND},
+            7,
+            "half hip separation and pitch rate",
+            x=Axis.span("pitch_rate", -2.0, 2.0, 41),
+            y=Axis.span("p", 0.25, 1.0, 31),
+            fixed={
+                "r": 25.0,
+                "j": 1.0,
+                "apex_height": 1.2,
+                "froude": 1.5,
+                "leg_damping": 0.15,
+                "ground_stiffness": 100.0,
+                **_GROUND,
+            },
         ),
         StudyFigure(
-            8, "relative stiffness and half hip separation (pronk)",
-            x=Axis.span("p", 0.25, 1.0, 31), y=Axis.span("r", 10.0, 30.0, 41),
-            fixed={"j": 1.0, "apex_height": 1.2, "froude": 1.8, "pitch_rate": 0.0,
-                   "leg_damping": 0.1, "ground_stiffness": 120.0, **_GROUND},
+            8,
+            "relative stiffness and half hip separation (pronk)",
+            x=Axis.span("p", 0.25, 1.0, 31),
+            y=Axis.span("r", 10.0, 30.0, 41),
+            fixed={
+                "j": 1.0,
+                "apex_height": 1.2,
+                "froude": 1.8,
+                "pitch_rate": 0.0,
+                "leg_damping": 0.1,
+                "ground_stiffness": 120.0,
+                **_GROUND,
+            },
         ),
         StudyFigure(
-            9, "pitch inertia and pitch rate",
-            x=Axis.span("pitch_rate", -2.0, 2.0, 41), y=Axis.span("j", 0.70, 1.45, 31),
-            fixed={"r": 20.0, "p": 0.6, "apex_height": 1.2, "froude": 1.5, "leg_damping": 0.1,
-                   "ground_stiffness": 100.0, **_GROUND},
+            9,
+            "pitch inertia and pitch rate",
+            x=Axis.span("pitch_rate", -2.0, 2.0, 41),
+            y=Axis.span("j", 0.70, 1.45, 31),
+            fixed={
+                "r": 20.0,
+                "p": 0.6,
+                "apex_height": 1.2,
+                "froude": 1.5,
+                "leg_damping": 0.1,
+                "ground_stiffness": 100.0,
+                **_GROUND,
+            },
         ),
     )
-}  # fmt: skip
+}
 
 
 def figure(number_or_name) -> StudyFigure:

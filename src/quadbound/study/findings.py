@@ -73,13 +73,39 @@ from .verdicts import (
 )
 
 __all__ = [
-    "CONSECUTIVE_GAP", "DEFAULT_COUNT", "FINDINGS", "JUMP_FACTOR", "NEAR_OPTIMAL", "REL_TOL",
-    "SUFFICIENT_RANGE", "VERDICTS", "Check", "Finding", "FindingResult", "RowMinimum",
-    "branch_jumps", "branch_note", "check_findings", "combine", "curvature", "evaluate",
-    "LOSSES", "SHAPE_AND_TARGET", "figure_store", "fraction_verdict", "held_fixed",
-    "overridden", "with_fixed", "gait_jump", "matrix", "monotonicity", "needed_figures",
-    "results_to_dataset", "row_minimum", "run_figure",
-]  # fmt: skip
+    "CONSECUTIVE_GAP",
+    "DEFAULT_COUNT",
+    "FINDINGS",
+    "JUMP_FACTOR",
+    "NEAR_OPTIMAL",
+    "REL_TOL",
+    "SUFFICIENT_RANGE",
+    "VERDICTS",
+    "Check",
+    "Finding",
+    "FindingResult",
+    "RowMinimum",
+    "branch_jumps",
+    "branch_note",
+    "check_findings",
+    "combine",
+    "curvature",
+    "evaluate",
+    "LOSSES",
+    "SHAPE_AND_TARGET",
+    "figure_store",
+    "fraction_verdict",
+    "held_fixed",
+    "overridden",
+    "with_fixed",
+    "gait_jump",
+    "matrix",
+    "monotonicity",
+    "needed_figures",
+    "results_to_dataset",
+    "row_minimum",
+    "run_figure",
+]
 
 DEFAULT_COUNT = 21
 SHAPE_AND_TARGET = ("r", "p", "j", "apex_height", "froude", "pitch_rate")
@@ -120,34 +146,76 @@ def held_fixed(n: int, ds) -> dict[str, float]:
 
 
 FINDINGS: tuple[Finding, ...] = (
-    Finding("Finding 1", "There is a particular value of leg relative stiffness that is optimal "
-            "in terms of locomotion cost, which lies in between the extreme values of leg "
-            "relative stiffness that are found in experimental biology references.",
-            (3,), _finding1),
-    Finding("Finding 2", "Pitching motion should be kept to a minimum, for the robot to move "
-            "most efficiently all the time.", (3, 7, 9), _finding2),
-    Finding("Finding 3", "Leg stiffness should be adjusted to ground stiffness for the robot "
-            "to run economically on different ground surfaces.", (4, 5), _finding3),
-    Finding("Guideline 1", "For a given robot structure, known ground surface properties and "
-            "specific motion characteristics the optimal leg spring stiffness can be found "
-            "from Figs. 3 and 4, in a consecutive manner.", (3, 4), _guideline1),
-    Finding("Finding 4", "There exists an optimal speed to run efficiently for a given robot "
-            "configuration and ground surface properties, which is neither very slow nor "
-            "fast.", (6,), _finding4),
-    Finding("Guideline 2", "The robot could be designed for a nominal forward speed with the "
-            "aid of Fig. 6, and operated close to its efficient function for a sufficient "
-            "range of forward speeds.", (6,), _guideline2),
-    Finding("Finding 5", "There is a particular value of the dimensionless body length that "
-            "is optimal in terms of locomotion cost, which is neither very large nor small.",
-            (7, 8), _finding5),
-    Finding("Finding 6", "There exists an optimal relative leg stiffness and dimensionless "
-            "body length ratio for given motion characteristics and ground surface "
-            "properties.", (8,), _finding6),
-    Finding("Guideline 3", "The optimal dimensionless body length may be determined for given "
-            "motion characteristics and known ground surface properties from Fig. 8, provided "
-            "that the optimal relative stiffness has been selected earlier as in Guideline 1.",
-            (4, 8), _guideline3),
-)  # fmt: skip
+    Finding(
+        "Finding 1",
+        "There is a particular value of leg relative stiffness that is optimal "
+        "in terms of locomotion cost, which lies in between the extreme values of leg "
+        "relative stiffness that are found in experimental biology references.",
+        (3,),
+        _finding1,
+    ),
+    Finding(
+        "Finding 2",
+        "Pitching motion should be kept to a minimum, for the robot to move "
+        "most efficiently all the time.",
+        (3, 7, 9),
+        _finding2,
+    ),
+    Finding(
+        "Finding 3",
+        "Leg stiffness should be adjusted to ground stiffness for the robot "
+        "to run economically on different ground surfaces.",
+        (4, 5),
+        _finding3,
+    ),
+    Finding(
+        "Guideline 1",
+        "For a given robot structure, known ground surface properties and "
+        "specific motion characteristics the optimal leg spring stiffness can be found "
+        "from Figs. 3 and 4, in a consecutive manner.",
+        (3, 4),
+        _guideline1,
+    ),
+    Finding(
+        "Finding 4",
+        "There exists an optimal speed to run efficiently for a given robot "
+        "configuration and ground surface properties, which is neither very slow nor "
+        "fast.",
+        (6,),
+        _finding4,
+    ),
+    Finding(
+        "Guideline 2",
+        "The robot could be designed for a nominal forward speed with the "
+        "aid of Fig. 6, and operated close to its efficient function for a sufficient "
+        "range of forward speeds.",
+        (6,),
+        _guideline2,
+    ),
+    Finding(
+        "Finding 5",
+        "There is a particular value of the dimensionless body length that "
+        "is optimal in terms of locomotion cost, which is neither very large nor small.",
+        (7, 8),
+        _finding5,
+    ),
+    Finding(
+        "Finding 6",
+        "There exists an optimal relative leg stiffness and dimensionless "
+        "body length ratio for given motion characteristics and ground surface "
+        "properties.",
+        (8,),
+        _finding6,
+    ),
+    Finding(
+        "Guideline 3",
+        "The optimal dimensionless body length may be determined for given "
+        "motion characteristics and known ground surface properties from Fig. 8, provided "
+        "that the optimal relative stiffness has been selected earlier as in Guideline 1.",
+        (4, 8),
+        _guideline3,
+    ),
+)
 
 
 def needed_figures(findings=FINDINGS) -> tuple[int, ...]:

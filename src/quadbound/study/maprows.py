@@ -175,9 +175,15 @@ def _span(values) -> str:
 
 
 def _sym(name: str) -> str:
-    return {"pitch_rate": "pitch rate", "ground_stiffness": "r_g", "froude": "Fr",
-            "leg_damping": "b*", "coulomb": "f_c*", "ground_time_constant": "tau_g*",
-            "apex_height": "apex height"}.get(name, name)  # fmt: skip
+    return {
+        "pitch_rate": "pitch rate",
+        "ground_stiffness": "r_g",
+        "froude": "Fr",
+        "leg_damping": "b*",
+        "coulomb": "f_c*",
+        "ground_time_constant": "tau_g*",
+        "apex_height": "apex height",
+    }.get(name, name)
 
 
 # --- gait branches ----------------------------------------------------------------------------

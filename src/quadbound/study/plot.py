@@ -232,11 +232,24 @@ def plot_study(
             any_failed |= bool((~np.isfinite(data)).any())
             ax.plot(xv, data, "-", color="C0")
             for xf in xv[~np.isfinite(data)]:
-                ax.axvspan(*_edges(xv)[[np.searchsorted(xv, xf), np.searchsorted(xv, xf) + 1]],
-                           facecolor="0.85", hatch="///", edgecolor="0.6", lw=0)  # fmt: skip
+                ax.axvspan(
+                    *_edges(xv)[[np.searchsorted(xv, xf), np.searchsorted(xv, xf) + 1]],
+                    facecolor="0.85",
+                    hatch="///",
+                    edgecolor="0.6",
+                    lw=0,
+                )
             if stars and np.isfinite(opt.global_value):
-                ax.plot([opt.global_x], [opt.global_value], marker="*", ms=15, mfc="none",
-                        mec="black", mew=1.4, ls="none")  # fmt: skip
+                ax.plot(
+                    [opt.global_x],
+                    [opt.global_value],
+                    marker="*",
+                    ms=15,
+                    mfc="none",
+                    mec="black",
+                    mew=1.4,
+                    ls="none",
+                )
             ax.set_xlabel(_label(x))
             ax.set_ylabel(_var_title(var))
             ax.set_title(_var_title(var), fontsize=10)
@@ -256,7 +269,7 @@ def plot_study(
                 edgecolor="0.6",
                 lw=0,
                 zorder=0,
-            )  # fmt: skip
+            )
         )
         mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(data), cmap=cmap, zorder=1)
         if not failed.all():  # (no colour scale when nothing succeeded)
@@ -265,22 +278,60 @@ def plot_study(
             cb.set_label(units if units not in ("", "1") else "")
         ok = np.isfinite(opt.x_opt)
         if stars and ok.any():  # (an empty unclipped line would upset the layout)
-            ax.plot(opt.x_opt[ok], opt.y_values[ok], ls="none", marker="*", ms=9, mfc="white",
-                    mec="black", mew=0.5, zorder=3, clip_on=False)  # fmt: skip
+            ax.plot(
+                opt.x_opt[ok],
+                opt.y_values[ok],
+                ls="none",
+                marker="*",
+                ms=9,
+                mfc="white",
+                mec="black",
+                mew=0.5,
+                zorder=3,
+                clip_on=False,
+            )
         if stars and np.isfinite(opt.global_value):
-            ax.plot([opt.global_x], [opt.global_y], ls="none", marker="*", ms=17, mfc="none",
-                    mec="black", mew=1.5, zorder=4, clip_on=False)  # fmt: skip
+            ax.plot(
+                [opt.global_x],
+                [opt.global_y],
+                ls="none",
+                marker="*",
+                ms=17,
+                mfc="none",
+                mec="black",
+                mew=1.5,
+                zorder=4,
+                clip_on=False,
+            )
         ax.set_xlim(xe[0], xe[-1])
         ax.set_ylim(ye[0], ye[-1])
         ax.set_xlabel(_label(x))
         ax.set_ylabel(_label(y))
         ax.set_title(_var_title(var), fontsize=10)
     handles: list[Artist] = [
-        Line2D([], [], ls="none", marker="*", ms=9, mfc="white", mec="black", mew=0.5,
-               label=f"minimum over {_symbol(x)} for each {_symbol(y)}" if y else "minimum"),
-        Line2D([], [], ls="none", marker="*", ms=13, mfc="none", mec="black", mew=1.4,
-               label="global minimum"),
-    ]  # fmt: skip
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker="*",
+            ms=9,
+            mfc="white",
+            mec="black",
+            mew=0.5,
+            label=f"minimum over {_symbol(x)} for each {_symbol(y)}" if y else "minimum",
+        ),
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker="*",
+            ms=13,
+            mfc="none",
+            mec="black",
+            mew=1.4,
+            label="global minimum",
+        ),
+    ]
     if y is None:
         handles = handles[1:]
     if not stars or all(np.isnan(opt.global_value) for _, opt in results):
@@ -288,8 +339,13 @@ def plot_study(
     if any_failed:
         handles.append(Patch(facecolor="0.85", hatch="///", edgecolor="0.6", label=missing))
     if handles:
-        fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=9,
-                   frameon=False)  # fmt: skip
+        fig.legend(
+            handles=handles,
+            loc="outside lower center",
+            ncols=len(handles),
+            fontsize=9,
+            frameon=False,
+        )
     fig.suptitle(_title(ds, title), fontsize=10)
     return fig
 
@@ -327,14 +383,19 @@ def plot_locus(
         opt = optima(ds.sel({line: value}), var, x, y)
         ok = np.isfinite(opt.x_opt)
         sym = PARAMETERS[line].symbol if line in PARAMETERS else line
-        ax.plot(opt.x_opt[ok], opt.y_values[ok], "-o", ms=3, color=colour,
-                label=f"{sym} = {value:.3g}")  # fmt: skip
+        ax.plot(
+            opt.x_opt[ok], opt.y_values[ok], "-o", ms=3, color=colour, label=f"{sym} = {value:.3g}"
+        )
     ax.set_xlim(float(ds[x].min()), float(ds[x].max()))
     ax.set_ylim(float(ds[y].min()), float(ds[y].max()))
     ax.set_xlabel(f"optimal {_label(x)}")
     ax.set_ylabel(_label(y))
-    ax.legend(title=f"minimum of the {_var_title(var)}\nover {_symbol(x)} for each {_symbol(y)}",
-              fontsize=9, title_fontsize=9, loc="best")  # fmt: skip
+    ax.legend(
+        title=f"minimum of the {_var_title(var)}\nover {_symbol(x)} for each {_symbol(y)}",
+        fontsize=9,
+        title_fontsize=9,
+        loc="best",
+    )
     ax.grid(alpha=0.3)
     fig.suptitle(_title(ds, title, exclude=(line,)), fontsize=10)
     return fig
