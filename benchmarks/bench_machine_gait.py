@@ -6,7 +6,8 @@ only: MuJoCo's calibration does not reach an orbit there). Then the orbit withou
 linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
 around the default shape: from the template's start and from the neighbouring shape's orbit
 (the design's start once one shape is evaluated), the median CPU time of each (issue 22 asks
-<= 50 ms from the template's guess).
+<= 50 ms from the template's guess). Last, Newton-Picard (the orbit's first try) against
+Newton on all the unknowns from the same start.
 
     uv run python benchmarks/bench_machine_gait.py
 """
@@ -59,6 +60,7 @@ def main():
         print(f"legs {leg:g}: MuJoCo calibration {t_mj:.2f} s CPU, {cal.strides} strides; "
               f"ratio {t_mj / t_model:.1f}x")  # fmt: skip
     neighbours(fp)
+    newton_picard_against_full_newton(fp)
 
 
 def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
@@ -81,6 +83,26 @@ def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
         times = [t for t, _, _ in got]
         print(f"legs {leg:g}, r {stiffness}: from the {how}: median {1e3 * np.median(times):.0f} "
               f"ms CPU; strides {[n for _, n, _ in got]}; {[s for _, _, s in got]}")  # fmt: skip
+
+
+def newton_picard_against_full_newton(fp, legs=(0.005, 0.03)):
+    """Newton-Picard (robot/gait.newton_picard, the orbit's first try) against Newton on all 25
+    unknowns (full_newton) from the same start, CPU time and strides, and their ratio."""
+    from quadbound.robot import gait as G
+    from quadbound.robot.dynamics import parameters
+    from quadbound.robot.template import template_law, template_swing
+
+    for leg in legs:
+        desc = description(leg)
+        law = template_law(fp, desc.losses)
+        p = parameters(desc, fp.stride_time)
+        s, u = G.machine_start(p, law, template_swing(desc.shape, law.apex, law.inputs))
+        (np_res, s1, _, n1), t1 = _cpu(lambda p=p, s=s, u=u: G.newton_picard(p, s, u))
+        (fn_res, s2, _, n2), t2 = _cpu(lambda p=p, s=s, u=u: G.full_newton(p, s, u))
+        same = float(np.max(np.abs(s1[G.STATE] - s2[G.STATE])))
+        print(f"legs {leg:g}: Newton-Picard {1e3 * t1:.0f} ms, {n1} strides "
+              f"({np_res.converged}); full Newton {1e3 * t2:.0f} ms, {n2} strides "
+              f"({fn_res.converged}); ratio {t2 / t1:.1f}x; orbits apart {same:.1e}")  # fmt: skip
 
 
 if __name__ == "__main__":
