@@ -170,3 +170,34 @@ def test_the_index_map_marks_the_shapes_evaluated_on_the_machine_model(monkeypat
     assert len(squares.get_xdata()) == sum(ev.ok for ev in d.machine.values()) > 0
     labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
     assert any(text.startswith("infeasible") for text in labels)
+
+
+def test_a_shape_whose_drive_changed_last_is_evaluated_again_with_its_rotor(monkeypatch):
+    """Where the rounds end with a chosen shape's best drive other than the one whose rotor its
+    orbit had (planted: the evaluations say another drive), the shape's orbit is found again
+    with the drive its sizing chose, and that evaluation is the design's (its sheet's demand)."""
+    from dataclasses import replace
+
+    evaluate, _ = _planted()
+    calls = []
+
+    def recording(k, drive, point, leg, near=None):
+        calls.append((k, drive))
+        return evaluate(k, drive, point, leg, near)
+
+    original = search.best_on_machine
+
+    def stale(*args, **kw):
+        chosen, done = original(*args, **kw)
+        k = chosen[0][0]
+        done[k] = replace(done[k], drive=done[k].drive + 1, motor="planted")
+        return chosen, done
+
+    monkeypatch.setattr(search, "evaluate_on_machine", recording)
+    monkeypatch.setattr(search, "best_on_machine", stale)
+    d = search.design(10.0, grid=GRID, on_machine=True, candidates=2)
+    k = int(np.ravel_multi_index(tuple(d.optimum_index[n] for n in ("r", "p")),
+                                 (len(GRID["r"]), len(GRID["p"]))))  # fmt: skip
+    ev = d.machine[k]
+    assert ev.motor == d.optimum.motor != "planted"
+    assert calls[-1] == (k, ev.drive) and calls.count((k, ev.drive)) == 2

@@ -437,10 +437,20 @@ def _on_machine(
     chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)
     out = []
     for k, point, pi in chosen:
+        drive = int(drives.best[k])
         ev = done.get(k)
+        if ev is not None and ev.ok and ev.drive != drive:
+            # the rounds ran out with this shape's best drive changed by its last sizing: its
+            # orbit again with that drive's rotor, the drive kept (its sheet checks the limits)
+            template = _optimum_point(ranking, k, drive, float(pi[k]), ds, losses, rho)
+            again = at(k, drive, template, ev)
+            if log is not None:
+                log(again.line() + " (again: the drive its sizing chose last)")
+            if again.ok:
+                ev = done[k] = again
         if ev is not None and ev.demand is not None:
             point = _optimum_point(
-                ranking, k, int(drives.best[k]), float(pi[k]), ds, losses, rho, demand=ev.demand
+                ranking, k, drive, float(pi[k]), ds, losses, rho, demand=ev.demand
             )
         out.append((k, point, pi))
     return out, done
