@@ -10,7 +10,8 @@ power) replaces the template's at that shape, every drive class is sized there a
 it (a drive too slow for the machine's swing drops out, a faster one may take its place) and the
 index is ranked again. Shapes new among the best ``count``, or whose best drive changed, are
 evaluated in turn, at most MAX_ROUNDS times (then the best ``count`` are evaluated without
-ranking again); a shape whose machine has no bound is infeasible there (NO_MACHINE, its
+ranking again, and one whose best drive that last sizing changed is evaluated once more with
+that drive's rotor: design/search.py); a shape whose machine has no bound is infeasible there (NO_MACHINE, its
 feasible evaluations moved). After each round the shapes not evaluated have the template's
 demand scaled by the median ratio of the machine's to the template's over the shapes evaluated
 (measured on the default design: RMS torque x1.00, peak x1.10, peak speed x1.34), so they rank
