@@ -11,11 +11,12 @@ it (a drive too slow for the machine's swing drops out, a faster one may take it
 index is ranked again. Shapes new among the best ``count``, or whose best drive changed, are
 evaluated in turn, at most MAX_ROUNDS times (then the best ``count`` are evaluated without
 ranking again, and one whose best drive that last sizing changed is evaluated once more with
-that drive's rotor: design/search.py); a shape whose machine has no bound is infeasible there (NO_MACHINE, its
-feasible evaluations moved). After each round the shapes not evaluated have the template's
-demand scaled by the median ratio of the machine's to the template's over the shapes evaluated
-(measured on the default design: RMS torque x1.00, peak x1.10, peak speed x1.34), so they rank
-by what the machine would likely need and the ranking settles in a round or two. Newton starts
+that drive's rotor: design/search.py); a shape whose machine has no bound is infeasible there
+(NO_MACHINE, its feasible evaluations moved). After each round the shapes not evaluated have
+the template's demand scaled by the median ratio of the machine's to the template's over the
+shapes evaluated (measured on the default design: RMS torque x1.00, peak x1.10, peak speed
+x1.34), so they rank by what the machine would likely need and the ranking settles in a round
+or two. Newton starts
 from the nearest evaluated shape's orbit. The candidates' sheets carry the machine's demand
 (design_point's ``demand``).
 
