@@ -250,8 +250,14 @@ class DesignView:
         return values, guess, leg if math.isfinite(leg) else None
 
     def optimum(self) -> tuple[dict, tuple, float | None]:
-        """:meth:`at` the design's optimum (design.json's shape): where the explorer opens."""
-        return self.at({d: float(self.sheet[d]) for d in self.ev.dims if d in self.sheet})
+        """:meth:`at` the design's optimum (design.json's ``optimum_index`` on the grid; a
+        dimension it does not name at the view's selection, else its first value): where the
+        explorer opens."""
+        index = self.sheet.get("optimum_index", {})
+        _, _, sel = self._grid()
+        point = {d: float(self.ev[d].values[int(index.get(d, 0))]) for d in self.dims}
+        point.update({d: v for d, v in sel.items() if d not in index})
+        return self.at(point)
 
     def layout(self):
         controls = pn.Column(

@@ -82,7 +82,8 @@ def _machine_marks(ax, design, x: str, y: str) -> None:
     found: dict[bool, list] = {True: [], False: []}
     for ev in design.machine.values():
         at = dict(zip(("r", "p", "j"), ev.shape, strict=True))
-        found[ev.ok].append((at[x], at[y]))
+        if x in at and y in at:  # (a map over a gait target: the shapes are not its axes)
+            found[ev.ok].append((at[x], at[y]))
     for ok, style, label in (
         (True, {"marker": "s", "mfc": "none", "mec": "darkorange"}, "orbit on the machine model"),
         (False, {"marker": "x", "color": "crimson"}, "no machine gait"),

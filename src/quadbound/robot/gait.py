@@ -192,7 +192,7 @@ def _with(s, u, z):
 
 def _residuals(p, s, u, Z):
     """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed;
-    and the first failed stride's status (0: none failed)."""
+    and each stride's status (0: it ran)."""
     S, U = np.empty((len(Z), mb.N_S)), np.empty((len(Z), mb.N_I))
     for j, z in enumerate(Z):
         S[j], U[j] = _with(s, u, z)
@@ -200,7 +200,23 @@ def _residuals(p, s, u, Z):
     R = s1[:, STATE] - S[:, STATE]
     status = out[:, mb.O_STATUS].astype(int)
     R[status != 0] = math.nan
-    return R, int(status[status != 0][0]) if np.any(status != 0) else 0
+    return R, status
+
+
+def _differences(run, base, h):
+    """Forward differences of ``run`` (a diagonal of steps -> (values, statuses), a row per
+    step) from ``base`` with the steps ``h``, backward where a forward stride fails (a step
+    across an event's edge): (the differences (a row per step), strides run), or why a stride
+    failed and the strides run."""
+    H = np.diag(h)
+    values, status = run(H)
+    bad = np.flatnonzero(status)
+    if bad.size:
+        H[bad] *= -1.0
+        values[bad], status[bad] = run(H[bad])
+    if np.any(status):
+        return _failed(int(status[status != 0][0])), len(h) + bad.size
+    return (values - base) / np.diag(H)[:, None], len(h) + bad.size
 
 
 def _failed(status: int) -> str:
@@ -225,26 +241,18 @@ def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int 
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
     z0 = np.concatenate([s[FREE], u[INPUTS]])
-    n = z0.size
     count = [0]
 
     def evaluate(z):
         count[0] += 1
         R, status = _residuals(p, s, u, z[None])
-        return _failed(status) if status else (R[0], None)
+        return _failed(int(status[0])) if status[0] else (R[0], None)
 
     def jacobian(z, r):
         h = FD_STEP * np.maximum(1.0, np.abs(z))
-        R, status = _residuals(p, s, u, z + np.diag(h))
-        count[0] += n
-        bad = np.flatnonzero(~np.all(np.isfinite(R), axis=1))
-        if bad.size:  # a step that crosses an event's edge: the backward difference there
-            h[bad] = -h[bad]
-            R[bad], status = _residuals(p, s, u, z + np.diag(h)[bad])
-            count[0] += bad.size
-        if status:
-            return _failed(status)
-        return ((R - r) / h[:, None]).T
+        D, k = _differences(lambda H: _residuals(p, s, u, z + H), r, h)
+        count[0] += k
+        return D if isinstance(D, str) else D.T
 
     res = newton(
         evaluate,
@@ -271,28 +279,21 @@ PICARD_RATE = 0.3  # a step that cuts the residual less than this refreshes the 
 PICARD_GROWTH = 2.0  # a step whose residual grows more than this is halved
 
 
-def _picard_rows(p, s, u, h, tol):
-    """Strides from (s, u) with a = (pitch, INPUTS) moved by each row of h: (s', statuses)."""
-    S, U = np.repeat(s[None], len(h), 0), np.repeat(u[None], len(h), 0)
-    S[:, 2] += h[:, 0]
-    U[:, INPUTS] += h[:, 1:]
+def _picard_rows(p, s, u, H, tol):
+    """Strides from (s, u) with a = (pitch, INPUTS) moved by each row of H: (s', statuses)."""
+    S, U = np.repeat(s[None], len(H), 0), np.repeat(u[None], len(H), 0)
+    S[:, 2] += H[:, 0]
+    U[:, INPUTS] += H[:, 1:]
     s1, out = machine_strides(p, S, U, tol)
     return s1, out[:, mb.O_STATUS].astype(int)
 
 
 def _picard_jacobian(p, s, u, s1, tol, step):
-    """ds'/da at (s, u) (a row per unknown a = (pitch, INPUTS)) by forward differences from the
-    stride s1 there (at ``tol``), backward where a forward stride fails (an event's edge); or
-    why a stride failed."""
-    h = np.diag(step * np.maximum(1.0, np.abs(np.concatenate([s[[2]], u[INPUTS]]))))
-    rows, status = _picard_rows(p, s, u, h, tol)
-    bad = np.flatnonzero(status)
-    if bad.size:
-        h[bad] *= -1.0
-        rows[bad], status[bad] = _picard_rows(p, s, u, h[bad], tol)
-    if np.any(status):
-        return _failed(int(status[status != 0][0]))
-    return (rows - s1) / np.diag(h)[:, None]
+    """(ds'/da at (s, u), a row per unknown a = (pitch, INPUTS), or why a stride failed;
+    strides run) by one-sided differences (_differences) from the stride s1 there (at
+    ``tol``)."""
+    h = step * np.maximum(1.0, np.abs(np.concatenate([s[[2]], u[INPUTS]])))
+    return _differences(lambda H: _picard_rows(p, s, u, H, tol), s1, h)
 
 
 def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
@@ -300,7 +301,7 @@ def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
     state by Picard: each stride's legs at the apex are the next iterate's, plus ds'/da times
     Newton's step in a (the forward differences give both). A step whose stride fails or whose
     residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is kept
-    while a step cuts the residual to PICARD_RATE of its last. The strides run at COARSE_TOL
+    while a full step cuts the residual to PICARD_RATE of its last. The strides run at COARSE_TOL
     until the residual is below COARSE_RESIDUAL (or a coarse stride fails where one at TOL does
     not: an event its longer steps miss), then at TOL. Arguments and result as
     :func:`periodic_gait`'s (the residual over STATE)."""
@@ -336,14 +337,15 @@ def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
             continue
         history.append(res)
         if D is None:
-            D = _picard_jacobian(
+            D, k = _picard_jacobian(
                 p, s, u, s1, TOL if fine else COARSE_TOL, FD_STEP if fine else COARSE_FD_STEP
             )
-            count += PICARD_UNKNOWNS
+            count += k
             if isinstance(D, str):
                 reason = D
                 break
-        torso = D[:, TORSO].T - np.outer(np.eye(4)[1], np.eye(PICARD_UNKNOWNS)[0])
+        torso = D[:, TORSO].T.copy()  # d(s'[TORSO] - s[TORSO])/da: s[theta] is a[0]
+        torso[1, 0] -= 1.0
         try:
             da = -np.linalg.solve(torso, r[:4])
         except np.linalg.LinAlgError:
