@@ -329,6 +329,7 @@ __all__ = [
     "parameters",
     "start_state",
     "stride_inputs",
+    "warm_machine_model",
     "with_ground",
 ]
 
