@@ -97,9 +97,10 @@ def newton_picard_against_full_newton(fp, legs=(0.005, 0.03)):
         law = template_law(fp, desc.losses)
         p = parameters(desc, fp.stride_time)
         s, u = G.machine_start(p, law, template_swing(desc.shape, law.apex, law.inputs))
-        (np_res, s1, _, n1), t1 = _cpu(lambda p=p, s=s, u=u: G.newton_picard(p, s, u))
-        (fn_res, s2, _, n2), t2 = _cpu(lambda p=p, s=s, u=u: G.full_newton(p, s, u))
-        same = float(np.max(np.abs(s1[G.STATE] - s2[G.STATE])))
+        picard, t1 = _cpu(lambda p=p, s=s, u=u: G.newton_picard(p, s, u))
+        full, t2 = _cpu(lambda p=p, s=s, u=u: G.full_newton(p, s, u))
+        same = float(np.max(np.abs(picard.state[G.STATE] - full.state[G.STATE])))
+        (np_res, n1), (fn_res, n2) = (picard.result, picard.strides), (full.result, full.strides)
         print(f"legs {leg:g}: Newton-Picard {1e3 * t1:.0f} ms, {n1} strides "
               f"({np_res.converged}); full Newton {1e3 * t2:.0f} ms, {n2} strides "
               f"({fn_res.converged}); ratio {t2 / t1:.1f}x; orbits apart {same:.1e}")  # fmt: skip

@@ -28,7 +28,10 @@ import contextlib
 import multiprocessing as mp
 import os
 import sys
+import time
+import traceback
 from collections.abc import Callable
+from multiprocessing.connection import wait
 
 JOIN_TIMEOUT = 300.0  # s: far above a cold compile; a hung child is then left to itself
 
@@ -177,3 +180,85 @@ def compile_sweep_kernels() -> None:
     _compile_solver()
     for join in joins:
         join()
+
+
+# -- work in forked processes -------------------------------------------------------------
+
+
+def _child(fn, task, conn) -> None:
+    try:
+        result = ("ok", fn(task))
+    except BaseException as exc:  # noqa: BLE001 - any failure is the candidate's reason
+        last = traceback.extract_tb(exc.__traceback__)[-1:]
+        where = f" at {last[0].name}:{last[0].lineno}" if last else ""
+        result = ("error", f"the run raised {type(exc).__name__}: {exc}{where}")
+    conn.send(result)
+    conn.close()
+
+
+def run_in_processes(
+    fn, tasks, workers: int, timeout: float, *, done=None, skipped="not needed", progress=None
+):
+    """``fn(task)`` for every task, each in a forked process, at most ``workers`` at once, each
+    within ``timeout`` s. Returns, in the tasks' order, ("ok", value), ("error", why) for one
+    that raised, timed out or whose process died, or ("skipped", ``skipped``).
+    ``done(outcome)``: once it holds for a task and for none before it, the tasks after it are
+    stopped or never started. ``progress(k, outcome)`` as each task ends."""
+    forks = "fork" in mp.get_all_start_methods()
+    ctx = mp.get_context("fork") if forks else mp.get_context("spawn")
+    outcomes: list = [None] * len(tasks)
+    running: dict = {}  # index -> (process, connection, start)
+    todo = list(range(len(tasks)))
+
+    def enough() -> bool:
+        for k, o in enumerate(outcomes):
+            if o is None:
+                return False
+            if done is not None and done(o):
+                return all(outcomes[j] is not None for j in range(k))
+        return False
+
+    while todo or running:
+        while todo and len(running) < workers and not enough():
+            k = todo.pop(0)
+            parent, child = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_child, args=(fn, tasks[k], child), daemon=True)
+            proc.start()
+            child.close()
+            running[k] = (proc, parent, time.monotonic())
+        if enough():
+            for k, (proc, conn, _) in running.items():
+                # a result already in is kept; the others are stopped
+                outcomes[k] = _receive(proc, conn) if conn.poll() else ("skipped", skipped)
+                proc.terminate()
+                proc.join()
+                conn.close()
+            running.clear()
+            for k in todo:
+                outcomes[k] = ("skipped", skipped)
+            break
+        now = time.monotonic()
+        left = min(start + timeout - now for _, _, start in running.values())
+        ready = wait([conn for _, conn, _ in running.values()], timeout=max(left, 0.0))
+        for k, (proc, conn, start) in list(running.items()):
+            if conn in ready:
+                outcomes[k] = _receive(proc, conn)
+            elif time.monotonic() - start >= timeout:
+                proc.terminate()
+                outcomes[k] = ("error", f"the run timed out after {timeout:g} s")
+            else:
+                continue
+            proc.join()
+            conn.close()
+            del running[k]
+            if progress is not None:
+                progress(k, outcomes[k])
+    return outcomes
+
+
+def _receive(proc, conn):
+    try:
+        return conn.recv()
+    except EOFError:  # the process ended without a result: it died
+        proc.join()
+        return ("error", f"its worker died (exit code {proc.exitcode})")

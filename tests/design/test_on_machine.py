@@ -2,6 +2,7 @@
 replaces the template's at the shapes evaluated, the drives are sized again on it, a shape
 without a machine orbit is infeasible, and the sheet reports the machine's figures."""
 
+import json
 import math
 
 import numpy as np
@@ -26,14 +27,16 @@ def _planted(speed_factor=1.0, torque_factor=1.0, fails=()):
     run), or fails at the flat indices ``fails``."""
     calls = []
 
-    def evaluate(k, drive, point, leg, near=None):
+    def evaluate(k, drive, point, leg, near=None, screen=False):
         _, _, sheet = point
         e, ts = _scales(sheet)
-        calls.append(k)
+        calls.append((k, screen))
         where = ((sheet.r, sheet.p, sheet.j), drive, sheet.motor,
                  (sheet.robot_mass, sheet.leg_length, sheet.gravity))  # fmt: skip
         if k in fails:
-            return MachineEvaluation(k, *where, "no gait (planted)", math.nan, None, 0, 0.0)
+            return MachineEvaluation(
+                k, *where, "no gait (planted)", math.nan, None, 0, 0.0, screened=screen
+            )
         demand = HipDemand(
             torque_rms=torque_factor * sheet.hip_torque_rms / e,
             torque_peak=torque_factor * sheet.hip_torque_peak / e,
@@ -41,9 +44,22 @@ def _planted(speed_factor=1.0, torque_factor=1.0, fails=()):
             speed_rms=sheet.hip_speed_rms * ts,
             power=sheet.mean_power * ts / e,
         )
-        return MachineEvaluation(k, *where, "ok", 0.03, demand, 0, 0.0)
+        return MachineEvaluation(k, *where, "ok", 0.03, demand, 0, 0.0, screened=screen)
 
     return evaluate, calls
+
+
+def _with_a_drive(design) -> list[int]:
+    """The flat indices of the shapes with a gait and a feasible drive."""
+    return np.flatnonzero(design.shapes["feasible_pairs"].values.reshape(-1) > 0).tolist()
+
+
+@pytest.fixture(autouse=True)
+def _screen_here(monkeypatch):
+    """The screen in this process (its planted evaluations' calls recorded here)."""
+    from quadbound.design import on_machine
+
+    monkeypatch.setattr(on_machine, "SCREEN_PARTS", 1)
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +73,9 @@ def test_the_template_demand_unchanged_gives_the_template_design(monkeypatch, te
     evaluate, calls = _planted()
     monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
     d = search.design(10.0, grid=GRID, on_machine=True, candidates=3)
-    assert len(calls) == 3 and d.optimum_index == template.optimum_index
+    screened = [k for k, screen in calls if screen]
+    assert sorted(screened) == sorted(set(screened)) == _with_a_drive(template)
+    assert len(calls) - len(screened) == 3 and d.optimum_index == template.optimum_index
     o, t = d.optimum, template.optimum
     assert o.demand_model == "machine model" and t.demand_model == "template"
     assert o.hip_torque_rms == pytest.approx(t.hip_torque_rms, rel=1e-12)
@@ -143,7 +161,13 @@ def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):
     d = search.design(10.0, grid=GRID, on_machine=True, candidates=2)
     html = (write_report(d, tmp_path, animate=False, progress=False) / "index.html").read_text()
     section = html.split("id='machine-model'")[1].split("</table>")[0]
-    assert section.count("<tr>") - 1 == len(d.machine) == len(set(calls))
+    full = [k for k, screen in calls if not screen]
+    assert (
+        section.count("<tr>") - 1 == len(full) == sum(not ev.screened for ev in d.machine.values())
+    )
+    screened = [ev for ev in d.machine.values() if ev.screened]
+    assert f"{sum(ev.ok for ev in screened)} of {len(screened)} with an orbit" in section
+    assert len(screened) + len(full) == len({k for k, _ in calls}) > len(full)
     assert "sheet is the machine model" in section
     assert f"{d.optimum.template_hip_speed:.4g} rad/s" in section
     assert len(d.to_dict()["machine_model"]) == len(d.machine)
@@ -167,7 +191,8 @@ def test_the_index_map_marks_the_shapes_evaluated_on_the_machine_model(monkeypat
     crossed = lines["no machine gait"]
     assert list(zip(crossed.get_xdata(), crossed.get_ydata(), strict=True)) == [(o.p, o.r)]
     squares = lines["orbit on the machine model"]
-    assert len(squares.get_xdata()) == sum(ev.ok for ev in d.machine.values()) > 0
+    full = [ev for ev in d.machine.values() if not ev.screened]
+    assert len(squares.get_xdata()) == sum(ev.ok for ev in full) > 0
     labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
     assert any(text.startswith("infeasible") for text in labels)
 
@@ -181,9 +206,10 @@ def test_a_shape_whose_drive_changed_last_is_evaluated_again_with_its_rotor(monk
     evaluate, _ = _planted()
     calls = []
 
-    def recording(k, drive, point, leg, near=None):
-        calls.append((k, drive))
-        return evaluate(k, drive, point, leg, near)
+    def recording(k, drive, point, leg, near=None, screen=False):
+        if not screen:
+            calls.append((k, drive))
+        return evaluate(k, drive, point, leg, near, screen)
 
     original = search.best_on_machine
 
@@ -201,3 +227,33 @@ def test_a_shape_whose_drive_changed_last_is_evaluated_again_with_its_rotor(monk
     ev = d.machine[k]
     assert ev.motor == d.optimum.motor != "planted"
     assert calls[-1] == (k, ev.drive) and calls.count((k, ev.drive)) == 2
+
+
+def test_the_screen_visits_every_shape_once_each_after_a_neighbour(template):
+    """screen_order: row by row (one p), r up and down by turns: every shape once, each next
+    to the one before it on the grid (one step in r, or in p at a row's end)."""
+    from quadbound.design.on_machine import screen_order
+
+    grid = {"r": np.arange(20.0, 24.0), "p": np.array([0.25, 0.3, 0.35])}
+    n_r, n_p = len(grid["r"]), len(grid["p"])
+    r, p = (a.reshape(-1) for a in np.meshgrid(grid["r"], grid["p"], indexing="ij"))
+    shapes = np.arange(n_r * n_p)[::-1]  # any order in
+    order = screen_order({"r": r, "p": p, "j": np.ones_like(r)}, shapes)
+    assert sorted(order) == list(range(n_r * n_p))
+    ir, ip = np.unravel_index(order, (n_r, n_p))
+    assert np.all(np.abs(np.diff(ir)) + np.abs(np.diff(ip)) == 1)
+
+
+def test_the_forked_screen_gives_the_screen_run_here(monkeypatch):
+    """The screen split over forked processes returns what it returns in this process: the
+    same evaluations of the same shapes (planted, so deterministic)."""
+    from quadbound.design import on_machine
+
+    got = {}
+    for parts in (1, 2):
+        evaluate, _ = _planted(speed_factor=1.2)
+        monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
+        monkeypatch.setattr(on_machine, "SCREEN_PARTS", parts)
+        d = search.design(10.0, grid=GRID, on_machine=True, candidates=2)
+        got[parts] = {k: json.dumps(ev.to_dict()) for k, ev in d.machine.items()}  # (NaN too)
+    assert got[1] == got[2] and len(got[1]) > 2

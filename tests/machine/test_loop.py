@@ -12,7 +12,8 @@ import pytest
 
 from quadbound.design import design
 from quadbound.design.result import Screening
-from quadbound.machine.loop import NOT_NEEDED, run_in_processes
+from quadbound.jit import run_in_processes
+from quadbound.machine.loop import NOT_NEEDED
 
 GRID = {"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}
 
@@ -42,8 +43,8 @@ def test_faults_are_reasons_and_the_others_go_on():
 
 
 def test_once_the_best_passing_is_known_the_worse_are_not_run():
-    out = run_in_processes(_task, ["fail", "pass", "hang", "pass", "pass"], 2, 30.0,
-                           done=_passed)  # fmt: skip
+    tasks = ["fail", "pass", "hang", "pass", "pass"]
+    out = run_in_processes(_task, tasks, 2, 30.0, done=_passed, skipped=NOT_NEEDED)
     assert out[0][0] == "ok" and out[1][1]["passed"]
     assert out[2:] == [("skipped", NOT_NEEDED)] * 3  # the hanging one stopped, not waited on
 

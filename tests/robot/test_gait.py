@@ -215,12 +215,11 @@ def test_newton_picard_reaches_full_newtons_orbit_in_fewer_strides(gait, gait3):
     law = template_law(gait[0], desc.losses)
     s, u = G.machine_start(_parameters(gait), law, template_swing(desc.shape, law.apex, law.inputs))
     p = _parameters(gait)
-    res, s1, u1, n = G.newton_picard(p, s, u)
-    full, s2, u2, m = G.full_newton(p, s, u)
-    assert res.converged and full.converged and n < m
-    assert np.max(np.abs(s1[STATE] - s2[STATE])) < 1e-6
-    assert np.max(np.abs(u1[INPUTS] - u2[INPUTS])) < 1e-6
-    assert np.max(np.abs(s1[STATE] - gait3.state[STATE])) < 1e-6
+    picard, full = G.newton_picard(p, s, u), G.full_newton(p, s, u)
+    assert picard.converged and full.converged and picard.strides < full.strides
+    assert np.max(np.abs(picard.state[STATE] - full.state[STATE])) < 1e-6
+    assert np.max(np.abs(picard.inputs[INPUTS] - full.inputs[INPUTS])) < 1e-6
+    assert np.max(np.abs(picard.state[STATE] - gait3.state[STATE])) < 1e-6
     # the contraction its Picard half rests on, from the whole map's linearisation
     A, B = gait3.A, gait3.B
     J = np.hstack([A - np.eye(len(A)), B])
@@ -238,9 +237,42 @@ def test_where_newton_picard_fails_full_newton_runs(gait, gait3, monkeypatch):
     original = G.newton_picard
 
     def fails(*args, **kw):
-        res, s, u, n = original(*args, **kw)
-        return replace(res, converged=False, reason="planted"), s, u, n
+        solve = original(*args, **kw)
+        return replace(solve, result=replace(solve.result, converged=False, reason="planted"))
 
     monkeypatch.setattr(G, "newton_picard", fails)
-    res, s, u, n = G.periodic_gait(_parameters(gait), gait3.state, gait3.inputs)
-    assert res.converged and np.max(np.abs(s[STATE] - gait3.state[STATE])) < 1e-7
+    solve = G.periodic_gait(_parameters(gait), gait3.state, gait3.inputs)
+    assert solve.converged and np.max(np.abs(solve.state[STATE] - gait3.state[STATE])) < 1e-7
+    assert solve.jacobian is None  # full Newton's
+
+
+def test_a_screened_orbit_is_the_orbit_to_a_rankings_precision(gait, gait3, monkeypatch):
+    """machine_gait's screen (strides at the coarse tolerance, the residual to SCREEN_RESIDUAL,
+    Newton-Picard alone) from a neighbouring shape's orbit: the same orbit as the full solve
+    to well within its residual, and its stride's demand to 5e-4 (the design ranks on it:
+    measured ~3e-4 at most, the peak torque, tracked at the coarse strides' steps),
+    in fewer strides; the neighbour's Jacobian starts Newton-Picard."""
+    from dataclasses import replace
+
+    from quadbound.robot import gait as G
+
+    desc = description(LEGS)
+    r26 = replace(desc, leg_stiffness=desc.leg_stiffness * 26.0 / 25.0)
+    fp26 = qb.find_gait(replace(gait[0].shape, r=26.0), 1.2, 1.5, 1.0)
+    full = machine_gait(r26, fp26, guess=gait3, linearise=False)
+    seen = []
+    original = G.newton_picard
+
+    def recording(*args, **kw):
+        seen.append(kw.get("jacobian"))
+        return original(*args, **kw)
+
+    monkeypatch.setattr(G, "newton_picard", recording)
+    screened = machine_gait(r26, fp26, guess=gait3, screen=True)
+    assert screened.ok and screened.screened and screened.A.size == 0
+    assert screened.residual <= G.SCREEN_RESIDUAL and screened.strides < full.strides
+    assert seen[0] is not None and np.array_equal(seen[0], gait3.jacobian)
+    assert np.max(np.abs(screened.state[STATE] - full.state[STATE])) < 10 * G.SCREEN_RESIDUAL
+    a, b = screened.demand, full.demand
+    for name in ("torque_rms", "torque_peak", "speed_peak", "speed_rms"):
+        assert getattr(a, name) == pytest.approx(getattr(b, name), rel=5e-4)

@@ -1,46 +1,59 @@
-"""The best designs evaluated on the machine model: legs with mass, the rotors' inertia, the
-swing servo and the ground as robot.xml has them (robot/gait.py), in place of the template.
+"""Every shape evaluated on the machine model: legs with mass, the rotors' inertia, the swing
+servo and the ground as robot.xml has them (robot/gait.py), in place of the template.
 
-The template's grid ranks every shape (eq. 56 with the stride demand of design/checks.py: the
-massless-leg gait, the swing's torque estimated). The ``count`` best with an active gait are then
-evaluated on the machine model: its periodic bound at the design's leg mass, found from the
-template's gait at that shape, with the rotor of the shape's best drive and the hips unlimited.
-The orbit's stride demand per physical hip (RMS and peak torque, peak and RMS speed, the hips'
-power) replaces the template's at that shape, every drive class is sized there again against
-it (a drive too slow for the machine's swing drops out, a faster one may take its place) and the
-index is ranked again. Shapes new among the best ``count``, or whose best drive changed, are
-evaluated in turn, at most MAX_ROUNDS times (then the best ``count`` are evaluated without
-ranking again, and one whose best drive that last sizing changed is evaluated once more with
-that drive's rotor: design/search.py); a shape whose machine has no bound is infeasible there
-(NO_MACHINE, its feasible evaluations moved). After each round the shapes not evaluated have
-the template's demand scaled by the median ratio of the machine's to the template's over the
-shapes evaluated (measured on the default design: RMS torque x1.00, peak x1.10, peak speed
-x1.34), so they rank by what the machine would likely need and the ranking settles in a round
-or two. Newton starts
-from the nearest evaluated shape's orbit. The candidates' sheets carry the machine's demand
-(design_point's ``demand``).
+The template's grid gives every shape its gait and a first ranking (eq. 56 with the stride
+demand of design/checks.py: the massless-leg gait, the swing's torque estimated). Then:
 
-What stays the template's: the cost of locomotion (the index's cost term) and the rest of the
-grid (measured at legs of 3 % per leg: an orbit costs ~0.17 s CPU from the template's start,
-~30 compiled strides, ~0.1 s from a neighbouring shape's).
+1. The screen. Every shape with a gait and a feasible drive gets a ranking's orbit of the
+   machine model (robot/gait's screen: Newton-Picard with strides at its coarse tolerance, the
+   residual to 1e-4, the demand to ~3e-4), with the rotor of its best drive and the hips
+   unlimited; the shapes run row by row of the grid (r up and down by turns), each Newton
+   started from the orbit extrapolated through the last two of its row and with the last
+   Jacobian, in SCREEN_PARTS forked processes. The orbit's stride demand per physical hip (RMS
+   and peak torque, peak and RMS speed, the hips' power) replaces the template's there and every
+   drive class is sized again against it (a drive too slow for the machine's swing drops out, a
+   faster one may take its place). A shape whose screen finds no orbit keeps the template's
+   demand scaled (below) and is not made infeasible: only a full evaluation decides that.
+2. The best. The ``count`` best with an active gait are evaluated in full (the orbit to the
+   model's own precision, from its screened orbit; where Newton fails, by continuation in leg
+   mass), their drives sized again and the index ranked again; shapes new among the best, or
+   whose best drive changed, are evaluated in turn, at most MAX_ROUNDS times (then the best
+   ``count`` are evaluated without ranking again, and one whose best drive that last sizing
+   changed is evaluated once more with that drive's rotor: design/search.py). A shape whose
+   machine has no bound in full is infeasible there (NO_MACHINE, its feasible evaluations
+   moved). After each round the shapes without a machine demand have the template's scaled by
+   the median ratio of the machine's to the template's over the shapes evaluated (RMS torque,
+   peak torque, peak speed). The candidates' sheets carry the machine's demand
+   (design_point's ``demand``).
+
+What stays the template's: the cost of locomotion (the index's cost term). Measured on the
+default design (legs 3 %, 399 shapes): the screen ~4-6 strides, ~35 ms CPU a shape from its
+row's prediction; a full orbit ~0.17 s CPU from the template's start, ~0.1 s from a
+neighbouring shape's.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterRangeWarning
+from ..jit import can_fork, run_in_processes
 from ..robot.build import describe
-from ..robot.gait import HipDemand, MachineGait, machine_gait
+from ..robot.gait import HipDemand, MachineGait, machine_gait, predicted
 from .drives import _Drives
 from .reasons import FEASIBLE, NO_MACHINE, REASONS
 from .trade_offs import Ranking
 
 MAX_ROUNDS = 10  # rankings evaluated again after a machine evaluation changed them
+SCREEN_PARTS = min(os.cpu_count() or 1, 4)  # forked processes screening the grid
+SCREEN_TIMEOUT = 1800.0  # s per part (the default grid: ~10 s CPU in all)
 
 
 @dataclass(frozen=True)
@@ -62,6 +75,7 @@ class MachineEvaluation:
     seconds: float
     path: tuple = ()  # robot/gait.MachineGait.path: (leg mass, Newton iterations, residual)
     gait: MachineGait | None = None  # the orbit (a neighbour's start)
+    screened: bool = False  # a ranking's orbit (robot/gait's screen), not the sheet's
 
     @property
     def ok(self) -> bool:
@@ -81,6 +95,7 @@ class MachineEvaluation:
             "seconds": self.seconds,
             "path": [list(p) for p in self.path],
             "demand_si": None if d is None else d.si(*self.si),
+            "screened": self.screened,
         }
 
     def line(self) -> str:
@@ -98,16 +113,24 @@ class MachineEvaluation:
 
 
 def evaluate(
-    index: int, drive: int, point, inputs: dict, near: MachineEvaluation | None = None
+    index: int,
+    drive: int,
+    point,
+    inputs: dict,
+    near: MachineEvaluation | MachineGait | None = None,
+    screen: bool = False,
 ) -> MachineEvaluation:
     """The machine model's orbit of the robot ``point``'s sheet sizes (its fixed point the
     start), the hips unlimited; ``inputs`` the design's (DesignInputs.to_dict: the leg);
-    ``near`` a neighbouring shape's evaluation, whose orbit Newton tries first."""
+    ``near`` a neighbouring shape's evaluation (or a predicted orbit), whose orbit Newton tries
+    first; ``screen``: a ranking's orbit (robot/gait.machine_gait's screen)."""
     fixed_point, _, sheet = point
-    robot = describe({**sheet.to_dict(), "inputs": inputs})
     start = time.process_time()
-    guess = near.gait if near is not None else None
-    gait = machine_gait(robot, fixed_point, linearise=False, guess=guess)
+    guess = near.gait if isinstance(near, MachineEvaluation) else near
+    with warnings.catch_warnings():  # the design states its grid's range (outside_paper_range)
+        warnings.simplefilter("ignore", ParameterRangeWarning)
+        robot = describe({**sheet.to_dict(), "inputs": inputs})
+        gait = machine_gait(robot, fixed_point, linearise=False, guess=guess, screen=screen)
     return MachineEvaluation(
         index,
         (sheet.r, sheet.p, sheet.j),
@@ -121,6 +144,7 @@ def evaluate(
         time.process_time() - start,
         gait.path,
         gait,
+        screen,
     )
 
 
@@ -133,18 +157,29 @@ def best_on_machine(
     evaluate_at: Callable[[int, int, tuple, MachineEvaluation | None], MachineEvaluation],
     count: int,
     progress=None,
+    screen_at: Callable[[int, MachineEvaluation | MachineGait | None], MachineEvaluation]
+    | None = None,
 ) -> tuple[list, dict[int, MachineEvaluation]]:
     """The ``count`` best shapes after their machine evaluation (module docstring):
     ``choose(n)`` the n best with an active gait, [(index, point, P.I.)], best first, from
     ``drives`` as they now are; ``evaluate_at(index, drive, point, near)`` a
-    MachineEvaluation (``near``: the nearest shape's orbit found so far, or None).
+    MachineEvaluation (``near``: the nearest shape's orbit found so far, or None);
+    ``screen_at(index, near)`` where given: first every shape a ranking's orbit
+    (:func:`screen_every_shape`), each sized again on it, the best then evaluated in full.
     ``drives``, ``counts`` and ``ranking.demand`` are updated in place. Returns the last
-    choice and the evaluations by shape."""
+    choice and the evaluations by shape (the screened shapes' where not evaluated in full)."""
     done: dict[int, MachineEvaluation] = {}
+    if screen_at is not None:
+        done, failed = screen_every_shape(ranking, drives, screen_at)
+        _apply(ranking, drives, counts, rho, *(ev for ev in done.values() if ev.ok))
+        if progress is not None:
+            progress(_screen_line(done, failed))
 
     def stale(chosen) -> list:
         return [
-            (k, pt) for k, pt, _ in chosen if k not in done or done[k].drive != int(drives.best[k])
+            (k, pt)
+            for k, pt, _ in chosen
+            if k not in done or done[k].screened or done[k].drive != int(drives.best[k])
         ]
 
     def run(todo) -> None:
@@ -165,6 +200,98 @@ def best_on_machine(
         chosen = choose(count)
     run(stale(chosen))  # the rounds ran out: the best evaluated, not ranked again
     return [c for c in chosen if done[c[0]].ok], done
+
+
+# the grid's inputs other than r: one value of each makes a row of :func:`screen_order`
+_ROW_INPUTS = ("j", "apex_height", "froude", "pitch_rate", "p")
+
+
+def screen_order(flat: dict, shapes) -> list[int]:
+    """``shapes`` (indices into the grid's ``flat`` inputs) row by row of the grid, r up and
+    down by turns, so that each shape follows a neighbour."""
+    rows: dict[tuple, list[int]] = {}
+    for k in shapes:
+        rows.setdefault(_row(flat, k), []).append(int(k))
+    order: list[int] = []
+    for i, key in enumerate(sorted(rows)):
+        row = sorted(rows[key], key=lambda k: flat["r"][k])
+        order += row[::-1] if i % 2 else row
+    return order
+
+
+def _row(flat: dict, k: int) -> tuple:
+    return tuple(float(flat[n][k]) for n in _ROW_INPUTS if n in flat)
+
+
+def screen_every_shape(
+    ranking: Ranking,
+    drives: _Drives,
+    screen_at: Callable[[int, MachineEvaluation | MachineGait | None], MachineEvaluation],
+    parts: int | None = None,
+) -> tuple[dict[int, MachineEvaluation], list[str]]:
+    """Every shape with a gait and a feasible drive, a ranking's orbit (robot/gait's screen,
+    with its best drive's rotor), in :func:`screen_order` split into ``parts`` runs of rows,
+    each in a forked process (here where none can be forked; ``parts`` default SCREEN_PARTS).
+    Returns the evaluations by shape and why a part failed (its shapes then not screened)."""
+    shapes = np.flatnonzero(ranking.demand.solved & (np.asarray(drives.best) >= 0))
+    order = screen_order(ranking.flat, shapes)
+    parts = SCREEN_PARTS if parts is None else parts
+    if not can_fork() or parts < 2:
+        return _screen_run(ranking, order, screen_at), []
+    cuts = np.array_split(np.asarray(order, np.int64), parts)
+    outcomes = run_in_processes(
+        lambda run: _screen_run(ranking, run, screen_at),
+        [c.tolist() for c in cuts if c.size],
+        parts,
+        SCREEN_TIMEOUT,
+    )
+    found: dict[int, MachineEvaluation] = {}
+    failed = []
+    for kind, value in outcomes:
+        if kind == "ok":
+            found.update(value)
+        else:
+            failed.append(str(value))
+    return found, failed
+
+
+def _screen_run(ranking: Ranking, order, screen_at) -> dict[int, MachineEvaluation]:
+    """The shapes ``order`` screened one after the other: Newton starts from the orbit
+    extrapolated through the last two of its row (robot/gait.predicted), else from the nearest
+    shape's orbit found so far (or the template's start)."""
+    flat, found = ranking.flat, {}
+    line: list[tuple] = []  # (r, orbit, row) of the orbits found so far in this row
+    for k in order:
+        if line and line[-1][2] != _row(flat, k):
+            line = []
+        near: MachineEvaluation | MachineGait | None = _nearest(ranking, k, found)
+        if len(line) >= 2:
+            (r0, a, _), (r1, b, _) = line[-2:]
+            near = predicted(b, a, (flat["r"][k] - r1) / (r1 - r0))
+        ev = found[k] = screen_at(k, near)
+        if ev.ok and ev.gait is not None:
+            line.append((float(flat["r"][k]), ev.gait, _row(flat, k)))
+    return found
+
+
+def _screen_line(screened: dict[int, MachineEvaluation], failed: list[str]) -> str:
+    """One line for the terminal: the shapes screened, those without an orbit, the time, the
+    parts that failed."""
+    ok = [ev for ev in screened.values() if ev.ok]
+    seconds = sum(ev.seconds for ev in screened.values())
+    strides = sum(ev.strides for ev in screened.values())
+    missing = len(screened) - len(ok)
+    return (
+        f"machine model: every shape screened, {len(ok)} of {len(screened)} with an orbit "
+        f"({strides} strides, {seconds:.1f} s CPU)"
+        + (
+            f"; {missing} without one keep the template's demand, scaled, until they rank "
+            "among the best (then evaluated in full)"
+            if missing
+            else ""
+        )
+        + "".join(f"; a part of the grid not screened: {why}" for why in failed)
+    )
 
 
 def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: dict) -> None:
@@ -199,23 +326,27 @@ def _nearest(ranking: Ranking, k: int, done: dict) -> MachineEvaluation | None:
 
 
 def _apply(
-    ranking: Ranking, drives: _Drives, counts: dict, rho: float, ev: MachineEvaluation
+    ranking: Ranking, drives: _Drives, counts: dict, rho: float, *evs: MachineEvaluation
 ) -> None:
-    """Shape ev.index sized again on its machine demand, or made infeasible without one."""
-    k = ev.index
-    before = ranking.resize(drives, k, rho)
+    """The shapes ``evs`` evaluated sized again on their machine demand (in one sizing), or
+    made infeasible without one."""
     demand = ranking.demand
-    if ev.ok and ev.demand is not None:
-        d = ev.demand
-        peak, rms = ranking.template_torques(k, ev.drive, rho)
-        demand.machine[k] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
-        delta = ranking.resize(drives, k, rho) - before
-    else:
-        demand.solved[k] = False
-        drives.payload[k], drives.best[k], drives.feasible_pairs[k] = math.nan, -1, 0
+    ok = [ev for ev in evs if ev.ok and ev.demand is not None]
+    if ok:
+        rows = np.array([ev.index for ev in ok], np.int64)
+        before = ranking.resize(drives, rows, rho)
+        for ev in ok:
+            d, (peak, rms) = ev.demand, ranking.template_torques(ev.index, ev.drive, rho)
+            demand.machine[ev.index] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
+        _count(counts, ranking.resize(drives, rows, rho) - before)
+    failed = np.array([ev.index for ev in evs if ev not in ok], np.int64)
+    if failed.size:
+        before = ranking.resize(drives, failed, rho)
+        demand.solved[failed] = False
+        drives.payload[failed], drives.best[failed], drives.feasible_pairs[failed] = math.nan, -1, 0
         delta = np.zeros_like(before)
         delta[FEASIBLE], delta[NO_MACHINE] = -before[FEASIBLE], before[FEASIBLE]
-    _count(counts, delta)
+        _count(counts, delta)
 
 
 def _count(counts: dict, delta) -> None:

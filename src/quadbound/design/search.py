@@ -429,12 +429,21 @@ def _on_machine(
         return evaluate_on_machine(k, drive, point, leg, near)
 
     ds, losses, rho = point_args
+    pi = ranking.index(drives)
+
+    def screen_at(k: int, near) -> MachineEvaluation:
+        drive = int(drives.best[k])
+        point = _optimum_point(ranking, k, drive, float(pi[k]), ds, losses, rho)
+        return evaluate_on_machine(k, drive, point, leg, near, screen=True)
+
     if log is not None:
         log(
-            f"machine model: the {count} best shapes evaluated (its kernels compiled on a first "
-            "run)"
+            "machine model: every shape screened, then the "
+            f"{count} best evaluated in full (its kernels compiled on a first run)"
         )
-    chosen, done = best_on_machine(ranking, drives, counts, rho, choose, at, count, log)
+    chosen, done = best_on_machine(
+        ranking, drives, counts, rho, choose, at, count, log, screen_at=screen_at
+    )
     out = []
     for k, point, pi in chosen:
         drive = int(drives.best[k])

@@ -77,19 +77,26 @@ def index_map(design) -> Figure:
 
 
 def _machine_marks(ax, design, x: str, y: str) -> None:
-    """The shapes evaluated on the machine model (design/on_machine.py): a square where it has
-    an orbit, a cross where it has none (those shapes infeasible: "no machine gait")."""
-    found: dict[bool, list] = {True: [], False: []}
+    """The shapes on the machine model (design/on_machine.py): a square where the full
+    evaluation has an orbit, a cross where it has none (those shapes infeasible: "no machine
+    gait"), a dot where the screen found none (those ranked by the template's demand scaled)."""
+    kinds = {
+        "full": ({"marker": "s", "mfc": "none", "mec": "darkorange"}, "orbit on the machine model"),
+        "none": ({"marker": "x", "color": "crimson"}, "no machine gait"),
+        "unscreened": ({"marker": ".", "color": "dimgrey"}, "no screened orbit"),
+    }
+    found: dict[str, list] = {kind: [] for kind in kinds}
     for ev in design.machine.values():
         at = dict(zip(("r", "p", "j"), ev.shape, strict=True))
-        if x in at and y in at:  # (a map over a gait target: the shapes are not its axes)
-            found[ev.ok].append((at[x], at[y]))
-    for ok, style, label in (
-        (True, {"marker": "s", "mfc": "none", "mec": "darkorange"}, "orbit on the machine model"),
-        (False, {"marker": "x", "color": "crimson"}, "no machine gait"),
-    ):
-        if found[ok]:
-            xs, ys = zip(*found[ok], strict=True)
+        if not (x in at and y in at):  # (a map over a gait target: the shapes are not its axes)
+            continue
+        if not ev.screened:
+            found["full" if ev.ok else "none"].append((at[x], at[y]))
+        elif not ev.ok:
+            found["unscreened"].append((at[x], at[y]))
+    for kind, (style, label) in kinds.items():
+        if found[kind]:
+            xs, ys = zip(*found[kind], strict=True)
             ax.plot(xs, ys, ls="none", ms=6, mew=1.2, zorder=5, label=label, **style)
 
 

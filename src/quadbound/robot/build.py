@@ -61,11 +61,13 @@ def _catalogue_row(load, folders: list[Path], name: str, key: str):
     """(catalogue, row) of the first of the folders' ``name`` files (read by the drive layer's
     ``load``) with a row whose id or order code (what the sheet names) is ``key``; (None, None)
     where none has it."""
+    from ..drive.catalogue import DATA_DIR
+
     for folder in folders:
         path = folder / name
         if not path.is_file():
             continue
-        catalogue = load(path)
+        catalogue = load(None if folder == DATA_DIR else path)  # the shipped one read once
         hits = np.flatnonzero((catalogue.id == key) | (catalogue.order_codes == key))
         if len(hits):
             return catalogue, int(hits[0])

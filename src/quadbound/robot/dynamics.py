@@ -234,6 +234,33 @@ class MachineStride:
     steps: int
     events: int
 
+    @classmethod
+    def from_rows(cls, s1, o) -> MachineStride:
+        """The stride of a next state row ``s1`` (N_S) and a raw output row ``o`` (N_O), as
+        machine_strides gives them."""
+        T = o[mb.O_TIME]
+        I = o[mb.O_INT : mb.O_INT + mb.N_INT]
+        return cls(
+            status=int(o[mb.O_STATUS]),
+            state=s1.copy(),
+            time=float(T),
+            touchdown=o[mb.O_TD : mb.O_TD + 2].copy(),
+            liftoff=o[mb.O_LO : mb.O_LO + 2].copy(),
+            hip_work=I[0:2].copy(),
+            torque_rms=np.sqrt(I[2:4] / T) if T > 0 else np.full(2, np.nan),
+            torque_peak=o[mb.O_PEAK_TAU : mb.O_PEAK_TAU + 2].copy(),
+            speed_peak=o[mb.O_PEAK_W : mb.O_PEAK_W + 2].copy(),
+            speed_rms=np.sqrt(I[7:9] / T) if T > 0 else np.full(2, np.nan),
+            leg_damping_loss=float(I[4]),
+            ground_work=I[5:7].copy(),
+            impact_loss_toe=float(o[mb.O_LOSS_TD]),
+            impact_loss_limit=float(o[mb.O_LOSS_LOCK]),
+            energy=(float(o[mb.O_E0]), float(o[mb.O_E1])),
+            friction=o[mb.O_FRIC : mb.O_FRIC + 2].copy(),
+            steps=int(o[mb.O_STEPS]),
+            events=int(o[mb.O_EVENTS]),
+        )
+
     @property
     def apex(self) -> np.ndarray:
         """(y, theta, xdot, thetadot) of the torso at the next apex."""
@@ -254,31 +281,6 @@ class MachineStride:
                 - self.impact_loss_limit
             )
         )
-
-
-def _result(s1, o) -> MachineStride:
-    T = o[mb.O_TIME]
-    I = o[mb.O_INT : mb.O_INT + mb.N_INT]
-    return MachineStride(
-        status=int(o[mb.O_STATUS]),
-        state=s1.copy(),
-        time=float(T),
-        touchdown=o[mb.O_TD : mb.O_TD + 2].copy(),
-        liftoff=o[mb.O_LO : mb.O_LO + 2].copy(),
-        hip_work=I[0:2].copy(),
-        torque_rms=np.sqrt(I[2:4] / T) if T > 0 else np.full(2, np.nan),
-        torque_peak=o[mb.O_PEAK_TAU : mb.O_PEAK_TAU + 2].copy(),
-        speed_peak=o[mb.O_PEAK_W : mb.O_PEAK_W + 2].copy(),
-        speed_rms=np.sqrt(I[7:9] / T) if T > 0 else np.full(2, np.nan),
-        leg_damping_loss=float(I[4]),
-        ground_work=I[5:7].copy(),
-        impact_loss_toe=float(o[mb.O_LOSS_TD]),
-        impact_loss_limit=float(o[mb.O_LOSS_LOCK]),
-        energy=(float(o[mb.O_E0]), float(o[mb.O_E1])),
-        friction=o[mb.O_FRIC : mb.O_FRIC + 2].copy(),
-        steps=int(o[mb.O_STEPS]),
-        events=int(o[mb.O_EVENTS]),
-    )
 
 
 def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
@@ -303,7 +305,7 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
         n, s1[:] = 0, math.nan
         out[:] = 0.0
         out[mb.O_STATUS] = mb.ST_RAISED
-    res = _result(s1, out)
+    res = MachineStride.from_rows(s1, out)
     return (res, rt[:n], ry[:n], elog[: res.events]) if record else res
 
 

@@ -133,6 +133,8 @@ class MachineGait:
     B: np.ndarray  # ds'/du over STATE x INPUTS
     path: tuple[tuple[float, int, float], ...]  # (leg mass, Newton iterations, residual)
     strides: int  # machine strides run in all
+    jacobian: np.ndarray | None = None  # Newton-Picard's last ds'/da (a neighbour's start)
+    screened: bool = False  # found to SCREEN_RESIDUAL with strides at COARSE_TOL (a ranking's)
 
     @property
     def ok(self) -> bool:
@@ -182,6 +184,25 @@ class MachineGait:
         }
 
 
+@dataclass(frozen=True)
+class OrbitSolve:
+    """Where a fixed-point solve stopped: Newton's result, the state and input rows it ended
+    at, the strides it ran; the stride from those rows where the solve ran it at the
+    tolerance it ended at (None otherwise), and Newton-Picard's last Jacobian ds'/da (rows
+    (pitch, INPUTS); a start for a neighbouring robot's solve; None from full Newton)."""
+
+    result: NewtonResult
+    state: np.ndarray
+    inputs: np.ndarray
+    strides: int
+    stride: MachineStride | None = None
+    jacobian: np.ndarray | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.result.converged
+
+
 def _with(s, u, z):
     """The state and input rows with the unknowns z = (s[FREE], u[INPUTS]) put in."""
     s, u = s.copy(), u.copy()
@@ -223,16 +244,28 @@ def _failed(status: int) -> str:
     return f"a stride of the Newton iteration failed: {STATUS_REASONS.get(status, status)}"
 
 
-def periodic_gait(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+def periodic_gait(
+    p,
+    state,
+    inputs,
+    *,
+    tol: float = RESIDUAL,
+    max_iterations: int = MAX_ITERATIONS,
+    screen: bool = False,
+    jacobian=None,
+) -> OrbitSolve:
     """The fixed point from ``state`` and ``inputs`` (rows N_S, N_I; the torso's y, xdot,
-    thetadot in ``state`` are the targets, its x and ydot 0): Newton-Picard first, and where it
-    fails Newton on all the unknowns from the same start. Returns (NewtonResult, its state and
-    input rows, strides run)."""
-    res, s1, u1, count = newton_picard(p, state, inputs, tol=tol, max_iterations=max_iterations)
-    if res.converged:
-        return res, s1, u1, count
-    res, s1, u1, more = full_newton(p, state, inputs, tol=tol, max_iterations=max_iterations)
-    return res, s1, u1, count + more
+    thetadot in ``state`` are the targets, its x and ydot 0): Newton-Picard first (from
+    ``jacobian``, a neighbour's, where given), and where it fails Newton on all the unknowns
+    from the same start. ``screen``: Newton-Picard alone, its strides at COARSE_TOL to a
+    residual of ``tol`` (SCREEN_RESIDUAL: newton_picard)."""
+    solve = newton_picard(
+        p, state, inputs, tol=tol, max_iterations=max_iterations, screen=screen, jacobian=jacobian
+    )
+    if solve.converged or screen:
+        return solve
+    full = full_newton(p, state, inputs, tol=tol, max_iterations=max_iterations)
+    return replace(full, strides=solve.strides + full.strides)
 
 
 def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
@@ -263,7 +296,7 @@ def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int 
         broyden=BROYDEN_RATE,
     )
     s1, u1 = _with(s, u, res.x)
-    return res, s1, u1, count[0]
+    return OrbitSolve(res, s1, u1, count[0])
 
 
 # Newton-Picard: Newton on the pitch and the inputs (the torso's four equations), Picard on the
@@ -275,8 +308,14 @@ PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
 COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
 COARSE_RESIDUAL = 1e-5
 COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise ~1e-7 / 1e-4)
-PICARD_RATE = 0.3  # a step that cuts the residual less than this refreshes the Jacobian
+# a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
+# Jacobian is refreshed where the strides it would save at this rate outnumber its cost
+FRESH_RATE = 0.1
 PICARD_GROWTH = 2.0  # a step whose residual grows more than this is halved
+# a screen's residual (strides at COARSE_TOL throughout, whose own error is ~3e-7 at the
+# default robot): the orbit's demand to ~3e-4, a ranking's precision (measured over r 20-30 at
+# 3 % legs, the peak torque's error the largest: a peak is tracked at the strides' steps)
+SCREEN_RESIDUAL = 1e-4
 
 
 def _picard_rows(p, s, u, H, tol):
@@ -296,41 +335,56 @@ def _picard_jacobian(p, s, u, s1, tol, step):
     return _differences(lambda H: _picard_rows(p, s, u, H, tol), s1, h)
 
 
-def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+def newton_picard(
+    p,
+    state,
+    inputs,
+    *,
+    tol: float = RESIDUAL,
+    max_iterations: int = MAX_ITERATIONS,
+    screen: bool = False,
+    jacobian=None,
+) -> OrbitSolve:
     """The fixed point by Newton on a = (pitch, INPUTS) for the torso's four equations, the legs'
     state by Picard: each stride's legs at the apex are the next iterate's, plus ds'/da times
     Newton's step in a (the forward differences give both). A step whose stride fails or whose
-    residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is kept
-    while a full step cuts the residual to PICARD_RATE of its last. The strides run at COARSE_TOL
+    residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is
+    refreshed after a halving, or where a full step's rate would take more strides to the
+    phase's residual than a fresh Jacobian (_refresh). The strides run at COARSE_TOL
     until the residual is below COARSE_RESIDUAL (or a coarse stride fails where one at TOL does
-    not: an event its longer steps miss), then at TOL. Arguments and result as
-    :func:`periodic_gait`'s (the residual over STATE)."""
+    not: an event its longer steps miss), then at TOL; ``screen``: at COARSE_TOL to the end
+    (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
+    start from (a neighbouring robot's solve's), else forward differences at the start.
+    Arguments as :func:`periodic_gait`'s; the residual over STATE."""
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
     count, fine = 0, False
+    last = None  # the raw output row of the stride s1 came from
 
     def stride(s, u):
         """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails)."""
-        nonlocal count, fine
+        nonlocal count, fine, last
         for at_tol in (False, True)[fine:]:
             s1, out = machine_strides(p, s, u, TOL if at_tol else COARSE_TOL)
             count += 1
             if out[0, mb.O_STATUS] == 0:
-                fine = at_tol
+                fine, last = at_tol, out[0]
                 return s1[0]
         return _failed(int(out[0, mb.O_STATUS]))
 
-    s1, D, history, r = stride(s, u), None, [], None
+    s1, history, r = stride(s, u), [], None
+    D = None if jacobian is None else np.array(jacobian, float)
+    D_last = D  # the last Jacobian computed (or given): a neighbour's start
     reason = s1 if isinstance(s1, str) else ""
     for _ in range(max_iterations):
         if reason:
             break
         r = s1[STATE] - s[STATE]
         res = float(np.max(np.abs(r)))
-        if fine and res <= tol:
+        if (fine or screen) and res <= tol:
             history.append(res)
             break
-        if not fine and res < COARSE_RESIDUAL:  # this point at TOL (the Jacobian kept)
+        if not fine and not screen and res < COARSE_RESIDUAL:  # this point at TOL (D kept)
             fine = True
             s1 = stride(s, u)
             reason = s1 if isinstance(s1, str) else ""
@@ -344,6 +398,7 @@ def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
             if isinstance(D, str):
                 reason = D
                 break
+            D_last = D
         torso = D[:, TORSO].T.copy()  # d(s'[TORSO] - s[TORSO])/da: s[theta] is a[0]
         torso[1, 0] -= 1.0
         try:
@@ -366,14 +421,28 @@ def newton_picard(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: in
         else:
             reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
             break
-        slow = np.max(np.abs(t1[STATE] - st[STATE])) > PICARD_RATE * res
+        now = float(np.max(np.abs(t1[STATE] - st[STATE])))
+        goal = tol if fine or screen else COARSE_RESIDUAL
         s, u, s1 = st, ut, t1
-        if lam < 1.0 or slow:
-            D = None  # a fresh Jacobian at the next step
+        if lam < 1.0 or _refresh(res, now, goal):
+            D_last, D = D, None  # a fresh Jacobian at the next step
     else:
         reason = f"no convergence in {max_iterations} iterations"
     z = np.concatenate([s[FREE], u[INPUTS]])
-    return NewtonResult(z, r, reason == "", tuple(history), reason), s, u, count
+    result = NewtonResult(z, r, reason == "", tuple(history), reason)
+    ran = MachineStride.from_rows(s1, last) if not reason and (fine or screen) else None
+    return OrbitSolve(result, s, u, count, ran, D_last)
+
+
+def _refresh(before: float, after: float, goal: float) -> bool:
+    """Whether a fresh Jacobian (PICARD_UNKNOWNS strides, then FRESH_RATE a step) reaches
+    ``goal`` in fewer strides than steps at the rate after / before the last step had."""
+    if after <= goal:
+        return False
+    if after >= before:
+        return True
+    decades = math.log(after / goal)
+    return decades / math.log(before / after) > PICARD_UNKNOWNS + decades / -math.log(FRESH_RATE)
 
 
 def linearisation(p, state, inputs):
@@ -403,26 +472,33 @@ def continue_in_leg_mass(
     inputs,
     halvings: int = HALVINGS,
     linearise: bool = True,
+    *,
+    screen: bool = False,
+    jacobian=None,
+    tol: float = RESIDUAL,
 ) -> MachineGait:
     """The machine's bound along ``leg_masses`` (increasing, per physical leg), each Newton
     started from the last orbit, a step whose Newton fails halved (at most ``halvings`` times
     in a row; every try is in the path); ``parameters_at(m)`` the parameter row at leg mass
     m; ``state`` and ``inputs`` the start (an apex state of the machine at the first mass);
-    ``linearise`` False: no (A, B) (empty; the orbit and its stride only)."""
+    ``linearise`` False: no (A, B) (empty; the orbit and its stride only); ``tol``,
+    ``screen`` and ``jacobian`` (the first Newton's) as :func:`periodic_gait`'s."""
     s, u = np.asarray(state, float), np.asarray(inputs, float)
     path: list[tuple[float, int, float]] = []
     strides, reached, status = 0, math.nan, "ok"
-    p = None
+    p, solved = None, None
     todo, cut = list(leg_masses)[::-1], 0  # a stack: the next mass last
     while todo:
         m = todo.pop()
         q = parameters_at(m)
-        res, s1, u1, k = periodic_gait(q, s, u)
-        strides += k
+        solve = periodic_gait(q, s, u, tol=tol, screen=screen, jacobian=jacobian)
+        res = solve.result
+        strides += solve.strides
         last = res.history[-1] if res.history else math.nan  # nan: the start fell
         path.append((float(m), max(len(res.history) - 1, 0), last))
         if res.converged:
-            s, u, p, reached, cut = s1, u1, q, float(m), 0
+            s, u, p, reached, cut, solved = solve.state, solve.inputs, q, float(m), 0, solve
+            jacobian = solve.jacobian
             continue
         if math.isfinite(reached) and cut < halvings:
             cut += 1
@@ -434,24 +510,29 @@ def continue_in_leg_mass(
             else f"no gait at {m:g} per leg: {res.reason}"
         )
         break
-    if p is None:
+    if p is None or solved is None:
         empty = np.zeros((0, 0))
         return MachineGait(
             status, math.nan, s, u, None, math.nan, empty, empty, tuple(path), strides
         )
-    stride = machine_stride(p, s, u, TOL)
+    stride = solved.stride
+    if stride is None:  # full Newton's: the stride from its fixed point
+        stride = machine_stride(p, s, u, TOL)
+        strides += 1
     residual = float(np.max(np.abs(stride.state[STATE] - s[STATE])))
-    strides += 1
+    jacobian = solved.jacobian
     if not linearise:
         empty = np.zeros((0, 0))
         return MachineGait(
-            status, reached, s, u, stride, residual, empty, empty, tuple(path), strides
+            status, reached, s, u, stride, residual, empty, empty, tuple(path), strides, jacobian
         )
     A, B = linearisation(p, s, u)
     strides += 2 * (STATE.size + INPUTS.size)
     if status == "ok" and not np.all(np.isfinite(A)):
         status = "the orbit's linearisation failed: a stride of its central differences fell"
-    return MachineGait(status, reached, s, u, stride, residual, A, B, tuple(path), strides)
+    return MachineGait(
+        status, reached, s, u, stride, residual, A, B, tuple(path), strides, jacobian
+    )
 
 
 CONTINUATION_STEP = 0.0125  # leg mass per step (a failed step halved): measured, legs of 8 %
@@ -481,6 +562,16 @@ def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
     return s, u
 
 
+def predicted(near: MachineGait, before: MachineGait, step: float) -> MachineGait:
+    """A guess for a robot ``step`` times as far beyond ``near`` as ``near`` lies beyond
+    ``before`` (two orbits of one line of robots, e.g. a grid's row): the unknowns (FREE and
+    INPUTS) extrapolated linearly, the rest (the mode flags, the Jacobian) ``near``'s."""
+    s, u = near.state.copy(), near.inputs.copy()
+    s[FREE] += step * (near.state[FREE] - before.state[FREE])
+    u[INPUTS] += step * (near.inputs[INPUTS] - before.inputs[INPUTS])
+    return replace(near, state=s, inputs=u)
+
+
 def machine_gait(
     desc: RobotDescription,
     fixed_point,
@@ -490,6 +581,7 @@ def machine_gait(
     limits=None,
     linearise: bool = True,
     guess: MachineGait | None = None,
+    screen: bool = False,
 ) -> MachineGait:
     """The machine's bound of ``desc`` (its leg mass the target) at the template gait
     ``fixed_point``'s apex targets, with the template's law and swing as the first guess:
@@ -497,21 +589,36 @@ def machine_gait(
     from ``start`` (per physical leg, the leg's other ratios kept; the gait's ``path`` holds
     both tries). ``limits`` the hips' (description.HipLimits, SI) or None (unlimited);
     ``linearise`` False: the orbit without its (A, B). ``guess``: an orbit of a neighbouring
-    robot (another shape's, found at the same leg mass) Newton starts from first, its torso
-    put at this gait's targets; where that fails, the template's start as above.
-    (Measured at 3 % legs: ~31 strides from the template's start, 7-28 from a neighbouring
-    shape's orbit.)"""
+    robot (another shape's, found at the same leg mass; or a prediction from two) Newton
+    starts from first, its torso put at this gait's targets, its Jacobian Newton-Picard's
+    first; where that fails, the template's start as above. ``screen``: a ranking's orbit
+    (newton_picard's screen: strides at COARSE_TOL, residual SCREEN_RESIDUAL; no full Newton,
+    no continuation, no linearisation). (Measured at 3 % legs: ~31 strides from the template's
+    start, 7-28 from a neighbouring shape's orbit.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
     target = desc.leg.mass / desc.mass
+    tol = SCREEN_RESIDUAL if screen else RESIDUAL
+    linearise = linearise and not screen
 
     def parameters_at(m: float) -> np.ndarray:
         leg = desc.leg.scaled(m / target) if target > 0 else desc.leg
         return parameters(replace(desc, leg=leg), fixed_point.stride_time, limits)
 
+    def solve(path, s, u, jacobian=None) -> MachineGait:
+        return continue_in_leg_mass(
+            parameters_at,
+            path,
+            s,
+            u,
+            linearise=linearise,
+            screen=screen,
+            jacobian=jacobian,
+            tol=tol,
+        )
+
     def from_template(path) -> MachineGait:
-        s, u = machine_start(parameters_at(path[0]), law, swing)
-        return continue_in_leg_mass(parameters_at, path, s, u, linearise=linearise)
+        return solve(path, *machine_start(parameters_at(path[0]), law, swing))
 
     tries: list[MachineGait] = []
     if guess is not None and guess.ok:
@@ -520,15 +627,18 @@ def machine_gait(
         s[np.asarray(TORSO)[held]] = law.apex[held]  # guess's; the swing's timing this robot's
         u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
         u[INPUTS] = guess.inputs[INPUTS]
-        tries.append(continue_in_leg_mass(parameters_at, (target,), s, u, linearise=linearise))
+        tries.append(solve((target,), s, u, guess.jacobian))
     if not tries or not tries[-1].ok:  # Newton at the target from the template's start
         tries.append(from_template((target,)))
     path = leg_mass_path(target, start, step)
-    if not tries[-1].ok and len(path) > 1:
+    if not tries[-1].ok and len(path) > 1 and not screen:
         tries.append(from_template(path))
     last = tries[-1]
     return replace(
-        last, path=sum((g.path for g in tries), ()), strides=sum(g.strides for g in tries)
+        last,
+        path=sum((g.path for g in tries), ()),
+        strides=sum(g.strides for g in tries),
+        screened=screen,
     )
 
 

@@ -1,0 +1,58 @@
+"""The machine gait's solver parts that need no stride: the prediction along a row of robots
+(robot/gait.predicted) and Newton-Picard's rule for a fresh Jacobian (robot/gait._refresh)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadbound.robot import _multibody as mb
+from quadbound.robot import gait as G
+
+
+def _orbit(scale: float) -> G.MachineGait:
+    """A made-up orbit whose unknowns and inputs are ``scale`` times a fixed pattern, its mode
+    flags a pattern of their own."""
+    state = scale * np.linspace(1.0, 2.0, mb.N_S)
+    state[mb.S_MODE :] = np.arange(mb.N_MODE) % 2
+    inputs = scale * np.linspace(0.5, 1.0, mb.N_I)
+    empty = np.zeros((0, 0))
+    return G.MachineGait("ok", 0.03, state, inputs, None, 0.0, empty, empty, (), 0, np.eye(4))
+
+
+def test_the_prediction_extrapolates_the_unknowns_and_keeps_the_rest():
+    """Orbits at 1 and 2 (a line of robots): the prediction 1.5 steps past the second is the
+    line's value at 3.5 in FREE and INPUTS, the second's elsewhere (its mode flags, the torso's
+    targets, its Jacobian)."""
+    a, b = _orbit(1.0), _orbit(2.0)
+    guess = G.predicted(b, a, 1.5)
+    line = _orbit(3.5)
+    np.testing.assert_allclose(guess.state[G.FREE], line.state[G.FREE], rtol=1e-14)
+    np.testing.assert_allclose(guess.inputs[G.INPUTS], line.inputs[G.INPUTS], rtol=1e-14)
+    rest = np.setdiff1d(np.arange(mb.N_S), G.FREE)
+    np.testing.assert_array_equal(guess.state[rest], b.state[rest])
+    assert guess.jacobian is b.jacobian and guess.state is not b.state
+
+
+@pytest.mark.parametrize(
+    ("before", "after", "goal", "fresh"),
+    [
+        (1e-2, 1e-4, 1e-8, False),  # a rate of 0.01: better than a fresh Jacobian's
+        (1e-2, 5e-3, 1e-8, True),  # 0.5: ~11 steps to go against 4 strides and 3 steps
+        (1e-2, 2e-3, 1e-3, False),  # one step more reaches the goal at 0.2
+        (1e-4, 1e-9, 1e-8, False),  # the goal reached
+        (1e-3, 2e-3, 1e-8, True),  # the residual grew
+    ],
+)
+def test_a_fresh_jacobian_where_it_saves_strides(before, after, goal, fresh):
+    assert G._refresh(before, after, goal) is fresh
+
+
+def test_the_refresh_rule_is_the_stride_count():
+    """_refresh compares the strides to the goal at the step's rate with a fresh Jacobian's
+    PICARD_UNKNOWNS strides and steps at FRESH_RATE: at the break-even rate both are equal."""
+    decades = math.log(1e-3 / 1e-9)
+    fresh = G.PICARD_UNKNOWNS + decades / -math.log(G.FRESH_RATE)
+    even = math.exp(-decades / fresh)  # the rate whose steps to the goal are ``fresh``
+    assert G._refresh(1e-3 / even * 0.999, 1e-3, 1e-9)
+    assert not G._refresh(1e-3 / even * 1.001, 1e-3, 1e-9)
