@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import math
 import warnings
+from enum import Enum
+from typing import TypeVar
+
+E = TypeVar("E", bound=Enum)
 
 
 class ParameterError(ValueError):
@@ -57,7 +61,7 @@ def check_interval(name: str, value, low: float, high: float, *, closed: bool = 
     return x
 
 
-def check_member(name: str, value, enum):
+def check_member(name: str, value, enum: type[E]) -> E:
     """``value`` as a member of ``enum`` (a member or its value); ParameterError naming the
     allowed values otherwise."""
     try:
