@@ -16,6 +16,7 @@ from quadbound.design.checks import COSTS, MachineChecks, reflected_inertia, tor
 from quadbound.design.drives import continuous_over_peak
 from quadbound.drive import (
     TABLE4_PRINTED,
+    DriveLimits,
     check_table4,
     combine,
     get_factors,
@@ -178,7 +179,7 @@ def test_drive_class_representative_is_orderable_where_one_is():
     from quadbound.design.drives import drive_classes
 
     pairs = combine()
-    reps, cls, sizes = drive_classes(pairs, "factors")
+    reps, cls, sizes = drive_classes(pairs, DriveLimits.FACTORS)
     k = int(np.flatnonzero(sizes > 1)[0])
     members = np.flatnonzero(cls == k)
     rep = int(reps[k])
@@ -186,12 +187,12 @@ def test_drive_class_representative_is_orderable_where_one_is():
     # the representative made unorderable: another member of its class represents it
     flag = pairs.gearhead_orderable.copy()
     flag[rep] = False
-    reps2, cls2, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    reps2, cls2, _ = drive_classes(replace(pairs, gearhead_orderable=flag), DriveLimits.FACTORS)
     np.testing.assert_array_equal(cls2, cls)
     assert reps2[k] != rep and reps2[k] in members
     # a class with no orderable member keeps a representative (it is counted, never chosen)
     flag[members] = False
-    reps3, _, _ = drive_classes(replace(pairs, gearhead_orderable=flag), "factors")
+    reps3, _, _ = drive_classes(replace(pairs, gearhead_orderable=flag), DriveLimits.FACTORS)
     assert reps3[k] in members and len(reps3) == len(reps)
 
 

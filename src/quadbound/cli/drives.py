@@ -15,7 +15,8 @@ from rich.table import Table
 
 from .. import defaults
 from ..drive.catalogue import load_actuators, load_bodies, load_gearheads, load_motors
-from ..errors import ParameterError, check_positive
+from ..drive.limits import DriveLimits
+from ..errors import ParameterError, check_member, check_positive
 from .format import add
 from .format import console as format_console
 from .options import (
@@ -265,7 +266,7 @@ def maps(
             help="drive limits: factors (the scaling laws) or catalogue (pairs)",
             rich_help_panel=MASS_AND_DRIVE,
         ),
-    ] = "factors",
+    ] = DriveLimits.FACTORS.value,
     rho: BodyDensity = defaults.BODY_DENSITY,
 ) -> None:
     """Draw Figs. 15 and 16 (max mass ratio, payload) for a hip demand."""
@@ -275,7 +276,8 @@ def maps(
     check_positive("--hip-speed", hip_speed, allow_zero=True)
     check_positive("--target-mass", target_mass)
     out = _out_dir(out)
-    kw = dict(target_mass=target_mass, factors=factors, limits=limits, rho=rho)
+    drive_limits = check_member("limits", limits, DriveLimits)
+    kw = dict(target_mass=target_mass, factors=factors, limits=drive_limits, rho=rho)
     for name, func in (
         ("fig15_mass_ratio", figures.fig15_mass_ratio),
         ("fig16_payload", figures.fig16_payload),

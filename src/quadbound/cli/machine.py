@@ -146,15 +146,16 @@ def _sized_sheet(
     given leg)."""
     from quadbound.design.checks import MachineChecks
     from quadbound.design.search import design_point
+    from quadbound.drive import DriveLimits
 
     losses = loss.losses()
     if catalogue_drive(motor, gearhead, {}):
         from quadbound.drive.pairs import pair
 
         drive: Any = pair(motor, gearhead)
-        limits = "catalogue"
+        limits = DriveLimits.CATALOGUE
     else:
-        drive, limits = defaults.TABLE4_DRIVE, "factors"
+        drive, limits = defaults.TABLE4_DRIVE, DriveLimits.FACTORS
     checks = MachineChecks(**leg.check_fields())
     _, _, sheet = design_point(
         shape.shape(), apex.targets(), losses, mass, drive, limits=limits, checks=checks

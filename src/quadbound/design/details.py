@@ -77,12 +77,12 @@ def optimum_parameters(shapes, optimum_index, inputs) -> dict[str, float]:
 
 
 def sheet_factors(inputs, pairs, pair_index):
-    """The scaling factors the optimum's sizing (and so its sheet) used: with
-    ``limits="catalogue"`` the chosen pair's own (no-load speed and stall torque from its data
-    sheet, :meth:`DrivePairs.own_factors`), with ``limits="factors"`` the named set."""
-    from ..drive import get_factors
+    """The scaling factors the optimum's sizing (and so its sheet) used: with the CATALOGUE
+    limits the chosen pair's own (no-load speed and stall torque from its data sheet,
+    :meth:`DrivePairs.own_factors`), with the FACTORS limits the named set."""
+    from ..drive import DriveLimits, get_factors
 
-    if inputs.limits == "catalogue" and pair_index is not None:
+    if inputs.limits == DriveLimits.CATALOGUE and pair_index is not None:
         own = pairs.take([pair_index]).own_factors(get_factors(inputs.factors), g=inputs.g)
         return replace(own, name="the pair's catalogue")  # a short name for Fig. 12's title
     return get_factors(inputs.factors)

@@ -11,6 +11,7 @@ import xarray as xr
 
 from ..drive import (
     LIMITS,
+    DriveLimits,
     DrivePairs,
     GearheadCatalogue,
     MotorCatalogue,
@@ -92,7 +93,9 @@ def _all_pairs(catalogue) -> tuple[DrivePairs, str]:
     return pairs, str(path)
 
 
-def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def drive_classes(
+    pairs: DrivePairs, limits: DriveLimits
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representatives (the lightest orderable pair of each class of identical sizing inputs, the
     lightest pair where none is orderable), the class of every pair and the class sizes."""
     # the rotor inertia loads the swing (design/checks.py): drives differing in it differ
@@ -103,7 +106,7 @@ def drive_classes(pairs: DrivePairs, limits: str) -> tuple[np.ndarray, np.ndarra
         pairs.stages,
         pairs.rotor_inertia_kg_m2,
     ]
-    if limits == "catalogue":
+    if limits.own_ratings:
         cols += [
             pairs.efficiency,
             pairs.gearhead_mass_kg,
@@ -136,10 +139,10 @@ class _Drives:
     counts: np.ndarray
 
 
-def continuous_over_peak(drives: DrivePairs, factors, limits: str):
+def continuous_over_peak(drives: DrivePairs, factors, limits: DriveLimits):
     """The drives' continuous over peak torque rating at the hip (the factors' tau_max* over
     tau_stall* with the paper's limits): the weight of the peak in the torque demand."""
-    if limits == "catalogue":
+    if limits.own_ratings:
         return drives.output_cont_torque_Nm / drives.output_peak_torque_Nm
     return np.full(len(drives), float(factors.tau_max) / float(factors.tau_stall))
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import xarray as xr
 
 from ..control import DesignControl
-from ..drive import DrivePairs
+from ..drive import DriveLimits, DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
 from ..robot import RobotDescription
@@ -29,7 +29,7 @@ class DesignInputs:
     grid: dict[str, tuple[float, ...]]
     j: float
     factors: str
-    limits: str
+    limits: DriveLimits
     rho: float
     g: float
     catalogue: str
@@ -52,7 +52,7 @@ class DesignInputs:
             "grid": {k: list(v) for k, v in self.grid.items()},
             "j": self.j,
             "factors": self.factors,
-            "limits": self.limits,
+            "limits": str(self.limits),
             "rho": self.rho,
             "gravity": self.g,
             "catalogue": self.catalogue,

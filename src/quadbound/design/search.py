@@ -7,7 +7,7 @@
    sized for the target mass at every shape (eqs. 48-55, :func:`quadbound.drive.size_pairs`).
    By default each pair's own catalogue ratings set its limits (efficiency, gearhead mass, speed
    and continuous torque: the drive one buys must carry the demand by its data sheet); the
-   paper's method, limits from the scaling factors of Table 3, is ``limits="factors"``. Pairs
+   paper's method, limits from the scaling factors of Table 3, is ``DriveLimits.FACTORS``. Pairs
    whose sizing inputs are identical give identical robots: each such class is sized once and
    represented by its lightest catalogue pair; counts always refer to all pairs.
 3. **Feasibility**, per (shape, pair), first failing reason: no gait at the shape; negative
@@ -36,13 +36,20 @@ import xarray as xr
 from .. import defaults
 from ..control import design_control_of
 from ..drive import (
+    DriveLimits,
     DrivePairs,
     get_factors,
     size,
     size_pairs,
 )
 from ..energetics import Energetics, Losses, active_gait, energetics, stride_profile
-from ..errors import NoSolution, ParameterError, ParameterRangeWarning, check_positive
+from ..errors import (
+    NoSolution,
+    ParameterError,
+    ParameterRangeWarning,
+    check_member,
+    check_positive,
+)
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from ..robot.build import describe
@@ -75,6 +82,7 @@ from .trade_offs import Ranking, _density_sensitivity, _optimum, _pareto, _weigh
 DEFAULT_GRID = {"r": np.linspace(*defaults.GRID_R), "p": np.linspace(*defaults.GRID_P)}
 DEFAULT_GAIT = GaitTargets(defaults.APEX_HEIGHT, defaults.FROUDE, defaults.PITCH_RATE)
 DEFAULT_LOSSES = Losses(**defaults.LOSSES)
+DEFAULT_LIMITS = DriveLimits(defaults.LIMITS)
 DENSITY_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
 SHAPE_NAMES = ("r", "p", "j")
 GAIT_NAMES = ("apex_height", "froude", "pitch_rate")
@@ -90,7 +98,7 @@ def design(
     grid: Mapping | None = None,
     j: float = defaults.GRID_J,
     factors: str = defaults.FACTORS,
-    limits: str = defaults.LIMITS,
+    limits: DriveLimits | str = DEFAULT_LIMITS,
     rho: float = defaults.BODY_DENSITY,
     g: float = defaults.GRAVITY,
     cost: str = defaults.COST,
@@ -111,8 +119,9 @@ def design(
     :func:`_catalogue` (default: the shipped maxon motors and gearheads, compatible pairs);
     ``weights`` (w_e, w_p) of eq. (56); ``grid``: values of r, p (and j, apex_height, froude or
     pitch_rate when varied), default r 10-30 (21), p 0.1-1.0 (19); ``j`` when not varied;
-    ``factors`` "paper" (Table 3) or "refit"; ``limits`` "catalogue" (each pair's ratings,
-    default) or "factors" (the paper's method; see :func:`quadbound.drive.size_pairs`); ``rho``
+    ``factors`` "paper" (Table 3) or "refit"; ``limits`` a :class:`~quadbound.drive.DriveLimits`
+    (or its name): CATALOGUE (each pair's ratings, default) or FACTORS (the paper's method; see
+    :func:`quadbound.drive.size_pairs`); ``rho``
     the body density (kg/m^3); ``cost`` the cost measure of eq. (56): "specific_resistance"
     (E / (m g distance), default) or "paper" (e* of eq. 40); ``checks``: the geometric and
     torque limits of :class:`MachineChecks` (default: its defaults; ``MachineChecks.paper()``
@@ -145,8 +154,7 @@ def design(
     if not isinstance(losses, Losses):
         raise ParameterError(f"losses = {losses!r} is invalid: it must be a quadbound.Losses")
     f = get_factors(factors)
-    if limits not in ("factors", "catalogue"):
-        raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
+    limits = check_member("limits", limits, DriveLimits)
     rho = check_positive("rho", rho)
     g = check_positive("g", g)
     if screen is not None and (
@@ -551,7 +559,7 @@ def design_point(
     drive,
     *,
     factors=defaults.FACTORS,
-    limits: str = defaults.LIMITS,
+    limits: DriveLimits | str = DEFAULT_LIMITS,
     rho: float = defaults.BODY_DENSITY,
     g: float = defaults.GRAVITY,
     guess=None,
@@ -568,8 +576,9 @@ def design_point(
     stride's geometry (default :class:`MachineChecks`); ``cost`` names the P.I.'s measure;
     ``demand``: the machine model's (robot/gait.HipDemand of its orbit at this shape and drive)
     in place of the template's stride demand (the RMS and peak torque, the peak and RMS speed,
-    the hips' power)."""
+    the hips' power); ``factors`` and ``limits`` as for :func:`design`."""
     f = get_factors(factors)
+    limits = check_member("limits", limits, DriveLimits)
     checks = MachineChecks() if checks is None else checks
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ParameterRangeWarning)
@@ -608,7 +617,7 @@ def design_point(
             peak, rms = demand.torque_peak, demand.torque_rms
         tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size_pairs(drive, target_mass, limits=limits, hip_torque=tau, **common)
-        used = drive.own_factors(f, g=g) if limits == "catalogue" else f
+        used = limits.factors_of(drive, f, g=g)
         names = (
             drive.motor_order_code[0],
             drive.motor_series[0],
@@ -622,7 +631,7 @@ def design_point(
         parts: dict[str, Any] = dict(
             voltage=float(drive.motor_voltage_V[0]), sensorless=bool(drive.motor_sensorless[0])
         )
-        if limits == "catalogue":  # the sheet's uses are against the limits the sizing used
+        if limits.own_ratings:  # the sheet's uses are against the limits the sizing used
             parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0] / drive.reduction[0])
     else:
         motor_mass, motor_size, reduction = drive

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..drive import DrivePairs, ScalingFactors
+from ..drive import DriveLimits, DrivePairs, ScalingFactors
 from .checks import COSTS, MachineChecks, reflected_inertia
 from .drives import _Demand, _Drives, _evaluate_drives
 from .index import pareto_mask, performance_index, reaching
@@ -62,7 +62,7 @@ class Ranking:
     sizes: np.ndarray
     target: float
     factors: ScalingFactors
-    limits: str
+    limits: DriveLimits
     g: float
     checks: MachineChecks
 

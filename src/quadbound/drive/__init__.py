@@ -23,6 +23,7 @@ from .catalogue import (
 from .demand import GaitDemand, gait_demand
 from .factors import FACTOR_SETS, PAPER_FACTORS, ScalingFactors
 from .fitting import FitResult, fit_factor, fit_power_law, fit_rate
+from .limits import DriveLimits
 from .motor_load import MotorLoad, motor_load
 from .pairs import DrivePairs, combine, pair
 from .scaling import (
@@ -75,6 +76,7 @@ __all__ = [
     "ActuatorCatalogue",
     "BodyCatalogue",
     "CatalogueError",
+    "DriveLimits",
     "DrivePairs",
     "FitReport",
     "FitResult",

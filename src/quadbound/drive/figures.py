@@ -15,7 +15,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from quadbound.defaults import GRAVITY as G
 from quadbound.defaults import TABLE4_REDUCTION
-from quadbound.errors import ParameterError, check_positive
+from quadbound.errors import ParameterError, check_member, check_positive
 
 from .. import defaults
 from .catalogue import (
@@ -28,6 +28,7 @@ from .catalogue import (
 )
 from .demand import GaitDemand
 from .factors import ScalingFactors
+from .limits import DriveLimits
 from .motor_load import MotorLoad
 from .pairs import DrivePairs, combine
 from .scaling import PAPER_BODY_DENSITY, PLANETARY, FitReport, get_factors, shipped_fit_report
@@ -259,12 +260,13 @@ def _design_map(
     factors: ScalingFactors | str,
     rho: float,
     pairs: DrivePairs | None,
-    limits: str,
+    limits: DriveLimits | str,
     size_range: tuple[float, float] | None,
     reduction_range: tuple[float, float] | None,
     n: int,
 ) -> Figure:
     f = get_factors(factors)
+    limits = check_member("limits", limits, DriveLimits)
     pairs = combine() if pairs is None else pairs
     if size_range is None:
         size_range = (pairs.motor_size_m.min() / 1.2, pairs.motor_size_m.max() * 1.2)
@@ -355,7 +357,7 @@ def fig15_mass_ratio(hip_torque: float, hip_speed: float, **kwargs) -> Figure:
     """Fig. 15: max mass ratio over motor size x reduction (continuous map and catalogue pairs).
 
     Keywords: ``target_mass`` (10 kg), ``factors`` ("paper"), ``rho`` (224.2), ``pairs``
-    (compatible shipped pairs), ``limits`` ("factors" | "catalogue"), ``size_range`` (m) and
+    (compatible shipped pairs), ``limits`` (DriveLimits.FACTORS), ``size_range`` (m) and
     ``reduction_range`` (default: the pairs' span), ``n`` (grid points per axis). The payload
     colour scale stops at the target mass: larger payloads occur only where the gearhead speed
     limit lengthened the legs and eq. (49) made the robot heavier than the target."""
@@ -374,7 +376,7 @@ def _map_defaults(kwargs: dict) -> dict:
         factors="paper",
         rho=PAPER_BODY_DENSITY,
         pairs=None,
-        limits="factors",
+        limits=DriveLimits.FACTORS,
         size_range=None,
         reduction_range=None,
         n=200,

@@ -35,11 +35,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from quadbound.defaults import GRAVITY as G
-from quadbound.errors import ParameterError
+from quadbound.errors import ParameterError, check_member
 
 from .. import defaults
 from .catalogue import GearheadCatalogue, MotorCatalogue
 from .factors import ScalingFactors
+from .limits import DriveLimits
 from .motor_load import motor_load
 from .pairs import DrivePairs, pair
 from .scaling import PAPER_BODY_DENSITY, get_factors
@@ -311,41 +312,39 @@ def size_pairs(
     p,
     j,
     factors: ScalingFactors | str = defaults.FACTORS,
-    limits: str = "factors",
+    limits: DriveLimits | str = DriveLimits.FACTORS,
     rho=PAPER_BODY_DENSITY,
     g: float = G,
 ) -> Sizing:
     """Size a robot for every catalogue pair.
 
-    ``limits="factors"`` is the paper's discretisation: the pair supplies m_m, s_m, g_p and the
-    stage count, the scaling ``factors`` supply the limits, efficiency exp(-C2 N) and the gearhead
-    mass law. ``limits="catalogue"`` uses the pair's own data instead: catalogue efficiency and
-    gearhead mass, and per-pair omega_g*, tau_max*, omega_o*, tau_stall* from the motor's and
-    gearhead's ratings (:meth:`DrivePairs.own_factors`).
+    ``limits`` (:class:`DriveLimits`, or its name) ``FACTORS`` is the paper's discretisation:
+    the pair supplies m_m, s_m, g_p and the stage count, the scaling ``factors`` supply the
+    limits, efficiency exp(-C2 N) and the gearhead mass law. ``CATALOGUE`` uses the pair's own
+    data instead: catalogue efficiency and gearhead mass, and per-pair omega_g*, tau_max*,
+    omega_o*, tau_stall* from the motor's and gearhead's ratings (:meth:`DrivePairs.own_factors`).
     """
-    common = dict(hip_torque=hip_torque, hip_speed=hip_speed, r=r, p=p, j=j, rho=rho, g=g)
-    if limits == "factors":
-        return size(
-            target_mass,
-            pairs.motor_mass_kg,
-            pairs.motor_size_m,
-            pairs.reduction,
-            stages=pairs.stages,
-            factors=factors,
-            **common,
-        )
-    if limits == "catalogue":
-        return size(
-            target_mass,
-            pairs.motor_mass_kg,
-            pairs.motor_size_m,
-            pairs.reduction,
-            efficiency=pairs.efficiency,
-            gearhead_mass=pairs.gearhead_mass_kg,
-            factors=pairs.own_factors(get_factors(factors), g=g),
-            **common,
-        )
-    raise ParameterError(f"limits = {limits!r} is invalid: it must be 'factors' or 'catalogue'")
+    limits = check_member("limits", limits, DriveLimits)
+    gearhead: dict[str, Any] = (
+        dict(efficiency=pairs.efficiency, gearhead_mass=pairs.gearhead_mass_kg)
+        if limits.own_ratings
+        else dict(stages=pairs.stages)
+    )
+    return size(
+        target_mass,
+        pairs.motor_mass_kg,
+        pairs.motor_size_m,
+        pairs.reduction,
+        hip_torque=hip_torque,
+        hip_speed=hip_speed,
+        r=r,
+        p=p,
+        j=j,
+        factors=limits.factors_of(pairs, get_factors(factors), g=g),
+        rho=rho,
+        g=g,
+        **gearhead,
+    )
 
 
 def size_drive(
@@ -359,7 +358,7 @@ def size_drive(
     p,
     j,
     factors: ScalingFactors | str = defaults.FACTORS,
-    limits: str = "factors",
+    limits: DriveLimits | str = DriveLimits.FACTORS,
     rho=PAPER_BODY_DENSITY,
     g: float = G,
     motors: MotorCatalogue | None = None,

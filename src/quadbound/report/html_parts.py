@@ -16,6 +16,7 @@ from ..design.honest import (
     ratings_message,
     target_check,
 )
+from ..drive import DriveLimits
 
 
 @dataclass(frozen=True)
@@ -181,7 +182,7 @@ def _why(design, comparison) -> str:
         f"the safety factor) and {f['speed_use']:.1%} of its intermittent speed limit"
         + (
             "."
-            if design.inputs.limits == "catalogue"
+            if design.inputs.limits == DriveLimits.CATALOGUE
             else f", as the {design.inputs.factors} scaling laws set them (limits = 'factors'); "
             f"by its own catalogue ratings it uses {f['rated_torque_use']:.1%} of its continuous "
             f"torque and {f['rated_speed_use']:.1%} of its intermittent input speed."
