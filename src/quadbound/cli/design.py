@@ -16,7 +16,7 @@ from rich.table import Table
 from .. import defaults
 from ..design.progress import Heartbeat
 from ..design.progress import wanted as wanted_lines
-from ..errors import ParameterError
+from ..errors import ParameterError, check_member
 from ..study import SweepProgress
 from ..study.grid import parse_values
 from .format import console as format_console
@@ -243,13 +243,15 @@ def design(
     target mass is not reached (the thermal limit of eq. 52 made the robot lighter, or the speed
     limit of eq. 51 heavier): the sheet is then the closest reachable design, labelled so.
     """
-    from quadbound.design.checks import MachineChecks
+    from quadbound.design.checks import MachineChecks, TorqueDemand
     from quadbound.design.honest import honest_fields, ratings_message
+    from quadbound.drive import DriveLimits
     from quadbound.gait import GaitTargets
 
     t0 = time.perf_counter()
     console = format_console(soft_wrap=True)  # piped: the sheet's cells whole
     err = Console(stderr=True, soft_wrap=True)
+    drive_limits = check_member("limits", limits, DriveLimits)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
@@ -259,7 +261,7 @@ def design(
         body_clearance,
         hip_range,
         safety_factor=safety_factor,
-        torque=torque,
+        torque=check_member("torque", torque, TorqueDemand),
         allow_sensorless=allow_sensorless,
         **leg_model,
     )
@@ -294,7 +296,7 @@ def design(
             grid=grid,
             j=single.get("j", 1.0),
             factors=factors,
-            limits=limits,
+            limits=drive_limits,
             rho=rho,
             workers=workers,
             progress=progress,

@@ -11,7 +11,8 @@ shapes by its cost of locomotion e* (eq. 40). A robot one builds must also
 
 The torque enters the sizing of eqs. (48)-(55) as one continuous-equivalent demand per (shape,
 pair): ``safety x max(rms, peak x continuous / peak limit)``, so eq. (52)'s thermal limit holds
-the RMS and the peak at once (``torque="mean"`` gives the paper's: the mean torque alone).
+the RMS and the peak at once (:class:`TorqueDemand` ``MEAN`` gives the paper's: the mean torque
+alone).
 
 Cost measures for eq. (56): ``"paper"`` is e* = (E*/T*)(2p/Fr), which counts speed in body
 lengths and so falls with the body length (at the pronk it is exactly proportional to p);
@@ -24,6 +25,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import asdict, dataclass
+from enum import StrEnum
 
 import numpy as np
 
@@ -31,12 +33,32 @@ from .. import defaults
 from ..defaults import DESIGN_LEG_MASS, FOOT_MASS, FOOT_RADIUS, LEG_COM, LEG_INERTIA
 from ..energetics import stride_profile
 from ..energetics._profile import PER_LEG_TORQUE, stride_torques
-from ..errors import ParameterError, ParameterRangeWarning, check_interval, check_positive
+from ..errors import (
+    ParameterError,
+    ParameterRangeWarning,
+    check_interval,
+    check_member,
+    check_positive,
+)
 from ..model import Shape
 from ..robot.description import LEG_MASS_MAX, LegModel
 
 COSTS = {"specific_resistance": "specific_resistance", "paper": "cost_of_locomotion"}
-TORQUE_DEMANDS = ("stride", "mean")
+
+
+class TorqueDemand(StrEnum):
+    """The hip torque the sizing holds against the drive's ratings (no parameters: the
+    safety factor is :class:`MachineChecks`'). ``STRIDE``: the RMS against the continuous
+    rating and the peak against the peak one; ``MEAN``: the paper's mean torque alone."""
+
+    STRIDE = "stride"
+    MEAN = "mean"
+
+    def held(self, mean, rms, peak, continuous_over_peak):
+        """The continuous-equivalent torque, before the safety factor (arrays broadcast)."""
+        if self is TorqueDemand.MEAN:
+            return np.asarray(mean)
+        return np.maximum(rms, np.asarray(peak) * continuous_over_peak)
 
 
 @dataclass(frozen=True)
@@ -49,7 +71,8 @@ class MachineChecks:
     of mass from the hip over l0 (the robot description's leg: the swing torque); foot_mass the
     unsprung foot over the leg's mass, foot_radius over l0 (robot.xml); safety_factor on the hip
     torque;
-    torque: "stride" (peak and RMS over the stride) or "mean" (the paper's mean torque);
+    torque: a :class:`TorqueDemand` (or its name), STRIDE (peak and RMS over the stride) or
+    MEAN (the paper's mean torque);
     rotor_inertia: the motor's reflected inertia I_r g_p^2 loads the swing (catalogue data);
     allow_sensorless: admit motors without position sensing (a hip servo needs it)."""
 
@@ -58,7 +81,7 @@ class MachineChecks:
     hip_range: float = defaults.HIP_RANGE
     leg_mass_fraction: float = DESIGN_LEG_MASS
     safety_factor: float = defaults.SAFETY_FACTOR
-    torque: str = defaults.TORQUE
+    torque: TorqueDemand = TorqueDemand(defaults.TORQUE)
     rotor_inertia: bool = True
     leg_inertia: float = LEG_INERTIA
     leg_com: float = LEG_COM
@@ -82,18 +105,15 @@ class MachineChecks:
             self.foot_radius,
         )
         check_positive("safety_factor", self.safety_factor)
-        if self.torque not in TORQUE_DEMANDS:
-            raise ParameterError(
-                f"torque = {self.torque!r} is invalid: it must be one of {TORQUE_DEMANDS}"
-            )
+        object.__setattr__(self, "torque", check_member("torque", self.torque, TorqueDemand))
 
     @classmethod
     def paper(cls) -> MachineChecks:
         """The paper's method: no geometric limits, massless legs, the mean torque, no margin."""
-        return cls(-2.0, -1.0, 180.0, 0.0, 1.0, "mean", False)
+        return cls(-2.0, -1.0, 180.0, 0.0, 1.0, TorqueDemand.MEAN, False)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        return {**asdict(self), "torque": str(self.torque)}
 
 
 def check_cost(cost: str) -> str:
@@ -187,6 +207,4 @@ def drive_torques(profile: dict, mean, c, checks: MachineChecks):
 def torque_demand(mean, rms, peak, continuous_over_peak, checks: MachineChecks):
     """The continuous-equivalent hip torque the sizing holds against the continuous rating
     (arrays broadcast; see the module docstring)."""
-    if checks.torque == "mean":
-        return checks.safety_factor * np.asarray(mean)
-    return checks.safety_factor * np.maximum(rms, np.asarray(peak) * continuous_over_peak)
+    return checks.safety_factor * checks.torque.held(mean, rms, peak, continuous_over_peak)

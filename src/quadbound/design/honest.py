@@ -7,9 +7,9 @@ chosen pair carries its hip demand by its own catalogue ratings.
   not a robot of the target mass.
 * :func:`catalogue_ratings`: the chosen pair's continuous output torque, its max input speed
   (over the reduction, at the hip) and its motor line (eq. 46 with the catalogue's no-load
-  speed and stall torque) against the sheet's hip demand. With ``limits="catalogue"`` the
-  sizing holds every pair to these; with ``limits="factors"`` (the paper's scaling laws) the
-  chosen pair may exceed them.
+  speed and stall torque) against the sheet's hip demand. With the CATALOGUE limits
+  (:class:`~quadbound.drive.DriveLimits`) the sizing holds every pair to these; with the
+  FACTORS limits (the paper's scaling laws) the chosen pair may exceed them.
 
 :func:`honest_fields` is what ``design.json`` carries of both (the command and the report add
 it to :meth:`Design.to_json`).
@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from ..drive import DriveLimits
 from .index import MASS_TOLERANCE
 
 RATING_TOLERANCE = 1e-9  # relative: a use of 1 + this still meets the rating (rounding)
@@ -109,13 +110,15 @@ def held_torque(sheet, checks) -> float:
 
 def catalogue_ratings(design) -> dict | None:
     """The chosen pair's catalogue ratings at the hip against the sheet's demand, with its
-    safety factor: ``torque_use`` (RMS torque, or the mean with ``torque="mean"``, over the
-    continuous output rating), ``peak_torque_use`` (peak torque over the peak rating; NaN with
-    ``torque="mean"``, which does not check it), ``speed_use`` (peak hip speed / (intermittent
+    safety factor: ``torque_use`` (RMS torque, or the mean with the MEAN torque demand, over
+    the continuous output rating), ``peak_torque_use`` (peak torque over the peak rating; NaN
+    with the MEAN demand, which does not check it), ``speed_use`` (peak hip speed / (intermittent
     input speed / reduction)), ``rms_speed_use`` (RMS hip speed / (continuous input speed /
     reduction)), ``motor_load`` (eq. 46 at the sized torque with the catalogue's no-load speed,
     stall torque and efficiency), the demands, the ratings and ``exceeded`` (names of the uses
     over 1)."""
+    from .checks import TorqueDemand
+
     i = design.optimum_index.get("pair")
     if i is None:
         return None
@@ -127,7 +130,7 @@ def catalogue_ratings(design) -> dict | None:
     peak_speed = float(pairs.peak_input_speed_rad_s[i]) / i_g  # intermittent
     demand = sized_torque(design)  # what the sizing held against the continuous limit
     checks = getattr(design.inputs, "checks", None)
-    stride = checks is None or checks.torque == "stride"
+    stride = checks is None or checks.torque == TorqueDemand.STRIDE
     continuous = s.safety_factor * (s.hip_torque_rms if stride else s.hip_torque)
     load = i_g * s.hip_speed / float(pairs.no_load_speed_rad_s[i]) + demand / (
         i_g * n_g * float(pairs.stall_torque_Nm[i])
@@ -143,7 +146,7 @@ def catalogue_ratings(design) -> dict | None:
     if math.isfinite(load) and load >= 1 and LINE not in exceeded:
         exceeded.append(LINE)
     return {
-        "limits": design.inputs.limits,
+        "limits": str(design.inputs.limits),
         "motor": str(s.motor),
         "gearhead": str(s.gearhead),
         "torque_use": uses[TORQUE],
@@ -202,7 +205,7 @@ def ratings_message(ratings: dict | None) -> str | None:
     how = (
         "the sizing used --limits factors (the paper's scaling laws), not the pair's data "
         "sheet; --limits catalogue holds every pair to its own ratings"
-        if ratings["limits"] == "factors"
+        if ratings["limits"] == DriveLimits.FACTORS
         else "check the catalogue data"
     )
     return (

@@ -30,6 +30,7 @@ from ..drive.factors import ScalingFactors
 from ..drive.sizing import Sizing
 from ..energetics import Energetics
 from ..gait import FixedPoint
+from .checks import TorqueDemand
 
 BATTERY_MINUTES = 30.0  # the run time the sheet's battery is sized for
 BATTERY_WH_PER_KG = 150.0  # a Li-ion pack's specific energy (cells ~250, pack with case ~150)
@@ -113,7 +114,7 @@ class DesignSheet:
     # against the intermittent speed, the RMS against the continuous one (hip_speed_limit)
     hip_speed_rms: float = math.nan  # rad/s over the stride
     hip_speed_peak_limit: float = math.nan  # rad/s: intermittent input speed / reduction
-    torque_demand: str = "stride"  # what the sizing held: "stride" (RMS, peak) or "mean"
+    torque_demand: TorqueDemand = TorqueDemand.STRIDE  # what the sizing held
     # the parts and the electrical side (per motor)
     sensorless: bool = False  # the motor has no position sensing
     motor_voltage: float = math.nan  # V, nominal
@@ -131,10 +132,10 @@ class DesignSheet:
     @property
     def torque_use(self) -> float:
         """The torque the sizing held over the continuous rating, with the safety factor: the
-        RMS over the stride (``torque_demand`` "stride"), or the mean (``"mean"``, the
-        paper's); design.json's one ``torque_use`` (catalogue_ratings' is the same number
-        with limits = "catalogue")."""
-        if self.torque_demand == "mean":
+        RMS over the stride (``torque_demand`` STRIDE), or the mean (MEAN, the paper's);
+        design.json's one ``torque_use`` (catalogue_ratings' is the same number with the
+        CATALOGUE limits)."""
+        if self.torque_demand == TorqueDemand.MEAN:
             return self.safety_factor * self.hip_torque / self.hip_torque_limit
         return self.rms_torque_use
 
@@ -204,6 +205,7 @@ class DesignSheet:
     def to_dict(self) -> dict:
         d = asdict(self)
         d.update(
+            torque_demand=str(self.torque_demand),
             torque_use=self.torque_use,
             mean_torque_use=self.mean_torque_use,
             rms_torque_use=self.rms_torque_use,
@@ -396,7 +398,7 @@ class MachineInputs:
     speed_peak_limit: float = math.nan  # rad/s at the hip: intermittent input speed / g_p
     voltage: float = math.nan  # V, the motor's nominal
     sensorless: bool = False
-    torque_demand: str = "stride"
+    torque_demand: TorqueDemand = TorqueDemand.STRIDE
     # the machine model's demand (design/on_machine.py): the four drives' net mean hip power
     # (m g l0 / sqrt(l0 / g); NaN: the template's losses over the stride) and the template's
     # (RMS torque, peak torque, peak speed) it replaced

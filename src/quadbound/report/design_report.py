@@ -14,12 +14,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ..design.checks import TorqueDemand
 from ..design.details import STRIDES, OptimumDetails
 from ..design.evaluations import write_evaluations
 from ..design.honest import (
     honest_fields,
     sized_torque,
 )
+from ..drive import DriveLimits
 from ..jit import can_fork
 from ..page import VERDICT_CSS, title_verdict, verdict_box
 from . import design_figures as figs
@@ -145,13 +147,13 @@ def _fig12_caption(design, chosen: OptimumDetails) -> str:
 def _demand_words(design) -> str:
     checks = getattr(design.inputs, "checks", None)
     sf = design.optimum.safety_factor
-    if checks is not None and checks.torque == "mean":
+    if checks is not None and checks.torque == TorqueDemand.MEAN:
         return f"the mean stance torque x the safety factor {sf:g}"
     return f"the safety factor {sf:g} x max(RMS, peak x continuous / peak rating) over the stride"
 
 
 def _factors_note(design) -> str:
-    if design.inputs.limits == "catalogue":
+    if design.inputs.limits == DriveLimits.CATALOGUE:
         return (
             "The load terms use the chosen pair's catalogue no-load speed and stall torque "
             "(limits = 'catalogue'), as its sizing did."
