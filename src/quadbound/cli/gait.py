@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .. import defaults
-from ..errors import ParameterError
+from ..errors import check_member
 from ..gait.fixedpoint import GAIT_TYPES, GaitStatus
 from ..model import units
 from ..serialize import json_safe
@@ -94,7 +94,7 @@ def gait(
 
     check_outputs(plot, animate)
     shape_, robot, state = resolve(shape, apex, si, radians=radians)
-    losses = _losses(loss, swing) if active or loss.given else None
+    losses, profile = _losses(loss, swing) if active or loss.given else (None, None)
     warm_exact_kernels()  # the multipliers' kernels compile in a child while the solver does here
     targets = (state.y, state.xdot, state.thetadot)
     gaits = (
@@ -103,7 +103,7 @@ def gait(
         else [quadbound.find_gait(shape_, *targets)]
     )
     found = [g for g in gaits if g.ok]
-    extras = {} if losses is None else _energetics(found, losses, swing, active)
+    extras = {} if losses is None else _energetics(found, losses, profile, active)
     if as_json:
         records = [gait_record(g, robot) for g in gaits]
         for g, record in zip(gaits, records, strict=True):
@@ -130,16 +130,14 @@ def gait(
 
 
 def _losses(loss: LossOptions, swing: str):
-    from quadbound.energetics import SWING_PROFILES
+    """The options' losses and swing profile (ParameterError naming --swing)."""
+    from quadbound.energetics import SwingProfile
 
-    if swing not in SWING_PROFILES:
-        raise ParameterError(
-            f"--swing = {swing!r} is invalid: it must be one of {tuple(SWING_PROFILES)}"
-        )
-    return loss.losses()
+    profile = check_member("--swing", swing, SwingProfile)
+    return loss.losses(), profile
 
 
-def _energetics(found, losses, swing: str, active: bool) -> dict[int, tuple[Any, Any]]:
+def _energetics(found, losses, swing, active: bool) -> dict[int, tuple[Any, Any]]:
     """{id(gait): (its energetics, its active gait or None)}."""
     from quadbound.energetics import active_gait, energetics
 

@@ -9,6 +9,8 @@ from ._energetics import (
     Energetics,
     EnergeticsError,
     EnergeticsStatus,
+    GroundMethod,
+    SwingProfile,
     energetics,
 )
 from ._losses import Losses, LossesSI
@@ -22,9 +24,11 @@ __all__ = [
     "Energetics",
     "EnergeticsError",
     "EnergeticsStatus",
+    "GroundMethod",
     "Losses",
     "LossesSI",
     "StrideProfile",
+    "SwingProfile",
     "active_gait",
     "energetics",
     "stride_profile",

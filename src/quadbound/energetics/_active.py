@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import check_member
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FD_STEP, FixedPoint
 from ..gait.status import StrideStatus, WithStatus, phase_string
@@ -48,6 +49,7 @@ from ..model.params import Shape
 from ..numerics import newton
 from ..status import TextStatus, of_stage
 from ._energetics import (
+    GroundMethod,
     _check_fixed_point,
     _legs,
     asymptotic_ground_loss,
@@ -68,7 +70,7 @@ MAX_ITERATIONS = 30
 # at 3e-11 Newton converges as at 1e-12 and the hip work agrees with it to ~4e-10 relative.
 INTEGRALS_TOL = 1e-12
 # the active stride integrates the ground as extra states (explicit steps of ~3 tau_g): below
-# this tau_g* "auto" takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)
+# this tau_g* AUTO takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)
 EXTRA_STATE_GROUND_BELOW = 3e-4
 
 
@@ -209,7 +211,7 @@ def active_gait(
     fixed_point: FixedPoint,
     losses: Losses | None = None,
     *,
-    ground: str = "auto",
+    ground: GroundMethod | str = GroundMethod.AUTO,
     tol: float = TOLERANCE,
     max_iterations: int = MAX_ITERATIONS,
     rtol: float = INTEGRALS_TOL,
@@ -219,10 +221,12 @@ def active_gait(
 
     Starts from the passive gait and the passive torque estimate; returns an ActiveGait whose
     status (ActiveStatus) is "ok" or "not converged" (with the reason). ``ground`` as in
-    ``energetics``.
+    ``energetics`` (AUTO integrates the active orbit's ground above tau_g* =
+    EXTRA_STATE_GROUND_BELOW).
     """
     fp = _check_fixed_point(fixed_point)
     losses = check_losses(losses)
+    ground = check_member("ground", ground, GroundMethod)
     shape, targets = fp.shape, fp.targets
     passive = energetics(fp, losses, ground=ground, rtol=rtol, atol=atol)
     rotation = float(np.sum(np.abs(passive.hip_rotation)))

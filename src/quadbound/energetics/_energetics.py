@@ -47,13 +47,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
 from numba import njit
 
 from .. import defaults
-from ..errors import ParameterError, check_interval
+from ..errors import ParameterError, check_interval, check_member
 from ..gait import _kernel as k
 from ..gait.fixedpoint import FixedPoint
 from ..gait.stride import ATOL, RTOL
@@ -75,9 +76,37 @@ from ._stance import (
     stance_rows,
 )
 
-GROUND_ASYMPTOTIC_BELOW = 1e-6  # tau_g* below which "auto" uses the expansion (see above)
-GROUND_METHODS = ("auto", "integrate", "asymptotic")
+GROUND_ASYMPTOTIC_BELOW = 1e-6  # tau_g* below which AUTO uses the expansion (see above)
 SWING_PROFILES = {"constant": 1.0, "minimum_jerk": 15.0 / 8.0}  # peak / mean speed
+
+
+class SwingProfile(StrEnum):
+    """The hip speed profile of the swing back to the touchdown angle (see the module
+    docstring; no parameters: its share of the flight is the ``swing_fraction``)."""
+
+    CONSTANT = "constant"
+    MINIMUM_JERK = "minimum_jerk"
+
+    @property
+    def peak_over_mean(self) -> float:
+        """The profile's peak over its mean speed."""
+        return SWING_PROFILES[self.value]
+
+
+class GroundMethod(StrEnum):
+    """How the ground loss of a stance is found (no parameters): ``INTEGRATE`` the ground's
+    equation along the stride, ``ASYMPTOTIC`` its expansion for tau_g* << T_s (see the module
+    docstring), ``AUTO`` the expansion below a tau_g* threshold (GROUND_ASYMPTOTIC_BELOW for
+    the passive gait), else integrated."""
+
+    AUTO = "auto"
+    INTEGRATE = "integrate"
+    ASYMPTOTIC = "asymptotic"
+
+
+DEFAULT_SWING = SwingProfile(defaults.SWING)
+
+
 SHAPE_MATCH = 1e-9  # relative tolerance when a robot is checked against a gait's shape
 
 
@@ -90,12 +119,6 @@ def _check_fixed_point(fp) -> FixedPoint:
             f"{fp.message})"
         )
     return fp
-
-
-def _check_choice(name, value, choices):
-    if value not in choices:
-        raise ParameterError(f"{name} = {value!r} is invalid: it must be one of {tuple(choices)}")
-    return value
 
 
 def check_robot(robot, shape) -> Robot:
@@ -121,20 +144,24 @@ GROUND_NONE, GROUND_INTEGRATED, GROUND_ASYMPTOTIC = range(3)
 GROUND_NAMES = ("none", "integrated", "asymptotic")
 
 
-def ground_method(losses: Losses, method: str, below: float = GROUND_ASYMPTOTIC_BELOW) -> str:
-    """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method`` ("auto":
+def ground_method(
+    losses: Losses, method: GroundMethod, below: float = GROUND_ASYMPTOTIC_BELOW
+) -> str:
+    """'none' (lossless ground), 'integrated' or 'asymptotic' for the chosen ``method`` (AUTO:
     the expansion below tau_g* = ``below``)."""
-    _check_choice("ground", method, GROUND_METHODS)
     rg, tg = np.array([losses.ground_stiffness]), np.array([losses.ground_time_constant])
     return GROUND_NAMES[_ground_rows(rg, tg, method, below)[0]]
 
 
-def _ground_rows(rg, tg, method: str, below: float = GROUND_ASYMPTOTIC_BELOW) -> np.ndarray:
+def _ground_rows(
+    rg, tg, method: GroundMethod, below: float = GROUND_ASYMPTOTIC_BELOW
+) -> np.ndarray:
     """The ground's GROUND_* code per row of ground stiffness and time constant."""
-    if method == "auto":
+    if method is GroundMethod.AUTO:
         code = np.where(tg < below, GROUND_ASYMPTOTIC, GROUND_INTEGRATED)
     else:
-        code = np.full(rg.shape, GROUND_INTEGRATED if method == "integrate" else GROUND_ASYMPTOTIC)
+        integrate = method is GroundMethod.INTEGRATE
+        code = np.full(rg.shape, GROUND_INTEGRATED if integrate else GROUND_ASYMPTOTIC)
     return np.where(np.isinf(rg) | (tg == 0.0), GROUND_NONE, code)
 
 
@@ -182,7 +209,7 @@ class Energetics:
 
     shape: Shape
     losses: Losses
-    swing: str
+    swing: SwingProfile
     swing_fraction: float
     ground_method: str
     froude: float
@@ -224,6 +251,7 @@ class Energetics:
         d = asdict(self)
         d["losses"] = self.losses.to_dict()
         d["shape"] = self.shape.to_dict()
+        d["swing"] = str(self.swing)
         d["mechanical_loss_eq35"] = self.mechanical_loss_eq35
         return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
 
@@ -267,7 +295,7 @@ class Energetics:
             attrs={
                 **self.shape.to_dict(),
                 **{f"losses_{k_}": v for k_, v in self.losses.to_dict().items()},
-                "swing": self.swing,
+                "swing": str(self.swing),
                 "ground_method": self.ground_method,
                 "units": "dimensionless: energies / (m g l0), time / sqrt(l0/g), torques / "
                 "(m g l0), hip speeds in rad / sqrt(l0/g)",
@@ -450,10 +478,11 @@ def energetics_table(
     """The energetics of m passive gaits at once: (table (m, N_COLUMNS), status (m,), ground
     codes (m,)). ``shape`` (m, 3) rows (r, p, j); ``froude`` (m,); ``apex`` (m, 4) and ``gtd``
     (m, 2) the gaits' apex states and touchdown angles; ``losses`` (m, 4) rows (b*, f_c*, r_g,
-    tau_g*); all validated by the caller. Each gait takes one recorded passive stride (see
-    _stance). The table's columns: COLUMNS (per-leg quantities take two, back and front);
-    "status" is ROW_OK, ROW_LOSS_STRIDE where that stride failed (its row NaN) or
-    ROW_NO_STANCE where a leg never touched down (NaN but for stride_time, distance, steps).
+    tau_g*); ``swing`` a SwingProfile, ``ground`` a GroundMethod; all validated by the caller.
+    Each gait takes one recorded passive stride (see _stance). The table's columns: COLUMNS
+    (per-leg quantities take two, back and front); "status" is ROW_OK, ROW_LOSS_STRIDE where
+    that stride failed (its row NaN) or ROW_NO_STANCE where a leg never touched down (NaN but
+    for stride_time, distance, steps).
     """
     shape, apex, losses = (np.require(a, float, "C") for a in (shape, apex, losses))
     code = _ground_rows(losses[:, 2], losses[:, 3], ground)
@@ -471,7 +500,7 @@ def energetics_table(
         np.require(froude, float, "C"),
         losses,
         code,
-        SWING_PROFILES[swing],
+        swing.peak_over_mean,
         float(swing_fraction),
         table,
     )
@@ -495,27 +524,27 @@ def energetics(
     fixed_point: FixedPoint,
     losses: Losses | None = None,
     *,
-    swing: str = defaults.SWING,
+    swing: SwingProfile | str = DEFAULT_SWING,
     swing_fraction: float = 1.0,
-    ground: str = "auto",
+    ground: GroundMethod | str = GroundMethod.AUTO,
     rtol: float = RTOL,
     atol: float = ATOL,
 ) -> Energetics:
     """Losses, cost of locomotion and hip demand of a passive gait with the given ``losses``.
 
     One passive stride of the kernel, every stance step recorded, gives the loss integrals and
-    the hip kinematics (see the module docstring). ``swing``: "minimum_jerk" (default) or
-    "constant" hip speed profile of the swing back to the touchdown angle, over
-    ``swing_fraction`` (0, 1] of the time each leg is off the ground. ``ground``: "auto"
-    (integrate unless tau_g* < GROUND_ASYMPTOTIC_BELOW), "integrate" or "asymptotic".
+    the hip kinematics (see the module docstring). ``swing``: the :class:`SwingProfile` (or its
+    name; default MINIMUM_JERK) of the swing back to the touchdown angle, over
+    ``swing_fraction`` (0, 1] of the time each leg is off the ground. ``ground``: the
+    :class:`GroundMethod` (or its name; default AUTO).
     """
     fp = _check_fixed_point(fixed_point)
     losses = check_losses(losses)
-    _check_choice("swing", swing, SWING_PROFILES)
+    swing = check_member("swing", swing, SwingProfile)
     swing_fraction = check_interval("swing_fraction", swing_fraction, 0.0, 1.0, closed=True)
     if swing_fraction == 0.0:
         raise ParameterError("swing_fraction = 0.0 is invalid: it must lie in (0, 1]")
-    _check_choice("ground", ground, GROUND_METHODS)
+    ground = check_member("ground", ground, GroundMethod)
     shape = fp.shape
     table, status, code = energetics_table(
         np.array([[shape.r, shape.p, shape.j]]),

@@ -37,7 +37,6 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .. import defaults
 from ..errors import ParameterError
 from ..status import CODES, stage_codes
 from .parameters import OUTPUTS
@@ -169,7 +168,7 @@ def gait_evaluate_chunk(points, fixed, order):
     neighbour's seed could, in principle, land on another branch; the cold start cannot.)
 
     For the converged points, as ``find_gait`` and ``quadbound.energetics`` (defaults:
-    minimum-jerk swing, ground "auto") compute them for one gait, but all at once: the losses
+    minimum-jerk swing, ground AUTO) compute them for one gait, but all at once: the losses
     by ``energetics_rows`` (whose recorded stride is the stride at each solution) and the
     stability Jacobians in one batch call (``fixedpoint.stability_rows``).
     Status (the codes of quadbound/status.py): 0 ok; the solver's outcome codes 101-106 where
@@ -179,7 +178,13 @@ def gait_evaluate_chunk(points, fixed, order):
     stores written before kept such points as 303. Stores written before the table used 1-6,
     7, 8, 9 (their attrs say so).
     """
-    from ..energetics._energetics import ROW_LOSS_STRIDE, ROW_NO_STANCE, energetics_rows
+    from ..energetics._energetics import (
+        DEFAULT_SWING,
+        ROW_LOSS_STRIDE,
+        ROW_NO_STANCE,
+        GroundMethod,
+        energetics_rows,
+    )
     from ..gait import _solver
     from ..gait.fixedpoint import MAX_ITERATIONS, TOLERANCE, stability_rows
     from ..gait.stride import ATOL, RTOL
@@ -211,9 +216,9 @@ def gait_evaluate_chunk(points, fixed, order):
         apex,
         gtd,
         np.stack([v[k][rows] for k in loss_names], axis=1),
-        swing=defaults.SWING,
+        swing=DEFAULT_SWING,
         swing_fraction=1.0,
-        ground="auto",
+        ground=GroundMethod.AUTO,
         rtol=RTOL,
         atol=ATOL,
     )
