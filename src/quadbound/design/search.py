@@ -118,7 +118,7 @@ def design(
     default 1.2, 1.5, 1.0); ``losses``: default b* 0.1, r_g 100, tau_g* 0.01; ``catalogue``: see
     :func:`_catalogue` (default: the shipped maxon motors and gearheads, compatible pairs);
     ``weights`` (w_e, w_p) of eq. (56); ``grid``: values of r, p (and j, apex_height, froude or
-    pitch_rate when varied), default r 10-30 (21), p 0.1-1.0 (19); ``j`` when not varied;
+    pitch_rate when varied), default {default_grid}; ``j`` when not varied;
     ``factors`` "paper" (Table 3) or "refit"; ``limits`` a :class:`~quadbound.drive.DriveLimits`
     (or its name): CATALOGUE (each pair's ratings, default) or FACTORS (the paper's method; see
     :func:`quadbound.drive.size_pairs`); ``rho``
@@ -302,6 +302,17 @@ def design(
 def _table_codes(reasons: np.ndarray) -> np.ndarray:
     """Reason positions (-1 none) as codes of the status table (0 none)."""
     return np.where(reasons >= 0, np.asarray(CODES)[np.maximum(reasons, 0)], 0)
+
+
+def _range_text(first: float, last: float, count: int) -> str:
+    """A grid's (first, last, count) as the docstrings write it: "10-30 (21)"."""
+    return f"{first:g}-{last:g} ({count})"
+
+
+# the default grid in design()'s docstring is quadbound.defaults'
+design.__doc__ = (design.__doc__ or "").format(
+    default_grid=f"r {_range_text(*defaults.GRID_R)}, p {_range_text(*defaults.GRID_P)}"
+)
 
 
 def _gait_targets(gait) -> GaitTargets:
