@@ -257,10 +257,14 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
               "2", "--out", tmp_path)  # fmt: skip
     data = json.loads((tmp_path / "design.json").read_text())
     checks = data["machine_check"]
-    # evaluated on the machine model first: the sheet is its orbit's, a line per evaluation
-    # (a shape again where its best drive changed), design.json the last of each shape's
+    # evaluated on the machine model first: every shape screened (a line), the sheet the
+    # orbit's, a line per full evaluation (a shape again where its best drive changed),
+    # design.json the last of each shape's
     assert data["demand_model"] == "machine model" and data["machine_model"]
-    assert res.stderr.count("machine model: r ") >= len(data["machine_model"])
+    full = [m for m in data["machine_model"] if not m["screened"]]
+    assert res.stderr.count("machine model: r ") >= len(full) > 0
+    assert res.stderr.count(" with an orbit (") == 1  # the screen's line
+    assert len(data["machine_model"]) == 4  # the 2 x 2 grid's shapes, each screened
     assert 1 <= len(checks) <= 2 and [c["rank"] for c in checks] == list(range(1, len(checks) + 1))
     lines = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("MuJoCo candidate")]
     assert len(lines) == len(checks)

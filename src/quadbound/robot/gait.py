@@ -593,8 +593,9 @@ def machine_gait(
     starts from first, its torso put at this gait's targets, its Jacobian Newton-Picard's
     first; where that fails, the template's start as above. ``screen``: a ranking's orbit
     (newton_picard's screen: strides at COARSE_TOL, residual SCREEN_RESIDUAL; no full Newton,
-    no continuation, no linearisation). (Measured at 3 % legs: ~31 strides from the template's
-    start, 7-28 from a neighbouring shape's orbit.)"""
+    no continuation, no linearisation; from ``guess`` alone where one is given). (Measured
+    at 3 % legs: ~31 strides from the template's start, 7-28 from a neighbouring shape's
+    orbit, 4-7 screened from a row's prediction.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)
     target = desc.leg.mass / desc.mass
@@ -628,7 +629,7 @@ def machine_gait(
         u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
         u[INPUTS] = guess.inputs[INPUTS]
         tries.append(solve((target,), s, u, guess.jacobian))
-    if not tries or not tries[-1].ok:  # Newton at the target from the template's start
+    if not tries or (not tries[-1].ok and not screen):  # Newton from the template's start
         tries.append(from_template((target,)))
     path = leg_mass_path(target, start, step)
     if not tries[-1].ok and len(path) > 1 and not screen:
