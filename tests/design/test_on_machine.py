@@ -82,6 +82,12 @@ def test_the_template_demand_unchanged_gives_the_template_design(monkeypatch, te
     assert o.template_hip_torque_rms == pytest.approx(t.hip_torque_rms, rel=1e-12)
     assert o.payload == pytest.approx(t.payload, rel=1e-12)
     assert d.counts == template.counts
+    # the shapes' machine-over-template ratios: 1 where evaluated, NaN elsewhere
+    evaluated = sorted(k for k, ev in d.machine.items() if ev.ok)
+    for name in ("torque_rms", "torque_peak", "speed_peak"):
+        ratio = d.shapes[f"machine_{name}_ratio"].values.reshape(-1)
+        assert np.flatnonzero(np.isfinite(ratio)).tolist() == evaluated
+        np.testing.assert_allclose(ratio[evaluated], 1.0, rtol=1e-12)
 
 
 def test_a_faster_swing_resizes_the_drive(monkeypatch, template):
@@ -99,6 +105,8 @@ def test_a_faster_swing_resizes_the_drive(monkeypatch, template):
     ev = d.machine[k]
     assert o.hip_speed * ts == pytest.approx(ev.demand.speed_peak, rel=1e-9)
     assert o.speed_use <= 1.0 + 1e-9
+    speed = d.shapes["machine_speed_peak_ratio"].values.reshape(-1)
+    np.testing.assert_allclose(speed[np.isfinite(speed)], factor, rtol=1e-12)
     assert t.hip_speed * factor > t.peak_speed_limit  # the template's drive could not
     assert (o.motor, o.gearhead, o.r, o.p) != (t.motor, t.gearhead, t.r, t.p)
     assert sum(d.counts.values()) == sum(template.counts.values())
@@ -171,6 +179,7 @@ def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):
     assert "sheet is the machine model" in section
     assert f"{d.optimum.template_hip_speed:.4g} rad/s" in section
     assert len(d.to_dict()["machine_model"]) == len(d.machine)
+    assert "machine_demand.png" in section and (tmp_path / "machine_demand.png").is_file()
 
 
 def test_the_index_map_marks_the_shapes_evaluated_on_the_machine_model(monkeypatch, template):

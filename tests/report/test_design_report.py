@@ -47,6 +47,9 @@ def test_files_and_timings(report):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "gait.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert lines and lines[-1].startswith("report: total")
+    # the machine model's demand maps only where the design used it (design() without a
+    # screen: massless-leg ranking)
+    assert ("machine_demand.png" in names) == bool(d.machine)
 
 
 def test_design_json(report):

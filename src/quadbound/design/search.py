@@ -239,7 +239,7 @@ def design(
     pi = ranking.index(drives)
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
-    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand.rejected)
+    shapes = _shape_dataset(ds, drives, pi, speed, reps_idx, stride_checks, demand)
     # the design's own rejections (no active gait; failed in MuJoCo), for the other optima
     runs_actively = _runs_actively(ranking, ds, losses)
     failed = {c.index for c, r in screening if r.rejected}
@@ -349,8 +349,9 @@ def _flat_inputs(ds: xr.Dataset, fixed: dict) -> dict[str, np.ndarray]:
     return out
 
 
-def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr.Dataset:
+def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, demand) -> xr.Dataset:
     dims, shape = ds.status.dims, ds.status.shape
+    m = demand.machine  # (NaN where the machine model did not evaluate the shape)
     pair = np.where(drives.best >= 0, reps_idx[np.maximum(drives.best, 0)], -1)
     new = {
         "payload": (drives.payload, "kg", "payload of the shape's best drive, eq. (55)"),
@@ -366,8 +367,23 @@ def _shape_dataset(ds, drives: _Drives, pi, speed, reps_idx, sc, rejected) -> xr
         "hip_angle_max": (sc.hip_angle, "rad", "largest |hip angle| over the stride"),
         "hip_torque_rms": (sc.torque_rms, "m g l0", "RMS hip torque over the stride, per hip"),
         "hip_torque_peak": (sc.torque_peak, "m g l0", "peak hip torque over the stride, per hip"),
+        "machine_torque_rms_ratio": (
+            m[:, 0] / m[:, 3],
+            "1",
+            "machine model's RMS hip torque over the template's (its drive's rotor reflected)",
+        ),
+        "machine_torque_peak_ratio": (
+            m[:, 1] / m[:, 4],
+            "1",
+            "machine model's peak hip torque over the template's (its drive's rotor reflected)",
+        ),
+        "machine_speed_peak_ratio": (
+            m[:, 2] / demand.omega,
+            "1",
+            "machine model's peak hip speed over the template's",
+        ),
         "geometry_reason": (
-            _table_codes(rejected),
+            _table_codes(demand.rejected),
             "1",
             "failed geometric check (status table code; 0: none)",
         ),

@@ -76,6 +76,48 @@ def index_map(design) -> Figure:
     return fig
 
 
+MACHINE_PANELS = {
+    "machine_torque_rms_ratio": "RMS hip torque, machine / template",
+    "machine_torque_peak_ratio": "peak hip torque, machine / template",
+    "machine_speed_peak_ratio": "peak hip speed, machine / template",
+}
+
+
+def machine_demand_maps(design) -> list[Figure]:
+    """The machine model's hip demand over the template's at every shape it evaluated
+    (design/on_machine.py: the screen's and the full evaluations'), the optimum starred; none
+    where the design did not use the machine model."""
+    from ..study import plot_study
+
+    names = tuple(MACHINE_PANELS)
+    if (
+        not all(n in design.shapes for n in names)
+        or not np.isfinite(design.shapes[names[0]].values).any()
+    ):
+        return []
+    x, y = _grid_dims(design)
+    fig = plot_study(
+        design.shapes,
+        names,
+        x=x,
+        y=y,
+        stars=False,
+        cmap="magma",
+        title=f"The machine model's hip demand over the template's, legs "
+        f"{design.inputs.checks.leg_mass_fraction:.1%} of the robot each",
+        missing="not evaluated on the machine model",
+    )
+    axes, bars = _main_axes(fig, len(names))
+    ox, oy = _optimum_xy(design, x, y)
+    for ax, name in zip(axes, names, strict=True):
+        ax.plot([ox], [oy], clip_on=False, label="optimum (max P.I.)", **STAR)
+        ax.set_title(MACHINE_PANELS[name], fontsize=10)
+    for bar in bars[: len(names)]:
+        bar.set_ylabel("ratio")
+    axes[-1].legend(loc="upper right", fontsize=8, framealpha=0.9)
+    return [fig]
+
+
 def _machine_marks(ax, design, x: str, y: str) -> None:
     """The shapes on the machine model (design/on_machine.py): a square where the full
     evaluation has an orbit, a cross where it has none (those shapes infeasible: "no machine

@@ -182,6 +182,15 @@ FIGURES = (
         "grid; the red star is the optimum. Hatched: no feasible design.",
     ),
     (
+        ("machine_demand.png",),
+        lambda d, c: figs.machine_demand_maps(d),
+        "The machine model's demand over the template's",
+        "At every shape the machine model evaluated (its screen or its full orbit), the ratio "
+        "of its orbit's hip demand per physical hip to the massless-leg template's with the "
+        "same drive's rotor: where the template's sizing falls short. Hatched: not evaluated "
+        "(no gait, no drive, or no screened orbit); the red star is the optimum.",
+    ),
+    (
         ("energetics.png",),
         lambda d, c: figs.energetics_maps(d),
         "Energetics over the shape grid",
@@ -242,7 +251,9 @@ def _draw(k: int) -> list[Image]:
     if build is None:
         _animation(chosen, out / names[0])
     else:
-        built = build(design, chosen)
+        built = build(design, chosen)  # a list: one figure per file, or none (not drawn)
+        if isinstance(built, list) and not built:
+            return []
         for name, fig in zip(names, built if isinstance(built, list) else [built], strict=True):
             figs.save(fig, out / name, dpi=100)
     titles = title if isinstance(title, tuple) else (title,) * len(names)
@@ -382,7 +393,7 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         fig("gait.gif"),
         fig("trajectory.png"),
         _control_html(design, out),
-        _machine_html(design),
+        _machine_html(design, fig("machine_demand.png")),
         _screening_html(design),
         "<h2>Feasibility</h2>",
         f"<p>{total:,} (shape, drive pair) evaluations; first failing reason per evaluation.</p>",
@@ -431,9 +442,9 @@ def _screening_html(design) -> str:
     )
 
 
-def _machine_html(design) -> str:
+def _machine_html(design, figure: str = "") -> str:
     """The shapes evaluated in full on the machine model (design/on_machine.py), in the order
-    run, after a sentence on the screen of every shape."""
+    run, after a sentence on the screen of every shape and ``figure`` (its demand maps)."""
     if not design.machine:
         return ""
     full = [ev for ev in design.machine.values() if not ev.screened]
@@ -485,6 +496,7 @@ def _machine_html(design) -> str:
         "<p>The machine model is the compiled multibody robot of robot.xml (legs with mass, "
         "the rotors, the swing servo, the ground): its periodic bound at the design's leg mass, "
         f"whose stride's hip demand replaces the template's. {_e(screen)} {_e(sheet)}</p>"
+        + figure
         + _table(
             (
                 "r",
