@@ -351,24 +351,26 @@ def newton_picard(
     residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is
     refreshed after a halving, or where a full step's rate would take more strides to the
     phase's residual than a fresh Jacobian (_refresh). The strides run at COARSE_TOL
-    until the residual is below COARSE_RESIDUAL (or a coarse stride fails where one at TOL does
-    not: an event its longer steps miss), then at TOL; ``screen``: at COARSE_TOL to the end
+    until the residual is below COARSE_RESIDUAL, then at TOL (a coarse stride that fails, an
+    event its longer steps miss, is run again at TOL, and that point's Jacobian is taken at
+    TOL); ``screen``: at COARSE_TOL to the end
     (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
     start from (a neighbouring robot's solve's), else forward differences at the start.
     Arguments as :func:`periodic_gait`'s; the residual over STATE."""
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
     count, fine = 0, False
-    last = None  # the raw output row of the stride s1 came from
+    last, at_tol = None, False  # the raw output row of the stride s1 came from; at TOL?
 
     def stride(s, u):
-        """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails)."""
-        nonlocal count, fine, last
-        for at_tol in (False, True)[fine:]:
-            s1, out = machine_strides(p, s, u, TOL if at_tol else COARSE_TOL)
+        """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails: that
+        point's Jacobian then at TOL too, the next point's strides coarse again)."""
+        nonlocal count, last, at_tol
+        for tol_ in (COARSE_TOL, TOL)[fine:]:
+            s1, out = machine_strides(p, s, u, tol_)
             count += 1
             if out[0, mb.O_STATUS] == 0:
-                fine, last = at_tol, out[0]
+                last, at_tol = out[0], tol_ == TOL
                 return s1[0]
         return _failed(int(out[0, mb.O_STATUS]))
 
@@ -392,7 +394,7 @@ def newton_picard(
         history.append(res)
         if D is None:
             D, k = _picard_jacobian(
-                p, s, u, s1, TOL if fine else COARSE_TOL, FD_STEP if fine else COARSE_FD_STEP
+                p, s, u, s1, TOL if at_tol else COARSE_TOL, FD_STEP if at_tol else COARSE_FD_STEP
             )
             count += k
             if isinstance(D, str):
