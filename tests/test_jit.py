@@ -117,10 +117,10 @@ def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cach
     from quadbound.robot import _stride
     from quadbound.robot import dynamics as dyn
 
-    assert fork(dyn._compile_machine)() == 0
-    dyn._compile_machine()
+    assert fork(dyn.compile_machine_model)() == 0
+    dyn.compile_machine_model()
     assert cached(_stride.strides) and dyn.warm_machine_model()() is None
     started = []
     monkeypatch.setattr("quadbound.jit.cached", lambda d: False)
     monkeypatch.setattr("quadbound.jit.fork", lambda target: started.append(target) or (lambda: 0))
-    assert dyn.warm_machine_model()() == 0 and started == [dyn._compile_machine]
+    assert dyn.warm_machine_model()() == 0 and started == [dyn.compile_machine_model]

@@ -250,6 +250,7 @@ def test_the_installed_command_runs_as_a_process(tmp_path):
     assert any("(still, " in ln for ln in lines), proc.stderr
 
 
+@pytest.mark.slow  # MuJoCo runs (~6-22 s): CI's whole suite runs it, `make test` does not
 def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_path):
     """--candidates 2: the two best designs run in MuJoCo (verify, 30 strides) in folders of
     their own; the sheet is the best that passed, or the command exits 1 saying none did."""

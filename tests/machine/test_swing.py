@@ -109,6 +109,7 @@ def _split_leg_design(design_dir):
     return _with_leg(design_dir, **{names.get(k, k): v for k, v in ratios.items()})
 
 
+@pytest.mark.slow  # MuJoCo runs (~6-22 s): CI's whole suite runs it, `make test` does not
 def test_calibrated_law_settles_with_the_default_leg(design_dir):
     """With the leg's mass near the hip (the description's default leg) the legs' swing used to
     carry over from stride to stride (the apex wandered 0.2-1.4 % about the law's fixed point
@@ -134,6 +135,7 @@ def test_the_law_is_linearised_on_the_orbits_own_legs(design_dir):
     assert result.on_designed_gait
 
 
+@pytest.mark.slow  # MuJoCo runs (~6-22 s): CI's whole suite runs it, `make test` does not
 def test_calibrated_law_converges_on_the_default_design(design_dir):
     """On the default design's leg (mass near the hip). With the leg's mass split half at the
     hip and half in the foot the 4-unknown calibration no longer converges since the swing
@@ -163,6 +165,7 @@ def test_calibrated_law_converges_on_the_default_design(design_dir):
     assert again.apex_states == result.apex_states
 
 
+@pytest.mark.slow  # MuJoCo runs (~6-22 s): CI's whole suite runs it, `make test` does not
 def test_the_machine_law_holds_the_split_leg_design(design_dir):
     result = verify(_split_leg_design(design_dir), 30, figures=False)
     assert result.law == "machine" and result.machine_orbit["status"] == "ok"

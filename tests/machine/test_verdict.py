@@ -184,6 +184,7 @@ def test_the_runner_measures_a_torque_beyond_the_peak(design_dir):
     assert any(v.startswith("peak hip torque") for v in violations)
 
 
+@pytest.mark.slow  # MuJoCo runs (~6-22 s): CI's whole suite runs it, `make test` does not
 def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
     from quadbound.machine import calibrate
 

@@ -53,7 +53,7 @@ from ..errors import (
 from ..gait import FixedPoint, GaitTargets, find_gait
 from ..model import Shape
 from ..robot.build import describe
-from ..robot.dynamics import warm_machine_model
+from ..robot.dynamics import compile_machine_model, warm_machine_model
 from ..robot.gait import HipDemand
 from .checks import (
     COSTS,
@@ -227,6 +227,7 @@ def design(
     evaluations: dict[int, MachineEvaluation] = {}
     if on_machine:
         machine_compiled()
+        compile_machine_model()  # loaded here: the screen's forked parts inherit it
         chosen, evaluations = _on_machine(ranking, drives, counts, point_args, count, inputs, log)
     else:
         chosen = _best_shapes(ranking, drives, counts, point_args, count)

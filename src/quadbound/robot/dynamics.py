@@ -331,12 +331,13 @@ __all__ = [
     "parameters",
     "start_state",
     "stride_inputs",
+    "compile_machine_model",
     "warm_machine_model",
     "with_ground",
 ]
 
 
-def _compile_machine() -> None:
+def compile_machine_model() -> None:
     """One stride (single and batch) of a made-up robot, the default-like shape at 10 kg:
     compiles (or loads) the machine model's kernels; the numbers are thrown away."""
     from ..energetics import Losses
@@ -370,4 +371,4 @@ def warm_machine_model() -> Callable[[], int | None]:
     Nothing is started where the cache holds them."""
     from ..jit import cached, fork
 
-    return (lambda: None) if cached(_stride.strides) else fork(_compile_machine)
+    return (lambda: None) if cached(_stride.strides) else fork(compile_machine_model)

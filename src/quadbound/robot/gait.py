@@ -41,12 +41,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from ..control._law import lqr_solution
 from ..numerics import NewtonResult, newton
+from ..serialize import json_safe
 from . import _multibody as mb
 from .description import RobotDescription
 from .dynamics import (
@@ -201,6 +202,9 @@ class OrbitSolve:
     @property
     def converged(self) -> bool:
         return self.result.converged
+
+    def to_dict(self) -> dict:
+        return json_safe(asdict(self))
 
 
 def _with(s, u, z):
