@@ -6,7 +6,8 @@ only: MuJoCo's calibration does not reach an orbit there). Then the orbit withou
 linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
 around the default shape: from the template's start and from the neighbouring shape's orbit
 (the design's start once one shape is evaluated), the median CPU time of each (issue 22 asks
-<= 50 ms from the template's guess). Last, Newton-Picard (the orbit's first try) against
+<= 50 ms from the template's guess). Then the design's screen along a row of shapes against
+the full orbit from the row's last shape. Last, Newton-Picard (the orbit's first try) against
 Newton on all the unknowns from the same start.
 
     uv run python benchmarks/bench_machine_gait.py
@@ -60,6 +61,7 @@ def main():
         print(f"legs {leg:g}: MuJoCo calibration {t_mj:.2f} s CPU, {cal.strides} strides; "
               f"ratio {t_mj / t_model:.1f}x")  # fmt: skip
     neighbours(fp)
+    screened_row(fp)
     newton_picard_against_full_newton(fp)
 
 
@@ -83,6 +85,52 @@ def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
         times = [t for t, _, _ in got]
         print(f"legs {leg:g}, r {stiffness}: from the {how}: median {1e3 * np.median(times):.0f} "
               f"ms CPU; strides {[n for _, n, _ in got]}; {[s for _, _, s in got]}")  # fmt: skip
+
+
+ROW = tuple(float(r) for r in range(20, 31))  # the screen's row: r 20-30
+
+
+def screened_row(fp, leg=0.03, stiffness=ROW):
+    """The design's screen along a row of shapes (design/on_machine.py: every shape, a
+    ranking's orbit, each Newton from the orbit extrapolated through the last two): CPU per
+    shape after the row's first and the strides, against the full orbit from a neighbour (the
+    design's evaluation before the screen); the screen's largest demand error to the full."""
+    from dataclasses import replace
+
+    from quadbound.robot.gait import predicted
+
+    base, fps, f = description(leg), {}, fp
+    for r in stiffness:
+        f = fps[r] = find_gait(replace(SHAPE, r=r), 1.2, 1.5, 1.0,
+                               guess=(f.theta_apex, f.gamma_back, f.gamma_front))  # fmt: skip
+    got: dict[str, list] = {"screen": [], "full": []}
+    orbits: dict[str, list] = {"screen": [], "full": []}
+    for how in got:
+        line: list = []
+        for r in stiffness:
+            desc = replace(base, leg_stiffness=base.leg_stiffness * r / SHAPE.r)
+            guess = line[-1] if line else None
+            if how == "screen" and len(line) >= 2:
+                guess = predicted(line[-1], line[-2], 1.0)
+            g, t = _cpu(lambda d=desc, q=guess, f=fps[r], s=how == "screen": machine_gait(
+                d, f, linearise=False, guess=q, screen=s))  # fmt: skip
+            line.append(g)
+            got[how].append((t, g.strides))
+        orbits[how] = line
+    err = max(
+        abs(getattr(a.demand, n) / getattr(b.demand, n) - 1.0)
+        for a, b in zip(orbits["screen"], orbits["full"], strict=True)
+        for n in ("torque_rms", "torque_peak", "speed_peak")
+    )
+    for how, rows in got.items():
+        times = [t for t, _ in rows[1:]]
+        print(f"legs {leg:g}, a row r {stiffness[0]:g}-{stiffness[-1]:g}, {how} from the "
+              f"row's last: median {1e3 * np.median(times):.0f} ms CPU a shape; strides "
+              f"{[n for _, n in rows]}")  # fmt: skip
+    ratio = np.median([t for t, _ in got["full"][1:]]) / np.median(
+        [t for t, _ in got["screen"][1:]]
+    )
+    print(f"screen {ratio:.1f}x faster; its largest demand error to the full orbit {err:.1e}")
 
 
 def newton_picard_against_full_newton(fp, legs=(0.005, 0.03)):
