@@ -262,10 +262,11 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
     # orbit's, a line per full evaluation (a shape again where its best drive changed),
     # design.json the last of each shape's
     assert data["demand_model"] == "machine model" and data["machine_model"]
-    full = [m for m in data["machine_model"] if not m["screened"]]
+    full = data["machine_model"]
     assert res.stderr.count("machine model: r ") >= len(full) > 0
     assert res.stderr.count(" with an orbit (") == 1  # the screen's line
-    assert len(data["machine_model"]) == 4  # the 2 x 2 grid's shapes, each screened
+    screen = data["machine_screen"]  # the 2 x 2 grid's shapes, each screened
+    assert screen["shapes"] + len({(m["r"], m["p"]) for m in full}) == 4
     assert 1 <= len(checks) <= 2 and [c["rank"] for c in checks] == list(range(1, len(checks) + 1))
     lines = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("MuJoCo candidate")]
     assert len(lines) == len(checks)

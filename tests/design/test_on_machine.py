@@ -178,7 +178,9 @@ def test_the_report_lists_the_machine_evaluations(monkeypatch, tmp_path):
     assert len(screened) + len(full) == len({k for k, _ in calls}) > len(full)
     assert "sheet is the machine model" in section
     assert f"{d.optimum.template_hip_speed:.4g} rad/s" in section
-    assert len(d.to_dict()["machine_model"]) == len(d.machine)
+    written = d.to_dict()
+    assert len(written["machine_model"]) == len(full)  # the screen's totals apart
+    assert written["machine_screen"]["shapes"] == len(screened)
     assert "machine_demand.png" in section and (tmp_path / "machine_demand.png").is_file()
 
 

@@ -206,8 +206,26 @@ class Design:
             "control": None if self.control is None else self.control.to_dict(),
             "robot": None if self.robot is None else self.robot.to_dict(),
             "machine_check": [{**c.to_dict(), **r.to_dict()} for c, r in self.screening],
-            "machine_model": [e.to_dict() for e in self.machine.values()],
+            # the full evaluations; the screen's per-shape demand is evaluations.zarr's
+            # (machine_*_ratio), its totals here
+            "machine_model": [e.to_dict() for e in self.machine.values() if not e.screened],
+            "machine_screen": self.machine_screen,
             "verified": self.verified,
+        }
+
+    @property
+    def machine_screen(self) -> dict | None:
+        """The screen of every shape on the machine model (design/on_machine.py) in totals:
+        shapes screened and not evaluated in full, those with an orbit, strides, CPU seconds;
+        None without a screen."""
+        screened = [e for e in self.machine.values() if e.screened]
+        if not screened:
+            return None
+        return {
+            "shapes": len(screened),
+            "orbits": sum(e.ok for e in screened),
+            "strides": sum(e.strides for e in screened),
+            "seconds": sum(e.seconds for e in screened),
         }
 
     def to_json(self, **extra) -> str:

@@ -448,7 +448,7 @@ def _machine_html(design, figure: str = "") -> str:
     if not design.machine:
         return ""
     full = [ev for ev in design.machine.values() if not ev.screened]
-    screened = [ev for ev in design.machine.values() if ev.screened]
+    screen = design.machine_screen
     rows = []
     for ev in full:
         d = ev.to_dict()
@@ -476,17 +476,15 @@ def _machine_html(design, figure: str = "") -> str:
         if o.demand_model == "machine model"
         else "The design's sheet is the TEMPLATE's: its shape was not evaluated."
     )
-    found = sum(ev.ok for ev in screened)
-    screen = (
+    about = (
         "Every shape with a gait and a drive was first screened on the machine model (of "
-        f"those not evaluated in full, {found} of {len(screened)} with an orbit; "
-        f"{sum(ev.strides for ev in screened)} strides, "
-        f"{sum(ev.seconds for ev in screened):.1f} s CPU): a ranking's orbit (residual 1e-4, "
-        "the demand to ~3e-4) whose demand replaced the template's there, every drive sized "
-        "again on it. The shapes whose screen found no orbit rank by the template's demand "
-        "scaled by the machine's median ratio to it (RMS torque, peak torque, peak speed). "
-        "The best were then evaluated in full (the table)."
-        if screened
+        f"those not evaluated in full, {screen['orbits']} of {screen['shapes']} with an orbit; "
+        f"{screen['strides']} strides, {screen['seconds']:.1f} s CPU): a ranking's orbit "
+        "(residual 1e-4, the demand to ~3e-4) whose demand replaced the template's there, "
+        "every drive sized again on it. The shapes whose screen found no orbit rank by the "
+        "template's demand scaled by the machine's median ratio to it (RMS torque, peak "
+        "torque, peak speed). The best were then evaluated in full (the table)."
+        if screen
         else "The template ranks every shape; the best are evaluated on the machine model, "
         "the shapes not evaluated ranked by the template's demand scaled by the machine's "
         "median ratio to it (RMS torque, peak torque, peak speed)."
@@ -495,7 +493,7 @@ def _machine_html(design, figure: str = "") -> str:
         "<h2 id='machine-model'>The shapes on the machine model</h2>"
         "<p>The machine model is the compiled multibody robot of robot.xml (legs with mass, "
         "the rotors, the swing servo, the ground): its periodic bound at the design's leg mass, "
-        f"whose stride's hip demand replaces the template's. {_e(screen)} {_e(sheet)}</p>"
+        f"whose stride's hip demand replaces the template's. {_e(about)} {_e(sheet)}</p>"
         + figure
         + _table(
             (
