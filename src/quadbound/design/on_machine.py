@@ -259,7 +259,8 @@ def _screen_run(ranking: Ranking, order, screen_at) -> dict[int, MachineEvaluati
     """The shapes ``order`` screened one after the other: Newton starts from the orbit
     extrapolated through the last two of its row (robot/gait.predicted), else from the nearest
     shape's orbit found so far (or the template's start)."""
-    flat, found = ranking.flat, {}
+    flat = ranking.flat
+    found: dict[int, MachineEvaluation] = {}
     line: list[tuple] = []  # (r, orbit, row) of the orbits found so far in this row
     for k in order:
         if line and line[-1][2] != _row(flat, k):
@@ -331,15 +332,15 @@ def _apply(
     """The shapes ``evs`` evaluated sized again on their machine demand (in one sizing), or
     made infeasible without one."""
     demand = ranking.demand
-    ok = [ev for ev in evs if ev.ok and ev.demand is not None]
+    ok = [(ev, ev.demand) for ev in evs if ev.ok and ev.demand is not None]
     if ok:
-        rows = np.array([ev.index for ev in ok], np.int64)
+        rows = np.array([ev.index for ev, _ in ok], np.int64)
         before = ranking.resize(drives, rows, rho)
-        for ev in ok:
-            d, (peak, rms) = ev.demand, ranking.template_torques(ev.index, ev.drive, rho)
+        for ev, d in ok:
+            peak, rms = ranking.template_torques(ev.index, ev.drive, rho)
             demand.machine[ev.index] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
         _count(counts, ranking.resize(drives, rows, rho) - before)
-    failed = np.array([ev.index for ev in evs if ev not in ok], np.int64)
+    failed = np.array([ev.index for ev in evs if not (ev.ok and ev.demand is not None)], np.int64)
     if failed.size:
         before = ranking.resize(drives, failed, rho)
         demand.solved[failed] = False
