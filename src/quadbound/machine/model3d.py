@@ -249,6 +249,11 @@ class Reader3D:
         wx, wy, wz = self.omega
         return yaw, r_zx * wx + r_zy * wy + r_zz * wz
 
+    def roll(self):
+        """(roll, body roll rate) now (the last read's rotation row and angular velocity)."""
+        _, r_zy, r_zz = self.row
+        return math.atan2(r_zy, r_zz), self.omega[0]
+
     def acceleration(self):
         """(xdd, zdd, thetadd) of the torso (world x and z, pitch)."""
         qa = self.qacc.tolist()

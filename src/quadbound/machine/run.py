@@ -89,6 +89,29 @@ class YawLaw:
 
 
 @dataclass(frozen=True)
+class HipRollLaw:
+    """The 3-D robot's roll law on its hip pitch motors (no abduction): while both legs of a
+    pair are in stance, their torques split +delta left, -delta right on top of the yaw law's.
+    A hip torque tau on a stance leg at hip angle phi takes -tau sin(phi) / l of vertical
+    ground force through the leg, so the split is a roll moment M = -2 w delta sin(phi) / l on
+    the body (w the hip's lateral offset); delta asks for M = -(k roll + b roll rate), its
+    1 / sin(phi) regularised by ``leg_angle`` (rad) near the vertical leg, and is held within
+    the torque both legs have left below ``peak`` (the pair's sum, the sagittal law's, kept)."""
+
+    k: float  # N m per rad
+    b: float  # N m per rad/s
+    lever: float  # 2 w / l (w the hip offset, l the leg)
+    leg_angle: float  # rad
+    peak: float  # N m
+
+    def delta(self, roll: float, roll_rate: float, phi: float, room: float) -> float:
+        moment = -(self.k * roll + self.b * roll_rate)
+        s = math.sin(phi)
+        d = -moment * s / (self.lever * (s * s + self.leg_angle * self.leg_angle))
+        return min(max(d, -room), room)
+
+
+@dataclass(frozen=True)
 class Run:
     """A MuJoCo run (SI unless said): apexes dimensionless, hip values per PHYSICAL hip. The
     runner records into a mutable copy (:func:`_recording`) and freezes it at the end."""
@@ -161,6 +184,7 @@ def run(
     resume: dict | None = None,
     roll_law=None,
     yaw_law: YawLaw | None = None,
+    hip_roll_law: HipRollLaw | None = None,
 ) -> Run:
     """``strides`` strides of the physical robot under ``law`` (module docstring).
 
@@ -173,7 +197,8 @@ def run(
     law with a hard stick (toe.py) where the model has the pins (robot.xml and robot3d.xml do),
     else by MuJoCo's own contact friction. ``roll_law``: called with the legs' stance flags
     before every step (the 3-D robot's abduction drives, model3d.RollLaw); ``yaw_law``: the 3-D
-    robot's left-right split of the stance torque (YawLaw).
+    robot's left-right split of the stance torque (YawLaw); ``hip_roll_law``: its roll law on
+    the same split (HipRollLaw), for the pairs whose both legs are in stance.
     """
 
     if swing not in SWINGS:
@@ -263,6 +288,7 @@ def run(
     side = [math.copysign(1.0, h) for h in getattr(machine, "hy", [0.0 for _ in legs])]
     if yaw_law is not None:
         yaw_start = state.yaw()[0]
+    mates = [[j for j in legs if pair[j] == pair[i]] for i in legs]  # each leg's pair's legs
 
     clip = limits.clip  # the drive's torque-speed line and peak (robot.description.HipLimits)
     acc_f = [0.0, -grav, 0.0] if resume is None else list(resume["acceleration"])
@@ -317,11 +343,16 @@ def run(
         if yaw_law is not None and any(stance):
             yaw, yaw_rate = state.yaw()
             split = yaw_law.delta(yaw - yaw_start, yaw_rate)
+        base = [
+            (sign[i] * ut * energy_scale * share if hip_torque_on else 0.0) + side[i] * split
+            for i in legs
+        ]
+        rolling = [0.0 for _ in legs]
+        if hip_roll_law is not None and any(stance):
+            rolling = _roll_split(hip_roll_law, state, stance, mates, phi, base)
         for i in legs:
             if stance[i]:
-                c_i = sign[i] * ut * energy_scale * share if hip_torque_on else 0.0
-                if split:
-                    c_i += side[i] * split
+                c_i = base[i] + side[i] * rolling[i]
             elif profile:
                 c_i = torques[i]
             else:
@@ -442,6 +473,21 @@ def run(
     out.wall_time = time.perf_counter() - t0
     out.cpu_time = time.process_time() - c0
     return Run(**vars(out))
+
+
+def _roll_split(law: HipRollLaw, state, stance, mates, phi, base) -> list[float]:
+    """Each leg's roll split now (HipRollLaw.delta): its pair's, 0 but where the pair's legs are
+    all in stance."""
+    roll, rate = state.roll()
+    out = []
+    for pair_legs in mates:
+        if not all(stance[j] for j in pair_legs):
+            out.append(0.0)
+            continue
+        room = max(law.peak - max(abs(base[j]) for j in pair_legs), 0.0)
+        mean_phi = sum(phi[j] for j in pair_legs) / len(pair_legs)
+        out.append(law.delta(roll, rate, mean_phi, room))
+    return out
 
 
 def _full_state(law, machine, profile: bool) -> bool:
