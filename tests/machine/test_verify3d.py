@@ -316,3 +316,61 @@ def test_a_step_raises_the_left_legs_ground_alone(calibrated):
     runs = [run(r, law, 3, limits, signs, resume=start, **options) for r in (flat_robot, tiny)]
     assert runs[0].strides == runs[1].strides == 3
     np.testing.assert_allclose(np.asarray(runs[1].apexes), np.asarray(runs[0].apexes), atol=1e-9)
+
+
+def _machine_law_3d_setting(folder):
+    """The 3-D run's robot, law, limits, signs and options (its lateral laws, its start's
+    snapshot) as verify builds them for the machine law."""
+    from quadbound.machine import verify as v
+
+    captured = {}
+
+    def spy(machine, law, strides, limits, signs, **options):
+        if machine.kind == "3d":
+            captured.update(machine=machine, law=law, limits=limits, signs=signs, options=options)
+        return real(machine, law, strides, limits, signs, **options)
+
+    real = v.run
+    v.run = spy
+    try:
+        v.verify(folder, 1, model="3d", figures=False)
+    finally:
+        v.run = real
+    return captured
+
+
+def _rolled_run(setting, strides, roll, hip_roll=True):
+    """``strides`` strides from the setting's start rolled by ``roll`` deg, the hip roll law
+    on or off (the yaw law on)."""
+    from quadbound.machine.model3d import perturbed
+
+    options = dict(setting["options"])
+    if not hip_roll:
+        options.pop("hip_roll_law")
+    machine = setting["machine"]
+    options["resume"] = perturbed(machine, options["resume"], roll=roll)
+    return run(machine, setting["law"], strides, setting["limits"], setting["signs"], **options)
+
+
+@pytest.mark.slow  # three 30-stride 3-D runs (~10 s each) and the machine law's orbit
+def test_the_hip_roll_law_recovers_a_rolled_start_that_falls_without_it(tmp_path):
+    """Issue 24, roll on the hip pitch motors alone (run.HipRollLaw, verify3d's default without
+    abduction), on the default design (legs 3 %: design10_legs3.json) under the machine law:
+    from the basin's start rolled 3 deg, 30 strides with |roll| at the last apex below 0.2 deg
+    (measured 0.02 deg, |roll| max 3.65 deg at the first touchdowns); without the law the same
+    start falls (measured at stride 3, |roll| 58 deg); the symmetric start stays symmetric
+    (measured |roll| 2e-10 deg)."""
+    from quadbound.machine.verify3d import lateral_metrics
+
+    shutil.copy(DESIGN10.with_name("design10_legs3.json"), tmp_path / "design.json")
+    setting = _machine_law_3d_setting(tmp_path)
+    assert "hip_roll_law" in setting["options"] and "roll_law" not in setting["options"]
+    held = _rolled_run(setting, 30, 3.0)
+    assert held.strides == 30 and not held.fell, held.reason
+    last_roll = lateral_metrics(held)["lateral_per_stride"][-1][0]
+    assert abs(last_roll) < 0.2
+    fallen = _rolled_run(setting, 30, 3.0, hip_roll=False)
+    assert fallen.fell and fallen.strides < 30
+    symmetric = _rolled_run(setting, 30, 0.0)
+    assert symmetric.strides == 30 and not symmetric.fell, symmetric.reason
+    assert lateral_metrics(symmetric)["roll_max_deg"] < 1e-6

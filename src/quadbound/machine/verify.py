@@ -406,6 +406,8 @@ def verify(
                     "fell": b.fell,
                     "reason": b.reason,
                     **metrics,
+                    "hip_torque_peak": max(b.hip["torque_commanded_peak"]),
+                    "hip_torque_applied_peak": max(b.hip["torque_applied_peak"]),
                 }
             )
         lap("basin")

@@ -1,6 +1,7 @@
 """verify's 3-D parts (``quadbound verify DIR --model 3d``): the lateral metrics of a run and
-their limit, the basin table's starts, the lateral laws (yaw on the hips, roll on the abduction
-drives) with their gains from the robot's inertia, and robot3d.xml compiled."""
+their limit, the basin table's starts, the lateral laws (yaw on the hips; roll on the hips, or
+on the abduction drives where it has them) with their gains from the robot's inertia, and
+robot3d.xml compiled."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from ..robot.machine import SWING_BANDWIDTH
 from .mjcf import FILES, add_step, write_mjcf
 from .model import leg_parts
 from .model3d import Machine3D, RollLaw
-from .run import YawLaw
+from .run import HipRollLaw, YawLaw
 
 LATERAL_KEYS = ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m")
 
@@ -94,18 +95,36 @@ ROLL_DAMPING = 1.2  # its damping ratio
 # of the split that stops the yaw rate within one stance (measured on the default design with
 # abduction: 0.5 drifts 9.9 deg over 30 strides, 1.0 0.18 deg, 2 falls after 26)
 YAW_GAIN = 1.0
+# the hip roll law's (run.HipRollLaw) bandwidth x the stance time / 2, its damping ratio and its
+# leg angle (rad): measured on the default design (legs 3 %), roll 3 deg start: 0.05 falls at
+# stride 4, 0.1 holds 30 strides (|roll| 0.02 deg at the last apex), 0.15 falls at stride 6,
+# 0.25 at 10 (the sagittal law's pitch, disturbed by the left-right touchdowns); damping 0.5
+# falls at 18, 2 holds; leg angle 0.05 and 0.2 hold
+HIP_ROLL_GAIN = 0.1
+HIP_ROLL_DAMPING = 1.0
+HIP_ROLL_LEG_ANGLE = 0.1
 
 
 def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> dict:
     """run.run's lateral laws for the 3-D robot (a stance of ``stance_time`` s per pair, a
-    stride of ``stride_time`` s): the yaw law (the stance torque split left-right) and, with
-    abduction drives, the roll law on them (model3d.RollLaw), their gains from the robot's roll
-    and yaw inertia about its centre of mass at rest."""
+    stride of ``stride_time`` s): the yaw law (the stance torque split left-right) and the roll
+    law, on the abduction drives where the robot has them (model3d.RollLaw), else on the same
+    split of the hips (run.HipRollLaw); their gains from the robot's roll and yaw inertia about
+    its centre of mass at rest."""
     roll, yaw = _lateral_inertia(machine)
     width = abs(machine.hy[0] - machine.hy[1])
     split = YAW_GAIN * yaw * machine.l0 / (width * stance_time)
     laws: dict[str, object] = {"yaw_law": YawLaw(split, split / stride_time)}
-    if machine.abduction:
+    if not machine.abduction:
+        omega = HIP_ROLL_GAIN * 2.0 / stance_time
+        laws["hip_roll_law"] = HipRollLaw(
+            roll * omega**2,
+            2.0 * HIP_ROLL_DAMPING * roll * omega,
+            width / machine.l0,
+            HIP_ROLL_LEG_ANGLE,
+            _peak_torque(machine, f"hip_{machine.legs[0]}"),
+        )
+    else:
         omega = ROLL_GAIN * 2.0 / stance_time
         leg, arm, _ = leg_parts(machine)
         omega_swing = SWING_BANDWIDTH / stride_time
@@ -122,7 +141,7 @@ def lateral_laws(machine: Machine3D, stance_time: float, stride_time: float) -> 
 
 def law_gains(law) -> dict:
     """A lateral law's gains (verify3d.json, the cache key)."""
-    keep = ("rate_gain", "angle_gain", "k", "b", "ks", "bs", "peak")
+    keep = ("rate_gain", "angle_gain", "k", "b", "ks", "bs", "lever", "leg_angle", "peak")
     return {k: float(getattr(law, k)) for k in keep if hasattr(law, k)}
 
 
