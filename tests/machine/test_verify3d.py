@@ -357,7 +357,7 @@ def test_the_hip_roll_law_recovers_a_rolled_start_that_falls_without_it(tmp_path
     """Issue 24, roll on the hip pitch motors alone (run.HipRollLaw, verify3d's default without
     abduction), on the default design (legs 3 %: design10_legs3.json) under the machine law:
     from the basin's start rolled 3 deg, 30 strides with |roll| at the last apex below 0.2 deg
-    (measured 0.02 deg, |roll| max 3.65 deg at the first touchdowns); without the law the same
+    (measured 0.01 deg, |roll| max 3.65 deg at the first touchdowns); without the law the same
     start falls (measured at stride 3, |roll| 58 deg); the symmetric start stays symmetric
     (measured |roll| 2e-10 deg)."""
     from quadbound.machine.verify3d import lateral_metrics

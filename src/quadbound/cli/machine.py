@@ -332,7 +332,9 @@ def verify(
                     f"  basin, {b['start']}: {b['strides']} strides"
                     f"{' (fell)' if b['fell'] else ''}, |roll| max "
                     f"{b['roll_max_deg']:.3g} deg, yaw drift {b['yaw_drift_deg']:.3g} deg, "
-                    f"lateral drift {b['lateral_drift_m']:.3g} m"
+                    f"lateral drift {b['lateral_drift_m']:.3g} m, hip torque peak "
+                    f"{b['hip_torque_applied_peak']:.3g} N m applied "
+                    f"({b['hip_torque_peak']:.3g} commanded)"
                 )
         typer.echo(f"  report: {report}")
     from quadbound.machine.verdict import summary_line

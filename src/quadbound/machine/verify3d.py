@@ -96,10 +96,10 @@ ROLL_DAMPING = 1.2  # its damping ratio
 # abduction: 0.5 drifts 9.9 deg over 30 strides, 1.0 0.18 deg, 2 falls after 26)
 YAW_GAIN = 1.0
 # the hip roll law's (run.HipRollLaw) bandwidth x the stance time / 2, its damping ratio and its
-# leg angle (rad): measured on the default design (legs 3 %), roll 3 deg start: 0.05 falls at
-# stride 4, 0.1 holds 30 strides (|roll| 0.02 deg at the last apex), 0.15 falls at stride 6,
-# 0.25 at 10 (the sagittal law's pitch, disturbed by the left-right touchdowns); damping 0.5
-# falls at 18, 2 holds; leg angle 0.05 and 0.2 hold
+# leg angle (rad): measured on the default design (legs 3 %), the roll 3 deg start: 0.1 holds 30
+# strides (|roll| 0.01 deg at the last apex), 0.25 holds (0.08 deg), 0.05 falls at stride 4 and
+# 0.15 at 7 (the sagittal law's pitch, disturbed by the pairs' left-right touchdowns); damping
+# 0.5 falls at 15, 2 holds; leg angle 0.05 and 0.2 hold
 HIP_ROLL_GAIN = 0.1
 HIP_ROLL_DAMPING = 1.0
 HIP_ROLL_LEG_ANGLE = 0.1
