@@ -27,6 +27,7 @@ import scipy.linalg
 
 from ..errors import ParameterError, _as_float
 from ..gait import _kernel as k
+from ..gait.fixedpoint import STABLE_BELOW
 from ..gait.status import WithStatus
 from ..status import TextStatus, of_stage
 from ._linear import APEX_NAMES, INPUT_NAMES, StrideLinearisation, linearise, stride_rows
@@ -35,9 +36,6 @@ STATE_WEIGHTS = (100.0, 10.0, 100.0, 10.0)  # y (l0), theta (rad), xdot (Froude)
 INPUT_WEIGHTS = (1.0, 1.0, 1.0)  # gamma_back, gamma_front (rad), tau (m g l0)
 ANGLE_LIMITS = (0.0, math.radians(45.0))  # rad, both touchdown angles
 UNCONTROLLABLE_BELOW = 1e-6  # PBH smallest singular value / ||[A B]||: FD noise ~1e-6
-# a closed loop is stable below this spectral radius: the eigenvalues of the linear model's
-# A - B K, exact to rounding (the gait's own STABLE_BELOW allows for its multipliers' noise)
-STABLE_BELOW = 1.0 - 1e-9
 
 
 # a stride law's status (StrideController.status: "ok", "not stabilisable", "not stabilised"),

@@ -41,8 +41,10 @@ STABILITY_STEP = 1e-5
 # rtol = atol of the multipliers' stride (stability_rows): the energy multiplier is then 1 to
 # ~1e-10 (at the solver's 3e-11, to ~2e-8: the derivative of the integration error)
 MULTIPLIER_TOL = 1e-13
-# a gait is stable when its multipliers but the energy one lie below this: the margin is the
-# noise of the central-difference multipliers (~1e-6), the fallback of the exact ones
+# the one stability threshold: a gait is stable when its multipliers but the energy one lie
+# below it, a stride law (quadbound.control) when its closed loop's spectral radius does. The
+# margin is the noise of central differences (~1e-6): the multipliers' where the exact ones
+# fail, the control's linearisation's (control/_linear.py) always
 STABLE_BELOW = 1.0 - 1e-6
 TOLERANCE = 1e-10  # on the max-norm of the three residuals
 MAX_ITERATIONS = 30
