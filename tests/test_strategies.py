@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 
 import quadbound as qb
 from quadbound.cli import app
-from quadbound.design.checks import MachineChecks, TorqueDemand, torque_demand
+from quadbound.design import design
+from quadbound.design.checks import CostMeasure, MachineChecks, TorqueDemand, torque_demand
 from quadbound.drive import DriveLimits, combine, get_factors, size, size_pairs
 from quadbound.energetics import (
     GROUND_ASYMPTOTIC_BELOW,
@@ -23,7 +24,7 @@ from quadbound.energetics import (
     energetics,
 )
 
-STRATEGIES = (DriveLimits, TorqueDemand, SwingProfile, GroundMethod)
+STRATEGIES = (DriveLimits, TorqueDemand, SwingProfile, GroundMethod, CostMeasure)
 DEMAND = dict(hip_torque=0.05, hip_speed=3.0, r=25.0, p=0.7, j=1.0)
 
 
@@ -92,6 +93,26 @@ def test_swing_profiles_reach_the_swing_speed(gait):
     assert SwingProfile.MINIMUM_JERK.peak_over_mean == 15 / 8
 
 
+@pytest.mark.parametrize(
+    ("cost", "variable"),
+    [(CostMeasure.PAPER, "cost_of_locomotion"), ("specific_resistance", "specific_resistance")],
+)
+def test_cost_measures_reach_the_index(cost, variable):
+    """The design's index is eq. (56) on the measure's own variable (named here, not through
+    COSTS), recorded as its plain name."""
+    d = design(10.0, grid={"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}, cost=cost)
+    ds = d.shapes
+    values, payload = ds[variable].values, ds.payload.values
+    mass = ds.robot_mass.values
+    with np.errstate(invalid="ignore"):
+        reaching = np.abs(mass / 10.0 - 1) <= 1e-3
+    ok = np.isfinite(values) & np.isfinite(payload) & (reaching if reaching.any() else True)
+    pi = np.where(ok, 0.5 * values[ok].min() / values + 0.5 * payload / payload[ok].max(), np.nan)
+    np.testing.assert_allclose(ds.performance_index.values, pi, rtol=1e-14, equal_nan=True)
+    assert d.inputs.cost is CostMeasure(cost)
+    assert type(d.inputs.to_dict()["cost"]) is str and d.inputs.to_dict()["cost"] == str(cost)
+
+
 def test_ground_methods_reach_the_ground_loss(gait):
     """INTEGRATE and ASYMPTOTIC give their methods; AUTO takes the expansion only below
     GROUND_ASYMPTOTIC_BELOW, and then its loss is the expansion's to the bit."""
@@ -113,6 +134,7 @@ def test_ground_methods_reach_the_ground_loss(gait):
         (lambda g: energetics(g, swing="cubic"), "swing"),
         (lambda g: energetics(g, ground="exact"), "ground"),
         (lambda g: qb.active_gait(g, Losses(0.01), ground="exact"), "ground"),
+        (lambda _: design(10.0, cost="speed"), "cost"),
     ],
 )
 def test_an_old_name_is_converted_once_or_refused_by_name(gait, call, name):
@@ -145,6 +167,10 @@ def test_energetics_records_the_swing_as_its_name(gait):
         (
             ["design", "--r", "20", "--p", "0.5", "--no-report", "--torque", "max"],
             "error: torque = 'max' is invalid: it must be one of 'stride', 'mean'",
+        ),
+        (
+            ["design", "--r", "20", "--p", "0.5", "--no-report", "--cost", "speed"],
+            "error: cost = 'speed' is invalid: it must be one of 'specific_resistance', 'paper'",
         ),
         (
             ["gait", "--active", "--swing", "cubic"],

@@ -243,7 +243,7 @@ def design(
     target mass is not reached (the thermal limit of eq. 52 made the robot lighter, or the speed
     limit of eq. 51 heavier): the sheet is then the closest reachable design, labelled so.
     """
-    from quadbound.design.checks import MachineChecks, TorqueDemand
+    from quadbound.design.checks import CostMeasure, MachineChecks, TorqueDemand
     from quadbound.design.honest import honest_fields, ratings_message
     from quadbound.drive import DriveLimits
     from quadbound.gait import GaitTargets
@@ -252,6 +252,7 @@ def design(
     console = format_console(soft_wrap=True)  # piped: the sheet's cells whole
     err = Console(stderr=True, soft_wrap=True)
     drive_limits = check_member("limits", limits, DriveLimits)
+    cost_measure = check_member("cost", cost, CostMeasure)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
@@ -300,7 +301,7 @@ def design(
             rho=rho,
             workers=workers,
             progress=progress,
-            cost=cost,
+            cost=cost_measure,
             checks=checks,
             screen=screen,
             candidates=max(candidates, 1),

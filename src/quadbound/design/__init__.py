@@ -12,6 +12,7 @@ _NAMES = {
     "REASONS": ".reasons",
     "Design": ".result",
     "DesignInputs": ".result",
+    "CostMeasure": ".checks",
     "design": ".search",
     "design_point": ".search",
     "design_sheet": ".search",

@@ -14,10 +14,10 @@ pair): ``safety x max(rms, peak x continuous / peak limit)``, so eq. (52)'s ther
 the RMS and the peak at once (:class:`TorqueDemand` ``MEAN`` gives the paper's: the mean torque
 alone).
 
-Cost measures for eq. (56): ``"paper"`` is e* = (E*/T*)(2p/Fr), which counts speed in body
-lengths and so falls with the body length (at the pronk it is exactly proportional to p);
-``"specific_resistance"`` is E / (m g distance), the energy per weight and distance an engineer
-pays for (docs/errata.md#E7).
+Cost measures for eq. (56) (:class:`CostMeasure`): ``PAPER`` is e* = (E*/T*)(2p/Fr), which
+counts speed in body lengths and so falls with the body length (at the pronk it is exactly
+proportional to p); ``SPECIFIC_RESISTANCE`` is E / (m g distance), the energy per weight and
+distance an engineer pays for (docs/errata.md#E7).
 """
 
 from __future__ import annotations
@@ -43,7 +43,22 @@ from ..errors import (
 from ..model import Shape
 from ..robot.description import LEG_MASS_MAX, LegModel
 
-COSTS = {"specific_resistance": "specific_resistance", "paper": "cost_of_locomotion"}
+
+class CostMeasure(StrEnum):
+    """The cost of eq. (56)'s performance index (the design's ``cost``; module docstring), a bare
+    name: ``variable`` is the evaluations' variable it reads."""
+
+    SPECIFIC_RESISTANCE = "specific_resistance"
+    PAPER = "paper"
+
+    @property
+    def variable(self) -> str:
+        """The shapes' (evaluations.zarr's) variable holding this cost."""
+        return "cost_of_locomotion" if self is CostMeasure.PAPER else "specific_resistance"
+
+
+# each cost measure's name -> its variable, for the modules that rank or draw by either
+COSTS = {str(m): m.variable for m in CostMeasure}
 
 
 class TorqueDemand(StrEnum):
@@ -116,11 +131,9 @@ class MachineChecks:
         return {**asdict(self), "torque": str(self.torque)}
 
 
-def check_cost(cost: str) -> str:
-    """The cost measure's name (a key of COSTS); ParameterError otherwise."""
-    if cost not in COSTS:
-        raise ParameterError(f"cost = {cost!r} is invalid: it must be one of {tuple(COSTS)}")
-    return cost
+def check_cost(cost: CostMeasure | str) -> CostMeasure:
+    """The cost measure of a member or its name; ParameterError naming the allowed names."""
+    return check_member("cost", cost, CostMeasure)
 
 
 @dataclass(frozen=True)

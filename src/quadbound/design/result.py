@@ -14,7 +14,7 @@ from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
 from ..robot import RobotDescription
 from ..serialize import json_safe
-from .checks import MachineChecks
+from .checks import CostMeasure, MachineChecks
 from .details import OptimumDetails
 from .reasons import FEASIBLE, REASONS
 from .sheet import DesignSheet
@@ -34,7 +34,7 @@ class DesignInputs:
     g: float
     catalogue: str
     pairs: int
-    cost: str = "specific_resistance"
+    cost: CostMeasure = CostMeasure.SPECIFIC_RESISTANCE
     checks: MachineChecks = field(default_factory=MachineChecks)
 
     def to_dict(self) -> dict:
@@ -57,7 +57,7 @@ class DesignInputs:
             "gravity": self.g,
             "catalogue": self.catalogue,
             "pairs": self.pairs,
-            "cost": self.cost,
+            "cost": str(self.cost),
             **self.checks.to_dict(),
         }
 

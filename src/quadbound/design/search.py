@@ -217,7 +217,7 @@ def design(
         g=g,
         catalogue=source,
         pairs=len(pairs),
-        cost=cost,
+        cost=check_cost(cost),
         checks=checks,
     )
     timings["drives"] = time.perf_counter() - t1
