@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from .. import defaults
-from ..errors import ParameterError
+from ..errors import ParameterError, check_member
 from .options import (
     RUN,
     ApexOptions,
@@ -234,8 +234,12 @@ def verify(
     drive's limits (and, 3-D, |roll| and the yaw drift within 5 deg); 1: it fell or broke a
     limit (the reason is printed); 2: bad input.
     """
+    from quadbound.machine.run import FlightServo
+    from quadbound.machine.verify import VerifyLaw
     from quadbound.machine.verify import verify as run
 
+    law_kind = None if law is None else check_member("--law", law, VerifyLaw)
+    flight_servo = check_member("--swing", swing, FlightServo)
     if strides <= 0:
         raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
     if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
@@ -247,8 +251,8 @@ def verify(
         strides,
         timestep=timestep,
         figures=figures,
-        law_kind=law,
-        swing=swing,
+        law_kind=law_kind,
+        swing=flight_servo,
         model=model,
         basin=basin,
         abduction=abduction,

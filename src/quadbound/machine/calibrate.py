@@ -52,8 +52,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import check_member
 from ..numerics import leg_pair, newton
-from .run import OpenLoop, run
+from .run import FlightServo, OpenLoop, run
 from .servo import Timing
 
 if TYPE_CHECKING:
@@ -137,11 +138,18 @@ class MujocoMap:
     """F(x, u; S), one MuJoCo stride (module docstring); counts the strides it runs."""
 
     def __init__(
-        self, machine, limits, torque_sign, stride_time, timing, swing="profile", run_options=None
+        self,
+        machine,
+        limits,
+        torque_sign,
+        stride_time,
+        timing,
+        swing=FlightServo.PROFILE,
+        run_options=None,
     ):
         self.machine, self.limits, self.sign = machine, limits, tuple(torque_sign)
         self.run_options = run_options or {}
-        self.swing = swing
+        self.swing = check_member("swing", swing, FlightServo)
         self.stride_time, self.timing = stride_time, timing
         self.snapshot = None
         self.strides = 0
@@ -209,7 +217,7 @@ def calibrate(
     tol: float = TOL,
     max_iterations: int = MAX_ITERATIONS,
     step=STEP,
-    swing: str = "profile",
+    swing: FlightServo | str = FlightServo.PROFILE,
     snapshot: dict | None = None,
     run_options: dict | None = None,
     keep_best: bool = False,

@@ -2,11 +2,11 @@
 the template's passive limit).
 
 :func:`run`, the physical robot: no resets; the legs have their mass, the hips their motors. In
-flight the swing servo (SwingServo, ``swing="profile"``, the default) swings each leg from its
+flight the swing servo (SwingServo, FlightServo.PROFILE, the default) swings each leg from its
 liftoff hip angle to the commanded touchdown's on the design's minimum-jerk profile over the
 predicted swing time: the touchdown time and the body's pitch then are the nominal swing's
 (Timing) until the flight to that touchdown is ballistic (after the other leg's liftoff), then
-the ballistic prediction, re-aimed every step; ``swing="hold"`` is the earlier stiff servo
+the ballistic prediction, re-aimed every step; ``FlightServo.HOLD`` is the stiff servo
 holding the leg's absolute touchdown angle through the flight. Both are clipped by the
 motor's torque-speed line and the gearhead's limits. In stance the hip applies the
 controller's torque (signed as the nominal gait's sweep of each leg); at each apex the
@@ -24,11 +24,13 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from enum import StrEnum
 from types import SimpleNamespace
 from typing import Protocol
 
 import numpy as np
 
+from ..errors import check_member
 from ..robot._multibody import switch_blend
 from ..robot.description import HipLimits
 from ..robot.machine import (
@@ -138,7 +140,13 @@ def _recording(**values) -> SimpleNamespace:
 SERVO_BANDWIDTH = 120.0  # omega_n of the flight servo x the stride time (outer loop 2 T / 120)
 
 
-SWINGS = ("profile", "hold")
+class FlightServo(StrEnum):
+    """The hip servo in flight (:func:`run`'s ``swing``): ``PROFILE``, SwingServo's swing on the
+    design's minimum-jerk profile with feedforward; ``HOLD``, a stiff servo holding the leg's
+    absolute touchdown angle through the flight (its speed capped at 0.95 of the limit)."""
+
+    PROFILE = "profile"
+    HOLD = "hold"
 
 
 def run(
@@ -155,7 +163,7 @@ def run(
     stride_time: float | None = None,
     hip_torque_on: bool = True,
     clearance_angle: float = CLEARANCE_ANGLE,
-    swing: str = "profile",
+    swing: FlightServo | str = FlightServo.PROFILE,
     swing_frequency: float | None = None,
     timing: Timing | None = None,
     resume: dict | None = None,
@@ -164,20 +172,17 @@ def run(
 ) -> Run:
     """``strides`` strides of the physical robot under ``law`` (module docstring).
 
-    ``swing``: "profile" (SwingServo: the design's minimum-jerk swing with feedforward) or
-    "hold" (a stiff servo holding the leg's absolute touchdown angle through the flight, with
-    its speed capped at 0.95 of the limit). ``timing``: the nominal swing (default: 0.6 of the
-    stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an earlier run, taken at
-    its last apex) to start from, the torso's apex then overwritten with ``first_apex`` when
-    given; the legs, contacts and servos continue as they were. The toes are held by Coulomb's
-    law with a hard stick (toe.py) where the model has the pins (robot.xml and robot3d.xml do),
-    else by MuJoCo's own contact friction. ``roll_law``: called with the legs' stance flags
-    before every step (the 3-D robot's abduction drives, model3d.RollLaw); ``yaw_law``: the 3-D
-    robot's left-right split of the stance torque (YawLaw).
+    ``swing``: the flight servo, a FlightServo or its name. ``timing``: the nominal swing
+    (default: 0.6 of the stride, level body). ``resume``: a snapshot (``Run.snapshot`` of an
+    earlier run, taken at its last apex) to start from, the torso's apex then overwritten with
+    ``first_apex`` when given; the legs, contacts and servos continue as they were. The toes are
+    held by Coulomb's law with a hard stick (toe.py) where the model has the pins (robot.xml and
+    robot3d.xml do), else by MuJoCo's own contact friction. ``roll_law``: called with the legs'
+    stance flags before every step (the 3-D robot's abduction drives, model3d.RollLaw);
+    ``yaw_law``: the 3-D robot's left-right split of the stance torque (YawLaw).
     """
 
-    if swing not in SWINGS:
-        raise ValueError(f"swing = {swing!r}: it must be one of {SWINGS}")
+    swing = check_member("swing", swing, FlightServo)
     mj, m, d = machine.mujoco, machine.m, machine.d
     t0, c0 = time.perf_counter(), time.process_time()
     T = stride_time if stride_time is not None else 3.0  # dimensionless, a guess
@@ -191,7 +196,7 @@ def run(
     loaded = [False for _ in legs]
     armed = [True for _ in legs]
     ballistic = [True for _ in legs]
-    profile = swing == "profile"
+    profile = swing is FlightServo.PROFILE
     full = _full_state(law, machine, profile)
     if resume is None:
         apex = np.asarray(law.nominal_apex if first_apex is None else first_apex, dtype=float)

@@ -23,13 +23,14 @@ import json
 import math
 import time
 from dataclasses import replace
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import defaults
-from ..errors import ParameterError
+from ..errors import ParameterError, check_member
 from ..numerics import leg_pair
 from ..robot.build import description_of, read_design
 from ..robot.build import sheet_number as _float
@@ -40,7 +41,7 @@ from . import verdict as vd
 from .mjcf import MODELS, TIMESTEP, write_mjcf
 from .model import Machine, relative_error
 from .model3d import Machine3D, perturbed, snapshot_from_planar
-from .run import SWINGS, OpenLoop, run
+from .run import FlightServo, OpenLoop, run
 from .servo import Timing
 from .verify3d import (
     LATERAL_KEYS,
@@ -60,8 +61,22 @@ SWING_REFERENCE = (
     "minimum jerk, the liftoff speed carried over half the swing, the ballistic "
     "prediction blended in from the switch"
 )
-LAWS = ("machine", "calibrated", "template")
-DEFAULT_LAW = "machine"
+
+
+class VerifyLaw(StrEnum):
+    """The stride law verify runs (its ``law_kind``). ``MACHINE``: the whole-state LQR on the
+    machine model's orbit at the design's leg mass under the drive's limits (robot/gait.py),
+    the run started in the orbit's state (machine/state.py); ``CALIBRATED``: the LQR on
+    MuJoCo's own stride map (calibrate.py); ``TEMPLATE``: quadbound.control's law on the
+    template's map. Where one fails verify falls back to the next (a reason of the verdict)."""
+
+    MACHINE = "machine"
+    CALIBRATED = "calibrated"
+    TEMPLATE = "template"
+
+
+DEFAULT_LAW = VerifyLaw.MACHINE
+GIVEN_LAW = "given"  # verify.json's ``law`` for a law object passed as ``law``
 CONVERGED_BELOW = 1e-2  # apex error to the law's fixed point (relative, inf-norm)
 
 
@@ -128,8 +143,8 @@ def verify(
     timestep: float | None = None,
     figures: bool = True,
     law=None,
-    law_kind: str | None = None,
-    swing: str = "profile",
+    law_kind: VerifyLaw | str | None = None,
+    swing: FlightServo | str = FlightServo.PROFILE,
     cache: bool = True,
     model: str = "planar",
     perturbation: dict | None = None,
@@ -149,14 +164,11 @@ def verify(
     are part of the verdict. ``basin`` (3-D): the run again from each of BASIN's starts
     (``basin`` in verify3d.json; not part of the verdict).
 
-    ``law_kind``: "machine" (the default: the machine model's orbit at the design's leg mass
-    under the drive's limits and its whole-state LQR, robot/gait.py, the run started in the
-    orbit's state, machine/state.py), "calibrated" (the LQR on MuJoCo's own stride map,
-    calibrate.py; for the 3-D robot calibrated again on its own map; the default with
-    ``abduction``, whose drives the planar machine model does not carry) or "template"
-    (quadbound.control's law on the template's map);
-    ``swing``: the flight servo, "profile" (the design's minimum-jerk swing) or "hold" (the
-    leg's absolute angle held).
+    ``law_kind``: a VerifyLaw or its name; MACHINE by default, CALIBRATED with ``abduction``
+    (whose drives the planar machine model does not carry; the 3-D robot's law calibrated
+    again on its own map); ignored when a ``law`` is given (verify.json's law "given").
+    ``swing``: the flight servo, a run.FlightServo or its name ("profile", the design's
+    minimum-jerk swing; "hold", the leg's absolute angle held).
     ``cache``: the calibration is stored in DIR/verify_calibration.json, keyed by a hash of
     robot.xml, design.json and the settings, and reused while they are unchanged."""
     import quadbound as qb
@@ -173,17 +185,15 @@ def verify(
         raise ParameterError(f"model = {model!r} is invalid: it must be one of {MODELS}")
     abducted = model == "3d" and abduction  # the machine model has no abduction drives
     if law_kind is None:
-        law_kind = "calibrated" if abducted else DEFAULT_LAW
-    if law_kind == "machine" and abducted:
+        law_kind = VerifyLaw.CALIBRATED if abducted else DEFAULT_LAW
+    kind: VerifyLaw | None = check_member("law", law_kind, VerifyLaw)
+    if kind is VerifyLaw.MACHINE and abducted:
         raise ParameterError(
             "law = 'machine' with the abduction drives: the machine model's "
             "orbit is the planar robot's, without their mass at the hips; "
             "use law = 'calibrated'"
         )
-    if law_kind not in LAWS:
-        raise ParameterError(f"law = {law_kind!r} is invalid: it must be one of {LAWS}")
-    if swing not in SWINGS:
-        raise ParameterError(f"swing = {swing!r} is invalid: it must be one of {SWINGS}")
+    swing = check_member("swing", swing, FlightServo)
     if isinstance(strides, bool) or not isinstance(strides, int) or strides <= 0:
         raise ParameterError(f"strides = {strides!r} is invalid: it must be an integer > 0")
     folder = Path(folder)
@@ -226,16 +236,16 @@ def verify(
         law, stand_in, law_name = _stride_law(fp, losses, en, torque_limit)
     else:
         stand_in, law_name = nominal_law(fp, losses, en), type(law).__name__
-        law_kind = "given"
+        kind = None  # the given law, run as it is
     template_law = law
-    law_kind_asked = law_kind
+    kind_asked = kind
     problems: list[str] = []  # the law's: each a reason of the verdict
     signs = tuple(float(s) for s in (getattr(law, "torque_sign", None) or stand_in.torque_sign))
     T = fp.stride_time
     timing = template_timing(shape, law.nominal_apex, law.nominal_inputs, ts)
     calibration = None
     orbit, resume = None, None
-    if law_kind == "machine":
+    if kind is VerifyLaw.MACHINE:
         orbit, full_law, orbit_timing, resume = _machine_law(spec, fp, hip, machine, T)
         if orbit.ok and full_law.spectral_radius < 1.0:
             law, timing, signs = full_law, orbit_timing, full_law.torque_sign
@@ -253,9 +263,9 @@ def verify(
             problems.append(
                 f"the machine model's orbit failed ({why}): the calibrated law was run instead"
             )
-            law_kind, resume = "calibrated", None
+            kind, resume = VerifyLaw.CALIBRATED, None
             law_name += "; machine model's orbit FAILED"
-    if law_kind == "calibrated" and hasattr(law, "linearisation"):
+    if kind is VerifyLaw.CALIBRATED and hasattr(law, "linearisation"):
         from . import calibrate as cb
 
         key = cb.cache_key(
@@ -280,7 +290,7 @@ def verify(
                     f"the calibration on MuJoCo's stride map failed ({exc}): the "
                     "template's law was run instead"
                 )
-                law_kind = "template"
+                kind = VerifyLaw.TEMPLATE
                 law_name += "; calibration FAILED, the template's law run"
             else:
                 if cache:
@@ -299,12 +309,12 @@ def verify(
         law_name = f"LQR on MuJoCo's stride map (residual {res:.2g}, {how}; {law.status})"
         if not converged:
             law_name += "; calibration NOT CONVERGED"
-    elif law_kind == "calibrated" and not problems:
+    elif kind is VerifyLaw.CALIBRATED and not problems:
         problems.append(
             "no calibration on MuJoCo's stride map: the stride law has no "
             "linearisation to start from; the open-loop stand-in was run"
         )
-        law_kind = "template"
+        kind = VerifyLaw.TEMPLATE
     t_law = time.perf_counter() - t_law
     lap("stride_law")
     common: dict[str, Any] = dict(stride_time=T, timing=timing, swing=swing)
@@ -322,7 +332,7 @@ def verify(
     start: np.ndarray | None = np.asarray(template_law.nominal_apex, dtype=float)
     if calibration is not None:
         resume = calibration.snapshot
-    if law_kind == "machine":
+    if kind is VerifyLaw.MACHINE:
         start = None  # the orbit's own apex state, legs and servos included
     basin_rows, lateral_laws_used, calibration_3d = [], {}, None
     robot: Machine | Machine3D = machine  # the robot run: the planar one or the 3-D one
@@ -470,8 +480,8 @@ def verify(
         apex_error_per_stride=errors,
         converged_after=converged_after,
         converged_below=CONVERGED_BELOW,
-        law=law_kind,
-        swing=swing,
+        law=GIVEN_LAW if kind is None else str(kind),
+        swing=str(swing),
         calibration=calibration.to_dict() if calibration is not None else None,
         machine_orbit=_orbit_record(orbit, spec) if orbit is not None else None,
         passive_first_stride_error=None if three_d else _first_error(p1, fp.apex),
@@ -488,7 +498,9 @@ def verify(
         limit_violations=violations,
         on_designed_gait=gait["on_designed_gait"],
         gait=gait,
-        calibration_ok=not problems if law_kind_asked in ("calibrated", "machine") else None,
+        calibration_ok=not problems
+        if kind_asked in (VerifyLaw.CALIBRATED, VerifyLaw.MACHINE)
+        else None,
         electrical=power,
         model=_model_side(sheet),
         energy_per_stride=[float(w) for w in out.work],
