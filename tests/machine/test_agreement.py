@@ -40,10 +40,10 @@ def _error(fp, dt, leg_mass):
     robot = describe_shape(SHAPE, 10.0, 0.4, **split_leg(leg_mass, 1e-4))
     machine = Machine(mujoco.MjModel.from_xml_string(mjcf_string(robot, timestep=dt)))
     out = passive_stride(machine, fp.apex, (fp.gamma_back, fp.gamma_front))
-    assert out["ok"]
+    assert out.ok
     # the template's next apex from the same start (the fixed point, to ~1e-11)
     nxt = np.asarray(qb.stride_map(SHAPE, *fp.apex, fp.gamma_back, fp.gamma_front).apex)
-    return relative_error(out["apex"], nxt.ravel())
+    return relative_error(out.apex, nxt.ravel())
 
 
 def test_agrees_within_1e3(gait):

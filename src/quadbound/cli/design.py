@@ -316,8 +316,8 @@ def design(
         )
         honest = honest_fields(result)
         if write:
-            from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
-            from quadbound.machine.urdf import write_design_urdf
+            from quadbound.machine.mjcf import FILES, write_mjcf  # for `quadbound verify`
+            from quadbound.machine.urdf import write_urdf
             from quadbound.report.design_report import write_report
 
             if beat is not None:
@@ -325,10 +325,10 @@ def design(
             else:
                 err.print(f"writing the report to {out}/ ...")
             write_report(result, out, animate=animate, progress=beat or progress)
-            if result.robot is not None and result.robot.leg.mass > 0:
-                write_design_mjcf(out)  # robot.xml from design.json's robot
-                write_design_mjcf(out, model="3d")  # robot3d.xml, the four-legged robot
-                write_design_urdf(out)
+            if result.robot is not None and result.robot.leg.mass > 0:  # design.json's robot
+                for model in ("planar", "3d"):  # robot.xml; robot3d.xml, the four-legged robot
+                    write_mjcf(result.robot, out / FILES[model], model=model)
+                write_urdf(result.robot, out / "robot.urdf")
             else:
                 err.print(
                     "note: no robot.xml: the legs are massless (the paper's template); "

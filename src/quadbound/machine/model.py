@@ -24,6 +24,7 @@ is run.py's.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -219,9 +220,19 @@ def relative_error(a, b) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
-def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) -> dict:
-    """One passive stride with massless-leg resets (module docstring) from ``apex``; returns
-    the next apex (dimensionless), the stride time (dimensionless) and the step count."""
+@dataclass(frozen=True)
+class PassiveStride:
+    """A passive stride of :func:`passive_stride`: the next apex (dimensionless; NaN where it
+    failed), the time it ran (dimensionless), its step count and whether it reached the apex."""
+
+    apex: np.ndarray
+    time: float
+    steps: int
+    ok: bool
+
+
+def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) -> PassiveStride:
+    """One passive stride with massless-leg resets (module docstring) from ``apex``."""
     mj, m, d = machine.mujoco, machine.m, machine.d
     machine.set_apex(apex, gammas)
     flight = [True, True]
@@ -242,10 +253,10 @@ def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) ->
                 flight[i] = True
                 machine.hold(i, gammas[i])
         if all(landed) and all(flight) and machine.vz() < 0.0:
-            return {"apex": machine.apex(), "time": d.time / machine.ts, "steps": n + 1, "ok": True}
+            return PassiveStride(machine.apex(), d.time / machine.ts, n + 1, True)
         if d.qpos[Z] < 0.3 * machine.l0:
             break
-    return {"apex": np.full(4, np.nan), "time": d.time / machine.ts, "steps": n + 1, "ok": False}
+    return PassiveStride(np.full(4, np.nan), d.time / machine.ts, n + 1, False)
 
 
 def leg_parts(machine: MachineModel) -> tuple[float, float, float]:
