@@ -62,12 +62,9 @@ from ._stance import stance_quantities
 
 TOLERANCE = 1e-9  # on the orbit's residual (its strides at INTEGRALS_TOL are good to ~1e-12)
 MAX_ITERATIONS = 30
-# The active orbit's strides run at this tolerance (Newton's and the integrals'), which keeps
-# the residual's error ~1e-12, three orders under Newton's 1e-9. Measured before the event
-# locator stopped on its bracket's width (it could return the bracket's far end): at the
-# kernel's default 3e-11 the actuated lossy stride was then off by up to 1.2e-8 in the apex and
-# Newton's line search stalled or failed, and the extra states by up to 3e-7 relative. Since,
-# at 3e-11 Newton converges as at 1e-12 and the hip work agrees with it to ~4e-10 relative.
+# The active orbit's strides run at this tolerance (Newton's and the integrals'): the
+# residual's error is then ~1e-12, three orders under TOLERANCE. At the kernel's default 3e-11
+# Newton converges as well and the hip work agrees with this tolerance's to ~4e-10 relative.
 INTEGRALS_TOL = 1e-12
 # the active stride integrates the ground as extra states (explicit steps of ~3 tau_g): below
 # this tau_g* AUTO takes the ground expansion instead (error ~44 tau_g^2 < 4e-6)

@@ -48,7 +48,7 @@ import math
 from ..robot.machine import IMPEDANCE  # d: the ground's impedance (module docstring)
 
 IMPEDANCE_WIDTH = 1e-3  # m, irrelevant with dmin = dmax
-RIGID = 0.99  # the impedance of a rigid ground (0.9999 was measured worse: deeper penetration)
+RIGID = 0.99  # the impedance of a rigid ground (0.9999 measures worse: the feet sink deeper)
 
 
 def ground_si(
