@@ -230,6 +230,9 @@ class PassiveStride:
     steps: int
     ok: bool
 
+    def to_dict(self) -> dict:
+        return {"apex": self.apex.tolist(), "time": self.time, "steps": self.steps, "ok": self.ok}
+
 
 def passive_stride(machine: Machine, apex, gammas, *, max_time: float = 10.0) -> PassiveStride:
     """One passive stride with massless-leg resets (module docstring) from ``apex``."""
