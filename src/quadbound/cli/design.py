@@ -243,7 +243,7 @@ def design(
     target mass is not reached (the thermal limit of eq. 52 made the robot lighter, or the speed
     limit of eq. 51 heavier): the sheet is then the closest reachable design, labelled so.
     """
-    from quadbound.design.checks import MachineChecks, TorqueDemand
+    from quadbound.design.checks import CostMeasure, MachineChecks, TorqueDemand
     from quadbound.design.honest import honest_fields, ratings_message
     from quadbound.drive import DriveLimits
     from quadbound.gait import GaitTargets
@@ -252,6 +252,7 @@ def design(
     console = format_console(soft_wrap=True)  # piped: the sheet's cells whole
     err = Console(stderr=True, soft_wrap=True)
     drive_limits = check_member("limits", limits, DriveLimits)
+    cost_measure = check_member("cost", cost, CostMeasure)
     grid, single = _grid(r, p, j, froude)
     gait = GaitTargets(apex_height, single.get("froude", defaults.FROUDE), pitch_rate)
     losses = loss.losses()
@@ -300,7 +301,7 @@ def design(
             rho=rho,
             workers=workers,
             progress=progress,
-            cost=cost,
+            cost=cost_measure,
             checks=checks,
             screen=screen,
             candidates=max(candidates, 1),
@@ -315,8 +316,8 @@ def design(
         )
         honest = honest_fields(result)
         if write:
-            from quadbound.machine.mjcf import write_design_mjcf  # for `quadbound verify`
-            from quadbound.machine.urdf import write_design_urdf
+            from quadbound.machine.mjcf import FILES, write_mjcf  # for `quadbound verify`
+            from quadbound.machine.urdf import write_urdf
             from quadbound.report.design_report import write_report
 
             if beat is not None:
@@ -324,10 +325,10 @@ def design(
             else:
                 err.print(f"writing the report to {out}/ ...")
             write_report(result, out, animate=animate, progress=beat or progress)
-            if result.robot is not None and result.robot.leg.mass > 0:
-                write_design_mjcf(out)  # robot.xml from design.json's robot
-                write_design_mjcf(out, model="3d")  # robot3d.xml, the four-legged robot
-                write_design_urdf(out)
+            if result.robot is not None and result.robot.leg.mass > 0:  # design.json's robot
+                for model in ("planar", "3d"):  # robot.xml; robot3d.xml, the four-legged robot
+                    write_mjcf(result.robot, out / FILES[model], model=model)
+                write_urdf(result.robot, out / "robot.urdf")
             else:
                 err.print(
                     "note: no robot.xml: the legs are massless (the paper's template); "
