@@ -119,21 +119,12 @@ def stride_workspace():
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def residual_sensitivities(par, targets, u, ws, r, jac, tol):
-    """The gait solver's residuals r (_newton._residual: next apex theta, xdot, thetadot minus
-    theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
-    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities at rtol = atol
-    = tol; the stride's status. ``ws``: stride_workspace()."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _sensitive_stride(par, gtd, tol, ws, sens):
+    """One passive stride from ws's state at touchdown angles gtd, rtol = atol = tol, carrying
+    the sensitivities ``sens`` (N_SENS, columns) along; the stride's status."""
     s, work, iwork, info, phases, rec = ws
-    sens = np.zeros((N_SENS, 3))
-    sw = np.empty((N_SWORK, N_BODY, 3))
-    sens[TH, 0] = 1.0
-    sens[SN_GAMMA, 1] = 1.0
-    sens[SN_GAMMA + 1, 2] = 1.0
-    s[:] = 0.0
-    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    gtd = u[1:3]
+    sw = np.empty((N_SWORK, N_BODY, sens.shape[1]))
     st, _, _ = run_passive_stride(
         s,
         par,
@@ -150,6 +141,23 @@ def residual_sensitivities(par, targets, u, ws, r, jac, tol):
         phases,
         (sens, sw, gtd),
     )
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def residual_sensitivities(par, targets, u, ws, r, jac, tol):
+    """The gait solver's residuals r (_newton._residual: next apex theta, xdot, thetadot minus
+    theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
+    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities at rtol = atol
+    = tol; the stride's status. ``ws``: stride_workspace()."""
+    s = ws[0]
+    sens = np.zeros((N_SENS, 3))
+    sens[TH, 0] = 1.0
+    sens[SN_GAMMA, 1] = 1.0
+    sens[SN_GAMMA + 1, 2] = 1.0
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    st = _sensitive_stride(par, u[1:3], tol, ws, sens)
     r[0] = s[TH] - u[0]
     r[1] = s[XD] - targets[1]
     r[2] = s[THD] - targets[2]
@@ -191,30 +199,13 @@ def _polish(par, z, tol, ws):
 def _apex_monodromy(par, z, tol, ws, jac):
     """The 4 x 4 monodromy matrix at z = (apex, gamma_b, gamma_f) into jac, from a stride with
     the apex sensitivities at rtol = atol = tol; the stride's status."""
-    s, work, iwork, info, phases, rec = ws
+    s = ws[0]
     sens = np.zeros((N_SENS, N_APEX))
-    sw = np.empty((N_SWORK, N_BODY, N_APEX))
     s[:] = 0.0
     for q in range(N_APEX):
         s[APEX_STATE[q]] = z[q]
         sens[APEX_STATE[q], q] = 1.0
-    gtd = z[N_APEX:]
-    st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        tol,
-        tol,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-        (sens, sw, gtd),
-    )
+    st = _sensitive_stride(par, z[N_APEX:], tol, ws, sens)
     for q in range(N_APEX):
         for c in range(N_APEX):
             jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan
