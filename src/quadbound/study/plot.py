@@ -23,6 +23,12 @@ PANEL_TITLES = {
     "cost_of_locomotion": "overall cost of locomotion",
 }
 
+# the marks: the row minima (filled white stars), the global minimum (a hollow black star, its
+# size and edge width per figure), the failed or missing points (hatched grey)
+_ROW_MINIMUM = {"ls": "none", "marker": "*", "ms": 9, "mfc": "white", "mec": "black", "mew": 0.5}
+_GLOBAL_MINIMUM = {"ls": "none", "marker": "*", "mfc": "none", "mec": "black"}
+_MISSING = {"facecolor": "0.85", "hatch": "///", "edgecolor": "0.6"}
+
 
 @dataclass(frozen=True)
 class Optima:
@@ -234,22 +240,11 @@ def plot_study(
             for xf in xv[~np.isfinite(data)]:
                 ax.axvspan(
                     *_edges(xv)[[np.searchsorted(xv, xf), np.searchsorted(xv, xf) + 1]],
-                    facecolor="0.85",
-                    hatch="///",
-                    edgecolor="0.6",
+                    **_MISSING,
                     lw=0,
                 )
             if stars and np.isfinite(opt.global_value):
-                ax.plot(
-                    [opt.global_x],
-                    [opt.global_value],
-                    marker="*",
-                    ms=15,
-                    mfc="none",
-                    mec="black",
-                    mew=1.4,
-                    ls="none",
-                )
+                ax.plot([opt.global_x], [opt.global_value], **_GLOBAL_MINIMUM, ms=15, mew=1.4)
             ax.set_xlabel(_label(x))
             ax.set_ylabel(_var_title(var))
             ax.set_title(_var_title(var), fontsize=10)
@@ -264,9 +259,7 @@ def plot_study(
                 (xe[0], ye[0]),
                 xe[-1] - xe[0],
                 ye[-1] - ye[0],
-                facecolor="0.85",
-                hatch="///",
-                edgecolor="0.6",
+                **_MISSING,
                 lw=0,
                 zorder=0,
             )
@@ -278,27 +271,13 @@ def plot_study(
             cb.set_label(units if units not in ("", "1") else "")
         ok = np.isfinite(opt.x_opt)
         if stars and ok.any():  # (an empty unclipped line would upset the layout)
-            ax.plot(
-                opt.x_opt[ok],
-                opt.y_values[ok],
-                ls="none",
-                marker="*",
-                ms=9,
-                mfc="white",
-                mec="black",
-                mew=0.5,
-                zorder=3,
-                clip_on=False,
-            )
+            ax.plot(opt.x_opt[ok], opt.y_values[ok], **_ROW_MINIMUM, zorder=3, clip_on=False)
         if stars and np.isfinite(opt.global_value):
             ax.plot(
                 [opt.global_x],
                 [opt.global_y],
-                ls="none",
-                marker="*",
+                **_GLOBAL_MINIMUM,
                 ms=17,
-                mfc="none",
-                mec="black",
                 mew=1.5,
                 zorder=4,
                 clip_on=False,
@@ -312,32 +291,17 @@ def plot_study(
         Line2D(
             [],
             [],
-            ls="none",
-            marker="*",
-            ms=9,
-            mfc="white",
-            mec="black",
-            mew=0.5,
+            **_ROW_MINIMUM,
             label=f"minimum over {_symbol(x)} for each {_symbol(y)}" if y else "minimum",
         ),
-        Line2D(
-            [],
-            [],
-            ls="none",
-            marker="*",
-            ms=13,
-            mfc="none",
-            mec="black",
-            mew=1.4,
-            label="global minimum",
-        ),
+        Line2D([], [], **_GLOBAL_MINIMUM, ms=13, mew=1.4, label="global minimum"),
     ]
     if y is None:
         handles = handles[1:]
     if not stars or all(np.isnan(opt.global_value) for _, opt in results):
         handles = []
     if any_failed:
-        handles.append(Patch(facecolor="0.85", hatch="///", edgecolor="0.6", label=missing))
+        handles.append(Patch(**_MISSING, label=missing))
     if handles:
         fig.legend(
             handles=handles,
