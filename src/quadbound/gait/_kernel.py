@@ -94,44 +94,12 @@ def run_strides(
         while q < strides:
             row = e * strides + q
             h, info_row, phases_row = initial_step(pe), info[row], phases[row]
+            stride = (s, n, pe, gtd[e], rtol, atol, h, t0, dt_rec, rec, work, iwork, info_row)
+            # a call per model: PASSIVE and GENERAL are of different numba types
             if passive:  # the solver's stride; the passive model's loop (_stance_models.py)
-                st, k, _ = run_stride(
-                    PASSIVE,
-                    s,
-                    n,
-                    pe,
-                    gtd[e],
-                    rtol,
-                    atol,
-                    h,
-                    t0,
-                    dt_rec,
-                    rec,
-                    work,
-                    iwork,
-                    info_row,
-                    phases_row,
-                    None,
-                )
+                st, k, _ = run_stride(PASSIVE, *stride, phases_row, None)
             else:
-                st, k, _ = run_stride(
-                    GENERAL,
-                    s,
-                    n,
-                    pe,
-                    gtd[e],
-                    rtol,
-                    atol,
-                    h,
-                    t0,
-                    dt_rec,
-                    rec,
-                    work,
-                    iwork,
-                    info_row,
-                    phases_row,
-                    None,
-                )
+                st, k, _ = run_stride(GENERAL, *stride, phases_row, None)
             nph[row] = k
             if st != OK:
                 break
