@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .verify_figures import rendered
+from .verify_figures import rendered, run_status, save_figure
 
 FIGURES_3D = ("verify3d_state.png", "verify3d_render.png")
 ANIMATION_3D = "verify3d_run.gif"
@@ -48,16 +48,13 @@ def figures(folder: Path, out, result: dict, machine) -> None:
         ax.set_xlabel("time (s)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
     fig.suptitle(
-        f"The 3-D robot, {result['strides_completed']} strides ({status}): |roll| max "
+        f"The 3-D robot, {result['strides_completed']} strides ({run_status(result)}): |roll| max "
         f"{result['roll_max_deg']:.3g} deg, yaw drift {result['yaw_drift_deg']:.3g} "
         f"deg, lateral drift {1e3 * result['lateral_drift_m']:.3g} mm",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(folder / FIGURES_3D[0], dpi=90)
-    plt.close(fig)
+    save_figure(fig, folder / FIGURES_3D[0], plt)
     why = rendered(folder, out, machine, FIGURES_3D[1], ANIMATION_3D)
     if why:
         result["notes"].append(f"MuJoCo's renderer: {why}; no pictures of the 3-D run")

@@ -51,24 +51,19 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     for ax in axes[1]:
         ax.set_xlabel("apex (stride)")
     axes[0, 0].legend(fontsize=8)
-    status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
     fig.suptitle(
-        f"Apex states per stride ({result['strides_completed']} strides, {status}; "
+        f"Apex states per stride ({result['strides_completed']} strides, {run_status(result)}; "
         f"law: {result['law']}, swing: {result['swing']})",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(folder / FIGURES[0], dpi=90)
-    plt.close(fig)
+    save_figure(fig, folder / FIGURES[0], plt)
 
     t = np.asarray(out.t)
     tq = np.asarray(out.torque, dtype=float).reshape(-1, 2)
     sp = np.asarray(out.speed, dtype=float).reshape(-1, 2)
     stance = np.asarray(out.stance, dtype=bool).reshape(-1, 2)
     # the last three strides (the whole run is too dense to read); the peaks are the run's
-    times = out.apex_times
-    t0 = times[-4] if len(times) > 3 else 0.0
-    keep = t >= t0
+    keep = _last_three_strides(out)
     t, tq, sp, stance = t[keep], tq[keep], sp[keep], stance[keep]
     lim = result["limits"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
@@ -124,9 +119,7 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         f"rms {result['hip_speed_rms']:.3g} rad/s)",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(folder / FIGURES[1], dpi=90)
-    plt.close(fig)
+    save_figure(fig, folder / FIGURES[1], plt)
 
     motor_figure(folder / FIGURES[2], out, result, plt)
     _strip(folder / FIGURES[3], out, machine, plt)
@@ -136,6 +129,24 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
             f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
             "from the body poses instead"
         )
+
+
+def run_status(result: dict) -> str:
+    """How the run ended, for a figure's title."""
+    return "fell: " + result["reason"] if result["fell"] else "ran all strides"
+
+
+def save_figure(fig, path: Path, plt, **savefig) -> None:
+    """Lay out, write (at the figures' 90 dpi) and close ``fig``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=90, **savefig)
+    plt.close(fig)
+
+
+def _last_three_strides(out) -> np.ndarray:
+    """Which samples of the run are in its last three strides (all of a shorter run)."""
+    times = out.apex_times
+    return np.asarray(out.t) >= (times[-4] if len(times) > 3 else 0.0)
 
 
 def _last_strides(out, strides: float = 1.5) -> list:
@@ -176,9 +187,7 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     tc, tp = lim["torque_continuous"] * to_motor, lim["torque_peak"] * to_motor
     wc, wp = lim["speed_continuous"] * g, lim["speed_peak"] * g
     stall, w0 = mot.get("stall_torque", math.nan) * to_motor, mot.get("no_load_speed", math.nan) * g
-    t = np.asarray(out.t)
-    times = out.apex_times
-    keep = t >= (times[-4] if len(times) > 3 else 0.0)
+    keep = _last_three_strides(out)
     tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2)[keep]) * to_motor
     cmd = np.abs(np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]) * to_motor
     sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2)[keep]) * g
@@ -278,9 +287,7 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
         f"hip speed x g_p (g_p {g:.4g}, n_g {n:.3g})",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=90, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, plt, bbox_inches="tight")
 
 
 def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
@@ -322,6 +329,4 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
         "(a swinging toe below the ground: its contact is off, as a folded leg)",
         fontsize=9,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, plt)
