@@ -33,6 +33,13 @@ def _g(value: float, digits: int = 6) -> str:
     return f"{0.0 if abs(value) < 1e-7 else value:.{digits}g}"  # (solver noise around 0)
 
 
+def _energetics_row(e, si: dict, label: str, key: str, si_key: str = "", unit: str = "") -> tuple:
+    """numbers_html's row of the energetics' ``key``: its value to 4 digits, in SI beside it
+    (``si_key`` of ``si``, in ``unit``) where a robot is given."""
+    value = getattr(e, key)
+    return (label, (key, value), _g(value, 4), f"{si[si_key]:.4g} {unit}" if si and si_key else "")
+
+
 def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
     """The numbers of a good snapshot as a table; each value cell carries ``data-key`` (the
     ``quadbound gait --json`` key) and ``data-value`` (full precision, that key's unit)."""
@@ -61,35 +68,14 @@ def numbers_html(snapshot: GaitSnapshot, robot=None) -> str:
             _g(fp.spectral_radius, 4),
             "stable" if fp.stable else "unstable",
         ),
-        (
-            "loss per stride / (m g l0)",
-            ("total_loss", e.total_loss),
-            _g(e.total_loss, 4),
-            f"{si['total_loss_j']:.4g} J" if si else "",
+        _energetics_row(e, si, "loss per stride / (m g l0)", "total_loss", "total_loss_j", "J"),
+        _energetics_row(e, si, "cost of locomotion e*, eq. (40)", "cost_of_locomotion"),
+        _energetics_row(e, si, "specific resistance E/(m g x)", "specific_resistance"),
+        _energetics_row(
+            e, si, "hip torque per hip / (m g l0)", "hip_torque", "hip_torque_n_m", "N m"
         ),
-        (
-            "cost of locomotion e*, eq. (40)",
-            ("cost_of_locomotion", e.cost_of_locomotion),
-            _g(e.cost_of_locomotion, 4),
-            "",
-        ),
-        (
-            "specific resistance E/(m g x)",
-            ("specific_resistance", e.specific_resistance),
-            _g(e.specific_resistance, 4),
-            "",
-        ),
-        (
-            "hip torque per hip / (m g l0)",
-            ("hip_torque", e.hip_torque),
-            _g(e.hip_torque, 4),
-            f"{si['hip_torque_n_m']:.4g} N m" if si else "",
-        ),
-        (
-            "max hip speed / sqrt(g/l0)",
-            ("hip_speed_max", e.hip_speed_max),
-            _g(e.hip_speed_max, 4),
-            f"{si['hip_speed_max_rad_s']:.4g} rad/s" if si else "",
+        _energetics_row(
+            e, si, "max hip speed / sqrt(g/l0)", "hip_speed_max", "hip_speed_max_rad_s", "rad/s"
         ),
     ]
     body = []
