@@ -1,7 +1,6 @@
 """`quadbound gait`: tables, JSON keys, SI robots, exit codes."""
 
-import json
-
+from cli_json import cli_json
 from typer.testing import CliRunner
 
 from quadbound.cli import app
@@ -28,9 +27,7 @@ def test_default_gait_is_found():
 
 
 def test_json_has_the_documented_keys():
-    result = runner.invoke(app, ["gait", "--pitch-rate", "1.0", "--json"])
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json(["gait", "--pitch-rate", "1.0", "--json"])
     assert set(record) >= JSON_KEYS
     assert record["phases"] == "fl-b-fl-f-fl" and len(record["eigenvalues"]) == 4
     assert all(len(v) == 2 for v in record["eigenvalues"])
@@ -59,16 +56,12 @@ def test_si_robot_scout_ii():
         "150",
         "--json",
     ]
-    result = runner.invoke(app, args)
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json(args)
     assert abs(record["si"]["speed_m_s"] - 1.0) < 1e-12 and record["si"]["stride_time_s"] > 0
 
 
 def test_all_solutions_is_a_list():
-    result = runner.invoke(app, ["gait", "--pitch-rate", "1.0", "--all", "--json"])
-    assert result.exit_code == 0
-    assert isinstance(json.loads(result.output), list)
+    assert isinstance(cli_json(["gait", "--pitch-rate", "1.0", "--all", "--json"]), list)
 
 
 def test_no_gait_exits_1_with_reason():

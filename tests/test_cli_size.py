@@ -1,8 +1,7 @@
 """`quadbound size`: the paper's drive reproduces Table 4; catalogue drives; bad input."""
 
-import json
-
 import pytest
+from cli_json import cli_json
 from typer.testing import CliRunner
 
 from quadbound.cli import app
@@ -39,9 +38,7 @@ def test_paper_drive_reproduces_table_4():
         "0.7431",
         "--json",
     ]
-    result = runner.invoke(app, args)
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json(args)
     assert set(record) >= KEYS
     assert record["binding_limit"] == "none"
     assert record["payload"] == pytest.approx(8.625, abs=1e-3)
@@ -51,9 +48,8 @@ def test_paper_drive_reproduces_table_4():
 
 
 def test_catalogue_drive():
-    result = runner.invoke(app, ["size", "--motor", "496651", "--gearhead", "203120", "--json"])
-    assert result.exit_code == 0, result.output  # this pair carries the 10 kg robot
-    record = json.loads(result.output)
+    # this pair carries the 10 kg robot
+    record = cli_json(["size", "--motor", "496651", "--gearhead", "203120", "--json"])
     assert set(record) >= KEYS
 
 

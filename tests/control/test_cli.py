@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 
 import pytest
+from cli_json import cli_json
 from typer.testing import CliRunner
 
 from quadbound.cli import app
@@ -22,18 +22,14 @@ def test_prints_linearisation_multipliers_and_basin():
 
 
 def test_deadbeat():
-    result = runner.invoke(app, [*DESIGN, "--method", "deadbeat", "--no-basin", "--json"])
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json([*DESIGN, "--method", "deadbeat", "--no-basin", "--json"])
     assert record["method"] == "deadbeat" and record["spectral_radius"] < 1e-6
     assert record["basin"] is None
 
 
 def test_json(tmp_path):
     plot = tmp_path / "basin.png"
-    result = runner.invoke(app, [*DESIGN, "--json", "--levels", "1", "--plot", str(plot)])
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json([*DESIGN, "--json", "--levels", "1", "--plot", str(plot)])
     assert record["stable"] is True and record["spectral_radius"] < 1.0
     assert len(record["gain"]) == 3 and len(record["linearisation"]["A"]) == 4
     assert record["basin"]["starts"] == 2 * 4 + 16

@@ -2,28 +2,20 @@
 
 import json
 
+from cli_json import cli_json
 from typer.testing import CliRunner
 
 from quadbound.cli import app
+from quadbound.cli.gait import ENERGETICS_KEYS
 
 runner = CliRunner()
-KEYS = {
-    "mechanical_loss",
-    "ground_loss",
-    "total_loss",
-    "cost_of_locomotion",
-    "specific_resistance",
-    "hip_torque",
-    "hip_speed_max",
-}
+KEYS = set(ENERGETICS_KEYS)
 LOSSES = ["--leg-damping", "0.01", "--coulomb", "0.004", "--ground-stiffness", "60"]
 
 
 def test_json_has_the_loss_keys():
     args = ["gait", *LOSSES, "--ground-time-constant", "0.02", "--json"]
-    result = runner.invoke(app, args)
-    assert result.exit_code == 0, result.output
-    record = json.loads(result.output)
+    record = cli_json(args)
     assert set(record) >= KEYS
     assert record["total_loss"] == record["mechanical_loss"] + record["ground_loss"]
     assert record["ground_loss"] > 0 and "active" not in record
@@ -31,9 +23,7 @@ def test_json_has_the_loss_keys():
 
 
 def test_active_adds_the_comparison():
-    result = runner.invoke(app, ["gait", "--pitch-rate", "1", *LOSSES, "--active", "--json"])
-    assert result.exit_code == 0, result.output
-    active = json.loads(result.output)["active"]
+    active = cli_json(["gait", "--pitch-rate", "1", *LOSSES, "--active", "--json"])["active"]
     assert active["status"] == "ok"
     assert abs(active["energy_residual"]) < 1e-7
     assert active["orbit_distance"] < 0.02

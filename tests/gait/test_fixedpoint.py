@@ -6,6 +6,7 @@ import time
 import numpy as np
 import pytest
 from reference import reference_stride
+from robots import SCOUT_II
 
 import quadbound as qb
 from quadbound.gait import _newton, _solver, continue_gait
@@ -14,15 +15,6 @@ from quadbound.model import dynamics as dyn
 from quadbound.model import units
 
 SHAPE = qb.Shape(r=20, p=0.6, j=1.0)
-# Scout II in the sagittal-plane model (../shared/data/scoutII_model_parameters.csv)
-SCOUT = qb.Robot(
-    mass=20.865,
-    inertia=1.3,
-    leg_stiffness=3520,
-    half_hip_separation=0.276,
-    leg_length=0.323,
-    gravity=9.8,
-)
 
 
 @pytest.mark.parametrize("pitch_rate", [0.0, 0.5, 1.0, -1.0, 2.0])
@@ -124,10 +116,10 @@ def test_jacobian_step_is_converged():
 
 @pytest.mark.parametrize("pitch_deg_s", [0.0, 100.0, 200.0, -200.0, 300.0])
 def test_scout_ii_in_si_against_reference(pitch_deg_s):
-    shape = SCOUT.shape
-    y = units.length_to_dimensionless(SCOUT, 0.35)
-    fr = units.speed_to_froude(SCOUT, 1.0)
-    thd = units.rate_to_dimensionless(SCOUT, math.radians(pitch_deg_s))
+    shape = SCOUT_II.shape
+    y = units.length_to_dimensionless(SCOUT_II, 0.35)
+    fr = units.speed_to_froude(SCOUT_II, 1.0)
+    thd = units.rate_to_dimensionless(SCOUT_II, math.radians(pitch_deg_s))
     assert y == pytest.approx(1.08359, rel=1e-5) and fr == pytest.approx(0.56206, rel=1e-5)
     fp = qb.find_gait(shape, y, fr, thd)
     assert fp.ok, fp.message

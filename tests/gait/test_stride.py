@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from reference import INPUT_KEYS, random_stride_inputs, reference_slip_stride, reference_stride
+from robots import SCOUT_II
 
 import quadbound as qb
 from quadbound.gait import _kernel as k
@@ -208,14 +209,7 @@ def test_shape_outside_paper_range_warns():
 
 
 def test_robot_round_trip():
-    robot = qb.Robot(
-        mass=20.865,
-        inertia=1.3,
-        leg_stiffness=3520,
-        half_hip_separation=0.276,
-        leg_length=0.323,
-        gravity=9.8,
-    )
+    robot = SCOUT_II
     shape = robot.shape
     assert shape.r == pytest.approx(
         11.12066, rel=1e-5
