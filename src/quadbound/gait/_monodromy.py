@@ -62,12 +62,8 @@ POLISH_LIMIT = 1e-6  # rad: a polishing step beyond this finds no fixed point ne
 def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
     """Rows of passive ``par`` (m, N_PAR), ``apex`` (m, 4), ``gtd`` (m, 2): the next apex into
     out_apex (m, 4), the Jacobian into jac (m, N_JAC_OUT, N_JAC_IN), the stride's status."""
-    s = np.zeros(N_FULL)
-    work = np.empty((N_WORK, N_FULL))
-    iwork = np.zeros(N_IWORK, np.int64)
-    info = np.empty(N_INFO)
-    phases = np.zeros(MAX_PHASES, np.int8)
-    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    ws = stride_workspace()
+    s = ws[0]
     sens = np.zeros((N_SENS, N_JAC_IN))
     sw = np.empty((N_SWORK, N_BODY, N_JAC_IN))
     for e in range(apex.shape[0]):
@@ -78,24 +74,7 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
             sens[APEX_STATE[q], q] = 1.0
         for i in range(N_LEGS):
             sens[SN_GAMMA + i, J_GAMMA + i] = 1.0
-        pe = par[e]
-        g = gtd[e]
-        status[e], _, _ = run_passive_stride(
-            s,
-            pe,
-            g,
-            rtol,
-            atol,
-            initial_step(pe),
-            0.0,
-            0.0,
-            rec,
-            work,
-            iwork,
-            info,
-            phases,
-            (sens, sw, g),
-        )
+        status[e] = _sensitive_stride(par[e], gtd[e], rtol, atol, ws, sens, sw)
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]
         for c in range(N_JAC_IN):
@@ -120,17 +99,16 @@ def stride_workspace():
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _sensitive_stride(par, gtd, tol, ws, sens):
-    """One passive stride from ws's state at touchdown angles gtd, rtol = atol = tol, carrying
-    the sensitivities ``sens`` (N_SENS, columns) along; the stride's status."""
+def _sensitive_stride(par, gtd, rtol, atol, ws, sens, sw):
+    """One passive stride from ws's state (stride_workspace()) at touchdown angles gtd, carrying
+    the sensitivities ``sens`` (N_SENS, columns; ``sw``: their scratch) along; its status."""
     s, work, iwork, info, phases, rec = ws
-    sw = np.empty((N_SWORK, N_BODY, sens.shape[1]))
     st, _, _ = run_passive_stride(
         s,
         par,
         gtd,
-        tol,
-        tol,
+        rtol,
+        atol,
         initial_step(par),
         0.0,
         0.0,
@@ -157,7 +135,8 @@ def residual_sensitivities(par, targets, u, ws, r, jac, tol):
     sens[SN_GAMMA + 1, 2] = 1.0
     s[:] = 0.0
     s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    st = _sensitive_stride(par, u[1:3], tol, ws, sens)
+    sw = np.empty((N_SWORK, N_BODY, 3))
+    st = _sensitive_stride(par, u[1:3], tol, tol, ws, sens, sw)
     r[0] = s[TH] - u[0]
     r[1] = s[XD] - targets[1]
     r[2] = s[THD] - targets[2]
@@ -205,7 +184,8 @@ def _apex_monodromy(par, z, tol, ws, jac):
     for q in range(N_APEX):
         s[APEX_STATE[q]] = z[q]
         sens[APEX_STATE[q], q] = 1.0
-    st = _sensitive_stride(par, z[N_APEX:], tol, ws, sens)
+    sw = np.empty((N_SWORK, N_BODY, N_APEX))
+    st = _sensitive_stride(par, z[N_APEX:], tol, tol, ws, sens, sw)
     for q in range(N_APEX):
         for c in range(N_APEX):
             jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan
