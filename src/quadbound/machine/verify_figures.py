@@ -89,21 +89,14 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"),
     )
     for a, cont, peak, unit in pairs:
+        limits = (
+            (cont, "continuous", {"color": "tab:orange", "ls": "--", "lw": 1}),
+            (peak, "peak", {"color": "tab:red", "ls": ":", "lw": 1.2}),
+        )
         for sgn in (1, -1):
-            a.axhline(
-                sgn * cont,
-                color="tab:orange",
-                ls="--",
-                lw=1,
-                label=f"continuous {cont:.3g} {unit}" if sgn > 0 else None,
-            )
-            a.axhline(
-                sgn * peak,
-                color="tab:red",
-                ls=":",
-                lw=1.2,
-                label=f"peak {peak:.3g} {unit}" if sgn > 0 else None,
-            )
+            for value, name, style in limits:
+                label = f"{name} {value:.3g} {unit}" if sgn > 0 else None
+                a.axhline(sgn * value, **style, label=label)
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, 1.02))
     a1.set_ylabel("hip torque per physical hip (N m)")
