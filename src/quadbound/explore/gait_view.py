@@ -33,7 +33,9 @@ def _g(value: float, digits: int = 6) -> str:
     return f"{0.0 if abs(value) < 1e-7 else value:.{digits}g}"  # (solver noise around 0)
 
 
-def _energetics_row(e, si: dict, label: str, key: str, si_key: str = "", unit: str = "") -> tuple:
+def _energetics_row(
+    e, si: dict, label: str, key: str, si_key: str = "", unit: str = ""
+) -> tuple[str, tuple[str, float], str, str]:
     """numbers_html's row of the energetics' ``key``: its value to 4 digits, in SI beside it
     (``si_key`` of ``si``, in ``unit``) where a robot is given."""
     value = getattr(e, key)

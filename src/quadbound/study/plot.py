@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -25,9 +26,16 @@ PANEL_TITLES = {
 
 # the marks: the row minima (filled white stars), the global minimum (a hollow black star, its
 # size and edge width per figure), the failed or missing points (hatched grey)
-_ROW_MINIMUM = {"ls": "none", "marker": "*", "ms": 9, "mfc": "white", "mec": "black", "mew": 0.5}
-_GLOBAL_MINIMUM = {"ls": "none", "marker": "*", "mfc": "none", "mec": "black"}
-_MISSING = {"facecolor": "0.85", "hatch": "///", "edgecolor": "0.6"}
+_ROW_MINIMUM: dict[str, Any] = {
+    "ls": "none",
+    "marker": "*",
+    "ms": 9,
+    "mfc": "white",
+    "mec": "black",
+    "mew": 0.5,
+}
+_GLOBAL_MINIMUM: dict[str, Any] = {"ls": "none", "marker": "*", "mfc": "none", "mec": "black"}
+_MISSING: dict[str, Any] = {"facecolor": "0.85", "hatch": "///", "edgecolor": "0.6"}
 
 
 @dataclass(frozen=True)
