@@ -231,42 +231,20 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
             label="MuJoCo, commanded beyond the drive",
         )
     m = result["margins"]
-    ax.plot(
-        [m["speed_rms"]["value"] * g],
-        [m["torque_rms"]["value"] * to_motor],
-        "*",
-        ms=13,
-        color="tab:blue",
-        mec="k",
-        label="MuJoCo RMS point (commanded torque)",
-    )
-    ax.plot(
-        [m["speed_peak"]["value"] * g],
-        [result["hip_torque_applied_peak"] * to_motor],
-        "^",
-        ms=9,
-        color="tab:blue",
-        mec="k",
-        label="MuJoCo peaks (applied)",
+    _rms_and_peaks(
+        ax,
+        (m["speed_rms"]["value"] * g, m["torque_rms"]["value"] * to_motor),
+        (m["speed_peak"]["value"] * g, result["hip_torque_applied_peak"] * to_motor),
+        "tab:blue",
+        ("MuJoCo RMS point (commanded torque)", "MuJoCo peaks (applied)"),
     )
     if math.isfinite(model.get("hip_torque_rms", math.nan)):
-        ax.plot(
-            [model.get("hip_speed_rms", math.nan) * g],
-            [model["hip_torque_rms"] * to_motor],
-            "*",
-            ms=13,
-            color="tab:purple",
-            mec="k",
-            label="model RMS point",
-        )
-        ax.plot(
-            [model["hip_speed"] * g],
-            [model["hip_torque_peak"] * to_motor],
-            "^",
-            ms=9,
-            color="tab:purple",
-            mec="k",
-            label="model peaks",
+        _rms_and_peaks(
+            ax,
+            (model.get("hip_speed_rms", math.nan) * g, model["hip_torque_rms"] * to_motor),
+            (model["hip_speed"] * g, model["hip_torque_peak"] * to_motor),
+            "tab:purple",
+            ("model RMS point", "model peaks"),
         )
     top = np.nanmax([tp, tc]) * 1.5
     ax.set_xlim(0.0, w_top)
@@ -281,6 +259,14 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
         fontsize=10,
     )
     save_figure(fig, path, plt, bbox_inches="tight")
+
+
+def _rms_and_peaks(ax, rms, peaks, color: str, labels: tuple[str, str]) -> None:
+    """One run's RMS point (a star) and peaks (a triangle), each (speed, torque) at the motor."""
+    for (speed, torque), marker, ms, label in zip(
+        (rms, peaks), ("*", "^"), (13, 9), labels, strict=True
+    ):
+        ax.plot([speed], [torque], marker, ms=ms, color=color, mec="k", label=label)
 
 
 def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
