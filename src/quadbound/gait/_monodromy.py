@@ -74,7 +74,8 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
             sens[APEX_STATE[q], q] = 1.0
         for i in range(N_LEGS):
             sens[SN_GAMMA + i, J_GAMMA + i] = 1.0
-        status[e] = _sensitive_stride(par[e], gtd[e], rtol, atol, ws, sens, sw)
+        g = gtd[e]
+        status[e] = _workspace_stride(par[e], g, rtol, atol, ws, (sens, sw, g))
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]
         for c in range(N_JAC_IN):
@@ -99,47 +100,42 @@ def stride_workspace():
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _sensitive_stride(par, gtd, rtol, atol, ws, sens, sw):
-    """One passive stride from ws's state (stride_workspace()) at touchdown angles gtd, carrying
-    the sensitivities ``sens`` (N_SENS, columns; ``sw``: their scratch) along; its status."""
+def _workspace_stride(par, gtd, rtol, atol, ws, var):
+    """One passive stride from ws's state (stride_workspace()) at touchdown angles gtd; ``var``:
+    the sensitivities it carries (run_stride's (sens, swork, gtd)) or None; its status."""
     s, work, iwork, info, phases, rec = ws
     st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        rtol,
-        atol,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-        (sens, sw, gtd),
+        s, par, gtd, rtol, atol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases, var
     )
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def apex_residuals(par, targets, u, tol, ws, r, var):
+    """The gait solver's residuals r (next apex theta, xdot, thetadot minus theta, Froude
+    number, pitch rate) of one passive stride at rtol = atol = tol from the apex at ``targets``
+    with unknowns u = (theta, gamma_b, gamma_f); ``var``: its sensitivities (run_stride's) or
+    None; the stride's status. ``ws``: stride_workspace()."""
+    s = ws[0]
+    s[:] = 0.0
+    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
+    st = _workspace_stride(par, u[1:3], tol, tol, ws, var)
+    r[0] = s[TH] - u[0]
+    r[1] = s[XD] - targets[1]
+    r[2] = s[THD] - targets[2]
     return st
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def residual_sensitivities(par, targets, u, ws, r, jac, tol):
-    """The gait solver's residuals r (_newton._residual: next apex theta, xdot, thetadot minus
-    theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
-    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities at rtol = atol
-    = tol; the stride's status. ``ws``: stride_workspace()."""
-    s = ws[0]
+    """The gait solver's residuals r (apex_residuals) and their exact Jacobian dr/du from one
+    stride with sensitivities at rtol = atol = tol; the stride's status."""
     sens = np.zeros((N_SENS, 3))
     sens[TH, 0] = 1.0
     sens[SN_GAMMA, 1] = 1.0
     sens[SN_GAMMA + 1, 2] = 1.0
-    s[:] = 0.0
-    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
     sw = np.empty((N_SWORK, N_BODY, 3))
-    st = _sensitive_stride(par, u[1:3], tol, tol, ws, sens, sw)
-    r[0] = s[TH] - u[0]
-    r[1] = s[XD] - targets[1]
-    r[2] = s[THD] - targets[2]
+    st = apex_residuals(par, targets, u, tol, ws, r, (sens, sw, u[1:3]))
     for q in range(3):
         jac[0, q] = sens[TH, q] - (1.0 if q == 0 else 0.0)
         jac[1, q] = sens[XD, q]
@@ -185,7 +181,8 @@ def _apex_monodromy(par, z, tol, ws, jac):
         s[APEX_STATE[q]] = z[q]
         sens[APEX_STATE[q], q] = 1.0
     sw = np.empty((N_SWORK, N_BODY, N_APEX))
-    st = _sensitive_stride(par, z[N_APEX:], tol, tol, ws, sens, sw)
+    gtd = z[N_APEX:]
+    st = _workspace_stride(par, gtd, tol, tol, ws, (sens, sw, gtd))
     for q in range(N_APEX):
         for c in range(N_APEX):
             jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan

@@ -11,13 +11,12 @@ import math
 import numpy as np
 from numba import njit
 
-from ..model.layout import TH, THD, XD, Y
 from ..numerics import FAST as _FAST
 from ..numerics import INNER as _INNER
 from ..status import stage_codes
-from ._kernel import OK, STRIDE_TOL, initial_step, run_passive_stride
+from ._kernel import OK, STRIDE_TOL
 from ._linear3 import _copy3, _solve3
-from ._monodromy import exact_residual_jacobian
+from ._monodromy import apex_residuals, exact_residual_jacobian
 from ._monodromy import stride_workspace as _workspace
 
 # solver outcomes: the solver's codes of the one status table (quadbound/status.py; converged
@@ -45,30 +44,8 @@ NEWTON_I64 = np.int64(NEWTON)
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _residual(par, targets, u, ws, out):
     """Apex residuals (theta, xdot, thetadot) of one stride from the unknowns u; status."""
-    s, work, iwork, info, phases, rec = ws
-    s[:] = 0.0
-    s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    gtd = u[1:3]
     # the passive stride: the general model's stance code is never compiled into the solver
-    st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        STRIDE_TOL,
-        STRIDE_TOL,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-    )
-    out[0] = s[TH] - u[0]
-    out[1] = s[XD] - targets[1]
-    out[2] = s[THD] - targets[2]
-    return st
+    return apex_residuals(par, targets, u, STRIDE_TOL, ws, out, None)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
