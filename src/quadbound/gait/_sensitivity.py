@@ -70,10 +70,9 @@ from ._trig import rotate as _rotate
 _ZERO, _MINUS_ONE = np.int64(0), np.int64(-1)
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _stage_state(st, s, K, h, c0, s0):
-    """Stage st's state s + h sum_q A[st, q] K[q]: x, y, the cos and sin of its pitch (c0, s0:
-    those of s's), xdot, ydot, thetadot."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
+def _state_stage(st, s, K, h, par, contact, toe, c0, s0):
+    """K[st] = f(s + h sum_q A[st, q] K[q]): a stage of the state the step did not keep."""
     x, y, dth, xd, yd, thd = s[X], s[Y], 0.0, s[XD], s[YD], s[THD]
     for q in range(st):
         a = _A[st, q]
@@ -85,13 +84,6 @@ def _stage_state(st, s, K, h, c0, s0):
             yd += h * a * K[q, YD]
             thd += h * a * K[q, THD]
     c, sn = _rotate(c0, s0, s[TH], dth)
-    return x, y, c, sn, xd, yd, thd
-
-
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_LEAF)
-def _state_stage(st, s, K, h, par, contact, toe, c0, s0):
-    """K[st] = f(s + h sum_q A[st, q] K[q]): a stage of the state the step did not keep."""
-    x, y, c, sn, xd, yd, thd = _stage_state(st, s, K, h, c0, s0)
     ax, ay, ath = passive_accel(x, y, c, sn, par, contact[0], contact[1], toe[0], toe[1])
     K[st, X], K[st, Y], K[st, TH], K[st, XD], K[st, YD], K[st, THD] = xd, yd, thd, ax, ay, ath
 
@@ -100,7 +92,14 @@ def _state_stage(st, s, K, h, par, contact, toe, c0, s0):
 def _stage(st, s, K, h, par, contact, toe, c0, s0, sens, sw):
     """Stage st of the variational equations: KS[st] = Df(y_st) S_st, where y_st and
     S_st = S + h sum_q A[st, q] KS[q] are the stage's state and sensitivities."""
-    x, y, c, sn, _, _, _ = _stage_state(st, s, K, h, c0, s0)  # (its velocities unused)
+    x, y, dth = s[X], s[Y], 0.0
+    for q in range(st):
+        a = _A[st, q]
+        if a != 0.0:
+            x += h * a * K[q, X]
+            y += h * a * K[q, Y]
+            dth += h * a * K[q, TH]
+    c, sn = _rotate(c0, s0, s[TH], dth)
     j = _accel_jacobian(x, y, c, sn, par, contact[0], contact[1], toe[0], toe[1])
     for col in range(sens.shape[1]):
         for i in range(N_BODY):
