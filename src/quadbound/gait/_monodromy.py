@@ -62,12 +62,8 @@ POLISH_LIMIT = 1e-6  # rad: a polishing step beyond this finds no fixed point ne
 def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
     """Rows of passive ``par`` (m, N_PAR), ``apex`` (m, 4), ``gtd`` (m, 2): the next apex into
     out_apex (m, 4), the Jacobian into jac (m, N_JAC_OUT, N_JAC_IN), the stride's status."""
-    s = np.zeros(N_FULL)
-    work = np.empty((N_WORK, N_FULL))
-    iwork = np.zeros(N_IWORK, np.int64)
-    info = np.empty(N_INFO)
-    phases = np.zeros(MAX_PHASES, np.int8)
-    rec = (np.empty(0), np.empty((0, N_FULL)), np.empty(0, np.int8), np.zeros(1, np.int64))
+    ws = stride_workspace()
+    s = ws[0]
     sens = np.zeros((N_SENS, N_JAC_IN))
     sw = np.empty((N_SWORK, N_BODY, N_JAC_IN))
     for e in range(apex.shape[0]):
@@ -78,24 +74,8 @@ def stride_jacobians(par, apex, gtd, rtol, atol, out_apex, jac, status):
             sens[APEX_STATE[q], q] = 1.0
         for i in range(N_LEGS):
             sens[SN_GAMMA + i, J_GAMMA + i] = 1.0
-        pe = par[e]
         g = gtd[e]
-        status[e], _, _ = run_passive_stride(
-            s,
-            pe,
-            g,
-            rtol,
-            atol,
-            initial_step(pe),
-            0.0,
-            0.0,
-            rec,
-            work,
-            iwork,
-            info,
-            phases,
-            (sens, sw, g),
-        )
+        status[e] = _workspace_stride(par[e], g, rtol, atol, ws, (sens, sw, g))
         for q in range(N_APEX):
             out_apex[e, q] = s[APEX_STATE[q]]
         for c in range(N_JAC_IN):
@@ -119,40 +99,43 @@ def stride_workspace():
     )
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
-def residual_sensitivities(par, targets, u, ws, r, jac, tol):
-    """The gait solver's residuals r (_newton._residual: next apex theta, xdot, thetadot minus
-    theta, Froude number, pitch rate; the apex at ``targets`` with unknowns u = (theta, gamma_b,
-    gamma_f)) and their exact Jacobian dr/du from one stride with sensitivities at rtol = atol
-    = tol; the stride's status. ``ws``: stride_workspace()."""
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _workspace_stride(par, gtd, rtol, atol, ws, var):
+    """One passive stride from ws's state (stride_workspace()) at touchdown angles gtd; ``var``:
+    the sensitivities it carries (run_stride's (sens, swork, gtd)) or None; its status."""
     s, work, iwork, info, phases, rec = ws
-    sens = np.zeros((N_SENS, 3))
-    sw = np.empty((N_SWORK, N_BODY, 3))
-    sens[TH, 0] = 1.0
-    sens[SN_GAMMA, 1] = 1.0
-    sens[SN_GAMMA + 1, 2] = 1.0
+    st, _, _ = run_passive_stride(
+        s, par, gtd, rtol, atol, initial_step(par), 0.0, 0.0, rec, work, iwork, info, phases, var
+    )
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def apex_residuals(par, targets, u, tol, ws, r, var):
+    """The gait solver's residuals r (next apex theta, xdot, thetadot minus theta, Froude
+    number, pitch rate) of one passive stride at rtol = atol = tol from the apex at ``targets``
+    with unknowns u = (theta, gamma_b, gamma_f); ``var``: its sensitivities (run_stride's) or
+    None; the stride's status. ``ws``: stride_workspace()."""
+    s = ws[0]
     s[:] = 0.0
     s[Y], s[TH], s[XD], s[THD] = targets[0], u[0], targets[1], targets[2]
-    gtd = u[1:3]
-    st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        tol,
-        tol,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-        (sens, sw, gtd),
-    )
+    st = _workspace_stride(par, u[1:3], tol, tol, ws, var)
     r[0] = s[TH] - u[0]
     r[1] = s[XD] - targets[1]
     r[2] = s[THD] - targets[2]
+    return st
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+def residual_sensitivities(par, targets, u, ws, r, jac, tol):
+    """The gait solver's residuals r (apex_residuals) and their exact Jacobian dr/du from one
+    stride with sensitivities at rtol = atol = tol; the stride's status."""
+    sens = np.zeros((N_SENS, 3))
+    sens[TH, 0] = 1.0
+    sens[SN_GAMMA, 1] = 1.0
+    sens[SN_GAMMA + 1, 2] = 1.0
+    sw = np.empty((N_SWORK, N_BODY, 3))
+    st = apex_residuals(par, targets, u, tol, ws, r, (sens, sw, u[1:3]))
     for q in range(3):
         jac[0, q] = sens[TH, q] - (1.0 if q == 0 else 0.0)
         jac[1, q] = sens[XD, q]
@@ -191,30 +174,15 @@ def _polish(par, z, tol, ws):
 def _apex_monodromy(par, z, tol, ws, jac):
     """The 4 x 4 monodromy matrix at z = (apex, gamma_b, gamma_f) into jac, from a stride with
     the apex sensitivities at rtol = atol = tol; the stride's status."""
-    s, work, iwork, info, phases, rec = ws
+    s = ws[0]
     sens = np.zeros((N_SENS, N_APEX))
-    sw = np.empty((N_SWORK, N_BODY, N_APEX))
     s[:] = 0.0
     for q in range(N_APEX):
         s[APEX_STATE[q]] = z[q]
         sens[APEX_STATE[q], q] = 1.0
+    sw = np.empty((N_SWORK, N_BODY, N_APEX))
     gtd = z[N_APEX:]
-    st, _, _ = run_passive_stride(
-        s,
-        par,
-        gtd,
-        tol,
-        tol,
-        initial_step(par),
-        0.0,
-        0.0,
-        rec,
-        work,
-        iwork,
-        info,
-        phases,
-        (sens, sw, gtd),
-    )
+    st = _workspace_stride(par, gtd, tol, tol, ws, (sens, sw, gtd))
     for q in range(N_APEX):
         for c in range(N_APEX):
             jac[q, c] = sens[APEX_STATE[q], c] if st == OK else math.nan

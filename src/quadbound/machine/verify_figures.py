@@ -51,24 +51,19 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
     for ax in axes[1]:
         ax.set_xlabel("apex (stride)")
     axes[0, 0].legend(fontsize=8)
-    status = "fell: " + result["reason"] if result["fell"] else "ran all strides"
     fig.suptitle(
-        f"Apex states per stride ({result['strides_completed']} strides, {status}; "
+        f"Apex states per stride ({result['strides_completed']} strides, {run_status(result)}; "
         f"law: {result['law']}, swing: {result['swing']})",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(folder / FIGURES[0], dpi=90)
-    plt.close(fig)
+    save_figure(fig, folder / FIGURES[0], plt)
 
     t = np.asarray(out.t)
     tq = np.asarray(out.torque, dtype=float).reshape(-1, 2)
     sp = np.asarray(out.speed, dtype=float).reshape(-1, 2)
     stance = np.asarray(out.stance, dtype=bool).reshape(-1, 2)
     # the last three strides (the whole run is too dense to read); the peaks are the run's
-    times = out.apex_times
-    t0 = times[-4] if len(times) > 3 else 0.0
-    keep = t >= t0
+    keep = _last_three_strides(out)
     t, tq, sp, stance = t[keep], tq[keep], sp[keep], stance[keep]
     lim = result["limits"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
@@ -94,21 +89,14 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         (a2, lim["speed_continuous"], lim["speed_peak"], "rad/s"),
     )
     for a, cont, peak, unit in pairs:
+        limits = (
+            (cont, "continuous", {"color": "tab:orange", "ls": "--", "lw": 1}),
+            (peak, "peak", {"color": "tab:red", "ls": ":", "lw": 1.2}),
+        )
         for sgn in (1, -1):
-            a.axhline(
-                sgn * cont,
-                color="tab:orange",
-                ls="--",
-                lw=1,
-                label=f"continuous {cont:.3g} {unit}" if sgn > 0 else None,
-            )
-            a.axhline(
-                sgn * peak,
-                color="tab:red",
-                ls=":",
-                lw=1.2,
-                label=f"peak {peak:.3g} {unit}" if sgn > 0 else None,
-            )
+            for value, name, style in limits:
+                label = f"{name} {value:.3g} {unit}" if sgn > 0 else None
+                a.axhline(sgn * value, **style, label=label)
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, 1.02))
     a1.set_ylabel("hip torque per physical hip (N m)")
@@ -124,9 +112,7 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
         f"rms {result['hip_speed_rms']:.3g} rad/s)",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(folder / FIGURES[1], dpi=90)
-    plt.close(fig)
+    save_figure(fig, folder / FIGURES[1], plt)
 
     motor_figure(folder / FIGURES[2], out, result, plt)
     _strip(folder / FIGURES[3], out, machine, plt)
@@ -136,6 +122,24 @@ def figures(folder: Path, out, result: dict, machine: Machine, spec) -> None:
             f"MuJoCo's renderer: {why}; verify_frames.png draws the frames "
             "from the body poses instead"
         )
+
+
+def run_status(result: dict) -> str:
+    """How the run ended, for a figure's title."""
+    return "fell: " + result["reason"] if result["fell"] else "ran all strides"
+
+
+def save_figure(fig, path: Path, plt, **savefig) -> None:
+    """Lay out, write (at the figures' 90 dpi) and close ``fig``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=90, **savefig)
+    plt.close(fig)
+
+
+def _last_three_strides(out) -> np.ndarray:
+    """Which samples of the run are in its last three strides (all of a shorter run)."""
+    times = out.apex_times
+    return np.asarray(out.t) >= (times[-4] if len(times) > 3 else 0.0)
 
 
 def _last_strides(out, strides: float = 1.5) -> list:
@@ -176,9 +180,7 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
     tc, tp = lim["torque_continuous"] * to_motor, lim["torque_peak"] * to_motor
     wc, wp = lim["speed_continuous"] * g, lim["speed_peak"] * g
     stall, w0 = mot.get("stall_torque", math.nan) * to_motor, mot.get("no_load_speed", math.nan) * g
-    t = np.asarray(out.t)
-    times = out.apex_times
-    keep = t >= (times[-4] if len(times) > 3 else 0.0)
+    keep = _last_three_strides(out)
     tq = np.abs(np.asarray(out.torque, dtype=float).reshape(-1, 2)[keep]) * to_motor
     cmd = np.abs(np.asarray(out.torque_commanded, dtype=float).reshape(-1, 2)[keep]) * to_motor
     sp = np.abs(np.asarray(out.speed, dtype=float).reshape(-1, 2)[keep]) * g
@@ -229,42 +231,20 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
             label="MuJoCo, commanded beyond the drive",
         )
     m = result["margins"]
-    ax.plot(
-        [m["speed_rms"]["value"] * g],
-        [m["torque_rms"]["value"] * to_motor],
-        "*",
-        ms=13,
-        color="tab:blue",
-        mec="k",
-        label="MuJoCo RMS point (commanded torque)",
-    )
-    ax.plot(
-        [m["speed_peak"]["value"] * g],
-        [result["hip_torque_applied_peak"] * to_motor],
-        "^",
-        ms=9,
-        color="tab:blue",
-        mec="k",
-        label="MuJoCo peaks (applied)",
+    _rms_and_peaks(
+        ax,
+        (m["speed_rms"]["value"] * g, m["torque_rms"]["value"] * to_motor),
+        (m["speed_peak"]["value"] * g, result["hip_torque_applied_peak"] * to_motor),
+        "tab:blue",
+        ("MuJoCo RMS point (commanded torque)", "MuJoCo peaks (applied)"),
     )
     if math.isfinite(model.get("hip_torque_rms", math.nan)):
-        ax.plot(
-            [model.get("hip_speed_rms", math.nan) * g],
-            [model["hip_torque_rms"] * to_motor],
-            "*",
-            ms=13,
-            color="tab:purple",
-            mec="k",
-            label="model RMS point",
-        )
-        ax.plot(
-            [model["hip_speed"] * g],
-            [model["hip_torque_peak"] * to_motor],
-            "^",
-            ms=9,
-            color="tab:purple",
-            mec="k",
-            label="model peaks",
+        _rms_and_peaks(
+            ax,
+            (model.get("hip_speed_rms", math.nan) * g, model["hip_torque_rms"] * to_motor),
+            (model["hip_speed"] * g, model["hip_torque_peak"] * to_motor),
+            "tab:purple",
+            ("model RMS point", "model peaks"),
         )
     top = np.nanmax([tp, tc]) * 1.5
     ax.set_xlim(0.0, w_top)
@@ -278,9 +258,15 @@ def motor_figure(path: Path, out, result: dict, plt) -> None:
         f"hip speed x g_p (g_p {g:.4g}, n_g {n:.3g})",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=90, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, plt, bbox_inches="tight")
+
+
+def _rms_and_peaks(ax, rms, peaks, color: str, labels: tuple[str, str]) -> None:
+    """One run's RMS point (a star) and peaks (a triangle), each (speed, torque) at the motor."""
+    for (speed, torque), marker, ms, label in zip(
+        (rms, peaks), ("*", "^"), (13, 9), labels, strict=True
+    ):
+        ax.plot([speed], [torque], marker, ms=ms, color=color, mec="k", label=label)
 
 
 def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
@@ -322,6 +308,4 @@ def _strip(path: Path, out, machine: Machine, plt, count: int = 10) -> None:
         "(a swinging toe below the ground: its contact is off, as a folded leg)",
         fontsize=9,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, plt)
