@@ -49,37 +49,22 @@ def _grid_dims(design) -> tuple[str, str]:
 
 def index_map(design) -> Figure:
     """Fig. 17: e*, the best payload and the P.I. over the shape grid, the optimum starred."""
-    from ..study import plot_study
-
-    x, y = _grid_dims(design)
-    names = tuple(INDEX_PANELS)
     w_e, w_p = design.inputs.weights
     m = design.inputs.target_mass
-    fig = plot_study(
-        design.shapes,
-        names,
-        x=x,
-        y=y,
-        stars=False,
+    return _grid_maps(
+        design,
+        INDEX_PANELS,
         title=f"Fig. 17: performance index, target m = {m:g} kg, w_e = {w_e:g}, w_p = {w_p:g}",
         missing="infeasible: no gait, no drive, or no machine gait",
+        marks=_machine_marks,
     )
-    axes, bars = _main_axes(fig, len(names))
-    ox, oy = _optimum_xy(design, x, y)
-    for ax, name in zip(axes, names, strict=True):
-        ax.plot([ox], [oy], clip_on=False, label="optimum (max P.I.)", **STAR)
-        _machine_marks(ax, design, x, y)
-        ax.set_title(INDEX_PANELS[name][0], fontsize=10)
-    for bar, name in zip(bars, names, strict=False):
-        bar.set_ylabel(INDEX_PANELS[name][1])
-    axes[-1].legend(loc="upper right", fontsize=8, framealpha=0.9)
-    return fig
 
 
+# each panel's (title, colorbar label)
 MACHINE_PANELS = {
-    "machine_torque_rms_ratio": "RMS hip torque, machine / template",
-    "machine_torque_peak_ratio": "peak hip torque, machine / template",
-    "machine_speed_peak_ratio": "peak hip speed, machine / template",
+    "machine_torque_rms_ratio": ("RMS hip torque, machine / template", "ratio"),
+    "machine_torque_peak_ratio": ("peak hip torque, machine / template", "ratio"),
+    "machine_speed_peak_ratio": ("peak hip speed, machine / template", "ratio"),
 }
 
 
@@ -87,35 +72,42 @@ def machine_demand_maps(design) -> list[Figure]:
     """The machine model's hip demand over the template's at every shape it evaluated
     (design/on_machine.py: the screen's and the full evaluations'), the optimum starred; none
     where the design did not use the machine model."""
+    first = next(iter(MACHINE_PANELS))
+    if first not in design.shapes or not np.isfinite(design.shapes[first].values).any():
+        return []
+    legs = design.inputs.checks.leg_mass_fraction
+    return [
+        _grid_maps(
+            design,
+            MACHINE_PANELS,
+            title=f"The machine model's hip demand over the template's, legs {legs:.1%} of the "
+            "robot each",
+            missing="not evaluated on the machine model",
+            cmap="magma",
+        )
+    ]
+
+
+def _grid_maps(design, panels: dict, *, marks=None, **plot) -> Figure:
+    """plot_study's heatmaps of the design's shapes over its grid, a panel per variable of
+    ``panels`` ({name: (title, colorbar label)}), the optimum starred on each, ``marks(ax,
+    design, x, y)`` drawn on each where given; ``plot`` plot_study's keywords."""
     from ..study import plot_study
 
-    names = tuple(MACHINE_PANELS)
-    if (
-        not all(n in design.shapes for n in names)
-        or not np.isfinite(design.shapes[names[0]].values).any()
-    ):
-        return []
     x, y = _grid_dims(design)
-    fig = plot_study(
-        design.shapes,
-        names,
-        x=x,
-        y=y,
-        stars=False,
-        cmap="magma",
-        title=f"The machine model's hip demand over the template's, legs "
-        f"{design.inputs.checks.leg_mass_fraction:.1%} of the robot each",
-        missing="not evaluated on the machine model",
-    )
+    names = tuple(panels)
+    fig = plot_study(design.shapes, names, x=x, y=y, stars=False, **plot)
     axes, bars = _main_axes(fig, len(names))
     ox, oy = _optimum_xy(design, x, y)
     for ax, name in zip(axes, names, strict=True):
         ax.plot([ox], [oy], clip_on=False, label="optimum (max P.I.)", **STAR)
-        ax.set_title(MACHINE_PANELS[name], fontsize=10)
-    for bar in bars[: len(names)]:
-        bar.set_ylabel("ratio")
+        if marks is not None:
+            marks(ax, design, x, y)
+        ax.set_title(panels[name][0], fontsize=10)
+    for bar, name in zip(bars, names, strict=False):
+        bar.set_ylabel(panels[name][1])
     axes[-1].legend(loc="upper right", fontsize=8, framealpha=0.9)
-    return [fig]
+    return fig
 
 
 def _machine_marks(ax, design, x: str, y: str) -> None:
