@@ -163,16 +163,10 @@ class LegOptions(OptionGroup):
     def checked(self) -> dict[str, float]:
         """:meth:`ratios` after LegModel's checks (ParameterError naming a bad ratio)."""
         from ..robot import LegModel
+        from ..robot.build import of_robot_ratios
 
-        names = {
-            "leg_mass": "mass",
-            "leg_inertia": "inertia",
-            "leg_com": "com",
-            "foot_mass": "foot_mass",
-            "foot_radius": "foot_radius",
-        }
         given = self.ratios()
-        LegModel.of_robot(1.0, 1.0, **{names[k]: v for k, v in given.items()})
+        LegModel.of_robot(1.0, 1.0, **of_robot_ratios(given))
         return given
 
     def check_fields(self) -> dict[str, Any]:

@@ -216,6 +216,21 @@ def describe(
     )
 
 
+# the leg's ratios by describe's (and the CLI's) names -> LegModel.of_robot's parameter names
+LEG_RATIO_NAMES = {
+    "leg_mass": "mass",
+    "leg_inertia": "inertia",
+    "leg_com": "com",
+    "foot_mass": "foot_mass",
+    "foot_radius": "foot_radius",
+}
+
+
+def of_robot_ratios(given: dict) -> dict[str, float]:
+    """Leg ratios ``given`` by describe's names (leg_mass, ...) as LegModel.of_robot's keywords."""
+    return {LEG_RATIO_NAMES[k]: float(v) for k, v in given.items()}
+
+
 def description_of(sheet: dict, *, hip_width: float | None = None, **leg) -> RobotDescription:
     """design.json's robot: its ``"robot"`` entry, else (an older file) :func:`describe`;
     leg ratios and a hip width (over l0) given here replace the file's."""
@@ -238,14 +253,7 @@ def description_of(sheet: dict, *, hip_width: float | None = None, **leg) -> Rob
     )
     if lg.mass == 0.0:
         current.update(inertia=LEG_INERTIA, com=LEG_COM, foot_mass=FOOT_MASS)
-    names = {
-        "leg_mass": "mass",
-        "leg_inertia": "inertia",
-        "leg_com": "com",
-        "foot_mass": "foot_mass",
-        "foot_radius": "foot_radius",
-    }
-    current.update({names[k]: float(v) for k, v in given.items()})
+    current.update(of_robot_ratios(given))
     return desc.with_leg(**current)
 
 
