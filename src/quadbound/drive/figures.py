@@ -52,6 +52,19 @@ def _fit_label(fit, unit: str = "") -> str:
     return f"refit C = {fit.factor:.4g}{unit} (R²log {fit.r2_log:.2f}, ×/÷{fit.scatter:.2f})"
 
 
+def _fit_lines(ax, xs, law, fit, x_scale: float = 1.0) -> None:
+    """The one-factor law C law(x) with the refit C (solid black) and the paper's (dashed red),
+    drawn at ``xs * x_scale``."""
+    ax.plot(xs * x_scale, fit.factor * law(xs), "k-", lw=2, label=_fit_label(fit))
+    ax.plot(xs * x_scale, fit.paper * law(xs), "r--", lw=2, label=f"paper C = {fit.paper:g}")
+
+
+def _log_axes(ax, **labels) -> None:
+    """Log-log axes with ``labels`` (xlabel, ylabel, title) and a grid at every tick."""
+    ax.set(xscale="log", yscale="log", **labels)
+    ax.grid(True, which="both", alpha=0.3)
+
+
 def fig10_stall_torque(
     motors: MotorCatalogue | None = None, report: FitReport | None = None
 ) -> Figure:
@@ -74,16 +87,13 @@ def fig10_stall_torque(
             label=f"{maker} ({sel.sum()}){'' if fitted else ', not fitted'}",
         )
     xs = np.geomspace(x.min(), x.max(), 50)
-    ax.plot(xs, fit.factor * xs, "k-", lw=2, label=_fit_label(fit))
-    ax.plot(xs, fit.paper * xs, "r--", lw=2, label=f"paper C = {fit.paper:g}")
-    ax.set(
-        xscale="log",
-        yscale="log",
+    _fit_lines(ax, xs, lambda v: v, fit)
+    _log_axes(
+        ax,
         xlabel="motor size $m_m g s_m$ (N m)",
         ylabel=r"stall torque $\tau_{stall}$ (N m)",
         title=r"Fig. 10: $\tau_{stall} = C\, m_m g s_m$",
     )
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
 
@@ -109,17 +119,14 @@ def fig11_gearhead_speed(
             label=f"maxon {kind} ({sel.sum()})",
         )
     xs = np.geomspace(s.min(), s.max(), 50)
-    ax.plot(xs * 1e3, fit.factor * np.sqrt(G / xs), "k-", lw=2, label=_fit_label(fit))
-    ax.plot(xs * 1e3, fit.paper * np.sqrt(G / xs), "r--", lw=2, label=f"paper C = {fit.paper:g}")
-    ax.set(
-        xscale="log",
-        yscale="log",
+    _fit_lines(ax, xs, lambda v: np.sqrt(G / v), fit, x_scale=1e3)
+    _log_axes(
+        ax,
         xlabel="gearhead size $s = (\\pi r^2 L_1)^{1/3}$ (mm)",
         ylabel=r"max continuous input speed $\omega_g$ (rad/s)",
         title=r"Fig. 11: $\omega_g = C \sqrt{g/s}$",
     )
     _plain_log(ax.xaxis)
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
 
@@ -191,14 +198,12 @@ def fig13_body_density(
         lw=2,
         label=f"paper: ρ = {PAPER_BODY_DENSITY} kg/m³",
     )
-    ax.set(
-        xscale="log",
-        yscale="log",
+    _log_axes(
+        ax,
         xlabel="body mass m (kg)",
         ylabel="leg length $l_0$ (m)",
         title=r"Fig. 13: $m = \rho\, l_0^3$",
     )
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     return fig
 
@@ -236,14 +241,12 @@ def fig14_gear_mass(pairs: DrivePairs | None = None, report: FitReport | None = 
     text = f"refit $(g_p/{ref.factor:.4g})^{{{exp.factor:.3f}}}$ (R²log {exp.r2_log:.2f})"
     ax.plot(gs, (gs / ref.factor) ** exp.factor, "k-", lw=2, label=text)
     ax.plot(gs, (gs / ref.paper) ** exp.paper, "r--", lw=2, label="paper $(g_p/124.6)^{1/5}$")
-    ax.set(
-        xscale="log",
-        yscale="log",
+    _log_axes(
+        ax,
         xlabel="reduction ratio $g_p$",
         ylabel="unit mass increase $m_g / m_m$",
         title="Fig. 14: gearhead mass relative to motor mass, eq. (54)",
     )
-    ax.grid(True, which="both", alpha=0.3)
     legend = ax.legend(fontsize=8, loc="upper left")
     handle = legend.legend_handles[0]
     if handle is not None:
