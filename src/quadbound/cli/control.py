@@ -21,7 +21,7 @@ from ..control._law import ANGLE_LIMITS, INPUT_WEIGHTS, STATE_WEIGHTS, law_of
 from ..control._linear import describe_multipliers
 from ..errors import ParameterError
 from ..serialize import json_safe
-from .format import check_plot_path, save_figure
+from .format import check_plot_path, columns_table, save_figure
 from .format import console as format_console
 from .options import PRONK, ApexOptions, Json, LossOptions, ShapeOptions, grouped
 from .robot import resolve
@@ -55,16 +55,14 @@ def _matrix_table(title: str, rows, matrix, cols) -> Table:
 
 
 def _basin_table(basin) -> Table:
-    table = Table(
-        title=f"recovery basin: apex error ||x - x*||_2 <= {basin.tolerance:g} within "
+    heads = ("perturbation", "range", "starts", "closed loop", "open loop", "saturated")
+    table = columns_table(
+        f"recovery basin: apex error ||x - x*||_2 <= {basin.tolerance:g} within "
         f"{basin.strides} strides (fraction of starts)",
+        (*heads, "failed", "diverged", "slowest"),
+        left=("perturbation", "range"),
         title_justify="left",
     )
-    for head in ("perturbation", "range", "starts", "closed loop", "open loop", "saturated"):
-        table.add_column(head, justify="left" if head in ("perturbation", "range") else "right")
-    table.add_column("failed", justify="right")
-    table.add_column("diverged", justify="right")
-    table.add_column("slowest", justify="right")
     for row in basin.table():
         table.add_row(
             row["perturbation"],

@@ -19,6 +19,7 @@ from ..design.progress import wanted as wanted_lines
 from ..errors import ParameterError, check_member
 from ..study import SweepProgress
 from ..study.grid import parse_values
+from .format import columns_table
 from .format import console as format_console
 from .options import (
     APEX,
@@ -405,12 +406,12 @@ def _mujoco_table(result) -> Table | None:
         "speed_peak": "Hip speed peak",
     }
     orbit = r.record.get("machine_demand") or {}
-    table = Table(
-        title=f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the machine "
-        "model's orbit, the sheet's prediction, the rating"
+    table = columns_table(
+        f"In MuJoCo (candidate {c.rank}, 30 strides): measured, the machine "
+        "model's orbit, the sheet's prediction, the rating",
+        ("Quantity", "MuJoCo", "Orbit", "Sheet", "Rating", "Margin", "Units"),
+        left=("Quantity", "Units"),
     )
-    for col in ("Quantity", "MuJoCo", "Orbit", "Sheet", "Rating", "Margin", "Units"):
-        table.add_column(col, justify="left" if col in ("Quantity", "Units") else "right")
     for key, name in names.items():
         m = margins.get(key)
         if m:

@@ -17,7 +17,7 @@ from .. import defaults
 from ..drive.catalogue import load_actuators, load_bodies, load_gearheads, load_motors
 from ..drive.limits import DriveLimits
 from ..errors import ParameterError, check_member, check_positive
-from .format import add
+from .format import add, columns_table
 from .format import console as format_console
 from .options import (
     APEX,
@@ -207,19 +207,11 @@ def fit(
         report = shipped_fit_report()
     else:
         report = fit_report(load_motors(motors) if motors else None, load_gearheads(gearheads))
-    table = Table(title="scaling factors: refit vs paper (Table 3, eq. 54, Fig. 13)")
-    for c in (
-        "factor",
-        "law",
-        "refit",
-        "95% CI",
-        "paper",
-        "refit/paper",
-        "R² log",
-        "n",
-        "scatter ×/÷",
-    ):
-        table.add_column(c, justify="left" if c in ("factor", "law") else "right")
+    table = columns_table(
+        "scaling factors: refit vs paper (Table 3, eq. 54, Fig. 13)",
+        ("factor", "law", "refit", "95% CI", "paper", "refit/paper", "R² log", "n", "scatter ×/÷"),
+        left=("factor", "law"),
+    )
     for f in report.fits:
         table.add_row(
             f.name,
@@ -380,12 +372,12 @@ def fig12(
     losses = loss.losses()
     froude = np.linspace(froude_min, froude_max, points)
     demand = gait_demand(shape, froude, apex_height, pitch_rate, losses)
-    table = Table(
-        title=f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
-        f"{apex_height:g}, pitch rate {pitch_rate:g})"
+    table = columns_table(
+        f"hip demand per physical hip (r {r:g}, p {p:g}, j {j:g}, y* "
+        f"{apex_height:g}, pitch rate {pitch_rate:g})",
+        ("Fr", "gait", "tau*", "omega*", "status"),
+        left=("gait", "status"),
     )
-    for c in ("Fr", "gait", "tau*", "omega*", "status"):
-        table.add_column(c, justify="left" if c in ("gait", "status") else "right")
     for i, fr in enumerate(demand.froude):
         ok = demand.ok[i]
         table.add_row(

@@ -19,6 +19,7 @@ from ..errors import ParameterError
 from ..gait.family import MAX_POINTS, PARAMETERS, GaitCurve, trace_family
 from ..gait.family_output import plot_curve, write_curve
 from ..gait.fixedpoint import find_gait
+from .format import columns_table
 from .format import console as format_console
 from .options import PRONK, ApexOptions, Json, ShapeOptions, grouped
 
@@ -44,16 +45,12 @@ def parse_vary(spec: str) -> tuple[str, float, float]:
 
 
 def _events_table(curve: GaitCurve) -> Table:
-    table = Table(title=f"{len(curve)} points; events", title_justify="left")
-    for head in (
-        "event",
-        curve.parameter,
-        "theta* (deg)",
-        "gamma_b (deg)",
-        "gamma_f (deg)",
-        "detail",
-    ):
-        table.add_column(head, justify="left" if head in ("event", "detail") else "right")
+    table = columns_table(
+        f"{len(curve)} points; events",
+        ("event", curve.parameter, "theta* (deg)", "gamma_b (deg)", "gamma_f (deg)", "detail"),
+        left=("event", "detail"),
+        title_justify="left",
+    )
     for e in curve.events:
         table.add_row(
             e.kind, f"{e.value:.10g}", *(f"{math.degrees(v):.5g}" for v in e.unknowns), e.detail

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
+from rich.table import Table
 
 from ..errors import ParameterError
 from .errors import friendly
@@ -46,6 +47,15 @@ def fmt(value, digits: int = 4) -> str:
     if value is None:
         return "-"
     return f"{0.0 if abs(value) < 1e-9 else value:.{digits}g}"
+
+
+def columns_table(title: str, heads, *, left=(), **options) -> Table:
+    """A rich Table (``title``, ``options``) with a column per head: left-justified where the head
+    is in ``left``, right-justified otherwise."""
+    table = Table(title=title, **options)
+    for head in heads:
+        table.add_column(head, justify="left" if head in left else "right")
+    return table
 
 
 def check_plot_path(option: str, path: Path | None) -> None:

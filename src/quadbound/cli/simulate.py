@@ -18,7 +18,7 @@ from rich.table import Table
 
 from ..errors import ParameterError, check_finite, check_interval
 from ..gait import StrideStatus
-from .format import check_plot_path, fmt, save_figure
+from .format import check_plot_path, columns_table, fmt, save_figure
 from .format import console as format_console
 from .options import (
     PRONK,
@@ -216,9 +216,11 @@ def _summary_lines(summary: dict, robot) -> list[str]:
 def _apex_table(summary: dict) -> Table:
     si = summary.get("si")
     apex, columns = (si["apex"], APEX_COLUMNS_SI) if si else (summary["apex"], APEX_COLUMNS)
-    table = Table(title="apex at the end of each stride" + ("" if si else " (dimensionless)"))
-    for head in ("stride", "phases", *(c[0] for c in columns)):
-        table.add_column(head, justify="left" if head == "phases" else "right")
+    table = columns_table(
+        "apex at the end of each stride" + ("" if si else " (dimensionless)"),
+        ("stride", "phases", *(c[0] for c in columns)),
+        left=("phases",),
+    )
     for i, phases in enumerate(summary["phases"]):
         values = (math.degrees(apex[key][i]) if deg else apex[key][i] for _, key, deg in columns)
         table.add_row(str(i + 1), phases, *map(fmt, values))
