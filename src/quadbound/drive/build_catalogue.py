@@ -24,6 +24,7 @@ from .catalogue import (
     BodyCatalogue,
     GearheadCatalogue,
     MotorCatalogue,
+    cylinder_size,
 )
 
 DEFAULT_RAW = Path(__file__).resolve().parents[4] / "shared" / "data"
@@ -240,7 +241,7 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
     maxon, dropped = _maxon(raw)
     tmotor = _tmotor(raw)
     known = [r for r in faulhaber if r.get("length_m")]
-    sizes = [math.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"]) for r in known]
+    sizes = [cylinder_size(r["diameter_m"], r["length_m"]) for r in known]
     rho_m = fit_density([r["mass_kg"] for r in known], sizes)
     records = maxon + faulhaber + tmotor
     ambiguous = _unique_codes(records)
@@ -248,7 +249,7 @@ def build_motors(raw: Path) -> tuple[MotorCatalogue, dict]:
     for i, r in enumerate(records):
         _fill(cols, i, **r)
         if "length_m" in r:
-            size = math.cbrt(math.pi * (r["diameter_m"] / 2) ** 2 * r["length_m"])
+            size = cylinder_size(r["diameter_m"], r["length_m"])
             _fill(cols, i, size_m=size, size_source="volume")
         else:
             size = math.cbrt(r["mass_kg"] / rho_m)
@@ -295,7 +296,7 @@ def build_gearheads(raw: Path) -> tuple[GearheadCatalogue, dict]:
                 version=r["version"],
                 diameter_m=d,
                 length_m=length,
-                size_m=math.cbrt(math.pi * (d / 2) ** 2 * length),
+                size_m=cylinder_size(d, length),
                 mass_kg=float(r["weight_g"]) * 1e-3,
                 reduction=float(r["reduction_absolute"]),
                 reduction_nominal=float(r["reduction_nominal"]),

@@ -314,6 +314,11 @@ _ID_KIND_DOC = (
 )
 
 
+def cylinder_size(diameter: float, length: float) -> float:
+    """The characteristic length of a cylinder: the cube root of its volume pi r^2 l."""
+    return math.cbrt(math.pi * (diameter / 2) ** 2 * length)
+
+
 def _order_col():
     return col(_ORDER_CODE_DOC, kind="str", required=False, nullable=True, default=None)
 
@@ -429,7 +434,7 @@ class MotorCatalogue(_Orderable, _Catalogue):
                         Problem(line, "size_density_kg_m3", "needed with size_source mass_density")
                     )
             elif volume_known:
-                cols["size_m"][i] = math.cbrt(math.pi * (d / 2) ** 2 * length)
+                cols["size_m"][i] = cylinder_size(d, length)
                 cols["size_source"][i] = "volume"
             else:
                 rho = rho if math.isfinite(rho) else density
@@ -499,7 +504,7 @@ class GearheadCatalogue(_Orderable, _Catalogue):
         for i in range(len(lines)):
             if not math.isfinite(cols["size_m"][i]):
                 d, length = cols["diameter_m"][i], cols["length_m"][i]
-                cols["size_m"][i] = math.cbrt(math.pi * (d / 2) ** 2 * length)
+                cols["size_m"][i] = cylinder_size(d, length)
 
 
 @dataclass(frozen=True, eq=False)
