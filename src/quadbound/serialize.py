@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,13 @@ def json_safe(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+def record_dict(record, **entries) -> dict:
+    """A result record's to_dict: the dataclass's fields (dataclasses.asdict) with ``entries``
+    put over them (a field keeps its place, a new key comes last), tuples as lists."""
+    d = {**asdict(record), **entries}
+    return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
 
 
 def write_json(path, obj, *, indent: int | None = 1) -> None:

@@ -33,7 +33,7 @@ reported beside it, and ``hip_torque_with_ground`` is the torque that would also
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -47,6 +47,7 @@ from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
 from ..numerics import newton
+from ..serialize import record_dict
 from ..status import TextStatus, of_stage
 from ._energetics import (
     GroundMethod,
@@ -149,13 +150,14 @@ class ActiveGait(WithStatus):
         return self.hip_torque_estimate / self.hip_torque - 1.0
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d["shape"] = self.shape.to_dict()
-        d["losses"] = self.losses.to_dict()
-        d["status"] = str(self.status)
-        d["ok"] = self.ok
-        d["torque_error"] = self.torque_error if self.ok else math.nan
-        return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
+        return record_dict(
+            self,
+            shape=self.shape.to_dict(),
+            losses=self.losses.to_dict(),
+            status=str(self.status),
+            ok=self.ok,
+            torque_error=self.torque_error if self.ok else math.nan,
+        )
 
 
 def _energy(apex, shape):

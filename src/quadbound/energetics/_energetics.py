@@ -46,7 +46,7 @@ profile (zero speed and acceleration at both ends) with peak speed 15/8 |dphi| /
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
@@ -60,6 +60,7 @@ from ..gait.fixedpoint import FixedPoint
 from ..gait.stride import ATOL, RTOL
 from ..model import dynamics as dyn
 from ..model.params import Robot, Shape
+from ..serialize import record_dict
 from ..status import OK, TextStatus, of_stage, stage_codes
 from ._losses import Losses, check_losses
 from ._stance import (
@@ -248,12 +249,13 @@ class Energetics:
         return self.coulomb_loss_eq35 + sum(self.viscous_loss_leg)
 
     def to_dict(self) -> dict:
-        d = asdict(self)
-        d["losses"] = self.losses.to_dict()
-        d["shape"] = self.shape.to_dict()
-        d["swing"] = str(self.swing)
-        d["mechanical_loss_eq35"] = self.mechanical_loss_eq35
-        return {key: list(v) if isinstance(v, tuple) else v for key, v in d.items()}
+        return record_dict(
+            self,
+            losses=self.losses.to_dict(),
+            shape=self.shape.to_dict(),
+            swing=str(self.swing),
+            mechanical_loss_eq35=self.mechanical_loss_eq35,
+        )
 
     def to_si(self, robot: Robot) -> dict:
         """SI values for ``robot``, which must have the gait's shape: energies in J, power in W,

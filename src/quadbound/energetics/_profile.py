@@ -66,6 +66,7 @@ from ..gait.status import StrideStatus
 from ..gait.stride import simulate
 from ..model.params import Shape
 from ..numerics import leg_pair
+from ..serialize import record_dict
 
 SAMPLE_DT = 5e-3  # sqrt(l0/g): ~500 samples a stride (sampling errors: the module docstring)
 
@@ -103,7 +104,7 @@ class StrideProfile:
         return {k: np.asarray(v, float) for k, v in asdict(self).items() if k in PER_LEG_TORQUE}
 
     def to_dict(self) -> dict:
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+        return record_dict(self)
 
 
 PER_LEG_TORQUE = (
