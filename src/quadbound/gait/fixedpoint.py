@@ -34,7 +34,7 @@ from . import _kernel as k
 from . import _solver
 from ._monodromy import monodromy_rows, passive_rows
 from .status import WithStatus, phase_string
-from .stride import ATOL, RTOL, map_apex
+from .stride import ATOL, RTOL, blank_failed, map_apex
 
 FD_STEP = _solver.FD_STEP
 STABILITY_STEP = 1e-5
@@ -440,10 +440,7 @@ def _linearised_rows(par, apex, gtd, polish):
         jac,
         polished,
     )
-    bad = status != k.OK
-    out[bad] = np.nan
-    info[bad, : k.I_STEPS] = np.nan
-    jac[bad] = np.nan
+    blank_failed(status, info, out, jac)
     return out, info, status, phases, nph, polished.astype(bool), jac
 
 

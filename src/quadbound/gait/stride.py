@@ -58,10 +58,17 @@ def map_apex(par, apex, gtd, *, n_states=dyn.N_BODY, rtol=RTOL, atol=ATOL):
         phases,
         nph,
     )
-    bad = status != k.OK
-    out_apex[bad] = np.nan
-    info[bad, : k.I_STEPS] = np.nan
+    blank_failed(status, info, out_apex)
     return out_apex, info, extra, status, phases, nph
+
+
+def blank_failed(status, info, *rows) -> None:
+    """NaN, in place, in the rows of a batch whose stride failed (status != OK): in each array of
+    ``rows``, and in ``info``'s columns before I_STEPS (the step counts stay)."""
+    bad = status != k.OK
+    for a in rows:
+        a[bad] = np.nan
+    info[bad, : k.I_STEPS] = np.nan
 
 
 @dataclass(frozen=True)
