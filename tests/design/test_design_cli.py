@@ -167,8 +167,8 @@ def test_the_sweeps_records_are_the_heartbeats_stages():
         "solving gaits 0/4",
         "solving gaits 2/4 (0 without a gait)",
         "solving gaits 4/4 (1 without a gait)",
-        "sizing the catalogue drives at every shape, the optimum and the best shapes on the "
-        "machine model, sensitivities",
+        "sizing the catalogue drives at every shape, every shape on the machine model, the "
+        "optimum, sensitivities",
     ]
 
 

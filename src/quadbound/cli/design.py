@@ -463,6 +463,6 @@ def _sweep_stage(beat, at: SweepProgress) -> None:
     beat.stage(f"solving gaits {at.done}/{at.total}{failed}")
     if at.done == at.total:
         beat.stage(
-            "sizing the catalogue drives at every shape, the optimum and the best shapes "
-            "on the machine model, sensitivities"
+            "sizing the catalogue drives at every shape, every shape on the machine model, "
+            "the optimum, sensitivities"
         )

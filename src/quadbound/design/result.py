@@ -142,8 +142,9 @@ class Design:
     robot: RobotDescription | None = None  # the optimum as built (robot.xml, verify read it)
     screening: tuple = ()  # (Candidate, Screening) pairs of the machine check, best first
     control: DesignControl | None = None  # the stride controller of the optimum's gait
-    # the best shapes evaluated on the machine model (design/on_machine.py), by flat index: the
-    # last evaluation of each (a shape whose best drive changed is evaluated again)
+    # the shapes evaluated on the machine model (design/on_machine.py), by flat index: every
+    # shape's screen, replaced by its full evaluation where it was evaluated in full (the
+    # last of each: a shape whose best drive changed is evaluated again)
     machine: dict = field(default_factory=dict)
 
     @property

@@ -131,9 +131,10 @@ def design(
     designs (a callable taking a list of :class:`Candidate` and returning their
     :class:`Screening`, e.g. quadbound.machine.loop.mujoco_screen()); the design is then the
     best that passes (the best, with its failed screening, when none does). ``on_machine``:
-    the ``candidates`` best evaluated on the machine model first, their drives sized again on
-    its demand (design/on_machine.py; default: with a ``screen`` and legs with mass); ``log``
-    gets a line per shape so evaluated.
+    every shape screened on the machine model and the ``candidates`` best evaluated on it in
+    full, the drives sized again on its demand (design/on_machine.py; default: with a
+    ``screen`` and legs with mass); ``log`` gets the screen's line and a line per shape
+    evaluated in full.
 
     Raises ParameterError on bad input and when no evaluation is feasible (naming the reasons).
     """
@@ -454,8 +455,9 @@ def _on_machine(
     inputs: DesignInputs,
     log=None,
 ):
-    """The ``count`` best shapes after their evaluation on the machine model (design/
-    on_machine.py), their points' sheets with the machine's demand; and the evaluations."""
+    """The ``count`` best shapes after every shape's screen and their full evaluation on the
+    machine model (design/on_machine.py), their points' sheets with the machine's demand; and
+    the evaluations."""
     leg = inputs.to_dict()
 
     def choose(n: int) -> list:
