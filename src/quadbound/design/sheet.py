@@ -190,16 +190,21 @@ class DesignSheet:
         }
 
     @property
-    def binding_use(self) -> str:
-        """The largest of the drive's use ratios (RMS torque, peak torque, speed, motor line)."""
-        uses = {
+    def uses(self) -> dict[str, float]:
+        """The drive's use ratios by name (RMS and peak torque, peak and RMS speed, the motor
+        line of eq. 46)."""
+        return {
             "rms torque": self.rms_torque_use,
             "peak torque": self.peak_torque_use,
             "peak speed": self.speed_use,
             "rms speed": self.rms_speed_use,
             "motor line (eq. 46)": self.motor_load,
         }
-        finite = {k: v for k, v in uses.items() if math.isfinite(v)}
+
+    @property
+    def binding_use(self) -> str:
+        """The largest of the drive's use ratios (``uses``)."""
+        finite = {k: v for k, v in self.uses.items() if math.isfinite(v)}
         return max(finite, key=finite.__getitem__) if finite else ""
 
     def to_dict(self) -> dict:
@@ -358,15 +363,8 @@ class DesignSheet:
     def _binding_text(self) -> str:
         """One row for what binds: the drive rating used most (with its use) and whether a
         sizing limit of eqs. (51)-(52) bound the robot's ratios."""
-        uses = {
-            "rms torque": self.rms_torque_use,
-            "peak torque": self.peak_torque_use,
-            "peak speed": self.speed_use,
-            "rms speed": self.rms_speed_use,
-            "motor line (eq. 46)": self.motor_load,
-        }
         top = self.binding_use
-        drive = f"{top} (use {_fmt(uses[top])})" if top else "n/a"
+        drive = f"{top} (use {_fmt(self.uses[top])})" if top else "n/a"
         sizing = self.binding_limit
         return drive + (
             "; sizing: no limit of eqs. (51)-(52) binds"
