@@ -134,9 +134,10 @@ def screened_row(fp, leg=0.03, stiffness=ROW):
 
 
 def newton_picard_against_full_newton(fp, legs=(0.005, 0.03)):
-    """Newton-Picard (robot/gait.newton_picard, the orbit's first try) against Newton on all 25
+    """Newton-Picard (robot/orbit.newton_picard, the orbit's first try) against Newton on all 25
     unknowns (full_newton) from the same start, CPU time and strides, and their ratio."""
     from quadbound.robot import gait as G
+    from quadbound.robot import orbit as O
     from quadbound.robot.dynamics import parameters
     from quadbound.robot.template import template_law, template_swing
 
@@ -145,9 +146,9 @@ def newton_picard_against_full_newton(fp, legs=(0.005, 0.03)):
         law = template_law(fp, desc.losses)
         p = parameters(desc, fp.stride_time)
         s, u = G.machine_start(p, law, template_swing(desc.shape, law.apex, law.inputs))
-        picard, t1 = _cpu(lambda p=p, s=s, u=u: G.newton_picard(p, s, u))
-        full, t2 = _cpu(lambda p=p, s=s, u=u: G.full_newton(p, s, u))
-        same = float(np.max(np.abs(picard.state[G.STATE] - full.state[G.STATE])))
+        picard, t1 = _cpu(lambda p=p, s=s, u=u: O.newton_picard(p, s, u))
+        full, t2 = _cpu(lambda p=p, s=s, u=u: O.full_newton(p, s, u))
+        same = float(np.max(np.abs(picard.state[O.STATE] - full.state[O.STATE])))
         (np_res, n1), (fn_res, n2) = (picard.result, picard.strides), (full.result, full.strides)
         print(f"legs {leg:g}: Newton-Picard {1e3 * t1:.0f} ms, {n1} strides "
               f"({np_res.converged}); full Newton {1e3 * t2:.0f} ms, {n2} strides "

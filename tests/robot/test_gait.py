@@ -7,13 +7,8 @@ import pytest
 
 import quadbound as qb
 from quadbound.robot import dynamics as dyn
-from quadbound.robot.gait import (
-    INPUTS,
-    RESIDUAL,
-    STATE,
-    full_state_lqr,
-    machine_gait,
-)
+from quadbound.robot.gait import full_state_lqr, machine_gait
+from quadbound.robot.orbit import INPUTS, RESIDUAL, STATE
 
 from ._robot import description
 
@@ -209,13 +204,14 @@ def test_newton_picard_reaches_full_newtons_orbit_in_fewer_strides(gait, gait3):
     (measured at 3 % legs: 31 against 65); the map's leg block, with the torso's equations
     solved, contracts (measured 0.04)."""
     from quadbound.robot import gait as G
+    from quadbound.robot import orbit as O
     from quadbound.robot.template import template_law, template_swing
 
     desc = description(LEGS)
     law = template_law(gait[0], desc.losses)
     s, u = G.machine_start(_parameters(gait), law, template_swing(desc.shape, law.apex, law.inputs))
     p = _parameters(gait)
-    picard, full = G.newton_picard(p, s, u), G.full_newton(p, s, u)
+    picard, full = O.newton_picard(p, s, u), O.full_newton(p, s, u)
     assert picard.converged and full.converged and picard.strides < full.strides
     assert np.max(np.abs(picard.state[STATE] - full.state[STATE])) < 1e-6
     assert np.max(np.abs(picard.inputs[INPUTS] - full.inputs[INPUTS])) < 1e-6
@@ -232,16 +228,16 @@ def test_newton_picard_reaches_full_newtons_orbit_in_fewer_strides(gait, gait3):
 def test_where_newton_picard_fails_full_newton_runs(gait, gait3, monkeypatch):
     from dataclasses import replace
 
-    from quadbound.robot import gait as G
+    from quadbound.robot import orbit as O
 
-    original = G.newton_picard
+    original = O.newton_picard
 
     def fails(*args, **kw):
         solve = original(*args, **kw)
         return replace(solve, result=replace(solve.result, converged=False, reason="planted"))
 
-    monkeypatch.setattr(G, "newton_picard", fails)
-    solve = G.periodic_gait(_parameters(gait), gait3.state, gait3.inputs)
+    monkeypatch.setattr(O, "newton_picard", fails)
+    solve = O.periodic_gait(_parameters(gait), gait3.state, gait3.inputs)
     assert solve.converged and np.max(np.abs(solve.state[STATE] - gait3.state[STATE])) < 1e-7
     assert solve.jacobian is None  # full Newton's
 
@@ -254,25 +250,25 @@ def test_a_screened_orbit_is_the_orbit_to_a_rankings_precision(gait, gait3, monk
     in fewer strides; the neighbour's Jacobian starts Newton-Picard."""
     from dataclasses import replace
 
-    from quadbound.robot import gait as G
+    from quadbound.robot import orbit as O
 
     desc = description(LEGS)
     r26 = replace(desc, leg_stiffness=desc.leg_stiffness * 26.0 / 25.0)
     fp26 = qb.find_gait(replace(gait[0].shape, r=26.0), 1.2, 1.5, 1.0)
     full = machine_gait(r26, fp26, guess=gait3, linearise=False)
     seen = []
-    original = G.newton_picard
+    original = O.newton_picard
 
     def recording(*args, **kw):
         seen.append(kw.get("jacobian"))
         return original(*args, **kw)
 
-    monkeypatch.setattr(G, "newton_picard", recording)
+    monkeypatch.setattr(O, "newton_picard", recording)
     screened = machine_gait(r26, fp26, guess=gait3, screen=True)
     assert screened.ok and screened.screened and screened.A.size == 0
-    assert screened.residual <= G.SCREEN_RESIDUAL and screened.strides < full.strides
+    assert screened.residual <= O.SCREEN_RESIDUAL and screened.strides < full.strides
     assert seen[0] is not None and np.array_equal(seen[0], gait3.jacobian)
-    assert np.max(np.abs(screened.state[STATE] - full.state[STATE])) < 10 * G.SCREEN_RESIDUAL
+    assert np.max(np.abs(screened.state[STATE] - full.state[STATE])) < 10 * O.SCREEN_RESIDUAL
     a, b = screened.demand, full.demand
     for name in ("torque_rms", "torque_peak", "speed_peak", "speed_rms"):
         assert getattr(a, name) == pytest.approx(getattr(b, name), rel=5e-4)

@@ -1,5 +1,5 @@
 """The machine gait's solver parts that need no stride: the prediction along a row of robots
-(robot/gait.predicted) and Newton-Picard's rule for a fresh Jacobian (robot/gait._refresh)."""
+(robot/gait.predicted) and Newton-Picard's rule for a fresh Jacobian (robot/orbit._refresh)."""
 
 import math
 
@@ -8,6 +8,7 @@ import pytest
 
 from quadbound.robot import _multibody as mb
 from quadbound.robot import gait as G
+from quadbound.robot import orbit as O
 
 
 def _orbit(scale: float) -> G.MachineGait:
@@ -27,9 +28,9 @@ def test_the_prediction_extrapolates_the_unknowns_and_keeps_the_rest():
     a, b = _orbit(1.0), _orbit(2.0)
     guess = G.predicted(b, a, 1.5)
     line = _orbit(3.5)
-    np.testing.assert_allclose(guess.state[G.FREE], line.state[G.FREE], rtol=1e-14)
-    np.testing.assert_allclose(guess.inputs[G.INPUTS], line.inputs[G.INPUTS], rtol=1e-14)
-    rest = np.setdiff1d(np.arange(mb.N_S), G.FREE)
+    np.testing.assert_allclose(guess.state[O.FREE], line.state[O.FREE], rtol=1e-14)
+    np.testing.assert_allclose(guess.inputs[O.INPUTS], line.inputs[O.INPUTS], rtol=1e-14)
+    rest = np.setdiff1d(np.arange(mb.N_S), O.FREE)
     np.testing.assert_array_equal(guess.state[rest], b.state[rest])
     assert guess.jacobian is b.jacobian and guess.state is not b.state
 
@@ -45,14 +46,14 @@ def test_the_prediction_extrapolates_the_unknowns_and_keeps_the_rest():
     ],
 )
 def test_a_fresh_jacobian_where_it_saves_strides(before, after, goal, fresh):
-    assert G._refresh(before, after, goal) is fresh
+    assert O._refresh(before, after, goal) is fresh
 
 
 def test_the_refresh_rule_is_the_stride_count():
     """_refresh compares the strides to the goal at the step's rate with a fresh Jacobian's
     PICARD_UNKNOWNS strides and steps at FRESH_RATE: at the break-even rate both are equal."""
     decades = math.log(1e-3 / 1e-9)
-    fresh = G.PICARD_UNKNOWNS + decades / -math.log(G.FRESH_RATE)
+    fresh = O.PICARD_UNKNOWNS + decades / -math.log(O.FRESH_RATE)
     even = math.exp(-decades / fresh)  # the rate whose steps to the goal are ``fresh``
-    assert G._refresh(1e-3 / even * 0.999, 1e-3, 1e-9)
-    assert not G._refresh(1e-3 / even * 1.001, 1e-3, 1e-9)
+    assert O._refresh(1e-3 / even * 0.999, 1e-3, 1e-9)
+    assert not O._refresh(1e-3 / even * 1.001, 1e-3, 1e-9)

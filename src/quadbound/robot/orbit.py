@@ -1,0 +1,349 @@
+"""The machine's periodic bound as a fixed point of the compiled model's stride map on its
+whole apex state: the map's layout, the solvers and the linearisation (robot/gait.py finds the
+gait with them: its start, the continuation in leg mass, the design's screen).
+
+The map. One stride of the machine model (dynamics.machine_stride) takes the apex state s (the
+torso, the legs' hip angles, lengths and rates, the swing servos' internal states) and the
+stride inputs u (the touchdown angles and the stance torque; the swing's nominal timing held) to
+the next apex state. Its legs' state carries over from stride to stride: a leg still swinging
+at the apex ends its swing from there, so the torso's four apex coordinates alone are not a
+state of this map (a leg-swing mode they cannot see).
+
+The fixed point. The torso's apex height, forward speed and pitch rate are the design's targets
+(the template's apex; x and the vertical speed are 0 at an apex), so the unknowns are the apex
+pitch, the legs' and servos' state (FREE) and the three inputs, and the equations are
+s'[STATE] = s[STATE] (the torso's four and FREE less the pitch): as many as the unknowns.
+Newton-Picard solves them first: Newton on the pitch and the inputs for the torso's four
+equations, the legs' state by Picard iteration (the stride's own output at the apex, corrected
+to first order for Newton's step), since the whole map contracts strongly in the legs' and
+servos' directions once the torso's equations hold (measured 0.04 at 3 % legs): 5 strides per
+Jacobian instead of 26, the strides at a coarse tolerance until the residual is small. Where it
+fails, Newton on all the unknowns: its Jacobian by forward differences over one batch of
+strides (dynamics.machine_strides), kept with Broyden's update while each step cuts the
+residual to 0.7 of its last (numerics.newton's ``broyden``). The map is smooth between the
+events of one event sequence, and the stride's own tolerance TOL sets the residual's floor
+(~1e-9 at 1e-10).
+
+The linearisation. A = ds'/ds over STATE at the inputs held, B = ds'/du, by central
+differences at the fixed point: the multipliers of the whole map (the leg-swing mode among
+them) and the full-state law of robot/gait.full_state_lqr.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+from ..numerics import NewtonResult, newton
+from ..serialize import json_safe
+from . import _multibody as mb
+from .dynamics import STATUS_REASONS, MachineStride, machine_strides
+from .full_state import APEX
+
+# the apex state's entries Newton moves: pitch; legs' hip angles and slides; their rates; the
+# swing servos' progress, low-passed torso acceleration, start angle, nominal time, carry
+FREE = np.array([2, 3, 4, 5, 6, 10, 11, 12, 13, *range(mb.Y_SV, mb.S_MODE)])
+TORSO = list(APEX)  # the torso's apex entries (y, theta, xdot, thetadot) in the state
+STATE = np.array([*TORSO, *FREE[1:]])  # the map's state: the torso's four + FREE less the pitch
+AT_APEX_ZERO = [0, mb.NQ + 1]  # x and the vertical speed, 0 at an apex
+INPUTS = np.array([mb.I_UB, mb.I_UF, mb.I_UT])
+TOL = 1e-10  # the strides' tolerance
+RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the strides' floor
+FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
+CENTRAL_STEP = 1e-5  # the linearisation's central differences
+MAX_ITERATIONS = 20
+# a Newton-Picard step whose stride fails, or a continuation step whose Newton fails, is halved
+# at most this often in a row
+HALVINGS = 3
+# a step that cut the residual to this share of its last keeps the Jacobian with Broyden's
+# update (numerics.newton); measured over eight robots from the template's start, 0.5 % to 8 %
+# legs: 1504 strides in all at 0.7, 3121 at 0.1, and 0.9999 lost three of the eight
+BROYDEN_RATE = 0.7
+
+
+@dataclass(frozen=True)
+class OrbitSolve:
+    """Where a fixed-point solve stopped: Newton's result, the state and input rows it ended
+    at, the strides it ran; the stride from those rows where the solve ran it at the
+    tolerance it ended at (None otherwise), and Newton-Picard's last Jacobian ds'/da (rows
+    (pitch, INPUTS); a start for a neighbouring robot's solve; None from full Newton)."""
+
+    result: NewtonResult
+    state: np.ndarray
+    inputs: np.ndarray
+    strides: int
+    stride: MachineStride | None = None
+    jacobian: np.ndarray | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.result.converged
+
+    def to_dict(self) -> dict:
+        return json_safe(asdict(self))
+
+
+def _with(s, u, z):
+    """The state and input rows with the unknowns z = (s[FREE], u[INPUTS]) put in."""
+    s, u = s.copy(), u.copy()
+    s[FREE] = z[: FREE.size]
+    u[INPUTS] = z[FREE.size :]
+    return s, u
+
+
+def _residuals(p, s, u, Z):
+    """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed;
+    and each stride's status (0: it ran)."""
+    S, U = np.empty((len(Z), mb.N_S)), np.empty((len(Z), mb.N_I))
+    for j, z in enumerate(Z):
+        S[j], U[j] = _with(s, u, z)
+    s1, out = machine_strides(p, S, U, TOL)
+    R = s1[:, STATE] - S[:, STATE]
+    status = out[:, mb.O_STATUS].astype(int)
+    R[status != 0] = math.nan
+    return R, status
+
+
+def _differences(run, base, h):
+    """Forward differences of ``run`` (a diagonal of steps -> (values, statuses), a row per
+    step) from ``base`` with the steps ``h``, backward where a forward stride fails (a step
+    across an event's edge): (the differences (a row per step), strides run), or why a stride
+    failed and the strides run."""
+    H = np.diag(h)
+    values, status = run(H)
+    bad = np.flatnonzero(status)
+    if bad.size:
+        H[bad] *= -1.0
+        values[bad], status[bad] = run(H[bad])
+    if np.any(status):
+        return _failed(int(status[status != 0][0])), len(h) + bad.size
+    return (values - base) / np.diag(H)[:, None], len(h) + bad.size
+
+
+def _failed(status: int) -> str:
+    return f"a stride of the Newton iteration failed: {STATUS_REASONS.get(status, status)}"
+
+
+def periodic_gait(
+    p,
+    state,
+    inputs,
+    *,
+    tol: float = RESIDUAL,
+    max_iterations: int = MAX_ITERATIONS,
+    screen: bool = False,
+    jacobian=None,
+) -> OrbitSolve:
+    """The fixed point from ``state`` and ``inputs`` (rows N_S, N_I; the torso's y, xdot,
+    thetadot in ``state`` are the targets, its x and ydot 0): Newton-Picard first (from
+    ``jacobian``, a neighbour's, where given), and where it fails Newton on all the unknowns
+    from the same start. ``screen``: Newton-Picard alone, its strides at COARSE_TOL to a
+    residual of ``tol`` (SCREEN_RESIDUAL: newton_picard)."""
+    solve = newton_picard(
+        p, state, inputs, tol=tol, max_iterations=max_iterations, screen=screen, jacobian=jacobian
+    )
+    if solve.converged or screen:
+        return solve
+    full = full_newton(p, state, inputs, tol=tol, max_iterations=max_iterations)
+    return replace(full, strides=solve.strides + full.strides)
+
+
+def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int = MAX_ITERATIONS):
+    """Newton on the whole apex state (FREE and INPUTS: forward differences of every unknown);
+    arguments and result as :func:`periodic_gait`'s."""
+    s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
+    s[AT_APEX_ZERO] = 0.0
+    z0 = np.concatenate([s[FREE], u[INPUTS]])
+    count = [0]
+
+    def evaluate(z):
+        count[0] += 1
+        R, status = _residuals(p, s, u, z[None])
+        return _failed(int(status[0])) if status[0] else (R[0], None)
+
+    def jacobian(z, r):
+        h = FD_STEP * np.maximum(1.0, np.abs(z))
+        D, k = _differences(lambda H: _residuals(p, s, u, z + H), r, h)
+        count[0] += k
+        return D if isinstance(D, str) else D.T
+
+    res = newton(
+        evaluate,
+        z0,
+        tol=tol,
+        max_iterations=max_iterations,
+        jacobian=jacobian,
+        broyden=BROYDEN_RATE,
+    )
+    s1, u1 = _with(s, u, res.x)
+    return OrbitSolve(res, s1, u1, count[0])
+
+
+# Newton-Picard: Newton on the pitch and the inputs (the torso's four equations), Picard on the
+# legs' and servos' state (the stride's own output, corrected to first order for Newton's step).
+# Its rate is the leg block's spectral radius once the torso's equations are solved: 0.04 on the
+# default robot at 3 % legs (whose whole map has 5 multipliers of 25 above 0.001)
+LEGS = FREE[1:]
+PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
+COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
+COARSE_RESIDUAL = 1e-5
+COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise ~1e-7 / 1e-4)
+# a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
+# Jacobian is refreshed where the strides it would save at this rate outnumber its cost
+FRESH_RATE = 0.1
+PICARD_GROWTH = 2.0  # a step whose residual grows more than this is halved
+# a screen's residual (strides at COARSE_TOL throughout, whose own error is ~3e-7 at the
+# default robot): the orbit's demand to ~3e-4, a ranking's precision (measured over r 20-30 at
+# 3 % legs, the peak torque's error the largest: a peak is tracked at the strides' steps)
+SCREEN_RESIDUAL = 1e-4
+
+
+def _picard_rows(p, s, u, H, tol):
+    """Strides from (s, u) with a = (pitch, INPUTS) moved by each row of H: (s', statuses)."""
+    S, U = np.repeat(s[None], len(H), 0), np.repeat(u[None], len(H), 0)
+    S[:, 2] += H[:, 0]
+    U[:, INPUTS] += H[:, 1:]
+    s1, out = machine_strides(p, S, U, tol)
+    return s1, out[:, mb.O_STATUS].astype(int)
+
+
+def _picard_jacobian(p, s, u, s1, tol, step):
+    """(ds'/da at (s, u), a row per unknown a = (pitch, INPUTS), or why a stride failed;
+    strides run) by one-sided differences (_differences) from the stride s1 there (at
+    ``tol``)."""
+    h = step * np.maximum(1.0, np.abs(np.concatenate([s[[2]], u[INPUTS]])))
+    return _differences(lambda H: _picard_rows(p, s, u, H, tol), s1, h)
+
+
+def newton_picard(
+    p,
+    state,
+    inputs,
+    *,
+    tol: float = RESIDUAL,
+    max_iterations: int = MAX_ITERATIONS,
+    screen: bool = False,
+    jacobian=None,
+) -> OrbitSolve:
+    """The fixed point by Newton on a = (pitch, INPUTS) for the torso's four equations, the legs'
+    state by Picard: each stride's legs at the apex are the next iterate's, plus ds'/da times
+    Newton's step in a (the forward differences give both). A step whose stride fails or whose
+    residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is
+    refreshed after a halving, or where a full step's rate would take more strides to the
+    phase's residual than a fresh Jacobian (_refresh). The strides run at COARSE_TOL
+    until the residual is below COARSE_RESIDUAL, then at TOL (a coarse stride that fails, an
+    event its longer steps miss, is run again at TOL, and that point's Jacobian is taken at
+    TOL); ``screen``: at COARSE_TOL to the end
+    (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
+    start from (a neighbouring robot's solve's), else forward differences at the start.
+    Arguments as :func:`periodic_gait`'s; the residual over STATE."""
+    s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
+    s[AT_APEX_ZERO] = 0.0
+    count, fine = 0, False
+    last, at_tol = None, False  # the raw output row of the stride s1 came from; at TOL?
+
+    def stride(s, u):
+        """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails: that
+        point's Jacobian then at TOL too, the next point's strides coarse again)."""
+        nonlocal count, last, at_tol
+        for tol_ in (COARSE_TOL, TOL)[fine:]:
+            s1, out = machine_strides(p, s, u, tol_)
+            count += 1
+            if out[0, mb.O_STATUS] == 0:
+                last, at_tol = out[0], tol_ == TOL
+                return s1[0]
+        return _failed(int(out[0, mb.O_STATUS]))
+
+    s1, history, r = stride(s, u), [], None
+    D = None if jacobian is None else np.array(jacobian, float)
+    D_last = D  # the last Jacobian computed (or given): a neighbour's start
+    reason = s1 if isinstance(s1, str) else ""
+    for _ in range(max_iterations):
+        if reason:
+            break
+        r = s1[STATE] - s[STATE]
+        res = float(np.max(np.abs(r)))
+        if (fine or screen) and res <= tol:
+            history.append(res)
+            break
+        if not fine and not screen and res < COARSE_RESIDUAL:  # this point at TOL (D kept)
+            fine = True
+            s1 = stride(s, u)
+            reason = s1 if isinstance(s1, str) else ""
+            continue
+        history.append(res)
+        if D is None:
+            D, k = _picard_jacobian(
+                p, s, u, s1, TOL if at_tol else COARSE_TOL, FD_STEP if at_tol else COARSE_FD_STEP
+            )
+            count += k
+            if isinstance(D, str):
+                reason = D
+                break
+            D_last = D
+        torso = D[:, TORSO].T.copy()  # d(s'[TORSO] - s[TORSO])/da: s[theta] is a[0]
+        torso[1, 0] -= 1.0
+        try:
+            da = -np.linalg.solve(torso, r[:4])
+        except np.linalg.LinAlgError:
+            reason = "Newton-Picard's torso Jacobian is singular"
+            break
+        d_legs = s1[LEGS] + D[:, LEGS].T @ da - s[LEGS]
+        why = ""
+        for halving in range(HALVINGS + 1):
+            lam = 0.5**halving
+            st, ut = s.copy(), u.copy()
+            st[LEGS] += lam * d_legs
+            st[2] += lam * da[0]
+            ut[INPUTS] += lam * da[1:]
+            t1 = stride(st, ut)
+            why = t1 if isinstance(t1, str) else ""
+            if not why and np.max(np.abs(t1[STATE] - st[STATE])) < PICARD_GROWTH * res:
+                break
+        else:
+            reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
+            break
+        now = float(np.max(np.abs(t1[STATE] - st[STATE])))
+        goal = tol if fine or screen else COARSE_RESIDUAL
+        s, u, s1 = st, ut, t1
+        if lam < 1.0 or _refresh(res, now, goal):
+            D_last, D = D, None  # a fresh Jacobian at the next step
+    else:
+        reason = f"no convergence in {max_iterations} iterations"
+    z = np.concatenate([s[FREE], u[INPUTS]])
+    result = NewtonResult(z, r, reason == "", tuple(history), reason)
+    ran = MachineStride.from_rows(s1, last) if not reason and (fine or screen) else None
+    return OrbitSolve(result, s, u, count, ran, D_last)
+
+
+def _refresh(before: float, after: float, goal: float) -> bool:
+    """Whether a fresh Jacobian (PICARD_UNKNOWNS strides, then FRESH_RATE a step) reaches
+    ``goal`` in fewer strides than steps at the rate after / before the last step had."""
+    if after <= goal:
+        return False
+    if after >= before:
+        return True
+    decades = math.log(after / goal)
+    return decades / math.log(before / after) > PICARD_UNKNOWNS + decades / -math.log(FRESH_RATE)
+
+
+def linearisation(p, state, inputs):
+    """(A, B): ds'/ds over STATE, ds'/du over INPUTS, central differences at (state, inputs)."""
+    base = np.concatenate([state[STATE], inputs[INPUTS]])
+    n, m = STATE.size, INPUTS.size
+    h = CENTRAL_STEP * np.maximum(1.0, np.abs(base))
+    S = np.repeat(state[None], 2 * (n + m), 0)
+    U = np.repeat(inputs[None], 2 * (n + m), 0)
+    for k in range(n + m):
+        for sign, row in ((1.0, k), (-1.0, n + m + k)):
+            if k < n:
+                S[row, STATE[k]] += sign * h[k]
+            else:
+                U[row, INPUTS[k - n]] += sign * h[k]
+    s1, out = machine_strides(p, S, U, TOL)
+    D = (s1[: n + m, STATE] - s1[n + m :, STATE]).T / (2.0 * h)
+    if np.any(out[:, mb.O_STATUS] != 0):
+        return np.full((n, n), math.nan), np.full((n, m), math.nan)
+    return D[:, :n], D[:, n:]
