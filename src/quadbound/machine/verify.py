@@ -7,8 +7,9 @@ installed (imported lazily), else the open-loop stand-in (the nominal inputs at 
 the passive touchdown angles and the design's hip torque). The robot starts at the law's nominal
 apex with its touchdown angles and runs ``strides`` strides (run.run). Written: DIR/verify.json,
 the figures of verify_figures.py (apexes, hip torque and speed, the motor's torque-speed plane,
-the frames drawn and rendered, the run's GIF), and a "Run in MuJoCo" section in DIR/index.html
-when the report exists (verify_report.py).
+the frames drawn and rendered, the run's GIF), and its verdict and "Run in MuJoCo" section on
+the report's page (DIR/page.json, index.html rendered again; verify_report.py), or a note where
+DIR has no page.
 
 Limits are per PHYSICAL hip at the gearhead output (quadbound.robot.DriveRatings.limits):
 continuous torque (the motor's continuous rating x g_p x n_g, at most the gearhead's), peak
@@ -542,11 +543,11 @@ def verify(
         from .verify3d_report import write_section as _html_3d
 
         _figures_3d(folder, out, result.to_dict(), robot)
-        _html_3d(folder, result.to_dict())
+        result = _noted(result, _html_3d(folder, result.to_dict()))
         lap("figures_and_report")
     elif figures:
         _figures(folder, out, result.to_dict(), machine, spec)
-        _html(folder, result.to_dict())
+        result = _noted(result, _html(folder, result.to_dict()))
         lap("figures_and_report")
     clock.pop("start")
     result = replace(result, timings=clock, total_time=time.perf_counter() - t_start)
@@ -556,6 +557,11 @@ def verify(
 
 
 RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
+
+
+def _noted(result: VerifyResult, note: str | None) -> VerifyResult:
+    """``result`` with ``note`` (the report page's, where it was not updated) among its notes."""
+    return result if note is None else replace(result, notes=[*result.notes, note])
 
 
 CACHE_3D = "verify_calibration3d.json"

@@ -1,18 +1,17 @@
-"""The 3-D verify's section of the design report (index.html): "Run in MuJoCo, 3-D", its own
-marked region after the planar run's (the page's title and verdict box stay the planar
-verify's)."""
+"""The 3-D verify's section of the design report's page ("mujoco3d", "Run in MuJoCo, 3-D"),
+drawn after the planar run's; the page's verdict stays the planar verify's
+(quadbound/page.py)."""
 
 from __future__ import annotations
 
-import base64
 import html
 from pathlib import Path
 
+from ..page import Html, Part, drawn_figures, update_page
 from . import verdict as vd
 from .verify3d_figures import ANIMATION_3D, FIGURES_3D
 
-SECTION_START = "<!-- quadbound verify 3d: start -->"
-SECTION_END = "<!-- quadbound verify 3d: end -->"
+SECTION = "mujoco3d"  # the page's section of the 3-D run
 
 
 def _table(header, rows, ident="") -> str:
@@ -40,8 +39,8 @@ def basin_rows(result: dict) -> list[tuple]:
     ]
 
 
-def section_html(folder: Path, result: dict) -> str:
-    """The report's "Run in MuJoCo, 3-D" section for the 3-D verify ``result`` in ``folder``."""
+def section_parts(folder: Path, result: dict) -> tuple[Part, ...]:
+    """The page's "Run in MuJoCo, 3-D" section for the 3-D verify ``result`` in ``folder``."""
     r = result
     rows = [
         (
@@ -63,39 +62,20 @@ def section_html(folder: Path, result: dict) -> str:
     header = ("start", "strides", "|roll| max (deg)", "yaw drift (deg)", "lateral drift (m)")
     basin_html = _table(header, basin, "mujoco3d-basin") if basin else ""
     reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
-    imgs = []
-    for name in (*FIGURES_3D, ANIMATION_3D):
-        p = folder / name
-        if p.is_file():
-            kind = "gif" if name.endswith(".gif") else "png"
-            data = base64.b64encode(p.read_bytes()).decode()
-            imgs.append(
-                f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
-                "style='max-width:100%'>"
-                f"<figcaption>{name}</figcaption></figure>"
-            )
     cls = "passed" if r["passed"] else "failed"
-    return (
-        f"{SECTION_START}\n<section id='mujoco3d'><h2>Run in MuJoCo, 3-D</h2>"
+    text = (
+        "<h2>Run in MuJoCo, 3-D</h2>"
         f"<p class='verdict {cls}'><b>{html.escape(vd.summary_line(r))}.</b></p>"
         f"<ul>{reasons}</ul><p>The robot of robot3d.xml (four legs, roll and yaw free) under "
         "the planar robot's calibrated stride law, each pair of legs the virtual leg's inputs, "
         "started in the planar run's apex state (<code>quadbound verify DIR --model 3d</code>;"
-        f" numbers in verify3d.json).</p><table>{info}</table>{basin_html}{''.join(imgs)}"
-        f"</section>\n{SECTION_END}\n"
+        f" numbers in verify3d.json).</p><table>{info}</table>{basin_html}"
     )
+    return (Html(text), *drawn_figures(folder, (*FIGURES_3D, ANIMATION_3D)))
 
 
-def write_section(folder: Path, result: dict) -> None:
-    """Splice the 3-D run's section into DIR/index.html (before </body>), replacing an
-    earlier one; nothing without the page."""
-    index = folder / "index.html"
-    if not index.is_file():
-        return
-    text = index.read_text()
-    a, b = text.find(SECTION_START), text.find(SECTION_END)
-    if a >= 0 and b > a:
-        text = text[:a] + text[b + len(SECTION_END) :].lstrip("\n")
-    k = text.lower().rfind("</body>")
-    section = section_html(folder, result)
-    index.write_text(text[:k] + section + text[k:] if k >= 0 else text + section)
+def write_section(folder: Path, result: dict) -> str | None:
+    """The 3-D run's section on DIR's page (an earlier one replaced), index.html rendered
+    again; None, or the one line saying why the page was not updated."""
+    section = section_parts(folder, result)
+    return update_page(folder, lambda page: page.with_section(SECTION, section))

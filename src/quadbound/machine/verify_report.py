@@ -1,31 +1,19 @@
-"""verify's section of the design report (index.html), the verdict in its title and summary box
-(the page's marked regions, quadbound/page.py)."""
+"""verify's section of the design report's page ("mujoco") and its verdict, which the page draws
+in its title, its h1 and its summary box (quadbound/page.py)."""
 
 from __future__ import annotations
 
-import base64
 import html
 import math
-import re
 from pathlib import Path
 
 import numpy as np
 
-from ..page import (
-    TITLE_END,
-    TITLE_START,
-    VERDICT_CSS,
-    VERDICT_END,
-    VERDICT_START,
-    between,
-    title_verdict,
-    verdict_box,
-)
+from ..page import Html, Part, Verdict, drawn_figures, update_page
 from . import verdict as vd
 from .verify_figures import ANIMATION, FIGURES
 
-SECTION_START = "<!-- quadbound verify: start -->"
-SECTION_END = "<!-- quadbound verify: end -->"
+SECTION = "mujoco"  # the page's section of the planar run
 
 
 def _row_value(x, unit="", digits=4) -> str:
@@ -121,8 +109,8 @@ def verdict_rows(result: dict) -> list[tuple[str, str, str, str]]:
     return rows
 
 
-def section_html(folder: Path, result: dict) -> str:
-    """The report's "Run in MuJoCo" section for the verify ``result`` in ``folder``."""
+def section_parts(folder: Path, result: dict) -> tuple[Part, ...]:
+    """The page's "Run in MuJoCo" section for the verify ``result`` in ``folder``."""
     r = result
     verdict = vd.summary_line(r)
     loss = r["template_loss_per_stride"]
@@ -168,27 +156,16 @@ def section_html(folder: Path, result: dict) -> str:
     )
     reasons = "".join(f"<li>{html.escape(x)}</li>" for x in r["reasons"])
     reasons = f"<ul id='mujoco-reasons'>{reasons}</ul>" if reasons else ""
-    imgs = []
-    for name in (*FIGURES, ANIMATION):
-        p = folder / name
-        if p.is_file():
-            data = base64.b64encode(p.read_bytes()).decode()
-            kind = "gif" if name.endswith(".gif") else "png"
-            imgs.append(
-                f"<figure><img src='data:image/{kind};base64,{data}' alt='{name}' "
-                f"style='max-width:100%'><figcaption>{name}</figcaption></figure>"
-            )
     cls = "passed" if r["passed"] else "failed"
-    return (
-        f"{SECTION_START}\n<section id='mujoco'><h2>Run in MuJoCo</h2>"
-        f"<p class='verdict {cls}'><b>{html.escape(verdict)}.</b></p>{reasons}"
-        "<p>The robot of robot.xml (MJCF) from the template's "
+    text = (
+        f"<h2>Run in MuJoCo</h2><p class='verdict {cls}'><b>{html.escape(verdict)}.</b></p>"
+        f"{reasons}<p>The robot of robot.xml (MJCF) from the template's "
         "apex, the swing servo in flight (the design's minimum-jerk swing), the stride law at "
         "each apex (by default the LQR calibrated on MuJoCo's own stride map) "
         "(<code>quadbound verify</code>; numbers in verify.json). The torques are those "
-        "commanded, before the drive's limits clip them.</p>"
-        f"{checks}<table>{table}</table>{''.join(imgs)}</section>\n{SECTION_END}\n"
+        f"commanded, before the drive's limits clip them.</p>{checks}<table>{table}</table>"
     )
+    return (Html(text), *drawn_figures(folder, (*FIGURES, ANIMATION)))
 
 
 def _at(xs, k) -> float:
@@ -198,37 +175,11 @@ def _at(xs, k) -> float:
         return math.nan
 
 
-def write_section(folder: Path, result: dict) -> None:
-    """Splice the run into DIR/index.html: its section (before </body>), the verdict in the
-    summary box and in the title (between the report's markers; a page without them gets the
-    box after its first heading)."""
-    index = folder / "index.html"
-    if not index.is_file():
-        return
-    text = index.read_text()
-    a, b = text.find(SECTION_START), text.find(SECTION_END)
-    if a >= 0 and b > a:  # replace an earlier run's section
-        text = text[:a] + text[b + len(SECTION_END) :].lstrip("\n")
-    section = section_html(folder, result)
-    k = text.lower().rfind("</body>")
-    text = text[:k] + section + text[k:] if k >= 0 else text + section
-    box = verdict_box(vd.summary_line(result), result["passed"])
-    text, found = between(text, VERDICT_START, VERDICT_END, box)
-    if not found:  # an older page: the box after its first heading
-        h = text.find("</h1>")
-        at = h + len("</h1>") if h >= 0 else text.lower().find("<body>") + len("<body>")
-        text = text[:at] + box + text[at:]
-    text, _ = between(text, TITLE_START, TITLE_END, title_verdict(result["passed"]))
-    text = re.sub(
-        r"<title>(.*?)(?: \((?:passed|FAILED) in MuJoCo\))?</title>",
-        lambda mt: (
-            f"<title>{mt.group(1)} ({'passed' if result['passed'] else 'FAILED'} in MuJoCo)</title>"
-        ),
-        text,
-        count=1,
-        flags=re.S,
+def write_section(folder: Path, result: dict) -> str | None:
+    """The run's verdict and section on DIR's page, index.html rendered again; None, or the
+    one line saying why the page was not updated."""
+    verdict = Verdict(vd.summary_line(result), bool(result["passed"]))
+    section = section_parts(folder, result)
+    return update_page(
+        folder, lambda page: page.with_verdict(verdict).with_section(SECTION, section)
     )
-    if "verdict.passed{" not in text:
-        h = text.lower().find("</head>")
-        text = text[:h] + VERDICT_CSS + text[h:] if h >= 0 else VERDICT_CSS + text
-    index.write_text(text)

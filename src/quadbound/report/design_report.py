@@ -1,7 +1,8 @@
 """The design report: one self-contained HTML page (inline CSS, images as data URIs) with the
 optimum's Table-4 sheet, its comparison with the paper's Table 4, the maps and figures of
 section 10, an animation of the chosen robot's gait, the feasibility counts, the inputs and the
-timings; beside it design.json (``Design.to_dict()``, NaN as null) and every image as a file.
+timings; beside it design.json (``Design.to_dict()``, NaN as null), every image as a file and
+page.json, the page as a model (quadbound/page.py) that ``quadbound verify`` renders again.
 
     from quadbound.design import design
     from quadbound.report import write_report
@@ -23,15 +24,13 @@ from ..design.honest import (
 )
 from ..drive import DriveLimits
 from ..jit import can_fork
-from ..page import VERDICT_CSS, title_verdict, verdict_box
+from ..page import Block, Figure, Html, Page, Part
 from . import design_figures as figs
 from .html_parts import (
     CSS,
-    Image,
     _comparison_html,
     _cost_measures_html,
     _e,
-    _figure_html,
     _headline,
     _inputs_rows,
     _not_orderable,
@@ -50,7 +49,7 @@ STEPS = {
     "gait": "the optimum's gait, run and demand as the design computed them",
     "figures": "drawing the figures and the gait's animation",
     "comparison": "the comparison with Table 4",
-    "html": "index.html",
+    "html": "the page (page.json, index.html)",
 }
 
 
@@ -89,10 +88,10 @@ def _progress(progress) -> Callable[[str], None] | None:
 
 def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Path:
     """Write the report of ``design`` (a :class:`quadbound.design.Design`) into ``out_dir``:
-    index.html, design.json and the PNG (and, with ``animate``, GIF) files. ``progress``: a
-    callable receiving one line per step with its time, True (stderr), False, or None (stderr
-    when it is a terminal). Returns the folder; the step timings are in the page and in
-    design.json."""
+    index.html, page.json, design.json and the PNG (and, with ``animate``, GIF) files.
+    ``progress``: a callable receiving one line per step with its time, True (stderr), False,
+    or None (stderr when it is a terminal). Returns the folder; the step timings are in the
+    page and in design.json."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clock = _Clock(progress)
@@ -100,12 +99,9 @@ def write_report(design, out_dir, *, animate: bool = True, progress=None) -> Pat
     images = clock.step("figures", _figures, design, chosen, out, animate)
     comparison = clock.step("comparison", compare_with_table4, design, chosen)
     timings = {"design": dict(design.timings), "report": clock.timings}
-    page = clock.step("html", _html, design, chosen, images, comparison, timings, out)
+    page = clock.step("html", _page, design, chosen, images, comparison, timings, out)
     timings["report"]["total"] = clock.total()
-    index = out / "index.html"
-    index.write_text(
-        page.replace("%REPORT_TOTAL%", f"{timings['report']['total']:.2f}"), encoding="utf-8"
-    )
+    index = page.with_block(_timings_block(timings)).write(out)
     (out / "design.json").write_text(design.to_json(timings=timings, **honest_fields(design)))
     write_evaluations(design, out)  # every shape's payload and costs, for the explorer
     if clock.progress is not None:
@@ -244,8 +240,8 @@ FIGURES = (
 _JOB: tuple = ()  # (design, chosen, out) for the forked figure processes
 
 
-def _draw(k: int) -> list[Image]:
-    """Draw and save the figures of FIGURES[k] (or the animation); their Image entries."""
+def _draw(k: int) -> list[Figure]:
+    """Draw and save the figures of FIGURES[k] (or the animation); their page Figures."""
     design, chosen, out = _JOB
     names, build, title, caption = FIGURES[k]
     if build is None:
@@ -258,10 +254,10 @@ def _draw(k: int) -> list[Image]:
             figs.save(fig, out / name, dpi=100)
     titles = title if isinstance(title, tuple) else (title,) * len(names)
     text = caption(design, chosen) if callable(caption) else caption
-    return [Image(n, t, text) for n, t in zip(names, titles, strict=True)]
+    return [Figure(n, t, text) for n, t in zip(names, titles, strict=True)]
 
 
-def _figures(design, chosen: OptimumDetails, out: Path, animate: bool) -> list[Image]:
+def _figures(design, chosen: OptimumDetails, out: Path, animate: bool) -> list[Figure]:
     """Every figure of the report, drawn on two forked processes where the platform forks
     (they are independent; matplotlib's rendering dominates the report's time)."""
     global _JOB
@@ -297,27 +293,98 @@ def _animation(chosen: OptimumDetails, path: Path) -> None:
 # --- the comparison with Table 4 ------------------------------------------------------------------
 
 
-def _html(design, chosen, images, comparison, timings, out: Path) -> str:
+def _page(design, chosen, figures: list[Figure], comparison, timings, out: Path) -> Page:
+    """The report's page: the design's blocks in order, the verdict box after the headline."""
     s = design.optimum
-    by_name = {i.name: i for i in images}
-    sheet = _table(
+    by_name = {f.file: f for f in figures}
+    fig = lambda name: (by_name[name],) if name in by_name else ()  # noqa: E731
+    body = (
+        _block("headline", f"<p class='headline' id='headline'>{_headline(design)}</p>"),
+        _block("warnings", _warnings(design)),
+        _block(
+            "about",
+            "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
+            "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid "
+            f"and the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",
+            f"<p class='small' id='not-orderable'>{_not_orderable(design.pairs)}</p>",
+        ),
+        _block("sheet", "<h2>Design sheet (Table 4)</h2>", _sheet_table(s)),
+        _block("cost-measures", "<h2>Two cost measures</h2>", _cost_measures_html(design)),
+        _block(
+            "comparison",
+            "<h2>How this compares with the paper's Table 4</h2>",
+            _comparison_html(design, comparison),
+        ),
+        _block("pi-map", "<h2>Performance index map (Fig. 17)</h2>", *fig("pi_map.png")),
+        _block("energetics", "<h2>Energetics</h2>", *fig("energetics.png")),
+        _block("motor-load", "<h2>Motor load (Fig. 12)</h2>", *fig("motor_load.png")),
+        _block(
+            "drive-maps",
+            "<h2>Drive design maps (Figs. 15 and 16)</h2>",
+            *fig("fig15_mass_ratio.png"),
+            *fig("fig16_payload.png"),
+        ),
+        _block("pareto", "<h2>Pareto front</h2>", *fig("pareto.png")),
+        _block(
+            "sensitivity",
+            "<h2>Sensitivity</h2>",
+            *fig("sensitivity.png"),
+            "<h3>Weights</h3>",
+            _weights_table(design),
+            "<h3>Body density</h3>",
+            _density_table(design),
+        ),
+        _block(
+            "gait",
+            "<h2>The chosen robot's gait</h2>",
+            *fig("gait.gif"),
+            *fig("trajectory.png"),
+        ),
+        _block("control", *_control_parts(design, out)),
+        _block("machine", *_machine_parts(design, fig("machine_demand.png"))),
+        _block("screening", _screening_html(design)),
+        _block("feasibility", *_feasibility_parts(design)),
+        _block(
+            "inputs",
+            "<h2>Inputs</h2>",
+            _table(("input", "value"), _inputs_rows(design.inputs.to_dict()), table_id="inputs"),
+        ),
+        _timings_block(timings),
+        _block(
+            "files",
+            "<p class='small'>Files beside this page: design.json, page.json (this page's "
+            "model, which <code>quadbound verify</code> renders again) and every image.</p>",
+        ),
+    )
+    return Page(
+        title=f"quadbound design, {s.robot_mass:.4g} kg",
+        heading=_title(design),
+        style=CSS,
+        body=body,
+        verdict_after="headline",
+    )
+
+
+def _block(name: str, *parts: str | Part) -> Block:
+    """A body block of HTML strings and page parts."""
+    return Block(name, tuple(Html(p) if isinstance(p, str) else p for p in parts))
+
+
+def _sheet_table(sheet) -> str:
+    return _table(
         ("Parameter", "Symbol", "Value", "Unit"),
-        [tuple(_e(c) for c in row) for row in s.rows()],
+        [tuple(_e(c) for c in row) for row in sheet.rows()],
         table_id="design-sheet",
         numeric=(2,),
     )
-    total = sum(design.counts.values())
-    counts = _table(
-        ("reason", "evaluations", "share"),
-        [(_e(k), _num(v), f"{v / total:.2%}" if total else "") for k, v in design.counts.items()],
-        table_id="feasibility",
-        numeric=(1, 2),
-    )
-    w = design.weight_sensitivity
+
+
+def _weights_table(design) -> str:
     from ..design.checks import COSTS
 
+    w = design.weight_sensitivity
     used = COSTS[design.inputs.cost]  # the cost measure of the index
-    weights = _table(
+    return _table(
         (
             "w_e",
             "r",
@@ -335,8 +402,11 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         table_id="weight-sensitivity",
         numeric=(0, 1, 2, 3, 4, 6),
     )
+
+
+def _density_table(design) -> str:
     d = design.density_sensitivity
-    density = _table(
+    return _table(
         ("rho (kg/m^3)", "r", "p", "payload (kg)", "l_0 (mm)", "motor", "g_p"),
         [
             tuple(_num(d[k].values[i]) for k in ("rho", "r", "p", "payload"))
@@ -350,62 +420,32 @@ def _html(design, chosen, images, comparison, timings, out: Path) -> str:
         table_id="density-sensitivity",
         numeric=(0, 1, 2, 3, 4, 6),
     )
-    timing_rows = [(f"design: {_e(k)}", f"{v:.2f}") for k, v in timings["design"].items()]
-    timing_rows += [(f"report: {_e(k)}", f"{v:.2f}") for k, v in timings["report"].items()]
-    timing_rows.append(("report: total", "%REPORT_TOTAL%"))
-    fig = lambda name: _figure_html(by_name[name], out) if name in by_name else ""  # noqa: E731
-    parts = [
-        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>quadbound design, {s.robot_mass:.4g} kg</title><style>{CSS}</style>"
-        f"{VERDICT_CSS}</head><body>",
-        f"<h1>{_e(_title(design))}{title_verdict(None)}</h1>",
-        f"<p class='headline' id='headline'>{_headline(design)}</p>",
-        verdict_box(None),
-        _warnings(design),
-        "<p class='small'>Chatzakos &amp; Papadopoulos, section 10: the performance index "
-        "P.I. = w_e min(e*)/e* + w_p m_p/max(m_p) (eq. 56, maximised) over the shape grid and "
-        f"the {design.inputs.pairs:,} compatible catalogue motor/gearhead pairs.</p>",
-        f"<p class='small' id='not-orderable'>{_not_orderable(design.pairs)}</p>",
-        "<h2>Design sheet (Table 4)</h2>",
-        sheet,
-        "<h2>Two cost measures</h2>",
-        _cost_measures_html(design),
-        "<h2>How this compares with the paper's Table 4</h2>",
-        _comparison_html(design, comparison),
-        "<h2>Performance index map (Fig. 17)</h2>",
-        fig("pi_map.png"),
-        "<h2>Energetics</h2>",
-        fig("energetics.png"),
-        "<h2>Motor load (Fig. 12)</h2>",
-        fig("motor_load.png"),
-        "<h2>Drive design maps (Figs. 15 and 16)</h2>",
-        fig("fig15_mass_ratio.png"),
-        fig("fig16_payload.png"),
-        "<h2>Pareto front</h2>",
-        fig("pareto.png"),
-        "<h2>Sensitivity</h2>",
-        fig("sensitivity.png"),
-        "<h3>Weights</h3>",
-        weights,
-        "<h3>Body density</h3>",
-        density,
-        "<h2>The chosen robot's gait</h2>",
-        fig("gait.gif"),
-        fig("trajectory.png"),
-        _control_html(design, out),
-        _machine_html(design, fig("machine_demand.png")),
-        _screening_html(design),
+
+
+def _feasibility_parts(design) -> tuple[str, ...]:
+    total = sum(design.counts.values())
+    counts = _table(
+        ("reason", "evaluations", "share"),
+        [(_e(k), _num(v), f"{v / total:.2%}" if total else "") for k, v in design.counts.items()],
+        table_id="feasibility",
+        numeric=(1, 2),
+    )
+    return (
         "<h2>Feasibility</h2>",
         f"<p>{total:,} (shape, drive pair) evaluations; first failing reason per evaluation.</p>",
         counts,
-        "<h2>Inputs</h2>",
-        _table(("input", "value"), _inputs_rows(design.inputs.to_dict()), table_id="inputs"),
+    )
+
+
+def _timings_block(timings) -> Block:
+    """The timings table of every step timed so far (the report's total once known)."""
+    rows = [(f"design: {_e(k)}", f"{v:.2f}") for k, v in timings["design"].items()]
+    rows += [(f"report: {_e(k)}", f"{v:.2f}") for k, v in timings["report"].items()]
+    return _block(
+        "timings",
         "<h2>Timings (s)</h2>",
-        _table(("step", "seconds"), timing_rows, table_id="timings", numeric=(1,)),
-        "<p class='small'>Files beside this page: design.json and every image.</p>",
-        "</body></html>",
-    ]
-    return "\n".join(parts)
+        _table(("step", "seconds"), rows, table_id="timings", numeric=(1,)),
+    )
 
 
 def _screening_html(design) -> str:
@@ -442,11 +482,11 @@ def _screening_html(design) -> str:
     )
 
 
-def _machine_html(design, figure: str = "") -> str:
+def _machine_parts(design, figures: tuple[Figure, ...] = ()) -> tuple[str | Part, ...]:
     """The shapes evaluated in full on the machine model (design/on_machine.py), in the order
-    run, after a sentence on the screen of every shape and ``figure`` (its demand maps)."""
+    run, after a sentence on the screen of every shape and ``figures`` (its demand maps)."""
     if not design.machine:
-        return ""
+        return ()
     full = [ev for ev in design.machine.values() if not ev.screened]
     screen = design.machine_screen
     rows = []
@@ -493,9 +533,9 @@ def _machine_html(design, figure: str = "") -> str:
         "<h2 id='machine-model'>The shapes on the machine model</h2>"
         "<p>The machine model is the compiled multibody robot of robot.xml (legs with mass, "
         "the rotors, the swing servo, the ground): its periodic bound at the design's leg mass, "
-        f"whose stride's hip demand replaces the template's. {_e(about)} {_e(sheet)}</p>"
-        + figure
-        + _table(
+        f"whose stride's hip demand replaces the template's. {_e(about)} {_e(sheet)}</p>",
+        *figures,
+        _table(
             (
                 "r",
                 "p",
@@ -510,17 +550,17 @@ def _machine_html(design, figure: str = "") -> str:
             rows,
             table_id="machine-table",
             numeric=(0, 1, 4, 5, 6, 7, 8),
-        )
+        ),
     )
 
 
-def _control_html(design, out: Path) -> str:
+def _control_parts(design, out: Path) -> tuple[str | Part, ...]:
     """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
     from ..control import plot_basin
 
     c = design.control.to_dict()
     if "stabilised" not in c:
-        return f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>"
+        return (f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>",)
     yes = {True: "yes", False: "no"}
     rows = c["basin"]["table"]
     recovers = "; ".join(
@@ -544,5 +584,4 @@ def _control_html(design, out: Path) -> str:
     import matplotlib.pyplot as plt
 
     plt.close(fig)
-    image = Image("control_basin.png", "Recovery basin of the stride controller", note)
-    return html + _figure_html(image, out)
+    return html, Figure("control_basin.png", "Recovery basin of the stride controller", note)

@@ -3,11 +3,8 @@ sections (why this optimum, the two cost measures, the Table 4 comparison)."""
 
 from __future__ import annotations
 
-import base64
 import html
 import math
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -17,16 +14,6 @@ from ..design.honest import (
     target_check,
 )
 from ..drive import DriveLimits
-
-
-@dataclass(frozen=True)
-class Image:
-    """A figure of the report: its file name, title and caption."""
-
-    name: str
-    title: str
-    caption: str
-
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;
@@ -68,11 +55,6 @@ def _table(header, rows, *, table_id: str | None = None, numeric=()) -> str:
         )
         body.append(f"<tr>{cells}</tr>")
     return f"<table{ident}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
-
-
-def _data_uri(path: Path) -> str:
-    mime = "image/gif" if path.suffix.lower() == ".gif" else "image/png"
-    return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
 
 
 def _title(design) -> str:
@@ -299,15 +281,6 @@ def _comparison_html(design, comparison) -> str:
             + f"<p>{_e(verdict)}</p>"
         )
     return out
-
-
-def _figure_html(image: Image, out: Path) -> str:
-    return (
-        f"<figure><img src='{_data_uri(out / image.name)}' alt='{_e(image.title)}' "
-        f"data-file='{_e(image.name)}'><figcaption><b>{_e(image.title)}.</b> "
-        f"{_e(image.caption)} <span class='small'>({_e(image.name)})</span></figcaption>"
-        "</figure>"
-    )
 
 
 def _inputs_rows(inputs: dict) -> list[tuple[str, str]]:
