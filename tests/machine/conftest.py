@@ -4,6 +4,8 @@ from pathlib import Path
 
 import pytest
 
+from quadbound.page import Block, Html, Page
+
 # `quadbound design` defaults as of 2026-12-23, trimmed (r 25, p 0.25; the default design is
 # r 28 since the ranking keeps to the shapes that reach the target mass)
 DESIGN10 = Path(__file__).with_name("design10.json")
@@ -33,6 +35,20 @@ def design_dir(tmp_path) -> Path:
     folder.mkdir()
     shutil.copy(DESIGN10, folder / "design.json")
     return folder
+
+
+def write_page(folder: Path) -> Page:
+    """A design's page in ``folder`` (page.json, index.html), as the report writes it: a
+    headline, the verdict box after it, no run yet."""
+    page = Page(
+        title="quadbound design, 10 kg",
+        heading="report",
+        style="",
+        body=(Block("headline", (Html("<p id='headline'>the design</p>"),)),),
+        verdict_after="headline",
+    )
+    page.write(folder)
+    return page
 
 
 @pytest.fixture

@@ -15,6 +15,8 @@ from quadbound.machine.run import OpenLoop, run
 from quadbound.machine.verify import verify
 from quadbound.robot.build import description_of, read_design
 
+from .conftest import write_page
+
 LIMITS = {"torque_continuous": 1.4, "torque_peak": 3.5, "speed_continuous": 13.0,
           "speed_peak": 23.6}  # fmt: skip
 
@@ -192,8 +194,7 @@ def test_a_failed_calibration_is_a_reason(design_dir, monkeypatch):
         raise RuntimeError("Newton stalled (planted)")
 
     monkeypatch.setattr(calibrate, "calibrate", fail)
-    (design_dir / "index.html").write_text("<html><head><title>t</title></head><body><h1>x</h1>"
-                                           "</body></html>")  # fmt: skip
+    write_page(design_dir)
     result = verify(design_dir, 2, cache=False, law_kind="calibrated")
     assert not result.passed and result.calibration_ok is False
     assert any("calibration on MuJoCo's stride map failed (Newton stalled (planted))" in r

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from quadbound.cli import app
 
-from .conftest import VERIFY_JSON_KEYS
+from .conftest import VERIFY_JSON_KEYS, write_page
 
 runner = CliRunner()
 KEYS = {
@@ -42,10 +42,7 @@ def test_default_design_runs_and_reports(design_dir, sheet):
     there), the four ratings checked on the commanded torque with their margins, the share of
     steps at a limit per hip, the electrical side beside the model's, and one verdict in the
     exit status, the last line, verify.json, design.json and the report's title and box."""
-    (design_dir / "index.html").write_text(
-        "<html><head><title>quadbound design, 10 kg</title></head><body><h1>report</h1>"
-        "</body></html>"
-    )
+    write_page(design_dir)
     res = invoke("verify", design_dir)
     data = json.loads((design_dir / "verify.json").read_text())
     assert set(data) >= KEYS

@@ -16,8 +16,9 @@ from quadbound.machine.run import run
 from quadbound.machine.verify import verify
 from quadbound.machine.verify3d import basin_starts
 from quadbound.machine.verify3d_report import write_section
+from quadbound.machine.verify_report import write_section as planar_section
 
-from .conftest import DESIGN10, VERIFY_JSON_KEYS
+from .conftest import DESIGN10, VERIFY_JSON_KEYS, write_page
 
 APEX_AGREEMENT = 2e-3  # issue 24: the symmetric 3-D run's sagittal apexes against the planar's
 
@@ -183,12 +184,16 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     for row in data["basin"]:
         assert 0 <= row["strides"] <= 2 and row["roll_max_deg"] >= 0.0
     assert data["basin"][0]["roll_max_deg"] >= 3.0 - 1e-9  # the rolled start
-    # the report's 3-D section, after the planar one, replaced by a second run
-    (folder / "index.html").write_text("<html><body><h1>report</h1></body></html>")
-    write_section(folder, data)
-    write_section(folder, data)
+    # the page's 3-D section, after the planar one, replaced by a second run; the title's
+    # verdict stays the planar run's
+    write_page(folder)
+    assert planar_section(folder, json.loads(before)) is None
+    assert write_section(folder, data) is None and write_section(folder, data) is None
     page = (folder / "index.html").read_text()
     assert page.count("Run in MuJoCo, 3-D") == 1 and page.count("id='mujoco3d-basin'") == 1
+    assert page.index("<section id='mujoco'>") < page.index("<section id='mujoco3d'>")
+    word = "passed" if planar.passed else "FAILED"
+    assert page.count(f"({word} in MuJoCo)</title>") == 1
     sheet = json.loads((folder / "design.json").read_text())
     assert sheet["mujoco_3d"]["strides_requested"] == 2 and "mujoco" in sheet
     # the metric measures: a start rolled by 3 deg shows as |roll| >= 3 deg
