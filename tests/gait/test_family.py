@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from independent import confirm
+from polish import fail_polish
 
 import quadbound as qb
 from quadbound.gait import family as fam
@@ -113,6 +114,20 @@ def test_crossed_leg_is_a_label_and_located(curve):
     assert abs(e.unknowns[leg]) < 1e-9
     i = int(np.searchsorted(curve.arclength, e.arclength))
     assert curve.crossed[i - 1, leg - 1] != curve.crossed[i, leg - 1]  # the family goes on
+
+
+def test_the_curve_says_where_the_polish_fell_back(curve, monkeypatch):
+    """Each point's multipliers are at the polished point (True) or, where the polish failed,
+    at the curve's own point (False): in the curve, its xarray and its JSON."""
+    assert (curve.multipliers_polished == 1).all()
+    start = qb.find_gait(SHAPE, 1.2, 1.5, 1.0)
+    fail_polish(monkeypatch)  # at every other row of a stability_rows call
+    failed = fam.trace_family(start, "pitch_rate", 0.8, 1.2, step=0.05, events=False)
+    expected = np.arange(len(failed)) % 2 == 0
+    assert len(failed) > 4
+    np.testing.assert_array_equal(failed.multipliers_polished, expected.astype(float))
+    np.testing.assert_array_equal(failed.to_xarray()["multipliers_polished"].values, expected)
+    assert failed.to_dict()["multipliers_polished"] == expected.tolist()
 
 
 def test_curve_converts(curve):

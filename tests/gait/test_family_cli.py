@@ -4,6 +4,7 @@ import json
 
 import pytest
 import xarray as xr
+from polish import fail_polish
 from typer.testing import CliRunner
 
 from quadbound.cli import app
@@ -53,3 +54,11 @@ def test_the_events_are_whole_without_a_terminal():
     assert result.output.count("│ multiplier_plus_one │") == 3
     ends = "ends: backward the range's end was reached; forward the range's end was reached"
     assert ends in result.output.splitlines()  # one line, not wrapped at 80
+
+
+def test_the_cli_counts_the_points_whose_polish_fell_back(monkeypatch):
+    fail_polish(monkeypatch, rows=slice(0, 2))  # the first two rows of each call
+    args = ["family", "--vary", "pitch_rate=-0.2:0.2", "--max-points", "20"]
+    result = runner.invoke(app, args, env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert "(the polish fell back) at 2 of " in result.output

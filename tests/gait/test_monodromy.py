@@ -187,8 +187,8 @@ def _energy_multiplier(par, fp, tol):
     """The energy multiplier of the exact monodromy matrix at fp's own point, rtol = atol = tol."""
     _, jac, status = stride_jacobian_rows(par[None], fp.apex[None], fp.unknowns[None, 1:], tol, tol)
     assert status[0] == 0
-    values, energy, _ = fpm._spectra(jac[:, :N_APEX, :N_APEX], par[None], fp.apex[None])
-    return values[0, energy[0]]
+    spectra = fpm._spectra(jac[:, :N_APEX, :N_APEX], par[None], fp.apex[None], np.zeros(1))
+    return spectra.values[0, spectra.energy_index[0]]
 
 
 def _fixed_point(par, z, tol):

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from polish import fail_polish
 
 import quadbound
 from quadbound.gait import _solver
@@ -17,7 +18,8 @@ from quadbound.study.evaluate import (
 )
 
 ANGLES = ("gamma_back", "gamma_front", "theta_apex", "stride_time")
-LOSSES = tuple(name for name in OUTPUTS if name not in ANGLES and name != "stable")
+STABILITY = ("stable", "multipliers_polished")
+LOSSES = tuple(name for name in OUTPUTS if name not in ANGLES + STABILITY)
 
 
 def _reference(r, pitch_rate, d=DEFAULTS):
@@ -62,6 +64,7 @@ def test_sweep_matches_find_gait_and_energetics(swept):
         for name, value in expected.items():
             assert float(point[name]) == pytest.approx(value, rel=1e-8), name
         assert float(point["stable"]) == float(fp.stable)
+        assert float(point["multipliers_polished"]) == float(fp.multipliers_polished)
         total = float(point["mechanical_cost"] + point["ground_cost"])
         assert total == pytest.approx(float(point["cost_of_locomotion"]), rel=1e-12)
 
@@ -155,3 +158,17 @@ def test_the_sweep_keeps_the_family_through_a_crossed_leg():
         fp = quadbound.find_gait(quadbound.Shape(20.0, 0.6, 1.0), 1.2, 1.5, w)
         assert fp.ok and abs(fp.gamma_front - g) < 1e-9
         assert fp.crossed == (g < 0)
+
+
+def test_the_grid_says_where_the_polish_fell_back(swept, monkeypatch):
+    """The store holds multipliers_polished beside stable: 1 where the multipliers are at the
+    polished point, 0 where the polish failed and they are at the solver's point."""
+    assert swept["multipliers_polished"].attrs["long_name"] == "multipliers polished"
+    assert (swept["multipliers_polished"].values == 1).all()
+    fixed = {k: v for k, v in DEFAULTS.items() if k not in ("r", "pitch_rate")}
+    points = {"r": np.array([15.0, 15.0, 20.0, 20.0]), "pitch_rate": np.array([0, 0.5, 0.5, 0])}
+    fail_polish(monkeypatch)  # at every other row of the chunk's one stability_rows call
+    out = gait_evaluate_chunk(points, fixed, np.array([3, 2, 1, 0]))
+    assert (out["status"] == 0).all()
+    # the rows are the chunk's path (order): its second and fourth points fell back
+    np.testing.assert_array_equal(out["multipliers_polished"], [1.0, 0.0, 1.0, 0.0])

@@ -12,6 +12,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.table import Table
 
@@ -100,3 +101,9 @@ def family(
     console = format_console()
     console.print(_events_table(curve))
     console.print(f"ends: backward {curve.end_message[0]}; forward {curve.end_message[1]}")
+    fell_back = int(np.sum(curve.multipliers_polished == 0))
+    if fell_back:
+        console.print(
+            f"multipliers at the solver's point (the polish fell back) at {fell_back} of "
+            f"{len(curve)} points: less exact there (multipliers_polished 0 in --out)"
+        )

@@ -34,6 +34,7 @@ from .fixedpoint import (
     TOLERANCE,
     FixedPoint,
     GaitTargets,
+    Spectra,
     classify,
     find_gait,
     stability_rows,
@@ -74,7 +75,9 @@ class GaitCurve:
     Per point (ordered by ``arclength``): ``values`` of the parameter, ``unknowns`` (n, 3) in
     rad, ``tangent`` (n, 4), ``stride_time``, ``phases``, ``gait`` type, ``crossed`` (n, 2)
     legs (back, front) landing behind their hips, ``multipliers`` (n, 4) of the apex map with
-    the energy one at ``energy_index``, ``stable``. ``events`` are located folds, branch
+    the energy one at ``energy_index``, ``stable``, and ``multipliers_polished`` (Spectra.
+    polished: 1 at the polished point, 0 where the polish fell back to the curve's own point,
+    NaN without multipliers). ``events`` are located folds, branch
     points, multiplier crossings and leg crossings; ``end`` the family-stage status codes of
     the two ends (backward, forward; 0: the range's end), ``end_message`` their meanings.
     """
@@ -93,6 +96,7 @@ class GaitCurve:
     multipliers: np.ndarray
     energy_index: np.ndarray
     stable: np.ndarray
+    multipliers_polished: np.ndarray
     events: tuple[FamilyEvent, ...]
     end: tuple[int, int]
     end_message: tuple[str, str]
@@ -122,6 +126,7 @@ class GaitCurve:
             "multiplier_imag": (("point", "mode"), self.multipliers.imag),
             "energy_index": (point, self.energy_index),
             "stable": (point, self.stable),
+            "multipliers_polished": (point, self.multipliers_polished),
         }
         ev = ("event",)
         events = {
@@ -163,6 +168,9 @@ class GaitCurve:
             "multipliers": [[[v.real, v.imag] for v in row] for row in self.multipliers],
             "energy_index": self.energy_index.tolist(),
             "stable": self.stable.tolist(),
+            "multipliers_polished": [
+                None if math.isnan(p) else bool(p) for p in self.multipliers_polished
+            ],
             "events": [e.to_dict() for e in self.events],
             "end": list(self.end),
             "end_message": list(self.end_message),
@@ -303,8 +311,8 @@ def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCu
     par, apex, gtd = problem.rows(xs)
     _, info, _, _, phases, nph = map_apex(par, apex, gtd, rtol=RTOL, atol=ATOL)
     phase = tuple(phase_string(phases[i], nph[i]) for i in range(len(xs)))
-    mult, energy, stable = stability_rows(par, apex, gtd)
-    curve_events = _events(problem, xs, ts, dets, mult, energy, s) if with_events else ()
+    spectra = stability_rows(par, apex, gtd)
+    curve_events = _events(problem, xs, ts, dets, spectra, s) if with_events else ()
     return GaitCurve(
         parameter=parameter,
         shape=start.shape,
@@ -317,9 +325,10 @@ def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCu
         phases=phase,
         gait=tuple(classify(p) for p in phase),
         crossed=xs[:, 1:3] < 0,
-        multipliers=mult,
-        energy_index=energy,
-        stable=stable,
+        multipliers=spectra.values,
+        energy_index=spectra.energy_index,
+        stable=spectra.stable,
+        multipliers_polished=spectra.polished,
         events=curve_events,
         end=(int(ends[0]), int(ends[1])),
         end_message=(end_message(ends[0]), end_message(ends[1])),
@@ -329,8 +338,9 @@ def _curve(problem, start, parameter, xs, ts, dets, ends, with_events) -> GaitCu
 # --- events -------------------------------------------------------------------------------------
 
 
-def _crossing_products(mult, energy):
+def _crossing_products(spectra: Spectra):
     """prod(1 - mu) and prod(1 + mu) over the multipliers other than the energy one."""
+    mult, energy = spectra.values, spectra.energy_index
     keep = np.ones(mult.shape, bool)
     ok = energy >= 0
     keep[np.flatnonzero(ok), energy[ok]] = False
@@ -349,13 +359,12 @@ def _test_function(problem, name, x, t, det):
         return det
     if name.startswith("crossed"):
         return x[1] if name == "crossed_back" else x[2]
-    mult, energy, _ = stability_rows(*problem.rows(x[None]))
-    minus, plus = _crossing_products(mult, energy)
+    minus, plus = _crossing_products(stability_rows(*problem.rows(x[None])))
     return minus[0] if name == "multiplier_plus_one" else plus[0]
 
 
-def _events(problem, xs, ts, dets, mult, energy, s) -> tuple[FamilyEvent, ...]:
-    minus, plus = _crossing_products(mult, energy)
+def _events(problem, xs, ts, dets, spectra: Spectra, s) -> tuple[FamilyEvent, ...]:
+    minus, plus = _crossing_products(spectra)
     series = {
         "fold": ts[:, 3],
         "branch_point": dets,

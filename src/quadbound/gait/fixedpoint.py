@@ -341,7 +341,7 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
             iterations=max(len(history) - 1, 0),
             residual_history=tuple(history),
         )
-    out, info, phases, nph, (eig, energy_index, stable), polished = _gait_stride(
+    out, info, phases, nph, (eig, energy_index, stable, polished) = _gait_stride(
         par, targets, u, stability
     )
     phase = phase_string(phases[0], nph[0])
@@ -376,24 +376,14 @@ def _finish(par, shape, targets, solved, stability) -> FixedPoint:
 
 def _gait_stride(par, targets, u, stability):
     """The gait's stride (next apex, info, phase codes and count; rows of one) and, with
-    ``stability``, stability_of's (eigenvalues, energy index, stable): of a passive gait in one
-    compiled call; last, FixedPoint.multipliers_polished."""
+    ``stability``, its Spectra.row: of a passive gait in one compiled call."""
     if not (stability and passive_rows(par)[0]):
         out, info, _, _, phases, nph = _strides(par, targets, u)
-        return (
-            out,
-            info,
-            phases,
-            nph,
-            stability_of(par, targets, u) if stability else ((), -1, False),
-            None,
-        )
+        spectra = stability_of(par, targets, u) if stability else NO_SPECTRUM
+        return out, info, phases, nph, spectra
     apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
     out, info, _, phases, nph, polished, jac = _linearised_rows(par[None], apex, u[None, 1:], True)
-    values, energy, stable = _spectra(jac, par[None], apex)
-    if energy[0] < 0:
-        return out, info, phases, nph, ((), -1, False), None
-    return out, info, phases, nph, (values[0], int(energy[0]), bool(stable[0])), bool(polished[0])
+    return out, info, phases, nph, _spectra(jac, par[None], apex, polished).row(0)
 
 
 def classify(phases: str) -> str:
@@ -479,8 +469,44 @@ def apex_jacobian(par, apex, gtd, step=None):
     return None if np.isnan(jac).any() else jac
 
 
-def stability_rows(par, apex, gtd):
-    """Eigenvalues (m, 4) of the apex-map Jacobians, the energy eigenvalue's index and stability.
+@dataclass(frozen=True)
+class Spectra:
+    """The multipliers of m rows of the apex map (stability_rows).
+
+    ``values`` (m, 4) the eigenvalues of the 4x4 Jacobians (NaN where a Jacobian failed), the
+    energy one at ``energy_index`` (m,; -1 where it failed), ``stable`` (m,) whether the other
+    three lie inside the unit circle. ``polished`` (m,) says where the multipliers are: 1.0 at
+    the point one Newton step nearer the fixed point of the map at MULTIPLIER_TOL (the energy
+    multiplier then 1 to ~1e-10), 0.0 where that step failed and they are at the row's own
+    point (1 to ~2e-8 at the solver's tolerance), NaN where no polish was tried: rows with
+    losses (central differences) and rows without multipliers (energy_index -1).
+    """
+
+    values: np.ndarray
+    energy_index: np.ndarray
+    stable: np.ndarray
+    polished: np.ndarray
+
+    def row(self, e: int) -> tuple:
+        """(eigenvalues, energy index, stable, polished: True, False or None) of row ``e``, as
+        FixedPoint holds them; ((), -1, False, None) where it has no multipliers."""
+        if self.energy_index[e] < 0:
+            return NO_SPECTRUM
+        p = self.polished[e]
+        return (
+            self.values[e],
+            int(self.energy_index[e]),
+            bool(self.stable[e]),
+            None if math.isnan(p) else bool(p),
+        )
+
+
+NO_SPECTRUM = ((), -1, False, None)  # Spectra.row of a gait without multipliers
+
+
+def stability_rows(par, apex, gtd) -> Spectra:
+    """The Spectra of the apex-map Jacobians at m rows: eigenvalues, the energy eigenvalue's
+    index, stability, and where the multipliers are (``polished``).
 
     Energy conservation makes grad E = (1, 0, xdot, j p^2 thetadot) a left eigenvector with
     eigenvalue 1; that mode is identified by its left eigenvector and set aside. A gait is
@@ -489,19 +515,20 @@ def stability_rows(par, apex, gtd):
 
     The Jacobians of passive rows are the exact monodromy matrices of the map at rtol = atol =
     MULTIPLIER_TOL, one Newton step from the row toward that map's fixed point (_monodromy.
-    _polish): the energy multiplier is then 1 to ~1e-10, where at the solver's tolerance the
-    derivative of the integration error leaves it 1 to ~2e-8 (tests/gait/test_monodromy.py).
-    Rows with losses: apex_jacobians' central differences.
+    _polish; ``polished`` 0 where that step failed, the row's own point): the energy multiplier
+    is then 1 to ~1e-10, where at the solver's tolerance the derivative of the integration
+    error leaves it 1 to ~2e-8 (tests/gait/test_monodromy.py). Rows with losses:
+    apex_jacobians' central differences (``polished`` NaN).
     """
     if np.all(passive_rows(par)):
-        jac = _linearised_rows(par, apex, gtd, True)[-1]
-    else:
-        jac = apex_jacobians(par, apex, gtd)
-    return _spectra(jac, par, apex)
+        *_, polished, jac = _linearised_rows(par, apex, gtd, True)
+        return _spectra(jac, par, apex, polished)
+    return _spectra(apex_jacobians(par, apex, gtd), par, apex, np.full(len(apex), np.nan))
 
 
-def _spectra(jac, par, apex):
-    """stability_rows' eigenvalues, energy indices and stability from the Jacobians."""
+def _spectra(jac, par, apex, polished) -> Spectra:
+    """stability_rows' Spectra from the Jacobians and where each was taken (``polished``:
+    1/True at the polished point, 0/False at the row's, NaN not polished)."""
     m = len(apex)
     values = np.full((m, 4), complex(math.nan, math.nan))
     energy = np.full(m, -1)
@@ -515,7 +542,8 @@ def _spectra(jac, par, apex):
             others = np.abs(values[e])
             others[energy[e]] = -np.inf
             stable[e] = others.max() < STABLE_BELOW
-    return values, energy, stable
+    where = np.where(energy >= 0, np.asarray(polished, float), np.nan)
+    return Spectra(values, energy, stable, where)
 
 
 def _energy_mode(jac, grad):
@@ -534,13 +562,11 @@ def _energy_mode(jac, grad):
     return wr + 1j * wi, int(np.argmax(align))
 
 
-def stability_of(par, targets, u):
-    """stability_rows for one gait: (eigenvalues, energy index, stable), or ((), -1, False)."""
+def stability_of(par, targets, u) -> tuple:
+    """stability_rows for one gait: its Spectra.row (eigenvalues, energy index, stable,
+    polished), or NO_SPECTRUM."""
     apex = np.array([[targets.apex_height, u[0], targets.froude, targets.pitch_rate]])
-    values, energy, stable = stability_rows(par[None], apex, np.asarray(u[1:])[None])
-    if energy[0] < 0:
-        return (), -1, False
-    return values[0], int(energy[0]), bool(stable[0])
+    return stability_rows(par[None], apex, np.asarray(u[1:])[None]).row(0)
 
 
 # --- several solutions and families -------------------------------------------------------------

@@ -170,7 +170,8 @@ def gait_evaluate_chunk(points, fixed, order):
     For the converged points, as ``find_gait`` and ``quadbound.energetics`` (defaults:
     minimum-jerk swing, ground AUTO) compute them for one gait, but all at once: the losses
     by ``energetics_rows`` (whose recorded stride is the stride at each solution) and the
-    stability Jacobians in one batch call (``fixedpoint.stability_rows``).
+    stability Jacobians in one batch call (``fixedpoint.stability_rows``; where its polish
+    fell back to the solver's point, ``multipliers_polished`` is 0).
     Status (the codes of quadbound/status.py): 0 ok; the solver's outcome codes 101-106 where
     no gait was found (all outputs NaN); 301 where a leg never touches down (gait outputs kept,
     the others NaN); 302 where the stride at the solution failed. A crossed leg (gamma_back or
@@ -227,11 +228,12 @@ def gait_evaluate_chunk(points, fixed, order):
     status[rows[en["status"] == ROW_NO_STANCE]] = GAIT_STATUS_ENERGETICS
     rows, apex, gtd = rows[~failed], apex[~failed], gtd[~failed]
     en = {name: a[~failed] for name, a in en.items()}
-    _, _, stable = stability_rows(par[rows], apex, gtd)
+    spectra = stability_rows(par[rows], apex, gtd)
     res["gamma_back"][rows], res["gamma_front"][rows] = gtd[:, 0], gtd[:, 1]
     res["theta_apex"][rows] = apex[:, A_TH]
     res["stride_time"][rows] = en["stride_time"]
-    res["stable"][rows] = stable
+    res["stable"][rows] = spectra.stable
+    res["multipliers_polished"][rows] = spectra.polished
     scale = 2.0 * p[rows] / (en["stride_time"] * fr[rows])  # e* = (E*/T*)(2p/Fr), eq. (40)
     en["mechanical_cost"] = en["mechanical_loss"] * scale
     en["ground_cost"] = en["ground_loss"] * scale
@@ -325,6 +327,7 @@ def toy_evaluate_chunk(points, fixed, order, *, sleep: float = 0.0):
         "hip_torque": total / (4.0 * gamma0) * (1.0 + 0.2 * np.abs(w)),
         "hip_speed_max": 2.0 * gamma0 / stance * (1.0 + 0.3 * np.abs(w)),
         "stable": (np.abs(w) < 1.0).astype(float),
+        "multipliers_polished": np.full_like(w, np.nan),  # no multipliers computed
     }
     ok = np.abs(w) <= 1.5 * np.sqrt(j) * (r / 20.0) ** 0.25
     status = np.where(ok, 0, TOY_STATUS_NO_GAIT).astype(np.int32)

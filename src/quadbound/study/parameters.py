@@ -265,6 +265,14 @@ OUTPUTS: dict[str, Output] = {
             "1 if the apex-map eigenvalues other than the energy one lie inside the unit circle, "
             "0 if not, NaN where no gait was found",
         ),
+        _O(
+            "multipliers_polished",
+            "multipliers polished",
+            "1",
+            "where the multipliers behind stable are: 1 at the point one Newton step nearer the "
+            "fixed point of the map at its tight tolerance, 0 where that step failed and they "
+            "are at the solver's point (less exact), NaN where no multipliers were computed",
+        ),
     )
 }
 
