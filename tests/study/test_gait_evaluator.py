@@ -170,5 +170,5 @@ def test_the_grid_says_where_the_polish_fell_back(swept, monkeypatch):
     fail_polish(monkeypatch)  # at every other row of the chunk's one stability_rows call
     out = gait_evaluate_chunk(points, fixed, np.array([3, 2, 1, 0]))
     assert (out["status"] == 0).all()
-    # the rows are the chunk's path (order): its second and fourth points fell back
-    np.testing.assert_array_equal(out["multipliers_polished"], [1.0, 0.0, 1.0, 0.0])
+    # the rows are the chunk's path 3, 2, 1, 0: its second and fourth (points 2, 0) fell back
+    np.testing.assert_array_equal(out["multipliers_polished"], [0.0, 1.0, 0.0, 1.0])
