@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from browser import CHROMIUM, CHROMIUM_ARGS, browser_or_skip
 
+from quadbound.page import read_page
 from quadbound.report import write_report
 
 PNGS = {
@@ -135,7 +136,10 @@ def test_html_is_self_contained(report):
     assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert not re.search(r"(?:src|href)=['\"]?(?:https?:)?//", page)
     assert "<link" not in page and "<script" not in page
-    assert "%REPORT_TOTAL%" not in page
+    # the page's model beside it names its figures, never holds them, and renders this page
+    stored = (out / "page.json").read_text(encoding="utf-8")
+    assert "base64" not in stored and len(stored) < len(page) / 10
+    assert read_page(out).render(out) == page
 
 
 def test_no_animation(small_design, tmp_path):
