@@ -187,12 +187,13 @@ def test_verify_3d_writes_the_lateral_metrics_beside_the_planar_result(calibrate
     # the page's 3-D section, after the planar one, replaced by a second run; the title's
     # verdict stays the planar run's
     write_page(folder)
-    assert planar_section(folder, json.loads(before)) is None
+    planar_data = json.loads(before)  # the folder's last planar run
+    assert planar_section(folder, planar_data) is None
     assert write_section(folder, data) is None and write_section(folder, data) is None
     page = (folder / "index.html").read_text()
     assert page.count("Run in MuJoCo, 3-D") == 1 and page.count("id='mujoco3d-basin'") == 1
     assert page.index("<section id='mujoco'>") < page.index("<section id='mujoco3d'>")
-    word = "passed" if planar.passed else "FAILED"
+    word = "passed" if planar_data["passed"] else "FAILED"
     assert page.count(f"({word} in MuJoCo)</title>") == 1
     sheet = json.loads((folder / "design.json").read_text())
     assert sheet["mujoco_3d"]["strides_requested"] == 2 and "mujoco" in sheet
