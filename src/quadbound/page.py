@@ -41,6 +41,9 @@ class Html:
     def render(self, folder: Path) -> str:
         return self.text
 
+    def to_dict(self) -> dict:
+        return {"html": self.text}
+
 
 @dataclass(frozen=True)
 class Figure:
@@ -50,6 +53,9 @@ class Figure:
     file: str
     title: str = ""
     caption: str = ""
+
+    def to_dict(self) -> dict:
+        return {"figure": self.file, "title": self.title, "caption": self.caption}
 
     def render(self, folder: Path) -> str:
         path = Path(folder) / self.file
@@ -92,6 +98,9 @@ class Block:
 
     def render(self, folder: Path) -> str:
         return "".join(p.render(folder) for p in self.parts)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "parts": [p.to_dict() for p in self.parts]}
 
 
 @dataclass(frozen=True)
@@ -194,10 +203,10 @@ class Page:
             "title": self.title,
             "heading": self.heading,
             "style": self.style,
-            "body": [_block_dict(b) for b in self.body],
+            "body": [b.to_dict() for b in self.body],
             "verdict_after": self.verdict_after,
             "verdict": None if self.verdict is None else asdict(self.verdict),
-            "sections": [_block_dict(b) for b in self.sections],
+            "sections": [b.to_dict() for b in self.sections],
         }
 
     @classmethod
@@ -225,16 +234,6 @@ class Page:
         index = folder / INDEX_FILE
         index.write_text(self.render(folder), encoding="utf-8")
         return index
-
-
-def _block_dict(block: Block) -> dict:
-    return {"name": block.name, "parts": [_part_dict(p) for p in block.parts]}
-
-
-def _part_dict(part: Part) -> dict:
-    if isinstance(part, Html):
-        return {"html": part.text}
-    return {"figure": part.file, "title": part.title, "caption": part.caption}
 
 
 def _block_of(d: dict) -> Block:

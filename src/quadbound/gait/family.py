@@ -36,7 +36,9 @@ from .fixedpoint import (
     GaitTargets,
     Spectra,
     classify,
+    complex_pairs,
     find_gait,
+    polished_flags,
     stability_rows,
 )
 from .status import phase_string
@@ -165,12 +167,10 @@ class GaitCurve:
             "phases": list(self.phases),
             "gait": list(self.gait),
             "crossed": self.crossed.tolist(),
-            "multipliers": [[[v.real, v.imag] for v in row] for row in self.multipliers],
+            "multipliers": complex_pairs(self.multipliers),
             "energy_index": self.energy_index.tolist(),
             "stable": self.stable.tolist(),
-            "multipliers_polished": [
-                None if math.isnan(p) else bool(p) for p in self.multipliers_polished
-            ],
+            "multipliers_polished": polished_flags(self.multipliers_polished),
             "events": [e.to_dict() for e in self.events],
             "end": list(self.end),
             "end_message": list(self.end_message),

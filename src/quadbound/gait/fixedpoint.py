@@ -487,6 +487,15 @@ class Spectra:
     stable: np.ndarray
     polished: np.ndarray
 
+    def to_dict(self) -> dict:
+        """The rows as lists: eigenvalues as [real, imag] pairs, polished True, False or None."""
+        return {
+            "values": complex_pairs(self.values),
+            "energy_index": self.energy_index.tolist(),
+            "stable": self.stable.tolist(),
+            "polished": polished_flags(self.polished),
+        }
+
     def row(self, e: int) -> tuple:
         """(eigenvalues, energy index, stable, polished: True, False or None) of row ``e``, as
         FixedPoint holds them; ((), -1, False, None) where it has no multipliers."""
@@ -502,6 +511,16 @@ class Spectra:
 
 
 NO_SPECTRUM = ((), -1, False, None)  # Spectra.row of a gait without multipliers
+
+
+def complex_pairs(values: np.ndarray) -> list:
+    """Rows of complex numbers as rows of [real, imag] pairs (JSON)."""
+    return [[[v.real, v.imag] for v in row] for row in values]
+
+
+def polished_flags(polished: np.ndarray) -> list:
+    """Spectra.polished as True, False or None (NaN: no polish tried)."""
+    return [None if math.isnan(p) else bool(p) for p in polished]
 
 
 def stability_rows(par, apex, gtd) -> Spectra:
