@@ -115,9 +115,9 @@ class Verdict:
 class Page:
     """The report page. ``title`` (the head's) and ``heading`` (the h1's) are plain text;
     ``style`` is the head's CSS; ``body`` the design's blocks in order. ``verdict`` (None: not
-    yet run in MuJoCo) is drawn in the summary box after the body block ``verdict_after`` (""
-    after the h1) and after the title and the h1. ``sections``: blocks added later, each named
-    by one of SECTIONS and drawn in that order after the body as ``<section id=name>``."""
+    yet run in MuJoCo) is drawn in the title, the h1 and the summary box, which follows the
+    body block ``verdict_after`` ("": the h1). ``sections``: blocks added later, each named by
+    one of SECTIONS and drawn in that order after the body as ``<section id=name>``."""
 
     title: str
     heading: str
