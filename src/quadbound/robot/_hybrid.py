@@ -10,6 +10,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 from ._multibody import (
     A_AN,
     A_DIST,
@@ -71,7 +73,7 @@ from ._multibody import (
 RIGID_CLEAR = 1e-12  # l0: a toe's least height above a rigid ground (events)
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def event_values(t, y, p, md, inp, aux, g):
     """The events' values at (t, y) (aux from evaluate there); inactive ones +1."""
     for k in range(N_E):
@@ -120,7 +122,7 @@ def event_values(t, y, p, md, inp, aux, g):
     g[E_FALL_BODY] = y[1] - p[P_D] * abs(math.sin(y[2])) - 0.05
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _liftoff(i, t, y, p, md, fs, inp, rec):
     """run.py's liftoff of leg i: its stance torque ends, its swing starts."""
     md[M_RST + i] = 0
@@ -139,7 +141,7 @@ def _liftoff(i, t, y, p, md, fs, inp, rec):
         md[M_RISING] = 1
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def _fire(k, t, y, p, md, fs, inp, rec):
     """Apply event k at (t, y): the mode, the servo, impulses. rec: per-leg touchdown and
     liftoff times, impact losses (rec[4], rec[5]). Returns 1 at the apex, -1 at a fall."""
@@ -197,7 +199,7 @@ def _fire(k, t, y, p, md, fs, inp, rec):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _place(y, inp, i):
     """The template's swing: leg i at its touchdown angle, at rest in absolute angle (a jump
     of the leg alone; its effect on the torso is of the leg's mass)."""
@@ -205,7 +207,7 @@ def _place(y, inp, i):
     y[NQ + 3 + 2 * i] = -y[NQ + 2]
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def _settle(t, y, p, md, fs, inp, dy, aux):
     """evaluate, releasing a unilateral row whose force already has the wrong sign (a limit
     that would pull, a ground that would pull). A toe on a rigid ground that would pull but,
@@ -248,7 +250,7 @@ def _settle(t, y, p, md, fs, inp, dy, aux):
             md[M_SLIP + leg] = -1 if aux[A_FT + leg] > 0.0 else 1
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _track(y, aux, peaks):
     for i in range(2):
         peaks[i] = max(peaks[i], abs(aux[A_TAU + i]))

@@ -23,6 +23,8 @@ import numpy as np
 from numba import njit
 
 from ..energetics._profile import _carry, _minimum_jerk
+from ..numerics import INNER as _INNER
+from ..numerics import LEAF as _LEAF
 from ..numerics import gauss
 
 # -- parameters (dimensionless) ---------------------------------------------------------------
@@ -101,7 +103,7 @@ W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper l
 N_WS = 46
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _point(S, d, g, m, own, c, foot, i, th, gam, thd, gd, sd, rx, rz):
     """Add a body of leg i (mass m, own inertia ``own``, at c along the leg; the foot slides
     with s) to the workspace S's mass matrix and bias; its COM Jacobian rows in S[rx], S[rz];
@@ -139,7 +141,7 @@ def _point(S, d, g, m, own, c, foot, i, th, gam, thd, gd, sd, rx, rz):
     return ax, az
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _mass_bias(p, y, S):
     """mass_bias into the workspace S (rows W_M, W_BIAS, W_JXF, W_JZF, W_VPF)."""
     for a in range(NQ):
@@ -198,7 +200,7 @@ def mass_bias(p, y, M, bias, Jxf, Jzf, vpf):
         vpf[i, 1] = S[W_VPF + i, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _cholesky(S, m, r):
     """The Cholesky factor of the NQ x NQ matrix at S's rows m.. into its rows r.. (rows of
     one array, not views: a view or another array passed costs numba reference counts)."""
@@ -219,7 +221,7 @@ def _cholesky(S, m, r):
             S[r + i, j] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _chosolve(S, r, b, x):
     """S[x] = (L L^T)^-1 S[b], L the factor at S's rows r.. (as _cholesky)."""
     n = NQ
@@ -246,7 +248,7 @@ def _solve(A, b, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def clip(p, tau, w):
     """HipLimits.clip: the peak torque and, when motoring, the torque-speed line."""
     lim = p[P_PEAK]
@@ -271,7 +273,7 @@ def switch_blend(t, t_switch, t_landing):
     return _minimum_jerk(x)[0]
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _servo(t, y, p, md, fs, inp, i, aux):
     """SwingServo.torque of leg i (run.py's profile swing), in continuous time: the progress
     rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]."""
@@ -321,7 +323,7 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def workspace():
     """The scratch arrays of the right-hand side (_rhs), allocated once per stride, not per
     call: the rows of NQ (W_*), the constraint rows' kinds and legs, the constraint solve's
@@ -329,7 +331,7 @@ def workspace():
     return np.empty((N_WS, NQ)), np.empty((2, 6), np.int64), np.empty((6, 6)), np.empty(6)
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def evaluate(t, y, p, md, fs, inp, dy, aux):
     """The ODE's right-hand side dy at (t, y) in the mode md; aux: torques, ground and limit
     forces, the recontact law, the servo's touchdown times and rates, toe heights."""
@@ -337,7 +339,7 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
     _evaluate(t, y, p, md, fs, inp, dy, aux, ws, iw, A, lam)
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
     """evaluate with the scratch arrays of workspace()."""
     _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam)
@@ -525,7 +527,7 @@ def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
     dy[Y_W + 8] = qd5 * qd5
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def energy(p, y):
     """Mechanical energy of the robot: kinetic, gravity, leg springs (not the ground's)."""
     M = np.empty((NQ, NQ))
@@ -550,7 +552,7 @@ def energy(p, y):
     return ke + pe * p[P_G]
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
     """impulse's solve with the unilateral rows of ``mask`` in (the others out): P, and whether
     it is the impact's (limits in push, or ``any_limit``; normal rows in push; limits out
@@ -599,7 +601,7 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
 SEPARATION = 1e-6  # the least speed (l0 / t_s) at which an impact releases a slide limit
 
 
-@njit(cache=True)
+@njit(cache=True, **_INNER)
 def impulse(p, y, md, new_leg, new_kind):
     """The impact of a new hard row (kind 0: leg new_leg's slide limit; 2: its toe's horizontal
     stop, with the normal row soft, or hard on a rigid ground) with every active row: qdot
@@ -724,13 +726,13 @@ def impulse(p, y, md, new_leg, new_kind):
     return ke0 - ke1
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _placed(p, md, i):
     """Whether leg i's swing is the template's (P_PLACE): in flight, off the ground."""
     return p[P_PLACE] != 0.0 and md[M_RST + i] == 0 and md[M_GROUND + i] == 0
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _toe_speed(p, y, i):
     ph, sl = 3 + 2 * i, 4 + 2 * i
     si = -1.0 if i == 0 else 1.0

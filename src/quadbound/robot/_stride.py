@@ -17,6 +17,7 @@ from ..gait._dop853_arrays import B as _B
 from ..gait._dop853_arrays import C as _C
 from ..gait._dop853_dense import dense_coefficients
 from ..model.layout import N_K
+from ..numerics import LEAF as _LEAF
 from ._hybrid import _fire, _place, _settle, _track, event_values
 from ._multibody import (
     A_SINGULAR,
@@ -69,7 +70,7 @@ from ._multibody import (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
     """DOP853's stages 1..N_STAGES of the step h from (t, y) (K[0] given) into K, its result
     into ynew (K[N_STAGES] the right-hand side there). One call per step with the right-hand
@@ -94,7 +95,7 @@ def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
         ynew[a] = ys[a]
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dy, ws, iw, A, lam):
     """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
     n = y.shape[0]
@@ -108,7 +109,7 @@ def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dy, ws, iw, A, l
     dense_coefficients(y, ynew, h, n, K, F)
 
 
-@njit(cache=True)
+@njit(cache=True, **_LEAF)
 def _dense(y, F, x, out):
     n = y.shape[0]
     for a in range(n):
