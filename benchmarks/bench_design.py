@@ -11,9 +11,13 @@ Target (issue 6): the cold `quadbound design` under 60 s wall on the 2-core mach
 
 ``--against REV`` also clones REV (e.g. the commit before a change) and times its warm design
 beside HEAD's, alternating runs, so the ratio HEAD / REV is measured in one run on one machine
-(issue 13: the machine checks keep the warm design within 1.2x of the design before them).
+(issue 13: the machine checks keep the warm design within 1.2x of the design before them;
+issue 22: the machine model on every shape within 2x of the design before it, a0cb7f0).
+``--args '--leg-mass 0'`` gives every run of it those options (the template's massless legs:
+the paper's method, as the house's changes are measured against the design before them).
 
 Run: uv run python benchmarks/bench_design.py [--keep] [--against REV] [--repeats N]
+     [--args OPTIONS]
 """
 
 from __future__ import annotations
@@ -52,12 +56,15 @@ def _design(clone: Path, env: dict, out: Path, extra: tuple[str, ...] = ()) -> f
     return _timed(cmd, clone, env)
 
 
-def against(tmp: Path, rev: str, repeats: int, head_args: list[str]) -> None:
+def against(
+    tmp: Path, rev: str, repeats: int, head_args: list[str], both: tuple[str, ...] = ()
+) -> None:
     """Warm `quadbound design` of HEAD (also with each of ``head_args``, e.g. REV's grid) and of
-    ``rev``, alternating, best of ``repeats``."""
+    ``rev``, alternating, best of ``repeats``; ``both``: options of every run (e.g. the massless
+    legs, ``--leg-mass 0``)."""
     head, base = fresh_clone(tmp, "HEAD", "head"), fresh_clone(tmp, rev, "base")
-    runs = {"HEAD": (head, ()), rev: (base, ())}
-    runs.update({f"HEAD {a}": (head, tuple(a.split())) for a in head_args})
+    runs = {"HEAD": (head, both), rev: (base, both)}
+    runs.update({f"HEAD {a}": (head, (*both, *a.split())) for a in head_args})
     for label, ((clone, env, _), extra) in runs.items():  # compile: fills the numba caches
         _design(clone, env, tmp / f"warmup-{len(label)}", extra)
     best = {label: float("inf") for label in runs}
@@ -79,11 +86,13 @@ def main() -> None:
     ap.add_argument("--head-args", action="append", default=[],
                     help="design options for a further HEAD run with --against (repeatable), "
                     "e.g. '--p 0.25:1:16' for an older default grid")  # fmt: skip
+    ap.add_argument("--args", default="", help="design options of every run with --against, "
+                    "e.g. '--leg-mass 0' (the template's massless legs)")  # fmt: skip
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="quadbound-bench-design-"))
     if args.against:
         try:
-            against(tmp, args.against, args.repeats, args.head_args)
+            against(tmp, args.against, args.repeats, args.head_args, tuple(args.args.split()))
         finally:
             if not args.keep:
                 shutil.rmtree(tmp, ignore_errors=True)
