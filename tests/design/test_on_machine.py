@@ -110,6 +110,9 @@ def test_a_faster_swing_resizes_the_drive(monkeypatch, template):
     assert t.hip_speed * factor > t.peak_speed_limit  # the template's drive could not
     assert (o.motor, o.gearhead, o.r, o.p) != (t.motor, t.gearhead, t.r, t.p)
     assert sum(d.counts.values()) == sum(template.counts.values())
+    # the feasible count is the shapes' own after every sizing on the machine's demand
+    assert d.counts["feasible"] == int(d.shapes.feasible_pairs.sum())
+    assert d.counts["feasible"] != template.counts["feasible"]
 
 
 def test_a_shape_without_a_machine_orbit_is_infeasible(monkeypatch, template):

@@ -3,6 +3,7 @@ class sized at every shape (eqs. 48-55) against the shape's hip demand over the 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,6 +41,7 @@ from .reasons import (
     REASONS,
 )
 
+SIZING_CODES = (FEASIBLE, OVERLOAD, OVER_MASS, PAYLOAD_NEGATIVE)  # the reasons a sizing gives
 _CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
 _BLOCK = 1024  # drive classes per block when only the best drive is wanted
 
@@ -127,8 +129,8 @@ def drive_classes(
 
 @dataclass(frozen=True)
 class _Drives:
-    """Per shape: best class, its payload, its sizing of interest, feasible pair count; and the
-    evaluation counts per reason."""
+    """Per shape: best class, its payload, its sizing of interest, feasible pair count and its
+    evaluation counts per reason (``shape_counts``, shapes x REASONS); ``counts`` their sum."""
 
     best: np.ndarray
     payload: np.ndarray
@@ -136,7 +138,21 @@ class _Drives:
     robot_mass: np.ndarray
     binding: np.ndarray
     feasible_pairs: np.ndarray
-    counts: np.ndarray
+    shape_counts: np.ndarray
+
+    @property
+    def counts(self) -> np.ndarray:
+        return self.shape_counts.sum(axis=0)
+
+    def reject(self, k, code: int) -> int:
+        """Shapes ``k`` out for the reason ``code``: their feasible evaluations moved to it,
+        their drive cleared; returns the evaluations moved."""
+        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
+        moved = int(self.shape_counts[k, FEASIBLE].sum())
+        self.shape_counts[k, code] += self.shape_counts[k, FEASIBLE]
+        self.shape_counts[k, FEASIBLE] = 0
+        self.payload[k], self.best[k], self.feasible_pairs[k] = math.nan, -1, 0
+        return moved
 
 
 def continuous_over_peak(drives: DrivePairs, factors, limits: DriveLimits):
@@ -175,11 +191,12 @@ def _evaluate_drives(
         robot_mass=np.full(n, np.nan),
         binding=np.full(n, "", dtype=object),
         feasible_pairs=np.zeros(n, dtype=np.int64),
-        counts=np.zeros(len(REASONS), np.int64),
+        shape_counts=np.zeros((n, len(REASONS)), np.int64),
     )
-    out.counts[NO_GAIT] = int((~solved & (rejected < 0)).sum()) * int(sizes.sum())
+    pairs = int(sizes.sum())
+    out.shape_counts[~solved & (rejected < 0), NO_GAIT] = pairs
     for code in GEOMETRY_CODES.values():
-        out.counts[code] = int((rejected == code).sum()) * int(sizes.sum())
+        out.shape_counts[rejected == code, code] = pairs
     ratio = continuous_over_peak(reps, factors, limits)
     sizing = dict(factors=factors, limits=limits, rho=rho, g=g)
     if exhaustive:
@@ -220,11 +237,8 @@ def _evaluate_drives(
             reason[s.motor_load >= 1] = OVERLOAD
             reason[s.robot_mass > target * (1 + 1e-9)] = OVER_MASS
             reason[s.payload < 0] = PAYLOAD_NEGATIVE
-            out.counts[:] += np.bincount(
-                reason.ravel(),
-                minlength=len(REASONS),
-                weights=np.broadcast_to(weights, s.shape).ravel(),
-            ).astype(np.int64)
+            for code in SIZING_CODES:
+                out.shape_counts[i, code] += (reason == code) @ weights
             ok = reason == FEASIBLE
             payload = np.where(ok & drives.orderable, s.payload, -np.inf)  # best: orderable only
             b = np.argmax(payload, axis=1)

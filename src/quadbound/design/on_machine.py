@@ -34,7 +34,6 @@ neighbouring shape's.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 import warnings
@@ -307,7 +306,7 @@ def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: 
         return
     ratios = np.stack([m[ok, 0] / m[ok, 3], m[ok, 1] / m[ok, 4], m[ok, 2] / demand.omega[ok]], 1)
     rows = np.flatnonzero(demand.solved & ~np.isfinite(m[:, 0]))
-    before = ranking.resize(drives, rows, rho)
+    before = drives.shape_counts[rows].sum(axis=0)
     demand.scale[:] = np.median(ratios, axis=0)
     _count(counts, ranking.resize(drives, rows, rho) - before)
 
@@ -335,19 +334,17 @@ def _apply(
     ok = [(ev, ev.demand) for ev in evs if ev.ok and ev.demand is not None]
     if ok:
         rows = np.array([ev.index for ev, _ in ok], np.int64)
-        before = ranking.resize(drives, rows, rho)
+        before = drives.shape_counts[rows].sum(axis=0)
         for ev, d in ok:
             peak, rms = ranking.template_torques(ev.index, ev.drive, rho)
             demand.machine[ev.index] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
         _count(counts, ranking.resize(drives, rows, rho) - before)
     failed = np.array([ev.index for ev in evs if not (ev.ok and ev.demand is not None)], np.int64)
     if failed.size:
-        before = ranking.resize(drives, failed, rho)
         demand.solved[failed] = False
-        drives.payload[failed], drives.best[failed], drives.feasible_pairs[failed] = math.nan, -1, 0
-        delta = np.zeros_like(before)
-        delta[FEASIBLE], delta[NO_MACHINE] = -before[FEASIBLE], before[FEASIBLE]
-        _count(counts, delta)
+        moved = drives.reject(failed, NO_MACHINE)
+        counts[REASONS[FEASIBLE]] -= moved
+        counts[REASONS[NO_MACHINE]] += moved
 
 
 def _count(counts: dict, delta) -> None:

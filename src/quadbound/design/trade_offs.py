@@ -78,7 +78,8 @@ class Ranking:
         k = np.atleast_1d(np.asarray(k, dtype=np.int64))
         sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
         some = _evaluate_drives(self.demand.rows(k), self.reps, self.sizes, *sizing)
-        for name in ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs"):
+        names = ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs")
+        for name in (*names, "shape_counts"):
             getattr(drives, name)[k] = getattr(some, name)
         return some.counts
 

@@ -155,7 +155,7 @@ def _fire(k, t, y, p, md, fs, inp, rec):
             vt = _toe_speed(p, y, i)
             md[M_SLIP + i] = 1 if vt > 0.0 else (-1 if vt < 0.0 else 0)
         else:
-            rec[4] += impulse(p, y, md, i, 2)
+            rec[4] += impulse(p, y, md, i, np.int64(2))  # int64, not a literal: one compile
         if md[M_RST + i] == 0:
             md[M_RST + i] = 1
             md[M_HAD + i] = 1
@@ -186,7 +186,7 @@ def _fire(k, t, y, p, md, fs, inp, rec):
     elif e == E_LOCK:
         md[M_LOCK + i] = 1
         y[4 + 2 * i] = 0.0
-        rec[5] += impulse(p, y, md, i, 0)
+        rec[5] += impulse(p, y, md, i, np.int64(0))
     elif e == E_SERVO:
         y[Y_SV + i] = 1.0
     elif e == E_STICK:
