@@ -470,7 +470,7 @@ def _on_machine(
 
     def screen_at(k: int, near) -> MachineEvaluation:
         drive = int(drives.best[k])
-        point = _optimum_point(ranking, k, drive, float(pi[k]), ds, losses, rho)
+        point = _optimum_point(ranking, k, drive, float(pi[k]), ds, losses, rho, premise=False)
         return evaluate_on_machine(k, drive, point, leg, near, screen=True)
 
     if log is not None:
@@ -560,9 +560,9 @@ def _runs_actively(ranking: Ranking, ds, losses):
     return accept
 
 
-def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho, demand=None):
+def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho, demand=None, premise=True):
     """The optimum's gait, energetics and sheet, Newton started from the sweep's solution
-    (``demand``: the machine model's, design_point's)."""
+    (``demand`` and ``premise``: design_point's)."""
     flat = ranking.flat
     with warnings.catch_warnings():  # the design states its grid's range (outside_paper_range)
         warnings.simplefilter("ignore", ParameterRangeWarning)
@@ -586,6 +586,7 @@ def _optimum_point(ranking: Ranking, best, rep, pi, ds, losses, rho, demand=None
         checks=ranking.checks,
         cost=ranking.cost,
         demand=demand,
+        premise=premise,
     )
 
 
@@ -605,6 +606,7 @@ def design_point(
     checks: MachineChecks | None = None,
     cost: str = defaults.COST,
     demand: HipDemand | None = None,
+    premise: bool = True,
 ) -> tuple[FixedPoint, Energetics, DesignSheet]:
     """One shape and one drive: the passive gait, its energetics and the sheet of the sizing.
 
@@ -614,7 +616,9 @@ def design_point(
     stride's geometry (default :class:`MachineChecks`); ``cost`` names the P.I.'s measure;
     ``demand``: the machine model's (robot/gait.HipDemand of its orbit at this shape and drive)
     in place of the template's stride demand (the RMS and peak torque, the peak and RMS speed,
-    the hips' power); ``factors`` and ``limits`` as for :func:`design`."""
+    the hips' power); ``premise`` False: the active gait (the paper's premise, the sheet's
+    active hip torque) not computed, NaN (the screen's robot needs none); ``factors`` and
+    ``limits`` as for :func:`design`."""
     f = get_factors(factors)
     limits = check_member("limits", limits, DriveLimits)
     checks = MachineChecks() if checks is None else checks
@@ -624,7 +628,8 @@ def design_point(
         if not fp.ok:
             raise RuntimeError(f"no passive gait for the design's shape: {fp.message}")
         en = energetics(fp, losses)
-        active = active_gait(fp, losses)  # the premise check: the torque of the active orbit
+        # the premise check: the torque of the active orbit
+        active = active_gait(fp, losses) if premise else None
     profile = stride_profile(
         shape,
         fp.apex,
@@ -693,7 +698,7 @@ def design_point(
     )
     machine = MachineInputs(
         torque_mean=en.hip_torque,
-        torque_active=active.hip_torque_with_ground if active.ok else math.nan,
+        torque_active=active.hip_torque_with_ground if active and active.ok else math.nan,
         torque_rms=rms,
         torque_peak=peak,
         peak_limit=continuous_limit / ratio,
