@@ -19,6 +19,7 @@ from quadbound.jit import (
     warm_energetics,
     warm_exact_kernels,
 )
+from quadbound.pending import PENDING
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
@@ -34,28 +35,28 @@ def test_the_energetics_warm_up_child_exits_cleanly():
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_nothing_is_forked_where_the_cache_holds_the_kernels():
     """After the kernels ran here (cache=True wrote them), the warm-ups start no child."""
-    fixedpoint.PENDING_COMPILES.clear()
+    PENDING["exact"].clear()
     compile_lossy()
     par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
     fixedpoint.apex_jacobians(par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]]))
     assert cached(monodromy_rows) and cached(stance_integrals_rows)
     assert warm_exact_kernels()() is None and warm_energetics()() is None
-    assert fixedpoint.PENDING_COMPILES == []
+    assert PENDING["exact"] == []
 
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_multipliers_await_the_warm_up_child_before_their_first_call():
-    """The child's join is registered with fixedpoint and taken (called) by the first
+    """The child's join is registered in jit.PENDING and taken (called) by the first
     computation of multipliers, which then loads what the child compiled."""
-    fixedpoint.PENDING_COMPILES.clear()
+    PENDING["exact"].clear()
     calls = []
     join = fork(_compile_exact)
-    fixedpoint.PENDING_COMPILES.append(lambda: calls.append(join()))
+    PENDING["exact"].append(lambda: calls.append(join()))
     par = fixedpoint.dyn.pack_parameters(20.0, 0.6, 1.0)
     jac = fixedpoint.apex_jacobians(
         par[None], np.array([[1.2, 0.0, 1.5, 0.0]]), np.array([[0.33, 0.33]])
     )
-    assert calls == [0] and not fixedpoint.PENDING_COMPILES
+    assert calls == [0] and not PENDING["exact"]
     assert np.isfinite(jac).all()
 
 
@@ -123,4 +124,20 @@ def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cach
     started = []
     monkeypatch.setattr("quadbound.jit.cached", lambda d: False)
     monkeypatch.setattr("quadbound.jit.fork", lambda target: started.append(target) or (lambda: 0))
+    monkeypatch.setitem(PENDING, "machine", [])
     assert dyn.warm_machine_model()() == 0 and started == [dyn.compile_machine_model]
+    assert len(PENDING["machine"]) == 1  # registered: the first machine stride awaits it
+
+
+@pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
+def test_the_machine_stride_awaits_the_warm_up_child_before_its_first_call(monkeypatch):
+    """The machine model's warm-up join (jit.PENDING["machine"]) is taken by the first
+    machine stride of this process, batch or single."""
+    from quadbound.robot import dynamics as mdyn
+
+    for run in (mdyn.machine_stride, mdyn.machine_strides):
+        monkeypatch.setitem(PENDING, "machine", [])
+        calls: list[int] = []
+        PENDING["machine"].append(lambda calls=calls: calls.append(0))
+        run(*mdyn.made_up_stride(), 1e-4)
+        assert calls == [0] and not PENDING["machine"]

@@ -12,9 +12,10 @@ batch stride here (:func:`compile_strides`), forks a child for energetics
 (:func:`warm_energetics`), which inherits the batch stride compiled, and compiles the solver
 here, which reuses the batch stride's passive stride. A process
 loads from the cache what its children compiled once they are joined: the multipliers' join
-is also registered with ``gait.fixedpoint``, which awaits it before its first call of them
-(the ``gait`` command forks that child and solves meanwhile). With a warm cache a child only
-loads and exits. Where the platform does not fork, nothing is started: first use compiles.
+is also registered in PENDING, awaited before their first call (the ``gait`` command forks
+that child and solves meanwhile; ``verify`` forks it and the machine model's). With a warm
+cache a child only loads and exits. Where the platform does not fork, nothing is started:
+first use compiles.
 
 Compiled on first use only, not here: the cold start's arclength rescue (``_solver.reach_row``,
 its continuation with exact Jacobians) and the exact residual Jacobian
@@ -32,6 +33,8 @@ import time
 import traceback
 from collections.abc import Callable
 from multiprocessing.connection import wait
+
+from .pending import PENDING
 
 JOIN_TIMEOUT = 300.0  # s: far above a cold compile; a hung child is then left to itself
 
@@ -127,16 +130,15 @@ def cached(dispatcher) -> bool:
 
 def warm_exact_kernels() -> Callable[[], int | None]:
     """Start compiling the stride with sensitivities (the multipliers' apex Jacobians) in a
-    forked process; returns its ``join()``, also registered with ``gait.fixedpoint`` (awaited
+    forked process; returns its ``join()``, also registered in PENDING["exact"] (awaited
     before this process first computes multipliers). Nothing is started where the cache holds
     the kernel already (a child would only load it again: ~1 CPU s)."""
-    from quadbound.gait import fixedpoint
     from quadbound.gait._monodromy import monodromy_rows
 
     if cached(monodromy_rows):
         return lambda: None
     join = fork(_compile_exact)
-    fixedpoint.PENDING_COMPILES.append(join)
+    PENDING["exact"].append(join)
     return join
 
 

@@ -244,8 +244,14 @@ def verify(
         raise ParameterError(f"--strides {strides} is invalid: it must be > 0")
     if timestep is not None and not (math.isfinite(timestep) and timestep > 0):
         raise ParameterError(f"--timestep {timestep} is invalid: it must be > 0")
+    from quadbound.jit import warm_exact_kernels
     from quadbound.machine.verify import RESULTS
+    from quadbound.robot.dynamics import warm_machine_model
 
+    # on a cold cache the machine model's kernels and the multipliers' compile in children
+    # while this process compiles the template's (each awaited before its first use)
+    warm_machine_model()
+    warm_exact_kernels()
     result = run(
         folder,
         strides,

@@ -28,6 +28,7 @@ from ..model import dynamics as dyn
 from ..model.layout import A_TH, A_THD, A_XD, A_Y, N_APEX
 from ..model.params import Shape
 from ..numerics import leg_pair
+from ..pending import await_compiles
 from ..status import TextStatus, of_stage, stage_codes
 from ..status import message as status_message
 from . import _kernel as k
@@ -52,15 +53,6 @@ MAX_ITERATIONS = 30
 # joins of forked processes that compile monodromy_rows into numba's cache (quadbound.jit's
 # warm-up), awaited before this process first calls it: it then loads the kernel instead of
 # compiling it a second time beside them
-PENDING_COMPILES: list = []
-
-
-def await_pending_compiles() -> None:
-    """Join the warm-up processes in PENDING_COMPILES (none: nothing to wait for)."""
-    while PENDING_COMPILES:
-        PENDING_COMPILES.pop()()
-
-
 GAIT_TYPES = {
     "pronk": "pronk (both leg pairs together)",
     "bound_double_stance": "bound with a double stance",
@@ -405,7 +397,7 @@ def _linearised_rows(par, apex, gtd, polish):
     MULTIPLIER_TOL, with ``polish`` one Newton step nearer its fixed point than the row
     (``polished`` True where that step was taken, False where it failed: the row's point)."""
     par, apex, gtd = (np.require(a, float, "CW") for a in (par, apex, gtd))  # one signature
-    await_pending_compiles()
+    await_compiles("exact")  # a warm-up child compiling them (quadbound.jit)
     m = len(apex)
     out = np.empty((m, N_APEX))
     info = np.empty((m, k.N_INFO))

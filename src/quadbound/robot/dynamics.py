@@ -62,6 +62,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..pending import await_compiles
 from . import _multibody as mb
 from . import _stride
 from .description import RobotDescription
@@ -286,6 +287,7 @@ class MachineStride:
 def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     """One stride from the machine state ``state`` under the input row ``inputs``; with
     ``record`` > 0 also the accepted steps (t, y) (at most ``record``)."""
+    await_compiles("machine")  # a warm-up child compiling them
     s1, out = np.empty(mb.N_S), np.empty(mb.N_O)
     rt, ry = np.empty(record), np.empty((record, mb.NY))
     elog = np.empty((200 if record else 0, 2))
@@ -319,6 +321,7 @@ def machine_strides(p, states, inputs, tol: float = TOL):
     states = np.broadcast_to(states, (n, mb.N_S)).copy()
     inputs = np.broadcast_to(inputs, (n, mb.N_I)).copy()
     s1, out = np.empty((n, mb.N_S)), np.empty((n, mb.N_O))
+    await_compiles("machine")
     _stride.strides(p, states, inputs, float(tol), s1, out)
     return s1, out
 
@@ -338,8 +341,16 @@ __all__ = [
 
 
 def compile_machine_model() -> None:
-    """One stride (single and batch) of a made-up robot, the default-like shape at 10 kg:
-    compiles (or loads) the machine model's kernels; the numbers are thrown away."""
+    """One stride (single and batch) of a made-up robot (:func:`made_up_stride`): compiles
+    (or loads) the machine model's kernels; the numbers are thrown away."""
+    p, s, u = made_up_stride()
+    machine_stride(p, s, u, 1e-4)
+    machine_strides(p, s, u, 1e-4)
+
+
+def made_up_stride() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(parameters, start state, inputs) of a made-up robot's stride, the default-like shape
+    at 10 kg (not a gait): what a warm-up runs."""
     from ..energetics import Losses
     from ..model import Shape
     from .description import DriveRatings, LegModel
@@ -360,15 +371,19 @@ def compile_machine_model() -> None:
     p = parameters(desc, 2.0)
     s = start_state((1.2, 0.0, 1.5, 0.0), (0.35, 0.35, 0.0), (0.0, 0.0), (0.3, 1.2))
     u = stride_inputs((0.35, 0.35, 0.0), (1.0, -1.0), (1.0, 1.0), (0.0, 0.0), max_time=3.0)
-    machine_stride(p, s, u, 1e-4)
-    machine_strides(p, s, u, 1e-4)
+    return p, s, u
 
 
 def warm_machine_model() -> Callable[[], int | None]:
     """Start compiling the machine model's kernels in a forked process (quadbound.jit); returns
-    its ``join()``, to be called before this process first runs a machine stride (the design
-    forks it at its start: the compile then runs beside the grid's; measured cold, ~17 s).
-    Nothing is started where the cache holds them."""
+    its ``join()``, also registered in pending.PENDING["machine"] (awaited by this process's first
+    machine stride; the design and verify fork it at their start: the compile then runs beside
+    the template's). Nothing is started where the cache holds them."""
     from ..jit import cached, fork
+    from ..pending import PENDING
 
-    return (lambda: None) if cached(_stride.strides) else fork(compile_machine_model)
+    if cached(_stride.strides):
+        return lambda: None
+    join = fork(compile_machine_model)
+    PENDING["machine"].append(join)
+    return join
