@@ -161,7 +161,8 @@ def section_parts(folder: Path, result: dict) -> tuple[Part, ...]:
         f"<h2>Run in MuJoCo</h2><p class='verdict {cls}'><b>{html.escape(verdict)}.</b></p>"
         f"{reasons}<p>The robot of robot.xml (MJCF) from the template's "
         "apex, the swing servo in flight (the design's minimum-jerk swing), the stride law at "
-        "each apex (by default the LQR calibrated on MuJoCo's own stride map) "
+        "each apex (by default the LQR on the whole apex state of the machine model's orbit; "
+        "<code>--law calibrated</code>: the LQR calibrated on MuJoCo's own stride map) "
         "(<code>quadbound verify</code>; numbers in verify.json). The torques are those "
         f"commanded, before the drive's limits clip them.</p>{checks}<table>{table}</table>"
     )
