@@ -403,31 +403,15 @@ def test_design_sheet_on_the_optimum_reproduces_it(result):
     ):
         given = {}
     fp, pair = result.fixed_point, result.optimum_index["pair"]
-    sheet = design_sheet(
-        fp.shape,
-        fp.targets,
-        inputs.losses,
-        inputs.target_mass,
-        result.pairs.take([pair]),
-        guess=tuple(fp.unknowns),
-        **given,
-    )
+    args = (fp.shape, fp.targets, inputs.losses, inputs.target_mass, result.pairs.take([pair]))
+    sheet = design_sheet(*args, guess=tuple(fp.unknowns), **given)
     optimum = result.optimum
     assert (sheet.motor, sheet.gearhead) == (optimum.motor, optimum.gearhead)
     for name in ("payload", "robot_mass", "leg_length", "hip_torque_rms", "motor_load"):
         assert getattr(sheet, name) == pytest.approx(getattr(optimum, name), rel=1e-12), name
     assert sheet.active_hip_torque == pytest.approx(optimum.active_hip_torque, rel=1e-12)
     # without the premise check (the screen's robot): the same sizing, no active gait
-    bare = design_sheet(
-        fp.shape,
-        fp.targets,
-        inputs.losses,
-        inputs.target_mass,
-        result.pairs.take([pair]),
-        guess=tuple(fp.unknowns),
-        premise=False,
-        **given,
-    )
+    bare = design_sheet(*args, guess=tuple(fp.unknowns), premise=False, **given)
     assert math.isnan(bare.active_hip_torque) and math.isfinite(sheet.active_hip_torque)
     for name in ("payload", "robot_mass", "leg_length", "hip_torque_rms", "motor_load"):
         assert getattr(bare, name) == getattr(sheet, name), name
