@@ -205,7 +205,9 @@ def run_in_processes(
     within ``timeout`` s. Returns, in the tasks' order, ("ok", value), ("error", why) for one
     that raised, timed out or whose process died, or ("skipped", ``skipped``).
     ``done(outcome)``: once it holds for a task and for none before it, the tasks after it are
-    stopped or never started. ``progress(k, outcome)`` as each task ends."""
+    stopped or never started, and all of them are ("skipped", ``skipped``), those that ended
+    before too: the outcomes do not depend on which process finished first.
+    ``progress(k, outcome)`` as each task ends."""
     forks = "fork" in mp.get_all_start_methods()
     ctx = mp.get_context("fork") if forks else mp.get_context("spawn")
     outcomes: list = [None] * len(tasks)
@@ -229,15 +231,11 @@ def run_in_processes(
             child.close()
             running[k] = (proc, parent, time.monotonic())
         if enough():
-            for k, (proc, conn, _) in running.items():
-                # a result already in is kept; the others are stopped
-                outcomes[k] = _receive(proc, conn) if conn.poll() else ("skipped", skipped)
+            for proc, conn, _ in running.values():
                 proc.terminate()
                 proc.join()
                 conn.close()
             running.clear()
-            for k in todo:
-                outcomes[k] = ("skipped", skipped)
             break
         now = time.monotonic()
         left = min(start + timeout - now for _, _, start in running.values())
@@ -255,7 +253,18 @@ def run_in_processes(
             del running[k]
             if progress is not None:
                 progress(k, outcomes[k])
-    return outcomes
+    return after_the_first(outcomes, done, skipped)
+
+
+def after_the_first(outcomes: list, done, skipped) -> list:
+    """``outcomes`` (None: not run) with every task after the first for which ``done`` holds
+    ("skipped", ``skipped``), and those not run: what a run of them gives however its tasks
+    were scheduled."""
+    first = next((k for k, o in enumerate(outcomes) if o is not None and done and done(o)), None)
+    return [
+        ("skipped", skipped) if o is None or (first is not None and k > first) else o
+        for k, o in enumerate(outcomes)
+    ]
 
 
 def _receive(proc, conn):

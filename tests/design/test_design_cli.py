@@ -282,6 +282,7 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
         first = next(c for c in checks if c["passed"])
         assert (data["r"], data["p"]) == (first["r"], first["p"])
         assert all(not c["passed"] for c in checks[: checks.index(first)])
+        assert all(not c["run"] for c in checks[checks.index(first) + 1 :])  # not needed
     else:
         assert res.exit_code == 1 and "passes in MuJoCo" in res.stderr
 

@@ -12,7 +12,7 @@ import pytest
 
 from quadbound.design import design
 from quadbound.design.result import Screening
-from quadbound.jit import run_in_processes
+from quadbound.jit import after_the_first, run_in_processes
 from quadbound.machine.loop import NOT_NEEDED
 
 GRID = {"r": np.array([20.0, 25.0]), "p": np.array([0.4, 0.6])}
@@ -25,7 +25,12 @@ def _task(kind):
         time.sleep(60)
     if kind == "die":
         os._exit(3)
-    return {"passed": kind == "pass", "reasons": [] if kind == "pass" else ["planted"]}
+    if kind == "slow pass":
+        time.sleep(1.0)
+    return {
+        "passed": kind in ("pass", "slow pass"),
+        "reasons": [] if kind == "pass" else ["planted"],
+    }
 
 
 def _passed(outcome):
@@ -47,6 +52,19 @@ def test_once_the_best_passing_is_known_the_worse_are_not_run():
     out = run_in_processes(_task, tasks, 2, 30.0, done=_passed, skipped=NOT_NEEDED)
     assert out[0][0] == "ok" and out[1][1]["passed"]
     assert out[2:] == [("skipped", NOT_NEEDED)] * 3  # the hanging one stopped, not waited on
+
+
+def test_a_worse_candidate_that_ended_first_is_not_needed_either():
+    """The second candidate passes while the first still runs, then the first passes: the
+    second is not needed, as when the first had ended first (the outcome is the schedule's)."""
+    out = run_in_processes(
+        _task, ["slow pass", "pass", "fail"], 3, 30.0, done=_passed, skipped=NOT_NEEDED
+    )
+    assert out[0][0] == "ok" and out[0][1]["passed"]
+    assert out[1:] == [("skipped", NOT_NEEDED)] * 2
+    assert after_the_first([("ok", {"passed": False}), ("ok", {"passed": True}), None],
+                           _passed, "x") == [("ok", {"passed": False}), ("ok", {"passed": True}),
+                                             ("skipped", "x")]  # fmt: skip
 
 
 def test_a_passed_candidate_waits_for_the_better_ones():

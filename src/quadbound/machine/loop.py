@@ -10,8 +10,9 @@ Candidates run in parallel, each in a process of its own forked from this one (a
 ``workers`` at once), or on a Dask cluster (``scheduler``: an address or a Client). A candidate
 whose run raises, outlives ``timeout`` seconds or whose process dies is rejected with that
 reason; the others go on. Once a candidate has passed and every better one has failed, the
-worse ones are not needed: those still running are stopped and the rest are not started (their
-screening says so).
+worse ones are not needed: those still running are stopped, the rest are not started, and a
+worse one that had already ended is not needed either (their screenings say so: the outcome
+does not depend on which run finished first, nor on the scheduler).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from pathlib import Path
 from .. import defaults
 from ..design.result import Candidate, Screening
 from ..errors import ParameterError
-from ..jit import run_in_processes
+from ..jit import after_the_first, run_in_processes
 from ..serialize import write_json
 
 TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~30 s)
@@ -52,8 +53,9 @@ def mujoco_screen(
     def screen(candidates: list[Candidate]) -> list[Screening]:
         base = Path(folder) if folder is not None else Path(tempfile.mkdtemp(prefix="qb-"))
         tasks = [_write_candidate(c, base / f"rank_{c.rank}") for c in candidates]
-        if scheduler is not None:
+        if scheduler is not None:  # every candidate runs; the same outcomes as forked
             outcomes = run_on_dask(scheduler, _check, [(t, strides) for t in tasks], timeout)
+            outcomes = after_the_first(outcomes, _passed, NOT_NEEDED)
         else:
             outcomes = run_in_processes(
                 _check,
