@@ -272,8 +272,8 @@ def test_the_mujoco_check_runs_the_best_candidates_and_says_which_passed(tmp_pat
     assert len(lines) == len(checks)
     for c, line in zip(checks, lines, strict=True):
         written = Path(c["folder"]) / "verify.json"
-        if not c["run"]:  # stopped or never started: a better candidate passed
-            assert not written.exists() and not c["passed"] and "not run" in line
+        if not c["run"]:  # stopped, never started or set aside: a better one passed
+            assert not written.exists() and not c["passed"] and "not needed" in line
             continue
         assert json.loads(written.read_text())["passed"] == c["passed"]
         assert ("passed" if c["passed"] else "failed") in line

@@ -145,7 +145,7 @@ def _sized_sheet(
     """The design sheet of one robot sized as the design sizes it (its swing torque with the
     given leg)."""
     from quadbound.design.checks import MachineChecks
-    from quadbound.design.search import design_point
+    from quadbound.design.point import design_point
     from quadbound.drive import DriveLimits
 
     losses = loss.losses()

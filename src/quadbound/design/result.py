@@ -66,7 +66,9 @@ class DesignInputs:
 class Screening:
     """A candidate design's machine check (quadbound.machine.loop): passed or not, why, the
     one-line summary, the check's own record (verify.json's verdict keys); ``run`` False for a
-    candidate not checked (a better one passed), which is neither passed nor rejected."""
+    candidate not needed (a better one passed: stopped, never started, or its result set aside
+    so that the outcome does not depend on which run ended first), neither passed nor
+    rejected."""
 
     passed: bool
     reasons: tuple[str, ...] = ()

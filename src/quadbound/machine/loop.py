@@ -29,7 +29,7 @@ from ..jit import after_the_first, run_in_processes
 from ..serialize import write_json
 
 TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~30 s)
-NOT_NEEDED = "not run: a better candidate passed"
+NOT_NEEDED = "not needed: a better candidate passed"
 
 
 def mujoco_screen(

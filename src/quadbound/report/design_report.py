@@ -460,7 +460,7 @@ def _screening_html(design) -> str:
             _e(c.sheet.motor),
             _e(c.sheet.gearhead),
             f"{c.performance_index:.4g}",
-            "passed" if r.passed else ("failed" if r.run else "not run"),
+            "passed" if r.passed else ("failed" if r.run else "not needed"),
             _e("; ".join(r.reasons) or r.summary),
         )
         for c, r in design.screening
