@@ -100,17 +100,19 @@ W_M, W_L, W_J, W_W, W_X = 0, 7, 14, 20, 27  # mass matrix, its Cholesky factor, 
 W_Q = W_W + 6  # the applied forces (W's last row)
 W_JXF, W_JZF, W_VPF = 33, 35, 37  # the feet's COM Jacobian rows (2 each), velocity terms
 W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper leg's (2)
-N_WS = 46
+W_TRIG = 46  # sin, cos of the pitch, then of each leg's absolute angle (_mass_bias's)
+N_WS = 47
 
 
 @njit(cache=True, **_LEAF)
-def _point(S, d, g, m, own, c, foot, i, th, gam, thd, gd, sd, rx, rz):
+def _point(S, d, g, m, own, c, foot, i, thd, gd, sd, rx, rz):
     """Add a body of leg i (mass m, own inertia ``own``, at c along the leg; the foot slides
     with s) to the workspace S's mass matrix and bias; its COM Jacobian rows in S[rx], S[rz];
-    returns its (ax, az) velocity terms (d the half hip separation, g gravity)."""
+    returns its (ax, az) velocity terms (d the half hip separation, g gravity; the pitch's and
+    the leg's sines and cosines in S[W_TRIG])."""
     si = -1.0 if i == 0 else 1.0
-    sth, cth = math.sin(th), math.cos(th)
-    sg, cg = math.sin(gam), math.cos(gam)
+    sth, cth = S[W_TRIG, 0], S[W_TRIG, 1]
+    sg, cg = S[W_TRIG, 2 + 2 * i], S[W_TRIG, 3 + 2 * i]
     ph, sl = 3 + 2 * i, 4 + 2 * i
     for k in range(NQ):
         S[rx, k] = 0.0
@@ -128,12 +130,14 @@ def _point(S, d, g, m, own, c, foot, i, th, gam, thd, gd, sd, rx, rz):
         cd = sd
     ax = -si * d * cth * thd * thd + 2.0 * cd * cg * gd - c * sg * gd * gd
     az = -si * d * sth * thd * thd + 2.0 * cd * sg * gd + c * cg * gd * gd
-    if m != 0.0:
-        for a in range(NQ):
-            if S[rx, a] != 0.0 or S[rz, a] != 0.0:
-                for b in range(NQ):
-                    S[W_M + a, b] += m * (S[rx, a] * S[rx, b] + S[rz, a] * S[rz, b])
-                S[W_BIAS, a] += m * (S[rx, a] * ax + S[rz, a] * (az + g))
+    if m != 0.0:  # over the Jacobian's columns that can be nonzero: x, y, theta, phi, s
+        n = 5 if foot else 4
+        for ia in range(n):
+            a = ia if ia < 3 else (ph if ia == 3 else sl)
+            for ib in range(n):
+                b = ib if ib < 3 else (ph if ib == 3 else sl)
+                S[W_M + a, b] += m * (S[rx, a] * S[rx, b] + S[rz, a] * S[rz, b])
+            S[W_BIAS, a] += m * (S[rx, a] * ax + S[rz, a] * (az + g))
     S[W_M + 2, 2] += own
     S[W_M + 2, ph] += own
     S[W_M + ph, 2] += own
@@ -153,12 +157,15 @@ def _mass_bias(p, y, S):
     S[W_M + 2, 2] = p[P_JT]
     S[W_BIAS, 1] = p[P_MT] * p[P_G]
     th, thd = y[2], y[NQ + 2]
+    S[W_TRIG, 0], S[W_TRIG, 1] = math.sin(th), math.cos(th)
+    for i in range(2):
+        gam = y[3 + 2 * i] + th
+        S[W_TRIG, 2 + 2 * i], S[W_TRIG, 3 + 2 * i] = math.sin(gam), math.cos(gam)
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
-        gam = y[ph] + th
         gd = thd + y[NQ + ph]
         d, g = p[P_D], p[P_G]
-        _point(S, d, g, p[P_MU], p[P_IU], p[P_CU], False, i, th, gam, thd, gd, 0.0, W_JU, W_JU + 1)
+        _point(S, d, g, p[P_MU], p[P_IU], p[P_CU], False, i, thd, gd, 0.0, W_JU, W_JU + 1)
         c = p[P_L0] - p[P_RHO] + y[sl]
         ax, az = _point(
             S,
@@ -169,8 +176,6 @@ def _mass_bias(p, y, S):
             c,
             True,
             i,
-            th,
-            gam,
             thd,
             gd,
             y[NQ + sl],
@@ -274,13 +279,14 @@ def switch_blend(t, t_switch, t_landing):
 
 
 @njit(cache=True, **_LEAF)
-def _servo(t, y, p, md, fs, inp, i, aux):
+def _servo(t, y, p, md, fs, inp, i, aux, S):
     """SwingServo.torque of leg i (run.py's profile swing), in continuous time: the progress
-    rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]."""
+    rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]
+    (the workspace S's sines and cosines, W_TRIG, at y)."""
     th, thd, vz = y[2], y[NQ + 2], y[NQ + 1]
     si = -1.0 if i == 0 else 1.0
     h = si * p[P_D]
-    st, ct = math.sin(th), math.cos(th)
+    st, ct = S[W_TRIG, 0], S[W_TRIG, 1]
     cmd = inp[I_UB + i]
     g = p[P_G]
     flying = md[M_RST] == 0 and md[M_RST + 1] == 0
@@ -312,11 +318,10 @@ def _servo(t, y, p, md, fs, inp, i, aux):
     xdd, zdd, thdd = y[Y_AF], y[Y_AF + 1], y[Y_AF + 2]
     ax = xdd - thdd * h * st - thd * thd * h * ct
     az = zdd + thdd * h * ct - thd * thd * h * st
-    gam = y[3 + 2 * i] + th
     ff = (
         p[P_SVI] * (acc + thdd)
         + p[P_SVA] * acc
-        + p[P_SVM] * (math.sin(gam) * (az + g) + math.cos(gam) * ax)
+        + p[P_SVM] * (S[W_TRIG, 2 + 2 * i] * (az + g) + S[W_TRIG, 3 + 2 * i] * ax)
     )
     total = p[P_SVI] + p[P_SVA]
     w = p[P_WSW]
@@ -364,7 +369,7 @@ def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         elif placed[i]:
             tau = 0.0  # the placed leg's hip torque is its row's multiplier (below)
         elif not both:
-            tau = _servo(t, y, p, md, fs, inp, i, aux)
+            tau = _servo(t, y, p, md, fs, inp, i, aux, S)
         else:
             tau = 0.0
         if not placed[i]:
@@ -392,8 +397,8 @@ def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         jx, jz = W_JXF + i, W_JZF + i
         dist = (
             y[1]
-            + (-1.0 if i == 0 else 1.0) * p[P_D] * math.sin(y[2])
-            - (p[P_L0] - rho + y[sl]) * math.cos(y[ph] + y[2])
+            + (-1.0 if i == 0 else 1.0) * p[P_D] * S[W_TRIG, 0]
+            - (p[P_L0] - rho + y[sl]) * S[W_TRIG, 3 + 2 * i]
             - rho
         )
         aux[A_DIST + i] = dist
@@ -404,8 +409,7 @@ def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         aux[A_FN + i] = 0.0
         aux[A_FLIM + i] = 0.0
         aux[A_FT + i] = 0.0
-        gam = y[ph] + y[2]
-        lever = rho * math.cos(gam)  # the toe's tip (rho below the foot's centre on the leg)
+        lever = rho * S[W_TRIG, 3 + 2 * i]  # the toe's tip (rho below the foot's centre)
         vt = lever * (y[NQ + 2] + y[NQ + ph])
         for a in range(NQ):
             vt += S[jx, a] * y[NQ + a]
@@ -452,7 +456,7 @@ def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
                 S[W + nr, 2] += lever
                 S[W + nr, ph] += lever
                 gd = y[NQ + 2] + y[NQ + ph]
-                S[W_RHS, nr] = -(S[W_VPF + i, 0] - rho * math.sin(gam) * gd * gd)
+                S[W_RHS, nr] = -(S[W_VPF + i, 0] - rho * S[W_TRIG, 2 + 2 * i] * gd * gd)
                 iw[0, nr], iw[1, nr] = 2, i
                 nr += 1
         if placed[i]:  # gamma'' = 0 by the hip torque

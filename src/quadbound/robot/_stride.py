@@ -79,7 +79,8 @@ def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
     n = y.shape[0]
     for st in range(1, N_STAGES + 1):
         last = st == N_STAGES
-        for a in range(n):
+        # the integrals (Y_W..) feed back nowhere: only the step's result needs them
+        for a in range(n if last else Y_W):
             s = 0.0
             if last:
                 for q in range(N_STAGES):
@@ -100,7 +101,7 @@ def _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dy, ws, iw, A, l
     """DOP853's 7th-order continuous extension of the step (scipy's Dop853DenseOutput)."""
     n = y.shape[0]
     for st in range(N_STAGES + 1, N_K):
-        for a in range(n):
+        for a in range(Y_W):  # (the integrals feed back nowhere)
             s = 0.0
             for q in range(st):
                 s += _A[st, q] * K[q, a]
