@@ -7,18 +7,22 @@ angle at liftoff and held there by its hip; the run.py servo, whose reference mo
 re-aimed touchdown, misses the angle by ~3e-3 rad whatever the leg's mass), and legs of mass m ->
 0 (inertia and foot in proportion: 0.2 m l0^2, the foot 15 % of the leg).
 
-Measured from the template's fixed point (r 25, p 0.25, j 1; apex 1.2, Fr 1.5, pitch rate 1): the
-apex difference is first order, (1.4625, -2.1321, -1.4693, -4.942) m at m = 2e-4, 1e-4, 5e-5
-(to 1e-4 relative); extrapolated to m = 0 from the three (Richardson, quadratic) it is 1.4e-10,
-from two 4.2e-8 (second order). The limit is not uniform in the leg's build: with the foot 10 %
-of the leg the coefficient wanders (1.9-14.6: the foot leaves its slide limit in flight and
-bounces, undamped, and its phase at touchdown moves the touchdown by O(m)); at 5 % each toe
-bounces at touchdown (the leg's inertia pulls while its spring is at rest) and the error is not
-O(m); at 2 % a stride falls. At some masses (4e-4, and 1e-4 with the toe's radius 1e-8) the
-stride takes another first-order branch (coefficient 1.665). Before the rigid ground's liftoff and
-touchdown were fixed (_multibody: E_OFF, the events' RIGID_CLEAR, _settle's hold) every stride
-here fell: a toe's height on a rigid ground is the solver's drift, and a leg lifted off in stance
-when that drift was positive, or a toe released at touchdown sank through the ground undetected."""
+Measured from the template's fixed point (r 25, p 0.25, j 1; apex 1.2, Fr 1.5, pitch rate 1) at
+m = 4e-4 / 2^k, k = 0..6: every stride's apex difference is first order, on branches: (1.4625,
+-2.1321, -1.4695, -4.942) m at 2e-4 to 2.5e-5, others at one mass each (coefficients 1.67 at
+4e-4 and 6.25e-6, 1.93 at 1.25e-5); the main branch's quadratic through its three lightest
+extrapolates to m = 0 at 2.3e-10. Which branch a mass takes is not smooth in m: the unsprung
+foot (15 % of the leg, undamped) bounces on its slide limit in flight at a period ~ sqrt(m), and
+at the front leg's liftoff its slide reaches the limit either with the liftoff (the others) or
+1.7e-3 later (the main branch); the step sequence moves it too (a step control that does not
+grow the step after an event put three of the seven masses on other branches), so the tests group
+the strides by branch. The limit is not uniform in the leg's build: with the foot 10 % of the
+leg the coefficient wanders (1.9-14.6), at 5 % each toe bounces at touchdown (the leg's inertia
+pulls while its spring is at rest) and the error is not O(m); at 2 % a stride falls. Before the
+rigid ground's liftoff and touchdown were fixed (_multibody: E_OFF, the events' RIGID_CLEAR,
+_settle's hold) every stride here fell: a toe's height on a rigid ground is the solver's drift,
+and a leg lifted off in stance when that drift was positive, or a toe released at touchdown
+sank through the ground undetected."""
 
 import math
 
@@ -36,7 +40,7 @@ from ._robot import GRAVITY, LEG_LENGTH, MASS, SHAPE
 pytestmark = pytest.mark.slow
 
 FOOT = 0.15  # of the leg's mass
-MASSES = (2e-4, 1e-4, 5e-5)  # of the robot's, per physical leg
+MASSES = tuple(4e-4 / 2.0**k for k in range(7))  # of the robot's, per physical leg
 RIGID = Losses(leg_damping=0.0, ground_stiffness=math.inf, ground_time_constant=0.01)
 
 
@@ -51,8 +55,9 @@ def _template_machine(fraction, foot=None, radius=1e-10):
     )  # fmt: skip
 
 
-def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10):
-    """The machine's stride from the template's fixed point at its touchdown angles."""
+def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10, record=0):
+    """The machine's stride from the template's fixed point at its touchdown angles (with
+    ``record``, dynamics.machine_stride's steps and events too)."""
     gamma = np.array([fp.gamma_back, fp.gamma_front])
     p = dyn.parameters(_template_machine(fraction, foot, radius), stride_time=fp.stride_time,
                        hip_torque_on=False, placed_swing=True)  # fmt: skip
@@ -63,7 +68,7 @@ def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10):
     s0 = dyn.start_state(fp.apex, inputs, theta_td, td)
     u = dyn.stride_inputs(inputs, [1.0, -1.0], fp.stride_time - np.array(fp.stance_time),
                           theta_td)  # fmt: skip
-    return dyn.machine_stride(p, s0, u, tol)
+    return dyn.machine_stride(p, s0, u, tol, record=record)
 
 
 @pytest.fixture(scope="module")
@@ -79,26 +84,51 @@ def strides(template):
     return [_stride(template[0], m) for m in MASSES]
 
 
-def test_the_massless_limit_is_the_templates_stride_to_first_order(template, strides):
-    """Each stride completes; its apex difference / m is the same to 1e-3 at each mass (first
-    order) and below 6 (measured 4.94); the touchdown times within 6 m too."""
+def _branches(template, strides):
+    """The strides grouped by their apex difference / m (the same to 1e-3: one branch),
+    each group's masses in decreasing order."""
     _, ref = template
-    rates = []
+    groups: list[list[int]] = []
+    for k, r in enumerate(strides):
+        rate = (r.apex - ref.apex) / MASSES[k]
+        for g in groups:
+            first = (strides[g[0]].apex - ref.apex) / MASSES[g[0]]
+            if np.max(np.abs(rate - first)) < 1e-3 * np.max(np.abs(first)):
+                g.append(k)
+                break
+        else:
+            groups.append([k])
+    return groups
+
+
+def test_the_massless_limit_is_the_templates_stride_to_first_order(template, strides):
+    """Each stride completes, its apex and touchdown times within 6 m of the template's (the
+    largest coefficient measured 4.94), and a branch (the same apex difference / m to 1e-3)
+    holds at least three of the masses (measured: four of seven)."""
+    _, ref = template
     for m, r in zip(MASSES, strides, strict=True):
         assert r.status == mb.ST_OK
-        rates.append((r.apex - ref.apex) / m)
         assert np.max(np.abs(r.apex - ref.apex)) < 6.0 * m
         assert np.max(np.abs(r.touchdown - ref.touchdown_time)) < 6.0 * m
-    assert np.max(np.abs(rates[0] - rates[-1])) < 1e-3 * np.max(np.abs(rates[-1]))
+    assert max(len(g) for g in _branches(template, strides)) >= 3
 
 
 def test_the_extrapolated_limit_is_the_template_at_1e_9(template, strides):
-    """Richardson's quadratic extrapolation to m = 0 from m, m/2, m/4 (measured 1.4e-10): the
-    template's stride map (its tolerance 3e-11, ~2e-9 against a tight reference) at 1e-9."""
+    """On each branch of three masses or more, the quadratic through its three lightest
+    extrapolated to m = 0 (measured 2.3e-10): the template's stride map (its tolerance
+    3e-11, ~2e-9 against a tight reference) at 1e-9."""
     _, ref = template
-    a = [r.apex for r in strides]
-    limit = (a[0] - 6.0 * a[1] + 8.0 * a[2]) / 3.0
-    assert np.max(np.abs(limit - ref.apex)) < 1e-9
+    fitted = 0
+    for g in _branches(template, strides):
+        if len(g) < 3:
+            continue
+        k = g[-3:]
+        m = np.asarray([MASSES[j] for j in k])
+        V = np.vander(m, 3, increasing=True)  # a + b m + c m^2
+        limit = np.linalg.solve(V, np.asarray([strides[j].apex for j in k]))[0]
+        assert np.max(np.abs(limit - ref.apex)) < 1e-9
+        fitted += 1
+    assert fitted >= 1
 
 
 @pytest.mark.parametrize("fraction", [1e-4, 1e-5])
