@@ -1,8 +1,10 @@
 """The compiled machine stride (quadbound.robot.dynamics) against MuJoCo's stride of the same
 robot (robot.xml from the same description, run.py's runner and servo), in one run: CPU time
-per stride and their ratio (issue 22 asks >= 100x at the agreement of tests/robot: MuJoCo at
-dt 2.5e-5 s, where its stride is within 2e-3 of the model's at 0.5 % legs; the model at tol
-1e-6, 1e-8 and 1e-10, each against its own stride at 1e-12).
+per stride and their ratio at each of issue 22's leg masses (0.5, 3 and 8 % per leg; the issue
+asks >= 100x at the agreement of tests/robot/test_agreement.py: MuJoCo at the largest dt there
+whose stride is within 2e-3 of the model's, 2.5e-5 s at 0.5 %, 1.25e-5 s at 3 and 8 %; 8 % from
+that test's start, the template's own falls). The model at tol 1e-6, 1e-8 and 1e-10, each
+against its own stride at 1e-12.
 
     uv run python benchmarks/bench_machine_stride.py
 """
@@ -18,43 +20,79 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from quadbound.machine.mjcf import mjcf_spec  # noqa: E402
 from quadbound.machine.model import Machine, relative_error  # noqa: E402
-from quadbound.machine.run import run  # noqa: E402
+from quadbound.machine.run import OpenLoop, run  # noqa: E402
 from quadbound.robot import dynamics as dyn  # noqa: E402
 from quadbound.robot.description import HipLimits  # noqa: E402
 from tests.robot._robot import description, machine_start, template_gait  # noqa: E402
 
+# (leg mass per physical leg, MuJoCo's dt: the largest within 2e-3 of the model, test_agreement)
+CASES = ((0.005, 2.5e-5), (0.03, 1.25e-5), (0.08, 1.25e-5))
 
-def main(leg=0.005, dt=2.5e-5, repeats=3):
-    gait = template_gait()
+
+def _start(gait, leg):
+    """The gait with test_agreement's law at ``leg`` (at 8 %: the pitch rate 0.3 lower, both
+    touchdowns 0.1 and 0.05 rad steeper)."""
     fp, law, timing = gait
-    desc = description(leg)
-    p, s0, u = machine_start(desc, gait)
-    dyn.machine_stride(p, s0, u, 1e-8)  # compile (or load the cache), both entries
-    dyn.machine_strides(p, s0, u, 1e-8)
+    if leg < 0.08:
+        return gait
+    apex = np.asarray(law.nominal_apex) - [0.0, 0.0, 0.0, 0.3]
+    inputs = np.asarray(law.nominal_inputs) - [0.1, 0.05, 0.0]
+    return fp, OpenLoop(inputs, apex, torque_sign=law.torque_sign), timing
+
+
+def _mujoco_stride(machine, gait):
+    """(CPU s of MuJoCo's stride, its apex, its steps)."""
+    fp, law, timing = gait
     inf = math.inf
+    c = time.process_time()
+    r = run(machine, law, 1, HipLimits(inf, inf, inf, inf), law.torque_sign,
+            stride_time=fp.stride_time, timing=timing, swing="profile")  # fmt: skip
+    return time.process_time() - c, np.asarray(r.apexes[-1]), r.steps
+
+
+def _model_stride(p, s0, u, tol, n):
+    """CPU s per stride of a batch of n."""
+    c = time.process_time()
+    dyn.machine_strides(p, np.tile(s0, (n, 1)), np.tile(u, (n, 1)), tol)
+    return (time.process_time() - c) / n
+
+
+TOLS = (1e-6, 1e-8, 1e-10)
+
+
+def case(leg, dt, gait, rounds=5, n=20):
+    """MuJoCo's stride and the model's at each of TOLS, alternating (the machine's speed
+    drifts over minutes on a shared host), the medians of ``rounds``."""
+    desc = description(leg)
+    gait = _start(gait, leg)
+    p, s0, u = machine_start(desc, gait)
+    dyn.machine_strides(p, s0[None], u[None], 1e-8)  # compile (or load the cache)
     machine = Machine(mjcf_spec(desc, timestep=dt).compile())
-    mj_times, apex = [], None
-    for _ in range(repeats):
-        c = time.process_time()
-        r = run(machine, law, 1, HipLimits(inf, inf, inf, inf), law.torque_sign,
-                stride_time=fp.stride_time, timing=timing, swing="profile")  # fmt: skip
-        mj_times.append(time.process_time() - c)
-        apex = np.asarray(r.apexes[-1])
-    mj = float(np.median(mj_times))
-    print(f"MuJoCo stride (dt {dt:g} s, {r.steps} steps): {1e3 * mj:.1f} ms CPU")
+    mj, model = [], {tol: [] for tol in TOLS}
+    for _ in range(rounds):
+        t, apex, steps = _mujoco_stride(machine, gait)
+        mj.append(t)
+        for tol in TOLS:
+            model[tol].append(_model_stride(p, s0, u, tol, n))
+    mj_t = float(np.median(mj))
+    print(f"legs {100 * leg:g} %: MuJoCo stride (dt {dt:g} s, {steps} steps) {1e3 * mj_t:.1f} ms")
     exact = dyn.machine_stride(p, s0, u, 1e-12).apex
-    for tol in (1e-6, 1e-8, 1e-10):
-        n = 20
-        states, inputs = np.tile(s0, (n, 1)), np.tile(u, (n, 1))
-        c = time.process_time()
-        _, out = dyn.machine_strides(p, states, inputs, tol)
-        per = (time.process_time() - c) / n
+    for tol in TOLS:
+        per = float(np.median(model[tol]))
+        ratios = [a / b for a, b in zip(mj, model[tol], strict=True)]
         one = dyn.machine_stride(p, s0, u, tol)
         print(
-            f"machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
-            f"ratio {mj / per:.1f}x, apex vs MuJoCo {relative_error(one.apex, apex):.2e}, "
+            f"  machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
+            f"ratio {mj_t / per:.1f}x (rounds {min(ratios):.0f}-{max(ratios):.0f}x), "
+            f"apex vs MuJoCo {relative_error(one.apex, apex):.2e}, "
             f"vs tol 1e-12 {relative_error(one.apex, exact):.1e}"
         )
+
+
+def main():
+    gait = template_gait()
+    for leg, dt in CASES:
+        case(leg, dt, gait)
 
 
 if __name__ == "__main__":
