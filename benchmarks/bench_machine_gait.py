@@ -97,7 +97,7 @@ def screened_row(fp, leg=0.03, stiffness=ROW):
     design's evaluation before the screen); the screen's largest demand error to the full."""
     from dataclasses import replace
 
-    from quadbound.robot.gait import predicted
+    from quadbound.robot.gait import extrapolated
 
     base, fps, f = description(leg), {}, fp
     for r in stiffness:
@@ -111,7 +111,8 @@ def screened_row(fp, leg=0.03, stiffness=ROW):
             desc = replace(base, leg_stiffness=base.leg_stiffness * r / SHAPE.r)
             guess = line[-1] if line else None
             if how == "screen" and len(line) >= 2:
-                guess = predicted(line[-1], line[-2], 1.0)
+                known = list(zip(stiffness, line, strict=False))[-3:]
+                guess = extrapolated(known, r)
             g, t = _cpu(lambda d=desc, q=guess, f=fps[r], s=how == "screen": machine_gait(
                 d, f, linearise=False, guess=q, screen=s))  # fmt: skip
             line.append(g)

@@ -1,5 +1,5 @@
 """The machine gait's solver parts that need no stride: the prediction along a row of robots
-(robot/gait.predicted) and Newton-Picard's rule for a fresh Jacobian (robot/orbit._refresh)."""
+(robot/gait.extrapolated) and Newton-Picard's rule for a fresh Jacobian (robot/orbit._refresh)."""
 
 import math
 
@@ -22,17 +22,23 @@ def _orbit(scale: float) -> G.MachineGait:
 
 
 def test_the_prediction_extrapolates_the_unknowns_and_keeps_the_rest():
-    """Orbits at 1 and 2 (a line of robots): the prediction 1.5 steps past the second is the
-    line's value at 3.5 in FREE and INPUTS, the second's elsewhere (its mode flags, the torso's
-    targets, its Jacobian)."""
+    """Orbits at 1 and 2 (a line of robots): the prediction at 3.5 is the line's value there in
+    FREE and INPUTS, the last orbit's elsewhere (its mode flags, the torso's targets, its
+    Jacobian); through three orbits on a parabola, the parabola's (two: not)."""
     a, b = _orbit(1.0), _orbit(2.0)
-    guess = G.predicted(b, a, 1.5)
+    guess = G.extrapolated([(1.0, a), (2.0, b)], 3.5)
     line = _orbit(3.5)
     np.testing.assert_allclose(guess.state[O.FREE], line.state[O.FREE], rtol=1e-14)
     np.testing.assert_allclose(guess.inputs[O.INPUTS], line.inputs[O.INPUTS], rtol=1e-14)
     rest = np.setdiff1d(np.arange(mb.N_S), O.FREE)
     np.testing.assert_array_equal(guess.state[rest], b.state[rest])
     assert guess.jacobian is b.jacobian and guess.state is not b.state
+    parabola = [(x, _orbit(x * x)) for x in (1.0, 2.0, 4.0)]
+    at = _orbit(25.0)
+    guess = G.extrapolated(parabola, 5.0)
+    np.testing.assert_allclose(guess.state[O.FREE], at.state[O.FREE], rtol=1e-13)
+    np.testing.assert_allclose(guess.inputs[O.INPUTS], at.inputs[O.INPUTS], rtol=1e-13)
+    assert not np.allclose(G.extrapolated(parabola[1:], 5.0).state[O.FREE], at.state[O.FREE])
 
 
 @pytest.mark.parametrize(

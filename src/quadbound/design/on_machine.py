@@ -8,7 +8,7 @@ demand of design/checks.py: the massless-leg gait, the swing's torque estimated)
    machine model (robot/gait's screen: Newton-Picard with strides at its coarse tolerance, the
    residual to 1e-4, the demand to ~3e-4), with the rotor of its best drive and the hips
    unlimited; the shapes run row by row of the grid (r up and down by turns), each Newton
-   started from the orbit extrapolated through the last two of its row and with the last
+   started from the orbit extrapolated through the last three of its row and with the last
    Jacobian, in SCREEN_PARTS forked processes. The orbit's stride demand per physical hip (RMS
    and peak torque, peak and RMS speed, the hips' power) replaces the template's there and every
    drive class is sized again against it (a drive too slow for the machine's swing drops out, a
@@ -45,7 +45,7 @@ import numpy as np
 from ..errors import ParameterRangeWarning
 from ..jit import can_fork, run_in_processes
 from ..robot.build import describe
-from ..robot.gait import HipDemand, MachineGait, machine_gait, predicted
+from ..robot.gait import HipDemand, MachineGait, extrapolated, machine_gait
 from .drives import _Drives
 from .reasons import FEASIBLE, NO_MACHINE, REASONS
 from .trade_offs import Ranking
@@ -53,6 +53,9 @@ from .trade_offs import Ranking
 MAX_ROUNDS = 10  # rankings evaluated again after a machine evaluation changed them
 SCREEN_PARTS = min(os.cpu_count() or 1, 4)  # forked processes screening the grid
 SCREEN_TIMEOUT = 1800.0  # s per part (the default grid: ~10 s CPU in all)
+# a screen's Newton starts from the polynomial through its row's last orbits (quadratic: on the
+# default design 2167 strides in all, linear through two 2454)
+ROW_POINTS = 3
 
 
 @dataclass(frozen=True)
@@ -256,8 +259,8 @@ def screen_every_shape(
 
 def _screen_run(ranking: Ranking, order, screen_at) -> dict[int, MachineEvaluation]:
     """The shapes ``order`` screened one after the other: Newton starts from the orbit
-    extrapolated through the last two of its row (robot/gait.predicted), else from the nearest
-    shape's orbit found so far (or the template's start)."""
+    extrapolated through the last ROW_POINTS of its row (robot/gait.extrapolated; two at least),
+    else from the nearest shape's orbit found so far (or the template's start)."""
     flat = ranking.flat
     found: dict[int, MachineEvaluation] = {}
     line: list[tuple] = []  # (r, orbit, row) of the orbits found so far in this row
@@ -266,8 +269,7 @@ def _screen_run(ranking: Ranking, order, screen_at) -> dict[int, MachineEvaluati
             line = []
         near: MachineEvaluation | MachineGait | None = _nearest(ranking, k, found)
         if len(line) >= 2:
-            (r0, a, _), (r1, b, _) = line[-2:]
-            near = predicted(b, a, (flat["r"][k] - r1) / (r1 - r0))
+            near = extrapolated([(r, g) for r, g, _ in line[-ROW_POINTS:]], flat["r"][k])
         ev = found[k] = screen_at(k, near)
         if ev.ok and ev.gait is not None:
             line.append((float(flat["r"][k]), ev.gait, _row(flat, k)))

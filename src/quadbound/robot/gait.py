@@ -6,7 +6,7 @@ The start and the continuation. From the template's active gait (its inputs, ape
 swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
 and the mode flags at an apex; Newton starts there at the leg mass asked (first from a
 neighbouring robot's orbit where one is given, ``guess``, or a prediction from two:
-:func:`predicted`). Where it fails, the same start at light legs begins a continuation in leg
+:func:`extrapolated`). Where it fails, the same start at light legs begins a continuation in leg
 mass, each leg mass from the last orbit, a failed step halved; the path ends where Newton still
 fails: the gait's leg mass is then the last reached, with its status saying so (``path`` holds
 every try). The design's screen (``screen``): Newton-Picard alone to a ranking's precision.
@@ -244,14 +244,21 @@ def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
     return s, u
 
 
-def predicted(near: MachineGait, before: MachineGait, step: float) -> MachineGait:
-    """A guess for a robot ``step`` times as far beyond ``near`` as ``near`` lies beyond
-    ``before`` (two orbits of one line of robots, e.g. a grid's row): the unknowns (FREE and
-    INPUTS) extrapolated linearly, the rest (the mode flags, the Jacobian) ``near``'s."""
-    s, u = near.state.copy(), near.inputs.copy()
-    s[FREE] += step * (near.state[FREE] - before.state[FREE])
-    u[INPUTS] += step * (near.inputs[INPUTS] - before.inputs[INPUTS])
-    return replace(near, state=s, inputs=u)
+def extrapolated(line: Sequence[tuple[float, MachineGait]], at: float) -> MachineGait:
+    """A guess for the robot at ``at`` on a line of robots (e.g. a grid's row) from orbits
+    ``line`` [(position, orbit)] of it: the unknowns (FREE and INPUTS) by the polynomial through
+    them (linear through two, quadratic through three), the rest (the mode flags, the Jacobian)
+    the last orbit's."""
+    xs = [float(x) for x, _ in line]
+    near = line[-1][1]
+    s, u = np.zeros_like(near.state[FREE]), np.zeros_like(near.inputs[INPUTS])
+    for i, (xi, orbit) in enumerate(line):
+        w = math.prod((at - xj) / (xi - xj) for j, xj in enumerate(xs) if j != i)
+        s += w * orbit.state[FREE]
+        u += w * orbit.inputs[INPUTS]
+    state, inputs = near.state.copy(), near.inputs.copy()
+    state[FREE], inputs[INPUTS] = s, u
+    return replace(near, state=state, inputs=inputs)
 
 
 def machine_gait(
