@@ -16,6 +16,7 @@ from quadbound.jit import (
     can_fork,
     compile_lossy,
     fork,
+    in_background,
     warm_energetics,
     warm_exact_kernels,
 )
@@ -141,3 +142,18 @@ def test_the_machine_stride_awaits_the_warm_up_child_before_its_first_call(monke
         PENDING["machine"].append(lambda calls=calls: calls.append(0))
         run(*mdyn.made_up_stride(), 1e-4)
         assert calls == [0] and not PENDING["machine"]
+
+
+def test_work_in_the_background_runs_in_a_child_and_its_error_is_raised_here():
+    """in_background: the value computed in a forked process (another pid) and pickled back;
+    where the child raises, result() runs the work here and its error is raised here."""
+    import os
+
+    assert in_background(os.getpid)() != os.getpid()
+    assert in_background(lambda: {"a": np.arange(3)})()["a"].tolist() == [0, 1, 2]
+
+    def broken():
+        raise ValueError("the work's own error")
+
+    with pytest.raises(ValueError, match="the work's own error"):
+        in_background(broken)()

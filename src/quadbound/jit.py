@@ -33,8 +33,11 @@ import time
 import traceback
 from collections.abc import Callable
 from multiprocessing.connection import wait
+from typing import TypeVar
 
 from .pending import PENDING
+
+T = TypeVar("T")
 
 JOIN_TIMEOUT = 300.0  # s: far above a cold compile; a hung child is then left to itself
 
@@ -196,6 +199,27 @@ def _child(fn, task, conn) -> None:
         result = ("error", f"the run raised {type(exc).__name__}: {exc}{where}")
     conn.send(result)
     conn.close()
+
+
+def in_background(fn: Callable[[], T]) -> Callable[[], T]:
+    """Start ``fn()`` in a forked process (here where none can be forked); returns ``result()``,
+    which waits for it and gives its value (pickled back). Where the process raised or died,
+    ``result()`` runs ``fn()`` here: its error, if it has one, is raised here."""
+    if not can_fork():
+        return fn
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(lambda _: fn(), None, child), daemon=True)
+    proc.start()
+    child.close()
+
+    def result() -> T:
+        kind, value = _receive(proc, parent)
+        proc.join()
+        parent.close()
+        return value if kind == "ok" else fn()
+
+    return result
 
 
 def run_in_processes(

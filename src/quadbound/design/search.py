@@ -46,6 +46,7 @@ from ..errors import (
     check_positive,
 )
 from ..gait import GaitTargets, find_gait
+from ..jit import in_background
 from ..model import Shape
 from ..robot.build import describe
 from ..robot.dynamics import compile_machine_model, warm_machine_model
@@ -226,6 +227,9 @@ def design(
         raise NoSolution(_no_design_message(target, counts))
     screening: tuple[tuple[Candidate, Screening], ...] = ()
     best, point, _ = chosen[0]
+    # the density sensitivity's drives (the demand is final here) beside the MuJoCo check
+    others = [d for d in densities if d != rho]
+    sized = in_background(lambda: {d: ranking.drives_at(d, exhaustive=False) for d in others})
     if screen is not None:
         best, point, screening = _screened(chosen, screen, inputs)
     pi = ranking.index(drives)
@@ -249,7 +253,7 @@ def design(
     index["pair"] = int(reps_idx[drives.best[best]])
     pareto = _pareto(shapes, cost_name, "froude" in grid)
     w_sens = _weight_sensitivity(ranking, drives, accept)
-    d_sens = _density_sensitivity(ranking, densities, known={rho: drives}, accept=accept)
+    d_sens = _density_sensitivity(ranking, densities, known={**sized(), rho: drives}, accept=accept)
     timings["optimum"] = time.perf_counter() - t2
     t3 = time.perf_counter()
     details = optimum_details(
