@@ -190,8 +190,10 @@ def compile_sweep_kernels() -> None:
 # -- work in forked processes -------------------------------------------------------------
 
 
-def _child(fn, task, conn) -> None:
+def _child(fn, task, conn, nice: int = 0) -> None:
     try:
+        if nice:
+            os.nice(nice)
         result = ("ok", fn(task))
     except BaseException as exc:  # noqa: BLE001 - any failure is the candidate's reason
         last = traceback.extract_tb(exc.__traceback__)[-1:]
@@ -199,6 +201,9 @@ def _child(fn, task, conn) -> None:
         result = ("error", f"the run raised {type(exc).__name__}: {exc}{where}")
     conn.send(result)
     conn.close()
+
+
+NICE_STEP = 5  # run_in_processes' ranked tasks: task k at k steps below the first (19 the least)
 
 
 def in_background(fn: Callable[[], T]) -> Callable[[], T]:
@@ -231,7 +236,10 @@ def run_in_processes(
     ``done(outcome)``: once it holds for a task and for none before it, the tasks after it are
     stopped or never started, and all of them are ("skipped", ``skipped``), those that ended
     before too: the outcomes do not depend on which process finished first.
-    ``progress(k, outcome)`` as each task ends."""
+    ``progress(k, outcome)`` as each task ends. With ``done``, the tasks are ranked: task k
+    runs at niceness NICE_STEP k above this process's (19 at most), so a worse one, started
+    beside the better in case they fail, takes a core mostly where they leave one free (other
+    work of this program, e.g. :func:`in_background`'s, included)."""
     forks = "fork" in mp.get_all_start_methods()
     ctx = mp.get_context("fork") if forks else mp.get_context("spawn")
     outcomes: list = [None] * len(tasks)
@@ -250,7 +258,8 @@ def run_in_processes(
         while todo and len(running) < workers and not enough():
             k = todo.pop(0)
             parent, child = ctx.Pipe(duplex=False)
-            proc = ctx.Process(target=_child, args=(fn, tasks[k], child), daemon=True)
+            nice = min(NICE_STEP * k, 19) if done is not None else 0
+            proc = ctx.Process(target=_child, args=(fn, tasks[k], child, nice), daemon=True)
             proc.start()
             child.close()
             running[k] = (proc, parent, time.monotonic())

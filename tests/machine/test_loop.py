@@ -67,6 +67,18 @@ def test_a_worse_candidate_that_ended_first_is_not_needed_either():
                                              ("skipped", "x")]  # fmt: skip
 
 
+def test_ranked_tasks_run_the_worse_at_lower_priority():
+    """With ``done`` (ranked candidates), task k runs at niceness NICE_STEP k above this
+    process's (the better candidates keep the cores); without, all alike."""
+    from quadbound.jit import NICE_STEP
+
+    base = os.nice(0)
+    ranked = run_in_processes(lambda _: os.nice(0), [0, 1, 2], 3, 30.0, done=lambda o: False)
+    assert [v for _, v in ranked] == [min(base + NICE_STEP * k, 19) for k in range(3)]
+    alike = run_in_processes(lambda _: os.nice(0), [0, 1, 2], 3, 30.0)
+    assert [v for _, v in alike] == [base] * 3
+
+
 def test_a_passed_candidate_waits_for_the_better_ones():
     out = run_in_processes(_task, ["hang", "pass"], 2, 1.5, done=_passed)
     assert out[0] == ("error", "the run timed out after 1.5 s") and out[1][1]["passed"]
