@@ -260,14 +260,18 @@ def test_the_screen_visits_every_shape_once_each_after_a_neighbour(template):
 
 def test_the_forked_screen_gives_the_screen_run_here(monkeypatch):
     """The screen split over forked processes returns what it returns in this process: the
-    same evaluations of the same shapes (planted, so deterministic)."""
+    same evaluations of the same shapes (planted, so deterministic), and the drives each part
+    sized again on them (the shapes' best drives, payloads, the counts per reason) as the one
+    sizing here."""
     from quadbound.design import on_machine
 
-    got = {}
+    got, sized = {}, {}
     for parts in (1, 2):
         evaluate, _ = _planted(speed_factor=1.2)
         monkeypatch.setattr(search, "evaluate_on_machine", evaluate)
         monkeypatch.setattr(on_machine, "SCREEN_PARTS", parts)
         d = search.design(10.0, grid=GRID, on_machine=True, candidates=2)
         got[parts] = {k: json.dumps(ev.to_dict()) for k, ev in d.machine.items()}  # (NaN too)
+        sized[parts] = (dict(d.counts), d.shapes[["drive", "payload", "feasible_pairs"]].to_dict())
     assert got[1] == got[2] and len(got[1]) > 2
+    assert sized[1] == sized[2]

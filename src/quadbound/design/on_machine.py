@@ -172,8 +172,7 @@ def best_on_machine(
     choice and the evaluations by shape (the screened shapes' where not evaluated in full)."""
     done: dict[int, MachineEvaluation] = {}
     if screen_at is not None:
-        done, failed = screen_every_shape(ranking, drives, screen_at)
-        _apply(ranking, drives, counts, rho, *(ev for ev in done.values() if ev.ok))
+        done, failed = screen_every_shape(ranking, drives, counts, rho, screen_at)
         if progress is not None:
             progress(_screen_line(done, failed))
 
@@ -228,33 +227,50 @@ def _row(flat: dict, k: int) -> tuple:
 def screen_every_shape(
     ranking: Ranking,
     drives: _Drives,
+    counts: dict,
+    rho: float,
     screen_at: Callable[[int, MachineEvaluation | MachineGait | None], MachineEvaluation],
     parts: int | None = None,
 ) -> tuple[dict[int, MachineEvaluation], list[str]]:
     """Every shape with a gait and a feasible drive, a ranking's orbit (robot/gait's screen,
     with its best drive's rotor), in :func:`screen_order` split into ``parts`` runs of rows,
-    each in a forked process (here where none can be forked; ``parts`` default SCREEN_PARTS).
-    Returns the evaluations by shape and why a part failed (its shapes then not screened)."""
+    each in a forked process (here where none can be forked; ``parts`` default SCREEN_PARTS),
+    which also sizes its shapes' drives again on their orbits' demand: ``drives``, ``counts``
+    and ``ranking.demand`` updated here. Returns the evaluations by shape and why a part
+    failed (its shapes then not screened)."""
     shapes = np.flatnonzero(ranking.demand.solved & (np.asarray(drives.best) >= 0))
     order = screen_order(ranking.flat, shapes)
     parts = SCREEN_PARTS if parts is None else parts
     if not can_fork() or parts < 2:
-        return _screen_run(ranking, order, screen_at), []
-    cuts = np.array_split(np.asarray(order, np.int64), parts)
-    outcomes = run_in_processes(
-        lambda run: _screen_run(ranking, run, screen_at),
-        [c.tolist() for c in cuts if c.size],
-        parts,
-        SCREEN_TIMEOUT,
-    )
+        outcomes = [("ok", _screen_part(ranking, rho, order, screen_at))]
+    else:
+        cuts = np.array_split(np.asarray(order, np.int64), parts)
+        outcomes = run_in_processes(
+            lambda run: _screen_part(ranking, rho, run, screen_at),
+            [c.tolist() for c in cuts if c.size],
+            parts,
+            SCREEN_TIMEOUT,
+        )
     found: dict[int, MachineEvaluation] = {}
     failed = []
     for kind, value in outcomes:
-        if kind == "ok":
-            found.update(value)
-        else:
+        if kind != "ok":
             failed.append(str(value))
+            continue
+        part, rows, some = value
+        found.update(part)
+        _machine_demand(ranking, rho, part.values())  # (a forked part set its own copy's)
+        if rows.size:
+            _put(drives, counts, rows, some)
     return found, failed
+
+
+def _screen_part(ranking: Ranking, rho: float, order, screen_at):
+    """The shapes ``order`` screened (:func:`_screen_run`) and those with an orbit sized again
+    on its demand: (the evaluations, those shapes, their drives: Ranking.sized)."""
+    found = _screen_run(ranking, order, screen_at)
+    rows = _machine_demand(ranking, rho, found.values())
+    return found, rows, ranking.sized(rows, rho) if rows.size else None
 
 
 def _screen_run(ranking: Ranking, order, screen_at) -> dict[int, MachineEvaluation]:
@@ -332,21 +348,33 @@ def _apply(
 ) -> None:
     """The shapes ``evs`` evaluated sized again on their machine demand (in one sizing), or
     made infeasible without one."""
-    demand = ranking.demand
-    ok = [(ev, ev.demand) for ev in evs if ev.ok and ev.demand is not None]
-    if ok:
-        rows = np.array([ev.index for ev, _ in ok], np.int64)
-        before = drives.shape_counts[rows].sum(axis=0)
-        for ev, d in ok:
-            peak, rms = ranking.template_torques(ev.index, ev.drive, rho)
-            demand.machine[ev.index] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
-        _count(counts, ranking.resize(drives, rows, rho) - before)
+    rows = _machine_demand(ranking, rho, evs)
+    if rows.size:
+        _put(drives, counts, rows, ranking.sized(rows, rho))
     failed = np.array([ev.index for ev in evs if not (ev.ok and ev.demand is not None)], np.int64)
     if failed.size:
-        demand.solved[failed] = False
+        ranking.demand.solved[failed] = False
         moved = drives.reject(failed, NO_MACHINE)
         counts[REASONS[FEASIBLE]] -= moved
         counts[REASONS[NO_MACHINE]] += moved
+
+
+def _machine_demand(ranking: Ranking, rho: float, evs) -> np.ndarray:
+    """The machine's demand of the evaluations ``evs`` with one, into ``ranking.demand`` (with
+    the template's torques at the same drive, their ratio's reference); returns their shapes."""
+    demand = ranking.demand
+    ok = [ev for ev in evs if ev.ok and ev.demand is not None]
+    for ev in ok:
+        d = ev.demand
+        peak, rms = ranking.template_torques(ev.index, ev.drive, rho)
+        demand.machine[ev.index] = (d.torque_rms, d.torque_peak, d.speed_peak, rms, peak)
+    return np.array([ev.index for ev in ok], np.int64)
+
+
+def _put(drives: _Drives, counts: dict, rows: np.ndarray, some: _Drives) -> None:
+    """``some`` (Ranking.sized at ``rows``) into ``drives``, the counts moved by the change."""
+    before = drives.shape_counts[rows].sum(axis=0)
+    _count(counts, Ranking.put(drives, rows, some) - before)
 
 
 def _count(counts: dict, delta) -> None:
