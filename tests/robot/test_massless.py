@@ -55,9 +55,8 @@ def _template_machine(fraction, foot=None, radius=1e-10):
     )  # fmt: skip
 
 
-def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10, record=0):
-    """The machine's stride from the template's fixed point at its touchdown angles (with
-    ``record``, dynamics.machine_stride's steps and events too)."""
+def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10):
+    """The machine's stride from the template's fixed point at its touchdown angles."""
     gamma = np.array([fp.gamma_back, fp.gamma_front])
     p = dyn.parameters(_template_machine(fraction, foot, radius), stride_time=fp.stride_time,
                        hip_torque_on=False, placed_swing=True)  # fmt: skip
@@ -68,7 +67,7 @@ def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10, record=0):
     s0 = dyn.start_state(fp.apex, inputs, theta_td, td)
     u = dyn.stride_inputs(inputs, [1.0, -1.0], fp.stride_time - np.array(fp.stance_time),
                           theta_td)  # fmt: skip
-    return dyn.machine_stride(p, s0, u, tol, record=record)
+    return dyn.machine_stride(p, s0, u, tol)
 
 
 @pytest.fixture(scope="module")
