@@ -27,9 +27,10 @@ demand of design/checks.py: the massless-leg gait, the swing's torque estimated)
    (design_point's ``demand``).
 
 What stays the template's: the cost of locomotion (the index's cost term). Measured on the
-default design (legs 3 %, 399 shapes): the screen ~4-6 strides, ~35 ms CPU a shape from its
-row's prediction; a full orbit ~0.17 s CPU from the template's start, ~0.1 s from a
-neighbouring shape's.
+default design (legs 3 %, 378 shapes screened): the screen 2167 strides in all, 4 a shape
+along a row from its prediction (13 ms CPU, bench_machine_gait), more where a row starts or its
+orbits turn; a full orbit ~0.1 s CPU from the template's start, ~0.04 s from a neighbouring
+shape's.
 """
 
 from __future__ import annotations
