@@ -203,7 +203,7 @@ def _child(fn, task, conn, nice: int = 0) -> None:
     conn.close()
 
 
-NICE_STEP = 5  # run_in_processes' ranked tasks: task k at k steps below the first (19 the least)
+NICE_STEP = 5  # run_in_processes' ranked tasks: task k runs NICE_STEP k nicer (19 at most)
 
 
 def in_background(fn: Callable[[], T]) -> Callable[[], T]:
