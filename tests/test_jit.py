@@ -47,7 +47,7 @@ def test_nothing_is_forked_where_the_cache_holds_the_kernels():
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_multipliers_await_the_warm_up_child_before_their_first_call():
-    """The child's join is registered in jit.PENDING and taken (called) by the first
+    """The child's join is registered in pending.PENDING and taken (called) by the first
     computation of multipliers, which then loads what the child compiled."""
     PENDING["exact"].clear()
     calls = []
@@ -132,7 +132,7 @@ def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cach
 
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_machine_stride_awaits_the_warm_up_child_before_its_first_call(monkeypatch):
-    """The machine model's warm-up join (jit.PENDING["machine"]) is taken by the first
+    """The machine model's warm-up join (pending.PENDING["machine"]) is taken by the first
     machine stride of this process, batch or single."""
     from quadbound.robot import dynamics as mdyn
 

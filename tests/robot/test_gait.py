@@ -102,10 +102,10 @@ def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
     """MuJoCo started in the orbit's apex state (machine/state.py): one stride at the orbit's
     inputs returns within the issue's 2e-3 at dt 1.25e-5 (measured 6e-4), and under the
     whole-state LQR robot.xml at its own dt 1e-4 bounds 30 strides, where the template's gait
-    fell: their apexes' RMS deviation from the orbit within 2e-2 (measured 1.2e-2 and 1.3e-2
-    with two builds of the model whose gains differ by 2e-6: the strides after the third wander
-    in a band, the model's agreement at that dt, whose largest entry is not reproducible to
-    that precision: 0.016 and 0.020), none beyond 3e-2."""
+    fell: their apexes' RMS deviation from the orbit within 2e-2 (measured 1.2e-2, the largest
+    0.016), none beyond 3e-2. The strides after the third wander in a band (the model's
+    agreement at that dt) whose largest entry is not reproducible: a build of the model whose
+    gains differed by 2e-6 gave 1.3e-2 and 0.020."""
     import math
 
     from quadbound.machine.model import relative_error

@@ -144,15 +144,25 @@ class _Drives:
     def counts(self) -> np.ndarray:
         return self.shape_counts.sum(axis=0)
 
-    def reject(self, k, code: int) -> int:
+    def reject(self, k, code: int, counts: dict) -> None:
         """Shapes ``k`` out for the reason ``code``: their feasible evaluations moved to it,
-        their drive cleared; returns the evaluations moved."""
+        here and in the design's ``counts`` (by reason name), their drive cleared."""
         k = np.atleast_1d(np.asarray(k, dtype=np.int64))
         moved = int(self.shape_counts[k, FEASIBLE].sum())
         self.shape_counts[k, code] += self.shape_counts[k, FEASIBLE]
         self.shape_counts[k, FEASIBLE] = 0
         self.payload[k], self.best[k], self.feasible_pairs[k] = math.nan, -1, 0
-        return moved
+        counts[REASONS[FEASIBLE]] -= moved
+        counts[REASONS[code]] += moved
+
+    def put(self, k, some: _Drives) -> np.ndarray:
+        """``some`` (the drives of shapes ``k`` sized again: Ranking.sized) written in at k;
+        returns their evaluation counts per reason."""
+        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
+        names = ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs")
+        for name in (*names, "shape_counts"):
+            getattr(self, name)[k] = getattr(some, name)
+        return some.counts
 
 
 def continuous_over_peak(drives: DrivePairs, factors, limits: DriveLimits):

@@ -48,7 +48,7 @@ from ..jit import can_fork, run_in_processes
 from ..robot.build import describe
 from ..robot.gait import HipDemand, MachineGait, extrapolated, machine_gait
 from .drives import _Drives
-from .reasons import FEASIBLE, NO_MACHINE, REASONS
+from .reasons import NO_MACHINE, REASONS
 from .trade_offs import Ranking
 
 MAX_ROUNDS = 10  # rankings evaluated again after a machine evaluation changed them
@@ -355,9 +355,7 @@ def _apply(
     failed = np.array([ev.index for ev in evs if not (ev.ok and ev.demand is not None)], np.int64)
     if failed.size:
         ranking.demand.solved[failed] = False
-        moved = drives.reject(failed, NO_MACHINE)
-        counts[REASONS[FEASIBLE]] -= moved
-        counts[REASONS[NO_MACHINE]] += moved
+        drives.reject(failed, NO_MACHINE, counts)
 
 
 def _machine_demand(ranking: Ranking, rho: float, evs) -> np.ndarray:
@@ -373,9 +371,9 @@ def _machine_demand(ranking: Ranking, rho: float, evs) -> np.ndarray:
 
 
 def _put(drives: _Drives, counts: dict, rows: np.ndarray, some: _Drives) -> None:
-    """``some`` (Ranking.sized at ``rows``) into ``drives``, the counts moved by the change."""
+    """``some`` (Ranking.sized at ``rows``) into ``drives``, ``counts`` moved by the change."""
     before = drives.shape_counts[rows].sum(axis=0)
-    _count(counts, Ranking.put(drives, rows, some) - before)
+    _count(counts, drives.put(rows, some) - before)
 
 
 def _count(counts: dict, delta) -> None:

@@ -83,16 +83,21 @@ def design_point(
         rho=rho,
         g=g,
     )
-    if isinstance(drive, DrivePairs):
+    catalogue = isinstance(drive, DrivePairs)
+    if catalogue:
         if len(drive) != 1:
             raise ParameterError(f"drive has {len(drive)} pairs: a sheet is for one drive")
         ratio = float(continuous_over_peak(drive, f, limits)[0])
         c = reflected_inertia(drive.rotor_inertia_kg_m2, drive.reduction, target_mass, rho, checks)
         peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction, float(c[0]))
-        template = (rms, peak, en.hip_speed_max)
-        if demand is not None:
-            peak, rms = demand.torque_peak, demand.torque_rms
-        tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
+    else:
+        ratio = float(f.tau_max) / float(f.tau_stall)
+        peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)  # no rotor data
+    template = (rms, peak, en.hip_speed_max)
+    if demand is not None:
+        peak, rms = demand.torque_peak, demand.torque_rms
+    tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
+    if catalogue:
         s = size_pairs(drive, target_mass, limits=limits, hip_torque=tau, **common)
         used = limits.factors_of(drive, f, g=g)
         names = (
@@ -112,12 +117,6 @@ def design_point(
             parts["speed_peak_limit"] = float(drive.peak_input_speed_rad_s[0] / drive.reduction[0])
     else:
         motor_mass, motor_size, reduction = drive
-        ratio = float(f.tau_max) / float(f.tau_stall)
-        peak, rms = profile.hip_torque(en.hip_torque, checks.leg_mass_fraction)  # no rotor data
-        template = (rms, peak, en.hip_speed_max)
-        if demand is not None:
-            peak, rms = demand.torque_peak, demand.torque_rms
-        tau = float(torque_demand(en.hip_torque, rms, peak, ratio, checks))
         s = size(target_mass, motor_mass, motor_size, reduction, hip_torque=tau, **common)
         used, names = f, ("custom", "scaling laws", "custom", "scaling laws")
         motor_data = (math.nan, math.nan)

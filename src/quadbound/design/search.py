@@ -416,9 +416,7 @@ def _optimum_with_active_gait(ranking: Ranking, drives: _Drives, counts, point_a
         point = _optimum_point(ranking, best, int(drives.best[best]), float(pi[best]), *point_args)
         if math.isfinite(point[2].active_hip_torque):
             return best, point, pi
-        moved = drives.reject(best, NO_ACTIVE)
-        counts[REASONS[FEASIBLE]] -= moved
-        counts[REASONS[NO_ACTIVE]] += moved
+        drives.reject(best, NO_ACTIVE, counts)
         ranking.demand.solved[best] = False
     raise ParameterError(
         f"no active gait at the {MAX_ACTIVE_TRIES} best shapes: constant hip torques cannot "

@@ -75,24 +75,14 @@ class Ranking:
         """The drives of shapes ``k`` (an index or an index array) sized again (their demand
         as it is now), written into ``drives`` in place; returns their evaluation counts per
         reason."""
-        return self.put(drives, k, self.sized(k, rho))
+        return drives.put(k, self.sized(k, rho))
 
     def sized(self, k, rho: float) -> _Drives:
         """The drives of shapes ``k`` sized on their demand as it is now (rows in k's order),
-        for :meth:`put` (here or in the parent of a forked process that sized them)."""
+        for _Drives.put (here or in the parent of a forked process that sized them)."""
         k = np.atleast_1d(np.asarray(k, dtype=np.int64))
         sizing = (self.target, self.factors, self.limits, rho, self.g, self.checks)
         return _evaluate_drives(self.demand.rows(k), self.reps, self.sizes, *sizing)
-
-    @staticmethod
-    def put(drives: _Drives, k, some: _Drives) -> np.ndarray:
-        """``some`` (:meth:`sized` of shapes ``k``) written into ``drives`` at k; returns their
-        evaluation counts per reason."""
-        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
-        names = ("best", "payload", "leg_length", "robot_mass", "binding", "feasible_pairs")
-        for name in (*names, "shape_counts"):
-            getattr(drives, name)[k] = getattr(some, name)
-        return some.counts
 
     def template_torques(self, k: int, drive: int, rho: float) -> tuple[float, float]:
         """(peak, rms) of the template's stride demand at shape ``k`` with drive class

@@ -5,11 +5,12 @@ active gait (at the leg mass asked, else by continuation in leg mass).
 The start and the continuation. From the template's active gait (its inputs, apex pitch and
 swing timing, as verify runs the MuJoCo robot), one stride of the machine gives the legs' state
 and the mode flags at an apex; Newton starts there at the leg mass asked (first from a
-neighbouring robot's orbit where one is given, ``guess``, or a prediction from two:
-:func:`extrapolated`). Where it fails, the same start at light legs begins a continuation in leg
-mass, each leg mass from the last orbit, a failed step halved; the path ends where Newton still
-fails: the gait's leg mass is then the last reached, with its status saying so (``path`` holds
-every try). The design's screen (``screen``): Newton-Picard alone to a ranking's precision.
+neighbouring robot's orbit where one is given, ``guess``, or one extrapolated along a line of
+robots: :func:`extrapolated`). Where it fails, the same start at light legs begins a
+continuation in leg mass, each leg mass from the last orbit, a failed step halved; the path
+ends where Newton still fails: the gait's leg mass is then the last reached, with its status
+saying so (``path`` holds every try). The design's screen (``screen``): Newton-Picard alone to
+a ranking's precision.
 
 The law. :func:`full_state_lqr`: the discrete LQR of the whole map's linearisation.
 """
