@@ -12,6 +12,7 @@ from numba import njit
 
 from ..numerics import INNER as _INNER
 from ..numerics import LEAF as _LEAF
+from ._impact import impulse
 from ._multibody import (
     A_AN,
     A_DIST,
@@ -67,7 +68,6 @@ from ._multibody import (
     _placed,
     _toe_speed,
     evaluate,
-    impulse,
 )
 
 RIGID_CLEAR = 1e-12  # l0: a toe's least height above a rigid ground (events)

@@ -23,7 +23,7 @@ mj_fullM and qfrc_bias, tests/robot/test_dynamics.py). The constraints:
   velocity is zero, then sticks (a hard row) until |f_t| reaches mu f_n. A touchdown on the
   soft ground is then not impulsive (the toe slides to rest); with an infinite coefficient
   (p[P_FRIC] = inf) or a rigid ground the toe is stopped impulsively. An impact (a foot on its
-  limit, a toe stopped) is plastic and unilateral (_multibody.impulse: the slide limits and the
+  limit, a toe stopped) is plastic and unilateral (_impact.impulse: the slide limits and the
   ground's normal rows by enumeration; a slipping toe has no stop in it), and its velocity
   change enters the swing servo's low-passed acceleration (Delta v / the filter's time, as
   run.py's filter on MuJoCo's qacc sees an impact). The largest |f_t| / f_n of a stride is reported
