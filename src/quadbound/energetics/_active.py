@@ -194,16 +194,20 @@ def _evaluate(shape, losses, sign, targets, u, rtol, atol):
 
 def _newton(shape, losses, sign, targets, u0, tol, max_iterations, rtol, atol):
     """Newton (numerics.newton) on the orbit's residual; its Jacobian by forward differences,
-    the unknowns and their four perturbations in one batch of strides."""
+    the four perturbations in one batch of strides at the accepted iterates only (a trial of
+    the line search, most of a failing search's strides, costs one stride)."""
 
-    def with_jacobian(v):
-        trial = np.vstack([v, v + FD_STEP * np.eye(4)])
-        res, status = _evaluate(shape, losses, sign, targets, trial, rtol, atol)
+    def residual(v):
+        res, status = _evaluate(shape, losses, sign, targets, v, rtol, atol)
+        return StrideStatus(int(status[0])).message if status[0] != k.OK else (res[0], None)
+
+    def jacobian(v, r):
+        res, status = _evaluate(shape, losses, sign, targets, v + FD_STEP * np.eye(4), rtol, atol)
         if np.any(status != k.OK):
             return StrideStatus(int(np.max(status))).message
-        return res[0], (res[1:] - res[0]).T / FD_STEP
+        return (res - r).T / FD_STEP
 
-    return newton(with_jacobian, u0, tol=tol, max_iterations=max_iterations)
+    return newton(residual, u0, tol=tol, max_iterations=max_iterations, jacobian=jacobian)
 
 
 def active_gait(
