@@ -24,12 +24,12 @@ run: setup
 	uv run quadbound verify out/design
 
 # the tests but those marked slow (pyproject's pytest markers); `make test-all` (CI's .ci/run)
-# runs every test
+# runs every test. Over the machine's cores (pytest-xdist's workers share numba's cache)
 test: setup
-	uv run pytest -m "not slow"
+	uv run pytest -m "not slow" -n auto
 
 test-all: setup
-	uv run pytest
+	uv run pytest -n auto
 
 lint: typecheck
 	uv run ruff check src tests benchmarks
