@@ -140,6 +140,7 @@ def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     (the machine model's periodic gait against MuJoCo; the sheet against verify is asked within
     5 %; measured on the default design: 0.2 %, 0.1 %, 0.2 %)."""
     from quadbound.machine.verify import verify
+    from quadbound.robot.gait import ORBIT_KEY
     from quadbound.serialize import write_json
 
     d = search.design(10.0, grid={"r": np.array([25.0]), "p": np.array([0.25])},
@@ -151,9 +152,16 @@ def test_the_design_on_the_machine_model_agrees_with_its_mujoco_run(tmp_path):
     assert o.hip_torque_rms == pytest.approx(si["torque_rms"], rel=1e-9)
     folder = tmp_path / "design"
     folder.mkdir()
-    write_json(folder / "design.json", d.to_dict())
+    written = d.to_dict()
+    assert written[ORBIT_KEY]["state"] == ev.gait.state.tolist()  # verify's start
+    write_json(folder / "design.json", written)
     r = verify(folder, 30, figures=False)
     assert r.passed, r.reasons
+    # verify's Newton started from the design's orbit (the hips' limits its own): fewer
+    # iterations than from the template's start (measured 4 against 10)
+    write_json(folder / "design.json", {k: v for k, v in written.items() if k != ORBIT_KEY})
+    cold = verify(folder, 1, figures=False).machine_orbit["path"]
+    assert r.machine_orbit["path"][0][1] < cold[0][1]
     assert r.hip_torque_rms == pytest.approx(o.hip_torque_rms, rel=0.03)
     assert r.hip_torque_peak == pytest.approx(o.hip_torque_peak, rel=0.03)
     assert r.hip_speed_peak == pytest.approx(o.hip_speed, rel=0.03)

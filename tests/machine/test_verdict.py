@@ -264,3 +264,46 @@ def test_the_machine_orbit_predicts_mujocos_hip_demand(design_dir):
     assert demand["torque_peak"] == pytest.approx(result.hip_torque_peak, rel=3e-2)
     assert demand["speed_peak"] == pytest.approx(result.hip_speed_peak, rel=3e-2)
     assert demand["speed_rms"] == pytest.approx(result.hip_speed_rms, rel=3e-2)
+
+
+def test_verify_starts_from_the_designs_orbit(design_dir):
+    """design.json's machine_orbit_start (the design's orbit of this robot): verify's Newton
+    starts there and needs no iteration; the same orbit as from the template's start (to
+    Newton's tolerance); a record that does not fit the model is said, and the template's
+    start taken."""
+    from quadbound.robot.gait import ORBIT_KEY, RESIDUAL
+
+    cold = verify(design_dir, 1, figures=False)
+    cold_orbit = cold.machine_orbit
+    assert cold_orbit["status"] == "ok" and cold_orbit["path"][0][1] > 0  # Newton iterated
+    sheet = json.loads((design_dir / "design.json").read_text())
+    record = _orbit_start(design_dir, sheet)
+    (design_dir / "design.json").write_text(json.dumps({**sheet, ORBIT_KEY: record}))
+    warm = verify(design_dir, 1, figures=False)
+    path = warm.machine_orbit["path"]
+    assert warm.machine_orbit["status"] == "ok" and [p[1] for p in path] == [0]
+    assert warm.machine_orbit["strides"] < cold_orbit["strides"]
+    apart = np.max(np.abs(np.subtract(warm.machine_orbit["inputs"], cold_orbit["inputs"])))
+    assert apart < 10 * RESIDUAL
+    assert not any(ORBIT_KEY in n for n in warm.notes)
+    bad = {**record, "state": record["state"][:-1]}  # another version's layout
+    (design_dir / "design.json").write_text(json.dumps({**sheet, ORBIT_KEY: bad}))
+    again = verify(design_dir, 1, figures=False)
+    assert any(f"design.json's {ORBIT_KEY} does not fit" in n for n in again.notes)
+    assert again.machine_orbit["strides"] == cold_orbit["strides"]
+
+
+def _orbit_start(folder, sheet) -> dict:
+    """The machine orbit's start record of the design in ``folder``, solved as verify does."""
+    import quadbound as qb
+    from quadbound.robot.gait import machine_gait
+
+    spec = description_of(sheet)
+    ts = math.sqrt(spec.leg_length / spec.gravity)
+    shape = qb.Shape(sheet["r"], sheet["p"], sheet["j"])
+    fp = qb.find_gait(
+        shape, sheet["apex_height"] / spec.leg_length, sheet["froude"], sheet["pitch_rate"] * ts
+    )
+    orbit = machine_gait(spec, fp, limits=spec.drive.hip_limits(), linearise=False)
+    assert orbit.ok, orbit.status
+    return orbit.start_record()

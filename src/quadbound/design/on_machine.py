@@ -330,6 +330,14 @@ def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: 
     _count(counts, ranking.resize(drives, rows, rho) - before)
 
 
+def orbit_record(ev: MachineEvaluation | None) -> dict | None:
+    """The orbit of evaluation ``ev`` as a start for another solve (design.json's
+    machine_orbit: verify's Newton starts there), None without one."""
+    if ev is None or not ev.ok or ev.gait is None:
+        return None
+    return ev.gait.start_record()
+
+
 def _nearest(ranking: Ranking, k: int, done: dict) -> MachineEvaluation | None:
     """The evaluated shape with an orbit nearest shape ``k`` (in r and 10 p), or None."""
     flat = ranking.flat

@@ -13,6 +13,7 @@ from ..drive import DriveLimits, DrivePairs
 from ..energetics import Energetics, Losses
 from ..gait import FixedPoint, GaitTargets
 from ..robot import RobotDescription
+from ..robot.gait import ORBIT_KEY
 from ..serialize import json_safe
 from .checks import CostMeasure, MachineChecks
 from .details import OptimumDetails
@@ -100,6 +101,7 @@ class Candidate:
     sheet: DesignSheet
     performance_index: float
     robot: RobotDescription
+    orbit: dict | None = None  # its machine-model orbit (MachineGait.start_record): verify's start
 
     def to_dict(self) -> dict:
         s = self.sheet
@@ -148,6 +150,7 @@ class Design:
     # shape's screen, replaced by its full evaluation where it was evaluated in full (the
     # last of each: a shape whose best drive changed is evaluated again)
     machine: dict = field(default_factory=dict)
+    machine_orbit: dict | None = None  # the optimum's orbit there (MachineGait.start_record)
 
     @property
     def verified(self) -> bool | None:
@@ -213,6 +216,7 @@ class Design:
             # (machine_*_ratio), its totals here
             "machine_model": [e.to_dict() for e in self.machine.values() if not e.screened],
             "machine_screen": self.machine_screen,
+            ORBIT_KEY: self.machine_orbit,
             "verified": self.verified,
         }
 

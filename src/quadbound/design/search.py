@@ -64,7 +64,7 @@ from .drives import (
 )
 from .honest import held_torque
 from .index import check_weights
-from .on_machine import MachineEvaluation, best_on_machine
+from .on_machine import MachineEvaluation, best_on_machine, orbit_record
 from .on_machine import evaluate as evaluate_on_machine
 from .point import DEFAULT_LIMITS, design_point
 from .reasons import CODES, FEASIBLE, NO_ACTIVE, REASONS
@@ -231,7 +231,7 @@ def design(
     others = [d for d in densities if d != rho]
     sized = in_background(lambda: {d: ranking.drives_at(d, exhaustive=False) for d in others})
     if screen is not None:
-        best, point, screening = _screened(chosen, screen, inputs)
+        best, point, screening = _screened(chosen, screen, inputs, evaluations)
     pi = ranking.index(drives)
     fixed_point, gait_energetics, sheet = point
     speed = flat["froude"] * np.sqrt(g * drives.leg_length)
@@ -292,6 +292,7 @@ def design(
         screening,
         control,
         evaluations,
+        orbit_record(evaluations.get(int(best))),
     )
 
 
@@ -494,10 +495,11 @@ def _on_machine(
     return out, done
 
 
-def _screened(chosen: list, screen, inputs: DesignInputs):
+def _screened(chosen: list, screen, inputs: DesignInputs, evaluations: dict):
     """The shapes ``chosen`` [(index, point, P.I.)], best first, run through ``screen`` (a
-    list of Candidate -> a list of Screening, in the same order); the best that passes is the
-    design's, else the best. Returns (index, point, the candidates with their screenings)."""
+    list of Candidate -> a list of Screening, in the same order; each with its machine
+    ``evaluations``' orbit where it has one); the best that passes is the design's, else the
+    best. Returns (index, point, the candidates with their screenings)."""
     candidates = [
         Candidate(
             rank=k + 1,
@@ -505,6 +507,7 @@ def _screened(chosen: list, screen, inputs: DesignInputs):
             sheet=pt[2],
             performance_index=float(pt[2].performance_index),
             robot=describe({**pt[2].to_dict(), "inputs": inputs.to_dict()}),
+            orbit=orbit_record(evaluations.get(int(i))),
         )
         for k, (i, pt, _) in enumerate(chosen)
     ]

@@ -26,6 +26,7 @@ from .. import defaults
 from ..design.result import Candidate, Screening
 from ..errors import ParameterError
 from ..jit import after_the_first, run_in_processes
+from ..robot.gait import ORBIT_KEY
 from ..serialize import write_json
 
 TIMEOUT = 600.0  # s per candidate (a 30-stride run with its calibration takes ~30 s)
@@ -80,6 +81,7 @@ def _write_candidate(candidate: Candidate, folder: Path) -> str:
         **candidate.sheet.to_dict(),
         "robot": candidate.robot.to_dict(),
         "rank": candidate.rank,
+        ORBIT_KEY: candidate.orbit,
     }
     write_json(folder / "design.json", sheet)
     for stale in ("robot.xml", "verify.json"):

@@ -108,15 +108,18 @@ def template_timing(shape, apex, inputs, time_scale: float) -> Timing:
     )
 
 
-def _machine_law(spec, fixed_point, hip: HipLimits, machine: Machine, stride_time: float):
+def _machine_law(
+    spec, fixed_point, hip: HipLimits, machine: Machine, stride_time: float, start=None
+):
     """(orbit, law, Timing, snapshot): the machine model's orbit of ``spec`` at its leg mass
-    under the hips' limits ``hip`` (robot/gait.py), its whole-state LQR, the swing timing of
-    its inputs (SI) and MuJoCo's start in the orbit's apex state (machine/state.py)."""
+    under the hips' limits ``hip`` (robot/gait.py; Newton from ``start``, the design's orbit
+    of this robot, where given), its whole-state LQR, the swing timing of its inputs (SI) and
+    MuJoCo's start in the orbit's apex state (machine/state.py)."""
     from ..robot import _multibody as mb
     from ..robot.gait import full_state_lqr, machine_gait
     from .state import snapshot_from_state
 
-    orbit = machine_gait(spec, fixed_point, limits=hip)
+    orbit = machine_gait(spec, fixed_point, limits=hip, guess=start)
     law = full_state_lqr(orbit) if orbit.ok else None
     ts = machine.ts
     u = orbit.inputs
@@ -247,7 +250,15 @@ def verify(
     calibration = None
     orbit, resume = None, None
     if kind is VerifyLaw.MACHINE:
-        orbit, full_law, orbit_timing, resume = _machine_law(spec, fp, hip, machine, T)
+        from ..robot.gait import ORBIT_KEY, orbit_from_record
+
+        start_orbit = orbit_from_record(sheet.get(ORBIT_KEY))
+        if sheet.get(ORBIT_KEY) is not None and start_orbit is None:
+            notes.append(
+                f"design.json's {ORBIT_KEY} does not fit this machine model: its orbit "
+                "solved from the template's start"
+            )
+        orbit, full_law, orbit_timing, resume = _machine_law(spec, fp, hip, machine, T, start_orbit)
         if orbit.ok and full_law.spectral_radius < 1.0:
             law, timing, signs = full_law, orbit_timing, full_law.torque_sign
             law_name = (

@@ -129,6 +129,17 @@ class MachineGait:
         """(gamma_back, gamma_front, tau) (tau in m g l0, the virtual leg pair's)."""
         return self.inputs[INPUTS].copy()
 
+    def start_record(self) -> dict:
+        """The orbit as a start for another solve of the same robot (design.json's
+        ``machine_orbit``, verify's Newton: :func:`orbit_from_record`): its leg mass, apex
+        state, input row and Newton-Picard's last Jacobian (None without one)."""
+        return {
+            "leg_mass": self.leg_mass,
+            "state": self.state.tolist(),
+            "inputs": self.inputs.tolist(),
+            "jacobian": None if self.jacobian is None else self.jacobian.tolist(),
+        }
+
     def to_dict(self) -> dict:
         st = self.stride
         return {
@@ -146,6 +157,32 @@ class MachineGait:
             "torque_peak": st.torque_peak.tolist() if st else None,
             "speed_peak": st.speed_peak.tolist() if st else None,
         }
+
+
+ORBIT_KEY = "machine_orbit_start"  # design.json: the design's orbit (start_record), verify's start
+
+
+def orbit_from_record(record) -> MachineGait | None:
+    """A start for :func:`machine_gait` (its ``guess``) from ``record``
+    (:meth:`MachineGait.start_record`), or None where it does not fit this model's layout (a
+    design.json written by another version): the solve then starts from the template."""
+    if not isinstance(record, dict):
+        return None
+    try:
+        state = np.asarray(record["state"], float)
+        inputs = np.asarray(record["inputs"], float)
+        jacobian = record.get("jacobian")
+        jacobian = None if jacobian is None else np.asarray(jacobian, float)
+    except (KeyError, TypeError, ValueError):
+        return None
+    fits = state.shape == (mb.N_S,) and inputs.shape == (mb.N_I,)
+    if jacobian is not None and jacobian.shape != (1 + INPUTS.size, mb.N_S):
+        jacobian = None
+    if not fits or not (np.all(np.isfinite(state)) and np.all(np.isfinite(inputs))):
+        return None
+    empty = np.zeros((0, 0))
+    leg_mass = float(record.get("leg_mass", math.nan))
+    return MachineGait("ok", leg_mass, state, inputs, None, math.nan, empty, empty, (), 0, jacobian)
 
 
 def continue_in_leg_mass(
