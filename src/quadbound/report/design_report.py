@@ -167,6 +167,28 @@ def _trajectory(design, chosen: OptimumDetails):
     return plot_trajectory(chosen.trajectory, chosen.robot)
 
 
+CONTROL_FIGURE = "control_basin.png"
+
+
+def _control_figure(design, chosen) -> list:
+    """The stride controller's recovery basin (quadbound.control.plot_basin), or none where
+    the controller did not run (the page's control block says why)."""
+    from ..control import plot_basin
+
+    if design.control is None or "stabilised" not in design.control.to_dict():
+        return []
+    return [plot_basin(design.control.basin)]
+
+
+def _control_caption(design, chosen) -> str:
+    limit = design.control.to_dict()["torque_limit"]
+    return (
+        "Discrete LQR on the apex-to-apex map linearised at the active gait, inputs the two "
+        "touchdown angles and the stance hip torque, updated at each apex; the torque saturates "
+        f"at the drive's peak rating over the safety factor ({limit:.3g} m g l0 per leg pair)."
+    )
+
+
 # (files, figure builder, title, caption): each builder returns one figure per file; the
 # caption is a string or a function of (design, chosen)
 FIGURES = (
@@ -235,6 +257,12 @@ FIGURES = (
         _trajectory,
         "Trajectory of the chosen robot",
         f"{STRIDES} strides of its passive gait, SI units.",
+    ),
+    (
+        (CONTROL_FIGURE,),
+        _control_figure,
+        "Recovery basin of the stride controller",
+        _control_caption,
     ),
 )
 _JOB: tuple = ()  # (design, chosen, out) for the forked figure processes
@@ -340,7 +368,7 @@ def _page(design, chosen, figures: list[Figure], comparison, timings, out: Path)
             *fig("gait.gif"),
             *fig("trajectory.png"),
         ),
-        _block("control", *_control_parts(design, out)),
+        _block("control", *_control_parts(design, figures)),
         _block("machine", *_machine_parts(design, fig("machine_demand.png"))),
         _block("screening", _screening_html(design)),
         _block("feasibility", *_feasibility_parts(design)),
@@ -554,10 +582,9 @@ def _machine_parts(design, figures: tuple[Figure, ...] = ()) -> tuple[str | Part
     )
 
 
-def _control_parts(design, out: Path) -> tuple[str | Part, ...]:
-    """The stride controller of the chosen gait: verdict and basin plot (quadbound.control)."""
-    from ..control import plot_basin
-
+def _control_parts(design, figures: list[Figure]) -> tuple[str | Part, ...]:
+    """The stride controller of the chosen gait: verdict and basin plot (quadbound.control;
+    the plot among ``figures``)."""
     c = design.control.to_dict()
     if "stabilised" not in c:
         return (f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>",)
@@ -572,16 +599,7 @@ def _control_parts(design, out: Path) -> tuple[str | Part, ...]:
         f"{c['open_loop_radius']:.3g}); recovers (apex error to {c['basin']['tolerance']:g} "
         f"within {c['basin']['strides']} strides, share of starts) from {recovers}."
     )
-    note = (
-        "Discrete LQR on the apex-to-apex map linearised at the active gait, inputs the two "
-        "touchdown angles and the stance hip torque, updated at each apex; the torque saturates "
-        f"at the drive's peak rating over the safety factor ({c['torque_limit']:.3g} m g l0 per "
-        "leg pair)."
-    )
+    note = _control_caption(design, None)
     html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
-    fig = plot_basin(design.control.basin)
-    fig.savefig(out / "control_basin.png", dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return html, Figure("control_basin.png", "Recovery basin of the stride controller", note)
+    drawn = [f for f in figures if f.file == CONTROL_FIGURE]  # (by _figures' processes)
+    return (html, *drawn)
