@@ -157,3 +157,13 @@ def test_work_in_the_background_runs_in_a_child_and_its_error_is_raised_here():
 
     with pytest.raises(ValueError, match="the work's own error"):
         in_background(broken)()
+
+
+def test_work_in_the_background_runs_at_the_niceness_asked():
+    """in_background(fn, nice): the child runs ``nice`` above this process's niceness (the
+    design's density sizing beside the MuJoCo check's first candidate)."""
+    import os
+
+    here = os.nice(0)
+    assert in_background(lambda: os.nice(0), nice=5)() == min(here + 5, 19)
+    assert in_background(lambda: os.nice(0))() == here

@@ -206,15 +206,17 @@ def _child(fn, task, conn, nice: int = 0) -> None:
 NICE_STEP = 5  # run_in_processes' ranked tasks: task k runs NICE_STEP k nicer (19 at most)
 
 
-def in_background(fn: Callable[[], T]) -> Callable[[], T]:
-    """Start ``fn()`` in a forked process (here where none can be forked); returns ``result()``,
-    which waits for it and gives its value (pickled back). Where the process raised or died,
+def in_background(fn: Callable[[], T], nice: int = 0) -> Callable[[], T]:
+    """Start ``fn()`` in a forked process (here where none can be forked) at niceness ``nice``
+    above this process's (work with slack: what runs here, and the first of
+    :func:`run_in_processes`' ranked tasks, keep their core); returns ``result()``, which
+    waits for it and gives its value (pickled back). Where the process raised or died,
     ``result()`` runs ``fn()`` here: its error, if it has one, is raised here."""
     if not can_fork():
         return fn
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(lambda _: fn(), None, child), daemon=True)
+    proc = ctx.Process(target=_child, args=(lambda _: fn(), None, child, nice), daemon=True)
     proc.start()
     child.close()
 

@@ -46,7 +46,7 @@ from ..errors import (
     check_positive,
 )
 from ..gait import GaitTargets, find_gait
-from ..jit import in_background
+from ..jit import NICE_STEP, in_background
 from ..model import Shape
 from ..robot.build import describe
 from ..robot.dynamics import compile_machine_model, warm_machine_model
@@ -227,9 +227,12 @@ def design(
         raise NoSolution(_no_design_message(target, counts))
     screening: tuple[tuple[Candidate, Screening], ...] = ()
     best, point, _ = chosen[0]
-    # the density sensitivity's drives (the demand is final here) beside the MuJoCo check
+    # the density sensitivity's drives (the demand is final here) beside the MuJoCo check,
+    # niced as its second candidate: its first, which the design waits for, keeps a core
     others = [d for d in densities if d != rho]
-    sized = in_background(lambda: {d: ranking.drives_at(d, exhaustive=False) for d in others})
+    sized = in_background(
+        lambda: {d: ranking.drives_at(d, exhaustive=False) for d in others}, nice=NICE_STEP
+    )
     if screen is not None:
         best, point, screening = _screened(chosen, screen, inputs, evaluations)
     pi = ranking.index(drives)
