@@ -16,7 +16,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, fields
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar, Self
 
@@ -340,7 +340,7 @@ class _Orderable:
     def orderable(self) -> np.ndarray:
         return self.id_kind != "none"
 
-    @property
+    @cached_property  # (a catalogue is read once and never changed: each row's lookup reads it)
     def order_codes(self) -> np.ndarray:
         return np.where(self.order_code == "", self.id, self.order_code)
 
@@ -354,7 +354,7 @@ class MotorCatalogue(_Orderable, _Catalogue):
 
     kind: ClassVar[str] = "motor"
 
-    @property
+    @cached_property
     def sensorless(self) -> np.ndarray:
         """Motors without position sensing (no Hall sensors, no encoder): the catalogue's
         description (``source``, ``order_code``) says "sensorless". A hip servo needs the
