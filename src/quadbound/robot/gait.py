@@ -131,7 +131,7 @@ class MachineGait:
 
     def start_record(self) -> dict:
         """The orbit as a start for another solve of the same robot (design.json's
-        ``machine_orbit``, verify's Newton: :func:`orbit_from_record`): its leg mass, apex
+        ``machine_orbit_start``, verify's Newton: :func:`orbit_from_record`): its leg mass, apex
         state, input row and Newton-Picard's last Jacobian (None without one)."""
         return {
             "leg_mass": self.leg_mass,
@@ -173,6 +173,7 @@ def orbit_from_record(record) -> MachineGait | None:
         inputs = np.asarray(record["inputs"], float)
         jacobian = record.get("jacobian")
         jacobian = None if jacobian is None else np.asarray(jacobian, float)
+        leg_mass = math.nan if record.get("leg_mass") is None else float(record["leg_mass"])
     except (KeyError, TypeError, ValueError):
         return None
     fits = state.shape == (mb.N_S,) and inputs.shape == (mb.N_I,)
@@ -181,7 +182,6 @@ def orbit_from_record(record) -> MachineGait | None:
     if not fits or not (np.all(np.isfinite(state)) and np.all(np.isfinite(inputs))):
         return None
     empty = np.zeros((0, 0))
-    leg_mass = float(record.get("leg_mass", math.nan))
     return MachineGait("ok", leg_mass, state, inputs, None, math.nan, empty, empty, (), 0, jacobian)
 
 
