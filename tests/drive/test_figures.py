@@ -63,3 +63,20 @@ def test_plot_motor_load_accepts_points_in_several_forms(tmp_path):
         np.testing.assert_allclose(xy[:, 1], load.speed_term)  # y: speed term
     assert len(fig.axes) == 2  # with a Froude colorbar
     fig.savefig(tmp_path / "load.png")
+
+
+def test_the_pairs_map_draws_each_point_once_the_marker_on_top():
+    """Figs. 15/16's catalogue scatter: of the pairs sharing a point (motor size, reduction) the
+    last one, whose marker is the one seen; the points in their order."""
+    from types import SimpleNamespace
+
+    from quadbound.drive.figures import _on_top
+
+    pairs = SimpleNamespace(
+        motor_size_m=np.array([1.0, 2.0, 1.0, 3.0, 2.0, 1.0]),
+        reduction=np.array([5.0, 5.0, 5.0, 5.0, 5.0, 7.0]),
+    )
+    rows = np.array([True, True, True, True, True, True])
+    assert _on_top(pairs, rows).tolist() == [2, 3, 4, 5]
+    rows[2] = False  # a pair not in this scatter is not drawn
+    assert _on_top(pairs, rows).tolist() == [0, 3, 4, 5]
