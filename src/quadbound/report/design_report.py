@@ -266,6 +266,9 @@ FIGURES = (
     ),
 )
 _JOB: tuple = ()  # (design, chosen, out) for the forked figure processes
+# drawn first: measured on the default design, the gif 0.65 s, Figs. 15/16 0.6 s, the control
+# basin 0.45 s, each of the others 0.1-0.3 s
+SLOWEST_FIGURES = ("gait.gif", "fig15_mass_ratio.png", CONTROL_FIGURE)
 
 
 def _draw(k: int) -> list[Figure]:
@@ -287,9 +290,11 @@ def _draw(k: int) -> list[Figure]:
 
 def _figures(design, chosen: OptimumDetails, out: Path, animate: bool) -> list[Figure]:
     """Every figure of the report, drawn on two forked processes where the platform forks
-    (they are independent; matplotlib's rendering dominates the report's time)."""
+    (they are independent; matplotlib's rendering dominates the report's time), the longest
+    first (SLOWEST_FIGURES) so that neither process is left with one at the end."""
     global _JOB
     tasks = [k for k, f in enumerate(FIGURES) if animate or f[1] is not None]
+    tasks.sort(key=lambda k: FIGURES[k][0][0] not in SLOWEST_FIGURES)  # (a stable sort)
     _JOB = (design, chosen, out)
     try:
         if can_fork():
