@@ -332,7 +332,7 @@ def _rescale(ranking: Ranking, drives: _Drives, counts: dict, rho: float, done: 
 
 def orbit_record(ev: MachineEvaluation | None) -> dict | None:
     """The orbit of evaluation ``ev`` as a start for another solve (design.json's
-    machine_orbit: verify's Newton starts there), None without one."""
+    machine_orbit_start: verify's Newton starts there), None without one."""
     if ev is None or not ev.ok or ev.gait is None:
         return None
     return ev.gait.start_record()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
+import numpy as np
 import xarray as xr
 
 from ..control import DesignControl
@@ -17,6 +18,7 @@ from ..robot.gait import ORBIT_KEY
 from ..serialize import json_safe
 from .checks import CostMeasure, MachineChecks
 from .details import OptimumDetails
+from .on_machine import orbit_record
 from .reasons import FEASIBLE, REASONS
 from .sheet import DesignSheet
 
@@ -150,7 +152,14 @@ class Design:
     # shape's screen, replaced by its full evaluation where it was evaluated in full (the
     # last of each: a shape whose best drive changed is evaluated again)
     machine: dict = field(default_factory=dict)
-    machine_orbit: dict | None = None  # the optimum's orbit there (MachineGait.start_record)
+
+    @property
+    def machine_orbit_start(self) -> dict | None:
+        """The optimum's machine-model orbit as a start for verify's (design.json's
+        machine_orbit_start; on_machine.orbit_record), None where it was not evaluated."""
+        status = self.shapes.status
+        at = tuple(self.optimum_index[d] for d in status.dims)
+        return orbit_record(self.machine.get(int(np.ravel_multi_index(at, status.shape))))
 
     @property
     def verified(self) -> bool | None:
@@ -216,7 +225,7 @@ class Design:
             # (machine_*_ratio), its totals here
             "machine_model": [e.to_dict() for e in self.machine.values() if not e.screened],
             "machine_screen": self.machine_screen,
-            ORBIT_KEY: self.machine_orbit,
+            ORBIT_KEY: self.machine_orbit_start,
             "verified": self.verified,
         }
 

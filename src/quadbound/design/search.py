@@ -295,7 +295,6 @@ def design(
         screening,
         control,
         evaluations,
-        orbit_record(evaluations.get(int(best))),
     )
 
 

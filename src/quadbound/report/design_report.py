@@ -373,7 +373,7 @@ def _page(design, chosen, figures: list[Figure], comparison, timings, out: Path)
             *fig("gait.gif"),
             *fig("trajectory.png"),
         ),
-        _block("control", *_control_parts(design, figures)),
+        _block("control", *_control_parts(design, fig(CONTROL_FIGURE))),
         _block("machine", *_machine_parts(design, fig("machine_demand.png"))),
         _block("screening", _screening_html(design)),
         _block("feasibility", *_feasibility_parts(design)),
@@ -587,9 +587,9 @@ def _machine_parts(design, figures: tuple[Figure, ...] = ()) -> tuple[str | Part
     )
 
 
-def _control_parts(design, figures: list[Figure]) -> tuple[str | Part, ...]:
+def _control_parts(design, figures: tuple[Figure, ...] = ()) -> tuple[str | Part, ...]:
     """The stride controller of the chosen gait: verdict and basin plot (quadbound.control;
-    the plot among ``figures``)."""
+    ``figures``: the plot, drawn with the report's others)."""
     c = design.control.to_dict()
     if "stabilised" not in c:
         return (f"<h2>Stride control</h2><p>{_e(c.get('message', ''))}</p>",)
@@ -606,5 +606,4 @@ def _control_parts(design, figures: list[Figure]) -> tuple[str | Part, ...]:
     )
     note = _control_caption(design, None)
     html = f"<h2>Stride control</h2><p id='control'>{_e(text)}</p><p class='small'>{_e(note)}</p>"
-    drawn = [f for f in figures if f.file == CONTROL_FIGURE]  # (by _figures' processes)
-    return (html, *drawn)
+    return (html, *figures)
