@@ -15,7 +15,8 @@ DESIGN10 = Path(__file__).with_name("design10.json")
 VERIFY_JSON_KEYS = [
     "design", "passed", "reasons", "margins", "binding", "strides_requested",
     "strides_completed", "fell", "reason", "apex_states", "start_apex", "fixed_point_apex",
-    "template_apex", "apex_error_per_stride", "converged_after", "converged_below", "law",
+    "template_apex", "apex_error_per_stride", "converged_after", "converged_below",
+    "apex_error_band", "law",
     "swing", "calibration", "machine_orbit", "passive_first_stride_error", "first_stride_error",
     "hip_torque_peak", "hip_torque_rms", "hip_speed_peak", "hip_speed_rms",
     "hip_torque_applied_peak", "hip", "saturated_fraction", "limits", "within_limits",

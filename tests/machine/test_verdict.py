@@ -111,6 +111,20 @@ def test_a_settled_mean_on_target_is_not_enough():
     assert not vd.gait_check(apexes(n=3), TARGETS)["on_designed_gait"]  # too few strides
 
 
+def test_the_apex_errors_band_from_stride_10():
+    errors = [0.5] * 9 + [0.03, 0.04, 0.0]  # strides 1-9 before the band
+    band = vd.error_band(errors)
+    assert band == {
+        "from_stride": 10,
+        "to_stride": 12,
+        "rms": pytest.approx(math.sqrt((0.03**2 + 0.04**2) / 3)),
+        "max": 0.04,
+    }
+    assert vd.band_words(band) == "strides 10-12 RMS 0.0289, max 0.04"
+    assert vd.error_band(errors[:9]) is None  # the run stopped before stride 10
+    assert "stopped before stride 10" in vd.band_words(None)
+
+
 def test_electrical_by_hand():
     motor = {"reduction": 100.0, "efficiency": 0.8, "torque_constant": 0.01, "resistance": 0.5,
              "voltage": 12.0}  # fmt: skip

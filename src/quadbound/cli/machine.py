@@ -235,6 +235,7 @@ def verify(
     limit (the reason is printed); 2: bad input.
     """
     from quadbound.machine.run import FlightServo
+    from quadbound.machine.verdict import band_words
     from quadbound.machine.verify import VerifyLaw
     from quadbound.machine.verify import verify as run
 
@@ -316,16 +317,10 @@ def verify(
             " min per 100 Wh"
         )
         errors = result.apex_error_per_stride
-        conv = result.converged_after
         typer.echo(
             f"  apex error to the law's fixed point: stride 10 "
             f"{errors[9] if len(errors) > 9 else float('nan'):.3g}, last "
-            f"{errors[-1] if errors else float('nan'):.3g}; "
-            + (
-                f"within {result.converged_below:g} from stride {conv}"
-                if conv
-                else f"not within {result.converged_below:g} at the end"
-            )
+            f"{errors[-1] if errors else float('nan'):.3g}; " + band_words(result.apex_error_band)
         )
         for note in result.notes:
             typer.echo(f"  note: {note}")

@@ -39,6 +39,7 @@ GAIT_TOLERANCE = {"apex_height": 0.05, "froude": 0.05, "pitch_rate": 0.1}
 GAIT_RELATIVE = {"apex_height": True, "froude": True, "pitch_rate": False}
 APEX_INDEX = {"apex_height": 0, "froude": 2, "pitch_rate": 3}  # in (y, theta, xdot, thetadot)
 BATTERY_WH = 100.0
+BAND_FROM = 10  # the apex error's band: strides from this one to the run's end
 
 # (check, run statistic, limit key, unit, words)
 RATINGS = (
@@ -151,6 +152,32 @@ def gait_check(
     if off:
         out["reason"] = f"off the designed gait over the last {strides} strides: " + "; ".join(off)
     return out
+
+
+def error_band(errors, first: int = BAND_FROM) -> dict | None:
+    """The apex error's band over strides ``first``.. of a run (``errors`` per stride, the
+    first stride's first): its RMS and largest value, or None for a run that stopped before
+    stride ``first``. (A band: the law's closed loop holds the apex near its fixed point, not
+    on it, and where in the band the last stride falls varies from run to run.)"""
+    band = np.asarray(errors[first - 1 :], dtype=float)
+    if first < 1 or not band.size:
+        return None
+    return {
+        "from_stride": first,
+        "to_stride": len(errors),
+        "rms": float(np.sqrt(np.mean(band**2))),
+        "max": float(np.max(band)),
+    }
+
+
+def band_words(band: dict | None) -> str:
+    """The band of :func:`error_band` in words (terminal and report)."""
+    if band is None:
+        return f"no band (the run stopped before stride {BAND_FROM})"
+    return (
+        f"strides {band['from_stride']}-{band['to_stride']} RMS {band['rms']:.3g}, "
+        f"max {band['max']:.3g}"
+    )
 
 
 # the drive's figures electrical() reads (quadbound.robot.DriveRatings' names)

@@ -494,6 +494,7 @@ def verify(
         apex_error_per_stride=errors,
         converged_after=converged_after,
         converged_below=CONVERGED_BELOW,
+        apex_error_band=vd.error_band(errors),
         law=GIVEN_LAW if kind is None else str(kind),
         swing=str(swing),
         calibration=calibration.to_dict() if calibration is not None else None,

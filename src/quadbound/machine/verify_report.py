@@ -126,11 +126,7 @@ def section_parts(folder: Path, result: dict) -> tuple[Part, ...]:
         (
             "Apex error to the law's fixed point, stride 10 / last",
             f"{_at(r['apex_error_per_stride'], 9):.3g} / {_at(r['apex_error_per_stride'], -1):.3g}"
-            + (
-                f" (within {r['converged_below']:g} from stride {r['converged_after']})"
-                if r.get("converged_after")
-                else ""
-            ),
+            + (f"; {vd.band_words(r['apex_error_band'])}" if "apex_error_band" in r else ""),
         ),
         ("Timestep", f"{r['timestep']:.3g} s ({r['steps_per_second']:.3g} steps/s)"),
         ("Passive first stride, error vs the template", f"{r['passive_first_stride_error']:.3g}"),

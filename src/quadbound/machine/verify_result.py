@@ -47,6 +47,7 @@ class VerifyResult:
     apex_error_per_stride: list
     converged_after: int | None
     converged_below: float
+    apex_error_band: dict | None  # verdict.error_band: RMS and max over strides 10..
     law: str
     swing: str
     calibration: dict | None
