@@ -211,7 +211,8 @@ def test_an_edited_robot_xml_is_run_and_noted(design_dir):
 def test_the_result_is_verify_json(design_dir):
     """verify's result is frozen; its to_dict() is verify.json, key for key in order, and the
     verdict recorded in design.json is the result's."""
-    from quadbound.machine.verify import VerifyResult, verdict_record, verify
+    from quadbound.machine.verify import VerifyResult, verify
+    from quadbound.machine.verify_records import verdict_record
     from quadbound.serialize import json_safe
 
     result = verify(design_dir, 2, figures=False)

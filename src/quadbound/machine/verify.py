@@ -20,7 +20,6 @@ max input speed / g_p, at most the motor's no-load speed / g_p). ``within_limits
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import replace
@@ -48,20 +47,24 @@ from .verify3d import (
     LATERAL_KEYS,
     basin_robot,
     basin_starts,
+    calibrate_3d,
     compiled_3d,
     lateral_laws,
     lateral_metrics,
     law_gains,
 )
 from .verify_figures import figures as _figures
+from .verify_records import (
+    SWING_REFERENCE,
+    VERDICT_KEY,
+    VERDICT_KEY_3D,
+    consistency,
+    design_bytes,
+    model_side,
+    record_in_design,
+)
 from .verify_report import write_section as _html
 from .verify_result import VerifyResult
-
-# the swing servo's reference, part of the calibration's cache key (a change recalibrates)
-SWING_REFERENCE = (
-    "minimum jerk, the liftoff speed carried over half the swing, the ballistic "
-    "prediction blended in from the switch"
-)
 
 
 class VerifyLaw(StrEnum):
@@ -213,7 +216,7 @@ def verify(
         machine = Machine.from_xml(xml)
     except Exception as exc:  # mujoco raises ValueError on a bad file
         raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
-    notes += _consistency(machine, spec)
+    notes += consistency(machine, spec)
     three_d = model == "3d"
     if three_d:
         machine_3d = compiled_3d(folder, spec, options, notes, abduction)
@@ -283,7 +286,7 @@ def verify(
         key = cb.cache_key(
             SWING_REFERENCE,
             xml.read_bytes(),
-            _design_bytes(sheet),
+            design_bytes(sheet),
             swing,
             list(signs),
             T,
@@ -360,7 +363,7 @@ def verify(
         stance_time = T * ts - float(np.mean(timing.swing_time))
         lateral_laws_used = lateral_laws(machine_3d, stance_time, T * ts)
         if calibration is not None:  # the law calibrated again, on the 3-D robot's own map
-            calibration_3d = _calibrate_3d(
+            calibration_3d = calibrate_3d(
                 folder,
                 machine_3d,
                 law,
@@ -462,7 +465,7 @@ def verify(
         out.work,
         duration,
         motor,
-        _model_side(sheet),
+        model_side(sheet),
         motors_per_hip=robot.hips_per_leg,
     )
     if power["reason"]:
@@ -517,7 +520,7 @@ def verify(
         if kind_asked in (VerifyLaw.CALIBRATED, VerifyLaw.MACHINE)
         else None,
         electrical=power,
-        model=_model_side(sheet),
+        model=model_side(sheet),
         energy_per_stride=[float(w) for w in out.work],
         positive_work_per_stride=[float(w) for w in out.positive_work],
         template_loss_per_stride=float(en.total_loss * energy_scale),
@@ -564,7 +567,7 @@ def verify(
     clock.pop("start")
     result = replace(result, timings=clock, total_time=time.perf_counter() - t_start)
     write_json(folder / RESULTS[model], result.to_dict())
-    _record_in_design(folder, result, VERDICT_KEY if not three_d else VERDICT_KEY_3D)
+    record_in_design(folder, result, VERDICT_KEY if not three_d else VERDICT_KEY_3D)
     return result
 
 
@@ -574,143 +577,6 @@ RESULTS = {"planar": "verify.json", "3d": "verify3d.json"}
 def _noted(result: VerifyResult, note: str | None) -> VerifyResult:
     """``result`` with ``note`` (the report page's, where it was not updated) among its notes."""
     return result if note is None else replace(result, notes=[*result.notes, note])
-
-
-CACHE_3D = "verify_calibration3d.json"
-
-
-def _calibrate_3d(
-    folder,
-    machine,
-    planar_law,
-    hip,
-    signs,
-    T,
-    timing,
-    snapshot,
-    laws,
-    torque_limit,
-    swing,
-    cache,
-    sheet,
-):
-    """calibrate.calibrate on the 3-D robot (its lateral laws on), from the planar robot's
-    calibrated law and apex state; cached in DIR/verify_calibration3d.json."""
-    from . import calibrate as cb
-
-    key = cb.cache_key(
-        SWING_REFERENCE,
-        "3d, best iterate",
-        machine.source,
-        _design_bytes(sheet),
-        swing,
-        list(signs),
-        T,
-        repr(hip),
-        {k: law_gains(v) for k, v in laws.items()},
-    )
-    if cache:
-        found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
-        if found is not None:
-            return found
-    cal = cb.calibrate(
-        machine,
-        planar_law,
-        hip,
-        signs,
-        T,
-        timing,
-        torque_limit=torque_limit,
-        swing=swing,
-        snapshot=snapshot,
-        run_options=laws,
-        keep_best=True,
-    )
-    if cache:
-        cb.save(cal, folder / CACHE_3D, key)
-    return cal
-
-
-VERDICT_KEY = "mujoco"  # design.json's entry for verify's verdict
-VERDICT_KEY_3D = "mujoco_3d"  # and for the 3-D robot's
-
-
-def _design_bytes(sheet: dict) -> bytes:
-    """design.json's content without verify's own verdict (the calibration cache's key must not
-    change when verify records its result there)."""
-    rest = {k: v for k, v in sheet.items() if k not in (VERDICT_KEY, VERDICT_KEY_3D)}
-    return json.dumps(rest, sort_keys=True).encode()
-
-
-def verdict_record(result: VerifyResult) -> dict:
-    """What design.json keeps of a verify run: the verdict, its margins and the electrical side."""
-    keys = (
-        "passed",
-        "reasons",
-        "margins",
-        "binding",
-        "strides_requested",
-        "strides_completed",
-        "fell",
-        "within_limits",
-        "on_designed_gait",
-        "saturated_fraction",
-        "calibration_ok",
-        "law",
-        "swing",
-        "controller",
-    )
-    record = {k: getattr(result, k) for k in keys}
-    record["electrical"] = {k: result.electrical[k] for k in ("mujoco", "model")}
-    record["summary"] = vd.summary_line(result.to_dict())
-    return record
-
-
-def _record_in_design(folder: Path, result: VerifyResult, key: str = VERDICT_KEY) -> None:
-    """Write the verdict into DIR/design.json (``key``), the rest of the file unchanged."""
-    path = folder / "design.json"
-    sheet = json.loads(path.read_text())
-    sheet[key] = verdict_record(result)
-    write_json(path, sheet)
-
-
-def _model_side(sheet: dict) -> dict:
-    """The design model's prediction of what the run measures (design.json's sheet)."""
-    keys = (
-        "hip_torque_rms",
-        "hip_torque_peak",
-        "hip_speed",
-        "hip_speed_rms",
-        "electrical_power",
-        "run_time_100wh",
-    )
-    out = {}
-    for k in keys:
-        v = sheet.get(k)
-        out[k] = float(v) if isinstance(v, int | float) and not isinstance(v, bool) else math.nan
-    return out
-
-
-def _consistency(machine: Machine, spec) -> list[str]:
-    """Notes where robot.xml is not the model design.json gives (it may have been edited)."""
-    m = machine.m
-    pairs = (
-        ("mass", float(sum(m.body_mass)), spec.mass, "kg"),
-        (
-            "virtual leg stiffness",
-            float(m.jnt_stiffness[m.joint("leg_b").id]),
-            spec.virtual_leg_stiffness,
-            "N/m",
-        ),
-        ("leg length", machine.l0, spec.leg_length, "m"),
-        ("gear", float(machine.gear[0]), spec.drive.reduction, ""),
-    )
-    return [
-        f"robot.xml's {name} {got:.6g} {unit} is not design.json's {want:.6g} {unit} "
-        "(`quadbound mjcf --design DIR` rewrites it)"
-        for name, got, want, unit in pairs
-        if abs(got - want) > 1e-5 * abs(want)  # robot.xml holds 6 significant digits
-    ]
 
 
 def _first_error(r, apex) -> float:

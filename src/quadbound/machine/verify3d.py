@@ -16,6 +16,7 @@ from .mjcf import FILES, add_step, write_mjcf
 from .model import leg_parts
 from .model3d import Machine3D, RollLaw
 from .run import HipRollLaw, YawLaw
+from .verify_records import SWING_REFERENCE, design_bytes
 
 LATERAL_KEYS = ("roll_max_deg", "yaw_drift_deg", "lateral_drift_m")
 
@@ -179,3 +180,58 @@ def compiled_3d(folder: Path, spec, options: dict, notes: list, abduction: bool)
         return Machine3D.from_xml(xml)
     except Exception as exc:  # mujoco raises ValueError on a bad file
         raise ParameterError(f"{xml} does not load in MuJoCo: {exc}") from None
+
+
+CACHE_3D = "verify_calibration3d.json"
+
+
+def calibrate_3d(
+    folder,
+    machine,
+    planar_law,
+    hip,
+    signs,
+    T,
+    timing,
+    snapshot,
+    laws,
+    torque_limit,
+    swing,
+    cache,
+    sheet,
+):
+    """calibrate.calibrate on the 3-D robot (its lateral laws on), from the planar robot's
+    calibrated law and apex state; cached in DIR/verify_calibration3d.json."""
+    from . import calibrate as cb
+
+    key = cb.cache_key(
+        SWING_REFERENCE,
+        "3d, best iterate",
+        machine.source,
+        design_bytes(sheet),
+        swing,
+        list(signs),
+        T,
+        repr(hip),
+        {k: law_gains(v) for k, v in laws.items()},
+    )
+    if cache:
+        found = cb.load(folder / CACHE_3D, key, planar_law, torque_limit=torque_limit)
+        if found is not None:
+            return found
+    cal = cb.calibrate(
+        machine,
+        planar_law,
+        hip,
+        signs,
+        T,
+        timing,
+        torque_limit=torque_limit,
+        swing=swing,
+        snapshot=snapshot,
+        run_options=laws,
+        keep_best=True,
+    )
+    if cache:
+        cb.save(cal, folder / CACHE_3D, key)
+    return cal
