@@ -177,3 +177,22 @@ def test_a_stride_whose_arithmetic_fails_is_a_status_not_an_exception():
     s1, out = dyn.machine_strides(np.stack([bad, p]), np.stack([s0, s0]), np.stack([u, u]), 1e-8)
     assert out[0, mb.O_STATUS] == mb.ST_RAISED and out[1, mb.O_STATUS] == mb.ST_OK
     assert np.all(np.isfinite(s1[1, : mb.S_MODE]))
+
+
+@pytest.mark.parametrize("leg", [0.005, 0.03])
+def test_a_looser_tolerance_completes_the_stride_near_the_tight_one(gait, leg):
+    """From the template's start every tolerance from 1e-4 to 1e-10 completes the stride, its
+    apex within 2e-4 of the stride at 1e-12 (a tenth of the agreement with MuJoCo,
+    test_agreement), within 100 x tol from 1e-8 on (measured: 0.5 % legs 1.6e-4 at 1e-4, 1.5e-7 at
+    1e-6, 8.4e-10 at 1e-10; 3 % 2.3e-5, 7.2e-5, 1.6e-9: event timing, not the tolerance, sets
+    the error above 1e-6). (At 1e-5 and 5e-6 with 0.5 % legs
+    the step after the back touchdown, ten times the last in flight, overflowed in the stiff
+    toe-on-ground mode and was accepted as exact: its error norm NaN was taken for 0, the
+    stride's state NaN, status "singular".)"""
+    p, s0, u = machine_start(description(leg), gait)
+    exact = dyn.machine_stride(p, s0, u, 1e-12)
+    for tol in (1e-4, 3e-5, 1e-5, 5e-6, 1e-6, 1e-8, 1e-10):
+        r = dyn.machine_stride(p, s0, u, tol)
+        assert r.status == mb.ST_OK, (tol, dyn.STATUS_REASONS[r.status])
+        err = np.max(np.abs(r.apex - exact.apex) / np.maximum(np.abs(exact.apex), 1.0))
+        assert err < (2e-4 if tol > 1e-8 else 100.0 * tol), (tol, err)

@@ -162,8 +162,9 @@ def stance(
         if steps >= MAX_STEPS or t > PHASE_TIME_LIMIT:
             return TIMEOUT, t, h, steps
         err, c1, s1 = model.step(s, f, h, n, par, contact, toe, K, ynew, ytmp, c0, s0, rtol, atol)
-        if err >= 1.0:
-            h *= max(MIN_FACTOR, SAFETY * _inverse_eighth_root(err))
+        if not (err < 1.0):  # (NaN: stages that overflowed, rejected like a large error)
+            shrink = SAFETY * _inverse_eighth_root(err) if err < math.inf else MIN_FACTOR
+            h *= max(MIN_FACTOR, shrink)
             rejected = True
             if h < 1e-14:
                 return STEP_TOO_SMALL, t, h, steps

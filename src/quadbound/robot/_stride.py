@@ -189,7 +189,8 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             e5 += (s5 / sc) ** 2
             e3 += (s3 / sc) ** 2
         den = e5 + 0.01 * e3
-        err = abs(h) * e5 / math.sqrt(den * N_CONTROLLED) if den > 0.0 else 0.0
+        # (stages that overflowed make den NaN: err NaN then, a rejected step, not an exact one)
+        err = 0.0 if den == 0.0 else abs(h) * e5 / math.sqrt(den * N_CONTROLLED)
         if not (err <= 1.0):
             fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
             h *= fac
