@@ -3,8 +3,11 @@ robot (robot.xml from the same description, run.py's runner and servo), in one r
 per stride and their ratio at each of issue 22's leg masses (0.5, 3 and 8 % per leg; the issue
 asks >= 100x at the agreement of tests/robot/test_agreement.py: MuJoCo at the largest dt there
 whose stride is within 2e-3 of the model's, 2.5e-5 s at 0.5 %, 1.25e-5 s at 3 and 8 %; 8 % from
-that test's start, the template's own falls). The model at tol 1e-6, 1e-8 and 1e-10, each
-against its own stride at 1e-12.
+that test's start, the template's own falls). The model at tol 1e-4 to 1e-10, each against its
+own stride at 1e-12 and against MuJoCo's. "At the agreement": the loosest of them whose stride
+is within a tenth of the 2e-3 (AGREEMENT / 10) of its own converged stride, so that the 2e-3
+is MuJoCo's error and not the model's; its ratio is the case's last line (the one at 1e-6, the
+tolerance this benchmark reported before, is printed beside it).
 
     uv run python benchmarks/bench_machine_stride.py
 """
@@ -57,7 +60,8 @@ def _model_stride(p, s0, u, tol, n):
     return (time.process_time() - c) / n
 
 
-TOLS = (1e-6, 1e-8, 1e-10)
+TOLS = (1e-4, 1e-5, 1e-6, 1e-8, 1e-10)
+AGREEMENT = 2e-3  # test_agreement's bound on the apex of one stride, model against MuJoCo
 
 
 def case(leg, dt, gait, rounds=5, n=20):
@@ -77,15 +81,24 @@ def case(leg, dt, gait, rounds=5, n=20):
     mj_t = float(np.median(mj))
     print(f"legs {100 * leg:g} %: MuJoCo stride (dt {dt:g} s, {steps} steps) {1e3 * mj_t:.1f} ms")
     exact = dyn.machine_stride(p, s0, u, 1e-12).apex
+    within = {}
     for tol in TOLS:
         per = float(np.median(model[tol]))
         ratios = [a / b for a, b in zip(mj, model[tol], strict=True)]
         one = dyn.machine_stride(p, s0, u, tol)
+        own = relative_error(one.apex, exact) if one.status == 0 else math.inf
+        if own <= AGREEMENT / 10:
+            within.setdefault("loosest", (tol, mj_t / per, min(ratios), max(ratios)))
         print(
             f"  machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
             f"ratio {mj_t / per:.1f}x (rounds {min(ratios):.0f}-{max(ratios):.0f}x), "
-            f"apex vs MuJoCo {relative_error(one.apex, apex):.2e}, "
-            f"vs tol 1e-12 {relative_error(one.apex, exact):.1e}"
+            f"apex vs MuJoCo {relative_error(one.apex, apex):.2e}, vs tol 1e-12 {own:.1e}"
+        )
+    if "loosest" in within:
+        tol, ratio, lo, hi = within["loosest"]
+        print(
+            f"  at the agreement (the loosest tol within {AGREEMENT / 10:g} of its own "
+            f"converged stride): tol {tol:g}, ratio {ratio:.1f}x (rounds {lo:.0f}-{hi:.0f}x)"
         )
 
 
