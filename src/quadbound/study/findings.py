@@ -35,21 +35,16 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import ParameterError
-from .claims import (
+from .claims import _finding1, _finding2, _finding3, _finding4, _finding5, _finding6
+from .figures import FIGURES, StudyFigure
+from .guidelines import (
     CONSECUTIVE_GAP,
     NEAR_OPTIMAL,
     SUFFICIENT_RANGE,
-    _finding1,
-    _finding2,
-    _finding3,
-    _finding4,
-    _finding5,
-    _finding6,
     _guideline1,
     _guideline2,
     _guideline3,
 )
-from .figures import FIGURES, StudyFigure
 from .maprows import (
     JUMP_FACTOR,
     RowMinimum,
