@@ -6,7 +6,7 @@ paper's heatmaps (section 7); ``FIGURES`` holds the definitions of its figures 3
 ``check_findings`` checks its Findings 1-6 and Guidelines 1-3 against the maps (``FINDINGS``).
 """
 
-from ._engine import SweepOutcome, SweepProgress, SweepStats, run, sweep
+from ._engine import SweepOutcome, SweepStats, run, sweep
 from ._store import open_sweep
 from .evaluate import (
     DEFAULT_EVALUATOR,
@@ -20,6 +20,7 @@ from .findings import FINDINGS, Check, Finding, FindingResult, check_findings, r
 from .grid import Grid, make_grid, parse_grid, parse_values, snake_order
 from .parameters import DEFAULTS, OUTPUTS, PARAMETERS
 from .plot import COST_VARIABLES, Optima, optima, plot_locus, plot_study
+from .progress import SweepProgress
 
 __all__ = [
     "COST_VARIABLES",

@@ -48,6 +48,7 @@ from .grid import snake_order as _snake
 if TYPE_CHECKING:
     import xarray as xr
 from .parameters import PARAMETERS, STATUS_ATTRS
+from .progress import progress_bar
 
 TASK_RETRIES = 2
 RESUBMISSIONS = 3
@@ -219,7 +220,7 @@ def run(
 
         if stats.backend == "local" and len(todo) == 1:  # a cluster would only cost time
             stats.backend, stats.workers = "serial", 1
-        with _progress(progress, g.size, done_points, store) as bar:
+        with progress_bar(progress, g.size, done_points, store) as bar:
             if not todo:
                 pass
             elif stats.backend == "serial":
@@ -517,106 +518,4 @@ def _local_cluster(n_workers: int):
     return client, [cluster.close, client.close]
 
 
-# --- progress -------------------------------------------------------------------------------------
-
-
-class _NoBar:
-    def advance(self, points: int, failed: int) -> None:
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-
-class _RichBar:
-    def __init__(self, total: int, done: int, label: str):
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.failed = 0
-        self._progress = Progress(
-            TextColumn("[bold]{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("points"),
-            TextColumn("[red]{task.fields[failed]} failed"),
-            TimeElapsedColumn(),
-            TextColumn("elapsed,"),
-            TimeRemainingColumn(),
-            TextColumn("left"),
-            console=Console(stderr=True),
-            transient=False,
-        )
-        self._task = self._progress.add_task(label, total=total, completed=done, failed=0)
-
-    def advance(self, points: int, failed: int) -> None:
-        self.failed += failed
-        self._progress.update(self._task, advance=points, failed=self.failed)
-
-    def __enter__(self):
-        self._progress.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._progress.stop()
-        return False
-
-
-@dataclass(frozen=True)
-class SweepProgress:
-    """Where a sweep is: ``done`` of its ``total`` points, ``failed`` of them without a result
-    (None as it starts, before any chunk of this run has finished); str() gives it as a line."""
-
-    done: int
-    total: int
-    failed: int | None = None
-
-    def __str__(self) -> str:
-        failed = "" if self.failed is None else f" ({self.failed} failed)"
-        return f"sweep {self.done}/{self.total} points{failed}"
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-
-class _LineBar(_NoBar):
-    """Progress as SweepProgress records to a callable (no terminal needed): one as the sweep
-    starts, one per finished chunk."""
-
-    def __init__(self, total: int, done: int, say):
-        self.total, self.done, self.failed, self.say = total, done, 0, say
-
-    def advance(self, points: int, failed: int) -> None:
-        self.done += points
-        self.failed += failed
-        self.say(SweepProgress(self.done, self.total, self.failed))
-
-    def __enter__(self):
-        self.say(SweepProgress(self.done, self.total))
-        return self
-
-
-def _progress(progress, total: int, done: int, store):
-    if callable(progress):
-        return _LineBar(total, done, progress)
-    if progress is None:
-        from rich.console import Console
-
-        progress = Console(stderr=True).is_terminal
-    if not progress:
-        return _NoBar()
-    label = f"sweep -> {store.name}" if store is not None else "sweep"
-    return _RichBar(total, done, label)
-
-
-__all__ = ["STATUS_ATTRS", "SweepOutcome", "SweepProgress", "SweepStats", "run", "sweep"]
+__all__ = ["STATUS_ATTRS", "SweepOutcome", "SweepStats", "run", "sweep"]
