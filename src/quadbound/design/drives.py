@@ -42,7 +42,9 @@ from .reasons import (
 )
 
 SIZING_CODES = (FEASIBLE, OVERLOAD, OVER_MASS, PAYLOAD_NEGATIVE)  # the reasons a sizing gives
-_CHUNK = 2_000_000  # (shape, drive) evaluations sized at once (memory ~30 arrays of this)
+# (shape, drive) evaluations sized at once: the sizing's ~30 arrays of 2 MB stay in the caches
+# (measured on the default design's 399 shapes x 35k classes: 0.52 s, against 2.0 s at 2M)
+_CHUNK = 250_000
 _BLOCK = 1024  # drive classes per block when only the best drive is wanted
 
 

@@ -56,7 +56,7 @@ pitch acceleration jump, and is missed by up to its slope x dt (~3e-4 relative).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -101,7 +101,7 @@ class StrideProfile:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The per-leg numbers as arrays (2,) (stride_time as a scalar), for stride_torques."""
-        return {k: np.asarray(v, float) for k, v in asdict(self).items() if k in PER_LEG_TORQUE}
+        return {k: np.asarray(getattr(self, k), float) for k in PER_LEG_TORQUE}
 
     def to_dict(self) -> dict:
         return record_dict(self)
