@@ -7,13 +7,12 @@ API is what this module re-exports. The figure functions (``fig10_stall_torque``
 matplotlib; the command line is :mod:`quadbound.cli.drives`.
 """
 
+from ._table import CatalogueError, Problem
 from .catalogue import (
     ActuatorCatalogue,
     BodyCatalogue,
-    CatalogueError,
     GearheadCatalogue,
     MotorCatalogue,
-    Problem,
     load_actuators,
     load_bodies,
     load_gearheads,
