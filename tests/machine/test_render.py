@@ -43,3 +43,30 @@ def test_the_tracking_camera_keeps_the_robot_in_the_picture(sheet, tmp_path, mod
     assert not np.array_equal(images[0], images[2])  # the ground moves under it
     assert save_strip(images, tmp_path / "s.png").stat().st_size > 0
     assert save_gif(images, tmp_path / "s.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_the_strip_is_the_animations_last_frames_rendered_once(tmp_path, monkeypatch):
+    """verify's strip (10 frames of the last stride and a half) is taken from the animation's
+    renders (the last three strides): one renderer, each frame drawn once."""
+    from types import SimpleNamespace
+
+    from quadbound.machine import render, verify_figures
+    from quadbound.machine.render import evenly
+
+    assert evenly(4, 10) == [0, 1, 2, 3]
+    assert evenly(100, 10)[0] == 0 and evenly(100, 10)[-1] == 99 and len(evenly(100, 10)) == 10
+    frames = [(0.01 * k, np.full(3, float(k))) for k in range(200)]  # 2 s, a stride of 0.5 s
+    out = SimpleNamespace(frames=frames, apex_times=[0.0, 0.5, 1.0, 1.5])
+    calls, saved = [], {}
+
+    def fake_render(model, picked, count=None):
+        calls.append(len(picked))
+        return [int(q[0]) for _, q in picked], ""  # each "image" its frame's number
+
+    monkeypatch.setattr(render, "render_frames", fake_render)
+    monkeypatch.setattr(render, "save_strip", lambda images, path: saved.update(strip=images))
+    monkeypatch.setattr(render, "save_gif", lambda images, path, fps: saved.update(gif=images))
+    assert verify_figures.rendered(tmp_path, out, SimpleNamespace(m=None)) == ""
+    last = [int(q[0]) for t, q in frames if t >= frames[-1][0] - 0.75]  # the last 1.5 strides
+    assert calls == [len(saved["gif"])] and saved["gif"][-1] == 199
+    assert saved["strip"] == [last[k] for k in evenly(len(last), 10)]

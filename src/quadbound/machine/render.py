@@ -38,9 +38,7 @@ def render_frames(model, frames, *, count: int | None = None, camera: str = CAME
     rend, why = renderer(model)
     if rend is None:
         return None, why
-    picks = frames
-    if count is not None and len(frames) > count:
-        picks = [frames[int(i)] for i in np.linspace(0, len(frames) - 1, count)]
+    picks = frames if count is None else [frames[k] for k in evenly(len(frames), count)]
     data = mujoco.MjData(model)
     images = []
     with rend:
@@ -52,6 +50,14 @@ def render_frames(model, frames, *, count: int | None = None, camera: str = CAME
                 image = rend.render()
             images.append(image.copy())
     return images, ""
+
+
+def evenly(n: int, count: int) -> list[int]:
+    """``count`` evenly spaced indices of n items, the first and the last among them (all n
+    where n <= count)."""
+    if n <= count:
+        return list(range(n))
+    return [int(i) for i in np.linspace(0, n - 1, count)]
 
 
 def save_strip(images, path, columns: int = 5) -> Path:

@@ -157,13 +157,14 @@ def rendered(
     """The strip (10 frames of the last stride and a half, verify_render.png) and the animation
     (the last three strides, verify_run.gif) by MuJoCo's renderer; "" or why there are none (no
     headless GL)."""
-    from .render import render_frames, save_gif, save_strip
+    from .render import evenly, render_frames, save_gif, save_strip
 
-    images, why = render_frames(machine.m, _last_strides(out), count=10)
-    if images is None:
+    frames, last = _last_strides(out, 3.0), _last_strides(out)
+    movie, why = render_frames(machine.m, frames)  # one renderer, each frame drawn once
+    if movie is None:
         return why
-    save_strip(images, folder / strip)
-    movie, _ = render_frames(machine.m, _last_strides(out, 3.0))
+    first = len(frames) - len(last)  # the strip's frames end the animation's
+    save_strip([movie[first + k] for k in evenly(len(last), 10)], folder / strip)
     save_gif(movie, folder / animation, fps=15.0)  # half speed
     return ""
 
