@@ -70,3 +70,20 @@ def test_the_strip_is_the_animations_last_frames_rendered_once(tmp_path, monkeyp
     last = [int(q[0]) for t, q in frames if t >= frames[-1][0] - 0.75]  # the last 1.5 strides
     assert calls == [len(saved["gif"])] and saved["gif"][-1] == 199
     assert saved["strip"] == [last[k] for k in evenly(len(last), 10)]
+
+
+def test_the_pictures_shadow_map_is_smaller_and_the_models_own_is_kept(sheet):
+    from quadbound.machine.render import SHADOW_SIZE, renderer
+
+    m = mujoco.MjModel.from_xml_string(mjcf_string(description_of(sheet)))
+    assert m.vis.quality.shadowsize == 4096  # MuJoCo's default, kept in robot.xml for a viewer
+    rend, why = renderer(m)
+    if rend is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must render (.ci/run installs EGL): {why}")
+        pytest.skip(why)
+    with rend:
+        context = getattr(rend, "_mjr_context", None)  # (mujoco.Renderer's, where it has one)
+        if context is not None:
+            assert context.shadowSize == SHADOW_SIZE
+    assert m.vis.quality.shadowsize == 4096

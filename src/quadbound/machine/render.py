@@ -17,17 +17,27 @@ import numpy as np
 
 WIDTH, HEIGHT = 640, 360
 CAMERA = "side"  # mjcf.py's tracking camera
+# the shadow map's size for these pictures (the model keeps its own, MuJoCo's default 4096, for
+# a viewer): measured on the planar robot, 2048 draws the same frame (0.002 % of its pixels
+# differ) in 37 ms instead of 49 on the software rasteriser
+SHADOW_SIZE = 2048
 
 
 def renderer(model, width: int = WIDTH, height: int = HEIGHT):
-    """(a mujoco.Renderer, "") or (None, why there is none)."""
+    """(a mujoco.Renderer, "") or (None, why there is none); its context's shadow map at most
+    SHADOW_SIZE (``model`` itself unchanged)."""
+    quality = model.vis.quality
+    kept = int(quality.shadowsize)
     try:
         import mujoco
 
+        quality.shadowsize = min(kept, SHADOW_SIZE)
         return mujoco.Renderer(model, height, width), ""
     except Exception as exc:  # no GL: mujoco raises RuntimeError, a missing library others
         gl = os.environ.get("MUJOCO_GL")
         return None, f"no headless OpenGL ({gl}: {type(exc).__name__}: {exc})"
+    finally:
+        quality.shadowsize = kept
 
 
 def render_frames(model, frames, *, count: int | None = None, camera: str = CAMERA):
