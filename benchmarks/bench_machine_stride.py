@@ -81,21 +81,21 @@ def case(leg, dt, gait, rounds=5, n=20):
     mj_t = float(np.median(mj))
     print(f"legs {100 * leg:g} %: MuJoCo stride (dt {dt:g} s, {steps} steps) {1e3 * mj_t:.1f} ms")
     exact = dyn.machine_stride(p, s0, u, 1e-12).apex
-    within = {}
+    loosest = None  # (tol, ratio, its rounds' least and largest): TOLS go loosest first
     for tol in TOLS:
         per = float(np.median(model[tol]))
         ratios = [a / b for a, b in zip(mj, model[tol], strict=True)]
         one = dyn.machine_stride(p, s0, u, tol)
         own = relative_error(one.apex, exact) if one.status == 0 else math.inf
-        if own <= AGREEMENT / 10:
-            within.setdefault("loosest", (tol, mj_t / per, min(ratios), max(ratios)))
+        if own <= AGREEMENT / 10 and loosest is None:
+            loosest = (tol, mj_t / per, min(ratios), max(ratios))
         print(
             f"  machine stride tol {tol:g}: {1e3 * per:.2f} ms CPU ({one.steps} steps), "
             f"ratio {mj_t / per:.1f}x (rounds {min(ratios):.0f}-{max(ratios):.0f}x), "
             f"apex vs MuJoCo {relative_error(one.apex, apex):.2e}, vs tol 1e-12 {own:.1e}"
         )
-    if "loosest" in within:
-        tol, ratio, lo, hi = within["loosest"]
+    if loosest is not None:
+        tol, ratio, lo, hi = loosest
         print(
             f"  at the agreement (the loosest tol within {AGREEMENT / 10:g} of its own "
             f"converged stride): tol {tol:g}, ratio {ratio:.1f}x (rounds {lo:.0f}-{hi:.0f}x)"
