@@ -330,7 +330,7 @@ def _servo(t, y, p, md, fs, inp, i, aux, S):
 
 @njit(cache=True, **_INNER)
 def workspace():
-    """The scratch arrays of the right-hand side (_rhs), allocated once per stride, not per
+    """The scratch arrays of the right-hand side (_evaluate), allocated once per stride, not per
     call: the rows of NQ (W_*), the constraint rows' kinds and legs, the constraint solve's
     matrix and forces."""
     return np.empty((N_WS, NQ)), np.empty((2, 6), np.int64), np.empty((6, 6)), np.empty(6)
@@ -346,14 +346,11 @@ def evaluate(t, y, p, md, fs, inp, dy, aux):
 
 @njit(cache=True, **_LEAF)
 def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
-    """evaluate with the scratch arrays of workspace()."""
-    _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam)
-
-
-@njit(cache=True, inline="always")
-def _rhs(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
-    """The right-hand side with the scratch arrays of workspace() (S's rows W_* indexed, not
-    sliced), inlined in _evaluate and in the step's stages (_step)."""
+    """evaluate with the scratch arrays of workspace() (S's rows W_* indexed, not sliced): the
+    one compiled right-hand side, called by the step's stages (_step), its dense output and
+    the events' location (inlined into the step as well, it was a second copy to type and
+    optimise: the machine model's cold compile 27.0 -> 19.1 CPU s, the strides bit for bit
+    and no slower)."""
     _mass_bias(p, y, S)
     for a in range(NQ):
         S[W_QD, a] = y[NQ + a]

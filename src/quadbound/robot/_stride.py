@@ -63,7 +63,6 @@ from ._multibody import (
     Y_W,
     _evaluate,
     _placed,
-    _rhs,
     energy,
     evaluate,
     workspace,
@@ -73,9 +72,10 @@ from ._multibody import (
 @njit(cache=True, **_LEAF)
 def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
     """DOP853's stages 1..N_STAGES of the step h from (t, y) (K[0] given) into K, its result
-    into ynew (K[N_STAGES] the right-hand side there). One call per step with the right-hand
-    side inlined: a call per stage, passing arrays, costs numba two atomic reference counts
-    per array (measured: ~40 % of a stride's time)."""
+    into ynew (K[N_STAGES] the right-hand side there). One call per step, the stages' state on
+    rows of the arrays given (no views): each stage calls the right-hand side (_evaluate), a
+    function without reference counts (numerics.LEAF), which numba would otherwise take for
+    every array passed (measured: ~40 % of a stride's time)."""
     n = y.shape[0]
     for st in range(1, N_STAGES + 1):
         last = st == N_STAGES
@@ -89,7 +89,7 @@ def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
                 for q in range(st):
                     s += _A[st, q] * K[q, a]
             ys[a] = y[a] + h * s
-        _rhs(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
+        _evaluate(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
         for a in range(n):
             K[st, a] = dy[a]
     for a in range(n):
