@@ -49,7 +49,7 @@ def _impact_rows(mask, uni, nu, nr, kind, R, G, v0, on, A, rhs, P, any_limit):
     for k in range(nu):
         if (mask >> k) & 1 == 0:
             on[uni[k]] = 0
-    m = 0
+    m = np.int64(0)
     for r in range(nr):  # the reduced system over the rows in
         if on[r] == 0:
             continue
@@ -111,7 +111,7 @@ def impulse(p, y, md, new_leg, new_kind):
     R = np.zeros(6)
     kind = np.zeros(6, np.int64)
     leg = np.zeros(6, np.int64)
-    nr = 0
+    nr = np.int64(0)  # (an int64 from the start: a literal 0 would compile callees twice)
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
         if md[M_LOCK + i] != 0:
@@ -159,7 +159,7 @@ def impulse(p, y, md, new_leg, new_kind):
                 w += J[r, a] * S[W_X + c, a]
             G[r, c] = w
     uni = np.empty(6, np.int64)  # the unilateral rows
-    nu = 0
+    nu = np.int64(0)
     for r in range(nr):
         if kind[r] < 2:
             uni[nu] = r

@@ -356,7 +356,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         S[W_QD, a] = y[NQ + a]
         S[W_Q, a] = -S[W_BIAS, a]
     both = md[M_RST] != 0 and md[M_RST + 1] != 0
-    placed = (_placed(p, md, 0), _placed(p, md, 1))
+    placed = (_placed(p, md, np.int64(0)), _placed(p, md, np.int64(1)))
     for i in range(2):
         ph, sl = 3 + 2 * i, 4 + 2 * i
         aux[A_RATE + i] = 0.0
@@ -386,7 +386,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         S[W_RHS, r] = 0.0
         iw[0, r] = 0
         iw[1, r] = 0
-    nr = 0
+    nr = np.int64(0)  # (an int64 from the start: a literal 0 would compile callees twice)
     rho = p[P_RHO]
     mu = p[P_FRIC]
     for i in range(2):
@@ -464,7 +464,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
             nr += 1
     aux[A_SINGULAR] = 0.0
     _cholesky(S, W_M, W_L)
-    _chosolve(S, W_L, W_Q, W_QDD)  # the unconstrained accelerations
+    _chosolve(S, W_L, np.int64(W_Q), np.int64(W_QDD))  # the unconstrained accelerations
     if nr > 0:
         for r in range(nr):
             _chosolve(S, W_L, W + r, W_X + r)
