@@ -130,6 +130,47 @@ def test_the_machine_models_warm_up_child_exits_cleanly_and_is_skipped_when_cach
     assert len(PENDING["machine"]) == 1  # registered: the first machine stride awaits it
 
 
+# compiled twice on purpose: the upper leg's and the foot's body (their flag and rows literal)
+MACHINE_TWICE = {"quadbound.robot._multibody._point": 2}
+COUNT_SPECIALISATIONS = """
+import json
+from numba.core.dispatcher import Dispatcher
+from quadbound.robot import _hybrid, _impact, _multibody, _stride
+from quadbound.robot import dynamics as dyn
+
+dyn.compile_machine_model()
+print(json.dumps({
+    f"{m.__name__}.{d.py_func.__name__}": len(d.overloads)
+    for m in (_multibody, _hybrid, _impact, _stride)
+    for d in vars(m).values()
+    if isinstance(d, Dispatcher) and d.py_func.__module__ == m.__name__
+}))
+"""
+
+
+@pytest.mark.slow  # a cold compile of the machine model (~20 CPU s)
+def test_each_machine_model_kernel_is_compiled_once_per_specialisation(tmp_path):
+    """numba compiles a callee once more for each literal argument value it is first typed
+    with (a row count starting at 0 compiled the constraint solve twice): the machine model's
+    warm-up stride, compiled from an empty cache in a fresh process, compiles each of its
+    kernels once per specialisation."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    run = subprocess.run(
+        [sys.executable, "-c", COUNT_SPECIALISATIONS], env=env, capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr
+    compiled = json.loads(run.stdout.strip().splitlines()[-1])
+    for kernel in ("_multibody._solve", "_impact._impact_rows", "_stride.strides"):
+        assert compiled[f"quadbound.robot.{kernel}"] == 1  # (compiled here, not loaded)
+    more = {k: n for k, n in compiled.items() if n > MACHINE_TWICE.get(k, 1)}
+    assert more == {}
+
+
 @pytest.mark.skipif(not can_fork(), reason="the warm-up forks (Linux)")
 def test_the_machine_stride_awaits_the_warm_up_child_before_its_first_call(monkeypatch):
     """The machine model's warm-up join (pending.PENDING["machine"]) is taken by the first
