@@ -1,12 +1,11 @@
 """One DOP853 step of the passive model: the stages as loops over the tableau's arrays.
 
 The six-component state lives in scalars and the tableau in numba's frozen global arrays, so
-LLVM unrolls the fixed loops and keeps the step in registers as an unrolled, generated step
-did, while numba types a loop instead of ~250 lines. Measured against that generated step: the
-step's result and error norm bit for bit over 3000 random steps (the norm's 3rd-order part is
-summed as it had it, b - BHH k over BHH's three nonzero weights, as in Hairer's code), the
-stride map and find_gait as fast; its own compile ~4 -> ~0.5 CPU s in the gait command, though
-its callers' optimisation of the unrolled loops takes most of that back.
+LLVM unrolls the fixed loops and keeps the step in registers as the generated, unrolled step
+did (_generate_dop853.py wrote it until session 19), while numba types a loop instead of ~250
+lines: the step's cold compile ~2.4 -> ~0.6 CPU s a specialisation, its states, stages and
+error norm bit for bit the generated step's (3000 random steps; the norm's 3rd-order part is
+summed as that code had it: b - BHH k over BHH's three nonzero weights, as in Hairer's code).
 """
 
 import math
