@@ -7,6 +7,7 @@ from quadbound.gait import _dop853_tableau, _generate_dop853
 
 
 def test_generated_files_are_up_to_date():
+    assert _generate_dop853.TARGET.read_text() == _generate_dop853.source()
     assert _generate_dop853.TABLEAU.read_text() == _generate_dop853.tableau_source()
 
 

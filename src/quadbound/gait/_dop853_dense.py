@@ -1,8 +1,9 @@
 """The continuous extension of a DOP853 step (compiled helpers): its coefficients from the
 stages (both models), and the passive step's three extra stages.
 
-Written with loops over the tableau over a run-time state size: it runs only at the steps where
-an event fires or a record is due, a few per stride against the step's dozens.
+Written with loops over the tableau, not unrolled like the step itself (_dop853_passive.py): it
+runs only at the steps where an event fires or a record is due, a few per stride against the
+step's dozens, and the loop form compiles in a fraction of the unrolled one's time.
 """
 
 from numba import njit

@@ -2,7 +2,7 @@
 
 The explicit 8(5,3) Runge-Kutta pair of Dormand and Prince with its error estimate and
 7th-order continuous extension; loops run over the state outermost, compact code for a run-time
-n. The passive model's step holds its six states in scalars (_dop853_passive.py).
+n. The passive model's step is unrolled and generated (_dop853_passive.py).
 """
 
 from __future__ import annotations

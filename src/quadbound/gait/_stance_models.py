@@ -3,7 +3,7 @@
 A model is a StanceModel of compiled functions with one signature each (below); numba compiles
 the loop once per model (its type names the functions, no run-time value), so that the passive
 stride, the solver's, compiles none of the general model's step. The passive model (body
-state only, no losses or actuation) takes its six-state step (_dop853_passive.py, unrolled by LLVM);
+state only, no losses or actuation) takes the unrolled generated step (_dop853_passive.py);
 the general one any state size n (_dop853_general.py).
 
 - ``rhs(s, f, n, par, contact, toe, c0, s0)``: f[0] = the derivative at s (a stance's start);

@@ -132,7 +132,7 @@ def passive_accel(x, y, c, sn, par, cb, cf, toe_b, toe_f):
     """Accelerations (xdd, ydd, thetadd) of the passive template, eqs. (25)-(27).
 
     ``c, sn``: cos and sin of the pitch angle; ``cb, cf``: back / front leg on the ground.
-    Written without a loop over the legs, so that LLVM inlines it into the step's stages, and
+    Written without a loop over the legs, so that LLVM inlines it into the unrolled step, and
     with short dependency chains from the pitch (the stages wait on them): the moment of leg i
     about the COM, s_i p (c, sn) x (F/l) (dx, dy), is s_i p (F/l) (c y - sn (x - toe)), as the
     hip offsets cancel, so its arm does not wait on the leg length.
