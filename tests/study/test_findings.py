@@ -357,6 +357,37 @@ def test_finding5_6_guideline3_agree_on_an_interior_optimum():
     assert gap.verdict == "agree" and gap.evidence["gap"] == pytest.approx(0)
 
 
+@pytest.mark.parametrize("scale, verdict", [(1.0, "agree"), (1.01, "disagree")])
+def test_guideline3_cross_checks_fig4_and_fig8_where_they_share_a_line(scale, verdict):
+    """With Fig. 4 at p = 0.75 (its fixed value, on Fig. 8's p grid) and Fig. 8 at r_g = 150
+    (on Fig. 4's r_g grid), the rest of their fixed values equal, the two maps share the line
+    (r, p 0.75, r_g 150): the consistency check compares them there."""
+
+    def cost8(r, p):
+        return 1 + (r - 20) ** 2 / 100 + (p - 0.5) ** 2 + 0.001 * r * p
+
+    def cost4(rg, r):
+        return scale * cost8(r, 0.75) + (rg - 150) ** 2 * 1e-4
+
+    maps = {4: make_map(4, cost4, count=31), 8: make_map(8, cost8, count=31, ground_stiffness=150)}
+    checks = {c.claim: c for c in by_key(evaluate(maps))["Guideline 3"].checks}
+    check = checks["(consistency) Fig. 4 and Fig. 8 agree where they overlap"]
+    assert check.verdict == verdict
+    assert check.evidence["max_relative_difference"] == pytest.approx(scale - 1, abs=1e-12)
+
+
+def test_guideline3_makes_no_cross_check_where_fig8s_ground_is_off_fig4s_grid():
+    def cost8(r, p):
+        return 1 + (r - 20) ** 2 / 100 + (p - 0.5) ** 2
+
+    def cost4(rg, r):
+        return cost8(r, 0.75)
+
+    maps = {4: make_map(4, cost4, count=31), 8: make_map(8, cost8, count=31, ground_stiffness=153)}
+    claims = {c.claim for c in by_key(evaluate(maps))["Guideline 3"].checks}
+    assert "(consistency) Fig. 4 and Fig. 8 agree where they overlap" not in claims
+
+
 def test_missing_maps_are_inconclusive_and_results_convert():
     results = evaluate({})
     assert [r.key for r in results] == [f.key for f in FINDINGS]

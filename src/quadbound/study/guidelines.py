@@ -9,6 +9,7 @@ import numpy as np
 
 from .checks import _missing, _optimum_rows
 from .maprows import _g, _relative, _span, matrix, row_minima, row_minimum, stride_times, zero_index
+from .parameters import PARAMETERS
 from .verdicts import COST, REL_TOL, Check, fraction_verdict
 
 NEAR_OPTIMAL = 0.05  # Guideline 2: "close to its efficient function": within 5 % of the optimum
@@ -175,17 +176,10 @@ def _guideline3(maps):
     )
     # the two maps share a line when their fixed values agree (Fig. 4 at p, Fig. 8 at r_g)
     p4 = float(ds4.attrs.get("p", math.nan))
+    held = [n for n in PARAMETERS if n not in ("r", "p", "ground_stiffness")]  # both maps'
     same = all(
         math.isclose(float(ds4.attrs.get(n, math.nan)), float(ds8.attrs.get(n, math.nan)))
-        for n in (
-            "j",
-            "apex_height",
-            "froude",
-            "pitch_rate",
-            "leg_damping",
-            "coulomb",
-            "ground_time_constant",
-        )
+        for n in held
     ) and math.isclose(gv[k], rg)
     ip = int(np.argmin(np.abs(pv - p4))) if math.isfinite(p4) else -1
     if same and ip >= 0 and math.isclose(pv[ip], p4) and np.array_equal(rv, rv4):
