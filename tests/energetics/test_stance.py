@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import quadbound as qb
-from quadbound.energetics import _stance as st
+from quadbound.energetics import _ground as gr
 from quadbound.energetics._stance import stance_quantities
 from quadbound.gait import _kernel as k
 from quadbound.gait.stride import ATOL, RTOL, map_apex
@@ -103,17 +103,17 @@ def test_hip_speed_peak_just_past_a_phase_change(w):
 
 
 def _ground_by_collocation(z, g, force):
-    lu, stage = np.empty((st.N_GAUSS, st.N_GAUSS)), np.empty(st.N_GAUSS)
-    st._ground_factor(z, lu)
-    return st._ground_collocation(lu, z, g, force(st.GAUSS_C), stage)
+    lu, stage = np.empty((gr.N_GAUSS, gr.N_GAUSS)), np.empty(gr.N_GAUSS)
+    gr._ground_factor(z, lu)
+    return gr._ground_collocation(lu, z, g, force(gr.GAUSS_C), stage)
 
 
 def _ground_exactly(z, g, force):
     in_v = force(np.polynomial.Polynomial([0.5, 0.5]))  # u = (v + 1) / 2
     e = 2.0 / z
-    powers = e ** np.arange(st.N_GAUSS)
-    signs = (-1.0) ** np.arange(st.N_GAUSS)
-    return st._ground_exact(g, in_v.coef, signs * powers, powers, np.exp(-z), np.empty(8))
+    powers = e ** np.arange(gr.N_GAUSS)
+    signs = (-1.0) ** np.arange(gr.N_GAUSS)
+    return gr._ground_exact(g, in_v.coef, signs * powers, powers, np.exp(-z), np.empty(8))
 
 
 def _polynomial_force(seed):
@@ -126,9 +126,9 @@ def test_ground_fit_reproduces_a_force_of_degree_7():
     """F's coefficients in v = 2 u - 1 from its values at the start, nodes and end of a step
     and its slopes at the ends."""
     force = _polynomial_force(4)(np.polynomial.Polynomial([0.5, 0.5]))
-    v = np.r_[-1.0, 2 * st.FRICTION_C - 1, 1.0]
+    v = np.r_[-1.0, 2 * gr.FRICTION_C - 1, 1.0]
     data = np.r_[force(v), force.deriv()([-1.0, 1.0])]
-    np.testing.assert_allclose(st.GROUND_FIT @ data, force.coef, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(gr.GROUND_FIT @ data, force.coef, rtol=0, atol=1e-14)
 
 
 @pytest.mark.parametrize("z", [0.3, 1.0, 2.0, 30.0, 3000.0])
@@ -145,11 +145,11 @@ def test_ground_step_is_exact_for_a_polynomial_force(z, seed):
         return [rate, force(u) * rate]
 
     ref = solve_ivp(rhs, (0, 1), [g0, 0.0], method="Radau", rtol=1e-13, atol=1e-15).y[:, -1]
-    method = _ground_exactly if z >= st.Z_EXACT else _ground_by_collocation
+    method = _ground_exactly if z >= gr.Z_EXACT else _ground_by_collocation
     np.testing.assert_allclose(method(z, g0, force), ref, rtol=0, atol=1e-11 * abs(ref).max())
 
 
-@pytest.mark.parametrize("z", [0.75 * st.Z_EXACT, st.Z_EXACT, 1.25 * st.Z_EXACT])
+@pytest.mark.parametrize("z", [0.75 * gr.Z_EXACT, gr.Z_EXACT, 1.25 * gr.Z_EXACT])
 def test_ground_step_methods_agree_near_the_switch(z):
     """The two ground solutions agree to rounding where the stance integrals switch between
     them (below Z_EXACT the exact one's series lose digits, ~1e-5 at z = 0.3; above it the
