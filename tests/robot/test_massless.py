@@ -84,15 +84,17 @@ def strides(template):
 
 
 def _branches(template, strides):
-    """The strides grouped by their apex difference / m (the same to 1e-3: one branch),
-    each group's masses in decreasing order."""
+    """The strides grouped by their apex difference / m (one branch: the same to 1e-3 as the
+    branch's last, the next heavier mass on it; the difference / m moves with m by its
+    second-order term, ~14 m on one branch measured, so two masses a factor 8 apart on one
+    branch may differ by more), each group's masses in decreasing order."""
     _, ref = template
     groups: list[list[int]] = []
     for k, r in enumerate(strides):
         rate = (r.apex - ref.apex) / MASSES[k]
         for g in groups:
-            first = (strides[g[0]].apex - ref.apex) / MASSES[g[0]]
-            if np.max(np.abs(rate - first)) < 1e-3 * np.max(np.abs(first)):
+            last = (strides[g[-1]].apex - ref.apex) / MASSES[g[-1]]
+            if np.max(np.abs(rate - last)) < 1e-3 * np.max(np.abs(last)):
                 g.append(k)
                 break
         else:

@@ -101,7 +101,8 @@ W_Q = W_W + 6  # the applied forces (W's last row)
 W_JXF, W_JZF, W_VPF = 33, 35, 37  # the feet's COM Jacobian rows (2 each), velocity terms
 W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper leg's (2)
 W_TRIG = 46  # sin, cos of the pitch, then of each leg's absolute angle (_mass_bias's)
-N_WS = 47
+W_PIVOT = 47  # the reciprocals of the Cholesky factor's diagonal (_cholesky's)
+N_WS = 48
 
 
 @njit(cache=True, **_LEAF)
@@ -130,17 +131,33 @@ def _point(S, d, g, m, own, c, foot, i, thd, gd, sd, rx, rz):
         cd = sd
     ax = -si * d * cth * thd * thd + 2.0 * cd * cg * gd - c * sg * gd * gd
     az = -si * d * sth * thd * thd + 2.0 * cd * sg * gd + c * cg * gd * gd
-    if m != 0.0:  # over the Jacobian's columns that can be nonzero: x, y, theta, phi, s
-        n = 5 if foot else 4
-        for ia in range(n):
-            a = ia if ia < 3 else (ph if ia == 3 else sl)
-            for ib in range(n):
-                b = ib if ib < 3 else (ph if ib == 3 else sl)
-                S[W_M + a, b] += m * (S[rx, a] * S[rx, b] + S[rz, a] * S[rz, b])
-            S[W_BIAS, a] += m * (S[rx, a] * ax + S[rz, a] * (az + g))
+    if m != 0.0:  # m (Jx^T Jx + Jz^T Jz) over the upper triangle of the columns that can be
+        # nonzero (x, y, theta, phi, s; _mass_bias mirrors it), Jx[0] = Jz[1] = 1
+        M, bz = W_M, az + g
+        x2, z2, xp, zp = S[rx, 2], S[rz, 2], S[rx, ph], S[rz, ph]
+        S[M, 0] += m
+        S[M + 1, 1] += m
+        S[M, 2] += m * x2
+        S[M + 1, 2] += m * z2
+        S[M + 2, 2] += m * (x2 * x2 + z2 * z2)
+        S[M, ph] += m * xp
+        S[M + 1, ph] += m * zp
+        S[M + 2, ph] += m * (x2 * xp + z2 * zp)
+        S[M + ph, ph] += m * (xp * xp + zp * zp)
+        S[W_BIAS, 0] += m * ax
+        S[W_BIAS, 1] += m * bz
+        S[W_BIAS, 2] += m * (x2 * ax + z2 * bz)
+        S[W_BIAS, ph] += m * (xp * ax + zp * bz)
+        if foot:
+            xs, zs = S[rx, sl], S[rz, sl]
+            S[M, sl] += m * xs
+            S[M + 1, sl] += m * zs
+            S[M + 2, sl] += m * (x2 * xs + z2 * zs)
+            S[M + ph, sl] += m * (xp * xs + zp * zs)
+            S[M + sl, sl] += m * (xs * xs + zs * zs)
+            S[W_BIAS, sl] += m * (xs * ax + zs * bz)
     S[W_M + 2, 2] += own
     S[W_M + 2, ph] += own
-    S[W_M + ph, 2] += own
     S[W_M + ph, ph] += own
     return ax, az
 
@@ -185,6 +202,9 @@ def _mass_bias(p, y, S):
         S[W_VPF + i, 0] = ax
         S[W_VPF + i, 1] = az
         S[W_M + ph, ph] += p[P_IA]
+    for a in range(1, NQ):  # the lower triangle (_point fills the upper)
+        for b in range(a):
+            S[W_M + a, b] = S[W_M + b, a]
 
 
 @njit(cache=True)
@@ -206,40 +226,75 @@ def mass_bias(p, y, M, bias, Jxf, Jzf, vpf):
 
 
 @njit(cache=True, **_LEAF)
+def _root(s):
+    """A pivot's square root; NaN where it is <= 0 (M not positive definite: a trial stage state
+    far off), which the step control rejects."""
+    return math.sqrt(s) if s > 0.0 else math.nan
+
+
+@njit(cache=True, **_LEAF)
 def _cholesky(S, m, r):
-    """The Cholesky factor of the NQ x NQ matrix at S's rows m.. into its rows r.. (rows of
-    one array, not views: a view or another array passed costs numba reference counts)."""
-    n = NQ
-    for j in range(n):
-        s = S[m + j, j]
-        for k in range(j):
-            s -= S[r + j, k] * S[r + j, k]
-        # a pivot <= 0 (M not positive definite: a trial stage state far off) is NaN, which
-        # the step control rejects; a zero one divided by raised ZeroDivisionError
-        S[r + j, j] = math.sqrt(s) if s > 0.0 else math.nan
-        for i in range(j + 1, n):
-            s = S[m + i, j]
-            for k in range(j):
-                s -= S[r + i, k] * S[r + j, k]
-            S[r + i, j] = s / S[r + j, j]
-        for i in range(j):
-            S[r + i, j] = 0.0
+    """The Cholesky factor of the mass matrix at S's rows m.. into its rows r.. (rows of one
+    array, not views: a view or another array passed costs numba reference counts), in the
+    order (phi_b, s_b, phi_f, s_f, x, y, theta): the legs do not couple, so in that order the
+    factor has no fill between them (each leg a 2 x 2 block, then the torso's three rows
+    against all); the factor's rows and columns in that order, the reciprocals of its
+    diagonal in row W_PIVOT (a division per row, as LAPACK's potrf)."""
+    for i in range(2):  # the legs' blocks
+        a, k = 3 + 2 * i, 2 * i
+        d = _root(S[m + a, a])
+        S[r + k, k], S[W_PIVOT, k] = d, 1.0 / d
+        low = S[m + a + 1, a] * S[W_PIVOT, k]
+        d = _root(S[m + a + 1, a + 1] - low * low)
+        S[r + k + 1, k], S[r + k + 1, k + 1], S[W_PIVOT, k + 1] = low, d, 1.0 / d
+    for t in range(3):  # the torso's rows against the legs' columns
+        for i in range(2):
+            a, k = 3 + 2 * i, 2 * i
+            l0 = S[m + t, a] * S[W_PIVOT, k]
+            S[r + 4 + t, k] = l0
+            S[r + 4 + t, k + 1] = (S[m + t, a + 1] - l0 * S[r + k + 1, k]) * S[W_PIVOT, k + 1]
+    for j in range(3):  # the torso's Schur complement, factored
+        for t in range(j, 3):
+            s = S[m + t, j]
+            for k in range(4 + j):
+                s -= S[r + 4 + t, k] * S[r + 4 + j, k]
+            if t == j:
+                d = _root(s)
+                S[r + 4 + j, 4 + j], S[W_PIVOT, 4 + j] = d, 1.0 / d
+            else:
+                S[r + 4 + t, 4 + j] = s * S[W_PIVOT, 4 + j]
 
 
 @njit(cache=True, **_LEAF)
 def _chosolve(S, r, b, x):
-    """S[x] = (L L^T)^-1 S[b], L the factor at S's rows r.. (as _cholesky)."""
-    n = NQ
-    for i in range(n):
-        s = S[b, i]
-        for k in range(i):
-            s -= S[r + i, k] * S[x, k]
-        S[x, i] = s / S[r + i, i]
-    for i in range(n - 1, -1, -1):
-        s = S[x, i]
-        for k in range(i + 1, n):
-            s -= S[r + k, i] * S[x, k]
-        S[x, i] = s / S[r + i, i]
+    """S[x] = M^-1 S[b] (x another row than b), M's factor at S's rows r.. (as _cholesky: legs
+    first), the substitutions in place in S[x]."""
+    for i in range(2):  # forward: the legs, then the torso
+        a, k = 3 + 2 * i, 2 * i
+        S[x, a] = S[b, a] * S[W_PIVOT, k]
+        S[x, a + 1] = (S[b, a + 1] - S[r + k + 1, k] * S[x, a]) * S[W_PIVOT, k + 1]
+    for t in range(3):
+        s = S[b, t]
+        for k in range(4):
+            s -= S[r + 4 + t, k] * S[x, 3 + k]
+        for u in range(t):
+            s -= S[r + 4 + t, 4 + u] * S[x, u]
+        S[x, t] = s * S[W_PIVOT, 4 + t]
+    for t in range(2, -1, -1):  # back: the torso, then the legs
+        s = S[x, t]
+        for u in range(t + 1, 3):
+            s -= S[r + 4 + u, 4 + t] * S[x, u]
+        S[x, t] = s * S[W_PIVOT, 4 + t]
+    for i in range(2):
+        a, k = 3 + 2 * i, 2 * i
+        s = S[x, a + 1]
+        for t in range(3):
+            s -= S[r + 4 + t, k + 1] * S[x, t]
+        S[x, a + 1] = s * S[W_PIVOT, k + 1]
+        s = S[x, a] - S[r + k + 1, k] * S[x, a + 1]
+        for t in range(3):
+            s -= S[r + 4 + t, k] * S[x, t]
+        S[x, a] = s * S[W_PIVOT, k]
 
 
 @njit(cache=True)

@@ -80,15 +80,19 @@ def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
     for st in range(1, N_STAGES + 1):
         last = st == N_STAGES
         # the integrals (Y_W..) feed back nowhere: only the step's result needs them
-        for a in range(n if last else Y_W):
-            s = 0.0
-            if last:
-                for q in range(N_STAGES):
-                    s += _B[q] * K[q, a]
-            else:
-                for q in range(st):
-                    s += _A[st, q] * K[q, a]
-            ys[a] = y[a] + h * s
+        m = n if last else Y_W
+        for a in range(m):
+            ys[a] = 0.0
+        # a stage's sum a row of K at a time (the rows contiguous: vector instructions), in
+        # the tableau's order (the sums as a column at a time would give, bit for bit), its
+        # zeros skipped
+        for q in range(N_STAGES if last else st):
+            c = _B[q] if last else _A[st, q]
+            if c != 0.0:
+                for a in range(m):
+                    ys[a] += c * K[q, a]
+        for a in range(m):
+            ys[a] = y[a] + h * ys[a]
         _evaluate(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
         for a in range(n):
             K[st, a] = dy[a]
@@ -177,17 +181,24 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             break
         h = min(h, tmax - t + 1e-12)
         _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dyt, ws, iw, A6, lam)
+        # the error estimates' sums into yt and dyt (free here), a row of K at a time (as
+        # _step's stages)
+        for a in range(N_CONTROLLED):
+            yt[a] = 0.0
+            dyt[a] = 0.0
+        for q in range(N_STAGES + 1):
+            if _E5[q] != 0.0:
+                for a in range(N_CONTROLLED):
+                    yt[a] += _E5[q] * K[q, a]
+            if _E3[q] != 0.0:
+                for a in range(N_CONTROLLED):
+                    dyt[a] += _E3[q] * K[q, a]
         e5 = 0.0
         e3 = 0.0
         for a in range(N_CONTROLLED):
             sc = tol + tol * max(abs(y[a]), abs(ynew[a]))
-            s5 = 0.0
-            s3 = 0.0
-            for q in range(N_STAGES + 1):
-                s5 += _E5[q] * K[q, a]
-                s3 += _E3[q] * K[q, a]
-            e5 += (s5 / sc) ** 2
-            e3 += (s3 / sc) ** 2
+            e5 += (yt[a] / sc) ** 2
+            e3 += (dyt[a] / sc) ** 2
         den = e5 + 0.01 * e3
         # (stages that overflowed make den NaN: err NaN then, a rejected step, not an exact one)
         err = 0.0 if den == 0.0 else abs(h) * e5 / math.sqrt(den * N_CONTROLLED)
