@@ -104,7 +104,7 @@ def impulse(p, y, md, new_leg, new_kind):
     for a in range(NQ):
         for b in range(NQ):
             ke0 += 0.5 * qd[a] * S[W_M + a, b] * qd[b]
-    _cholesky(S, W_M, W_L)
+    _cholesky(S, W_M, W_L, np.int64(0))  # (the impact's own limit rows)
     rho = p[P_RHO]
     J = np.zeros((6, NQ))
     W = W_W  # S's rows of the force directions: J but for a placed leg's

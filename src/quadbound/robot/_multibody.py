@@ -233,17 +233,23 @@ def _root(s):
 
 
 @njit(cache=True, **_LEAF)
-def _cholesky(S, m, r):
+def _cholesky(S, m, r, held):
     """The Cholesky factor of the mass matrix at S's rows m.. into its rows r.. (rows of one
     array, not views: a view or another array passed costs numba reference counts), in the
     order (phi_b, s_b, phi_f, s_f, x, y, theta): the legs do not couple, so in that order the
     factor has no fill between them (each leg a 2 x 2 block, then the torso's three rows
     against all); the factor's rows and columns in that order, the reciprocals of its
-    diagonal in row W_PIVOT (a division per row, as LAPACK's potrf)."""
+    diagonal in row W_PIVOT (a division per row, as LAPACK's potrf). ``held``: bit i set, leg
+    i's slide is held at rest (its stop's lock): the factor is then that of the other
+    coordinates, and _chosolve gives the slide's acceleration 0 (its pivot's reciprocal 0, its
+    column 0), whatever the force on it (the lock's, which the caller reads off its row)."""
     for i in range(2):  # the legs' blocks
         a, k = 3 + 2 * i, 2 * i
         d = _root(S[m + a, a])
         S[r + k, k], S[W_PIVOT, k] = d, 1.0 / d
+        if (held >> i) & 1:
+            S[r + k + 1, k], S[r + k + 1, k + 1], S[W_PIVOT, k + 1] = 0.0, 1.0, 0.0
+            continue
         low = S[m + a + 1, a] * S[W_PIVOT, k]
         d = _root(S[m + a + 1, a + 1] - low * low)
         S[r + k + 1, k], S[r + k + 1, k + 1], S[W_PIVOT, k + 1] = low, d, 1.0 / d
@@ -430,8 +436,10 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         S[W_Q, ph] += tau
         S[W_Q, sl] += -p[P_K] * y[sl] - p[P_B] * y[NQ + sl]
     # constraint rows
-    # J the rows, W their force directions (J but for a slipping toe's normal row), kind 0 lock,
-    # 1 normal, 2 tangential, 3 a placed leg's absolute angle (its force the hip torque)
+    # J the rows, W their force directions (J but for a slipping toe's normal row), kind 1
+    # normal, 2 tangential, 3 a placed leg's absolute angle (its force the hip torque); a slide
+    # on its stop (locked) is held out of the solve (_cholesky), its force read off its row
+    # below
     J, W = W_J, W_W
     for r in range(6):
         for a in range(NQ):
@@ -466,11 +474,6 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
         for a in range(NQ):
             vt += S[jx, a] * y[NQ + a]
         aux[A_VT + i] = vt
-        if md[M_LOCK + i] != 0:
-            S[J + nr, sl] = 1.0
-            S[W + nr, sl] = 1.0
-            iw[0, nr], iw[1, nr] = 0, i
-            nr += 1
         if md[M_GROUND + i] != 0:
             u, ud = -dist, -vz
             slip = md[M_SLIP + i]
@@ -518,7 +521,8 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
             iw[0, nr], iw[1, nr] = 3, i
             nr += 1
     aux[A_SINGULAR] = 0.0
-    _cholesky(S, W_M, W_L)
+    held = md[M_LOCK] + 2 * md[M_LOCK + 1]  # the locked slides, out of the solve (_cholesky)
+    _cholesky(S, W_M, W_L, held)
     _chosolve(S, W_L, np.int64(W_Q), np.int64(W_QDD))  # the unconstrained accelerations
     if nr > 0:
         for r in range(nr):
@@ -541,9 +545,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
                 S[W_QDD, a] += S[W_X + r, a] * lam[r]
             i = iw[1, r]
             kind = iw[0, r]
-            if kind == 0:
-                aux[A_FLIM + i] = -lam[r]
-            elif kind == 1:
+            if kind == 1:
                 aux[A_FN + i] = lam[r]
                 if md[M_SLIP + i] != 0:
                     aux[A_FT + i] = -md[M_SLIP + i] * mu * lam[r]
@@ -551,6 +553,15 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
                 aux[A_FT + i] = lam[r]
             else:
                 aux[A_TAU + i] = lam[r]
+    for i in range(2):  # a locked slide's stop force: its row of M qdd = Q + sum W^T lam
+        if md[M_LOCK + i] != 0:
+            sl = 4 + 2 * i
+            f = -S[W_Q, sl]
+            for a in range(NQ):
+                f += S[W_M + sl, a] * S[W_QDD, a]
+            for r in range(nr):
+                f -= S[W + r, sl] * lam[r]
+            aux[A_FLIM + i] = -f
     for i in range(2):  # the recontact law of a penetrating toe off the ground (MuJoCo's row)
         a_n = 0.0
         for a in range(NQ):

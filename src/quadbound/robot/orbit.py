@@ -189,6 +189,12 @@ LEGS = FREE[1:]
 PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
 COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
 COARSE_RESIDUAL = 1e-5
+# or until it stalls below NOISE_RESIDUAL (a step that cut it less than to STALL_RATE of its
+# last): the coarse strides' own noise (a step more or less in a stride) moves the residual by
+# up to ~2e-5 at 3 % legs (measured: round-off changes alone took one robot's coarse phase from
+# 9.9e-6, just under COARSE_RESIDUAL, to a two-point cycle at 1.5e-5 and 31 strides to 62)
+NOISE_RESIDUAL = 1e-4
+STALL_RATE = 0.5
 COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise ~1e-7 / 1e-4)
 # a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
 # Jacobian is refreshed where the strides it would save at this rate outnumber its cost
@@ -233,7 +239,8 @@ def newton_picard(
     residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is
     refreshed after a halving, or where a full step's rate would take more strides to the
     phase's residual than a fresh Jacobian (_refresh). The strides run at COARSE_TOL
-    until the residual is below COARSE_RESIDUAL, then at TOL (a coarse stride that fails, an
+    until the residual is below COARSE_RESIDUAL (or stalls below NOISE_RESIDUAL, the coarse
+    strides' noise), then at TOL (a coarse stride that fails, an
     event its longer steps miss, is run again at TOL, and that point's Jacobian is taken at
     TOL); ``screen``: at COARSE_TOL to the end
     (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
@@ -268,8 +275,10 @@ def newton_picard(
         if (fine or screen) and res <= tol:
             history.append(res)
             break
-        if not fine and not screen and res < COARSE_RESIDUAL:  # this point at TOL (D kept)
+        stalled = res < NOISE_RESIDUAL and bool(history) and res > STALL_RATE * history[-1]
+        if not fine and not screen and (res < COARSE_RESIDUAL or stalled):  # at TOL
             fine = True
+            D = D_last  # the coarse phase's last Jacobian (a refresh asked by noise not taken)
             s1 = stride(s, u)
             reason = s1 if isinstance(s1, str) else ""
             continue
