@@ -440,15 +440,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
     # normal, 2 tangential, 3 a placed leg's absolute angle (its force the hip torque); a slide
     # on its stop (locked) is held out of the solve (_cholesky), its force read off its row
     # below
-    J, W = W_J, W_W
-    for r in range(6):
-        for a in range(NQ):
-            S[J + r, a] = 0.0
-            S[W + r, a] = 0.0
-        S[W_RR, r] = 0.0
-        S[W_RHS, r] = 0.0
-        iw[0, r] = 0
-        iw[1, r] = 0
+    J, W = W_J, W_W  # (each row written whole where it is made: no rows zeroed up front)
     nr = np.int64(0)  # (an int64 from the start: a literal 0 would compile callees twice)
     rho = p[P_RHO]
     mu = p[P_FRIC]
@@ -480,6 +472,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
             for a in range(NQ):
                 S[J + nr, a] = S[jz, a]
                 S[W + nr, a] = S[jz, a]
+            S[W_RR, nr], S[W_RHS, nr] = 0.0, 0.0
             if slip != 0:  # Coulomb: the normal force drags mu f_n against the slip
                 for a in range(NQ):
                     S[W + nr, a] -= slip * mu * S[jx, a]
@@ -506,6 +499,7 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
                 for a in range(NQ):
                     S[J + nr, a] = S[jx, a]
                     S[W + nr, a] = S[jx, a]
+                S[W_RR, nr] = 0.0
                 S[J + nr, 2] += lever
                 S[J + nr, ph] += lever
                 S[W + nr, 2] += lever
@@ -515,6 +509,10 @@ def _evaluate(t, y, p, md, fs, inp, dy, aux, S, iw, A, lam):
                 iw[0, nr], iw[1, nr] = 2, i
                 nr += 1
         if placed[i]:  # gamma'' = 0 by the hip torque
+            for a in range(NQ):
+                S[J + nr, a] = 0.0
+                S[W + nr, a] = 0.0
+            S[W_RR, nr], S[W_RHS, nr] = 0.0, 0.0
             S[J + nr, 2] = 1.0
             S[J + nr, ph] = 1.0
             S[W + nr, ph] = 1.0
