@@ -70,12 +70,12 @@ from ._multibody import (
 
 
 @njit(cache=True, **_LEAF)
-def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
+def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, ws, iw, A, lam):
     """DOP853's stages 1..N_STAGES of the step h from (t, y) (K[0] given) into K, its result
-    into ynew (K[N_STAGES] the right-hand side there). One call per step, the stages' state on
-    rows of the arrays given (no views): each stage calls the right-hand side (_evaluate), a
-    function without reference counts (numerics.LEAF), which numba would otherwise take for
-    every array passed (measured: ~40 % of a stride's time)."""
+    into ynew (K[N_STAGES] the right-hand side there). One call per step: each stage calls the
+    right-hand side (_evaluate) into its row of K, a function without reference counts
+    (numerics.LEAF), which numba would otherwise take for every array and view passed
+    (measured: ~40 % of a stride's time)."""
     n = y.shape[0]
     for st in range(1, N_STAGES + 1):
         last = st == N_STAGES
@@ -93,9 +93,7 @@ def _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dy, ws, iw, A, lam):
                     ys[a] += c * K[q, a]
         for a in range(m):
             ys[a] = y[a] + h * ys[a]
-        _evaluate(t + (h if last else _C[st] * h), ys, p, md, fs, inp, dy, aux, ws, iw, A, lam)
-        for a in range(n):
-            K[st, a] = dy[a]
+        _evaluate(t + (h if last else _C[st] * h), ys, p, md, fs, inp, K[st], aux, ws, iw, A, lam)
     for a in range(n):
         ynew[a] = ys[a]
 
@@ -180,7 +178,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             status = ST_TIMEOUT
             break
         h = min(h, tmax - t + 1e-12)
-        _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, dyt, ws, iw, A6, lam)
+        _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, ws, iw, A6, lam)
         # the error estimates' sums into yt and dyt (free here), a row of K at a time (as
         # _step's stages)
         for a in range(N_CONTROLLED):
