@@ -99,7 +99,7 @@ ST_RAISED = 7  # the stride's arithmetic raised (a division by zero): a status, 
 W_M, W_L, W_J, W_W, W_X = 0, 7, 14, 20, 27  # mass matrix, its Cholesky factor, rows J, W, X
 W_Q = W_W + 6  # the applied forces (W's last row)
 W_JXF, W_JZF, W_VPF = 33, 35, 37  # the feet's COM Jacobian rows (2 each), velocity terms
-W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper leg's (2)
+W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper legs' (unwritten)
 W_TRIG = 46  # sin, cos of the pitch, then of each leg's absolute angle (_mass_bias's)
 W_PIVOT = 47  # the reciprocals of the Cholesky factor's diagonal (_cholesky's)
 N_WS = 48
@@ -108,33 +108,29 @@ N_WS = 48
 @njit(cache=True, **_LEAF)
 def _point(S, d, g, m, own, c, foot, i, thd, gd, sd, rx, rz):
     """Add a body of leg i (mass m, own inertia ``own``, at c along the leg; the foot slides
-    with s) to the workspace S's mass matrix and bias; its COM Jacobian rows in S[rx], S[rz];
-    returns its (ax, az) velocity terms (d the half hip separation, g gravity; the pitch's and
-    the leg's sines and cosines in S[W_TRIG])."""
+    with s) to the workspace S's mass matrix and bias; the foot's COM Jacobian rows into S[rx],
+    S[rz] (``foot``; its columns x, y, theta, phi, s nonzero, Jx[0] = Jz[1] = 1); returns its
+    (ax, az) velocity terms (d the half hip separation, g gravity; the pitch's and the leg's
+    sines and cosines in S[W_TRIG])."""
     si = -1.0 if i == 0 else 1.0
     sth, cth = S[W_TRIG, 0], S[W_TRIG, 1]
     sg, cg = S[W_TRIG, 2 + 2 * i], S[W_TRIG, 3 + 2 * i]
     ph, sl = 3 + 2 * i, 4 + 2 * i
-    for k in range(NQ):
-        S[rx, k] = 0.0
-        S[rz, k] = 0.0
-    S[rx, 0] = 1.0
-    S[rz, 1] = 1.0
-    S[rx, 2] = -si * d * sth + c * cg
-    S[rz, 2] = si * d * cth + c * sg
-    S[rx, ph] = c * cg
-    S[rz, ph] = c * sg
-    cd = 0.0
+    x2, z2 = -si * d * sth + c * cg, si * d * cth + c * sg
+    xp, zp = c * cg, c * sg
+    xs, zs, cd = (sg, -cg, sd) if foot else (0.0, 0.0, 0.0)
     if foot:
-        S[rx, sl] = sg
-        S[rz, sl] = -cg
-        cd = sd
+        for k in range(NQ):
+            S[rx, k] = 0.0
+            S[rz, k] = 0.0
+        S[rx, 0], S[rz, 1] = 1.0, 1.0
+        S[rx, 2], S[rz, 2], S[rx, ph], S[rz, ph] = x2, z2, xp, zp
+        S[rx, sl], S[rz, sl] = xs, zs
     ax = -si * d * cth * thd * thd + 2.0 * cd * cg * gd - c * sg * gd * gd
     az = -si * d * sth * thd * thd + 2.0 * cd * sg * gd + c * cg * gd * gd
     if m != 0.0:  # m (Jx^T Jx + Jz^T Jz) over the upper triangle of the columns that can be
-        # nonzero (x, y, theta, phi, s; _mass_bias mirrors it), Jx[0] = Jz[1] = 1
+        # nonzero (_mass_bias mirrors it)
         M, bz = W_M, az + g
-        x2, z2, xp, zp = S[rx, 2], S[rz, 2], S[rx, ph], S[rz, ph]
         S[M, 0] += m
         S[M + 1, 1] += m
         S[M, 2] += m * x2
@@ -149,7 +145,6 @@ def _point(S, d, g, m, own, c, foot, i, thd, gd, sd, rx, rz):
         S[W_BIAS, 2] += m * (x2 * ax + z2 * bz)
         S[W_BIAS, ph] += m * (xp * ax + zp * bz)
         if foot:
-            xs, zs = S[rx, sl], S[rz, sl]
             S[M, sl] += m * xs
             S[M + 1, sl] += m * zs
             S[M + 2, sl] += m * (x2 * xs + z2 * zs)
@@ -165,9 +160,9 @@ def _point(S, d, g, m, own, c, foot, i, thd, gd, sd, rx, rz):
 @njit(cache=True, **_LEAF)
 def _mass_bias(p, y, S):
     """mass_bias into the workspace S (rows W_M, W_BIAS, W_JXF, W_JZF, W_VPF)."""
-    for a in range(NQ):
+    for a in range(NQ):  # (the upper triangle: the lower is its mirror, below)
         S[W_BIAS, a] = 0.0
-        for b in range(NQ):
+        for b in range(a, NQ):
             S[W_M + a, b] = 0.0
     S[W_M, 0] = p[P_MT]
     S[W_M + 1, 1] = p[P_MT]
