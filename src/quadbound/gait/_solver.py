@@ -109,7 +109,7 @@ def _pronk_edge(par, targets, u, ws, r, g_fail, g_ok, f_ok):
     return g_ok, f_ok
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def _pronk_bracket(par, targets, ws, u, r, bracket):
     """Bracket the smallest-angle root of the pronk residual in gamma; False where none.
 
@@ -164,7 +164,7 @@ def _pronk_bracket(par, targets, ws, u, r, bracket):
     return False
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST)  # also called from Python
 def pronk_angle(par, apex_height, froude, ws):
     """Touchdown angle of the pronk at (y*, Fr), or NaN: adaptive scan, then bracketed secant."""
     targets = np.array([apex_height, froude, 0.0])
@@ -256,7 +256,7 @@ def _load_node(memo, d, k, u, prev):
     return memo[b + N_W], memo[b + N_W_PREV], memo[b + N_STEP]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
 def cold_start(par, targets, u, tol, max_iterations, history, ws, memo, jacobian, rescue, exact):
     """Solve from no guess: the pronk, then continuation in pitch rate from it.
 
