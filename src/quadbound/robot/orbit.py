@@ -190,12 +190,21 @@ PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
 COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
 COARSE_RESIDUAL = 1e-5
 # or until it stalls below NOISE_RESIDUAL (a step that cut it less than to STALL_RATE of its
-# last): the coarse strides' own noise (a step more or less in a stride) moves the residual by
-# up to ~2e-5 at 3 % legs (measured: round-off changes alone took one robot's coarse phase from
-# 9.9e-6, just under COARSE_RESIDUAL, to a two-point cycle at 1.5e-5 and 31 strides to 62)
+# last, or the start's own residual below it: a converged orbit's as a guess): the coarse
+# strides' own noise (a step more or less in a stride) moves the residual by up to ~2e-5 at
+# 3 % legs (measured: round-off changes alone took one robot's coarse phase from 9.9e-6, just
+# under COARSE_RESIDUAL, to a two-point cycle at 1.5e-5 and 31 strides to 62; a converged
+# orbit's coarse residual 1.6e-5, five Newton-Picard steps from itself)
 NOISE_RESIDUAL = 1e-4
 STALL_RATE = 0.5
 COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise ~1e-7 / 1e-4)
+# before the coarse phase, while the residual is above FAR_RESIDUAL (a far start, as the
+# template's: ~0.5), the strides at FAR_TOL and the differences' step FAR_FD_STEP. Measured from
+# the template's start over 25 robots (legs 0.5-8 %, r 20-30; each solve best of 3,
+# interleaved): 8 % less CPU for 6 % more strides, the same three failures (8 % legs: full
+# Newton's then); FAR_FD_STEP 3e-4 no better, FAR_RESIDUAL 1e-3 one more failure
+FAR_TOL, FAR_FD_STEP, FAR_RESIDUAL = 1e-6, 1e-3, 1e-2
+LEVELS = ((FAR_TOL, FAR_FD_STEP), (COARSE_TOL, COARSE_FD_STEP), (TOL, FD_STEP))  # (tol, step)
 # a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
 # Jacobian is refreshed where the strides it would save at this rate outnumber its cost
 FRESH_RATE = 0.1
@@ -238,28 +247,33 @@ def newton_picard(
     Newton's step in a (the forward differences give both). A step whose stride fails or whose
     residual grows PICARD_GROWTH-fold is halved (HALVINGS times at most); the Jacobian is
     refreshed after a halving, or where a full step's rate would take more strides to the
-    phase's residual than a fresh Jacobian (_refresh). The strides run at COARSE_TOL
-    until the residual is below COARSE_RESIDUAL (or stalls below NOISE_RESIDUAL, the coarse
-    strides' noise), then at TOL (a coarse stride that fails, an
-    event its longer steps miss, is run again at TOL, and that point's Jacobian is taken at
-    TOL); ``screen``: at COARSE_TOL to the end
+    phase's residual than a fresh Jacobian (_refresh). The strides run at FAR_TOL until the
+    residual is below FAR_RESIDUAL, then at COARSE_TOL until it is below COARSE_RESIDUAL (or
+    stalls below NOISE_RESIDUAL, the coarse strides' noise), then at TOL (LEVELS; a stride that
+    fails, an event its longer steps miss, is run again at the finer levels, and that point's
+    Jacobian is taken at the level it ran at; a far Jacobian whose stride fails moves the
+    solve to COARSE_TOL; a start from ``jacobian`` begins at COARSE_TOL); ``screen``: at
+    COARSE_TOL from the start to the end
     (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
     start from (a neighbouring robot's solve's), else forward differences at the start.
     Arguments as :func:`periodic_gait`'s; the residual over STATE."""
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
-    count, fine = 0, False
-    last, at_tol = None, False  # the raw output row of the stride s1 came from; at TOL?
+    # the strides' tolerance LEVELS[level] on: a start with a Jacobian (a neighbour's orbit) or
+    # a screen's is near, FAR_TOL's noise (~1e-5) would keep it from ending at once
+    count, level = 0, 1 if screen or jacobian is not None else 0
+    last, used = None, level  # the raw output row of the stride s1 came from; its level
 
     def stride(s, u):
-        """s' at (s, u), or why it fails (at TOL as well, where a coarse stride fails: that
-        point's Jacobian then at TOL too, the next point's strides coarse again)."""
-        nonlocal count, last, at_tol
-        for tol_ in (COARSE_TOL, TOL)[fine:]:
-            s1, out = machine_strides(p, s, u, tol_)
+        """s' at (s, u), or why it fails (at the finer levels as well, where a stride fails:
+        that point's Jacobian then at the level it ran at, the next point's strides at the
+        phase's level again)."""
+        nonlocal count, last, used
+        for k in range(level, len(LEVELS)):
+            s1, out = machine_strides(p, s, u, LEVELS[k][0])
             count += 1
             if out[0, mb.O_STATUS] == 0:
-                last, at_tol = out[0], tol_ == TOL
+                last, used = out[0], k
                 return s1[0]
         return _failed(int(out[0, mb.O_STATUS]))
 
@@ -272,22 +286,30 @@ def newton_picard(
             break
         r = s1[STATE] - s[STATE]
         res = float(np.max(np.abs(r)))
+        fine = level == len(LEVELS) - 1
         if (fine or screen) and res <= tol:
             history.append(res)
             break
-        stalled = res < NOISE_RESIDUAL and bool(history) and res > STALL_RATE * history[-1]
+        if level == 0 and res <= FAR_RESIDUAL:
+            level = 1  # the next strides at COARSE_TOL
+        # at the coarse strides' noise: stalled there, or a first stride already within it
+        stalled = res < NOISE_RESIDUAL and (not history or res > STALL_RATE * history[-1])
         if not fine and not screen and (res < COARSE_RESIDUAL or stalled):  # at TOL
-            fine = True
+            level = len(LEVELS) - 1
             D = D_last  # the coarse phase's last Jacobian (a refresh asked by noise not taken)
             s1 = stride(s, u)
             reason = s1 if isinstance(s1, str) else ""
             continue
         history.append(res)
         if D is None:
-            D, k = _picard_jacobian(
-                p, s, u, s1, TOL if at_tol else COARSE_TOL, FD_STEP if at_tol else COARSE_FD_STEP
-            )
+            D, k = _picard_jacobian(p, s, u, s1, *LEVELS[used])
             count += k
+            if isinstance(D, str) and used == 0:  # a far stride across an event's edge
+                level, D = 1, None  # from here at COARSE_TOL, this point's stride again first
+                history.pop()
+                s1 = stride(s, u)
+                reason = s1 if isinstance(s1, str) else ""
+                continue
             if isinstance(D, str):
                 reason = D
                 break
@@ -315,7 +337,7 @@ def newton_picard(
             reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
             break
         now = float(np.max(np.abs(t1[STATE] - st[STATE])))
-        goal = tol if fine or screen else COARSE_RESIDUAL
+        goal = tol if fine or screen else (FAR_RESIDUAL if level == 0 else COARSE_RESIDUAL)
         s, u, s1 = st, ut, t1
         if lam < 1.0 or _refresh(res, now, goal):
             D_last, D = D, None  # a fresh Jacobian at the next step
@@ -323,6 +345,7 @@ def newton_picard(
         reason = f"no convergence in {max_iterations} iterations"
     z = np.concatenate([s[FREE], u[INPUTS]])
     result = NewtonResult(z, r, reason == "", tuple(history), reason)
+    fine = level == len(LEVELS) - 1
     ran = MachineStride.from_rows(s1, last) if not reason and (fine or screen) else None
     return OrbitSolve(result, s, u, count, ran, D_last)
 
