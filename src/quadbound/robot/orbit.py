@@ -205,6 +205,11 @@ COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise
 # Newton's then); FAR_FD_STEP 3e-4 no better, FAR_RESIDUAL 1e-3 one more failure
 FAR_TOL, FAR_FD_STEP, FAR_RESIDUAL = 1e-6, 1e-3, 1e-2
 LEVELS = ((FAR_TOL, FAR_FD_STEP), (COARSE_TOL, COARSE_FD_STEP), (TOL, FD_STEP))  # (tol, step)
+FINEST = len(LEVELS) - 1
+# a trial step's stride that fails is run again down to this level at most before the step is
+# halved (a fall at a long step is the step's, not the tolerance's): over the 25 robots above
+# 4 % less CPU, 2 % fewer strides than down to TOL, the same failures; no retry lost one
+TRIAL_FINEST = 1
 # a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
 # Jacobian is refreshed where the strides it would save at this rate outnumber its cost
 FRESH_RATE = 0.1
@@ -264,12 +269,12 @@ def newton_picard(
     count, level = 0, 1 if screen or jacobian is not None else 0
     last, used = None, level  # the raw output row of the stride s1 came from; its level
 
-    def stride(s, u):
-        """s' at (s, u), or why it fails (at the finer levels as well, where a stride fails:
-        that point's Jacobian then at the level it ran at, the next point's strides at the
-        phase's level again)."""
+    def stride(s, u, finest=FINEST):
+        """s' at (s, u), or why it fails (at the finer levels down to ``finest`` as well, where
+        a stride fails: that point's Jacobian then at the level it ran at, the next point's
+        strides at the phase's level again)."""
         nonlocal count, last, used
-        for k in range(level, len(LEVELS)):
+        for k in range(level, max(level, finest) + 1):
             s1, out = machine_strides(p, s, u, LEVELS[k][0])
             count += 1
             if out[0, mb.O_STATUS] == 0:
@@ -286,7 +291,7 @@ def newton_picard(
             break
         r = s1[STATE] - s[STATE]
         res = float(np.max(np.abs(r)))
-        fine = level == len(LEVELS) - 1
+        fine = level == FINEST
         if (fine or screen) and res <= tol:
             history.append(res)
             break
@@ -295,7 +300,7 @@ def newton_picard(
         # at the coarse strides' noise: stalled there, or a first stride already within it
         stalled = res < NOISE_RESIDUAL and (not history or res > STALL_RATE * history[-1])
         if not fine and not screen and (res < COARSE_RESIDUAL or stalled):  # at TOL
-            level = len(LEVELS) - 1
+            level = FINEST
             D = D_last  # the coarse phase's last Jacobian (a refresh asked by noise not taken)
             s1 = stride(s, u)
             reason = s1 if isinstance(s1, str) else ""
@@ -329,7 +334,7 @@ def newton_picard(
             st[LEGS] += lam * d_legs
             st[2] += lam * da[0]
             ut[INPUTS] += lam * da[1:]
-            t1 = stride(st, ut)
+            t1 = stride(st, ut, TRIAL_FINEST)
             why = t1 if isinstance(t1, str) else ""
             if not why and np.max(np.abs(t1[STATE] - st[STATE])) < PICARD_GROWTH * res:
                 break
@@ -345,7 +350,7 @@ def newton_picard(
         reason = f"no convergence in {max_iterations} iterations"
     z = np.concatenate([s[FREE], u[INPUTS]])
     result = NewtonResult(z, r, reason == "", tuple(history), reason)
-    fine = level == len(LEVELS) - 1
+    fine = level == FINEST
     ran = MachineStride.from_rows(s1, last) if not reason and (fine or screen) else None
     return OrbitSolve(result, s, u, count, ran, D_last)
 
