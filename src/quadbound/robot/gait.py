@@ -30,6 +30,7 @@ from .dynamics import MachineStride, machine_stride, parameters, start_state, st
 from .full_state import FullStateLaw
 from .orbit import (
     AT_APEX_ZERO,
+    COARSE_TOL,
     FREE,
     HALVINGS,
     INPUTS,
@@ -272,10 +273,12 @@ def leg_mass_path(
 def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
     """(state, inputs): the machine's apex state after one stride of run.py's start from the
     template's law (the legs at rest at their touchdown angles), its torso put back at the
-    law's apex: the legs, servos and mode flags are then those of an apex of a run."""
+    law's apex: the legs, servos and mode flags are then those of an apex of a run (a start:
+    its stride at COARSE_TOL, a third of TOL's cost; measured over 25 robots from the template,
+    no more strides in Newton's solve, and at FAR_TOL more)."""
     s0 = start_state(law.apex, law.inputs, swing.theta_touchdown, swing.apex_to_touchdown)
     u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
-    first = machine_stride(p, s0, u, TOL)
+    first = machine_stride(p, s0, u, COARSE_TOL)
     s = first.state.copy() if first.status == 0 else s0
     s[TORSO] = law.apex
     s[AT_APEX_ZERO] = 0.0
