@@ -135,13 +135,13 @@ MACHINE_TWICE = {"quadbound.robot._multibody._point": 2}
 COUNT_SPECIALISATIONS = """
 import json
 from numba.core.dispatcher import Dispatcher
-from quadbound.robot import _hybrid, _impact, _multibody, _stride
+from quadbound.robot import _factor, _hybrid, _impact, _multibody, _servo, _stride
 from quadbound.robot import dynamics as dyn
 
 dyn.compile_machine_model()
 print(json.dumps({
     f"{m.__name__}.{d.py_func.__name__}": len(d.overloads)
-    for m in (_multibody, _hybrid, _impact, _stride)
+    for m in (_factor, _servo, _multibody, _hybrid, _impact, _stride)
     for d in vars(m).values()
     if isinstance(d, Dispatcher) and d.py_func.__module__ == m.__name__
 }))
@@ -165,7 +165,7 @@ def test_each_machine_model_kernel_is_compiled_once_per_specialisation(tmp_path)
     )
     assert run.returncode == 0, run.stderr
     compiled = json.loads(run.stdout.strip().splitlines()[-1])
-    for kernel in ("_multibody._solve", "_impact._impact_rows", "_stride.strides"):
+    for kernel in ("_factor._solve", "_impact._impact_rows", "_stride.strides"):
         assert compiled[f"quadbound.robot.{kernel}"] == 1  # (compiled here, not loaded)
     more = {k: n for k, n in compiled.items() if n > MACHINE_TWICE.get(k, 1)}
     assert more == {}

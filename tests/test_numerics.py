@@ -118,13 +118,13 @@ def test_gauss_returns_zero_for_a_zero_pivot(solve):
 def test_the_machine_models_contact_solve_says_where_its_matrix_is_singular():
     """Its contact solve returns False with NaN where a pivot is zero (the stride's status then
     says so, ST_SINGULAR), True with the solution otherwise."""
-    from quadbound.robot import _multibody as mb
+    from quadbound.robot import _factor as fa
 
     b = np.array([1.0, 1.0])
-    assert not mb._solve(np.array([[1.0, 2.0], [2.0, 4.0]]), b, 2)
+    assert not fa._solve(np.array([[1.0, 2.0], [2.0, 4.0]]), b, 2)
     assert np.all(np.isnan(b))
     b = np.array([1.0, 1.0])
-    assert mb._solve(np.array([[2.0, 1.0], [1.0, 3.0]]), b, 2)
+    assert fa._solve(np.array([[2.0, 1.0], [1.0, 3.0]]), b, 2)
     np.testing.assert_allclose(b, [0.4, 0.2], rtol=1e-15)
 
 

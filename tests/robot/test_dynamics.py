@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from quadbound.machine.mjcf import mjcf_spec
-from quadbound.robot import _multibody as mb
+from quadbound.robot import _layout as lay
 from quadbound.robot import dynamics as dyn
 
 from ._robot import description, machine_start
@@ -57,7 +57,7 @@ def test_energy_balance_of_an_active_stride(gait):
     damping - ground work - impact losses, to the solver's tolerance."""
     p, s0, u = machine_start(description(0.005), gait)
     r = dyn.machine_stride(p, s0, u, 1e-10)
-    assert r.status == mb.ST_OK
+    assert r.status == lay.ST_OK
     assert r.leg_damping_loss > 0 and r.ground_work.min() > 0 and r.hip_work.sum() != 0
     assert abs(r.balance) < 1e-9
 
@@ -65,10 +65,10 @@ def test_energy_balance_of_an_active_stride(gait):
 def test_passive_flight_conserves_energy(gait):
     """Hips torque-free (servo off), no touchdown within the time: E1 = E0 to 1e-10."""
     p, s0, u = machine_start(description(0.03), gait)
-    p[[mb.P_SVI, mb.P_SVA, mb.P_SVM]] = 0.0
-    u[mb.I_TMAX] = 0.3
+    p[[lay.P_SVI, lay.P_SVA, lay.P_SVM]] = 0.0
+    u[lay.I_TMAX] = 0.3
     r = dyn.machine_stride(p, s0, u, 1e-11)
-    assert r.status == mb.ST_TIMEOUT and np.all(np.isnan(r.touchdown))
+    assert r.status == lay.ST_TIMEOUT and np.all(np.isnan(r.touchdown))
     assert abs(r.energy[1] - r.energy[0]) < 1e-10
     assert abs(r.state[9] - s0[9]) > 1e-6  # the body's pitch rate changed: legs moved
 
@@ -129,29 +129,29 @@ def test_stance_against_an_independent_scipy_solve(gait):
 
     desc = description(0.03)
     p, s0, u = machine_start(desc, gait)
-    p[[mb.P_SVI, mb.P_SVA, mb.P_SVM]] = 0.0  # the flight leg's servo off: its hip torque 0
-    p[mb.P_FRIC] = math.inf
+    p[[lay.P_SVI, lay.P_SVA, lay.P_SVM]] = 0.0  # the flight leg's servo off: its hip torque 0
+    p[lay.P_FRIC] = math.inf
     r, rt, ry, _ = dyn.machine_stride(p, s0, u, 1e-10, record=4000)
     t_td = r.touchdown[0]
     k = np.searchsorted(rt, t_td + 0.1)
-    state = np.concatenate([ry[k, : mb.Y_W], r.state[mb.Y_W :]])  # a state in the back stance
-    state[mb.S_MODE :] = 0
-    for flag, val in ((mb.M_GROUND, 1), (mb.M_LOCK + 1, 1), (mb.M_RST, 1), (mb.M_LOADED, 1),
-                      (mb.M_ARMED, 1), (mb.M_ARMED + 1, 0)):  # fmt: skip
-        state[mb.S_MODE + flag] = val
-    state[mb.S_PHILO : mb.S_MODE] = r.state[mb.S_PHILO : mb.S_MODE]
+    state = np.concatenate([ry[k, : lay.Y_W], r.state[lay.Y_W :]])  # a state in the back stance
+    state[lay.S_MODE :] = 0
+    for flag, val in ((lay.M_GROUND, 1), (lay.M_LOCK + 1, 1), (lay.M_RST, 1), (lay.M_LOADED, 1),
+                      (lay.M_ARMED, 1), (lay.M_ARMED + 1, 0)):  # fmt: skip
+        state[lay.S_MODE + flag] = val
+    state[lay.S_PHILO : lay.S_MODE] = r.state[lay.S_PHILO : lay.S_MODE]
     state[4 + 2] = 0.0
     uu = u.copy()
-    uu[mb.I_TMAX] = 0.08
+    uu[lay.I_TMAX] = 0.08
     out, _, _, log = dyn.machine_stride(p, state, uu, 1e-12, record=1)
-    assert out.status == mb.ST_TIMEOUT and out.events == 0, log
+    assert out.status == lay.ST_TIMEOUT and out.events == 0, log
     L, ts = _scales(desc)
     m = mjcf_spec(desc).compile()
     dd = mujoco.MjData(m)
-    tau = np.array([u[mb.I_SB] * u[mb.I_UT], 0.0]) * desc.mass * desc.gravity * desc.leg_length
-    f = _reference_rhs(desc, p, m, dd, tau, p[mb.P_MADD] * desc.mass,
-                       p[mb.P_KG] * desc.mass * desc.gravity / desc.leg_length,
-                       p[mb.P_BG] * desc.mass / ts)  # fmt: skip
+    tau = np.array([u[lay.I_SB] * u[lay.I_UT], 0.0]) * desc.mass * desc.gravity * desc.leg_length
+    f = _reference_rhs(desc, p, m, dd, tau, p[lay.P_MADD] * desc.mass,
+                       p[lay.P_KG] * desc.mass * desc.gravity / desc.leg_length,
+                       p[lay.P_BG] * desc.mass / ts)  # fmt: skip
     x0 = np.concatenate([state[:7] * L, state[7:14] * L / ts])
     sol = solve_ivp(f, (0, 0.08 * ts), x0, method="DOP853", rtol=1e-12, atol=1e-13)
     x1 = sol.y[:, -1]
@@ -170,13 +170,13 @@ def test_a_stride_whose_arithmetic_fails_is_a_status_not_an_exception():
 
     p, s0, u = machine_start(description(0.005), template_gait())
     bad = p.copy()
-    bad[mb.P_TF] = 0.0
+    bad[lay.P_TF] = 0.0
     one = dyn.machine_stride(bad, s0, u, 1e-8)
-    assert one.status == mb.ST_RAISED and np.all(np.isnan(one.state))
+    assert one.status == lay.ST_RAISED and np.all(np.isnan(one.state))
     assert "division by zero" in dyn.STATUS_REASONS[one.status]
     s1, out = dyn.machine_strides(np.stack([bad, p]), np.stack([s0, s0]), np.stack([u, u]), 1e-8)
-    assert out[0, mb.O_STATUS] == mb.ST_RAISED and out[1, mb.O_STATUS] == mb.ST_OK
-    assert np.all(np.isfinite(s1[1, : mb.S_MODE]))
+    assert out[0, lay.O_STATUS] == lay.ST_RAISED and out[1, lay.O_STATUS] == lay.ST_OK
+    assert np.all(np.isfinite(s1[1, : lay.S_MODE]))
 
 
 @pytest.mark.parametrize("leg", [0.005, 0.03])
@@ -193,6 +193,6 @@ def test_a_looser_tolerance_completes_the_stride_near_the_tight_one(gait, leg):
     exact = dyn.machine_stride(p, s0, u, 1e-12)
     for tol in (1e-4, 3e-5, 1e-5, 5e-6, 1e-6, 1e-8, 1e-10):
         r = dyn.machine_stride(p, s0, u, tol)
-        assert r.status == mb.ST_OK, (tol, dyn.STATUS_REASONS[r.status])
+        assert r.status == lay.ST_OK, (tol, dyn.STATUS_REASONS[r.status])
         err = np.max(np.abs(r.apex - exact.apex) / np.maximum(np.abs(exact.apex), 1.0))
         assert err < (2e-4 if tol > 1e-8 else 100.0 * tol), (tol, err)

@@ -84,13 +84,13 @@ def test_the_orbit_state_as_mujocos_snapshot_and_back(gait, gait3):
     """The round trip is the identity but for a foot at its slide limit (s = 0, s' = 0), which
     reads back locked; the compiled stride from either gives the same apex."""
     from quadbound.machine.state import snapshot_from_state, state_from_snapshot
-    from quadbound.robot import _multibody as mb
+    from quadbound.robot import _layout as lay
 
     g = gait3
     machine = _mujoco(description(LEGS), 1e-4)
     back = state_from_snapshot(machine, snapshot_from_state(machine, g.state))
-    lock = [mb.S_MODE + mb.M_LOCK + i for i in range(2)]
-    rest = np.setdiff1d(np.arange(mb.N_S), lock)
+    lock = [lay.S_MODE + lay.M_LOCK + i for i in range(2)]
+    rest = np.setdiff1d(np.arange(lay.N_S), lock)
     assert np.max(np.abs(back[rest] - g.state[rest])) < 1e-12
     p = _parameters(gait)
     a = dyn.machine_stride(p, g.state, g.inputs, 1e-10).state
@@ -112,7 +112,7 @@ def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
     from quadbound.machine.run import OpenLoop, run
     from quadbound.machine.servo import Timing
     from quadbound.machine.state import snapshot_from_state
-    from quadbound.robot import _multibody as mb
+    from quadbound.robot import _layout as lay
     from quadbound.robot.description import HipLimits
 
     g, desc = gait3, description(LEGS)
@@ -125,7 +125,9 @@ def test_mujoco_from_the_orbit_agrees_and_its_law_holds_30_strides(gait, gait3):
         machine = _mujoco(desc, dt)
         u = g.inputs
         timing = Timing(
-            tuple(u[[mb.I_TSWB, mb.I_TSWF]] * machine.ts), tuple(u[[mb.I_THB, mb.I_THF]]), (0, 0)
+            tuple(u[[lay.I_TSWB, lay.I_TSWF]] * machine.ts),
+            tuple(u[[lay.I_THB, lay.I_THF]]),
+            (0, 0),
         )
         start = snapshot_from_state(machine, g.state, stride_time=T)
         out = run(machine, stride_law, strides, free, law.torque_sign, stride_time=T,

@@ -32,7 +32,7 @@ import pytest
 import quadbound as qb
 from quadbound.energetics import Losses
 from quadbound.robot import DriveRatings, LegModel, RobotDescription
-from quadbound.robot import _multibody as mb
+from quadbound.robot import _layout as lay
 from quadbound.robot import dynamics as dyn
 
 from ._robot import GRAVITY, LEG_LENGTH, MASS, SHAPE
@@ -60,7 +60,7 @@ def _stride(fp, fraction, tol=1e-12, foot=None, radius=1e-10):
     gamma = np.array([fp.gamma_back, fp.gamma_front])
     p = dyn.parameters(_template_machine(fraction, foot, radius), stride_time=fp.stride_time,
                        hip_torque_on=False, placed_swing=True)  # fmt: skip
-    p[mb.P_FRIC] = math.inf
+    p[lay.P_FRIC] = math.inf
     td = np.array(fp.touchdown_time)
     theta_td = fp.apex[1] + fp.apex[3] * td  # (each touchdown from a flight: ballistic pitch)
     inputs = [*gamma, 0.0]
@@ -108,7 +108,7 @@ def test_the_massless_limit_is_the_templates_stride_to_first_order(template, str
     holds at least three of the masses (measured: four of seven)."""
     _, ref = template
     for m, r in zip(MASSES, strides, strict=True):
-        assert r.status == mb.ST_OK
+        assert r.status == lay.ST_OK
         assert np.max(np.abs(r.apex - ref.apex)) < 6.0 * m
         assert np.max(np.abs(r.touchdown - ref.touchdown_time)) < 6.0 * m
     assert max(len(g) for g in _branches(template, strides)) >= 3
@@ -140,5 +140,5 @@ def test_a_lighter_foot_lands_and_stays_near_the_template(template, fraction):
     diagnosed.)"""
     fp, ref = template
     r = _stride(fp, fraction, foot=0.1, radius=1e-6)
-    assert r.status == mb.ST_OK
+    assert r.status == lay.ST_OK
     assert np.max(np.abs(r.apex - ref.apex)) < 20.0 * fraction

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from quadbound.robot import _multibody as mb
+from quadbound.robot import _layout as lay
 from quadbound.robot import gait as G
 from quadbound.robot import orbit as O
 
@@ -14,9 +14,9 @@ from quadbound.robot import orbit as O
 def _orbit(scale: float) -> G.MachineGait:
     """A made-up orbit whose unknowns and inputs are ``scale`` times a fixed pattern, its mode
     flags a pattern of their own."""
-    state = scale * np.linspace(1.0, 2.0, mb.N_S)
-    state[mb.S_MODE :] = np.arange(mb.N_MODE) % 2
-    inputs = scale * np.linspace(0.5, 1.0, mb.N_I)
+    state = scale * np.linspace(1.0, 2.0, lay.N_S)
+    state[lay.S_MODE :] = np.arange(lay.N_MODE) % 2
+    inputs = scale * np.linspace(0.5, 1.0, lay.N_I)
     empty = np.zeros((0, 0))
     return G.MachineGait("ok", 0.03, state, inputs, None, 0.0, empty, empty, (), 0, np.eye(4))
 
@@ -30,7 +30,7 @@ def test_the_prediction_extrapolates_the_unknowns_and_keeps_the_rest():
     line = _orbit(3.5)
     np.testing.assert_allclose(guess.state[O.FREE], line.state[O.FREE], rtol=1e-14)
     np.testing.assert_allclose(guess.inputs[O.INPUTS], line.inputs[O.INPUTS], rtol=1e-14)
-    rest = np.setdiff1d(np.arange(mb.N_S), O.FREE)
+    rest = np.setdiff1d(np.arange(lay.N_S), O.FREE)
     np.testing.assert_array_equal(guess.state[rest], b.state[rest])
     assert guess.jacobian is b.jacobian and guess.state is not b.state
     parabola = [(x, _orbit(x * x)) for x in (1.0, 2.0, 4.0)]

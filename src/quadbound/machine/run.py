@@ -31,7 +31,7 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import check_member
-from ..robot._multibody import switch_blend
+from ..robot._servo import switch_blend
 from ..robot.description import HipLimits
 from ..robot.machine import (
     ACCELERATION_FILTER,

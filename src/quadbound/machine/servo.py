@@ -25,7 +25,7 @@ class SwingServo:
     (t_td - t_lo) while t_td holds), and a new phi_td moves it by dphi_td q(s). Where the flight
     turns ballistic (the other leg's liftoff, at t_switch) the predicted touchdown (time and
     pitch from the torso's ballistic flight) replaces the nominal one over a minimum-jerk blend
-    from t_switch to the predicted touchdown (robot/_multibody.switch_blend): the nominal swing
+    from t_switch to the predicted touchdown (robot/_servo.switch_blend): the nominal swing
     may be far from the real one (with legs of 3 % of the robot each the front's nominal target
     was 0.5 rad off; switched at once, the reference jumped by that and the PD asked 19 N m).
 

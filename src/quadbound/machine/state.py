@@ -1,5 +1,5 @@
 """The planar robot's apex in MuJoCo (run.py's ``resume`` snapshot) and the compiled model's
-apex state (robot/dynamics.py, a vector of mb.N_S) as one another.
+apex state (robot/dynamics.py, a vector of lay.N_S) as one another.
 
 The map, entry by entry (l0, g, t_s = sqrt(l0 / g), v_s = sqrt(g l0): the compiled model's
 units; qpos, qvel robot.xml's, mjcf.py; both have theta > 0 nose up, phi = gamma - theta and the
@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from ..robot import _multibody as mb
+from ..robot import _layout as lay
 from ..robot.machine import SWING_BANDWIDTH
 from .model import CLEARED, HIPS, LEGS, TH, Machine, X, Z, leg_parts
 from .servo import SwingServo
@@ -79,23 +79,23 @@ def _planar(machine) -> None:
 
 
 def _flag(s, mode: int, i: int = 0) -> float:
-    return float(s[mb.S_MODE + mode + i])
+    return float(s[lay.S_MODE + mode + i])
 
 
 def _check_apex_state(s) -> np.ndarray:
     s = np.asarray(s, dtype=float)
-    if s.shape != (mb.N_S,):
+    if s.shape != (lay.N_S,):
         raise ValueError(
-            f"state shape = {s.shape}: it must be ({mb.N_S},), the compiled "
+            f"state shape = {s.shape}: it must be ({lay.N_S},), the compiled "
             "model's apex state (robot/dynamics.py)"
         )
     if not np.all(np.isfinite(s)):
         raise ValueError(f"state = {s.tolist()}: its entries must be finite")
     for name, mode in (
-        ("M_GROUND", mb.M_GROUND),
-        ("M_RST", mb.M_RST),
-        ("M_SLIP", mb.M_SLIP),
-        ("M_HAD", mb.M_HAD),
+        ("M_GROUND", lay.M_GROUND),
+        ("M_RST", lay.M_RST),
+        ("M_SLIP", lay.M_SLIP),
+        ("M_HAD", lay.M_HAD),
     ):
         for i in range(2):
             if _flag(s, mode, i) != 0.0:
@@ -124,7 +124,7 @@ def snapshot_from_state(
     l0, vs, ts, g = machine.l0, machine.vs, machine.ts, machine.g
     d = mj.MjData(m)
     d.time = time
-    q, v = s[0 : mb.NQ], s[mb.NQ : 2 * mb.NQ]
+    q, v = s[0 : lay.NQ], s[lay.NQ : 2 * lay.NQ]
     d.qpos[:] = [q[0] * l0, q[1] * l0, q[2], q[3], q[4] * l0, q[5], q[6] * l0]
     d.qvel[:] = [
         v[0] * vs,
@@ -139,21 +139,21 @@ def snapshot_from_state(
     mj.mj_getState(m, d, state, mj.mjtState.mjSTATE_INTEGRATION)
     servos = swing_servos(machine, stride_time, swing_frequency)
     for i, sv in enumerate(servos):
-        sv.t_lo, sv.phi_lo, sv.s = math.nan, float(s[mb.S_PHILO + i]), float(s[mb.Y_SV + i])
-        sv.t_nominal = sv.t_td = time + float(s[mb.S_TNOM + i]) * ts
+        sv.t_lo, sv.phi_lo, sv.s = math.nan, float(s[lay.S_PHILO + i]), float(s[lay.Y_SV + i])
+        sv.t_nominal = sv.t_td = time + float(s[lay.S_TNOM + i]) * ts
         sv.phi_td = math.nan
         sv.ref, sv.ref_speed = float(d.qpos[HIPS[i]]), float(d.qvel[HIPS[i]])
-        sv.carry = float(s[mb.S_CARRY + i])
-        sv.t_switch = time + float(s[mb.S_SWITCH + i]) * ts
-    armed = tuple(_flag(s, mb.M_ARMED, i) != 0.0 for i in range(2))
-    af = s[mb.Y_AF : mb.Y_AF + 3]
+        sv.carry = float(s[lay.S_CARRY + i])
+        sv.t_switch = time + float(s[lay.S_SWITCH + i]) * ts
+    armed = tuple(_flag(s, lay.M_ARMED, i) != 0.0 for i in range(2))
+    af = s[lay.Y_AF : lay.Y_AF + 3]
     return {
         "state": state,
         "pair_margin": np.array([0.0 if a else CLEARED for a in armed]),
         "stance": (False, False),
-        "loaded": tuple(_flag(s, mb.M_LOADED, i) != 0.0 for i in range(2)),
+        "loaded": tuple(_flag(s, lay.M_LOADED, i) != 0.0 for i in range(2)),
         "armed": armed,
-        "ballistic": tuple(_flag(s, mb.M_BALL, i) != 0.0 for i in range(2)),
+        "ballistic": tuple(_flag(s, lay.M_BALL, i) != 0.0 for i in range(2)),
         "servos": [{k: getattr(sv, k) for k in SwingServo.__slots__} for sv in servos],
         "acceleration": (float(af[0]) * g, float(af[1]) * g, float(af[2]) / (ts * ts)),
     }
@@ -205,34 +205,38 @@ def apex_state(
             f"{APEX_STEPS} g dt = {APEX_STEPS * g * dt:.3g} m/s of zero)"
         )
     tau = -vz / g  # the time since the apex
-    s = np.zeros(mb.N_S)
+    s = np.zeros(lay.N_S)
     s[0] = (q[X] - v[X] * tau) / l0
     s[1] = (q[Z] + vz * vz / (2.0 * g)) / l0  # as Machine.apex
     s[2] = q[TH] + v[TH] * vz / g
-    s[mb.NQ + 0], s[mb.NQ + 2] = v[X] / vs, v[TH] * ts
+    s[lay.NQ + 0], s[lay.NQ + 2] = v[X] / vs, v[TH] * ts
     for i in range(2):
         hip, leg = HIPS[i], LEGS[i]
         s[hip] = q[hip] - v[hip] * tau
-        s[mb.NQ + hip] = v[hip] * ts
+        s[lay.NQ + hip] = v[hip] * ts
         slide = q[leg] - v[leg] * tau
         if slide >= -LOCKED * l0:
             s[leg] = min(slide, 0.0) / l0
-            s[mb.S_MODE + mb.M_LOCK + i] = 1.0
+            s[lay.S_MODE + lay.M_LOCK + i] = 1.0
         else:
-            s[leg], s[mb.NQ + leg] = slide / l0, v[leg] / vs
+            s[leg], s[lay.NQ + leg] = slide / l0, v[leg] / vs
         sv = servos[i]
         progress, left = float(sv["s"]), float(sv["t_td"]) - t
         rate = (1.0 - progress) / left if (progress < 1.0 and left > 0.0) else 0.0
-        s[mb.Y_SV + i] = max(progress - rate * tau, 0.0)
-        s[mb.S_PHILO + i] = float(sv["phi_lo"])
-        s[mb.S_TNOM + i] = (float(sv["t_nominal"]) - (t - tau)) / ts
-        s[mb.S_CARRY + i] = float(sv["carry"])
-        s[mb.S_SWITCH + i] = (float(sv["t_switch"]) - (t - tau)) / ts
-        s[mb.S_MODE + mb.M_LOADED + i] = float(bool(loaded[i]))
-        s[mb.S_MODE + mb.M_ARMED + i] = float(bool(armed[i]))
-        s[mb.S_MODE + mb.M_BALL + i] = float(bool(ballistic[i]))
-    s[mb.Y_AF : mb.Y_AF + 3] = (acceleration[0] / g, acceleration[1] / g, acceleration[2] * ts * ts)
-    s[mb.S_MODE + mb.M_RISING] = 1.0
+        s[lay.Y_SV + i] = max(progress - rate * tau, 0.0)
+        s[lay.S_PHILO + i] = float(sv["phi_lo"])
+        s[lay.S_TNOM + i] = (float(sv["t_nominal"]) - (t - tau)) / ts
+        s[lay.S_CARRY + i] = float(sv["carry"])
+        s[lay.S_SWITCH + i] = (float(sv["t_switch"]) - (t - tau)) / ts
+        s[lay.S_MODE + lay.M_LOADED + i] = float(bool(loaded[i]))
+        s[lay.S_MODE + lay.M_ARMED + i] = float(bool(armed[i]))
+        s[lay.S_MODE + lay.M_BALL + i] = float(bool(ballistic[i]))
+    s[lay.Y_AF : lay.Y_AF + 3] = (
+        acceleration[0] / g,
+        acceleration[1] / g,
+        acceleration[2] * ts * ts,
+    )
+    s[lay.S_MODE + lay.M_RISING] = 1.0
     return s
 
 

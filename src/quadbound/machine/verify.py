@@ -118,7 +118,7 @@ def _machine_law(
     under the hips' limits ``hip`` (robot/gait.py; Newton from ``start``, the design's orbit
     of this robot, where given), its whole-state LQR, the swing timing of its inputs (SI) and
     MuJoCo's start in the orbit's apex state (machine/state.py)."""
-    from ..robot import _multibody as mb
+    from ..robot import _layout as lay
     from ..robot.gait import full_state_lqr, machine_gait
     from .state import snapshot_from_state
 
@@ -127,7 +127,7 @@ def _machine_law(
     ts = machine.ts
     u = orbit.inputs
     timing = Timing(
-        leg_pair(u[[mb.I_TSWB, mb.I_TSWF]] * ts), leg_pair(u[[mb.I_THB, mb.I_THF]]), (0.0, 0.0)
+        leg_pair(u[[lay.I_TSWB, lay.I_TSWF]] * ts), leg_pair(u[[lay.I_THB, lay.I_THF]]), (0.0, 0.0)
     )
     snapshot = snapshot_from_state(machine, orbit.state, stride_time=stride_time) if law else None
     return orbit, law, timing, snapshot

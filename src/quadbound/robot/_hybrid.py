@@ -1,7 +1,7 @@
 """The machine model's hybrid modes, compiled: the events' values, what each event does (the
 runner's liftoff and touchdown, the slide limits' lock and release, the toe's stick and slip, the
 servo's end), the placed swing of the template's law, the release of a row whose force has the
-wrong sign, and the stride's peaks. The layout (P_*, S_*, M_*, E_*, A_*) is _multibody.py's."""
+wrong sign, and the stride's peaks. The layout (P_*, S_*, M_*, E_*, A_*) is _layout.py's."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from numba import njit
 from ..numerics import INNER as _INNER
 from ..numerics import LEAF as _LEAF
 from ._impact import impulse
-from ._multibody import (
+from ._layout import (
     A_AN,
     A_DIST,
     A_FLIM,
@@ -65,6 +65,8 @@ from ._multibody import (
     S_SWITCH,
     S_TNOM,
     Y_SV,
+)
+from ._multibody import (
     _placed,
     _toe_speed,
     evaluate,

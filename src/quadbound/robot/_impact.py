@@ -1,7 +1,7 @@
 """The machine model's impacts, compiled: a new hard row (a foot reaching its slide limit, a
 toe stopped on the ground) against every active row, plastic and unilateral (the complementarity
 problem of the slide limits and the ground's normal rows, solved by enumeration). The model's
-layout and right-hand side are _multibody.py's."""
+layout is _layout.py's, its right-hand side _multibody.py's."""
 
 from __future__ import annotations
 
@@ -12,7 +12,12 @@ from numba import njit
 
 from ..numerics import INNER as _INNER
 from ..numerics import LEAF as _LEAF
-from ._multibody import (
+from ._factor import (
+    _cholesky,
+    _chosolve,
+    _solve,
+)
+from ._layout import (
     M_GROUND,
     M_LOCK,
     M_RST,
@@ -30,11 +35,10 @@ from ._multibody import (
     W_W,
     W_X,
     Y_AF,
-    _cholesky,
-    _chosolve,
+)
+from ._multibody import (
     _mass_bias,
     _placed,
-    _solve,
     _toe_speed,
 )
 

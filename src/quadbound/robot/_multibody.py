@@ -1,7 +1,8 @@
-"""The planar multibody robot, compiled: the layout of its flat arrays, mass matrix, velocity
-terms, constrained accelerations (the ODE's right-hand side) and the swing servo. Its impacts
-are _impact.py's, its hybrid modes and events _hybrid.py's, the stride (DOP853 with dense
-output and located events) _stride.py's.
+"""The planar multibody robot, compiled: its mass matrix, velocity terms and constrained
+accelerations (the ODE's right-hand side). The layout of its flat arrays is _layout.py's, the
+mass matrix's factor and the constraint solve _factor.py's, the hips' limits and swing servo
+_servo.py's, its impacts _impact.py's, its hybrid modes and events _hybrid.py's, the stride
+(DOP853 with dense output and located events) _stride.py's.
 
 Everything here is dimensionless (the template's units: m, l0, sqrt(l0/g); g = 1). The flat
 parameter array ``p`` (indices P_*) and the machine state (indices S_*) are built and read by
@@ -22,87 +23,80 @@ import math
 import numpy as np
 from numba import njit
 
-from ..energetics._profile import _carry, _minimum_jerk
 from ..numerics import INNER as _INNER
 from ..numerics import LEAF as _LEAF
-from ..numerics import gauss
-
-# -- parameters (dimensionless) ---------------------------------------------------------------
-P_MT, P_JT, P_D, P_L0 = 0, 1, 2, 3  # torso mass, torso pitch inertia, half hip separation, l0
-P_MU, P_CU, P_IU = 4, 5, 6  # upper leg (virtual): mass, COM from the hip, own inertia
-P_MF, P_RHO, P_IF = 7, 8, 9  # foot (virtual): mass, radius, own inertia
-P_IA = 10  # hip armature (virtual: two rotors)
-P_K, P_B = 11, 12  # virtual leg spring 2k, damping b
-P_KG, P_BG, P_MADD, P_RIGID = 13, 14, 15, 16  # ground under a virtual toe; MuJoCo's added mass
-P_G = 17  # gravity (1)
-P_SVI, P_SVA, P_SVM, P_WSW = 18, 19, 20, 21  # servo: leg inertia, armature, first moment, omega_n
-P_STALL, P_W0, P_PEAK = 22, 23, 24  # HipLimits (virtual leg), inf when unlimited
-P_EXT, P_CMP, P_CLR, P_TF = 25, 26, 27, 28  # run.py: extended, compressed, clearance, filter
-P_HIPON = 29  # stance torque on (1) or off (0)
-P_FRIC = 30  # toe friction coefficient (inf: the toe sticks; reported, not enforced yet)
-P_PLACE = 31  # 1: the template's swing (the leg placed at its touchdown angle, held there)
-N_P = 32
-
-# -- stride inputs ----------------------------------------------------------------------------
-I_UB, I_UF, I_UT, I_SB, I_SF = 0, 1, 2, 3, 4  # touchdown angles, stance torque, its signs
-I_TSWB, I_TSWF, I_THB, I_THF = 5, 6, 7, 8  # Timing: swing times, pitch at touchdown
-I_TMAX = 9  # the stride's time budget
-N_I = 10
-
-# -- ODE state --------------------------------------------------------------------------------
-NQ = 7
-Y_SV = 14  # servo progress (2)
-Y_AF = 16  # filtered torso acceleration (xdd, zdd, thdd)
-Y_W = 19  # integrals: hip work b, f; torque^2 b, f; leg damping loss; ground work b, f;
-N_INT = 9  # hip speed^2 b, f
-NY = Y_W + N_INT
-# the step's error control: the mechanical state, servos, filter and the energy integrals; the
-# hip speed's squares (a quadrature read at the end, fed back nowhere) are integrated with the
-# same steps but do not choose them
-N_CONTROLLED = Y_W + 7
-
-# -- machine state (the map's state at an apex) -----------------------------------------------
-# y[:Y_W] (the mechanical state, servos and filter), then the discrete state
-S_PHILO = 19  # servo start angle (2)
-S_TNOM = 21  # servo nominal touchdown time, from now (2)
-S_CARRY = 23  # servo: the liftoff speed x the nominal swing time (2)
-S_SWITCH = 25  # servo: when its flight turned ballistic (the other leg's liftoff), from now (2)
-S_MODE = 27  # flags (N_MODE): below
-M_GROUND, M_LOCK, M_RST, M_LOADED, M_ARMED, M_BALL, M_HAD = 0, 2, 4, 6, 8, 10, 12
-M_RISING = 14
-M_SLIP = 15  # the toe's slip direction (sign of its horizontal velocity), 0 while it sticks
-N_MODE = 17
-N_S = S_MODE + N_MODE
-
-# -- events (all fire when their value falls through zero); per leg 8, then global -----------
-E_CONTACT, E_OFF, E_LOADED, E_RLIFT, E_ARM, E_UNLOCK, E_LOCK, E_SERVO, E_STICK, E_SLIP = range(10)
-N_EL = 10
-E_APEX = 2 * N_EL
-E_FALL_Y, E_FALL_TH, E_FALL_BODY = E_APEX + 1, E_APEX + 2, E_APEX + 3
-N_E = E_APEX + 4
-
-# -- aux outputs of a dynamics evaluation -----------------------------------------------------
-A_TAU, A_FN, A_FLIM, A_LAW, A_FT, A_TTD, A_RATE, A_DIST, A_UD = 0, 2, 4, 6, 8, 10, 12, 14, 16
-A_VT = 18  # the contact point's horizontal velocity
-A_AN = 20  # the foot centre's vertical acceleration
-A_SINGULAR = 22  # 1: the evaluation's constraint matrix was singular (its accelerations NaN)
-N_AUX = 23
-
-# -- status -----------------------------------------------------------------------------------
-ST_OK, ST_FELL, ST_TIMEOUT, ST_STEP, ST_STEPS, ST_INPUT, ST_SINGULAR = 0, 1, 2, 3, 4, 5, 6
-ST_RAISED = 7  # the stride's arithmetic raised (a division by zero): a status, not an exception
-
-
-# -- the evaluation's workspace: one array of rows of NQ (views of it would cost numba two atomic
-# reference counts each, per call: a large share of a stride's time when the right-hand side
-# sliced it)
-W_M, W_L, W_J, W_W, W_X = 0, 7, 14, 20, 27  # mass matrix, its Cholesky factor, rows J, W, X
-W_Q = W_W + 6  # the applied forces (W's last row)
-W_JXF, W_JZF, W_VPF = 33, 35, 37  # the feet's COM Jacobian rows (2 each), velocity terms
-W_BIAS, W_RR, W_RHS, W_JU, W_QD, W_QDD = 39, 40, 41, 42, 44, 45  # W_JU: upper legs' (unwritten)
-W_TRIG = 46  # sin, cos of the pitch, then of each leg's absolute angle (_mass_bias's)
-W_PIVOT = 47  # the reciprocals of the Cholesky factor's diagonal (_cholesky's)
-N_WS = 48
+from ._factor import (
+    _cholesky,
+    _chosolve,
+    _solve,
+)
+from ._layout import (
+    A_AN,
+    A_DIST,
+    A_FLIM,
+    A_FN,
+    A_FT,
+    A_LAW,
+    A_RATE,
+    A_SINGULAR,
+    A_TAU,
+    A_TTD,
+    A_UD,
+    A_VT,
+    I_SB,
+    I_UT,
+    M_GROUND,
+    M_LOCK,
+    M_RST,
+    M_SLIP,
+    N_WS,
+    NQ,
+    P_B,
+    P_BG,
+    P_CU,
+    P_D,
+    P_FRIC,
+    P_G,
+    P_HIPON,
+    P_IA,
+    P_IF,
+    P_IU,
+    P_JT,
+    P_K,
+    P_KG,
+    P_L0,
+    P_MADD,
+    P_MF,
+    P_MT,
+    P_MU,
+    P_PLACE,
+    P_RHO,
+    P_RIGID,
+    P_TF,
+    W_BIAS,
+    W_J,
+    W_JU,
+    W_JXF,
+    W_JZF,
+    W_L,
+    W_M,
+    W_Q,
+    W_QD,
+    W_QDD,
+    W_RHS,
+    W_RR,
+    W_TRIG,
+    W_VPF,
+    W_W,
+    W_X,
+    Y_AF,
+    Y_SV,
+    Y_W,
+)
+from ._servo import (
+    _servo,
+    clip,
+)
 
 
 @njit(cache=True, **_LEAF)
@@ -218,170 +212,6 @@ def mass_bias(p, y, M, bias, Jxf, Jzf, vpf):
     for i in range(2):
         vpf[i, 0] = S[W_VPF + i, 0]
         vpf[i, 1] = S[W_VPF + i, 1]
-
-
-@njit(cache=True, **_LEAF)
-def _root(s):
-    """A pivot's square root; NaN where it is <= 0 (M not positive definite: a trial stage state
-    far off), which the step control rejects."""
-    return math.sqrt(s) if s > 0.0 else math.nan
-
-
-@njit(cache=True, **_LEAF)
-def _cholesky(S, m, r, held):
-    """The Cholesky factor of the mass matrix at S's rows m.. into its rows r.. (rows of one
-    array, not views: a view or another array passed costs numba reference counts), in the
-    order (phi_b, s_b, phi_f, s_f, x, y, theta): the legs do not couple, so in that order the
-    factor has no fill between them (each leg a 2 x 2 block, then the torso's three rows
-    against all); the factor's rows and columns in that order, the reciprocals of its
-    diagonal in row W_PIVOT (a division per row, as LAPACK's potrf). ``held``: bit i set, leg
-    i's slide is held at rest (its stop's lock): the factor is then that of the other
-    coordinates, and _chosolve gives the slide's acceleration 0 (its pivot's reciprocal 0, its
-    column 0), whatever the force on it (the lock's, which the caller reads off its row)."""
-    for i in range(2):  # the legs' blocks
-        a, k = 3 + 2 * i, 2 * i
-        d = _root(S[m + a, a])
-        S[r + k, k], S[W_PIVOT, k] = d, 1.0 / d
-        if (held >> i) & 1:
-            S[r + k + 1, k], S[r + k + 1, k + 1], S[W_PIVOT, k + 1] = 0.0, 1.0, 0.0
-            continue
-        low = S[m + a + 1, a] * S[W_PIVOT, k]
-        d = _root(S[m + a + 1, a + 1] - low * low)
-        S[r + k + 1, k], S[r + k + 1, k + 1], S[W_PIVOT, k + 1] = low, d, 1.0 / d
-    for t in range(3):  # the torso's rows against the legs' columns
-        for i in range(2):
-            a, k = 3 + 2 * i, 2 * i
-            l0 = S[m + t, a] * S[W_PIVOT, k]
-            S[r + 4 + t, k] = l0
-            S[r + 4 + t, k + 1] = (S[m + t, a + 1] - l0 * S[r + k + 1, k]) * S[W_PIVOT, k + 1]
-    for j in range(3):  # the torso's Schur complement, factored
-        for t in range(j, 3):
-            s = S[m + t, j]
-            for k in range(4 + j):
-                s -= S[r + 4 + t, k] * S[r + 4 + j, k]
-            if t == j:
-                d = _root(s)
-                S[r + 4 + j, 4 + j], S[W_PIVOT, 4 + j] = d, 1.0 / d
-            else:
-                S[r + 4 + t, 4 + j] = s * S[W_PIVOT, 4 + j]
-
-
-@njit(cache=True, **_LEAF)
-def _chosolve(S, r, b, x):
-    """S[x] = M^-1 S[b] (x another row than b), M's factor at S's rows r.. (as _cholesky: legs
-    first), the substitutions in place in S[x]."""
-    for i in range(2):  # forward: the legs, then the torso
-        a, k = 3 + 2 * i, 2 * i
-        S[x, a] = S[b, a] * S[W_PIVOT, k]
-        S[x, a + 1] = (S[b, a + 1] - S[r + k + 1, k] * S[x, a]) * S[W_PIVOT, k + 1]
-    for t in range(3):
-        s = S[b, t]
-        for k in range(4):
-            s -= S[r + 4 + t, k] * S[x, 3 + k]
-        for u in range(t):
-            s -= S[r + 4 + t, 4 + u] * S[x, u]
-        S[x, t] = s * S[W_PIVOT, 4 + t]
-    for t in range(2, -1, -1):  # back: the torso, then the legs
-        s = S[x, t]
-        for u in range(t + 1, 3):
-            s -= S[r + 4 + u, 4 + t] * S[x, u]
-        S[x, t] = s * S[W_PIVOT, 4 + t]
-    for i in range(2):
-        a, k = 3 + 2 * i, 2 * i
-        s = S[x, a + 1]
-        for t in range(3):
-            s -= S[r + 4 + t, k + 1] * S[x, t]
-        S[x, a + 1] = s * S[W_PIVOT, k + 1]
-        s = S[x, a] - S[r + k + 1, k] * S[x, a + 1]
-        for t in range(3):
-            s -= S[r + 4 + t, k] * S[x, t]
-        S[x, a] = s * S[W_PIVOT, k]
-
-
-@njit(cache=True)
-def _solve(A, b, n):
-    """A[:n, :n] x = b[:n] in place (numerics.gauss): x in b; where A is singular (the contact
-    rows dependent) x is NaN and the result False (the stride's status says so)."""
-    if gauss(A, b, n, b) == 0.0:
-        for i in range(n):
-            b[i] = math.nan
-        return False
-    return True
-
-
-@njit(cache=True, **_LEAF)
-def clip(p, tau, w):
-    """HipLimits.clip: the peak torque and, when motoring, the torque-speed line."""
-    lim = p[P_PEAK]
-    if tau * w > 0.0 and math.isfinite(p[P_W0]):
-        lim = min(lim, max(p[P_STALL] * (1.0 - abs(w) / p[P_W0]), 0.0))
-    return min(max(tau, -lim), lim)
-
-
-@njit(cache=True)
-def switch_blend(t, t_switch, t_landing):
-    """The share of the ballistic prediction in the swing servo's target at time t: the
-    minimum-jerk move from 0 at the switch (t_switch: the other leg's liftoff) to 1 at the
-    predicted touchdown, so that the reference keeps its position, speed and acceleration
-    where the prediction takes over (the nominal swing's end may lie far from it)."""
-    if t_landing <= t_switch:
-        return 1.0
-    x = (t - t_switch) / (t_landing - t_switch)
-    if x >= 1.0:
-        return 1.0
-    if x <= 0.0:
-        return 0.0
-    return _minimum_jerk(x)[0]
-
-
-@njit(cache=True, **_LEAF)
-def _servo(t, y, p, md, fs, inp, i, aux, S):
-    """SwingServo.torque of leg i (run.py's profile swing), in continuous time: the progress
-    rate (1 - s) / (t_td - t) goes to aux[A_RATE + i], the touchdown time to aux[A_TTD + i]
-    (the workspace S's sines and cosines, W_TRIG, at y)."""
-    th, thd, vz = y[2], y[NQ + 2], y[NQ + 1]
-    si = -1.0 if i == 0 else 1.0
-    h = si * p[P_D]
-    st, ct = S[W_TRIG, 0], S[W_TRIG, 1]
-    cmd = inp[I_UB + i]
-    g = p[P_G]
-    flying = md[M_RST] == 0 and md[M_RST + 1] == 0
-    land = math.inf
-    if flying and md[M_BALL + i] != 0:
-        c = y[1] + h * st - (p[P_L0] - p[P_RHO]) * math.cos(cmd) - p[P_RHO]
-        if c > 0.0:
-            b = vz + h * ct * thd
-            land = (b + math.sqrt(b * b + 2.0 * g * c)) / g
-    t_td = fs[S_TNOM - S_PHILO + i]
-    th_td = inp[I_THB + i]
-    if land < math.inf:  # the prediction blended in from the nominal one since the switch
-        t0 = fs[S_SWITCH - S_PHILO + i]
-        b = switch_blend(t, t0, t + land)
-        t_td += b * (t + land - t_td)
-        th_td += b * (th + thd * land - th_td)
-    aux[A_TTD + i] = t_td
-    s = y[Y_SV + i]
-    left = t_td - t
-    rate = (1.0 - s) / left if (left > 0.0 and s < 1.0) else 0.0
-    aux[A_RATE + i] = rate
-    q, qd, qdd = _minimum_jerk(s)
-    c, cd, cdd = _carry(s)
-    phi_lo, carry = fs[i], fs[S_CARRY - S_PHILO + i]
-    rise = (cmd - th_td) - phi_lo
-    ref = phi_lo + rise * q + carry * c
-    speed = (rise * qd + carry * cd) * rate
-    acc = (rise * qdd + carry * cdd) * rate * rate
-    xdd, zdd, thdd = y[Y_AF], y[Y_AF + 1], y[Y_AF + 2]
-    ax = xdd - thdd * h * st - thd * thd * h * ct
-    az = zdd + thdd * h * ct - thd * thd * h * st
-    ff = (
-        p[P_SVI] * (acc + thdd)
-        + p[P_SVA] * acc
-        + p[P_SVM] * (S[W_TRIG, 2 + 2 * i] * (az + g) + S[W_TRIG, 3 + 2 * i] * ax)
-    )
-    total = p[P_SVI] + p[P_SVA]
-    w = p[P_WSW]
-    return ff + total * w * w * (ref - y[3 + 2 * i]) + 2.0 * total * w * (speed - y[NQ + 3 + 2 * i])
 
 
 @njit(cache=True, **_INNER)
@@ -632,13 +462,3 @@ def _toe_speed(p, y, i):
         + math.sin(gam) * qd[sl]
     )
     return vx + p[P_RHO] * math.cos(gam) * (qd[2] + qd[ph])
-
-
-# the stride's output row (dynamics.py names them)
-O_STATUS, O_TIME, O_STEPS, O_EVENTS = 0, 1, 2, 3
-O_TD, O_LO = 4, 6  # touchdown and (runner) liftoff times per leg
-O_LOSS_TD, O_LOSS_LOCK = 8, 9  # impact losses: toe stops, foot on the slide limit
-O_PEAK_TAU, O_PEAK_W, O_FRIC = 10, 12, 14  # per leg; O_FRIC the largest |f_t| / f_n
-O_INT = 16  # the integrals (N_INT)
-O_E0, O_E1 = O_INT + N_INT, O_INT + N_INT + 1  # mechanical energy at the start and the end
-N_O = O_E1 + 1

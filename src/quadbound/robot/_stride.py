@@ -19,7 +19,7 @@ from ..gait._dop853_dense import dense_coefficients
 from ..model.layout import N_K
 from ..numerics import LEAF as _LEAF
 from ._hybrid import _fire, _place, _settle, _track, event_values
-from ._multibody import (
+from ._layout import (
     A_SINGULAR,
     A_TTD,
     I_TMAX,
@@ -61,6 +61,8 @@ from ._multibody import (
     ST_TIMEOUT,
     Y_SV,
     Y_W,
+)
+from ._multibody import (
     _evaluate,
     _placed,
     energy,

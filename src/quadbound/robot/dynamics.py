@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..pending import await_compiles
+from . import _layout as lay
 from . import _multibody as mb
 from . import _stride
 from .description import RobotDescription
@@ -82,7 +83,7 @@ TOL = 1e-10
 def _foot_invweight(p: np.ndarray) -> float:
     """MuJoCo's body_invweight0 of a foot (dimensionless): the mean of the diagonal of
     J M^-1 J^T of its centre of mass at qpos0 (the y row of this planar model is zero)."""
-    y = np.zeros(mb.NY)
+    y = np.zeros(lay.NY)
     M, bias = np.empty((7, 7)), np.empty(7)
     Jx, Jz, vp = np.empty((2, 7)), np.empty((2, 7)), np.empty((2, 2))
     mb.mass_bias(p, y, M, bias, Jx, Jz, vp)
@@ -106,40 +107,42 @@ def parameters(
     leg = desc.virtual_leg()
     floor = LEAST_INERTIA * leg.mass * l0 * l0
     mi = m * l0 * l0
-    p = np.zeros(mb.N_P)
-    p[mb.P_MT], p[mb.P_JT] = desc.torso_mass / m, desc.torso_inertia / mi
-    p[mb.P_D], p[mb.P_L0], p[mb.P_G] = desc.half_hip_separation / l0, 1.0, 1.0
+    p = np.zeros(lay.N_P)
+    p[lay.P_MT], p[lay.P_JT] = desc.torso_mass / m, desc.torso_inertia / mi
+    p[lay.P_D], p[lay.P_L0], p[lay.P_G] = desc.half_hip_separation / l0, 1.0, 1.0
     upper_i = max(leg.upper_inertia, floor)
     foot_i = max(leg.foot_own_inertia, floor)
-    p[mb.P_MU], p[mb.P_CU], p[mb.P_IU] = leg.upper_mass / m, leg.upper_com / l0, upper_i / mi
-    p[mb.P_MF], p[mb.P_RHO], p[mb.P_IF] = leg.foot_mass / m, leg.foot_radius / l0, foot_i / mi
-    p[mb.P_IA] = 2.0 * desc.drive.armature / mi
-    p[mb.P_K] = desc.virtual_leg_stiffness * l0 / (m * g)
-    p[mb.P_B] = desc.virtual_leg_damping * ts / m
+    p[lay.P_MU], p[lay.P_CU], p[lay.P_IU] = leg.upper_mass / m, leg.upper_com / l0, upper_i / mi
+    p[lay.P_MF], p[lay.P_RHO], p[lay.P_IF] = leg.foot_mass / m, leg.foot_radius / l0, foot_i / mi
+    p[lay.P_IA] = 2.0 * desc.drive.armature / mi
+    p[lay.P_K] = desc.virtual_leg_stiffness * l0 / (m * g)
+    p[lay.P_B] = desc.virtual_leg_damping * ts / m
     k_g, b_g = desc.virtual_ground
     if math.isinf(k_g):
-        p[mb.P_RIGID] = 1.0
+        p[lay.P_RIGID] = 1.0
     else:
-        p[mb.P_KG], p[mb.P_BG] = k_g * l0 / (m * g), b_g * ts / m
-        p[mb.P_MADD] = IMPEDANCE / ((1.0 - IMPEDANCE) * _foot_invweight(p))
+        p[lay.P_KG], p[lay.P_BG] = k_g * l0 / (m * g), b_g * ts / m
+        p[lay.P_MADD] = IMPEDANCE / ((1.0 - IMPEDANCE) * _foot_invweight(p))
     # the swing servo's leg (model.leg_parts: thigh and foot about the hip, foot at l0)
     lc = (l0 - leg.foot_radius) / l0
-    p[mb.P_SVI] = p[mb.P_MU] * p[mb.P_CU] ** 2 + p[mb.P_IU] + p[mb.P_MF] * lc * lc + p[mb.P_IF]
-    p[mb.P_SVA] = p[mb.P_IA]
-    p[mb.P_SVM] = p[mb.P_MU] * p[mb.P_CU] + p[mb.P_MF] * lc
-    p[mb.P_WSW] = SWING_BANDWIDTH / stride_time
+    p[lay.P_SVI] = (
+        p[lay.P_MU] * p[lay.P_CU] ** 2 + p[lay.P_IU] + p[lay.P_MF] * lc * lc + p[lay.P_IF]
+    )
+    p[lay.P_SVA] = p[lay.P_IA]
+    p[lay.P_SVM] = p[lay.P_MU] * p[lay.P_CU] + p[lay.P_MF] * lc
+    p[lay.P_WSW] = SWING_BANDWIDTH / stride_time
     if limits is None:
-        p[mb.P_STALL], p[mb.P_W0], p[mb.P_PEAK] = math.inf, math.inf, math.inf
+        p[lay.P_STALL], p[lay.P_W0], p[lay.P_PEAK] = math.inf, math.inf, math.inf
     else:
         scale = m * g * l0
-        p[mb.P_STALL] = limits.stall_torque / scale
-        p[mb.P_W0] = limits.no_load_speed * ts
-        p[mb.P_PEAK] = limits.peak_torque / scale
-    p[mb.P_EXT], p[mb.P_CMP], p[mb.P_CLR] = EXTENDED, COMPRESSED, CLEARANCE_ANGLE
-    p[mb.P_TF] = ACCELERATION_FILTER / ts
-    p[mb.P_HIPON] = 1.0 if hip_torque_on else 0.0
-    p[mb.P_FRIC] = desc.friction
-    p[mb.P_PLACE] = 1.0 if placed_swing else 0.0
+        p[lay.P_STALL] = limits.stall_torque / scale
+        p[lay.P_W0] = limits.no_load_speed * ts
+        p[lay.P_PEAK] = limits.peak_torque / scale
+    p[lay.P_EXT], p[lay.P_CMP], p[lay.P_CLR] = EXTENDED, COMPRESSED, CLEARANCE_ANGLE
+    p[lay.P_TF] = ACCELERATION_FILTER / ts
+    p[lay.P_HIPON] = 1.0 if hip_torque_on else 0.0
+    p[lay.P_FRIC] = desc.friction
+    p[lay.P_PLACE] = 1.0 if placed_swing else 0.0
     return p
 
 
@@ -147,10 +150,10 @@ def with_ground(p: np.ndarray, stiffness=None, damping=None, added_mass=None, ri
     """A copy of ``p`` with other ground values (dimensionless)."""
     q = p.copy()
     for idx, v in (
-        (mb.P_KG, stiffness),
-        (mb.P_BG, damping),
-        (mb.P_MADD, added_mass),
-        (mb.P_RIGID, rigid),
+        (lay.P_KG, stiffness),
+        (lay.P_BG, damping),
+        (lay.P_MADD, added_mass),
+        (lay.P_RIGID, rigid),
     ):
         if v is not None:
             q[idx] = float(v)
@@ -159,7 +162,7 @@ def with_ground(p: np.ndarray, stiffness=None, damping=None, added_mass=None, ri
 
 def mass_matrix(p, q, qd=None):
     """(M, bias) at q, qd (dimensionless); bias = MuJoCo's qfrc_bias (Coriolis + gravity)."""
-    y = np.zeros(mb.NY)
+    y = np.zeros(lay.NY)
     y[:7] = q
     if qd is not None:
         y[7:14] = qd
@@ -173,29 +176,31 @@ def start_state(apex, inputs, theta_touchdown, apex_to_touchdown) -> np.ndarray:
     """run.py's start from an apex (resume None, swing "profile"): the legs at rest on the body
     at the touchdown hip angles gamma_td - theta_td, at rest length, their servos starting;
     ``theta_touchdown`` (rad) and ``apex_to_touchdown`` (dimensionless) per leg (Timing)."""
-    s = np.zeros(mb.N_S)
+    s = np.zeros(lay.N_S)
     y, th, xd, thd = (float(a) for a in apex)
     s[1], s[2], s[7], s[9] = y, th, xd, thd
     for i in range(2):
         phi = float(inputs[i]) - float(theta_touchdown[i])
         s[3 + 2 * i] = phi
-        s[mb.S_PHILO + i] = phi
-        s[mb.S_TNOM + i] = float(apex_to_touchdown[i])
-        s[mb.S_MODE + mb.M_LOCK + i] = 1
-        s[mb.S_MODE + mb.M_ARMED + i] = 1
-        s[mb.S_MODE + mb.M_BALL + i] = 1
-    s[mb.Y_AF + 1] = -1.0
+        s[lay.S_PHILO + i] = phi
+        s[lay.S_TNOM + i] = float(apex_to_touchdown[i])
+        s[lay.S_MODE + lay.M_LOCK + i] = 1
+        s[lay.S_MODE + lay.M_ARMED + i] = 1
+        s[lay.S_MODE + lay.M_BALL + i] = 1
+    s[lay.Y_AF + 1] = -1.0
     return s
 
 
 STATUS_REASONS = {
-    mb.ST_OK: "ok",
-    mb.ST_FELL: "the machine fell (torso below 0.4 l0, |pitch| over 1 rad, or a hip at the ground)",
-    mb.ST_TIMEOUT: "no apex within the stride's time budget",
-    mb.ST_STEP: "the integrator's step fell below 1e-14",
-    mb.ST_STEPS: "more than 200000 integration steps",
-    mb.ST_SINGULAR: "a singular constraint matrix (the contacts' and limits' rows dependent)",
-    mb.ST_RAISED: "the stride's arithmetic failed (a division by zero in the compiled model)",
+    lay.ST_OK: "ok",
+    lay.ST_FELL: (
+        "the machine fell (torso below 0.4 l0, |pitch| over 1 rad, or a hip at the ground)"
+    ),
+    lay.ST_TIMEOUT: "no apex within the stride's time budget",
+    lay.ST_STEP: "the integrator's step fell below 1e-14",
+    lay.ST_STEPS: "more than 200000 integration steps",
+    lay.ST_SINGULAR: "a singular constraint matrix (the contacts' and limits' rows dependent)",
+    lay.ST_RAISED: "the stride's arithmetic failed (a division by zero in the compiled model)",
 }
 
 
@@ -203,12 +208,12 @@ def stride_inputs(inputs, torque_sign, swing_time, theta_touchdown, max_time=30.
     """The stride's input row: (gamma_b, gamma_f, tau) (tau in m g l0, the virtual leg pair's),
     the stance torque's sign per leg, Timing's swing time (dimensionless) and pitch at
     touchdown per leg."""
-    u = np.zeros(mb.N_I)
-    u[mb.I_UB], u[mb.I_UF], u[mb.I_UT] = (float(a) for a in inputs)
-    u[mb.I_SB], u[mb.I_SF] = (float(a) for a in torque_sign)
-    u[mb.I_TSWB], u[mb.I_TSWF] = (float(a) for a in swing_time)
-    u[mb.I_THB], u[mb.I_THF] = (float(a) for a in theta_touchdown)
-    u[mb.I_TMAX] = max_time
+    u = np.zeros(lay.N_I)
+    u[lay.I_UB], u[lay.I_UF], u[lay.I_UT] = (float(a) for a in inputs)
+    u[lay.I_SB], u[lay.I_SF] = (float(a) for a in torque_sign)
+    u[lay.I_TSWB], u[lay.I_TSWF] = (float(a) for a in swing_time)
+    u[lay.I_THB], u[lay.I_THF] = (float(a) for a in theta_touchdown)
+    u[lay.I_TMAX] = max_time
     return u
 
 
@@ -239,27 +244,27 @@ class MachineStride:
     def from_rows(cls, s1, o) -> MachineStride:
         """The stride of a next state row ``s1`` (N_S) and a raw output row ``o`` (N_O), as
         machine_strides gives them."""
-        T = o[mb.O_TIME]
-        I = o[mb.O_INT : mb.O_INT + mb.N_INT]
+        T = o[lay.O_TIME]
+        I = o[lay.O_INT : lay.O_INT + lay.N_INT]
         return cls(
-            status=int(o[mb.O_STATUS]),
+            status=int(o[lay.O_STATUS]),
             state=s1.copy(),
             time=float(T),
-            touchdown=o[mb.O_TD : mb.O_TD + 2].copy(),
-            liftoff=o[mb.O_LO : mb.O_LO + 2].copy(),
+            touchdown=o[lay.O_TD : lay.O_TD + 2].copy(),
+            liftoff=o[lay.O_LO : lay.O_LO + 2].copy(),
             hip_work=I[0:2].copy(),
             torque_rms=np.sqrt(I[2:4] / T) if T > 0 else np.full(2, np.nan),
-            torque_peak=o[mb.O_PEAK_TAU : mb.O_PEAK_TAU + 2].copy(),
-            speed_peak=o[mb.O_PEAK_W : mb.O_PEAK_W + 2].copy(),
+            torque_peak=o[lay.O_PEAK_TAU : lay.O_PEAK_TAU + 2].copy(),
+            speed_peak=o[lay.O_PEAK_W : lay.O_PEAK_W + 2].copy(),
             speed_rms=np.sqrt(I[7:9] / T) if T > 0 else np.full(2, np.nan),
             leg_damping_loss=float(I[4]),
             ground_work=I[5:7].copy(),
-            impact_loss_toe=float(o[mb.O_LOSS_TD]),
-            impact_loss_limit=float(o[mb.O_LOSS_LOCK]),
-            energy=(float(o[mb.O_E0]), float(o[mb.O_E1])),
-            friction=o[mb.O_FRIC : mb.O_FRIC + 2].copy(),
-            steps=int(o[mb.O_STEPS]),
-            events=int(o[mb.O_EVENTS]),
+            impact_loss_toe=float(o[lay.O_LOSS_TD]),
+            impact_loss_limit=float(o[lay.O_LOSS_LOCK]),
+            energy=(float(o[lay.O_E0]), float(o[lay.O_E1])),
+            friction=o[lay.O_FRIC : lay.O_FRIC + 2].copy(),
+            steps=int(o[lay.O_STEPS]),
+            events=int(o[lay.O_EVENTS]),
         )
 
     @property
@@ -288,8 +293,8 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     """One stride from the machine state ``state`` under the input row ``inputs``; with
     ``record`` > 0 also the accepted steps (t, y) (at most ``record``)."""
     await_compiles("machine")  # a warm-up child compiling them
-    s1, out = np.empty(mb.N_S), np.empty(mb.N_O)
-    rt, ry = np.empty(record), np.empty((record, mb.NY))
+    s1, out = np.empty(lay.N_S), np.empty(lay.N_O)
+    rt, ry = np.empty(record), np.empty((record, lay.NY))
     elog = np.empty((200 if record else 0, 2))
     try:
         n = _stride.stride(
@@ -306,7 +311,7 @@ def machine_stride(p, state, inputs, tol: float = TOL, record: int = 0):
     except ZeroDivisionError:  # as _stride.strides: a status
         n, s1[:] = 0, math.nan
         out[:] = 0.0
-        out[mb.O_STATUS] = mb.ST_RAISED
+        out[lay.O_STATUS] = lay.ST_RAISED
     res = MachineStride.from_rows(s1, out)
     return (res, rt[:n], ry[:n], elog[: res.events]) if record else res
 
@@ -318,9 +323,9 @@ def machine_strides(p, states, inputs, tol: float = TOL):
     inputs = np.atleast_2d(np.asarray(inputs, float))
     p = np.atleast_2d(np.asarray(p, float))
     n = max(states.shape[0], inputs.shape[0])
-    states = np.broadcast_to(states, (n, mb.N_S)).copy()
-    inputs = np.broadcast_to(inputs, (n, mb.N_I)).copy()
-    s1, out = np.empty((n, mb.N_S)), np.empty((n, mb.N_O))
+    states = np.broadcast_to(states, (n, lay.N_S)).copy()
+    inputs = np.broadcast_to(inputs, (n, lay.N_I)).copy()
+    s1, out = np.empty((n, lay.N_S)), np.empty((n, lay.N_O))
     await_compiles("machine")
     _stride.strides(p, states, inputs, float(tol), s1, out)
     return s1, out

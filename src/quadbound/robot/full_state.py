@@ -14,9 +14,9 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ParameterError
-from . import _multibody as mb
+from . import _layout as lay
 
-APEX = (1, 2, mb.NQ, mb.NQ + 2)  # (y, theta, xdot, thetadot) in the machine state
+APEX = (1, 2, lay.NQ, lay.NQ + 2)  # (y, theta, xdot, thetadot) in the machine state
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,9 +41,9 @@ class FullStateLaw:
         u = np.array(self.nominal_inputs, dtype=float)
         index = tuple(int(i) for i in self.index)
         k = np.array(self.gain, dtype=float)
-        if s.shape != (mb.N_S,) or not np.all(np.isfinite(s)):
+        if s.shape != (lay.N_S,) or not np.all(np.isfinite(s)):
             raise ParameterError(
-                f"nominal_state shape = {s.shape}: it must be ({mb.N_S},), "
+                f"nominal_state shape = {s.shape}: it must be ({lay.N_S},), "
                 "finite (the machine state, robot/dynamics.py)"
             )
         if u.shape != (3,) or not np.all(np.isfinite(u)):
@@ -51,8 +51,10 @@ class FullStateLaw:
                 f"nominal_inputs = {u.tolist()}: it must be 3 finite inputs "
                 "(gamma_back, gamma_front, tau)"
             )
-        if len(set(index)) != len(index) or not all(0 <= i < mb.N_S for i in index):
-            raise ParameterError(f"index = {index}: its entries must be distinct, in [0, {mb.N_S})")
+        if len(set(index)) != len(index) or not all(0 <= i < lay.N_S for i in index):
+            raise ParameterError(
+                f"index = {index}: its entries must be distinct, in [0, {lay.N_S})"
+            )
         if k.shape != (3, len(index)) or not np.all(np.isfinite(k)):
             raise ParameterError(
                 f"gain shape = {k.shape}: it must be (3, {len(index)}) (3 "
@@ -79,8 +81,8 @@ class FullStateLaw:
     def inputs_from_state(self, s) -> np.ndarray:
         """The saturated inputs at the machine state ``s`` (N_S)."""
         s = np.asarray(s, dtype=float)
-        if s.shape != (mb.N_S,):
-            raise ValueError(f"state shape = {s.shape}: it must be ({mb.N_S},)")
+        if s.shape != (lay.N_S,):
+            raise ValueError(f"state shape = {s.shape}: it must be ({lay.N_S},)")
         idx = list(self.index)
         u = self.nominal_inputs - self.gain @ (s[idx] - self.nominal_state[idx])
         lo, hi = self.angle_limits

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..control._law import lqr_solution
-from . import _multibody as mb
+from . import _layout as lay
 from .description import RobotDescription
 from .dynamics import MachineStride, machine_stride, parameters, start_state, stride_inputs
 from .full_state import FullStateLaw
@@ -177,8 +177,8 @@ def orbit_from_record(record) -> MachineGait | None:
         leg_mass = math.nan if record.get("leg_mass") is None else float(record["leg_mass"])
     except (KeyError, TypeError, ValueError):
         return None
-    fits = state.shape == (mb.N_S,) and inputs.shape == (mb.N_I,)
-    if jacobian is not None and jacobian.shape != (1 + INPUTS.size, mb.N_S):
+    fits = state.shape == (lay.N_S,) and inputs.shape == (lay.N_I,)
+    if jacobian is not None and jacobian.shape != (1 + INPUTS.size, lay.N_S):
         jacobian = None
     if not fits or not (np.all(np.isfinite(state)) and np.all(np.isfinite(inputs))):
         return None
@@ -388,5 +388,5 @@ def full_state_lqr(
     Q = np.diag([*torso_weights, *([leg_weight] * (STATE.size - 4))])
     K, _ = lqr_solution(gait.A, gait.B, Q, np.diag(input_weights))
     radius = float(np.max(np.abs(np.linalg.eigvals(gait.A - gait.B @ K))))
-    sign = (float(gait.inputs[mb.I_SB]), float(gait.inputs[mb.I_SF]))
+    sign = (float(gait.inputs[lay.I_SB]), float(gait.inputs[lay.I_SF]))
     return FullStateLaw(gait.state, gait.law_inputs, K, tuple(STATE), radius, sign)

@@ -38,17 +38,17 @@ import numpy as np
 
 from ..numerics import NewtonResult, newton
 from ..serialize import json_safe
-from . import _multibody as mb
+from . import _layout as lay
 from .dynamics import STATUS_REASONS, MachineStride, machine_strides
 from .full_state import APEX
 
 # the apex state's entries Newton moves: pitch; legs' hip angles and slides; their rates; the
 # swing servos' progress, low-passed torso acceleration, start angle, nominal time, carry
-FREE = np.array([2, 3, 4, 5, 6, 10, 11, 12, 13, *range(mb.Y_SV, mb.S_MODE)])
+FREE = np.array([2, 3, 4, 5, 6, 10, 11, 12, 13, *range(lay.Y_SV, lay.S_MODE)])
 TORSO = list(APEX)  # the torso's apex entries (y, theta, xdot, thetadot) in the state
 STATE = np.array([*TORSO, *FREE[1:]])  # the map's state: the torso's four + FREE less the pitch
-AT_APEX_ZERO = [0, mb.NQ + 1]  # x and the vertical speed, 0 at an apex
-INPUTS = np.array([mb.I_UB, mb.I_UF, mb.I_UT])
+AT_APEX_ZERO = [0, lay.NQ + 1]  # x and the vertical speed, 0 at an apex
+INPUTS = np.array([lay.I_UB, lay.I_UF, lay.I_UT])
 TOL = 1e-10  # the strides' tolerance
 RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the strides' floor
 FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
@@ -96,12 +96,12 @@ def _with(s, u, z):
 def _residuals(p, s, u, Z):
     """s'[STATE] - s[STATE] for each row of unknowns Z (a batch), NaN where a stride failed;
     and each stride's status (0: it ran)."""
-    S, U = np.empty((len(Z), mb.N_S)), np.empty((len(Z), mb.N_I))
+    S, U = np.empty((len(Z), lay.N_S)), np.empty((len(Z), lay.N_I))
     for j, z in enumerate(Z):
         S[j], U[j] = _with(s, u, z)
     s1, out = machine_strides(p, S, U, TOL)
     R = s1[:, STATE] - S[:, STATE]
-    status = out[:, mb.O_STATUS].astype(int)
+    status = out[:, lay.O_STATUS].astype(int)
     R[status != 0] = math.nan
     return R, status
 
@@ -226,7 +226,7 @@ def _picard_rows(p, s, u, H, tol):
     S[:, 2] += H[:, 0]
     U[:, INPUTS] += H[:, 1:]
     s1, out = machine_strides(p, S, U, tol)
-    return s1, out[:, mb.O_STATUS].astype(int)
+    return s1, out[:, lay.O_STATUS].astype(int)
 
 
 def _picard_jacobian(p, s, u, s1, tol, step):
@@ -277,10 +277,10 @@ def newton_picard(
         for k in range(level, max(level, finest) + 1):
             s1, out = machine_strides(p, s, u, LEVELS[k][0])
             count += 1
-            if out[0, mb.O_STATUS] == 0:
+            if out[0, lay.O_STATUS] == 0:
                 last, used = out[0], k
                 return s1[0]
-        return _failed(int(out[0, mb.O_STATUS]))
+        return _failed(int(out[0, lay.O_STATUS]))
 
     s1, history, r = stride(s, u), [], None
     D = None if jacobian is None else np.array(jacobian, float)
@@ -381,6 +381,6 @@ def linearisation(p, state, inputs):
                 U[row, INPUTS[k - n]] += sign * h[k]
     s1, out = machine_strides(p, S, U, TOL)
     D = (s1[: n + m, STATE] - s1[n + m :, STATE]).T / (2.0 * h)
-    if np.any(out[:, mb.O_STATUS] != 0):
+    if np.any(out[:, lay.O_STATUS] != 0):
         return np.full((n, n), math.nan), np.full((n, m), math.nan)
     return D[:, :n], D[:, n:]
