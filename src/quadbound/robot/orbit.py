@@ -210,6 +210,11 @@ FINEST = len(LEVELS) - 1
 # halved (a fall at a long step is the step's, not the tolerance's): over the 25 robots above
 # 4 % less CPU, 2 % fewer strides than down to TOL, the same failures; no retry lost one
 TRIAL_FINEST = 1
+# the first step from a far start (the template's) is halved this often before it is tried:
+# over the 25 robots above the full step fell (10) or grew the residual 6-17-fold (10) in all
+# 20 that took it at FAR_TOL (a stride or two lost each); halved first, 4 % fewer strides and
+# 3-4 % less CPU over the 25, the same failures (a first step of 0.35 or 0.7 no better)
+FAR_FIRST_HALVINGS = 1
 # a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
 # Jacobian is refreshed where the strides it would save at this rate outnumber its cost
 FRESH_RATE = 0.1
@@ -283,6 +288,7 @@ def newton_picard(
         return _failed(int(out[0, lay.O_STATUS]))
 
     s1, history, r = stride(s, u), [], None
+    stepped = False  # whether a Newton-Picard step has been tried
     D = None if jacobian is None else np.array(jacobian, float)
     D_last = D  # the last Jacobian computed (or given): a neighbour's start
     reason = s1 if isinstance(s1, str) else ""
@@ -328,7 +334,9 @@ def newton_picard(
             break
         d_legs = s1[LEGS] + D[:, LEGS].T @ da - s[LEGS]
         why = ""
-        for halving in range(HALVINGS + 1):
+        first = FAR_FIRST_HALVINGS if level == 0 and not stepped else 0
+        stepped = True
+        for halving in range(first, HALVINGS + 1):
             lam = 0.5**halving
             st, ut = s.copy(), u.copy()
             st[LEGS] += lam * d_legs
