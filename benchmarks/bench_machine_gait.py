@@ -5,8 +5,8 @@ one run, CPU seconds and strides; at 0.5 % legs (both converge) and at 3 % (the 
 only: MuJoCo's calibration does not reach an orbit there). Then the orbit without its
 linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
 around the default shape: from the template's start and from the neighbouring shape's orbit
-(the design's start once one shape is evaluated), the median CPU time of each (issue 22 asks
-<= 50 ms from the template's guess). Then the design's screen along a row of shapes against
+(the design's start once one shape is evaluated), the median over the three of each solve's
+CPU time, the least of REPEATS runs (issue 22 asks <= 50 ms from the template's guess). Then the design's screen along a row of shapes against
 the full orbit from the row's last shape. Last, Newton-Picard (the orbit's first try) against
 Newton on all the unknowns from the same start.
 
@@ -32,10 +32,18 @@ from quadbound.robot.gait import machine_gait  # noqa: E402
 from tests.robot._robot import LOSSES, SHAPE, description, template_gait  # noqa: E402
 
 
-def _cpu(fn):
-    c = time.process_time()
-    out = fn()
-    return out, time.process_time() - c
+def _cpu(fn, repeats=1):
+    """``fn()`` and its CPU seconds, the least of ``repeats`` runs (the host's other load only
+    adds: the least is the solve's own cost)."""
+    best = math.inf
+    for _ in range(repeats):
+        c = time.process_time()
+        out = fn()
+        best = min(best, time.process_time() - c)
+    return out, best
+
+
+REPEATS = 3  # the orbit solves' repeats (each timed as the least of them)
 
 
 def main():
@@ -79,7 +87,7 @@ def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
                                                          fp.gamma_front))  # fmt: skip
         for how, guess in (("template", None), ("neighbour", near)):
             g, t = _cpu(lambda d=desc, f=fp_r, q=guess: machine_gait(d, f, linearise=False,
-                                                                       guess=q))  # fmt: skip
+                                                                       guess=q), REPEATS)  # fmt: skip
             rows[how].append((t, g.strides, g.status))
     for how, got in rows.items():
         times = [t for t, _, _ in got]
