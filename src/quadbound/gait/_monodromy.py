@@ -126,7 +126,11 @@ def apex_residuals(par, targets, u, tol, ws, r, var):
     return st
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FAST, **_INNER)
+# inlined at numba's IR level (into the multipliers' polish and the exact Jacobian's callers):
+# a compiled function of its own is one level more of the tree, whose whole linked code (the
+# stride with sensitivities, ~1.3 MB of IR) LLVM optimises and emits again there; inlined, the
+# multipliers' child compiles ~1.2 CPU s less (bench_compile --commands gait), bit for bit
+@njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
 def residual_sensitivities(par, targets, u, ws, r, jac, tol):
     """The gait solver's residuals r (apex_residuals) and their exact Jacobian dr/du from one
     stride with sensitivities at rtol = atol = tol; the stride's status."""
