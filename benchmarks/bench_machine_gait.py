@@ -6,9 +6,10 @@ only: MuJoCo's calibration does not reach an orbit there). Then the orbit withou
 linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
 around the default shape: from the template's start and from the neighbouring shape's orbit
 (the design's start once one shape is evaluated), the median over the three of each solve's
-CPU time, the least of REPEATS runs (issue 22 asks <= 50 ms from the template's guess). Then the design's screen along a row of shapes against
-the full orbit from the row's last shape. Last, Newton-Picard (the orbit's first try) against
-Newton on all the unknowns from the same start.
+CPU time, the least of REPEATS runs (issue 22 asks <= 50 ms from the template's guess). Then
+the design's screen along a row of shapes against the full orbit from the row's last shape.
+Last, Newton-Picard (the orbit's first try) against Newton on all the unknowns from the same
+start.
 
     uv run python benchmarks/bench_machine_gait.py
 """
@@ -86,8 +87,10 @@ def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
         fp_r = find_gait(shape, 1.2, 1.5, 1.0, guess=(fp.theta_apex, fp.gamma_back,
                                                          fp.gamma_front))  # fmt: skip
         for how, guess in (("template", None), ("neighbour", near)):
-            g, t = _cpu(lambda d=desc, f=fp_r, q=guess: machine_gait(d, f, linearise=False,
-                                                                       guess=q), REPEATS)  # fmt: skip
+            solve = lambda d=desc, f=fp_r, q=guess: machine_gait(  # noqa: E731
+                d, f, linearise=False, guess=q
+            )
+            g, t = _cpu(solve, REPEATS)
             rows[how].append((t, g.strides, g.status))
     for how, got in rows.items():
         times = [t for t, _, _ in got]

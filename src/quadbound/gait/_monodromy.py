@@ -51,7 +51,6 @@ from ..model.layout import (
     Y,
 )
 from ..numerics import FAST as _FAST
-from ..numerics import INNER as _INNER
 from ._kernel import MAX_PHASES, OK, STRIDE_TOL, initial_step, run_passive_stride
 from ._linear3 import _solve3
 
