@@ -201,8 +201,9 @@ COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise
 # before the coarse phase, while the residual is above FAR_RESIDUAL (a far start, as the
 # template's: ~0.5), the strides at FAR_TOL and the differences' step FAR_FD_STEP. Measured from
 # the template's start over 25 robots (legs 0.5-8 %, r 20-30; each solve best of 3,
-# interleaved): 8 % less CPU for 6 % more strides, the same three failures (8 % legs: full
-# Newton's then); FAR_FD_STEP 3e-4 no better, FAR_RESIDUAL 1e-3 one more failure
+# interleaved: benchmarks/bench_orbit_robots.py runs such comparisons): 8 % less CPU for 6 %
+# more strides, the same three failures (8 % legs: full Newton's then); FAR_FD_STEP 3e-4 no
+# better, FAR_RESIDUAL 1e-3 one more failure
 FAR_TOL, FAR_FD_STEP, FAR_RESIDUAL = 1e-6, 1e-3, 1e-2
 LEVELS = ((FAR_TOL, FAR_FD_STEP), (COARSE_TOL, COARSE_FD_STEP), (TOL, FD_STEP))  # (tol, step)
 FINEST = len(LEVELS) - 1
