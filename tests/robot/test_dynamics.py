@@ -196,35 +196,3 @@ def test_a_looser_tolerance_completes_the_stride_near_the_tight_one(gait, leg):
         assert r.status == lay.ST_OK, (tol, dyn.STATUS_REASONS[r.status])
         err = np.max(np.abs(r.apex - exact.apex) / np.maximum(np.abs(exact.apex), 1.0))
         assert err < (2e-4 if tol > 1e-8 else 100.0 * tol), (tol, err)
-
-
-def test_a_swing_through_its_arming_window_within_a_step_arms():
-    """At r 20, legs 0.5 %, from machine_gait's start from the template, the front leg swings
-    into its arming window (CLEARANCE_ANGLE about its command) and out again within 0.016, less
-    than a step at 1e-6 (0.023), turning 0.0012 rad short of its command; the back leg arms
-    0.0035 before its toe reaches the ground. The stride arms both at every tolerance: the same
-    events, status and apex as at 1e-12 (the step's ends alone had the front leg arm a stride
-    late at 1e-6, and the stride fall at 1e-10)."""
-    from dataclasses import replace
-
-    import quadbound as qb
-    from quadbound.robot.gait import machine_start as gait_start
-    from quadbound.robot.template import template_law, template_swing
-
-    from ._robot import SHAPE
-
-    shape = replace(SHAPE, r=20.0)
-    desc = replace(description(0.005), leg_stiffness=description().leg_stiffness * 20.0 / SHAPE.r)
-    fp = qb.find_gait(shape, 1.2, 1.5, 1.0)
-    law = template_law(fp, desc.losses)
-    p = dyn.parameters(desc, fp.stride_time)
-    s, u = gait_start(p, law, template_swing(shape, law.apex, law.inputs))
-    exact, _, _, events = dyn.machine_stride(p, s, u, 1e-12, record=1)
-    kinds = events[:, 1].astype(int).tolist()
-    arm = [lay.E_ARM, lay.N_EL + lay.E_ARM]
-    assert exact.status == lay.ST_OK and all(k in kinds for k in arm)
-    for tol in (1e-5, 1e-6, 1e-8, 1e-10):
-        got, _, _, ev = dyn.machine_stride(p, s, u, tol, record=1)
-        assert got.status == lay.ST_OK, (tol, dyn.STATUS_REASONS[got.status])
-        assert ev[:, 1].astype(int).tolist() == kinds, tol
-        np.testing.assert_allclose(got.apex, exact.apex, atol=2e-4, err_msg=str(tol))

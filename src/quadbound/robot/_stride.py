@@ -18,21 +18,16 @@ from ..gait._dop853_arrays import C as _C
 from ..gait._dop853_dense import dense_coefficients
 from ..model.layout import N_K
 from ..numerics import LEAF as _LEAF
-from ..numerics import illinois
 from ._hybrid import _fire, _place, _settle, _track, event_values
 from ._layout import (
     A_SINGULAR,
     A_TTD,
-    E_ARM,
     I_TMAX,
-    I_UB,
-    M_ARMED,
     M_HAD,
     M_RST,
     N_AUX,
     N_CONTROLLED,
     N_E,
-    N_EL,
     N_INT,
     N_MODE,
     N_O,
@@ -52,7 +47,6 @@ from ._layout import (
     O_STEPS,
     O_TD,
     O_TIME,
-    P_CLR,
     S_CARRY,
     S_MODE,
     S_PHILO,
@@ -129,74 +123,6 @@ def _dense(y, F, x, out):
             v += F[r, a]
             v *= x if (6 - r) % 2 == 0 else 1.0 - x
         out[a] = y[a] + v
-
-
-@njit(cache=True, **_LEAF)
-def _off_command(y, inp, i):
-    """Leg i's angle less its commanded touchdown angle (its arming window's centre)."""
-    return y[3 + 2 * i] + y[2] - inp[I_UB + i]
-
-
-@njit(cache=True, **_LEAF)
-def _swing_rate(y, i):
-    """The rate of leg i's angle (the torso's pitch rate and its hip's)."""
-    return y[NQ + 2] + y[NQ + 3 + 2 * i]
-
-
-@njit(cache=True, **_LEAF)
-def _in_window(y, p, inp, i):
-    """How far leg i's angle is inside its arming window (CLEARANCE_ANGLE about the command;
-    negative outside)."""
-    return p[P_CLR] - abs(_off_command(y, inp, i))
-
-
-@njit(cache=True, **_LEAF)
-def _window_value(y, p, inp, i, which):
-    """The function whose root _arming_candidate looks for: 0 the window's edge, 1 the
-    command, 2 the leg's turning point."""
-    if which == 0:
-        return _in_window(y, p, inp, i)
-    return _off_command(y, inp, i) if which == 1 else _swing_rate(y, i)
-
-
-@njit(cache=True, **_LEAF)
-def _window_change(y, ynew, p, inp, i):
-    """The first of _window_value's functions that changes sign between the step's ends, or
-    -1 (then leg i's angle cannot have been inside its window within the step)."""
-    for w in range(3):
-        if (_window_value(y, p, inp, i, w) > 0.0) != (_window_value(ynew, p, inp, i, w) > 0.0):
-            return w
-    return -1
-
-
-@njit(cache=True, **_LEAF)
-def _arming_candidate(y, ynew, F, p, inp, i, yt):
-    """Where in the step leg i's angle may be inside its arming window while its arming value
-    is positive at both ends: the fraction x in (0, 1) where the angle crosses the window's
-    edge, else passes the command, else turns (the first of these whose function changes sign
-    between the step's ends); -1 where none does. The dense state at x into yt (the Illinois
-    search on the dense output)."""
-    which = _window_change(y, ynew, p, inp, i)
-    if which < 0:
-        return -1.0
-    a_, b_ = 0.0, 1.0
-    fa = _window_value(y, p, inp, i, which)
-    fb = _window_value(ynew, p, inp, i, which)
-    side = 0
-    x = 0.5
-    for _it in range(60):
-        x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
-        if not (a_ < x < b_):
-            x = 0.5 * (a_ + b_)
-        _dense(y, F, x, yt)
-        f = _window_value(yt, p, inp, i, which)
-        if f == 0.0 or b_ - a_ < 1e-12:
-            break
-        a_, fa, b_, fb, side = illinois(x, f, a_, fa, b_, fb, side)
-    if which == 0:  # on the window's inner side of its edge
-        x = b_ if fb > 0.0 else a_
-        _dense(y, F, x, yt)
-    return x
 
 
 @njit(cache=True)
@@ -289,35 +215,14 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             if g0[k] > 0.0 and g1[k] <= 0.0:
                 first = k
                 break
-        # a leg's arming window (CLEARANCE_ANGLE about its command) can be entered and left
-        # within one long step, at a loose tolerance (measured: 0.016 of a 0.023 step at 1e-6,
-        # the leg turning 0.0012 short of its command); run.py's MuJoCo steps see it. So where
-        # a disarmed leg's angle crosses its window's edge, passes its command or turns within
-        # the step, the arming event's value is taken there too (_arming_candidate)
-        near = 0  # bit i: leg i's arming value positive at both ends, to be looked at inside
-        for i in range(2):
-            k = N_EL * i + E_ARM
-            unarmed = md[M_ARMED + i] == 0 and g0[k] > 0.0 and g1[k] > 0.0
-            if unarmed and _window_change(y, ynew, p, inp, i) >= 0:
-                near |= 1 << i
-        kbest = -1
-        tbest = 2.0
-        looked = False  # whether the search evaluated inside the step
-        if first >= 0 or near:
+        if first >= 0:
             _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dyt, ws, iw, A6, lam)
+            tbest = 2.0
+            kbest = -1
             for k in range(N_E):
-                a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
-                leg = k // N_EL
-                if k < 2 * N_EL and k % N_EL == E_ARM and (near >> leg) & 1:
-                    x = _arming_candidate(y, ynew, F, p, inp, leg, yt)
-                    if x < 0.0:
-                        continue
-                    looked = True
-                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
-                    event_values(t + x * h, yt, p, md, inp, aux, gt)
-                    b_, fb = x, gt[k]  # armed there: its entry before (else nothing)
-                if not (fa > 0.0 and fb <= 0.0):
+                if not (g0[k] > 0.0 and g1[k] <= 0.0):
                     continue
+                a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
                 for _it in range(80):
                     if b_ - a_ < 1e-15 or a_ >= tbest:  # (its bracket after the earliest)
                         break
@@ -340,8 +245,6 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                         side = -1
                 if b_ < tbest:
                     tbest, kbest = b_, k
-        if kbest >= 0:
-            looked = False
             x = tbest
             _dense(y, F, x, yt)
             t = t + x * h
@@ -381,8 +284,6 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 K[0, a] = K[N_STAGES, a]
             for k in range(N_E):
                 g0[k] = g1[k]
-            if looked:  # (the search's right-hand side inside the step: aux at its end)
-                evaluate(t, y, p, md, fs, inp, dyt, aux)
             _track(y, aux, peaks)
         if nrec < rec_t.size:
             rec_t[nrec] = t
