@@ -12,7 +12,9 @@ full length against halved:
     uv run python benchmarks/bench_orbit_robots.py \\
         --variant '{"FAR_FIRST_HALVINGS": 0}' --variant '{"FAR_FIRST_HALVINGS": 1}'
 
-(no --variant: the tree as it is). The CPU sums compare only within one run.
+(no --variant: the tree as it is). The CPU sums compare only within one run. LEVELS is
+derived from FAR_TOL, COARSE_TOL and TOL at import: a variant of a level's tolerance or step
+gives LEVELS itself, e.g. '{"LEVELS": [[1e-5, 1e-3], [1e-7, 1e-4], [1e-10, 1e-6]]}'.
 """
 
 from __future__ import annotations

@@ -263,7 +263,8 @@ def newton_picard(
     stalls below NOISE_RESIDUAL, the coarse strides' noise), then at TOL (LEVELS; a stride that
     fails, an event its longer steps miss, is run again at the finer levels, and that point's
     Jacobian is taken at the level it ran at; a far Jacobian whose stride fails moves the
-    solve to COARSE_TOL; a start from ``jacobian`` begins at COARSE_TOL); ``screen``: at
+    solve to COARSE_TOL; a start from ``jacobian`` begins at COARSE_TOL; a far start's first
+    step is tried halved FAR_FIRST_HALVINGS times first); ``screen``: at
     COARSE_TOL from the start to the end
     (its floor ~1e-6: ``tol`` SCREEN_RESIDUAL, a ranking's precision). ``jacobian``: ds'/da to
     start from (a neighbouring robot's solve's), else forward differences at the start.
