@@ -125,6 +125,17 @@ def event_values(t, y, p, md, inp, aux, g):
 
 
 @njit(cache=True, **_LEAF)
+def reads_evaluation(k):
+    """Whether event k's value (event_values) reads the evaluation's aux (the forces, the toe's
+    distance, the servo's prediction) and not the state alone (the slides' lock and load, the
+    apex, the falls)."""
+    if k >= E_APEX:
+        return False
+    e = k % N_EL
+    return e != E_LOCK and e != E_LOADED
+
+
+@njit(cache=True, **_LEAF)
 def _liftoff(i, t, y, p, md, fs, inp, rec):
     """run.py's liftoff of leg i: its stance torque ends, its swing starts."""
     md[M_RST + i] = 0

@@ -18,7 +18,7 @@ from ..gait._dop853_arrays import C as _C
 from ..gait._dop853_dense import dense_coefficients
 from ..model.layout import N_K
 from ..numerics import LEAF as _LEAF
-from ._hybrid import _fire, _place, _settle, _track, event_values
+from ._hybrid import _fire, _place, _settle, _track, event_values, reads_evaluation
 from ._layout import (
     A_SINGULAR,
     A_TTD,
@@ -125,6 +125,13 @@ def _dense(y, F, x, out):
         out[a] = y[a] + v
 
 
+# an event's search (Illinois on the dense output, in units of the step) ends with its bracket
+# within 3 XTOL; a point nearer an end than XTOL is moved XTOL inside, so that the bracket closes
+# from both sides (a root the values meet near-tangentially, a slide's lock, was crept up to
+# from one side: 16-27 points, against 5-8 for the others)
+XTOL = 1e-14
+
+
 @njit(cache=True)
 def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     """One stride from the machine state s0 (an apex) to the next apex: s1 (N_S), out (N_O).
@@ -171,6 +178,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     steps = 0
     nev = 0
     nrec = 0
+    rejected = False
     tmax = inp[I_TMAX]
     while status == -2:
         if steps > 200000:
@@ -204,6 +212,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
         err = 0.0 if den == 0.0 else abs(h) * e5 / math.sqrt(den * N_CONTROLLED)
         if not (err <= 1.0):
             fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
+            rejected = True
             h *= fac
             if h < 1e-14:
                 status = ST_SINGULAR if aux[A_SINGULAR] != 0.0 else ST_STEP
@@ -224,13 +233,15 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                     continue
                 a_, fa, b_, fb, side = 0.0, g0[k], 1.0, g1[k], 0
                 for _it in range(80):
-                    if b_ - a_ < 1e-15 or a_ >= tbest:  # (its bracket after the earliest)
+                    if b_ - a_ < 3 * XTOL or a_ >= tbest:  # (its bracket after the earliest)
                         break
                     x = (a_ * fb - b_ * fa) / (fb - fa) if fb != fa else 0.5 * (a_ + b_)
                     if not (a_ < x < b_):
                         x = 0.5 * (a_ + b_)
+                    x = min(max(x, a_ + XTOL), b_ - XTOL)
                     _dense(y, F, x, yt)
-                    _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
+                    if reads_evaluation(k):  # (the slides' values are the state's alone)
+                        _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
                     event_values(t + x * h, yt, p, md, inp, aux, gt)
                     f = gt[k]
                     if f > 0.0:
@@ -291,6 +302,9 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 rec_y[nrec, a] = y[a]
             nrec += 1
         fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-1.0 / 8.0)))
+        if rejected:  # a step after a rejected one does not grow (scipy's rule: measured over
+            fac = min(fac, 1.0)  # the 25 robots' solves, 6 % fewer right-hand sides)
+        rejected = False
         h *= fac
     out[O_STATUS] = status
     out[O_TIME] = t

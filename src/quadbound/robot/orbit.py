@@ -22,7 +22,7 @@ fails, Newton on all the unknowns: its Jacobian by forward differences over one 
 strides (dynamics.machine_strides), kept with Broyden's update while each step cuts the
 residual to 0.7 of its last (numerics.newton's ``broyden``). The map is smooth between the
 events of one event sequence, and the stride's own tolerance TOL sets the residual's floor
-(~1e-9 at 1e-10).
+(~1e-9 at 3e-10).
 
 The linearisation. A = ds'/ds over STATE at the inputs held, B = ds'/du, by central
 differences at the fixed point: the multipliers of the whole map (the leg-swing mode among
@@ -49,8 +49,8 @@ TORSO = list(APEX)  # the torso's apex entries (y, theta, xdot, thetadot) in the
 STATE = np.array([*TORSO, *FREE[1:]])  # the map's state: the torso's four + FREE less the pitch
 AT_APEX_ZERO = [0, lay.NQ + 1]  # x and the vertical speed, 0 at an apex
 INPUTS = np.array([lay.I_UB, lay.I_UF, lay.I_UT])
-TOL = 1e-10  # the strides' tolerance
-RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, two orders above the strides' floor
+TOL = 3e-10  # the strides' tolerance (against 1e-10: the 3 % robots' solves 4 % cheaper, alike)
+RESIDUAL = 1e-8  # Newton's: max |s'[STATE] - s[STATE]|, 1.5 orders above the strides' floor
 FD_STEP = 1e-6  # forward differences (relative to max(1, |z|)): truncation ~1e-6, noise ~1e-4
 CENTRAL_STEP = 1e-5  # the linearisation's central differences
 MAX_ITERATIONS = 20
