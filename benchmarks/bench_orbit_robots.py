@@ -2,9 +2,11 @@
 0.5, 1, 3, 5 and 8 % of the robot per leg, each at leg stiffness r 20, 24, 25, 26 and 30 about
 the default shape (r 25, p 0.25), the machine's start as machine_gait builds it. Per variant:
 the CPU time summed over the robots (each solve the least of --repeats runs, the robots and the
-variants interleaved, so that the host's changing load hits every variant alike), the strides
-and the failures, and each robot's strides (F: no orbit). The numbers behind robot/orbit.py's
-measured choices (the far phase, the trial retries, the first far step).
+variants interleaved, so that the host's changing load hits every variant alike), the strides,
+the right-hand sides the strides evaluated (the cost without the host's noise: the CPU sums of
+two runs can differ by a third) and the failures, and each robot's strides (F: no orbit). The
+numbers behind robot/orbit.py's measured choices (the far phase, the trial retries, the first
+far step).
 
 A variant sets module attributes of robot/orbit.py for its solves, e.g. the first far step at
 full length against halved:
@@ -32,6 +34,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from quadbound import find_gait  # noqa: E402
+from quadbound.robot import _layout as lay  # noqa: E402
 from quadbound.robot import gait as G  # noqa: E402
 from quadbound.robot import orbit as O  # noqa: E402
 from quadbound.robot.dynamics import parameters  # noqa: E402
@@ -59,28 +62,46 @@ def robots():
     return rows
 
 
+class _Evaluations:
+    """orbit.py's machine_strides, counting the right-hand sides its strides evaluated (the
+    strides' own count, dynamics.MachineStride.evaluations: the cost without the host's noise)."""
+
+    def __init__(self):
+        self.strides, self.count = O.machine_strides, 0
+
+    def __call__(self, p, states, inputs, tol):
+        s1, out = self.strides(p, states, inputs, tol)
+        self.count += int(out[:, lay.O_EVALUATIONS].sum())
+        return s1, out
+
+
 def run(variants: list[dict], repeats: int) -> list[dict]:
     cases = robots()
+    counter = O.machine_strides = _Evaluations()
     default = {name: getattr(O, name) for v in variants for name in v}
     O.newton_picard(*cases[0][2:])  # compile (or load the cache)
     n = (len(variants), len(cases))
     cpu, strides, ok = np.full(n, math.inf), np.zeros(n, int), np.ones(n, bool)
+    evaluations = np.zeros(n, int)
     for _ in range(repeats):
         for j, (_, _, p, s, u) in enumerate(cases):
             for i, variant in enumerate(variants):
                 for name, value in {**default, **variant}.items():
                     setattr(O, name, value)
-                c = time.process_time()
+                c, counter.count = time.process_time(), 0
                 solve = O.newton_picard(p, s, u)
                 cpu[i, j] = min(cpu[i, j], time.process_time() - c)
+                evaluations[i, j] = counter.count
                 strides[i, j], ok[i, j] = solve.strides, solve.converged
     for name, value in default.items():
         setattr(O, name, value)
+    O.machine_strides = counter.strides
     return [
         {
             "variant": variant,
             "cpu_ms": 1e3 * float(cpu[i].sum()),
             "strides": int(strides[i].sum()),
+            "evaluations": int(evaluations[i].sum()),
             "failed": int((~ok[i]).sum()),
             "per_robot": [
                 int(k) if good else None for k, good in zip(strides[i], ok[i], strict=True)
@@ -100,7 +121,8 @@ def main() -> None:
     for row in rows:
         each = " ".join("F" if k is None else str(k) for k in row["per_robot"])
         print(f"{json.dumps(row['variant'])}: {row['cpu_ms']:.0f} ms CPU, {row['strides']} "
-              f"strides, {row['failed']} failed; {each}")  # fmt: skip
+              f"strides, {row['evaluations'] / 1e6:.3f} M right-hand sides, {row['failed']} "
+              f"failed; {each}")  # fmt: skip
     if len(rows) > 1:
         base = rows[0]["cpu_ms"]
         print("CPU / the first variant's:", [round(r["cpu_ms"] / base, 3) for r in rows])

@@ -202,3 +202,15 @@ def test_a_looser_tolerance_completes_the_stride_near_the_tight_one(gait, leg):
         err = np.max(np.abs(r.apex - exact.apex) / np.maximum(np.abs(exact.apex), 1.0))
         if tol <= 1e-5:
             assert err < (2e-4 if tol > 1e-8 else 10.0 * tol), (tol, err)
+
+
+def test_a_stride_counts_its_cost(gait):
+    """The stride's right-hand sides (O_EVALUATIONS: the benchmarks' host-independent cost): at
+    least DOP853's 12 stages for every step tried (accepted or rejected), plus the events'
+    searches and restarts; more at a tighter tolerance."""
+    p, s0, u = machine_start(description(0.03), gait)
+    loose, tight = (dyn.machine_stride(p, s0, u, tol) for tol in (1e-6, 1e-10))
+    for r in (loose, tight):
+        assert r.status == lay.ST_OK and r.rejected > 0
+        assert r.evaluations > 12 * (r.steps + r.rejected) + r.events
+    assert tight.evaluations > 2 * loose.evaluations

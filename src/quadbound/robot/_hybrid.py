@@ -226,10 +226,13 @@ def _settle(t, y, p, md, fs, inp, dy, aux):
     that would pull, a ground that would pull). A toe on a rigid ground that would pull but,
     released, would accelerate into the ground (no consistent release: the leg's inertia at a
     touchdown at zero spring force) is held, pulling, until its force turns: released, it
-    would sink through the surface undetected (a rigid ground has no recontact law)."""
+    would sink through the surface undetected (a rigid ground has no recontact law). Returns
+    the evaluations it took."""
     held = np.zeros(2, np.int64)
+    n = 0
     for _it in range(8):  # an active set: the worst violation released first, then again
         evaluate(t, y, p, md, fs, inp, dy, aux)
+        n += 1
         worst, which, leg = 0.0, -1, -1
         for i in range(2):
             if md[M_LOCK + i] != 0 and aux[A_FLIM + i] < worst:
@@ -255,12 +258,14 @@ def _settle(t, y, p, md, fs, inp, dy, aux):
             md[M_SLIP + leg] = 0
             if p[P_RIGID] != 0.0 and aux[A_DIST + leg] <= 0.0:
                 evaluate(t, y, p, md, fs, inp, dy, aux)
+                n += 1
                 if aux[A_AN + leg] < 0.0 and aux[A_UD + leg] >= 0.0:
                     md[M_GROUND + leg] = 1
                     md[M_SLIP + leg] = slip
                     held[leg] = 1
         else:
             md[M_SLIP + leg] = -1 if aux[A_FT + leg] > 0.0 else 1
+    return n
 
 
 @njit(cache=True, **_LEAF)

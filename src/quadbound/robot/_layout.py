@@ -90,4 +90,7 @@ O_LOSS_TD, O_LOSS_LOCK = 8, 9  # impact losses: toe stops, foot on the slide lim
 O_PEAK_TAU, O_PEAK_W, O_FRIC = 10, 12, 14  # per leg; O_FRIC the largest |f_t| / f_n
 O_INT = 16  # the integrals (N_INT)
 O_E0, O_E1 = O_INT + N_INT, O_INT + N_INT + 1  # mechanical energy at the start and the end
-N_O = O_E1 + 1
+# the stride's cost, host-independent: rejected steps; right-hand sides evaluated (the steps'
+# stages, the dense output's, the events' searches and restarts)
+O_REJECTED, O_EVALUATIONS = O_E1 + 1, O_E1 + 2
+N_O = O_E1 + 3

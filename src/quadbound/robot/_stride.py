@@ -36,6 +36,7 @@ from ._layout import (
     NY,
     O_E0,
     O_E1,
+    O_EVALUATIONS,
     O_EVENTS,
     O_FRIC,
     O_INT,
@@ -43,6 +44,7 @@ from ._layout import (
     O_LOSS_TD,
     O_PEAK_TAU,
     O_PEAK_W,
+    O_REJECTED,
     O_STATUS,
     O_STEPS,
     O_TD,
@@ -170,7 +172,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
         if _placed(p, md, i):
             _place(y, inp, i)
     out[O_E0] = energy(p, y)
-    _settle(t, y, p, md, fs, inp, K[0], aux)
+    evaluations = _settle(t, y, p, md, fs, inp, K[0], aux)
     event_values(t, y, p, md, inp, aux, g0)
     _track(y, aux, peaks)
     h = 1e-2
@@ -179,6 +181,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     nev = 0
     nrec = 0
     rejected = False
+    n_rejected = 0
     tmax = inp[I_TMAX]
     while status == -2:
         if steps > 200000:
@@ -189,6 +192,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             break
         h = min(h, tmax - t + 1e-12)
         _step(t, y, h, p, md, fs, inp, K, ys, ynew, aux, ws, iw, A6, lam)
+        evaluations += N_STAGES
         # the error estimates' sums into yt and dyt (free here), a row of K at a time (as
         # _step's stages)
         for a in range(N_CONTROLLED):
@@ -213,6 +217,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
         if not (err <= 1.0):
             fac = 0.2 if not math.isfinite(err) else max(0.2, 0.9 * err ** (-1.0 / 8.0))
             rejected = True
+            n_rejected += 1
             h *= fac
             if h < 1e-14:
                 status = ST_SINGULAR if aux[A_SINGULAR] != 0.0 else ST_STEP
@@ -226,6 +231,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 break
         if first >= 0:
             _dense_coeffs(t, y, ynew, h, p, md, fs, inp, K, F, aux, ys, dyt, ws, iw, A6, lam)
+            evaluations += N_K - N_STAGES - 1
             tbest = 2.0
             kbest = -1
             for k in range(N_E):
@@ -242,6 +248,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                     _dense(y, F, x, yt)
                     if reads_evaluation(k):  # (the slides' values are the state's alone)
                         _evaluate(t + x * h, yt, p, md, fs, inp, dyt, aux, ws, iw, A6, lam)
+                        evaluations += 1
                     event_values(t + x * h, yt, p, md, inp, aux, gt)
                     f = gt[k]
                     if f > 0.0:
@@ -262,6 +269,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
             for a in range(n):
                 y[a] = yt[a]
             evaluate(t, y, p, md, fs, inp, dyt, aux)
+            evaluations += 1
             event_values(t, y, p, md, inp, aux, gt)
             _track(y, aux, peaks)
             for k in range(N_E):  # the others at the same instant fire with it
@@ -282,7 +290,7 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 status = ST_FELL
             if not math.isfinite(y[NQ]):  # an impact's constraint matrix was singular
                 status = ST_SINGULAR
-            _settle(t, y, p, md, fs, inp, K[0], aux)
+            evaluations += _settle(t, y, p, md, fs, inp, K[0], aux)
             event_values(t, y, p, md, inp, aux, g0)
             for i in range(2):  # a servo whose touchdown time passed is at its end
                 if md[M_RST + i] == 0 and y[Y_SV + i] < 1.0 and aux[A_TTD + i] <= t:
@@ -310,6 +318,8 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
     out[O_TIME] = t
     out[O_STEPS] = steps
     out[O_EVENTS] = nev
+    out[O_REJECTED] = n_rejected
+    out[O_EVALUATIONS] = evaluations
     for a in range(4):
         out[O_TD + a] = rec[a]
     out[O_LOSS_TD] = rec[4]

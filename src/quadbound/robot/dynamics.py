@@ -239,6 +239,8 @@ class MachineStride:
     friction: np.ndarray  # the largest |f_t| / f_n in stance
     steps: int
     events: int
+    rejected: int = 0  # rejected steps
+    evaluations: int = 0  # right-hand sides evaluated: the stride's cost, host-independent
 
     @classmethod
     def from_rows(cls, s1, o) -> MachineStride:
@@ -265,6 +267,8 @@ class MachineStride:
             friction=o[lay.O_FRIC : lay.O_FRIC + 2].copy(),
             steps=int(o[lay.O_STEPS]),
             events=int(o[lay.O_EVENTS]),
+            rejected=int(o[lay.O_REJECTED]),
+            evaluations=int(o[lay.O_EVALUATIONS]),
         )
 
     @property
