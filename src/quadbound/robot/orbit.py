@@ -203,8 +203,10 @@ COARSE_FD_STEP = 1e-4  # the forward differences' step there (the strides' noise
 # the template's start over 25 robots (legs 0.5-8 %, r 20-30; each solve best of 3,
 # interleaved: benchmarks/bench_orbit_robots.py runs such comparisons): 8 % less CPU for 6 %
 # more strides, the same three failures (8 % legs: full Newton's then); FAR_FD_STEP 3e-4 no
-# better, FAR_RESIDUAL 1e-3 one more failure
-FAR_TOL, FAR_FD_STEP, FAR_RESIDUAL = 1e-6, 1e-3, 1e-2
+# better, FAR_RESIDUAL 1e-3 one more failure. FAR_TOL 3e-6 (1e-6 before the stride's step rule,
+# robot/_stride.py): over the 25 the strides' right-hand sides 3.30 M against 3.48 M at 1e-6
+# (3.45 at 2e-6, 3.32 at 5e-6; 1e-5 3.25 M but a fourth failure), the same three failures
+FAR_TOL, FAR_FD_STEP, FAR_RESIDUAL = 3e-6, 1e-3, 1e-2
 LEVELS = ((FAR_TOL, FAR_FD_STEP), (COARSE_TOL, COARSE_FD_STEP), (TOL, FD_STEP))  # (tol, step)
 FINEST = len(LEVELS) - 1
 # a trial step's stride that fails is run again down to this level at most before the step is
@@ -272,7 +274,8 @@ def newton_picard(
     s, u = np.asarray(state, float).copy(), np.asarray(inputs, float).copy()
     s[AT_APEX_ZERO] = 0.0
     # the strides' tolerance LEVELS[level] on: a start with a Jacobian (a neighbour's orbit) or
-    # a screen's is near, FAR_TOL's noise (~1e-5) would keep it from ending at once
+    # a screen's is near, FAR_TOL's noise (~1e-5 at 1e-6, more at 3e-6) would keep it from
+    # ending at once
     count, level = 0, 1 if screen or jacobian is not None else 0
     last, used = None, level  # the raw output row of the stride s1 came from; its level
 
