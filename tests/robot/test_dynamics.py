@@ -183,7 +183,7 @@ def test_a_stride_whose_arithmetic_fails_is_a_status_not_an_exception():
 def test_a_looser_tolerance_completes_the_stride_near_the_tight_one(gait, leg):
     """From the template's start every tolerance from 1e-4 to 1e-10 completes the stride; from
     1e-5 on its apex is within 2e-4 of the stride at 1e-12 (a tenth of the agreement with
-    MuJoCo, test_agreement), within 10 x tol from 1e-8 on (the orbit solves' strides, 1e-7 and
+    MuJoCo, test_agreement), within 10 x tol from 1e-8 on (where the orbit's final strides run,
     3e-10, robot/orbit.py). Measured: 0.5 % legs 3.9e-5 at 1e-4, 6.7e-5 at 3e-5, 5.8e-6 at
     1e-5, 7.1e-6 at 1e-6, 1.7e-8 at 1e-8, 7.0e-11 at 1e-10; 3 % 5.1e-3, 2.0e-4, 3.3e-5,
     7.2e-5, 1.1e-8, 2.2e-10. Above 1e-6 the events' timing sets the error, not the tolerance:

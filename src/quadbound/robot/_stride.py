@@ -310,8 +310,10 @@ def stride(p, s0, inp, tol, s1, out, rec_t, rec_y, elog):
                 rec_y[nrec, a] = y[a]
             nrec += 1
         fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** (-1.0 / 8.0)))
-        if rejected:  # a step after a rejected one does not grow (scipy's rule: measured over
-            fac = min(fac, 1.0)  # the 25 robots' solves, 6 % fewer right-hand sides)
+        # a step after a rejected one does not grow (scipy's rule; over bench_orbit_robots'
+        # 25 solves 6 % fewer right-hand sides)
+        if rejected:
+            fac = min(fac, 1.0)
         rejected = False
         h *= fac
     out[O_STATUS] = status

@@ -274,8 +274,9 @@ def machine_start(p, law: TemplateLaw, swing: TemplateSwing):
     """(state, inputs): the machine's apex state after one stride of run.py's start from the
     template's law (the legs at rest at their touchdown angles), its torso put back at the
     law's apex: the legs, servos and mode flags are then those of an apex of a run (a start:
-    its stride at COARSE_TOL, a third of a stride's cost at 1e-10; measured over 25 robots
-    from the template, no more strides in Newton's solve, and at FAR_TOL more)."""
+    its stride at COARSE_TOL, under half a stride's cost at 1e-10 (1.7 against 3.8 ms at 3 %
+    legs); measured over 25 robots from the template, no more strides in Newton's solve, and
+    at FAR_TOL more)."""
     s0 = start_state(law.apex, law.inputs, swing.theta_touchdown, swing.apex_to_touchdown)
     u = stride_inputs(law.inputs, law.torque_sign, swing.swing_time, swing.theta_touchdown)
     first = machine_stride(p, s0, u, COARSE_TOL)
