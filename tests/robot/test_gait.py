@@ -202,6 +202,47 @@ def test_a_neighbours_orbit_starts_newton_at_the_same_orbit(gait, gait3):
     assert near.A.size == 0 and near.multipliers.size == 0  # linearise=False: no (A, B)
 
 
+def test_the_first_stride_at_tol_is_a_step_from_the_coarse_residual(gait, monkeypatch):
+    """From the template's start the solve's strides at TOL come after those at COARSE_TOL,
+    the first of them a Newton-Picard step's trial from the coarse phase's last point (not that
+    point again: its coarse residual, below COARSE_RESIDUAL, is the step's); where that trial
+    fails (forced here), the point itself is run at TOL next and the solve reaches the same
+    orbit."""
+    from quadbound.robot import _layout as lay
+    from quadbound.robot import gait as G
+    from quadbound.robot import orbit as O
+    from quadbound.robot.template import template_law, template_swing
+
+    desc = description(LEGS)
+    law = template_law(gait[0], desc.losses)
+    p = _parameters(gait)
+    s, u = G.machine_start(p, law, template_swing(desc.shape, law.apex, law.inputs))
+    runs, strides = [], O.machine_strides
+
+    def logged(p, S, U, tol):
+        s1, out = strides(p, S, U, tol)
+        if fail and tol == O.TOL and not any(t == O.TOL for t, _ in runs):
+            out[:, lay.O_STATUS] = lay.ST_RAISED  # the first trial at TOL fails
+        runs.append((tol, np.atleast_2d(S)[0].copy()))
+        return s1, out
+
+    monkeypatch.setattr(O, "machine_strides", logged)
+    for fail in (False, True):
+        runs.clear()
+        solve = O.newton_picard(p, s, u)
+        tols = [t for t, _ in runs]
+        first = tols.index(O.TOL)
+        assert solve.converged and tols[first - 1] == O.COARSE_TOL
+        assert set(tols[first:]) == {O.TOL}
+        last_coarse, trial, after = (runs[k][1] for k in (first - 1, first, first + 1))
+        assert np.max(np.abs(trial - last_coarse)) > 1e-9  # a step, not the point again
+        if not fail:
+            stepped = solve
+            continue
+        assert np.array_equal(after, last_coarse)  # the fallback: the point itself at TOL
+        assert np.max(np.abs(solve.state[STATE] - stepped.state[STATE])) < 1e-6
+
+
 def test_newton_picard_reaches_full_newtons_orbit_in_fewer_strides(gait, gait3):
     """Newton on the pitch and the inputs with the legs' state by Picard (robot/gait.
     newton_picard) converges by itself from the template's start (not by periodic_gait's

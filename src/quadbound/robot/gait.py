@@ -325,7 +325,7 @@ def machine_gait(
     first; where that fails, the template's start as above. ``screen``: a ranking's orbit
     (newton_picard's screen: strides at COARSE_TOL, residual SCREEN_RESIDUAL; no full Newton,
     no continuation, no linearisation; from ``guess`` alone where one is given). (Measured
-    at 3 % legs: ~29-33 strides from the template's start, 7-28 from a neighbouring shape's
+    at 3 % legs: ~28-33 strides from the template's start, 7-28 from a neighbouring shape's
     orbit, 4-7 screened from a row's prediction.)"""
     law = template_law(fixed_point, desc.losses)
     swing = template_swing(desc.shape, law.apex, law.inputs)

@@ -188,6 +188,13 @@ def full_newton(p, state, inputs, *, tol: float = RESIDUAL, max_iterations: int 
 LEGS = FREE[1:]
 PICARD_UNKNOWNS = 1 + INPUTS.size  # the apex pitch and INPUTS
 COARSE_TOL = 1e-7  # the strides' tolerance until the residual is below COARSE_RESIDUAL
+# then the first step at TOL is taken from the last coarse residual (the coarse stride's own
+# error at the switch, against TOL's, 1e-8 to 2.3e-7 at 3 % legs: well below the residual),
+# its trial the phase's first stride at TOL; where that trial grows the residual
+# PICARD_GROWTH-fold, the point's stride at TOL first (measured over bench_orbit_robots' 25
+# robots: the 3 % robots at r 24-26 277 k right-hand sides against 301 k with the point's
+# stride at TOL first, 28 / 28 / 28 strides; the 25 3.345 M against 3.384 M, the same
+# failures; two 0.5 % robots took the fallback)
 COARSE_RESIDUAL = 1e-5
 # or until it stalls below NOISE_RESIDUAL (a step that cut it less than to STALL_RATE of its
 # last, or the start's own residual below it: a converged orbit's as a guess): the coarse
@@ -262,7 +269,8 @@ def newton_picard(
     refreshed after a halving, or where a full step's rate would take more strides to the
     phase's residual than a fresh Jacobian (_refresh). The strides run at FAR_TOL until the
     residual is below FAR_RESIDUAL, then at COARSE_TOL until it is below COARSE_RESIDUAL (or
-    stalls below NOISE_RESIDUAL, the coarse strides' noise), then at TOL (LEVELS; a stride that
+    stalls below NOISE_RESIDUAL, the coarse strides' noise), then at TOL, the first step there
+    from the last coarse residual (below COARSE_RESIDUAL; LEVELS; a stride that
     fails, an event its longer steps miss, is run again at the finer levels, and that point's
     Jacobian is taken at the level it ran at; a far Jacobian whose stride fails moves the
     solve to COARSE_TOL; a start from ``jacobian`` begins at COARSE_TOL; a far start's first
@@ -294,6 +302,7 @@ def newton_picard(
 
     s1, history, r = stride(s, u), [], None
     stepped = False  # whether a Newton-Picard step has been tried
+    from_coarse = False  # whether this step is the first at TOL, from a coarse residual
     D = None if jacobian is None else np.array(jacobian, float)
     D_last = D  # the last Jacobian computed (or given): a neighbour's start
     reason = s1 if isinstance(s1, str) else ""
@@ -313,9 +322,14 @@ def newton_picard(
         if not fine and not screen and (res < COARSE_RESIDUAL or stalled):  # at TOL
             level = FINEST
             D = D_last  # the coarse phase's last Jacobian (a refresh asked by noise not taken)
-            s1 = stride(s, u)
-            reason = s1 if isinstance(s1, str) else ""
-            continue
+            # this point's stride at TOL first: at a stall (the coarse noise), at the start (a
+            # guess within the coarse noise of its orbit: an orbit's own ends at once) or after
+            # a far stride (its noise ~5e-5)
+            if res >= COARSE_RESIDUAL or D is None or not history or used == 0:
+                s1 = stride(s, u)
+                reason = s1 if isinstance(s1, str) else ""
+                continue
+            fine = from_coarse = True  # the first step at TOL from the coarse residual
         history.append(res)
         if D is None:
             D, k = _picard_jacobian(p, s, u, s1, *LEVELS[used])
@@ -341,7 +355,7 @@ def newton_picard(
         why = ""
         first = FAR_FIRST_HALVINGS if level == 0 and not stepped else 0
         stepped = True
-        for halving in range(first, HALVINGS + 1):
+        for halving in range(first, first + 1 if from_coarse else HALVINGS + 1):
             lam = 0.5**halving
             st, ut = s.copy(), u.copy()
             st[LEGS] += lam * d_legs
@@ -352,8 +366,15 @@ def newton_picard(
             if not why and np.max(np.abs(t1[STATE] - st[STATE])) < PICARD_GROWTH * res:
                 break
         else:
+            if from_coarse:  # the coarse residual misled the step: this point at TOL after all
+                from_coarse = False
+                history.pop()
+                s1 = stride(s, u)
+                reason = s1 if isinstance(s1, str) else ""
+                continue
             reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
             break
+        from_coarse = False
         now = float(np.max(np.abs(t1[STATE] - st[STATE])))
         goal = tol if fine or screen else (FAR_RESIDUAL if level == 0 else COARSE_RESIDUAL)
         s, u, s1 = st, ut, t1
