@@ -228,7 +228,11 @@ FAR_FIRST_HALVINGS = 1
 # a fresh Jacobian's rate (the residual's cut per full step; measured ~0.1 at 3 % legs): a
 # Jacobian is refreshed where the strides it would save at this rate outnumber its cost
 FRESH_RATE = 0.1
-PICARD_GROWTH = 2.0  # a step whose residual grows more than this is halved
+# a step whose residual grows more than this is halved: over bench_orbit_robots' 25 robots from
+# fixed template starts 3.092 M right-hand sides at 4 against 3.345 M at 2 (3.214 at 3, 3.147
+# at 6), the same three failures; the 0.5 % and 1 % robots' strides 25-38 against 32-48, the
+# 3 % to 8 % robots' the same (a far step that grows the residual up to 4-fold leads on)
+PICARD_GROWTH = 4.0
 # a screen's residual (strides at COARSE_TOL throughout, whose own error is ~3e-7 at the
 # default robot): the orbit's demand to ~3e-4, a ranking's precision (measured over r 20-30 at
 # 3 % legs, the peak torque's error the largest: a peak is tracked at the strides' steps)
