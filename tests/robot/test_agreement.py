@@ -24,8 +24,8 @@ from quadbound.robot.description import HipLimits
 
 from ._robot import description, machine_start
 
-# the machine model is not yet on any command's path: its ~40 s cold compile stays out of
-# `make test` (CI runs it with the slow tests)
+# the machine model's ~40 s cold compile stays out of `make test`; CI runs these with the
+# slow tests
 pytestmark = pytest.mark.slow
 
 
