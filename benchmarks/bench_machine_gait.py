@@ -6,7 +6,8 @@ only: MuJoCo's calibration does not reach an orbit there). Then the orbit withou
 linearisation (what the design evaluates per shape) at legs of 3 % for three leg stiffnesses
 around the default shape: from the template's start and from the neighbouring shape's orbit
 (the design's start once one shape is evaluated), the median over the three of each solve's
-CPU time, the least of REPEATS runs (issue 22 asks <= 50 ms from the template's guess). Then
+CPU time, the least of ROUNDS runs SPREAD seconds apart (issue 22 asks <= 50 ms from the
+template's guess). Then
 the design's screen along a row of shapes against the full orbit from the row's last shape.
 Last, Newton-Picard (the orbit's first try) against Newton on all the unknowns from the same
 start.
@@ -44,7 +45,12 @@ def _cpu(fn, repeats=1):
     return out, best
 
 
-REPEATS = 3  # the orbit solves' repeats (each timed as the least of them)
+# the neighbours' solves are timed in ROUNDS over all of them, SPREAD wall seconds apart: this
+# host's speed moves in phases of seconds (the same solves, the same strides, read 40 ms and
+# 65-98 ms a second later; back-to-back repeats fall in one phase), so the least of rounds
+# spread over ~10 s is the solve's own cost (measured: 39-41 ms in four runs whose rounds read
+# 39-75)
+ROUNDS, SPREAD = 6, 2.0
 
 
 def main():
@@ -79,19 +85,24 @@ def neighbours(fp, leg=0.03, stiffness=(24.0, 25.0, 26.0)):
     from dataclasses import replace
 
     base = description(leg)
-    rows = {"template": [], "neighbour": []}
     near = machine_gait(base, fp, linearise=False)
+    solves = {"template": [], "neighbour": []}
     for r in stiffness:
         desc = replace(base, leg_stiffness=base.leg_stiffness * r / SHAPE.r)
         shape = replace(SHAPE, r=r)
         fp_r = find_gait(shape, 1.2, 1.5, 1.0, guess=(fp.theta_apex, fp.gamma_back,
                                                          fp.gamma_front))  # fmt: skip
         for how, guess in (("template", None), ("neighbour", near)):
-            solve = lambda d=desc, f=fp_r, q=guess: machine_gait(  # noqa: E731
-                d, f, linearise=False, guess=q
-            )
-            g, t = _cpu(solve, REPEATS)
-            rows[how].append((t, g.strides, g.status))
+            solves[how].append(lambda d=desc, f=fp_r, q=guess: machine_gait(
+                d, f, linearise=False, guess=q))  # fmt: skip
+    rows = {how: [(math.inf, 0, "")] * len(stiffness) for how in solves}
+    for k in range(ROUNDS):
+        if k:
+            time.sleep(SPREAD)
+        for how, fns in solves.items():
+            for i, solve in enumerate(fns):
+                g, t = _cpu(solve)
+                rows[how][i] = (min(t, rows[how][i][0]), g.strides, g.status)
     for how, got in rows.items():
         times = [t for t, _, _ in got]
         print(f"legs {leg:g}, r {stiffness}: from the {how}: median {1e3 * np.median(times):.0f} "
