@@ -304,12 +304,16 @@ def newton_picard(
                 return s1[0]
         return _failed(int(out[0, lay.O_STATUS]))
 
-    s1, history, r = stride(s, u), [], None
+    def at_this_point():
+        """(s', why it failed or ""): the current point's stride at the phase's level."""
+        s1 = stride(s, u)
+        return s1, s1 if isinstance(s1, str) else ""
+
+    (s1, reason), history, r = at_this_point(), [], None
     stepped = False  # whether a Newton-Picard step has been tried
     from_coarse = False  # whether this step is the first at TOL, from a coarse residual
     D = None if jacobian is None else np.array(jacobian, float)
     D_last = D  # the last Jacobian computed (or given): a neighbour's start
-    reason = s1 if isinstance(s1, str) else ""
     for _ in range(max_iterations):
         if reason:
             break
@@ -330,8 +334,7 @@ def newton_picard(
             # guess within the coarse noise of its orbit: an orbit's own ends at once) or after
             # a far stride (its noise ~5e-5)
             if res >= COARSE_RESIDUAL or D is None or not history or used == 0:
-                s1 = stride(s, u)
-                reason = s1 if isinstance(s1, str) else ""
+                s1, reason = at_this_point()
                 continue
             fine = from_coarse = True  # the first step at TOL from the coarse residual
         history.append(res)
@@ -341,8 +344,7 @@ def newton_picard(
             if isinstance(D, str) and used == 0:  # a far stride across an event's edge
                 level, D = 1, None  # from here at COARSE_TOL, this point's stride again first
                 history.pop()
-                s1 = stride(s, u)
-                reason = s1 if isinstance(s1, str) else ""
+                s1, reason = at_this_point()
                 continue
             if isinstance(D, str):
                 reason = D
@@ -373,8 +375,7 @@ def newton_picard(
             if from_coarse:  # the coarse residual misled the step: this point at TOL after all
                 from_coarse = False
                 history.pop()
-                s1 = stride(s, u)
-                reason = s1 if isinstance(s1, str) else ""
+                s1, reason = at_this_point()
                 continue
             reason = f"Newton-Picard's step failed ({why or 'the residual grew'})"
             break
